@@ -34,7 +34,7 @@ $(MATHJAX):
 mathjax: $(MATHJAX)
 
 book: $(STAMP) $(MATHJAX)
-	$(PY) scripts/build_book.py $(if $(PARAMS),--params $(PARAMS))
+	$(PY) -m microscope_support.book.build $(if $(PARAMS),--params $(PARAMS))
 
 test: $(STAMP) $(MATHJAX)
 	$(PY) -m pytest -q

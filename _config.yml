@@ -1,6 +1,6 @@
 # Jupyter Book 1 configuration. `make book` copies this file into a staging tree
 # (_build/src) next to the papermill-executed chapter notebooks and builds from there;
-# see scripts/build_book.py. Do not run `jupyter-book build .` here: the notebooks in
+# see microscope_support.book.build. Do not run `jupyter-book build .` here: the notebooks in
 # notebooks/ are stored without outputs and are not executed by the book build.
 title: "Vibration dissipation in a surgical microscope support system: an open reproduction"
 author: The microscope-support reproduction team

@@ -20,15 +20,15 @@ import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from timing import median_time, subprocess_time  # noqa: E402
+from benchmarks.timing import median_time, subprocess_time  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 
 
 def main(run_chapter=True):
-    from microscope_support import damper as dm, load_design
-    from microscope_support import robust_damper as rd
+    from microscope_support import load_design
+    from microscope_support.damper import stand_damper as dm
+    from microscope_support.damper import robust as rd
 
     design = load_design()
     practical = dm.thesis_practical_damper()

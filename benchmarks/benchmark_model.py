@@ -13,13 +13,12 @@ import tempfile  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from timing import median_time, subprocess_time  # noqa: E402
+from benchmarks.timing import median_time, subprocess_time  # noqa: E402
 
 
 def main():
     from microscope_support import evaluate, load_design
-    from microscope_support.analysis import state_matrix
+    from microscope_support.dynamics.analysis import state_matrix
 
     design = load_design()
     result = evaluate(design, 4)

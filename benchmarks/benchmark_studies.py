@@ -22,8 +22,10 @@ import time  # noqa: E402
 
 import pandas as pd  # noqa: E402
 
-from microscope_support import optimisation, sensitivity, studies  # noqa: E402
-from microscope_support.model import configuration_numbers  # noqa: E402
+from microscope_support import studies  # noqa: E402
+from microscope_support.studies import optimisation
+from microscope_support.studies import sensitivity
+from microscope_support.model.matrices import configuration_numbers  # noqa: E402
 
 SIX = configuration_numbers()
 

@@ -1,7 +1,7 @@
 """Helpers of the book tests: run the real build script, share one small build per session.
 
 ``small_book(tmp_root)`` builds the book once per test session through
-``scripts/build_book.py`` with the smoke parameters of tests/notebook_cases.py; the book
+``microscope_support.book.build`` with the smoke parameters of tests/notebook_cases.py; the book
 build, smoke and browser tests all read that one build.
 """
 
@@ -19,19 +19,18 @@ from typing import Any
 import nbformat
 import yaml
 
-from notebook_cases import NOTEBOOK_CASES, Glued
+from tests.notebook_cases import NOTEBOOK_CASES, Glued
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
-BUILD_SCRIPT = REPO_ROOT / "scripts" / "build_book.py"
+BUILD_MODULE = "microscope_support.book.build"
 #: Seconds the small book build may take before the test fails.
 SMALL_BUILD_TIMEOUT_S = 600
 
-sys.path.insert(0, str(REPO_ROOT / "scripts"))
 
 
 @dataclass(frozen=True)
 class BookBuild:
-    """One run of scripts/build_book.py."""
+    """One run of microscope_support.book.build."""
 
     returncode: int
     stdout: str
@@ -58,7 +57,7 @@ def run_build(build_root: Path, params: dict[str, Any] | None = None, params_tex
               timeout_s: float = SMALL_BUILD_TIMEOUT_S) -> BookBuild:
     """Run the real build script into ``build_root/_build`` with a PARAMS file made of ``params``."""
     build_root.mkdir(parents=True, exist_ok=True)
-    command = [sys.executable, str(BUILD_SCRIPT), "--build-root", str(build_root)]
+    command = [sys.executable, "-m", BUILD_MODULE, "--build-root", str(build_root)]
     if params is not None or params_text is not None:
         params_file = build_root / "params.yaml"
         params_file.write_text(params_text if params_text is not None else yaml.safe_dump(params))

@@ -1,8 +1,6 @@
 import sys
 from pathlib import Path
 
-# Test helpers (independent_kinematics) live beside the tests.
-sys.path.insert(0, str(Path(__file__).parent))
 
 from hypothesis import settings  # noqa: E402
 

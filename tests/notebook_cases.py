@@ -5,7 +5,7 @@ For every chapter notebook listed in ``_toc.yml`` there is one :class:`NotebookC
 ``smoke_parameters``
     Parameters that make the notebook quick (a few levels, one configuration, ...). They
     are used for the small book that ``make test`` builds once (tests/book_pipeline.py):
-    the notebooks run through the real pipeline (scripts/build_book.py, papermill) with
+    the notebooks run through the real pipeline (microscope_support.book.build, papermill) with
     these values, and the smoke tests read the executed copies back.
 ``glue``
     Name of each value the notebook glues (``myst_nb.glue(name, value)``) -> a check of

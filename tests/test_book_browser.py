@@ -14,7 +14,7 @@ from urllib.parse import unquote, urldefrag, urlparse
 
 import pytest
 
-from book_pipeline import small_book, toc_files
+from tests.book_pipeline import small_book, toc_files
 
 pytestmark = pytest.mark.book
 

@@ -1,4 +1,4 @@
-"""The book pipeline: `make book` (scripts/build_book.py) builds every page with zero warnings,
+"""The book pipeline: `make book` (microscope_support.book.build) builds every page with zero warnings,
 shows the parameters it used, and refuses a bad PARAMS file before any notebook runs."""
 
 from __future__ import annotations
@@ -11,10 +11,10 @@ from pathlib import Path
 import pytest
 import yaml
 
-from book_pipeline import REPO_ROOT, BookBuild, run_build, small_book, smoke_params_document, toc_files
-from build_book import toc_notebooks
-from build_parameters_page import render_build_parameters_page, render_override_note
-from notebook_parameters import (
+from tests.book_pipeline import REPO_ROOT, BookBuild, run_build, small_book, smoke_params_document, toc_files
+from microscope_support.book.build import toc_notebooks
+from microscope_support.book.parameters_page import render_build_parameters_page, render_override_note
+from microscope_support.book.parameters import (
     BuildParameterError,
     check_parameter_value,
     load_params_file,
@@ -321,7 +321,7 @@ class _FixedDesign(dict):
 def test_executed_notebook_gets_hidden_parameter_cells_and_unique_ids(tmp_path):
     import nbformat
 
-    from build_book import prepare_executed_notebook
+    from microscope_support.book.build import prepare_executed_notebook
 
     notebook = nbformat.v4.new_notebook()
     notebook.cells = [
@@ -349,7 +349,7 @@ def test_executed_notebook_gets_hidden_parameter_cells_and_unique_ids(tmp_path):
 def test_a_failing_notebook_is_reported_with_its_cell_and_error(tmp_path):
     import nbformat
 
-    from build_book import _execute_notebook
+    from microscope_support.book.build import _execute_notebook
 
     notebook = nbformat.v4.new_notebook()
     notebook.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}

@@ -4,7 +4,8 @@ import sys
 
 import numpy as np
 
-from microscope_support import codegen, derivation
+from microscope_support.model import codegen
+from microscope_support.model import derivation
 
 
 def test_cache_is_written_once_and_reused(tmp_path, monkeypatch):

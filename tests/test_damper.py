@@ -1,4 +1,4 @@
-"""Tests of microscope_support.damper: the stand with a tuned mass damper (thesis chapter 5).
+"""Tests of microscope_support.damper.stand_damper: the stand with a tuned mass damper (thesis chapter 5).
 
 Thesis values are read from data/ (data_files); every tolerance is stated where it is used.
 The two-mass theory itself is tested in test_tmd.py; here: the equivalent SDOF from the
@@ -13,8 +13,13 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from microscope_support import analysis, data_files, damper as dm, evaluate, load_design, metrics, tmd
-from microscope_support.model import POINTS, stand_matrices
+from microscope_support import evaluate, load_design
+from microscope_support.dynamics import analysis
+from microscope_support import data_files
+from microscope_support.damper import stand_damper as dm
+from microscope_support.dynamics import metrics
+from microscope_support.damper import two_mass as tmd
+from microscope_support.model.matrices import POINTS, stand_matrices
 
 DESIGN = load_design()
 MIC = POINTS.index("Microscope")

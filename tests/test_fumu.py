@@ -1,4 +1,4 @@
-"""Tests of microscope_support.fumu (thesis section 3.2, Table 3.3, eqs. 3.2.1 and 3.2.2).
+"""Tests of microscope_support.signals.fumu (thesis section 3.2, Table 3.3, eqs. 3.2.1 and 3.2.2).
 
 Thesis values come from data/thesis/table_3_3_fumu.csv, section_3_2_fumu_mode_listing.csv
 and scalar_results.csv. Tolerances:
@@ -12,7 +12,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from microscope_support import fumu, measurement
+from microscope_support.signals import fumu
+from microscope_support.signals import laser as measurement
 from microscope_support.data_files import read_table, scalar, synthetic_laser_parameters
 
 PRINTED_ROUNDING_HZ = 0.005

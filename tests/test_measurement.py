@@ -1,4 +1,4 @@
-"""Tests of microscope_support.measurement (thesis section 3.1 and Appendix E).
+"""Tests of microscope_support.signals.laser (thesis section 3.1 and Appendix E).
 
 Synthetic records use the generator settings of data/synthetic_laser.csv (1 kHz, 3.1 um
 quantum, 2 um noise, 12 s, fixed seed) and the frequencies / damping ratios the thesis
@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from microscope_support import measurement as m
+from microscope_support.signals import laser as m
 from microscope_support.data_files import read_table, scalar, synthetic_laser_parameters
 
 FREQUENCY_TOLERANCE = 0.005        # relative

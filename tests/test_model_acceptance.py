@@ -8,8 +8,9 @@ modelled CoM deflections within 8 %; S within 8 %.
 import numpy as np
 import pytest
 
-from microscope_support import data_files, evaluate, load_design
-from microscope_support.model_updating import configuration_comparison, listing_comparison
+from microscope_support import evaluate, load_design
+from microscope_support import data_files
+from microscope_support.thesis.model_updating import configuration_comparison, listing_comparison
 
 READINGS = ["literal", "updated"]
 
@@ -52,7 +53,7 @@ def test_updated_reading_listing_quality():
                                                  (1, "static_deflection_config1_mm")])
 def test_updated_reading_static_deflection_at_d(configuration, key):
     """The updated reading reads the thesis's microscope deflection at D (within 2 %)."""
-    from microscope_support.model_updating import static_deflection_at_d_mm
+    from microscope_support.thesis.model_updating import static_deflection_at_d_mm
 
     assert static_deflection_at_d_mm(load_design("updated"), configuration) == pytest.approx(
         data_files.scalar(key), rel=0.02)
@@ -60,7 +61,7 @@ def test_updated_reading_static_deflection_at_d(configuration, key):
 
 def test_stored_updated_reading_is_the_fit():
     """data/model_readings.csv holds what fit_updated_reading computes (to its rounding)."""
-    from microscope_support.model_updating import fit_updated_reading
+    from microscope_support.thesis.model_updating import fit_updated_reading
 
     fit = fit_updated_reading()
     stored = load_design("updated")

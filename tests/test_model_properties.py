@@ -4,11 +4,13 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from microscope_support import analysis, derivation, evaluate, load_design
+from microscope_support import evaluate, load_design
+from microscope_support.dynamics import analysis
+from microscope_support.model import derivation
 from microscope_support.design import variable_table
-from microscope_support.model import configuration_angles, stand_matrices
+from microscope_support.model.matrices import configuration_angles, stand_matrices
 
-import independent_kinematics
+from tests import independent_kinematics
 
 BASE = load_design()
 

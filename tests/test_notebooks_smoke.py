@@ -11,9 +11,9 @@ from __future__ import annotations
 import nbformat
 import pytest
 
-from book_pipeline import read_glued_values, small_book, toc_notebook_stems
-from notebook_cases import NOTEBOOK_CASES
-from notebook_parameters import parse_parameters_source
+from tests.book_pipeline import read_glued_values, small_book, toc_notebook_stems
+from tests.notebook_cases import NOTEBOOK_CASES
+from microscope_support.book.parameters import parse_parameters_source
 
 pytestmark = pytest.mark.book
 

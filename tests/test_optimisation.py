@@ -7,8 +7,10 @@ are met exactly or hold with equality at an active bound).
 import numpy as np
 import pytest
 
-from microscope_support import evaluate, load_design, optimisation, studies
-from microscope_support.model import configuration_numbers
+from microscope_support import evaluate, load_design
+from microscope_support.studies import optimisation
+from microscope_support.studies import sweeps as studies
+from microscope_support.model.matrices import configuration_numbers
 
 TOL = 1e-9
 

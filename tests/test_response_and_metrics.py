@@ -5,8 +5,10 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from microscope_support import analysis, evaluate, load_design, metrics
-from microscope_support.loads import adams_step, thesis_load
+from microscope_support import evaluate, load_design
+from microscope_support.dynamics import analysis
+from microscope_support.dynamics import metrics
+from microscope_support.model.loads import adams_step, thesis_load
 
 
 def test_thesis_load_literal_eq_2_1_1():

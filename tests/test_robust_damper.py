@@ -1,4 +1,4 @@
-"""Tests of microscope_support.robust_damper: the worst-case TMD tuning (beyond the thesis).
+"""Tests of microscope_support.damper.robust: the worst-case TMD tuning (beyond the thesis).
 
 The robust designs are re-evaluated through the public model (damper.evaluate_with_damper)
 and compared with the thesis's practical damper (Table 5.3, read from data/); tolerances
@@ -11,8 +11,9 @@ import math
 import numpy as np
 import pytest
 
-from microscope_support import damper as dm, load_design
-from microscope_support import robust_damper as rd
+from microscope_support import load_design
+from microscope_support.damper import stand_damper as dm
+from microscope_support.damper import robust as rd
 
 DESIGN = load_design()
 MASSES = (9.0, 10.0, 12.0)

@@ -9,7 +9,9 @@ import numpy as np
 import pytest
 from SALib.test_functions import Ishigami
 
-from microscope_support import load_design, sensitivity, studies
+from microscope_support import load_design
+from microscope_support.studies import sensitivity
+from microscope_support.studies import sweeps as studies
 
 
 def _ishigami_indices(a=7.0, b=0.1):

@@ -8,7 +8,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from microscope_support import data_files, evaluate, load_design, studies
+from microscope_support import evaluate, load_design
+from microscope_support import data_files
+from microscope_support.studies import sweeps as studies
 from microscope_support.design import Design, DesignError
 
 CONFIGURATIONS = (1, 2, 3, 4, 5, 6)

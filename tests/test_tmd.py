@@ -1,4 +1,4 @@
-"""Tests of microscope_support.tmd against thesis chapter 5 (Tables 5.1-5.3, section 5.2).
+"""Tests of microscope_support.damper.two_mass against thesis chapter 5 (Tables 5.1-5.3, section 5.2).
 
 Thesis values are read from data/ (data_files); tolerances are stated per test. Where a
 printed number is not reproduced the test asserts the finding (erratum) explicitly.
@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 from scipy import optimize
 
-from microscope_support import data_files, tmd
+from microscope_support import data_files
+from microscope_support.damper import two_mass as tmd
 
 BODY_MASS_VARIABLE = {"Base": "M1", "Support": "M2", "Arm": "M3", "Yoke": "M4", "Microscope": "Mmic"}
 MM = 1e-3

@@ -1,4 +1,4 @@
-"""Tests of microscope_support.validation (thesis chapter 3, Appendix E).
+"""Tests of microscope_support.thesis.validation (thesis chapter 3, Appendix E).
 
 Thesis values come from data/thesis/ (Tables 3.1-3.3, 4.12, the FUMU listing and
 scalar_results.csv). Tolerances, stated per test:
@@ -22,11 +22,13 @@ import nbformat
 import numpy as np
 import pytest
 
-from microscope_support import evaluate, fumu, load_design, measurement, validation
+from microscope_support import evaluate, load_design
+from microscope_support.signals import fumu
+from microscope_support.signals import laser as measurement
+from microscope_support.thesis import validation
 from microscope_support.data_files import read_table, scalar, synthetic_laser_parameters
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
-from notebook_parameters import parse_parameters_source  # noqa: E402
+from microscope_support.book.parameters import parse_parameters_source  # noqa: E402
 
 NOTEBOOK = Path(__file__).resolve().parents[1] / "notebooks" / "ch3_validation.ipynb"
 HALF_UNIT_2DP = 0.005 + 1e-9

@@ -8,8 +8,8 @@ studies and the tuned mass damper.
 >>> from microscope_support import load_design, evaluate
 >>> result = evaluate(load_design().with_values(Mmic=12.0), configuration=4)
 """
-from .design import Design, DesignError, load_design
-from .evaluation import Result, evaluate
-from .model import configuration_numbers
+from microscope_support.design import Design, DesignError, load_design
+from microscope_support.dynamics.evaluation import Result, evaluate
+from microscope_support.model.matrices import configuration_numbers
 
 __all__ = ["Design", "DesignError", "Result", "evaluate", "load_design", "configuration_numbers"]

@@ -11,7 +11,7 @@ see book/model-readings.md), whose value depends on the chosen *reading*:
   with Imic = 0.1 kg m^2 (section 4.1.5).
 - ``"updated"``: ``mic_offset`` and ``Imic`` fitted to the thesis's own Adams results
   (section 2.2 listing, Table 4.12, static deflections); see
-  :mod:`microscope_support.model_updating`. Fitted values are never thesis data.
+  :mod:`microscope_support.thesis.model_updating`. Fitted values are never thesis data.
 """
 from __future__ import annotations
 
@@ -22,7 +22,7 @@ from functools import lru_cache
 
 import pandas as pd
 
-from . import data_files
+from microscope_support import data_files
 
 READINGS = ("literal", "updated")
 

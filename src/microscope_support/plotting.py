@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .model import POINTS
+from microscope_support.model.matrices import POINTS
 
 #: The chain drawn as the stand: O - A - B - C - D - microscope.
 CHAIN = ("O", "A", "B", "C", "D", "Microscope")

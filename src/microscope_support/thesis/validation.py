@@ -14,7 +14,7 @@ What the chapter 3 notebook (``notebooks/ch3_validation.ipynb``) computes, as fu
 * **Appendix E's processing on synthetic records**: the model's response to the thesis
   load (eq. 2.1.1) as the laser sensor would record it (:func:`synthetic_release_record`),
   the model's response to the stepped loads of Appendix E (:func:`synthetic_staircase_record`),
-  and tables of what each estimator of :mod:`microscope_support.measurement` recovers
+  and tables of what each estimator of :mod:`microscope_support.signals.laser` recovers
   against the model's known values (:func:`dynamic_estimator_table`,
   :func:`stiffness_estimator_table`). The records are SYNTHETIC: made by the model, not
   measured.
@@ -34,11 +34,15 @@ import numpy as np
 import pandas as pd
 from scipy import optimize
 
-from . import comparison, data_files, fumu, measurement, metrics
-from .design import Design
-from .evaluation import evaluate
-from .loads import StepLoad
-from .naming import AXES, JOINTS, POINTS
+from microscope_support.thesis import comparison
+from microscope_support import data_files
+from microscope_support.signals import fumu
+from microscope_support.signals import laser as measurement
+from microscope_support.dynamics import metrics
+from microscope_support.design import Design
+from microscope_support.dynamics.evaluation import evaluate
+from microscope_support.model.loads import StepLoad
+from microscope_support.model.naming import AXES, JOINTS, POINTS
 
 #: Configuration of the static measurements of Tables 3.1 and 3.2 (section 3.1.1).
 STATIC_CONFIGURATION = 4

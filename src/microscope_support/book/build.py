@@ -2,7 +2,7 @@
 
 Usage (normally through ``make book [PARAMS=file.yaml]``)::
 
-    .venv/bin/python scripts/build_book.py [--params FILE.yaml] [--build-root DIR] [--jobs N]
+    .venv/bin/python -m microscope_support.book.build [--params FILE.yaml] [--build-root DIR] [--jobs N]
 
 Steps:
 
@@ -42,10 +42,8 @@ from typing import Any
 import nbformat
 import yaml
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-
-from build_parameters_page import render_build_parameters_page, render_override_note  # noqa: E402
-from notebook_parameters import (  # noqa: E402
+from microscope_support.book.parameters_page import render_build_parameters_page, render_override_note  # noqa: E402
+from microscope_support.book.parameters import (  # noqa: E402
     BuildParameterError,
     BuildParameters,
     load_params_file,
@@ -53,7 +51,7 @@ from notebook_parameters import (  # noqa: E402
     resolve_build_parameters,
 )
 
-REPO_ROOT = Path(__file__).resolve().parents[1]
+REPO_ROOT = Path(__file__).resolve().parents[3]
 REMOVED_CELL_TAGS = ("parameters", "injected-parameters")
 #: Seconds one notebook cell may run before the build fails.
 CELL_TIMEOUT_S = 600

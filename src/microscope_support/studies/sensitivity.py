@@ -23,9 +23,9 @@ from collections.abc import Callable, Sequence
 import numpy as np
 import pandas as pd
 
-from .design import Design, load_design
-from .model import configuration_numbers
-from .studies import (MEASURES, _configurations, evaluate_parameter_table, oat_ranking,
+from microscope_support.design import Design, load_design
+from microscope_support.model.matrices import configuration_numbers
+from microscope_support.studies.sweeps import (MEASURES, _configurations, evaluate_parameter_table, oat_ranking,
                       study_range, study_variables, with_ties)
 
 #: Confidence level of the bootstrap intervals.

@@ -38,11 +38,13 @@ from functools import lru_cache
 import numpy as np
 import pandas as pd
 
-from . import analysis, data_files, metrics
-from . import design as design_module
-from .design import Design, DesignError, load_design, variable_names
-from .evaluation import evaluate
-from .model import configuration_numbers, stand_matrices
+from microscope_support.dynamics import analysis
+from microscope_support import data_files
+from microscope_support.dynamics import metrics
+from microscope_support import design as design_module
+from microscope_support.design import Design, DesignError, load_design, variable_names
+from microscope_support.dynamics.evaluation import evaluate
+from microscope_support.model.matrices import configuration_numbers, stand_matrices
 
 #: The measures every evaluated design reports (one column each in the results).
 MEASURES = ("objective_s_mm", "settling_time_s", "first_frequency_hz", "damping_ratio",
@@ -262,7 +264,7 @@ def _configurations(configurations) -> tuple:
 
 def _vectorised_model():
     """The generated mass matrix and point Jacobians taking arrays of designs."""
-    from . import codegen
+    from microscope_support.model import codegen
 
     return codegen.vectorised_functions()
 
@@ -294,8 +296,8 @@ def _batch_block(functions, names, values, configuration, with_s: bool, force_n,
                  t_end_s=20.0, t_step_s=0.02) -> np.ndarray:
     """Measures of one configuration for a block of designs, (n, len(MEASURES));
     rows the vectorised path cannot take (no underdamped mode, zero damping) are NaN."""
-    from .model import POINTS, configuration_angles
-    from .naming import DAMPING_NAMES, PARAMETER_NAMES, STIFFNESS_NAMES
+    from microscope_support.model.matrices import POINTS, configuration_angles
+    from microscope_support.model.naming import DAMPING_NAMES, PARAMETER_NAMES, STIFFNESS_NAMES
 
     n = values.shape[0]
     column = {name: values[:, j] for j, name in enumerate(names)}
@@ -387,7 +389,7 @@ def evaluate_rows(names: Sequence[str], values: np.ndarray, configurations: Sequ
     out = np.full((values.shape[0], len(configurations), len(MEASURES)), np.nan)
     functions = _vectorised_model() if vectorised else None
     if functions is not None:
-        from .loads import thesis_load
+        from microscope_support.model.loads import thesis_load
 
         load = thesis_load()
         for k, configuration in enumerate(configurations):
@@ -520,7 +522,7 @@ def microscope_reach_m(design: Design) -> tuple[float, float]:
     axis through O, and the height of D).
     """
     points = stand_matrices(design, REACH_CONFIGURATION).point_positions()
-    from .model import POINTS
+    from microscope_support.model.matrices import POINTS
     x, y, z = points[POINTS.index("D")]
     return float(math.hypot(x, z)), float(y)
 

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from .loads import StepLoad
+from microscope_support.model.loads import StepLoad
 
 
 def state_matrix(mass, damping, stiffness) -> np.ndarray:

@@ -5,7 +5,7 @@ Mmic = 10 kg) and its "practical" TMD (Table 5.3) by eye on a two-mass line diag
 (section 5.2, Figure 5.2) for the range of first frequencies 2.67-3.69 Hz that the six
 configurations and the microscope's modules (Mmic 9-12 kg, section 4.3) span. Here the
 damper's frequency f2 and damping ratio zeta2 are chosen on the full multibody model
-(:mod:`microscope_support.damper`) to minimise the *worst-case* settling time over all
+(:mod:`microscope_support.damper.stand_damper`) to minimise the *worst-case* settling time over all
 those cases, for a given damper mass m2 = mu m1 (m1 the model's own effective mass,
 eq. 5.1.6).
 
@@ -40,10 +40,10 @@ import numpy as np
 import pandas as pd
 from scipy import optimize
 
-from . import analysis
-from . import damper as dm
-from .design import Design, load_design
-from .evaluation import _force_vector
+from microscope_support.dynamics import analysis
+from microscope_support.damper import stand_damper as dm
+from microscope_support.design import Design, load_design
+from microscope_support.dynamics.evaluation import _force_vector
 
 #: Default search bounds: f2 [Hz] and zeta2.
 F2_BOUNDS_HZ = (1.8, 4.0)

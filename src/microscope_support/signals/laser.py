@@ -1050,7 +1050,7 @@ def synthetic_laser_signal(displacement_m, *, resolution_m: float | None = None,
     """
     x = _signal("displacement_m", displacement_m, min_samples=1)
     if None in (resolution_m, noise_std_m, seed, range_m):
-        from .data_files import synthetic_laser_parameters
+        from microscope_support.data_files import synthetic_laser_parameters
         stored = synthetic_laser_parameters()
         resolution_m = stored["resolution_m"] if resolution_m is None else resolution_m
         noise_std_m = stored["noise_std_m"] if noise_std_m is None else noise_std_m

@@ -12,12 +12,13 @@ from itertools import product
 import numpy as np
 import pandas as pd
 
-from . import data_files, naming
-from .design import Design, load_design
-from .evaluation import Result, evaluate
-from .loads import thesis_load
-from .model import configuration_angles, stand_matrices
-from .model_updating import pair_modes
+from microscope_support import data_files
+from microscope_support.model import naming
+from microscope_support.design import Design, load_design
+from microscope_support.dynamics.evaluation import Result, evaluate
+from microscope_support.model.loads import thesis_load
+from microscope_support.model.matrices import configuration_angles, stand_matrices
+from microscope_support.thesis.model_updating import pair_modes
 
 
 def evaluate_variant(design: Design, configuration, variant: dict | None = None, **kwargs) -> Result:

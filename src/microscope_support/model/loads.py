@@ -12,7 +12,7 @@ literally the held force is +10 N. Only the sign of the response depends on it; 
 book follows the literal expression, see book/model-readings.md.)
 
 A load is a sum of STEP terms, hence a piecewise cubic polynomial; the response of the
-linear model to it is computed exactly (:mod:`microscope_support.analysis`).
+linear model to it is computed exactly (:mod:`microscope_support.dynamics.analysis`).
 """
 from __future__ import annotations
 

@@ -28,9 +28,9 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import least_squares, linear_sum_assignment
 
-from . import data_files
-from .design import Design, load_design
-from .evaluation import evaluate
+from microscope_support import data_files
+from microscope_support.design import Design, load_design
+from microscope_support.dynamics.evaluation import evaluate
 
 FITTED_NAMES = ("mic_offset", "Imic", "mic_inertia_ratio_x", "mic_inertia_ratio_z")
 # Fit parameters: offset [m], Imic [kg m^2], ratio_x, and t in [0, 1] placing ratio_z

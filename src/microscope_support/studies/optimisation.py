@@ -35,12 +35,13 @@ import pandas as pd
 from scipy import optimize
 from scipy.stats import qmc
 
-from . import data_files, metrics
-from . import design as design_module
-from .design import Design, load_design
-from .evaluation import evaluate
-from .model import configuration_numbers
-from .studies import (_check_rows, _checked_design, _configurations, evaluate_rows,
+from microscope_support import data_files
+from microscope_support.dynamics import metrics
+from microscope_support import design as design_module
+from microscope_support.design import Design, load_design
+from microscope_support.dynamics.evaluation import evaluate
+from microscope_support.model.matrices import configuration_numbers
+from microscope_support.studies.sweeps import (_check_rows, _checked_design, _configurations, evaluate_rows,
                       microscope_reach_m, study_variables, total_mass_kg, with_ties)
 
 #: Relative tolerance for calling a bound or an inequality constraint active.

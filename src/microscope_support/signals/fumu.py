@@ -55,8 +55,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from . import measurement
-from .measurement import _non_negative, _positive
+from microscope_support.signals import laser as measurement
+from microscope_support.signals.laser import _non_negative, _positive
 
 #: Sign of the gravity stiffness: "inverted" = eq. 3.2.1 as printed (minus), "none" =
 #: arm moving in a horizontal plane, "hanging" = arm below the pivot (plus).
@@ -214,7 +214,7 @@ class FumuParameters:
 
 def table_3_3() -> dict[str, float]:
     """Table 3.3 as ``{quantity: value}`` in the units of ``table_3_3_fumu.csv``."""
-    from .data_files import read_table
+    from microscope_support.data_files import read_table
     table = read_table("table_3_3_fumu")
     return {str(q): float(v) for q, v in zip(table["quantity"], table["value"])}
 

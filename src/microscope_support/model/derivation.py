@@ -19,14 +19,14 @@ Then
     M = sum_i T_i^T diag(R_i I_i R_i^T, m_i 1) T_i,     K = diag(k),     C = diag(c),
 
 and a force f at a point P enters as the generalised force J_P^T f. Everything here is
-symbolic in all design variables and configuration angles; :mod:`microscope_support.model`
+symbolic in all design variables and configuration angles; :mod:`microscope_support.model.matrices`
 evaluates it numerically through functions generated once and cached on disk.
 """
 from __future__ import annotations
 
 import sympy as sp
 
-from .naming import (AXES, BODIES, COORDINATES, DAMPING_NAMES, JOINT_SPRING_FRAMES,  # noqa: F401
+from microscope_support.model.naming import (AXES, BODIES, COORDINATES, DAMPING_NAMES, JOINT_SPRING_FRAMES,  # noqa: F401
                      JOINTS, PARAMETER_NAMES, POINTS, STIFFNESS_NAMES,
                      SUPPORT_INERTIA_FRAME, YOKE_ORIENTATION)
 

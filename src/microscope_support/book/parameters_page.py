@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from notebook_parameters import DESIGN_PARAMETER, BuildParameters
+from microscope_support.book.parameters import DESIGN_PARAMETER, BuildParameters
 
 _SOURCE_TEXT = {
     "default": "default",

@@ -16,10 +16,11 @@ from functools import cached_property
 import numpy as np
 import pandas as pd
 
-from . import analysis, metrics
-from .design import Design, DesignError, load_design
-from .loads import StepLoad, thesis_load
-from .model import POINTS, StandMatrices, stand_matrices
+from microscope_support.dynamics import analysis
+from microscope_support.dynamics import metrics
+from microscope_support.design import Design, DesignError, load_design
+from microscope_support.model.loads import StepLoad, thesis_load
+from microscope_support.model.matrices import POINTS, StandMatrices, stand_matrices
 
 #: Velocity measures for S: the component along the force, or the speed (magnitude).
 VELOCITY_MEASURES = ("force_direction", "magnitude")

@@ -5,9 +5,10 @@ import math
 
 import pandas as pd
 
-from . import data_files, metrics
-from .design import Design
-from .evaluation import evaluate
+from microscope_support import data_files
+from microscope_support.dynamics import metrics
+from microscope_support.design import Design
+from microscope_support.dynamics.evaluation import evaluate
 
 _S_KEYS = {1: "objective_s_config1_mm", 4: "objective_s_config4_mm"}
 _STATIC_KEYS = {1: "static_deflection_config1_mm", 4: "static_deflection_config4_mm"}

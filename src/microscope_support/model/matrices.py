@@ -1,7 +1,7 @@
 """Numeric evaluation of the linear stand model: matrices for a design and configuration.
 
-The symbolic model is in :mod:`microscope_support.derivation`; this module evaluates the
-generated functions (:mod:`microscope_support.codegen`) for a :class:`~.design.Design`.
+The symbolic model is in :mod:`microscope_support.model.derivation`; this module evaluates the
+generated functions (:mod:`microscope_support.model.codegen`) for a :class:`~.design.Design`.
 """
 from __future__ import annotations
 
@@ -12,8 +12,10 @@ from functools import lru_cache
 
 import numpy as np
 
-from . import codegen, data_files, naming
-from .design import Design, DesignError, _check_value
+from microscope_support.model import codegen
+from microscope_support import data_files
+from microscope_support.model import naming
+from microscope_support.design import Design, DesignError, _check_value
 
 POINTS = naming.POINTS
 COORDINATES = naming.COORDINATES
