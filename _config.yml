@@ -90,4 +90,7 @@ sphinx:
       - _vendor
     mathjax_path: mathjax/tex-mml-chtml.js
     html_show_sourcelink: false
+    # Cell outputs of type text/markdown are parsed as MyST: book tables
+    # (microscope_support.book.tables) become numbered, referable tables.
+    nb_render_markdown_format: myst
     suppress_warnings: []

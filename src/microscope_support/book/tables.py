@@ -1,0 +1,122 @@
+"""Tables of the book: real, numbered tables in the HTML and in the PDF.
+
+A chapter shows a table by displaying :func:`table` in a cell tagged ``remove-input``::
+
+    from microscope_support.book.tables import Column, table
+    table(frame, "The initial design beside the thesis's model.", "tab-headline",
+          [Column("configuration", "Configuration", "d"),
+           Column("f1_hz", "First frequency (Hz)", ".2f"), ...])
+
+The output is a ``text/markdown`` MyST ``{table}`` block around a pipe table (rendered with
+``nb_render_markdown_format: myst``): Sphinx numbers it "Table N", ``{numref}`tab-headline```
+refers to it, and the LaTeX builder typesets it as a table. Headers are words with units;
+each column has its own format (the thesis's precision); booleans, index columns and
+internal keys never reach the page; a missing value shows as an en dash, a value the
+chapter's question does not define as "not defined". Wide tables scroll inside their own
+box (the ``table-wide`` class) instead of running under the sidebar.
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["Column", "table", "table_markdown", "format_value", "MISSING"]
+
+#: Shown for a missing value.
+MISSING = "–"
+
+
+@dataclass(frozen=True)
+class Column:
+    """One column of a book table: the frame's column, its header (words, unit in
+    parentheses) and its format spec (``".2f"``, ``"+.1f"``, ``".3g"``, ``"d"``, ``""`` for
+    text) or a function of the value returning the cell text."""
+
+    key: str
+    header: str
+    format: str | Callable[[object], str] = ""
+
+
+def format_value(value, spec: str | Callable[[object], str] = "") -> str:
+    """One cell's text: ``spec`` applied to numbers, text as it is, booleans refused."""
+    if callable(spec):
+        return spec(value)
+    if value is None:
+        return MISSING
+    if isinstance(value, (bool, np.bool_)):
+        raise TypeError("a book table shows no booleans: map them to words first")
+    if isinstance(value, str):
+        return value.replace("|", "\\|")
+    if isinstance(value, (float, np.floating)):
+        if not math.isfinite(value):
+            return MISSING
+        text = format(float(value), spec) if spec else f"{float(value):g}"
+        if _reads_as_zero(text):  # "-0.0" reads as a sign error
+            text = text.lstrip("+-")
+        return "−" + text[1:] if text.startswith("-") else text
+    if isinstance(value, (int, np.integer)):
+        return format(int(value), spec if spec else "d")
+    return str(value)
+
+
+def table_markdown(frame, caption: str, name: str, columns: Sequence[Column],
+                   wide: bool = False, align: Sequence[str] | None = None) -> str:
+    """The MyST markdown of a numbered table (see the module docstring)."""
+    missing = [c.key for c in columns if c.key not in frame.columns]
+    if missing:
+        raise KeyError(f"table {name!r}: columns {missing} are not in the frame "
+                       f"(it has {list(frame.columns)})")
+    headers = [c.header for c in columns]
+    rows = [[format_value(row[c.key], c.format) for c in columns]
+            for _, row in frame.iterrows()]
+    if align is None:
+        align = ["left" if all(_is_text(r[i]) for r in rows) else "right" for i in range(len(columns))]
+    rule = {"left": ":---", "right": "---:", "center": ":---:"}
+    lines = ["| " + " | ".join(headers) + " |",
+             "| " + " | ".join(rule[a] for a in align) + " |"]
+    lines += ["| " + " | ".join(r) + " |" for r in rows]
+    classes = "table-wide" if wide else "table-book"
+    return "\n".join([f":::{{table}} {caption}", f":name: {name}", f":class: {classes}", "",
+                      *lines, ":::", ""])
+
+
+def _reads_as_zero(text: str) -> bool:
+    digits = text.lstrip("+-").rstrip("%").strip()
+    try:
+        return float(digits) == 0.0
+    except ValueError:
+        return False
+
+
+def _is_text(cell: str) -> bool:
+    stripped = cell.replace("−", "-").replace("+", "").replace("%", "").replace(",", "").strip()
+    if stripped in (MISSING, "not defined", ""):
+        return True
+    try:
+        float(stripped)
+        return False
+    except ValueError:
+        return True
+
+
+def table(frame, caption: str, name: str, columns: Sequence[Column], wide: bool = False,
+          align: Sequence[str] | None = None):
+    """A numbered book table as a displayable ``text/markdown`` object."""
+    from IPython.display import Markdown
+
+    return Markdown(table_markdown(frame, caption, name, columns, wide=wide, align=align))
+
+
+def styled_table(frame, precision: int = 3, columns: dict | None = None, formatter=None,
+                 wide=(), na_rep: str = "-"):
+    """Transitional: a pandas Styler of ``frame`` (to be replaced by :func:`table`)."""
+    if columns is not None:
+        frame = frame[list(columns)].rename(columns=columns)
+    frame = frame.apply(lambda c: c.map({True: "yes", False: "no"}) if c.dtype == bool else c)
+    style = frame.style.format(formatter, precision=precision, na_rep=na_rep)
+    if wide:
+        style = style.set_properties(subset=list(wide), **{"min-width": "16em", "text-align": "left"})
+    return style.hide(axis="index")
