@@ -66,6 +66,29 @@ def configuration_angles(configuration) -> dict[str, float]:
     return dict(table[int(configuration)])
 
 
+def check_configurations(configurations=None) -> tuple[int, ...]:
+    """Configuration numbers of Table 2.1 (``data/configurations.csv``), checked.
+
+    ``None`` gives all of them; one number or a sequence of numbers is checked against
+    the table (a clear :class:`DesignError` naming the allowed numbers otherwise).
+    """
+    allowed = configuration_numbers()
+    if configurations is None:
+        return allowed
+    if isinstance(configurations, (int, np.integer)) and not isinstance(configurations, bool):
+        configurations = (configurations,)
+    if isinstance(configurations, str):
+        raise DesignError(f"configurations {configurations!r} is text: give one or more of "
+                          f"Table 2.1's numbers {list(allowed)}")
+    configurations = tuple(configurations)
+    if not configurations:
+        raise DesignError(f"configurations is empty: give one or more of Table 2.1's numbers {list(allowed)}")
+    for c in configurations:
+        if isinstance(c, bool) or not isinstance(c, (int, np.integer)) or int(c) not in allowed:
+            raise DesignError(f"configuration {c!r} is not one of {list(allowed)} (Table 2.1)")
+    return tuple(int(c) for c in configurations)
+
+
 @dataclass(frozen=True)
 class StandMatrices:
     """The linear model of one design in one configuration (SI units).

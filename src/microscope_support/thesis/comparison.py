@@ -23,11 +23,12 @@ def headline_table(design: Design, configurations=(1, 4)) -> pd.DataFrame:
     source. ``key`` is a short identifier for glueing, e.g. ``f1_config4``.
     """
     table = data_files.read_table("table_4_12_initial_performance").set_index("configuration")
+    settling = thesis_settling_times(table)
     rows = []
     for c in configurations:
         r = evaluate(design, c)
         f_t, z_t = table.loc[c, "first_frequency_hz"], table.loc[c, "damping_ratio_pct"]
-        ts_t = metrics.settling_time(2 * math.pi * f_t, z_t / 100)
+        ts_t = settling.loc[c, "settling_time_s"]
 
         def add(key, quantity, unit, thesis, model, relative=True, source="Table 4.12"):
             diff = (model / thesis - 1) * 100 if relative else model - thesis
@@ -50,15 +51,25 @@ def headline_table(design: Design, configurations=(1, 4)) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def mean_settling_time(design: Design, configurations=(1, 2, 3, 4, 5, 6)) -> float:
-    """Mean 2 % settling time [s] over configurations (the average of section 4.4)."""
-    return sum(evaluate(design, c).settling_time_s for c in configurations) / len(configurations)
+def thesis_settling_times(table="table_4_12_initial_performance", frequency: str = "first_frequency_hz",
+                          damping: str = "damping_ratio_pct") -> pd.DataFrame:
+    """Eq. 1.4.1 applied to a thesis table of first frequencies [Hz] and damping ratios [%]
+    (a ``data/thesis`` table name such as ``table_4_12_initial_performance`` or
+    ``table_4_14_improved_performance``, or a frame with a ``configuration`` column or
+    index): the one implementation of the thesis's own settling times. Indexed by
+    configuration; columns first_frequency_hz, damping_ratio_pct, settling_time_s."""
+    frame = data_files.read_table(table) if isinstance(table, str) else table
+    if "configuration" in frame.columns:
+        frame = frame.set_index("configuration")
+    out = pd.DataFrame({"first_frequency_hz": frame[frequency].astype(float),
+                        "damping_ratio_pct": frame[damping].astype(float)})
+    out["settling_time_s"] = [metrics.settling_time(2 * math.pi * f, z / 100)
+                              for f, z in zip(out["first_frequency_hz"], out["damping_ratio_pct"])]
+    return out
 
 
-def thesis_mean_settling_time(table: str = "table_4_12_initial_performance") -> float:
+def thesis_mean_settling_time(table="table_4_12_initial_performance", **columns) -> float:
     """The thesis's mean settling time recomputed with eq. 1.4.1 from a table of first
-    frequencies and damping ratios (Table 4.12: 6.42 s printed; Table 4.14: 5.29 s)."""
-    t = data_files.read_table(table)
-    times = [metrics.settling_time(2 * math.pi * f, z / 100)
-             for f, z in zip(t["first_frequency_hz"], t["damping_ratio_pct"])]
-    return sum(times) / len(times)
+    frequencies and damping ratios (Table 4.12: 6.42 s printed; Table 4.14: 5.29 s); see
+    :func:`thesis_settling_times` for ``table`` and ``columns``."""
+    return float(thesis_settling_times(table, **columns)["settling_time_s"].mean())

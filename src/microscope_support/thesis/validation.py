@@ -41,6 +41,8 @@ from microscope_support.signals import laser as measurement
 from microscope_support.dynamics import metrics
 from microscope_support.design import Design
 from microscope_support.dynamics.evaluation import evaluate
+from microscope_support.dynamics.performance import mean_settling_time_s
+from microscope_support.model.matrices import check_configurations
 from microscope_support.model.loads import StepLoad
 from microscope_support.model.naming import AXES, JOINTS, POINTS
 
@@ -78,11 +80,7 @@ def _check_positive(name: str, value: float) -> float:
 
 
 def _check_configuration(configuration: int) -> int:
-    if isinstance(configuration, bool) or int(configuration) != configuration \
-            or not 1 <= configuration <= 6:
-        raise ValueError(f"configuration must be an integer in 1..6 (Table 2.1), "
-                         f"got {configuration!r}")
-    return int(configuration)
+    return check_configurations(configuration)[0]
 
 
 # --------------------------------------------------------------------------------------
@@ -388,11 +386,11 @@ def damping_table(design: Design) -> pd.DataFrame:
     thesis_settling_time_s (eq. 1.4.1 on Table 4.12), model_settling_time_s.
     """
     thesis = data_files.read_table("table_4_12_initial_performance")
+    thesis_ts_table = comparison.thesis_settling_times(thesis)
     rows = []
     for row in thesis.itertuples():
         result = evaluate(design, int(row.configuration))
-        thesis_ts = metrics.settling_time(2 * math.pi * row.first_frequency_hz,
-                                                     row.damping_ratio_pct / 100)
+        thesis_ts = thesis_ts_table.loc[int(row.configuration), "settling_time_s"]
         rows.append({"configuration": int(row.configuration),
                      "thesis_damping_pct": float(row.damping_ratio_pct),
                      "model_damping_pct": result.first_damping_ratio * 100,
@@ -409,7 +407,7 @@ def dynamic_summary(design: Design) -> dict[str, float]:
     Keys: measured/thesis-model/model damping min and max [%], measured and thesis
     settling time [s], thesis_settling_recomputed_s (eq. 1.4.1 on Table 4.12,
     :func:`comparison.thesis_mean_settling_time`), model_settling_time_s (mean over the six
-    configurations, :func:`comparison.mean_settling_time`).
+    configurations, :func:`~microscope_support.dynamics.performance.mean_settling_time_s`).
     """
     damping = damping_table(design)
     return {
@@ -428,7 +426,7 @@ def dynamic_summary(design: Design) -> dict[str, float]:
         "measured_settling_time_s": data_files.scalar("measured_settling_time_s"),
         "thesis_settling_time_s": data_files.scalar("model_settling_time_s"),
         "thesis_settling_recomputed_s": comparison.thesis_mean_settling_time(),
-        "model_settling_time_s": float(comparison.mean_settling_time(design)),
+        "model_settling_time_s": mean_settling_time_s(design),
     }
 
 
