@@ -7,18 +7,16 @@ build, smoke and browser tests all read that one build.
 
 from __future__ import annotations
 
-import ast
 import json
-import re
 import subprocess
 import sys
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import nbformat
 import yaml
 
+from microscope_support.book import results
 from tests.notebook_cases import NOTEBOOK_CASES, Glued
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
@@ -105,39 +103,10 @@ def toc_notebook_stems() -> list[str]:
     return [Path(f).name for f in toc_files() if f.startswith("notebooks/")]
 
 
-_NUMPY_SCALAR = re.compile(r"np\.(?:float|int|uint|bool_?)\w*\(([^()]*)\)")
-
-
-def _parse_text(text: str) -> Any:
-    try:
-        return ast.literal_eval(_NUMPY_SCALAR.sub(r"\1", text))
-    except (ValueError, SyntaxError):
-        return None
-
-
 def read_glued_values(path: Path) -> dict[str, Any]:
-    """Values glued with ``myst_nb.glue`` in the executed notebook at ``path``.
-
-    A value whose only output is ``text/plain`` holding a Python literal is returned parsed
-    (numbers, strings, lists, dicts; ``np.float64(1.5)`` reads as 1.5); anything else
-    (figures, tables) as :class:`notebook_cases.Glued`.
-    """
-    notebook = nbformat.read(path, as_version=4)
-    values: dict[str, Any] = {}
-    for cell in notebook.cells:
-        for output in cell.get("outputs", []):
-            scrap = output.get("metadata", {}).get("scrapbook", {})
-            name = scrap.get("name")
-            if name is None:
-                continue
-            # glue(..., display=False) stores the bundle under "application/papermill.record/<mime>"
-            prefix = scrap.get("mime_prefix", "")
-            data = {mime[len(prefix):] if prefix and mime.startswith(prefix) else mime: value
-                    for mime, value in output.get("data", {}).items()}
-            text = data.get("text/plain")
-            parsed = _parse_text(text) if isinstance(text, str) and set(data) == {"text/plain"} else None
-            if parsed is not None:
-                values[name] = parsed
-            else:
-                values[name] = Glued(name, tuple(sorted(data)), text)
-    return values
+    """Values glued in the executed notebook at ``path``: the package's reader
+    (:func:`microscope_support.book.results.read_glued_values`), with figures and tables as
+    :class:`notebook_cases.Glued` (the type the chapter checks expect)."""
+    values = results.read_glued_values(path)
+    return {name: Glued(value.name, value.mime_types, value.text) if isinstance(value, results.Glued) and Glued is not results.Glued else value
+            for name, value in values.items()}

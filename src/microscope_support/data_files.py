@@ -1,12 +1,19 @@
-"""Loader for the CSV files in the repository's ``data/`` folder.
+"""Loader for the CSV files of the package's data folder.
 
-``data/design_variables.csv`` holds Table 2.2 of the thesis (SI units) with the study and
-practical ranges of chapter 4; ``data/configurations.csv`` holds Table 2.1;
-``data/thesis/<name>.csv`` hold the thesis's own results (tables, listings and
+``design_variables.csv`` holds Table 2.2 of the thesis (SI units) with the study and
+practical ranges of chapter 4; ``configurations.csv`` holds Table 2.1;
+``thesis/<name>.csv`` hold the thesis's own results (tables, listings and
 ``scalar_results.csv``) that the book compares against. See ``data/README.md`` for the schema.
 
-The data folder is ``<repo>/data`` found relative to this file; set the environment variable
-``MICROSCOPE_SUPPORT_DATA`` to use another folder (read at every call).
+Where the data folder is (read at every call, first match wins):
+
+1. ``$MICROSCOPE_SUPPORT_DATA``, if set and non-empty (another folder with the same files);
+2. the data installed with the package (``microscope_support/data`` inside an installed
+   wheel, read through :mod:`importlib.resources`);
+3. the repository's top-level ``data/`` folder (a checkout, or an editable install).
+
+In the repository the data stay in the top-level ``data/`` folder; ``pyproject.toml`` maps
+that folder into the wheel as the package data ``microscope_support/data``.
 """
 
 from __future__ import annotations
@@ -14,6 +21,7 @@ from __future__ import annotations
 import difflib
 import os
 import re
+from importlib import resources
 from pathlib import Path
 
 import pandas as pd
@@ -21,10 +29,39 @@ import pandas as pd
 DATA_ENV_VAR = "MICROSCOPE_SUPPORT_DATA"
 """Name of the environment variable that overrides the data folder."""
 
-DEFAULT_DATA_DIR = Path(__file__).resolve().parents[2] / "data"
+CHECKOUT_DATA_DIR = Path(__file__).resolve().parents[2] / "data"
 """The repository's ``data/`` folder (``src/microscope_support/../../data``)."""
 
-_TIED_PATTERN = re.compile(r"tied_to=([^;\s]+)")
+#: A file every data folder holds (used to recognise one).
+_MARKER = "design_variables.csv"
+
+
+def installed_data_dir() -> Path | None:
+    """The data folder installed inside the package (a wheel install), or None.
+
+    Read through :func:`importlib.resources.files`; a wheel installs the package as plain
+    files, so the folder is a real directory on disk.
+    """
+    try:
+        folder = resources.files("microscope_support").joinpath("data")
+    except (ModuleNotFoundError, TypeError):  # pragma: no cover - the package is always importable here
+        return None
+    if not folder.is_dir() or not folder.joinpath(_MARKER).is_file():
+        return None
+    return Path(str(folder))
+
+
+def default_data_dir() -> Path:
+    """The data folder used when ``$MICROSCOPE_SUPPORT_DATA`` is not set.
+
+    The package's installed data if present, else the checkout's ``data/`` folder.
+    """
+    installed = installed_data_dir()
+    return installed if installed is not None else CHECKOUT_DATA_DIR
+
+
+DEFAULT_DATA_DIR = default_data_dir()
+"""The data folder of this installation when no override is set (see :func:`default_data_dir`)."""
 
 
 def data_dir() -> Path:
@@ -34,7 +71,7 @@ def data_dir() -> Path:
     -------
     pathlib.Path
         ``$MICROSCOPE_SUPPORT_DATA`` if that variable is set and non-empty, else
-        :data:`DEFAULT_DATA_DIR`.
+        :func:`default_data_dir` (the installed package data, or the checkout's ``data/``).
 
     Raises
     ------
@@ -42,15 +79,20 @@ def data_dir() -> Path:
         If the folder does not exist.
     """
     override = os.environ.get(DATA_ENV_VAR, "")
-    folder = Path(override).expanduser().resolve() if override else DEFAULT_DATA_DIR
+    folder = Path(override).expanduser().resolve() if override else default_data_dir()
     if not folder.is_dir():
         source = f"${DATA_ENV_VAR}" if override else "the default location"
-        raise FileNotFoundError(f"data folder {folder} (from {source}) does not exist")
+        hint = ("" if override else
+                "; the package was installed without its data: reinstall it from a wheel built "
+                f"by `pip wheel .`, or set ${DATA_ENV_VAR} to a copy of the repository's data/ folder")
+        raise FileNotFoundError(f"data folder {folder} (from {source}) does not exist{hint}")
     return folder
 
 
 DATA_DIR = DEFAULT_DATA_DIR
 """The default data folder; functions call :func:`data_dir` so the override is honoured."""
+
+_TIED_PATTERN = re.compile(r"tied_to=([^;\s]+)")
 
 
 def _read_csv(path: Path) -> pd.DataFrame:

@@ -17,9 +17,13 @@ from __future__ import annotations
 
 import difflib
 import math
+import numbers
+import sys
+import warnings
 from collections.abc import Mapping
 from functools import lru_cache
 
+import numpy as np
 import pandas as pd
 
 from microscope_support import data_files
@@ -35,6 +39,15 @@ _MODEL_VARIABLES = ("mic_offset", "mic_inertia_ratio_x", "mic_inertia_ratio_z")
 
 class DesignError(ValueError):
     """A design variable is unknown, missing or outside its allowed range."""
+
+
+class PracticalRangeWarning(UserWarning):
+    """A design variable was set outside its practical range (thesis section 4.3).
+
+    The model still evaluates such a design (the value is inside its allowed range); the
+    warning says that the thesis would not build it. Silence it with
+    ``warnings.simplefilter("ignore", PracticalRangeWarning)``.
+    """
 
 
 @lru_cache(maxsize=1)
@@ -79,11 +92,54 @@ def allowed_range(name: str) -> tuple[float, float, bool, bool, str]:
     return -math.inf, math.inf, False, False, f"{name} finite"
 
 
+def practical_range(name: str) -> tuple[float, float] | None:
+    """The practical range (low, high) of a variable (thesis section 4.3), or None if the
+    thesis gives none (``practical_min/max`` of ``data/design_variables.csv``)."""
+    if name not in variable_table().index:
+        if name in _MODEL_VARIABLES:
+            return None
+        raise _unknown(name)
+    row = variable_table().loc[name]
+    low, high = row["practical_min"], row["practical_max"]
+    if pd.isna(low) or pd.isna(high):
+        return None
+    return float(low), float(high)
+
+
+def practical_range_message(name: str, value: float) -> str | None:
+    """Why ``value`` is outside the practical range of ``name`` (None if inside or no range)."""
+    bounds = practical_range(name)
+    if bounds is None:
+        return None
+    low, high = bounds
+    tolerance = 1e-9 * max(abs(low), abs(high), 1e-300)
+    if low - tolerance <= value <= high + tolerance:
+        return None
+    unit = variable_table().loc[name, "unit"]
+    unit = "" if unit == "1" else f" {unit}"
+    span = f"{low:.6g}{unit}" if low == high else f"{low:.6g}..{high:.6g}{unit}"
+    side = "above" if value > high else "below"
+    fixed = " (the thesis keeps it at its initial value)" if low == high else ""
+    return (f"{name} = {value:.6g}{unit} is {side} its practical range {span}{fixed}, "
+            f"thesis section 4.3 / data/design_variables.csv; the model evaluates it, but the "
+            f"thesis would not build it")
+
+
 def _check_value(name: str, value) -> float:
-    try:
+    if isinstance(value, (bool, np.bool_)):
+        raise DesignError(f"design variable {name!r} must be a number, got the boolean {value!r} "
+                          f"(booleans are not taken as 0/1)")
+    if isinstance(value, str):
+        text = value.strip().replace("_", "")
+        try:
+            value = float(text)
+        except ValueError:
+            raise DesignError(f"design variable {name!r} must be a number, got the text {value!r}") from None
+    elif isinstance(value, numbers.Real):
         value = float(value)
-    except (TypeError, ValueError):
-        raise DesignError(f"design variable {name!r} must be a number, got {value!r}") from None
+    else:
+        raise DesignError(f"design variable {name!r} must be a number, got {value!r} "
+                          f"({type(value).__name__})")
     lo, hi, low_open, high_open, text = allowed_range(name)
     if not math.isfinite(value):
         raise DesignError(f"design variable {name!r} = {value} is not finite; allowed: {text}")
@@ -104,7 +160,13 @@ class Design(Mapping):
     """A validated, immutable set of design variables (SI units).
 
     Use :func:`load_design` to get the thesis's initial design and :meth:`with_values`
-    to derive new ones.
+    to derive new ones; :func:`variables` lists every name with its unit, allowed range
+    and practical range.
+
+    A value may be given as a number or as a string holding one (``"1.1e5"``, as a YAML
+    file or the command line gives it); booleans are refused. A value outside the allowed
+    range raises :class:`DesignError`; a value inside it but outside the practical range of
+    thesis section 4.3 gives a :class:`PracticalRangeWarning` from :meth:`with_values`.
     """
 
     __slots__ = ("_values", "reading", "_vector_cache")
@@ -168,11 +230,24 @@ class Design(Mapping):
         ``design.with_values({"3-Iyy": 2.5}, TAy=1.1e5)``.
         """
         new = dict(self._values)
-        for name, value in {**(values or {}), **overrides}.items():
+        changes = {**(values or {}), **overrides}
+        for name, value in changes.items():
             if name not in new:
                 raise _unknown(name)
             new[name] = value
-        return Design(new, self.reading)
+        design = Design(new, self.reading)
+        if _called_from_outside():
+            messages = design.practical_range_problems(list(changes))
+            if messages:
+                warnings.warn("; ".join(messages), PracticalRangeWarning, stacklevel=2)
+        return design
+
+    def practical_range_problems(self, names=None) -> list[str]:
+        """One message per variable (of ``names``, default all) outside its practical range
+        (thesis section 4.3), naming the value and the range; empty if none."""
+        names = list(self._values) if names is None else names
+        found = [practical_range_message(name, self[name]) for name in names]
+        return [message for message in found if message is not None]
 
     def as_series(self) -> pd.Series:
         """The values as a pandas Series indexed by name."""
@@ -182,6 +257,57 @@ class Design(Mapping):
         """Variables that differ from the initial design of the same reading: name -> (initial, now)."""
         base = _initial(self.reading)
         return {k: (base[k], v) for k, v in self._values.items() if v != base[k]}
+
+
+def _called_from_outside() -> bool:
+    """Whether the caller of ``with_values`` is user code (not this package's own studies,
+    which sweep beyond the practical ranges on purpose)."""
+    caller = sys._getframe(2).f_globals.get("__name__", "")
+    return not (caller == "microscope_support" or caller.startswith("microscope_support."))
+
+
+def variables(group: str | None = None) -> pd.DataFrame:
+    """Every design variable with its unit, thesis value, allowed range and ranges of chapter 4.
+
+    Parameters
+    ----------
+    group : str, optional
+        Keep one group: stiffness, damping, mass, length, force, inertia, angle,
+        centre_of_mass, geometry (``data/design_variables.csv``), or ``model`` for the
+        model-reading parameters (``data/model_readings.csv``).
+
+    Returns
+    -------
+    pandas.DataFrame
+        Indexed by name; columns ``value`` (literal reading, SI), ``unit``, ``group``,
+        ``description``, ``allowed`` (what :class:`Design` accepts), ``study_min``,
+        ``study_max`` (chapter 4's one-at-a-time range), ``practical_min``,
+        ``practical_max`` (section 4.3; NaN where the thesis gives none).
+    """
+    table = variable_table()
+    frame = table[["value", "unit", "group", "description", "study_min", "study_max",
+                   "practical_min", "practical_max"]].copy()
+    frame["value"] = [_initial("literal")[name] for name in frame.index]
+    model = pd.DataFrame(
+        {"value": [_initial("literal")[name] for name in _MODEL_VARIABLES],
+         "unit": ["m", "1", "1"], "group": "model",
+         "description": ["offset of the microscope's centre of mass below point D (model reading)",
+                         "microscope inertia about x as a multiple of Imic (model reading)",
+                         "microscope inertia about z as a multiple of Imic (model reading)"]},
+        index=pd.Index(_MODEL_VARIABLES, name="name"))
+    frame = pd.concat([frame, model])
+    frame.index.name = "name"
+    frame.insert(4, "allowed", [allowed_range(name)[4] for name in frame.index])
+    frame = frame[["value", "unit", "group", "description", "allowed", "study_min", "study_max",
+                   "practical_min", "practical_max"]]
+    if group is not None:
+        groups = sorted(set(frame["group"]))
+        if group not in groups:
+            close = difflib.get_close_matches(group, groups, n=2, cutoff=0.5)
+            hint = f"; did you mean {', '.join(map(repr, close))}?" if close else ""
+            raise DesignError(f"group {group!r} is not one of {groups}{hint}")
+        frame = frame[frame["group"] == group]
+    return frame
 
 
 @lru_cache(maxsize=None)

@@ -118,6 +118,9 @@ class BuildParameters:
         Notebook stem -> {parameter name -> :class:`NotebookParameter`}.
     params_file : Path, optional
         The PARAMS file these came from.
+    design_warnings : list of str
+        Design variables outside their practical range (thesis section 4.3): the build
+        goes on, and the build-parameters page lists them.
     """
 
     design_overrides: dict[str, Any] = field(default_factory=dict)
@@ -126,6 +129,7 @@ class BuildParameters:
     sources: dict[str, dict[str, str]] = field(default_factory=dict)
     declarations: dict[str, dict[str, NotebookParameter]] = field(default_factory=dict)
     params_file: Path | None = None
+    design_warnings: list[str] = field(default_factory=list)
 
     def overrides(self, stem: str) -> dict[str, Any]:
         """Parameters of notebook ``stem`` that differ from its defaults (what papermill injects)."""
@@ -384,13 +388,30 @@ def _check_scalar(parameter: NotebookParameter, value: Any, where: str, allowed:
     return checked, []
 
 
+def _design_number(value: Any) -> float | None:
+    """``value`` as a design value: a number, or a string holding one (as
+    :class:`~microscope_support.Design` takes it); None for anything else (booleans too)."""
+    if isinstance(value, bool):
+        return None
+    if _is_number(value):
+        return float(value)
+    if isinstance(value, str):
+        try:
+            return float(value.strip().replace("_", ""))
+        except ValueError:
+            return None
+    return None
+
+
 def validate_design_overrides(
     design: Any, load_design: Callable[[], Any] | None = None, where: str = "design"
 ) -> tuple[dict[str, Any], list[str]]:
     """Check design variable overrides with the design model before any notebook runs.
 
     Each variable is applied alone with ``load_design().with_values(name=value)`` (so that
-    every bad variable is reported), then all together.
+    every bad variable is reported), then all together. A value may be a number or a
+    string holding one (``"1.1e5"``), exactly as :meth:`Design.with_values` takes it; it is
+    returned as a float. Booleans are refused.
 
     Parameters
     ----------
@@ -404,7 +425,7 @@ def validate_design_overrides(
     Returns
     -------
     overrides : dict
-        The overrides (empty if none).
+        The overrides (empty if none), values as floats.
     errors : list of str
         One message per problem, naming the variable, the value and the allowed range
         (as worded by the design model's ValueError/KeyError).
@@ -422,23 +443,137 @@ def validate_design_overrides(
             return dict(design), [f"{where}: cannot check the design overrides: microscope_support is not importable ({error})"]
     errors = []
     base = load_design()
+    checked: dict[str, Any] = {}
     for name, value in design.items():
         if not isinstance(name, str):
             errors.append(f"{where}: design variable name {name!r} is not a string")
             continue
-        if not _is_number(value):
-            errors.append(f"{where}.{name} = {value!r}: wrong type ({_value_type(value)}); allowed: a number")
+        number = _design_number(value)
+        if number is None:
+            errors.append(f"{where}.{name} = {value!r}: wrong type ({_value_type(value)}); allowed: a number"
+                          + (" (booleans are not taken as 0/1)" if isinstance(value, bool) else ""))
             continue
         try:
-            base.with_values(**{name: value})
+            base.with_values(**{name: number})
         except (ValueError, KeyError, TypeError) as error:
             errors.append(f"{where}.{name} = {value!r}: {_error_text(error)}")
+            continue
+        checked[name] = number
     if not errors:
         try:
-            base.with_values(**design)
+            base.with_values(**checked)
         except (ValueError, KeyError, TypeError) as error:
             errors.append(f"{where} (all overrides together) = {design!r}: {_error_text(error)}")
-    return dict(design), errors
+    return (checked if not errors else dict(design)), errors
+
+
+#: The small-rotation limit of the linear model [rad]: the joint rotations of the static
+#: deflection must stay below it (sin(q) = q within 0.17 %, cos(q) = 1 within 0.5 %).
+LINEAR_ROTATION_LIMIT_RAD = 0.1
+
+_GROUP_CAUSES = {
+    "mass matrix": ("mass", "inertia", "length", "centre_of_mass", "angle", "geometry", "model"),
+    "modes": ("stiffness", "damping", "mass", "inertia", "length", "centre_of_mass", "model"),
+    "static": ("stiffness", "force", "mass", "length", "centre_of_mass", "model"),
+}
+
+
+def _changed_variables(design: Any, cause: str) -> str:
+    """The variables of ``design`` changed from the thesis design that can cause ``cause``."""
+    from microscope_support.design import variables
+
+    groups = variables()["group"]
+    names = [name for name in design.changes() if groups.get(name) in _GROUP_CAUSES[cause]]
+    if not names:
+        return "with the thesis's values of these variables"
+    return "the changed variable(s) " + ", ".join(f"{name} = {design[name]:.6g}" for name in names)
+
+
+def design_problems(design: Any, configurations: tuple[int, ...] | None = None) -> list[str]:
+    """Why the book cannot analyse ``design`` (empty if it can).
+
+    The design check that the PARAMS validation runs before any chapter (issue 13). For
+    every configuration of Table 2.1 it refuses, in the engineer's terms and naming the
+    variables involved:
+
+    - a mass matrix that is not positive definite (no model of motion exists);
+    - a design whose every mode is overdamped (eq. 1.4.1 has no first mode);
+    - a static deflection beyond the linear range of the model: a joint rotation above
+      :data:`LINEAR_ROTATION_LIMIT_RAD` under the held force;
+    - a 2 % settling time beyond the simulated window (the 20 s of section 2.1.7 after
+      the release at 5.01 s), where S and the release response would be cut off.
+
+    Parameters
+    ----------
+    design : Design
+        The design to check (e.g. ``load_design().with_values(**overrides)``).
+    configurations : tuple of int, optional
+        Default: every configuration of Table 2.1.
+
+    Returns
+    -------
+    list of str
+        One message per problem and configuration.
+    """
+    import numpy as np
+
+    from microscope_support import DesignError, configuration_numbers, evaluate
+    from microscope_support.model.matrices import stand_matrices
+
+    from microscope_support.model.naming import COORDINATES
+
+    found: dict[str, list[tuple[int, float, str]]] = {}  # kind -> (configuration, size, detail)
+    causes = {"mass matrix": "mass matrix", "overdamped": "modes", "static": "static", "settling": "modes"}
+    for configuration in configurations or configuration_numbers():
+        matrices = stand_matrices(design, configuration)
+        mass = np.asarray(matrices.mass, dtype=float)
+        try:
+            np.linalg.cholesky(mass)
+        except np.linalg.LinAlgError:
+            smallest = float(np.linalg.eigvalsh((mass + mass.T) / 2).min())
+            found.setdefault("mass matrix", []).append((configuration, -smallest, f"smallest eigenvalue {smallest:.3g}"))
+            continue
+        try:
+            result = evaluate(design, configuration)
+        except (DesignError, ValueError, np.linalg.LinAlgError) as error:
+            found.setdefault("overdamped", []).append((configuration, 0.0, str(error)))
+            continue
+        rotation = np.abs(np.asarray(result._static_q, dtype=float))
+        if rotation.max() > LINEAR_ROTATION_LIMIT_RAD:
+            joint = COORDINATES[int(rotation.argmax())]
+            found.setdefault("static", []).append((
+                configuration, float(rotation.max()),
+                f"{abs(result.static_deflection_mm):.4g} mm, a rotation of {rotation.max():.3g} rad "
+                f"at joint {joint[0]} about {joint[1]}"))
+        breaks, _ = result.load.segments()
+        window = result.t_end_s - float(breaks[-1])
+        if not result.settling_time_s <= window:
+            found.setdefault("settling", []).append((
+                configuration, float(result.settling_time_s),
+                "the first mode is undamped and never settles" if math.isinf(result.settling_time_s)
+                else f"{result.settling_time_s:.4g} s against a window of {window:.4g} s"))
+
+    problems = []
+    for kind, entries in found.items():
+        numbers = ", ".join(str(entry[0]) for entry in entries)
+        where = f"configuration{'s' if len(entries) > 1 else ''} {numbers}"
+        worst = max(entries, key=lambda entry: entry[1])
+        example = f"(configuration {worst[0]}: {worst[2]})" if len(entries) > 1 else f"({worst[2]})"
+        because = _changed_variables(design, causes[kind])
+        if kind == "mass matrix":
+            text = (f"the mass matrix is not positive definite in {where} {example}: the stand has no "
+                    f"equation of motion; {because}")
+        elif kind == "overdamped":
+            text = f"every mode is overdamped in {where}, so eq. 1.4.1 has no first mode; {because}"
+        elif kind == "static":
+            text = (f"the static deflection under the held force is beyond the linear range of the model "
+                    f"(joint rotations up to {LINEAR_ROTATION_LIMIT_RAD} rad) in {where} {example}; {because}")
+        else:
+            text = (f"the 2 % settling time is beyond the simulated window after the release "
+                    f"(section 2.1.7) in {where} {example}, so S and the release response would be "
+                    f"cut off; {because}")
+        problems.append(text)
+    return problems
 
 
 def design_defaults(names: list[str], load_design: Callable[[], Any] | None = None) -> dict[str, Any]:
@@ -461,6 +596,14 @@ def _error_text(error: BaseException) -> str:
 
 
 _TOP_LEVEL_KEYS = ("design", "all", "notebooks")
+
+
+def _did_you_mean(name: str, known: list[str]) -> str:
+    """``"; did you mean 'x'?"`` for the names of ``known`` close to ``name`` ('' if none)."""
+    import difflib
+
+    close = difflib.get_close_matches(name, known, n=3, cutoff=0.6)
+    return f" (did you mean {' or '.join(repr(c) for c in close)}?)" if close else ""
 
 
 def resolve_build_parameters(
@@ -496,7 +639,8 @@ def resolve_build_parameters(
     errors: list[str] = []
     for key in document:
         if key not in _TOP_LEVEL_KEYS:
-            errors.append(f"unknown top-level key {key!r} = {document[key]!r}; allowed keys: {', '.join(_TOP_LEVEL_KEYS)}")
+            errors.append(f"unknown top-level key {key!r} = {document[key]!r}{_did_you_mean(str(key), list(_TOP_LEVEL_KEYS))}; "
+                          f"allowed keys: {', '.join(_TOP_LEVEL_KEYS)}")
     for stem, declared in declarations.items():
         if DESIGN_PARAMETER not in declared:
             errors.append(f"notebook {stem}: its parameters cell must declare '{DESIGN_PARAMETER} = {{}}'")
@@ -533,7 +677,8 @@ def resolve_build_parameters(
         having = [stem for stem, declared in declarations.items() if name in declared]
         if not having:
             known = sorted({n for declared in declarations.values() for n in declared} - {DESIGN_PARAMETER})
-            errors.append(f"{where} = {value!r}: unknown parameter, no notebook declares it; known parameters: {', '.join(known)}")
+            errors.append(f"{where} = {value!r}: unknown parameter, no notebook declares it{_did_you_mean(name, known)}; "
+                          f"known parameters: {', '.join(known)}")
         for stem in having:
             apply(stem, name, value, "all", f"{where} (in {stem})")
 
@@ -543,7 +688,8 @@ def resolve_build_parameters(
         per_notebook = {}
     for stem, values in per_notebook.items():
         if stem not in declarations:
-            errors.append(f"notebooks.{stem}: unknown notebook; notebooks of the book: {', '.join(declarations)}")
+            errors.append(f"notebooks.{stem}: unknown notebook{_did_you_mean(str(stem), list(declarations))}; "
+                          f"notebooks of the book: {', '.join(declarations)}")
             continue
         if not isinstance(values, dict):
             errors.append(f"notebooks.{stem} = {values!r}: must be a mapping of parameter name -> value")
@@ -554,10 +700,292 @@ def resolve_build_parameters(
                 errors.append(f"{where}: set design variables under 'design:', not per notebook")
             elif name not in declarations[stem]:
                 known = [n for n in declarations[stem] if n != DESIGN_PARAMETER]
-                errors.append(f"{where} = {value!r}: unknown parameter of {stem}; its parameters: {', '.join(known) or '(none)'}")
+                errors.append(f"{where} = {value!r}: unknown parameter of {stem}{_did_you_mean(name, known)}; "
+                              f"its parameters: {', '.join(known) or '(none)'}")
             else:
                 apply(stem, name, value, "notebooks", where)
+
+    if design_overrides and not design_errors and load_design is None:
+        readings = sorted({str(values.get("reading", "literal")) for values in result.notebooks.values()})
+        problems, warnings_found = check_design(design_overrides, readings)
+        errors += [f"design: {problem}" for problem in problems]
+        result.design_warnings = warnings_found
 
     if errors:
         raise BuildParameterError(errors)
     return result
+
+
+def check_design(overrides: Mapping[str, Any], readings: list[str] | tuple[str, ...] = ("literal",)) -> tuple[list[str], list[str]]:
+    """The design check of a build: (problems, warnings) of the design ``overrides``.
+
+    ``problems`` are :func:`design_problems` of ``load_design(reading).with_values(overrides)``
+    for every reading the chapters use (each message says which reading if they differ);
+    ``warnings`` the variables outside their practical range (thesis section 4.3).
+    """
+    from microscope_support import load_design
+    from microscope_support.design import READINGS
+
+    problems: list[str] = []
+    warnings_found: list[str] = []
+    for reading in readings:
+        if reading not in READINGS:
+            continue  # the reading parameter itself is checked as a choice
+        design = load_design(reading).with_values(**dict(overrides))
+        prefix = f"(reading {reading!r}) " if len(readings) > 1 else ""
+        problems += [prefix + problem for problem in design_problems(design) if prefix + problem not in problems]
+        for message in design.practical_range_problems(list(overrides)):
+            if message not in warnings_found:
+                warnings_found.append(message)
+    return problems, warnings_found
+
+
+# --------------------------------------------------------------------------------------
+# The same validation inside a chapter notebook (papermill -p / -y run on its own)
+# --------------------------------------------------------------------------------------
+
+#: Names papermill itself may inject (``papermill --inject-paths`` and friends).
+PAPERMILL_NAMES = ("PAPERMILL_INPUT_PATH", "PAPERMILL_OUTPUT_PATH")
+
+#: First line of the cell papermill injects (``# Parameters``).
+_INJECTED_MARKER = "# Parameters"
+
+
+class NotebookParameterError(BuildParameterError):
+    """Parameters given to one chapter notebook (papermill ``-p``/``-y``) do not fit its
+    ``parameters`` cell or the design model; ``messages`` lists every problem."""
+
+    def __init__(self, stem: str, messages: list[str]):
+        self.stem = stem
+        super().__init__(messages)
+
+    def __str__(self) -> str:
+        lines = "\n".join(f"  - {message}" for message in self.messages)
+        return f"bad parameters for chapter {self.stem}; nothing was computed:\n{lines}"
+
+
+def check_cell_source(stem: str) -> str:
+    """Source of the check cell of chapter ``stem`` (see :func:`insert_check_cell`)."""
+    return (
+        "from microscope_support.book.parameters import check_notebook_parameters\n"
+        f'check_notebook_parameters("{stem}", globals())'
+    )
+
+
+def _history_cells(namespace: Mapping[str, Any]) -> list[str]:
+    """The sources executed so far in the kernel (IPython's input history), oldest first."""
+    history = namespace.get("In") or namespace.get("_ih") or []
+    return [source for source in history if isinstance(source, str) and source.strip()]
+
+
+def chapter_notebook(stem: str) -> Path:
+    """The stored notebook of chapter ``stem``: ``notebooks/<stem>.ipynb`` of the checkout,
+    else the copy installed with the package (``microscope_support/notebooks``).
+
+    Raises
+    ------
+    ValueError
+        If no chapter ``stem`` exists (the message lists the chapters found).
+    """
+    from importlib import resources
+
+    folders = []
+    checkout = Path(__file__).resolve().parents[3] / "notebooks"
+    if checkout.is_dir():
+        folders.append(checkout)
+    try:
+        installed = resources.files("microscope_support").joinpath("notebooks")
+        if installed.is_dir():
+            folders.append(Path(str(installed)))
+    except (ModuleNotFoundError, TypeError):  # pragma: no cover
+        pass
+    for folder in folders:
+        if (folder / f"{stem}.ipynb").is_file():
+            return folder / f"{stem}.ipynb"
+    known = sorted({path.stem for folder in folders for path in folder.glob("ch*.ipynb")})
+    raise ValueError(f"chapter {stem!r} is not one of {known or '(no chapter notebooks found)'}"
+                     f"{_did_you_mean(stem, known)}")
+
+
+def _declaration_and_injected(stem: str, namespace: Mapping[str, Any]) -> tuple[dict[str, NotebookParameter], dict[str, Any]]:
+    """(declared parameters, {name: value} injected by papermill) of a running notebook."""
+    declared: dict[str, NotebookParameter] | None = None
+    injected_names: list[str] = []
+    for source in _history_cells(namespace):
+        if source.lstrip().startswith(_INJECTED_MARKER) and declared is not None:
+            try:
+                tree = ast.parse(source)
+            except SyntaxError:
+                continue
+            for node in tree.body:
+                if isinstance(node, ast.Assign):
+                    injected_names += [target.id for target in node.targets if isinstance(target, ast.Name)]
+        elif declared is None and "check_notebook_parameters" not in source:
+            try:
+                parsed = parse_parameters_source(source, where=f"chapter {stem}")
+            except ValueError:
+                continue
+            if DESIGN_PARAMETER in parsed:
+                declared = parsed
+        elif "check_notebook_parameters" in source:
+            break
+    if declared is None:  # not run in IPython (or history off): the stored notebook declares them
+        declared = read_notebook_parameters(chapter_notebook(stem))
+    injected = {name: namespace[name] for name in dict.fromkeys(injected_names) if name in namespace}
+    return declared, injected
+
+
+def _parse_string_value(parameter: NotebookParameter, value: Any) -> Any:
+    """A list/dict/bool/number given as a string (``-p configurations "[1, 4]"``) parsed as YAML,
+    if the declared type is not a string; the value itself otherwise."""
+    if not isinstance(value, str) or isinstance(parameter.default, str) or parameter.default is None:
+        return value
+    try:
+        parsed = yaml.load(value, Loader=_ParamsLoader)
+    except yaml.YAMLError:
+        return value
+    return parsed if _type_matches(parameter.default, parsed) else value
+
+
+def check_notebook_parameters(stem: str, namespace: dict[str, Any]) -> dict[str, Any]:
+    """Validate the parameters of a running chapter notebook, as the book build does.
+
+    Called in the cell right after papermill's injected cell::
+
+        from microscope_support.book.parameters import check_notebook_parameters
+        check_notebook_parameters("ch2_model", globals())
+
+    so that ``papermill notebooks/ch2_model.ipynb out.ipynb -p ...`` (or ``-y``) stops at
+    once, before any work, with the message the build would give. It checks:
+
+    - names: every name papermill injected must be declared in the chapter's
+      ``parameters`` cell (or be one of :data:`PAPERMILL_NAMES`); an unknown name is
+      named with the closest declared ones ("did you mean");
+    - values: type, range and choices of every parameter (:func:`check_parameter_value`);
+      a list, mapping, number or boolean given as a string (``-p configurations "[1, 4]"``)
+      is parsed as YAML first; an int where the default is a float becomes a float;
+    - ``design_overrides``: known names, numbers (or numeric strings) inside the allowed
+      ranges, and a design the book can analyse (:func:`design_problems`).
+
+    The checked values are written back into ``namespace``. Design overrides outside their
+    practical range give one :class:`~microscope_support.design.PracticalRangeWarning`
+    here; after the check the notebook silences that warning (the chapters' studies leave
+    the practical range on purpose; the build-parameters page lists the overrides outside it).
+
+    Parameters
+    ----------
+    stem : str
+        The chapter (``"ch2_model"``, ...).
+    namespace : dict
+        The notebook's ``globals()``.
+
+    Returns
+    -------
+    dict
+        The checked parameters, name -> value.
+
+    Raises
+    ------
+    NotebookParameterError
+        Listing every problem, each naming the parameter, the value and the allowed values.
+    """
+    import warnings
+
+    declared, injected = _declaration_and_injected(stem, namespace)
+    errors: list[str] = []
+    known = [name for name in declared if name != DESIGN_PARAMETER]
+    for name, value in injected.items():
+        if name not in declared and name not in PAPERMILL_NAMES:
+            errors.append(f"{name} = {value!r}: unknown parameter of {stem}{_did_you_mean(name, known + [DESIGN_PARAMETER])}; "
+                          f"its parameters: {', '.join(known) or '(none)'} and {DESIGN_PARAMETER}")
+    checked: dict[str, Any] = {}
+    for name, parameter in declared.items():
+        if name not in namespace:
+            errors.append(f"{name}: declared in the parameters cell of {stem} but not defined")
+            continue
+        value = namespace[name]
+        if name == DESIGN_PARAMETER:
+            value = _parse_string_value(parameter, value)
+            overrides, design_errors = validate_design_overrides(value, where=DESIGN_PARAMETER)
+            errors += design_errors
+            checked[name] = overrides if not design_errors else value
+            continue
+        value = _parse_string_value(parameter, value)
+        value, value_errors = check_parameter_value(parameter, value, name)
+        errors += value_errors
+        checked[name] = value
+    if not errors and checked.get(DESIGN_PARAMETER):
+        reading = checked.get("reading", "literal")
+        problems, practical = check_design(checked[DESIGN_PARAMETER], [str(reading)])
+        errors += [f"{DESIGN_PARAMETER}: {problem}" for problem in problems]
+        if practical and not errors:
+            from microscope_support.design import PracticalRangeWarning
+
+            warnings.warn("; ".join(practical), PracticalRangeWarning, stacklevel=2)
+    if errors:
+        raise NotebookParameterError(stem, errors)
+    namespace.update(checked)
+    # The chapters explore designs beyond the practical range on purpose (the studies of
+    # section 4.1): no warning in the book's pages; the reader's own overrides outside the
+    # range were warned about above and are listed on the build-parameters page.
+    from microscope_support.design import PracticalRangeWarning
+
+    warnings.filterwarnings("ignore", category=PracticalRangeWarning)
+    return checked
+
+
+def insert_check_cell(path: str | Path, stem: str | None = None) -> bool:
+    """Put the check cell (:func:`check_cell_source`) right after the ``parameters`` cell
+    of the notebook at ``path``, tagged ``remove-cell``; papermill injects its cell between
+    the two. Replaces an existing check cell. Returns whether the file changed.
+
+    Parameters
+    ----------
+    path : path
+        The notebook (edited in place with nbformat; nbformat 4.5 with cell ids).
+    stem : str, optional
+        The chapter name the cell passes; default the file stem.
+    """
+    path = Path(path)
+    stem = stem or path.stem
+    notebook = nbformat.read(path, as_version=4)
+    indices = [i for i, cell in enumerate(notebook.cells) if "parameters" in cell.get("metadata", {}).get("tags", [])]
+    if len(indices) != 1:
+        raise ValueError(f"{path}: needs exactly one code cell tagged 'parameters', found {len(indices)}")
+    source = check_cell_source(stem)
+    existing = [i for i, cell in enumerate(notebook.cells)
+                if cell.cell_type == "code" and "check_notebook_parameters(" in cell.source]
+    position = indices[0] + 1
+    if existing == [position] and notebook.cells[position].source == source \
+            and "remove-cell" in notebook.cells[position].metadata.get("tags", []):
+        return False
+    for index in reversed(existing):
+        del notebook.cells[index]
+    cell = nbformat.v4.new_code_cell(source, metadata={"tags": ["remove-cell"]})
+    notebook.cells.insert(position, cell)
+    notebook.nbformat, notebook.nbformat_minor = 4, max(5, notebook.get("nbformat_minor", 5))
+    nbformat.validate(notebook)
+    nbformat.write(notebook, path)
+    return True
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m microscope_support.book.parameters insert-check-cell NOTEBOOK...``"""
+    import argparse
+
+    parser = argparse.ArgumentParser(prog="python -m microscope_support.book.parameters",
+                                     description="Maintenance of the chapter notebooks' parameter checks.")
+    commands = parser.add_subparsers(dest="command", required=True)
+    insert = commands.add_parser("insert-check-cell", help="put check_notebook_parameters after the parameters cell")
+    insert.add_argument("notebooks", nargs="+", type=Path)
+    args = parser.parse_args(argv)
+    for path in args.notebooks:
+        changed = insert_check_cell(path)
+        print(f"{path}: {'check cell inserted' if changed else 'already has the check cell'}")
+    return 0
+
+
+if __name__ == "__main__":
+    import sys
+
+    sys.exit(main())

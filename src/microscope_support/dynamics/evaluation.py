@@ -21,6 +21,7 @@ from microscope_support.dynamics import metrics
 from microscope_support.design import Design, DesignError, load_design
 from microscope_support.model.loads import StepLoad, thesis_load
 from microscope_support.model.matrices import POINTS, StandMatrices, stand_matrices
+from microscope_support.model.naming import COORDINATES
 
 #: Velocity measures for S: the component along the force, or the speed (magnitude).
 VELOCITY_MEASURES = ("force_direction", "magnitude")
@@ -39,7 +40,46 @@ def _force_vector(design: Design, force_n) -> np.ndarray:
 
 
 class Result:
-    """Results of :func:`evaluate` (SI units unless the name says otherwise)."""
+    """Results of :func:`evaluate` for one design in one configuration.
+
+    SI units unless the name says otherwise. Axes are those of the thesis's Adams model:
+    x and z horizontal, **y vertical (up)**; the thesis's load "Fz" is therefore a
+    horizontal force (see README.md, "Axes").
+
+    Attributes
+    ----------
+    design : Design
+        The design evaluated.
+    configuration : int, mapping or None
+        As passed to :func:`evaluate` (1-6: Table 2.1).
+    frequencies_hz : (n,) ndarray
+        Undamped natural frequency [Hz] of every mode, ascending (overdamped modes included).
+    damping_ratios : (n,) ndarray
+        Damping ratio of the same modes (>= 1 for an overdamped mode).
+    first_mode : int
+        Index in ``frequencies_hz`` of the first underdamped mode, the one eq. 1.4.1 uses.
+    first_frequency_hz, first_damping_ratio : float
+        Frequency [Hz] and damping ratio of that mode (the thesis's f1 and zeta1).
+    static_deflection_mm : float
+        Static deflection [mm] of the microscope along the force, under ``force_n``.
+    settling_time_s : float
+        2 % settling time [s] of eq. 1.4.1 from the first underdamped mode.
+    objective_s_mm : float
+        The objective S of eq. 2.1.2 [mm] (computed on first use: the exact time response).
+    force_n : (3,) ndarray
+        Held force at the microscope (Fx, Fy, Fz) [N]; ``force_direction`` its unit vector.
+    eigenvalues : (2n,) ndarray
+        Eigenvalues of the state matrix [1/s].
+    matrices : StandMatrices
+        Mass, damping, stiffness matrices and the point Jacobians.
+    t_end_s, t_step_s : float
+        Simulated time and output step of S [s].
+
+    Tables: :attr:`modes` (every mode as Adams lists it), :attr:`static_deflections_mm`
+    (every point), :meth:`mode_shape_table` (mode shapes by coordinate),
+    :meth:`mode_displacements` (a mode by point and axis); :meth:`summary` and
+    :meth:`to_frame` give the headline numbers; :meth:`response` the time response.
+    """
 
     def __init__(self, design: Design, configuration, matrices: StandMatrices, force_n,
                  load: StepLoad, t_end_s: float, t_step_s: float, velocity_measure: str):
@@ -71,20 +111,26 @@ class Result:
         first = underdamped[0]
         #: Index of the first (lowest-frequency, underdamped) mode in frequencies_hz.
         self.first_mode = int(first)
-        #: 2 % settling time [s] of eq. 1.4.1 from the first mode.
-        self.settling_time_s = metrics.settling_time(2 * math.pi * f[first], z[first])
+        #: 2 % settling time [s] of eq. 1.4.1 from the first mode (inf for an undamped mode,
+        #: which never settles).
+        self.settling_time_s = (metrics.settling_time(2 * math.pi * f[first], z[first])
+                                if z[first] > 1e-12 else math.inf)
 
     def __repr__(self) -> str:
-        return (f"Result(configuration={self.configuration!r}, f1={self.frequencies_hz[0]:.3f} Hz, "
-                f"zeta1={self.damping_ratios[0]:.4f}, static={self.static_deflection_mm:.3f} mm, "
+        overdamped = self.first_mode
+        note = f", {overdamped} overdamped mode(s) below it" if overdamped else ""
+        return (f"Result(configuration={self.configuration!r}, f1={self.first_frequency_hz:.3f} Hz, "
+                f"zeta1={self.first_damping_ratio:.4f}{note}, static={self.static_deflection_mm:.3f} mm, "
                 f"t_s={self.settling_time_s:.2f} s)")
 
     @property
     def first_frequency_hz(self) -> float:
+        """Undamped natural frequency [Hz] of the first underdamped mode (the thesis's f1)."""
         return float(self.frequencies_hz[self.first_mode])
 
     @property
     def first_damping_ratio(self) -> float:
+        """Damping ratio of the first underdamped mode (the thesis's zeta1)."""
         return float(self.damping_ratios[self.first_mode])
 
     @cached_property
@@ -105,6 +151,41 @@ class Result:
         idx = np.argmax(np.abs(vec), axis=0)
         vec = vec / vec[idx, np.arange(vec.shape[1])]
         return np.abs(lam) / (2 * np.pi), -lam.real / np.abs(lam), vec
+
+    def mode_shape_table(self) -> pd.DataFrame:
+        """The complex mode shapes of :attr:`mode_shapes`, labelled.
+
+        Rows: the 12 joint rotations (``Ox`` ... ``Cz``: joint, then axis; rad per unit
+        of the largest entry). Columns: the underdamped modes numbered 1, 2, ... in
+        ascending frequency; ``frame.attrs`` holds ``frequencies_hz`` and ``damping_ratios``.
+        """
+        frequencies, ratios, shapes = self.mode_shapes
+        table = pd.DataFrame(shapes, index=pd.Index(COORDINATES, name="coordinate"),
+                             columns=pd.Index(range(1, shapes.shape[1] + 1), name="mode"))
+        table.attrs["frequencies_hz"] = frequencies.tolist()
+        table.attrs["damping_ratios"] = ratios.tolist()
+        return table
+
+    def mode_displacements(self, mode: int = 1) -> pd.DataFrame:
+        """Displacement pattern of one mode at every point (rows: POINTS; columns x, y, z).
+
+        Parameters
+        ----------
+        mode : int
+            Mode number, 1 = lowest underdamped mode (the columns of :meth:`mode_shape_table`).
+
+        Returns
+        -------
+        pandas.DataFrame
+            Real displacement [m per unit largest rotation] at the phase of the largest entry.
+        """
+        _, _, shapes = self.mode_shapes
+        count = shapes.shape[1]
+        if isinstance(mode, bool) or not isinstance(mode, (int, np.integer)) or not 1 <= mode <= count:
+            raise DesignError(f"mode = {mode!r} is not a mode number; allowed: an integer 1..{count} "
+                              f"(the underdamped modes, ascending frequency)")
+        u = np.einsum("pij,j->pi", self.matrices.point_jacobians, shapes[:, int(mode) - 1]).real
+        return pd.DataFrame(u, index=pd.Index(list(POINTS), name="point"), columns=["x", "y", "z"])
 
     @cached_property
     def static_deflections_mm(self) -> pd.DataFrame:
@@ -154,13 +235,24 @@ class Result:
         return metrics.travelled_distance(r.time_s, self.velocity_for_objective(r)) * 1e3
 
     def summary(self) -> dict:
-        """The headline numbers as a flat dict (for tables)."""
+        """The headline numbers as a flat dict (for tables): f1 [Hz], zeta1, static
+        deflection [mm], settling time [s] and the objective S [mm]."""
         return {
-            "first_frequency_hz": self.first_frequency_hz,
-            "damping_ratio": self.first_damping_ratio,
-            "static_deflection_mm": self.static_deflection_mm,
-            "settling_time_s": self.settling_time_s,
+            "first_frequency_hz": float(self.first_frequency_hz),
+            "damping_ratio": float(self.first_damping_ratio),
+            "static_deflection_mm": float(self.static_deflection_mm),
+            "settling_time_s": float(self.settling_time_s),
+            "objective_s_mm": float(self.objective_s_mm),
         }
+
+    def to_frame(self) -> pd.DataFrame:
+        """:meth:`summary` as a one-row DataFrame indexed by configuration.
+
+        ``pd.concat([evaluate(design, c).to_frame() for c in range(1, 7)])`` is the table of
+        the six configurations.
+        """
+        key = self.configuration if isinstance(self.configuration, (int, np.integer)) else str(self.configuration)
+        return pd.DataFrame([self.summary()], index=pd.Index([key], name="configuration"))
 
 
 def evaluate(design: Design | None = None, configuration=4, *, force_n=None,
