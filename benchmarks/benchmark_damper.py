@@ -27,11 +27,12 @@ REPO = Path(__file__).resolve().parents[1]
 
 def main(run_chapter=True):
     from microscope_support import load_design
-    from microscope_support.damper import stand_damper as dm
     from microscope_support.damper import robust as rd
+    from microscope_support.damper import stand_damper as dm
+    from microscope_support.thesis import ch5
 
     design = load_design()
-    practical = dm.thesis_practical_damper()
+    practical = ch5.practical_damper()
 
     def run(**extra):
         return dm.evaluate_with_damper(design, 4, practical.mass_kg, practical.frequency_hz,
@@ -39,7 +40,7 @@ def main(run_chapter=True):
 
     with tempfile.TemporaryDirectory() as cache:
         env = dict(os.environ, MICROSCOPE_SUPPORT_CACHE=cache)
-        code = ("from microscope_support import damper as dm; "
+        code = ("from microscope_support.damper import stand_damper as dm; "
                 "[dm.generated_damper_functions(n) for n in (1, 2, 3)]")
         cold = subprocess_time(code, env)
         warm = subprocess_time(code, env)
@@ -57,8 +58,14 @@ def main(run_chapter=True):
          median_time(lambda: rd.worst_case_settling_time(cases, 2.8, 0.29), 30)),
     ]
     for mu in (0.10, 0.05, 0.01):
+        start = time.perf_counter()
         r = rd.robust_damper(mu, design, m1_kg=m1)
-        rows.append((f"robust_damper mu = {mu:.2f} ({r.evaluations} worst-case evaluations)", r.seconds))
+        rows.append((f"robust_damper mu = {mu:.2f} ({r.evaluations} worst-case evaluations)",
+                     time.perf_counter() - start))
+    tunings = [(2.8, 0.29), (2.6, 0.25)]
+    grid = rd.case_grid()
+    rows.append(("evaluate_case_grid, 2 tunings x 18 cases (a chunk's work, incl. matrices), median",
+                 median_time(lambda: rd.evaluate_case_grid(design, 0.1 * m1, tunings, grid), 5, warmup=1)))
     if run_chapter:
         with tempfile.TemporaryDirectory() as out:
             start = time.perf_counter()

@@ -1,4 +1,5 @@
-"""Tests of microscope_support.damper.stand_damper: the stand with a tuned mass damper (thesis chapter 5).
+"""Tests of microscope_support.damper.stand_damper (the stand with a tuned mass damper) and of
+microscope_support.thesis.ch5 (its thesis chapter 5 tables).
 
 Thesis values are read from data/ (data_files); every tolerance is stated where it is used.
 The two-mass theory itself is tested in test_tmd.py; here: the equivalent SDOF from the
@@ -16,10 +17,14 @@ from scipy.linalg import expm
 from microscope_support import evaluate, load_design
 from microscope_support.dynamics import analysis
 from microscope_support import data_files
+from microscope_support.damper import derivation as damper_derivation
 from microscope_support.damper import stand_damper as dm
-from microscope_support.dynamics import metrics
 from microscope_support.damper import two_mass as tmd
+from microscope_support.damper.parameters import DIRECTIONS, TunedMassDamper
+from microscope_support.dynamics import metrics, settling
 from microscope_support.model.matrices import POINTS, stand_matrices
+from microscope_support.thesis import ch5
+from microscope_support.thesis.comparison import thesis_mean_settling_time
 
 DESIGN = load_design()
 MIC = POINTS.index("Microscope")
@@ -33,7 +38,7 @@ def table_5_4():
 
 @pytest.fixture(scope="module")
 def practical():
-    return dm.thesis_practical_damper()
+    return ch5.practical_damper()
 
 
 @pytest.fixture(scope="module")
@@ -74,7 +79,7 @@ def test_thesis_equivalent_sdof_reproduces_table_5_1():
     """From Table 3.2 and Table 2.2: m1 to 0.05 kg, k1 to 1 N/m (printed 10639 vs 10638.3),
     f1 to 0.005 Hz (Table 5.1 prints 32.2 kg, 10639 N/m, 2.89 Hz)."""
     table = data_files.read_table("table_5_1_sdof").set_index("quantity")["value"].astype(float)
-    sdof = dm.thesis_equivalent_sdof()
+    sdof = ch5.thesis_equivalent_sdof()
     assert sdof.mass_kg == pytest.approx(table["m1"], abs=0.05)
     assert sdof.stiffness_n_per_m == pytest.approx(table["k1"], abs=1.0)
     assert sdof.natural_frequency_hz == pytest.approx(table["omega1"], abs=0.005)
@@ -108,7 +113,7 @@ def test_optimal_damper_table_reproduces_table_5_2():
     from the unrounded q is up to 0.6 % above the printed k2 (857 vs 853 N/m: erratum; the
     printed k2 follows from the rounded f2)."""
     thesis = data_files.read_table("table_5_2_optimal_tmd").set_index("mu")
-    ours = dm.optimal_damper_table(dm.thesis_equivalent_sdof(), tuple(thesis.index)).set_index("mu")
+    ours = dm.optimal_damper_table(ch5.thesis_equivalent_sdof(), tuple(thesis.index)).set_index("mu")
     for mu, row in thesis.iterrows():
         assert ours.loc[mu, "q_opt"] == pytest.approx(row["q_opt"], abs=6e-4)
         assert ours.loc[mu, "m2_kg"] == pytest.approx(row["m2_kg"], abs=5e-3)
@@ -145,8 +150,8 @@ def test_extended_matrices_symmetric_and_definite_for_random_designs():
     for 12 random designs (chapter 4 study ranges, random angles) and random dampers."""
     rng = np.random.default_rng(11)
     for design in _random_designs(12, seed=5):
-        damper = dm.TunedMassDamper(rng.uniform(0.05, 10), rng.uniform(0.5, 10), rng.uniform(0, 0.8),
-                                    rng.choice(list(dm.DIRECTIONS)))
+        damper = TunedMassDamper(rng.uniform(0.05, 10), rng.uniform(0.5, 10), rng.uniform(0, 0.8),
+                                    rng.choice(list(DIRECTIONS)))
         m = dm.damper_matrices(design, None, damper)
         n = 12 + damper.n_directions
         assert m.mass.shape == m.stiffness.shape == m.damping.shape == (n, n)
@@ -170,9 +175,9 @@ def test_extended_mass_matrix_equals_numeric_assembly():
             e = yoke_frame[:, columns]
             expected = np.block([[stand.mass + m2 * jac.T @ jac, m2 * jac.T @ e],
                                  [m2 * e.T @ jac, m2 * e.T @ e]])
-            got = dm.damper_matrices(design, None, dm.TunedMassDamper(m2, 3.0, 0.2, directions)).mass
+            got = dm.damper_matrices(design, None, TunedMassDamper(m2, 3.0, 0.2, directions)).mass
             np.testing.assert_allclose(got, expected, rtol=0, atol=1e-12 * np.abs(expected).max())
-        force = dm.damper_matrices(design, None, dm.TunedMassDamper(1.0, 3.0, 0.2, "force"))
+        force = dm.damper_matrices(design, None, TunedMassDamper(1.0, 3.0, 0.2, "force"))
         np.testing.assert_allclose(force.damper_directions[:, 0], [0, 0, -1.0], atol=1e-12)  # along Fz
 
 
@@ -191,7 +196,7 @@ def test_generated_source_matches_sympy_and_is_cached(tmp_path, monkeypatch):
         dm.generated_damper_functions.cache_clear()
         dm.generated_damper_functions(1)
         assert files[0].stat().st_mtime_ns == stamp
-        mass, args = dm.derive_extended_mass_matrix(1)
+        mass, args = damper_derivation.derive_extended_mass_matrix(1)
         rng = np.random.default_rng(2)
         values = rng.uniform(0.2, 1.5, len(args))
         # xreplace with 30-digit floats evaluates the expressions exactly enough (and fast)
@@ -203,7 +208,7 @@ def test_generated_source_matches_sympy_and_is_cached(tmp_path, monkeypatch):
 
 
 # ---------------------------------------------------------------- extended model: limits
-@pytest.mark.parametrize("directions", list(dm.DIRECTIONS))
+@pytest.mark.parametrize("directions", list(DIRECTIONS))
 def test_vanishing_damper_mass_reproduces_the_stand(directions):
     """m2 = 1e-7 kg: the stand's 12 frequencies to 1e-6 relative plus d modes at f2 (1e-6);
     the static deflection is exactly the stand's (the damper carries no static load)."""
@@ -211,7 +216,7 @@ def test_vanishing_damper_mass_reproduces_the_stand(directions):
         bare = evaluate(DESIGN, c)
         r = dm.evaluate_with_damper(DESIGN, c, 1e-7, 2.2, 0.29, directions)
         f = np.sort(r.frequencies_hz)
-        nd = dm.TunedMassDamper(1, 1, 0, directions).n_directions
+        nd = TunedMassDamper(1, 1, 0, directions).n_directions
         damper_modes = np.abs(f - 2.2) < 1e-4
         assert damper_modes.sum() == nd
         np.testing.assert_allclose(f[damper_modes], 2.2, rtol=1e-6)
@@ -230,7 +235,7 @@ def test_zero_damper_mass_is_the_bare_stand():
     assert not r.has_damper
 
 
-@pytest.mark.parametrize("directions", list(dm.DIRECTIONS))
+@pytest.mark.parametrize("directions", list(DIRECTIONS))
 def test_rigid_damper_is_an_added_yoke_mass(directions):
     """A very stiff damper (f2 = 3000 Hz) is a point mass rigidly at the Yoke's CoM: the
     stand with M4 + m2 (CoM and inertia unchanged, since the point is the CoM). The lowest
@@ -247,7 +252,7 @@ def test_rigid_damper_is_an_added_yoke_mass(directions):
 def test_free_response_conserves_energy_without_damping():
     """With all damping removed the extended model's energy is conserved over a free motion
     (matrix exponential, 1e-9 relative): M_ext and K_ext are a consistent pair."""
-    m = dm.damper_matrices(DESIGN, 1, dm.TunedMassDamper(3.22, 2.8, 0.0, "3d"))
+    m = dm.damper_matrices(DESIGN, 1, TunedMassDamper(3.22, 2.8, 0.0, "3d"))
     n = m.mass.shape[0]
     a = analysis.state_matrix(m.mass, np.zeros((n, n)), m.stiffness)
     x0 = np.random.default_rng(4).normal(size=2 * n) * np.r_[np.full(12, 1e-4), np.full(3, 1e-3), np.full(n, 1e-3)]
@@ -275,14 +280,14 @@ def test_mean_settling_times_and_reduction(table_5_4, practical_table, bare_tabl
     within 5 % of 1.45 s, its reduction within 3 points of -77.4 %, the optimal dampers of
     Table 5.2 with mu = 0.05 and 0.01 within 5 % of 2.26 s and 3.87 s. The thesis's 1.45 s
     itself is the mean of eq. 1.4.1 over Table 5.4 (to 0.005 s)."""
-    assert dm.thesis_mean_settling_time(table_5_4.reset_index()) == pytest.approx(
+    assert thesis_mean_settling_time(table_5_4.reset_index()) == pytest.approx(
         data_files.scalar("tmd_practical_settling_time_s"), abs=0.005)
     mean = practical_table["settling_first_mode_s"].mean()
     assert mean == pytest.approx(data_files.scalar("tmd_practical_settling_time_s"), rel=0.05)
     reduction = metrics.relative_change_pct(mean, bare_table["settling_first_mode_s"].mean())
     assert reduction == pytest.approx(data_files.scalar("tmd_practical_settling_time_change_pct"), abs=3.0)
     for mu, key in ((0.05, "tmd_optimal_mu005_settling_time_s"), (0.01, "tmd_optimal_mu001_settling_time_s")):
-        table = dm.performance_table(DESIGN, dm.thesis_optimal_damper(mu), definitions=("first_mode",))
+        table = dm.performance_table(DESIGN, ch5.table_5_2_damper(mu), definitions=("first_mode",))
         assert table["settling_first_mode_s"].mean() == pytest.approx(data_files.scalar(key), rel=0.05)
 
 
@@ -337,8 +342,8 @@ def test_envelope_equals_eq_1_4_1_for_a_single_mode():
     for zeta, f in ((0.026, 2.89), (0.2, 3.5), (0.6, 1.0)):
         w = 2 * math.pi * f
         mass, damping, stiffness = np.eye(1), np.array([[2 * zeta * w]]), np.array([[w**2]])
-        modes = dm.release_modes(mass, damping, stiffness, np.array([1e-3]), np.array([1.0]))
-        assert dm.envelope_settling_time(modes) == pytest.approx(metrics.settling_time(w, zeta), abs=1e-6)
+        modes = settling.release_modes(mass, damping, stiffness, np.array([1e-3]), np.array([1.0]))
+        assert settling.envelope_settling_time(modes) == pytest.approx(metrics.settling_time(w, zeta), abs=1e-6)
         assert modes.relative_amplitudes[0] == pytest.approx(1 / math.sqrt(1 - zeta**2), rel=1e-10)
 
 
@@ -388,7 +393,7 @@ def test_section_5_2_six_percent_claim_does_not_hold():
     practical = data_files.read_table("table_5_3_practical_tmd").iloc[0]
     zeta1_model = evaluate(DESIGN, 4).first_damping_ratio
     claim = data_files.scalar("tmd_bierum_min_added_damping_pct") / 100
-    table = dm.added_damping_over_range(practical["omega2_hz"], practical["zeta2"], (low, high),
+    table = tmd.added_damping_over_range(practical["omega2_hz"], practical["zeta2"], (low, high),
                                         data_files.scalar("tmd_bierum_diagram_mu"), (0.0, zeta1_model))
     assert not table["holds"].any()
     assert (table["min_added_damping"] < claim).all()
@@ -416,14 +421,14 @@ def test_bad_damper_input_raises_value_error_naming_the_parameter(kwargs, name):
 
 def test_bad_table_and_definition_input():
     with pytest.raises(ValueError, match="mu"):
-        dm.thesis_optimal_damper(0.2)
+        ch5.table_5_2_damper(0.2)
     with pytest.raises(ValueError, match="definition"):
         dm.evaluate_with_damper(DESIGN, 4).settling_time("fastest")
     with pytest.raises(ValueError, match="m2_kg"):
-        dm.damper_matrices(DESIGN, 4, dm.TunedMassDamper(0.0, 2.8, 0.29))
+        dm.damper_matrices(DESIGN, 4, TunedMassDamper(0.0, 2.8, 0.29))
     with pytest.raises(ValueError, match="configuration"):
         dm.evaluate_with_damper(DESIGN, 7)
     with pytest.raises(ValueError, match="f1_range_hz"):
-        dm.added_damping_over_range(2.8, 0.29, (0.0, 3.0))
+        tmd.added_damping_over_range(2.8, 0.29, (0.0, 3.0))
     with pytest.raises(ValueError, match="reference_point"):
         dm.stand_equivalent_sdof(DESIGN, 4, reference_point="Handle")

@@ -14,6 +14,7 @@ import pytest
 from microscope_support import load_design
 from microscope_support.damper import stand_damper as dm
 from microscope_support.damper import robust as rd
+from microscope_support.thesis import ch5
 
 DESIGN = load_design()
 MASSES = (9.0, 10.0, 12.0)
@@ -31,7 +32,7 @@ def robust(m1):
 
 @pytest.fixture(scope="module")
 def practical():
-    return dm.thesis_practical_damper()
+    return ch5.practical_damper()
 
 
 @pytest.fixture(scope="module")

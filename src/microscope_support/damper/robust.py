@@ -12,7 +12,7 @@ eq. 5.1.6).
 Worst-case settling time
 ------------------------
 For each case (configuration, Mmic) the settling time is the **envelope settling time**
-of :func:`damper.envelope_settling_time`: the time after which the analytic envelope of
+of :func:`microscope_support.dynamics.settling.envelope_settling_time`: the time after which the analytic envelope of
 the microscope's free release response (displacement along the force, from the static
 deflection) stays below 2 % of its initial value. Why this one:
 
@@ -29,26 +29,42 @@ deflection) stays below 2 % of its initial value. Why this one:
 The worst case is the maximum over the cases; the optimum is found by a grid over the
 bounds followed by a bounded Nelder-Mead from the best grid points (deterministic), or by
 seeded differential evolution.
+
+Chunking
+--------
+The cases are a grid of plain values, :func:`case_grid` (configuration, Mmic), and
+:func:`evaluate_case_grid` is a module-level pure function of plain inputs (a design, the
+damper mass, a list of tunings and a list of cases) returning the settling time of every
+(tuning, case): a parallel executor can split the cases (or the tunings) into chunks, run
+each chunk anywhere and concatenate the results (along the case axis, or the tuning axis).
 """
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
 from scipy import optimize
 
-from microscope_support.dynamics import analysis
 from microscope_support.damper import stand_damper as dm
-from microscope_support.design import Design, load_design
-from microscope_support.dynamics.evaluation import _force_vector
+from microscope_support.damper.parameters import TunedMassDamper
+from microscope_support.design import Design, DesignError, load_design
+from microscope_support.dynamics import analysis, settling
+from microscope_support.model.matrices import check_configurations
+
+__all__ = ["F2_BOUNDS_HZ", "ZETA2_BOUNDS", "OPTIMISATION_METHODS", "DEFAULT_MICROSCOPE_MASSES_KG",
+           "RobustCase", "case_grid", "robust_cases", "evaluate_case_grid", "tuning_settling_times",
+           "case_settling_times", "worst_case_settling_time", "RobustDesign", "robust_damper",
+           "robust_designs", "case_table", "tradeoff", "tradeoff_table", "sensitivity_map",
+           "comparison_table"]
 
 #: Default search bounds: f2 [Hz] and zeta2.
 F2_BOUNDS_HZ = (1.8, 4.0)
 ZETA2_BOUNDS = (0.005, 0.6)
 OPTIMISATION_METHODS = ("grid-nelder-mead", "differential-evolution")
+#: Microscope masses [kg] of the worst case: the module range of section 4.3 (9-12 kg, 10 kg nominal).
+DEFAULT_MICROSCOPE_MASSES_KG = (9.0, 10.0, 12.0)
 
 
 @dataclass(frozen=True)
@@ -92,16 +108,16 @@ class RobustCase:
         return (self._state0 - damper.stiffness_n_per_m * self._spring
                 - damper.damping_n_s_per_m * self._dashpot)
 
-    def release_modes(self, frequency_hz: float, damping_ratio: float) -> dm.ReleaseModes:
-        return dm.release_modes_of_state_matrix(self.state_matrix(frequency_hz, damping_ratio),
-                                                self.static_state, self.output_row)
+    def release_modes(self, frequency_hz: float, damping_ratio: float) -> settling.ReleaseModes:
+        return settling.release_modes_of_state_matrix(self.state_matrix(frequency_hz, damping_ratio),
+                                                      self.static_state, self.output_row)
 
     def settling_time(self, frequency_hz: float, damping_ratio: float) -> float:
         """Envelope settling time [s] of this case with the damper tuned to (f2, zeta2)."""
-        return dm.envelope_settling_time(self.release_modes(frequency_hz, damping_ratio))
+        return settling.envelope_settling_time(self.release_modes(frequency_hz, damping_ratio))
 
 
-def _checked_list(name: str, values, low: float, high: float, integer: bool = False) -> tuple:
+def _checked_list(name: str, values, low: float, high: float) -> tuple:
     try:
         items = tuple(values)
     except TypeError:
@@ -110,25 +126,49 @@ def _checked_list(name: str, values, low: float, high: float, integer: bool = Fa
         raise ValueError(f"{name} must not be empty")
     out = []
     for v in items:
-        if integer:
-            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not low <= v <= high:
-                raise ValueError(f"{name} entry {v!r} is out of range; allowed: integers {low}..{high}")
-            out.append(int(v))
-        else:
-            try:
-                f = float(v)
-            except (TypeError, ValueError):
-                raise ValueError(f"{name} entry {v!r} must be a number") from None
-            if not (math.isfinite(f) and low <= f <= high):
-                raise ValueError(f"{name} entry {v!r} is out of range; allowed: {low:g}..{high:g}")
-            out.append(f)
+        try:
+            f = float(v)
+        except (TypeError, ValueError):
+            raise ValueError(f"{name} entry {v!r} must be a number") from None
+        if not (math.isfinite(f) and low <= f <= high):
+            raise ValueError(f"{name} entry {v!r} is out of range; allowed: {low:g}..{high:g}")
+        out.append(f)
     return tuple(out)
 
 
-def robust_cases(design: Design | None = None, m2_kg: float = 3.0, configurations=(1, 2, 3, 4, 5, 6),
-                 microscope_masses_kg=(9.0, 10.0, 12.0), directions: str = "horizontal",
-                 force_n=None) -> list[RobustCase]:
-    """The cases of the worst case: every configuration with every microscope mass.
+def _configurations(configurations) -> tuple[int, ...]:
+    try:
+        return check_configurations(configurations)
+    except DesignError as error:
+        raise DesignError(f"configurations = {configurations!r}: {error}") from None
+
+
+def case_grid(configurations=None, microscope_masses_kg=DEFAULT_MICROSCOPE_MASSES_KG) -> tuple:
+    """The cases of the worst case, (configuration, Mmic [kg]) for every microscope mass and
+    configuration (default: all of Table 2.1; masses each in 1..50 kg, section 4.3: 9-12 kg),
+    in that order (masses outer)."""
+    configurations = _configurations(configurations)
+    masses = _checked_list("microscope_masses_kg", microscope_masses_kg, 1.0, 50.0)
+    return tuple((c, m) for m in masses for c in configurations)
+
+
+def _checked_cases(cases) -> tuple:
+    try:
+        cases = tuple((c, m) for c, m in cases)
+    except (TypeError, ValueError):
+        raise ValueError(f"cases = {cases!r} must be pairs (configuration, Mmic [kg])") from None
+    if not cases:
+        raise ValueError("cases must not be empty")
+    _configurations([c for c, _ in cases])
+    _checked_list("microscope_masses_kg", [m for _, m in cases], 1.0, 50.0)
+    return tuple((int(c), float(m)) for c, m in cases)
+
+
+def robust_cases(design: Design | None = None, m2_kg: float = 3.0, configurations=None,
+                 microscope_masses_kg=DEFAULT_MICROSCOPE_MASSES_KG, directions: str = "horizontal",
+                 force_n=None, cases=None) -> list[RobustCase]:
+    """The cases of the worst case with their matrices: every configuration with every
+    microscope mass (:func:`case_grid`), or the given ``cases``.
 
     Parameters
     ----------
@@ -136,32 +176,66 @@ def robust_cases(design: Design | None = None, m2_kg: float = 3.0, configuration
         Default the thesis design (literal reading); Mmic is replaced per case.
     m2_kg : float
         Damper mass > 0 [kg].
-    configurations : sequence of int
-        Table 2.1 numbers 1..6.
+    configurations : sequence of int, optional
+        Table 2.1 numbers (default all).
     microscope_masses_kg : sequence of float
         Mmic values [kg], each in 1..50 (section 4.3: 9-12 kg).
+    cases : sequence of (configuration, Mmic), optional
+        Instead of the grid of ``configurations`` and ``microscope_masses_kg``.
     """
     design = design or load_design()
-    configurations = _checked_list("configurations", configurations, 1, 6, integer=True)
-    masses = _checked_list("microscope_masses_kg", microscope_masses_kg, 1.0, 50.0)
-    damper = dm.TunedMassDamper(m2_kg, 3.0, 0.1, directions)
+    cases = case_grid(configurations, microscope_masses_kg) if cases is None else _checked_cases(cases)
+    damper = TunedMassDamper(m2_kg, 3.0, 0.1, directions)
     if damper.mass_kg <= 0:
         raise ValueError(f"m2_kg = {m2_kg!r} is out of range; allowed: m2_kg > 0 kg")
-    force = _force_vector(design, force_n)
-    direction = force / np.linalg.norm(force)
-    cases = []
-    for mass in masses:
+    out = []
+    for c, mass in cases:
         d = design if design["Mmic"] == mass else design.with_values(Mmic=mass)
-        for c in configurations:
-            m = dm.damper_matrices(d, c, damper, force)
-            static = (m.microscope_jacobian.T @ force) / np.diag(m.stiffness)
-            cases.append(RobustCase(c, mass, m, static, direction @ m.microscope_jacobian))
-    return cases
+        m = dm.damper_matrices(d, c, damper, force_n)
+        direction = m.force_n / np.linalg.norm(m.force_n)
+        static = (m.microscope_jacobian.T @ m.force_n) / np.diag(m.stiffness)
+        out.append(RobustCase(c, mass, m, static, direction @ m.microscope_jacobian))
+    return out
+
+
+def tuning_settling_times(cases: list[RobustCase], tunings) -> np.ndarray:
+    """Envelope settling time [s] of every case for every tuning (f2 [Hz], zeta2):
+    shape (len(tunings), len(cases))."""
+    return np.array([[case.settling_time(f2, zeta2) for case in cases] for f2, zeta2 in tunings],
+                    dtype=float).reshape(len(tunings), len(cases))
+
+
+def evaluate_case_grid(design: Design | None, m2_kg: float, tunings, cases, directions: str = "horizontal",
+                       force_n=None) -> np.ndarray:
+    """Envelope settling time [s] of each case for each damper tuning: a pure function of
+    plain inputs, for chunked or parallel evaluation.
+
+    Parameters
+    ----------
+    design : Design or None
+        The stand (None: the thesis design); Mmic is replaced per case.
+    m2_kg : float
+        Damper mass > 0 [kg].
+    tunings : sequence of (f2 [Hz], zeta2)
+    cases : sequence of (configuration, Mmic [kg])
+        E.g. :func:`case_grid` or a chunk of it.
+    directions : str
+        The damper's directions.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (len(tunings), len(cases)); chunks of the cases concatenate along axis 1,
+        chunks of the tunings along axis 0.
+    """
+    tunings = [(float(f2), float(zeta2)) for f2, zeta2 in tunings]
+    return tuning_settling_times(robust_cases(design, m2_kg, directions=directions, force_n=force_n,
+                                              cases=cases), tunings)
 
 
 def case_settling_times(cases: list[RobustCase], frequency_hz: float, damping_ratio: float) -> np.ndarray:
     """Envelope settling time [s] of every case for one tuning."""
-    return np.array([case.settling_time(frequency_hz, damping_ratio) for case in cases])
+    return tuning_settling_times(cases, [(frequency_hz, damping_ratio)])[0]
 
 
 def worst_case_settling_time(cases: list[RobustCase], frequency_hz: float, damping_ratio: float) -> float:
@@ -171,7 +245,7 @@ def worst_case_settling_time(cases: list[RobustCase], frequency_hz: float, dampi
 
 @dataclass(frozen=True)
 class RobustDesign:
-    """Result of :func:`robust_damper`.
+    """Result of :func:`robust_damper` (the same inputs give the same result).
 
     Attributes
     ----------
@@ -182,18 +256,17 @@ class RobustDesign:
     case_settling_times_s : tuple     per case, in the order of ``cases``
     cases : tuple of (configuration, Mmic)
     evaluations : int                 worst-case evaluations used
-    seconds : float                   wall time of the optimisation
     method : str
+    grid : dict                       f2_hz, zeta2 and worst_case_s of the initial grid
     """
 
     mass_ratio: float
     structure_mass_kg: float
-    damper: dm.TunedMassDamper
+    damper: TunedMassDamper
     worst_case_s: float
     case_settling_times_s: tuple
     cases: tuple
     evaluations: int
-    seconds: float
     method: str
     grid: dict = field(default_factory=dict, repr=False)
 
@@ -204,7 +277,7 @@ class RobustDesign:
 
 
 def robust_damper(mu: float, design: Design | None = None, m1_kg: float | None = None,
-                  configurations=(1, 2, 3, 4, 5, 6), microscope_masses_kg=(9.0, 10.0, 12.0),
+                  configurations=None, microscope_masses_kg=DEFAULT_MICROSCOPE_MASSES_KG,
                   directions: str = "horizontal", f2_bounds_hz=F2_BOUNDS_HZ, zeta2_bounds=ZETA2_BOUNDS,
                   grid_size=(9, 7), max_evaluations: int = 150, method: str = "grid-nelder-mead",
                   seed: int = 0, cases: list[RobustCase] | None = None) -> RobustDesign:
@@ -217,10 +290,10 @@ def robust_damper(mu: float, design: Design | None = None, m1_kg: float | None =
     design : Design, optional
         Default the thesis design (literal reading).
     m1_kg : float, optional
-        Effective mass; default the model's own (:func:`damper.stand_equivalent_sdof`,
+        Effective mass; default the model's own (:func:`stand_damper.stand_equivalent_sdof`,
         configuration 4 with the design's Mmic).
     configurations, microscope_masses_kg, directions
-        The cases (see :func:`robust_cases`).
+        The cases (see :func:`robust_cases`; default all configurations).
     f2_bounds_hz, zeta2_bounds : (low, high)
         Search bounds.
     grid_size : (n_f2, n_zeta2)
@@ -234,7 +307,6 @@ def robust_damper(mu: float, design: Design | None = None, m1_kg: float | None =
     cases : list of RobustCase, optional
         Precomputed cases (must have m2 = mu m1).
     """
-    start = time.perf_counter()
     if not (isinstance(mu, (int, float)) and math.isfinite(mu) and 0 < mu <= 1):
         raise ValueError(f"mu = {mu!r} is out of range; allowed: 0 < mu <= 1")
     if method not in OPTIMISATION_METHODS:
@@ -284,10 +356,10 @@ def robust_damper(mu: float, design: Design | None = None, m1_kg: float | None =
         x_best = res.x
     f2, zeta2 = low + np.clip(x_best, 0, 1) * scale
     times = case_settling_times(cases, f2, zeta2)
-    return RobustDesign(mu, float(m1_kg), dm.TunedMassDamper(m2, float(f2), float(zeta2), directions),
+    return RobustDesign(mu, float(m1_kg), TunedMassDamper(m2, float(f2), float(zeta2), directions),
                         float(times.max()), tuple(float(t) for t in times),
                         tuple((c.configuration, c.microscope_mass_kg) for c in cases), evaluations,
-                        time.perf_counter() - start, method, grid)
+                        method, grid)
 
 
 def _bounds(name: str, bounds, minimum: float) -> tuple[float, float]:
@@ -300,35 +372,53 @@ def _bounds(name: str, bounds, minimum: float) -> tuple[float, float]:
     return lo, hi
 
 
-def case_table(damper: dm.TunedMassDamper | None, design: Design | None = None,
-               configurations=(1, 2, 3, 4, 5, 6), microscope_masses_kg=(9.0, 10.0, 12.0)) -> pd.DataFrame:
-    """Every case re-evaluated with :func:`damper.evaluate_with_damper` (``None``: no damper):
-    first frequency and damping, and the settling time by every definition, including the
-    envelope time (the robust objective) and the time measured on the response."""
+def robust_designs(mass_ratios, design: Design | None = None, **kwargs) -> dict:
+    """:func:`robust_damper` for each mass ratio (sorted, duplicates once): mu -> RobustDesign."""
+    design = design or load_design()
+    if "m1_kg" not in kwargs or kwargs["m1_kg"] is None:
+        kwargs["m1_kg"] = dm.stand_equivalent_sdof(design, 4)[0].mass_kg
+    return {float(mu): robust_damper(float(mu), design, **kwargs) for mu in sorted(set(mass_ratios))}
+
+
+def case_table(damper: TunedMassDamper | None, design: Design | None = None,
+               configurations=None, microscope_masses_kg=DEFAULT_MICROSCOPE_MASSES_KG) -> pd.DataFrame:
+    """Every case re-evaluated with :func:`stand_damper.stand_with_damper` (``None``: no
+    damper): first frequency and damping, and the settling time by every definition,
+    including the envelope time (the robust objective) and the time measured on the response."""
     design = design or load_design()
     rows = []
-    for mass in _checked_list("microscope_masses_kg", microscope_masses_kg, 1.0, 50.0):
+    for c, mass in case_grid(configurations, microscope_masses_kg):
         d = design if design["Mmic"] == mass else design.with_values(Mmic=mass)
-        for c in _checked_list("configurations", configurations, 1, 6, integer=True):
-            if damper is None:
-                r = dm.without_damper(d, c)
-            else:
-                r = dm.evaluate_with_damper(d, c, damper.mass_kg, damper.frequency_hz,
-                                            damper.damping_ratio, damper.directions)
-            row = {"configuration": c, "microscope_mass_kg": mass,
-                   "first_frequency_hz": r.first_frequency_hz, "damping_ratio_pct": 100 * r.first_damping_ratio}
-            row.update({f"settling_{k}_s": v for k, v in r.settling_times.items()})
-            rows.append(row)
+        r = dm.stand_with_damper(d, c, damper)
+        row = {"configuration": c, "microscope_mass_kg": mass,
+               "first_frequency_hz": r.first_frequency_hz, "damping_ratio_pct": 100 * r.first_damping_ratio}
+        row.update({f"settling_{k}_s": v for k, v in r.settling_times.items()})
+        rows.append(row)
     return pd.DataFrame(rows)
 
 
 def tradeoff(mass_ratios, design: Design | None = None, **kwargs) -> pd.DataFrame:
     """Robust design for each mass ratio, as :func:`tradeoff_table`."""
-    return tradeoff_table({mu: robust_damper(mu, design, **kwargs) for mu in mass_ratios})
+    return tradeoff_table(robust_designs(mass_ratios, design, **kwargs))
 
 
-def sensitivity_map(damper: dm.TunedMassDamper, f2_shifts_pct, zeta2_factors, design: Design | None = None,
-                    configurations=(1, 2, 3, 4, 5, 6), microscope_masses_kg=(9.0, 10.0, 12.0),
+def tradeoff_table(designs: dict) -> pd.DataFrame:
+    """One row per robust design: mu, m2 [kg], f2 [Hz], zeta2, worst-case settling time [s],
+    the worst case (configuration, Mmic [kg]) and the worst-case evaluations used."""
+    rows = []
+    for mu, r in sorted(designs.items()):
+        c, mass = r.worst_case
+        rows.append({"mu": mu, "m2_kg": r.damper.mass_kg, "f2_hz": r.damper.frequency_hz,
+                     "zeta2": r.damper.damping_ratio, "worst_case_s": r.worst_case_s,
+                     "worst_configuration": c, "worst_microscope_mass_kg": mass,
+                     "evaluations": r.evaluations})
+    columns = ["mu", "m2_kg", "f2_hz", "zeta2", "worst_case_s", "worst_configuration",
+               "worst_microscope_mass_kg", "evaluations"]
+    return pd.DataFrame(rows, columns=columns)
+
+
+def sensitivity_map(damper: TunedMassDamper, f2_shifts_pct, zeta2_factors, design: Design | None = None,
+                    configurations=None, microscope_masses_kg=DEFAULT_MICROSCOPE_MASSES_KG,
                     cases: list[RobustCase] | None = None) -> pd.DataFrame:
     """Worst-case envelope settling time [s] of a detuned or degraded damper.
 
@@ -350,42 +440,24 @@ def sensitivity_map(damper: dm.TunedMassDamper, f2_shifts_pct, zeta2_factors, de
     factors = _checked_list("zeta2_factors", zeta2_factors, 0.0, 100.0)
     if cases is None:
         cases = robust_cases(design, damper.mass_kg, configurations, microscope_masses_kg, damper.directions)
-    data = [[worst_case_settling_time(cases, damper.frequency_hz * (1 + s / 100), damper.damping_ratio * k)
-             for s in shifts] for k in factors]
-    return pd.DataFrame(data, index=pd.Index(factors, name="zeta2_factor"),
+    tunings = [(damper.frequency_hz * (1 + s / 100), damper.damping_ratio * k) for k in factors for s in shifts]
+    worst = tuning_settling_times(cases, tunings).max(axis=1).reshape(len(factors), len(shifts))
+    return pd.DataFrame(worst, index=pd.Index(factors, name="zeta2_factor"),
                         columns=pd.Index(shifts, name="f2_shift_pct"))
 
 
-def robust_designs(mass_ratios, design: Design | None = None, **kwargs) -> dict:
-    """:func:`robust_damper` for each mass ratio (sorted, duplicates once): mu -> RobustDesign."""
-    design = design or load_design()
-    if "m1_kg" not in kwargs or kwargs["m1_kg"] is None:
-        kwargs["m1_kg"] = dm.stand_equivalent_sdof(design, 4)[0].mass_kg
-    return {float(mu): robust_damper(float(mu), design, **kwargs) for mu in sorted(set(mass_ratios))}
-
-
-def tradeoff_table(designs: dict) -> pd.DataFrame:
-    """One row per robust design: mu, m2 [kg], f2 [Hz], zeta2, worst-case settling time [s],
-    the worst case, evaluations and optimisation time [s]."""
-    rows = []
-    for mu, r in sorted(designs.items()):
-        c, mass = r.worst_case
-        rows.append({"mu": mu, "m2_kg": r.damper.mass_kg, "f2_hz": r.damper.frequency_hz,
-                     "zeta2": r.damper.damping_ratio, "worst_case_s": r.worst_case_s,
-                     "worst_configuration": c, "worst_microscope_mass_kg": mass,
-                     "evaluations": r.evaluations, "seconds": r.seconds})
-    return pd.DataFrame(rows)
-
-
-def comparison_table(dampers: dict, design: Design | None = None, configurations=(1, 2, 3, 4, 5, 6),
-                     microscope_masses_kg=(9.0, 10.0, 12.0)) -> tuple[pd.DataFrame, dict]:
+def comparison_table(dampers: dict, design: Design | None = None, configurations=None,
+                     microscope_masses_kg=DEFAULT_MICROSCOPE_MASSES_KG) -> tuple[pd.DataFrame, dict]:
     """Worst and mean settling times of named dampers over all cases, re-evaluated.
 
     Returns
     -------
     (DataFrame, dict)
-        One row per damper (m2, f2, zeta2, worst envelope and worst measured settling time,
-        the worst case, mean envelope time) and the per-case tables (:func:`case_table`).
+        One row per damper: ``damper`` (its name), ``m2_kg``, ``f2_hz``, ``zeta2`` (NaN
+        without a damper), ``worst_envelope_s`` and ``worst_measured_s`` (the worst envelope
+        and measured settling times over the cases), ``worst_configuration`` and
+        ``worst_microscope_mass_kg`` (the case of the worst envelope time) and
+        ``mean_envelope_s``; and the per-case tables (:func:`case_table`) by name.
     """
     rows, tables = [], {}
     for name, damper in dampers.items():
@@ -396,8 +468,9 @@ def comparison_table(dampers: dict, design: Design | None = None, configurations
                      "m2_kg": 0.0 if damper is None else damper.mass_kg,
                      "f2_hz": math.nan if damper is None else damper.frequency_hz,
                      "zeta2": math.nan if damper is None else damper.damping_ratio,
-                     "worst envelope [s]": float(table["settling_envelope_s"].max()),
-                     "worst measured [s]": float(table["settling_measured_s"].max()),
-                     "worst case": f"config {int(worst['configuration'])}, {worst['microscope_mass_kg']:g} kg",
-                     "mean envelope [s]": float(table["settling_envelope_s"].mean())})
+                     "worst_envelope_s": float(table["settling_envelope_s"].max()),
+                     "worst_measured_s": float(table["settling_measured_s"].max()),
+                     "worst_configuration": int(worst["configuration"]),
+                     "worst_microscope_mass_kg": float(worst["microscope_mass_kg"]),
+                     "mean_envelope_s": float(table["settling_envelope_s"].mean())})
     return pd.DataFrame(rows), tables

@@ -51,10 +51,14 @@ The two differ substantially and are maximised by different tunings. For ``mu = 
 zeta2 = 0.302) 15.8 % and 7.8 %; on the thesis's line zeta2 = 0.29 at q = 0.89, 12.4 %
 and 8.1 %. The thesis's reading of Figure 5.2 (8 % at q = 0.89) matches the
 amplification definition.
+
+Whether a damper adds at least a given damping over a range of structure frequencies (the
+claim of section 5.2 read off Figure 5.2) is :func:`added_damping_over_range`.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Literal
 
@@ -87,6 +91,7 @@ __all__ = [
     "maximum_damping_optimum",
     "best_frequency_ratio",
     "added_damping_table",
+    "added_damping_over_range",
 ]
 
 AddedDampingDefinition = Literal["eigenvalue", "amplification"]
@@ -824,3 +829,54 @@ def added_damping_table(
                 )
             )
     return pd.concat(frames, ignore_index=True)
+
+
+def added_damping_over_range(f2_hz: float, zeta2: float, f1_range_hz, mu: float = 0.10,
+                             zeta1_values=(0.0,), definitions=ADDED_DAMPING_DEFINITIONS,
+                             threshold: float = 0.06, points: int = 2001) -> pd.DataFrame:
+    """Check a claim like section 5.2's "at least 6 % added damping over 2.67-3.69 Hz".
+
+    The added damping (:func:`added_damping`) of an absorber tuned to ``f2_hz`` with
+    damping ratio ``zeta2`` (a line of constant zeta2 in the diagram) for structure
+    frequencies f1 in ``f1_range_hz`` (q = f2/f1), sampled at ``points`` frequencies.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per (definition, zeta1): q range (``q_min``, ``q_max``), the minimum added
+        damping over the range (``min_added_damping``) and the f1 [Hz] where it occurs
+        (``f1_at_min_hz``), whether it is >= ``threshold`` (``holds``), and the f1 interval
+        [Hz] around the best q over which it is >= ``threshold`` (``f1_covered_low_hz``,
+        ``f1_covered_high_hz``; NaN if it is nowhere).
+    """
+    try:
+        f_lo, f_hi = sorted(float(f) for f in f1_range_hz)
+    except (TypeError, ValueError):
+        raise ValueError(f"f1_range_hz = {f1_range_hz!r} must be two frequencies > 0 Hz") from None
+    if not (0 < f_lo < f_hi and math.isfinite(f_hi)):
+        raise ValueError(f"f1_range_hz = {f1_range_hz!r} must be two finite frequencies > 0 Hz")
+    f1 = np.linspace(f_lo, f_hi, points)
+    wide = np.linspace(0.5 * f_lo, 2.0 * f_hi, 8 * points)
+    rows = []
+    for definition in definitions:
+        for zeta1 in zeta1_values:
+            added = added_damping(f2_hz / f1, zeta2, mu, zeta1, definition)
+            added_wide = added_damping(f2_hz / wide, zeta2, mu, zeta1, definition)
+            ok = added_wide >= threshold
+            best = int(np.argmax(added_wide))
+            if ok[best]:
+                lo = best
+                while lo > 0 and ok[lo - 1]:
+                    lo -= 1
+                hi = best
+                while hi < ok.size - 1 and ok[hi + 1]:
+                    hi += 1
+                covered = (float(wide[lo]), float(wide[hi]))
+            else:
+                covered = (math.nan, math.nan)
+            i = int(np.argmin(added))
+            rows.append({"definition": definition, "zeta1": float(zeta1), "q_min": f2_hz / f_hi,
+                         "q_max": f2_hz / f_lo, "min_added_damping": float(added[i]),
+                         "f1_at_min_hz": float(f1[i]), "holds": bool(added[i] >= threshold),
+                         "f1_covered_low_hz": covered[0], "f1_covered_high_hz": covered[1]})
+    return pd.DataFrame(rows)
