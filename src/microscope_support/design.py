@@ -120,9 +120,8 @@ def practical_range_message(name: str, value: float) -> str | None:
     span = f"{low:.6g}{unit}" if low == high else f"{low:.6g}..{high:.6g}{unit}"
     side = "above" if value > high else "below"
     fixed = " (the thesis keeps it at its initial value)" if low == high else ""
-    return (f"{name} = {value:.6g}{unit} is {side} its practical range {span}{fixed}, "
-            f"thesis section 4.3 / data/design_variables.csv; the model evaluates it, but the "
-            f"thesis would not build it")
+    return (f"{name} = {value:.6g}{unit} is {side} its practical range {span}{fixed} "
+            f"(thesis section 4.3, as stored in data/design_variables.csv); the model still evaluates it")
 
 
 def _check_value(name: str, value) -> float:

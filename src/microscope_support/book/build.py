@@ -1,69 +1,114 @@
-"""Build the book: validate the parameters, execute the chapter notebooks, build the HTML.
+"""Build the book: validate the parameters, execute the chapters that changed, build the HTML.
 
 Usage (normally through ``make book [PARAMS=file.yaml]``)::
 
-    .venv/bin/python -m microscope_support.book.build [--params FILE.yaml] [--build-root DIR] [--jobs N]
+    .venv/bin/python -m microscope_support.book.build [--params FILE.yaml] [--build-root DIR]
+        [--jobs N] [--check-only] [--no-wait] [--force]
 
 Steps:
 
 1. Read the optional PARAMS file and validate it against the ``parameters`` cell of every
-   chapter notebook listed in ``_toc.yml`` and against the design model, before any
-   notebook runs (see ``notebook_parameters.py``). A bad file stops the build with exit
-   code 2 and one message per problem.
-2. Execute every chapter notebook with papermill (kernel ``python3``) into the staging
-   tree ``DIR/_build/src/notebooks/``, two at a time on this 2-core machine. Any error
-   stops the build with exit code 1 and names the notebook, the cell and the exception.
-3. In the executed copies, tag the ``parameters`` and ``injected-parameters`` cells
-   ``remove-cell`` and, for chapters built with non-default values, add a note on top.
-4. Write ``book/build-parameters.md`` in the staging tree (every parameter used).
-5. ``jupyter-book build`` the staging tree with ``-W -n --keep-going`` into
-   ``DIR/_build/html`` (exit code 1 on any warning).
+   chapter notebook listed in ``_toc.yml``, against the design model and with the design
+   check (:func:`~microscope_support.book.parameters.design_problems`), before anything
+   else runs. A bad file stops the build with exit code 2 and one message per problem.
+   ``--check-only`` stops here (``make book`` runs it before vendoring MathJax).
+2. Take the build lock ``DIR/_build/.build.lock``: a second build in the same checkout
+   waits for the first (or, with ``--no-wait``, refuses at once with exit code 1).
+3. For every chapter, a content hash of what its executed copy depends on: the notebook
+   file, the parameters it runs with, the package's source files, the data folder and the
+   installed packages (:func:`chapter_key`). A chapter whose hash matches the copy cached
+   under ``DIR/_build/cache/`` is reused; the others are executed with papermill (kernel
+   ``python3``), two at a time on this 2-core machine, each in a worker process of its own.
+   The build prints which chapters it reused.
+4. In the executed copies, tag the ``parameters`` and ``injected-parameters`` cells
+   ``remove-cell`` and, for chapters built with non-default values, add a note on top;
+   write ``book/build-parameters.md`` (every parameter used, design warnings).
+5. ``jupyter-book build`` with ``-W -n --keep-going`` (exit code 1 on any warning). When
+   every chapter was reused and nothing else of the book changed, the HTML of the last
+   build is kept as it is (an unchanged rebuild takes seconds).
 6. Print how long each notebook and the HTML build took.
 
-A JSON report of the run is written to ``DIR/_build/book-build-report.json``.
+Faults never leave a half-written or mixed book. Everything is built in a private work
+folder ``DIR/_build/.work-<pid>-<time>/``; only a complete book replaces the published one
+(``DIR/_build/html`` and ``DIR/_build/src``), moved in with SIGINT/SIGTERM blocked. A failing
+chapter leaves the previous book in place, its executed copy with the traceback in
+``DIR/_build/failed/``. SIGINT (Ctrl-C) or SIGTERM stops the workers and their kernels (and
+anything the kernels started), removes the work folder and exits with 130 / 143.
+
+Exit codes: 0 built (or up to date), 1 a chapter or the HTML build failed (or another build
+holds the lock, with ``--no-wait``), 2 bad parameters, 130/143 interrupted.
+
+A JSON report of the published build is ``DIR/_build/book-build-report.json``.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import fcntl
+import hashlib
 import json
 import os
 import re
 import shutil
+import signal
 import subprocess
 import sys
+import tempfile
 import time
 import uuid
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Iterator
 
 import nbformat
 import yaml
 
-from microscope_support.book.parameters_page import render_build_parameters_page, render_override_note  # noqa: E402
-from microscope_support.book.parameters import (  # noqa: E402
+from microscope_support.book.parameters import (
     BuildParameterError,
     BuildParameters,
     load_params_file,
     read_notebook_parameters,
     resolve_build_parameters,
 )
+from microscope_support.book.parameters_page import render_build_parameters_page, render_override_note
 
 REPO_ROOT = Path(__file__).resolve().parents[3]
+PACKAGE_DIR = Path(__file__).resolve().parents[1]
 REMOVED_CELL_TAGS = ("parameters", "injected-parameters")
 #: Seconds one notebook cell may run before the build fails.
 CELL_TIMEOUT_S = 600
+#: Seconds a stopped worker or kernel gets to exit before it is killed.
+STOP_GRACE_S = 5.0
+#: Version of the cache layout and key recipe (a change invalidates every cached chapter).
+CACHE_VERSION = "1"
+#: What the published book consists of, moved in together.
+PUBLISHED = ("html", "src", "logs")
+
+
+class BuildInterrupted(BaseException):
+    """SIGINT or SIGTERM arrived during the build (a BaseException: no ``except Exception`` eats it)."""
+
+    def __init__(self, signum: int):
+        self.signum = signum
+        super().__init__(signal.Signals(signum).name)
+
+
+class BuildLocked(RuntimeError):
+    """Another build holds the build lock of this build root."""
 
 
 @dataclass
 class NotebookRun:
-    """Outcome of executing one chapter notebook."""
+    """Outcome of one chapter: executed (seconds, error) or reused from the cache."""
 
     stem: str
     seconds: float
     error: str | None = None
+    reused: bool = False
+
+
+# --------------------------------------------------------------------------- the table of contents
 
 
 def toc_notebooks(repo_root: Path = REPO_ROOT) -> list[str]:
@@ -120,11 +165,31 @@ def notebook_title(path: Path) -> str:
     return path.stem
 
 
+def validate(params_file: Path | None, source_root: Path = REPO_ROOT) -> tuple[list[str], BuildParameters]:
+    """Step 1: the chapters of ``source_root`` and the validated parameters of a build.
+
+    Raises
+    ------
+    BuildParameterError
+        Every problem of the PARAMS file (or of the table of contents / parameters cells).
+    """
+    try:
+        stems = toc_notebooks(source_root)
+        declarations = {stem: read_notebook_parameters(source_root / "notebooks" / f"{stem}.ipynb") for stem in stems}
+    except (ValueError, OSError) as error:
+        raise BuildParameterError([f"cannot read the table of contents or the notebooks' parameters cells: {error}"]) from error
+    document = load_params_file(params_file) if params_file is not None else {}
+    return stems, resolve_build_parameters(document, declarations, params_file=params_file)
+
+
+# --------------------------------------------------------------------------- executing one notebook
+
+
 def _execute_notebook(source: str, output: str, parameters: dict[str, Any], cwd: str, log: str) -> tuple[float, str | None]:
     """Run one notebook with papermill; returns (seconds, error text or None).
 
-    Runs in a worker process. The kernel's own stderr (ipykernel 7 prints a harmless
-    "running over TCP without encryption" at each start) goes to the file ``log``.
+    The kernel's own stderr (ipykernel 7 prints a harmless "running over TCP without
+    encryption" at each start) goes to the file ``log``.
     """
     import papermill
     from papermill.exceptions import PapermillExecutionError
@@ -157,47 +222,168 @@ def _execute_notebook(source: str, output: str, parameters: dict[str, Any], cwd:
     return time.perf_counter() - start, None
 
 
-def execute_notebooks(
-    stems: list[str], parameters: BuildParameters, staging: Path, jobs: int, previous_seconds: dict[str, float]
-) -> list[NotebookRun]:
-    """Execute the chapter notebooks into ``staging/notebooks``, ``jobs`` at a time.
+def _worker_main(task_file: str) -> int:
+    """Entry of a worker process: execute the notebook described by ``task_file`` (JSON)
+    and write ``{"seconds", "error"}`` next to it."""
+    task = json.loads(Path(task_file).read_text(encoding="utf-8"))
+    seconds, error = _execute_notebook(task["source"], task["output"], task["parameters"], task["cwd"], task["log"])
+    result = Path(task["result"])
+    result.with_suffix(".tmp").write_text(json.dumps({"seconds": seconds, "error": error}), encoding="utf-8")
+    os.replace(result.with_suffix(".tmp"), result)
+    return 0
 
-    The longest notebooks of the previous run (``previous_seconds``) start first.
+
+# --------------------------------------------------------------------------- processes
+
+
+def _descendants(pid: int) -> list[int]:
+    """Every process below ``pid`` (children, grandchildren, ...): kernels run in a session
+    of their own, so a process group does not reach them."""
+    try:
+        import psutil
+
+        return [child.pid for child in psutil.Process(pid).children(recursive=True)]
+    except ImportError:  # pragma: no cover - psutil comes with the book's environment
+        parents: dict[int, list[int]] = {}
+        for stat in Path("/proc").glob("[0-9]*/stat"):
+            try:
+                fields = stat.read_text().rsplit(")", 1)[1].split()
+                parents.setdefault(int(fields[1]), []).append(int(stat.parent.name))
+            except (OSError, IndexError, ValueError):
+                continue
+        found, queue = [], [pid]
+        while queue:
+            for child in parents.get(queue.pop(), []):
+                found.append(child)
+                queue.append(child)
+        return found
+    except Exception:  # the process is gone already
+        return []
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # pragma: no cover
+        return True
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+        return state not in ("Z", "X")
+    except (OSError, IndexError):
+        return False
+
+
+def stop_process_tree(process: subprocess.Popen) -> None:
+    """Stop a worker and everything below it (its kernel and the kernel's own workers):
+    SIGTERM, then SIGKILL after :data:`STOP_GRACE_S` for whatever is still alive."""
+    if process.poll() is not None:
+        return
+    tree = [process.pid] + _descendants(process.pid)
+    for pid in tree:
+        with contextlib.suppress(ProcessLookupError, PermissionError):
+            os.kill(pid, signal.SIGTERM)
+    deadline = time.monotonic() + STOP_GRACE_S
+    while time.monotonic() < deadline and any(_alive(pid) for pid in tree):
+        with contextlib.suppress(subprocess.TimeoutExpired):
+            process.wait(timeout=0.1)
+    for pid in tree + _descendants(process.pid):
+        if _alive(pid):
+            with contextlib.suppress(ProcessLookupError, PermissionError):
+                os.kill(pid, signal.SIGKILL)
+    with contextlib.suppress(subprocess.TimeoutExpired):
+        process.wait(timeout=STOP_GRACE_S)
+
+
+@contextlib.contextmanager
+def interrupts_raise() -> Iterator[None]:
+    """Within the block, SIGINT and SIGTERM raise :class:`BuildInterrupted`."""
+
+    def handler(signum, frame):
+        raise BuildInterrupted(signum)
+
+    previous = {signum: signal.signal(signum, handler) for signum in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for signum, old in previous.items():
+            signal.signal(signum, old)
+
+
+@contextlib.contextmanager
+def signals_blocked() -> Iterator[None]:
+    """Within the block, SIGINT and SIGTERM wait (they are delivered after it)."""
+    blocked = {signal.SIGINT, signal.SIGTERM}
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, blocked)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+def execute_notebooks(
+    stems: list[str], parameters: BuildParameters, notebooks_dir: Path, out_dir: Path, log_dir: Path,
+    jobs: int, previous_seconds: dict[str, float],
+) -> list[NotebookRun]:
+    """Execute the chapter notebooks ``stems`` into ``out_dir``, ``jobs`` at a time.
+
+    Each runs in a worker process of its own (``python -m microscope_support.book.build
+    --worker TASK``); the longest notebooks of the previous runs start first. On an
+    interrupt every worker and its kernel are stopped (:func:`stop_process_tree`).
     """
-    out_dir = staging / "notebooks"
     out_dir.mkdir(parents=True, exist_ok=True)
-    log_dir = staging.parent / "logs"
     log_dir.mkdir(parents=True, exist_ok=True)
+    task_dir = out_dir.parent / "tasks"
+    task_dir.mkdir(parents=True, exist_ok=True)
     order = sorted(stems, key=lambda stem: -previous_seconds.get(stem, 0.0))
-    tasks = {
-        stem: (
-            str(REPO_ROOT / "notebooks" / f"{stem}.ipynb"),
-            str(out_dir / f"{stem}.ipynb"),
-            parameters.overrides(stem),
-            str(out_dir),
-            str(log_dir / f"{stem}.kernel-stderr.log"),
-        )
-        for stem in order
-    }
+    pending = list(order)
+    running: dict[str, tuple[subprocess.Popen, Path, float]] = {}
     runs: dict[str, NotebookRun] = {}
-    if jobs <= 1 or len(order) <= 1:
-        for stem in order:
-            seconds, error = _execute_notebook(*tasks[stem])
-            runs[stem] = NotebookRun(stem, seconds, error)
-            _report_run(runs[stem])
-    else:
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
-            futures = {stem: pool.submit(_execute_notebook, *tasks[stem]) for stem in order}
-            for stem in order:
-                seconds, error = futures[stem].result()
-                runs[stem] = NotebookRun(stem, seconds, error)
-                _report_run(runs[stem])
+    try:
+        while pending or running:
+            while pending and len(running) < max(1, jobs):
+                stem = pending.pop(0)
+                task = {
+                    "source": str(notebooks_dir / f"{stem}.ipynb"),
+                    "output": str(out_dir / f"{stem}.ipynb"),
+                    "parameters": parameters.overrides(stem),
+                    "cwd": str(out_dir),
+                    "log": str(log_dir / f"{stem}.kernel-stderr.log"),
+                    "result": str(task_dir / f"{stem}.result.json"),
+                }
+                task_file = task_dir / f"{stem}.task.json"
+                task_file.write_text(json.dumps(task, default=repr), encoding="utf-8")
+                process = subprocess.Popen(
+                    [sys.executable, "-m", "microscope_support.book.build", "--worker", str(task_file)],
+                    start_new_session=True,  # Ctrl-C reaches the build only; it stops the workers itself
+                )
+                running[stem] = (process, Path(task["result"]), time.perf_counter())
+            time.sleep(0.1)
+            for stem, (process, result_file, started) in list(running.items()):
+                if process.poll() is None:
+                    continue
+                del running[stem]
+                try:
+                    result = json.loads(result_file.read_text(encoding="utf-8"))
+                    run = NotebookRun(stem, float(result["seconds"]), result["error"])
+                except (OSError, ValueError, KeyError):
+                    run = NotebookRun(stem, time.perf_counter() - started,
+                                      f"the worker process ended with exit code {process.returncode} without a result")
+                runs[stem] = run
+                _report_run(run)
+    finally:
+        for process, _, _ in running.values():
+            stop_process_tree(process)
     return [runs[stem] for stem in stems]
 
 
 def _report_run(run: NotebookRun) -> None:
     status = "ok" if run.error is None else "FAILED"
     print(f"  executed notebooks/{run.stem}.ipynb in {run.seconds:6.1f} s: {status}", flush=True)
+
+
+# --------------------------------------------------------------------------- the executed copies
 
 
 def _unique_cell_ids(notebook: nbformat.NotebookNode, stem: str) -> None:
@@ -240,44 +426,233 @@ def git_commit(repo_root: Path = REPO_ROOT) -> str | None:
     return commit + (" + local changes" if dirty else "")
 
 
-def make_staging_tree(staging: Path) -> None:
+# --------------------------------------------------------------------------- content hashes
+
+
+def _hash_tree(digest: "hashlib._Hash", root: Path, skip: tuple[str, ...] = ("__pycache__",)) -> None:
+    """Feed every file below ``root`` (relative path and bytes, sorted) into ``digest``."""
+    if not root.exists():
+        digest.update(f"<missing {root.name}>".encode())
+        return
+    for path in sorted(root.rglob("*")):
+        if any(part in skip or part.startswith(".") for part in path.relative_to(root).parts) or not path.is_file():
+            continue
+        if path.suffix in (".pyc", ".pyo"):
+            continue
+        digest.update(str(path.relative_to(root)).encode() + b"\0")
+        digest.update(hashlib.sha256(path.read_bytes()).digest())
+
+
+def environment_fingerprint() -> str:
+    """Hash of the Python version and every installed distribution (name and version)."""
+    from importlib import metadata
+
+    names = sorted({f"{dist.metadata['Name']}=={dist.version}" for dist in metadata.distributions()
+                    if dist.metadata["Name"]})
+    digest = hashlib.sha256(sys.version.encode())
+    for name in names:
+        digest.update(name.encode() + b"\n")
+    return digest.hexdigest()
+
+
+def shared_inputs_key() -> str:
+    """Hash of what every chapter reads besides its notebook and parameters: the package's
+    source (every file of ``microscope_support``), the data folder in use and the
+    installed packages."""
+    from microscope_support import data_files
+
+    digest = hashlib.sha256(f"cache {CACHE_VERSION}\n".encode())
+    _hash_tree(digest, PACKAGE_DIR)
+    digest.update(b"data\0")
+    _hash_tree(digest, data_files.data_dir())
+    digest.update(environment_fingerprint().encode())
+    return digest.hexdigest()
+
+
+def chapter_key(notebook: Path, overrides: dict[str, Any], shared: str) -> str:
+    """Content hash of one chapter's executed copy: its notebook file, the parameters it
+    runs with (what papermill injects) and :func:`shared_inputs_key`."""
+    digest = hashlib.sha256(shared.encode())
+    digest.update(hashlib.sha256(notebook.read_bytes()).digest())
+    digest.update(json.dumps(overrides, sort_keys=True, default=repr).encode())
+    return digest.hexdigest()
+
+
+def book_key(chapter_keys: dict[str, str], source_root: Path, page: str) -> str:
+    """Hash of everything the HTML is built from: the chapters' keys, the markdown pages
+    and configuration of ``source_root``, the build-parameters page and MathJax."""
+    digest = hashlib.sha256(json.dumps(chapter_keys, sort_keys=True).encode())
+    for name in ("_config.yml", "_toc.yml"):
+        path = source_root / name
+        digest.update(path.read_bytes() if path.is_file() else b"-")
+    for folder in ("book", "examples"):
+        digest.update(folder.encode())
+        _hash_tree(digest, source_root / folder, skip=("__pycache__", "_generated"))
+    digest.update(page.encode())
+    mathjax = source_root / "_vendor" / "mathjax" / "tex-mml-chtml.js"
+    digest.update(str(mathjax.stat().st_size if mathjax.is_file() else 0).encode())
+    return digest.hexdigest()
+
+
+class ChapterCache:
+    """Executed copies of the chapters under ``build_dir/cache``: ``<stem>.ipynb`` with
+    ``<stem>.json`` holding its key and execution time. One copy per chapter (the last
+    successful run); written atomically."""
+
+    def __init__(self, build_dir: Path):
+        self.folder = build_dir / "cache"
+
+    def lookup(self, stem: str, key: str) -> Path | None:
+        meta = self.folder / f"{stem}.json"
+        copy = self.folder / f"{stem}.ipynb"
+        try:
+            stored = json.loads(meta.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            return None
+        return copy if stored.get("key") == key and copy.is_file() else None
+
+    def seconds(self) -> dict[str, float]:
+        found = {}
+        for meta in self.folder.glob("*.json"):
+            with contextlib.suppress(OSError, ValueError, KeyError, TypeError):
+                found[meta.stem] = float(json.loads(meta.read_text(encoding="utf-8"))["seconds"])
+        return found
+
+    def store(self, stem: str, key: str, executed: Path, seconds: float) -> None:
+        self.folder.mkdir(parents=True, exist_ok=True)
+        meta = self.folder / f"{stem}.json"
+        meta.unlink(missing_ok=True)  # the copy and its key change together: no key for a half-replaced copy
+        tmp = self.folder / f".{stem}.{os.getpid()}.tmp"
+        shutil.copy2(executed, tmp)
+        os.replace(tmp, self.folder / f"{stem}.ipynb")
+        tmp.write_text(json.dumps({"key": key, "seconds": seconds, "stored": time.time()}), encoding="utf-8")
+        os.replace(tmp, meta)
+
+
+# --------------------------------------------------------------------------- the lock and the swap
+
+
+@contextlib.contextmanager
+def build_lock(build_dir: Path, wait: bool = True) -> Iterator[None]:
+    """Hold the build lock of ``build_dir`` (``.build.lock``, an ``flock``: released by the
+    kernel when the holder dies, so a crashed build never leaves a stale lock).
+
+    Raises
+    ------
+    BuildLocked
+        If another build holds it and ``wait`` is false.
+    """
+    build_dir.mkdir(parents=True, exist_ok=True)
+    path = build_dir / ".build.lock"
+    handle = open(path, "a+", encoding="utf-8")
+    try:
+        told = False
+        while True:
+            try:
+                fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                break
+            except BlockingIOError:
+                handle.seek(0)
+                holder = handle.read().strip() or "another process"
+                if not wait:
+                    raise BuildLocked(
+                        f"another book build is running in {build_dir.parent} ({holder}); "
+                        "wait for it to finish, or run again without --no-wait to wait for it") from None
+                if not told:
+                    print(f"Waiting for the book build already running in {build_dir.parent} ({holder}) ...", flush=True)
+                    told = True
+                time.sleep(0.5)
+        handle.seek(0)
+        handle.truncate()
+        handle.write(f"pid {os.getpid()}, started {time.strftime('%Y-%m-%d %H:%M:%S')}")
+        handle.flush()
+        yield
+    finally:
+        with contextlib.suppress(OSError):
+            handle.truncate(0)
+        handle.close()  # releases the flock
+
+
+def recover(build_dir: Path) -> None:
+    """Undo what an abruptly killed build (SIGKILL, power loss) may have left: a published
+    folder moved aside but not replaced is moved back; work folders are removed.
+    Called with the build lock held, so no other build is using them."""
+    previous = build_dir / ".previous"
+    for name in PUBLISHED:
+        if not (build_dir / name).exists() and (previous / name).exists():
+            os.replace(previous / name, build_dir / name)
+    shutil.rmtree(previous, ignore_errors=True)
+    for work in build_dir.glob(".work-*"):
+        shutil.rmtree(work, ignore_errors=True)
+
+
+def publish(work: Path, build_dir: Path, files: dict[str, Path]) -> None:
+    """Move a complete build from ``work`` into ``build_dir``: the folders ``work/<name>``
+    for ``name`` in :data:`PUBLISHED` and the ``files`` (target name -> source), with
+    SIGINT/SIGTERM blocked, so an interrupt leaves either the old book or the new one."""
+    previous = build_dir / ".previous"
+    shutil.rmtree(previous, ignore_errors=True)
+    previous.mkdir(parents=True)
+    with signals_blocked():
+        for name in PUBLISHED:
+            if (build_dir / name).exists():
+                os.replace(build_dir / name, previous / name)
+            if (work / name).exists():
+                os.replace(work / name, build_dir / name)
+        for name, source in files.items():
+            os.replace(source, build_dir / name)
+    shutil.rmtree(previous, ignore_errors=True)
+
+
+# --------------------------------------------------------------------------- staging and HTML
+
+
+def make_staging_tree(staging: Path, source_root: Path = REPO_ROOT) -> None:
     """Fresh staging tree: _config.yml, _toc.yml, book/, examples/ and the vendored MathJax."""
     if staging.exists():
         shutil.rmtree(staging)
     staging.mkdir(parents=True)
     for name in ("_config.yml", "_toc.yml"):
-        shutil.copy2(REPO_ROOT / name, staging / name)
-    shutil.copytree(REPO_ROOT / "book", staging / "book", ignore=shutil.ignore_patterns("_generated", ".*"))
-    shutil.copytree(REPO_ROOT / "examples", staging / "examples")  # shown by book/rerun.md
-    mathjax = REPO_ROOT / "_vendor" / "mathjax" / "tex-mml-chtml.js"
-    if not mathjax.is_file():
-        raise FileNotFoundError(f"{mathjax} is missing: run `make mathjax` (or `make book`) to vendor MathJax")
-    (staging / "_vendor").symlink_to(REPO_ROOT / "_vendor", target_is_directory=True)
+        shutil.copy2(source_root / name, staging / name)
+    shutil.copytree(source_root / "book", staging / "book", ignore=shutil.ignore_patterns("_generated", ".*"))
+    if (source_root / "examples").is_dir():
+        shutil.copytree(source_root / "examples", staging / "examples")  # shown by book/rerun.md
+    config = (source_root / "_config.yml").read_text(encoding="utf-8")
+    if "_vendor" in config:
+        mathjax = source_root / "_vendor" / "mathjax" / "tex-mml-chtml.js"
+        if not mathjax.is_file():
+            raise FileNotFoundError(f"{mathjax} is missing: run `make mathjax` (or `make book`) to vendor MathJax")
+        (staging / "_vendor").symlink_to(source_root / "_vendor", target_is_directory=True)
 
 
-def build_html(staging: Path, build_root: Path) -> tuple[int, list[str], float]:
-    """Run ``jupyter-book build -W -n --keep-going``; returns (exit code, warning lines, seconds)."""
+def build_html(staging: Path, output_root: Path, log: Path) -> tuple[int, list[str], float]:
+    """Run ``jupyter-book build -W -n --keep-going`` into ``output_root/_build/html``;
+    returns (exit code, warning lines, seconds). The output goes to ``log``."""
     command = [
         str(Path(sys.executable).with_name("jupyter-book")),
         "build",
         str(staging),
         "--path-output",
-        str(build_root),
+        str(output_root),
         "--all",
         "-W",
         "-n",
         "--keep-going",
     ]
     start = time.perf_counter()
-    completed = subprocess.run(command, capture_output=True, text=True)
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                               start_new_session=True)
+    try:
+        output, _ = process.communicate()
+    finally:
+        stop_process_tree(process)
     seconds = time.perf_counter() - start
-    output = re.sub(r"\x1b\[[0-9;]*m", "", completed.stdout + completed.stderr)  # no terminal colours
-    log = build_root / "_build" / "jupyter-book-build.log"
+    output = re.sub(r"\x1b\[[0-9;]*m", "", output or "")  # no terminal colours
     log.write_text(output, encoding="utf-8")
     warnings = [line for line in output.splitlines() if re.search(r"\b(WARNING|ERROR)\b", line)]
-    if completed.returncode != 0 or warnings:
+    if process.returncode != 0 or warnings:
         print(output[-20000:], file=sys.stderr)
-    return completed.returncode, warnings, seconds
+    return process.returncode, warnings, seconds
 
 
 def print_timings(runs: list[NotebookRun], html_seconds: float | None, total_seconds: float) -> None:
@@ -286,94 +661,187 @@ def print_timings(runs: list[NotebookRun], html_seconds: float | None, total_sec
     print(f"{'step':<{width}}  {'seconds':>8}  status")
     print(f"{'-' * width}  {'-' * 8}  ------")
     for run in runs:
-        print(f"{'notebooks/' + run.stem + '.ipynb':<{width}}  {run.seconds:8.1f}  {'ok' if run.error is None else 'FAILED'}")
+        status = "reused" if run.reused else ("ok" if run.error is None else "FAILED")
+        print(f"{'notebooks/' + run.stem + '.ipynb':<{width}}  {run.seconds:8.1f}  {status}")
     if html_seconds is not None:
         print(f"{'jupyter-book build':<{width}}  {html_seconds:8.1f}")
     print(f"{'total (wall clock)':<{width}}  {total_seconds:8.1f}")
 
 
+# --------------------------------------------------------------------------- the build
+
+
+def _published_report(build_dir: Path) -> dict[str, Any]:
+    try:
+        return json.loads((build_dir / "book-build-report.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return {}
+
+
+def build(parameters: BuildParameters, stems: list[str], build_root: Path, source_root: Path = REPO_ROOT,
+          jobs: int = 2, force: bool = False, start: float | None = None) -> int:
+    """Steps 3-6 with the build lock held; returns the exit code (0 or 1)."""
+    start = time.perf_counter() if start is None else start
+    build_dir = build_root / "_build"
+    recover(build_dir)
+    cache = ChapterCache(build_dir)
+    shared = shared_inputs_key()
+    notebooks_dir = source_root / "notebooks"
+    keys = {stem: chapter_key(notebooks_dir / f"{stem}.ipynb", parameters.overrides(stem), shared) for stem in stems}
+    cached = {stem: None if force else cache.lookup(stem, keys[stem]) for stem in stems}
+    titles = {stem: notebook_title(notebooks_dir / f"{stem}.ipynb") for stem in stems}
+    page = render_build_parameters_page(parameters, titles, git_commit(source_root))
+    key = book_key(keys, source_root, page)
+    published = _published_report(build_dir)
+    reused = [stem for stem in stems if cached[stem] is not None]
+    for stem in reused:
+        print(f"  reused notebooks/{stem}.ipynb: unchanged since its last run (same notebook, parameters, package, data)",
+              flush=True)
+    if (len(reused) == len(stems) and published.get("book_key") == key
+            and (build_dir / "html" / "index.html").is_file()):
+        print("Nothing changed since the last build: every chapter and the HTML are reused.")
+        print(f"\nThe book is in {build_dir / 'html' / 'index.html'}")
+        return 0
+
+    work = build_dir / f".work-{os.getpid()}-{int(time.time())}"
+    try:
+        return _build_in(work, parameters, stems, build_dir, source_root, jobs, cache, keys, cached, page, key, start)
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+
+
+def _build_in(work: Path, parameters: BuildParameters, stems: list[str], build_dir: Path, source_root: Path,
+              jobs: int, cache: ChapterCache, keys: dict[str, str], cached: dict[str, Path | None], page: str,
+              key: str, start: float) -> int:
+    staging = work / "src"
+    make_staging_tree(staging, source_root)
+    executed_dir = staging / "notebooks"
+    executed_dir.mkdir(parents=True, exist_ok=True)
+    for stem, copy in cached.items():
+        if copy is not None:
+            shutil.copy2(copy, executed_dir / f"{stem}.ipynb")
+    to_run = [stem for stem in stems if cached[stem] is None]
+    if to_run:
+        print(f"Executing {len(to_run)} chapter notebook(s) into {executed_dir} ({jobs} at a time)", flush=True)
+    runs_by_stem = {stem: NotebookRun(stem, 0.0, None, reused=True) for stem in stems if cached[stem] is not None}
+    for run in execute_notebooks(to_run, parameters, source_root / "notebooks", executed_dir, work / "logs",
+                                 jobs, cache.seconds()):
+        runs_by_stem[run.stem] = run
+        if run.error is None:
+            cache.store(run.stem, keys[run.stem], executed_dir / f"{run.stem}.ipynb", run.seconds)
+    runs = [runs_by_stem[stem] for stem in stems]
+    report: dict[str, Any] = {
+        "params_file": str(parameters.params_file) if parameters.params_file else None,
+        "design_overrides": parameters.design_overrides,
+        "design_warnings": parameters.design_warnings,
+        "parameters": parameters.notebooks,
+        "notebooks": [asdict(run) for run in runs],
+        "chapter_keys": keys,
+        "book_key": key,
+        "html": None,
+    }
+    failures = [run for run in runs if run.error is not None]
+    if failures:
+        failed_dir = build_dir / "failed"
+        failed_dir.mkdir(parents=True, exist_ok=True)
+        for run in failures:
+            executed = executed_dir / f"{run.stem}.ipynb"
+            if executed.is_file():
+                os.replace(executed, failed_dir / executed.name)
+        (failed_dir / "book-build-report.json").write_text(json.dumps(report, indent=2, default=repr))
+        for run in failures:
+            print(
+                f"Notebook notebooks/{run.stem}.ipynb failed: {run.error}\n"
+                f"  (executed copy with the traceback: {failed_dir / (run.stem + '.ipynb')})",
+                file=sys.stderr,
+            )
+        print_timings(runs, None, time.perf_counter() - start)
+        print(f"\nThe previous book, if any, is unchanged in {build_dir / 'html'}.", file=sys.stderr)
+        return 1
+
+    for stem in stems:
+        prepare_executed_notebook(executed_dir / f"{stem}.ipynb", parameters, stem)
+    (staging / "book" / "build-parameters.md").write_text(page, encoding="utf-8")
+
+    print("Building the HTML with jupyter-book (-W -n --keep-going)", flush=True)
+    log = work / "jupyter-book-build.log"
+    returncode, warnings, html_seconds = build_html(staging, work, log)
+    report["html"] = {"returncode": returncode, "warnings": warnings, "seconds": html_seconds}
+    print_timings(runs, html_seconds, time.perf_counter() - start)
+    if returncode != 0 or warnings or not (work / "_build" / "html" / "index.html").is_file():
+        failed_dir = build_dir / "failed"
+        failed_dir.mkdir(parents=True, exist_ok=True)
+        os.replace(log, failed_dir / log.name)
+        (failed_dir / "book-build-report.json").write_text(json.dumps(report, indent=2, default=repr))
+        print(f"\nThe HTML build failed with {len(warnings)} warning(s)/error(s) (log: {failed_dir / log.name}):",
+              file=sys.stderr)
+        for line in warnings:
+            print(f"  {line}", file=sys.stderr)
+        print(f"The previous book, if any, is unchanged in {build_dir / 'html'}.", file=sys.stderr)
+        return 1
+
+    os.replace(work / "_build" / "html", work / "html")
+    report_file = work / "book-build-report.json"
+    report_file.write_text(json.dumps(report, indent=2, default=repr))
+    publish(work, build_dir, {"book-build-report.json": report_file, "jupyter-book-build.log": log})
+    shutil.rmtree(build_dir / "failed", ignore_errors=True)
+    print(f"\nThe book is in {build_dir / 'html' / 'index.html'}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    argv = sys.argv[1:] if argv is None else argv
+    if argv[:1] == ["--worker"]:
+        return _worker_main(argv[1])
+    parser = argparse.ArgumentParser(
+        prog="python -m microscope_support.book.build", description=__doc__.split("\n")[0],
+        epilog="Exit codes: 0 built or up to date, 1 a chapter or the HTML failed (or the build lock is taken, "
+               "with --no-wait), 2 bad parameters, 130/143 interrupted (SIGINT/SIGTERM).")
     parser.add_argument("--params", type=Path, help="YAML file of parameter overrides (see book/rerun.md)")
     parser.add_argument(
         "--build-root", type=Path, default=REPO_ROOT, help="directory that receives _build/ (default: the repository)"
     )
+    parser.add_argument("--source-root", type=Path, default=REPO_ROOT,
+                        help="directory with _toc.yml, _config.yml, book/ and notebooks/ (default: the repository)")
     parser.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1), help="notebooks executed at once")
+    parser.add_argument("--check-only", action="store_true", help="validate the parameters and stop (exit 0 or 2)")
+    parser.add_argument("--no-wait", action="store_true",
+                        help="refuse at once (exit 1) if another build is running in the same build root")
+    parser.add_argument("--force", action="store_true", help="re-execute every chapter, reusing nothing")
     args = parser.parse_args(argv)
     start = time.perf_counter()
-
-    build_dir = args.build_root.resolve() / "_build"
-    report_path = build_dir / "book-build-report.json"
-    try:
-        previous = json.loads(report_path.read_text())
-        previous_seconds = {run["stem"]: run["seconds"] for run in previous.get("notebooks", [])}
-    except (OSError, ValueError, KeyError, TypeError):
-        previous_seconds = {}
+    source_root = args.source_root.resolve()
+    build_root = args.build_root.resolve()
 
     # 1. validate every parameter before anything runs
     try:
-        stems = toc_notebooks()
-        declarations = {stem: read_notebook_parameters(REPO_ROOT / "notebooks" / f"{stem}.ipynb") for stem in stems}
-        document = load_params_file(args.params) if args.params is not None else {}
-        parameters = resolve_build_parameters(document, declarations, params_file=args.params)
+        stems, parameters = validate(args.params, source_root)
     except BuildParameterError as error:
         where = f" in {args.params}" if args.params else ""
         print(f"Bad build parameters{where}; no notebook was executed:", file=sys.stderr)
         for message in error.messages:
             print(f"  - {message}", file=sys.stderr)
         return 2
-    except ValueError as error:
-        print(f"Cannot read the table of contents or the notebooks' parameters cells; no notebook was executed:\n  - {error}", file=sys.stderr)
-        return 2
+    for message in parameters.design_warnings:
+        print(f"Warning: {message}", file=sys.stderr)
+    if args.check_only:
+        where = f"{args.params}" if args.params else "The defaults"
+        print(f"{where}: valid for the {len(stems)} chapters ({', '.join(stems)}).")
+        return 0
 
-    # 2. execute the notebooks into the staging tree
-    staging = build_dir / "src"
-    make_staging_tree(staging)
-    build_dir.mkdir(parents=True, exist_ok=True)
-    print(f"Executing {len(stems)} chapter notebooks into {staging / 'notebooks'} ({args.jobs} at a time)", flush=True)
-    runs = execute_notebooks(stems, parameters, staging, args.jobs, previous_seconds)
-    report = {
-        "params_file": str(args.params) if args.params else None,
-        "design_overrides": parameters.design_overrides,
-        "parameters": parameters.notebooks,
-        "notebooks": [asdict(run) for run in runs],
-        "html": None,
-    }
-    failures = [run for run in runs if run.error is not None]
-    if failures:
-        report_path.write_text(json.dumps(report, indent=2, default=repr))
-        for run in failures:
-            print(
-                f"Notebook notebooks/{run.stem}.ipynb failed: {run.error}\n"
-                f"  (executed copy with the traceback: {staging / 'notebooks' / (run.stem + '.ipynb')})",
-                file=sys.stderr,
-            )
-        print_timings(runs, None, time.perf_counter() - start)
+    interrupted: BuildInterrupted | None = None
+    try:
+        with interrupts_raise():
+            with build_lock(build_root / "_build", wait=not args.no_wait):
+                return build(parameters, stems, build_root, source_root, args.jobs, args.force, start)
+    except BuildLocked as error:
+        print(f"Not building: {error}", file=sys.stderr)
         return 1
-
-    # 3-4. hide parameter cells, note overrides, write the build-parameters page
-    for stem in stems:
-        prepare_executed_notebook(staging / "notebooks" / f"{stem}.ipynb", parameters, stem)
-    titles = {stem: notebook_title(REPO_ROOT / "notebooks" / f"{stem}.ipynb") for stem in stems}
-    (staging / "book" / "build-parameters.md").write_text(
-        render_build_parameters_page(parameters, titles, git_commit()), encoding="utf-8"
-    )
-
-    # 5. build the HTML
-    print("Building the HTML with jupyter-book (-W -n --keep-going)", flush=True)
-    returncode, warnings, html_seconds = build_html(staging, args.build_root.resolve())
-    report["html"] = {"returncode": returncode, "warnings": warnings, "seconds": html_seconds}
-    report_path.write_text(json.dumps(report, indent=2, default=repr))
-
-    # 6. timings
-    print_timings(runs, html_seconds, time.perf_counter() - start)
-    if returncode != 0 or warnings:
-        print(f"\nThe HTML build failed with {len(warnings)} warning(s)/error(s):", file=sys.stderr)
-        for line in warnings:
-            print(f"  {line}", file=sys.stderr)
-        return 1
-    print(f"\nThe book is in {build_dir / 'html' / 'index.html'}")
-    return 0
+    except BuildInterrupted as error:
+        interrupted = error
+    print(f"\nBuild interrupted by {interrupted}: the workers and kernels were stopped; "
+          f"the previous book, if any, is unchanged in {build_root / '_build' / 'html'}.", file=sys.stderr)
+    return 128 + interrupted.signum
 
 
 if __name__ == "__main__":

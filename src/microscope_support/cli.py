@@ -1,0 +1,426 @@
+"""The command line: ``microscope-support`` (also ``python -m microscope_support``).
+
+Commands::
+
+    microscope-support evaluate [--configuration 1-6] [--set NAME=VALUE ...] [--reading literal|updated]
+                                [--csv FILE | --json]
+    microscope-support variables [--group stiffness] [--csv FILE | --json]
+    microscope-support check-params FILE.yaml
+    microscope-support chapter ch4 [--set levels=3 ...] [--design TAy=1.1e5 ...] [--params FILE.yaml] -o out.ipynb
+    microscope-support results out.ipynb [--csv FILE | --json]
+
+``evaluate`` prints, per configuration of thesis Table 2.1, the first (underdamped) mode's
+frequency f1 and damping ratio zeta1, the static deflection of the microscope along the
+force, the 2 % settling time of eq. 1.4.1 and the objective S of eq. 2.1.2: the numbers of
+:meth:`microscope_support.Result.summary`. ``--csv -`` writes CSV to standard output.
+
+``chapter`` runs one chapter notebook of the book through papermill after the book build's
+validation of its parameters (``--set`` for the chapter's parameters, ``--design`` for design
+variables; values are read as YAML: ``levels=3``, ``configurations=[1,4]``); ``results``
+reads back the numbers an executed chapter glued.
+
+Exit codes: 0 success; 1 a failure while running (a chapter failed, a file could not be
+written); 2 bad input (an unknown command, option, variable, parameter or value: the
+message names it and its allowed values).
+"""
+from __future__ import annotations
+
+import argparse
+import difflib
+import json
+import math
+import sys
+import warnings
+from pathlib import Path
+from typing import Any, Sequence
+
+EXIT_OK, EXIT_FAILURE, EXIT_BAD_INPUT = 0, 1, 2
+
+
+class InputError(Exception):
+    """Bad input on the command line (exit code 2)."""
+
+
+class Failure(Exception):
+    """Something failed while running (exit code 1)."""
+
+
+# --------------------------------------------------------------------------- helpers
+
+
+def parse_configurations(text: str) -> list[int]:
+    """``"4"``, ``"1-6"``, ``"1,4"``, ``"1-3,6"`` or ``"all"`` -> configuration numbers."""
+    from microscope_support import configuration_numbers
+
+    allowed = list(configuration_numbers())
+    if text.strip().lower() == "all":
+        return allowed
+    numbers: list[int] = []
+    for part in text.split(","):
+        part = part.strip()
+        try:
+            if "-" in part[1:]:
+                low, high = (int(x) for x in part.split("-", 1))
+                chosen = list(range(low, high + 1))
+                if not chosen:
+                    raise ValueError
+            else:
+                chosen = [int(part)]
+        except ValueError:
+            raise InputError(f"--configuration {text!r}: {part!r} is not a configuration number or range; "
+                             f"allowed: {allowed[0]}-{allowed[-1]} (Table 2.1), e.g. 4, 1-6, 1,4 or all") from None
+        for number in chosen:
+            if number not in allowed:
+                raise InputError(f"--configuration {text!r}: configuration {number} is not one of "
+                                 f"{', '.join(map(str, allowed))} (Table 2.1)")
+            if number not in numbers:
+                numbers.append(number)
+    return numbers
+
+
+def parse_assignments(items: Sequence[str] | None, option: str, yaml_values: bool) -> dict[str, Any]:
+    """``["NAME=VALUE", ...]`` -> {name: value}; values stay text, or are read as YAML."""
+    values: dict[str, Any] = {}
+    for item in items or []:
+        name, sep, text = item.partition("=")
+        name = name.strip()
+        if not sep or not name:
+            raise InputError(f"{option} {item!r}: write NAME=VALUE, e.g. {option} "
+                             + ("levels=3" if yaml_values else "TAy=1.1e5"))
+        if yaml_values:
+            import yaml
+
+            from microscope_support.book.parameters import _ParamsLoader
+
+            try:
+                values[name] = yaml.load(text, Loader=_ParamsLoader)
+            except yaml.YAMLError as error:
+                raise InputError(f"{option} {item!r}: the value is not valid YAML: {error}") from None
+        else:
+            values[name] = text.strip()
+    return values
+
+
+def _write_table(frame, csv: str | None, as_json: bool, formats: dict[str, str] | None = None,
+                 index: bool = True) -> None:
+    if as_json:
+        records = json.loads(frame.reset_index().to_json(orient="records") if index else frame.to_json(orient="records"))
+        print(json.dumps(records, indent=2))
+        return
+    if csv is not None:
+        text = frame.to_csv(index=index)
+        if csv == "-":
+            sys.stdout.write(text)
+        else:
+            try:
+                Path(csv).write_text(text, encoding="utf-8")
+            except OSError as error:
+                raise Failure(f"cannot write {csv}: {error}") from None
+            print(f"wrote {csv} ({len(frame)} rows)")
+        return
+    import pandas as pd
+
+    shown = frame.copy()
+    for column, spec in (formats or {}).items():
+        if column in shown:
+            shown[column] = [format(value, spec) if isinstance(value, (int, float)) and math.isfinite(value)
+                             else str(value) for value in shown[column]]
+    with pd.option_context("display.width", 200, "display.max_columns", 50, "display.max_rows", 500,
+                           "display.max_colwidth", 80):
+        print(shown.to_string(index=index))
+
+
+def _book_import(what: str):
+    """Import the book layer, or explain which extra it needs."""
+    try:
+        import importlib
+
+        return importlib.import_module(what)
+    except ImportError as error:
+        raise Failure(f"this command needs the book's packages ({error.name} is missing): "
+                      "pip install 'microscope_support[book]'") from None
+
+
+# --------------------------------------------------------------------------- commands
+
+
+def command_evaluate(args: argparse.Namespace) -> int:
+    import pandas as pd
+
+    from microscope_support import DesignError, PracticalRangeWarning, evaluate, load_design
+
+    configurations = parse_configurations(args.configuration)
+    changes = parse_assignments(args.set, "--set", yaml_values=False)
+    try:
+        base = load_design(args.reading)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", PracticalRangeWarning)
+            design = base.with_values(changes) if changes else base
+    except DesignError as error:
+        raise InputError(str(error)) from None
+    for warning in caught:
+        if issubclass(warning.category, PracticalRangeWarning):
+            print(f"warning: {warning.message}", file=sys.stderr)
+    rows = []
+    for configuration in configurations:
+        try:
+            rows.append(evaluate(design, configuration).to_frame())
+        except DesignError as error:
+            raise InputError(f"configuration {configuration}: {error}") from None
+    frame = pd.concat(rows)
+    if args.json:
+        summary = {
+            "reading": args.reading,
+            "design_changes": {name: design[name] for name in changes},
+            "results": json.loads(frame.reset_index().to_json(orient="records")),
+        }
+        print(json.dumps(summary, indent=2))
+        return EXIT_OK
+    if args.csv is not None:
+        _write_table(frame, args.csv, False)
+        return EXIT_OK
+    shown = frame.rename(columns={
+        "first_frequency_hz": "f1 [Hz]", "damping_ratio": "zeta1 [%]",
+        "static_deflection_mm": "static deflection [mm]", "settling_time_s": "settling time [s]",
+        "objective_s_mm": "S [mm]"})
+    shown["zeta1 [%]"] = shown["zeta1 [%]"] * 100
+    changed = ", ".join(f"{name} = {design[name]:.6g}" for name in changes) or "none (the thesis design)"
+    print(f"Design: {args.reading} reading; changed: {changed}")
+    _write_table(shown, None, False, {"f1 [Hz]": ".3f", "zeta1 [%]": ".3f", "static deflection [mm]": ".4f",
+                                      "settling time [s]": ".3f", "S [mm]": ".3f"})
+    return EXIT_OK
+
+
+def command_variables(args: argparse.Namespace) -> int:
+    from microscope_support import DesignError, variables
+
+    try:
+        frame = variables(args.group)
+    except DesignError as error:
+        raise InputError(str(error)) from None
+    if args.json or args.csv is not None:
+        _write_table(frame, args.csv, args.json)
+        return EXIT_OK
+    shown = frame[["value", "unit", "allowed", "study_min", "study_max", "practical_min", "practical_max",
+                   "description"]].copy()
+    shown = shown.rename(columns={"study_min": "study min", "study_max": "study max",
+                                  "practical_min": "practical min", "practical_max": "practical max"})
+    for column in ("value", "study min", "study max", "practical min", "practical max"):
+        shown[column] = ["" if value != value else f"{value:.6g}" for value in shown[column]]
+    _write_table(shown, None, False)
+    return EXIT_OK
+
+
+def _chapter_sources():
+    """(stems in book order, {stem: notebook path}, source root or None) of the chapters."""
+    build = _book_import("microscope_support.book.build")
+    parameters = _book_import("microscope_support.book.parameters")
+    if (build.REPO_ROOT / "_toc.yml").is_file() and (build.REPO_ROOT / "notebooks").is_dir():
+        stems = build.toc_notebooks(build.REPO_ROOT)
+        return stems, {stem: build.REPO_ROOT / "notebooks" / f"{stem}.ipynb" for stem in stems}
+    from importlib import resources
+
+    folder = Path(str(resources.files("microscope_support").joinpath("notebooks")))
+    stems = sorted(path.stem for path in folder.glob("ch*.ipynb"))
+    if not stems:
+        raise Failure("no chapter notebooks found: run from a checkout of the repository")
+    del parameters
+    return stems, {stem: folder / f"{stem}.ipynb" for stem in stems}
+
+
+def _declarations(paths: dict[str, Path]):
+    parameters = _book_import("microscope_support.book.parameters")
+    return {stem: parameters.read_notebook_parameters(path) for stem, path in paths.items()}
+
+
+def command_check_params(args: argparse.Namespace) -> int:
+    parameters = _book_import("microscope_support.book.parameters")
+    stems, paths = _chapter_sources()
+    try:
+        document = parameters.load_params_file(args.file)
+        resolved = parameters.resolve_build_parameters(document, _declarations(paths), params_file=args.file)
+    except parameters.BuildParameterError as error:
+        print(f"{args.file}: {len(error.messages)} problem(s); a book build would stop before any chapter runs:",
+              file=sys.stderr)
+        for message in error.messages:
+            print(f"  - {message}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    for message in resolved.design_warnings:
+        print(f"warning: {message}", file=sys.stderr)
+    print(f"{args.file}: valid for the {len(stems)} chapters ({', '.join(stems)}).")
+    if resolved.design_overrides:
+        print("  design: " + ", ".join(f"{name} = {value:.6g}" for name, value in resolved.design_overrides.items()))
+    for stem in stems:
+        overrides = {name: value for name, value in resolved.overrides(stem).items() if name != parameters.DESIGN_PARAMETER}
+        if overrides:
+            print(f"  {stem}: " + ", ".join(f"{name} = {value!r}" for name, value in overrides.items()))
+    return EXIT_OK
+
+
+def _resolve_stem(name: str, stems: list[str]) -> str:
+    if name in stems:
+        return name
+    matches = [stem for stem in stems if stem.split("_")[0] == name or stem.startswith(name + "_")]
+    if len(matches) == 1:
+        return matches[0]
+    close = difflib.get_close_matches(name, stems, n=2, cutoff=0.5)
+    hint = f"; did you mean {' or '.join(close)}?" if close else ""
+    raise InputError(f"chapter {name!r} is not one of {', '.join(stems)} (or their short names "
+                     f"{', '.join(stem.split('_')[0] for stem in stems)}){hint}")
+
+
+def command_chapter(args: argparse.Namespace) -> int:
+    parameters = _book_import("microscope_support.book.parameters")
+    build = _book_import("microscope_support.book.build")
+    stems, paths = _chapter_sources()
+    stem = _resolve_stem(args.chapter, stems)
+    document: dict[str, Any] = parameters.load_params_file(args.params) if args.params else {}
+    chapter_values = parse_assignments(args.set, "--set", yaml_values=True)
+    design_values = parse_assignments(args.design, "--design", yaml_values=False)
+    if chapter_values:
+        document.setdefault("notebooks", {}).setdefault(stem, {}).update(chapter_values)
+    if design_values:
+        document.setdefault("design", {}).update(design_values)
+    try:
+        resolved = parameters.resolve_build_parameters(document, {stem: _declarations({stem: paths[stem]})[stem]},
+                                                       params_file=args.params)
+    except parameters.BuildParameterError as error:
+        print(f"Bad parameters for {stem}; the chapter was not run:", file=sys.stderr)
+        for message in error.messages:
+            print(f"  - {message}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    for message in resolved.design_warnings:
+        print(f"warning: {message}", file=sys.stderr)
+    output = Path(args.output).resolve()
+    output.parent.mkdir(parents=True, exist_ok=True)
+    log = output.with_suffix(".kernel-stderr.log")
+    print(f"Running {paths[stem]} with papermill into {output}", flush=True)
+    seconds, error = build._execute_notebook(str(paths[stem]), str(output), resolved.overrides(stem),
+                                             str(Path(args.cwd).resolve() if args.cwd else output.parent), str(log))
+    if error is not None:
+        print(f"Chapter {stem} failed after {seconds:.1f} s: {error}\n  (executed copy with the traceback: {output})",
+              file=sys.stderr)
+        return EXIT_FAILURE
+    log.unlink(missing_ok=True)
+    print(f"Chapter {stem} ran in {seconds:.1f} s. Its numbers: microscope-support results {output}")
+    return EXIT_OK
+
+
+def command_results(args: argparse.Namespace) -> int:
+    results = _book_import("microscope_support.book.results")
+    try:
+        frame = results.glued_table(args.notebook)
+    except FileNotFoundError as error:
+        raise InputError(str(error)) from None
+    except ValueError as error:
+        raise InputError(str(error)) from None
+    if frame.empty:
+        print(f"{args.notebook}: no glued values (was the notebook executed?)", file=sys.stderr)
+        return EXIT_FAILURE
+    if args.json:
+        print(json.dumps({row["name"]: row["value"] for row in frame.to_dict("records")}, indent=2, default=str))
+        return EXIT_OK
+    _write_table(frame, args.csv, False, index=False)
+    return EXIT_OK
+
+
+# --------------------------------------------------------------------------- the parser
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # argparse exits 2 itself; keep its message and say where help is
+        self.print_usage(sys.stderr)
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n(see {self.prog} --help)\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(
+        prog="microscope-support",
+        description="The model of the thesis 'Vibration dissipation in a surgical microscope support system' "
+                    "and its book, from the command line.",
+        epilog="Exit codes: 0 success, 1 failure while running, 2 bad input. "
+               "Axes: x and z horizontal, y vertical (up), as in the thesis's Adams model.",
+    )
+    from microscope_support import __version__
+
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    commands.required = True
+
+    def output_options(sub):
+        group = sub.add_mutually_exclusive_group()
+        group.add_argument("--csv", metavar="FILE", help="write CSV to FILE ('-': standard output)")
+        group.add_argument("--json", action="store_true", help="print JSON")
+
+    evaluate = commands.add_parser(
+        "evaluate", help="f1, zeta1, static deflection, settling time and S of a design",
+        description="Evaluate a design in configurations of Table 2.1: the first underdamped mode's frequency "
+                    "f1 and damping ratio zeta1, the static deflection of the microscope along the force, the 2 %% "
+                    "settling time (eq. 1.4.1) and the objective S (eq. 2.1.2).")
+    evaluate.add_argument("--configuration", "-c", default="1-6",
+                          help="configurations of Table 2.1: 4, 1-6, 1,4 or all (default 1-6)")
+    evaluate.add_argument("--set", "-s", action="append", metavar="NAME=VALUE",
+                          help="a design variable in SI units (repeatable), e.g. --set TAy=1.1e5; "
+                               "names: microscope-support variables")
+    evaluate.add_argument("--reading", choices=("literal", "updated"), default="literal",
+                          help="model reading (default literal: the thesis as written)")
+    output_options(evaluate)
+    evaluate.set_defaults(run=command_evaluate)
+
+    variables = commands.add_parser(
+        "variables", help="design variables: units, values, allowed, study and practical ranges",
+        description="List the design variables (Table 2.2 and the model-reading parameters) with their unit, "
+                    "value, allowed range, chapter 4 study range and section 4.3 practical range.")
+    variables.add_argument("--group", "-g", help="one group: stiffness, damping, mass, length, force, inertia, "
+                                                 "angle, centre_of_mass, geometry or model")
+    output_options(variables)
+    variables.set_defaults(run=command_variables)
+
+    check = commands.add_parser(
+        "check-params", help="validate a PARAMS file as `make book` does (exit 2 listing every problem)",
+        description="Validate a book parameters file (see book/rerun.md) against the chapters' parameters cells, "
+                    "the design model and the design check, without running anything.")
+    check.add_argument("file", type=Path, help="the YAML file")
+    check.set_defaults(run=command_check_params)
+
+    chapter = commands.add_parser(
+        "chapter", help="run one chapter notebook through papermill, validated first",
+        description="Validate the parameters of one chapter as the book build does, then execute it with "
+                    "papermill. Values of --set are read as YAML (levels=3, configurations=[1,4]).")
+    chapter.add_argument("chapter", help="the chapter: ch2, ch3, ch4, ch5 or a full name such as ch4_design_studies")
+    chapter.add_argument("--set", "-s", action="append", metavar="NAME=VALUE", help="a chapter parameter (repeatable)")
+    chapter.add_argument("--design", "-d", action="append", metavar="NAME=VALUE",
+                         help="a design variable in SI units (repeatable), e.g. --design TAy=1.1e5")
+    chapter.add_argument("--params", type=Path, help="a PARAMS file; --set and --design add to it")
+    chapter.add_argument("--output", "-o", required=True, help="the executed notebook to write")
+    chapter.add_argument("--cwd", help="working folder of the kernel (default: the output's folder)")
+    chapter.set_defaults(run=command_chapter)
+
+    results = commands.add_parser(
+        "results", help="the numbers an executed chapter glued (table, CSV or JSON)",
+        description="Read the values an executed chapter notebook glued (myst_nb.glue), with their units and "
+                    "descriptions where the chapter declares them.")
+    results.add_argument("notebook", type=Path, help="an executed chapter notebook")
+    output_options(results)
+    results.set_defaults(run=command_results)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit code (see the module docstring)."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.run(args)
+    except InputError as error:
+        print(f"microscope-support {args.command}: error: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except Failure as error:
+        print(f"microscope-support {args.command}: {error}", file=sys.stderr)
+        return EXIT_FAILURE
+    except BrokenPipeError:  # e.g. `microscope-support variables | head`
+        return EXIT_OK
+
+
+if __name__ == "__main__":
+    sys.exit(main())
