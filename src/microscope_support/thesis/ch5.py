@@ -119,10 +119,10 @@ def table_5_1(design: Design | None = None) -> pd.DataFrame:
     except DamperError:
         modal = None
     rows = []
-    for key, label, unit, attr in (("m1", "effective mass m1 (eq. 5.1.6)", "kg", "mass_kg"),
-                                   ("k1", "stiffness k1 (eq. 5.1.7)", "N/m", "stiffness_n_per_m"),
-                                   ("omega1", "frequency f1 (eq. 5.1.8)", "Hz", "natural_frequency_hz"),
-                                   ("zeta1", "damping ratio zeta1", "–", "damping_ratio")):
+    for key, label, unit, attr in (("m1", "Effective mass m1, eq. 5.1.6", "kg", "mass_kg"),
+                                   ("k1", "Stiffness k1, eq. 5.1.7", "N/m", "stiffness_n_per_m"),
+                                   ("omega1", "Frequency f1, eq. 5.1.8", "Hz", "natural_frequency_hz"),
+                                   ("zeta1", "Damping ratio ζ1", "–", "damping_ratio")):
         m = getattr(model, attr)
         rows.append({"key": key, "quantity": label, "unit": unit, "thesis": thesis[key],
                      "from_numbers": getattr(from_numbers, attr), "model": m,
@@ -132,13 +132,13 @@ def table_5_1(design: Design | None = None) -> pd.DataFrame:
 
 
 #: Rows of :func:`table_5_2`: key, quantity, the model column, the thesis column (None: not printed).
-_TABLE_5_2_ROWS = (("q_opt", "frequency ratio q_opt", "q_opt", "q_opt"),
-                   ("m2", "mass m2 (kg)", "m2_kg", "m2_kg"),
-                   ("k2", "stiffness k2 (N/m)", "k2_n_per_m", "k2_n_per_m"),
-                   ("f2", "frequency f2 (Hz)", "f2_hz", "omega2_hz"),
-                   ("zeta2_opt", "damping ratio zeta2_opt", "zeta2_opt", "zeta2_opt"),
-                   ("zeta2_printed", "zeta2, eq. 5.1.12 as printed", "zeta2_eq_5_1_12_as_printed", None),
-                   ("zeta2_den_hartog", "zeta2, Den Hartog eq. 5.1.10", "zeta2_den_hartog", None))
+_TABLE_5_2_ROWS = (("q_opt", "Optimal frequency ratio q", "q_opt", "q_opt"),
+                   ("m2", "Mass m2 (kg)", "m2_kg", "m2_kg"),
+                   ("k2", "Stiffness k2 (N/m)", "k2_n_per_m", "k2_n_per_m"),
+                   ("f2", "Frequency f2 (Hz)", "f2_hz", "omega2_hz"),
+                   ("zeta2_opt", "Optimal damping ratio ζ2", "zeta2_opt", "zeta2_opt"),
+                   ("zeta2_printed", "ζ2 by eq. 5.1.12 as printed", "zeta2_eq_5_1_12_as_printed", None),
+                   ("zeta2_den_hartog", "ζ2 by Den Hartog, eq. 5.1.10", "zeta2_den_hartog", None))
 
 
 def table_5_2(design: Design | None = None, mass_ratios=THESIS_MASS_RATIOS) -> pd.DataFrame:
