@@ -1,18 +1,21 @@
 # One-command set-up: `make test` and `make book` create .venv from environment.txt when needed.
-#   make book                      build the whole book into _build/html (defaults of the thesis)
+#   make book                      build the whole book into _build/html (defaults of the thesis);
+#                                  re-executes only the chapters whose inputs changed
 #   make book PARAMS=study.yaml    build it with other parameters (see book/rerun.md)
 #   make test                      run the test suite (includes a small book build)
+#   make wheel                     build the installable package into dist/
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 PARAMS ?=
+PARAMS_ARG := $(if $(PARAMS),--params $(PARAMS))
 
 # MathJax 3 is vendored at install time so that the built book typesets maths offline.
 MATHJAX_VERSION := 3.2.2
 MATHJAX := _vendor/mathjax/tex-mml-chtml.js
 
-.PHONY: test book clean mathjax
+.PHONY: test book clean mathjax wheel
 
 $(STAMP): environment.txt pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -33,11 +36,17 @@ $(MATHJAX):
 
 mathjax: $(MATHJAX)
 
-book: $(STAMP) $(MATHJAX)
-	$(PY) -m microscope_support.book.build $(if $(PARAMS),--params $(PARAMS))
+# The PARAMS file is validated before anything else (before MathJax is vendored with npm).
+book: $(STAMP)
+	$(PY) -m microscope_support.book.build --check-only $(PARAMS_ARG)
+	$(MAKE) --no-print-directory mathjax
+	$(PY) -m microscope_support.book.build $(PARAMS_ARG)
+
+wheel: $(STAMP)
+	$(VENV)/bin/pip wheel --quiet --no-deps --no-build-isolation -w dist .
 
 test: $(STAMP) $(MATHJAX)
 	$(PY) -m pytest -q
 
 clean:
-	rm -rf _build
+	rm -rf _build build dist

@@ -403,3 +403,16 @@ def test_data_dir_override(tmp_path, monkeypatch):
     monkeypatch.setenv(df.DATA_ENV_VAR, str(tmp_path / "missing"))
     with pytest.raises(FileNotFoundError, match="missing"):
         df.data_dir()
+
+
+def test_data_location_in_a_checkout_and_its_error(monkeypatch, tmp_path):
+    """In a checkout (editable install) the data are the top-level data/ folder; an installed
+    wheel carries them as package data (tests/test_wheel.py checks that side)."""
+    monkeypatch.delenv(df.DATA_ENV_VAR, raising=False)
+    assert df.installed_data_dir() is None
+    assert df.data_dir() == df.CHECKOUT_DATA_DIR == df.DEFAULT_DATA_DIR
+    assert (df.data_dir() / "design_variables.csv").is_file()
+    monkeypatch.setattr(df, "CHECKOUT_DATA_DIR", tmp_path / "nowhere")
+    with pytest.raises(FileNotFoundError, match=r"from the default location\) does not exist; the package was "
+                                                r"installed without its data"):
+        df.data_dir()

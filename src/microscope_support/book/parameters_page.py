@@ -76,6 +76,15 @@ def render_build_parameters_page(
     else:
         lines.append("None: every chapter uses the design of the thesis as stored in `data/`.")
     lines.append("")
+    if parameters.design_warnings:
+        lines += [
+            ":::{warning}",
+            "Outside the practical range of thesis section 4.3 (the model still evaluates these "
+            "values; the thesis would not choose them):",
+            "",
+        ]
+        lines += [f"- {_cell(message)}" for message in parameters.design_warnings]
+        lines += [":::", ""]
 
     lines += ["## Chapter parameters", ""]
     for stem, values in parameters.notebooks.items():

@@ -1,0 +1,335 @@
+"""Faults during a book build (issue 13) and rebuilds that redo only what changed (issue 11).
+
+A failing chapter, an interrupted build (SIGINT/SIGTERM) or two builds at once in one
+build root never leave a half-written or mixed book: the previous complete book stays
+until a new one is complete, and no kernel is left behind. The tests run the real build
+script (``python -m microscope_support.book.build``) on a tiny book of their own
+(``--source-root``), so they take seconds, not minutes.
+"""
+from __future__ import annotations
+
+import json
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import nbformat
+import pytest
+
+from microscope_support.book import build as book_build
+from tests.book_pipeline import REPO_ROOT
+
+CONFIG = """\
+title: A tiny book
+author: the tests
+only_build_toc_files: true
+exclude_patterns: [_build]
+execute:
+  execute_notebooks: "off"
+"""
+
+
+def make_book(root: Path, chapters: dict[str, str]) -> Path:
+    """A book at ``root`` whose chapters ``{stem: code of its one work cell}`` each declare
+    ``design_overrides = {}`` and ``x = 1  # range: 0..10``."""
+    (root / "notebooks").mkdir(parents=True, exist_ok=True)
+    (root / "book").mkdir(exist_ok=True)
+    (root / "_config.yml").write_text(CONFIG)
+    toc = ("format: jb-book\nroot: book/intro\nchapters:\n" + "".join(f"  - file: notebooks/{stem}\n" for stem in chapters)
+           + "  - file: book/rerun\n  - file: book/build-parameters\n")
+    (root / "_toc.yml").write_text(toc)
+    (root / "book" / "intro.md").write_text("# A tiny book\n")
+    (root / "book" / "rerun.md").write_text("(rerun)=\n# Re-running\n")
+    (root / "book" / "build-parameters.md").write_text("(build-parameters)=\n# Parameters of this build\n")
+    for stem, code in chapters.items():
+        notebook = nbformat.v4.new_notebook()
+        notebook.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
+        notebook.cells = [
+            nbformat.v4.new_markdown_cell(f"# Chapter {stem}"),
+            nbformat.v4.new_code_cell("design_overrides = {}\nx = 1  # range: 0..10", metadata={"tags": ["parameters"]}),
+            nbformat.v4.new_code_cell(code),
+        ]
+        nbformat.write(notebook, root / "notebooks" / f"{stem}.ipynb")
+    return root
+
+
+@pytest.fixture(scope="module")
+def package_copy(tmp_path_factory) -> Path:
+    """A snapshot of the package and its data (``<copy>/src/microscope_support``, ``<copy>/data``)
+    that the builds of this module import: the chapters' content hashes include the
+    package's files, which must not change under a test that checks what is reused."""
+    root = tmp_path_factory.mktemp("package-copy")
+    shutil.copytree(REPO_ROOT / "src" / "microscope_support", root / "src" / "microscope_support",
+                    ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copytree(REPO_ROOT / "data", root / "data")
+    return root
+
+
+def start_build(source: Path, build_root: Path, *args: str, package: Path | None = None) -> subprocess.Popen:
+    env = dict(os.environ)
+    if package is not None:  # the build, its workers and their kernels import the snapshot
+        env["PYTHONPATH"] = str(package / "src")
+        env.pop("MICROSCOPE_SUPPORT_DATA", None)
+    return subprocess.Popen(
+        [sys.executable, "-m", "microscope_support.book.build", "--source-root", str(source),
+         "--build-root", str(build_root), *args],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=source, env=env)
+
+
+def run_build(source: Path, build_root: Path, *args: str, timeout: float = 240,
+              package: Path | None = None) -> subprocess.CompletedProcess:
+    process = start_build(source, build_root, *args, package=package)
+    stdout, stderr = process.communicate(timeout=timeout)
+    return subprocess.CompletedProcess(process.args, process.returncode, stdout, stderr)
+
+
+def previous_book(build_root: Path) -> dict[Path, str]:
+    """A 'previous complete book' in ``build_root/_build``: marker files to check afterwards."""
+    files = {
+        build_root / "_build" / "html" / "index.html": "<html>the previous book</html>",
+        build_root / "_build" / "src" / "notebooks" / "ch_a.ipynb": "previous executed copy",
+        build_root / "_build" / "book-build-report.json": json.dumps({"book_key": "previous"}),
+    }
+    for path, text in files.items():
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text)
+    return files
+
+
+def assert_unchanged(files: dict[Path, str]) -> None:
+    for path, text in files.items():
+        assert path.read_text() == text, f"{path} was changed"
+
+
+def assert_no_leftovers(build_root: Path) -> None:
+    build_dir = build_root / "_build"
+    assert not list(build_dir.glob(".work-*")), "a work folder was left behind"
+    assert not (build_dir / ".previous").exists()
+
+
+def alive(pid: int) -> bool:
+    return book_build._alive(pid)
+
+
+# --- a failing chapter ---------------------------------------------------------------------
+
+
+def test_a_failing_chapter_leaves_the_previous_book(tmp_path):
+    source = make_book(tmp_path / "book", {"ch_a": "x = 2", "ch_b": "raise ValueError('Mmic = -1 is out of range')"})
+    build_root = tmp_path / "out"
+    previous = previous_book(build_root)
+    completed = run_build(source, build_root)
+    assert completed.returncode == 1, completed.stdout + completed.stderr
+    assert "Notebook notebooks/ch_b.ipynb failed: cell" in completed.stderr
+    assert "ValueError: Mmic = -1 is out of range" in completed.stderr
+    assert "The previous book, if any, is unchanged" in completed.stderr
+    assert_unchanged(previous)
+    assert_no_leftovers(build_root)
+    failed = nbformat.read(build_root / "_build" / "failed" / "ch_b.ipynb", as_version=4)
+    assert any(output.get("output_type") == "error" for cell in failed.cells for output in cell.get("outputs", []))
+    cache = build_root / "_build" / "cache"
+    assert (cache / "ch_a.json").is_file() and not (cache / "ch_b.json").exists()  # the good chapter is kept
+
+
+# --- interrupts ----------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_an_interrupted_build_stops_its_kernels_and_leaves_the_previous_book(tmp_path, signum):
+    pid_file = tmp_path / "kernel.pid"
+    code = (
+        "import os, subprocess, time\n"
+        "helper = subprocess.Popen(['sleep', '300'])  # as a chapter's own worker process would\n"
+        f"open({str(pid_file)!r}, 'w').write(f'{{os.getpid()}} {{helper.pid}}')\n"
+        "time.sleep(300)"
+    )
+    source = make_book(tmp_path / "book", {"ch_a": code})
+    build_root = tmp_path / "out"
+    previous = previous_book(build_root)
+    process = start_build(source, build_root)
+    deadline = time.monotonic() + 120
+    while not (pid_file.is_file() and len(pid_file.read_text().split()) == 2):
+        assert process.poll() is None, process.communicate()
+        assert time.monotonic() < deadline, "the chapter did not start"
+        time.sleep(0.2)
+    kernel, helper = (int(pid) for pid in pid_file.read_text().split())
+    assert alive(kernel) and alive(helper)
+    process.send_signal(signum)
+    stdout, stderr = process.communicate(timeout=60)
+    assert process.returncode == 128 + signum, stdout + stderr
+    assert f"Build interrupted by {signal.Signals(signum).name}" in stderr
+    deadline = time.monotonic() + 10
+    while (alive(kernel) or alive(helper)) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not alive(kernel), "the kernel was left running"
+    assert not alive(helper), "a process the kernel started was left running"
+    assert_unchanged(previous)
+    assert_no_leftovers(build_root)
+    # the lock was released: a check of the same build root does not wait
+    again = run_build(source, build_root, "--no-wait", "--check-only", timeout=120)
+    assert again.returncode == 0, again.stderr
+
+
+# --- two builds at once, and rebuilds that reuse what did not change -------------------------
+
+
+def test_two_builds_at_once_never_mix_and_an_unchanged_rebuild_reuses_everything(tmp_path, package_copy):
+    go = tmp_path / "go"
+    started = tmp_path / "started"
+    code = (
+        "import os, time\n"
+        f"open({str(started)!r}, 'w').write('1')\n"
+        f"while not os.path.exists({str(go)!r}):\n"
+        "    time.sleep(0.1)\n"
+        "print('chapter a', x)"
+    )
+    source = make_book(tmp_path / "book", {"ch_a": code, "ch_b": "print('chapter b', x)"})
+    build_root = tmp_path / "out"
+    first = start_build(source, build_root, package=package_copy)
+    deadline = time.monotonic() + 120
+    while not started.is_file():
+        assert first.poll() is None, first.communicate()
+        assert time.monotonic() < deadline
+        time.sleep(0.2)
+
+    refused = run_build(source, build_root, "--no-wait", timeout=120, package=package_copy)
+    assert refused.returncode == 1
+    assert "another book build is running" in refused.stderr and f"pid {first.pid}" in refused.stderr
+    assert not (build_root / "_build" / "html").exists()
+
+    waiting = start_build(source, build_root, package=package_copy)
+    deadline = time.monotonic() + 120
+    lines = []
+    while not any("Waiting for the book build already running" in line for line in lines):
+        assert waiting.poll() is None and time.monotonic() < deadline, waiting.communicate()
+        lines.append(waiting.stdout.readline())
+    go.write_text("go")
+    stdout, stderr = first.communicate(timeout=240)
+    assert first.returncode == 0, stdout + stderr
+    assert re.search(r"notebooks/ch_a\.ipynb\s+[\d.]+\s+ok", stdout)
+    second_out, second_err = waiting.communicate(timeout=240)
+    assert waiting.returncode == 0, second_out + second_err
+    # the second build, waiting for the first, found nothing changed: nothing re-executed
+    assert "reused notebooks/ch_a.ipynb" in second_out and "reused notebooks/ch_b.ipynb" in second_out
+    assert "Nothing changed since the last build" in second_out and "executed notebooks/" not in second_out
+    page = (build_root / "_build" / "html" / "notebooks" / "ch_a.html").read_text()
+    assert "chapter a" in page
+    assert_no_leftovers(build_root)
+
+    # one chapter's parameter changed: that chapter alone is re-executed, the HTML rebuilt
+    params = tmp_path / "params.yaml"
+    params.write_text("notebooks:\n  ch_b:\n    x: 7\n")
+    changed = run_build(source, build_root, "--params", str(params), package=package_copy)
+    assert changed.returncode == 0, changed.stdout + changed.stderr
+    assert re.search(r"executed notebooks/ch_b\.ipynb in\s+[\d.]+ s: ok", changed.stdout)
+    assert "chapter b 7" in (build_root / "_build" / "html" / "notebooks" / "ch_b.html").read_text()
+    report = json.loads((build_root / "_build" / "book-build-report.json").read_text())
+    assert "reused notebooks/ch_a.ipynb" in changed.stdout
+    assert "executed notebooks/ch_a.ipynb" not in changed.stdout
+    assert [run["reused"] for run in report["notebooks"]] == [True, False]
+
+    assert_no_leftovers(build_root)
+
+
+# --- the pieces: content hashes, recovery, the lock, make book's order ---------------------
+
+
+def test_chapter_key_follows_the_notebook_the_parameters_and_the_shared_inputs(tmp_path):
+    notebook = tmp_path / "ch.ipynb"
+    notebook.write_text("{}")
+    key = book_build.chapter_key(notebook, {"x": 1}, "shared")
+    assert key == book_build.chapter_key(notebook, {"x": 1}, "shared")
+    assert key != book_build.chapter_key(notebook, {"x": 2}, "shared")
+    assert key != book_build.chapter_key(notebook, {"x": 1}, "shared, the package changed")
+    notebook.write_text('{"cells": []}')
+    assert key != book_build.chapter_key(notebook, {"x": 1}, "shared")
+
+
+def test_shared_key_changes_with_a_package_file_and_with_the_data(tmp_path, monkeypatch):
+    package = tmp_path / "package"
+    package.mkdir()
+    (package / "model.py").write_text("K = 1\n")
+    (package / "__pycache__").mkdir()
+    data = tmp_path / "data"
+    data.mkdir()
+    (data / "design_variables.csv").write_text("name,value\n")
+    monkeypatch.setattr(book_build, "PACKAGE_DIR", package)
+    monkeypatch.setenv("MICROSCOPE_SUPPORT_DATA", str(data))
+    key = book_build.shared_inputs_key()
+    (package / "__pycache__" / "model.cpython-311.pyc").write_bytes(b"compiled")
+    assert book_build.shared_inputs_key() == key  # compiled files are not sources
+    (package / "model.py").write_text("K = 2\n")
+    package_changed = book_build.shared_inputs_key()
+    assert package_changed != key
+    (data / "design_variables.csv").write_text("name,value\nTAy,1\n")
+    assert book_build.shared_inputs_key() != package_changed
+
+
+def test_recover_moves_back_a_book_left_half_swapped(tmp_path):
+    build_dir = tmp_path / "_build"
+    (build_dir / ".previous" / "html").mkdir(parents=True)
+    (build_dir / ".previous" / "html" / "index.html").write_text("old book")
+    (build_dir / ".work-1-2" / "src").mkdir(parents=True)
+    book_build.recover(build_dir)
+    assert (build_dir / "html" / "index.html").read_text() == "old book"
+    assert not (build_dir / ".previous").exists() and not list(build_dir.glob(".work-*"))
+
+
+def test_publish_replaces_the_whole_book(tmp_path):
+    build_dir = tmp_path / "_build"
+    for name in ("html", "src", "logs"):
+        (build_dir / name).mkdir(parents=True)
+        (build_dir / name / "old.txt").write_text("old")
+    work = build_dir / ".work-1-2"
+    for name in ("html", "src"):
+        (work / name).mkdir(parents=True)
+        (work / name / "new.txt").write_text("new")
+    (work / "report.json").write_text("{}")
+    book_build.publish(work, build_dir, {"book-build-report.json": work / "report.json"})
+    assert (build_dir / "html" / "new.txt").is_file() and not (build_dir / "html" / "old.txt").exists()
+    assert (build_dir / "src" / "new.txt").is_file() and not (build_dir / "logs").exists()
+    assert (build_dir / "book-build-report.json").read_text() == "{}"
+    assert not (build_dir / ".previous").exists()
+
+
+def test_the_lock_refuses_a_second_holder(tmp_path):
+    with book_build.build_lock(tmp_path / "_build"):
+        holder = (tmp_path / "_build" / ".build.lock").read_text()
+        assert holder.startswith(f"pid {os.getpid()}")
+        child = subprocess.run(
+            [sys.executable, "-c",
+             "import sys; from pathlib import Path; from microscope_support.book.build import build_lock, BuildLocked\n"
+             "try:\n"
+             f"    with build_lock(Path({str(tmp_path / '_build')!r}), wait=False): sys.exit(0)\n"
+             "except BuildLocked as error:\n"
+             "    print(error); sys.exit(3)"],
+            capture_output=True, text=True, timeout=60)
+        assert child.returncode == 3 and f"pid {os.getpid()}" in child.stdout
+    with book_build.build_lock(tmp_path / "_build", wait=False):
+        pass  # released
+
+
+def test_make_book_validates_params_before_vendoring_mathjax(tmp_path):
+    dry = subprocess.run(["make", "-n", "book", f"PARAMS={tmp_path / 'p.yaml'}"], capture_output=True, text=True,
+                         cwd=REPO_ROOT, timeout=60)
+    lines = dry.stdout.splitlines()
+    check = next(i for i, line in enumerate(lines) if "--check-only" in line and "p.yaml" in line)
+    vendor = next(i for i, line in enumerate(lines) if "mathjax" in line or "npm pack" in line)
+    build = next(i for i, line in enumerate(lines) if "book.build" in line and "--check-only" not in line)
+    assert check < vendor < build, dry.stdout
+
+
+def test_check_only_stops_after_the_validation(tmp_path):
+    source = make_book(tmp_path / "book", {"ch_a": "x"})
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("notebooks:\n  ch_a:\n    y: 3\n    x: 11\n")
+    completed = run_build(source, tmp_path / "out", "--check-only", "--params", str(bad), timeout=120)
+    assert completed.returncode == 2
+    assert "notebooks.ch_a.y = 3: unknown parameter of ch_a" in completed.stderr
+    assert "notebooks.ch_a.x = 11: out of range; allowed: int in 0..10" in completed.stderr
+    assert not (tmp_path / "out" / "_build").exists()
