@@ -233,6 +233,8 @@ NOTEBOOK_CASES: dict[str, NotebookCase] = {
             # The envelope time bounds the measured one up to half a period (about 0.19 s).
             "envelope_minus_measured_max_s": between(0.0, 0.2),
             "worst_envelope_robust01": between(1.0, 3.0),
+            # the thesis design: every settling-time definition has an answer (issue 13)
+            "defined_note": equals("Every definition has an answer in every configuration here."),
             "fig_line_diagram": is_figure,
             "fig_figure_5_5": is_figure,
             "fig_bode": is_figure,

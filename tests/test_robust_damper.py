@@ -141,3 +141,30 @@ def test_bad_sensitivity_input(practical):
         rd.sensitivity_map(practical, [-150.0], [1.0], configurations=[4], microscope_masses_kg=[10.0])
     with pytest.raises(ValueError, match="m2_kg"):
         rd.robust_cases(DESIGN, 0.0)
+
+
+def test_case_grid_evaluation_is_chunkable(robust):
+    """evaluate_case_grid, a pure function of plain inputs, gives the same settling times for
+    the whole grid of cases as for chunks of it concatenated (bit for bit), and the same as the
+    optimiser's own per-case times for the robust tuning (1e-12)."""
+    design = robust[0.10]
+    grid = rd.case_grid(microscope_masses_kg=MASSES)
+    assert grid == design.cases
+    tunings = [(design.damper.frequency_hz, design.damper.damping_ratio), (2.8, 0.29)]
+    whole = rd.evaluate_case_grid(DESIGN, design.damper.mass_kg, tunings, grid)
+    chunks = [rd.evaluate_case_grid(DESIGN, design.damper.mass_kg, tunings, grid[i:i + 7])
+              for i in range(0, len(grid), 7)]
+    assert whole.shape == (2, 18)
+    np.testing.assert_array_equal(np.hstack(chunks), whole)
+    np.testing.assert_allclose(whole[0], design.case_settling_times_s, rtol=1e-12)
+    with pytest.raises(ValueError, match="configuration"):
+        rd.evaluate_case_grid(DESIGN, 3.0, tunings, [(7, 10.0)])
+
+
+def test_same_inputs_give_the_same_tradeoff_table(robust, m1):
+    """No timing in the results: the trade-off table of a re-run is identical (same inputs,
+    same book), and it has no column of seconds of computing."""
+    again = rd.robust_damper(0.05, DESIGN, m1_kg=m1)
+    first = rd.tradeoff_table({0.05: robust[0.05]})
+    assert first.equals(rd.tradeoff_table({0.05: again}))
+    assert "seconds" not in first.columns and not hasattr(again, "seconds")

@@ -402,14 +402,17 @@ def tradeoff(mass_ratios, design: Design | None = None, **kwargs) -> pd.DataFram
     return tradeoff_table(robust_designs(mass_ratios, design, **kwargs))
 
 
-def tradeoff_table(designs: dict) -> pd.DataFrame:
-    """One row per robust design: mu, m2 [kg], f2 [Hz], zeta2, worst-case settling time [s],
-    the worst case (configuration, Mmic [kg]) and the worst-case evaluations used."""
+def tradeoff_table(designs: dict, window_s: float | None = None) -> pd.DataFrame:
+    """One row per robust design: mu, m2 [kg], f2 [Hz], zeta2, worst-case settling time [s]
+    (``inf`` beyond the simulated window ``window_s``, default
+    :func:`settling.default_window_s`), the worst case (configuration, Mmic [kg]) and the
+    worst-case evaluations used (no timings: the same inputs give the same table)."""
+    window_s = settling.default_window_s() if window_s is None else float(window_s)
     rows = []
     for mu, r in sorted(designs.items()):
         c, mass = r.worst_case
         rows.append({"mu": mu, "m2_kg": r.damper.mass_kg, "f2_hz": r.damper.frequency_hz,
-                     "zeta2": r.damper.damping_ratio, "worst_case_s": r.worst_case_s,
+                     "zeta2": r.damper.damping_ratio, "worst_case_s": settling.within_window(r.worst_case_s, window_s),
                      "worst_configuration": c, "worst_microscope_mass_kg": mass,
                      "evaluations": r.evaluations})
     columns = ["mu", "m2_kg", "f2_hz", "zeta2", "worst_case_s", "worst_configuration",
@@ -419,7 +422,7 @@ def tradeoff_table(designs: dict) -> pd.DataFrame:
 
 def sensitivity_map(damper: TunedMassDamper, f2_shifts_pct, zeta2_factors, design: Design | None = None,
                     configurations=None, microscope_masses_kg=DEFAULT_MICROSCOPE_MASSES_KG,
-                    cases: list[RobustCase] | None = None) -> pd.DataFrame:
+                    cases: list[RobustCase] | None = None, window_s: float | None = None) -> pd.DataFrame:
     """Worst-case envelope settling time [s] of a detuned or degraded damper.
 
     Parameters
@@ -431,17 +434,23 @@ def sensitivity_map(damper: TunedMassDamper, f2_shifts_pct, zeta2_factors, desig
     zeta2_factors : sequence of float
         Remaining fraction of zeta2 (e.g. 0.1..1 for a leaking viscous damper), each >= 0.
 
+    window_s : float, optional
+        Simulated window after the release [s] (default :func:`settling.default_window_s`,
+        14.99 s): a worst case beyond it is ``inf`` (does not settle within the window).
+
     Returns
     -------
     DataFrame
         Index: zeta2 factor, columns: f2 shift [%], values: worst-case settling time [s].
     """
+    window_s = settling.default_window_s() if window_s is None else float(window_s)
     shifts = _checked_list("f2_shifts_pct", f2_shifts_pct, -99.0, 1000.0)
     factors = _checked_list("zeta2_factors", zeta2_factors, 0.0, 100.0)
     if cases is None:
         cases = robust_cases(design, damper.mass_kg, configurations, microscope_masses_kg, damper.directions)
     tunings = [(damper.frequency_hz * (1 + s / 100), damper.damping_ratio * k) for k in factors for s in shifts]
     worst = tuning_settling_times(cases, tunings).max(axis=1).reshape(len(factors), len(shifts))
+    worst = np.where(worst <= window_s, worst, np.inf)
     return pd.DataFrame(worst, index=pd.Index(factors, name="zeta2_factor"),
                         columns=pd.Index(shifts, name="f2_shift_pct"))
 

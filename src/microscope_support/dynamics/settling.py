@@ -24,9 +24,10 @@ settling time by each of :data:`DEFINITIONS`:
 
 Where a definition has no answer, :func:`settling_time` says so with a value rather than an
 exception: ``nan`` when it picks a mode and no underdamped mode reaches the band, ``inf``
-when the response does not settle (a mode that does not decay, or a measured response still
-outside the band at the end of the simulated window). A book page shows both as "not
-defined".
+when the response does not settle within the simulated window (the time after the release
+up to the end of the simulation, 20 s - 5.01 s for the thesis's eq. 2.1.1): a mode that does
+not decay, an envelope that leaves the band only later, or a measured response still outside
+the band at the end. A book page shows both as "not defined".
 
 Everything here works on any :class:`~microscope_support.dynamics.evaluation.Result` (the
 stand, or the stand with a damper) or directly on matrices (:func:`release_modes`).
@@ -46,7 +47,8 @@ __all__ = [
     "release_modes_of_state_matrix", "result_release_modes", "envelope_bound_time",
     "significant_modes", "envelope_settling_time", "settling_time_from_mode", "release_table",
     "participating_mode", "first_underdamped_mode", "settling_time", "settling_times",
-    "first_mode_is_slowest", "release_time_s", "SettlingError",
+    "first_mode_is_slowest", "release_time_s", "simulated_window_s", "default_window_s",
+    "within_window", "SettlingError",
 ]
 
 #: The 2 % band of eq. 1.4.1.
@@ -287,6 +289,25 @@ def release_time_s(result) -> float:
     return float(breaks[-1])
 
 
+def simulated_window_s(result) -> float:
+    """The simulated time after the release [s]: ``t_end_s`` minus the end of the release."""
+    return float(result.t_end_s) - release_time_s(result)
+
+
+def default_window_s(t_end_s: float = 20.0) -> float:
+    """The simulated window [s] after the release of eq. 2.1.1 for a simulation of ``t_end_s``
+    (section 2.1.7: 20 s, so 14.99 s)."""
+    from microscope_support.model.loads import thesis_load
+
+    breaks, _ = thesis_load().segments()
+    return float(t_end_s) - float(breaks[-1])
+
+
+def within_window(value: float, window_s: float) -> float:
+    """``value`` [s] if it is within the window, else ``inf`` (does not settle within it)."""
+    return float(value) if value <= window_s else math.inf
+
+
 def settling_time(result, definition: str = "first_mode", *, modes: ReleaseModes | None = None,
                   band: float = BAND, measure_step_s: float = 0.002, response=None) -> float:
     """2 % settling time [s] of an evaluated design by one of :data:`DEFINITIONS`.
@@ -310,8 +331,9 @@ def settling_time(result, definition: str = "first_mode", *, modes: ReleaseModes
     -------
     float
         ``nan`` where the definition picks a participating underdamped mode and there is none;
-        ``inf`` where the response does not settle (within the simulated window, for
-        ``"measured"``).
+        ``inf`` where the response (``"envelope"``, ``"measured"``) does not settle within the
+        simulated window (:func:`simulated_window_s`). The eq. 1.4.1 definitions are formulas
+        of one mode and have no window.
     """
     if definition not in DEFINITIONS:
         raise SettlingError(f"definition = {definition!r} is not one of {DEFINITIONS}")
@@ -327,7 +349,7 @@ def settling_time(result, definition: str = "first_mode", *, modes: ReleaseModes
                                               release_time_s(result), band)
     modes = result_release_modes(result) if modes is None else modes
     if definition == "envelope":
-        return envelope_settling_time(modes, band)
+        return within_window(envelope_settling_time(modes, band), simulated_window_s(result))
     table = release_table(modes, band)
     key = "damping_ratio" if definition == "least_damped_participating" else "decay_rate_per_s"
     row = participating_mode(table, key)

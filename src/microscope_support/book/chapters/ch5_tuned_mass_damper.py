@@ -541,19 +541,25 @@ def first_mode_note(table_: pd.DataFrame, damper_name: str = "the practical damp
 
 def defined_note(tables: dict, definitions) -> str:
     """Where a settling-time definition has no answer (no participating oscillating mode, or
-    no settling within the simulated window), in words."""
-    missing = []
+    no settling within the simulated window), in words, damper by damper."""
+    parts = []
     for name, t in tables.items():
+        every = len(t)
+        found = []
         for d in definitions:
             values = t[f"settling_{d}_s"].to_numpy(dtype=float)
             bad = [int(c) for c, v in zip(t["configuration"], values) if not math.isfinite(v)]
             if bad:
-                missing.append(f"{DEFINITION_HEADERS[d][:-4].lower()} for {damper_label(name)} "
-                               f"in configuration{'s' if len(bad) > 1 else ''} {words_list(bad)}")
-    if not missing:
+                where = ("every configuration" if len(bad) == every else
+                         f"configuration{'s' if len(bad) > 1 else ''} {words_list(bad)}")
+                found.append(f"{DEFINITION_HEADERS[d][:-4].lower()} ({where})")
+        if found:
+            parts.append(f"{damper_label(name)}: {words_list(found)}")
+    if not parts:
         return "Every definition has an answer in every configuration here."
-    return ("Not defined for this design (no oscillating mode reaches the band, or the response does not "
-            "settle within the simulated window): " + "; ".join(missing) + ".")
+    return ("Some definitions have no answer for this design (no oscillating mode reaches the band, or the "
+            "response does not settle within the simulated window) and are not defined: "
+            + "; ".join(parts) + ".")
 
 
 def definitions_table(practical: pd.DataFrame, definitions):
@@ -593,6 +599,12 @@ def envelope_figure(result, band: float):
     ax.grid(alpha=0.3, which="both")
     fig.tight_layout()
     return fig
+
+
+def _default_window() -> float:
+    from microscope_support.dynamics import settling
+
+    return settling.default_window_s()
 
 
 def _seconds_text(value) -> str:
@@ -643,6 +655,8 @@ def robust_values(comparison: pd.DataFrame, robust: dict) -> dict:
     cmp = comparison.set_index("damper")
     r01 = robust.get(0.10)
     has = "robust mu=0.1" in cmp.index
+    # a tuning whose worst case does not settle within the simulated window is no answer
+    settles = bool(r01) and has and _finite(cmp.loc["robust mu=0.1", "worst_envelope_s"])
 
     def at(name, column):
         return float(cmp.loc[name, column]) if name in cmp.index else None
@@ -653,22 +667,26 @@ def robust_values(comparison: pd.DataFrame, robust: dict) -> dict:
             "worst_envelope_optimal": at("optimal", "worst_envelope_s"),
             "mean_envelope_practical_all": at("practical", "mean_envelope_s"),
             "mean_envelope_optimal_all": at("optimal", "mean_envelope_s"),
-            "robust01_m2": r01.damper.mass_kg if r01 else None,
-            "robust01_f2": r01.damper.frequency_hz if r01 else None,
-            "robust01_zeta2": r01.damper.damping_ratio if r01 else None,
+            "robust01_m2": r01.damper.mass_kg if settles else None,
+            "robust01_f2": r01.damper.frequency_hz if settles else None,
+            "robust01_zeta2": r01.damper.damping_ratio if settles else None,
             "worst_envelope_robust01": at("robust mu=0.1", "worst_envelope_s") if has else None,
             "worst_measured_robust01": at("robust mu=0.1", "worst_measured_s") if has else None,
             "robust_note": robust_note(robust)}
 
 
-def robust_note(robust: dict) -> str:
+def robust_note(robust: dict, window_s: float | None = None) -> str:
     """Which robust designs this build optimised, in words (a sentence)."""
     ratios = words_list(mass_ratio_text(mu) for mu in sorted(robust))
     if 0.10 in robust:
+        if not robust[0.10].worst_case_s <= (_default_window() if window_s is None else window_s):
+            return (f"This build optimised robust dampers for the mass ratios {ratios}, but even the best "
+                    "tuning for μ = 0.10 does not settle within the simulated window in its worst case, so "
+                    "its tuning is not defined.")
         return f"This build optimised robust dampers for the mass ratios {ratios}."
     if robust:
         return (f"This build optimised robust dampers for the mass ratios {ratios} only, so the values of "
-                "the robust damper with mu = 0.10 are not defined.")
+                "the robust damper with μ = 0.10 are not defined.")
     return ("This build did not optimise a robust damper (run_robust_design is off), so its values are not "
             "defined.")
 
