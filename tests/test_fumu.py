@@ -1,4 +1,5 @@
-"""Tests of microscope_support.signals.fumu (thesis section 3.2, Table 3.3, eqs. 3.2.1 and 3.2.2).
+"""Tests of microscope_support.signals.fumu (the one-link physics of thesis section 3.2, eqs.
+3.2.1 and 3.2.2) with Table 3.3 as microscope_support.thesis.fumu_comparison reads it.
 
 Thesis values come from data/thesis/table_3_3_fumu.csv, section_3_2_fumu_mode_listing.csv
 and scalar_results.csv. Tolerances:
@@ -14,17 +15,19 @@ import pytest
 
 from microscope_support.signals import fumu
 from microscope_support.signals import laser as measurement
+from microscope_support.signals.sensor import synthetic_laser_signal
+from microscope_support.thesis import fumu_comparison
 from microscope_support.data_files import read_table, scalar, synthetic_laser_parameters
 
 PRINTED_ROUNDING_HZ = 0.005
 
-TABLE = fumu.table_3_3()
+TABLE = fumu_comparison.table_3_3()
 LASER = synthetic_laser_parameters()
 
 
 @pytest.fixture(scope="module")
 def reading():
-    return fumu.FumuParameters.from_table_3_3()
+    return fumu_comparison.table_3_3_parameters()
 
 
 @pytest.fixture(scope="module")
@@ -52,7 +55,7 @@ def test_printed_end_mass_does_not_reproduce_5_35_hz():
 
 
 def test_only_the_inverted_gravity_form_with_26_8_kg_rounds_to_5_35_hz():
-    matches = [row for row in fumu.table_3_3_readings()
+    matches = [row for row in fumu_comparison.table_3_3_readings()
                if abs(row["natural_frequency_hz"] - TABLE["f_n"]) <= PRINTED_ROUNDING_HZ]
     assert len(matches) == 1
     assert matches[0]["end_mass_kg"] == TABLE["M_first_row"]
@@ -102,20 +105,20 @@ def test_small_angle_linear_and_nonlinear_gravity_agree(reading):
 
 
 def test_gravity_models_order_the_frequencies(reading):
-    frequencies = {model: fumu.FumuParameters.from_table_3_3(gravity_model=model)
+    frequencies = {model: fumu_comparison.table_3_3_parameters(gravity_model=model)
                    .natural_frequency_hz for model in fumu.GRAVITY_MODELS}
     assert frequencies["inverted"] < frequencies["none"] < frequencies["hanging"]
     horizontal = np.sqrt(TABLE["k_transl"] / (TABLE["m_arm"] / 3 + TABLE["M_first_row"]))
     assert frequencies["none"] == pytest.approx(horizontal / (2 * np.pi), rel=1e-12)
     for model in ("none", "hanging"):
-        parameters = fumu.FumuParameters.from_table_3_3(gravity_model=model)
+        parameters = fumu_comparison.table_3_3_parameters(gravity_model=model)
         record = fumu.simulate_eq_3_2_2(parameters, duration_s=6.0)
         fit = measurement.fit_damped_sines(record.tip_deflection_m, 1000.0)
         assert fit.natural_frequency_hz[0] == pytest.approx(frequencies[model], rel=1e-5)
 
 
 def test_estimators_through_the_synthetic_laser(reading, simulation):
-    record = measurement.synthetic_laser_signal(simulation.tip_deflection_m)
+    record = synthetic_laser_signal(simulation.tip_deflection_m)
     estimates = fumu.estimate_from_record(record, LASER["sampling_hz"])
     for frequency in (estimates.spectrum_peak_interpolated_hz,
                       estimates.log_decrement_natural_frequency_hz,
@@ -135,16 +138,16 @@ def test_estimators_through_the_synthetic_laser(reading, simulation):
      "translational_stiffness_n_per_m"),
     (lambda: fumu.natural_frequency_eq_3_2_1_hz(26.8, 1.5, 0.7, 31250, -9.81),
      "gravity_m_per_s2"),
-    (lambda: fumu.FumuParameters.from_table_3_3(damping_ratio=1.0), "damping_ratio"),
-    (lambda: fumu.FumuParameters.from_table_3_3(gravity_model="sideways"), "gravity_model"),
-    (lambda: fumu.FumuParameters.from_table_3_3(translational_stiffness_n_per_m=100.0),
+    (lambda: fumu_comparison.table_3_3_parameters(damping_ratio=1.0), "damping_ratio"),
+    (lambda: fumu_comparison.table_3_3_parameters(gravity_model="sideways"), "gravity_model"),
+    (lambda: fumu_comparison.table_3_3_parameters(translational_stiffness_n_per_m=100.0),
      "translational_stiffness_n_per_m"),
-    (lambda: fumu.FumuParameters.from_table_3_3(end_mass_row="M_total"), "end_mass_row"),
-    (lambda: fumu.simulate_eq_3_2_2(fumu.FumuParameters.from_table_3_3(),
+    (lambda: fumu_comparison.table_3_3_parameters(end_mass_row="M_total"), "end_mass_row"),
+    (lambda: fumu.simulate_eq_3_2_2(fumu_comparison.table_3_3_parameters(),
                                     initial_angle_rad=0.0), "initial_angle_rad"),
-    (lambda: fumu.simulate_eq_3_2_2(fumu.FumuParameters.from_table_3_3(), duration_s=-1),
+    (lambda: fumu.simulate_eq_3_2_2(fumu_comparison.table_3_3_parameters(), duration_s=-1),
      "duration_s"),
-    (lambda: fumu.simulate_eq_3_2_2(fumu.FumuParameters.from_table_3_3(), sampling_hz=0),
+    (lambda: fumu.simulate_eq_3_2_2(fumu_comparison.table_3_3_parameters(), sampling_hz=0),
      "sampling_hz"),
     (lambda: fumu.simulate_eq_3_2_2("not parameters"), "parameters"),
 ])

@@ -1,4 +1,6 @@
-"""Tests of microscope_support.signals.laser (thesis section 3.1 and Appendix E).
+"""Tests of microscope_support.signals.laser and .sensor (the laser processing and the
+simulated sensor), with the script values of thesis Appendix E
+(microscope_support.thesis.appendix_e) where the tests check the thesis's arithmetic.
 
 Synthetic records use the generator settings of data/synthetic_laser.csv (1 kHz, 3.1 um
 quantum, 2 um noise, 12 s, fixed seed) and the frequencies / damping ratios the thesis
@@ -20,6 +22,8 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from microscope_support.signals import laser as m
+from microscope_support.signals.sensor import damped_free_response, synthetic_laser_signal
+from microscope_support.thesis import appendix_e
 from microscope_support.data_files import read_table, scalar, synthetic_laser_parameters
 
 FREQUENCY_TOLERANCE = 0.005        # relative
@@ -59,8 +63,8 @@ CASES = {
 
 def _record(case: str) -> tuple[np.ndarray, float, float, int]:
     frequencies, ratios, amplitudes = CASES[case]
-    clean = m.damped_free_response(TIME_S, frequencies, ratios, amplitudes)
-    return m.synthetic_laser_signal(clean), frequencies[0], ratios[0], len(frequencies)
+    clean = damped_free_response(TIME_S, frequencies, ratios, amplitudes)
+    return synthetic_laser_signal(clean), frequencies[0], ratios[0], len(frequencies)
 
 
 def _band(case: str):
@@ -94,31 +98,31 @@ def test_twelve_bit_daq_resolution_erratum():
 def test_appendix_e_voltage_scale_differs_from_nominal_sensor_scale():
     nominal = m.sensor_scale_m_per_v(5e-3, (2.0, 10.0))
     assert nominal == pytest.approx(0.625e-3)
-    assert m.APPENDIX_E_SCALE_M_PER_V == pytest.approx(scalar("laser_calibration_mm_per_v")
-                                                       * 1e-3)
+    # the data file holds Appendix E line 17's C_disp = 5/8.29 mm/V
+    assert appendix_e.SCRIPT_SCALE_M_PER_V == pytest.approx(5.0e-3 / 8.29, rel=1e-15)
     # displacements 3.5 % smaller, stiffnesses 3.6 % larger than with the nominal scale
-    assert m.APPENDIX_E_SCALE_M_PER_V / nominal - 1 == pytest.approx(8 / 8.29 - 1)
-    assert nominal / m.APPENDIX_E_SCALE_M_PER_V - 1 > 0.035
+    assert appendix_e.SCRIPT_SCALE_M_PER_V / nominal - 1 == pytest.approx(8 / 8.29 - 1)
+    assert nominal / appendix_e.SCRIPT_SCALE_M_PER_V - 1 > 0.035
 
 
 def test_appendix_e_volts_to_displacement():
-    volts = np.array([m.APPENDIX_E_OFFSET_V, m.APPENDIX_E_OFFSET_V + 8.29])
-    assert m.appendix_e_volts_to_displacement_m(volts) == pytest.approx([0.0, 5e-3])
+    volts = np.array([appendix_e.SCRIPT_OFFSET_V, appendix_e.SCRIPT_OFFSET_V + 8.29])
+    assert appendix_e.script_volts_to_displacement_m(volts) == pytest.approx([0.0, 5e-3])
 
 
 def test_appendix_e_loads_overstate_the_weights_by_1_94_percent():
-    bias = m.appendix_e_load_bias()
+    bias = appendix_e.script_load_bias()
     assert bias == pytest.approx(np.full(5, 2 / (0.2 * 9.81) - 1))
     assert np.all((bias > 0.019) & (bias < 0.020))
 
 
 def test_appendix_e_windows_convert_to_increasing_python_windows():
-    windows = [m.appendix_e_window(b, e) for b, e in m.APPENDIX_E_MATLAB_WINDOWS]
+    windows = [m.matlab_window(b, e) for b, e in appendix_e.SCRIPT_MATLAB_WINDOWS]
     assert windows[0] == (0, 4500)
     flat = np.array(windows).ravel()
     assert np.all(np.diff(flat) > 0)
     with pytest.raises(ValueError, match="begin"):
-        m.appendix_e_window(0, 10)
+        m.matlab_window(0, 10)
 
 
 # ------------------------------------------------------------------ stiffness
@@ -133,7 +137,7 @@ def _stepped_load_record(stiffness_n_per_m: float, loads_n: np.ndarray):
     for load in loads_n:
         target = load / stiffness_n_per_m
         t = np.arange(int((step_s + hold_s) * fs)) / fs
-        transient = m.damped_free_response(t, [3.0], [0.2], [level - target])
+        transient = damped_free_response(t, [3.0], [0.2], [level - target])
         pieces.append(target + transient)
         windows.append((start + int(2.0 * fs), start + int((step_s + hold_s) * fs)))
         start += t.size
@@ -145,11 +149,11 @@ def test_stiffness_from_stepped_loads_recovers_known_stiffness():
     table = read_table("table_3_1_measured_deflection")
     tip = table.loc[table["point"] == "D"].iloc[0]
     k_true = abs(tip["force_z_n"]) / (tip["deflection_mm"] * 1e-3)   # Table 3.1: 3788 N/m
-    weights = m.weight_n(m.APPENDIX_E_MASSES_KG)
+    weights = m.weight_n(appendix_e.SCRIPT_MASSES_KG)
     clean, rest, windows = _stepped_load_record(k_true, weights)
     # 9.81 N / 3788 N/m = 2.59 mm exceeds the 2.5 mm half range: set the sensor 1 mm
     # from the start of its range so that the whole deflection fits
-    record = m.synthetic_laser_signal(clean, equilibrium_in_range_m=1e-3)
+    record = synthetic_laser_signal(clean, equilibrium_in_range_m=1e-3)
     result = m.stiffness_from_stepped_loads(record, rest, windows, weights)
     assert result.stiffness_per_step_n_per_m == pytest.approx(np.full(5, k_true),
                                                               rel=STIFFNESS_TOLERANCE)
@@ -157,9 +161,9 @@ def test_stiffness_from_stepped_loads_recovers_known_stiffness():
               result.least_squares_stiffness_n_per_m):
         assert k == pytest.approx(k_true, rel=STIFFNESS_TOLERANCE)
     # Appendix E's typed loads [2 4 6 8 10] N carry the +1.94 % bias into k
-    typed = m.stiffness_from_stepped_loads(record, rest, windows, m.APPENDIX_E_LOADS_N)
+    typed = m.stiffness_from_stepped_loads(record, rest, windows, appendix_e.SCRIPT_LOADS_N)
     assert typed.mean_stiffness_n_per_m / result.mean_stiffness_n_per_m - 1 == \
-        pytest.approx(m.appendix_e_load_bias().mean(), rel=1e-9)
+        pytest.approx(appendix_e.script_load_bias().mean(), rel=1e-9)
 
 
 def test_mid_range_sensor_clips_the_largest_table_3_1_deflection():
@@ -169,9 +173,9 @@ def test_mid_range_sensor_clips_the_largest_table_3_1_deflection():
     tip = table.loc[table["point"] == "D"].iloc[0]
     assert tip["deflection_mm"] * 1e-3 > LASER["range_m"] / 2
     k_true = abs(tip["force_z_n"]) / (tip["deflection_mm"] * 1e-3)
-    weights = m.weight_n(m.APPENDIX_E_MASSES_KG)
+    weights = m.weight_n(appendix_e.SCRIPT_MASSES_KG)
     clean, rest, windows = _stepped_load_record(k_true, weights)
-    result = m.stiffness_from_stepped_loads(m.synthetic_laser_signal(clean), rest, windows,
+    result = m.stiffness_from_stepped_loads(synthetic_laser_signal(clean), rest, windows,
                                             weights)
     assert result.deflections_m[-1] == pytest.approx(LASER["range_m"] / 2,
                                                      abs=3 * LASER["resolution_m"])
@@ -304,8 +308,8 @@ def test_damped_sine_fit_recovers_every_mode(case):
        phase=st.floats(min_value=-np.pi, max_value=np.pi),
        seed=st.integers(min_value=0, max_value=2**31))
 def test_estimators_recover_random_single_modes(frequency, zeta, amplitude, phase, seed):
-    clean = m.damped_free_response(TIME_S, [frequency], [zeta], [amplitude], [phase])
-    record = m.synthetic_laser_signal(clean, seed=seed)
+    clean = damped_free_response(TIME_S, [frequency], [zeta], [amplitude], [phase])
+    record = synthetic_laser_signal(clean, seed=seed)
     fit = m.fit_damped_sines(record, FS)
     assert fit.natural_frequency_hz[0] == pytest.approx(frequency, rel=FREQUENCY_TOLERANCE)
     assert abs(fit.damping_ratio[0] - zeta) <= DAMPING_TOLERANCE
@@ -323,8 +327,8 @@ def test_estimators_recover_random_single_modes(frequency, zeta, amplitude, phas
 def test_spectral_peak_on_random_single_modes(frequency, zeta, amplitude, phase, seed):
     """Up to zeta = 4 %; beyond, the peak of a free decay's spectrum itself moves from f_n
     by up to about zeta**2 and a short-lived record adds noise (0.9 % seen at 8 Hz, 6 %)."""
-    clean = m.damped_free_response(TIME_S, [frequency], [zeta], [amplitude], [phase])
-    record = m.synthetic_laser_signal(clean, seed=seed)
+    clean = damped_free_response(TIME_S, [frequency], [zeta], [amplitude], [phase])
+    record = synthetic_laser_signal(clean, seed=seed)
     assert m.spectrum_peak_hz(record, FS, "log-parabolic", padding_factor=8) == \
         pytest.approx(frequency, rel=FREQUENCY_TOLERANCE)
     raw = m.spectrum_peak_hz(record, FS, "none")
@@ -332,32 +336,32 @@ def test_spectral_peak_on_random_single_modes(frequency, zeta, amplitude, phase,
 
 
 def test_appendix_e_zeta_0_16_is_a_damping_ratio_of_2_55_percent():
-    zeta = m.damping_ratio_from_appendix_e_zeta(m.APPENDIX_E_ZETA_SCRIPT)
+    zeta = m.damping_ratio_from_envelope_zeta(appendix_e.SCRIPT_ENVELOPE_ZETA)
     assert zeta == pytest.approx(0.16 / (2 * np.pi), rel=1e-3)
     low, high = (scalar("measured_damping_ratio_min_pct") / 100,
                  scalar("measured_damping_ratio_max_pct") / 100)
     assert low <= zeta <= high                        # the reported range holds 2.55 %
-    assert not low <= m.APPENDIX_E_ZETA_SCRIPT <= high  # read as 16 % it would not
-    assert m.appendix_e_zeta_matching_decay(zeta) == pytest.approx(0.16, rel=1e-12)
+    assert not low <= appendix_e.SCRIPT_ENVELOPE_ZETA <= high  # read as 16 % it would not
+    assert m.envelope_zeta_for_damping_ratio(zeta) == pytest.approx(0.16, rel=1e-12)
 
 
 @pytest.mark.parametrize("case", ["config4", "config1", "mode_4_43"])
 def test_appendix_e_envelope_matched_on_one_mode_gives_zeta_times_2_pi(case):
     record, f_n, zeta, _ = _record(case)
-    envelope = m.appendix_e_envelope_damping(record, FS)
+    envelope = m.hertz_envelope_damping(record, FS)
     assert abs(envelope.damping_ratio - zeta) <= DAMPING_TOLERANCE
-    assert envelope.zeta_script / zeta == pytest.approx(2 * np.pi, rel=0.02)
+    assert envelope.envelope_zeta / zeta == pytest.approx(2 * np.pi, rel=0.02)
     assert envelope.peak_frequency_hz == pytest.approx(
         m.spectrum_peak_hz(record, FS, "none"))
-    curve = m.appendix_e_envelope(TIME_S, envelope.initial_amplitude_m,
-                                  envelope.zeta_script, envelope.peak_frequency_hz)
+    curve = m.hertz_envelope(TIME_S, envelope.initial_amplitude_m,
+                                  envelope.envelope_zeta, envelope.peak_frequency_hz)
     decay = np.exp(-zeta * 2 * np.pi * f_n * TIME_S)
     np.testing.assert_allclose(curve / envelope.initial_amplitude_m, decay, atol=0.01)
 
 
 def test_appendix_e_envelope_is_biased_by_a_second_mode():
     record, _, zeta, _ = _record("config4_two_modes")
-    envelope = m.appendix_e_envelope_damping(record, FS)
+    envelope = m.hertz_envelope_damping(record, FS)
     log_decrement = m.damping_from_log_decrement(record, FS,
                                                  band_hz=_band("config4_two_modes"))
     assert abs(envelope.damping_ratio - zeta) > DAMPING_TOLERANCE
@@ -367,10 +371,10 @@ def test_appendix_e_envelope_is_biased_by_a_second_mode():
 # ------------------------------------------------------------------ synthetic records
 def test_synthetic_laser_signal_quantises_clips_and_repeats():
     x = np.linspace(-4e-3, 4e-3, 2001)
-    y = m.synthetic_laser_signal(x)
-    again = m.synthetic_laser_signal(x)
+    y = synthetic_laser_signal(x)
+    again = synthetic_laser_signal(x)
     np.testing.assert_array_equal(y, again)
-    assert not np.array_equal(y, m.synthetic_laser_signal(x, seed=1))
+    assert not np.array_equal(y, synthetic_laser_signal(x, seed=1))
     half_range = LASER["range_m"] / 2
     reading = y + half_range
     levels = reading / LASER["resolution_m"]
@@ -383,10 +387,10 @@ def test_synthetic_laser_signal_quantises_clips_and_repeats():
 
 def test_synthetic_laser_signal_noise_level_and_exact_passthrough():
     x = np.zeros(20000)
-    noisy = m.synthetic_laser_signal(x, resolution_m=0.0)
+    noisy = synthetic_laser_signal(x, resolution_m=0.0)
     assert noisy.std() == pytest.approx(LASER["noise_std_m"], rel=0.03)
     x = 1e-3 * np.sin(np.linspace(0, 20, 1000))
-    np.testing.assert_allclose(m.synthetic_laser_signal(x, resolution_m=0.0,
+    np.testing.assert_allclose(synthetic_laser_signal(x, resolution_m=0.0,
                                                         noise_std_m=0.0), x,
                                rtol=0, atol=1e-18)
 
@@ -411,20 +415,22 @@ def test_synthetic_laser_signal_noise_level_and_exact_passthrough():
     (lambda: m.fit_damped_sines(np.ones(64), 1000.0, n_modes=0), "n_modes"),
     (lambda: m.fit_damped_sines(np.ones(64), 1000.0, initial_frequency_hz=[900.0]),
      "initial_frequency_hz"),
-    (lambda: m.synthetic_laser_signal(np.zeros(8), resolution_m=-1e-6), "resolution_m"),
-    (lambda: m.synthetic_laser_signal(np.zeros(8), noise_std_m=-1.0), "noise_std_m"),
-    (lambda: m.synthetic_laser_signal(np.zeros(8), range_m=0.0), "range_m"),
-    (lambda: m.synthetic_laser_signal(np.zeros(8), equilibrium_in_range_m=1.0),
+    (lambda: synthetic_laser_signal(np.zeros(8), resolution_m=-1e-6), "resolution_m"),
+    (lambda: synthetic_laser_signal(np.zeros(8), noise_std_m=-1.0), "noise_std_m"),
+    (lambda: synthetic_laser_signal(np.zeros(8), range_m=0.0), "range_m"),
+    (lambda: synthetic_laser_signal(np.zeros(8), equilibrium_in_range_m=1.0),
      "equilibrium_in_range_m"),
-    (lambda: m.synthetic_laser_signal(np.zeros(8), seed=-3), "seed"),
-    (lambda: m.damped_free_response(np.arange(8.0), [3.0], [1.2], [1.0]), "damping_ratios"),
-    (lambda: m.damped_free_response(np.arange(8.0), [-3.0], [0.1], [1.0]),
+    (lambda: synthetic_laser_signal(np.zeros(8), seed=-3), "seed"),
+    (lambda: damped_free_response(np.arange(8.0), [3.0], [1.2], [1.0]), "damping_ratios"),
+    (lambda: damped_free_response(np.arange(8.0), [-3.0], [0.1], [1.0]),
      "natural_frequencies_hz"),
     (lambda: m.laser_resolution_m(5e-3, (2, 10), 4096, (0, 5)), "daq_input_range_v"),
-    (lambda: m.laser_resolution_m(-5e-3), "measuring_range_m"),
+    (lambda: m.laser_resolution_m(-5e-3, (2, 10), 4096, (0, 10)), "measuring_range_m"),
+    (lambda: m.load_bias([2.0, 4.0], [0.2]), "typed_loads_n"),
+    (lambda: m.volts_to_displacement_m([1.0], float("nan"), 1e-3), "offset_v"),
     (lambda: m.daq_levels(12.5), "bits"),
     (lambda: m.weight_n([0.2, -1.0]), "mass_kg"),
-    (lambda: m.damping_ratio_from_appendix_e_zeta(-0.1), "zeta_script"),
+    (lambda: m.damping_ratio_from_envelope_zeta(-0.1), "envelope_zeta"),
 ])
 def test_bad_input_raises_value_error_naming_the_parameter(call, name):
     with pytest.raises(ValueError, match=name):
@@ -433,5 +439,20 @@ def test_bad_input_raises_value_error_naming_the_parameter(call, name):
 
 def test_log_decrement_refuses_a_record_without_enough_extrema():
     t = np.arange(300) / FS
-    with pytest.raises(ValueError, match="extrema"):
+    with pytest.raises(m.EstimationError, match="extrema"):
         m.damping_from_log_decrement(np.cos(2 * np.pi * 3.0 * t), FS, frequency_hz=3.0)
+
+
+def test_estimators_say_why_a_record_gives_no_estimate():
+    """A record that does not allow an estimate raises EstimationError (a ValueError) with
+    the cause, not a numpy error: no decay, too few maxima, a clipped staircase."""
+    t = np.arange(4000) / FS
+    steady = np.cos(2 * np.pi * 3.0 * t)
+    with pytest.raises(m.EstimationError, match="do not decay"):
+        m.damping_from_log_decrement(steady * (1 + t), FS, frequency_hz=3.0)
+    with pytest.raises(m.EstimationError, match="maxima"):
+        m.hertz_envelope_damping(np.r_[np.zeros(40), 1.0, np.zeros(40)], FS)
+    saturated = np.r_[np.zeros(100), np.full(100, 2.5e-3), np.full(100, 2.5e-3)]
+    with pytest.raises(m.EstimationError, match="clipped"):
+        m.stiffness_from_stepped_loads(saturated, (0, 100), [(100, 200), (200, 300)], [1.0, 2.0])
+    assert issubclass(m.EstimationError, ValueError)

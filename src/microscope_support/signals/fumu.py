@@ -24,46 +24,30 @@ above its pivot (inverted pendulum). For an arm in the horizontal plane or hangi
 the pivot gravity would instead not enter, or enter with a plus sign; see
 :data:`GRAVITY_MODELS`. The printed (minus) form is the thesis's and the default.
 
-Reading of the garbled Table 3.3
---------------------------------
-The first row of Table 3.3 came out of the PDF conversion as "M. 26 8 kg" (label and
-decimal point lost), next to "M_end 20.0 kg". Evidence from the numbers (g = 9.81 m/s^2,
-m_arm = 1.5 kg, L = 0.70 m, k_trans = 31250 N/m), computed by
-:func:`table_3_3_readings`:
-
-* eq. 3.2.1 with M_end = 20.0 kg gives 6.185 Hz, not 5.35 Hz;
-* with M_end + m_arm = 21.5 kg: 5.968 Hz;
-* with 26.8 kg as the end mass: 5.351 Hz, which rounds to the printed 5.35 Hz (only end
-  masses between 26.76 and 26.86 kg do) and lies 0.14 % below Adams's 5.3586 Hz;
-* without the gravity terms 26.8 kg gives 5.385 Hz, with them added (hanging arm)
-  5.418 Hz.
-* reading 26.8 kg as a counterweight M_c on a lever L_c behind the pivot (20 kg at the
-  tip), ``(k L^2 - g (m L/2 + M L - M_c L_c)) / (m L^2/3 + M L^2 + M_c L_c^2)
-  = (2 pi 5.35 Hz)^2`` needs L_c = 0.36 m, a length the thesis does not give.
-
-So the first row is read as the end mass that eq. 3.2.1 was evaluated with, 26.8 kg
-(plausibly the 20.0 kg end weight plus 6.8 kg of end hardware; the thesis does not say).
-The Matlab result "3.35 Hz" is read as a typo for 5.35 Hz: eq. 3.2.2 with the same
-parameters oscillates at the eq. 3.2.1 frequency (5.351 Hz, :func:`simulate_eq_3_2_2`),
-the text says all three methods match the 5.35 Hz measurement, and 3.35 Hz is the measured
-90-degree frequency of section 3.1.2, two paragraphs earlier.
+The values of Table 3.3 and the reading of its garbled first row are in the thesis layer,
+:mod:`microscope_support.thesis.fumu_comparison`.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from microscope_support.signals import laser as measurement
-from microscope_support.signals.laser import _non_negative, _positive
+from microscope_support.signals import laser
+from microscope_support.signals.checks import non_negative, positive
+
+__all__ = ["GRAVITY_MODELS", "gravity_sign", "natural_frequency_eq_3_2_1_hz", "FumuParameters",
+           "linear_modes", "FumuSimulation", "simulate_eq_3_2_2", "FumuEstimates",
+           "estimate_from_record"]
 
 #: Sign of the gravity stiffness: "inverted" = eq. 3.2.1 as printed (minus), "none" =
 #: arm moving in a horizontal plane, "hanging" = arm below the pivot (plus).
 GRAVITY_MODELS = {"inverted": -1.0, "none": 0.0, "hanging": 1.0}
 
 
-def _gravity_sign(gravity_model: str) -> float:
+def gravity_sign(gravity_model: str) -> float:
+    """The sign s of the gravity stiffness for a :data:`GRAVITY_MODELS` name."""
     if gravity_model not in GRAVITY_MODELS:
         raise ValueError(f"gravity_model must be one of {tuple(GRAVITY_MODELS)}, "
                          f"got {gravity_model!r}")
@@ -73,7 +57,7 @@ def _gravity_sign(gravity_model: str) -> float:
 def natural_frequency_eq_3_2_1_hz(end_mass_kg: float, arm_mass_kg: float,
                                   arm_length_m: float,
                                   translational_stiffness_n_per_m: float,
-                                  gravity_m_per_s2: float = measurement.GRAVITY_M_PER_S2
+                                  gravity_m_per_s2: float = laser.GRAVITY_M_PER_S2
                                   ) -> float:
     """Eq. 3.2.1 exactly as printed, converted to hertz (``omega_n / 2 pi``).
 
@@ -82,7 +66,7 @@ def natural_frequency_eq_3_2_1_hz(end_mass_kg: float, arm_mass_kg: float,
     Parameters
     ----------
     end_mass_kg : float
-        ``M_end`` [kg], > 0 (see the module docstring for the Table 3.3 reading).
+        ``M_end`` [kg], > 0.
     arm_mass_kg : float
         ``m_arm`` [kg], >= 0.
     arm_length_m : float
@@ -97,11 +81,11 @@ def natural_frequency_eq_3_2_1_hz(end_mass_kg: float, arm_mass_kg: float,
     ValueError
         For invalid inputs, or when the gravity terms exceed ``k L`` (no oscillation).
     """
-    big_m = _positive("end_mass_kg", end_mass_kg)
-    small_m = _non_negative("arm_mass_kg", arm_mass_kg)
-    length = _positive("arm_length_m", arm_length_m)
-    k = _positive("translational_stiffness_n_per_m", translational_stiffness_n_per_m)
-    g = _non_negative("gravity_m_per_s2", gravity_m_per_s2)
+    big_m = positive("end_mass_kg", end_mass_kg)
+    small_m = non_negative("arm_mass_kg", arm_mass_kg)
+    length = positive("arm_length_m", arm_length_m)
+    k = positive("translational_stiffness_n_per_m", translational_stiffness_n_per_m)
+    g = non_negative("gravity_m_per_s2", gravity_m_per_s2)
     numerator = k * length - small_m * g / 2 - big_m * g
     if numerator <= 0.0:
         raise ValueError("translational_stiffness_n_per_m * arm_length_m must exceed "
@@ -137,45 +121,21 @@ class FumuParameters:
     arm_length_m: float
     translational_stiffness_n_per_m: float
     damping_ratio: float
-    gravity_m_per_s2: float = measurement.GRAVITY_M_PER_S2
+    gravity_m_per_s2: float = laser.GRAVITY_M_PER_S2
     gravity_model: str = "inverted"
 
     def __post_init__(self) -> None:
-        _positive("end_mass_kg", self.end_mass_kg)
-        _non_negative("arm_mass_kg", self.arm_mass_kg)
-        _positive("arm_length_m", self.arm_length_m)
-        _positive("translational_stiffness_n_per_m", self.translational_stiffness_n_per_m)
-        _non_negative("gravity_m_per_s2", self.gravity_m_per_s2)
-        _gravity_sign(self.gravity_model)
+        positive("end_mass_kg", self.end_mass_kg)
+        non_negative("arm_mass_kg", self.arm_mass_kg)
+        positive("arm_length_m", self.arm_length_m)
+        positive("translational_stiffness_n_per_m", self.translational_stiffness_n_per_m)
+        non_negative("gravity_m_per_s2", self.gravity_m_per_s2)
+        gravity_sign(self.gravity_model)
         if not 0.0 <= float(self.damping_ratio) < 1.0:
             raise ValueError(f"damping_ratio must be in [0, 1), got {self.damping_ratio!r}")
         if self.effective_stiffness_nm_per_rad <= 0.0:
             raise ValueError("translational_stiffness_n_per_m is too small: the gravity "
                              "stiffness exceeds k_rot, so the link does not oscillate")
-
-    @classmethod
-    def from_table_3_3(cls, end_mass_row: str = "M_first_row", **overrides
-                       ) -> "FumuParameters":
-        """Parameters from ``data/thesis/table_3_3_fumu.csv``.
-
-        Parameters
-        ----------
-        end_mass_row : {"M_first_row", "M_end"}
-            Which Table 3.3 row is the end mass: the garbled first row (26.8 kg, the reading
-            that reproduces 5.35 Hz) or the printed ``M_end`` (20.0 kg).
-        **overrides
-            Any field of :class:`FumuParameters` to replace.
-        """
-        if end_mass_row not in ("M_first_row", "M_end"):
-            raise ValueError(f"end_mass_row must be 'M_first_row' or 'M_end', "
-                             f"got {end_mass_row!r}")
-        table = table_3_3()
-        parameters = cls(end_mass_kg=table[end_mass_row],
-                         arm_mass_kg=table["m_arm"],
-                         arm_length_m=table["L"],
-                         translational_stiffness_n_per_m=table["k_transl"],
-                         damping_ratio=table["zeta"] / 100.0)
-        return replace(parameters, **overrides)
 
     @property
     def rotational_stiffness_nm_per_rad(self) -> float:
@@ -197,7 +157,7 @@ class FumuParameters:
     def effective_stiffness_nm_per_rad(self) -> float:
         """``k_rot + s * gravity_moment`` with s = -1, 0, +1 by ``gravity_model``."""
         return self.rotational_stiffness_nm_per_rad \
-            + _gravity_sign(self.gravity_model) * self.gravity_moment_nm
+            + gravity_sign(self.gravity_model) * self.gravity_moment_nm
 
     @property
     def natural_frequency_hz(self) -> float:
@@ -212,40 +172,17 @@ class FumuParameters:
                                                   * self.inertia_about_pivot_kg_m2)
 
 
-def table_3_3() -> dict[str, float]:
-    """Table 3.3 as ``{quantity: value}`` in the units of ``table_3_3_fumu.csv``."""
-    from microscope_support.data_files import read_table
-    table = read_table("table_3_3_fumu")
-    return {str(q): float(v) for q, v in zip(table["quantity"], table["value"])}
+def linear_modes(parameters: FumuParameters) -> tuple[float, float]:
+    """Undamped natural frequency [Hz] and damping ratio of the linearised single link.
 
-
-def table_3_3_readings(gravity_m_per_s2: float = measurement.GRAVITY_M_PER_S2
-                       ) -> list[dict[str, object]]:
-    """Natural frequency of each reading of Table 3.3 (end mass x gravity model).
-
-    Returns
-    -------
-    list of dict
-        Keys ``reading``, ``end_mass_kg``, ``gravity_model``, ``natural_frequency_hz``.
-        End masses: the first row (26.8 kg), ``M_end`` (20.0 kg), ``M_end + m_arm``
-        (21.5 kg).
+    Eigenvalues of ``[[0, 1], [-k_eff/J, -c/J]]`` (eq. 3.2.2 linearised about rest).
     """
-    table = table_3_3()
-    masses = {"first row (M = 26.8 kg) as end mass": table["M_first_row"],
-              "M_end as printed": table["M_end"],
-              "M_end + m_arm": table["M_end"] + table["m_arm"]}
-    rows = []
-    for reading, mass in masses.items():
-        for model in GRAVITY_MODELS:
-            parameters = FumuParameters(end_mass_kg=mass, arm_mass_kg=table["m_arm"],
-                                        arm_length_m=table["L"],
-                                        translational_stiffness_n_per_m=table["k_transl"],
-                                        damping_ratio=table["zeta"] / 100.0,
-                                        gravity_m_per_s2=gravity_m_per_s2,
-                                        gravity_model=model)
-            rows.append({"reading": reading, "end_mass_kg": mass, "gravity_model": model,
-                         "natural_frequency_hz": parameters.natural_frequency_hz})
-    return rows
+    k = parameters.effective_stiffness_nm_per_rad
+    j = parameters.inertia_about_pivot_kg_m2
+    c = parameters.damping_nms_per_rad
+    lam = np.linalg.eigvals(np.array([[0.0, 1.0], [-k / j, -c / j]]))
+    lam = lam[np.argmax(lam.imag)]
+    return float(abs(lam) / (2 * np.pi)), float(-lam.real / abs(lam))
 
 
 @dataclass(frozen=True)
@@ -304,13 +241,13 @@ def simulate_eq_3_2_2(parameters: FumuParameters, initial_angle_rad: float = 1.0
     if not np.isfinite(theta0) or not 0.0 < abs(theta0) <= 0.1:
         raise ValueError(f"initial_angle_rad must satisfy 0 < |theta0| <= 0.1 rad, "
                          f"got {initial_angle_rad!r}")
-    duration_s = _positive("duration_s", duration_s)
-    sampling_hz = _positive("sampling_hz", sampling_hz)
-    rtol = _positive("rtol", rtol)
-    atol = _positive("atol", atol)
+    duration_s = positive("duration_s", duration_s)
+    sampling_hz = positive("sampling_hz", sampling_hz)
+    rtol = positive("rtol", rtol)
+    atol = positive("atol", atol)
     k_rot = parameters.rotational_stiffness_nm_per_rad
     # restoring moment -(k_rot + s G) theta: the gravity moment is -s G sin(theta)
-    gravity = -_gravity_sign(parameters.gravity_model) * parameters.gravity_moment_nm
+    gravity = -gravity_sign(parameters.gravity_model) * parameters.gravity_moment_nm
     inertia = parameters.inertia_about_pivot_kg_m2
     damping = parameters.damping_nms_per_rad
 
@@ -332,7 +269,7 @@ def simulate_eq_3_2_2(parameters: FumuParameters, initial_angle_rad: float = 1.0
 
 @dataclass(frozen=True)
 class FumuEstimates:
-    """Frequency and damping of a FUMU record by the estimators of :mod:`measurement`."""
+    """Frequency and damping of a FUMU record by the estimators of :mod:`.laser`."""
 
     spectrum_peak_raw_hz: float
     spectrum_peak_interpolated_hz: float
@@ -345,11 +282,11 @@ class FumuEstimates:
 def estimate_from_record(tip_deflection_m, sampling_hz: float) -> FumuEstimates:
     """Apply the spectral, log-decrement and damped-sine estimators to a record."""
     x = np.asarray(tip_deflection_m, dtype=float)
-    fit = measurement.fit_damped_sines(x, sampling_hz, n_modes=1)
-    log_decrement = measurement.damping_from_log_decrement(x, sampling_hz)
+    fit = laser.fit_damped_sines(x, sampling_hz, n_modes=1)
+    log_decrement = laser.damping_from_log_decrement(x, sampling_hz)
     return FumuEstimates(
-        spectrum_peak_raw_hz=measurement.spectrum_peak_hz(x, sampling_hz, "none"),
-        spectrum_peak_interpolated_hz=measurement.spectrum_peak_hz(x, sampling_hz,
+        spectrum_peak_raw_hz=laser.spectrum_peak_hz(x, sampling_hz, "none"),
+        spectrum_peak_interpolated_hz=laser.spectrum_peak_hz(x, sampling_hz,
                                                                    "log-parabolic"),
         log_decrement_natural_frequency_hz=log_decrement.natural_frequency_hz,
         log_decrement_damping_ratio=log_decrement.damping_ratio,

@@ -1,67 +1,32 @@
-"""Processing of the laser displacement measurements (thesis section 3.1 and Appendix E).
+"""Processing of laser displacement records: stiffness, spectrum, frequency and damping.
 
-The thesis measured the free vibration of the stand with a laser triangulation sensor
-(optoNCDT ILD 1402-5, Appendix D) read by a 12-bit National Instruments DAQ at 1 kHz
-(section 3.1), and processed the records with the Matlab m-file of Appendix E:
+A laser triangulation sensor read by a DAQ records the displacement of a vibrating
+structure. This module turns each step of processing such a record into a tested function
+in SI units (metres, seconds, hertz, newtons):
 
-* stiffness from stepped static loads (Appendix E lines 28-68): the deflection of each load
-  step is the mean displacement over a hand-picked sample window minus the mean over a rest
-  window, and the stiffness is load / deflection;
-* a single-sided amplitude spectrum (Appendix E lines 82-88) whose highest bin is taken as
-  the eigenfrequency (lines 95-98);
-* an exponential envelope drawn over the oscillation with a damping value typed in by hand
-  (lines 100-111).
+* the sensor and DAQ arithmetic: converter levels (:func:`daq_levels`), the displacement
+  quantum (:func:`laser_resolution_m`), the nominal volts-to-metres scale
+  (:func:`sensor_scale_m_per_v`) and a conversion with a given offset and scale
+  (:func:`volts_to_displacement_m`);
+* stiffness from stepped static loads (:func:`stiffness_from_stepped_loads`): the mean
+  level in a sample window per load against a rest window, per step, as means and as a
+  least-squares line whose intercept separates a rest-level error (or play) from the
+  compliance;
+* a single-sided amplitude spectrum and its peak, raw or interpolated, with zero padding
+  (:func:`single_sided_amplitude_spectrum`, :func:`spectrum_peak_hz`,
+  :func:`spectrum_peaks_hz`);
+* damping: an exponential envelope whose decay rate is a factor times the spectral peak in
+  hertz, matched to the maxima (:func:`hertz_envelope_damping`, the way the thesis's
+  Appendix E script draws it), the logarithmic decrement over many cycles
+  (:func:`damping_from_log_decrement`) and a least-squares damped-sine fit of one or more
+  modes (:func:`fit_damped_sines`).
 
-This module turns each step into a tested function in SI units (metres, seconds, hertz,
-newtons), adds more robust estimators next to the thesis's own (least-squares stiffness,
-interpolated spectral peak, logarithmic decrement over many cycles, least-squares
-damped-sine fit), and a generator of synthetic laser records (quantised, noisy, clipped to
-the sensor range) to test them on signals whose frequency and damping are known.
-
-Errata of section 3.1 and Appendix E that the functions here make explicit
----------------------------------------------------------------------------
-1. Laser resolution (section 3.1). The thesis counts "2000 bits" between 0 and 10 V for a
-   12-bit DAQ, hence 0.8 * 2000 = 1600 levels over the 5 mm range and 5 mm / 1600 =
-   3.125 um ("3.1 um"). A 12-bit converter has 2**12 = 4096 levels; over a 0-10 V input range
-   the 2-10 V sensor span holds 0.8 * 4096 = 3276.8 levels and the quantum is
-   5 mm / 3276.8 = 1.53 um. The thesis's figure is recovered (3.05 um) only if the DAQ range
-   was the bipolar -10..+10 V, which puts 2048 levels between 0 and 10 V. Either way the
-   "bits" are levels (codes). See :func:`laser_resolution_m`.
-2. Voltage scale (Appendix E line 17). ``C_disp = 5/8.29`` mm/V = 0.6031 mm/V, while a 5 mm
-   range over the 2-10 V output is 5 mm / 8 V = 0.625 mm/V; with the script's factor the
-   displacements are 3.5 % smaller and the stiffnesses 3.6 % larger than with the nominal
-   sensor scale. The offset 1.9115 V (line 18) likewise differs from the nominal 2 V
-   start of the output. Neither number is explained in the thesis (they may come from a
-   calibration that is not reported). See :func:`sensor_scale_m_per_v`.
-3. Loads (Appendix E lines 44 and 67). The loads are typed as [2 4 6 8 10] N for masses of
-   200 ... 1000 g (the variables ``d_200`` ... ``d_1000``); their weights are
-   m * 9.81 m/s^2 = 1.962 ... 9.81 N, so every stiffness is 2 / 1.962 - 1 = 1.94 % too high.
-   See :func:`appendix_e_load_bias`.
-4. Damping (Appendix E lines 106-108). The envelope is ``B*exp(-zeta*omega_displ*t)`` with
-   ``omega_displ`` the spectral peak in hertz (``f(index2)``), not in rad/s. A physical
-   envelope is ``B*exp(-zeta_true*2*pi*f_n*t)``, so an envelope matched by eye gives
-   ``zeta_true = zeta_script / (2*pi)`` (times sqrt(1 - zeta_true**2) when the peak sits at
-   the damped frequency): the script's ``zeta = 0.16`` is a damping ratio of 2.55 %, not
-   16 %. The 2.5 %-6.2 % range reported in section 3.1.2 is consistent with this conversion
-   having been made, and the script's record is of the "straight" stand (configuration 4,
-   directory ``straight S88``), whose model damping is 2.6 %, i.e. a script ``zeta`` of
-   2 pi 0.026 = 0.163. See :func:`damping_ratio_from_appendix_e_zeta`.
-5. Spectrum (Appendix E line 85). ``P2(1:L/2+1)`` is only a valid index for an even record
-   length L; for odd L Matlab stops with a non-integer index error. The single-sided
-   spectrum of an odd-length record has (L+1)/2 bins, all but DC doubled. See
-   :func:`single_sided_amplitude_spectrum`.
-6. Time axis (Appendix E lines 22 and 76). ``t = linspace(0, L/1000, L)`` has the step
-   L / (1000 (L-1)) instead of 1/Fs, i.e. a time axis stretched by L/(L-1) (0.01 % for a
-   10 000-sample record, so harmless here), and hard-codes 1000 instead of ``Fs``.
-7. Peak frequency resolution (Appendix E line 96). The highest bin is taken as the
-   frequency, so the estimate lies on a grid Fs/L apart (0.083 Hz for a 12 s record, 2.8 %
-   of 3 Hz) and within one bin of the spectral peak: 3.45 Hz comes out as 3.417 Hz (-1 %)
-   on a 12 s record. Interpolating the peak, best after zero padding
-   (:func:`spectrum_peak_hz`), removes most of this bias.
-8. Envelope with two modes (Appendix E line 101). ``B`` is the largest sample of the
-   record, which includes every mode; with a second mode of 30 % amplitude the
-   hand-matched envelope overstates the first mode's damping (3.3 % for 2.6 %,
-   :func:`appendix_e_envelope_damping`), while a band-passed log decrement does not.
+Bad arguments raise :class:`ValueError` naming the parameter; a record from which an
+estimate cannot be made (too few extrema, no decay, no deflection) raises
+:class:`EstimationError` saying why. Synthetic records to test these on are made by
+:mod:`microscope_support.signals.sensor` and
+:mod:`microscope_support.signals.synthetic_records`. What the thesis's own script does with
+these steps, and its errata, is in :mod:`microscope_support.thesis.appendix_e`.
 """
 from __future__ import annotations
 
@@ -71,70 +36,33 @@ from typing import Sequence
 import numpy as np
 from scipy import optimize, signal as sps
 
-#: Standard gravity used throughout the thesis [m/s^2].
+from microscope_support.signals.checks import (MIN_SIGNAL_SAMPLES, non_negative, positive,
+                                               sample_window, signal_array, value_span)
+
+#: Standard gravity as the thesis uses it [m/s^2].
 GRAVITY_M_PER_S2 = 9.81
 
-#: Appendix E line 17: the script's voltage-to-displacement factor, 5/8.29 mm/V, in m/V.
-APPENDIX_E_SCALE_M_PER_V = 5.0e-3 / 8.29
-#: Appendix E line 18: the voltage subtracted before scaling [V].
-APPENDIX_E_OFFSET_V = 1.9115
-#: Appendix E line 14: sampling frequency [Hz].
-APPENDIX_E_SAMPLING_HZ = 1000.0
-#: Appendix E lines 44 and 67: the loads as typed in the script [N].
-APPENDIX_E_LOADS_N = (2.0, 4.0, 6.0, 8.0, 10.0)
-#: Appendix E lines 37-41: the masses the loads stand for (d_200 ... d_1000) [kg].
-APPENDIX_E_MASSES_KG = (0.2, 0.4, 0.6, 0.8, 1.0)
-#: Appendix E lines 29-34: Matlab (1-based, inclusive) sample windows b:e; the first is the
-#: rest window, the others one per load step.
-APPENDIX_E_MATLAB_WINDOWS = ((1, 4500), (5500, 8100), (9300, 11700), (12700, 14500),
-                             (16400, 17800), (20080, 21620))
-#: Appendix E line 106: the hand-typed envelope "damping" of the script.
-APPENDIX_E_ZETA_SCRIPT = 0.16
+__all__ = [
+    "GRAVITY_M_PER_S2", "EstimationError", "daq_levels", "laser_resolution_m",
+    "sensor_scale_m_per_v", "weight_n", "load_bias", "volts_to_displacement_m",
+    "matlab_window", "SteppedLoadStiffness", "stiffness_from_stepped_loads",
+    "single_sided_amplitude_spectrum", "spectrum_peak_hz", "spectrum_peaks_hz",
+    "hertz_envelope", "damping_ratio_from_envelope_zeta", "envelope_zeta_for_damping_ratio",
+    "HertzEnvelope", "hertz_envelope_damping", "LogDecrementResult", "bandpass",
+    "damping_from_log_decrement", "DampedSineFit", "fit_damped_sines",
+]
 
-#: Minimum number of samples accepted by the spectral and damping estimators.
-MIN_SIGNAL_SAMPLES = 16
+
+class EstimationError(ValueError):
+    """A record from which the estimate asked for cannot be made (too few extrema, no
+    decay, no deflection, too few spectral peaks); the message says why."""
+
 
 _INTERPOLATIONS = ("none", "parabolic", "log-parabolic")
 
 
 # --------------------------------------------------------------------------------------
-# input validation
-# --------------------------------------------------------------------------------------
-def _positive(name: str, value: float) -> float:
-    value = float(value)
-    if not np.isfinite(value) or value <= 0.0:
-        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
-    return value
-
-
-def _non_negative(name: str, value: float) -> float:
-    value = float(value)
-    if not np.isfinite(value) or value < 0.0:
-        raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
-    return value
-
-
-def _signal(name: str, values, min_samples: int = MIN_SIGNAL_SAMPLES) -> np.ndarray:
-    array = np.asarray(values, dtype=float)
-    if array.ndim != 1:
-        raise ValueError(f"{name} must be one-dimensional, got shape {array.shape}")
-    if array.size < min_samples:
-        raise ValueError(f"{name} must have at least {min_samples} samples, "
-                         f"got {array.size}")
-    if not np.all(np.isfinite(array)):
-        raise ValueError(f"{name} must contain only finite values")
-    return array
-
-
-def _span(name: str, span: Sequence[float]) -> tuple[float, float]:
-    low, high = (float(v) for v in span)
-    if not (np.isfinite(low) and np.isfinite(high)) or high <= low:
-        raise ValueError(f"{name} must be (low, high) with low < high, got {tuple(span)!r}")
-    return low, high
-
-
-# --------------------------------------------------------------------------------------
-# sensor and DAQ arithmetic (section 3.1, Appendix D, Appendix E)
+# sensor and DAQ arithmetic
 # --------------------------------------------------------------------------------------
 def daq_levels(bits: int) -> int:
     """Number of codes of an analogue-to-digital converter with ``bits`` bits (2**bits).
@@ -149,10 +77,9 @@ def daq_levels(bits: int) -> int:
     return 2 ** int(bits)
 
 
-def laser_resolution_m(measuring_range_m: float = 5.0e-3,
-                       sensor_output_v: Sequence[float] = (2.0, 10.0),
-                       daq_levels_in_input_range: float = 4096,
-                       daq_input_range_v: Sequence[float] = (0.0, 10.0)) -> float:
+def laser_resolution_m(measuring_range_m: float, sensor_output_v: Sequence[float],
+                       daq_levels_in_input_range: float,
+                       daq_input_range_v: Sequence[float]) -> float:
     """Displacement quantum of the laser sensor read through a DAQ [m].
 
     The sensor maps its measuring range linearly onto the output span ``sensor_output_v``;
@@ -163,7 +90,7 @@ def laser_resolution_m(measuring_range_m: float = 5.0e-3,
     Section 3.1 of the thesis: 5 mm range, 2-10 V output, "2000 bits between 0 and 10 V",
     so ``laser_resolution_m(5e-3, (2, 10), 2000, (0, 10))`` = 5 mm / 1600 = 3.125e-6 m
     ("3.1 um"). A 12-bit DAQ has 4096 codes: over 0-10 V this gives 5 mm / 3276.8 =
-    1.526e-6 m (the default arguments); over -10..+10 V, 5 mm / 1638.4 = 3.052e-6 m.
+    1.526e-6 m; over -10..+10 V, 5 mm / 1638.4 = 3.052e-6 m.
 
     Parameters
     ----------
@@ -181,10 +108,10 @@ def laser_resolution_m(measuring_range_m: float = 5.0e-3,
     float
         Quantum of the measured distance [m].
     """
-    measuring_range_m = _positive("measuring_range_m", measuring_range_m)
-    levels = _positive("daq_levels_in_input_range", daq_levels_in_input_range)
-    out_low, out_high = _span("sensor_output_v", sensor_output_v)
-    in_low, in_high = _span("daq_input_range_v", daq_input_range_v)
+    measuring_range_m = positive("measuring_range_m", measuring_range_m)
+    levels = positive("daq_levels_in_input_range", daq_levels_in_input_range)
+    out_low, out_high = value_span("sensor_output_v", sensor_output_v)
+    in_low, in_high = value_span("daq_input_range_v", daq_input_range_v)
     if out_low < in_low or out_high > in_high:
         raise ValueError(f"sensor_output_v {tuple(sensor_output_v)!r} must lie inside "
                          f"daq_input_range_v {tuple(daq_input_range_v)!r}")
@@ -192,47 +119,56 @@ def laser_resolution_m(measuring_range_m: float = 5.0e-3,
     return measuring_range_m / levels_in_span
 
 
-def sensor_scale_m_per_v(measuring_range_m: float = 5.0e-3,
-                         sensor_output_v: Sequence[float] = (2.0, 10.0)) -> float:
+def sensor_scale_m_per_v(measuring_range_m: float, sensor_output_v: Sequence[float]) -> float:
     """Nominal displacement per volt of an analogue laser output [m/V].
 
-    5 mm over 2-10 V gives 0.625e-3 m/V. Appendix E uses
-    :data:`APPENDIX_E_SCALE_M_PER_V` = 5 mm / 8.29 V = 0.6031e-3 m/V instead (erratum 2 of
-    this module): 3.5 % smaller displacements and 3.6 % larger stiffnesses.
+    5 mm over 2-10 V gives 0.625e-3 m/V (the thesis's Appendix E uses 5 mm / 8.29 V
+    instead; :mod:`microscope_support.thesis.appendix_e`).
     """
-    measuring_range_m = _positive("measuring_range_m", measuring_range_m)
-    low, high = _span("sensor_output_v", sensor_output_v)
+    measuring_range_m = positive("measuring_range_m", measuring_range_m)
+    low, high = value_span("sensor_output_v", sensor_output_v)
     return measuring_range_m / (high - low)
 
 
 def weight_n(mass_kg, gravity_m_per_s2: float = GRAVITY_M_PER_S2) -> np.ndarray:
     """Weight of calibration masses [N] (mass times gravity)."""
-    gravity_m_per_s2 = _positive("gravity_m_per_s2", gravity_m_per_s2)
+    gravity_m_per_s2 = positive("gravity_m_per_s2", gravity_m_per_s2)
     mass = np.asarray(mass_kg, dtype=float)
     if np.any(~np.isfinite(mass)) or np.any(mass <= 0.0):
         raise ValueError(f"mass_kg must be finite and > 0, got {mass_kg!r}")
     return mass * gravity_m_per_s2
 
 
-def appendix_e_load_bias(gravity_m_per_s2: float = GRAVITY_M_PER_S2) -> np.ndarray:
-    """Relative stiffness error of Appendix E's loads, ``typed / true weight - 1``.
+def load_bias(typed_loads_n, masses_kg, gravity_m_per_s2: float = GRAVITY_M_PER_S2
+              ) -> np.ndarray:
+    """Relative stiffness error of loads typed in newtons for calibration masses,
+    ``typed / (m g) - 1`` per load.
 
-    Appendix E divides by [2 4 6 8 10] N for masses of 0.2 ... 1.0 kg whose weights are
-    1.962 ... 9.81 N (g = 9.81 m/s^2), so each stiffness is 2 / 1.962 - 1 = +1.94 % high.
+    The thesis's Appendix E divides by [2 4 6 8 10] N for masses of 0.2 ... 1.0 kg whose
+    weights are 1.962 ... 9.81 N (g = 9.81 m/s^2): each stiffness is 2 / 1.962 - 1 =
+    +1.94 % high.
     """
-    return np.asarray(APPENDIX_E_LOADS_N) / weight_n(APPENDIX_E_MASSES_KG,
-                                                      gravity_m_per_s2) - 1.0
+    typed = np.asarray(typed_loads_n, dtype=float)
+    weights = weight_n(masses_kg, gravity_m_per_s2)
+    if typed.shape != weights.shape or np.any(~np.isfinite(typed)):
+        raise ValueError(f"typed_loads_n must hold one finite load per mass, got {typed_loads_n!r} "
+                         f"for masses {masses_kg!r}")
+    return typed / weights - 1.0
 
 
-def appendix_e_volts_to_displacement_m(voltage_v, offset_v: float = APPENDIX_E_OFFSET_V,
-                                       scale_m_per_v: float = APPENDIX_E_SCALE_M_PER_V
-                                       ) -> np.ndarray:
-    """Appendix E lines 17-19: ``(x4 - 1.9115) * 5/8.29`` mm, here in metres."""
-    scale_m_per_v = _positive("scale_m_per_v", scale_m_per_v)
-    return (np.asarray(voltage_v, dtype=float) - float(offset_v)) * scale_m_per_v
+def volts_to_displacement_m(voltage_v, offset_v: float, scale_m_per_v: float) -> np.ndarray:
+    """``(voltage - offset) * scale`` [m]: a sensor's analogue output as a displacement.
+
+    The thesis's Appendix E (lines 17-19) does ``(x4 - 1.9115) * 5/8.29`` mm.
+    """
+    scale_m_per_v = positive("scale_m_per_v", scale_m_per_v)
+    offset_v = float(offset_v)
+    if not np.isfinite(offset_v):
+        raise ValueError(f"offset_v must be finite, got {offset_v!r}")
+    return (np.asarray(voltage_v, dtype=float) - offset_v) * scale_m_per_v
 
 
-def appendix_e_window(begin: int, end: int) -> tuple[int, int]:
+def matlab_window(begin: int, end: int) -> tuple[int, int]:
     """Convert a Matlab window ``x(b:e)`` (1-based, inclusive) to Python ``[b-1, e)``."""
     if int(begin) != begin or int(end) != end or not 1 <= begin <= end:
         raise ValueError(f"begin, end must be integers with 1 <= begin <= end, "
@@ -241,7 +177,7 @@ def appendix_e_window(begin: int, end: int) -> tuple[int, int]:
 
 
 # --------------------------------------------------------------------------------------
-# stiffness from stepped loads (Appendix E lines 28-68)
+# stiffness from stepped loads
 # --------------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class SteppedLoadStiffness:
@@ -275,22 +211,10 @@ class SteppedLoadStiffness:
     least_squares_offset_m: float
 
 
-def _window(name: str, window: Sequence[int], length: int) -> slice:
-    try:
-        start, stop = (int(v) for v in window)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a (start, stop) pair of sample indices, "
-                         f"got {window!r}") from None
-    if not 0 <= start < stop <= length:
-        raise ValueError(f"{name} must satisfy 0 <= start < stop <= {length} "
-                         f"(signal length), got {tuple(window)!r}")
-    return slice(start, stop)
-
-
 def stiffness_from_stepped_loads(displacement_m, rest_window: Sequence[int],
                                  load_windows: Sequence[Sequence[int]],
                                  loads_n) -> SteppedLoadStiffness:
-    """Static stiffness from a record with stepped loads (Appendix E lines 28-68).
+    """Static stiffness from a record with stepped loads (thesis Appendix E lines 28-68).
 
     Parameters
     ----------
@@ -298,40 +222,46 @@ def stiffness_from_stepped_loads(displacement_m, rest_window: Sequence[int],
         Displacement record [m].
     rest_window : (int, int)
         Python half-open sample window ``[start, stop)`` of the unloaded rest level
-        (Appendix E: ``b1:e1``; convert Matlab windows with :func:`appendix_e_window`).
+        (Appendix E: ``b1:e1``; convert Matlab windows with :func:`matlab_window`).
     load_windows : sequence of (int, int)
         One window per load step.
     loads_n : array_like
-        The load of each step [N], > 0, same length as ``load_windows``. Appendix E's
-        values are :data:`APPENDIX_E_LOADS_N`; the true weights are
-        ``weight_n(APPENDIX_E_MASSES_KG)``.
+        The load of each step [N], > 0, same length as ``load_windows`` (for calibration
+        masses, their weights :func:`weight_n`).
 
     Returns
     -------
     SteppedLoadStiffness
         Per-step stiffness, the two means of Appendix E and the least-squares stiffness.
+
+    Raises
+    ------
+    EstimationError
+        If a load window shows no deflection, or the deflections do not grow with the
+        loads (e.g. a record clipped at the end of the sensor's range).
     """
-    x = _signal("displacement_m", displacement_m, min_samples=2)
+    x = signal_array("displacement_m", displacement_m, min_samples=2)
     loads = np.asarray(loads_n, dtype=float).ravel()
     if loads.size < 1 or np.any(~np.isfinite(loads)) or np.any(loads <= 0.0):
         raise ValueError(f"loads_n must be one or more finite loads > 0 N, got {loads_n!r}")
     if len(load_windows) != loads.size:
         raise ValueError(f"load_windows must have one window per load: "
                          f"{len(load_windows)} windows for {loads.size} loads")
-    rest = x[_window("rest_window", rest_window, x.size)].mean()
-    deflections = np.array([abs(x[_window(f"load_windows[{i}]", w, x.size)].mean() - rest)
+    rest = x[sample_window("rest_window", rest_window, x.size)].mean()
+    deflections = np.array([abs(x[sample_window(f"load_windows[{i}]", w, x.size)].mean() - rest)
                             for i, w in enumerate(load_windows)])
     if np.any(deflections <= 0.0):
-        raise ValueError("displacement_m shows no deflection for at least one load "
-                         "window; check load_windows")
+        raise EstimationError("displacement_m shows no deflection for at least one load "
+                              "window (check load_windows, or whether the record is clipped)")
     stiffness = loads / deflections
     if loads.size >= 2 and np.ptp(loads) > 0.0:
         compliance, offset = np.polyfit(loads, deflections, 1)
     else:  # one distinct load: the line must go through the origin
         compliance, offset = float(np.sum(loads * deflections) / np.sum(loads ** 2)), 0.0
     if compliance <= 0.0:
-        raise ValueError("deflections do not grow with loads_n; least-squares "
-                         f"compliance is {compliance!r} m/N")
+        raise EstimationError("the deflections do not grow with loads_n (least-squares "
+                              f"compliance {float(compliance):.3g} m/N); is the record clipped "
+                              "at the end of the sensor's range?")
     return SteppedLoadStiffness(
         loads_n=loads,
         deflections_m=deflections,
@@ -344,15 +274,15 @@ def stiffness_from_stepped_loads(displacement_m, rest_window: Sequence[int],
 
 
 # --------------------------------------------------------------------------------------
-# spectrum (Appendix E lines 82-98)
+# spectrum
 # --------------------------------------------------------------------------------------
 def single_sided_amplitude_spectrum(signal_m, sampling_hz: float
                                     ) -> tuple[np.ndarray, np.ndarray]:
-    """Single-sided amplitude spectrum as in Appendix E lines 83-88.
+    """Single-sided amplitude spectrum as in the thesis's Appendix E lines 83-88.
 
     ``P2 = |fft(y)/L|``; ``P1 = P2(1:L/2+1)``; ``P1(2:end-1) = 2*P1(2:end-1)``;
     ``f = Fs*(0:L/2)/L``. For an even length this is reproduced exactly. For an odd length
-    (where the Matlab index L/2+1 is not an integer, erratum 5) the spectrum has
+    (where the Matlab index L/2+1 is not an integer) the spectrum has
     ``(L+1)/2`` bins and every bin but DC is doubled, since there is no Nyquist bin.
     A sinusoid of amplitude A that falls on a bin shows as A.
 
@@ -369,8 +299,8 @@ def single_sided_amplitude_spectrum(signal_m, sampling_hz: float
     frequency_hz, amplitude : ndarray
         Bin frequencies ``k * Fs / L`` [Hz] and single-sided amplitudes (signal units).
     """
-    x = _signal("signal_m", signal_m, min_samples=2)
-    sampling_hz = _positive("sampling_hz", sampling_hz)
+    x = signal_array("signal_m", signal_m, min_samples=2)
+    sampling_hz = positive("sampling_hz", sampling_hz)
     n = x.size
     amplitude = np.abs(np.fft.rfft(x)) / n          # = P2(1 : floor(L/2)+1)
     if n % 2 == 0:
@@ -446,7 +376,7 @@ def spectrum_peak_hz(signal_m, sampling_hz: float, interpolation: str = "parabol
         Peak frequency [Hz].
     """
     _check_peak_options(interpolation, padding_factor)
-    x = _signal("signal_m", signal_m)
+    x = signal_array("signal_m", signal_m)
     if remove_mean:
         x = x - x.mean()
     if padding_factor > 1:
@@ -455,7 +385,7 @@ def spectrum_peak_hz(signal_m, sampling_hz: float, interpolation: str = "parabol
     if frequency_range_hz is None:
         candidates = np.arange(1, amplitude.size)
     else:
-        low, high = _span("frequency_range_hz", frequency_range_hz)
+        low, high = value_span("frequency_range_hz", frequency_range_hz)
         candidates = np.flatnonzero((frequency_hz >= low) & (frequency_hz <= high))
         if candidates.size == 0:
             raise ValueError(f"frequency_range_hz {tuple(frequency_range_hz)!r} contains "
@@ -481,14 +411,14 @@ def spectrum_peaks_hz(signal_m, sampling_hz: float, n_peaks: int,
     if int(n_peaks) != n_peaks or n_peaks < 1:
         raise ValueError(f"n_peaks must be an integer >= 1, got {n_peaks!r}")
     _check_peak_options(interpolation, padding_factor)
-    x = _signal("signal_m", signal_m)
-    separation = 4 * sampling_hz / x.size if min_separation_hz is None else _positive(
+    x = signal_array("signal_m", signal_m)
+    separation = 4 * sampling_hz / x.size if min_separation_hz is None else positive(
         "min_separation_hz", min_separation_hz)
     x = np.concatenate([x - x.mean(), np.zeros((int(padding_factor) - 1) * x.size)])
     frequency_hz, amplitude = single_sided_amplitude_spectrum(x, sampling_hz)
     bin_hz = sampling_hz / x.size
     low, high = ((bin_hz / 2, np.inf) if frequency_range_hz is None
-                 else _span("frequency_range_hz", frequency_range_hz))
+                 else value_span("frequency_range_hz", frequency_range_hz))
     maxima, _ = sps.find_peaks(amplitude)
     maxima = maxima[(frequency_hz[maxima] >= low) & (frequency_hz[maxima] <= high)]
     chosen: list[float] = []
@@ -499,48 +429,50 @@ def spectrum_peaks_hz(signal_m, sampling_hz: float, n_peaks: int,
         if len(chosen) == n_peaks:
             break
     if len(chosen) < n_peaks:
-        raise ValueError(f"n_peaks={n_peaks} but the spectrum has only {len(chosen)} "
-                         f"separated local maxima in the search range")
+        raise EstimationError(f"n_peaks={n_peaks} but the spectrum has only {len(chosen)} "
+                              f"separated local maxima in the search range")
     return np.array(chosen)
 
 
 # --------------------------------------------------------------------------------------
-# damping: Appendix E's envelope (lines 100-111)
+# damping: an envelope whose rate is a factor times the peak frequency in hertz
 # --------------------------------------------------------------------------------------
-def appendix_e_envelope(time_s, initial_amplitude_m: float, zeta_script: float,
-                        peak_frequency_hz: float) -> np.ndarray:
-    """Appendix E line 108: ``fit = B*exp(-zeta*omega_displ*t)``.
+def hertz_envelope(time_s, initial_amplitude_m: float, envelope_zeta: float,
+                   peak_frequency_hz: float) -> np.ndarray:
+    """``B exp(-envelope_zeta f_peak t)`` with ``f_peak`` in hertz.
 
-    ``omega_displ`` is the spectral peak *in hertz* (``index3 = f(index2)``), so
-    ``zeta_script`` is not a damping ratio; see :func:`damping_ratio_from_appendix_e_zeta`.
+    The thesis's Appendix E draws this curve (line 108, ``fit = B*exp(-zeta*omega_displ*t)``
+    with ``omega_displ`` the spectral peak in hertz), so its ``zeta`` is not a damping
+    ratio; see :func:`damping_ratio_from_envelope_zeta`.
     """
     t = np.asarray(time_s, dtype=float)
-    _non_negative("zeta_script", zeta_script)
-    _positive("peak_frequency_hz", peak_frequency_hz)
-    return float(initial_amplitude_m) * np.exp(-zeta_script * peak_frequency_hz * t)
+    non_negative("envelope_zeta", envelope_zeta)
+    positive("peak_frequency_hz", peak_frequency_hz)
+    return float(initial_amplitude_m) * np.exp(-envelope_zeta * peak_frequency_hz * t)
 
 
-def damping_ratio_from_appendix_e_zeta(zeta_script: float,
-                                       peak_at_damped_frequency: bool = True) -> float:
-    """Physical damping ratio of an envelope matched by Appendix E's ``zeta``.
+def damping_ratio_from_envelope_zeta(envelope_zeta: float,
+                                     peak_at_damped_frequency: bool = True) -> float:
+    """Physical damping ratio of a decay matched by :func:`hertz_envelope`.
 
-    The script's envelope decays at the rate ``zeta_script * f_peak`` [1/s]; a free decay
-    decays at ``zeta * omega_n = zeta * 2 pi f_n``. Equal rates give
-    ``zeta = zeta_script * f_peak / (2 pi f_n)``. With the peak at the damped frequency
+    The envelope decays at the rate ``envelope_zeta * f_peak`` [1/s]; a free decay decays
+    at ``zeta * omega_n = zeta * 2 pi f_n``. Equal rates give
+    ``zeta = envelope_zeta * f_peak / (2 pi f_n)``. With the peak at the damped frequency
     ``f_peak = f_n sqrt(1 - zeta**2)`` this is ``zeta / sqrt(1 - zeta**2) = a`` with
-    ``a = zeta_script / (2 pi)``, i.e. ``zeta = a / sqrt(1 + a**2)``; with
+    ``a = envelope_zeta / (2 pi)``, i.e. ``zeta = a / sqrt(1 + a**2)``; with
     ``peak_at_damped_frequency=False`` (``f_peak = f_n``) simply ``zeta = a``.
-    Appendix E's ``zeta = 0.16`` gives 0.02546 (2.55 %), not 16 %.
+    An envelope ``zeta`` of 0.16 is a damping ratio of 0.02546 (2.55 %), not 16 %.
     """
-    a = _non_negative("zeta_script", zeta_script) / (2.0 * np.pi)
+    a = non_negative("envelope_zeta", envelope_zeta) / (2.0 * np.pi)
     return float(a / np.sqrt(1.0 + a * a)) if peak_at_damped_frequency else float(a)
 
 
-def appendix_e_zeta_matching_decay(damping_ratio: float,
-                                   peak_at_damped_frequency: bool = True) -> float:
-    """The ``zeta`` one would type into Appendix E to match a decay of ``damping_ratio``.
+def envelope_zeta_for_damping_ratio(damping_ratio: float,
+                                    peak_at_damped_frequency: bool = True) -> float:
+    """The ``envelope_zeta`` of :func:`hertz_envelope` that matches a decay of
+    ``damping_ratio``.
 
-    Inverse of :func:`damping_ratio_from_appendix_e_zeta`: ``2 pi zeta / sqrt(1 - zeta^2)``
+    Inverse of :func:`damping_ratio_from_envelope_zeta`: ``2 pi zeta / sqrt(1 - zeta^2)``
     (or ``2 pi zeta``), e.g. 2.6 % -> 0.1635.
     """
     zeta = float(damping_ratio)
@@ -551,58 +483,65 @@ def appendix_e_zeta_matching_decay(damping_ratio: float,
 
 
 @dataclass(frozen=True)
-class AppendixEEnvelope:
-    """Result of :func:`appendix_e_envelope_damping`.
+class HertzEnvelope:
+    """Result of :func:`hertz_envelope_damping`.
 
     Attributes
     ----------
-    zeta_script : float
-        The value of Appendix E's ``zeta`` whose envelope best matches the maxima.
+    envelope_zeta : float
+        The ``envelope_zeta`` of :func:`hertz_envelope` that best matches the maxima (what
+        one would type into the thesis's Appendix E, its ``zeta``).
     damping_ratio : float
-        The physical damping ratio it stands for, ``zeta_script / (2 pi)`` (corrected for
-        the damped peak frequency, :func:`damping_ratio_from_appendix_e_zeta`).
+        The physical damping ratio it stands for, about ``envelope_zeta / (2 pi)``
+        (:func:`damping_ratio_from_envelope_zeta`).
     peak_frequency_hz : float
-        Appendix E's ``omega_displ``: the raw highest spectral bin [Hz].
+        The raw highest spectral bin [Hz] (Appendix E's ``omega_displ``).
     initial_amplitude_m : float
-        Appendix E's ``B``: the largest sample of the mean-removed record [m].
+        The largest sample of the mean-removed record [m] (Appendix E's ``B``).
     """
 
-    zeta_script: float
+    envelope_zeta: float
     damping_ratio: float
     peak_frequency_hz: float
     initial_amplitude_m: float
 
 
-def appendix_e_envelope_damping(signal_m, sampling_hz: float) -> AppendixEEnvelope:
-    """Appendix E's envelope method with the hand-matching done by least squares.
+def hertz_envelope_damping(signal_m, sampling_hz: float) -> HertzEnvelope:
+    """The envelope method of the thesis's Appendix E, with the matching by least squares.
 
     As in Appendix E lines 71-111: the record mean is removed, ``B`` is the largest sample,
-    ``omega_displ`` the raw highest spectral bin in hertz, and the envelope
-    ``B exp(-zeta omega_displ t)`` starts at ``t = 0``. Instead of typing ``zeta`` until the
-    red curve lies on the peaks, ``zeta`` is chosen to minimise the squared distance between
+    the peak frequency the raw highest spectral bin in hertz, and the envelope
+    ``B exp(-zeta f_peak t)`` starts at ``t = 0``. Instead of typing ``zeta`` until the
+    curve lies on the peaks, ``zeta`` is chosen to minimise the squared distance between
     the envelope and the maxima (``scipy.optimize.minimize_scalar``); the damping ratio is
-    then ``zeta / (2 pi)`` (erratum 4 of this module).
+    then about ``zeta / (2 pi)`` (:func:`damping_ratio_from_envelope_zeta`).
+
+    Raises
+    ------
+    EstimationError
+        If the record has fewer than 3 maxima.
     """
-    x = _signal("signal_m", signal_m)
-    sampling_hz = _positive("sampling_hz", sampling_hz)
+    x = signal_array("signal_m", signal_m)
+    sampling_hz = positive("sampling_hz", sampling_hz)
     y = x - x.mean()
     peak_hz = spectrum_peak_hz(y, sampling_hz, interpolation="none", remove_mean=False)
     b = float(y.max())
     maxima, _ = sps.find_peaks(y, distance=max(1, int(0.6 * sampling_hz / peak_hz)))
     if maxima.size < 3:
-        raise ValueError(f"signal_m has only {maxima.size} maxima; at least 3 are needed")
+        raise EstimationError(f"signal_m has only {maxima.size} maxima; at least 3 are needed "
+                              "for an envelope")
     t = maxima / sampling_hz
     values = y[maxima]
 
-    def mismatch(zeta_script: float) -> float:
-        return float(np.sum((values - b * np.exp(-zeta_script * peak_hz * t)) ** 2))
+    def mismatch(envelope_zeta: float) -> float:
+        return float(np.sum((values - b * np.exp(-envelope_zeta * peak_hz * t)) ** 2))
 
     best = optimize.minimize_scalar(mismatch, bounds=(0.0, 20.0), method="bounded",
                                     options={"xatol": 1e-7})
-    zeta_script = float(best.x)
-    return AppendixEEnvelope(zeta_script=zeta_script,
-                             damping_ratio=damping_ratio_from_appendix_e_zeta(zeta_script),
-                             peak_frequency_hz=peak_hz, initial_amplitude_m=b)
+    envelope_zeta = float(best.x)
+    return HertzEnvelope(envelope_zeta=envelope_zeta,
+                         damping_ratio=damping_ratio_from_envelope_zeta(envelope_zeta),
+                         peak_frequency_hz=peak_hz, initial_amplitude_m=b)
 
 
 # --------------------------------------------------------------------------------------
@@ -646,9 +585,9 @@ def bandpass(signal_m, sampling_hz: float, band_hz: Sequence[float],
     A free decay ``exp(-sigma t) cos(w_d t)`` inside the pass band keeps its decay rate and
     frequency (the filter multiplies it by H(-sigma + i w_d)) away from the record ends.
     """
-    x = _signal("signal_m", signal_m)
-    sampling_hz = _positive("sampling_hz", sampling_hz)
-    low, high = _span("band_hz", band_hz)
+    x = signal_array("signal_m", signal_m)
+    sampling_hz = positive("sampling_hz", sampling_hz)
+    low, high = value_span("band_hz", band_hz)
     if low <= 0.0 or high >= sampling_hz / 2:
         raise ValueError(f"band_hz must satisfy 0 < low < high < sampling_hz/2 = "
                          f"{sampling_hz / 2:g} Hz, got {tuple(band_hz)!r}")
@@ -744,8 +683,8 @@ def damping_from_log_decrement(signal_m, sampling_hz: float, *,
     """
     if regress_on not in ("time", "cycle"):
         raise ValueError(f"regress_on must be 'time' or 'cycle', got {regress_on!r}")
-    x = _signal("signal_m", signal_m)
-    sampling_hz = _positive("sampling_hz", sampling_hz)
+    x = signal_array("signal_m", signal_m)
+    sampling_hz = positive("sampling_hz", sampling_hz)
     if not 0.0 < min_amplitude_fraction < max_amplitude_fraction <= 1.0:
         raise ValueError("amplitude fractions must satisfy 0 < min_amplitude_fraction < "
                          f"max_amplitude_fraction <= 1, got {min_amplitude_fraction!r}, "
@@ -756,7 +695,7 @@ def damping_from_log_decrement(signal_m, sampling_hz: float, *,
     if frequency_hz is None:
         frequency_hz = spectrum_peak_hz(x, sampling_hz, "log-parabolic",
                                         frequency_range_hz=band_hz, padding_factor=8)
-    frequency_hz = _positive("frequency_hz", frequency_hz)
+    frequency_hz = positive("frequency_hz", frequency_hz)
     if frequency_hz >= sampling_hz / 2:
         raise ValueError(f"frequency_hz must be below sampling_hz/2 = {sampling_hz / 2:g} "
                          f"Hz, got {frequency_hz!r}")
@@ -766,7 +705,7 @@ def damping_from_log_decrement(signal_m, sampling_hz: float, *,
         else:
             bandwidth_hz = float(band_hz[1]) - float(band_hz[0])
             skip_cycles = 4.0 * frequency_hz / (np.pi * bandwidth_hz * np.sin(np.pi / 8))
-    skip_cycles = _non_negative("skip_cycles", skip_cycles)
+    skip_cycles = non_negative("skip_cycles", skip_cycles)
     period_samples = sampling_hz / frequency_hz
     distance = max(1, int(0.6 * period_samples))
     half_width = max(1, int(round(period_samples / 4)))
@@ -799,14 +738,14 @@ def damping_from_log_decrement(signal_m, sampling_hz: float, *,
         stop = start + (int(below[0]) if below.size else amplitudes.size - start)
         times, amplitudes, signs = times[start:stop], amplitudes[start:stop], signs[start:stop]
     if amplitudes.size < 4:
-        raise ValueError(f"signal_m has only {amplitudes.size} usable extrema between "
+        raise EstimationError(f"signal_m has only {amplitudes.size} usable extrema between "
                          f"{min_amplitude_fraction:g} and {max_amplitude_fraction:g} of the "
                          "largest one; at least 4 are needed (longer record, lower "
                          "min_amplitude_fraction or a band_hz around the mode)")
     steps = np.rint(np.diff(times) * 2.0 * frequency_hz)
     half_cycles = np.concatenate([[0.0], np.cumsum(steps)])
     if np.any(steps <= 0):
-        raise ValueError("extrema are not separated by half periods of frequency_hz "
+        raise EstimationError("extrema are not separated by half periods of frequency_hz "
                          f"= {frequency_hz:g} Hz; give band_hz or frequency_hz")
     cycles = half_cycles / 2.0
     period_s = 2.0 * np.polyfit(half_cycles, times, 1)[0]
@@ -820,7 +759,7 @@ def damping_from_log_decrement(signal_m, sampling_hz: float, *,
         delta = -np.polyfit(cycles, log_amplitude, 1, w=weights)[0]
         sigma = delta / period_s
     if delta <= 0.0:
-        raise ValueError("the extrema of signal_m do not decay (logarithmic decrement "
+        raise EstimationError("the extrema of signal_m do not decay (logarithmic decrement "
                          f"{delta:.3g} <= 0)")
     zeta = delta / np.sqrt(4.0 * np.pi ** 2 + delta ** 2)
     damped_hz = 1.0 / period_s
@@ -901,8 +840,8 @@ def fit_damped_sines(signal_m, sampling_hz: float, n_modes: int = 1, *,
     DampedSineFit
         Modes sorted by natural frequency.
     """
-    x = _signal("signal_m", signal_m)
-    sampling_hz = _positive("sampling_hz", sampling_hz)
+    x = signal_array("signal_m", signal_m)
+    sampling_hz = positive("sampling_hz", sampling_hz)
     if int(n_modes) != n_modes or n_modes < 1:
         raise ValueError(f"n_modes must be an integer >= 1, got {n_modes!r}")
     n_modes = int(n_modes)
@@ -923,7 +862,7 @@ def fit_damped_sines(signal_m, sampling_hz: float, n_modes: int = 1, *,
                 z = damping_from_log_decrement(x, sampling_hz, band_hz=band,
                                                frequency_hz=f,
                                                min_amplitude_fraction=0.1).damping_ratio
-            except ValueError:
+            except EstimationError:
                 z = 0.02
             z0.append(float(np.clip(z, 1e-4, 0.5)))
         z0 = np.array(z0)
@@ -963,117 +902,3 @@ def fit_damped_sines(signal_m, sampling_hz: float, n_modes: int = 1, *,
         offset_m=float(coefficients[0]),
         residual_rms_m=float(np.sqrt(np.mean(solution.fun ** 2)) * scale),
     )
-
-
-# --------------------------------------------------------------------------------------
-# synthetic records
-# --------------------------------------------------------------------------------------
-def damped_free_response(time_s, natural_frequencies_hz, damping_ratios, amplitudes_m,
-                         phases_rad=None) -> np.ndarray:
-    """Sum of damped free vibrations ``A_k exp(-zeta_k w_k t) cos(w_dk t + phi_k)`` [m].
-
-    Parameters
-    ----------
-    time_s : array_like
-        Sample times [s], >= 0.
-    natural_frequencies_hz : array_like
-        Undamped natural frequency of each mode [Hz], > 0.
-    damping_ratios : array_like
-        Damping ratio of each mode, in [0, 1).
-    amplitudes_m : array_like
-        Initial amplitude of each mode [m].
-    phases_rad : array_like, optional
-        Phase of each mode [rad]; default 0 (a release from a static deflection).
-    """
-    t = np.asarray(time_s, dtype=float)
-    if np.any(~np.isfinite(t)) or np.any(t < 0):
-        raise ValueError("time_s must be finite and >= 0")
-    f = np.atleast_1d(np.asarray(natural_frequencies_hz, dtype=float))
-    z = np.atleast_1d(np.asarray(damping_ratios, dtype=float))
-    a = np.atleast_1d(np.asarray(amplitudes_m, dtype=float))
-    p = np.zeros_like(f) if phases_rad is None else np.atleast_1d(
-        np.asarray(phases_rad, dtype=float))
-    if not f.shape == z.shape == a.shape == p.shape or f.ndim != 1:
-        raise ValueError("natural_frequencies_hz, damping_ratios, amplitudes_m and "
-                         "phases_rad must have the same length")
-    if np.any(~(f > 0)) or np.any(~np.isfinite(f)):
-        raise ValueError(f"natural_frequencies_hz must be finite and > 0, got {f.tolist()}")
-    if np.any(~((z >= 0) & (z < 1))):
-        raise ValueError(f"damping_ratios must be in [0, 1), got {z.tolist()}")
-    omega = 2 * np.pi * f
-    response = np.zeros_like(t)
-    for w, zeta, amplitude, phase in zip(omega, z, a, p):
-        response += amplitude * np.exp(-zeta * w * t) * np.cos(w * np.sqrt(1 - zeta ** 2) * t
-                                                              + phase)
-    return response
-
-
-def synthetic_laser_signal(displacement_m, *, resolution_m: float | None = None,
-                           noise_std_m: float | None = None, seed: int | None = None,
-                           range_m: float | None = None,
-                           equilibrium_in_range_m: float | None = None) -> np.ndarray:
-    """What the laser sensor and DAQ would record for a given displacement [m].
-
-    The displacement (any array, e.g. a model's response sampled at the DAQ rate) is placed
-    at ``equilibrium_in_range_m`` inside the measuring range (default: mid-range, as for
-    the sensor set at 25 mm, section 3.1), white Gaussian noise of standard deviation
-    ``noise_std_m`` is added (``numpy.random.default_rng(seed)``, so a given seed gives
-    identical records), the reading is clipped to ``[0, range_m]`` (sensor/DAQ saturation)
-    and quantised to multiples of ``resolution_m`` counted from the start of the range
-    (the DAQ). The equilibrium position is subtracted again, so the result is a
-    displacement comparable with the input.
-
-    Parameters
-    ----------
-    displacement_m : array_like
-        Displacement samples [m] (one-dimensional, finite).
-    resolution_m : float, optional
-        Quantum [m], >= 0 (0: no quantisation). Thesis section 3.1: 3.1e-6 m.
-    noise_std_m : float, optional
-        Standard deviation of the sensor noise [m], >= 0.
-    seed : int, optional
-        Seed of the noise generator.
-    range_m : float, optional
-        Measuring range [m], > 0 (ILD 1402-5: 5e-3 m).
-
-    Arguments left as None are taken from ``data/synthetic_laser.csv``
-    (:func:`microscope_support.data_files.synthetic_laser_parameters`), where the
-    generator's settings are stored once with their sources.
-    equilibrium_in_range_m : float, optional
-        Position of the zero displacement inside the range [m], in [0, range_m];
-        default ``range_m / 2``.
-
-    Returns
-    -------
-    ndarray
-        Recorded displacement [m].
-    """
-    x = _signal("displacement_m", displacement_m, min_samples=1)
-    if None in (resolution_m, noise_std_m, seed, range_m):
-        from microscope_support.data_files import synthetic_laser_parameters
-        stored = synthetic_laser_parameters()
-        resolution_m = stored["resolution_m"] if resolution_m is None else resolution_m
-        noise_std_m = stored["noise_std_m"] if noise_std_m is None else noise_std_m
-        seed = int(stored["seed"]) if seed is None else seed
-        range_m = stored["range_m"] if range_m is None else range_m
-    if int(seed) != seed or seed < 0:
-        raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
-    resolution_m = _non_negative("resolution_m", resolution_m)
-    noise_std_m = _non_negative("noise_std_m", noise_std_m)
-    range_m = _positive("range_m", range_m)
-    if resolution_m > range_m:
-        raise ValueError(f"resolution_m must be <= range_m = {range_m!r}, "
-                         f"got {resolution_m!r}")
-    zero = range_m / 2 if equilibrium_in_range_m is None else float(equilibrium_in_range_m)
-    if not 0.0 <= zero <= range_m:
-        raise ValueError(f"equilibrium_in_range_m must be in [0, {range_m!r}] m, "
-                         f"got {equilibrium_in_range_m!r}")
-    rng = np.random.default_rng(int(seed))
-    reading = zero + x
-    if noise_std_m > 0:
-        reading = reading + rng.normal(0.0, noise_std_m, size=x.size)
-    reading = np.clip(reading, 0.0, range_m)
-    if resolution_m > 0:
-        top = np.floor(range_m / resolution_m) * resolution_m
-        reading = np.minimum(np.rint(reading / resolution_m) * resolution_m, top)
-    return reading - zero
