@@ -158,6 +158,10 @@ NOTEBOOK_CASES: dict[str, NotebookCase] = {
             "est_logdec_damping_error": between(-0.1, 0.1),
             "est_fitn_damping_error": between(-0.1, 0.1),
             "stiffness_nominal_ls_error_pct": between(-0.5, 0.5),
+            # the thesis's design stays in the sensor's range: every estimate is defined
+            "record_note": equals(""),
+            "staircase_note": equals(""),
+            "estimates_note": equals(""),
             "fig_static_deflection": is_figure,
             "fig_damping_ranges": is_figure,
             "fig_synthetic_record": is_figure,
