@@ -30,7 +30,6 @@ import difflib
 import json
 import math
 import sys
-import warnings
 from pathlib import Path
 from typing import Any, Sequence
 
@@ -104,8 +103,7 @@ def parse_assignments(items: Sequence[str] | None, option: str, yaml_values: boo
 def _write_table(frame, csv: str | None, as_json: bool, formats: dict[str, str] | None = None,
                  index: bool = True) -> None:
     if as_json:
-        records = json.loads(frame.reset_index().to_json(orient="records") if index else frame.to_json(orient="records"))
-        print(json.dumps(records, indent=2))
+        print(json.dumps(_records(frame.reset_index() if index else frame), indent=2))
         return
     if csv is not None:
         text = frame.to_csv(index=index)
@@ -130,6 +128,20 @@ def _write_table(frame, csv: str | None, as_json: bool, formats: dict[str, str] 
         print(shown.to_string(index=index))
 
 
+def _records(frame) -> list[dict]:
+    """Rows of ``frame`` as JSON-ready dicts, numbers at full precision (NaN as null)."""
+    import numpy as np
+
+    def plain(value):
+        if isinstance(value, np.generic):
+            value = value.item()
+        if isinstance(value, float) and not math.isfinite(value):
+            return None if math.isnan(value) else ("inf" if value > 0 else "-inf")
+        return value
+
+    return [{str(key): plain(value) for key, value in row.items()} for row in frame.to_dict("records")]
+
+
 def _book_import(what: str):
     """Import the book layer, or explain which extra it needs."""
     try:
@@ -147,20 +159,17 @@ def _book_import(what: str):
 def command_evaluate(args: argparse.Namespace) -> int:
     import pandas as pd
 
-    from microscope_support import DesignError, PracticalRangeWarning, evaluate, load_design
+    from microscope_support import DesignError, evaluate, load_design
 
     configurations = parse_configurations(args.configuration)
     changes = parse_assignments(args.set, "--set", yaml_values=False)
     try:
         base = load_design(args.reading)
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always", PracticalRangeWarning)
-            design = base.with_values(changes) if changes else base
+        design = base.with_values(changes) if changes else base
     except DesignError as error:
         raise InputError(str(error)) from None
-    for warning in caught:
-        if issubclass(warning.category, PracticalRangeWarning):
-            print(f"warning: {warning.message}", file=sys.stderr)
+    for message in design.practical_range_problems(list(changes)):
+        print(f"warning: {message}", file=sys.stderr)
     rows = []
     for configuration in configurations:
         try:
@@ -172,7 +181,7 @@ def command_evaluate(args: argparse.Namespace) -> int:
         summary = {
             "reading": args.reading,
             "design_changes": {name: design[name] for name in changes},
-            "results": json.loads(frame.reset_index().to_json(orient="records")),
+            "results": _records(frame.reset_index()),
         }
         print(json.dumps(summary, indent=2))
         return EXIT_OK
