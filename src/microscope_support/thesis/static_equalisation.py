@@ -301,7 +301,7 @@ def _joint_stand(design: Design, factors: dict, configuration: int):
     try:
         result = evaluate(scaled_stiffness_design(design, factors), configuration)
     except DesignError as error:
-        return None, None, f"the softened stand cannot be evaluated: {error}"
+        return None, None, f"the stand softened joint by joint cannot be evaluated ({error})"
     return result.first_frequency_hz, result.first_damping_ratio, ""
 
 
@@ -321,7 +321,7 @@ def _dynamic_factor(design: Design, measured_hz: float, configuration: int):
                 return math.exp(optimize.brentq(mismatch, low, high, xtol=1e-12)), ""
             low, high = low - (high - low), high + (high - low)
     except DesignError as error:
-        return math.nan, f"a softened stand cannot be evaluated: {error}"
+        return math.nan, f"the search meets a stand the model cannot evaluate ({error})"
     return math.nan, ("no uniform softening or stiffening of the joints brings the first "
                       f"frequency to the measured {measured_hz:g} Hz")
 

@@ -432,11 +432,20 @@ def record_values(record) -> dict:
             "record_samples": int(record.free_decay_m.size), "record_note": note}
 
 
+def _stiffness_why(reason: str) -> str:
+    """The reason of a stiffness estimate that is not defined, in the reader's words."""
+    if "do not grow" in reason:
+        return "the deflections do not grow with the loads"
+    if "no deflection" in reason:
+        return "a load step shows no deflection"
+    return reason
+
+
 def stiffness_values(staircase, stiffness: pd.DataFrame, tolerance_pct: float) -> dict:
     """The synthetic staircase and the stiffness estimators
     (:func:`~.appendix_e.stiffness_estimator_table`)."""
     by_key = stiffness.set_index("key")
-    notes = sorted({n for n in by_key["note"] if n})
+    notes = sorted({_stiffness_why(n) for n in by_key["note"] if n})
     note = "" if not notes else (" For this design the stiffness estimates are not defined: "
                                  + "; ".join(notes) + ".")
     values = {
@@ -457,13 +466,26 @@ def stiffness_values(staircase, stiffness: pd.DataFrame, tolerance_pct: float) -
     return values
 
 
+#: Why an estimator gives no estimate, in the reader's words (from the library's reason).
+_WHY = (("maxima", "finds too few cycles in the record"), ("extrema", "finds too few cycles in the record"),
+        ("do not decay", "sees no decay"), ("separated", "finds too few separate spectral peaks"))
+
+
+def _why_words(reason: str) -> str:
+    return next((words for key, words in _WHY if key in reason), "cannot use the record")
+
+
 def _estimates_note(estimates: pd.DataFrame, record) -> str:
+    """Which estimators give no estimate for this record and why (empty if all do)."""
     if record.free_decay_clipped_fraction > 0:
         return ""                     # record_note says it for the whole section
-    failed = estimates[estimates["note"] != ""].drop_duplicates("key")
-    parts = [f"{_ESTIMATOR_WORDS[row.key]} is not defined for this record ({row.note})"
-             for row in failed.itertuples()]
-    return "" if not parts else " For this design " + "; ".join(parts) + "."
+    failed = estimates[estimates["note"] != ""]
+    reasons: dict[str, str] = {}
+    for row in failed.itertuples():
+        reasons.setdefault(_ESTIMATOR_WORDS[row.key], _why_words(row.note))
+    parts = [f"{who} {why}" for who, why in reasons.items()]
+    return "" if not parts else (" For this design " + "; ".join(parts)
+                                 + ", so those estimates are not defined.")
 
 
 def estimator_values(estimates: pd.DataFrame, record, parameters: Mapping[str, object]) -> dict:
