@@ -22,7 +22,8 @@ Steps:
    The build prints which chapters it reused.
 4. In the executed copies, tag the ``parameters`` and ``injected-parameters`` cells
    ``remove-cell`` and, for chapters built with non-default values, add a note on top;
-   write ``book/build-parameters.md`` (every parameter used, design warnings).
+   write ``book/build-parameters.md`` (every parameter used, design warnings) and the pages
+   made from the chapters' results (:func:`write_generated_pages`).
 5. ``jupyter-book build`` with ``-W -n --keep-going`` (exit code 1 on any warning). When
    every chapter was reused and nothing else of the book changed, the HTML of the last
    build is kept as it is (an unchanged rebuild takes seconds).
@@ -655,6 +656,20 @@ def build_html(staging: Path, output_root: Path, log: Path) -> tuple[int, list[s
     return process.returncode, warnings, seconds
 
 
+def write_generated_pages(staging: Path, parameters: BuildParameters) -> None:
+    """Pages the build writes from the executed chapters into the staging tree:
+    ``book/results.md`` ("Results at a glance", :mod:`microscope_support.book.results_page`)
+    when that module is part of the package. (Their inputs are the chapters' outputs and the
+    package, both in the chapters' content hashes.)"""
+    try:
+        from microscope_support.book.results_page import write_results_page
+    except ModuleNotFoundError as error:
+        if error.name != "microscope_support.book.results_page":
+            raise
+        return
+    write_results_page(staging, parameters.design_overrides)
+
+
 def print_timings(runs: list[NotebookRun], html_seconds: float | None, total_seconds: float) -> None:
     width = max([len(f"notebooks/{run.stem}.ipynb") for run in runs] + [24])
     print()
@@ -762,6 +777,7 @@ def _build_in(work: Path, parameters: BuildParameters, stems: list[str], build_d
     for stem in stems:
         prepare_executed_notebook(executed_dir / f"{stem}.ipynb", parameters, stem)
     (staging / "book" / "build-parameters.md").write_text(page, encoding="utf-8")
+    write_generated_pages(staging, parameters)
 
     print("Building the HTML with jupyter-book (-W -n --keep-going)", flush=True)
     log = work / "jupyter-book-build.log"
