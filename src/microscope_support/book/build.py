@@ -374,8 +374,9 @@ def execute_notebooks(
                 runs[stem] = run
                 _report_run(run)
     finally:
-        for process, _, _ in running.values():
-            stop_process_tree(process)
+        with signals_blocked():  # a second Ctrl-C must not cut the clean-up short
+            for process, _, _ in running.values():
+                stop_process_tree(process)
     return [runs[stem] for stem in stems]
 
 
@@ -646,7 +647,8 @@ def build_html(staging: Path, output_root: Path, log: Path) -> tuple[int, list[s
     try:
         output, _ = process.communicate()
     finally:
-        stop_process_tree(process)
+        with signals_blocked():
+            stop_process_tree(process)
     seconds = time.perf_counter() - start
     output = re.sub(r"\x1b\[[0-9;]*m", "", output or "")  # no terminal colours
     log.write_text(output, encoding="utf-8")
@@ -722,7 +724,8 @@ def build(parameters: BuildParameters, stems: list[str], build_root: Path, sourc
     try:
         return _build_in(work, parameters, stems, build_dir, source_root, jobs, cache, keys, cached, page, key, start)
     finally:
-        shutil.rmtree(work, ignore_errors=True)
+        with signals_blocked():
+            shutil.rmtree(work, ignore_errors=True)
 
 
 def _build_in(work: Path, parameters: BuildParameters, stems: list[str], build_dir: Path, source_root: Path,
