@@ -74,7 +74,7 @@ GLUED: tuple[Declared, ...] = (
     Declared("mean_first_opt005", "s", ".2f", "mean eq. 1.4.1 time (first mode), optimal damper mu = 0.05"),
     Declared("mean_first_opt001", "s", ".2f", "mean eq. 1.4.1 time (first mode), optimal damper mu = 0.01"),
     Declared("mean_first_opt010", "s", ".2f", "mean eq. 1.4.1 time (first mode), optimal damper mu = 0.10"),
-    Declared("release_config", "", "d", "configuration of the release-mode table", _I),
+    Declared("release_config", "", "", "configuration of the release-mode table", _I),
     Declared("release_note", "", "", "which mode sets the settling time of the release configuration", _T),
     Declared("first_mode_note", "", "", "where the first mode is not the slowest, in words", _T),
     Declared("defined_note", "", "", "where a settling-time definition has no answer, in words", _T),
@@ -301,7 +301,7 @@ def six_percent_table(check: pd.DataFrame, claim: float):
                  [Column("definition", "Added damping"), Column("zeta1_text", "ζ1"),
                   Column("min_pct", "Smallest (%)", ".2f"), Column("f1_at_min_hz", "At f1 (Hz)", ".2f"),
                   Column("f1_covered_low_hz", f"{100 * claim:g} % from (Hz)", ".2f"),
-                  Column("f1_covered_high_hz", "to (Hz)", ".2f"), Column("verdict", "The claim")], wide=True)
+                  Column("f1_covered_high_hz", "to (Hz)", ".2f"), Column("verdict", "The claim")])
 
 
 def line_diagram_figure(diagram: pd.DataFrame, damper, frequency_range_hz, green_q: float, mu: float,
@@ -348,7 +348,7 @@ def table_5_4_table(t54: pd.DataFrame):
                  [Column("configuration", "Configuration"), Column("thesis_f1_hz", "Thesis f1 (Hz)", ".2f"),
                   Column("model_f1_hz", "Model f1 (Hz)", ".3f"), Column("f1_diff_hz", "Difference (Hz)", "+.3f"),
                   Column("thesis_zeta_pct", "Thesis ζ (%)", ".1f"), Column("model_zeta_pct", "Model ζ (%)", ".2f"),
-                  Column("zeta_diff_pp", "Difference (pp)", "+.2f")], wide=True)
+                  Column("zeta_diff_pp", "Difference (pp)", "+.2f")])
 
 
 def optimal_six_table(t_optimal: pd.DataFrame, mu: float = 0.10):
@@ -382,7 +382,7 @@ def directions_table(frame: pd.DataFrame):
                   Column("first_frequency_hz", "f1 (Hz)", ".3f"), Column("damping_ratio_pct", "ζ (%)", ".2f"),
                   Column("settling_first_mode_s", "First mode (s)", defined(".2f")),
                   Column("settling_envelope_s", "Envelope (s)", defined(".2f")),
-                  Column("settling_measured_s", "Measured (s)", defined(".2f"))], wide=True)
+                  Column("settling_measured_s", "Measured (s)", defined(".2f"))])
 
 
 # --------------------------------------------------------- responses, Figs 5.4 and 5.5
@@ -493,7 +493,7 @@ def settling_values(tables: dict) -> dict:
 def release_modes_table(release: pd.DataFrame, configuration: int, rows: int = 10):
     """The lowest modes of the release response."""
     frame = release.head(rows).assign(
-        reaches=["reaches the band" if p else "below the band" for p in release.head(rows)["participating"]],
+        reaches=["reaches it" if p else "below" for p in release.head(rows)["participating"]],
         kind=["oscillates" if u else "overdamped" for u in release.head(rows)["underdamped"]])
     return table(frame, f"The lowest modes of the release response of configuration {configuration} with the "
                  "practical damper: frequency, damping ratio, decay rate ζω, amplitude in the "
@@ -568,7 +568,7 @@ def definitions_table(practical: pd.DataFrame, definitions):
                Column("damping_ratio_pct", "ζ (%)", ".2f")]
     columns += [Column(f"settling_{d}_s", DEFINITION_HEADERS[d], defined(".2f")) for d in definitions]
     return table(practical, "The practical damper in each configuration: first mode and the settling time by "
-                 "each definition.", "tab-definitions", columns, wide=True)
+                 "each definition.", "tab-definitions", columns)
 
 
 def envelope_figure(result, band: float):
@@ -590,7 +590,7 @@ def envelope_figure(result, band: float):
             ax.axvline(ts, ls=style, color="C3", lw=1)
             ax.text(ts + 0.02, 0.5 / 3 ** k, f"{label}: {ts:.2f} s", fontsize=8)
         else:
-            ax.text(0.98, 0.5 / 3 ** k, f"{label}: {_seconds_text(ts)}", fontsize=8, ha="right",
+            ax.text(0.98, 0.5 / 3 ** k, f"{label}: {seconds_text(ts)}", fontsize=8, ha="right",
                     transform=ax.get_yaxis_transform())
     ax.set_ylim(1e-3, 2)
     ax.set_xlabel("time after release (s)")
@@ -607,7 +607,8 @@ def _default_window() -> float:
     return settling.default_window_s()
 
 
-def _seconds_text(value) -> str:
+def seconds_text(value) -> str:
+    """A settling time in words: "1.23 s", or "not defined"."""
     return f"{value:.2f} s" if _finite(value) else NOT_DEFINED
 
 
@@ -706,8 +707,7 @@ def robust_table(comparison: pd.DataFrame):
                  [Column("label", "Damper"), Column("m2_kg", "m2 (kg)", ".2f"), Column("f2_hz", "f2 (Hz)", ".3f"),
                   Column("zeta2", "ζ2", ".3f"), Column("worst_envelope_s", "Worst envelope (s)", defined(".2f")),
                   Column("worst_measured_s", "Worst measured (s)", defined(".2f")),
-                  Column("worst_case", "Worst case"), Column("mean_envelope_s", "Mean envelope (s)", defined(".2f"))],
-                 wide=True)
+                  Column("worst_case", "Worst case (configuration, microscope)"), Column("mean_envelope_s", "Mean envelope (s)", defined(".2f"))])
 
 
 def tradeoff_table(tradeoff: pd.DataFrame):
@@ -720,8 +720,9 @@ def tradeoff_table(tradeoff: pd.DataFrame):
                  "tab-tradeoff",
                  [Column("mu_text", "Mass ratio μ"), Column("m2_kg", "m2 (kg)", ".3f"),
                   Column("f2_hz", "f2 (Hz)", ".3f"), Column("zeta2", "ζ2", ".3f"),
-                  Column("worst_case_s", "Worst case (s)", defined(".2f")), Column("worst_case", "Worst case"),
-                  Column("evaluations", "Evaluations", "d")], wide=True)
+                  Column("worst_case_s", "Worst case (s)", defined(".2f")),
+                  Column("worst_case", "Worst case (configuration, microscope)"),
+                  Column("evaluations", "Evaluations", "d")])
 
 
 def tradeoff_figure(tradeoff: pd.DataFrame, comparison: pd.DataFrame, m1_kg: float):
