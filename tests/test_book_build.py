@@ -179,6 +179,11 @@ def test_example_params_file_is_valid():
         load_params_file(REPO_ROOT / "examples" / "heavy-microscope.yaml"), _declarations()
     )
     assert parameters.design_overrides == {"Mmic": 12.0, "TAy": 1.1e5}
+    # TAy is above its practical range on purpose, and the example says why: a warning, listed
+    (warning,) = parameters.design_warnings
+    assert warning.startswith("TAy = 110000 N*m/rad is above its practical range 55500..66600 N*m/rad")
+    text = (REPO_ROOT / "examples" / "heavy-microscope.yaml").read_text()
+    assert "above the\n  # practical range" in text or "above the practical range" in text.replace("\n  # ", " ")
 
 
 # --- the parameter declarations and checks themselves (no notebook involved) ---------------
