@@ -18,25 +18,18 @@ for _variable in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ[_variable] = "1"
 
 import argparse  # noqa: E402
-import time  # noqa: E402
 
 import pandas as pd  # noqa: E402
 
-from microscope_support import studies  # noqa: E402
-from microscope_support.studies import optimisation
-from microscope_support.studies import sensitivity
+from benchmarks.timing import best_of  # noqa: E402
+from microscope_support import load_design  # noqa: E402
+from microscope_support.dynamics import engine  # noqa: E402
 from microscope_support.model.matrices import configuration_numbers  # noqa: E402
+from microscope_support.studies import optimisation, sensitivity  # noqa: E402
+from microscope_support.studies import sweeps as studies  # noqa: E402
+from microscope_support.thesis import ch4  # noqa: E402
 
 SIX = configuration_numbers()
-
-
-def best_of(repeat, function):
-    times, result = [], None
-    for _ in range(repeat):
-        start = time.perf_counter()
-        result = function()
-        times.append(time.perf_counter() - start)
-    return min(times), result
 
 
 def main() -> None:
@@ -61,7 +54,7 @@ def main() -> None:
     record("one-at-a-time 44 x 5 x 6, with S (eq. 2.1.2)", n_oat, 6, t, 2.0)
     labels, table = studies.one_at_a_time_table(levels=5)
     names, values = tuple(table.columns), table.to_numpy()
-    t, _ = best_of(1, lambda: studies.evaluate_rows(names, values, SIX, objective=True, vectorised=False))
+    t, _ = best_of(1, lambda: engine.evaluate_rows(names, values, SIX, objective=True, vectorised=False))
     record("  same, design by design through evaluate() (reference path)", n_oat, 6, t, None)
     t, _ = best_of(1, lambda: studies.one_at_a_time(configurations=SIX, objective=True, n_jobs=2))
     record("one-at-a-time with S, 2 joblib workers (first call: spawns workers)", n_oat, 6, t, None)
@@ -71,10 +64,10 @@ def main() -> None:
     # joblib speed-up on a sweep large enough to amortise the workers: a Sobol sample.
     problem = sensitivity.model_problem()
     x = sensitivity.sobol_sample(problem, 256, seed=1)
-    sweep = sensitivity._parameter_table(problem, x, studies.load_design())
-    serial, _ = best_of(1, lambda: studies.evaluate_parameter_table(sweep, SIX, objective=(4,), chunk_size=256))
+    sweep = sensitivity.sample_parameter_table(problem, x, load_design())
+    serial, _ = best_of(1, lambda: engine.evaluate_parameter_table(sweep, SIX, objective=(4,), chunk_size=256))
     record("sweep of 11776 designs (6 configurations, S in 4), 1 process", len(sweep), 6, serial, None)
-    parallel, _ = best_of(1, lambda: studies.evaluate_parameter_table(sweep, SIX, objective=(4,), chunk_size=256,
+    parallel, _ = best_of(1, lambda: engine.evaluate_parameter_table(sweep, SIX, objective=(4,), chunk_size=256,
                                                                        n_jobs=2))
     record("same sweep, 2 joblib workers", len(sweep), 6, parallel, None)
     speed_up = serial / parallel
@@ -100,7 +93,7 @@ def main() -> None:
 
     print(f"\nOptimum (SLSQP): mean settling time {opt.initial_mean_settling_time_s:.3f} s -> "
           f"{opt.mean_settling_time_s:.3f} s ({opt.change_pct:+.1f} %); differential evolution "
-          f"{de.mean_settling_time_s:.3f} s; goal of -20 % reached: {opt.goal_reached}")
+          f"{de.mean_settling_time_s:.3f} s; goal of -20 % reached: {ch4.goal_reached(opt.change_pct)}")
     print("active bounds:", ", ".join(opt.active_bounds()))
     print("active constraints:", ", ".join(opt.active_constraints()) or "none")
 

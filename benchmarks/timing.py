@@ -23,3 +23,13 @@ def subprocess_time(code, env=None):
     start = time.perf_counter()
     subprocess.run([sys.executable, "-c", code], check=True, env=env)
     return time.perf_counter() - start
+
+
+def best_of(repeat, function):
+    """(best wall-clock time [s] of ``repeat`` calls of ``function()``, its last result)."""
+    times, result = [], None
+    for _ in range(repeat):
+        start = time.perf_counter()
+        result = function()
+        times.append(time.perf_counter() - start)
+    return min(times), result

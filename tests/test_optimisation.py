@@ -1,4 +1,4 @@
-"""The optimisation of the mean settling time (src/microscope_support/optimisation.py).
+"""The optimisation of the mean settling time (studies/optimisation.py).
 
 Each optimum is re-evaluated from scratch with evaluate() and checked against the bounds
 and the constraints of sections 2.1.6 and 1.4 (tolerances 1e-9 relative: the constraints
@@ -9,7 +9,9 @@ import pytest
 
 from microscope_support import evaluate, load_design
 from microscope_support.studies import optimisation
+from microscope_support.dynamics import performance
 from microscope_support.studies import sweeps as studies
+from microscope_support.thesis import ch4 as thesis_ch4
 from microscope_support.model.matrices import configuration_numbers
 
 TOL = 1e-9
@@ -38,7 +40,7 @@ def test_optimum_is_feasible_and_re_evaluates(result):
     _check_feasible(result, initial)
     fresh = np.mean([evaluate(result.design, c).settling_time_s for c in configuration_numbers()])
     assert result.mean_settling_time_s == pytest.approx(fresh, rel=TOL)
-    assert result.initial_mean_settling_time_s == pytest.approx(studies.mean_settling_time_s(initial), rel=TOL)
+    assert result.initial_mean_settling_time_s == pytest.approx(performance.mean_settling_time_s(initial), rel=TOL)
     for name in studies.with_ties({n: 0 for n in result.variables.index}):
         leader = name if name in result.variables.index else {"TOz": "TOx"}.get(name)
         if leader:
@@ -49,8 +51,8 @@ def test_optimum_not_worse_than_initial_nor_than_the_combined_design(result):
     """The combined design of section 4.4 without the mass split lies in the same box and is
     feasible, so the optimum must be at least as good (to 1e-6 s)."""
     assert result.mean_settling_time_s < result.initial_mean_settling_time_s
-    combined = studies.combined_improved_design(mass_redistribution=False)
-    assert result.mean_settling_time_s <= studies.mean_settling_time_s(combined) + 1e-6
+    combined = thesis_ch4.combined_improved_design(mass_redistribution=False)
+    assert result.mean_settling_time_s <= performance.mean_settling_time_s(combined) + 1e-6
     assert result.change_pct == pytest.approx(
         (result.mean_settling_time_s / result.initial_mean_settling_time_s - 1) * 100)
 

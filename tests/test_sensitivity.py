@@ -1,4 +1,4 @@
-"""Global sensitivity (src/microscope_support/sensitivity.py).
+"""Global sensitivity (studies/sensitivity.py).
 
 The Sobol wiring is checked on the Ishigami function, whose indices are known in closed
 form; on the stand model, the top of the ranking must not depend on the seed.
@@ -11,7 +11,7 @@ from SALib.test_functions import Ishigami
 
 from microscope_support import load_design
 from microscope_support.studies import sensitivity
-from microscope_support.studies import sweeps as studies
+from microscope_support.dynamics import performance
 
 
 def _ishigami_indices(a=7.0, b=0.1):
@@ -57,7 +57,7 @@ def test_model_problem_is_the_chapter_4_box_with_ties():
     assert bounds["TAy"] == pytest.approx([0.8 * 55500.0, 1.2 * 55500.0])
     assert bounds["CoM3"] == pytest.approx([0.1, 0.9])
     x = sensitivity.sobol_sample(problem, 8, seed=1)
-    table = sensitivity._parameter_table(problem, x, load_design())
+    table = sensitivity.sample_parameter_table(problem, x, load_design())
     assert np.array_equal(table["TOz"], table["TOx"]) and np.array_equal(table["3-Izz"], table["3-Iyy"])
     assert np.all(table["Fz"] == load_design()["Fz"])
 
@@ -80,11 +80,11 @@ def test_model_outputs_are_the_engine_values(two_seeds):
     result = two_seeds[0]
     assert result["n_designs"] == 128 * (44 + 2)
     x = sensitivity.sobol_sample(result["problem"], 128, seed=11)[:3]
-    table = sensitivity._parameter_table(result["problem"], x, load_design())
+    table = sensitivity.sample_parameter_table(result["problem"], x, load_design())
     for i in range(3):
         design = load_design().with_values(table.iloc[i].to_dict())
         assert result["outputs"]["mean_settling_time_s"].iloc[i] == pytest.approx(
-            studies.mean_settling_time_s(design), rel=1e-9)
+            performance.mean_settling_time_s(design), rel=1e-9)
 
 
 def test_ranking_marks_separated_intervals(two_seeds):

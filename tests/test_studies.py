@@ -1,4 +1,5 @@
-"""The design-study engine of chapter 4 (src/microscope_support/studies.py).
+"""The design studies of chapter 4 (studies/sweeps.py), the batch engine (dynamics/engine.py)
+and the chapter 4 comparisons with the thesis (thesis/ch4.py).
 
 Tolerances: engine results against direct evaluate() calls to 1e-9 relative (the same
 arithmetic in a different order; observed ~1e-13); thesis quantities as stated per test.
@@ -10,10 +11,16 @@ import pytest
 
 from microscope_support import evaluate, load_design
 from microscope_support import data_files
-from microscope_support.studies import sweeps as studies
 from microscope_support.design import Design, DesignError
+from microscope_support.dynamics import engine, performance
+from microscope_support.model.matrices import configuration_numbers
+from microscope_support.studies import sweeps as studies
+from microscope_support.thesis import ch4 as thesis_ch4
+from microscope_support.thesis.comparison import thesis_settling_times
 
-CONFIGURATIONS = (1, 2, 3, 4, 5, 6)
+CONFIGURATIONS = configuration_numbers()
+
+pytestmark = pytest.mark.filterwarnings("ignore:.*practical range")
 REL = 1e-9
 
 
@@ -82,7 +89,7 @@ def test_one_at_a_time_table_equals_direct_evaluations():
     for row in study.itertuples():
         design = base.with_values(studies.with_ties({row.variable: row.value}))
         expected = _direct(design, row.configuration)
-        for measure in studies.MEASURES:
+        for measure in engine.MEASURES:
             assert getattr(row, measure) == pytest.approx(expected[measure], rel=REL), (row.variable, measure)
 
 
@@ -94,20 +101,20 @@ def test_vectorised_kernel_equals_evaluate_on_random_designs():
     for _ in range(12):
         changes.append({n: rng.uniform(*studies.study_range(n)) for n in names})
     table = studies.parameter_table(changes)
-    fast = studies.evaluate_rows(tuple(table.columns), table.to_numpy(), CONFIGURATIONS)
-    slow = studies.evaluate_rows(tuple(table.columns), table.to_numpy(), CONFIGURATIONS, vectorised=False)
+    fast = engine.evaluate_rows(tuple(table.columns), table.to_numpy(), CONFIGURATIONS)
+    slow = engine.evaluate_rows(tuple(table.columns), table.to_numpy(), CONFIGURATIONS, vectorised=False)
     assert np.allclose(fast, slow, rtol=REL, atol=0)
     base = load_design()
     for i in (0, 5):
         direct = _direct(base.with_values(studies.with_ties(changes[i])), 5)
-        for k, measure in enumerate(studies.MEASURES):
+        for k, measure in enumerate(engine.MEASURES):
             assert fast[i, 4, k] == pytest.approx(direct[measure], rel=REL)
 
 
 def test_objective_s_with_fewer_outputs_equals_the_full_response():
     for c in CONFIGURATIONS:
         r = evaluate(load_design(), c)
-        assert studies.objective_s_mm(r) == pytest.approx(r.objective_s_mm, rel=1e-12)
+        assert engine.release_objective_s_mm(r) == pytest.approx(r.objective_s_mm, rel=1e-12)
 
 
 def test_fast_designs_equal_validated_designs():
@@ -115,26 +122,26 @@ def test_fast_designs_equal_validated_designs():
     names = tuple(table.columns)
     for row in table.to_numpy():
         values = dict(zip(names, row))
-        assert studies._checked_design(values, "updated") == Design(values, "updated")
+        assert engine.design_from_row(values, "updated") == Design(values, "updated")
 
 
 def test_bad_parameter_table_raises_the_design_error():
     _, table = studies.one_at_a_time_table(["TAy"], 2)
     table.loc[1, "M3"] = -1.0
     with pytest.raises(DesignError, match=r"row 1: design variable 'M3' = -1"):
-        studies.evaluate_parameter_table(table)
+        engine.evaluate_parameter_table(table)
     _, table = studies.one_at_a_time_table(["TAy"], 2)
     table.loc[0, "3-Ixx"] = 10.0   # > 3-Iyy + 3-Izz
     with pytest.raises(DesignError, match="triangle inequality"):
-        studies.evaluate_parameter_table(table)
+        engine.evaluate_parameter_table(table)
     with pytest.raises(DesignError, match="missing"):
-        studies.evaluate_parameter_table(table.drop(columns="TOx"))
+        engine.evaluate_parameter_table(table.drop(columns="TOx"))
 
 
 def test_parallel_evaluation_gives_the_same_table():
     _, table = studies.one_at_a_time_table(["TAy", "CoM4"], 5)
-    serial = studies.evaluate_parameter_table(table, (2, 4), chunk_size=3)
-    parallel = studies.evaluate_parameter_table(table, (2, 4), chunk_size=3, n_jobs=2)
+    serial = engine.evaluate_parameter_table(table, (2, 4), chunk_size=3)
+    parallel = engine.evaluate_parameter_table(table, (2, 4), chunk_size=3, n_jobs=2)
     pd.testing.assert_frame_equal(serial, parallel)
 
 
@@ -143,7 +150,7 @@ def test_parallel_evaluation_gives_the_same_table():
 @pytest.mark.parametrize("kind", ["horizontal", "vertical", "mass"])
 def test_redistribution_masks_match_the_thesis(kind):
     """The cells that keep the total mass and point D are exactly the thesis's 'x' cells."""
-    study = studies.redistribution_study(kind, configurations=(4,), objective=False)
+    study = thesis_ch4.redistribution_study(kind, configurations=(4,), objective=False)
     assert len(study) == 25
     assert study["valid"].sum() == 5
     assert np.array_equal(study["valid"].to_numpy(), study["thesis_valid"].to_numpy())
@@ -170,7 +177,7 @@ def test_horizontal_redistribution_keeps_the_vertical_support_part():
     lsy0 = studies.support_vertical_length_m(design)
     step = data_files.scalar("length_redistribution_step_m")
     for label, row in zip(labels.itertuples(), table.to_numpy()):
-        d = studies._checked_design(dict(zip(names, row)), "literal")
+        d = engine.design_from_row(row, "literal", names)
         assert studies.support_vertical_length_m(d) == pytest.approx(lsy0, abs=1e-12)
         assert studies.support_horizontal_length_m(d) == pytest.approx(label.support_lsx_m, abs=1e-12)
         # the grid steps by the thesis's 0.10 m
@@ -179,7 +186,7 @@ def test_horizontal_redistribution_keeps_the_vertical_support_part():
 
 
 def test_trial_numbers_read_the_tables_column_by_column():
-    grid = studies.thesis_redistribution_grid("horizontal")
+    grid = thesis_ch4.thesis_redistribution_grid("horizontal")
     valid_trials = grid.loc[grid["valid"] == 1, "trial"].tolist()
     assert valid_trials == [5, 9, 13, 17, 21]
     first = grid[grid["trial"] == 1].iloc[0]
@@ -199,8 +206,8 @@ def test_reach_is_eq_2_1_4_and_2_1_5_in_configuration_4():
 
 def test_eq_1_4_1_on_the_thesis_tables_gives_its_averages():
     """6.42 s (Table 4.12) and 5.29 s (Table 4.14), each to the printed 0.01 s."""
-    before = studies.thesis_settling_times("table_4_12_initial_performance")["settling_time_s"].mean()
-    after = studies.thesis_settling_times("table_4_14_improved_performance")["settling_time_s"].mean()
+    before = thesis_settling_times("table_4_12_initial_performance")["settling_time_s"].mean()
+    after = thesis_settling_times("table_4_14_improved_performance")["settling_time_s"].mean()
     assert before == pytest.approx(data_files.scalar("model_settling_time_s"), abs=0.005)
     assert after == pytest.approx(data_files.scalar("improved_settling_time_s"), abs=0.005)
 
@@ -208,23 +215,23 @@ def test_eq_1_4_1_on_the_thesis_tables_gives_its_averages():
 @pytest.mark.parametrize("reading", ["literal", "updated"])
 def test_model_mean_settling_time_near_6_42_s(reading):
     """Our model's mean of eq. 1.4.1 over the six configurations within 5 % of 6.42 s."""
-    mean = studies.mean_settling_time_s(load_design(reading))
+    mean = performance.mean_settling_time_s(load_design(reading))
     assert mean == pytest.approx(data_files.scalar("model_settling_time_s"), rel=0.05)
 
 
 def test_combined_improvement_stays_in_practical_ranges_and_moves_as_table_4_14():
     """Table 4.14 against Table 4.12: every configuration's first frequency and damping ratio rise."""
-    choices = studies.combined_improvement_choices()
+    choices = thesis_ch4.combined_improvement_choices()
     table = studies.study_variables()
     for name, row in choices.iterrows():
         low, high = table.loc[name, ["practical_min", "practical_max"]]
         if np.isfinite(low):
             assert low - 1e-12 <= row["new"] <= high + 1e-12, name
-    improved = studies.combined_improved_design()
+    improved = thesis_ch4.combined_improved_design()
     assert studies.total_mass_kg(improved) == pytest.approx(studies.total_mass_kg(load_design()))
     assert improved["TOz"] == improved["TOx"]
-    ours0 = studies.configuration_performance(load_design(), objective=False)
-    ours1 = studies.configuration_performance(improved, objective=False)
+    ours0 = performance.configuration_performance(load_design(), objective=False)
+    ours1 = performance.configuration_performance(improved, objective=False)
     thesis0 = data_files.read_table("table_4_12_initial_performance").set_index("configuration")
     thesis1 = data_files.read_table("table_4_14_improved_performance").set_index("configuration")
     assert np.all(np.sign(thesis1["first_frequency_hz"] - thesis0["first_frequency_hz"]) == 1)
@@ -258,11 +265,11 @@ def test_arm_com_has_the_largest_effect_of_the_centres_of_mass(oat_config4):
 def test_trend_table_signs_and_ranges(oat_config4):
     trends = studies.trend_table(oat_config4, flat_threshold_pct=0.0)
     for name, row in trends.iterrows():
-        part = oat_config4[oat_config4["variable"] == name][studies.MEASURES[0]]
+        part = oat_config4[oat_config4["variable"] == name][engine.MEASURES[0]]
         assert row["range"] == pytest.approx(part.max() - part.min())
         if row["monotonic"] and row["range"] > 0:
             assert row["sign"] == np.sign(row["high"] - row["low"])
-    statements = studies.thesis_trend_statements()
+    statements = thesis_ch4.thesis_trend_statements()
     assert set(statements.index) <= set(trends.index)
     assert set(statements["thesis_sign"]) <= {-1, 0, 1}
 
@@ -282,15 +289,15 @@ def test_time_responses_for_the_figures():
 
 def test_subsets_of_the_combined_choices():
     """All 2^7 subsets; the empty one is the initial design, the full one the combined design."""
-    subsets = studies.combined_improvement_subsets()
+    subsets = thesis_ch4.combined_improvement_subsets()
     assert len(subsets) == 2 ** 7
     assert np.all(np.diff(subsets["rms_difference"]) >= 0)
     empty = subsets[subsets["n_choices"] == 0].iloc[0]
     assert empty["change_pct"] == 0.0
-    assert empty["mean_settling_time_s"] == pytest.approx(studies.mean_settling_time_s(), rel=REL)
+    assert empty["mean_settling_time_s"] == pytest.approx(performance.mean_settling_time_s(), rel=REL)
     full = subsets[subsets["n_choices"] == 7].iloc[0]
     assert full["mean_settling_time_s"] == pytest.approx(
-        studies.mean_settling_time_s(studies.combined_improved_design()), rel=REL)
+        performance.mean_settling_time_s(thesis_ch4.combined_improved_design()), rel=REL)
 
 
 def test_configuration_mean_averages_the_configurations():
@@ -302,3 +309,30 @@ def test_configuration_mean_averages_the_configurations():
         assert row.settling_time_s == pytest.approx(part["settling_time_s"].mean())
     ranking = studies.oat_ranking(study, "settling_time_s", "mean")
     assert ranking.loc["CoM3", "range"] == pytest.approx(mean["settling_time_s"].max() - mean["settling_time_s"].min())
+
+
+# --- what the library offers without the thesis --------------------------------------------
+
+def test_misspelt_study_variable_gets_close_matches_not_a_list_of_44():
+    with pytest.raises(ValueError, match="did you mean 'TAy'") as error:
+        studies.study_levels("TAyy")
+    assert len(str(error.value)) < 300
+    with pytest.raises(ValueError, match="did you mean 'mass'"):
+        studies.study_variables("masses")
+
+
+@pytest.mark.parametrize("kind", ["horizontal", "vertical", "mass"])
+def test_library_grid_is_the_thesis_grid(kind):
+    """The library's default grid (0.10 m / 1 kg, five levels, about the design) is the grid of
+    Tables 4.4, 4.5 and 4.7 (offsets to 1e-12), and numbers its trials as the thesis does."""
+    rows, columns = thesis_ch4.thesis_redistribution_offsets(kind)
+    assert studies.redistribution_offsets(kind) == pytest.approx(rows, abs=1e-12)
+    assert studies.redistribution_offsets(kind) == pytest.approx(columns, abs=1e-12)
+    labels, _ = studies.redistribution_table(kind)
+    grid = thesis_ch4.thesis_redistribution_grid(kind)
+    spec = studies.REDISTRIBUTIONS[kind]
+    design = load_design()
+    for quantity in (spec["row"], spec["column"]):
+        offsets = grid.set_index("trial")[quantity] - np.median(np.unique(grid[quantity]))
+        ours = labels.set_index("trial")[quantity] - studies.redistribution_quantity(design, quantity)
+        assert np.allclose(ours.loc[offsets.index].to_numpy(), offsets.to_numpy(), atol=1e-12)

@@ -35,14 +35,16 @@ import pandas as pd
 from scipy import optimize
 from scipy.stats import qmc
 
-from microscope_support import data_files
-from microscope_support.dynamics import metrics
 from microscope_support import design as design_module
 from microscope_support.design import Design, load_design
+from microscope_support.dynamics import metrics
+from microscope_support.dynamics.engine import check_parameter_rows, design_from_row, evaluate_rows
 from microscope_support.dynamics.evaluation import evaluate
-from microscope_support.model.matrices import configuration_numbers
-from microscope_support.studies.sweeps import (_check_rows, _checked_design, _configurations, evaluate_rows,
-                      microscope_reach_m, study_variables, total_mass_kg, with_ties)
+from microscope_support.model.matrices import check_configurations
+from microscope_support.studies.sweeps import microscope_reach_m, study_variables, total_mass_kg, with_ties
+
+__all__ = ["ACTIVE_TOLERANCE", "GEOMETRY_VARIABLES", "practical_bounds", "SettlingTimeProblem",
+           "OptimisationResult", "minimise_settling_time"]
 
 #: Relative tolerance for calling a bound or an inequality constraint active.
 ACTIVE_TOLERANCE = 1e-4
@@ -91,7 +93,7 @@ def practical_bounds(design: Design | None = None, bounds: Mapping[str, tuple[fl
         if not (math.isfinite(low) and math.isfinite(high) and high > low):
             raise ValueError(f"bounds[{name!r}] = ({low}, {high}) must be finite with low < high")
         for value in (low, high):
-            design_module._check_value(name, value)
+            design.with_values({name: value})     # the design's own check of the value
         rows[name] = {"lower": low, "upper": high, "source": "given bounds"}
     frame = pd.DataFrame.from_dict(rows, orient="index")
     frame.index.name = "name"
@@ -123,7 +125,7 @@ class SettlingTimeProblem:
                  microscope_masses_kg: Sequence[float] | None = None,
                  exclude: Sequence[str] = ("Mmic",)):
         self.design = design or load_design()
-        self.configurations = _configurations(configuration_numbers() if configurations is None else configurations)
+        self.configurations = check_configurations(configurations)
         self.bounds = practical_bounds(self.design, bounds, exclude)
         if self.bounds.empty:
             raise ValueError("no free variable: every practical range is a single value")
@@ -136,7 +138,7 @@ class SettlingTimeProblem:
         if not masses:
             raise ValueError("microscope_masses_kg is empty")
         for m in masses:
-            design_module._check_value("Mmic", m)
+            self.design.with_values(Mmic=m)           # the design's own check of the value
         self.microscope_masses_kg = masses
         self.initial_mass_kg = total_mass_kg(self.design)
         self.initial_reach_m = np.array(microscope_reach_m(self.design))
@@ -180,8 +182,8 @@ class SettlingTimeProblem:
     def design_at(self, x: np.ndarray, microscope_mass_kg: float | None = None) -> Design:
         """The design at scaled point ``x``."""
         row = self.rows(np.asarray(x)[None, :], microscope_mass_kg)
-        _check_rows(self._all_names, row)
-        return _checked_design(dict(zip(self._all_names, row[0])), self.design.reading)
+        check_parameter_rows(self._all_names, row, self.design.reading)
+        return design_from_row(row[0], self.design.reading, self._all_names)
 
     # --- measures ---
     def measures_batch(self, x_batch: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -209,7 +211,7 @@ class SettlingTimeProblem:
         rows = self.rows(x_batch)
         masses = rows[:, [self._all_names.index(n) for n in ("M1", "M2", "M3", "M4", "Mmic")]].sum(axis=1)
         if self.moves_microscope:
-            reach = np.array([microscope_reach_m(_checked_design(dict(zip(self._all_names, r)), self.design.reading))
+            reach = np.array([microscope_reach_m(design_from_row(r, self.design.reading, self._all_names))
                               for r in rows]) - self.initial_reach_m
         else:
             reach = np.zeros((rows.shape[0], 2))
@@ -263,11 +265,6 @@ class OptimisationResult:
     seconds: float
     method: str
     microscope_masses_kg: tuple = field(default_factory=tuple)
-
-    @property
-    def goal_reached(self) -> bool:
-        """Whether the change reaches the research goal of section 1.4 (-20 %)."""
-        return self.change_pct <= -data_files.scalar("settling_time_reduction_goal_pct")
 
     def active_bounds(self) -> list[str]:
         return [f"{n} at {a} bound" for n, a in self.variables["active"].items() if a]

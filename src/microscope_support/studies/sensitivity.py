@@ -24,9 +24,13 @@ import numpy as np
 import pandas as pd
 
 from microscope_support.design import Design, load_design
-from microscope_support.model.matrices import configuration_numbers
-from microscope_support.studies.sweeps import (MEASURES, _configurations, evaluate_parameter_table, oat_ranking,
-                      study_range, study_variables, with_ties)
+from microscope_support.dynamics.engine import MEASURES, evaluate_parameter_table
+from microscope_support.model.matrices import check_configurations
+from microscope_support.studies.sweeps import oat_ranking, study_range, study_variables, with_ties
+
+__all__ = ["CONFIDENCE_LEVEL", "sobol_problem", "sobol_sample", "sobol_analyse", "sobol_indices",
+           "model_problem", "sample_parameter_table", "model_outputs", "model_sensitivity",
+           "rank_indices", "ranks_resolved", "compare_with_one_at_a_time"]
 
 #: Confidence level of the bootstrap intervals.
 CONFIDENCE_LEVEL = 0.95
@@ -120,7 +124,9 @@ def model_problem(design: Design | None = None) -> dict:
     return sobol_problem(names, [study_range(n, design) for n in names])
 
 
-def _parameter_table(problem: dict, x: np.ndarray, design: Design) -> pd.DataFrame:
+def sample_parameter_table(problem: dict, x: np.ndarray, design: Design) -> pd.DataFrame:
+    """The parameter table of a sample: the design with the problem's variables set to the
+    columns of ``x`` (one row per sample point; tied variables of Table 4.2 follow)."""
     base = design.as_series()
     table = pd.DataFrame(np.tile(base.to_numpy(dtype=float), (x.shape[0], 1)), columns=base.index)
     for j, name in enumerate(problem["names"]):
@@ -133,7 +139,7 @@ def model_outputs(x: np.ndarray, problem: dict, design: Design, configurations, 
                   n_jobs: int = 1, progress="auto") -> pd.DataFrame:
     """Mean settling time over the configurations and S in one configuration for each
     row of a sample (columns ``mean_settling_time_s`` and ``objective_s_mm``)."""
-    table = _parameter_table(problem, x, design)
+    table = sample_parameter_table(problem, x, design)
     objective = () if objective_configuration is None else (objective_configuration,)
     long = evaluate_parameter_table(table, configurations, reading=design.reading, objective=objective,
                                     n_jobs=n_jobs, chunk_size=256, progress=progress)
@@ -172,9 +178,9 @@ def model_sensitivity(n_samples: int = 256, seed: int = 1, design: Design | None
         ``"n_designs"``: designs evaluated; ``"outputs"``: the sampled outputs.
     """
     design = design or load_design()
-    configurations = _configurations(configuration_numbers() if configurations is None else configurations)
+    configurations = check_configurations(configurations)
     if objective_configuration is not None:
-        objective_configuration = _configurations(objective_configuration)[0]
+        objective_configuration = check_configurations(objective_configuration)[0]
         if objective_configuration not in configurations:
             raise ValueError(f"objective_configuration {objective_configuration} must be one of {configurations}")
     problem = model_problem(design)

@@ -1,4 +1,1139 @@
-"""Glue declarations of notebooks/ch4_design_studies.ipynb (see :mod:`microscope_support.book.glue`)."""
-from microscope_support.book.glue import Declared
+"""Chapter 4 of the book (notebooks/ch4_design_studies.ipynb): its glue declarations and the
+book-layer helpers only that chapter uses (its figures, tables and sentences).
 
-GLUED: tuple[Declared, ...] = ()
+The numbers come from the library (:mod:`microscope_support.studies`, the batch engine
+:mod:`microscope_support.dynamics.engine`) and the thesis layer
+(:mod:`microscope_support.thesis.ch4`); here they are put in words, tables and figures.
+Each ``*_values`` function returns the glued values of one part of the chapter
+(name -> value, the names of :data:`GLUED`). Where a question of the chapter has no answer
+for a design (a measure not defined, no valid cell, a part switched off) the value is None
+or NaN, which :class:`~microscope_support.book.glue.Chapter` glues as "not defined", and the
+sentences say so in words.
+
+Tables other pages may refer to: ``tab-ch4-table-4-4``, ``tab-ch4-table-4-5``,
+``tab-ch4-table-4-7`` (the redistribution masks), ``tab-ch4-trends`` (section 4.1's
+statements beside the model), ``tab-ch4-practical-ranges`` (section 4.3),
+``tab-ch4-combined-choices``, ``tab-ch4-table-4-14``, ``tab-ch4-subsets`` (section 4.4),
+``tab-ch4-optimum``, ``tab-ch4-optimum-constraints``, ``tab-ch4-optimisation-variants``,
+``tab-ch4-sobol-settling``, ``tab-ch4-sobol-s``.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+
+from microscope_support.book.glue import Declared
+from microscope_support.book.tables import MISSING, Column, format_value, table
+from microscope_support.design import Design, load_design
+from microscope_support.dynamics import metrics
+from microscope_support.dynamics.evaluation import evaluate
+from microscope_support.dynamics.performance import mean_settling_time_s
+from microscope_support.model.matrices import check_configurations
+from microscope_support.studies import sweeps
+from microscope_support.thesis import ch4 as thesis_ch4
+from microscope_support.thesis.comparison import thesis_settling_times
+
+_N, _T, _I, _F = "number", "text", "integer", "figure"
+
+#: Shown for a value of a part that a parameter switched off.
+NOT_RUN = "not run"
+
+GLUED: tuple[Declared, ...] = (
+    # the design of this build
+    Declared("design_note", "", "", "what this build's design is and what is unusual about it, in words", _T),
+    # 4.1
+    Declared("s_config4_mm", "mm", ".2f", "S of eq. 2.1.2, configuration 4"),
+    Declared("s_config1_mm", "mm", ".2f", "S of eq. 2.1.2, configuration 1"),
+    Declared("thesis_s_config4_mm", "mm", ".2f", "the thesis's S in configuration 4 (section 4.1)"),
+    Declared("thesis_s_config1_mm", "mm", ".2f", "the thesis's S in configuration 1 (section 2.2)"),
+    Declared("oat_designs", "", "d", "designs of the one-at-a-time study", _I),
+    Declared("oat_configurations", "", "d", "configurations each design of the study is evaluated in", _I),
+    Declared("levels", "", "d", "levels per variable of the one-at-a-time study", _I),
+    # 4.1.1
+    Declared("fig_lengths_config4", "", "", "length study, configuration 4 (Figure 4.1)", _F),
+    Declared("fig_lengths_config1", "", "", "length study, configuration 1 (Figure 4.2)", _F),
+    Declared("largest_length_effect", "", "", "the length with the largest range of S", _T),
+    Declared("l3_s_range_mm", "mm", ".1f", "range of S over the Arm length's levels"),
+    Declared("l4_s_range_pct", "%", ".1f", "range of S over the Yoke length's levels, of its mean"),
+    Declared("l4_s_verdict", "", "", "the Yoke length's effect on S against the 1 % flat threshold, in words", _T),
+    Declared("l4_ts_sign", "", "d", "sign of the settling time's trend with the Yoke length (for the tests)", _I),
+    Declared("l4_ts_trend", "", "", "the settling time's trend with the Yoke length, in words", _T),
+    Declared("flat_threshold_pct", "%", ".0f", "a measure spanning less than this share of its mean is flat"),
+    # redistributions
+    Declared("masks_match_all", "", "", "whether the three masks equal the thesis's (for the tests; not shown)", _T),
+    Declared("masks_verdict", "", "", "the three masks against the thesis's, in words", _T),
+    Declared("n_valid_horizontal", "", "d", "valid cells of Table 4.4 in the model", _I),
+    Declared("n_valid_vertical", "", "d", "valid cells of Table 4.5 in the model", _I),
+    Declared("n_valid_mass", "", "d", "valid cells of Table 4.7 in the model", _I),
+    Declared("fig_horizontal_redistribution", "", "", "the horizontal redistribution (Figure 4.3)", _F),
+    Declared("fig_vertical_redistribution", "", "", "the vertical redistribution (Figure 4.4)", _F),
+    Declared("horizontal_s_longest_support_mm", "mm", ".1f", "S of the valid cell with the longest Support"),
+    Declared("horizontal_s_shortest_support_mm", "mm", ".1f", "S of the valid cell with the shortest Support"),
+    Declared("horizontal_ts_min_s", "s", ".2f", "lowest settling time of the valid horizontal cells"),
+    Declared("horizontal_ts_max_s", "s", ".2f", "highest settling time of the valid horizontal cells"),
+    Declared("vertical_s_spread_pct", "%", ".2f", "spread of S over the valid vertical cells, of its mean"),
+    # 4.1.2
+    Declared("fig_masses", "", "", "mass study (Figure 4.5)", _F),
+    Declared("fig_mass_redistribution", "", "", "the Arm/Yoke mass redistribution (Figure 4.6)", _F),
+    Declared("best_mass_split_arm_kg", "kg", ".0f", "Arm mass of the valid cell with the lowest S"),
+    Declared("best_mass_split_yoke_kg", "kg", ".0f", "Yoke mass of the valid cell with the lowest S"),
+    Declared("best_mass_split_ts_arm_kg", "kg", ".0f", "Arm mass of the valid cell with the lowest settling time"),
+    Declared("thesis_best_arm_kg", "kg", ".0f", "the thesis's ideal Arm mass (Figure 4.6)"),
+    Declared("thesis_best_yoke_kg", "kg", ".0f", "the thesis's ideal Yoke mass (Figure 4.6)"),
+    Declared("m3_s_range_pct", "%", ".1f", "range of S over the Arm mass's levels, of its mean"),
+    Declared("m4_s_range_pct", "%", ".1f", "range of S over the Yoke mass's levels, of its mean"),
+    Declared("mmic_s_range_pct", "%", ".2f", "range of S over the microscope mass's levels, of its mean"),
+    Declared("mass_flat_agree", "", "", "masses the thesis calls uncorrelated that are flat in the model", _T),
+    Declared("mass_flat_differ", "", "", "masses the thesis calls uncorrelated that are not flat in the model", _T),
+    Declared("f1_mmic10_hz", "Hz", ".2f", "first natural frequency with a 10 kg microscope, configuration 4"),
+    Declared("f1_mmic12_hz", "Hz", ".2f", "first natural frequency with a 12 kg microscope, configuration 4"),
+    Declared("thesis_f1_mmic12_hz", "Hz", ".2f", "the thesis's frequency with a 12 kg microscope"),
+    Declared("thesis_f1_mmic10_hz", "Hz", ".2f", "the thesis's frequency with a 10 kg microscope"),
+    # 4.1.3
+    Declared("fig_stiffness", "", "", "stiffness study (Figure 4.7)", _F),
+    Declared("stiffness_lower_s", "", "", "stiffnesses whose rise lowers S", _T),
+    Declared("stiffness_higher_s", "", "", "stiffnesses whose rise raises S", _T),
+    Declared("stiffness_flat_s", "", "", "stiffnesses with a flat S", _T),
+    Declared("fig_response_tay", "", "", "response with TAy initial and doubled (Figure 4.8)", _F),
+    Declared("fig_response_tbx", "", "", "response with TBx initial and halved (Figure 4.9)", _F),
+    Declared("tay_initial_text", "", "", "TAy of this design, as Table 2.2 prints it", _T),
+    Declared("tay_changed_text", "", "", "TAy doubled, as Table 2.2 prints it", _T),
+    Declared("tbx_initial_text", "", "", "TBx of this design, as Table 2.2 prints it", _T),
+    Declared("tbx_changed_text", "", "", "TBx halved, as Table 2.2 prints it", _T),
+    Declared("tay_static_initial_mm", "mm", ".3f", "static deflection, TAy initial"),
+    Declared("tay_static_changed_mm", "mm", ".3f", "static deflection, TAy doubled"),
+    Declared("tay_s_initial_mm", "mm", ".1f", "S, TAy initial"),
+    Declared("tay_s_changed_mm", "mm", ".1f", "S, TAy doubled"),
+    Declared("tay_ts_initial_s", "s", ".2f", "settling time, TAy initial"),
+    Declared("tay_ts_changed_s", "s", ".2f", "settling time, TAy doubled"),
+    Declared("tbx_static_initial_mm", "mm", ".3f", "static deflection, TBx initial"),
+    Declared("tbx_static_changed_mm", "mm", ".3f", "static deflection, TBx halved"),
+    Declared("tbx_s_initial_mm", "mm", ".1f", "S, TBx initial"),
+    Declared("tbx_s_changed_mm", "mm", ".1f", "S, TBx halved"),
+    Declared("tbx_ts_initial_s", "s", ".2f", "settling time, TBx initial"),
+    Declared("tbx_ts_changed_s", "s", ".2f", "settling time, TBx halved"),
+    Declared("tbx_verdict", "", "", "what halving TBx does to S and to the static deflection, in words", _T),
+    # 4.1.4 - 4.1.6
+    Declared("fig_damping", "", "", "damping study (Figure 4.10)", _F),
+    Declared("fig_inertia", "", "", "inertia study (Figure 4.11)", _F),
+    Declared("fig_com", "", "", "centre-of-mass study (Figure 4.12)", _F),
+    Declared("damping_lower_s", "", "", "dampings whose rise lowers S", _T),
+    Declared("damping_unnamed", "", "", "of those, the ones section 4.1.4 does not name", _T),
+    Declared("inertia_max_range_pct", "%", ".2f", "largest range of S over an inertia's levels"),
+    Declared("inertia_max_range_name", "", "", "the inertia with that range", _T),
+    Declared("com_largest", "", "", "the centre of mass with the largest range of S", _T),
+    Declared("com3_s_low_mm", "mm", ".1f", "S with the Arm's CoM at 10 %"),
+    Declared("com3_s_high_mm", "mm", ".1f", "S with the Arm's CoM at 90 %"),
+    Declared("com4_sign", "", "d", "sign of S's trend with the Yoke's CoM (for the tests)", _I),
+    Declared("com1_sign", "", "d", "sign of S's trend with the Base's CoM (for the tests)", _I),
+    Declared("com4_trend", "", "", "S's trend as the Yoke's CoM moves to the microscope, in words", _T),
+    Declared("com1_trend", "", "", "S's trend as the Base's CoM moves up, in words", _T),
+    # the trends beside the thesis's statements
+    Declared("trend_agreements", "", "d", "statements of section 4.1 the model's S agrees with", _I),
+    Declared("trend_statements", "", "d", "statements of section 4.1 on a trend", _I),
+    Declared("trend_disagreements", "", "", "variables where the model's S disagrees", _T),
+    # 4.2
+    Declared("baseline_mean_settling_time_s", "s", ".2f", "the model's mean settling time, all configurations"),
+    Declared("thesis_baseline_mean_settling_time_s", "s", ".3f", "eq. 1.4.1 on Table 4.12, averaged"),
+    Declared("thesis_printed_mean_settling_time_s", "s", ".2f", "the thesis's printed 6.42 s"),
+    Declared("measured_mean_settling_time_s", "s", ".2f", "the measured stand's mean settling time (section 3.1.2)"),
+    Declared("baseline_vs_thesis_pct", "%", ".1f", "the model's mean settling time against 6.42 s"),
+    Declared("max_f1_diff_pct", "%", ".1f", "largest first-frequency difference from Table 4.12"),
+    Declared("fig_configurations_arm", "", "", "the Arm length study per configuration (Figure 4.14)", _F),
+    # 4.2.1
+    Declared("fig_force_direction", "", "", "force and measurement directions (Figure 4.15)", _F),
+    Declared("amp_fz_z_mm", "mm", ".3f", "largest z amplitude after release, force in z"),
+    Declared("amp_fx_z_mm", "mm", ".3f", "largest z amplitude after release, force in x"),
+    Declared("amp_fz_x_mm", "mm", ".3f", "largest x amplitude after release, force in z"),
+    Declared("amp_fx_x_mm", "mm", ".3f", "largest x amplitude after release, force in x"),
+    Declared("static_fx_x_mm", "mm", ".3f", "x deflection under the held force in x"),
+    Declared("static_fz_z_mm", "mm", ".3f", "z deflection under the held force in z"),
+    Declared("force_direction_verdict", "", "", "whether the force in z gives the larger vibrations, in words", _T),
+    # 4.4
+    Declared("configurations_text", "", "", "the configurations averaged", _T),
+    Declared("model_mean_before_s", "s", ".2f", "mean settling time of the design"),
+    Declared("combined_mean_s", "s", ".2f", "mean settling time of the reconstructed combined design"),
+    Declared("combined_change_pct", "%", ".1f", "its change (eq. 1.4.2)"),
+    Declared("combined_no_mass_change_pct", "%", ".1f", "the change without the Arm/Yoke split"),
+    Declared("thesis_combined_mean_s", "s", ".2f", "the thesis's 5.29 s"),
+    Declared("thesis_combined_change_pct", "%", ".1f", "the thesis's -17.5 % (eq. 4.4.1)"),
+    Declared("thesis_414_mean_s", "s", ".2f", "eq. 1.4.1 on Table 4.14, averaged"),
+    Declared("combined_static_change_config4_pct", "%", ".1f", "change of the static deflection, configuration 4"),
+    Declared("subset_all_rms", "", ".2f", "RMS of the rise differences, all choices"),
+    Declared("subset_best", "", "", "the subset of choices closest to Table 4.14", _T),
+    Declared("subset_best_rms", "", ".2f", "its RMS of the rise differences"),
+    Declared("subset_best_change_pct", "%", ".1f", "its change of the mean settling time"),
+    Declared("subset_top5_min_pct", "%", ".1f", "smallest change among the five closest subsets"),
+    Declared("subset_top5_max_pct", "%", ".1f", "largest change among the five closest subsets"),
+    Declared("fig_combined_response", "", "", "original and combined design (Figure 4.16)", _F),
+    # the optimisation
+    Declared("mmic_kg", "kg", ".0f", "the microscope mass of the optimisation"),
+    Declared("opt_mean_s", "s", ".2f", "mean settling time of the optimum"),
+    Declared("opt_change_pct", "%", ".1f", "its change"),
+    Declared("opt_goal_reached", "", "", "yes/no: the optimum reaches -20 % (for other pages; not in prose)", _T),
+    Declared("opt_goal_verdict", "", "", "the optimum against the research goal, in words", _T),
+    Declared("opt_active_bounds", "", "", "bounds the optimum sits on", _T),
+    Declared("opt_interior", "", "", "variables inside their range at the optimum", _T),
+    Declared("opt_worthwhile", "", "", "variables worth more than 0.01 s each", _T),
+    Declared("opt_active_constraints", "", "", "active constraints at the optimum", _T),
+    Declared("opt_start_spread_s", "s", ".1e", "spread of the starts' optima"),
+    Declared("opt_vs_combined_s", "s", ".3f", "optimum minus the combined design without the mass split"),
+    Declared("variants_note", "", "", "whether the variants of the optimisation ran, in words", _T),
+    Declared("robust_change_pct", "%", ".1f", "change with the microscope mass a scenario (9 and 12 kg)"),
+    Declared("opt_at_9kg_change_pct", "%", ".1f", "the 10 kg optimum at 9 kg"),
+    Declared("opt_at_12kg_change_pct", "%", ".1f", "the 10 kg optimum at 12 kg"),
+    Declared("soft_change_pct", "%", ".1f", "change with the B and C stiffnesses free to fall"),
+    Declared("soft_active_constraints", "", "", "its active constraints", _T),
+    Declared("mass_change_pct", "%", ".1f", "change with the Arm and Yoke masses free"),
+    Declared("mass_opt_total_kg", "kg", ".0f", "its total mass"),
+    Declared("mass_opt_m3_kg", "kg", ".0f", "its Arm mass"),
+    Declared("mass_opt_m4_kg", "kg", ".0f", "its Yoke mass"),
+    Declared("fig_optimisation", "", "", "settling times: initial, combined, optimum", _F),
+    # the Sobol analysis
+    Declared("sobol_designs", "", "d", "designs of the Sobol sample", _I),
+    Declared("sobol_note", "", "", "whether the Sobol analysis ran and is defined, in words", _T),
+    Declared("sobol_top_ts", "", "", "the three largest total indices, mean settling time", _T),
+    Declared("sobol_top_s", "", "", "the three largest total indices, S", _T),
+    Declared("sobol_first_ts", "", "", "the largest total index, mean settling time", _T),
+    Declared("sobol_first_s", "", "", "the largest total index, S", _T),
+    Declared("arm_length_first_globally", "", "", "yes/no: the Arm length leads for S (for other pages; not in prose)", _T),
+    Declared("arm_length_verdict", "", "", "the Arm length's place for S against the thesis, in words", _T),
+    Declared("sobol_first_ts_st", "", ".2f", "its total index, mean settling time"),
+    Declared("sobol_first_s_st", "", ".2f", "its total index, S"),
+    Declared("sobol_resolved_ts", "", "d", "of the first ten neighbouring pairs, those the intervals separate (settling time)", _I),
+    Declared("sobol_resolved_s", "", "d", "the same for S", _I),
+    Declared("sobol_top10_sum_st", "", ".2f", "sum of the ten largest total indices, settling time"),
+    Declared("sobol_sum_s1_ts", "", ".2f", "sum of the first-order indices, settling time"),
+    Declared("sobol_interaction_name", "", "", "the variable with the largest interaction", _T),
+    Declared("sobol_interaction_value", "", ".3f", "its S_T - S_1"),
+    Declared("oat_rank_of_sobol_first_ts", "", "d", "one-at-a-time rank of the Sobol leader", _I),
+    Declared("oat_first_ts", "", "", "the one-at-a-time leader for the mean settling time", _T),
+    Declared("fig_sobol", "", "", "Sobol indices of the twelve most influential variables", _F),
+    # errata (book/errata.md)
+    Declared("erratum_eq441_printed_times_pct", "%", ".2f", "eq. 4.4.1 with the printed times"),
+    Declared("erratum_eq441_unrounded_pct", "%", ".2f", "eq. 4.4.1 with eq. 1.4.1 on Tables 4.12 and 4.14 unrounded"),
+)
+
+#: Rows of the study figures: the measure and its axis label.
+MEASURE_LABELS = {"objective_s_mm": "S [mm]", "settling_time_s": "$t_s$ [s]",
+                  "static_deflection_mm": "static [mm]"}
+AXIS_COLOURS = ["tab:red", "tab:blue", "tab:purple", "black"]
+
+#: Panels of the study figures: (title, variables).
+LENGTH_PANELS = [("Base L1", ["L1"]), ("Support L2", ["L2"]), ("Arm L3", ["L3"]), ("Yoke L4", ["L4"])]
+MASS_PANELS = [("link masses", ["M1", "M2", "M3", "M4"]), ("microscope", ["Mmic"])]
+INERTIA_PANELS = [("link 1", ["1-Ixx", "1-Iyy"]), ("link 2", ["2-Ixx", "2-Iyy"]), ("link 3", ["3-Ixx", "3-Iyy"]),
+                  ("link 4, microscope", ["4-Ixx", "4-Iyy", "Imic"])]
+COM_PANELS = [("centres of mass", ["CoM1", "CoM2", "CoM3", "CoM4"])]
+
+#: The variables section 4.1.2 says do "not show any correlation" with S, in words.
+UNCORRELATED_MASSES = {"M1": "the Base", "M2": "the Support", "M4": "the Yoke", "Mmic": "the microscope"}
+
+#: Axis names of the redistribution tables and figures.
+REDISTRIBUTION_AXES = {
+    "horizontal": ("Arm $l_{a,x}$ (m)", "Support $l_{s,x}$", "m", "trial (Table 4.4 column by column)"),
+    "vertical": ("Support $l_{s,y}$ (m)", "Base $l_{b,y}$", "m", "trial (Table 4.5 column by column)"),
+    "mass": ("Arm (kg)", "Yoke", "kg", "trial (Table 4.7 column by column)"),
+}
+
+GROUP_WORDS = {"length": "length", "mass": "mass", "stiffness": "stiffness", "damping": "damping",
+               "inertia": "inertia", "centre_of_mass": "centre of mass"}
+
+
+# --------------------------------------------------------------------------------------
+# Words and numbers
+# --------------------------------------------------------------------------------------
+
+def _finite(value) -> bool:
+    try:
+        return value is not None and math.isfinite(float(value))
+    except (TypeError, ValueError):
+        return False
+
+
+def _number(value):
+    """``value`` as a float, or None where it is not defined."""
+    return float(value) if _finite(value) else None
+
+
+def _integer(value):
+    """``value`` as an int, or None where it is not defined."""
+    return int(value) if _finite(value) else None
+
+
+def words_list(items, empty: str = "none") -> str:
+    """``["A", "B", "C"]`` -> "A, B and C"; ``empty`` for no items."""
+    items = [str(i) for i in items]
+    if not items:
+        return empty
+    return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " and " + items[-1]
+
+
+def comma_list(items, empty: str = "none") -> str:
+    """``["A", "B"]`` -> "A, B" (the glued lists of variable names); ``empty`` for none."""
+    items = [str(i) for i in items]
+    return ", ".join(items) if items else empty
+
+
+def sign_word(sign, rising: str = "rises", falling: str = "falls", flat: str = "is flat") -> str:
+    """The word of a trend's sign (+1, -1, 0); "not defined" for NaN."""
+    if not _finite(sign):
+        return "not defined"
+    return {1: rising, -1: falling, 0: flat}[int(sign)]
+
+
+def thesis_style(value: float) -> str:
+    """A value as Table 2.2 prints it: from 1000 on in E notation with up to four significant
+    digits (5.55E+04, 4.625E+03), below it with three (0.45, 35)."""
+    if not _finite(value):
+        return MISSING
+    if abs(value) >= 1e3:
+        mantissa, exponent = f"{value:.3E}".split("E")
+        mantissa = mantissa.rstrip("0").rstrip(".") if "." in mantissa else mantissa
+        if "." not in mantissa:
+            mantissa += ".0"
+        return f"{mantissa}E{int(exponent):+03d}".replace("-", "−")
+    return format_value(float(value), ".3g")
+
+
+def _sig(value) -> str:
+    """A table cell of a design variable: Table 2.2's style (:func:`thesis_style`)."""
+    return thesis_style(value)
+
+
+def _int_cell(value) -> str:
+    """An integer cell (a frame's row may carry it as a float)."""
+    return str(int(value)) if _finite(value) else MISSING
+
+
+def _idxmax(series: pd.Series):
+    series = series.dropna()
+    return None if series.empty else series.idxmax()
+
+
+def _idxmin(series: pd.Series):
+    series = series.dropna()
+    return None if series.empty else series.idxmin()
+
+
+# --------------------------------------------------------------------------------------
+# The design of this build (issue: a book for every design the inputs allow)
+# --------------------------------------------------------------------------------------
+
+def chapter_design(reading: str = "literal", overrides: dict | None = None) -> Design:
+    """The design of this build: Table 2.2 in ``reading`` with the PARAMS overrides."""
+    return load_design(reading).with_values(overrides or {})
+
+
+def sweep_configurations(configurations) -> tuple[int, ...]:
+    """The configurations of the one-at-a-time study: those of the build plus 1 and 4 (the
+    thesis's Figures 4.1 and 4.2)."""
+    return tuple(sorted(set(check_configurations(configurations)) | {1, 4}))
+
+
+def levels_per_variable(levels: int, yoke_length_levels: int) -> dict[str, int]:
+    """Levels of each study variable: ``levels``, and ``yoke_length_levels`` for L4 (section
+    4.1.1 uses nine for the Yoke length)."""
+    return {**{name: levels for name in sweeps.study_variables().index}, "L4": yoke_length_levels}
+
+
+def design_note(design: Design, configurations=None) -> str:
+    """What this build's design is, and what about it the chapter's questions must meet.
+
+    Names the variables changed from Table 2.2; says where a configuration's lowest mode is
+    overdamped (eq. 1.4.1 and the chapter's first natural frequency then refer to the first
+    underdamped mode, and the slow overdamped motion is not in the settling time), where
+    the static deflection is so large that the small-rotation model is stretched, and where
+    the release response does not settle within the 20 s that S sums over.
+    """
+    initial = load_design(design.reading)
+    changes = design.changes()
+    if changes:
+        listed = words_list(f"{name} = {thesis_style(new)} (Table 2.2: {thesis_style(old)})"
+                            for name, (old, new) in changes.items())
+        sentences = [f"This build studies the design of Table 2.2 ({design.reading} reading) with {listed}."]
+    else:
+        sentences = [f"This build studies the initial design of Table 2.2 ({design.reading} reading)."]
+    overdamped, other_overdamped, large, slow = [], [], [], []
+    for c in check_configurations(configurations):
+        r, r0 = evaluate(design, c), evaluate(initial, c)
+        if r.first_mode > 0:
+            overdamped.append((c, float(np.max(r.damping_ratios[:r.first_mode]))))
+        elif np.any(r.damping_ratios >= 1):
+            other_overdamped.append((c, int(np.sum(r.damping_ratios >= 1))))
+        if abs(r.static_deflection_mm) > 10 * abs(r0.static_deflection_mm):
+            large.append((c, r.static_deflection_mm, r0.static_deflection_mm))
+        if not r.settling_time_s <= 15.0:
+            slow.append((c, r.settling_time_s))
+    if overdamped:
+        cs = words_list(str(c) for c, _ in overdamped)
+        zmax = max(z for _, z in overdamped)
+        sentences.append(
+            f"In configuration{'s' if len(overdamped) > 1 else ''} {cs} the lowest mode is overdamped "
+            f"(damping ratio up to {zmax:.3g}): it creeps back without oscillating. The first natural "
+            "frequency and the settling time of eq. 1.4.1 in this chapter are those of the first "
+            "underdamped mode, as Adams lists the modes; they do not include that creep.")
+    if other_overdamped:
+        cs = words_list(f"{c} ({n} mode{'s' if n > 1 else ''})" for c, n in other_overdamped)
+        sentences.append(
+            f"Some modes are overdamped: they creep back without oscillating, in configuration"
+            f"{'s' if len(other_overdamped) > 1 else ''} {cs}. The Adams listing has them too; the "
+            "first mode, which eq. 1.4.1 and the chapter's first natural frequency use, is underdamped.")
+    if large:
+        c, value, value0 = max(large, key=lambda item: abs(item[1]))
+        sentences.append(
+            f"The static deflection of the microscope is up to {value:.4g} mm (configuration {c}; the "
+            f"initial design: {value0:.3g} mm). The model is linear, for small joint rotations: for "
+            "this design its numbers describe the linear model, not a stand one could build.")
+    if slow:
+        cs = words_list(str(c) for c, _ in slow)
+        sentences.append(
+            f"In configuration{'s' if len(slow) > 1 else ''} {cs} the settling time of eq. 1.4.1 exceeds "
+            "the 15 s after the release that S sums over, so S covers only part of the motion.")
+    if len(sentences) == 1:
+        sentences.append("Every mode is underdamped in every configuration, so every question of the "
+                         "chapter has an answer for it.")
+    return " ".join(sentences)
+
+
+# --------------------------------------------------------------------------------------
+# Figures
+# --------------------------------------------------------------------------------------
+
+def _plt():
+    import matplotlib.pyplot as plt
+
+    plt.rcParams.update({"figure.dpi": 90, "axes.grid": True, "grid.alpha": 0.3})
+    return plt
+
+
+def study_figure(study: pd.DataFrame, panels, configuration: int = 4, x: str = "relative", thesis_s=None):
+    """One column per panel (title, [variables]); rows S, settling time, static deflection,
+    against the variable's value in % of the design's (``x="relative"``) or of the link
+    length (``"absolute"``); a star at the thesis's initial S."""
+    plt = _plt()
+    part = study[study["configuration"] == configuration]
+    fig, axes = plt.subplots(3, len(panels), figsize=(3.1 * len(panels), 6.4), sharex="col", squeeze=False)
+    # fixed spacing (the page's bbox_inches="tight" trims the margins): a layout engine would
+    # draw each 12-axes figure once more
+    for j, (title, names) in enumerate(panels):
+        for k, name in enumerate(names):
+            rows = part[part["variable"] == name].sort_values("level")
+            xs = 100 * rows["relative_value"] if x == "relative" else 100 * rows["value"]
+            for i, measure in enumerate(MEASURE_LABELS):
+                axes[i, j].plot(xs, rows[measure], "o-", ms=3, color=AXIS_COLOURS[k % 4], label=name)
+        if thesis_s is not None and x == "relative":
+            axes[0, j].plot([100], [thesis_s], "k*", ms=9, label="thesis, initial")
+        axes[0, j].set_title(title, fontsize=10)
+        axes[0, j].legend(fontsize=7)
+        axes[2, j].set_xlabel("% of initial value" if x == "relative" else "% of link length")
+    for i, label in enumerate(MEASURE_LABELS.values()):
+        axes[i, 0].set_ylabel(label)
+    fig.subplots_adjust(left=0.08 if len(panels) > 1 else 0.25, right=0.98, bottom=0.08, top=0.95,
+                        wspace=0.34, hspace=0.12)
+    return fig
+
+
+def joint_panels(prefix: str) -> list:
+    """Panels of the stiffness (``"T"``) or damping (``"z"``) study: one per joint O, A, B, C."""
+    names = set(sweeps.study_variables().index)
+    return [(f"joint {j}", [f"{prefix}{j}{a}" for a in "xyz" if f"{prefix}{j}{a}" in names]) for j in "OABC"]
+
+
+def trial_figure(redistribution: pd.DataFrame, kind: str):
+    """The 25 cells of a redistribution against their trial number; stars: the valid cells."""
+    plt = _plt()
+    r = redistribution.sort_values("trial")
+    fig, axes = plt.subplots(1, 3, figsize=(11, 3.0), constrained_layout=True)
+    for ax, measure in zip(axes, MEASURE_LABELS):
+        ax.plot(r["trial"], r[measure], ".", color="0.6", label=f"all {len(r)} cells")
+        valid = r[r["valid"]]
+        ax.plot(valid["trial"], valid[measure], "b*", ms=9, label="valid (kept sum)")
+        ax.set_xlabel(REDISTRIBUTION_AXES[kind][3])
+        ax.set_ylabel(MEASURE_LABELS[measure])
+    axes[0].legend(fontsize=7)
+    return fig
+
+
+def response_figure(cases: dict, component: str = "z", title: str | None = None):
+    """The microscope's displacement in time for a few cases (:func:`sweeps.displacement_responses`)."""
+    plt = _plt()
+    frame = sweeps.displacement_responses(cases, components=(component,))
+    fig, ax = plt.subplots(figsize=(8, 3.0), constrained_layout=True)
+    for (label, part), style in zip(frame.groupby("case", sort=False), ["r-", "b:", "g--"]):
+        ax.plot(part["time_s"], part["displacement_mm"], style, lw=1.2, label=label)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel(f"microscope {component} [mm]")
+    ax.legend(fontsize=8)
+    if title:
+        ax.set_title(title, fontsize=10)
+    return fig
+
+
+def configurations_figure(study: pd.DataFrame, configurations):
+    """The Arm length study in each configuration (thesis Figure 4.14)."""
+    plt = _plt()
+    fig, axes = plt.subplots(1, 3, figsize=(11, 3.2), constrained_layout=True)
+    arm = study[study["variable"] == "L3"]
+    for c in configurations:
+        part = arm[arm["configuration"] == c].sort_values("level")
+        for ax, measure in zip(axes, MEASURE_LABELS):
+            ax.plot(part["value"], part[measure], "o-", ms=3, label=f"configuration {c}")
+    for ax, label in zip(axes, MEASURE_LABELS.values()):
+        ax.set_xlabel("Arm length L3 [m]")
+        ax.set_ylabel(label)
+    axes[0].legend(fontsize=7)
+    return fig
+
+
+def force_direction_figure(frame: pd.DataFrame):
+    """Displacement measured in z (top) and x (bottom) for the force in z and in x."""
+    plt = _plt()
+    fig, axes = plt.subplots(2, 1, figsize=(8, 5.2), sharex=True, constrained_layout=True)
+    for ax, component in zip(axes, ("z", "x")):
+        for (label, part), style in zip(frame[frame["component"] == component].groupby("case", sort=False),
+                                        ["r-", "b:"]):
+            ax.plot(part["time_s"], part["displacement_mm"], style, lw=1.2, label=label)
+        ax.set_ylabel(f"measured in {component} [mm]")
+        ax.legend(fontsize=8)
+    axes[1].set_xlabel("time [s]")
+    return fig
+
+
+def optimisation_figure(optimum_performance: pd.DataFrame, combined: pd.DataFrame, configurations):
+    """Settling time per configuration: initial, combined design of section 4.4, optimum;
+    dashes: eq. 1.4.1 on the thesis's Tables 4.12 and 4.14."""
+    plt = _plt()
+    perf = optimum_performance.set_index("configuration")
+    thesis_412 = thesis_settling_times("table_4_12_initial_performance").reindex(perf.index)
+    thesis_414 = thesis_settling_times("table_4_14_improved_performance").reindex(perf.index)
+    fig, ax = plt.subplots(figsize=(8, 3.2), constrained_layout=True)
+    width = 0.27
+    xs = np.arange(len(perf))
+    ax.bar(xs - width, perf["initial_settling_time_s"], width, label="initial")
+    ax.bar(xs, combined.reindex(perf.index)["settling_time_s"], width, label="combined (section 4.4)")
+    ax.bar(xs + width, perf["settling_time_s"], width, label="optimum")
+    ax.plot(xs, thesis_412["settling_time_s"], "k_", ms=14, mew=2, label="thesis, Table 4.12")
+    ax.plot(xs, thesis_414["settling_time_s"], "r_", ms=14, mew=2, label="thesis, Table 4.14")
+    ax.set_xticks(xs, [f"config. {c}" for c in perf.index])
+    ax.set_ylabel("settling time [s]")
+    ax.legend(fontsize=7, ncol=2)
+    return fig
+
+
+def sobol_figure(ts_table: pd.DataFrame, s_table: pd.DataFrame):
+    """First-order and total indices of the twelve most influential variables."""
+    plt = _plt()
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.6), constrained_layout=True)
+    for ax, (title, frame) in zip(axes, (("mean settling time, six configurations", ts_table),
+                                         ("S, configuration 4", s_table))):
+        top = frame.head(12).iloc[::-1]
+        ys = np.arange(len(top))
+        ax.barh(ys + 0.2, top["ST"], 0.4, xerr=top["ST_conf"], label="$S_T$ (total)", color="tab:blue")
+        ax.barh(ys - 0.2, top["S1"], 0.4, xerr=top["S1_conf"], label="$S_1$ (first order)", color="tab:orange")
+        ax.set_yticks(ys, top.index)
+        ax.set_xlabel("Sobol index")
+        ax.set_title(title, fontsize=10)
+        ax.legend(fontsize=8, loc="lower right")
+    return fig
+
+
+def placeholder_figure(text: str = "not run (parameter)"):
+    """A small figure saying why there is no figure."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(4, 1))
+    ax.text(0.5, 0.5, text, ha="center", va="center")
+    ax.set_axis_off()
+    return fig
+
+
+# --------------------------------------------------------------------------------------
+# 4.1: the one-at-a-time study
+# --------------------------------------------------------------------------------------
+
+def initial_values(performance: pd.DataFrame, study: pd.DataFrame, levels: int) -> dict:
+    """S in configurations 4 and 1 beside the thesis, and the size of the study."""
+    thesis = thesis_ch4.thesis_scalars()
+    return {"s_config4_mm": _number(performance.loc[4, "objective_s_mm"]),
+            "s_config1_mm": _number(performance.loc[1, "objective_s_mm"]),
+            "thesis_s_config4_mm": thesis["objective_s_config4_mm"],
+            "thesis_s_config1_mm": thesis["objective_s_config1_mm"],
+            "oat_designs": int(study[["variable", "level"]].drop_duplicates().shape[0]),
+            "oat_configurations": int(study["configuration"].nunique()),
+            "levels": int(levels)}
+
+
+def trends(study: pd.DataFrame, configuration: int = 4) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """The trend tables of S and of the settling time (:func:`sweeps.trend_table`)."""
+    return (sweeps.trend_table(study, "objective_s_mm", configuration),
+            sweeps.trend_table(study, "settling_time_s", configuration))
+
+
+def length_values(trends_s: pd.DataFrame, trends_t: pd.DataFrame) -> dict:
+    """Section 4.1.1: the largest length effect and the Yoke length."""
+    lengths = trends_s[trends_s["group"] == "length"]
+    l4 = trends_s.loc["L4", "range_pct"]
+    flat = sweeps.FLAT_THRESHOLD_PCT
+    if not _finite(l4):
+        verdict = "not defined for every level"
+    elif l4 < flat:
+        verdict = f"under the {flat:.0f} % we count as flat, as the thesis says"
+    elif l4 < 5 * flat:
+        verdict = f"small but above the {flat:.0f} % we count as flat"
+    else:
+        verdict = f"well above the {flat:.0f} % we count as flat"
+    return {"largest_length_effect": _idxmax(lengths["range"]),
+            "l3_s_range_mm": _number(trends_s.loc["L3", "range"]),
+            "l4_s_range_pct": _number(l4),
+            "l4_s_verdict": verdict,
+            "l4_ts_sign": _integer(trends_t.loc["L4", "sign"]),
+            "l4_ts_trend": sign_word(trends_t.loc["L4", "sign"], "rises", "falls", "does not change"),
+            "flat_threshold_pct": flat}
+
+
+def redistribution_values(studies: dict[str, pd.DataFrame]) -> dict:
+    """Tables 4.4 and 4.5: valid cells, the masks against the thesis's, S and t_s of the valid cells."""
+    matches = {kind: thesis_ch4.masks_match(study) for kind, study in studies.items()}
+    differ = [thesis_ch4.REDISTRIBUTION_TABLES[k]["label"] for k, ok in matches.items() if not ok]
+    values = {"masks_match_all": all(matches.values()),
+              "masks_verdict": ("all three masks of this chapter (with Table 4.7 below) equal the thesis's"
+                                if not differ else f"the masks of {words_list(differ)} differ from the thesis's")}
+    for kind, study in studies.items():
+        values[f"n_valid_{kind}"] = int(study["valid"].sum())
+    hv = studies["horizontal"][studies["horizontal"]["valid"]].sort_values("support_lsx_m")
+    vv = studies["vertical"][studies["vertical"]["valid"]]
+    spread = (vv["objective_s_mm"].max() - vv["objective_s_mm"].min()) / vv["objective_s_mm"].mean() * 100 \
+        if len(vv) else None
+    values.update({
+        "horizontal_s_longest_support_mm": _number(hv["objective_s_mm"].iloc[-1]) if len(hv) else None,
+        "horizontal_s_shortest_support_mm": _number(hv["objective_s_mm"].iloc[0]) if len(hv) else None,
+        "horizontal_ts_min_s": _number(hv["settling_time_s"].min()) if len(hv) else None,
+        "horizontal_ts_max_s": _number(hv["settling_time_s"].max()) if len(hv) else None,
+        "vertical_s_spread_pct": _number(spread)})
+    return values
+
+
+def masks_table(study: pd.DataFrame, kind: str):
+    """A thesis table of a redistribution (Table 4.4, 4.5 or 4.7) beside the model's valid cells."""
+    source = thesis_ch4.REDISTRIBUTION_TABLES[kind]
+    row_axis, column_name, unit, _ = REDISTRIBUTION_AXES[kind]
+    frame = thesis_ch4.redistribution_masks(study, kind)
+    columns = [Column("row", row_axis, lambda v: f"{v:g}")]
+    columns += [Column(c, f"{column_name} = {c} {unit}") for c in frame.columns if c != "row"]
+    label = source["label"].lower().replace(" ", "-").replace(".", "-")
+    return table(frame, f"{source['label']} (thesis) beside this model: the cells that keep the total mass and "
+                 f"the position of point D. Each cell gives the thesis's mark / the model's (x: valid, –: not).",
+                 f"tab-ch4-{label}", columns, align=["left"] + ["center"] * (len(columns) - 1))
+
+
+def mass_values(studies: dict[str, pd.DataFrame], trends_s: pd.DataFrame, design: Design) -> dict:
+    """Section 4.1.2: the mass trends, the best Arm/Yoke split, the microscope mass and f1."""
+    thesis = thesis_ch4.thesis_scalars()
+    valid = studies["mass"][studies["mass"]["valid"]].set_index("trial")
+    best = _idxmin(valid["objective_s_mm"])
+    best_ts = _idxmin(valid["settling_time_s"])
+    flat = [UNCORRELATED_MASSES[n] for n in UNCORRELATED_MASSES
+            if _finite(trends_s.loc[n, "range_pct"]) and trends_s.loc[n, "range_pct"] < sweeps.FLAT_THRESHOLD_PCT]
+    not_flat = [UNCORRELATED_MASSES[n] for n in UNCORRELATED_MASSES if UNCORRELATED_MASSES[n] not in flat]
+    frequencies = thesis_ch4.microscope_mass_frequencies(design)
+    return {"best_mass_split_arm_kg": _number(valid.loc[best, "arm_mass_kg"]) if best is not None else None,
+            "best_mass_split_yoke_kg": _number(valid.loc[best, "yoke_mass_kg"]) if best is not None else None,
+            "best_mass_split_ts_arm_kg": _number(valid.loc[best_ts, "arm_mass_kg"]) if best_ts is not None else None,
+            "thesis_best_arm_kg": thesis["best_mass_redistribution_arm_kg"],
+            "thesis_best_yoke_kg": thesis["best_mass_redistribution_yoke_kg"],
+            "m3_s_range_pct": _number(trends_s.loc["M3", "range_pct"]),
+            "m4_s_range_pct": _number(trends_s.loc["M4", "range_pct"]),
+            "mmic_s_range_pct": _number(trends_s.loc["Mmic", "range_pct"]),
+            "mass_flat_agree": words_list(flat, "none of them"),
+            "mass_flat_differ": words_list(not_flat, "none of them"),
+            "f1_mmic10_hz": _number(frequencies.loc[10.0, "f1_hz"]),
+            "f1_mmic12_hz": _number(frequencies.loc[12.0, "f1_hz"]),
+            "thesis_f1_mmic10_hz": float(frequencies.loc[10.0, "thesis_f1_hz"]),
+            "thesis_f1_mmic12_hz": float(frequencies.loc[12.0, "thesis_f1_hz"])}
+
+
+def stiffness_cases(design: Design) -> tuple[dict, dict]:
+    """The cases of Figures 4.8 and 4.9: TAy at the design's value and doubled, TBx at the
+    design's value and halved (labels with the values as Table 2.2 prints them)."""
+    tay, tbx = design["TAy"], design["TBx"]
+    return ({f"TAy = {thesis_style(tay)} (this design)": {"design": design},
+             f"TAy = {thesis_style(2 * tay)} (doubled)": {"design": design.with_values(TAy=2 * tay)}},
+            {f"TBx = {thesis_style(tbx)} (this design)": {"design": design},
+             f"TBx = {thesis_style(0.5 * tbx)} (halved)": {"design": design.with_values(TBx=0.5 * tbx)}})
+
+
+def stiffness_values(trends_s: pd.DataFrame, design: Design, tay_cases: dict, tbx_cases: dict) -> dict:
+    """Section 4.1.3: the stiffness trends and the two response cases."""
+    stiff = trends_s[trends_s["group"] == "stiffness"]
+    values = {"stiffness_lower_s": comma_list(stiff.index[stiff["sign"] < 0]),
+              "stiffness_higher_s": comma_list(stiff.index[stiff["sign"] > 0]),
+              "stiffness_flat_s": comma_list(stiff.index[stiff["sign"] == 0]),
+              "tay_initial_text": thesis_style(design["TAy"]), "tay_changed_text": thesis_style(2 * design["TAy"]),
+              "tbx_initial_text": thesis_style(design["TBx"]), "tbx_changed_text": thesis_style(0.5 * design["TBx"])}
+    for key, cases in (("tay", tay_cases), ("tbx", tbx_cases)):
+        summary = sweeps.case_summary(cases)
+        for measure, name in (("static_deflection_mm", "static"), ("objective_s_mm", "s"), ("settling_time_s", "ts")):
+            values[f"{key}_{name}_initial_{'mm' if name != 'ts' else 's'}"] = _number(summary[measure].iloc[0])
+            values[f"{key}_{name}_changed_{'mm' if name != 'ts' else 's'}"] = _number(summary[measure].iloc[1])
+    s0, s1 = values["tbx_s_initial_mm"], values["tbx_s_changed_mm"]
+    d0, d1 = values["tbx_static_initial_mm"], values["tbx_static_changed_mm"]
+    if None in (s0, s1, d0, d1):
+        values["tbx_verdict"] = "not defined for this design"
+    else:
+        s_word = "lowers" if s1 < s0 else "raises"
+        d_word = "grows" if abs(d1) > abs(d0) else "shrinks"
+        values["tbx_verdict"] = f"judged by S alone a softer joint B {'looks better' if s1 < s0 else 'looks worse'} " \
+                                f"(it {s_word} S), while the static deflection {d_word}"
+    return values
+
+
+def damping_inertia_com_values(trends_s: pd.DataFrame) -> dict:
+    """Sections 4.1.4-4.1.6: the dampings that lower S, the largest inertia effect, the CoMs."""
+    named = set(thesis_ch4.thesis_trend_statements().index)
+    damp = trends_s[trends_s["group"] == "damping"]
+    lower = list(damp.index[damp["sign"] < 0])
+    inertia = trends_s[trends_s["group"] == "inertia"]
+    com = trends_s[trends_s["group"] == "centre_of_mass"]
+    largest_inertia = _idxmax(inertia["range_pct"])
+    return {"damping_lower_s": comma_list(lower),
+            "damping_unnamed": comma_list([n for n in lower if n not in named]),
+            "inertia_max_range_pct": _number(inertia["range_pct"].max()),
+            "inertia_max_range_name": largest_inertia,
+            "com_largest": _idxmax(com["range"]),
+            "com3_s_low_mm": _number(com.loc["CoM3", "low"]),
+            "com3_s_high_mm": _number(com.loc["CoM3", "high"]),
+            "com4_sign": _integer(com.loc["CoM4", "sign"]),
+            "com1_sign": _integer(com.loc["CoM1", "sign"]),
+            "com4_trend": sign_word(com.loc["CoM4", "sign"], "raises", "lowers", "does not change"),
+            "com1_trend": sign_word(com.loc["CoM1", "sign"], "raises", "lowers", "does not change")}
+
+
+_SIGN_WORDS = {1: "rises", -1: "falls", 0: "flat"}
+
+
+def _sign_cell(value) -> str:
+    return _SIGN_WORDS[int(value)] if _finite(value) else "not defined"
+
+
+def trend_values(comparison: pd.DataFrame) -> dict:
+    """How many of section 4.1's statements the model agrees with (:func:`thesis_ch4.trend_comparison`)."""
+    agrees = comparison["agrees"]
+    return {"trend_agreements": int((agrees == 1).sum()),
+            "trend_statements": int(len(comparison)),
+            "trend_disagreements": comma_list(comparison.index[agrees == 0])}
+
+
+def trend_table(comparison: pd.DataFrame):
+    """Section 4.1's statements on the trends beside the model's (tab-ch4-trends)."""
+    frame = comparison.reset_index()
+    frame["verdict"] = [("agrees" if a == 1 else "differs") if _finite(a) else "not defined"
+                        for a in frame["agrees"]]
+    columns = [Column("variable", "Variable"), Column("section", "Section"),
+               Column("thesis_statement", "The thesis says"),
+               Column("thesis_sign", "S, thesis", _sign_cell), Column("s_sign", "S, model", _sign_cell),
+               Column("s_range_pct", "Range of S (%)", ".2f"), Column("ts_sign", "Settling time, model", _sign_cell),
+               Column("verdict", "Model")]
+    return table(frame, "The statements of section 4.1 on the trends beside the model, configuration 4: the trend "
+                 "of S as the variable rises (thesis and model), the range of S over the levels (of its mean), the "
+                 "trend of the settling time (eq. 1.4.1) and whether the model's S agrees.",
+                 "tab-ch4-trends", columns, wide=True)
+
+
+# --------------------------------------------------------------------------------------
+# 4.2, 4.2.1
+# --------------------------------------------------------------------------------------
+
+def configuration_values(performance: pd.DataFrame, configurations) -> dict:
+    """Section 4.2: the mean settling time over the configurations beside the thesis's."""
+    thesis = thesis_ch4.thesis_scalars()
+    mean = _number(performance["settling_time_s"].mean(skipna=False))
+    chosen = performance.loc[list(check_configurations(configurations))]
+    return {"baseline_mean_settling_time_s": mean,
+            "thesis_baseline_mean_settling_time_s": float(
+                thesis_settling_times("table_4_12_initial_performance")["settling_time_s"].mean()),
+            "thesis_printed_mean_settling_time_s": thesis["model_settling_time_s"],
+            "measured_mean_settling_time_s": thesis["measured_settling_time_s"],
+            "baseline_vs_thesis_pct": (_number(metrics.relative_change_pct(mean, thesis["model_settling_time_s"]))
+                                       if mean is not None else None),
+            "max_f1_diff_pct": _number(chosen["f1_difference_pct"].abs().max(skipna=False))}
+
+
+def force_cases(design: Design) -> dict:
+    """Section 4.2.1: the design's force magnitude in z and in x, configuration 1."""
+    magnitude = float(np.linalg.norm([design["Fx"], design["Fy"], design["Fz"]]))
+    return {"force in z": {"design": design, "configuration": 1, "force_n": (0.0, 0.0, -magnitude)},
+            "force in x": {"design": design, "configuration": 1, "force_n": (-magnitude, 0.0, 0.0)}}
+
+
+def force_direction_values(frame: pd.DataFrame) -> dict:
+    """Largest amplitudes after the release (t > 5.01 s) and the held deflections (4.5-5 s)."""
+    def largest(part):
+        return part.groupby(["case", "component"])["displacement_mm"].apply(lambda u: float(np.abs(u).max()))
+
+    amp = largest(frame[frame["time_s"] > 5.01])
+    held = largest(frame[frame["time_s"].between(4.5, 5.0)])
+    values = {"amp_fz_z_mm": amp[("force in z", "z")], "amp_fx_z_mm": amp[("force in x", "z")],
+              "amp_fz_x_mm": amp[("force in z", "x")], "amp_fx_x_mm": amp[("force in x", "x")],
+              "static_fx_x_mm": held[("force in x", "x")], "static_fz_z_mm": held[("force in z", "z")]}
+    z_wins = values["amp_fz_z_mm"] > values["amp_fx_z_mm"] and values["amp_fz_x_mm"] > values["amp_fx_x_mm"]
+    values["force_direction_verdict"] = ("as the thesis says, the force in z gives the larger vibrations in both "
+                                         "directions" if z_wins else
+                                         "unlike the thesis, the force in z does not give the larger vibrations "
+                                         "in both directions")
+    return values
+
+
+# --------------------------------------------------------------------------------------
+# 4.3
+# --------------------------------------------------------------------------------------
+
+def practical_ranges_table():
+    """Section 4.3's practical ranges (data/design_variables.csv) of the study variables."""
+    variables = sweeps.study_variables()
+    frame = variables[np.isfinite(variables["practical_min"].astype(float))].reset_index()
+    frame["group_words"] = frame["group"].map(GROUP_WORDS)
+    frame["unit_words"] = frame["unit"].replace({"1": "fraction of the length"}).str.replace("*", "·")
+    frame["freedom"] = np.where(frame["practical_max"] > frame["practical_min"], "may change", "kept")
+    columns = [Column("name", "Variable"), Column("group_words", "Group"), Column("unit_words", "Unit"),
+               Column("value", "Table 2.2", _sig), Column("practical_min", "Practical minimum", _sig),
+               Column("practical_max", "Practical maximum", _sig), Column("freedom", "In the optimisation")]
+    return table(frame, "The practical ranges of section 4.3 (data/design_variables.csv) of the study variables "
+                 "that have one; the masses and inertias have none.", "tab-ch4-practical-ranges", columns)
+
+
+# --------------------------------------------------------------------------------------
+# 4.4
+# --------------------------------------------------------------------------------------
+
+def combined_choices_table(choices: pd.DataFrame):
+    """The choices of the reconstructed combined design (tab-ch4-combined-choices)."""
+    frame = choices.reset_index()
+    columns = [Column("variable", "Variable"), Column("initial", "Initial", _sig), Column("new", "New", _sig),
+               Column("rule", "Rule"), Column("source", "Section"), Column("quote", "The thesis's words")]
+    return table(frame, "The combined improvement of section 4.4 reconstructed choice by choice: each change, "
+                 "its rule and the sentence of sections 4.1 and 4.3 it follows; every other variable keeps its "
+                 "value.", "tab-ch4-combined-choices", columns)
+
+
+def combined_values(initial: pd.DataFrame, improved: pd.DataFrame, no_mass: pd.DataFrame, configurations) -> dict:
+    """Section 4.4: the mean settling times before and after, beside eq. 4.4.1."""
+    thesis = thesis_ch4.thesis_scalars()
+    configurations = check_configurations(configurations)
+    mean0 = _number(initial.loc[list(configurations), "settling_time_s"].mean(skipna=False))
+    mean1 = _number(improved["settling_time_s"].mean(skipna=False))
+    mean1b = _number(no_mass["settling_time_s"].mean(skipna=False))
+
+    def change(new, old):
+        return None if new is None or old is None else metrics.relative_change_pct(new, old)
+
+    static = None
+    if 4 in configurations:
+        static = change(_number(improved.loc[4, "static_deflection_mm"]), _number(initial.loc[4, "static_deflection_mm"]))
+    return {"configurations_text": ", ".join(map(str, configurations)),
+            "model_mean_before_s": mean0, "combined_mean_s": mean1,
+            "combined_change_pct": change(mean1, mean0), "combined_no_mass_change_pct": change(mean1b, mean0),
+            "thesis_combined_mean_s": thesis["improved_settling_time_s"],
+            "thesis_combined_change_pct": thesis["improved_settling_time_change_pct"],
+            "thesis_414_mean_s": float(improved["thesis_settling_time_s"].mean()),
+            "combined_static_change_config4_pct": static}
+
+
+def table_4_14_table(improved: pd.DataFrame):
+    """Table 4.14 beside the reconstructed combined design (tab-ch4-table-4-14)."""
+    frame = improved.reset_index()
+    columns = [Column("configuration", "Configuration", _int_cell),
+               Column("thesis_f1_hz", "f₁, thesis (Hz)", ".2f"), Column("f1_hz", "f₁, model (Hz)", ".2f"),
+               Column("thesis_f1_rise_pct", "Rise of f₁, thesis (%)", "+.1f"),
+               Column("f1_rise_pct", "Rise of f₁, model (%)", "+.1f"),
+               Column("thesis_zeta_pct", "ζ₁, thesis (%)", ".1f"), Column("zeta_pct", "ζ₁, model (%)", ".1f"),
+               Column("thesis_settling_time_s", "Settling time, thesis (s)", ".2f"),
+               Column("settling_time_s", "Settling time, model (s)", ".2f"),
+               Column("static_deflection_mm", "Static deflection, model (mm)", ".3f")]
+    return table(frame, "Table 4.14 (thesis) beside the reconstructed combined design: first natural frequency, "
+                 "its rise from Table 4.12 (thesis) and from the design (model), damping ratio, the settling time "
+                 "of eq. 1.4.1 and the model's static deflection.", "tab-ch4-table-4-14", columns, wide=True)
+
+
+def subset_values(subsets: pd.DataFrame) -> dict:
+    """Section 4.4: the subsets of the choices closest to Table 4.14."""
+    full = subsets.loc[subsets["n_choices"] == subsets["n_choices"].max(), "rms_difference"]
+    top = subsets.head(5)["change_pct"]
+    return {"subset_all_rms": _number(full.iloc[0]),
+            "subset_best": subsets["choices"].iloc[0] if _finite(subsets["rms_difference"].iloc[0]) else None,
+            "subset_best_rms": _number(subsets["rms_difference"].iloc[0]),
+            "subset_best_change_pct": _number(subsets["change_pct"].iloc[0]),
+            "subset_top5_min_pct": _number(top.min(skipna=False)),
+            "subset_top5_max_pct": _number(top.max(skipna=False))}
+
+
+def subsets_table(subsets: pd.DataFrame, rows: int = 8):
+    """The subsets of the choices closest to Table 4.14 (tab-ch4-subsets)."""
+    columns = [Column("choices", "Choices made"), Column("n_choices", "Number", _int_cell),
+               Column("mean_settling_time_s", "Mean settling time (s)", ".2f"),
+               Column("change_pct", "Change (%)", "+.1f"),
+               Column("rms_frequency_rise_difference_pct", "RMS difference, rise of f₁ (%)", ".2f"),
+               Column("rms_damping_rise_difference_pp", "RMS difference, rise of ζ₁ (pp)", ".2f"),
+               Column("rms_difference", "RMS of both", ".2f")]
+    return table(subsets.head(rows), f"The {rows} subsets of the choices whose rises of the first frequency and "
+                 "of the damping ratio per configuration come closest to the thesis's rises from Table 4.12 to "
+                 "Table 4.14 (root mean square over the configurations; the Arm/Yoke split is one choice).",
+                 "tab-ch4-subsets", columns)
+
+
+# --------------------------------------------------------------------------------------
+# The optimisation
+# --------------------------------------------------------------------------------------
+
+def optimisation_bounds(design: Design) -> dict[str, dict]:
+    """The bounds of the optimisation variants: B and C stiffnesses free to fall to the
+    chapter 4 range (``"soft"``), and the Arm and Yoke masses over Table 4.7's grid
+    (``"mass"``, the library's default grid of 1 kg steps about the design)."""
+    soft = {n: sweeps.study_range(n, design) for n in ("TBx", "TBy", "TBz", "TCx", "TCy", "TCz")}
+    cells, _ = sweeps.redistribution_table("mass", design)
+    mass = {"M3": (cells["arm_mass_kg"].min(), cells["arm_mass_kg"].max()),
+            "M4": (cells["yoke_mass_kg"].min(), cells["yoke_mass_kg"].max())}
+    return {"soft": soft, "mass": mass}
+
+
+def optimisation_variants(design: Design, configurations, seed: int, opt, run: bool = True) -> dict:
+    """The optimum ``opt`` and its variants: the microscope mass a scenario (9 and 12 kg,
+    ``"robust"``), the B and C stiffnesses free to fall (``"soft"``), the Arm and Yoke masses
+    free (``"mass"``); one SLSQP start each. ``run=False``: the optimum alone."""
+    from microscope_support.studies import optimisation
+
+    if not run:
+        return {"opt": opt}
+    bounds = optimisation_bounds(design)
+
+    def run(**kwargs):
+        return optimisation.minimise_settling_time(design, configurations=configurations, n_starts=1, seed=seed,
+                                                   **kwargs)
+
+    return {"opt": opt, "robust": run(microscope_masses_kg=(9.0, 12.0)), "soft": run(bounds=bounds["soft"]),
+            "mass": run(bounds=bounds["mass"])}
+
+
+def _constraints_text(result) -> str:
+    return comma_list(result.active_constraints())
+
+
+def optimisation_values(variants: dict, design: Design, configurations, combined_no_mass: pd.DataFrame) -> dict:
+    """The optimum and its variants (:func:`optimisation_variants`), the research goal of
+    section 1.4; a variant that was not run reads "not run"."""
+    opt = variants["opt"]
+    goal = thesis_ch4.goal_reached(opt.change_pct)
+    interior = opt.variables.index[opt.variables["active"] == ""]
+    worthwhile = opt.variables.index[opt.variables["revert_change_s"] > 0.01]
+    values = {"opt_mean_s": _number(opt.mean_settling_time_s), "opt_change_pct": _number(opt.change_pct),
+              "opt_goal_reached": {True: "yes", False: "no", None: None}[goal],
+              "opt_goal_verdict": {True: f"reaches the goal of −{thesis_ch4.research_goal_pct():.0f} %",
+                                   False: f"falls short of the goal of −{thesis_ch4.research_goal_pct():.0f} %",
+                                   None: "has no defined change to compare with the goal"}[goal],
+              "opt_active_bounds": comma_list(opt.active_bounds()),
+              "opt_interior": comma_list(interior), "opt_worthwhile": comma_list(worthwhile),
+              "opt_active_constraints": _constraints_text(opt),
+              "opt_start_spread_s": _number(opt.starts["mean_settling_time_s"].max()
+                                            - opt.starts["mean_settling_time_s"].min()),
+              "opt_vs_combined_s": _number(opt.mean_settling_time_s - combined_no_mass["settling_time_s"].mean())}
+    values.update(_variant_values(variants))
+    for m in (9.0, 12.0):
+        before = mean_settling_time_s(design.with_values(Mmic=m), configurations)
+        after = mean_settling_time_s(opt.design.with_values(Mmic=m), configurations)
+        values[f"opt_at_{int(m)}kg_change_pct"] = _number(metrics.relative_change_pct(after, before))
+    return values
+
+
+def _variant_values(variants: dict) -> dict:
+    values = {"robust_change_pct": None, "soft_change_pct": None, "mass_change_pct": None,
+              "mass_opt_total_kg": None, "mass_opt_m3_kg": None, "mass_opt_m4_kg": None,
+              "soft_active_constraints": NOT_RUN,
+              "variants_note": ("" if len(variants) > 1 else
+                                "(The variants were not run in this build: parameter optimisation_variants.)")}
+    if "robust" in variants:
+        values["robust_change_pct"] = _number(variants["robust"].change_pct)
+    if "soft" in variants:
+        soft = variants["soft"]
+        values.update(soft_change_pct=_number(soft.change_pct), soft_active_constraints=_constraints_text(soft))
+    if "mass" in variants:
+        mass = variants["mass"]
+        values.update(mass_change_pct=_number(mass.change_pct), mass_opt_total_kg=sweeps.total_mass_kg(mass.design),
+                      mass_opt_m3_kg=float(mass.design["M3"]), mass_opt_m4_kg=float(mass.design["M4"]))
+    return values
+
+
+def optimisation_not_run() -> dict:
+    """The optimisation's values when ``run_optimisation`` is off."""
+    values = {name: None for name in ("opt_mean_s", "opt_change_pct", "opt_start_spread_s", "opt_vs_combined_s",
+                                      "robust_change_pct", "opt_at_9kg_change_pct", "opt_at_12kg_change_pct",
+                                      "soft_change_pct", "mass_change_pct", "mass_opt_total_kg",
+                                      "mass_opt_m3_kg", "mass_opt_m4_kg")}
+    values.update({name: NOT_RUN for name in ("opt_goal_reached", "opt_active_bounds",
+                                              "opt_interior", "opt_worthwhile", "opt_active_constraints",
+                                              "soft_active_constraints")})
+    values["variants_note"] = "(The optimisation was not run in this build: parameter run_optimisation.)"
+    values["opt_goal_verdict"] = "was not computed in this build (parameter run_optimisation)"
+    return values
+
+
+_AT_BOUND = {"lower": "lower", "upper": "upper", "": "inside"}
+
+
+def optimum_table(opt=None):
+    """The optimum's variables, bounds and worth (tab-ch4-optimum)."""
+    columns = [Column("name", "Variable"), Column("initial", "Initial", _sig), Column("lower", "Lower bound", _sig),
+               Column("upper", "Upper bound", _sig), Column("optimum", "Optimum", _sig),
+               Column("change_pct", "Change (%)", "+.1f"), Column("at_bound", "At bound"),
+               Column("revert_change_s", "Worth (s)", ".3f")]
+    caption = ("The optimum of the mean settling time and its bounds: at bound says whether the variable sits on "
+               "its lower or upper bound; worth is how much the mean settling time rises if that variable alone "
+               "goes back to its initial value.")
+    if opt is None:
+        return _not_run_table(caption, "tab-ch4-optimum", columns)
+    frame = opt.variables.reset_index().rename(columns={"index": "name"})
+    frame["at_bound"] = frame["active"].map(_AT_BOUND)
+    return table(frame, caption, "tab-ch4-optimum", columns)
+
+
+def constraints_table(opt=None):
+    """The optimum's constraints (tab-ch4-optimum-constraints)."""
+    columns = [Column("constraint", "Constraint"), Column("value", "At the optimum", ".4g"),
+               Column("limit", "Limit", ".4g"), Column("kind_words", "Kind"), Column("slack", "Slack", ".3g"),
+               Column("changeable", "Free variables"), Column("state", "State")]
+    caption = ("The constraints at the optimum: total mass (eq. 2.1.3), static deflection per configuration "
+               "(robustness, section 1.4) and the position of point D (eqs. 2.1.4-2.1.5). Free variables says "
+               "whether a free variable can change the constraint at all.")
+    if opt is None:
+        return _not_run_table(caption, "tab-ch4-optimum-constraints", columns)
+    frame = opt.constraints.reset_index()
+    frame["kind_words"] = frame["kind"].map({"<=": "at most", "==": "equal"})
+    frame["changeable"] = np.where(frame["can_change"], "can change it", "cannot change it")
+    frame["state"] = np.where(frame["active"], "active", np.where(frame["can_change"], "inactive", "fixed"))
+    return table(frame, caption, "tab-ch4-optimum-constraints", columns)
+
+
+def variants_table(results: dict | None = None):
+    """The optimisation variants (tab-ch4-optimisation-variants)."""
+    columns = [Column("variant", "Variant"), Column("change_pct", "Change of the mean settling time (%)", "+.1f"),
+               Column("constraints", "Active constraints")]
+    caption = "Which constraint limits what: the optimisation with other ranges and scenarios."
+    if results is None:
+        return _not_run_table(caption, "tab-ch4-optimisation-variants", columns)
+    labels = {"opt": "practical ranges (microscope 10 kg)", "robust": "the same, averaged over 9 and 12 kg",
+              "soft": "B and C stiffnesses may also fall (chapter 4 range)",
+              "mass": "Arm and Yoke masses free on Table 4.7's grid"}
+    frame = pd.DataFrame([{"variant": labels[k], "change_pct": results[k].change_pct,
+                           "constraints": _constraints_text(results[k])} if k in results else
+                          {"variant": labels[k], "change_pct": None, "constraints": NOT_RUN} for k in labels])
+    return table(frame, caption, "tab-ch4-optimisation-variants", columns)
+
+
+def _not_run_table(caption: str, name: str, columns):
+    frame = pd.DataFrame([{c.key: NOT_RUN for c in columns}])
+    return table(frame, caption + " (Not run: switched off by a parameter of this build.)", name,
+                 [Column(c.key, c.header) for c in columns])
+
+
+# --------------------------------------------------------------------------------------
+# The Sobol analysis
+# --------------------------------------------------------------------------------------
+
+def run_sensitivity(n_samples: int, seed: int, design: Design, n_jobs: int = 1):
+    """The Sobol analysis of the chapter (:func:`sensitivity.model_sensitivity`, S in
+    configuration 4) and None; or None and the reason where it is not defined (a sampled
+    design with a measure that is not defined)."""
+    from microscope_support.studies import sensitivity
+
+    try:
+        return sensitivity.model_sensitivity(n_samples, seed=seed, design=design, objective_configuration=4,
+                                             n_jobs=n_jobs), None
+    except ValueError as error:
+        if "not finite" not in str(error):
+            raise
+        return None, (f"not defined for this design: {error} (a sampled design without an underdamped mode "
+                      "has no settling time of eq. 1.4.1)")
+
+
+def sobol_values(ts_table: pd.DataFrame | None, s_table: pd.DataFrame | None, sobol: dict | None,
+                 note: str | None = None, run: bool = True) -> dict:
+    """The Sobol rankings in numbers and words; "not run"/"not defined" where there are none."""
+    if ts_table is None:
+        text = NOT_RUN if not run else "not defined"
+        values = {name: None for name in ("sobol_designs", "sobol_first_ts_st", "sobol_first_s_st", "sobol_resolved_ts",
+                                          "sobol_resolved_s", "sobol_top10_sum_st", "sobol_sum_s1_ts",
+                                          "sobol_interaction_value", "oat_rank_of_sobol_first_ts")}
+        values.update({name: text for name in ("sobol_top_ts", "sobol_top_s", "sobol_first_ts", "sobol_first_s",
+                                               "sobol_interaction_name", "arm_length_first_globally",
+                                               "arm_length_verdict", "oat_first_ts")})
+        values["sobol_note"] = ("The analysis was switched off for this build (parameter run_sensitivity)."
+                                if not run else f"The analysis is {note}.")
+        return values
+    from microscope_support.studies.sensitivity import ranks_resolved
+
+    first_s = s_table.index[0]
+    interaction = _idxmax(ts_table["interaction"])
+    return {"sobol_designs": sobol["n_designs"], "sobol_note": "",
+            "sobol_top_ts": comma_list(ts_table.index[:3]), "sobol_top_s": comma_list(s_table.index[:3]),
+            "sobol_first_ts": ts_table.index[0], "sobol_first_s": first_s,
+            "arm_length_first_globally": "yes" if first_s == "L3" else "no",
+            "arm_length_verdict": ("the Arm length leads here too" if first_s == "L3" else
+                                   f"here the Arm length comes {_ordinal(list(s_table.index).index('L3') + 1)}"),
+            "sobol_first_ts_st": _number(ts_table["ST"].iloc[0]), "sobol_first_s_st": _number(s_table["ST"].iloc[0]),
+            "sobol_resolved_ts": ranks_resolved(sobol["mean_settling_time_s"]),
+            "sobol_resolved_s": ranks_resolved(sobol["objective_s_mm"]),
+            "sobol_top10_sum_st": _number(ts_table.head(10)["ST"].sum()),
+            "sobol_sum_s1_ts": _number(ts_table["S1"].sum()),
+            "sobol_interaction_name": interaction,
+            "sobol_interaction_value": _number(ts_table.loc[interaction, "interaction"]) if interaction else None,
+            "oat_rank_of_sobol_first_ts": _integer(ts_table["oat_rank"].iloc[0]),
+            "oat_first_ts": _idxmin(ts_table["oat_rank"])}
+
+
+def _ordinal(n: int) -> str:
+    if n in (1, 2, 3):
+        return {1: "first", 2: "second", 3: "third"}[n]
+    suffix = "th" if 10 <= n % 100 <= 20 else {1: "st", 2: "nd", 3: "rd"}.get(n % 10, "th")
+    return f"{n}{suffix}"
+
+
+def sobol_table(ranked: pd.DataFrame | None, indices: pd.DataFrame | None, measure_words: str, name: str,
+                oat_measure: str, rows: int = 15, run: bool = True):
+    """The Sobol ranking beside the one-at-a-time ranking (``ranked``: compare_with_one_at_a_time;
+    ``indices``: the ranked indices with ``separated_from_next``)."""
+    oat_unit = "mm" if oat_measure == "objective_s_mm" else "s"
+    columns = [Column("sobol_rank", "Rank", _int_cell), Column("variable", "Variable"), Column("group_words", "Group"),
+               Column("s1_text", "First order S₁"), Column("st_text", "Total S_T"),
+               Column("interaction", "S_T − S₁", ".3f"), Column("separated", "Interval against the next"),
+               Column("oat_rank", "One-at-a-time rank", _int_cell),
+               Column(f"oat_range_{oat_measure}", f"One-at-a-time range ({oat_unit})", ".3g")]
+    caption = (f"{measure_words}: the {rows} largest total Sobol indices (95 % intervals) beside the one-at-a-time "
+               "ranking (the range of the measure over each variable's levels). Interval against the next says "
+               "whether the intervals put this variable and the next in this order.")
+    if ranked is None:
+        frame = pd.DataFrame([{c.key: NOT_RUN if not run else "not defined" for c in columns}])
+        why = " (Not run: switched off by a parameter of this build.)" if not run else " (Not defined for this design.)"
+        return table(frame, caption + why, name, [Column(c.key, c.header) for c in columns])
+    frame = ranked.head(rows).reset_index().rename(columns={"index": "variable"})
+    frame["group_words"] = frame["group"].map(GROUP_WORDS)
+    frame["s1_text"] = [f"{format_value(a, '.2f')} ± {format_value(b, '.2f')}" for a, b in zip(frame["S1"], frame["S1_conf"])]
+    frame["st_text"] = [f"{format_value(a, '.2f')} ± {format_value(b, '.2f')}" for a, b in zip(frame["ST"], frame["ST_conf"])]
+    separated = indices["separated_from_next"].reindex(frame["variable"]).to_numpy()
+    frame["separated"] = np.where(separated, "clear of it", "overlaps")
+    frame["oat_rank"] = frame["oat_rank"].astype(int)
+    return table(frame, caption, name, columns, wide=True)
+
+
+def sobol_tables(ts_table, s_table, sobol: dict | None, run: bool = True) -> tuple:
+    """The two Sobol tables (tab-ch4-sobol-settling, tab-ch4-sobol-s)."""
+    return (sobol_table(ts_table, sobol and sobol["mean_settling_time_s"], "Mean settling time over the "
+                        "configurations", "tab-ch4-sobol-settling", "settling_time_s", run=run),
+            sobol_table(s_table, sobol and sobol["objective_s_mm"], "S in configuration 4", "tab-ch4-sobol-s",
+                        "objective_s_mm", run=run))
+
+
+def errata_values() -> dict:
+    """The recomputations behind the chapter 4 errata (book/errata.md)."""
+    values = thesis_ch4.errata_values()
+    return {"erratum_eq441_printed_times_pct": values["eq441_printed_times_pct"],
+            "erratum_eq441_unrounded_pct": values["eq441_unrounded_pct"]}
