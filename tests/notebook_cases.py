@@ -172,10 +172,9 @@ NOTEBOOK_CASES: dict[str, NotebookCase] = {
         },
     ),
     "ch4_design_studies": NotebookCase(
-        # two levels, a small Sobol sample, one SLSQP start and not its three variants; the
-        # thesis comparisons that do not depend on the sample sizes keep their tolerances
-        smoke_parameters={"levels": 2, "yoke_length_levels": 3, "sobol_samples": 16, "optimisation_starts": 1,
-                          "optimisation_variants": False},
+        # two levels, a small Sobol sample, one SLSQP start; the thesis comparisons that do
+        # not depend on the sample sizes keep their tolerances
+        smoke_parameters={"levels": 2, "yoke_length_levels": 3, "sobol_samples": 16, "optimisation_starts": 1},
         glue={
             # the model's S against sections 4.1 / 2.2 (model acceptance tolerance 8 %)
             "s_config4_mm": close_to(_scalar("objective_s_config4_mm"), rel=0.08),

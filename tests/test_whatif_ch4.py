@@ -3,7 +3,8 @@
 The chapter must complete for every design the inputs allow, say in words what is unusual
 about the design, and glue "not defined" (never NaN) where a question has no answer. Two
 designs of the issue, run through papermill with the smoke parameters of
-tests/notebook_cases.py, both at once (two processes):
+tests/notebook_cases.py without the three variants of the optimisation (their values then
+read "not defined", which the page says in words), both at once (two processes):
 
 - ``TAy = 1e-3 N m/rad`` with a 0.5 kg microscope: joint A is almost free about y; in every
   configuration the lowest mode is overdamped (the first mode of eq. 1.4.1 is then the first
@@ -46,7 +47,8 @@ def executed(tmp_path_factory):
     for name, overrides in DESIGNS.items():
         folder = tmp_path_factory.mktemp(name)
         params = folder / "parameters.yaml"
-        params.write_text(yaml.safe_dump({**NOTEBOOK_CASES[STEM].smoke_parameters, "design_overrides": overrides}))
+        params.write_text(yaml.safe_dump({**NOTEBOOK_CASES[STEM].smoke_parameters, "optimisation_variants": False,
+                                          "design_overrides": overrides}))
         out = folder / f"{STEM}.ipynb"
         command = [sys.executable, "-m", "papermill", str(ROOT / "notebooks" / f"{STEM}.ipynb"), str(out),
                    "-k", "python3", "-f", str(params), "--cwd", str(folder), "--no-progress-bar",
