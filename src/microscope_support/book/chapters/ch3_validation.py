@@ -821,6 +821,9 @@ def spectrum_figure(record, estimates: pd.DataFrame):
             ax.axvline(value, label=label, **style)
     for k, f in enumerate(record.frequencies_hz[:4]):
         ax.axvline(f, color="0.5", lw=0.8, ls=":", label="model natural frequencies" if k == 0 else None)
+    if record.free_decay_clipped_fraction > 0:
+        ax.text(0.5, 0.5, "the record leaves the sensor's range:\nits spectrum is not one of the stand",
+                transform=ax.transAxes, ha="center", va="center", fontsize=9, color="0.3")
     ax.set_xlim(1, top_hz)
     if shown.any():
         ax.set_ylim(amplitude[shown].min() * 1e3, amplitude[shown].max() * 2e3)
@@ -838,14 +841,17 @@ def envelope_figure(record):
     fs = record.sensor.sampling_hz
     decay, time_after = record.free_decay_m, record.free_decay_time_s
     left.plot(time_after, (decay - decay.mean()) * 1e3, lw=0.5, color="0.6", label="synthetic free decay")
-    try:
-        envelope = laser.hertz_envelope_damping(decay, fs)
-    except laser.EstimationError:
-        envelope = None
-    try:
-        decrement = laser.damping_from_log_decrement(decay, fs)
-    except laser.EstimationError:
-        decrement = None
+    clipped = record.free_decay_clipped_fraction > 0
+    envelope = decrement = None
+    if not clipped:                   # a clipped record is not one of the stand
+        try:
+            envelope = laser.hertz_envelope_damping(decay, fs)
+        except laser.EstimationError:
+            pass
+        try:
+            decrement = laser.damping_from_log_decrement(decay, fs)
+        except laser.EstimationError:
+            pass
     if envelope is not None:
         curve = laser.hertz_envelope(time_after, envelope.initial_amplitude_m, envelope.envelope_zeta,
                                      envelope.peak_frequency_hz)
@@ -861,6 +867,12 @@ def envelope_figure(record):
         right.semilogy(time_after, decay_curve * 1e3, "k:", label="model's first mode (truth)")
         top = curve.max() if envelope is not None else decrement.extremum_amplitudes_m.max()
         right.set_ylim(decrement.extremum_amplitudes_m.min() * 5e2, top * 2e3)
+    for ax, result, what in ((left, envelope, "Appendix E's envelope"),
+                             (right, decrement, "the logarithmic decrement")):
+        if result is None or clipped:
+            why = "the record leaves the sensor's range" if clipped else "too few cycles"
+            ax.text(0.5, 0.5, f"{what}: not defined\n({why})", transform=ax.transAxes,
+                    ha="center", va="center", fontsize=9, color="0.3")
     left.set_ylabel("displacement z [mm]")
     right.set_ylabel("amplitude [mm]")
     for ax in (left, right):
