@@ -22,6 +22,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+import pandas as pd
 
 __all__ = ["Column", "table", "table_markdown", "format_value", "MISSING"]
 
@@ -41,25 +42,51 @@ class Column:
 
 
 def format_value(value, spec: str | Callable[[object], str] = "") -> str:
-    """One cell's text: ``spec`` applied to numbers, text as it is, booleans refused."""
+    """One cell's text: ``spec`` applied to numbers, text as it is, booleans refused.
+
+    - a missing value (None, NaN, pandas' NA) and an infinite number show as :data:`MISSING`
+      (an en dash); the text :data:`~microscope_support.book.glue.NOT_DEFINED` shows as it is;
+    - negative numbers carry a minus sign (U+2212), and a number that rounds to zero never
+      shows a sign ("0.00", not "−0.00" or "+0.0");
+    - an integer format (``"d"``, ``"+d"``, ``",d"``) takes an integer, or a float that holds
+      a whole number (an integer column with a missing value is a float column in pandas);
+      any other float raises ValueError, naming the value and the format;
+    - booleans raise TypeError: a book table shows words, not True/False.
+    """
     if callable(spec):
         return spec(value)
-    if value is None:
+    if value is None or value is pd.NA or value is pd.NaT:
         return MISSING
     if isinstance(value, (bool, np.bool_)):
-        raise TypeError("a book table shows no booleans: map them to words first")
+        raise TypeError(f"a book table shows no booleans (got {value!r}): map them to words first")
     if isinstance(value, str):
         return value.replace("|", "\\|")
     if isinstance(value, (float, np.floating)):
+        value = float(value)
         if not math.isfinite(value):
             return MISSING
-        text = format(float(value), spec) if spec else f"{float(value):g}"
-        if _reads_as_zero(text):  # "-0.0" reads as a sign error
-            text = text.lstrip("+-")
-        return "−" + text[1:] if text.startswith("-") else text
+        if spec and spec[-1] == "d":
+            if not value.is_integer():
+                raise ValueError(f"the integer format {spec!r} cannot show the number {value!r}")
+            return _signed(format(int(value), spec))
+        return _signed(format(value, spec) if spec else f"{value:g}")
     if isinstance(value, (int, np.integer)):
-        return format(int(value), spec if spec else "d")
+        return _signed(format(int(value), spec if spec else "d"))
     return str(value)
+
+
+def _signed(text: str) -> str:
+    """The sign of a formatted number as the book shows it: no sign on a zero ("-0.0" reads
+    as a sign error), U+2212 for a minus."""
+    if _reads_as_zero(text):
+        text = text.lstrip("+-")
+    return "−" + text[1:] if text.startswith("-") else text
+
+
+def _column_values(frame, key: str) -> list:
+    """The values of one column as Python objects of the column's own type (iterating by
+    row would turn the integers of a frame that mixes integers and floats into floats)."""
+    return frame[key].tolist()
 
 
 def table_markdown(frame, caption: str, name: str, columns: Sequence[Column],
@@ -70,8 +97,8 @@ def table_markdown(frame, caption: str, name: str, columns: Sequence[Column],
         raise KeyError(f"table {name!r}: columns {missing} are not in the frame "
                        f"(it has {list(frame.columns)})")
     headers = [c.header for c in columns]
-    rows = [[format_value(row[c.key], c.format) for c in columns]
-            for _, row in frame.iterrows()]
+    cells = [[format_value(value, c.format) for value in _column_values(frame, c.key)] for c in columns]
+    rows = [list(row) for row in zip(*cells)] if cells else []
     if align is None:
         align = ["left" if all(_is_text(r[i]) for r in rows) else "right" for i in range(len(columns))]
     rule = {"left": ":---", "right": "---:", "center": ":---:"}
