@@ -17,17 +17,27 @@ reference in the notebooks' markdown and in ``book/*.md`` is declared with the s
 A value that the chapter's question does not define for a design (a settling time beyond
 the simulated window, a mode that does not exist) is glued as :data:`NOT_DEFINED`, the text
 "not defined", never as NaN.
+
+A page shows such a value in words even where it formats the name as a number
+(``{glue:text}`name:.2f` ``): myst-nb's ``{glue:text}`` would try ``float("not defined")``,
+show nothing and warn. This module is also a Sphinx extension (:func:`setup`; listed in
+``_config.yml`` as ``microscope_support.book.glue``) that shows :data:`NOT_DEFINED` as it is
+under any format, on the chapter's own page and in references from other pages
+(``path::name:.2f``); every other value is formatted by myst-nb as before
+(:func:`glued_text`).
 """
 from __future__ import annotations
 
 import importlib
 import math
+from ast import literal_eval
 from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
 
-__all__ = ["Declared", "Chapter", "NOT_DEFINED", "declarations", "glue_value"]
+__all__ = ["Declared", "Chapter", "NOT_DEFINED", "declarations", "glue_value", "is_not_defined",
+           "glued_text", "setup"]
 
 #: What a glued number shows where the chapter's question has no answer for the design.
 NOT_DEFINED = "not defined"
@@ -126,3 +136,91 @@ class Chapter:
             plt.close(figure)
         except (ImportError, TypeError):
             pass
+
+
+# ------------------------------------------------------------------ the book's rendering
+def is_not_defined(text_plain) -> bool:
+    """Whether a glued value's ``text/plain`` representation is :data:`NOT_DEFINED`
+    (``"'not defined'"``, as IPython shows the string)."""
+    if not isinstance(text_plain, str):
+        return False
+    try:
+        value = literal_eval(text_plain)
+    except (SyntaxError, ValueError):
+        value = text_plain
+    return value == NOT_DEFINED
+
+
+def glued_text(text_plain: str, fmt_spec: str) -> str:
+    """What ``{glue:text}`name:fmt_spec` `` shows for a value glued with ``text_plain``:
+    :data:`NOT_DEFINED` in words under any format, anything else formatted by myst-nb
+    (``myst_nb.core.variables.format_plain_text``, which raises for a text under a number
+    format)."""
+    if is_not_defined(text_plain):
+        return NOT_DEFINED
+    from myst_nb.core.variables import format_plain_text
+
+    return format_plain_text(text_plain, fmt_spec)
+
+
+def _not_defined_node(text: str = NOT_DEFINED):
+    from docutils import nodes
+
+    # The class myst-nb gives pasted text (the book's CSS styles computed values by it).
+    return nodes.inline(text, text, classes=["pasted-text"])
+
+
+def _text_role():
+    """``{glue:text}`` of myst-nb, showing :data:`NOT_DEFINED` under any format."""
+    from myst_nb.core.variables import RetrievalError
+    from myst_nb.ext.glue.roles import PasteTextRole
+    from myst_nb.ext.glue.utils import retrieve_glue_data
+
+    class NotDefinedAwareTextRole(PasteTextRole):
+        def run(self):
+            key = self.text.rsplit(":", 1)[0] if ":" in self.text else self.text
+            if "::" not in key:          # a value of this page (references to another page: below)
+                try:
+                    result = retrieve_glue_data(self.document, key)
+                except RetrievalError:
+                    result = None        # myst-nb reports the missing name
+                if result is not None and is_not_defined(result.data.get("text/plain")):
+                    node = _not_defined_node()
+                    self.set_source_info(node)
+                    return [node], []
+            return super().run()
+
+    return NotDefinedAwareTextRole()
+
+
+def _pending_references_transform():
+    """A post-transform that fills the ``{glue:text}`` references to another page's
+    :data:`NOT_DEFINED` values before myst-nb's (priority 5) formats the others."""
+    from sphinx.transforms.post_transforms import SphinxPostTransform
+    from myst_nb.ext.glue.crossref import read_glue_cache
+    from myst_nb.ext.glue.utils import PendingGlueReference
+
+    class NotDefinedGlueReferences(SphinxPostTransform):
+        default_priority = 4
+
+        def run(self, **kwargs):
+            folder = self.env.mystnb_config.output_folder
+            for node in list(self.document.findall(PendingGlueReference)):
+                if node.gtype != "text":
+                    continue
+                output = read_glue_cache(folder, node.refdoc).get(node.key)
+                if output is not None and is_not_defined(output.get("data", {}).get("text/plain")):
+                    replacement = _not_defined_node()
+                    replacement.source, replacement.line = node.source, node.line
+                    node.replace_self(replacement)
+
+    return NotDefinedGlueReferences
+
+
+def setup(app):
+    """Sphinx extension: ``{glue:text}`` shows :data:`NOT_DEFINED` in words under any format
+    (see the module docstring). Loads myst-nb first."""
+    app.setup_extension("myst_nb")
+    app.add_role_to_domain("glue", "text", _text_role(), override=True)
+    app.add_post_transform(_pending_references_transform())
+    return {"parallel_read_safe": True, "parallel_write_safe": True}
