@@ -1,89 +1,303 @@
-"""Figures of the book (matplotlib). The notebooks call these; they hold no model logic."""
+"""Figures of the stand (matplotlib): the stand drawn from the model's own kinematics, its mode
+shapes, an animation of its modes and the release response.
+
+Library code: it draws any :class:`~microscope_support.dynamics.evaluation.Result` and knows
+nothing of the thesis. Sizes are chosen for the book's text column (about 7.7 in at 100 dpi,
+so the figures are shown at their own size and a 9 pt label stays 9 pt).
+
+Axes are the model's (Adams's): x and z horizontal, y vertical (up). The drawings put y up.
+"""
 from __future__ import annotations
+
+import base64
+import io
+import re
 
 import numpy as np
 
+from microscope_support.design import DesignError
 from microscope_support.model.matrices import POINTS
+from microscope_support.model.naming import BODIES
 
-#: The chain drawn as the stand: O - A - B - C - D - microscope.
+__all__ = ["CHAIN", "LINKS", "mode_number_text", "draw_stand", "plot_stand", "plot_mode_shape",
+           "mode_shape_grid", "animate_modes", "AnimationOutput", "plot_release_response"]
+
+#: The chain drawn as the stand: O - A - B - C - D, the microscope's centre of mass last.
 CHAIN = ("O", "A", "B", "C", "D", "Microscope")
 _CHAIN_INDEX = [POINTS.index(p) for p in CHAIN]
+#: The links between the joints (thesis section 2.1.1, Figure 2.1): name, from, to.
+LINKS = tuple((BODIES[i], CHAIN[i], CHAIN[i + 1]) for i in range(4))
+#: The joints labelled in the drawings.
+JOINT_LABELS = ("O", "A", "B", "C", "D")
+
+#: Font sizes [pt] at the figure's own size (the book shows the figures unscaled).
+TICK_PT, LABEL_PT, TITLE_PT = 9, 9, 10
+_UNDEFORMED, _DEFORMED, _MICROSCOPE = "0.65", "C0", "gold"
 
 
 def _to_plot(xyz):
-    """Adams axes (y up) to matplotlib 3-D axes (z up): (x, y, z) -> (x, z, y)."""
+    """Model axes (y up) to matplotlib 3-D axes (z up): (x, y, z) -> (x, z, y)."""
     xyz = np.asarray(xyz)
     return xyz[..., 0], xyz[..., 2], xyz[..., 1]
 
 
-def mode_point_displacements(result, mode: int) -> np.ndarray:
-    """(len(POINTS), 3) real displacement pattern [m per unit rotation] of a mode
-    (index in ascending frequency), at the phase of its largest entry."""
-    _, _, shapes = result.mode_shapes
-    u = np.einsum("pij,j->pi", result.matrices.point_jacobians, shapes[:, mode])
-    return u.real
+def _style_3d(ax, positions, margin_m: float = 0.3, ticks: int = 3, labels: bool = True, zoom: float = 1.15):
+    """Equal-aspect limits around ``positions``, few ticks, readable tick labels."""
+    from matplotlib.ticker import MaxNLocator
 
-
-def plot_mode_shape(ax, result, mode: int, scale_m: float = 0.25, title: str | None = None):
-    """Undeformed (grey) and deformed (blue) stand of one mode on a 3-D axes.
-
-    The deformation is scaled so that the largest point displacement is ``scale_m``.
-    """
-    positions = result.matrices.point_positions()
-    u = mode_point_displacements(result, mode)
-    u = u / np.max(np.abs(u)) * scale_m
-    chain = positions[_CHAIN_INDEX]
-    ax.plot(*_to_plot(chain), color="0.6", lw=3, marker="o", ms=4, label="undeformed")
-    ax.plot(*_to_plot(chain + u[_CHAIN_INDEX]), color="C0", lw=3, marker="o", ms=4, label="mode")
-    ax.scatter(*_to_plot(chain[-1:] + u[_CHAIN_INDEX][-1:]), color="gold", s=60, zorder=5)
-    freq, zeta, _ = result.mode_shapes
-    ax.set_title(title or f"mode {mode + 1}: {freq[mode]:.2f} Hz, {zeta[mode] * 100:.1f} %")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("z [m]")
-    ax.set_zlabel("y [m]")
-    ax.set_box_aspect((1, 1, 1))
-    lim = np.array([positions.min(axis=0) - 0.35, positions.max(axis=0) + 0.35])
-    span = (lim[1] - lim[0]).max() / 2
-    centre = lim.mean(axis=0)
+    low, high = positions.min(axis=0) - margin_m, positions.max(axis=0) + margin_m
+    span = (high - low).max() / 2
+    centre = (low + high) / 2
     ax.set_xlim(centre[0] - span, centre[0] + span)
     ax.set_ylim(centre[2] - span, centre[2] + span)
     ax.set_zlim(0, 2 * span)
+    ax.set_box_aspect((1, 1, 1), zoom=zoom)
+    for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+        axis.set_major_locator(MaxNLocator(ticks))
+    ax.tick_params(labelsize=TICK_PT, pad=-1)
+    if labels:
+        ax.set_xlabel("x (m)", fontsize=LABEL_PT, labelpad=-4)
+        ax.set_ylabel("z (m)", fontsize=LABEL_PT, labelpad=-4)
+        ax.set_zlabel("y (m)", fontsize=LABEL_PT, labelpad=-4)
     ax.view_init(elev=20, azim=-60)
+    ax.set_facecolor((1, 1, 1, 0))  # do not hide the neighbouring panel's axis labels
+
+
+def _screen(ax, xyz):
+    """Display coordinates (points of the figure) of model-axes positions on a 3-D axes."""
+    from mpl_toolkits.mplot3d import proj3d
+
+    x, y, z = _to_plot(np.atleast_2d(xyz))
+    px, py, _ = proj3d.proj_transform(x, y, z, ax.get_proj())
+    return np.column_stack([px, py])
+
+
+def _label(ax, xyz, text, offset_pts, **style):
+    """Text at a model-axes position, shifted by ``offset_pts`` (points) on the page."""
+    from mpl_toolkits.mplot3d import proj3d
+
+    x, y, z = _to_plot(np.asarray(xyz, dtype=float))
+    px, py, _ = proj3d.proj_transform(x, y, z, ax.get_proj())
+    return ax.annotate(text, (px, py), xycoords="data", xytext=offset_pts, textcoords="offset points",
+                       ha="center", va="center", **style)
+
+
+def draw_stand(ax, positions, *, color=_UNDEFORMED, lw: float = 3.0, joints: bool = True,
+               links: bool = False, microscope: bool = True, fontsize: float = LABEL_PT):
+    """Draw the chain O-A-B-C-D (and the microscope's centre of mass) on a 3-D axes.
+
+    Call after the axes' limits and view are set (:func:`_style_3d`): the labels are placed
+    on the page, beside the projected joints and links, so that they do not cover the chain.
+
+    Parameters
+    ----------
+    positions : (len(POINTS), 3) array
+        Point positions [m] in model axes (rows ``POINTS``).
+    joints, links : bool
+        Label the joints O, A, B, C, D / name the links Base, Support, Arm, Yoke.
+    microscope : bool
+        Mark the microscope's centre of mass (yellow).
+    """
+    positions = np.asarray(positions, dtype=float)
+    chain = positions[_CHAIN_INDEX]
+    (line,) = ax.plot(*_to_plot(chain), color=color, lw=lw, marker="o", ms=4, solid_capstyle="round")
+    dot = ax.scatter(*_to_plot(chain[-1:]), color=_MICROSCOPE, edgecolor="0.3", s=70, zorder=5,
+                     depthshade=False) if microscope else None
+    if not (joints or links):
+        return line, dot
+    screen = _screen(ax, chain[:5])
+    centre = screen.mean(axis=0)
+    if joints:
+        for k, name in enumerate(JOINT_LABELS):
+            # Away from the neighbouring links: opposite to the mean direction to them.
+            near = [screen[j] - screen[k] for j in (k - 1, k + 1) if 0 <= j < 5]
+            away = -np.mean([v / (np.linalg.norm(v) + 1e-12) for v in near], axis=0)
+            if np.linalg.norm(away) < 0.3:
+                away = np.array([-(near[0][1]), near[0][0]])
+            away = away / (np.linalg.norm(away) + 1e-12)
+            _label(ax, chain[k], name, tuple(away * 9), fontsize=fontsize, fontweight="bold")
+    if links:
+        for k, (name, _, _) in enumerate(LINKS):
+            along = screen[k + 1] - screen[k]
+            normal = np.array([-along[1], along[0]]) / (np.linalg.norm(along) + 1e-12)
+            middle = (screen[k] + screen[k + 1]) / 2
+            if normal @ (middle - centre) < 0:  # outwards, away from the stand's middle
+                normal = -normal
+            _label(ax, (chain[k] + chain[k + 1]) / 2, name, tuple(normal * 14), fontsize=fontsize,
+                   color="0.3", style="italic")
+    return line, dot
+
+
+def plot_stand(ax, result, title: str | None = None, links: bool = True):
+    """The undeformed stand of a result (its configuration) on a 3-D axes, joints labelled
+    and links named; positions from the model's own kinematics
+    (:meth:`StandMatrices.point_positions`)."""
+    positions = result.matrices.point_positions()
+    _style_3d(ax, positions)
+    draw_stand(ax, positions, color="C0", joints=True, links=links)
+    gx, gy, gz = _to_plot(positions[POINTS.index("O")])
+    ax.plot([gx - 0.3, gx + 0.3], [gy, gy], [gz, gz], color="0.3", lw=2)
+    if title:
+        ax.set_title(title, fontsize=TITLE_PT)
     return ax
 
 
-def animate_mode(result, mode: int = 0, frames: int = 16, scale_m: float = 0.25):
-    """A matplotlib animation of one mode (one period, undamped), for ``to_jshtml``."""
+def _underdamped_number(result, mode: int) -> int | None:
+    """The number in :meth:`Result.mode_displacements` (underdamped modes only) of mode
+    ``mode`` of ``result.frequencies_hz`` (1-based), or None if that mode is overdamped."""
+    count = len(result.frequencies_hz)
+    if isinstance(mode, bool) or not isinstance(mode, (int, np.integer)) or not 1 <= mode <= count:
+        raise DesignError(f"mode = {mode!r} is not a mode number; allowed: an integer 1..{count}")
+    underdamped = np.flatnonzero(np.asarray(result.damping_ratios) < 1)
+    if mode - 1 not in underdamped:
+        return None
+    return int(np.searchsorted(underdamped, mode - 1)) + 1
+
+
+def mode_number_text(result, mode: int) -> str:
+    """"Mode k: f Hz, damping ratio z %" (or "overdamped") of mode ``mode`` (1-based, ascending
+    undamped frequency, overdamped modes included as in ``result.frequencies_hz``)."""
+    f = f"{result.frequencies_hz[mode - 1]:#.3g}".rstrip(".")
+    z = result.damping_ratios[mode - 1]
+    if z >= 1:
+        return f"Mode {mode}: {f} Hz, overdamped (ζ = {z:.2f})"
+    return f"Mode {mode}: {f} Hz, ζ = {100 * z:.1f} %"
+
+
+def _complex_pattern(result, number: int) -> np.ndarray:
+    """(len(POINTS), 3) complex displacement pattern of underdamped mode ``number`` (the
+    numbering of :meth:`Result.mode_displacements`), largest point displacement 1."""
+    _, _, shapes = result.mode_shapes
+    u = np.einsum("pij,j->pi", result.matrices.point_jacobians, shapes[:, number - 1])
+    return u / np.max(np.abs(u))
+
+
+def plot_mode_shape(ax, result, mode: int, scale_m: float = 0.25, title: str | None = None,
+                    joints: bool = True, labels: bool = True):
+    """Undeformed (grey) and deformed (blue) stand of one mode on a 3-D axes.
+
+    ``mode`` is 1-based in ascending undamped frequency, as ``result.frequencies_hz``
+    (overdamped modes included). The deformation is scaled so that the largest point
+    displacement is ``scale_m``. An overdamped mode does not oscillate: the panel draws the
+    stand and says so.
+    """
+    positions = result.matrices.point_positions()
+    _style_3d(ax, positions, labels=labels)
+    draw_stand(ax, positions, color=_UNDEFORMED, joints=joints, microscope=False)
+    number = _underdamped_number(result, mode)
+    if number is None:
+        x, y, z = _to_plot(positions[POINTS.index("C")])
+        ax.text(x, y, z + 0.35, "overdamped:\nno oscillation", fontsize=LABEL_PT, ha="center", color="C3")
+    else:
+        u = _complex_pattern(result, number).real
+        draw_stand(ax, positions + u / np.max(np.abs(u)) * scale_m, color=_DEFORMED, joints=False)
+    ax.set_title(title or mode_number_text(result, mode), fontsize=TITLE_PT)
+    return ax
+
+
+def mode_shape_grid(result, modes, columns: int = 3, width_in: float = 7.6, scale_m: float = 0.25):
+    """A figure of several modes of one result, ``columns`` panels a row (joints labelled on
+    each). ``modes``: 1-based mode numbers (see :func:`plot_mode_shape`)."""
+    import matplotlib.pyplot as plt
+
+    modes = list(modes)
+    columns = max(1, min(columns, len(modes)))
+    rows = -(-len(modes) // columns)
+    panel = width_in / columns
+    fig = plt.figure(figsize=(width_in, panel * rows * 1.12))
+    fig.subplots_adjust(left=0.0, right=0.96, bottom=0.01, top=1 - 0.3 / (panel * rows), wspace=0.08,
+                        hspace=0.22)
+    for k, mode in enumerate(modes):
+        ax = fig.add_subplot(rows, columns, k + 1, projection="3d")
+        plot_mode_shape(ax, result, mode, scale_m=scale_m, labels=False)
+    return fig
+
+
+#: The player's button icons as plain characters: matplotlib's ``to_jshtml`` links Font
+#: Awesome from a CDN, which an offline book cannot load.
+_PLAYER_ICONS = """<style>
+.animation .fa {font-style: normal; font-family: inherit; display: inline-block; min-width: 1em;}
+.animation .fa-flip-horizontal {transform: scaleX(-1);}
+.animation .fa-play::before {content: "\\25B6";}
+.animation .fa-pause::before {content: "\\275A\\275A";}
+.animation .fa-step-forward::before {content: "\\203A";}
+.animation .fa-step-backward::before {content: "\\2039";}
+.animation .fa-fast-forward::before {content: "\\21E5";}
+.animation .fa-fast-backward::before {content: "\\21E4";}
+.animation .fa-plus::before {content: "+";}
+.animation .fa-minus::before {content: "\\2212";}
+</style>"""
+_CDN_LINK = re.compile(r"<link[^>]*href=\"https?://[^\"]*\"[^>]*>", re.S)
+
+
+class AnimationOutput:
+    """An animation for the book: plays in the HTML (matplotlib's ``to_jshtml``, self-contained:
+    no internet needed, the player's icons are plain characters) and shows its first frame as
+    a still in formats that cannot play it (PDF)."""
+
+    def __init__(self, animation, still_png: bytes, description: str):
+        self.html = _CDN_LINK.sub(lambda _: _PLAYER_ICONS, animation.to_jshtml(default_mode="loop"))
+        self.png = still_png
+        self.description = description
+
+    def _repr_mimebundle_(self, include=None, exclude=None):
+        return {"text/html": self.html, "image/png": base64.b64encode(self.png).decode("ascii"),
+                "text/plain": self.description}
+
+
+def animate_modes(result, modes=(1, 2, 3, 4), frames: int = 12, columns: int = 2,
+                  width_in: float = 6.4, scale_m: float = 0.25, dpi: int = 96) -> AnimationOutput:
+    """An animation of several modes of one result, one panel each, each mode through one
+    period in ``frames`` frames (so the modes' periods are not to scale); overdamped modes
+    stand still. Returns an :class:`AnimationOutput` (HTML player and a still)."""
     import matplotlib.pyplot as plt
     from matplotlib.animation import FuncAnimation
 
-    fig = plt.figure(figsize=(4, 4), dpi=72)
-    ax = fig.add_subplot(projection="3d")
-    positions = result.matrices.point_positions()[_CHAIN_INDEX]
-    _, _, shapes = result.mode_shapes
-    u_complex = np.einsum("pij,j->pi", result.matrices.point_jacobians, shapes[:, mode])[_CHAIN_INDEX]
-    u_complex = u_complex / np.max(np.abs(u_complex)) * scale_m
-    plot_mode_shape(ax, result, mode, scale_m)
-    line = ax.lines[1]
-    dot = ax.collections[0]
+    modes = list(modes)
+    columns = max(1, min(columns, len(modes)))
+    rows = -(-len(modes) // columns)
+    panel = width_in / columns
+    fig = plt.figure(figsize=(width_in, panel * rows * 1.15), dpi=dpi)
+    fig.subplots_adjust(left=0.0, right=0.96, bottom=0.04, top=1 - 0.3 / (panel * rows), wspace=0.08,
+                        hspace=0.22)
+    positions = result.matrices.point_positions()
+    moving = []
+    for k, mode in enumerate(modes):
+        ax = fig.add_subplot(rows, columns, k + 1, projection="3d")
+        plot_mode_shape(ax, result, mode, scale_m=scale_m, labels=False)
+        number = _underdamped_number(result, mode)
+        if number is not None:
+            line, dot = ax.lines[1], ax.collections[-1]
+            moving.append((line, dot, _complex_pattern(result, number)[_CHAIN_INDEX] * scale_m))
+    chain = positions[_CHAIN_INDEX]
 
-    def update(k):
-        deformed = positions + (u_complex * np.exp(2j * np.pi * k / frames)).real
-        x, y, z = _to_plot(deformed)
-        line.set_data_3d(x, y, z)
-        dot._offsets3d = (x[-1:], y[-1:], z[-1:])
-        return line, dot
+    def update(frame):
+        phase = np.exp(2j * np.pi * frame / frames)
+        artists = []
+        for line, dot, pattern in moving:
+            x, y, z = _to_plot(chain + (pattern * phase).real)
+            line.set_data_3d(x, y, z)
+            dot._offsets3d = (x[-1:], y[-1:], z[-1:])
+            artists += [line, dot]
+        return artists
 
-    anim = FuncAnimation(fig, update, frames=frames, interval=80, blit=False)
+    animation = FuncAnimation(fig, update, frames=frames, interval=100, blit=False)
+    update(0)
+    still = io.BytesIO()
+    fig.savefig(still, format="png", dpi=dpi)
+    output = AnimationOutput(animation, still.getvalue(),
+                             f"Animation of modes {', '.join(map(str, modes))} ({frames} frames a period)")
     plt.close(fig)
-    return anim
+    return output
 
 
 def plot_release_response(ax, result, component: str = "z", label: str | None = None, **style):
-    """Displacement of the microscope [mm] in one direction over time (Figures 2.4, 2.5)."""
+    """Displacement of the microscope [mm] in one direction over time (thesis Figures 2.4, 2.5)."""
+    if component not in ("x", "y", "z"):
+        raise ValueError(f"component {component!r} is not one of 'x', 'y', 'z'")
     response = result.response()
     k = "xyz".index(component)
     ax.plot(response.time_s, response.displacement[k] * 1e3, label=label, **style)
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel(f"microscope displacement {component} [mm]")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel(f"{component} (mm)")
     return ax

@@ -39,14 +39,14 @@ def headline_table(design: Design, configurations=(1, 4)) -> pd.DataFrame:
         add("f1", "first natural frequency", "Hz", f_t, r.first_frequency_hz)
         add("zeta1", "damping ratio of the first mode", "%", z_t, r.first_damping_ratio * 100,
             relative=False)
-        add("ts", "2 % settling time (eq. 1.4.1)", "s", ts_t, r.settling_time_s,
+        add("ts", "2 % settling time of eq. 1.4.1", "s", ts_t, r.settling_time_s,
             source="eq. 1.4.1 on Table 4.12")
         if c in _STATIC_KEYS:
             # At D, where the microscope is mounted (its centre of mass in the literal reading).
             add("static", "static deflection of the microscope at D", "mm",
                 data_files.scalar(_STATIC_KEYS[c]),
                 float(r.static_deflections_mm.loc["D", "along_force"]), source="section 2.2")
-            add("s", "objective S (eq. 2.1.2)", "mm", data_files.scalar(_S_KEYS[c]), r.objective_s_mm,
+            add("s", "objective S of eq. 2.1.2", "mm", data_files.scalar(_S_KEYS[c]), r.objective_s_mm,
                 source="section 2.2" if c == 1 else "section 4.1")
     return pd.DataFrame(rows)
 

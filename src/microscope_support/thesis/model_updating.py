@@ -30,6 +30,7 @@ from scipy.optimize import least_squares, linear_sum_assignment
 
 from microscope_support import data_files
 from microscope_support.design import Design, load_design
+from microscope_support.dynamics import analysis
 from microscope_support.dynamics.evaluation import evaluate
 
 FITTED_NAMES = ("mic_offset", "Imic", "mic_inertia_ratio_x", "mic_inertia_ratio_z")
@@ -46,32 +47,57 @@ def _fitted_values(p) -> dict:
 
 
 def pair_modes(model_eigenvalues_hz: np.ndarray, reference_eigenvalues_hz: np.ndarray) -> np.ndarray:
-    """Index of the model mode paired with each reference mode.
+    """Index of the model mode paired with each reference mode, -1 where none is left.
 
     Pairs minimise the total distance |log(lambda_model / lambda_ref)| between the
     eigenvalues (upper half-plane, in Hz), so that a mode is compared with its own
-    counterpart even when the listing order (by damped frequency) differs.
+    counterpart even when the listing order (by damped frequency) differs. With fewer
+    model modes than reference modes (a design with overdamped modes) the reference modes
+    farthest from every model mode stay unpaired (-1).
     """
     model = np.asarray(model_eigenvalues_hz)
     ref = np.asarray(reference_eigenvalues_hz)
+    paired = np.full(ref.shape[0], -1, dtype=int)
+    if model.size == 0 or ref.size == 0:
+        return paired
     cost = np.abs(np.log(model[None, :] / ref[:, None]))
     rows, cols = linear_sum_assignment(cost)
-    return cols[np.argsort(rows)]
+    paired[rows] = cols
+    return paired
 
 
-def listing_comparison(design: Design, configuration: int = 1) -> pd.DataFrame:
-    """The model's modes beside the Adams listing of section 2.2 (configuration 1).
+def _listing_modes(design: Design, configuration: int = 1):
+    """(Adams listing, the model's underdamped eigenvalues [Hz, upper half-plane], the index
+    of the one paired with each Adams mode or -1, the model's overdamped modes).
 
-    Columns: mode (Adams's number), adams_frequency_hz, model_frequency_hz,
-    frequency_difference_pct, adams_damping_pct, model_damping_pct, damping_difference_pp.
+    Only underdamped modes are paired: every mode Adams lists for the thesis's design is
+    underdamped, and an overdamped mode has no damped frequency. The overdamped modes
+    (:func:`analysis.modal_properties`) are returned as a frame (frequency_hz, damping_pct,
+    model_mode: the number in ascending undamped frequency).
     """
     listing = data_files.read_table("section_2_2_mode_listing_config1")
     result = evaluate(design, configuration)
     lam = result.eigenvalues
     lam = lam[lam.imag > 0] / (2 * np.pi)
     ref = listing["real_hz"].to_numpy() + 1j * listing["imag_hz"].to_numpy()
-    idx = pair_modes(lam, ref)
-    model = lam[idx]
+    paired = pair_modes(lam, ref)
+    f, z, _, _ = analysis.modal_properties(result.eigenvalues)
+    over = np.flatnonzero(z >= 1)
+    overdamped = pd.DataFrame({"model_mode": over + 1, "frequency_hz": f[over], "damping_pct": z[over] * 100})
+    return listing, lam, paired, overdamped
+
+
+def listing_comparison(design: Design, configuration: int = 1) -> pd.DataFrame:
+    """The model's modes beside the Adams listing of section 2.2 (configuration 1).
+
+    One row per Adams mode, paired by nearest eigenvalue (:func:`pair_modes`). Columns:
+    mode (Adams's number), adams_frequency_hz, model_frequency_hz,
+    frequency_difference_pct, adams_damping_pct, model_damping_pct, damping_difference_pp;
+    the model's columns are NaN for an Adams mode without an underdamped counterpart (a
+    design with overdamped modes: see :func:`unpaired_model_modes`).
+    """
+    listing, lam, paired, _ = _listing_modes(design, configuration)
+    model = np.where(paired >= 0, lam[np.maximum(paired, 0)] if lam.size else np.nan, np.nan)
     f_model = np.abs(model)
     z_model = -model.real / np.abs(model) * 100
     f_ref = listing["undamped_natural_frequency_hz"].to_numpy()
@@ -85,6 +111,26 @@ def listing_comparison(design: Design, configuration: int = 1) -> pd.DataFrame:
         "model_damping_pct": z_model,
         "damping_difference_pp": z_model - z_ref,
     })
+
+
+def unpaired_model_modes(design: Design, configuration: int = 1) -> pd.DataFrame:
+    """The model's modes that no Adams mode of section 2.2 is paired with (none for the
+    thesis's design; an overdamped mode of a what-if design, for example).
+
+    Columns: model_mode (number in ascending undamped frequency, as
+    ``Result.frequencies_hz``), model_frequency_hz, model_damping_pct (>= 100 for an
+    overdamped mode), overdamped (bool); ascending frequency.
+    """
+    _, lam, paired, overdamped = _listing_modes(design, configuration)
+    left = np.setdiff1d(np.arange(lam.size), paired[paired >= 0])
+    f_all = np.sort(np.concatenate([np.abs(lam), overdamped["frequency_hz"].to_numpy()]))
+    rows = [{"model_frequency_hz": float(np.abs(lam[k])), "model_damping_pct": float(-lam[k].real / np.abs(lam[k]) * 100),
+             "overdamped": False} for k in left]
+    rows += [{"model_frequency_hz": float(row.frequency_hz), "model_damping_pct": float(row.damping_pct),
+              "overdamped": True} for row in overdamped.itertuples()]
+    frame = pd.DataFrame(rows, columns=["model_frequency_hz", "model_damping_pct", "overdamped"])
+    frame.insert(0, "model_mode", [int(np.argmin(np.abs(f_all - f))) + 1 for f in frame["model_frequency_hz"]])
+    return frame.sort_values("model_frequency_hz", ignore_index=True)
 
 
 def configuration_comparison(design: Design, table: str = "table_4_12_initial_performance") -> pd.DataFrame:

@@ -1,8 +1,16 @@
-"""Evidence for the readings of what the thesis leaves implicit (book/model-readings.md).
+"""Evidence for the model's structural variants: what the thesis leaves implicit.
 
-Each function evaluates candidate readings against the thesis's own model results
+The thesis describes its Adams model in words and Table 2.2; what a model needs beyond
+that (the frame of each joint's springs, the damping unit, the sign of axis 3, the inertia
+axes, the Support's length, the load and the objective) has several plausible *variants*.
+Each function here evaluates the candidate variants against the thesis's own model results
 (Table 4.12, the section 2.2 listing, Table 3.2, the static deflections, S) and returns a
-table, so the book shows why a reading was chosen rather than asserting it.
+table, so the book shows why a variant was chosen rather than asserting it
+(book/model-readings.md; the tables are shown in chapter 2).
+
+The word *reading* is kept for the two parameter sets of ``data/model_readings.csv``
+(``literal`` and ``updated``, :func:`~microscope_support.design.load_design`); the last
+table, :func:`microscope_position_evidence`, compares those two.
 """
 from __future__ import annotations
 
@@ -16,17 +24,22 @@ from microscope_support import data_files
 from microscope_support.model import naming
 from microscope_support.design import Design, load_design
 from microscope_support.dynamics.evaluation import Result, evaluate
-from microscope_support.model.loads import thesis_load
 from microscope_support.model.matrices import configuration_angles, stand_matrices
-from microscope_support.thesis.model_updating import pair_modes
+from microscope_support.thesis.model_updating import listing_comparison, pair_modes
 
 
-def evaluate_variant(design: Design, configuration, variant: dict | None = None, **kwargs) -> Result:
-    """:func:`evaluate` with an alternative reading of the model (see ``codegen``)."""
-    matrices = stand_matrices(design, configuration, variant)
-    force = np.array([design["Fx"], design["Fy"], design["Fz"]], dtype=float)
-    return Result(design, configuration, matrices, force, thesis_load(), 20.0, 0.02,
-                  kwargs.get("velocity_measure", "force_direction"))
+def evaluate_variant(design: Design, configuration, variant: dict | None = None, **options) -> Result:
+    """:func:`evaluate` of a structural variant of the model (keyword arguments of
+    :func:`codegen.generated_functions`, e.g. ``{"spring_frames": ...}``; None: the chosen
+    model). ``options`` are those of :func:`evaluate` (``velocity_measure``, ``t_end_s``, ...):
+    the simulated window, load and force are :func:`evaluate`'s, with its checks; only the
+    matrices are the variant's.
+    """
+    chosen = evaluate(design, configuration, **options)
+    if not variant:
+        return chosen
+    return Result(design, configuration, stand_matrices(design, configuration, variant), chosen.force_n,
+                  chosen.load, chosen.t_end_s, chosen.t_step_s, chosen.velocity_measure)
 
 
 def _table_4_12_errors(design: Design, variant=None, configurations=None, angle_map=None):
@@ -42,13 +55,17 @@ def _table_4_12_errors(design: Design, variant=None, configurations=None, angle_
 
 
 def _listing_errors(design: Design, variant=None):
+    """RMS frequency difference [%] over the paired modes of the section 2.2 listing and
+    the largest of modes 10-12 (NaN where a mode has no underdamped counterpart)."""
     listing = data_files.read_table("section_2_2_mode_listing_config1")
     r = evaluate_variant(design, 1, variant)
     lam = r.eigenvalues[r.eigenvalues.imag > 0] / (2 * np.pi)
     ref = listing["real_hz"].to_numpy() + 1j * listing["imag_hz"].to_numpy()
-    model = lam[pair_modes(lam, ref)]
-    err = np.abs(np.abs(model) / np.abs(ref) - 1) * 100
-    return float(np.sqrt(np.mean(err**2))), float(np.max(err[-3:]))
+    paired = pair_modes(lam, ref)
+    err = np.full(ref.shape, np.nan)
+    err[paired >= 0] = np.abs(np.abs(lam[paired[paired >= 0]]) / np.abs(ref[paired >= 0]) - 1) * 100
+    rms = float(np.sqrt(np.nanmean(err**2))) if np.any(paired >= 0) else math.nan
+    return rms, float(np.max(err[-3:]))
 
 
 def spring_frame_candidates(design: Design | None = None) -> pd.DataFrame:
@@ -66,7 +83,7 @@ def spring_frame_candidates(design: Design | None = None) -> pd.DataFrame:
     """
     design = design or load_design()
     rows = []
-    # Joint C matters little; vary it only beside the chosen A and B (10 readings in all,
+    # Joint C matters little; vary it only beside the chosen A and B (10 variants in all,
     # each a derivation of its own: ~15 s on a cold cache).
     candidates = [(a, b, "yoke") for a, b in product(("base", "support_yaw", "support"),
                                                      ("support_yaw", "arm_yaw", "arm"))]
@@ -175,6 +192,25 @@ def microscope_position_evidence() -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def microscope_position_table() -> pd.DataFrame:
+    """:func:`microscope_position_evidence` turned for display: one row per quantity
+    (columns quantity, literal, updated, thesis, source), the thesis's values from Tables 3.2
+    and 4.12 (NaN where the thesis gives none)."""
+    frame = microscope_position_evidence().set_index("reading")
+    first = data_files.read_table("table_4_12_initial_performance").set_index("configuration")["first_frequency_hz"]
+    rows = [("offset of the microscope's centre of mass below D (mm)", "mic_offset_mm", math.nan, ""),
+            ("static deflection, Yoke's centre of mass (mm)", "yoke_com_mm",
+             frame["thesis_yoke_com_mm"].iloc[0], "Table 3.2"),
+            ("static deflection at D (mm)", "d_mm", math.nan, ""),
+            ("static deflection, microscope's centre of mass (mm)", "microscope_com_mm",
+             frame["thesis_microscope_mm"].iloc[0], "Table 3.2"),
+            ("first natural frequency, configuration 4 (Hz)", "f1_config4_hz", float(first[4]), "Table 4.12"),
+            ("first natural frequency, configuration 1 (Hz)", "f1_config1_hz", float(first[1]), "Table 4.12")]
+    return pd.DataFrame([{"quantity": q, "literal": float(frame.loc["literal", key]),
+                          "updated": float(frame.loc["updated", key]), "thesis": float(t), "source": src}
+                         for q, key, t, src in rows])
+
+
 def velocity_measure_evidence(design: Design | None = None) -> pd.DataFrame:
     """S (eq. 2.1.2) with the velocity along the force or the speed, configurations 1 and 4."""
     design = design or load_design()
@@ -188,3 +224,80 @@ def velocity_measure_evidence(design: Design | None = None) -> pd.DataFrame:
                          "difference_pct": (r.objective_s_mm / thesis - 1) * 100,
                          "plain_integral_mm": r.travelled_distance_mm})
     return pd.DataFrame(rows)
+
+
+#: The chosen variant of each thing the thesis leaves implicit, in a few words (the evidence
+#: for each is on the page book/model-readings.md and in the tables of chapter 2).
+VARIANTS = (
+    ("spring frames", "O, A: ground; B: Arm turned by axes 1, 2 (not tilted by axis 3); C: Yoke"),
+    ("damping unit", "N m s/rad (printed Ns/m)"),
+    ("axis 3", "positive lifts the Arm; the Yoke stays vertical (parallelogram)"),
+    ("Support", "length L2 = 0.5464 m at 0.6032 rad above the horizontal (section 4.1.1)"),
+    ("inertia axes", "link-aligned principal axes about each centre of mass (Support inclined)"),
+    ("microscope", "literal reading: a sphere at D; updated reading: offset below D, effective inertia fitted"),
+    ("load", "eq. 2.1.1 read literally: a smooth 4 s ramp, hold, 10 ms release"),
+    ("objective S", "eq. 2.1.2 as Adams sums it: 4/3 of the distance travelled after 5 s"),
+)
+
+
+def variants_summary() -> pd.DataFrame:
+    """:data:`VARIANTS` as a table (columns what, variant)."""
+    return pd.DataFrame(VARIANTS, columns=["what", "variant"])
+
+
+def variant_evidence(design: Design | None = None) -> dict[str, pd.DataFrame]:
+    """Every evidence table of this module for ``design``, by name: spring_frames, axis3,
+    support_inertia, damping_unit, support_length, microscope_position (the two readings,
+    independent of ``design``) and velocity."""
+    design = design or load_design()
+    return {"spring_frames": spring_frame_candidates(design),
+            "axis3": axis3_and_yoke_candidates(design),
+            "support_inertia": support_inertia_candidates(design),
+            "damping_unit": damping_unit_candidates(design),
+            "support_length": support_length_candidates(design),
+            "microscope_position": microscope_position_table(),
+            "velocity": velocity_measure_evidence(design)}
+
+
+def _nanmin(values) -> float:
+    values = pd.Series(values, dtype=float)
+    return float(values.min()) if values.notna().any() else math.nan
+
+
+def evidence_values(evidence: dict[str, pd.DataFrame], design: Design | None = None) -> dict:
+    """The numbers book/model-readings.md quotes from :func:`variant_evidence` (``ev_*``):
+    the chosen spring frames' and the next best's Table 4.12 difference, B tilted with the
+    Arm, A turned by axis 1 (modes 10-12), the sign of axis 3, the Support's inertia axes,
+    the damping of configuration 4 per degree, mode 7 of the literal reading against Adams,
+    the static deflection of the Base's centre of mass, slender-rod inertias m L^2 / 12 of
+    the four links and the first frequency of the mirror image of configuration 1."""
+    design = design or load_design()
+    frames, axis3 = evidence["spring_frames"], evidence["axis3"]
+    inertia, units = evidence["support_inertia"], evidence["damping_unit"]
+    chosen = frames[frames["chosen"]].iloc[0]
+    others = frames[~frames["chosen"]]
+    degree = units[(units["damping_unit"] == "N m s/deg") & (units["configuration"] == 4)]
+    mode7 = listing_comparison(load_design("literal")).set_index("mode").loc[7]
+    values = {
+        "ev_frames_chosen_freq_pct": float(chosen["table_4_12_max_frequency_error_pct"]),
+        "ev_frames_chosen_high_pct": float(chosen["listing_modes_10_12_max_error_pct"]),
+        "ev_frames_next_freq_pct": _nanmin(others["table_4_12_max_frequency_error_pct"]),
+        "ev_frames_tilted_b_freq_pct": _nanmin(frames[frames["joint_B"] == "arm"]["table_4_12_max_frequency_error_pct"]),
+        "ev_frames_a_yawed_high_pct": _nanmin(frames[(frames["joint_A"] != "base") & (frames["joint_B"] == "arm_yaw")]
+                                              ["listing_modes_10_12_max_error_pct"]),
+        "ev_axis3_chosen_pct": float(axis3[axis3["chosen"]]["max_frequency_error_pct"].iloc[0]),
+        "ev_axis3_best_other_pct": _nanmin(axis3[~axis3["chosen"]]["max_frequency_error_pct"]),
+        "ev_inertia_link_high_pct": float(inertia.iloc[0]["listing_modes_10_12_max_error_pct"]),
+        "ev_inertia_ground_high_pct": float(inertia.iloc[1]["listing_modes_10_12_max_error_pct"]),
+        "ev_deg_zeta_config4_pct": float(degree["model_damping_pct"].iloc[0]),
+        "ev_mode7_literal_hz": float(mode7["model_frequency_hz"]),
+        "ev_mode7_literal_zeta_pct": float(mode7["model_damping_pct"]),
+        "ev_mode7_adams_hz": float(mode7["adams_frequency_hz"]),
+        "ev_mode7_adams_zeta_pct": float(mode7["adams_damping_pct"]),
+        "ev_base_com_mm": float(abs(evaluate(design, 4).static_deflections_mm.loc["CoM Base", "z"])),
+        "ev_mirror_f1_hz": float(evaluate(design, {"axis1": np.pi / 2, "axis2": np.pi / 2}).first_frequency_hz),
+    }
+    for link, mass, length in (("base", "M1", "L1"), ("support", "M2", "L2"), ("arm", "M3", "L3"),
+                               ("yoke", "M4", "L4")):
+        values[f"ev_rod_inertia_{link}"] = float(design[mass] * design[length] ** 2 / 12)
+    return values

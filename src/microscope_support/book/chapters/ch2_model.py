@@ -1,4 +1,428 @@
-"""Glue declarations of notebooks/ch2_model.ipynb (see :mod:`microscope_support.book.glue`)."""
-from microscope_support.book.glue import Declared
+"""Chapter 2 of the book (notebooks/ch2_model.ipynb): its glued names, tables and figures.
 
-GLUED: tuple[Declared, ...] = ()
+``GLUED`` declares every value the chapter glues (see :mod:`microscope_support.book.glue`);
+other pages use them as ``{glue:text}`../notebooks/ch2_model.ipynb::name:format` ``. The
+table functions turn the frames of :mod:`microscope_support.thesis.ch2` and
+:mod:`microscope_support.thesis.readings` into numbered book tables
+(:func:`microscope_support.book.tables.table`); the figure functions draw with
+:mod:`microscope_support.plotting`.
+
+Labels other pages can refer to: the tables ``tab-table-2-1``, ``tab-table-2-2``,
+``tab-reading-parameters``, ``tab-model-variants``, ``tab-headline``, ``tab-listing``,
+``tab-table-4-12`` (Table 4.12's one home), ``tab-ev-spring-frames``, ``tab-ev-damping-unit``,
+``tab-ev-axis3``, ``tab-ev-support-inertia``, ``tab-ev-support-length``, ``tab-ev-mic-position``,
+``tab-ev-velocity``; the figures ``fig-stand-configurations``, ``fig-release-responses``,
+``fig-modes-config1``, ``fig-modes-config4``, ``fig-modes-animation``.
+"""
+from __future__ import annotations
+
+import math
+
+from microscope_support.book.glue import NOT_DEFINED, Declared
+from microscope_support.book.tables import Column, format_value, table
+
+# ---------------------------------------------------------------------------- glue
+_HEADLINE = {"f1": ("first natural frequency", "Hz", ".3f", ".2f", "+.1f", "%"),
+             "zeta1": ("damping ratio of the first mode", "%", ".2f", ".1f", "+.2f", "pp"),
+             "ts": ("2 % settling time of eq. 1.4.1", "s", ".2f", ".2f", "+.1f", "%"),
+             "static": ("static deflection of the microscope at D under the held force", "mm", ".3f", ".2f",
+                        "+.1f", "%"),
+             "s": ("objective S of eq. 2.1.2", "mm", ".2f", ".2f", "+.1f", "%")}
+
+
+def _headline_declarations():
+    for c in (1, 4):
+        for key, (what, unit, model_fmt, thesis_fmt, diff_fmt, diff_unit) in _HEADLINE.items():
+            yield Declared(f"{key}_config{c}_model", unit, model_fmt, f"the model's {what}, configuration {c}")
+            yield Declared(f"{key}_config{c}_thesis", unit, thesis_fmt, f"the thesis's {what}, configuration {c}")
+            yield Declared(f"{key}_config{c}_diff", diff_unit, diff_fmt,
+                           f"model minus thesis, {what}, configuration {c}")
+
+
+def _listing_declarations():
+    for r in ("literal", "updated"):
+        yield Declared(f"listing_first3_max_pct_{r}", "%", ".1f",
+                       f"largest frequency difference of Adams's modes 1-3, {r} reading")
+        yield Declared(f"listing_within_1pct_{r}", "", "d", f"Adams modes within 1 % in frequency, {r} reading",
+                       "integer")
+        yield Declared(f"listing_damping_within_half_pp_{r}", "", "d",
+                       f"Adams modes within 0.5 pp in damping ratio, {r} reading", "integer")
+        yield Declared(f"listing_max_pct_{r}", "%", ".2f", f"largest frequency difference of the listing, {r} reading")
+        yield Declared(f"listing_worst_mode_{r}", "", "d", f"Adams's number of that mode, {r} reading", "integer")
+
+
+_EVIDENCE = (
+    ("ev_frames_chosen_freq_pct", "%", ".2f", "Table 4.12 largest frequency difference, chosen spring frames"),
+    ("ev_frames_chosen_high_pct", "%", ".2f", "largest difference of modes 10-12, chosen spring frames"),
+    ("ev_frames_next_freq_pct", "%", ".2f", "Table 4.12 largest frequency difference, best other spring frames"),
+    ("ev_frames_tilted_b_freq_pct", "%", ".1f", "the same with joint B tilted with the Arm (best case)"),
+    ("ev_frames_a_yawed_high_pct", "%", ".0f", "largest difference of modes 10-12 with joint A turned by axis 1"),
+    ("ev_axis3_chosen_pct", "%", ".2f", "largest frequency difference of configurations 2, 3, 5, 6, chosen axis 3"),
+    ("ev_axis3_best_other_pct", "%", ".1f", "the same for the best other sign or Yoke orientation"),
+    ("ev_inertia_link_high_pct", "%", ".2f", "modes 10-12, the Support's inertia axes along the link"),
+    ("ev_inertia_ground_high_pct", "%", ".0f", "modes 10-12, the Support's inertia axes along the ground axes"),
+    ("ev_deg_zeta_config4_pct", "%", ".0f", "first-mode damping ratio of configuration 4 with damping per degree"),
+    ("ev_mode7_literal_hz", "Hz", ".1f", "mode 7 of the listing, literal reading"),
+    ("ev_mode7_literal_zeta_pct", "%", ".1f", "its damping ratio"),
+    ("ev_mode7_adams_hz", "Hz", ".1f", "Adams's mode 7 (section 2.2)"),
+    ("ev_mode7_adams_zeta_pct", "%", ".1f", "its damping ratio"),
+    ("ev_base_com_mm", "mm", ".4f", "static deflection of the Base's centre of mass, configuration 4"),
+    ("ev_rod_inertia_base", "kg m²", ".1f", "slender-rod inertia m L²/12 of the Base"),
+    ("ev_rod_inertia_support", "kg m²", ".2f", "slender-rod inertia of the Support"),
+    ("ev_rod_inertia_arm", "kg m²", ".2f", "slender-rod inertia of the Arm"),
+    ("ev_rod_inertia_yoke", "kg m²", ".2f", "slender-rod inertia of the Yoke"),
+    ("ev_mirror_f1_hz", "Hz", ".3f", "first natural frequency of the mirror image of configuration 1"),
+)
+
+GLUED: tuple[Declared, ...] = (
+    Declared("reading", "", "", "the reading of Table 2.2 this build uses (literal or updated)", "text"),
+    Declared("other_reading", "", "", "the other reading", "text"),
+    *_headline_declarations(),
+    *_listing_declarations(),
+    Declared("t412_max_freq_pct", "%", ".2f", "Table 4.12: largest first-frequency difference"),
+    Declared("t412_max_damp_pp", "pp", ".2f", "Table 4.12: largest damping-ratio difference"),
+    Declared("mean_ts_model", "s", ".2f", "mean 2 % settling time over the six configurations, the model"),
+    Declared("mean_ts_thesis_printed", "s", ".2f", "the thesis's mean settling time (section 3.1.2)"),
+    Declared("mean_ts_thesis_recomputed", "s", ".2f", "eq. 1.4.1 on Table 4.12, averaged"),
+    Declared("fit_mic_offset_mm", "mm", ".1f", "updated reading: the microscope's centre of mass below D"),
+    Declared("fit_imic", "kg m²", ".4f", "updated reading: the microscope's inertia about the vertical"),
+    Declared("fit_imic_x", "kg m²", ".3f", "updated reading: its inertia about x"),
+    Declared("fit_imic_z", "kg m²", ".3f", "updated reading: its inertia about z"),
+    Declared("fit_cost", "", ".1f", "weighted squared residual of the fit"),
+    Declared("fit_initial_cost", "", ".0f", "the same for the literal reading"),
+    *(Declared(name, unit, fmt, what) for name, unit, fmt, what in _EVIDENCE),
+    Declared("erratum_held_force_n", "N", "+.0f", "the force eq. 2.1.1 holds from 4 s to 5 s"),
+    Declared("erratum_window_printed", "", ".2f", "eq. 2.1.2's window 3/4 t_end t_step as printed"),
+    Declared("erratum_window_steps", "", "d", "the window of 5 s to 20 s in output steps", "integer"),
+    Declared("erratum_support_horizontal_m", "m", ".4f", "section 4.1.1: the Support's horizontal part"),
+    Declared("erratum_support_vertical_m", "m", ".4f", "section 4.1.1: the Support's vertical part"),
+    Declared("fig_stand_configurations", "", "", "the stand in the six configurations", "figure"),
+    Declared("fig_release_responses", "", "", "release responses (thesis Figures 2.4 and 2.5)", "figure"),
+    Declared("fig_modes_config1", "", "", "the mode shapes of configuration 1", "figure"),
+    Declared("fig_modes_config4", "", "", "the first mode shapes of configuration 4", "figure"),
+    Declared("anim_modes_config4", "", "", "animation of the first modes of configuration 4", "figure"),
+)
+
+
+# ---------------------------------------------------------------------------- formatting
+_SUPERSCRIPT = str.maketrans("0123456789-", "⁰¹²³⁴⁵⁶⁷⁸⁹⁻")
+
+
+def _sci(value) -> str:
+    """A number as Table 2.2 prints it: three significant digits, powers of ten from 10^4."""
+    value = float(value)
+    if value != 0 and abs(value) >= 1e4:
+        exponent = int(math.floor(math.log10(abs(value))))
+        mantissa = value / 10 ** exponent
+        return f"{format_value(mantissa, '.3g')} × 10{str(exponent).translate(_SUPERSCRIPT)}"
+    return format_value(value, ".4g")
+
+
+def _defined(spec: str, unit: str = ""):
+    """A cell format: ``spec`` for numbers, "not defined" for NaN (a value the design does
+    not define, e.g. an Adams mode without a counterpart)."""
+    def cell(value):
+        if value is None or (isinstance(value, float) and not math.isfinite(value)):
+            return NOT_DEFINED
+        return format_value(float(value), spec) + unit
+    return cell
+
+
+def _blank_nan(spec: str):
+    def cell(value):
+        if value is None or (isinstance(value, float) and not math.isfinite(value)):
+            return ""
+        return format_value(float(value), spec)
+    return cell
+
+
+def _blank_dash(spec: str):
+    def cell(value):
+        if value is None or (isinstance(value, float) and not math.isfinite(value)):
+            return "–"
+        return format_value(float(value), spec)
+    return cell
+
+
+def _chosen(value) -> str:
+    return "chosen" if bool(value) else ""
+
+
+# ---------------------------------------------------------------------------- tables
+def table_2_1(frame):
+    """Table 2.1 with the model's angles (frame: :func:`thesis.ch2.table_2_1`)."""
+    return table(frame, "The six configurations of the stand (thesis Table 2.1) and the angles the model uses: "
+                 "Table 2.2's initial axis1 = axis2 = −π/2 is configuration 1, so the model's axes 1 and 2 are "
+                 "the negatives of Table 2.1's (the mirror image gives the same modes).", "tab-table-2-1",
+                 [Column("configuration", "Configuration", ".0f"), Column("name", "Name"),
+                  Column("axis1_2_deg", "Axes 1 and 2 (°)", ".0f"), Column("axis3_deg", "Axis 3 (°)", "+.0f"),
+                  Column("model_axis1_2_deg", "Model: axes 1 and 2 (°)", ".0f"),
+                  Column("model_axis3_deg", "Model: axis 3 (°)", "+.0f")])
+
+
+def table_2_2(frame):
+    """Table 2.2, every design variable (frame: :func:`thesis.ch2.table_2_2`)."""
+    return table(frame, "The design variables of the model and their initial values (thesis Table 2.2, in SI "
+                 "units, and the Support's inclination of section 4.1.1), from data/design_variables.csv. "
+                 "The notes say how the model reads a value where it is not taken as printed.", "tab-table-2-2",
+                 [Column("name", "Variable"), Column("value", "Value", _sci), Column("unit", "Unit"),
+                  Column("what", "What it is"), Column("source", "Thesis source"),
+                  Column("note", "Notes")], wide=True, align=["left", "right", "left", "left", "left", "left"])
+
+
+def reading_parameters_table(frame):
+    """What Table 2.2 leaves open, in the two readings (frame: :func:`thesis.ch2.reading_parameters`)."""
+    return table(frame, "The parameters Table 2.2 does not give, in the two readings of the model "
+                 "(data/model_readings.csv): literal (the text as written) and updated (fitted to the "
+                 "thesis's Adams results; fitted values are not thesis data).", "tab-reading-parameters",
+                 [Column("name", "Parameter"), Column("description", "What it is"), Column("unit", "Unit"),
+                  Column("literal", "Literal", ".4g"),
+                  Column("updated", "Updated", ".4g"), Column("updated_status", "Updated: status")])
+
+
+def variants_table(frame):
+    """The chosen variant of each thing the thesis leaves implicit (frame: :func:`readings.variants_summary`)."""
+    return table(frame, "The model's variants of what the thesis leaves implicit (the evidence for each is on the "
+                 "page on the model's variants and readings).", "tab-model-variants",
+                 [Column("what", "What"), Column("variant", "The model")])
+
+
+def headline_table(frame):
+    """Section 2.2 and Table 4.12 for configurations 1 and 4 (frame: :func:`thesis.ch2.headline`)."""
+    rows = frame.copy()
+    rows["quantity_text"] = [f"{q} ({u})" for q, u in zip(rows["quantity"], rows["unit"])]
+    rows["thesis_text"] = [format_value(float(v), f".{d}f") for v, d in zip(rows["thesis"], rows["decimals"])]
+    rows["model_text"] = [format_value(float(v), _HEADLINE[k.rsplit("_", 1)[0]][2]) if math.isfinite(v)
+                          else NOT_DEFINED for v, k in zip(rows["model"], rows["key"])]
+    rows["difference_text"] = [
+        (format_value(float(v), "+.1f" if u == "%" else "+.2f") + f" {u}") if math.isfinite(v) else NOT_DEFINED
+        for v, u in zip(rows["difference"], rows["difference_unit"])]
+    return table(rows, "The initial design beside the thesis's Adams model, configurations 1 (90 degrees) and 4 "
+                 "(straight). Differences in % of the thesis's value, or in percentage points (pp) for the "
+                 "damping ratio.", "tab-headline",
+                 [Column("configuration", "Configuration", ".0f"), Column("quantity_text", "Quantity"),
+                  Column("thesis_text", "Thesis"), Column("model_text", "Model"),
+                  Column("difference_text", "Difference"), Column("source", "Thesis source")],
+                 align=["right", "left", "right", "right", "right", "left"])
+
+
+def listing_table(frame, readings=("literal", "updated")):
+    """The twelve modes of configuration 1 (frame: :func:`thesis.ch2.mode_listing`).
+
+    An Adams mode the model has no underdamped counterpart for shows "not defined"; a model
+    mode no Adams mode pairs with (an overdamped mode of a what-if design) is a row of its
+    own, "model only", its damping ratio marked overdamped.
+    """
+    rows = frame.copy()
+    adams = rows["mode"].notna()
+    rows["mode_text"] = [str(int(m)) if a else "model only" for m, a in zip(rows["mode"], adams)]
+    columns = [Column("mode_text", "Adams mode"), Column("adams_frequency_hz", "Adams: f (Hz)", _blank_nan(".2f")),
+               Column("adams_damping_pct", "Adams: ζ (%)", _blank_nan(".1f"))]
+    for r in readings:
+        kind = rows[f"{r}_kind"]
+        missing = NOT_DEFINED
+        for key, spec in (("frequency_hz", ".2f"), ("difference_pct", "+.1f"), ("damping_pct", ".1f"),
+                          ("damping_difference_pp", "+.1f")):
+            rows[f"{r}_{key}_text"] = [
+                (missing if k == "no counterpart" else "") if not math.isfinite(v)
+                else format_value(float(v), ".3g" if k == "overdamped" else spec)
+                + (" (overdamped)" if key == "damping_pct" and k == "overdamped" else "")
+                for v, k in zip(rows[f"{r}_{key}"].astype(float), kind)]
+        columns += [Column(f"{r}_frequency_hz_text", f"{r.capitalize()}: f (Hz)"),
+                    Column(f"{r}_difference_pct_text", "Δf (%)"),
+                    Column(f"{r}_damping_pct_text", "ζ (%)"),
+                    Column(f"{r}_damping_difference_pp_text", "Δζ (pp)")]
+    return table(rows, "The modes of configuration 1: Adams's listing (section 2.2, by damped frequency) beside "
+                 "the model in both readings, paired by nearest eigenvalue; f undamped natural frequency, "
+                 "ζ damping ratio, Δ model minus Adams.", "tab-listing", columns, wide=True,
+                 align=["left"] + ["right"] * (len(columns) - 1))
+
+
+def table_4_12_table(frame, reading: str, other_reading: str):
+    """Table 4.12 beside the model (frame: :func:`thesis.ch2.table_4_12`)."""
+    rows = frame.copy()
+    rows["axes_text"] = [f"{format_value(a, '.0f')},\u00a0{format_value(b, '+.0f')}"
+                         for a, b in zip(rows["axis1_2_deg"], rows["axis3_deg"])]
+    columns = [Column("configuration", "Nr.", ".0f"), Column("axes_text", "Axes 1 and 2, 3 (°)"),
+               Column("thesis_frequency_hz", "Thesis f1 (Hz)", ".2f"),
+               Column("model_frequency_hz", "Model f1 (Hz)", _defined(".3f")),
+               Column("frequency_difference_pct", "Δf1 (%)", _defined("+.1f")),
+               Column("thesis_damping_pct", "Thesis ζ1 (%)", ".1f"),
+               Column("model_damping_pct", "Model ζ1 (%)", _defined(".2f")),
+               Column("damping_difference_pp", "Δζ1 (pp)", _defined("+.2f"))]
+    if "other_frequency_hz" in rows.columns:
+        columns += [Column("other_frequency_hz", f"{other_reading.capitalize()} f1 (Hz)", _defined(".3f")),
+                    Column("other_damping_pct", f"{other_reading.capitalize()} ζ1 (%)", _defined(".2f"))]
+    return table(rows, f"Table 4.12 reproduced: first natural frequency f1 and damping ratio ζ1 in the six "
+                 f"configurations of Table 2.1 (axes in degrees), the thesis's Adams model beside the model in "
+                 f"the {reading} reading (Δ: model minus thesis) and, in the last two columns, in the "
+                 f"{other_reading} reading.", "tab-table-4-12", columns,
+                 align=["right", "left"] + ["right"] * (len(columns) - 2))
+
+
+def settling_table(frame):
+    """The 2 % settling time of eq. 1.4.1 per configuration (frame: :func:`thesis.ch2.table_4_12`)."""
+    rows = frame.copy()
+    rows["difference_pct"] = (rows["model_settling_time_s"] / rows["thesis_settling_time_s"] - 1) * 100
+    return table(rows, "The 2 % settling time of eq. 1.4.1 from the first mode of each configuration: on the "
+                 "thesis's Table 4.12 values and on the model's.", "tab-settling-times",
+                 [Column("configuration", "Configuration", ".0f"),
+                  Column("thesis_settling_time_s", "Eq. 1.4.1 on Table 4.12 (s)", ".2f"),
+                  Column("model_settling_time_s", "Model (s)", _defined(".2f")),
+                  Column("difference_pct", "Difference (%)", _defined("+.1f"))])
+
+
+_FRAMES = {"base": "ground", "support_yaw": "turned by axis 1", "support": "the inclined Support",
+           "arm_yaw": "Arm, axes 1 and 2", "arm": "Arm, tilted by axis 3", "yoke": "Yoke"}
+_METRICS = [Column("table_4_12_max_frequency_error_pct", "Table 4.12: largest \\|Δf1\\| (%)", _defined(".2f")),
+            Column("table_4_12_max_damping_error_pp", "Table 4.12: largest \\|Δζ1\\| (pp)", _defined(".2f")),
+            Column("listing_rms_frequency_error_pct", "Listing: RMS \\|Δf\\| (%)", _defined(".2f")),
+            Column("listing_modes_10_12_max_error_pct", "Modes 10–12: largest \\|Δf\\| (%)", _defined(".2f"))]
+
+
+def evidence_tables(evidence: dict) -> dict:
+    """The evidence tables of the model's variants (``evidence``:
+    :func:`thesis.readings.variant_evidence`), by label."""
+    frames = evidence["spring_frames"]
+    words = lambda v: _FRAMES.get(v, v)  # noqa: E731
+    out = {
+        "tab-ev-spring-frames": table(
+            frames, "Candidate frames of the joints' springs against Table 4.12 (largest first-frequency and "
+            "damping differences over the six configurations) and the section 2.2 listing (RMS frequency "
+            "difference of the 12 modes; largest difference of modes 10–12). Joint O acts in the ground frame.",
+            "tab-ev-spring-frames",
+            [Column("joint_A", "Joint A", words), Column("joint_B", "Joint B", words),
+             Column("joint_C", "Joint C", words), Column("chosen", "Chosen", _chosen), *_METRICS], wide=True),
+        "tab-ev-damping-unit": table(
+            evidence["damping_unit"], "First-mode damping ratio for the two variants of Table 2.2's damping unit.",
+            "tab-ev-damping-unit",
+            [Column("damping_unit", "Damping unit"), Column("configuration", "Configuration", ".0f"),
+             Column("model_damping_pct", "Model: ζ1 (%)", ".2f"), Column("thesis_damping_pct", "Thesis: ζ1 (%)", ".1f"),
+             Column("chosen", "Chosen", _chosen)]),
+        "tab-ev-axis3": table(
+            evidence["axis3"], "Configurations 2, 3, 5 and 6 (axis 3 = ±20 degrees) of Table 4.12 for the sign of "
+            "axis 3 and the Yoke's orientation.", "tab-ev-axis3",
+            [Column("axis3_positive", "Positive axis 3"), Column("yoke", "Yoke"), Column("chosen", "Chosen", _chosen),
+             Column("max_frequency_error_pct", "Largest \\|Δf1\\| (%)", _defined(".2f")),
+             Column("max_damping_error_pp", "Largest \\|Δζ1\\| (pp)", _defined(".2f"))]),
+        "tab-ev-support-inertia": table(
+            evidence["support_inertia"], "The Support's principal inertia axes along the inclined link or along "
+            "the ground axes.", "tab-ev-support-inertia",
+            [Column("support_inertia_axes", "Support's inertia axes"), Column("chosen", "Chosen", _chosen), *_METRICS],
+            wide=True),
+        "tab-ev-support-length": table(
+            evidence["support_length"], "The Support's length as in section 4.1.1 or as printed in Table 2.2.",
+            "tab-ev-support-length",
+            [Column("L2_m", "L2 (m)", ".4f"), Column("chosen", "Chosen", _chosen),
+             Column("table_4_12_max_frequency_error_pct", "Table 4.12: largest \\|Δf1\\| (%)", _defined(".2f")),
+             Column("table_4_12_max_damping_error_pp", "Table 4.12: largest \\|Δζ1\\| (pp)", _defined(".2f")),
+             Column("static_deflection_config4_mm", "Static deflection, configuration 4 (mm)", _defined(".3f"))]),
+        "tab-ev-mic-position": table(
+            evidence["microscope_position"], "Where the microscope's mass sits: the static deflection of "
+            "configuration 4 (Fz = −10 N) at the Yoke's centre of mass, at D and at the microscope's centre of "
+            "mass, and the first natural frequencies, in the literal and updated readings, beside Tables 3.2 "
+            "and 4.12.", "tab-ev-mic-position",
+            [Column("quantity", "Quantity"), Column("literal", "Literal", ".3f"),
+             Column("updated", "Updated", ".3f"), Column("thesis", "Thesis", _blank_dash(".2f")),
+             Column("source", "Thesis source")]),
+        "tab-ev-velocity": table(
+            evidence["velocity"], "S (eq. 2.1.2) with the velocity component along the force and with the speed, "
+            "configurations 1 and 4, beside the thesis; last column the plain integral of |v| from 5 s to 20 s.",
+            "tab-ev-velocity",
+            [Column("configuration", "Configuration", ".0f"),
+             Column("velocity_measure", "Velocity", lambda v: {"force_direction": "along the force",
+                                                               "magnitude": "speed"}.get(v, v)),
+             Column("model_s_mm", "Model: S (mm)", ".2f"), Column("thesis_s_mm", "Thesis: S (mm)", ".2f"),
+             Column("difference_pct", "Difference (%)", "+.1f"),
+             Column("plain_integral_mm", "Plain integral (mm)", ".2f")]),
+    }
+    return out
+
+
+# ---------------------------------------------------------------------------- figures
+def stand_figure(design, configurations=None):
+    """The stand in each configuration of Table 2.1, drawn from the model's kinematics,
+    joints O-D labelled and links named (thesis Figures 2.1-2.3 and 4.13)."""
+    import matplotlib.pyplot as plt
+
+    from microscope_support import plotting
+    from microscope_support.dynamics.evaluation import evaluate
+    from microscope_support.model.matrices import check_configurations
+    from microscope_support.thesis.ch2 import table_2_1
+
+    names = table_2_1().set_index("configuration")["name"]
+    configurations = check_configurations(configurations)
+    columns = min(3, len(configurations))
+    rows = -(-len(configurations) // columns)
+    fig = plt.figure(figsize=(7.6, 2.8 * rows))
+    for k, c in enumerate(configurations):
+        ax = fig.add_subplot(rows, columns, k + 1, projection="3d")
+        plotting.plot_stand(ax, evaluate(design, c), title=f"{c}: {names[c]}")
+    fig.subplots_adjust(left=0.0, right=0.97, bottom=0.03, top=0.93, wspace=0.12, hspace=0.18)
+    return fig
+
+
+def release_figure(design, configurations):
+    """The microscope's displacement in z under eq. 2.1.1 (thesis Figures 2.4 and 2.5), one
+    panel per configuration, with the thesis's static displacement where it gives one."""
+    import matplotlib.pyplot as plt
+
+    from microscope_support import plotting
+    from microscope_support.dynamics.evaluation import evaluate
+    from microscope_support.model.matrices import check_configurations
+    from microscope_support.thesis.ch2 import thesis_static_deflections_mm
+
+    configurations = check_configurations(configurations)
+    thesis = thesis_static_deflections_mm()
+    fig, axes = plt.subplots(len(configurations), 1, figsize=(7.2, 1.0 + 2.1 * len(configurations)),
+                             sharex=True, squeeze=False, layout="constrained")
+    for ax, c in zip(axes[:, 0], configurations):
+        plotting.plot_release_response(ax, evaluate(design, c), "z", label="model", color="C0")
+        if c in thesis:
+            ax.axhline(thesis[c], color="C3", ls="--", lw=1, label=f"thesis: static {thesis[c]:.2f} mm")
+        ax.set_title(f"Configuration {c}", fontsize=10, loc="left")
+        ax.legend(loc="upper right", fontsize=9)
+        ax.grid(alpha=0.3)
+        ax.tick_params(labelsize=9)
+    for ax in axes[:-1, 0]:
+        ax.set_xlabel("")
+    return fig
+
+
+def modes_figure(result, count: int | None = None, columns: int = 3):
+    """The first ``count`` modes of a result (all if None), three panels a row."""
+    from microscope_support import plotting
+
+    n = len(result.frequencies_hz) if count is None else min(int(count), len(result.frequencies_hz))
+    return plotting.mode_shape_grid(result, range(1, n + 1), columns=2 if n in (2, 4) else columns)
+
+
+def modes_animation(result, count: int = 4, frames: int = 12):
+    """An animation of the first ``count`` modes of a result (HTML player; a still in the PDF)."""
+    from microscope_support import plotting
+
+    n = min(int(count), len(result.frequencies_hz))
+    return plotting.animate_modes(result, range(1, n + 1), frames=frames)
+
+
+def remark(text: str):
+    """A paragraph of the chapter's prose that depends on the design (e.g.
+    :func:`thesis.ch2.listing_remark`), as a displayable markdown output."""
+    from IPython.display import Markdown
+
+    return Markdown(text)
+
+
+def design_warning(design):
+    """A MyST warning box naming what makes ``design`` hard for the linear model (beyond
+    its linear range, ...), or None for a design the checks find nothing in."""
+    from IPython.display import Markdown
+
+    from microscope_support.book.parameters import design_problems
+
+    problems = design_problems(design)
+    if not problems:
+        return None
+    items = "\n".join(f"- {p}" for p in problems)
+    return Markdown(f"```{{warning}}\nThis build's design is outside what the linear model is made for; "
+                    f"its numbers are shown, but read them with care:\n\n{items}\n```\n")
