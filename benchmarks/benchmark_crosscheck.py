@@ -3,6 +3,7 @@
 Usage::
 
     .venv/bin/python -m benchmarks.benchmark_crosscheck [--random 25] [--repeat 20] [--richardson]
+        [--write benchmarks/results/crosscheck_cost.csv]
 
 Prints (1) the agreement table of ``crosscheck.compare.agreement_table`` for the thesis
 design in all six configurations and ``--random`` seeded random designs (each in all six
@@ -33,6 +34,8 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=20, help="repetitions of each timed step")
     parser.add_argument("--step", type=float, default=1e-3, help="Exudyn's time step [s]")
     parser.add_argument("--richardson", action="store_true", help="also integrate with half the step")
+    parser.add_argument("--write", metavar="CSV", help="also write the cost table (ms) to this CSV file, with the "
+                        "load average and the date, for a page that shows measured costs without timing itself")
     args = parser.parse_args()
     warnings.simplefilter("ignore", DeprecationWarning)     # Exudyn's renamed settings
 
@@ -59,6 +62,15 @@ def main() -> None:
         print(f"  Richardson extrapolation ({args.step * 1e3:g} ms and {args.step * 5e2:g} ms), {label}: {value:.2e}")
 
     cost = compare.cost_table(repeat=args.repeat, response=True)
+    if args.write:
+        import datetime
+        import platform
+
+        out = cost.assign(load_average=round(os.getloadavg()[0], 2), cores=os.cpu_count(),
+                          machine=platform.processor() or platform.machine(),
+                          date=datetime.date.today().isoformat(), repeat=args.repeat)
+        out.to_csv(args.write, index=False, float_format="%.4g")
+        print(f"cost table written to {args.write}")
     print(f"\nCost per design and configuration (ms, median of {args.repeat}; the response of {max(1, args.repeat // 10)}):")
     cost = cost.copy()
     for column in ("exudyn_ms", "package_ms"):

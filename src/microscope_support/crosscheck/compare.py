@@ -34,7 +34,6 @@ import pandas as pd
 from microscope_support.crosscheck import exudyn_stand as xs
 from microscope_support.design import Design, DesignError, load_design
 from microscope_support.dynamics.evaluation import evaluate
-from microscope_support.model import naming
 from microscope_support.model.matrices import configuration_numbers, stand_matrices
 
 #: The quantities compared, in table order: key -> (label, normalisation, what limits it).
@@ -126,7 +125,7 @@ def cross_check(design: Design | None = None, configuration=4, *, label: str = "
     start = time.perf_counter()
     result = evaluate(design, configuration)
     matrices = result.matrices
-    package_static = np.einsum("pij,j->pi", matrices.point_jacobians, result._static_q)
+    package_static = result.static_deflections_mm[["x", "y", "z"]].to_numpy() * 1e-3   # rows POINTS
     seconds["package"] = time.perf_counter() - start
 
     start = time.perf_counter()
