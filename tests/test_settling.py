@@ -137,8 +137,10 @@ def test_library_layers_know_nothing_of_the_thesis_or_the_book():
     files = sorted((root / "damper").glob("*.py")) + [root / "dynamics" / "settling.py"]
     for path in files:
         text = path.read_text()
-        for forbidden in ("microscope_support.thesis", "microscope_support.book", "data_files", "data/thesis"):
-            assert forbidden not in text, f"{path.name} mentions {forbidden}"
+        imports = "\n".join(re.findall(r"^\s*(?:from|import) .+$", text, re.M))
+        for forbidden in ("microscope_support.thesis", "microscope_support.book", "data_files"):
+            assert forbidden not in imports, f"{path.name} imports {forbidden}"
+        assert "data/thesis" not in text and "read_table" not in text, f"{path.name} reads data"
         imported = {name.strip().split(" as ")[0] for names in re.findall(r"^from \S+ import (.+)$", text, re.M)
                     for name in names.strip("()").split(",")}
         private = {n for n in imported if n.startswith("_") and n != "__future__"}

@@ -53,7 +53,7 @@ from microscope_support.design import Design, DesignError, load_design
 from microscope_support.dynamics import analysis, settling
 from microscope_support.model.matrices import check_configurations
 
-__all__ = ["F2_BOUNDS_HZ", "ZETA2_BOUNDS", "OPTIMISATION_METHODS", "DEFAULT_MICROSCOPE_MASSES_KG",
+__all__ = ["F2_BOUNDS_HZ", "ZETA2_BOUNDS", "OPTIMISATION_METHODS",
            "RobustCase", "case_grid", "robust_cases", "evaluate_case_grid", "tuning_settling_times",
            "case_settling_times", "worst_case_settling_time", "RobustDesign", "robust_damper",
            "robust_designs", "case_table", "tradeoff", "tradeoff_table", "sensitivity_map",
@@ -63,8 +63,6 @@ __all__ = ["F2_BOUNDS_HZ", "ZETA2_BOUNDS", "OPTIMISATION_METHODS", "DEFAULT_MICR
 F2_BOUNDS_HZ = (1.8, 4.0)
 ZETA2_BOUNDS = (0.005, 0.6)
 OPTIMISATION_METHODS = ("grid-nelder-mead", "differential-evolution")
-#: Microscope masses [kg] of the worst case: the module range of section 4.3 (9-12 kg, 10 kg nominal).
-DEFAULT_MICROSCOPE_MASSES_KG = (9.0, 10.0, 12.0)
 
 
 @dataclass(frozen=True)
@@ -143,11 +141,13 @@ def _configurations(configurations) -> tuple[int, ...]:
         raise DesignError(f"configurations = {configurations!r}: {error}") from None
 
 
-def case_grid(configurations=None, microscope_masses_kg=DEFAULT_MICROSCOPE_MASSES_KG) -> tuple:
+def case_grid(configurations=None, microscope_masses_kg=None) -> tuple:
     """The cases of the worst case, (configuration, Mmic [kg]) for every microscope mass and
-    configuration (default: all of Table 2.1; masses each in 1..50 kg, section 4.3: 9-12 kg),
-    in that order (masses outer)."""
+    configuration (default: all of Table 2.1, and the module range of section 4.3,
+    :func:`stand_damper.module_masses_kg`, 9, 10 and 12 kg; masses each in 1..50 kg), in that
+    order (masses outer)."""
     configurations = _configurations(configurations)
+    microscope_masses_kg = dm.module_masses_kg() if microscope_masses_kg is None else microscope_masses_kg
     masses = _checked_list("microscope_masses_kg", microscope_masses_kg, 1.0, 50.0)
     return tuple((c, m) for m in masses for c in configurations)
 
@@ -165,7 +165,7 @@ def _checked_cases(cases) -> tuple:
 
 
 def robust_cases(design: Design | None = None, m2_kg: float = 3.0, configurations=None,
-                 microscope_masses_kg=DEFAULT_MICROSCOPE_MASSES_KG, directions: str = "horizontal",
+                 microscope_masses_kg=None, directions: str = "horizontal",
                  force_n=None, cases=None) -> list[RobustCase]:
     """The cases of the worst case with their matrices: every configuration with every
     microscope mass (:func:`case_grid`), or the given ``cases``.
@@ -277,7 +277,7 @@ class RobustDesign:
 
 
 def robust_damper(mu: float, design: Design | None = None, m1_kg: float | None = None,
-                  configurations=None, microscope_masses_kg=DEFAULT_MICROSCOPE_MASSES_KG,
+                  configurations=None, microscope_masses_kg=None,
                   directions: str = "horizontal", f2_bounds_hz=F2_BOUNDS_HZ, zeta2_bounds=ZETA2_BOUNDS,
                   grid_size=(9, 7), max_evaluations: int = 150, method: str = "grid-nelder-mead",
                   seed: int = 0, cases: list[RobustCase] | None = None) -> RobustDesign:
@@ -381,7 +381,7 @@ def robust_designs(mass_ratios, design: Design | None = None, **kwargs) -> dict:
 
 
 def case_table(damper: TunedMassDamper | None, design: Design | None = None,
-               configurations=None, microscope_masses_kg=DEFAULT_MICROSCOPE_MASSES_KG) -> pd.DataFrame:
+               configurations=None, microscope_masses_kg=None) -> pd.DataFrame:
     """Every case re-evaluated with :func:`stand_damper.stand_with_damper` (``None``: no
     damper): first frequency and damping, and the settling time by every definition,
     including the envelope time (the robust objective) and the time measured on the response."""
@@ -421,7 +421,7 @@ def tradeoff_table(designs: dict, window_s: float | None = None) -> pd.DataFrame
 
 
 def sensitivity_map(damper: TunedMassDamper, f2_shifts_pct, zeta2_factors, design: Design | None = None,
-                    configurations=None, microscope_masses_kg=DEFAULT_MICROSCOPE_MASSES_KG,
+                    configurations=None, microscope_masses_kg=None,
                     cases: list[RobustCase] | None = None, window_s: float | None = None) -> pd.DataFrame:
     """Worst-case envelope settling time [s] of a detuned or degraded damper.
 
@@ -456,7 +456,7 @@ def sensitivity_map(damper: TunedMassDamper, f2_shifts_pct, zeta2_factors, desig
 
 
 def comparison_table(dampers: dict, design: Design | None = None, configurations=None,
-                     microscope_masses_kg=DEFAULT_MICROSCOPE_MASSES_KG) -> tuple[pd.DataFrame, dict]:
+                     microscope_masses_kg=None) -> tuple[pd.DataFrame, dict]:
     """Worst and mean settling times of named dampers over all cases, re-evaluated.
 
     Returns

@@ -50,7 +50,7 @@ import pandas as pd
 from microscope_support.damper import derivation as damper_derivation
 from microscope_support.damper import two_mass as tmd
 from microscope_support.damper.parameters import DIRECTIONS, DamperError, TunedMassDamper
-from microscope_support.design import Design, load_design
+from microscope_support.design import Design, load_design, practical_range, variable_table
 from microscope_support.dynamics import analysis, settling
 # evaluation._force_vector is to become public (evaluation.force_vector); used here only.
 from microscope_support.dynamics.evaluation import Result, evaluate, _force_vector
@@ -63,7 +63,7 @@ __all__ = [
     "DamperMatrices", "damper_directions_in_yoke_frame", "damper_matrices", "DamperResult",
     "evaluate_with_damper", "stand_with_damper", "without_damper", "frequency_response_mm_per_n",
     "stand_equivalent_sdof", "modal_equivalent_sdof", "optimal_damper_table", "performance_table",
-    "mean_settling_times", "microscope_mass_frequency_table",
+    "mean_settling_times", "microscope_mass_frequency_table", "module_masses_kg",
 ]
 
 _STAND_DOFS = len(naming.COORDINATES)
@@ -444,13 +444,22 @@ def mean_settling_times(table: pd.DataFrame, definitions=settling.DEFINITIONS) -
     return {name: float(table[f"settling_{name}_s"].mean(skipna=False)) for name in definitions}
 
 
+def module_masses_kg() -> tuple[float, float, float]:
+    """Microscope masses [kg] of the module range (section 4.3): the lower end of Mmic's
+    practical range, its Table 2.2 value and the upper end (9, 10 and 12 kg; from
+    data/design_variables.csv)."""
+    low, high = practical_range("Mmic")
+    return (low, float(variable_table().loc["Mmic", "value"]), high)
+
+
 def microscope_mass_frequency_table(design: Design | None = None, configurations=None,
-                                    microscope_masses_kg=(9.0, 10.0, 12.0)) -> pd.DataFrame:
+                                    microscope_masses_kg=None) -> pd.DataFrame:
     """First natural frequency [Hz] of the stand (no damper) per configuration (rows, default
-    all of Table 2.1) and microscope mass Mmic [kg] (columns): the module range of sections
-    4.3 and 5.2."""
+    all of Table 2.1) and microscope mass Mmic [kg] (columns, default
+    :func:`module_masses_kg`): the module range of sections 4.3 and 5.2."""
     design = design or load_design()
     configurations = check_configurations(configurations)
+    microscope_masses_kg = module_masses_kg() if microscope_masses_kg is None else microscope_masses_kg
     data = {m: [evaluate(design.with_values(Mmic=m), c).first_frequency_hz for c in configurations]
             for m in microscope_masses_kg}
     return pd.DataFrame(data, index=pd.Index(list(configurations), name="configuration"))

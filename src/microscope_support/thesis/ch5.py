@@ -26,7 +26,8 @@ from microscope_support.model.matrices import check_configurations
 from microscope_support.thesis.comparison import thesis_mean_settling_time
 
 __all__ = [
-    "SDOF_CONFIGURATION", "THESIS_MASS_RATIOS", "THESIS_MICROSCOPE_MASSES_KG", "THESIS_MEAN_SETTLING_KEYS",
+    "SDOF_CONFIGURATION", "FIGURE_5_5_CONFIGURATIONS", "THESIS_MASS_RATIOS", "THESIS_MEAN_SETTLING_KEYS",
+    "practical_mass_ratio",
     "table_5_1_values", "practical_damper", "table_5_2_damper", "optimal_damper", "thesis_equivalent_sdof",
     "omega1_rad_s", "table_5_1", "table_5_2", "frequency_range_hz", "module_frequency_table",
     "line_diagram_mass_ratio", "added_damping_claim", "six_percent_check", "green_point",
@@ -38,8 +39,8 @@ __all__ = [
 SDOF_CONFIGURATION = 4
 #: The mass ratios of Table 5.2's columns.
 THESIS_MASS_RATIOS = (0.10, 0.05, 0.01)
-#: The microscope masses of section 5.2 [kg]: 1 kg lighter, nominal, 2 kg heavier (Table 2.2's 10 kg).
-THESIS_MICROSCOPE_MASSES_KG = (9.0, 10.0, 12.0)
+#: The configurations of Figure 5.5 (a) and (b) (Figure 5.4 is the first).
+FIGURE_5_5_CONFIGURATIONS = (4, 1)
 #: Thesis means of eq. 1.4.1 over the six configurations (scalar_results keys), by damper name.
 THESIS_MEAN_SETTLING_KEYS = {"none": "model_settling_time_s", "practical": "tmd_practical_settling_time_s",
                              "optimal mu=0.05": "tmd_optimal_mu005_settling_time_s",
@@ -60,6 +61,11 @@ def practical_damper(directions: str = "horizontal") -> TunedMassDamper:
     """The "practical" TMD of Table 5.3 (m2 = 3.22 kg, f2 = 2.80 Hz, zeta2 = 0.29)."""
     row = data_files.read_table("table_5_3_practical_tmd").iloc[0]
     return TunedMassDamper(float(row["m2_kg"]), float(row["omega2_hz"]), float(row["zeta2"]), directions)
+
+
+def practical_mass_ratio() -> float:
+    """The mass ratio of the practical damper of Table 5.3 (and of Table 5.2's first column): 0.10."""
+    return float(data_files.read_table("table_5_3_practical_tmd").iloc[0]["mu"])
 
 
 def table_5_2_damper(mu: float, directions: str = "horizontal") -> TunedMassDamper:
@@ -171,11 +177,12 @@ def frequency_range_hz() -> tuple[float, float]:
 
 
 def module_frequency_table(design: Design | None = None, configurations=None,
-                           microscope_masses_kg=THESIS_MICROSCOPE_MASSES_KG) -> pd.DataFrame:
-    """First natural frequency [Hz] per configuration (rows) and microscope mass (columns,
-    always including section 5.2's 9, 10 and 12 kg), beside Table 4.12's 10 kg value
-    (column ``thesis``); indexed by configuration."""
-    masses = sorted(set(float(m) for m in microscope_masses_kg) | set(THESIS_MICROSCOPE_MASSES_KG))
+                           microscope_masses_kg=()) -> pd.DataFrame:
+    """First natural frequency [Hz] per configuration (rows) and microscope mass (columns:
+    ``microscope_masses_kg`` and always section 5.2's 9, 10 and 12 kg, the module range of
+    :func:`stand_damper.module_masses_kg`), beside Table 4.12's 10 kg value (column
+    ``thesis``); indexed by configuration."""
+    masses = sorted(set(float(m) for m in microscope_masses_kg) | set(dm.module_masses_kg()))
     table = dm.microscope_mass_frequency_table(design, configurations, masses)
     thesis = data_files.read_table("table_4_12_initial_performance").set_index("configuration")
     table.insert(0, "thesis", thesis.loc[list(table.index), "first_frequency_hz"].to_numpy(dtype=float))

@@ -402,26 +402,28 @@ def _responses(ax, results: dict, configuration: int, which):
     ax.legend(fontsize=9)
 
 
-def response_figures(results: dict):
+def response_figures(results: dict, configurations=(4, 1)):
     """Figures 5.4 and 5.5 from ``{(damper name, configuration): DamperResult}`` with the names
-    "none", "optimal" and "practical" in configurations 4 and 1."""
+    "none", "optimal" and "practical" in the two configurations of Figure 5.5 (4 and 1;
+    Figure 5.4 is the first)."""
     import matplotlib.pyplot as plt
 
+    first, second = configurations
     fig4, ax = plt.subplots(figsize=(7, 3.2))
-    _responses(ax, results, 4, ("optimal",))
+    _responses(ax, results, first, ("optimal",))
     fig4.tight_layout()
     fig5, axes = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
-    _responses(axes[0], results, 4, ("optimal", "practical"))
-    _responses(axes[1], results, 1, ("optimal", "practical"))
+    _responses(axes[0], results, first, ("optimal", "practical"))
+    _responses(axes[1], results, second, ("optimal", "practical"))
     fig5.tight_layout()
     return fig4, fig5
 
 
-def responses_note(results: dict) -> str:
-    """Which of the optimal and practical dampers settles sooner (measured) in configurations
-    4 and 1, in words."""
+def responses_note(results: dict, configurations=(4, 1)) -> str:
+    """Which of the optimal and practical dampers settles sooner (measured) in each of
+    ``configurations``, in words."""
     parts = []
-    for c in (4, 1):
+    for c in configurations:
         t_opt = results[("optimal", c)].settling_time("measured")
         t_pra = results[("practical", c)].settling_time("measured")
         if not (_finite(t_opt) and _finite(t_pra)):
@@ -613,9 +615,9 @@ def seconds_text(value) -> str:
 
 
 # --------------------------------------------------------------- frequency response
-def bode_figure(results: dict, frequencies_hz):
-    """Receptance |X/F| in configurations 4 and 1 from ``{(damper name, configuration):
-    result}``; returns the figure and the peaks [mm/N] by (configuration, name)."""
+def bode_figure(results: dict, frequencies_hz, configurations=(4, 1)):
+    """Receptance |X/F| in two configurations (Figure 5.5's 4 and 1) from ``{(damper name,
+    configuration): result}``; returns the figure and the peaks [mm/N] by (configuration, name)."""
     import matplotlib.pyplot as plt
 
     from microscope_support.damper.stand_damper import frequency_response_mm_per_n
@@ -624,7 +626,7 @@ def bode_figure(results: dict, frequencies_hz):
               "practical": ("--", "green", '"practical" TMD')}
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), sharey=True)
     peaks = {}
-    for ax, c in zip(axes, (4, 1)):
+    for ax, c in zip(axes, configurations):
         for name, (style, color, label) in styles.items():
             h = frequency_response_mm_per_n(results[(name, c)], frequencies_hz)
             peaks[(c, name)] = float(h.max())
