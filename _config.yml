@@ -53,8 +53,15 @@ launch_buttons:
   thebe: false
   colab_url: ""
 
+# The whole book as a PDF (`make pdf`, microscope_support.book.pdf): Sphinx's LaTeX builder
+# with xelatex (the text has Unicode: pdflatex stops at the first Greek letter) and the
+# FreeSerif font (Debian's fonts-freefont-otf); Jupyter Book's own LaTeX class would need
+# bbm.sty from the 1.4 GB texlive-fonts-extra, so it is switched off.
 latex:
+  latex_engine: xelatex
   use_jupyterbook_latex: false
+  latex_documents:
+    targetname: book.tex
 
 sphinx:
   config:
@@ -74,7 +81,13 @@ sphinx:
       - sphinx_book_theme
       - sphinxcontrib.bibtex
       - sphinx_multitoc_numbering
+      - sphinx.ext.autodoc
+      - sphinx.ext.napoleon
+      - microscope_support.book.sphinx_api
     numfig: true
+    # Tables, figures and equations are numbered through the whole book ("Table 12"), in the
+    # HTML and in the PDF (no reset per chapter, so the PDF's numbers are the HTML's).
+    numfig_secnum_depth: 0
     math_numfig: true
     math_eqref_format: "Eq. ({number})"
     numfig_format:
@@ -86,11 +99,47 @@ sphinx:
     bibtex_default_style: plain
     # MathJax 3 is vendored by `make book` into _vendor/mathjax (npm pack mathjax@3),
     # copied to _static/mathjax in the built HTML: the book typesets maths offline.
+    # book/_static/book.css: wide tables scroll in their own box, computed values in a quiet style.
     html_static_path:
       - _vendor
+      - book/_static
+    html_css_files:
+      - book.css
     mathjax_path: mathjax/tex-mml-chtml.js
     html_show_sourcelink: false
     # Cell outputs of type text/markdown are parsed as MyST: book tables
     # (microscope_support.book.tables) become numbered, referable tables.
     nb_render_markdown_format: myst
     suppress_warnings: []
+    # The API reference (book/api.md): numpy-style docstrings of the package's public API.
+    # (microscope_support.book.sphinx_api escapes the docstrings' |x| and skips re-exports.)
+    autodoc_member_order: bysource
+    autodoc_typehints: signature
+    napoleon_google_docstring: false
+    napoleon_numpy_docstring: true
+    napoleon_use_param: false
+    napoleon_use_rtype: false
+    # The book is built offline, so there is no intersphinx inventory of numpy, pandas or
+    # the standard library: type references to them in signatures cannot resolve.
+    nitpick_ignore_regex:
+      - ["py:(class|obj|data)", "(numpy|np|pandas|pd|scipy|sympy|sp|matplotlib|plt|pathlib|collections|typing|dataclasses|enum|os|concurrent|exudyn|SALib|dask|distributed|pyarrow|IPython|nbformat|yaml)(\\..*)?"]
+      - ["py:(class|obj|data)", "(NodeNode|NotebookNode|Path|Callable|Sequence|Mapping|Iterable|Iterator|Any|Literal|Optional|Union|ArrayLike|NDArray|DataFrame|Series|Figure|Axes|Styler|Markdown|ndarray)"]
+    # PDF: xelatex with FreeSerif (Unicode text: pi, zeta, minus signs, arrows); the book's
+    # chapters carry the thesis's numbers in their titles ("4 Parametric analysis"), so
+    # LaTeX does not number chapters and sections again; tables, figures and equations are
+    # numbered through the book as in the HTML.
+    latex_elements:
+      papersize: a4paper
+      pointsize: 10pt
+      fontpkg: |
+        \setmainfont{FreeSerif}
+        \setsansfont{FreeSans}
+        \setmonofont{FreeMono}[Scale=0.9]
+      preamble: |
+        \setcounter{secnumdepth}{-1}
+        \usepackage{newunicodechar}
+        \newunicodechar{−}{\ensuremath{-}}
+      sphinxsetup: "TitleColor={rgb}{0,0,0}, InnerLinkColor={rgb}{0.1,0.3,0.45}, OuterLinkColor={rgb}{0.1,0.3,0.45}"
+      figure_align: "H"
+    latex_show_urls: footnote
+    latex_show_pagerefs: false

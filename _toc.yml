@@ -1,5 +1,8 @@
 # Table of contents of the book. Every notebook listed here is executed by papermill
-# (scripts/build_book.py) before the book is built; the markdown pages are copied as they are.
+# (microscope_support.book.build) before the book is built; the markdown pages are copied as
+# they are. The introduction includes book/results.md ("Results at a glance"), which the
+# build writes into the staging tree from the executed chapters
+# (microscope_support.book.results_page.write_results_page).
 format: jb-book
 root: book/intro
 parts:
@@ -9,9 +12,12 @@ parts:
       - file: notebooks/ch3_validation
       - file: notebooks/ch4_design_studies
       - file: notebooks/ch5_tuned_mass_damper
+      - file: book/conclusions
   - caption: About this reproduction
     chapters:
       - file: book/model-readings
       - file: book/errata
       - file: book/rerun
       - file: book/build-parameters
+      - file: book/cite
+      - file: book/api

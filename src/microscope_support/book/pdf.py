@@ -1,0 +1,144 @@
+"""Build the whole book as one PDF from the staged, executed tree of ``make book``.
+
+Usage (normally through ``make pdf``, after ``make book``)::
+
+    .venv/bin/python -m microscope_support.book.pdf [--build-root DIR]
+
+``make book`` leaves the executed chapter notebooks and the generated pages (the results
+at a glance, the build parameters) in the staging tree ``DIR/_build/src``; this command
+typesets that same tree with Jupyter Book's LaTeX builder (``jupyter-book build --builder
+pdflatex``, which runs ``latexmk`` with the engine of ``_config.yml``: xelatex, because
+the text is Unicode, and the FreeSerif font). Nothing is executed again, so the PDF shows
+the numbers of the HTML. Tables, figures, equations and citations are numbered as in the
+HTML (``numfig_secnum_depth: 0``: through the whole book); the chapters' titles carry the
+thesis's numbers themselves, so LaTeX does not number chapters and sections again.
+
+Steps: check that the staging tree and TeX are there; ``jupyter-book build -W -n
+--keep-going --builder pdflatex`` into ``DIR/_build/latex``; copy the PDF to
+``DIR/_build/pdf/book.pdf`` and next to the HTML as ``DIR/_build/html/book.pdf`` (the
+introduction links to it). Exit code 1 on a LaTeX error or any Sphinx warning, 2 if the
+staging tree or TeX is missing. A JSON report is written to ``DIR/_build/pdf/pdf-build-report.json``.
+
+Debian packages needed: ``texlive-latex-recommended texlive-latex-extra
+texlive-fonts-recommended texlive-xetex latexmk fonts-freefont-otf``.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import shutil
+import subprocess
+import sys
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+__all__ = ["PdfBuild", "REQUIRED_TOOLS", "DEBIAN_PACKAGES", "missing_tools", "build_pdf", "main"]
+
+REPO_ROOT = Path(__file__).resolve().parents[3]
+#: Programs the LaTeX build calls.
+REQUIRED_TOOLS = ("xelatex", "latexmk", "makeindex")
+#: The Debian packages that provide them and the font.
+DEBIAN_PACKAGES = ("texlive-latex-recommended", "texlive-latex-extra", "texlive-fonts-recommended",
+                   "texlive-xetex", "latexmk", "fonts-freefont-otf")
+#: Name of the PDF (``latex_documents.targetname`` in ``_config.yml``, without ``.tex``).
+PDF_NAME = "book.pdf"
+#: Seconds the LaTeX build may take.
+TIMEOUT_S = 1800
+
+
+@dataclass
+class PdfBuild:
+    """Outcome of one PDF build."""
+
+    returncode: int
+    seconds: float
+    pdf: str | None = None
+    pages: int | None = None
+    warnings: list[str] = field(default_factory=list)
+    error: str | None = None
+
+
+def missing_tools() -> list[str]:
+    """The programs of :data:`REQUIRED_TOOLS` that are not on the PATH."""
+    return [tool for tool in REQUIRED_TOOLS if shutil.which(tool) is None]
+
+
+def _pdf_pages(path: Path) -> int | None:
+    """Number of pages of the PDF at ``path`` (read with ``pdfinfo`` if it is installed)."""
+    if shutil.which("pdfinfo") is None:
+        return None
+    completed = subprocess.run(["pdfinfo", str(path)], capture_output=True, text=True)
+    match = re.search(r"^Pages:\s+(\d+)", completed.stdout, re.MULTILINE)
+    return int(match.group(1)) if match else None
+
+
+def _latex_errors(latex_dir: Path) -> list[str]:
+    """The first lines of the LaTeX errors ("! ...") in the log of the book."""
+    log = latex_dir / PDF_NAME.replace(".pdf", ".log")
+    if not log.is_file():
+        return []
+    lines = log.read_text(encoding="utf-8", errors="replace").splitlines()
+    return [line for line in lines if line.startswith("! ")][:20]
+
+
+def build_pdf(build_root: Path) -> PdfBuild:
+    """Typeset ``build_root/_build/src`` into ``build_root/_build/pdf/book.pdf`` (see the module docstring)."""
+    build_dir = build_root.resolve() / "_build"
+    staging = build_dir / "src"
+    start = time.perf_counter()
+    if not (staging / "_config.yml").is_file() or not any((staging / "notebooks").glob("*.ipynb")):
+        return PdfBuild(2, 0.0, error=f"{staging} holds no executed book: run `make book` first")
+    missing = missing_tools()
+    if missing:
+        return PdfBuild(2, 0.0, error=(f"{', '.join(missing)} not found: install the Debian packages "
+                                       f"{' '.join(DEBIAN_PACKAGES)}"))
+    command = [str(Path(sys.executable).with_name("jupyter-book")), "build", str(staging), "--path-output",
+               str(build_root.resolve()), "--builder", "pdflatex", "--all", "-W", "-n", "--keep-going"]
+    completed = subprocess.run(command, capture_output=True, text=True, timeout=TIMEOUT_S)
+    output = re.sub(r"\x1b\[[0-9;]*m", "", completed.stdout + completed.stderr)
+    pdf_dir = build_dir / "pdf"
+    pdf_dir.mkdir(parents=True, exist_ok=True)
+    (pdf_dir / "jupyter-book-pdf.log").write_text(output, encoding="utf-8")
+    warnings = [line for line in output.splitlines() if re.search(r"\b(WARNING|ERROR)\b", line)]
+    latex_dir = build_dir / "latex"
+    built = latex_dir / PDF_NAME
+    seconds = time.perf_counter() - start
+    if completed.returncode != 0 or not built.is_file():
+        errors = _latex_errors(latex_dir)
+        return PdfBuild(1, seconds, warnings=warnings,
+                        error="LaTeX build failed" + (": " + "; ".join(errors) if errors else
+                                                      f" (exit code {completed.returncode}); see "
+                                                      f"{pdf_dir / 'jupyter-book-pdf.log'}"))
+    target = pdf_dir / PDF_NAME
+    shutil.copy2(built, target)
+    html_dir = build_dir / "html"
+    if html_dir.is_dir():
+        shutil.copy2(built, html_dir / PDF_NAME)
+    return PdfBuild(1 if warnings else 0, seconds, pdf=str(target), pages=_pdf_pages(target), warnings=warnings,
+                    error=f"{len(warnings)} warning(s)" if warnings else None)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--build-root", type=Path, default=REPO_ROOT,
+                        help="directory whose _build/src holds the book made by `make book` (default: the repository)")
+    args = parser.parse_args(argv)
+    print(f"Typesetting {args.build_root.resolve() / '_build' / 'src'} with xelatex", flush=True)
+    result = build_pdf(args.build_root)
+    report = args.build_root.resolve() / "_build" / "pdf" / "pdf-build-report.json"
+    if report.parent.is_dir():
+        report.write_text(json.dumps(asdict(result), indent=2))
+    for line in result.warnings:
+        print(f"  {line}", file=sys.stderr)
+    if result.returncode != 0:
+        print(f"The PDF build failed: {result.error}", file=sys.stderr)
+        return result.returncode
+    pages = f", {result.pages} pages" if result.pages else ""
+    print(f"The PDF is in {result.pdf}{pages} ({result.seconds:.0f} s); a copy is next to the HTML.")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
