@@ -88,11 +88,9 @@ def test_defaults_pass_the_check(stem):
     assert checked == {name: parameter.default for name, parameter in _declared(stem).items()}
 
 
-@pytest.mark.parametrize("stem", STEMS)
+@pytest.mark.parametrize("stem", [stem for stem in STEMS if _list_parameter(stem)])
 def test_a_list_given_as_a_string_is_parsed(stem):
     name = _list_parameter(stem)
-    if name is None:
-        pytest.skip(f"{stem} has no list parameter")
     value = _list_value(stem, name)
     namespace = _namespace(stem, {name: str(value)})  # what `papermill -p name "[1, 4]"` injects
     check_notebook_parameters(stem, namespace)
