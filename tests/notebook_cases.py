@@ -114,12 +114,38 @@ NOTEBOOK_CASES: dict[str, NotebookCase] = {
             "static_config1_model": close_to(_scalar("static_deflection_config1_mm"), rel=0.08),
             "s_config4_model": close_to(_scalar("objective_s_config4_mm"), rel=0.08),
             "s_config1_model": close_to(_scalar("objective_s_config1_mm"), rel=0.08),
+            "zeta1_config1_model": close_to(_scalar("damping_ratio_config1_pct"), abs_tol=0.5),
+            # the thesis's values beside them are the data's, unchanged
+            "f1_config4_thesis": equals(_scalar("first_frequency_config4_hz")),
+            "zeta1_config1_thesis": equals(_scalar("damping_ratio_config1_pct")),
+            "static_config4_thesis": equals(_scalar("static_deflection_config4_mm")),
+            "s_config1_thesis": equals(_scalar("objective_s_config1_mm")),
             "t412_max_freq_pct": between(0.0, 2.5),
             "t412_max_damp_pp": between(0.0, 0.5),
+            # section 3.1.2: the mean settling time; eq. 1.4.1 on Table 4.12 gives the printed 6.42 s
+            "mean_ts_thesis_printed": equals(_scalar("model_settling_time_s")),
+            "mean_ts_thesis_recomputed": close_to(_scalar("model_settling_time_s"), abs_tol=0.005),
+            "mean_ts_model": close_to(_scalar("model_settling_time_s"), rel=0.05),
+            # section 2.2 listing: modes 1-3 within 3 % (model issue); the updated reading's goal
+            # of all 12 within 1 % in frequency and 0.5 pp in damping
+            "listing_first3_max_pct_literal": between(0.0, 3.0),
             "listing_within_1pct_updated": between(10, 12),
+            "listing_max_pct_updated": between(0.0, 1.0),
+            "listing_damping_within_half_pp_updated": equals(12),
+            "ev_mode7_adams_hz": close_to(_ch5_table("section_2_2_mode_listing_config1", "mode", 7,
+                                                    "undamped_natural_frequency_hz"), abs_tol=1e-9),
+            # eq. 5.1.6 uses a Base centre-of-mass deflection of 9.2E-03 mm (8 %, as deflections)
+            "ev_base_com_mm": close_to(_scalar("base_com_deflection_model_config4_mm"), rel=0.08),
             "fit_mic_offset_mm": between(55.0, 75.0),
+            # errata of chapter 2: eq. 2.1.2's window and section 4.1.1's Support (0.45 m, 0.31 m)
+            "erratum_window_steps": equals(round(0.75 * _scalar("simulation_t_end_s") / _scalar("simulation_t_step_s"))),
+            "erratum_support_horizontal_m": close_to(_scalar("support_horizontal_length_config4_m"), abs_tol=5e-4),
+            "erratum_support_vertical_m": close_to(_scalar("support_vertical_length_config4_m"), abs_tol=5e-4),
+            "fig_stand_configurations": is_figure,
             "fig_release_responses": is_figure,
+            "fig_modes_config1": is_figure,
             "fig_modes_config4": is_figure,
+            "anim_modes_config4": is_figure,
         },
     ),
     "ch3_validation": NotebookCase(
