@@ -45,6 +45,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -224,11 +225,25 @@ def _model_initial(reading: str, configurations) -> np.ndarray:
     return idn.Problem(design, changes, dummy).predict(np.zeros(len(changes)))[0]
 
 
+@lru_cache(maxsize=None)
 def problem(reading: str = "literal", kind: str = "change") -> idn.Problem:
     """The identification problem: the initial design of ``reading``, :func:`allowed_changes`,
-    :func:`targets`."""
+    :func:`targets` (one object per reading and kind, kept in memory)."""
     design = load_design(_check_reading(reading))
     return idn.Problem(design, allowed_changes(design), targets(reading, kind))
+
+
+@lru_cache(maxsize=None)
+def _committed_fit(reading: str, kind: str):
+    """The committed least-squares optimum of ``reading``: (changes, cost, singular values,
+    singular vectors, number of determined directions, confidence limit); kept in memory
+    (cleared by :func:`write_identified_file`)."""
+    p = problem(reading, kind)
+    anchor = _change_vector(p, reading, "least_squares")
+    cost = float(p.cost(anchor)[0])
+    singular, vectors = idn.sensitivity_svd(p, anchor, noise=rounding_noise(kind))
+    determined = int(np.sum(singular["uncertainty_steps"] < 0.5))
+    return anchor, cost, singular, vectors, determined, confidence_limit(cost, determined, len(p.targets.vector))
 
 
 def rounding_noise(kind: str = "change") -> float:
@@ -380,6 +395,7 @@ def write_identified_file(folder: Path | None = None, readings=READINGS, **optio
     paths[0].parent.mkdir(parents=True, exist_ok=True)
     identified_file_rows(identifications).to_csv(paths[0], index=False)
     pd.concat([profiles(i) for i in identifications], ignore_index=True).round(9).to_csv(paths[1], index=False)
+    _committed_fit.cache_clear()
     return paths
 
 
@@ -583,26 +599,51 @@ def identifiability_table(reading: str = "literal", kind: str = "change") -> pd.
     optimum (each change in its round step): direction, singular value, the standard
     deviation along it for rounding errors alone [round steps], the leading changes, and
     "determined" / "not determined" (standard deviation below / above half a step)."""
-    p = problem(reading, kind)
-    values, _ = idn.sensitivity_svd(p, _change_vector(p, reading, "least_squares"), noise=rounding_noise(kind))
+    values = _committed_fit(_check_reading(reading), _check_kind(kind))[2].copy()
     values["determined"] = np.where(values["uncertainty_steps"] < 0.5, "determined", "not determined")
     return values
 
 
-def screening_table(reading: str = "literal", kind: str = "change", iterations: int = 3) -> pd.DataFrame:
-    """Each change judged by itself (:func:`~microscope_support.studies.identification.screen_changes`
-    from the committed least-squares optimum): the recommended values of
-    :func:`recommended_changes` forced one at a time, groups of changes dropped, each change
-    alone. ``cost_increase`` is over the least-squares cost; ``verdict``: "ruled out" above the
-    confidence limit, "allowed" below it."""
+#: Groups of changes the screening drops together.
+SCREENING_GROUPS = {"Arm (M3, CoM3)": ("M3", "CoM3"), "joints O and A": ("TOx", "TOy", "TAx", "TAy", "TAz"),
+                    "Yoke and microscope masses": ("M4", "Mmic"), "CoM1, CoM2, CoM4": ("CoM1", "CoM2", "CoM4")}
+
+
+def screening_table(reading: str = "literal", kind: str = "change", iterations: int = 3,
+                    groups: bool = False) -> pd.DataFrame:
+    """Each change judged by itself from the committed least-squares optimum: each change
+    alone, the recommended values of :func:`recommended_changes` forced one at a time (the
+    other changes refitted) and, with ``groups``, the groups of :data:`SCREENING_GROUPS`
+    dropped (:func:`~microscope_support.studies.identification.screen_changes`).
+
+    A forced value that the committed profiles hold (:func:`profiles`, ``kind="change"``)
+    is taken from them, its refitted design re-evaluated exactly; the others are refitted
+    here (bounded Gauss-Newton, ``iterations``). ``cost_increase`` is over the least-squares
+    cost; ``verdict``: "ruled out" above the confidence limit, "allowed" below it."""
     p = problem(reading, kind)
-    anchor = _change_vector(p, reading, "least_squares")
-    singular, _ = idn.sensitivity_svd(p, anchor, noise=rounding_noise(kind))
-    cost = float(p.cost(anchor)[0])
-    limit = confidence_limit(cost, int(np.sum(singular["uncertainty_steps"] < 0.5)), len(p.targets.vector))
-    groups = {"Arm (M3, CoM3)": ["M3", "CoM3"], "joints O and A": ["TOx", "TOy", "TAx", "TAy", "TAz"],
-              "Yoke and microscope masses": ["M4", "Mmic"], "CoM1, CoM2, CoM4": ["CoM1", "CoM2", "CoM4"]}
-    frame = idn.screen_changes(p, anchor, recommended_changes(p.design), groups, iterations)
+    anchor, cost, _, _, _, limit = _committed_fit(reading, kind)
+    recommended = recommended_changes(p.design)
+    stored = read_profile_file() if kind == "change" else pd.DataFrame(columns=["reading", "change", "value"])
+    stored = stored[stored["reading"] == reading]
+    from_profiles = {}
+    for label, value in recommended.items():
+        row = stored[(stored["change"] == label) & np.isclose(stored["value"], value, atol=1e-9)]
+        if len(row):
+            from_profiles[label] = row[list(p.labels)].to_numpy(float)[0]
+    frame = idn.screen_changes(p, anchor, {k: v for k, v in recommended.items() if k not in from_profiles},
+                               SCREENING_GROUPS if groups else None, iterations)
+    if from_profiles:
+        costs = p.cost(np.array(list(from_profiles.values())))
+        unit = {c.label: c.unit for c in p.changes}
+        extra = pd.DataFrame({"kind": "forced", "subject": list(from_profiles),
+                              "held": [f"{k} = {recommended[k]:g} {unit[k]}".strip() for k in from_profiles],
+                              "value": [recommended[k] for k in from_profiles], "cost": costs,
+                              "cost_increase": costs - cost})
+        frame = pd.concat([frame, extra], ignore_index=True)
+        order = {"alone": 0, "forced": 1, "dropped": 2}
+        rank = {label: i for i, label in enumerate(recommended)}
+        frame = frame.sort_values(["kind", "subject"], key=lambda col: col.map(order) if col.name == "kind"
+                                  else col.map(lambda v: rank.get(v, -1))).reset_index(drop=True)
     frame["verdict"] = np.where(frame["cost"] > limit, "ruled out", "allowed")
     return frame
 
@@ -618,10 +659,7 @@ def profile_table(reading: str = "literal", kind: str = "change") -> pd.DataFram
     if stored.empty:
         raise ValueError(f"{PROFILE_FILE} has no profiles for reading {reading!r}")
     cost = p.cost(stored[list(p.labels)].to_numpy(float))
-    anchor = _change_vector(p, reading, "least_squares")
-    singular, _ = idn.sensitivity_svd(p, anchor, noise=rounding_noise(kind))
-    limit = confidence_limit(float(p.cost(anchor)[0]), int(np.sum(singular["uncertainty_steps"] < 0.5)),
-                             len(p.targets.vector))
+    limit = _committed_fit(reading, kind)[5]
     out = pd.DataFrame({"change": stored["change"], "value": stored["value"], "cost": cost,
                         "stored_cost": stored["cost"]})
     out["shown"] = [_one_change(p, c, v) for c, v in zip(out["change"], out["value"])]
@@ -842,10 +880,7 @@ def glue_values(reading: str = "literal", screening: pd.DataFrame | None = None)
     screening = screening if screening is not None else screening_table(reading)
     forced = screening[screening["kind"] == "forced"].set_index("subject")
     singular = identifiability_table(reading)
-    lsq = _change_vector(p, reading, "least_squares")
-    cost_lsq = float(p.cost(lsq)[0])
-    determined = int((singular["determined"] == "determined").sum())
-    limit = confidence_limit(cost_lsq, determined, len(p.targets.vector))
+    lsq, cost_lsq, _, _, determined, limit = _committed_fit(reading, "change")
     recommended = recommended_changes(p.design)
     everything = np.array([recommended.get(label, 0.0) for label in p.labels])
     ranges = profile_ranges(reading).set_index("change")
