@@ -56,10 +56,25 @@ def main() -> None:
         shown[column] = shown[column].map(lambda v: f"{v:.2e}")
     print(shown.to_string(index=False))
     for r in study.responses:
-        print(f"  response {r.reading}, configuration {r.configuration}: max |Δx| = {r.max_difference_m * 1e9:.1f} nm "
-              f"on a peak of {r.peak_m * 1e3:.4f} mm ({r.difference:.2e}); Exudyn's integration {r.seconds:.2f} s")
-    for label, value in study.richardson.items():
-        print(f"  Richardson extrapolation ({args.step * 1e3:g} ms and {args.step * 5e2:g} ms), {label}: {value:.2e}")
+        print(f"  response {r.reading}, configuration {r.configuration}: along the force max |Δx| = "
+              f"{abs(r.along_force() - r.along_force('package')).max() * 1e9:.1f} nm on a peak of "
+              f"{abs(r.along_force('package')).max() * 1e3:.4f} mm ({r.difference:.2e}); all components "
+              f"{r.max_difference_m * 1e9:.1f} nm ({r.difference_all:.2e}); Exudyn's integration {r.seconds:.2f} s")
+    for (reading, c), value in study.richardson.items():
+        print(f"  Richardson extrapolation ({args.step * 1e3:g} ms and {args.step * 5e2:g} ms), {reading}, "
+              f"configuration {c}: {value:.2e} along the force")
+    if args.richardson:
+        from microscope_support import load_design
+
+        print("  with the load scaled by 1e-3 (and the response back by 1e3: Exudyn's finite-rotation "
+              "part then 1000x smaller):")
+        for reading, c in (("literal", 4), ("updated", 1)):
+            coarse = compare.response_check(load_design(reading), c, step_s=args.step, force_scale=1e-3)
+            fine = compare.response_check(load_design(reading), c, step_s=args.step / 2, force_scale=1e-3)
+            print(f"    {reading}, configuration {c}: along the force {coarse.difference:.2e} "
+                  f"({args.step * 1e3:g} ms), {fine.difference:.2e} ({args.step * 5e2:g} ms), ratio "
+                  f"{coarse.difference / fine.difference:.2f}; Richardson {compare.richardson_difference(coarse, fine):.2e}; "
+                  f"all components {fine.difference_all:.2e}")
 
     cost = compare.cost_table(repeat=args.repeat, response=True)
     if args.write:

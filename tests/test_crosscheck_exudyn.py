@@ -12,9 +12,10 @@ Tolerances (relative; normalisations in crosscheck/compare.py):
   condition allows ~1e-9); damping ratios 1e-12 absolute;
 - Exudyn's nonlinear static solver: 2e-3 (finite rotations, observed <= 8e-4) and it must
   fall with the load like the load itself (second-order terms);
-- the release response with a 1 ms step: 1e-3 of the peak (observed 4e-4), limited by the
-  integrator: the difference must fall 3.5-5.5 times when the step halves from 2 ms (second
-  order; 4.0 from 1 ms to 0.5 ms).
+- the release response with a 1 ms step: 1e-3 of the peak (observed 4e-4). Along the force
+  it is limited by the integrator: the difference must fall 3.5-5.5 times when the step
+  halves from 2 ms (second order; 4.0 from 1 ms to 0.5 ms). Across the force Exudyn's finite
+  rotations move the microscope by 1e-4..1e-3 of the peak whatever the step (observed 3e-4).
 """
 import numpy as np
 import pytest
@@ -74,7 +75,8 @@ def test_random_designs_across_the_study_ranges(study):
 
 def test_agreement_table_one_row_per_quantity(study):
     table = compare.agreement_table(study)
-    assert list(table["quantity"]) == [compare.QUANTITIES[k][0] for k in compare.QUANTITIES if k != "response"]
+    assert list(table["quantity"]) == [compare.QUANTITIES[k][0] for k in compare.QUANTITIES
+                                       if not k.startswith("response")]
     cases = table.set_index("quantity")["cases"]
     assert (cases.drop(compare.QUANTITIES["static_nonlinear"][0]) == len(study.checks)).all()
     assert cases[compare.QUANTITIES["static_nonlinear"][0]] == 2 * 6
@@ -138,10 +140,17 @@ def test_release_response_against_exudyn_integration(responses):
     assert fine.time_s[0] == 0 and fine.time_s[-1] == pytest.approx(20.0)
     assert fine.time_s.size == 1001
     assert 1.0e-3 < fine.peak_m < 1.3e-3
-    assert fine.difference < RESPONSE_TOL
-    # what limits it is the integrator's step: about second order (4x per halving in the
-    # asymptotic range; 5x from 2 ms to 1 ms, where the modes above 20 Hz are not yet in it)
+    assert fine.difference < RESPONSE_TOL and fine.difference_all < RESPONSE_TOL
+    # along the force, what limits it is the integrator's step: about second order (4x per
+    # halving in the asymptotic range; 5x from 2 ms to 1 ms, where the modes above 20 Hz
+    # are not yet in it)
     assert 3.5 < coarse.difference / fine.difference < 5.5
+    # across the force Exudyn shows the second-order motion of finite rotations (the
+    # linear model has none in configuration 4): it does not fall with the step
+    transverse = np.abs(fine.exudyn[:2]).max()
+    assert np.abs(fine.package[:2]).max() < 1e-15
+    assert 1e-4 * fine.peak_m < transverse < 1e-3 * fine.peak_m
+    assert np.abs(coarse.exudyn[:2]).max() == pytest.approx(transverse, rel=0.05)
 
 
 def test_release_response_updated_reading():

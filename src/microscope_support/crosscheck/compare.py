@@ -50,9 +50,16 @@ QUANTITIES = {
     "static_nonlinear": ("Static deflection, every point (Exudyn's nonlinear static solver)",
                          "max |Δu| / max |u|",
                          "finite rotations: second order in the load (scales with the force)"),
-    "response": ("Release response of the microscope (Exudyn's time integration)",
-                 "max |Δx(t)| / max |x(t)|",
-                 "the integrator's time step (second order, falls 4x per halving)"),
+    "response": ("Release response of the microscope along the force (Exudyn's time integration)",
+                 "max |Δx_F(t)| / max |x_F(t)|",
+                 "the integrator's time step (second order: 4x smaller per halving)"),
+    "response_richardson": ("The same, Richardson-extrapolated from steps h and h/2",
+                            "max |Δx_F(t)| / max |x_F(t)|",
+                            "Exudyn's finite rotations where they act along the force (second order "
+                            "in the load: 1e-7 at a thousandth of it)"),
+    "response_all": ("Release response, all three components", "max |Δx(t)| / max |x(t)|",
+                     "the transverse motion of finite rotations (second order in the load, "
+                     "absent from a linear model) and the time step"),
 }
 
 
@@ -183,8 +190,14 @@ class ResponseCheck:
     exudyn: np.ndarray
     step_s: float
     force_scale: float
-    difference: float              #: max |Δx(t)| / max |x(t)|
+    difference: float              #: along the force: max |Δx_F(t)| / max |x_F(t)|
+    difference_all: float          #: all three components: max |Δx(t)| / max |x(t)|
+    force_direction: np.ndarray
     seconds: float
+
+    def along_force(self, which: str = "exudyn") -> np.ndarray:
+        """The displacement along the force [m] (``"exudyn"`` or ``"package"``)."""
+        return self.force_direction @ getattr(self, which)
 
     @property
     def reading(self) -> str:
@@ -208,21 +221,24 @@ def response_check(design: Design | None = None, configuration=4, *, label: str 
     design = design or load_design()
     response = xs.release_response(design, configuration, t_end_s=t_end_s, step_s=step_s,
                                    output_step_s=output_step_s, force_scale=force_scale)
-    exact = evaluate(design, configuration).response(response.time_s).displacement
+    result = evaluate(design, configuration)
+    exact = result.response(response.time_s).displacement
+    d = result.force_direction
     return ResponseCheck(design, configuration, label, response.time_s, exact, response.displacement, step_s,
-                         force_scale, relative_difference(response.displacement, exact), response.seconds)
+                         force_scale, relative_difference(d @ response.displacement, d @ exact),
+                         relative_difference(response.displacement, exact), d, response.seconds)
 
 
 def richardson_difference(coarse: ResponseCheck, fine: ResponseCheck) -> float:
-    """Relative difference of the Richardson extrapolation (4 x_h/2 - x_h) / 3 of two
-    second-order integrations (steps h and h/2) from the exact response: what remains of
-    the difference once the integration error's leading term is removed."""
+    """Relative difference along the force of the Richardson extrapolation
+    (4 x_h/2 - x_h) / 3 of two second-order integrations (steps h and h/2) from the exact
+    response: what remains once the integration error's leading term is removed."""
     if not math.isclose(fine.step_s * 2, coarse.step_s, rel_tol=1e-12):
         raise ValueError(f"steps {coarse.step_s} and {fine.step_s} must be h and h/2")
     if coarse.time_s.shape != fine.time_s.shape or not np.allclose(coarse.time_s, fine.time_s, rtol=0, atol=1e-9):
         raise ValueError("the two responses must share their output times")
-    extrapolated = (4 * fine.exudyn - coarse.exudyn) / 3
-    return relative_difference(extrapolated, coarse.package)
+    extrapolated = (4 * fine.along_force() - coarse.along_force()) / 3
+    return relative_difference(extrapolated, coarse.along_force("package"))
 
 
 # --------------------------------------------------------------------------------------
@@ -254,7 +270,7 @@ class AgreementStudy:
 
     checks: list
     responses: list
-    richardson: dict = field(default_factory=dict)    #: label -> extrapolated difference
+    richardson: dict = field(default_factory=dict)    #: (reading, configuration) -> extrapolated difference
 
     def frame(self) -> pd.DataFrame:
         """One row per case: label, reading, configuration and each difference."""
@@ -264,7 +280,8 @@ class AgreementStudy:
                          **c.differences})
         for r in self.responses:
             rows.append({"design": r.label, "reading": r.reading, "configuration": r.configuration,
-                         "response": r.difference})
+                         "response": r.difference, "response_all": r.difference_all,
+                         "response_richardson": self.richardson.get((r.reading, r.configuration), np.nan)})
         return pd.DataFrame(rows)
 
 
@@ -317,7 +334,7 @@ def agreement_study(n_random: int = 25, seed: int = 12, readings=("literal", "up
         responses.append(coarse)
         if richardson:
             fine = response_check(load_design(reading), c, step_s=response_step_s / 2)
-            extrapolated[f"{reading}, configuration {c}"] = richardson_difference(coarse, fine)
+            extrapolated[(reading, c)] = richardson_difference(coarse, fine)
     return AgreementStudy(checks, responses, extrapolated)
 
 

@@ -513,9 +513,10 @@ def release_response(design: Design, configuration=4, *, force_n=None, load: Ste
     settings.timeIntegration.endTime = n_steps * step_s
     settings.timeIntegration.generalizedAlpha.spectralRadius = spectral_radius
     settings.timeIntegration.newton.relativeTolerance = 1e-8
-    # Residuals [N] below 1e-9 of the force count as converged: early in the ramp the load is
-    # tiny and a purely relative test would chase rounding (the updated reading stalls).
-    settings.timeIntegration.newton.absoluteTolerance = 1e-9 * max(float(np.linalg.norm(force)), 1e-300)
+    # Residuals [N] below 1e-9 of the force (at least 1e-9 N, the rounding of the joint and
+    # Euler-parameter terms) count as converged: early in the ramp the load is tiny and a
+    # purely relative test would chase rounding (the updated reading stalls).
+    settings.timeIntegration.newton.absoluteTolerance = 1e-9 * max(float(np.linalg.norm(force)), 1.0)
     settings.timeIntegration.newton.useModifiedNewton = True
     settings.timeIntegration.verboseMode = 0
     settings.solutionSettings.writeSolutionToFile = False
