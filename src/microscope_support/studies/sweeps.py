@@ -45,7 +45,7 @@ from microscope_support.model.matrices import POINTS, stand_matrices
 
 __all__ = [
     "STUDY_COLUMNS", "STUDY_GROUPS", "MASS_TOLERANCE_KG", "POSITION_TOLERANCE_M",
-    "REACH_CONFIGURATION", "REDISTRIBUTIONS", "FLAT_THRESHOLD_PCT",
+    "REACH_CONFIGURATION", "REDISTRIBUTIONS", "QUANTITIES", "FLAT_THRESHOLD_PCT",
     "tied_followers", "with_ties", "study_variables", "check_study_variable", "study_range",
     "study_levels", "parameter_table", "total_mass_kg", "microscope_reach_m",
     "keeps_mass_and_position", "one_at_a_time_table", "one_at_a_time",

@@ -623,7 +623,7 @@ def masks_table(study: pd.DataFrame, kind: str):
     columns = [Column("row", row_axis, lambda v: f"{v:g}")]
     columns += [Column(c, f"{column_name} = {c} {unit}") for c in frame.columns if c != "row"]
     label = source["label"].lower().replace(" ", "-").replace(".", "-")
-    return table(frame, f"{source['label']} (thesis) beside this model: the cells that keep the total mass and "
+    return table(frame, f"The thesis's {source['label']} beside this model: the cells that keep the total mass and "
                  f"the position of point D. Each cell gives the thesis's mark / the model's (x: valid, –: not).",
                  f"tab-ch4-{label}", columns, align=["left"] + ["center"] * (len(columns) - 1))
 
@@ -738,7 +738,7 @@ def trend_table(comparison: pd.DataFrame):
     return table(frame, "The statements of section 4.1 on the trends beside the model, configuration 4: the trend "
                  "of S as the variable rises (thesis and model), the range of S over the levels (of its mean), the "
                  "trend of the settling time (eq. 1.4.1) and whether the model's S agrees.",
-                 "tab-ch4-trends", columns, wide=True)
+                 "tab-ch4-trends", columns)
 
 
 # --------------------------------------------------------------------------------------
@@ -844,16 +844,15 @@ def table_4_14_table(improved: pd.DataFrame):
     """Table 4.14 beside the reconstructed combined design (tab-ch4-table-4-14)."""
     frame = improved.reset_index()
     columns = [Column("configuration", "Configuration", _int_cell),
-               Column("thesis_f1_hz", "f₁, thesis (Hz)", ".2f"), Column("f1_hz", "f₁, model (Hz)", ".2f"),
-               Column("thesis_f1_rise_pct", "Rise of f₁, thesis (%)", "+.1f"),
-               Column("f1_rise_pct", "Rise of f₁, model (%)", "+.1f"),
-               Column("thesis_zeta_pct", "ζ₁, thesis (%)", ".1f"), Column("zeta_pct", "ζ₁, model (%)", ".1f"),
-               Column("thesis_settling_time_s", "Settling time, thesis (s)", ".2f"),
-               Column("settling_time_s", "Settling time, model (s)", ".2f"),
-               Column("static_deflection_mm", "Static deflection, model (mm)", ".3f")]
-    return table(frame, "Table 4.14 (thesis) beside the reconstructed combined design: first natural frequency, "
-                 "its rise from Table 4.12 (thesis) and from the design (model), damping ratio, the settling time "
-                 "of eq. 1.4.1 and the model's static deflection.", "tab-ch4-table-4-14", columns, wide=True)
+               Column("thesis_f1_hz", "f₁ thesis (Hz)", ".2f"), Column("f1_hz", "f₁ model (Hz)", ".2f"),
+               Column("thesis_f1_rise_pct", "Rise thesis (%)", "+.1f"),
+               Column("f1_rise_pct", "Rise model (%)", "+.1f"),
+               Column("thesis_zeta_pct", "ζ₁ thesis (%)", ".1f"), Column("zeta_pct", "ζ₁ model (%)", ".1f"),
+               Column("thesis_settling_time_s", "Settling time thesis (s)", ".2f"),
+               Column("settling_time_s", "Settling time model (s)", ".2f")]
+    return table(frame, "The thesis's Table 4.14 beside the reconstructed combined design: first natural frequency "
+                 "f₁, its rise from Table 4.12 (thesis) and from the design (model), damping ratio ζ₁ and the "
+                 "settling time of eq. 1.4.1.", "tab-ch4-table-4-14", columns)
 
 
 def subset_values(subsets: pd.DataFrame) -> dict:
@@ -1090,6 +1089,11 @@ def sobol_values(ts_table: pd.DataFrame | None, s_table: pd.DataFrame | None, so
             "oat_first_ts": _idxmin(ts_table["oat_rank"])}
 
 
+def _plus_minus(value, half_width) -> str:
+    """ "0.34 ± 0.05" kept on one line (no-break spaces)."""
+    return f"{format_value(value, '.2f')}\u00a0±\u00a0{format_value(half_width, '.2f')}"
+
+
 def _ordinal(n: int) -> str:
     if n in (1, 2, 3):
         return {1: "first", 2: "second", 3: "third"}[n]
@@ -1103,8 +1107,8 @@ def sobol_table(ranked: pd.DataFrame | None, indices: pd.DataFrame | None, measu
     ``indices``: the ranked indices with ``separated_from_next``)."""
     oat_unit = "mm" if oat_measure == "objective_s_mm" else "s"
     columns = [Column("sobol_rank", "Rank", _int_cell), Column("variable", "Variable"), Column("group_words", "Group"),
-               Column("s1_text", "First order S₁"), Column("st_text", "Total S_T"),
-               Column("interaction", "S_T − S₁", ".3f"), Column("separated", "Interval against the next"),
+               Column("s1_text", "First order $S_1$"), Column("st_text", "Total $S_T$"),
+               Column("interaction", "$S_T - S_1$", ".3f"), Column("separated", "Interval against the next"),
                Column("oat_rank", "One-at-a-time rank", _int_cell),
                Column(f"oat_range_{oat_measure}", f"One-at-a-time range ({oat_unit})", ".3g")]
     caption = (f"{measure_words}: the {rows} largest total Sobol indices (95 % intervals) beside the one-at-a-time "
@@ -1116,12 +1120,12 @@ def sobol_table(ranked: pd.DataFrame | None, indices: pd.DataFrame | None, measu
         return table(frame, caption + why, name, [Column(c.key, c.header) for c in columns])
     frame = ranked.head(rows).reset_index().rename(columns={"index": "variable"})
     frame["group_words"] = frame["group"].map(GROUP_WORDS)
-    frame["s1_text"] = [f"{format_value(a, '.2f')} ± {format_value(b, '.2f')}" for a, b in zip(frame["S1"], frame["S1_conf"])]
-    frame["st_text"] = [f"{format_value(a, '.2f')} ± {format_value(b, '.2f')}" for a, b in zip(frame["ST"], frame["ST_conf"])]
+    frame["s1_text"] = [_plus_minus(a, b) for a, b in zip(frame["S1"], frame["S1_conf"])]
+    frame["st_text"] = [_plus_minus(a, b) for a, b in zip(frame["ST"], frame["ST_conf"])]
     separated = indices["separated_from_next"].reindex(frame["variable"]).to_numpy()
     frame["separated"] = np.where(separated, "clear of it", "overlaps")
     frame["oat_rank"] = frame["oat_rank"].astype(int)
-    return table(frame, caption, name, columns, wide=True)
+    return table(frame, caption, name, columns)
 
 
 def sobol_tables(ts_table, s_table, sobol: dict | None, run: bool = True) -> tuple:
