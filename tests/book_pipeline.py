@@ -60,8 +60,17 @@ def run_build(build_root: Path, params: dict[str, Any] | None = None, params_tex
         params_file = build_root / "params.yaml"
         params_file.write_text(params_text if params_text is not None else yaml.safe_dump(params))
         command += ["--params", str(params_file)]
-    completed = subprocess.run(command, capture_output=True, text=True, cwd=REPO_ROOT, timeout=timeout_s)
-    return BookBuild(completed.returncode, completed.stdout, completed.stderr, build_root)
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=REPO_ROOT)
+    try:
+        stdout, stderr = process.communicate(timeout=timeout_s)
+    except subprocess.TimeoutExpired:
+        process.terminate()  # SIGTERM: the build stops its workers and kernels itself
+        try:
+            process.communicate(timeout=60)
+        except subprocess.TimeoutExpired:
+            process.kill()
+        raise
+    return BookBuild(process.returncode, stdout, stderr, build_root)
 
 
 def smoke_params_document() -> dict[str, Any]:

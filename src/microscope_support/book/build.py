@@ -223,9 +223,29 @@ def _execute_notebook(source: str, output: str, parameters: dict[str, Any], cwd:
     return time.perf_counter() - start, None
 
 
+def _watch_parent() -> None:
+    """In a worker: if the build that started it dies without stopping it (SIGKILL), stop
+    the worker's kernel and whatever it started, and exit (checked every second)."""
+    import threading
+
+    parent = os.getppid()
+
+    def watch():
+        while True:
+            time.sleep(1.0)
+            if os.getppid() != parent:
+                for pid in _descendants(os.getpid()):
+                    with contextlib.suppress(ProcessLookupError, PermissionError):
+                        os.kill(pid, signal.SIGKILL)
+                os._exit(1)
+
+    threading.Thread(target=watch, name="watch-parent", daemon=True).start()
+
+
 def _worker_main(task_file: str) -> int:
     """Entry of a worker process: execute the notebook described by ``task_file`` (JSON)
     and write ``{"seconds", "error"}`` next to it."""
+    _watch_parent()
     task = json.loads(Path(task_file).read_text(encoding="utf-8"))
     seconds, error = _execute_notebook(task["source"], task["output"], task["parameters"], task["cwd"], task["log"])
     result = Path(task["result"])
