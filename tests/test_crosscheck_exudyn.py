@@ -178,3 +178,23 @@ def test_cost_table_has_both_routes():
     assert {"step", "exudyn_ms", "package_ms", "ratio"} <= set(table.columns)
     total = table[table["step"].str.startswith("per design")].iloc[0]
     assert total["exudyn_ms"] > 0 and total["package_ms"] > 0
+
+
+def test_headline_differences(study):
+    h = compare.headline_differences(study)
+    assert h["cases"] == 312 and h["random_designs"] == 25 and h["integrations"] == 0
+    assert h["matrices"] < MATRIX_TOL and h["eigenvalues"] < EIGEN_TOL and h["static"] < MATRIX_TOL
+    assert 1e-5 < h["static_nonlinear"] < NONLINEAR_STATIC_TOL
+    assert np.isnan(h["response"])
+
+
+def test_agreement_study_takes_a_changed_design():
+    design = load_design().with_values(Mmic=12.0)
+    study = compare.agreement_study(n_random=0, readings=("literal",), configurations=(4,), response_cases=(),
+                                    designs={"literal": design}, nonlinear_static=False)
+    (check,) = study.checks
+    assert check.label == "the design" and check.design["Mmic"] == 12.0
+    assert check.differences["mass"] < MATRIX_TOL
+    with pytest.raises(DesignError, match="reading"):
+        compare.agreement_study(n_random=0, readings=("updated",), response_cases=(),
+                                designs={"updated": design})

@@ -288,12 +288,16 @@ class AgreementStudy:
 def agreement_study(n_random: int = 25, seed: int = 12, readings=("literal", "updated"),
                     configurations=None, random_configurations=None, response_cases=(("literal", 4),),
                     response_step_s: float = 1e-3, richardson: bool = False,
-                    nonlinear_static="thesis design") -> AgreementStudy:
+                    nonlinear_static="thesis design", designs=None) -> AgreementStudy:
     """The thesis design in every configuration and ``n_random`` seeded random designs,
     in each reading, against Exudyn; and the release response for ``response_cases``.
 
     Parameters
     ----------
+    designs : mapping reading -> Design, optional
+        The base design of each reading (default ``load_design(reading)``, labelled "thesis
+        design"; another design, e.g. with a book's overrides, is labelled "the design").
+        The random designs are drawn about it.
     n_random : int
         Random designs per reading (:func:`random_designs`; >= 0).
     readings : sequence of {"literal", "updated"}
@@ -313,27 +317,34 @@ def agreement_study(n_random: int = 25, seed: int = 12, readings=("literal", "up
         Run Exudyn's nonlinear static solver for every case, none, or (default) the thesis
         design's cases only (it is for information: the package's model is linear).
     """
-    if nonlinear_static not in (True, False, "thesis design"):
+    if not any(nonlinear_static is v for v in (True, False)) and nonlinear_static != "thesis design":
         raise ValueError(f"nonlinear_static = {nonlinear_static!r} must be True, False or 'thesis design'")
     if isinstance(n_random, bool) or not isinstance(n_random, (int, np.integer)) or n_random < 0:
         raise ValueError(f"n_random = {n_random!r} must be an integer >= 0")
     all_configurations = configuration_numbers()
     configurations = tuple(all_configurations if configurations is None else configurations)
     random_configurations = tuple(all_configurations if random_configurations is None else random_configurations)
+    bases = {}
+    for reading in set(readings) | {r for r, _ in response_cases}:
+        base = (designs or {}).get(reading) or load_design(reading)
+        if not isinstance(base, Design) or base.reading != reading:
+            raise DesignError(f"designs[{reading!r}] must be a Design of the {reading!r} reading, got {base!r}")
+        bases[reading] = (base, "thesis design" if base == load_design(reading) else "the design")
     checks, responses, extrapolated = [], [], {}
     for reading in readings:
-        base = load_design(reading)
+        base, label = bases[reading]
         for c in configurations:
-            checks.append(cross_check(base, c, label="thesis design", nonlinear_static=bool(nonlinear_static)))
+            checks.append(cross_check(base, c, label=label, nonlinear_static=bool(nonlinear_static)))
         for k, d in enumerate(random_designs(n_random, seed, base) if n_random else [], start=1):
             for c in random_configurations:
                 checks.append(cross_check(d, c, label=f"random design {k}",
                                           nonlinear_static=nonlinear_static is True))
     for reading, c in response_cases:
-        coarse = response_check(load_design(reading), c, step_s=response_step_s)
+        base, label = bases[reading]
+        coarse = response_check(base, c, label=label, step_s=response_step_s)
         responses.append(coarse)
         if richardson:
-            fine = response_check(load_design(reading), c, step_s=response_step_s / 2)
+            fine = response_check(base, c, label=label, step_s=response_step_s / 2)
             extrapolated[(reading, c)] = richardson_difference(coarse, fine)
     return AgreementStudy(checks, responses, extrapolated)
 
@@ -437,3 +448,25 @@ def cost_table(design: Design | None = None, configuration=4, repeat: int = 20,
     with np.errstate(divide="ignore", invalid="ignore"):
         frame["ratio"] = np.where(frame["package_ms"] > 0, frame["exudyn_ms"] / frame["package_ms"], np.nan)
     return frame
+
+
+def headline_differences(study: AgreementStudy) -> dict:
+    """The agreement in a few numbers (for prose): the largest relative difference of the
+    matrices (M, K, C and the point Jacobians), of the eigenvalues, of the linear static
+    deflections, of Exudyn's nonlinear statics, of the release response along the force and
+    over all components, and the number of design-configuration cases and integrations."""
+    frame = study.frame()
+
+    def largest(*keys):
+        present = [k for k in keys if k in frame.columns and frame[k].notna().any()]
+        return float(frame[present].max().max()) if present else math.nan
+
+    return {"cases": len(study.checks), "random_designs": len({c.label for c in study.checks
+                                                               if c.label.startswith("random design")}),
+            "integrations": len(study.responses),
+            "matrices": largest("mass", "stiffness", "damping", "point_jacobians"),
+            "eigenvalues": largest("eigenvalues", "frequencies"),
+            "damping_ratios": largest("damping_ratios"),
+            "static": largest("static"), "static_nonlinear": largest("static_nonlinear"),
+            "response": largest("response"), "response_all": largest("response_all"),
+            "response_richardson": largest("response_richardson")}
