@@ -333,3 +333,39 @@ def test_check_only_stops_after_the_validation(tmp_path):
     assert "notebooks.ch_a.y = 3: unknown parameter of ch_a" in completed.stderr
     assert "notebooks.ch_a.x = 11: out of range; allowed: int in 0..10" in completed.stderr
     assert not (tmp_path / "out" / "_build").exists()
+
+
+def test_a_killed_build_leaves_no_kernel_and_the_next_build_cleans_up(tmp_path):
+    """SIGKILL cannot be caught: the workers notice their build is gone and stop their
+    kernels; the next build removes the work folder the killed one left."""
+    pid_file = tmp_path / "kernel.pid"
+    code = (
+        "import os, subprocess, time\n"
+        "helper = subprocess.Popen(['sleep', '300'])\n"
+        f"open({str(pid_file)!r}, 'w').write(f'{{os.getpid()}} {{helper.pid}}')\n"
+        "time.sleep(300)"
+    )
+    source = make_book(tmp_path / "book", {"ch_a": code})
+    build_root = tmp_path / "out"
+    previous = previous_book(build_root)
+    process = start_build(source, build_root)
+    deadline = time.monotonic() + 120
+    while not (pid_file.is_file() and len(pid_file.read_text().split()) == 2):
+        assert process.poll() is None, process.communicate()
+        assert time.monotonic() < deadline, "the chapter did not start"
+        time.sleep(0.2)
+    kernel, helper = (int(pid) for pid in pid_file.read_text().split())
+    process.kill()
+    process.communicate(timeout=60)
+    deadline = time.monotonic() + 20
+    while (alive(kernel) or alive(helper)) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert not alive(kernel) and not alive(helper), "a kernel outlived its killed build"
+    assert_unchanged(previous)
+    assert list((build_root / "_build").glob(".work-*")), "expected the killed build's work folder"
+    (source / "notebooks" / "ch_a.ipynb").unlink()
+    make_book(source, {"ch_a": "raise RuntimeError('stop here')"})
+    again = run_build(source, build_root, timeout=240)
+    assert again.returncode == 1 and "RuntimeError: stop here" in again.stderr
+    assert_unchanged(previous)
+    assert_no_leftovers(build_root)
