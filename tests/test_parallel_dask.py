@@ -153,6 +153,15 @@ def test_map_chunks_checks_its_input():
         parallel.map_chunks(len, [[1]], chunk_argument=1)
     assert parallel.map_chunks(len, [[1, 2], [3]]) == [2, 1]
     assert parallel.map_chunks(divmod, [7, 9], args=(100,), chunk_argument=1) == [(14, 2), (11, 1)]
+
+
+def test_joblib_processes_keep_chunk_order():
+    assert parallel.executor_name(n_jobs=2) == "joblib"
+    chunks = list(range(1, 9))
+    assert parallel.map_chunks(divmod, chunks, args=(100,), chunk_argument=1, n_jobs=2) == \
+        [divmod(100, c) for c in chunks]
+    streamed = parallel.imap_chunks(divmod, iter(chunks), args=(100,), chunk_argument=1, n_jobs=2, max_in_flight=2)
+    assert list(streamed) == [divmod(100, c) for c in chunks]
     assert [(s.start, s.stop) for s in parallel.chunk_slices(5, 2)] == [(0, 2), (2, 4), (4, 5)]
 
 
