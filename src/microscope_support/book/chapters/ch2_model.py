@@ -47,7 +47,8 @@ def _listing_declarations():
                        "integer")
         yield Declared(f"listing_damping_within_half_pp_{r}", "", "d",
                        f"Adams modes within 0.5 pp in damping ratio, {r} reading", "integer")
-        yield Declared(f"listing_max_pct_{r}", "%", ".2f", f"largest frequency difference of the listing, {r} reading")
+        yield Declared(f"listing_max_pct_{r}", "%", ".0f" if r == "literal" else ".2f",
+                       f"largest frequency difference of the listing, {r} reading")
         yield Declared(f"listing_worst_mode_{r}", "", "d", f"Adams's number of that mode, {r} reading", "integer")
 
 
