@@ -868,9 +868,11 @@ def check_notebook_parameters(stem: str, namespace: dict[str, Any]) -> dict[str,
       ranges, and a design the book can analyse (:func:`design_problems`).
 
     The checked values are written back into ``namespace``. Design overrides outside their
-    practical range give one :class:`~microscope_support.design.PracticalRangeWarning`
-    here; after the check the notebook silences that warning (the chapters' studies leave
-    the practical range on purpose; the build-parameters page lists the overrides outside it).
+    practical range are named here, once (printed in this cell's output, which the book
+    hides); after the check the notebook silences
+    :class:`~microscope_support.design.PracticalRangeWarning` (the chapters' studies leave
+    the practical range on purpose, and the build-parameters page lists the overrides
+    outside it), so no warning reaches a chapter's page.
 
     Parameters
     ----------
@@ -918,10 +920,9 @@ def check_notebook_parameters(stem: str, namespace: dict[str, Any]) -> dict[str,
         reading = checked.get("reading", "literal")
         problems, practical = check_design(checked[DESIGN_PARAMETER], [str(reading)])
         errors += [f"{DESIGN_PARAMETER}: {problem}" for problem in problems]
-        if practical and not errors:
-            from microscope_support.design import PracticalRangeWarning
-
-            warnings.warn("; ".join(practical), PracticalRangeWarning, stacklevel=2)
+        if practical and not errors:  # said once, here (a hidden cell), not on the chapter's page
+            for message in practical:
+                print(f"Warning: {message}")
     if errors:
         raise NotebookParameterError(stem, errors)
     namespace.update(checked)
