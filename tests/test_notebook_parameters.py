@@ -219,3 +219,19 @@ def test_papermill_run_stops_at_the_check_cell_naming_the_parameters(stem, tmp_p
     failed = [cell for cell in executed.cells if any(o.get("output_type") == "error" for o in cell.get("outputs", []))]
     assert len(failed) == 1 and "check_notebook_parameters(" in failed[0].source
     assert executed.cells[-1].get("execution_count") is None  # nothing after the check ran
+
+
+def test_an_override_outside_the_practical_range_is_named_once_then_silenced(capsys):
+    """Said once in the (hidden) check cell, then silenced: the chapters' studies leave the
+    practical range on purpose, and no warning may reach a chapter's page."""
+    import warnings
+
+    from microscope_support import PracticalRangeWarning, load_design
+
+    stem = STEMS[0]
+    check_notebook_parameters(stem, _namespace(stem, {"design_overrides": {"TBx": 2000.0}}))
+    out = capsys.readouterr().out
+    assert "Warning: TBx = 2000 N*m/rad is below its practical range 9250..11100 N*m/rad" in out
+    with warnings.catch_warnings(record=True) as caught:
+        load_design().with_values(TBx=0.5 * 9250)  # as a chapter's own study cell does
+    assert not [w for w in caught if issubclass(w.category, PracticalRangeWarning)]
