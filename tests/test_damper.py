@@ -432,3 +432,16 @@ def test_bad_table_and_definition_input():
         tmd.added_damping_over_range(2.8, 0.29, (0.0, 3.0))
     with pytest.raises(ValueError, match="reference_point"):
         dm.stand_equivalent_sdof(DESIGN, 4, reference_point="Handle")
+
+
+def test_mode_shape_table_labels_the_damper_coordinates():
+    """The stand with a damper has 12 + d coordinates: its mode-shape table labels the 12 joint
+    rotations and u1 .. ud, holds the same complex shapes as mode_shapes (exactly), and the bare
+    stand's table is the stand's."""
+    for directions, d in (("horizontal", 2), ("force", 1), ("3d", 3)):
+        r = dm.evaluate_with_damper(DESIGN, 4, 3.22, 2.8, 0.29, directions)
+        table = r.mode_shape_table()
+        assert list(table.index) == [*[f"{j}{a}" for j in "OABC" for a in "xyz"], *[f"u{i + 1}" for i in range(d)]]
+        np.testing.assert_array_equal(table.to_numpy(), r.mode_shapes[2])
+        assert table.attrs["frequencies_hz"] == list(r.mode_shapes[0])
+    assert dm.without_damper(DESIGN, 4).mode_shape_table().shape[0] == 12

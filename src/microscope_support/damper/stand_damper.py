@@ -116,6 +116,11 @@ class DamperMatrices(StandMatrices):
         return _STAND_DOFS
 
     @property
+    def coordinate_names(self) -> tuple[str, ...]:
+        """The 12 joint rotations (``Ox`` ... ``Cz``), then the damper's displacements u1 .. ud."""
+        return tuple(naming.COORDINATES) + tuple(f"u{i + 1}" for i in range(self.mass.shape[0] - _STAND_DOFS))
+
+    @property
     def damper_mass_jacobian(self) -> np.ndarray:
         """(3, 12 + d) velocity Jacobian of the damper mass [m/rad, 1]."""
         return np.hstack([self.yoke_com_jacobian[:, :_STAND_DOFS], self.damper_directions])
@@ -206,6 +211,18 @@ class DamperResult(Result):
     @property
     def has_damper(self) -> bool:
         return isinstance(self.matrices, DamperMatrices)
+
+    def mode_shape_table(self) -> pd.DataFrame:
+        """The complex mode shapes, labelled as :meth:`Result.mode_shape_table` but with the
+        damper's displacements u1 .. ud [m per unit largest entry] below the 12 joint rotations
+        (Result labels 12 rows only)."""
+        if not self.has_damper:
+            return super().mode_shape_table()
+        frequencies, ratios, shapes = self.mode_shapes
+        table = pd.DataFrame(shapes, index=pd.Index(self.matrices.coordinate_names, name="coordinate"),
+                             columns=pd.Index(range(1, shapes.shape[1] + 1), name="mode"))
+        table.attrs.update(frequencies_hz=frequencies.tolist(), damping_ratios=ratios.tolist())
+        return table
 
     @cached_property
     def release_modes(self) -> settling.ReleaseModes:
