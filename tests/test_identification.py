@@ -125,6 +125,8 @@ def test_committed_file_is_what_the_identification_finds(identification):
     for n, result in enumerate(identification.path, start=1):
         got = result.as_series()
         assert got[got != 0].round(9).to_dict() == t414.identified_changes(reading, f"round_{n}").round(9).to_dict()
+    got = identification.without_arm.as_series()
+    assert got[got != 0].round(9).to_dict() == t414.identified_changes(reading, "without_arm").round(9).to_dict()
     p = identification.problem
     stored = t414._change_vector(p, reading, "least_squares")
     assert p.cost(stored)[0] == pytest.approx(identification.fit.cost, rel=1e-3)
@@ -148,8 +150,10 @@ def test_identified_design_reproduces_table_4_14_as_reported(identification):
     assert identification.chosen.cost <= identification.limit
     assert summary["max_frequency_rise_difference_hz"] <= 0.02
     assert summary["max_damping_rise_difference_pp"] <= 0.2
-    # Fewer changes do not reach the region.
+    # Fewer changes do not reach the region, nor do up to four round changes that leave the Arm alone.
     assert all(r.cost > identification.limit for r in identification.path[:-1])
+    assert identification.without_arm.cost > identification.limit
+    assert not set(identification.without_arm.as_series()[lambda v: v != 0].index) & set(t414.ARM_CHANGES)
 
 
 def test_least_squares_and_discrete_search_agree_on_identifiable_changes(identification):

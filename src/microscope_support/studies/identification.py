@@ -23,9 +23,11 @@ printed digit, so a residual within +/- 0.5 rounds to the printed value.
 - :func:`sensitivity_svd`: singular values and vectors of the scaled sensitivity matrix
   (changes measured in round steps): which combinations the targets determine and how well.
 - :func:`line_profile`: the exact misfit along a direction (a poorly determined singular
-  vector, say).
-- :func:`screen_changes`: for each change, the misfit when it is the only change, when it
-  is held at zero and when it is forced to a given value (the others refitted).
+  vector, say); :func:`change_profile`: the misfit with one change held at each of its
+  round values and the others refitted.
+- :func:`gauss_newton_refit`: a cheap bounded refit (one engine batch per iteration).
+- :func:`screen_changes`: for each change, the misfit when it is the only change, and when
+  it or a group of changes is held (at a forced value, or at zero) with the others refitted.
 """
 from __future__ import annotations
 
@@ -700,7 +702,8 @@ def change_profile(problem: Problem, anchor: Sequence[float], label: str,
 
 
 def screen_changes(problem: Problem, anchor: Sequence[float], forced: Mapping[str, float] | None = None,
-                   groups: Mapping[str, Sequence[str]] | None = None, iterations: int = 4) -> pd.DataFrame:
+                   groups: Mapping[str, Sequence[str]] | None = None, iterations: int = 4,
+                   alone: bool = True) -> pd.DataFrame:
     """Each change, and each group of changes, judged by itself.
 
     Rows of three kinds, each with the exact ``cost`` and ``cost_increase`` over the cost
@@ -714,22 +717,23 @@ def screen_changes(problem: Problem, anchor: Sequence[float], forced: Mapping[st
       others refitted: do the targets need the group?
 
     Columns: kind, subject (a change's label or a group's name), held (the values held,
-    as text), value (for ``alone`` and ``forced``), cost, cost_increase.
+    as text), value (for ``alone`` and ``forced``), cost, cost_increase. ``alone=False``
+    leaves the ``alone`` rows out (one batch less).
     """
     anchor = np.asarray(anchor, dtype=float)
     reference = float(problem.cost(anchor)[0])
     zeros = np.clip(0.0, problem.lower, problem.upper)
     rows = []
     points, owners = [], []
-    for j, change in enumerate(problem.changes):
+    for j, change in enumerate(problem.changes if alone else ()):
         for value in change.grid:
             p = zeros.copy()
             p[j] = value
             points.append(p)
             owners.append(j)
-    costs = problem.cost(np.array(points))
+    costs = problem.cost(np.array(points)) if points else np.array([])
     owners = np.array(owners)
-    for j, change in enumerate(problem.changes):
+    for j, change in enumerate(problem.changes if alone else ()):
         mine = np.nonzero(owners == j)[0]
         best = mine[np.nanargmin(costs[mine])]
         rows.append({"kind": "alone", "subject": change.label, "held": "the others at zero",

@@ -82,6 +82,10 @@ CONFIDENCE = 0.95
 #: Round designs are searched with at most this many changes.
 MAX_ROUND_CHANGES = 4
 
+#: The Arm's changes: the round designs are also searched without them (can Table 4.14 be
+#: reproduced without changing the Arm?).
+ARM_CHANGES = ("M3", "CoM3")
+
 #: A round step of each kind of change.
 STIFFNESS_STEP_PCT = 10.0
 MASS_STEP_KG = 1.0
@@ -277,6 +281,7 @@ class Identification:
     path: list
     chosen: idn.DiscreteResult
     support_fit: idn.Fit
+    without_arm: idn.DiscreteResult
 
 
 def identify(reading: str = "literal", kind: str = "change", starts: int = 3, seed: int = 0,
@@ -294,7 +299,9 @@ def identify(reading: str = "literal", kind: str = "change", starts: int = 3, se
        directions), else the best with ``max_changes``;
     4. least squares again with only the identified design's changes free (the others at
        zero), started at the round design: the continuous values the round ones stand for
-       (:func:`agreement_table`).
+       (:func:`agreement_table`);
+    5. the best round design with at most ``max_changes`` changes that leaves the Arm
+       (:data:`ARM_CHANGES`) unchanged.
     """
     p = problem(reading, kind)
     fit = idn.least_squares_fit(p, starts=starts, seed=seed)
@@ -311,7 +318,14 @@ def identify(reading: str = "literal", kind: str = "change", starts: int = 3, se
     chosen = chosen or path[-1]
     zero = {label: 0.0 for label, value in zip(p.labels, chosen.changes) if abs(value) < 1e-12}
     support_fit = idn.least_squares_fit(p, starts=1, fixed=zero, initial=chosen.changes)
-    return Identification(reading, kind, p, fit, singular, vectors, determined, limit, path, chosen, support_fit)
+    without = idn.Problem(p.design, [c for c in p.changes if c.label not in ARM_CHANGES], p.targets)
+    found = idn.discrete_search(without, keep=keep, max_changes=max_changes, freeze_below=FREEZE_BELOW)
+    vector = np.array([dict(zip(without.labels, found.changes)).get(label, 0.0) for label in p.labels])
+    r = p.residuals(vector)[0]
+    without_arm = idn.DiscreteResult(p.labels, vector, r, float(np.sum(r**2)), found.candidates, found.frozen,
+                                     found.rounds)
+    return Identification(reading, kind, p, fit, singular, vectors, determined, limit, path, chosen, support_fit,
+                          without_arm)
 
 
 def agreement_table(identification: Identification) -> pd.DataFrame:
@@ -368,6 +382,9 @@ def identified_file_rows(identifications) -> pd.DataFrame:
         rows += _design_rows(ident.reading, "identified", ident.problem, ident.chosen.changes,
                              f"fewest round changes within the {100 * CONFIDENCE:.0f} % confidence region of the "
                              f"least-squares fit ({ident.kind} target)", True)
+        rows += _design_rows(ident.reading, "without_arm", ident.problem, ident.without_arm.changes,
+                             f"best round design with at most {MAX_ROUND_CHANGES} "
+                             f"changes, the Arm ({', '.join(ARM_CHANGES)}) unchanged ({ident.kind} target)", True)
     return pd.DataFrame(rows)
 
 
@@ -581,7 +598,8 @@ def path_table(reading: str = "literal", kind: str = "change") -> pd.DataFrame:
     chosen = _change_vector(p, reading, "identified")
     r = p.residuals(vectors)
     ts = _evaluate(p, np.vstack([np.zeros(len(p.labels)), vectors]))[2].mean(axis=1)
-    labels = {"least_squares": "least squares, every change"}
+    labels = {"least_squares": "least squares, every change",
+              "without_arm": f"round, at most {MAX_ROUND_CHANGES} changes, the Arm unchanged"}
     return pd.DataFrame({
         "design": [labels.get(n, f"round, at most {n.split('_')[1]} change" + ("s" if n != "round_1" else ""))
                    for n in names],
@@ -610,11 +628,12 @@ SCREENING_GROUPS = {"Arm (M3, CoM3)": ("M3", "CoM3"), "joints O and A": ("TOx", 
 
 
 def screening_table(reading: str = "literal", kind: str = "change", iterations: int = 3,
-                    groups: bool = False) -> pd.DataFrame:
+                    groups: bool = False, alone: bool = True) -> pd.DataFrame:
     """Each change judged by itself from the committed least-squares optimum: each change
     alone, the recommended values of :func:`recommended_changes` forced one at a time (the
     other changes refitted) and, with ``groups``, the groups of :data:`SCREENING_GROUPS`
-    dropped (:func:`~microscope_support.studies.identification.screen_changes`).
+    dropped (:func:`~microscope_support.studies.identification.screen_changes`);
+    ``alone=False`` leaves out the single-change rows.
 
     A forced value that the committed profiles hold (:func:`profiles`, ``kind="change"``)
     is taken from them, its refitted design re-evaluated exactly; the others are refitted
@@ -631,7 +650,7 @@ def screening_table(reading: str = "literal", kind: str = "change", iterations: 
         if len(row):
             from_profiles[label] = row[list(p.labels)].to_numpy(float)[0]
     frame = idn.screen_changes(p, anchor, {k: v for k, v in recommended.items() if k not in from_profiles},
-                               SCREENING_GROUPS if groups else None, iterations)
+                               SCREENING_GROUPS if groups else None, iterations, alone)
     if from_profiles:
         costs = p.cost(np.array(list(from_profiles.values())))
         unit = {c.label: c.unit for c in p.changes}
@@ -782,7 +801,7 @@ def display_changes(reading: str = "literal") -> pd.DataFrame:
                          "Initial": [shown(l, v) for l, v in zip(labels, t["initial"])],
                          "Lowest": [shown(l, v) for l, v in zip(labels, t["lowest"])],
                          "Highest": [shown(l, v) for l, v in zip(labels, t["highest"])],
-                         "Round step": t["step"].str.replace("1 kg", "1 kg"), "Why (section)": t["source"]})
+                         "Round step": t["step"], "Why (section)": t["source"]})
 
 
 def display_path(reading: str = "literal") -> pd.DataFrame:
@@ -906,6 +925,8 @@ def glue_values(reading: str = "literal", screening: pd.DataFrame | None = None)
                 "table_4_14_ruled_out": _join(f"{c} at {_value_text(p, c, recommended[c])}"
                                               for c in applied.loc[applied["verdict"] == "ruled out", "change"]),
                 "table_4_14_not_applied": _join(applied.loc[applied["applied"] == "not applied", "change"]),
+                "table_4_14_without_arm_changes": _describe(p, _change_vector(p, reading, "without_arm")),
+                "table_4_14_without_arm_cost": float(p.cost(_change_vector(p, reading, "without_arm"))[0]),
                 "table_4_14_other_reading": other,
                 "table_4_14_other_identified_changes": _describe(problem(other),
                                                                  _change_vector(problem(other), other, "identified")),
