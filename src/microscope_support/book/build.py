@@ -680,15 +680,11 @@ def build_html(staging: Path, output_root: Path, log: Path) -> tuple[int, list[s
 
 def write_generated_pages(staging: Path, parameters: BuildParameters) -> None:
     """Pages the build writes from the executed chapters into the staging tree:
-    ``book/results.md`` ("Results at a glance", :mod:`microscope_support.book.results_page`)
-    when that module is part of the package. (Their inputs are the chapters' outputs and the
-    package, both in the chapters' content hashes.)"""
-    try:
-        from microscope_support.book.results_page import write_results_page
-    except ModuleNotFoundError as error:
-        if error.name != "microscope_support.book.results_page":
-            raise
-        return
+    ``book/results.md`` ("Results at a glance", :mod:`microscope_support.book.results_page`).
+    (Their inputs are the chapters' outputs and the package, both in the chapters' content
+    hashes.)"""
+    from microscope_support.book.results_page import write_results_page
+
     write_results_page(staging, parameters.design_overrides)
 
 
