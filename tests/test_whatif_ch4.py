@@ -28,7 +28,7 @@ import nbformat
 import pytest
 import yaml
 
-from microscope_support.book.glue import declarations
+from microscope_support.book.glue import NOT_DEFINED, declarations
 from microscope_support.thesis import ch4
 from tests.book_pipeline import read_glued_values
 from tests.notebook_cases import NOTEBOOK_CASES
@@ -87,6 +87,10 @@ def test_the_page_says_what_is_unusual_about_each_design(executed):
     assert "Some modes are overdamped" in note and "the lowest mode is overdamped" not in note
     # the figures of section 4.1.3 are labelled with this design's values, not the thesis's
     assert b["tbx_initial_text"] == "2.0E+03" and b["tbx_changed_text"] == "1.0E+03"
+    # the variants left out: "not defined" values, and the page says why in words
+    for glued in (a, b):
+        assert glued["robust_change_pct"] == NOT_DEFINED and glued["mass_opt_total_kg"] == NOT_DEFINED
+        assert "not run in this build" in glued["variants_note"]
 
 
 @pytest.mark.parametrize("name", sorted(DESIGNS))

@@ -915,7 +915,8 @@ def optimisation_variants(design: Design, configurations, seed: int, opt, run: b
 
 
 def _constraints_text(result) -> str:
-    return comma_list(result.active_constraints())
+    """The active constraints of an optimisation, "; "-separated (their names hold commas)."""
+    return "; ".join(result.active_constraints()) or "none"
 
 
 def optimisation_values(variants: dict, design: Design, configurations, combined_no_mass: pd.DataFrame) -> dict:
