@@ -4,7 +4,7 @@ The book's section 4.4 loads the committed identified designs and re-verifies th
 "book" rows; goal: well under 30 s together); the full identification re-runs in the tests
 and when the committed files are rewritten (the "identify" rows).
 
-Run: .venv/bin/python benchmarks/benchmark_identification.py [--full]
+Run (from the repository root): .venv/bin/python -m benchmarks.benchmark_identification [--full]
 """
 import os
 
@@ -24,7 +24,7 @@ def main(full: bool = False):
          best_of(1, lambda: [t.summary(r) for r in ("literal", "updated")])[0]),
         ("book: search path re-evaluated", best_of(1, lambda: t.path_table("literal"))[0]),
         ("book: singular values at the least-squares optimum", best_of(1, lambda: t.identifiability_table("literal"))[0]),
-        ("book: screening (forced recommendations, dropped groups)", best_of(1, lambda: t.screening_table("literal"))[0]),
+        ("book: screening (the recommendations forced)", best_of(1, lambda: t.screening_table("literal", alone=False))[0]),
         ("book: committed profiles re-evaluated", best_of(1, lambda: t.profile_table("literal"))[0]),
     ]
     book = sum(seconds for _, seconds in rows)
