@@ -353,7 +353,7 @@ def test_release_modes_reproduce_the_free_response():
     t = np.linspace(0, 3, 301)
     m = r.matrices
     out = r.force_direction @ m.microscope_jacobian
-    free = analysis.free_response(m.mass, m.damping, m.stiffness, r._static_q, np.zeros_like(r._static_q),
+    free = analysis.free_response(m.mass, m.damping, m.stiffness, r.static_coordinates, np.zeros_like(r.static_coordinates),
                                   out[None, :], t).displacement[0]
     np.testing.assert_allclose(r.release_modes.displacement(t), free, rtol=0, atol=1e-9 * abs(free[0]))
     assert np.all(r.release_modes.envelope(t) >= np.abs(free) / abs(free[0]) - 1e-12)

@@ -124,7 +124,7 @@ def test_window_and_bad_input():
 
 #: Private names of other modules still used, until dynamics.evaluation makes them public
 #: (reported: evaluation.force_vector and Result.static_coordinates).
-PENDING_PRIVATE = {"_force_vector", "_static_q"}
+PENDING_PRIVATE: set[str] = set()
 
 
 def test_library_layers_know_nothing_of_the_thesis_or_the_book():

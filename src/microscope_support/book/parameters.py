@@ -538,7 +538,7 @@ def design_problems(design: Any, configurations: tuple[int, ...] | None = None) 
         except (DesignError, ValueError, np.linalg.LinAlgError) as error:
             found.setdefault("overdamped", []).append((configuration, 0.0, str(error)))
             continue
-        rotation = np.abs(np.asarray(result._static_q, dtype=float))
+        rotation = np.abs(np.asarray(result.static_coordinates, dtype=float))
         if rotation.max() > LINEAR_ROTATION_LIMIT_RAD:
             joint = COORDINATES[int(rotation.argmax())]
             found.setdefault("static", []).append((

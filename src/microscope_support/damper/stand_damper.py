@@ -52,8 +52,7 @@ from microscope_support.damper import two_mass as tmd
 from microscope_support.damper.parameters import DIRECTIONS, DamperError, TunedMassDamper
 from microscope_support.design import Design, load_design, practical_range, variable_table
 from microscope_support.dynamics import analysis, settling
-# evaluation._force_vector is to become public (evaluation.force_vector); used here only.
-from microscope_support.dynamics.evaluation import Result, evaluate, _force_vector
+from microscope_support.dynamics.evaluation import Result, evaluate, force_vector
 from microscope_support.model import codegen, naming
 from microscope_support.model.loads import StepLoad
 from microscope_support.model.matrices import POINTS, StandMatrices, check_configurations, stand_matrices
@@ -166,7 +165,7 @@ def damper_matrices(design: Design, configuration, damper: TunedMassDamper,
     stand = stand_matrices(design, configuration)
     functions = generated_damper_functions(damper.n_directions)
     rotation = np.asarray(functions["yoke_rotation"](*stand.parameters), dtype=float)
-    force = _force_vector(design, force_n)
+    force = force_vector(design, force_n)
     d = damper_directions_in_yoke_frame(damper, rotation, force)
     mass = np.asarray(functions["extended_mass_matrix"](*stand.parameters, damper.mass_kg,
                                                         *d.ravel()), dtype=float)

@@ -27,7 +27,9 @@ from microscope_support.model.naming import COORDINATES
 VELOCITY_MEASURES = ("force_direction", "magnitude")
 
 
-def _force_vector(design: Design, force_n) -> np.ndarray:
+def force_vector(design: Design, force_n) -> np.ndarray:
+    """The held force at the microscope [N], (3,): the design's ``Fx, Fy, Fz`` unless
+    ``force_n`` is given; a zero or non-finite force is refused."""
     if force_n is None:
         force = np.array([design["Fx"], design["Fy"], design["Fz"]], dtype=float)
     else:
@@ -99,12 +101,13 @@ class Result:
         self.frequencies_hz = f
         #: Damping ratios of the same modes.
         self.damping_ratios = z
-        # Static equilibrium under the held force (K is diagonal).
-        self._static_q = (m.microscope_jacobian.T @ force_n) / np.diag(m.stiffness)
+        #: (12,) joint rotations [rad] of the static equilibrium under the held force
+        #: (K is diagonal, so q = K^-1 J_mic^T F).
+        self.static_coordinates = (m.microscope_jacobian.T @ force_n) / np.diag(m.stiffness)
         direction = force_n / np.linalg.norm(force_n)
         self.force_direction = direction
         #: Static deflection [mm] of the microscope along the force, under force_n.
-        self.static_deflection_mm = float(direction @ (m.microscope_jacobian @ self._static_q)) * 1e3
+        self.static_deflection_mm = float(direction @ (m.microscope_jacobian @ self.static_coordinates)) * 1e3
         underdamped = np.nonzero(z < 1)[0]
         if underdamped.size == 0:
             raise DesignError("every mode is overdamped: eq. 1.4.1 has no first mode")
@@ -160,7 +163,8 @@ class Result:
         ascending frequency; ``frame.attrs`` holds ``frequencies_hz`` and ``damping_ratios``.
         """
         frequencies, ratios, shapes = self.mode_shapes
-        table = pd.DataFrame(shapes, index=pd.Index(COORDINATES, name="coordinate"),
+        names = getattr(self.matrices, "coordinate_names", COORDINATES)
+        table = pd.DataFrame(shapes, index=pd.Index(names, name="coordinate"),
                              columns=pd.Index(range(1, shapes.shape[1] + 1), name="mode"))
         table.attrs["frequencies_hz"] = frequencies.tolist()
         table.attrs["damping_ratios"] = ratios.tolist()
@@ -190,7 +194,7 @@ class Result:
     @cached_property
     def static_deflections_mm(self) -> pd.DataFrame:
         """Static displacement [mm] of every point (rows POINTS; columns x, y, z, along_force)."""
-        u = np.einsum("pij,j->pi", self.matrices.point_jacobians, self._static_q) * 1e3
+        u = np.einsum("pij,j->pi", self.matrices.point_jacobians, self.static_coordinates) * 1e3
         table = pd.DataFrame(u, index=list(POINTS), columns=["x", "y", "z"])
         table["along_force"] = u @ self.force_direction
         return table
@@ -288,5 +292,5 @@ def evaluate(design: Design | None = None, configuration=4, *, force_n=None,
     if not (math.isfinite(t_step_s) and 0 < t_step_s <= t_end_s / 4):
         raise DesignError(f"t_step_s = {t_step_s} must be in (0, t_end_s/4]")
     matrices = stand_matrices(design, configuration)
-    return Result(design, configuration, matrices, _force_vector(design, force_n),
+    return Result(design, configuration, matrices, force_vector(design, force_n),
                   load or thesis_load(), t_end_s, t_step_s, velocity_measure)

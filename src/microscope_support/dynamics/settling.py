@@ -163,7 +163,7 @@ def result_release_modes(result) -> ReleaseModes:
     """The release modes of an evaluated design (a :class:`Result` or ``DamperResult``): the
     microscope's displacement along the force, from the static equilibrium under it."""
     m = result.matrices
-    return release_modes(m.mass, m.damping, m.stiffness, result._static_q,
+    return release_modes(m.mass, m.damping, m.stiffness, result.static_coordinates,
                          result.force_direction @ m.microscope_jacobian)
 
 
