@@ -7,5 +7,6 @@ from setuptools import find_packages, setup
 setup(packages=find_packages("src") + [
     "microscope_support.data",
     "microscope_support.data.thesis",
+    "microscope_support.data.designs",
     "microscope_support.notebooks",
 ])
