@@ -131,15 +131,21 @@ sphinx:
     latex_elements:
       papersize: a4paper
       pointsize: 10pt
+      extraclassoptions: "openany,oneside"
       fontpkg: |
         \setmainfont{FreeSerif}
         \setsansfont{FreeSans}
         \setmonofont{FreeMono}[Scale=0.9]
       preamble: |
-        \setcounter{secnumdepth}{-1}
+        \setcounter{secnumdepth}{-2}
         \usepackage{newunicodechar}
         \newunicodechar{−}{\ensuremath{-}}
       sphinxsetup: "TitleColor={rgb}{0,0,0}, InnerLinkColor={rgb}{0.1,0.3,0.45}, OuterLinkColor={rgb}{0.1,0.3,0.45}"
       figure_align: "H"
+      printindex: ""
     latex_show_urls: footnote
     latex_show_pagerefs: false
+    # No index pages (the PDF has bookmarks and the HTML a search): xelatex would make the
+    # index with xindy, which Debian's TeX packages above do not include.
+    latex_use_xindy: false
+    latex_domain_indices: false

@@ -1,6 +1,9 @@
 """The built book in a real browser (Debian's headless chromium, driven by playwright),
-opened from file:// with no network: figures load, maths is typeset by the vendored
-MathJax, and every internal link points at a file and anchor that exist.
+opened from file:// with no network, every page at 1400x900 px: figures load, maths is
+typeset by the vendored MathJax, every internal link points at a file and anchor that exist,
+nothing of the main text is wider than its column (a wide table scrolls inside its own
+box), no "True"/"False" or snake_case header reaches the reader, and every table is
+captioned "Table N".
 
 Needs /usr/bin/chromium (`apt-get install -y chromium`; .ci/run installs it).
 """
@@ -8,6 +11,7 @@ Needs /usr/bin/chromium (`apt-get install -y chromium`; .ci/run installs it).
 from __future__ import annotations
 
 import os
+import re
 from html.parser import HTMLParser
 from pathlib import Path
 from urllib.parse import unquote, urldefrag, urlparse
@@ -29,6 +33,78 @@ CHROMIUM_ARGS = [
 ]
 #: Milliseconds a page may take to load and typeset.
 PAGE_TIMEOUT_MS = 30_000
+#: The window the pages are checked in (issue 10: "in a real browser at 1400 px").
+VIEWPORT = {"width": 1400, "height": 900}
+#: Pixels an element may stick out of the text column (rounding of sub-pixel layouts).
+OVERFLOW_SLACK_PX = 1.5
+#: Pages whose prose may say True/False: the API reference quotes Python's values.
+PYTHON_VALUE_PAGES = ("book/api",)
+#: Links to files that a separate build step makes: the PDF (`make pdf`) next to the HTML.
+SEPARATE_BUILD_FILES = ("book.pdf",)
+
+#: What the page shows, measured in the browser (see ``rendered``).
+_MEASURE = """() => {
+    const body = document.querySelector('main') || document.body;
+    const article = document.querySelector('article.bd-article') || body;
+    const images = Array.from(body.querySelectorAll('img')).map(img => ({
+        src: img.currentSrc || img.src, complete: img.complete, width: img.naturalWidth}));
+    const clone = body.cloneNode(true);
+    clone.querySelectorAll('pre, code, mjx-container, script, style').forEach(e => e.remove());
+
+    // elements of the text column that stick out of it, unless a scrolling box inside the
+    // column clips them (a wide table in its own scroll box is fine)
+    const column = article.getBoundingClientRect();
+    const clipped = (element) => {
+        for (let a = element.parentElement; a && a !== article; a = a.parentElement) {
+            const style = getComputedStyle(a);
+            if (['auto', 'scroll', 'hidden', 'clip'].includes(style.overflowX)) {
+                const box = a.getBoundingClientRect();
+                if (box.left >= column.left - SLACK && box.right <= column.right + SLACK) return true;
+            }
+        }
+        return false;
+    };
+    const overflowing = [];
+    article.querySelectorAll('*').forEach(e => {
+        const box = e.getBoundingClientRect();
+        if (box.width === 0 || box.height === 0) return;
+        if (getComputedStyle(e).visibility === 'hidden') return;
+        if ((box.right > column.right + SLACK || box.left < column.left - SLACK) && !clipped(e)) {
+            const parentOver = e.parentElement && overflowing.length &&
+                overflowing[overflowing.length - 1].element === e.parentElement;
+            overflowing.push({element: e, tag: e.tagName.toLowerCase(), cls: e.className && e.className.baseVal === undefined ? e.className : '',
+                              right: Math.round(box.right), left: Math.round(box.left),
+                              text: (e.innerText || '').trim().slice(0, 60), nested: !!parentOver});
+        }
+    });
+
+    const visible = (e) => { const b = e.getBoundingClientRect(); return b.width > 0 && b.height > 0; };
+    const tables = Array.from(article.querySelectorAll('table')).filter(visible).map(t => {
+        const caption = t.querySelector('caption');
+        const number = caption ? caption.querySelector('.caption-number') : null;
+        return {id: t.id || '', caption: caption ? caption.innerText.trim().slice(0, 80) : '',
+                number: number ? number.innerText.trim() : '',
+                headers: Array.from(t.querySelectorAll('th')).map(th => th.innerText.trim()),
+                cells: Array.from(t.querySelectorAll('td')).map(td => {
+                    const c = td.cloneNode(true);
+                    c.querySelectorAll('pre, code, mjx-container').forEach(e => e.remove());
+                    return c.innerText.trim();
+                })};
+    });
+    const prose = Array.from(clone.querySelectorAll('p, li, dd, figcaption, caption')).map(e => e.innerText);
+    return {
+        images: images,
+        math_sources: body.querySelectorAll('.math').length,
+        mjx: body.querySelectorAll('mjx-container').length,
+        mjx_errors: body.querySelectorAll('mjx-merror').length,
+        text: clone.innerText,
+        prose: prose,
+        links: Array.from(document.querySelectorAll('a[href]')).map(a => a.getAttribute('href')),
+        column: [Math.round(column.left), Math.round(column.right)],
+        overflowing: overflowing.filter(o => !o.nested).map(({element, ...rest}) => rest),
+        tables: tables,
+    };
+}""".replace("SLACK", str(OVERFLOW_SLACK_PX))
 
 
 @pytest.fixture(scope="session")
@@ -53,7 +129,7 @@ def browser():
 def rendered(book, browser):
     """toc file -> what the page showed in the browser (images, maths, links, errors)."""
     results = {}
-    context = browser.new_context(offline=True)
+    context = browser.new_context(offline=True, viewport=VIEWPORT)
     for entry in toc_files():
         page = context.new_page()
         problems: list[str] = []
@@ -68,23 +144,7 @@ def rendered(book, browser):
                 "() => window.MathJax && MathJax.startup && MathJax.startup.promise", timeout=PAGE_TIMEOUT_MS
             )
             page.evaluate("() => MathJax.startup.promise")
-        results[entry] = page.evaluate(
-            """() => {
-                const body = document.querySelector('main') || document.body;
-                const images = Array.from(body.querySelectorAll('img')).map(img => ({
-                    src: img.currentSrc || img.src, complete: img.complete, width: img.naturalWidth}));
-                const clone = body.cloneNode(true);
-                clone.querySelectorAll('pre, code, mjx-container, script, style').forEach(e => e.remove());
-                return {
-                    images: images,
-                    math_sources: body.querySelectorAll('.math').length,
-                    mjx: body.querySelectorAll('mjx-container').length,
-                    mjx_errors: body.querySelectorAll('mjx-merror').length,
-                    text: clone.innerText,
-                    links: Array.from(document.querySelectorAll('a[href]')).map(a => a.getAttribute('href')),
-                };
-            }"""
-        )
+        results[entry] = page.evaluate(_MEASURE)
         results[entry]["mathjax_loaded"] = has_mathjax
         results[entry]["problems"] = problems
         page.close()
@@ -165,6 +225,8 @@ def test_internal_links_resolve(book, rendered):
             if parsed.scheme in ("http", "https", "mailto", "javascript") or parsed.netloc:
                 continue
             target, anchor = urldefrag(href)
+            if Path(unquote(target)).name in SEPARATE_BUILD_FILES:
+                continue  # checked by tests/test_pdf.py, which builds it
             target_path = (page.parent / unquote(target)).resolve() if target else page
             if parsed.scheme == "file":
                 target_path = Path(unquote(parsed.path))
@@ -176,3 +238,82 @@ def test_internal_links_resolve(book, rendered):
                 assert unquote(anchor) in _anchors(target_path, cache), f"{entry}: link {href!r}: no anchor #{anchor}"
             checked += 1
     assert checked > 0
+
+
+def _failures(rendered, check) -> list[str]:
+    failures = []
+    for entry, result in rendered.items():
+        failures += [f"{entry}: {problem}" for problem in check(entry, result)]
+    return failures
+
+
+def test_nothing_is_wider_than_the_text_column(rendered):
+    """At 1400 px no element of the main text runs past its column (under the right-hand
+    contents column or off the screen); a wide table may scroll inside its own box."""
+    def check(entry, result):
+        left, right = result["column"]
+        return [f"<{o['tag']} class='{o['cls']}'> spans {o['left']}-{o['right']} px, the column "
+                f"{left}-{right} px ({o['text']!r})" for o in result["overflowing"][:5]]
+
+    failures = _failures(rendered, check)
+    assert not failures, "\n".join(failures)
+
+
+_BOOLEAN = re.compile(r"\b(True|False)\b")
+#: an internal key (``can_change``, ``eq_1_4_1_s``, ``thesis_frequency_hz``); a symbol with a
+#: one-letter stem and a subscript written plainly (``t_s``, ``q_min``, ``m_j``) is not one
+_SNAKE_CASE = re.compile(r"\b[a-z][a-z0-9]+(?:_[a-z0-9]+)+\b")
+
+
+def test_no_booleans_reach_the_reader(rendered):
+    """No table cell, and no sentence outside the API reference, shows True or False."""
+    def check(entry, result):
+        problems = [f"table {t['number'] or t['id'] or '(no caption)'}: cell {cell!r}"
+                    for t in result["tables"] for cell in t["cells"] if _BOOLEAN.search(cell)]
+        if entry not in PYTHON_VALUE_PAGES:
+            problems += [f"text {m.group(0)!r} in {text.strip()[:80]!r}"
+                         for text in result["prose"] for m in [_BOOLEAN.search(text)] if m]
+        return problems[:5]
+
+    failures = _failures(rendered, check)
+    assert not failures, "\n".join(failures)
+
+
+def test_table_headers_are_words(rendered):
+    """No table header is a snake_case key (``rms_frequency_rise_difference_pct``)."""
+    def check(entry, result):
+        return [f"table {t['number'] or t['id'] or '(no caption)'}: header {h!r}"
+                for t in result["tables"] for h in t["headers"] if _SNAKE_CASE.search(h)][:5]
+
+    failures = _failures(rendered, check)
+    assert not failures, "\n".join(failures)
+
+
+_TABLE_NUMBER = re.compile(r"^Table \d+$")
+
+
+def test_every_table_is_a_numbered_table(rendered):
+    """Every table of the book is captioned "Table N" (numbered, referable)."""
+    def check(entry, result):
+        return [f"table {t['id'] or '(no id)'} has the caption {t['caption']!r}, not \"Table N ...\" "
+                f"(headers {t['headers'][:4]})" for t in result["tables"]
+                if not _TABLE_NUMBER.match(t["number"].rstrip(":. "))][:5]
+
+    failures = _failures(rendered, check)
+    assert not failures, "\n".join(failures)
+
+
+def test_the_results_at_a_glance_are_on_the_first_page(rendered):
+    """The introduction shows the results table (at least 15 rows, each with a verdict) and
+    the book has a conclusions page."""
+    intro = rendered[toc_files()[0]]
+    results = [t for t in intro["tables"] if t["id"] == "tab-results-at-a-glance"]
+    assert len(results) == 1, [t["id"] for t in intro["tables"]]
+    table = results[0]
+    assert _TABLE_NUMBER.match(table["number"].rstrip(":. ")), table["number"]
+    rows = len(table["cells"]) // len(table["headers"])
+    assert rows >= 15, rows
+    verdicts = table["cells"][table["headers"].index("Verdict")::len(table["headers"])]
+    allowed = ("reproduced", "differs, explained", "thesis erratum", "beyond the thesis", "not defined")
+    assert all(v.startswith(allowed) for v in verdicts), verdicts
+    assert "book/conclusions" in rendered

@@ -13,10 +13,12 @@ the numbers of the HTML. Tables, figures, equations and citations are numbered a
 HTML (``numfig_secnum_depth: 0``: through the whole book); the chapters' titles carry the
 thesis's numbers themselves, so LaTeX does not number chapters and sections again.
 
-Steps: check that the staging tree and TeX are there; ``jupyter-book build -W -n
---keep-going --builder pdflatex`` into ``DIR/_build/latex``; copy the PDF to
-``DIR/_build/pdf/book.pdf`` and next to the HTML as ``DIR/_build/html/book.pdf`` (the
-introduction links to it). Exit code 1 on a LaTeX error or any Sphinx warning, 2 if the
+Steps: check that the staging tree and TeX are there; copy it to ``DIR/_build/pdf/src``
+with a table of contents for print (:func:`print_toc`: the introduction is the first
+chapter, then every page of ``_toc.yml`` in order, without the parts, which LaTeX would
+set before the introduction); ``jupyter-book build -W -n --keep-going --builder pdflatex``
+into ``DIR/_build/pdf/_build/latex``; copy the PDF to ``DIR/_build/pdf/book.pdf`` and next
+to the HTML as ``DIR/_build/html/book.pdf`` (the introduction links to it). Exit code 1 on a LaTeX error or any Sphinx warning, 2 if the
 staging tree or TeX is missing. A JSON report is written to ``DIR/_build/pdf/pdf-build-report.json``.
 
 Debian packages needed: ``texlive-latex-recommended texlive-latex-extra
@@ -26,6 +28,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import re
 import shutil
 import subprocess
@@ -34,7 +37,8 @@ import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-__all__ = ["PdfBuild", "REQUIRED_TOOLS", "DEBIAN_PACKAGES", "missing_tools", "build_pdf", "main"]
+__all__ = ["PdfBuild", "REQUIRED_TOOLS", "DEBIAN_PACKAGES", "missing_tools", "print_toc", "stage_for_print",
+           "build_pdf", "main"]
 
 REPO_ROOT = Path(__file__).resolve().parents[3]
 #: Programs the LaTeX build calls.
@@ -63,6 +67,47 @@ class PdfBuild:
 def missing_tools() -> list[str]:
     """The programs of :data:`REQUIRED_TOOLS` that are not on the PATH."""
     return [tool for tool in REQUIRED_TOOLS if shutil.which(tool) is None]
+
+
+#: The page the print table of contents starts from (holds only the book's title: LaTeX
+#: sets the first document's title as the document's own, and its pages as chapters).
+PRINT_ROOT = "book/print-root"
+
+
+def print_toc(toc: dict) -> dict:
+    """The table of contents of the PDF from the book's ``_toc.yml`` (a ``jb-book``
+    mapping): :data:`PRINT_ROOT` as the root, then the book's root (the introduction) and
+    every chapter of every part, in order, as chapters.
+
+    Raises
+    ------
+    ValueError
+        If ``toc`` is not a ``jb-book`` table of contents with a root.
+    """
+    if toc.get("format") != "jb-book" or not isinstance(toc.get("root"), str):
+        raise ValueError(f"not a jb-book table of contents with a root: {sorted(toc)}")
+    files = [toc["root"]]
+    for part in toc.get("parts", [{"chapters": toc.get("chapters", [])}]):
+        for chapter in part.get("chapters", []):
+            files.append(chapter["file"])
+            files += [section["file"] for section in chapter.get("sections", [])]
+    return {"format": "jb-book", "root": PRINT_ROOT, "chapters": [{"file": f} for f in files]}
+
+
+def stage_for_print(staging: Path, target: Path) -> Path:
+    """Copy the staged book ``staging`` to ``target`` with the print table of contents and
+    its root page; returns ``target``."""
+    import yaml
+
+    if target.exists():
+        shutil.rmtree(target)
+    shutil.copytree(staging, target, symlinks=True, ignore=shutil.ignore_patterns("_build", ".*"))
+    toc = yaml.safe_load((staging / "_toc.yml").read_text(encoding="utf-8"))
+    (target / "_toc.yml").write_text(yaml.safe_dump(print_toc(toc), sort_keys=False), encoding="utf-8")
+    config = yaml.safe_load((staging / "_config.yml").read_text(encoding="utf-8"))
+    title = config.get("title", "The book")
+    (target / f"{PRINT_ROOT}.md").write_text(f"# {title}\n", encoding="utf-8")
+    return target
 
 
 def _pdf_pages(path: Path) -> int | None:
@@ -94,15 +139,19 @@ def build_pdf(build_root: Path) -> PdfBuild:
     if missing:
         return PdfBuild(2, 0.0, error=(f"{', '.join(missing)} not found: install the Debian packages "
                                        f"{' '.join(DEBIAN_PACKAGES)}"))
-    command = [str(Path(sys.executable).with_name("jupyter-book")), "build", str(staging), "--path-output",
-               str(build_root.resolve()), "--builder", "pdflatex", "--all", "-W", "-n", "--keep-going"]
-    completed = subprocess.run(command, capture_output=True, text=True, timeout=TIMEOUT_S)
-    output = re.sub(r"\x1b\[[0-9;]*m", "", completed.stdout + completed.stderr)
     pdf_dir = build_dir / "pdf"
     pdf_dir.mkdir(parents=True, exist_ok=True)
+    source = stage_for_print(staging, pdf_dir / "src")
+    command = [str(Path(sys.executable).with_name("jupyter-book")), "build", str(source), "--path-output",
+               str(pdf_dir), "--builder", "pdflatex", "--all", "-W", "-n", "--keep-going"]
+    # LaTeX stops at an error instead of asking (latexmkrc passes $LATEXOPTS to xelatex)
+    environment = dict(os.environ, LATEXOPTS=os.environ.get("LATEXOPTS", "-interaction=nonstopmode -halt-on-error"))
+    completed = subprocess.run(command, capture_output=True, text=True, timeout=TIMEOUT_S, env=environment,
+                               stdin=subprocess.DEVNULL)
+    output = re.sub(r"\x1b\[[0-9;]*m", "", completed.stdout + completed.stderr)
     (pdf_dir / "jupyter-book-pdf.log").write_text(output, encoding="utf-8")
     warnings = [line for line in output.splitlines() if re.search(r"\b(WARNING|ERROR)\b", line)]
-    latex_dir = build_dir / "latex"
+    latex_dir = pdf_dir / "_build" / "latex"
     built = latex_dir / PDF_NAME
     seconds = time.perf_counter() - start
     if completed.returncode != 0 or not built.is_file():

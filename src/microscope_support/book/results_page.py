@@ -295,7 +295,7 @@ def _rows() -> tuple[Row, ...]:
         Row("mmic12", "Section 4.1.2, configuration 4: first natural frequency with a 12 kg microscope",
             (Quantity(CH4, ("f1_mmic12_hz",), (_scalar("first_frequency_mmic_12kg_config4_hz"),), "Hz", ".2f",
                       "relative", 2.5, "+.1f"),),
-            _doc(CH4, "chapter 4"), "acceptance"),
+            _numref("fig-ch4-masses"), "acceptance"),
         Row("t414-mean", "Table 4.14, eq. 4.4.1: mean settling time of the combined improvement",
             (Quantity(CH4, ("combined_mean_s",), (_scalar("improved_settling_time_s"),), "s", ".2f", "relative",
                       5.0, "+.1f"),),
@@ -557,13 +557,19 @@ def row_values(row: Row, glued: Mapping[str, Mapping[str, object]]) -> dict[str,
     return {
         "result": row.result,
         "thesis": ", ".join(cells.thesis) if cells.thesis else (row.thesis_text or "–"),
-        "book": ", ".join(cells.book),
+        "book": "–" if all(cell == "–" for cell in cells.book) else ", ".join(cells.book),
         "difference": ", ".join(cells.difference) if cells.difference else "–",
         "within": ", ".join(cells.within) if cells.within else "–",
         "verdict": verdict,
         "shown": row.shown,
     }
 
+
+#: LaTeX column types of the table (fractions of the text width; ragged, numbers to the right).
+LATEX_COLUMNS = "".join(
+    f">{{\\{side}\\arraybackslash}}\\Y{{{width}}}" for side, width in
+    (("raggedright", 0.27), ("raggedleft", 0.115), ("raggedleft", 0.115), ("raggedleft", 0.115),
+     ("raggedleft", 0.115), ("raggedright", 0.135), ("raggedright", 0.095)))
 
 RESULTS_LABEL = "results-at-a-glance"
 TABLE_NAME = "tab-results-at-a-glance"
@@ -634,8 +640,11 @@ def render_results_page(glued: Mapping[str, Mapping[str, object]], rows: Sequenc
         lines += [f"```{{note}}\nThis book was built with design overrides ({names}): the book's values "
                   "are for that design, the thesis's for the thesis's design, so the verdicts do not "
                   "judge the reproduction.\n```", ""]
+    # the PDF: a smaller font and set column widths, text ragged (LaTeX would justify it)
+    lines += ["```{raw} latex", "\\begingroup\\small", "```", "", f"```{{tabularcolumns}} {LATEX_COLUMNS}", "```", ""]
     lines.append(table_markdown(frame, caption, TABLE_NAME, columns,
                                 align=["left", "right", "right", "right", "right", "left", "left"]))
+    lines += ["```{raw} latex", "\\endgroup", "```", ""]
     used = [key for key in TOLERANCE_REASONS if any(row.reason == key for row in rows)]
     lines += ["A value counts as *reproduced* when every difference is within its tolerance:", ""]
     lines += [f"- {TOLERANCE_REASONS[key]};" for key in used[:-1]] + [f"- {TOLERANCE_REASONS[used[-1]]}."]
