@@ -9,6 +9,8 @@ damping).
 import numpy as np
 import pytest
 
+from microscope_support.dynamics import metrics
+
 from microscope_support import evaluate, load_design
 from microscope_support.design import DesignError
 from microscope_support.dynamics import engine
@@ -29,7 +31,11 @@ def test_fast_s_equals_the_full_response_for_both_velocity_measures():
     for measure in ("force_direction", "magnitude"):
         for c in (1, 4):
             r = evaluate(load_design(), c, velocity_measure=measure)
-            assert engine.release_objective_s_mm(r) == pytest.approx(r.objective_s_mm, rel=1e-12), (measure, c)
+            # S summed over the whole response on the thesis's grid (x, y, z), independently of
+            # the engine's shortcut (the window only, the one velocity S uses).
+            full = r.response()
+            expected = metrics.objective_s(full.time_s, r.velocity_for_objective(full), r.t_end_s, r.t_step_s) * 1e3
+            assert r.objective_s_mm == pytest.approx(expected, rel=1e-12), (measure, c)
 
 
 def test_a_design_without_underdamped_mode_gives_nan_not_an_error():

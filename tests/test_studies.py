@@ -9,6 +9,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from microscope_support.dynamics import metrics
+
 from microscope_support import evaluate, load_design
 from microscope_support import data_files
 from microscope_support.design import Design, DesignError
@@ -114,7 +116,11 @@ def test_vectorised_kernel_equals_evaluate_on_random_designs():
 def test_objective_s_with_fewer_outputs_equals_the_full_response():
     for c in CONFIGURATIONS:
         r = evaluate(load_design(), c)
-        assert engine.release_objective_s_mm(r) == pytest.approx(r.objective_s_mm, rel=1e-12)
+        # S summed over the whole response on the thesis's grid (x, y, z), independently of
+        # the engine's shortcut (the window only, the one velocity S uses).
+        full = r.response()
+        expected = metrics.objective_s(full.time_s, r.velocity_for_objective(full), r.t_end_s, r.t_step_s) * 1e3
+        assert r.objective_s_mm == pytest.approx(expected, rel=1e-12)
 
 
 def test_fast_designs_equal_validated_designs():

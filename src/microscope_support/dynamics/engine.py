@@ -401,7 +401,7 @@ def evaluate_rows(names: Sequence[str], values: np.ndarray, configurations=None,
             out[i, k, 2] = result.first_frequency_hz
             out[i, k, 3] = result.first_damping_ratio
             out[i, k, 4] = result.static_deflection_mm
-            out[i, k, 0] = release_objective_s_mm(result) if configuration in with_s else np.nan
+            out[i, k, 0] = result.objective_s_mm if configuration in with_s else np.nan
     return out
 
 

@@ -216,10 +216,6 @@ class Result:
         return analysis.load_response(m.mass, m.damping, m.stiffness, load_vector,
                                       m.microscope_jacobian, self.load, t)
 
-    @cached_property
-    def _thesis_grid_response(self) -> analysis.Response:
-        return self.response()
-
     def velocity_for_objective(self, response: analysis.Response) -> np.ndarray:
         if self.velocity_measure == "magnitude":
             return np.linalg.norm(response.velocity, axis=0)
@@ -227,10 +223,12 @@ class Result:
 
     @cached_property
     def objective_s_mm(self) -> float:
-        """The objective S of eq. 2.1.2 [mm] on the thesis's output grid."""
-        r = self._thesis_grid_response
-        return metrics.objective_s(r.time_s, self.velocity_for_objective(r),
-                                   self.t_end_s, self.t_step_s) * 1e3
+        """The objective S of eq. 2.1.2 [mm] on the thesis's output grid (computed by
+        :func:`microscope_support.dynamics.engine.release_objective_s_mm`, the one
+        implementation: only the window S sums and only the velocity it uses)."""
+        from microscope_support.dynamics.engine import release_objective_s_mm  # engine imports this module
+
+        return release_objective_s_mm(self)
 
     @cached_property
     def travelled_distance_mm(self) -> float:

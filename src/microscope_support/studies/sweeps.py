@@ -38,8 +38,7 @@ import pandas as pd
 from microscope_support import data_files
 from microscope_support import design as design_module
 from microscope_support.design import Design, load_design
-from microscope_support.dynamics.engine import (MEASURES, design_from_row, evaluate_parameter_table,
-                                                release_objective_s_mm)
+from microscope_support.dynamics.engine import MEASURES, design_from_row, evaluate_parameter_table
 from microscope_support.dynamics.evaluation import evaluate
 from microscope_support.model.matrices import POINTS, stand_matrices
 
@@ -641,7 +640,7 @@ def case_summary(cases: Mapping[str, Mapping]) -> pd.DataFrame:
     rows = []
     for label, case in cases.items():
         r = evaluate(case["design"], case.get("configuration", 4), force_n=case.get("force_n"))
-        rows.append({"case": label, "objective_s_mm": release_objective_s_mm(r),
+        rows.append({"case": label, "objective_s_mm": r.objective_s_mm,
                      "settling_time_s": r.settling_time_s, "first_frequency_hz": r.first_frequency_hz,
                      "damping_ratio": r.first_damping_ratio, "static_deflection_mm": r.static_deflection_mm})
     return pd.DataFrame(rows).set_index("case")
