@@ -84,6 +84,8 @@ sphinx:
       - sphinx.ext.autodoc
       - sphinx.ext.napoleon
       - microscope_support.book.sphinx_api
+      # {glue:text} shows a value glued as 'not defined' in words under any number format.
+      - microscope_support.book.glue
     numfig: true
     # Tables, figures and equations are numbered through the whole book ("Table 12"), in the
     # HTML and in the PDF (no reset per chapter, so the PDF's numbers are the HTML's).
