@@ -84,6 +84,7 @@ sphinx:
       - sphinx.ext.autodoc
       - sphinx.ext.napoleon
       - microscope_support.book.sphinx_api
+      - microscope_support.book.sphinx_print
       # {glue:text} shows a value glued as 'not defined' in words under any number format.
       - microscope_support.book.glue
     numfig: true
@@ -138,10 +139,14 @@ sphinx:
         \setmainfont{FreeSerif}
         \setsansfont{FreeSans}
         \setmonofont{FreeMono}[Scale=0.9]
+      # (microscope_support.book.sphinx_print gives wide tables column widths; such
+      # columns are set ragged-right, not justified)
       preamble: |
         \setcounter{secnumdepth}{-2}
-        \usepackage{newunicodechar}
-        \newunicodechar{−}{\ensuremath{-}}
+        \makeatletter
+        \newcolumntype{\X}[2]{>{\raggedright\arraybackslash}p{\dimexpr
+          (\linewidth-\spx@arrayrulewidth)*#1/#2-\tw@\tabcolsep-\spx@arrayrulewidth\relax}}
+        \makeatother
       sphinxsetup: "TitleColor={rgb}{0,0,0}, InnerLinkColor={rgb}{0.1,0.3,0.45}, OuterLinkColor={rgb}{0.1,0.3,0.45}"
       figure_align: "H"
       printindex: ""

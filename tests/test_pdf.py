@@ -87,3 +87,16 @@ def test_chapter_titles_carry_one_number(built_pdf):
     for title in ("2 The model", "3 Model validation", "4 Parametric analysis", "6 Conclusions"):
         assert re.search(rf"^\s*{re.escape(title)}", text, re.MULTILINE), title
         assert not re.search(rf"\d+\.?\s+{re.escape(title)}", text), f"{title!r} has a second number"
+
+
+def test_wide_tables_get_column_widths_from_their_content():
+    from microscope_support.book.sphinx_print import LINE_CHARACTERS, column_widths
+
+    assert column_widths([["a", "b"], ["1", "2"]]) is None  # fits: natural widths
+    rows = [["Variable", "Value", "What it is", "Notes"],
+            ["support_inclination", "0.6032", "angle of the Support above the horizontal (configuration 4)",
+             "not in Table 2.2; from l_s,x = 0.5464 cos(0.6032) = 0.45 m and l_s,y = 0.5464 sin(0.6032) = 0.31 m"]]
+    widths = column_widths(rows)
+    assert widths is not None and sum(widths) <= LINE_CHARACTERS - 2 * len(widths)
+    assert widths[0] >= len("support_inclination") and widths[1] >= len("0.6032")
+    assert widths[3] > widths[1]  # the long notes get the room
