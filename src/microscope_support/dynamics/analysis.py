@@ -3,6 +3,23 @@
 Generic in the matrices, so that the stand model and the stand with a tuned mass damper
 share them: complex modes, static response, and the exact response to a piecewise
 cubic load (a :class:`~.loads.StepLoad`) by modal superposition of the first-order form.
+
+Limits of double precision
+--------------------------
+The systems analysed here are passive (M symmetric positive definite, C and K symmetric
+positive semi-definite: every eigenvalue has a real part <= 0). Two things can still go
+wrong numerically for a design far from the thesis's (the allowed ranges of the design
+variables have no upper bounds):
+
+- a mass matrix whose condition number exceeds :data:`MAX_MASS_CONDITION` (masses,
+  inertias and lengths spanning more than twelve orders of magnitude): M^-1 is then not
+  known to even four digits, and the eigenvalues can come out with the wrong sign.
+  :func:`state_matrix` refuses it with :class:`ModelError`;
+- an undamped or almost undamped mode whose eigenvalue has a tiny positive real part from
+  rounding (a damping ratio of -1e-7, or a response that grows as exp(+t)):
+  :func:`passive_eigenvalues` takes positive real parts within :data:`PASSIVE_TOLERANCE` of
+  the largest eigenvalue's magnitude as rounding, and refuses larger ones with
+  :class:`ModelError`.
 """
 from __future__ import annotations
 
@@ -11,12 +28,85 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from microscope_support.design import DesignError
 from microscope_support.model.loads import StepLoad
+
+#: Largest condition number of a mass matrix that the analyses accept (2-norm): beyond it
+#: fewer than four of the sixteen digits of double precision survive M^-1.
+MAX_MASS_CONDITION = 1e12
+
+#: A positive real part of an eigenvalue up to this fraction of the largest eigenvalue's
+#: magnitude is rounding (the system is passive) and is taken as 0.
+PASSIVE_TOLERANCE = 1e-8
+
+
+class ModelError(DesignError):
+    """The matrices of a design cannot be analysed in double precision (module docstring):
+    a mass matrix singular to working precision, or eigenvalues of the passive system with
+    positive real parts beyond rounding."""
+
+
+def check_mass_matrix(mass) -> None:
+    """Refuse a mass matrix (or a stack of them) that is singular to working precision
+    (condition number above :data:`MAX_MASS_CONDITION`) with :class:`ModelError`."""
+    mass = np.asarray(mass, dtype=float)
+    if not np.all(np.isfinite(mass)):
+        raise ModelError("the mass matrix has entries that are not finite: the masses, inertias "
+                         "or lengths of the design are too large for double precision")
+    with np.errstate(all="ignore"):
+        condition = np.atleast_1d(np.linalg.cond(mass))
+    bad = ~(condition <= MAX_MASS_CONDITION)
+    if bad.any():
+        first = int(np.flatnonzero(bad.reshape(-1))[0])
+        which = f" (system {first} of a stack of {condition.size})" if condition.size > 1 else ""
+        raise ModelError(
+            f"the mass matrix is singular to working precision{which}: its condition number "
+            f"{condition.reshape(-1)[first]:.3g} exceeds {MAX_MASS_CONDITION:.0e}, i.e. the masses, "
+            f"inertias and lengths of the design span too many orders of magnitude to be analysed "
+            f"in double precision")
+
+
+def passive_eigenvalues(eigenvalues) -> np.ndarray:
+    """The eigenvalues of a passive system with rounding removed: a real part in
+    (0, PASSIVE_TOLERANCE * max |lambda|] (along the last axis) becomes 0 for a complex
+    eigenvalue (an undamped mode) and changes sign for a real one (an overdamped motion of
+    a rate below rounding, which decays); a larger positive real part raises
+    :class:`ModelError` (the computed modes cannot be trusted)."""
+    lam = np.array(eigenvalues, dtype=complex)
+    if lam.size == 0:
+        return lam
+    if not np.all(np.isfinite(lam)):
+        raise ModelError("the eigenvalues of the design's state matrix are not finite: the design "
+                         "cannot be analysed in double precision")
+    scale = np.max(np.abs(lam), axis=-1, keepdims=True)
+    tolerance = PASSIVE_TOLERANCE * scale
+    growing = lam.real > tolerance
+    if growing.any():
+        worst = float(np.max(lam.real[growing]))
+        raise ModelError(
+            f"an eigenvalue of the passive stand has the real part +{worst:.3g} 1/s (a mode that would "
+            f"grow): rounding beyond {PASSIVE_TOLERANCE:.0e} of the largest eigenvalue, so the design's "
+            f"matrices are too badly scaled to be analysed in double precision")
+    rounding = lam.real > 0
+    if rounding.any():
+        # A complex pair from rounding is an undamped mode (real part 0); a real eigenvalue
+        # is an overdamped motion of that (unresolvable) small rate, so it decays.
+        real = np.abs(lam.imag) <= 1e-9 * np.maximum(1.0, np.abs(lam))
+        lam.real[rounding & ~real] = 0.0
+        lam.real[rounding & real] *= -1.0
+    return lam
 
 
 def state_matrix(mass, damping, stiffness) -> np.ndarray:
     """First-order state matrix A of x = (q, q'): x' = A x; for one system (n, n) or a
-    stack of them (..., n, n)."""
+    stack of them (..., n, n).
+
+    Raises
+    ------
+    ModelError
+        If a mass matrix is singular to working precision (:func:`check_mass_matrix`).
+    """
+    check_mass_matrix(mass)
     n = mass.shape[-1]
     minv_kc = np.linalg.solve(mass, np.concatenate(np.broadcast_arrays(stiffness, damping), axis=-1))
     a = np.zeros(mass.shape[:-2] + (2 * n, 2 * n))
@@ -31,14 +121,16 @@ def modal_properties(eigenvalues: np.ndarray):
 
     A complex pair is one mode: omega_n = |lambda|, zeta = -Re(lambda)/|lambda|, exactly as
     Adams reports them. Real eigenvalues (overdamped motions) are paired in ascending order
-    of magnitude: omega_n = sqrt(l1 l2), zeta = -(l1 + l2)/(2 omega_n) >= 1.
+    of magnitude: omega_n = sqrt(l1 l2), zeta = -(l1 + l2)/(2 omega_n) >= 1. A positive real
+    part from rounding is taken as 0 (:func:`passive_eigenvalues`): an undamped mode has
+    zeta = 0, never -1e-7.
 
     Returns
     -------
     frequencies_hz, damping_ratios, damped_frequencies_hz, representative eigenvalue
         Arrays sorted by ascending undamped natural frequency.
     """
-    lam = np.asarray(eigenvalues)
+    lam = passive_eigenvalues(eigenvalues)
     complex_ = lam[lam.imag > 1e-9 * np.maximum(1.0, np.abs(lam))]
     real = np.sort(np.abs(lam[np.abs(lam.imag) <= 1e-9 * np.maximum(1.0, np.abs(lam))].real))
     wn = np.abs(complex_)
@@ -131,9 +223,9 @@ def load_response(mass, damping, stiffness, load_vector, output_matrix, load: St
     """
     t = _check_times(time_s)
     n = mass.shape[0]
-    lam, vec = np.linalg.eig(state_matrix(mass, damping, stiffness))
+    lam, vec = _modes(state_matrix(mass, damping, stiffness))
     b = np.concatenate([np.zeros(n), np.linalg.solve(mass, load_vector)])
-    beta = np.linalg.solve(vec, b)
+    beta = _modal_coordinates(vec, b)
     out = np.asarray(output_matrix, dtype=float)
     # Conjugate modes contribute conjugate terms to a real output: keep one of each pair
     # with weight 2 (and real modes with weight 1) and take the real part.
@@ -143,6 +235,22 @@ def load_response(mass, damping, stiffness, load_vector, output_matrix, load: St
     result = modal_superposition(lam[keep], beta[keep], c_out, load, t)
     p_out = out.shape[0]
     return Response(t, result[:p_out], result[p_out:])
+
+
+def _modes(a) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenvalues (rounding removed, :func:`passive_eigenvalues`) and eigenvectors of A."""
+    lam, vec = np.linalg.eig(a)
+    return passive_eigenvalues(lam), vec
+
+
+def _modal_coordinates(vec, x) -> np.ndarray:
+    """Modal coordinates of the state ``x``; :class:`ModelError` for a defective state matrix."""
+    try:
+        return np.linalg.solve(vec, x)
+    except np.linalg.LinAlgError:
+        raise ModelError("the state matrix of the design has no complete set of eigenvectors "
+                         "(a critically damped or repeated mode): the modal response is not "
+                         "defined") from None
 
 
 def _cubic_derivatives(cf, tau) -> np.ndarray:
@@ -177,7 +285,7 @@ def modal_superposition(lam, beta, output_weights, load: StepLoad, time_s) -> np
     (..., q, T) real array
     """
     t = np.asarray(time_s, dtype=float)
-    lam = np.asarray(lam)
+    lam = passive_eigenvalues(lam)
     # Particular solution per unit derivative of the cubic: (..., m, 4).
     powers = -np.asarray(beta)[..., None] * (1.0 / lam)[..., None] ** np.arange(1, 5)
     out_powers = output_weights @ powers                  # (..., q, 4)
@@ -229,7 +337,10 @@ def _exp_outer(lam: np.ndarray, tau: np.ndarray) -> np.ndarray:
             block = 128
             n_blocks = -(-n // block)
             step = np.exp(lam * h)[..., None]
-            within = np.cumprod(np.broadcast_to(step, lam.shape + (block,)), axis=-1) / step
+            # step^0 .. step^(block-1) without dividing by step: a fast, heavily damped mode
+            # has a step of 1e-300 or less, and dividing by it overflows.
+            powers = np.cumprod(np.broadcast_to(step, lam.shape + (block - 1,)), axis=-1)
+            within = np.concatenate([np.ones(lam.shape + (1,), dtype=powers.dtype), powers], axis=-1)
             anchors = np.exp(lam[..., None] * (tau[0] + h * block * np.arange(n_blocks)))
             full = (anchors[..., :, None] * within[..., None, :]).reshape(lam.shape + (-1,))
             return full[..., :n]
@@ -240,8 +351,8 @@ def free_response(mass, damping, stiffness, q0, qdot0, output_matrix, time_s) ->
     """Exact free response from the state (q0, q0') at t = 0 (matrix exponential by modes)."""
     t = _check_times(time_s)
     n = mass.shape[0]
-    lam, vec = np.linalg.eig(state_matrix(mass, damping, stiffness))
-    eta0 = np.linalg.solve(vec, np.concatenate([q0, qdot0]))
+    lam, vec = _modes(state_matrix(mass, damping, stiffness))
+    eta0 = _modal_coordinates(vec, np.concatenate([q0, qdot0]))
     eta_t = np.exp(np.outer(lam, t)) * eta0[:, None]
     out = np.asarray(output_matrix, dtype=float)
     return Response(t, (out @ vec[:n] @ eta_t).real, (out @ vec[n:] @ eta_t).real)
