@@ -4,6 +4,7 @@
 #   make book PARAMS=study.yaml    build it with other parameters (see book/rerun.md)
 #   make test                      run the test suite (includes a small book build)
 #   make wheel                     build the installable package into dist/
+#   make pdf                       the whole book as one PDF (after make book; installs TeX with apt)
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
@@ -15,7 +16,7 @@ PARAMS_ARG := $(if $(PARAMS),--params $(PARAMS))
 MATHJAX_VERSION := 3.2.2
 MATHJAX := _vendor/mathjax/tex-mml-chtml.js
 
-.PHONY: test book clean mathjax wheel
+.PHONY: test book clean mathjax wheel pdf tex
 
 $(STAMP): environment.txt pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -41,6 +42,17 @@ book: $(STAMP)
 	$(PY) -m microscope_support.book.build --check-only $(PARAMS_ARG)
 	$(MAKE) --no-print-directory mathjax
 	$(PY) -m microscope_support.book.build $(PARAMS_ARG)
+
+# Debian's TeX for the PDF (xelatex, latexmk, FreeSerif) and poppler for its checks; about 470 MB.
+TEX_PACKAGES := texlive-latex-recommended texlive-latex-extra texlive-fonts-recommended texlive-xetex latexmk fonts-freefont-otf poppler-utils
+
+tex:
+	@command -v xelatex >/dev/null && command -v latexmk >/dev/null && command -v pdftotext >/dev/null \
+	  || { DEBIAN_FRONTEND=noninteractive apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $(TEX_PACKAGES) >/dev/null; }
+
+# The PDF typesets the tree that `make book` executed (nothing runs again).
+pdf: book tex
+	$(PY) -m microscope_support.book.pdf
 
 wheel: $(STAMP)
 	$(VENV)/bin/pip wheel --quiet --no-deps --no-build-isolation -w dist .
