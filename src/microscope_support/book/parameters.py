@@ -518,12 +518,14 @@ def design_problems(design: Any, configurations: tuple[int, ...] | None = None) 
     import numpy as np
 
     from microscope_support import DesignError, configuration_numbers, evaluate
+    from microscope_support.dynamics.analysis import ModelError
     from microscope_support.model.matrices import stand_matrices
 
     from microscope_support.model.naming import COORDINATES
 
     found: dict[str, list[tuple[int, float, str]]] = {}  # kind -> (configuration, size, detail)
-    causes = {"mass matrix": "mass matrix", "overdamped": "modes", "static": "static", "settling": "modes"}
+    causes = {"mass matrix": "mass matrix", "precision": "mass matrix", "overdamped": "modes",
+              "static": "static", "settling": "modes"}
     for configuration in configurations or configuration_numbers():
         matrices = stand_matrices(design, configuration)
         mass = np.asarray(matrices.mass, dtype=float)
@@ -535,6 +537,9 @@ def design_problems(design: Any, configurations: tuple[int, ...] | None = None) 
             continue
         try:
             result = evaluate(design, configuration)
+        except ModelError as error:
+            found.setdefault("precision", []).append((configuration, 0.0, str(error)))
+            continue
         except (DesignError, ValueError, np.linalg.LinAlgError) as error:
             found.setdefault("overdamped", []).append((configuration, 0.0, str(error)))
             continue
@@ -563,6 +568,9 @@ def design_problems(design: Any, configurations: tuple[int, ...] | None = None) 
         if kind == "mass matrix":
             text = (f"the mass matrix is not positive definite in {where} {example}: the stand has no "
                     f"equation of motion; {because}")
+        elif kind == "precision":
+            text = (f"the model cannot be analysed in double precision in {where}: the masses, inertias "
+                    f"and lengths of the design span too many orders of magnitude {example}; {because}")
         elif kind == "overdamped":
             text = f"every mode is overdamped in {where}, so eq. 1.4.1 has no first mode; {because}"
         elif kind == "static":

@@ -37,6 +37,7 @@ import pandas as pd
 from microscope_support import design as design_module
 from microscope_support.design import Design, DesignError, variable_names
 from microscope_support.dynamics import analysis, metrics
+from microscope_support.dynamics.analysis import ModelError
 from microscope_support.dynamics.evaluation import evaluate
 from microscope_support.model.matrices import check_configurations
 
@@ -380,8 +381,13 @@ def evaluate_rows(names: Sequence[str], values: np.ndarray, configurations=None,
 
         load = thesis_load()
         for k, configuration in enumerate(configurations):
-            out[:, k, :] = batch_measures(functions, names, values, configuration, configuration in with_s,
-                                          force_n, load)
+            try:
+                out[:, k, :] = batch_measures(functions, names, values, configuration, configuration in with_s,
+                                              force_n, load)
+            except ModelError:
+                # One design of the block cannot be analysed in double precision: the block's
+                # rows are evaluated one by one below (that design's row stays not defined).
+                out[:, k, :] = np.nan
     todo = np.nonzero(np.isnan(out[:, :, 1:]).any(axis=(1, 2)))[0] if functions is not None \
         else np.arange(values.shape[0])
     for i in todo:
@@ -391,6 +397,10 @@ def evaluate_rows(names: Sequence[str], values: np.ndarray, configurations=None,
                 continue
             try:
                 result = evaluate(design, configuration, force_n=force_n)
+            except ModelError:
+                # The design cannot be analysed in double precision: nothing is defined.
+                out[i, k, :] = np.nan
+                continue
             except DesignError:
                 # The row was checked above: what evaluate() refuses here is a design
                 # without an underdamped mode, for which eq. 1.4.1 is not defined; the

@@ -37,7 +37,7 @@ import pandas as pd
 
 from microscope_support import data_files
 from microscope_support import design as design_module
-from microscope_support.design import Design, load_design
+from microscope_support.design import Design, DesignError, load_design
 from microscope_support.dynamics.engine import MEASURES, design_from_row, evaluate_parameter_table
 from microscope_support.dynamics.evaluation import evaluate
 from microscope_support.model.matrices import POINTS, stand_matrices
@@ -287,9 +287,14 @@ def one_at_a_time_table(variables: Sequence[str] | None = None, levels: int | Ma
     for name in variables:
         check_study_variable(name)
         n = levels.get(name, 5) if isinstance(levels, Mapping) else levels
-        for k, value in enumerate(study_levels(name, n, design), start=1):
-            labels.append({"variable": name, "level": k, "value": float(value),
-                           "relative_value": float(value / design[name])})
+        levels_of_name = study_levels(name, n, design)
+        if design[name] == 0 and not np.any(levels_of_name):
+            raise DesignError(f"{name} = 0 in this design, so its study range (a fraction of the "
+                              f"value) is empty: give {name} a non-zero value or leave it out of the study")
+        for k, value in enumerate(levels_of_name, start=1):
+            # relative to the design's value; not defined (NaN) where that value is 0
+            relative = float(value / design[name]) if design[name] != 0 else math.nan
+            labels.append({"variable": name, "level": k, "value": float(value), "relative_value": relative})
             changes.append({name: float(value)})
     return pd.DataFrame(labels), parameter_table(changes, design)
 
