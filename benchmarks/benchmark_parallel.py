@@ -197,12 +197,15 @@ def main() -> None:
             measures, seconds, n_chunks = _run(values, names, args.chunk_size, client=client)
             _, analysis_s = _analyse(problem, measures)
             total = time.perf_counter() - start
-            per_task = cost_per_design * args.chunk_size + dask_overhead
+            # the cost per design and core measured by this run itself (2 workers busy)
+            per_design_core = seconds * 2 / len(values)
+            per_task = per_design_core * args.chunk_size + dask_overhead
             predicted64 = math.ceil(n_chunks / 64) * per_task + analysis_s
             print(f"\nSobol analysis at N = {n} ({len(values)} designs x 6 configurations, {n_chunks} tasks) on the "
                   f"2-worker cluster: {total:.0f} s ({seconds:.0f} s evaluations, {analysis_s:.1f} s analysis; "
                   f"load {_load()}); predicted on 64 workers: {predicted64:.0f} s "
-                  f"({math.ceil(n_chunks / 64)} rounds of {per_task:.2f} s tasks + the analysis)")
+                  f"({math.ceil(n_chunks / 64)} rounds of {per_task:.2f} s tasks + the analysis; "
+                  f"{per_design_core * 1e3:.2f} ms per design and core measured here)")
 
         if args.doe:
             from microscope_support.studies import doe

@@ -192,17 +192,20 @@ def _dask_imap(client, function, chunks, args, kwargs, k: int, in_flight: int) -
 
 
 def _dask_map(client, function, chunks, args, kwargs, k: int) -> list:
-    """Every chunk submitted in one batch (``client.map``), gathered in one call."""
+    """Every chunk sent to the workers directly (``client.scatter``: the data do not pass
+    through the scheduler's task graph), the tasks submitted in one batch
+    (``client.map``) and the results gathered in one call."""
     chunks = list(chunks)
     if not chunks:
         return []
     shared_args, shared_kwargs = _scatter_shared(client, args, kwargs)
-    futures = client.map(_apply_chunk, chunks, function=function, position=k, args=shared_args,
+    data = client.scatter(chunks, hash=False)
+    futures = client.map(_apply_chunk, data, function=function, position=k, args=shared_args,
                          kwargs=shared_kwargs, pure=False)
     try:
         return client.gather(futures)
     finally:
-        for future in futures:
+        for future in futures + data:
             future.release()
 
 
