@@ -433,7 +433,7 @@ def _check_positive_int(name: str, value, allow_all: bool = False) -> int:
 def evaluate_parameter_table(parameters: pd.DataFrame, configurations=None, *,
                              reading: str = "literal", objective=True,
                              force_n: Sequence[float] | None = None, n_jobs: int = 1,
-                             chunk_size: int = 64, progress="auto") -> pd.DataFrame:
+                             chunk_size: int = 64, progress="auto", client=None) -> pd.DataFrame:
     """Evaluate every design (row) of a parameter table in every configuration.
 
     Parameters
@@ -451,9 +451,13 @@ def evaluate_parameter_table(parameters: pd.DataFrame, configurations=None, *,
     force_n : (3,) sequence, optional
         Force at the microscope [N] (default the designs' Fx, Fy, Fz).
     n_jobs : int
-        Worker processes (joblib); 1 runs in this process, -1 uses every core.
+        Worker processes (joblib); 1 runs in this process, -1 uses every core. Inside
+        ``with joblib.parallel_config(backend="dask"):`` the joblib tasks go to Dask.
     chunk_size : int
-        Designs per task.
+        Designs per task (the same chunks for every executor, so the same results bit for
+        bit; on a cluster use hundreds to thousands).
+    client : dask.distributed.Client, optional
+        Run the chunks on this Dask cluster (:func:`microscope_support.studies.parallel.map_chunks`).
     progress : bool or "auto"
         Show a tqdm progress bar; "auto": only when stderr is a terminal (so it stays quiet
         inside the book).
@@ -476,14 +480,10 @@ def evaluate_parameter_table(parameters: pd.DataFrame, configurations=None, *,
     _check_objective(objective, configurations)
     show = _show_progress(progress)
     chunks = [values[i:i + chunk_size] for i in range(0, len(values), chunk_size)]
-    if n_jobs == 1:
-        results_iter = (evaluate_rows(names, chunk, configurations, reading, objective, force_n)
-                        for chunk in chunks)
-    else:
-        from joblib import Parallel, delayed
-        results_iter = Parallel(n_jobs=n_jobs, return_as="generator")(
-            delayed(evaluate_rows)(names, chunk, configurations, reading, objective, force_n)
-            for chunk in chunks)
+    from microscope_support.studies.parallel import imap_chunks  # the executors (serial, joblib, Dask)
+
+    results_iter = imap_chunks(evaluate_rows, chunks, args=(names, configurations, reading, objective, force_n),
+                               chunk_argument=1, n_jobs=n_jobs, client=client)
     if show:
         from tqdm.auto import tqdm
         results_iter = tqdm(results_iter, total=len(chunks), desc=f"{len(values)} designs", unit="chunk")

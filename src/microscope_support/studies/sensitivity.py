@@ -136,13 +136,14 @@ def sample_parameter_table(problem: dict, x: np.ndarray, design: Design) -> pd.D
 
 
 def model_outputs(x: np.ndarray, problem: dict, design: Design, configurations, objective_configuration: int | None,
-                  n_jobs: int = 1, progress="auto") -> pd.DataFrame:
+                  n_jobs: int = 1, progress="auto", client=None) -> pd.DataFrame:
     """Mean settling time over the configurations and S in one configuration for each
     row of a sample (columns ``mean_settling_time_s`` and ``objective_s_mm``)."""
     table = sample_parameter_table(problem, x, design)
     objective = () if objective_configuration is None else (objective_configuration,)
     long = evaluate_parameter_table(table, configurations, reading=design.reading, objective=objective,
-                                    n_jobs=n_jobs, chunk_size=256, progress=progress)
+                                    n_jobs=n_jobs, chunk_size=256, progress=progress,
+                                    client=client)
     out = pd.DataFrame({"mean_settling_time_s": long.groupby("design", sort=True)["settling_time_s"].mean()})
     if objective_configuration is not None:
         s = long[long["configuration"] == objective_configuration].set_index("design")["objective_s_mm"]
@@ -152,7 +153,7 @@ def model_outputs(x: np.ndarray, problem: dict, design: Design, configurations, 
 
 def model_sensitivity(n_samples: int = 256, seed: int = 1, design: Design | None = None, *,
                       configurations=None, objective_configuration: int | None = 4,
-                      n_jobs: int = 1, num_resamples: int = 200, progress="auto") -> dict:
+                      n_jobs: int = 1, num_resamples: int = 200, progress="auto", client=None) -> dict:
     """Sobol indices of the mean settling time (and of S in one configuration).
 
     Parameters
@@ -169,6 +170,8 @@ def model_sensitivity(n_samples: int = 256, seed: int = 1, design: Design | None
         Configuration in which S is also analysed (default 4, as chapter 4); None skips S.
     n_jobs : int
         joblib workers.
+    client : dask.distributed.Client, optional
+        Evaluate the Sobol sample on this Dask cluster (same results as serial, bit for bit).
 
     Returns
     -------
@@ -185,7 +188,8 @@ def model_sensitivity(n_samples: int = 256, seed: int = 1, design: Design | None
             raise ValueError(f"objective_configuration {objective_configuration} must be one of {configurations}")
     problem = model_problem(design)
     x = sobol_sample(problem, n_samples, seed)
-    outputs = model_outputs(x, problem, design, configurations, objective_configuration, n_jobs, progress)
+    outputs = model_outputs(x, problem, design, configurations, objective_configuration, n_jobs, progress,
+                            client)
     groups = study_variables()["group"]
     out = {"n_designs": int(x.shape[0]), "outputs": outputs, "problem": problem}
     for column in outputs.columns:

@@ -301,7 +301,7 @@ def one_at_a_time_table(variables: Sequence[str] | None = None, levels: int | Ma
 
 def one_at_a_time(variables: Sequence[str] | None = None, levels: int | Mapping[str, int] = 5,
                   configurations=(REACH_CONFIGURATION,), design: Design | None = None, *,
-                  objective=True, force_n: Sequence[float] | None = None, n_jobs: int = 1,
+                  objective=True, force_n: Sequence[float] | None = None, n_jobs: int = 1, client=None,
                   progress="auto") -> pd.DataFrame:
     """A one-at-a-time design study: each variable varied alone over its study range.
 
@@ -318,7 +318,7 @@ def one_at_a_time(variables: Sequence[str] | None = None, levels: int | Mapping[
         The design studied (default Table 2.2).
     objective : bool or collection of int
         Compute S; False leaves ``objective_s_mm`` NaN (about 4x faster).
-    force_n, n_jobs, progress
+    force_n, n_jobs, progress, client
         See :func:`~microscope_support.dynamics.engine.evaluate_parameter_table`.
 
     Returns
@@ -330,7 +330,7 @@ def one_at_a_time(variables: Sequence[str] | None = None, levels: int | Mapping[
     design = design or load_design()
     labels, parameters = one_at_a_time_table(variables, levels, design)
     results = evaluate_parameter_table(parameters, configurations, reading=design.reading,
-                                       objective=objective, force_n=force_n, n_jobs=n_jobs,
+                                       objective=objective, force_n=force_n, n_jobs=n_jobs, client=client,
                                        progress=progress)
     labels = labels.assign(valid=_valid_column(parameters, design))
     frame = labels.loc[results["design"].to_numpy()].reset_index(drop=True)
@@ -480,7 +480,7 @@ def redistribution_table(kind: str, design: Design | None = None, row_offsets=No
 
 
 def redistribution_study(kind: str, configurations=(REACH_CONFIGURATION,), design: Design | None = None, *,
-                         row_offsets=None, column_offsets=None, objective=True, n_jobs: int = 1,
+                         row_offsets=None, column_offsets=None, objective=True, n_jobs: int = 1, client=None,
                          progress="auto") -> pd.DataFrame:
     """A redistribution (``"horizontal"``, ``"vertical"`` or ``"mass"``), every cell evaluated.
 
@@ -494,7 +494,7 @@ def redistribution_study(kind: str, configurations=(REACH_CONFIGURATION,), desig
     design = design or load_design()
     labels, parameters = redistribution_table(kind, design, row_offsets, column_offsets)
     results = evaluate_parameter_table(parameters, configurations, reading=design.reading,
-                                       objective=objective, n_jobs=n_jobs, progress=progress)
+                                       objective=objective, n_jobs=n_jobs, client=client, progress=progress)
     labels = labels.assign(valid=_valid_column(parameters, design))
     frame = labels.loc[results["design"].to_numpy()].reset_index(drop=True)
     return pd.concat([frame, results.drop(columns="design").reset_index(drop=True)], axis=1)
