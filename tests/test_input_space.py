@@ -449,6 +449,19 @@ def test_an_absurd_design_is_refused_by_evaluate_not_a_linalg_error():
             evaluate(design, configuration)
 
 
+def test_the_measures_refuse_what_they_do_not_define_with_the_packages_error():
+    from microscope_support.dynamics import metrics
+
+    for call_, match in ((lambda: metrics.settling_time(10.0, 1.0), "damping_ratio"),
+                         (lambda: metrics.settling_time(0.0, 0.1), "natural_frequency_rad_s"),
+                         (lambda: metrics.relative_change_pct(1.0, 0.0), "old"),
+                         (lambda: metrics.objective_s(np.zeros(3), np.zeros(3)), "N = 750"),
+                         (lambda: metrics.measured_settling_time([0.0, 1.0], [0.0, 0.0], 0.0), "zero")):
+        with pytest.raises(metrics.MeasureError, match=match) as caught:
+            call_()
+        _check_refusal("metrics", caught.value)
+
+
 # --------------------------------------------------------------------------- found elsewhere
 # Failing until the modules named are fixed (they belong to other parts of the package).
 _NANOGRAM_YOKE = {"Mmic": 1e-9, "Imic": 1e-12, "M4": 1e-9, "4-Ixx": 1e-12, "4-Iyy": 1e-12, "4-Izz": 1e-12}

@@ -6,6 +6,15 @@ import math
 
 import numpy as np
 
+__all__ = ["MeasureError", "settling_time", "relative_change_pct", "objective_s", "travelled_distance",
+           "measured_settling_time"]
+
+
+class MeasureError(ValueError):
+    """An argument of a performance measure is outside its allowed range (the measure is not
+    defined for it: eq. 1.4.1 for a damping ratio outside (0, 1), eq. 1.4.2 for a zero
+    reference, ...)."""
+
 
 def settling_time(natural_frequency_rad_s: float, damping_ratio: float) -> float:
     """2 % settling time [s] of eq. 1.4.1: t_s = -ln(0.02 sqrt(1 - zeta^2)) / (zeta omega_n).
@@ -18,16 +27,16 @@ def settling_time(natural_frequency_rad_s: float, damping_ratio: float) -> float
         0 < zeta < 1.
     """
     if not (math.isfinite(natural_frequency_rad_s) and natural_frequency_rad_s > 0):
-        raise ValueError(f"natural_frequency_rad_s = {natural_frequency_rad_s} must be > 0")
+        raise MeasureError(f"natural_frequency_rad_s = {natural_frequency_rad_s} must be > 0")
     if not (0 < damping_ratio < 1):
-        raise ValueError(f"damping_ratio = {damping_ratio} must be in (0, 1) for eq. 1.4.1")
+        raise MeasureError(f"damping_ratio = {damping_ratio} must be in (0, 1) for eq. 1.4.1")
     return -math.log(0.02 * math.sqrt(1 - damping_ratio**2)) / (damping_ratio * natural_frequency_rad_s)
 
 
 def relative_change_pct(new: float, old: float) -> float:
     """Relative change of eq. 1.4.2 [%]: (new - old)/old * 100."""
     if old == 0 or not math.isfinite(old):
-        raise ValueError(f"old = {old} must be finite and non-zero")
+        raise MeasureError(f"old = {old} must be finite and non-zero")
     return (new - old) / old * 100.0
 
 
@@ -55,7 +64,7 @@ def objective_s(time_s, speed, t_end_s: float = 20.0, t_step_s: float = 0.02) ->
     v = np.asarray(speed, dtype=float)
     n_window = int(round(0.75 * t_end_s / t_step_s))
     if t.shape != v.shape or t.size < n_window:
-        raise ValueError(f"need at least N = {n_window} samples of time and speed of equal "
+        raise MeasureError(f"need at least N = {n_window} samples of time and speed of equal "
                          f"shape, got {t.shape} and {v.shape}")
     return float(np.sum(np.abs(v[-n_window:]) * t_end_s) / n_window)
 
@@ -78,11 +87,11 @@ def measured_settling_time(time_s, displacement, t_release_s: float, band: float
     x = np.asarray(displacement, dtype=float)
     after = t >= t_release_s
     if not after.any():
-        raise ValueError(f"no samples after t_release_s = {t_release_s}")
+        raise MeasureError(f"no samples after t_release_s = {t_release_s}")
     t, x = t[after], x[after]
     amplitude = abs(x[0])
     if amplitude == 0:
-        raise ValueError("displacement at release is zero: nothing to settle")
+        raise MeasureError("displacement at release is zero: nothing to settle")
     outside = np.nonzero(np.abs(x) > band * amplitude)[0]
     if outside.size == 0:
         return 0.0
