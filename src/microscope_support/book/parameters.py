@@ -443,7 +443,7 @@ def validate_design_overrides(
             return dict(design), [f"{where}: cannot check the design overrides: microscope_support is not importable ({error})"]
     errors = []
     base = load_design()
-    checked: dict[str, Any] = {}
+    numbers: dict[str, Any] = {}
     for name, value in design.items():
         if not isinstance(name, str):
             errors.append(f"{where}: design variable name {name!r} is not a string")
@@ -453,17 +453,22 @@ def validate_design_overrides(
             errors.append(f"{where}.{name} = {value!r}: wrong type ({_value_type(value)}); allowed: a number"
                           + (" (booleans are not taken as 0/1)" if isinstance(value, bool) else ""))
             continue
-        try:
-            base.with_values(**{name: number})
-        except (ValueError, KeyError, TypeError) as error:
-            errors.append(f"{where}.{name} = {value!r}: {_error_text(error)}")
-            continue
-        checked[name] = number
+        numbers[name] = number
+    checked: dict[str, Any] = {}
     if not errors:
         try:
-            base.with_values(**checked)
-        except (ValueError, KeyError, TypeError) as error:
-            errors.append(f"{where} (all overrides together) = {design!r}: {_error_text(error)}")
+            # Together first: variables that constrain each other (the principal inertias of
+            # one link) may be valid together though one of them alone is not.
+            base.with_values(**numbers)
+            checked = dict(numbers)
+        except (ValueError, KeyError, TypeError) as together:
+            for name, number in numbers.items():
+                try:
+                    base.with_values(**{name: number})
+                except (ValueError, KeyError, TypeError) as error:
+                    errors.append(f"{where}.{name} = {design[name]!r}: {_error_text(error)}")
+            if not errors:
+                errors.append(f"{where} (all overrides together) = {design!r}: {_error_text(together)}")
     return (checked if not errors else dict(design)), errors
 
 

@@ -38,9 +38,10 @@ import pandas as pd
 from microscope_support import data_files
 from microscope_support import design as design_module
 from microscope_support.design import Design, DesignError, load_design
-from microscope_support.dynamics.engine import MEASURES, design_from_row, evaluate_parameter_table
+from microscope_support.dynamics.engine import (MEASURES, check_parameter_rows, design_from_row,
+                                                evaluate_parameter_table)
 from microscope_support.dynamics.evaluation import evaluate
-from microscope_support.model.matrices import POINTS, stand_matrices
+from microscope_support.model.matrices import POINTS, check_configurations, stand_matrices
 
 __all__ = [
     "STUDY_COLUMNS", "STUDY_GROUPS", "MASS_TOLERANCE_KG", "POSITION_TOLERANCE_M",
@@ -253,10 +254,16 @@ def keeps_mass_and_position(designs: Sequence[Design], reference: Design) -> np.
     return out
 
 
-def _valid_column(parameters: pd.DataFrame, reference: Design) -> np.ndarray:
+def _valid_column(parameters: pd.DataFrame, reference: Design, physical: np.ndarray | None = None) -> np.ndarray:
+    """``valid`` of every row; a row that is no physical design (``physical`` False) is not valid."""
     names = tuple(parameters.columns)
-    designs = [design_from_row(row, reference.reading, names) for row in parameters.to_numpy(dtype=float)]
-    return keeps_mass_and_position(designs, reference)
+    physical = np.ones(len(parameters), dtype=bool) if physical is None else physical
+    out = np.zeros(len(parameters), dtype=bool)
+    rows = parameters.to_numpy(dtype=float)[physical]
+    if len(rows):
+        out[physical] = keeps_mass_and_position([design_from_row(row, reference.reading, names) for row in rows],
+                                                reference)
+    return out
 
 
 # --------------------------------------------------------------------------------------
@@ -329,13 +336,36 @@ def one_at_a_time(variables: Sequence[str] | None = None, levels: int | Mapping[
     """
     design = design or load_design()
     labels, parameters = one_at_a_time_table(variables, levels, design)
-    results = evaluate_parameter_table(parameters, configurations, reading=design.reading,
+    physical = _physical_rows(parameters, design.reading)
+    results = evaluate_parameter_table(parameters[physical], configurations, reading=design.reading,
                                        objective=objective, force_n=force_n, n_jobs=n_jobs, client=client,
                                        progress=progress)
-    labels = labels.assign(valid=_valid_column(parameters, design))
+    if not physical.all():
+        # A level that is no physical design (e.g. principal inertias of a link that violate
+        # the triangle inequality) is not defined: NaN measures, the study goes on.
+        missing = pd.DataFrame({"design": np.repeat(parameters.index[~physical].to_numpy(), len(
+            check_configurations(configurations)))})
+        missing["configuration"] = np.tile(check_configurations(configurations), int((~physical).sum()))
+        results = pd.concat([results, missing], ignore_index=True)
+        order = {label: k for k, label in enumerate(parameters.index)}
+        results = results.sort_values(["design", "configuration"], key=lambda c: c.map(order)
+                                      if c.name == "design" else c, kind="stable").reset_index(drop=True)
+    labels = labels.assign(valid=_valid_column(parameters, design, physical))
     frame = labels.loc[results["design"].to_numpy()].reset_index(drop=True)
     frame = pd.concat([frame, results.drop(columns="design").reset_index(drop=True)], axis=1)
     return frame[list(STUDY_COLUMNS)]
+
+
+def _physical_rows(parameters: pd.DataFrame, reading: str) -> np.ndarray:
+    """Boolean mask of the rows of a parameter table that are designs ``Design`` accepts."""
+    names, values = tuple(parameters.columns), parameters.to_numpy(dtype=float)
+    mask = np.ones(len(values), dtype=bool)
+    for i, row in enumerate(values):
+        try:
+            check_parameter_rows(names, row[None, :], reading)
+        except DesignError:
+            mask[i] = False
+    return mask
 
 
 # --------------------------------------------------------------------------------------
