@@ -102,7 +102,37 @@ GLUED: tuple[Declared, ...] = (
     Declared("fig_modes_config1", "", "", "the mode shapes of configuration 1", "figure"),
     Declared("fig_modes_config4", "", "", "the first mode shapes of configuration 4", "figure"),
     Declared("anim_modes_config4", "", "", "animation of the first modes of configuration 4", "figure"),
+    # The model checked by an independent multibody code (Exudyn; microscope_support.crosscheck)
+    Declared("crosscheck_cases", "", "d", "design-configuration cases compared with Exudyn", "integer"),
+    Declared("crosscheck_random_designs", "", "d", "random designs per reading in the cross-check", "integer"),
+    Declared("crosscheck_matrices", "", ".0e", "largest relative difference of M, K, C and the point Jacobians"),
+    Declared("crosscheck_eigenvalues", "", ".0e", "largest relative difference of the complex eigenvalues"),
+    Declared("crosscheck_static", "", ".0e", "largest relative difference of the linear static deflections"),
+    Declared("crosscheck_static_nonlinear", "", ".1e", "the same against Exudyn's nonlinear static solver"),
+    Declared("crosscheck_response", "", ".1e", "largest relative difference of the release response (time integration)"),
 )
+
+
+def crosscheck_values(headline: dict) -> dict:
+    """The glued numbers of the cross-check section from
+    :func:`microscope_support.crosscheck.compare.headline_differences`."""
+    return {"crosscheck_cases": headline["cases"], "crosscheck_random_designs": headline["random_designs"],
+            "crosscheck_matrices": headline["matrices"], "crosscheck_eigenvalues": headline["eigenvalues"],
+            "crosscheck_static": headline["static"], "crosscheck_static_nonlinear": headline["static_nonlinear"],
+            "crosscheck_response": headline["response_all"]}
+
+
+def crosscheck_table(agreement):
+    """The agreement of the package's model with Exudyn, one row per quantity (a book table)."""
+    from microscope_support.book.tables import Column, table
+
+    return table(agreement, "The model against the same stand built in Exudyn, an independent multibody "
+                 "code: the largest and median relative difference of each quantity over the cases "
+                 "compared, and what limits the agreement.", "tab-crosscheck",
+                 [Column("quantity", "Quantity"), Column("cases", "Cases", "d"),
+                  Column("max_difference", "Largest difference", ".1e"),
+                  Column("median_difference", "Median difference", ".1e"),
+                  Column("limited_by", "Limited by")], wide=True)
 
 
 # ---------------------------------------------------------------------------- formatting
