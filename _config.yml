@@ -117,6 +117,8 @@ sphinx:
     # The API reference (book/api.md): numpy-style docstrings of the package's public API.
     # (microscope_support.book.sphinx_api escapes the docstrings' |x| and skips re-exports.)
     autodoc_member_order: bysource
+    # the page's contents column lists the layers and modules, not every function
+    toc_object_entries: false
     autodoc_typehints: signature
     napoleon_google_docstring: false
     napoleon_numpy_docstring: true

@@ -21,3 +21,7 @@ parts:
       - file: book/build-parameters
       - file: book/cite
       - file: book/api
+        sections:
+          - file: book/api-library
+          - file: book/api-thesis
+          - file: book/api-book

@@ -38,7 +38,7 @@ VIEWPORT = {"width": 1400, "height": 900}
 #: Pixels an element may stick out of the text column (rounding of sub-pixel layouts).
 OVERFLOW_SLACK_PX = 1.5
 #: Pages whose prose may say True/False: the API reference quotes Python's values.
-PYTHON_VALUE_PAGES = ("book/api",)
+PYTHON_VALUE_PAGES = ("book/api", "book/api-library", "book/api-thesis", "book/api-book")
 #: Links to files that a separate build step makes: the PDF (`make pdf`) next to the HTML.
 SEPARATE_BUILD_FILES = ("book.pdf",)
 

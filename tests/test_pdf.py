@@ -100,3 +100,18 @@ def test_wide_tables_get_column_widths_from_their_content():
     assert widths is not None and sum(widths) <= LINE_CHARACTERS - 2 * len(widths)
     assert widths[0] >= len("support_inclination") and widths[1] >= len("0.6032")
     assert widths[3] > widths[1]  # the long notes get the room
+
+
+def test_the_print_contents_start_with_the_introduction():
+    import yaml
+
+    from tests.book_pipeline import REPO_ROOT, toc_files
+
+    toc = pdf.print_toc(yaml.safe_load((REPO_ROOT / "_toc.yml").read_text()))
+    assert toc["root"] == pdf.PRINT_ROOT and "parts" not in toc
+    printed = [toc["root"]]
+    for chapter in toc["chapters"]:
+        printed += [chapter["file"]] + [section["file"] for section in chapter.get("sections", [])]
+    assert printed[1:] == toc_files(), "the PDF must hold every page of the book, in the book's order"
+    with pytest.raises(ValueError, match="jb-book"):
+        pdf.print_toc({"format": "jb-article"})

@@ -183,3 +183,23 @@ def test_rows_refuse_bad_definitions():
         rp.Row("x", "x", (), "x", if_differs="wrong")
     with pytest.raises(ValueError, match="difference="):
         rp.Quantity("ch2_model", ("a",), difference="ratio")
+
+
+def test_the_book_wide_pages_link_to_existing_targets():
+    """Every {numref} of the conclusions and the introduction names a table or figure a
+    chapter makes, every {ref} a label of a page, every {doc} a page of the book."""
+    pages = {name: (REPO_ROOT / "book" / f"{name}.md").read_text(encoding="utf-8")
+             for name in ("intro", "conclusions", "cite", "api")}
+    chapters = "\n".join(_chapter_sources(stem) for stem in rp.glued_names())
+    labels = set(re.findall(r"^\(([\w-]+)\)=", "\n".join(
+        p.read_text(encoding="utf-8") for p in (REPO_ROOT / "book").glob("*.md")), re.MULTILINE))
+    labels |= set(re.findall(r"\(([\w-]+)\)=", chapters)) | {"build-parameters", rp.RESULTS_LABEL}
+    for name, text in pages.items():
+        for target in re.findall(r"\{numref\}`(?:[^`<]*<)?([\w-]+)>?`", text):
+            assert target == rp.TABLE_NAME or f'"{target}"' in chapters or f":name: {target}" in chapters, \
+                (name, target)
+        for target in re.findall(r"\{ref\}`(?:[^`<]*<)?([\w-]+)>?`", text):
+            assert target in labels, (name, target)
+        for target in re.findall(r"\{doc\}`(?:[^`<]*<)?([\w./-]+)>?`", text):
+            path = (REPO_ROOT / "book" / target).resolve()
+            assert path.with_suffix(".md").is_file() or path.with_suffix(".ipynb").is_file(), (name, target)

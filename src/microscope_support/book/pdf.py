@@ -77,7 +77,7 @@ PRINT_ROOT = "book/print-root"
 def print_toc(toc: dict) -> dict:
     """The table of contents of the PDF from the book's ``_toc.yml`` (a ``jb-book``
     mapping): :data:`PRINT_ROOT` as the root, then the book's root (the introduction) and
-    every chapter of every part, in order, as chapters.
+    every chapter of every part, in order, as chapters (with their sections).
 
     Raises
     ------
@@ -86,12 +86,10 @@ def print_toc(toc: dict) -> dict:
     """
     if toc.get("format") != "jb-book" or not isinstance(toc.get("root"), str):
         raise ValueError(f"not a jb-book table of contents with a root: {sorted(toc)}")
-    files = [toc["root"]]
+    chapters = [{"file": toc["root"]}]
     for part in toc.get("parts", [{"chapters": toc.get("chapters", [])}]):
-        for chapter in part.get("chapters", []):
-            files.append(chapter["file"])
-            files += [section["file"] for section in chapter.get("sections", [])]
-    return {"format": "jb-book", "root": PRINT_ROOT, "chapters": [{"file": f} for f in files]}
+        chapters += [dict(chapter) for chapter in part.get("chapters", [])]
+    return {"format": "jb-book", "root": PRINT_ROOT, "chapters": chapters}
 
 
 def stage_for_print(staging: Path, target: Path) -> Path:

@@ -408,10 +408,11 @@ def _rows() -> tuple[Row, ...]:
 ROWS: tuple[Row, ...] = _rows()
 
 
-def glued_names(rows: Sequence[Row] = ROWS) -> dict[str, set[str]]:
-    """Chapter stem -> the glue names the rows read (values and explanations)."""
+def glued_names(rows: Sequence[Row] | None = None) -> dict[str, set[str]]:
+    """Chapter stem -> the glue names the rows read (values and explanations); ``rows``
+    defaults to :data:`ROWS`."""
     names: dict[str, set[str]] = {}
-    for row in rows:
+    for row in ROWS if rows is None else rows:
         for quantity in row.quantities:
             names.setdefault(quantity.stem, set()).update(quantity.book)
         for stem, name, _ in _PLACEHOLDER.findall(row.explanation):
@@ -588,7 +589,7 @@ def _summary(counts: Mapping[str, int], total: int) -> str:
     return f"of its {total} rows, {text}."
 
 
-def render_results_page(glued: Mapping[str, Mapping[str, object]], rows: Sequence[Row] = ROWS,
+def render_results_page(glued: Mapping[str, Mapping[str, object]], rows: Sequence[Row] | None = None,
                         design_overrides: Mapping[str, object] | None = None) -> str:
     """The MyST markdown of the "Results at a glance" section (included by the introduction).
 
@@ -597,7 +598,7 @@ def render_results_page(glued: Mapping[str, Mapping[str, object]], rows: Sequenc
     glued : mapping
         Chapter stem -> glue name -> value, as read from the executed notebooks
         (:func:`read_glued`); a missing value shows as "not defined".
-    rows : sequence of Row
+    rows : sequence of Row, optional
         The rows (default :data:`ROWS`).
     design_overrides : mapping, optional
         Design variables the book was built with that differ from the thesis's design; the
@@ -609,6 +610,7 @@ def render_results_page(glued: Mapping[str, Mapping[str, object]], rows: Sequenc
         The page source: a labelled level-2 section with one numbered table, the tolerances
         and the explanations as footnotes.
     """
+    rows = ROWS if rows is None else rows
     records = []
     notes: list[tuple[str, str]] = []
     for row in rows:

@@ -13,9 +13,9 @@ warning (the book builds with ``-W -n``):
   that defines it, where :mod:`microscope_support`'s members are documented in their own
   modules; and a property that a class's "Attributes" section already describes is not
   documented again as a member.
-- A docstring that is not valid reStructuredText (an inline literal or emphasis left open,
-  an unexpected indentation) would stop the build; it is shown verbatim instead, as a
-  literal block, and listed (below).
+- A docstring whose inline markup is broken (an inline literal or emphasis left open)
+  would stop the build; it is shown verbatim instead, as a literal block, and listed
+  (below). (Only docstrings with an odd number of backquotes or asterisks are checked.)
 - Docstrings refer to other objects by short names (``:func:`codegen.generated_functions```)
   that Sphinx resolves only from the current module. On the API page a Python reference
   that Sphinx cannot resolve is looked up by its ending among the documented objects; one
@@ -38,13 +38,14 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-__all__ = ["API_DOCUMENT", "LAYERS", "REPORT_NAME", "layer_modules", "escape_bars", "markup_problems", "setup"]
+__all__ = ["API_DOCUMENTS", "LAYERS", "REPORT_NAME", "layer_modules", "escape_bars", "suspicious", "markup_problems",
+           "setup"]
 
 #: The layers of the package, by the first part of a module's name below the package.
 LAYERS = ("library", "thesis", "book")
 
-#: The page of the API reference.
-API_DOCUMENT = "book/api"
+#: The pages of the API reference (one per layer).
+API_DOCUMENTS = ("book/api-library", "book/api-thesis", "book/api-book")
 
 _TABLE_LINE = re.compile(r"^\s*(\||\+[-=]|=+\s)")
 
@@ -61,21 +62,46 @@ _MARKUP_PROBLEMS = re.compile(
 _DIRECTIVE = re.compile(r"^(\s*)\.\. ([\w:-]+)::")
 
 
+_PARSER: dict[str, object] = {}
+
+
+def suspicious(lines: list[str]) -> bool:
+    """A cheap test whether the docstring ``lines`` may hold unbalanced inline markup (an
+    odd number of double or single backquotes or of asterisks outside inline literals):
+    only those are parsed by :func:`markup_problems` (a full parse of every docstring would
+    double the time the API page takes)."""
+    text = "\n".join(lines)
+    if text.count("``") % 2 or re.search(r"\s``(?:\s|$)|``\s", text):
+        return True
+    outside = re.sub(r"``.*?``", "", text, flags=re.DOTALL)
+    if outside.count("`") % 2:
+        return True
+    return outside.replace("**", "").count("*") % 2 == 1
+
+
 def markup_problems(lines: list[str], env=None) -> list[str]:
     """The docutils messages about broken markup in the docstring ``lines``, parsed on their
     own. Directives are left out (as comments: parsing them twice would register objects
     twice); roles are those of Sphinx when ``env`` (the build environment) is given."""
     import io
 
-    from docutils.core import publish_doctree
+    from docutils.frontend import get_default_settings
+    from docutils.parsers.rst import Parser
+    from docutils.utils import new_document
 
+    if "parser" not in _PARSER:
+        _PARSER["parser"] = Parser()
+        _PARSER["settings"] = get_default_settings(Parser)
+    settings = _PARSER["settings"].copy()
     stream = io.StringIO()
-    text = "\n".join(_DIRECTIVE.sub(r"\1.. directive \2", line) for line in lines)
-    overrides = {"report_level": 2, "halt_level": 5, "warning_stream": stream, "file_insertion_enabled": False,
-                 "raw_enabled": False, "_disable_config": True}
+    for key, value in {"report_level": 2, "halt_level": 5, "warning_stream": stream,
+                       "file_insertion_enabled": False, "raw_enabled": False}.items():
+        setattr(settings, key, value)
     if env is not None:
-        overrides["env"] = env
-    publish_doctree(text, settings_overrides=overrides)
+        settings.env = env
+    text = "\n".join(_DIRECTIVE.sub(r"\1.. directive \2", line) for line in lines)
+    document = new_document("<docstring>", settings)
+    _PARSER["parser"].parse(text, document)
     return [line for line in stream.getvalue().splitlines() if _MARKUP_PROBLEMS.search(line)]
 
 
@@ -109,7 +135,7 @@ def _process_docstring(app, what, name, obj, options, lines):
         # napoleon (enabled before this extension) has turned "Attributes" into directives
         _Current.attributes = frozenset(m.group(1) for m in map(_ATTRIBUTE.match, lines) if m)
     escape_bars(lines)
-    problems = markup_problems(lines, app.env) if lines else []
+    problems = markup_problems(lines, app.env) if lines and suspicious(lines) else []
     if problems:
         raw = (getattr(obj, "__doc__", None) or "\n".join(lines)).expandtabs()
         import inspect
@@ -135,13 +161,28 @@ def _skip_member(app, what, name, obj, skip, options):
 _UNRESOLVED: set[tuple[str, str]] = set()
 
 
+_INDEX: dict[str, object] = {}
+
+
+def _by_last_name(domain) -> dict[str, list[str]]:
+    """The documented Python objects by the last part of their name (rebuilt when the
+    domain has more objects)."""
+    if _INDEX.get("size") != len(domain.objects):
+        index: dict[str, list[str]] = {}
+        for name in domain.objects:
+            index.setdefault(name.rsplit(".", 1)[-1], []).append(name)
+        _INDEX.update(size=len(domain.objects), index=index)
+    return _INDEX["index"]  # type: ignore[return-value]
+
+
 def _missing_reference(app, env, node, contnode):
     if node.get("refdomain") != "py" or not node.get("api_reference"):
         return None
     target = node.get("reftarget", "")
     domain = env.get_domain("py")
-    matches = sorted(name for name in domain.objects
-                     if name == target or name.endswith("." + target.lstrip(".~")))
+    wanted = target.lstrip(".~")
+    matches = sorted(name for name in _by_last_name(domain).get(wanted.rsplit(".", 1)[-1], ())
+                     if name == wanted or name.endswith("." + wanted))
     if len(matches) == 1:
         resolved = domain.resolve_xref(env, node["refdoc"], app.builder, "obj", matches[0], node, contnode)
         if resolved is not None:
@@ -167,7 +208,7 @@ def _worth_listing(target: str) -> bool:
 def _mark_api_references(app, doctree):
     """Mark the Python references of the API page (the LaTeX builder resolves them later in
     one assembled document, where the page they came from is no longer known)."""
-    if app.env.docname != API_DOCUMENT:
+    if app.env.docname not in API_DOCUMENTS:
         return
     from sphinx import addnodes
 
@@ -252,7 +293,7 @@ def _api_modules_directive():
             for name in modules:
                 title = f"``{name}``"
                 # the package itself: its docstring only; its names are documented where defined
-                lines += [title, "^" * len(title), "", f".. automodule:: {name}"]
+                lines += [title, "=" * len(title), "", f".. automodule:: {name}"]
                 if name != "microscope_support":
                     lines.append("   :members:")
                 lines.append("")
