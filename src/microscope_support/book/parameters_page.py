@@ -94,7 +94,9 @@ def render_build_parameters_page(
         if not shown:
             lines += ["This chapter has no parameters other than the design overrides.", ""]
             continue
-        lines += ["| Parameter | Value used | Default | Allowed | Set by |", "| --- | --- | --- | --- | --- |"]
+        lines += [f":::{{table}} Parameters of {_cell(title)} in this build",
+                  f":name: tab-build-parameters-{stem.replace('_', '-')}", "",
+                  "| Parameter | Value used | Default | Allowed | Set by |", "| --- | --- | --- | --- | --- |"]
         for name in shown:
             declaration = parameters.declarations[stem][name]
             changed = parameters.sources[stem][name] != "default"
@@ -103,7 +105,7 @@ def render_build_parameters_page(
                 f"| `{name}` | {'**' + used + '**' if changed else used} | {_code(declaration.default)} "
                 f"| {_cell(declaration.allowed())} | {_SOURCE_TEXT[parameters.sources[stem][name]]} |"
             )
-        lines.append("")
+        lines += [":::", ""]
     return "\n".join(lines)
 
 
