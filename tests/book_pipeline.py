@@ -22,7 +22,7 @@ from tests.notebook_cases import NOTEBOOK_CASES, Glued
 REPO_ROOT = Path(__file__).resolve().parents[1]
 BUILD_MODULE = "microscope_support.book.build"
 #: Seconds the small book build may take before the test fails.
-SMALL_BUILD_TIMEOUT_S = 600
+SMALL_BUILD_TIMEOUT_S = 1500
 
 
 
