@@ -83,10 +83,11 @@ def test_chapter_titles_carry_one_number(built_pdf):
     """The chapters' titles carry the thesis's numbers ("4 Parametric analysis"); LaTeX must
     not add its own ("Chapter 6", "6. 4 Parametric analysis")."""
     _, _, text = built_pdf
-    assert not re.search(r"\bChapter \d+\b", text)
+    # a chapter label of LaTeX's own: "CHAPTER TWO" or "Chapter 2" on a line of its own
+    assert not re.search(r"^[ \t]*(CHAPTER\b.*|Chapter \d+\.?)[ \t]*$", text, re.MULTILINE)
     for title in ("2 The model", "3 Model validation", "4 Parametric analysis", "6 Conclusions"):
-        assert re.search(rf"^\s*{re.escape(title)}", text, re.MULTILINE), title
-        assert not re.search(rf"\d+\.?\s+{re.escape(title)}", text), f"{title!r} has a second number"
+        assert re.search(rf"^[ \t]*{re.escape(title)}", text, re.MULTILINE), title
+        assert not re.search(rf"\d+\.?[ \t]+{re.escape(title)}", text), f"{title!r} has a second number"
 
 
 def test_wide_tables_get_column_widths_from_their_content():
@@ -97,8 +98,8 @@ def test_wide_tables_get_column_widths_from_their_content():
             ["support_inclination", "0.6032", "angle of the Support above the horizontal (configuration 4)",
              "not in Table 2.2; from l_s,x = 0.5464 cos(0.6032) = 0.45 m and l_s,y = 0.5464 sin(0.6032) = 0.31 m"]]
     widths = column_widths(rows)
-    assert widths is not None and sum(widths) <= LINE_CHARACTERS - 2 * len(widths)
-    assert widths[0] >= len("support_inclination") and widths[1] >= len("0.6032")
+    assert widths is not None and sum(widths) <= LINE_CHARACTERS
+    assert widths[0] >= len("support_inclination") + 3 and widths[1] >= len("0.6032") + 3
     assert widths[3] > widths[1]  # the long notes get the room
 
 

@@ -13,6 +13,7 @@ Enabled in ``_config.yml`` (``sphinx.config.extensions``).
 """
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 __all__ = ["LINE_CHARACTERS", "column_widths", "setup"]
@@ -28,10 +29,10 @@ def column_widths(rows: Sequence[Sequence[str]], line: int = LINE_CHARACTERS,
     """Column widths, in characters, for a table with cells ``rows`` (header rows
     included), or None if its text fits the line in natural widths.
 
-    Every column first gets its longest word (a little more: proportional figures are wider
-    than the average letter); the rest of the line goes to the columns whose text is longer
-    than that, in proportion to the excess, none beyond its longest cell or ``widest``. The
-    cell padding counts two characters a column.
+    Every column first gets its longest word (a fifth more: figures are wider than the
+    average letter) and its padding; the rest of the line goes to the columns whose text is
+    longer than that, in proportion to the excess, none beyond its longest cell or
+    ``widest``. The widths include the cell padding (three characters).
     """
     if not rows:
         return None
@@ -43,17 +44,18 @@ def column_widths(rows: Sequence[Sequence[str]], line: int = LINE_CHARACTERS,
             text = " ".join(cell.split())
             natural[index] = max(natural[index], len(text))
             word[index] = max([word[index]] + [len(w) for w in text.split(" ")])
-    room = line - 2 * columns
-    if sum(natural) <= room:
+    # LaTeX takes the cell padding (2 \tabcolsep, about three characters) out of each width
+    padding = 3
+    if sum(natural) + padding * columns <= line:
         return None
-    least = [min(natural[i], int(word[i] * 1.15) + 1) for i in range(columns)]
-    most = [max(least[i], min(natural[i], widest)) for i in range(columns)]
-    spare = room - sum(least)
+    least = [min(natural[i], math.ceil(word[i] * 1.2)) + padding for i in range(columns)]
+    most = [max(least[i], min(natural[i], widest) + padding) for i in range(columns)]
+    spare = line - sum(least)
     excess = [most[i] - least[i] for i in range(columns)]
     if spare <= 0 or sum(excess) == 0:
         return least
     share = min(1.0, spare / sum(excess))
-    return [least[i] + int(round(excess[i] * share)) for i in range(columns)]
+    return [least[i] + int(excess[i] * share) for i in range(columns)]
 
 
 def _table_cells(table) -> list[list[str]]:
