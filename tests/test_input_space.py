@@ -87,6 +87,20 @@ def _variable_strategy(name: str, value: float):
     return st.floats(low, high, exclude_min=low_open, exclude_max=high_open, allow_nan=False)
 
 
+#: Whether a link's drawn inertias are brought inside the triangle inequality: 19 times in 20
+#: (hypothesis favours the first element).
+_REPAIR = st.sampled_from([True] * 19 + [False])
+
+
+def _third_side(a: float, b: float):
+    """A third principal inertia c with the triangle inequality for (a, b, c): c in
+    [|a - b|, a + b], a margin of 1e-6 min(a, b) inside (at |a - b| exactly, b + c rounds below
+    a); where rounding leaves no room, c = max(a, b)."""
+    margin = 1e-6 * min(a, b)
+    low, high = abs(a - b) + margin, a + b - margin
+    return st.floats(low, high) if low < high else st.just(max(a, b))
+
+
 @st.composite
 def designs(draw, readings=READINGS):
     """A design anywhere in the allowed input space (module docstring), or None where the
@@ -101,14 +115,14 @@ def designs(draw, readings=READINGS):
     # Principal inertias: mostly inside the triangle inequality (the third between the
     # difference and the sum of the other two); sometimes left as drawn.
     for triple in _INERTIA.values():
-        if any(n in changed for n in triple) and draw(st.integers(0, 19)) > 0:
+        if any(n in changed for n in triple) and draw(_REPAIR):
             a = changed.get(triple[0], base[triple[0]])
             b = changed.get(triple[1], base[triple[1]])
-            changed[triple[2]] = draw(st.floats(abs(a - b), a + b).filter(lambda x: x > 0))
+            changed[triple[2]] = draw(_third_side(a, b))
     if draw(st.booleans()):
         rx = draw(st.floats(0.0, 100.0, exclude_min=True))
         changed["mic_inertia_ratio_x"] = rx
-        changed["mic_inertia_ratio_z"] = draw(st.floats(max(abs(rx - 1.0), 1e-9), min(rx + 1.0, 100.0)))
+        changed["mic_inertia_ratio_z"] = draw(_third_side(rx, 1.0).map(lambda z: min(z, 100.0)))
     return reading, changed
 
 
@@ -117,11 +131,13 @@ def _make_design(reading: str, changed: dict):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", PracticalRangeWarning)
         try:
-            return load_design(reading).with_values(changed)
+            design = load_design(reading).with_values(changed)
         except Exception as error:  # noqa: BLE001 - checked right here
             _check_refusal("Design", error)
             assert "inertia" in str(error) or "force" in str(error), str(error)
             return None
+    TALLY[("Design", f"result ({reading})")] += 1
+    return design
 
 
 # --------------------------------------------------------------------------- checks
@@ -381,8 +397,11 @@ def test_every_analysis_was_reached():
     for what in ("evaluate", "configuration_performance", "one_at_a_time", "evaluate_rows",
                  "evaluate_with_damper", "robust_cases", "case_settling_times"):
         assert what in reached, f"{what}: no draw gave a result ({sorted(TALLY.items())})"
-    total = sum(TALLY.values())
-    print(f"\ninput space: {total} calls:", ", ".join(f"{w} {o} x{n}" for (w, o), n in sorted(TALLY.items())))
+    designs_drawn = sum(n for (w, o), n in TALLY.items() if w == "Design")
+    calls = sum(n for (w, o), n in TALLY.items() if w != "Design")
+    refused = sum(n for (w, o), n in TALLY.items() if w != "Design" and o.startswith("refused"))
+    print(f"\ninput space: {designs_drawn} designs drawn, {calls} calls of the analyses ({refused} refused "
+          f"with the package's error):", ", ".join(f"{w} {o} x{n}" for (w, o), n in sorted(TALLY.items())))
 
 
 # --------------------------------------------------------------------------- what the draws found
