@@ -119,6 +119,9 @@ sphinx:
     autodoc_member_order: bysource
     # the page's contents column lists the layers and modules, not every function
     toc_object_entries: false
+    # signatures without the module (its heading names it); a long one gets a parameter a line
+    add_module_names: false
+    maximum_signature_line_length: 88
     autodoc_typehints: signature
     napoleon_google_docstring: false
     napoleon_numpy_docstring: true

@@ -144,8 +144,11 @@ def build_pdf(build_root: Path) -> PdfBuild:
                str(pdf_dir), "--builder", "pdflatex", "--all", "-W", "-n", "--keep-going"]
     # LaTeX stops at an error instead of asking (latexmkrc passes $LATEXOPTS to xelatex)
     environment = dict(os.environ, LATEXOPTS=os.environ.get("LATEXOPTS", "-interaction=nonstopmode -halt-on-error"))
-    completed = subprocess.run(command, capture_output=True, text=True, timeout=TIMEOUT_S, env=environment,
-                               stdin=subprocess.DEVNULL)
+    try:
+        completed = subprocess.run(command, capture_output=True, text=True, timeout=TIMEOUT_S, env=environment,
+                                   stdin=subprocess.DEVNULL)
+    except subprocess.TimeoutExpired:
+        return PdfBuild(1, time.perf_counter() - start, error=f"the LaTeX build took longer than {TIMEOUT_S} s")
     output = re.sub(r"\x1b\[[0-9;]*m", "", completed.stdout + completed.stderr)
     (pdf_dir / "jupyter-book-pdf.log").write_text(output, encoding="utf-8")
     warnings = [line for line in output.splitlines() if re.search(r"\b(WARNING|ERROR)\b", line)]
