@@ -119,3 +119,18 @@ def read_glued_values(path: Path) -> dict[str, Any]:
     values = results.read_glued_values(path)
     return {name: Glued(value.name, value.mime_types, value.text) if isinstance(value, results.Glued) and Glued is not results.Glued else value
             for name, value in values.items()}
+
+
+def notebook_without_check(stem: str, folder: Path) -> Path:
+    """A copy of the chapter notebook ``stem`` in ``folder`` without its parameter-check cell.
+
+    For designs the check refuses on purpose (beyond the linear range of the model, see
+    ``book.parameters.design_problems``): run without the check, every cell of the chapter
+    must still complete and say in words what has no answer (issue 13)."""
+    import nbformat
+
+    notebook = nbformat.read(REPO_ROOT / "notebooks" / f"{stem}.ipynb", as_version=4)
+    notebook.cells = [c for c in notebook.cells if "check_notebook_parameters(" not in c.source]
+    path = folder / f"{stem}-unchecked.ipynb"
+    nbformat.write(notebook, path)
+    return path

@@ -30,7 +30,7 @@ import yaml
 
 from microscope_support.book.glue import NOT_DEFINED, declarations
 from microscope_support.thesis import ch4
-from tests.book_pipeline import read_glued_values
+from tests.book_pipeline import notebook_without_check, read_glued_values
 from tests.notebook_cases import NOTEBOOK_CASES
 
 pytestmark = pytest.mark.book
@@ -38,6 +38,9 @@ pytestmark = pytest.mark.book
 STEM = "ch4_design_studies"
 ROOT = Path(__file__).resolve().parents[1]
 DESIGNS = {"soft-joint-A": {"TAy": 1.0e-3, "Mmic": 0.5}, "soft-joint-B": {"TBx": 2.0e3}}
+#: The designs the chapter's parameter check refuses before any work (the static deflection is
+#: beyond the linear range; tests/test_whatif_ch2.py checks the refusal): run without the check.
+UNCHECKED = {"soft-joint-A"}
 
 
 @pytest.fixture(scope="module")
@@ -50,7 +53,8 @@ def executed(tmp_path_factory):
         params.write_text(yaml.safe_dump({**NOTEBOOK_CASES[STEM].smoke_parameters, "optimisation_variants": False,
                                           "design_overrides": overrides}))
         out = folder / f"{STEM}.ipynb"
-        command = [sys.executable, "-m", "papermill", str(ROOT / "notebooks" / f"{STEM}.ipynb"), str(out),
+        source = notebook_without_check(STEM, folder) if name in UNCHECKED else ROOT / "notebooks" / f"{STEM}.ipynb"
+        command = [sys.executable, "-m", "papermill", str(source), str(out),
                    "-k", "python3", "-f", str(params), "--cwd", str(folder), "--no-progress-bar",
                    "--execution-timeout", "900"]
         runs[name] = (out, subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True))

@@ -21,7 +21,7 @@ import pytest
 
 from microscope_support import data_files
 from microscope_support.book.glue import NOT_DEFINED, declarations
-from tests.book_pipeline import read_glued_values
+from tests.book_pipeline import notebook_without_check, read_glued_values
 
 pytestmark = pytest.mark.book
 
@@ -31,6 +31,9 @@ PARAMETERS = {"configurations": [1, 4], "microscope_masses_kg": [10.0], "mass_ra
               "robust_mass_ratios": [0.1], "tradeoff_mass_ratios": [0.1], "robust_grid_f2": 3,
               "robust_grid_zeta2": 3, "sensitivity_grid": 3, "bode_points": 100}
 DESIGNS = {"soft-joint-A": {"TAy": 1.0e-3, "Mmic": 0.5}, "soft-joint-B": {"TBx": 2.0e3}}
+#: The designs the chapter's parameter check refuses before any work (the static deflection is
+#: beyond the linear range; tests/test_whatif_ch2.py checks the refusal): run without the check.
+UNCHECKED = {"soft-joint-A"}
 
 
 @pytest.fixture(scope="module", params=sorted(DESIGNS))
@@ -40,7 +43,9 @@ def executed(request, tmp_path_factory):
 
     root = Path(__file__).resolve().parents[1]
     out = tmp_path_factory.mktemp(request.param) / f"{STEM}.ipynb"
-    papermill.execute_notebook(str(root / "notebooks" / f"{STEM}.ipynb"), str(out), kernel_name="python3",
+    source = (notebook_without_check(STEM, out.parent) if request.param in UNCHECKED
+              else root / "notebooks" / f"{STEM}.ipynb")
+    papermill.execute_notebook(str(source), str(out), kernel_name="python3",
                                parameters={**PARAMETERS, "design_overrides": DESIGNS[request.param]},
                                cwd=str(out.parent), progress_bar=False, execution_timeout=600)
     return request.param, out, read_glued_values(out)
