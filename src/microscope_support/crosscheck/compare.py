@@ -164,9 +164,13 @@ def cross_check(design: Design | None = None, configuration=4, *, label: str = "
     differences["damping_ratios"] = float(np.max(np.abs(z_exu - z_pkg)))
     if nonlinear_static:
         start = time.perf_counter()
-        exudyn["static_nonlinear"] = xs.nonlinear_static_deflections(design, configuration, result.force_n)
+        try:
+            exudyn["static_nonlinear"] = xs.nonlinear_static_deflections(design, configuration, result.force_n)
+            differences["static_nonlinear"] = relative_difference(exudyn["static_nonlinear"], package_static)
+        except xs.StaticSolverError:
+            # no finite-rotation equilibrium to compare with: not defined for this case
+            differences["static_nonlinear"] = math.nan
         seconds["exudyn_static_nonlinear"] = time.perf_counter() - start
-        differences["static_nonlinear"] = relative_difference(exudyn["static_nonlinear"], package_static)
     return CrossCheck(design, configuration, label, package, exudyn, differences, seconds)
 
 

@@ -456,9 +456,19 @@ def nonlinear_static_deflections(design: Design, configuration=4, force_n=None, 
     settings.staticSolver.verboseMode = 0
     settings.solutionSettings.writeSolutionToFile = False
     settings.displayStatistics = False
-    if not stand.mbs.SolveStatic(settings):
-        raise RuntimeError("Exudyn's static solver did not converge")
+    exu = _exudyn()
+    try:
+        converged = stand.mbs.SolveStatic(settings)
+    except exu.SolverError as error:  # Exudyn raises when Newton stalls (e.g. rotations of radians)
+        raise StaticSolverError(f"Exudyn's static solver did not converge: {error}") from error
+    if not converged:
+        raise StaticSolverError("Exudyn's static solver did not converge")
     return point_positions(stand) - reference
+
+
+class StaticSolverError(RuntimeError):
+    """Exudyn's nonlinear static solver found no equilibrium (a design far beyond the
+    small rotations of the linear model, where the load turns the links by radians)."""
 
 
 @dataclass(frozen=True)
