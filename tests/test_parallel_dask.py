@@ -122,6 +122,34 @@ def test_robust_damper_case_grid_identical_on_dask(client):
     assert _identical(serial, on_dask)
 
 
+def test_robust_damper_on_dask_is_the_serial_design(client):
+    """The user-facing call: robust_damper(..., client=) gives the serial result bit for bit
+    (its initial grid of tunings x cases runs on the cluster)."""
+    kwargs = dict(configurations=[1, 4], microscope_masses_kg=[9.0, 12.0], grid_size=(4, 3), max_evaluations=30)
+    serial = robust.robust_damper(0.1, **kwargs)
+    on_dask = robust.robust_damper(0.1, client=client, **kwargs)
+    assert serial.evaluations == on_dask.evaluations > 4 * 3
+    assert (serial.damper, serial.worst_case_s, serial.case_settling_times_s) == \
+        (on_dask.damper, on_dask.worst_case_s, on_dask.case_settling_times_s)
+    assert _identical(np.asarray(serial.grid["worst_case_s"]), np.asarray(on_dask.grid["worst_case_s"]))
+    assert np.isfinite(serial.worst_case_s) and serial.worst_case_s > 0
+
+
+def test_optimisation_populations_on_dask_are_the_serial_ones(client):
+    """Differential evolution's populations (vectorised batches) evaluated on the cluster in
+    chunks of 16 designs: the same optimum, objective and evaluation count as serially."""
+    from microscope_support.studies.optimisation import minimise_settling_time
+
+    kwargs = dict(configurations=[4], method="differential_evolution", de_population=4, de_max_generations=3,
+                  max_iterations=3, chunk_size=16)
+    serial = minimise_settling_time(**kwargs)
+    on_dask = minimise_settling_time(client=client, **kwargs)
+    assert serial.n_evaluations == on_dask.n_evaluations > 16
+    assert serial.mean_settling_time_s == on_dask.mean_settling_time_s
+    assert serial.mean_settling_time_s < serial.initial_mean_settling_time_s
+    pd.testing.assert_frame_equal(serial.variables, on_dask.variables, check_exact=True)
+
+
 def test_streaming_doe_identical_on_dask(client, tmp_path):
     serial = doe.run_doe(tmp_path / "serial.parquet", 1500, configurations=(1, 4), chunk_size=256, seed=7)
     on_dask = doe.run_doe(tmp_path / "dask.parquet", 1500, configurations=(1, 4), chunk_size=256, seed=7,

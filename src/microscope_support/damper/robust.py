@@ -52,6 +52,7 @@ from microscope_support.damper.parameters import TunedMassDamper
 from microscope_support.design import Design, DesignError, load_design
 from microscope_support.dynamics import analysis, settling
 from microscope_support.model.matrices import check_configurations
+from microscope_support.studies import parallel
 
 __all__ = ["F2_BOUNDS_HZ", "ZETA2_BOUNDS", "OPTIMISATION_METHODS",
            "RobustCase", "case_grid", "robust_cases", "evaluate_case_grid", "tuning_settling_times",
@@ -280,7 +281,8 @@ def robust_damper(mu: float, design: Design | None = None, m1_kg: float | None =
                   configurations=None, microscope_masses_kg=None,
                   directions: str = "horizontal", f2_bounds_hz=F2_BOUNDS_HZ, zeta2_bounds=ZETA2_BOUNDS,
                   grid_size=(9, 7), max_evaluations: int = 150, method: str = "grid-nelder-mead",
-                  seed: int = 0, cases: list[RobustCase] | None = None) -> RobustDesign:
+                  seed: int = 0, cases: list[RobustCase] | None = None,
+                  n_jobs: int = 1, client=None) -> RobustDesign:
     """The damper tuning (f2, zeta2) of minimum worst-case settling time for a mass ratio.
 
     Parameters
@@ -306,6 +308,12 @@ def robust_damper(mu: float, design: Design | None = None, m1_kg: float | None =
         Seed of differential evolution (the grid method is deterministic).
     cases : list of RobustCase, optional
         Precomputed cases (must have m2 = mu m1).
+    n_jobs, client : int, dask.distributed.Client, optional
+        Where the initial grid (every tuning against every case, the bulk of the work) is
+        evaluated: in this process, on ``n_jobs`` joblib processes or on a Dask cluster
+        (:func:`microscope_support.studies.parallel.map_chunks`), one chunk of tunings per
+        worker; the result is the same, bit for bit. The local search that follows is
+        sequential (each step depends on the last) and runs here.
     """
     if not (isinstance(mu, (int, float)) and math.isfinite(mu) and 0 < mu <= 1):
         raise ValueError(f"mu = {mu!r} is out of range; allowed: 0 < mu <= 1")
@@ -335,7 +343,13 @@ def robust_damper(mu: float, design: Design | None = None, m1_kg: float | None =
         if n_f < 2 or n_z < 2:
             raise ValueError(f"grid_size = {grid_size!r}: each entry must be >= 2")
         uf, uz = np.linspace(0, 1, n_f), np.linspace(0, 1, n_z)
-        values = np.array([[objective(np.array([a, b])) for b in uz] for a in uf])
+        tunings = [tuple(low + np.array([a, b]) * scale) for a in uf for b in uz]
+        workers = parallel.n_workers(n_jobs, client)
+        chunks = parallel.split_rows(tunings, max(1, math.ceil(len(tunings) / workers)))
+        values = parallel.concatenate(parallel.map_chunks(
+            tuning_settling_times, chunks, args=(cases,), chunk_argument=1, n_jobs=n_jobs, client=client))
+        values = values.max(axis=1).reshape(n_f, n_z)     # the worst case of each tuning
+        evaluations += len(tunings)
         grid = {"f2_hz": low[0] + uf * scale[0], "zeta2": low[1] + uz * scale[1], "worst_case_s": values}
         best = None
         # Nelder-Mead from the two best grid points (a minimax surface can have two valleys).

@@ -41,6 +41,7 @@ from microscope_support.dynamics import metrics
 from microscope_support.dynamics.engine import check_parameter_rows, design_from_row, evaluate_rows
 from microscope_support.dynamics.evaluation import evaluate
 from microscope_support.model.matrices import check_configurations
+from microscope_support.studies import parallel
 from microscope_support.studies.sweeps import microscope_reach_m, study_variables, total_mass_kg, with_ties
 
 __all__ = ["ACTIVE_TOLERANCE", "GEOMETRY_VARIABLES", "practical_bounds", "SettlingTimeProblem",
@@ -123,7 +124,12 @@ class SettlingTimeProblem:
     def __init__(self, design: Design | None = None, configurations=None,
                  bounds: Mapping[str, tuple[float, float]] | None = None,
                  microscope_masses_kg: Sequence[float] | None = None,
-                 exclude: Sequence[str] = ("Mmic",)):
+                 exclude: Sequence[str] = ("Mmic",), *, n_jobs: int = 1, client=None,
+                 chunk_size: int = parallel.DEFAULT_CHUNK_SIZE):
+        parallel.executor_name(n_jobs, client)           # checks n_jobs and client
+        if isinstance(chunk_size, bool) or not isinstance(chunk_size, (int, np.integer)) or chunk_size < 1:
+            raise ValueError(f"chunk_size = {chunk_size!r} must be a positive integer")
+        self.n_jobs, self.client, self.chunk_size = n_jobs, client, int(chunk_size)
         self.design = design or load_design()
         self.configurations = check_configurations(configurations)
         self.bounds = practical_bounds(self.design, bounds, exclude)
@@ -192,7 +198,12 @@ class SettlingTimeProblem:
         x_batch = np.atleast_2d(x_batch)
         n = x_batch.shape[0]
         rows = np.vstack([self.rows(x_batch, m) for m in self.microscope_masses_kg])
-        out = evaluate_rows(self._all_names, rows, self.configurations, self.design.reading, objective=False)
+        # The batch (a population, a gradient stencil) in fixed chunks, whatever the executor:
+        # serial, joblib and Dask runs then evaluate the same chunks and agree bit for bit.
+        out = parallel.concatenate(parallel.map_chunks(
+            evaluate_rows, parallel.split_rows(rows, self.chunk_size),
+            args=(self._all_names, self.configurations, self.design.reading), kwargs={"objective": False},
+            chunk_argument=1, n_jobs=self.n_jobs, client=self.client))
         times = out[:, :, 1].reshape(len(self.microscope_masses_kg), n, len(self.configurations))
         self.n_evaluations += rows.shape[0]
         return times.mean(axis=(0, 2)), out[:n, :, 4]
@@ -325,7 +336,9 @@ def minimise_settling_time(design: Design | None = None, *, configurations=None,
                            microscope_masses_kg: Sequence[float] | None = None,
                            method: str = "slsqp", n_starts: int = 6, seed: int = 20170302,
                            max_iterations: int = 100, gradient_step: float = 1e-6,
-                           de_population: int = 8, de_max_generations: int = 60) -> OptimisationResult:
+                           de_population: int = 8, de_max_generations: int = 60,
+                           n_jobs: int = 1, client=None,
+                           chunk_size: int = parallel.DEFAULT_CHUNK_SIZE) -> OptimisationResult:
     """Minimise the mean settling time within the practical ranges (module docstring).
 
     Parameters
@@ -347,13 +360,22 @@ def minimise_settling_time(design: Design | None = None, *, configurations=None,
         Seed of the starts (or of differential evolution).
     max_iterations, gradient_step : SLSQP settings (gradient step in scaled units).
     de_population, de_max_generations : differential-evolution settings.
+    n_jobs, client : int, dask.distributed.Client, optional
+        Where each batch of designs (a population of differential evolution, the
+        finite-difference stencil of an SLSQP gradient) is evaluated: in this process, on
+        ``n_jobs`` joblib processes or on a Dask cluster
+        (:func:`microscope_support.studies.parallel.map_chunks`). The result is the same,
+        bit for bit.
+    chunk_size : int
+        Designs (times microscope masses) per task; a batch smaller than this is one task.
     """
     if method not in ("slsqp", "differential_evolution"):
         raise ValueError(f"method = {method!r} is not 'slsqp' or 'differential_evolution'")
     if isinstance(n_starts, bool) or not isinstance(n_starts, (int, np.integer)) or n_starts < 1:
         raise ValueError(f"n_starts = {n_starts!r} must be a positive integer")
     start_time = time.perf_counter()
-    problem = SettlingTimeProblem(design, configurations, bounds, microscope_masses_kg)
+    problem = SettlingTimeProblem(design, configurations, bounds, microscope_masses_kg,
+                                  n_jobs=n_jobs, client=client, chunk_size=chunk_size)
     x_initial = problem.scaled(problem.initial_values())
     starts = []
     if method == "slsqp":

@@ -164,9 +164,13 @@ def _apply_chunk(chunk, function, position: int, args: tuple, kwargs: dict):
 
 
 def _scatter_shared(client, args: tuple, kwargs: dict):
-    """The arguments shared by every chunk, sent to every worker once (one future each)."""
-    shared_args = client.scatter([args], broadcast=True)[0] if args else ()
-    shared_kwargs = client.scatter([kwargs], broadcast=True)[0] if kwargs else {}
+    """The arguments shared by every chunk, sent to every worker once (one future each).
+
+    ``hash=False``: a content-hashed key would be the same for the same arguments in the next
+    call (an optimiser's next population), and that call's tasks would lose their data when
+    this call releases the key ("lost dependencies")."""
+    shared_args = client.scatter([args], broadcast=True, hash=False)[0] if args else ()
+    shared_kwargs = client.scatter([kwargs], broadcast=True, hash=False)[0] if kwargs else {}
     return shared_args, shared_kwargs
 
 
