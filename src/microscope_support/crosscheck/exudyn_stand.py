@@ -53,6 +53,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from microscope_support.design import Design, DesignError
+from microscope_support.dynamics.evaluation import force_vector
 from microscope_support.model import naming
 from microscope_support.model.loads import StepLoad, thesis_load
 from microscope_support.model.matrices import configuration_angles
@@ -182,16 +183,6 @@ class ExudynStand:
         return body["rotation"].T @ (self.geometry["points"][point] - body["com"])
 
 
-def _force(design: Design, force_n) -> np.ndarray:
-    if force_n is None:
-        force = np.array([design["Fx"], design["Fy"], design["Fz"]], dtype=float)
-    else:
-        force = np.asarray(force_n, dtype=float).reshape(-1)
-        if force.shape != (3,) or not np.all(np.isfinite(force)):
-            raise DesignError(f"force_n must be three finite components (Fx, Fy, Fz) in N, got {force_n!r}")
-    return force
-
-
 def build_stand(design: Design, configuration=4, *, force_n=None, load: StepLoad | None = None,
                 constant_load: bool = False, **readings) -> ExudynStand:
     """Build and assemble the stand in Exudyn.
@@ -218,7 +209,7 @@ def build_stand(design: Design, configuration=4, *, force_n=None, load: StepLoad
 
     start = time.perf_counter()
     geometry = stand_geometry(design, configuration, **readings)
-    force = _force(design, force_n)
+    force = force_vector(design, force_n)
     load = load or thesis_load()
     SC = exu.SystemContainer()
     mbs = SC.AddSystem()
@@ -509,7 +500,7 @@ def release_response(design: Design, configuration=4, *, force_n=None, load: Ste
     exu = _exudyn()
     import exudyn.itemInterface as items
 
-    force = _force(design, force_n) * force_scale
+    force = force_vector(design, force_n) * force_scale
     stand = build_stand(design, configuration, force_n=force, load=load, **readings)
     start = time.perf_counter()
     mbs = stand.mbs
