@@ -314,6 +314,19 @@ def _rows() -> tuple[Row, ...]:
                         "design. The thesis's own times give {ch4_design_studies.erratum_eq441_printed_times_pct:.1f} % "
                         "rounded and {ch4_design_studies.erratum_eq441_unrounded_pct:.2f} % unrounded "
                         "({ref}`errata`)."),
+        Row("t414-identified-mean", "Table 4.14, eq. 4.4.1: mean settling time of the design identified from "
+            "Table 4.14's twelve numbers (chapter 4, section 4.4)",
+            (Quantity(CH4, ("table_4_14_identified_mean_settling_s",), (_scalar("improved_settling_time_s"),), "s",
+                      ".2f", "relative", 5.0, "+.1f"),),
+            _numref("tab-ch4-identification-reproduction"), "mean",
+            explanation="The identified design ({ch4_design_studies.table_4_14_identified_changes}) reproduces "
+                        "Table 4.14 to {ch4_design_studies.table_4_14_identified_max_frequency_difference_hz:.2f} Hz "
+                        "and {ch4_design_studies.table_4_14_identified_max_damping_difference_pp:.2f} pp; its "
+                        "mean settling time is the model's, from the model's initial design."),
+        Row("t414-identified-change", "Eq. 4.4.1: change of the mean settling time by the identified design",
+            (Quantity(CH4, ("table_4_14_identified_change_pct",), (_scalar("improved_settling_time_change_pct"),),
+                      "%", ".1f", "absolute", 3.0, "+.1f"),),
+            _numref("tab-ch4-identification-reproduction"), "change"),
         Row("optimisation", "Beyond the thesis: change of the mean settling time by an optimisation within "
             "the practical ranges of section 4.3, without a damper",
             (Quantity(CH4, ("opt_change_pct",), (), "%", ".1f", "absolute"),),
