@@ -455,7 +455,6 @@ def validate_design_overrides(
             continue
         numbers[name] = number
     checked: dict[str, Any] = {}
-    typed_errors = bool(errors)
     try:
         # Together first: variables that constrain each other (the principal inertias of
         # one link) may be valid together though one of them alone is not.
@@ -463,17 +462,16 @@ def validate_design_overrides(
         together = None
     except (ValueError, KeyError, TypeError) as error:
         together = error
-    if together is None and not typed_errors:
+    if together is None:
         checked = dict(numbers)
-    elif together is not None:
+    else:
         # Name every bad variable (alongside any wrong types found above), each alone.
-        before = len(errors)
         for name, number in numbers.items():
             try:
                 base.with_values(**{name: number})
             except (ValueError, KeyError, TypeError) as error:
                 errors.append(f"{where}.{name} = {design[name]!r}: {_error_text(error)}")
-        if len(errors) == before and not typed_errors:  # only the combination is bad
+        if not errors:  # only the combination is bad
             errors.append(f"{where} (all overrides together) = {design!r}: {_error_text(together)}")
     return (checked if not errors else dict(design)), errors
 
