@@ -301,10 +301,10 @@ def test_notebook_defaults_are_the_stored_generator_settings():
 # (NaN / None with a reason), never a numpy or linear-algebra error.
 @pytest.fixture(scope="module")
 def soft_joint_a():
-    """TAy = 1e-3 N m/rad (joint A nearly free about the vertical) and a 0.5 kg microscope:
+    """TAy = 300 N m/rad (joint A soft about the vertical) and a 0.5 kg microscope:
     the thesis load moves the microscope far beyond the laser's 5 mm range."""
     with pytest.warns(PracticalRangeWarning, match="TAy"):
-        return load_design("literal").with_values({"TAy": 1.0e-3, "Mmic": 0.5})
+        return load_design("literal").with_values({"TAy": 300.0, "Mmic": 0.5})  # 0.045 rad under 10 N: linear
 
 
 def test_a_stand_that_leaves_the_sensor_range_has_no_estimates(soft_joint_a):
@@ -320,7 +320,7 @@ def test_a_stand_that_leaves_the_sensor_range_has_no_estimates(soft_joint_a):
     assert math.isnan(stiffness.attrs["least_squares_offset_m"])
     # the statics still have answers: the model deflects far more than Table 3.1
     explanation = statics.compliance_explanation(soft_joint_a)
-    assert 0 < explanation.uniform_factor < 1e-3
+    assert 0 < explanation.uniform_factor < 0.1  # the model deflects over ten times Table 3.1
     assert math.isfinite(explanation.dynamic_factor) and explanation.dynamic_reason == ""
 
 

@@ -153,7 +153,7 @@ def test_the_package_own_studies_do_not_warn():
 def test_repr_shows_the_first_underdamped_mode():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", PracticalRangeWarning)
-        soft = evaluate(BASE.with_values(TAy=1e-30), 4)
+        soft = evaluate(BASE.with_values(TAy=1e-3, Fz=-5e-5), 4)  # joint A nearly free, linear
     assert soft.first_mode >= 1 and soft.damping_ratios[0] >= 1  # mode 0 is overdamped
     text = repr(soft)
     assert f"f1={soft.first_frequency_hz:.3f} Hz" in text and f"zeta1={soft.first_damping_ratio:.4f}" in text
@@ -229,22 +229,31 @@ def test_a_stand_too_soft_for_the_linear_model_is_refused_naming_the_variables()
     problems = design_problems(_quiet(TAy=1.0e-3, Mmic=0.5))  # issue 13's second what-if
     assert len(problems) == 1
     text = problems[0]
-    assert "beyond the linear range of the model (joint rotations up to 0.1 rad)" in text
-    assert "configurations 1, 2, 3, 4, 5, 6" in text and "joint A about y" in text
+    assert "beyond the linear range of the model" in text and "(limit 0.1 rad" in text
+    assert "configurations 1, 2, 3, 4, 5, 6" in text and "joint A rotates" in text and "about y" in text
     assert "TAy = 0.001" in text and "Mmic = 0.5" in text
+    # the exact remedies (K is diagonal: the rotation is (J^T F)_i / k_i)
+    assert "a force of at most 7.41e-05 N" in text and "TAy >= 135 N*m/rad" in text
 
 
-def test_an_undamped_stand_never_settles_and_is_refused():
-    problems = design_problems(_quiet(**{name: 0.0 for name in _ALL_DAMPING}))
-    assert len(problems) == 1
-    assert "settling time is beyond the simulated window" in problems[0] and "never settles" in problems[0]
-    assert all(f"{name} = 0" in problems[0] for name in _ALL_DAMPING)
-    assert evaluate(_quiet(**{name: 0.0 for name in _ALL_DAMPING}), 4).settling_time_s == math.inf
+def test_an_undamped_stand_never_settles_and_is_answered_with_a_caveat():
+    """Inside the model's validity (the book builds it), with the library's warning."""
+    from microscope_support.validity import ValidityWarning, design_warnings
+
+    undamped = _quiet(**{name: 0.0 for name in _ALL_DAMPING})
+    assert design_problems(undamped) == []
+    caveats = design_warnings(undamped)
+    assert len(caveats) == 1 and "never settles" in caveats[0]
+    assert all(f"{name} = 0" in caveats[0] for name in _ALL_DAMPING)
+    with pytest.warns(ValidityWarning, match="never settles"):
+        result = evaluate(undamped, 4)
+    assert result.settling_time_s == math.inf and result.first_damping_ratio == 0.0
+    assert math.copysign(1.0, result.first_damping_ratio) == 1.0  # 0.0, not -0.0
 
 
 def test_a_stand_with_every_mode_overdamped_is_refused():
     problems = design_problems(_quiet(**{name: 1.0e6 for name in _ALL_DAMPING}))
-    assert len(problems) == 1 and "every mode is overdamped in configurations 1, 2, 3, 4, 5, 6" in problems[0]
+    assert len(problems) == 1 and problems[0].startswith("configurations 1, 3, 4, 5, 6: every mode is overdamped")
     assert "zAy = 1e+06" in problems[0]
 
 
@@ -259,7 +268,9 @@ def test_a_mass_matrix_that_is_not_positive_definite_is_refused(monkeypatch):
         mass[0, 0] = -1.0
         return type("Broken", (), {"mass": mass})()
 
-    monkeypatch.setattr(matrices, "stand_matrices", broken)
+    from microscope_support.dynamics import evaluation
+
+    monkeypatch.setattr(evaluation, "stand_matrices", broken)
     problems = design_problems(_quiet(M2=1e-6))
     assert len(problems) == 1 and "the mass matrix is not positive definite" in problems[0]
     assert "smallest eigenvalue" in problems[0] and "M2 = 1e-06" in problems[0]
@@ -282,5 +293,6 @@ def test_params_refused_by_the_design_check_name_the_variables():
     with pytest.raises(BuildParameterError) as raised:
         resolve_build_parameters({"design": {"TAy": 1.0e-3, "Mmic": 0.5}}, declarations)
     (message,) = raised.value.messages
-    assert message.startswith("design: the static deflection under the held force is beyond the linear range")
+    assert message.startswith("design: configurations 1, 2, 3, 4, 5, 6 (worst: configuration 4): the static "
+                              "deflection under the held force (0, 0, -10) N is beyond the linear range")
     assert "TAy = 0.001" in message and "Mmic = 0.5" in message

@@ -200,8 +200,19 @@ def check_result(result, where: str) -> None:
     assert len(result.frequencies_hz) <= n
     assert np.all(result.damping_ratios >= 0)
     assert result.damping_ratios[result.first_mode] < 1
-    finite(f"{where} first mode", [result.first_frequency_hz, result.first_damping_ratio,
-                                   result.static_deflection_mm])
+    finite(f"{where} first mode", [result.first_frequency_hz, result.first_damping_ratio])
+    if result.within_linear_range:
+        finite(f"{where} static deflection", [result.static_deflection_mm])
+    else:
+        # Beyond the linear range the force-dependent parts refuse, naming a stiffness and the
+        # force (microscope_support.validity); they never give a number.
+        from microscope_support.validity import ValidityError
+
+        for part in ("static_deflection_mm", "static_deflections_mm", "objective_s_mm"):
+            with pytest.raises(ValidityError, match="beyond the linear range") as refused:
+                getattr(result, part)
+            assert any(name.startswith("T") for name in refused.value.findings[0].variables)
+        assert any("linear range" in w for w in result.warnings)
     # eq. 1.4.1 gives infinity only for an undamped first mode (the docstring's "never settles").
     assert math.isfinite(result.settling_time_s) or result.first_damping_ratio <= 1e-12
     assert result.settling_time_s > 0
@@ -216,6 +227,10 @@ def check_result(result, where: str) -> None:
     shapes = call(f"{where} mode_shape_table", result.mode_shape_table)
     if shapes is not None:
         finite(f"{where} mode shapes", shapes.to_numpy())
+        if modes is not None:
+            # one mode numbering: mode k of the shapes is mode k of Result.modes
+            np.testing.assert_allclose(shapes.attrs["frequencies_hz"], modes["undamped_natural_frequency_hz"],
+                                       rtol=1e-6)
         if shapes.shape[1]:
             finite(f"{where} mode displacements", call(f"{where} mode_displacements",
                                                        result.mode_displacements, 1).to_numpy())
@@ -325,7 +340,9 @@ def test_a_small_study_and_the_batch_engine(drawn, variables, configurations):
         for k, configuration in enumerate(configurations):
             result = call("evaluate (engine check)", evaluate, design, configuration)
             if result is not None:
-                assert np.isfinite(fast[0, k, 2:]).all(), (configuration, fast[0, k])
+                assert np.isfinite(fast[0, k, 2:4]).all(), (configuration, fast[0, k])
+                # the static deflection (and S) exactly where the design is inside the linear range
+                assert np.isfinite(fast[0, k, 4]) == result.within_linear_range, (configuration, fast[0, k])
 
 
 @common

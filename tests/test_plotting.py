@@ -78,15 +78,17 @@ def test_an_overdamped_mode_is_drawn_as_such():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", PracticalRangeWarning)
         result = evaluate(load_design().with_values(TBx=2.0e3), 1)
-    overdamped = int(np.flatnonzero(result.damping_ratios >= 1)[0]) + 1
+    modes = result.modes
+    overdamped = int(np.flatnonzero(modes["damping_ratio"].to_numpy() >= 1)[0]) + 1
     fig = book.modes_figure(result)
-    assert len(fig.axes) == len(result.frequencies_hz) == 12
+    assert len(fig.axes) == len(modes) == 12
     ax = fig.axes[overdamped - 1]
     assert "overdamped" in ax.get_title()
     assert len(ax.lines) == 1 and any("no oscillation" in t.get_text() for t in ax.texts)
-    # the modes after it keep their own shapes (the numbering of Result.frequencies_hz)
+    # the modes after it keep their own shapes (the one numbering: Result.modes, Adams's order)
     after = fig.axes[overdamped]
-    assert after.get_title().startswith(f"Mode {overdamped + 1}: {result.frequencies_hz[overdamped]:#.3g}".rstrip("."))
+    f_after = modes["undamped_natural_frequency_hz"].iloc[overdamped]
+    assert after.get_title().startswith(f"Mode {overdamped + 1}: {f_after:#.3g}".rstrip("."))
     with pytest.raises(DesignError, match="1..12"):
         plotting.plot_mode_shape(fig.axes[0], result, 13)
 

@@ -8,16 +8,19 @@ from scipy.integrate import solve_ivp
 from microscope_support import evaluate, load_design
 from microscope_support.dynamics import analysis
 from microscope_support.dynamics import metrics
-from microscope_support.model.loads import adams_step, thesis_load
+from microscope_support.model.loads import adams_step, literal_bracket, thesis_load
 
 
-def test_thesis_load_literal_eq_2_1_1():
-    load = thesis_load()
+def test_thesis_load_is_eq_2_1_1_with_the_held_force_as_the_design_s_force():
+    """The bracket of eq. 2.1.1 as printed is -1 while held; the package's load factor is its
+    negative (0 -> 1 -> 0), so that force_n is the held force (one sign convention)."""
     t = np.array([0.0, 2.0, 4.0, 4.5, 5.0, 5.005, 5.01, 10.0])
-    expected = adams_step(t, 0, 1, 4, 0) - adams_step(t, 5, 1, 5.01, 0)
-    np.testing.assert_allclose(load(t), expected)
-    assert load(0.0) == 0.0 and load(4.5) == -1.0 and load(6.0) == 0.0
-    assert load(2.0) == pytest.approx(-0.5)
+    printed = adams_step(t, 0, 1, 4, 0) - adams_step(t, 5, 1, 5.01, 0)
+    np.testing.assert_allclose(literal_bracket()(t), printed)
+    load = thesis_load()
+    np.testing.assert_allclose(load(t), -printed)
+    assert load(0.0) == 0.0 and load(4.5) == 1.0 and load(6.0) == 0.0
+    assert load(2.0) == pytest.approx(0.5)
 
 
 def test_piecewise_polynomial_form_equals_the_step_sum():
@@ -50,12 +53,20 @@ def test_exact_response_matches_a_tight_ode_integration():
     np.testing.assert_allclose(exact.displacement[2], z_ode, atol=1e-9)  # 1 nm on ~1 mm
 
 
-def test_response_holds_the_static_deflection_before_release():
-    r = evaluate(load_design(), 4)
+@pytest.mark.parametrize("reading", ["literal", "updated"])
+@pytest.mark.parametrize("configuration", [1, 4, 6])
+def test_the_plateau_of_the_response_is_the_static_deflection_sign_included(reading, configuration):
+    """One sign convention (issue 16): held at force_n from 4 s to 5 s, the microscope sits at
+    static_deflections_mm, every component with its sign (within the ring-down of the ramp,
+    1e-3 of the deflection at 4.99 s)."""
+    r = evaluate(load_design(reading), configuration)
     resp = r.response(np.array([4.5, 4.99]))
-    # Held force is -F (eq. 2.1.1 literal); displacement along the force direction is -static.
+    static = r.static_deflections_mm.loc["Microscope", ["x", "y", "z"]].to_numpy(dtype=float)
+    scale = np.max(np.abs(static))
+    np.testing.assert_allclose(resp.displacement[:, 1] * 1e3, static, atol=1e-3 * scale)
     along = r.force_direction @ resp.displacement
-    np.testing.assert_allclose(along * 1e3, -r.static_deflection_mm, rtol=1e-3)
+    np.testing.assert_allclose(along * 1e3, r.static_deflection_mm, rtol=1e-3)
+    assert r.static_deflection_mm > 0  # along the force: the stand yields to it
 
 
 def test_settling_time_eq_1_4_1():

@@ -18,7 +18,7 @@ from microscope_support import load_design
 from microscope_support.damper import stand_damper
 from microscope_support.dynamics import metrics, settling
 
-SOFT = {"TAy": 1.0e-3, "Mmic": 0.5}
+SOFT = {"TAy": 1.0e-3, "Mmic": 0.5, "Fz": -5.0e-5}  # a force inside the linear range
 
 
 def _one_dof(omega: float, zeta: float) -> settling.ReleaseModes:
@@ -79,7 +79,7 @@ def soft():
 def test_definitions_without_an_answer_are_nan_or_inf(soft):
     """The soft what-if: the first mode is overdamped (a real eigenvalue), no oscillating mode
     reaches the band (nan for the definitions that pick one), the envelope leaves the band only
-    after the simulated window (inf) - with and without the damper; eq. 1.4.1 on the first
+    after the simulated window (and is followed there) - with and without the damper; eq. 1.4.1 on the first
     underdamped mode is still a number (the thesis's definition), and the first mode is not the
     slowest."""
     for result in (stand_damper.without_damper(soft, 4), stand_damper.evaluate_with_damper(soft, 4)):
@@ -90,7 +90,8 @@ def test_definitions_without_an_answer_are_nan_or_inf(soft):
         assert math.isnan(result.settling_time("slowest_participating"))
         raw = settling.envelope_settling_time(result.release_modes)
         assert raw > settling.simulated_window_s(result) == pytest.approx(14.99, abs=1e-12)
-        assert result.settling_time("envelope") == math.inf
+        # followed past the window (issue 16): the envelope's own time, not inf
+        assert result.settling_time("envelope") == raw and math.isfinite(raw)
         assert math.isfinite(result.settling_time("first_mode"))
         assert not result.first_mode_is_slowest
 
@@ -101,7 +102,7 @@ def test_performance_table_and_means_of_the_soft_design(soft):
     table = stand_damper.performance_table(soft, None, [1, 4])
     means = stand_damper.mean_settling_times(table)
     assert math.isnan(means["least_damped_participating"])
-    assert means["envelope"] == math.inf
+    assert means["envelope"] > settling.default_window_s() and math.isfinite(means["envelope"])
     assert math.isfinite(means["first_mode"])
     assert not table["first_mode_is_slowest"].any()
 

@@ -19,7 +19,8 @@ from microscope_support.thesis import ch2, readings
 from microscope_support.thesis.model_updating import listing_comparison, pair_modes, unpaired_model_modes
 
 OVERDAMPED = {"TBx": 2.0e3}
-EXTREME = {"TAy": 1.0e-3, "Mmic": 0.5}
+# Joint A nearly free: 1e-3 N m/rad; the force keeps it inside the linear range (0.07 rad).
+EXTREME = {"TAy": 1.0e-3, "Mmic": 0.5, "Fz": -5.0e-5}
 
 
 def _designs(overrides):
@@ -134,10 +135,9 @@ def test_every_chapter_2_table_builds_for_a_what_if_design(overrides):
         assert "nan" not in output.data.lower() and "True" not in output.data
     if overrides is EXTREME:
         # The first mode of every configuration is an overdamped mechanism; eq. 1.4.1 uses the
-        # first underdamped one, and the page warns that the design is beyond the linear range.
+        # first underdamped one; inside the linear range, the page has no warning box.
         assert all(evaluate(design, c).first_mode == 1 for c in configuration_numbers())
-        warning = book.design_warning(design)
-        assert warning is not None and "TAy" in warning.data and "linear range" in warning.data
+        assert book.design_warning(design) is None
         assert (listing["literal_kind"] == "overdamped").sum() == 1
     else:
         assert book.design_warning(design) is None
@@ -203,3 +203,12 @@ def test_glue_declarations_are_unique_and_formatted():
             format(1.0 if entry.kind == "number" else 1, entry.format)
         else:
             assert entry.format == "", entry.name
+
+
+def test_the_page_warns_with_the_library_s_caveats_for_an_undamped_stand():
+    """An undamped stand is inside the model's validity but never settles: chapter 2's box
+    gives the library's caveat (microscope_support.validity), naming the variables."""
+    undamped = {f"z{j}{a}": 0.0 for j in "OABC" for a in "xyz"}
+    design = _designs(undamped)["literal"]
+    warning = book.design_warning(design)
+    assert warning is not None and "never settles" in warning.data and "zAy = 0" in warning.data

@@ -7,8 +7,9 @@
   and says "not defined" for the Adams mode without a counterpart;
 - ``TAy = 1e-3 N m/rad, Mmic = 0.5 kg``: beyond the model's linear range (a static
   deflection of kilometres). The notebook's parameter check refuses it before any work, as
-  the book build does, with a message naming both variables; run without that check, every
-  cell of the chapter still completes and the page warns about the design.
+  the book build does, with a message naming both variables (the library refuses it too:
+  microscope_support.validity); with a force of 5e-5 N it is inside the linear range and
+  every cell of the chapter completes.
 """
 from __future__ import annotations
 
@@ -106,14 +107,12 @@ def test_chapter_2_refuses_a_design_beyond_the_linear_range_before_any_work(tmp_
     assert all(c.get("execution_count") is None for c in executed.cells[check + 1:] if c.cell_type == "code")
 
 
-def test_chapter_2_runs_through_for_that_design_without_the_check(tmp_path):
-    notebook = nbformat.read(NOTEBOOK, as_version=4)
-    notebook.cells = [c for c in notebook.cells if "check_notebook_parameters(" not in c.source]
-    source = tmp_path / "ch2_unchecked.ipynb"
-    nbformat.write(notebook, source)
-    out = tmp_path / "ch2_extreme.ipynb"
-    _execute(source, out, {**SMOKE, "design_overrides": {"TAy": 1.0e-3, "Mmic": 0.5}}, tmp_path)
+def test_chapter_2_runs_through_for_a_joint_a_nearly_free_inside_the_linear_range(tmp_path):
+    """The same joint A (1e-3 N m/rad) and microscope under a force that keeps the rotations
+    linear (0.07 rad): the check passes it and every cell completes, the first mode being an
+    overdamped mechanism (listed as such; its Adams counterpart "not defined")."""
+    out = tmp_path / "ch2_soft_linear.ipynb"
+    _execute(NOTEBOOK, out, {**SMOKE, "design_overrides": {"TAy": 1.0e-3, "Mmic": 0.5, "Fz": -5.0e-5}}, tmp_path)
     _check_complete(out)
     text, _ = _outputs(out)
-    assert "beyond the linear range" in text and "TAy = 0.001" in text  # the page's warning box
     assert "(overdamped)" in text and NOT_DEFINED in text

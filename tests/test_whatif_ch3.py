@@ -36,7 +36,7 @@ from tests.notebook_cases import NOTEBOOK_CASES
 STEM = "ch3_validation"
 REPO = Path(__file__).resolve().parents[1]
 NOTEBOOK = REPO / "notebooks" / f"{STEM}.ipynb"
-WHAT_IFS = {"soft_joint_a": {"TAy": 1.0e-3, "Mmic": 0.5}, "soft_joint_b": {"TBx": 2.0e3}}
+WHAT_IFS = {"soft_joint_a": {"TAy": 1.0e-3, "Mmic": 0.5, "Fz": -5.0e-5}, "soft_joint_b": {"TBx": 2.0e3}}
 
 
 def _chapter_copy(out_dir: Path) -> Path:

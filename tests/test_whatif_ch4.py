@@ -37,10 +37,10 @@ pytestmark = pytest.mark.book
 
 STEM = "ch4_design_studies"
 ROOT = Path(__file__).resolve().parents[1]
-DESIGNS = {"soft-joint-A": {"TAy": 1.0e-3, "Mmic": 0.5}, "soft-joint-B": {"TBx": 2.0e3}}
+DESIGNS = {"soft-joint-A": {"TAy": 1.0e-3, "Mmic": 0.5, "Fz": -5.0e-5}, "soft-joint-B": {"TBx": 2.0e3}}
 #: The designs the chapter's parameter check refuses before any work (the static deflection is
 #: beyond the linear range; tests/test_whatif_ch2.py checks the refusal): run without the check.
-UNCHECKED = {"soft-joint-A"}
+UNCHECKED: set[str] = set()  # the force keeps soft-joint-A inside the linear range
 
 
 @pytest.fixture(scope="module")

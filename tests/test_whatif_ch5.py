@@ -30,10 +30,10 @@ STEM = "ch5_tuned_mass_damper"
 PARAMETERS = {"configurations": [1, 4], "microscope_masses_kg": [10.0], "mass_ratios": [0.1],
               "robust_mass_ratios": [0.1], "tradeoff_mass_ratios": [0.1], "robust_grid_f2": 3,
               "robust_grid_zeta2": 3, "sensitivity_grid": 3, "bode_points": 100}
-DESIGNS = {"soft-joint-A": {"TAy": 1.0e-3, "Mmic": 0.5}, "soft-joint-B": {"TBx": 2.0e3}}
+DESIGNS = {"soft-joint-A": {"TAy": 1.0e-3, "Mmic": 0.5, "Fz": -5.0e-5}, "soft-joint-B": {"TBx": 2.0e3}}
 #: The designs the chapter's parameter check refuses before any work (the static deflection is
 #: beyond the linear range; tests/test_whatif_ch2.py checks the refusal): run without the check.
-UNCHECKED = {"soft-joint-A"}
+UNCHECKED: set[str] = set()  # the force keeps soft-joint-A inside the linear range
 
 
 @pytest.fixture(scope="module", params=sorted(DESIGNS))

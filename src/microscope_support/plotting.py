@@ -142,33 +142,35 @@ def plot_stand(ax, result, title: str | None = None, links: bool = True):
     return ax
 
 
-def _underdamped_number(result, mode: int) -> int | None:
-    """The number in :meth:`Result.mode_displacements` (underdamped modes only) of mode
-    ``mode`` of ``result.frequencies_hz`` (1-based), or None if that mode is overdamped."""
-    count = len(result.frequencies_hz)
+def _check_mode(result, mode: int) -> int:
+    """``mode`` checked against the numbering of ``result.modes`` (Adams's order)."""
+    count = len(result.modes)
     if isinstance(mode, bool) or not isinstance(mode, (int, np.integer)) or not 1 <= mode <= count:
-        raise DesignError(f"mode = {mode!r} is not a mode number; allowed: an integer 1..{count}")
-    underdamped = np.flatnonzero(np.asarray(result.damping_ratios) < 1)
-    if mode - 1 not in underdamped:
-        return None
-    return int(np.searchsorted(underdamped, mode - 1)) + 1
+        raise DesignError(f"mode = {mode!r} is not a mode number; allowed: an integer 1..{count} "
+                          f"(the rows of Result.modes, Adams's order)")
+    return int(mode)
 
 
 def mode_number_text(result, mode: int) -> str:
-    """"Mode k: f Hz, damping ratio z %" (or "overdamped") of mode ``mode`` (1-based, ascending
-    undamped frequency, overdamped modes included as in ``result.frequencies_hz``)."""
-    f = f"{result.frequencies_hz[mode - 1]:#.3g}".rstrip(".")
-    z = result.damping_ratios[mode - 1]
+    """"Mode k: f Hz, damping ratio z %" (or "overdamped") of mode ``mode``: row ``mode`` of
+    ``result.modes`` (1-based, Adams's order by damped frequency, overdamped modes included)."""
+    row = result.modes.iloc[_check_mode(result, mode) - 1]
+    f = f"{row['undamped_natural_frequency_hz']:#.3g}".rstrip(".")
+    z = float(row["damping_ratio"])
     if z >= 1:
         return f"Mode {mode}: {f} Hz, overdamped (ζ = {z:.2f})"
     return f"Mode {mode}: {f} Hz, ζ = {100 * z:.1f} %"
 
 
-def _complex_pattern(result, number: int) -> np.ndarray:
-    """(len(POINTS), 3) complex displacement pattern of underdamped mode ``number`` (the
-    numbering of :meth:`Result.mode_displacements`), largest point displacement 1."""
+def _is_overdamped(result, mode: int) -> bool:
+    return bool(result.modes.iloc[_check_mode(result, mode) - 1]["damping_ratio"] >= 1)
+
+
+def _complex_pattern(result, mode: int) -> np.ndarray:
+    """(len(POINTS), 3) complex displacement pattern of mode ``mode`` (the numbering of
+    ``result.modes``), largest point displacement 1."""
     _, _, shapes = result.mode_shapes
-    u = np.einsum("pij,j->pi", result.matrices.point_jacobians, shapes[:, number - 1])
+    u = np.einsum("pij,j->pi", result.matrices.point_jacobians, shapes[:, mode - 1])
     return u / np.max(np.abs(u))
 
 
@@ -176,20 +178,19 @@ def plot_mode_shape(ax, result, mode: int, scale_m: float = 0.25, title: str | N
                     joints: bool = True, labels: bool = True):
     """Undeformed (grey) and deformed (blue) stand of one mode on a 3-D axes.
 
-    ``mode`` is 1-based in ascending undamped frequency, as ``result.frequencies_hz``
-    (overdamped modes included). The deformation is scaled so that the largest point
+    ``mode`` is 1-based, row ``mode`` of ``result.modes`` (Adams's order by damped frequency,
+    the package's one mode numbering; overdamped modes included). The deformation is scaled so that the largest point
     displacement is ``scale_m``. An overdamped mode does not oscillate: the panel draws the
     stand and says so.
     """
     positions = result.matrices.point_positions()
     _style_3d(ax, positions, labels=labels)
     draw_stand(ax, positions, color=_UNDEFORMED, joints=joints, microscope=False)
-    number = _underdamped_number(result, mode)
-    if number is None:
+    if _is_overdamped(result, mode):
         x, y, z = _to_plot(positions[POINTS.index("C")])
         ax.text(x, y, z + 0.35, "overdamped:\nno oscillation", fontsize=LABEL_PT, ha="center", color="C3")
     else:
-        u = _complex_pattern(result, number).real
+        u = _complex_pattern(result, mode).real
         draw_stand(ax, positions + u / np.max(np.abs(u)) * scale_m, color=_DEFORMED, joints=False)
     ax.set_title(title or mode_number_text(result, mode), fontsize=TITLE_PT)
     return ax
@@ -265,10 +266,9 @@ def animate_modes(result, modes=(1, 2, 3, 4), frames: int = 12, columns: int = 2
     for k, mode in enumerate(modes):
         ax = fig.add_subplot(rows, columns, k + 1, projection="3d")
         plot_mode_shape(ax, result, mode, scale_m=scale_m, labels=False)
-        number = _underdamped_number(result, mode)
-        if number is not None:
+        if not _is_overdamped(result, mode):
             line, dot = ax.lines[1], ax.collections[-1]
-            moving.append((line, dot, _complex_pattern(result, number)[_CHAIN_INDEX] * scale_m))
+            moving.append((line, dot, _complex_pattern(result, mode)[_CHAIN_INDEX] * scale_m))
     chain = positions[_CHAIN_INDEX]
 
     def update(frame):

@@ -476,121 +476,12 @@ def validate_design_overrides(
     return (checked if not errors else dict(design)), errors
 
 
-#: The small-rotation limit of the linear model [rad]: the joint rotations of the static
-#: deflection must stay below it (sin(q) = q within 0.17 %, cos(q) = 1 within 0.5 %).
-LINEAR_ROTATION_LIMIT_RAD = 0.1
-
-_GROUP_CAUSES = {
-    "mass matrix": ("mass", "inertia", "length", "centre_of_mass", "angle", "geometry", "model"),
-    "modes": ("stiffness", "damping", "mass", "inertia", "length", "centre_of_mass", "model"),
-    "static": ("stiffness", "force", "mass", "length", "centre_of_mass", "model"),
-}
-
-
-def _changed_variables(design: Any, cause: str) -> str:
-    """The variables of ``design`` changed from the thesis design that can cause ``cause``."""
-    from microscope_support.design import variables
-
-    groups = variables()["group"]
-    names = [name for name in design.changes() if groups.get(name) in _GROUP_CAUSES[cause]]
-    if not names:
-        return "with the thesis's values of these variables"
-    return "the changed variable(s) " + ", ".join(f"{name} = {design[name]:.6g}" for name in names)
-
-
 def design_problems(design: Any, configurations: tuple[int, ...] | None = None) -> list[str]:
-    """Why the book cannot analyse ``design`` (empty if it can).
+    """Why the model cannot answer for ``design``: the library's validity check
+    (:func:`microscope_support.validity.design_problems`; the book holds none of it)."""
+    from microscope_support.validity import design_problems as library_design_problems
 
-    The design check that the PARAMS validation runs before any chapter (issue 13). For
-    every configuration of Table 2.1 it refuses, in the engineer's terms and naming the
-    variables involved:
-
-    - a mass matrix that is not positive definite (no model of motion exists);
-    - a design whose every mode is overdamped (eq. 1.4.1 has no first mode);
-    - a static deflection beyond the linear range of the model: a joint rotation above
-      :data:`LINEAR_ROTATION_LIMIT_RAD` under the held force;
-    - a 2 % settling time beyond the simulated window (the 20 s of section 2.1.7 after
-      the release at 5.01 s), where S and the release response would be cut off.
-
-    Parameters
-    ----------
-    design : Design
-        The design to check (e.g. ``load_design().with_values(**overrides)``).
-    configurations : tuple of int, optional
-        Default: every configuration of Table 2.1.
-
-    Returns
-    -------
-    list of str
-        One message per problem and configuration.
-    """
-    import numpy as np
-
-    from microscope_support import DesignError, configuration_numbers, evaluate
-    from microscope_support.dynamics.analysis import ModelError
-    from microscope_support.model.matrices import stand_matrices
-
-    from microscope_support.model.naming import COORDINATES
-
-    found: dict[str, list[tuple[int, float, str]]] = {}  # kind -> (configuration, size, detail)
-    causes = {"mass matrix": "mass matrix", "precision": "mass matrix", "overdamped": "modes",
-              "static": "static", "settling": "modes"}
-    for configuration in configurations or configuration_numbers():
-        matrices = stand_matrices(design, configuration)
-        mass = np.asarray(matrices.mass, dtype=float)
-        try:
-            np.linalg.cholesky(mass)
-        except np.linalg.LinAlgError:
-            smallest = float(np.linalg.eigvalsh((mass + mass.T) / 2).min())
-            found.setdefault("mass matrix", []).append((configuration, -smallest, f"smallest eigenvalue {smallest:.3g}"))
-            continue
-        try:
-            result = evaluate(design, configuration)
-        except ModelError as error:
-            found.setdefault("precision", []).append((configuration, 0.0, str(error)))
-            continue
-        except (DesignError, ValueError, np.linalg.LinAlgError) as error:
-            found.setdefault("overdamped", []).append((configuration, 0.0, str(error)))
-            continue
-        rotation = np.abs(np.asarray(result.static_coordinates, dtype=float))
-        if rotation.max() > LINEAR_ROTATION_LIMIT_RAD:
-            joint = COORDINATES[int(rotation.argmax())]
-            found.setdefault("static", []).append((
-                configuration, float(rotation.max()),
-                f"{abs(result.static_deflection_mm):.4g} mm, a rotation of {rotation.max():.3g} rad "
-                f"at joint {joint[0]} about {joint[1]}"))
-        breaks, _ = result.load.segments()
-        window = result.t_end_s - float(breaks[-1])
-        if not result.settling_time_s <= window:
-            found.setdefault("settling", []).append((
-                configuration, float(result.settling_time_s),
-                "the first mode is undamped and never settles" if math.isinf(result.settling_time_s)
-                else f"{result.settling_time_s:.4g} s against a window of {window:.4g} s"))
-
-    problems = []
-    for kind, entries in found.items():
-        numbers = ", ".join(str(entry[0]) for entry in entries)
-        where = f"configuration{'s' if len(entries) > 1 else ''} {numbers}"
-        worst = max(entries, key=lambda entry: entry[1])
-        example = f"(configuration {worst[0]}: {worst[2]})" if len(entries) > 1 else f"({worst[2]})"
-        because = _changed_variables(design, causes[kind])
-        if kind == "mass matrix":
-            text = (f"the mass matrix is not positive definite in {where} {example}: the stand has no "
-                    f"equation of motion; {because}")
-        elif kind == "precision":
-            text = (f"the model cannot be analysed in double precision in {where}: the masses, inertias "
-                    f"and lengths of the design span too many orders of magnitude {example}; {because}")
-        elif kind == "overdamped":
-            text = f"every mode is overdamped in {where}, so eq. 1.4.1 has no first mode; {because}"
-        elif kind == "static":
-            text = (f"the static deflection under the held force is beyond the linear range of the model "
-                    f"(joint rotations up to {LINEAR_ROTATION_LIMIT_RAD} rad) in {where} {example}; {because}")
-        else:
-            text = (f"the 2 % settling time is beyond the simulated window after the release "
-                    f"(section 2.1.7) in {where} {example}, so S and the release response would be "
-                    f"cut off; {because}")
-        problems.append(text)
-    return problems
+    return library_design_problems(design, configurations)
 
 
 def design_defaults(names: list[str], load_design: Callable[[], Any] | None = None) -> dict[str, Any]:

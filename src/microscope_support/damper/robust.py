@@ -418,10 +418,10 @@ def tradeoff(mass_ratios, design: Design | None = None, **kwargs) -> pd.DataFram
 
 def tradeoff_table(designs: dict, window_s: float | None = None) -> pd.DataFrame:
     """One row per robust design: mu, m2 [kg], f2 [Hz], zeta2, worst-case settling time [s]
-    (``inf`` beyond the simulated window ``window_s``, default
-    :func:`settling.default_window_s`), the worst case (configuration, Mmic [kg]) and the
+    (``inf`` beyond ``window_s`` if given; by default not capped: the settling time is
+    followed as long as the design needs), the worst case (configuration, Mmic [kg]) and the
     worst-case evaluations used (no timings: the same inputs give the same table)."""
-    window_s = settling.default_window_s() if window_s is None else float(window_s)
+    window_s = math.inf if window_s is None else float(window_s)
     rows = []
     for mu, r in sorted(designs.items()):
         c, mass = r.worst_case
@@ -449,15 +449,15 @@ def sensitivity_map(damper: TunedMassDamper, f2_shifts_pct, zeta2_factors, desig
         Remaining fraction of zeta2 (e.g. 0.1..1 for a leaking viscous damper), each >= 0.
 
     window_s : float, optional
-        Simulated window after the release [s] (default :func:`settling.default_window_s`,
-        14.99 s): a worst case beyond it is ``inf`` (does not settle within the window).
+        If given, a worst case beyond this time after the release [s] is ``inf`` (e.g.
+        :func:`settling.default_window_s`, the thesis's 14.99 s); default not capped.
 
     Returns
     -------
     DataFrame
         Index: zeta2 factor, columns: f2 shift [%], values: worst-case settling time [s].
     """
-    window_s = settling.default_window_s() if window_s is None else float(window_s)
+    window_s = math.inf if window_s is None else float(window_s)
     shifts = _checked_list("f2_shifts_pct", f2_shifts_pct, -99.0, 1000.0)
     factors = _checked_list("zeta2_factors", zeta2_factors, 0.0, 100.0)
     if cases is None:

@@ -236,7 +236,7 @@ class DamperResult(Result):
     @cached_property
     def measured_response(self) -> analysis.Response:
         """Exact response to eq. 2.1.1 on a fine grid (``measure_step_s``)."""
-        return self.response(self.time_grid(self.measure_step_s))
+        return self.response(self.time_grid(self.measure_step_s), relative=True)
 
     @property
     def release_time_s(self) -> float:

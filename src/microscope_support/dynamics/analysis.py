@@ -134,7 +134,7 @@ def modal_properties(eigenvalues: np.ndarray):
     complex_ = lam[lam.imag > 1e-9 * np.maximum(1.0, np.abs(lam))]
     real = np.sort(np.abs(lam[np.abs(lam.imag) <= 1e-9 * np.maximum(1.0, np.abs(lam))].real))
     wn = np.abs(complex_)
-    zeta = -complex_.real / wn
+    zeta = -complex_.real / wn + 0.0  # + 0.0: an undamped mode has zeta = 0.0, not -0.0
     wd = complex_.imag
     reps = complex_
     if real.size:
@@ -149,21 +149,54 @@ def modal_properties(eigenvalues: np.ndarray):
     return wn[order] / two_pi, zeta[order], wd[order] / two_pi, reps[order]
 
 
+def adams_modal_properties(eigenvalues: np.ndarray):
+    """:func:`modal_properties` in the order Adams lists the modes (section 2.2): by damped
+    frequency, ties (overdamped modes, damped frequency 0) in ascending undamped frequency.
+
+    This is the package's one mode numbering: mode k is row k of ``Result.modes``, column k
+    of ``Result.mode_shape_table()`` and ``Result.mode_displacements(k)``.
+    """
+    f, z, fd, reps = modal_properties(eigenvalues)
+    order = np.argsort(fd, kind="stable")
+    return f[order], z[order], fd[order], reps[order]
+
+
 def adams_mode_table(eigenvalues: np.ndarray) -> pd.DataFrame:
-    """Modes listed as Adams lists them (section 2.2): sorted by damped frequency.
+    """Modes listed as Adams lists them (section 2.2): sorted by damped frequency
+    (:func:`adams_modal_properties`).
 
     Columns: mode, undamped_natural_frequency_hz, damping_ratio, real_hz, imag_hz
     (the eigenvalue divided by 2 pi).
     """
-    f, z, fd, reps = modal_properties(eigenvalues)
-    order = np.argsort(fd, kind="stable")
+    f, z, fd, reps = adams_modal_properties(eigenvalues)
     return pd.DataFrame({
         "mode": np.arange(1, len(f) + 1),
-        "undamped_natural_frequency_hz": f[order],
-        "damping_ratio": z[order],
-        "real_hz": reps.real[order] / (2 * np.pi),
-        "imag_hz": fd[order],
+        "undamped_natural_frequency_hz": f,
+        "damping_ratio": z,
+        "real_hz": reps.real / (2 * np.pi),
+        "imag_hz": fd,
     })
+
+
+def adams_mode_shapes(mass, damping, stiffness):
+    """Mode shapes in the numbering of :func:`adams_modal_properties`.
+
+    Returns
+    -------
+    frequencies_hz, damping_ratios : (m,) arrays
+        Undamped natural frequency [Hz] and damping ratio of each mode.
+    shapes : (n, m) complex array
+        Coordinates of each mode (for an overdamped mode, the eigenvector of its slower real
+        eigenvalue), normalised to a largest entry of 1.
+    """
+    n = mass.shape[0]
+    lam, vec = _modes(state_matrix(mass, damping, stiffness))
+    f, z, _, reps = adams_modal_properties(lam)
+    columns = [int(np.argmin(np.abs(lam - rep))) for rep in reps]
+    shapes = vec[:n, columns]
+    idx = np.argmax(np.abs(shapes), axis=0)
+    shapes = shapes / shapes[idx, np.arange(shapes.shape[1])]
+    return f, z, shapes
 
 
 def undamped_frequencies_hz(mass, stiffness) -> np.ndarray:

@@ -18,7 +18,8 @@ problem, and S by modal superposition at only the output times S sums
 ``evaluate()`` on random designs (to 1e-9 relative).
 
 Where a measure is not defined for a design (no underdamped mode, so eq. 1.4.1 has no first
-mode) the engine returns NaN for that row, never an exception: a book page shows it as
+mode; a static deflection beyond the linear range, :mod:`microscope_support.validity`, for S
+and the static deflection) the engine returns NaN for that row, never an exception: a book page shows it as
 "not defined". Bad input (an unknown variable, a value outside its allowed range, a
 configuration that is not in Table 2.1, a zero force) raises the package's own error,
 naming the row, the variable and the allowed values.
@@ -39,7 +40,10 @@ from microscope_support.design import Design, DesignError, variable_names
 from microscope_support.dynamics import analysis, metrics
 from microscope_support.dynamics.analysis import ModelError
 from microscope_support.dynamics.evaluation import evaluate
+from microscope_support.dynamics.objective import (batch_objective_s_mm, objective_window_times,
+                                                   release_objective_s_mm)
 from microscope_support.model.matrices import check_configurations
+from microscope_support.validity import LINEAR_ROTATION_LIMIT_RAD
 
 __all__ = [
     "MEASURES", "MEASURE_UNITS", "BATCH_SIZE_S", "check_parameter_rows", "design_from_row",
@@ -148,46 +152,6 @@ def design_from_row(values, reading: str = "literal", names: Sequence[str] | Non
 
 
 # --------------------------------------------------------------------------------------
-# S from the output times it sums
-# --------------------------------------------------------------------------------------
-
-def objective_window_times(t_end_s: float = 20.0, t_step_s: float = 0.02) -> np.ndarray:
-    """The output times eq. 2.1.2 sums over: the last N = 3/4 t_end / t_step of the grid
-    0, t_step, ..., t_end [s] (see :func:`~microscope_support.dynamics.metrics.objective_s`)."""
-    n_window = int(round(0.75 * t_end_s / t_step_s))
-    n_grid = int(round(t_end_s / t_step_s))
-    return np.linspace(0.0, n_grid * t_step_s, n_grid + 1)[-n_window:]
-
-
-def release_objective_s_mm(result) -> float:
-    """S of eq. 2.1.2 [mm] of an :func:`~microscope_support.dynamics.evaluation.evaluate`
-    result, computed with only what S needs.
-
-    The exact response (modal superposition, no time stepping) is evaluated at the N output
-    times S sums (:func:`objective_window_times`) and only for the velocity S uses (along
-    the force, or the three components for ``velocity_measure="magnitude"``), instead of
-    the full x, y, z response on the whole grid. Equal to ``result.objective_s_mm`` up to
-    rounding (``tests/test_engine.py``: 1e-12 relative); it saves the quarter of the grid
-    before the window and two of the three velocity components (about a fifth of the cost of
-    S; the eigendecomposition is the rest).
-    """
-    m = result.matrices
-    time_s = objective_window_times(result.t_end_s, result.t_step_s)
-    if result.velocity_measure == "magnitude":
-        output = m.microscope_jacobian
-    else:
-        output = (result.force_direction @ m.microscope_jacobian)[None, :]
-    response = analysis.load_response(m.mass, m.damping, m.stiffness,
-                                      m.microscope_jacobian.T @ result.force_n, output,
-                                      result.load, time_s)
-    if result.velocity_measure == "magnitude":
-        velocity = np.linalg.norm(response.velocity, axis=0)
-    else:
-        velocity = response.velocity[0]
-    return metrics.objective_s(time_s, velocity, result.t_end_s, result.t_step_s) * 1e3
-
-
-# --------------------------------------------------------------------------------------
 # The batch kernel
 # --------------------------------------------------------------------------------------
 #
@@ -201,46 +165,6 @@ def vectorised_model() -> dict:
     from microscope_support.model import codegen
 
     return codegen.vectorised_functions()
-
-
-def batch_objective_s_mm(lam, vec, mass, load_vector, output_row, load, t_end_s: float = 20.0,
-                         t_step_s: float = 0.02) -> np.ndarray:
-    """S of eq. 2.1.2 [mm] for a block of n designs.
-
-    Parameters
-    ----------
-    lam, vec : (n, 2d) and (n, 2d, 2d) arrays
-        Eigenvalues and eigenvectors of each design's state matrix.
-    mass : (n, d, d) array
-    load_vector : (n, d) array
-        Generalised force per unit load factor (J^T F).
-    output_row : (n, d) array
-        The velocity S sums is ``output_row @ q'`` (the microscope along the force).
-    load : StepLoad
-        The load factor of eq. 2.1.1.
-
-    Returns
-    -------
-    (n,) array
-        S by :func:`~microscope_support.dynamics.analysis.modal_superposition` on the stack
-        at the last N output times.
-    """
-    n, _ = lam.shape
-    dof = mass.shape[-1]
-    b = np.concatenate([np.zeros((n, dof)), np.linalg.solve(mass, load_vector[..., None])[..., 0]], axis=1)
-    beta = np.linalg.solve(vec, b[..., None].astype(complex))[..., 0]          # (n, m)
-    c_out = np.einsum("nj,nji->ni", output_row, vec[:, dof:, :])                  # (n, m)
-    # A real output: keep one mode of each conjugate pair with weight 2 (real modes with
-    # weight 1) and take the real part, as analysis.load_response does.
-    weight = np.where(lam.imag > 0, 2.0, np.where(lam.imag == 0, 1.0, 0.0))
-    order = np.argsort(weight == 0, axis=1, kind="stable")
-    idx = order[:, :int(np.max(np.sum(weight > 0, axis=1)))]
-    lam = np.take_along_axis(lam, idx, axis=1)
-    beta = np.take_along_axis(beta, idx, axis=1)
-    c_out = np.take_along_axis(c_out, idx, axis=1) * np.take_along_axis(weight, idx, axis=1)
-    t = objective_window_times(t_end_s, t_step_s)
-    velocity = analysis.modal_superposition(lam, beta, c_out[:, None, :], load, t)[:, 0, :]
-    return np.sum(np.abs(velocity) * t_end_s, axis=1) / t.size * 1e3
 
 
 def batch_measures(functions: dict, names: Sequence[str], values: np.ndarray, configuration: int,
@@ -295,7 +219,11 @@ def batch_measures(functions: dict, names: Sequence[str], values: np.ndarray, co
     direction = force / np.where(norm > 0, norm, 1.0)[:, None]
     load_vector = np.einsum("nij,ni->nj", jac, force)                            # J^T F
     static_q = load_vector / k
-    out[:, 4] = np.where(ok, np.einsum("ni,nij,nj->n", direction, jac, static_q) * 1e3, np.nan)
+    # The linear range (microscope_support.validity): beyond it S and the static deflection
+    # are not defined (NaN); the modal measures do not depend on the force's size and stay.
+    # (The peak of eq. 2.1.1's load factor is 1.)
+    linear = ok & (np.max(np.abs(static_q), axis=1) <= LINEAR_ROTATION_LIMIT_RAD)
+    out[:, 4] = np.where(linear, np.einsum("ni,nij,nj->n", direction, jac, static_q) * 1e3, np.nan)
     if with_s:
         output_row = np.einsum("ni,nij->nj", direction, jac)
         s = np.empty(n)
@@ -303,7 +231,7 @@ def batch_measures(functions: dict, names: Sequence[str], values: np.ndarray, co
             sl = slice(lo, lo + BATCH_SIZE_S)
             s[sl] = batch_objective_s_mm(lam[sl], vec[sl], mass[sl], load_vector[sl], output_row[sl],
                                          load, t_end_s, t_step_s)
-        out[:, 0] = np.where(ok, s, np.nan)
+        out[:, 0] = np.where(linear, s, np.nan)
     out[~ok] = np.nan
     return out
 
@@ -410,6 +338,10 @@ def evaluate_rows(names: Sequence[str], values: np.ndarray, configurations=None,
             out[i, k, 1] = result.settling_time_s
             out[i, k, 2] = result.first_frequency_hz
             out[i, k, 3] = result.first_damping_ratio
+            if not result.within_linear_range:
+                # S and the static deflection are not defined beyond the linear range.
+                out[i, k, [0, 4]] = np.nan
+                continue
             out[i, k, 4] = result.static_deflection_mm
             out[i, k, 0] = result.objective_s_mm if configuration in with_s else np.nan
     return out

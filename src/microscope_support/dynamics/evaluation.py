@@ -17,7 +17,8 @@ import numpy as np
 import pandas as pd
 
 from microscope_support.dynamics import analysis
-from microscope_support.dynamics import metrics
+from microscope_support import validity
+from microscope_support.dynamics import metrics, objective
 from microscope_support.design import Design, DesignError, load_design
 from microscope_support.model.loads import StepLoad, thesis_load
 from microscope_support.model.matrices import POINTS, StandMatrices, stand_matrices
@@ -37,7 +38,7 @@ def force_vector(design: Design, force_n) -> np.ndarray:
         if force.shape != (3,) or not np.all(np.isfinite(force)):
             raise DesignError(f"force_n must be three finite components (Fx, Fy, Fz) in N, got {force_n!r}")
     if not np.any(force):
-        raise DesignError("the force (Fx, Fy, Fz) is zero: give a non-zero force_n [N]")
+        raise validity.ValidityError([validity.zero_force_finding()])
     return force
 
 
@@ -94,36 +95,82 @@ class Result:
         self.t_step_s = t_step_s
         self.velocity_measure = velocity_measure
         m = matrices
+        n_stand = len(COORDINATES)
+        analysis.check_mass_matrix(m.mass)  # ModelError: beyond double precision
+        findings = validity.mass_matrix_findings(m.mass, configuration)
+        validity.raise_errors(findings)
+        #: (n,) coordinates of the static equilibrium under the held force (joint rotations
+        #: [rad], then any damper displacements; K is diagonal, so q = K^-1 J_mic^T F).
+        self.static_coordinates = (m.microscope_jacobian.T @ force_n) / np.diag(m.stiffness)
+        # The linear range under the largest force the load applies (its factor peaks at a
+        # breakpoint: each STEP blend is monotone), 1 x force_n for eq. 2.1.1.
+        breaks, _ = load.segments()
+        peak = max(1.0, float(np.max(np.abs(load(breaks)))))
+        findings += validity.static_findings(design, configuration, peak * self.static_coordinates[:n_stand],
+                                             peak * np.asarray(force_n, dtype=float))
         a = analysis.state_matrix(m.mass, m.damping, m.stiffness)
         self.eigenvalues = np.linalg.eigvals(a)
         f, z, _, _ = analysis.modal_properties(self.eigenvalues)
-        #: Undamped natural frequencies [Hz] of all modes, ascending.
+        #: Undamped natural frequencies [Hz] of all modes, ascending (an array, not the mode
+        #: numbering: mode k is row k of :attr:`modes`).
         self.frequencies_hz = f
         #: Damping ratios of the same modes.
         self.damping_ratios = z
-        #: (12,) joint rotations [rad] of the static equilibrium under the held force
-        #: (K is diagonal, so q = K^-1 J_mic^T F).
-        self.static_coordinates = (m.microscope_jacobian.T @ force_n) / np.diag(m.stiffness)
         direction = force_n / np.linalg.norm(force_n)
         self.force_direction = direction
-        #: Static deflection [mm] of the microscope along the force, under force_n.
-        self.static_deflection_mm = float(direction @ (m.microscope_jacobian @ self.static_coordinates)) * 1e3
+        self._static_deflection_mm = float(direction @ (m.microscope_jacobian @ self.static_coordinates)) * 1e3
         underdamped = np.nonzero(z < 1)[0]
-        if underdamped.size == 0:
-            raise DesignError("every mode is overdamped: eq. 1.4.1 has no first mode")
-        first = underdamped[0]
-        #: Index of the first (lowest-frequency, underdamped) mode in frequencies_hz.
-        self.first_mode = int(first)
+        first = int(underdamped[0]) if underdamped.size else None
         #: 2 % settling time [s] of eq. 1.4.1 from the first mode (inf for an undamped mode,
         #: which never settles).
-        self.settling_time_s = (metrics.settling_time(2 * math.pi * f[first], z[first])
-                                if z[first] > 1e-12 else math.inf)
+        self.settling_time_s = math.inf
+        if first is not None and z[first] > 1e-12:
+            self.settling_time_s = metrics.settling_time(2 * math.pi * f[first], z[first])
+        findings += validity.modal_findings(configuration, z, first, self.settling_time_s,
+                                            t_end_s - float(breaks[-1]))
+        validity.raise_errors(findings)
+        #: Index of the first (lowest-frequency, underdamped) mode in frequencies_hz.
+        self.first_mode = int(first)
+        #: What the validity check found (:mod:`microscope_support.validity`): warnings, and
+        #: errors of scope "force" (raised when a force-dependent quantity is asked for).
+        self.findings = tuple(findings)
+
+    @property
+    def warnings(self) -> tuple[str, ...]:
+        """The validity check's caveats for this result, in words (empty: none): its
+        warnings and, beyond the linear range, why the force-dependent quantities raise."""
+        return tuple(f.message for f in self.findings if f.severity == validity.WARNING or f.scope == "force")
+
+    @property
+    def within_linear_range(self) -> bool:
+        """Whether the static deflection under the load stays inside the linear range
+        (:data:`~microscope_support.validity.LINEAR_ROTATION_LIMIT_RAD`); if not, the static
+        deflections, the response and S raise :class:`~microscope_support.validity.ValidityError`."""
+        return not any(f.kind == "linear_range" for f in self.findings)
+
+    def require_linear_range(self) -> None:
+        """Raise :class:`~microscope_support.validity.ValidityError` if the design is beyond
+        the linear range under its load (what the force-dependent quantities call)."""
+        validity.raise_errors(self.findings, scopes=("force",))
+
+    @property
+    def static_deflection_mm(self) -> float:
+        """Static deflection [mm] of the microscope along the force, under force_n."""
+        self.require_linear_range()
+        return self._static_deflection_mm
+
+    @property
+    def settled_in_objective_window(self) -> bool:
+        """Whether the response settles (eq. 1.4.1) inside the window S of eq. 2.1.2 sums."""
+        return not any(f.kind in ("undamped", "not_settled_in_window") for f in self.findings)
 
     def __repr__(self) -> str:
         overdamped = self.first_mode
         note = f", {overdamped} overdamped mode(s) below it" if overdamped else ""
+        static = (f"static={self._static_deflection_mm:.3f} mm" if self.within_linear_range
+                  else "static: beyond the linear range")
         return (f"Result(configuration={self.configuration!r}, f1={self.first_frequency_hz:.3f} Hz, "
-                f"zeta1={self.first_damping_ratio:.4f}{note}, static={self.static_deflection_mm:.3f} mm, "
+                f"zeta1={self.first_damping_ratio:.4f}{note}, {static}, "
                 f"t_s={self.settling_time_s:.2f} s)")
 
     @property
@@ -144,23 +191,18 @@ class Result:
     @cached_property
     def mode_shapes(self):
         """(frequencies_hz, damping_ratios, shapes): shapes (n_dof, n_modes) complex
-        coordinates of each mode (ascending frequency), normalised to unit largest entry."""
+        coordinates of every mode, in the numbering of :attr:`modes` (Adams's order, by
+        damped frequency), normalised to a largest entry of 1."""
         m = self.matrices
-        lam, vec = np.linalg.eig(analysis.state_matrix(m.mass, m.damping, m.stiffness))
-        keep = lam.imag > 0
-        lam, vec = lam[keep], vec[:m.mass.shape[0], keep]
-        order = np.argsort(np.abs(lam))
-        lam, vec = lam[order], vec[:, order]
-        idx = np.argmax(np.abs(vec), axis=0)
-        vec = vec / vec[idx, np.arange(vec.shape[1])]
-        return np.abs(lam) / (2 * np.pi), -lam.real / np.abs(lam), vec
+        return analysis.adams_mode_shapes(m.mass, m.damping, m.stiffness)
 
     def mode_shape_table(self) -> pd.DataFrame:
         """The complex mode shapes of :attr:`mode_shapes`, labelled.
 
         Rows: the 12 joint rotations (``Ox`` ... ``Cz``: joint, then axis; rad per unit
-        of the largest entry). Columns: the underdamped modes numbered 1, 2, ... in
-        ascending frequency; ``frame.attrs`` holds ``frequencies_hz`` and ``damping_ratios``.
+        of the largest entry). Columns: every mode, numbered 1, 2, ... as in :attr:`modes`
+        (Adams's order, by damped frequency; an overdamped mode's column is its slower
+        real motion); ``frame.attrs`` holds ``frequencies_hz`` and ``damping_ratios``.
         """
         frequencies, ratios, shapes = self.mode_shapes
         names = getattr(self.matrices, "coordinate_names", COORDINATES)
@@ -176,7 +218,7 @@ class Result:
         Parameters
         ----------
         mode : int
-            Mode number, 1 = lowest underdamped mode (the columns of :meth:`mode_shape_table`).
+            Mode number as in :attr:`modes` and :meth:`mode_shape_table` (Adams's order).
 
         Returns
         -------
@@ -187,13 +229,14 @@ class Result:
         count = shapes.shape[1]
         if isinstance(mode, bool) or not isinstance(mode, (int, np.integer)) or not 1 <= mode <= count:
             raise DesignError(f"mode = {mode!r} is not a mode number; allowed: an integer 1..{count} "
-                              f"(the underdamped modes, ascending frequency)")
+                              f"(the rows of Result.modes, Adams's order)")
         u = np.einsum("pij,j->pi", self.matrices.point_jacobians, shapes[:, int(mode) - 1]).real
         return pd.DataFrame(u, index=pd.Index(list(POINTS), name="point"), columns=["x", "y", "z"])
 
     @cached_property
     def static_deflections_mm(self) -> pd.DataFrame:
         """Static displacement [mm] of every point (rows POINTS; columns x, y, z, along_force)."""
+        self.require_linear_range()
         u = np.einsum("pij,j->pi", self.matrices.point_jacobians, self.static_coordinates) * 1e3
         table = pd.DataFrame(u, index=list(POINTS), columns=["x", "y", "z"])
         table["along_force"] = u @ self.force_direction
@@ -207,9 +250,25 @@ class Result:
         n = int(round(self.t_end_s / dt))
         return np.linspace(0.0, n * dt, n + 1)
 
-    def response(self, time_s=None) -> analysis.Response:
+    def response(self, time_s=None, *, relative: bool = False) -> analysis.Response:
         """Exact response of the microscope (x, y, z displacement [m] and velocity [m/s])
-        to force_n * load(t) at the output times (default: the thesis grid)."""
+        to force_n * load(t) at the output times (default: the thesis grid).
+
+        Parameters
+        ----------
+        time_s : (N,) array, optional
+            Output times [s], non-decreasing, from 0.
+        relative : bool
+            Allow the response beyond the linear range, for measures relative to the release
+            amplitude only (a settling time): its shape does not depend on the force's size.
+            Default False: beyond the linear range it raises ``ValidityError``.
+
+        Returns
+        -------
+        analysis.Response
+        """
+        if not relative:
+            self.require_linear_range()
         m = self.matrices
         t = self.time_grid() if time_s is None else time_s
         load_vector = m.microscope_jacobian.T @ self.force_n
@@ -224,11 +283,10 @@ class Result:
     @cached_property
     def objective_s_mm(self) -> float:
         """The objective S of eq. 2.1.2 [mm] on the thesis's output grid (computed by
-        :func:`microscope_support.dynamics.engine.release_objective_s_mm`, the one
+        :func:`microscope_support.dynamics.objective.release_objective_s_mm`, the one
         implementation: only the window S sums and only the velocity it uses)."""
-        from microscope_support.dynamics.engine import release_objective_s_mm  # engine imports this module
-
-        return release_objective_s_mm(self)
+        self.require_linear_range()
+        return objective.release_objective_s_mm(self)
 
     @cached_property
     def travelled_distance_mm(self) -> float:
@@ -278,6 +336,24 @@ def evaluate(design: Design | None = None, configuration=4, *, force_n=None,
         Simulated time and output step for S (section 2.1.7: 20 s and 0.02 s).
     velocity_measure : {"force_direction", "magnitude"}
         Which velocity of the microscope S sums (book/model-readings.md).
+
+    Returns
+    -------
+    Result
+
+    Raises
+    ------
+    ValidityError
+        If the design is outside what the linear model can answer
+        (:mod:`microscope_support.validity`: a mass matrix that is not positive definite, a
+        zero force, a static deflection beyond the linear range, no underdamped mode).
+        A :class:`~microscope_support.design.DesignError`, like every bad argument.
+
+    Warns
+    -----
+    ValidityWarning
+        If the model answers with a caveat (an undamped first mode; a response that has not
+        settled inside S's window); the messages stay on ``result.warnings``.
     """
     if design is None:
         design = load_design()
@@ -290,5 +366,8 @@ def evaluate(design: Design | None = None, configuration=4, *, force_n=None,
     if not (math.isfinite(t_step_s) and 0 < t_step_s <= t_end_s / 4):
         raise DesignError(f"t_step_s = {t_step_s} must be in (0, t_end_s/4]")
     matrices = stand_matrices(design, configuration)
-    return Result(design, configuration, matrices, force_vector(design, force_n),
-                  load or thesis_load(), t_end_s, t_step_s, velocity_measure)
+    result = Result(design, configuration, matrices, force_vector(design, force_n),
+                    load or thesis_load(), t_end_s, t_step_s, velocity_measure)
+    if result.findings and validity.called_from_outside():
+        validity.emit(result.findings, stacklevel=3)
+    return result

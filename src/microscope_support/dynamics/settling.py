@@ -22,12 +22,14 @@ settling time by each of :data:`DEFINITIONS`:
 ``"measured"``  read off the simulated response to eq. 2.1.1 (displacement along the
     force) with :func:`metrics.measured_settling_time`.
 
-Where a definition has no answer, :func:`settling_time` says so with a value rather than an
-exception: ``nan`` when it picks a mode and no underdamped mode reaches the band, ``inf``
-when the response does not settle within the simulated window (the time after the release
-up to the end of the simulation, 20 s - 5.01 s for the thesis's eq. 2.1.1): a mode that does
-not decay, an envelope that leaves the band only later, or a measured response still outside
-the band at the end. A book page shows both as "not defined".
+Every definition follows the response as long as the design needs: the envelope is known in
+closed form at any time, and ``"measured"`` simulates past the thesis's 20 s up to a bound
+of the envelope settling time when the response has not settled by then (only S of
+eq. 2.1.2 keeps the thesis's window, as eq. 2.1.2 defines it; see
+:mod:`microscope_support.validity`). Where a definition has no answer,
+:func:`settling_time` says so with a value rather than an exception: ``nan`` when it picks a
+mode and no underdamped mode reaches the band, ``inf`` when a mode with a non-zero amplitude
+does not decay (an undamped stand never settles). A book page shows both as "not defined".
 
 Everything here works on any :class:`~microscope_support.dynamics.evaluation.Result` (the
 stand, or the stand with a damper) or directly on matrices (:func:`release_modes`).
@@ -65,6 +67,10 @@ DEFINITION_NAMES = {
     "envelope": "envelope of the release response",
     "measured": "measured on the simulated response",
 }
+
+#: Largest number of samples of the response that ``"measured"`` simulates past t_end for a
+#: slow design (its step grows instead).
+MAX_MEASURED_SAMPLES = 200001
 
 #: Largest number of envelope samples :func:`envelope_settling_time` takes (a very slow mode
 #: makes the step longer instead of the array longer).
@@ -304,7 +310,8 @@ def default_window_s(t_end_s: float = 20.0) -> float:
 
 
 def within_window(value: float, window_s: float) -> float:
-    """``value`` [s] if it is within the window, else ``inf`` (does not settle within it)."""
+    """``value`` [s] if it is within the window, else ``inf`` (does not settle within it):
+    for a caller that asks for the thesis's window explicitly."""
     return float(value) if value <= window_s else math.inf
 
 
@@ -331,9 +338,10 @@ def settling_time(result, definition: str = "first_mode", *, modes: ReleaseModes
     -------
     float
         ``nan`` where the definition picks a participating underdamped mode and there is none;
-        ``inf`` where the response (``"envelope"``, ``"measured"``) does not settle within the
-        simulated window (:func:`simulated_window_s`). The eq. 1.4.1 definitions are formulas
-        of one mode and have no window.
+        ``inf`` where a mode with a non-zero amplitude does not decay. No window caps it: a
+        slow design's ``"measured"`` time is read off a response simulated past ``t_end_s``
+        (at a step of at most ``measure_step_s``, coarser only beyond
+        :data:`MAX_MEASURED_SAMPLES` samples), ``"envelope"`` from the closed form.
     """
     if definition not in DEFINITIONS:
         raise SettlingError(f"definition = {definition!r} is not one of {DEFINITIONS}")
@@ -344,12 +352,25 @@ def settling_time(result, definition: str = "first_mode", *, modes: ReleaseModes
     if definition == "measured":
         if not (math.isfinite(measure_step_s) and 0 < measure_step_s <= 0.02):
             raise SettlingError(f"measure_step_s = {measure_step_s} must be in (0, 0.02] s")
-        r = result.response(result.time_grid(measure_step_s)) if response is None else response
+        r = result.response(result.time_grid(measure_step_s), relative=True) if response is None else response
+        measured = metrics.measured_settling_time(r.time_s, result.force_direction @ r.displacement,
+                                                  release_time_s(result), band)
+        if math.isfinite(measured) or response is not None:
+            return measured
+        # Not settled by t_end: follow the response up to a bound of its envelope time.
+        modes = result_release_modes(result) if modes is None else modes
+        bound = envelope_bound_time(significant_modes(modes, band), band)
+        if not math.isfinite(bound):
+            return math.inf
+        end = release_time_s(result) + bound + measure_step_s
+        step = max(measure_step_s, end / (MAX_MEASURED_SAMPLES - 1))
+        t = np.arange(0.0, end + step, step)
+        r = result.response(t, relative=True)
         return metrics.measured_settling_time(r.time_s, result.force_direction @ r.displacement,
                                               release_time_s(result), band)
     modes = result_release_modes(result) if modes is None else modes
     if definition == "envelope":
-        return within_window(envelope_settling_time(modes, band), simulated_window_s(result))
+        return envelope_settling_time(modes, band)
     table = release_table(modes, band)
     key = "damping_ratio" if definition == "least_damped_participating" else "decay_rate_per_s"
     row = participating_mode(table, key)

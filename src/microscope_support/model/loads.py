@@ -6,10 +6,13 @@ The thesis loads the microscope with eq. 2.1.1,
 
 where Adams' STEP(x, x0, h0, x1, h1) is h0 before x0, h1 after x1 and the cubic
 h0 + (h1 - h0) d^2 (3 - 2 d), d = (x - x0)/(x1 - x0), in between. Read literally the bracket
-is 0 at t = 0, -1 from 4 s to 5 s and 0 again after 5.01 s: the force ramps smoothly to
--F_i, is held, and is released within 10 ms. (The thesis calls the load "Fz = -10 N";
-literally the held force is +10 N. Only the sign of the response depends on it; the
-book follows the literal expression, see book/model-readings.md.)
+is 0 at t = 0, -1 from 4 s to 5 s and 0 again after 5.01 s (:func:`literal_bracket`), so the
+held force would be -F_i = +10 N. The thesis's words say the force held is "Fz = -10 N"
+(sections 2.2 and 4.1), and the package's one sign convention is that ``force_n`` (the
+design's Fx, Fy, Fz) **is the held force**: :func:`thesis_load` is the bracket's negative,
+0 -> 1 -> 0, so that the plateau of ``Result.response`` equals
+``Result.static_deflections_mm``. Only the sign of the response depends on this; no measure
+does (book/model-readings.md).
 
 A load is a sum of STEP terms, hence a piecewise cubic polynomial; the response of the
 linear model to it is computed exactly (:mod:`microscope_support.dynamics.analysis`).
@@ -77,11 +80,21 @@ class StepLoad:
         return float(sum(sign * h0 for sign, _, h0, _, _ in self.terms))
 
 
-def thesis_load(ramp_end_s: float = 4.0, release_start_s: float = 5.0,
-                release_end_s: float = 5.01) -> StepLoad:
-    """The load factor of eq. 2.1.1: STEP(t,0,1,4,0) - STEP(t,5,1,5.01,0)."""
+def literal_bracket(ramp_end_s: float = 4.0, release_start_s: float = 5.0,
+                    release_end_s: float = 5.01) -> StepLoad:
+    """The bracket of eq. 2.1.1 as printed, STEP(t,0,1,4,0) - STEP(t,5,1,5.01,0): 0, then -1
+    while held, then 0 (the thesis layer's erratum on the sign uses it)."""
     if not 0 < ramp_end_s <= release_start_s < release_end_s:
         raise ValueError("need 0 < ramp_end_s <= release_start_s < release_end_s, got "
                          f"{ramp_end_s}, {release_start_s}, {release_end_s}")
     return StepLoad(((1.0, 0.0, 1.0, ramp_end_s, 0.0),
                      (-1.0, release_start_s, 1.0, release_end_s, 0.0)))
+
+
+def thesis_load(ramp_end_s: float = 4.0, release_start_s: float = 5.0,
+                release_end_s: float = 5.01) -> StepLoad:
+    """The load factor of eq. 2.1.1 with the held force as the design's force: the negated
+    bracket -STEP(t,0,1,4,0) + STEP(t,5,1,5.01,0), which is 0 at t = 0, ramps to 1 by 4 s,
+    holds 1 until 5 s and is 0 after 5.01 s (module docstring)."""
+    bracket = literal_bracket(ramp_end_s, release_start_s, release_end_s)
+    return StepLoad(tuple((-sign, x0, h0, x1, h1) for sign, x0, h0, x1, h1 in bracket.terms))

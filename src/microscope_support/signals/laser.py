@@ -258,7 +258,8 @@ def stiffness_from_stepped_loads(displacement_m, rest_window: Sequence[int],
         compliance, offset = np.polyfit(loads, deflections, 1)
     else:  # one distinct load: the line must go through the origin
         compliance, offset = float(np.sum(loads * deflections) / np.sum(loads ** 2)), 0.0
-    if compliance <= 0.0:
+    # A flat record (clipped) fits a slope of rounding size, of either sign: not growing.
+    if compliance <= 1e-9 * float(np.max(deflections)) / float(np.max(loads)):
         raise EstimationError("the deflections do not grow with loads_n (least-squares "
                               f"compliance {float(compliance):.3g} m/N); is the record clipped "
                               "at the end of the sensor's range?")

@@ -30,7 +30,7 @@ import pandas as pd
 from microscope_support import data_files
 from microscope_support.design import Design, load_design, reading_table, variables
 from microscope_support.dynamics.performance import configuration_performance, mean_settling_time_s
-from microscope_support.model.loads import thesis_load
+from microscope_support.model.loads import literal_bracket
 from microscope_support.model.matrices import check_configurations, configuration_angles
 from microscope_support.thesis import comparison
 from microscope_support.thesis.model_updating import (configuration_comparison, fit_updated_reading,
@@ -350,7 +350,7 @@ def errata() -> dict:
     t_end, t_step = data_files.scalar("simulation_t_end_s"), data_files.scalar("simulation_t_step_s")
     design = load_design()
     l2, incline = float(design["L2"]), float(design["support_inclination"])
-    return {"erratum_held_force_n": float(data_files.design_value("Fz") * thesis_load()(4.5)),
+    return {"erratum_held_force_n": float(data_files.design_value("Fz") * literal_bracket()(4.5)),
             "erratum_window_printed": 0.75 * t_end * t_step,
             "erratum_window_steps": int(round(0.75 * t_end / t_step)),
             "erratum_support_horizontal_m": l2 * math.cos(incline),

@@ -449,11 +449,17 @@ def design_warning(design):
     its linear range, ...), or None for a design the checks find nothing in."""
     from IPython.display import Markdown
 
-    from microscope_support.book.parameters import design_problems
+    from microscope_support.validity import design_problems, design_warnings
 
-    problems = design_problems(design)
-    if not problems:
+    problems, caveats = design_problems(design), design_warnings(design)
+    if not problems and not caveats:
         return None
-    items = "\n".join(f"- {p}" for p in problems)
-    return Markdown(f"```{{warning}}\nThis build's design is outside what the linear model is made for; "
-                    f"its numbers are shown, but read them with care:\n\n{items}\n```\n")
+    text = ""
+    if problems:
+        items = "\n".join(f"- {p}" for p in problems)
+        text += ("This build's design is outside what the linear model is made for; its numbers are "
+                 f"shown, but read them with care:\n\n{items}\n")
+    if caveats:
+        items = "\n".join(f"- {p}" for p in caveats)
+        text += f"{chr(10) if problems else ''}The model answers for this design with caveats:\n\n{items}\n"
+    return Markdown(f"```{{warning}}\n{text}```\n")
