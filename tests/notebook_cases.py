@@ -3,7 +3,8 @@
 For every chapter notebook listed in ``_toc.yml`` there is one :class:`NotebookCase`:
 
 ``smoke_parameters``
-    Parameters that make the notebook quick (a few levels, one configuration, ...). They
+    Parameters that make the notebook quick (a few levels, one configuration, ...): the
+    package's ``smoke`` preset (microscope_support/book/presets.py, edit them there). They
     are used for the small book that ``make test`` builds once (tests/book_pipeline.py):
     the notebooks run through the real pipeline (microscope_support.book.build, papermill) with
     these values, and the smoke tests read the executed copies back.
@@ -26,6 +27,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from typing import Any, Callable
+
+from microscope_support.book.presets import preset_parameters
 
 
 @dataclass(frozen=True)
@@ -104,7 +107,7 @@ NOTEBOOK_CASES: dict[str, NotebookCase] = {
     # PLACEHOLDER cases for the placeholder notebooks: chapter authors replace each entry
     # with the smoke parameters of their notebook and the values it glues.
     "ch2_model": NotebookCase(
-        smoke_parameters={"configurations": [4], "mode_shape_count": 2, "animate_first_mode": False},
+        smoke_parameters=preset_parameters("smoke", "ch2_model"),
         glue={
             # Table 4.12 / section 2.2 with the model issue's tolerances.
             "f1_config4_model": close_to(_scalar("first_frequency_config4_hz"), rel=0.025),
@@ -149,8 +152,7 @@ NOTEBOOK_CASES: dict[str, NotebookCase] = {
         },
     ),
     "ch3_validation": NotebookCase(
-        # a shorter synthetic record and less padding; the thesis comparisons are unchanged
-        smoke_parameters={"synthetic_duration_s": 8.0, "padding_factor": 4},
+        smoke_parameters=preset_parameters("smoke", "ch3_validation"),
         glue={
             # section 3.1.2 / Table 4.12 with the model acceptance tolerances
             "f1_config4_model_hz": close_to(_scalar("first_frequency_config4_hz"), rel=0.025),
@@ -198,9 +200,8 @@ NOTEBOOK_CASES: dict[str, NotebookCase] = {
         },
     ),
     "ch4_design_studies": NotebookCase(
-        # two levels, a small Sobol sample, one SLSQP start; the thesis comparisons that do
-        # not depend on the sample sizes keep their tolerances
-        smoke_parameters={"levels": 2, "yoke_length_levels": 3, "sobol_samples": 16, "optimisation_starts": 1},
+        # the thesis comparisons that do not depend on the sample sizes keep their tolerances
+        smoke_parameters=preset_parameters("smoke", "ch4_design_studies"),
         glue={
             # the model's S against sections 4.1 / 2.2 (model acceptance tolerance 8 %)
             "s_config4_mm": close_to(_scalar("objective_s_config4_mm"), rel=0.08),
@@ -236,11 +237,7 @@ NOTEBOOK_CASES: dict[str, NotebookCase] = {
         },
     ),
     "ch5_tuned_mass_damper": NotebookCase(
-        # All six configurations (the thesis's means need them); a small worst case and
-        # coarse optimiser grids.
-        smoke_parameters={"microscope_masses_kg": [10.0, 12.0], "robust_mass_ratios": [0.1],
-                          "tradeoff_mass_ratios": [0.05, 0.1], "robust_grid_f2": 5,
-                          "robust_grid_zeta2": 4, "sensitivity_grid": 3, "bode_points": 100},
+        smoke_parameters=preset_parameters("smoke", "ch5_tuned_mass_damper"),
         glue={
             # Table 5.1 from the thesis's numbers and from the model (tolerances of tests/test_damper.py).
             "m1_from_numbers": close_to(_ch5_table("table_5_1_sdof", "quantity", "m1", "value"), abs_tol=0.05),
