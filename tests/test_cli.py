@@ -59,11 +59,11 @@ def test_evaluate_csv_to_a_file_and_to_stdout(capsys, tmp_path):
     path = tmp_path / "out.csv"
     code, out, _ = run(capsys, "evaluate", "-c", "1,4", "--csv", str(path))
     assert code == 0 and "wrote" in out
-    rows = list(csv.DictReader(path.open()))
+    rows = list(csv.DictReader(line for line in path.open() if not line.startswith("#")))
     assert [row["configuration"] for row in rows] == ["1", "4"]
     assert float(rows[1]["objective_s_mm"]) == pytest.approx(evaluate(load_design(), 4).objective_s_mm, rel=1e-9)
     code, out, _ = run(capsys, "evaluate", "-c", "4", "--csv", "-")
-    assert code == 0 and list(csv.DictReader(io.StringIO(out)))[0]["configuration"] == "4"
+    assert code == 0 and list(csv.DictReader(io.StringIO(out.split("\n", 4)[4])))[0]["configuration"] == "4"
 
 
 @pytest.mark.parametrize("argv, fragments", [
@@ -140,6 +140,7 @@ def _fake_chapter(tmp_path):
 def test_chapter_runs_one_notebook_and_results_reads_its_numbers(capsys, tmp_path, monkeypatch):
     source = _fake_chapter(tmp_path)
     monkeypatch.setattr(cli, "_chapter_sources", lambda: (["ch7_fake"], {"ch7_fake": source}))
+    (tmp_path / "run").mkdir()  # the output's folder must exist (no folder is created for it)
     output = tmp_path / "run" / "out.ipynb"
     code, out, err = run(capsys, "chapter", "ch7", "--set", "levels=3", "--set", "configurations=[6, 2]",
                          "--design", "Mmic=1.5", "-o", str(output))
@@ -147,7 +148,8 @@ def test_chapter_runs_one_notebook_and_results_reads_its_numbers(capsys, tmp_pat
     assert "microscope-support results" in out
     code, out, _ = run(capsys, "results", str(output), "--json")
     assert code == 0
-    assert json.loads(out) == {"levels_used": 3, "first_configuration": 6, "mass_kg": 11.5}
+    assert {name: entry["value"] for name, entry in json.loads(out).items()} == {
+        "levels_used": 3, "first_configuration": 6, "mass_kg": 11.5}
     code, out, _ = run(capsys, "results", str(output), "--csv", "-")
     assert code == 0 and out.splitlines()[0] == "name,value,unit,what" and "levels_used,3" in out
 

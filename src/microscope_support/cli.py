@@ -6,27 +6,49 @@ Commands::
                                 [--csv FILE | --json]
     microscope-support variables [--group stiffness] [--csv FILE | --json]
     microscope-support check-params FILE.yaml
-    microscope-support chapter ch4 [--set levels=3 ...] [--design TAy=1.1e5 ...] [--params FILE.yaml] -o out.ipynb
+    microscope-support chapter ch4 [--preset smoke] [--set levels=3 ...] [--design TAy=1.1e5 ...]
+                               [--params FILE.yaml] -o out.ipynb
+    microscope-support chapter --list-params ch4
     microscope-support results out.ipynb [--csv FILE | --json]
 
 ``evaluate`` prints, per configuration of thesis Table 2.1, the first (underdamped) mode's
 frequency f1 and damping ratio zeta1, the static deflection of the microscope along the
 force, the 2 % settling time of eq. 1.4.1 and the objective S of eq. 2.1.2: the numbers of
-:meth:`microscope_support.Result.summary`. ``--csv -`` writes CSV to standard output.
+:meth:`microscope_support.Result.summary`. ``--csv -`` writes CSV to standard output. The
+CSV starts with ``#`` comment lines recording what it was computed with (read it with
+``pandas.read_csv(path, comment="#")``)::
+
+    # microscope-support 0.1.0 evaluate
+    # reading: "literal"
+    # overrides: {"TAy": 110000.0}
+    # configurations: [1, 4]
+    configuration,first_frequency_hz,...
+
+(each value after the colon is JSON; the overrides in SI units, ``{}`` for the thesis
+design). ``--json`` gives the same record (``reading``, ``design_changes``,
+``configurations``, ``units``) beside the results.
 
 ``chapter`` runs one chapter notebook of the book through papermill after the book build's
-validation of its parameters (``--set`` for the chapter's parameters, ``--design`` for design
-variables; values are read as YAML: ``levels=3``, ``configurations=[1,4]``); ``results``
-reads back the numbers an executed chapter glued.
+validation of its parameters (``--preset`` for a named set of them, see
+:mod:`microscope_support.book.presets`; ``--set`` for the chapter's parameters, ``--design``
+for design variables; values are read as YAML: ``levels=3``, ``configurations=[1,4]``; a
+name given twice is an error); ``chapter --list-params CHAPTER`` lists the chapter's
+parameters (type, default, allowed values, the smoke preset's value) and its measured run
+time; ``results`` reads back the numbers an executed chapter glued (``--json``: each with
+its unit, null where the value is dimensionless or a text).
 
-Exit codes: 0 success; 1 a failure while running (a chapter failed, a file could not be
-written); 2 bad input (an unknown command, option, variable, parameter or value: the
-message names it and its allowed values).
+Every path ends in a message and an exit code, never a traceback. Exit codes: 0 success;
+1 a failure while running (a chapter failed, a file could not be written, an optional
+extra is not installed: the message names the extra to install); 2 bad input (an unknown
+command, option, variable, parameter, preset or value, a name given twice, a missing input
+file or output folder: the message names it and its allowed values). No folder is created
+for an output: its folder must exist.
 """
 from __future__ import annotations
 
 import argparse
 import difflib
+import importlib
 import json
 import math
 import sys
@@ -78,21 +100,29 @@ def parse_configurations(text: str) -> list[int]:
 
 
 def parse_assignments(items: Sequence[str] | None, option: str, yaml_values: bool) -> dict[str, Any]:
-    """``["NAME=VALUE", ...]`` -> {name: value}; values stay text, or are read as YAML."""
+    """``["NAME=VALUE", ...]`` -> {name: value}; values stay text, or are read as YAML.
+
+    A name given twice is refused (no "last one wins"), as is a YAML value that gives a
+    mapping key twice.
+    """
     values: dict[str, Any] = {}
+    given: dict[str, str] = {}
     for item in items or []:
         name, sep, text = item.partition("=")
         name = name.strip()
         if not sep or not name:
             raise InputError(f"{option} {item!r}: write NAME=VALUE, e.g. {option} "
                              + ("levels=3" if yaml_values else "TAy=1.1e5"))
+        if name in given:
+            raise InputError(f"{option} {name}: given twice ({given[name]!r} and {item!r}); give each name once")
+        given[name] = item
         if yaml_values:
-            import yaml
-
-            from microscope_support.book.parameters import _ParamsLoader
-
+            yaml = optional_import("yaml", "book")
+            parameters = optional_import("microscope_support.book.parameters", "book")
             try:
-                values[name] = yaml.load(text, Loader=_ParamsLoader)
+                values[name] = yaml.load(text, Loader=parameters._ParamsLoader)
+            except parameters.DuplicateKeyError as error:
+                raise InputError(f"{option} {item!r}: {error.problem}") from None
             except yaml.YAMLError as error:
                 raise InputError(f"{option} {item!r}: the value is not valid YAML: {error}") from None
         else:
@@ -100,18 +130,41 @@ def parse_assignments(items: Sequence[str] | None, option: str, yaml_values: boo
     return values
 
 
+def output_path(text: str, option: str) -> Path:
+    """The output file ``text`` of ``option``, refused (exit 2) if its folder does not exist:
+    nothing is created for an output but the file itself."""
+    path = Path(text).expanduser()
+    folder = path.resolve().parent
+    if not folder.exists():
+        raise InputError(f"{option} {text}: the folder {folder} does not exist; create it first "
+                         "(no folders are created for an output)")
+    if not folder.is_dir():
+        raise InputError(f"{option} {text}: {folder} is not a folder")
+    if path.is_dir():
+        raise InputError(f"{option} {text}: is a folder; give a file name")
+    return path
+
+
+def input_file(path: Path | str, option: str) -> Path:
+    """An input file that must exist (exit 2 naming ``option`` otherwise)."""
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(f"{option} {path}: " + ("is a folder, not a file" if path.is_dir() else "the file does not exist"))
+    return path
+
+
 def _write_table(frame, csv: str | None, as_json: bool, formats: dict[str, str] | None = None,
-                 index: bool = True) -> None:
+                 index: bool = True, header: str = "") -> None:
     if as_json:
         print(json.dumps(_records(frame.reset_index() if index else frame), indent=2))
         return
     if csv is not None:
         text = frame.to_csv(index=index)
         if csv == "-":
-            sys.stdout.write(text)
+            sys.stdout.write(header + text)
         else:
             try:
-                Path(csv).write_text(text, encoding="utf-8")
+                output_path(csv, "--csv").write_text(header + text, encoding="utf-8")
             except OSError as error:
                 raise Failure(f"cannot write {csv}: {error}") from None
             print(f"wrote {csv} ({len(frame)} rows)")
@@ -142,18 +195,76 @@ def _records(frame) -> list[dict]:
     return [{str(key): plain(value) for key, value in row.items()} for row in frame.to_dict("records")]
 
 
-def _book_import(what: str):
-    """Import the book layer, or explain which extra it needs."""
-    try:
-        import importlib
+#: Third-party module -> the extra of microscope_support that installs it (pyproject.toml).
+EXTRA_OF_MODULE = {
+    "yaml": "book", "nbformat": "book", "papermill": "book", "myst_nb": "book", "jupyter_book": "book",
+    "ipykernel": "book", "IPython": "book", "sphinx": "book", "docutils": "book", "psutil": "book",
+    "matplotlib": "plot", "SALib": "studies", "joblib": "studies", "tqdm": "studies",
+    "exudyn": "crosscheck", "dask": "cluster", "distributed": "cluster", "pyarrow": "cluster",
+}
 
-        return importlib.import_module(what)
+#: What each extra needs before the CLI imports a part of the package that uses it.
+EXTRA_REQUIRES = {"book": ("yaml", "nbformat", "papermill", "ipykernel")}
+
+
+def missing_extra(error: ImportError, extra: str | None = None) -> Failure | None:
+    """The :class:`Failure` (exit 1) naming the extra to install for a missing module, or
+    None if ``error`` is not about a third-party module of an extra (a bug: let it show)."""
+    missing = (error.name or "").split(".")[0]
+    if not missing or missing == "microscope_support":
+        return None
+    extra = EXTRA_OF_MODULE.get(missing, extra)
+    if extra is None:
+        return None
+    return Failure(f"this needs the optional part microscope_support[{extra}] ({missing} is not installed): "
+                   f"install it with  pip install 'microscope_support[{extra}]'")
+
+
+def optional_import(module: str, extra: str):
+    """Import ``module`` (a part of the package or a library of the optional ``extra``), or
+    fail (exit 1) naming the extra to install: the one helper the CLI imports optional parts
+    through.
+
+    Parameters
+    ----------
+    module : str
+        E.g. ``"microscope_support.book.results"`` or ``"yaml"``.
+    extra : str
+        The extra of pyproject.toml that installs what it needs (``"book"``).
+    """
+    try:
+        for required in EXTRA_REQUIRES.get(extra, ()):  # the lazy imports inside the book layer too
+            importlib.import_module(required)
+        return importlib.import_module(module)
     except ImportError as error:
-        raise Failure(f"this command needs the book's packages ({error.name} is missing): "
-                      "pip install 'microscope_support[book]'") from None
+        failure = missing_extra(error, extra)
+        if failure is None:
+            raise
+        raise failure from None
+
+
+def _book_import(what: str):
+    """Import a module of the book layer (the ``book`` extra); see :func:`optional_import`."""
+    return optional_import(what, "book")
 
 
 # --------------------------------------------------------------------------- commands
+
+
+#: Units of the columns of ``evaluate`` (null: dimensionless).
+EVALUATE_UNITS = {"configuration": None, "first_frequency_hz": "Hz", "damping_ratio": None,
+                  "static_deflection_mm": "mm", "settling_time_s": "s", "objective_s_mm": "mm"}
+
+
+def evaluation_record(reading: str, overrides: dict[str, float], configurations: list[int]) -> dict[str, Any]:
+    """What an ``evaluate`` output was computed with: the program and version, the model
+    reading, the design overrides (SI units; empty for the thesis design) and the
+    configurations. The CSV's leading ``#`` lines and the JSON's top-level keys."""
+    from microscope_support import __version__
+
+    return {"program": f"microscope-support {__version__} evaluate", "reading": reading,
+            "design_changes": {name: float(value) for name, value in overrides.items()},
+            "configurations": list(configurations)}
 
 
 def command_evaluate(args: argparse.Namespace) -> int:
@@ -177,16 +288,14 @@ def command_evaluate(args: argparse.Namespace) -> int:
         except DesignError as error:
             raise InputError(f"configuration {configuration}: {error}") from None
     frame = pd.concat(rows)
+    record = evaluation_record(args.reading, {name: design[name] for name in changes}, configurations)
     if args.json:
-        summary = {
-            "reading": args.reading,
-            "design_changes": {name: design[name] for name in changes},
-            "results": _records(frame.reset_index()),
-        }
+        summary = {**record, "units": EVALUATE_UNITS, "results": _records(frame.reset_index())}
         print(json.dumps(summary, indent=2))
         return EXIT_OK
     if args.csv is not None:
-        _write_table(frame, args.csv, False)
+        header = "".join(f"# {key}: {json.dumps(value)}\n" for key, value in record.items() if key != "program")
+        _write_table(frame, args.csv, False, header=f"# {record['program']}\n" + header)
         return EXIT_OK
     shown = frame.rename(columns={
         "first_frequency_hz": "f1 [Hz]", "damping_ratio": "zeta1 [%]",
@@ -245,6 +354,7 @@ def _declarations(paths: dict[str, Path]):
 def command_check_params(args: argparse.Namespace) -> int:
     parameters = _book_import("microscope_support.book.parameters")
     stems, paths = _chapter_sources()
+    input_file(args.file, "check-params")
     try:
         document = parameters.load_params_file(args.file)
         resolved = parameters.resolve_build_parameters(document, _declarations(paths), params_file=args.file)
@@ -278,19 +388,80 @@ def _resolve_stem(name: str, stems: list[str]) -> str:
                      f"{', '.join(stem.split('_')[0] for stem in stems)}){hint}")
 
 
+def _strip_declarations(comment: str) -> str:
+    """The words of a parameter's comment without its ``range:``/``choices:``/``power of 2``."""
+    parts = [part.strip() for part in comment.split(";")]
+    kept = [part for part in parts if part and not part.startswith(("range:", "choices:"))
+            and part.lower() not in ("power of 2", "power of two")]
+    return "; ".join(kept)
+
+
+def _format_seconds(seconds: float | None) -> str:
+    if seconds is None:
+        return "not measured"
+    return f"{seconds:.0f} s" if seconds < 120 else f"{seconds / 60:.1f} min ({seconds:.0f} s)"
+
+
+def list_chapter_parameters(stem: str, declared: dict) -> str:
+    """The text of ``chapter --list-params``: each parameter of chapter ``stem`` with its type,
+    default, allowed values and the smoke preset's value; then the measured run times."""
+    presets = _book_import("microscope_support.book.presets")
+    parameters = _book_import("microscope_support.book.parameters")
+    smoke = presets.preset_parameters("smoke", stem)
+    lines = [f"Parameters of {stem} (--set NAME=VALUE, values read as YAML; "
+             f"--preset {' | '.join(presets.preset_names())}):"]
+    for name, parameter in declared.items():
+        allowed = []
+        if parameter.value_range is not None:
+            low, high = parameter.value_range
+            allowed.append(f"{parameters._format_number(low)}..{parameters._format_number(high)}"
+                           + (" (each element)" if isinstance(parameter.default, (list, tuple)) else ""))
+        if parameter.choices is not None:
+            allowed.append(" | ".join(parameter.choices))
+        if parameter.power_of_two:
+            allowed.append("a power of 2")
+        if name == parameters.DESIGN_PARAMETER:
+            allowed.append("design variables (microscope-support variables), given with --design NAME=VALUE")
+        smoke_text = f"; smoke: {smoke[name]!r}" if name in smoke else ""
+        lines.append(f"  {name}: {parameter.type_name} = {parameter.default!r}{smoke_text}")
+        lines.append(f"      allowed: {', '.join(allowed) or 'any ' + parameter.type_name}")
+        description = _strip_declarations(parameter.comment)
+        if description:
+            lines.append(f"      {description}")
+    times = presets.chapter_times().get(stem)
+    if times is None:
+        lines.append("Run time: not measured (benchmarks/benchmark_chapter_times.py).")
+    else:
+        lines.append(f"Run time: {_format_seconds(times['default_s'])} at the defaults, "
+                     f"{_format_seconds(times['smoke_s'])} with --preset smoke "
+                     f"(measured {times['measured']}, by benchmarks/benchmark_chapter_times.py).")
+    return "\n".join(lines)
+
+
 def command_chapter(args: argparse.Namespace) -> int:
     parameters = _book_import("microscope_support.book.parameters")
     build = _book_import("microscope_support.book.build")
     stems, paths = _chapter_sources()
     stem = _resolve_stem(args.chapter, stems)
-    document: dict[str, Any] = parameters.load_params_file(args.params) if args.params else {}
+    if args.list_params:
+        print(list_chapter_parameters(stem, _declarations({stem: paths[stem]})[stem]))
+        return EXIT_OK
+    if not args.output:
+        raise InputError("the executed notebook to write is missing: give --output FILE.ipynb "
+                         "(or --list-params to list the chapter's parameters)")
+    output = output_path(args.output, "--output").resolve()
+    if args.cwd and not Path(args.cwd).is_dir():
+        raise InputError(f"--cwd {args.cwd}: the folder does not exist")
     chapter_values = parse_assignments(args.set, "--set", yaml_values=True)
     design_values = parse_assignments(args.design, "--design", yaml_values=False)
-    if chapter_values:
-        document.setdefault("notebooks", {}).setdefault(stem, {}).update(chapter_values)
-    if design_values:
-        document.setdefault("design", {}).update(design_values)
     try:
+        document: dict[str, Any] = parameters.load_params_file(input_file(args.params, "--params")) if args.params else {}
+        if args.preset:
+            document.setdefault("notebooks", {}).setdefault(stem, {})[parameters.PRESET_KEY] = args.preset
+        if chapter_values:
+            document.setdefault("notebooks", {}).setdefault(stem, {}).update(chapter_values)
+        if design_values:
+            document.setdefault("design", {}).update(design_values)
         resolved = parameters.resolve_build_parameters(document, {stem: _declarations({stem: paths[stem]})[stem]},
                                                        params_file=args.params)
     except parameters.BuildParameterError as error:
@@ -298,10 +469,10 @@ def command_chapter(args: argparse.Namespace) -> int:
         for message in error.messages:
             print(f"  - {message}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except (AttributeError, TypeError) as error:  # e.g. notebooks: a list, in the PARAMS file
+        raise InputError(f"--params {args.params}: its sections must be mappings (see book/rerun.md): {error}") from None
     for message in resolved.design_warnings:
         print(f"warning: {message}", file=sys.stderr)
-    output = Path(args.output).resolve()
-    output.parent.mkdir(parents=True, exist_ok=True)
     log = output.with_suffix(".kernel-stderr.log")
     print(f"Running {paths[stem]} with papermill into {output}", flush=True)
     seconds, error = build._execute_notebook(str(paths[stem]), str(output), resolved.overrides(stem),
@@ -327,10 +498,22 @@ def command_results(args: argparse.Namespace) -> int:
         print(f"{args.notebook}: no glued values (was the notebook executed?)", file=sys.stderr)
         return EXIT_FAILURE
     if args.json:
-        print(json.dumps({row["name"]: row["value"] for row in frame.to_dict("records")}, indent=2, default=str))
+        print(json.dumps(results_record(frame), indent=2, default=str))
         return EXIT_OK
     _write_table(frame, args.csv, False, index=False)
     return EXIT_OK
+
+
+def results_record(frame) -> dict[str, dict[str, Any]]:
+    """``results --json``: name -> {"value", "unit", "what"}; the unit is the chapter's glue
+    declaration's, null where the value is dimensionless, a text, a figure or a table."""
+    record = {}
+    for row in frame.to_dict("records"):
+        value = row["value"]
+        if isinstance(value, float) and not math.isfinite(value):
+            value = None if math.isnan(value) else ("inf" if value > 0 else "-inf")
+        record[row["name"]] = {"value": value, "unit": row["unit"] or None, "what": row["what"]}
+    return record
 
 
 # --------------------------------------------------------------------------- the parser
@@ -340,6 +523,12 @@ class _Parser(argparse.ArgumentParser):
     def error(self, message):  # argparse exits 2 itself; keep its message and say where help is
         self.print_usage(sys.stderr)
         self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n(see {self.prog} --help)\n")
+
+
+def _preset_names() -> tuple[str, ...]:
+    from microscope_support.book.presets import preset_names  # no optional dependency
+
+    return preset_names()
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -397,11 +586,17 @@ def build_parser() -> argparse.ArgumentParser:
         description="Validate the parameters of one chapter as the book build does, then execute it with "
                     "papermill. Values of --set are read as YAML (levels=3, configurations=[1,4]).")
     chapter.add_argument("chapter", help="the chapter: ch2, ch3, ch4, ch5 or a full name such as ch4_design_studies")
-    chapter.add_argument("--set", "-s", action="append", metavar="NAME=VALUE", help="a chapter parameter (repeatable)")
+    chapter.add_argument("--list-params", action="store_true",
+                         help="list the chapter's parameters (type, default, allowed values, the smoke preset) "
+                              "and its measured run time, then stop")
+    chapter.add_argument("--preset", choices=_preset_names(),
+                         help="a named set of the chapter's parameters (smoke: quick); --set values win over it")
+    chapter.add_argument("--set", "-s", action="append", metavar="NAME=VALUE",
+                         help="a chapter parameter (repeatable, each name once)")
     chapter.add_argument("--design", "-d", action="append", metavar="NAME=VALUE",
                          help="a design variable in SI units (repeatable), e.g. --design TAy=1.1e5")
-    chapter.add_argument("--params", type=Path, help="a PARAMS file; --set and --design add to it")
-    chapter.add_argument("--output", "-o", required=True, help="the executed notebook to write")
+    chapter.add_argument("--params", type=Path, help="a PARAMS file; --preset, --set and --design add to it")
+    chapter.add_argument("--output", "-o", help="the executed notebook to write (its folder must exist)")
     chapter.add_argument("--cwd", help="working folder of the kernel (default: the output's folder)")
     chapter.set_defaults(run=command_chapter)
 
@@ -420,6 +615,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
+        if getattr(args, "csv", None) not in (None, "-"):
+            output_path(args.csv, "--csv")  # before anything runs
         return args.run(args)
     except InputError as error:
         print(f"microscope-support {args.command}: error: {error}", file=sys.stderr)
@@ -429,6 +626,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_FAILURE
     except BrokenPipeError:  # e.g. `microscope-support variables | head`
         return EXIT_OK
+    except ImportError as error:  # a lazy import of an optional extra deeper down
+        failure = missing_extra(error)
+        if failure is None:
+            raise
+        print(f"microscope-support {args.command}: {failure}", file=sys.stderr)
+        return EXIT_FAILURE
 
 
 if __name__ == "__main__":

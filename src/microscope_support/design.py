@@ -20,7 +20,7 @@ import math
 import numbers
 import sys
 import warnings
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from functools import lru_cache
 
 import numpy as np
@@ -147,8 +147,21 @@ def _check_value(name: str, value) -> float:
     return value
 
 
+def _suggestions(name: str, known: Sequence[str], n: int = 3) -> list[str]:
+    """The names of ``known`` closest to ``name``: those equal but for case first (``tay``
+    -> ``TAy``), then the close ones by spelling, compared without case too."""
+    folded: dict[str, list[str]] = {}
+    for candidate in known:
+        folded.setdefault(candidate.casefold(), []).append(candidate)
+    same = folded.get(name.casefold(), [])
+    close = difflib.get_close_matches(name, list(known), n=n, cutoff=0.5)
+    close_folded = [candidate for key in difflib.get_close_matches(name.casefold(), list(folded), n=n, cutoff=0.5)
+                    for candidate in folded[key]]
+    return list(dict.fromkeys(same + close + close_folded))[:n]
+
+
 def _unknown(name: str) -> DesignError:
-    close = difflib.get_close_matches(name, variable_names(), n=3, cutoff=0.5)
+    close = _suggestions(name, variable_names())
     hint = f"; did you mean {', '.join(map(repr, close))}?" if close else ""
     return DesignError(f"unknown design variable {name!r}{hint} "
                        f"(known: the {len(variable_names())} names of data/design_variables.csv "

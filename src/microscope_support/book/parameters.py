@@ -1,27 +1,37 @@
 """Parameters of the chapter notebooks and validation of a build-parameters (PARAMS) file.
 
 A chapter notebook declares its parameters in one code cell tagged ``parameters``
-(papermill's convention). Each parameter is one assignment of a Python literal, with an
-optional trailing comment that may declare the allowed values::
+(papermill's convention). Each parameter is one assignment of a Python literal, annotated
+with its type (which ``papermill --help-notebook`` shows), with an optional trailing comment
+that may declare the allowed values::
 
-    design_overrides = {}          # design variable name -> value
-    configurations = [1, 4]        # configurations to simulate; range: 1..6
-    levels = 5                     # levels per design variable; range: 2..21
-    method = "modal"               # choices: modal | time
+    design_overrides: dict = {}        # design variable name -> value
+    configurations: list[int] = [1, 4] # configurations to simulate; range: 1..6
+    levels: int = 5                    # levels per design variable; range: 2..21
+    method: str = "modal"              # choices: modal | time
+    samples: int = 256                 # base sample; range: 8..4096; power of 2
 
-The type of a parameter is the type of its default. ``range: LO..HI`` bounds a number, or
-each element of a list of numbers (inclusive); ``choices: a | b`` lists the allowed
-values of a string (or of each element of a list of strings).
+The type of a parameter is the type of its default (the annotation, when given, must agree
+with it). ``range: LO..HI`` bounds a number, or each element of a list of numbers
+(inclusive); ``choices: a | b`` lists the allowed values of a string (or of each element of
+a list of strings); ``power of 2`` asks for an integer power of two (a Sobol sample size).
+A plain ``name = literal  # comment`` is read too.
 
 A PARAMS file (YAML) overrides them for a whole book build::
 
+    preset: smoke           # a preset of microscope_support.book.presets, for every notebook
     design:                 # design variable overrides, applied to every notebook
       Mmic: 12.0
     all:                    # parameters applied to every notebook that has them
       levels: 3
     notebooks:              # parameters of one notebook, by file stem
       ch2_model:
+        preset: smoke       # a preset for this notebook only
         configurations: [1, 4]
+
+Later sources win: the defaults, the top-level preset, a notebook's preset, ``all``, then
+the notebook's own values. A key given twice in the file is an error (naming the key and
+its lines), not "the last one wins".
 
 :func:`resolve_build_parameters` checks such a file against the notebooks' declarations and
 the design model *before* anything is executed, and reports every problem at once, each
@@ -48,6 +58,12 @@ DESIGN_PARAMETER = "design_overrides"
 _NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 _RANGE_PATTERN = re.compile(rf"range:\s*({_NUMBER})\s*\.\.\s*({_NUMBER})")
 _CHOICES_PATTERN = re.compile(r"choices:\s*(.+?)\s*(?:;|$)")
+_POWER_OF_TWO_PATTERN = re.compile(r"\bpower of (?:2|two)\b", re.IGNORECASE)
+#: Annotation (base name) -> the Python types a default of that annotation may have.
+_ANNOTATION_TYPES: dict[str, tuple[type, ...]] = {
+    "int": (int,), "float": (float, int), "str": (str,), "bool": (bool,), "list": (list, tuple),
+    "tuple": (tuple, list), "dict": (dict,),
+}
 
 
 class BuildParameterError(ValueError):
@@ -74,6 +90,10 @@ class NotebookParameter:
         Inclusive (low, high) bounds declared with ``range: LO..HI``.
     choices : tuple of str, optional
         Allowed strings declared with ``choices: a | b``.
+    power_of_two : bool
+        Declared with ``power of 2``: the value (or each element) must be 2**k, k >= 0.
+    annotation : str, optional
+        The annotation of the assignment (``"int"``, ``"list[int]"``), if any.
     """
 
     name: str
@@ -81,11 +101,20 @@ class NotebookParameter:
     comment: str = ""
     value_range: tuple[float, float] | None = None
     choices: tuple[str, ...] | None = None
+    power_of_two: bool = False
+    annotation: str | None = None
 
     @property
     def type_name(self) -> str:
-        """Human-readable type of the default, e.g. ``int`` or ``list of int``."""
-        return _describe_type(self.default)
+        """Human-readable type, e.g. ``int`` or ``list of int`` (from the annotation if the
+        default gives no element type, as an empty list does)."""
+        described = _describe_type(self.default)
+        if self.annotation and described in ("list", "mapping", "any value"):
+            match = re.fullmatch(r"(?:list|tuple)\[(\w+)\]", self.annotation.replace(" ", ""))
+            if match:
+                element = {"float": "number"}.get(match.group(1), match.group(1))
+                return f"list of {element}"
+        return described
 
     def allowed(self) -> str:
         """Human-readable description of the allowed values."""
@@ -97,6 +126,8 @@ class NotebookParameter:
                 text += " (each element)"
         if self.choices is not None:
             text += " one of " + " | ".join(self.choices)
+        if self.power_of_two:
+            text += ", a power of 2"
         return text
 
 
@@ -113,7 +144,7 @@ class BuildParameters:
     notebooks : dict
         Notebook stem -> {parameter name -> value used}, defaults included.
     sources : dict
-        Notebook stem -> {parameter name -> 'default' | 'all' | 'notebooks' | 'design'}.
+        Notebook stem -> {parameter name -> 'default' | 'preset' | 'all' | 'notebooks' | 'design'}.
     declarations : dict
         Notebook stem -> {parameter name -> :class:`NotebookParameter`}.
     params_file : Path, optional
@@ -214,14 +245,16 @@ def parse_parameters_source(source: str, where: str = "parameters cell") -> dict
     comments = _line_comments(source)
     parameters: dict[str, NotebookParameter] = {}
     for node in tree.body:
+        annotation = None
         if isinstance(node, ast.Assign) and len(node.targets) == 1 and isinstance(node.targets[0], ast.Name):
             name, value_node = node.targets[0].id, node.value
         elif isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name) and node.value is not None:
             name, value_node = node.target.id, node.value
+            annotation = ast.unparse(node.annotation)
         else:
             raise ValueError(
                 f"{where}: line {node.lineno}: the parameters cell may hold only assignments "
-                "'name = literal  # comment'"
+                "'name: type = literal  # comment'"
             )
         try:
             default = ast.literal_eval(value_node)
@@ -244,7 +277,15 @@ def parse_parameters_source(source: str, where: str = "parameters cell") -> dict
         match = _CHOICES_PATTERN.search(comment)
         if match:
             choices = tuple(part.strip().strip("'\"") for part in match.group(1).split("|") if part.strip())
-        parameters[name] = NotebookParameter(name, default, comment, value_range, choices)
+        if annotation is not None:
+            base = annotation.split("[", 1)[0].strip()
+            allowed_types = _ANNOTATION_TYPES.get(base)
+            if allowed_types is not None and default is not None and not (
+                    isinstance(default, allowed_types) and (base == "bool" or not isinstance(default, bool))):
+                raise ValueError(f"{where}: parameter '{name}' (line {node.lineno}): its annotation {annotation} "
+                                 f"does not match its default {default!r}")
+        power_of_two = bool(_POWER_OF_TWO_PATTERN.search(comment))
+        parameters[name] = NotebookParameter(name, default, comment, value_range, choices, power_of_two, annotation)
     return parameters
 
 
@@ -265,8 +306,33 @@ def read_notebook_parameters(path: str | Path) -> dict[str, NotebookParameter]:
     return parse_parameters_source(cells[0].source, where=str(path))
 
 
+class DuplicateKeyError(yaml.constructor.ConstructorError):
+    """A YAML mapping gives the same key twice (the loader refuses it: no "last one wins")."""
+
+
 class _ParamsLoader(yaml.SafeLoader):
-    """YAML loader that also reads ``1.1e5`` (no dot or sign in the exponent) as a number."""
+    """YAML loader that also reads ``1.1e5`` (no dot or sign in the exponent) as a number,
+    and refuses a mapping that gives a key twice (:class:`DuplicateKeyError`)."""
+
+    def construct_mapping(self, node, deep=False):
+        if isinstance(node, yaml.MappingNode):
+            first_line: dict[Any, int] = {}
+            for key_node, _ in node.value:
+                if key_node.tag == "tag:yaml.org,2002:merge":
+                    continue
+                key = self.construct_object(key_node, deep=True)
+                try:
+                    hash(key)
+                except TypeError:
+                    continue  # the base class reports an unhashable key
+                line = key_node.start_mark.line + 1
+                if key in first_line:
+                    raise DuplicateKeyError(
+                        f"while reading a mapping (line {node.start_mark.line + 1})", None,
+                        f"duplicate key {key!r} at line {line} (first given at line {first_line[key]}); "
+                        "give each key once", key_node.start_mark)
+                first_line[key] = line
+        return super().construct_mapping(node, deep=deep)
 
 
 _ParamsLoader.add_implicit_resolver(
@@ -289,19 +355,23 @@ def load_params_file(path: str | Path) -> dict[str, Any]:
     Raises
     ------
     BuildParameterError
-        If the file is missing, is not valid YAML, or its top level is not a mapping.
+        If the file is missing, is not valid YAML, gives a key twice, or its top level is
+        not a mapping.
     """
     path = Path(path)
     if not path.is_file():
         raise BuildParameterError([f"PARAMS file {path} does not exist"])
     try:
         document = yaml.load(path.read_text(encoding="utf-8"), Loader=_ParamsLoader)
+    except DuplicateKeyError as error:
+        raise BuildParameterError([f"PARAMS file {path}: {error.problem}"]) from error
     except yaml.YAMLError as error:
         raise BuildParameterError([f"PARAMS file {path} is not valid YAML: {error}"]) from error
     if document is None:
         return {}
     if not isinstance(document, dict):
-        raise BuildParameterError([f"PARAMS file {path}: the top level must be a mapping with keys design, all, notebooks"])
+        raise BuildParameterError([f"PARAMS file {path}: the top level must be a mapping with keys "
+                                   f"{', '.join(_TOP_LEVEL_KEYS)}"])
     return document
 
 
@@ -364,7 +434,8 @@ def check_parameter_value(parameter: NotebookParameter, value: Any, where: str) 
         elements, errors = [], []
         for index, element in enumerate(value):
             element_parameter = NotebookParameter(
-                parameter.name, template, parameter.comment, parameter.value_range, parameter.choices
+                parameter.name, template, parameter.comment, parameter.value_range, parameter.choices,
+                parameter.power_of_two,
             )
             checked, element_errors = _check_scalar(element_parameter, element, f"{where}[{index}]", allowed)
             elements.append(checked)
@@ -385,6 +456,9 @@ def _check_scalar(parameter: NotebookParameter, value: Any, where: str, allowed:
             return value, [f"{where} = {value!r}: out of range; allowed: {allowed}"]
     if parameter.choices is not None and str(value) not in parameter.choices:
         return value, [f"{where} = {value!r}: not an allowed choice; allowed: {allowed}"]
+    if parameter.power_of_two and not (isinstance(value, int) and not isinstance(value, bool)
+                                       and value > 0 and value & (value - 1) == 0):
+        return value, [f"{where} = {value!r}: not a power of 2; allowed: {allowed}"]
     return checked, []
 
 
@@ -612,14 +686,18 @@ def _error_text(error: BaseException) -> str:
     return str(error)
 
 
-_TOP_LEVEL_KEYS = ("design", "all", "notebooks")
+_TOP_LEVEL_KEYS = ("preset", "design", "all", "notebooks")
+
+#: The key of a PARAMS file (top level or per notebook) that names a preset.
+PRESET_KEY = "preset"
 
 
 def _did_you_mean(name: str, known: list[str]) -> str:
     """``"; did you mean 'x'?"`` for the names of ``known`` close to ``name`` ('' if none)."""
     import difflib
 
-    close = difflib.get_close_matches(name, known, n=3, cutoff=0.6)
+    same_but_case = [candidate for candidate in known if candidate.casefold() == name.casefold()]
+    close = list(dict.fromkeys(same_but_case + difflib.get_close_matches(name, known, n=3, cutoff=0.6)))[:3]
     return f" (did you mean {' or '.join(repr(c) for c in close)}?)" if close else ""
 
 
@@ -649,9 +727,9 @@ def resolve_build_parameters(
     Raises
     ------
     BuildParameterError
-        Listing every problem: unknown top-level key, notebook or parameter name; wrong
-        type; value out of the declared range; bad design variable or value; a notebook
-        without a ``design_overrides`` parameter.
+        Listing every problem: unknown top-level key, preset, notebook or parameter name;
+        wrong type; value out of the declared range; bad design variable or value; a
+        notebook without a ``design_overrides`` parameter.
     """
     errors: list[str] = []
     for key in document:
@@ -681,6 +759,28 @@ def resolve_build_parameters(
         errors.extend(value_errors)
         result.notebooks[stem][name] = checked
         result.sources[stem][name] = source
+
+    def apply_preset(preset: Any, stems: list[str], where: str) -> None:
+        from microscope_support.book import presets
+
+        if not isinstance(preset, str) or preset not in presets.PRESETS:
+            errors.append(f"{where} = {preset!r}: unknown preset{_did_you_mean(str(preset), list(presets.preset_names()))}; "
+                          f"allowed: {' | '.join(presets.preset_names())}")
+            return
+        for stem in stems:
+            for name, value in presets.preset_parameters(preset, stem).items():
+                if name not in declarations[stem]:
+                    errors.append(f"{where} = {preset!r}: the preset sets {name!r}, which {stem} does not declare")
+                    continue
+                apply(stem, name, value, "preset", f"{where} ({preset}: {stem}.{name})")
+
+    if document.get(PRESET_KEY) is not None:
+        apply_preset(document[PRESET_KEY], list(declarations), PRESET_KEY)
+    per_notebook_presets = document.get("notebooks")
+    if isinstance(per_notebook_presets, dict):
+        for stem, values in per_notebook_presets.items():
+            if stem in declarations and isinstance(values, dict) and values.get(PRESET_KEY) is not None:
+                apply_preset(values[PRESET_KEY], [stem], f"notebooks.{stem}.{PRESET_KEY}")
 
     shared = document.get("all") or {}
     if not isinstance(shared, dict):
@@ -713,6 +813,8 @@ def resolve_build_parameters(
             continue
         for name, value in values.items():
             where = f"notebooks.{stem}.{name}"
+            if name == PRESET_KEY and name not in declarations[stem]:
+                continue  # applied above, before every explicit value
             if name == DESIGN_PARAMETER:
                 errors.append(f"{where}: set design variables under 'design:', not per notebook")
             elif name not in declarations[stem]:

@@ -1,0 +1,175 @@
+"""The chapters' parameters cells and the package's presets (issue 16): typed parameters
+cells papermill reads, the ``power of 2`` declaration (the Sobol sample size) checked by the
+build and by the chapter itself, presets declared once (the tests take their smoke values
+from there), duplicate YAML keys refused, case-insensitive suggestions. Nothing runs a
+notebook here."""
+from __future__ import annotations
+
+import ast
+
+import nbformat
+import pytest
+import yaml
+
+from microscope_support import DesignError, load_design
+from microscope_support.book import presets
+from microscope_support.book.parameters import (
+    BuildParameterError,
+    DuplicateKeyError,
+    NotebookParameterError,
+    _ParamsLoader,
+    check_cell_source,
+    check_notebook_parameters,
+    parse_parameters_source,
+    read_notebook_parameters,
+    resolve_build_parameters,
+)
+from tests.book_pipeline import REPO_ROOT, toc_notebook_stems
+from tests.notebook_cases import NOTEBOOK_CASES
+
+STEMS = toc_notebook_stems()
+
+
+def _notebook(stem):
+    return REPO_ROOT / "notebooks" / f"{stem}.ipynb"
+
+
+def _parameters_source(stem) -> str:
+    notebook = nbformat.read(_notebook(stem), as_version=4)
+    return next(cell.source for cell in notebook.cells if "parameters" in cell.metadata.get("tags", []))
+
+
+# --- typed parameters cells -------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("stem", STEMS)
+def test_every_parameter_is_annotated_and_papermill_reads_its_type(stem):
+    import papermill
+
+    tree = ast.parse(_parameters_source(stem))
+    assert all(isinstance(node, ast.AnnAssign) for node in tree.body), "every line `name: type = literal  # ...`"
+    inferred = papermill.inspect_notebook(str(_notebook(stem)))
+    declared = read_notebook_parameters(_notebook(stem))
+    assert list(inferred) == list(declared)
+    for name, parameter in declared.items():
+        assert inferred[name]["inferred_type_name"] == parameter.annotation, name  # not "None" (Unknown type)
+        assert inferred[name]["inferred_type_name"] not in (None, "None")
+        assert inferred[name]["help"] == parameter.comment  # the range/choices text stays readable by both
+
+
+def test_the_annotated_form_keeps_range_choices_and_power_of_two():
+    declared = parse_parameters_source(
+        'levels: int = 5  # levels; range: 2..21\n'
+        'method: str = "modal"  # choices: modal | time\n'
+        'samples: int = 256  # base sample; range: 8..4096; power of 2\n'
+        'configurations: list[int] = []  # range: 1..6\n'
+        'old = 3  # the plain form; range: 1..4\n')
+    assert declared["levels"].value_range == (2.0, 21.0) and declared["levels"].annotation == "int"
+    assert declared["method"].choices == ("modal", "time")
+    assert declared["samples"].power_of_two and declared["samples"].allowed() == "int in 8..4096, a power of 2"
+    assert declared["configurations"].type_name == "list of int"
+    assert declared["old"].value_range == (1.0, 4.0) and declared["old"].annotation is None
+
+
+@pytest.mark.parametrize("source", ['levels: str = 5  # range: 2..21', 'flag: int = True', 'xs: dict = [1]'])
+def test_an_annotation_that_contradicts_the_default_is_refused(source):
+    with pytest.raises(ValueError, match="does not match its default"):
+        parse_parameters_source(source, where="chapter x")
+
+
+# --- the Sobol sample size: a power of two, checked before anything runs ------------------------
+
+
+def test_sobol_samples_is_declared_a_power_of_two():
+    parameter = read_notebook_parameters(_notebook("ch4_design_studies"))["sobol_samples"]
+    assert parameter.power_of_two and parameter.value_range == (8.0, 4096.0)
+
+
+@pytest.mark.parametrize("value, error", [(100, "not a power of 2"), (4097, "out of range"), (16.0, "wrong type"),
+                                          (128, None), (8, None)])
+def test_the_build_checks_the_sobol_sample_size(value, error):
+    declarations = {"ch4_design_studies": read_notebook_parameters(_notebook("ch4_design_studies"))}
+    document = {"notebooks": {"ch4_design_studies": {"sobol_samples": value}}}
+    if error is None:
+        assert resolve_build_parameters(document, declarations).notebooks["ch4_design_studies"]["sobol_samples"] == value
+        return
+    with pytest.raises(BuildParameterError) as raised:
+        resolve_build_parameters(document, declarations)
+    (message,) = raised.value.messages
+    assert message.startswith(f"notebooks.ch4_design_studies.sobol_samples = {value!r}: {error}")
+    assert message.endswith("allowed: int in 8..4096, a power of 2")
+
+
+def test_the_chapter_itself_refuses_sobol_samples_100_in_its_check_cell():
+    stem = "ch4_design_studies"
+    namespace = {name: p.default for name, p in read_notebook_parameters(_notebook(stem)).items()}
+    namespace["In"] = ["", _parameters_source(stem), "# Parameters\nsobol_samples = 100\n", check_cell_source(stem)]
+    namespace["sobol_samples"] = 100  # what `papermill -p sobol_samples 100` gives
+    with pytest.raises(NotebookParameterError) as raised:
+        check_notebook_parameters(stem, namespace)
+    assert "sobol_samples = 100: not a power of 2; allowed: int in 8..4096, a power of 2" in str(raised.value)
+
+
+# --- presets -----------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("stem", STEMS)
+def test_the_tests_take_their_smoke_parameters_from_the_package(stem):
+    assert NOTEBOOK_CASES[stem].smoke_parameters == presets.PRESETS["smoke"][stem]
+
+
+@pytest.mark.parametrize("stem", STEMS)
+def test_the_smoke_preset_passes_the_chapters_declarations(stem):
+    declarations = {stem: read_notebook_parameters(_notebook(stem))}
+    resolved = resolve_build_parameters({"preset": "smoke"}, declarations)
+    assert resolved.overrides(stem) == presets.preset_parameters("smoke", stem)
+    assert set(resolved.sources[stem][name] for name in resolved.overrides(stem)) == {"preset"}
+
+
+def test_preset_precedence_top_level_then_notebook_then_all_then_notebook_values():
+    stem = "ch4_design_studies"
+    declarations = {stem: read_notebook_parameters(_notebook(stem))}
+    smoke = presets.preset_parameters("smoke", stem)
+    resolved = resolve_build_parameters(
+        {"preset": "smoke", "all": {"levels": 3}, "notebooks": {stem: {"preset": "smoke", "sobol_samples": 64}}},
+        declarations)
+    assert resolved.overrides(stem) == {**smoke, "levels": 3, "sobol_samples": 64}
+    assert resolved.sources[stem]["levels"] == "all" and resolved.sources[stem]["optimisation_starts"] == "preset"
+    assert resolved.sources[stem]["sobol_samples"] == "notebooks"
+
+
+def test_an_unknown_preset_is_named_with_the_allowed_ones():
+    stem = "ch2_model"
+    declarations = {stem: read_notebook_parameters(_notebook(stem))}
+    with pytest.raises(BuildParameterError) as raised:
+        resolve_build_parameters({"notebooks": {stem: {"preset": "Smoke"}}}, declarations)
+    assert raised.value.messages == [f"notebooks.{stem}.preset = 'Smoke': unknown preset (did you mean 'smoke'?); "
+                                     "allowed: smoke"]
+    with pytest.raises(ValueError, match="preset 'quick' is not one of smoke"):
+        presets.preset_parameters("quick", stem)
+
+
+def test_preset_parameters_is_a_copy():
+    values = presets.preset_parameters("smoke", "ch2_model")
+    values["configurations"].append(6)
+    assert presets.PRESETS["smoke"]["ch2_model"]["configurations"] == [4]
+
+
+# --- duplicate YAML keys and case-insensitive suggestions --------------------------------------
+
+
+def test_the_params_loader_refuses_duplicate_keys_at_any_depth_naming_key_and_lines():
+    with pytest.raises(DuplicateKeyError) as raised:
+        yaml.load("all:\n  levels: 3\nnotebooks:\n  ch2_model:\n    configurations: [1]\n    configurations: [4]\n",
+                  Loader=_ParamsLoader)
+    assert raised.value.problem.startswith("duplicate key 'configurations' at line 6 (first given at line 5)")
+    assert yaml.load("a: 1.1e5\nb: {x: 1}\n", Loader=_ParamsLoader) == {"a": 110000.0, "b": {"x": 1}}
+
+
+@pytest.mark.parametrize("wrong, right", [("tay", "TAy"), ("TAY", "TAy"), ("mmic", "Mmic"), ("MMIC", "Mmic")])
+def test_a_wrongly_cased_design_variable_gets_its_suggestion(wrong, right):
+    with pytest.raises(DesignError) as raised:
+        load_design().with_values(**{wrong: 1.0})
+    message = str(raised.value)
+    assert message.startswith(f"unknown design variable {wrong!r}; did you mean {right!r}")
+    assert "(known: the" in message
