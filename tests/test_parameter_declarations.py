@@ -173,3 +173,14 @@ def test_a_wrongly_cased_design_variable_gets_its_suggestion(wrong, right):
     message = str(raised.value)
     assert message.startswith(f"unknown design variable {wrong!r}; did you mean {right!r}")
     assert "(known: the" in message
+
+
+def test_the_build_parameters_page_says_a_value_came_from_the_preset():
+    from microscope_support.book.parameters_page import render_build_parameters_page
+
+    stem = "ch4_design_studies"
+    resolved = resolve_build_parameters({"preset": "smoke", "all": {"levels": 3}},
+                                        {stem: read_notebook_parameters(_notebook(stem))})
+    page = render_build_parameters_page(resolved, {stem: "4 Design studies"}, commit="abc1234")
+    assert "| `sobol_samples` | **`16`** | `256` | int in 8..4096, a power of 2 | PARAMS `preset:` |" in page
+    assert "| `levels` | **`3`** | `5` | int in 2..21 | PARAMS `all:` |" in page

@@ -14,6 +14,7 @@ from microscope_support.book.parameters import DESIGN_PARAMETER, BuildParameters
 
 _SOURCE_TEXT = {
     "default": "default",
+    "preset": "PARAMS `preset:`",
     "all": "PARAMS `all:`",
     "notebooks": "PARAMS `notebooks:`",
     "design": "PARAMS `design:`",
