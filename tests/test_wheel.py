@@ -100,6 +100,7 @@ def test_the_wheel_carries_the_package_its_data_and_its_chapters(wheel):
     chapters = {f"microscope_support/notebooks/{path.name}" for path in (REPO_ROOT / "notebooks").glob("*.ipynb")}
     assert chapters and chapters - names == set()
     assert "microscope_support/py.typed" in names
+    assert "microscope_support/book/chapter_times.csv" in names  # for `chapter --list-params`
     entry_points = next(name for name in names if name.endswith(".dist-info/entry_points.txt"))
     assert "microscope-support = microscope_support.cli:main" in zipfile.ZipFile(wheel).read(entry_points).decode()
 
