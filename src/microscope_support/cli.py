@@ -20,12 +20,12 @@ CSV starts with ``#`` comment lines recording what it was computed with (read it
 
     # microscope-support 0.1.0 evaluate
     # reading: "literal"
-    # overrides: {"TAy": 110000.0}
+    # design_changes: {"TAy": 110000.0}
     # configurations: [1, 4]
     configuration,first_frequency_hz,...
 
-(each value after the colon is JSON; the overrides in SI units, ``{}`` for the thesis
-design). ``--json`` gives the same record (``reading``, ``design_changes``,
+(each value after the colon is JSON; ``design_changes`` are the ``--set`` overrides in SI
+units, ``{}`` for the thesis design). ``--json`` gives the same record (``reading``, ``design_changes``,
 ``configurations``, ``units``) beside the results.
 
 ``chapter`` runs one chapter notebook of the book through papermill after the book build's
@@ -251,9 +251,15 @@ def _book_import(what: str):
 # --------------------------------------------------------------------------- commands
 
 
-#: Units of the columns of ``evaluate`` (null: dimensionless).
-EVALUATE_UNITS = {"configuration": None, "first_frequency_hz": "Hz", "damping_ratio": None,
-                  "static_deflection_mm": "mm", "settling_time_s": "s", "objective_s_mm": "mm"}
+#: Unit of a column of ``evaluate`` by the suffix of its name (the package's naming rule);
+#: a column without one of these suffixes is dimensionless (null).
+_UNIT_SUFFIXES = {"_hz": "Hz", "_mm": "mm", "_s": "s", "_n": "N", "_kg": "kg", "_m": "m", "_rad": "rad", "_pct": "%"}
+
+
+def column_units(columns) -> dict[str, str | None]:
+    """Column name -> unit (None: dimensionless), from the suffix of each name."""
+    return {str(column): next((unit for suffix, unit in _UNIT_SUFFIXES.items() if str(column).endswith(suffix)), None)
+            for column in columns}
 
 
 def evaluation_record(reading: str, overrides: dict[str, float], configurations: list[int]) -> dict[str, Any]:
@@ -290,7 +296,8 @@ def command_evaluate(args: argparse.Namespace) -> int:
     frame = pd.concat(rows)
     record = evaluation_record(args.reading, {name: design[name] for name in changes}, configurations)
     if args.json:
-        summary = {**record, "units": EVALUATE_UNITS, "results": _records(frame.reset_index())}
+        results = _records(frame.reset_index())
+        summary = {**record, "units": column_units(results[0] if results else []), "results": results}
         print(json.dumps(summary, indent=2))
         return EXIT_OK
     if args.csv is not None:
