@@ -274,3 +274,28 @@ def test_every_chapter_has_its_measured_times_shipped_with_the_package():
         assert times[stem]["measured"][:4].isdigit()  # the date, then the machine
     results = sorted((REPO_ROOT / "benchmarks" / "results").glob("chapter-times-*.txt"))
     assert results, "the benchmark's table is committed under benchmarks/results/"
+
+
+# --- the last resorts: a refused design and an unforeseen error ------------------------------
+
+
+def test_a_design_refused_deep_down_is_bad_input_and_a_bug_is_one_line_with_exit_1(capsys, monkeypatch):
+    from microscope_support import DesignError
+
+    def refuses(args):
+        raise DesignError("design variable 'Mmic' = 1e+06 is beyond the model's linear range; allowed: ...")
+
+    monkeypatch.setattr(cli, "command_variables", refuses)
+    code, _, err = run(capsys, "variables")
+    assert code == 2 and "error: design variable 'Mmic' = 1e+06" in err
+
+    def breaks(args):
+        raise ZeroDivisionError("division by zero")
+
+    monkeypatch.setattr(cli, "command_variables", breaks)
+    monkeypatch.delenv(cli.TRACEBACK_ENV_VAR, raising=False)
+    code, _, err = run(capsys, "variables")
+    assert code == 1 and "unexpected error ZeroDivisionError: division by zero" in err and "Traceback" not in err
+    monkeypatch.setenv(cli.TRACEBACK_ENV_VAR, "1")
+    with pytest.raises(ZeroDivisionError):
+        cli.main(["variables"])

@@ -42,7 +42,8 @@ Every path ends in a message and an exit code, never a traceback. Exit codes: 0 
 extra is not installed: the message names the extra to install); 2 bad input (an unknown
 command, option, variable, parameter, preset or value, a name given twice, a missing input
 file or output folder: the message names it and its allowed values). No folder is created
-for an output: its folder must exist.
+for an output: its folder must exist. An error no check foresaw (a bug) is one line and
+exit 1; ``MICROSCOPE_SUPPORT_TRACEBACK=1`` shows its traceback.
 """
 from __future__ import annotations
 
@@ -619,6 +620,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code (see the module docstring)."""
+    from microscope_support import DesignError
+
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
@@ -636,9 +639,30 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ImportError as error:  # a lazy import of an optional extra deeper down
         failure = missing_extra(error)
         if failure is None:
-            raise
+            return _unexpected(args.command, error)
         print(f"microscope-support {args.command}: {failure}", file=sys.stderr)
         return EXIT_FAILURE
+    except DesignError as error:  # a design the library refuses, wherever it is found
+        print(f"microscope-support {args.command}: error: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except Exception as error:  # noqa: BLE001  (a message and exit 1, never a bare traceback)
+        return _unexpected(args.command, error)
+
+
+#: Set (to anything but "" or "0") to get the traceback of an unexpected error.
+TRACEBACK_ENV_VAR = "MICROSCOPE_SUPPORT_TRACEBACK"
+
+
+def _unexpected(command: str, error: BaseException) -> int:
+    """An error no check foresaw (a bug): one line naming it, exit 1; the traceback with
+    ``$MICROSCOPE_SUPPORT_TRACEBACK=1``."""
+    import os
+
+    if os.environ.get(TRACEBACK_ENV_VAR, "") not in ("", "0"):
+        raise error
+    print(f"microscope-support {command}: unexpected error {type(error).__name__}: {error}\n"
+          f"  (a bug: please report it; {TRACEBACK_ENV_VAR}=1 shows the traceback)", file=sys.stderr)
+    return EXIT_FAILURE
 
 
 if __name__ == "__main__":
