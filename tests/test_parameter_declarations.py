@@ -184,3 +184,14 @@ def test_the_build_parameters_page_says_a_value_came_from_the_preset():
     page = render_build_parameters_page(resolved, {stem: "4 Design studies"}, commit="abc1234")
     assert "| `sobol_samples` | **`16`** | `256` | int in 8..4096, a power of 2 | PARAMS `preset:` |" in page
     assert "| `levels` | **`3`** | `5` | int in 2..21 | PARAMS `all:` |" in page
+
+
+def test_an_empty_list_default_takes_its_element_type_from_the_annotation():
+    stem = "ch4_design_studies"  # configurations: list[int] = []
+    declarations = {stem: read_notebook_parameters(_notebook(stem))}
+    with pytest.raises(BuildParameterError) as raised:
+        resolve_build_parameters({"notebooks": {stem: {"configurations": [1.5, 4]}}}, declarations)
+    assert raised.value.messages == [f"notebooks.{stem}.configurations[0] = 1.5: wrong type (float); "
+                                     "allowed: list of int in 1..6 (each element)"]
+    resolved = resolve_build_parameters({"notebooks": {stem: {"configurations": [1, 4]}}}, declarations)
+    assert resolved.notebooks[stem]["configurations"] == [1, 4]

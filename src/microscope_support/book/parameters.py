@@ -431,6 +431,9 @@ def check_parameter_value(parameter: NotebookParameter, value: Any, where: str) 
         return value, [f"{where} = {value!r}: wrong type ({_value_type(value)}); allowed: {allowed}"]
     if isinstance(parameter.default, (list, tuple)):
         template = _element_template(parameter.default)
+        if template is None and parameter.annotation:  # an empty default: the annotation gives the type
+            match = re.fullmatch(r"(?:list|tuple)\[(int|float|str|bool)\]", parameter.annotation.replace(" ", ""))
+            template = {"int": 0, "float": 0.0, "str": "", "bool": False}[match.group(1)] if match else None
         elements, errors = [], []
         for index, element in enumerate(value):
             element_parameter = NotebookParameter(
