@@ -288,14 +288,19 @@ def command_evaluate(args: argparse.Namespace) -> int:
         raise InputError(str(error)) from None
     for message in design.practical_range_problems(list(changes)):
         print(f"warning: {message}", file=sys.stderr)
-    rows = []
+    rows, caveats = [], []
     for configuration in configurations:
         try:
-            rows.append(evaluate(design, configuration).to_frame())
-        except DesignError as error:
+            result = evaluate(design, configuration)
+            rows.append(result.to_frame())
+        except DesignError as error:  # the library's validity check among them
             raise InputError(f"configuration {configuration}: {error}") from None
+        caveats += list(result.warnings)
+    for message in caveats:
+        print(f"warning: {message}", file=sys.stderr)
     frame = pd.concat(rows)
     record = evaluation_record(args.reading, {name: design[name] for name in changes}, configurations)
+    record["warnings"] = caveats
     if args.json:
         results = _records(frame.reset_index())
         summary = {**record, "units": column_units(results[0] if results else []), "results": results}
