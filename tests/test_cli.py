@@ -63,7 +63,9 @@ def test_evaluate_csv_to_a_file_and_to_stdout(capsys, tmp_path):
     assert [row["configuration"] for row in rows] == ["1", "4"]
     assert float(rows[1]["objective_s_mm"]) == pytest.approx(evaluate(load_design(), 4).objective_s_mm, rel=1e-9)
     code, out, _ = run(capsys, "evaluate", "-c", "4", "--csv", "-")
-    assert code == 0 and list(csv.DictReader(io.StringIO(out.split("\n", 4)[4])))[0]["configuration"] == "4"
+    table = "\n".join(line for line in out.splitlines() if not line.startswith("#"))
+    assert code == 0 and list(csv.DictReader(io.StringIO(table)))[0]["configuration"] == "4"
+    assert "# warnings: []" in out  # the library's caveats travel with the numbers
 
 
 @pytest.mark.parametrize("argv, fragments", [
