@@ -137,14 +137,18 @@ def zero_force_finding(configuration=None) -> Finding:
                    "measure; allowed: a non-zero force [N]", configuration, _FORCE_NAMES)
 
 
-def mass_matrix_findings(mass, configuration=None) -> list[Finding]:
-    """A finding if the mass matrix is not positive definite (no equation of motion)."""
-    mass = np.asarray(mass, dtype=float)
-    try:
-        np.linalg.cholesky(mass)
+def mass_matrix_findings(mass, configuration=None, eigenvalues=None) -> list[Finding]:
+    """A finding if the mass matrix is not positive definite (no equation of motion).
+
+    ``eigenvalues``: its symmetric eigenvalues if already computed
+    (:func:`~microscope_support.dynamics.analysis.check_mass_matrix` returns them).
+    """
+    if eigenvalues is None:
+        mass = np.asarray(mass, dtype=float)
+        eigenvalues = np.linalg.eigvalsh((mass + mass.T) / 2)
+    smallest = float(np.min(eigenvalues))
+    if smallest > 0:
         return []
-    except np.linalg.LinAlgError:
-        smallest = float(np.linalg.eigvalsh((mass + mass.T) / 2).min())
     return [Finding("mass_matrix", ERROR,
                     f"the mass matrix is not positive definite{_where(configuration)} (smallest eigenvalue "
                     f"{smallest:.3g}): the stand has no equation of motion; check the masses, inertias, "

@@ -46,15 +46,26 @@ class ModelError(DesignError):
     positive real parts beyond rounding."""
 
 
-def check_mass_matrix(mass) -> None:
+def check_mass_matrix(mass) -> np.ndarray:
     """Refuse a mass matrix (or a stack of them) that is singular to working precision
-    (condition number above :data:`MAX_MASS_CONDITION`) with :class:`ModelError`."""
+    (condition number above :data:`MAX_MASS_CONDITION`) with :class:`ModelError`.
+
+    Returns
+    -------
+    ndarray
+        The symmetric eigenvalues of the mass matrix (ascending, along the last axis), for a
+        caller that checks more (positive definiteness) without a second decomposition.
+    """
     mass = np.asarray(mass, dtype=float)
     if not np.all(np.isfinite(mass)):
         raise ModelError("the mass matrix has entries that are not finite: the masses, inertias "
                          "or lengths of the design are too large for double precision")
     with np.errstate(all="ignore"):
-        condition = np.atleast_1d(np.linalg.cond(mass))
+        # M is symmetric: its 2-norm condition number is max|lambda| / min|lambda|, from the
+        # (cheaper than an SVD) symmetric eigenvalues.
+        eigenvalues = np.linalg.eigvalsh(mass)
+        size = np.abs(eigenvalues)
+        condition = np.atleast_1d(size.max(axis=-1) / size.min(axis=-1))
     bad = ~(condition <= MAX_MASS_CONDITION)
     if bad.any():
         first = int(np.flatnonzero(bad.reshape(-1))[0])
@@ -64,6 +75,7 @@ def check_mass_matrix(mass) -> None:
             f"{condition.reshape(-1)[first]:.3g} exceeds {MAX_MASS_CONDITION:.0e}, i.e. the masses, "
             f"inertias and lengths of the design span too many orders of magnitude to be analysed "
             f"in double precision")
+    return eigenvalues
 
 
 def passive_eigenvalues(eigenvalues) -> np.ndarray:
@@ -97,16 +109,19 @@ def passive_eigenvalues(eigenvalues) -> np.ndarray:
     return lam
 
 
-def state_matrix(mass, damping, stiffness) -> np.ndarray:
+def state_matrix(mass, damping, stiffness, check: bool = True) -> np.ndarray:
     """First-order state matrix A of x = (q, q'): x' = A x; for one system (n, n) or a
     stack of them (..., n, n).
+
+    ``check=False`` skips :func:`check_mass_matrix` for a caller that has run it.
 
     Raises
     ------
     ModelError
         If a mass matrix is singular to working precision (:func:`check_mass_matrix`).
     """
-    check_mass_matrix(mass)
+    if check:
+        check_mass_matrix(mass)
     n = mass.shape[-1]
     minv_kc = np.linalg.solve(mass, np.concatenate(np.broadcast_arrays(stiffness, damping), axis=-1))
     a = np.zeros(mass.shape[:-2] + (2 * n, 2 * n))

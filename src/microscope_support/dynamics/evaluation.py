@@ -96,19 +96,18 @@ class Result:
         self.velocity_measure = velocity_measure
         m = matrices
         n_stand = len(COORDINATES)
-        analysis.check_mass_matrix(m.mass)  # ModelError: beyond double precision
-        findings = validity.mass_matrix_findings(m.mass, configuration)
+        mass_eigenvalues = analysis.check_mass_matrix(m.mass)  # ModelError: beyond double precision
+        findings = validity.mass_matrix_findings(m.mass, configuration, mass_eigenvalues)
         validity.raise_errors(findings)
         #: (n,) coordinates of the static equilibrium under the held force (joint rotations
         #: [rad], then any damper displacements; K is diagonal, so q = K^-1 J_mic^T F).
         self.static_coordinates = (m.microscope_jacobian.T @ force_n) / np.diag(m.stiffness)
         # The linear range under the largest force the load applies (its factor peaks at a
         # breakpoint: each STEP blend is monotone), 1 x force_n for eq. 2.1.1.
-        breaks, _ = load.segments()
-        peak = max(1.0, float(np.max(np.abs(load(breaks)))))
+        peak = max(1.0, load.peak())
         findings += validity.static_findings(design, configuration, peak * self.static_coordinates[:n_stand],
                                              peak * np.asarray(force_n, dtype=float))
-        a = analysis.state_matrix(m.mass, m.damping, m.stiffness)
+        a = analysis.state_matrix(m.mass, m.damping, m.stiffness, check=False)  # checked above
         self.eigenvalues = np.linalg.eigvals(a)
         f, z, _, _ = analysis.modal_properties(self.eigenvalues)
         #: Undamped natural frequencies [Hz] of all modes, ascending (an array, not the mode
@@ -127,7 +126,7 @@ class Result:
         if first is not None and z[first] > 1e-12:
             self.settling_time_s = metrics.settling_time(2 * math.pi * f[first], z[first])
         findings += validity.modal_findings(configuration, z, first, self.settling_time_s,
-                                            t_end_s - float(breaks[-1]))
+                                            t_end_s - load.release_time_s())
         validity.raise_errors(findings)
         #: Index of the first (lowest-frequency, underdamped) mode in frequencies_hz.
         self.first_mode = int(first)

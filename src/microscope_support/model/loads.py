@@ -20,6 +20,7 @@ linear model to it is computed exactly (:mod:`microscope_support.dynamics.analys
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -45,6 +46,15 @@ class StepLoad:
 
     def __call__(self, t):
         return sum(sign * adams_step(t, x0, h0, x1, h1) for sign, x0, h0, x1, h1 in self.terms)
+
+    def peak(self) -> float:
+        """Largest |load factor| at any time: at a breakpoint, since every STEP blend is
+        monotone between its breakpoints."""
+        return _peak(self.terms)
+
+    def release_time_s(self) -> float:
+        """The last breakpoint [s]: after it the load is constant (for eq. 2.1.1, 5.01 s)."""
+        return _last_breakpoint(self.terms)
 
     def segments(self):
         """Piecewise-polynomial form.
@@ -98,3 +108,15 @@ def thesis_load(ramp_end_s: float = 4.0, release_start_s: float = 5.0,
     holds 1 until 5 s and is 0 after 5.01 s (module docstring)."""
     bracket = literal_bracket(ramp_end_s, release_start_s, release_end_s)
     return StepLoad(tuple((-sign, x0, h0, x1, h1) for sign, x0, h0, x1, h1 in bracket.terms))
+
+
+@lru_cache(maxsize=64)
+def _peak(terms: tuple) -> float:
+    load = StepLoad(terms)
+    breaks, _ = load.segments()
+    return float(np.max(np.abs(load(breaks))))
+
+
+@lru_cache(maxsize=64)
+def _last_breakpoint(terms: tuple) -> float:
+    return float(max(max(x0, x1) for _, x0, _, x1, _ in terms))
