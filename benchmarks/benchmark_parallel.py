@@ -11,7 +11,7 @@ Prints, in one run:
    configurations, S in configuration 4) and the Sobol analysis at N = ``--sobol-samples``
    (N x 46 designs, same measures, then SALib's indices), each serial, on 2 joblib processes
    and on a Dask ``LocalCluster`` of 2 worker processes (loopback, one thread each); the
-   same chunks for all three (:mod:`microscope_support.studies.parallel`), checked
+   same chunks for all three (:mod:`microscope_support.parallel`), checked
    identical bit for bit; wall time, speed-up, scaling efficiency (serial / (2 x
    parallel)) and Dask's time against joblib's (goal: within 15 %);
 2. the per-task overhead of each executor: the wall time of 200 empty tasks, per task, and
@@ -66,7 +66,7 @@ def _sample_table(n_samples: int, seed: int = 1):
 
 
 def _run(values, names, chunk_size, **executor):
-    from microscope_support.studies import parallel
+    from microscope_support import parallel
 
     evaluate_rows, measures = _engine()
     chunks = parallel.split_rows(values, chunk_size)
@@ -88,7 +88,7 @@ def _analyse(problem, measures, seed=1):
 
 
 def _overhead(n_tasks=200, **executor):
-    from microscope_support.studies import parallel
+    from microscope_support import parallel
 
     chunks = [np.zeros(4) for _ in range(n_tasks)]
     parallel.map_chunks(_noop, chunks[:10], **executor)          # warm
@@ -114,7 +114,7 @@ def main() -> None:
 
     from dask.distributed import Client, LocalCluster
 
-    from microscope_support.studies import parallel
+    from microscope_support import parallel
 
     pd.set_option("display.width", 200)
     print(f"load average at start: {_load()} (2 cores, shared)", flush=True)

@@ -1,4 +1,4 @@
-"""Studies on a Dask cluster (studies/parallel.py, studies/doe.py; issue 12).
+"""Studies on a Dask cluster (parallel.py, studies/doe.py; issue 12).
 
 A real ``dask.distributed.LocalCluster``: two worker processes on 127.0.0.1, one thread
 each, no dashboard. The studies' chunks run serially, on the cluster (``client=``) and on
@@ -25,7 +25,8 @@ distributed = pytest.importorskip("dask.distributed", reason="the Dask tests nee
 pytest.importorskip("pyarrow", reason="the streaming DoE needs pyarrow")
 
 from microscope_support import load_design  # noqa: E402
-from microscope_support.studies import doe, parallel  # noqa: E402
+from microscope_support import parallel  # noqa: E402
+from microscope_support.studies import doe  # noqa: E402
 from microscope_support.studies import sensitivity, sweeps  # noqa: E402
 from microscope_support.damper import robust  # noqa: E402
 

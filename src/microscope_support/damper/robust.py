@@ -52,7 +52,7 @@ from microscope_support.damper.parameters import TunedMassDamper
 from microscope_support.design import Design, DesignError, load_design
 from microscope_support.dynamics import analysis, settling
 from microscope_support.model.matrices import check_configurations
-from microscope_support.studies import parallel
+from microscope_support import parallel
 
 __all__ = ["F2_BOUNDS_HZ", "ZETA2_BOUNDS", "OPTIMISATION_METHODS",
            "RobustCase", "case_grid", "robust_cases", "evaluate_case_grid", "tuning_settling_times",
@@ -311,7 +311,7 @@ def robust_damper(mu: float, design: Design | None = None, m1_kg: float | None =
     n_jobs, client : int, dask.distributed.Client, optional
         Where the initial grid (every tuning against every case, the bulk of the work) is
         evaluated: in this process, on ``n_jobs`` joblib processes or on a Dask cluster
-        (:func:`microscope_support.studies.parallel.map_chunks`), one chunk of tunings per
+        (:func:`microscope_support.parallel.map_chunks`), one chunk of tunings per
         worker; the result is the same, bit for bit. The local search that follows is
         sequential (each step depends on the last) and runs here.
     """

@@ -457,7 +457,7 @@ def evaluate_parameter_table(parameters: pd.DataFrame, configurations=None, *,
         Designs per task (the same chunks for every executor, so the same results bit for
         bit; on a cluster use hundreds to thousands).
     client : dask.distributed.Client, optional
-        Run the chunks on this Dask cluster (:func:`microscope_support.studies.parallel.map_chunks`).
+        Run the chunks on this Dask cluster (:func:`microscope_support.parallel.map_chunks`).
     progress : bool or "auto"
         Show a tqdm progress bar; "auto": only when stderr is a terminal (so it stays quiet
         inside the book).
@@ -480,7 +480,7 @@ def evaluate_parameter_table(parameters: pd.DataFrame, configurations=None, *,
     _check_objective(objective, configurations)
     show = _show_progress(progress)
     chunks = [values[i:i + chunk_size] for i in range(0, len(values), chunk_size)]
-    from microscope_support.studies.parallel import imap_chunks  # the executors (serial, joblib, Dask)
+    from microscope_support.parallel import imap_chunks  # the executors (serial, joblib, Dask)
 
     results_iter = imap_chunks(evaluate_rows, chunks, args=(names, configurations, reading, objective, force_n),
                                chunk_argument=1, n_jobs=n_jobs, client=client)

@@ -37,7 +37,7 @@ import numpy as np
 
 from microscope_support.design import Design, load_design, variable_names
 from microscope_support.model.matrices import check_configurations
-from microscope_support.studies import parallel
+from microscope_support import parallel
 
 __all__ = ["SAMPLING_METHODS", "DoESpec", "doe_spec", "sample_rows", "evaluate_chunk", "run_doe",
            "DoEResult", "read_doe", "read_doe_metadata"]

@@ -41,7 +41,7 @@ from microscope_support.dynamics import metrics
 from microscope_support.dynamics.engine import check_parameter_rows, design_from_row, evaluate_rows
 from microscope_support.dynamics.evaluation import evaluate
 from microscope_support.model.matrices import check_configurations
-from microscope_support.studies import parallel
+from microscope_support import parallel
 from microscope_support.studies.sweeps import microscope_reach_m, study_variables, total_mass_kg, with_ties
 
 __all__ = ["ACTIVE_TOLERANCE", "GEOMETRY_VARIABLES", "practical_bounds", "SettlingTimeProblem",
@@ -364,7 +364,7 @@ def minimise_settling_time(design: Design | None = None, *, configurations=None,
         Where each batch of designs (a population of differential evolution, the
         finite-difference stencil of an SLSQP gradient) is evaluated: in this process, on
         ``n_jobs`` joblib processes or on a Dask cluster
-        (:func:`microscope_support.studies.parallel.map_chunks`). The result is the same,
+        (:func:`microscope_support.parallel.map_chunks`). The result is the same,
         bit for bit.
     chunk_size : int
         Designs (times microscope masses) per task; a batch smaller than this is one task.
