@@ -8,6 +8,7 @@ warm start (loading the cached source), evaluate_with_damper and its settling ti
 one worst-case evaluation (18 cases), the robust optimisations of mu = 0.10, 0.05, 0.01,
 and the whole chapter notebook at its default parameters (papermill; goal 60 s).
 """
+import argparse
 import os
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
@@ -19,6 +20,10 @@ import tempfile  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
+
+# Run as a script (python benchmarks/benchmark_damper.py): the repository root is not on the path.
+if __package__ in (None, ""):
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from benchmarks.timing import median_time, subprocess_time  # noqa: E402
 
@@ -84,4 +89,6 @@ def main(run_chapter=True):
 
 
 if __name__ == "__main__":
-    main(run_chapter="--no-chapter" not in sys.argv)
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--no-chapter", action="store_true", help="skip the chapter 5 notebook run")
+    main(run_chapter=not parser.parse_args().no_chapter)

@@ -4,14 +4,20 @@ The book's section 4.4 loads the committed identified designs and re-verifies th
 "book" rows; goal: well under 30 s together); the full identification re-runs in the tests
 and when the committed files are rewritten (the "identify" rows).
 
-Run (from the repository root): .venv/bin/python -m benchmarks.benchmark_identification [--full]
+Run: .venv/bin/python benchmarks/benchmark_identification.py [--full]
 """
 import os
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
+import argparse  # noqa: E402
 import sys  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+# Run as a script (python benchmarks/benchmark_identification.py): the repository root is not on the path.
+if __package__ in (None, ""):
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from benchmarks.timing import best_of  # noqa: E402
 
@@ -40,4 +46,6 @@ def main(full: bool = False):
 
 
 if __name__ == "__main__":
-    main(full="--full" in sys.argv)
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--full", action="store_true", help="also time the full identification (slow)")
+    main(full=parser.parse_args().full)

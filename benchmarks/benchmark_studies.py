@@ -21,6 +21,13 @@ import argparse  # noqa: E402
 
 import pandas as pd  # noqa: E402
 
+import sys  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+# Run as a script (python benchmarks/benchmark_studies.py): the repository root is not on the path.
+if __package__ in (None, ""):
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
 from benchmarks.timing import best_of  # noqa: E402
 from microscope_support import load_design  # noqa: E402
 from microscope_support.dynamics import engine  # noqa: E402

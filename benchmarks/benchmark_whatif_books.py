@@ -40,6 +40,10 @@ from pathlib import Path
 
 import yaml
 
+# Run as a script (python benchmarks/benchmark_whatif_books.py): the repository root is not on the path.
+if __package__ in (None, ""):
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
 REPO = Path(__file__).resolve().parents[1]
 
 

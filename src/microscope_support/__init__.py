@@ -20,7 +20,7 @@ from microscope_support.design import Design, DesignError, PracticalRangeWarning
 from microscope_support.dynamics.evaluation import Result, evaluate
 from microscope_support.model.matrices import configuration_numbers
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 __all__ = ["Design", "DesignError", "PracticalRangeWarning", "Result", "evaluate", "load_design",
            "configuration_numbers", "variables", "__version__"]
