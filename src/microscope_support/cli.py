@@ -33,6 +33,10 @@ import sys
 from pathlib import Path
 from typing import Any, Sequence
 
+__all__ = ["InputError", "Failure", "parse_configurations", "parse_assignments",
+           "command_evaluate", "command_variables", "command_check_params", "command_chapter",
+           "command_results", "build_parser", "main"]
+
 EXIT_OK, EXIT_FAILURE, EXIT_BAD_INPUT = 0, 1, 2
 
 

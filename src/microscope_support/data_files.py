@@ -26,6 +26,11 @@ from pathlib import Path
 
 import pandas as pd
 
+__all__ = ["DATA_ENV_VAR", "CHECKOUT_DATA_DIR", "installed_data_dir", "default_data_dir",
+           "DEFAULT_DATA_DIR", "data_dir", "DATA_DIR", "available_tables", "read_table",
+           "scalar_table", "scalar", "design_variables_table", "design_value", "tied_variables",
+           "configurations_table", "synthetic_laser_parameters"]
+
 DATA_ENV_VAR = "MICROSCOPE_SUPPORT_DATA"
 """Name of the environment variable that overrides the data folder."""
 

@@ -28,6 +28,10 @@ import pandas as pd
 
 from microscope_support import data_files
 
+__all__ = ["READINGS", "DesignError", "PracticalRangeWarning", "variable_table", "reading_table",
+           "variable_names", "allowed_range", "practical_range", "practical_range_message",
+           "Design", "variables", "load_design"]
+
 READINGS = ("literal", "updated")
 
 #: Bodies whose three principal inertias must satisfy the triangle inequality.

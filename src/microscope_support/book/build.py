@@ -74,6 +74,15 @@ from microscope_support.book.parameters import (
 )
 from microscope_support.book.parameters_page import render_build_parameters_page, render_override_note
 
+__all__ = ["REPO_ROOT", "PACKAGE_DIR", "REMOVED_CELL_TAGS", "CELL_TIMEOUT_S", "STOP_GRACE_S",
+           "CACHE_VERSION", "PUBLISHED", "BuildInterrupted", "BuildLocked", "NotebookRun",
+           "toc_notebooks", "notebook_title", "validate", "stop_process_tree",
+           "interrupts_raise", "signals_blocked", "execute_notebooks",
+           "prepare_executed_notebook", "git_commit", "environment_fingerprint",
+           "shared_inputs_key", "chapter_key", "book_key", "ChapterCache", "build_lock",
+           "recover", "publish", "make_staging_tree", "build_html", "write_generated_pages",
+           "print_timings", "build", "main"]
+
 REPO_ROOT = Path(__file__).resolve().parents[3]
 PACKAGE_DIR = Path(__file__).resolve().parents[1]
 REMOVED_CELL_TAGS = ("parameters", "injected-parameters")

@@ -12,6 +12,8 @@ from typing import Any
 
 from microscope_support.book.parameters import DESIGN_PARAMETER, BuildParameters
 
+__all__ = ["render_build_parameters_page", "render_override_note"]
+
 _SOURCE_TEXT = {
     "default": "default",
     "all": "PARAMS `all:`",

@@ -20,3 +20,5 @@ stand's design (or a reading) can check the new model the same way::
 
 Library layer: nothing here reads the thesis's data or imports the book.
 """
+
+__all__: list[str] = []

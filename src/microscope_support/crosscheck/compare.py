@@ -36,6 +36,11 @@ from microscope_support.design import Design, DesignError, load_design
 from microscope_support.dynamics.evaluation import evaluate
 from microscope_support.model.matrices import configuration_numbers, stand_matrices
 
+__all__ = ["QUANTITIES", "relative_difference", "paired_eigenvalues", "CrossCheck",
+           "cross_check", "ResponseCheck", "response_check", "richardson_difference",
+           "random_designs", "AgreementStudy", "agreement_study", "agreement_table",
+           "cost_table", "headline_differences"]
+
 #: The quantities compared, in table order: key -> (label, normalisation, what limits it).
 QUANTITIES = {
     "mass": ("Mass matrix M", "max |ΔM| / max |M|", "rounding"),

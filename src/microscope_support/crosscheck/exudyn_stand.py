@@ -58,6 +58,11 @@ from microscope_support.model import naming
 from microscope_support.model.loads import StepLoad, thesis_load
 from microscope_support.model.matrices import configuration_angles
 
+__all__ = ["stand_geometry", "ExudynStand", "build_stand", "LinearisedStand", "linearise",
+           "simulation_settings", "upper_half", "complex_eigenvalues",
+           "linear_static_deflections", "point_positions", "nonlinear_static_deflections",
+           "StaticSolverError", "ExudynResponse", "release_response"]
+
 #: The bodies in chain order and the joint that connects each to its parent.
 _CHAIN = (("O", None, "Base"), ("A", "Base", "Support"), ("B", "Support", "Arm"), ("C", "Arm", "Yoke"))
 #: Which body carries each point of ``naming.POINTS`` (a joint point: its distal body).

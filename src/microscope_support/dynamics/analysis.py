@@ -31,6 +31,11 @@ import pandas as pd
 from microscope_support.design import DesignError
 from microscope_support.model.loads import StepLoad
 
+__all__ = ["MAX_MASS_CONDITION", "PASSIVE_TOLERANCE", "ModelError", "check_mass_matrix",
+           "passive_eigenvalues", "state_matrix", "modal_properties", "adams_mode_table",
+           "undamped_frequencies_hz", "Response", "load_response", "modal_superposition",
+           "free_response"]
+
 #: Largest condition number of a mass matrix that the analyses accept (2-norm): beyond it
 #: fewer than four of the sixteen digits of double precision survive M^-1.
 MAX_MASS_CONDITION = 1e12

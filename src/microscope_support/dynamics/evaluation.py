@@ -2,7 +2,7 @@
 
 >>> from microscope_support import load_design, evaluate
 >>> result = evaluate(load_design(), configuration=4)
->>> round(result.frequencies_hz[0], 2)        # doctest: +SKIP
+>>> round(float(result.frequencies_hz[0]), 2)
 3.04
 
 The cheap results (modes' frequencies and damping ratios, static deflection, settling
@@ -22,6 +22,8 @@ from microscope_support.design import Design, DesignError, load_design
 from microscope_support.model.loads import StepLoad, thesis_load
 from microscope_support.model.matrices import POINTS, StandMatrices, stand_matrices
 from microscope_support.model.naming import COORDINATES
+
+__all__ = ["VELOCITY_MEASURES", "force_vector", "Result", "evaluate"]
 
 #: Velocity measures for S: the component along the force, or the speed (magnitude).
 VELOCITY_MEASURES = ("force_direction", "magnitude")

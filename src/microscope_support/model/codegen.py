@@ -27,6 +27,9 @@ import numpy as np
 
 from microscope_support.model import naming
 
+__all__ = ["cache_dir", "cache_key", "lambdify_source", "cached_source", "compile_functions",
+           "generated_functions", "vectorised_functions"]
+
 _DERIVATION_FILES = (Path(__file__).with_name("derivation.py"), Path(__file__),
                      Path(naming.__file__))
 

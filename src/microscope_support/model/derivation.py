@@ -30,6 +30,10 @@ from microscope_support.model.naming import (AXES, BODIES, COORDINATES, DAMPING_
                      JOINTS, PARAMETER_NAMES, POINTS, STIFFNESS_NAMES,
                      SUPPORT_INERTIA_FRAME, YOKE_ORIENTATION)
 
+__all__ = ["symbol_name", "SYMBOLS", "rot_x", "rot_y", "rot_z", "frames", "points",
+           "spring_axes", "angular_jacobian", "point_jacobian", "body_inertias", "derive",
+           "reduced_equations", "latex_names"]
+
 
 def symbol_name(name: str) -> str:
     """The Python identifier used for a design variable (``1-Ixx`` -> ``I1xx``)."""

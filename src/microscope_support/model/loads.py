@@ -20,6 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+__all__ = ["adams_step", "StepLoad", "thesis_load"]
+
 
 def adams_step(x, x0: float, h0: float, x1: float, h1: float):
     """Adams' STEP function (cubic blend from h0 at x0 to h1 at x1)."""

@@ -17,6 +17,9 @@ from microscope_support import data_files
 from microscope_support.model import naming
 from microscope_support.design import Design, DesignError, _check_value
 
+__all__ = ["POINTS", "COORDINATES", "configuration_numbers", "configuration_angles",
+           "check_configurations", "StandMatrices", "model_parameters", "stand_matrices"]
+
 POINTS = naming.POINTS
 COORDINATES = naming.COORDINATES
 _MIC = POINTS.index("Microscope")

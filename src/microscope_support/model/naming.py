@@ -6,6 +6,10 @@ book/model-readings.md.
 """
 from __future__ import annotations
 
+__all__ = ["JOINTS", "AXES", "COORDINATES", "BODIES", "POINTS", "JOINT_SPRING_FRAMES",
+           "SUPPORT_INERTIA_FRAME", "STIFFNESS_NAMES", "DAMPING_NAMES", "PARAMETER_NAMES",
+           "YOKE_ORIENTATION"]
+
 #: Joints in chain order and their axes; q is ordered joint-major.
 JOINTS = ("O", "A", "B", "C")
 AXES = ("x", "y", "z")

@@ -9,3 +9,5 @@
 * :mod:`.fumu`: the one-link pivoted arm (thesis section 3.2: eqs. 3.2.1 and 3.2.2);
 * :mod:`.checks`: the argument checks they share.
 """
+
+__all__: list[str] = []

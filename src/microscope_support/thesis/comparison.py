@@ -10,6 +10,8 @@ from microscope_support.dynamics import metrics
 from microscope_support.design import Design
 from microscope_support.dynamics.evaluation import evaluate
 
+__all__ = ["headline_table", "thesis_settling_times", "thesis_mean_settling_time"]
+
 _S_KEYS = {1: "objective_s_config1_mm", 4: "objective_s_config4_mm"}
 _STATIC_KEYS = {1: "static_deflection_config1_mm", 4: "static_deflection_config4_mm"}
 

@@ -33,6 +33,10 @@ from microscope_support.design import Design, load_design
 from microscope_support.dynamics import analysis
 from microscope_support.dynamics.evaluation import evaluate
 
+__all__ = ["FITTED_NAMES", "pair_modes", "listing_comparison", "unpaired_model_modes",
+           "configuration_comparison", "static_deflection_at_d_mm", "FitResult",
+           "fit_updated_reading"]
+
 FITTED_NAMES = ("mic_offset", "Imic", "mic_inertia_ratio_x", "mic_inertia_ratio_z")
 # Fit parameters: offset [m], Imic [kg m^2], ratio_x, and t in [0, 1] placing ratio_z
 # between |ratio_x - 1| and ratio_x + 1, so the triangle inequality holds throughout.

@@ -27,6 +27,12 @@ from microscope_support.dynamics.evaluation import Result, evaluate
 from microscope_support.model.matrices import configuration_angles, stand_matrices
 from microscope_support.thesis.model_updating import listing_comparison, pair_modes
 
+__all__ = ["evaluate_variant", "spring_frame_candidates", "axis3_and_yoke_candidates",
+           "support_inertia_candidates", "damping_unit_candidates", "support_length_candidates",
+           "microscope_position_evidence", "microscope_position_table",
+           "velocity_measure_evidence", "VARIANTS", "variants_summary", "variant_evidence",
+           "evidence_values"]
+
 
 def evaluate_variant(design: Design, configuration, variant: dict | None = None, **options) -> Result:
     """:func:`evaluate` of a structural variant of the model (keyword arguments of

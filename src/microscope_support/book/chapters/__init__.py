@@ -1,2 +1,4 @@
 """One module per chapter notebook: its declared glue names (``GLUED``), and the
 book-layer helpers (figures, display tables) that only that chapter uses."""
+
+__all__: list[str] = []

@@ -21,6 +21,11 @@ import math
 from microscope_support.book.glue import NOT_DEFINED, Declared
 from microscope_support.book.tables import Column, format_value, table
 
+__all__ = ["GLUED", "crosscheck_values", "crosscheck_table", "table_2_1", "table_2_2",
+           "reading_parameters_table", "variants_table", "headline_table", "listing_table",
+           "table_4_12_table", "settling_table", "evidence_tables", "stand_figure",
+           "release_figure", "modes_figure", "modes_animation", "remark", "design_warning"]
+
 # ---------------------------------------------------------------------------- glue
 _HEADLINE = {"f1": ("first natural frequency", "Hz", ".3f", ".2f", "+.1f", "%"),
              "zeta1": ("damping ratio of the first mode", "%", ".2f", ".1f", "+.2f", "pp"),

@@ -35,6 +35,22 @@ from microscope_support.studies import sweeps
 from microscope_support.thesis import ch4 as thesis_ch4
 from microscope_support.thesis.comparison import thesis_settling_times
 
+__all__ = ["NOT_RUN", "GLUED", "MEASURE_LABELS", "AXIS_COLOURS", "LENGTH_PANELS", "MASS_PANELS",
+           "INERTIA_PANELS", "COM_PANELS", "UNCORRELATED_MASSES", "REDISTRIBUTION_AXES",
+           "GROUP_WORDS", "words_list", "comma_list", "sign_word", "thesis_style",
+           "chapter_design", "sweep_configurations", "levels_per_variable", "design_note",
+           "study_figure", "joint_panels", "trial_figure", "response_figure",
+           "configurations_figure", "force_direction_figure", "optimisation_figure",
+           "sobol_figure", "placeholder_figure", "initial_values", "trends", "length_values",
+           "redistribution_values", "masks_table", "mass_values", "stiffness_cases",
+           "stiffness_values", "damping_inertia_com_values", "trend_values", "trend_table",
+           "configuration_values", "force_cases", "force_direction_values",
+           "practical_ranges_table", "combined_choices_table", "combined_values",
+           "table_4_14_table", "subset_values", "subsets_table", "optimisation_bounds",
+           "optimisation_variants", "optimisation_values", "optimisation_not_run",
+           "optimum_table", "constraints_table", "variants_table", "run_sensitivity",
+           "sobol_values", "sobol_table", "sobol_tables", "errata_values"]
+
 _N, _T, _I, _F = "number", "text", "integer", "figure"
 
 #: Shown for a value of a part that a parameter switched off.

@@ -18,6 +18,18 @@ import pandas as pd
 from microscope_support.book.glue import NOT_DEFINED, Declared
 from microscope_support.book.tables import MISSING, Column, table
 
+__all__ = ["GLUED", "DAMPER_LABELS", "DEFINITION_HEADERS", "defined", "damper_label",
+           "words_list", "mass_ratio_text", "sdof_values", "sdof_table", "rayleigh_table",
+           "table_5_2_values", "table_5_2_table", "module_range_values", "module_range_table",
+           "six_percent_values", "six_percent_table", "line_diagram_figure", "table_5_4_table",
+           "optimal_six_table", "directions_frame", "directions_values", "directions_table",
+           "response_figures", "responses_note", "mean_settling_values", "mean_settling_table",
+           "settling_values", "release_modes_table", "release_note", "first_mode_note",
+           "defined_note", "definitions_table", "envelope_figure", "seconds_text", "bode_figure",
+           "bode_values", "case_values", "robust_values", "robust_note", "robust_table",
+           "tradeoff_table", "tradeoff_figure", "landscape_figure", "sensitivity_figure",
+           "map_value", "sensitivity_values"]
+
 _N, _T, _I, _F = "number", "text", "integer", "figure"
 
 GLUED: tuple[Declared, ...] = (
