@@ -2,7 +2,8 @@
 #   make book                      build the whole book into _build/html (defaults of the thesis);
 #                                  re-executes only the chapters whose inputs changed
 #   make book PARAMS=study.yaml    build it with other parameters (see book/rerun.md)
-#   make test                      run the test suite (includes a small book build)
+#   make test                      run the test suite (includes a small book build), after make lint
+#   make lint                      ruff (lint and format check) and mypy (pyproject.toml)
 #   make wheel                     build the installable package into dist/
 #   make pdf                       the whole book as one PDF (after make book; installs TeX with apt)
 PYTHON ?= python3
@@ -16,7 +17,7 @@ PARAMS_ARG := $(if $(PARAMS),--params $(PARAMS))
 MATHJAX_VERSION := 3.2.2
 MATHJAX := _vendor/mathjax/tex-mml-chtml.js
 
-.PHONY: test book clean mathjax wheel pdf tex
+.PHONY: test lint book clean mathjax wheel pdf tex
 
 $(STAMP): environment.txt pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -57,7 +58,13 @@ pdf: book tex
 wheel: $(STAMP)
 	$(VENV)/bin/pip wheel --quiet --no-deps --no-build-isolation -w dist .
 
-test: $(STAMP) $(MATHJAX)
+# Lint first: ruff (lint, then the format check) and mypy, configured in pyproject.toml.
+lint: $(STAMP)
+	$(VENV)/bin/ruff check src tests benchmarks
+	$(VENV)/bin/ruff format --check src tests benchmarks
+	$(VENV)/bin/mypy
+
+test: lint $(STAMP) $(MATHJAX)
 	$(PY) -m pytest -q
 
 clean:

@@ -114,7 +114,6 @@ def main() -> None:
 
     from dask.distributed import Client, LocalCluster
 
-    from microscope_support import parallel
 
     pd.set_option("display.width", 200)
     print(f"load average at start: {_load()} (2 cores, shared)", flush=True)

@@ -1,7 +1,3 @@
-import sys
-from pathlib import Path
-
-
 from hypothesis import settings  # noqa: E402
 
 # Property tests draw the same examples on every run (same inputs, same results).

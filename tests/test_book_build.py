@@ -123,7 +123,7 @@ def _declarations():
 def _ranged_parameter():
     """(notebook, parameter) of the first parameter that declares a range, or None."""
     for stem, declared in _declarations().items():
-        for name, parameter in declared.items():
+        for parameter in declared.values():
             if parameter.value_range is not None:
                 return stem, parameter
     return None

@@ -329,7 +329,7 @@ def test_eq_1_4_1_against_measured_settling_time(bare_table, practical_table):
     release amplitude in that mode; the model gives it 87-97 %, see release_table). With
     the damper, the first mode is not the slowest in configurations 1 and 2: eq. 1.4.1 on it
     is more than 25 % below the measured time there, which is why the envelope is used."""
-    for c, row in bare_table.iterrows():
+    for _c, row in bare_table.iterrows():
         assert row["settling_measured_s"] <= row["settling_first_mode_s"] + 0.01
         assert row["settling_measured_s"] >= row["settling_first_mode_s"] / 1.08 - 0.2
     for c in (1, 2):

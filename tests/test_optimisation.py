@@ -62,7 +62,7 @@ def test_starts_agree_and_bounds_are_reported(result):
     assert starts["feasible"].all()
     assert starts["mean_settling_time_s"].max() - starts["mean_settling_time_s"].min() < 1e-4
     table = result.variables
-    for name, row in table.iterrows():
+    for _name, row in table.iterrows():
         if row["active"] == "lower":
             assert row["optimum"] == pytest.approx(row["lower"], rel=1e-3)
         elif row["active"] == "upper":

@@ -28,7 +28,7 @@ import nbformat
 import pytest
 import yaml
 
-from microscope_support.book.glue import NOT_DEFINED, declarations
+from microscope_support.book.glue import declarations
 from microscope_support.book.parameters import check_design, validate_design_overrides
 from microscope_support.design import PracticalRangeWarning
 from tests.book_pipeline import read_glued_values, toc_notebook_stems

@@ -45,7 +45,9 @@ _LAZY = {
 }
 
 __all__ = ["Design", "DesignError", "PracticalRangeWarning", "Result", "evaluate", "load_design",
-           "configuration_numbers", "variables", "__version__", *_LAZY]
+           "configuration_numbers", "variables", "__version__",
+           "one_at_a_time", "minimise_settling_time", "model_sensitivity",   # the keys of _LAZY
+           "TunedMassDamper", "evaluate_with_damper", "robust_damper"]
 
 
 def __getattr__(name: str) -> Any:

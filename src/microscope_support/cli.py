@@ -31,7 +31,8 @@ import json
 import math
 import sys
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
+from collections.abc import Sequence
 
 __all__ = ["InputError", "Failure", "parse_configurations", "parse_assignments",
            "command_evaluate", "command_variables", "command_check_params", "command_chapter",

@@ -21,7 +21,7 @@ import numbers
 import sys
 import warnings
 from collections.abc import Mapping
-from functools import lru_cache
+from functools import lru_cache, cache
 
 import numpy as np
 import pandas as pd
@@ -72,7 +72,7 @@ def variable_names() -> tuple[str, ...]:
     return tuple(variable_table().index) + _MODEL_VARIABLES
 
 
-@lru_cache(maxsize=None)
+@cache
 def allowed_range(name: str) -> tuple[float, float, bool, bool, str]:
     """The values a variable may take: (low, high, low excluded, high excluded, text)."""
     if name == "mic_offset":
@@ -226,7 +226,7 @@ class Design(Mapping):
     def __hash__(self):
         return hash((self.reading, tuple(self._values.values())))
 
-    def with_values(self, values: Mapping[str, float] | None = None, **overrides) -> "Design":
+    def with_values(self, values: Mapping[str, float] | None = None, **overrides) -> Design:
         """A new validated design with some variables changed.
 
         Names that are not Python identifiers (``3-Iyy``) go in the mapping argument:
@@ -313,7 +313,7 @@ def variables(group: str | None = None) -> pd.DataFrame:
     return frame
 
 
-@lru_cache(maxsize=None)
+@cache
 def _initial(reading: str) -> dict[str, float]:
     values = {name: float(v) for name, v in variable_table()["value"].items()}
     table = reading_table()

@@ -55,12 +55,12 @@ import shutil
 import signal
 import subprocess
 import sys
-import tempfile
 import time
 import uuid
 from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any
+from collections.abc import Iterator
 
 import nbformat
 import yaml
@@ -460,7 +460,7 @@ def git_commit(repo_root: Path = REPO_ROOT) -> str | None:
 # --------------------------------------------------------------------------- content hashes
 
 
-def _hash_tree(digest: "hashlib._Hash", root: Path, skip: tuple[str, ...] = ("__pycache__",)) -> None:
+def _hash_tree(digest: hashlib._Hash, root: Path, skip: tuple[str, ...] = ("__pycache__",)) -> None:
     """Feed every file below ``root`` (relative path and bytes, sorted) into ``digest``."""
     if not root.exists():
         digest.update(f"<missing {root.name}>".encode())

@@ -32,7 +32,7 @@ import importlib
 import math
 from ast import literal_eval
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 
@@ -65,7 +65,7 @@ class Declared:
             raise ValueError(f"glued name {self.name!r}: kind {self.kind!r} is not one of {KINDS}")
 
 
-@lru_cache(maxsize=None)
+@cache
 def declarations(stem: str) -> dict[str, Declared]:
     """The declared glue names of chapter ``stem`` (e.g. ``"ch2_model"``), by name."""
     try:

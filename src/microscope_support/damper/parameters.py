@@ -104,12 +104,12 @@ class TunedMassDamper:
     def n_directions(self) -> int:
         return 1 if DIRECTIONS[self.directions] is None else DIRECTIONS[self.directions].shape[1]
 
-    def retuned(self, frequency_hz: float | None = None, damping_ratio: float | None = None) -> "TunedMassDamper":
+    def retuned(self, frequency_hz: float | None = None, damping_ratio: float | None = None) -> TunedMassDamper:
         """The same damper with another frequency and/or damping ratio."""
         return dataclasses.replace(
             self, frequency_hz=self.frequency_hz if frequency_hz is None else frequency_hz,
             damping_ratio=self.damping_ratio if damping_ratio is None else damping_ratio)
 
-    def with_directions(self, directions: str) -> "TunedMassDamper":
+    def with_directions(self, directions: str) -> TunedMassDamper:
         """The same damper with its springs along other directions."""
         return dataclasses.replace(self, directions=directions)

@@ -41,7 +41,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
-from functools import cached_property, lru_cache
+from functools import cached_property, cache
 from pathlib import Path
 
 import numpy as np
@@ -73,7 +73,7 @@ SDOF_BODIES = (("Base", "M1", "CoM Base"), ("Support", "M2", "CoM Support"), ("A
 
 
 # ------------------------------------------------------------------ generated functions
-@lru_cache(maxsize=None)
+@cache
 def generated_damper_functions(n_directions: int) -> dict:
     """Generated numeric functions of the stand with a d-direction damper (cached on disk
     by :mod:`~microscope_support.model.codegen`, keyed also by damper/derivation.py).
@@ -124,7 +124,7 @@ class DamperMatrices(StandMatrices):
         """(3, 12 + d) velocity Jacobian of the damper mass [m/rad, 1]."""
         return np.hstack([self.yoke_com_jacobian[:, :_STAND_DOFS], self.damper_directions])
 
-    def retuned(self, frequency_hz: float, damping_ratio: float) -> "DamperMatrices":
+    def retuned(self, frequency_hz: float, damping_ratio: float) -> DamperMatrices:
         """The same stand and damper mass with another tuning (only K and C change)."""
         damper = self.damper.retuned(frequency_hz, damping_ratio)
         stiffness, damping = self.stiffness.copy(), self.damping.copy()

@@ -20,7 +20,7 @@ import math
 import os
 import tempfile
 from collections.abc import Callable, Iterable
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 
 import numpy as np
@@ -110,7 +110,7 @@ def _namespace(vectorised: bool) -> dict:
     return ns
 
 
-@lru_cache(maxsize=None)
+@cache
 def compile_functions(path: Path, names: tuple, vectorised: bool = False) -> dict:
     """The named functions of a generated source file.
 
@@ -136,12 +136,12 @@ def _stand_source(frames: tuple, inertia_frame: str, yoke: str) -> Path:
 
 
 def _options(spring_frames, support_inertia_frame, yoke_orientation):
-    frames = tuple(sorted((spring_frames or tuple(naming.JOINT_SPRING_FRAMES.items()))))
+    frames = tuple(sorted(spring_frames or tuple(naming.JOINT_SPRING_FRAMES.items())))
     return (frames, support_inertia_frame or naming.SUPPORT_INERTIA_FRAME,
             yoke_orientation or naming.YOKE_ORIENTATION)
 
 
-@lru_cache(maxsize=None)
+@cache
 def generated_functions(spring_frames: tuple | None = None,
                         support_inertia_frame: str | None = None,
                         yoke_orientation: str | None = None) -> dict:

@@ -31,12 +31,12 @@ these steps, and its errata, is in :mod:`microscope_support.thesis.appendix_e`.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 from scipy import optimize, signal as sps
 
-from microscope_support.signals.checks import (MIN_SIGNAL_SAMPLES, non_negative, positive,
+from microscope_support.signals.checks import (non_negative, positive,
                                                sample_window, signal_array, value_span)
 
 #: Standard gravity as the thesis uses it [m/s^2].

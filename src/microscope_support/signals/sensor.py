@@ -176,7 +176,7 @@ class LaserSensor:
             value_span("output_v", self.output_v)
 
     @classmethod
-    def from_data(cls, **overrides) -> "LaserSensor":
+    def from_data(cls, **overrides) -> LaserSensor:
         """The generator settings of ``data/synthetic_laser.csv`` (mid-range rest position,
         no analogue output), with any field of :class:`LaserSensor` overridden."""
         from microscope_support.data_files import synthetic_laser_parameters
@@ -186,7 +186,7 @@ class LaserSensor:
                       seed=int(stored["seed"]), equilibrium_in_range_m=stored["range_m"] / 2)
         return cls(**values).with_settings(**overrides)
 
-    def with_settings(self, **changes) -> "LaserSensor":
+    def with_settings(self, **changes) -> LaserSensor:
         """A copy with some settings changed (unknown names are refused, naming them)."""
         allowed = [f.name for f in fields(self)]
         unknown = sorted(set(changes) - set(allowed))

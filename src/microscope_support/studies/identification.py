@@ -371,14 +371,14 @@ def least_squares_fit(problem: Problem, starts: int = 8, seed: int = 0, fixed: M
 
             cache: dict = {}
 
-            def fun(q):
+            def fun(q, cache=cache):   # this start's cache (bound now, not at call)
                 # One batch per call: the point and its forward differences (the engine's
                 # cost is mostly per call), so jac() at an accepted point is free.
                 r, j = problem.residuals_and_jacobian(full(q), free)
                 cache["x"], cache["jac"] = np.array(q), j
                 return np.where(np.isfinite(r), r, 1e6)
 
-            def jac(q):
+            def jac(q, cache=cache):
                 if "x" not in cache or not np.array_equal(cache["x"], q):
                     fun(q)
                 return np.where(np.isfinite(cache["jac"]), cache["jac"], 0.0)

@@ -20,8 +20,8 @@ from microscope_support import data_files
 from microscope_support.damper import stand_damper as dm
 from microscope_support.damper import two_mass as tmd
 from microscope_support.damper.parameters import DamperError, TunedMassDamper
-from microscope_support.design import Design, load_design
-from microscope_support.dynamics import metrics, settling
+from microscope_support.design import Design
+from microscope_support.dynamics import metrics
 from microscope_support.model.matrices import check_configurations
 from microscope_support.thesis.comparison import thesis_mean_settling_time
 

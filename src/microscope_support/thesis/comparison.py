@@ -32,7 +32,7 @@ def headline_table(design: Design, configurations=(1, 4)) -> pd.DataFrame:
         f_t, z_t = table.loc[c, "first_frequency_hz"], table.loc[c, "damping_ratio_pct"]
         ts_t = settling.loc[c, "settling_time_s"]
 
-        def add(key, quantity, unit, thesis, model, relative=True, source="Table 4.12"):
+        def add(key, quantity, unit, thesis, model, relative=True, source="Table 4.12", c=c):
             diff = (model / thesis - 1) * 100 if relative else model - thesis
             rows.append({"key": f"{key}_config{c}", "configuration": c, "quantity": quantity,
                          "unit": unit, "thesis": thesis, "model": model, "difference": diff,

@@ -33,7 +33,7 @@ class ThesisValue:
     source: str = ""
 
     @classmethod
-    def scalar(cls, key: str, source: str = "") -> "ThesisValue":
+    def scalar(cls, key: str, source: str = "") -> ThesisValue:
         """A value of ``data/thesis/scalar_results.csv`` by its key."""
         return cls("scalar_results", "value", ("key", key), source)
 

@@ -45,7 +45,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 
 import numpy as np
@@ -229,7 +229,7 @@ def _model_initial(reading: str, configurations) -> np.ndarray:
     return idn.Problem(design, changes, dummy).predict(np.zeros(len(changes)))[0]
 
 
-@lru_cache(maxsize=None)
+@cache
 def problem(reading: str = "literal", kind: str = "change") -> idn.Problem:
     """The identification problem: the initial design of ``reading``, :func:`allowed_changes`,
     :func:`targets` (one object per reading and kind, kept in memory)."""
@@ -237,7 +237,7 @@ def problem(reading: str = "literal", kind: str = "change") -> idn.Problem:
     return idn.Problem(design, allowed_changes(design), targets(reading, kind))
 
 
-@lru_cache(maxsize=None)
+@cache
 def _committed_fit(reading: str, kind: str):
     """The committed least-squares optimum of ``reading``: (changes, cost, singular values,
     singular vectors, number of determined directions, confidence limit); kept in memory
@@ -894,7 +894,6 @@ def glue_values(reading: str = "literal", screening: pd.DataFrame | None = None)
     other = [r for r in READINGS if r != reading][0]
     s, so = summary(reading), summary(other)
     p = problem(reading)
-    identified = identified_changes(reading)
     vector = _change_vector(p, reading, "identified")
     screening = screening if screening is not None else screening_table(reading)
     forced = screening[screening["kind"] == "forced"].set_index("subject")
