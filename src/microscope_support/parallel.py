@@ -180,7 +180,7 @@ def _dask_imap(client, function, chunks, args, kwargs, k: int, in_flight: int) -
     def submit(chunk):
         return client.submit(_apply_chunk, chunk, function, k, shared_args, shared_kwargs, pure=False)
 
-    pending = collections.deque()
+    pending: collections.deque = collections.deque()
     iterator = iter(chunks)
     try:
         for chunk in itertools.islice(iterator, in_flight):

@@ -102,7 +102,8 @@ class TunedMassDamper:
 
     @property
     def n_directions(self) -> int:
-        return 1 if DIRECTIONS[self.directions] is None else DIRECTIONS[self.directions].shape[1]
+        matrix = DIRECTIONS[self.directions]
+        return 1 if matrix is None else matrix.shape[1]
 
     def retuned(self, frequency_hz: float | None = None, damping_ratio: float | None = None) -> TunedMassDamper:
         """The same damper with another frequency and/or damping ratio."""

@@ -81,9 +81,10 @@ class RobustCase:
     matrices: dm.DamperMatrices
     static_state: np.ndarray
     output_row: np.ndarray
-    _state0: np.ndarray = field(default=None, repr=False)
-    _spring: np.ndarray = field(default=None, repr=False)
-    _dashpot: np.ndarray = field(default=None, repr=False)
+    # Set in __post_init__ (None only as the dataclass default, hence the ignores).
+    _state0: np.ndarray = field(default=None, repr=False)  # type: ignore[arg-type]
+    _spring: np.ndarray = field(default=None, repr=False)  # type: ignore[arg-type]
+    _dashpot: np.ndarray = field(default=None, repr=False)  # type: ignore[arg-type]
 
     def __post_init__(self):
         m = self.matrices
@@ -362,6 +363,7 @@ def robust_damper(mu: float, design: Design | None = None, m1_kg: float | None =
                                                                  x0 + [0, 0.5 / (n_z - 1)]]})
             if best is None or res.fun < best.fun:
                 best = res
+        assert best is not None
         x_best = best.x
     else:
         res = optimize.differential_evolution(objective, [(0, 1), (0, 1)], seed=seed, popsize=8,

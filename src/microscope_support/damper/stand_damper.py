@@ -105,10 +105,12 @@ class DamperMatrices(StandMatrices):
     matrices were built for (it sets the directions of a ``"force"`` damper).
     """
 
-    damper: TunedMassDamper = None
-    damper_directions: np.ndarray = None
-    yoke_com_jacobian: np.ndarray = None
-    force_n: np.ndarray = None
+    # Always given by damper_matrices(); None is only the dataclass default after the
+    # StandMatrices fields (hence the ignores).
+    damper: TunedMassDamper = None  # type: ignore[assignment]
+    damper_directions: np.ndarray = None  # type: ignore[assignment]
+    yoke_com_jacobian: np.ndarray = None  # type: ignore[assignment]
+    force_n: np.ndarray = None  # type: ignore[assignment]
 
     @property
     def n_stand(self) -> int:
@@ -218,7 +220,8 @@ class DamperResult(Result):
         if not self.has_damper:
             return super().mode_shape_table()
         frequencies, ratios, shapes = self.mode_shapes
-        table = pd.DataFrame(shapes, index=pd.Index(self.matrices.coordinate_names, name="coordinate"),
+        matrices: DamperMatrices = self.matrices   # type: ignore[assignment]  # a DamperResult's are
+        table = pd.DataFrame(shapes, index=pd.Index(matrices.coordinate_names, name="coordinate"),
                              columns=pd.Index(range(1, shapes.shape[1] + 1), name="mode"))
         table.attrs.update(frequencies_hz=frequencies.tolist(), damping_ratios=ratios.tolist())
         return table
@@ -464,7 +467,9 @@ def module_masses_kg() -> tuple[float, float, float]:
     """Microscope masses [kg] of the module range (section 4.3): the lower end of Mmic's
     practical range, its Table 2.2 value and the upper end (9, 10 and 12 kg; from
     data/design_variables.csv)."""
-    low, high = practical_range("Mmic")
+    limits = practical_range("Mmic")
+    assert limits is not None   # Mmic has a practical range (data/design_variables.csv)
+    low, high = limits
     return (low, float(variable_table().loc["Mmic", "value"]), high)
 
 

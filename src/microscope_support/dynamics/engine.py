@@ -121,9 +121,9 @@ def check_parameter_rows(names: Sequence[str], values: np.ndarray, reading: str 
         ok &= (column > low) if low_open else (column >= low)
         ok &= (column < high) if high_open else (column <= high)
         bad |= ~ok
-    column = {n: j for j, n in enumerate(names)}
+    position = {n: j for j, n in enumerate(names)}
     for triple in _inertia_triples(names):
-        a, b, c = (values[:, column[n]] for n in triple)
+        a, b, c = (values[:, position[n]] for n in triple)
         factor = 1 + _RELATIVE_TRIANGLE_TOLERANCE
         bad |= (a > (b + c) * factor) | (b > (a + c) * factor) | (c > (a + b) * factor)
     if np.any(bad):
@@ -297,6 +297,7 @@ def batch_measures(functions: dict, names: Sequence[str], values: np.ndarray, co
     static_q = load_vector / k
     out[:, 4] = np.where(ok, np.einsum("ni,nij,nj->n", direction, jac, static_q) * 1e3, np.nan)
     if with_s:
+        assert vec is not None   # eig, not eigvals, when S is wanted
         output_row = np.einsum("ni,nij->nj", direction, jac)
         s = np.empty(n)
         for lo in range(0, n, BATCH_SIZE_S):

@@ -716,7 +716,9 @@ def damping_from_log_decrement(signal_m, sampling_hz: float, *,
     signs = np.concatenate([np.ones(maxima.size), -np.ones(minima.size)])
     order = np.argsort(indices)
     indices, signs = indices[order], signs[order]
-    times, amplitudes, kept_signs = [], [], []
+    found_times: list[float] = []
+    found_amplitudes: list[float] = []
+    kept_signs: list[float] = []
     for index, sign in zip(indices, signs):
         if refine_extrema:
             refined = _local_extremum(sign * x, int(index), omega_per_sample, half_width)
@@ -725,10 +727,10 @@ def damping_from_log_decrement(signal_m, sampling_hz: float, *,
             position, value = refined
         else:
             position, value = float(index), float(sign * x[index])
-        times.append(position / sampling_hz)
-        amplitudes.append(value)
+        found_times.append(position / sampling_hz)
+        found_amplitudes.append(value)
         kept_signs.append(sign)
-    times, amplitudes, signs = np.array(times), np.array(amplitudes), np.array(kept_signs)
+    times, amplitudes, signs = np.array(found_times), np.array(found_amplitudes), np.array(kept_signs)
     keep = (times >= skip_cycles / frequency_hz) & (amplitudes > 0)
     times, amplitudes, signs = times[keep], amplitudes[keep], signs[keep]
     if amplitudes.size:
@@ -855,7 +857,7 @@ def fit_damped_sines(signal_m, sampling_hz: float, n_modes: int = 1, *,
             raise ValueError(f"initial_frequency_hz must hold {n_modes} frequencies in "
                              f"(0, {nyquist:g}) Hz, got {initial_frequency_hz!r}")
     if initial_damping_ratio is None:
-        z0 = []
+        z0_list: list[float] = []
         for f in f0:
             band = (0.75 * f, min(1.25 * f, 0.95 * nyquist))
             try:
@@ -864,8 +866,8 @@ def fit_damped_sines(signal_m, sampling_hz: float, n_modes: int = 1, *,
                                                min_amplitude_fraction=0.1).damping_ratio
             except EstimationError:
                 z = 0.02
-            z0.append(float(np.clip(z, 1e-4, 0.5)))
-        z0 = np.array(z0)
+            z0_list.append(float(np.clip(z, 1e-4, 0.5)))
+        z0 = np.array(z0_list)
     else:
         z0 = np.asarray(initial_damping_ratio, dtype=float).ravel()
         if z0.size != n_modes or np.any(~((z0 > 0) & (z0 < 1))):

@@ -13,6 +13,7 @@ measurements; :func:`microscope_support.data_files.synthetic_laser_parameters`).
 from __future__ import annotations
 
 from dataclasses import dataclass, fields, replace
+from typing import Any
 
 import numpy as np
 
@@ -109,6 +110,7 @@ def synthetic_laser_signal(displacement_m, *, resolution_m: float | None = None,
         noise_std_m = stored["noise_std_m"] if noise_std_m is None else noise_std_m
         seed = int(stored["seed"]) if seed is None else seed
         range_m = stored["range_m"] if range_m is None else range_m
+    assert resolution_m is not None and noise_std_m is not None and seed is not None and range_m is not None
     if isinstance(seed, bool) or int(seed) != seed or seed < 0:
         raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
     resolution_m = non_negative("resolution_m", resolution_m)
@@ -181,7 +183,7 @@ class LaserSensor:
         no analogue output), with any field of :class:`LaserSensor` overridden."""
         from microscope_support.data_files import synthetic_laser_parameters
         stored = synthetic_laser_parameters()
-        values = dict(sampling_hz=stored["sampling_hz"], resolution_m=stored["resolution_m"],
+        values: dict[str, Any] = dict(sampling_hz=stored["sampling_hz"], resolution_m=stored["resolution_m"],
                       noise_std_m=stored["noise_std_m"], range_m=stored["range_m"],
                       seed=int(stored["seed"]), equilibrium_in_range_m=stored["range_m"] / 2)
         return cls(**values).with_settings(**overrides)

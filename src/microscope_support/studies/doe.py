@@ -77,7 +77,7 @@ class DoESpec:
     seed: int
     configurations: tuple
     reading: str
-    objective: object
+    objective: bool | tuple[int, ...]
     force_n: tuple | None
 
     def metadata(self) -> dict:

@@ -37,6 +37,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+import numpy.typing as npt
 import pandas as pd
 from scipy.optimize import least_squares
 from scipy.stats import qmc
@@ -397,6 +398,7 @@ def least_squares_fit(problem: Problem, starts: int = 8, seed: int = 0, fixed: M
                      **dict(zip(problem.labels, x)), "cost": cost, "status": int(status), "evaluations": int(nfev)})
         if best is None or cost < best[2]:
             best = (x, r, cost)
+    assert best is not None   # starts >= 1
     return Fit(problem.labels, best[0], best[1], best[2], pd.DataFrame(rows))
 
 
@@ -481,7 +483,7 @@ class DiscreteResult:
         return pd.Series(self.changes, index=list(self.labels), name="change")
 
 
-def discrete_search(problem: Problem, anchor: Sequence[float] | None = None, keep: int = 200,
+def discrete_search(problem: Problem, anchor: npt.ArrayLike | None = None, keep: int = 200,
                     max_rounds: int = 5, freeze_below: float = 0.5,
                     max_changes: int | None = None) -> DiscreteResult:
     """The best combination of the changes' round values (``Change.grid``).
@@ -530,6 +532,7 @@ def discrete_search(problem: Problem, anchor: Sequence[float] | None = None, kee
         if key == best_key:
             break
         best_key, anchor = key, points[order[0]]
+    assert table is not None   # max_rounds >= 1
     best = table.iloc[0][list(problem.labels)].to_numpy(dtype=float)
     r = problem.residuals(best)[0]
     return DiscreteResult(problem.labels, best, r, float(np.sum(r**2)), table.reset_index(drop=True),
@@ -598,7 +601,7 @@ def line_profile(problem: Problem, changes: Sequence[float], direction: Sequence
     return frame
 
 
-def gauss_newton_refit(problem: Problem, start: Sequence[float], fixed: Mapping[str, float] | None = None,
+def gauss_newton_refit(problem: Problem, start: npt.ArrayLike, fixed: Mapping[str, float] | None = None,
                        iterations: int = 4) -> tuple[np.ndarray, float]:
     """A bounded Gauss-Newton refit: the free changes re-solved by linear least squares
     within their bounds (:func:`scipy.optimize.lsq_linear`) on the residuals linearised at
@@ -645,8 +648,8 @@ def gauss_newton_refit(problem: Problem, start: Sequence[float], fixed: Mapping[
     return best_p, best_cost
 
 
-def change_profile(problem: Problem, anchor: Sequence[float], label: str,
-                   values: Sequence[float] | None = None, iterations: int = 0) -> pd.DataFrame:
+def change_profile(problem: Problem, anchor: npt.ArrayLike, label: str,
+                   values: npt.ArrayLike | None = None, iterations: int = 0) -> pd.DataFrame:
     """The misfit profile of one change: held at each of ``values`` (default its grid), the
     other changes refitted, and the cost of each refitted point evaluated exactly.
 
@@ -685,7 +688,7 @@ def change_profile(problem: Problem, anchor: Sequence[float], label: str,
     scale = problem.steps[free]
     lo, hi = problem.lower[free], problem.upper[free]
     tight = hi - lo <= 0
-    points = []
+    refitted: list[np.ndarray] = []
     for value in values:
         rhs = -(r0 + jac[:, j] * (value - anchor[j]) - jac[:, free] @ anchor[free])
         solution = lsq_linear(jac[:, free] * scale, rhs, bounds=(np.where(tight, lo - 1e-12, lo) / scale,
@@ -693,15 +696,15 @@ def change_profile(problem: Problem, anchor: Sequence[float], label: str,
         point = anchor.copy()
         point[j] = value
         point[free] = np.clip(solution.x * scale, lo, hi)
-        points.append(point)
-    points = np.array(points)
+        refitted.append(point)
+    points = np.array(refitted)
     frame = pd.DataFrame(points, columns=list(problem.labels))
     frame.insert(0, "value", values)
     frame.insert(1, "cost", problem.cost(points))
     return frame
 
 
-def screen_changes(problem: Problem, anchor: Sequence[float], forced: Mapping[str, float] | None = None,
+def screen_changes(problem: Problem, anchor: npt.ArrayLike, forced: Mapping[str, float] | None = None,
                    groups: Mapping[str, Sequence[str]] | None = None, iterations: int = 4,
                    alone: bool = True) -> pd.DataFrame:
     """Each change, and each group of changes, judged by itself.
@@ -732,9 +735,9 @@ def screen_changes(problem: Problem, anchor: Sequence[float], forced: Mapping[st
             points.append(p)
             owners.append(j)
     costs = problem.cost(np.array(points)) if points else np.array([])
-    owners = np.array(owners)
+    owner_of = np.array(owners)
     for j, change in enumerate(problem.changes if alone else ()):
-        mine = np.nonzero(owners == j)[0]
+        mine = np.nonzero(owner_of == j)[0]
         best = mine[np.nanargmin(costs[mine])]
         rows.append({"kind": "alone", "subject": change.label, "held": "the others at zero",
                      "value": points[best][j], "cost": float(costs[best])})

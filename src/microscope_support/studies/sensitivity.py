@@ -48,13 +48,13 @@ def _check_samples(n_samples) -> int:
 def sobol_problem(names: Sequence[str], bounds: Sequence[tuple[float, float]]) -> dict:
     """A SALib problem definition."""
     names = list(names)
-    bounds = [[float(lo), float(hi)] for lo, hi in bounds]
-    if len(names) != len(bounds) or not names:
-        raise ValueError(f"names ({len(names)}) and bounds ({len(bounds)}) must be non-empty and of equal length")
-    for name, (lo, hi) in zip(names, bounds):
+    bounds_list = [[float(lo), float(hi)] for lo, hi in bounds]
+    if len(names) != len(bounds_list) or not names:
+        raise ValueError(f"names ({len(names)}) and bounds ({len(bounds_list)}) must be non-empty and of equal length")
+    for name, (lo, hi) in zip(names, bounds_list):
         if not (math.isfinite(lo) and math.isfinite(hi) and hi > lo):
             raise ValueError(f"bounds of {name!r} = ({lo}, {hi}) must be finite with low < high")
-    return {"num_vars": len(names), "names": names, "bounds": bounds}
+    return {"num_vars": len(names), "names": names, "bounds": bounds_list}
 
 
 def sobol_sample(problem: dict, n_samples: int, seed: int) -> np.ndarray:
