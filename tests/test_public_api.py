@@ -84,8 +84,8 @@ def signature_parameters(function) -> list[str]:
         return []
     names = []
     for parameter in signature.parameters.values():
-        if parameter.name in ("self", "cls"):
-            continue
+        if parameter.name in ("self", "cls") or parameter.name.startswith("_"):
+            continue                      # private fields of a dataclass are not its API
         names.append(parameter.name)
     return names
 

@@ -98,7 +98,13 @@ def allowed_range(name: str) -> tuple[float, float, bool, bool, str]:
 
 def practical_range(name: str) -> tuple[float, float] | None:
     """The practical range (low, high) of a variable (thesis section 4.3), or None if the
-    thesis gives none (``practical_min/max`` of ``data/design_variables.csv``)."""
+    thesis gives none (``practical_min/max`` of ``data/design_variables.csv``).
+
+    Parameters
+    ----------
+    name : str
+        A design variable's name (``data/design_variables.csv``).
+    """
     if name not in variable_table().index:
         if name in _MODEL_VARIABLES:
             return None
@@ -111,7 +117,15 @@ def practical_range(name: str) -> tuple[float, float] | None:
 
 
 def practical_range_message(name: str, value: float) -> str | None:
-    """Why ``value`` is outside the practical range of ``name`` (None if inside or no range)."""
+    """Why ``value`` is outside the practical range of ``name`` (None if inside or no range).
+
+    Parameters
+    ----------
+    name : str
+        A design variable's name.
+    value : float
+        The value to check, in the variable's SI unit.
+    """
     bounds = practical_range(name)
     if bounds is None:
         return None
@@ -170,6 +184,13 @@ class Design(Mapping):
     file or the command line gives it); booleans are refused. A value outside the allowed
     range raises :class:`DesignError`; a value inside it but outside the practical range of
     thesis section 4.3 gives a :class:`PracticalRangeWarning` from :meth:`with_values`.
+
+    Parameters
+    ----------
+    values : mapping of str to float
+        Every design variable (name -> value in SI units); numeric strings are taken as numbers.
+    reading : str
+        The model reading, one of :data:`READINGS` (default ``"literal"``).
     """
 
     __slots__ = ("_values", "reading", "_vector_cache")
@@ -231,6 +252,13 @@ class Design(Mapping):
 
         Names that are not Python identifiers (``3-Iyy``) go in the mapping argument:
         ``design.with_values({"3-Iyy": 2.5}, TAy=1.1e5)``.
+
+        Parameters
+        ----------
+        values : mapping of str to float, optional
+            Variables to change (name -> value in SI units); for names that are not identifiers.
+        **overrides : float
+            More variables to change, as keywords (``TAy=1.1e5``).
         """
         new = dict(self._values)
         changes = {**(values or {}), **overrides}
@@ -247,7 +275,13 @@ class Design(Mapping):
 
     def practical_range_problems(self, names=None) -> list[str]:
         """One message per variable (of ``names``, default all) outside its practical range
-        (thesis section 4.3), naming the value and the range; empty if none."""
+        (thesis section 4.3), naming the value and the range; empty if none.
+
+        Parameters
+        ----------
+        names : sequence of str, optional
+            The variables to check (default: all).
+        """
         names = list(self._values) if names is None else names
         found = [practical_range_message(name, self[name]) for name in names]
         return [message for message in found if message is not None]

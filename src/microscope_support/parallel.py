@@ -63,14 +63,30 @@ def _check_client(client):
 def chunk_slices(n_rows: int, chunk_size: int = DEFAULT_CHUNK_SIZE) -> list[slice]:
     """Slices of ``chunk_size`` consecutive rows covering ``range(n_rows)`` (the last may be
     shorter). The same for every executor: the chunking is part of the study, not of the
-    machine."""
+    machine.
+
+    Parameters
+    ----------
+    n_rows : int
+        Rows of the table (>= 0).
+    chunk_size : int
+        Rows per chunk (>= 1).
+    """
     n_rows = _check_int("n_rows", n_rows, 0)
     chunk_size = _check_int("chunk_size", chunk_size)
     return [slice(start, min(start + chunk_size, n_rows)) for start in range(0, n_rows, chunk_size)]
 
 
 def split_rows(values, chunk_size: int = DEFAULT_CHUNK_SIZE) -> list:
-    """``values`` (an array or sequence) cut into chunks of ``chunk_size`` rows."""
+    """``values`` (an array or sequence) cut into chunks of ``chunk_size`` rows.
+
+    Parameters
+    ----------
+    values : array or sequence
+        The rows to cut.
+    chunk_size : int
+        Rows per chunk (>= 1).
+    """
     return [values[s] for s in chunk_slices(len(values), chunk_size)]
 
 
@@ -86,7 +102,15 @@ def joblib_uses_dask() -> bool:
 
 def executor_name(n_jobs: int = 1, client=None) -> str:
     """Which executor :func:`map_chunks` uses: ``"dask"``, ``"joblib-dask"``, ``"joblib"``
-    or ``"serial"``."""
+    or ``"serial"``.
+
+    Parameters
+    ----------
+    n_jobs : int
+        joblib worker processes (1: this process).
+    client : dask.distributed.Client, optional
+        A Dask cluster.
+    """
     n_jobs = _check_n_jobs(n_jobs)
     if _check_client(client) is not None:
         return "dask"
@@ -96,7 +120,15 @@ def executor_name(n_jobs: int = 1, client=None) -> str:
 
 
 def n_workers(n_jobs: int = 1, client=None) -> int:
-    """Workers (threads of the Dask cluster, or joblib processes) an executor runs on."""
+    """Workers (threads of the Dask cluster, or joblib processes) an executor runs on.
+
+    Parameters
+    ----------
+    n_jobs : int
+        joblib worker processes (1: this process; -1: all cores).
+    client : dask.distributed.Client, optional
+        A Dask cluster (its threads are counted).
+    """
     name = executor_name(n_jobs, client)
     if name == "dask":
         return max(1, sum(client.nthreads().values()))
@@ -222,6 +254,11 @@ def map_chunks(function: Callable, chunks: Iterable, *, args: Sequence = (), kwa
     chunks)``: ``map_chunks(f, chunks, args=(a, b), chunk_argument=1, n_jobs=n_jobs,
     client=client)``. With a Dask client every chunk is submitted at once unless
     ``max_in_flight`` is given (then they are streamed through :func:`imap_chunks`).
+
+    Parameters
+    ----------
+    function, chunks, args, kwargs, chunk_argument, n_jobs, client, max_in_flight
+        As in :func:`imap_chunks`.
     """
     if _check_client(client) is not None and max_in_flight is None:
         args, kwargs = tuple(args), dict(kwargs or {})
@@ -235,7 +272,17 @@ def map_chunks(function: Callable, chunks: Iterable, *, args: Sequence = (), kwa
 
 
 def concatenate(results: Sequence, axis: int = 0, empty_shape: tuple | None = None) -> np.ndarray:
-    """Chunk results (arrays) joined along ``axis``; ``empty_shape`` for no chunks at all."""
+    """Chunk results (arrays) joined along ``axis``; ``empty_shape`` for no chunks at all.
+
+    Parameters
+    ----------
+    results : sequence of arrays
+        The chunks' results, in chunk order.
+    axis : int
+        Axis to join along.
+    empty_shape : tuple, optional
+        Shape of the result when there are no chunks.
+    """
     results = list(results)
     if not results:
         if empty_shape is None:
@@ -248,7 +295,21 @@ def predicted_seconds(n_evaluations: float, seconds_per_evaluation: float, worke
                       n_tasks: int | None = None, task_overhead_s: float = 0.0) -> float:
     """Wall time predicted for ``n_evaluations`` on ``workers`` workers: the work divided
     evenly, the last round of tasks possibly part-empty, plus the scheduling overhead of the
-    tasks spread over the workers."""
+    tasks spread over the workers.
+
+    Parameters
+    ----------
+    n_evaluations : float
+        Model evaluations (designs x configurations).
+    seconds_per_evaluation : float
+        Measured cost of one evaluation on one worker [s].
+    workers : int
+        Workers running at once.
+    n_tasks : int, optional
+        Tasks the work is split into (default: the work divided evenly, no rounds or overhead).
+    task_overhead_s : float
+        Scheduling cost of one task [s].
+    """
     workers = _check_int("workers", workers)
     if not (seconds_per_evaluation >= 0 and n_evaluations >= 0):
         raise ValueError("n_evaluations and seconds_per_evaluation must be >= 0")

@@ -32,12 +32,23 @@ def _checked_directions(n_directions) -> int:
 
 
 def direction_symbol_names(n_directions: int) -> tuple[str, ...]:
-    """Names of the components d_ij of ``D`` (row-major, 3 x d)."""
+    """Names of the components d_ij of ``D`` (row-major, 3 x d).
+
+    Parameters
+    ----------
+    n_directions : int
+        Number of damper directions d (1..3).
+    """
     return tuple(f"d{i}{j}" for i in range(3) for j in range(_checked_directions(n_directions)))
 
 
 def derive_extended_mass_matrix(n_directions: int):
     """Symbolic extended mass matrix (12 + d square) of the stand with a damper at the Yoke CoM.
+
+    Parameters
+    ----------
+    n_directions : int
+        Number of damper directions d (1..3).
 
     Returns
     -------
@@ -68,7 +79,13 @@ def derive_extended_mass_matrix(n_directions: int):
 
 def generated_source(n_directions: int) -> str:
     """Python source of ``extended_mass_matrix(*parameters, m2, *d)`` and
-    ``yoke_rotation(*parameters)`` (Yoke frame to world), lambdified from the derivation."""
+    ``yoke_rotation(*parameters)`` (Yoke frame to world), lambdified from the derivation.
+
+    Parameters
+    ----------
+    n_directions : int
+        Number of damper directions d (1..3).
+    """
     from microscope_support.model import derivation
 
     mass, args = derive_extended_mass_matrix(n_directions)

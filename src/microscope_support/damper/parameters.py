@@ -106,11 +106,25 @@ class TunedMassDamper:
         return 1 if matrix is None else matrix.shape[1]
 
     def retuned(self, frequency_hz: float | None = None, damping_ratio: float | None = None) -> TunedMassDamper:
-        """The same damper with another frequency and/or damping ratio."""
+        """The same damper with another frequency and/or damping ratio.
+
+        Parameters
+        ----------
+        frequency_hz : float, optional
+            New tuning frequency f2 [Hz] (default: unchanged).
+        damping_ratio : float, optional
+            New damping ratio zeta2 [-] (default: unchanged).
+        """
         return dataclasses.replace(
             self, frequency_hz=self.frequency_hz if frequency_hz is None else frequency_hz,
             damping_ratio=self.damping_ratio if damping_ratio is None else damping_ratio)
 
     def with_directions(self, directions: str) -> TunedMassDamper:
-        """The same damper with its springs along other directions."""
+        """The same damper with its springs along other directions.
+
+        Parameters
+        ----------
+        directions : str
+            One of :data:`DIRECTIONS` (``"horizontal"``, ``"force"``, ...).
+        """
         return dataclasses.replace(self, directions=directions)

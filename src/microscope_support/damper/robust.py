@@ -74,6 +74,19 @@ class RobustCase:
     damper's k2 and c2, so the first-order state matrix is affine in them:
     A(k2, c2) = A0 - k2 P_k - c2 P_c, with A0 the state matrix without the damper's spring
     and damper and P_k, P_c the columns of M_ext^-1 they act through (precomputed).
+
+    Parameters
+    ----------
+    configuration : int
+        A configuration of Table 2.1.
+    microscope_mass_kg : float
+        The microscope mass Mmic of this case [kg].
+    matrices : DamperMatrices
+        The stand with the damper mass in this case.
+    static_state : array
+        The static equilibrium under the held force, as a state (q, q') [rad, rad/s; m, m/s].
+    output_row : array
+        Maps the state to the microscope's displacement along the force [m].
     """
 
     configuration: int
@@ -103,17 +116,42 @@ class RobustCase:
         object.__setattr__(self, "_dashpot", dashpot)
 
     def state_matrix(self, frequency_hz: float, damping_ratio: float) -> np.ndarray:
-        """First-order state matrix with the damper tuned to (f2 [Hz], zeta2)."""
+        """First-order state matrix with the damper tuned to (f2 [Hz], zeta2).
+
+        Parameters
+        ----------
+        frequency_hz : float
+            Tuning frequency f2 [Hz].
+        damping_ratio : float
+            Damping ratio zeta2 [-].
+        """
         damper = self.matrices.damper.retuned(frequency_hz, damping_ratio)
         return (self._state0 - damper.stiffness_n_per_m * self._spring
                 - damper.damping_n_s_per_m * self._dashpot)
 
     def release_modes(self, frequency_hz: float, damping_ratio: float) -> settling.ReleaseModes:
+        """The modes of this case's release response with the damper tuned to (f2, zeta2).
+
+        Parameters
+        ----------
+        frequency_hz : float
+            Tuning frequency f2 [Hz].
+        damping_ratio : float
+            Damping ratio zeta2 [-].
+        """
         return settling.release_modes_of_state_matrix(self.state_matrix(frequency_hz, damping_ratio),
                                                       self.static_state, self.output_row)
 
     def settling_time(self, frequency_hz: float, damping_ratio: float) -> float:
-        """Envelope settling time [s] of this case with the damper tuned to (f2, zeta2)."""
+        """Envelope settling time [s] of this case with the damper tuned to (f2, zeta2).
+
+        Parameters
+        ----------
+        frequency_hz : float
+            Tuning frequency f2 [Hz].
+        damping_ratio : float
+            Damping ratio zeta2 [-].
+        """
         return settling.envelope_settling_time(self.release_modes(frequency_hz, damping_ratio))
 
 
@@ -147,7 +185,15 @@ def case_grid(configurations=None, microscope_masses_kg=None) -> tuple:
     """The cases of the worst case, (configuration, Mmic [kg]) for every microscope mass and
     configuration (default: all of Table 2.1, and the module range of section 4.3,
     :func:`stand_damper.module_masses_kg`, 9, 10 and 12 kg; masses each in 1..50 kg), in that
-    order (masses outer)."""
+    order (masses outer).
+
+    Parameters
+    ----------
+    configurations : sequence of int, optional
+        Table 2.1 numbers (default all).
+    microscope_masses_kg : sequence of float, optional
+        Mmic values [kg], each in 1..50 (default the module range, 9, 10 and 12 kg).
+    """
     configurations = _configurations(configurations)
     microscope_masses_kg = dm.module_masses_kg() if microscope_masses_kg is None else microscope_masses_kg
     masses = _checked_list("microscope_masses_kg", microscope_masses_kg, 1.0, 50.0)
@@ -184,6 +230,10 @@ def robust_cases(design: Design | None = None, m2_kg: float = 3.0, configuration
         Mmic values [kg], each in 1..50 (section 4.3: 9-12 kg).
     cases : sequence of (configuration, Mmic), optional
         Instead of the grid of ``configurations`` and ``microscope_masses_kg``.
+    directions : str
+        The damper's directions (:data:`~microscope_support.damper.parameters.DIRECTIONS`).
+    force_n : sequence of 3 float, optional
+        The held force at the microscope [N] (default the design's Fx, Fy, Fz).
     """
     design = design or load_design()
     cases = case_grid(configurations, microscope_masses_kg) if cases is None else _checked_cases(cases)
@@ -202,7 +252,15 @@ def robust_cases(design: Design | None = None, m2_kg: float = 3.0, configuration
 
 def tuning_settling_times(cases: list[RobustCase], tunings) -> np.ndarray:
     """Envelope settling time [s] of every case for every tuning (f2 [Hz], zeta2):
-    shape (len(tunings), len(cases))."""
+    shape (len(tunings), len(cases)).
+
+    Parameters
+    ----------
+    cases : list of RobustCase
+        The cases (:func:`robust_cases`).
+    tunings : (n, 2) array
+        Rows of (f2 [Hz], zeta2 [-]).
+    """
     return np.array([[case.settling_time(f2, zeta2) for case in cases] for f2, zeta2 in tunings],
                     dtype=float).reshape(len(tunings), len(cases))
 
@@ -223,6 +281,8 @@ def evaluate_case_grid(design: Design | None, m2_kg: float, tunings, cases, dire
         E.g. :func:`case_grid` or a chunk of it.
     directions : str
         The damper's directions.
+    force_n : sequence of 3 float, optional
+        The held force at the microscope [N] (default the design's Fx, Fy, Fz).
 
     Returns
     -------
@@ -236,12 +296,32 @@ def evaluate_case_grid(design: Design | None, m2_kg: float, tunings, cases, dire
 
 
 def case_settling_times(cases: list[RobustCase], frequency_hz: float, damping_ratio: float) -> np.ndarray:
-    """Envelope settling time [s] of every case for one tuning."""
+    """Envelope settling time [s] of every case for one tuning.
+
+    Parameters
+    ----------
+    cases : list of RobustCase
+        The cases (:func:`robust_cases`).
+    frequency_hz : float
+        Tuning frequency f2 [Hz].
+    damping_ratio : float
+        Damping ratio zeta2 [-].
+    """
     return tuning_settling_times(cases, [(frequency_hz, damping_ratio)])[0]
 
 
 def worst_case_settling_time(cases: list[RobustCase], frequency_hz: float, damping_ratio: float) -> float:
-    """Largest envelope settling time [s] over the cases."""
+    """Largest envelope settling time [s] over the cases.
+
+    Parameters
+    ----------
+    cases : list of RobustCase
+        The cases (:func:`robust_cases`).
+    frequency_hz : float
+        Tuning frequency f2 [Hz].
+    damping_ratio : float
+        Damping ratio zeta2 [-].
+    """
     return float(np.max(case_settling_times(cases, frequency_hz, damping_ratio)))
 
 
@@ -389,7 +469,17 @@ def _bounds(name: str, bounds, minimum: float) -> tuple[float, float]:
 
 
 def robust_designs(mass_ratios, design: Design | None = None, **kwargs) -> dict:
-    """:func:`robust_damper` for each mass ratio (sorted, duplicates once): mu -> RobustDesign."""
+    """:func:`robust_damper` for each mass ratio (sorted, duplicates once): mu -> RobustDesign.
+
+    Parameters
+    ----------
+    mass_ratios : sequence of float
+        Mass ratios mu = m2/m1 [-].
+    design : Design, optional
+        Default the thesis design.
+    **kwargs
+        Passed to :func:`robust_damper`.
+    """
     design = design or load_design()
     if "m1_kg" not in kwargs or kwargs["m1_kg"] is None:
         kwargs["m1_kg"] = dm.stand_equivalent_sdof(design, 4)[0].mass_kg
@@ -400,7 +490,19 @@ def case_table(damper: TunedMassDamper | None, design: Design | None = None,
                configurations=None, microscope_masses_kg=None) -> pd.DataFrame:
     """Every case re-evaluated with :func:`stand_damper.stand_with_damper` (``None``: no
     damper): first frequency and damping, and the settling time by every definition,
-    including the envelope time (the robust objective) and the time measured on the response."""
+    including the envelope time (the robust objective) and the time measured on the response.
+
+    Parameters
+    ----------
+    damper : TunedMassDamper or None
+        The damper (None: the bare stand).
+    design : Design, optional
+        Default the thesis design; Mmic is replaced per case.
+    configurations : sequence of int, optional
+        Table 2.1 numbers (default all).
+    microscope_masses_kg : sequence of float, optional
+        Mmic values [kg] (default the module range).
+    """
     design = design or load_design()
     rows = []
     for c, mass in case_grid(configurations, microscope_masses_kg):
@@ -414,7 +516,17 @@ def case_table(damper: TunedMassDamper | None, design: Design | None = None,
 
 
 def tradeoff(mass_ratios, design: Design | None = None, **kwargs) -> pd.DataFrame:
-    """Robust design for each mass ratio, as :func:`tradeoff_table`."""
+    """Robust design for each mass ratio, as :func:`tradeoff_table`.
+
+    Parameters
+    ----------
+    mass_ratios : sequence of float
+        Mass ratios mu = m2/m1 [-].
+    design : Design, optional
+        Default the thesis design.
+    **kwargs
+        Passed to :func:`robust_damper`.
+    """
     return tradeoff_table(robust_designs(mass_ratios, design, **kwargs))
 
 
@@ -422,7 +534,15 @@ def tradeoff_table(designs: dict, window_s: float | None = None) -> pd.DataFrame
     """One row per robust design: mu, m2 [kg], f2 [Hz], zeta2, worst-case settling time [s]
     (``inf`` beyond the simulated window ``window_s``, default
     :func:`settling.default_window_s`), the worst case (configuration, Mmic [kg]) and the
-    worst-case evaluations used (no timings: the same inputs give the same table)."""
+    worst-case evaluations used (no timings: the same inputs give the same table).
+
+    Parameters
+    ----------
+    designs : dict
+        mu -> RobustDesign (:func:`robust_designs`).
+    window_s : float, optional
+        Simulated window after the release [s] (default :func:`settling.default_window_s`).
+    """
     window_s = settling.default_window_s() if window_s is None else float(window_s)
     rows = []
     for mu, r in sorted(designs.items()):
@@ -453,6 +573,14 @@ def sensitivity_map(damper: TunedMassDamper, f2_shifts_pct, zeta2_factors, desig
     window_s : float, optional
         Simulated window after the release [s] (default :func:`settling.default_window_s`,
         14.99 s): a worst case beyond it is ``inf`` (does not settle within the window).
+    design : Design, optional
+        Default the thesis design; Mmic is replaced per case.
+    configurations : sequence of int, optional
+        Table 2.1 numbers (default all).
+    microscope_masses_kg : sequence of float, optional
+        Mmic values [kg] (default the module range).
+    cases : list of RobustCase, optional
+        Cases already built (instead of the three above).
 
     Returns
     -------
@@ -474,6 +602,17 @@ def sensitivity_map(damper: TunedMassDamper, f2_shifts_pct, zeta2_factors, desig
 def comparison_table(dampers: dict, design: Design | None = None, configurations=None,
                      microscope_masses_kg=None) -> tuple[pd.DataFrame, dict]:
     """Worst and mean settling times of named dampers over all cases, re-evaluated.
+
+    Parameters
+    ----------
+    dampers : dict
+        Name -> TunedMassDamper (None: no damper).
+    design : Design, optional
+        Default the thesis design; Mmic is replaced per case.
+    configurations : sequence of int, optional
+        Table 2.1 numbers (default all).
+    microscope_masses_kg : sequence of float, optional
+        Mmic values [kg] (default the module range).
 
     Returns
     -------

@@ -103,6 +103,23 @@ class DamperMatrices(StandMatrices):
     damper mass is not one of ``POINTS``); ``damper_directions`` (3, d) are the world
     directions of u; ``damper`` the TMD; ``force_n`` the force at the microscope [N] the
     matrices were built for (it sets the directions of a ``"force"`` damper).
+
+    Parameters
+    ----------
+    mass, stiffness, damping : (12 + d, 12 + d) array
+        M, K and C of the stand with the damper (SI units).
+    point_jacobians : (points, 3, 12 + d) array
+        Displacement [m] of each stand point per unit coordinate (zeros for u).
+    parameters, variant
+        As in :class:`~microscope_support.model.matrices.StandMatrices`.
+    damper : TunedMassDamper
+        The damper.
+    damper_directions : (3, d) array
+        World directions of the damper's displacements u.
+    yoke_com_jacobian : (3, 12) array
+        Displacement [m] of the Yoke's centre of mass per unit joint rotation.
+    force_n : (3,) array
+        The held force at the microscope [N].
     """
 
     # Always given by damper_matrices(); None is only the dataclass default after the
@@ -127,7 +144,15 @@ class DamperMatrices(StandMatrices):
         return np.hstack([self.yoke_com_jacobian[:, :_STAND_DOFS], self.damper_directions])
 
     def retuned(self, frequency_hz: float, damping_ratio: float) -> DamperMatrices:
-        """The same stand and damper mass with another tuning (only K and C change)."""
+        """The same stand and damper mass with another tuning (only K and C change).
+
+        Parameters
+        ----------
+        frequency_hz : float
+            Tuning frequency f2 [Hz].
+        damping_ratio : float
+            Damping ratio zeta2 [-].
+        """
         damper = self.damper.retuned(frequency_hz, damping_ratio)
         stiffness, damping = self.stiffness.copy(), self.damping.copy()
         idx = np.arange(_STAND_DOFS, self.mass.shape[0])
@@ -138,7 +163,17 @@ class DamperMatrices(StandMatrices):
 
 def damper_directions_in_yoke_frame(damper: TunedMassDamper, yoke_rotation: np.ndarray,
                                     force_n: np.ndarray) -> np.ndarray:
-    """(3, d) directions of the damper in the Yoke frame (see :data:`DIRECTIONS`)."""
+    """(3, d) directions of the damper in the Yoke frame (see :data:`DIRECTIONS`).
+
+    Parameters
+    ----------
+    damper : TunedMassDamper
+        The damper (its ``directions``).
+    yoke_rotation : (3, 3) array
+        Rotation from the Yoke frame to the world.
+    force_n : (3,) array
+        The held force [N] (sets the direction of a ``"force"`` damper).
+    """
     fixed = DIRECTIONS[damper.directions]
     if fixed is not None:
         return fixed
@@ -194,6 +229,16 @@ class DamperResult(Result):
     (``settling_time(definition)``, ``settling_times``) and the modal table of the release
     response (``release_table``). ``settling_time_s`` is the thesis's: eq. 1.4.1 with the
     first mode.
+
+    Parameters
+    ----------
+    design, configuration, matrices, force_n, load, t_end_s, t_step_s, velocity_measure
+        As for :class:`~microscope_support.dynamics.evaluation.Result` (``matrices`` a
+        :class:`DamperMatrices`).
+    damper : TunedMassDamper
+        The damper.
+    measure_step_s : float
+        Time step of the response on which the "measured" settling time is read [s].
     """
 
     def __init__(self, design, configuration, matrices, force_n, load, t_end_s, t_step_s,
@@ -253,7 +298,13 @@ class DamperResult(Result):
 
     def settling_time(self, definition: str = "first_mode") -> float:
         """2 % settling time [s] by one of :data:`settling.DEFINITIONS` (nan: not defined for
-        this design, inf: does not settle; see :func:`settling.settling_time`)."""
+        this design, inf: does not settle; see :func:`settling.settling_time`).
+
+        Parameters
+        ----------
+        definition : str
+            One of :data:`settling.DEFINITIONS` (default ``"first_mode"``, eq. 1.4.1).
+        """
         if definition not in settling.DEFINITIONS:
             raise DamperError(f"definition = {definition!r} is not one of {settling.DEFINITIONS}")
         if definition == "measured":
@@ -322,7 +373,19 @@ def stand_with_damper(design: Design | None, configuration, damper: TunedMassDam
                       **kwargs) -> DamperResult:
     """Evaluate ``design`` in ``configuration`` with ``damper`` at the Yoke's centre of mass
     (None: the bare stand, as a :class:`DamperResult` with the same settling-time
-    definitions); keywords as for :func:`evaluate_with_damper`."""
+    definitions); keywords as for :func:`evaluate_with_damper`.
+
+    Parameters
+    ----------
+    design : Design or None
+        The design (None: the thesis design).
+    configuration : int or mapping
+        A configuration of Table 2.1, or axis angles [rad].
+    damper : TunedMassDamper or None
+        The damper (None: the bare stand).
+    **kwargs
+        As for :func:`evaluate_with_damper` (``force_n``, ``load``, ``t_end_s``, ...).
+    """
     if damper is None:
         return without_damper(design, configuration, **kwargs)
     if not isinstance(damper, TunedMassDamper):
@@ -332,7 +395,17 @@ def stand_with_damper(design: Design | None, configuration, damper: TunedMassDam
 
 
 def without_damper(design: Design | None = None, configuration=4, **kwargs) -> DamperResult:
-    """The bare stand as a :class:`DamperResult` (m2 = 0), for the same settling-time definitions."""
+    """The bare stand as a :class:`DamperResult` (m2 = 0), for the same settling-time definitions.
+
+    Parameters
+    ----------
+    design : Design, optional
+        The design (default: the thesis design).
+    configuration : int or mapping
+        A configuration of Table 2.1 (default 4), or axis angles [rad].
+    **kwargs
+        As for :func:`evaluate_with_damper`.
+    """
     return evaluate_with_damper(design, configuration, 0.0, 1.0, 0.0, **kwargs)
 
 
@@ -342,6 +415,13 @@ def frequency_response_mm_per_n(result: Result, frequencies_hz) -> np.ndarray:
 
     ``X/F = f^T J_mic (K - w^2 M + i w C)^-1 J_mic^T f`` with f the unit force direction;
     works for the stand (``Result``) and the stand with a damper (``DamperResult``).
+
+    Parameters
+    ----------
+    result : Result
+        An evaluated design (with or without a damper).
+    frequencies_hz : array
+        Excitation frequencies [Hz].
     """
     f = np.asarray(frequencies_hz, dtype=float)
     if f.ndim != 1 or not np.all(np.isfinite(f)) or np.any(f < 0):
@@ -370,6 +450,10 @@ def stand_equivalent_sdof(design: Design | None = None, configuration=4, damping
         zeta1; default the model's first-mode damping ratio in that configuration.
     reference_point : str
         Where the damper sits (section 5.1.3: the Yoke's CoM).
+    design : Design, optional
+        The design (default: the thesis design).
+    configuration : int or mapping
+        A configuration of Table 2.1 (default 4), or axis angles [rad].
 
     Returns
     -------
@@ -401,6 +485,17 @@ def modal_equivalent_sdof(design: Design | None = None, configuration=4, referen
     structure a damper at that point "sees" in that mode (exact for the two-mass
     model when the other modes are far). zeta1 is the first mode's damping ratio.
     Raises :class:`DamperError` if the first mode does not move the point along ``direction``.
+
+    Parameters
+    ----------
+    design : Design, optional
+        The design (default: the thesis design).
+    configuration : int or mapping
+        A configuration of Table 2.1 (default 4), or axis angles [rad].
+    reference_point : str
+        The point whose modal displacement defines the SDOF (default the Yoke's CoM).
+    direction : sequence of 3 float
+        Direction of that displacement (default z, the thesis's horizontal "Fz").
     """
     result = evaluate(design, configuration)
     if reference_point not in POINTS:
@@ -423,7 +518,15 @@ def modal_equivalent_sdof(design: Design | None = None, configuration=4, referen
 def optimal_damper_table(sdof: tmd.SdofSystem, mass_ratios=(0.10, 0.05, 0.01)) -> pd.DataFrame:
     """The "optimal" dampers of an equivalent SDOF, in the form of Table 5.2: Abubakar and
     Farid's q (eq. 5.1.11) and zeta2 (eq. 5.1.12 with the correction outside the root; also
-    as printed, and Den Hartog's eq. 5.1.10), m2 = mu m1, f2 = q f1, k2 = m2 (2 pi f2)^2."""
+    as printed, and Den Hartog's eq. 5.1.10), m2 = mu m1, f2 = q f1, k2 = m2 (2 pi f2)^2.
+
+    Parameters
+    ----------
+    sdof : SdofSystem
+        The equivalent SDOF (m1 [kg], f1 [Hz], zeta1).
+    mass_ratios : sequence of float
+        Mass ratios mu = m2/m1 [-] (default 0.10, 0.05, 0.01, Table 5.2).
+    """
     rows = []
     for mu in mass_ratios:
         opt = tmd.abubakar_farid_optimum(mu, sdof.damping_ratio, "table")
@@ -443,7 +546,21 @@ def performance_table(design: Design | None, damper: TunedMassDamper | None, con
     natural frequency [Hz], its damping ratio [%], the static deflection [mm], whether the
     first mode is the slowest participating one, and the settling time [s] by each
     definition (``settling_<name>_s``; nan/inf where not defined, see
-    :func:`settling.settling_time`). ``damper=None``: without a damper."""
+    :func:`settling.settling_time`). ``damper=None``: without a damper.
+
+    Parameters
+    ----------
+    design : Design or None
+        The design (None: the thesis design).
+    damper : TunedMassDamper or None
+        The damper (None: the bare stand).
+    configurations : sequence of int, optional
+        Table 2.1 numbers (default all).
+    definitions : sequence of str
+        Settling-time definitions (:data:`settling.DEFINITIONS`), one column each.
+    **kwargs
+        As for :func:`evaluate_with_damper`.
+    """
     rows = []
     for c in check_configurations(configurations):
         r = stand_with_damper(design, c, damper, **kwargs)
@@ -459,7 +576,15 @@ def performance_table(design: Design | None, damper: TunedMassDamper | None, con
 
 def mean_settling_times(table: pd.DataFrame, definitions=settling.DEFINITIONS) -> dict:
     """Mean settling time [s] over the rows of a :func:`performance_table`, by definition:
-    nan if it is not defined in some configuration, inf if it does not settle in one."""
+    nan if it is not defined in some configuration, inf if it does not settle in one.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        A :func:`performance_table`.
+    definitions : sequence of str
+        Settling-time definitions whose means are taken.
+    """
     return {name: float(table[f"settling_{name}_s"].mean(skipna=False)) for name in definitions}
 
 
@@ -477,7 +602,17 @@ def microscope_mass_frequency_table(design: Design | None = None, configurations
                                     microscope_masses_kg=None) -> pd.DataFrame:
     """First natural frequency [Hz] of the stand (no damper) per configuration (rows, default
     all of Table 2.1) and microscope mass Mmic [kg] (columns, default
-    :func:`module_masses_kg`): the module range of sections 4.3 and 5.2."""
+    :func:`module_masses_kg`): the module range of sections 4.3 and 5.2.
+
+    Parameters
+    ----------
+    design : Design, optional
+        The design (default: the thesis design); Mmic is replaced per column.
+    configurations : sequence of int, optional
+        Table 2.1 numbers (default all).
+    microscope_masses_kg : sequence of float, optional
+        Mmic values [kg] (default :func:`module_masses_kg`).
+    """
     design = design or load_design()
     configurations = check_configurations(configurations)
     microscope_masses_kg = module_masses_kg() if microscope_masses_kg is None else microscope_masses_kg

@@ -227,7 +227,15 @@ def equivalent_stiffness(force_n, deflection_m) -> float:
 
 
 def natural_angular_frequency_rad_s(stiffness_n_per_m, mass_kg) -> float:
-    """Undamped natural angular frequency ``sqrt(k/m)`` [rad/s]."""
+    """Undamped natural angular frequency ``sqrt(k/m)`` [rad/s].
+
+    Parameters
+    ----------
+    stiffness_n_per_m : float
+        Stiffness k [N/m], > 0.
+    mass_kg : float
+        Mass m [kg], > 0.
+    """
     k = _checked("stiffness_n_per_m", stiffness_n_per_m, lower=0.0, lower_inclusive=False)
     m = _checked("mass_kg", mass_kg, lower=0.0, lower_inclusive=False)
     return float(np.sqrt(k / m))
@@ -240,6 +248,13 @@ def natural_frequency_hz(stiffness_n_per_m, mass_kg) -> float:
     18.18 rad/s, which is 2.89 Hz only after division by ``2 pi``. So the thesis's
     "omega_1" is the frequency in Hz, ``f1``, and this function is the one that
     reproduces Table 5.1.
+
+    Parameters
+    ----------
+    stiffness_n_per_m : float
+        Stiffness k [N/m], > 0.
+    mass_kg : float
+        Mass m [kg], > 0.
     """
     return natural_angular_frequency_rad_s(stiffness_n_per_m, mass_kg) / (2.0 * np.pi)
 
@@ -352,6 +367,13 @@ def abubakar_farid_optimum(
 
 def optimum_damping_ratio_candidates(mu, zeta1) -> dict[str, float]:
     """Candidate formulas for Table 5.2's ``zeta_2opt`` (the erratum investigation).
+
+    Parameters
+    ----------
+    mu : float
+        Mass ratio m2/m1 [-].
+    zeta1 : float
+        Damping ratio of the structure [-].
 
     Returns
     -------
@@ -475,6 +497,17 @@ def _companion_roots(descending: np.ndarray) -> np.ndarray:
 def eigenvalues(q, zeta2, mu, zeta1) -> np.ndarray:
     """Eigenvalues of the two-mass system divided by ``omega1``.
 
+    Parameters
+    ----------
+    q : float or array
+        Frequency ratio f2/f1 [-].
+    zeta2 : float or array
+        Damping ratio of the absorber [-].
+    mu : float or array
+        Mass ratio m2/m1 [-].
+    zeta1 : float or array
+        Damping ratio of the structure [-].
+
     Returns
     -------
     numpy.ndarray
@@ -487,13 +520,26 @@ def modal_damping_ratios(q, zeta2, mu, zeta1) -> np.ndarray:
     """``-Re(lambda)/|lambda|`` of each of the four eigenvalues (shape ``... + (4,)``).
 
     Complex-conjugate pairs give the same ratio twice; real (overdamped) roots give 1.
+
+    Parameters
+    ----------
+    q, zeta2, mu, zeta1 : float or array
+        Frequency ratio f2/f1, absorber damping ratio, mass ratio m2/m1 and structure damping
+        ratio [-] (broadcast together).
     """
     roots = eigenvalues(q, zeta2, mu, zeta1)
     return -roots.real / np.abs(roots)
 
 
 def minimum_modal_damping_ratio(q, zeta2, mu, zeta1) -> np.ndarray:
-    """Damping ratio of the least-damped mode of the two-mass system."""
+    """Damping ratio of the least-damped mode of the two-mass system.
+
+    Parameters
+    ----------
+    q, zeta2, mu, zeta1 : float or array
+        Frequency ratio f2/f1, absorber damping ratio, mass ratio m2/m1 and structure damping
+        ratio [-] (broadcast together).
+    """
     return np.min(modal_damping_ratios(q, zeta2, mu, zeta1), axis=-1)
 
 
@@ -504,6 +550,9 @@ def receptance(r, q, zeta2, mu, zeta1) -> np.ndarray:
     ----------
     r : array_like
         Forcing frequency over ``omega1`` (>= 0), broadcast with the other arguments.
+    q, zeta2, mu, zeta1 : float or array
+        Frequency ratio f2/f1, absorber damping ratio, mass ratio m2/m1 and structure damping
+        ratio [-] (broadcast together).
     """
     r = _checked("r (forcing frequency ratio)", r, lower=0.0)
     q, zeta2, mu, zeta1 = _parameters(q, zeta2, mu, zeta1)
@@ -546,6 +595,12 @@ def peak_amplification(q, zeta2, mu, zeta1) -> np.ndarray:
     at ``x = 0`` and at the real part of every root with positive real part. Any such
     evaluation is a value of the response, and the true maximiser is among them, so the
     maximum of the evaluations is the peak. Fully vectorised.
+
+    Parameters
+    ----------
+    q, zeta2, mu, zeta1 : float or array
+        Frequency ratio f2/f1, absorber damping ratio, mass ratio m2/m1 and structure damping
+        ratio [-] (broadcast together).
 
     Returns
     -------
@@ -756,6 +811,19 @@ def best_frequency_ratio(
     with bounded ``scipy.optimize.minimize_scalar`` (xatol 1e-10) on the neighbouring
     grid interval.
 
+    Parameters
+    ----------
+    zeta2 : float
+        Damping ratio of the absorber [-].
+    mu : float
+        Mass ratio m2/m1 [-].
+    zeta1 : float
+        Damping ratio of the structure [-].
+    definition : {"eigenvalue", "amplification"}
+        The added-damping definition (:func:`added_damping`).
+    bounds : (float, float)
+        Range of frequency ratios q = f2/f1 searched.
+
     Returns
     -------
     tuple of float
@@ -839,6 +907,25 @@ def added_damping_over_range(f2_hz: float, zeta2: float, f1_range_hz, mu: float 
     The added damping (:func:`added_damping`) of an absorber tuned to ``f2_hz`` with
     damping ratio ``zeta2`` (a line of constant zeta2 in the diagram) for structure
     frequencies f1 in ``f1_range_hz`` (q = f2/f1), sampled at ``points`` frequencies.
+
+    Parameters
+    ----------
+    f2_hz : float
+        Tuning frequency of the absorber [Hz].
+    zeta2 : float
+        Damping ratio of the absorber [-].
+    f1_range_hz : (float, float)
+        Range of structure frequencies f1 [Hz].
+    mu : float
+        Mass ratio m2/m1 [-] (default 0.10).
+    zeta1_values : sequence of float
+        Structure damping ratios [-], one row each.
+    definitions : sequence of str
+        Added-damping definitions (:data:`ADDED_DAMPING_DEFINITIONS`), one row each.
+    threshold : float
+        Added damping the claim asks for [-] (default 0.06).
+    points : int
+        Structure frequencies sampled over the range.
 
     Returns
     -------

@@ -53,7 +53,13 @@ class ModelError(DesignError):
 
 def check_mass_matrix(mass) -> None:
     """Refuse a mass matrix (or a stack of them) that is singular to working precision
-    (condition number above :data:`MAX_MASS_CONDITION`) with :class:`ModelError`."""
+    (condition number above :data:`MAX_MASS_CONDITION`) with :class:`ModelError`.
+
+    Parameters
+    ----------
+    mass : (..., n, n) array
+        Mass matrix, or a stack of them [kg, kg m^2].
+    """
     mass = np.asarray(mass, dtype=float)
     if not np.all(np.isfinite(mass)):
         raise ModelError("the mass matrix has entries that are not finite: the masses, inertias "
@@ -76,7 +82,13 @@ def passive_eigenvalues(eigenvalues) -> np.ndarray:
     (0, PASSIVE_TOLERANCE * max |lambda|] (along the last axis) becomes 0 for a complex
     eigenvalue (an undamped mode) and changes sign for a real one (an overdamped motion of
     a rate below rounding, which decays); a larger positive real part raises
-    :class:`ModelError` (the computed modes cannot be trusted)."""
+    :class:`ModelError` (the computed modes cannot be trusted).
+
+    Parameters
+    ----------
+    eigenvalues : array
+        Eigenvalues of one system or a stack (last axis) [rad/s].
+    """
     lam = np.array(eigenvalues, dtype=complex)
     if lam.size == 0:
         return lam
@@ -106,6 +118,15 @@ def state_matrix(mass, damping, stiffness) -> np.ndarray:
     """First-order state matrix A of x = (q, q'): x' = A x; for one system (n, n) or a
     stack of them (..., n, n).
 
+    Parameters
+    ----------
+    mass : (..., n, n) array
+        Mass matrix M.
+    damping : (..., n, n) array
+        Damping matrix C.
+    stiffness : (..., n, n) array
+        Stiffness matrix K.
+
     Raises
     ------
     ModelError
@@ -129,6 +150,11 @@ def modal_properties(eigenvalues: np.ndarray):
     of magnitude: omega_n = sqrt(l1 l2), zeta = -(l1 + l2)/(2 omega_n) >= 1. A positive real
     part from rounding is taken as 0 (:func:`passive_eigenvalues`): an undamped mode has
     zeta = 0, never -1e-7.
+
+    Parameters
+    ----------
+    eigenvalues : array
+        Eigenvalues of the state matrix [rad/s].
 
     Returns
     -------
@@ -159,6 +185,11 @@ def adams_mode_table(eigenvalues: np.ndarray) -> pd.DataFrame:
 
     Columns: mode, undamped_natural_frequency_hz, damping_ratio, real_hz, imag_hz
     (the eigenvalue divided by 2 pi).
+
+    Parameters
+    ----------
+    eigenvalues : array
+        Eigenvalues of the state matrix [rad/s].
     """
     f, z, fd, reps = modal_properties(eigenvalues)
     order = np.argsort(fd, kind="stable")
@@ -172,7 +203,15 @@ def adams_mode_table(eigenvalues: np.ndarray) -> pd.DataFrame:
 
 
 def undamped_frequencies_hz(mass, stiffness) -> np.ndarray:
-    """Natural frequencies [Hz] of the undamped system (generalised symmetric eigenproblem)."""
+    """Natural frequencies [Hz] of the undamped system (generalised symmetric eigenproblem).
+
+    Parameters
+    ----------
+    mass : (n, n) array
+        Mass matrix M.
+    stiffness : (n, n) array
+        Stiffness matrix K.
+    """
     from scipy.linalg import eigh
 
     w2 = eigh(stiffness, mass, eigvals_only=True)
@@ -353,7 +392,21 @@ def _exp_outer(lam: np.ndarray, tau: np.ndarray) -> np.ndarray:
 
 
 def free_response(mass, damping, stiffness, q0, qdot0, output_matrix, time_s) -> Response:
-    """Exact free response from the state (q0, q0') at t = 0 (matrix exponential by modes)."""
+    """Exact free response from the state (q0, q0') at t = 0 (matrix exponential by modes).
+
+    Parameters
+    ----------
+    mass, damping, stiffness : (n, n) array
+        M, C and K of the system.
+    q0 : (n,) array
+        Coordinates at t = 0.
+    qdot0 : (n,) array
+        Velocities at t = 0.
+    output_matrix : (m, n) array
+        Maps coordinates to the outputs (e.g. point Jacobians).
+    time_s : array
+        Times [s] at which to evaluate the response.
+    """
     t = _check_times(time_s)
     n = mass.shape[0]
     lam, vec = _modes(state_matrix(mass, damping, stiffness))

@@ -34,7 +34,15 @@ def settling_time(natural_frequency_rad_s: float, damping_ratio: float) -> float
 
 
 def relative_change_pct(new: float, old: float) -> float:
-    """Relative change of eq. 1.4.2 [%]: (new - old)/old * 100."""
+    """Relative change of eq. 1.4.2 [%]: (new - old)/old * 100.
+
+    Parameters
+    ----------
+    new : float
+        The new value.
+    old : float
+        The reference value (not zero).
+    """
     if old == 0 or not math.isfinite(old):
         raise MeasureError(f"old = {old} must be finite and non-zero")
     return (new - old) / old * 100.0
@@ -59,6 +67,10 @@ def objective_s(time_s, speed, t_end_s: float = 20.0, t_step_s: float = 0.02) ->
         Output times, spaced ``t_step_s`` and ending at ``t_end_s``.
     speed : (N,) array
         The velocity measure whose absolute value is summed.
+    t_end_s : float
+        End of the window [s] (default 20 s, eq. 2.1.2).
+    t_step_s : float
+        Output step of the Riemann sum [s] (default 0.02 s, Adams's).
     """
     t = np.asarray(time_s, dtype=float)
     v = np.asarray(speed, dtype=float)
@@ -70,7 +82,17 @@ def objective_s(time_s, speed, t_end_s: float = 20.0, t_step_s: float = 0.02) ->
 
 
 def travelled_distance(time_s, speed, t_from_s: float = 5.0) -> float:
-    """The plain integral of |v| dt from ``t_from_s`` to the end (trapezoidal rule)."""
+    """The plain integral of |v| dt from ``t_from_s`` to the end (trapezoidal rule).
+
+    Parameters
+    ----------
+    time_s : array
+        Sample times [s], increasing.
+    speed : array
+        Speed |v| at those times (its unit gives the result's, times s).
+    t_from_s : float
+        Start of the integral [s] (default 5 s, the release).
+    """
     t = np.asarray(time_s, dtype=float)
     v = np.abs(np.asarray(speed, dtype=float))
     keep = t >= t_from_s
@@ -82,6 +104,17 @@ def measured_settling_time(time_s, displacement, t_release_s: float, band: float
     displacement stays within ``band`` of its amplitude at release.
 
     Returns ``inf`` if it is still outside the band at the last sample.
+
+    Parameters
+    ----------
+    time_s : array
+        Sample times [s], increasing.
+    displacement : array
+        The response at those times (any unit).
+    t_release_s : float
+        Time of the release [s].
+    band : float
+        Settling band as a fraction of the amplitude at release (default 0.02, 2 %).
     """
     t = np.asarray(time_s, dtype=float)
     x = np.asarray(displacement, dtype=float)

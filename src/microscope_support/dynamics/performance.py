@@ -20,7 +20,17 @@ def configuration_performance(design: Design | None = None, configurations=None,
                               objective: bool = True) -> pd.DataFrame:
     """First frequency [Hz], damping ratio [%], settling time (eq. 1.4.1) [s], static
     deflection [mm] and S (eq. 2.1.2) [mm] of ``design`` in each configuration (default: all
-    of Table 2.1), indexed by configuration. ``objective=False`` skips S (NaN)."""
+    of Table 2.1), indexed by configuration. ``objective=False`` skips S (NaN).
+
+    Parameters
+    ----------
+    design : Design, optional
+        The design (default: Table 2.2, :func:`~microscope_support.design.load_design`).
+    configurations : sequence of int, optional
+        Configurations of Table 2.1 (default all six).
+    objective : bool
+        Compute S (default True); False leaves it NaN.
+    """
     design = design or load_design()
     rows = []
     for c in check_configurations(configurations):
@@ -35,6 +45,14 @@ def configuration_performance(design: Design | None = None, configurations=None,
 
 def mean_settling_time_s(design: Design | None = None, configurations=None) -> float:
     """Mean 2 % settling time [s] (eq. 1.4.1) over the configurations (default all of
-    Table 2.1), the measure of sections 3.1.2 and 4.4."""
+    Table 2.1), the measure of sections 3.1.2 and 4.4.
+
+    Parameters
+    ----------
+    design : Design, optional
+        The design (default: Table 2.2).
+    configurations : sequence of int, optional
+        Configurations of Table 2.1 (default all six).
+    """
     design = design or load_design()
     return float(np.mean([evaluate(design, c).settling_time_s for c in check_configurations(configurations)]))

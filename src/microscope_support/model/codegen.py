@@ -43,7 +43,15 @@ def cache_dir() -> Path:
 
 
 def cache_key(options, extra_files: Iterable[Path] = ()) -> str:
-    """Hash of the deriving code, the sympy version and the options."""
+    """Hash of the deriving code, the sympy version and the options.
+
+    Parameters
+    ----------
+    options : object
+        Options of the derivation that change the generated code (their repr is hashed).
+    extra_files : iterable of Path
+        Further source files whose contents the generated code depends on.
+    """
     from importlib.metadata import version
 
     h = hashlib.sha256()
@@ -56,7 +64,15 @@ def cache_key(options, extra_files: Iterable[Path] = ()) -> str:
 
 def lambdify_source(functions: dict, header: str) -> str:
     """Python source of named functions lambdified (with common subexpressions) from
-    ``{name: (arguments, sympy expression)}``."""
+    ``{name: (arguments, sympy expression)}``.
+
+    Parameters
+    ----------
+    functions : dict
+        ``{name: (arguments, sympy expression)}`` of the functions to generate.
+    header : str
+        Text put at the top of the generated module (a comment naming its origin).
+    """
     import inspect
 
     import sympy as sp
@@ -74,6 +90,15 @@ def cached_source(stem: str, key: str, generate: Callable[[], str]) -> Path:
 
     Written atomically, so parallel workers never read half a file; a read-only cache
     folder still works (the source is then kept in a temporary file).
+
+    Parameters
+    ----------
+    stem : str
+        File name stem of the generated module.
+    key : str
+        Hash from :func:`cache_key` (a new key writes a new file).
+    generate : callable
+        Returns the module's source when it is not cached yet.
     """
     path = cache_dir() / f"{stem}_{key}.py"
     if path.is_file():

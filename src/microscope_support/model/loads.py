@@ -24,7 +24,17 @@ __all__ = ["adams_step", "StepLoad", "thesis_load"]
 
 
 def adams_step(x, x0: float, h0: float, x1: float, h1: float):
-    """Adams' STEP function (cubic blend from h0 at x0 to h1 at x1)."""
+    """Adams' STEP function (cubic blend from h0 at x0 to h1 at x1).
+
+    Parameters
+    ----------
+    x : float or array
+        The independent variable (time [s]).
+    x0, h0 : float
+        Start of the blend and the value before it.
+    x1, h1 : float
+        End of the blend and the value after it.
+    """
     if not x1 > x0:
         raise ValueError(f"STEP needs x1 > x0, got x0={x0}, x1={x1}")
     d = np.clip((np.asarray(x, dtype=float) - x0) / (x1 - x0), 0.0, 1.0)
@@ -81,7 +91,17 @@ class StepLoad:
 
 def thesis_load(ramp_end_s: float = 4.0, release_start_s: float = 5.0,
                 release_end_s: float = 5.01) -> StepLoad:
-    """The load factor of eq. 2.1.1: STEP(t,0,1,4,0) - STEP(t,5,1,5.01,0)."""
+    """The load factor of eq. 2.1.1: STEP(t,0,1,4,0) - STEP(t,5,1,5.01,0).
+
+    Parameters
+    ----------
+    ramp_end_s : float
+        End of the ramp from 0 to the full force [s] (eq. 2.1.1: 4 s).
+    release_start_s : float
+        Start of the release [s] (5 s).
+    release_end_s : float
+        End of the release [s] (5.01 s).
+    """
     if not 0 < ramp_end_s <= release_start_s < release_end_s:
         raise ValueError("need 0 < ramp_end_s <= release_start_s < release_end_s, got "
                          f"{ramp_end_s}, {release_start_s}, {release_end_s}")

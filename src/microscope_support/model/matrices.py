@@ -74,6 +74,11 @@ def check_configurations(configurations=None) -> tuple[int, ...]:
 
     ``None`` gives all of them; one number or a sequence of numbers is checked against
     the table (a clear :class:`DesignError` naming the allowed numbers otherwise).
+
+    Parameters
+    ----------
+    configurations : int or sequence of int, optional
+        Configuration numbers of Table 2.1 (default: all).
     """
     allowed = configuration_numbers()
     if configurations is None:
@@ -98,6 +103,21 @@ class StandMatrices:
 
     M q'' + C q' + K q = J_mic^T f(t), with q the 12 joint rotations [rad]
     (``COORDINATES``), f a force [N] at the microscope.
+
+    Parameters
+    ----------
+    mass : (12, 12) array
+        Mass matrix M [kg m^2] (coordinates: joint rotations [rad]).
+    stiffness : (12, 12) array
+        Stiffness matrix K [N m/rad].
+    damping : (12, 12) array
+        Damping matrix C [N m s/rad].
+    point_jacobians : (points, 3, 12) array
+        Displacement [m] of each point of :data:`POINTS` per unit rotation.
+    parameters : tuple
+        The values of ``naming.PARAMETER_NAMES`` the matrices were built from.
+    variant : dict, optional
+        Reading options of the generated functions (None: those the model chose).
     """
 
     mass: np.ndarray            #: (12, 12) [kg m^2]
@@ -124,7 +144,15 @@ class StandMatrices:
 
 
 def model_parameters(design: Design, configuration=None) -> tuple:
-    """Values of ``naming.PARAMETER_NAMES`` for a design in a configuration."""
+    """Values of ``naming.PARAMETER_NAMES`` for a design in a configuration.
+
+    Parameters
+    ----------
+    design : Design
+        The design.
+    configuration : int or mapping, optional
+        A configuration of Table 2.1, or axis angles ``{"axis1": ..., "axis3": ...}`` [rad].
+    """
     angles = configuration_angles(configuration)
     return tuple(angles[n] if n in angles else design[n] for n in naming.PARAMETER_NAMES)
 

@@ -19,7 +19,15 @@ MIN_SIGNAL_SAMPLES = 16
 
 
 def positive(name: str, value: float) -> float:
-    """``value`` as a float if it is finite and > 0."""
+    """``value`` as a float if it is finite and > 0.
+
+    Parameters
+    ----------
+    name : str
+        The argument's name, for the error message.
+    value : float
+        The value to check.
+    """
     value = float(value)
     if not np.isfinite(value) or value <= 0.0:
         raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
@@ -27,7 +35,15 @@ def positive(name: str, value: float) -> float:
 
 
 def non_negative(name: str, value: float) -> float:
-    """``value`` as a float if it is finite and >= 0."""
+    """``value`` as a float if it is finite and >= 0.
+
+    Parameters
+    ----------
+    name : str
+        The argument's name, for the error message.
+    value : float
+        The value to check.
+    """
     value = float(value)
     if not np.isfinite(value) or value < 0.0:
         raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
@@ -35,14 +51,34 @@ def non_negative(name: str, value: float) -> float:
 
 
 def integer_in(name: str, value, low: int, high: int) -> int:
-    """``value`` as an int if it is an integer in ``low..high``."""
+    """``value`` as an int if it is an integer in ``low..high``.
+
+    Parameters
+    ----------
+    name : str
+        The argument's name, for the error message.
+    value : int
+        The value to check.
+    low, high : int
+        Allowed range, both included.
+    """
     if isinstance(value, bool) or int(value) != value or not low <= value <= high:
         raise ValueError(f"{name} must be an integer in {low}..{high}, got {value!r}")
     return int(value)
 
 
 def signal_array(name: str, values, min_samples: int = MIN_SIGNAL_SAMPLES) -> np.ndarray:
-    """A one-dimensional, finite record of at least ``min_samples`` samples."""
+    """A one-dimensional, finite record of at least ``min_samples`` samples.
+
+    Parameters
+    ----------
+    name : str
+        The argument's name, for the error message.
+    values : array_like
+        The record.
+    min_samples : int
+        Fewest samples accepted.
+    """
     array = np.asarray(values, dtype=float)
     if array.ndim != 1:
         raise ValueError(f"{name} must be one-dimensional, got shape {array.shape}")
@@ -54,7 +90,15 @@ def signal_array(name: str, values, min_samples: int = MIN_SIGNAL_SAMPLES) -> np
 
 
 def value_span(name: str, span: Sequence[float]) -> tuple[float, float]:
-    """A finite ``(low, high)`` pair with ``low < high``."""
+    """A finite ``(low, high)`` pair with ``low < high``.
+
+    Parameters
+    ----------
+    name : str
+        The argument's name, for the error message.
+    span : (float, float)
+        The pair to check.
+    """
     low, high = (float(v) for v in span)
     if not (np.isfinite(low) and np.isfinite(high)) or high <= low:
         raise ValueError(f"{name} must be (low, high) with low < high, got {tuple(span)!r}")
@@ -62,7 +106,17 @@ def value_span(name: str, span: Sequence[float]) -> tuple[float, float]:
 
 
 def sample_window(name: str, window: Sequence[int], length: int) -> slice:
-    """A half-open sample window ``(start, stop)`` inside a record of ``length`` samples."""
+    """A half-open sample window ``(start, stop)`` inside a record of ``length`` samples.
+
+    Parameters
+    ----------
+    name : str
+        The argument's name, for the error message.
+    window : (int, int)
+        Start and stop sample.
+    length : int
+        Samples in the record.
+    """
     try:
         start, stop = (int(v) for v in window)
     except (TypeError, ValueError):

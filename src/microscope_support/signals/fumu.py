@@ -47,7 +47,13 @@ GRAVITY_MODELS = {"inverted": -1.0, "none": 0.0, "hanging": 1.0}
 
 
 def gravity_sign(gravity_model: str) -> float:
-    """The sign s of the gravity stiffness for a :data:`GRAVITY_MODELS` name."""
+    """The sign s of the gravity stiffness for a :data:`GRAVITY_MODELS` name.
+
+    Parameters
+    ----------
+    gravity_model : str
+        One of :data:`GRAVITY_MODELS` (``"inverted"``, ``"none"``, ``"hanging"``).
+    """
     if gravity_model not in GRAVITY_MODELS:
         raise ValueError(f"gravity_model must be one of {tuple(GRAVITY_MODELS)}, "
                          f"got {gravity_model!r}")
@@ -176,6 +182,11 @@ def linear_modes(parameters: FumuParameters) -> tuple[float, float]:
     """Undamped natural frequency [Hz] and damping ratio of the linearised single link.
 
     Eigenvalues of ``[[0, 1], [-k_eff/J, -c/J]]`` (eq. 3.2.2 linearised about rest).
+
+    Parameters
+    ----------
+    parameters : FumuParameters
+        The single link's mass, length, stiffness and damping.
     """
     k = parameters.effective_stiffness_nm_per_rad
     j = parameters.inertia_about_pivot_kg_m2
@@ -269,7 +280,17 @@ def simulate_eq_3_2_2(parameters: FumuParameters, initial_angle_rad: float = 1.0
 
 @dataclass(frozen=True)
 class FumuEstimates:
-    """Frequency and damping of a FUMU record by the estimators of :mod:`.laser`."""
+    """Frequency and damping of a FUMU record by the estimators of :mod:`.laser`.
+
+    Attributes
+    ----------
+    spectrum_peak_raw_hz, spectrum_peak_interpolated_hz : float
+        The spectrum's highest bin, and the peak interpolated between bins [Hz].
+    log_decrement_natural_frequency_hz, log_decrement_damping_ratio : float
+        Natural frequency [Hz] and damping ratio [-] from the logarithmic decrement.
+    fit_natural_frequency_hz, fit_damping_ratio : float
+        Natural frequency [Hz] and damping ratio [-] of the damped-sine fit.
+    """
 
     spectrum_peak_raw_hz: float
     spectrum_peak_interpolated_hz: float
@@ -280,7 +301,15 @@ class FumuEstimates:
 
 
 def estimate_from_record(tip_deflection_m, sampling_hz: float) -> FumuEstimates:
-    """Apply the spectral, log-decrement and damped-sine estimators to a record."""
+    """Apply the spectral, log-decrement and damped-sine estimators to a record.
+
+    Parameters
+    ----------
+    tip_deflection_m : array
+        The record of the tip's deflection [m].
+    sampling_hz : float
+        Sampling rate [Hz].
+    """
     x = np.asarray(tip_deflection_m, dtype=float)
     fit = laser.fit_damped_sines(x, sampling_hz, n_modes=1)
     log_decrement = laser.damping_from_log_decrement(x, sampling_hz)

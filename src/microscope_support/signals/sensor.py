@@ -180,7 +180,13 @@ class LaserSensor:
     @classmethod
     def from_data(cls, **overrides) -> LaserSensor:
         """The generator settings of ``data/synthetic_laser.csv`` (mid-range rest position,
-        no analogue output), with any field of :class:`LaserSensor` overridden."""
+        no analogue output), with any field of :class:`LaserSensor` overridden.
+
+        Parameters
+        ----------
+        **overrides
+            Fields of :class:`LaserSensor` to set instead of the stored values.
+        """
         from microscope_support.data_files import synthetic_laser_parameters
         stored = synthetic_laser_parameters()
         values: dict[str, Any] = dict(sampling_hz=stored["sampling_hz"], resolution_m=stored["resolution_m"],
@@ -189,7 +195,13 @@ class LaserSensor:
         return cls(**values).with_settings(**overrides)
 
     def with_settings(self, **changes) -> LaserSensor:
-        """A copy with some settings changed (unknown names are refused, naming them)."""
+        """A copy with some settings changed (unknown names are refused, naming them).
+
+        Parameters
+        ----------
+        **changes
+            Fields of :class:`LaserSensor` to change.
+        """
         allowed = [f.name for f in fields(self)]
         unknown = sorted(set(changes) - set(allowed))
         if unknown:
@@ -198,7 +210,13 @@ class LaserSensor:
 
     def record(self, displacement_m) -> np.ndarray:
         """What the sensor would record for ``displacement_m`` [m] (noise, clipping,
-        quantisation: :func:`synthetic_laser_signal`)."""
+        quantisation: :func:`synthetic_laser_signal`).
+
+        Parameters
+        ----------
+        displacement_m : array
+            The true displacement [m].
+        """
         return synthetic_laser_signal(
             displacement_m, resolution_m=self.resolution_m, noise_std_m=self.noise_std_m,
             seed=int(self.seed), range_m=self.range_m,
@@ -206,13 +224,25 @@ class LaserSensor:
 
     def clipped_fraction(self, displacement_m) -> float:
         """Fraction of samples whose noiseless reading lies outside the measuring range
-        (where :meth:`record` saturates)."""
+        (where :meth:`record` saturates).
+
+        Parameters
+        ----------
+        displacement_m : array
+            The true displacement [m].
+        """
         reading = self.equilibrium_in_range_m + np.asarray(displacement_m, float)
         return float(np.mean((reading < 0.0) | (reading > self.range_m)))
 
     def voltage_v(self, recorded_m) -> np.ndarray:
         """The sensor's analogue output [V] for a recorded displacement: ``output_v``
-        spread linearly over the measuring range."""
+        spread linearly over the measuring range.
+
+        Parameters
+        ----------
+        recorded_m : array
+            A recorded displacement [m] (:meth:`record`).
+        """
         if self.output_v is None:
             raise ValueError("this LaserSensor has no output_v: give the analogue output "
                              "span (start, end) [V]")

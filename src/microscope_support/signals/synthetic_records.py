@@ -114,6 +114,8 @@ def release_record(design: Design, configuration: int, sensor: LaserSensor,
         Free decay after the release [s], in :data:`RELEASE_DURATION_RANGE_S`.
     load : StepLoad, optional
         Default: the load of eq. 2.1.1 (:func:`~microscope_support.model.loads.thesis_load`).
+    design : Design
+        The design whose response is recorded.
     """
     configuration = check_configurations(configuration)[0]
     sensor = _sensor(sensor)
@@ -213,6 +215,14 @@ def stepped_load_record(design: Design, configuration: int, sensor: LaserSensor,
     ramp_s, ramp_delay_s, tail_s : float
         Ramp duration, delay after a window and record kept after the last window [s];
         the ramp must end before the next window starts.
+    design : Design
+        The design whose response is recorded.
+    configuration : int
+        A configuration of Table 2.1.
+    sensor : LaserSensor
+        The simulated sensor that records it.
+    gravity_m_per_s2 : float
+        Gravity that turns the masses into forces [m/s^2].
     """
     configuration = check_configurations(configuration)[0]
     sensor = _sensor(sensor)
