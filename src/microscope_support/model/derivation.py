@@ -36,7 +36,13 @@ __all__ = ["symbol_name", "SYMBOLS", "rot_x", "rot_y", "rot_z", "frames", "point
 
 
 def symbol_name(name: str) -> str:
-    """The Python identifier used for a design variable (``1-Ixx`` -> ``I1xx``)."""
+    """The Python identifier used for a design variable (``1-Ixx`` -> ``I1xx``).
+
+    Parameters
+    ----------
+    name : str
+        A design variable's name.
+    """
     if name[0].isdigit():
         return "I" + name.replace("-I", "")
     return name
@@ -46,16 +52,37 @@ SYMBOLS = {name: sp.Symbol(symbol_name(name), real=True) for name in PARAMETER_N
 
 
 def rot_x(angle):
+    """Rotation matrix about x by ``angle`` (sympy).
+
+    Parameters
+    ----------
+    angle : sympy expression
+        The angle [rad].
+    """
     c, s = sp.cos(angle), sp.sin(angle)
     return sp.Matrix([[1, 0, 0], [0, c, -s], [0, s, c]])
 
 
 def rot_y(angle):
+    """Rotation matrix about y by ``angle`` (sympy).
+
+    Parameters
+    ----------
+    angle : sympy expression
+        The angle [rad].
+    """
     c, s = sp.cos(angle), sp.sin(angle)
     return sp.Matrix([[c, 0, s], [0, 1, 0], [-s, 0, c]])
 
 
 def rot_z(angle):
+    """Rotation matrix about z by ``angle`` (sympy).
+
+    Parameters
+    ----------
+    angle : sympy expression
+        The angle [rad].
+    """
     c, s = sp.cos(angle), sp.sin(angle)
     return sp.Matrix([[c, -s, 0], [s, c, 0], [0, 0, 1]])
 
@@ -65,6 +92,13 @@ def frames(s=SYMBOLS, yoke_orientation=None):
 
     World axes as in Adams: y vertical (up), x and z horizontal; configuration 4
     ("straight") has the Support and Arm in the x-y plane pointing along +x.
+
+    Parameters
+    ----------
+    s : dict
+        Symbols by design variable name (default :data:`SYMBOLS`).
+    yoke_orientation : str, optional
+        A reading's orientation of the Yoke frame (default :data:`~microscope_support.model.naming.YOKE_ORIENTATION`).
     """
     yaw1 = rot_y(s["axis1"])                       # axis 1: Support about the vertical at A
     yaw2 = yaw1 * rot_y(s["axis2"])                # axis 2: Arm about the vertical at B
@@ -88,7 +122,15 @@ def frames(s=SYMBOLS, yoke_orientation=None):
 
 
 def points(s=SYMBOLS, fr=None):
-    """World positions [m] of the joints, point D and the centres of mass."""
+    """World positions [m] of the joints, point D and the centres of mass.
+
+    Parameters
+    ----------
+    s : dict
+        Symbols by design variable name (default :data:`SYMBOLS`).
+    fr : dict, optional
+        Frames from :func:`frames` (default: computed from ``s``).
+    """
     fr = fr or frames(s)
     ey = sp.Matrix([0, 1, 0])
     O = sp.zeros(3, 1)
@@ -118,19 +160,45 @@ _JOINT_POINT = {"O": "O", "A": "A", "B": "B", "C": "C"}
 
 
 def spring_axes(fr, spring_frames=None):
-    """World directions of the 12 generalised rotations (3x12)."""
+    """World directions of the 12 generalised rotations (3x12).
+
+    Parameters
+    ----------
+    fr : dict
+        Frames from :func:`frames`.
+    spring_frames : dict, optional
+        Frame of each joint's springs (default :data:`~microscope_support.model.naming.JOINT_SPRING_FRAMES`).
+    """
     spring_frames = spring_frames or JOINT_SPRING_FRAMES
     return sp.Matrix.hstack(*[fr[spring_frames[j]] for j in JOINTS])
 
 
 def angular_jacobian(body, axes):
-    """3x12 Jacobian of a body's angular velocity with respect to q-dot."""
+    """3x12 Jacobian of a body's angular velocity with respect to q-dot.
+
+    Parameters
+    ----------
+    body : str
+        A body of :data:`~microscope_support.model.naming.BODIES`.
+    axes : sympy Matrix
+        The 3x12 spring axes (:func:`spring_axes`).
+    """
     n = 3 * _BODY_JOINTS[body]
     return sp.Matrix.hstack(axes[:, :n], sp.zeros(3, 12 - n))
 
 
 def point_jacobian(point, pts, axes):
-    """3x12 Jacobian of a point's velocity with respect to q-dot: e_k x (P - J_k)."""
+    """3x12 Jacobian of a point's velocity with respect to q-dot: e_k x (P - J_k).
+
+    Parameters
+    ----------
+    point : str
+        A point of :func:`points`.
+    pts : dict
+        World positions of the points (:func:`points`).
+    axes : sympy Matrix
+        The 3x12 spring axes (:func:`spring_axes`).
+    """
     P = pts[point]
     n_joints = _BODY_JOINTS[_POINT_BODY[point]]
     if point in ("O", "A", "B", "C"):
@@ -147,7 +215,13 @@ def point_jacobian(point, pts, axes):
 
 
 def body_inertias(s=SYMBOLS):
-    """Central principal inertia tensors [kg m^2] in each body's own frame."""
+    """Central principal inertia tensors [kg m^2] in each body's own frame.
+
+    Parameters
+    ----------
+    s : dict
+        Symbols by design variable name (default :data:`SYMBOLS`).
+    """
     d = sp.diag
     return {
         "Base": d(s["1-Ixx"], s["1-Iyy"], s["1-Izz"]),
@@ -170,6 +244,15 @@ _BODY_COM = {"Base": "CoM Base", "Support": "CoM Support", "Arm": "CoM Arm",
 
 def derive(spring_frames=None, support_inertia_frame=None, yoke_orientation=None):
     """Derive the model symbolically.
+
+    Parameters
+    ----------
+    spring_frames : dict, optional
+        Frame of each joint's springs (default the model's).
+    support_inertia_frame : str, optional
+        Frame of the Support's principal inertias (default the model's).
+    yoke_orientation : str, optional
+        Orientation of the Yoke frame (default the model's).
 
     Returns
     -------

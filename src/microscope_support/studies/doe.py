@@ -66,6 +66,25 @@ class DoESpec:
     ``names`` are every design variable; ``base`` the design's row; ``variables`` the sampled
     variables (the leaders of Table 4.2's ties) with ``bounds`` (low, high) and ``targets``
     (the columns each one sets: itself and its tied followers).
+
+    Parameters
+    ----------
+    names, base : tuple
+        Every design variable, and the design's row.
+    variables, bounds, targets : tuple
+        The sampled variables, their (low, high) and the columns each one sets.
+    method : str
+        Sampling method (:data:`SAMPLING_METHODS`).
+    seed : int
+        Seed of the sample.
+    configurations : tuple of int
+        Configurations evaluated.
+    reading : str
+        The model reading.
+    objective : bool or tuple of int
+        S in every configuration, none, or in these.
+    force_n : tuple of 3 float or None
+        The held force [N] (None: each design's Fx, Fy, Fz).
     """
 
     names: tuple
@@ -137,7 +156,15 @@ def doe_spec(design: Design | None = None, *, variables=None, configurations=(4,
 
 def sample_rows(spec: DoESpec, start: int, stop: int) -> tuple[np.ndarray, np.ndarray]:
     """Rows ``start..stop-1`` of the DoE: (sampled values (n, len(variables)), full design
-    rows (n, len(names))). Row k is the same whichever chunk computes it."""
+    rows (n, len(names))). Row k is the same whichever chunk computes it.
+
+    Parameters
+    ----------
+    spec : DoESpec
+        The DoE.
+    start, stop : int
+        First row and one past the last.
+    """
     n = stop - start
     d = len(spec.variables)
     if spec.method == "sobol":
@@ -170,6 +197,13 @@ def sample_rows(spec: DoESpec, start: int, stop: int) -> tuple[np.ndarray, np.nd
 def evaluate_chunk(bounds: tuple, spec: DoESpec) -> dict:
     """One chunk of a DoE, rows ``bounds = (start, stop)``: its designs made and evaluated
     (a module-level function of plain inputs, for any executor).
+
+    Parameters
+    ----------
+    bounds : (int, int)
+        The chunk's rows (start, stop).
+    spec : DoESpec
+        The DoE.
 
     Returns
     -------
@@ -207,7 +241,21 @@ def _table(chunk: dict, spec: DoESpec, schema, measures: tuple):
 
 @dataclass(frozen=True)
 class DoEResult:
-    """What :func:`run_doe` wrote."""
+    """What :func:`run_doe` wrote.
+
+    Parameters
+    ----------
+    path : Path
+        The Parquet file written.
+    n_designs, n_chunks : int
+        Designs evaluated and chunks they were sent in.
+    configurations : tuple of int
+        Configurations evaluated.
+    executor : str
+        Where it ran (:func:`microscope_support.parallel.executor_name`).
+    seconds : float
+        Wall time [s].
+    """
 
     path: Path
     n_designs: int
@@ -271,14 +319,28 @@ def run_doe(path, n_designs: int, design: Design | None = None, *, variables=Non
 
 
 def read_doe(path, columns=None):
-    """A DoE file as a pandas DataFrame (only ``columns`` if given)."""
+    """A DoE file as a pandas DataFrame (only ``columns`` if given).
+
+    Parameters
+    ----------
+    path : str or Path
+        A file written by :func:`run_doe`.
+    columns : sequence of str, optional
+        Columns to read (default all).
+    """
     import pyarrow.parquet as pq
 
     return pq.read_table(path, columns=columns).to_pandas()
 
 
 def read_doe_metadata(path) -> dict:
-    """The sampling plan stored in a DoE file (method, seed, variables, bounds, ...)."""
+    """The sampling plan stored in a DoE file (method, seed, variables, bounds, ...).
+
+    Parameters
+    ----------
+    path : str or Path
+        A file written by :func:`run_doe`.
+    """
     import pyarrow.parquet as pq
 
     metadata = pq.read_schema(path).metadata or {}

@@ -119,6 +119,25 @@ class SettlingTimeProblem:
     ``x`` in [0, 1]^n maps to ``lower + x (upper - lower)``; tied variables follow. The
     ``*_batch`` methods take many points at once (rows of ``X``) and evaluate them with
     the vectorised engine (:func:`~.studies.evaluate_rows`).
+
+    Parameters
+    ----------
+    design : Design, optional
+        The initial design (default Table 2.2).
+    configurations : sequence of int, optional
+        Table 2.1 numbers the settling time is averaged over (default all).
+    bounds : mapping of str to (float, float), optional
+        (lower, upper) per free variable [SI] (default the practical ranges, :func:`practical_bounds`).
+    microscope_masses_kg : sequence of float, optional
+        Microscope masses [kg] the mean also runs over (default the design's Mmic).
+    exclude : sequence of str
+        Variables kept fixed (default Mmic).
+    n_jobs : int
+        joblib worker processes for the batches.
+    client : dask.distributed.Client, optional
+        Run the batches on this Dask cluster.
+    chunk_size : int
+        Designs per task.
     """
 
     def __init__(self, design: Design | None = None, configurations=None,
@@ -165,16 +184,45 @@ class SettlingTimeProblem:
         return self.bounds["initial"].to_numpy()
 
     def scaled(self, values: np.ndarray) -> np.ndarray:
+        """Scaled point x in [0, 1]^n of variable values.
+
+        Parameters
+        ----------
+        values : (n,) array
+            Values of the free variables (SI units).
+        """
         return (np.asarray(values, dtype=float) - self.lower) / (self.upper - self.lower)
 
     def values(self, x: np.ndarray) -> np.ndarray:
+        """Values of the free variables (SI units) at a scaled point.
+
+        Parameters
+        ----------
+        x : (n,) array
+            Scaled point (clipped to [0, 1]).
+        """
         return self.lower + np.clip(np.asarray(x, dtype=float), 0.0, 1.0) * (self.upper - self.lower)
 
     def changes(self, x: np.ndarray) -> dict[str, float]:
+        """The design changes (name -> value, tied variables included) at a scaled point.
+
+        Parameters
+        ----------
+        x : (n,) array
+            Scaled point.
+        """
         return with_ties(dict(zip(self.names, self.values(x))))
 
     def rows(self, x_batch: np.ndarray, microscope_mass_kg: float | None = None) -> np.ndarray:
-        """Full design rows (n, all variables) for scaled points (n, free variables)."""
+        """Full design rows (n, all variables) for scaled points (n, free variables).
+
+        Parameters
+        ----------
+        x_batch : (m, n) array
+            Scaled points, one per row.
+        microscope_mass_kg : float, optional
+            Mmic of the rows [kg] (default the design's).
+        """
         x_batch = np.atleast_2d(x_batch)
         rows = np.tile(self._base, (x_batch.shape[0], 1))
         values = self.values(x_batch)
@@ -186,7 +234,15 @@ class SettlingTimeProblem:
         return rows
 
     def design_at(self, x: np.ndarray, microscope_mass_kg: float | None = None) -> Design:
-        """The design at scaled point ``x``."""
+        """The design at scaled point ``x``.
+
+        Parameters
+        ----------
+        x : (n,) array
+            Scaled point.
+        microscope_mass_kg : float, optional
+            Mmic of the design [kg] (default the design's).
+        """
         row = self.rows(np.asarray(x)[None, :], microscope_mass_kg)
         check_parameter_rows(self._all_names, row, self.design.reading)
         return design_from_row(row[0], self.design.reading, self._all_names)
@@ -194,7 +250,13 @@ class SettlingTimeProblem:
     # --- measures ---
     def measures_batch(self, x_batch: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(mean settling time [s] (n,), static deflection [mm] (n, configurations)) at the
-        rows of ``x_batch``; the mean runs over configurations and microscope masses."""
+        rows of ``x_batch``; the mean runs over configurations and microscope masses.
+
+        Parameters
+        ----------
+        x_batch : (m, n) array
+            Scaled points, one per row.
+        """
         x_batch = np.atleast_2d(x_batch)
         n = x_batch.shape[0]
         rows = np.vstack([self.rows(x_batch, m) for m in self.microscope_masses_kg])
@@ -209,6 +271,13 @@ class SettlingTimeProblem:
         return times.mean(axis=(0, 2)), out[:n, :, 4]
 
     def objective(self, x: np.ndarray) -> float:
+        """Mean settling time [s] at a scaled point.
+
+        Parameters
+        ----------
+        x : (n,) array
+            Scaled point.
+        """
         return float(self.measures_batch(np.asarray(x)[None, :])[0][0])
 
     def constraints_batch(self, x_batch: np.ndarray, static: np.ndarray) -> dict[str, np.ndarray]:
@@ -218,6 +287,13 @@ class SettlingTimeProblem:
         ``static``: 1 - deflection / initial deflection, per configuration (section 1.4);
         ``reach``: (horizontal, vertical) position of D minus the initial [m] (eqs.
         2.1.4-5), (n, 2); computed from the kinematics only when a free variable can move D.
+
+        Parameters
+        ----------
+        x_batch : (m, n) array
+            Scaled points, one per row.
+        static : (m, configurations) array
+            Static deflections [mm] of the rows (:meth:`measures_batch`).
         """
         rows = self.rows(x_batch)
         masses = rows[:, [self._all_names.index(n) for n in ("M1", "M2", "M3", "M4", "Mmic")]].sum(axis=1)
@@ -231,7 +307,13 @@ class SettlingTimeProblem:
                 "reach": reach}
 
     def constraint_values(self, x: np.ndarray) -> dict[str, np.ndarray]:
-        """:meth:`constraints_batch` at one point."""
+        """:meth:`constraints_batch` at one point.
+
+        Parameters
+        ----------
+        x : (n,) array
+            Scaled point.
+        """
         x = np.asarray(x)[None, :]
         static = self.measures_batch(x)[1]
         return {k: v[0] for k, v in self.constraints_batch(x, static).items()}
@@ -261,7 +343,11 @@ class OptimisationResult:
     n_evaluations : int
         Designs evaluated (each in every configuration and microscope mass).
     seconds : float
+        Wall time [s].
     method : str
+        The optimiser (``"slsqp"`` or ``"differential_evolution"``).
+    microscope_masses_kg : tuple of float
+        The microscope masses [kg] the mean settling time ran over.
     """
 
     design: Design

@@ -46,7 +46,15 @@ def _check_samples(n_samples) -> int:
 
 
 def sobol_problem(names: Sequence[str], bounds: Sequence[tuple[float, float]]) -> dict:
-    """A SALib problem definition."""
+    """A SALib problem definition.
+
+    Parameters
+    ----------
+    names : sequence of str
+        Input names.
+    bounds : sequence of (float, float)
+        (low, high) of each input, low < high.
+    """
     names = list(names)
     bounds_list = [[float(lo), float(hi)] for lo, hi in bounds]
     if len(names) != len(bounds_list) or not names:
@@ -58,7 +66,17 @@ def sobol_problem(names: Sequence[str], bounds: Sequence[tuple[float, float]]) -
 
 
 def sobol_sample(problem: dict, n_samples: int, seed: int) -> np.ndarray:
-    """Saltelli sample of ``n_samples x (D + 2)`` points (first- and total-order indices)."""
+    """Saltelli sample of ``n_samples x (D + 2)`` points (first- and total-order indices).
+
+    Parameters
+    ----------
+    problem : dict
+        A SALib problem (:func:`sobol_problem`).
+    n_samples : int
+        Base sample N, a power of 2.
+    seed : int
+        Seed of the scrambled Sobol sequence.
+    """
     from SALib.sample import sobol as sobol_sampler
 
     return sobol_sampler.sample(problem, _check_samples(n_samples), calc_second_order=False,
@@ -67,6 +85,17 @@ def sobol_sample(problem: dict, n_samples: int, seed: int) -> np.ndarray:
 
 def sobol_analyse(problem: dict, outputs: np.ndarray, seed: int, num_resamples: int = 200) -> pd.DataFrame:
     """First-order and total Sobol indices with bootstrap confidence intervals.
+
+    Parameters
+    ----------
+    problem : dict
+        The SALib problem the sample was drawn for.
+    outputs : (N (D + 2),) array
+        The model output at each sample point.
+    seed : int
+        Seed of the bootstrap.
+    num_resamples : int
+        Bootstrap resamples of the confidence intervals.
 
     Returns
     -------
@@ -102,6 +131,8 @@ def sobol_indices(function: Callable[[np.ndarray], np.ndarray], names: Sequence[
         Base sample size N (power of 2); N (D + 2) evaluations.
     seed : int
         Seed of the sample and of the bootstrap.
+    num_resamples : int
+        Bootstrap resamples of the confidence intervals.
 
     Returns
     -------
@@ -118,7 +149,13 @@ def sobol_indices(function: Callable[[np.ndarray], np.ndarray], names: Sequence[
 
 def model_problem(design: Design | None = None) -> dict:
     """The SALib problem of the stand: the 44 variables of Table 4.2 over their chapter 4
-    study ranges (relative ones about the design's values)."""
+    study ranges (relative ones about the design's values).
+
+    Parameters
+    ----------
+    design : Design, optional
+        Centre of the relative ranges (default Table 2.2).
+    """
     design = design or load_design()
     names = list(study_variables().index)
     return sobol_problem(names, [study_range(n, design) for n in names])
@@ -126,7 +163,17 @@ def model_problem(design: Design | None = None) -> dict:
 
 def sample_parameter_table(problem: dict, x: np.ndarray, design: Design) -> pd.DataFrame:
     """The parameter table of a sample: the design with the problem's variables set to the
-    columns of ``x`` (one row per sample point; tied variables of Table 4.2 follow)."""
+    columns of ``x`` (one row per sample point; tied variables of Table 4.2 follow).
+
+    Parameters
+    ----------
+    problem : dict
+        The SALib problem (:func:`model_problem`).
+    x : (n, D) array
+        The sample, one column per variable of the problem (SI units).
+    design : Design
+        The design the other variables come from.
+    """
     base = design.as_series()
     table = pd.DataFrame(np.tile(base.to_numpy(dtype=float), (x.shape[0], 1)), columns=base.index)
     for j, name in enumerate(problem["names"]):
@@ -138,7 +185,27 @@ def sample_parameter_table(problem: dict, x: np.ndarray, design: Design) -> pd.D
 def model_outputs(x: np.ndarray, problem: dict, design: Design, configurations, objective_configuration: int | None,
                   n_jobs: int = 1, progress="auto", client=None) -> pd.DataFrame:
     """Mean settling time over the configurations and S in one configuration for each
-    row of a sample (columns ``mean_settling_time_s`` and ``objective_s_mm``)."""
+    row of a sample (columns ``mean_settling_time_s`` and ``objective_s_mm``).
+
+    Parameters
+    ----------
+    x : (n, D) array
+        The sample (SI units).
+    problem : dict
+        The SALib problem (:func:`model_problem`).
+    design : Design
+        The design the other variables come from.
+    configurations : sequence of int
+        Configurations the settling time is averaged over.
+    objective_configuration : int or None
+        Configuration of S (None: no S).
+    n_jobs : int
+        joblib worker processes.
+    progress : bool or "auto"
+        Show a progress bar ("auto": only on a terminal).
+    client : dask.distributed.Client, optional
+        Run on this Dask cluster.
+    """
     table = sample_parameter_table(problem, x, design)
     objective = () if objective_configuration is None else (objective_configuration,)
     long = evaluate_parameter_table(table, configurations, reading=design.reading, objective=objective,
@@ -172,6 +239,10 @@ def model_sensitivity(n_samples: int = 256, seed: int = 1, design: Design | None
         joblib workers.
     client : dask.distributed.Client, optional
         Evaluate the Sobol sample on this Dask cluster (same results as serial, bit for bit).
+    num_resamples : int
+        Bootstrap resamples of the confidence intervals.
+    progress : bool or "auto"
+        Show a progress bar ("auto": only on a terminal).
 
     Returns
     -------
@@ -204,6 +275,11 @@ def rank_indices(table: pd.DataFrame) -> pd.DataFrame:
 
     Adds ``rank`` (1 = largest S_T) and ``separated_from_next`` (ST - ST_conf > next ST +
     next ST_conf: the confidence intervals put the two in this order).
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        Indices with ``ST`` and ``ST_conf`` columns (:func:`sobol_analyse`).
     """
     table = table.sort_values("ST", ascending=False).copy()
     table["rank"] = np.arange(1, len(table) + 1)
@@ -214,7 +290,15 @@ def rank_indices(table: pd.DataFrame) -> pd.DataFrame:
 
 
 def ranks_resolved(table: pd.DataFrame, top: int = 10) -> int:
-    """How many of the ``top`` consecutive pairs of a ranked table the intervals separate."""
+    """How many of the ``top`` consecutive pairs of a ranked table the intervals separate.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        A table of :func:`rank_indices`.
+    top : int
+        Pairs counted from the top.
+    """
     return int(table["separated_from_next"].iloc[: top].sum())
 
 
@@ -225,6 +309,17 @@ def compare_with_one_at_a_time(indices: pd.DataFrame, study: pd.DataFrame, measu
     ``measure`` is a column of the one-at-a-time study (``objective_s_mm`` or
     ``settling_time_s``) in ``configuration`` (a number, or ``"mean"`` for the average
     over the study's configurations, matching the mean settling time).
+
+    Parameters
+    ----------
+    indices : pandas.DataFrame
+        Ranked Sobol indices (:func:`rank_indices`).
+    study : pandas.DataFrame
+        A one-at-a-time study (:func:`~microscope_support.studies.sweeps.one_at_a_time`).
+    measure : str
+        The study's measure column (e.g. ``"settling_time_s"``).
+    configuration : int or "mean"
+        The study's configuration compared.
     """
     if measure not in MEASURES:
         raise ValueError(f"measure = {measure!r} is not one of {MEASURES}")

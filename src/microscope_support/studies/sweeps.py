@@ -84,7 +84,13 @@ def _ties() -> dict[str, str]:
 
 
 def tied_followers(name: str) -> tuple[str, ...]:
-    """Variables that Table 4.2 sets equal to ``name`` (``"TOx"`` -> ``("TOz",)``)."""
+    """Variables that Table 4.2 sets equal to ``name`` (``"TOx"`` -> ``("TOz",)``).
+
+    Parameters
+    ----------
+    name : str
+        A study variable of Table 4.2.
+    """
     return tuple(follower for follower, leader in _ties().items() if leader == name)
 
 
@@ -131,7 +137,13 @@ def study_variables(group: str | None = None) -> pd.DataFrame:
 
 def check_study_variable(name: str) -> str:
     """``name`` if it is a study variable; else a ValueError saying why, with the closest
-    study variables for a misspelt name (a tied follower names its leader)."""
+    study variables for a misspelt name (a tied follower names its leader).
+
+    Parameters
+    ----------
+    name : str
+        The name to check.
+    """
     table = _study_variable_frame()
     if name in table.index:
         return name
@@ -151,6 +163,13 @@ def study_range(name: str, design: Design | None = None) -> tuple[float, float]:
     A relative range (-20 % .. +20 %) is taken about the design's own value, so a
     design with overrides is studied about its own values; an absolute range (CoM,
     10 % .. 90 %) is the same for every design.
+
+    Parameters
+    ----------
+    name : str
+        A study variable of Table 4.2.
+    design : Design, optional
+        Centre of a relative range (default Table 2.2).
     """
     check_study_variable(name)
     row = _study_variable_frame().loc[name]
@@ -169,6 +188,8 @@ def study_levels(name: str, levels: int = 5, design: Design | None = None) -> np
         A variable of :func:`study_variables`.
     levels : int
         Number of levels, 2..101 (the thesis uses 5; 9 for the Yoke length, section 4.1.1).
+    design : Design, optional
+        Centre of a relative range (default Table 2.2).
     """
     if isinstance(levels, bool) or not isinstance(levels, (int, np.integer)) or not 2 <= levels <= 101:
         raise ValueError(f"levels = {levels!r} must be an integer in 2..101")
@@ -181,6 +202,11 @@ def with_ties(changes: Mapping[str, float]) -> dict[str, float]:
 
     ``{"TOx": 3e5}`` -> ``{"TOx": 3e5, "TOz": 3e5}``. Giving a follower (``TOz``)
     without its leader raises ValueError: the ties are the thesis's hypotheses.
+
+    Parameters
+    ----------
+    changes : mapping of str to float
+        Design changes (name -> value, SI units).
     """
     out = dict(changes)
     for follower, leader in _ties().items():
@@ -226,7 +252,13 @@ def parameter_table(changes: Iterable[Mapping[str, float]], design: Design | Non
 # --------------------------------------------------------------------------------------
 
 def total_mass_kg(values: Mapping[str, float]) -> float:
-    """M1 + M2 + M3 + M4 + Mmic [kg], the left side of eq. 2.1.3."""
+    """M1 + M2 + M3 + M4 + Mmic [kg], the left side of eq. 2.1.3.
+
+    Parameters
+    ----------
+    values : mapping of str to float
+        A design (or its values by name) [kg].
+    """
     return float(sum(values[n] for n in ("M1", "M2", "M3", "M4", "Mmic")))
 
 
@@ -236,6 +268,11 @@ def microscope_reach_m(design: Design) -> tuple[float, float]:
     Eqs. 2.1.4 and 2.1.5: L_h = L2,x + L3,x and L_v = L1,y + L2,y + L3,y + L4,y,
     taken from the model's own kinematics (the horizontal distance from the vertical
     axis through O, and the height of D).
+
+    Parameters
+    ----------
+    design : Design
+        The design.
     """
     points = stand_matrices(design, REACH_CONFIGURATION).point_positions()
     x, y, z = points[POINTS.index("D")]
@@ -243,7 +280,15 @@ def microscope_reach_m(design: Design) -> tuple[float, float]:
 
 
 def keeps_mass_and_position(designs: Sequence[Design], reference: Design) -> np.ndarray:
-    """Whether each design keeps the reference's total mass and point D (configuration 4)."""
+    """Whether each design keeps the reference's total mass and point D (configuration 4).
+
+    Parameters
+    ----------
+    designs : sequence of Design
+        The designs to check.
+    reference : Design
+        The design whose total mass and point D they should keep.
+    """
     mass0 = total_mass_kg(reference)
     reach0 = np.array(microscope_reach_m(reference))
     out = np.empty(len(designs), dtype=bool)
@@ -273,6 +318,15 @@ def _valid_column(parameters: pd.DataFrame, reference: Design, physical: np.ndar
 def one_at_a_time_table(variables: Sequence[str] | None = None, levels: int | Mapping[str, int] = 5,
                         design: Design | None = None) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Labels and parameter table of a one-at-a-time study.
+
+    Parameters
+    ----------
+    variables : sequence of str, optional
+        Variables of :func:`study_variables` (default all 44 of Table 4.2).
+    levels : int or mapping
+        Levels per variable (default 5); a mapping gives them per variable.
+    design : Design, optional
+        The design studied (default Table 2.2).
 
     Returns
     -------
@@ -404,17 +458,37 @@ def _check_kind(kind: str) -> dict:
 
 
 def support_horizontal_length_m(design: Design) -> float:
-    """l_s,x = L2 cos(support_inclination) [m] (section 4.1.1: 0.5464 cos(0.6032) = 0.45 m)."""
+    """l_s,x = L2 cos(support_inclination) [m] (section 4.1.1: 0.5464 cos(0.6032) = 0.45 m).
+
+    Parameters
+    ----------
+    design : Design
+        The design.
+    """
     return design["L2"] * math.cos(design["support_inclination"])
 
 
 def support_vertical_length_m(design: Design) -> float:
-    """l_s,y = L2 sin(support_inclination) [m] (section 4.1.1: 0.31 m)."""
+    """l_s,y = L2 sin(support_inclination) [m] (section 4.1.1: 0.31 m).
+
+    Parameters
+    ----------
+    design : Design
+        The design.
+    """
     return design["L2"] * math.sin(design["support_inclination"])
 
 
 def redistribution_quantity(design: Design, quantity: str) -> float:
-    """The value of a redistribution quantity (:data:`QUANTITIES`) for a design."""
+    """The value of a redistribution quantity (:data:`QUANTITIES`) for a design.
+
+    Parameters
+    ----------
+    design : Design
+        The design.
+    quantity : str
+        One of :data:`QUANTITIES`.
+    """
     values = {
         "arm_lax_m": lambda: design["L3"],                 # the Arm is horizontal in configuration 4
         "support_lsx_m": lambda: support_horizontal_length_m(design),
@@ -433,6 +507,13 @@ def redistribution_changes(quantity_values: Mapping[str, float], design: Design)
 
     A changed Support part keeps the other part: L2 = hypot(l_s,x, l_s,y) and
     support_inclination = atan2(l_s,y, l_s,x).
+
+    Parameters
+    ----------
+    quantity_values : mapping of str to float
+        Quantities of :data:`QUANTITIES` -> new values [m or kg].
+    design : Design
+        The design the other variables come from.
     """
     for quantity in quantity_values:
         if quantity not in QUANTITIES:
@@ -454,7 +535,17 @@ def redistribution_changes(quantity_values: Mapping[str, float], design: Design)
 
 def redistribution_offsets(kind: str, step: float | None = None, levels: int | None = None) -> np.ndarray:
     """The offsets of a redistribution grid from the design's own values, centred on 0:
-    ``step * (k - (levels - 1) / 2)``, k = 0 .. levels - 1 (default: :data:`REDISTRIBUTIONS`)."""
+    ``step * (k - (levels - 1) / 2)``, k = 0 .. levels - 1 (default: :data:`REDISTRIBUTIONS`).
+
+    Parameters
+    ----------
+    kind : str
+        ``"horizontal"``, ``"vertical"`` or ``"mass"`` (:data:`REDISTRIBUTIONS`).
+    step : float, optional
+        Spacing of the grid [m or kg] (default the thesis's).
+    levels : int, optional
+        Grid points, 2..21 (default the thesis's).
+    """
     spec = _check_kind(kind)
     step = spec["step"] if step is None else float(step)
     levels = spec["levels"] if levels is None else levels
@@ -514,6 +605,26 @@ def redistribution_study(kind: str, configurations=(REACH_CONFIGURATION,), desig
                          progress="auto") -> pd.DataFrame:
     """A redistribution (``"horizontal"``, ``"vertical"`` or ``"mass"``), every cell evaluated.
 
+    Parameters
+    ----------
+    kind : str
+        ``"horizontal"``, ``"vertical"`` or ``"mass"`` (:data:`REDISTRIBUTIONS`).
+    configurations : int or sequence of int
+        Table 2.1 numbers (default 4).
+    design : Design, optional
+        The design studied (default Table 2.2).
+    row_offsets, column_offsets : sequence of float, optional
+        Offsets of the grid's rows and columns from the design's values [m or kg]
+        (default :func:`redistribution_offsets`).
+    objective : bool or collection of int
+        Compute S; False leaves ``objective_s_mm`` NaN.
+    n_jobs : int
+        joblib worker processes.
+    client : dask.distributed.Client, optional
+        Run on this Dask cluster.
+    progress : bool or "auto"
+        Show a progress bar ("auto": only on a terminal).
+
     Returns
     -------
     pandas.DataFrame
@@ -537,6 +648,17 @@ def redistribution_matrix(study: pd.DataFrame, kind: str, value: str = "valid",
 
     ``value`` is a column of the study (``valid``, ``objective_s_mm``, ...); the index and
     the columns are the quantities' values (rounded to 1e-9).
+
+    Parameters
+    ----------
+    study : pandas.DataFrame
+        A :func:`redistribution_study`.
+    kind : str
+        Its kind (``"horizontal"``, ``"vertical"`` or ``"mass"``).
+    value : str
+        The column shown in the cells (default ``"valid"``).
+    configuration : int, optional
+        The configuration shown (needed when the study has several).
     """
     spec = _check_kind(kind)
     frame = study if configuration is None else study[study["configuration"] == configuration]
@@ -556,7 +678,13 @@ def redistribution_matrix(study: pd.DataFrame, kind: str, value: str = "valid",
 def configuration_mean(study: pd.DataFrame) -> pd.DataFrame:
     """A one-at-a-time study averaged over its configurations (``configuration`` = "mean");
     the mean settling time over the six configurations is the measure of section 4.4.
-    A level with a measure not defined in some configuration has a NaN mean."""
+    A level with a measure not defined in some configuration has a NaN mean.
+
+    Parameters
+    ----------
+    study : pandas.DataFrame
+        A one-at-a-time study (:func:`one_at_a_time`).
+    """
     keys = ["variable", "level", "value", "relative_value"]
     grouped = study.groupby(keys, sort=False)
     means = grouped[list(MEASURES)].mean()
@@ -579,6 +707,17 @@ def trend_table(study: pd.DataFrame, measure: str = "objective_s_mm", configurat
     its mean over the levels counts as flat (sign 0), the reading of the thesis's
     "does not show any correlation". Levels where the measure is not defined (NaN) are
     left out; a variable with fewer than two defined levels has NaN range and sign.
+
+    Parameters
+    ----------
+    study : pandas.DataFrame
+        A one-at-a-time study (:func:`one_at_a_time`).
+    measure : str
+        A measure column (default ``"objective_s_mm"``).
+    configuration : int or "mean"
+        The configuration read (default 4; "mean": over all, :func:`configuration_mean`).
+    flat_threshold_pct : float
+        Span [% of the mean] below which a trend counts as flat.
 
     Returns
     -------
@@ -620,7 +759,17 @@ def trend_table(study: pd.DataFrame, measure: str = "objective_s_mm", configurat
 
 def oat_ranking(study: pd.DataFrame, measure: str = "objective_s_mm", configuration: int | str = 4) -> pd.DataFrame:
     """Variables ranked by the range of a measure over their one-at-a-time levels (1 = largest;
-    variables without a defined range last)."""
+    variables without a defined range last).
+
+    Parameters
+    ----------
+    study : pandas.DataFrame
+        A one-at-a-time study (:func:`one_at_a_time`).
+    measure : str
+        A measure column (default ``"objective_s_mm"``).
+    configuration : int or "mean"
+        The configuration read (default 4).
+    """
     table = trend_table(study, measure, configuration)[["group", "range", "range_pct", "sign"]]
     table = table.sort_values("range", ascending=False, na_position="last")
     table["rank"] = np.arange(1, len(table) + 1)
@@ -671,7 +820,13 @@ def displacement_responses(cases: Mapping[str, Mapping], components=("z",), t_st
 
 def case_summary(cases: Mapping[str, Mapping]) -> pd.DataFrame:
     """S, settling time, first frequency, damping ratio and static deflection of each case
-    of :func:`displacement_responses` (indexed by label)."""
+    of :func:`displacement_responses` (indexed by label).
+
+    Parameters
+    ----------
+    cases : mapping
+        Label -> case of :func:`displacement_responses`.
+    """
     rows = []
     for label, case in cases.items():
         r = evaluate(case["design"], case.get("configuration", 4), force_n=case.get("force_n"))
