@@ -77,6 +77,25 @@ class Change:
     sensitivity matrix is expressed); ``grid`` the round values of the discrete search
     (default: the whole multiples of ``step`` within the bounds). ``note`` says where the
     bounds come from.
+
+    Parameters
+    ----------
+    label : str
+        Name of the change.
+    variables : tuple of str
+        The design variables it moves.
+    per_unit : tuple of float
+        How far each variable moves per unit of ``p`` (SI units of the variable).
+    lower, upper : float
+        Bounds of ``p`` (in ``unit``).
+    step : float
+        One round step of ``p``.
+    unit : str
+        Unit of ``p``.
+    grid : tuple of float
+        Round values of the discrete search (default the multiples of ``step`` in the bounds).
+    note : str
+        Where the bounds come from.
     """
 
     label: str
@@ -121,7 +140,25 @@ class Change:
 def relative_change(design: Design, variable: str, lower_pct: float, upper_pct: float, step_pct: float = 10.0,
                     followers: Sequence[str] = (), label: str | None = None, note: str = "") -> Change:
     """A change of ``variable`` in per cent of its value in ``design`` (``followers`` move
-    by the same percentage of their own values)."""
+    by the same percentage of their own values).
+
+    Parameters
+    ----------
+    design : Design
+        The base design.
+    variable : str
+        The design variable changed.
+    lower_pct, upper_pct : float
+        Bounds of the change [% of the variable's value].
+    step_pct : float
+        One round step [%].
+    followers : sequence of str
+        Variables that move by the same percentage of their own values.
+    label : str, optional
+        Name of the change (default the variable's).
+    note : str
+        Where the bounds come from.
+    """
     names = (variable, *followers)
     return Change(label or variable, names, tuple(design[n] / 100 for n in names), float(lower_pct),
                   float(upper_pct), float(step_pct), "%", note=note)
@@ -131,7 +168,27 @@ def offset_change(variable: str, lower: float, upper: float, step: float, unit: 
                   followers: Sequence[str] = (), per_unit: Sequence[float] | None = None,
                   label: str | None = None, note: str = "") -> Change:
     """A change of ``variable`` by an amount in its own unit (``followers`` by
-    ``per_unit`` times it; default the same amount)."""
+    ``per_unit`` times it; default the same amount).
+
+    Parameters
+    ----------
+    variable : str
+        The design variable changed.
+    lower, upper : float
+        Bounds of the change (in ``unit``).
+    step : float
+        One round step (in ``unit``).
+    unit : str
+        Unit of the change.
+    followers : sequence of str
+        Variables that move with it.
+    per_unit : sequence of float, optional
+        How far each of the variable and its followers move per unit of the change (default 1 each).
+    label : str, optional
+        Name of the change (default the variable's).
+    note : str
+        Where the bounds come from.
+    """
     names = (variable, *followers)
     per_unit = tuple(per_unit) if per_unit is not None else (1.0,) * len(names)
     return Change(label or variable, names, per_unit, float(lower), float(upper), float(step), unit, note=note)
@@ -140,7 +197,21 @@ def offset_change(variable: str, lower: float, upper: float, step: float, unit: 
 @dataclass(frozen=True)
 class Targets:
     """Target first natural frequency [Hz] and damping ratio [%] per configuration, with
-    the precision [Hz], [percentage points] that scales the residuals."""
+    the precision [Hz], [percentage points] that scales the residuals.
+
+    Parameters
+    ----------
+    configurations : tuple of int
+        Configurations of Table 2.1 with targets.
+    first_frequency_hz : tuple of float
+        Target first natural frequency per configuration [Hz].
+    damping_ratio_pct : tuple of float
+        Target damping ratio per configuration [%].
+    frequency_precision_hz : float
+        Precision that scales the frequency residuals [Hz].
+    damping_precision_pp : float
+        Precision that scales the damping residuals [percentage points].
+    """
 
     configurations: tuple[int, ...]
     first_frequency_hz: tuple[float, ...]
@@ -187,6 +258,15 @@ class Problem:
 
     A change vector ``p`` has one entry per change (in the change's unit); many vectors are
     evaluated at once as the rows of an array.
+
+    Parameters
+    ----------
+    design : Design
+        The base design (all changes zero).
+    changes : sequence of Change
+        The bounded changes fitted.
+    targets : Targets
+        The modal data to fit.
     """
 
     def __init__(self, design: Design, changes: Sequence[Change], targets: Targets):
@@ -225,7 +305,13 @@ class Problem:
         return p
 
     def check_bounds(self, changes) -> None:
-        """Raise ValueError naming the change if any entry lies outside its bounds."""
+        """Raise ValueError naming the change if any entry lies outside its bounds.
+
+        Parameters
+        ----------
+        changes : array_like
+            Change vectors, (k,) or (n, k).
+        """
         p = self._rows(changes)
         bad = (p < self.lower - 1e-9 * self.steps) | (p > self.upper + 1e-9 * self.steps)
         if np.any(bad):
@@ -235,11 +321,23 @@ class Problem:
                              f"{c.lower:g} .. {c.upper:g} {c.unit}")
 
     def values(self, changes) -> np.ndarray:
-        """Design-variable rows (n, len(variable_names())) of change vectors (n, k)."""
+        """Design-variable rows (n, len(variable_names())) of change vectors (n, k).
+
+        Parameters
+        ----------
+        changes : array_like
+            Change vectors, (k,) or (n, k).
+        """
         return self._base + self._rows(changes) @ self._map
 
     def design_of(self, changes) -> Design:
-        """The :class:`Design` of one change vector."""
+        """The :class:`Design` of one change vector.
+
+        Parameters
+        ----------
+        changes : array_like
+            One change vector (k,).
+        """
         p = self._rows(changes)
         if p.shape[0] != 1:
             raise ValueError("design_of takes one change vector")
@@ -247,30 +345,64 @@ class Problem:
         return Design(dict(zip(self.names, self.values(p)[0])), self.design.reading)
 
     def measures(self, changes) -> np.ndarray:
-        """Engine measures (n, configurations, len(MEASURES)) of change vectors."""
+        """Engine measures (n, configurations, len(MEASURES)) of change vectors.
+
+        Parameters
+        ----------
+        changes : array_like
+            Change vectors, (k,) or (n, k).
+        """
         p = self._rows(changes)
         self.n_evaluations += p.shape[0]
         return evaluate_rows(self.names, self.values(p), self.targets.configurations, self.design.reading,
                              objective=False)
 
     def predict(self, changes) -> np.ndarray:
-        """First frequencies [Hz] then damping ratios [%], (n, 2 configurations)."""
+        """First frequencies [Hz] then damping ratios [%], (n, 2 configurations).
+
+        Parameters
+        ----------
+        changes : array_like
+            Change vectors, (k,) or (n, k).
+        """
         out = self.measures(changes)
         return np.concatenate([out[:, :, _FREQUENCY], 100 * out[:, :, _DAMPING]], axis=1)
 
     def residuals(self, changes) -> np.ndarray:
         """(model - target) / precision, (n, 2 configurations); NaN where the model has no
-        underdamped first mode."""
+        underdamped first mode.
+
+        Parameters
+        ----------
+        changes : array_like
+            Change vectors, (k,) or (n, k).
+        """
         return (self.predict(changes) - self.targets.vector) / self.targets.precision
 
     def cost(self, changes) -> np.ndarray:
-        """Sum of squared scaled residuals of each change vector, (n,)."""
+        """Sum of squared scaled residuals of each change vector, (n,).
+
+        Parameters
+        ----------
+        changes : array_like
+            Change vectors, (k,) or (n, k).
+        """
         return np.sum(self.residuals(changes) ** 2, axis=1)
 
     def residuals_and_jacobian(self, changes, free=None, fraction: float = 0.01):
         """Scaled residuals at one change vector and their forward-difference derivatives
         with respect to the ``free`` changes (default all; ``fraction`` of a step, backwards
-        at an upper bound), from one batch: ((2 configurations,), (2 configurations, free))."""
+        at an upper bound), from one batch: ((2 configurations,), (2 configurations, free)).
+
+        Parameters
+        ----------
+        changes : array_like
+            One change vector (k,).
+        free : array of int or bool, optional
+            The changes differentiated (default all).
+        fraction : float
+            Difference step as a fraction of each change's round step.
+        """
         p = self._rows(changes)[0]
         free = np.ones(len(p), bool) if free is None else np.asarray(free, bool)
         idx = np.nonzero(free)[0]
@@ -284,7 +416,15 @@ class Problem:
     def jacobian(self, changes, fraction: float = 0.05) -> np.ndarray:
         """Scaled sensitivity matrix d residual / d change [per unit of each change],
         (2 configurations, k): central differences of ``fraction`` of a step (one-sided at
-        a bound), all in one batch."""
+        a bound), all in one batch.
+
+        Parameters
+        ----------
+        changes : array_like
+            One change vector (k,).
+        fraction : float
+            Difference step as a fraction of each change's round step.
+        """
         p = self._rows(changes)[0]
         h = fraction * self.steps
         up = np.minimum(p + h, self.upper)
@@ -305,7 +445,21 @@ class Problem:
 @dataclass
 class Fit:
     """A least-squares identification: the best change vector, its scaled residuals and
-    cost (sum of squares), and one row per start (``starts``)."""
+    cost (sum of squares), and one row per start (``starts``).
+
+    Parameters
+    ----------
+    labels : tuple of str
+        The changes' labels.
+    changes : array
+        The best change vector.
+    residuals : array
+        Its scaled residuals.
+    cost : float
+        Their sum of squares.
+    starts : pandas.DataFrame
+        One row per start.
+    """
 
     labels: tuple[str, ...]
     changes: np.ndarray
@@ -346,6 +500,8 @@ def least_squares_fit(problem: Problem, starts: int = 8, seed: int = 0, fixed: M
         The first start (all changes).
     tolerance : float
         ``ftol``, ``xtol`` and ``gtol`` of :func:`scipy.optimize.least_squares`.
+    problem : Problem
+        The identification problem.
     """
     if isinstance(starts, bool) or not isinstance(starts, (int, np.integer)) or starts < 1:
         raise ValueError(f"starts = {starts!r} must be a positive integer")
@@ -469,7 +625,25 @@ class DiscreteResult:
     """The best round change vector, its scaled residuals and cost; ``candidates``: the
     round candidates evaluated exactly in the last round, best first (changes, ``cost``,
     ``linear_cost`` = the linearised model's cost); ``frozen``: changes held at zero
-    because no grid value moves the residuals by more than the freeze threshold."""
+    because no grid value moves the residuals by more than the freeze threshold.
+
+    Parameters
+    ----------
+    labels : tuple of str
+        The changes' labels.
+    changes : array
+        The best round change vector.
+    residuals : array
+        Its scaled residuals.
+    cost : float
+        Their sum of squares.
+    candidates : pandas.DataFrame
+        The candidates evaluated exactly in the last round, best first.
+    frozen : tuple of str
+        Changes held at zero (the targets cannot tell them from no change).
+    rounds : int
+        Rounds of linearisation used.
+    """
 
     labels: tuple[str, ...]
     changes: np.ndarray
@@ -499,6 +673,21 @@ def discrete_search(problem: Problem, anchor: npt.ArrayLike | None = None, keep:
 
     ``max_changes`` limits the number of changes that are not zero (the best design with
     at most that many changes).
+
+    Parameters
+    ----------
+    problem : Problem
+        The identification problem.
+    anchor : array_like, optional
+        Where the residuals are first linearised (default the base design).
+    keep : int
+        Best candidates of the linear model evaluated exactly per round.
+    max_rounds : int
+        Rounds of linearisation at most.
+    freeze_below : float
+        Residual norm [precisions] below which a change is held at zero.
+    max_changes : int, optional
+        Most changes that are not zero.
     """
     if max_changes is not None and (isinstance(max_changes, bool) or not isinstance(max_changes, (int, np.integer))
                                     or max_changes < 0):
@@ -547,6 +736,15 @@ def sensitivity_svd(problem: Problem, changes: Sequence[float], noise: float = R
     """Singular value decomposition of the scaled sensitivity matrix at ``changes``, with
     each change measured in its round step.
 
+    Parameters
+    ----------
+    problem : Problem
+        The identification problem.
+    changes : sequence of float
+        The change vector where the sensitivity is taken.
+    noise : float
+        Standard deviation of the errors of the targets [precisions] (default a rounding error).
+
     Returns
     -------
     values : pandas.DataFrame
@@ -585,7 +783,19 @@ def line_profile(problem: Problem, changes: Sequence[float], direction: Sequence
                  offsets_steps: Sequence[float]) -> pd.DataFrame:
     """The exact cost along ``changes + t * direction`` (direction in round steps, as the
     vectors of :func:`sensitivity_svd`), one row per ``t`` in ``offsets_steps``; points
-    outside the bounds are reported with ``inside`` False and cost NaN."""
+    outside the bounds are reported with ``inside`` False and cost NaN.
+
+    Parameters
+    ----------
+    problem : Problem
+        The identification problem.
+    changes : sequence of float
+        The starting change vector.
+    direction : sequence of float
+        Direction of the line [round steps].
+    offsets_steps : sequence of float
+        Offsets ``t`` along it [round steps].
+    """
     p = np.asarray(changes, dtype=float)
     d = np.asarray(direction, dtype=float) * problem.steps
     t = np.asarray(offsets_steps, dtype=float)
@@ -610,6 +820,17 @@ def gauss_newton_refit(problem: Problem, start: npt.ArrayLike, fixed: Mapping[st
     refit agrees with :func:`least_squares_fit`, an unconverged one over-states the cost.
 
     Returns (changes, exact cost).
+
+    Parameters
+    ----------
+    problem : Problem
+        The identification problem.
+    start : array_like
+        The change vector to start from (k,).
+    fixed : mapping of str to float, optional
+        Changes held at a value (not refitted).
+    iterations : int
+        Linearised solves.
     """
     from scipy.optimize import lsq_linear
 
@@ -659,6 +880,19 @@ def change_profile(problem: Problem, anchor: npt.ArrayLike, label: str,
     each point refined by :func:`gauss_newton_refit`, walking outwards from the value
     nearest ``anchor`` and starting each point from its neighbour's solution.
     Columns: ``value``, ``cost`` and the refitted changes (one column per change).
+
+    Parameters
+    ----------
+    problem : Problem
+        The identification problem.
+    anchor : array_like
+        The change vector the profile starts from (a fit of all changes).
+    label : str
+        The change profiled.
+    values : array_like, optional
+        Its values (default its grid).
+    iterations : int
+        Gauss-Newton refits per point (0: the linearised refit only).
     """
     from scipy.optimize import lsq_linear
 
@@ -722,6 +956,21 @@ def screen_changes(problem: Problem, anchor: npt.ArrayLike, forced: Mapping[str,
     Columns: kind, subject (a change's label or a group's name), held (the values held,
     as text), value (for ``alone`` and ``forced``), cost, cost_increase. ``alone=False``
     leaves the ``alone`` rows out (one batch less).
+
+    Parameters
+    ----------
+    problem : Problem
+        The identification problem.
+    anchor : array_like
+        A fit of all changes.
+    forced : mapping of str to float, optional
+        Changes held at these values for the ``forced`` rows.
+    groups : mapping of str to sequence of str, optional
+        Named groups of changes for the ``dropped`` rows.
+    iterations : int
+        Gauss-Newton refits of the ``forced`` and ``dropped`` rows.
+    alone : bool
+        Include the ``alone`` rows.
     """
     anchor = np.asarray(anchor, dtype=float)
     reference = float(problem.cost(anchor)[0])
