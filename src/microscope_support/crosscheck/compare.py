@@ -69,7 +69,15 @@ QUANTITIES = {
 
 
 def relative_difference(value, reference) -> float:
-    """``max|value - reference| / max|reference|``."""
+    """``max|value - reference| / max|reference|``.
+
+    Parameters
+    ----------
+    value : array_like
+        The compared value(s).
+    reference : array_like
+        The reference (not all zero).
+    """
     value, reference = np.asarray(value), np.asarray(reference)
     if value.shape != reference.shape:
         raise ValueError(f"shapes differ: {value.shape} and {reference.shape}")
@@ -81,7 +89,15 @@ def relative_difference(value, reference) -> float:
 
 def paired_eigenvalues(values, reference) -> tuple[np.ndarray, np.ndarray]:
     """Both sets of eigenvalues (upper halves) paired one to one, nearest first (a
-    minimum-cost assignment on |difference| / |reference|), in the reference's order."""
+    minimum-cost assignment on |difference| / |reference|), in the reference's order.
+
+    Parameters
+    ----------
+    values : array
+        Eigenvalues to pair [rad/s].
+    reference : array
+        The eigenvalues they are paired with [rad/s].
+    """
     from scipy.optimize import linear_sum_assignment
 
     values, reference = np.asarray(values), np.asarray(reference)
@@ -99,6 +115,21 @@ class CrossCheck:
     ``differences`` maps the keys of :data:`QUANTITIES` (those computed) to relative
     differences; ``package`` and ``exudyn`` hold the compared values (SI units; static
     deflections (len(POINTS), 3) in m); ``seconds`` the cost of each step.
+
+    Parameters
+    ----------
+    design : Design
+        The design compared.
+    configuration : int or mapping
+        Its configuration (Table 2.1 number or axis angles).
+    label : str
+        Name of the case (e.g. "thesis design", "random 3").
+    package, exudyn : dict
+        The compared values of each code.
+    differences : dict
+        Relative difference per key of :data:`QUANTITIES`.
+    seconds : dict
+        Cost of each step [s].
     """
 
     design: Design
@@ -189,7 +220,33 @@ def _modal(lam: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 @dataclass
 class ResponseCheck:
     """The microscope's release response, the package's exact solution beside Exudyn's
-    integration (``time_s``, displacements (3, N) [m])."""
+    integration (``time_s``, displacements (3, N) [m]).
+
+    Parameters
+    ----------
+    design : Design
+        The design compared.
+    configuration : int or mapping
+        Its configuration.
+    label : str
+        Name of the case.
+    time_s : array
+        Output times [s].
+    package, exudyn : (3, N) array
+        Microscope displacement [m] of each code.
+    step_s : float
+        Exudyn's integration step [s].
+    force_scale : float
+        Factor the force was scaled by (and the response back).
+    difference : float
+        Along the force: max |dx_F(t)| / max |x_F(t)|.
+    difference_all : float
+        All three components: max |dx(t)| / max |x(t)|.
+    force_direction : (3,) array
+        Unit vector of the force.
+    seconds : float
+        Cost of Exudyn's integration [s].
+    """
 
     design: Design
     configuration: object
@@ -205,7 +262,13 @@ class ResponseCheck:
     seconds: float
 
     def along_force(self, which: str = "exudyn") -> np.ndarray:
-        """The displacement along the force [m] (``"exudyn"`` or ``"package"``)."""
+        """The displacement along the force [m] (``"exudyn"`` or ``"package"``).
+
+        Parameters
+        ----------
+        which : {"exudyn", "package"}
+            Whose response.
+        """
         return self.force_direction @ getattr(self, which)
 
     @property
@@ -226,7 +289,25 @@ def response_check(design: Design | None = None, configuration=4, *, label: str 
                    force_scale: float = 1.0) -> ResponseCheck:
     """The 20 s step-release response of eq. 2.1.1 at the microscope's centre of mass: the
     package's exact modal solution against Exudyn's generalised-alpha integration
-    (:func:`.exudyn_stand.release_response`) at the output times."""
+    (:func:`.exudyn_stand.release_response`) at the output times.
+
+    Parameters
+    ----------
+    design : Design, optional
+        The design (default the thesis design).
+    configuration : int or mapping
+        Its configuration (default 4).
+    label : str
+        Name of the case.
+    step_s : float
+        Exudyn's integration step [s].
+    output_step_s : float
+        Spacing of the compared samples [s].
+    t_end_s : float
+        End of the simulation [s].
+    force_scale : float
+        Factor the force is scaled by (and the response back) in Exudyn.
+    """
     design = design or load_design()
     response = xs.release_response(design, configuration, t_end_s=t_end_s, step_s=step_s,
                                    output_step_s=output_step_s, force_scale=force_scale)
@@ -241,7 +322,13 @@ def response_check(design: Design | None = None, configuration=4, *, label: str 
 def richardson_difference(coarse: ResponseCheck, fine: ResponseCheck) -> float:
     """Relative difference along the force of the Richardson extrapolation
     (4 x_h/2 - x_h) / 3 of two second-order integrations (steps h and h/2) from the exact
-    response: what remains once the integration error's leading term is removed."""
+    response: what remains once the integration error's leading term is removed.
+
+    Parameters
+    ----------
+    coarse, fine : ResponseCheck
+        The same case at a step and at half of it.
+    """
     if not math.isclose(fine.step_s * 2, coarse.step_s, rel_tol=1e-12):
         raise ValueError(f"steps {coarse.step_s} and {fine.step_s} must be h and h/2")
     if coarse.time_s.shape != fine.time_s.shape or not np.allclose(coarse.time_s, fine.time_s, rtol=0, atol=1e-9):
@@ -257,7 +344,17 @@ def richardson_difference(coarse: ResponseCheck, fine: ResponseCheck) -> float:
 def random_designs(n: int, seed: int = 12, design: Design | None = None) -> list[Design]:
     """``n`` designs drawn uniformly (seeded) over the chapter 4 study ranges of the 44
     variables of Table 4.2 (``studies.sweeps.study_variables`` / ``study_range``; relative
-    ranges about ``design``'s values, tied variables moving with their leader)."""
+    ranges about ``design``'s values, tied variables moving with their leader).
+
+    Parameters
+    ----------
+    n : int
+        Designs wanted (>= 1).
+    seed : int
+        Seed of the draw.
+    design : Design, optional
+        Centre of the relative ranges (default the thesis design).
+    """
     from microscope_support.studies.sweeps import study_range, study_variables, with_ties
 
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
@@ -275,7 +372,17 @@ def random_designs(n: int, seed: int = 12, design: Design | None = None) -> list
 
 @dataclass
 class AgreementStudy:
-    """The cases of :func:`agreement_study`."""
+    """The cases of :func:`agreement_study`.
+
+    Parameters
+    ----------
+    checks : list of CrossCheck
+        The static and modal comparisons.
+    responses : list of ResponseCheck
+        The release-response comparisons.
+    richardson : dict
+        (reading, configuration) -> extrapolated difference.
+    """
 
     checks: list
     responses: list
@@ -325,6 +432,8 @@ def agreement_study(n_random: int = 25, seed: int = 12, readings=("literal", "up
     nonlinear_static : bool or "thesis design"
         Run Exudyn's nonlinear static solver for every case, none, or (default) the thesis
         design's cases only (it is for information: the package's model is linear).
+    seed : int
+        Seed of the random designs.
     """
     if not any(nonlinear_static is v for v in (True, False)) and nonlinear_static != "thesis design":
         raise ValueError(f"nonlinear_static = {nonlinear_static!r} must be True, False or 'thesis design'")
@@ -364,6 +473,11 @@ def agreement_table(study: AgreementStudy) -> pd.DataFrame:
 
     Columns: ``quantity, normalisation, cases, max_difference, median_difference,
     worst_case, limited_by``.
+
+    Parameters
+    ----------
+    study : AgreementStudy
+        The study.
     """
     frame = study.frame()
     rows = []
@@ -394,6 +508,17 @@ def cost_table(design: Design | None = None, configuration=4, repeat: int = 20,
     (modal superposition) on the thesis grid, Exudyn's integrated with a 1 ms step (only
     with ``response``). Timings vary from run to run (and with the load of the machine):
     they are for the benchmark and the README, not for the book's glued numbers.
+
+    Parameters
+    ----------
+    design : Design, optional
+        The design timed (default the thesis design).
+    configuration : int or mapping
+        Its configuration (default 4).
+    repeat : int
+        Runs per step (the median is kept).
+    response : bool
+        Also time the release response (slow in Exudyn).
     """
     if isinstance(repeat, bool) or not isinstance(repeat, (int, np.integer)) or repeat < 1:
         raise ValueError(f"repeat = {repeat!r} must be a positive integer")
@@ -463,7 +588,13 @@ def headline_differences(study: AgreementStudy) -> dict:
     """The agreement in a few numbers (for prose): the largest relative difference of the
     matrices (M, K, C and the point Jacobians), of the eigenvalues, of the linear static
     deflections, of Exudyn's nonlinear statics, of the release response along the force and
-    over all components, and the number of design-configuration cases and integrations."""
+    over all components, and the number of design-configuration cases and integrations.
+
+    Parameters
+    ----------
+    study : AgreementStudy
+        The study.
+    """
     frame = study.frame()
 
     def largest(*keys):

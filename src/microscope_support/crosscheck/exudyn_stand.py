@@ -170,7 +170,27 @@ def stand_geometry(design: Design, configuration=4, *, spring_frames=None, suppo
 
 @dataclass
 class ExudynStand:
-    """An assembled Exudyn model of the stand (keeps the SystemContainer alive)."""
+    """An assembled Exudyn model of the stand (keeps the SystemContainer alive).
+
+    Parameters
+    ----------
+    system_container, mbs : object
+        Exudyn's SystemContainer and its MainSystem.
+    geometry : dict
+        The stand's geometry (:func:`stand_geometry`).
+    bodies : dict
+        Body name -> Exudyn object number.
+    connectors : dict
+        Joint -> spring-damper object number.
+    load : object
+        Load number of the force at the microscope.
+    force_n : (3,) array
+        Constant term of the force [N].
+    build_seconds : float
+        Cost of the build [s].
+    extra : dict
+        Objects that must live as long as the system (the load's user function).
+    """
 
     system_container: object
     mbs: object
@@ -183,7 +203,13 @@ class ExudynStand:
     extra: dict = field(default_factory=dict)
 
     def local_position(self, point: str) -> np.ndarray:
-        """Position of a point of ``naming.POINTS`` in the frame of the body carrying it."""
+        """Position of a point of ``naming.POINTS`` in the frame of the body carrying it.
+
+        Parameters
+        ----------
+        point : str
+            A point of ``naming.POINTS``.
+        """
         body = self.geometry["bodies"][_POINT_BODY[point]]
         return body["rotation"].T @ (self.geometry["points"][point] - body["com"])
 
@@ -304,11 +330,20 @@ def _symbolic_load(mbs, load: StepLoad):
 class LinearisedStand:
     """Exudyn's linearised stand in the package's 12 joint rotations ``naming.COORDINATES``.
 
-    mass, stiffness, damping : (12, 12)    M, K, C of M q'' + C q' + K q = J^T f
-    point_jacobians : (len(POINTS), 3, 12) velocity of every point per unit q' [m/rad]
-    nullspace_transform : (12, 12)         T with q = T x (x: Exudyn's nullspace coordinates)
-    nullspace_matrices : (M, K, D) in x, as Exudyn returns them
-    nullspace_point_jacobians : (len(POINTS), 3, 12) point velocities per unit x'
+    Parameters
+    ----------
+    mass, stiffness, damping : (12, 12) array
+        M, K, C of M q'' + C q' + K q = J^T f (SI units).
+    point_jacobians : (len(POINTS), 3, 12) array
+        Velocity of every point per unit q' [m/rad].
+    nullspace_transform : (12, 12) array
+        T with q = T x (x: Exudyn's nullspace coordinates).
+    nullspace_matrices : tuple
+        (M, K, D) in x, as Exudyn returns them.
+    nullspace_point_jacobians : (len(POINTS), 3, 12) array
+        Point velocities per unit x'.
+    seconds : float
+        Cost of the linearisation [s].
     """
 
     mass: np.ndarray
@@ -355,6 +390,13 @@ def linearise(stand: ExudynStand, differentiation_step: float = 1e-10) -> Linear
     The force is not applied while linearising (its geometric stiffness, of order F L,
     is not part of the free release the thesis evaluates; ../shared/notes/exudyn.md), so
     a stand built with any load gives the same matrices.
+
+    Parameters
+    ----------
+    stand : ExudynStand
+        An assembled stand (:func:`build_stand`).
+    differentiation_step : float
+        Relative step of Exudyn's numerical differentiation (:func:`simulation_settings`).
     """
     start = time.perf_counter()
     mbs = stand.mbs
@@ -387,7 +429,13 @@ def simulation_settings(differentiation_step: float = 1e-10):
     """Exudyn settings for the linearisation: a relative step of numerical differentiation
     of ``differentiation_step`` (default 1e-10; Exudyn's own 1e-7 leaves an O(step) error
     of the velocity-quadratic (gyroscopic) terms in the damping matrix, about 5e-12
-    relative; their exact derivative at rest is zero)."""
+    relative; their exact derivative at rest is zero).
+
+    Parameters
+    ----------
+    differentiation_step : float
+        Relative step of the numerical differentiation.
+    """
     exu = _exudyn()
     settings = exu.SimulationSettings()
     settings.staticSolver.newton.numericalDifferentiation.relativeEpsilon = differentiation_step
@@ -401,7 +449,15 @@ def simulation_settings(differentiation_step: float = 1e-10):
 
 def upper_half(eigenvalues, tolerance: float = 1e-9) -> np.ndarray:
     """One eigenvalue of each complex-conjugate pair (Im > 0) and every real one (each
-    overdamped mode gives two), sorted by |lambda| (../shared/notes/exudyn.md, pitfall 4)."""
+    overdamped mode gives two), sorted by |lambda| (../shared/notes/exudyn.md, pitfall 4).
+
+    Parameters
+    ----------
+    eigenvalues : array
+        Eigenvalues of a real system [rad/s].
+    tolerance : float
+        Relative size of an imaginary part taken as zero.
+    """
     lam = np.asarray(eigenvalues, dtype=complex)
     size = np.abs(lam)
     keep = lam.imag >= -tolerance * np.maximum(size, 1.0)
@@ -413,7 +469,15 @@ def upper_half(eigenvalues, tolerance: float = 1e-9) -> np.ndarray:
 def complex_eigenvalues(stand: ExudynStand, differentiation_step: float = 1e-10) -> np.ndarray:
     """Exudyn's complex eigenvalues of the constrained, damped stand [1/s] (its
     ``ComputeODE2Eigenvalues``, projected into the constraints' nullspace), the upper half
-    (:func:`upper_half`)."""
+    (:func:`upper_half`).
+
+    Parameters
+    ----------
+    stand : ExudynStand
+        An assembled stand.
+    differentiation_step : float
+        Relative step of Exudyn's numerical differentiation.
+    """
     with _load_off(stand):
         values, _ = stand.mbs.ComputeODE2Eigenvalues(simulation_settings(differentiation_step),
                                                     computeComplexEigenvalues=True,
@@ -424,7 +488,15 @@ def complex_eigenvalues(stand: ExudynStand, differentiation_step: float = 1e-10)
 def linear_static_deflections(linearised: LinearisedStand, force_n) -> np.ndarray:
     """Static displacement [m] of every point of ``naming.POINTS`` (rows; world x, y, z)
     under ``force_n`` at the microscope, from Exudyn's linearised system in its own
-    nullspace coordinates: x = K_x^-1 J_mic,x^T f, u_P = J_P,x x."""
+    nullspace coordinates: x = K_x^-1 J_mic,x^T f, u_P = J_P,x x.
+
+    Parameters
+    ----------
+    linearised : LinearisedStand
+        The linearised stand (:func:`linearise`).
+    force_n : (3,) array
+        Force at the microscope [N].
+    """
     jac = linearised.nullspace_point_jacobians
     f_x = jac[naming.POINTS.index("Microscope")].T @ np.asarray(force_n, dtype=float)
     x = np.linalg.solve(linearised.nullspace_matrices[1], f_x)
@@ -432,7 +504,13 @@ def linear_static_deflections(linearised: LinearisedStand, force_n) -> np.ndarra
 
 
 def point_positions(stand: ExudynStand) -> np.ndarray:
-    """Current world positions [m] of ``naming.POINTS`` from Exudyn's bodies."""
+    """Current world positions [m] of ``naming.POINTS`` from Exudyn's bodies.
+
+    Parameters
+    ----------
+    stand : ExudynStand
+        An assembled stand.
+    """
     exu = _exudyn()
     return np.array([stand.mbs.GetObjectOutputBody(stand.bodies[_POINT_BODY[p]], exu.OutputVariableType.Position,
                                                    localPosition=list(stand.local_position(p)),
@@ -444,7 +522,19 @@ def nonlinear_static_deflections(design: Design, configuration=4, force_n=None, 
     """Static displacement [m] of every point under ``force_n`` held constant, by Exudyn's
     nonlinear static solver (finite rotations): it differs from the linear deflection by
     terms of second order in the load (geometric stiffness of order F L, and the lever
-    arms turning with the links)."""
+    arms turning with the links).
+
+    Parameters
+    ----------
+    design : Design
+        The design.
+    configuration : int or mapping
+        Its configuration (default 4).
+    force_n : (3,) array, optional
+        Force held at the microscope [N] (default the design's Fx, Fy, Fz).
+    **readings
+        ``spring_frames``, ``support_inertia_frame``, ``yoke_orientation`` (:func:`build_stand`).
+    """
     stand = build_stand(design, configuration, force_n=force_n, constant_load=True, **readings)
     reference = point_positions(stand)
     settings = simulation_settings(1e-7)
@@ -469,7 +559,19 @@ class StaticSolverError(RuntimeError):
 
 @dataclass(frozen=True)
 class ExudynResponse:
-    """The microscope's displacement [m] (world x, y, z) from Exudyn's time integration."""
+    """The microscope's displacement [m] (world x, y, z) from Exudyn's time integration.
+
+    Parameters
+    ----------
+    time_s : array
+        Output times [s].
+    displacement : (3, N) array
+        Microscope displacement [m].
+    step_s : float
+        Integration step [s].
+    seconds : float
+        Cost of the integration [s].
+    """
 
     time_s: np.ndarray
     displacement: np.ndarray     #: (3, N)
@@ -494,6 +596,18 @@ def release_response(design: Design, configuration=4, *, force_n=None, load: Ste
         only the integration error (the package's model is linear).
     spectral_radius : float
         Generalised-alpha's spectral radius at infinite frequency (1: no numerical damping).
+    design : Design
+        The design.
+    configuration : int or mapping
+        Its configuration (default 4).
+    force_n : (3,) array, optional
+        Force of the load at the microscope [N] (default the design's Fx, Fy, Fz).
+    load : StepLoad, optional
+        Load factor over time (default eq. 2.1.1).
+    t_end_s : float
+        End of the simulation [s].
+    **readings
+        ``spring_frames``, ``support_inertia_frame``, ``yoke_orientation`` (:func:`build_stand`).
     """
     if not (math.isfinite(step_s) and 0 < step_s <= 0.05):
         raise ValueError(f"step_s = {step_s} must be in (0, 0.05] s")

@@ -67,6 +67,11 @@ _INTERPOLATIONS = ("none", "parabolic", "log-parabolic")
 def daq_levels(bits: int) -> int:
     """Number of codes of an analogue-to-digital converter with ``bits`` bits (2**bits).
 
+    Parameters
+    ----------
+    bits : int
+        Resolution of the converter [bits].
+
     Raises
     ------
     ValueError
@@ -124,6 +129,13 @@ def sensor_scale_m_per_v(measuring_range_m: float, sensor_output_v: Sequence[flo
 
     5 mm over 2-10 V gives 0.625e-3 m/V (the thesis's Appendix E uses 5 mm / 8.29 V
     instead; :mod:`microscope_support.thesis.appendix_e`).
+
+    Parameters
+    ----------
+    measuring_range_m : float
+        Measuring range of the sensor [m].
+    sensor_output_v : (float, float)
+        Output voltage at the two ends of the range [V].
     """
     measuring_range_m = positive("measuring_range_m", measuring_range_m)
     low, high = value_span("sensor_output_v", sensor_output_v)
@@ -131,7 +143,15 @@ def sensor_scale_m_per_v(measuring_range_m: float, sensor_output_v: Sequence[flo
 
 
 def weight_n(mass_kg, gravity_m_per_s2: float = GRAVITY_M_PER_S2) -> np.ndarray:
-    """Weight of calibration masses [N] (mass times gravity)."""
+    """Weight of calibration masses [N] (mass times gravity).
+
+    Parameters
+    ----------
+    mass_kg : float or array
+        Masses [kg].
+    gravity_m_per_s2 : float
+        Gravity [m/s^2].
+    """
     gravity_m_per_s2 = positive("gravity_m_per_s2", gravity_m_per_s2)
     mass = np.asarray(mass_kg, dtype=float)
     if np.any(~np.isfinite(mass)) or np.any(mass <= 0.0):
@@ -147,6 +167,15 @@ def load_bias(typed_loads_n, masses_kg, gravity_m_per_s2: float = GRAVITY_M_PER_
     The thesis's Appendix E divides by [2 4 6 8 10] N for masses of 0.2 ... 1.0 kg whose
     weights are 1.962 ... 9.81 N (g = 9.81 m/s^2): each stiffness is 2 / 1.962 - 1 =
     +1.94 % high.
+
+    Parameters
+    ----------
+    typed_loads_n : array
+        Loads as typed [N].
+    masses_kg : array
+        The calibration masses they stand for [kg].
+    gravity_m_per_s2 : float
+        Gravity [m/s^2].
     """
     typed = np.asarray(typed_loads_n, dtype=float)
     weights = weight_n(masses_kg, gravity_m_per_s2)
@@ -160,6 +189,15 @@ def volts_to_displacement_m(voltage_v, offset_v: float, scale_m_per_v: float) ->
     """``(voltage - offset) * scale`` [m]: a sensor's analogue output as a displacement.
 
     The thesis's Appendix E (lines 17-19) does ``(x4 - 1.9115) * 5/8.29`` mm.
+
+    Parameters
+    ----------
+    voltage_v : array
+        The sensor's output [V].
+    offset_v : float
+        Output at zero displacement [V].
+    scale_m_per_v : float
+        Displacement per volt [m/V].
     """
     scale_m_per_v = positive("scale_m_per_v", scale_m_per_v)
     offset_v = float(offset_v)
@@ -169,7 +207,13 @@ def volts_to_displacement_m(voltage_v, offset_v: float, scale_m_per_v: float) ->
 
 
 def matlab_window(begin: int, end: int) -> tuple[int, int]:
-    """Convert a Matlab window ``x(b:e)`` (1-based, inclusive) to Python ``[b-1, e)``."""
+    """Convert a Matlab window ``x(b:e)`` (1-based, inclusive) to Python ``[b-1, e)``.
+
+    Parameters
+    ----------
+    begin, end : int
+        Matlab's first and last sample (1-based, inclusive).
+    """
     if int(begin) != begin or int(end) != end or not 1 <= begin <= end:
         raise ValueError(f"begin, end must be integers with 1 <= begin <= end, "
                          f"got {begin!r}, {end!r}")
@@ -407,6 +451,23 @@ def spectrum_peaks_hz(signal_m, sampling_hz: float, n_peaks: int,
     ``padding_factor`` times its length, and peaks closer than ``min_separation_hz``
     (default four bins of the unpadded record, ``4 Fs/L``) to a higher one are skipped.
     Returned in descending order of amplitude.
+
+    Parameters
+    ----------
+    signal_m : array
+        The record [m].
+    sampling_hz : float
+        Sampling rate [Hz].
+    n_peaks : int
+        Peaks wanted (>= 1).
+    interpolation : {"none", "parabolic", "log-parabolic"}
+        How a peak is placed between bins.
+    frequency_range_hz : (float, float), optional
+        Only peaks in this band [Hz].
+    min_separation_hz : float, optional
+        Closest accepted distance to a higher peak [Hz] (default four bins).
+    padding_factor : int
+        Zero padding, as a multiple of the record's length (1..1024).
     """
     if int(n_peaks) != n_peaks or n_peaks < 1:
         raise ValueError(f"n_peaks must be an integer >= 1, got {n_peaks!r}")
@@ -444,6 +505,17 @@ def hertz_envelope(time_s, initial_amplitude_m: float, envelope_zeta: float,
     The thesis's Appendix E draws this curve (line 108, ``fit = B*exp(-zeta*omega_displ*t)``
     with ``omega_displ`` the spectral peak in hertz), so its ``zeta`` is not a damping
     ratio; see :func:`damping_ratio_from_envelope_zeta`.
+
+    Parameters
+    ----------
+    time_s : array
+        Times [s].
+    initial_amplitude_m : float
+        Envelope at t = 0, B [m].
+    envelope_zeta : float
+        The thesis's decay parameter [-] (decay rate envelope_zeta * f_peak [1/s]).
+    peak_frequency_hz : float
+        Frequency of the spectrum's peak, f_peak [Hz].
     """
     t = np.asarray(time_s, dtype=float)
     non_negative("envelope_zeta", envelope_zeta)
@@ -462,6 +534,13 @@ def damping_ratio_from_envelope_zeta(envelope_zeta: float,
     ``a = envelope_zeta / (2 pi)``, i.e. ``zeta = a / sqrt(1 + a**2)``; with
     ``peak_at_damped_frequency=False`` (``f_peak = f_n``) simply ``zeta = a``.
     An envelope ``zeta`` of 0.16 is a damping ratio of 0.02546 (2.55 %), not 16 %.
+
+    Parameters
+    ----------
+    envelope_zeta : float
+        The decay parameter of :func:`hertz_envelope` [-].
+    peak_at_damped_frequency : bool
+        The peak is at the damped frequency (True) or at the natural one.
     """
     a = non_negative("envelope_zeta", envelope_zeta) / (2.0 * np.pi)
     return float(a / np.sqrt(1.0 + a * a)) if peak_at_damped_frequency else float(a)
@@ -474,6 +553,13 @@ def envelope_zeta_for_damping_ratio(damping_ratio: float,
 
     Inverse of :func:`damping_ratio_from_envelope_zeta`: ``2 pi zeta / sqrt(1 - zeta^2)``
     (or ``2 pi zeta``), e.g. 2.6 % -> 0.1635.
+
+    Parameters
+    ----------
+    damping_ratio : float
+        The physical damping ratio [-].
+    peak_at_damped_frequency : bool
+        The peak is at the damped frequency (True) or at the natural one.
     """
     zeta = float(damping_ratio)
     if not 0.0 <= zeta < 1.0:
@@ -515,6 +601,13 @@ def hertz_envelope_damping(signal_m, sampling_hz: float) -> HertzEnvelope:
     curve lies on the peaks, ``zeta`` is chosen to minimise the squared distance between
     the envelope and the maxima (``scipy.optimize.minimize_scalar``); the damping ratio is
     then about ``zeta / (2 pi)`` (:func:`damping_ratio_from_envelope_zeta`).
+
+    Parameters
+    ----------
+    signal_m : array
+        A free-decay record [m].
+    sampling_hz : float
+        Sampling rate [Hz].
 
     Raises
     ------
@@ -584,6 +677,17 @@ def bandpass(signal_m, sampling_hz: float, band_hz: Sequence[float],
 
     A free decay ``exp(-sigma t) cos(w_d t)`` inside the pass band keeps its decay rate and
     frequency (the filter multiplies it by H(-sigma + i w_d)) away from the record ends.
+
+    Parameters
+    ----------
+    signal_m : array
+        The record [m].
+    sampling_hz : float
+        Sampling rate [Hz].
+    band_hz : (float, float)
+        Pass band [Hz], below the Nyquist frequency.
+    order : int
+        Order of the Butterworth filter.
     """
     x = signal_array("signal_m", signal_m)
     sampling_hz = positive("sampling_hz", sampling_hz)
@@ -786,6 +890,21 @@ class DampedSineFit:
 
     The fitted model is ``offset + sum_k A_k exp(-zeta_k w_k t) cos(w_k sqrt(1-zeta_k^2) t
     + phi_k)`` with ``w_k = 2 pi f_k`` and ``t = 0`` at the first sample.
+
+    Parameters
+    ----------
+    natural_frequency_hz : array
+        Natural frequency f_k of each mode [Hz].
+    damping_ratio : array
+        Damping ratio zeta_k of each mode [-].
+    amplitude_m : array
+        Amplitude A_k of each mode [m].
+    phase_rad : array
+        Phase phi_k of each mode [rad].
+    offset_m : float
+        Constant offset [m].
+    residual_rms_m : float
+        RMS of the fit's residual [m].
     """
 
     natural_frequency_hz: np.ndarray
