@@ -97,6 +97,14 @@ def draw_stand(ax, positions, *, color=_UNDEFORMED, lw: float = 3.0, joints: boo
         Label the joints O, A, B, C, D / name the links Base, Support, Arm, Yoke.
     microscope : bool
         Mark the microscope's centre of mass (yellow).
+    ax : mpl_toolkits.mplot3d.Axes3D
+        The 3-D axes drawn on.
+    color : color
+        Colour of the links.
+    lw : float
+        Line width of the links [pt].
+    fontsize : float
+        Size of the labels [pt].
     """
     positions = np.asarray(positions, dtype=float)
     chain = positions[_CHAIN_INDEX]
@@ -131,7 +139,19 @@ def draw_stand(ax, positions, *, color=_UNDEFORMED, lw: float = 3.0, joints: boo
 def plot_stand(ax, result, title: str | None = None, links: bool = True):
     """The undeformed stand of a result (its configuration) on a 3-D axes, joints labelled
     and links named; positions from the model's own kinematics
-    (:meth:`StandMatrices.point_positions`)."""
+    (:meth:`StandMatrices.point_positions`).
+
+    Parameters
+    ----------
+    ax : mpl_toolkits.mplot3d.Axes3D
+        The 3-D axes drawn on.
+    result : Result
+        An evaluated design (its configuration is drawn).
+    title : str, optional
+        Title of the panel.
+    links : bool
+        Name the links.
+    """
     positions = result.matrices.point_positions()
     _style_3d(ax, positions)
     draw_stand(ax, positions, color="C0", joints=True, links=links)
@@ -156,7 +176,15 @@ def _underdamped_number(result, mode: int) -> int | None:
 
 def mode_number_text(result, mode: int) -> str:
     """"Mode k: f Hz, damping ratio z %" (or "overdamped") of mode ``mode`` (1-based, ascending
-    undamped frequency, overdamped modes included as in ``result.frequencies_hz``)."""
+    undamped frequency, overdamped modes included as in ``result.frequencies_hz``).
+
+    Parameters
+    ----------
+    result : Result
+        An evaluated design.
+    mode : int
+        1-based mode number (numbering above).
+    """
     f = f"{result.frequencies_hz[mode - 1]:#.3g}".rstrip(".")
     z = result.damping_ratios[mode - 1]
     if z >= 1:
@@ -180,6 +208,23 @@ def plot_mode_shape(ax, result, mode: int, scale_m: float = 0.25, title: str | N
     (overdamped modes included). The deformation is scaled so that the largest point
     displacement is ``scale_m``. An overdamped mode does not oscillate: the panel draws the
     stand and says so.
+
+    Parameters
+    ----------
+    ax : mpl_toolkits.mplot3d.Axes3D
+        The 3-D axes drawn on.
+    result : Result
+        An evaluated design.
+    mode : int
+        1-based mode number (numbering above).
+    scale_m : float
+        Largest point displacement of the drawn deformation [m].
+    title : str, optional
+        Title of the panel (default the mode's frequency and damping).
+    joints : bool
+        Label the joints.
+    labels : bool
+        Label the axes.
     """
     positions = result.matrices.point_positions()
     _style_3d(ax, positions, labels=labels)
@@ -197,7 +242,21 @@ def plot_mode_shape(ax, result, mode: int, scale_m: float = 0.25, title: str | N
 
 def mode_shape_grid(result, modes, columns: int = 3, width_in: float = 7.6, scale_m: float = 0.25):
     """A figure of several modes of one result, ``columns`` panels a row (joints labelled on
-    each). ``modes``: 1-based mode numbers (see :func:`plot_mode_shape`)."""
+    each). ``modes``: 1-based mode numbers (see :func:`plot_mode_shape`).
+
+    Parameters
+    ----------
+    result : Result
+        An evaluated design.
+    modes : sequence of int
+        1-based mode numbers (as :func:`plot_mode_shape`).
+    columns : int
+        Panels per row.
+    width_in : float
+        Width of the figure [inch].
+    scale_m : float
+        Largest point displacement of each drawn deformation [m].
+    """
     import matplotlib.pyplot as plt
 
     modes = list(modes)
@@ -233,7 +292,17 @@ _CDN_LINK = re.compile(r"<link[^>]*href=\"https?://[^\"]*\"[^>]*>", re.S)
 class AnimationOutput:
     """An animation for the book: plays in the HTML (matplotlib's ``to_jshtml``, self-contained:
     no internet needed, the player's icons are plain characters) and shows its first frame as
-    a still in formats that cannot play it (PDF)."""
+    a still in formats that cannot play it (PDF).
+
+    Parameters
+    ----------
+    animation : matplotlib.animation.Animation
+        The animation.
+    still_png : bytes
+        Its first frame as a PNG image.
+    description : str
+        Plain-text description (the alternative text).
+    """
 
     def __init__(self, animation, still_png: bytes, description: str):
         self.html = _CDN_LINK.sub(lambda _: _PLAYER_ICONS, animation.to_jshtml(default_mode="loop"))
@@ -249,7 +318,25 @@ def animate_modes(result, modes=(1, 2, 3, 4), frames: int = 12, columns: int = 2
                   width_in: float = 6.4, scale_m: float = 0.25, dpi: int = 96) -> AnimationOutput:
     """An animation of several modes of one result, one panel each, each mode through one
     period in ``frames`` frames (so the modes' periods are not to scale); overdamped modes
-    stand still. Returns an :class:`AnimationOutput` (HTML player and a still)."""
+    stand still. Returns an :class:`AnimationOutput` (HTML player and a still).
+
+    Parameters
+    ----------
+    result : Result
+        An evaluated design.
+    modes : sequence of int
+        1-based mode numbers (as :func:`plot_mode_shape`).
+    frames : int
+        Frames per period.
+    columns : int
+        Panels per row.
+    width_in : float
+        Width of the figure [inch].
+    scale_m : float
+        Largest point displacement of each drawn deformation [m].
+    dpi : int
+        Resolution of the frames [dots per inch].
+    """
     import matplotlib.pyplot as plt
     from matplotlib.animation import FuncAnimation
 
@@ -292,7 +379,21 @@ def animate_modes(result, modes=(1, 2, 3, 4), frames: int = 12, columns: int = 2
 
 
 def plot_release_response(ax, result, component: str = "z", label: str | None = None, **style):
-    """Displacement of the microscope [mm] in one direction over time (thesis Figures 2.4, 2.5)."""
+    """Displacement of the microscope [mm] in one direction over time (thesis Figures 2.4, 2.5).
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        The axes drawn on.
+    result : Result
+        An evaluated design.
+    component : {"x", "y", "z"}
+        Direction of the displacement (model axes; y vertical).
+    label : str, optional
+        Legend label of the line.
+    **style
+        Further keywords for ``ax.plot`` (colour, line style, ...).
+    """
     if component not in ("x", "y", "z"):
         raise ValueError(f"component {component!r} is not one of 'x', 'y', 'z'")
     response = result.response()
