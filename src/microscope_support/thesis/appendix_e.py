@@ -134,12 +134,24 @@ def script_windows() -> tuple[tuple[int, int], ...]:
 
 def script_load_bias(gravity_m_per_s2: float = laser.GRAVITY_M_PER_S2) -> np.ndarray:
     """Relative stiffness error of Appendix E's typed loads, ``typed / true weight - 1``
-    (erratum 3: +1.94 % for each step)."""
+    (erratum 3: +1.94 % for each step).
+
+    Parameters
+    ----------
+    gravity_m_per_s2 : float
+        Gravity of the true weights [m/s^2].
+    """
     return laser.load_bias(SCRIPT_LOADS_N, SCRIPT_MASSES_KG, gravity_m_per_s2)
 
 
 def script_volts_to_displacement_m(voltage_v) -> np.ndarray:
-    """Appendix E lines 17-19: ``(x4 - 1.9115) * 5/8.29`` mm, here in metres."""
+    """Appendix E lines 17-19: ``(x4 - 1.9115) * 5/8.29`` mm, here in metres.
+
+    Parameters
+    ----------
+    voltage_v : array
+        The laser's analogue output [V].
+    """
     return laser.volts_to_displacement_m(voltage_v, SCRIPT_OFFSET_V, SCRIPT_SCALE_M_PER_V)
 
 
@@ -159,6 +171,11 @@ def laser_sensor(**overrides) -> LaserSensor:
     seed); the rest position at the 25 mm stand-off, i.e. 2.5 mm into the 22.5-27.5 mm
     window of section 3.1; the 2-10 V analogue output of section 3.1. ``overrides``: any
     field of :class:`~microscope_support.signals.sensor.LaserSensor`.
+
+    Parameters
+    ----------
+    **overrides
+        Fields of :class:`~microscope_support.signals.sensor.LaserSensor` to change.
     """
     standoff_m = data_files.scalar("laser_standoff_mm") * 1e-3
     start_m = data_files.scalar("laser_window_start_mm") * 1e-3
@@ -174,6 +191,17 @@ def release_record(design: Design, configuration: int = SYNTHETIC_CONFIGURATION,
 
     :func:`microscope_support.signals.synthetic_records.release_record` with the sensor of
     :func:`laser_sensor` and, by default, the record length of ``data/synthetic_laser.csv``.
+
+    Parameters
+    ----------
+    design : Design
+        The design recorded.
+    configuration : int
+        A configuration of Table 2.1 (default 4).
+    duration_s : float, optional
+        Length of the record [s] (default ``data/synthetic_laser.csv``).
+    sensor : LaserSensor, optional
+        The synthetic sensor (default :func:`laser_sensor`).
     """
     sensor = laser_sensor() if sensor is None else sensor
     if duration_s is None:
@@ -189,6 +217,15 @@ def staircase_record(design: Design, configuration: int = SYNTHETIC_CONFIGURATIO
     200 ... 1000 g); each 200 g is hung with a cubic ramp of :data:`STAIRCASE_RAMP_S`
     starting :data:`STAIRCASE_RAMP_DELAY_S` after the end of the previous window
     (:func:`microscope_support.signals.synthetic_records.stepped_load_record`).
+
+    Parameters
+    ----------
+    design : Design
+        The design recorded.
+    configuration : int
+        A configuration of Table 2.1 (default 4).
+    sensor : LaserSensor, optional
+        The synthetic sensor (default :func:`laser_sensor`).
     """
     sensor = laser_sensor() if sensor is None else sensor
     return stepped_load_record(design, configuration, sensor, SCRIPT_MASSES_KG, script_windows(),
@@ -290,6 +327,12 @@ def dynamic_estimator_table(signal_m, sampling_hz: float, natural_frequency_hz: 
         The truth (the model's first mode); damping ratio in [0, 1).
     frequency_tolerance_pct, damping_tolerance_pp : float
         Tolerances stated in the table (%, percentage points), >= 0.
+    sampling_hz : float
+        Sampling rate [Hz].
+    padding_factor : int
+        Zero padding of the spectrum, as a multiple of the record's length.
+    n_fit_modes : int
+        Modes of the damped-sine fit.
 
     Returns
     -------
@@ -348,7 +391,21 @@ def release_estimator_table(record: ReleaseRecord, *, padding_factor: int = 8,
                             n_fit_modes: int = 2) -> pd.DataFrame:
     """:func:`dynamic_estimator_table` on the free decay of a release record, against the
     model's first mode; every estimate NaN (with the reason in ``note``) if the free decay
-    leaves the sensor's measuring range."""
+    leaves the sensor's measuring range.
+
+    Parameters
+    ----------
+    record : ReleaseRecord
+        A release record (:func:`release_record`).
+    padding_factor : int
+        Zero padding of the spectrum, as a multiple of the record's length.
+    frequency_tolerance_pct : float
+        Largest frequency error counted as recovered [%].
+    damping_tolerance_pp : float
+        Largest damping-ratio error counted as recovered [percentage points].
+    n_fit_modes : int
+        Modes of the damped-sine fit.
+    """
     options = dict(frequency_tolerance_pct=frequency_tolerance_pct,
                    damping_tolerance_pp=damping_tolerance_pp, n_fit_modes=n_fit_modes,
                    padding_factor=padding_factor)
@@ -366,7 +423,13 @@ def release_estimator_table(record: ReleaseRecord, *, padding_factor: int = 8,
 def single_mode_envelope_error_pp(record: ReleaseRecord) -> float:
     """Error [percentage points] of Appendix E's (corrected) envelope on a synthetic record
     of the first mode alone: same frequency, damping ratio, initial amplitude (the free
-    decay's largest sample) and sensor as ``record``. NaN where it cannot be made."""
+    decay's largest sample) and sensor as ``record``. NaN where it cannot be made.
+
+    Parameters
+    ----------
+    record : ReleaseRecord
+        A release record (:func:`release_record`).
+    """
     decay = record.free_decay_m
     if record.free_decay_clipped_fraction > 0:
         return math.nan
@@ -405,6 +468,13 @@ def stiffness_estimator_table(record: SteppedLoadRecord,
     conversion, loads, estimate_n_per_m, truth_n_per_m, error_pct, tolerance_pct,
     within_tolerance, note (why an estimate is NaN); ``attrs["least_squares_offset_m"]``:
     the intercept of the nominal run's line [m] (NaN if not defined).
+
+    Parameters
+    ----------
+    record : SteppedLoadRecord
+        A staircase record (:func:`staircase_record`).
+    tolerance_pct : float
+        Largest stiffness error counted as recovered [%].
     """
     non_negative("tolerance_pct", tolerance_pct)
     rest, *load_windows = record.windows

@@ -182,7 +182,15 @@ def thesis_static_deflections_mm() -> dict:
 def headline(design: Design, configurations=(1, 4)) -> pd.DataFrame:
     """The initial design beside the thesis for configurations 1 and 4 (section 2.2,
     Table 4.12): :func:`~microscope_support.thesis.comparison.headline_table`, with
-    ``decimals``, the thesis's precision of each quantity (as printed)."""
+    ``decimals``, the thesis's precision of each quantity (as printed).
+
+    Parameters
+    ----------
+    design : Design
+        The design (the thesis's, in a reading).
+    configurations : sequence of int
+        Configurations of Table 2.1 (default 1 and 4).
+    """
     frame = comparison.headline_table(design, check_configurations(configurations))
     decimals = {"f1": 2, "zeta1": 1, "ts": 2, "static": 2, "s": 2}
     frame["decimals"] = [decimals[key.rsplit("_", 1)[0]] for key in frame["key"]]
@@ -190,7 +198,13 @@ def headline(design: Design, configurations=(1, 4)) -> pd.DataFrame:
 
 
 def headline_values(frame: pd.DataFrame) -> dict:
-    """Glue values of :func:`headline`: ``<key>_model``, ``<key>_thesis``, ``<key>_diff``."""
+    """Glue values of :func:`headline`: ``<key>_model``, ``<key>_thesis``, ``<key>_diff``.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        A table of :func:`headline`.
+    """
     values = {}
     for row in frame.itertuples():
         values[f"{row.key}_model"] = float(row.model)
@@ -209,6 +223,11 @@ def mode_listing(designs: dict) -> pd.DataFrame:
     reading ``r``: ``r_frequency_hz``, ``r_difference_pct``, ``r_damping_pct``,
     ``r_damping_difference_pp``, ``r_kind`` ("underdamped", "overdamped", or "no
     counterpart" where the model has none).
+
+    Parameters
+    ----------
+    designs : dict
+        Reading -> Design.
     """
     frames = {reading: listing_comparison(design) for reading, design in designs.items()}
     first = next(iter(frames.values()))
@@ -241,7 +260,15 @@ def listing_values(listing: pd.DataFrame, reading: str) -> dict:
     """Glue values of one reading of :func:`mode_listing` (``listing_*_<reading>``): the
     largest frequency difference of Adams's modes 1-3 [%], how many of the 12 are within 1 %
     in frequency and within 0.5 pp in damping, the largest difference [%] and its mode.
-    Only the modes with a counterpart are compared; NaN where none has one."""
+    Only the modes with a counterpart are compared; NaN where none has one.
+
+    Parameters
+    ----------
+    listing : pandas.DataFrame
+        A table of :func:`mode_listing`.
+    reading : str
+        The reading whose values are glued.
+    """
     adams = listing[listing["mode"].notna()]
     diff = adams[f"{reading}_difference_pct"].abs()
     first3 = diff[adams["mode"] <= 3]
@@ -262,7 +289,15 @@ def _count_word(n: int) -> str:
 
 def listing_remark(listing: pd.DataFrame, readings=READINGS) -> str:
     """One sentence on the modes the listing cannot pair: which model modes are overdamped
-    and which Adams modes have no counterpart, per reading (or that every mode pairs)."""
+    and which Adams modes have no counterpart, per reading (or that every mode pairs).
+
+    Parameters
+    ----------
+    listing : pandas.DataFrame
+        A table of :func:`mode_listing`.
+    readings : sequence of str
+        The readings described.
+    """
     parts = []
     for reading in readings:
         over = listing[listing[f"{reading}_kind"] == "overdamped"]
@@ -299,6 +334,13 @@ def table_4_12(design: Design, other: Design | None = None) -> pd.DataFrame:
     frequency_difference_pct, thesis_damping_pct, model_damping_pct, damping_difference_pp,
     thesis_settling_time_s (eq. 1.4.1 on the thesis's values), model_settling_time_s
     [, other_frequency_hz, other_damping_pct].
+
+    Parameters
+    ----------
+    design : Design
+        The design.
+    other : Design, optional
+        Another design shown beside it (the other reading).
     """
     frame = configuration_comparison(design)
     thesis = data_files.read_table("table_4_12_initial_performance").set_index("configuration")
@@ -318,7 +360,15 @@ def table_4_12(design: Design, other: Design | None = None) -> pd.DataFrame:
 def table_4_12_values(design: Design, frame: pd.DataFrame) -> dict:
     """Glue values of :func:`table_4_12`: the largest differences over the six configurations
     and the mean 2 % settling time, the model's and the thesis's (printed in section 3.1.2
-    and recomputed with eq. 1.4.1 on Table 4.12)."""
+    and recomputed with eq. 1.4.1 on Table 4.12).
+
+    Parameters
+    ----------
+    design : Design
+        The design of the table.
+    frame : pandas.DataFrame
+        A table of :func:`table_4_12`.
+    """
     return {
         "t412_max_freq_pct": float(frame["frequency_difference_pct"].abs().max()),
         "t412_max_damp_pp": float(frame["damping_difference_pp"].abs().max()),

@@ -73,7 +73,13 @@ def thesis_redistribution_grid(kind: str) -> pd.DataFrame:
     """The thesis's table of a redistribution (``"horizontal"``: Table 4.4, ``"vertical"``:
     Table 4.5, ``"mass"``: Table 4.7), with the trial number of Figures 4.3, 4.4 and 4.6
     ("read column by column from top left to bottom right", section 4.1.1): trial =
-    5 x (column index) + row index + 1, and ``valid`` (1 for the printed "x")."""
+    5 x (column index) + row index + 1, and ``valid`` (1 for the printed "x").
+
+    Parameters
+    ----------
+    kind : {"horizontal", "vertical", "mass"}
+        The redistribution.
+    """
     spec, source = _kind(kind)
     table = data_files.read_table(source["table"])
     rows = np.sort(table[spec["row"]].unique())
@@ -86,7 +92,13 @@ def thesis_redistribution_grid(kind: str) -> pd.DataFrame:
 
 def thesis_redistribution_offsets(kind: str) -> tuple[np.ndarray, np.ndarray]:
     """The offsets of the thesis's grid from its centre cell (rows, columns): Table 4.4 and
-    4.5 step by 0.10 m, Table 4.7 by 1 kg, five levels each."""
+    4.5 step by 0.10 m, Table 4.7 by 1 kg, five levels each.
+
+    Parameters
+    ----------
+    kind : {"horizontal", "vertical", "mass"}
+        The redistribution.
+    """
     spec, _ = _kind(kind)
     grid = thesis_redistribution_grid(kind)
     out = []
@@ -103,6 +115,21 @@ def redistribution_study(kind: str, configurations=(sweeps.REACH_CONFIGURATION,)
     its "x" (``thesis_valid``) beside the model's ``valid``.
 
     See :func:`~microscope_support.studies.sweeps.redistribution_study` for the other columns.
+
+    Parameters
+    ----------
+    kind : {"horizontal", "vertical", "mass"}
+        The redistribution.
+    configurations : int or sequence of int
+        Table 2.1 numbers (default 4).
+    design : Design, optional
+        The design (default Table 2.2).
+    objective : bool or collection of int
+        Compute S; False leaves it NaN.
+    n_jobs : int
+        joblib worker processes.
+    progress : bool or "auto"
+        Show a progress bar ("auto": only on a terminal).
     """
     spec, _ = _kind(kind)
     rows, columns = thesis_redistribution_offsets(kind)
@@ -116,14 +143,28 @@ def redistribution_study(kind: str, configurations=(sweeps.REACH_CONFIGURATION,)
 
 
 def masks_match(study: pd.DataFrame) -> bool:
-    """Whether the model's valid cells of a :func:`redistribution_study` are the thesis's."""
+    """Whether the model's valid cells of a :func:`redistribution_study` are the thesis's.
+
+    Parameters
+    ----------
+    study : pandas.DataFrame
+        A :func:`redistribution_study`.
+    """
     return bool((study["valid"] == study["thesis_valid"]).all())
 
 
 def redistribution_masks(study: pd.DataFrame, kind: str) -> pd.DataFrame:
     """Display frame of a redistribution's marks: one row per row coordinate of the thesis's
     table (as printed), one column per column coordinate (named by its printed value), each
-    cell "thesis mark / model mark" ("x" valid, "–" not)."""
+    cell "thesis mark / model mark" ("x" valid, "–" not).
+
+    Parameters
+    ----------
+    study : pandas.DataFrame
+        A :func:`redistribution_study`.
+    kind : {"horizontal", "vertical", "mass"}
+        Its kind.
+    """
     spec, _ = _kind(kind)
     frame = study.drop_duplicates("trial")
     mark = {True: "x", False: "–"}
@@ -187,6 +228,15 @@ def trend_comparison(study: pd.DataFrame, configuration: int = 4,
                      flat_threshold_pct: float = sweeps.FLAT_THRESHOLD_PCT) -> pd.DataFrame:
     """Each statement of section 4.1 beside the model's trend in a one-at-a-time study.
 
+    Parameters
+    ----------
+    study : pandas.DataFrame
+        A one-at-a-time study (:func:`~microscope_support.studies.sweeps.one_at_a_time`).
+    configuration : int or "mean"
+        The configuration read (default 4).
+    flat_threshold_pct : float
+        Span [% of the mean] below which a trend counts as flat.
+
     Returns
     -------
     pandas.DataFrame
@@ -225,6 +275,15 @@ def initial_performance(design: Design | None = None, configurations=None, *,
     Columns: ``thesis_f1_hz``, ``f1_hz``, ``f1_difference_pct``, ``thesis_zeta_pct``,
     ``zeta_pct``, ``zeta_difference_pp``, ``thesis_settling_time_s`` (eq. 1.4.1 on the
     thesis's values), ``settling_time_s``, ``static_deflection_mm``, ``objective_s_mm``.
+
+    Parameters
+    ----------
+    design : Design, optional
+        The design (default Table 2.2).
+    configurations : sequence of int, optional
+        Table 2.1 numbers (default all).
+    objective : bool
+        Compute S (False: NaN).
     """
     configurations = check_configurations(configurations)
     model = configuration_performance(design or load_design(), configurations, objective=objective)
@@ -254,6 +313,17 @@ def improved_performance(improved: Design, design: Design | None = None, configu
     ``improved`` (``thesis_f1_rise_pct``, ``f1_rise_pct``).
 
     ``initial`` may pass :func:`initial_performance` of ``design`` (not recomputed).
+
+    Parameters
+    ----------
+    improved : Design
+        The improved design.
+    design : Design, optional
+        The initial design (default Table 2.2).
+    configurations : sequence of int, optional
+        Table 2.1 numbers (default all).
+    initial : pandas.DataFrame, optional
+        :func:`initial_performance` of ``design`` if already computed.
     """
     configurations = check_configurations(configurations)
     model = configuration_performance(improved, configurations, objective=False)
@@ -345,7 +415,15 @@ def combined_improvement_choices(design: Design | None = None,
 
 
 def combined_improved_design(design: Design | None = None, mass_redistribution: bool = True) -> Design:
-    """The design of :func:`combined_improvement_choices` (ties of Table 4.2 applied)."""
+    """The design of :func:`combined_improvement_choices` (ties of Table 4.2 applied).
+
+    Parameters
+    ----------
+    design : Design, optional
+        The initial design (default Table 2.2).
+    mass_redistribution : bool
+        Include the mass redistribution choice (:func:`combined_improvement_choices`).
+    """
     design = design or load_design()
     choices = combined_improvement_choices(design, mass_redistribution)
     return design.with_values(sweeps.with_ties(choices["new"].to_dict()))
@@ -359,6 +437,13 @@ def combined_improvement_subsets(design: Design | None = None, configurations=No
     of the first frequency [%] and of the damping ratio [percentage points] per configuration
     with the thesis's rise from Table 4.12 to Table 4.14 (differences of rises, so the
     model's offset from Adams cancels to first order).
+
+    Parameters
+    ----------
+    design : Design, optional
+        The initial design (default Table 2.2).
+    configurations : sequence of int, optional
+        Table 2.1 numbers (default all).
 
     Returns
     -------
@@ -429,7 +514,13 @@ def research_goal_pct() -> float:
 
 def goal_reached(change_pct: float) -> bool | None:
     """Whether a change of the mean settling time [%] reaches the goal of section 1.4
-    (None where the change is not defined)."""
+    (None where the change is not defined).
+
+    Parameters
+    ----------
+    change_pct : float
+        Change of the mean settling time [%] (negative: faster).
+    """
     if change_pct is None or not np.isfinite(change_pct):
         return None
     return bool(change_pct <= -research_goal_pct())
@@ -440,6 +531,13 @@ def microscope_mass_frequencies(design: Design | None = None, configuration: int
     model's (the design with that Mmic) beside the thesis's 3.01 Hz and 2.89 Hz.
 
     Returns a frame indexed by the microscope mass [kg] with ``thesis_f1_hz`` and ``f1_hz``.
+
+    Parameters
+    ----------
+    design : Design, optional
+        The design (default Table 2.2); Mmic is replaced.
+    configuration : int
+        A configuration of Table 2.1 (default 4).
     """
     design = design or load_design()
     thesis = {10.0: data_files.scalar("first_frequency_config4_hz"),

@@ -58,7 +58,13 @@ def table_5_1_values() -> pd.Series:
 
 
 def practical_damper(directions: str = "horizontal") -> TunedMassDamper:
-    """The "practical" TMD of Table 5.3 (m2 = 3.22 kg, f2 = 2.80 Hz, zeta2 = 0.29)."""
+    """The "practical" TMD of Table 5.3 (m2 = 3.22 kg, f2 = 2.80 Hz, zeta2 = 0.29).
+
+    Parameters
+    ----------
+    directions : str
+        The damper's directions (:data:`~microscope_support.damper.parameters.DIRECTIONS`).
+    """
     row = data_files.read_table("table_5_3_practical_tmd").iloc[0]
     return TunedMassDamper(float(row["m2_kg"]), float(row["omega2_hz"]), float(row["zeta2"]), directions)
 
@@ -70,7 +76,15 @@ def practical_mass_ratio() -> float:
 
 def table_5_2_damper(mu: float, directions: str = "horizontal") -> TunedMassDamper:
     """The "optimal" TMD of Table 5.2 as printed (m2, omega2 [Hz], zeta2_opt) for one of its
-    columns, mu = 0.10, 0.05 or 0.01 (a :class:`DamperError` names the allowed values)."""
+    columns, mu = 0.10, 0.05 or 0.01 (a :class:`DamperError` names the allowed values).
+
+    Parameters
+    ----------
+    mu : float
+        Mass ratio m2/m1: 0.10, 0.05 or 0.01.
+    directions : str
+        The damper's directions (:data:`~microscope_support.damper.parameters.DIRECTIONS`).
+    """
     table = data_files.read_table("table_5_2_optimal_tmd")
     row = table[np.isclose(table["mu"], mu)]
     if row.empty:
@@ -93,7 +107,15 @@ def thesis_equivalent_sdof() -> tmd.SdofSystem:
 
 def optimal_damper(mu: float, directions: str = "horizontal") -> TunedMassDamper:
     """The "optimal" damper of a mass ratio: Table 5.2 as printed for mu = 0.10, 0.05, 0.01,
-    else Abubakar and Farid on the thesis's SDOF (which reproduces Table 5.2 to its rounding)."""
+    else Abubakar and Farid on the thesis's SDOF (which reproduces Table 5.2 to its rounding).
+
+    Parameters
+    ----------
+    mu : float
+        Mass ratio m2/m1 [-].
+    directions : str
+        The damper's directions (:data:`~microscope_support.damper.parameters.DIRECTIONS`).
+    """
     try:
         return table_5_2_damper(mu, directions)
     except DamperError:
@@ -116,6 +138,11 @@ def table_5_1(design: Design | None = None) -> pd.DataFrame:
 
     Columns: key (m1, k1, omega1, zeta1), quantity, unit, thesis, from_numbers, model,
     model_diff_pct, modal.
+
+    Parameters
+    ----------
+    design : Design, optional
+        The design (default Table 2.2).
     """
     thesis = table_5_1_values()
     from_numbers = thesis_equivalent_sdof()
@@ -152,6 +179,13 @@ def table_5_2(design: Design | None = None, mass_ratios=THESIS_MASS_RATIOS) -> p
     thesis's SDOF and on the model's SDOF, one row per (mu, quantity).
 
     Columns: mu, key, quantity, thesis, from_numbers, from_numbers_diff_pct, model.
+
+    Parameters
+    ----------
+    design : Design, optional
+        The design (default Table 2.2).
+    mass_ratios : sequence of float
+        Mass ratios m2/m1 (default those of Table 5.2).
     """
     thesis = data_files.read_table("table_5_2_optimal_tmd").set_index("mu")
     from_numbers = dm.optimal_damper_table(thesis_equivalent_sdof(), mass_ratios).set_index("mu")
@@ -181,7 +215,17 @@ def module_frequency_table(design: Design | None = None, configurations=None,
     """First natural frequency [Hz] per configuration (rows) and microscope mass (columns:
     ``microscope_masses_kg`` and always section 5.2's 9, 10 and 12 kg, the module range of
     :func:`stand_damper.module_masses_kg`), beside Table 4.12's 10 kg value (column
-    ``thesis``); indexed by configuration."""
+    ``thesis``); indexed by configuration.
+
+    Parameters
+    ----------
+    design : Design, optional
+        The design (default Table 2.2); Mmic is replaced per column.
+    configurations : sequence of int, optional
+        Table 2.1 numbers (default all).
+    microscope_masses_kg : sequence of float
+        Further microscope masses [kg].
+    """
     masses = sorted(set(float(m) for m in microscope_masses_kg) | set(dm.module_masses_kg()))
     table = dm.microscope_mass_frequency_table(design, configurations, masses)
     thesis = data_files.read_table("table_4_12_initial_performance").set_index("configuration")
@@ -203,7 +247,13 @@ def six_percent_check(zeta1_model: float) -> pd.DataFrame:
     """Section 5.2's "an added damping of at least 6 % over the whole range" for the practical
     damper (Table 5.3) on the line diagram (mu = 0.10) over 2.67-3.69 Hz, with zeta1 = 0
     (the diagram) and the model's ``zeta1_model``, by both definitions of added damping
-    (:func:`two_mass.added_damping_over_range`)."""
+    (:func:`two_mass.added_damping_over_range`).
+
+    Parameters
+    ----------
+    zeta1_model : float
+        The model's first-mode damping ratio [-].
+    """
     practical = practical_damper()
     return tmd.added_damping_over_range(practical.frequency_hz, practical.damping_ratio, frequency_range_hz(),
                                         line_diagram_mass_ratio(), (0.0, float(zeta1_model)),
@@ -217,7 +267,13 @@ def green_point() -> float:
 
 def green_point_added_damping(zeta1: float = 0.0) -> dict:
     """Added damping [%] of the practical damper at the green point, by definition (the
-    thesis reads 8 % off the diagram)."""
+    thesis reads 8 % off the diagram).
+
+    Parameters
+    ----------
+    zeta1 : float
+        Damping ratio of the structure [-] (default 0, the diagram's).
+    """
     practical = practical_damper()
     return {definition: 100 * float(tmd.added_damping(green_point(), practical.damping_ratio,
                                                       line_diagram_mass_ratio(), zeta1, definition))
@@ -227,7 +283,17 @@ def green_point_added_damping(zeta1: float = 0.0) -> dict:
 def line_diagram(zeta1_values, zeta2_values=(0.10, 0.15, 0.20, 0.25, 0.29, 0.35, 0.45),
                  q_values=None) -> pd.DataFrame:
     """The line diagram of Appendix A recomputed (:func:`two_mass.added_damping_table` with
-    the diagram's mass ratio), by default with the practical damper's line zeta2 = 0.29."""
+    the diagram's mass ratio), by default with the practical damper's line zeta2 = 0.29.
+
+    Parameters
+    ----------
+    zeta1_values : sequence of float
+        Structure damping ratios [-].
+    zeta2_values : sequence of float
+        Absorber damping ratios of the lines [-].
+    q_values : array, optional
+        Frequency ratios f2/f1 (default 281 points over 0.6..1.3).
+    """
     q_values = np.linspace(0.6, 1.3, 281) if q_values is None else q_values
     return tmd.added_damping_table(line_diagram_mass_ratio(), zeta1_values, zeta2_values, q_values)
 
@@ -239,6 +305,15 @@ def table_5_4(design: Design | None, damper: TunedMassDamper, configurations=Non
 
     Columns: configuration, thesis_f1_hz, model_f1_hz, f1_diff_hz, thesis_zeta_pct,
     model_zeta_pct, zeta_diff_pp.
+
+    Parameters
+    ----------
+    design : Design or None
+        The design (None: Table 2.2).
+    damper : TunedMassDamper
+        The damper.
+    configurations : sequence of int, optional
+        Table 2.1 numbers (default all).
     """
     configurations = check_configurations(configurations)
     thesis = data_files.read_table("table_5_4_tmd_performance").set_index("configuration")

@@ -23,6 +23,13 @@ def headline_table(design: Design, configurations=(1, 4)) -> pd.DataFrame:
 
     Columns: key, configuration, quantity, unit, thesis, model, difference, difference_unit,
     source. ``key`` is a short identifier for glueing, e.g. ``f1_config4``.
+
+    Parameters
+    ----------
+    design : Design
+        The design.
+    configurations : sequence of int
+        Configurations of Table 2.1 (default 1 and 4).
     """
     table = data_files.read_table("table_4_12_initial_performance").set_index("configuration")
     settling = thesis_settling_times(table)
@@ -59,7 +66,17 @@ def thesis_settling_times(table="table_4_12_initial_performance", frequency: str
     (a ``data/thesis`` table name such as ``table_4_12_initial_performance`` or
     ``table_4_14_improved_performance``, or a frame with a ``configuration`` column or
     index): the one implementation of the thesis's own settling times. Indexed by
-    configuration; columns first_frequency_hz, damping_ratio_pct, settling_time_s."""
+    configuration; columns first_frequency_hz, damping_ratio_pct, settling_time_s.
+
+    Parameters
+    ----------
+    table : str or pandas.DataFrame
+        A ``data/thesis`` table name, or a frame with a ``configuration`` column or index.
+    frequency : str
+        Its column of first frequencies [Hz].
+    damping : str
+        Its column of damping ratios [%].
+    """
     frame = data_files.read_table(table) if isinstance(table, str) else table
     if "configuration" in frame.columns:
         frame = frame.set_index("configuration")
@@ -73,5 +90,13 @@ def thesis_settling_times(table="table_4_12_initial_performance", frequency: str
 def thesis_mean_settling_time(table="table_4_12_initial_performance", **columns) -> float:
     """The thesis's mean settling time recomputed with eq. 1.4.1 from a table of first
     frequencies and damping ratios (Table 4.12: 6.42 s printed; Table 4.14: 5.29 s); see
-    :func:`thesis_settling_times` for ``table`` and ``columns``."""
+    :func:`thesis_settling_times` for ``table`` and ``columns``.
+
+    Parameters
+    ----------
+    table : str or pandas.DataFrame
+        As for :func:`thesis_settling_times`.
+    **columns
+        ``frequency`` and ``damping`` column names, as for :func:`thesis_settling_times`.
+    """
     return float(thesis_settling_times(table, **columns)["settling_time_s"].mean())

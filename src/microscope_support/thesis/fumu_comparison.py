@@ -85,6 +85,11 @@ def table_3_3_readings(gravity_m_per_s2: float = laser.GRAVITY_M_PER_S2
                        ) -> list[dict[str, object]]:
     """Natural frequency of each reading of Table 3.3 (end mass x gravity model).
 
+    Parameters
+    ----------
+    gravity_m_per_s2 : float
+        Gravity [m/s^2].
+
     Returns
     -------
     list of dict
@@ -128,6 +133,13 @@ def fumu_method_table(duration_s: float | None = None,
     measured 5.35 Hz), damping_error_pp. Defaults: the record length of
     ``data/synthetic_laser.csv`` and the sensor of
     :func:`microscope_support.thesis.appendix_e.laser_sensor`.
+
+    Parameters
+    ----------
+    duration_s : float, optional
+        Length of the integrated record [s] (default ``data/synthetic_laser.csv``).
+    sensor : LaserSensor, optional
+        The synthetic laser (default :func:`~microscope_support.thesis.appendix_e.laser_sensor`).
     """
     if sensor is None:
         from microscope_support.thesis.appendix_e import laser_sensor
@@ -188,6 +200,11 @@ def end_mass_interval_kg(decimals: int = 2) -> tuple[float, float]:
 
     Solves eq. 3.2.1 for f_n -+ half a unit of the last printed decimal (the frequency
     falls with the end mass).
+
+    Parameters
+    ----------
+    decimals : int
+        Decimals of Table 3.3's printed frequency.
     """
     decimals = integer_in("decimals", decimals, 0, 6)
     table = table_3_3()

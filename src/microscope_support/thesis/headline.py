@@ -25,6 +25,17 @@ class ThesisValue:
     selects the row (e.g. ``("configuration", 4)``, ``("mu", 0.10)``, ``("quantity", "m1")``),
     or ``None`` for the number of rows of the table. ``source`` is the place in the thesis
     in words (``"Table 4.12"``).
+
+    Parameters
+    ----------
+    table : str
+        File stem of ``data/thesis``.
+    column : str
+        The column holding the value.
+    row : (str, object) or None
+        (column, value) selecting the row; None: the number of rows.
+    source : str
+        The place in the thesis, in words.
     """
 
     table: str
@@ -34,12 +45,25 @@ class ThesisValue:
 
     @classmethod
     def scalar(cls, key: str, source: str = "") -> ThesisValue:
-        """A value of ``data/thesis/scalar_results.csv`` by its key."""
+        """A value of ``data/thesis/scalar_results.csv`` by its key.
+
+        Parameters
+        ----------
+        key : str
+            Key of ``data/thesis/scalar_results.csv``.
+        source : str
+            The place in the thesis, in words.
+        """
         return cls("scalar_results", "value", ("key", key), source)
 
 
 def thesis_value(where: ThesisValue) -> float:
     """The printed value stored at ``where``.
+
+    Parameters
+    ----------
+    where : ThesisValue
+        Where the value is stored.
 
     Raises
     ------
@@ -71,6 +95,13 @@ def thesis_value(where: ThesisValue) -> float:
 def column_range(table: str, column: str) -> tuple[float, float]:
     """Smallest and largest value of one column of a thesis table (e.g. the first natural
     frequencies of Table 4.12 over its six configurations).
+
+    Parameters
+    ----------
+    table : str
+        File stem of ``data/thesis``.
+    column : str
+        The column.
 
     Raises
     ------

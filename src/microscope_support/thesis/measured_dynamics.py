@@ -40,7 +40,15 @@ FREQUENCY_ROWS = (
 
 
 def underdamped_frequencies_hz(design: Design, configuration: int) -> np.ndarray:
-    """Undamped natural frequencies [Hz] of the model's underdamped modes, ascending."""
+    """Undamped natural frequencies [Hz] of the model's underdamped modes, ascending.
+
+    Parameters
+    ----------
+    design : Design
+        The design.
+    configuration : int
+        A configuration of Table 2.1.
+    """
     result = evaluate(design, check_configurations(configuration)[0])
     return result.frequencies_hz[result.damping_ratios < 1]
 
@@ -52,6 +60,11 @@ def frequency_table(design: Design) -> pd.DataFrame:
     thesis_model_error_pct and model_error_pct (each against the measurement), and
     model_vs_thesis_model_pct. ``model_hz`` is NaN where the design has fewer underdamped
     modes than the row's mode number.
+
+    Parameters
+    ----------
+    design : Design
+        The design.
     """
     rows = []
     for label, configuration, mode, measured_key, model_key in FREQUENCY_ROWS:
@@ -74,6 +87,11 @@ def damping_table(design: Design) -> pd.DataFrame:
     thesis_settling_time_s (eq. 1.4.1 on Table 4.12,
     :func:`~microscope_support.thesis.comparison.thesis_settling_times`),
     model_settling_time_s (:func:`~microscope_support.dynamics.performance.configuration_performance`).
+
+    Parameters
+    ----------
+    design : Design
+        The design.
     """
     thesis = comparison.thesis_settling_times("table_4_12_initial_performance")
     model = configuration_performance(design, list(thesis.index), objective=False)
@@ -97,6 +115,11 @@ def dynamic_summary(design: Design) -> dict[str, float]:
     model_settling_time_s (mean over the six configurations,
     :func:`~microscope_support.dynamics.performance.mean_settling_time_s`) and
     model_settling_vs_measured_pct.
+
+    Parameters
+    ----------
+    design : Design
+        The design.
     """
     damping = damping_table(design)
     measured_ts = data_files.scalar("measured_settling_time_s")

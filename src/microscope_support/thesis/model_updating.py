@@ -58,6 +58,13 @@ def pair_modes(model_eigenvalues_hz: np.ndarray, reference_eigenvalues_hz: np.nd
     counterpart even when the listing order (by damped frequency) differs. With fewer
     model modes than reference modes (a design with overdamped modes) the reference modes
     farthest from every model mode stay unpaired (-1).
+
+    Parameters
+    ----------
+    model_eigenvalues_hz : array
+        The model's eigenvalues in the upper half-plane [Hz] (complex).
+    reference_eigenvalues_hz : array
+        The reference (Adams) eigenvalues, likewise [Hz].
     """
     model = np.asarray(model_eigenvalues_hz)
     ref = np.asarray(reference_eigenvalues_hz)
@@ -99,6 +106,13 @@ def listing_comparison(design: Design, configuration: int = 1) -> pd.DataFrame:
     frequency_difference_pct, adams_damping_pct, model_damping_pct, damping_difference_pp;
     the model's columns are NaN for an Adams mode without an underdamped counterpart (a
     design with overdamped modes: see :func:`unpaired_model_modes`).
+
+    Parameters
+    ----------
+    design : Design
+        The design.
+    configuration : int
+        A configuration of Table 2.1 (default 1, the listing's).
     """
     listing, lam, paired, _ = _listing_modes(design, configuration)
     model = np.where(paired >= 0, lam[np.maximum(paired, 0)] if lam.size else np.nan, np.nan)
@@ -124,6 +138,13 @@ def unpaired_model_modes(design: Design, configuration: int = 1) -> pd.DataFrame
     Columns: model_mode (number in ascending undamped frequency, as
     ``Result.frequencies_hz``), model_frequency_hz, model_damping_pct (>= 100 for an
     overdamped mode), overdamped (bool); ascending frequency.
+
+    Parameters
+    ----------
+    design : Design
+        The design.
+    configuration : int
+        A configuration of Table 2.1 (default 1, the listing's).
     """
     _, lam, paired, overdamped = _listing_modes(design, configuration)
     left = np.setdiff1d(np.arange(lam.size), paired[paired >= 0])
@@ -138,7 +159,15 @@ def unpaired_model_modes(design: Design, configuration: int = 1) -> pd.DataFrame
 
 
 def configuration_comparison(design: Design, table: str = "table_4_12_initial_performance") -> pd.DataFrame:
-    """First natural frequency and damping ratio per configuration beside a thesis table."""
+    """First natural frequency and damping ratio per configuration beside a thesis table.
+
+    Parameters
+    ----------
+    design : Design
+        The design.
+    table : str
+        A ``data/thesis`` table of first frequencies and damping ratios per configuration.
+    """
     thesis = data_files.read_table(table)
     rows = []
     for row in thesis.itertuples():
@@ -156,7 +185,15 @@ def configuration_comparison(design: Design, table: str = "table_4_12_initial_pe
 
 
 def static_deflection_at_d_mm(design: Design, configuration) -> float:
-    """Static deflection [mm] of point D along the force (Fx, Fy, Fz at the microscope)."""
+    """Static deflection [mm] of point D along the force (Fx, Fy, Fz at the microscope).
+
+    Parameters
+    ----------
+    design : Design
+        The design.
+    configuration : int or mapping
+        A configuration of Table 2.1, or axis angles [rad].
+    """
     return float(evaluate(design, configuration).static_deflections_mm.loc["D", "along_force"])
 
 
@@ -182,13 +219,31 @@ def _residuals(p, base: Design) -> np.ndarray:
 
 @dataclass(frozen=True)
 class FitResult:
+    """The fit of the updated reading (:func:`fit_updated_reading`).
+
+    Parameters
+    ----------
+    values : dict
+        Fitted name -> value (SI units).
+    cost : float
+        Half the sum of squared weighted residuals at the fit.
+    initial_cost : float
+        The same for the literal reading.
+    """
+
     values: dict          #: fitted name -> value (SI)
     cost: float           #: half the sum of squared weighted residuals
     initial_cost: float   #: the same for the literal reading
 
 
 def fit_updated_reading(start=(0.05, 0.012, 3.0, 0.95)) -> FitResult:
-    """Least-squares fit of ``FITTED_NAMES`` (see the module docstring)."""
+    """Least-squares fit of ``FITTED_NAMES`` (see the module docstring).
+
+    Parameters
+    ----------
+    start : sequence of 4 float
+        Start of the fit: offset [m], Imic [kg m^2], ratio_x and the placement t of ratio_z in [0, 1].
+    """
     base = load_design("literal")
     sol = least_squares(_residuals, np.asarray(start, float), args=(base,),
                         bounds=(_LOWER, _UPPER), x_scale=(0.01, 0.01, 1.0, 0.1))

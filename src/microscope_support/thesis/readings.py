@@ -40,6 +40,17 @@ def evaluate_variant(design: Design, configuration, variant: dict | None = None,
     model). ``options`` are those of :func:`evaluate` (``velocity_measure``, ``t_end_s``, ...):
     the simulated window, load and force are :func:`evaluate`'s, with its checks; only the
     matrices are the variant's.
+
+    Parameters
+    ----------
+    design : Design
+        The design.
+    configuration : int or mapping
+        A configuration of Table 2.1, or axis angles [rad].
+    variant : dict, optional
+        Keyword arguments of :func:`codegen.generated_functions` (None: the chosen model).
+    **options
+        Keywords of :func:`evaluate` (``velocity_measure``, ``t_end_s``, ...).
     """
     chosen = evaluate(design, configuration, **options)
     if not variant:
@@ -86,6 +97,11 @@ def spring_frame_candidates(design: Design | None = None) -> pd.DataFrame:
     Columns: joint_A, joint_B, joint_C, chosen, table_4_12_max_frequency_error_pct,
     table_4_12_max_damping_error_pp, listing_rms_frequency_error_pct,
     listing_modes_10_12_max_error_pct; sorted best first.
+
+    Parameters
+    ----------
+    design : Design, optional
+        The design (default Table 2.2).
     """
     design = design or load_design()
     rows = []
@@ -114,6 +130,11 @@ def axis3_and_yoke_candidates(design: Design | None = None) -> pd.DataFrame:
     """Sign of axis 3 (Arm up or down for +20 deg) and whether the Yoke stays vertical.
 
     Judged on the four configurations with axis 3 = +/-20 deg of Table 4.12.
+
+    Parameters
+    ----------
+    design : Design, optional
+        The design (default Table 2.2).
     """
     design = design or load_design()
     rows = []
@@ -131,7 +152,13 @@ def axis3_and_yoke_candidates(design: Design | None = None) -> pd.DataFrame:
 
 
 def support_inertia_candidates(design: Design | None = None) -> pd.DataFrame:
-    """Principal axes of the Support's inertia: along the inclined link or the ground axes."""
+    """Principal axes of the Support's inertia: along the inclined link or the ground axes.
+
+    Parameters
+    ----------
+    design : Design, optional
+        The design (default Table 2.2).
+    """
     design = design or load_design()
     rows = []
     for frame in ("support", "support_yaw"):
@@ -148,7 +175,13 @@ def support_inertia_candidates(design: Design | None = None) -> pd.DataFrame:
 
 def damping_unit_candidates(design: Design | None = None) -> pd.DataFrame:
     """The damping variables are labelled Ns/m (Table 2.2); as torsional dampers they are
-    read as N m s/rad. The alternative, Adams's N m s per degree, multiplies them by 180/pi."""
+    read as N m s/rad. The alternative, Adams's N m s per degree, multiplies them by 180/pi.
+
+    Parameters
+    ----------
+    design : Design, optional
+        The design (default Table 2.2).
+    """
     design = design or load_design()
     thesis = data_files.read_table("table_4_12_initial_performance").set_index("configuration")
     rows = []
@@ -164,7 +197,13 @@ def damping_unit_candidates(design: Design | None = None) -> pd.DataFrame:
 
 
 def support_length_candidates(design: Design | None = None) -> pd.DataFrame:
-    """L2 = 0.5464 m (section 4.1.1: 0.45 m horizontal, 0.31 m vertical) or 0.55 m (Table 2.2)."""
+    """L2 = 0.5464 m (section 4.1.1: 0.45 m horizontal, 0.31 m vertical) or 0.55 m (Table 2.2).
+
+    Parameters
+    ----------
+    design : Design, optional
+        The design (default Table 2.2).
+    """
     design = design or load_design()
     rows = []
     for length in (0.5464, 0.55):
@@ -218,7 +257,13 @@ def microscope_position_table() -> pd.DataFrame:
 
 
 def velocity_measure_evidence(design: Design | None = None) -> pd.DataFrame:
-    """S (eq. 2.1.2) with the velocity along the force or the speed, configurations 1 and 4."""
+    """S (eq. 2.1.2) with the velocity along the force or the speed, configurations 1 and 4.
+
+    Parameters
+    ----------
+    design : Design, optional
+        The design (default Table 2.2).
+    """
     design = design or load_design()
     rows = []
     for c, key in ((1, "objective_s_config1_mm"), (4, "objective_s_config4_mm")):
@@ -254,7 +299,13 @@ def variants_summary() -> pd.DataFrame:
 def variant_evidence(design: Design | None = None) -> dict[str, pd.DataFrame]:
     """Every evidence table of this module for ``design``, by name: spring_frames, axis3,
     support_inertia, damping_unit, support_length, microscope_position (the two readings,
-    independent of ``design``) and velocity."""
+    independent of ``design``) and velocity.
+
+    Parameters
+    ----------
+    design : Design, optional
+        The design (default Table 2.2).
+    """
     design = design or load_design()
     return {"spring_frames": spring_frame_candidates(design),
             "axis3": axis3_and_yoke_candidates(design),
@@ -276,7 +327,15 @@ def evidence_values(evidence: dict[str, pd.DataFrame], design: Design | None = N
     Arm, A turned by axis 1 (modes 10-12), the sign of axis 3, the Support's inertia axes,
     the damping of configuration 4 per degree, mode 7 of the literal reading against Adams,
     the static deflection of the Base's centre of mass, slender-rod inertias m L^2 / 12 of
-    the four links and the first frequency of the mirror image of configuration 1."""
+    the four links and the first frequency of the mirror image of configuration 1.
+
+    Parameters
+    ----------
+    evidence : dict of str to pandas.DataFrame
+        The tables of :func:`variant_evidence`.
+    design : Design, optional
+        The design they were made for (default Table 2.2).
+    """
     design = design or load_design()
     frames, axis3 = evidence["spring_frames"], evidence["axis3"]
     inertia, units = evidence["support_inertia"], evidence["damping_unit"]

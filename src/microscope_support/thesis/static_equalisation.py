@@ -82,7 +82,17 @@ def _static_result(design: Design, configuration: int):
 def model_deflections_mm(design: Design, points: Sequence[str],
                          configuration: int = STATIC_CONFIGURATION) -> pd.Series:
     """Magnitude of the model's static z deflection [mm] at ``points`` under the force of
-    Table 3.1 (``evaluate(...).static_deflections_mm``, column ``z``)."""
+    Table 3.1 (``evaluate(...).static_deflections_mm``, column ``z``).
+
+    Parameters
+    ----------
+    design : Design
+        The design.
+    points : sequence of str
+        Points of ``naming.POINTS``.
+    configuration : int
+        A configuration of Table 2.1 (default 4).
+    """
     table = _static_result(design, configuration).static_deflections_mm
     unknown = [p for p in points if p not in table.index]
     if unknown:
@@ -106,6 +116,8 @@ def static_point_table(designs: Mapping[str, Design],
     designs : mapping of label -> Design
         E.g. ``{"literal": ..., "updated": ...}``; each adds columns ``model_<label>_mm``
         and ``ratio_<label>`` (measured / model).
+    configuration : int
+        A configuration of Table 2.1 (default 4).
     """
     measured = measured_point_deflections_mm()
     table = pd.DataFrame({"point": list(TABLE_3_1_POINTS),
@@ -125,6 +137,13 @@ def com_deflections_from_points_mm(point_deflections_mm: Mapping[str, float],
     interpolation along each link at its centre-of-mass fraction ``CoM1..CoM4`` (Table
     2.2), with O (the floor) at rest and the microscope at D, reproduces it except for the
     Support (see :func:`com_table`).
+
+    Parameters
+    ----------
+    point_deflections_mm : mapping of str to float
+        Deflection at points A-D [mm].
+    design : Design
+        The design (its lengths and centres of mass).
     """
     values = {"O": 0.0, **{k: float(v) for k, v in point_deflections_mm.items()}}
     out = {}
@@ -143,6 +162,13 @@ def com_table(designs: Mapping[str, Design],
     ``model_<label>_difference_pct`` (against the thesis's modelled column) and
     ``ratio_<label>`` (thesis measured / model); last ``thesis_ratio`` (the thesis's own
     measured / modelled). The recomputation uses the first design's CoM fractions.
+
+    Parameters
+    ----------
+    designs : mapping of str to Design
+        Label -> design shown beside the thesis.
+    configuration : int
+        A configuration of Table 2.1 (default 4).
     """
     thesis = data_files.read_table("table_3_2_com_deflection").set_index("body")
     bodies = list(TABLE_3_2_POINTS)
@@ -168,7 +194,15 @@ def com_table(designs: Mapping[str, Design],
 def static_joint_rotations_rad(design: Design,
                                configuration: int = STATIC_CONFIGURATION) -> np.ndarray:
     """The model's static joint rotations ``q = K^-1 J_mic^T F`` [rad] under the force of
-    Table 3.1 (12 values, joint-major: Ox, Oy, Oz, Ax, ...)."""
+    Table 3.1 (12 values, joint-major: Ox, Oy, Oz, Ax, ...).
+
+    Parameters
+    ----------
+    design : Design
+        The design.
+    configuration : int
+        A configuration of Table 2.1 (default 4).
+    """
     matrices = _static_result(design, configuration).matrices
     return (matrices.microscope_jacobian.T @ table_3_1_force_n()) / np.diag(matrices.stiffness)
 
@@ -182,6 +216,15 @@ def joint_contributions_mm(design: Design, points: Sequence[str] = TABLE_3_1_POI
     over the coordinates of ``dp/dq_i q_i``; grouping the three axes of each joint gives a
     (points x joints) table whose rows add up to the deflection (sign kept: magnitude
     positive along the total).
+
+    Parameters
+    ----------
+    design : Design
+        The design.
+    points : sequence of str
+        Points of ``naming.POINTS`` (default A-D).
+    configuration : int
+        A configuration of Table 2.1 (default 4).
     """
     matrices = _static_result(design, configuration).matrices
     q = static_joint_rotations_rad(design, configuration)
@@ -203,6 +246,8 @@ def scaled_stiffness_design(design: Design, compliance_factors: Mapping[str, flo
     ----------
     compliance_factors : mapping of joint ("O", "A", "B", "C") -> factor > 0
         The joint's three torsional stiffnesses ``T<joint><axis>`` are divided by it.
+    design : Design
+        The design.
     """
     values = {}
     for joint, factor in compliance_factors.items():
@@ -216,7 +261,15 @@ def scaled_stiffness_design(design: Design, compliance_factors: Mapping[str, flo
 
 
 def uniform_scaled_design(design: Design, compliance_factor: float) -> Design:
-    """The design with all twelve joint stiffnesses divided by ``compliance_factor``."""
+    """The design with all twelve joint stiffnesses divided by ``compliance_factor``.
+
+    Parameters
+    ----------
+    design : Design
+        The design.
+    compliance_factor : float
+        Factor the twelve joint stiffnesses are divided by (> 0).
+    """
     positive("compliance_factor", compliance_factor)
     return scaled_stiffness_design(design, {joint: compliance_factor for joint in JOINTS})
 
@@ -328,7 +381,15 @@ def _dynamic_factor(design: Design, measured_hz: float, configuration: int):
 
 def compliance_explanation(design: Design,
                            configuration: int = STATIC_CONFIGURATION) -> ComplianceExplanation:
-    """Fit joint compliance increases to Table 3.1 and evaluate their first frequency."""
+    """Fit joint compliance increases to Table 3.1 and evaluate their first frequency.
+
+    Parameters
+    ----------
+    design : Design
+        The design.
+    configuration : int
+        A configuration of Table 2.1 (default 4).
+    """
     configuration = check_configurations(configuration)[0]
     measured = measured_point_deflections_mm().loc[list(TABLE_3_1_POINTS)]
     model = model_deflections_mm(design, TABLE_3_1_POINTS, configuration)
