@@ -136,6 +136,11 @@ def allowed_changes(design: Design | None = None) -> tuple[idn.Change, ...]:
 
     Stiffnesses in per cent (TOz follows TOx, Table 4.2), masses in kg, centres of mass as a
     fraction of the link length (the window of ``data/design_variables.csv``).
+
+    Parameters
+    ----------
+    design : Design, optional
+        The initial design (default Table 2.2).
     """
     design = design or load_design()
     changes = []
@@ -167,7 +172,13 @@ def allowed_changes(design: Design | None = None) -> tuple[idn.Change, ...]:
 
 def change_table(design: Design | None = None) -> pd.DataFrame:
     """The allowed changes for the book: change, initial value, lowest and highest value,
-    round step, unit and the sentence each follows."""
+    round step, unit and the sentence each follows.
+
+    Parameters
+    ----------
+    design : Design, optional
+        The initial design (default Table 2.2).
+    """
     design = design or load_design()
     rows = []
     for change in allowed_changes(design):
@@ -185,7 +196,13 @@ def recommended_changes(design: Design | None = None) -> dict[str, float]:
     """The values sections 4.1-4.3 recommend, as changes (the book's reconstruction of
     section 4.4): TOx, TOy, TAy at the practical maximum of ``data/design_variables.csv``
     (+20 %), CoM1 and CoM3 at the low edge and CoM4 at the high edge of their window, the
-    Arm/Yoke split 36/6 kg of section 4.1.2."""
+    Arm/Yoke split 36/6 kg of section 4.1.2.
+
+    Parameters
+    ----------
+    design : Design, optional
+        The initial design (default Table 2.2).
+    """
     design = design or load_design()
     out = {}
     for name in ("TOx", "TOy", "TAy"):
@@ -209,7 +226,15 @@ def targets(reading: str = "literal", kind: str = "change") -> idn.Targets:
 
     ``"change"``: the model's initial first frequency [Hz] and damping ratio [%] in each
     configuration plus the thesis's change from Table 4.12 to Table 4.14; ``"absolute"``:
-    Table 4.14 as printed. Precision 0.01 Hz and 0.1 pp (the printed digits)."""
+    Table 4.14 as printed. Precision 0.01 Hz and 0.1 pp (the printed digits).
+
+    Parameters
+    ----------
+    reading : {"literal", "updated"}
+        The model reading.
+    kind : {"change", "absolute"}
+        Targets: the changes from Table 4.12 ("change") or the printed values ("absolute").
+    """
     _check_reading(reading)
     _check_kind(kind)
     before, after = _thesis_tables()
@@ -268,7 +293,31 @@ def confidence_limit(cost: float, determined: int, entries: int = 12) -> float:
 
 @dataclass
 class Identification:
-    """The result of :func:`identify` (one reading, one kind of target)."""
+    """The result of :func:`identify` (one reading, one kind of target).
+
+    Parameters
+    ----------
+    reading, kind : str
+        As for :func:`identify`.
+    problem : Problem
+        The identification problem.
+    fit : Fit
+        The least-squares optimum of every change.
+    singular, vectors : pandas.DataFrame
+        Singular values and vectors of the sensitivity at the optimum.
+    determined : int
+        Directions the targets determine.
+    limit : float
+        Confidence limit of the cost.
+    path : list of DiscreteResult
+        The round designs with 1, 2, ... changes.
+    chosen : DiscreteResult
+        The identified round design (the fewest changes inside the limit).
+    support_fit : Fit
+        Least squares on the identified design's changes only.
+    without_arm : DiscreteResult
+        The best round design that leaves the Arm unchanged.
+    """
 
     reading: str
     kind: str
@@ -302,6 +351,21 @@ def identify(reading: str = "literal", kind: str = "change", starts: int = 3, se
        (:func:`agreement_table`);
     5. the best round design with at most ``max_changes`` changes that leaves the Arm
        (:data:`ARM_CHANGES`) unchanged.
+
+    Parameters
+    ----------
+    reading : {"literal", "updated"}
+        The model reading.
+    kind : {"change", "absolute"}
+        Targets: the changes from Table 4.12 ("change") or the printed values ("absolute").
+    starts : int
+        Starts of the least-squares fit.
+    seed : int
+        Seed of the starts.
+    max_changes : int
+        Most non-zero changes of the round designs searched.
+    keep : int
+        Candidates evaluated exactly per round of the discrete search.
     """
     p = problem(reading, kind)
     fit = idn.least_squares_fit(p, starts=starts, seed=seed)
@@ -333,7 +397,13 @@ def agreement_table(identification: Identification) -> pd.DataFrame:
     identified design, its round value, the least-squares value with only those changes
     free, the difference in round steps, and the standard deviation of the least-squares
     value for rounding errors alone [round steps] (from the scaled sensitivity matrix of
-    those changes), "determined" when it is below half a step."""
+    those changes), "determined" when it is below half a step.
+
+    Parameters
+    ----------
+    identification : Identification
+        A result of :func:`identify`.
+    """
     p = identification.problem
     free = np.abs(identification.chosen.changes) > 1e-12
     jac = p.jacobian(identification.support_fit.changes)[:, free] * p.steps[free]
@@ -371,7 +441,13 @@ def _design_rows(reading: str, name: str, problem_: idn.Problem, changes: np.nda
 def identified_file_rows(identifications) -> pd.DataFrame:
     """The rows of ``data/designs/table_4_14_identified.csv`` for the given identifications:
     per reading the least-squares optimum (every change), the round designs of the search
-    path (``round_1``, ``round_2``, ...; their changes) and the identified one."""
+    path (``round_1``, ``round_2``, ...; their changes) and the identified one.
+
+    Parameters
+    ----------
+    identifications : sequence of Identification
+        Results of :func:`identify`, one per reading.
+    """
     rows = []
     for ident in identifications:
         rows += _design_rows(ident.reading, "least_squares", ident.problem, ident.fit.changes,
@@ -392,7 +468,17 @@ def profiles(identification: Identification, changes=PROFILE_CHANGES, iterations
     """Misfit profiles from the least-squares optimum of ``identification``: each of
     ``changes`` held at each of its round values, the others refitted by bounded
     Gauss-Newton (:func:`~microscope_support.studies.identification.change_profile`; slow,
-    about 20 s a change). Columns: reading, change, value, cost, then the refitted changes."""
+    about 20 s a change). Columns: reading, change, value, cost, then the refitted changes.
+
+    Parameters
+    ----------
+    identification : Identification
+        A result of :func:`identify`.
+    changes : sequence of str
+        The changes profiled.
+    iterations : int
+        Gauss-Newton refits per point.
+    """
     frames = []
     for label in changes:
         prof = idn.change_profile(identification.problem, identification.fit.changes, label, iterations=iterations)
@@ -405,7 +491,17 @@ def profiles(identification: Identification, changes=PROFILE_CHANGES, iterations
 def write_identified_file(folder: Path | None = None, readings=READINGS, **options) -> tuple[Path, Path]:
     """Run :func:`identify` and :func:`profiles` for ``readings`` and write
     ``designs/table_4_14_identified.csv`` and ``designs/table_4_14_profiles.csv`` in
-    ``folder`` (default: the data folder). Slow: a few minutes."""
+    ``folder`` (default: the data folder). Slow: a few minutes.
+
+    Parameters
+    ----------
+    folder : Path, optional
+        Folder written (default the data folder).
+    readings : sequence of str
+        The readings identified.
+    **options
+        Keywords of :func:`identify`.
+    """
     identifications = [identify(r, **options) for r in readings]
     folder = Path(folder) if folder is not None else data_files.data_dir()
     paths = folder / DATA_FILE, folder / PROFILE_FILE
@@ -446,7 +542,15 @@ def _rows_of(reading: str, design: str) -> pd.DataFrame:
 
 def identified_changes(reading: str = "literal", design: str = "identified") -> pd.Series:
     """The changes of a committed design (label -> value in the change's unit; the changes
-    that are zero are not listed for the round designs)."""
+    that are zero are not listed for the round designs).
+
+    Parameters
+    ----------
+    reading : {"literal", "updated"}
+        The model reading.
+    design : {"identified", "least_squares", "round_1", ...}
+        Which committed design.
+    """
     rows = _rows_of(reading, design).drop_duplicates("change")
     return pd.Series(rows["change_value"].to_numpy(float), index=rows["change"].tolist(), name=design)
 
@@ -463,7 +567,15 @@ def identified_design(reading: str = "literal", design: str = "identified") -> D
     """A committed design as a :class:`~microscope_support.design.Design` (the initial
     design of ``reading`` with the identified changes; identified by this book from Table
     4.14, not thesis values). ``design``: ``"identified"``, ``"least_squares"`` or
-    ``"round_<n>"``."""
+    ``"round_<n>"``.
+
+    Parameters
+    ----------
+    reading : {"literal", "updated"}
+        The model reading.
+    design : {"identified", "least_squares", "round_1", ...}
+        Which committed design.
+    """
     rows = _rows_of(reading, design)
     return load_design(reading).with_values(dict(zip(rows["variable"], rows["value"].astype(float))))
 
@@ -490,7 +602,17 @@ def reproduction_table(reading: str = "literal", design: str = "identified", kin
     """Table 4.14 beside the committed design, per configuration: the thesis's Table 4.12
     and 4.14 values, the model's initial and identified values, the difference from Table
     4.14 (model - thesis) and the difference of the rise from Table 4.12 (what the
-    identification fits); frequencies [Hz], damping ratios [%], settling times (eq. 1.4.1) [s]."""
+    identification fits); frequencies [Hz], damping ratios [%], settling times (eq. 1.4.1) [s].
+
+    Parameters
+    ----------
+    reading : {"literal", "updated"}
+        The model reading.
+    design : {"identified", "least_squares", "round_1", ...}
+        Which committed design.
+    kind : {"change", "absolute"}
+        Targets: the changes from Table 4.12 ("change") or the printed values ("absolute").
+    """
     p = problem(reading, kind)
     before, after = _thesis_tables()
     configurations = list(p.targets.configurations)
@@ -541,7 +663,17 @@ def summary(reading: str = "literal", design: str = "identified", kind: str = "c
     Table 4.14 and from its rises (frequency [Hz], damping [pp]), the largest residual in
     printed digits, the model's mean settling time (eq. 1.4.1) [s] and its change from the
     initial design [%], beside the thesis's 5.29 s and -17.5 % (eq. 4.4.1) and the range
-    its rounding allows; the number of changes."""
+    its rounding allows; the number of changes.
+
+    Parameters
+    ----------
+    reading : {"literal", "updated"}
+        The model reading.
+    design : {"identified", "least_squares", "round_1", ...}
+        Which committed design.
+    kind : {"change", "absolute"}
+        Targets: the changes from Table 4.12 ("change") or the printed values ("absolute").
+    """
     table = reproduction_table(reading, design, kind)
     p = problem(reading, kind)
     initial_mean = float(np.mean(_evaluate(p, np.zeros((1, len(p.labels))))[2][0]))
@@ -591,7 +723,15 @@ def path_table(reading: str = "literal", kind: str = "change") -> pd.DataFrame:
     """The committed designs re-evaluated: design, its changes (text), the number of
     changes, the exact cost, the rms and largest residual [printed digits] and the change of
     the mean settling time from the initial design [%]; ``identified`` marks the identified
-    one with the word "identified"."""
+    one with the word "identified".
+
+    Parameters
+    ----------
+    reading : {"literal", "updated"}
+        The model reading.
+    kind : {"change", "absolute"}
+        Targets: the changes from Table 4.12 ("change") or the printed values ("absolute").
+    """
     p = problem(reading, kind)
     names = [n for n in _committed_names(reading) if n != "identified"]
     vectors = np.array([_change_vector(p, reading, n) for n in names])
@@ -616,7 +756,15 @@ def identifiability_table(reading: str = "literal", kind: str = "change") -> pd.
     """Singular values of the scaled sensitivity matrix at the committed least-squares
     optimum (each change in its round step): direction, singular value, the standard
     deviation along it for rounding errors alone [round steps], the leading changes, and
-    "determined" / "not determined" (standard deviation below / above half a step)."""
+    "determined" / "not determined" (standard deviation below / above half a step).
+
+    Parameters
+    ----------
+    reading : {"literal", "updated"}
+        The model reading.
+    kind : {"change", "absolute"}
+        Targets: the changes from Table 4.12 ("change") or the printed values ("absolute").
+    """
     values = _committed_fit(_check_reading(reading), _check_kind(kind))[2].copy()
     values["determined"] = np.where(values["uncertainty_steps"] < 0.5, "determined", "not determined")
     return values
@@ -638,7 +786,21 @@ def screening_table(reading: str = "literal", kind: str = "change", iterations: 
     A forced value that the committed profiles hold (:func:`profiles`, ``kind="change"``)
     is taken from them, its refitted design re-evaluated exactly; the others are refitted
     here (bounded Gauss-Newton, ``iterations``). ``cost_increase`` is over the least-squares
-    cost; ``verdict``: "ruled out" above the confidence limit, "allowed" below it."""
+    cost; ``verdict``: "ruled out" above the confidence limit, "allowed" below it.
+
+    Parameters
+    ----------
+    reading : {"literal", "updated"}
+        The model reading.
+    kind : {"change", "absolute"}
+        Targets: the changes from Table 4.12 ("change") or the printed values ("absolute").
+    iterations : int
+        Gauss-Newton refits of each forced change.
+    groups : bool
+        Also drop the groups of :data:`SCREENING_GROUPS`.
+    alone : bool
+        Include each change alone.
+    """
     p = problem(reading, kind)
     anchor, cost, _, _, _, limit = _committed_fit(reading, kind)
     recommended = recommended_changes(p.design)
@@ -671,7 +833,15 @@ def profile_table(reading: str = "literal", kind: str = "change") -> pd.DataFram
     """The committed misfit profiles (:func:`profiles`) re-evaluated: one row per change and
     round value with the exact ``cost`` of the stored refitted design, the book's text of
     the held value (``shown``) and "inside" / "outside" the confidence limit of the
-    committed least-squares fit (``out.attrs["limit"]``)."""
+    committed least-squares fit (``out.attrs["limit"]``).
+
+    Parameters
+    ----------
+    reading : {"literal", "updated"}
+        The model reading.
+    kind : {"change", "absolute"}
+        Targets: the changes from Table 4.12 ("change") or the printed values ("absolute").
+    """
     p = problem(reading, kind)
     stored = read_profile_file()
     stored = stored[stored["reading"] == _check_reading(reading)].reset_index(drop=True)
@@ -689,7 +859,15 @@ def profile_table(reading: str = "literal", kind: str = "change") -> pd.DataFram
 
 def profile_ranges(reading: str = "literal", kind: str = "change") -> pd.DataFrame:
     """Per profiled change, the round values inside the confidence limit: lowest and
-    highest (as the book prints them) and how many of the change's round values that is."""
+    highest (as the book prints them) and how many of the change's round values that is.
+
+    Parameters
+    ----------
+    reading : {"literal", "updated"}
+        The model reading.
+    kind : {"change", "absolute"}
+        Targets: the changes from Table 4.12 ("change") or the printed values ("absolute").
+    """
     table = profile_table(reading, kind)
     rows = []
     for change, part in table.groupby("change", sort=False):
@@ -702,7 +880,13 @@ def profile_ranges(reading: str = "literal", kind: str = "change") -> pd.DataFra
 
 def readings_table(design: str = "identified") -> pd.DataFrame:
     """The committed design of each reading side by side: one row per allowed change,
-    its initial value and the value in each reading (the initial value where unchanged)."""
+    its initial value and the value in each reading (the initial value where unchanged).
+
+    Parameters
+    ----------
+    design : {"identified", "least_squares", "round_1", ...}
+        Which committed design.
+    """
     d0 = load_design()
     rows = []
     for change in allowed_changes(d0):
@@ -720,7 +904,17 @@ def not_applied_table(reading: str = "literal", kind: str = "change", screening:
                       ) -> pd.DataFrame:
     """The recommendations of sections 4.1-4.3 (:func:`recommended_changes`) beside the
     identified design: recommended value, identified value, and the evidence (cost increase
-    when the recommendation is forced, and the verdict of :func:`screening_table`)."""
+    when the recommendation is forced, and the verdict of :func:`screening_table`).
+
+    Parameters
+    ----------
+    reading : {"literal", "updated"}
+        The model reading.
+    kind : {"change", "absolute"}
+        Targets: the changes from Table 4.12 ("change") or the printed values ("absolute").
+    screening : pandas.DataFrame, optional
+        :func:`screening_table` if already computed.
+    """
     p = problem(reading, kind)
     recommended = recommended_changes(p.design)
     identified = identified_changes(reading)
