@@ -20,12 +20,15 @@ import math
 import os
 import tempfile
 from collections.abc import Callable, Iterable
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 
 import numpy as np
 
 from microscope_support.model import naming
+
+__all__ = ["cache_dir", "cache_key", "lambdify_source", "cached_source", "compile_functions",
+           "generated_functions", "vectorised_functions"]
 
 _DERIVATION_FILES = (Path(__file__).with_name("derivation.py"), Path(__file__),
                      Path(naming.__file__))
@@ -40,7 +43,15 @@ def cache_dir() -> Path:
 
 
 def cache_key(options, extra_files: Iterable[Path] = ()) -> str:
-    """Hash of the deriving code, the sympy version and the options."""
+    """Hash of the deriving code, the sympy version and the options.
+
+    Parameters
+    ----------
+    options : object
+        Options of the derivation that change the generated code (their repr is hashed).
+    extra_files : iterable of Path
+        Further source files whose contents the generated code depends on.
+    """
     from importlib.metadata import version
 
     h = hashlib.sha256()
@@ -53,7 +64,15 @@ def cache_key(options, extra_files: Iterable[Path] = ()) -> str:
 
 def lambdify_source(functions: dict, header: str) -> str:
     """Python source of named functions lambdified (with common subexpressions) from
-    ``{name: (arguments, sympy expression)}``."""
+    ``{name: (arguments, sympy expression)}``.
+
+    Parameters
+    ----------
+    functions : dict
+        ``{name: (arguments, sympy expression)}`` of the functions to generate.
+    header : str
+        Text put at the top of the generated module (a comment naming its origin).
+    """
     import inspect
 
     import sympy as sp
@@ -71,6 +90,15 @@ def cached_source(stem: str, key: str, generate: Callable[[], str]) -> Path:
 
     Written atomically, so parallel workers never read half a file; a read-only cache
     folder still works (the source is then kept in a temporary file).
+
+    Parameters
+    ----------
+    stem : str
+        File name stem of the generated module.
+    key : str
+        Hash from :func:`cache_key` (a new key writes a new file).
+    generate : callable
+        Returns the module's source when it is not cached yet.
     """
     path = cache_dir() / f"{stem}_{key}.py"
     if path.is_file():
@@ -107,7 +135,7 @@ def _namespace(vectorised: bool) -> dict:
     return ns
 
 
-@lru_cache(maxsize=None)
+@cache
 def compile_functions(path: Path, names: tuple, vectorised: bool = False) -> dict:
     """The named functions of a generated source file.
 
@@ -133,12 +161,12 @@ def _stand_source(frames: tuple, inertia_frame: str, yoke: str) -> Path:
 
 
 def _options(spring_frames, support_inertia_frame, yoke_orientation):
-    frames = tuple(sorted((spring_frames or tuple(naming.JOINT_SPRING_FRAMES.items()))))
+    frames = tuple(sorted(spring_frames or tuple(naming.JOINT_SPRING_FRAMES.items())))
     return (frames, support_inertia_frame or naming.SUPPORT_INERTIA_FRAME,
             yoke_orientation or naming.YOKE_ORIENTATION)
 
 
-@lru_cache(maxsize=None)
+@cache
 def generated_functions(spring_frames: tuple | None = None,
                         support_inertia_frame: str | None = None,
                         yoke_orientation: str | None = None) -> dict:
