@@ -55,7 +55,7 @@ import yaml
 
 __all__ = ["DESIGN_PARAMETER", "BuildParameterError", "NotebookParameter", "BuildParameters",
            "parse_parameters_source", "read_notebook_parameters", "load_params_file",
-           "check_parameter_value", "validate_design_overrides", "LINEAR_ROTATION_LIMIT_RAD",
+           "check_parameter_value", "validate_design_overrides",
            "design_problems", "design_defaults", "resolve_build_parameters", "check_design",
            "PAPERMILL_NAMES", "NotebookParameterError", "check_cell_source", "chapter_notebook",
            "check_notebook_parameters", "insert_check_cell", "main"]

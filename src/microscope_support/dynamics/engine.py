@@ -37,7 +37,7 @@ import pandas as pd
 
 from microscope_support import design as design_module
 from microscope_support.design import Design, DesignError, variable_names
-from microscope_support.dynamics import analysis, metrics
+from microscope_support.dynamics import analysis
 from microscope_support.dynamics.analysis import ModelError
 from microscope_support.dynamics.evaluation import evaluate
 from microscope_support.dynamics.objective import (batch_objective_s_mm, objective_window_times,

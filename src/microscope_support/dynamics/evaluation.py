@@ -130,6 +130,7 @@ class Result:
         findings += validity.modal_findings(configuration, z, first, self.settling_time_s,
                                             t_end_s - load.release_time_s())
         validity.raise_errors(findings)
+        assert first is not None  # no underdamped mode is an error, raised above
         #: Index of the first (lowest-frequency, underdamped) mode in frequencies_hz.
         self.first_mode = int(first)
         #: What the validity check found (:mod:`microscope_support.validity`): warnings, and
