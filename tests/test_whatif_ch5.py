@@ -67,18 +67,21 @@ def test_chapter_completes_and_glues_every_declared_name(executed):
 def test_questions_without_an_answer_say_so(executed):
     """The soft joint A: the chapter says in words that no oscillating mode reaches the band and
     which definitions have no answer; the means and worst cases of the response-based
-    definitions and the robust tuning are "not defined"; the thesis's own numbers (errata,
+    definitions and the robust tuning are numbers beyond the thesis's window (followed there); the thesis's own numbers (errata,
     Table 5.1 from its numbers) are unchanged. The soft joint B: every question has an answer."""
     name, _, glued = executed
     if name == "soft-joint-A":
         assert glued["release_note"].startswith("no oscillating mode reaches the 2 % band")
         assert glued["defined_note"].startswith("Some definitions have no answer for this design")
         assert "configuration" in glued["first_mode_note"] and "not the slowest" in glued["first_mode_note"]
-        for key in ("mean_envelope_practical", "mean_measured_none", "worst_envelope_practical",
-                    "robust01_f2", "robust01_zeta2", "worst_envelope_robust01", "practical_half_damping_s",
-                    "envelope_minus_measured_max_s"):
-            assert glued[key] == NOT_DEFINED, f"{key} = {glued[key]!r}"
-        assert "not defined" in glued["robust_note"]
+        # The response-based settling times are followed past the thesis's 20 s window as long
+        # as the design needs (issue 16): the overdamped mechanism of joint A takes days.
+        window = 20.0 - 5.01
+        for key in ("mean_envelope_practical", "worst_envelope_practical", "worst_envelope_robust01",
+                    "practical_half_damping_s", "mean_measured_none"):
+            assert isinstance(glued[key], float) and glued[key] > window, f"{key} = {glued[key]!r}"
+        assert isinstance(glued["robust01_f2"], float) and isinstance(glued["robust01_zeta2"], float)
+        assert "not defined" not in glued["robust_note"]
         assert isinstance(glued["mean_first_practical"], float)   # eq. 1.4.1 on the first mode
     else:
         assert glued["defined_note"] == "Every definition has an answer in every configuration here."

@@ -14,8 +14,8 @@ which refuses a name that is not declared. ``tests/test_glue_contract.py`` check
 direction: every declared name is produced by the executed notebook, and every glue
 reference in the notebooks' markdown and in ``book/*.md`` is declared with the same format.
 
-A value that the chapter's question does not define for a design (a settling time beyond
-the simulated window, a mode that does not exist) is glued as :data:`NOT_DEFINED`, the text
+A value that the chapter's question does not define for a design (a settling time of a mode
+that does not decay, a mode that does not exist) is glued as :data:`NOT_DEFINED`, the text
 "not defined", never as NaN.
 
 A page shows such a value in words even where it formats the name as a number

@@ -355,9 +355,9 @@ def settling_time(result, definition: str = "first_mode", *, modes: ReleaseModes
         r = result.response(result.time_grid(measure_step_s), relative=True) if response is None else response
         measured = metrics.measured_settling_time(r.time_s, result.force_direction @ r.displacement,
                                                   release_time_s(result), band)
-        if math.isfinite(measured) or response is not None:
+        if math.isfinite(measured):
             return measured
-        # Not settled by t_end: follow the response up to a bound of its envelope time.
+        # Not settled by the end of that response: follow it up to a bound of its envelope time.
         modes = result_release_modes(result) if modes is None else modes
         bound = envelope_bound_time(significant_modes(modes, band), band)
         if not math.isfinite(bound):

@@ -4,8 +4,8 @@ the book-layer helpers only that chapter uses (its tables, figures and sentences
 The numbers come from the library (:mod:`microscope_support.damper`,
 :mod:`microscope_support.dynamics.settling`) and the thesis layer
 (:mod:`microscope_support.thesis.ch5`); here they are put in words, tables and figures.
-Where a question of the chapter has no answer for a design (no participating mode, a
-settling time beyond the simulated window) the helpers say so in words and the glued value
+Where a question of the chapter has no answer for a design (no participating mode, a mode
+that does not decay) the helpers say so in words and the glued value
 is "not defined" (:data:`microscope_support.book.glue.NOT_DEFINED`).
 """
 from __future__ import annotations
@@ -440,7 +440,7 @@ def responses_note(results: dict, configurations=(4, 1)) -> str:
         t_pra = results[("practical", c)].settling_time("measured")
         if not (_finite(t_opt) and _finite(t_pra)):
             parts.append(f"in configuration {c} the measured settling time is not defined for one of them "
-                         "(it does not settle within the simulated window)")
+                         "(a mode of its response does not decay)")
         elif t_opt < t_pra:
             parts.append(f"in configuration {c} the optimal damper settles sooner ({t_opt:.2f} s against "
                          f"{t_pra:.2f} s, measured)")
@@ -555,7 +555,7 @@ def first_mode_note(table_: pd.DataFrame, damper_name: str = "the practical damp
 
 def defined_note(tables: dict, definitions) -> str:
     """Where a settling-time definition has no answer (no participating oscillating mode, or
-    no settling within the simulated window), in words, damper by damper."""
+    a mode that does not decay), in words, damper by damper."""
     parts = []
     for name, t in tables.items():
         every = len(t)
@@ -571,8 +571,8 @@ def defined_note(tables: dict, definitions) -> str:
             parts.append(f"{damper_label(name)}: {words_list(found)}")
     if not parts:
         return "Every definition has an answer in every configuration here."
-    return ("Some definitions have no answer for this design (no oscillating mode reaches the band, or the "
-            "response does not settle within the simulated window) and are not defined: "
+    return ("Some definitions have no answer for this design (no oscillating mode reaches the band, or a "
+            "mode of the response does not decay) and are not defined: "
             + "; ".join(parts) + ".")
 
 
@@ -613,12 +613,6 @@ def envelope_figure(result, band: float):
     ax.grid(alpha=0.3, which="both")
     fig.tight_layout()
     return fig
-
-
-def _default_window() -> float:
-    from microscope_support.dynamics import settling
-
-    return settling.default_window_s()
 
 
 def seconds_text(value) -> str:
@@ -670,7 +664,7 @@ def robust_values(comparison: pd.DataFrame, robust: dict) -> dict:
     cmp = comparison.set_index("damper")
     r01 = robust.get(0.10)
     has = "robust mu=0.1" in cmp.index
-    # a tuning whose worst case does not settle within the simulated window is no answer
+    # a tuning whose worst case never settles (a mode that does not decay) is no answer
     settles = bool(r01) and has and _finite(cmp.loc["robust mu=0.1", "worst_envelope_s"])
 
     def at(name, column):
@@ -690,13 +684,13 @@ def robust_values(comparison: pd.DataFrame, robust: dict) -> dict:
             "robust_note": robust_note(robust)}
 
 
-def robust_note(robust: dict, window_s: float | None = None) -> str:
+def robust_note(robust: dict) -> str:
     """Which robust designs this build optimised, in words (a sentence)."""
     ratios = words_list(mass_ratio_text(mu) for mu in sorted(robust))
     if 0.10 in robust:
-        if not robust[0.10].worst_case_s <= (_default_window() if window_s is None else window_s):
+        if not _finite(robust[0.10].worst_case_s):
             return (f"This build optimised robust dampers for the mass ratios {ratios}, but even the best "
-                    "tuning for μ = 0.10 does not settle within the simulated window in its worst case, so "
+                    "tuning for μ = 0.10 never settles in its worst case (a mode that does not decay), so "
                     "its tuning is not defined.")
         return f"This build optimised robust dampers for the mass ratios {ratios}."
     if robust:
