@@ -20,7 +20,7 @@ import nbformat
 import pytest
 
 from microscope_support import data_files
-from microscope_support.book.glue import NOT_DEFINED, declarations
+from microscope_support.book.glue import declarations
 from tests.book_pipeline import notebook_without_check, read_glued_values
 
 pytestmark = pytest.mark.book

@@ -43,7 +43,7 @@ from microscope_support.dynamics.evaluation import evaluate
 from microscope_support.dynamics.objective import (batch_objective_s_mm, objective_window_times,
                                                    release_objective_s_mm)
 from microscope_support.model.matrices import check_configurations
-from microscope_support.validity import LINEAR_ROTATION_LIMIT_RAD
+from microscope_support.dynamics.findings import LINEAR_ROTATION_LIMIT_RAD
 
 __all__ = [
     "MEASURES", "MEASURE_UNITS", "BATCH_SIZE_S", "check_parameter_rows", "design_from_row",

@@ -17,7 +17,7 @@ import numpy as np
 import pandas as pd
 
 from microscope_support.dynamics import analysis
-from microscope_support import validity
+from microscope_support.dynamics import findings as validity
 from microscope_support.dynamics import metrics, objective
 from microscope_support.design import Design, DesignError, load_design
 from microscope_support.model.loads import StepLoad, thesis_load
