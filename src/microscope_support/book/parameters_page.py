@@ -16,6 +16,7 @@ __all__ = ["render_build_parameters_page", "render_override_note"]
 
 _SOURCE_TEXT = {
     "default": "default",
+    "preset": "PARAMS `preset:`",
     "all": "PARAMS `all:`",
     "notebooks": "PARAMS `notebooks:`",
     "design": "PARAMS `design:`",

@@ -51,7 +51,7 @@ class ModelError(DesignError):
     positive real parts beyond rounding."""
 
 
-def check_mass_matrix(mass) -> None:
+def check_mass_matrix(mass) -> np.ndarray:
     """Refuse a mass matrix (or a stack of them) that is singular to working precision
     (condition number above :data:`MAX_MASS_CONDITION`) with :class:`ModelError`.
 
@@ -59,13 +59,23 @@ def check_mass_matrix(mass) -> None:
     ----------
     mass : (..., n, n) array
         Mass matrix, or a stack of them [kg, kg m^2].
+
+    Returns
+    -------
+    ndarray
+        The symmetric eigenvalues of the mass matrix (ascending, along the last axis), for a
+        caller that checks more (positive definiteness) without a second decomposition.
     """
     mass = np.asarray(mass, dtype=float)
     if not np.all(np.isfinite(mass)):
         raise ModelError("the mass matrix has entries that are not finite: the masses, inertias "
                          "or lengths of the design are too large for double precision")
     with np.errstate(all="ignore"):
-        condition = np.atleast_1d(np.linalg.cond(mass))
+        # M is symmetric: its 2-norm condition number is max|lambda| / min|lambda|, from the
+        # (cheaper than an SVD) symmetric eigenvalues.
+        eigenvalues = np.linalg.eigvalsh(mass)
+        size = np.abs(eigenvalues)
+        condition = np.atleast_1d(size.max(axis=-1) / size.min(axis=-1))
     bad = ~(condition <= MAX_MASS_CONDITION)
     if bad.any():
         first = int(np.flatnonzero(bad.reshape(-1))[0])
@@ -75,6 +85,7 @@ def check_mass_matrix(mass) -> None:
             f"{condition.reshape(-1)[first]:.3g} exceeds {MAX_MASS_CONDITION:.0e}, i.e. the masses, "
             f"inertias and lengths of the design span too many orders of magnitude to be analysed "
             f"in double precision")
+    return eigenvalues
 
 
 def passive_eigenvalues(eigenvalues) -> np.ndarray:
@@ -114,9 +125,11 @@ def passive_eigenvalues(eigenvalues) -> np.ndarray:
     return lam
 
 
-def state_matrix(mass, damping, stiffness) -> np.ndarray:
+def state_matrix(mass, damping, stiffness, check: bool = True) -> np.ndarray:
     """First-order state matrix A of x = (q, q'): x' = A x; for one system (n, n) or a
     stack of them (..., n, n).
+
+    ``check=False`` skips :func:`check_mass_matrix` for a caller that has run it.
 
     Parameters
     ----------
@@ -126,13 +139,16 @@ def state_matrix(mass, damping, stiffness) -> np.ndarray:
         Damping matrix C.
     stiffness : (..., n, n) array
         Stiffness matrix K.
+    check : bool
+        Check the mass matrix first (:func:`check_mass_matrix`).
 
     Raises
     ------
     ModelError
         If a mass matrix is singular to working precision (:func:`check_mass_matrix`).
     """
-    check_mass_matrix(mass)
+    if check:
+        check_mass_matrix(mass)
     n = mass.shape[-1]
     minv_kc = np.linalg.solve(mass, np.concatenate(np.broadcast_arrays(stiffness, damping), axis=-1))
     a = np.zeros(mass.shape[:-2] + (2 * n, 2 * n))
@@ -165,7 +181,7 @@ def modal_properties(eigenvalues: np.ndarray):
     complex_ = lam[lam.imag > 1e-9 * np.maximum(1.0, np.abs(lam))]
     real = np.sort(np.abs(lam[np.abs(lam.imag) <= 1e-9 * np.maximum(1.0, np.abs(lam))].real))
     wn = np.abs(complex_)
-    zeta = -complex_.real / wn
+    zeta = -complex_.real / wn + 0.0  # + 0.0: an undamped mode has zeta = 0.0, not -0.0
     wd = complex_.imag
     reps = complex_
     if real.size:
@@ -180,8 +196,21 @@ def modal_properties(eigenvalues: np.ndarray):
     return wn[order] / two_pi, zeta[order], wd[order] / two_pi, reps[order]
 
 
+def adams_modal_properties(eigenvalues: np.ndarray):
+    """:func:`modal_properties` in the order Adams lists the modes (section 2.2): by damped
+    frequency, ties (overdamped modes, damped frequency 0) in ascending undamped frequency.
+
+    This is the package's one mode numbering: mode k is row k of ``Result.modes``, column k
+    of ``Result.mode_shape_table()`` and ``Result.mode_displacements(k)``.
+    """
+    f, z, fd, reps = modal_properties(eigenvalues)
+    order = np.argsort(fd, kind="stable")
+    return f[order], z[order], fd[order], reps[order]
+
+
 def adams_mode_table(eigenvalues: np.ndarray) -> pd.DataFrame:
-    """Modes listed as Adams lists them (section 2.2): sorted by damped frequency.
+    """Modes listed as Adams lists them (section 2.2): sorted by damped frequency
+    (:func:`adams_modal_properties`).
 
     Columns: mode, undamped_natural_frequency_hz, damping_ratio, real_hz, imag_hz
     (the eigenvalue divided by 2 pi).
@@ -191,15 +220,35 @@ def adams_mode_table(eigenvalues: np.ndarray) -> pd.DataFrame:
     eigenvalues : array
         Eigenvalues of the state matrix [rad/s].
     """
-    f, z, fd, reps = modal_properties(eigenvalues)
-    order = np.argsort(fd, kind="stable")
+    f, z, fd, reps = adams_modal_properties(eigenvalues)
     return pd.DataFrame({
         "mode": np.arange(1, len(f) + 1),
-        "undamped_natural_frequency_hz": f[order],
-        "damping_ratio": z[order],
-        "real_hz": reps.real[order] / (2 * np.pi),
-        "imag_hz": fd[order],
+        "undamped_natural_frequency_hz": f,
+        "damping_ratio": z,
+        "real_hz": reps.real / (2 * np.pi),
+        "imag_hz": fd,
     })
+
+
+def adams_mode_shapes(mass, damping, stiffness):
+    """Mode shapes in the numbering of :func:`adams_modal_properties`.
+
+    Returns
+    -------
+    frequencies_hz, damping_ratios : (m,) arrays
+        Undamped natural frequency [Hz] and damping ratio of each mode.
+    shapes : (n, m) complex array
+        Coordinates of each mode (for an overdamped mode, the eigenvector of its slower real
+        eigenvalue), normalised to a largest entry of 1.
+    """
+    n = mass.shape[0]
+    lam, vec = _modes(state_matrix(mass, damping, stiffness))
+    f, z, _, reps = adams_modal_properties(lam)
+    columns = [int(np.argmin(np.abs(lam - rep))) for rep in reps]
+    shapes = vec[:n, columns]
+    idx = np.argmax(np.abs(shapes), axis=0)
+    shapes = shapes / shapes[idx, np.arange(shapes.shape[1])]
+    return f, z, shapes
 
 
 def undamped_frequencies_hz(mass, stiffness) -> np.ndarray:
