@@ -145,12 +145,6 @@ def own_callables(module):
 # an expected failure for them (strict: once a module is complete the test says so, and it
 # must leave this list). Every other public module is checked.
 NOT_YET_DOCUMENTED = {
-    # Being rewritten for issue 16 (validity, mode numbering, settling past the window) on
-    # main while this list was made: documented after that lands, to avoid merge conflicts.
-    "microscope_support.dynamics.evaluation": "rewritten on main (issue 16)",
-    "microscope_support.dynamics.engine": "rewritten on main (issue 16)",
-    "microscope_support.dynamics.settling": "rewritten on main (issue 16)",
-    "microscope_support.cli": "rewritten in parallel (issue 16, command-line paths)",
     # The book layer is being halved (issue 20) and its chapters reworked (issue 17).
     **{f"microscope_support.book.{name}": "book layer rewritten (issues 17, 20)" for name in (
         "build", "chapters.ch2_model", "chapters.ch3_validation", "chapters.ch4_design_studies",

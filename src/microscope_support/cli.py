@@ -76,7 +76,13 @@ class Failure(Exception):
 
 
 def parse_configurations(text: str) -> list[int]:
-    """``"4"``, ``"1-6"``, ``"1,4"``, ``"1-3,6"`` or ``"all"`` -> configuration numbers."""
+    """``"4"``, ``"1-6"``, ``"1,4"``, ``"1-3,6"`` or ``"all"`` -> configuration numbers.
+
+    Parameters
+    ----------
+    text : str
+        The command line's configurations.
+    """
     from microscope_support import configuration_numbers
 
     allowed = list(configuration_numbers())
@@ -110,6 +116,15 @@ def parse_assignments(items: Sequence[str] | None, option: str, yaml_values: boo
 
     A name given twice is refused (no "last one wins"), as is a YAML value that gives a
     mapping key twice.
+
+    Parameters
+    ----------
+    items : sequence of str or None
+        The ``NAME=VALUE`` items.
+    option : str
+        The option they came with (for messages).
+    yaml_values : bool
+        Read the values as YAML (else keep them as text).
     """
     values: dict[str, Any] = {}
     given: dict[str, str] = {}
@@ -280,6 +295,13 @@ def evaluation_record(reading: str, overrides: dict[str, float], configurations:
 
 
 def command_evaluate(args: argparse.Namespace) -> int:
+    """``microscope-support evaluate``: returns the exit code.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line.
+    """
     import pandas as pd
 
     from microscope_support import DesignError, evaluate, load_design
@@ -328,6 +350,13 @@ def command_evaluate(args: argparse.Namespace) -> int:
 
 
 def command_variables(args: argparse.Namespace) -> int:
+    """``microscope-support variables``: returns the exit code.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line.
+    """
     from microscope_support import DesignError, variables
 
     try:
@@ -370,6 +399,13 @@ def _declarations(paths: dict[str, Path]):
 
 
 def command_check_params(args: argparse.Namespace) -> int:
+    """``microscope-support check-params``: returns the exit code.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line.
+    """
     parameters = _book_import("microscope_support.book.parameters")
     stems, paths = _chapter_sources()
     input_file(args.file, "check-params")
@@ -457,6 +493,13 @@ def list_chapter_parameters(stem: str, declared: dict) -> str:
 
 
 def command_chapter(args: argparse.Namespace) -> int:
+    """``microscope-support chapter``: returns the exit code.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line.
+    """
     parameters = _book_import("microscope_support.book.parameters")
     build = _book_import("microscope_support.book.build")
     stems, paths = _chapter_sources()
@@ -505,6 +548,13 @@ def command_chapter(args: argparse.Namespace) -> int:
 
 
 def command_results(args: argparse.Namespace) -> int:
+    """``microscope-support results``: returns the exit code.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line.
+    """
     results = _book_import("microscope_support.book.results")
     try:
         frame = results.glued_table(args.notebook)
@@ -629,7 +679,13 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; returns the exit code (see the module docstring)."""
+    """Run the command line; returns the exit code (see the module docstring).
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        The arguments (default ``sys.argv[1:]``).
+    """
     from microscope_support import DesignError
 
     parser = build_parser()

@@ -178,6 +178,25 @@ def batch_measures(functions: dict, names: Sequence[str], values: np.ndarray, co
     defined (no underdamped mode) or not for eq. 1.4.1 (a damping ratio of 0), the settling
     time, frequency and damping ratio are NaN (S and the static deflection are still
     computed); :func:`evaluate_rows` evaluates those rows one by one.
+
+    Parameters
+    ----------
+    functions : dict
+        The generated numeric functions (:func:`~microscope_support.model.codegen.vectorised_functions`).
+    names : sequence of str
+        The design variables of the columns of ``values``.
+    values : (n, len(names)) array
+        The designs, one per row (SI units).
+    configuration : int
+        A configuration of Table 2.1.
+    with_s : bool
+        Compute S too.
+    force_n : sequence of 3 float or None
+        The held force [N] (None: each design's Fx, Fy, Fz).
+    load : StepLoad
+        The load factor over time.
+    t_end_s, t_step_s : float
+        End and output step of the simulated response [s].
     """
     from microscope_support.model.matrices import POINTS, configuration_angles
     from microscope_support.model.naming import DAMPING_NAMES, PARAMETER_NAMES, STIFFNESS_NAMES

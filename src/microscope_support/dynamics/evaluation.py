@@ -32,7 +32,15 @@ VELOCITY_MEASURES = ("force_direction", "magnitude")
 
 def force_vector(design: Design, force_n) -> np.ndarray:
     """The held force at the microscope [N], (3,): the design's ``Fx, Fy, Fz`` unless
-    ``force_n`` is given; a zero or non-finite force is refused."""
+    ``force_n`` is given; a zero or non-finite force is refused.
+
+    Parameters
+    ----------
+    design : Design
+        The design (its Fx, Fy, Fz).
+    force_n : sequence of 3 float or None
+        The held force [N] instead of the design's.
+    """
     if force_n is None:
         force = np.array([design["Fx"], design["Fy"], design["Fz"]], dtype=float)
     else:
@@ -88,6 +96,25 @@ class Result:
 
     def __init__(self, design: Design, configuration, matrices: StandMatrices, force_n,
                  load: StepLoad, t_end_s: float, t_step_s: float, velocity_measure: str):
+        """Analyse a design (use :func:`evaluate`, which checks the arguments first).
+
+        Parameters
+        ----------
+        design : Design
+            The design.
+        configuration : int, mapping or None
+            As for :func:`evaluate`.
+        matrices : StandMatrices
+            Its matrices in that configuration.
+        force_n : (3,) array
+            The held force at the microscope [N].
+        load : StepLoad
+            The load factor over time (eq. 2.1.1).
+        t_end_s, t_step_s : float
+            End and output step of the simulated response [s].
+        velocity_measure : str
+            The velocity S sums (:data:`VELOCITY_MEASURES`).
+        """
         self.design = design
         self.configuration = configuration
         self.matrices = matrices
@@ -245,7 +272,13 @@ class Result:
         return table
 
     def time_grid(self, t_step_s: float | None = None) -> np.ndarray:
-        """Output times 0, dt, ..., t_end [s]."""
+        """Output times 0, dt, ..., t_end [s].
+
+        Parameters
+        ----------
+        t_step_s : float, optional
+            Output step [s] (default the result's ``t_step_s``).
+        """
         dt = self.t_step_s if t_step_s is None else t_step_s
         if not (dt > 0 and math.isfinite(dt)):
             raise ValueError(f"t_step_s = {dt} must be > 0")
@@ -278,6 +311,13 @@ class Result:
                                       m.microscope_jacobian, self.load, t)
 
     def velocity_for_objective(self, response: analysis.Response) -> np.ndarray:
+        """The velocity S sums: along the force, or the speed (``velocity_measure``).
+
+        Parameters
+        ----------
+        response : Response
+            A response of this result (:meth:`response`).
+        """
         if self.velocity_measure == "magnitude":
             return np.linalg.norm(response.velocity, axis=0)
         return self.force_direction @ response.velocity

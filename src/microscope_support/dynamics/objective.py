@@ -18,7 +18,15 @@ __all__ = ["objective_window_times", "release_objective_s_mm", "batch_objective_
 
 def objective_window_times(t_end_s: float = 20.0, t_step_s: float = 0.02) -> np.ndarray:
     """The output times eq. 2.1.2 sums over: the last N = 3/4 t_end / t_step of the grid
-    0, t_step, ..., t_end [s] (see :func:`~microscope_support.dynamics.metrics.objective_s`)."""
+    0, t_step, ..., t_end [s] (see :func:`~microscope_support.dynamics.metrics.objective_s`).
+
+    Parameters
+    ----------
+    t_end_s : float
+        End of the simulation [s] (20 s in the thesis).
+    t_step_s : float
+        Output step [s] (0.02 s).
+    """
     n_window = int(round(0.75 * t_end_s / t_step_s))
     n_grid = int(round(t_end_s / t_step_s))
     return np.linspace(0.0, n_grid * t_step_s, n_grid + 1)[-n_window:]
@@ -35,6 +43,11 @@ def release_objective_s_mm(result) -> float:
     rounding (``tests/test_engine.py``: 1e-12 relative); it saves the quarter of the grid
     before the window and two of the three velocity components (about a fifth of the cost of
     S; the eigendecomposition is the rest).
+
+    Parameters
+    ----------
+    result : Result
+        An evaluated design.
     """
     m = result.matrices
     time_s = objective_window_times(result.t_end_s, result.t_step_s)
@@ -68,6 +81,10 @@ def batch_objective_s_mm(lam, vec, mass, load_vector, output_row, load, t_end_s:
         The velocity S sums is ``output_row @ q'`` (the microscope along the force).
     load : StepLoad
         The load factor of eq. 2.1.1.
+    t_end_s : float
+        End of the simulation [s] (20 s in the thesis).
+    t_step_s : float
+        Output step [s] (0.02 s).
 
     Returns
     -------

@@ -125,12 +125,24 @@ class ReleaseModes:
         return self.damping_ratios < 1
 
     def envelope(self, time_s) -> np.ndarray:
-        """Analytic envelope |sum_j c_j exp(lambda_j t)| / |x0| (>= |x(t)|/|x0|)."""
+        """Analytic envelope |sum_j c_j exp(lambda_j t)| / |x0| (>= |x(t)|/|x0|).
+
+        Parameters
+        ----------
+        time_s : array
+            Times after the release [s].
+        """
         t = np.asarray(time_s, dtype=float)
         return np.abs(np.exp(np.outer(t, self.eigenvalues)) @ self.amplitudes) / abs(self.initial_displacement_m)
 
     def displacement(self, time_s) -> np.ndarray:
-        """x(t) [m]."""
+        """x(t) [m].
+
+        Parameters
+        ----------
+        time_s : array
+            Times after the release [s].
+        """
         t = np.asarray(time_s, dtype=float)
         return (np.exp(np.outer(t, self.eigenvalues)) @ self.amplitudes).real
 
@@ -148,7 +160,17 @@ def release_modes(mass, damping, stiffness, static_state, output_row) -> Release
 
 
 def release_modes_of_state_matrix(state, static_state, output_row) -> ReleaseModes:
-    """:func:`release_modes` from the first-order state matrix (2n x 2n) directly."""
+    """:func:`release_modes` from the first-order state matrix (2n x 2n) directly.
+
+    Parameters
+    ----------
+    state : (2n, 2n) array
+        The first-order state matrix.
+    static_state : (n,) array
+        Generalised displacements at release (velocities zero).
+    output_row : (n,) array
+        The output y = output_row @ q.
+    """
     n = state.shape[0] // 2
     lam, vec = np.linalg.eig(state)
     eta0 = np.linalg.solve(vec, np.concatenate([static_state, np.zeros(n)]))
@@ -167,7 +189,13 @@ def release_modes_of_state_matrix(state, static_state, output_row) -> ReleaseMod
 
 def result_release_modes(result) -> ReleaseModes:
     """The release modes of an evaluated design (a :class:`Result` or ``DamperResult``): the
-    microscope's displacement along the force, from the static equilibrium under it."""
+    microscope's displacement along the force, from the static equilibrium under it.
+
+    Parameters
+    ----------
+    result : Result
+        An evaluated design (or a ``DamperResult``).
+    """
     m = result.matrices
     return release_modes(m.mass, m.damping, m.stiffness, result.static_coordinates,
                          result.force_direction @ m.microscope_jacobian)
@@ -176,7 +204,15 @@ def result_release_modes(result) -> ReleaseModes:
 def envelope_bound_time(modes: ReleaseModes, band: float = BAND) -> float:
     """Time [s] after which sum_j |c_j| exp(-sigma_j t) / |x0| <= band: an upper bound of
     the envelope settling time (the envelope never exceeds this sum). inf if a mode with a
-    non-zero amplitude does not decay."""
+    non-zero amplitude does not decay.
+
+    Parameters
+    ----------
+    modes : ReleaseModes
+        The release modes (:func:`result_release_modes`).
+    band : float
+        The band, a fraction of the release amplitude (0.02 in the thesis).
+    """
     a = modes.relative_amplitudes
     sigma = modes.decay_rates_per_s
     keep = a > 0
@@ -198,7 +234,17 @@ def envelope_bound_time(modes: ReleaseModes, band: float = BAND) -> float:
 
 def significant_modes(modes: ReleaseModes, band: float = BAND, fraction: float = 0.01) -> ReleaseModes:
     """The modes without the smallest ones whose amplitudes sum to at most ``fraction * band``
-    (they cannot move the envelope by more than that)."""
+    (they cannot move the envelope by more than that).
+
+    Parameters
+    ----------
+    modes : ReleaseModes
+        The release modes (:func:`result_release_modes`).
+    band : float
+        The band, a fraction of the release amplitude (0.02 in the thesis).
+    fraction : float
+        Share of the band the dropped modes may sum to.
+    """
     a = modes.relative_amplitudes
     order = np.argsort(a)
     dropped = np.cumsum(a[order]) <= fraction * band
@@ -216,6 +262,15 @@ def envelope_settling_time(modes: ReleaseModes, band: float = BAND, time_step_s:
     down-crossing of the band is then located by Brent's method (xtol 1e-9 s) between the
     last sample above the band and the next. For a single underdamped mode this is
     eq. 1.4.1 exactly. ``inf`` if a mode with a non-zero amplitude does not decay.
+
+    Parameters
+    ----------
+    modes : ReleaseModes
+        The release modes (:func:`result_release_modes`).
+    band : float
+        The band, a fraction of the release amplitude (0.02 in the thesis).
+    time_step_s : float
+        Sampling step of the envelope [s] (the last crossing is then refined).
     """
     modes = significant_modes(modes, band)
     horizon = envelope_bound_time(modes, band)
@@ -239,7 +294,15 @@ def envelope_settling_time(modes: ReleaseModes, band: float = BAND, time_step_s:
 
 def settling_time_from_mode(modes: ReleaseModes, index: int) -> float:
     """Eq. 1.4.1 with mode ``index`` of ``modes``: 0 for an overdamped mode (it does not
-    oscillate through the band), inf for a mode that does not decay."""
+    oscillate through the band), inf for a mode that does not decay.
+
+    Parameters
+    ----------
+    modes : ReleaseModes
+        The release modes (:func:`result_release_modes`).
+    index : int
+        Index of the mode in modes.
+    """
     zeta = float(modes.damping_ratios[index])
     if not 0 < zeta < 1:
         return 0.0 if zeta >= 1 else math.inf
@@ -249,7 +312,15 @@ def settling_time_from_mode(modes: ReleaseModes, index: int) -> float:
 def release_table(modes: ReleaseModes, band: float = BAND) -> pd.DataFrame:
     """One row per mode of the release response: frequency [Hz], damping ratio, decay rate
     [1/s], amplitude relative to the release amplitude, whether it reaches ``band``
-    (``participating``), whether it oscillates (``underdamped``) and its eq. 1.4.1 time [s]."""
+    (``participating``), whether it oscillates (``underdamped``) and its eq. 1.4.1 time [s].
+
+    Parameters
+    ----------
+    modes : ReleaseModes
+        The release modes (:func:`result_release_modes`).
+    band : float
+        The band, a fraction of the release amplitude (0.02 in the thesis).
+    """
     return pd.DataFrame({
         "frequency_hz": modes.natural_frequencies_hz,
         "damping_ratio": modes.damping_ratios,
@@ -263,7 +334,15 @@ def release_table(modes: ReleaseModes, band: float = BAND) -> pd.DataFrame:
 
 def participating_mode(table: pd.DataFrame, key: str = "decay_rate_per_s") -> int | None:
     """Row of :func:`release_table` with the smallest ``key`` (``"damping_ratio"`` or
-    ``"decay_rate_per_s"``) among the participating underdamped modes; None if there is none."""
+    ``"decay_rate_per_s"``) among the participating underdamped modes; None if there is none.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        A :func:`release_table`.
+    key : {"decay_rate_per_s", "damping_ratio"}
+        The column minimised.
+    """
     if key not in ("damping_ratio", "decay_rate_per_s"):
         raise SettlingError(f"key = {key!r} is not one of ('damping_ratio', 'decay_rate_per_s')")
     candidates = table[table["participating"] & table["underdamped"]]
@@ -273,7 +352,13 @@ def participating_mode(table: pd.DataFrame, key: str = "decay_rate_per_s") -> in
 
 
 def first_underdamped_mode(table: pd.DataFrame) -> int | None:
-    """Row of :func:`release_table` of the first (lowest-frequency) underdamped mode, or None."""
+    """Row of :func:`release_table` of the first (lowest-frequency) underdamped mode, or None.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        A :func:`release_table`.
+    """
     rows = np.nonzero(table["underdamped"].to_numpy())[0]
     return int(table.index[rows[0]]) if rows.size else None
 
@@ -281,7 +366,13 @@ def first_underdamped_mode(table: pd.DataFrame) -> int | None:
 def first_mode_is_slowest(table: pd.DataFrame) -> bool:
     """Whether the first underdamped mode is the slowest-decaying participating mode of the
     release response (False also when no underdamped mode participates, or when an
-    overdamped participating mode decays more slowly)."""
+    overdamped participating mode decays more slowly).
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        A :func:`release_table`.
+    """
     first, slowest = first_underdamped_mode(table), participating_mode(table, "decay_rate_per_s")
     if first is None or slowest is None or first != slowest:
         return False
@@ -290,19 +381,37 @@ def first_mode_is_slowest(table: pd.DataFrame) -> bool:
 
 
 def release_time_s(result) -> float:
-    """End of the release of the load [s] (its last breakpoint, 5.01 s for eq. 2.1.1)."""
+    """End of the release of the load [s] (its last breakpoint, 5.01 s for eq. 2.1.1).
+
+    Parameters
+    ----------
+    result : Result
+        An evaluated design (or a ``DamperResult``).
+    """
     breaks, _ = result.load.segments()
     return float(breaks[-1])
 
 
 def simulated_window_s(result) -> float:
-    """The simulated time after the release [s]: ``t_end_s`` minus the end of the release."""
+    """The simulated time after the release [s]: ``t_end_s`` minus the end of the release.
+
+    Parameters
+    ----------
+    result : Result
+        An evaluated design (or a ``DamperResult``).
+    """
     return float(result.t_end_s) - release_time_s(result)
 
 
 def default_window_s(t_end_s: float = 20.0) -> float:
     """The simulated window [s] after the release of eq. 2.1.1 for a simulation of ``t_end_s``
-    (section 2.1.7: 20 s, so 14.99 s)."""
+    (section 2.1.7: 20 s, so 14.99 s).
+
+    Parameters
+    ----------
+    t_end_s : float
+        End of the simulation [s].
+    """
     from microscope_support.model.loads import thesis_load
 
     breaks, _ = thesis_load().segments()
@@ -311,7 +420,15 @@ def default_window_s(t_end_s: float = 20.0) -> float:
 
 def within_window(value: float, window_s: float) -> float:
     """``value`` [s] if it is within the window, else ``inf`` (does not settle within it):
-    for a caller that asks for the thesis's window explicitly."""
+    for a caller that asks for the thesis's window explicitly.
+
+    Parameters
+    ----------
+    value : float
+        A settling time [s].
+    window_s : float
+        The window [s].
+    """
     return float(value) if value <= window_s else math.inf
 
 
@@ -378,6 +495,16 @@ def settling_time(result, definition: str = "first_mode", *, modes: ReleaseModes
 
 
 def settling_times(result, definitions=DEFINITIONS, **kwargs) -> dict:
-    """Settling time [s] by each of ``definitions`` (see :func:`settling_time`)."""
+    """Settling time [s] by each of ``definitions`` (see :func:`settling_time`).
+
+    Parameters
+    ----------
+    result : Result
+        An evaluated design (or a ``DamperResult``).
+    definitions : sequence of str
+        Definitions of :data:`DEFINITIONS`.
+    **kwargs
+        Passed to :func:`settling_time` (band, measure_step_s, ...).
+    """
     modes = result_release_modes(result) if set(definitions) - {"first_mode", "measured"} else None
     return {name: settling_time(result, name, modes=modes, **kwargs) for name in definitions}
