@@ -41,11 +41,12 @@ and emitted once as :class:`ValidityWarning`.
 
 >>> from microscope_support import load_design, evaluate
 >>> from microscope_support.validity import ValidityError
+>>> result = evaluate(load_design().with_values(Fz=-1e9), configuration=4)  # the modes answer
 >>> try:
-...     evaluate(load_design().with_values(Fz=-1e9), configuration=4)
+...     result.static_deflection_mm            # a force-dependent quantity is refused
 ... except ValidityError as error:
 ...     print(error.findings[0].kind, error.findings[0].variables)
-linear_range ('Fz', 'TAy')
+linear_range ('Fz', 'TBx')
 """
 from __future__ import annotations
 
@@ -398,7 +399,7 @@ def design_problems(design: Design, configurations=None) -> list[str]:
     >>> from microscope_support import load_design
     >>> design_problems(load_design())
     []
-    >>> print(design_problems(load_design().with_values(TAy=1e-3), [4])[0][:72])
+    >>> print(design_problems(load_design().with_values(TAy=1e-3), [4])[0][:73])
     configuration 4: the static deflection under the held force (0, 0, -10) N
     """
     return _summaries(design, configurations, ERROR)
