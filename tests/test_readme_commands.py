@@ -26,6 +26,7 @@ RUN_PREFIXES = (
     "microscope-support evaluate",
     "microscope-support variables",
     "microscope-support check-params",
+    "microscope-support chapter --list-params",
 )
 
 # Shell commands not run here (first words -> why, and what covers them instead).
@@ -35,8 +36,8 @@ SKIPPED = {
     "make wheel": "builds the wheel; tests/test_wheel.py builds it and installs it in a fresh venv",
     "make pdf": "typesets the whole book (minutes, needs TeX); tests/test_pdf.py",
     "pip install": "installs into the current environment; tests/test_wheel.py installs the wheel",
-    "microscope-support chapter": "runs chapter 4 with its Sobol analysis and optimisation (minutes); "
-                                  "tests/test_cli.py runs `chapter` on a cheap chapter",
+    "microscope-support chapter": "runs a chapter through papermill (chapter 4's smoke preset: about 40 s, "
+                                  "benchmarks/results/chapter-times-*.txt); tests/test_cli.py runs `chapter`",
     "microscope-support results": "reads the notebook that `chapter` or papermill wrote above; "
                                   "tests/test_cli.py runs `results` on an executed chapter",
     "papermill": "executes chapter 2 (tens of seconds); tests/test_notebooks_smoke.py runs every chapter",
