@@ -2,7 +2,7 @@
 
 The chapter notebook runs (papermill, the smoke parameters of tests/notebook_cases.py) for
 
-* ``TAy = 1e-3 N m/rad, Mmic = 0.5 kg``: joint A nearly free about the vertical; the thesis
+* ``TAy = 300 N m/rad, Mmic = 0.5 kg``: joint A soft about the vertical; the thesis
   load moves the microscope far beyond the laser's 5 mm range, so the synthetic records are
   clipped and every estimate of the Appendix E section is "not defined" (and the page says
   why), while the statics still have answers;
@@ -13,9 +13,10 @@ Each run must complete, glue every declared name, print nothing to stderr (no wa
 tracebacks on the page) and say in words what is not defined. The two runs go in parallel
 (about a minute together on this machine).
 
-The build's design check (``book.parameters.design_problems``) may refuse the first design
-before any chapter runs (its static deflection is far beyond the model's linear range);
-these tests are about the chapter itself, so they run a copy without a parameter-check cell.
+Both designs stay inside the model's linear range under Table 3.1's 10 N (a softer joint A,
+1e-3 N m/rad, would not: the library refuses its static deflections, and the book's check
+refuses such a design under its own load). The tests run a copy without a parameter-check
+cell, as they always did: they are about the chapter itself.
 """
 from __future__ import annotations
 
@@ -36,7 +37,9 @@ from tests.notebook_cases import NOTEBOOK_CASES
 STEM = "ch3_validation"
 REPO = Path(__file__).resolve().parents[1]
 NOTEBOOK = REPO / "notebooks" / f"{STEM}.ipynb"
-WHAT_IFS = {"soft_joint_a": {"TAy": 1.0e-3, "Mmic": 0.5, "Fz": -5.0e-5}, "soft_joint_b": {"TBx": 2.0e3}}
+# soft_joint_a: joint A soft (300 N m/rad: 0.045 rad under Table 3.1's 10 N, inside the linear range)
+# and a 0.5 kg microscope: the microscope moves far beyond the laser's 5 mm range.
+WHAT_IFS = {"soft_joint_a": {"TAy": 300.0, "Mmic": 0.5}, "soft_joint_b": {"TBx": 2.0e3}}
 
 
 def _chapter_copy(out_dir: Path) -> Path:

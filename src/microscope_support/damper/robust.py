@@ -541,7 +541,8 @@ def tradeoff_table(designs: dict, window_s: float | None = None) -> pd.DataFrame
     designs : dict
         mu -> RobustDesign (:func:`robust_designs`).
     window_s : float, optional
-        If given, a worst case beyond this time after the release [s] is ``inf``.
+        If given, a worst case beyond this time after the release [s] is ``inf`` (e.g.
+        :func:`settling.default_window_s`); default not capped.
     """
     window_s = math.inf if window_s is None else float(window_s)
     rows = []

@@ -129,8 +129,6 @@ def state_matrix(mass, damping, stiffness, check: bool = True) -> np.ndarray:
     """First-order state matrix A of x = (q, q'): x' = A x; for one system (n, n) or a
     stack of them (..., n, n).
 
-    ``check=False`` skips :func:`check_mass_matrix` for a caller that has run it.
-
     Parameters
     ----------
     mass : (..., n, n) array
@@ -140,7 +138,7 @@ def state_matrix(mass, damping, stiffness, check: bool = True) -> np.ndarray:
     stiffness : (..., n, n) array
         Stiffness matrix K.
     check : bool
-        Check the mass matrix first (:func:`check_mass_matrix`).
+        Run :func:`check_mass_matrix` (default); False for a caller that has run it.
 
     Raises
     ------
