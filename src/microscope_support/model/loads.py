@@ -24,7 +24,7 @@ from functools import lru_cache
 
 import numpy as np
 
-__all__ = ["adams_step", "StepLoad", "thesis_load"]
+__all__ = ["adams_step", "StepLoad", "literal_bracket", "thesis_load"]
 
 
 def adams_step(x, x0: float, h0: float, x1: float, h1: float):
@@ -106,6 +106,7 @@ def literal_bracket(ramp_end_s: float = 4.0, release_start_s: float = 5.0,
                     release_end_s: float = 5.01) -> StepLoad:
     """The bracket of eq. 2.1.1 as printed, STEP(t,0,1,4,0) - STEP(t,5,1,5.01,0): 0, then -1
     while held, then 0 (the thesis layer's erratum on the sign uses it).
+
     Parameters
     ----------
     ramp_end_s : float
@@ -127,6 +128,7 @@ def thesis_load(ramp_end_s: float = 4.0, release_start_s: float = 5.0,
     """The load factor of eq. 2.1.1 with the held force as the design's force: the negated
     bracket -STEP(t,0,1,4,0) + STEP(t,5,1,5.01,0), which is 0 at t = 0, ramps to 1 by 4 s,
     holds 1 until 5 s and is 0 after 5.01 s (module docstring).
+
     Parameters
     ----------
     ramp_end_s : float
