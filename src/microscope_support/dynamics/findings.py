@@ -82,6 +82,13 @@ class ValidityWarning(UserWarning):
 
 
 def where(configuration) -> str:
+    """" in configuration k" for a configuration number, "" otherwise (for messages).
+
+    Parameters
+    ----------
+    configuration : int, mapping or None
+        The configuration.
+    """
     return f" in configuration {configuration}" if isinstance(configuration, (int, np.integer)) else ""
 
 
@@ -90,7 +97,13 @@ def _force_text(force_n) -> str:
 
 
 def zero_force_finding(configuration=None) -> Finding:
-    """The finding for a held force that is zero."""
+    """The finding for a held force that is zero.
+
+    Parameters
+    ----------
+    configuration : int, mapping or None
+        The configuration.
+    """
     return Finding("zero_force", ERROR,
                    "the held force (Fx, Fy, Fz) is zero: a release from no load has no response to "
                    "measure; allowed: a non-zero force [N]", configuration, _FORCE_NAMES)
@@ -101,6 +114,15 @@ def mass_matrix_findings(mass, configuration=None, eigenvalues=None) -> list[Fin
 
     ``eigenvalues``: its symmetric eigenvalues if already computed
     (:func:`~microscope_support.dynamics.analysis.check_mass_matrix` returns them).
+
+    Parameters
+    ----------
+    mass : (n, n) array
+        The mass matrix.
+    configuration : int, mapping or None
+        The configuration.
+    eigenvalues : array, optional
+        Its symmetric eigenvalues if already computed.
     """
     if eigenvalues is None:
         mass = np.asarray(mass, dtype=float)
@@ -120,6 +142,17 @@ def static_findings(design: Design, configuration, static_coordinates, force_n) 
     With the diagonal joint stiffness K, q_i = (J^T F)_i / k_i exactly, so the message can
     give the two exact remedies: the largest force magnitude for this design and the
     smallest stiffness of the joint that rotates most.
+
+    Parameters
+    ----------
+    design : Design
+        The design (its variables are named in the message).
+    configuration : int, mapping or None
+        Its configuration.
+    static_coordinates : (12,) array
+        Joint rotations of the static deflection under the held force [rad].
+    force_n : (3,) array
+        The held force [N].
     """
     rotation = np.abs(np.asarray(static_coordinates, dtype=float))
     worst = int(np.argmax(rotation))
@@ -143,7 +176,21 @@ def static_findings(design: Design, configuration, static_coordinates, force_n) 
 def modal_findings(configuration, damping_ratios, first_mode: int | None, settling_time_s: float,
                    window_s: float) -> list[Finding]:
     """Findings on the modes: no underdamped mode (error), an undamped first mode and a
-    settling time longer than S's window (warnings)."""
+    settling time longer than S's window (warnings).
+
+    Parameters
+    ----------
+    configuration : int, mapping or None
+        The configuration.
+    damping_ratios : array
+        Damping ratio of every mode [-].
+    first_mode : int or None
+        Index of the first underdamped mode (None: none).
+    settling_time_s : float
+        Its settling time by eq. 1.4.1 [s].
+    window_s : float
+        S's window after the release [s].
+    """
     if first_mode is None:
         return [Finding("no_underdamped_mode", ERROR,
                         f"every mode is overdamped{where(configuration)}, so eq. 1.4.1 has no first mode; "
@@ -166,14 +213,28 @@ def modal_findings(configuration, damping_ratios, first_mode: int | None, settli
 
 def called_from_outside(depth: int = 2) -> bool:
     """Whether the caller ``depth`` frames up is user code, not this package (whose own
-    studies sweep such designs on purpose and report them in their tables)."""
+    studies sweep such designs on purpose and report them in their tables).
+
+    Parameters
+    ----------
+    depth : int
+        Frames up from the caller.
+    """
     caller = sys._getframe(depth).f_globals.get("__name__", "")
     return not (caller == "microscope_support" or caller.startswith("microscope_support."))
 
 
 def raise_errors(findings, scopes=("all",)) -> None:
     """Raise :class:`ValidityError` for the errors among ``findings`` whose scope is in
-    ``scopes`` (if any)."""
+    ``scopes`` (if any).
+
+    Parameters
+    ----------
+    findings : sequence of Finding
+        The findings.
+    scopes : sequence of str
+        Scopes of the errors raised ("all", "force").
+    """
     errors = [f for f in findings if f.severity == ERROR and f.scope in scopes]
     if errors:
         raise ValidityError(errors)
@@ -182,10 +243,16 @@ def raise_errors(findings, scopes=("all",)) -> None:
 def emit(findings, stacklevel: int = 3) -> None:
     """Raise :class:`ValidityError` for the errors of scope ``"all"`` among ``findings``;
     warn (one :class:`ValidityWarning`) for the warnings and for the errors of scope
-    ``"force"`` (raised when a force-dependent quantity is asked for)."""
+    ``"force"`` (raised when a force-dependent quantity is asked for).
+
+    Parameters
+    ----------
+    findings : sequence of Finding
+        The findings.
+    stacklevel : int
+        Stack level of the warning (the user's call).
+    """
     raise_errors(findings)
     messages = [f.message for f in findings if f.severity == WARNING or f.scope == "force"]
     if messages:
         warnings.warn("; ".join(messages), ValidityWarning, stacklevel=stacklevel)
-
-
