@@ -10,6 +10,10 @@ tuned mass damper (:mod:`microscope_support.damper.stand_damper`).
 The generated source can be compiled two ways: with the ``math`` module (fast for one
 design) or with numpy's ufuncs (:func:`vectorised_functions`, for arrays of designs).
 
+The same expressions are also printed as JavaScript (:func:`javascript_source`, sympy's
+JavaScript printer with common-subexpression elimination) for the book's design explorer,
+cached the same way (:func:`cached_source` with ``suffix=".js"``).
+
 The cache folder is ``$MICROSCOPE_SUPPORT_CACHE`` if set, else
 ``~/.cache/microscope_support``.
 """
@@ -66,13 +70,55 @@ def lambdify_source(functions: dict, header: str) -> str:
     return "\n".join(parts)
 
 
-def cached_source(stem: str, key: str, generate: Callable[[], str]) -> Path:
-    """Path of the cached source ``<stem>_<key>.py``, generating it if it is missing.
+def javascript_source(functions: dict, header: str) -> str:
+    """JavaScript source of named functions printed (with common subexpressions) from
+    ``{name: (arguments, sympy matrix)}``.
+
+    Each function takes one array of the arguments' values (in order) and returns the
+    matrix's entries row-major in a ``Float64Array`` (zeros not assigned); it is stored in
+    the object ``functions`` of the source, with its shape in ``shapes`` and its argument
+    names in ``arguments``. The source is a plain script (no module syntax, so that a page
+    opened from ``file://`` can load it) defining ``MICROSCOPE_GENERATED_MODEL`` for the
+    browser and ``module.exports`` for Node.
+    """
+    import json
+
+    import sympy as sp
+    from sympy.printing.jscode import jscode
+
+    lines = [f"// {header}; do not edit.", "(function (root) {", '"use strict";',
+             "const functions = {};", "const shapes = {};", "const argumentNames = {};"]
+    for name, (args, expr) in functions.items():
+        matrix = sp.Matrix(expr)
+        rows, cols = matrix.shape
+        entries = [(i, e) for i, e in enumerate(matrix) if e != 0]
+        replacements, reduced = sp.cse([e for _, e in entries], symbols=sp.numbered_symbols("x"))
+        names = [str(a) for a in args]
+        lines.append(f"functions[{json.dumps(name)}] = function (p) {{")
+        lines.append(f"  const [{', '.join(names)}] = p;")
+        for symbol, value in replacements:
+            lines.append(f"  const {symbol} = {jscode(value)};")
+        lines.append(f"  const out = new Float64Array({rows * cols});")
+        for (index, _), value in zip(entries, reduced):
+            lines.append(f"  out[{index}] = {jscode(value)};")
+        lines.append("  return out;")
+        lines.append("};")
+        lines.append(f"shapes[{json.dumps(name)}] = [{rows}, {cols}];")
+        lines.append(f"argumentNames[{json.dumps(name)}] = {json.dumps(names)};")
+    lines += ["const generated = {functions, shapes, argumentNames};",
+              'if (typeof module === "object" && module.exports) { module.exports = generated; }',
+              "else { root.MICROSCOPE_GENERATED_MODEL = generated; }",
+              '})(typeof globalThis !== "undefined" ? globalThis : this);', ""]
+    return "\n".join(lines)
+
+
+def cached_source(stem: str, key: str, generate: Callable[[], str], suffix: str = ".py") -> Path:
+    """Path of the cached source ``<stem>_<key><suffix>``, generating it if it is missing.
 
     Written atomically, so parallel workers never read half a file; a read-only cache
     folder still works (the source is then kept in a temporary file).
     """
-    path = cache_dir() / f"{stem}_{key}.py"
+    path = cache_dir() / f"{stem}_{key}{suffix}"
     if path.is_file():
         return path
     source = generate()
@@ -169,3 +215,39 @@ def vectorised_functions() -> dict:
     """:func:`generated_functions` of the chosen reading for arrays of designs: each
     argument an array of shape (n,), results (n, 12, 12), (n, 3 * len(POINTS), 12), ..."""
     return compile_functions(_stand_source(*_options(None, None, None)), _FUNCTIONS, vectorised=True)
+
+
+#: Directions of the tuned mass damper the JavaScript model carries (the default of
+#: :func:`microscope_support.damper.stand_damper.evaluate_with_damper`: two horizontal ones).
+JAVASCRIPT_DAMPER_DIRECTIONS = 2
+
+
+def javascript_model_source() -> Path:
+    """Path of the cached JavaScript model of the book's design explorer.
+
+    From the same derivation as :func:`generated_functions` (the chosen reading) and
+    :mod:`microscope_support.damper.derivation`: ``mass_matrix``, ``point_jacobians``,
+    ``point_positions`` and ``spring_axes`` of the stand, and ``extended_mass_matrix``
+    (the stand with a two-direction damper at the Yoke's centre of mass) and
+    ``yoke_rotation``, printed by :func:`javascript_source`. Keyed like the Python
+    sources (the deriving code, the damper's derivation, the sympy version, the options).
+    """
+    from microscope_support.damper import derivation as damper_derivation
+
+    options = ("javascript", _options(None, None, None), JAVASCRIPT_DAMPER_DIRECTIONS)
+
+    def generate():
+        from microscope_support.model import derivation
+
+        model = derivation.derive(dict(_options(None, None, None)[0]), naming.SUPPORT_INERTIA_FRAME,
+                                  naming.YOKE_ORIENTATION)
+        args = model["parameters"]
+        functions = {name: (args, model[name]) for name in _FUNCTIONS}
+        mass, damper_args = damper_derivation.derive_extended_mass_matrix(JAVASCRIPT_DAMPER_DIRECTIONS)
+        functions["extended_mass_matrix"] = (damper_args, mass)
+        functions["yoke_rotation"] = (args, derivation.frames(derivation.SYMBOLS)["yoke"])
+        return javascript_source(functions, "Generated by microscope_support.model.codegen from "
+                                            "model/derivation.py and damper/derivation.py")
+
+    key = cache_key(options, [Path(damper_derivation.__file__)])
+    return cached_source("model", key, generate, suffix=".js")

@@ -1,0 +1,174 @@
+"""The book's design explorer: the stand's model in the browser (book/explorer.md).
+
+:func:`write_explorer` writes the folder the page loads, all plain scripts (a page opened
+from ``file://`` cannot load ES modules or fetch JSON):
+
+- ``model.js``: the mass matrices (the stand, and the stand with a two-direction damper at
+  the Yoke), point positions and Jacobians, printed as JavaScript from the sympy
+  derivation by :func:`microscope_support.model.codegen.javascript_model_source` (cached
+  like the Python code generation, keyed on the derivation);
+- ``data.js``: :func:`explorer_data` (the design variables with units, groups as Table
+  2.2, allowed, study and practical ranges, both readings' values, the configurations of
+  Table 2.1, the load of eq. 2.1.1, the damper of Table 5.3 and the library's numeric
+  validity limits);
+- the hand-written sources of ``explorer/src`` (the engine, the page) and the vendored
+  ml-matrix (``explorer/node_modules``, installed by ``npm ci`` from the committed
+  ``explorer/package-lock.json``);
+- ``harness.html``: a bare page that loads only the engine (for the agreement tests and
+  the benchmark).
+
+Usage: ``python -m microscope_support.book.explorer OUTDIR``.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import shutil
+from pathlib import Path
+
+__all__ = ["EXPLORER_SOURCE", "ML_MATRIX", "SCRIPTS", "validity_limits", "explorer_data", "write_explorer", "main"]
+
+REPO_ROOT = Path(__file__).resolve().parents[3]
+#: The hand-written JavaScript, CSS and its Node tests, and the npm set-up.
+EXPLORER_SOURCE = REPO_ROOT / "explorer"
+#: ml-matrix's browser bundle as npm installs it (``make explorer-vendor``).
+ML_MATRIX = EXPLORER_SOURCE / "node_modules" / "ml-matrix" / "matrix.umd.js"
+#: Scripts of the page in load order (file names inside the written folder).
+SCRIPTS = ("ml-matrix.umd.js", "model.js", "data.js", "engine.js", "explorer.js")
+
+#: Groups of design variables in the order of Table 2.2.
+GROUP_ORDER = ("stiffness", "damping", "mass", "length", "force", "inertia", "angle", "centre_of_mass", "geometry")
+
+
+def validity_limits() -> dict:
+    """The library's numeric limits of the model's validity (JSON-serialisable).
+
+    :func:`microscope_support.validity.limits` where the package has it; otherwise the
+    constants it exposes (the small-angle limit of the static joint rotations, and the
+    double-precision limits of :mod:`microscope_support.dynamics.analysis`).
+    """
+    try:
+        from microscope_support import validity
+    except ImportError:
+        validity = None
+    from microscope_support.dynamics import analysis
+
+    limits = {}
+    if validity is not None and hasattr(validity, "limits"):
+        limits.update(validity.limits())
+    limits.setdefault("linear_rotation_limit_rad", getattr(validity, "LINEAR_ROTATION_LIMIT_RAD", 0.1))
+    limits.setdefault("max_mass_condition", analysis.MAX_MASS_CONDITION)
+    limits.setdefault("passive_tolerance", analysis.PASSIVE_TOLERANCE)
+    return json.loads(json.dumps(limits, default=float))
+
+
+def _number(value):
+    value = float(value)
+    return None if math.isnan(value) or math.isinf(value) else value
+
+
+def explorer_data() -> dict:
+    """Everything the explorer needs besides the model's matrices, as JSON-ready data."""
+    from microscope_support import design as design_module
+    from microscope_support.damper.parameters import DIRECTIONS
+    from microscope_support.dynamics import settling
+    from microscope_support.model import naming
+    from microscope_support.model.loads import thesis_load
+    from microscope_support.model.matrices import configuration_angles, configuration_numbers
+
+    table = design_module.variable_table()
+    readings = {r: dict(design_module.load_design(r)) for r in design_module.READINGS}
+    variables = []
+    for name in design_module.variable_names():
+        low, high, low_open, high_open, text = design_module.allowed_range(name)
+        row = table.loc[name] if name in table.index else None
+        entry = {
+            "name": name,
+            "unit": str(row["unit"]) if row is not None else ("m" if name == "mic_offset" else "1"),
+            "group": str(row["group"]) if row is not None else "model_reading",
+            "element": "" if row is None or not isinstance(row["element"], str) else row["element"],
+            "description": str(row["description"]) if row is not None else
+            {"mic_offset": "distance of the microscope's centre of mass below point D (model reading)",
+             "mic_inertia_ratio_x": "ratio of the microscope's inertia about its x axis to Imic (model reading)",
+             "mic_inertia_ratio_z": "ratio of the microscope's inertia about its z axis to Imic (model reading)"}[name],
+            "allowed": {"low": _number(low), "high": _number(high), "low_open": bool(low_open),
+                        "high_open": bool(high_open), "text": text},
+            "study_min": _number(row["study_min"]) if row is not None else None,
+            "study_max": _number(row["study_max"]) if row is not None else None,
+            "practical_min": _number(row["practical_min"]) if row is not None else None,
+            "practical_max": _number(row["practical_max"]) if row is not None else None,
+            "values": {r: readings[r][name] for r in readings},
+        }
+        variables.append(entry)
+    load = thesis_load()
+    return {
+        "version": 1,
+        "parameter_names": list(naming.PARAMETER_NAMES),
+        "stiffness_names": list(naming.STIFFNESS_NAMES),
+        "damping_names": list(naming.DAMPING_NAMES),
+        "coordinates": list(naming.COORDINATES),
+        "points": list(naming.POINTS),
+        "groups": list(GROUP_ORDER) + ["model_reading"],
+        "variables": variables,
+        "readings": readings,
+        "configurations": {str(c): configuration_angles(c) for c in configuration_numbers()},
+        "load": {"terms": [list(term) for term in load.terms], "t_end_s": 20.0, "t_step_s": 0.02,
+                 "measure_step_s": 0.002, "band": settling.BAND},
+        "damper": {"directions": "horizontal",
+                   "directions_in_yoke_frame": DIRECTIONS["horizontal"].tolist(),
+                   "table_5_3": {"m2_kg": 3.22, "f2_hz": 2.80, "zeta2": 0.29}},
+        "limits": validity_limits(),
+    }
+
+
+_HARNESS = """<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>Design explorer: engine harness</title></head>
+<body><p>The explorer's engine alone (for tests and the benchmark): window.microscopeExplorer.</p>
+{scripts}
+</body></html>
+"""
+
+
+def write_explorer(target: Path) -> Path:
+    """Write the explorer's scripts into ``target`` (created); returns ``target``.
+
+    Raises
+    ------
+    FileNotFoundError
+        If ml-matrix has not been installed (``make explorer-vendor``: ``npm ci`` in explorer/).
+    """
+    from microscope_support.model import codegen
+
+    target = Path(target)
+    if not ML_MATRIX.is_file():
+        raise FileNotFoundError(f"{ML_MATRIX} is missing: run `make explorer-vendor` (npm ci in explorer/)")
+    target.mkdir(parents=True, exist_ok=True)
+    shutil.copy2(codegen.javascript_model_source(), target / "model.js")
+    data = json.dumps(explorer_data(), separators=(",", ":"))
+    (target / "data.js").write_text(
+        "// Generated by microscope_support.book.explorer from data/; do not edit.\n"
+        f"var MICROSCOPE_EXPLORER_DATA = {data};\n", encoding="utf-8")
+    shutil.copy2(ML_MATRIX, target / "ml-matrix.umd.js")
+    shutil.copy2(ML_MATRIX.parent / "LICENSE", target / "ml-matrix.LICENSE")
+    for name in ("engine.js", "explorer.js", "explorer.css"):
+        source = EXPLORER_SOURCE / "src" / name
+        if source.is_file():
+            shutil.copy2(source, target / name)
+    scripts = "\n".join(f'<script src="{name}"></script>' for name in SCRIPTS if name != "explorer.js")
+    boot = ("<script>window.microscopeExplorer = createMicroscopeExplorer(mlMatrix, "
+            "MICROSCOPE_GENERATED_MODEL, MICROSCOPE_EXPLORER_DATA);</script>")
+    (target / "harness.html").write_text(_HARNESS.format(scripts=scripts + "\n" + boot), encoding="utf-8")
+    return target
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("target", type=Path, help="folder to write the explorer's scripts into")
+    args = parser.parse_args(argv)
+    print(write_explorer(args.target))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
