@@ -138,6 +138,43 @@
     return -Math.log(0.02 * Math.sqrt(1 - zeta * zeta)) / (zeta * wn);
   }
 
+  /**
+   * Balance a square matrix by a diagonal similarity of powers of 2 (Parlett and Reinsch,
+   * as LAPACK's dgebal does for numpy's eig): a = diag(scale) b diag(scale)^-1 with rows and
+   * columns of b of comparable norms. Exact in floating point; the eigenvalues of the
+   * badly scaled state matrix (stiffness 1e5 beside an identity) come out as accurately
+   * as numpy's. Returns {rows (of b), scale}.
+   */
+  function balance(rows) {
+    const n = rows.length;
+    const scale = new Float64Array(n).fill(1);
+    let done = false;
+    while (!done) {
+      done = true;
+      for (let i = 0; i < n; i++) {
+        let c = 0, r = 0;
+        for (let j = 0; j < n; j++) {
+          if (j === i) continue;
+          c += Math.abs(rows[j][i]);
+          r += Math.abs(rows[i][j]);
+        }
+        if (c === 0 || r === 0) continue;
+        let g = r / 2, f = 1;
+        const s = c + r;
+        while (c < g) { f *= 2; c *= 4; }
+        g = r * 2;
+        while (c > g) { f /= 2; c /= 4; }
+        if ((c + r) / f < 0.95 * s) {
+          done = false;
+          scale[i] *= f;
+          for (let j = 0; j < n; j++) rows[i][j] /= f;
+          for (let j = 0; j < n; j++) rows[j][i] *= f;
+        }
+      }
+    }
+    return {rows, scale};
+  }
+
   // ------------------------------------------------------------------- the explorer
   function createMicroscopeExplorer(mlMatrix, model, data) {
     const {Matrix, EigenvalueDecomposition, LuDecomposition} = mlMatrix;
@@ -282,12 +319,25 @@
       for (let i = 0; i < n; i++) { kc.set(i, i, m.stiffness[i]); kc.set(i, n + i, m.damping[i]); }
       const lu = new LuDecomposition(new Matrix(rows));
       const minvKc = lu.solve(kc);
-      const a = Matrix.zeros(2 * n, 2 * n);
+      const a = [];
+      for (let i = 0; i < 2 * n; i++) a.push(new Array(2 * n).fill(0));
       for (let i = 0; i < n; i++) {
-        a.set(i, n + i, 1);
-        for (let j = 0; j < 2 * n; j++) a.set(n + i, j, -minvKc.get(i, j));
+        a[i][n + i] = 1;
+        for (let j = 0; j < 2 * n; j++) a[n + i][j] = -minvKc.get(i, j);
       }
       return {a, lu};
+    }
+
+    /** Eigenvalues and eigenvectors of the state matrix (balanced first, as numpy's eig). */
+    function decompose(a) {
+      const {rows, scale} = balance(a.map((row) => row.slice()));
+      const evd = new EigenvalueDecomposition(new Matrix(rows));
+      const w = evd.eigenvectorMatrix;
+      for (let i = 0; i < scale.length; i++) {
+        if (scale[i] !== 1) for (let j = 0; j < scale.length; j++) w.set(i, j, w.get(i, j) * scale[i]);
+      }
+      return {realEigenvalues: evd.realEigenvalues, imaginaryEigenvalues: evd.imaginaryEigenvalues,
+              eigenvectorMatrix: w};
     }
 
     // ----------------------------------------------------- modal response (analysis.py)
@@ -399,12 +449,37 @@
           // amplitudes folded into the weights
           const amp = outputs.map((weights) => kept.map((_, k) => [
             weights[k][0] * hr[k] - weights[k][1] * hi[k], weights[k][0] * hi[k] + weights[k][1] * hr[k]]));
-          for (let k = 0; k < m; k++) {
-            const lr = kept[k].lr, li = kept[k].li;
-            for (let j = lo; j < hi_; j++) {
-              const tau = t[j] - start;
-              const e = Math.exp(lr * tau), er = e * Math.cos(li * tau), ei = e * Math.sin(li * tau);
-              for (let q = 0; q < outputs.length; q++) result[q][j] += amp[q][k][0] * er - amp[q][k][1] * ei;
+          // On a uniform grid exp(lambda (j+1) h) = exp(lambda j h) exp(lambda h), restarted
+          // from a direct exponential every 128 steps (as analysis._exp_outer does)
+          const count = hi_ - lo;
+          let uniform = false, step = 0;
+          if (count > 256) {
+            step = (t[hi_ - 1] - t[lo]) / (count - 1);
+            uniform = true;
+            for (let j = lo + 1; j < hi_ && uniform; j++) {
+              if (Math.abs(t[j] - t[j - 1] - step) > 1e-9 * Math.abs(step) + 1e-12) uniform = false;
+            }
+          }
+          const nq = outputs.length;
+          for (let q = 0; q < nq; q++) {
+            const row = result[q];
+            for (let k = 0; k < m; k++) {
+              const lr = kept[k].lr, li = kept[k].li;
+              const ar = amp[q][k][0], ai = amp[q][k][1];
+              if (ar === 0 && ai === 0) continue;
+              const es = Math.exp(lr * step), sr = es * Math.cos(li * step), si = es * Math.sin(li * step);
+              let er = 0, ei = 0;
+              for (let j = lo; j < hi_; j++) {
+                if (!uniform || (j - lo) % 128 === 0) {
+                  const tau = uniform ? t[lo] - start + step * (j - lo) : t[j] - start;
+                  const e = Math.exp(lr * tau);
+                  er = e * Math.cos(li * tau); ei = e * Math.sin(li * tau);
+                } else {
+                  const nr = er * sr - ei * si;
+                  ei = er * si + ei * sr; er = nr;
+                }
+                row[j] += ar * er - ai * ei;
+              }
             }
           }
           if (anyCf) {
@@ -433,7 +508,13 @@
     }
 
     /** Output times 0, dt, ..., n dt as numpy's linspace(0, n dt, n + 1) gives them. */
+    const grids = new Map();
     function timeGrid(tEnd, dt) {
+      const key = `${tEnd}/${dt}`;
+      if (!grids.has(key)) grids.set(key, makeTimeGrid(tEnd, dt));
+      return grids.get(key);
+    }
+    function makeTimeGrid(tEnd, dt) {
       const n = Math.round(tEnd / dt);
       const stop = n * dt, step = stop / n;
       const t = new Float64Array(n + 1);
@@ -484,7 +565,7 @@
       const n = m.n;
       const condition = checkMassMatrix(m.mass, n);
       const {a, lu} = stateMatrix(m);
-      const evd = new EigenvalueDecomposition(a);
+      const evd = decompose(a);
       const im = evd.imaginaryEigenvalues;
       const re = passiveEigenvalues(evd.realEigenvalues, im, limits.passive_tolerance);
       const modes = modalProperties(re, im);
