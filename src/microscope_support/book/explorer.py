@@ -15,7 +15,8 @@ from ``file://`` cannot load ES modules or fetch JSON):
   ml-matrix (``explorer/node_modules``, installed by ``npm ci`` from the committed
   ``explorer/package-lock.json``);
 - ``harness.html``: a bare page that loads only the engine (for the agreement tests and
-  the benchmark).
+  the benchmark); ``explorer.html``: the whole explorer on a page of its own (what the
+  book's page shows, without the book around it).
 
 Usage: ``python -m microscope_support.book.explorer OUTDIR``.
 """
@@ -27,7 +28,7 @@ import math
 import shutil
 from pathlib import Path
 
-__all__ = ["EXPLORER_SOURCE", "ML_MATRIX", "SCRIPTS", "validity_limits", "explorer_data", "write_explorer", "main"]
+__all__ = ["EXPLORER_SOURCE", "ML_MATRIX", "SCRIPTS", "page_snippet", "validity_limits", "explorer_data", "write_explorer", "main"]
 
 REPO_ROOT = Path(__file__).resolve().parents[3]
 #: The hand-written JavaScript, CSS and its Node tests, and the npm set-up.
@@ -122,6 +123,27 @@ def explorer_data() -> dict:
     }
 
 
+#: The explorer's element and scripts, as the book's page includes them (``prefix``: the
+#: folder of the scripts relative to the page).
+PAGE_SNIPPET = """<link rel="stylesheet" href="{prefix}explorer.css">
+<div id="microscope-explorer"><noscript>The design explorer needs JavaScript.</noscript></div>
+{scripts}
+"""
+
+
+def page_snippet(prefix: str = "") -> str:
+    """HTML of the explorer for a page whose scripts are at ``prefix`` (e.g. ``../_static/explorer/``)."""
+    scripts = "\n".join(f'<script src="{prefix}{name}"></script>' for name in SCRIPTS)
+    return PAGE_SNIPPET.format(prefix=prefix, scripts=scripts)
+
+
+_STANDALONE = """<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>Explore a design</title></head>
+<body><h1>Explore a design</h1>
+{snippet}
+</body></html>
+"""
+
 _HARNESS = """<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>Design explorer: engine harness</title></head>
 <body><p>The explorer's engine alone (for tests and the benchmark): window.microscopeExplorer.</p>
@@ -159,6 +181,7 @@ def write_explorer(target: Path) -> Path:
     boot = ("<script>window.microscopeExplorer = createMicroscopeExplorer(mlMatrix, "
             "MICROSCOPE_GENERATED_MODEL, MICROSCOPE_EXPLORER_DATA);</script>")
     (target / "harness.html").write_text(_HARNESS.format(scripts=scripts + "\n" + boot), encoding="utf-8")
+    (target / "explorer.html").write_text(_STANDALONE.format(snippet=page_snippet()), encoding="utf-8")
     return target
 
 
