@@ -16,7 +16,10 @@ PARAMS_ARG := $(if $(PARAMS),--params $(PARAMS))
 MATHJAX_VERSION := 3.2.2
 MATHJAX := _vendor/mathjax/tex-mml-chtml.js
 
-.PHONY: test book clean mathjax wheel pdf tex
+# ml-matrix for the design explorer (book/explorer.md), from the committed lock file.
+EXPLORER_VENDOR := explorer/node_modules/ml-matrix/matrix.umd.js
+
+.PHONY: test book clean mathjax wheel pdf tex explorer-vendor
 
 $(STAMP): environment.txt pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -37,10 +40,16 @@ $(MATHJAX):
 
 mathjax: $(MATHJAX)
 
+$(EXPLORER_VENDOR): explorer/package.json explorer/package-lock.json
+	cd explorer && npm ci --silent --no-audit --no-fund
+	test -f $(EXPLORER_VENDOR) && touch $(EXPLORER_VENDOR)
+
+explorer-vendor: $(EXPLORER_VENDOR)
+
 # The PARAMS file is validated before anything else (before MathJax is vendored with npm).
 book: $(STAMP)
 	$(PY) -m microscope_support.book.build --check-only $(PARAMS_ARG)
-	$(MAKE) --no-print-directory mathjax
+	$(MAKE) --no-print-directory mathjax explorer-vendor
 	$(PY) -m microscope_support.book.build $(PARAMS_ARG)
 
 # Debian's TeX for the PDF (xelatex, latexmk, FreeSerif) and poppler for its checks; about 470 MB.
@@ -57,7 +66,7 @@ pdf: book tex
 wheel: $(STAMP)
 	$(VENV)/bin/pip wheel --quiet --no-deps --no-build-isolation -w dist .
 
-test: $(STAMP) $(MATHJAX)
+test: $(STAMP) $(MATHJAX) $(EXPLORER_VENDOR)
 	$(PY) -m pytest -q
 
 clean:

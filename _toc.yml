@@ -13,6 +13,7 @@ parts:
       - file: notebooks/ch4_design_studies
       - file: notebooks/ch5_tuned_mass_damper
       - file: book/conclusions
+      - file: book/explorer
   - caption: About this reproduction
     chapters:
       - file: book/model-readings

@@ -507,9 +507,9 @@ def book_key(chapter_keys: dict[str, str], source_root: Path, page: str) -> str:
     for name in ("_config.yml", "_toc.yml"):
         path = source_root / name
         digest.update(path.read_bytes() if path.is_file() else b"-")
-    for folder in ("book", "examples"):
+    for folder in ("book", "examples", "explorer"):
         digest.update(folder.encode())
-        _hash_tree(digest, source_root / folder, skip=("__pycache__", "_generated"))
+        _hash_tree(digest, source_root / folder, skip=("__pycache__", "_generated", "node_modules"))
     digest.update(page.encode())
     mathjax = source_root / "_vendor" / "mathjax" / "tex-mml-chtml.js"
     digest.update(str(mathjax.stat().st_size if mathjax.is_file() else 0).encode())
@@ -630,7 +630,8 @@ def publish(work: Path, build_dir: Path, files: dict[str, Path]) -> None:
 
 
 def make_staging_tree(staging: Path, source_root: Path = REPO_ROOT) -> None:
-    """Fresh staging tree: _config.yml, _toc.yml, book/, examples/ and the vendored MathJax."""
+    """Fresh staging tree: _config.yml, _toc.yml, book/, examples/, the vendored MathJax and
+    the design explorer's scripts (:func:`microscope_support.book.explorer.write_explorer`)."""
     if staging.exists():
         shutil.rmtree(staging)
     staging.mkdir(parents=True)
@@ -645,6 +646,12 @@ def make_staging_tree(staging: Path, source_root: Path = REPO_ROOT) -> None:
         if not mathjax.is_file():
             raise FileNotFoundError(f"{mathjax} is missing: run `make mathjax` (or `make book`) to vendor MathJax")
         (staging / "_vendor").symlink_to(source_root / "_vendor", target_is_directory=True)
+    if (staging / "book" / "explorer.md").is_file():
+        # the design explorer's scripts (the model generated from the derivation, ml-matrix):
+        # book/_static is a static path, so they are served as _static/explorer/
+        from microscope_support.book.explorer import write_explorer
+
+        write_explorer(staging / "book" / "_static" / "explorer")
 
 
 def build_html(staging: Path, output_root: Path, log: Path) -> tuple[int, list[str], float]:
