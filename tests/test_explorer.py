@@ -228,3 +228,73 @@ def test_refused_input_names_the_variable_and_range_in_the_browser(page):
     message = page.evaluate("""() => { try { window.microscopeExplorer.evaluate({TBy: -1}, 4); return null; }
                                        catch (e) { return e.message; } }""")
     assert message is not None and "TBy" in message and "allowed: TBy > 0" in message
+
+
+# ------------------------------------------------------------------------- the page itself
+@pytest.fixture(scope="module")
+def explorer_page(built, page):
+    """The whole explorer (explorer.html: what book/explorer.md includes) in the same browser."""
+    context = page.context.browser.new_context(offline=True, viewport={"width": 1400, "height": 900},
+                                               accept_downloads=True)
+    new = context.new_page()
+    new.errors = []
+    new.on("pageerror", lambda error: new.errors.append(str(error)))
+    new.goto((built / "explorer.html").as_uri() + "#TBy=31000&damper=3.22,2.8,0.29", wait_until="load")
+    new.wait_for_function("() => document.querySelectorAll('#mx-results .mx-cell').length > 0")
+    yield new
+    context.close()
+
+
+def test_page_shows_the_design_of_its_address(explorer_page):
+    assert explorer_page.errors == []
+    assert explorer_page.input_value("#mx-TBy") == "31000"
+    assert explorer_page.is_checked("#mx-damper")
+    cells = explorer_page.eval_on_selector_all("#mx-results .mx-cell", "cells => cells.map(c => c.textContent)")
+    assert "mean" in cells and "change of the mean" in cells
+    assert not any("NaN" in c for c in cells)
+    # the table's first row equals the engine's evaluate for configuration 1 (the page shows 4 digits)
+    first = explorer_page.evaluate("""() => window.microscopeExplorer.evaluate({TBy: 31000}, 1,
+        {damper: {m2_kg: 3.22, f2_hz: 2.8, zeta2: 0.29}}).first_frequency_hz""")
+    assert cells[1].startswith(f"{first:.4g}")
+
+
+def test_bad_input_is_refused_in_the_field_with_the_allowed_range(explorer_page):
+    explorer_page.fill("#mx-TBx", "-3")
+    explorer_page.wait_for_function("() => document.getElementById('mx-TBx').classList.contains('mx-invalid')")
+    hint = explorer_page.eval_on_selector("#mx-TBx", "e => e.parentElement.querySelector('.mx-hint').textContent")
+    assert "refused" in hint and "allowed: TBx > 0" in hint
+    status = explorer_page.text_content("#mx-status")
+    assert "Not recomputed" in status and "TBx" in status
+    assert "NaN" not in explorer_page.text_content("#mx-results")
+    explorer_page.fill("#mx-TBx", "9250")
+    explorer_page.wait_for_function("() => !document.getElementById('mx-TBx').classList.contains('mx-invalid')")
+    explorer_page.wait_for_function("() => document.getElementById('mx-status').textContent.startsWith('Computed')")
+
+
+def test_params_download_is_a_valid_params_file(explorer_page, tmp_path):
+    explorer_page.fill("#mx-Mmic", "11.5")
+    explorer_page.wait_for_function("() => location.hash.includes('Mmic=11.5')")
+    with explorer_page.expect_download() as download:
+        explorer_page.click("#mx-download")
+    path = tmp_path / "explorer-design.yaml"
+    download.value.save_as(path)
+    import yaml
+
+    document = yaml.safe_load(path.read_text())
+    assert document["design"] == {"TBy": 31000, "Mmic": 11.5}
+    checked = subprocess.run([os.environ.get("PYTHON", str(Path(__import__("sys").executable))), "-m",
+                              "microscope_support", "check-params", str(path)], capture_output=True, text=True)
+    assert checked.returncode == 0, checked.stdout + checked.stderr
+
+
+def test_the_book_build_writes_the_explorer_into_the_static_files(tmp_path):
+    from microscope_support.book.build import make_staging_tree
+
+    if not (REPO / "_vendor" / "mathjax" / "tex-mml-chtml.js").is_file():
+        pytest.skip("MathJax is not vendored (make mathjax)")
+    make_staging_tree(tmp_path / "staging")
+    written = tmp_path / "staging" / "book" / "_static" / "explorer"
+    for name in explorer_build.SCRIPTS:
+        assert (written / name).is_file(), name
+    page = (REPO / "book" / "explorer.md").read_text()
+    assert explorer_build.page_snippet("../_static/explorer/").strip() in page
