@@ -415,6 +415,8 @@
       let etaR = new Float64Array(m), etaI = new Float64Array(m);
       if (u0 !== 0) for (let k = 0; k < m; k++) { etaR[k] = powers[k][0][0] * u0; etaI[k] = powers[k][0][1] * u0; }
       const result = outputs.map(() => new Float64Array(t.length));
+      // the modal amplitudes on the last segment (from its start on), for free responses
+      let free = null;
       const {breaks, coefficients} = segments;
       const starts = [0].concat(breaks.filter((x) => x > 0));
       let lo = 0;
@@ -444,8 +446,9 @@
         while (lo < t.length && t[lo] < start) lo++;
         let hi_ = lo;
         while (hi_ < t.length && t[hi_] < end) hi_++;
+        const anyCf = cf.some((c) => c !== 0);
+        if (!Number.isFinite(end)) free = {start, hr, hi, zero: !anyCf};
         if (hi_ > lo) {
-          const anyCf = cf.some((c) => c !== 0);
           // amplitudes folded into the weights
           const amp = outputs.map((weights) => kept.map((_, k) => [
             weights[k][0] * hr[k] - weights[k][1] * hi[k], weights[k][0] * hi[k] + weights[k][1] * hr[k]]));
@@ -504,6 +507,7 @@
           }
         }
       }
+      result.free = free;
       return result;
     }
 
@@ -536,6 +540,79 @@
       const fixed = low === high ? " (the thesis keeps it at its initial value)" : "";
       return `${name} = ${formatNumber(value)}${unit} is ${side} its practical range ${span}${fixed} ` +
              "(thesis section 4.3); the model still evaluates it";
+    }
+
+    /**
+     * settling.settling_time(result, "measured"): on the grid 0, dt, ... (dt = measure_step_s)
+     * from the end of the release on, the time after which the displacement along the force
+     * stays within the band of its value at the release (metrics.measured_settling_time);
+     * Infinity if it is outside at the last sample.
+     *
+     * After the release the load is zero, so x(tau) = Re sum_k A_k exp(lambda_k tau) and
+     * E(tau) = sum_k |A_k| exp(Re lambda_k tau) >= |x(tau)| decreases: the samples after the
+     * first one where E is below the band cannot leave it, so only the samples before it are
+     * evaluated, from there backwards, up to the last one outside the band. Same samples,
+     * same comparisons as the library's full grid, at a fraction of the cost.
+     */
+    function measuredSettlingTime(kept, weights, tEnd) {
+      const band = data.load.band;
+      const fine = timeGrid(tEnd, data.load.measure_step_s);
+      let from = 0;
+      while (from < fine.length && fine[from] < releaseTime) from++;
+      const after = fine.subarray(from);
+      const n = after.length;
+      const probe = modalSuperposition(kept, [weights], new Float64Array(0));
+      const free = probe.free;
+      let x = null;
+      if (!free || !free.zero || free.start !== releaseTime) {
+        // a load that goes on after its last breakpoint: the full response
+        [x] = modalSuperposition(kept, [weights], after);
+      }
+      const m = kept.length;
+      const ar = new Float64Array(m), ai = new Float64Array(m), size = new Float64Array(m);
+      if (!x) {
+        for (let k = 0; k < m; k++) {
+          ar[k] = weights[k][0] * free.hr[k] - weights[k][1] * free.hi[k];
+          ai[k] = weights[k][0] * free.hi[k] + weights[k][1] * free.hr[k];
+          size[k] = Math.hypot(ar[k], ai[k]);
+        }
+      }
+      const value = (j) => {
+        if (x) return x[j];
+        const tau = after[j] - releaseTime;
+        let sum = 0;
+        for (let k = 0; k < m; k++) {
+          if (size[k] === 0) continue;
+          const e = Math.exp(kept[k].lr * tau);
+          sum += e * (ar[k] * Math.cos(kept[k].li * tau) - ai[k] * Math.sin(kept[k].li * tau));
+        }
+        return sum;
+      };
+      const threshold = band * Math.abs(value(0));
+      let top = n;                          // samples from `top` on are inside the band
+      if (!x) {
+        const envelope = (j) => {
+          const tau = after[j] - releaseTime;
+          let sum = 0;
+          for (let k = 0; k < m; k++) if (size[k] > 0) sum += size[k] * Math.exp(kept[k].lr * tau);
+          return sum;
+        };
+        const safe = threshold * (1 - 1e-9);
+        if (envelope(n - 1) <= safe) {
+          let lo = 0, hi = n - 1;            // first sample with the envelope inside
+          while (lo < hi) {
+            const mid = (lo + hi) >> 1;
+            if (envelope(mid) <= safe) hi = mid; else lo = mid + 1;
+          }
+          top = lo;
+        }
+      }
+      for (let j = top - 1; j >= 0; j--) {
+        if (Math.abs(value(j)) > threshold) {
+          return j === n - 1 ? Infinity : after[j + 1] - releaseTime;
+        }
+      }
+      return 0;
     }
 
     // --------------------------------------------------------------------- evaluate
@@ -603,19 +680,7 @@
       // settling time of the exact response (settling.settling_time "measured"): the
       // displacement along the force on the fine grid, from the end of the release
       let measured = null;
-      if (options.exact !== false) {
-        const fine = timeGrid(tEnd, data.load.measure_step_s);
-        let from = 0;
-        while (from < fine.length && fine[from] < releaseTime) from++;
-        const after = fine.subarray(from);
-        const [x] = modalSuperposition(kept, [displacementWeights], after);
-        const amplitude = Math.abs(x[0]);
-        let last = -1;
-        for (let j = 0; j < x.length; j++) if (Math.abs(x[j]) > data.load.band * amplitude) last = j;
-        if (last < 0) measured = 0;
-        else if (last === x.length - 1) measured = Infinity;
-        else measured = after[last + 1] - releaseTime;
-      }
+      if (options.exact !== false) measured = measuredSettlingTime(kept, displacementWeights, tEnd);
 
       const warnings = [];
       for (const [name, value] of Object.entries(d)) {

@@ -232,7 +232,11 @@
     let current;
     const t0 = performance.now();
     try {
-      current = evaluateAll(state.values, state.reading, state.damper, state.configuration);
+      const key = `${state.reading}/${state.configuration}`;
+      const isThesis = !Object.keys(state.values).length && !state.damper;
+      current = isThesis && baselines[key] ? baselines[key]
+        : evaluateAll(state.values, state.reading, state.damper, state.configuration);
+      if (isThesis) baselines[key] = current;     // the thesis design is its own reference
     } catch (error) {
       const f = error.variable && fields.get(error.variable);
       if (f) { f.input.classList.add("mx-invalid"); f.hint.textContent = `refused: ${error.message}`; f.hint.classList.add("mx-error"); }
@@ -474,5 +478,7 @@
   showValues();
   recompute();
   requestAnimationFrame(drawView);
-  engine.page = {paramsYaml, state, recompute, readyMs: performance.now() - started};
+  // readyMs: from this script's start; interactiveAt: from the navigation's start (the
+  // results of the six configurations drawn, the inputs live)
+  engine.page = {paramsYaml, state, recompute, readyMs: performance.now() - started, interactiveAt: performance.now()};
 })();
