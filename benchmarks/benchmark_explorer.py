@@ -42,7 +42,7 @@ _ONE = """(opts) => {
     if (i >= 20) times.push(performance.now() - t0);
   }
   times.sort((a, b) => a - b);
-  return times[Math.floor(times.length / 2)];
+  return [times[Math.floor(times.length / 2)], times[0]];
 }"""
 
 _SIX = """() => {
@@ -55,7 +55,7 @@ _SIX = """() => {
     if (i >= 5) times.push(performance.now() - t0);
   }
   times.sort((a, b) => a - b);
-  return times[Math.floor(times.length / 2)];
+  return [times[Math.floor(times.length / 2)], times[0]];
 }"""
 
 
@@ -72,9 +72,11 @@ def measure() -> list[tuple[str, float, str, str]]:
         one = page.evaluate(_ONE, {})
         modal = page.evaluate(_ONE, {"exact": False})
         six = page.evaluate(_SIX)
-        rows.append(("one configuration re-evaluated (with S and the exact settling time)", one, "ms", "<= 5 ms"))
-        rows.append(("one configuration, modal measures and S only", modal, "ms", ""))
-        rows.append(("all six configurations with responses and one mode shape", six, "ms", "<= 50 ms"))
+        rows.append(("one configuration re-evaluated (with S and the exact settling time), median", one[0], "ms", "<= 5 ms"))
+        rows.append(("  the same, best of 200", one[1], "ms", ""))
+        rows.append(("one configuration, modal measures and S only, median", modal[0], "ms", ""))
+        rows.append(("all six configurations with responses and one mode shape, median", six[0], "ms", "<= 50 ms"))
+        rows.append(("  the same, best of 40", six[1], "ms", ""))
         context.close()
         loads, sizes = [], {}
         for _ in range(5):
@@ -87,7 +89,9 @@ def measure() -> list[tuple[str, float, str, str]]:
             loads.append(page.evaluate("() => window.microscopeExplorer.page.interactiveAt"))
             context.close()
         browser.close()
-    rows.append(("time to interactive from file:// (navigation start to first results)", statistics.median(loads), "ms", "<= 1000 ms"))
+    rows.append(("time to interactive from file:// (navigation start to first results), median of 5",
+                 statistics.median(loads), "ms", "<= 1000 ms"))
+    rows.append(("  the same, best of 5", min(loads), "ms", ""))
     rows.append(("bytes the page loads", float(sum(sizes.values())), "bytes",
                  ", ".join(f"{Path(urlparse(u).path).name} {s}" for u, s in sorted(sizes.items()))))
     return rows
@@ -100,9 +104,11 @@ def main(argv=None) -> int:
     rows = measure()
     lines = [f"Design explorer in headless Chromium ({CHROMIUM}), {time.strftime('%Y-%m-%d %H:%M')}, "
              f"{platform.node()} ({os.cpu_count()} cores, shared)", "",
-             f"{'measure':<72} {'value':>10} {'unit':<6} goal / detail"]
+             f"{'measure':<84} {'value':>10} {'unit':<6} goal / detail"]
     for name, value, unit, goal in rows:
-        lines.append(f"{name:<72} {value:>10.2f} {unit:<6} {goal}")
+        lines.append(f"{name:<84} {value:>10.2f} {unit:<6} {goal}")
+    lines.append("")
+    lines.append("load average while measuring: " + " ".join(Path("/proc/loadavg").read_text().split()[:3]))
     text = "\n".join(lines)
     print(text)
     if args.out:
