@@ -298,3 +298,22 @@ def test_the_book_build_writes_the_explorer_into_the_static_files(tmp_path):
         assert (written / name).is_file(), name
     page = (REPO / "book" / "explorer.md").read_text()
     assert explorer_build.page_snippet("../_static/explorer/").strip() in page
+
+
+def test_the_most_influential_variables_come_from_the_executed_chapter(tmp_path, built):
+    """The build puts chapter 4's glued Sobol rankings into the explorer's data (shown first)."""
+    import nbformat
+
+    notebook = nbformat.v4.new_notebook()
+    cell = nbformat.v4.new_code_cell("chapter.glue_many(...)")
+    cell.outputs = [nbformat.v4.new_output("display_data", data={"text/plain": repr(text)},
+                                           metadata={"scrapbook": {"name": name, "mime_prefix": ""}})
+                    for name, text in (("sobol_top_ts", "L3, TBy, CoM3"), ("sobol_top_s", "L3, Mmic, NotAName"))]
+    notebook.cells.append(cell)
+    nbformat.write(notebook, tmp_path / "ch4.ipynb")
+    assert explorer_build.influential_variables(tmp_path / "ch4.ipynb") == {
+        "settling_time": ["L3", "TBy", "CoM3"], "objective_s": ["L3", "Mmic"]}
+    target = explorer_build.write_explorer(tmp_path / "explorer")
+    assert explorer_build.add_influence(target, tmp_path / "ch4.ipynb")
+    assert '"influential":{"settling_time":["L3","TBy","CoM3"]' in (target / "data.js").read_text()
+    assert explorer_build.influential_variables(tmp_path / "missing.ipynb") is None

@@ -91,12 +91,27 @@
   ]));
   controls.appendChild(damperRow);
 
-  const groups = data.groups.filter((g) => data.variables.some((v) => v.group === g && !SET_BY_CONFIGURATION.has(v.name)));
+  // the most influential variables by the book's Sobol indices (chapter 4) first, then
+  // the groups of Table 2.2
+  const influential = [];
+  for (const names of Object.values(data.influential || {})) {
+    for (const name of names) if (!influential.includes(name) && !SET_BY_CONFIGURATION.has(name)) influential.push(name);
+  }
+  const groupOf = (v) => (influential.includes(v.name) ? "influential" : v.group);
+  GROUP_TITLES.influential = "Most influential (the book's Sobol indices, chapter 4: settling time and S)";
+  const groups = (influential.length ? ["influential"] : []).concat(
+    data.groups.filter((g) => data.variables.some((v) => groupOf(v) === g && !SET_BY_CONFIGURATION.has(v.name))));
   const groupBox = el("div", {class: "mx-groups"});
+  if (!influential.length) {
+    groupBox.appendChild(el("p", {class: "mx-hint", text: "Grouped as Table 2.2 (the book's Sobol ranking is shown first in a built book)."}));
+  }
   for (const group of groups) {
-    const box = el("details", group === "stiffness" || group === "centre_of_mass" || group === "mass" ? {open: ""} : {});
+    const open = influential.length ? group === "influential" || group === "stiffness" : ["stiffness", "centre_of_mass", "mass"].includes(group);
+    const box = el("details", open ? {open: ""} : {});
     box.appendChild(el("summary", {text: GROUP_TITLES[group] || group}));
-    for (const v of data.variables.filter((x) => x.group === group && !SET_BY_CONFIGURATION.has(x.name))) {
+    const members = group === "influential" ? influential.map((n) => data.variables.find((v) => v.name === n))
+      : data.variables.filter((x) => groupOf(x) === group && !SET_BY_CONFIGURATION.has(x.name));
+    for (const v of members) {
       const input = el("input", {type: "number", step: "any", id: `mx-${v.name}`, "aria-label": v.name});
       const hasStudy = v.study_min !== null && v.study_max !== null;
       const slider = hasStudy ? el("input", {type: "range", min: String(v.study_min), max: String(v.study_max),

@@ -687,12 +687,18 @@ def build_html(staging: Path, output_root: Path, log: Path) -> tuple[int, list[s
 
 def write_generated_pages(staging: Path, parameters: BuildParameters) -> None:
     """Pages the build writes from the executed chapters into the staging tree:
-    ``book/results.md`` ("Results at a glance", :mod:`microscope_support.book.results_page`).
+    ``book/results.md`` ("Results at a glance", :mod:`microscope_support.book.results_page`),
+    and the design explorer's order of its inputs (the Sobol rankings of chapter 4).
     (Their inputs are the chapters' outputs and the package, both in the chapters' content
     hashes.)"""
     from microscope_support.book.results_page import write_results_page
 
     write_results_page(staging, parameters.design_overrides)
+    explorer_dir = staging / "book" / "_static" / "explorer"
+    if explorer_dir.is_dir():
+        from microscope_support.book.explorer import SOBOL_CHAPTER, add_influence
+
+        add_influence(explorer_dir, staging / "notebooks" / f"{SOBOL_CHAPTER}.ipynb")
 
 
 def print_timings(runs: list[NotebookRun], html_seconds: float | None, total_seconds: float) -> None:
