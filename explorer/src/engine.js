@@ -728,7 +728,14 @@
         result.response = {time_s: Array.from(grid), displacement_mm: Array.from(x, (value) => value * 1e3),
                            velocity_mm_s: Array.from(v, (value) => value * 1e3)};
       }
-      if (options.modeShapes) result.mode_shapes = modeShapes(evd, re, m);
+      if (options.modeShapes) {
+        result.mode_shapes = modeShapes(evd, re, m);
+        for (const shape of result.mode_shapes.modes) {
+          const match = result.modes.find((mode) => mode.imag_hz > 0 &&
+            Math.abs(mode.imag_hz - shape.damped_frequency_hz) <= 1e-9 * shape.damped_frequency_hz);
+          shape.mode = match ? match.mode : null;
+        }
+      }
       return result;
     }
 
@@ -780,11 +787,13 @@
           points.push(u);
         }
         const size_ = Math.hypot(re[k], im[k]);
-        shapes.push({frequency_hz: size_ / TWO_PI, damping_ratio: -re[k] / size_, coordinates_re: Array.from(vr),
+        shapes.push({frequency_hz: size_ / TWO_PI, damping_ratio: -re[k] / size_, damped_frequency_hz: im[k] / TWO_PI,
+                     coordinates_re: Array.from(vr),
                      coordinates_im: Array.from(vi), points});
         k++;
       }
-      shapes.sort((a, b) => a.frequency_hz - b.frequency_hz);
+      // numbered as Adams numbers the modes (adamsModes: by damped frequency)
+      shapes.sort((a, b) => a.damped_frequency_hz - b.damped_frequency_hz);
       const positions = fns.point_positions(m.params);    // 3 x nPoints, row-major
       const pointPositions = data.points.map((_, p) => [0, 1, 2].map((r) => positions[r * nPoints + p]));
       return {modes: shapes, point_positions_m: pointPositions, points: data.points};

@@ -375,7 +375,7 @@
     const shapes = r.mode_shapes.modes;
     const chosen = Math.min(state.mode, shapes.length - 1);
     modeSelect.replaceChildren(...shapes.map((s, i) => el("option", {value: String(i),
-      text: `${i + 1}: ${fmt(s.frequency_hz, 4)} Hz, zeta ${fmt(s.damping_ratio, 3)}`})));
+      text: `mode ${s.mode}: ${fmt(s.frequency_hz, 4)} Hz, zeta ${fmt(s.damping_ratio, 3)}`})));
     modeSelect.value = String(chosen);
     animation.shapes = r.mode_shapes;
     animation.mode = chosen;
@@ -435,7 +435,7 @@
         }
       }
       ctx.fillStyle = "#333"; ctx.font = "12px sans-serif";
-      ctx.fillText(`mode ${animation.mode + 1}: ${fmt(mode.frequency_hz, 4)} Hz (animated slowly)`, 8, 16);
+      ctx.fillText(`mode ${mode.mode}: ${fmt(mode.frequency_hz, 4)} Hz (animated slowly)`, 8, 16);
     }
     requestAnimationFrame(drawView);
   }

@@ -159,3 +159,21 @@ test("warnings in words: outside the practical range, undamped, beyond the small
   const thesis = explorer.evaluate({}, 4, {});
   assert.deepEqual(thesis.warnings, []);
 });
+
+test("mode shapes: numbered as the Adams list, unit largest coordinate, the points move with the Jacobians", () => {
+  const r = explorer.evaluate({}, 4, {modeShapes: true, exact: false});
+  const shapes = r.mode_shapes.modes;
+  assert.ok(shapes.length >= 10);
+  for (const s of shapes) {
+    const mode = r.modes.find((m) => m.mode === s.mode);
+    assert.ok(mode, "every underdamped shape has its Adams mode number");
+    close(mode.undamped_natural_frequency_hz, s.frequency_hz, 1e-12, "frequency of the shape");
+    const sizes = s.coordinates_re.map((x, i) => Math.hypot(x, s.coordinates_im[i]));
+    close(Math.max(...sizes), 1, 1e-12, "largest coordinate");
+  }
+  // the first mode of configuration 4 moves the microscope horizontally (thesis section 2.2)
+  const mic = data.points.indexOf("Microscope");
+  const first = shapes.find((s) => s.mode === r.modes.find((m) => m.imag_hz > 0).mode);
+  const [ux, uy, uz] = first.points[mic].map(([a, b]) => Math.hypot(a, b));
+  assert.ok(Math.hypot(ux, uz) > 10 * uy, `horizontal ${Math.hypot(ux, uz)} vs vertical ${uy}`);
+});
