@@ -317,3 +317,18 @@ def test_the_most_influential_variables_come_from_the_executed_chapter(tmp_path,
     assert explorer_build.add_influence(target, tmp_path / "ch4.ipynb")
     assert '"influential":{"settling_time":["L3","TBy","CoM3"]' in (target / "data.js").read_text()
     assert explorer_build.influential_variables(tmp_path / "missing.ipynb") is None
+
+
+def test_a_bad_value_in_the_address_is_refused_in_its_field(built, page):
+    context = page.context.browser.new_context(offline=True)
+    new = context.new_page()
+    errors = []
+    new.on("pageerror", lambda error: errors.append(str(error)))
+    new.goto((built / "explorer.html").as_uri() + "#CoM3=1.7", wait_until="load")
+    new.wait_for_function("() => document.getElementById('mx-status').textContent.length > 0")
+    assert errors == []
+    assert new.evaluate("() => document.getElementById('mx-CoM3').classList.contains('mx-invalid')")
+    hint = new.eval_on_selector("#mx-CoM3", "e => e.parentElement.querySelector('.mx-hint').textContent")
+    assert "0 <= CoM3 <= 1" in hint
+    assert "Not recomputed" in new.text_content("#mx-status")
+    context.close()

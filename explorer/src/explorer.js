@@ -170,6 +170,14 @@
       f.input.classList.remove("mx-invalid");
       f.hint.textContent = f.ranges;
       f.hint.classList.remove("mx-error");
+      if (name in state.values) {
+        // a value from the address is checked as a typed one
+        try { engine.checkValue(name, value); } catch (error) {
+          f.input.classList.add("mx-invalid");
+          f.hint.textContent = `refused: ${error.message}`;
+          f.hint.classList.add("mx-error");
+        }
+      }
     }
     damperBox.checked = !!state.damper;
     damperRow.hidden = !state.damper;
@@ -240,7 +248,8 @@
     const damperProblem = readDamper();
     if (invalid.length || damperProblem) {
       const names = invalid.map((f) => f.variable.name).concat(damperProblem ? [damperProblem] : []);
-      setStatus(`Not recomputed: ${names.join(", ")} ${names.length > 1 ? "are" : "is"} outside the allowed range (see the field). The results below are of the last valid design.`, true);
+      setStatus(`Not recomputed: ${names.join(", ")} ${names.length > 1 ? "are" : "is"} outside the allowed range (see the field). ` +
+                (last ? "The results below are of the last valid design." : "Nothing is shown until it is corrected."), true);
       return;
     }
     writeHash();
@@ -255,7 +264,8 @@
     } catch (error) {
       const f = error.variable && fields.get(error.variable);
       if (f) { f.input.classList.add("mx-invalid"); f.hint.textContent = `refused: ${error.message}`; f.hint.classList.add("mx-error"); }
-      setStatus(`The model cannot analyse this design: ${error.message}. The results below are of the last valid design.`, true);
+      setStatus(`The model cannot analyse this design: ${error.message}. ` +
+                (last ? "The results below are of the last valid design." : "Nothing is shown until it is corrected."), true);
       return;
     }
     const seconds = (performance.now() - t0) / 1000;
