@@ -294,7 +294,7 @@ def test_the_book_build_writes_the_explorer_into_the_static_files(tmp_path):
         pytest.skip("MathJax is not vendored (make mathjax)")
     make_staging_tree(tmp_path / "staging")
     written = tmp_path / "staging" / "book" / "_static" / "explorer"
-    for name in explorer_build.SCRIPTS:
+    for name in explorer_build.SCRIPTS + (explorer_build.FIGURE_NAME,):
         assert (written / name).is_file(), name
     page = (REPO / "book" / "explorer.md").read_text()
     assert explorer_build.page_snippet("../_static/explorer/").strip() in page

@@ -16,7 +16,8 @@ from ``file://`` cannot load ES modules or fetch JSON):
   ``explorer/package-lock.json``);
 - ``harness.html``: a bare page that loads only the engine (for the agreement tests and
   the benchmark); ``explorer.html``: the whole explorer on a page of its own (what the
-  book's page shows, without the book around it).
+  book's page shows, without the book around it); ``explorer-release.png``: the static
+  figure that stands for the page in the PDF (:func:`write_figure`).
 
 Usage: ``python -m microscope_support.book.explorer OUTDIR``.
 """
@@ -28,7 +29,7 @@ import math
 import shutil
 from pathlib import Path
 
-__all__ = ["EXPLORER_SOURCE", "ML_MATRIX", "SCRIPTS", "SOBOL_CHAPTER", "page_snippet", "influential_variables",
+__all__ = ["EXPLORER_SOURCE", "ML_MATRIX", "SCRIPTS", "SOBOL_CHAPTER", "FIGURE_NAME", "page_snippet", "write_figure", "influential_variables",
            "add_influence", "validity_limits", "explorer_data", "write_explorer", "main"]
 
 REPO_ROOT = Path(__file__).resolve().parents[3]
@@ -155,6 +156,37 @@ _HARNESS = """<!DOCTYPE html>
 """
 
 
+#: The PDF's static figure of the page (book/explorer.md, ``{only} latex``).
+FIGURE_NAME = "explorer-release.png"
+
+
+def write_figure(path: Path) -> Path:
+    """The static figure the PDF shows in place of the page: the release response of the
+    microscope in configuration 4, thesis design and with the damper of Table 5.3, as the
+    page draws it by default (computed by the library)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from microscope_support.damper.stand_damper import evaluate_with_damper
+    from microscope_support.dynamics.evaluation import evaluate
+
+    figure, axes = plt.subplots(figsize=(6.4, 2.6), dpi=150)
+    for result, label, style in ((evaluate(None, 4), "thesis design", "-"),
+                                 (evaluate_with_damper(None, 4), "with the damper of Table 5.3", "--")):
+        response = result.response()
+        axes.plot(response.time_s, result.force_direction @ response.displacement * 1e3, style, lw=1, label=label)
+    axes.set_xlabel("time [s]")
+    axes.set_ylabel("displacement along the force [mm]")
+    axes.legend(loc="upper right", fontsize=8)
+    axes.grid(alpha=0.3)
+    figure.tight_layout()
+    figure.savefig(path)
+    plt.close(figure)
+    return Path(path)
+
+
 def write_explorer(target: Path) -> Path:
     """Write the explorer's scripts into ``target`` (created); returns ``target``.
 
@@ -185,6 +217,7 @@ def write_explorer(target: Path) -> Path:
             "MICROSCOPE_GENERATED_MODEL, MICROSCOPE_EXPLORER_DATA);</script>")
     (target / "harness.html").write_text(_HARNESS.format(scripts=scripts + "\n" + boot), encoding="utf-8")
     (target / "explorer.html").write_text(_STANDALONE.format(snippet=page_snippet()), encoding="utf-8")
+    write_figure(target / FIGURE_NAME)
     return target
 
 
