@@ -33,7 +33,7 @@ from microscope_support.design import Design, DesignError, PracticalRangeWarning
 from microscope_support.dynamics import settling
 from microscope_support.dynamics.evaluation import evaluate
 from microscope_support.model import codegen, naming
-from microscope_support.model.matrices import model_parameters
+from microscope_support.validity import ValidityError
 
 REPO = Path(__file__).resolve().parents[1]
 CHROMIUM = Path(os.environ.get("BOOK_TEST_CHROMIUM", "/usr/bin/chromium"))
@@ -41,6 +41,9 @@ CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networki
                  "--disable-component-update", "--no-first-run", "--disable-sync"]
 #: Relative tolerance of the frequencies, damping ratios, static deflections and S (issue 18).
 RELATIVE = 1e-9
+#: Absolute tolerance of a damping ratio: an undamped mode's is 0 up to rounding (the library
+#: gives 1e-16 where the browser gives 0).
+DAMPING_ROUNDING = 1e-12
 #: The settling time of the exact response is read on a grid of this step [s] (one step allowed).
 MEASURE_STEP_S = 0.002
 #: Random designs of the agreement check (issue 18: at least 25).
@@ -156,19 +159,29 @@ def random_designs(n: int, seed: int = 18):
 
 
 def library(design: Design, configuration: int, damper: dict | None) -> dict:
+    """What the library gives for a design: the summary (None where the validity check says
+    a force-dependent quantity is not defined), the settling time of the exact response,
+    every mode and the validity findings' messages."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         if damper is None:
             result = evaluate(design, configuration)
-            measured = settling.settling_time(result, "measured", measure_step_s=MEASURE_STEP_S)
         else:
             result = evaluate_with_damper(design, configuration, damper["m2_kg"], damper["f2_hz"], damper["zeta2"])
-            measured = result.settling_time("measured")
-        out = result.summary()
-        out["settling_time_measured_s"] = measured
+        out = {"first_frequency_hz": result.first_frequency_hz, "damping_ratio": result.first_damping_ratio,
+               "settling_time_s": result.settling_time_s}
+        for name in ("static_deflection_mm", "objective_s_mm"):
+            try:
+                out[name] = float(getattr(result, name))
+            except ValidityError:
+                out[name] = None
+        if damper is not None:
+            out.update(m2_kg=result.damper.mass_kg)
+        out["settling_time_measured_s"] = settling.settling_time(result, "measured", measure_step_s=MEASURE_STEP_S)
         out["frequencies_hz"] = result.frequencies_hz.tolist()
         out["damping_ratios"] = result.damping_ratios.tolist()
         out["adams_frequencies_hz"] = result.modes["undamped_natural_frequency_hz"].tolist()
+        out["findings"] = [f.message for f in result.findings]
     return out
 
 
@@ -180,22 +193,31 @@ def browser_results(page, cases):
                 objective_s_mm: r.objective_s_mm, settling_time_measured_s: r.settling_time_measured_s,
                 frequencies_hz: r.frequencies_hz, damping_ratios: r.damping_ratios,
                 adams_frequencies_hz: r.modes.map((m) => m.undamped_natural_frequency_hz),
-                m2_kg: r.m2_kg === undefined ? null : r.m2_kg};
+                m2_kg: r.m2_kg === undefined ? null : r.m2_kg, findings: r.findings.map((f) => f.message)};
     })""", cases)
 
 
 def assert_agree(js: dict, py: dict, label: str) -> None:
     for field in ("first_frequency_hz", "damping_ratio", "static_deflection_mm", "settling_time_s", "objective_s_mm"):
-        assert math.isclose(js[field], py[field], rel_tol=RELATIVE, abs_tol=0), \
+        if py[field] is None or js[field] is None or math.isinf(py[field]):
+            assert js[field] == py[field], f"{label}: {field} browser {js[field]!r} library {py[field]!r}"
+            continue
+        # a damping ratio of an undamped mode is 0 up to rounding (1e-16): absolute there
+        absolute = DAMPING_ROUNDING if field == "damping_ratio" else 0
+        assert math.isclose(js[field], py[field], rel_tol=RELATIVE, abs_tol=absolute), \
             f"{label}: {field} browser {js[field]!r} library {py[field]!r}"
+    assert js["findings"] == py["findings"], f"{label}: validity findings differ"
     for field in ("frequencies_hz", "damping_ratios", "adams_frequencies_hz"):
         assert len(js[field]) == len(py[field]), f"{label}: {field} {len(js[field])} vs {len(py[field])} modes"
-        np.testing.assert_allclose(js[field], py[field], rtol=RELATIVE, atol=0, err_msg=f"{label}: {field}")
+        np.testing.assert_allclose(js[field], py[field], rtol=RELATIVE,
+                                   atol=DAMPING_ROUNDING if field == "damping_ratios" else 0, err_msg=f"{label}: {field}")
     a, b = js["settling_time_measured_s"], py["settling_time_measured_s"]
     assert (math.isinf(a) and math.isinf(b)) or abs(a - b) <= MEASURE_STEP_S * (1 + 1e-9), \
         f"{label}: settling time of the exact response browser {a!r} library {b!r}"
     if "m2_kg" in py:
         assert js["m2_kg"] == py["m2_kg"]
+    else:
+        assert js["m2_kg"] is None
 
 
 def test_thesis_design_agrees_in_every_configuration(page):
@@ -222,6 +244,37 @@ def test_random_designs_agree(page):
     assert len({c[0]["TOx"] for c in cases}) == N_RANDOM
     for js, (label, py) in zip(browser_results(page, cases), expected):
         assert_agree(js, py, label)
+
+
+#: Designs at the model's limits (the validity check's findings): beyond the linear range
+#: (static deflection and S not defined), a slow stand (settles after S's window, its exact
+#: response followed past 20 s), an undamped one (never settles).
+LIMIT_DESIGNS = {
+    "beyond the linear range": {"TBy": 10.0, "TCy": 10.0},
+    "slow": {name: 5.0 for name in naming.DAMPING_NAMES},
+    "undamped": {name: 0.0 for name in naming.DAMPING_NAMES},
+}
+
+
+def test_designs_at_the_limits_agree_with_the_validity_check(page):
+    cases, expected = [], []
+    for label, values in LIMIT_DESIGNS.items():
+        for damper in (None, {"m2_kg": 3.22, "f2_hz": 2.80, "zeta2": 0.29}):
+            for configuration in (1, 4):
+                cases.append((values, configuration, {"damper": damper}))
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore", PracticalRangeWarning)
+                    design = load_design().with_values(values)
+                expected.append((f"{label}, configuration {configuration}, damper {damper}",
+                                 library(design, configuration, damper)))
+    kinds = set()
+    for js, (label, py) in zip(browser_results(page, cases), expected):
+        assert_agree(js, py, label)
+        kinds.update(message.split(" ")[1] for message in js["findings"])
+    assert any(py["static_deflection_mm"] is None for _, py in expected), "no design beyond the linear range"
+    assert any(py["settling_time_measured_s"] > 20 for _, py in expected
+               if math.isfinite(py["settling_time_measured_s"])), "no exact response followed past 20 s"
+    assert any(math.isinf(py["settling_time_s"]) for _, py in expected), "no undamped design"
 
 
 def test_refused_input_names_the_variable_and_range_in_the_browser(page):

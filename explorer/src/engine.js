@@ -27,6 +27,15 @@
     }
   }
 
+  /** The design is outside what the linear model can answer (validity.ValidityError). */
+  class ValidityError extends DesignError {
+    constructor(findings) {
+      super(findings.map((f) => f.message).join("; "), (findings[0].variables || [])[0]);
+      this.name = "ValidityError";
+      this.findings = findings;
+    }
+  }
+
   /** Matrices the model cannot analyse in double precision (analysis.ModelError). */
   class ModelError extends DesignError {
     constructor(message) {
@@ -35,16 +44,22 @@
     }
   }
 
-  function formatNumber(value) {
-    // Python's "{:.6g}"
-    if (!Number.isFinite(value)) return String(value);
-    if (value === 0) return "0";
-    const exponent = Math.floor(Math.log10(Math.abs(value)));
-    if (exponent < -5 || exponent >= 6) {
-      let text = value.toExponential(5).replace(/\.?0+e/, "e");
-      return text.replace(/e([+-])(\d)$/, "e$10$2");
+  /** Python's format(value, f".{precision}g"). */
+  function pyG(value, precision) {
+    if (Number.isNaN(value)) return "nan";
+    if (!Number.isFinite(value)) return value > 0 ? "inf" : "-inf";
+    if (value === 0) return Object.is(value, -0) ? "-0" : "0";
+    const strip = (text) => (text.includes(".") ? text.replace(/0+$/, "").replace(/\.$/, "") : text);
+    const [mantissa, exponentText] = value.toExponential(precision - 1).split("e");
+    const exponent = Number(exponentText);
+    if (exponent < -4 || exponent >= precision) {
+      return `${strip(mantissa)}e${exponent < 0 ? "-" : "+"}${String(Math.abs(exponent)).padStart(2, "0")}`;
     }
-    return String(Number(value.toPrecision(6)));
+    return strip(value.toFixed(Math.max(0, precision - 1 - exponent)));
+  }
+
+  function formatNumber(value) {
+    return pyG(value, 6);
   }
 
   // ------------------------------------------------------------------ the load (loads.py)
@@ -189,6 +204,10 @@
     const limits = data.limits;
     const segments = loadSegments(data.load.terms);
     const releaseTime = segments.breaks[segments.breaks.length - 1];
+    // the load's largest factor (at a breakpoint: each STEP blend is monotone), at least 1
+    const peakLoad = Math.max(1, ...segments.coefficients.map((c) => Math.abs(c[0])));
+    // settling.MAX_MEASURED_SAMPLES
+    const MAX_MEASURED_SAMPLES = 200001;
 
     // ------------------------------------------------------------ checked designs
     function checkValue(name, value) {
@@ -307,7 +326,8 @@
                              "masses, inertias and lengths of the design span too many orders of magnitude to be " +
                              "analysed in double precision");
       }
-      return condition;
+      const smallest = Math.min(...evd.realEigenvalues);
+      return {condition, smallest};
     }
 
     /** analysis.state_matrix: x' = A x, x = (q, q'). */
@@ -367,14 +387,15 @@
           // 2 c = y_k - i y_{k+1}: participation c, output weight 2 (as the library keeps it)
           const vr = new Float64Array(size), vi = new Float64Array(size);
           for (let i = 0; i < size; i++) { vr[i] = w.get(i, k); vi[i] = w.get(i, k + 1); }
-          kept.push({lr: re[k], li: im[k], br: y.get(k, 0) / 2, bi: -y.get(k + 1, 0) / 2, vr, vi, weight: 2});
+          kept.push({lr: re[k], li: im[k], br: y.get(k, 0) / 2, bi: -y.get(k + 1, 0) / 2, vr, vi, weight: 2, column: k});
           k++;
         } else if (im[k] === 0) {
           const vr = new Float64Array(size);
           for (let i = 0; i < size; i++) vr[i] = w.get(i, k);
-          kept.push({lr: re[k], li: 0, br: y.get(k, 0), bi: 0, vr, vi: new Float64Array(size), weight: 1});
+          kept.push({lr: re[k], li: 0, br: y.get(k, 0), bi: 0, vr, vi: new Float64Array(size), weight: 1, column: k});
         }
       }
+      kept.wLu = wLu;
       return kept;
     }
 
@@ -539,7 +560,50 @@
       const side = value > high ? "above" : "below";
       const fixed = low === high ? " (the thesis keeps it at its initial value)" : "";
       return `${name} = ${formatNumber(value)}${unit} is ${side} its practical range ${span}${fixed} ` +
-             "(thesis section 4.3); the model still evaluates it";
+             "(thesis section 4.3, as stored in data/design_variables.csv); the model still evaluates it";
+    }
+
+    /**
+     * settling.release_modes: the free response after an ideal release from the static
+     * equilibrium, as relative amplitudes |c_j| / |x0| and decay rates -Re(lambda_j)
+     * (one entry per complex pair and per real eigenvalue).
+     */
+    function releaseModes(kept, staticQ, outputRow, n) {
+      const x = new Array(2 * n).fill(0);
+      for (let i = 0; i < n; i++) x[i] = staticQ[i];
+      const y = kept.wLu.solve(Matrix.columnVector(x));
+      let x0 = 0;
+      for (let i = 0; i < n; i++) x0 += outputRow[i] * staticQ[i];
+      return kept.map((k) => {
+        // 2 c = y_k - i y_{k+1} for a pair (column of its real part at k.column)
+        const cr = k.weight === 2 ? y.get(k.column, 0) / 2 : y.get(k.column, 0);
+        const ci = k.weight === 2 ? -y.get(k.column + 1, 0) / 2 : 0;
+        let or = 0, oi = 0;
+        for (let i = 0; i < n; i++) { or += outputRow[i] * k.vr[i]; oi += outputRow[i] * k.vi[i]; }
+        const size = k.weight * Math.hypot(or * cr - oi * ci, or * ci + oi * cr);
+        return {relative: size / Math.abs(x0), sigma: -k.lr};
+      });
+    }
+
+    /** settling.envelope_bound_time of settling.significant_modes. */
+    function envelopeBoundTime(modes) {
+      const band = data.load.band;
+      const sorted = modes.slice().sort((p, q) => p.relative - q.relative);
+      let cumulative = 0;
+      const significant = sorted.filter((mode) => { cumulative += mode.relative; return cumulative > 0.01 * band; });
+      const kept = significant.filter((mode) => mode.relative > 0);
+      const total = kept.reduce((sum, mode) => sum + mode.relative, 0);
+      if (total <= band) return 0;
+      if (kept.some((mode) => mode.sigma <= 0)) return Infinity;
+      let loose = 0;
+      for (const mode of kept) loose = Math.max(loose, Math.max(Math.log(kept.length * mode.relative / band), 0) / mode.sigma);
+      for (let i = 0; i <= 400; i++) {
+        const t = loose * i / 400;
+        let sum = 0;
+        for (const mode of kept) sum += Math.exp(-mode.sigma * t) * mode.relative;
+        if (sum <= band) return t;
+      }
+      return loose;
     }
 
     /**
@@ -554,9 +618,8 @@
      * evaluated, from there backwards, up to the last one outside the band. Same samples,
      * same comparisons as the library's full grid, at a fraction of the cost.
      */
-    function measuredSettlingTime(kept, weights, tEnd) {
+    function measuredSettlingTime(kept, weights, fine) {
       const band = data.load.band;
-      const fine = timeGrid(tEnd, data.load.measure_step_s);
       let from = 0;
       while (from < fine.length && fine[from] < releaseTime) from++;
       const after = fine.subarray(from);
@@ -636,20 +699,23 @@
       const damper = checkDamper(options.damper);
       const force = [d.Fx, d.Fy, d.Fz];
       const norm = Math.hypot(...force);
-      if (!(norm > 0)) throw new DesignError("the force (Fx, Fy, Fz) is zero: give a non-zero force [N]", "Fz");
+      const where = ` in configuration ${configuration}`;
+      if (!(norm > 0)) {
+        throw new ValidityError([{kind: "zero_force", severity: "error", configuration: null, variables: ["Fx", "Fy", "Fz"],
+          message: "the held force (Fx, Fy, Fz) is zero: a release from no load has no response to measure; " +
+                   "allowed: a non-zero force [N]"}]);
+      }
       const direction = force.map((f) => f / norm);
       const m = assemble(d, configuration, damper);
       const n = m.n;
-      const condition = checkMassMatrix(m.mass, n);
-      const {a, lu} = stateMatrix(m);
-      const evd = decompose(a);
-      const im = evd.imaginaryEigenvalues;
-      const re = passiveEigenvalues(evd.realEigenvalues, im, limits.passive_tolerance);
-      const modes = modalProperties(re, im);
-      const first = modes.findIndex((mode) => mode.zeta < 1);
-      if (first < 0) throw new DesignError("every mode is overdamped: eq. 1.4.1 has no first mode");
-      const f1 = modes[first].wn / TWO_PI, zeta1 = modes[first].zeta;
-      const settling = zeta1 > 1e-12 ? settlingTimeEq141(modes[first].wn, zeta1) : Infinity;
+      // validity.check, in the library's order (dynamics/evaluation.py Result)
+      const {condition, smallest} = checkMassMatrix(m.mass, n);
+      if (!(smallest > 0)) {
+        throw new ValidityError([{kind: "mass_matrix", severity: "error", configuration, variables: [],
+          message: `the mass matrix is not positive definite${where} (smallest eigenvalue ${pyG(smallest, 3)}): the ` +
+                   "stand has no equation of motion; check the masses, inertias, lengths and centres of mass"}]);
+      }
+      const findings = [];
 
       // microscope Jacobian (3 x n), load vector J^T F, static coordinates K^-1 J^T F
       const jm = [0, 1, 2].map((r) => m.jac.subarray((micIndex * 3 + r) * n, (micIndex * 3 + r + 1) * n));
@@ -662,54 +728,101 @@
       let staticMm = 0;
       for (let j = 0; j < n; j++) staticMm += outputRow[j] * staticQ[j];
       staticMm *= 1e3;
+      // the linear range under the largest force the load applies (validity.static_findings)
+      let largest = 0, worst = 0;
+      for (let j = 0; j < m.nStand; j++) {
+        const rotation = Math.abs(peakLoad * staticQ[j]);
+        if (rotation > largest) { largest = rotation; worst = j; }
+      }
+      const linearLimit = limits.linear_rotation_limit_rad;
+      if (largest > linearLimit) {
+        const coordinate = data.coordinates[worst], stiffnessName = stiffnessNames[worst];
+        const peakForce = force.map((f) => peakLoad * f);
+        const maxForce = Math.hypot(...peakForce) * linearLimit / largest;
+        const minStiffness = d[stiffnessName] * largest / linearLimit;
+        const forces = ["Fx", "Fy", "Fz"].filter((_, i) => peakForce[i] !== 0);
+        findings.push({kind: "linear_range", severity: "error", scope: "force", configuration,
+          variables: forces.concat([stiffnessName]),
+          message: `the static deflection under the held force (${peakForce.map((f) => pyG(f, 4)).join(", ")}) N is ` +
+                   `beyond the linear range of the model${where}: joint ${coordinate[0]} rotates ${pyG(largest, 3)} rad ` +
+                   `about ${coordinate[1]} (limit ${linearLimit} rad, the small-angle model); allowed for this design: ` +
+                   `a force of at most ${pyG(maxForce, 3)} N, or ${stiffnessName} >= ${pyG(minStiffness, 3)} N*m/rad`});
+      }
+      const linear = !findings.length;
 
-      // S (engine.release_objective_s_mm): the velocity along the force at the last N
-      // output times of the thesis grid
-      const kept = modalForm(evd, lu, m, loadVector);
+      const {a, lu} = stateMatrix(m);
+      const evd = decompose(a);
+      const im = evd.imaginaryEigenvalues;
+      const re = passiveEigenvalues(evd.realEigenvalues, im, limits.passive_tolerance);
+      const modes = modalProperties(re, im);
+      const first = modes.findIndex((mode) => mode.zeta < 1);
+      if (first < 0) {
+        throw new ValidityError([{kind: "no_underdamped_mode", severity: "error", configuration, variables: [],
+          message: `every mode is overdamped${where}, so eq. 1.4.1 has no first mode; lower the joint dampings (z..) ` +
+                   "or raise the stiffnesses"}]);
+      }
+      const f1 = modes[first].wn / TWO_PI, zeta1 = modes[first].zeta;
+      const settling = zeta1 > 1e-12 ? settlingTimeEq141(modes[first].wn, zeta1) : Infinity;
       const tEnd = data.load.t_end_s, dt = data.load.t_step_s;
+      const windowS = tEnd - releaseTime;
+      if (zeta1 === 0 || !Number.isFinite(settling)) {
+        findings.push({kind: "undamped", severity: "warning", configuration, variables: [],
+          message: `the first mode is undamped${where} (damping ratio 0): the stand never settles, so the settling ` +
+                   "time is inf and S covers only its window"});
+      } else if (settling > windowS) {
+        findings.push({kind: "not_settled_in_window", severity: "warning", configuration, variables: [],
+          message: `the 2 % settling time ${pyG(settling, 4)} s (eq. 1.4.1) is longer than the ${pyG(windowS, 4)} s ` +
+                   `after the release that S of eq. 2.1.2 sums${where}: the response has not settled inside S's window, ` +
+                   "so S measures only that part"});
+      }
+
+      // S (objective.release_objective_s_mm): the velocity along the force at the last N
+      // output times of the thesis grid; not defined beyond the linear range
+      const kept = modalForm(evd, lu, m, loadVector);
       const grid = timeGrid(tEnd, dt);
       const nWindow = Math.round(0.75 * tEnd / dt);
       const window = grid.subarray(grid.length - nWindow);
       const velocityWeights = outputWeights(kept, outputRow, n);
       const displacementWeights = outputWeights(kept, outputRow, 0);
-      const [velocity] = modalSuperposition(kept, [velocityWeights], window);
-      let sum = 0;
-      for (let j = 0; j < nWindow; j++) sum += Math.abs(velocity[j]) * tEnd;
-      const objective = sum / nWindow * 1e3;
+      let objective = null;
+      if (linear) {
+        const [velocity] = modalSuperposition(kept, [velocityWeights], window);
+        let sum = 0;
+        for (let j = 0; j < nWindow; j++) sum += Math.abs(velocity[j]) * tEnd;
+        objective = sum / nWindow * 1e3;
+      }
 
-      // settling time of the exact response (settling.settling_time "measured"): the
-      // displacement along the force on the fine grid, from the end of the release
+      // settling time of the exact response (settling.settling_time "measured", relative
+      // to the release amplitude, so defined beyond the linear range too), followed past
+      // t_end up to a bound of the envelope time when it has not settled by then
       let measured = null;
-      if (options.exact !== false) measured = measuredSettlingTime(kept, displacementWeights, tEnd);
+      if (options.exact !== false) {
+        const step = data.load.measure_step_s;
+        measured = measuredSettlingTime(kept, displacementWeights, timeGrid(tEnd, step));
+        if (measured === Infinity) {
+          const bound = envelopeBoundTime(releaseModes(kept, staticQ, outputRow, n));
+          if (Number.isFinite(bound)) {
+            const endS = releaseTime + bound + step;
+            const fineStep = Math.max(step, endS / (MAX_MEASURED_SAMPLES - 1));
+            const count = Math.ceil((endS + fineStep) / fineStep);
+            const times = new Float64Array(count);
+            for (let i = 0; i < count; i++) times[i] = i * fineStep;
+            measured = measuredSettlingTime(kept, displacementWeights, times);
+          }
+        }
+      }
 
       const warnings = [];
       for (const [name, value] of Object.entries(d)) {
         const message = practicalRangeMessage(name, value);
-        if (message) warnings.push({kind: "practical_range", severity: "warning", variables: [name], message});
+        if (message) warnings.push({kind: "practical_range", severity: "warning", configuration: null, variables: [name], message});
       }
-      let largest = 0, largestIndex = 0;
-      for (let j = 0; j < m.nStand; j++) if (Math.abs(staticQ[j]) > largest) { largest = Math.abs(staticQ[j]); largestIndex = j; }
-      if (largest >= limits.linear_rotation_limit_rad) {
-        warnings.push({kind: "linear_range", severity: "warning", variables: [stiffnessNames[largestIndex]],
-                       message: `the static rotation of joint coordinate ${data.coordinates[largestIndex]} under the held ` +
-                                `force is ${formatNumber(largest)} rad, beyond the small-angle limit ` +
-                                `${limits.linear_rotation_limit_rad} rad of the linear model: raise ${stiffnessNames[largestIndex]} ` +
-                                "or lower the force"});
-      }
-      if (!(zeta1 > 1e-12)) {
-        warnings.push({kind: "undamped", severity: "warning", variables: dampingNames.slice(),
-                       message: "the first mode is undamped: it never settles (eq. 1.4.1 gives no finite time)"});
-      }
-      if (measured === Infinity) {
-        warnings.push({kind: "not_settled_in_window", severity: "warning", variables: [],
-                       message: `the release response has not settled within the simulated ${formatNumber(tEnd - releaseTime)} s ` +
-                                "after the release: S counts only that window"});
-      }
+      warnings.push(...findings);
 
       const result = {
         first_frequency_hz: f1,
         damping_ratio: zeta1,
-        static_deflection_mm: staticMm,
+        static_deflection_mm: linear ? staticMm : null,
         settling_time_s: settling,
         objective_s_mm: objective,
         settling_time_measured_s: measured,
@@ -720,10 +833,12 @@
         modes: adamsModes(modes),
         first_mode: first,
         mass_condition: condition,
+        within_linear_range: linear,
+        findings,
         warnings,
       };
       if (damper) Object.assign(result, {m2_kg: damper.m2_kg, f2_hz: damper.f2_hz, zeta2: damper.zeta2});
-      if (options.response) {
+      if (options.response && linear) {
         const [x, v] = modalSuperposition(kept, [displacementWeights, velocityWeights], grid);
         result.response = {time_s: Array.from(grid), displacement_mm: Array.from(x, (value) => value * 1e3),
                            velocity_mm_s: Array.from(v, (value) => value * 1e3)};
@@ -807,7 +922,9 @@
       assemble,
       loadSegments: () => segments,
       DesignError,
+      ValidityError,
       ModelError,
+      pyG,
       data,
       version: data.version,
     };
@@ -815,6 +932,8 @@
 
   createMicroscopeExplorer.DesignError = DesignError;
   createMicroscopeExplorer.ModelError = ModelError;
+  createMicroscopeExplorer.ValidityError = ValidityError;
+  createMicroscopeExplorer.pyG = pyG;
   createMicroscopeExplorer.loadSegments = loadSegments;
   createMicroscopeExplorer.settlingTimeEq141 = settlingTimeEq141;
   createMicroscopeExplorer.formatNumber = formatNumber;

@@ -321,7 +321,9 @@
       }
     });
     for (const [message, configurations] of seen) {
-      const where = configurations.length === CONFIGURATIONS.length ? "" : ` (configuration ${configurations.join(", ")})`;
+      // the library's messages name their configuration already; the practical ranges do not
+      const where = configurations.length === CONFIGURATIONS.length || / in configuration \d/.test(message)
+        ? "" : ` (configuration ${configurations.join(", ")})`;
       warningsBox.appendChild(el("li", {text: message + where}));
     }
     if (!seen.size) warningsBox.appendChild(el("li", {class: "mx-ok", text: "None: the design is inside the practical ranges and the model's validity."}));
@@ -340,12 +342,17 @@
     const ctx = plot.getContext("2d");
     const w = plot.width, h = plot.height, left = 60, right = 10, top = 14, bottom = 36;
     ctx.clearRect(0, 0, w, h);
-    const series = [[thesis.response, COLOURS.thesis, "thesis design"], [current.response, COLOURS.current, "this design"]];
+    const series = [[thesis.response, COLOURS.thesis, "thesis design"]];
+    if (current.response) series.push([current.response, COLOURS.current, "this design"]);
+    else {
+      ctx.fillStyle = "#c0392b"; ctx.font = "13px sans-serif";
+      ctx.fillText("This design's response is not defined: beyond the model's linear range (see the warnings).", left, h - 50);
+    }
     let ymin = Infinity, ymax = -Infinity;
     for (const [r] of series) for (const y of r.displacement_mm) { ymin = Math.min(ymin, y); ymax = Math.max(ymax, y); }
     const pad = 0.05 * (ymax - ymin || 1);
     ymin -= pad; ymax += pad;
-    const tmax = current.response.time_s[current.response.time_s.length - 1];
+    const tmax = thesis.response.time_s[thesis.response.time_s.length - 1];
     const X = (t) => left + (w - left - right) * t / tmax;
     const Y = (y) => top + (h - top - bottom) * (ymax - y) / (ymax - ymin);
     ctx.font = "12px sans-serif";

@@ -142,7 +142,8 @@ test("bad input is refused with the variable and its allowed range", () => {
   assert.throws(() => explorer.evaluate({NotAName: 1}, 4), (e) => /NotAName/.test(e.message));
   assert.throws(() => explorer.evaluate({"1-Iyy": 100}, 4), (e) => /triangle inequality/.test(e.message));
   assert.throws(() => explorer.evaluate({}, 7), (e) => /configuration 7/.test(e.message));
-  assert.throws(() => explorer.evaluate({Fx: 0, Fy: 0, Fz: 0}, 4), (e) => /force/.test(e.message));
+  assert.throws(() => explorer.evaluate({Fx: 0, Fy: 0, Fz: 0}, 4), (e) => e.name === "ValidityError" &&
+                e.findings[0].kind === "zero_force" && /allowed: a non-zero force/.test(e.message));
   assert.throws(() => explorer.evaluate({}, 4, {damper: {m2_kg: -1, f2_hz: 2, zeta2: 0.1}}), (e) => /m2_kg/.test(e.message));
   assert.throws(() => explorer.evaluate({M3: 1e-12, "3-Ixx": 1e-12, "3-Iyy": 1e-12, "3-Izz": 1e-12, M4: 1e6}, 4), (e) => e.name === "ModelError" && /mass matrix/.test(e.message));
 });
@@ -153,9 +154,18 @@ test("warnings in words: outside the practical range, undamped, beyond the small
   const undamped = explorer.evaluate(Object.fromEntries(data.damping_names.map((n) => [n, 0])), 4, {});
   assert.equal(undamped.settling_time_s, Infinity);
   assert.ok(undamped.warnings.some((w) => w.kind === "undamped"));
-  assert.ok(undamped.warnings.some((w) => w.kind === "not_settled_in_window"));
-  const soft = explorer.evaluate({TBy: 10, TCy: 10}, 4, {exact: false});
-  assert.ok(soft.warnings.some((w) => w.kind === "linear_range" && /rad/.test(w.message)));
+  assert.equal(undamped.settling_time_measured_s, Infinity);
+  const slow = explorer.evaluate(Object.fromEntries(data.damping_names.map((n) => [n, 5])), 4, {});
+  assert.ok(slow.warnings.some((w) => w.kind === "not_settled_in_window" && /S's window/.test(w.message)));
+  assert.ok(slow.settling_time_measured_s > 20, "the exact response is followed past the 20 s window");
+  assert.ok(Number.isFinite(slow.settling_time_measured_s));
+  const soft = explorer.evaluate({TBy: 10, TCy: 10}, 4, {response: true});
+  const linear = soft.warnings.find((w) => w.kind === "linear_range");
+  assert.ok(linear && linear.severity === "error" && /allowed for this design/.test(linear.message));
+  assert.equal(soft.static_deflection_mm, null);
+  assert.equal(soft.objective_s_mm, null);
+  assert.equal(soft.response, undefined);
+  assert.ok(Number.isFinite(soft.first_frequency_hz) && soft.settling_time_measured_s !== null);
   const thesis = explorer.evaluate({}, 4, {});
   assert.deepEqual(thesis.warnings, []);
 });
@@ -176,4 +186,15 @@ test("mode shapes: numbered as the Adams list, unit largest coordinate, the poin
   const first = shapes.find((s) => s.mode === r.modes.find((m) => m.imag_hz > 0).mode);
   const [ux, uy, uz] = first.points[mic].map(([a, b]) => Math.hypot(a, b));
   assert.ok(Math.hypot(ux, uz) > 10 * uy, `horizontal ${Math.hypot(ux, uz)} vs vertical ${uy}`);
+});
+
+test("Python's number format", () => {
+  const g = createMicroscopeExplorer.pyG;
+  assert.equal(g(0.123456, 3), "0.123");
+  assert.equal(g(1234.5, 3), "1.23e+03");
+  assert.equal(g(1e-5, 3), "1e-05");
+  assert.equal(g(14.99, 4), "14.99");
+  assert.equal(g(-10, 4), "-10");
+  assert.equal(g(278000, 6), "278000");
+  assert.equal(g(9.9996, 4), "10");
 });
