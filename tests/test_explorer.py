@@ -287,10 +287,23 @@ def test_designs_at_the_limits_agree_with_the_validity_check(page):
     assert any(math.isinf(py["settling_time_s"]) for _, py in expected), "no undamped design"
 
 
-def test_refused_input_names_the_variable_and_range_in_the_browser(page):
-    message = page.evaluate("""() => { try { window.microscopeExplorer.evaluate({TBy: -1}, 4); return null; }
-                                       catch (e) { return e.message; } }""")
-    assert message is not None and "TBy" in message and "allowed: TBy > 0" in message
+REFUSED = ({"TBy": -1.0}, {"CoM3": 1.5}, {"M3": -2.0}, {"1-Iyy": 100.0}, {"mic_inertia_ratio_x": 5.0},
+           {"Fx": 0.0, "Fy": 0.0, "Fz": 0.0})
+
+
+def test_refused_input_gets_the_library_s_message_in_the_browser(page):
+    """The browser refuses what the library refuses, with the library's words (the variable
+    and its allowed range)."""
+    messages = page.evaluate("""(cases) => cases.map((values) => {
+        try { window.microscopeExplorer.evaluate(values, 4); return null; } catch (e) { return e.message; } })""",
+                             list(REFUSED))
+    for values, message in zip(REFUSED, messages):
+        with pytest.raises(DesignError) as refused:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                evaluate(load_design().with_values(values), 4)
+        assert message == str(refused.value), values
+    assert "allowed: TBy > 0 N*m/rad" in messages[0]
 
 
 # ------------------------------------------------------------------------- the page itself

@@ -243,15 +243,23 @@
       for (const [name, value] of Object.entries(values || {})) {
         out[name] = checkValue(name, value);
       }
+      // Design's checks of the principal inertias (design.py): the triangle inequality
+      const repr = (x) => (Number.isInteger(x) && Math.abs(x) < 1e16 ? `${x}.0` : String(x));
       for (const body of ["1", "2", "3", "4"]) {
-        const [a, b, c] = ["Ixx", "Iyy", "Izz"].map((axis) => out[`${body}-${axis}`]);
-        const factor = 1 + 1e-12;
-        if (a > (b + c) * factor || b > (a + c) * factor || c > (a + b) * factor) {
-          throw new DesignError(`the principal inertias of link ${body} (${body}-Ixx = ${formatNumber(a)}, ` +
-                                `${body}-Iyy = ${formatNumber(b)}, ${body}-Izz = ${formatNumber(c)} kg*m^2) violate ` +
-                                "the triangle inequality: each must be at most the sum of the other two",
-                                `${body}-Ixx`);
+        const triple = ["Ixx", "Iyy", "Izz"].map((axis) => `${body}-${axis}`);
+        const [a, b, c] = triple.map((name) => out[name]);
+        for (const [big, s1, s2] of [[a, b, c], [b, a, c], [c, a, b]]) {
+          if (big > s1 + s2 * (1 + 1e-12)) {
+            throw new DesignError(`principal inertias of link ${body} {${triple.map((n) => `'${n}': ${repr(out[n])}`).join(", ")}} ` +
+                                  "violate the triangle inequality (each must be <= the sum of the other two)", triple[0]);
+          }
         }
+      }
+      const mic = [out.Imic * out.mic_inertia_ratio_x, out.Imic, out.Imic * out.mic_inertia_ratio_z];
+      const largest = Math.max(...mic);
+      if (largest > mic[0] + mic[1] + mic[2] - largest + 1e-12 * largest) {
+        throw new DesignError(`principal inertias of the microscope (${mic.map(repr).join(", ")}) (Imic times ` +
+                              "mic_inertia_ratio_x, 1, mic_inertia_ratio_z) violate the triangle inequality", "Imic");
       }
       return out;
     }
@@ -322,7 +330,7 @@
       const condition = Math.max(...ev) / Math.min(...ev);
       if (!(condition <= limits.max_mass_condition)) {
         throw new ModelError(`the mass matrix is singular to working precision: its condition number ` +
-                             `${formatNumber(condition)} exceeds ${limits.max_mass_condition.toExponential(0)}, i.e. the ` +
+                             `${pyG(condition, 3)} exceeds ${limits.max_mass_condition.toExponential(0)}, i.e. the ` +
                              "masses, inertias and lengths of the design span too many orders of magnitude to be " +
                              "analysed in double precision");
       }

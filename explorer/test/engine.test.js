@@ -198,3 +198,8 @@ test("Python's number format", () => {
   assert.equal(g(278000, 6), "278000");
   assert.equal(g(9.9996, 4), "10");
 });
+
+test("the microscope's inertias must satisfy the triangle inequality too", () => {
+  assert.throws(() => explorer.evaluate({mic_inertia_ratio_x: 5}, 4), (e) => /microscope/.test(e.message) && /triangle/.test(e.message));
+  assert.ok(explorer.evaluate({mic_inertia_ratio_x: 1.5}, 4, {exact: false}).first_frequency_hz > 0);
+});
