@@ -361,6 +361,19 @@ def test_params_download_is_a_valid_params_file(explorer_page, tmp_path):
     checked = subprocess.run([os.environ.get("PYTHON", str(Path(__import__("sys").executable))), "-m",
                               "microscope_support", "check-params", str(path)], capture_output=True, text=True)
     assert checked.returncode == 0, checked.stdout + checked.stderr
+    # the updated reading goes to every chapter
+    explorer_page.select_option("#mx-reading", "updated")
+    explorer_page.fill("#mx-TBy", "30000")
+    explorer_page.wait_for_function("() => location.hash.includes('reading=updated')")
+    with explorer_page.expect_download() as download:
+        explorer_page.click("#mx-download")
+    download.value.save_as(path)
+    document = yaml.safe_load(path.read_text())
+    assert document["all"] == {"reading": "updated"} and document["design"] == {"TBy": 30000}
+    checked = subprocess.run([str(Path(__import__("sys").executable)), "-m", "microscope_support", "check-params",
+                              str(path)], capture_output=True, text=True)
+    assert checked.returncode == 0, checked.stdout + checked.stderr
+    explorer_page.select_option("#mx-reading", "literal")
 
 
 def test_the_book_build_writes_the_explorer_into_the_static_files(tmp_path):

@@ -481,7 +481,7 @@
     } else {
       lines.push("design: {}  # the thesis design (Table 2.2)");
     }
-    if (state.reading !== "literal") lines.push("notebooks:", "  all:", `    reading: ${state.reading}`);
+    if (state.reading !== "literal") lines.push("all:  # every chapter that declares the parameter", `  reading: ${state.reading}`);
     if (state.damper) {
       lines.push(`# The explorer's damper (m2 = ${state.damper.m2_kg} kg, f2 = ${state.damper.f2_hz} Hz, ` +
                  `zeta2 = ${state.damper.zeta2}) is not a build parameter: chapter 5 designs its own dampers.`);
