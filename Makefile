@@ -2,7 +2,8 @@
 #   make book                      build the whole book into _build/html (defaults of the thesis);
 #                                  re-executes only the chapters whose inputs changed
 #   make book PARAMS=study.yaml    build it with other parameters (see book/rerun.md)
-#   make test                      run the test suite (includes a small book build)
+#   make test                      run the test suite (includes a small book build), after make lint
+#   make lint                      ruff (lint and format check) and mypy (pyproject.toml)
 #   make wheel                     build the installable package into dist/
 #   make pdf                       the whole book as one PDF (after make book; installs TeX with apt)
 PYTHON ?= python3
@@ -19,7 +20,7 @@ MATHJAX := _vendor/mathjax/tex-mml-chtml.js
 # ml-matrix for the design explorer (book/explorer.md), from the committed lock file.
 EXPLORER_VENDOR := explorer/node_modules/ml-matrix/matrix.umd.js
 
-.PHONY: test book clean mathjax wheel pdf tex explorer-vendor
+.PHONY: test lint book clean mathjax wheel pdf tex explorer-vendor
 
 $(STAMP): environment.txt pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -66,7 +67,13 @@ pdf: book tex
 wheel: $(STAMP)
 	$(VENV)/bin/pip wheel --quiet --no-deps --no-build-isolation -w dist .
 
-test: $(STAMP) $(MATHJAX) $(EXPLORER_VENDOR)
+# Lint first: ruff (lint, then the format check) and mypy, configured in pyproject.toml.
+lint: $(STAMP)
+	$(VENV)/bin/ruff check src tests benchmarks
+	$(VENV)/bin/ruff format --check src tests benchmarks
+	$(VENV)/bin/mypy
+
+test: lint $(STAMP) $(MATHJAX) $(EXPLORER_VENDOR)
 	$(PY) -m pytest -q
 
 clean:

@@ -21,12 +21,16 @@ import numbers
 import sys
 import warnings
 from collections.abc import Mapping, Sequence
-from functools import lru_cache
+from functools import cache, lru_cache
 
 import numpy as np
 import pandas as pd
 
 from microscope_support import data_files
+
+__all__ = ["READINGS", "DesignError", "PracticalRangeWarning", "variable_table", "reading_table",
+           "variable_names", "allowed_range", "practical_range", "practical_range_message",
+           "Design", "variables", "load_design"]
 
 READINGS = ("literal", "updated")
 
@@ -68,7 +72,7 @@ def variable_names() -> tuple[str, ...]:
     return tuple(variable_table().index) + _MODEL_VARIABLES
 
 
-@lru_cache(maxsize=None)
+@cache
 def allowed_range(name: str) -> tuple[float, float, bool, bool, str]:
     """The values a variable may take: (low, high, low excluded, high excluded, text)."""
     if name == "mic_offset":
@@ -94,7 +98,13 @@ def allowed_range(name: str) -> tuple[float, float, bool, bool, str]:
 
 def practical_range(name: str) -> tuple[float, float] | None:
     """The practical range (low, high) of a variable (thesis section 4.3), or None if the
-    thesis gives none (``practical_min/max`` of ``data/design_variables.csv``)."""
+    thesis gives none (``practical_min/max`` of ``data/design_variables.csv``).
+
+    Parameters
+    ----------
+    name : str
+        A design variable's name (``data/design_variables.csv``).
+    """
     if name not in variable_table().index:
         if name in _MODEL_VARIABLES:
             return None
@@ -107,7 +117,15 @@ def practical_range(name: str) -> tuple[float, float] | None:
 
 
 def practical_range_message(name: str, value: float) -> str | None:
-    """Why ``value`` is outside the practical range of ``name`` (None if inside or no range)."""
+    """Why ``value`` is outside the practical range of ``name`` (None if inside or no range).
+
+    Parameters
+    ----------
+    name : str
+        A design variable's name.
+    value : float
+        The value to check, in the variable's SI unit.
+    """
     bounds = practical_range(name)
     if bounds is None:
         return None
@@ -179,6 +197,13 @@ class Design(Mapping):
     file or the command line gives it); booleans are refused. A value outside the allowed
     range raises :class:`DesignError`; a value inside it but outside the practical range of
     thesis section 4.3 gives a :class:`PracticalRangeWarning` from :meth:`with_values`.
+
+    Parameters
+    ----------
+    values : mapping of str to float
+        Every design variable (name -> value in SI units); numeric strings are taken as numbers.
+    reading : str
+        The model reading, one of :data:`READINGS` (default ``"literal"``).
     """
 
     __slots__ = ("_values", "reading", "_vector_cache")
@@ -235,11 +260,18 @@ class Design(Mapping):
     def __hash__(self):
         return hash((self.reading, tuple(self._values.values())))
 
-    def with_values(self, values: Mapping[str, float] | None = None, **overrides) -> "Design":
+    def with_values(self, values: Mapping[str, float] | None = None, **overrides) -> Design:
         """A new validated design with some variables changed.
 
         Names that are not Python identifiers (``3-Iyy``) go in the mapping argument:
         ``design.with_values({"3-Iyy": 2.5}, TAy=1.1e5)``.
+
+        Parameters
+        ----------
+        values : mapping of str to float, optional
+            Variables to change (name -> value in SI units); for names that are not identifiers.
+        **overrides : float
+            More variables to change, as keywords (``TAy=1.1e5``).
         """
         new = dict(self._values)
         changes = {**(values or {}), **overrides}
@@ -256,7 +288,13 @@ class Design(Mapping):
 
     def practical_range_problems(self, names=None) -> list[str]:
         """One message per variable (of ``names``, default all) outside its practical range
-        (thesis section 4.3), naming the value and the range; empty if none."""
+        (thesis section 4.3), naming the value and the range; empty if none.
+
+        Parameters
+        ----------
+        names : sequence of str, optional
+            The variables to check (default: all).
+        """
         names = list(self._values) if names is None else names
         found = [practical_range_message(name, self[name]) for name in names]
         return [message for message in found if message is not None]
@@ -322,7 +360,7 @@ def variables(group: str | None = None) -> pd.DataFrame:
     return frame
 
 
-@lru_cache(maxsize=None)
+@cache
 def _initial(reading: str) -> dict[str, float]:
     values = {name: float(v) for name, v in variable_table()["value"].items()}
     table = reading_table()

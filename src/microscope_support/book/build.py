@@ -55,12 +55,12 @@ import shutil
 import signal
 import subprocess
 import sys
-import tempfile
 import time
 import uuid
 from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any
+from collections.abc import Iterator
 
 import nbformat
 import yaml
@@ -73,6 +73,15 @@ from microscope_support.book.parameters import (
     resolve_build_parameters,
 )
 from microscope_support.book.parameters_page import render_build_parameters_page, render_override_note
+
+__all__ = ["REPO_ROOT", "PACKAGE_DIR", "REMOVED_CELL_TAGS", "CELL_TIMEOUT_S", "STOP_GRACE_S",
+           "CACHE_VERSION", "PUBLISHED", "BuildInterrupted", "BuildLocked", "NotebookRun",
+           "toc_notebooks", "notebook_title", "validate", "stop_process_tree",
+           "interrupts_raise", "signals_blocked", "execute_notebooks",
+           "prepare_executed_notebook", "git_commit", "environment_fingerprint",
+           "shared_inputs_key", "chapter_key", "book_key", "ChapterCache", "build_lock",
+           "recover", "publish", "make_staging_tree", "build_html", "write_generated_pages",
+           "print_timings", "build", "main"]
 
 REPO_ROOT = Path(__file__).resolve().parents[3]
 PACKAGE_DIR = Path(__file__).resolve().parents[1]
@@ -451,7 +460,7 @@ def git_commit(repo_root: Path = REPO_ROOT) -> str | None:
 # --------------------------------------------------------------------------- content hashes
 
 
-def _hash_tree(digest: "hashlib._Hash", root: Path, skip: tuple[str, ...] = ("__pycache__",)) -> None:
+def _hash_tree(digest: hashlib._Hash, root: Path, skip: tuple[str, ...] = ("__pycache__",)) -> None:
     """Feed every file below ``root`` (relative path and bytes, sorted) into ``digest``."""
     if not root.exists():
         digest.update(f"<missing {root.name}>".encode())

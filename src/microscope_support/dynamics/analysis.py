@@ -31,6 +31,11 @@ import pandas as pd
 from microscope_support.design import DesignError
 from microscope_support.model.loads import StepLoad
 
+__all__ = ["MAX_MASS_CONDITION", "PASSIVE_TOLERANCE", "ModelError", "check_mass_matrix",
+           "passive_eigenvalues", "state_matrix", "modal_properties", "adams_mode_table",
+           "undamped_frequencies_hz", "Response", "load_response", "modal_superposition",
+           "free_response"]
+
 #: Largest condition number of a mass matrix that the analyses accept (2-norm): beyond it
 #: fewer than four of the sixteen digits of double precision survive M^-1.
 MAX_MASS_CONDITION = 1e12
@@ -49,6 +54,11 @@ class ModelError(DesignError):
 def check_mass_matrix(mass) -> np.ndarray:
     """Refuse a mass matrix (or a stack of them) that is singular to working precision
     (condition number above :data:`MAX_MASS_CONDITION`) with :class:`ModelError`.
+
+    Parameters
+    ----------
+    mass : (..., n, n) array
+        Mass matrix, or a stack of them [kg, kg m^2].
 
     Returns
     -------
@@ -83,7 +93,13 @@ def passive_eigenvalues(eigenvalues) -> np.ndarray:
     (0, PASSIVE_TOLERANCE * max |lambda|] (along the last axis) becomes 0 for a complex
     eigenvalue (an undamped mode) and changes sign for a real one (an overdamped motion of
     a rate below rounding, which decays); a larger positive real part raises
-    :class:`ModelError` (the computed modes cannot be trusted)."""
+    :class:`ModelError` (the computed modes cannot be trusted).
+
+    Parameters
+    ----------
+    eigenvalues : array
+        Eigenvalues of one system or a stack (last axis) [rad/s].
+    """
     lam = np.array(eigenvalues, dtype=complex)
     if lam.size == 0:
         return lam
@@ -113,7 +129,16 @@ def state_matrix(mass, damping, stiffness, check: bool = True) -> np.ndarray:
     """First-order state matrix A of x = (q, q'): x' = A x; for one system (n, n) or a
     stack of them (..., n, n).
 
-    ``check=False`` skips :func:`check_mass_matrix` for a caller that has run it.
+    Parameters
+    ----------
+    mass : (..., n, n) array
+        Mass matrix M.
+    damping : (..., n, n) array
+        Damping matrix C.
+    stiffness : (..., n, n) array
+        Stiffness matrix K.
+    check : bool
+        Run :func:`check_mass_matrix` (default); False for a caller that has run it.
 
     Raises
     ------
@@ -139,6 +164,11 @@ def modal_properties(eigenvalues: np.ndarray):
     of magnitude: omega_n = sqrt(l1 l2), zeta = -(l1 + l2)/(2 omega_n) >= 1. A positive real
     part from rounding is taken as 0 (:func:`passive_eigenvalues`): an undamped mode has
     zeta = 0, never -1e-7.
+
+    Parameters
+    ----------
+    eigenvalues : array
+        Eigenvalues of the state matrix [rad/s].
 
     Returns
     -------
@@ -182,6 +212,11 @@ def adams_mode_table(eigenvalues: np.ndarray) -> pd.DataFrame:
 
     Columns: mode, undamped_natural_frequency_hz, damping_ratio, real_hz, imag_hz
     (the eigenvalue divided by 2 pi).
+
+    Parameters
+    ----------
+    eigenvalues : array
+        Eigenvalues of the state matrix [rad/s].
     """
     f, z, fd, reps = adams_modal_properties(eigenvalues)
     return pd.DataFrame({
@@ -215,7 +250,15 @@ def adams_mode_shapes(mass, damping, stiffness):
 
 
 def undamped_frequencies_hz(mass, stiffness) -> np.ndarray:
-    """Natural frequencies [Hz] of the undamped system (generalised symmetric eigenproblem)."""
+    """Natural frequencies [Hz] of the undamped system (generalised symmetric eigenproblem).
+
+    Parameters
+    ----------
+    mass : (n, n) array
+        Mass matrix M.
+    stiffness : (n, n) array
+        Stiffness matrix K.
+    """
     from scipy.linalg import eigh
 
     w2 = eigh(stiffness, mass, eigvals_only=True)
@@ -396,7 +439,21 @@ def _exp_outer(lam: np.ndarray, tau: np.ndarray) -> np.ndarray:
 
 
 def free_response(mass, damping, stiffness, q0, qdot0, output_matrix, time_s) -> Response:
-    """Exact free response from the state (q0, q0') at t = 0 (matrix exponential by modes)."""
+    """Exact free response from the state (q0, q0') at t = 0 (matrix exponential by modes).
+
+    Parameters
+    ----------
+    mass, damping, stiffness : (n, n) array
+        M, C and K of the system.
+    q0 : (n,) array
+        Coordinates at t = 0.
+    qdot0 : (n,) array
+        Velocities at t = 0.
+    output_matrix : (m, n) array
+        Maps coordinates to the outputs (e.g. point Jacobians).
+    time_s : array
+        Times [s] at which to evaluate the response.
+    """
     t = _check_times(time_s)
     n = mass.shape[0]
     lam, vec = _modes(state_matrix(mass, damping, stiffness))

@@ -37,7 +37,7 @@ import pandas as pd
 
 from microscope_support import design as design_module
 from microscope_support.design import Design, DesignError, variable_names
-from microscope_support.dynamics import analysis, metrics
+from microscope_support.dynamics import analysis
 from microscope_support.dynamics.analysis import ModelError
 from microscope_support.dynamics.evaluation import evaluate
 from microscope_support.dynamics.objective import (batch_objective_s_mm, objective_window_times,
@@ -125,9 +125,9 @@ def check_parameter_rows(names: Sequence[str], values: np.ndarray, reading: str 
         ok &= (column > low) if low_open else (column >= low)
         ok &= (column < high) if high_open else (column <= high)
         bad |= ~ok
-    column = {n: j for j, n in enumerate(names)}
+    position = {n: j for j, n in enumerate(names)}
     for triple in _inertia_triples(names):
-        a, b, c = (values[:, column[n]] for n in triple)
+        a, b, c = (values[:, position[n]] for n in triple)
         factor = 1 + _RELATIVE_TRIANGLE_TOLERANCE
         bad |= (a > (b + c) * factor) | (b > (a + c) * factor) | (c > (a + b) * factor)
     if np.any(bad):
@@ -225,6 +225,7 @@ def batch_measures(functions: dict, names: Sequence[str], values: np.ndarray, co
     linear = ok & (np.max(np.abs(static_q), axis=1) <= LINEAR_ROTATION_LIMIT_RAD)
     out[:, 4] = np.where(linear, np.einsum("ni,nij,nj->n", direction, jac, static_q) * 1e3, np.nan)
     if with_s:
+        assert vec is not None   # eig, not eigvals, when S is wanted
         output_row = np.einsum("ni,nij->nj", direction, jac)
         s = np.empty(n)
         for lo in range(0, n, BATCH_SIZE_S):
@@ -389,7 +390,7 @@ def evaluate_parameter_table(parameters: pd.DataFrame, configurations=None, *,
         Designs per task (the same chunks for every executor, so the same results bit for
         bit; on a cluster use hundreds to thousands).
     client : dask.distributed.Client, optional
-        Run the chunks on this Dask cluster (:func:`microscope_support.studies.parallel.map_chunks`).
+        Run the chunks on this Dask cluster (:func:`microscope_support.parallel.map_chunks`).
     progress : bool or "auto"
         Show a tqdm progress bar; "auto": only when stderr is a terminal (so it stays quiet
         inside the book).
@@ -412,7 +413,7 @@ def evaluate_parameter_table(parameters: pd.DataFrame, configurations=None, *,
     _check_objective(objective, configurations)
     show = _show_progress(progress)
     chunks = [values[i:i + chunk_size] for i in range(0, len(values), chunk_size)]
-    from microscope_support.studies.parallel import imap_chunks  # the executors (serial, joblib, Dask)
+    from microscope_support.parallel import imap_chunks  # the executors (serial, joblib, Dask)
 
     results_iter = imap_chunks(evaluate_rows, chunks, args=(names, configurations, reading, objective, force_n),
                                chunk_argument=1, n_jobs=n_jobs, client=client)

@@ -2,7 +2,7 @@
 
 >>> from microscope_support import load_design, evaluate
 >>> result = evaluate(load_design(), configuration=4)
->>> round(result.frequencies_hz[0], 2)        # doctest: +SKIP
+>>> round(float(result.frequencies_hz[0]), 2)
 3.04
 
 The cheap results (modes' frequencies and damping ratios, static deflection, settling
@@ -23,6 +23,8 @@ from microscope_support.design import Design, DesignError, load_design
 from microscope_support.model.loads import StepLoad, thesis_load
 from microscope_support.model.matrices import POINTS, StandMatrices, stand_matrices
 from microscope_support.model.naming import COORDINATES
+
+__all__ = ["VELOCITY_MEASURES", "force_vector", "Result", "evaluate"]
 
 #: Velocity measures for S: the component along the force, or the speed (magnitude).
 VELOCITY_MEASURES = ("force_direction", "magnitude")
@@ -128,6 +130,7 @@ class Result:
         findings += validity.modal_findings(configuration, z, first, self.settling_time_s,
                                             t_end_s - load.release_time_s())
         validity.raise_errors(findings)
+        assert first is not None  # no underdamped mode is an error, raised above
         #: Index of the first (lowest-frequency, underdamped) mode in frequencies_hz.
         self.first_mode = int(first)
         #: What the validity check found (:mod:`microscope_support.validity`): warnings, and

@@ -13,6 +13,7 @@ measurements; :func:`microscope_support.data_files.synthetic_laser_parameters`).
 from __future__ import annotations
 
 from dataclasses import dataclass, fields, replace
+from typing import Any
 
 import numpy as np
 
@@ -109,6 +110,7 @@ def synthetic_laser_signal(displacement_m, *, resolution_m: float | None = None,
         noise_std_m = stored["noise_std_m"] if noise_std_m is None else noise_std_m
         seed = int(stored["seed"]) if seed is None else seed
         range_m = stored["range_m"] if range_m is None else range_m
+    assert resolution_m is not None and noise_std_m is not None and seed is not None and range_m is not None
     if isinstance(seed, bool) or int(seed) != seed or seed < 0:
         raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
     resolution_m = non_negative("resolution_m", resolution_m)
@@ -176,18 +178,30 @@ class LaserSensor:
             value_span("output_v", self.output_v)
 
     @classmethod
-    def from_data(cls, **overrides) -> "LaserSensor":
+    def from_data(cls, **overrides) -> LaserSensor:
         """The generator settings of ``data/synthetic_laser.csv`` (mid-range rest position,
-        no analogue output), with any field of :class:`LaserSensor` overridden."""
+        no analogue output), with any field of :class:`LaserSensor` overridden.
+
+        Parameters
+        ----------
+        **overrides
+            Fields of :class:`LaserSensor` to set instead of the stored values.
+        """
         from microscope_support.data_files import synthetic_laser_parameters
         stored = synthetic_laser_parameters()
-        values = dict(sampling_hz=stored["sampling_hz"], resolution_m=stored["resolution_m"],
+        values: dict[str, Any] = dict(sampling_hz=stored["sampling_hz"], resolution_m=stored["resolution_m"],
                       noise_std_m=stored["noise_std_m"], range_m=stored["range_m"],
                       seed=int(stored["seed"]), equilibrium_in_range_m=stored["range_m"] / 2)
         return cls(**values).with_settings(**overrides)
 
-    def with_settings(self, **changes) -> "LaserSensor":
-        """A copy with some settings changed (unknown names are refused, naming them)."""
+    def with_settings(self, **changes) -> LaserSensor:
+        """A copy with some settings changed (unknown names are refused, naming them).
+
+        Parameters
+        ----------
+        **changes
+            Fields of :class:`LaserSensor` to change.
+        """
         allowed = [f.name for f in fields(self)]
         unknown = sorted(set(changes) - set(allowed))
         if unknown:
@@ -196,7 +210,13 @@ class LaserSensor:
 
     def record(self, displacement_m) -> np.ndarray:
         """What the sensor would record for ``displacement_m`` [m] (noise, clipping,
-        quantisation: :func:`synthetic_laser_signal`)."""
+        quantisation: :func:`synthetic_laser_signal`).
+
+        Parameters
+        ----------
+        displacement_m : array
+            The true displacement [m].
+        """
         return synthetic_laser_signal(
             displacement_m, resolution_m=self.resolution_m, noise_std_m=self.noise_std_m,
             seed=int(self.seed), range_m=self.range_m,
@@ -204,13 +224,25 @@ class LaserSensor:
 
     def clipped_fraction(self, displacement_m) -> float:
         """Fraction of samples whose noiseless reading lies outside the measuring range
-        (where :meth:`record` saturates)."""
+        (where :meth:`record` saturates).
+
+        Parameters
+        ----------
+        displacement_m : array
+            The true displacement [m].
+        """
         reading = self.equilibrium_in_range_m + np.asarray(displacement_m, float)
         return float(np.mean((reading < 0.0) | (reading > self.range_m)))
 
     def voltage_v(self, recorded_m) -> np.ndarray:
         """The sensor's analogue output [V] for a recorded displacement: ``output_v``
-        spread linearly over the measuring range."""
+        spread linearly over the measuring range.
+
+        Parameters
+        ----------
+        recorded_m : array
+            A recorded displacement [m] (:meth:`record`).
+        """
         if self.output_v is None:
             raise ValueError("this LaserSensor has no output_v: give the analogue output "
                              "span (start, end) [V]")
