@@ -17,6 +17,7 @@ and the network off:
 Usage: ``.venv/bin/python benchmarks/benchmark_explorer.py [--out benchmarks/results/explorer-DATE.txt]``.
 Needs ``make explorer-vendor`` and /usr/bin/chromium.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -31,8 +32,14 @@ from urllib.parse import unquote, urlparse
 from microscope_support.book.explorer import write_explorer
 
 CHROMIUM = os.environ.get("BOOK_TEST_CHROMIUM", "/usr/bin/chromium")
-ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
-        "--no-first-run", "--disable-sync"]
+ARGS = [
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--no-first-run",
+    "--disable-sync",
+]
 
 _ONE = """(opts) => {
   const times = [];
@@ -72,7 +79,9 @@ def measure() -> list[tuple[str, float, str, str]]:
         one = page.evaluate(_ONE, {})
         modal = page.evaluate(_ONE, {"exact": False})
         six = page.evaluate(_SIX)
-        rows.append(("one configuration re-evaluated (with S and the exact settling time), median", one[0], "ms", "<= 5 ms"))
+        rows.append(
+            ("one configuration re-evaluated (with S and the exact settling time), median", one[0], "ms", "<= 5 ms")
+        )
         rows.append(("  the same, best of 200", one[1], "ms", ""))
         rows.append(("one configuration, modal measures and S only, median", modal[0], "ms", ""))
         rows.append(("all six configurations with responses and one mode shape, median", six[0], "ms", "<= 50 ms"))
@@ -82,18 +91,36 @@ def measure() -> list[tuple[str, float, str, str]]:
         for _ in range(5):
             context = browser.new_context(offline=True, viewport={"width": 1400, "height": 900})
             page = context.new_page()
-            page.on("request", lambda request: sizes.setdefault(request.url, Path(unquote(urlparse(request.url).path)).stat().st_size)
-                    if request.url.startswith("file://") else None)
+            page.on(
+                "request",
+                lambda request: (
+                    sizes.setdefault(request.url, Path(unquote(urlparse(request.url).path)).stat().st_size)
+                    if request.url.startswith("file://")
+                    else None
+                ),
+            )
             page.goto((folder / "explorer.html").as_uri(), wait_until="load")
             page.wait_for_function("() => window.microscopeExplorer && window.microscopeExplorer.page")
             loads.append(page.evaluate("() => window.microscopeExplorer.page.interactiveAt"))
             context.close()
         browser.close()
-    rows.append(("time to interactive from file:// (navigation start to first results), median of 5",
-                 statistics.median(loads), "ms", "<= 1000 ms"))
+    rows.append(
+        (
+            "time to interactive from file:// (navigation start to first results), median of 5",
+            statistics.median(loads),
+            "ms",
+            "<= 1000 ms",
+        )
+    )
     rows.append(("  the same, best of 5", min(loads), "ms", ""))
-    rows.append(("bytes the page loads", float(sum(sizes.values())), "bytes",
-                 ", ".join(f"{Path(urlparse(u).path).name} {s}" for u, s in sorted(sizes.items()))))
+    rows.append(
+        (
+            "bytes the page loads",
+            float(sum(sizes.values())),
+            "bytes",
+            ", ".join(f"{Path(urlparse(u).path).name} {s}" for u, s in sorted(sizes.items())),
+        )
+    )
     return rows
 
 
@@ -102,9 +129,12 @@ def main(argv=None) -> int:
     parser.add_argument("--out", type=Path, help="also write the table to this file")
     args = parser.parse_args(argv)
     rows = measure()
-    lines = [f"Design explorer in headless Chromium ({CHROMIUM}), {time.strftime('%Y-%m-%d %H:%M')}, "
-             f"{platform.node()} ({os.cpu_count()} cores, shared)", "",
-             f"{'measure':<84} {'value':>10} {'unit':<6} goal / detail"]
+    lines = [
+        f"Design explorer in headless Chromium ({CHROMIUM}), {time.strftime('%Y-%m-%d %H:%M')}, "
+        f"{platform.node()} ({os.cpu_count()} cores, shared)",
+        "",
+        f"{'measure':<84} {'value':>10} {'unit':<6} goal / detail",
+    ]
     for name, value, unit, goal in rows:
         lines.append(f"{name:<84} {value:>10.2f} {unit:<6} {goal}")
     lines.append("")

@@ -14,6 +14,7 @@
 
 Needs node (and ``make explorer-vendor``: ml-matrix from npm) and /usr/bin/chromium.
 """
+
 from __future__ import annotations
 
 import json
@@ -37,8 +38,14 @@ from microscope_support.validity import ValidityError
 
 REPO = Path(__file__).resolve().parents[1]
 CHROMIUM = Path(os.environ.get("BOOK_TEST_CHROMIUM", "/usr/bin/chromium"))
-CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
-                 "--disable-component-update", "--no-first-run", "--disable-sync"]
+CHROMIUM_ARGS = [
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--no-first-run",
+    "--disable-sync",
+]
 #: Relative tolerance of the frequencies, damping ratios, static deflections and S (issue 18).
 RELATIVE = 1e-9
 #: Absolute tolerance of a damping ratio: an undamped mode's is 0 up to rounding (the library
@@ -68,7 +75,12 @@ def test_javascript_model_is_cached_and_keyed_on_the_derivation(built):
     data = json.loads((built / "data.json").read_text())
     assert {v["name"] for v in data["variables"]} >= set(naming.PARAMETER_NAMES)
     tby = next(v for v in data["variables"] if v["name"] == "TBy")
-    assert (tby["unit"], tby["group"], tby["practical_min"], tby["study_max"]) == ("N*m/rad", "stiffness", 25900.0, 31080.0)
+    assert (tby["unit"], tby["group"], tby["practical_min"], tby["study_max"]) == (
+        "N*m/rad",
+        "stiffness",
+        25900.0,
+        31080.0,
+    )
     assert tby["allowed"]["text"] == "TBy > 0 N*m/rad" and tby["values"]["literal"] == 25900.0
     assert data["readings"]["updated"]["mic_offset"] != data["readings"]["literal"]["mic_offset"]
     from microscope_support import validity
@@ -78,8 +90,13 @@ def test_javascript_model_is_cached_and_keyed_on_the_derivation(built):
 
 
 def _node_json(script: str, built: Path):
-    completed = subprocess.run(["node", "-e", script], capture_output=True, text=True, timeout=120,
-                               env=dict(os.environ, EXPLORER_BUILD=str(built)))
+    completed = subprocess.run(
+        ["node", "-e", script],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env=dict(os.environ, EXPLORER_BUILD=str(built)),
+    )
     assert completed.returncode == 0, completed.stderr
     return json.loads(completed.stdout)
 
@@ -98,7 +115,7 @@ def test_javascript_matrices_equal_the_python_generated_functions(built):
         extra = [float(rng.uniform(1, 5)), 1.0, 0.0, 0.0, 0.0, 0.0, 1.0]
         cases.append((params, extra))
     script = f"""
-    const m = require({json.dumps(str(built / 'model.js'))});
+    const m = require({json.dumps(str(built / "model.js"))});
     const cases = {json.dumps(cases)};
     console.log(JSON.stringify(cases.map(([p, e]) => ({{
         mass: Array.from(m.functions.mass_matrix(p)),
@@ -109,19 +126,28 @@ def test_javascript_matrices_equal_the_python_generated_functions(built):
     """
     results = _node_json(script, built)
     for (params, extra), js in zip(cases, results):
-        np.testing.assert_allclose(np.reshape(js["mass"], (12, 12)), functions["mass_matrix"](*params),
-                                   rtol=1e-12, atol=1e-14)
-        np.testing.assert_allclose(np.reshape(js["jac"], (30, 12)), functions["point_jacobians"](*params),
-                                   rtol=1e-12, atol=1e-14)
-        np.testing.assert_allclose(np.reshape(js["pos"], (3, 10)), functions["point_positions"](*params),
-                                   rtol=1e-12, atol=1e-14)
-        np.testing.assert_allclose(np.reshape(js["ext"], (14, 14)),
-                                   damper["extended_mass_matrix"](*params, *extra), rtol=1e-12, atol=1e-14)
+        np.testing.assert_allclose(
+            np.reshape(js["mass"], (12, 12)), functions["mass_matrix"](*params), rtol=1e-12, atol=1e-14
+        )
+        np.testing.assert_allclose(
+            np.reshape(js["jac"], (30, 12)), functions["point_jacobians"](*params), rtol=1e-12, atol=1e-14
+        )
+        np.testing.assert_allclose(
+            np.reshape(js["pos"], (3, 10)), functions["point_positions"](*params), rtol=1e-12, atol=1e-14
+        )
+        np.testing.assert_allclose(
+            np.reshape(js["ext"], (14, 14)), damper["extended_mass_matrix"](*params, *extra), rtol=1e-12, atol=1e-14
+        )
 
 
 def test_node_unit_tests(built):
-    completed = subprocess.run(["node", "--test", str(REPO / "explorer" / "test")], capture_output=True, text=True,
-                               timeout=600, env=dict(os.environ, EXPLORER_BUILD=str(built)))
+    completed = subprocess.run(
+        ["node", "--test", str(REPO / "explorer" / "test")],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        env=dict(os.environ, EXPLORER_BUILD=str(built)),
+    )
     assert completed.returncode == 0, completed.stdout[-6000:] + completed.stderr[-3000:]
     assert "# fail 0" in completed.stdout and "# pass 0" not in completed.stdout
 
@@ -162,8 +188,11 @@ def random_designs(n: int, seed: int = 18):
                 design = load_design(reading).with_values(values)
         except DesignError:
             continue
-        damper = {"m2_kg": float(rng.uniform(1, 5)), "f2_hz": float(rng.uniform(2, 3.5)),
-                  "zeta2": float(rng.uniform(0.05, 0.4))}
+        damper = {
+            "m2_kg": float(rng.uniform(1, 5)),
+            "f2_hz": float(rng.uniform(2, 3.5)),
+            "zeta2": float(rng.uniform(0.05, 0.4)),
+        }
         designs.append((design, values, damper))
     return designs
 
@@ -178,8 +207,11 @@ def library(design: Design, configuration: int, damper: dict | None) -> dict:
             result = evaluate(design, configuration)
         else:
             result = evaluate_with_damper(design, configuration, damper["m2_kg"], damper["f2_hz"], damper["zeta2"])
-        out = {"first_frequency_hz": result.first_frequency_hz, "damping_ratio": result.first_damping_ratio,
-               "settling_time_s": result.settling_time_s}
+        out = {
+            "first_frequency_hz": result.first_frequency_hz,
+            "damping_ratio": result.first_damping_ratio,
+            "settling_time_s": result.settling_time_s,
+        }
         for name in ("static_deflection_mm", "objective_s_mm"):
             try:
                 out[name] = float(getattr(result, name))
@@ -196,7 +228,8 @@ def library(design: Design, configuration: int, damper: dict | None) -> dict:
 
 
 def browser_results(page, cases):
-    return page.evaluate("""(cases) => cases.map(([values, configuration, options]) => {
+    return page.evaluate(
+        """(cases) => cases.map(([values, configuration, options]) => {
         const r = window.microscopeExplorer.evaluate(values, configuration, options);
         return {first_frequency_hz: r.first_frequency_hz, damping_ratio: r.damping_ratio,
                 static_deflection_mm: r.static_deflection_mm, settling_time_s: r.settling_time_s,
@@ -204,7 +237,9 @@ def browser_results(page, cases):
                 frequencies_hz: r.frequencies_hz, damping_ratios: r.damping_ratios,
                 adams_frequencies_hz: r.modes.map((m) => m.undamped_natural_frequency_hz),
                 m2_kg: r.m2_kg === undefined ? null : r.m2_kg, findings: r.findings.map((f) => f.message)};
-    })""", cases)
+    })""",
+        cases,
+    )
 
 
 def assert_agree(js: dict, py: dict, label: str) -> None:
@@ -214,16 +249,23 @@ def assert_agree(js: dict, py: dict, label: str) -> None:
             continue
         # a damping ratio of an undamped mode is 0 up to rounding (1e-16): absolute there
         absolute = DAMPING_ROUNDING if field == "damping_ratio" else 0
-        assert math.isclose(js[field], py[field], rel_tol=RELATIVE, abs_tol=absolute), \
+        assert math.isclose(js[field], py[field], rel_tol=RELATIVE, abs_tol=absolute), (
             f"{label}: {field} browser {js[field]!r} library {py[field]!r}"
+        )
     assert js["findings"] == py["findings"], f"{label}: validity findings differ"
     for field in ("frequencies_hz", "damping_ratios", "adams_frequencies_hz"):
         assert len(js[field]) == len(py[field]), f"{label}: {field} {len(js[field])} vs {len(py[field])} modes"
-        np.testing.assert_allclose(js[field], py[field], rtol=RELATIVE,
-                                   atol=DAMPING_ROUNDING if field == "damping_ratios" else 0, err_msg=f"{label}: {field}")
+        np.testing.assert_allclose(
+            js[field],
+            py[field],
+            rtol=RELATIVE,
+            atol=DAMPING_ROUNDING if field == "damping_ratios" else 0,
+            err_msg=f"{label}: {field}",
+        )
     a, b = js["settling_time_measured_s"], py["settling_time_measured_s"]
-    assert (math.isinf(a) and math.isinf(b)) or abs(a - b) <= MEASURE_STEP_S * (1 + 1e-9), \
+    assert (math.isinf(a) and math.isinf(b)) or abs(a - b) <= MEASURE_STEP_S * (1 + 1e-9), (
         f"{label}: settling time of the exact response browser {a!r} library {b!r}"
+    )
     if "m2_kg" in py:
         assert js["m2_kg"] == py["m2_kg"]
     else:
@@ -237,8 +279,12 @@ def test_thesis_design_agrees_in_every_configuration(page):
         for damper in (None, table_5_3):
             for configuration in CONFIGURATIONS:
                 cases.append(({}, configuration, {"reading": reading, "damper": damper}))
-                expected.append((f"thesis design, {reading}, configuration {configuration}, damper {damper}",
-                                 library(load_design(reading), configuration, damper)))
+                expected.append(
+                    (
+                        f"thesis design, {reading}, configuration {configuration}, damper {damper}",
+                        library(load_design(reading), configuration, damper),
+                    )
+                )
     for js, (label, py) in zip(browser_results(page, cases), expected):
         assert_agree(js, py, label)
 
@@ -249,8 +295,12 @@ def test_random_designs_agree(page):
         for with_damper in (None, damper):
             for configuration in CONFIGURATIONS:
                 cases.append((values, configuration, {"reading": design.reading, "damper": with_damper}))
-                expected.append((f"random design {k} ({design.reading}), configuration {configuration}, "
-                                 f"damper {with_damper}", library(design, configuration, with_damper)))
+                expected.append(
+                    (
+                        f"random design {k} ({design.reading}), configuration {configuration}, damper {with_damper}",
+                        library(design, configuration, with_damper),
+                    )
+                )
     assert len({c[0]["TOx"] for c in cases}) == N_RANDOM
     for js, (label, py) in zip(browser_results(page, cases), expected):
         assert_agree(js, py, label)
@@ -275,28 +325,38 @@ def test_designs_at_the_limits_agree_with_the_validity_check(page):
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore", PracticalRangeWarning)
                     design = load_design().with_values(values)
-                expected.append((f"{label}, configuration {configuration}, damper {damper}",
-                                 library(design, configuration, damper)))
+                expected.append(
+                    (f"{label}, configuration {configuration}, damper {damper}", library(design, configuration, damper))
+                )
     kinds = set()
     for js, (label, py) in zip(browser_results(page, cases), expected):
         assert_agree(js, py, label)
         kinds.update(message.split(" ")[1] for message in js["findings"])
     assert any(py["static_deflection_mm"] is None for _, py in expected), "no design beyond the linear range"
-    assert any(py["settling_time_measured_s"] > 20 for _, py in expected
-               if math.isfinite(py["settling_time_measured_s"])), "no exact response followed past 20 s"
+    assert any(
+        py["settling_time_measured_s"] > 20 for _, py in expected if math.isfinite(py["settling_time_measured_s"])
+    ), "no exact response followed past 20 s"
     assert any(math.isinf(py["settling_time_s"]) for _, py in expected), "no undamped design"
 
 
-REFUSED = ({"TBy": -1.0}, {"CoM3": 1.5}, {"M3": -2.0}, {"1-Iyy": 100.0}, {"mic_inertia_ratio_x": 5.0},
-           {"Fx": 0.0, "Fy": 0.0, "Fz": 0.0})
+REFUSED = (
+    {"TBy": -1.0},
+    {"CoM3": 1.5},
+    {"M3": -2.0},
+    {"1-Iyy": 100.0},
+    {"mic_inertia_ratio_x": 5.0},
+    {"Fx": 0.0, "Fy": 0.0, "Fz": 0.0},
+)
 
 
 def test_refused_input_gets_the_library_s_message_in_the_browser(page):
     """The browser refuses what the library refuses, with the library's words (the variable
     and its allowed range)."""
-    messages = page.evaluate("""(cases) => cases.map((values) => {
+    messages = page.evaluate(
+        """(cases) => cases.map((values) => {
         try { window.microscopeExplorer.evaluate(values, 4); return null; } catch (e) { return e.message; } })""",
-                             list(REFUSED))
+        list(REFUSED),
+    )
     for values, message in zip(REFUSED, messages):
         with pytest.raises(DesignError) as refused:
             with warnings.catch_warnings():
@@ -310,8 +370,9 @@ def test_refused_input_gets_the_library_s_message_in_the_browser(page):
 @pytest.fixture(scope="module")
 def explorer_page(built, page):
     """The whole explorer (explorer.html: what book/explorer.md includes) in the same browser."""
-    context = page.context.browser.new_context(offline=True, viewport={"width": 1400, "height": 900},
-                                               accept_downloads=True)
+    context = page.context.browser.new_context(
+        offline=True, viewport={"width": 1400, "height": 900}, accept_downloads=True
+    )
     new = context.new_page()
     new.errors = []
     new.on("pageerror", lambda error: new.errors.append(str(error)))
@@ -358,8 +419,17 @@ def test_params_download_is_a_valid_params_file(explorer_page, tmp_path):
 
     document = yaml.safe_load(path.read_text())
     assert document["design"] == {"TBy": 31000, "Mmic": 11.5}
-    checked = subprocess.run([os.environ.get("PYTHON", str(Path(__import__("sys").executable))), "-m",
-                              "microscope_support", "check-params", str(path)], capture_output=True, text=True)
+    checked = subprocess.run(
+        [
+            os.environ.get("PYTHON", str(Path(__import__("sys").executable))),
+            "-m",
+            "microscope_support",
+            "check-params",
+            str(path),
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert checked.returncode == 0, checked.stdout + checked.stderr
     # the updated reading goes to every chapter
     explorer_page.select_option("#mx-reading", "updated")
@@ -370,8 +440,11 @@ def test_params_download_is_a_valid_params_file(explorer_page, tmp_path):
     download.value.save_as(path)
     document = yaml.safe_load(path.read_text())
     assert document["all"] == {"reading": "updated"} and document["design"] == {"TBy": 30000}
-    checked = subprocess.run([str(Path(__import__("sys").executable)), "-m", "microscope_support", "check-params",
-                              str(path)], capture_output=True, text=True)
+    checked = subprocess.run(
+        [str(Path(__import__("sys").executable)), "-m", "microscope_support", "check-params", str(path)],
+        capture_output=True,
+        text=True,
+    )
     assert checked.returncode == 0, checked.stdout + checked.stderr
     explorer_page.select_option("#mx-reading", "literal")
 
@@ -395,13 +468,18 @@ def test_the_most_influential_variables_come_from_the_executed_chapter(tmp_path,
 
     notebook = nbformat.v4.new_notebook()
     cell = nbformat.v4.new_code_cell("chapter.glue_many(...)")
-    cell.outputs = [nbformat.v4.new_output("display_data", data={"text/plain": repr(text)},
-                                           metadata={"scrapbook": {"name": name, "mime_prefix": ""}})
-                    for name, text in (("sobol_top_ts", "L3, TBy, CoM3"), ("sobol_top_s", "L3, Mmic, NotAName"))]
+    cell.outputs = [
+        nbformat.v4.new_output(
+            "display_data", data={"text/plain": repr(text)}, metadata={"scrapbook": {"name": name, "mime_prefix": ""}}
+        )
+        for name, text in (("sobol_top_ts", "L3, TBy, CoM3"), ("sobol_top_s", "L3, Mmic, NotAName"))
+    ]
     notebook.cells.append(cell)
     nbformat.write(notebook, tmp_path / "ch4.ipynb")
     assert explorer_build.influential_variables(tmp_path / "ch4.ipynb") == {
-        "settling_time": ["L3", "TBy", "CoM3"], "objective_s": ["L3", "Mmic"]}
+        "settling_time": ["L3", "TBy", "CoM3"],
+        "objective_s": ["L3", "Mmic"],
+    }
     target = explorer_build.write_explorer(tmp_path / "explorer")
     assert explorer_build.add_influence(target, tmp_path / "ch4.ipynb")
     assert '"influential":{"settling_time":["L3","TBy","CoM3"]' in (target / "data.js").read_text()
