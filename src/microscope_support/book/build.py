@@ -516,9 +516,9 @@ def book_key(chapter_keys: dict[str, str], source_root: Path, page: str) -> str:
     for name in ("_config.yml", "_toc.yml"):
         path = source_root / name
         digest.update(path.read_bytes() if path.is_file() else b"-")
-    for folder in ("book", "examples"):
+    for folder in ("book", "examples", "explorer"):
         digest.update(folder.encode())
-        _hash_tree(digest, source_root / folder, skip=("__pycache__", "_generated"))
+        _hash_tree(digest, source_root / folder, skip=("__pycache__", "_generated", "node_modules"))
     digest.update(page.encode())
     mathjax = source_root / "_vendor" / "mathjax" / "tex-mml-chtml.js"
     digest.update(str(mathjax.stat().st_size if mathjax.is_file() else 0).encode())
@@ -639,7 +639,8 @@ def publish(work: Path, build_dir: Path, files: dict[str, Path]) -> None:
 
 
 def make_staging_tree(staging: Path, source_root: Path = REPO_ROOT) -> None:
-    """Fresh staging tree: _config.yml, _toc.yml, book/, examples/ and the vendored MathJax."""
+    """Fresh staging tree: _config.yml, _toc.yml, book/, examples/, the vendored MathJax and
+    the design explorer's scripts (:func:`microscope_support.book.explorer.write_explorer`)."""
     if staging.exists():
         shutil.rmtree(staging)
     staging.mkdir(parents=True)
@@ -654,6 +655,12 @@ def make_staging_tree(staging: Path, source_root: Path = REPO_ROOT) -> None:
         if not mathjax.is_file():
             raise FileNotFoundError(f"{mathjax} is missing: run `make mathjax` (or `make book`) to vendor MathJax")
         (staging / "_vendor").symlink_to(source_root / "_vendor", target_is_directory=True)
+    if (staging / "book" / "explorer.md").is_file():
+        # the design explorer's scripts (the model generated from the derivation, ml-matrix):
+        # book/_static is a static path, so they are served as _static/explorer/
+        from microscope_support.book.explorer import write_explorer
+
+        write_explorer(staging / "book" / "_static" / "explorer")
 
 
 def build_html(staging: Path, output_root: Path, log: Path) -> tuple[int, list[str], float]:
@@ -689,12 +696,18 @@ def build_html(staging: Path, output_root: Path, log: Path) -> tuple[int, list[s
 
 def write_generated_pages(staging: Path, parameters: BuildParameters) -> None:
     """Pages the build writes from the executed chapters into the staging tree:
-    ``book/results.md`` ("Results at a glance", :mod:`microscope_support.book.results_page`).
+    ``book/results.md`` ("Results at a glance", :mod:`microscope_support.book.results_page`),
+    and the design explorer's order of its inputs (the Sobol rankings of chapter 4).
     (Their inputs are the chapters' outputs and the package, both in the chapters' content
     hashes.)"""
     from microscope_support.book.results_page import write_results_page
 
     write_results_page(staging, parameters.design_overrides)
+    explorer_dir = staging / "book" / "_static" / "explorer"
+    if explorer_dir.is_dir():
+        from microscope_support.book.explorer import SOBOL_CHAPTER, add_influence
+
+        add_influence(explorer_dir, staging / "notebooks" / f"{SOBOL_CHAPTER}.ipynb")
 
 
 def print_timings(runs: list[NotebookRun], html_seconds: float | None, total_seconds: float) -> None:
