@@ -24,6 +24,24 @@ so serial, joblib and Dask runs return identical arrays.
 :func:`imap_chunks` is the streaming form: results in chunk order while at most
 ``max_in_flight`` chunks are pending, so a study of 10^6 designs holds only a few chunks
 in memory (:mod:`microscope_support.studies.doe` writes them to Parquet one by one).
+
+Faults (issue 19):
+
+- *A lost worker costs time, never results.* On a Dask cluster every task carries what it
+  needs to be run again: the chunk is part of the task (not scattered to one worker, whose
+  loss would lose it for good), and the arguments shared by every chunk are the result of a
+  task of their own, which the scheduler recomputes if every worker holding it dies. When a
+  worker dies, the scheduler sends its tasks to another worker; as the chunks are pure
+  functions of their inputs, the results are the same bit for bit (tests/test_faults.py
+  kills a worker in every study that takes ``client=``).
+- A task that kills *every* worker it lands on (a chunk that needs more memory than a worker
+  has, a crash in compiled code) is given up after ``distributed.scheduler.allowed-failures``
+  (default 3) lost workers; Dask then raises ``KilledWorker``, which becomes
+  :class:`WorkersLostError`, saying what happened and what to do.
+- *Ctrl-C* stops a study within a chunk's time: the chunks not yet started are not sent,
+  those pending are cancelled (Dask) or their processes stopped (joblib), and the
+  :class:`StudyInterrupted` raised (a ``KeyboardInterrupt``) says how many chunks had
+  finished.
 """
 from __future__ import annotations
 
@@ -34,12 +52,87 @@ from collections.abc import Callable, Iterable, Iterator, Sequence
 
 import numpy as np
 
-__all__ = ["DEFAULT_CHUNK_SIZE", "chunk_slices", "split_rows", "map_chunks", "imap_chunks",
+__all__ = ["DEFAULT_CHUNK_SIZE", "WorkersLostError", "StudyInterrupted", "MissingExtraError", "chunk_slices", "split_rows", "map_chunks", "imap_chunks",
            "concatenate", "executor_name", "joblib_uses_dask", "n_workers", "predicted_seconds"]
 
 #: Designs per task: at ~0.2 ms per design and configuration a chunk of 512 designs in six
 #: configurations is ~0.6 s of work against milliseconds of scheduling.
 DEFAULT_CHUNK_SIZE = 512
+
+
+class WorkersLostError(RuntimeError):
+    """A chunk of a study was lost with every Dask worker that ran it (Dask's
+    ``KilledWorker``): not a transient fault, the study cannot go on.
+
+    Attributes ``task`` (the Dask key), ``allowed_failures`` (the scheduler's limit),
+    ``chunks_done`` and ``chunks_total`` (``None`` when not known).
+    """
+
+    def __init__(self, message: str, task=None, allowed_failures=None, chunks_done=None, chunks_total=None):
+        super().__init__(message)
+        self.task, self.allowed_failures = task, allowed_failures
+        self.chunks_done, self.chunks_total = chunks_done, chunks_total
+
+
+class StudyInterrupted(KeyboardInterrupt):
+    """Ctrl-C (SIGINT) during a study: a ``KeyboardInterrupt`` that says how far it got.
+
+    Attributes ``chunks_done`` and ``chunks_total`` (``None`` when the chunks were a
+    generator of unknown length).
+    """
+
+    def __init__(self, message: str, chunks_done: int = 0, chunks_total: int | None = None):
+        super().__init__(message)
+        self.chunks_done, self.chunks_total = chunks_done, chunks_total
+
+    def __str__(self) -> str:
+        return str(self.args[0]) if self.args else "interrupted"
+
+
+class MissingExtraError(ImportError):
+    """A study needs a package of one of microscope_support's extras that is not installed."""
+
+
+def require(module: str, extra: str, what: str):
+    """``import module``, or a :class:`MissingExtraError` naming the extra to install."""
+    import importlib
+
+    try:
+        return importlib.import_module(module)
+    except ImportError as error:
+        missing = getattr(error, "name", None) or module.split(".")[0]
+        raise MissingExtraError(f"{what} needs {missing}, which is not installed; it is part of the "
+                                f"{extra!r} extra: pip install 'microscope_support[{extra}]'") from None
+
+
+def _chunks_text(done: int, total: int | None) -> str:
+    return f"{done} of {total} chunks" if total is not None else f"{done} chunks"
+
+
+def _interrupted(done: int, total: int | None) -> StudyInterrupted:
+    return StudyInterrupted(f"study interrupted (Ctrl-C) after {_chunks_text(done, total)} had finished; "
+                            "the pending chunks were cancelled and no result was returned", done, total)
+
+
+def _is_killed_worker(error: BaseException) -> bool:
+    return type(error).__name__ == "KilledWorker" and type(error).__module__.startswith("distributed")
+
+
+def _workers_lost(error: BaseException, done: int, total: int | None) -> WorkersLostError:
+    task = getattr(error, "task", None)
+    allowed = getattr(error, "allowed_failures", None)
+    died = "" if allowed is None else f" ({allowed + 1} workers died running it)"
+    limit = "" if allowed is None else f" = {allowed}"
+    return WorkersLostError(
+        f"a chunk of the study (Dask task {task!r}) killed every worker that ran it{died}, so Dask gave it up "
+        f"(distributed.scheduler.allowed-failures{limit}); {_chunks_text(done, total)} had finished. A task "
+        "that kills each worker it lands on is not a lost node: most often the chunk needs more memory than a "
+        "worker has (use a smaller chunk_size, or give the workers more memory), or the workers run another "
+        "version of microscope_support or numpy/scipy than the client; see the workers' logs. If workers were "
+        "lost for other reasons (pre-empted nodes, wall-time limits), raise the limit where the scheduler starts: "
+        "DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES=10, or "
+        "dask.config.set({'distributed.scheduler.allowed-failures': 10}) before creating the cluster.",
+        task, allowed, done, total)
 
 
 def _check_int(name: str, value, minimum: int = 1) -> int:
@@ -131,7 +224,42 @@ def imap_chunks(function: Callable, chunks: Iterable, *, args: Sequence = (), kw
     max_in_flight : int, optional
         Chunks sent but not yet yielded (default twice the workers): bounds the memory of a
         streaming study. Results are yielded in chunk order whatever order they finish in.
+
+    Raises
+    ------
+    StudyInterrupted
+        On Ctrl-C while a chunk is computed or awaited (the pending chunks cancelled).
+    WorkersLostError
+        When Dask gave up a chunk that killed every worker it ran on.
     """
+    total = len(chunks) if hasattr(chunks, "__len__") else None
+    return _guarded(_imap_chunks(function, chunks, args, kwargs, chunk_argument, n_jobs, client, max_in_flight),
+                    total)
+
+
+def _guarded(results: Iterator, total: int | None) -> Iterator:
+    """``results`` passed through, Ctrl-C and Dask's ``KilledWorker`` turned into the
+    package's errors (with the count of chunks finished)."""
+    done = 0
+    try:
+        for result in results:
+            done += 1
+            yield result
+    except StudyInterrupted:
+        raise
+    except KeyboardInterrupt:
+        raise _interrupted(done, total) from None
+    except Exception as error:
+        if _is_killed_worker(error):
+            raise _workers_lost(error, done, total) from error
+        raise
+    finally:
+        close = getattr(results, "close", None)
+        if close is not None:
+            close()          # cancels the pending futures / stops joblib's workers now
+
+
+def _imap_chunks(function, chunks, args, kwargs, chunk_argument, n_jobs, client, max_in_flight) -> Iterator:
     kwargs = dict(kwargs or {})
     args = tuple(args)
     n_jobs = _check_n_jobs(n_jobs)
@@ -163,19 +291,35 @@ def _apply_chunk(chunk, function, position: int, args: tuple, kwargs: dict):
     return function(*args[:position], chunk, *args[position:], **kwargs)
 
 
-def _scatter_shared(client, args: tuple, kwargs: dict):
-    """The arguments shared by every chunk, sent to every worker once (one future each).
+def _identity(value):
+    return value
 
-    ``hash=False``: a content-hashed key would be the same for the same arguments in the next
-    call (an optimiser's next population), and that call's tasks would lose their data when
-    this call releases the key ("lost dependencies")."""
-    shared_args = client.scatter([args], broadcast=True, hash=False)[0] if args else ()
-    shared_kwargs = client.scatter([kwargs], broadcast=True, hash=False)[0] if kwargs else {}
+
+def _share(client, args: tuple, kwargs: dict):
+    """The arguments shared by every chunk, sent to the cluster once: each the result of a
+    task of its own (one future each) that the chunks' tasks depend on.
+
+    Not ``client.scatter``: scattered data live only on the workers that hold them and are
+    lost with them, and the tasks that need them then fail ("lost dependencies"); a task's
+    result the scheduler can compute again. ``pure=False``: a content-hashed key would be
+    the same for the same arguments in the next call (an optimiser's next population), and
+    that call's tasks would lose their data when this call releases the key."""
+    shared_args = client.submit(_identity, args, pure=False) if args else ()
+    shared_kwargs = client.submit(_identity, kwargs, pure=False) if kwargs else {}
     return shared_args, shared_kwargs
 
 
+def _cancel(client, futures) -> None:
+    futures = [f for f in futures if hasattr(f, "cancel")]
+    if futures:
+        try:
+            client.cancel(futures)
+        except Exception:  # pragma: no cover - the client is closing: nothing left to cancel
+            pass
+
+
 def _dask_imap(client, function, chunks, args, kwargs, k: int, in_flight: int) -> Iterator:
-    shared_args, shared_kwargs = _scatter_shared(client, args, kwargs)
+    shared_args, shared_kwargs = _share(client, args, kwargs)
 
     def submit(chunk):
         return client.submit(_apply_chunk, chunk, function, k, shared_args, shared_kwargs, pure=False)
@@ -191,26 +335,29 @@ def _dask_imap(client, function, chunks, args, kwargs, k: int, in_flight: int) -
                 pending.append(submit(chunk))
             yield result
     finally:
-        for future in pending:
-            future.cancel()
+        _cancel(client, list(pending) + [shared_args, shared_kwargs])
 
 
 def _dask_map(client, function, chunks, args, kwargs, k: int) -> list:
-    """Every chunk sent to the workers directly (``client.scatter``: the data do not pass
-    through the scheduler's task graph), the tasks submitted in one batch
-    (``client.map``) and the results gathered in one call."""
+    """Every chunk submitted in one batch (``client.map``; each chunk inside its task, so
+    that a task lost with its worker can run again elsewhere) and the results gathered in
+    one call."""
     chunks = list(chunks)
     if not chunks:
         return []
-    shared_args, shared_kwargs = _scatter_shared(client, args, kwargs)
-    data = client.scatter(chunks, hash=False)
-    futures = client.map(_apply_chunk, data, function=function, position=k, args=shared_args,
+    shared_args, shared_kwargs = _share(client, args, kwargs)
+    futures = client.map(_apply_chunk, chunks, function=function, position=k, args=shared_args,
                          kwargs=shared_kwargs, pure=False)
     try:
         return client.gather(futures)
+    except KeyboardInterrupt:
+        raise _interrupted(sum(f.status == "finished" for f in futures), len(futures)) from None
+    except Exception as error:
+        if _is_killed_worker(error):
+            raise _workers_lost(error, sum(f.status == "finished" for f in futures), len(futures)) from error
+        raise
     finally:
-        for future in futures + data:
-            future.release()
+        _cancel(client, futures + [shared_args, shared_kwargs])
 
 
 def map_chunks(function: Callable, chunks: Iterable, *, args: Sequence = (), kwargs: dict | None = None,
