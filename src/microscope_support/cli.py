@@ -8,6 +8,8 @@ Commands::
     microscope-support check-params FILE.yaml
     microscope-support chapter ch4 [--set levels=3 ...] [--design TAy=1.1e5 ...] [--params FILE.yaml] -o out.ipynb
     microscope-support results out.ipynb [--csv FILE | --json]
+    microscope-support doe OUT.parquet --designs N [--configurations 1-6] [--seed S] [--method sobol|random]
+                           [--scheduler ADDRESS | --n-jobs K] [--resume] [--objective] [--chunk-size C]
 
 ``evaluate`` prints, per configuration of thesis Table 2.1, the first (underdamped) mode's
 frequency f1 and damping ratio zeta1, the static deflection of the microscope along the
@@ -333,6 +335,141 @@ def command_results(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+# --------------------------------------------------------------------------- doe (issue 19)
+
+#: Fields of a DoE's stored plan that an option of ``doe`` sets.
+_DOE_OPTIONS = {"n_designs": "--designs", "configurations": "--configurations", "seed": "--seed",
+                "method": "--method", "chunk_size": "--chunk-size", "objective": "--objective"}
+
+#: Exit code after Ctrl-C (128 + SIGINT, as a shell reports it).
+EXIT_INTERRUPTED = 130
+
+
+def _integer_option(option: str, minimum: int, allow_all: bool = False):
+    """An argparse ``type`` for an integer option >= ``minimum`` (or -1 with ``allow_all``)."""
+    allowed = f"an integer >= {minimum}" + (" or -1 (all cores)" if allow_all else "")
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not an integer; allowed: {allowed}") from None
+        if value < minimum and not (allow_all and value == -1):
+            raise argparse.ArgumentTypeError(f"{value} is out of range; allowed: {allowed}")
+        return value
+
+    parse.__name__ = option
+    return parse
+
+
+def _doe_command_line(args: argparse.Namespace, configurations: list[int]) -> str:
+    """The command that runs (or resumes) the same DoE."""
+    parts = ["microscope-support doe", str(args.out), f"--designs {args.designs}",
+             f"--configurations {','.join(map(str, configurations))}", f"--seed {args.seed}",
+             f"--method {args.method}", f"--chunk-size {args.chunk_size}"]
+    if args.objective:
+        parts.append("--objective")
+    if args.scheduler:
+        parts.append(f"--scheduler {args.scheduler}")
+    elif args.n_jobs != 1:
+        parts.append(f"--n-jobs {args.n_jobs}")
+    return " ".join(parts + ["--resume"])
+
+
+def command_doe(args: argparse.Namespace) -> int:
+    """Run (or resume) a design of experiments into a Parquet file, with a progress bar."""
+    try:
+        from microscope_support.studies import doe, parallel
+    except ImportError as error:
+        raise Failure(f"the doe command needs the studies' packages ({error.name} is missing): "
+                      "pip install 'microscope_support[cluster,studies]'") from None
+    try:
+        configurations = parse_configurations(args.configurations)
+    except InputError as error:
+        raise InputError(str(error).replace("--configuration ", "--configurations ", 1)) from None
+    client = None
+    try:
+        if args.scheduler:
+            try:
+                distributed = parallel.require("dask.distributed", "cluster", "--scheduler")
+            except parallel.MissingExtraError as error:
+                raise Failure(str(error)) from None
+            try:
+                client = distributed.Client(args.scheduler, timeout=args.timeout)
+            except (ValueError, TypeError) as error:
+                raise InputError(f"--scheduler {args.scheduler!r}: {error}; give the scheduler's address, "
+                                 "e.g. tcp://HOST:8786") from None
+            except (OSError, TimeoutError) as error:
+                raise Failure(f"cannot reach the Dask scheduler at {args.scheduler} "
+                              f"(--scheduler, waited {args.timeout} s): {error}") from None
+        result = doe.run_doe(args.out, args.designs, configurations=configurations, method=args.method,
+                             seed=args.seed, objective=bool(args.objective), chunk_size=args.chunk_size,
+                             n_jobs=args.n_jobs, client=client, resume=args.resume,
+                             progress=not args.no_progress)
+    except doe.DoEResumeError as error:
+        problems = []
+        for field, stored, asked in error.differences:
+            option = _DOE_OPTIONS.get(field)
+            if option:
+                problems.append(f"{option} {asked!r} differs from the file's {stored!r}")
+            else:
+                problems.append(f"its {field} differs from this run's" if field == "design" else
+                                f"its {field} ({stored!r}) differs from this run's ({asked!r})")
+        raise InputError(f"--resume: {args.out} holds another DoE: {'; '.join(problems)}. Give the same options "
+                         "to continue it, run without --resume to start it again, or write to another file") from None
+    except doe.DoEInterrupted as error:
+        print(f"\nmicroscope-support doe: interrupted (Ctrl-C): {error.designs_saved} of {error.n_designs} designs "
+              f"are saved (in {error.parts}); {args.out} is written when all are done. Resume with:\n  "
+              f"{_doe_command_line(args, configurations)}", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except KeyboardInterrupt:
+        print("\nmicroscope-support doe: interrupted (Ctrl-C) before any design was computed", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except parallel.WorkersLostError as error:
+        raise Failure(f"{error}\n  Resume with: {_doe_command_line(args, configurations)}") from None
+    except parallel.MissingExtraError as error:
+        raise Failure(str(error)) from None
+    except OSError as error:
+        raise Failure(f"cannot write {args.out}: {error}") from None
+    finally:
+        if client is not None:
+            client.close()
+    kept = result.designs_resumed
+    print(f"wrote {result.path}: {result.n_designs} designs x {len(result.configurations)} configuration(s) "
+          f"({result.n_designs - kept} computed now" + (f", {kept} kept from the interrupted run" if kept else "")
+          + f", {result.executor}) in {result.seconds:.1f} s")
+    return EXIT_OK
+
+
+def _add_doe_command(commands) -> None:
+    doe = commands.add_parser(
+        "doe", help="a design of experiments streamed to Parquet (resumable; on a Dask cluster or joblib)",
+        description="Sample the chapter 4 study box of Table 4.2 (scrambled Sobol or random), evaluate every "
+                    "design in the configurations and write one row per design to OUT.parquet, chunk by chunk. "
+                    "An interrupted run (Ctrl-C, a killed job) keeps what it computed; run the same command with "
+                    "--resume to continue it. Exit codes: 0 done, 1 failure, 2 bad input, 130 interrupted.")
+    doe.add_argument("out", type=Path, metavar="OUT.parquet", help="the Parquet file to write")
+    doe.add_argument("--designs", "-n", required=True, type=_integer_option("--designs", 1),
+                     help="number of designs (a power of 2 keeps the Sobol sequence balanced)")
+    doe.add_argument("--configurations", "-c", default="4",
+                     help="configurations of Table 2.1: 4, 1-6, 1,4 or all (default 4)")
+    doe.add_argument("--seed", type=_integer_option("--seed", 0), default=0, help="seed of the sampling (default 0)")
+    doe.add_argument("--method", choices=("sobol", "random"), default="sobol", help="sampling (default sobol)")
+    doe.add_argument("--chunk-size", type=_integer_option("--chunk-size", 1), default=2048,
+                     help="designs per task and per row group (default 2048)")
+    doe.add_argument("--objective", action="store_true", help="also compute S (eq. 2.1.2; about 4x slower)")
+    where = doe.add_mutually_exclusive_group()
+    where.add_argument("--scheduler", metavar="ADDRESS", help="a running Dask scheduler, e.g. tcp://HOST:8786")
+    where.add_argument("--n-jobs", "-j", type=_integer_option("--n-jobs", 1, allow_all=True), default=1,
+                       help="joblib processes on this machine (default 1; -1: every core)")
+    doe.add_argument("--timeout", type=_integer_option("--timeout", 1), default=30,
+                     help="seconds to wait for the scheduler (default 30)")
+    doe.add_argument("--resume", action="store_true",
+                     help="continue the unfinished run of the same DoE in OUT (or start it if there is none)")
+    doe.add_argument("--no-progress", action="store_true", help="no progress bar")
+    doe.set_defaults(run=command_doe)
+
+
 # --------------------------------------------------------------------------- the parser
 
 
@@ -412,6 +549,7 @@ def build_parser() -> argparse.ArgumentParser:
     results.add_argument("notebook", type=Path, help="an executed chapter notebook")
     output_options(results)
     results.set_defaults(run=command_results)
+    _add_doe_command(commands)
     return parser
 
 

@@ -33,7 +33,9 @@ metadata. When every chunk is there, the parts are copied in order, as row group
 moment the work done is readable: ``path`` once finished, the parts before
 (:func:`read_doe` reads them, with a warning). One file per chunk was chosen over a single
 file whose footer is rewritten after each row group because a kill while appending leaves
-such a file unreadable until repaired; the cost is the final copy, about 1 % of the run.
+such a file unreadable until repaired; the cost is the final copy (the parts are written
+uncompressed, the values read back and compressed once), about 2 % of a run in one
+configuration (benchmarks/benchmark_faults.py).
 
 ``run_doe(path, ..., resume=True)`` continues an unfinished run: it checks that the plan
 stored in the parts is the one asked for (refusing with :class:`DoEResumeError`, which names
@@ -518,8 +520,10 @@ def run_doe(path, n_designs: int, design: Design | None = None, *, variables=Non
     bar = _progress_bar(progress, n_designs, n_designs - sum(b - a for a, b in todo), path.name)
 
     def write_part(bounds, table):
+        # Parts are temporary: uncompressed, no dictionary (the values are all distinct), so
+        # that writing and reading them back costs little against computing them.
         _write_atomically(_part_path(parts, *bounds),
-                          lambda handle: pq.write_table(table, handle, compression=compression,
+                          lambda handle: pq.write_table(table, handle, compression="none", use_dictionary=False,
                                                         row_group_size=chunk_size), ".tmp")
 
     def saved_message() -> str:
@@ -539,9 +543,10 @@ def run_doe(path, n_designs: int, design: Design | None = None, *, variables=Non
                     bar.update(bounds[1] - bounds[0])
             # Every chunk is there: one file, the parts in row order as its row groups.
             def assemble(handle):
-                with pq.ParquetWriter(handle, schema, compression=compression) as writer:
+                with pq.ParquetWriter(handle, schema, compression=compression, use_dictionary=False) as writer:
                     for bounds in planned:
-                        writer.write_table(pq.read_table(_part_path(parts, *bounds)), row_group_size=chunk_size)
+                        writer.write_table(pq.ParquetFile(_part_path(parts, *bounds)).read(),
+                                           row_group_size=chunk_size)
 
             _write_atomically(path, assemble, ".partial")
             _fsync_folder(path.parent)
