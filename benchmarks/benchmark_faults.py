@@ -9,7 +9,8 @@ On a Dask ``LocalCluster`` of 2 worker processes (one thread each, loopback), a 
 ``--designs`` designs (default 10^5) in ``--configurations`` (default configuration 4 only,
 to keep the run short; no S) streamed to Parquet (:func:`microscope_support.studies.doe.run_doe`):
 
-1. undisturbed: the fresh run, the reference;
+1. undisturbed: the fresh run, the reference -- once before the faults and once after them,
+   the mean of the two being the fresh run's time (the machine's load drifts);
 2. one worker killed (SIGKILL from this process, as an out-of-memory killer would) once half
    of the chunks are saved; the nanny starts a new worker; the extra wall time against 1,
    and the file compared with 1's (row for row, bit for bit);
@@ -81,11 +82,10 @@ def main() -> None:
             doe.run_doe(os.path.join(folder, "warm.parquet"), 4 * chunk, client=client, **kwargs)
 
             fresh_path = os.path.join(folder, "fresh.parquet")
-            fresh = doe.run_doe(fresh_path, n, client=client, **kwargs)
+            first = doe.run_doe(fresh_path, n, client=client, **kwargs)
             reference = doe.read_doe(fresh_path)
-            rows.append({"run": "undisturbed (the fresh run)", "designs computed": n, "wall time [s]": fresh.seconds,
-                         "against the fresh run": "100 %", "file": "reference", "load": _load()})
-            print(f"  undisturbed: {fresh.seconds:.1f} s (load {_load()})", flush=True)
+            print(f"  undisturbed: {first.seconds:.1f} s (load {_load()})", flush=True)
+            first_load = _load()
 
             # 2. one worker killed at mid-run
             killed_path = os.path.join(folder, "killed.parquet")
@@ -98,10 +98,8 @@ def main() -> None:
             report["stop"] = True
             watcher.join()
             same = reference.equals(doe.read_doe(killed_path))
-            extra = killed.seconds - fresh.seconds
             rows.append({"run": f"one worker killed at {report['saved_chunks']}/{n_chunks} chunks",
                          "designs computed": n, "wall time [s]": killed.seconds,
-                         "against the fresh run": f"{100 * killed.seconds / fresh.seconds:.0f} % ({extra:+.1f} s)",
                          "file": "identical" if same else "DIFFERENT", "load": _load()})
             print(f"  one worker killed: {killed.seconds:.1f} s (load {_load()})", flush=True)
             client.wait_for_workers(2, timeout=120)
@@ -126,17 +124,41 @@ def main() -> None:
             same = reference.equals(doe.read_doe(resumed_path))
             rows.append({"run": f"interrupted (Ctrl-C) at {report['saved_chunks']}/{n_chunks} chunks",
                          "designs computed": saved, "wall time [s]": interrupted_s,
-                         "against the fresh run": f"{100 * interrupted_s / fresh.seconds:.0f} %",
                          "file": f"{saved} designs saved; stopped {stop_s:.2f} s after the signal", "load": _load()})
-            ratio = resumed.seconds / fresh.seconds
             rows.append({"run": "  its resume (resume=True)", "designs computed": resumed.designs_computed,
-                         "wall time [s]": resumed.seconds, "against the fresh run": f"{100 * ratio:.0f} %",
+                         "wall time [s]": resumed.seconds,
                          "file": "identical" if same else "DIFFERENT", "load": _load()})
             print(f"  interrupted and resumed: {interrupted_s:.1f} s + {resumed.seconds:.1f} s (load {_load()})",
                   flush=True)
+
+            # the undisturbed run again, so that the reference is the mean of a run before the
+            # faults and one after them (the machine's load changes during the benchmark)
+            doe.run_doe(os.path.join(folder, "warm3.parquet"), 4 * chunk, client=client, **kwargs)
+            again_path = os.path.join(folder, "again.parquet")
+            again = doe.run_doe(again_path, n, client=client, **kwargs)
+            assert reference.equals(doe.read_doe(again_path))
+            again_load = _load()
+            print(f"  undisturbed again: {again.seconds:.1f} s (load {again_load})", flush=True)
     finally:
         client.close()
         cluster.close()
+
+    fresh_s = (first.seconds + again.seconds) / 2
+    rows.insert(0, {"run": "undisturbed, before the faults", "designs computed": n, "wall time [s]": first.seconds,
+                    "against the fresh run": f"{100 * first.seconds / fresh_s:.0f} %", "file": "reference",
+                    "load": first_load})
+    rows.insert(1, {"run": "undisturbed, after them", "designs computed": n, "wall time [s]": again.seconds,
+                    "against the fresh run": f"{100 * again.seconds / fresh_s:.0f} %", "file": "identical",
+                    "load": again_load})
+    rows.insert(2, {"run": "the fresh run: their mean", "designs computed": n, "wall time [s]": fresh_s,
+                    "against the fresh run": "100 %", "file": "", "load": ""})
+    for row in rows[3:]:
+        if row["run"].startswith("one worker killed"):
+            extra = row["wall time [s]"] - fresh_s
+            row["against the fresh run"] = f"{100 * row['wall time [s]'] / fresh_s:.0f} % ({extra:+.1f} s)"
+        else:
+            row["against the fresh run"] = f"{100 * row['wall time [s]'] / fresh_s:.0f} %"
+    ratio = resumed.seconds / fresh_s
 
     frame = pd.DataFrame(rows)
     frame["wall time [s]"] = frame["wall time [s]"].round(1)
@@ -149,7 +171,7 @@ def main() -> None:
     verdict = "met" if ratio <= 0.55 else "NOT met"
     print(f"\nresume after a {100 * (1 - resumed_fraction):.0f} % interruption ({100 * resumed_fraction:.0f} % of "
           f"the designs left): {100 * ratio:.0f} % of the fresh run's time (goal <= 55 %: {verdict}); "
-          f"a lost worker cost {extra:+.1f} s ({100 * extra / fresh.seconds:+.0f} %)")
+          f"a lost worker cost {killed.seconds - fresh_s:+.1f} s ({100 * (killed.seconds / fresh_s - 1):+.0f} %)")
     print(f"load average at end: {_load()}")
 
 

@@ -1,7 +1,7 @@
 """Studies that survive faults (issue 19): a lost Dask worker, a chunk that kills every worker.
 
-A real ``LocalCluster``: two worker processes (each under a nanny, which starts a new worker
-when one dies) on 127.0.0.1, one thread each. In every study that takes ``client=`` one
+A real ``LocalCluster`` per test: two worker processes (each under a nanny, which starts a
+new worker when one dies) on 127.0.0.1, one thread each. In every study that takes ``client=`` one
 worker kills its own process with SIGKILL when it starts its second chunk
 (tests/fault_injection.py); the study must finish with the serial run's numbers, bit for
 bit (``DataFrame.equals`` / ``np.array_equal``, NaN where NaN), and the kill must have
@@ -33,27 +33,20 @@ from tests.fault_injection import KillOneWorker, PoisonChunk, killed_pid  # noqa
 CLUSTER = dict(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None, host="127.0.0.1")
 
 
-@pytest.fixture(scope="module")
-def client():
-    with distributed.LocalCluster(**CLUSTER) as cluster, distributed.Client(cluster) as client:
-        yield client
-
-
 @pytest.fixture
-def lose_a_worker(client, tmp_path):
-    """Arms the kill of one worker for the test's study; checks after it that it happened."""
+def lose_a_worker(tmp_path):
+    """A client of a fresh two-worker cluster in which one worker will be killed; checks after
+    the test that it was (a cluster per test: the nanny's replacement worker can take a while
+    to come up on a loaded machine, and the next test must not depend on it)."""
     marker = tmp_path / "killed"
-    name = f"kill-{tmp_path.name}"
-    before = set(client.scheduler_info()["workers"])
-    client.register_plugin(KillOneWorker(marker, after=2), name=name)
-    yield client
-    client.unregister_worker_plugin(name)
+    with distributed.LocalCluster(**CLUSTER) as cluster, distributed.Client(cluster) as client:
+        client.wait_for_workers(2, timeout=120)
+        client.register_plugin(KillOneWorker(marker, after=2), name="kill-one")
+        yield client
     pid = killed_pid(marker)
     assert pid is not None, "no worker was killed: the test would prove nothing"
     with pytest.raises(ProcessLookupError):
         os.kill(pid, 0)
-    client.wait_for_workers(2, timeout=60)        # the nanny's replacement, for the next test
-    assert set(client.scheduler_info()["workers"]) != before
 
 
 def _identical(a, b):
@@ -126,7 +119,7 @@ def test_doe_survives_a_lost_worker(lose_a_worker, tmp_path):
 # ------------------------------------------------------------------ a task that kills every worker
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture
 def fragile_client():
     """A cluster that gives a task up after 1 lost worker (the default is 3)."""
     with dask.config.set({"distributed.scheduler.allowed-failures": 1}), \
@@ -158,7 +151,6 @@ def test_a_chunk_that_kills_every_worker_raises_the_package_error(fragile_client
             doe.run_doe(path, 1000, client=fragile_client, max_in_flight=2, **kwargs)
     finally:
         watcher.join()
-        fragile_client.unregister_worker_plugin("poison")
     message = str(caught.value)
     assert "distributed.scheduler.allowed-failures = 1" in message and "2 workers died" in message
     assert "chunk_size" in message and "resume=True" in message
