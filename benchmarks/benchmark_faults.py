@@ -19,7 +19,10 @@ to keep the run short; no S) streamed to Parquet (:func:`microscope_support.stud
    (``resume=True``): the resume's wall time against the fresh run's (goal: at most 55 % at
    a 50 % interruption) and its file compared with 1's.
 
-The machine's 2 cores are shared with other jobs: the load average is printed beside the times.
+The machine's 2 cores are shared with other jobs, whose load changes the wall times by tens of
+per cent from one run to the next. Each run therefore also reports the CPU time it took (user +
+system, of this process and of every worker process, the killed one counted up to its death:
+psutil), which the other jobs change much less; the goals are judged on both.
 """
 from __future__ import annotations
 
@@ -37,6 +40,45 @@ import time  # noqa: E402
 
 def _load() -> str:
     return f"{os.getloadavg()[0]:.1f}"
+
+
+def _cpu_by_pid() -> dict:
+    """CPU seconds (user + system) of this process and of its children (the workers)."""
+    import psutil
+
+    me = psutil.Process()
+    out = {}
+    for process in [me] + me.children(recursive=True):
+        try:
+            times = process.cpu_times()
+        except psutil.NoSuchProcess:
+            continue
+        out[process.pid] = times.user + times.system
+    return out
+
+
+class _Meter:
+    """Wall and CPU time of one run; ``kill(pid)`` kills a worker, its CPU time kept."""
+
+    def __init__(self):
+        self.lost_cpu = 0.0
+
+    def __enter__(self):
+        self.cpu0, self.wall0 = _cpu_by_pid(), time.perf_counter()
+        return self
+
+    def kill(self, pid: int) -> None:
+        import psutil
+
+        times = psutil.Process(pid).cpu_times()
+        self.lost_cpu += times.user + times.system - self.cpu0.get(pid, 0.0)
+        os.kill(pid, signal.SIGKILL)
+
+    def __exit__(self, *exc):
+        self.wall = time.perf_counter() - self.wall0
+        after = _cpu_by_pid()
+        self.cpu = self.lost_cpu + sum(v - self.cpu0.get(pid, 0.0) for pid, v in after.items())
+        return False
 
 
 def _when_half_saved(parts, n_chunks: int, action, report: dict) -> threading.Thread:
@@ -76,102 +118,100 @@ def main() -> None:
     cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
                            host="127.0.0.1")
     client = Client(cluster)
-    rows = []
+    runs = {}
+
+    def record(name, meter, designs, file, extra=""):
+        runs[name] = {"run": name, "designs computed": designs, "wall time [s]": meter.wall,
+                      "CPU time [s]": meter.cpu, "file": file + extra, "load": _load()}
+        print(f"  {name}: {meter.wall:.1f} s wall, {meter.cpu:.1f} s CPU (load {_load()})", flush=True)
+
     try:
         with tempfile.TemporaryDirectory() as folder:
-            doe.run_doe(os.path.join(folder, "warm.parquet"), 4 * chunk, client=client, **kwargs)
+            def warm():
+                doe.run_doe(os.path.join(folder, "warm.parquet"), 4 * chunk, client=client, **kwargs)
 
+            warm()
             fresh_path = os.path.join(folder, "fresh.parquet")
-            first = doe.run_doe(fresh_path, n, client=client, **kwargs)
+            with _Meter() as meter:
+                doe.run_doe(fresh_path, n, client=client, **kwargs)
             reference = doe.read_doe(fresh_path)
-            print(f"  undisturbed: {first.seconds:.1f} s (load {_load()})", flush=True)
-            first_load = _load()
+            record("undisturbed, before the faults", meter, n, "reference")
 
-            # 2. one worker killed at mid-run
+            # 2. one worker killed at mid-run (SIGKILL)
             killed_path = os.path.join(folder, "killed.parquet")
-            pids = client.run(os.getpid)
-            victim = sorted(pids.items())[0]
+            victim = sorted(client.run(os.getpid).values())[0]
             report: dict = {}
-            watcher = _when_half_saved(doe.parts_folder(killed_path), n_chunks,
-                                       lambda: os.kill(victim[1], signal.SIGKILL), report)
-            killed = doe.run_doe(killed_path, n, client=client, **kwargs)
-            report["stop"] = True
-            watcher.join()
-            same = reference.equals(doe.read_doe(killed_path))
-            rows.append({"run": f"one worker killed at {report['saved_chunks']}/{n_chunks} chunks",
-                         "designs computed": n, "wall time [s]": killed.seconds,
-                         "file": "identical" if same else "DIFFERENT", "load": _load()})
-            print(f"  one worker killed: {killed.seconds:.1f} s (load {_load()})", flush=True)
+            with _Meter() as meter:
+                watcher = _when_half_saved(doe.parts_folder(killed_path), n_chunks, lambda: meter.kill(victim),
+                                           report)
+                doe.run_doe(killed_path, n, client=client, **kwargs)
+                report["stop"] = True
+                watcher.join()
+            record(f"one worker killed at {report['saved_chunks']}/{n_chunks} chunks", meter, n,
+                   "identical" if reference.equals(doe.read_doe(killed_path)) else "DIFFERENT")
             client.wait_for_workers(2, timeout=120)
-            doe.run_doe(os.path.join(folder, "warm2.parquet"), 4 * chunk, client=client, **kwargs)  # the new worker
+            warm()                                               # the nanny's new worker
 
             # 3. interrupted by Ctrl-C at mid-run, then resumed
             resumed_path = os.path.join(folder, "resumed.parquet")
             report = {}
             main_thread = threading.main_thread().ident
-            watcher = _when_half_saved(doe.parts_folder(resumed_path), n_chunks,
-                                       lambda: signal.pthread_kill(main_thread, signal.SIGINT), report)
-            start = time.perf_counter()
-            try:
-                doe.run_doe(resumed_path, n, client=client, **kwargs)
-                raise RuntimeError("the DoE finished before it was interrupted")
-            except doe.DoEInterrupted as stopped:
-                interrupted_s = time.perf_counter() - start
-                stop_s = time.perf_counter() - report["at"]
-                saved = stopped.designs_saved
-            watcher.join()
-            resumed = doe.run_doe(resumed_path, n, resume=True, client=client, **kwargs)
-            same = reference.equals(doe.read_doe(resumed_path))
-            rows.append({"run": f"interrupted (Ctrl-C) at {report['saved_chunks']}/{n_chunks} chunks",
-                         "designs computed": saved, "wall time [s]": interrupted_s,
-                         "file": f"{saved} designs saved; stopped {stop_s:.2f} s after the signal", "load": _load()})
-            rows.append({"run": "  its resume (resume=True)", "designs computed": resumed.designs_computed,
-                         "wall time [s]": resumed.seconds,
-                         "file": "identical" if same else "DIFFERENT", "load": _load()})
-            print(f"  interrupted and resumed: {interrupted_s:.1f} s + {resumed.seconds:.1f} s (load {_load()})",
-                  flush=True)
+            with _Meter() as meter:
+                watcher = _when_half_saved(doe.parts_folder(resumed_path), n_chunks,
+                                           lambda: signal.pthread_kill(main_thread, signal.SIGINT), report)
+                try:
+                    doe.run_doe(resumed_path, n, client=client, **kwargs)
+                    raise RuntimeError("the DoE finished before it was interrupted")
+                except doe.DoEInterrupted as stopped:
+                    stop_s = time.perf_counter() - report["at"]
+                    saved = stopped.designs_saved
+                watcher.join()
+            record(f"interrupted (Ctrl-C) at {report['saved_chunks']}/{n_chunks} chunks", meter, saved,
+                   f"{saved} designs saved; stopped {stop_s:.2f} s after the signal")
+            with _Meter() as meter:
+                resumed = doe.run_doe(resumed_path, n, resume=True, client=client, **kwargs)
+            record("  its resume (resume=True)", meter, resumed.designs_computed,
+                   "identical" if reference.equals(doe.read_doe(resumed_path)) else "DIFFERENT")
 
-            # the undisturbed run again, so that the reference is the mean of a run before the
-            # faults and one after them (the machine's load changes during the benchmark)
-            doe.run_doe(os.path.join(folder, "warm3.parquet"), 4 * chunk, client=client, **kwargs)
+            # the undisturbed run again: the fresh run's time is the mean of one before the
+            # faults and one after them (the machine's load drifts)
+            warm()
             again_path = os.path.join(folder, "again.parquet")
-            again = doe.run_doe(again_path, n, client=client, **kwargs)
-            assert reference.equals(doe.read_doe(again_path))
-            again_load = _load()
-            print(f"  undisturbed again: {again.seconds:.1f} s (load {again_load})", flush=True)
+            with _Meter() as meter:
+                doe.run_doe(again_path, n, client=client, **kwargs)
+            record("undisturbed, after them", meter, n,
+                   "identical" if reference.equals(doe.read_doe(again_path)) else "DIFFERENT")
     finally:
         client.close()
         cluster.close()
 
-    fresh_s = (first.seconds + again.seconds) / 2
-    rows.insert(0, {"run": "undisturbed, before the faults", "designs computed": n, "wall time [s]": first.seconds,
-                    "against the fresh run": f"{100 * first.seconds / fresh_s:.0f} %", "file": "reference",
-                    "load": first_load})
-    rows.insert(1, {"run": "undisturbed, after them", "designs computed": n, "wall time [s]": again.seconds,
-                    "against the fresh run": f"{100 * again.seconds / fresh_s:.0f} %", "file": "identical",
-                    "load": again_load})
-    rows.insert(2, {"run": "the fresh run: their mean", "designs computed": n, "wall time [s]": fresh_s,
-                    "against the fresh run": "100 %", "file": "", "load": ""})
-    for row in rows[3:]:
-        if row["run"].startswith("one worker killed"):
-            extra = row["wall time [s]"] - fresh_s
-            row["against the fresh run"] = f"{100 * row['wall time [s]'] / fresh_s:.0f} % ({extra:+.1f} s)"
-        else:
-            row["against the fresh run"] = f"{100 * row['wall time [s]'] / fresh_s:.0f} %"
-    ratio = resumed.seconds / fresh_s
-
-    frame = pd.DataFrame(rows)
+    before, after = runs["undisturbed, before the faults"], runs["undisturbed, after them"]
+    fresh = {key: (before[key] + after[key]) / 2 for key in ("wall time [s]", "CPU time [s]")}
+    order = [before["run"], after["run"]]
+    rows = [runs[k] for k in order]
+    rows.append({"run": "the fresh run: their mean", "designs computed": n, **fresh, "file": "", "load": ""})
+    rows += [row for key, row in runs.items() if key not in order]
+    for row in rows:
+        row["wall vs fresh"] = f"{100 * row['wall time [s]'] / fresh['wall time [s]']:.0f} %"
+        row["CPU vs fresh"] = f"{100 * row['CPU time [s]'] / fresh['CPU time [s]']:.0f} %"
+    frame = pd.DataFrame(rows)[["run", "designs computed", "wall time [s]", "wall vs fresh", "CPU time [s]",
+                                "CPU vs fresh", "file", "load"]]
     frame["wall time [s]"] = frame["wall time [s]"].round(1)
+    frame["CPU time [s]"] = frame["CPU time [s]"].round(1)
+    killed = next(row for row in rows if row["run"].startswith("one worker killed"))
+    resume = runs["  its resume (resume=True)"]
     with pd.option_context("display.width", 250, "display.max_colwidth", 80):
         print(f"\nA Sobol DoE of {n:,} designs in configuration(s) {', '.join(map(str, configurations))} (one "
               f"configuration to keep the run short; no S), {n_chunks} chunks of {chunk} designs, on a Dask "
               "LocalCluster of 2 worker processes (this machine's 2 cores, shared):")
         print(frame.to_string(index=False))
-    resumed_fraction = resumed.designs_computed / n
-    verdict = "met" if ratio <= 0.55 else "NOT met"
-    print(f"\nresume after a {100 * (1 - resumed_fraction):.0f} % interruption ({100 * resumed_fraction:.0f} % of "
-          f"the designs left): {100 * ratio:.0f} % of the fresh run's time (goal <= 55 %: {verdict}); "
-          f"a lost worker cost {killed.seconds - fresh_s:+.1f} s ({100 * (killed.seconds / fresh_s - 1):+.0f} %)")
+    left = resume["designs computed"] / n
+    for label, key in (("wall", "wall time [s]"), ("CPU", "CPU time [s]")):
+        ratio = resume[key] / fresh[key]
+        extra = killed[key] - fresh[key]
+        print(f"{label}: the resume after a {100 * (1 - left):.0f} % interruption ({100 * left:.0f} % of the designs "
+              f"left) took {100 * ratio:.0f} % of the fresh run (goal <= 55 %: {'met' if ratio <= 0.55 else 'NOT met'}); "
+              f"the lost worker cost {extra:+.1f} s ({100 * extra / fresh[key]:+.0f} %)")
     print(f"load average at end: {_load()}")
 
 
