@@ -113,6 +113,6 @@ def test_ctrl_c_on_a_cluster_then_resume(tmp_path):
         run = subprocess.run([sys.executable, "-m", "microscope_support", *resume[1:], "--no-progress"],
                              capture_output=True, text=True, env=env, timeout=300)
         assert run.returncode == 0, run.stderr[-3000:]
-        assert f"kept from the interrupted run" in run.stdout
+        assert "kept from the interrupted run" in run.stdout
     reference = doe.run_doe(tmp_path / "fresh.parquet", 8000, configurations=(4,), chunk_size=128, seed=4)
     pd.testing.assert_frame_equal(doe.read_doe(path), doe.read_doe(reference.path), check_exact=True)

@@ -23,7 +23,8 @@ reads back the numbers an executed chapter glued.
 
 Exit codes: 0 success; 1 a failure while running (a chapter failed, a file could not be
 written); 2 bad input (an unknown command, option, variable, parameter or value: the
-message names it and its allowed values).
+message names it and its allowed values). ``doe`` exits with 130 after Ctrl-C, saying how
+many designs are saved and the command that resumes the run.
 """
 from __future__ import annotations
 

@@ -34,8 +34,8 @@ moment the work done is readable: ``path`` once finished, the parts before
 (:func:`read_doe` reads them, with a warning). One file per chunk was chosen over a single
 file whose footer is rewritten after each row group because a kill while appending leaves
 such a file unreadable until repaired; the cost is the final copy (the parts are written
-uncompressed, the values read back and compressed once), about 2 % of a run in one
-configuration (benchmarks/benchmark_faults.py).
+uncompressed, read back and compressed once), a few per cent of a run in one configuration
+and less in more.
 
 ``run_doe(path, ..., resume=True)`` continues an unfinished run: it checks that the plan
 stored in the parts is the one asked for (refusing with :class:`DoEResumeError`, which names

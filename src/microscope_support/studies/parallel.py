@@ -52,7 +52,8 @@ from collections.abc import Callable, Iterable, Iterator, Sequence
 
 import numpy as np
 
-__all__ = ["DEFAULT_CHUNK_SIZE", "WorkersLostError", "StudyInterrupted", "MissingExtraError", "chunk_slices", "split_rows", "map_chunks", "imap_chunks",
+__all__ = ["DEFAULT_CHUNK_SIZE", "WorkersLostError", "StudyInterrupted", "MissingExtraError", "require",
+           "chunk_slices", "split_rows", "map_chunks", "imap_chunks",
            "concatenate", "executor_name", "joblib_uses_dask", "n_workers", "predicted_seconds"]
 
 #: Designs per task: at ~0.2 ms per design and configuration a chunk of 512 designs in six
