@@ -4,7 +4,8 @@ and says what was finished -- serially, on joblib processes and on a Dask LocalC
 Each study runs in a subprocess of its own session; the test sends SIGINT to the whole
 process group, as Ctrl-C in a terminal does (the joblib and Dask worker processes receive it
 too). The study is a Sobol analysis at N = 256 (11,776 designs in six configurations, 46
-chunks of 256; about 30 s serially): it cannot finish in the 2 s it is given. Checked: the
+chunks of 256; about 30 s serially), after a tiny one that warms the imports and the workers:
+it cannot finish in the 2 s it is given. Checked: the
 package's StudyInterrupted is raised within 5 s of the signal (a chunk takes ~0.7 s here on
 an idle machine; 5 s leaves room for a loaded one), its message counts the chunks finished
 (fewer than 46), "finished" is never printed, and every child process of the study (joblib's
@@ -29,6 +30,7 @@ _STUDY = textwrap.dedent("""
     KWARGS = dict(configurations=(1, 2, 3, 4, 5, 6), objective_configuration=4, progress=False)
 
     def study(**executor):
+        sensitivity.model_sensitivity(8, 1, num_resamples=10, **executor, **KWARGS)  # imports, workers warm
         print("started", flush=True)
         try:
             sensitivity.model_sensitivity(256, 1, **executor, **KWARGS)
