@@ -116,3 +116,11 @@ def test_ctrl_c_on_a_cluster_then_resume(tmp_path):
         assert "kept from the interrupted run" in run.stdout
     reference = doe.run_doe(tmp_path / "fresh.parquet", 8000, configurations=(4,), chunk_size=128, seed=4)
     pd.testing.assert_frame_equal(doe.read_doe(path), doe.read_doe(reference.path), check_exact=True)
+
+
+def test_doe_on_joblib_processes(tmp_path, capsys):
+    path = tmp_path / "joblib.parquet"
+    code, out, err = _run(capsys, path, "--designs", 256, "--chunk-size", 64, "--n-jobs", 2, "--no-progress")
+    assert code == 0 and "(256 computed now, joblib)" in out, err
+    reference = doe.run_doe(tmp_path / "api.parquet", 256, chunk_size=64)
+    pd.testing.assert_frame_equal(doe.read_doe(path), doe.read_doe(reference.path), check_exact=True)
