@@ -48,7 +48,7 @@ from __future__ import annotations
 import collections
 import itertools
 import math
-from collections.abc import Callable, Iterable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence, Sized
 
 import numpy as np
 
@@ -265,7 +265,7 @@ def imap_chunks(function: Callable, chunks: Iterable, *, args: Sequence = (), kw
     WorkersLostError
         When Dask gave up a chunk that killed every worker it ran on.
     """
-    total = len(chunks) if hasattr(chunks, "__len__") else None
+    total = len(chunks) if isinstance(chunks, Sized) else None
     return _guarded(_imap_chunks(function, chunks, args, kwargs, chunk_argument, n_jobs, client, max_in_flight),
                     total)
 
