@@ -41,12 +41,16 @@ SKIPPED = {
     "microscope-support results": "reads the notebook that `chapter` or papermill wrote above; "
                                   "tests/test_cli.py runs `results` on an executed chapter",
     "papermill": "executes chapter 2 (tens of seconds); tests/test_notebooks_smoke.py runs every chapter",
+    "microscope-support doe": "a DoE of 65,536 designs (about a minute per configuration here); "
+                              "tests/test_cli_doe.py runs `doe` on small sizes, with --resume",
 }
 
 # Python blocks not run here (a string in the block -> why).
 SKIPPED_PYTHON = {
     'Client("tcp://scheduler.example:8786")': "needs a running Dask scheduler; tests/test_parallel_dask.py "
                                               "runs model_sensitivity(client=...) on a LocalCluster",
+    "client=client, resume=True": "resumes a DoE of 2^20 designs on a Dask cluster (`client` from the block "
+                                  "above); tests/test_doe_resume.py resumes killed runs on small sizes",
     "from dask_jobqueue import SLURMCluster": "needs a batch system and dask-jobqueue / dask-kubernetes "
                                               "(not dependencies of the project)",
 }

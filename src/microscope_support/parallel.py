@@ -95,7 +95,17 @@ class MissingExtraError(ImportError):
 
 
 def require(module: str, extra: str, what: str):
-    """``import module``, or a :class:`MissingExtraError` naming the extra to install."""
+    """``import module``, or a :class:`MissingExtraError` naming the extra to install.
+
+    Parameters
+    ----------
+    module : str
+        The module to import.
+    extra : str
+        The package's extra that installs it.
+    what : str
+        What needs it (for the message).
+    """
     import importlib
 
     try:

@@ -5,7 +5,7 @@ from ``file://`` cannot load ES modules or fetch JSON):
 
 - ``model.js``: the mass matrices (the stand, and the stand with a two-direction damper at
   the Yoke), point positions and Jacobians, printed as JavaScript from the sympy
-  derivation by :func:`microscope_support.model.codegen.javascript_model_source` (cached
+  derivation by :func:`microscope_support.damper.javascript.javascript_model_source` (cached
   like the Python code generation, keyed on the derivation);
 - ``data.js``: :func:`explorer_data` (the design variables with units, groups as Table
   2.2, allowed, study and practical ranges, both readings' values, the configurations of
@@ -165,7 +165,13 @@ PAGE_SNIPPET = """<link rel="stylesheet" href="{prefix}explorer.css">
 
 
 def page_snippet(prefix: str = "") -> str:
-    """HTML of the explorer for a page whose scripts are at ``prefix`` (e.g. ``../_static/explorer/``)."""
+    """HTML of the explorer for a page whose scripts are at ``prefix``.
+
+    Parameters
+    ----------
+    prefix : str
+        Relative address of the explorer's scripts (e.g. ``../_static/explorer/``).
+    """
     scripts = "\n".join(f'<script src="{prefix}{name}"></script>' for name in SCRIPTS)
     return PAGE_SNIPPET.format(prefix=prefix, scripts=scripts)
 
@@ -192,7 +198,13 @@ FIGURE_NAME = "explorer-release.png"
 def write_figure(path: Path) -> Path:
     """The static figure the PDF shows in place of the page: the release response of the
     microscope in configuration 4, thesis design and with the damper of Table 5.3, as the
-    page draws it by default (computed by the library)."""
+    page draws it by default (computed by the library).
+
+    Parameters
+    ----------
+    path : Path
+        The image file to write.
+    """
     import matplotlib
 
     matplotlib.use("Agg")
@@ -221,18 +233,23 @@ def write_figure(path: Path) -> Path:
 def write_explorer(target: Path) -> Path:
     """Write the explorer's scripts into ``target`` (created); returns ``target``.
 
+    Parameters
+    ----------
+    target : Path
+        The folder (e.g. the staged book's ``_static/explorer``).
+
     Raises
     ------
     FileNotFoundError
         If ml-matrix has not been installed (``make explorer-vendor``: ``npm ci`` in explorer/).
     """
-    from microscope_support.model import codegen
+    from microscope_support.damper import javascript
 
     target = Path(target)
     if not ML_MATRIX.is_file():
         raise FileNotFoundError(f"{ML_MATRIX} is missing: run `make explorer-vendor` (npm ci in explorer/)")
     target.mkdir(parents=True, exist_ok=True)
-    shutil.copy2(codegen.javascript_model_source(), target / "model.js")
+    shutil.copy2(javascript.javascript_model_source(), target / "model.js")
     data = json.dumps(explorer_data(), separators=(",", ":"))
     # the same data as plain JSON, for tools (the page reads data.js: file:// cannot fetch)
     (target / "data.json").write_text(json.dumps(explorer_data(), indent=1) + "\n", encoding="utf-8")
@@ -266,7 +283,13 @@ def influential_variables(executed_notebook: Path) -> dict | None:
     """The most influential design variables by the book's Sobol indices (chapter 4, total
     indices of the mean settling time and of S), as the executed chapter glued them
     (``sobol_top_ts``, ``sobol_top_s``: the first three of each ranking); None where the
-    chapter did not run the analysis."""
+    chapter did not run the analysis.
+
+    Parameters
+    ----------
+    executed_notebook : Path
+        Chapter 4 as executed by the build.
+    """
     from microscope_support.book.results import read_glued_values
     from microscope_support.design import variable_names
 
@@ -286,7 +309,15 @@ def influential_variables(executed_notebook: Path) -> dict | None:
 
 def add_influence(target: Path, executed_notebook: Path) -> bool:
     """Put :func:`influential_variables` of the executed chapter into ``target/data.js``
-    (the explorer shows them first); returns whether there were any."""
+    (the explorer shows them first); returns whether there were any.
+
+    Parameters
+    ----------
+    target : Path
+        The folder :func:`write_explorer` wrote.
+    executed_notebook : Path
+        Chapter 4 as executed by the build.
+    """
     influential = influential_variables(executed_notebook)
     if influential is None:
         return False
@@ -301,6 +332,13 @@ def add_influence(target: Path, executed_notebook: Path) -> bool:
 
 
 def main(argv=None) -> int:
+    """``python -m microscope_support.book.explorer TARGET``: :func:`write_explorer`.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The command line (default ``sys.argv[1:]``).
+    """
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("target", type=Path, help="folder to write the explorer's scripts into")
     args = parser.parse_args(argv)

@@ -306,6 +306,8 @@ class DoEResult:
         Where it ran (:func:`microscope_support.parallel.executor_name`).
     seconds : float
         Wall time [s].
+    designs_computed : int
+        Designs computed in this call (the rest were kept from an interrupted run).
     """
 
     path: Path
@@ -352,7 +354,13 @@ _PART = re.compile(r"rows-(\d{12})-(\d{12})\.parquet")
 
 
 def parts_folder(path) -> Path:
-    """The folder of the parts of an unfinished DoE whose file is ``path``."""
+    """The folder of the parts of an unfinished DoE whose file is ``path``.
+
+    Parameters
+    ----------
+    path : str or Path
+        The DoE's file.
+    """
     path = Path(path)
     return path.with_name(path.name + ".parts")
 
@@ -678,7 +686,23 @@ def read_doe_metadata(path) -> dict:
 def predicted_doe_seconds(n_designs: int, n_configurations: int, seconds_per_evaluation: float,
                           workers: int = 1, chunk_size: int = DEFAULT_CHUNK_SIZE,
                           task_overhead_s: float = 0.0) -> float:
-    """Wall time of a DoE predicted from the engine's cost per design and configuration."""
+    """Wall time [s] of a DoE predicted from the engine's cost per design and configuration.
+
+    Parameters
+    ----------
+    n_designs : int
+        Designs of the DoE.
+    n_configurations : int
+        Configurations each design is evaluated in.
+    seconds_per_evaluation : float
+        Measured cost of one design in one configuration on one core [s].
+    workers : int
+        Worker processes.
+    chunk_size : int
+        Designs per task.
+    task_overhead_s : float
+        Scheduling cost per task [s].
+    """
     n_tasks = math.ceil(n_designs / chunk_size)
     return parallel.predicted_seconds(n_designs * n_configurations, seconds_per_evaluation, workers,
                                       n_tasks, task_overhead_s)
