@@ -109,7 +109,8 @@ def main() -> None:
     import pandas as pd
     from dask.distributed import Client, LocalCluster
 
-    from microscope_support.studies import doe, parallel
+    from microscope_support import parallel
+    from microscope_support.studies import doe
 
     n, chunk = args.designs, args.chunk_size
     n_chunks = len(parallel.chunk_slices(n, chunk))

@@ -25,7 +25,8 @@ pytest.importorskip("pyarrow", reason="the DoE needs pyarrow")
 
 import microscope_support  # noqa: E402
 from microscope_support import load_design  # noqa: E402
-from microscope_support.studies import doe, parallel  # noqa: E402
+from microscope_support import parallel  # noqa: E402
+from microscope_support.studies import doe  # noqa: E402
 
 N, CHUNK = 2000, 64                     # 32 chunks (31 of 64 designs, one of 16), configuration 4
 N_CHUNKS = -(-N // CHUNK)

@@ -26,7 +26,8 @@ pytest.importorskip("pyarrow", reason="the DoE needs pyarrow")
 import dask  # noqa: E402
 
 from microscope_support.damper import robust  # noqa: E402
-from microscope_support.studies import doe, parallel, sensitivity, sweeps  # noqa: E402
+from microscope_support import parallel  # noqa: E402
+from microscope_support.studies import doe, sensitivity, sweeps  # noqa: E402
 from microscope_support.studies.optimisation import minimise_settling_time  # noqa: E402
 from tests.fault_injection import KillOneWorker, PoisonChunk, killed_pid  # noqa: E402
 

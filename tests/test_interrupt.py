@@ -25,7 +25,8 @@ psutil = pytest.importorskip("psutil", reason="the orphan check needs psutil")
 
 _STUDY = textwrap.dedent("""
     import sys, time
-    from microscope_support.studies import parallel, sensitivity
+    from microscope_support import parallel
+    from microscope_support.studies import sensitivity
 
     KWARGS = dict(configurations=(1, 2, 3, 4, 5, 6), objective_configuration=4, progress=False)
 

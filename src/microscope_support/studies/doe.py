@@ -537,9 +537,9 @@ def run_doe(path, n_designs: int, design: Design | None = None, *, variables=Non
         field that differs, stored against asked).
     DoEInterrupted
         Ctrl-C: the message says how many designs are saved and how to resume.
-    microscope_support.studies.parallel.WorkersLostError
+    microscope_support.parallel.WorkersLostError
         A chunk killed every Dask worker that ran it (the designs done are saved: resume).
-    microscope_support.studies.parallel.MissingExtraError
+    microscope_support.parallel.MissingExtraError
         pyarrow is not installed (``pip install 'microscope_support[cluster]'``).
     """
     _, pq = _pyarrow()
