@@ -631,7 +631,8 @@ def _doe_command_line(args: argparse.Namespace, configurations: list[int]) -> st
 def command_doe(args: argparse.Namespace) -> int:
     """Run (or resume) a design of experiments into a Parquet file, with a progress bar."""
     try:
-        from microscope_support.studies import doe, parallel
+        from microscope_support import parallel
+        from microscope_support.studies import doe
     except ImportError as error:
         raise Failure(f"the doe command needs the studies' packages ({error.name} is missing): "
                       "pip install 'microscope_support[cluster,studies]'") from None
