@@ -141,8 +141,9 @@ def test_ctrl_c_says_what_is_saved_and_another_plan_is_refused(tmp_path, fresh, 
         assert field in [d[0] for d in refused.value.differences]
     with pytest.raises(doe.DoEResumeError, match=f"n_designs: stored {N}, asked {N + 1}"):
         doe.run_doe(path, N + 1, resume=True, **KWARGS)
+    stored = microscope_support.__version__
     monkeypatch.setattr(microscope_support, "__version__", "99.0")
-    with pytest.raises(doe.DoEResumeError, match="version: stored '0.1.0', asked '99.0'"):
+    with pytest.raises(doe.DoEResumeError, match=f"version: stored '{stored}', asked '99.0'"):
         doe.run_doe(path, N, resume=True, **KWARGS)
     monkeypatch.undo()
     assert len(list(doe.parts_folder(path).glob("*.parquet"))) == 3     # a refusal changes nothing
