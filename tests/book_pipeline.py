@@ -8,6 +8,7 @@ build, smoke and browser tests all read that one build.
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 from dataclasses import dataclass
@@ -82,7 +83,18 @@ _SMALL_BOOK: dict[str, BookBuild] = {}
 
 
 def small_book(tmp_root: Path) -> BookBuild:
-    """The small book of this test session (built on first use under ``tmp_root``)."""
+    """The small book of this test session (built on first use under ``tmp_root``).
+
+    ``BOOK_TEST_BUILD_ROOT`` names the build root of a small book built already (with the
+    smoke parameters, ``python -m microscope_support.book.build --build-root ROOT --params
+    ...``): the tests then read that build instead of making their own (a check of one change
+    without a second build of minutes; the build's own output is then not available)."""
+    reuse = os.environ.get("BOOK_TEST_BUILD_ROOT")
+    if reuse and "build" not in _SMALL_BOOK:
+        root = Path(reuse)
+        if not (root / "_build" / "html").is_dir():
+            raise FileNotFoundError(f"BOOK_TEST_BUILD_ROOT={reuse}: no built book in {root / '_build' / 'html'}")
+        _SMALL_BOOK["build"] = BookBuild(0, "", "", root)
     if "build" not in _SMALL_BOOK:
         _SMALL_BOOK["build"] = run_build(tmp_root / "small-book", smoke_params_document())
     return _SMALL_BOOK["build"]

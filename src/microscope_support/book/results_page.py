@@ -296,37 +296,30 @@ def _rows() -> tuple[Row, ...]:
             (Quantity(CH4, ("f1_mmic12_hz",), (_scalar("first_frequency_mmic_12kg_config4_hz"),), "Hz", ".2f",
                       "relative", 2.5, "+.1f"),),
             _numref("fig-ch4-masses"), "acceptance"),
-        Row("t414-mean", "Table 4.14, eq. 4.4.1: mean settling time of the combined improvement",
-            (Quantity(CH4, ("combined_mean_s",), (_scalar("improved_settling_time_s"),), "s", ".2f", "relative",
-                      5.0, "+.1f"),),
-            _numref("tab-ch4-table-4-14"), "mean",
-            explanation="The thesis does not list the values of its improved design; chapter 4 makes each "
-                        "choice from a sentence of sections 4.1 and 4.3. The subsets of those choices whose "
-                        "frequency and damping rises come closest to Table 4.14 change the mean settling "
-                        "time by {ch4_design_studies.subset_top5_min_pct:.1f} % to "
-                        "{ch4_design_studies.subset_top5_max_pct:.1f} %."),
-        Row("t414-change", "Eq. 4.4.1: change of the mean settling time by the combined improvement "
-            "(goal: −20 %, section 1.4)",
+        # One row for the thesis's headline -17.5 % (issue 17): the book's value is what the
+        # recommendations of sections 4.1-4.3 give within their own limits; the design fitted to
+        # Table 4.14 is no independent check of it (its -17.4 % follows from the fit).
+        Row("t414-change", "Eq. 4.4.1, Table 4.14: change of the mean settling time by the combined improvement "
+            "of section 4.4, the recommendations of sections 4.1–4.3 within their own limits (goal: −20 %, "
+            "section 1.4)",
             (Quantity(CH4, ("combined_change_pct",), (_scalar("improved_settling_time_change_pct"),), "%",
                       ".1f", "absolute", 3.0, "+.1f"),),
             _numref("tab-ch4-table-4-14"), "change",
-            explanation="See the row above: the reconstruction of section 4.4 goes further than the thesis's "
-                        "design. The thesis's own times give {ch4_design_studies.erratum_eq441_printed_times_pct:.1f} % "
-                        "rounded and {ch4_design_studies.erratum_eq441_unrounded_pct:.2f} % unrounded "
-                        "({ref}`errata`)."),
-        Row("t414-identified-mean", "Table 4.14, eq. 4.4.1: mean settling time of the design identified from "
-            "Table 4.14's twelve numbers (chapter 4, section 4.4)",
-            (Quantity(CH4, ("table_4_14_identified_mean_settling_s",), (_scalar("improved_settling_time_s"),), "s",
-                      ".2f", "relative", 5.0, "+.1f"),),
-            _numref("tab-ch4-identification-reproduction"), "mean",
-            explanation="The identified design ({ch4_design_studies.table_4_14_identified_changes}) reproduces "
-                        "Table 4.14 to {ch4_design_studies.table_4_14_identified_max_frequency_difference_hz:.2f} Hz "
-                        "and {ch4_design_studies.table_4_14_identified_max_damping_difference_pp:.2f} pp; its "
-                        "mean settling time is the model's, from the model's initial design."),
-        Row("t414-identified-change", "Eq. 4.4.1: change of the mean settling time by the identified design",
-            (Quantity(CH4, ("table_4_14_identified_change_pct",), (_scalar("improved_settling_time_change_pct"),),
-                      "%", ".1f", "absolute", 3.0, "+.1f"),),
-            _numref("tab-ch4-identification-reproduction"), "change"),
+            explanation="The thesis does not list its improved design. All the recommendations of sections "
+                        "4.1–4.3 at their limits give {ch4_design_studies.combined_change_pct:.1f} %, the subsets "
+                        "closest to Table 4.14 {ch4_design_studies.subset_top5_min_pct:.1f} % to "
+                        "{ch4_design_studies.subset_top5_max_pct:.1f} %; "
+                        "{ch4_design_studies.table_4_14_recommendation_combinations_inside:d} of the "
+                        "{ch4_design_studies.table_4_14_recommendation_combinations:d} combinations reproduce "
+                        "Table 4.14. Its twelve numbers determine only "
+                        "{ch4_design_studies.table_4_14_determined_directions:d} directions of change: the round "
+                        "design that fits them ({ch4_design_studies.table_4_14_identified_changes}; beyond the "
+                        "{ch4_design_studies.table_4_14_stiffness_ceiling_pct:+.0f} % ceiling of the stiffnesses: "
+                        "{ch4_design_studies.table_4_14_identified_beyond_ceiling}) is one member of that family, "
+                        "and its {ch4_design_studies.table_4_14_identified_change_pct:.1f} % follows from the fit, "
+                        "no independent confirmation ({numref}`tab-ch4-identification-reproduction`). The thesis's "
+                        "own times give {ch4_design_studies.erratum_eq441_printed_times_pct:.1f} % rounded and "
+                        "{ch4_design_studies.erratum_eq441_unrounded_pct:.2f} % unrounded ({ref}`errata`)."),
         Row("optimisation", "Beyond the thesis: change of the mean settling time by an optimisation within "
             "the practical ranges of section 4.3, without a damper",
             (Quantity(CH4, ("opt_change_pct",), (), "%", ".1f", "absolute"),),

@@ -63,8 +63,8 @@ __all__ = ["FREQUENCY_PRECISION_HZ", "DAMPING_PRECISION_PP", "TARGET_KINDS", "al
            "identified_file_rows", "write_identified_file", "read_identified_file", "identified_changes",
            "identified_design", "reproduction_table", "summary", "path_table", "identifiability_table",
            "screening_table", "profiles", "read_profile_file", "profile_table", "profile_ranges", "readings_table",
-           "not_applied_table",
-           "thesis_change_rounding_range_pct"]
+           "not_applied_table", "RECOMMENDATION_GROUPS", "recommendation_combinations", "stiffness_ceiling_pct",
+           "beyond_practical_ranges", "thesis_change_rounding_range_pct"]
 
 #: The printed precision of Tables 4.12 and 4.14: first frequency [Hz], damping ratio [pp].
 FREQUENCY_PRECISION_HZ = 0.01
@@ -213,6 +213,74 @@ def recommended_changes(design: Design | None = None) -> dict[str, float]:
     out["M3"] = data_files.scalar("best_mass_redistribution_arm_kg") - design["M3"]
     out["M4"] = data_files.scalar("best_mass_redistribution_yoke_kg") - design["M4"]
     return {k: round(v, 9) for k, v in out.items()}
+
+
+#: The recommendations of sections 4.1-4.3 as the reconstruction of section 4.4 groups them
+#: (one choice each; the Arm/Yoke split of section 4.1.2 moves M3 and M4 together).
+RECOMMENDATION_GROUPS = (("TOx",), ("TOy",), ("TAy",), ("CoM1",), ("CoM3",), ("CoM4",), ("M3", "M4"))
+
+
+def recommendation_combinations(reading: str = "literal", kind: str = "change") -> pd.DataFrame:
+    """Every combination of the recommendations of sections 4.1-4.3 at their own limits
+    (:func:`recommended_changes`, grouped as :data:`RECOMMENDATION_GROUPS`) against Table 4.14.
+
+    Parameters
+    ----------
+    reading : {"literal", "updated"}
+        The model reading.
+    kind : {"change", "absolute"}
+        Targets, as for :func:`targets`.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per non-empty combination, sorted by misfit: ``changes`` (text),
+        ``n_choices``, ``cost`` (sum of the squared residuals, printed digits), ``limit``
+        (the largest misfit inside the 95 % confidence region of the least-squares fit) and
+        ``inside`` (the combination reproduces Table 4.14 within that region).
+    """
+    import itertools
+
+    p = problem(reading, kind)
+    recommended = recommended_changes(p.design)
+    limit = _committed_fit(reading, kind)[5]
+    names, sizes, vectors = [], [], []
+    for k in range(1, len(RECOMMENDATION_GROUPS) + 1):
+        for subset in itertools.combinations(RECOMMENDATION_GROUPS, k):
+            labels = {label for group in subset for label in group}
+            vector = np.array([recommended[label] if label in labels else 0.0 for label in p.labels])
+            names.append(_describe(p, vector))
+            sizes.append(k)
+            vectors.append(vector)
+    cost = p.cost(np.array(vectors))
+    frame = pd.DataFrame({"changes": names, "n_choices": sizes, "cost": cost, "limit": limit,
+                          "inside": cost <= limit})
+    return frame.sort_values("cost").reset_index(drop=True)
+
+
+def stiffness_ceiling_pct(name: str = "TOy", design: Design | None = None) -> float:
+    """The practical ceiling of a stiffness as a change of its initial value [%]: the
+    ``practical_max`` of ``data/design_variables.csv`` (the book's reading of section 4.3)."""
+    design = design or load_design()
+    return float((_practical(name)[1] / design[name] - 1) * 100)
+
+
+def beyond_practical_ranges(reading: str = "literal", design: str = "identified") -> dict[str, float]:
+    """The changes of a committed design (default the identified one) beyond the practical
+    ranges of ``data/design_variables.csv``: label -> change (in the change's unit).
+
+    The identification lets the stiffnesses of joints O and A rise by up to +100 %
+    (:func:`allowed_changes`); the book's reading of section 4.3 elsewhere caps them at its
+    practical maximum (+20 %). The other changes are bounded by their practical windows
+    already.
+    """
+    p = problem(reading)
+    vector = _change_vector(p, reading, design)
+    out = {}
+    for change, value in zip(p.changes, vector):
+        if change.unit == "%" and value > stiffness_ceiling_pct(change.variables[0], p.design) + 1e-9:
+            out[change.label] = float(value)
+    return out
 
 
 def _thesis_tables() -> tuple[pd.DataFrame, pd.DataFrame]:
@@ -1125,6 +1193,15 @@ def glue_values(reading: str = "literal", screening: pd.DataFrame | None = None)
                                                                  _change_vector(problem(other), other, "identified")),
                 "table_4_14_other_change_pct": so["change_pct"],
                 "table_4_14_other_max_residual_digits": so["max_residual_digits"]})
+    combinations = recommendation_combinations(reading)
+    beyond = beyond_practical_ranges(reading)
+    out.update({"table_4_14_recommendation_combinations": int(len(combinations)),
+                "table_4_14_recommendation_combinations_inside": int(combinations["inside"].sum()),
+                "table_4_14_closest_recommendations": combinations["changes"].iloc[0],
+                "table_4_14_closest_recommendations_cost": float(combinations["cost"].iloc[0]),
+                "table_4_14_stiffness_ceiling_pct": stiffness_ceiling_pct("TOy", p.design),
+                "table_4_14_identified_beyond_ceiling": _join(_one_change(p, label, value)
+                                                              for label, value in beyond.items())})
     for change in ("TOx", "TOy", "TAy", "CoM3", "M3"):
         row = ranges.loc[change]
         out[f"table_4_14_{change.lower()}_inside"] = (f"{row['lowest']} to {row['highest']}"

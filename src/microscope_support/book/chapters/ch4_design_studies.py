@@ -286,6 +286,17 @@ GLUED: tuple[Declared, ...] = (
     Declared("table_4_14_other_max_residual_digits", "", ".1f", "the other reading's largest residual, digits"),
     Declared("table_4_14_without_arm_changes", "", "", "best round design (up to four changes) leaving the Arm alone", _T),
     Declared("table_4_14_without_arm_cost", "", ".1f", "its misfit (sum of squared residuals, digits)"),
+    # the headline -17.5 %: what the recommendations can and cannot reproduce (issue 17)
+    Declared("table_4_14_recommendation_combinations", "", "d",
+             "combinations of the recommendations of sections 4.1-4.3 at their limits", _I),
+    Declared("table_4_14_recommendation_combinations_inside", "", "d",
+             "of those, the ones inside the 95 % region of the fit to Table 4.14", _I),
+    Declared("table_4_14_closest_recommendations", "", "", "the combination of recommendations closest to Table 4.14", _T),
+    Declared("table_4_14_closest_recommendations_cost", "", ".1f", "its misfit (sum of squared residuals, digits)"),
+    Declared("table_4_14_stiffness_ceiling_pct", "%", "+.0f",
+             "the practical ceiling of the stiffnesses of joints O and A (the book's reading of section 4.3)"),
+    Declared("table_4_14_identified_beyond_ceiling", "", "",
+             "changes of the identified design beyond that ceiling, in words ('none' if there are none)", _T),
 )
 
 #: Rows of the study figures: the measure and its axis label.
