@@ -423,7 +423,8 @@ def levels_per_variable(levels: int, yoke_length_levels: int) -> dict[str, int]:
 
 
 def design_note(design: Design, configurations=None) -> str:
-    """What this build's design is, and what about it the chapter's questions must meet.
+    """What this build's design is, and what about it the chapter's questions must meet
+    (empty for the initial design when nothing about it is unusual).
 
     Names the variables changed from Table 2.2; says where a configuration's lowest mode is
     overdamped (eq. 1.4.1 and the chapter's first natural frequency then refer to the first
@@ -438,7 +439,7 @@ def design_note(design: Design, configurations=None) -> str:
                             for name, (old, new) in changes.items())
         sentences = [f"This build studies the design of Table 2.2 ({design.reading} reading) with {listed}."]
     else:
-        sentences = [f"This build studies the initial design of Table 2.2 ({design.reading} reading)."]
+        sentences = []
     overdamped, other_overdamped, large, slow = [], [], [], []
     for c in check_configurations(configurations):
         r, r0 = evaluate(design, c), evaluate(initial, c)
@@ -475,9 +476,7 @@ def design_note(design: Design, configurations=None) -> str:
         sentences.append(
             f"In configuration{'s' if len(slow) > 1 else ''} {cs} the settling time of eq. 1.4.1 exceeds "
             "the 15 s after the release that S sums over, so S covers only part of the motion.")
-    if len(sentences) == 1:
-        sentences.append("Every mode is underdamped in every configuration, so every question of the "
-                         "chapter has an answer for it.")
+    # nothing to say of the initial design: no boilerplate sentence (issue 17)
     return " ".join(sentences)
 
 
