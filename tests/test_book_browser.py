@@ -1,8 +1,8 @@
 """The built book in a real browser (Debian's headless chromium, driven by playwright),
 opened from file:// with no network, every page at 1400x900 px: figures load, maths is
 typeset by the vendored MathJax, every internal link points at a file and anchor that exist,
-nothing of the main text is wider than its column (a wide table scrolls inside its own
-box), no "True"/"False" or snake_case header reaches the reader, and every table is
+nothing of the main text is wider than its column, no table needs sideways scrolling
+and no caption is cut (issue 17), no "True"/"False" or snake_case header reaches the reader, and every table is
 captioned "Table N".
 
 Needs /usr/bin/chromium (`apt-get install -y chromium`; .ci/run installs it).
@@ -82,8 +82,13 @@ _MEASURE = """() => {
     const tables = Array.from(article.querySelectorAll('table')).filter(visible).map(t => {
         const caption = t.querySelector('caption');
         const number = caption ? caption.querySelector('.caption-number') : null;
+        // the table against the box it sits in (the theme's scrolling container): a table
+        // wider than that box needs sideways scrolling; a caption wider than it is cut
+        const box = t.parentElement;
         return {id: t.id || '', caption: caption ? caption.innerText.trim().slice(0, 80) : '',
                 number: number ? number.innerText.trim() : '',
+                scroll_width: t.scrollWidth, box_width: box.clientWidth,
+                caption_width: caption ? caption.scrollWidth : 0,
                 headers: Array.from(t.querySelectorAll('th')).map(th => th.innerText.trim()),
                 cells: Array.from(t.querySelectorAll('td')).map(td => {
                     const c = td.cloneNode(true);
@@ -255,6 +260,26 @@ def test_nothing_is_wider_than_the_text_column(rendered):
         return [f"<{o['tag']} class='{o['cls']}'> spans {o['left']}-{o['right']} px, the column "
                 f"{left}-{right} px ({o['text']!r})" for o in result["overflowing"][:5]]
 
+    failures = _failures(rendered, check)
+    assert not failures, "\n".join(failures)
+
+
+def test_every_table_is_whole_at_1400_px(rendered):
+    """At 1400 px no table needs sideways scrolling and no caption is cut (issue 17): each
+    table's scrollWidth fits the clientWidth of the box it sits in, and so does its caption."""
+    def check(entry, result):
+        problems = []
+        for t in result["tables"]:
+            name = t["number"] or t["id"] or "(no caption)"
+            if t["scroll_width"] > t["box_width"] + OVERFLOW_SLACK_PX:
+                problems.append(f"table {name} is {t['scroll_width']} px wide in a box of {t['box_width']} px")
+            if t["caption_width"] > t["box_width"] + OVERFLOW_SLACK_PX:
+                problems.append(f"table {name}: its caption is {t['caption_width']} px wide in a box of "
+                                f"{t['box_width']} px")
+        return problems
+
+    tables = sum(len(result["tables"]) for result in rendered.values())
+    assert tables > 0, "no table was measured: the check checked nothing"
     failures = _failures(rendered, check)
     assert not failures, "\n".join(failures)
 
