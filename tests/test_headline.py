@@ -96,3 +96,34 @@ def test_the_claims_hold_for_the_numbers_of_the_build(built):
         shown = glued_text(repr(glued[name]), spec)
         assert shown in paragraph, (name, shown, paragraph[:400])
     assert glued["table_4_14_identified_changes"] in paragraph
+
+
+@pytest.mark.parametrize("reading", ("literal", "updated"))
+def test_the_identified_changes_beyond_the_ceiling_are_those_above_it(reading):
+    """beyond_practical_ranges names exactly the identified stiffness changes above the
+    practical maximum of data/design_variables.csv (the +20 % the book reads elsewhere)."""
+    from microscope_support.design import load_design, variable_table
+    from microscope_support.thesis import table_4_14
+
+    design, variables = load_design(reading), variable_table()
+    identified = table_4_14.identified_changes(reading)
+    beyond = table_4_14.beyond_practical_ranges(reading)
+    for change in table_4_14.allowed_changes(design):
+        if change.unit != "%":
+            continue
+        name = change.variables[0]
+        ceiling_pct = (variables.loc[name, "practical_max"] / design[name] - 1) * 100
+        value = float(identified.get(change.label, 0.0))
+        assert (change.label in beyond) == (value > ceiling_pct + 1e-9), (change.label, value, ceiling_pct)
+
+
+def test_no_combination_of_the_recommendations_fits_table_4_14():
+    """Every non-empty combination of the seven choices is tried, each against the committed
+    fit's 95 % limit (the claim of chapter 4 and the conclusions for the book's reading)."""
+    from microscope_support.thesis import table_4_14
+
+    combinations = table_4_14.recommendation_combinations("literal")
+    assert len(combinations) == 2 ** len(table_4_14.RECOMMENDATION_GROUPS) - 1
+    assert combinations["changes"].is_unique
+    assert not combinations["inside"].any()
+    assert (combinations["cost"] > combinations["limit"]).all()
