@@ -260,7 +260,15 @@ def recommendation_combinations(reading: str = "literal", kind: str = "change") 
 
 def stiffness_ceiling_pct(name: str = "TOy", design: Design | None = None) -> float:
     """The practical ceiling of a stiffness as a change of its initial value [%]: the
-    ``practical_max`` of ``data/design_variables.csv`` (the book's reading of section 4.3)."""
+    ``practical_max`` of ``data/design_variables.csv`` (the book's reading of section 4.3).
+
+    Parameters
+    ----------
+    name : str
+        A stiffness with a practical maximum (TOx, TOy, TAy).
+    design : Design, optional
+        The initial design (default Table 2.2).
+    """
     design = design or load_design()
     return float((_practical(name)[1] / design[name] - 1) * 100)
 
@@ -273,6 +281,14 @@ def beyond_practical_ranges(reading: str = "literal", design: str = "identified"
     (:func:`allowed_changes`); the book's reading of section 4.3 elsewhere caps them at its
     practical maximum (+20 %). The other changes are bounded by their practical windows
     already.
+
+    Parameters
+    ----------
+    reading : {"literal", "updated"}
+        The model reading.
+    design : str
+        A design of ``data/designs/table_4_14_identified.csv`` (``"identified"``,
+        ``"least_squares"``, ``"round_1"``, ...).
     """
     p = problem(reading)
     vector = _change_vector(p, reading, design)
