@@ -79,6 +79,7 @@ GLUED: tuple[Declared, ...] = (
     Declared("mean_first_practical", "s", ".2f", "mean eq. 1.4.1 time (first mode), practical damper"),
     Declared("mean_first_none", "s", ".2f", "mean eq. 1.4.1 time (first mode), no damper"),
     Declared("reduction_first_practical", "%", "+.1f", "reduction of the mean first-mode time by the practical damper"),
+    Declared("thesis_reduction_first_practical", "%", "+.1f", "the thesis's change by the practical damper (eq. 5.2.1)"),
     Declared("mean_measured_none", "s", ".2f", "mean measured settling time, no damper"),
     Declared("mean_measured_practical", "s", ".2f", "mean measured settling time, practical damper"),
     Declared("reduction_measured_practical", "%", "+.1f", "reduction of the mean measured time by the practical damper"),
@@ -460,7 +461,10 @@ def mean_settling_values(means: pd.DataFrame) -> dict:
     def at(name, column):
         return float(m.loc[name, column]) if name in m.index else None
 
+    from microscope_support.thesis.headline import ThesisValue, thesis_value
+
     return {"mean_first_practical": at("practical", "first_mode"), "mean_first_none": at("none", "first_mode"),
+            "thesis_reduction_first_practical": thesis_value(ThesisValue.scalar("tmd_practical_settling_time_change_pct")),
             "reduction_first_practical": at("practical", "reduction_first_mode_pct"),
             "mean_measured_none": at("none", "measured"), "mean_measured_practical": at("practical", "measured"),
             "reduction_measured_practical": at("practical", "reduction_measured_pct"),
