@@ -286,6 +286,17 @@ GLUED: tuple[Declared, ...] = (
     Declared("table_4_14_other_max_residual_digits", "", ".1f", "the other reading's largest residual, digits"),
     Declared("table_4_14_without_arm_changes", "", "", "best round design (up to four changes) leaving the Arm alone", _T),
     Declared("table_4_14_without_arm_cost", "", ".1f", "its misfit (sum of squared residuals, digits)"),
+    # the headline -17.5 %: what the recommendations can and cannot reproduce (issue 17)
+    Declared("table_4_14_recommendation_combinations", "", "d",
+             "combinations of the recommendations of sections 4.1-4.3 at their limits", _I),
+    Declared("table_4_14_recommendation_combinations_inside", "", "d",
+             "of those, the ones inside the 95 % region of the fit to Table 4.14", _I),
+    Declared("table_4_14_closest_recommendations", "", "", "the combination of recommendations closest to Table 4.14", _T),
+    Declared("table_4_14_closest_recommendations_cost", "", ".1f", "its misfit (sum of squared residuals, digits)"),
+    Declared("table_4_14_stiffness_ceiling_pct", "%", "+.0f",
+             "the practical ceiling of the stiffnesses of joints O and A (the book's reading of section 4.3)"),
+    Declared("table_4_14_identified_beyond_ceiling", "", "",
+             "changes of the identified design beyond that ceiling, in words ('none' if there are none)", _T),
 )
 
 #: Rows of the study figures: the measure and its axis label.
@@ -412,7 +423,8 @@ def levels_per_variable(levels: int, yoke_length_levels: int) -> dict[str, int]:
 
 
 def design_note(design: Design, configurations=None) -> str:
-    """What this build's design is, and what about it the chapter's questions must meet.
+    """What this build's design is, and what about it the chapter's questions must meet
+    (empty for the initial design when nothing about it is unusual).
 
     Names the variables changed from Table 2.2; says where a configuration's lowest mode is
     overdamped (eq. 1.4.1 and the chapter's first natural frequency then refer to the first
@@ -427,7 +439,7 @@ def design_note(design: Design, configurations=None) -> str:
                             for name, (old, new) in changes.items())
         sentences = [f"This build studies the design of Table 2.2 ({design.reading} reading) with {listed}."]
     else:
-        sentences = [f"This build studies the initial design of Table 2.2 ({design.reading} reading)."]
+        sentences = []
     overdamped, other_overdamped, large, slow = [], [], [], []
     for c in check_configurations(configurations):
         r, r0 = evaluate(design, c), evaluate(initial, c)
@@ -464,9 +476,7 @@ def design_note(design: Design, configurations=None) -> str:
         sentences.append(
             f"In configuration{'s' if len(slow) > 1 else ''} {cs} the settling time of eq. 1.4.1 exceeds "
             "the 15 s after the release that S sums over, so S covers only part of the motion.")
-    if len(sentences) == 1:
-        sentences.append("Every mode is underdamped in every configuration, so every question of the "
-                         "chapter has an answer for it.")
+    # nothing to say of the initial design: no boilerplate sentence (issue 17)
     return " ".join(sentences)
 
 
