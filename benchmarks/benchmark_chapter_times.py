@@ -16,6 +16,7 @@ and written to ``benchmarks/results/chapter-times-<date>.txt``; with
 ``src/microscope_support/book/chapter_times.csv``, which ``microscope-support chapter
 --list-params`` reads.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -49,8 +50,13 @@ def run_chapter(stem: str, parameters: dict, folder: Path) -> tuple[float, str |
 
     folder.mkdir(parents=True)
     output = folder / f"{stem}.ipynb"
-    return build._execute_notebook(str(REPO / "notebooks" / f"{stem}.ipynb"), str(output), parameters,
-                                   str(folder), str(folder / "kernel-stderr.log"))
+    return build._execute_notebook(
+        str(REPO / "notebooks" / f"{stem}.ipynb"),
+        str(output),
+        parameters,
+        str(folder),
+        str(folder / "kernel-stderr.log"),
+    )
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -60,8 +66,9 @@ def main(argv: list[str] | None = None) -> int:
     stems = build.toc_notebooks(REPO)
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--chapters", nargs="+", choices=stems, default=stems)
-    parser.add_argument("--write-package-data", action="store_true",
-                        help=f"also write {PACKAGE_DATA.relative_to(REPO)}")
+    parser.add_argument(
+        "--write-package-data", action="store_true", help=f"also write {PACKAGE_DATA.relative_to(REPO)}"
+    )
     args = parser.parse_args(argv)
 
     today = datetime.date.today().isoformat()
@@ -80,10 +87,12 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"  {stem:24s} {setting:8s} {seconds:7.1f} s", flush=True)
             rows.append((stem, times["default"], times["smoke"]))
 
-    lines = [f"Chapter run times (papermill, kernel start included), {today}",
-             f"machine: {where}; load average at the start {load:.1f} (2 cores shared with other jobs)",
-             "",
-             f"{'chapter':24s} {'default [s]':>12s} {'smoke [s]':>10s}"]
+    lines = [
+        f"Chapter run times (papermill, kernel start included), {today}",
+        f"machine: {where}; load average at the start {load:.1f} (2 cores shared with other jobs)",
+        "",
+        f"{'chapter':24s} {'default [s]':>12s} {'smoke [s]':>10s}",
+    ]
     lines += [f"{stem:24s} {default:12.1f} {smoke:10.1f}" for stem, default, smoke in rows]
     table = "\n".join(lines)
     print()
@@ -93,10 +102,12 @@ def main(argv: list[str] | None = None) -> int:
     print(f"\nwrote {results.relative_to(REPO)}")
     if args.write_package_data:
         measured = f"{today}; {where}".replace(",", ";")
-        text = ("# Chapter run times measured by benchmarks/benchmark_chapter_times.py "
-                f"(table: benchmarks/results/{results.name})\n"
-                "chapter,default_s,smoke_s,measured\n"
-                + "".join(f"{stem},{default:.0f},{smoke:.0f},{measured}\n" for stem, default, smoke in rows))
+        text = (
+            "# Chapter run times measured by benchmarks/benchmark_chapter_times.py "
+            f"(table: benchmarks/results/{results.name})\n"
+            "chapter,default_s,smoke_s,measured\n"
+            + "".join(f"{stem},{default:.0f},{smoke:.0f},{measured}\n" for stem, default, smoke in rows)
+        )
         PACKAGE_DATA.write_text(text, encoding="utf-8")
         print(f"wrote {PACKAGE_DATA.relative_to(REPO)}")
     return 0

@@ -24,6 +24,7 @@ per cent from one run to the next. Each run therefore also reports the CPU time 
 system, of this process and of every worker process, the killed one counted up to its death:
 psutil), which the other jobs change much less; the goals are judged on both.
 """
+
 from __future__ import annotations
 
 import os
@@ -116,18 +117,24 @@ def main() -> None:
     n_chunks = len(parallel.chunk_slices(n, chunk))
     kwargs = dict(configurations=configurations, chunk_size=chunk, seed=0, progress=False)
     print(f"load average at start: {_load()} (2 cores, shared)", flush=True)
-    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
-                           host="127.0.0.1")
+    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None, host="127.0.0.1")
     client = Client(cluster)
     runs = {}
 
     def record(name, meter, designs, file, extra=""):
-        runs[name] = {"run": name, "designs computed": designs, "wall time [s]": meter.wall,
-                      "CPU time [s]": meter.cpu, "file": file + extra, "load": _load()}
+        runs[name] = {
+            "run": name,
+            "designs computed": designs,
+            "wall time [s]": meter.wall,
+            "CPU time [s]": meter.cpu,
+            "file": file + extra,
+            "load": _load(),
+        }
         print(f"  {name}: {meter.wall:.1f} s wall, {meter.cpu:.1f} s CPU (load {_load()})", flush=True)
 
     try:
         with tempfile.TemporaryDirectory() as folder:
+
             def warm():
                 doe.run_doe(os.path.join(folder, "warm.parquet"), 4 * chunk, client=client, **kwargs)
 
@@ -143,23 +150,30 @@ def main() -> None:
             victim = sorted(client.run(os.getpid).values())[0]
             report: dict = {}
             with _Meter() as meter:
-                watcher = _when_half_saved(doe.parts_folder(killed_path), n_chunks, lambda: meter.kill(victim),
-                                           report)
+                watcher = _when_half_saved(doe.parts_folder(killed_path), n_chunks, lambda: meter.kill(victim), report)
                 doe.run_doe(killed_path, n, client=client, **kwargs)
                 report["stop"] = True
                 watcher.join()
-            record(f"one worker killed at {report['saved_chunks']}/{n_chunks} chunks", meter, n,
-                   "identical" if reference.equals(doe.read_doe(killed_path)) else "DIFFERENT")
+            record(
+                f"one worker killed at {report['saved_chunks']}/{n_chunks} chunks",
+                meter,
+                n,
+                "identical" if reference.equals(doe.read_doe(killed_path)) else "DIFFERENT",
+            )
             client.wait_for_workers(2, timeout=120)
-            warm()                                               # the nanny's new worker
+            warm()  # the nanny's new worker
 
             # 3. interrupted by Ctrl-C at mid-run, then resumed
             resumed_path = os.path.join(folder, "resumed.parquet")
             report = {}
             main_thread = threading.main_thread().ident
             with _Meter() as meter:
-                watcher = _when_half_saved(doe.parts_folder(resumed_path), n_chunks,
-                                           lambda: signal.pthread_kill(main_thread, signal.SIGINT), report)
+                watcher = _when_half_saved(
+                    doe.parts_folder(resumed_path),
+                    n_chunks,
+                    lambda: signal.pthread_kill(main_thread, signal.SIGINT),
+                    report,
+                )
                 try:
                     doe.run_doe(resumed_path, n, client=client, **kwargs)
                     raise RuntimeError("the DoE finished before it was interrupted")
@@ -167,12 +181,20 @@ def main() -> None:
                     stop_s = time.perf_counter() - report["at"]
                     saved = stopped.designs_saved
                 watcher.join()
-            record(f"interrupted (Ctrl-C) at {report['saved_chunks']}/{n_chunks} chunks", meter, saved,
-                   f"{saved} designs saved; stopped {stop_s:.2f} s after the signal")
+            record(
+                f"interrupted (Ctrl-C) at {report['saved_chunks']}/{n_chunks} chunks",
+                meter,
+                saved,
+                f"{saved} designs saved; stopped {stop_s:.2f} s after the signal",
+            )
             with _Meter() as meter:
                 resumed = doe.run_doe(resumed_path, n, resume=True, client=client, **kwargs)
-            record("  its resume (resume=True)", meter, resumed.designs_computed,
-                   "identical" if reference.equals(doe.read_doe(resumed_path)) else "DIFFERENT")
+            record(
+                "  its resume (resume=True)",
+                meter,
+                resumed.designs_computed,
+                "identical" if reference.equals(doe.read_doe(resumed_path)) else "DIFFERENT",
+            )
 
             # the undisturbed run again: the fresh run's time is the mean of one before the
             # faults and one after them (the machine's load drifts)
@@ -180,8 +202,12 @@ def main() -> None:
             again_path = os.path.join(folder, "again.parquet")
             with _Meter() as meter:
                 doe.run_doe(again_path, n, client=client, **kwargs)
-            record("undisturbed, after them", meter, n,
-                   "identical" if reference.equals(doe.read_doe(again_path)) else "DIFFERENT")
+            record(
+                "undisturbed, after them",
+                meter,
+                n,
+                "identical" if reference.equals(doe.read_doe(again_path)) else "DIFFERENT",
+            )
     finally:
         client.close()
         cluster.close()
@@ -195,24 +221,29 @@ def main() -> None:
     for row in rows:
         row["wall vs fresh"] = f"{100 * row['wall time [s]'] / fresh['wall time [s]']:.0f} %"
         row["CPU vs fresh"] = f"{100 * row['CPU time [s]'] / fresh['CPU time [s]']:.0f} %"
-    frame = pd.DataFrame(rows)[["run", "designs computed", "wall time [s]", "wall vs fresh", "CPU time [s]",
-                                "CPU vs fresh", "file", "load"]]
+    frame = pd.DataFrame(rows)[
+        ["run", "designs computed", "wall time [s]", "wall vs fresh", "CPU time [s]", "CPU vs fresh", "file", "load"]
+    ]
     frame["wall time [s]"] = frame["wall time [s]"].round(1)
     frame["CPU time [s]"] = frame["CPU time [s]"].round(1)
     killed = next(row for row in rows if row["run"].startswith("one worker killed"))
     resume = runs["  its resume (resume=True)"]
     with pd.option_context("display.width", 250, "display.max_colwidth", 80):
-        print(f"\nA Sobol DoE of {n:,} designs in configuration(s) {', '.join(map(str, configurations))} (one "
-              f"configuration to keep the run short; no S), {n_chunks} chunks of {chunk} designs, on a Dask "
-              "LocalCluster of 2 worker processes (this machine's 2 cores, shared):")
+        print(
+            f"\nA Sobol DoE of {n:,} designs in configuration(s) {', '.join(map(str, configurations))} (one "
+            f"configuration to keep the run short; no S), {n_chunks} chunks of {chunk} designs, on a Dask "
+            "LocalCluster of 2 worker processes (this machine's 2 cores, shared):"
+        )
         print(frame.to_string(index=False))
     left = resume["designs computed"] / n
     for label, key in (("wall", "wall time [s]"), ("CPU", "CPU time [s]")):
         ratio = resume[key] / fresh[key]
         extra = killed[key] - fresh[key]
-        print(f"{label}: the resume after a {100 * (1 - left):.0f} % interruption ({100 * left:.0f} % of the designs "
-              f"left) took {100 * ratio:.0f} % of the fresh run (goal <= 55 %: {'met' if ratio <= 0.55 else 'NOT met'}); "
-              f"the lost worker cost {extra:+.1f} s ({100 * extra / fresh[key]:+.0f} %)")
+        print(
+            f"{label}: the resume after a {100 * (1 - left):.0f} % interruption ({100 * left:.0f} % of the designs "
+            f"left) took {100 * ratio:.0f} % of the fresh run (goal <= 55 %: {'met' if ratio <= 0.55 else 'NOT met'}); "
+            f"the lost worker cost {extra:+.1f} s ({100 * extra / fresh[key]:+.0f} %)"
+        )
     print(f"load average at end: {_load()}")
 
 

@@ -6,6 +6,7 @@ and when the committed files are rewritten (the "identify" rows).
 
 Run: .venv/bin/python benchmarks/benchmark_identification.py [--full]
 """
+
 import os
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
@@ -26,18 +27,30 @@ def main(full: bool = False):
     from microscope_support.thesis import table_4_14 as t
 
     rows = [
-        ("book: reproduction table + summary (both readings)",
-         best_of(1, lambda: [t.summary(r) for r in ("literal", "updated")])[0]),
+        (
+            "book: reproduction table + summary (both readings)",
+            best_of(1, lambda: [t.summary(r) for r in ("literal", "updated")])[0],
+        ),
         ("book: search path re-evaluated", best_of(1, lambda: t.path_table("literal"))[0]),
-        ("book: singular values at the least-squares optimum", best_of(1, lambda: t.identifiability_table("literal"))[0]),
-        ("book: screening (the recommendations forced)", best_of(1, lambda: t.screening_table("literal", alone=False))[0]),
+        (
+            "book: singular values at the least-squares optimum",
+            best_of(1, lambda: t.identifiability_table("literal"))[0],
+        ),
+        (
+            "book: screening (the recommendations forced)",
+            best_of(1, lambda: t.screening_table("literal", alone=False))[0],
+        ),
         ("book: committed profiles re-evaluated", best_of(1, lambda: t.profile_table("literal"))[0]),
     ]
     book = sum(seconds for _, seconds in rows)
     rows.append(("book: all of the above", book))
     if full:
-        rows.append(("identify: literal reading (least squares, SVD, round search)",
-                     best_of(1, lambda: t.identify("literal"))[0]))
+        rows.append(
+            (
+                "identify: literal reading (least squares, SVD, round search)",
+                best_of(1, lambda: t.identify("literal"))[0],
+            )
+        )
     width = max(len(name) for name, _ in rows)
     print(f"{'step':<{width}}  time [s]")
     for name, seconds in rows:

@@ -3,6 +3,7 @@
 Run: .venv/bin/python benchmarks/benchmark_model.py
 (One BLAS thread: on a 2-core machine threads only add noise to sub-millisecond timings.)
 """
+
 import os
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
@@ -44,15 +45,17 @@ def main():
         ("bare 24x24 eigenproblem (numpy.linalg.eig)", eig_time, None),
         ("evaluate(): matrices + validity check + modes + static + settling time", evaluate_time, 0.3e-3),
         ("evaluate() / numpy.linalg.eig [ratio, goal <= 2.5]", evaluate_time / eig_time, 2.5),
-        ("objective S (response on the 0.02 s grid)",
-         median_time(lambda: evaluate(design, 4).objective_s_mm, repeat=50), None),
+        (
+            "objective S (response on the 0.02 s grid)",
+            median_time(lambda: evaluate(design, 4).objective_s_mm, repeat=50),
+            None,
+        ),
         ("20 s response at 1 kHz output", median_time(lambda: result.response(grid_1khz), repeat=30), 5e-3),
     ]
     with tempfile.TemporaryDirectory() as cache:
         env = dict(os.environ, MICROSCOPE_SUPPORT_CACHE=cache)
         code = "from microscope_support import evaluate, load_design; evaluate(load_design(), 4)"
-        rows.append(("cold start: import + derive + lambdify + first evaluate",
-                     subprocess_time(code, env), 5.0))
+        rows.append(("cold start: import + derive + lambdify + first evaluate", subprocess_time(code, env), 5.0))
         rows.append(("warm start: import with the cache + first evaluate", subprocess_time(code, env), 2.0))
         rows.append(("bare python start (for reference)", subprocess_time("pass", env), None))
 

@@ -25,6 +25,7 @@ Prints, in one run:
 One BLAS thread per process (set before numpy is imported; Dask's workers set it too). The
 machine's 2 cores are shared with other jobs: the load average is printed with the times.
 """
+
 from __future__ import annotations
 
 import os
@@ -71,8 +72,7 @@ def _run(values, names, chunk_size, **executor):
     evaluate_rows, measures = _engine()
     chunks = parallel.split_rows(values, chunk_size)
     start = time.perf_counter()
-    out = parallel.map_chunks(evaluate_rows, chunks, args=(names, SIX, "literal", (4,)), chunk_argument=1,
-                              **executor)
+    out = parallel.map_chunks(evaluate_rows, chunks, args=(names, SIX, "literal", (4,)), chunk_argument=1, **executor)
     seconds = time.perf_counter() - start
     return parallel.concatenate(out, empty_shape=(0, len(SIX), len(measures))), seconds, len(chunks)
 
@@ -82,8 +82,10 @@ def _analyse(problem, measures, seed=1):
 
     start = time.perf_counter()
     mean_settling = measures[:, :, 1].mean(axis=1)
-    tables = (sensitivity.sobol_analyse(problem, mean_settling, seed),
-              sensitivity.sobol_analyse(problem, measures[:, SIX.index(4), 0], seed))
+    tables = (
+        sensitivity.sobol_analyse(problem, mean_settling, seed),
+        sensitivity.sobol_analyse(problem, measures[:, SIX.index(4), 0], seed),
+    )
     return tables, time.perf_counter() - start
 
 
@@ -91,7 +93,7 @@ def _overhead(n_tasks=200, **executor):
     from microscope_support import parallel
 
     chunks = [np.zeros(4) for _ in range(n_tasks)]
-    parallel.map_chunks(_noop, chunks[:10], **executor)          # warm
+    parallel.map_chunks(_noop, chunks[:10], **executor)  # warm
     start = time.perf_counter()
     parallel.map_chunks(_noop, chunks, **executor)
     return (time.perf_counter() - start) / n_tasks
@@ -105,21 +107,24 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sobol-samples", type=int, default=2048, help="N of the Sobol run (power of 2)")
     parser.add_argument("--chunk-size", type=int, default=256, help="designs per task")
-    parser.add_argument("--sweep-samples", type=int, default=256, help="N of the sweep's Sobol sample (256: 11,776 designs)")
+    parser.add_argument(
+        "--sweep-samples", type=int, default=256, help="N of the sweep's Sobol sample (256: 11,776 designs)"
+    )
     parser.add_argument("--large-sobol", type=int, default=0, help="also a Sobol run at this N on the cluster")
     parser.add_argument("--doe", type=int, default=0, help="also a 6-configuration DoE of this many designs")
-    parser.add_argument("--skip-serial-sobol", action="store_true",
-                        help="estimate the serial Sobol time from the sweep's cost per design")
+    parser.add_argument(
+        "--skip-serial-sobol",
+        action="store_true",
+        help="estimate the serial Sobol time from the sweep's cost per design",
+    )
     args = parser.parse_args()
 
     from dask.distributed import Client, LocalCluster
 
-
     pd.set_option("display.width", 200)
     print(f"load average at start: {_load()} (2 cores, shared)", flush=True)
     start = time.perf_counter()
-    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
-                           host="127.0.0.1")
+    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None, host="127.0.0.1")
     client = Client(cluster)
     print(f"Dask LocalCluster of 2 worker processes started in {time.perf_counter() - start:.1f} s", flush=True)
     executors = {"serial": {}, "joblib, 2 processes": {"n_jobs": 2}, "Dask, 2 workers": {"client": client}}
@@ -141,9 +146,17 @@ def main() -> None:
             for name, executor in executors.items():
                 if name == "serial" and args.skip_serial_sobol and n != sweep_n:
                     times[name] = cost_per_design * len(values)
-                    rows.append({"study": label, "designs": len(values), "executor": "serial (estimated)",
-                                 "tasks": math.ceil(len(values) / args.chunk_size), "seconds": times[name],
-                                 "identical": "–", "load": _load()})
+                    rows.append(
+                        {
+                            "study": label,
+                            "designs": len(values),
+                            "executor": "serial (estimated)",
+                            "tasks": math.ceil(len(values) / args.chunk_size),
+                            "seconds": times[name],
+                            "identical": "–",
+                            "load": _load(),
+                        }
+                    )
                     continue
                 measures, seconds, n_chunks = _run(values, names, args.chunk_size, **executor)
                 analysis = ""
@@ -154,9 +167,18 @@ def main() -> None:
                     reference = measures
                 identical = np.array_equal(reference, measures, equal_nan=True)
                 times[name] = seconds
-                rows.append({"study": label, "designs": len(values), "executor": name, "tasks": n_chunks,
-                             "seconds": seconds, "identical": "yes" if identical else "NO",
-                             "analysis_s": analysis, "load": _load()})
+                rows.append(
+                    {
+                        "study": label,
+                        "designs": len(values),
+                        "executor": name,
+                        "tasks": n_chunks,
+                        "seconds": seconds,
+                        "identical": "yes" if identical else "NO",
+                        "analysis_s": analysis,
+                        "load": _load(),
+                    }
+                )
                 print(f"  {label}, {name}: {seconds:.1f} s (load {_load()})", flush=True)
                 if name == "serial" and n == sweep_n:
                     cost_per_design = seconds / len(values)
@@ -171,8 +193,10 @@ def main() -> None:
         frame["seconds"] = frame["seconds"].round(2)
         frame["speed_up"] = frame["speed_up"].round(2)
         frame["efficiency_pct"] = frame["efficiency_pct"].round(0)
-        print("\nWall time on this machine (2 cores; six configurations, S in configuration 4; "
-              f"chunks of {args.chunk_size} designs, the same for every executor):")
+        print(
+            "\nWall time on this machine (2 cores; six configurations, S in configuration 4; "
+            f"chunks of {args.chunk_size} designs, the same for every executor):"
+        )
         print(frame.to_string(index=False))
         for label, pct in tasks:
             verdict = "within" if pct <= 15 else "NOT within"
@@ -182,11 +206,15 @@ def main() -> None:
         chunk_work = cost_per_design * args.chunk_size
         for name, executor in executors.items():
             per_task = _overhead(**executor)
-            print(f"  {name}: {per_task * 1e3:.2f} ms per task = {100 * per_task / chunk_work:.2f} % of a "
-                  f"{args.chunk_size}-design chunk's work ({chunk_work:.2f} s)")
+            print(
+                f"  {name}: {per_task * 1e3:.2f} ms per task = {100 * per_task / chunk_work:.2f} % of a "
+                f"{args.chunk_size}-design chunk's work ({chunk_work:.2f} s)"
+            )
         dask_overhead = _overhead(client=client)
-        print(f"\ncost per design (6 configurations, S in 4), serial: {cost_per_design * 1e3:.3f} ms "
-              f"= {cost_per_design / 6 * 1e3:.3f} ms per design and configuration (S included)")
+        print(
+            f"\ncost per design (6 configurations, S in 4), serial: {cost_per_design * 1e3:.3f} ms "
+            f"= {cost_per_design / 6 * 1e3:.3f} ms per design and configuration (S included)"
+        )
 
         if args.large_sobol:
             n = args.large_sobol
@@ -200,29 +228,38 @@ def main() -> None:
             per_design_core = seconds * 2 / len(values)
             per_task = per_design_core * args.chunk_size + dask_overhead
             predicted64 = math.ceil(n_chunks / 64) * per_task + analysis_s
-            print(f"\nSobol analysis at N = {n} ({len(values)} designs x 6 configurations, {n_chunks} tasks) on the "
-                  f"2-worker cluster: {total:.0f} s ({seconds:.0f} s evaluations, {analysis_s:.1f} s analysis; "
-                  f"load {_load()}); predicted on 64 workers: {predicted64:.0f} s "
-                  f"({math.ceil(n_chunks / 64)} rounds of {per_task:.2f} s tasks + the analysis; "
-                  f"{per_design_core * 1e3:.2f} ms per design and core measured here)")
+            print(
+                f"\nSobol analysis at N = {n} ({len(values)} designs x 6 configurations, {n_chunks} tasks) on the "
+                f"2-worker cluster: {total:.0f} s ({seconds:.0f} s evaluations, {analysis_s:.1f} s analysis; "
+                f"load {_load()}); predicted on 64 workers: {predicted64:.0f} s "
+                f"({math.ceil(n_chunks / 64)} rounds of {per_task:.2f} s tasks + the analysis; "
+                f"{per_design_core * 1e3:.2f} ms per design and core measured here)"
+            )
 
         if args.doe:
             from microscope_support.studies import doe
 
             with tempfile.TemporaryDirectory() as folder:
-                result = doe.run_doe(os.path.join(folder, "doe.parquet"), args.doe, configurations=SIX,
-                                     chunk_size=2048, client=client)
+                result = doe.run_doe(
+                    os.path.join(folder, "doe.parquet"), args.doe, configurations=SIX, chunk_size=2048, client=client
+                )
                 size_mb = os.path.getsize(result.path) / 1e6
-            per_evaluation = result.seconds * 2 / result.evaluations      # per core
-            here = doe.predicted_doe_seconds(10 ** 6, 6, per_evaluation, workers=2, chunk_size=2048,
-                                             task_overhead_s=dask_overhead)
-            wide = doe.predicted_doe_seconds(10 ** 6, 6, per_evaluation, workers=64, chunk_size=2048,
-                                             task_overhead_s=dask_overhead)
-            print(f"\nDoE of {args.doe} designs x 6 configurations (no S) streamed to Parquet on the cluster: "
-                  f"{result.seconds:.1f} s, {size_mb:.1f} MB (load {_load()}); "
-                  f"{per_evaluation * 1e3:.3f} ms per design and configuration and core")
-            print(f"  predicted for 10^6 designs x 6 configurations: {here / 60:.1f} min on these 2 cores, "
-                  f"{wide:.0f} s on 64 workers")
+            per_evaluation = result.seconds * 2 / result.evaluations  # per core
+            here = doe.predicted_doe_seconds(
+                10**6, 6, per_evaluation, workers=2, chunk_size=2048, task_overhead_s=dask_overhead
+            )
+            wide = doe.predicted_doe_seconds(
+                10**6, 6, per_evaluation, workers=64, chunk_size=2048, task_overhead_s=dask_overhead
+            )
+            print(
+                f"\nDoE of {args.doe} designs x 6 configurations (no S) streamed to Parquet on the cluster: "
+                f"{result.seconds:.1f} s, {size_mb:.1f} MB (load {_load()}); "
+                f"{per_evaluation * 1e3:.3f} ms per design and configuration and core"
+            )
+            print(
+                f"  predicted for 10^6 designs x 6 configurations: {here / 60:.1f} min on these 2 cores, "
+                f"{wide:.0f} s on 64 workers"
+            )
     finally:
         client.close()
         cluster.close()

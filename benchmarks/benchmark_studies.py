@@ -10,6 +10,7 @@ of BLAS/OpenMP are pinned to one per process (set before numpy is imported): on 
 oversubscribed threads distort the timings, especially with two joblib workers.
 Timings are wall-clock seconds, the best of ``--repeat`` runs where a task is repeated.
 """
+
 from __future__ import annotations
 
 import os
@@ -47,12 +48,19 @@ def main() -> None:
     rows = []
 
     def record(task, designs, configurations, seconds, target):
-        rows.append({"task": task, "designs": designs, "evaluations": designs * configurations,
-                     "seconds": seconds, "target_s": target,
-                     "ok": "" if target is None else ("yes" if seconds <= target else "NO")})
+        rows.append(
+            {
+                "task": task,
+                "designs": designs,
+                "evaluations": designs * configurations,
+                "seconds": seconds,
+                "target_s": target,
+                "ok": "" if target is None else ("yes" if seconds <= target else "NO"),
+            }
+        )
         print(f"  {task}: {seconds:.2f} s", flush=True)
 
-    studies.one_at_a_time(["TAy"], 2, configurations=SIX)          # warm-up: generated model, caches
+    studies.one_at_a_time(["TAy"], 2, configurations=SIX)  # warm-up: generated model, caches
     n_oat = len(studies.study_variables()) * 5
 
     t, _ = best_of(args.repeat, lambda: studies.one_at_a_time(configurations=SIX, objective=False))
@@ -74,8 +82,9 @@ def main() -> None:
     sweep = sensitivity.sample_parameter_table(problem, x, load_design())
     serial, _ = best_of(1, lambda: engine.evaluate_parameter_table(sweep, SIX, objective=(4,), chunk_size=256))
     record("sweep of 11776 designs (6 configurations, S in 4), 1 process", len(sweep), 6, serial, None)
-    parallel, _ = best_of(1, lambda: engine.evaluate_parameter_table(sweep, SIX, objective=(4,), chunk_size=256,
-                                                                       n_jobs=2))
+    parallel, _ = best_of(
+        1, lambda: engine.evaluate_parameter_table(sweep, SIX, objective=(4,), chunk_size=256, n_jobs=2)
+    )
     record("same sweep, 2 joblib workers", len(sweep), 6, parallel, None)
     speed_up = serial / parallel
 
@@ -86,31 +95,44 @@ def main() -> None:
 
     n = args.sobol_samples
     t, sobol = best_of(1, lambda: sensitivity.model_sensitivity(n, seed=1, objective_configuration=4, n_jobs=2))
-    record(f"Sobol N = {n}: mean settling time (6 configurations) and S (configuration 4), 2 workers",
-           sobol["n_designs"], 6, t, 120.0)
+    record(
+        f"Sobol N = {n}: mean settling time (6 configurations) and S (configuration 4), 2 workers",
+        sobol["n_designs"],
+        6,
+        t,
+        120.0,
+    )
 
     pd.set_option("display.width", 200)
     pd.set_option("display.max_columns", 20)
-    print("\nTimings (wall clock, OPENBLAS_NUM_THREADS=OMP_NUM_THREADS=1; best of "
-          f"{args.repeat} for the repeated tasks)")
+    print(
+        f"\nTimings (wall clock, OPENBLAS_NUM_THREADS=OMP_NUM_THREADS=1; best of {args.repeat} for the repeated tasks)"
+    )
     frame = pd.DataFrame(rows)
     frame["seconds"] = frame["seconds"].round(3)
     print(frame.to_string(index=False))
     print(f"\njoblib speed-up on 2 cores (11776-design sweep): {speed_up:.2f}x")
 
-    print(f"\nOptimum (SLSQP): mean settling time {opt.initial_mean_settling_time_s:.3f} s -> "
-          f"{opt.mean_settling_time_s:.3f} s ({opt.change_pct:+.1f} %); differential evolution "
-          f"{de.mean_settling_time_s:.3f} s; goal of -20 % reached: {ch4.goal_reached(opt.change_pct)}")
+    print(
+        f"\nOptimum (SLSQP): mean settling time {opt.initial_mean_settling_time_s:.3f} s -> "
+        f"{opt.mean_settling_time_s:.3f} s ({opt.change_pct:+.1f} %); differential evolution "
+        f"{de.mean_settling_time_s:.3f} s; goal of -20 % reached: {ch4.goal_reached(opt.change_pct)}"
+    )
     print("active bounds:", ", ".join(opt.active_bounds()))
     print("active constraints:", ", ".join(opt.active_constraints()) or "none")
 
     for key in ("mean_settling_time_s", "objective_s_mm"):
         ranked = sobol[key]
-        print(f"\nSobol indices of {key} (N = {n}, {sobol['n_designs']} designs; 95 % intervals); "
-              f"neighbouring pairs of the top ten separated by the intervals: "
-              f"{sensitivity.ranks_resolved(ranked)} of 10")
-        print(ranked.head(12)[["group", "S1", "S1_conf", "ST", "ST_conf", "interaction", "separated_from_next"]]
-              .round(4).to_string())
+        print(
+            f"\nSobol indices of {key} (N = {n}, {sobol['n_designs']} designs; 95 % intervals); "
+            f"neighbouring pairs of the top ten separated by the intervals: "
+            f"{sensitivity.ranks_resolved(ranked)} of 10"
+        )
+        print(
+            ranked.head(12)[["group", "S1", "S1_conf", "ST", "ST_conf", "interaction", "separated_from_next"]]
+            .round(4)
+            .to_string()
+        )
 
 
 if __name__ == "__main__":

@@ -27,6 +27,7 @@ Each design ends in one of three ways, from the build's exit code:
 The summary line gives how many of each; the goal is every design built (or, where the
 design check refuses a design, refused with a reason in the engineer's terms).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -54,8 +55,11 @@ def _failure(build_root: Path, stderr: str) -> str:
         report = json.loads(report_file.read_text())
     except (OSError, ValueError):
         return "no report: " + " | ".join(stderr.strip().splitlines()[-3:])
-    failed = [f"{run['stem']}: {str(run['error']).strip().splitlines()[-1][:300]}"
-              for run in report.get("notebooks", []) if run.get("error")]
+    failed = [
+        f"{run['stem']}: {str(run['error']).strip().splitlines()[-1][:300]}"
+        for run in report.get("notebooks", [])
+        if run.get("error")
+    ]
     if failed:
         return "; ".join(failed)
     html = report.get("html") or {}
@@ -78,8 +82,17 @@ def run_design(seed: int, root: Path, full: bool, jobs: int, timeout_s: float) -
     build_root.mkdir(parents=True, exist_ok=True)
     params = build_root / "params.yaml"
     params.write_text(yaml.safe_dump(params_document(overrides, notebooks), sort_keys=False))
-    command = [sys.executable, "-m", "microscope_support.book.build", "--build-root", str(build_root),
-               "--params", str(params), "--jobs", str(jobs)]
+    command = [
+        sys.executable,
+        "-m",
+        "microscope_support.book.build",
+        "--build-root",
+        str(build_root),
+        "--params",
+        str(params),
+        "--jobs",
+        str(jobs),
+    ]
     started = time.monotonic()
     try:
         completed = subprocess.run(command, capture_output=True, text=True, cwd=REPO, timeout=timeout_s)
@@ -95,26 +108,38 @@ def run_design(seed: int, root: Path, full: bool, jobs: int, timeout_s: float) -
         outcome, detail = "failed", stderr
     else:
         outcome, detail = "failed", _failure(build_root, stderr)
-    return {"seed": seed, "design": overrides, "outcome": outcome, "detail": detail, "seconds": seconds,
-            "build_root": build_root}
+    return {
+        "seed": seed,
+        "design": overrides,
+        "outcome": outcome,
+        "detail": detail,
+        "seconds": seconds,
+        "build_root": build_root,
+    }
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--designs", type=int, default=20, help="number of what-if designs (default 20)")
     parser.add_argument("--first-seed", type=int, default=1, help="seed of the first design (default 1)")
-    parser.add_argument("--full", action="store_true", help="the chapters' default parameters instead of the smoke ones")
-    parser.add_argument("--keep", type=Path, help="keep every build under this folder (default: a temporary one, removed)")
+    parser.add_argument(
+        "--full", action="store_true", help="the chapters' default parameters instead of the smoke ones"
+    )
+    parser.add_argument(
+        "--keep", type=Path, help="keep every build under this folder (default: a temporary one, removed)"
+    )
     parser.add_argument("--jobs", type=int, default=2, help="chapters executed at once by each build (default 2)")
     parser.add_argument("--timeout", type=float, default=3600.0, help="seconds one build may take (default 3600)")
     args = parser.parse_args(argv)
 
     root = args.keep or Path(tempfile.mkdtemp(prefix="whatif-books-"))
     seeds = list(range(args.first_seed, args.first_seed + args.designs))
-    print(f"Whole-book builds for {len(seeds)} seeded random what-if designs (seeds {seeds[0]}..{seeds[-1]}; "
-          f"3-8 variables changed by up to +-50 %), chapters with their "
-          f"{'default' if args.full else 'SMOKE (tests/notebook_cases.py)'} parameters, {args.jobs} at a time.",
-          flush=True)
+    print(
+        f"Whole-book builds for {len(seeds)} seeded random what-if designs (seeds {seeds[0]}..{seeds[-1]}; "
+        f"3-8 variables changed by up to +-50 %), chapters with their "
+        f"{'default' if args.full else 'SMOKE (tests/notebook_cases.py)'} parameters, {args.jobs} at a time.",
+        flush=True,
+    )
     results = []
     try:
         for seed in seeds:
@@ -130,9 +155,11 @@ def main(argv: list[str] | None = None) -> int:
         if args.keep is None:
             shutil.rmtree(root, ignore_errors=True)
     counts = {outcome: sum(r["outcome"] == outcome for r in results) for outcome in ("built", "refused", "failed")}
-    print(f"\n{counts['built']} of {len(results)} built, {counts['refused']} refused before any chapter, "
-          f"{counts['failed']} failed ({'smoke' if not args.full else 'default'} parameters; "
-          f"{sum(r['seconds'] for r in results) / 60:.0f} min in all).")
+    print(
+        f"\n{counts['built']} of {len(results)} built, {counts['refused']} refused before any chapter, "
+        f"{counts['failed']} failed ({'smoke' if not args.full else 'default'} parameters; "
+        f"{sum(r['seconds'] for r in results) / 60:.0f} min in all)."
+    )
     for r in results:
         if r["outcome"] != "built":
             print(f"  seed {r['seed']}: {r['outcome']}: {r['detail']}")

@@ -1,4 +1,5 @@
 """Timing helpers shared by the benchmark scripts (wall clock, one process)."""
+
 import subprocess
 import sys
 import time

@@ -26,7 +26,6 @@ BUILD_MODULE = "microscope_support.book.build"
 SMALL_BUILD_TIMEOUT_S = 1500
 
 
-
 @dataclass(frozen=True)
 class BookBuild:
     """One run of microscope_support.book.build."""
@@ -52,8 +51,12 @@ class BookBuild:
         return json.loads((self.build_dir / "book-build-report.json").read_text())
 
 
-def run_build(build_root: Path, params: dict[str, Any] | None = None, params_text: str | None = None,
-              timeout_s: float = SMALL_BUILD_TIMEOUT_S) -> BookBuild:
+def run_build(
+    build_root: Path,
+    params: dict[str, Any] | None = None,
+    params_text: str | None = None,
+    timeout_s: float = SMALL_BUILD_TIMEOUT_S,
+) -> BookBuild:
     """Run the real build script into ``build_root/_build`` with a PARAMS file made of ``params``."""
     build_root.mkdir(parents=True, exist_ok=True)
     command = [sys.executable, "-m", BUILD_MODULE, "--build-root", str(build_root)]
@@ -76,7 +79,11 @@ def run_build(build_root: Path, params: dict[str, Any] | None = None, params_tex
 
 def smoke_params_document() -> dict[str, Any]:
     """PARAMS document with the smoke parameters of every chapter (tests/notebook_cases.py)."""
-    return {"notebooks": {stem: dict(case.smoke_parameters) for stem, case in NOTEBOOK_CASES.items() if case.smoke_parameters}}
+    return {
+        "notebooks": {
+            stem: dict(case.smoke_parameters) for stem, case in NOTEBOOK_CASES.items() if case.smoke_parameters
+        }
+    }
 
 
 _SMALL_BOOK: dict[str, BookBuild] = {}
@@ -129,8 +136,12 @@ def read_glued_values(path: Path) -> dict[str, Any]:
     (:func:`microscope_support.book.results.read_glued_values`), with figures and tables as
     :class:`notebook_cases.Glued` (the type the chapter checks expect)."""
     values = results.read_glued_values(path)
-    return {name: Glued(value.name, value.mime_types, value.text) if isinstance(value, results.Glued) and Glued is not results.Glued else value
-            for name, value in values.items()}
+    return {
+        name: Glued(value.name, value.mime_types, value.text)
+        if isinstance(value, results.Glued) and Glued is not results.Glued
+        else value
+        for name, value in values.items()
+    }
 
 
 def notebook_without_check(stem: str, folder: Path) -> Path:

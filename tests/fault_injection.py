@@ -5,6 +5,7 @@ workers a nanny starts in place of a killed one. A worker "killed" here ends its
 with SIGKILL at the moment it starts a task -- as the kernel's out-of-memory killer or a
 pre-empted node would, without a chance to say goodbye.
 """
+
 from __future__ import annotations
 
 import os

@@ -5,6 +5,7 @@ description (section 2.1.1, Table 2.2, section 4.1.1) and book/model-readings.md
 scipy rotations; Jacobians by central finite differences; M = sum of m Jv^T Jv +
 Jw^T (R I R^T) Jw. It shares no code with microscope_support.derivation.
 """
+
 import numpy as np
 from scipy.spatial.transform import Rotation
 
@@ -44,8 +45,13 @@ def equilibrium(v):
         "Support": (support, A + v["CoM2"] * (B - A), v["M2"], [v["2-Ixx"], v["2-Iyy"], v["2-Izz"]], 2),
         "Arm": (arm, B + v["CoM3"] * (C - B), v["M3"], [v["3-Ixx"], v["3-Iyy"], v["3-Izz"]], 3),
         "Yoke": (yoke, C + v["CoM4"] * (D - C), v["M4"], [v["4-Ixx"], v["4-Iyy"], v["4-Izz"]], 4),
-        "Microscope": (mic, D + mic.apply([0, -v["mic_offset"], 0]), v["Mmic"],
-                       [v["Imic"] * v["mic_inertia_ratio_x"], v["Imic"], v["Imic"] * v["mic_inertia_ratio_z"]], 4),
+        "Microscope": (
+            mic,
+            D + mic.apply([0, -v["mic_offset"], 0]),
+            v["Mmic"],
+            [v["Imic"] * v["mic_inertia_ratio_x"], v["Imic"], v["Imic"] * v["mic_inertia_ratio_z"]],
+            4,
+        ),
     }
     return joints, spring, bodies
 
@@ -56,7 +62,7 @@ def pose(q, joints, spring, frame, point, n_joints):
     x = np.asarray(point, float)
     # Apply the distal joint first, each about its (equilibrium) location, then move on.
     for j in reversed(range(n_joints)):
-        r = Rotation.from_rotvec(spring[j].apply(q[3 * j:3 * j + 3]))
+        r = Rotation.from_rotvec(spring[j].apply(q[3 * j : 3 * j + 3]))
         x = joints[j] + r.apply(x - joints[j])
         rot = r * rot
     return rot, x

@@ -136,13 +136,16 @@ NOTEBOOK_CASES: dict[str, NotebookCase] = {
             "listing_within_1pct_updated": between(10, 12),
             "listing_max_pct_updated": between(0.0, 1.0),
             "listing_damping_within_half_pp_updated": equals(12),
-            "ev_mode7_adams_hz": close_to(_ch5_table("section_2_2_mode_listing_config1", "mode", 7,
-                                                    "undamped_natural_frequency_hz"), abs_tol=1e-9),
+            "ev_mode7_adams_hz": close_to(
+                _ch5_table("section_2_2_mode_listing_config1", "mode", 7, "undamped_natural_frequency_hz"), abs_tol=1e-9
+            ),
             # eq. 5.1.6 uses a Base centre-of-mass deflection of 9.2E-03 mm (8 %, as deflections)
             "ev_base_com_mm": close_to(_scalar("base_com_deflection_model_config4_mm"), rel=0.08),
             "fit_mic_offset_mm": between(55.0, 75.0),
             # errata of chapter 2: eq. 2.1.2's window and section 4.1.1's Support (0.45 m, 0.31 m)
-            "erratum_window_steps": equals(round(0.75 * _scalar("simulation_t_end_s") / _scalar("simulation_t_step_s"))),
+            "erratum_window_steps": equals(
+                round(0.75 * _scalar("simulation_t_end_s") / _scalar("simulation_t_step_s"))
+            ),
             "erratum_support_horizontal_m": close_to(_scalar("support_horizontal_length_config4_m"), abs_tol=5e-4),
             "erratum_support_vertical_m": close_to(_scalar("support_vertical_length_config4_m"), abs_tol=5e-4),
             "fig_stand_configurations": is_figure,

@@ -3,6 +3,7 @@
 from any working directory (not only as ``python -m benchmarks.<name>``). ``--help`` imports
 everything the script imports at module level and parses its options, without timing
 anything (the benchmarks themselves take minutes and are not tests)."""
+
 from __future__ import annotations
 
 import subprocess
@@ -21,7 +22,8 @@ def test_there_are_benchmark_scripts():
 
 @pytest.mark.parametrize("script", SCRIPTS, ids=lambda p: p.name)
 def test_the_benchmark_runs_as_a_script(script, tmp_path):
-    run = subprocess.run([sys.executable, str(script), "--help"], cwd=tmp_path, capture_output=True,
-                         text=True, timeout=300)
+    run = subprocess.run(
+        [sys.executable, str(script), "--help"], cwd=tmp_path, capture_output=True, text=True, timeout=300
+    )
     assert run.returncode == 0, run.stderr[-2000:]
     assert run.stdout.startswith("usage:"), run.stdout[:500]

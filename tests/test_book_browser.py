@@ -139,8 +139,10 @@ def rendered(book, browser):
         page = context.new_page()
         problems: list[str] = []
         page.on("pageerror", lambda error, problems=problems: problems.append(f"page error: {error}"))
-        page.on("requestfailed", lambda request, problems=problems: problems.append(
-            f"request failed: {request.url} ({request.failure})"))
+        page.on(
+            "requestfailed",
+            lambda request, problems=problems: problems.append(f"request failed: {request.url} ({request.failure})"),
+        )
         path = book.html_dir / f"{entry}.html"
         page.goto(path.as_uri(), wait_until="load", timeout=PAGE_TIMEOUT_MS)
         has_mathjax = page.evaluate("() => typeof window.MathJax !== 'undefined'")
@@ -179,7 +181,8 @@ def test_chapter_figures_are_in_the_page(book, rendered):
         images = sum(
             1
             for cell in notebook.cells
-            if "remove-output" not in cell.metadata.get("tags", []) and "remove-cell" not in cell.metadata.get("tags", [])
+            if "remove-output" not in cell.metadata.get("tags", [])
+            and "remove-cell" not in cell.metadata.get("tags", [])
             for output in cell.get("outputs", [])
             if any(mime in output.get("data", {}) for mime in ("image/png", "image/jpeg", "image/svg+xml"))
             and not output.get("metadata", {}).get("scrapbook")
@@ -194,7 +197,9 @@ def test_maths_is_typeset(rendered):
         if result["math_sources"]:
             pages_with_maths += 1
             assert result["mathjax_loaded"], f"{entry}: has maths but MathJax did not load"
-            assert result["mjx"] >= result["math_sources"], f"{entry}: {result['math_sources']} formulas, {result['mjx']} typeset"
+            assert result["mjx"] >= result["math_sources"], (
+                f"{entry}: {result['math_sources']} formulas, {result['mjx']} typeset"
+            )
             assert result["mjx_errors"] == 0, f"{entry}: MathJax reported errors"
         for raw in ("$$", "\\begin{", "\\frac", "\\("):
             assert raw not in result["text"], f"{entry}: raw TeX {raw!r} left in the page"
@@ -255,10 +260,14 @@ def _failures(rendered, check) -> list[str]:
 def test_nothing_is_wider_than_the_text_column(rendered):
     """At 1400 px no element of the main text runs past its column (under the right-hand
     contents column or off the screen); a wide table may scroll inside its own box."""
+
     def check(entry, result):
         left, right = result["column"]
-        return [f"<{o['tag']} class='{o['cls']}'> spans {o['left']}-{o['right']} px, the column "
-                f"{left}-{right} px ({o['text']!r})" for o in result["overflowing"][:5]]
+        return [
+            f"<{o['tag']} class='{o['cls']}'> spans {o['left']}-{o['right']} px, the column "
+            f"{left}-{right} px ({o['text']!r})"
+            for o in result["overflowing"][:5]
+        ]
 
     failures = _failures(rendered, check)
     assert not failures, "\n".join(failures)
@@ -267,6 +276,7 @@ def test_nothing_is_wider_than_the_text_column(rendered):
 def test_every_table_is_whole_at_1400_px(rendered):
     """At 1400 px no table needs sideways scrolling and no caption is cut (issue 17): each
     table's scrollWidth fits the clientWidth of the box it sits in, and so does its caption."""
+
     def check(entry, result):
         problems = []
         for t in result["tables"]:
@@ -274,8 +284,9 @@ def test_every_table_is_whole_at_1400_px(rendered):
             if t["scroll_width"] > t["box_width"] + OVERFLOW_SLACK_PX:
                 problems.append(f"table {name} is {t['scroll_width']} px wide in a box of {t['box_width']} px")
             if t["caption_width"] > t["box_width"] + OVERFLOW_SLACK_PX:
-                problems.append(f"table {name}: its caption is {t['caption_width']} px wide in a box of "
-                                f"{t['box_width']} px")
+                problems.append(
+                    f"table {name}: its caption is {t['caption_width']} px wide in a box of {t['box_width']} px"
+                )
         return problems
 
     tables = sum(len(result["tables"]) for result in rendered.values())
@@ -292,12 +303,21 @@ _SNAKE_CASE = re.compile(r"\b[a-z][a-z0-9]+(?:_[a-z0-9]+)+\b")
 
 def test_no_booleans_reach_the_reader(rendered):
     """No table cell, and no sentence outside the API reference, shows True or False."""
+
     def check(entry, result):
-        problems = [f"table {t['number'] or t['id'] or '(no caption)'}: cell {cell!r}"
-                    for t in result["tables"] for cell in t["cells"] if _BOOLEAN.search(cell)]
+        problems = [
+            f"table {t['number'] or t['id'] or '(no caption)'}: cell {cell!r}"
+            for t in result["tables"]
+            for cell in t["cells"]
+            if _BOOLEAN.search(cell)
+        ]
         if entry not in PYTHON_VALUE_PAGES:
-            problems += [f"text {m.group(0)!r} in {text.strip()[:80]!r}"
-                         for text in result["prose"] for m in [_BOOLEAN.search(text)] if m]
+            problems += [
+                f"text {m.group(0)!r} in {text.strip()[:80]!r}"
+                for text in result["prose"]
+                for m in [_BOOLEAN.search(text)]
+                if m
+            ]
         return problems[:5]
 
     failures = _failures(rendered, check)
@@ -306,9 +326,14 @@ def test_no_booleans_reach_the_reader(rendered):
 
 def test_table_headers_are_words(rendered):
     """No table header is a snake_case key (``rms_frequency_rise_difference_pct``)."""
+
     def check(entry, result):
-        return [f"table {t['number'] or t['id'] or '(no caption)'}: header {h!r}"
-                for t in result["tables"] for h in t["headers"] if _SNAKE_CASE.search(h)][:5]
+        return [
+            f"table {t['number'] or t['id'] or '(no caption)'}: header {h!r}"
+            for t in result["tables"]
+            for h in t["headers"]
+            if _SNAKE_CASE.search(h)
+        ][:5]
 
     failures = _failures(rendered, check)
     assert not failures, "\n".join(failures)
@@ -319,10 +344,14 @@ _TABLE_NUMBER = re.compile(r"^Table \d+$")
 
 def test_every_table_is_a_numbered_table(rendered):
     """Every table of the book is captioned "Table N" (numbered, referable)."""
+
     def check(entry, result):
-        return [f"table {t['id'] or '(no id)'} has the caption {t['caption']!r}, not \"Table N ...\" "
-                f"(headers {t['headers'][:4]})" for t in result["tables"]
-                if not _TABLE_NUMBER.match(t["number"].rstrip(":. "))][:5]
+        return [
+            f'table {t["id"] or "(no id)"} has the caption {t["caption"]!r}, not "Table N ..." '
+            f"(headers {t['headers'][:4]})"
+            for t in result["tables"]
+            if not _TABLE_NUMBER.match(t["number"].rstrip(":. "))
+        ][:5]
 
     failures = _failures(rendered, check)
     assert not failures, "\n".join(failures)
@@ -338,7 +367,7 @@ def test_the_results_at_a_glance_are_on_the_first_page(rendered):
     assert _TABLE_NUMBER.match(table["number"].rstrip(":. ")), table["number"]
     rows = len(table["cells"]) // len(table["headers"])
     assert rows >= 15, rows
-    verdicts = table["cells"][table["headers"].index("Verdict")::len(table["headers"])]
+    verdicts = table["cells"][table["headers"].index("Verdict") :: len(table["headers"])]
     allowed = ("reproduced", "differs, explained", "thesis erratum", "beyond the thesis", "not defined")
     assert all(v.startswith(allowed) for v in verdicts), verdicts
     assert "book/conclusions" in rendered

@@ -23,6 +23,7 @@ from microscope_support.book.parameters import (
     resolve_build_parameters,
 )
 
+
 @pytest.fixture(scope="session")
 def book(tmp_path_factory) -> BookBuild:
     return small_book(tmp_path_factory.getbasetemp())
@@ -133,14 +134,27 @@ def _bad_files():
     """(id, PARAMS YAML text, substrings the error must contain), from the notebooks' declarations."""
     stem = toc_notebooks()[0]
     cases = [
-        ("unknown-parameter", f"notebooks:\n  {stem}:\n    no_such_parameter: 3\n",
-         [f"notebooks.{stem}.no_such_parameter = 3", "unknown parameter"]),
+        (
+            "unknown-parameter",
+            f"notebooks:\n  {stem}:\n    no_such_parameter: 3\n",
+            [f"notebooks.{stem}.no_such_parameter = 3", "unknown parameter"],
+        ),
         ("unknown-in-all", "all:\n  no_such_parameter: 1\n", ["all.no_such_parameter = 1", "unknown parameter"]),
-        ("unknown-notebook", "notebooks:\n  ch9_nothing:\n    levels: 3\n", ["notebooks.ch9_nothing", "unknown notebook"]),
-        ("design-set-per-notebook", f"notebooks:\n  {stem}:\n    design_overrides: {{Mmic: 11.0}}\n",
-         [f"notebooks.{stem}.design_overrides", "under 'design:'"]),
-        ("unknown-design-variable", "design:\n  NoSuchVariable: 1.0\n",
-         ["design.NoSuchVariable = 1.0", "unknown design variable"]),
+        (
+            "unknown-notebook",
+            "notebooks:\n  ch9_nothing:\n    levels: 3\n",
+            ["notebooks.ch9_nothing", "unknown notebook"],
+        ),
+        (
+            "design-set-per-notebook",
+            f"notebooks:\n  {stem}:\n    design_overrides: {{Mmic: 11.0}}\n",
+            [f"notebooks.{stem}.design_overrides", "under 'design:'"],
+        ),
+        (
+            "unknown-design-variable",
+            "design:\n  NoSuchVariable: 1.0\n",
+            ["design.NoSuchVariable = 1.0", "unknown design variable"],
+        ),
         ("design-value-out-of-range", "design:\n  Mmic: -1.0\n", ["design.Mmic = -1.0", "allowed", "Mmic > 0 kg"]),
         ("design-value-wrong-type", "design:\n  Mmic: heavy\n", ["design.Mmic = 'heavy'", "wrong type"]),
     ]
@@ -153,10 +167,16 @@ def _bad_files():
         too_big = int(high) + 1 if isinstance(element, int) else high * 2 + 1
         where = f"notebooks.{stem}.{parameter.name}" + ("[0]" if is_list else "")
         cases += [
-            ("wrong-type", f"notebooks:\n  {stem}:\n    {parameter.name}: not-a-number\n",
-             [f"notebooks.{stem}.{parameter.name} = 'not-a-number'", "wrong type (str)", parameter.allowed()]),
-            ("out-of-range", yaml.safe_dump({"notebooks": {stem: {parameter.name: [too_big] if is_list else too_big}}}),
-             [f"{where} = {too_big!r}", "out of range", parameter.allowed()]),
+            (
+                "wrong-type",
+                f"notebooks:\n  {stem}:\n    {parameter.name}: not-a-number\n",
+                [f"notebooks.{stem}.{parameter.name} = 'not-a-number'", "wrong type (str)", parameter.allowed()],
+            ),
+            (
+                "out-of-range",
+                yaml.safe_dump({"notebooks": {stem: {parameter.name: [too_big] if is_list else too_big}}}),
+                [f"{where} = {too_big!r}", "out of range", parameter.allowed()],
+            ),
         ]
     return cases
 
@@ -263,7 +283,10 @@ def test_malformed_parameters_cells_are_refused(source, fragment):
 
 
 def test_all_problems_of_a_params_file_are_reported_together():
-    declarations = {"ch_a": parse_parameters_source(PARAMETERS_CELL), "ch_b": parse_parameters_source("design_overrides = {}\nlevels = 4  # range: 2..9\n")}
+    declarations = {
+        "ch_a": parse_parameters_source(PARAMETERS_CELL),
+        "ch_b": parse_parameters_source("design_overrides = {}\nlevels = 4  # range: 2..9\n"),
+    }
     document = {"all": {"levels": 12}, "notebooks": {"ch_a": {"method": "fast"}}, "extra": 1}
     with pytest.raises(BuildParameterError) as raised:
         resolve_build_parameters(document, declarations)
@@ -275,7 +298,10 @@ def test_all_problems_of_a_params_file_are_reported_together():
 
 
 def test_shared_and_per_notebook_values_are_resolved():
-    declarations = {"ch_a": parse_parameters_source(PARAMETERS_CELL), "ch_b": parse_parameters_source("design_overrides = {}\nlevels = 4  # range: 2..9\n")}
+    declarations = {
+        "ch_a": parse_parameters_source(PARAMETERS_CELL),
+        "ch_b": parse_parameters_source("design_overrides = {}\nlevels = 4  # range: 2..9\n"),
+    }
     resolved = resolve_build_parameters({"all": {"levels": 3}, "notebooks": {"ch_b": {"levels": 9}}}, declarations)
     assert resolved.notebooks["ch_a"]["levels"] == 3 and resolved.sources["ch_a"]["levels"] == "all"
     assert resolved.notebooks["ch_b"]["levels"] == 9 and resolved.sources["ch_b"]["levels"] == "notebooks"
@@ -299,7 +325,8 @@ def test_yaml_exponent_without_dot_reads_as_a_number(tmp_path):
 def test_build_parameters_page_lists_design_overrides_beside_the_thesis_design():
     declarations = {"ch_a": parse_parameters_source(PARAMETERS_CELL)}
     resolved = resolve_build_parameters(
-        {"design": {"Mmic": 12.0}, "notebooks": {"ch_a": {"levels": 3}}}, declarations,
+        {"design": {"Mmic": 12.0}, "notebooks": {"ch_a": {"levels": 3}}},
+        declarations,
         load_design=lambda: _FixedDesign({"Mmic": 10.0}),
     )
     page = render_build_parameters_page(resolved, {"ch_a": "2 A chapter"}, commit="abc1234")

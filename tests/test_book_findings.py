@@ -7,6 +7,7 @@ before the results table.
 Reads the built HTML (BeautifulSoup, which pydata-sphinx-theme depends on) and the executed
 notebooks.
 """
+
 from __future__ import annotations
 
 import re

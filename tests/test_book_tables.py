@@ -5,6 +5,7 @@ formatted as integers), a number that rounds to zero never shows a sign, a minus
 booleans are refused, a missing value is an en dash and a value the chapter's question
 does not define reads "not defined".
 """
+
 from __future__ import annotations
 
 import math
@@ -28,18 +29,25 @@ def _body_rows(markdown: str) -> list[list[str]]:
 def test_a_mixed_frame_keeps_integer_columns_integer():
     """With iterrows() a frame of ints and floats gave float rows, and "d" raised."""
     frame = pd.DataFrame({"configuration": [1, 4], "f1_hz": [2.6712, 3.0449]})
-    text = table_markdown(frame, "Caption.", "tab-x",
-                          [Column("configuration", "Configuration", "d"),
-                           Column("f1_hz", "First frequency (Hz)", ".2f")])
+    text = table_markdown(
+        frame,
+        "Caption.",
+        "tab-x",
+        [Column("configuration", "Configuration", "d"), Column("f1_hz", "First frequency (Hz)", ".2f")],
+    )
     assert _body_rows(text) == [["1", "2.67"], ["4", "3.04"]]
 
 
 def test_a_mixed_frame_with_text_keeps_every_type():
-    frame = pd.DataFrame({"mode": [1, 2, 3], "what": ["bending", NOT_DEFINED, "torsion"],
-                          "zeta": [0.05123, np.nan, 1.25]})
-    text = table_markdown(frame, "Caption.", "tab-x",
-                          [Column("mode", "Mode", "d"), Column("what", "Kind"),
-                           Column("zeta", "Damping ratio (%)", ".3f")])
+    frame = pd.DataFrame(
+        {"mode": [1, 2, 3], "what": ["bending", NOT_DEFINED, "torsion"], "zeta": [0.05123, np.nan, 1.25]}
+    )
+    text = table_markdown(
+        frame,
+        "Caption.",
+        "tab-x",
+        [Column("mode", "Mode", "d"), Column("what", "Kind"), Column("zeta", "Damping ratio (%)", ".3f")],
+    )
     assert _body_rows(text) == [["1", "bending", "0.051"], ["2", NOT_DEFINED, MISSING], ["3", "torsion", "1.250"]]
 
 
@@ -51,7 +59,7 @@ def test_the_markdown_is_a_numbered_myst_table():
     assert lines[1] == ":name: tab-name"
     assert lines[2] == ":class: table-book"
     assert "| A (mm) |" in lines
-    assert "| ---: |" in lines          # numbers align right
+    assert "| ---: |" in lines  # numbers align right
     assert lines[-1] == ":::" and text.endswith(":::\n")
     wide = table_markdown(frame, "A caption.", "tab-name", [Column("a", "A (mm)", ".1f")], wide=True)
     assert ":class: table-wide" in wide.splitlines()
@@ -68,31 +76,41 @@ def test_a_missing_column_is_named():
         table_markdown(pd.DataFrame({"a": [1]}), "C.", "tab-x", [Column("nope", "Nope", "d")])
 
 
-@pytest.mark.parametrize("value, spec, expected", [
-    (3.14159, ".2f", "3.14"),
-    (-3.14159, ".2f", MINUS + "3.14"),
-    (2.5, "+.1f", "+2.5"),
-    (-2.5, "+.1f", MINUS + "2.5"),
-    (12345.678, ".3g", "1.23e+04"),
-    (0.1234, ".1%", "12.3%"),
-    (7, "d", "7"),
-    (-7, "d", MINUS + "7"),
-    (np.int64(12), "d", "12"),
-    (np.float64(0.5), ".3f", "0.500"),
-    (4.0, "d", "4"),               # a whole float in an integer column with a missing value
-    (3, ".2f", "3.00"),
-    (1.0, "", "1"),
-    ("text", "", "text"),
-    ("a | b", "", "a \\| b"),      # a pipe would end the cell
-])
+@pytest.mark.parametrize(
+    "value, spec, expected",
+    [
+        (3.14159, ".2f", "3.14"),
+        (-3.14159, ".2f", MINUS + "3.14"),
+        (2.5, "+.1f", "+2.5"),
+        (-2.5, "+.1f", MINUS + "2.5"),
+        (12345.678, ".3g", "1.23e+04"),
+        (0.1234, ".1%", "12.3%"),
+        (7, "d", "7"),
+        (-7, "d", MINUS + "7"),
+        (np.int64(12), "d", "12"),
+        (np.float64(0.5), ".3f", "0.500"),
+        (4.0, "d", "4"),  # a whole float in an integer column with a missing value
+        (3, ".2f", "3.00"),
+        (1.0, "", "1"),
+        ("text", "", "text"),
+        ("a | b", "", "a \\| b"),  # a pipe would end the cell
+    ],
+)
 def test_formats(value, spec, expected):
     assert format_value(value, spec) == expected
 
 
-@pytest.mark.parametrize("value, spec", [
-    *[(v, s) for v in (-0.0, -0.001, -0.0049, 0.004, -1e-300) for s in (".2f", "+.2f", "+.0f", ".0f")],
-    (-0.0004, ".1%"), (0.0004, "+.1%"), (-0.0, ".2e"), (-0.0, "+.3g"), (-0.4, "+.0f"),
-])
+@pytest.mark.parametrize(
+    "value, spec",
+    [
+        *[(v, s) for v in (-0.0, -0.001, -0.0049, 0.004, -1e-300) for s in (".2f", "+.2f", "+.0f", ".0f")],
+        (-0.0004, ".1%"),
+        (0.0004, "+.1%"),
+        (-0.0, ".2e"),
+        (-0.0, "+.3g"),
+        (-0.4, "+.0f"),
+    ],
+)
 def test_a_value_that_rounds_to_zero_shows_no_sign(value, spec):
     text = format_value(value, spec)
     assert not text.startswith(("-", "+", MINUS)), text

@@ -6,6 +6,7 @@ until a new one is complete, and no kernel is left behind. The tests run the rea
 script (``python -m microscope_support.book.build``) on a tiny book of their own
 (``--source-root``), so they take seconds, not minutes.
 """
+
 from __future__ import annotations
 
 import json
@@ -40,8 +41,11 @@ def make_book(root: Path, chapters: dict[str, str]) -> Path:
     (root / "notebooks").mkdir(parents=True, exist_ok=True)
     (root / "book").mkdir(exist_ok=True)
     (root / "_config.yml").write_text(CONFIG)
-    toc = ("format: jb-book\nroot: book/intro\nchapters:\n" + "".join(f"  - file: notebooks/{stem}\n" for stem in chapters)
-           + "  - file: book/rerun\n  - file: book/build-parameters\n")
+    toc = (
+        "format: jb-book\nroot: book/intro\nchapters:\n"
+        + "".join(f"  - file: notebooks/{stem}\n" for stem in chapters)
+        + "  - file: book/rerun\n  - file: book/build-parameters\n"
+    )
     (root / "_toc.yml").write_text(toc)
     (root / "book" / "intro.md").write_text("# A tiny book\n")
     (root / "book" / "rerun.md").write_text("(rerun)=\n# Re-running\n")
@@ -51,7 +55,9 @@ def make_book(root: Path, chapters: dict[str, str]) -> Path:
         notebook.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
         notebook.cells = [
             nbformat.v4.new_markdown_cell(f"# Chapter {stem}"),
-            nbformat.v4.new_code_cell("design_overrides = {}\nx = 1  # range: 0..10", metadata={"tags": ["parameters"]}),
+            nbformat.v4.new_code_cell(
+                "design_overrides = {}\nx = 1  # range: 0..10", metadata={"tags": ["parameters"]}
+            ),
             nbformat.v4.new_code_cell(code),
         ]
         nbformat.write(notebook, root / "notebooks" / f"{stem}.ipynb")
@@ -64,8 +70,11 @@ def package_copy(tmp_path_factory) -> Path:
     that the builds of this module import: the chapters' content hashes include the
     package's files, which must not change under a test that checks what is reused."""
     root = tmp_path_factory.mktemp("package-copy")
-    shutil.copytree(REPO_ROOT / "src" / "microscope_support", root / "src" / "microscope_support",
-                    ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copytree(
+        REPO_ROOT / "src" / "microscope_support",
+        root / "src" / "microscope_support",
+        ignore=shutil.ignore_patterns("__pycache__"),
+    )
     shutil.copytree(REPO_ROOT / "data", root / "data")
     return root
 
@@ -76,13 +85,27 @@ def start_build(source: Path, build_root: Path, *args: str, package: Path | None
         env["PYTHONPATH"] = str(package / "src")
         env.pop("MICROSCOPE_SUPPORT_DATA", None)
     return subprocess.Popen(
-        [sys.executable, "-m", "microscope_support.book.build", "--source-root", str(source),
-         "--build-root", str(build_root), *args],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=source, env=env)
+        [
+            sys.executable,
+            "-m",
+            "microscope_support.book.build",
+            "--source-root",
+            str(source),
+            "--build-root",
+            str(build_root),
+            *args,
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        cwd=source,
+        env=env,
+    )
 
 
-def run_build(source: Path, build_root: Path, *args: str, timeout: float = 240,
-              package: Path | None = None) -> subprocess.CompletedProcess:
+def run_build(
+    source: Path, build_root: Path, *args: str, timeout: float = 240, package: Path | None = None
+) -> subprocess.CompletedProcess:
     process = start_build(source, build_root, *args, package=package)
     stdout, stderr = process.communicate(timeout=timeout)
     return subprocess.CompletedProcess(process.args, process.returncode, stdout, stderr)
@@ -302,21 +325,32 @@ def test_the_lock_refuses_a_second_holder(tmp_path):
         holder = (tmp_path / "_build" / ".build.lock").read_text()
         assert holder.startswith(f"pid {os.getpid()}")
         child = subprocess.run(
-            [sys.executable, "-c",
-             "import sys; from pathlib import Path; from microscope_support.book.build import build_lock, BuildLocked\n"
-             "try:\n"
-             f"    with build_lock(Path({str(tmp_path / '_build')!r}), wait=False): sys.exit(0)\n"
-             "except BuildLocked as error:\n"
-             "    print(error); sys.exit(3)"],
-            capture_output=True, text=True, timeout=60)
+            [
+                sys.executable,
+                "-c",
+                "import sys; from pathlib import Path; from microscope_support.book.build import build_lock, BuildLocked\n"
+                "try:\n"
+                f"    with build_lock(Path({str(tmp_path / '_build')!r}), wait=False): sys.exit(0)\n"
+                "except BuildLocked as error:\n"
+                "    print(error); sys.exit(3)",
+            ],
+            capture_output=True,
+            text=True,
+            timeout=60,
+        )
         assert child.returncode == 3 and f"pid {os.getpid()}" in child.stdout
     with book_build.build_lock(tmp_path / "_build", wait=False):
         pass  # released
 
 
 def test_make_book_validates_params_before_vendoring_mathjax(tmp_path):
-    dry = subprocess.run(["make", "-n", "book", f"PARAMS={tmp_path / 'p.yaml'}"], capture_output=True, text=True,
-                         cwd=REPO_ROOT, timeout=60)
+    dry = subprocess.run(
+        ["make", "-n", "book", f"PARAMS={tmp_path / 'p.yaml'}"],
+        capture_output=True,
+        text=True,
+        cwd=REPO_ROOT,
+        timeout=60,
+    )
     lines = dry.stdout.splitlines()
     check = next(i for i, line in enumerate(lines) if "--check-only" in line and "p.yaml" in line)
     vendor = next(i for i, line in enumerate(lines) if "mathjax" in line or "npm pack" in line)

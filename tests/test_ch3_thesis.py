@@ -14,6 +14,7 @@ scalar_results.csv). Tolerances, stated per test:
   0.1 percentage points, stiffness within 0.5 % (the notebook's defaults);
 * exact identities (scaling laws, linear solves) to 1e-9 relative.
 """
+
 from __future__ import annotations
 
 import math
@@ -74,7 +75,8 @@ def test_table_3_2_measured_column_recomputed_from_table_3_1(design):
         assert difference[body] <= HALF_UNIT_2DP, body
     # erratum: the printed 0.39 mm is not the midpoint 0.295 mm of A and B
     assert table.loc["Support", "recomputed_measured_mm"] == pytest.approx(
-        (TABLE_3_1["A"] + TABLE_3_1["B"]) / 2, abs=1e-12)
+        (TABLE_3_1["A"] + TABLE_3_1["B"]) / 2, abs=1e-12
+    )
     assert difference["Support"] > 0.09
     # Table 3.2's microscope (2.63) is one unit below D of Table 3.1 (2.64)
     assert difference["Microscope"] == pytest.approx(0.01, abs=1e-9)
@@ -100,8 +102,7 @@ def test_joint_contributions_add_up_to_the_model_deflection(design):
 
 def test_uniform_compliance_factor_scales_every_deflection_and_minimises_the_residual(design, explanation):
     s = explanation.uniform_factor
-    scaled = statics.model_deflections_mm(statics.uniform_scaled_design(design, s),
-                                             statics.TABLE_3_1_POINTS)
+    scaled = statics.model_deflections_mm(statics.uniform_scaled_design(design, s), statics.TABLE_3_1_POINTS)
     base = statics.model_deflections_mm(design, statics.TABLE_3_1_POINTS)
     assert scaled.to_numpy() == pytest.approx(s * base.to_numpy(), rel=1e-9)
     measured = TABLE_3_1.loc[list(statics.TABLE_3_1_POINTS)].to_numpy()
@@ -116,10 +117,8 @@ def test_uniform_compliance_factor_scales_every_deflection_and_minimises_the_res
 def test_joint_factors_reproduce_table_3_1_exactly(design, explanation):
     softened = statics.scaled_stiffness_design(design, explanation.joint_factors)
     deflections = statics.model_deflections_mm(softened, statics.TABLE_3_1_POINTS)
-    assert deflections.to_numpy() == pytest.approx(
-        TABLE_3_1.loc[list(statics.TABLE_3_1_POINTS)].to_numpy(), rel=1e-9)
-    assert explanation.joint_first_frequency_hz == pytest.approx(
-        evaluate(softened, 4).first_frequency_hz, rel=1e-12)
+    assert deflections.to_numpy() == pytest.approx(TABLE_3_1.loc[list(statics.TABLE_3_1_POINTS)].to_numpy(), rel=1e-9)
+    assert explanation.joint_first_frequency_hz == pytest.approx(evaluate(softened, 4).first_frequency_hz, rel=1e-12)
 
 
 def test_static_and_dynamic_measurements_need_different_compliances(design, explanation):
@@ -128,7 +127,8 @@ def test_static_and_dynamic_measurements_need_different_compliances(design, expl
     assert at_dynamic.first_frequency_hz == pytest.approx(measured_hz, abs=1e-8)
     # the frequency of a uniformly softened stand falls about as 1/sqrt(s) (damping shifts it a little)
     assert explanation.uniform_first_frequency_hz * math.sqrt(explanation.uniform_factor) == pytest.approx(
-        explanation.model_first_frequency_hz, rel=0.01)
+        explanation.model_first_frequency_hz, rel=0.01
+    )
     # the finding: the static factor would put the first mode far below the measured 3.08 Hz
     assert explanation.uniform_first_frequency_hz < 0.75 * measured_hz
     assert explanation.static_dynamic_ratio > 2.0
@@ -137,10 +137,12 @@ def test_static_and_dynamic_measurements_need_different_compliances(design, expl
 # ----------------------------------------------------------------- dynamic (section 3.1.2)
 def test_frequency_table_against_section_3_1_2(design):
     table = measured_dynamics.frequency_table(design)
-    assert table["measured_hz"].tolist() == [scalar("measured_first_frequency_config4_hz"),
-                                             scalar("measured_first_frequency_config1_hz"),
-                                             scalar("measured_second_frequency_config4_hz"),
-                                             scalar("measured_third_frequency_config4_hz")]
+    assert table["measured_hz"].tolist() == [
+        scalar("measured_first_frequency_config4_hz"),
+        scalar("measured_first_frequency_config1_hz"),
+        scalar("measured_second_frequency_config4_hz"),
+        scalar("measured_third_frequency_config4_hz"),
+    ]
     relative = (table["model_hz"] / table["thesis_model_hz"] - 1).abs().tolist()
     assert relative[0] <= 0.025 and relative[1] <= 0.025
     assert relative[2] <= 0.02 and relative[3] <= 0.03
@@ -173,22 +175,25 @@ def test_release_record_is_deterministic_quantised_and_starts_at_the_release(des
     assert settings.clipped_fraction(record.model_m) == 0.0
     # the stand-off of section 3.1 (25 mm) is 2.5 mm into the 22.5-27.5 mm window
     assert settings.equilibrium_in_range_m == pytest.approx(
-        (scalar("laser_standoff_mm") - scalar("laser_window_start_mm")) * 1e-3, abs=1e-15)
+        (scalar("laser_standoff_mm") - scalar("laser_window_start_mm")) * 1e-3, abs=1e-15
+    )
 
 
 def test_estimators_on_the_synthetic_decay(record):
-    table = appendix_e.dynamic_estimator_table(record.free_decay_m, record.sensor.sampling_hz,
-                                               record.natural_frequency_hz, record.damping_ratio)
+    table = appendix_e.dynamic_estimator_table(
+        record.free_decay_m, record.sensor.sampling_hz, record.natural_frequency_hz, record.damping_ratio
+    )
     robust = table[table["source"] == "robust"]
     assert robust["within_tolerance"].all(), robust
     rows = table.set_index(["key", "quantity"])
     bin_hz = record.sensor.sampling_hz / record.free_decay_m.size
     raw = rows.loc[("raw_bin", "frequency"), "estimate"]
     assert abs(raw - record.natural_frequency_hz) <= bin_hz
-    assert (raw / bin_hz) == pytest.approx(round(raw / bin_hz), abs=1e-9)   # on the bin grid
+    assert (raw / bin_hz) == pytest.approx(round(raw / bin_hz), abs=1e-9)  # on the bin grid
     literal = rows.loc[("envelope_literal", "damping"), "estimate"] / 100
     assert rows.loc[("envelope", "damping"), "estimate"] / 100 == pytest.approx(
-        measurement.damping_ratio_from_envelope_zeta(literal), rel=1e-12)
+        measurement.damping_ratio_from_envelope_zeta(literal), rel=1e-12
+    )
     # read literally, the script's zeta is several times the damping ratio
     assert literal > 5 * record.damping_ratio
 
@@ -213,11 +218,12 @@ def test_fumu_methods_against_section_3_2():
     printed = fumu_comparison.table_3_3()["f_n"]
     for key in ("eq_3_2_1", "linear", "eq_3_2_2_exact", "eq_3_2_2_laser_fit"):
         assert abs(table.loc[key, "frequency_hz"] - printed) <= HALF_UNIT_2DP, key
-    assert table.loc["eq_3_2_2_exact", "frequency_hz"] == pytest.approx(
-        table.loc["eq_3_2_1", "frequency_hz"], rel=1e-5)
+    assert table.loc["eq_3_2_2_exact", "frequency_hz"] == pytest.approx(table.loc["eq_3_2_1", "frequency_hz"], rel=1e-5)
     listing = read_table("section_3_2_fumu_mode_listing").iloc[0]
     assert table.loc["adams", "frequency_hz"] == listing["undamped_natural_frequency_hz"]
-    assert table.loc["eq_3_2_2_laser_fit", "damping_pct"] == pytest.approx(fumu_comparison.table_3_3()["zeta"], abs=0.05)
+    assert table.loc["eq_3_2_2_laser_fit", "damping_pct"] == pytest.approx(
+        fumu_comparison.table_3_3()["zeta"], abs=0.05
+    )
     # the printed Matlab 3.35 Hz is not what eq. 3.2.2 gives
     assert abs(table.loc["matlab_printed", "frequency_hz"] - table.loc["eq_3_2_2_exact", "frequency_hz"]) > 1.9
 
@@ -238,7 +244,7 @@ def test_only_the_26_8_kg_reading_rounds_to_5_35_hz():
 # ---------------------------------------------------------------------------------- errata
 def test_errata_values():
     values = ch3_errata.errata_values()
-    assert values["dac_levels"] == 2 ** 12
+    assert values["dac_levels"] == 2**12
     # the thesis's arithmetic (5 mm / 1600) and the bipolar reading both print as 3.1 um
     assert abs(values["resolution_thesis_um"] - scalar("laser_resolution_um")) <= 0.05 + 1e-9
     assert abs(values["resolution_bipolar_um"] - scalar("laser_resolution_um")) <= 0.05 + 1e-9
@@ -247,29 +253,30 @@ def test_errata_values():
     assert values["support_printed_mm"] == TABLE_3_2.loc["Support", "measured_mm"]
     assert abs(values["fumu_k_rot_nm_per_rad"] - fumu_comparison.table_3_3()["k_rot"]) <= 0.5 + 1e-9
     assert abs(values["fumu_matlab_hz"] - scalar("fumu_analytical_frequency_hz")) <= HALF_UNIT_2DP
-    assert values["envelope_zeta_pct"] == pytest.approx(
-        100 * appendix_e.SCRIPT_ENVELOPE_ZETA / (2 * np.pi), rel=0.001)
-    assert values["d_beyond_half_range_mm"] == pytest.approx(
-        TABLE_3_1["D"] - scalar("laser_range_mm") / 2, abs=1e-12)
+    assert values["envelope_zeta_pct"] == pytest.approx(100 * appendix_e.SCRIPT_ENVELOPE_ZETA / (2 * np.pi), rel=0.001)
+    assert values["d_beyond_half_range_mm"] == pytest.approx(TABLE_3_1["D"] - scalar("laser_range_mm") / 2, abs=1e-12)
     assert values["matlab_half_index"] != int(values["matlab_half_index"])  # odd record length
     table = ch3_errata.errata_table(values)
     assert set(table["key"]) <= set(values)
 
 
 # ------------------------------------------------------------------------------ bad input
-@pytest.mark.parametrize("call", [
-    lambda d: statics.model_deflections_mm(d, ["A"], configuration=0),
-    lambda d: statics.model_deflections_mm(d, ["Z"]),
-    lambda d: statics.scaled_stiffness_design(d, {"X": 2.0}),
-    lambda d: statics.scaled_stiffness_design(d, {"A": -1.0}),
-    lambda d: statics.uniform_scaled_design(d, 0.0),
-    lambda d: appendix_e.release_record(d, 4, duration_s=1.0),
-    lambda d: appendix_e.laser_sensor(sampling=1.0),
-    lambda d: appendix_e.dynamic_estimator_table(np.zeros(100), 1000.0, 3.0, 0.02, damping_tolerance_pp=-1),
-    lambda d: appendix_e.dynamic_estimator_table(np.zeros(100), 1000.0, 3.0, 1.5),
-    lambda d: ch3_errata.errata_values(record_length=1),
-    lambda d: fumu_comparison.end_mass_interval_kg(decimals=9),
-])
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda d: statics.model_deflections_mm(d, ["A"], configuration=0),
+        lambda d: statics.model_deflections_mm(d, ["Z"]),
+        lambda d: statics.scaled_stiffness_design(d, {"X": 2.0}),
+        lambda d: statics.scaled_stiffness_design(d, {"A": -1.0}),
+        lambda d: statics.uniform_scaled_design(d, 0.0),
+        lambda d: appendix_e.release_record(d, 4, duration_s=1.0),
+        lambda d: appendix_e.laser_sensor(sampling=1.0),
+        lambda d: appendix_e.dynamic_estimator_table(np.zeros(100), 1000.0, 3.0, 0.02, damping_tolerance_pp=-1),
+        lambda d: appendix_e.dynamic_estimator_table(np.zeros(100), 1000.0, 3.0, 1.5),
+        lambda d: ch3_errata.errata_values(record_length=1),
+        lambda d: fumu_comparison.end_mass_interval_kg(decimals=9),
+    ],
+)
 def test_bad_input_raises_value_error(design, call):
     with pytest.raises(ValueError):
         call(design)

@@ -1,5 +1,6 @@
 """The command line ``microscope-support`` (issue 11): same numbers as the Python API, errors
 that name the input and its allowed values, documented exit codes (0 ok, 1 failure, 2 bad input)."""
+
 from __future__ import annotations
 
 import csv
@@ -26,8 +27,13 @@ def run(capsys, *argv: str) -> tuple[int, str, str]:
 
 
 def test_python_m_microscope_support_evaluates_configuration_4():
-    completed = subprocess.run([sys.executable, "-m", "microscope_support", "evaluate", "--configuration", "4", "--json"],
-                               capture_output=True, text=True, cwd=REPO_ROOT, timeout=120)
+    completed = subprocess.run(
+        [sys.executable, "-m", "microscope_support", "evaluate", "--configuration", "4", "--json"],
+        capture_output=True,
+        text=True,
+        cwd=REPO_ROOT,
+        timeout=120,
+    )
     assert completed.returncode == 0, completed.stderr
     (row,) = json.loads(completed.stdout)["results"]
     assert row.pop("configuration") == 4
@@ -68,19 +74,22 @@ def test_evaluate_csv_to_a_file_and_to_stdout(capsys, tmp_path):
     assert "# warnings: []" in out  # the library's caveats travel with the numbers
 
 
-@pytest.mark.parametrize("argv, fragments", [
-    (["evaluate", "-c", "7"], ["configuration 7 is not one of 1, 2, 3, 4, 5, 6"]),
-    (["evaluate", "-c", "one"], ["'one' is not a configuration number", "e.g. 4, 1-6, 1,4 or all"]),
-    (["evaluate", "--set", "TAY=1e5"], ["unknown design variable 'TAY'", "did you mean", "'TAy'"]),
-    (["evaluate", "--set", "Mmic=true"], ["'Mmic' must be a number, got the text 'true'"]),
-    (["evaluate", "--set", "Mmic=-1"], ["'Mmic' = -1 is out of range; allowed: Mmic > 0 kg"]),
-    (["evaluate", "--set", "Mmic"], ["write NAME=VALUE"]),
-    (["evaluate", "--reading", "fitted"], ["invalid choice: 'fitted'", "'literal', 'updated'"]),
-    (["variables", "--group", "stifness"], ["did you mean 'stiffness'"]),
-    (["nonsense"], ["invalid choice: 'nonsense'"]),
-    (["chapter", "ch9", "-o", "x.ipynb"], ["chapter 'ch9' is not one of"]),
-    (["results", "no-such-notebook.ipynb"], ["no-such-notebook.ipynb does not exist"]),
-])
+@pytest.mark.parametrize(
+    "argv, fragments",
+    [
+        (["evaluate", "-c", "7"], ["configuration 7 is not one of 1, 2, 3, 4, 5, 6"]),
+        (["evaluate", "-c", "one"], ["'one' is not a configuration number", "e.g. 4, 1-6, 1,4 or all"]),
+        (["evaluate", "--set", "TAY=1e5"], ["unknown design variable 'TAY'", "did you mean", "'TAy'"]),
+        (["evaluate", "--set", "Mmic=true"], ["'Mmic' must be a number, got the text 'true'"]),
+        (["evaluate", "--set", "Mmic=-1"], ["'Mmic' = -1 is out of range; allowed: Mmic > 0 kg"]),
+        (["evaluate", "--set", "Mmic"], ["write NAME=VALUE"]),
+        (["evaluate", "--reading", "fitted"], ["invalid choice: 'fitted'", "'literal', 'updated'"]),
+        (["variables", "--group", "stifness"], ["did you mean 'stiffness'"]),
+        (["nonsense"], ["invalid choice: 'nonsense'"]),
+        (["chapter", "ch9", "-o", "x.ipynb"], ["chapter 'ch9' is not one of"]),
+        (["results", "no-such-notebook.ipynb"], ["no-such-notebook.ipynb does not exist"]),
+    ],
+)
 def test_bad_input_exits_2_naming_it(capsys, argv, fragments):
     code, _, err = run(capsys, *argv)
     assert code == 2, err
@@ -104,20 +113,27 @@ def test_check_params_accepts_the_example_and_lists_every_problem_of_a_bad_file(
     assert code == 0 and "valid for the 4 chapters" in out and "ch2_model: configurations = [1, 4]" in out
     assert "TAy = 110000 N*m/rad is above its practical range" in err
     bad = tmp_path / "bad.yaml"
-    bad.write_text("design:\n  Mmic: -2.0\n  TAY: 1e5\nnotebooks:\n  ch2_model:\n    configurations: [1, 9]\n"
-                   "    configuratons: [1]\n")
+    bad.write_text(
+        "design:\n  Mmic: -2.0\n  TAY: 1e5\nnotebooks:\n  ch2_model:\n    configurations: [1, 9]\n"
+        "    configuratons: [1]\n"
+    )
     code, out, err = run(capsys, "check-params", str(bad))
     assert code == 2
     assert "3 problem(s)" in err or "4 problem(s)" in err
     assert "design.Mmic = -2.0" in err and "Mmic > 0 kg" in err
     assert "design.TAY = 100000.0: unknown design variable 'TAY'" in err
     assert "notebooks.ch2_model.configurations[1] = 9: out of range" in err
-    assert "notebooks.ch2_model.configuratons = [1]: unknown parameter of ch2_model (did you mean 'configurations'?)" in err
+    assert (
+        "notebooks.ch2_model.configuratons = [1]: unknown parameter of ch2_model (did you mean 'configurations'?)"
+        in err
+    )
 
 
 def test_chapter_refuses_bad_parameters_before_running(capsys, tmp_path):
     output = tmp_path / "out.ipynb"
-    code, _, err = run(capsys, "chapter", "ch2", "--set", "mode_shape_count=20", "--design", "TAy=1e-3", "-o", str(output))
+    code, _, err = run(
+        capsys, "chapter", "ch2", "--set", "mode_shape_count=20", "--design", "TAy=1e-3", "-o", str(output)
+    )
     assert code == 2
     assert "Bad parameters for ch2_model; the chapter was not run" in err
     assert "notebooks.ch2_model.mode_shape_count = 20: out of range; allowed: int in 1..12" in err
@@ -128,10 +144,14 @@ def _fake_chapter(tmp_path):
     notebook = nbformat.v4.new_notebook()
     notebook.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
     notebook.cells = [
-        nbformat.v4.new_code_cell("design_overrides = {}\nlevels = 5  # range: 2..21\nconfigurations = [1, 4]  # range: 1..6",
-                                  metadata={"tags": ["parameters"]}),
-        nbformat.v4.new_code_cell("from myst_nb import glue\nglue('levels_used', levels)\n"
-                                  "glue('first_configuration', configurations[0])\nglue('mass_kg', 10.0 + design_overrides.get('Mmic', 0))"),
+        nbformat.v4.new_code_cell(
+            "design_overrides = {}\nlevels = 5  # range: 2..21\nconfigurations = [1, 4]  # range: 1..6",
+            metadata={"tags": ["parameters"]},
+        ),
+        nbformat.v4.new_code_cell(
+            "from myst_nb import glue\nglue('levels_used', levels)\n"
+            "glue('first_configuration', configurations[0])\nglue('mass_kg', 10.0 + design_overrides.get('Mmic', 0))"
+        ),
     ]
     path = tmp_path / "ch7_fake.ipynb"
     nbformat.write(notebook, path)
@@ -144,14 +164,28 @@ def test_chapter_runs_one_notebook_and_results_reads_its_numbers(capsys, tmp_pat
     monkeypatch.setattr(cli, "_chapter_sources", lambda: (["ch7_fake"], {"ch7_fake": source}))
     (tmp_path / "run").mkdir()  # the output's folder must exist (no folder is created for it)
     output = tmp_path / "run" / "out.ipynb"
-    code, out, err = run(capsys, "chapter", "ch7", "--set", "levels=3", "--set", "configurations=[6, 2]",
-                         "--design", "Mmic=1.5", "-o", str(output))
+    code, out, err = run(
+        capsys,
+        "chapter",
+        "ch7",
+        "--set",
+        "levels=3",
+        "--set",
+        "configurations=[6, 2]",
+        "--design",
+        "Mmic=1.5",
+        "-o",
+        str(output),
+    )
     assert code == 0, err
     assert "microscope-support results" in out
     code, out, _ = run(capsys, "results", str(output), "--json")
     assert code == 0
     assert {name: entry["value"] for name, entry in json.loads(out).items()} == {
-        "levels_used": 3, "first_configuration": 6, "mass_kg": 11.5}
+        "levels_used": 3,
+        "first_configuration": 6,
+        "mass_kg": 11.5,
+    }
     code, out, _ = run(capsys, "results", str(output), "--csv", "-")
     assert code == 0 and out.splitlines()[0] == "name,value,unit,what" and "levels_used,3" in out
 

@@ -7,6 +7,7 @@ Ctrl-C, with the number of designs saved and the command that resumes. The file 
 writes equals ``run_doe``'s; interrupted with Ctrl-C on a Dask cluster and resumed with the
 command it printed, the file equals an uninterrupted run's.
 """
+
 import os
 import re
 import shlex
@@ -33,37 +34,58 @@ def _run(capsys, *argv):
 
 def test_doe_writes_the_file_run_doe_writes(tmp_path, capsys):
     path = tmp_path / "cli.parquet"
-    code, out, err = _run(capsys, path, "--designs", 300, "--chunk-size", 64, "--configurations", "1,4",
-                          "--seed", 2, "--no-progress")
+    code, out, err = _run(
+        capsys, path, "--designs", 300, "--chunk-size", 64, "--configurations", "1,4", "--seed", 2, "--no-progress"
+    )
     assert code == 0, err
     assert f"wrote {path}: 300 designs x 2 configuration(s) (300 computed now, serial)" in out
     reference = doe.run_doe(tmp_path / "api.parquet", 300, configurations=(1, 4), chunk_size=64, seed=2)
     pd.testing.assert_frame_equal(doe.read_doe(path), doe.read_doe(reference.path), check_exact=True)
     # --resume of a finished file of the same DoE: nothing computed, exit 0
-    code, out, err = _run(capsys, path, "--designs", 300, "--chunk-size", 64, "--configurations", "1,4",
-                          "--seed", 2, "--no-progress", "--resume")
+    code, out, err = _run(
+        capsys,
+        path,
+        "--designs",
+        300,
+        "--chunk-size",
+        64,
+        "--configurations",
+        "1,4",
+        "--seed",
+        2,
+        "--no-progress",
+        "--resume",
+    )
     assert code == 0 and "(0 computed now" in out
     # --resume asking for another DoE: exit 2, the option and both values named, the file kept
-    code, out, err = _run(capsys, path, "--designs", 300, "--chunk-size", 64, "--configurations", "1,4",
-                          "--seed", 3, "--resume")
+    code, out, err = _run(
+        capsys, path, "--designs", 300, "--chunk-size", 64, "--configurations", "1,4", "--seed", 3, "--resume"
+    )
     assert code == 2 and "--seed 3 differs from the file's 2" in err
-    code, out, err = _run(capsys, path, "--designs", 400, "--chunk-size", 64, "--configurations", "4",
-                          "--seed", 2, "--resume")
+    code, out, err = _run(
+        capsys, path, "--designs", 400, "--chunk-size", 64, "--configurations", "4", "--seed", 2, "--resume"
+    )
     assert code == 2 and "--designs 400 differs from the file's 300" in err
     assert "--configurations [4] differs from the file's [1, 4]" in err
     pd.testing.assert_frame_equal(doe.read_doe(path), doe.read_doe(reference.path), check_exact=True)
 
 
-@pytest.mark.parametrize("argv, expected", [
-    (["--designs", "0"], "argument --designs/-n: 0 is out of range; allowed: an integer >= 1"),
-    (["--designs", "ten"], "argument --designs/-n: 'ten' is not an integer"),
-    (["--designs", "10", "--configurations", "7"], "--configurations '7': configuration 7 is not one of 1, 2, 3"),
-    (["--designs", "10", "--n-jobs", "0"], "argument --n-jobs/-j: 0 is out of range; allowed: an integer >= 1 or -1"),
-    (["--designs", "10", "--seed", "-1"], "argument --seed: -1 is out of range; allowed: an integer >= 0"),
-    (["--designs", "10", "--method", "latin"], "argument --method: invalid choice: 'latin'"),
-    (["--designs", "10", "--n-jobs", "2", "--scheduler", "tcp://127.0.0.1:1"], "not allowed with argument"),
-    ([], "the following arguments are required: --designs"),
-])
+@pytest.mark.parametrize(
+    "argv, expected",
+    [
+        (["--designs", "0"], "argument --designs/-n: 0 is out of range; allowed: an integer >= 1"),
+        (["--designs", "ten"], "argument --designs/-n: 'ten' is not an integer"),
+        (["--designs", "10", "--configurations", "7"], "--configurations '7': configuration 7 is not one of 1, 2, 3"),
+        (
+            ["--designs", "10", "--n-jobs", "0"],
+            "argument --n-jobs/-j: 0 is out of range; allowed: an integer >= 1 or -1",
+        ),
+        (["--designs", "10", "--seed", "-1"], "argument --seed: -1 is out of range; allowed: an integer >= 0"),
+        (["--designs", "10", "--method", "latin"], "argument --method: invalid choice: 'latin'"),
+        (["--designs", "10", "--n-jobs", "2", "--scheduler", "tcp://127.0.0.1:1"], "not allowed with argument"),
+        ([], "the following arguments are required: --designs"),
+    ],
+)
 def test_bad_input_exits_2_naming_the_option(tmp_path, capsys, argv, expected):
     with pytest.raises(SystemExit) as exited:
         code = cli.main(["doe", str(tmp_path / "x.parquet"), *argv])
@@ -74,11 +96,12 @@ def test_bad_input_exits_2_naming_the_option(tmp_path, capsys, argv, expected):
 
 
 def test_an_unreachable_scheduler_exits_1(tmp_path, capsys):
-    with socket.socket() as sock:                     # a port nobody listens on
+    with socket.socket() as sock:  # a port nobody listens on
         sock.bind(("127.0.0.1", 0))
         port = sock.getsockname()[1]
-    code, out, err = _run(capsys, tmp_path / "x.parquet", "--designs", 10, "--scheduler", f"tcp://127.0.0.1:{port}",
-                          "--timeout", 1)
+    code, out, err = _run(
+        capsys, tmp_path / "x.parquet", "--designs", 10, "--scheduler", f"tcp://127.0.0.1:{port}", "--timeout", 1
+    )
     assert code == 1 and f"cannot reach the Dask scheduler at tcp://127.0.0.1:{port}" in err, err
 
 
@@ -89,16 +112,34 @@ def test_ctrl_c_on_a_cluster_then_resume(tmp_path):
     distributed = pytest.importorskip("dask.distributed")
     path = tmp_path / "doe.parquet"
     env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1")
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
-                                  host="127.0.0.1") as cluster:
-        argv = [sys.executable, "-m", "microscope_support", "doe", str(path), "--designs", "8000",
-                "--chunk-size", "128", "--seed", "4", "--scheduler", cluster.scheduler_address]
-        process = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
-                                   start_new_session=True)
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None, host="127.0.0.1"
+    ) as cluster:
+        argv = [
+            sys.executable,
+            "-m",
+            "microscope_support",
+            "doe",
+            str(path),
+            "--designs",
+            "8000",
+            "--chunk-size",
+            "128",
+            "--seed",
+            "4",
+            "--scheduler",
+            cluster.scheduler_address,
+        ]
+        process = subprocess.Popen(
+            argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, start_new_session=True
+        )
         parts = doe.parts_folder(path)
         deadline = time.monotonic() + 120
-        while process.poll() is None and time.monotonic() < deadline and \
-                not (parts.is_dir() and len(list(parts.glob("*.parquet"))) >= 3):
+        while (
+            process.poll() is None
+            and time.monotonic() < deadline
+            and not (parts.is_dir() and len(list(parts.glob("*.parquet"))) >= 3)
+        ):
             time.sleep(0.001)
         assert process.poll() is None, process.communicate()[1][-3000:]
         os.killpg(process.pid, signal.SIGINT)
@@ -110,8 +151,13 @@ def test_ctrl_c_on_a_cluster_then_resume(tmp_path):
         assert command, stderr[-3000:]
         resume = shlex.split(command[1])
         assert resume[:2] == ["microscope-support", "doe"] and "--scheduler" in resume
-        run = subprocess.run([sys.executable, "-m", "microscope_support", *resume[1:], "--no-progress"],
-                             capture_output=True, text=True, env=env, timeout=300)
+        run = subprocess.run(
+            [sys.executable, "-m", "microscope_support", *resume[1:], "--no-progress"],
+            capture_output=True,
+            text=True,
+            env=env,
+            timeout=300,
+        )
         assert run.returncode == 0, run.stderr[-3000:]
         assert "kept from the interrupted run" in run.stdout
     reference = doe.run_doe(tmp_path / "fresh.parquet", 8000, configurations=(4,), chunk_size=128, seed=4)

@@ -8,6 +8,7 @@ record the reading and the overrides; ``chapter --preset`` and ``--list-params``
 No notebook runs here: the papermill call of ``chapter`` is replaced by a recorder where a
 test needs to see what would run.
 """
+
 from __future__ import annotations
 
 import io
@@ -52,8 +53,15 @@ def recorded_runs(monkeypatch):
 
 
 @pytest.mark.parametrize("module", ["nbformat", "yaml", "papermill"])
-@pytest.mark.parametrize("argv", [["results", "out.ipynb"], ["check-params", "examples/heavy-microscope.yaml"],
-                                  ["chapter", "ch4", "-o", "out.ipynb"], ["chapter", "--list-params", "ch4"]])
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["results", "out.ipynb"],
+        ["check-params", "examples/heavy-microscope.yaml"],
+        ["chapter", "ch4", "-o", "out.ipynb"],
+        ["chapter", "--list-params", "ch4"],
+    ],
+)
 def test_a_missing_extra_names_the_extra_to_install(capsys, monkeypatch, module, argv):
     monkeypatch.setitem(sys.modules, module, None)  # `import module` now raises ModuleNotFoundError
     code, out, err = run(capsys, *argv)
@@ -81,7 +89,9 @@ def test_an_import_error_of_the_package_itself_is_not_disguised():
 
 
 def test_a_missing_params_file_is_refused(capsys, tmp_path, recorded_runs):
-    code, _, err = run(capsys, "chapter", "ch3", "--params", str(tmp_path / "nonexist.yaml"), "-o", str(tmp_path / "x.ipynb"))
+    code, _, err = run(
+        capsys, "chapter", "ch3", "--params", str(tmp_path / "nonexist.yaml"), "-o", str(tmp_path / "x.ipynb")
+    )
     assert code == 2 and f"--params {tmp_path / 'nonexist.yaml'}: the file does not exist" in err
     assert "Traceback" not in err and not recorded_runs
     code, _, err = run(capsys, "check-params", str(tmp_path / "nonexist.yaml"))
@@ -110,12 +120,15 @@ def test_chapter_without_output_says_what_is_missing(capsys):
 # --- names and keys given twice (exit 2) ----------------------------------------------------
 
 
-@pytest.mark.parametrize("argv, fragment", [
-    (["evaluate", "--set", "TAy=1e5", "--set", "TAy=1.2e5"], "--set TAy: given twice ('TAy=1e5' and 'TAy=1.2e5')"),
-    (["chapter", "ch4", "-s", "levels=3", "-s", "levels=4", "-o", "x.ipynb"], "--set levels: given twice"),
-    (["chapter", "ch4", "-d", "Mmic=11", "-d", "Mmic=12", "-o", "x.ipynb"], "--design Mmic: given twice"),
-    (["chapter", "ch2", "-s", "configurations={a: 1, a: 2}", "-o", "x.ipynb"], "duplicate key 'a'"),
-])
+@pytest.mark.parametrize(
+    "argv, fragment",
+    [
+        (["evaluate", "--set", "TAy=1e5", "--set", "TAy=1.2e5"], "--set TAy: given twice ('TAy=1e5' and 'TAy=1.2e5')"),
+        (["chapter", "ch4", "-s", "levels=3", "-s", "levels=4", "-o", "x.ipynb"], "--set levels: given twice"),
+        (["chapter", "ch4", "-d", "Mmic=11", "-d", "Mmic=12", "-o", "x.ipynb"], "--design Mmic: given twice"),
+        (["chapter", "ch2", "-s", "configurations={a: 1, a: 2}", "-o", "x.ipynb"], "duplicate key 'a'"),
+    ],
+)
 def test_a_name_given_twice_is_an_error(capsys, recorded_runs, argv, fragment):
     code, _, err = run(capsys, *argv)
     assert code == 2 and fragment in err, err
@@ -154,8 +167,9 @@ def test_sobol_samples_not_a_power_of_two_is_refused_before_the_chapter_runs(cap
 # --- a wrongly cased design variable gets its suggestion -------------------------------------
 
 
-@pytest.mark.parametrize("argv", [["evaluate", "--set", "tay=1e5"],
-                                  ["chapter", "ch4", "--design", "tay=1e5", "-o", "x.ipynb"]])
+@pytest.mark.parametrize(
+    "argv", [["evaluate", "--set", "tay=1e5"], ["chapter", "ch4", "--design", "tay=1e5", "-o", "x.ipynb"]]
+)
 def test_a_lower_case_design_variable_gets_its_suggestion(capsys, recorded_runs, argv):
     code, _, err = run(capsys, *argv)
     assert code == 2 and "unknown design variable 'tay'; did you mean 'TAy'" in err, err
@@ -174,9 +188,12 @@ def _executed_chapter(tmp_path, stem: str, glued: dict) -> str:
     """A notebook that looks like an executed run of chapter ``stem`` gluing ``glued``."""
     notebook = nbformat.v4.new_notebook()
     cell = nbformat.v4.new_code_cell(f'chapter = Chapter("{stem}")')
-    cell.outputs = [nbformat.v4.new_output("display_data", data={"text/plain": repr(value)},
-                                           metadata={"scrapbook": {"name": name, "mime_prefix": ""}})
-                    for name, value in glued.items()]
+    cell.outputs = [
+        nbformat.v4.new_output(
+            "display_data", data={"text/plain": repr(value)}, metadata={"scrapbook": {"name": name, "mime_prefix": ""}}
+        )
+        for name, value in glued.items()
+    ]
     notebook.cells = [cell]
     path = tmp_path / "executed.ipynb"
     nbformat.write(notebook, path)
@@ -188,8 +205,11 @@ def test_results_json_carries_the_unit_of_each_value(capsys, tmp_path):
 
     declared = declarations("ch4_design_studies")
     assert declared["s_config4_mm"].unit == "mm" and declared["levels"].unit == ""
-    path = _executed_chapter(tmp_path, "ch4_design_studies",
-                             {"s_config4_mm": 25.1, "levels": 5, "largest_length_effect": "L3", "l4_s_range_pct": 0.4})
+    path = _executed_chapter(
+        tmp_path,
+        "ch4_design_studies",
+        {"s_config4_mm": 25.1, "levels": 5, "largest_length_effect": "L3", "l4_s_range_pct": 0.4},
+    )
     code, out, err = run(capsys, "results", path, "--json")
     assert code == 0, err
     record = json.loads(out)
@@ -201,7 +221,9 @@ def test_results_json_carries_the_unit_of_each_value(capsys, tmp_path):
 
 def test_evaluate_csv_records_the_reading_and_the_overrides(capsys, tmp_path):
     path = tmp_path / "out.csv"
-    code, _, err = run(capsys, "evaluate", "-c", "1,4", "--set", "TAy=1.1e5", "--reading", "updated", "--csv", str(path))
+    code, _, err = run(
+        capsys, "evaluate", "-c", "1,4", "--set", "TAy=1.1e5", "--reading", "updated", "--csv", str(path)
+    )
     assert code == 0, err
     lines = path.read_text().splitlines()
     header = dict(line[2:].split(": ", 1) for line in lines if line.startswith("# ") and ": " in line)

@@ -1,4 +1,5 @@
 """The derivation is cached on disk and keyed by the deriving code."""
+
 import subprocess
 import sys
 
@@ -42,7 +43,9 @@ def test_cached_source_equals_a_fresh_derivation(tmp_path):
 
 def test_import_does_not_derive(tmp_path):
     """Importing the package (with a warm cache) does not import sympy."""
-    code = ("import sys, microscope_support; from microscope_support import evaluate, load_design; "
-            "evaluate(load_design(), 4); print('sympy' in sys.modules)")
+    code = (
+        "import sys, microscope_support; from microscope_support import evaluate, load_design; "
+        "evaluate(load_design(), 4); print('sympy' in sys.modules)"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"

@@ -1,4 +1,5 @@
 """The comparison of two builds' glued values (microscope_support.book.compare_builds)."""
+
 from microscope_support.book.compare_builds import compare_glued, main
 
 
@@ -13,6 +14,7 @@ def test_numbers_within_the_tolerance_are_the_same_and_beyond_it_differ():
 
 def test_the_command_exits_1_when_a_value_differs(tmp_path):
     import json
+
     one, two = tmp_path / "one.json", tmp_path / "two.json"
     one.write_text(json.dumps({"ch": {"a": 1.0}}))
     two.write_text(json.dumps({"ch": {"a": 1.5}}))

@@ -17,6 +17,7 @@ Tolerances (relative; normalisations in crosscheck/compare.py):
   halves from 2 ms (second order; 4.0 from 1 ms to 0.5 ms). Across the force Exudyn's finite
   rotations move the microscope by 1e-4..1e-3 of the peak whatever the step (observed 3e-4).
 """
+
 import numpy as np
 import pytest
 
@@ -50,13 +51,14 @@ def _assert_linear_agreement(check):
     if check.label == "thesis design":
         assert d["static_nonlinear"] < NONLINEAR_STATIC_TOL
     else:
-        assert "static_nonlinear" not in d      # run for the thesis design only (for information)
+        assert "static_nonlinear" not in d  # run for the thesis design only (for information)
 
 
 def test_thesis_design_in_all_configurations_both_readings(study):
     checks = [c for c in study.checks if c.label == "thesis design"]
     assert sorted((c.reading, c.configuration) for c in checks) == sorted(
-        (r, k) for r in READINGS for k in configuration_numbers())
+        (r, k) for r in READINGS for k in configuration_numbers()
+    )
     for check in checks:
         _assert_linear_agreement(check)
         # all 12 modes, each compared (Exudyn's eigenvalues come in conjugate pairs)
@@ -75,8 +77,9 @@ def test_random_designs_across_the_study_ranges(study):
 
 def test_agreement_table_one_row_per_quantity(study):
     table = compare.agreement_table(study)
-    assert list(table["quantity"]) == [compare.QUANTITIES[k][0] for k in compare.QUANTITIES
-                                       if not k.startswith("response")]
+    assert list(table["quantity"]) == [
+        compare.QUANTITIES[k][0] for k in compare.QUANTITIES if not k.startswith("response")
+    ]
     cases = table.set_index("quantity")["cases"]
     assert (cases.drop(compare.QUANTITIES["static_nonlinear"][0]) == len(study.checks)).all()
     assert cases[compare.QUANTITIES["static_nonlinear"][0]] == 2 * 6
@@ -125,14 +128,13 @@ def test_nonlinear_statics_fall_with_the_load():
     big = compare.relative_difference(full, reference)
     small = compare.relative_difference(scaled, reference)
     assert 1e-5 < big < NONLINEAR_STATIC_TOL
-    assert 50 < big / small < 200       # second order: 100x smaller at 1/100 of the load
+    assert 50 < big / small < 200  # second order: 100x smaller at 1/100 of the load
 
 
 @pytest.fixture(scope="module")
 def responses():
     design = load_design()
-    return (compare.response_check(design, 4, step_s=2e-3),
-            compare.response_check(design, 4, step_s=1e-3))
+    return (compare.response_check(design, 4, step_s=2e-3), compare.response_check(design, 4, step_s=1e-3))
 
 
 def test_release_response_against_exudyn_integration(responses):
@@ -190,11 +192,16 @@ def test_headline_differences(study):
 
 def test_agreement_study_takes_a_changed_design():
     design = load_design().with_values(Mmic=12.0)
-    study = compare.agreement_study(n_random=0, readings=("literal",), configurations=(4,), response_cases=(),
-                                    designs={"literal": design}, nonlinear_static=False)
+    study = compare.agreement_study(
+        n_random=0,
+        readings=("literal",),
+        configurations=(4,),
+        response_cases=(),
+        designs={"literal": design},
+        nonlinear_static=False,
+    )
     (check,) = study.checks
     assert check.label == "the design" and check.design["Mmic"] == 12.0
     assert check.differences["mass"] < MATRIX_TOL
     with pytest.raises(DesignError, match="reading"):
-        compare.agreement_study(n_random=0, readings=("updated",), response_cases=(),
-                                designs={"updated": design})
+        compare.agreement_study(n_random=0, readings=("updated",), response_cases=(), designs={"updated": design})

@@ -6,6 +6,7 @@ The two-mass theory itself is tested in test_tmd.py; here: the equivalent SDOF f
 model, the extended multibody model (matrices, limits, Table 5.4, the mean settling
 times), the settling-time definitions, the receptance and bad input.
 """
+
 from __future__ import annotations
 
 import math
@@ -150,8 +151,9 @@ def test_extended_matrices_symmetric_and_definite_for_random_designs():
     for 12 random designs (chapter 4 study ranges, random angles) and random dampers."""
     rng = np.random.default_rng(11)
     for design in _random_designs(12, seed=5):
-        damper = TunedMassDamper(rng.uniform(0.05, 10), rng.uniform(0.5, 10), rng.uniform(0, 0.8),
-                                    rng.choice(list(DIRECTIONS)))
+        damper = TunedMassDamper(
+            rng.uniform(0.05, 10), rng.uniform(0.5, 10), rng.uniform(0, 0.8), rng.choice(list(DIRECTIONS))
+        )
         m = dm.damper_matrices(design, None, damper)
         n = 12 + damper.n_directions
         assert m.mass.shape == m.stiffness.shape == m.damping.shape == (n, n)
@@ -173,8 +175,7 @@ def test_extended_mass_matrix_equals_numeric_assembly():
         for directions, columns in (("horizontal", [0, 2]), ("3d", [0, 1, 2])):
             m2 = 2.5
             e = yoke_frame[:, columns]
-            expected = np.block([[stand.mass + m2 * jac.T @ jac, m2 * jac.T @ e],
-                                 [m2 * e.T @ jac, m2 * e.T @ e]])
+            expected = np.block([[stand.mass + m2 * jac.T @ jac, m2 * jac.T @ e], [m2 * e.T @ jac, m2 * e.T @ e]])
             got = dm.damper_matrices(design, None, TunedMassDamper(m2, 3.0, 0.2, directions)).mass
             np.testing.assert_allclose(got, expected, rtol=0, atol=1e-12 * np.abs(expected).max())
         force = dm.damper_matrices(design, None, TunedMassDamper(1.0, 3.0, 0.2, "force"))
@@ -222,8 +223,9 @@ def test_vanishing_damper_mass_reproduces_the_stand(directions):
         np.testing.assert_allclose(f[damper_modes], 2.2, rtol=1e-6)
         np.testing.assert_allclose(f[~damper_modes], bare.frequencies_hz, rtol=1e-6)
         assert r.static_deflection_mm == pytest.approx(bare.static_deflection_mm, rel=1e-12)
-        np.testing.assert_allclose(r.static_deflections_mm.to_numpy(), bare.static_deflections_mm.to_numpy(),
-                                   rtol=1e-12, atol=1e-15)
+        np.testing.assert_allclose(
+            r.static_deflections_mm.to_numpy(), bare.static_deflections_mm.to_numpy(), rtol=1e-12, atol=1e-15
+        )
 
 
 def test_zero_damper_mass_is_the_bare_stand():
@@ -281,7 +283,8 @@ def test_mean_settling_times_and_reduction(table_5_4, practical_table, bare_tabl
     Table 5.2 with mu = 0.05 and 0.01 within 5 % of 2.26 s and 3.87 s. The thesis's 1.45 s
     itself is the mean of eq. 1.4.1 over Table 5.4 (to 0.005 s)."""
     assert thesis_mean_settling_time(table_5_4.reset_index()) == pytest.approx(
-        data_files.scalar("tmd_practical_settling_time_s"), abs=0.005)
+        data_files.scalar("tmd_practical_settling_time_s"), abs=0.005
+    )
     mean = practical_table["settling_first_mode_s"].mean()
     assert mean == pytest.approx(data_files.scalar("tmd_practical_settling_time_s"), rel=0.05)
     reduction = metrics.relative_change_pct(mean, bare_table["settling_first_mode_s"].mean())
@@ -317,8 +320,10 @@ def test_envelope_settling_time_brackets_the_measured_one(c, practical):
     participating mode (the last peak can fall inside the band up to half a period before
     the envelope does) and the envelope time plus 0.01 s (the 10 ms release ramp and the
     2 ms output step): with and without the damper."""
-    for r in (dm.without_damper(DESIGN, c), dm.evaluate_with_damper(DESIGN, c, practical.mass_kg,
-                                                                     practical.frequency_hz, practical.damping_ratio)):
+    for r in (
+        dm.without_damper(DESIGN, c),
+        dm.evaluate_with_damper(DESIGN, c, practical.mass_kg, practical.frequency_hz, practical.damping_ratio),
+    ):
         envelope, measured = r.settling_time("envelope"), r.settling_time("measured")
         assert envelope - 0.5 * _slowest_period_s(r) - 0.01 <= measured <= envelope + 0.01
 
@@ -353,8 +358,9 @@ def test_release_modes_reproduce_the_free_response():
     t = np.linspace(0, 3, 301)
     m = r.matrices
     out = r.force_direction @ m.microscope_jacobian
-    free = analysis.free_response(m.mass, m.damping, m.stiffness, r.static_coordinates, np.zeros_like(r.static_coordinates),
-                                  out[None, :], t).displacement[0]
+    free = analysis.free_response(
+        m.mass, m.damping, m.stiffness, r.static_coordinates, np.zeros_like(r.static_coordinates), out[None, :], t
+    ).displacement[0]
     np.testing.assert_allclose(r.release_modes.displacement(t), free, rtol=0, atol=1e-9 * abs(free[0]))
     assert np.all(r.release_modes.envelope(t) >= np.abs(free) / abs(free[0]) - 1e-12)
 
@@ -393,30 +399,52 @@ def test_section_5_2_six_percent_claim_does_not_hold():
     practical = data_files.read_table("table_5_3_practical_tmd").iloc[0]
     zeta1_model = evaluate(DESIGN, 4).first_damping_ratio
     claim = data_files.scalar("tmd_bierum_min_added_damping_pct") / 100
-    table = tmd.added_damping_over_range(practical["omega2_hz"], practical["zeta2"], (low, high),
-                                        data_files.scalar("tmd_bierum_diagram_mu"), (0.0, zeta1_model))
+    table = tmd.added_damping_over_range(
+        practical["omega2_hz"],
+        practical["zeta2"],
+        (low, high),
+        data_files.scalar("tmd_bierum_diagram_mu"),
+        (0.0, zeta1_model),
+    )
     assert not table["holds"].any()
     assert (table["min_added_damping"] < claim).all()
     assert table["f1_at_min_hz"].to_numpy() == pytest.approx(low, abs=1e-9)
     assert (table["f1_covered_low_hz"] > low).all()
     for _, row in table.iterrows():
-        direct = tmd.added_damping(practical["omega2_hz"] / low, practical["zeta2"], 0.1, row["zeta1"], row["definition"])
+        direct = tmd.added_damping(
+            practical["omega2_hz"] / low, practical["zeta2"], 0.1, row["zeta1"], row["definition"]
+        )
         assert row["min_added_damping"] == pytest.approx(float(direct), abs=1e-12)
 
 
 # ------------------------------------------------------------------------- bad input
-@pytest.mark.parametrize("kwargs, name", [
-    ({"m2_kg": -1.0}, "m2_kg"), ({"m2_kg": math.nan}, "m2_kg"), ({"m2_kg": math.inf}, "m2_kg"),
-    ({"m2_kg": "heavy"}, "m2_kg"), ({"f2_hz": 0.0}, "f2_hz"), ({"f2_hz": -2.8}, "f2_hz"),
-    ({"f2_hz": math.inf}, "f2_hz"), ({"zeta2": -0.1}, "zeta2"), ({"zeta2": math.nan}, "zeta2"),
-    ({"directions": "vertical"}, "directions"), ({"directions": 2}, "directions"),
-    ({"measure_step_s": 0.0}, "measure_step_s"),
-])
+@pytest.mark.parametrize(
+    "kwargs, name",
+    [
+        ({"m2_kg": -1.0}, "m2_kg"),
+        ({"m2_kg": math.nan}, "m2_kg"),
+        ({"m2_kg": math.inf}, "m2_kg"),
+        ({"m2_kg": "heavy"}, "m2_kg"),
+        ({"f2_hz": 0.0}, "f2_hz"),
+        ({"f2_hz": -2.8}, "f2_hz"),
+        ({"f2_hz": math.inf}, "f2_hz"),
+        ({"zeta2": -0.1}, "zeta2"),
+        ({"zeta2": math.nan}, "zeta2"),
+        ({"directions": "vertical"}, "directions"),
+        ({"directions": 2}, "directions"),
+        ({"measure_step_s": 0.0}, "measure_step_s"),
+    ],
+)
 def test_bad_damper_input_raises_value_error_naming_the_parameter(kwargs, name):
     with pytest.raises(ValueError, match=name) as info:
         dm.evaluate_with_damper(DESIGN, 4, **kwargs)
-    assert "allowed" in str(info.value) or "not finite" in str(info.value) or "number" in str(info.value) \
-        or "must be" in str(info.value) or "not one of" in str(info.value)
+    assert (
+        "allowed" in str(info.value)
+        or "not finite" in str(info.value)
+        or "number" in str(info.value)
+        or "must be" in str(info.value)
+        or "not one of" in str(info.value)
+    )
 
 
 def test_bad_table_and_definition_input():

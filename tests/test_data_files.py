@@ -156,7 +156,17 @@ def test_every_row_has_a_source_and_a_unit(path):
 def test_scalar_keys_unique_and_suffix_matches_unit():
     table = df.scalar_table()
     assert table["key"].is_unique
-    suffix_unit = {"_mm_per_v": "mm/V", "_hz": "Hz", "_mm": "mm", "_m": "m", "_s": "s", "_pct": "%", "_kg": "kg", "_um": "um", "_v": "V"}
+    suffix_unit = {
+        "_mm_per_v": "mm/V",
+        "_hz": "Hz",
+        "_mm": "mm",
+        "_m": "m",
+        "_s": "s",
+        "_pct": "%",
+        "_kg": "kg",
+        "_um": "um",
+        "_v": "V",
+    }
     for key, unit in zip(table["key"], table["unit"]):
         for suffix, expected in suffix_unit.items():
             if key.endswith(suffix):
@@ -197,9 +207,20 @@ def test_settling_time_changes_follow_from_printed_times():
     tol_pct = 0.15
     t0 = df.scalar("model_settling_time_s")
     change = lambda t: 100 * (t - t0) / t0  # noqa: E731
-    assert abs(change(df.scalar("improved_settling_time_s")) - df.scalar("improved_settling_time_change_pct")) <= tol_pct
-    assert abs(change(df.scalar("tmd_practical_settling_time_s")) - df.scalar("tmd_practical_settling_time_change_pct")) <= tol_pct
-    assert abs(-change(df.scalar("tmd_optimal_mu001_settling_time_s")) - df.scalar("tmd_optimal_mu001_settling_time_reduction_pct")) <= tol_pct
+    assert (
+        abs(change(df.scalar("improved_settling_time_s")) - df.scalar("improved_settling_time_change_pct")) <= tol_pct
+    )
+    assert (
+        abs(change(df.scalar("tmd_practical_settling_time_s")) - df.scalar("tmd_practical_settling_time_change_pct"))
+        <= tol_pct
+    )
+    assert (
+        abs(
+            -change(df.scalar("tmd_optimal_mu001_settling_time_s"))
+            - df.scalar("tmd_optimal_mu001_settling_time_reduction_pct")
+        )
+        <= tol_pct
+    )
     # known inconsistency (errata): 2.26 s gives 64.8 %, the thesis prints 65.8 %
     mu005 = -change(df.scalar("tmd_optimal_mu005_settling_time_s"))
     assert abs(mu005 - df.scalar("tmd_optimal_mu005_settling_time_reduction_pct")) > tol_pct
@@ -224,19 +245,37 @@ def _grid_centre_check(name, row_col, col_col, row_centre, col_centre, step):
 
 def test_table_4_4_horizontal_redistribution_keeps_sum(dv):
     support_x = dv.loc["L2", "value"] * math.cos(dv.loc["support_inclination", "value"])
-    _grid_centre_check("table_4_4_horizontal_redistribution", "arm_lax_m", "support_lsx_m",
-                       dv.loc["L3", "value"], support_x, df.scalar("length_redistribution_step_m"))
+    _grid_centre_check(
+        "table_4_4_horizontal_redistribution",
+        "arm_lax_m",
+        "support_lsx_m",
+        dv.loc["L3", "value"],
+        support_x,
+        df.scalar("length_redistribution_step_m"),
+    )
 
 
 def test_table_4_5_vertical_redistribution_keeps_sum(dv):
     support_y = dv.loc["L2", "value"] * math.sin(dv.loc["support_inclination", "value"])
-    _grid_centre_check("table_4_5_vertical_redistribution", "support_lsy_m", "base_lby_m",
-                       support_y, dv.loc["L1", "value"], df.scalar("length_redistribution_step_m"))
+    _grid_centre_check(
+        "table_4_5_vertical_redistribution",
+        "support_lsy_m",
+        "base_lby_m",
+        support_y,
+        dv.loc["L1", "value"],
+        df.scalar("length_redistribution_step_m"),
+    )
 
 
 def test_table_4_7_mass_redistribution_keeps_sum(dv):
-    _grid_centre_check("table_4_7_mass_redistribution", "arm_mass_kg", "yoke_mass_kg",
-                       dv.loc["M3", "value"], dv.loc["M4", "value"], 1.0)
+    _grid_centre_check(
+        "table_4_7_mass_redistribution",
+        "arm_mass_kg",
+        "yoke_mass_kg",
+        dv.loc["M3", "value"],
+        dv.loc["M4", "value"],
+        1.0,
+    )
     best = df.scalar("best_mass_redistribution_arm_kg") + df.scalar("best_mass_redistribution_yoke_kg")
     assert best == dv.loc["M3", "value"] + dv.loc["M4", "value"]
 
@@ -285,8 +324,12 @@ def test_table_3_3_reading_of_the_garbled_mass():
 def test_table_3_2_measured_com_deflection_from_table_3_1(dv):
     joints = df.read_table("table_3_1_measured_deflection").set_index("point")["deflection_mm"]
     t32 = df.read_table("table_3_2_com_deflection").set_index("body")
-    ends = {"Base": (0.0, joints["A"]), "Support": (joints["A"], joints["B"]),
-            "Arm": (joints["B"], joints["C"]), "Yoke": (joints["C"], joints["D"])}
+    ends = {
+        "Base": (0.0, joints["A"]),
+        "Support": (joints["A"], joints["B"]),
+        "Arm": (joints["B"], joints["C"]),
+        "Yoke": (joints["C"], joints["D"]),
+    }
     com = {"Base": "CoM1", "Support": "CoM2", "Arm": "CoM3", "Yoke": "CoM4"}
     tol = 0.01 + 1e-9  # one unit of the last printed digit (inputs and result are rounded)
     for body, (lo, hi) in ends.items():
@@ -353,7 +396,9 @@ def test_table_5_3_mass_and_stiffness(sdof):
 
 def test_simulation_and_load_times_are_ordered():
     t_end, t_step = df.scalar("simulation_t_end_s"), df.scalar("simulation_t_step_s")
-    times = [df.scalar(k) for k in ("load_ramp_start_s", "load_ramp_end_s", "load_release_start_s", "load_release_end_s")]
+    times = [
+        df.scalar(k) for k in ("load_ramp_start_s", "load_ramp_end_s", "load_release_start_s", "load_release_end_s")
+    ]
     assert times == sorted(times) and times[-1] < t_end
     assert float(t_end / t_step).is_integer()
     assert df.scalar("objective_window_start_s") == t_end - 0.75 * t_end == times[2]
@@ -413,6 +458,9 @@ def test_data_location_in_a_checkout_and_its_error(monkeypatch, tmp_path):
     assert df.data_dir() == df.CHECKOUT_DATA_DIR == df.DEFAULT_DATA_DIR
     assert (df.data_dir() / "design_variables.csv").is_file()
     monkeypatch.setattr(df, "CHECKOUT_DATA_DIR", tmp_path / "nowhere")
-    with pytest.raises(FileNotFoundError, match=r"from the default location\) does not exist; the package was "
-                                                r"installed without its data"):
+    with pytest.raises(
+        FileNotFoundError,
+        match=r"from the default location\) does not exist; the package was "
+        r"installed without its data",
+    ):
         df.data_dir()

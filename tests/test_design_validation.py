@@ -1,4 +1,5 @@
 """Bad input is refused with an error naming the variable, its value and the allowed range."""
+
 import math
 
 import pytest
@@ -8,21 +9,24 @@ from microscope_support import DesignError, evaluate, load_design
 BASE = load_design()
 
 
-@pytest.mark.parametrize("name, value, fragments", [
-    ("M3", 0.0, ["M3", "0", "> 0"]),
-    ("M3", -1.0, ["M3", "-1", "> 0"]),
-    ("L2", -0.5, ["L2", "> 0"]),
-    ("TBx", 0.0, ["TBx", "> 0"]),
-    ("3-Iyy", -2.0, ["3-Iyy", "> 0"]),
-    ("zAy", -1.0, ["zAy", ">= 0"]),
-    ("CoM3", 1.2, ["CoM3", "1.2", "0 <= CoM3 <= 1"]),
-    ("CoM1", -0.1, ["CoM1", "0 <= CoM1 <= 1"]),
-    ("axis3", math.radians(60), ["axis3", "-20 to 55 deg", "Table 4.13"]),
-    ("axis5", math.radians(50), ["axis5", "Table 4.13"]),
-    ("TAy", math.nan, ["TAy", "not finite"]),
-    ("Mmic", math.inf, ["Mmic", "not finite"]),
-    ("Fz", math.nan, ["Fz", "not finite"]),
-])
+@pytest.mark.parametrize(
+    "name, value, fragments",
+    [
+        ("M3", 0.0, ["M3", "0", "> 0"]),
+        ("M3", -1.0, ["M3", "-1", "> 0"]),
+        ("L2", -0.5, ["L2", "> 0"]),
+        ("TBx", 0.0, ["TBx", "> 0"]),
+        ("3-Iyy", -2.0, ["3-Iyy", "> 0"]),
+        ("zAy", -1.0, ["zAy", ">= 0"]),
+        ("CoM3", 1.2, ["CoM3", "1.2", "0 <= CoM3 <= 1"]),
+        ("CoM1", -0.1, ["CoM1", "0 <= CoM1 <= 1"]),
+        ("axis3", math.radians(60), ["axis3", "-20 to 55 deg", "Table 4.13"]),
+        ("axis5", math.radians(50), ["axis5", "Table 4.13"]),
+        ("TAy", math.nan, ["TAy", "not finite"]),
+        ("Mmic", math.inf, ["Mmic", "not finite"]),
+        ("Fz", math.nan, ["Fz", "not finite"]),
+    ],
+)
 def test_out_of_range_values_are_refused(name, value, fragments):
     with pytest.raises(DesignError) as info:
         BASE.with_values({name: value})
@@ -98,7 +102,9 @@ def test_booleans_are_refused_as_numbers(value):
         BASE.with_values(Mmic=value)
 
 
-@pytest.mark.parametrize("text, expected", [("1.1e5", 1.1e5), (" 6.0e4 ", 6.0e4), ("60_000", 6.0e4), ("55500", 55500.0)])
+@pytest.mark.parametrize(
+    "text, expected", [("1.1e5", 1.1e5), (" 6.0e4 ", 6.0e4), ("60_000", 6.0e4), ("55500", 55500.0)]
+)
 def test_numeric_strings_are_taken_the_same_in_python_and_in_a_params_file(text, expected):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", PracticalRangeWarning)
@@ -108,8 +114,10 @@ def test_numeric_strings_are_taken_the_same_in_python_and_in_a_params_file(text,
         assert from_python["TAy"] == expected == BASE.with_values(**overrides)["TAy"]
 
 
-@pytest.mark.parametrize("value, fragment", [("heavy", "wrong type (str)"), (True, "booleans are not taken as 0/1"),
-                                             (None, "wrong type (null)")])
+@pytest.mark.parametrize(
+    "value, fragment",
+    [("heavy", "wrong type (str)"), (True, "booleans are not taken as 0/1"), (None, "wrong type (null)")],
+)
 def test_a_params_file_refuses_what_python_refuses(value, fragment):
     _, errors = validate_design_overrides({"Mmic": value})
     assert len(errors) == 1 and f"design.Mmic = {value!r}" in errors[0] and fragment in errors[0], errors
@@ -125,8 +133,11 @@ def test_leaving_the_practical_range_warns_and_names_the_range():
     assert "section 4.3" in message
     assert design["TAy"] == 1e-30  # a warning, not an error
     assert design.practical_range_problems() == [message]
-    with pytest.warns(PracticalRangeWarning, match=r"zAy = 90 N\*m\*s/rad is above its practical range 85 N\*m\*s/rad "
-                                                   r"\(the thesis keeps it at its initial value\)"):
+    with pytest.warns(
+        PracticalRangeWarning,
+        match=r"zAy = 90 N\*m\*s/rad is above its practical range 85 N\*m\*s/rad "
+        r"\(the thesis keeps it at its initial value\)",
+    ):
         BASE.with_values(zAy=90)
 
 
@@ -163,8 +174,18 @@ def test_repr_shows_the_first_underdamped_mode():
 
 def test_result_attributes_are_documented_where_help_shows_them():
     text = pydoc.render_doc(type(evaluate(BASE, 4)), renderer=pydoc.plaintext)
-    for name in ("frequencies_hz", "damping_ratios", "settling_time_s", "static_deflection_mm", "objective_s_mm",
-                 "first_frequency_hz", "first_damping_ratio", "mode_shape_table", "mode_displacements", "to_frame"):
+    for name in (
+        "frequencies_hz",
+        "damping_ratios",
+        "settling_time_s",
+        "static_deflection_mm",
+        "objective_s_mm",
+        "first_frequency_hz",
+        "first_damping_ratio",
+        "mode_shape_table",
+        "mode_displacements",
+        "to_frame",
+    ):
         assert name in text, name
     assert "y vertical (up)" in text
 
@@ -173,8 +194,13 @@ def test_summary_has_s_and_to_frame_is_one_row_per_configuration():
     results = [evaluate(BASE, c) for c in (1, 4)]
     summary = results[1].summary()
     assert summary["objective_s_mm"] == results[1].objective_s_mm
-    assert set(summary) == {"first_frequency_hz", "damping_ratio", "static_deflection_mm", "settling_time_s",
-                            "objective_s_mm"}
+    assert set(summary) == {
+        "first_frequency_hz",
+        "damping_ratio",
+        "static_deflection_mm",
+        "settling_time_s",
+        "objective_s_mm",
+    }
     assert all(type(value) is float for value in summary.values())
     table = pd.concat([r.to_frame() for r in results])
     assert list(table.index) == [1, 4] and table.index.name == "configuration"
@@ -199,7 +225,12 @@ def test_variables_lists_units_and_every_range():
     table = variables()
     assert {"TAy", "Mmic", "3-Iyy", "mic_offset"} <= set(table.index)
     row = table.loc["TAy"]
-    assert (row["unit"], row["value"], row["practical_max"], row["allowed"]) == ("N*m/rad", 5.55e4, 6.66e4, "TAy > 0 N*m/rad")
+    assert (row["unit"], row["value"], row["practical_max"], row["allowed"]) == (
+        "N*m/rad",
+        5.55e4,
+        6.66e4,
+        "TAy > 0 N*m/rad",
+    )
     assert row["study_min"] == pytest.approx(0.8 * 5.55e4)
     assert set(variables("stiffness").index) == {f"T{j}{a}" for j in "OABC" for a in "xyz"}
     with pytest.raises(DesignError, match="did you mean 'stiffness'"):
@@ -208,8 +239,12 @@ def test_variables_lists_units_and_every_range():
 
 # --- the design check of a build (issue 13): designs the book cannot analyse -------------
 
-from microscope_support.book.parameters import BuildParameterError, design_problems, parse_parameters_source, \
-    resolve_build_parameters
+from microscope_support.book.parameters import (
+    BuildParameterError,
+    design_problems,
+    parse_parameters_source,
+    resolve_build_parameters,
+)
 
 _ALL_DAMPING = [f"z{j}{a}" for j in "OABC" for a in "xyz"]
 
@@ -278,10 +313,15 @@ def test_a_mass_matrix_that_is_not_positive_definite_is_refused(monkeypatch):
 
 def test_a_softer_joint_b_passes_and_its_practical_range_is_a_warning():
     """Issue 13's first what-if (chapter 4 itself studies TBx/2): the book must build it."""
-    declarations = {"ch_a": parse_parameters_source("design_overrides = {}\nreading = 'literal'  # choices: literal | updated\n")}
+    declarations = {
+        "ch_a": parse_parameters_source("design_overrides = {}\nreading = 'literal'  # choices: literal | updated\n")
+    }
     resolved = resolve_build_parameters({"design": {"TBx": 2.0e3}}, declarations)
     assert resolved.design_overrides == {"TBx": 2000.0}
-    assert len(resolved.design_warnings) == 1 and "TBx = 2000 N*m/rad is below its practical range" in resolved.design_warnings[0]
+    assert (
+        len(resolved.design_warnings) == 1
+        and "TBx = 2000 N*m/rad is below its practical range" in resolved.design_warnings[0]
+    )
     from microscope_support.book.parameters_page import render_build_parameters_page
 
     page = render_build_parameters_page(resolved, {"ch_a": "A"})
@@ -293,6 +333,8 @@ def test_params_refused_by_the_design_check_name_the_variables():
     with pytest.raises(BuildParameterError) as raised:
         resolve_build_parameters({"design": {"TAy": 1.0e-3, "Mmic": 0.5}}, declarations)
     (message,) = raised.value.messages
-    assert message.startswith("design: configurations 1, 2, 3, 4, 5, 6 (worst: configuration 4): the static "
-                              "deflection under the held force (0, 0, -10) N is beyond the linear range")
+    assert message.startswith(
+        "design: configurations 1, 2, 3, 4, 5, 6 (worst: configuration 4): the static "
+        "deflection under the held force (0, 0, -10) N is beyond the linear range"
+    )
     assert "TAy = 0.001" in message and "Mmic = 0.5" in message

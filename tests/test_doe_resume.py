@@ -11,6 +11,7 @@
   half-written final file are discarded.
 - Without pyarrow, run_doe says which extra to install.
 """
+
 import os
 import signal
 import subprocess
@@ -28,7 +29,7 @@ from microscope_support import load_design  # noqa: E402
 from microscope_support import parallel  # noqa: E402
 from microscope_support.studies import doe  # noqa: E402
 
-N, CHUNK = 2000, 64                     # 32 chunks (31 of 64 designs, one of 16), configuration 4
+N, CHUNK = 2000, 64  # 32 chunks (31 of 64 designs, one of 16), configuration 4
 N_CHUNKS = -(-N // CHUNK)
 KWARGS = dict(configurations=(4,), chunk_size=CHUNK, seed=5, progress=False)
 
@@ -62,8 +63,12 @@ def _run_and_kill(path, parts_before_kill: int, resume: bool) -> bool:
     """Run a DoE in a subprocess, SIGKILL it once ``parts_before_kill`` parts are saved;
     True if it was killed before it finished."""
     env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1")
-    process = subprocess.Popen([sys.executable, "-c", _SCRIPT, str(path), str(N), str(CHUNK),
-                                "resume" if resume else "fresh"], env=env, stderr=subprocess.PIPE, text=True)
+    process = subprocess.Popen(
+        [sys.executable, "-c", _SCRIPT, str(path), str(N), str(CHUNK), "resume" if resume else "fresh"],
+        env=env,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     parts = doe.parts_folder(path)
     deadline = time.monotonic() + 120
     try:
@@ -84,17 +89,17 @@ def _run_and_kill(path, parts_before_kill: int, resume: bool) -> bool:
 def test_a_killed_doe_resumes_to_the_uninterrupted_file(tmp_path, fresh):
     path = tmp_path / "doe.parquet"
     assert _run_and_kill(path, 1, resume=False)
-    assert not path.exists()                                   # the file is written only at the end
+    assert not path.exists()  # the file is written only at the end
     with pytest.warns(doe.UnfinishedDoEWarning):
-        saved = doe.read_doe(path)                             # what was saved is readable
+        saved = doe.read_doe(path)  # what was saved is readable
     assert len(saved) >= CHUNK and len(saved) % CHUNK == 0
-    pd.testing.assert_frame_equal(saved, fresh[0].iloc[:len(saved)], check_exact=True)
+    pd.testing.assert_frame_equal(saved, fresh[0].iloc[: len(saved)], check_exact=True)
 
-    assert _run_and_kill(path, 12, resume=True)                # part-way through the resumed run
+    assert _run_and_kill(path, 12, resume=True)  # part-way through the resumed run
     with pytest.warns(doe.UnfinishedDoEWarning):
         assert len(doe.read_doe(path)) >= 12 * CHUNK
 
-    _run_and_kill(path, N_CHUNKS, resume=True)               # every part there: killed while assembling, or done
+    _run_and_kill(path, N_CHUNKS, resume=True)  # every part there: killed while assembling, or done
     result = doe.run_doe(path, N, resume=True, **KWARGS)
     assert result.n_designs == N and result.designs_computed <= N - 12 * CHUNK
     _same_as_fresh(path, fresh)
@@ -146,7 +151,7 @@ def test_ctrl_c_says_what_is_saved_and_another_plan_is_refused(tmp_path, fresh, 
     with pytest.raises(doe.DoEResumeError, match=f"version: stored '{stored}', asked '99.0'"):
         doe.run_doe(path, N, resume=True, **KWARGS)
     monkeypatch.undo()
-    assert len(list(doe.parts_folder(path).glob("*.parquet"))) == 3     # a refusal changes nothing
+    assert len(list(doe.parts_folder(path).glob("*.parquet"))) == 3  # a refusal changes nothing
 
     result = doe.run_doe(path, N, resume=True, **KWARGS)
     assert result.designs_computed == N - 3 * CHUNK and result.designs_resumed == 3 * CHUNK
@@ -168,7 +173,7 @@ def test_a_part_cut_short_and_temporary_files_are_discarded(tmp_path, fresh, mon
     files = sorted(parts.glob("*.parquet"))
     assert len(files) == 6
     data = files[-1].read_bytes()
-    files[-1].write_bytes(data[: len(data) // 2])                          # a part cut short
+    files[-1].write_bytes(data[: len(data) // 2])  # a part cut short
     (parts / "rows-000000000448-000000000512.parquet.tmp").write_bytes(b"PAR1 half a part")
     path.with_name(path.name + ".partial").write_bytes(b"PAR1 half a file")  # killed while assembling
     result = doe.run_doe(path, N, resume=True, **KWARGS)
@@ -194,7 +199,7 @@ def test_a_study_interrupted_in_this_process_says_how_far_it_got(monkeypatch):
 
 
 def test_run_doe_without_pyarrow_names_the_extra(tmp_path, monkeypatch):
-    monkeypatch.setitem(sys.modules, "pyarrow", None)            # import pyarrow -> ImportError
+    monkeypatch.setitem(sys.modules, "pyarrow", None)  # import pyarrow -> ImportError
     monkeypatch.setitem(sys.modules, "pyarrow.parquet", None)
     with pytest.raises(parallel.MissingExtraError, match=r"pip install 'microscope_support\[cluster\]'") as caught:
         doe.run_doe(tmp_path / "doe.parquet", 10)

@@ -6,6 +6,7 @@ response at fewer output times); the static deflection of an overdamped design a
 evaluate() of the same stiffnesses to 1e-12 (the static deflection does not depend on the
 damping).
 """
+
 import numpy as np
 import pytest
 
@@ -63,7 +64,7 @@ def test_a_study_through_undefined_levels_completes():
     trends = sweeps.trend_table(study, "settling_time_s", 4)
     assert trends["sign"].isna().all() and (trends["defined_levels"] == 0).all()
     static = sweeps.trend_table(study, "static_deflection_mm", 4)
-    assert static.loc["TAy", "sign"] == -1          # a stiffer joint A deflects less
+    assert static.loc["TAy", "sign"] == -1  # a stiffer joint A deflects less
 
 
 def test_bad_rows_are_refused_naming_the_row_and_the_variable():

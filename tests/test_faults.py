@@ -12,6 +12,7 @@ A chunk that kills every worker it lands on is given up after
 ``WorkersLostError`` says so; a DoE stopped that way keeps the designs it had saved and
 resumes to the serial run's file.
 """
+
 import os
 import threading
 import time
@@ -57,16 +58,15 @@ def _identical(a, b):
 
 def test_sweep_survives_a_lost_worker(lose_a_worker):
     kwargs = dict(variables=None, levels=3, configurations=(1, 4), objective=False, progress=False)
-    serial = sweeps.one_at_a_time(**kwargs)                 # 132 designs: 3 chunks of 64
+    serial = sweeps.one_at_a_time(**kwargs)  # 132 designs: 3 chunks of 64
     on_dask = sweeps.one_at_a_time(client=lose_a_worker, **kwargs)
     assert len(serial) == 44 * 3 * 2
     assert serial.equals(on_dask)
 
 
 def test_redistribution_survives_a_lost_worker(lose_a_worker):
-    offsets = np.linspace(-0.2, 0.2, 12)                    # 144 cells: 3 chunks
-    kwargs = dict(configurations=(4,), row_offsets=offsets, column_offsets=offsets, objective=False,
-                  progress=False)
+    offsets = np.linspace(-0.2, 0.2, 12)  # 144 cells: 3 chunks
+    kwargs = dict(configurations=(4,), row_offsets=offsets, column_offsets=offsets, objective=False, progress=False)
     serial = sweeps.redistribution_study("horizontal", **kwargs)
     on_dask = sweeps.redistribution_study("horizontal", client=lose_a_worker, **kwargs)
     assert len(serial) == 144 and serial["settling_time_s"].notna().all()
@@ -84,8 +84,14 @@ def test_sobol_analysis_survives_a_lost_worker(lose_a_worker):
 
 
 def test_optimisation_survives_a_lost_worker(lose_a_worker):
-    kwargs = dict(configurations=[4], method="differential_evolution", de_population=4, de_max_generations=3,
-                  max_iterations=3, chunk_size=16)
+    kwargs = dict(
+        configurations=[4],
+        method="differential_evolution",
+        de_population=4,
+        de_max_generations=3,
+        max_iterations=3,
+        chunk_size=16,
+    )
     serial = minimise_settling_time(**kwargs)
     on_dask = minimise_settling_time(client=lose_a_worker, **kwargs)
     assert serial.n_evaluations == on_dask.n_evaluations > 16
@@ -102,14 +108,17 @@ def test_robust_damper_survives_a_lost_worker(lose_a_worker, monkeypatch):
     serial = robust.robust_damper(0.1, **kwargs)
     on_dask = robust.robust_damper(0.1, client=lose_a_worker, **kwargs)
     assert serial.evaluations == on_dask.evaluations
-    assert (serial.damper, serial.worst_case_s, serial.case_settling_times_s) == \
-        (on_dask.damper, on_dask.worst_case_s, on_dask.case_settling_times_s)
+    assert (serial.damper, serial.worst_case_s, serial.case_settling_times_s) == (
+        on_dask.damper,
+        on_dask.worst_case_s,
+        on_dask.case_settling_times_s,
+    )
     assert _identical(serial.grid["worst_case_s"], on_dask.grid["worst_case_s"])
 
 
 def test_doe_survives_a_lost_worker(lose_a_worker, tmp_path):
     kwargs = dict(configurations=(1, 4), chunk_size=128, seed=7)
-    serial = doe.run_doe(tmp_path / "serial.parquet", 1000, **kwargs)       # 8 chunks
+    serial = doe.run_doe(tmp_path / "serial.parquet", 1000, **kwargs)  # 8 chunks
     on_dask = doe.run_doe(tmp_path / "dask.parquet", 1000, client=lose_a_worker, max_in_flight=3, **kwargs)
     a, b = doe.read_doe(serial.path), doe.read_doe(on_dask.path)
     assert len(a) == 1000 and list(a["design"]) == list(range(1000))
@@ -123,8 +132,11 @@ def test_doe_survives_a_lost_worker(lose_a_worker, tmp_path):
 @pytest.fixture
 def fragile_client():
     """A cluster that gives a task up after 1 lost worker (the default is 3)."""
-    with dask.config.set({"distributed.scheduler.allowed-failures": 1}), \
-            distributed.LocalCluster(**CLUSTER) as cluster, distributed.Client(cluster) as client:
+    with (
+        dask.config.set({"distributed.scheduler.allowed-failures": 1}),
+        distributed.LocalCluster(**CLUSTER) as cluster,
+        distributed.Client(cluster) as client,
+    ):
         yield client
 
 
@@ -156,7 +168,7 @@ def test_a_chunk_that_kills_every_worker_raises_the_package_error(fragile_client
     assert "distributed.scheduler.allowed-failures = 1" in message and "2 workers died" in message
     assert "chunk_size" in message and "resume=True" in message
     assert caught.value.task == claim.read_text()
-    saved = doe.read_doe_metadata(path)            # the parts of the unfinished run
+    saved = doe.read_doe_metadata(path)  # the parts of the unfinished run
     assert saved["n_designs"] == 1000 and not path.exists()
     with pytest.warns(doe.UnfinishedDoEWarning):
         kept = doe.read_doe(path)

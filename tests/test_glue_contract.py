@@ -7,6 +7,7 @@
 - Every declared name is produced by the executed notebook, and every produced name is
   declared (the small book of tests/book_pipeline.py).
 """
+
 from __future__ import annotations
 
 import re

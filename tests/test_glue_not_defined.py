@@ -8,6 +8,7 @@ format text/plain data"), which fails the book's ``-W`` build. The Sphinx extens
 references from other pages; numbers are formatted as before. A tiny Sphinx project is
 built with and without the extension.
 """
+
 from __future__ import annotations
 
 import re
@@ -26,36 +27,51 @@ pytestmark = pytest.mark.book
 def _glue_output(name: str, text_plain: str) -> nbformat.NotebookNode:
     """The display output ``myst_nb.glue(name, value, display=False)`` writes."""
     return nbformat.v4.new_output(
-        "display_data", data={"application/papermill.record/text/plain": text_plain},
-        metadata={"scrapbook": {"name": name, "mime_prefix": "application/papermill.record/"}})
+        "display_data",
+        data={"application/papermill.record/text/plain": text_plain},
+        metadata={"scrapbook": {"name": name, "mime_prefix": "application/papermill.record/"}},
+    )
 
 
 def _project(root: Path, extensions: list[str]) -> Path:
     source = root / "src"
     source.mkdir()
     (source / "conf.py").write_text(
-        f"extensions = {extensions!r}\nnb_execution_mode = 'off'\nexclude_patterns = ['_build']\n")
+        f"extensions = {extensions!r}\nnb_execution_mode = 'off'\nexclude_patterns = ['_build']\n"
+    )
     (source / "index.md").write_text("# Index\n\n```{toctree}\nchapter\nother\n```\n")
-    cell = nbformat.v4.new_code_cell("glue(...)", outputs=[
-        _glue_output("t_s", repr(NOT_DEFINED)), _glue_output("f1", "3.04123"),
-        _glue_output("n", "7"), _glue_output("label", "'bending'")])
+    cell = nbformat.v4.new_code_cell(
+        "glue(...)",
+        outputs=[
+            _glue_output("t_s", repr(NOT_DEFINED)),
+            _glue_output("f1", "3.04123"),
+            _glue_output("n", "7"),
+            _glue_output("label", "'bending'"),
+        ],
+    )
     prose = nbformat.v4.new_markdown_cell(
         "# Chapter\n\nSettling [{glue:text}`t_s:.2f`] frequency [{glue:text}`f1:.2f`] "
-        "count [{glue:text}`n:d`] change [{glue:text}`t_s:+.1f`] word [{glue:text}`label`]\n")
+        "count [{glue:text}`n:d`] change [{glue:text}`t_s:+.1f`] word [{glue:text}`label`]\n"
+    )
     notebook = nbformat.v4.new_notebook(cells=[prose, cell])
     notebook.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
     nbformat.validator.normalize(notebook)
     nbformat.write(notebook, source / "chapter.ipynb")
     (source / "other.md").write_text(
         "# Other\n\nElsewhere [{glue:text}`chapter.ipynb::t_s:.2f`] and "
-        "[{glue:text}`chapter.ipynb::f1:.1f`] and [{glue:text}`chapter.ipynb::t_s:d`]\n")
+        "[{glue:text}`chapter.ipynb::f1:.1f`] and [{glue:text}`chapter.ipynb::t_s:d`]\n"
+    )
     return source
 
 
 def _build(tmp_path: Path, extensions: list[str]) -> subprocess.CompletedProcess:
     source = _project(tmp_path, extensions)
-    return subprocess.run([sys.executable, "-m", "sphinx", "-b", "html", "-W", "--keep-going", "-q",
-                           str(source), str(tmp_path / "html")], capture_output=True, text=True, timeout=300)
+    return subprocess.run(
+        [sys.executable, "-m", "sphinx", "-b", "html", "-W", "--keep-going", "-q", str(source), str(tmp_path / "html")],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
 
 
 def _pasted(html_file: Path) -> list[str]:
@@ -85,6 +101,6 @@ def test_glued_text():
     assert glued_text("3.14159", ".2f") == "3.14"
     assert glued_text("'text'", "") == "text"
     with pytest.raises(ValueError):
-        glued_text("'some other text'", ".2f")   # a real mistake still fails the build
+        glued_text("'some other text'", ".2f")  # a real mistake still fails the build
     assert is_not_defined("'not defined'") and is_not_defined('"not defined"')
     assert not is_not_defined("'not defined here'") and not is_not_defined("nan") and not is_not_defined(None)

@@ -10,6 +10,7 @@
   the conclusions page shows those numbers as the build computed them.
 - The results table has one row for the −17.5 %.
 """
+
 from __future__ import annotations
 
 import re
@@ -25,11 +26,18 @@ from tests.book_pipeline import REPO_ROOT, read_glued_values, small_book
 CONCLUSIONS = REPO_ROOT / "book" / "conclusions.md"
 CH4 = "ch4_design_studies"
 #: The glue names the conclusions' paragraph on the −17.5 % must paste (from chapter 4).
-HEADLINE_NAMES = ("combined_change_pct", "subset_top5_min_pct", "subset_top5_max_pct",
-                  "thesis_combined_change_pct", "table_4_14_recommendation_combinations_inside",
-                  "table_4_14_recommendation_combinations", "table_4_14_determined_directions",
-                  "table_4_14_identified_changes", "table_4_14_identified_change_pct",
-                  "table_4_14_identified_beyond_ceiling")
+HEADLINE_NAMES = (
+    "combined_change_pct",
+    "subset_top5_min_pct",
+    "subset_top5_max_pct",
+    "thesis_combined_change_pct",
+    "table_4_14_recommendation_combinations_inside",
+    "table_4_14_recommendation_combinations",
+    "table_4_14_determined_directions",
+    "table_4_14_identified_changes",
+    "table_4_14_identified_change_pct",
+    "table_4_14_identified_beyond_ceiling",
+)
 #: The change of the mean settling time within which the book's value counts as reproduced
 #: (the results table's tolerance for a change, in percentage points).
 CHANGE_TOLERANCE_PP = 3.0
@@ -39,7 +47,7 @@ MATCH_CLAIM = re.compile(r"(is|are) matched by|matches the thesis|reproduces? th
 
 def _headline_paragraph(text: str) -> str:
     start = text.index('**"An improvement of 17,5 %')
-    return re.sub(r"\s+", " ", text[start:text.index("\n\n", start)])
+    return re.sub(r"\s+", " ", text[start : text.index("\n\n", start)])
 
 
 def test_the_conclusions_do_not_claim_a_match():
@@ -58,6 +66,7 @@ def test_one_row_of_the_results_table_is_the_minus_17_5_percent():
 
 
 # --- on the small book -------------------------------------------------------------------
+
 
 @pytest.fixture(scope="module")
 def built(tmp_path_factory):
@@ -86,13 +95,17 @@ def test_the_claims_hold_for_the_numbers_of_the_build(built):
     assert abs(glued["combined_change_pct"] - thesis) > CHANGE_TOLERANCE_PP
     # the page shows this build's numbers, as {glue:text} formats them
     text = _html_text(built.html_dir / "book" / "conclusions.html")
-    paragraph = text[text.index("An improvement of 17,5 %"):]
-    paragraph = paragraph[:paragraph.index("The model showed great insight")]
+    paragraph = text[text.index("An improvement of 17,5 %") :]
+    paragraph = paragraph[: paragraph.index("The model showed great insight")]
     assert not MATCH_CLAIM.search(paragraph)
-    for name, spec in (("subset_top5_min_pct", ".1f"), ("subset_top5_max_pct", ".1f"),
-                       ("combined_change_pct", ".1f"), ("table_4_14_identified_change_pct", ".1f"),
-                       ("table_4_14_determined_directions", "d"),
-                       ("table_4_14_recommendation_combinations", "d")):
+    for name, spec in (
+        ("subset_top5_min_pct", ".1f"),
+        ("subset_top5_max_pct", ".1f"),
+        ("combined_change_pct", ".1f"),
+        ("table_4_14_identified_change_pct", ".1f"),
+        ("table_4_14_determined_directions", "d"),
+        ("table_4_14_recommendation_combinations", "d"),
+    ):
         shown = glued_text(repr(glued[name]), spec)
         assert shown in paragraph, (name, shown, paragraph[:400])
     assert glued["table_4_14_identified_changes"] in paragraph

@@ -5,6 +5,7 @@ Tolerances: residuals are in printed digits (0.01 Hz, 0.1 percentage point); the
 re-identification must reproduce the committed file's round designs exactly and its
 least-squares residuals to 0.05 digit.
 """
+
 from __future__ import annotations
 
 import itertools
@@ -23,6 +24,7 @@ from microscope_support.thesis import table_4_14 as t414
 # Library: generic, on synthetic targets
 # --------------------------------------------------------------------------------------
 
+
 def test_branch_and_bound_matches_brute_force():
     rng = np.random.default_rng(3)
     for trial in range(25):
@@ -31,8 +33,9 @@ def test_branch_and_bound_matches_brute_force():
         grids = [np.arange(-int(rng.integers(0, 3)), int(rng.integers(1, 4))) * rng.uniform(0.5, 2) for _ in range(k)]
         for limit in (None, 1, 2):
             got = idn._best_on_grid(y, jac, grids, keep=5, max_changes=limit)
-            points = [np.array(p) for p in itertools.product(*grids)
-                      if limit is None or np.sum(np.abs(p) > 1e-9) <= limit]
+            points = [
+                np.array(p) for p in itertools.product(*grids) if limit is None or np.sum(np.abs(p) > 1e-9) <= limit
+            ]
             expected = sorted(float(np.sum((y + jac @ p) ** 2)) for p in points)[:5]
             assert np.allclose([c for c, _ in got], expected), (trial, limit)
             for cost, p in got:
@@ -50,8 +53,9 @@ def test_change_and_target_errors_name_the_problem():
         idn.Change("M3", ("M3",), (1.0,), -1.0, 0.0, 1.0, "kg", grid=(-1.0, 2.0))
     with pytest.raises(ValueError, match="3 configurations but 2 frequencies"):
         idn.Targets((1, 2, 3), (3.0, 3.1), (2.0, 2.0, 2.0), 0.01, 0.1)
-    problem = idn.Problem(design, [idn.relative_change(design, "TAy", 0, 50)],
-                          idn.Targets((4,), (3.0,), (2.6,), 0.01, 0.1))
+    problem = idn.Problem(
+        design, [idn.relative_change(design, "TAy", 0, 50)], idn.Targets((4,), (3.0,), (2.6,), 0.01, 0.1)
+    )
     with pytest.raises(ValueError, match="'TAy' = 60 % is outside its bounds 0 .. 50 %"):
         problem.design_of([60.0])
 
@@ -60,8 +64,12 @@ def test_change_and_target_errors_name_the_problem():
 def synthetic():
     """Targets made by a known round design (TAy +20 %, CoM3 -0.1, M3 -3 kg)."""
     design = load_design()
-    changes = [idn.relative_change(design, "TAy", 0, 50, 10), idn.offset_change("CoM3", -0.125, 0, 0.025, "1"),
-               idn.offset_change("M3", -5, 1, 1, "kg"), idn.relative_change(design, "TOx", 0, 50, 10, ("TOz",))]
+    changes = [
+        idn.relative_change(design, "TAy", 0, 50, 10),
+        idn.offset_change("CoM3", -0.125, 0, 0.025, "1"),
+        idn.offset_change("M3", -5, 1, 1, "kg"),
+        idn.relative_change(design, "TOx", 0, 50, 10, ("TOz",)),
+    ]
     truth = np.array([20.0, -0.1, -3.0, 0.0])
     dummy = idn.Targets((1, 3, 4, 5), (3.0,) * 4, (3.0,) * 4, 0.01, 0.1)
     made = idn.Problem(design, changes, dummy).predict(truth)[0]
@@ -112,6 +120,7 @@ def test_gauss_newton_refit_and_profile_agree_with_least_squares(synthetic):
 # Thesis: Table 4.14
 # --------------------------------------------------------------------------------------
 
+
 @pytest.fixture(scope="module", params=["literal", "updated"])
 def identification(request):
     return t414.identify(request.param)
@@ -140,8 +149,10 @@ def test_identified_design_reproduces_table_4_14_as_reported(identification):
     # Evaluated design by design (not by the batch engine the identification used).
     targets = identification.problem.targets
     performance = configuration_performance(design, targets.configurations, objective=False)
-    residuals = np.r_[(performance["first_frequency_hz"].to_numpy() - targets.first_frequency_hz) / 0.01,
-                      (performance["damping_ratio_pct"].to_numpy() - targets.damping_ratio_pct) / 0.1]
+    residuals = np.r_[
+        (performance["first_frequency_hz"].to_numpy() - targets.first_frequency_hz) / 0.01,
+        (performance["damping_ratio_pct"].to_numpy() - targets.damping_ratio_pct) / 0.1,
+    ]
     assert np.allclose(residuals, identification.chosen.residuals, atol=1e-6)
     summary = t414.summary(reading)
     assert summary["max_residual_digits"] == pytest.approx(np.max(np.abs(residuals)))

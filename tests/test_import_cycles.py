@@ -9,6 +9,7 @@ Imports under ``if TYPE_CHECKING:`` are not edges (they never run). Importing ``
 also runs ``P/__init__.py``, but that implied edge is not counted: otherwise every package
 whose ``__init__`` re-exports a submodule's names would be a cycle with that submodule.
 """
+
 from __future__ import annotations
 
 import ast
@@ -53,9 +54,9 @@ def import_graph(source: Path = SOURCE, package: str = PACKAGE) -> dict[str, set
             if isinstance(node, ast.Import):
                 targets = [alias.name for alias in node.names]
             elif isinstance(node, ast.ImportFrom):
-                if node.level:                       # relative: from the module's package
+                if node.level:  # relative: from the module's package
                     base_parts = name.split(".") if is_package else name.split(".")[:-1]
-                    base_parts = base_parts[:len(base_parts) - node.level + 1]
+                    base_parts = base_parts[: len(base_parts) - node.level + 1]
                     base = ".".join(base_parts + ([node.module] if node.module else []))
                 else:
                     base = node.module or ""
@@ -129,8 +130,13 @@ def test_the_graph_sees_the_package():
 def test_no_import_cycles():
     graph = import_graph()
     found = cycles(graph)
-    described = [" <-> ".join(component) + "  (edges: " + "; ".join(
-        f"{a} -> {b}" for a in component for b in sorted(graph[a]) if b in component) + ")" for component in found]
+    described = [
+        " <-> ".join(component)
+        + "  (edges: "
+        + "; ".join(f"{a} -> {b}" for a in component for b in sorted(graph[a]) if b in component)
+        + ")"
+        for component in found
+    ]
     assert not found, "import cycles:\n" + "\n".join(described)
 
 
@@ -139,8 +145,8 @@ def test_the_cycle_finder_finds_cycles(tmp_path):
     (package / "sub").mkdir(parents=True)
     (package / "__init__.py").write_text("")
     (package / "sub" / "__init__.py").write_text("from pkg.sub.b import thing\n")
-    (package / "a.py").write_text("def f():\n    from pkg.sub import b\n")          # function level
-    (package / "sub" / "b.py").write_text("from .. import a\nthing = 1\n")          # relative
+    (package / "a.py").write_text("def f():\n    from pkg.sub import b\n")  # function level
+    (package / "sub" / "b.py").write_text("from .. import a\nthing = 1\n")  # relative
     (package / "c.py").write_text("from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    import pkg.a\n")
     graph = import_graph(tmp_path, "pkg")
     assert graph["pkg.a"] == {"pkg.sub.b"} and graph["pkg.sub.b"] == {"pkg.a"} and graph["pkg.c"] == set()

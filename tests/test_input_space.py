@@ -31,6 +31,7 @@ examples per property is :data:`EXAMPLES` (override with ``INPUT_SPACE_EXAMPLES=
 studies and the robust cases take half as many. ``pytest -s`` prints how many calls each
 analysis got and how they ended.
 """
+
 from __future__ import annotations
 
 import math
@@ -49,8 +50,7 @@ from microscope_support import evaluate, load_design
 from microscope_support.damper import robust
 from microscope_support.damper import stand_damper
 from microscope_support.damper.parameters import DIRECTIONS
-from microscope_support.design import (PracticalRangeWarning, READINGS, allowed_range, variable_names,
-                                       variable_table)
+from microscope_support.design import PracticalRangeWarning, READINGS, allowed_range, variable_names, variable_table
 from microscope_support.dynamics import engine, settling
 from microscope_support.dynamics.performance import configuration_performance, mean_settling_time_s
 from microscope_support.studies import sweeps
@@ -70,7 +70,7 @@ _MIC_RATIOS = ("mic_inertia_ratio_x", "mic_inertia_ratio_z")
 # --------------------------------------------------------------------------- strategies
 def _scaled(value: float):
     """The thesis value times 10^u, u in [-DECADES, DECADES]."""
-    return st.floats(-DECADES, DECADES).map(lambda u: float(value * 10.0 ** u))
+    return st.floats(-DECADES, DECADES).map(lambda u: float(value * 10.0**u))
 
 
 def _variable_strategy(name: str, value: float):
@@ -80,7 +80,7 @@ def _variable_strategy(name: str, value: float):
     if group == "damping":
         return st.one_of(st.just(0.0), _scaled(value))
     if group == "force":
-        magnitude = st.floats(-3.0, 4.0).map(lambda u: 10.0 ** u)
+        magnitude = st.floats(-3.0, 4.0).map(lambda u: 10.0**u)
         return st.one_of(st.just(0.0), st.tuples(st.sampled_from((-1.0, 1.0)), magnitude).map(lambda s: s[0] * s[1]))
     if math.isinf(high) and low == 0.0 and low_open:
         return _scaled(value)
@@ -141,16 +141,19 @@ def _make_design(reading: str, changed: dict):
 
 
 # --------------------------------------------------------------------------- checks
-_GENERIC = re.compile(r"operands could not be broadcast|index \d+ is out of bounds|singular matrix|"
-                      r"division by zero|must be real number|unsupported operand|object is not|"
-                      r"array must not contain infs or NaNs|did not converge|zero-size array")
+_GENERIC = re.compile(
+    r"operands could not be broadcast|index \d+ is out of bounds|singular matrix|"
+    r"division by zero|must be real number|unsupported operand|object is not|"
+    r"array must not contain infs or NaNs|did not converge|zero-size array"
+)
 
 
 def _check_refusal(what: str, error: BaseException) -> None:
     """``error`` is the package's own, with a message naming the cause."""
     cls = type(error)
     assert isinstance(error, ValueError) and cls.__module__.startswith("microscope_support"), (
-        f"{what} raised {cls.__module__}.{cls.__name__}: {error} (not an error of the package)")
+        f"{what} raised {cls.__module__}.{cls.__name__}: {error} (not an error of the package)"
+    )
     message = str(error)
     assert len(message) >= 20 and not _GENERIC.search(message), f"{what}: unhelpful message {message!r}"
     TALLY[(what, f"refused: {cls.__name__}")] += 1
@@ -229,11 +232,14 @@ def check_result(result, where: str) -> None:
         finite(f"{where} mode shapes", shapes.to_numpy())
         if modes is not None:
             # one mode numbering: mode k of the shapes is mode k of Result.modes
-            np.testing.assert_allclose(shapes.attrs["frequencies_hz"], modes["undamped_natural_frequency_hz"],
-                                       rtol=1e-6)
+            np.testing.assert_allclose(
+                shapes.attrs["frequencies_hz"], modes["undamped_natural_frequency_hz"], rtol=1e-6
+            )
         if shapes.shape[1]:
-            finite(f"{where} mode displacements", call(f"{where} mode_displacements",
-                                                       result.mode_displacements, 1).to_numpy())
+            finite(
+                f"{where} mode displacements",
+                call(f"{where} mode_displacements", result.mode_displacements, 1).to_numpy(),
+            )
     response = call(f"{where} response", result.response)
     if response is not None:
         assert response.displacement.shape == (3, response.time_s.size)
@@ -252,17 +258,22 @@ def check_result(result, where: str) -> None:
     if times is not None:
         for key, value in times.items():
             # nan: no participating underdamped mode; inf: not within the simulated window.
-            finite(f"{where} settling time {key}", value, allow_inf=True, allow_nan=key in (
-                "least_damped_participating", "slowest_participating"))
+            finite(
+                f"{where} settling time {key}",
+                value,
+                allow_inf=True,
+                allow_nan=key in ("least_damped_participating", "slowest_participating"),
+            )
             assert not value < 0
 
 
 # --------------------------------------------------------------------------- properties
 #: A failing draw is reported as it is; ``INPUT_SPACE_SHRINK=1`` shrinks it first (for a design
 #: of sixty variables that takes minutes).
-_PHASES = tuple(Phase) if os.environ.get("INPUT_SPACE_SHRINK", "0") == "1" else tuple(p for p in Phase if p != Phase.shrink)
-common = settings(max_examples=EXAMPLES, deadline=None, phases=_PHASES,
-                  suppress_health_check=[HealthCheck.too_slow])
+_PHASES = (
+    tuple(Phase) if os.environ.get("INPUT_SPACE_SHRINK", "0") == "1" else tuple(p for p in Phase if p != Phase.shrink)
+)
+common = settings(max_examples=EXAMPLES, deadline=None, phases=_PHASES, suppress_health_check=[HealthCheck.too_slow])
 
 
 @common
@@ -277,8 +288,9 @@ def test_evaluate_and_every_part_of_its_result(drawn, configuration):
 
 
 @common
-@given(designs(), st.sampled_from([None, {"axis1": 0.3, "axis3": -0.2}]),
-       st.sampled_from(["force_direction", "magnitude"]))
+@given(
+    designs(), st.sampled_from([None, {"axis1": 0.3, "axis3": -0.2}]), st.sampled_from(["force_direction", "magnitude"])
+)
 def test_evaluate_with_own_angles_and_velocity_measures(drawn, configuration, measure):
     design = _make_design(*drawn)
     if design is None:
@@ -310,8 +322,9 @@ _STUDY = list(sweeps.study_variables().index)
 
 
 @settings(common, max_examples=max(EXAMPLES // 2, 5))
-@given(designs(), st.lists(st.sampled_from(_STUDY), min_size=2, max_size=2, unique=True),
-       st.sampled_from([(4,), (1, 4)]))
+@given(
+    designs(), st.lists(st.sampled_from(_STUDY), min_size=2, max_size=2, unique=True), st.sampled_from([(4,), (1, 4)])
+)
 def test_a_small_study_and_the_batch_engine(drawn, variables, configurations):
     """``one_at_a_time`` (2 levels of 2 variables) around the drawn design and
     ``evaluate_rows`` on the design itself, vectorised and one by one (the reference)."""
@@ -327,8 +340,15 @@ def test_a_small_study_and_the_batch_engine(drawn, variables, configurations):
     names = variable_names()
     row = np.array([[design[n] for n in names]])
     fast = call("evaluate_rows", engine.evaluate_rows, names, row, list(configurations), design.reading)
-    slow = call("evaluate_rows(reference)", engine.evaluate_rows, names, row, list(configurations),
-                design.reading, vectorised=False)
+    slow = call(
+        "evaluate_rows(reference)",
+        engine.evaluate_rows,
+        names,
+        row,
+        list(configurations),
+        design.reading,
+        vectorised=False,
+    )
     assert (fast is None) == (slow is None)
     if fast is not None:
         assert fast.shape == slow.shape == (1, len(configurations), len(engine.MEASURES))
@@ -346,18 +366,30 @@ def test_a_small_study_and_the_batch_engine(drawn, variables, configurations):
 
 
 @common
-@given(designs(), st.integers(1, 6),
-       st.one_of(st.just(0.0), st.floats(-3.0, 2.0).map(lambda u: 10.0 ** u)),
-       st.floats(-2.0, 2.0).map(lambda u: 10.0 ** u), st.one_of(st.just(0.0), st.floats(0.0, 2.0)),
-       st.sampled_from(sorted(DIRECTIONS)))
+@given(
+    designs(),
+    st.integers(1, 6),
+    st.one_of(st.just(0.0), st.floats(-3.0, 2.0).map(lambda u: 10.0**u)),
+    st.floats(-2.0, 2.0).map(lambda u: 10.0**u),
+    st.one_of(st.just(0.0), st.floats(0.0, 2.0)),
+    st.sampled_from(sorted(DIRECTIONS)),
+)
 def test_the_stand_with_a_damper(drawn, configuration, m2_kg, f2_hz, zeta2, directions):
     """``evaluate_with_damper`` for any damper the parameters allow (m2 >= 0 kg, f2 > 0 Hz,
     zeta2 >= 0): every part of its result and its settling-time definitions."""
     design = _make_design(*drawn)
     if design is None:
         return
-    result = call("evaluate_with_damper", stand_damper.evaluate_with_damper, design, configuration,
-                  m2_kg, f2_hz, zeta2, directions)
+    result = call(
+        "evaluate_with_damper",
+        stand_damper.evaluate_with_damper,
+        design,
+        configuration,
+        m2_kg,
+        f2_hz,
+        zeta2,
+        directions,
+    )
     if result is None:
         return
     check_result(result, "evaluate_with_damper")
@@ -375,10 +407,15 @@ def test_the_stand_with_a_damper(drawn, configuration, m2_kg, f2_hz, zeta2, dire
 
 
 @settings(common, max_examples=max(EXAMPLES // 2, 5))
-@given(designs(), st.floats(-2.0, 1.5).map(lambda u: 10.0 ** u),
-       st.lists(st.integers(1, 6), min_size=1, max_size=2, unique=True),
-       st.lists(st.floats(1.0, 50.0), min_size=1, max_size=2, unique=True),
-       st.floats(0.5, 10.0), st.floats(0.0, 1.0), st.sampled_from(sorted(DIRECTIONS)))
+@given(
+    designs(),
+    st.floats(-2.0, 1.5).map(lambda u: 10.0**u),
+    st.lists(st.integers(1, 6), min_size=1, max_size=2, unique=True),
+    st.lists(st.floats(1.0, 50.0), min_size=1, max_size=2, unique=True),
+    st.floats(0.5, 10.0),
+    st.floats(0.0, 1.0),
+    st.sampled_from(sorted(DIRECTIONS)),
+)
 def test_the_robust_cases(drawn, m2_kg, configurations, masses, f2_hz, zeta2, directions):
     """The worst case of damper/robust.py: the cases, their envelope settling times for a
     tuning, the chunkable grid and the case table."""
@@ -395,13 +432,21 @@ def test_the_robust_cases(drawn, m2_kg, configurations, masses, f2_hz, zeta2, di
         assert np.all(times > 0)
         worst = call("worst_case_settling_time", robust.worst_case_settling_time, cases, f2_hz, zeta2)
         assert worst == times.max()
-    grid = call("evaluate_case_grid", robust.evaluate_case_grid, design, m2_kg, [(f2_hz, zeta2)],
-                [(c.configuration, c.microscope_mass_kg) for c in cases], directions)
+    grid = call(
+        "evaluate_case_grid",
+        robust.evaluate_case_grid,
+        design,
+        m2_kg,
+        [(f2_hz, zeta2)],
+        [(c.configuration, c.microscope_mass_kg) for c in cases],
+        directions,
+    )
     if grid is not None and times is not None:
         np.testing.assert_array_equal(grid[0], times)
     damper = stand_damper.TunedMassDamper(m2_kg, f2_hz, zeta2, directions)
-    table = call("case_table", robust.case_table, damper, design, configurations=configurations,
-                 microscope_masses_kg=masses)
+    table = call(
+        "case_table", robust.case_table, damper, design, configurations=configurations, microscope_masses_kg=masses
+    )
     if table is not None:
         assert len(table) == len(cases)
 
@@ -411,14 +456,24 @@ def test_every_analysis_was_reached():
     reached = {what for (what, outcome) in TALLY if outcome == "result"}
     if not reached:
         pytest.skip("run with the property tests of this module")
-    for what in ("evaluate", "configuration_performance", "one_at_a_time", "evaluate_rows",
-                 "evaluate_with_damper", "robust_cases", "case_settling_times"):
+    for what in (
+        "evaluate",
+        "configuration_performance",
+        "one_at_a_time",
+        "evaluate_rows",
+        "evaluate_with_damper",
+        "robust_cases",
+        "case_settling_times",
+    ):
         assert what in reached, f"{what}: no draw gave a result ({sorted(TALLY.items())})"
     designs_drawn = sum(n for (w, o), n in TALLY.items() if w == "Design")
     calls = sum(n for (w, o), n in TALLY.items() if w != "Design")
     refused = sum(n for (w, o), n in TALLY.items() if w != "Design" and o.startswith("refused"))
-    print(f"\ninput space: {designs_drawn} designs drawn, {calls} calls of the analyses ({refused} refused "
-          f"with the package's error):", ", ".join(f"{w} {o} x{n}" for (w, o), n in sorted(TALLY.items())))
+    print(
+        f"\ninput space: {designs_drawn} designs drawn, {calls} calls of the analyses ({refused} refused "
+        f"with the package's error):",
+        ", ".join(f"{w} {o} x{n}" for (w, o), n in sorted(TALLY.items())),
+    )
 
 
 # --------------------------------------------------------------------------- what the draws found
@@ -470,7 +525,7 @@ def test_a_mass_matrix_singular_to_working_precision_is_refused_by_name():
     stack = np.stack([np.eye(2), mass])
     with pytest.raises(analysis.ModelError, match="system 1 of a stack of 2"):
         analysis.state_matrix(stack, np.eye(2), np.eye(2))
-    analysis.state_matrix(np.diag([1.0, 1e-11]), np.eye(2), np.eye(2))   # within the limit
+    analysis.state_matrix(np.diag([1.0, 1e-11]), np.eye(2), np.eye(2))  # within the limit
 
 
 def test_an_absurd_design_is_refused_by_evaluate_not_a_linalg_error():
@@ -478,8 +533,18 @@ def test_an_absurd_design_is_refused_by_evaluate_not_a_linalg_error():
     working precision in configuration 2 (LinAlgError "Singular matrix") and has a condition
     number of 1e20 in configuration 1 (eigenvalues with real parts of +511 1/s, a response that
     overflowed)."""
-    design = _make_design("updated", {"M2": 15339400.0, "Mmic": 78920.0, "L2": 546400.0, "L3": 52140.0,
-                                      "3-Ixx": 1.82084, "3-Iyy": 0.000165, "3-Izz": 1.82085})
+    design = _make_design(
+        "updated",
+        {
+            "M2": 15339400.0,
+            "Mmic": 78920.0,
+            "L2": 546400.0,
+            "L3": 52140.0,
+            "3-Ixx": 1.82084,
+            "3-Iyy": 0.000165,
+            "3-Izz": 1.82085,
+        },
+    )
     for configuration in (1, 2):
         with pytest.raises(analysis.ModelError, match="orders of magnitude"):
             evaluate(design, configuration)
@@ -488,11 +553,13 @@ def test_an_absurd_design_is_refused_by_evaluate_not_a_linalg_error():
 def test_the_measures_refuse_what_they_do_not_define_with_the_packages_error():
     from microscope_support.dynamics import metrics
 
-    for call_, match in ((lambda: metrics.settling_time(10.0, 1.0), "damping_ratio"),
-                         (lambda: metrics.settling_time(0.0, 0.1), "natural_frequency_rad_s"),
-                         (lambda: metrics.relative_change_pct(1.0, 0.0), "old"),
-                         (lambda: metrics.objective_s(np.zeros(3), np.zeros(3)), "N = 750"),
-                         (lambda: metrics.measured_settling_time([0.0, 1.0], [0.0, 0.0], 0.0), "zero")):
+    for call_, match in (
+        (lambda: metrics.settling_time(10.0, 1.0), "damping_ratio"),
+        (lambda: metrics.settling_time(0.0, 0.1), "natural_frequency_rad_s"),
+        (lambda: metrics.relative_change_pct(1.0, 0.0), "old"),
+        (lambda: metrics.objective_s(np.zeros(3), np.zeros(3)), "N = 750"),
+        (lambda: metrics.measured_settling_time([0.0, 1.0], [0.0, 0.0], 0.0), "zero"),
+    ):
         with pytest.raises(metrics.MeasureError, match=match) as caught:
             call_()
         _check_refusal("metrics", caught.value)

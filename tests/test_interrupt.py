@@ -11,6 +11,7 @@ an idle machine; 5 s leaves room for a loaded one), its message counts the chunk
 (fewer than 46), "finished" is never printed, and every child process of the study (joblib's
 loky workers, Dask's worker processes) is gone within 10 s of the study's exit.
 """
+
 import os
 import re
 import signal
@@ -58,8 +59,14 @@ def test_ctrl_c_stops_a_study_promptly_and_leaves_no_process(executor, tmp_path)
     script = tmp_path / "study.py"
     script.write_text(_STUDY)
     env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1")
-    process = subprocess.Popen([sys.executable, str(script), executor], stdout=subprocess.PIPE,
-                               stderr=subprocess.PIPE, text=True, env=env, start_new_session=True)
+    process = subprocess.Popen(
+        [sys.executable, str(script), executor],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
+        start_new_session=True,
+    )
     try:
         assert process.stdout.readline().strip() == "started"
         time.sleep(2.0)
@@ -67,7 +74,7 @@ def test_ctrl_c_stops_a_study_promptly_and_leaves_no_process(executor, tmp_path)
         if executor != "serial":
             assert children, "the parallel study has no worker processes to check"
         sent = time.time()
-        os.killpg(process.pid, signal.SIGINT)             # Ctrl-C: the whole foreground process group
+        os.killpg(process.pid, signal.SIGINT)  # Ctrl-C: the whole foreground process group
         stdout, stderr = process.communicate(timeout=120)
     finally:
         if process.poll() is None:

@@ -15,6 +15,7 @@ Tolerances (stated once here, used below):
 * Appendix E's raw-bin frequency: within one bin, Fs/L, of the damped frequency;
 * stiffness from stepped loads: within 1 % of the true stiffness.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -26,9 +27,9 @@ from microscope_support.signals.sensor import damped_free_response, synthetic_la
 from microscope_support.thesis import appendix_e
 from microscope_support.data_files import read_table, scalar, synthetic_laser_parameters
 
-FREQUENCY_TOLERANCE = 0.005        # relative
-DAMPING_TOLERANCE = 0.002          # absolute (0.2 percentage points)
-STIFFNESS_TOLERANCE = 0.01         # relative
+FREQUENCY_TOLERANCE = 0.005  # relative
+DAMPING_TOLERANCE = 0.002  # absolute (0.2 percentage points)
+STIFFNESS_TOLERANCE = 0.01  # relative
 
 LASER = synthetic_laser_parameters()
 FS = LASER["sampling_hz"]
@@ -45,19 +46,19 @@ F2_LISTING, Z2_LISTING = _mode_listing_second_mode()
 
 #: (natural frequencies [Hz], damping ratios, amplitudes [m]); the first mode is the target.
 CASES = {
-    "config4": ((scalar("first_frequency_config4_hz"),),
-                (scalar("damping_ratio_config4_pct") / 100,), (1.0e-3,)),
-    "config1": ((scalar("first_frequency_config1_hz"),),
-                (scalar("damping_ratio_config1_pct") / 100,), (1.0e-3,)),
-    "mode_4_43": ((scalar("model_second_frequency_config4_hz"),),
-                  (Z2_LISTING,), (1.0e-3,)),
-    "config4_two_modes": ((scalar("first_frequency_config4_hz"),
-                           scalar("model_second_frequency_config4_hz")),
-                          (scalar("damping_ratio_config4_pct") / 100, Z2_LISTING),
-                          (1.0e-3, 0.3e-3)),
-    "config1_two_modes": ((scalar("first_frequency_config1_hz"), F2_LISTING),
-                          (scalar("damping_ratio_config1_pct") / 100, Z2_LISTING),
-                          (1.0e-3, 0.3e-3)),
+    "config4": ((scalar("first_frequency_config4_hz"),), (scalar("damping_ratio_config4_pct") / 100,), (1.0e-3,)),
+    "config1": ((scalar("first_frequency_config1_hz"),), (scalar("damping_ratio_config1_pct") / 100,), (1.0e-3,)),
+    "mode_4_43": ((scalar("model_second_frequency_config4_hz"),), (Z2_LISTING,), (1.0e-3,)),
+    "config4_two_modes": (
+        (scalar("first_frequency_config4_hz"), scalar("model_second_frequency_config4_hz")),
+        (scalar("damping_ratio_config4_pct") / 100, Z2_LISTING),
+        (1.0e-3, 0.3e-3),
+    ),
+    "config1_two_modes": (
+        (scalar("first_frequency_config1_hz"), F2_LISTING),
+        (scalar("damping_ratio_config1_pct") / 100, Z2_LISTING),
+        (1.0e-3, 0.3e-3),
+    ),
 }
 
 
@@ -77,7 +78,9 @@ def test_thesis_laser_resolution_arithmetic_reproduces_3_1_um():
     resolution = m.laser_resolution_m(
         scalar("laser_range_mm") * 1e-3,
         (scalar("laser_output_min_v"), scalar("laser_output_max_v")),
-        scalar("daq_levels_0_to_10v"), (0.0, 10.0))
+        scalar("daq_levels_0_to_10v"),
+        (0.0, 10.0),
+    )
     # 5 mm / (0.8 * 2000) = 3.125 um, printed to two digits as 3.1 um
     assert resolution == pytest.approx(5e-3 / 1600)
     assert abs(resolution * 1e6 - scalar("laser_resolution_um")) <= 0.05
@@ -148,22 +151,25 @@ def _stepped_load_record(stiffness_n_per_m: float, loads_n: np.ndarray):
 def test_stiffness_from_stepped_loads_recovers_known_stiffness():
     table = read_table("table_3_1_measured_deflection")
     tip = table.loc[table["point"] == "D"].iloc[0]
-    k_true = abs(tip["force_z_n"]) / (tip["deflection_mm"] * 1e-3)   # Table 3.1: 3788 N/m
+    k_true = abs(tip["force_z_n"]) / (tip["deflection_mm"] * 1e-3)  # Table 3.1: 3788 N/m
     weights = m.weight_n(appendix_e.SCRIPT_MASSES_KG)
     clean, rest, windows = _stepped_load_record(k_true, weights)
     # 9.81 N / 3788 N/m = 2.59 mm exceeds the 2.5 mm half range: set the sensor 1 mm
     # from the start of its range so that the whole deflection fits
     record = synthetic_laser_signal(clean, equilibrium_in_range_m=1e-3)
     result = m.stiffness_from_stepped_loads(record, rest, windows, weights)
-    assert result.stiffness_per_step_n_per_m == pytest.approx(np.full(5, k_true),
-                                                              rel=STIFFNESS_TOLERANCE)
-    for k in (result.mean_stiffness_n_per_m, result.mean_compliance_stiffness_n_per_m,
-              result.least_squares_stiffness_n_per_m):
+    assert result.stiffness_per_step_n_per_m == pytest.approx(np.full(5, k_true), rel=STIFFNESS_TOLERANCE)
+    for k in (
+        result.mean_stiffness_n_per_m,
+        result.mean_compliance_stiffness_n_per_m,
+        result.least_squares_stiffness_n_per_m,
+    ):
         assert k == pytest.approx(k_true, rel=STIFFNESS_TOLERANCE)
     # Appendix E's typed loads [2 4 6 8 10] N carry the +1.94 % bias into k
     typed = m.stiffness_from_stepped_loads(record, rest, windows, appendix_e.SCRIPT_LOADS_N)
-    assert typed.mean_stiffness_n_per_m / result.mean_stiffness_n_per_m - 1 == \
-        pytest.approx(appendix_e.script_load_bias().mean(), rel=1e-9)
+    assert typed.mean_stiffness_n_per_m / result.mean_stiffness_n_per_m - 1 == pytest.approx(
+        appendix_e.script_load_bias().mean(), rel=1e-9
+    )
 
 
 def test_mid_range_sensor_clips_the_largest_table_3_1_deflection():
@@ -175,10 +181,8 @@ def test_mid_range_sensor_clips_the_largest_table_3_1_deflection():
     k_true = abs(tip["force_z_n"]) / (tip["deflection_mm"] * 1e-3)
     weights = m.weight_n(appendix_e.SCRIPT_MASSES_KG)
     clean, rest, windows = _stepped_load_record(k_true, weights)
-    result = m.stiffness_from_stepped_loads(synthetic_laser_signal(clean), rest, windows,
-                                            weights)
-    assert result.deflections_m[-1] == pytest.approx(LASER["range_m"] / 2,
-                                                     abs=3 * LASER["resolution_m"])
+    result = m.stiffness_from_stepped_loads(synthetic_laser_signal(clean), rest, windows, weights)
+    assert result.deflections_m[-1] == pytest.approx(LASER["range_m"] / 2, abs=3 * LASER["resolution_m"])
     assert result.stiffness_per_step_n_per_m[-1] / k_true - 1 > STIFFNESS_TOLERANCE
 
 
@@ -187,22 +191,26 @@ def test_least_squares_stiffness_is_immune_to_a_rest_level_error():
     loads = np.array([2.0, 4.0, 6.0, 8.0, 10.0])
     clean, rest, windows = _stepped_load_record(k_true, loads)
     shifted = clean.copy()
-    shifted[rest[0]:rest[1]] -= 50e-6          # rest level misread by 50 um
+    shifted[rest[0] : rest[1]] -= 50e-6  # rest level misread by 50 um
     result = m.stiffness_from_stepped_loads(shifted, rest, windows, loads)
     assert result.least_squares_stiffness_n_per_m == pytest.approx(k_true, rel=1e-6)
     assert result.least_squares_offset_m == pytest.approx(50e-6, abs=0.1e-6)
     assert abs(result.mean_stiffness_n_per_m / k_true - 1) > 0.02
 
 
-@pytest.mark.parametrize("kwargs, name", [
-    (dict(rest_window=(0, 10**9)), "rest_window"),
-    (dict(load_windows=[(5, 2)]), r"load_windows\[0\]"),
-    (dict(loads_n=[-1.0]), "loads_n"),
-    (dict(loads_n=[1.0, 2.0]), "load_windows"),
-])
+@pytest.mark.parametrize(
+    "kwargs, name",
+    [
+        (dict(rest_window=(0, 10**9)), "rest_window"),
+        (dict(load_windows=[(5, 2)]), r"load_windows\[0\]"),
+        (dict(loads_n=[-1.0]), "loads_n"),
+        (dict(loads_n=[1.0, 2.0]), "load_windows"),
+    ],
+)
 def test_stiffness_input_errors_name_the_parameter(kwargs, name):
-    arguments = dict(displacement_m=np.r_[np.zeros(50), np.ones(50)], rest_window=(0, 50),
-                     load_windows=[(60, 100)], loads_n=[1.0])
+    arguments = dict(
+        displacement_m=np.r_[np.zeros(50), np.ones(50)], rest_window=(0, 50), load_windows=[(60, 100)], loads_n=[1.0]
+    )
     arguments.update(kwargs)
     with pytest.raises(ValueError, match=name):
         m.stiffness_from_stepped_loads(**arguments)
@@ -251,7 +259,7 @@ def test_spectrum_peak_interpolated_within_tolerance_and_raw_bin_within_one_bin(
     record, f_n, zeta, _ = _record(case)
     bin_hz = FS / record.size
     raw = m.spectrum_peak_hz(record, FS, interpolation="none")
-    f_d = f_n * np.sqrt(1 - zeta ** 2)
+    f_d = f_n * np.sqrt(1 - zeta**2)
     assert abs(raw - f_d) <= bin_hz
     for interpolation in ("parabolic", "log-parabolic"):
         estimate = m.spectrum_peak_hz(record, FS, interpolation=interpolation)
@@ -270,8 +278,7 @@ def test_raw_bin_bias_exceeds_the_interpolation_tolerance_for_3_45_hz():
 def test_spectrum_peaks_finds_both_modes():
     record, *_ = _record("config4_two_modes")
     peaks = m.spectrum_peaks_hz(record, FS, 2)
-    assert np.sort(peaks) == pytest.approx(CASES["config4_two_modes"][0],
-                                           rel=FREQUENCY_TOLERANCE)
+    assert np.sort(peaks) == pytest.approx(CASES["config4_two_modes"][0], rel=FREQUENCY_TOLERANCE)
 
 
 # ------------------------------------------------------------------ damping
@@ -292,8 +299,7 @@ def test_damped_sine_fit_recovers_every_mode(case):
     frequencies, ratios, amplitudes = CASES[case]
     fit = m.fit_damped_sines(record, FS, n_modes=len(frequencies))
     order = np.argsort(frequencies)
-    assert fit.natural_frequency_hz == pytest.approx(np.array(frequencies)[order],
-                                                     rel=FREQUENCY_TOLERANCE)
+    assert fit.natural_frequency_hz == pytest.approx(np.array(frequencies)[order], rel=FREQUENCY_TOLERANCE)
     assert np.all(np.abs(fit.damping_ratio - np.array(ratios)[order]) <= DAMPING_TOLERANCE)
     assert fit.amplitude_m == pytest.approx(np.array(amplitudes)[order], rel=0.01)
     # residual = noise and quantisation only: sqrt(noise^2 + q^2/12)
@@ -302,11 +308,13 @@ def test_damped_sine_fit_recovers_every_mode(case):
 
 
 @settings(max_examples=25, deadline=None, derandomize=True)
-@given(frequency=st.floats(min_value=2.0, max_value=8.0),
-       zeta=st.floats(min_value=0.005, max_value=0.06),
-       amplitude=st.floats(min_value=0.3e-3, max_value=2.0e-3),
-       phase=st.floats(min_value=-np.pi, max_value=np.pi),
-       seed=st.integers(min_value=0, max_value=2**31))
+@given(
+    frequency=st.floats(min_value=2.0, max_value=8.0),
+    zeta=st.floats(min_value=0.005, max_value=0.06),
+    amplitude=st.floats(min_value=0.3e-3, max_value=2.0e-3),
+    phase=st.floats(min_value=-np.pi, max_value=np.pi),
+    seed=st.integers(min_value=0, max_value=2**31),
+)
 def test_estimators_recover_random_single_modes(frequency, zeta, amplitude, phase, seed):
     clean = damped_free_response(TIME_S, [frequency], [zeta], [amplitude], [phase])
     record = synthetic_laser_signal(clean, seed=seed)
@@ -319,28 +327,30 @@ def test_estimators_recover_random_single_modes(frequency, zeta, amplitude, phas
 
 
 @settings(max_examples=25, deadline=None, derandomize=True)
-@given(frequency=st.floats(min_value=2.0, max_value=8.0),
-       zeta=st.floats(min_value=0.005, max_value=0.04),
-       amplitude=st.floats(min_value=0.3e-3, max_value=2.0e-3),
-       phase=st.floats(min_value=-np.pi, max_value=np.pi),
-       seed=st.integers(min_value=0, max_value=2**31))
+@given(
+    frequency=st.floats(min_value=2.0, max_value=8.0),
+    zeta=st.floats(min_value=0.005, max_value=0.04),
+    amplitude=st.floats(min_value=0.3e-3, max_value=2.0e-3),
+    phase=st.floats(min_value=-np.pi, max_value=np.pi),
+    seed=st.integers(min_value=0, max_value=2**31),
+)
 def test_spectral_peak_on_random_single_modes(frequency, zeta, amplitude, phase, seed):
     """Up to zeta = 4 %; beyond, the peak of a free decay's spectrum itself moves from f_n
     by up to about zeta**2 and a short-lived record adds noise (0.9 % seen at 8 Hz, 6 %)."""
     clean = damped_free_response(TIME_S, [frequency], [zeta], [amplitude], [phase])
     record = synthetic_laser_signal(clean, seed=seed)
-    assert m.spectrum_peak_hz(record, FS, "log-parabolic", padding_factor=8) == \
-        pytest.approx(frequency, rel=FREQUENCY_TOLERANCE)
+    assert m.spectrum_peak_hz(record, FS, "log-parabolic", padding_factor=8) == pytest.approx(
+        frequency, rel=FREQUENCY_TOLERANCE
+    )
     raw = m.spectrum_peak_hz(record, FS, "none")
-    assert abs(raw - frequency * np.sqrt(1 - zeta ** 2)) <= FS / record.size
+    assert abs(raw - frequency * np.sqrt(1 - zeta**2)) <= FS / record.size
 
 
 def test_appendix_e_zeta_0_16_is_a_damping_ratio_of_2_55_percent():
     zeta = m.damping_ratio_from_envelope_zeta(appendix_e.SCRIPT_ENVELOPE_ZETA)
     assert zeta == pytest.approx(0.16 / (2 * np.pi), rel=1e-3)
-    low, high = (scalar("measured_damping_ratio_min_pct") / 100,
-                 scalar("measured_damping_ratio_max_pct") / 100)
-    assert low <= zeta <= high                        # the reported range holds 2.55 %
+    low, high = (scalar("measured_damping_ratio_min_pct") / 100, scalar("measured_damping_ratio_max_pct") / 100)
+    assert low <= zeta <= high  # the reported range holds 2.55 %
     assert not low <= appendix_e.SCRIPT_ENVELOPE_ZETA <= high  # read as 16 % it would not
     assert m.envelope_zeta_for_damping_ratio(zeta) == pytest.approx(0.16, rel=1e-12)
 
@@ -351,10 +361,8 @@ def test_appendix_e_envelope_matched_on_one_mode_gives_zeta_times_2_pi(case):
     envelope = m.hertz_envelope_damping(record, FS)
     assert abs(envelope.damping_ratio - zeta) <= DAMPING_TOLERANCE
     assert envelope.envelope_zeta / zeta == pytest.approx(2 * np.pi, rel=0.02)
-    assert envelope.peak_frequency_hz == pytest.approx(
-        m.spectrum_peak_hz(record, FS, "none"))
-    curve = m.hertz_envelope(TIME_S, envelope.initial_amplitude_m,
-                                  envelope.envelope_zeta, envelope.peak_frequency_hz)
+    assert envelope.peak_frequency_hz == pytest.approx(m.spectrum_peak_hz(record, FS, "none"))
+    curve = m.hertz_envelope(TIME_S, envelope.initial_amplitude_m, envelope.envelope_zeta, envelope.peak_frequency_hz)
     decay = np.exp(-zeta * 2 * np.pi * f_n * TIME_S)
     np.testing.assert_allclose(curve / envelope.initial_amplitude_m, decay, atol=0.01)
 
@@ -362,8 +370,7 @@ def test_appendix_e_envelope_matched_on_one_mode_gives_zeta_times_2_pi(case):
 def test_appendix_e_envelope_is_biased_by_a_second_mode():
     record, _, zeta, _ = _record("config4_two_modes")
     envelope = m.hertz_envelope_damping(record, FS)
-    log_decrement = m.damping_from_log_decrement(record, FS,
-                                                 band_hz=_band("config4_two_modes"))
+    log_decrement = m.damping_from_log_decrement(record, FS, band_hz=_band("config4_two_modes"))
     assert abs(envelope.damping_ratio - zeta) > DAMPING_TOLERANCE
     assert abs(log_decrement.damping_ratio - zeta) < abs(envelope.damping_ratio - zeta)
 
@@ -381,8 +388,9 @@ def test_synthetic_laser_signal_quantises_clips_and_repeats():
     np.testing.assert_allclose(levels, np.rint(levels), atol=1e-6)
     assert reading.min() >= 0.0 and reading.max() <= LASER["range_m"]
     assert y.min() == pytest.approx(-half_range)
-    assert y.max() == pytest.approx(np.floor(LASER["range_m"] / LASER["resolution_m"])
-                                    * LASER["resolution_m"] - half_range)
+    assert y.max() == pytest.approx(
+        np.floor(LASER["range_m"] / LASER["resolution_m"]) * LASER["resolution_m"] - half_range
+    )
 
 
 def test_synthetic_laser_signal_noise_level_and_exact_passthrough():
@@ -390,48 +398,47 @@ def test_synthetic_laser_signal_noise_level_and_exact_passthrough():
     noisy = synthetic_laser_signal(x, resolution_m=0.0)
     assert noisy.std() == pytest.approx(LASER["noise_std_m"], rel=0.03)
     x = 1e-3 * np.sin(np.linspace(0, 20, 1000))
-    np.testing.assert_allclose(synthetic_laser_signal(x, resolution_m=0.0,
-                                                        noise_std_m=0.0), x,
-                               rtol=0, atol=1e-18)
+    np.testing.assert_allclose(synthetic_laser_signal(x, resolution_m=0.0, noise_std_m=0.0), x, rtol=0, atol=1e-18)
 
 
 # ------------------------------------------------------------------ input validation
-@pytest.mark.parametrize("call, name", [
-    (lambda: m.single_sided_amplitude_spectrum(np.ones(64), 0.0), "sampling_hz"),
-    (lambda: m.single_sided_amplitude_spectrum(np.ones((4, 4)), 1000.0), "signal_m"),
-    (lambda: m.spectrum_peak_hz(np.ones(8), 1000.0), "signal_m"),
-    (lambda: m.spectrum_peak_hz(np.ones(64), 1000.0, "cubic"), "interpolation"),
-    (lambda: m.spectrum_peak_hz(np.r_[np.ones(63), np.nan], 1000.0), "signal_m"),
-    (lambda: m.spectrum_peak_hz(np.ones(64), 1000.0, frequency_range_hz=(5, 1)),
-     "frequency_range_hz"),
-    (lambda: m.spectrum_peak_hz(np.ones(64), 1000.0, padding_factor=0), "padding_factor"),
-    (lambda: m.damping_from_log_decrement(np.ones(64), -1.0), "sampling_hz"),
-    (lambda: m.damping_from_log_decrement(np.ones(64), 1000.0, regress_on="peaks"),
-     "regress_on"),
-    (lambda: m.damping_from_log_decrement(np.random.default_rng(0).normal(size=64), 1000.0,
-                                          min_amplitude_fraction=2.0),
-     "min_amplitude_fraction"),
-    (lambda: m.bandpass(np.ones(64), 1000.0, (1.0, 600.0)), "band_hz"),
-    (lambda: m.fit_damped_sines(np.ones(64), 1000.0, n_modes=0), "n_modes"),
-    (lambda: m.fit_damped_sines(np.ones(64), 1000.0, initial_frequency_hz=[900.0]),
-     "initial_frequency_hz"),
-    (lambda: synthetic_laser_signal(np.zeros(8), resolution_m=-1e-6), "resolution_m"),
-    (lambda: synthetic_laser_signal(np.zeros(8), noise_std_m=-1.0), "noise_std_m"),
-    (lambda: synthetic_laser_signal(np.zeros(8), range_m=0.0), "range_m"),
-    (lambda: synthetic_laser_signal(np.zeros(8), equilibrium_in_range_m=1.0),
-     "equilibrium_in_range_m"),
-    (lambda: synthetic_laser_signal(np.zeros(8), seed=-3), "seed"),
-    (lambda: damped_free_response(np.arange(8.0), [3.0], [1.2], [1.0]), "damping_ratios"),
-    (lambda: damped_free_response(np.arange(8.0), [-3.0], [0.1], [1.0]),
-     "natural_frequencies_hz"),
-    (lambda: m.laser_resolution_m(5e-3, (2, 10), 4096, (0, 5)), "daq_input_range_v"),
-    (lambda: m.laser_resolution_m(-5e-3, (2, 10), 4096, (0, 10)), "measuring_range_m"),
-    (lambda: m.load_bias([2.0, 4.0], [0.2]), "typed_loads_n"),
-    (lambda: m.volts_to_displacement_m([1.0], float("nan"), 1e-3), "offset_v"),
-    (lambda: m.daq_levels(12.5), "bits"),
-    (lambda: m.weight_n([0.2, -1.0]), "mass_kg"),
-    (lambda: m.damping_ratio_from_envelope_zeta(-0.1), "envelope_zeta"),
-])
+@pytest.mark.parametrize(
+    "call, name",
+    [
+        (lambda: m.single_sided_amplitude_spectrum(np.ones(64), 0.0), "sampling_hz"),
+        (lambda: m.single_sided_amplitude_spectrum(np.ones((4, 4)), 1000.0), "signal_m"),
+        (lambda: m.spectrum_peak_hz(np.ones(8), 1000.0), "signal_m"),
+        (lambda: m.spectrum_peak_hz(np.ones(64), 1000.0, "cubic"), "interpolation"),
+        (lambda: m.spectrum_peak_hz(np.r_[np.ones(63), np.nan], 1000.0), "signal_m"),
+        (lambda: m.spectrum_peak_hz(np.ones(64), 1000.0, frequency_range_hz=(5, 1)), "frequency_range_hz"),
+        (lambda: m.spectrum_peak_hz(np.ones(64), 1000.0, padding_factor=0), "padding_factor"),
+        (lambda: m.damping_from_log_decrement(np.ones(64), -1.0), "sampling_hz"),
+        (lambda: m.damping_from_log_decrement(np.ones(64), 1000.0, regress_on="peaks"), "regress_on"),
+        (
+            lambda: m.damping_from_log_decrement(
+                np.random.default_rng(0).normal(size=64), 1000.0, min_amplitude_fraction=2.0
+            ),
+            "min_amplitude_fraction",
+        ),
+        (lambda: m.bandpass(np.ones(64), 1000.0, (1.0, 600.0)), "band_hz"),
+        (lambda: m.fit_damped_sines(np.ones(64), 1000.0, n_modes=0), "n_modes"),
+        (lambda: m.fit_damped_sines(np.ones(64), 1000.0, initial_frequency_hz=[900.0]), "initial_frequency_hz"),
+        (lambda: synthetic_laser_signal(np.zeros(8), resolution_m=-1e-6), "resolution_m"),
+        (lambda: synthetic_laser_signal(np.zeros(8), noise_std_m=-1.0), "noise_std_m"),
+        (lambda: synthetic_laser_signal(np.zeros(8), range_m=0.0), "range_m"),
+        (lambda: synthetic_laser_signal(np.zeros(8), equilibrium_in_range_m=1.0), "equilibrium_in_range_m"),
+        (lambda: synthetic_laser_signal(np.zeros(8), seed=-3), "seed"),
+        (lambda: damped_free_response(np.arange(8.0), [3.0], [1.2], [1.0]), "damping_ratios"),
+        (lambda: damped_free_response(np.arange(8.0), [-3.0], [0.1], [1.0]), "natural_frequencies_hz"),
+        (lambda: m.laser_resolution_m(5e-3, (2, 10), 4096, (0, 5)), "daq_input_range_v"),
+        (lambda: m.laser_resolution_m(-5e-3, (2, 10), 4096, (0, 10)), "measuring_range_m"),
+        (lambda: m.load_bias([2.0, 4.0], [0.2]), "typed_loads_n"),
+        (lambda: m.volts_to_displacement_m([1.0], float("nan"), 1e-3), "offset_v"),
+        (lambda: m.daq_levels(12.5), "bits"),
+        (lambda: m.weight_n([0.2, -1.0]), "mass_kg"),
+        (lambda: m.damping_ratio_from_envelope_zeta(-0.1), "envelope_zeta"),
+    ],
+)
 def test_bad_input_raises_value_error_naming_the_parameter(call, name):
     with pytest.raises(ValueError, match=name):
         call()

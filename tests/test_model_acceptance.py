@@ -5,6 +5,7 @@ damping within 0.5 percentage points; configuration 4's second and third frequen
 within 3 %; configuration 1's modes 1-3 within 3 %; static deflections and Table 3.2's
 modelled CoM deflections within 8 %; S within 8 %.
 """
+
 import numpy as np
 import pytest
 
@@ -49,14 +50,16 @@ def test_updated_reading_listing_quality():
     assert np.all(np.abs(table["damping_difference_pp"]) <= 0.5), table
 
 
-@pytest.mark.parametrize("configuration, key", [(4, "static_deflection_config4_mm"),
-                                                 (1, "static_deflection_config1_mm")])
+@pytest.mark.parametrize(
+    "configuration, key", [(4, "static_deflection_config4_mm"), (1, "static_deflection_config1_mm")]
+)
 def test_updated_reading_static_deflection_at_d(configuration, key):
     """The updated reading reads the thesis's microscope deflection at D (within 2 %)."""
     from microscope_support.thesis.model_updating import static_deflection_at_d_mm
 
     assert static_deflection_at_d_mm(load_design("updated"), configuration) == pytest.approx(
-        data_files.scalar(key), rel=0.02)
+        data_files.scalar(key), rel=0.02
+    )
 
 
 def test_stored_updated_reading_is_the_fit():
@@ -78,8 +81,9 @@ def test_literal_reading_misses_mode_7_as_the_text_implies():
     assert abs(listing_comparison(load_design("updated")).set_index("mode").loc[7, "frequency_difference_pct"]) < 1
 
 
-@pytest.mark.parametrize("configuration, key", [(4, "static_deflection_config4_mm"),
-                                                 (1, "static_deflection_config1_mm")])
+@pytest.mark.parametrize(
+    "configuration, key", [(4, "static_deflection_config4_mm"), (1, "static_deflection_config1_mm")]
+)
 def test_static_deflection_of_the_microscope(design, configuration, key):
     result = evaluate(design, configuration)
     assert result.static_deflection_mm == pytest.approx(data_files.scalar(key), rel=0.08)
@@ -93,8 +97,7 @@ def test_table_3_2_modelled_com_deflections(design, body):
     assert model == pytest.approx(table.loc[body, "modelled_mm"], rel=0.08)
 
 
-@pytest.mark.parametrize("configuration, key", [(4, "objective_s_config4_mm"),
-                                                 (1, "objective_s_config1_mm")])
+@pytest.mark.parametrize("configuration, key", [(4, "objective_s_config4_mm"), (1, "objective_s_config1_mm")])
 def test_objective_s(design, configuration, key):
     result = evaluate(design, configuration)
     assert result.objective_s_mm == pytest.approx(data_files.scalar(key), rel=0.08)

@@ -1,4 +1,5 @@
 """Physical properties of the stand model, for random valid designs (hypothesis)."""
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -80,8 +81,9 @@ def test_compliance_is_symmetric_maxwell_betti(design):
                     assert u_p_from_q == pytest.approx(u_q_from_p, rel=1e-12, abs=1e-18)
     # ... and it equals the static response computed through a full solve
     q_static = np.linalg.solve(m.stiffness, jac[points[0]].T @ np.array([0, 0, 1.0]))
-    assert jac[points[1], 2] @ q_static == pytest.approx(jac[points[0], 2] @ np.linalg.solve(
-        m.stiffness, jac[points[1]].T @ np.array([0, 0, 1.0])), rel=1e-10)
+    assert jac[points[1], 2] @ q_static == pytest.approx(
+        jac[points[0], 2] @ np.linalg.solve(m.stiffness, jac[points[1]].T @ np.array([0, 0, 1.0])), rel=1e-10
+    )
 
 
 @settings(max_examples=10, deadline=None)
@@ -94,13 +96,15 @@ def test_undamped_response_conserves_energy(design):
     t = np.linspace(0, 2.0, 401)
     identity = np.eye(n)
     r = analysis.free_response(m.mass, np.zeros((n, n)), m.stiffness, q0, np.zeros(n), identity, t)
-    energy = 0.5 * np.einsum("it,ij,jt->t", r.velocity, m.mass, r.velocity) + \
-        0.5 * np.einsum("it,ij,jt->t", r.displacement, m.stiffness, r.displacement)
+    energy = 0.5 * np.einsum("it,ij,jt->t", r.velocity, m.mass, r.velocity) + 0.5 * np.einsum(
+        "it,ij,jt->t", r.displacement, m.stiffness, r.displacement
+    )
     np.testing.assert_allclose(energy, energy[0], rtol=1e-8)
     # With damping the energy only decreases (dE/dt = -q'^T C q' <= 0).
     rd = analysis.free_response(m.mass, m.damping, m.stiffness, q0, np.zeros(n), identity, t)
-    e_d = 0.5 * np.einsum("it,ij,jt->t", rd.velocity, m.mass, rd.velocity) + \
-        0.5 * np.einsum("it,ij,jt->t", rd.displacement, m.stiffness, rd.displacement)
+    e_d = 0.5 * np.einsum("it,ij,jt->t", rd.velocity, m.mass, rd.velocity) + 0.5 * np.einsum(
+        "it,ij,jt->t", rd.displacement, m.stiffness, rd.displacement
+    )
     assert np.all(np.diff(e_d) <= 1e-12 * e_d[0])
 
 
@@ -116,8 +120,7 @@ def test_sympy_mass_matrix_matches_finite_difference_kinematics(design):
 def test_sympy_mass_matrix_matches_finite_differences_in_each_configuration(configuration):
     design = BASE.with_values(configuration_angles(configuration))
     numeric = independent_kinematics.mass_matrix(dict(design))
-    np.testing.assert_allclose(stand_matrices(design, None).mass, numeric,
-                               rtol=1e-6, atol=1e-6 * np.abs(numeric).max())
+    np.testing.assert_allclose(stand_matrices(design, None).mass, numeric, rtol=1e-6, atol=1e-6 * np.abs(numeric).max())
 
 
 def test_configuration_numbers_set_the_axis_angles():

@@ -8,6 +8,7 @@ The papermill runs use copies of the chapters with the check cell inserted by
 :func:`microscope_support.book.parameters.insert_check_cell` (idempotent: the same once the
 chapters carry it), cut after the check cell and one cell that prints the checked values.
 """
+
 from __future__ import annotations
 
 import shutil
@@ -173,7 +174,8 @@ def _short_copy(stem: str, folder: Path) -> Path:
     index = next(i for i, cell in enumerate(notebook.cells) if "check_notebook_parameters(" in cell.source)
     names = list(_declared(stem))
     notebook.cells = notebook.cells[: index + 1] + [
-        nbformat.v4.new_code_cell("print({" + ", ".join(f"{name!r}: {name}" for name in names) + "})")]
+        nbformat.v4.new_code_cell("print({" + ", ".join(f"{name!r}: {name}" for name in names) + "})")
+    ]
     nbformat.write(notebook, path)
     return path
 
@@ -181,8 +183,15 @@ def _short_copy(stem: str, folder: Path) -> Path:
 def _papermill(source: Path, output: Path, parameters: dict):
     import papermill
 
-    return papermill.execute_notebook(str(source), str(output), parameters=parameters, kernel_name="python3",
-                                      progress_bar=False, cwd=str(source.parent), execution_timeout=300)
+    return papermill.execute_notebook(
+        str(source),
+        str(output),
+        parameters=parameters,
+        kernel_name="python3",
+        progress_bar=False,
+        cwd=str(source.parent),
+        execution_timeout=300,
+    )
 
 
 @pytest.mark.book

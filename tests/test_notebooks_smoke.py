@@ -35,7 +35,9 @@ def test_notebook_runs_with_smoke_parameters(book, stem):
     assert stem in runs, f"{stem} was not executed:\n{book.stderr[-5000:]}"
     assert runs[stem]["error"] is None, f"notebooks/{stem}.ipynb failed: {runs[stem]['error']}"
     executed = nbformat.read(book.executed_dir / f"{stem}.ipynb", as_version=4)
-    errors = [output for cell in executed.cells for output in cell.get("outputs", []) if output.get("output_type") == "error"]
+    errors = [
+        output for cell in executed.cells for output in cell.get("outputs", []) if output.get("output_type") == "error"
+    ]
     assert errors == []
     injected = [cell for cell in executed.cells if "injected-parameters" in cell.metadata.get("tags", [])]
     smoke = NOTEBOOK_CASES[stem].smoke_parameters

@@ -4,6 +4,7 @@ Each optimum is re-evaluated from scratch with evaluate() and checked against th
 and the constraints of sections 2.1.6 and 1.4 (tolerances 1e-9 relative: the constraints
 are met exactly or hold with equality at an active bound).
 """
+
 import numpy as np
 import pytest
 
@@ -54,7 +55,8 @@ def test_optimum_not_worse_than_initial_nor_than_the_combined_design(result):
     combined = thesis_ch4.combined_improved_design(mass_redistribution=False)
     assert result.mean_settling_time_s <= performance.mean_settling_time_s(combined) + 1e-6
     assert result.change_pct == pytest.approx(
-        (result.mean_settling_time_s / result.initial_mean_settling_time_s - 1) * 100)
+        (result.mean_settling_time_s / result.initial_mean_settling_time_s - 1) * 100
+    )
 
 
 def test_starts_agree_and_bounds_are_reported(result):
@@ -83,18 +85,19 @@ def test_lowering_joints_b_and_c_makes_the_static_constraint_active():
 
 
 def test_mass_scenarios_average_over_the_microscope_masses():
-    res = optimisation.minimise_settling_time(microscope_masses_kg=(9.0, 12.0), n_starts=1,
-                                              configurations=(1, 4))
+    res = optimisation.minimise_settling_time(microscope_masses_kg=(9.0, 12.0), n_starts=1, configurations=(1, 4))
     assert set(res.performance["microscope_mass_kg"]) == {9.0, 12.0}
     assert res.design["Mmic"] == load_design()["Mmic"]
-    expected = np.mean([evaluate(res.design.with_values(Mmic=m), c).settling_time_s
-                        for m in (9.0, 12.0) for c in (1, 4)])
+    expected = np.mean(
+        [evaluate(res.design.with_values(Mmic=m), c).settling_time_s for m in (9.0, 12.0) for c in (1, 4)]
+    )
     assert res.mean_settling_time_s == pytest.approx(expected, rel=TOL)
 
 
 def test_differential_evolution_reaches_the_slsqp_optimum(result):
-    de = optimisation.minimise_settling_time(method="differential_evolution", de_population=5,
-                                             de_max_generations=15, seed=5)
+    de = optimisation.minimise_settling_time(
+        method="differential_evolution", de_population=5, de_max_generations=15, seed=5
+    )
     _check_feasible(de, load_design())
     assert de.mean_settling_time_s == pytest.approx(result.mean_settling_time_s, abs=1e-3)
 
@@ -116,7 +119,7 @@ def test_bad_input_is_refused():
 
 def test_revert_column_is_the_value_of_each_choice(result):
     table = result.variables
-    assert np.all(table["revert_change_s"] >= -1e-9)   # at a minimum, reverting cannot help
+    assert np.all(table["revert_change_s"] >= -1e-9)  # at a minimum, reverting cannot help
     name = table["revert_change_s"].idxmax()
     reverted = result.design.with_values(studies.with_ties({name: table.loc[name, "initial"]}))
     expected = np.mean([evaluate(reverted, c).settling_time_s for c in configuration_numbers()])

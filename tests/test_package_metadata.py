@@ -10,6 +10,7 @@ project at https://citation-file-format.github.io/1.2.0/schema.json), sha256 bel
 read with jsonschema (pinned in environment.txt); cffconvert itself is not installed because
 it requires jsonschema < 4, which the book's Jupyter packages do not allow.
 """
+
 from __future__ import annotations
 
 import copy
@@ -76,7 +77,7 @@ def test_the_schema_check_can_fail(citation, validator):
 
 def test_one_licence_everywhere(citation, pyproject):
     assert (ROOT / "LICENSE").read_text(encoding="utf-8").startswith("MIT License\n")
-    assert pyproject["project"]["license"] == "MIT"          # an SPDX expression (PEP 639)
+    assert pyproject["project"]["license"] == "MIT"  # an SPDX expression (PEP 639)
     assert citation["license"] == "MIT"
     assert "LICENSE" in pyproject["project"]["license-files"]
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
@@ -108,6 +109,6 @@ def test_no_stale_version_in_the_readme_or_the_cite_page():
 def test_the_books_bibtex_cites_the_same_work_as_citation_cff(citation):
     fields = bibtex_fields((ROOT / "book" / "cite.md").read_text(encoding="utf-8"))
     assert fields["title"] == citation["title"]
-    assert fields["author"] == "{" + citation["authors"][0]["name"] + "}"   # an entity: one braced name
+    assert fields["author"] == "{" + citation["authors"][0]["name"] + "}"  # an entity: one braced name
     assert fields["year"] == citation["date-released"][:4]
     assert f"Version {citation['version']} of the package" in fields["note"]

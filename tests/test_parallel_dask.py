@@ -11,6 +11,7 @@ Python-traced memory (tracemalloc: numpy's buffers included) of a DoE of 10^5 de
 one configuration must stay within 25 % (+2 MB) of the peak of 10^4 designs, while holding
 the 10^5 results at once would add more than 30 MB.
 """
+
 import json
 import os
 import subprocess
@@ -40,8 +41,9 @@ SIX = (1, 2, 3, 4, 5, 6)
 
 @pytest.fixture(scope="module")
 def client():
-    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                       dashboard_address=None, host="127.0.0.1")
+    cluster = distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None, host="127.0.0.1"
+    )
     client = distributed.Client(cluster)
     try:
         yield client
@@ -52,8 +54,9 @@ def client():
 
 def _chunked_rows(names, values, configurations, reading, objective, chunk_size, **executor):
     chunks = parallel.split_rows(values, chunk_size)
-    results = parallel.map_chunks(evaluate_rows, chunks, args=(names, configurations, reading, objective),
-                                  chunk_argument=1, **executor)
+    results = parallel.map_chunks(
+        evaluate_rows, chunks, args=(names, configurations, reading, objective), chunk_argument=1, **executor
+    )
     return parallel.concatenate(results, empty_shape=(0, len(configurations), len(MEASURES)))
 
 
@@ -73,7 +76,7 @@ def test_the_cluster_is_two_local_processes(client):
 def test_sweep_identical_on_dask(client):
     import joblib
 
-    labels, table = sweeps.one_at_a_time_table(levels=3)          # 44 variables x 3 levels
+    labels, table = sweeps.one_at_a_time_table(levels=3)  # 44 variables x 3 levels
     names, values = tuple(table.columns), table.to_numpy()
     configurations = (1, 4)
     serial = _chunked_rows(names, values, configurations, "literal", (4,), 32)
@@ -82,7 +85,7 @@ def test_sweep_identical_on_dask(client):
         assert parallel.executor_name() == "joblib-dask"
         via_joblib = _chunked_rows(names, values, configurations, "literal", (4,), 32)
     assert serial.shape == (44 * 3, 2, len(MEASURES))
-    assert np.isfinite(serial[:, 1, 0]).all() and np.isnan(serial[:, 0, 0]).all()   # S only in 4
+    assert np.isfinite(serial[:, 1, 0]).all() and np.isnan(serial[:, 0, 0]).all()  # S only in 4
     assert _identical(serial, on_dask)
     assert _identical(serial, via_joblib)
     # the chunks are the whole table's rows: the same numbers as one unchunked call
@@ -100,8 +103,11 @@ def test_sobol_analysis_identical_on_dask(client):
         measures = _chunked_rows(names, values, SIX, design.reading, (4,), 96, **executor)
         mean_settling = measures[:, :, 1].mean(axis=1)
         s4 = measures[:, SIX.index(4), 0]
-        outputs[name] = (measures, sensitivity.sobol_analyse(problem, mean_settling, seed=3),
-                         sensitivity.sobol_analyse(problem, s4, seed=3))
+        outputs[name] = (
+            measures,
+            sensitivity.sobol_analyse(problem, mean_settling, seed=3),
+            sensitivity.sobol_analyse(problem, s4, seed=3),
+        )
     assert values.shape[0] == 8 * (len(problem["names"]) + 2)
     assert _identical(outputs["serial"][0], outputs["dask"][0])
     for k in (1, 2):
@@ -114,9 +120,10 @@ def test_robust_damper_case_grid_identical_on_dask(client):
     cases = robust.case_grid()
     tunings = [(f2, z2) for f2 in np.linspace(*robust.F2_BOUNDS_HZ, 3) for z2 in np.linspace(*robust.ZETA2_BOUNDS, 3)]
     serial = robust.evaluate_case_grid(design, 3.0, tunings, cases)
-    chunks = [cases[i:i + 6] for i in range(0, len(cases), 6)]
-    parts = parallel.map_chunks(robust.evaluate_case_grid, chunks, args=(design, 3.0, tunings), chunk_argument=3,
-                                client=client)
+    chunks = [cases[i : i + 6] for i in range(0, len(cases), 6)]
+    parts = parallel.map_chunks(
+        robust.evaluate_case_grid, chunks, args=(design, 3.0, tunings), chunk_argument=3, client=client
+    )
     on_dask = np.concatenate(parts, axis=1)
     assert serial.shape == (len(tunings), len(cases)) and len(cases) == 18
     assert np.isfinite(serial).all()
@@ -130,8 +137,11 @@ def test_robust_damper_on_dask_is_the_serial_design(client):
     serial = robust.robust_damper(0.1, **kwargs)
     on_dask = robust.robust_damper(0.1, client=client, **kwargs)
     assert serial.evaluations == on_dask.evaluations > 4 * 3
-    assert (serial.damper, serial.worst_case_s, serial.case_settling_times_s) == \
-        (on_dask.damper, on_dask.worst_case_s, on_dask.case_settling_times_s)
+    assert (serial.damper, serial.worst_case_s, serial.case_settling_times_s) == (
+        on_dask.damper,
+        on_dask.worst_case_s,
+        on_dask.case_settling_times_s,
+    )
     assert _identical(np.asarray(serial.grid["worst_case_s"]), np.asarray(on_dask.grid["worst_case_s"]))
     assert np.isfinite(serial.worst_case_s) and serial.worst_case_s > 0
 
@@ -141,8 +151,14 @@ def test_optimisation_populations_on_dask_are_the_serial_ones(client):
     chunks of 16 designs: the same optimum, objective and evaluation count as serially."""
     from microscope_support.studies.optimisation import minimise_settling_time
 
-    kwargs = dict(configurations=[4], method="differential_evolution", de_population=4, de_max_generations=3,
-                  max_iterations=3, chunk_size=16)
+    kwargs = dict(
+        configurations=[4],
+        method="differential_evolution",
+        de_population=4,
+        de_max_generations=3,
+        max_iterations=3,
+        chunk_size=16,
+    )
     serial = minimise_settling_time(**kwargs)
     on_dask = minimise_settling_time(client=client, **kwargs)
     assert serial.n_evaluations == on_dask.n_evaluations > 16
@@ -153,8 +169,9 @@ def test_optimisation_populations_on_dask_are_the_serial_ones(client):
 
 def test_streaming_doe_identical_on_dask(client, tmp_path):
     serial = doe.run_doe(tmp_path / "serial.parquet", 1500, configurations=(1, 4), chunk_size=256, seed=7)
-    on_dask = doe.run_doe(tmp_path / "dask.parquet", 1500, configurations=(1, 4), chunk_size=256, seed=7,
-                          client=client, max_in_flight=3)
+    on_dask = doe.run_doe(
+        tmp_path / "dask.parquet", 1500, configurations=(1, 4), chunk_size=256, seed=7, client=client, max_in_flight=3
+    )
     other_chunks = doe.run_doe(tmp_path / "chunks.parquet", 1500, configurations=(1, 4), chunk_size=1000, seed=7)
     a, b, c = (doe.read_doe(r.path) for r in (serial, on_dask, other_chunks))
     assert serial.executor == "serial" and on_dask.executor == "dask" and on_dask.n_chunks == 6
@@ -187,8 +204,9 @@ def test_map_chunks_checks_its_input():
 def test_joblib_processes_keep_chunk_order():
     assert parallel.executor_name(n_jobs=2) == "joblib"
     chunks = list(range(1, 9))
-    assert parallel.map_chunks(divmod, chunks, args=(100,), chunk_argument=1, n_jobs=2) == \
-        [divmod(100, c) for c in chunks]
+    assert parallel.map_chunks(divmod, chunks, args=(100,), chunk_argument=1, n_jobs=2) == [
+        divmod(100, c) for c in chunks
+    ]
     streamed = parallel.imap_chunks(divmod, iter(chunks), args=(100,), chunk_argument=1, n_jobs=2, max_in_flight=2)
     assert list(streamed) == [divmod(100, c) for c in chunks]
     assert [(s.start, s.stop) for s in parallel.chunk_slices(5, 2)] == [(0, 2), (2, 4), (4, 5)]
@@ -215,12 +233,17 @@ _MEMORY_SCRIPT = textwrap.dedent("""
 
 def test_doe_memory_does_not_grow_with_its_size(client, tmp_path):
     env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1")
-    run = subprocess.run([sys.executable, "-c", _MEMORY_SCRIPT, client.scheduler.address, str(tmp_path)],
-                         capture_output=True, text=True, env=env, timeout=900)
+    run = subprocess.run(
+        [sys.executable, "-c", _MEMORY_SCRIPT, client.scheduler.address, str(tmp_path)],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=900,
+    )
     assert run.returncode == 0, run.stderr[-3000:]
     report = json.loads(run.stdout.strip().splitlines()[-1])
     small, large = report["peaks"]["10000"], report["peaks"]["100000"]
     assert report["rows"] == 100_000
-    held = 100_000 * report["row_bytes"]        # what holding the results in memory would take
+    held = 100_000 * report["row_bytes"]  # what holding the results in memory would take
     assert held > 30e6
     assert large <= 1.25 * small + 2e6, (small, large)

@@ -3,6 +3,7 @@ cells papermill reads, the ``power of 2`` declaration (the Sobol sample size) ch
 build and by the chapter itself, presets declared once (the tests take their smoke values
 from there), duplicate YAML keys refused, case-insensitive suggestions. Nothing runs a
 notebook here."""
+
 from __future__ import annotations
 
 import ast
@@ -59,11 +60,12 @@ def test_every_parameter_is_annotated_and_papermill_reads_its_type(stem):
 
 def test_the_annotated_form_keeps_range_choices_and_power_of_two():
     declared = parse_parameters_source(
-        'levels: int = 5  # levels; range: 2..21\n'
+        "levels: int = 5  # levels; range: 2..21\n"
         'method: str = "modal"  # choices: modal | time\n'
-        'samples: int = 256  # base sample; range: 8..4096; power of 2\n'
-        'configurations: list[int] = []  # range: 1..6\n'
-        'old = 3  # the plain form; range: 1..4\n')
+        "samples: int = 256  # base sample; range: 8..4096; power of 2\n"
+        "configurations: list[int] = []  # range: 1..6\n"
+        "old = 3  # the plain form; range: 1..4\n"
+    )
     assert declared["levels"].value_range == (2.0, 21.0) and declared["levels"].annotation == "int"
     assert declared["method"].choices == ("modal", "time")
     assert declared["samples"].power_of_two and declared["samples"].allowed() == "int in 8..4096, a power of 2"
@@ -71,7 +73,7 @@ def test_the_annotated_form_keeps_range_choices_and_power_of_two():
     assert declared["old"].value_range == (1.0, 4.0) and declared["old"].annotation is None
 
 
-@pytest.mark.parametrize("source", ['levels: str = 5  # range: 2..21', 'flag: int = True', 'xs: dict = [1]'])
+@pytest.mark.parametrize("source", ["levels: str = 5  # range: 2..21", "flag: int = True", "xs: dict = [1]"])
 def test_an_annotation_that_contradicts_the_default_is_refused(source):
     with pytest.raises(ValueError, match="does not match its default"):
         parse_parameters_source(source, where="chapter x")
@@ -85,13 +87,16 @@ def test_sobol_samples_is_declared_a_power_of_two():
     assert parameter.power_of_two and parameter.value_range == (8.0, 4096.0)
 
 
-@pytest.mark.parametrize("value, error", [(100, "not a power of 2"), (4097, "out of range"), (16.0, "wrong type"),
-                                          (128, None), (8, None)])
+@pytest.mark.parametrize(
+    "value, error", [(100, "not a power of 2"), (4097, "out of range"), (16.0, "wrong type"), (128, None), (8, None)]
+)
 def test_the_build_checks_the_sobol_sample_size(value, error):
     declarations = {"ch4_design_studies": read_notebook_parameters(_notebook("ch4_design_studies"))}
     document = {"notebooks": {"ch4_design_studies": {"sobol_samples": value}}}
     if error is None:
-        assert resolve_build_parameters(document, declarations).notebooks["ch4_design_studies"]["sobol_samples"] == value
+        assert (
+            resolve_build_parameters(document, declarations).notebooks["ch4_design_studies"]["sobol_samples"] == value
+        )
         return
     with pytest.raises(BuildParameterError) as raised:
         resolve_build_parameters(document, declarations)
@@ -132,7 +137,8 @@ def test_preset_precedence_top_level_then_notebook_then_all_then_notebook_values
     smoke = presets.preset_parameters("smoke", stem)
     resolved = resolve_build_parameters(
         {"preset": "smoke", "all": {"levels": 3}, "notebooks": {stem: {"preset": "smoke", "sobol_samples": 64}}},
-        declarations)
+        declarations,
+    )
     assert resolved.overrides(stem) == {**smoke, "levels": 3, "sobol_samples": 64}
     assert resolved.sources[stem]["levels"] == "all" and resolved.sources[stem]["optimisation_starts"] == "preset"
     assert resolved.sources[stem]["sobol_samples"] == "notebooks"
@@ -143,8 +149,9 @@ def test_an_unknown_preset_is_named_with_the_allowed_ones():
     declarations = {stem: read_notebook_parameters(_notebook(stem))}
     with pytest.raises(BuildParameterError) as raised:
         resolve_build_parameters({"notebooks": {stem: {"preset": "Smoke"}}}, declarations)
-    assert raised.value.messages == [f"notebooks.{stem}.preset = 'Smoke': unknown preset (did you mean 'smoke'?); "
-                                     "allowed: smoke"]
+    assert raised.value.messages == [
+        f"notebooks.{stem}.preset = 'Smoke': unknown preset (did you mean 'smoke'?); allowed: smoke"
+    ]
     with pytest.raises(ValueError, match="preset 'quick' is not one of smoke"):
         presets.preset_parameters("quick", stem)
 
@@ -160,8 +167,10 @@ def test_preset_parameters_is_a_copy():
 
 def test_the_params_loader_refuses_duplicate_keys_at_any_depth_naming_key_and_lines():
     with pytest.raises(DuplicateKeyError) as raised:
-        yaml.load("all:\n  levels: 3\nnotebooks:\n  ch2_model:\n    configurations: [1]\n    configurations: [4]\n",
-                  Loader=_ParamsLoader)
+        yaml.load(
+            "all:\n  levels: 3\nnotebooks:\n  ch2_model:\n    configurations: [1]\n    configurations: [4]\n",
+            Loader=_ParamsLoader,
+        )
     assert raised.value.problem.startswith("duplicate key 'configurations' at line 6 (first given at line 5)")
     assert yaml.load("a: 1.1e5\nb: {x: 1}\n", Loader=_ParamsLoader) == {"a": 110000.0, "b": {"x": 1}}
 
@@ -179,8 +188,9 @@ def test_the_build_parameters_page_says_a_value_came_from_the_preset():
     from microscope_support.book.parameters_page import render_build_parameters_page
 
     stem = "ch4_design_studies"
-    resolved = resolve_build_parameters({"preset": "smoke", "all": {"levels": 3}},
-                                        {stem: read_notebook_parameters(_notebook(stem))})
+    resolved = resolve_build_parameters(
+        {"preset": "smoke", "all": {"levels": 3}}, {stem: read_notebook_parameters(_notebook(stem))}
+    )
     page = render_build_parameters_page(resolved, {stem: "4 Design studies"}, commit="abc1234")
     assert "| `sobol_samples` | **`16`** | `256` | int in 8..4096, a power of 2 | PARAMS `preset:` |" in page
     assert "| `levels` | **`3`** | `5` | int in 2..21 | PARAMS `all:` |" in page
@@ -191,7 +201,8 @@ def test_an_empty_list_default_takes_its_element_type_from_the_annotation():
     declarations = {stem: read_notebook_parameters(_notebook(stem))}
     with pytest.raises(BuildParameterError) as raised:
         resolve_build_parameters({"notebooks": {stem: {"configurations": [1.5, 4]}}}, declarations)
-    assert raised.value.messages == [f"notebooks.{stem}.configurations[0] = 1.5: wrong type (float); "
-                                     "allowed: list of int in 1..6 (each element)"]
+    assert raised.value.messages == [
+        f"notebooks.{stem}.configurations[0] = 1.5: wrong type (float); allowed: list of int in 1..6 (each element)"
+    ]
     resolved = resolve_build_parameters({"notebooks": {stem: {"configurations": [1, 4]}}}, declarations)
     assert resolved.notebooks[stem]["configurations"] == [1, 4]

@@ -6,6 +6,7 @@ Needs TeX Live with XeLaTeX, latexmk and FreeSerif (Debian: texlive-latex-recomm
 texlive-latex-extra texlive-fonts-recommended texlive-xetex latexmk fonts-freefont-otf;
 .ci/run installs them) and poppler-utils (pdftotext, pdfinfo, pdfimages).
 """
+
 from __future__ import annotations
 
 import re
@@ -45,8 +46,7 @@ def built_pdf(tmp_path_factory):
     assert book.returncode == 0, f"the small book did not build:\n{book.stderr[-5000:]}"
     result = pdf.build_pdf(book.build_root)
     assert result.returncode == 0, f"{result.error}\n" + "\n".join(result.warnings[:20])
-    text = subprocess.run(["pdftotext", "-layout", result.pdf, "-"], capture_output=True, text=True,
-                          check=True).stdout
+    text = subprocess.run(["pdftotext", "-layout", result.pdf, "-"], capture_output=True, text=True, check=True).stdout
     return book, result, text
 
 
@@ -94,9 +94,15 @@ def test_wide_tables_get_column_widths_from_their_content():
     from microscope_support.book.sphinx_print import LINE_CHARACTERS, column_widths
 
     assert column_widths([["a", "b"], ["1", "2"]]) is None  # fits: natural widths
-    rows = [["Variable", "Value", "What it is", "Notes"],
-            ["support_inclination", "0.6032", "angle of the Support above the horizontal (configuration 4)",
-             "not in Table 2.2; from l_s,x = 0.5464 cos(0.6032) = 0.45 m and l_s,y = 0.5464 sin(0.6032) = 0.31 m"]]
+    rows = [
+        ["Variable", "Value", "What it is", "Notes"],
+        [
+            "support_inclination",
+            "0.6032",
+            "angle of the Support above the horizontal (configuration 4)",
+            "not in Table 2.2; from l_s,x = 0.5464 cos(0.6032) = 0.45 m and l_s,y = 0.5464 sin(0.6032) = 0.31 m",
+        ],
+    ]
     widths = column_widths(rows)
     assert widths is not None and sum(widths) <= LINE_CHARACTERS
     assert widths[0] >= len("support_inclination") + 3 and widths[1] >= len("0.6032") + 3

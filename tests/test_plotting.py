@@ -1,6 +1,7 @@
 """Figures of the stand (microscope_support.plotting and the chapter 2 figure functions):
 drawn from the model's kinematics, readable at the size the book shows them (issue 10), and
 drawn for what-if designs with overdamped modes (issue 13)."""
+
 import warnings
 
 import matplotlib

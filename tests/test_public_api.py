@@ -8,6 +8,7 @@ A public module is a ``.py`` file under src/microscope_support none of whose pat
 starts with an underscore (``__init__.py`` counts: it is its package's module;
 ``__main__.py`` does not: it is the ``python -m`` entry, not an importable API).
 """
+
 from __future__ import annotations
 
 import ast
@@ -38,7 +39,9 @@ MODULES = public_modules()
 
 def declares_all(path: Path) -> bool:
     for node in ast.parse(path.read_text(encoding="utf-8")).body:
-        targets = node.targets if isinstance(node, ast.Assign) else [node.target] if isinstance(node, ast.AnnAssign) else []
+        targets = (
+            node.targets if isinstance(node, ast.Assign) else [node.target] if isinstance(node, ast.AnnAssign) else []
+        )
         if any(isinstance(t, ast.Name) and t.id == "__all__" for t in targets):
             return True
     return False
@@ -77,15 +80,16 @@ def test_every_name_in_all_exists(name):
 
 # --------------------------------------------------------------------------- parameters
 
+
 def signature_parameters(function) -> list[str]:
     try:
         signature = inspect.signature(function)
-    except (TypeError, ValueError):   # a builtin without a signature
+    except (TypeError, ValueError):  # a builtin without a signature
         return []
     names = []
     for parameter in signature.parameters.values():
         if parameter.name in ("self", "cls") or parameter.name.startswith("_"):
-            continue                      # private fields of a dataclass are not its API
+            continue  # private fields of a dataclass are not its API
         names.append(parameter.name)
     return names
 
@@ -94,7 +98,7 @@ def documented_parameters(docstring: str | None, sections=("Parameters", "Other 
     if not docstring:
         return set()
     with warnings.catch_warnings():
-        warnings.simplefilter("ignore")   # numpydoc warns of unknown sections
+        warnings.simplefilter("ignore")  # numpydoc warns of unknown sections
         parsed = NumpyDocString(inspect.cleandoc(docstring))
     names = set()
     for section in sections:
@@ -116,12 +120,12 @@ def own_callables(module):
     for item in module.__all__:
         obj = getattr(module, item)
         if getattr(obj, "__module__", None) != module.__name__:
-            continue                      # a re-export: checked where it is defined
+            continue  # a re-export: checked where it is defined
         if inspect.isfunction(obj):
             yield item, obj, set()
         elif inspect.isclass(obj):
             if issubclass(obj, BaseException):
-                continue                  # exceptions take a message
+                continue  # exceptions take a message
             class_doc = inspect.getdoc(obj) or ""
             if obj.__init__ is not object.__init__ or dataclasses.is_dataclass(obj):
                 # A class's constructor may be documented in the class docstring (Parameters,
@@ -146,10 +150,26 @@ def own_callables(module):
 # must leave this list). Every other public module is checked.
 NOT_YET_DOCUMENTED = {
     # The book layer is being halved (issue 20) and its chapters reworked (issue 17).
-    **{f"microscope_support.book.{name}": "book layer rewritten (issues 17, 20)" for name in (
-        "build", "chapters.ch2_model", "chapters.ch3_validation", "chapters.ch4_design_studies",
-        "chapters.ch5_tuned_mass_damper", "compare_builds", "glue", "parameters", "parameters_page", "pdf",
-        "results", "results_page", "sphinx_api", "sphinx_print", "tables")},
+    **{
+        f"microscope_support.book.{name}": "book layer rewritten (issues 17, 20)"
+        for name in (
+            "build",
+            "chapters.ch2_model",
+            "chapters.ch3_validation",
+            "chapters.ch4_design_studies",
+            "chapters.ch5_tuned_mass_damper",
+            "compare_builds",
+            "glue",
+            "parameters",
+            "parameters_page",
+            "pdf",
+            "results",
+            "results_page",
+            "sphinx_api",
+            "sphinx_print",
+            "tables",
+        )
+    },
 }
 
 
@@ -157,9 +177,15 @@ def test_the_not_yet_list_names_real_modules():
     assert set(NOT_YET_DOCUMENTED) <= set(MODULES)
 
 
-@pytest.mark.parametrize("name", [pytest.param(m, marks=pytest.mark.xfail(
-    strict=True, reason=f"not yet documented: {NOT_YET_DOCUMENTED[m]}")) if m in NOT_YET_DOCUMENTED else m
-    for m in MODULES])
+@pytest.mark.parametrize(
+    "name",
+    [
+        pytest.param(m, marks=pytest.mark.xfail(strict=True, reason=f"not yet documented: {NOT_YET_DOCUMENTED[m]}"))
+        if m in NOT_YET_DOCUMENTED
+        else m
+        for m in MODULES
+    ],
+)
 def test_every_exported_callable_documents_its_parameters(name):
     module = import_module(name)
     problems = []
@@ -179,8 +205,10 @@ def test_the_parameter_check_can_fail():
         a : float
             First [m].
         """
+
     assert undocumented(documented) == ["b"]
 
     def no_section(length_m):
         """A docstring that names ``length_m`` only in its text."""
+
     assert undocumented(no_section) == ["length_m"]

@@ -7,6 +7,7 @@ listed in SKIPPED below with the reason and the test that covers it instead; a c
 is neither fails the test, so a new README command cannot go unchecked. Python blocks run
 in a fresh interpreter each, unless listed in SKIPPED_PYTHON.
 """
+
 from __future__ import annotations
 
 import os
@@ -37,22 +38,22 @@ SKIPPED = {
     "make pdf": "typesets the whole book (minutes, needs TeX); tests/test_pdf.py",
     "pip install": "installs into the current environment; tests/test_wheel.py installs the wheel",
     "microscope-support chapter": "runs a chapter through papermill (chapter 4's smoke preset: about 40 s, "
-                                  "benchmarks/results/chapter-times-*.txt); tests/test_cli.py runs `chapter`",
+    "benchmarks/results/chapter-times-*.txt); tests/test_cli.py runs `chapter`",
     "microscope-support results": "reads the notebook that `chapter` or papermill wrote above; "
-                                  "tests/test_cli.py runs `results` on an executed chapter",
+    "tests/test_cli.py runs `results` on an executed chapter",
     "papermill": "executes chapter 2 (tens of seconds); tests/test_notebooks_smoke.py runs every chapter",
     "microscope-support doe": "a DoE of 65,536 designs (about a minute per configuration here); "
-                              "tests/test_cli_doe.py runs `doe` on small sizes, with --resume",
+    "tests/test_cli_doe.py runs `doe` on small sizes, with --resume",
 }
 
 # Python blocks not run here (a string in the block -> why).
 SKIPPED_PYTHON = {
     'Client("tcp://scheduler.example:8786")': "needs a running Dask scheduler; tests/test_parallel_dask.py "
-                                              "runs model_sensitivity(client=...) on a LocalCluster",
+    "runs model_sensitivity(client=...) on a LocalCluster",
     "client=client, resume=True": "resumes a DoE of 2^20 designs on a Dask cluster (`client` from the block "
-                                  "above); tests/test_doe_resume.py resumes killed runs on small sizes",
+    "above); tests/test_doe_resume.py resumes killed runs on small sizes",
     "from dask_jobqueue import SLURMCluster": "needs a batch system and dask-jobqueue / dask-kubernetes "
-                                              "(not dependencies of the project)",
+    "(not dependencies of the project)",
 }
 
 
@@ -67,7 +68,7 @@ def shell_commands() -> list[str]:
             words = shlex.split(line, comments=True)
             if words:
                 commands.append(shlex.join(words))
-    return list(dict.fromkeys(commands))   # the quick start repeats a command of the CLI section
+    return list(dict.fromkeys(commands))  # the quick start repeats a command of the CLI section
 
 
 def classify(command: str) -> str:
@@ -84,10 +85,12 @@ def run_command(command: str, cwd: Path) -> subprocess.CompletedProcess:
     words = shlex.split(command)
     script = Path(sys.executable).parent / words[0]
     words[0] = str(script) if script.exists() else words[0]
-    completed = subprocess.run(words, cwd=cwd, capture_output=True, text=True, timeout=300,
-                               env=dict(os.environ, PYTHONWARNINGS="default"))
-    assert completed.returncode == 0, (f"README command failed (exit {completed.returncode}): {command}\n"
-                                       f"{completed.stderr[-2000:]}")
+    completed = subprocess.run(
+        words, cwd=cwd, capture_output=True, text=True, timeout=300, env=dict(os.environ, PYTHONWARNINGS="default")
+    )
+    assert completed.returncode == 0, (
+        f"README command failed (exit {completed.returncode}): {command}\n{completed.stderr[-2000:]}"
+    )
     return completed
 
 
@@ -117,11 +120,13 @@ def test_readme_shell_command(command, scratch):
         assert (scratch / output).stat().st_size > 0, f"{output} not written"
 
 
-@pytest.mark.parametrize("block", [b for b in readme_blocks("python") if not any(k in b for k in SKIPPED_PYTHON)],
-                         ids=lambda b: b.splitlines()[0][:40])
+@pytest.mark.parametrize(
+    "block",
+    [b for b in readme_blocks("python") if not any(k in b for k in SKIPPED_PYTHON)],
+    ids=lambda b: b.splitlines()[0][:40],
+)
 def test_readme_python_block(block, scratch):
-    completed = subprocess.run([sys.executable, "-c", block], cwd=scratch, capture_output=True, text=True,
-                               timeout=300)
+    completed = subprocess.run([sys.executable, "-c", block], cwd=scratch, capture_output=True, text=True, timeout=300)
     assert completed.returncode == 0, completed.stderr[-2000:]
 
 

@@ -1,4 +1,5 @@
 """The exact response, the thesis's load and the metrics."""
+
 import math
 
 import numpy as np
@@ -46,9 +47,18 @@ def test_exact_response_matches_a_tight_ode_integration():
     b = np.concatenate([np.zeros(12), np.linalg.solve(m.mass, load_vector)])
     load = thesis_load()
 
-    sol = solve_ivp(lambda s, x: a @ x + b * load(s), (0, 8), np.zeros(24), method="Radau",
-                    t_eval=t, rtol=1e-10, atol=1e-14, jac=lambda s, x: a,
-                    first_step=1e-4, max_step=2e-3)
+    sol = solve_ivp(
+        lambda s, x: a @ x + b * load(s),
+        (0, 8),
+        np.zeros(24),
+        method="Radau",
+        t_eval=t,
+        rtol=1e-10,
+        atol=1e-14,
+        jac=lambda s, x: a,
+        first_step=1e-4,
+        max_step=2e-3,
+    )
     z_ode = (m.microscope_jacobian @ sol.y[:12])[2]
     np.testing.assert_allclose(exact.displacement[2], z_ode, atol=1e-9)  # 1 nm on ~1 mm
 
@@ -71,8 +81,7 @@ def test_the_plateau_of_the_response_is_the_static_deflection_sign_included(read
 
 def test_settling_time_eq_1_4_1():
     wn, zeta = 2 * math.pi * 3.01, 0.026
-    assert metrics.settling_time(wn, zeta) == pytest.approx(
-        -math.log(0.02 * math.sqrt(1 - zeta**2)) / (zeta * wn))
+    assert metrics.settling_time(wn, zeta) == pytest.approx(-math.log(0.02 * math.sqrt(1 - zeta**2)) / (zeta * wn))
     with pytest.raises(ValueError, match="damping_ratio"):
         metrics.settling_time(wn, 1.2)
     with pytest.raises(ValueError, match="natural_frequency_rad_s"):

@@ -1,6 +1,7 @@
 """The "Results at a glance" page (microscope_support.book.results_page): rendered from fake
 glued values, its rows, verdicts and "not defined"; its glue names are declared by the
 chapters; its links point at tables the chapters make; it reads an executed notebook."""
+
 from __future__ import annotations
 
 import re
@@ -58,8 +59,19 @@ def test_the_table_has_every_headline_result():
     assert len(rows) >= 15
     assert all(len(cells) == 7 for cells in rows)
     text = " ".join(cells[0] for cells in rows)
-    for place in ("Table 4.12", "Section 2.2", "12-mode listing", "static deflection", "objective $S$",
-                  "Section 3.1.2", "Table 4.14", "Eq. 4.4.1", "Table 5.2", "Table 5.4", "Eq. 5.2.1"):
+    for place in (
+        "Table 4.12",
+        "Section 2.2",
+        "12-mode listing",
+        "static deflection",
+        "objective $S$",
+        "Section 3.1.2",
+        "Table 4.14",
+        "Eq. 4.4.1",
+        "Table 5.2",
+        "Table 5.4",
+        "Eq. 5.2.1",
+    ):
         assert place in text, place
 
 
@@ -84,10 +96,10 @@ def test_equal_values_are_reproduced_and_errata_stay_errata():
 
 def test_a_difference_beyond_the_tolerance_gets_the_rows_verdict():
     glued = exact_glue()
-    glued["ch2_model"]["f1_config1_model"] = 3.45 * 1.03          # +3 % against 2.5 %
-    glued["ch5_tuned_mass_damper"]["k2_mu01"] = 857.4                # Table 5.2 prints 853
-    glued["ch4_design_studies"]["combined_change_pct"] = -26.3       # thesis -17.5 %
-    glued["ch5_tuned_mass_damper"]["added_min_eig_pct"] = 5.6        # "at least 6 %"
+    glued["ch2_model"]["f1_config1_model"] = 3.45 * 1.03  # +3 % against 2.5 %
+    glued["ch5_tuned_mass_damper"]["k2_mu01"] = 857.4  # Table 5.2 prints 853
+    glued["ch4_design_studies"]["combined_change_pct"] = -26.3  # thesis -17.5 %
+    glued["ch5_tuned_mass_damper"]["added_min_eig_pct"] = 5.6  # "at least 6 %"
     page = rp.render_results_page(glued)
     cells = by_key(page)
     assert cells["t412-config1"][5] == "differs, explained"
@@ -122,7 +134,9 @@ def test_a_missing_value_shows_not_defined():
 def test_the_summary_counts_the_verdicts():
     page = rp.render_results_page(exact_glue())
     beyond = sum(row.beyond for row in rp.ROWS)
-    assert f"of its {len(rp.ROWS)} rows, {len(rp.ROWS) - beyond} are reproduced and {beyond} go beyond the thesis." in page
+    assert (
+        f"of its {len(rp.ROWS)} rows, {len(rp.ROWS) - beyond} are reproduced and {beyond} go beyond the thesis." in page
+    )
 
 
 def test_design_overrides_are_said():
@@ -163,10 +177,14 @@ def test_the_page_is_written_from_executed_notebooks(tmp_path):
     for stem, values in glued.items():
         notebook = nbformat.v4.new_notebook()
         cell = nbformat.v4.new_code_cell("glue")
-        cell.outputs = [nbformat.v4.new_output(
-            "display_data", data={"application/papermill.record/text/plain": repr(value)},
-            metadata={"scrapbook": {"name": name, "mime_prefix": "application/papermill.record/"}})
-            for name, value in values.items()]
+        cell.outputs = [
+            nbformat.v4.new_output(
+                "display_data",
+                data={"application/papermill.record/text/plain": repr(value)},
+                metadata={"scrapbook": {"name": name, "mime_prefix": "application/papermill.record/"}},
+            )
+            for name, value in values.items()
+        ]
         notebook.cells.append(cell)
         nbformat.write(notebook, tmp_path / "notebooks" / f"{stem}.ipynb")
     path = rp.write_results_page(tmp_path)
@@ -175,8 +193,15 @@ def test_the_page_is_written_from_executed_notebooks(tmp_path):
 
 
 def test_rows_refuse_bad_definitions():
-    q = rp.Quantity("ch2_model", ("f1_config1_model",), (ThesisValue.scalar("first_frequency_config1_hz"),),
-                    "Hz", ".2f", "relative", None)
+    q = rp.Quantity(
+        "ch2_model",
+        ("f1_config1_model",),
+        (ThesisValue.scalar("first_frequency_config1_hz"),),
+        "Hz",
+        ".2f",
+        "relative",
+        None,
+    )
     with pytest.raises(ValueError, match="needs a tolerance"):
         rp.Row("x", "x", (q,), "x")
     with pytest.raises(ValueError, match="if_differs"):
@@ -188,16 +213,25 @@ def test_rows_refuse_bad_definitions():
 def test_the_book_wide_pages_link_to_existing_targets():
     """Every {numref} of the conclusions and the introduction names a table or figure a
     chapter makes, every {ref} a label of a page, every {doc} a page of the book."""
-    pages = {name: (REPO_ROOT / "book" / f"{name}.md").read_text(encoding="utf-8")
-             for name in ("intro", "conclusions", "cite", "api")}
+    pages = {
+        name: (REPO_ROOT / "book" / f"{name}.md").read_text(encoding="utf-8")
+        for name in ("intro", "conclusions", "cite", "api")
+    }
     chapters = "\n".join(_chapter_sources(stem) for stem in rp.glued_names())
-    labels = set(re.findall(r"^\(([\w-]+)\)=", "\n".join(
-        p.read_text(encoding="utf-8") for p in (REPO_ROOT / "book").glob("*.md")), re.MULTILINE))
+    labels = set(
+        re.findall(
+            r"^\(([\w-]+)\)=",
+            "\n".join(p.read_text(encoding="utf-8") for p in (REPO_ROOT / "book").glob("*.md")),
+            re.MULTILINE,
+        )
+    )
     labels |= set(re.findall(r"\(([\w-]+)\)=", chapters)) | {"build-parameters", rp.RESULTS_LABEL}
     for name, text in pages.items():
         for target in re.findall(r"\{numref\}`(?:[^`<]*<)?([\w-]+)>?`", text):
-            assert target == rp.TABLE_NAME or f'"{target}"' in chapters or f":name: {target}" in chapters, \
-                (name, target)
+            assert target == rp.TABLE_NAME or f'"{target}"' in chapters or f":name: {target}" in chapters, (
+                name,
+                target,
+            )
         for target in re.findall(r"\{ref\}`(?:[^`<]*<)?([\w-]+)>?`", text):
             assert target in labels, (name, target)
         for target in re.findall(r"\{doc\}`(?:[^`<]*<)?([\w./-]+)>?`", text):

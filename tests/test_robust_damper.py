@@ -4,6 +4,7 @@ The robust designs are re-evaluated through the public model (damper.evaluate_wi
 and compared with the thesis's practical damper (Table 5.3, read from data/); tolerances
 are stated in each test.
 """
+
 from __future__ import annotations
 
 import math
@@ -80,8 +81,11 @@ def test_robust_design_is_a_local_minimum(robust):
         design = robust[mu]
         cases = rd.robust_cases(DESIGN, design.damper.mass_kg, microscope_masses_kg=MASSES)
         f0, z0 = design.damper.frequency_hz, design.damper.damping_ratio
-        best = min(rd.worst_case_settling_time(cases, f0 * (1 + a), z0 * (1 + b))
-                   for a in np.linspace(-0.03, 0.03, 7) for b in np.linspace(-0.1, 0.1, 7))
+        best = min(
+            rd.worst_case_settling_time(cases, f0 * (1 + a), z0 * (1 + b))
+            for a in np.linspace(-0.03, 0.03, 7)
+            for b in np.linspace(-0.1, 0.1, 7)
+        )
         assert best >= design.worst_case_s - 1e-3
 
 
@@ -90,10 +94,24 @@ def test_differential_evolution_agrees_with_the_grid_search(robust):
     1 % and f2 within 2 %; re-running with the same seed gives identical numbers."""
     grid = robust[0.05]
     cases = rd.robust_cases(DESIGN, grid.damper.mass_kg, microscope_masses_kg=MASSES)
-    de = rd.robust_damper(0.05, DESIGN, m1_kg=grid.structure_mass_kg, method="differential-evolution",
-                          max_evaluations=320, seed=3, cases=cases)
-    again = rd.robust_damper(0.05, DESIGN, m1_kg=grid.structure_mass_kg, method="differential-evolution",
-                             max_evaluations=320, seed=3, cases=cases)
+    de = rd.robust_damper(
+        0.05,
+        DESIGN,
+        m1_kg=grid.structure_mass_kg,
+        method="differential-evolution",
+        max_evaluations=320,
+        seed=3,
+        cases=cases,
+    )
+    again = rd.robust_damper(
+        0.05,
+        DESIGN,
+        m1_kg=grid.structure_mass_kg,
+        method="differential-evolution",
+        max_evaluations=320,
+        seed=3,
+        cases=cases,
+    )
     assert de.worst_case_s == pytest.approx(grid.worst_case_s, rel=0.01)
     assert de.damper.frequency_hz == pytest.approx(grid.damper.frequency_hz, rel=0.02)
     assert (again.damper.frequency_hz, again.damper.damping_ratio) == (de.damper.frequency_hz, de.damper.damping_ratio)
@@ -121,13 +139,23 @@ def test_sensitivity_map(practical, robust):
     assert table.loc[1.0, -15.0] > nominal and table.loc[1.0, 15.0] > nominal
 
 
-@pytest.mark.parametrize("kwargs, name", [
-    ({"mu": 0.0}, "mu"), ({"mu": -0.1}, "mu"), ({"mu": math.nan}, "mu"), ({"mu": 1.5}, "mu"),
-    ({"method": "random"}, "method"), ({"f2_bounds_hz": (3.0, 2.0)}, "f2_bounds_hz"),
-    ({"zeta2_bounds": (0.0, 0.5)}, "zeta2_bounds"), ({"configurations": [7]}, "configurations"),
-    ({"configurations": []}, "configurations"), ({"microscope_masses_kg": [-9.0]}, "microscope_masses_kg"),
-    ({"grid_size": (1, 5)}, "grid_size"), ({"directions": "up"}, "directions"),
-])
+@pytest.mark.parametrize(
+    "kwargs, name",
+    [
+        ({"mu": 0.0}, "mu"),
+        ({"mu": -0.1}, "mu"),
+        ({"mu": math.nan}, "mu"),
+        ({"mu": 1.5}, "mu"),
+        ({"method": "random"}, "method"),
+        ({"f2_bounds_hz": (3.0, 2.0)}, "f2_bounds_hz"),
+        ({"zeta2_bounds": (0.0, 0.5)}, "zeta2_bounds"),
+        ({"configurations": [7]}, "configurations"),
+        ({"configurations": []}, "configurations"),
+        ({"microscope_masses_kg": [-9.0]}, "microscope_masses_kg"),
+        ({"grid_size": (1, 5)}, "grid_size"),
+        ({"directions": "up"}, "directions"),
+    ],
+)
 def test_bad_input_raises_value_error_naming_the_parameter(kwargs, name):
     args = {"mu": 0.1, "m1_kg": 30.0, **kwargs}
     with pytest.raises(ValueError, match=name):
@@ -152,8 +180,9 @@ def test_case_grid_evaluation_is_chunkable(robust):
     assert grid == design.cases
     tunings = [(design.damper.frequency_hz, design.damper.damping_ratio), (2.8, 0.29)]
     whole = rd.evaluate_case_grid(DESIGN, design.damper.mass_kg, tunings, grid)
-    chunks = [rd.evaluate_case_grid(DESIGN, design.damper.mass_kg, tunings, grid[i:i + 7])
-              for i in range(0, len(grid), 7)]
+    chunks = [
+        rd.evaluate_case_grid(DESIGN, design.damper.mass_kg, tunings, grid[i : i + 7]) for i in range(0, len(grid), 7)
+    ]
     assert whole.shape == (2, 18)
     np.testing.assert_array_equal(np.hstack(chunks), whole)
     np.testing.assert_allclose(whole[0], design.case_settling_times_s, rtol=1e-12)

@@ -3,6 +3,7 @@
 The Sobol wiring is checked on the Ishigami function, whose indices are known in closed
 form; on the stand model, the top of the ranking must not depend on the seed.
 """
+
 import math
 
 import numpy as np
@@ -26,8 +27,9 @@ def _ishigami_indices(a=7.0, b=0.1):
 def test_ishigami_indices_are_recovered():
     """N = 4096: every index within 0.03 of its closed form, and inside 2x its 95 % interval."""
     s1, st = _ishigami_indices()
-    table = sensitivity.sobol_indices(Ishigami.evaluate, ["x1", "x2", "x3"], [(-math.pi, math.pi)] * 3,
-                                      n_samples=4096, seed=11)["y"]
+    table = sensitivity.sobol_indices(
+        Ishigami.evaluate, ["x1", "x2", "x3"], [(-math.pi, math.pi)] * 3, n_samples=4096, seed=11
+    )["y"]
     assert np.all(np.abs(table["S1"] - s1) <= 0.03), table
     assert np.all(np.abs(table["ST"] - st) <= 0.03), table
     assert np.all(np.abs(table["S1"] - s1) <= 2 * table["S1_conf"] + 1e-3)
@@ -84,7 +86,8 @@ def test_model_outputs_are_the_engine_values(two_seeds):
     for i in range(3):
         design = load_design().with_values(table.iloc[i].to_dict())
         assert result["outputs"]["mean_settling_time_s"].iloc[i] == pytest.approx(
-            performance.mean_settling_time_s(design), rel=1e-9)
+            performance.mean_settling_time_s(design), rel=1e-9
+        )
 
 
 def test_ranking_marks_separated_intervals(two_seeds):

@@ -6,6 +6,7 @@ what-if design at the edge of the allowed ranges (TAy = 1e-3 N m/rad with a 0.5 
 microscope: the first mode is overdamped and almost static, no oscillating mode reaches the
 2 % band, and the response does not settle within the simulated window).
 """
+
 from __future__ import annotations
 
 import math
@@ -22,8 +23,9 @@ SOFT = {"TAy": 1.0e-3, "Mmic": 0.5, "Fz": -5.0e-5}  # a force inside the linear 
 
 
 def _one_dof(omega: float, zeta: float) -> settling.ReleaseModes:
-    return settling.release_modes(np.eye(1), np.array([[2 * zeta * omega]]), np.array([[omega**2]]),
-                                  np.array([1e-3]), np.array([1.0]))
+    return settling.release_modes(
+        np.eye(1), np.array([[2 * zeta * omega]]), np.array([[omega**2]]), np.array([1e-3]), np.array([1.0])
+    )
 
 
 def test_overdamped_mode_envelope_is_the_exponential_even_when_very_slow():
@@ -62,8 +64,9 @@ def test_first_mode_that_is_not_the_slowest():
     both released: the slowest participating mode is the second; the first is not the slowest."""
     w = 2 * math.pi * np.array([1.0, 3.0])
     z = np.array([0.30, 0.01])
-    modes = settling.release_modes(np.eye(2), np.diag(2 * z * w), np.diag(w**2), np.array([1e-3, 1e-3]),
-                                   np.array([1.0, 1.0]))
+    modes = settling.release_modes(
+        np.eye(2), np.diag(2 * z * w), np.diag(w**2), np.array([1e-3, 1e-3]), np.array([1.0, 1.0])
+    )
     table = settling.release_table(modes)
     assert settling.first_underdamped_mode(table) == 0
     assert settling.participating_mode(table, "decay_rate_per_s") == 1
@@ -142,8 +145,11 @@ def test_library_layers_know_nothing_of_the_thesis_or_the_book():
         for forbidden in ("microscope_support.thesis", "microscope_support.book", "data_files"):
             assert forbidden not in imports, f"{path.name} imports {forbidden}"
         assert "data/thesis" not in text and "read_table" not in text, f"{path.name} reads data"
-        imported = {name.strip().split(" as ")[0] for names in re.findall(r"^from \S+ import (.+)$", text, re.M)
-                    for name in names.strip("()").split(",")}
+        imported = {
+            name.strip().split(" as ")[0]
+            for names in re.findall(r"^from \S+ import (.+)$", text, re.M)
+            for name in names.strip("()").split(",")
+        }
         private = {n for n in imported if n.startswith("_") and n != "__future__"}
         attributes = set(re.findall(r"\b(?:result|self)\.(_[a-z]\w*)", text)) if path.name == "settling.py" else set()
         assert private | attributes <= PENDING_PRIVATE, f"{path.name} uses private {private | attributes}"

@@ -28,12 +28,17 @@ REL = 1e-9
 
 def _direct(design, configuration):
     r = evaluate(design, configuration)
-    return {"objective_s_mm": r.objective_s_mm, "settling_time_s": r.settling_time_s,
-            "first_frequency_hz": r.first_frequency_hz, "damping_ratio": r.first_damping_ratio,
-            "static_deflection_mm": r.static_deflection_mm}
+    return {
+        "objective_s_mm": r.objective_s_mm,
+        "settling_time_s": r.settling_time_s,
+        "first_frequency_hz": r.first_frequency_hz,
+        "damping_ratio": r.first_damping_ratio,
+        "static_deflection_mm": r.static_deflection_mm,
+    }
 
 
 # --- variables, levels, ties --------------------------------------------------------------
+
 
 def test_the_44_variables_of_table_4_2():
     table = studies.study_variables()
@@ -81,6 +86,7 @@ def test_tied_variables_move_together():
 
 
 # --- the engine against direct evaluate() calls -------------------------------------------
+
 
 def test_one_at_a_time_table_equals_direct_evaluations():
     variables = ["L3", "TAy", "TOx", "CoM3", "3-Iyy", "zBy", "Mmic"]
@@ -137,7 +143,7 @@ def test_bad_parameter_table_raises_the_design_error():
     with pytest.raises(DesignError, match=r"row 1: design variable 'M3' = -1"):
         engine.evaluate_parameter_table(table)
     _, table = studies.one_at_a_time_table(["TAy"], 2)
-    table.loc[0, "3-Ixx"] = 10.0   # > 3-Iyy + 3-Izz
+    table.loc[0, "3-Ixx"] = 10.0  # > 3-Iyy + 3-Izz
     with pytest.raises(DesignError, match="triangle inequality"):
         engine.evaluate_parameter_table(table)
     with pytest.raises(DesignError, match="missing"):
@@ -153,6 +159,7 @@ def test_parallel_evaluation_gives_the_same_table():
 
 # --- redistributions (Tables 4.4, 4.5, 4.7) -------------------------------------------------
 
+
 @pytest.mark.parametrize("kind", ["horizontal", "vertical", "mass"])
 def test_redistribution_masks_match_the_thesis(kind):
     """The cells that keep the total mass and point D are exactly the thesis's 'x' cells."""
@@ -161,7 +168,7 @@ def test_redistribution_masks_match_the_thesis(kind):
     assert study["valid"].sum() == 5
     assert np.array_equal(study["valid"].to_numpy(), study["thesis_valid"].to_numpy())
     matrix = studies.redistribution_matrix(study, kind, "valid")
-    assert np.array_equal(matrix.to_numpy()[:, ::-1], np.eye(5, dtype=bool))   # anti-diagonal as printed
+    assert np.array_equal(matrix.to_numpy()[:, ::-1], np.eye(5, dtype=bool))  # anti-diagonal as printed
 
 
 @pytest.mark.parametrize("kind", ["horizontal", "vertical", "mass"])
@@ -175,9 +182,11 @@ def test_redistribution_centre_cell_is_the_initial_design(kind):
 def test_horizontal_redistribution_keeps_the_vertical_support_part():
     design = load_design()
     assert studies.support_horizontal_length_m(design) == pytest.approx(
-        data_files.scalar("support_horizontal_length_config4_m"), abs=0.005)
+        data_files.scalar("support_horizontal_length_config4_m"), abs=0.005
+    )
     assert studies.support_vertical_length_m(design) == pytest.approx(
-        data_files.scalar("support_vertical_length_config4_m"), abs=0.005)
+        data_files.scalar("support_vertical_length_config4_m"), abs=0.005
+    )
     labels, table = studies.redistribution_table("horizontal")
     names = tuple(table.columns)
     lsy0 = studies.support_vertical_length_m(design)
@@ -201,12 +210,12 @@ def test_trial_numbers_read_the_tables_column_by_column():
 
 # --- constraints and performance ------------------------------------------------------------
 
+
 def test_reach_is_eq_2_1_4_and_2_1_5_in_configuration_4():
     design = load_design()
     horizontal, vertical = studies.microscope_reach_m(design)
     assert horizontal == pytest.approx(studies.support_horizontal_length_m(design) + design["L3"], rel=1e-12)
-    assert vertical == pytest.approx(design["L1"] + studies.support_vertical_length_m(design) - design["L4"],
-                                     rel=1e-12)
+    assert vertical == pytest.approx(design["L1"] + studies.support_vertical_length_m(design) - design["L4"], rel=1e-12)
     assert studies.total_mass_kg(design) == pytest.approx(232.0)
 
 
@@ -248,6 +257,7 @@ def test_combined_improvement_stays_in_practical_ranges_and_moves_as_table_4_14(
 
 # --- trends against the thesis's statements -------------------------------------------------
 
+
 @pytest.fixture(scope="module")
 def oat_config4():
     return studies.one_at_a_time(configurations=(4,))
@@ -281,8 +291,10 @@ def test_trend_table_signs_and_ranges(oat_config4):
 
 
 def test_time_responses_for_the_figures():
-    cases = {"z": {"design": load_design(), "configuration": 1, "force_n": (0.0, 0.0, -10.0)},
-             "x": {"design": load_design(), "configuration": 1, "force_n": (-10.0, 0.0, 0.0)}}
+    cases = {
+        "z": {"design": load_design(), "configuration": 1, "force_n": (0.0, 0.0, -10.0)},
+        "x": {"design": load_design(), "configuration": 1, "force_n": (-10.0, 0.0, 0.0)},
+    }
     frame = studies.displacement_responses(cases, components=("x", "z"), t_step_s=0.02)
     assert set(frame["case"]) == {"z", "x"} and set(frame["component"]) == {"x", "z"}
     held = frame[(frame["case"] == "z") & (frame["component"] == "z") & frame["time_s"].between(4.5, 4.96)]
@@ -296,14 +308,15 @@ def test_time_responses_for_the_figures():
 def test_subsets_of_the_combined_choices():
     """All 2^7 subsets; the empty one is the initial design, the full one the combined design."""
     subsets = thesis_ch4.combined_improvement_subsets()
-    assert len(subsets) == 2 ** 7
+    assert len(subsets) == 2**7
     assert np.all(np.diff(subsets["rms_difference"]) >= 0)
     empty = subsets[subsets["n_choices"] == 0].iloc[0]
     assert empty["change_pct"] == 0.0
     assert empty["mean_settling_time_s"] == pytest.approx(performance.mean_settling_time_s(), rel=REL)
     full = subsets[subsets["n_choices"] == 7].iloc[0]
     assert full["mean_settling_time_s"] == pytest.approx(
-        performance.mean_settling_time_s(thesis_ch4.combined_improved_design()), rel=REL)
+        performance.mean_settling_time_s(thesis_ch4.combined_improved_design()), rel=REL
+    )
 
 
 def test_configuration_mean_averages_the_configurations():
@@ -318,6 +331,7 @@ def test_configuration_mean_averages_the_configurations():
 
 
 # --- what the library offers without the thesis --------------------------------------------
+
 
 def test_misspelt_study_variable_gets_close_matches_not_a_list_of_44():
     with pytest.raises(ValueError, match="did you mean 'TAy'") as error:

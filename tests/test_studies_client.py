@@ -1,6 +1,7 @@
 """The studies take a Dask client and nothing else changes: a one-at-a-time sweep and a Sobol
 analysis on a real LocalCluster (two worker processes on the loopback interface) equal the
 serial run exactly (``DataFrame.equals``: same values bit for bit, NaN where NaN)."""
+
 import pytest
 
 pytest.importorskip("dask.distributed")
@@ -11,8 +12,12 @@ from microscope_support.studies import sensitivity, sweeps  # noqa: E402
 
 @pytest.fixture(scope="module")
 def client():
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
-                      host="127.0.0.1") as cluster, Client(cluster) as client:
+    with (
+        LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None, host="127.0.0.1"
+        ) as cluster,
+        Client(cluster) as client,
+    ):
         yield client
 
 

@@ -3,6 +3,7 @@ book tables (microscope_support.book.chapters.ch2_model), for the thesis's desig
 what-if designs (issue 13): a design with an overdamped mode in configuration 1
 (TBx = 2000 N m/rad) and one far beyond the linear range (TAy = 1e-3 N m/rad, Mmic = 0.5 kg).
 """
+
 import math
 import re
 import warnings
@@ -129,8 +130,12 @@ def test_every_chapter_2_table_builds_for_a_what_if_design(overrides):
     for reading in ch2.READINGS:
         values.update(ch2.listing_values(listing, reading))
     assert set(values) <= set(declarations("ch2_model"))
-    shown = [book.headline_table(ch2.headline(design)), book.listing_table(listing),
-             book.table_4_12_table(frame, "literal", "updated"), book.settling_table(frame)]
+    shown = [
+        book.headline_table(ch2.headline(design)),
+        book.listing_table(listing),
+        book.table_4_12_table(frame, "literal", "updated"),
+        book.settling_table(frame),
+    ]
     for output in shown:
         assert "nan" not in output.data.lower() and "True" not in output.data
     if overrides is EXTREME:

@@ -91,8 +91,9 @@ def _independent_added_damping(q, zeta2, mu, zeta1, definition):
     best = 0.0
     for index in np.argsort(values)[-6:]:
         low, high = grid[max(index - 1, 0)], grid[min(index + 1, grid.size - 1)]
-        result = optimize.minimize_scalar(lambda r: -amplitude(r), bounds=(low, high), method="bounded",
-                                          options={"xatol": 1e-10})
+        result = optimize.minimize_scalar(
+            lambda r: -amplitude(r), bounds=(low, high), method="bounded", options={"xatol": 1e-10}
+        )
         best = max(best, -result.fun, values[index])
     return 0.5 / best - zeta1
 
@@ -177,8 +178,9 @@ def test_table_form_agrees_with_numerical_h_infinity_optimum_for_damped_structur
 def test_table_5_2_physical_parameters(mu, sdof, table_5_2):
     row = table_5_2.loc[mu]
     tuning = tmd.abubakar_farid_optimum(mu, sdof.damping_ratio)
-    parameters = tmd.tmd_parameters(sdof.mass_kg, sdof.natural_frequency_hz, mu, tuning.frequency_ratio,
-                                    tuning.damping_ratio)
+    parameters = tmd.tmd_parameters(
+        sdof.mass_kg, sdof.natural_frequency_hz, mu, tuning.frequency_ratio, tuning.damping_ratio
+    )
     decimals = {0.10: 0.005, 0.05: 0.005, 0.01: 0.0005}[mu]  # half a unit of the printed m2
     assert parameters.mass_kg == pytest.approx(row["m2_kg"], abs=decimals)
     # f2 within 0.3 % and k2 within 0.6 %: the mu = 0.10 column is low by 0.26 % / 0.5 % (see erratum test)
@@ -198,12 +200,18 @@ def test_table_5_2_f2_for_mu_010_is_below_q_times_f1(sdof, table_5_2):
     for mu in (0.05, 0.01):
         tuning = tmd.abubakar_farid_optimum(mu, sdof.damping_ratio)
         assert tuning.frequency_ratio * sdof.natural_frequency_hz == pytest.approx(
-            table_5_2.loc[mu, "omega2_hz"], abs=0.005)
+            table_5_2.loc[mu, "omega2_hz"], abs=0.005
+        )
 
 
 def test_table_5_3_stiffness(sdof, table_5_3):
-    parameters = tmd.tmd_parameters(sdof.mass_kg, sdof.natural_frequency_hz, table_5_3["mu"],
-                                    table_5_3["omega2_hz"] / sdof.natural_frequency_hz, table_5_3["zeta2"])
+    parameters = tmd.tmd_parameters(
+        sdof.mass_kg,
+        sdof.natural_frequency_hz,
+        table_5_3["mu"],
+        table_5_3["omega2_hz"] / sdof.natural_frequency_hz,
+        table_5_3["zeta2"],
+    )
     assert parameters.mass_kg == pytest.approx(table_5_3["m2_kg"], abs=0.005)
     assert parameters.frequency_hz == pytest.approx(table_5_3["omega2_hz"], rel=1e-12)
     assert parameters.stiffness_n_per_m == pytest.approx(table_5_3["k2_n_per_m"], abs=0.5)
@@ -251,8 +259,11 @@ def test_maximum_damping_optimum_damped_structure(mu, sdof):
     zeta1 = sdof.damping_ratio
     optimum = tmd.maximum_damping_optimum(mu, zeta1)
     # independent brute force: a 401 x 401 grid of spacing 2.5e-5 (q) x 5e-5 (zeta2) around it
-    q, zeta2 = np.meshgrid(optimum.frequency_ratio + np.linspace(-5e-3, 5e-3, 401),
-                           optimum.damping_ratio + np.linspace(-1e-2, 1e-2, 401), indexing="ij")
+    q, zeta2 = np.meshgrid(
+        optimum.frequency_ratio + np.linspace(-5e-3, 5e-3, 401),
+        optimum.damping_ratio + np.linspace(-1e-2, 1e-2, 401),
+        indexing="ij",
+    )
     values = tmd.minimum_modal_damping_ratio(q, zeta2, mu, zeta1)
     assert values.max() <= optimum.objective + 1e-12
     assert values.max() == pytest.approx(optimum.objective, abs=1e-3)
@@ -264,8 +275,11 @@ def test_maximum_damping_optimum_damped_structure(mu, sdof):
     upper = roots[roots.imag > 0]
     assert upper.size == 2
     assert upper[0] == pytest.approx(upper[1], abs=1e-5)  # a double root splits by ~sqrt(residual)
-    np.testing.assert_allclose(tmd.modal_damping_ratios(optimum.frequency_ratio, optimum.damping_ratio, mu, zeta1),
-                               optimum.objective, atol=1e-5)
+    np.testing.assert_allclose(
+        tmd.modal_damping_ratios(optimum.frequency_ratio, optimum.damping_ratio, mu, zeta1),
+        optimum.objective,
+        atol=1e-5,
+    )
 
 
 def test_peak_amplification_matches_dense_grid():
@@ -288,11 +302,15 @@ def test_receptance_and_eigenvalues_match_dimensional_matrices():
     expected = np.sort_complex(np.linalg.eigvals(_state_matrix(m1, k1, c1, m2, k2, c2)) / omega1)
     computed = np.sort_complex(tmd.eigenvalues(q, zeta2, mu, zeta1))
     np.testing.assert_allclose(computed, expected, rtol=1e-10)
-    np.testing.assert_allclose(np.sort_complex(np.roots(tmd.characteristic_polynomial(q, zeta2, mu, zeta1))),
-                               expected, rtol=1e-10)
+    np.testing.assert_allclose(
+        np.sort_complex(np.roots(tmd.characteristic_polynomial(q, zeta2, mu, zeta1))), expected, rtol=1e-10
+    )
     r = 1.07
-    dynamic = np.array([[k1 + k2, -k2], [-k2, k2]]) - (r * omega1) ** 2 * np.diag([m1, m2]) \
+    dynamic = (
+        np.array([[k1 + k2, -k2], [-k2, k2]])
+        - (r * omega1) ** 2 * np.diag([m1, m2])
         + 1j * r * omega1 * np.array([[c1 + c2, -c2], [-c2, c2]])
+    )
     x1 = np.linalg.solve(dynamic, np.array([1.0, 0.0]))[0] * k1
     assert complex(tmd.receptance(r, q, zeta2, mu, zeta1)) == pytest.approx(complex(x1), rel=1e-12)
 
@@ -302,7 +320,8 @@ def test_added_damping_definitions_reduce_to_the_bare_structure():
     zeta1 = 0.026
     assert float(tmd.added_damping(5.0, 0.1, 1e-8, zeta1, "eigenvalue")) == pytest.approx(0.0, abs=1e-8)
     assert float(tmd.added_damping(5.0, 0.1, 1e-8, zeta1, "amplification")) == pytest.approx(
-        zeta1 * (np.sqrt(1 - zeta1**2) - 1), abs=1e-8)
+        zeta1 * (np.sqrt(1 - zeta1**2) - 1), abs=1e-8
+    )
 
 
 # ------------------------------------------- practical design, section 5.2 / figure 5.2
@@ -323,7 +342,8 @@ def test_practical_design_added_damping_over_structure_frequencies(definition, z
     # independent computation (dimensional matrices) at every 40th point, to 1e-7
     for index in range(0, q.size, 40):
         assert computed[index] == pytest.approx(
-            _independent_added_damping(q[index], zeta2, mu, zeta1, definition), abs=1e-7)
+            _independent_added_damping(q[index], zeta2, mu, zeta1, definition), abs=1e-7
+        )
     # the minimum sits at the low-frequency end of the range (f1 = 2.67 Hz, q = 1.049)
     assert int(np.argmin(computed)) == q.size - 1
     # the thesis claim "at least 6 % over the whole range" does not hold for either definition
@@ -340,9 +360,13 @@ def test_no_tuning_gives_6_percent_over_the_whole_range(definition, table_5_3):
         f2, zeta2 = x
         return -float(tmd.added_damping(f2 / f1, zeta2, mu, 0.0, definition).min())
 
-    best = min((optimize.minimize(negative_worst, start, method="Nelder-Mead",
-                                  options={"xatol": 1e-8, "fatol": 1e-10})
-                for start in ([2.7, 0.25], [2.8, 0.3], [2.9, 0.2])), key=lambda result: result.fun)
+    best = min(
+        (
+            optimize.minimize(negative_worst, start, method="Nelder-Mead", options={"xatol": 1e-8, "fatol": 1e-10})
+            for start in ([2.7, 0.25], [2.8, 0.3], [2.9, 0.2])
+        ),
+        key=lambda result: result.fun,
+    )
     assert -best.fun < data_files.scalar("tmd_bierum_min_added_damping_pct") / 100.0
     # independent brute force over f2 in 2.6-2.9 Hz and zeta2 in 0.2-0.4 cannot beat the search
     f2_grid, zeta2_grid = np.meshgrid(np.linspace(2.6, 2.9, 31), np.linspace(0.2, 0.4, 41), indexing="ij")
@@ -385,10 +409,12 @@ def test_added_damping_table_is_tidy_and_consistent():
     table = tmd.added_damping_table()
     assert list(table.columns) == ["definition", "mu", "zeta1", "zeta2", "q", "added_damping"]
     assert len(table) == 2 * 2 * 7 * 141
-    row = table[(table["definition"] == "amplification") & (table["zeta1"] == 0.026)
-                & (table["zeta2"] == 0.29)].iloc[70]
+    row = table[(table["definition"] == "amplification") & (table["zeta1"] == 0.026) & (table["zeta2"] == 0.29)].iloc[
+        70
+    ]
     assert row["added_damping"] == pytest.approx(
-        float(tmd.added_damping(row["q"], 0.29, 0.10, 0.026, "amplification")), rel=1e-12)
+        float(tmd.added_damping(row["q"], 0.29, 0.10, 0.026, "amplification")), rel=1e-12
+    )
     assert row["q"] == pytest.approx(0.95)
 
 

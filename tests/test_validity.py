@@ -1,6 +1,7 @@
 """The library knows its limits (issue 16): the probes a new user ran, each with the
 documented behaviour of :mod:`microscope_support.validity`, one sign convention and one
 mode numbering."""
+
 from __future__ import annotations
 
 import math
@@ -12,8 +13,15 @@ import pytest
 from microscope_support import evaluate, load_design
 from microscope_support.design import PracticalRangeWarning
 from microscope_support.dynamics import engine, settling
-from microscope_support.validity import (LINEAR_ROTATION_LIMIT_RAD, ValidityError, ValidityWarning, check,
-                                         design_problems, design_warnings, limits)
+from microscope_support.validity import (
+    LINEAR_ROTATION_LIMIT_RAD,
+    ValidityError,
+    ValidityWarning,
+    check,
+    design_problems,
+    design_warnings,
+    limits,
+)
 
 ALL_DAMPING = [f"z{j}{a}" for j in "OABC" for a in "xyz"]
 
@@ -120,13 +128,14 @@ def test_the_batch_engine_leaves_undefined_exactly_what_evaluate_refuses():
     out = engine.evaluate_rows(names, rows, [4])
     assert np.isfinite(out[0, 0]).all()
     s, ts, f1, zeta, static = out[1, 0]
-    assert math.isnan(s) and math.isnan(static)                # force-dependent: not defined
+    assert math.isnan(s) and math.isnan(static)  # force-dependent: not defined
     assert math.isfinite(ts) and math.isfinite(f1) and math.isfinite(zeta)
     reference = evaluate(_design(TAy=1e-6), 4)
     assert f1 == pytest.approx(reference.first_frequency_hz, rel=1e-9)
 
 
 # --- one sign convention -------------------------------------------------------------
+
 
 @pytest.mark.parametrize("force", [(0.0, 0.0, -10.0), (10.0, 0.0, 0.0), (0.0, -5.0, 3.0)])
 def test_the_plateau_of_the_response_equals_the_static_deflection(force):
@@ -137,6 +146,7 @@ def test_the_plateau_of_the_response_equals_the_static_deflection(force):
 
 
 # --- one mode numbering --------------------------------------------------------------
+
 
 @pytest.mark.parametrize("overrides", [{}, {"TBx": 2.0e3}], ids=["thesis", "overdamped-mode"])
 def test_mode_k_is_the_same_mode_everywhere(overrides):
@@ -170,4 +180,5 @@ def test_the_thesis_listing_mode_7_is_the_model_s_mode_7():
     seventh = result.modes.iloc[6]
     assert seventh["mode"] == 7
     assert result.mode_shape_table().attrs["frequencies_hz"][6] == pytest.approx(
-        seventh["undamped_natural_frequency_hz"], rel=1e-9)
+        seventh["undamped_natural_frequency_hz"], rel=1e-9
+    )

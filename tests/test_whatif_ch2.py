@@ -11,6 +11,7 @@
   microscope_support.validity); with a force of 5e-5 N it is inside the linear range and
   every cell of the chapter completes.
 """
+
 from __future__ import annotations
 
 import json
@@ -36,9 +37,16 @@ TIMEOUT_S = 600
 def _execute(source: Path, output: Path, parameters: dict, cwd: Path) -> None:
     import papermill
 
-    papermill.execute_notebook(str(source), str(output), parameters=parameters, kernel_name="python3",
-                               progress_bar=False, log_output=False, cwd=str(cwd),
-                               execution_timeout=TIMEOUT_S)
+    papermill.execute_notebook(
+        str(source),
+        str(output),
+        parameters=parameters,
+        kernel_name="python3",
+        progress_bar=False,
+        log_output=False,
+        cwd=str(cwd),
+        execution_timeout=TIMEOUT_S,
+    )
 
 
 def _outputs(path: Path) -> tuple[str, list[dict]]:
@@ -78,9 +86,25 @@ def test_chapter_2_runs_for_the_thesis_design(tmp_path):
 
 def test_chapter_2_with_an_overdamped_mode_from_the_command_line(tmp_path):
     out = tmp_path / "ch2_tbx.ipynb"
-    command = [sys.executable, "-m", "papermill", str(NOTEBOOK), str(out), "-k", "python3", "--cwd", str(tmp_path),
-               "--no-progress-bar", "--log-level", "ERROR", "-p", "design_overrides", '{"TBx": 2000.0}',
-               "-y", json.dumps(SMOKE)]
+    command = [
+        sys.executable,
+        "-m",
+        "papermill",
+        str(NOTEBOOK),
+        str(out),
+        "-k",
+        "python3",
+        "--cwd",
+        str(tmp_path),
+        "--no-progress-bar",
+        "--log-level",
+        "ERROR",
+        "-p",
+        "design_overrides",
+        '{"TBx": 2000.0}',
+        "-y",
+        json.dumps(SMOKE),
+    ]
     completed = subprocess.run(command, capture_output=True, text=True, timeout=TIMEOUT_S, cwd=REPO_ROOT)
     assert completed.returncode == 0, completed.stderr[-3000:]
     glued = _check_complete(out)
@@ -104,7 +128,7 @@ def test_chapter_2_refuses_a_design_beyond_the_linear_range_before_any_work(tmp_
     assert "TAy" in error.evalue and "Mmic" in error.evalue and "linear range" in error.evalue
     executed = nbformat.read(out, as_version=4)
     check = next(i for i, c in enumerate(executed.cells) if "check_notebook_parameters(" in c.source)
-    assert all(c.get("execution_count") is None for c in executed.cells[check + 1:] if c.cell_type == "code")
+    assert all(c.get("execution_count") is None for c in executed.cells[check + 1 :] if c.cell_type == "code")
 
 
 def test_chapter_2_runs_through_for_a_joint_a_nearly_free_inside_the_linear_range(tmp_path):

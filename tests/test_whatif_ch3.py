@@ -18,6 +18,7 @@ Both designs stay inside the model's linear range under Table 3.1's 10 N (a soft
 refuses such a design under its own load). The tests run a copy without a parameter-check
 cell, as they always did: they are about the chapter itself.
 """
+
 from __future__ import annotations
 
 import json
@@ -45,8 +46,11 @@ WHAT_IFS = {"soft_joint_a": {"TAy": 300.0, "Mmic": 0.5}, "soft_joint_b": {"TBx":
 def _chapter_copy(out_dir: Path) -> Path:
     """The chapter without a parameter-check cell (see the module docstring)."""
     notebook = nbformat.read(NOTEBOOK, as_version=4)
-    notebook.cells = [cell for cell in notebook.cells
-                      if not (cell.cell_type == "code" and "check_notebook_parameters(" in cell.source)]
+    notebook.cells = [
+        cell
+        for cell in notebook.cells
+        if not (cell.cell_type == "code" and "check_notebook_parameters(" in cell.source)
+    ]
     path = out_dir / f"{STEM}.ipynb"
     nbformat.write(notebook, path)
     return path
@@ -54,8 +58,19 @@ def _chapter_copy(out_dir: Path) -> Path:
 
 def _run(name: str, overrides: dict, out_dir: Path) -> tuple[Path, subprocess.CompletedProcess]:
     output = out_dir / f"{name}.ipynb"
-    command = [sys.executable, "-m", "papermill", str(out_dir / f"{STEM}.ipynb"), str(output), "-k", "python3",
-               "--cwd", str(out_dir), "-y", json.dumps({"design_overrides": overrides})]
+    command = [
+        sys.executable,
+        "-m",
+        "papermill",
+        str(out_dir / f"{STEM}.ipynb"),
+        str(output),
+        "-k",
+        "python3",
+        "--cwd",
+        str(out_dir),
+        "-y",
+        json.dumps({"design_overrides": overrides}),
+    ]
     for key, value in NOTEBOOK_CASES[STEM].smoke_parameters.items():
         command += ["-p", key, str(value)]
     return output, subprocess.run(command, capture_output=True, text=True, timeout=600)
@@ -75,9 +90,13 @@ def executed(tmp_path_factory) -> dict[str, Path]:
 
 def _stderr(path: Path) -> list[str]:
     notebook = nbformat.read(path, as_version=4)
-    return [f"{cell.id}: {output.get('text', '')[:300]}" for cell in notebook.cells if cell.cell_type == "code"
-            for output in cell.get("outputs", [])
-            if output.get("name") == "stderr" or output.get("output_type") == "error"]
+    return [
+        f"{cell.id}: {output.get('text', '')[:300]}"
+        for cell in notebook.cells
+        if cell.cell_type == "code"
+        for output in cell.get("outputs", [])
+        if output.get("name") == "stderr" or output.get("output_type") == "error"
+    ]
 
 
 @pytest.mark.book
@@ -100,8 +119,15 @@ def test_a_stand_beyond_the_sensor_range_has_no_estimates_and_says_why(executed)
     assert "leave the measuring range" in values["record_note"]
     assert "saturated" in values["staircase_note"]
     # the questions that do have answers keep numbers
-    for key in ("uniform_factor", "static_ratio_max", "f1_config4_model_hz", "model_settling_time_s",
-                "truth_frequency_hz", "clipped_pct", "fumu_eq_3_2_1_hz"):
+    for key in (
+        "uniform_factor",
+        "static_ratio_max",
+        "f1_config4_model_hz",
+        "model_settling_time_s",
+        "truth_frequency_hz",
+        "clipped_pct",
+        "fumu_eq_3_2_1_hz",
+    ):
         assert isinstance(values[key], float), (key, values[key])
     assert values["clipped_pct"] > 50
 
@@ -121,11 +147,18 @@ _GLUE_REFERENCE = re.compile(r"\{glue:text\}`(?:\.\./notebooks/ch3_validation\.i
 
 def _references() -> list[tuple[str, str, str]]:
     notebook = nbformat.read(NOTEBOOK, as_version=4)
-    found = [("notebook", m.group(1), m.group(2)) for cell in notebook.cells if cell.cell_type == "markdown"
-             for m in _GLUE_REFERENCE.finditer(cell.source)]
+    found = [
+        ("notebook", m.group(1), m.group(2))
+        for cell in notebook.cells
+        if cell.cell_type == "markdown"
+        for m in _GLUE_REFERENCE.finditer(cell.source)
+    ]
     for line in (REPO / "book" / "errata.md").read_text().splitlines():
-        found += [("book/errata.md", m.group(1), m.group(2)) for m in _GLUE_REFERENCE.finditer(line)
-                  if "ch3_validation.ipynb::" in m.group(0)]
+        found += [
+            ("book/errata.md", m.group(1), m.group(2))
+            for m in _GLUE_REFERENCE.finditer(line)
+            if "ch3_validation.ipynb::" in m.group(0)
+        ]
     return found
 
 
@@ -133,6 +166,7 @@ def test_every_glue_reference_of_chapter_3_is_declared_with_its_format():
     declared = declarations(STEM)
     references = _references()
     assert len(references) > 200
-    wrong = [(where, name, fmt) for where, name, fmt in references
-             if name not in declared or declared[name].format != fmt]
+    wrong = [
+        (where, name, fmt) for where, name, fmt in references if name not in declared or declared[name].format != fmt
+    ]
     assert not wrong, f"undeclared names or formats other than declared: {wrong}"

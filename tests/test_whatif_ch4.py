@@ -17,6 +17,7 @@ What must not depend on the design does not: the thesis's own numbers, the errat
 arithmetic, and the redistribution masks (which follow from the kinematics and the masses,
 not from the stiffnesses).
 """
+
 from __future__ import annotations
 
 import math
@@ -50,13 +51,29 @@ def executed(tmp_path_factory):
     for name, overrides in DESIGNS.items():
         folder = tmp_path_factory.mktemp(name)
         params = folder / "parameters.yaml"
-        params.write_text(yaml.safe_dump({**NOTEBOOK_CASES[STEM].smoke_parameters, "optimisation_variants": False,
-                                          "design_overrides": overrides}))
+        params.write_text(
+            yaml.safe_dump(
+                {**NOTEBOOK_CASES[STEM].smoke_parameters, "optimisation_variants": False, "design_overrides": overrides}
+            )
+        )
         out = folder / f"{STEM}.ipynb"
         source = notebook_without_check(STEM, folder) if name in UNCHECKED else ROOT / "notebooks" / f"{STEM}.ipynb"
-        command = [sys.executable, "-m", "papermill", str(source), str(out),
-                   "-k", "python3", "-f", str(params), "--cwd", str(folder), "--no-progress-bar",
-                   "--execution-timeout", "900"]
+        command = [
+            sys.executable,
+            "-m",
+            "papermill",
+            str(source),
+            str(out),
+            "-k",
+            "python3",
+            "-f",
+            str(params),
+            "--cwd",
+            str(folder),
+            "--no-progress-bar",
+            "--execution-timeout",
+            "900",
+        ]
         runs[name] = (out, subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True))
     results = {}
     for name, (out, process) in runs.items():

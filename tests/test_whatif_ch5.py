@@ -12,6 +12,7 @@ issue, run through papermill with small parameters:
 - ``TBx = 2000 N m/rad`` (a softer joint B): one mode of configuration 1 is overdamped, every
   question has an answer.
 """
+
 from __future__ import annotations
 
 import math
@@ -27,9 +28,17 @@ pytestmark = pytest.mark.book
 
 STEM = "ch5_tuned_mass_damper"
 #: Small but complete: two configurations, one microscope mass, the smallest optimiser grids.
-PARAMETERS = {"configurations": [1, 4], "microscope_masses_kg": [10.0], "mass_ratios": [0.1],
-              "robust_mass_ratios": [0.1], "tradeoff_mass_ratios": [0.1], "robust_grid_f2": 3,
-              "robust_grid_zeta2": 3, "sensitivity_grid": 3, "bode_points": 100}
+PARAMETERS = {
+    "configurations": [1, 4],
+    "microscope_masses_kg": [10.0],
+    "mass_ratios": [0.1],
+    "robust_mass_ratios": [0.1],
+    "tradeoff_mass_ratios": [0.1],
+    "robust_grid_f2": 3,
+    "robust_grid_zeta2": 3,
+    "sensitivity_grid": 3,
+    "bode_points": 100,
+}
 DESIGNS = {"soft-joint-A": {"TAy": 1.0e-3, "Mmic": 0.5, "Fz": -5.0e-5}, "soft-joint-B": {"TBx": 2.0e3}}
 #: The designs the chapter's parameter check refuses before any work (the static deflection is
 #: beyond the linear range; tests/test_whatif_ch2.py checks the refusal): run without the check.
@@ -43,11 +52,18 @@ def executed(request, tmp_path_factory):
 
     root = Path(__file__).resolve().parents[1]
     out = tmp_path_factory.mktemp(request.param) / f"{STEM}.ipynb"
-    source = (notebook_without_check(STEM, out.parent) if request.param in UNCHECKED
-              else root / "notebooks" / f"{STEM}.ipynb")
-    papermill.execute_notebook(str(source), str(out), kernel_name="python3",
-                               parameters={**PARAMETERS, "design_overrides": DESIGNS[request.param]},
-                               cwd=str(out.parent), progress_bar=False, execution_timeout=600)
+    source = (
+        notebook_without_check(STEM, out.parent) if request.param in UNCHECKED else root / "notebooks" / f"{STEM}.ipynb"
+    )
+    papermill.execute_notebook(
+        str(source),
+        str(out),
+        kernel_name="python3",
+        parameters={**PARAMETERS, "design_overrides": DESIGNS[request.param]},
+        cwd=str(out.parent),
+        progress_bar=False,
+        execution_timeout=600,
+    )
     return request.param, out, read_glued_values(out)
 
 
@@ -77,16 +93,26 @@ def test_questions_without_an_answer_say_so(executed):
         # The response-based settling times are followed past the thesis's 20 s window as long
         # as the design needs (issue 16): the overdamped mechanism of joint A takes days.
         window = 20.0 - 5.01
-        for key in ("mean_envelope_practical", "worst_envelope_practical", "worst_envelope_robust01",
-                    "practical_half_damping_s", "mean_measured_none"):
+        for key in (
+            "mean_envelope_practical",
+            "worst_envelope_practical",
+            "worst_envelope_robust01",
+            "practical_half_damping_s",
+            "mean_measured_none",
+        ):
             assert isinstance(glued[key], float) and glued[key] > window, f"{key} = {glued[key]!r}"
         assert isinstance(glued["robust01_f2"], float) and isinstance(glued["robust01_zeta2"], float)
         assert "not defined" not in glued["robust_note"]
-        assert isinstance(glued["mean_first_practical"], float)   # eq. 1.4.1 on the first mode
+        assert isinstance(glued["mean_first_practical"], float)  # eq. 1.4.1 on the first mode
     else:
         assert glued["defined_note"] == "Every definition has an answer in every configuration here."
-        for key in ("mean_envelope_practical", "mean_measured_practical", "worst_envelope_robust01",
-                    "robust01_f2", "practical_half_damping_s"):
+        for key in (
+            "mean_envelope_practical",
+            "mean_measured_practical",
+            "worst_envelope_robust01",
+            "robust01_f2",
+            "practical_half_damping_s",
+        ):
             assert isinstance(glued[key], float) and glued[key] > 0, f"{key} = {glued[key]!r}"
     # the thesis's own arithmetic does not depend on the design: Table 5.1's m1 from Table 3.2
     # (to 0.05 kg, as in tests/test_damper.py) and (6.42 - 2.26)/6.42 (to 1e-9)

@@ -14,6 +14,7 @@ two chapters at a time, as the build runs them. For each design either
 - every chapter completes: no error output, every declared glue name glued, no number glued
   as NaN or infinity (a value without an answer is glued as "not defined").
 """
+
 from __future__ import annotations
 
 import math
@@ -62,9 +63,22 @@ def _command(stem: str, overrides: dict, folder: Path) -> tuple[Path, list[str]]
     params = folder / "parameters.yaml"
     params.write_text(yaml.safe_dump({**NOTEBOOK_CASES[stem].smoke_parameters, "design_overrides": overrides}))
     out = folder / f"{stem}.ipynb"
-    return out, [sys.executable, "-m", "papermill", str(ROOT / "notebooks" / f"{stem}.ipynb"), str(out),
-                 "-k", "python3", "-f", str(params), "--cwd", str(folder), "--no-progress-bar",
-                 "--execution-timeout", str(CHAPTER_TIMEOUT_S)]
+    return out, [
+        sys.executable,
+        "-m",
+        "papermill",
+        str(ROOT / "notebooks" / f"{stem}.ipynb"),
+        str(out),
+        "-k",
+        "python3",
+        "-f",
+        str(params),
+        "--cwd",
+        str(folder),
+        "--no-progress-bar",
+        "--execution-timeout",
+        str(CHAPTER_TIMEOUT_S),
+    ]
 
 
 @pytest.fixture(scope="module")
@@ -101,8 +115,10 @@ def test_a_refused_design_names_its_variables(runs, seed):
     for message in run["refused"]:
         named = [name for name in run["overrides"] if f"{name} = " in message]
         assert named, f"design {seed}: the refusal names none of the changed variables: {message}"
-        assert any(word in message for word in ("so ", "no equation", "beyond", "overdamped", "violate",
-                                                "out of range", "precision")), message
+        assert any(
+            word in message
+            for word in ("so ", "no equation", "beyond", "overdamped", "violate", "out of range", "precision")
+        ), message
 
 
 @pytest.mark.parametrize("stem", STEMS)
@@ -114,8 +130,9 @@ def test_every_chapter_completes_for_a_whatif_design(runs, seed, stem):
     returncode, log, path, _ = run["chapters"][stem]
     assert returncode == 0, f"design {seed} {run['overrides']}: {stem} failed:\n{log[-4000:]}"
     notebook = nbformat.read(path, as_version=4)
-    errors = [output for cell in notebook.cells for output in cell.get("outputs", [])
-              if output.get("output_type") == "error"]
+    errors = [
+        output for cell in notebook.cells for output in cell.get("outputs", []) if output.get("output_type") == "error"
+    ]
     assert errors == [], f"design {seed}: {stem} has error outputs {errors[:1]}"
     glued = read_glued_values(path)
     assert sorted(set(declarations(stem)) - set(glued)) == [], f"design {seed}: {stem} did not glue them"
@@ -134,9 +151,13 @@ def test_the_designs_are_whatif_designs(runs):
         assert 3 <= len(overrides) <= 10 and overrides == whatif_design(seed)
         for name, value in overrides.items():
             assert abs(value / base[name] - 1) <= 0.5 + 1e-3, (name, value)
-    print("\nwhat-if designs:", {seed: ("refused" if run["refused"] else
-                                         {stem: round(entry[3]) for stem, entry in run["chapters"].items()})
-                                  for seed, run in runs.items()})
+    print(
+        "\nwhat-if designs:",
+        {
+            seed: ("refused" if run["refused"] else {stem: round(entry[3]) for stem, entry in run["chapters"].items()})
+            for seed, run in runs.items()
+        },
+    )
 
 
 # --------------------------------------------------------------------------- found elsewhere
@@ -149,7 +170,7 @@ def test_two_inertias_of_one_link_changed_together_are_accepted():
     overrides = {"2-Ixx": 0.4499, "2-Izz": 0.3299}
     from microscope_support import load_design
 
-    load_design().with_values(overrides)          # a valid design
+    load_design().with_values(overrides)  # a valid design
     checked, errors = validate_design_overrides(overrides)
     assert errors == [] and checked == overrides
 

@@ -9,6 +9,7 @@ every declared requirement against what is installed, so an undeclared or unsati
 requirement fails here. The checks then run from a temporary folder with neither the
 repository on ``sys.path`` nor ``MICROSCOPE_SUPPORT_DATA`` set.
 """
+
 from __future__ import annotations
 
 import ast
@@ -32,8 +33,11 @@ SOURCES = ("pyproject.toml", "setup.py", "README.md", "src", "data", "notebooks"
 
 
 def _clean_env(**extra: str) -> dict[str, str]:
-    env = {key: value for key, value in os.environ.items()
-           if not key.startswith(("PIP_", "PYTHON", "MICROSCOPE_SUPPORT_", "VIRTUAL_ENV"))}
+    env = {
+        key: value
+        for key, value in os.environ.items()
+        if not key.startswith(("PIP_", "PYTHON", "MICROSCOPE_SUPPORT_", "VIRTUAL_ENV"))
+    }
     env.update({"PIP_CONFIG_FILE": os.devnull, "PIP_DISABLE_PIP_VERSION_CHECK": "1"}, **extra)
     return env
 
@@ -51,9 +55,24 @@ def wheel(tmp_path_factory) -> Path:
             source.mkdir(parents=True, exist_ok=True)
             shutil.copy2(path, source / name)
     completed = subprocess.run(
-        [sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "--no-index", "-q",
-         "-w", str(root / "dist"), str(source)],
-        capture_output=True, text=True, env=_clean_env(), timeout=300)
+        [
+            sys.executable,
+            "-m",
+            "pip",
+            "wheel",
+            "--no-deps",
+            "--no-build-isolation",
+            "--no-index",
+            "-q",
+            "-w",
+            str(root / "dist"),
+            str(source),
+        ],
+        capture_output=True,
+        text=True,
+        env=_clean_env(),
+        timeout=300,
+    )
     assert completed.returncode == 0, completed.stdout + completed.stderr
     (built,) = (root / "dist").glob("microscope_support-*.whl")
     return built
@@ -73,29 +92,60 @@ def fresh_venv(wheel, tmp_path_factory) -> Path:
         if entry.name.startswith(("microscope_support", "__editable__")) or entry.suffix == ".pth":
             continue
         (links / entry.name).symlink_to(entry)
-    purelib = subprocess.run([str(python), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
-                             capture_output=True, text=True, check=True).stdout.strip()
+    purelib = subprocess.run(
+        [str(python), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout.strip()
     Path(purelib, "zz_dependencies.pth").write_text(f"{links}\n")
     completed = subprocess.run(
-        [sys.executable, "-m", "pip", "--python", str(python), "install", "--no-index", "-q",
-         "--find-links", str(wheel.parent), "microscope_support[all]"],
-        capture_output=True, text=True, env=_clean_env(), timeout=600)
+        [
+            sys.executable,
+            "-m",
+            "pip",
+            "--python",
+            str(python),
+            "install",
+            "--no-index",
+            "-q",
+            "--find-links",
+            str(wheel.parent),
+            "microscope_support[all]",
+        ],
+        capture_output=True,
+        text=True,
+        env=_clean_env(),
+        timeout=600,
+    )
     assert completed.returncode == 0, completed.stdout + completed.stderr
     return venv
 
 
 def _run(venv: Path, *command: str, cwd: Path, timeout: float = 300) -> subprocess.CompletedProcess:
-    return subprocess.run(list(command), capture_output=True, text=True, cwd=cwd, timeout=timeout,
-                          env=_clean_env(PATH=f"{venv / 'bin'}{os.pathsep}{os.environ.get('PATH', '')}"))
+    return subprocess.run(
+        list(command),
+        capture_output=True,
+        text=True,
+        cwd=cwd,
+        timeout=timeout,
+        env=_clean_env(PATH=f"{venv / 'bin'}{os.pathsep}{os.environ.get('PATH', '')}"),
+    )
 
 
 def test_the_wheel_carries_the_package_its_data_and_its_chapters(wheel):
     names = set(zipfile.ZipFile(wheel).namelist())
-    sources = {f"microscope_support/{path.relative_to(REPO_ROOT / 'src' / 'microscope_support').as_posix()}"
-               for path in (REPO_ROOT / "src" / "microscope_support").rglob("*.py") if "__pycache__" not in path.parts}
+    sources = {
+        f"microscope_support/{path.relative_to(REPO_ROOT / 'src' / 'microscope_support').as_posix()}"
+        for path in (REPO_ROOT / "src" / "microscope_support").rglob("*.py")
+        if "__pycache__" not in path.parts
+    }
     assert sources - names == set(), "modules missing from the wheel (a package without __init__.py?)"
-    data = {f"microscope_support/data/{path.relative_to(REPO_ROOT / 'data').as_posix()}"
-            for path in (REPO_ROOT / "data").rglob("*") if path.is_file()}
+    data = {
+        f"microscope_support/data/{path.relative_to(REPO_ROOT / 'data').as_posix()}"
+        for path in (REPO_ROOT / "data").rglob("*")
+        if path.is_file()
+    }
     assert data - names == set() and "microscope_support/data/thesis/scalar_results.csv" in names
     chapters = {f"microscope_support/notebooks/{path.name}" for path in (REPO_ROOT / "notebooks").glob("*.ipynb")}
     assert chapters and chapters - names == set()

@@ -11,6 +11,7 @@ inside the triangle inequality (the largest at most the sum of the other two), w
 Used by tests/test_whatif_chapters.py (every chapter on a few designs) and
 benchmarks/benchmark_whatif_books.py (the whole book on twenty).
 """
+
 from __future__ import annotations
 
 import math

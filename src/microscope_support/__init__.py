@@ -21,6 +21,7 @@ The design studies (:mod:`microscope_support.studies`: ``one_at_a_time``,
 ``python -m microscope_support``) evaluates designs, lists variables and runs the book's
 chapters; see ``microscope-support --help``.
 """
+
 from __future__ import annotations
 
 import importlib
@@ -44,10 +45,23 @@ _LAZY = {
     "robust_damper": "microscope_support.damper",
 }
 
-__all__ = ["Design", "DesignError", "PracticalRangeWarning", "Result", "evaluate", "load_design",
-           "configuration_numbers", "variables", "__version__",
-           "one_at_a_time", "minimise_settling_time", "model_sensitivity",   # the keys of _LAZY
-           "TunedMassDamper", "evaluate_with_damper", "robust_damper"]
+__all__ = [
+    "Design",
+    "DesignError",
+    "PracticalRangeWarning",
+    "Result",
+    "evaluate",
+    "load_design",
+    "configuration_numbers",
+    "variables",
+    "__version__",
+    "one_at_a_time",
+    "minimise_settling_time",
+    "model_sensitivity",  # the keys of _LAZY
+    "TunedMassDamper",
+    "evaluate_with_damper",
+    "robust_damper",
+]
 
 
 def __getattr__(name: str) -> Any:

@@ -48,6 +48,7 @@ for an output: its folder must exist. An error no check foresaw (a bug) is one l
 exit 1; ``MICROSCOPE_SUPPORT_TRACEBACK=1`` shows its traceback. ``doe`` exits with 130 after Ctrl-C, saying how many designs
 are saved and the command that resumes the run.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -60,9 +61,19 @@ from pathlib import Path
 from typing import Any
 from collections.abc import Sequence
 
-__all__ = ["InputError", "Failure", "parse_configurations", "parse_assignments",
-           "command_evaluate", "command_variables", "command_check_params", "command_chapter",
-           "command_results", "build_parser", "main"]
+__all__ = [
+    "InputError",
+    "Failure",
+    "parse_configurations",
+    "parse_assignments",
+    "command_evaluate",
+    "command_variables",
+    "command_check_params",
+    "command_chapter",
+    "command_results",
+    "build_parser",
+    "main",
+]
 
 EXIT_OK, EXIT_FAILURE, EXIT_BAD_INPUT = 0, 1, 2
 
@@ -103,12 +114,16 @@ def parse_configurations(text: str) -> list[int]:
             else:
                 chosen = [int(part)]
         except ValueError:
-            raise InputError(f"--configuration {text!r}: {part!r} is not a configuration number or range; "
-                             f"allowed: {allowed[0]}-{allowed[-1]} (Table 2.1), e.g. 4, 1-6, 1,4 or all") from None
+            raise InputError(
+                f"--configuration {text!r}: {part!r} is not a configuration number or range; "
+                f"allowed: {allowed[0]}-{allowed[-1]} (Table 2.1), e.g. 4, 1-6, 1,4 or all"
+            ) from None
         for number in chosen:
             if number not in allowed:
-                raise InputError(f"--configuration {text!r}: configuration {number} is not one of "
-                                 f"{', '.join(map(str, allowed))} (Table 2.1)")
+                raise InputError(
+                    f"--configuration {text!r}: configuration {number} is not one of "
+                    f"{', '.join(map(str, allowed))} (Table 2.1)"
+                )
             if number not in numbers:
                 numbers.append(number)
     return numbers
@@ -135,8 +150,9 @@ def parse_assignments(items: Sequence[str] | None, option: str, yaml_values: boo
         name, sep, text = item.partition("=")
         name = name.strip()
         if not sep or not name:
-            raise InputError(f"{option} {item!r}: write NAME=VALUE, e.g. {option} "
-                             + ("levels=3" if yaml_values else "TAy=1.1e5"))
+            raise InputError(
+                f"{option} {item!r}: write NAME=VALUE, e.g. {option} " + ("levels=3" if yaml_values else "TAy=1.1e5")
+            )
         if name in given:
             raise InputError(f"{option} {name}: given twice ({given[name]!r} and {item!r}); give each name once")
         given[name] = item
@@ -160,8 +176,10 @@ def output_path(text: str, option: str) -> Path:
     path = Path(text).expanduser()
     folder = path.resolve().parent
     if not folder.exists():
-        raise InputError(f"{option} {text}: the folder {folder} does not exist; create it first "
-                         "(no folders are created for an output)")
+        raise InputError(
+            f"{option} {text}: the folder {folder} does not exist; create it first "
+            "(no folders are created for an output)"
+        )
     if not folder.is_dir():
         raise InputError(f"{option} {text}: {folder} is not a folder")
     if path.is_dir():
@@ -173,12 +191,15 @@ def input_file(path: Path | str, option: str) -> Path:
     """An input file that must exist (exit 2 naming ``option`` otherwise)."""
     path = Path(path)
     if not path.is_file():
-        raise InputError(f"{option} {path}: " + ("is a folder, not a file" if path.is_dir() else "the file does not exist"))
+        raise InputError(
+            f"{option} {path}: " + ("is a folder, not a file" if path.is_dir() else "the file does not exist")
+        )
     return path
 
 
-def _write_table(frame, csv: str | None, as_json: bool, formats: dict[str, str] | None = None,
-                 index: bool = True, header: str = "") -> None:
+def _write_table(
+    frame, csv: str | None, as_json: bool, formats: dict[str, str] | None = None, index: bool = True, header: str = ""
+) -> None:
     if as_json:
         print(json.dumps(_records(frame.reset_index() if index else frame), indent=2))
         return
@@ -198,10 +219,13 @@ def _write_table(frame, csv: str | None, as_json: bool, formats: dict[str, str] 
     shown = frame.copy()
     for column, spec in (formats or {}).items():
         if column in shown:
-            shown[column] = [format(value, spec) if isinstance(value, (int, float)) and math.isfinite(value)
-                             else str(value) for value in shown[column]]
-    with pd.option_context("display.width", 200, "display.max_columns", 50, "display.max_rows", 500,
-                           "display.max_colwidth", 80):
+            shown[column] = [
+                format(value, spec) if isinstance(value, (int, float)) and math.isfinite(value) else str(value)
+                for value in shown[column]
+            ]
+    with pd.option_context(
+        "display.width", 200, "display.max_columns", 50, "display.max_rows", 500, "display.max_colwidth", 80
+    ):
         print(shown.to_string(index=index))
 
 
@@ -221,10 +245,24 @@ def _records(frame) -> list[dict]:
 
 #: Third-party module -> the extra of microscope_support that installs it (pyproject.toml).
 EXTRA_OF_MODULE = {
-    "yaml": "book", "nbformat": "book", "papermill": "book", "myst_nb": "book", "jupyter_book": "book",
-    "ipykernel": "book", "IPython": "book", "sphinx": "book", "docutils": "book", "psutil": "book",
-    "matplotlib": "plot", "SALib": "studies", "joblib": "studies", "tqdm": "studies",
-    "exudyn": "crosscheck", "dask": "cluster", "distributed": "cluster", "pyarrow": "cluster",
+    "yaml": "book",
+    "nbformat": "book",
+    "papermill": "book",
+    "myst_nb": "book",
+    "jupyter_book": "book",
+    "ipykernel": "book",
+    "IPython": "book",
+    "sphinx": "book",
+    "docutils": "book",
+    "psutil": "book",
+    "matplotlib": "plot",
+    "SALib": "studies",
+    "joblib": "studies",
+    "tqdm": "studies",
+    "exudyn": "crosscheck",
+    "dask": "cluster",
+    "distributed": "cluster",
+    "pyarrow": "cluster",
 }
 
 #: What each extra needs before the CLI imports a part of the package that uses it.
@@ -240,8 +278,10 @@ def missing_extra(error: ImportError, extra: str | None = None) -> Failure | Non
     extra = EXTRA_OF_MODULE.get(missing, extra)
     if extra is None:
         return None
-    return Failure(f"this needs the optional part microscope_support[{extra}] ({missing} is not installed): "
-                   f"install it with  pip install 'microscope_support[{extra}]'")
+    return Failure(
+        f"this needs the optional part microscope_support[{extra}] ({missing} is not installed): "
+        f"install it with  pip install 'microscope_support[{extra}]'"
+    )
 
 
 def optional_import(module: str, extra: str):
@@ -282,8 +322,10 @@ _UNIT_SUFFIXES = {"_hz": "Hz", "_mm": "mm", "_s": "s", "_n": "N", "_kg": "kg", "
 
 def column_units(columns) -> dict[str, str | None]:
     """Column name -> unit (None: dimensionless), from the suffix of each name."""
-    return {str(column): next((unit for suffix, unit in _UNIT_SUFFIXES.items() if str(column).endswith(suffix)), None)
-            for column in columns}
+    return {
+        str(column): next((unit for suffix, unit in _UNIT_SUFFIXES.items() if str(column).endswith(suffix)), None)
+        for column in columns
+    }
 
 
 def evaluation_record(reading: str, overrides: dict[str, float], configurations: list[int]) -> dict[str, Any]:
@@ -292,9 +334,12 @@ def evaluation_record(reading: str, overrides: dict[str, float], configurations:
     configurations. The CSV's leading ``#`` lines and the JSON's top-level keys."""
     from microscope_support import __version__
 
-    return {"program": f"microscope-support {__version__} evaluate", "reading": reading,
-            "design_changes": {name: float(value) for name, value in overrides.items()},
-            "configurations": list(configurations)}
+    return {
+        "program": f"microscope-support {__version__} evaluate",
+        "reading": reading,
+        "design_changes": {name: float(value) for name, value in overrides.items()},
+        "configurations": list(configurations),
+    }
 
 
 def command_evaluate(args: argparse.Namespace) -> int:
@@ -340,15 +385,30 @@ def command_evaluate(args: argparse.Namespace) -> int:
         header = "".join(f"# {key}: {json.dumps(value)}\n" for key, value in record.items() if key != "program")
         _write_table(frame, args.csv, False, header=f"# {record['program']}\n" + header)
         return EXIT_OK
-    shown = frame.rename(columns={
-        "first_frequency_hz": "f1 [Hz]", "damping_ratio": "zeta1 [%]",
-        "static_deflection_mm": "static deflection [mm]", "settling_time_s": "settling time [s]",
-        "objective_s_mm": "S [mm]"})
+    shown = frame.rename(
+        columns={
+            "first_frequency_hz": "f1 [Hz]",
+            "damping_ratio": "zeta1 [%]",
+            "static_deflection_mm": "static deflection [mm]",
+            "settling_time_s": "settling time [s]",
+            "objective_s_mm": "S [mm]",
+        }
+    )
     shown["zeta1 [%]"] = shown["zeta1 [%]"] * 100
     changed = ", ".join(f"{name} = {design[name]:.6g}" for name in changes) or "none (the thesis design)"
     print(f"Design: {args.reading} reading; changed: {changed}")
-    _write_table(shown, None, False, {"f1 [Hz]": ".3f", "zeta1 [%]": ".3f", "static deflection [mm]": ".4f",
-                                      "settling time [s]": ".3f", "S [mm]": ".3f"})
+    _write_table(
+        shown,
+        None,
+        False,
+        {
+            "f1 [Hz]": ".3f",
+            "zeta1 [%]": ".3f",
+            "static deflection [mm]": ".4f",
+            "settling time [s]": ".3f",
+            "S [mm]": ".3f",
+        },
+    )
     return EXIT_OK
 
 
@@ -369,10 +429,17 @@ def command_variables(args: argparse.Namespace) -> int:
     if args.json or args.csv is not None:
         _write_table(frame, args.csv, args.json)
         return EXIT_OK
-    shown = frame[["value", "unit", "allowed", "study_min", "study_max", "practical_min", "practical_max",
-                   "description"]].copy()
-    shown = shown.rename(columns={"study_min": "study min", "study_max": "study max",
-                                  "practical_min": "practical min", "practical_max": "practical max"})
+    shown = frame[
+        ["value", "unit", "allowed", "study_min", "study_max", "practical_min", "practical_max", "description"]
+    ].copy()
+    shown = shown.rename(
+        columns={
+            "study_min": "study min",
+            "study_max": "study max",
+            "practical_min": "practical min",
+            "practical_max": "practical max",
+        }
+    )
     for column in ("value", "study min", "study max", "practical min", "practical max"):
         shown[column] = ["" if value != value else f"{value:.6g}" for value in shown[column]]
     _write_table(shown, None, False)
@@ -416,8 +483,10 @@ def command_check_params(args: argparse.Namespace) -> int:
         document = parameters.load_params_file(args.file)
         resolved = parameters.resolve_build_parameters(document, _declarations(paths), params_file=args.file)
     except parameters.BuildParameterError as error:
-        print(f"{args.file}: {len(error.messages)} problem(s); a book build would stop before any chapter runs:",
-              file=sys.stderr)
+        print(
+            f"{args.file}: {len(error.messages)} problem(s); a book build would stop before any chapter runs:",
+            file=sys.stderr,
+        )
         for message in error.messages:
             print(f"  - {message}", file=sys.stderr)
         return EXIT_BAD_INPUT
@@ -427,7 +496,9 @@ def command_check_params(args: argparse.Namespace) -> int:
     if resolved.design_overrides:
         print("  design: " + ", ".join(f"{name} = {value:.6g}" for name, value in resolved.design_overrides.items()))
     for stem in stems:
-        overrides = {name: value for name, value in resolved.overrides(stem).items() if name != parameters.DESIGN_PARAMETER}
+        overrides = {
+            name: value for name, value in resolved.overrides(stem).items() if name != parameters.DESIGN_PARAMETER
+        }
         if overrides:
             print(f"  {stem}: " + ", ".join(f"{name} = {value!r}" for name, value in overrides.items()))
     return EXIT_OK
@@ -441,15 +512,20 @@ def _resolve_stem(name: str, stems: list[str]) -> str:
         return matches[0]
     close = difflib.get_close_matches(name, stems, n=2, cutoff=0.5)
     hint = f"; did you mean {' or '.join(close)}?" if close else ""
-    raise InputError(f"chapter {name!r} is not one of {', '.join(stems)} (or their short names "
-                     f"{', '.join(stem.split('_')[0] for stem in stems)}){hint}")
+    raise InputError(
+        f"chapter {name!r} is not one of {', '.join(stems)} (or their short names "
+        f"{', '.join(stem.split('_')[0] for stem in stems)}){hint}"
+    )
 
 
 def _strip_declarations(comment: str) -> str:
     """The words of a parameter's comment without its ``range:``/``choices:``/``power of 2``."""
     parts = [part.strip() for part in comment.split(";")]
-    kept = [part for part in parts if part and not part.startswith(("range:", "choices:"))
-            and part.lower() not in ("power of 2", "power of two")]
+    kept = [
+        part
+        for part in parts
+        if part and not part.startswith(("range:", "choices:")) and part.lower() not in ("power of 2", "power of two")
+    ]
     return "; ".join(kept)
 
 
@@ -465,14 +541,17 @@ def list_chapter_parameters(stem: str, declared: dict) -> str:
     presets = _book_import("microscope_support.book.presets")
     parameters = _book_import("microscope_support.book.parameters")
     smoke = presets.preset_parameters("smoke", stem)
-    lines = [f"Parameters of {stem} (--set NAME=VALUE, values read as YAML; "
-             f"--preset {' | '.join(presets.preset_names())}):"]
+    lines = [
+        f"Parameters of {stem} (--set NAME=VALUE, values read as YAML; --preset {' | '.join(presets.preset_names())}):"
+    ]
     for name, parameter in declared.items():
         allowed = []
         if parameter.value_range is not None:
             low, high = parameter.value_range
-            allowed.append(f"{parameters._format_number(low)}..{parameters._format_number(high)}"
-                           + (" (each element)" if isinstance(parameter.default, (list, tuple)) else ""))
+            allowed.append(
+                f"{parameters._format_number(low)}..{parameters._format_number(high)}"
+                + (" (each element)" if isinstance(parameter.default, (list, tuple)) else "")
+            )
         if parameter.choices is not None:
             allowed.append(" | ".join(parameter.choices))
         if parameter.power_of_two:
@@ -489,9 +568,11 @@ def list_chapter_parameters(stem: str, declared: dict) -> str:
     if times is None:
         lines.append("Run time: not measured (benchmarks/benchmark_chapter_times.py).")
     else:
-        lines.append(f"Run time: {_format_seconds(times['default_s'])} at the defaults, "
-                     f"{_format_seconds(times['smoke_s'])} with --preset smoke "
-                     f"(measured {times['measured']}, by benchmarks/benchmark_chapter_times.py).")
+        lines.append(
+            f"Run time: {_format_seconds(times['default_s'])} at the defaults, "
+            f"{_format_seconds(times['smoke_s'])} with --preset smoke "
+            f"(measured {times['measured']}, by benchmarks/benchmark_chapter_times.py)."
+        )
     return "\n".join(lines)
 
 
@@ -511,39 +592,53 @@ def command_chapter(args: argparse.Namespace) -> int:
         print(list_chapter_parameters(stem, _declarations({stem: paths[stem]})[stem]))
         return EXIT_OK
     if not args.output:
-        raise InputError("the executed notebook to write is missing: give --output FILE.ipynb "
-                         "(or --list-params to list the chapter's parameters)")
+        raise InputError(
+            "the executed notebook to write is missing: give --output FILE.ipynb "
+            "(or --list-params to list the chapter's parameters)"
+        )
     output = output_path(args.output, "--output").resolve()
     if args.cwd and not Path(args.cwd).is_dir():
         raise InputError(f"--cwd {args.cwd}: the folder does not exist")
     chapter_values = parse_assignments(args.set, "--set", yaml_values=True)
     design_values = parse_assignments(args.design, "--design", yaml_values=False)
     try:
-        document: dict[str, Any] = parameters.load_params_file(input_file(args.params, "--params")) if args.params else {}
+        document: dict[str, Any] = (
+            parameters.load_params_file(input_file(args.params, "--params")) if args.params else {}
+        )
         if args.preset:
             document.setdefault("notebooks", {}).setdefault(stem, {})[parameters.PRESET_KEY] = args.preset
         if chapter_values:
             document.setdefault("notebooks", {}).setdefault(stem, {}).update(chapter_values)
         if design_values:
             document.setdefault("design", {}).update(design_values)
-        resolved = parameters.resolve_build_parameters(document, {stem: _declarations({stem: paths[stem]})[stem]},
-                                                       params_file=args.params)
+        resolved = parameters.resolve_build_parameters(
+            document, {stem: _declarations({stem: paths[stem]})[stem]}, params_file=args.params
+        )
     except parameters.BuildParameterError as error:
         print(f"Bad parameters for {stem}; the chapter was not run:", file=sys.stderr)
         for message in error.messages:
             print(f"  - {message}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except (AttributeError, TypeError) as error:  # e.g. notebooks: a list, in the PARAMS file
-        raise InputError(f"--params {args.params}: its sections must be mappings (see book/rerun.md): {error}") from None
+        raise InputError(
+            f"--params {args.params}: its sections must be mappings (see book/rerun.md): {error}"
+        ) from None
     for message in resolved.design_warnings:
         print(f"warning: {message}", file=sys.stderr)
     log = output.with_suffix(".kernel-stderr.log")
     print(f"Running {paths[stem]} with papermill into {output}", flush=True)
-    seconds, error = build._execute_notebook(str(paths[stem]), str(output), resolved.overrides(stem),
-                                             str(Path(args.cwd).resolve() if args.cwd else output.parent), str(log))
+    seconds, error = build._execute_notebook(
+        str(paths[stem]),
+        str(output),
+        resolved.overrides(stem),
+        str(Path(args.cwd).resolve() if args.cwd else output.parent),
+        str(log),
+    )
     if error is not None:
-        print(f"Chapter {stem} failed after {seconds:.1f} s: {error}\n  (executed copy with the traceback: {output})",
-              file=sys.stderr)
+        print(
+            f"Chapter {stem} failed after {seconds:.1f} s: {error}\n  (executed copy with the traceback: {output})",
+            file=sys.stderr,
+        )
         return EXIT_FAILURE
     log.unlink(missing_ok=True)
     print(f"Chapter {stem} ran in {seconds:.1f} s. Its numbers: microscope-support results {output}")
@@ -590,8 +685,14 @@ def results_record(frame) -> dict[str, dict[str, Any]]:
 # --------------------------------------------------------------------------- doe (issue 19)
 
 #: Fields of a DoE's stored plan that an option of ``doe`` sets.
-_DOE_OPTIONS = {"n_designs": "--designs", "configurations": "--configurations", "seed": "--seed",
-                "method": "--method", "chunk_size": "--chunk-size", "objective": "--objective"}
+_DOE_OPTIONS = {
+    "n_designs": "--designs",
+    "configurations": "--configurations",
+    "seed": "--seed",
+    "method": "--method",
+    "chunk_size": "--chunk-size",
+    "objective": "--objective",
+}
 
 #: Exit code after Ctrl-C (128 + SIGINT, as a shell reports it).
 EXIT_INTERRUPTED = 130
@@ -616,9 +717,15 @@ def _integer_option(option: str, minimum: int, allow_all: bool = False):
 
 def _doe_command_line(args: argparse.Namespace, configurations: list[int]) -> str:
     """The command that runs (or resumes) the same DoE."""
-    parts = ["microscope-support doe", str(args.out), f"--designs {args.designs}",
-             f"--configurations {','.join(map(str, configurations))}", f"--seed {args.seed}",
-             f"--method {args.method}", f"--chunk-size {args.chunk_size}"]
+    parts = [
+        "microscope-support doe",
+        str(args.out),
+        f"--designs {args.designs}",
+        f"--configurations {','.join(map(str, configurations))}",
+        f"--seed {args.seed}",
+        f"--method {args.method}",
+        f"--chunk-size {args.chunk_size}",
+    ]
     if args.objective:
         parts.append("--objective")
     if args.scheduler:
@@ -634,8 +741,10 @@ def command_doe(args: argparse.Namespace) -> int:
         from microscope_support import parallel
         from microscope_support.studies import doe
     except ImportError as error:
-        raise Failure(f"the doe command needs the studies' packages ({error.name} is missing): "
-                      "pip install 'microscope_support[cluster,studies]'") from None
+        raise Failure(
+            f"the doe command needs the studies' packages ({error.name} is missing): "
+            "pip install 'microscope_support[cluster,studies]'"
+        ) from None
     try:
         configurations = parse_configurations(args.configurations)
     except InputError as error:
@@ -650,15 +759,27 @@ def command_doe(args: argparse.Namespace) -> int:
             try:
                 client = distributed.Client(args.scheduler, timeout=args.timeout)
             except (ValueError, TypeError) as error:
-                raise InputError(f"--scheduler {args.scheduler!r}: {error}; give the scheduler's address, "
-                                 "e.g. tcp://HOST:8786") from None
+                raise InputError(
+                    f"--scheduler {args.scheduler!r}: {error}; give the scheduler's address, e.g. tcp://HOST:8786"
+                ) from None
             except (OSError, TimeoutError) as error:
-                raise Failure(f"cannot reach the Dask scheduler at {args.scheduler} "
-                              f"(--scheduler, waited {args.timeout} s): {error}") from None
-        result = doe.run_doe(args.out, args.designs, configurations=configurations, method=args.method,
-                             seed=args.seed, objective=bool(args.objective), chunk_size=args.chunk_size,
-                             n_jobs=args.n_jobs, client=client, resume=args.resume,
-                             progress=not args.no_progress)
+                raise Failure(
+                    f"cannot reach the Dask scheduler at {args.scheduler} "
+                    f"(--scheduler, waited {args.timeout} s): {error}"
+                ) from None
+        result = doe.run_doe(
+            args.out,
+            args.designs,
+            configurations=configurations,
+            method=args.method,
+            seed=args.seed,
+            objective=bool(args.objective),
+            chunk_size=args.chunk_size,
+            n_jobs=args.n_jobs,
+            client=client,
+            resume=args.resume,
+            progress=not args.no_progress,
+        )
     except doe.DoEResumeError as error:
         problems = []
         for field, stored, asked in error.differences:
@@ -666,14 +787,22 @@ def command_doe(args: argparse.Namespace) -> int:
             if option:
                 problems.append(f"{option} {asked!r} differs from the file's {stored!r}")
             else:
-                problems.append(f"its {field} differs from this run's" if field == "design" else
-                                f"its {field} ({stored!r}) differs from this run's ({asked!r})")
-        raise InputError(f"--resume: {args.out} holds another DoE: {'; '.join(problems)}. Give the same options "
-                         "to continue it, run without --resume to start it again, or write to another file") from None
+                problems.append(
+                    f"its {field} differs from this run's"
+                    if field == "design"
+                    else f"its {field} ({stored!r}) differs from this run's ({asked!r})"
+                )
+        raise InputError(
+            f"--resume: {args.out} holds another DoE: {'; '.join(problems)}. Give the same options "
+            "to continue it, run without --resume to start it again, or write to another file"
+        ) from None
     except doe.DoEInterrupted as error:
-        print(f"\nmicroscope-support doe: interrupted (Ctrl-C): {error.designs_saved} of {error.n_designs} designs "
-              f"are saved (in {error.parts}); {args.out} is written when all are done. Resume with:\n  "
-              f"{_doe_command_line(args, configurations)}", file=sys.stderr)
+        print(
+            f"\nmicroscope-support doe: interrupted (Ctrl-C): {error.designs_saved} of {error.n_designs} designs "
+            f"are saved (in {error.parts}); {args.out} is written when all are done. Resume with:\n  "
+            f"{_doe_command_line(args, configurations)}",
+            file=sys.stderr,
+        )
         return EXIT_INTERRUPTED
     except KeyboardInterrupt:
         print("\nmicroscope-support doe: interrupted (Ctrl-C) before any design was computed", file=sys.stderr)
@@ -688,37 +817,64 @@ def command_doe(args: argparse.Namespace) -> int:
         if client is not None:
             client.close()
     kept = result.designs_resumed
-    print(f"wrote {result.path}: {result.n_designs} designs x {len(result.configurations)} configuration(s) "
-          f"({result.n_designs - kept} computed now" + (f", {kept} kept from the interrupted run" if kept else "")
-          + f", {result.executor}) in {result.seconds:.1f} s")
+    print(
+        f"wrote {result.path}: {result.n_designs} designs x {len(result.configurations)} configuration(s) "
+        f"({result.n_designs - kept} computed now"
+        + (f", {kept} kept from the interrupted run" if kept else "")
+        + f", {result.executor}) in {result.seconds:.1f} s"
+    )
     return EXIT_OK
 
 
 def _add_doe_command(commands) -> None:
     doe = commands.add_parser(
-        "doe", help="a design of experiments streamed to Parquet (resumable; on a Dask cluster or joblib)",
+        "doe",
+        help="a design of experiments streamed to Parquet (resumable; on a Dask cluster or joblib)",
         description="Sample the chapter 4 study box of Table 4.2 (scrambled Sobol or random), evaluate every "
-                    "design in the configurations and write one row per design to OUT.parquet, chunk by chunk. "
-                    "An interrupted run (Ctrl-C, a killed job) keeps what it computed; run the same command with "
-                    "--resume to continue it. Exit codes: 0 done, 1 failure, 2 bad input, 130 interrupted.")
+        "design in the configurations and write one row per design to OUT.parquet, chunk by chunk. "
+        "An interrupted run (Ctrl-C, a killed job) keeps what it computed; run the same command with "
+        "--resume to continue it. Exit codes: 0 done, 1 failure, 2 bad input, 130 interrupted.",
+    )
     doe.add_argument("out", type=Path, metavar="OUT.parquet", help="the Parquet file to write")
-    doe.add_argument("--designs", "-n", required=True, type=_integer_option("--designs", 1),
-                     help="number of designs (a power of 2 keeps the Sobol sequence balanced)")
-    doe.add_argument("--configurations", "-c", default="4",
-                     help="configurations of Table 2.1: 4, 1-6, 1,4 or all (default 4)")
+    doe.add_argument(
+        "--designs",
+        "-n",
+        required=True,
+        type=_integer_option("--designs", 1),
+        help="number of designs (a power of 2 keeps the Sobol sequence balanced)",
+    )
+    doe.add_argument(
+        "--configurations", "-c", default="4", help="configurations of Table 2.1: 4, 1-6, 1,4 or all (default 4)"
+    )
     doe.add_argument("--seed", type=_integer_option("--seed", 0), default=0, help="seed of the sampling (default 0)")
     doe.add_argument("--method", choices=("sobol", "random"), default="sobol", help="sampling (default sobol)")
-    doe.add_argument("--chunk-size", type=_integer_option("--chunk-size", 1), default=2048,
-                     help="designs per task and per row group (default 2048)")
+    doe.add_argument(
+        "--chunk-size",
+        type=_integer_option("--chunk-size", 1),
+        default=2048,
+        help="designs per task and per row group (default 2048)",
+    )
     doe.add_argument("--objective", action="store_true", help="also compute S (eq. 2.1.2; about 4x slower)")
     where = doe.add_mutually_exclusive_group()
     where.add_argument("--scheduler", metavar="ADDRESS", help="a running Dask scheduler, e.g. tcp://HOST:8786")
-    where.add_argument("--n-jobs", "-j", type=_integer_option("--n-jobs", 1, allow_all=True), default=1,
-                       help="joblib processes on this machine (default 1; -1: every core)")
-    doe.add_argument("--timeout", type=_integer_option("--timeout", 1), default=30,
-                     help="seconds to wait for the scheduler (default 30)")
-    doe.add_argument("--resume", action="store_true",
-                     help="continue the unfinished run of the same DoE in OUT (or start it if there is none)")
+    where.add_argument(
+        "--n-jobs",
+        "-j",
+        type=_integer_option("--n-jobs", 1, allow_all=True),
+        default=1,
+        help="joblib processes on this machine (default 1; -1: every core)",
+    )
+    doe.add_argument(
+        "--timeout",
+        type=_integer_option("--timeout", 1),
+        default=30,
+        help="seconds to wait for the scheduler (default 30)",
+    )
+    doe.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue the unfinished run of the same DoE in OUT (or start it if there is none)",
+    )
     doe.add_argument("--no-progress", action="store_true", help="no progress bar")
     doe.set_defaults(run=command_doe)
 
@@ -742,9 +898,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="microscope-support",
         description="The model of the thesis 'Vibration dissipation in a surgical microscope support system' "
-                    "and its book, from the command line.",
+        "and its book, from the command line.",
         epilog="Exit codes: 0 success, 1 failure while running, 2 bad input. "
-               "Axes: x and z horizontal, y vertical (up), as in the thesis's Adams model.",
+        "Axes: x and z horizontal, y vertical (up), as in the thesis's Adams model.",
     )
     from microscope_support import __version__
 
@@ -758,59 +914,93 @@ def build_parser() -> argparse.ArgumentParser:
         group.add_argument("--json", action="store_true", help="print JSON")
 
     evaluate = commands.add_parser(
-        "evaluate", help="f1, zeta1, static deflection, settling time and S of a design",
+        "evaluate",
+        help="f1, zeta1, static deflection, settling time and S of a design",
         description="Evaluate a design in configurations of Table 2.1: the first underdamped mode's frequency "
-                    "f1 and damping ratio zeta1, the static deflection of the microscope along the force, the 2 %% "
-                    "settling time (eq. 1.4.1) and the objective S (eq. 2.1.2).")
-    evaluate.add_argument("--configuration", "-c", default="1-6",
-                          help="configurations of Table 2.1: 4, 1-6, 1,4 or all (default 1-6)")
-    evaluate.add_argument("--set", "-s", action="append", metavar="NAME=VALUE",
-                          help="a design variable in SI units (repeatable), e.g. --set TAy=1.1e5; "
-                               "names: microscope-support variables")
-    evaluate.add_argument("--reading", choices=("literal", "updated"), default="literal",
-                          help="model reading (default literal: the thesis as written)")
+        "f1 and damping ratio zeta1, the static deflection of the microscope along the force, the 2 %% "
+        "settling time (eq. 1.4.1) and the objective S (eq. 2.1.2).",
+    )
+    evaluate.add_argument(
+        "--configuration", "-c", default="1-6", help="configurations of Table 2.1: 4, 1-6, 1,4 or all (default 1-6)"
+    )
+    evaluate.add_argument(
+        "--set",
+        "-s",
+        action="append",
+        metavar="NAME=VALUE",
+        help="a design variable in SI units (repeatable), e.g. --set TAy=1.1e5; names: microscope-support variables",
+    )
+    evaluate.add_argument(
+        "--reading",
+        choices=("literal", "updated"),
+        default="literal",
+        help="model reading (default literal: the thesis as written)",
+    )
     output_options(evaluate)
     evaluate.set_defaults(run=command_evaluate)
 
     variables = commands.add_parser(
-        "variables", help="design variables: units, values, allowed, study and practical ranges",
+        "variables",
+        help="design variables: units, values, allowed, study and practical ranges",
         description="List the design variables (Table 2.2 and the model-reading parameters) with their unit, "
-                    "value, allowed range, chapter 4 study range and section 4.3 practical range.")
-    variables.add_argument("--group", "-g", help="one group: stiffness, damping, mass, length, force, inertia, "
-                                                 "angle, centre_of_mass, geometry or model")
+        "value, allowed range, chapter 4 study range and section 4.3 practical range.",
+    )
+    variables.add_argument(
+        "--group",
+        "-g",
+        help="one group: stiffness, damping, mass, length, force, inertia, angle, centre_of_mass, geometry or model",
+    )
     output_options(variables)
     variables.set_defaults(run=command_variables)
 
     check = commands.add_parser(
-        "check-params", help="validate a PARAMS file as `make book` does (exit 2 listing every problem)",
+        "check-params",
+        help="validate a PARAMS file as `make book` does (exit 2 listing every problem)",
         description="Validate a book parameters file (see book/rerun.md) against the chapters' parameters cells, "
-                    "the design model and the design check, without running anything.")
+        "the design model and the design check, without running anything.",
+    )
     check.add_argument("file", type=Path, help="the YAML file")
     check.set_defaults(run=command_check_params)
 
     chapter = commands.add_parser(
-        "chapter", help="run one chapter notebook through papermill, validated first",
+        "chapter",
+        help="run one chapter notebook through papermill, validated first",
         description="Validate the parameters of one chapter as the book build does, then execute it with "
-                    "papermill. Values of --set are read as YAML (levels=3, configurations=[1,4]).")
+        "papermill. Values of --set are read as YAML (levels=3, configurations=[1,4]).",
+    )
     chapter.add_argument("chapter", help="the chapter: ch2, ch3, ch4, ch5 or a full name such as ch4_design_studies")
-    chapter.add_argument("--list-params", action="store_true",
-                         help="list the chapter's parameters (type, default, allowed values, the smoke preset) "
-                              "and its measured run time, then stop")
-    chapter.add_argument("--preset", choices=_preset_names(),
-                         help="a named set of the chapter's parameters (smoke: quick); --set values win over it")
-    chapter.add_argument("--set", "-s", action="append", metavar="NAME=VALUE",
-                         help="a chapter parameter (repeatable, each name once)")
-    chapter.add_argument("--design", "-d", action="append", metavar="NAME=VALUE",
-                         help="a design variable in SI units (repeatable), e.g. --design TAy=1.1e5")
+    chapter.add_argument(
+        "--list-params",
+        action="store_true",
+        help="list the chapter's parameters (type, default, allowed values, the smoke preset) "
+        "and its measured run time, then stop",
+    )
+    chapter.add_argument(
+        "--preset",
+        choices=_preset_names(),
+        help="a named set of the chapter's parameters (smoke: quick); --set values win over it",
+    )
+    chapter.add_argument(
+        "--set", "-s", action="append", metavar="NAME=VALUE", help="a chapter parameter (repeatable, each name once)"
+    )
+    chapter.add_argument(
+        "--design",
+        "-d",
+        action="append",
+        metavar="NAME=VALUE",
+        help="a design variable in SI units (repeatable), e.g. --design TAy=1.1e5",
+    )
     chapter.add_argument("--params", type=Path, help="a PARAMS file; --preset, --set and --design add to it")
     chapter.add_argument("--output", "-o", help="the executed notebook to write (its folder must exist)")
     chapter.add_argument("--cwd", help="working folder of the kernel (default: the output's folder)")
     chapter.set_defaults(run=command_chapter)
 
     results = commands.add_parser(
-        "results", help="the numbers an executed chapter glued (table, CSV or JSON)",
+        "results",
+        help="the numbers an executed chapter glued (table, CSV or JSON)",
         description="Read the values an executed chapter notebook glued (myst_nb.glue), with their units and "
-                    "descriptions where the chapter declares them.")
+        "descriptions where the chapter declares them.",
+    )
     results.add_argument("notebook", type=Path, help="an executed chapter notebook")
     output_options(results)
     results.set_defaults(run=command_results)
@@ -866,8 +1056,11 @@ def _unexpected(command: str, error: BaseException) -> int:
 
     if os.environ.get(TRACEBACK_ENV_VAR, "") not in ("", "0"):
         raise error
-    print(f"microscope-support {command}: unexpected error {type(error).__name__}: {error}\n"
-          f"  (a bug: please report it; {TRACEBACK_ENV_VAR}=1 shows the traceback)", file=sys.stderr)
+    print(
+        f"microscope-support {command}: unexpected error {type(error).__name__}: {error}\n"
+        f"  (a bug: please report it; {TRACEBACK_ENV_VAR}=1 shows the traceback)",
+        file=sys.stderr,
+    )
     return EXIT_FAILURE
 
 

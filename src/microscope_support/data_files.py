@@ -26,10 +26,24 @@ from pathlib import Path
 
 import pandas as pd
 
-__all__ = ["DATA_ENV_VAR", "CHECKOUT_DATA_DIR", "installed_data_dir", "default_data_dir",
-           "DEFAULT_DATA_DIR", "data_dir", "DATA_DIR", "available_tables", "read_table",
-           "scalar_table", "scalar", "design_variables_table", "design_value", "tied_variables",
-           "configurations_table", "synthetic_laser_parameters"]
+__all__ = [
+    "DATA_ENV_VAR",
+    "CHECKOUT_DATA_DIR",
+    "installed_data_dir",
+    "default_data_dir",
+    "DEFAULT_DATA_DIR",
+    "data_dir",
+    "DATA_DIR",
+    "available_tables",
+    "read_table",
+    "scalar_table",
+    "scalar",
+    "design_variables_table",
+    "design_value",
+    "tied_variables",
+    "configurations_table",
+    "synthetic_laser_parameters",
+]
 
 DATA_ENV_VAR = "MICROSCOPE_SUPPORT_DATA"
 """Name of the environment variable that overrides the data folder."""
@@ -87,9 +101,12 @@ def data_dir() -> Path:
     folder = Path(override).expanduser().resolve() if override else default_data_dir()
     if not folder.is_dir():
         source = f"${DATA_ENV_VAR}" if override else "the default location"
-        hint = ("" if override else
-                "; the package was installed without its data: reinstall it from a wheel built "
-                f"by `pip wheel .`, or set ${DATA_ENV_VAR} to a copy of the repository's data/ folder")
+        hint = (
+            ""
+            if override
+            else "; the package was installed without its data: reinstall it from a wheel built "
+            f"by `pip wheel .`, or set ${DATA_ENV_VAR} to a copy of the repository's data/ folder"
+        )
         raise FileNotFoundError(f"data folder {folder} (from {source}) does not exist{hint}")
     return folder
 
@@ -220,8 +237,7 @@ def design_value(name: str) -> float:
     KeyError
         If ``name`` is not present; the message lists close matches.
     """
-    return _lookup(design_variables_table(), "name", name, "design variable named",
-                   "design_variables.csv")
+    return _lookup(design_variables_table(), "name", name, "design variable named", "design_variables.csv")
 
 
 def tied_variables() -> dict[str, str]:

@@ -13,6 +13,7 @@ see book/model-readings.md), whose value depends on the chosen *reading*:
   (section 2.2 listing, Table 4.12, static deflections); see
   :mod:`microscope_support.thesis.model_updating`. Fitted values are never thesis data.
 """
+
 from __future__ import annotations
 
 import difflib
@@ -28,9 +29,20 @@ import pandas as pd
 
 from microscope_support import data_files
 
-__all__ = ["READINGS", "DesignError", "PracticalRangeWarning", "variable_table", "reading_table",
-           "variable_names", "allowed_range", "practical_range", "practical_range_message",
-           "Design", "variables", "load_design"]
+__all__ = [
+    "READINGS",
+    "DesignError",
+    "PracticalRangeWarning",
+    "variable_table",
+    "reading_table",
+    "variable_names",
+    "allowed_range",
+    "practical_range",
+    "practical_range_message",
+    "Design",
+    "variables",
+    "load_design",
+]
 
 READINGS = ("literal", "updated")
 
@@ -89,8 +101,16 @@ def allowed_range(name: str) -> tuple[float, float, bool, bool, str]:
         return 0.0, 1.0, False, False, f"0 <= {name} <= 1 (0-100 % of the link length)"
     if group == "angle":
         lo, hi = float(row["practical_min"]), float(row["practical_max"])
-        return lo, hi, False, False, (f"{lo:.6g} rad <= {name} <= {hi:.6g} rad "
-                                      f"({math.degrees(lo):.0f} to {math.degrees(hi):.0f} deg, Table 4.13)")
+        return (
+            lo,
+            hi,
+            False,
+            False,
+            (
+                f"{lo:.6g} rad <= {name} <= {hi:.6g} rad "
+                f"({math.degrees(lo):.0f} to {math.degrees(hi):.0f} deg, Table 4.13)"
+            ),
+        )
     if group == "geometry":
         return -math.pi / 2, math.pi / 2, True, True, f"-pi/2 < {name} < pi/2 rad"
     return -math.inf, math.inf, False, False, f"{name} finite"
@@ -138,14 +158,17 @@ def practical_range_message(name: str, value: float) -> str | None:
     span = f"{low:.6g}{unit}" if low == high else f"{low:.6g}..{high:.6g}{unit}"
     side = "above" if value > high else "below"
     fixed = " (the thesis keeps it at its initial value)" if low == high else ""
-    return (f"{name} = {value:.6g}{unit} is {side} its practical range {span}{fixed} "
-            f"(thesis section 4.3, as stored in data/design_variables.csv); the model still evaluates it")
+    return (
+        f"{name} = {value:.6g}{unit} is {side} its practical range {span}{fixed} "
+        f"(thesis section 4.3, as stored in data/design_variables.csv); the model still evaluates it"
+    )
 
 
 def _check_value(name: str, value) -> float:
     if isinstance(value, (bool, np.bool_)):
-        raise DesignError(f"design variable {name!r} must be a number, got the boolean {value!r} "
-                          f"(booleans are not taken as 0/1)")
+        raise DesignError(
+            f"design variable {name!r} must be a number, got the boolean {value!r} (booleans are not taken as 0/1)"
+        )
     if isinstance(value, str):
         text = value.strip().replace("_", "")
         try:
@@ -155,8 +178,7 @@ def _check_value(name: str, value) -> float:
     elif isinstance(value, numbers.Real):
         value = float(value)
     else:
-        raise DesignError(f"design variable {name!r} must be a number, got {value!r} "
-                          f"({type(value).__name__})")
+        raise DesignError(f"design variable {name!r} must be a number, got {value!r} ({type(value).__name__})")
     lo, hi, low_open, high_open, text = allowed_range(name)
     if not math.isfinite(value):
         raise DesignError(f"design variable {name!r} = {value} is not finite; allowed: {text}")
@@ -173,17 +195,22 @@ def _suggestions(name: str, known: Sequence[str], n: int = 3) -> list[str]:
         folded.setdefault(candidate.casefold(), []).append(candidate)
     same = folded.get(name.casefold(), [])
     close = difflib.get_close_matches(name, list(known), n=n, cutoff=0.5)
-    close_folded = [candidate for key in difflib.get_close_matches(name.casefold(), list(folded), n=n, cutoff=0.5)
-                    for candidate in folded[key]]
+    close_folded = [
+        candidate
+        for key in difflib.get_close_matches(name.casefold(), list(folded), n=n, cutoff=0.5)
+        for candidate in folded[key]
+    ]
     return list(dict.fromkeys(same + close + close_folded))[:n]
 
 
 def _unknown(name: str) -> DesignError:
     close = _suggestions(name, variable_names())
     hint = f"; did you mean {', '.join(map(repr, close))}?" if close else ""
-    return DesignError(f"unknown design variable {name!r}{hint} "
-                       f"(known: the {len(variable_names())} names of data/design_variables.csv "
-                       f"and model_readings.csv)")
+    return DesignError(
+        f"unknown design variable {name!r}{hint} "
+        f"(known: the {len(variable_names())} names of data/design_variables.csv "
+        f"and model_readings.csv)"
+    )
 
 
 class Design(Mapping):
@@ -225,13 +252,18 @@ class Design(Mapping):
                 if big > s1 + s2 * (1 + 1e-12):
                     raise DesignError(
                         f"principal inertias of link {body} {dict(zip(triple, (a, b, c)))} violate "
-                        f"the triangle inequality (each must be <= the sum of the other two)")
-        mic = (checked["Imic"] * checked["mic_inertia_ratio_x"], checked["Imic"],
-               checked["Imic"] * checked["mic_inertia_ratio_z"])
+                        f"the triangle inequality (each must be <= the sum of the other two)"
+                    )
+        mic = (
+            checked["Imic"] * checked["mic_inertia_ratio_x"],
+            checked["Imic"],
+            checked["Imic"] * checked["mic_inertia_ratio_z"],
+        )
         if max(mic) > sum(mic) - max(mic) + 1e-12 * max(mic):
             raise DesignError(
                 f"principal inertias of the microscope {mic} (Imic times mic_inertia_ratio_x, 1, "
-                "mic_inertia_ratio_z) violate the triangle inequality")
+                "mic_inertia_ratio_z) violate the triangle inequality"
+            )
         self._values = checked
         self.reading = reading
         self._vector_cache = None
@@ -254,8 +286,7 @@ class Design(Mapping):
         return f"Design(reading={self.reading!r}, changed={changed})"
 
     def __eq__(self, other) -> bool:
-        return (isinstance(other, Design) and self.reading == other.reading
-                and self._values == other._values)
+        return isinstance(other, Design) and self.reading == other.reading and self._values == other._values
 
     def __hash__(self):
         return hash((self.reading, tuple(self._values.values())))
@@ -335,21 +366,29 @@ def variables(group: str | None = None) -> pd.DataFrame:
         ``practical_max`` (section 4.3; NaN where the thesis gives none).
     """
     table = variable_table()
-    frame = table[["value", "unit", "group", "description", "study_min", "study_max",
-                   "practical_min", "practical_max"]].copy()
+    frame = table[
+        ["value", "unit", "group", "description", "study_min", "study_max", "practical_min", "practical_max"]
+    ].copy()
     frame["value"] = [_initial("literal")[name] for name in frame.index]
     model = pd.DataFrame(
-        {"value": [_initial("literal")[name] for name in _MODEL_VARIABLES],
-         "unit": ["m", "1", "1"], "group": "model",
-         "description": ["offset of the microscope's centre of mass below point D (model reading)",
-                         "microscope inertia about x as a multiple of Imic (model reading)",
-                         "microscope inertia about z as a multiple of Imic (model reading)"]},
-        index=pd.Index(_MODEL_VARIABLES, name="name"))
+        {
+            "value": [_initial("literal")[name] for name in _MODEL_VARIABLES],
+            "unit": ["m", "1", "1"],
+            "group": "model",
+            "description": [
+                "offset of the microscope's centre of mass below point D (model reading)",
+                "microscope inertia about x as a multiple of Imic (model reading)",
+                "microscope inertia about z as a multiple of Imic (model reading)",
+            ],
+        },
+        index=pd.Index(_MODEL_VARIABLES, name="name"),
+    )
     frame = pd.concat([frame, model])
     frame.index.name = "name"
     frame.insert(4, "allowed", [allowed_range(name)[4] for name in frame.index])
-    frame = frame[["value", "unit", "group", "description", "allowed", "study_min", "study_max",
-                   "practical_min", "practical_max"]]
+    frame = frame[
+        ["value", "unit", "group", "description", "allowed", "study_min", "study_max", "practical_min", "practical_max"]
+    ]
     if group is not None:
         groups = sorted(set(frame["group"]))
         if group not in groups:
@@ -384,4 +423,3 @@ def load_design(reading: str = "literal") -> Design:
     if reading not in READINGS:
         raise DesignError(f"reading {reading!r} is not one of {READINGS}")
     return Design(_initial(reading), reading)
-

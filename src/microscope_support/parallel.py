@@ -43,6 +43,7 @@ Faults (issue 19):
   :class:`StudyInterrupted` raised (a ``KeyboardInterrupt``) says how many chunks had
   finished.
 """
+
 from __future__ import annotations
 
 import collections
@@ -52,9 +53,22 @@ from collections.abc import Callable, Iterable, Iterator, Sequence, Sized
 
 import numpy as np
 
-__all__ = ["DEFAULT_CHUNK_SIZE", "WorkersLostError", "StudyInterrupted", "MissingExtraError", "require",
-           "chunk_slices", "split_rows", "map_chunks", "imap_chunks",
-           "concatenate", "executor_name", "joblib_uses_dask", "n_workers", "predicted_seconds"]
+__all__ = [
+    "DEFAULT_CHUNK_SIZE",
+    "WorkersLostError",
+    "StudyInterrupted",
+    "MissingExtraError",
+    "require",
+    "chunk_slices",
+    "split_rows",
+    "map_chunks",
+    "imap_chunks",
+    "concatenate",
+    "executor_name",
+    "joblib_uses_dask",
+    "n_workers",
+    "predicted_seconds",
+]
 
 #: Designs per task: at ~0.2 ms per design and configuration a chunk of 512 designs in six
 #: configurations is ~0.6 s of work against milliseconds of scheduling.
@@ -112,8 +126,10 @@ def require(module: str, extra: str, what: str):
         return importlib.import_module(module)
     except ImportError as error:
         missing = getattr(error, "name", None) or module.split(".")[0]
-        raise MissingExtraError(f"{what} needs {missing}, which is not installed; it is part of the "
-                                f"{extra!r} extra: pip install 'microscope_support[{extra}]'") from None
+        raise MissingExtraError(
+            f"{what} needs {missing}, which is not installed; it is part of the "
+            f"{extra!r} extra: pip install 'microscope_support[{extra}]'"
+        ) from None
 
 
 def _chunks_text(done: int, total: int | None) -> str:
@@ -121,8 +137,12 @@ def _chunks_text(done: int, total: int | None) -> str:
 
 
 def _interrupted(done: int, total: int | None) -> StudyInterrupted:
-    return StudyInterrupted(f"study interrupted (Ctrl-C) after {_chunks_text(done, total)} had finished; "
-                            "the pending chunks were cancelled and no result was returned", done, total)
+    return StudyInterrupted(
+        f"study interrupted (Ctrl-C) after {_chunks_text(done, total)} had finished; "
+        "the pending chunks were cancelled and no result was returned",
+        done,
+        total,
+    )
 
 
 def _is_killed_worker(error: BaseException) -> bool:
@@ -143,7 +163,11 @@ def _workers_lost(error: BaseException, done: int, total: int | None) -> Workers
         "lost for other reasons (pre-empted nodes, wall-time limits), raise the limit where the scheduler starts: "
         "DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES=10, or "
         "dask.config.set({'distributed.scheduler.allowed-failures': 10}) before creating the cluster.",
-        task, allowed, done, total)
+        task,
+        allowed,
+        done,
+        total,
+    )
 
 
 def _check_int(name: str, value, minimum: int = 1) -> int:
@@ -239,12 +263,21 @@ def n_workers(n_jobs: int = 1, client=None) -> int:
     if name == "serial":
         return 1
     from joblib import effective_n_jobs
+
     return max(1, int(effective_n_jobs(-1 if name == "joblib-dask" else n_jobs)))
 
 
-def imap_chunks(function: Callable, chunks: Iterable, *, args: Sequence = (), kwargs: dict | None = None,
-                chunk_argument: int = 0, n_jobs: int = 1, client=None,
-                max_in_flight: int | None = None) -> Iterator:
+def imap_chunks(
+    function: Callable,
+    chunks: Iterable,
+    *,
+    args: Sequence = (),
+    kwargs: dict | None = None,
+    chunk_argument: int = 0,
+    n_jobs: int = 1,
+    client=None,
+    max_in_flight: int | None = None,
+) -> Iterator:
     """``function(*args[:k], chunk, *args[k:], **kwargs)`` for each chunk (k =
     ``chunk_argument``), yielded in chunk order.
 
@@ -276,8 +309,7 @@ def imap_chunks(function: Callable, chunks: Iterable, *, args: Sequence = (), kw
         When Dask gave up a chunk that killed every worker it ran on.
     """
     total = len(chunks) if isinstance(chunks, Sized) else None
-    return _guarded(_imap_chunks(function, chunks, args, kwargs, chunk_argument, n_jobs, client, max_in_flight),
-                    total)
+    return _guarded(_imap_chunks(function, chunks, args, kwargs, chunk_argument, n_jobs, client, max_in_flight), total)
 
 
 def _guarded(results: Iterator, total: int | None) -> Iterator:
@@ -299,7 +331,7 @@ def _guarded(results: Iterator, total: int | None) -> Iterator:
     finally:
         close = getattr(results, "close", None)
         if close is not None:
-            close()          # cancels the pending futures / stops joblib's workers now
+            close()  # cancels the pending futures / stops joblib's workers now
 
 
 def _imap_chunks(function, chunks, args, kwargs, chunk_argument, n_jobs, client, max_in_flight) -> Iterator:
@@ -307,10 +339,15 @@ def _imap_chunks(function, chunks, args, kwargs, chunk_argument, n_jobs, client,
     args = tuple(args)
     n_jobs = _check_n_jobs(n_jobs)
     client = _check_client(client)
-    if isinstance(chunk_argument, bool) or not isinstance(chunk_argument, (int, np.integer)) \
-            or not 0 <= chunk_argument <= len(args):
-        raise ValueError(f"chunk_argument = {chunk_argument!r} must be an integer in 0..{len(args)} "
-                         "(a position among the positional arguments)")
+    if (
+        isinstance(chunk_argument, bool)
+        or not isinstance(chunk_argument, (int, np.integer))
+        or not 0 <= chunk_argument <= len(args)
+    ):
+        raise ValueError(
+            f"chunk_argument = {chunk_argument!r} must be an integer in 0..{len(args)} "
+            "(a position among the positional arguments)"
+        )
     k = int(chunk_argument)
     name = executor_name(n_jobs, client)
     workers = n_workers(n_jobs, client)
@@ -324,8 +361,9 @@ def _imap_chunks(function, chunks, args, kwargs, chunk_argument, n_jobs, client,
         return
     from joblib import Parallel, delayed
 
-    parallel = Parallel(n_jobs=-1 if name == "joblib-dask" else n_jobs, return_as="generator",
-                        pre_dispatch=str(in_flight))
+    parallel = Parallel(
+        n_jobs=-1 if name == "joblib-dask" else n_jobs, return_as="generator", pre_dispatch=str(in_flight)
+    )
     yield from parallel(delayed(function)(*args[:k], chunk, *args[k:], **kwargs) for chunk in chunks)
 
 
@@ -389,8 +427,9 @@ def _dask_map(client, function, chunks, args, kwargs, k: int) -> list:
     if not chunks:
         return []
     shared_args, shared_kwargs = _share(client, args, kwargs)
-    futures = client.map(_apply_chunk, chunks, function=function, position=k, args=shared_args,
-                         kwargs=shared_kwargs, pure=False)
+    futures = client.map(
+        _apply_chunk, chunks, function=function, position=k, args=shared_args, kwargs=shared_kwargs, pure=False
+    )
     try:
         return client.gather(futures)
     except KeyboardInterrupt:
@@ -403,9 +442,17 @@ def _dask_map(client, function, chunks, args, kwargs, k: int) -> list:
         _cancel(client, futures + [shared_args, shared_kwargs])
 
 
-def map_chunks(function: Callable, chunks: Iterable, *, args: Sequence = (), kwargs: dict | None = None,
-               chunk_argument: int = 0, n_jobs: int = 1, client=None,
-               max_in_flight: int | None = None) -> list:
+def map_chunks(
+    function: Callable,
+    chunks: Iterable,
+    *,
+    args: Sequence = (),
+    kwargs: dict | None = None,
+    chunk_argument: int = 0,
+    n_jobs: int = 1,
+    client=None,
+    max_in_flight: int | None = None,
+) -> list:
     """The results of :func:`imap_chunks` as a list, in chunk order.
 
     A drop-in for a study's ``joblib.Parallel(n_jobs)(delayed(f)(a, chunk, b) for chunk in
@@ -420,13 +467,28 @@ def map_chunks(function: Callable, chunks: Iterable, *, args: Sequence = (), kwa
     """
     if _check_client(client) is not None and max_in_flight is None:
         args, kwargs = tuple(args), dict(kwargs or {})
-        if isinstance(chunk_argument, bool) or not isinstance(chunk_argument, (int, np.integer)) \
-                or not 0 <= chunk_argument <= len(args):
-            raise ValueError(f"chunk_argument = {chunk_argument!r} must be an integer in 0..{len(args)} "
-                             "(a position among the positional arguments)")
+        if (
+            isinstance(chunk_argument, bool)
+            or not isinstance(chunk_argument, (int, np.integer))
+            or not 0 <= chunk_argument <= len(args)
+        ):
+            raise ValueError(
+                f"chunk_argument = {chunk_argument!r} must be an integer in 0..{len(args)} "
+                "(a position among the positional arguments)"
+            )
         return _dask_map(client, function, chunks, args, kwargs, int(chunk_argument))
-    return list(imap_chunks(function, chunks, args=args, kwargs=kwargs, chunk_argument=chunk_argument,
-                            n_jobs=n_jobs, client=client, max_in_flight=max_in_flight))
+    return list(
+        imap_chunks(
+            function,
+            chunks,
+            args=args,
+            kwargs=kwargs,
+            chunk_argument=chunk_argument,
+            n_jobs=n_jobs,
+            client=client,
+            max_in_flight=max_in_flight,
+        )
+    )
 
 
 def concatenate(results: Sequence, axis: int = 0, empty_shape: tuple | None = None) -> np.ndarray:
@@ -449,8 +511,13 @@ def concatenate(results: Sequence, axis: int = 0, empty_shape: tuple | None = No
     return np.concatenate(results, axis=axis)
 
 
-def predicted_seconds(n_evaluations: float, seconds_per_evaluation: float, workers: int,
-                      n_tasks: int | None = None, task_overhead_s: float = 0.0) -> float:
+def predicted_seconds(
+    n_evaluations: float,
+    seconds_per_evaluation: float,
+    workers: int,
+    n_tasks: int | None = None,
+    task_overhead_s: float = 0.0,
+) -> float:
     """Wall time predicted for ``n_evaluations`` on ``workers`` workers: the work divided
     evenly, the last round of tasks possibly part-empty, plus the scheduling overhead of the
     tasks spread over the workers.

@@ -7,6 +7,7 @@ so the figures are shown at their own size and a 9 pt label stays 9 pt).
 
 Axes are the model's (Adams's): x and z horizontal, y vertical (up). The drawings put y up.
 """
+
 from __future__ import annotations
 
 import base64
@@ -19,8 +20,18 @@ from microscope_support.design import DesignError
 from microscope_support.model.matrices import POINTS
 from microscope_support.model.naming import BODIES
 
-__all__ = ["CHAIN", "LINKS", "mode_number_text", "draw_stand", "plot_stand", "plot_mode_shape",
-           "mode_shape_grid", "animate_modes", "AnimationOutput", "plot_release_response"]
+__all__ = [
+    "CHAIN",
+    "LINKS",
+    "mode_number_text",
+    "draw_stand",
+    "plot_stand",
+    "plot_mode_shape",
+    "mode_shape_grid",
+    "animate_modes",
+    "AnimationOutput",
+    "plot_release_response",
+]
 
 #: The chain drawn as the stand: O - A - B - C - D, the microscope's centre of mass last.
 CHAIN = ("O", "A", "B", "C", "D", "Microscope")
@@ -78,12 +89,29 @@ def _label(ax, xyz, text, offset_pts, **style):
 
     x, y, z = _to_plot(np.asarray(xyz, dtype=float))
     px, py, _ = proj3d.proj_transform(x, y, z, ax.get_proj())
-    return ax.annotate(text, (px, py), xycoords="data", xytext=offset_pts, textcoords="offset points",
-                       ha="center", va="center", **style)
+    return ax.annotate(
+        text,
+        (px, py),
+        xycoords="data",
+        xytext=offset_pts,
+        textcoords="offset points",
+        ha="center",
+        va="center",
+        **style,
+    )
 
 
-def draw_stand(ax, positions, *, color=_UNDEFORMED, lw: float = 3.0, joints: bool = True,
-               links: bool = False, microscope: bool = True, fontsize: float = LABEL_PT):
+def draw_stand(
+    ax,
+    positions,
+    *,
+    color=_UNDEFORMED,
+    lw: float = 3.0,
+    joints: bool = True,
+    links: bool = False,
+    microscope: bool = True,
+    fontsize: float = LABEL_PT,
+):
     """Draw the chain O-A-B-C-D (and the microscope's centre of mass) on a 3-D axes.
 
     Call after the axes' limits and view are set (:func:`_style_3d`): the labels are placed
@@ -109,8 +137,11 @@ def draw_stand(ax, positions, *, color=_UNDEFORMED, lw: float = 3.0, joints: boo
     positions = np.asarray(positions, dtype=float)
     chain = positions[_CHAIN_INDEX]
     (line,) = ax.plot(*_to_plot(chain), color=color, lw=lw, marker="o", ms=4, solid_capstyle="round")
-    dot = ax.scatter(*_to_plot(chain[-1:]), color=_MICROSCOPE, edgecolor="0.3", s=70, zorder=5,
-                     depthshade=False) if microscope else None
+    dot = (
+        ax.scatter(*_to_plot(chain[-1:]), color=_MICROSCOPE, edgecolor="0.3", s=70, zorder=5, depthshade=False)
+        if microscope
+        else None
+    )
     if not (joints or links):
         return line, dot
     screen = _screen(ax, chain[:5])
@@ -131,8 +162,15 @@ def draw_stand(ax, positions, *, color=_UNDEFORMED, lw: float = 3.0, joints: boo
             middle = (screen[k] + screen[k + 1]) / 2
             if normal @ (middle - centre) < 0:  # outwards, away from the stand's middle
                 normal = -normal
-            _label(ax, (chain[k] + chain[k + 1]) / 2, name, tuple(normal * 14), fontsize=fontsize,
-                   color="0.3", style="italic")
+            _label(
+                ax,
+                (chain[k] + chain[k + 1]) / 2,
+                name,
+                tuple(normal * 14),
+                fontsize=fontsize,
+                color="0.3",
+                style="italic",
+            )
     return line, dot
 
 
@@ -166,13 +204,15 @@ def _check_mode(result, mode: int) -> int:
     """``mode`` checked against the numbering of ``result.modes`` (Adams's order)."""
     count = len(result.modes)
     if isinstance(mode, bool) or not isinstance(mode, (int, np.integer)) or not 1 <= mode <= count:
-        raise DesignError(f"mode = {mode!r} is not a mode number; allowed: an integer 1..{count} "
-                          f"(the rows of Result.modes, Adams's order)")
+        raise DesignError(
+            f"mode = {mode!r} is not a mode number; allowed: an integer 1..{count} "
+            f"(the rows of Result.modes, Adams's order)"
+        )
     return int(mode)
 
 
 def mode_number_text(result, mode: int) -> str:
-    """"Mode k: f Hz, damping ratio z %" (or "overdamped") of mode ``mode``: row ``mode`` of
+    """ "Mode k: f Hz, damping ratio z %" (or "overdamped") of mode ``mode``: row ``mode`` of
     ``result.modes`` (1-based, Adams's order by damped frequency, overdamped modes included).
 
     Parameters
@@ -202,8 +242,9 @@ def _complex_pattern(result, mode: int) -> np.ndarray:
     return u / np.max(np.abs(u))
 
 
-def plot_mode_shape(ax, result, mode: int, scale_m: float = 0.25, title: str | None = None,
-                    joints: bool = True, labels: bool = True):
+def plot_mode_shape(
+    ax, result, mode: int, scale_m: float = 0.25, title: str | None = None, joints: bool = True, labels: bool = True
+):
     """Undeformed (grey) and deformed (blue) stand of one mode on a 3-D axes.
 
     ``mode`` is 1-based, row ``mode`` of ``result.modes`` (Adams's order by damped frequency,
@@ -265,8 +306,7 @@ def mode_shape_grid(result, modes, columns: int = 3, width_in: float = 7.6, scal
     rows = -(-len(modes) // columns)
     panel = width_in / columns
     fig = plt.figure(figsize=(width_in, panel * rows * 1.12))
-    fig.subplots_adjust(left=0.0, right=0.96, bottom=0.01, top=1 - 0.3 / (panel * rows), wspace=0.08,
-                        hspace=0.22)
+    fig.subplots_adjust(left=0.0, right=0.96, bottom=0.01, top=1 - 0.3 / (panel * rows), wspace=0.08, hspace=0.22)
     for k, mode in enumerate(modes):
         ax = fig.add_subplot(rows, columns, k + 1, projection="3d")
         plot_mode_shape(ax, result, mode, scale_m=scale_m, labels=False)
@@ -311,12 +351,22 @@ class AnimationOutput:
         self.description = description
 
     def _repr_mimebundle_(self, include=None, exclude=None):
-        return {"text/html": self.html, "image/png": base64.b64encode(self.png).decode("ascii"),
-                "text/plain": self.description}
+        return {
+            "text/html": self.html,
+            "image/png": base64.b64encode(self.png).decode("ascii"),
+            "text/plain": self.description,
+        }
 
 
-def animate_modes(result, modes=(1, 2, 3, 4), frames: int = 12, columns: int = 2,
-                  width_in: float = 6.4, scale_m: float = 0.25, dpi: int = 96) -> AnimationOutput:
+def animate_modes(
+    result,
+    modes=(1, 2, 3, 4),
+    frames: int = 12,
+    columns: int = 2,
+    width_in: float = 6.4,
+    scale_m: float = 0.25,
+    dpi: int = 96,
+) -> AnimationOutput:
     """An animation of several modes of one result, one panel each, each mode through one
     period in ``frames`` frames (so the modes' periods are not to scale); overdamped modes
     stand still. Returns an :class:`AnimationOutput` (HTML player and a still).
@@ -346,8 +396,7 @@ def animate_modes(result, modes=(1, 2, 3, 4), frames: int = 12, columns: int = 2
     rows = -(-len(modes) // columns)
     panel = width_in / columns
     fig = plt.figure(figsize=(width_in, panel * rows * 1.15), dpi=dpi)
-    fig.subplots_adjust(left=0.0, right=0.96, bottom=0.04, top=1 - 0.3 / (panel * rows), wspace=0.08,
-                        hspace=0.22)
+    fig.subplots_adjust(left=0.0, right=0.96, bottom=0.04, top=1 - 0.3 / (panel * rows), wspace=0.08, hspace=0.22)
     positions = result.matrices.point_positions()
     moving = []
     for k, mode in enumerate(modes):
@@ -372,8 +421,9 @@ def animate_modes(result, modes=(1, 2, 3, 4), frames: int = 12, columns: int = 2
     update(0)
     still = io.BytesIO()
     fig.savefig(still, format="png", dpi=dpi)
-    output = AnimationOutput(animation, still.getvalue(),
-                             f"Animation of modes {', '.join(map(str, modes))} ({frames} frames a period)")
+    output = AnimationOutput(
+        animation, still.getvalue(), f"Animation of modes {', '.join(map(str, modes))} ({frames} frames a period)"
+    )
     plt.close(fig)
     return output
 

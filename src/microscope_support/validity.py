@@ -57,6 +57,7 @@ module is their public face and adds the checks over configurations.
 ...     print(error.findings[0].kind, error.findings[0].variables)
 linear_range ('Fz', 'TBx')
 """
+
 from __future__ import annotations
 
 import warnings
@@ -65,17 +66,43 @@ from dataclasses import replace
 from microscope_support.design import Design, variables
 from microscope_support.dynamics.analysis import ModelError
 from microscope_support.dynamics.evaluation import evaluate
-from microscope_support.dynamics.findings import (ERROR, LINEAR_ROTATION_LIMIT_RAD, WARNING, Finding, ValidityError,
-                                                  ValidityWarning, called_from_outside, emit, mass_matrix_findings,
-                                                  modal_findings, raise_errors, static_findings, where,
-                                                  zero_force_finding)
+from microscope_support.dynamics.findings import (
+    ERROR,
+    LINEAR_ROTATION_LIMIT_RAD,
+    WARNING,
+    Finding,
+    ValidityError,
+    ValidityWarning,
+    called_from_outside,
+    emit,
+    mass_matrix_findings,
+    modal_findings,
+    raise_errors,
+    static_findings,
+    where,
+    zero_force_finding,
+)
 from microscope_support.dynamics.settling import default_window_s
 from microscope_support.model.matrices import configuration_numbers
 
 __all__ = [
-    "LINEAR_ROTATION_LIMIT_RAD", "ERROR", "WARNING", "Finding", "ValidityError", "ValidityWarning",
-    "static_findings", "modal_findings", "mass_matrix_findings", "zero_force_finding", "check",
-    "design_problems", "design_warnings", "limits", "emit", "raise_errors", "called_from_outside",
+    "LINEAR_ROTATION_LIMIT_RAD",
+    "ERROR",
+    "WARNING",
+    "Finding",
+    "ValidityError",
+    "ValidityWarning",
+    "static_findings",
+    "modal_findings",
+    "mass_matrix_findings",
+    "zero_force_finding",
+    "check",
+    "design_problems",
+    "design_warnings",
+    "limits",
+    "emit",
+    "raise_errors",
+    "called_from_outside",
 ]
 
 
@@ -109,8 +136,9 @@ def check(design: Design | None = None, configuration=4, *, force_n=None) -> lis
         try:
             return list(evaluate(design, configuration, force_n=force_n).findings)
         except ValidityError as error:
-            return [f if f.configuration is not None else replace(f, configuration=configuration)
-                    for f in error.findings]
+            return [
+                f if f.configuration is not None else replace(f, configuration=configuration) for f in error.findings
+            ]
 
 
 _CAUSE_GROUPS = {

@@ -74,14 +74,41 @@ from microscope_support.book.parameters import (
 )
 from microscope_support.book.parameters_page import render_build_parameters_page, render_override_note
 
-__all__ = ["REPO_ROOT", "PACKAGE_DIR", "REMOVED_CELL_TAGS", "CELL_TIMEOUT_S", "STOP_GRACE_S",
-           "CACHE_VERSION", "PUBLISHED", "BuildInterrupted", "BuildLocked", "NotebookRun",
-           "toc_notebooks", "notebook_title", "validate", "stop_process_tree",
-           "interrupts_raise", "signals_blocked", "execute_notebooks",
-           "prepare_executed_notebook", "git_commit", "environment_fingerprint",
-           "shared_inputs_key", "chapter_key", "book_key", "ChapterCache", "build_lock",
-           "recover", "publish", "make_staging_tree", "build_html", "write_generated_pages",
-           "print_timings", "build", "main"]
+__all__ = [
+    "REPO_ROOT",
+    "PACKAGE_DIR",
+    "REMOVED_CELL_TAGS",
+    "CELL_TIMEOUT_S",
+    "STOP_GRACE_S",
+    "CACHE_VERSION",
+    "PUBLISHED",
+    "BuildInterrupted",
+    "BuildLocked",
+    "NotebookRun",
+    "toc_notebooks",
+    "notebook_title",
+    "validate",
+    "stop_process_tree",
+    "interrupts_raise",
+    "signals_blocked",
+    "execute_notebooks",
+    "prepare_executed_notebook",
+    "git_commit",
+    "environment_fingerprint",
+    "shared_inputs_key",
+    "chapter_key",
+    "book_key",
+    "ChapterCache",
+    "build_lock",
+    "recover",
+    "publish",
+    "make_staging_tree",
+    "build_html",
+    "write_generated_pages",
+    "print_timings",
+    "build",
+    "main",
+]
 
 REPO_ROOT = Path(__file__).resolve().parents[3]
 PACKAGE_DIR = Path(__file__).resolve().parents[1]
@@ -187,7 +214,9 @@ def validate(params_file: Path | None, source_root: Path = REPO_ROOT) -> tuple[l
         stems = toc_notebooks(source_root)
         declarations = {stem: read_notebook_parameters(source_root / "notebooks" / f"{stem}.ipynb") for stem in stems}
     except (ValueError, OSError) as error:
-        raise BuildParameterError([f"cannot read the table of contents or the notebooks' parameters cells: {error}"]) from error
+        raise BuildParameterError(
+            [f"cannot read the table of contents or the notebooks' parameters cells: {error}"]
+        ) from error
     document = load_params_file(params_file) if params_file is not None else {}
     return stems, resolve_build_parameters(document, declarations, params_file=params_file)
 
@@ -195,7 +224,9 @@ def validate(params_file: Path | None, source_root: Path = REPO_ROOT) -> tuple[l
 # --------------------------------------------------------------------------- executing one notebook
 
 
-def _execute_notebook(source: str, output: str, parameters: dict[str, Any], cwd: str, log: str) -> tuple[float, str | None]:
+def _execute_notebook(
+    source: str, output: str, parameters: dict[str, Any], cwd: str, log: str
+) -> tuple[float, str | None]:
     """Run one notebook with papermill; returns (seconds, error text or None).
 
     The kernel's own stderr (ipykernel 7 prints a harmless "running over TCP without
@@ -353,8 +384,13 @@ def signals_blocked() -> Iterator[None]:
 
 
 def execute_notebooks(
-    stems: list[str], parameters: BuildParameters, notebooks_dir: Path, out_dir: Path, log_dir: Path,
-    jobs: int, previous_seconds: dict[str, float],
+    stems: list[str],
+    parameters: BuildParameters,
+    notebooks_dir: Path,
+    out_dir: Path,
+    log_dir: Path,
+    jobs: int,
+    previous_seconds: dict[str, float],
 ) -> list[NotebookRun]:
     """Execute the chapter notebooks ``stems`` into ``out_dir``, ``jobs`` at a time.
 
@@ -398,8 +434,11 @@ def execute_notebooks(
                     result = json.loads(result_file.read_text(encoding="utf-8"))
                     run = NotebookRun(stem, float(result["seconds"]), result["error"])
                 except (OSError, ValueError, KeyError):
-                    run = NotebookRun(stem, time.perf_counter() - started,
-                                      f"the worker process ended with exit code {process.returncode} without a result")
+                    run = NotebookRun(
+                        stem,
+                        time.perf_counter() - started,
+                        f"the worker process ended with exit code {process.returncode} without a result",
+                    )
                 runs[stem] = run
                 _report_run(run)
     finally:
@@ -478,8 +517,9 @@ def environment_fingerprint() -> str:
     """Hash of the Python version and every installed distribution (name and version)."""
     from importlib import metadata
 
-    names = sorted({f"{dist.metadata['Name']}=={dist.version}" for dist in metadata.distributions()
-                    if dist.metadata["Name"]})
+    names = sorted(
+        {f"{dist.metadata['Name']}=={dist.version}" for dist in metadata.distributions() if dist.metadata["Name"]}
+    )
     digest = hashlib.sha256(sys.version.encode())
     for name in names:
         digest.update(name.encode() + b"\n")
@@ -588,9 +628,12 @@ def build_lock(build_dir: Path, wait: bool = True) -> Iterator[None]:
                 if not wait:
                     raise BuildLocked(
                         f"another book build is running in {build_dir.parent} ({holder}); "
-                        "wait for it to finish, or run again without --no-wait to wait for it") from None
+                        "wait for it to finish, or run again without --no-wait to wait for it"
+                    ) from None
                 if not told:
-                    print(f"Waiting for the book build already running in {build_dir.parent} ({holder}) ...", flush=True)
+                    print(
+                        f"Waiting for the book build already running in {build_dir.parent} ({holder}) ...", flush=True
+                    )
                     told = True
                 time.sleep(0.5)
         handle.seek(0)
@@ -678,8 +721,9 @@ def build_html(staging: Path, output_root: Path, log: Path) -> tuple[int, list[s
         "--keep-going",
     ]
     start = time.perf_counter()
-    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                               start_new_session=True)
+    process = subprocess.Popen(
+        command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True
+    )
     try:
         output, _ = process.communicate()
     finally:
@@ -733,8 +777,15 @@ def _published_report(build_dir: Path) -> dict[str, Any]:
         return {}
 
 
-def build(parameters: BuildParameters, stems: list[str], build_root: Path, source_root: Path = REPO_ROOT,
-          jobs: int = 2, force: bool = False, start: float | None = None) -> int:
+def build(
+    parameters: BuildParameters,
+    stems: list[str],
+    build_root: Path,
+    source_root: Path = REPO_ROOT,
+    jobs: int = 2,
+    force: bool = False,
+    start: float | None = None,
+) -> int:
     """Steps 3-6 with the build lock held; returns the exit code (0 or 1)."""
     start = time.perf_counter() if start is None else start
     build_dir = build_root / "_build"
@@ -750,10 +801,11 @@ def build(parameters: BuildParameters, stems: list[str], build_root: Path, sourc
     published = _published_report(build_dir)
     reused = [stem for stem in stems if cached[stem] is not None]
     for stem in reused:
-        print(f"  reused notebooks/{stem}.ipynb: unchanged since its last run (same notebook, parameters, package, data)",
-              flush=True)
-    if (len(reused) == len(stems) and published.get("book_key") == key
-            and (build_dir / "html" / "index.html").is_file()):
+        print(
+            f"  reused notebooks/{stem}.ipynb: unchanged since its last run (same notebook, parameters, package, data)",
+            flush=True,
+        )
+    if len(reused) == len(stems) and published.get("book_key") == key and (build_dir / "html" / "index.html").is_file():
         print("Nothing changed since the last build: every chapter and the HTML are reused.")
         print(f"\nThe book is in {build_dir / 'html' / 'index.html'}")
         return 0
@@ -766,9 +818,20 @@ def build(parameters: BuildParameters, stems: list[str], build_root: Path, sourc
             shutil.rmtree(work, ignore_errors=True)
 
 
-def _build_in(work: Path, parameters: BuildParameters, stems: list[str], build_dir: Path, source_root: Path,
-              jobs: int, cache: ChapterCache, keys: dict[str, str], cached: dict[str, Path | None], page: str,
-              key: str, start: float) -> int:
+def _build_in(
+    work: Path,
+    parameters: BuildParameters,
+    stems: list[str],
+    build_dir: Path,
+    source_root: Path,
+    jobs: int,
+    cache: ChapterCache,
+    keys: dict[str, str],
+    cached: dict[str, Path | None],
+    page: str,
+    key: str,
+    start: float,
+) -> int:
     staging = work / "src"
     make_staging_tree(staging, source_root)
     executed_dir = staging / "notebooks"
@@ -780,8 +843,9 @@ def _build_in(work: Path, parameters: BuildParameters, stems: list[str], build_d
     if to_run:
         print(f"Executing {len(to_run)} chapter notebook(s) into {executed_dir} ({jobs} at a time)", flush=True)
     runs_by_stem = {stem: NotebookRun(stem, 0.0, None, reused=True) for stem in stems if cached[stem] is not None}
-    for run in execute_notebooks(to_run, parameters, source_root / "notebooks", executed_dir, work / "logs",
-                                 jobs, cache.seconds()):
+    for run in execute_notebooks(
+        to_run, parameters, source_root / "notebooks", executed_dir, work / "logs", jobs, cache.seconds()
+    ):
         runs_by_stem[run.stem] = run
         if run.error is None:
             cache.store(run.stem, keys[run.stem], executed_dir / f"{run.stem}.ipynb", run.seconds)
@@ -830,8 +894,10 @@ def _build_in(work: Path, parameters: BuildParameters, stems: list[str], build_d
         failed_dir.mkdir(parents=True, exist_ok=True)
         os.replace(log, failed_dir / log.name)
         (failed_dir / "book-build-report.json").write_text(json.dumps(report, indent=2, default=repr))
-        print(f"\nThe HTML build failed with {len(warnings)} warning(s)/error(s) (log: {failed_dir / log.name}):",
-              file=sys.stderr)
+        print(
+            f"\nThe HTML build failed with {len(warnings)} warning(s)/error(s) (log: {failed_dir / log.name}):",
+            file=sys.stderr,
+        )
         for line in warnings:
             print(f"  {line}", file=sys.stderr)
         print(f"The previous book, if any, is unchanged in {build_dir / 'html'}.", file=sys.stderr)
@@ -851,19 +917,28 @@ def main(argv: list[str] | None = None) -> int:
     if argv[:1] == ["--worker"]:
         return _worker_main(argv[1])
     parser = argparse.ArgumentParser(
-        prog="python -m microscope_support.book.build", description=__doc__.split("\n")[0],
+        prog="python -m microscope_support.book.build",
+        description=__doc__.split("\n")[0],
         epilog="Exit codes: 0 built or up to date, 1 a chapter or the HTML failed (or the build lock is taken, "
-               "with --no-wait), 2 bad parameters, 130/143 interrupted (SIGINT/SIGTERM).")
+        "with --no-wait), 2 bad parameters, 130/143 interrupted (SIGINT/SIGTERM).",
+    )
     parser.add_argument("--params", type=Path, help="YAML file of parameter overrides (see book/rerun.md)")
     parser.add_argument(
         "--build-root", type=Path, default=REPO_ROOT, help="directory that receives _build/ (default: the repository)"
     )
-    parser.add_argument("--source-root", type=Path, default=REPO_ROOT,
-                        help="directory with _toc.yml, _config.yml, book/ and notebooks/ (default: the repository)")
+    parser.add_argument(
+        "--source-root",
+        type=Path,
+        default=REPO_ROOT,
+        help="directory with _toc.yml, _config.yml, book/ and notebooks/ (default: the repository)",
+    )
     parser.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1), help="notebooks executed at once")
     parser.add_argument("--check-only", action="store_true", help="validate the parameters and stop (exit 0 or 2)")
-    parser.add_argument("--no-wait", action="store_true",
-                        help="refuse at once (exit 1) if another build is running in the same build root")
+    parser.add_argument(
+        "--no-wait",
+        action="store_true",
+        help="refuse at once (exit 1) if another build is running in the same build root",
+    )
     parser.add_argument("--force", action="store_true", help="re-execute every chapter, reusing nothing")
     args = parser.parse_args(argv)
     start = time.perf_counter()
@@ -896,8 +971,11 @@ def main(argv: list[str] | None = None) -> int:
         return 1
     except BuildInterrupted as error:
         interrupted = error
-    print(f"\nBuild interrupted by {interrupted}: the workers and kernels were stopped; "
-          f"the previous book, if any, is unchanged in {build_root / '_build' / 'html'}.", file=sys.stderr)
+    print(
+        f"\nBuild interrupted by {interrupted}: the workers and kernels were stopped; "
+        f"the previous book, if any, is unchanged in {build_root / '_build' / 'html'}.",
+        file=sys.stderr,
+    )
     return 128 + interrupted.signum
 
 

@@ -8,6 +8,7 @@ names both builds glue, how many differ (numbers beyond the relative tolerance `
 anything else when not equal), and the names only one of them glues; exit 1 if any differ.
 Figures and other rich outputs are compared by their MIME types only.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -29,8 +30,7 @@ def load_glued(source: str | Path) -> dict[str, dict]:
     out = {}
     for path in sorted(source.glob("*.ipynb")):
         values = read_glued_values(path)
-        out[path.stem] = {k: ({"mime": list(v.mime_types)} if isinstance(v, Glued) else v)
-                          for k, v in values.items()}
+        out[path.stem] = {k: ({"mime": list(v.mime_types)} if isinstance(v, Glued) else v) for k, v in values.items()}
     return out
 
 
@@ -49,9 +49,12 @@ def compare_glued(before: dict, after: dict, rel: float = 1e-9) -> dict[str, dic
     for stem in sorted(set(before) | set(after)):
         b, a = before.get(stem, {}), after.get(stem, {})
         common = sorted(set(b) & set(a))
-        report[stem] = {"common": len(common),
-                        "differ": {k: (b[k], a[k]) for k in common if not _same(b[k], a[k], rel)},
-                        "only_before": sorted(set(b) - set(a)), "only_after": sorted(set(a) - set(b))}
+        report[stem] = {
+            "common": len(common),
+            "differ": {k: (b[k], a[k]) for k in common if not _same(b[k], a[k], rel)},
+            "only_before": sorted(set(b) - set(a)),
+            "only_after": sorted(set(a) - set(b)),
+        }
     return report
 
 
@@ -65,8 +68,10 @@ def main(argv: list[str] | None = None) -> int:
     differing = 0
     for stem, r in report.items():
         differing += len(r["differ"])
-        print(f"{stem}: {r['common']} names in both, {len(r['differ'])} differ "
-              f"(rel {args.rel:g}), {len(r['only_before'])} only before, {len(r['only_after'])} only after")
+        print(
+            f"{stem}: {r['common']} names in both, {len(r['differ'])} differ "
+            f"(rel {args.rel:g}), {len(r['only_before'])} only before, {len(r['only_after'])} only after"
+        )
         for name, (b, a) in r["differ"].items():
             print(f"    {name}: {b!r} -> {a!r}")
         if r["only_before"]:

@@ -26,6 +26,7 @@ under any format, on the chapter's own page and in references from other pages
 (``path::name:.2f``); every other value is formatted by myst-nb as before
 (:func:`glued_text`).
 """
+
 from __future__ import annotations
 
 import importlib
@@ -36,8 +37,7 @@ from functools import cache
 
 import numpy as np
 
-__all__ = ["Declared", "Chapter", "NOT_DEFINED", "declarations", "glue_value", "is_not_defined",
-           "glued_text", "setup"]
+__all__ = ["Declared", "Chapter", "NOT_DEFINED", "declarations", "glue_value", "is_not_defined", "glued_text", "setup"]
 
 #: What a glued number shows where the chapter's question has no answer for the design.
 NOT_DEFINED = "not defined"
@@ -71,8 +71,9 @@ def declarations(stem: str) -> dict[str, Declared]:
     try:
         module = importlib.import_module(f"microscope_support.book.chapters.{stem}")
     except ModuleNotFoundError as error:
-        raise ValueError(f"chapter {stem!r} has no glue declaration module "
-                         f"microscope_support.book.chapters.{stem}") from error
+        raise ValueError(
+            f"chapter {stem!r} has no glue declaration module microscope_support.book.chapters.{stem}"
+        ) from error
     table: dict[str, Declared] = {}
     for entry in module.GLUED:
         if entry.name in table:
@@ -107,10 +108,12 @@ class Chapter:
             return self.declared[name]
         except KeyError:
             import difflib
+
             close = difflib.get_close_matches(name, list(self.declared), n=3)
             hint = f"; did you mean {', '.join(close)}?" if close else ""
-            raise KeyError(f"glue name {name!r} is not declared in "
-                           f"microscope_support.book.chapters.{self.stem}{hint}") from None
+            raise KeyError(
+                f"glue name {name!r} is not declared in microscope_support.book.chapters.{self.stem}{hint}"
+            ) from None
 
     def glue(self, name: str, value, display: bool = False):
         """Glue a declared number or text (see :func:`glue_value`)."""
@@ -130,9 +133,11 @@ class Chapter:
         self._check(name)
         self.glued.add(name)
         from myst_nb import glue
+
         glue(name, figure, display=False)
         try:
             import matplotlib.pyplot as plt
+
             plt.close(figure)
         except (ImportError, TypeError):
             pass
@@ -179,11 +184,11 @@ def _text_role():
     class NotDefinedAwareTextRole(PasteTextRole):
         def run(self):
             key = self.text.rsplit(":", 1)[0] if ":" in self.text else self.text
-            if "::" not in key:          # a value of this page (references to another page: below)
+            if "::" not in key:  # a value of this page (references to another page: below)
                 try:
                     result = retrieve_glue_data(self.document, key)
                 except RetrievalError:
-                    result = None        # myst-nb reports the missing name
+                    result = None  # myst-nb reports the missing name
                 if result is not None and is_not_defined(result.data.get("text/plain")):
                     node = _not_defined_node()
                     self.set_source_info(node)

@@ -53,12 +53,30 @@ from collections.abc import Callable, Mapping
 import nbformat
 import yaml
 
-__all__ = ["DESIGN_PARAMETER", "BuildParameterError", "NotebookParameter", "BuildParameters",
-           "parse_parameters_source", "read_notebook_parameters", "DuplicateKeyError", "load_params_file",
-           "check_parameter_value", "validate_design_overrides", "design_problems", "design_defaults",
-           "PRESET_KEY", "resolve_build_parameters", "check_design", "PAPERMILL_NAMES",
-           "NotebookParameterError", "check_cell_source", "chapter_notebook", "check_notebook_parameters",
-           "insert_check_cell", "main"]
+__all__ = [
+    "DESIGN_PARAMETER",
+    "BuildParameterError",
+    "NotebookParameter",
+    "BuildParameters",
+    "parse_parameters_source",
+    "read_notebook_parameters",
+    "DuplicateKeyError",
+    "load_params_file",
+    "check_parameter_value",
+    "validate_design_overrides",
+    "design_problems",
+    "design_defaults",
+    "PRESET_KEY",
+    "resolve_build_parameters",
+    "check_design",
+    "PAPERMILL_NAMES",
+    "NotebookParameterError",
+    "check_cell_source",
+    "chapter_notebook",
+    "check_notebook_parameters",
+    "insert_check_cell",
+    "main",
+]
 
 #: Name of the parameter through which every chapter notebook receives the design overrides.
 DESIGN_PARAMETER = "design_overrides"
@@ -69,8 +87,13 @@ _CHOICES_PATTERN = re.compile(r"choices:\s*(.+?)\s*(?:;|$)")
 _POWER_OF_TWO_PATTERN = re.compile(r"\bpower of (?:2|two)\b", re.IGNORECASE)
 #: Annotation (base name) -> the Python types a default of that annotation may have.
 _ANNOTATION_TYPES: dict[str, tuple[type, ...]] = {
-    "int": (int,), "float": (float, int), "str": (str,), "bool": (bool,), "list": (list, tuple),
-    "tuple": (tuple, list), "dict": (dict,),
+    "int": (int,),
+    "float": (float, int),
+    "str": (str,),
+    "bool": (bool,),
+    "list": (list, tuple),
+    "tuple": (tuple, list),
+    "dict": (dict,),
 }
 
 
@@ -172,11 +195,7 @@ class BuildParameters:
 
     def overrides(self, stem: str) -> dict[str, Any]:
         """Parameters of notebook ``stem`` that differ from its defaults (what papermill injects)."""
-        return {
-            name: value
-            for name, value in self.notebooks[stem].items()
-            if self.sources[stem][name] != "default"
-        }
+        return {name: value for name, value in self.notebooks[stem].items() if self.sources[stem][name] != "default"}
 
 
 def _format_number(value: float) -> str:
@@ -280,7 +299,9 @@ def parse_parameters_source(source: str, where: str = "parameters cell") -> dict
                 raise ValueError(f"{where}: parameter '{name}': range {low}..{high} is empty")
             value_range = (low, high)
         elif "range:" in comment:
-            raise ValueError(f"{where}: parameter '{name}': cannot read the range in '# {comment}' (write 'range: LO..HI')")
+            raise ValueError(
+                f"{where}: parameter '{name}': cannot read the range in '# {comment}' (write 'range: LO..HI')"
+            )
         choices = None
         match = _CHOICES_PATTERN.search(comment)
         if match:
@@ -288,10 +309,15 @@ def parse_parameters_source(source: str, where: str = "parameters cell") -> dict
         if annotation is not None:
             base = annotation.split("[", 1)[0].strip()
             allowed_types = _ANNOTATION_TYPES.get(base)
-            if allowed_types is not None and default is not None and not (
-                    isinstance(default, allowed_types) and (base == "bool" or not isinstance(default, bool))):
-                raise ValueError(f"{where}: parameter '{name}' (line {node.lineno}): its annotation {annotation} "
-                                 f"does not match its default {default!r}")
+            if (
+                allowed_types is not None
+                and default is not None
+                and not (isinstance(default, allowed_types) and (base == "bool" or not isinstance(default, bool)))
+            ):
+                raise ValueError(
+                    f"{where}: parameter '{name}' (line {node.lineno}): its annotation {annotation} "
+                    f"does not match its default {default!r}"
+                )
         power_of_two = bool(_POWER_OF_TWO_PATTERN.search(comment))
         parameters[name] = NotebookParameter(name, default, comment, value_range, choices, power_of_two, annotation)
     return parameters
@@ -336,9 +362,12 @@ class _ParamsLoader(yaml.SafeLoader):
                 line = key_node.start_mark.line + 1
                 if key in first_line:
                     raise DuplicateKeyError(
-                        f"while reading a mapping (line {node.start_mark.line + 1})", None,
+                        f"while reading a mapping (line {node.start_mark.line + 1})",
+                        None,
                         f"duplicate key {key!r} at line {line} (first given at line {first_line[key]}); "
-                        "give each key once", key_node.start_mark)
+                        "give each key once",
+                        key_node.start_mark,
+                    )
                 first_line[key] = line
         return super().construct_mapping(node, deep=deep)
 
@@ -378,8 +407,9 @@ def load_params_file(path: str | Path) -> dict[str, Any]:
     if document is None:
         return {}
     if not isinstance(document, dict):
-        raise BuildParameterError([f"PARAMS file {path}: the top level must be a mapping with keys "
-                                   f"{', '.join(_TOP_LEVEL_KEYS)}"])
+        raise BuildParameterError(
+            [f"PARAMS file {path}: the top level must be a mapping with keys {', '.join(_TOP_LEVEL_KEYS)}"]
+        )
     return document
 
 
@@ -445,7 +475,11 @@ def check_parameter_value(parameter: NotebookParameter, value: Any, where: str) 
         elements, errors = [], []
         for index, element in enumerate(value):
             element_parameter = NotebookParameter(
-                parameter.name, template, parameter.comment, parameter.value_range, parameter.choices,
+                parameter.name,
+                template,
+                parameter.comment,
+                parameter.value_range,
+                parameter.choices,
                 parameter.power_of_two,
             )
             checked, element_errors = _check_scalar(element_parameter, element, f"{where}[{index}]", allowed)
@@ -467,8 +501,9 @@ def _check_scalar(parameter: NotebookParameter, value: Any, where: str, allowed:
             return value, [f"{where} = {value!r}: out of range; allowed: {allowed}"]
     if parameter.choices is not None and str(value) not in parameter.choices:
         return value, [f"{where} = {value!r}: not an allowed choice; allowed: {allowed}"]
-    if parameter.power_of_two and not (isinstance(value, int) and not isinstance(value, bool)
-                                       and value > 0 and value & (value - 1) == 0):
+    if parameter.power_of_two and not (
+        isinstance(value, int) and not isinstance(value, bool) and value > 0 and value & (value - 1) == 0
+    ):
         return value, [f"{where} = {value!r}: not a power of 2; allowed: {allowed}"]
     return checked, []
 
@@ -525,7 +560,9 @@ def validate_design_overrides(
         try:
             from microscope_support import load_design
         except ImportError as error:
-            return dict(design), [f"{where}: cannot check the design overrides: microscope_support is not importable ({error})"]
+            return dict(design), [
+                f"{where}: cannot check the design overrides: microscope_support is not importable ({error})"
+            ]
     errors = []
     base = load_design()
     numbers: dict[str, Any] = {}
@@ -535,8 +572,10 @@ def validate_design_overrides(
             continue
         number = _design_number(value)
         if number is None:
-            errors.append(f"{where}.{name} = {value!r}: wrong type ({_value_type(value)}); allowed: a number"
-                          + (" (booleans are not taken as 0/1)" if isinstance(value, bool) else ""))
+            errors.append(
+                f"{where}.{name} = {value!r}: wrong type ({_value_type(value)}); allowed: a number"
+                + (" (booleans are not taken as 0/1)" if isinstance(value, bool) else "")
+            )
             continue
         numbers[name] = number
     checked: dict[str, Any] = {}
@@ -636,8 +675,10 @@ def resolve_build_parameters(
     errors: list[str] = []
     for key in document:
         if key not in _TOP_LEVEL_KEYS:
-            errors.append(f"unknown top-level key {key!r} = {document[key]!r}{_did_you_mean(str(key), list(_TOP_LEVEL_KEYS))}; "
-                          f"allowed keys: {', '.join(_TOP_LEVEL_KEYS)}")
+            errors.append(
+                f"unknown top-level key {key!r} = {document[key]!r}{_did_you_mean(str(key), list(_TOP_LEVEL_KEYS))}; "
+                f"allowed keys: {', '.join(_TOP_LEVEL_KEYS)}"
+            )
     for stem, declared in declarations.items():
         if DESIGN_PARAMETER not in declared:
             errors.append(f"notebook {stem}: its parameters cell must declare '{DESIGN_PARAMETER} = {{}}'")
@@ -666,8 +707,10 @@ def resolve_build_parameters(
         from microscope_support.book import presets
 
         if not isinstance(preset, str) or preset not in presets.PRESETS:
-            errors.append(f"{where} = {preset!r}: unknown preset{_did_you_mean(str(preset), list(presets.preset_names()))}; "
-                          f"allowed: {' | '.join(presets.preset_names())}")
+            errors.append(
+                f"{where} = {preset!r}: unknown preset{_did_you_mean(str(preset), list(presets.preset_names()))}; "
+                f"allowed: {' | '.join(presets.preset_names())}"
+            )
             return
         for stem in stems:
             for name, value in presets.preset_parameters(preset, stem).items():
@@ -696,8 +739,10 @@ def resolve_build_parameters(
         having = [stem for stem, declared in declarations.items() if name in declared]
         if not having:
             known = sorted({n for declared in declarations.values() for n in declared} - {DESIGN_PARAMETER})
-            errors.append(f"{where} = {value!r}: unknown parameter, no notebook declares it{_did_you_mean(name, known)}; "
-                          f"known parameters: {', '.join(known)}")
+            errors.append(
+                f"{where} = {value!r}: unknown parameter, no notebook declares it{_did_you_mean(name, known)}; "
+                f"known parameters: {', '.join(known)}"
+            )
         for stem in having:
             apply(stem, name, value, "all", f"{where} (in {stem})")
 
@@ -707,8 +752,10 @@ def resolve_build_parameters(
         per_notebook = {}
     for stem, values in per_notebook.items():
         if stem not in declarations:
-            errors.append(f"notebooks.{stem}: unknown notebook{_did_you_mean(str(stem), list(declarations))}; "
-                          f"notebooks of the book: {', '.join(declarations)}")
+            errors.append(
+                f"notebooks.{stem}: unknown notebook{_did_you_mean(str(stem), list(declarations))}; "
+                f"notebooks of the book: {', '.join(declarations)}"
+            )
             continue
         if not isinstance(values, dict):
             errors.append(f"notebooks.{stem} = {values!r}: must be a mapping of parameter name -> value")
@@ -721,8 +768,10 @@ def resolve_build_parameters(
                 errors.append(f"{where}: set design variables under 'design:', not per notebook")
             elif name not in declarations[stem]:
                 known = [n for n in declarations[stem] if n != DESIGN_PARAMETER]
-                errors.append(f"{where} = {value!r}: unknown parameter of {stem}{_did_you_mean(name, known)}; "
-                              f"its parameters: {', '.join(known) or '(none)'}")
+                errors.append(
+                    f"{where} = {value!r}: unknown parameter of {stem}{_did_you_mean(name, known)}; "
+                    f"its parameters: {', '.join(known) or '(none)'}"
+                )
             else:
                 apply(stem, name, value, "notebooks", where)
 
@@ -737,7 +786,9 @@ def resolve_build_parameters(
     return result
 
 
-def check_design(overrides: Mapping[str, Any], readings: list[str] | tuple[str, ...] = ("literal",)) -> tuple[list[str], list[str]]:
+def check_design(
+    overrides: Mapping[str, Any], readings: list[str] | tuple[str, ...] = ("literal",)
+) -> tuple[list[str], list[str]]:
     """The design check of a build: (problems, warnings) of the design ``overrides``.
 
     ``problems`` are :func:`design_problems` of ``load_design(reading).with_values(overrides)``
@@ -824,11 +875,14 @@ def chapter_notebook(stem: str) -> Path:
         if (folder / f"{stem}.ipynb").is_file():
             return folder / f"{stem}.ipynb"
     known = sorted({path.stem for folder in folders for path in folder.glob("ch*.ipynb")})
-    raise ValueError(f"chapter {stem!r} is not one of {known or '(no chapter notebooks found)'}"
-                     f"{_did_you_mean(stem, known)}")
+    raise ValueError(
+        f"chapter {stem!r} is not one of {known or '(no chapter notebooks found)'}{_did_you_mean(stem, known)}"
+    )
 
 
-def _declaration_and_injected(stem: str, namespace: Mapping[str, Any]) -> tuple[dict[str, NotebookParameter], dict[str, Any]]:
+def _declaration_and_injected(
+    stem: str, namespace: Mapping[str, Any]
+) -> tuple[dict[str, NotebookParameter], dict[str, Any]]:
     """(declared parameters, {name: value} injected by papermill) of a running notebook."""
     declared: dict[str, NotebookParameter] | None = None
     injected_names: list[str] = []
@@ -919,8 +973,10 @@ def check_notebook_parameters(stem: str, namespace: dict[str, Any]) -> dict[str,
     known = [name for name in declared if name != DESIGN_PARAMETER]
     for name, value in injected.items():
         if name not in declared and name not in PAPERMILL_NAMES:
-            errors.append(f"{name} = {value!r}: unknown parameter of {stem}{_did_you_mean(name, known + [DESIGN_PARAMETER])}; "
-                          f"its parameters: {', '.join(known) or '(none)'} and {DESIGN_PARAMETER}")
+            errors.append(
+                f"{name} = {value!r}: unknown parameter of {stem}{_did_you_mean(name, known + [DESIGN_PARAMETER])}; "
+                f"its parameters: {', '.join(known) or '(none)'} and {DESIGN_PARAMETER}"
+            )
     checked: dict[str, Any] = {}
     for name, parameter in declared.items():
         if name not in namespace:
@@ -975,11 +1031,17 @@ def insert_check_cell(path: str | Path, stem: str | None = None) -> bool:
     if len(indices) != 1:
         raise ValueError(f"{path}: needs exactly one code cell tagged 'parameters', found {len(indices)}")
     source = check_cell_source(stem)
-    existing = [i for i, cell in enumerate(notebook.cells)
-                if cell.cell_type == "code" and "check_notebook_parameters(" in cell.source]
+    existing = [
+        i
+        for i, cell in enumerate(notebook.cells)
+        if cell.cell_type == "code" and "check_notebook_parameters(" in cell.source
+    ]
     position = indices[0] + 1
-    if existing == [position] and notebook.cells[position].source == source \
-            and "remove-cell" in notebook.cells[position].metadata.get("tags", []):
+    if (
+        existing == [position]
+        and notebook.cells[position].source == source
+        and "remove-cell" in notebook.cells[position].metadata.get("tags", [])
+    ):
         return False
     for index in reversed(existing):
         del notebook.cells[index]
@@ -995,8 +1057,10 @@ def main(argv: list[str] | None = None) -> int:
     """``python -m microscope_support.book.parameters insert-check-cell NOTEBOOK...``"""
     import argparse
 
-    parser = argparse.ArgumentParser(prog="python -m microscope_support.book.parameters",
-                                     description="Maintenance of the chapter notebooks' parameter checks.")
+    parser = argparse.ArgumentParser(
+        prog="python -m microscope_support.book.parameters",
+        description="Maintenance of the chapter notebooks' parameter checks.",
+    )
     commands = parser.add_subparsers(dest="command", required=True)
     insert = commands.add_parser("insert-check-cell", help="put check_notebook_parameters after the parameters cell")
     insert.add_argument("notebooks", nargs="+", type=Path)

@@ -75,7 +75,9 @@ def render_build_parameters_page(
         lines += ["", "| Design variable | Value used | Thesis design |", "| --- | --- | --- |"]
         for name, value in parameters.design_overrides.items():
             default = parameters.design_defaults.get(name)
-            lines.append(f"| `{_cell(str(name))}` | **{_code(value)}** | {_code(default) if default is not None else ''} |")
+            lines.append(
+                f"| `{_cell(str(name))}` | **{_code(value)}** | {_code(default) if default is not None else ''} |"
+            )
     else:
         lines.append("None: every chapter uses the design of the thesis as stored in `data/`.")
     lines.append("")
@@ -92,14 +94,23 @@ def render_build_parameters_page(
     lines += ["## Chapter parameters", ""]
     for stem, values in parameters.notebooks.items():
         title = titles.get(stem, stem)
-        lines += [f"### {_cell(title)}", "", f"Notebook `notebooks/{stem}.ipynb`, page {{doc}}`../notebooks/{stem}`.", ""]
+        lines += [
+            f"### {_cell(title)}",
+            "",
+            f"Notebook `notebooks/{stem}.ipynb`, page {{doc}}`../notebooks/{stem}`.",
+            "",
+        ]
         shown = [name for name in values if name != DESIGN_PARAMETER]
         if not shown:
             lines += ["This chapter has no parameters other than the design overrides.", ""]
             continue
-        lines += [f":::{{table}} Parameters of {_cell(title)} in this build",
-                  f":name: tab-build-parameters-{stem.replace('_', '-')}", "",
-                  "| Parameter | Value used | Default | Allowed | Set by |", "| --- | --- | --- | --- | --- |"]
+        lines += [
+            f":::{{table}} Parameters of {_cell(title)} in this build",
+            f":name: tab-build-parameters-{stem.replace('_', '-')}",
+            "",
+            "| Parameter | Value used | Default | Allowed | Set by |",
+            "| --- | --- | --- | --- | --- |",
+        ]
         for name in shown:
             declaration = parameters.declarations[stem][name]
             changed = parameters.sources[stem][name] != "default"
@@ -122,7 +133,9 @@ def render_override_note(parameters: BuildParameters, stem: str) -> str | None:
     if design:
         parts.append("the design variables " + ", ".join(f"`{name} = {value!r}`" for name, value in design.items()))
     if overrides:
-        parts.append("the chapter parameters " + ", ".join(f"`{name} = {value!r}`" for name, value in overrides.items()))
+        parts.append(
+            "the chapter parameters " + ", ".join(f"`{name} = {value!r}`" for name, value in overrides.items())
+        )
     return (
         ":::{note}\n"
         f"This chapter was built with values other than its defaults: {' and '.join(parts)}. "

@@ -24,6 +24,7 @@ staging tree or TeX is missing. A JSON report is written to ``DIR/_build/pdf/pdf
 Debian packages needed: ``texlive-latex-recommended texlive-latex-extra
 texlive-fonts-recommended texlive-xetex latexmk fonts-freefont-otf``.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -37,15 +38,29 @@ import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-__all__ = ["PdfBuild", "REQUIRED_TOOLS", "DEBIAN_PACKAGES", "missing_tools", "print_toc", "stage_for_print",
-           "build_pdf", "main"]
+__all__ = [
+    "PdfBuild",
+    "REQUIRED_TOOLS",
+    "DEBIAN_PACKAGES",
+    "missing_tools",
+    "print_toc",
+    "stage_for_print",
+    "build_pdf",
+    "main",
+]
 
 REPO_ROOT = Path(__file__).resolve().parents[3]
 #: Programs the LaTeX build calls.
 REQUIRED_TOOLS = ("xelatex", "latexmk", "makeindex")
 #: The Debian packages that provide them and the font.
-DEBIAN_PACKAGES = ("texlive-latex-recommended", "texlive-latex-extra", "texlive-fonts-recommended",
-                   "texlive-xetex", "latexmk", "fonts-freefont-otf")
+DEBIAN_PACKAGES = (
+    "texlive-latex-recommended",
+    "texlive-latex-extra",
+    "texlive-fonts-recommended",
+    "texlive-xetex",
+    "latexmk",
+    "fonts-freefont-otf",
+)
 #: Name of the PDF (``latex_documents.targetname`` in ``_config.yml``, without ``.tex``).
 PDF_NAME = "book.pdf"
 #: Seconds the LaTeX build may take.
@@ -135,18 +150,31 @@ def build_pdf(build_root: Path) -> PdfBuild:
         return PdfBuild(2, 0.0, error=f"{staging} holds no executed book: run `make book` first")
     missing = missing_tools()
     if missing:
-        return PdfBuild(2, 0.0, error=(f"{', '.join(missing)} not found: install the Debian packages "
-                                       f"{' '.join(DEBIAN_PACKAGES)}"))
+        return PdfBuild(
+            2, 0.0, error=(f"{', '.join(missing)} not found: install the Debian packages {' '.join(DEBIAN_PACKAGES)}")
+        )
     pdf_dir = build_dir / "pdf"
     pdf_dir.mkdir(parents=True, exist_ok=True)
     source = stage_for_print(staging, pdf_dir / "src")
-    command = [str(Path(sys.executable).with_name("jupyter-book")), "build", str(source), "--path-output",
-               str(pdf_dir), "--builder", "pdflatex", "--all", "-W", "-n", "--keep-going"]
+    command = [
+        str(Path(sys.executable).with_name("jupyter-book")),
+        "build",
+        str(source),
+        "--path-output",
+        str(pdf_dir),
+        "--builder",
+        "pdflatex",
+        "--all",
+        "-W",
+        "-n",
+        "--keep-going",
+    ]
     # LaTeX stops at an error instead of asking (latexmkrc passes $LATEXOPTS to xelatex)
     environment = dict(os.environ, LATEXOPTS=os.environ.get("LATEXOPTS", "-interaction=nonstopmode -halt-on-error"))
     try:
-        completed = subprocess.run(command, capture_output=True, text=True, timeout=TIMEOUT_S, env=environment,
-                                   stdin=subprocess.DEVNULL)
+        completed = subprocess.run(
+            command, capture_output=True, text=True, timeout=TIMEOUT_S, env=environment, stdin=subprocess.DEVNULL
+        )
     except subprocess.TimeoutExpired:
         return PdfBuild(1, time.perf_counter() - start, error=f"the LaTeX build took longer than {TIMEOUT_S} s")
     output = re.sub(r"\x1b\[[0-9;]*m", "", completed.stdout + completed.stderr)
@@ -157,23 +185,40 @@ def build_pdf(build_root: Path) -> PdfBuild:
     seconds = time.perf_counter() - start
     if completed.returncode != 0 or not built.is_file():
         errors = _latex_errors(latex_dir)
-        return PdfBuild(1, seconds, warnings=warnings,
-                        error="LaTeX build failed" + (": " + "; ".join(errors) if errors else
-                                                      f" (exit code {completed.returncode}); see "
-                                                      f"{pdf_dir / 'jupyter-book-pdf.log'}"))
+        return PdfBuild(
+            1,
+            seconds,
+            warnings=warnings,
+            error="LaTeX build failed"
+            + (
+                ": " + "; ".join(errors)
+                if errors
+                else f" (exit code {completed.returncode}); see {pdf_dir / 'jupyter-book-pdf.log'}"
+            ),
+        )
     target = pdf_dir / PDF_NAME
     shutil.copy2(built, target)
     html_dir = build_dir / "html"
     if html_dir.is_dir():
         shutil.copy2(built, html_dir / PDF_NAME)
-    return PdfBuild(1 if warnings else 0, seconds, pdf=str(target), pages=_pdf_pages(target), warnings=warnings,
-                    error=f"{len(warnings)} warning(s)" if warnings else None)
+    return PdfBuild(
+        1 if warnings else 0,
+        seconds,
+        pdf=str(target),
+        pages=_pdf_pages(target),
+        warnings=warnings,
+        error=f"{len(warnings)} warning(s)" if warnings else None,
+    )
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--build-root", type=Path, default=REPO_ROOT,
-                        help="directory whose _build/src holds the book made by `make book` (default: the repository)")
+    parser.add_argument(
+        "--build-root",
+        type=Path,
+        default=REPO_ROOT,
+        help="directory whose _build/src holds the book made by `make book` (default: the repository)",
+    )
     args = parser.parse_args(argv)
     print(f"Typesetting {args.build_root.resolve() / '_build' / 'src'} with xelatex", flush=True)
     result = build_pdf(args.build_root)

@@ -20,6 +20,7 @@ the preset does not name keeps its defaults. The measured run time of each chapt
 defaults and with the ``smoke`` preset is :func:`chapter_times` (from
 benchmarks/benchmark_chapter_times.py).
 """
+
 from __future__ import annotations
 
 import copy
@@ -36,13 +37,18 @@ PRESETS: dict[str, dict[str, dict[str, Any]]] = {
         # a shorter synthetic record and less padding; the thesis comparisons are unchanged
         "ch3_validation": {"synthetic_duration_s": 8.0, "padding_factor": 4},
         # two levels, a small Sobol sample, one SLSQP start
-        "ch4_design_studies": {"levels": 2, "yoke_length_levels": 3, "sobol_samples": 16,
-                               "optimisation_starts": 1},
+        "ch4_design_studies": {"levels": 2, "yoke_length_levels": 3, "sobol_samples": 16, "optimisation_starts": 1},
         # all six configurations (the thesis's means need them); a small worst case and
         # coarse optimiser grids
-        "ch5_tuned_mass_damper": {"microscope_masses_kg": [10.0, 12.0], "robust_mass_ratios": [0.1],
-                                  "tradeoff_mass_ratios": [0.05, 0.1], "robust_grid_f2": 5,
-                                  "robust_grid_zeta2": 4, "sensitivity_grid": 3, "bode_points": 100},
+        "ch5_tuned_mass_damper": {
+            "microscope_masses_kg": [10.0, 12.0],
+            "robust_mass_ratios": [0.1],
+            "tradeoff_mass_ratios": [0.05, 0.1],
+            "robust_grid_f2": 5,
+            "robust_grid_zeta2": 4,
+            "sensitivity_grid": 3,
+            "bode_points": 100,
+        },
     },
 }
 
@@ -104,9 +110,13 @@ def chapter_times() -> dict[str, dict[str, Any]]:
     rows = csv.DictReader(line for line in text.splitlines() if line and not line.startswith("#"))
     times: dict[str, dict[str, Any]] = {}
     for row in rows:
+
         def seconds(text: str | None) -> float | None:
             return float(text) if text not in (None, "") else None
 
-        times[row["chapter"]] = {"default_s": seconds(row.get("default_s")), "smoke_s": seconds(row.get("smoke_s")),
-                                 "measured": row.get("measured", "")}
+        times[row["chapter"]] = {
+            "default_s": seconds(row.get("default_s")),
+            "smoke_s": seconds(row.get("smoke_s")),
+            "measured": row.get("measured", ""),
+        }
     return times

@@ -12,6 +12,7 @@ them, so this module reads them back::
 or from the command line: ``microscope-support results out.ipynb [--csv FILE | --json]``.
 The book-wide page "Results at a glance" is :mod:`microscope_support.book.results_page`.
 """
+
 from __future__ import annotations
 
 import ast
@@ -84,8 +85,10 @@ def read_glued_values(path: str | Path) -> dict[str, Any]:
                 continue
             # glue(..., display=False) stores the bundle under "application/papermill.record/<mime>"
             prefix = scrap.get("mime_prefix", "")
-            data = {mime[len(prefix):] if prefix and mime.startswith(prefix) else mime: value
-                    for mime, value in output.get("data", {}).items()}
+            data = {
+                mime[len(prefix) :] if prefix and mime.startswith(prefix) else mime: value
+                for mime, value in output.get("data", {}).items()
+            }
             text = data.get("text/plain")
             parsed = _parse_text(text) if isinstance(text, str) and set(data) == {"text/plain"} else None
             if parsed is not None:
@@ -105,8 +108,10 @@ def chapter_stem(path: str | Path) -> str | None:
     for cell in notebook.cells:
         if cell.cell_type != "code":
             continue
-        for pattern in (r"check_notebook_parameters\(\s*['\"]([A-Za-z0-9_]+)['\"]",
-                        r"Chapter\(\s*['\"]([A-Za-z0-9_]+)['\"]\s*\)"):
+        for pattern in (
+            r"check_notebook_parameters\(\s*['\"]([A-Za-z0-9_]+)['\"]",
+            r"Chapter\(\s*['\"]([A-Za-z0-9_]+)['\"]\s*\)",
+        ):
             match = re.search(pattern, cell.source)
             if match:
                 return match.group(1)
@@ -159,6 +164,12 @@ def glued_table(path: str | Path, stem: str | None = None):
     rows = []
     for name in names:
         entry = declared.get(name)
-        rows.append({"name": name, "value": _shown(values[name]), "unit": entry.unit if entry else "",
-                     "what": entry.what if entry else ""})
+        rows.append(
+            {
+                "name": name,
+                "value": _shown(values[name]),
+                "unit": entry.unit if entry else "",
+                "what": entry.what if entry else "",
+            }
+        )
     return pd.DataFrame(rows, columns=["name", "value", "unit", "what"])

@@ -33,13 +33,22 @@ is documented without editing the page.
 
 Enabled in ``_config.yml`` (``sphinx.config.extensions``).
 """
+
 from __future__ import annotations
 
 import re
 from pathlib import Path
 
-__all__ = ["API_DOCUMENTS", "LAYERS", "REPORT_NAME", "layer_modules", "escape_bars", "suspicious", "markup_problems",
-           "setup"]
+__all__ = [
+    "API_DOCUMENTS",
+    "LAYERS",
+    "REPORT_NAME",
+    "layer_modules",
+    "escape_bars",
+    "suspicious",
+    "markup_problems",
+    "setup",
+]
 
 #: The layers of the package, by the first part of a module's name below the package.
 LAYERS = ("library", "thesis", "book")
@@ -56,7 +65,8 @@ _MARKUP_PROBLEMS = re.compile(
     r"start-string without end-string|Undefined substitution|Unexpected indentation|"
     r"ends without a blank line|Unknown target name|Duplicate explicit target|"
     r"Malformed table|Title underline too short|Unexpected section title|"
-    r"Enumerated list start value|Explicit markup ends without|Inconsistent literal block")
+    r"Enumerated list start value|Explicit markup ends without|Inconsistent literal block"
+)
 
 
 _DIRECTIVE = re.compile(r"^(\s*)\.\. ([\w:-]+)::")
@@ -94,8 +104,13 @@ def markup_problems(lines: list[str], env=None) -> list[str]:
         _PARSER["settings"] = get_default_settings(Parser)
     settings = _PARSER["settings"].copy()
     stream = io.StringIO()
-    for key, value in {"report_level": 2, "halt_level": 5, "warning_stream": stream,
-                       "file_insertion_enabled": False, "raw_enabled": False}.items():
+    for key, value in {
+        "report_level": 2,
+        "halt_level": 5,
+        "warning_stream": stream,
+        "file_insertion_enabled": False,
+        "raw_enabled": False,
+    }.items():
         setattr(settings, key, value)
     if env is not None:
         settings.env = env
@@ -112,8 +127,7 @@ def escape_bars(lines: list[str]) -> None:
         if "|" not in line or _TABLE_LINE.match(line):
             continue
         parts = re.split(r"(``.*?``)", line)
-        lines[index] = "".join(part if part.startswith("``") else re.sub(r"(?<!\\)\|", r"\\|", part)
-                               for part in parts)
+        lines[index] = "".join(part if part.startswith("``") else re.sub(r"(?<!\\)\|", r"\\|", part) for part in parts)
 
 
 class _Current:
@@ -141,8 +155,11 @@ def _process_docstring(app, what, name, obj, options, lines):
         import inspect
 
         text = inspect.cleandoc(raw) if isinstance(raw, str) else "\n".join(lines)
-        lines[:] = ["(This docstring is not valid reStructuredText and is shown as written.)", "", "::", ""] \
-            + ["    " + line for line in text.splitlines()] + [""]
+        lines[:] = (
+            ["(This docstring is not valid reStructuredText and is shown as written.)", "", "::", ""]
+            + ["    " + line for line in text.splitlines()]
+            + [""]
+        )
         _VERBATIM[name] = problems[0].split(": ", 1)[-1] if ": " in problems[0] else problems[0]
 
 
@@ -152,8 +169,7 @@ def _skip_member(app, what, name, obj, skip, options):
     if what != "module" or _Current.module is None:
         return None
     defined_in = getattr(obj, "__module__", None)
-    if isinstance(defined_in, str) and defined_in.startswith("microscope_support") \
-            and defined_in != _Current.module:
+    if isinstance(defined_in, str) and defined_in.startswith("microscope_support") and defined_in != _Current.module:
         return True  # a re-export: documented where it is defined
     return None
 
@@ -181,8 +197,11 @@ def _missing_reference(app, env, node, contnode):
     target = node.get("reftarget", "")
     domain = env.get_domain("py")
     wanted = target.lstrip(".~")
-    matches = sorted(name for name in _by_last_name(domain).get(wanted.rsplit(".", 1)[-1], ())
-                     if name == wanted or name.endswith("." + wanted))
+    matches = sorted(
+        name
+        for name in _by_last_name(domain).get(wanted.rsplit(".", 1)[-1], ())
+        if name == wanted or name.endswith("." + wanted)
+    )
     if len(matches) == 1:
         resolved = domain.resolve_xref(env, node["refdoc"], app.builder, "obj", matches[0], node, contnode)
         if resolved is not None:
@@ -232,10 +251,13 @@ def _report_unresolved(app, exception):
         f"Docstrings shown verbatim (not valid reStructuredText): {len(verbatim)}\n"
         + "".join(f"  {line}\n" for line in verbatim)
         + f"References that name no documented object (shown as plain text): {len(references)}\n"
-        + "".join(f"  {line}\n" for line in references), encoding="utf-8")
+        + "".join(f"  {line}\n" for line in references),
+        encoding="utf-8",
+    )
     logging.getLogger(__name__).info(
         f"api: {len(verbatim)} docstrings shown verbatim, {len(references)} references name no documented "
-        f"object (listed in {report})")
+        f"object (listed in {report})"
+    )
 
 
 def layer_modules(layer: str, package: str = "microscope_support") -> list[str]:
@@ -257,12 +279,13 @@ def layer_modules(layer: str, package: str = "microscope_support") -> list[str]:
     names = [package] + sorted(info.name for info in pkgutil.walk_packages(root.__path__, package + "."))
     chosen = []
     for name in names:
-        first = name[len(package) + 1:].split(".")[0] if name != package else ""
+        first = name[len(package) + 1 :].split(".")[0] if name != package else ""
         in_layer = first == layer if layer != "library" else first not in ("thesis", "book")
         if not in_layer or name.rsplit(".", 1)[-1].startswith("_"):
             continue
-        is_package = name == package or any(info.name == name and info.ispkg
-                                             for info in pkgutil.walk_packages(root.__path__, package + "."))
+        is_package = name == package or any(
+            info.name == name and info.ispkg for info in pkgutil.walk_packages(root.__path__, package + ".")
+        )
         if is_package:
             module = importlib.import_module(name)
             if not (module.__doc__ or "").strip():

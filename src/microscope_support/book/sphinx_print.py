@@ -11,6 +11,7 @@ justified. A table with its own ``tabularcolumns`` or ``:widths:`` keeps them.
 
 Enabled in ``_config.yml`` (``sphinx.config.extensions``).
 """
+
 from __future__ import annotations
 
 import math
@@ -24,8 +25,9 @@ LINE_CHARACTERS = 105
 MAX_COLUMN_CHARACTERS = 48
 
 
-def column_widths(rows: Sequence[Sequence[str]], line: int = LINE_CHARACTERS,
-                  widest: int = MAX_COLUMN_CHARACTERS) -> list[int] | None:
+def column_widths(
+    rows: Sequence[Sequence[str]], line: int = LINE_CHARACTERS, widest: int = MAX_COLUMN_CHARACTERS
+) -> list[int] | None:
     """Column widths, in characters, for a table with cells ``rows`` (header rows
     included), or None if its text fits the line in natural widths.
 
@@ -95,4 +97,3 @@ def _fit_tables(app, doctree, docname):
 def setup(app):
     app.connect("doctree-resolved", _fit_tables)
     return {"parallel_read_safe": True, "parallel_write_safe": True}
-

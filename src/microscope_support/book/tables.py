@@ -15,6 +15,7 @@ internal keys never reach the page; a missing value shows as an en dash, a value
 chapter's question does not define as "not defined". Wide tables scroll inside their own
 box (the ``table-wide`` class) instead of running under the sidebar.
 """
+
 from __future__ import annotations
 
 import math
@@ -89,25 +90,23 @@ def _column_values(frame, key: str) -> list:
     return frame[key].tolist()
 
 
-def table_markdown(frame, caption: str, name: str, columns: Sequence[Column],
-                   wide: bool = False, align: Sequence[str] | None = None) -> str:
+def table_markdown(
+    frame, caption: str, name: str, columns: Sequence[Column], wide: bool = False, align: Sequence[str] | None = None
+) -> str:
     """The MyST markdown of a numbered table (see the module docstring)."""
     missing = [c.key for c in columns if c.key not in frame.columns]
     if missing:
-        raise KeyError(f"table {name!r}: columns {missing} are not in the frame "
-                       f"(it has {list(frame.columns)})")
+        raise KeyError(f"table {name!r}: columns {missing} are not in the frame (it has {list(frame.columns)})")
     headers = [c.header for c in columns]
     cells = [[format_value(value, c.format) for value in _column_values(frame, c.key)] for c in columns]
     rows = [list(row) for row in zip(*cells)] if cells else []
     if align is None:
         align = ["left" if all(_is_text(r[i]) for r in rows) else "right" for i in range(len(columns))]
     rule = {"left": ":---", "right": "---:", "center": ":---:"}
-    lines = ["| " + " | ".join(headers) + " |",
-             "| " + " | ".join(rule[a] for a in align) + " |"]
+    lines = ["| " + " | ".join(headers) + " |", "| " + " | ".join(rule[a] for a in align) + " |"]
     lines += ["| " + " | ".join(r) + " |" for r in rows]
     classes = "table-wide" if wide else "table-book"
-    return "\n".join([f":::{{table}} {caption}", f":name: {name}", f":class: {classes}", "",
-                      *lines, ":::", ""])
+    return "\n".join([f":::{{table}} {caption}", f":name: {name}", f":class: {classes}", "", *lines, ":::", ""])
 
 
 def _reads_as_zero(text: str) -> bool:
@@ -129,16 +128,16 @@ def _is_text(cell: str) -> bool:
         return True
 
 
-def table(frame, caption: str, name: str, columns: Sequence[Column], wide: bool = False,
-          align: Sequence[str] | None = None):
+def table(
+    frame, caption: str, name: str, columns: Sequence[Column], wide: bool = False, align: Sequence[str] | None = None
+):
     """A numbered book table as a displayable ``text/markdown`` object."""
     from IPython.display import Markdown
 
     return Markdown(table_markdown(frame, caption, name, columns, wide=wide, align=align))
 
 
-def styled_table(frame, precision: int = 3, columns: dict | None = None, formatter=None,
-                 wide=(), na_rep: str = "-"):
+def styled_table(frame, precision: int = 3, columns: dict | None = None, formatter=None, wide=(), na_rep: str = "-"):
     """Transitional: a pandas Styler of ``frame`` (to be replaced by :func:`table`)."""
     if columns is not None:
         frame = frame[list(columns)].rename(columns=columns)

@@ -22,6 +22,7 @@ matrices ``max|A_exudyn - A| / max|A|``; eigenvalues ``max_k |lambda_k,exudyn - 
 ``max|u_exudyn - u| / max|u|`` over all points and components; the response
 ``max_t |x_exudyn(t) - x(t)| / max_t |x(t)|`` over the three components.
 """
+
 from __future__ import annotations
 
 import math
@@ -36,35 +37,59 @@ from microscope_support.design import Design, DesignError, load_design
 from microscope_support.dynamics.evaluation import evaluate
 from microscope_support.model.matrices import configuration_numbers, stand_matrices
 
-__all__ = ["QUANTITIES", "relative_difference", "paired_eigenvalues", "CrossCheck",
-           "cross_check", "ResponseCheck", "response_check", "richardson_difference",
-           "random_designs", "AgreementStudy", "agreement_study", "agreement_table",
-           "cost_table", "headline_differences"]
+__all__ = [
+    "QUANTITIES",
+    "relative_difference",
+    "paired_eigenvalues",
+    "CrossCheck",
+    "cross_check",
+    "ResponseCheck",
+    "response_check",
+    "richardson_difference",
+    "random_designs",
+    "AgreementStudy",
+    "agreement_study",
+    "agreement_table",
+    "cost_table",
+    "headline_differences",
+]
 
 #: The quantities compared, in table order: key -> (label, normalisation, what limits it).
 QUANTITIES = {
     "mass": ("Mass matrix M", "max |ΔM| / max |M|", "rounding"),
     "stiffness": ("Stiffness matrix K", "max |ΔK| / max |K|", "rounding"),
-    "damping": ("Damping matrix C", "max |ΔC| / max |C|",
-                "rounding (Exudyn differentiates the velocity terms numerically, step 1e-10)"),
+    "damping": (
+        "Damping matrix C",
+        "max |ΔC| / max |C|",
+        "rounding (Exudyn differentiates the velocity terms numerically, step 1e-10)",
+    ),
     "point_jacobians": ("Point Jacobians (kinematics of the 10 points)", "max |ΔJ| / max |J|", "rounding"),
     "eigenvalues": ("Complex eigenvalues (all 12 modes)", "max |Δλ| / |λ|", "rounding"),
     "frequencies": ("Undamped natural frequencies", "max |Δf| / f", "rounding"),
     "damping_ratios": ("Damping ratios", "max |Δζ|", "rounding"),
     "static": ("Static deflection, every point (linear)", "max |Δu| / max |u|", "rounding"),
-    "static_nonlinear": ("Static deflection, every point (Exudyn's nonlinear static solver)",
-                         "max |Δu| / max |u|",
-                         "finite rotations: second order in the load (scales with the force)"),
-    "response": ("Release response of the microscope along the force (Exudyn's time integration)",
-                 "max |Δx_F(t)| / max |x_F(t)|",
-                 "the integrator's time step (second order: 4x smaller per halving)"),
-    "response_richardson": ("The same, Richardson-extrapolated from steps h and h/2",
-                            "max |Δx_F(t)| / max |x_F(t)|",
-                            "Exudyn's finite rotations where they act along the force (second order "
-                            "in the load: 1e-7 at a thousandth of it)"),
-    "response_all": ("Release response, all three components", "max |Δx(t)| / max |x(t)|",
-                     "the transverse motion of finite rotations (second order in the load, "
-                     "absent from a linear model) and the time step"),
+    "static_nonlinear": (
+        "Static deflection, every point (Exudyn's nonlinear static solver)",
+        "max |Δu| / max |u|",
+        "finite rotations: second order in the load (scales with the force)",
+    ),
+    "response": (
+        "Release response of the microscope along the force (Exudyn's time integration)",
+        "max |Δx_F(t)| / max |x_F(t)|",
+        "the integrator's time step (second order: 4x smaller per halving)",
+    ),
+    "response_richardson": (
+        "The same, Richardson-extrapolated from steps h and h/2",
+        "max |Δx_F(t)| / max |x_F(t)|",
+        "Exudyn's finite rotations where they act along the force (second order "
+        "in the load: 1e-7 at a thousandth of it)",
+    ),
+    "response_all": (
+        "Release response, all three components",
+        "max |Δx(t)| / max |x(t)|",
+        "the transverse motion of finite rotations (second order in the load, "
+        "absent from a linear model) and the time step",
+    ),
 }
 
 
@@ -145,8 +170,9 @@ class CrossCheck:
         return self.design.reading
 
 
-def cross_check(design: Design | None = None, configuration=4, *, label: str = "thesis design",
-                nonlinear_static: bool = True) -> CrossCheck:
+def cross_check(
+    design: Design | None = None, configuration=4, *, label: str = "thesis design", nonlinear_static: bool = True
+) -> CrossCheck:
     """Compare the package's model of ``design`` with the stand built in Exudyn.
 
     Parameters
@@ -168,7 +194,7 @@ def cross_check(design: Design | None = None, configuration=4, *, label: str = "
     start = time.perf_counter()
     result = evaluate(design, configuration)
     matrices = result.matrices
-    package_static = result.static_deflections_mm[["x", "y", "z"]].to_numpy() * 1e-3   # rows POINTS
+    package_static = result.static_deflections_mm[["x", "y", "z"]].to_numpy() * 1e-3  # rows POINTS
     seconds["package"] = time.perf_counter() - start
 
     start = time.perf_counter()
@@ -186,13 +212,26 @@ def cross_check(design: Design | None = None, configuration=4, *, label: str = "
 
     package_lambda = xs.upper_half(result.eigenvalues)
     exudyn_lambda, package_lambda = paired_eigenvalues(eigenvalues, package_lambda)
-    package = {"mass": matrices.mass, "stiffness": matrices.stiffness, "damping": matrices.damping,
-               "point_jacobians": matrices.point_jacobians, "eigenvalues": package_lambda,
-               "static": package_static}
-    exudyn = {"mass": linear.mass, "stiffness": linear.stiffness, "damping": linear.damping,
-              "point_jacobians": linear.point_jacobians, "eigenvalues": exudyn_lambda, "static": static}
-    differences = {key: relative_difference(exudyn[key], package[key])
-                   for key in ("mass", "stiffness", "damping", "point_jacobians", "static")}
+    package = {
+        "mass": matrices.mass,
+        "stiffness": matrices.stiffness,
+        "damping": matrices.damping,
+        "point_jacobians": matrices.point_jacobians,
+        "eigenvalues": package_lambda,
+        "static": package_static,
+    }
+    exudyn = {
+        "mass": linear.mass,
+        "stiffness": linear.stiffness,
+        "damping": linear.damping,
+        "point_jacobians": linear.point_jacobians,
+        "eigenvalues": exudyn_lambda,
+        "static": static,
+    }
+    differences = {
+        key: relative_difference(exudyn[key], package[key])
+        for key in ("mass", "stiffness", "damping", "point_jacobians", "static")
+    }
     differences["eigenvalues"] = float(np.max(np.abs(exudyn_lambda - package_lambda) / np.abs(package_lambda)))
     f_pkg, z_pkg = _modal(package_lambda)
     f_exu, z_exu = _modal(exudyn_lambda)
@@ -256,8 +295,8 @@ class ResponseCheck:
     exudyn: np.ndarray
     step_s: float
     force_scale: float
-    difference: float              #: along the force: max |Δx_F(t)| / max |x_F(t)|
-    difference_all: float          #: all three components: max |Δx(t)| / max |x(t)|
+    difference: float  #: along the force: max |Δx_F(t)| / max |x_F(t)|
+    difference_all: float  #: all three components: max |Δx(t)| / max |x(t)|
     force_direction: np.ndarray
     seconds: float
 
@@ -284,9 +323,16 @@ class ResponseCheck:
         return float(np.max(np.abs(self.package)))
 
 
-def response_check(design: Design | None = None, configuration=4, *, label: str = "thesis design",
-                   step_s: float = 1e-3, output_step_s: float = 0.02, t_end_s: float = 20.0,
-                   force_scale: float = 1.0) -> ResponseCheck:
+def response_check(
+    design: Design | None = None,
+    configuration=4,
+    *,
+    label: str = "thesis design",
+    step_s: float = 1e-3,
+    output_step_s: float = 0.02,
+    t_end_s: float = 20.0,
+    force_scale: float = 1.0,
+) -> ResponseCheck:
     """The 20 s step-release response of eq. 2.1.1 at the microscope's centre of mass: the
     package's exact modal solution against Exudyn's generalised-alpha integration
     (:func:`.exudyn_stand.release_response`) at the output times.
@@ -309,14 +355,26 @@ def response_check(design: Design | None = None, configuration=4, *, label: str 
         Factor the force is scaled by (and the response back) in Exudyn.
     """
     design = design or load_design()
-    response = xs.release_response(design, configuration, t_end_s=t_end_s, step_s=step_s,
-                                   output_step_s=output_step_s, force_scale=force_scale)
+    response = xs.release_response(
+        design, configuration, t_end_s=t_end_s, step_s=step_s, output_step_s=output_step_s, force_scale=force_scale
+    )
     result = evaluate(design, configuration)
     exact = result.response(response.time_s).displacement
     d = result.force_direction
-    return ResponseCheck(design, configuration, label, response.time_s, exact, response.displacement, step_s,
-                         force_scale, relative_difference(d @ response.displacement, d @ exact),
-                         relative_difference(response.displacement, exact), d, response.seconds)
+    return ResponseCheck(
+        design,
+        configuration,
+        label,
+        response.time_s,
+        exact,
+        response.displacement,
+        step_s,
+        force_scale,
+        relative_difference(d @ response.displacement, d @ exact),
+        relative_difference(response.displacement, exact),
+        d,
+        response.seconds,
+    )
 
 
 def richardson_difference(coarse: ResponseCheck, fine: ResponseCheck) -> float:
@@ -340,6 +398,7 @@ def richardson_difference(coarse: ResponseCheck, fine: ResponseCheck) -> float:
 # --------------------------------------------------------------------------------------
 # Studies over designs
 # --------------------------------------------------------------------------------------
+
 
 def random_designs(n: int, seed: int = 12, design: Design | None = None) -> list[Design]:
     """``n`` designs drawn uniformly (seeded) over the chapter 4 study ranges of the 44
@@ -386,25 +445,39 @@ class AgreementStudy:
 
     checks: list
     responses: list
-    richardson: dict = field(default_factory=dict)    #: (reading, configuration) -> extrapolated difference
+    richardson: dict = field(default_factory=dict)  #: (reading, configuration) -> extrapolated difference
 
     def frame(self) -> pd.DataFrame:
         """One row per case: label, reading, configuration and each difference."""
         rows = []
         for c in self.checks:
-            rows.append({"design": c.label, "reading": c.reading, "configuration": c.configuration,
-                         **c.differences})
+            rows.append({"design": c.label, "reading": c.reading, "configuration": c.configuration, **c.differences})
         for r in self.responses:
-            rows.append({"design": r.label, "reading": r.reading, "configuration": r.configuration,
-                         "response": r.difference, "response_all": r.difference_all,
-                         "response_richardson": self.richardson.get((r.reading, r.configuration), np.nan)})
+            rows.append(
+                {
+                    "design": r.label,
+                    "reading": r.reading,
+                    "configuration": r.configuration,
+                    "response": r.difference,
+                    "response_all": r.difference_all,
+                    "response_richardson": self.richardson.get((r.reading, r.configuration), np.nan),
+                }
+            )
         return pd.DataFrame(rows)
 
 
-def agreement_study(n_random: int = 25, seed: int = 12, readings=("literal", "updated"),
-                    configurations=None, random_configurations=None, response_cases=(("literal", 4),),
-                    response_step_s: float = 1e-3, richardson: bool = False,
-                    nonlinear_static="thesis design", designs=None) -> AgreementStudy:
+def agreement_study(
+    n_random: int = 25,
+    seed: int = 12,
+    readings=("literal", "updated"),
+    configurations=None,
+    random_configurations=None,
+    response_cases=(("literal", 4),),
+    response_step_s: float = 1e-3,
+    richardson: bool = False,
+    nonlinear_static="thesis design",
+    designs=None,
+) -> AgreementStudy:
     """The thesis design in every configuration and ``n_random`` seeded random designs,
     in each reading, against Exudyn; and the release response for ``response_cases``.
 
@@ -455,8 +528,7 @@ def agreement_study(n_random: int = 25, seed: int = 12, readings=("literal", "up
             checks.append(cross_check(base, c, label=label, nonlinear_static=bool(nonlinear_static)))
         for k, d in enumerate(random_designs(n_random, seed, base) if n_random else [], start=1):
             for c in random_configurations:
-                checks.append(cross_check(d, c, label=f"random design {k}",
-                                          nonlinear_static=nonlinear_static is True))
+                checks.append(cross_check(d, c, label=f"random design {k}", nonlinear_static=nonlinear_static is True))
     for reading, c in response_cases:
         base, label = bases[reading]
         coarse = response_check(base, c, label=label, step_s=response_step_s)
@@ -489,16 +561,21 @@ def agreement_table(study: AgreementStudy) -> pd.DataFrame:
             continue
         worst = part.loc[part[key].idxmax()]
         configuration = worst["configuration"]
-        rows.append({"quantity": label, "normalisation": norm, "cases": int(len(part)),
-                     "max_difference": float(part[key].max()),
-                     "median_difference": float(part[key].median()),
-                     "worst_case": f"{worst['design']}, {worst['reading']}, configuration {configuration}",
-                     "limited_by": limit})
+        rows.append(
+            {
+                "quantity": label,
+                "normalisation": norm,
+                "cases": int(len(part)),
+                "max_difference": float(part[key].max()),
+                "median_difference": float(part[key].median()),
+                "worst_case": f"{worst['design']}, {worst['reading']}, configuration {configuration}",
+                "limited_by": limit,
+            }
+        )
     return pd.DataFrame(rows)
 
 
-def cost_table(design: Design | None = None, configuration=4, repeat: int = 20,
-               response: bool = False) -> pd.DataFrame:
+def cost_table(design: Design | None = None, configuration=4, repeat: int = 20, response: bool = False) -> pd.DataFrame:
     """Cost per design and configuration [ms], Exudyn's route beside the package's, medians
     of ``repeat`` runs in this process (after one warm-up run).
 
@@ -562,22 +639,38 @@ def cost_table(design: Design | None = None, configuration=4, repeat: int = 20,
     static = median_ms(lambda: xs.linear_static_deflections(state["linear"], state["stand"].force_n))
     package_points = median_ms(package_static)
     rows = [
-        {"step": "build the model (Exudyn: bodies, joints, springs, assemble)", "exudyn_ms": build,
-         "package_ms": 0.0},
-        {"step": "linearised M, K, C (Exudyn: nullspace projection and mapping to q; "
-                 "package: generated functions)", "exudyn_ms": linearise, "package_ms": matrices},
+        {"step": "build the model (Exudyn: bodies, joints, springs, assemble)", "exudyn_ms": build, "package_ms": 0.0},
+        {
+            "step": "linearised M, K, C (Exudyn: nullspace projection and mapping to q; package: generated functions)",
+            "exudyn_ms": linearise,
+            "package_ms": matrices,
+        },
         {"step": "complex eigenvalues", "exudyn_ms": eigen, "package_ms": package_eigen},
         {"step": "static deflection of every point", "exudyn_ms": static, "package_ms": package_points},
     ]
-    rows.append({"step": "per design and configuration (sum)",
-                 "exudyn_ms": sum(r["exudyn_ms"] for r in rows), "package_ms": sum(r["package_ms"] for r in rows)})
-    rows.append({"step": "package: evaluate() (modes, static deflection, settling time)",
-                 "exudyn_ms": math.nan, "package_ms": median_ms(lambda: evaluate(design, configuration))})
+    rows.append(
+        {
+            "step": "per design and configuration (sum)",
+            "exudyn_ms": sum(r["exudyn_ms"] for r in rows),
+            "package_ms": sum(r["package_ms"] for r in rows),
+        }
+    )
+    rows.append(
+        {
+            "step": "package: evaluate() (modes, static deflection, settling time)",
+            "exudyn_ms": math.nan,
+            "package_ms": median_ms(lambda: evaluate(design, configuration)),
+        }
+    )
     if response:
         slow = max(1, repeat // 10)
-        rows.append({"step": "20 s release response of the microscope (Exudyn: 1 ms steps; package: exact)",
-                     "exudyn_ms": median_ms(lambda: xs.release_response(design, configuration), n=slow),
-                     "package_ms": median_ms(lambda: evaluate(design, configuration).response())})
+        rows.append(
+            {
+                "step": "20 s release response of the microscope (Exudyn: 1 ms steps; package: exact)",
+                "exudyn_ms": median_ms(lambda: xs.release_response(design, configuration), n=slow),
+                "package_ms": median_ms(lambda: evaluate(design, configuration).response()),
+            }
+        )
     frame = pd.DataFrame(rows)
     with np.errstate(divide="ignore", invalid="ignore"):
         frame["ratio"] = np.where(frame["package_ms"] > 0, frame["exudyn_ms"] / frame["package_ms"], np.nan)
@@ -601,12 +694,16 @@ def headline_differences(study: AgreementStudy) -> dict:
         present = [k for k in keys if k in frame.columns and frame[k].notna().any()]
         return float(frame[present].max().max()) if present else math.nan
 
-    return {"cases": len(study.checks), "random_designs": len({c.label for c in study.checks
-                                                               if c.label.startswith("random design")}),
-            "integrations": len(study.responses),
-            "matrices": largest("mass", "stiffness", "damping", "point_jacobians"),
-            "eigenvalues": largest("eigenvalues", "frequencies"),
-            "damping_ratios": largest("damping_ratios"),
-            "static": largest("static"), "static_nonlinear": largest("static_nonlinear"),
-            "response": largest("response"), "response_all": largest("response_all"),
-            "response_richardson": largest("response_richardson")}
+    return {
+        "cases": len(study.checks),
+        "random_designs": len({c.label for c in study.checks if c.label.startswith("random design")}),
+        "integrations": len(study.responses),
+        "matrices": largest("mass", "stiffness", "damping", "point_jacobians"),
+        "eigenvalues": largest("eigenvalues", "frequencies"),
+        "damping_ratios": largest("damping_ratios"),
+        "static": largest("static"),
+        "static_nonlinear": largest("static_nonlinear"),
+        "response": largest("response"),
+        "response_all": largest("response_all"),
+        "response_richardson": largest("response_richardson"),
+    }

@@ -43,6 +43,7 @@ force off while linearising (the thesis evaluates the free release).
 Exudyn is an optional dependency (``pip install exudyn``); this module imports it lazily
 and raises an ImportError naming the package otherwise.
 """
+
 from __future__ import annotations
 
 import math
@@ -58,17 +59,38 @@ from microscope_support.model import naming
 from microscope_support.model.loads import StepLoad, thesis_load
 from microscope_support.model.matrices import configuration_angles
 
-__all__ = ["stand_geometry", "ExudynStand", "build_stand", "LinearisedStand", "linearise",
-           "simulation_settings", "upper_half", "complex_eigenvalues",
-           "linear_static_deflections", "point_positions", "nonlinear_static_deflections",
-           "StaticSolverError", "ExudynResponse", "release_response"]
+__all__ = [
+    "stand_geometry",
+    "ExudynStand",
+    "build_stand",
+    "LinearisedStand",
+    "linearise",
+    "simulation_settings",
+    "upper_half",
+    "complex_eigenvalues",
+    "linear_static_deflections",
+    "point_positions",
+    "nonlinear_static_deflections",
+    "StaticSolverError",
+    "ExudynResponse",
+    "release_response",
+]
 
 #: The bodies in chain order and the joint that connects each to its parent.
 _CHAIN = (("O", None, "Base"), ("A", "Base", "Support"), ("B", "Support", "Arm"), ("C", "Arm", "Yoke"))
 #: Which body carries each point of ``naming.POINTS`` (a joint point: its distal body).
-_POINT_BODY = {"CoM Base": "Base", "CoM Support": "Support", "CoM Arm": "Arm", "CoM Yoke": "Yoke",
-               "Microscope": "Microscope", "O": "Base", "A": "Support", "B": "Arm", "C": "Yoke",
-               "D": "Yoke"}
+_POINT_BODY = {
+    "CoM Base": "Base",
+    "CoM Support": "Support",
+    "CoM Arm": "Arm",
+    "CoM Yoke": "Yoke",
+    "Microscope": "Microscope",
+    "O": "Base",
+    "A": "Support",
+    "B": "Arm",
+    "C": "Yoke",
+    "D": "Yoke",
+}
 _MASS = {"Base": "M1", "Support": "M2", "Arm": "M3", "Yoke": "M4", "Microscope": "Mmic"}
 
 
@@ -76,8 +98,9 @@ def _exudyn():
     try:
         import exudyn
     except ImportError as error:  # pragma: no cover - depends on the environment
-        raise ImportError("the Exudyn cross-check needs the optional package 'exudyn' "
-                          "(pip install exudyn==1.13.6)") from error
+        raise ImportError(
+            "the Exudyn cross-check needs the optional package 'exudyn' (pip install exudyn==1.13.6)"
+        ) from error
     return exudyn
 
 
@@ -85,8 +108,10 @@ def _exudyn():
 # Geometry of the stand, from the thesis's description (numpy, Exudyn's rotations)
 # --------------------------------------------------------------------------------------
 
-def stand_geometry(design: Design, configuration=4, *, spring_frames=None, support_inertia_frame=None,
-                   yoke_orientation=None) -> dict:
+
+def stand_geometry(
+    design: Design, configuration=4, *, spring_frames=None, support_inertia_frame=None, yoke_orientation=None
+) -> dict:
     """Frames, points and inertias of the stand in its equilibrium (world y up).
 
     Parameters
@@ -115,15 +140,15 @@ def stand_geometry(design: Design, configuration=4, *, spring_frames=None, suppo
     v = dict(design)
     v.update(configuration_angles(configuration))
 
-    yaw1 = RotationMatrixY(v["axis1"])                 # axis 1: Support about the vertical at A
-    yaw2 = yaw1 @ RotationMatrixY(v["axis2"])           # axis 2: Arm about the vertical at B
+    yaw1 = RotationMatrixY(v["axis1"])  # axis 1: Support about the vertical at A
+    yaw2 = yaw1 @ RotationMatrixY(v["axis2"])  # axis 2: Arm about the vertical at B
     frames = {
         "base": np.eye(3),
         "support_yaw": yaw1,
         # the Support's y axis along the link, inclined above the horizontal
         "support": yaw1 @ RotationMatrixZ(v["support_inclination"] - math.pi / 2),
         "arm_yaw": yaw2,
-        "arm": yaw2 @ RotationMatrixZ(v["axis3"]),      # axis 3: the parallelogram lifts the Arm
+        "arm": yaw2 @ RotationMatrixZ(v["axis3"]),  # axis 3: the parallelogram lifts the Arm
     }
     if yoke_orientation == "vertical":
         frames["yoke"] = yaw2 @ RotationMatrixY(v["axis4"])
@@ -134,8 +159,9 @@ def stand_geometry(design: Design, configuration=4, *, spring_frames=None, suppo
     frames["microscope"] = frames["yoke"] @ RotationMatrixX(v["axis5"]) @ RotationMatrixZ(v["axis6"])
     for joint in naming.JOINTS:
         if spring_frames.get(joint) not in frames:
-            raise DesignError(f"spring frame of joint {joint} = {spring_frames.get(joint)!r} is not one of "
-                              f"{sorted(frames)}")
+            raise DesignError(
+                f"spring frame of joint {joint} = {spring_frames.get(joint)!r} is not one of {sorted(frames)}"
+            )
     if support_inertia_frame not in frames:
         raise DesignError(f"support_inertia_frame {support_inertia_frame!r} is not one of {sorted(frames)}")
 
@@ -151,22 +177,46 @@ def stand_geometry(design: Design, configuration=4, *, spring_frames=None, suppo
     p["CoM Yoke"] = p["C"] + v["CoM4"] * (p["D"] - p["C"])
     p["Microscope"] = p["D"] + frames["microscope"] @ (-v["mic_offset"] * ey)
 
-    body_frame = {"Base": "base", "Support": support_inertia_frame, "Arm": "arm", "Yoke": "yoke",
-                  "Microscope": "microscope"}
-    inertia = {f"{name}": (v[f"{k}-Ixx"], v[f"{k}-Iyy"], v[f"{k}-Izz"])
-               for k, name in zip("1234", ("Base", "Support", "Arm", "Yoke"))}
+    body_frame = {
+        "Base": "base",
+        "Support": support_inertia_frame,
+        "Arm": "arm",
+        "Yoke": "yoke",
+        "Microscope": "microscope",
+    }
+    inertia = {
+        f"{name}": (v[f"{k}-Ixx"], v[f"{k}-Iyy"], v[f"{k}-Izz"])
+        for k, name in zip("1234", ("Base", "Support", "Arm", "Yoke"))
+    }
     inertia["Microscope"] = (v["Imic"] * v["mic_inertia_ratio_x"], v["Imic"], v["Imic"] * v["mic_inertia_ratio_z"])
-    com = {"Base": "CoM Base", "Support": "CoM Support", "Arm": "CoM Arm", "Yoke": "CoM Yoke",
-           "Microscope": "Microscope"}
-    bodies = {name: {"com": p[com[name]], "rotation": frames[body_frame[name]], "mass": v[_MASS[name]],
-                     "inertia": inertia[name]} for name in naming.BODIES}
-    return {"frames": frames, "points": p, "bodies": bodies,
-            "spring_frames": {j: frames[spring_frames[j]] for j in naming.JOINTS}}
+    com = {
+        "Base": "CoM Base",
+        "Support": "CoM Support",
+        "Arm": "CoM Arm",
+        "Yoke": "CoM Yoke",
+        "Microscope": "Microscope",
+    }
+    bodies = {
+        name: {
+            "com": p[com[name]],
+            "rotation": frames[body_frame[name]],
+            "mass": v[_MASS[name]],
+            "inertia": inertia[name],
+        }
+        for name in naming.BODIES
+    }
+    return {
+        "frames": frames,
+        "points": p,
+        "bodies": bodies,
+        "spring_frames": {j: frames[spring_frames[j]] for j in naming.JOINTS},
+    }
 
 
 # --------------------------------------------------------------------------------------
 # The Exudyn model
 # --------------------------------------------------------------------------------------
+
 
 @dataclass
 class ExudynStand:
@@ -195,10 +245,10 @@ class ExudynStand:
     system_container: object
     mbs: object
     geometry: dict
-    bodies: dict                 #: body name -> Exudyn object number
-    connectors: dict             #: joint -> spring-damper object number
-    load: object                 #: load number of the force at the microscope
-    force_n: np.ndarray          #: constant term of the force [N]
+    bodies: dict  #: body name -> Exudyn object number
+    connectors: dict  #: joint -> spring-damper object number
+    load: object  #: load number of the force at the microscope
+    force_n: np.ndarray  #: constant term of the force [N]
     build_seconds: float = 0.0
     extra: dict = field(default_factory=dict)
 
@@ -214,8 +264,15 @@ class ExudynStand:
         return body["rotation"].T @ (self.geometry["points"][point] - body["com"])
 
 
-def build_stand(design: Design, configuration=4, *, force_n=None, load: StepLoad | None = None,
-                constant_load: bool = False, **readings) -> ExudynStand:
+def build_stand(
+    design: Design,
+    configuration=4,
+    *,
+    force_n=None,
+    load: StepLoad | None = None,
+    constant_load: bool = False,
+    **readings,
+) -> ExudynStand:
     """Build and assemble the stand in Exudyn.
 
     Parameters
@@ -250,8 +307,9 @@ def build_stand(design: Design, configuration=4, *, force_n=None, load: StepLoad
         b = geometry["bodies"][name]
         ep = RotationMatrix2EulerParameters(b["rotation"])
         node = mbs.AddNode(items.NodeRigidBodyEP(referenceCoordinates=list(b["com"]) + list(ep)))
-        bodies[name] = mbs.AddObject(items.ObjectRigidBody(mass=b["mass"], inertia=list(b["inertia"]) + [0.0, 0.0, 0.0],
-                                                          nodeNumber=node))
+        bodies[name] = mbs.AddObject(
+            items.ObjectRigidBody(mass=b["mass"], inertia=list(b["inertia"]) + [0.0, 0.0, 0.0], nodeNumber=node)
+        )
 
     def frame_of(body):
         if body is None:
@@ -267,23 +325,40 @@ def build_stand(design: Design, configuration=4, *, force_n=None, load: StepLoad
         for body in (parent, child):
             rotation, com, number = frame_of(body)
             local = rotation.T @ (point - com)
-            markers_position.append(mbs.AddMarker(items.MarkerBodyPosition(bodyNumber=number, localPosition=list(local))))
-            markers_rigid.append(mbs.AddMarker(items.MarkerBodyRigid(
-                bodyNumber=number, localHT=exu.HT(rotation=rotation.T @ spring, translation=local))))
+            markers_position.append(
+                mbs.AddMarker(items.MarkerBodyPosition(bodyNumber=number, localPosition=list(local)))
+            )
+            markers_rigid.append(
+                mbs.AddMarker(
+                    items.MarkerBodyRigid(
+                        bodyNumber=number, localHT=exu.HT(rotation=rotation.T @ spring, translation=local)
+                    )
+                )
+            )
         mbs.AddObject(items.ObjectJointSpherical(markerNumbers=markers_position))
         k = [design[f"T{joint}{a}"] for a in naming.AXES]
         c = [design[f"z{joint}{a}"] for a in naming.AXES]
-        connectors[joint] = mbs.AddObject(items.ObjectConnectorRigidBodySpringDamper(
-            markerNumbers=markers_rigid, stiffness=np.diag([0.0, 0.0, 0.0] + k).tolist(),
-            damping=np.diag([0.0, 0.0, 0.0] + c).tolist(), useIntrinsicFormulation=False))
+        connectors[joint] = mbs.AddObject(
+            items.ObjectConnectorRigidBodySpringDamper(
+                markerNumbers=markers_rigid,
+                stiffness=np.diag([0.0, 0.0, 0.0] + k).tolist(),
+                damping=np.diag([0.0, 0.0, 0.0] + c).tolist(),
+                useIntrinsicFormulation=False,
+            )
+        )
 
     # The microscope welded to the Yoke at D.
     d = geometry["points"]["D"]
     welds = []
     for body in ("Yoke", "Microscope"):
         rotation, com, number = frame_of(body)
-        welds.append(mbs.AddMarker(items.MarkerBodyRigid(
-            bodyNumber=number, localHT=exu.HT(rotation=rotation.T, translation=rotation.T @ (d - com)))))
+        welds.append(
+            mbs.AddMarker(
+                items.MarkerBodyRigid(
+                    bodyNumber=number, localHT=exu.HT(rotation=rotation.T, translation=rotation.T @ (d - com))
+                )
+            )
+        )
     mbs.AddObject(items.ObjectJointGeneric(markerNumbers=welds, constrainedAxes=[1] * 6))
 
     mic_marker = mbs.AddMarker(items.MarkerBodyPosition(bodyNumber=bodies["Microscope"], localPosition=[0.0, 0.0, 0.0]))
@@ -295,12 +370,12 @@ def build_stand(design: Design, configuration=4, *, force_n=None, load: StepLoad
         # evaluated in C++; a Python user function is called in every Newton iteration and
         # makes the 20 s integration ten times slower).
         function = _symbolic_load(mbs, load)
-        extra["load_function"] = function          # must stay alive as long as the system
-        load_number = mbs.AddLoad(items.LoadForceVector(markerNumber=mic_marker, loadVector=list(force),
-                                                        loadVectorUserFunction=function))
+        extra["load_function"] = function  # must stay alive as long as the system
+        load_number = mbs.AddLoad(
+            items.LoadForceVector(markerNumber=mic_marker, loadVector=list(force), loadVectorUserFunction=function)
+        )
     mbs.Assemble()
-    return ExudynStand(SC, mbs, geometry, bodies, connectors, load_number, force,
-                       time.perf_counter() - start, extra)
+    return ExudynStand(SC, mbs, geometry, bodies, connectors, load_number, force, time.perf_counter() - start, extra)
 
 
 def _symbolic_load(mbs, load: StepLoad):
@@ -318,13 +393,15 @@ def _symbolic_load(mbs, load: StepLoad):
             factor = factor + sign * (h0 + (h1 - h0) * d * d * (3.0 - 2.0 * d))
         return [loadVector[0] * factor, loadVector[1] * factor, loadVector[2] * factor]
 
-    return CreateSymbolicUserFunction(mbs, load_vector_function, "loadVectorUserFunction",
-                                      itemTypeName="LoadForceVector")
+    return CreateSymbolicUserFunction(
+        mbs, load_vector_function, "loadVectorUserFunction", itemTypeName="LoadForceVector"
+    )
 
 
 # --------------------------------------------------------------------------------------
 # Linearised system, mapped to the package's coordinates
 # --------------------------------------------------------------------------------------
+
 
 @dataclass(frozen=True)
 class LinearisedStand:
@@ -374,13 +451,23 @@ def _probe_velocity(stand: ExudynStand, velocity: np.ndarray):
     current = exu.ConfigurationType.Current
     mbs.systemData.SetODE2Coordinates(np.zeros(len(velocity)), configuration=current)
     mbs.systemData.SetODE2Coordinates_t(velocity, configuration=current)
-    q_dot = np.concatenate([
-        mbs.GetObjectOutput(stand.connectors[j], exu.OutputVariableType.AngularVelocityLocal,
-                            configuration=current) for j in naming.JOINTS])
-    points = np.array([
-        mbs.GetObjectOutputBody(stand.bodies[_POINT_BODY[p]], exu.OutputVariableType.Velocity,
-                                localPosition=list(stand.local_position(p)), configuration=current)
-        for p in naming.POINTS])
+    q_dot = np.concatenate(
+        [
+            mbs.GetObjectOutput(stand.connectors[j], exu.OutputVariableType.AngularVelocityLocal, configuration=current)
+            for j in naming.JOINTS
+        ]
+    )
+    points = np.array(
+        [
+            mbs.GetObjectOutputBody(
+                stand.bodies[_POINT_BODY[p]],
+                exu.OutputVariableType.Velocity,
+                localPosition=list(stand.local_position(p)),
+                configuration=current,
+            )
+            for p in naming.POINTS
+        ]
+    )
     return q_dot, points
 
 
@@ -402,8 +489,10 @@ def linearise(stand: ExudynStand, differentiation_step: float = 1e-10) -> Linear
     mbs = stand.mbs
     with _load_off(stand):
         mass_x, stiffness_x, damping_x, _, nullspace = mbs.ComputeLinearizedSystem(
-            simulation_settings(differentiation_step), projectIntoConstraintNullspace=True,
-            returnConstraintNullspace=True)
+            simulation_settings(differentiation_step),
+            projectIntoConstraintNullspace=True,
+            returnConstraintNullspace=True,
+        )
     nullspace = np.asarray(nullspace)
     n = nullspace.shape[0]
     if n != 12:
@@ -420,9 +509,16 @@ def linearise(stand: ExudynStand, differentiation_step: float = 1e-10) -> Linear
     stiffness = inverse.T @ np.asarray(stiffness_x) @ inverse
     damping = inverse.T @ np.asarray(damping_x) @ inverse
     jacobians = point_x @ inverse
-    return LinearisedStand(mass, stiffness, damping, jacobians, transform,
-                           (np.asarray(mass_x), np.asarray(stiffness_x), np.asarray(damping_x)),
-                           point_x, time.perf_counter() - start)
+    return LinearisedStand(
+        mass,
+        stiffness,
+        damping,
+        jacobians,
+        transform,
+        (np.asarray(mass_x), np.asarray(stiffness_x), np.asarray(damping_x)),
+        point_x,
+        time.perf_counter() - start,
+    )
 
 
 def simulation_settings(differentiation_step: float = 1e-10):
@@ -446,6 +542,7 @@ def simulation_settings(differentiation_step: float = 1e-10):
 # --------------------------------------------------------------------------------------
 # Modes, statics and the release response, computed by Exudyn
 # --------------------------------------------------------------------------------------
+
 
 def upper_half(eigenvalues, tolerance: float = 1e-9) -> np.ndarray:
     """One eigenvalue of each complex-conjugate pair (Im > 0) and every real one (each
@@ -479,9 +576,9 @@ def complex_eigenvalues(stand: ExudynStand, differentiation_step: float = 1e-10)
         Relative step of Exudyn's numerical differentiation.
     """
     with _load_off(stand):
-        values, _ = stand.mbs.ComputeODE2Eigenvalues(simulation_settings(differentiation_step),
-                                                    computeComplexEigenvalues=True,
-                                                    useAbsoluteValues=False)
+        values, _ = stand.mbs.ComputeODE2Eigenvalues(
+            simulation_settings(differentiation_step), computeComplexEigenvalues=True, useAbsoluteValues=False
+        )
     return upper_half(values)
 
 
@@ -512,10 +609,17 @@ def point_positions(stand: ExudynStand) -> np.ndarray:
         An assembled stand.
     """
     exu = _exudyn()
-    return np.array([stand.mbs.GetObjectOutputBody(stand.bodies[_POINT_BODY[p]], exu.OutputVariableType.Position,
-                                                   localPosition=list(stand.local_position(p)),
-                                                   configuration=exu.ConfigurationType.Current)
-                     for p in naming.POINTS])
+    return np.array(
+        [
+            stand.mbs.GetObjectOutputBody(
+                stand.bodies[_POINT_BODY[p]],
+                exu.OutputVariableType.Position,
+                localPosition=list(stand.local_position(p)),
+                configuration=exu.ConfigurationType.Current,
+            )
+            for p in naming.POINTS
+        ]
+    )
 
 
 def nonlinear_static_deflections(design: Design, configuration=4, force_n=None, **readings) -> np.ndarray:
@@ -574,14 +678,24 @@ class ExudynResponse:
     """
 
     time_s: np.ndarray
-    displacement: np.ndarray     #: (3, N)
+    displacement: np.ndarray  #: (3, N)
     step_s: float
     seconds: float
 
 
-def release_response(design: Design, configuration=4, *, force_n=None, load: StepLoad | None = None,
-                     t_end_s: float = 20.0, step_s: float = 1e-3, output_step_s: float = 0.02,
-                     force_scale: float = 1.0, spectral_radius: float = 1.0, **readings) -> ExudynResponse:
+def release_response(
+    design: Design,
+    configuration=4,
+    *,
+    force_n=None,
+    load: StepLoad | None = None,
+    t_end_s: float = 20.0,
+    step_s: float = 1e-3,
+    output_step_s: float = 0.02,
+    force_scale: float = 1.0,
+    spectral_radius: float = 1.0,
+    **readings,
+) -> ExudynResponse:
     """The step-release response of eq. 2.1.1 by Exudyn's own implicit time integration.
 
     Parameters
@@ -623,9 +737,15 @@ def release_response(design: Design, configuration=4, *, force_n=None, load: Ste
     stand = build_stand(design, configuration, force_n=force, load=load, **readings)
     start = time.perf_counter()
     mbs = stand.mbs
-    sensor = mbs.AddSensor(items.SensorBody(bodyNumber=stand.bodies["Microscope"], localPosition=[0.0, 0.0, 0.0],
-                                            outputVariableType=exu.OutputVariableType.Displacement,
-                                            writeToFile=False, storeInternal=True))
+    sensor = mbs.AddSensor(
+        items.SensorBody(
+            bodyNumber=stand.bodies["Microscope"],
+            localPosition=[0.0, 0.0, 0.0],
+            outputVariableType=exu.OutputVariableType.Displacement,
+            writeToFile=False,
+            storeInternal=True,
+        )
+    )
     n_steps = int(round(t_end_s / step_s))
     mbs.Assemble()
     settings = simulation_settings(1e-7)
@@ -640,7 +760,7 @@ def release_response(design: Design, configuration=4, *, force_n=None, load: Ste
     settings.timeIntegration.newton.useModifiedNewton = True
     settings.timeIntegration.verboseMode = 0
     settings.solutionSettings.writeSolutionToFile = False
-    settings.solutionSettings.sensorsWritePeriod = 0.0          # every step; sampled below
+    settings.solutionSettings.sensorsWritePeriod = 0.0  # every step; sampled below
     settings.displayStatistics = False
     mbs.SolveDynamic(settings)
     data = np.asarray(mbs.GetSensorStoredData(sensor))

@@ -42,10 +42,21 @@ microscope mass on a 3 x 3 grid, so a small search; the book's runs 6 x 3 cases)
 
 The thesis's own dampers and Tables 5.1-5.4 are :mod:`microscope_support.thesis.ch5`.
 """
+
 from microscope_support.damper.parameters import DamperError, TunedMassDamper
 from microscope_support.damper.robust import RobustDesign, robust_damper
 from microscope_support.damper.stand_damper import DamperResult, evaluate_with_damper, stand_with_damper
 from microscope_support.damper.two_mass import abubakar_farid_optimum, den_hartog_optimum, equivalent_sdof
 
-__all__ = ["TunedMassDamper", "DamperError", "DamperResult", "evaluate_with_damper", "stand_with_damper",
-           "RobustDesign", "robust_damper", "den_hartog_optimum", "abubakar_farid_optimum", "equivalent_sdof"]
+__all__ = [
+    "TunedMassDamper",
+    "DamperError",
+    "DamperResult",
+    "evaluate_with_damper",
+    "stand_with_damper",
+    "RobustDesign",
+    "robust_damper",
+    "den_hartog_optimum",
+    "abubakar_farid_optimum",
+    "equivalent_sdof",
+]

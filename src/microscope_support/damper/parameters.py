@@ -21,6 +21,7 @@ Directions (:data:`DIRECTIONS`):
 ``"3d"``
     Three DOFs (Yoke x, y, z), for comparison: the vertical direction is tuned too.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -116,8 +117,10 @@ class TunedMassDamper:
             New damping ratio zeta2 [-] (default: unchanged).
         """
         return dataclasses.replace(
-            self, frequency_hz=self.frequency_hz if frequency_hz is None else frequency_hz,
-            damping_ratio=self.damping_ratio if damping_ratio is None else damping_ratio)
+            self,
+            frequency_hz=self.frequency_hz if frequency_hz is None else frequency_hz,
+            damping_ratio=self.damping_ratio if damping_ratio is None else damping_ratio,
+        )
 
     def with_directions(self, directions: str) -> TunedMassDamper:
         """The same damper with its springs along other directions.

@@ -38,6 +38,7 @@ damper mass, a list of tunings and a list of cases) returning the settling time 
 (tuning, case): a parallel executor can split the cases (or the tunings) into chunks, run
 each chunk anywhere and concatenate the results (along the case axis, or the tuning axis).
 """
+
 from __future__ import annotations
 
 import math
@@ -54,11 +55,26 @@ from microscope_support.dynamics import analysis, settling
 from microscope_support.model.matrices import check_configurations
 from microscope_support import parallel
 
-__all__ = ["F2_BOUNDS_HZ", "ZETA2_BOUNDS", "OPTIMISATION_METHODS",
-           "RobustCase", "case_grid", "robust_cases", "evaluate_case_grid", "tuning_settling_times",
-           "case_settling_times", "worst_case_settling_time", "RobustDesign", "robust_damper",
-           "robust_designs", "case_table", "tradeoff", "tradeoff_table", "sensitivity_map",
-           "comparison_table"]
+__all__ = [
+    "F2_BOUNDS_HZ",
+    "ZETA2_BOUNDS",
+    "OPTIMISATION_METHODS",
+    "RobustCase",
+    "case_grid",
+    "robust_cases",
+    "evaluate_case_grid",
+    "tuning_settling_times",
+    "case_settling_times",
+    "worst_case_settling_time",
+    "RobustDesign",
+    "robust_damper",
+    "robust_designs",
+    "case_table",
+    "tradeoff",
+    "tradeoff_table",
+    "sensitivity_map",
+    "comparison_table",
+]
 
 #: Default search bounds: f2 [Hz] and zeta2.
 F2_BOUNDS_HZ = (1.8, 4.0)
@@ -106,7 +122,7 @@ class RobustCase:
         stiffness[idx, idx] = 0.0
         damping[idx, idx] = 0.0
         state0 = analysis.state_matrix(m.mass, damping, stiffness)
-        columns = np.linalg.solve(m.mass, np.eye(n)[:, idx])          # M^-1 e_i, i in idx
+        columns = np.linalg.solve(m.mass, np.eye(n)[:, idx])  # M^-1 e_i, i in idx
         spring = np.zeros((2 * n, 2 * n))
         dashpot = np.zeros((2 * n, 2 * n))
         spring[n:, idx] = columns
@@ -126,8 +142,7 @@ class RobustCase:
             Damping ratio zeta2 [-].
         """
         damper = self.matrices.damper.retuned(frequency_hz, damping_ratio)
-        return (self._state0 - damper.stiffness_n_per_m * self._spring
-                - damper.damping_n_s_per_m * self._dashpot)
+        return self._state0 - damper.stiffness_n_per_m * self._spring - damper.damping_n_s_per_m * self._dashpot
 
     def release_modes(self, frequency_hz: float, damping_ratio: float) -> settling.ReleaseModes:
         """The modes of this case's release response with the damper tuned to (f2, zeta2).
@@ -139,8 +154,9 @@ class RobustCase:
         damping_ratio : float
             Damping ratio zeta2 [-].
         """
-        return settling.release_modes_of_state_matrix(self.state_matrix(frequency_hz, damping_ratio),
-                                                      self.static_state, self.output_row)
+        return settling.release_modes_of_state_matrix(
+            self.state_matrix(frequency_hz, damping_ratio), self.static_state, self.output_row
+        )
 
     def settling_time(self, frequency_hz: float, damping_ratio: float) -> float:
         """Envelope settling time [s] of this case with the damper tuned to (f2, zeta2).
@@ -212,9 +228,15 @@ def _checked_cases(cases) -> tuple:
     return tuple((int(c), float(m)) for c, m in cases)
 
 
-def robust_cases(design: Design | None = None, m2_kg: float = 3.0, configurations=None,
-                 microscope_masses_kg=None, directions: str = "horizontal",
-                 force_n=None, cases=None) -> list[RobustCase]:
+def robust_cases(
+    design: Design | None = None,
+    m2_kg: float = 3.0,
+    configurations=None,
+    microscope_masses_kg=None,
+    directions: str = "horizontal",
+    force_n=None,
+    cases=None,
+) -> list[RobustCase]:
     """The cases of the worst case with their matrices: every configuration with every
     microscope mass (:func:`case_grid`), or the given ``cases``.
 
@@ -261,12 +283,14 @@ def tuning_settling_times(cases: list[RobustCase], tunings) -> np.ndarray:
     tunings : (n, 2) array
         Rows of (f2 [Hz], zeta2 [-]).
     """
-    return np.array([[case.settling_time(f2, zeta2) for case in cases] for f2, zeta2 in tunings],
-                    dtype=float).reshape(len(tunings), len(cases))
+    return np.array([[case.settling_time(f2, zeta2) for case in cases] for f2, zeta2 in tunings], dtype=float).reshape(
+        len(tunings), len(cases)
+    )
 
 
-def evaluate_case_grid(design: Design | None, m2_kg: float, tunings, cases, directions: str = "horizontal",
-                       force_n=None) -> np.ndarray:
+def evaluate_case_grid(
+    design: Design | None, m2_kg: float, tunings, cases, directions: str = "horizontal", force_n=None
+) -> np.ndarray:
     """Envelope settling time [s] of each case for each damper tuning: a pure function of
     plain inputs, for chunked or parallel evaluation.
 
@@ -291,8 +315,9 @@ def evaluate_case_grid(design: Design | None, m2_kg: float, tunings, cases, dire
         chunks of the tunings along axis 0.
     """
     tunings = [(float(f2), float(zeta2)) for f2, zeta2 in tunings]
-    return tuning_settling_times(robust_cases(design, m2_kg, directions=directions, force_n=force_n,
-                                              cases=cases), tunings)
+    return tuning_settling_times(
+        robust_cases(design, m2_kg, directions=directions, force_n=force_n, cases=cases), tunings
+    )
 
 
 def case_settling_times(cases: list[RobustCase], frequency_hz: float, damping_ratio: float) -> np.ndarray:
@@ -358,12 +383,23 @@ class RobustDesign:
         return self.cases[int(np.argmax(self.case_settling_times_s))]
 
 
-def robust_damper(mu: float, design: Design | None = None, m1_kg: float | None = None,
-                  configurations=None, microscope_masses_kg=None,
-                  directions: str = "horizontal", f2_bounds_hz=F2_BOUNDS_HZ, zeta2_bounds=ZETA2_BOUNDS,
-                  grid_size=(9, 7), max_evaluations: int = 150, method: str = "grid-nelder-mead",
-                  seed: int = 0, cases: list[RobustCase] | None = None,
-                  n_jobs: int = 1, client=None) -> RobustDesign:
+def robust_damper(
+    mu: float,
+    design: Design | None = None,
+    m1_kg: float | None = None,
+    configurations=None,
+    microscope_masses_kg=None,
+    directions: str = "horizontal",
+    f2_bounds_hz=F2_BOUNDS_HZ,
+    zeta2_bounds=ZETA2_BOUNDS,
+    grid_size=(9, 7),
+    max_evaluations: int = 150,
+    method: str = "grid-nelder-mead",
+    seed: int = 0,
+    cases: list[RobustCase] | None = None,
+    n_jobs: int = 1,
+    client=None,
+) -> RobustDesign:
     """The damper tuning (f2, zeta2) of minimum worst-case settling time for a mass ratio.
 
     Parameters
@@ -400,8 +436,10 @@ def robust_damper(mu: float, design: Design | None = None, m1_kg: float | None =
         raise ValueError(f"mu = {mu!r} is out of range; allowed: 0 < mu <= 1")
     if method not in OPTIMISATION_METHODS:
         raise ValueError(f"method = {method!r} is not one of {OPTIMISATION_METHODS}")
-    (f_lo, f_hi), (z_lo, z_hi) = (_bounds("f2_bounds_hz", f2_bounds_hz, 0.0),
-                                  _bounds("zeta2_bounds", zeta2_bounds, 0.0))
+    (f_lo, f_hi), (z_lo, z_hi) = (
+        _bounds("f2_bounds_hz", f2_bounds_hz, 0.0),
+        _bounds("zeta2_bounds", zeta2_bounds, 0.0),
+    )
     design = design or load_design()
     if m1_kg is None:
         m1_kg = dm.stand_equivalent_sdof(design, 4)[0].mass_kg
@@ -427,9 +465,12 @@ def robust_damper(mu: float, design: Design | None = None, m1_kg: float | None =
         tunings = [tuple(low + np.array([a, b]) * scale) for a in uf for b in uz]
         workers = parallel.n_workers(n_jobs, client)
         chunks = parallel.split_rows(tunings, max(1, math.ceil(len(tunings) / workers)))
-        values = parallel.concatenate(parallel.map_chunks(
-            tuning_settling_times, chunks, args=(cases,), chunk_argument=1, n_jobs=n_jobs, client=client))
-        values = values.max(axis=1).reshape(n_f, n_z)     # the worst case of each tuning
+        values = parallel.concatenate(
+            parallel.map_chunks(
+                tuning_settling_times, chunks, args=(cases,), chunk_argument=1, n_jobs=n_jobs, client=client
+            )
+        )
+        values = values.max(axis=1).reshape(n_f, n_z)  # the worst case of each tuning
         evaluations += len(tunings)
         grid = {"f2_hz": low[0] + uf * scale[0], "zeta2": low[1] + uz * scale[1], "worst_case_s": values}
         best = None
@@ -437,25 +478,47 @@ def robust_damper(mu: float, design: Design | None = None, m1_kg: float | None =
         for flat in np.argsort(values, axis=None)[:2]:
             i, j = np.unravel_index(flat, values.shape)
             x0 = np.array([uf[i], uz[j]])
-            res = optimize.minimize(objective, x0, method="Nelder-Mead", bounds=[(0, 1), (0, 1)],
-                                    options={"maxfev": max_evaluations // 2, "xatol": 1e-4, "fatol": 1e-4,
-                                             "initial_simplex": [x0, x0 + [0.5 / (n_f - 1), 0],
-                                                                 x0 + [0, 0.5 / (n_z - 1)]]})
+            res = optimize.minimize(
+                objective,
+                x0,
+                method="Nelder-Mead",
+                bounds=[(0, 1), (0, 1)],
+                options={
+                    "maxfev": max_evaluations // 2,
+                    "xatol": 1e-4,
+                    "fatol": 1e-4,
+                    "initial_simplex": [x0, x0 + [0.5 / (n_f - 1), 0], x0 + [0, 0.5 / (n_z - 1)]],
+                },
+            )
             if best is None or res.fun < best.fun:
                 best = res
         assert best is not None
         x_best = best.x
     else:
-        res = optimize.differential_evolution(objective, [(0, 1), (0, 1)], seed=seed, popsize=8,
-                                              maxiter=max(1, max_evaluations // 16), tol=1e-4,
-                                              polish=False, init="sobol")
+        res = optimize.differential_evolution(
+            objective,
+            [(0, 1), (0, 1)],
+            seed=seed,
+            popsize=8,
+            maxiter=max(1, max_evaluations // 16),
+            tol=1e-4,
+            polish=False,
+            init="sobol",
+        )
         x_best = res.x
     f2, zeta2 = low + np.clip(x_best, 0, 1) * scale
     times = case_settling_times(cases, f2, zeta2)
-    return RobustDesign(mu, float(m1_kg), TunedMassDamper(m2, float(f2), float(zeta2), directions),
-                        float(times.max()), tuple(float(t) for t in times),
-                        tuple((c.configuration, c.microscope_mass_kg) for c in cases), evaluations,
-                        method, grid)
+    return RobustDesign(
+        mu,
+        float(m1_kg),
+        TunedMassDamper(m2, float(f2), float(zeta2), directions),
+        float(times.max()),
+        tuple(float(t) for t in times),
+        tuple((c.configuration, c.microscope_mass_kg) for c in cases),
+        evaluations,
+        method,
+        grid,
+    )
 
 
 def _bounds(name: str, bounds, minimum: float) -> tuple[float, float]:
@@ -486,8 +549,9 @@ def robust_designs(mass_ratios, design: Design | None = None, **kwargs) -> dict:
     return {float(mu): robust_damper(float(mu), design, **kwargs) for mu in sorted(set(mass_ratios))}
 
 
-def case_table(damper: TunedMassDamper | None, design: Design | None = None,
-               configurations=None, microscope_masses_kg=None) -> pd.DataFrame:
+def case_table(
+    damper: TunedMassDamper | None, design: Design | None = None, configurations=None, microscope_masses_kg=None
+) -> pd.DataFrame:
     """Every case re-evaluated with :func:`stand_damper.stand_with_damper` (``None``: no
     damper): first frequency and damping, and the settling time by every definition,
     including the envelope time (the robust objective) and the time measured on the response.
@@ -508,8 +572,12 @@ def case_table(damper: TunedMassDamper | None, design: Design | None = None,
     for c, mass in case_grid(configurations, microscope_masses_kg):
         d = design if design["Mmic"] == mass else design.with_values(Mmic=mass)
         r = dm.stand_with_damper(d, c, damper)
-        row = {"configuration": c, "microscope_mass_kg": mass,
-               "first_frequency_hz": r.first_frequency_hz, "damping_ratio_pct": 100 * r.first_damping_ratio}
+        row = {
+            "configuration": c,
+            "microscope_mass_kg": mass,
+            "first_frequency_hz": r.first_frequency_hz,
+            "damping_ratio_pct": 100 * r.first_damping_ratio,
+        }
         row.update({f"settling_{k}_s": v for k, v in r.settling_times.items()})
         rows.append(row)
     return pd.DataFrame(rows)
@@ -548,18 +616,41 @@ def tradeoff_table(designs: dict, window_s: float | None = None) -> pd.DataFrame
     rows = []
     for mu, r in sorted(designs.items()):
         c, mass = r.worst_case
-        rows.append({"mu": mu, "m2_kg": r.damper.mass_kg, "f2_hz": r.damper.frequency_hz,
-                     "zeta2": r.damper.damping_ratio, "worst_case_s": settling.within_window(r.worst_case_s, window_s),
-                     "worst_configuration": c, "worst_microscope_mass_kg": mass,
-                     "evaluations": r.evaluations})
-    columns = ["mu", "m2_kg", "f2_hz", "zeta2", "worst_case_s", "worst_configuration",
-               "worst_microscope_mass_kg", "evaluations"]
+        rows.append(
+            {
+                "mu": mu,
+                "m2_kg": r.damper.mass_kg,
+                "f2_hz": r.damper.frequency_hz,
+                "zeta2": r.damper.damping_ratio,
+                "worst_case_s": settling.within_window(r.worst_case_s, window_s),
+                "worst_configuration": c,
+                "worst_microscope_mass_kg": mass,
+                "evaluations": r.evaluations,
+            }
+        )
+    columns = [
+        "mu",
+        "m2_kg",
+        "f2_hz",
+        "zeta2",
+        "worst_case_s",
+        "worst_configuration",
+        "worst_microscope_mass_kg",
+        "evaluations",
+    ]
     return pd.DataFrame(rows, columns=columns)
 
 
-def sensitivity_map(damper: TunedMassDamper, f2_shifts_pct, zeta2_factors, design: Design | None = None,
-                    configurations=None, microscope_masses_kg=None,
-                    cases: list[RobustCase] | None = None, window_s: float | None = None) -> pd.DataFrame:
+def sensitivity_map(
+    damper: TunedMassDamper,
+    f2_shifts_pct,
+    zeta2_factors,
+    design: Design | None = None,
+    configurations=None,
+    microscope_masses_kg=None,
+    cases: list[RobustCase] | None = None,
+    window_s: float | None = None,
+) -> pd.DataFrame:
     """Worst-case envelope settling time [s] of a detuned or degraded damper.
 
     Parameters
@@ -596,12 +687,14 @@ def sensitivity_map(damper: TunedMassDamper, f2_shifts_pct, zeta2_factors, desig
     tunings = [(damper.frequency_hz * (1 + s / 100), damper.damping_ratio * k) for k in factors for s in shifts]
     worst = tuning_settling_times(cases, tunings).max(axis=1).reshape(len(factors), len(shifts))
     worst = np.where(worst <= window_s, worst, np.inf)
-    return pd.DataFrame(worst, index=pd.Index(factors, name="zeta2_factor"),
-                        columns=pd.Index(shifts, name="f2_shift_pct"))
+    return pd.DataFrame(
+        worst, index=pd.Index(factors, name="zeta2_factor"), columns=pd.Index(shifts, name="f2_shift_pct")
+    )
 
 
-def comparison_table(dampers: dict, design: Design | None = None, configurations=None,
-                     microscope_masses_kg=None) -> tuple[pd.DataFrame, dict]:
+def comparison_table(
+    dampers: dict, design: Design | None = None, configurations=None, microscope_masses_kg=None
+) -> tuple[pd.DataFrame, dict]:
     """Worst and mean settling times of named dampers over all cases, re-evaluated.
 
     Parameters
@@ -629,13 +722,17 @@ def comparison_table(dampers: dict, design: Design | None = None, configurations
         table = case_table(damper, design, configurations, microscope_masses_kg)
         tables[name] = table
         worst = table.loc[table["settling_envelope_s"].idxmax()]
-        rows.append({"damper": name,
-                     "m2_kg": 0.0 if damper is None else damper.mass_kg,
-                     "f2_hz": math.nan if damper is None else damper.frequency_hz,
-                     "zeta2": math.nan if damper is None else damper.damping_ratio,
-                     "worst_envelope_s": float(table["settling_envelope_s"].max()),
-                     "worst_measured_s": float(table["settling_measured_s"].max()),
-                     "worst_configuration": int(worst["configuration"]),
-                     "worst_microscope_mass_kg": float(worst["microscope_mass_kg"]),
-                     "mean_envelope_s": float(table["settling_envelope_s"].mean())})
+        rows.append(
+            {
+                "damper": name,
+                "m2_kg": 0.0 if damper is None else damper.mass_kg,
+                "f2_hz": math.nan if damper is None else damper.frequency_hz,
+                "zeta2": math.nan if damper is None else damper.damping_ratio,
+                "worst_envelope_s": float(table["settling_envelope_s"].max()),
+                "worst_measured_s": float(table["settling_measured_s"].max()),
+                "worst_configuration": int(worst["configuration"]),
+                "worst_microscope_mass_kg": float(worst["microscope_mass_kg"]),
+                "mean_envelope_s": float(table["settling_envelope_s"].mean()),
+            }
+        )
     return pd.DataFrame(rows), tables

@@ -36,6 +36,7 @@ deflections, eq. 5.1.5-5.1.8), :func:`modal_equivalent_sdof` (from the first mod
 :func:`optimal_damper_table` (Abubakar and Farid's tuning of eq. 5.1.11-5.1.12 for any
 SDOF, the form of Table 5.2).
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -58,18 +59,38 @@ from microscope_support.model.loads import StepLoad
 from microscope_support.model.matrices import POINTS, StandMatrices, check_configurations, stand_matrices
 
 __all__ = [
-    "DIRECTIONS", "DamperError", "TunedMassDamper", "SDOF_BODIES", "generated_damper_functions",
-    "DamperMatrices", "damper_directions_in_yoke_frame", "damper_matrices", "DamperResult",
-    "evaluate_with_damper", "stand_with_damper", "without_damper", "frequency_response_mm_per_n",
-    "stand_equivalent_sdof", "modal_equivalent_sdof", "optimal_damper_table", "performance_table",
-    "mean_settling_times", "microscope_mass_frequency_table", "module_masses_kg",
+    "DIRECTIONS",
+    "DamperError",
+    "TunedMassDamper",
+    "SDOF_BODIES",
+    "generated_damper_functions",
+    "DamperMatrices",
+    "damper_directions_in_yoke_frame",
+    "damper_matrices",
+    "DamperResult",
+    "evaluate_with_damper",
+    "stand_with_damper",
+    "without_damper",
+    "frequency_response_mm_per_n",
+    "stand_equivalent_sdof",
+    "modal_equivalent_sdof",
+    "optimal_damper_table",
+    "performance_table",
+    "mean_settling_times",
+    "microscope_mass_frequency_table",
+    "module_masses_kg",
 ]
 
 _STAND_DOFS = len(naming.COORDINATES)
 _YOKE_COM = POINTS.index("CoM Yoke")
 #: Bodies of the Rayleigh sum of eq. 5.1.6, with their mass variables and CoM points.
-SDOF_BODIES = (("Base", "M1", "CoM Base"), ("Support", "M2", "CoM Support"), ("Arm", "M3", "CoM Arm"),
-               ("Yoke", "M4", "CoM Yoke"), ("Microscope", "Mmic", "Microscope"))
+SDOF_BODIES = (
+    ("Base", "M1", "CoM Base"),
+    ("Support", "M2", "CoM Support"),
+    ("Arm", "M3", "CoM Arm"),
+    ("Yoke", "M4", "CoM Yoke"),
+    ("Microscope", "Mmic", "Microscope"),
+)
 
 
 # ------------------------------------------------------------------ generated functions
@@ -86,11 +107,14 @@ def generated_damper_functions(n_directions: int) -> dict:
     """
     if n_directions not in (1, 2, 3):
         raise DamperError(f"n_directions = {n_directions!r} must be 1, 2 or 3")
-    options = (n_directions, sorted(naming.JOINT_SPRING_FRAMES.items()),
-               naming.SUPPORT_INERTIA_FRAME, naming.YOKE_ORIENTATION)
+    options = (
+        n_directions,
+        sorted(naming.JOINT_SPRING_FRAMES.items()),
+        naming.SUPPORT_INERTIA_FRAME,
+        naming.YOKE_ORIENTATION,
+    )
     key = codegen.cache_key(options, [Path(damper_derivation.__file__)])
-    path = codegen.cached_source(f"damper{n_directions}", key,
-                                 lambda: damper_derivation.generated_source(n_directions))
+    path = codegen.cached_source(f"damper{n_directions}", key, lambda: damper_derivation.generated_source(n_directions))
     return codegen.compile_functions(path, ("extended_mass_matrix", "yoke_rotation"))
 
 
@@ -161,8 +185,9 @@ class DamperMatrices(StandMatrices):
         return dataclasses.replace(self, stiffness=stiffness, damping=damping, damper=damper)
 
 
-def damper_directions_in_yoke_frame(damper: TunedMassDamper, yoke_rotation: np.ndarray,
-                                    force_n: np.ndarray) -> np.ndarray:
+def damper_directions_in_yoke_frame(
+    damper: TunedMassDamper, yoke_rotation: np.ndarray, force_n: np.ndarray
+) -> np.ndarray:
     """(3, d) directions of the damper in the Yoke frame (see :data:`DIRECTIONS`).
 
     Parameters
@@ -181,8 +206,7 @@ def damper_directions_in_yoke_frame(damper: TunedMassDamper, yoke_rotation: np.n
     return (yoke_rotation.T @ direction).reshape(3, 1)
 
 
-def damper_matrices(design: Design, configuration, damper: TunedMassDamper,
-                    force_n=None) -> DamperMatrices:
+def damper_matrices(design: Design, configuration, damper: TunedMassDamper, force_n=None) -> DamperMatrices:
     """Mass, stiffness and damping matrices of the stand with a damper at the Yoke CoM.
 
     Parameters
@@ -204,8 +228,7 @@ def damper_matrices(design: Design, configuration, damper: TunedMassDamper,
     rotation = np.asarray(functions["yoke_rotation"](*stand.parameters), dtype=float)
     force = force_vector(design, force_n)
     d = damper_directions_in_yoke_frame(damper, rotation, force)
-    mass = np.asarray(functions["extended_mass_matrix"](*stand.parameters, damper.mass_kg,
-                                                        *d.ravel()), dtype=float)
+    mass = np.asarray(functions["extended_mass_matrix"](*stand.parameters, damper.mass_kg, *d.ravel()), dtype=float)
     n, nd = _STAND_DOFS, d.shape[1]
     stiffness = np.zeros((n + nd, n + nd))
     damping = np.zeros((n + nd, n + nd))
@@ -215,8 +238,17 @@ def damper_matrices(design: Design, configuration, damper: TunedMassDamper,
     stiffness[idx, idx] = damper.stiffness_n_per_m
     damping[idx, idx] = damper.damping_n_s_per_m
     jac = np.concatenate([stand.point_jacobians, np.zeros((len(POINTS), 3, nd))], axis=2)
-    return DamperMatrices(mass, stiffness, damping, jac, stand.parameters, damper=damper,
-                          damper_directions=rotation @ d, yoke_com_jacobian=jac[_YOKE_COM], force_n=force)
+    return DamperMatrices(
+        mass,
+        stiffness,
+        damping,
+        jac,
+        stand.parameters,
+        damper=damper,
+        damper_directions=rotation @ d,
+        yoke_com_jacobian=jac[_YOKE_COM],
+        force_n=force,
+    )
 
 
 # --------------------------------------------------------------------------- results
@@ -241,18 +273,31 @@ class DamperResult(Result):
         Time step of the response on which the "measured" settling time is read [s].
     """
 
-    def __init__(self, design, configuration, matrices, force_n, load, t_end_s, t_step_s,
-                 velocity_measure, damper: TunedMassDamper, measure_step_s: float = 0.002):
+    def __init__(
+        self,
+        design,
+        configuration,
+        matrices,
+        force_n,
+        load,
+        t_end_s,
+        t_step_s,
+        velocity_measure,
+        damper: TunedMassDamper,
+        measure_step_s: float = 0.002,
+    ):
         super().__init__(design, configuration, matrices, force_n, load, t_end_s, t_step_s, velocity_measure)
         self.damper = damper
         self.measure_step_s = measure_step_s
 
     def __repr__(self) -> str:
         d = self.damper
-        return (f"DamperResult(configuration={self.configuration!r}, m2={d.mass_kg:.3g} kg, "
-                f"f2={d.frequency_hz:.3g} Hz, zeta2={d.damping_ratio:.3g}, {d.directions}, "
-                f"f1={self.first_frequency_hz:.3f} Hz, zeta1={self.first_damping_ratio:.4f}, "
-                f"t_s={self.settling_time_s:.2f} s)")
+        return (
+            f"DamperResult(configuration={self.configuration!r}, m2={d.mass_kg:.3g} kg, "
+            f"f2={d.frequency_hz:.3g} Hz, zeta2={d.damping_ratio:.3g}, {d.directions}, "
+            f"f1={self.first_frequency_hz:.3f} Hz, zeta1={self.first_damping_ratio:.4f}, "
+            f"t_s={self.settling_time_s:.2f} s)"
+        )
 
     @property
     def has_damper(self) -> bool:
@@ -265,9 +310,12 @@ class DamperResult(Result):
         if not self.has_damper:
             return super().mode_shape_table()
         frequencies, ratios, shapes = self.mode_shapes
-        matrices: DamperMatrices = self.matrices   # type: ignore[assignment]  # a DamperResult's are
-        table = pd.DataFrame(shapes, index=pd.Index(matrices.coordinate_names, name="coordinate"),
-                             columns=pd.Index(range(1, shapes.shape[1] + 1), name="mode"))
+        matrices: DamperMatrices = self.matrices  # type: ignore[assignment]  # a DamperResult's are
+        table = pd.DataFrame(
+            shapes,
+            index=pd.Index(matrices.coordinate_names, name="coordinate"),
+            columns=pd.Index(range(1, shapes.shape[1] + 1), name="mode"),
+        )
         table.attrs.update(frequencies_hz=frequencies.tolist(), damping_ratios=ratios.tolist())
         return table
 
@@ -320,16 +368,27 @@ class DamperResult(Result):
 
     def summary(self) -> dict:
         out = super().summary()
-        out.update({"m2_kg": self.damper.mass_kg, "f2_hz": self.damper.frequency_hz,
-                    "zeta2": self.damper.damping_ratio})
+        out.update(
+            {"m2_kg": self.damper.mass_kg, "f2_hz": self.damper.frequency_hz, "zeta2": self.damper.damping_ratio}
+        )
         return out
 
 
-def evaluate_with_damper(design: Design | None = None, configuration=4, m2_kg: float = 3.22,
-                         f2_hz: float = 2.80, zeta2: float = 0.29, directions: str = "horizontal", *,
-                         force_n=None, load: StepLoad | None = None, t_end_s: float = 20.0,
-                         t_step_s: float = 0.02, velocity_measure: str = "force_direction",
-                         measure_step_s: float = 0.002) -> DamperResult:
+def evaluate_with_damper(
+    design: Design | None = None,
+    configuration=4,
+    m2_kg: float = 3.22,
+    f2_hz: float = 2.80,
+    zeta2: float = 0.29,
+    directions: str = "horizontal",
+    *,
+    force_n=None,
+    load: StepLoad | None = None,
+    t_end_s: float = 20.0,
+    t_step_s: float = 0.02,
+    velocity_measure: str = "force_direction",
+    measure_step_s: float = 0.002,
+) -> DamperResult:
     """Evaluate the stand with a TMD at the Yoke's centre of mass (defaults: the damper of
     Table 5.3, 3.22 kg, 2.80 Hz, zeta2 = 0.29; see also :func:`stand_with_damper`).
 
@@ -359,18 +418,34 @@ def evaluate_with_damper(design: Design | None = None, configuration=4, m2_kg: f
     damper = TunedMassDamper(m2_kg, f2_hz, zeta2, directions)
     if not (math.isfinite(measure_step_s) and 0 < measure_step_s <= 0.02):
         raise DamperError(f"measure_step_s = {measure_step_s} must be in (0, 0.02] s")
-    base = evaluate(design, configuration, force_n=force_n, load=load, t_end_s=t_end_s,
-                    t_step_s=t_step_s, velocity_measure=velocity_measure)
+    base = evaluate(
+        design,
+        configuration,
+        force_n=force_n,
+        load=load,
+        t_end_s=t_end_s,
+        t_step_s=t_step_s,
+        velocity_measure=velocity_measure,
+    )
     if damper.mass_kg == 0:
         matrices = base.matrices
     else:
         matrices = damper_matrices(base.design, configuration, damper, base.force_n)
-    return DamperResult(base.design, configuration, matrices, base.force_n, base.load, t_end_s,
-                        t_step_s, velocity_measure, damper, measure_step_s)
+    return DamperResult(
+        base.design,
+        configuration,
+        matrices,
+        base.force_n,
+        base.load,
+        t_end_s,
+        t_step_s,
+        velocity_measure,
+        damper,
+        measure_step_s,
+    )
 
 
-def stand_with_damper(design: Design | None, configuration, damper: TunedMassDamper | None,
-                      **kwargs) -> DamperResult:
+def stand_with_damper(design: Design | None, configuration, damper: TunedMassDamper | None, **kwargs) -> DamperResult:
     """Evaluate ``design`` in ``configuration`` with ``damper`` at the Yoke's centre of mass
     (None: the bare stand, as a :class:`DamperResult` with the same settling-time
     definitions); keywords as for :func:`evaluate_with_damper`.
@@ -390,8 +465,9 @@ def stand_with_damper(design: Design | None, configuration, damper: TunedMassDam
         return without_damper(design, configuration, **kwargs)
     if not isinstance(damper, TunedMassDamper):
         raise DamperError(f"damper must be a TunedMassDamper or None, got {type(damper).__name__}")
-    return evaluate_with_damper(design, configuration, damper.mass_kg, damper.frequency_hz,
-                                damper.damping_ratio, damper.directions, **kwargs)
+    return evaluate_with_damper(
+        design, configuration, damper.mass_kg, damper.frequency_hz, damper.damping_ratio, damper.directions, **kwargs
+    )
 
 
 def without_damper(design: Design | None = None, configuration=4, **kwargs) -> DamperResult:
@@ -436,8 +512,9 @@ def frequency_response_mm_per_n(result: Result, frequencies_hz) -> np.ndarray:
 
 
 # --------------------------------------------------------------- equivalent SDOF (5.1.1)
-def stand_equivalent_sdof(design: Design | None = None, configuration=4, damping_ratio: float | None = None,
-                          reference_point: str = "CoM Yoke") -> tuple[tmd.SdofSystem, pd.DataFrame]:
+def stand_equivalent_sdof(
+    design: Design | None = None, configuration=4, damping_ratio: float | None = None, reference_point: str = "CoM Yoke"
+) -> tuple[tmd.SdofSystem, pd.DataFrame]:
     """Equivalent SDOF of section 5.1.1 from the model's own static CoM deflections.
 
     Rayleigh's effective mass (eq. 5.1.5-5.1.6) with the z deflections of the five centres
@@ -470,14 +547,20 @@ def stand_equivalent_sdof(design: Design | None = None, configuration=4, damping
     force = float(result.force_n[2])
     zeta1 = result.first_damping_ratio if damping_ratio is None else damping_ratio
     sdof = tmd.equivalent_sdof(masses, z_mm * 1e-3, ref_mm * 1e-3, force, zeta1)
-    table = pd.DataFrame({"body": [b for b, _, _ in SDOF_BODIES], "mass_kg": masses,
-                          "deflection_mm": np.abs(z_mm),
-                          "effective_mass_kg": masses * (z_mm / ref_mm) ** 2})
+    table = pd.DataFrame(
+        {
+            "body": [b for b, _, _ in SDOF_BODIES],
+            "mass_kg": masses,
+            "deflection_mm": np.abs(z_mm),
+            "effective_mass_kg": masses * (z_mm / ref_mm) ** 2,
+        }
+    )
     return sdof, table
 
 
-def modal_equivalent_sdof(design: Design | None = None, configuration=4, reference_point: str = "CoM Yoke",
-                          direction=(0.0, 0.0, 1.0)) -> tmd.SdofSystem:
+def modal_equivalent_sdof(
+    design: Design | None = None, configuration=4, reference_point: str = "CoM Yoke", direction=(0.0, 0.0, 1.0)
+) -> tmd.SdofSystem:
     """Equivalent SDOF from the first undamped mode instead of the static deflection.
 
     With phi the first mode of K phi = w^2 M phi and J_L the Jacobian of the reference
@@ -532,16 +615,29 @@ def optimal_damper_table(sdof: tmd.SdofSystem, mass_ratios=(0.10, 0.05, 0.01)) -
         opt = tmd.abubakar_farid_optimum(mu, sdof.damping_ratio, "table")
         printed = tmd.abubakar_farid_optimum(mu, sdof.damping_ratio, "as_printed")
         p = tmd.tmd_parameters(sdof.mass_kg, sdof.natural_frequency_hz, mu, opt.frequency_ratio, opt.damping_ratio)
-        rows.append({"mu": mu, "q_opt": opt.frequency_ratio, "m2_kg": p.mass_kg,
-                     "k2_n_per_m": p.stiffness_n_per_m, "f2_hz": p.frequency_hz,
-                     "zeta2_opt": opt.damping_ratio, "zeta2_eq_5_1_12_as_printed": printed.damping_ratio,
-                     "zeta2_den_hartog": tmd.den_hartog_optimum(mu).damping_ratio})
+        rows.append(
+            {
+                "mu": mu,
+                "q_opt": opt.frequency_ratio,
+                "m2_kg": p.mass_kg,
+                "k2_n_per_m": p.stiffness_n_per_m,
+                "f2_hz": p.frequency_hz,
+                "zeta2_opt": opt.damping_ratio,
+                "zeta2_eq_5_1_12_as_printed": printed.damping_ratio,
+                "zeta2_den_hartog": tmd.den_hartog_optimum(mu).damping_ratio,
+            }
+        )
     return pd.DataFrame(rows)
 
 
 # ------------------------------------------------------------------- per configuration
-def performance_table(design: Design | None, damper: TunedMassDamper | None, configurations=None,
-                      definitions=settling.DEFINITIONS, **kwargs) -> pd.DataFrame:
+def performance_table(
+    design: Design | None,
+    damper: TunedMassDamper | None,
+    configurations=None,
+    definitions=settling.DEFINITIONS,
+    **kwargs,
+) -> pd.DataFrame:
     """Table 5.4-like table, one row per configuration (default: all of Table 2.1): first
     natural frequency [Hz], its damping ratio [%], the static deflection [mm], whether the
     first mode is the slowest participating one, and the settling time [s] by each
@@ -564,10 +660,13 @@ def performance_table(design: Design | None, damper: TunedMassDamper | None, con
     rows = []
     for c in check_configurations(configurations):
         r = stand_with_damper(design, c, damper, **kwargs)
-        row = {"configuration": c, "first_frequency_hz": r.first_frequency_hz,
-               "damping_ratio_pct": 100 * r.first_damping_ratio,
-               "static_deflection_mm": r.static_deflection_mm,
-               "first_mode_is_slowest": r.first_mode_is_slowest}
+        row = {
+            "configuration": c,
+            "first_frequency_hz": r.first_frequency_hz,
+            "damping_ratio_pct": 100 * r.first_damping_ratio,
+            "static_deflection_mm": r.static_deflection_mm,
+            "first_mode_is_slowest": r.first_mode_is_slowest,
+        }
         for name in definitions:
             row[f"settling_{name}_s"] = r.settling_time(name)
         rows.append(row)
@@ -593,13 +692,14 @@ def module_masses_kg() -> tuple[float, float, float]:
     practical range, its Table 2.2 value and the upper end (9, 10 and 12 kg; from
     data/design_variables.csv)."""
     limits = practical_range("Mmic")
-    assert limits is not None   # Mmic has a practical range (data/design_variables.csv)
+    assert limits is not None  # Mmic has a practical range (data/design_variables.csv)
     low, high = limits
     return (low, float(variable_table().loc["Mmic", "value"]), high)
 
 
-def microscope_mass_frequency_table(design: Design | None = None, configurations=None,
-                                    microscope_masses_kg=None) -> pd.DataFrame:
+def microscope_mass_frequency_table(
+    design: Design | None = None, configurations=None, microscope_masses_kg=None
+) -> pd.DataFrame:
     """First natural frequency [Hz] of the stand (no damper) per configuration (rows, default
     all of Table 2.1) and microscope mass Mmic [kg] (columns, default
     :func:`module_masses_kg`): the module range of sections 4.3 and 5.2.
@@ -616,6 +716,8 @@ def microscope_mass_frequency_table(design: Design | None = None, configurations
     design = design or load_design()
     configurations = check_configurations(configurations)
     microscope_masses_kg = module_masses_kg() if microscope_masses_kg is None else microscope_masses_kg
-    data = {m: [evaluate(design.with_values(Mmic=m), c).first_frequency_hz for c in configurations]
-            for m in microscope_masses_kg}
+    data = {
+        m: [evaluate(design.with_values(Mmic=m), c).first_frequency_hz for c in configurations]
+        for m in microscope_masses_kg
+    }
     return pd.DataFrame(data, index=pd.Index(list(configurations), name="configuration"))

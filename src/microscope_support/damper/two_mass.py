@@ -735,7 +735,7 @@ def _double_root_residual(x: np.ndarray, mu: float, zeta1: float) -> list[float]
 
 
 def maximum_damping_optimum(mu, zeta1) -> TmdOptimum:
-    """"Maximum added damping" optimum: maximise the least modal damping ratio.
+    """ "Maximum added damping" optimum: maximise the least modal damping ratio.
 
     Maximises ``min(-Re(lambda)/|lambda|)`` over ``(q, zeta2)`` in three steps:
 
@@ -780,11 +780,16 @@ def maximum_damping_optimum(mu, zeta1) -> TmdOptimum:
     def negative(x: np.ndarray) -> float:
         return np.inf if x[0] <= 0.0 or x[1] < 0.0 else -float(criterion(x[0], x[1]))
 
-    searched = optimize.minimize(negative, x0=x0, method="Nelder-Mead",
-                                 options={"xatol": 1e-10, "fatol": 1e-10, "maxfev": 2000})
+    searched = optimize.minimize(
+        negative, x0=x0, method="Nelder-Mead", options={"xatol": 1e-10, "fatol": 1e-10, "maxfev": 2000}
+    )
     candidates = [(float(-searched.fun), float(searched.x[0]), float(searched.x[1]))]
-    closed_form = [1.0 / (1.0 + mu_value), np.sqrt(mu_value / (1.0 + mu_value)), np.sqrt(mu_value) / 2.0,
-                   1.0 / np.sqrt(1.0 + mu_value)]
+    closed_form = [
+        1.0 / (1.0 + mu_value),
+        np.sqrt(mu_value / (1.0 + mu_value)),
+        np.sqrt(mu_value) / 2.0,
+        1.0 / np.sqrt(1.0 + mu_value),
+    ]
     from_search = [searched.x[0], searched.x[1], -searched.fun, np.sqrt(searched.x[0])]
     for guess in (closed_form, from_search):
         solution, _, status, _ = optimize.fsolve(
@@ -899,9 +904,16 @@ def added_damping_table(
     return pd.concat(frames, ignore_index=True)
 
 
-def added_damping_over_range(f2_hz: float, zeta2: float, f1_range_hz, mu: float = 0.10,
-                             zeta1_values=(0.0,), definitions=ADDED_DAMPING_DEFINITIONS,
-                             threshold: float = 0.06, points: int = 2001) -> pd.DataFrame:
+def added_damping_over_range(
+    f2_hz: float,
+    zeta2: float,
+    f1_range_hz,
+    mu: float = 0.10,
+    zeta1_values=(0.0,),
+    definitions=ADDED_DAMPING_DEFINITIONS,
+    threshold: float = 0.06,
+    points: int = 2001,
+) -> pd.DataFrame:
     """Check a claim like section 5.2's "at least 6 % added damping over 2.67-3.69 Hz".
 
     The added damping (:func:`added_damping`) of an absorber tuned to ``f2_hz`` with
@@ -962,8 +974,17 @@ def added_damping_over_range(f2_hz: float, zeta2: float, f1_range_hz, mu: float 
             else:
                 covered = (math.nan, math.nan)
             i = int(np.argmin(added))
-            rows.append({"definition": definition, "zeta1": float(zeta1), "q_min": f2_hz / f_hi,
-                         "q_max": f2_hz / f_lo, "min_added_damping": float(added[i]),
-                         "f1_at_min_hz": float(f1[i]), "holds": bool(added[i] >= threshold),
-                         "f1_covered_low_hz": covered[0], "f1_covered_high_hz": covered[1]})
+            rows.append(
+                {
+                    "definition": definition,
+                    "zeta1": float(zeta1),
+                    "q_min": f2_hz / f_hi,
+                    "q_max": f2_hz / f_lo,
+                    "min_added_damping": float(added[i]),
+                    "f1_at_min_hz": float(f1[i]),
+                    "holds": bool(added[i] >= threshold),
+                    "f1_covered_low_hz": covered[0],
+                    "f1_covered_high_hz": covered[1],
+                }
+            )
     return pd.DataFrame(rows)

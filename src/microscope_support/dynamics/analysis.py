@@ -21,6 +21,7 @@ variables have no upper bounds):
   the largest eigenvalue's magnitude as rounding, and refuses larger ones with
   :class:`ModelError`.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -31,10 +32,21 @@ import pandas as pd
 from microscope_support.design import DesignError
 from microscope_support.model.loads import StepLoad
 
-__all__ = ["MAX_MASS_CONDITION", "PASSIVE_TOLERANCE", "ModelError", "check_mass_matrix",
-           "passive_eigenvalues", "state_matrix", "modal_properties", "adams_mode_table",
-           "undamped_frequencies_hz", "Response", "load_response", "modal_superposition",
-           "free_response"]
+__all__ = [
+    "MAX_MASS_CONDITION",
+    "PASSIVE_TOLERANCE",
+    "ModelError",
+    "check_mass_matrix",
+    "passive_eigenvalues",
+    "state_matrix",
+    "modal_properties",
+    "adams_mode_table",
+    "undamped_frequencies_hz",
+    "Response",
+    "load_response",
+    "modal_superposition",
+    "free_response",
+]
 
 #: Largest condition number of a mass matrix that the analyses accept (2-norm): beyond it
 #: fewer than four of the sixteen digits of double precision survive M^-1.
@@ -68,8 +80,10 @@ def check_mass_matrix(mass) -> np.ndarray:
     """
     mass = np.asarray(mass, dtype=float)
     if not np.all(np.isfinite(mass)):
-        raise ModelError("the mass matrix has entries that are not finite: the masses, inertias "
-                         "or lengths of the design are too large for double precision")
+        raise ModelError(
+            "the mass matrix has entries that are not finite: the masses, inertias "
+            "or lengths of the design are too large for double precision"
+        )
     with np.errstate(all="ignore"):
         # M is symmetric: its 2-norm condition number is max|lambda| / min|lambda|, from the
         # (cheaper than an SVD) symmetric eigenvalues.
@@ -84,7 +98,8 @@ def check_mass_matrix(mass) -> np.ndarray:
             f"the mass matrix is singular to working precision{which}: its condition number "
             f"{condition.reshape(-1)[first]:.3g} exceeds {MAX_MASS_CONDITION:.0e}, i.e. the masses, "
             f"inertias and lengths of the design span too many orders of magnitude to be analysed "
-            f"in double precision")
+            f"in double precision"
+        )
     return eigenvalues
 
 
@@ -104,8 +119,10 @@ def passive_eigenvalues(eigenvalues) -> np.ndarray:
     if lam.size == 0:
         return lam
     if not np.all(np.isfinite(lam)):
-        raise ModelError("the eigenvalues of the design's state matrix are not finite: the design "
-                         "cannot be analysed in double precision")
+        raise ModelError(
+            "the eigenvalues of the design's state matrix are not finite: the design "
+            "cannot be analysed in double precision"
+        )
     scale = np.max(np.abs(lam), axis=-1, keepdims=True)
     tolerance = PASSIVE_TOLERANCE * scale
     growing = lam.real > tolerance
@@ -114,7 +131,8 @@ def passive_eigenvalues(eigenvalues) -> np.ndarray:
         raise ModelError(
             f"an eigenvalue of the passive stand has the real part +{worst:.3g} 1/s (a mode that would "
             f"grow): rounding beyond {PASSIVE_TOLERANCE:.0e} of the largest eigenvalue, so the design's "
-            f"matrices are too badly scaled to be analysed in double precision")
+            f"matrices are too badly scaled to be analysed in double precision"
+        )
     rounding = lam.real > 0
     if rounding.any():
         # A complex pair from rounding is an undamped mode (real part 0); a real eigenvalue
@@ -219,13 +237,15 @@ def adams_mode_table(eigenvalues: np.ndarray) -> pd.DataFrame:
         Eigenvalues of the state matrix [rad/s].
     """
     f, z, fd, reps = adams_modal_properties(eigenvalues)
-    return pd.DataFrame({
-        "mode": np.arange(1, len(f) + 1),
-        "undamped_natural_frequency_hz": f,
-        "damping_ratio": z,
-        "real_hz": reps.real / (2 * np.pi),
-        "imag_hz": fd,
-    })
+    return pd.DataFrame(
+        {
+            "mode": np.arange(1, len(f) + 1),
+            "undamped_natural_frequency_hz": f,
+            "damping_ratio": z,
+            "real_hz": reps.real / (2 * np.pi),
+            "imag_hz": fd,
+        }
+    )
 
 
 def adams_mode_shapes(mass, damping, stiffness):
@@ -290,8 +310,7 @@ def _check_times(time_s) -> np.ndarray:
     return t
 
 
-def load_response(mass, damping, stiffness, load_vector, output_matrix, load: StepLoad,
-                  time_s) -> Response:
+def load_response(mass, damping, stiffness, load_vector, output_matrix, load: StepLoad, time_s) -> Response:
     """Exact response to the load ``load_vector * load(t)`` from rest at t = 0.
 
     Modal superposition of the first-order form x' = A x + B u(t): with A = V diag(lambda)
@@ -339,19 +358,25 @@ def _modal_coordinates(vec, x) -> np.ndarray:
     try:
         return np.linalg.solve(vec, x)
     except np.linalg.LinAlgError:
-        raise ModelError("the state matrix of the design has no complete set of eigenvectors "
-                         "(a critically damped or repeated mode): the modal response is not "
-                         "defined") from None
+        raise ModelError(
+            "the state matrix of the design has no complete set of eigenvectors "
+            "(a critically damped or repeated mode): the modal response is not "
+            "defined"
+        ) from None
 
 
 def _cubic_derivatives(cf, tau) -> np.ndarray:
     """The cubic with coefficients a0..a3 and its first three derivatives at local times
     tau, shape (4, T)."""
     tau = np.atleast_1d(tau)
-    return np.stack([cf[0] + tau * (cf[1] + tau * (cf[2] + tau * cf[3])),
-                     cf[1] + tau * (2 * cf[2] + 3 * cf[3] * tau),
-                     2 * cf[2] + 6 * cf[3] * tau,
-                     np.full_like(tau, 6 * cf[3])])
+    return np.stack(
+        [
+            cf[0] + tau * (cf[1] + tau * (cf[2] + tau * cf[3])),
+            cf[1] + tau * (2 * cf[2] + 3 * cf[3] * tau),
+            2 * cf[2] + 6 * cf[3] * tau,
+            np.full_like(tau, 6 * cf[3]),
+        ]
+    )
 
 
 def modal_superposition(lam, beta, output_weights, load: StepLoad, time_s) -> np.ndarray:
@@ -379,7 +404,7 @@ def modal_superposition(lam, beta, output_weights, load: StepLoad, time_s) -> np
     lam = passive_eigenvalues(lam)
     # Particular solution per unit derivative of the cubic: (..., m, 4).
     powers = -np.asarray(beta)[..., None] * (1.0 / lam)[..., None] ** np.arange(1, 5)
-    out_powers = output_weights @ powers                  # (..., q, 4)
+    out_powers = output_weights @ powers  # (..., q, 4)
 
     u0 = load.initial_value()
     eta = powers[..., 0] * u0 if u0 != 0.0 else np.zeros(lam.shape, dtype=complex)
@@ -396,8 +421,14 @@ def modal_superposition(lam, beta, output_weights, load: StepLoad, time_s) -> np
             shift = start - breaks[seg_index[k]]
             if shift:  # re-expand the cubic about `start`
                 a0, a1, a2, a3 = cf
-                cf = np.array([a0 + shift * (a1 + shift * (a2 + shift * a3)),
-                               a1 + shift * (2 * a2 + 3 * a3 * shift), a2 + 3 * a3 * shift, a3])
+                cf = np.array(
+                    [
+                        a0 + shift * (a1 + shift * (a2 + shift * a3)),
+                        a1 + shift * (2 * a2 + 3 * a3 * shift),
+                        a2 + 3 * a3 * shift,
+                        a3,
+                    ]
+                )
         homogeneous = eta - powers @ _cubic_derivatives(cf, 0.0)[:, 0]
         lo, hi = np.searchsorted(t, start, "left"), np.searchsorted(t, end, "left")
         if hi > lo:

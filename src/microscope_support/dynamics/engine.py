@@ -27,6 +27,7 @@ naming the row, the variable and the allowed values.
 :func:`release_objective_s_mm` is the same fast S for one
 :class:`~microscope_support.dynamics.evaluation.Result`.
 """
+
 from __future__ import annotations
 
 import sys
@@ -40,24 +41,36 @@ from microscope_support.design import Design, DesignError, variable_names
 from microscope_support.dynamics import analysis
 from microscope_support.dynamics.analysis import ModelError
 from microscope_support.dynamics.evaluation import evaluate
-from microscope_support.dynamics.objective import (batch_objective_s_mm, objective_window_times,
-                                                   release_objective_s_mm)
+from microscope_support.dynamics.objective import batch_objective_s_mm, objective_window_times, release_objective_s_mm
 from microscope_support.model.matrices import check_configurations
 from microscope_support.dynamics.findings import LINEAR_ROTATION_LIMIT_RAD
 
 __all__ = [
-    "MEASURES", "MEASURE_UNITS", "BATCH_SIZE_S", "check_parameter_rows", "design_from_row",
-    "evaluate_rows", "evaluate_parameter_table", "release_objective_s_mm",
-    "objective_window_times", "vectorised_model", "batch_measures", "batch_objective_s_mm",
+    "MEASURES",
+    "MEASURE_UNITS",
+    "BATCH_SIZE_S",
+    "check_parameter_rows",
+    "design_from_row",
+    "evaluate_rows",
+    "evaluate_parameter_table",
+    "release_objective_s_mm",
+    "objective_window_times",
+    "vectorised_model",
+    "batch_measures",
+    "batch_objective_s_mm",
 ]
 
 #: The measures every evaluated design reports (one column each in the results).
-MEASURES = ("objective_s_mm", "settling_time_s", "first_frequency_hz", "damping_ratio",
-            "static_deflection_mm")
+MEASURES = ("objective_s_mm", "settling_time_s", "first_frequency_hz", "damping_ratio", "static_deflection_mm")
 
 #: Unit of each measure (the damping ratio is a fraction, not a percentage).
-MEASURE_UNITS = {"objective_s_mm": "mm", "settling_time_s": "s", "first_frequency_hz": "Hz",
-                 "damping_ratio": "1", "static_deflection_mm": "mm"}
+MEASURE_UNITS = {
+    "objective_s_mm": "mm",
+    "settling_time_s": "s",
+    "first_frequency_hz": "Hz",
+    "damping_ratio": "1",
+    "static_deflection_mm": "mm",
+}
 
 #: Designs per stacked evaluation of S (bounds the memory of the complex modal arrays).
 BATCH_SIZE_S = 32
@@ -69,11 +82,15 @@ _RELATIVE_TRIANGLE_TOLERANCE = 1e-12
 # Checked rows
 # --------------------------------------------------------------------------------------
 
+
 def _inertia_triples(names: Sequence[str]) -> list[tuple[str, str, str]]:
     """The (Ixx, Iyy, Izz) columns of each link, from the variable names (``1-Ixx`` ...)."""
     column = set(names)
-    return [(f"{body}-Ixx", f"{body}-Iyy", f"{body}-Izz") for body in sorted(
-        {n.split("-")[0] for n in names if n.endswith("-Ixx")}) if {f"{body}-Iyy", f"{body}-Izz"} <= column]
+    return [
+        (f"{body}-Ixx", f"{body}-Iyy", f"{body}-Izz")
+        for body in sorted({n.split("-")[0] for n in names if n.endswith("-Ixx")})
+        if {f"{body}-Iyy", f"{body}-Izz"} <= column
+    ]
 
 
 def _row_error(names: Sequence[str], row: np.ndarray, index: int, reading: str) -> DesignError:
@@ -159,6 +176,7 @@ def design_from_row(values, reading: str = "literal", names: Sequence[str] | Non
 # Result's first underdamped mode, static deflection, and analysis.load_response for S),
 # done for a whole block of designs with stacked numpy arrays.
 
+
 def vectorised_model() -> dict:
     """The generated mass matrix and point Jacobians compiled for arrays of designs
     (:func:`~microscope_support.model.codegen.vectorised_functions`, cached)."""
@@ -167,9 +185,17 @@ def vectorised_model() -> dict:
     return codegen.vectorised_functions()
 
 
-def batch_measures(functions: dict, names: Sequence[str], values: np.ndarray, configuration: int,
-                   with_s: bool, force_n, load, t_end_s: float = 20.0,
-                   t_step_s: float = 0.02) -> np.ndarray:
+def batch_measures(
+    functions: dict,
+    names: Sequence[str],
+    values: np.ndarray,
+    configuration: int,
+    with_s: bool,
+    force_n,
+    load,
+    t_end_s: float = 20.0,
+    t_step_s: float = 0.02,
+) -> np.ndarray:
     """:data:`MEASURES` of one configuration for a block of designs, shape (n, len(MEASURES)).
 
     ``functions`` is :func:`vectorised_model`; ``values`` the checked rows (columns
@@ -205,7 +231,7 @@ def batch_measures(functions: dict, names: Sequence[str], values: np.ndarray, co
     column = {name: values[:, j] for j, name in enumerate(names)}
     angles = configuration_angles(configuration)
     params = [np.full(n, angles[p]) if p in angles else column[p] for p in PARAMETER_NAMES]
-    mass = functions["mass_matrix"](*params)                                     # (n, 12, 12)
+    mass = functions["mass_matrix"](*params)  # (n, 12, 12)
     dof = mass.shape[-1]
     jac = functions["point_jacobians"](*params).reshape(n, len(POINTS), 3, dof)[:, POINTS.index("Microscope")]
     k = np.stack([column[s] for s in STIFFNESS_NAMES], axis=1)
@@ -236,7 +262,7 @@ def batch_measures(functions: dict, names: Sequence[str], values: np.ndarray, co
         out[:, 2] = np.where(modal, wn / (2 * np.pi), np.nan)
         out[:, 3] = np.where(modal, zeta, np.nan)
     direction = force / np.where(norm > 0, norm, 1.0)[:, None]
-    load_vector = np.einsum("nij,ni->nj", jac, force)                            # J^T F
+    load_vector = np.einsum("nij,ni->nj", jac, force)  # J^T F
     static_q = load_vector / k
     # The linear range (microscope_support.validity): beyond it S and the static deflection
     # are not defined (NaN); the modal measures do not depend on the force's size and stay.
@@ -244,13 +270,14 @@ def batch_measures(functions: dict, names: Sequence[str], values: np.ndarray, co
     linear = ok & (np.max(np.abs(static_q), axis=1) <= LINEAR_ROTATION_LIMIT_RAD)
     out[:, 4] = np.where(linear, np.einsum("ni,nij,nj->n", direction, jac, static_q) * 1e3, np.nan)
     if with_s:
-        assert vec is not None   # eig, not eigvals, when S is wanted
+        assert vec is not None  # eig, not eigvals, when S is wanted
         output_row = np.einsum("ni,nij->nj", direction, jac)
         s = np.empty(n)
         for lo in range(0, n, BATCH_SIZE_S):
             sl = slice(lo, lo + BATCH_SIZE_S)
-            s[sl] = batch_objective_s_mm(lam[sl], vec[sl], mass[sl], load_vector[sl], output_row[sl],
-                                         load, t_end_s, t_step_s)
+            s[sl] = batch_objective_s_mm(
+                lam[sl], vec[sl], mass[sl], load_vector[sl], output_row[sl], load, t_end_s, t_step_s
+            )
         out[:, 0] = np.where(linear, s, np.nan)
     out[~ok] = np.nan
     return out
@@ -260,15 +287,15 @@ def _check_force(names: Sequence[str], values: np.ndarray, force_n) -> None:
     if force_n is not None:
         force = np.asarray(force_n, dtype=float).reshape(-1)
         if force.shape != (3,) or not np.all(np.isfinite(force)) or not np.any(force):
-            raise DesignError(f"force_n = {force_n!r} must be three finite components (Fx, Fy, Fz) "
-                              "in N, not all zero")
+            raise DesignError(f"force_n = {force_n!r} must be three finite components (Fx, Fy, Fz) in N, not all zero")
         return
     columns = [list(names).index(f) for f in ("Fx", "Fy", "Fz")]
     zero = ~np.any(values[:, columns] != 0, axis=1)
     if np.any(zero):
         row = int(np.nonzero(zero)[0][0])
-        raise DesignError(f"parameter table row {row}: the force (Fx, Fy, Fz) is zero; give a "
-                          "non-zero force (or force_n) [N]")
+        raise DesignError(
+            f"parameter table row {row}: the force (Fx, Fy, Fz) is zero; give a non-zero force (or force_n) [N]"
+        )
 
 
 def _check_objective(objective, configurations) -> set:
@@ -277,15 +304,22 @@ def _check_objective(objective, configurations) -> set:
     try:
         chosen = {int(c) for c in objective}
     except TypeError:
-        raise ValueError(f"objective = {objective!r} must be True, False or a collection of "
-                         "configuration numbers") from None
+        raise ValueError(
+            f"objective = {objective!r} must be True, False or a collection of configuration numbers"
+        ) from None
     check_configurations(tuple(chosen) or None)
     return chosen
 
 
-def evaluate_rows(names: Sequence[str], values: np.ndarray, configurations=None,
-                  reading: str = "literal", objective=True,
-                  force_n: Sequence[float] | None = None, vectorised: bool = True) -> np.ndarray:
+def evaluate_rows(
+    names: Sequence[str],
+    values: np.ndarray,
+    configurations=None,
+    reading: str = "literal",
+    objective=True,
+    force_n: Sequence[float] | None = None,
+    vectorised: bool = True,
+) -> np.ndarray:
     """Evaluate designs given as rows of plain numbers: the pure kernel of the engine.
 
     Parameters
@@ -330,14 +364,16 @@ def evaluate_rows(names: Sequence[str], values: np.ndarray, configurations=None,
         load = thesis_load()
         for k, configuration in enumerate(configurations):
             try:
-                out[:, k, :] = batch_measures(functions, names, values, configuration, configuration in with_s,
-                                              force_n, load)
+                out[:, k, :] = batch_measures(
+                    functions, names, values, configuration, configuration in with_s, force_n, load
+                )
             except ModelError:
                 # One design of the block cannot be analysed in double precision: the block's
                 # rows are evaluated one by one below (that design's row stays not defined).
                 out[:, k, :] = np.nan
-    todo = np.nonzero(np.isnan(out[:, :, 1:]).any(axis=(1, 2)))[0] if functions is not None \
-        else np.arange(values.shape[0])
+    todo = (
+        np.nonzero(np.isnan(out[:, :, 1:]).any(axis=(1, 2)))[0] if functions is not None else np.arange(values.shape[0])
+    )
     for i in todo:
         design = design_from_row(values[i], reading, names)
         for k, configuration in enumerate(configurations):
@@ -376,16 +412,28 @@ def _show_progress(progress) -> bool:
 
 
 def _check_positive_int(name: str, value, allow_all: bool = False) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value == 0 \
-            or value < (-1 if allow_all else 1):
+    if (
+        isinstance(value, bool)
+        or not isinstance(value, (int, np.integer))
+        or value == 0
+        or value < (-1 if allow_all else 1)
+    ):
         raise ValueError(f"{name} = {value!r} must be a positive integer" + (" or -1 (all cores)" if allow_all else ""))
     return int(value)
 
 
-def evaluate_parameter_table(parameters: pd.DataFrame, configurations=None, *,
-                             reading: str = "literal", objective=True,
-                             force_n: Sequence[float] | None = None, n_jobs: int = 1,
-                             chunk_size: int = 64, progress="auto", client=None) -> pd.DataFrame:
+def evaluate_parameter_table(
+    parameters: pd.DataFrame,
+    configurations=None,
+    *,
+    reading: str = "literal",
+    objective=True,
+    force_n: Sequence[float] | None = None,
+    n_jobs: int = 1,
+    chunk_size: int = 64,
+    progress="auto",
+    client=None,
+) -> pd.DataFrame:
     """Evaluate every design (row) of a parameter table in every configuration.
 
     Parameters
@@ -431,13 +479,20 @@ def evaluate_parameter_table(parameters: pd.DataFrame, configurations=None, *,
     _check_force(names, values, force_n)
     _check_objective(objective, configurations)
     show = _show_progress(progress)
-    chunks = [values[i:i + chunk_size] for i in range(0, len(values), chunk_size)]
+    chunks = [values[i : i + chunk_size] for i in range(0, len(values), chunk_size)]
     from microscope_support.parallel import imap_chunks  # the executors (serial, joblib, Dask)
 
-    results_iter = imap_chunks(evaluate_rows, chunks, args=(names, configurations, reading, objective, force_n),
-                               chunk_argument=1, n_jobs=n_jobs, client=client)
+    results_iter = imap_chunks(
+        evaluate_rows,
+        chunks,
+        args=(names, configurations, reading, objective, force_n),
+        chunk_argument=1,
+        n_jobs=n_jobs,
+        client=client,
+    )
     if show:
         from tqdm.auto import tqdm
+
         results_iter = tqdm(results_iter, total=len(chunks), desc=f"{len(values)} designs", unit="chunk")
     blocks = list(results_iter)
     results = np.concatenate(blocks, axis=0) if blocks else np.empty((0, len(configurations), len(MEASURES)))
@@ -446,4 +501,3 @@ def evaluate_parameter_table(parameters: pd.DataFrame, configurations=None, *,
     frame.insert(0, "configuration", np.tile(configurations, n))
     frame.insert(0, "design", np.repeat(parameters.index.to_numpy(), c))
     return frame
-

@@ -8,6 +8,7 @@
 The cheap results (modes' frequencies and damping ratios, static deflection, settling
 time) are computed at once; mode shapes, the time response and S only when asked for.
 """
+
 from __future__ import annotations
 
 import math
@@ -94,8 +95,17 @@ class Result:
     :meth:`to_frame` give the headline numbers; :meth:`response` the time response.
     """
 
-    def __init__(self, design: Design, configuration, matrices: StandMatrices, force_n,
-                 load: StepLoad, t_end_s: float, t_step_s: float, velocity_measure: str):
+    def __init__(
+        self,
+        design: Design,
+        configuration,
+        matrices: StandMatrices,
+        force_n,
+        load: StepLoad,
+        t_end_s: float,
+        t_step_s: float,
+        velocity_measure: str,
+    ):
         """Analyse a design (use :func:`evaluate`, which checks the arguments first).
 
         Parameters
@@ -134,8 +144,9 @@ class Result:
         # The linear range under the largest force the load applies (its factor peaks at a
         # breakpoint: each STEP blend is monotone), 1 x force_n for eq. 2.1.1.
         peak = max(1.0, load.peak())
-        findings += validity.static_findings(design, configuration, peak * self.static_coordinates[:n_stand],
-                                             peak * np.asarray(force_n, dtype=float))
+        findings += validity.static_findings(
+            design, configuration, peak * self.static_coordinates[:n_stand], peak * np.asarray(force_n, dtype=float)
+        )
         a = analysis.state_matrix(m.mass, m.damping, m.stiffness, check=False)  # checked above
         self.eigenvalues = np.linalg.eigvals(a)
         f, z, _, _ = analysis.modal_properties(self.eigenvalues)
@@ -154,8 +165,9 @@ class Result:
         self.settling_time_s = math.inf
         if first is not None and z[first] > 1e-12:
             self.settling_time_s = metrics.settling_time(2 * math.pi * f[first], z[first])
-        findings += validity.modal_findings(configuration, z, first, self.settling_time_s,
-                                            t_end_s - load.release_time_s())
+        findings += validity.modal_findings(
+            configuration, z, first, self.settling_time_s, t_end_s - load.release_time_s()
+        )
         validity.raise_errors(findings)
         assert first is not None  # no underdamped mode is an error, raised above
         #: Index of the first (lowest-frequency, underdamped) mode in frequencies_hz.
@@ -196,11 +208,16 @@ class Result:
     def __repr__(self) -> str:
         overdamped = self.first_mode
         note = f", {overdamped} overdamped mode(s) below it" if overdamped else ""
-        static = (f"static={self._static_deflection_mm:.3f} mm" if self.within_linear_range
-                  else "static: beyond the linear range")
-        return (f"Result(configuration={self.configuration!r}, f1={self.first_frequency_hz:.3f} Hz, "
-                f"zeta1={self.first_damping_ratio:.4f}{note}, {static}, "
-                f"t_s={self.settling_time_s:.2f} s)")
+        static = (
+            f"static={self._static_deflection_mm:.3f} mm"
+            if self.within_linear_range
+            else "static: beyond the linear range"
+        )
+        return (
+            f"Result(configuration={self.configuration!r}, f1={self.first_frequency_hz:.3f} Hz, "
+            f"zeta1={self.first_damping_ratio:.4f}{note}, {static}, "
+            f"t_s={self.settling_time_s:.2f} s)"
+        )
 
     @property
     def first_frequency_hz(self) -> float:
@@ -235,8 +252,11 @@ class Result:
         """
         frequencies, ratios, shapes = self.mode_shapes
         names = getattr(self.matrices, "coordinate_names", COORDINATES)
-        table = pd.DataFrame(shapes, index=pd.Index(names, name="coordinate"),
-                             columns=pd.Index(range(1, shapes.shape[1] + 1), name="mode"))
+        table = pd.DataFrame(
+            shapes,
+            index=pd.Index(names, name="coordinate"),
+            columns=pd.Index(range(1, shapes.shape[1] + 1), name="mode"),
+        )
         table.attrs["frequencies_hz"] = frequencies.tolist()
         table.attrs["damping_ratios"] = ratios.tolist()
         return table
@@ -257,8 +277,10 @@ class Result:
         _, _, shapes = self.mode_shapes
         count = shapes.shape[1]
         if isinstance(mode, bool) or not isinstance(mode, (int, np.integer)) or not 1 <= mode <= count:
-            raise DesignError(f"mode = {mode!r} is not a mode number; allowed: an integer 1..{count} "
-                              f"(the rows of Result.modes, Adams's order)")
+            raise DesignError(
+                f"mode = {mode!r} is not a mode number; allowed: an integer 1..{count} "
+                f"(the rows of Result.modes, Adams's order)"
+            )
         u = np.einsum("pij,j->pi", self.matrices.point_jacobians, shapes[:, int(mode) - 1]).real
         return pd.DataFrame(u, index=pd.Index(list(POINTS), name="point"), columns=["x", "y", "z"])
 
@@ -307,8 +329,7 @@ class Result:
         m = self.matrices
         t = self.time_grid() if time_s is None else time_s
         load_vector = m.microscope_jacobian.T @ self.force_n
-        return analysis.load_response(m.mass, m.damping, m.stiffness, load_vector,
-                                      m.microscope_jacobian, self.load, t)
+        return analysis.load_response(m.mass, m.damping, m.stiffness, load_vector, m.microscope_jacobian, self.load, t)
 
     def velocity_for_objective(self, response: analysis.Response) -> np.ndarray:
         """The velocity S sums: along the force, or the speed (``velocity_measure``).
@@ -357,9 +378,16 @@ class Result:
         return pd.DataFrame([self.summary()], index=pd.Index([key], name="configuration"))
 
 
-def evaluate(design: Design | None = None, configuration=4, *, force_n=None,
-             load: StepLoad | None = None, t_end_s: float = 20.0, t_step_s: float = 0.02,
-             velocity_measure: str = "force_direction") -> Result:
+def evaluate(
+    design: Design | None = None,
+    configuration=4,
+    *,
+    force_n=None,
+    load: StepLoad | None = None,
+    t_end_s: float = 20.0,
+    t_step_s: float = 0.02,
+    velocity_measure: str = "force_direction",
+) -> Result:
     """Evaluate one design in one configuration.
 
     Parameters
@@ -408,8 +436,16 @@ def evaluate(design: Design | None = None, configuration=4, *, force_n=None,
     if not (math.isfinite(t_step_s) and 0 < t_step_s <= t_end_s / 4):
         raise DesignError(f"t_step_s = {t_step_s} must be in (0, t_end_s/4]")
     matrices = stand_matrices(design, configuration)
-    result = Result(design, configuration, matrices, force_vector(design, force_n),
-                    load or thesis_load(), t_end_s, t_step_s, velocity_measure)
+    result = Result(
+        design,
+        configuration,
+        matrices,
+        force_vector(design, force_n),
+        load or thesis_load(),
+        t_end_s,
+        t_step_s,
+        velocity_measure,
+    )
     if result.findings and validity.called_from_outside():
         validity.emit(result.findings, stacklevel=3)
     return result

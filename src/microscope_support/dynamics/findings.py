@@ -6,6 +6,7 @@ Below :mod:`~microscope_support.dynamics.evaluation` in the import graph (it nee
 design and the model's names); :mod:`microscope_support.validity` is the public face and
 documents every limit and its reason.
 """
+
 from __future__ import annotations
 
 import math
@@ -19,9 +20,20 @@ from microscope_support.design import Design, DesignError
 from microscope_support.model.naming import COORDINATES, STIFFNESS_NAMES
 
 __all__ = [
-    "LINEAR_ROTATION_LIMIT_RAD", "ERROR", "WARNING", "Finding", "ValidityError", "ValidityWarning",
-    "static_findings", "modal_findings", "mass_matrix_findings", "zero_force_finding", "raise_errors",
-    "emit", "called_from_outside", "where",
+    "LINEAR_ROTATION_LIMIT_RAD",
+    "ERROR",
+    "WARNING",
+    "Finding",
+    "ValidityError",
+    "ValidityWarning",
+    "static_findings",
+    "modal_findings",
+    "mass_matrix_findings",
+    "zero_force_finding",
+    "raise_errors",
+    "emit",
+    "called_from_outside",
+    "where",
 ]
 
 #: The small-rotation limit of the linear model [rad]: every joint rotation of the static
@@ -82,7 +94,7 @@ class ValidityWarning(UserWarning):
 
 
 def where(configuration) -> str:
-    """" in configuration k" for a configuration number, "" otherwise (for messages).
+    """ " in configuration k" for a configuration number, "" otherwise (for messages).
 
     Parameters
     ----------
@@ -104,9 +116,14 @@ def zero_force_finding(configuration=None) -> Finding:
     configuration : int, mapping or None
         The configuration.
     """
-    return Finding("zero_force", ERROR,
-                   "the held force (Fx, Fy, Fz) is zero: a release from no load has no response to "
-                   "measure; allowed: a non-zero force [N]", configuration, _FORCE_NAMES)
+    return Finding(
+        "zero_force",
+        ERROR,
+        "the held force (Fx, Fy, Fz) is zero: a release from no load has no response to "
+        "measure; allowed: a non-zero force [N]",
+        configuration,
+        _FORCE_NAMES,
+    )
 
 
 def mass_matrix_findings(mass, configuration=None, eigenvalues=None) -> list[Finding]:
@@ -130,10 +147,18 @@ def mass_matrix_findings(mass, configuration=None, eigenvalues=None) -> list[Fin
     smallest = float(np.min(eigenvalues))
     if smallest > 0:
         return []
-    return [Finding("mass_matrix", ERROR,
-                    f"the mass matrix is not positive definite{where(configuration)} (smallest eigenvalue "
-                    f"{smallest:.3g}): the stand has no equation of motion; check the masses, inertias, "
-                    f"lengths and centres of mass", configuration, (), -smallest)]
+    return [
+        Finding(
+            "mass_matrix",
+            ERROR,
+            f"the mass matrix is not positive definite{where(configuration)} (smallest eigenvalue "
+            f"{smallest:.3g}): the stand has no equation of motion; check the masses, inertias, "
+            f"lengths and centres of mass",
+            configuration,
+            (),
+            -smallest,
+        )
+    ]
 
 
 def static_findings(design: Design, configuration, static_coordinates, force_n) -> list[Finding]:
@@ -165,16 +190,19 @@ def static_findings(design: Design, configuration, static_coordinates, force_n) 
     max_force = float(np.linalg.norm(force)) * LINEAR_ROTATION_LIMIT_RAD / size
     min_stiffness = float(design[stiffness_name]) * size / LINEAR_ROTATION_LIMIT_RAD
     forces = tuple(name for name, value in zip(_FORCE_NAMES, force) if value != 0)
-    message = (f"the static deflection under the held force {_force_text(force)} is beyond the linear "
-               f"range of the model{where(configuration)}: joint {coordinate[0]} rotates {size:.3g} rad "
-               f"about {coordinate[1]} (limit {LINEAR_ROTATION_LIMIT_RAD} rad, the small-angle model); "
-               f"allowed for this design: a force of at most {max_force:.3g} N, or "
-               f"{stiffness_name} >= {min_stiffness:.3g} N*m/rad")
+    message = (
+        f"the static deflection under the held force {_force_text(force)} is beyond the linear "
+        f"range of the model{where(configuration)}: joint {coordinate[0]} rotates {size:.3g} rad "
+        f"about {coordinate[1]} (limit {LINEAR_ROTATION_LIMIT_RAD} rad, the small-angle model); "
+        f"allowed for this design: a force of at most {max_force:.3g} N, or "
+        f"{stiffness_name} >= {min_stiffness:.3g} N*m/rad"
+    )
     return [Finding("linear_range", ERROR, message, configuration, forces + (stiffness_name,), size, "force")]
 
 
-def modal_findings(configuration, damping_ratios, first_mode: int | None, settling_time_s: float,
-                   window_s: float) -> list[Finding]:
+def modal_findings(
+    configuration, damping_ratios, first_mode: int | None, settling_time_s: float, window_s: float
+) -> list[Finding]:
     """Findings on the modes: no underdamped mode (error), an undamped first mode and a
     settling time longer than S's window (warnings).
 
@@ -192,22 +220,41 @@ def modal_findings(configuration, damping_ratios, first_mode: int | None, settli
         S's window after the release [s].
     """
     if first_mode is None:
-        return [Finding("no_underdamped_mode", ERROR,
-                        f"every mode is overdamped{where(configuration)}, so eq. 1.4.1 has no first mode; "
-                        f"lower the joint dampings (z..) or raise the stiffnesses", configuration,
-                        ())]
+        return [
+            Finding(
+                "no_underdamped_mode",
+                ERROR,
+                f"every mode is overdamped{where(configuration)}, so eq. 1.4.1 has no first mode; "
+                f"lower the joint dampings (z..) or raise the stiffnesses",
+                configuration,
+                (),
+            )
+        ]
     zeta = float(np.asarray(damping_ratios)[first_mode])
     if zeta == 0.0 or not math.isfinite(settling_time_s):
-        return [Finding("undamped", WARNING,
-                        f"the first mode is undamped{where(configuration)} (damping ratio 0): the stand "
-                        f"never settles, so the settling time is inf and S covers only its window",
-                        configuration, ())]
+        return [
+            Finding(
+                "undamped",
+                WARNING,
+                f"the first mode is undamped{where(configuration)} (damping ratio 0): the stand "
+                f"never settles, so the settling time is inf and S covers only its window",
+                configuration,
+                (),
+            )
+        ]
     if settling_time_s > window_s:
-        return [Finding("not_settled_in_window", WARNING,
-                        f"the 2 % settling time {settling_time_s:.4g} s (eq. 1.4.1) is longer than the "
-                        f"{window_s:.4g} s after the release that S of eq. 2.1.2 sums{where(configuration)}: "
-                        f"the response has not settled inside S's window, so S measures only that part",
-                        configuration, (), settling_time_s)]
+        return [
+            Finding(
+                "not_settled_in_window",
+                WARNING,
+                f"the 2 % settling time {settling_time_s:.4g} s (eq. 1.4.1) is longer than the "
+                f"{window_s:.4g} s after the release that S of eq. 2.1.2 sums{where(configuration)}: "
+                f"the response has not settled inside S's window, so S measures only that part",
+                configuration,
+                (),
+                settling_time_s,
+            )
+        ]
     return []
 
 

@@ -1,13 +1,20 @@
 """Performance measures of the thesis: settling time (eq. 1.4.1), the objective S
 (eq. 2.1.2) and the relative change (eq. 1.4.2)."""
+
 from __future__ import annotations
 
 import math
 
 import numpy as np
 
-__all__ = ["MeasureError", "settling_time", "relative_change_pct", "objective_s", "travelled_distance",
-           "measured_settling_time"]
+__all__ = [
+    "MeasureError",
+    "settling_time",
+    "relative_change_pct",
+    "objective_s",
+    "travelled_distance",
+    "measured_settling_time",
+]
 
 
 class MeasureError(ValueError):
@@ -76,8 +83,9 @@ def objective_s(time_s, speed, t_end_s: float = 20.0, t_step_s: float = 0.02) ->
     v = np.asarray(speed, dtype=float)
     n_window = int(round(0.75 * t_end_s / t_step_s))
     if t.shape != v.shape or t.size < n_window:
-        raise MeasureError(f"need at least N = {n_window} samples of time and speed of equal "
-                         f"shape, got {t.shape} and {v.shape}")
+        raise MeasureError(
+            f"need at least N = {n_window} samples of time and speed of equal shape, got {t.shape} and {v.shape}"
+        )
     return float(np.sum(np.abs(v[-n_window:]) * t_end_s) / n_window)
 
 

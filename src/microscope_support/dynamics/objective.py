@@ -6,6 +6,7 @@ what the batch engine uses). Below :mod:`~microscope_support.dynamics.evaluation
 :mod:`~microscope_support.dynamics.engine` in the import graph (it needs only
 :mod:`~microscope_support.dynamics.analysis` and :mod:`~microscope_support.dynamics.metrics`).
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -13,7 +14,6 @@ import numpy as np
 from microscope_support.dynamics import analysis, metrics
 
 __all__ = ["objective_window_times", "release_objective_s_mm", "batch_objective_s_mm"]
-
 
 
 def objective_window_times(t_end_s: float = 20.0, t_step_s: float = 0.02) -> np.ndarray:
@@ -55,9 +55,9 @@ def release_objective_s_mm(result) -> float:
         output = m.microscope_jacobian
     else:
         output = (result.force_direction @ m.microscope_jacobian)[None, :]
-    response = analysis.load_response(m.mass, m.damping, m.stiffness,
-                                      m.microscope_jacobian.T @ result.force_n, output,
-                                      result.load, time_s)
+    response = analysis.load_response(
+        m.mass, m.damping, m.stiffness, m.microscope_jacobian.T @ result.force_n, output, result.load, time_s
+    )
     if result.velocity_measure == "magnitude":
         velocity = np.linalg.norm(response.velocity, axis=0)
     else:
@@ -65,9 +65,9 @@ def release_objective_s_mm(result) -> float:
     return metrics.objective_s(time_s, velocity, result.t_end_s, result.t_step_s) * 1e3
 
 
-
-def batch_objective_s_mm(lam, vec, mass, load_vector, output_row, load, t_end_s: float = 20.0,
-                         t_step_s: float = 0.02) -> np.ndarray:
+def batch_objective_s_mm(
+    lam, vec, mass, load_vector, output_row, load, t_end_s: float = 20.0, t_step_s: float = 0.02
+) -> np.ndarray:
     """S of eq. 2.1.2 [mm] for a block of n designs.
 
     Parameters
@@ -95,13 +95,13 @@ def batch_objective_s_mm(lam, vec, mass, load_vector, output_row, load, t_end_s:
     n, _ = lam.shape
     dof = mass.shape[-1]
     b = np.concatenate([np.zeros((n, dof)), np.linalg.solve(mass, load_vector[..., None])[..., 0]], axis=1)
-    beta = np.linalg.solve(vec, b[..., None].astype(complex))[..., 0]          # (n, m)
-    c_out = np.einsum("nj,nji->ni", output_row, vec[:, dof:, :])                  # (n, m)
+    beta = np.linalg.solve(vec, b[..., None].astype(complex))[..., 0]  # (n, m)
+    c_out = np.einsum("nj,nji->ni", output_row, vec[:, dof:, :])  # (n, m)
     # A real output: keep one mode of each conjugate pair with weight 2 (real modes with
     # weight 1) and take the real part, as analysis.load_response does.
     weight = np.where(lam.imag > 0, 2.0, np.where(lam.imag == 0, 1.0, 0.0))
     order = np.argsort(weight == 0, axis=1, kind="stable")
-    idx = order[:, :int(np.max(np.sum(weight > 0, axis=1)))]
+    idx = order[:, : int(np.max(np.sum(weight > 0, axis=1)))]
     lam = np.take_along_axis(lam, idx, axis=1)
     beta = np.take_along_axis(beta, idx, axis=1)
     c_out = np.take_along_axis(c_out, idx, axis=1) * np.take_along_axis(weight, idx, axis=1)

@@ -4,6 +4,7 @@ The one home of "Table 4.12 for a design" (first frequency, damping ratio, settl
 static deflection and S per configuration) and of the mean 2 % settling time (eq. 1.4.1
 averaged over the configurations, the measure of sections 3.1.2 and 4.4).
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -16,8 +17,9 @@ from microscope_support.model.matrices import check_configurations
 __all__ = ["configuration_performance", "mean_settling_time_s"]
 
 
-def configuration_performance(design: Design | None = None, configurations=None, *,
-                              objective: bool = True) -> pd.DataFrame:
+def configuration_performance(
+    design: Design | None = None, configurations=None, *, objective: bool = True
+) -> pd.DataFrame:
     """First frequency [Hz], damping ratio [%], settling time (eq. 1.4.1) [s], static
     deflection [mm] and S (eq. 2.1.2) [mm] of ``design`` in each configuration (default: all
     of Table 2.1), indexed by configuration. ``objective=False`` skips S (NaN).
@@ -35,11 +37,16 @@ def configuration_performance(design: Design | None = None, configurations=None,
     rows = []
     for c in check_configurations(configurations):
         r = evaluate(design, c)
-        rows.append({"configuration": c, "first_frequency_hz": r.first_frequency_hz,
-                     "damping_ratio_pct": 100 * r.first_damping_ratio,
-                     "settling_time_s": r.settling_time_s,
-                     "static_deflection_mm": r.static_deflection_mm,
-                     "objective_s_mm": r.objective_s_mm if objective else np.nan})
+        rows.append(
+            {
+                "configuration": c,
+                "first_frequency_hz": r.first_frequency_hz,
+                "damping_ratio_pct": 100 * r.first_damping_ratio,
+                "settling_time_s": r.settling_time_s,
+                "static_deflection_mm": r.static_deflection_mm,
+                "objective_s_mm": r.objective_s_mm if objective else np.nan,
+            }
+        )
     return pd.DataFrame(rows).set_index("configuration")
 
 

@@ -34,6 +34,7 @@ does not decay (an undamped stand never settles). A book page shows both as "not
 Everything here works on any :class:`~microscope_support.dynamics.evaluation.Result` (the
 stand, or the stand with a damper) or directly on matrices (:func:`release_modes`).
 """
+
 from __future__ import annotations
 
 import math
@@ -45,12 +46,28 @@ import pandas as pd
 from microscope_support.dynamics import analysis, metrics
 
 __all__ = [
-    "BAND", "DEFINITIONS", "DEFINITION_NAMES", "ReleaseModes", "release_modes",
-    "release_modes_of_state_matrix", "result_release_modes", "envelope_bound_time",
-    "significant_modes", "envelope_settling_time", "settling_time_from_mode", "release_table",
-    "participating_mode", "first_underdamped_mode", "settling_time", "settling_times",
-    "first_mode_is_slowest", "release_time_s", "simulated_window_s", "default_window_s",
-    "within_window", "SettlingError",
+    "BAND",
+    "DEFINITIONS",
+    "DEFINITION_NAMES",
+    "ReleaseModes",
+    "release_modes",
+    "release_modes_of_state_matrix",
+    "result_release_modes",
+    "envelope_bound_time",
+    "significant_modes",
+    "envelope_settling_time",
+    "settling_time_from_mode",
+    "release_table",
+    "participating_mode",
+    "first_underdamped_mode",
+    "settling_time",
+    "settling_times",
+    "first_mode_is_slowest",
+    "release_time_s",
+    "simulated_window_s",
+    "default_window_s",
+    "within_window",
+    "SettlingError",
 ]
 
 #: The 2 % band of eq. 1.4.1.
@@ -197,8 +214,9 @@ def result_release_modes(result) -> ReleaseModes:
         An evaluated design (or a ``DamperResult``).
     """
     m = result.matrices
-    return release_modes(m.mass, m.damping, m.stiffness, result.static_coordinates,
-                         result.force_direction @ m.microscope_jacobian)
+    return release_modes(
+        m.mass, m.damping, m.stiffness, result.static_coordinates, result.force_direction @ m.microscope_jacobian
+    )
 
 
 def envelope_bound_time(modes: ReleaseModes, band: float = BAND) -> float:
@@ -285,7 +303,7 @@ def envelope_settling_time(modes: ReleaseModes, band: float = BAND, time_step_s:
     if above.size == 0:
         return 0.0
     last = above[-1]
-    if last == t.size - 1:                    # cannot happen beyond the bound; be safe
+    if last == t.size - 1:  # cannot happen beyond the bound; be safe
         return float(t[last])
     from scipy.optimize import brentq
 
@@ -321,15 +339,17 @@ def release_table(modes: ReleaseModes, band: float = BAND) -> pd.DataFrame:
     band : float
         The band, a fraction of the release amplitude (0.02 in the thesis).
     """
-    return pd.DataFrame({
-        "frequency_hz": modes.natural_frequencies_hz,
-        "damping_ratio": modes.damping_ratios,
-        "decay_rate_per_s": modes.decay_rates_per_s,
-        "relative_amplitude": modes.relative_amplitudes,
-        "participating": modes.relative_amplitudes >= band,
-        "underdamped": modes.underdamped,
-        "eq_1_4_1_s": [settling_time_from_mode(modes, i) for i in range(modes.eigenvalues.size)],
-    })
+    return pd.DataFrame(
+        {
+            "frequency_hz": modes.natural_frequencies_hz,
+            "damping_ratio": modes.damping_ratios,
+            "decay_rate_per_s": modes.decay_rates_per_s,
+            "relative_amplitude": modes.relative_amplitudes,
+            "participating": modes.relative_amplitudes >= band,
+            "underdamped": modes.underdamped,
+            "eq_1_4_1_s": [settling_time_from_mode(modes, i) for i in range(modes.eigenvalues.size)],
+        }
+    )
 
 
 def participating_mode(table: pd.DataFrame, key: str = "decay_rate_per_s") -> int | None:
@@ -432,8 +452,15 @@ def within_window(value: float, window_s: float) -> float:
     return float(value) if value <= window_s else math.inf
 
 
-def settling_time(result, definition: str = "first_mode", *, modes: ReleaseModes | None = None,
-                  band: float = BAND, measure_step_s: float = 0.002, response=None) -> float:
+def settling_time(
+    result,
+    definition: str = "first_mode",
+    *,
+    modes: ReleaseModes | None = None,
+    band: float = BAND,
+    measure_step_s: float = 0.002,
+    response=None,
+) -> float:
     """2 % settling time [s] of an evaluated design by one of :data:`DEFINITIONS`.
 
     Parameters
@@ -470,8 +497,9 @@ def settling_time(result, definition: str = "first_mode", *, modes: ReleaseModes
         if not (math.isfinite(measure_step_s) and 0 < measure_step_s <= 0.02):
             raise SettlingError(f"measure_step_s = {measure_step_s} must be in (0, 0.02] s")
         r = result.response(result.time_grid(measure_step_s), relative=True) if response is None else response
-        measured = metrics.measured_settling_time(r.time_s, result.force_direction @ r.displacement,
-                                                  release_time_s(result), band)
+        measured = metrics.measured_settling_time(
+            r.time_s, result.force_direction @ r.displacement, release_time_s(result), band
+        )
         if math.isfinite(measured):
             return measured
         # Not settled by the end of that response: follow it up to a bound of its envelope time.
@@ -483,8 +511,9 @@ def settling_time(result, definition: str = "first_mode", *, modes: ReleaseModes
         step = max(measure_step_s, end / (MAX_MEASURED_SAMPLES - 1))
         t = np.arange(0.0, end + step, step)
         r = result.response(t, relative=True)
-        return metrics.measured_settling_time(r.time_s, result.force_direction @ r.displacement,
-                                              release_time_s(result), band)
+        return metrics.measured_settling_time(
+            r.time_s, result.force_direction @ r.displacement, release_time_s(result), band
+        )
     modes = result_release_modes(result) if modes is None else modes
     if definition == "envelope":
         return envelope_settling_time(modes, band)

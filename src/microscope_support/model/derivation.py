@@ -22,17 +22,41 @@ and a force f at a point P enters as the generalised force J_P^T f. Everything h
 symbolic in all design variables and configuration angles; :mod:`microscope_support.model.matrices`
 evaluates it numerically through functions generated once and cached on disk.
 """
+
 from __future__ import annotations
 
 import sympy as sp
 
-from microscope_support.model.naming import (AXES, BODIES, COORDINATES, DAMPING_NAMES, JOINT_SPRING_FRAMES,  # noqa: F401
-                     JOINTS, PARAMETER_NAMES, POINTS, STIFFNESS_NAMES,
-                     SUPPORT_INERTIA_FRAME, YOKE_ORIENTATION)
+from microscope_support.model.naming import (
+    AXES,  # noqa: F401
+    BODIES,
+    COORDINATES,
+    DAMPING_NAMES,
+    JOINT_SPRING_FRAMES,  # noqa: F401
+    JOINTS,
+    PARAMETER_NAMES,
+    POINTS,
+    STIFFNESS_NAMES,
+    SUPPORT_INERTIA_FRAME,
+    YOKE_ORIENTATION,
+)
 
-__all__ = ["symbol_name", "SYMBOLS", "rot_x", "rot_y", "rot_z", "frames", "points",
-           "spring_axes", "angular_jacobian", "point_jacobian", "body_inertias", "derive",
-           "reduced_equations", "latex_names"]
+__all__ = [
+    "symbol_name",
+    "SYMBOLS",
+    "rot_x",
+    "rot_y",
+    "rot_z",
+    "frames",
+    "points",
+    "spring_axes",
+    "angular_jacobian",
+    "point_jacobian",
+    "body_inertias",
+    "derive",
+    "reduced_equations",
+    "latex_names",
+]
 
 
 def symbol_name(name: str) -> str:
@@ -100,13 +124,13 @@ def frames(s=SYMBOLS, yoke_orientation=None):
     yoke_orientation : str, optional
         A reading's orientation of the Yoke frame (default :data:`~microscope_support.model.naming.YOKE_ORIENTATION`).
     """
-    yaw1 = rot_y(s["axis1"])                       # axis 1: Support about the vertical at A
-    yaw2 = yaw1 * rot_y(s["axis2"])                # axis 2: Arm about the vertical at B
+    yaw1 = rot_y(s["axis1"])  # axis 1: Support about the vertical at A
+    yaw2 = yaw1 * rot_y(s["axis2"])  # axis 2: Arm about the vertical at B
     # Support: y along the link, inclined support_inclination above the horizontal.
     support = yaw1 * rot_z(s["support_inclination"] - sp.pi / 2)
-    arm = yaw2 * rot_z(s["axis3"])                 # axis 3: parallelogram, +: Arm up
+    arm = yaw2 * rot_z(s["axis3"])  # axis 3: parallelogram, +: Arm up
     if (yoke_orientation or YOKE_ORIENTATION) == "vertical":
-        yoke = yaw2 * rot_y(s["axis4"])            # parallelogram keeps the Yoke vertical
+        yoke = yaw2 * rot_y(s["axis4"])  # parallelogram keeps the Yoke vertical
     else:
         yoke = arm * rot_y(s["axis4"])
     microscope = yoke * rot_x(s["axis5"]) * rot_z(s["axis6"])
@@ -140,7 +164,11 @@ def points(s=SYMBOLS, fr=None):
     D = C + fr["yoke"] * sp.Matrix([0, -s["L4"], 0])
     # Centres of mass as a fraction of the link length from the proximal joint.
     return {
-        "O": O, "A": A, "B": B, "C": C, "D": D,
+        "O": O,
+        "A": A,
+        "B": B,
+        "C": C,
+        "D": D,
         "CoM Base": O + s["CoM1"] * (A - O),
         "CoM Support": A + s["CoM2"] * (B - A),
         "CoM Arm": B + s["CoM3"] * (C - B),
@@ -153,9 +181,18 @@ def points(s=SYMBOLS, fr=None):
 
 # Which joints move which body / point (the chain is serial).
 _BODY_JOINTS = {"Base": 1, "Support": 2, "Arm": 3, "Yoke": 4, "Microscope": 4}
-_POINT_BODY = {"O": "Base", "A": "Base", "B": "Support", "C": "Arm", "D": "Yoke",
-               "CoM Base": "Base", "CoM Support": "Support", "CoM Arm": "Arm",
-               "CoM Yoke": "Yoke", "Microscope": "Microscope"}
+_POINT_BODY = {
+    "O": "Base",
+    "A": "Base",
+    "B": "Support",
+    "C": "Arm",
+    "D": "Yoke",
+    "CoM Base": "Base",
+    "CoM Support": "Support",
+    "CoM Arm": "Arm",
+    "CoM Yoke": "Yoke",
+    "Microscope": "Microscope",
+}
 _JOINT_POINT = {"O": "O", "A": "A", "B": "B", "C": "C"}
 
 
@@ -230,16 +267,25 @@ def body_inertias(s=SYMBOLS):
         "Yoke": d(s["4-Ixx"], s["4-Iyy"], s["4-Izz"]),
         # A sphere (section 4.1.5) when both ratios are 1 (the literal reading); the updated
         # reading fits Imic about the vertical and the ratios of the horizontal axes to it.
-        "Microscope": d(s["Imic"] * s["mic_inertia_ratio_x"], s["Imic"],
-                        s["Imic"] * s["mic_inertia_ratio_z"]),
+        "Microscope": d(s["Imic"] * s["mic_inertia_ratio_x"], s["Imic"], s["Imic"] * s["mic_inertia_ratio_z"]),
     }
 
 
-_BODY_FRAME = {"Base": "base", "Support": SUPPORT_INERTIA_FRAME, "Arm": "arm",
-               "Yoke": "yoke", "Microscope": "microscope"}
+_BODY_FRAME = {
+    "Base": "base",
+    "Support": SUPPORT_INERTIA_FRAME,
+    "Arm": "arm",
+    "Yoke": "yoke",
+    "Microscope": "microscope",
+}
 _BODY_MASS = {"Base": "M1", "Support": "M2", "Arm": "M3", "Yoke": "M4", "Microscope": "Mmic"}
-_BODY_COM = {"Base": "CoM Base", "Support": "CoM Support", "Arm": "CoM Arm",
-             "Yoke": "CoM Yoke", "Microscope": "Microscope"}
+_BODY_COM = {
+    "Base": "CoM Base",
+    "Support": "CoM Support",
+    "Arm": "CoM Arm",
+    "Yoke": "CoM Yoke",
+    "Microscope": "Microscope",
+}
 
 
 def derive(spring_frames=None, support_inertia_frame=None, yoke_orientation=None):
@@ -319,8 +365,10 @@ def reduced_equations(coordinates=("By", "Cy"), angles=None):
     idx = [COORDINATES.index(c) for c in coordinates]
     subs = {SYMBOLS[n]: 0 for n in ("axis1", "axis2", "axis3", "axis4", "axis5", "axis6", "mic_offset")}
     subs.update({SYMBOLS[n]: v for n, v in (angles or {}).items()})
-    return tuple(sp.simplify(model[m].extract(idx, idx).subs(subs))
-                 for m in ("mass_matrix", "damping_matrix", "stiffness_matrix"))
+    return tuple(
+        sp.simplify(model[m].extract(idx, idx).subs(subs))
+        for m in ("mass_matrix", "damping_matrix", "stiffness_matrix")
+    )
 
 
 def latex_names() -> dict:

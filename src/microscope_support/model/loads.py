@@ -17,6 +17,7 @@ does (book/model-readings.md).
 A load is a sum of STEP terms, hence a piecewise cubic polynomial; the response of the
 linear model to it is computed exactly (:mod:`microscope_support.dynamics.analysis`).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -85,16 +86,16 @@ class StepLoad:
         for k, start in enumerate(breaks):
             end = breaks[k + 1] if k + 1 < len(breaks) else np.inf
             for sign, x0, h0, x1, h1 in self.terms:
-                if end <= x0:               # before the term starts: constant h0
+                if end <= x0:  # before the term starts: constant h0
                     coefficients[k, 0] += sign * h0
-                elif start >= x1:           # after it ends: constant h1
+                elif start >= x1:  # after it ends: constant h1
                     coefficients[k, 0] += sign * h1
-                else:                       # the cubic, re-expanded about `start`
+                else:  # the cubic, re-expanded about `start`
                     width, dh, s = x1 - x0, h1 - h0, start - x0
                     a2, a3 = 3 * dh / width**2, -2 * dh / width**3
-                    coefficients[k] += sign * np.array([
-                        h0 + a2 * s**2 + a3 * s**3, 2 * a2 * s + 3 * a3 * s**2,
-                        a2 + 3 * a3 * s, a3])
+                    coefficients[k] += sign * np.array(
+                        [h0 + a2 * s**2 + a3 * s**3, 2 * a2 * s + 3 * a3 * s**2, a2 + 3 * a3 * s, a3]
+                    )
         return breaks, coefficients
 
     def initial_value(self) -> float:
@@ -102,8 +103,7 @@ class StepLoad:
         return float(sum(sign * h0 for sign, _, h0, _, _ in self.terms))
 
 
-def literal_bracket(ramp_end_s: float = 4.0, release_start_s: float = 5.0,
-                    release_end_s: float = 5.01) -> StepLoad:
+def literal_bracket(ramp_end_s: float = 4.0, release_start_s: float = 5.0, release_end_s: float = 5.01) -> StepLoad:
     """The bracket of eq. 2.1.1 as printed, STEP(t,0,1,4,0) - STEP(t,5,1,5.01,0): 0, then -1
     while held, then 0 (the thesis layer's erratum on the sign uses it).
 
@@ -117,14 +117,14 @@ def literal_bracket(ramp_end_s: float = 4.0, release_start_s: float = 5.0,
         End of the release [s] (5.01 s).
     """
     if not 0 < ramp_end_s <= release_start_s < release_end_s:
-        raise ValueError("need 0 < ramp_end_s <= release_start_s < release_end_s, got "
-                         f"{ramp_end_s}, {release_start_s}, {release_end_s}")
-    return StepLoad(((1.0, 0.0, 1.0, ramp_end_s, 0.0),
-                     (-1.0, release_start_s, 1.0, release_end_s, 0.0)))
+        raise ValueError(
+            "need 0 < ramp_end_s <= release_start_s < release_end_s, got "
+            f"{ramp_end_s}, {release_start_s}, {release_end_s}"
+        )
+    return StepLoad(((1.0, 0.0, 1.0, ramp_end_s, 0.0), (-1.0, release_start_s, 1.0, release_end_s, 0.0)))
 
 
-def thesis_load(ramp_end_s: float = 4.0, release_start_s: float = 5.0,
-                release_end_s: float = 5.01) -> StepLoad:
+def thesis_load(ramp_end_s: float = 4.0, release_start_s: float = 5.0, release_end_s: float = 5.01) -> StepLoad:
     """The load factor of eq. 2.1.1 with the held force as the design's force: the negated
     bracket -STEP(t,0,1,4,0) + STEP(t,5,1,5.01,0), which is 0 at t = 0, ramps to 1 by 4 s,
     holds 1 until 5 s and is 0 after 5.01 s (module docstring).

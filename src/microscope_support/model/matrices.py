@@ -3,6 +3,7 @@
 The symbolic model is in :mod:`microscope_support.model.derivation`; this module evaluates the
 generated functions (:mod:`microscope_support.model.codegen`) for a :class:`~.design.Design`.
 """
+
 from __future__ import annotations
 
 import math
@@ -17,8 +18,16 @@ from microscope_support import data_files
 from microscope_support.model import naming
 from microscope_support.design import Design, DesignError, _check_value
 
-__all__ = ["POINTS", "COORDINATES", "configuration_numbers", "configuration_angles",
-           "check_configurations", "StandMatrices", "model_parameters", "stand_matrices"]
+__all__ = [
+    "POINTS",
+    "COORDINATES",
+    "configuration_numbers",
+    "configuration_angles",
+    "check_configurations",
+    "StandMatrices",
+    "model_parameters",
+    "stand_matrices",
+]
 
 POINTS = naming.POINTS
 COORDINATES = naming.COORDINATES
@@ -62,10 +71,14 @@ def configuration_angles(configuration) -> dict[str, float]:
             out[name] = _check_value(name, value)
         return out
     table = _configuration_angles()
-    if isinstance(configuration, bool) or not isinstance(configuration, (int, np.integer)) \
-            or int(configuration) not in table:
-        raise DesignError(f"configuration {configuration!r} is not one of {sorted(table)} "
-                          "(Table 2.1) nor a mapping of axis angles")
+    if (
+        isinstance(configuration, bool)
+        or not isinstance(configuration, (int, np.integer))
+        or int(configuration) not in table
+    ):
+        raise DesignError(
+            f"configuration {configuration!r} is not one of {sorted(table)} (Table 2.1) nor a mapping of axis angles"
+        )
     return dict(table[int(configuration)])
 
 
@@ -86,8 +99,9 @@ def check_configurations(configurations=None) -> tuple[int, ...]:
     if isinstance(configurations, (int, np.integer)) and not isinstance(configurations, bool):
         configurations = (configurations,)
     if isinstance(configurations, str):
-        raise DesignError(f"configurations {configurations!r} is text: give one or more of "
-                          f"Table 2.1's numbers {list(allowed)}")
+        raise DesignError(
+            f"configurations {configurations!r} is text: give one or more of Table 2.1's numbers {list(allowed)}"
+        )
     configurations = tuple(configurations)
     if not configurations:
         raise DesignError(f"configurations is empty: give one or more of Table 2.1's numbers {list(allowed)}")
@@ -120,11 +134,11 @@ class StandMatrices:
         Reading options of the generated functions (None: those the model chose).
     """
 
-    mass: np.ndarray            #: (12, 12) [kg m^2]
-    stiffness: np.ndarray       #: (12, 12) [N m/rad], diagonal
-    damping: np.ndarray         #: (12, 12) [N m s/rad], diagonal
+    mass: np.ndarray  #: (12, 12) [kg m^2]
+    stiffness: np.ndarray  #: (12, 12) [N m/rad], diagonal
+    damping: np.ndarray  #: (12, 12) [N m s/rad], diagonal
     point_jacobians: np.ndarray  #: (len(POINTS), 3, 12) [m/rad], rows in world x, y, z
-    parameters: tuple           #: the values fed to the generated functions
+    parameters: tuple  #: the values fed to the generated functions
     variant: dict | None = None  #: reading options of the generated functions (None: chosen)
 
     @property
@@ -134,13 +148,11 @@ class StandMatrices:
 
     def point_positions(self) -> np.ndarray:
         """(len(POINTS), 3) equilibrium positions [m] of ``POINTS``."""
-        return np.asarray(codegen.generated_functions(**(self.variant or {}))["point_positions"](
-            *self.parameters)).T
+        return np.asarray(codegen.generated_functions(**(self.variant or {}))["point_positions"](*self.parameters)).T
 
     def spring_axes(self) -> np.ndarray:
         """(3, 12) world directions of the generalised rotations."""
-        return np.asarray(codegen.generated_functions(**(self.variant or {}))["spring_axes"](
-            *self.parameters))
+        return np.asarray(codegen.generated_functions(**(self.variant or {}))["spring_axes"](*self.parameters))
 
 
 def model_parameters(design: Design, configuration=None) -> tuple:

@@ -5,14 +5,22 @@ the values it allows. A record from which an estimate cannot be made (too few ex
 decay, no deflection) is not bad input: the estimators raise
 :class:`microscope_support.signals.laser.EstimationError` for that.
 """
+
 from __future__ import annotations
 
 from collections.abc import Sequence
 
 import numpy as np
 
-__all__ = ["MIN_SIGNAL_SAMPLES", "positive", "non_negative", "signal_array", "value_span",
-           "sample_window", "integer_in"]
+__all__ = [
+    "MIN_SIGNAL_SAMPLES",
+    "positive",
+    "non_negative",
+    "signal_array",
+    "value_span",
+    "sample_window",
+    "integer_in",
+]
 
 #: Minimum number of samples accepted by the spectral and damping estimators.
 MIN_SIGNAL_SAMPLES = 16
@@ -120,9 +128,7 @@ def sample_window(name: str, window: Sequence[int], length: int) -> slice:
     try:
         start, stop = (int(v) for v in window)
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a (start, stop) pair of sample indices, "
-                         f"got {window!r}") from None
+        raise ValueError(f"{name} must be a (start, stop) pair of sample indices, got {window!r}") from None
     if not 0 <= start < stop <= length:
-        raise ValueError(f"{name} must satisfy 0 <= start < stop <= {length} "
-                         f"(signal length), got {tuple(window)!r}")
+        raise ValueError(f"{name} must satisfy 0 <= start < stop <= {length} (signal length), got {tuple(window)!r}")
     return slice(start, stop)

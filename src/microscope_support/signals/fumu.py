@@ -27,6 +27,7 @@ the pivot gravity would instead not enter, or enter with a plus sign; see
 The values of Table 3.3 and the reading of its garbled first row are in the thesis layer,
 :mod:`microscope_support.thesis.fumu_comparison`.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -37,9 +38,17 @@ from scipy.integrate import solve_ivp
 from microscope_support.signals import laser
 from microscope_support.signals.checks import non_negative, positive
 
-__all__ = ["GRAVITY_MODELS", "gravity_sign", "natural_frequency_eq_3_2_1_hz", "FumuParameters",
-           "linear_modes", "FumuSimulation", "simulate_eq_3_2_2", "FumuEstimates",
-           "estimate_from_record"]
+__all__ = [
+    "GRAVITY_MODELS",
+    "gravity_sign",
+    "natural_frequency_eq_3_2_1_hz",
+    "FumuParameters",
+    "linear_modes",
+    "FumuSimulation",
+    "simulate_eq_3_2_2",
+    "FumuEstimates",
+    "estimate_from_record",
+]
 
 #: Sign of the gravity stiffness: "inverted" = eq. 3.2.1 as printed (minus), "none" =
 #: arm moving in a horizontal plane, "hanging" = arm below the pivot (plus).
@@ -55,16 +64,17 @@ def gravity_sign(gravity_model: str) -> float:
         One of :data:`GRAVITY_MODELS` (``"inverted"``, ``"none"``, ``"hanging"``).
     """
     if gravity_model not in GRAVITY_MODELS:
-        raise ValueError(f"gravity_model must be one of {tuple(GRAVITY_MODELS)}, "
-                         f"got {gravity_model!r}")
+        raise ValueError(f"gravity_model must be one of {tuple(GRAVITY_MODELS)}, got {gravity_model!r}")
     return GRAVITY_MODELS[gravity_model]
 
 
-def natural_frequency_eq_3_2_1_hz(end_mass_kg: float, arm_mass_kg: float,
-                                  arm_length_m: float,
-                                  translational_stiffness_n_per_m: float,
-                                  gravity_m_per_s2: float = laser.GRAVITY_M_PER_S2
-                                  ) -> float:
+def natural_frequency_eq_3_2_1_hz(
+    end_mass_kg: float,
+    arm_mass_kg: float,
+    arm_length_m: float,
+    translational_stiffness_n_per_m: float,
+    gravity_m_per_s2: float = laser.GRAVITY_M_PER_S2,
+) -> float:
     """Eq. 3.2.1 exactly as printed, converted to hertz (``omega_n / 2 pi``).
 
     ``omega_n = sqrt((k L - m g/2 - M g) / (m L/3 + M L))``.
@@ -94,9 +104,11 @@ def natural_frequency_eq_3_2_1_hz(end_mass_kg: float, arm_mass_kg: float,
     g = non_negative("gravity_m_per_s2", gravity_m_per_s2)
     numerator = k * length - small_m * g / 2 - big_m * g
     if numerator <= 0.0:
-        raise ValueError("translational_stiffness_n_per_m * arm_length_m must exceed "
-                         f"(arm_mass_kg/2 + end_mass_kg) * g = {small_m * g / 2 + big_m * g:g}"
-                         f" N for eq. 3.2.1 to oscillate, got {k * length:g} N")
+        raise ValueError(
+            "translational_stiffness_n_per_m * arm_length_m must exceed "
+            f"(arm_mass_kg/2 + end_mass_kg) * g = {small_m * g / 2 + big_m * g:g}"
+            f" N for eq. 3.2.1 to oscillate, got {k * length:g} N"
+        )
     return float(np.sqrt(numerator / (small_m * length / 3 + big_m * length)) / (2 * np.pi))
 
 
@@ -140,42 +152,40 @@ class FumuParameters:
         if not 0.0 <= float(self.damping_ratio) < 1.0:
             raise ValueError(f"damping_ratio must be in [0, 1), got {self.damping_ratio!r}")
         if self.effective_stiffness_nm_per_rad <= 0.0:
-            raise ValueError("translational_stiffness_n_per_m is too small: the gravity "
-                             "stiffness exceeds k_rot, so the link does not oscillate")
+            raise ValueError(
+                "translational_stiffness_n_per_m is too small: the gravity "
+                "stiffness exceeds k_rot, so the link does not oscillate"
+            )
 
     @property
     def rotational_stiffness_nm_per_rad(self) -> float:
         """``k_rot = k_trans L^2`` [N m/rad] (Table 3.3: 15312)."""
-        return self.translational_stiffness_n_per_m * self.arm_length_m ** 2
+        return self.translational_stiffness_n_per_m * self.arm_length_m**2
 
     @property
     def inertia_about_pivot_kg_m2(self) -> float:
         """``J_tot = m_arm L^2 / 3 + M_end L^2`` [kg m^2]."""
-        return (self.arm_mass_kg / 3 + self.end_mass_kg) * self.arm_length_m ** 2
+        return (self.arm_mass_kg / 3 + self.end_mass_kg) * self.arm_length_m**2
 
     @property
     def gravity_moment_nm(self) -> float:
         """``(m_arm/2 + M_end) g L`` [N m]: the gravity moment of the arm at 90 degrees."""
-        return (self.arm_mass_kg / 2 + self.end_mass_kg) * self.gravity_m_per_s2 \
-            * self.arm_length_m
+        return (self.arm_mass_kg / 2 + self.end_mass_kg) * self.gravity_m_per_s2 * self.arm_length_m
 
     @property
     def effective_stiffness_nm_per_rad(self) -> float:
         """``k_rot + s * gravity_moment`` with s = -1, 0, +1 by ``gravity_model``."""
-        return self.rotational_stiffness_nm_per_rad \
-            + gravity_sign(self.gravity_model) * self.gravity_moment_nm
+        return self.rotational_stiffness_nm_per_rad + gravity_sign(self.gravity_model) * self.gravity_moment_nm
 
     @property
     def natural_frequency_hz(self) -> float:
         """``sqrt(k_eff / J_tot) / 2 pi`` [Hz]; equals eq. 3.2.1 for "inverted"."""
-        return float(np.sqrt(self.effective_stiffness_nm_per_rad
-                             / self.inertia_about_pivot_kg_m2) / (2 * np.pi))
+        return float(np.sqrt(self.effective_stiffness_nm_per_rad / self.inertia_about_pivot_kg_m2) / (2 * np.pi))
 
     @property
     def damping_nms_per_rad(self) -> float:
         """``c = 2 zeta sqrt(k_eff J_tot)`` [N m s/rad]."""
-        return 2.0 * self.damping_ratio * np.sqrt(self.effective_stiffness_nm_per_rad
-                                                  * self.inertia_about_pivot_kg_m2)
+        return 2.0 * self.damping_ratio * np.sqrt(self.effective_stiffness_nm_per_rad * self.inertia_about_pivot_kg_m2)
 
 
 def linear_modes(parameters: FumuParameters) -> tuple[float, float]:
@@ -215,10 +225,15 @@ class FumuSimulation:
     tip_deflection_m: np.ndarray
 
 
-def simulate_eq_3_2_2(parameters: FumuParameters, initial_angle_rad: float = 1.0e-3,
-                      duration_s: float = 12.0, sampling_hz: float = 1000.0,
-                      nonlinear_gravity: bool = True, rtol: float = 1e-10,
-                      atol: float = 1e-14) -> FumuSimulation:
+def simulate_eq_3_2_2(
+    parameters: FumuParameters,
+    initial_angle_rad: float = 1.0e-3,
+    duration_s: float = 12.0,
+    sampling_hz: float = 1000.0,
+    nonlinear_gravity: bool = True,
+    rtol: float = 1e-10,
+    atol: float = 1e-14,
+) -> FumuSimulation:
     """Integrate eq. 3.2.2, ``theta'' = (-c theta' + T_tot) / J_tot``, from rest.
 
     ``T_tot = -k_rot theta - s G sin(theta)`` with ``G`` =
@@ -250,8 +265,7 @@ def simulate_eq_3_2_2(parameters: FumuParameters, initial_angle_rad: float = 1.0
         raise ValueError(f"parameters must be a FumuParameters, got {type(parameters)!r}")
     theta0 = float(initial_angle_rad)
     if not np.isfinite(theta0) or not 0.0 < abs(theta0) <= 0.1:
-        raise ValueError(f"initial_angle_rad must satisfy 0 < |theta0| <= 0.1 rad, "
-                         f"got {initial_angle_rad!r}")
+        raise ValueError(f"initial_angle_rad must satisfy 0 < |theta0| <= 0.1 rad, got {initial_angle_rad!r}")
     duration_s = positive("duration_s", duration_s)
     sampling_hz = positive("sampling_hz", sampling_hz)
     rtol = positive("rtol", rtol)
@@ -269,13 +283,11 @@ def simulate_eq_3_2_2(parameters: FumuParameters, initial_angle_rad: float = 1.0
         return [rate, (-damping * rate + total_moment) / inertia]
 
     time_s = np.arange(int(round(duration_s * sampling_hz)) + 1) / sampling_hz
-    solution = solve_ivp(rhs, (0.0, time_s[-1]), [theta0, 0.0], method="DOP853",
-                         t_eval=time_s, rtol=rtol, atol=atol)
+    solution = solve_ivp(rhs, (0.0, time_s[-1]), [theta0, 0.0], method="DOP853", t_eval=time_s, rtol=rtol, atol=atol)
     if not solution.success:  # pragma: no cover - DOP853 does not fail on this problem
         raise RuntimeError(f"eq. 3.2.2 integration failed: {solution.message}")
     angle = solution.y[0]
-    return FumuSimulation(time_s=time_s, angle_rad=angle,
-                          tip_deflection_m=parameters.arm_length_m * np.sin(angle))
+    return FumuSimulation(time_s=time_s, angle_rad=angle, tip_deflection_m=parameters.arm_length_m * np.sin(angle))
 
 
 @dataclass(frozen=True)
@@ -315,8 +327,7 @@ def estimate_from_record(tip_deflection_m, sampling_hz: float) -> FumuEstimates:
     log_decrement = laser.damping_from_log_decrement(x, sampling_hz)
     return FumuEstimates(
         spectrum_peak_raw_hz=laser.spectrum_peak_hz(x, sampling_hz, "none"),
-        spectrum_peak_interpolated_hz=laser.spectrum_peak_hz(x, sampling_hz,
-                                                                   "log-parabolic"),
+        spectrum_peak_interpolated_hz=laser.spectrum_peak_hz(x, sampling_hz, "log-parabolic"),
         log_decrement_natural_frequency_hz=log_decrement.natural_frequency_hz,
         log_decrement_damping_ratio=log_decrement.damping_ratio,
         fit_natural_frequency_hz=float(fit.natural_frequency_hz[0]),

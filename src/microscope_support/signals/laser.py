@@ -28,6 +28,7 @@ estimate cannot be made (too few extrema, no decay, no deflection) raises
 :mod:`microscope_support.signals.synthetic_records`. What the thesis's own script does with
 these steps, and its errata, is in :mod:`microscope_support.thesis.appendix_e`.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -36,20 +37,36 @@ from collections.abc import Sequence
 import numpy as np
 from scipy import optimize, signal as sps
 
-from microscope_support.signals.checks import (non_negative, positive,
-                                               sample_window, signal_array, value_span)
+from microscope_support.signals.checks import non_negative, positive, sample_window, signal_array, value_span
 
 #: Standard gravity as the thesis uses it [m/s^2].
 GRAVITY_M_PER_S2 = 9.81
 
 __all__ = [
-    "GRAVITY_M_PER_S2", "EstimationError", "daq_levels", "laser_resolution_m",
-    "sensor_scale_m_per_v", "weight_n", "load_bias", "volts_to_displacement_m",
-    "matlab_window", "SteppedLoadStiffness", "stiffness_from_stepped_loads",
-    "single_sided_amplitude_spectrum", "spectrum_peak_hz", "spectrum_peaks_hz",
-    "hertz_envelope", "damping_ratio_from_envelope_zeta", "envelope_zeta_for_damping_ratio",
-    "HertzEnvelope", "hertz_envelope_damping", "LogDecrementResult", "bandpass",
-    "damping_from_log_decrement", "DampedSineFit", "fit_damped_sines",
+    "GRAVITY_M_PER_S2",
+    "EstimationError",
+    "daq_levels",
+    "laser_resolution_m",
+    "sensor_scale_m_per_v",
+    "weight_n",
+    "load_bias",
+    "volts_to_displacement_m",
+    "matlab_window",
+    "SteppedLoadStiffness",
+    "stiffness_from_stepped_loads",
+    "single_sided_amplitude_spectrum",
+    "spectrum_peak_hz",
+    "spectrum_peaks_hz",
+    "hertz_envelope",
+    "damping_ratio_from_envelope_zeta",
+    "envelope_zeta_for_damping_ratio",
+    "HertzEnvelope",
+    "hertz_envelope_damping",
+    "LogDecrementResult",
+    "bandpass",
+    "damping_from_log_decrement",
+    "DampedSineFit",
+    "fit_damped_sines",
 ]
 
 
@@ -82,9 +99,12 @@ def daq_levels(bits: int) -> int:
     return 2 ** int(bits)
 
 
-def laser_resolution_m(measuring_range_m: float, sensor_output_v: Sequence[float],
-                       daq_levels_in_input_range: float,
-                       daq_input_range_v: Sequence[float]) -> float:
+def laser_resolution_m(
+    measuring_range_m: float,
+    sensor_output_v: Sequence[float],
+    daq_levels_in_input_range: float,
+    daq_input_range_v: Sequence[float],
+) -> float:
     """Displacement quantum of the laser sensor read through a DAQ [m].
 
     The sensor maps its measuring range linearly onto the output span ``sensor_output_v``;
@@ -118,8 +138,9 @@ def laser_resolution_m(measuring_range_m: float, sensor_output_v: Sequence[float
     out_low, out_high = value_span("sensor_output_v", sensor_output_v)
     in_low, in_high = value_span("daq_input_range_v", daq_input_range_v)
     if out_low < in_low or out_high > in_high:
-        raise ValueError(f"sensor_output_v {tuple(sensor_output_v)!r} must lie inside "
-                         f"daq_input_range_v {tuple(daq_input_range_v)!r}")
+        raise ValueError(
+            f"sensor_output_v {tuple(sensor_output_v)!r} must lie inside daq_input_range_v {tuple(daq_input_range_v)!r}"
+        )
     levels_in_span = levels * (out_high - out_low) / (in_high - in_low)
     return measuring_range_m / levels_in_span
 
@@ -159,8 +180,7 @@ def weight_n(mass_kg, gravity_m_per_s2: float = GRAVITY_M_PER_S2) -> np.ndarray:
     return mass * gravity_m_per_s2
 
 
-def load_bias(typed_loads_n, masses_kg, gravity_m_per_s2: float = GRAVITY_M_PER_S2
-              ) -> np.ndarray:
+def load_bias(typed_loads_n, masses_kg, gravity_m_per_s2: float = GRAVITY_M_PER_S2) -> np.ndarray:
     """Relative stiffness error of loads typed in newtons for calibration masses,
     ``typed / (m g) - 1`` per load.
 
@@ -180,8 +200,9 @@ def load_bias(typed_loads_n, masses_kg, gravity_m_per_s2: float = GRAVITY_M_PER_
     typed = np.asarray(typed_loads_n, dtype=float)
     weights = weight_n(masses_kg, gravity_m_per_s2)
     if typed.shape != weights.shape or np.any(~np.isfinite(typed)):
-        raise ValueError(f"typed_loads_n must hold one finite load per mass, got {typed_loads_n!r} "
-                         f"for masses {masses_kg!r}")
+        raise ValueError(
+            f"typed_loads_n must hold one finite load per mass, got {typed_loads_n!r} for masses {masses_kg!r}"
+        )
     return typed / weights - 1.0
 
 
@@ -215,8 +236,7 @@ def matlab_window(begin: int, end: int) -> tuple[int, int]:
         Matlab's first and last sample (1-based, inclusive).
     """
     if int(begin) != begin or int(end) != end or not 1 <= begin <= end:
-        raise ValueError(f"begin, end must be integers with 1 <= begin <= end, "
-                         f"got {begin!r}, {end!r}")
+        raise ValueError(f"begin, end must be integers with 1 <= begin <= end, got {begin!r}, {end!r}")
     return int(begin) - 1, int(end)
 
 
@@ -255,9 +275,9 @@ class SteppedLoadStiffness:
     least_squares_offset_m: float
 
 
-def stiffness_from_stepped_loads(displacement_m, rest_window: Sequence[int],
-                                 load_windows: Sequence[Sequence[int]],
-                                 loads_n) -> SteppedLoadStiffness:
+def stiffness_from_stepped_loads(
+    displacement_m, rest_window: Sequence[int], load_windows: Sequence[Sequence[int]], loads_n
+) -> SteppedLoadStiffness:
     """Static stiffness from a record with stepped loads (thesis Appendix E lines 28-68).
 
     Parameters
@@ -289,24 +309,30 @@ def stiffness_from_stepped_loads(displacement_m, rest_window: Sequence[int],
     if loads.size < 1 or np.any(~np.isfinite(loads)) or np.any(loads <= 0.0):
         raise ValueError(f"loads_n must be one or more finite loads > 0 N, got {loads_n!r}")
     if len(load_windows) != loads.size:
-        raise ValueError(f"load_windows must have one window per load: "
-                         f"{len(load_windows)} windows for {loads.size} loads")
+        raise ValueError(
+            f"load_windows must have one window per load: {len(load_windows)} windows for {loads.size} loads"
+        )
     rest = x[sample_window("rest_window", rest_window, x.size)].mean()
-    deflections = np.array([abs(x[sample_window(f"load_windows[{i}]", w, x.size)].mean() - rest)
-                            for i, w in enumerate(load_windows)])
+    deflections = np.array(
+        [abs(x[sample_window(f"load_windows[{i}]", w, x.size)].mean() - rest) for i, w in enumerate(load_windows)]
+    )
     if np.any(deflections <= 0.0):
-        raise EstimationError("displacement_m shows no deflection for at least one load "
-                              "window (check load_windows, or whether the record is clipped)")
+        raise EstimationError(
+            "displacement_m shows no deflection for at least one load "
+            "window (check load_windows, or whether the record is clipped)"
+        )
     stiffness = loads / deflections
     if loads.size >= 2 and np.ptp(loads) > 0.0:
         compliance, offset = np.polyfit(loads, deflections, 1)
     else:  # one distinct load: the line must go through the origin
-        compliance, offset = float(np.sum(loads * deflections) / np.sum(loads ** 2)), 0.0
+        compliance, offset = float(np.sum(loads * deflections) / np.sum(loads**2)), 0.0
     # A flat record (clipped) fits a slope of rounding size, of either sign: not growing.
     if compliance <= 1e-9 * float(np.max(deflections)) / float(np.max(loads)):
-        raise EstimationError("the deflections do not grow with loads_n (least-squares "
-                              f"compliance {float(compliance):.3g} m/N); is the record clipped "
-                              "at the end of the sensor's range?")
+        raise EstimationError(
+            "the deflections do not grow with loads_n (least-squares "
+            f"compliance {float(compliance):.3g} m/N); is the record clipped "
+            "at the end of the sensor's range?"
+        )
     return SteppedLoadStiffness(
         loads_n=loads,
         deflections_m=deflections,
@@ -321,8 +347,7 @@ def stiffness_from_stepped_loads(displacement_m, rest_window: Sequence[int],
 # --------------------------------------------------------------------------------------
 # spectrum
 # --------------------------------------------------------------------------------------
-def single_sided_amplitude_spectrum(signal_m, sampling_hz: float
-                                    ) -> tuple[np.ndarray, np.ndarray]:
+def single_sided_amplitude_spectrum(signal_m, sampling_hz: float) -> tuple[np.ndarray, np.ndarray]:
     """Single-sided amplitude spectrum as in the thesis's Appendix E lines 83-88.
 
     ``P2 = |fft(y)/L|``; ``P1 = P2(1:L/2+1)``; ``P1(2:end-1) = 2*P1(2:end-1)``;
@@ -347,11 +372,11 @@ def single_sided_amplitude_spectrum(signal_m, sampling_hz: float
     x = signal_array("signal_m", signal_m, min_samples=2)
     sampling_hz = positive("sampling_hz", sampling_hz)
     n = x.size
-    amplitude = np.abs(np.fft.rfft(x)) / n          # = P2(1 : floor(L/2)+1)
+    amplitude = np.abs(np.fft.rfft(x)) / n  # = P2(1 : floor(L/2)+1)
     if n % 2 == 0:
-        amplitude[1:-1] *= 2.0                       # DC and Nyquist stay single
+        amplitude[1:-1] *= 2.0  # DC and Nyquist stay single
     else:
-        amplitude[1:] *= 2.0                         # no Nyquist bin for odd L
+        amplitude[1:] *= 2.0  # no Nyquist bin for odd L
     frequency_hz = sampling_hz * np.arange(amplitude.size) / n
     return frequency_hz, amplitude
 
@@ -372,16 +397,19 @@ def _interpolated_peak(index: int, amplitude: np.ndarray, interpolation: str) ->
 
 def _check_peak_options(interpolation: str, padding_factor) -> None:
     if interpolation not in _INTERPOLATIONS:
-        raise ValueError(f"interpolation must be one of {_INTERPOLATIONS}, "
-                         f"got {interpolation!r}")
+        raise ValueError(f"interpolation must be one of {_INTERPOLATIONS}, got {interpolation!r}")
     if int(padding_factor) != padding_factor or not 1 <= padding_factor <= 1024:
-        raise ValueError(f"padding_factor must be an integer in 1..1024, "
-                         f"got {padding_factor!r}")
+        raise ValueError(f"padding_factor must be an integer in 1..1024, got {padding_factor!r}")
 
 
-def spectrum_peak_hz(signal_m, sampling_hz: float, interpolation: str = "parabolic",
-                     frequency_range_hz: Sequence[float] | None = None,
-                     remove_mean: bool = True, padding_factor: int = 1) -> float:
+def spectrum_peak_hz(
+    signal_m,
+    sampling_hz: float,
+    interpolation: str = "parabolic",
+    frequency_range_hz: Sequence[float] | None = None,
+    remove_mean: bool = True,
+    padding_factor: int = 1,
+) -> float:
     """Frequency of the highest peak of the single-sided amplitude spectrum [Hz].
 
     With ``interpolation="none"`` this is Appendix E's estimate (lines 96-97: the bin with
@@ -433,19 +461,25 @@ def spectrum_peak_hz(signal_m, sampling_hz: float, interpolation: str = "parabol
         low, high = value_span("frequency_range_hz", frequency_range_hz)
         candidates = np.flatnonzero((frequency_hz >= low) & (frequency_hz <= high))
         if candidates.size == 0:
-            raise ValueError(f"frequency_range_hz {tuple(frequency_range_hz)!r} contains "
-                             f"no spectral bin (bins 0..{frequency_hz[-1]:g} Hz, "
-                             f"step {frequency_hz[1]:g} Hz)")
+            raise ValueError(
+                f"frequency_range_hz {tuple(frequency_range_hz)!r} contains "
+                f"no spectral bin (bins 0..{frequency_hz[-1]:g} Hz, "
+                f"step {frequency_hz[1]:g} Hz)"
+            )
     index = int(candidates[np.argmax(amplitude[candidates])])
     bin_hz = sampling_hz / x.size
     return float((index + _interpolated_peak(index, amplitude, interpolation)) * bin_hz)
 
 
-def spectrum_peaks_hz(signal_m, sampling_hz: float, n_peaks: int,
-                      interpolation: str = "log-parabolic",
-                      frequency_range_hz: Sequence[float] | None = None,
-                      min_separation_hz: float | None = None,
-                      padding_factor: int = 8) -> np.ndarray:
+def spectrum_peaks_hz(
+    signal_m,
+    sampling_hz: float,
+    n_peaks: int,
+    interpolation: str = "log-parabolic",
+    frequency_range_hz: Sequence[float] | None = None,
+    min_separation_hz: float | None = None,
+    padding_factor: int = 8,
+) -> np.ndarray:
     """Frequencies of the ``n_peaks`` highest local maxima of the spectrum [Hz].
 
     Used to start multi-mode fits; the record (mean removed) is zero-padded to
@@ -474,13 +508,15 @@ def spectrum_peaks_hz(signal_m, sampling_hz: float, n_peaks: int,
         raise ValueError(f"n_peaks must be an integer >= 1, got {n_peaks!r}")
     _check_peak_options(interpolation, padding_factor)
     x = signal_array("signal_m", signal_m)
-    separation = 4 * sampling_hz / x.size if min_separation_hz is None else positive(
-        "min_separation_hz", min_separation_hz)
+    separation = (
+        4 * sampling_hz / x.size if min_separation_hz is None else positive("min_separation_hz", min_separation_hz)
+    )
     x = np.concatenate([x - x.mean(), np.zeros((int(padding_factor) - 1) * x.size)])
     frequency_hz, amplitude = single_sided_amplitude_spectrum(x, sampling_hz)
     bin_hz = sampling_hz / x.size
-    low, high = ((bin_hz / 2, np.inf) if frequency_range_hz is None
-                 else value_span("frequency_range_hz", frequency_range_hz))
+    low, high = (
+        (bin_hz / 2, np.inf) if frequency_range_hz is None else value_span("frequency_range_hz", frequency_range_hz)
+    )
     maxima, _ = sps.find_peaks(amplitude)
     maxima = maxima[(frequency_hz[maxima] >= low) & (frequency_hz[maxima] <= high)]
     chosen: list[float] = []
@@ -491,16 +527,16 @@ def spectrum_peaks_hz(signal_m, sampling_hz: float, n_peaks: int,
         if len(chosen) == n_peaks:
             break
     if len(chosen) < n_peaks:
-        raise EstimationError(f"n_peaks={n_peaks} but the spectrum has only {len(chosen)} "
-                              f"separated local maxima in the search range")
+        raise EstimationError(
+            f"n_peaks={n_peaks} but the spectrum has only {len(chosen)} separated local maxima in the search range"
+        )
     return np.array(chosen)
 
 
 # --------------------------------------------------------------------------------------
 # damping: an envelope whose rate is a factor times the peak frequency in hertz
 # --------------------------------------------------------------------------------------
-def hertz_envelope(time_s, initial_amplitude_m: float, envelope_zeta: float,
-                   peak_frequency_hz: float) -> np.ndarray:
+def hertz_envelope(time_s, initial_amplitude_m: float, envelope_zeta: float, peak_frequency_hz: float) -> np.ndarray:
     """``B exp(-envelope_zeta f_peak t)`` with ``f_peak`` in hertz.
 
     The thesis's Appendix E draws this curve (line 108, ``fit = B*exp(-zeta*omega_displ*t)``
@@ -524,8 +560,7 @@ def hertz_envelope(time_s, initial_amplitude_m: float, envelope_zeta: float,
     return float(initial_amplitude_m) * np.exp(-envelope_zeta * peak_frequency_hz * t)
 
 
-def damping_ratio_from_envelope_zeta(envelope_zeta: float,
-                                     peak_at_damped_frequency: bool = True) -> float:
+def damping_ratio_from_envelope_zeta(envelope_zeta: float, peak_at_damped_frequency: bool = True) -> float:
     """Physical damping ratio of a decay matched by :func:`hertz_envelope`.
 
     The envelope decays at the rate ``envelope_zeta * f_peak`` [1/s]; a free decay decays
@@ -547,8 +582,7 @@ def damping_ratio_from_envelope_zeta(envelope_zeta: float,
     return float(a / np.sqrt(1.0 + a * a)) if peak_at_damped_frequency else float(a)
 
 
-def envelope_zeta_for_damping_ratio(damping_ratio: float,
-                                    peak_at_damped_frequency: bool = True) -> float:
+def envelope_zeta_for_damping_ratio(damping_ratio: float, peak_at_damped_frequency: bool = True) -> float:
     """The ``envelope_zeta`` of :func:`hertz_envelope` that matches a decay of
     ``damping_ratio``.
 
@@ -565,8 +599,7 @@ def envelope_zeta_for_damping_ratio(damping_ratio: float,
     zeta = float(damping_ratio)
     if not 0.0 <= zeta < 1.0:
         raise ValueError(f"damping_ratio must be in [0, 1), got {damping_ratio!r}")
-    return float(2 * np.pi * zeta / np.sqrt(1 - zeta * zeta)) if peak_at_damped_frequency \
-        else float(2 * np.pi * zeta)
+    return float(2 * np.pi * zeta / np.sqrt(1 - zeta * zeta)) if peak_at_damped_frequency else float(2 * np.pi * zeta)
 
 
 @dataclass(frozen=True)
@@ -622,20 +655,21 @@ def hertz_envelope_damping(signal_m, sampling_hz: float) -> HertzEnvelope:
     b = float(y.max())
     maxima, _ = sps.find_peaks(y, distance=max(1, int(0.6 * sampling_hz / peak_hz)))
     if maxima.size < 3:
-        raise EstimationError(f"signal_m has only {maxima.size} maxima; at least 3 are needed "
-                              "for an envelope")
+        raise EstimationError(f"signal_m has only {maxima.size} maxima; at least 3 are needed for an envelope")
     t = maxima / sampling_hz
     values = y[maxima]
 
     def mismatch(envelope_zeta: float) -> float:
         return float(np.sum((values - b * np.exp(-envelope_zeta * peak_hz * t)) ** 2))
 
-    best = optimize.minimize_scalar(mismatch, bounds=(0.0, 20.0), method="bounded",
-                                    options={"xatol": 1e-7})
+    best = optimize.minimize_scalar(mismatch, bounds=(0.0, 20.0), method="bounded", options={"xatol": 1e-7})
     envelope_zeta = float(best.x)
-    return HertzEnvelope(envelope_zeta=envelope_zeta,
-                         damping_ratio=damping_ratio_from_envelope_zeta(envelope_zeta),
-                         peak_frequency_hz=peak_hz, initial_amplitude_m=b)
+    return HertzEnvelope(
+        envelope_zeta=envelope_zeta,
+        damping_ratio=damping_ratio_from_envelope_zeta(envelope_zeta),
+        peak_frequency_hz=peak_hz,
+        initial_amplitude_m=b,
+    )
 
 
 # --------------------------------------------------------------------------------------
@@ -672,8 +706,7 @@ class LogDecrementResult:
     cycle_numbers: np.ndarray
 
 
-def bandpass(signal_m, sampling_hz: float, band_hz: Sequence[float],
-             order: int = 4) -> np.ndarray:
+def bandpass(signal_m, sampling_hz: float, band_hz: Sequence[float], order: int = 4) -> np.ndarray:
     """Zero-phase Butterworth band-pass (``scipy.signal.sosfiltfilt``).
 
     A free decay ``exp(-sigma t) cos(w_d t)`` inside the pass band keeps its decay rate and
@@ -694,17 +727,16 @@ def bandpass(signal_m, sampling_hz: float, band_hz: Sequence[float],
     sampling_hz = positive("sampling_hz", sampling_hz)
     low, high = value_span("band_hz", band_hz)
     if low <= 0.0 or high >= sampling_hz / 2:
-        raise ValueError(f"band_hz must satisfy 0 < low < high < sampling_hz/2 = "
-                         f"{sampling_hz / 2:g} Hz, got {tuple(band_hz)!r}")
+        raise ValueError(
+            f"band_hz must satisfy 0 < low < high < sampling_hz/2 = {sampling_hz / 2:g} Hz, got {tuple(band_hz)!r}"
+        )
     if int(order) != order or order < 1:
         raise ValueError(f"order must be an integer >= 1, got {order!r}")
-    sos = sps.butter(int(order), [low, high], btype="bandpass", fs=sampling_hz,
-                     output="sos")
+    sos = sps.butter(int(order), [low, high], btype="bandpass", fs=sampling_hz, output="sos")
     return sps.sosfiltfilt(sos, x)
 
 
-def _local_extremum(x: np.ndarray, index: int, omega_per_sample: float,
-                    half_width: int) -> tuple[float, float] | None:
+def _local_extremum(x: np.ndarray, index: int, omega_per_sample: float, half_width: int) -> tuple[float, float] | None:
     """Position and amplitude of an extremum from a local sinusoid fit.
 
     Over the half period ``index +- half_width`` samples, ``x ~ a cos(w k) + b sin(w k)``
@@ -726,14 +758,18 @@ def _local_extremum(x: np.ndarray, index: int, omega_per_sample: float,
     return float(index + np.arctan2(b, a) / omega_per_sample), float(np.hypot(a, b))
 
 
-def damping_from_log_decrement(signal_m, sampling_hz: float, *,
-                               regress_on: str = "time",
-                               band_hz: Sequence[float] | None = None,
-                               frequency_hz: float | None = None,
-                               max_amplitude_fraction: float = 1.0,
-                               min_amplitude_fraction: float = 0.05,
-                               skip_cycles: float | None = None,
-                               refine_extrema: bool = True) -> LogDecrementResult:
+def damping_from_log_decrement(
+    signal_m,
+    sampling_hz: float,
+    *,
+    regress_on: str = "time",
+    band_hz: Sequence[float] | None = None,
+    frequency_hz: float | None = None,
+    max_amplitude_fraction: float = 1.0,
+    min_amplitude_fraction: float = 0.05,
+    skip_cycles: float | None = None,
+    refine_extrema: bool = True,
+) -> LogDecrementResult:
     """Damping ratio from the logarithmic decrement over many cycles.
 
     The record mean is removed (Appendix E line 73), optionally the record is band-passed
@@ -791,19 +827,19 @@ def damping_from_log_decrement(signal_m, sampling_hz: float, *,
     x = signal_array("signal_m", signal_m)
     sampling_hz = positive("sampling_hz", sampling_hz)
     if not 0.0 < min_amplitude_fraction < max_amplitude_fraction <= 1.0:
-        raise ValueError("amplitude fractions must satisfy 0 < min_amplitude_fraction < "
-                         f"max_amplitude_fraction <= 1, got {min_amplitude_fraction!r}, "
-                         f"{max_amplitude_fraction!r}")
+        raise ValueError(
+            "amplitude fractions must satisfy 0 < min_amplitude_fraction < "
+            f"max_amplitude_fraction <= 1, got {min_amplitude_fraction!r}, "
+            f"{max_amplitude_fraction!r}"
+        )
     x = x - x.mean()
     if band_hz is not None:
         x = bandpass(x, sampling_hz, band_hz)
     if frequency_hz is None:
-        frequency_hz = spectrum_peak_hz(x, sampling_hz, "log-parabolic",
-                                        frequency_range_hz=band_hz, padding_factor=8)
+        frequency_hz = spectrum_peak_hz(x, sampling_hz, "log-parabolic", frequency_range_hz=band_hz, padding_factor=8)
     frequency_hz = positive("frequency_hz", frequency_hz)
     if frequency_hz >= sampling_hz / 2:
-        raise ValueError(f"frequency_hz must be below sampling_hz/2 = {sampling_hz / 2:g} "
-                         f"Hz, got {frequency_hz!r}")
+        raise ValueError(f"frequency_hz must be below sampling_hz/2 = {sampling_hz / 2:g} Hz, got {frequency_hz!r}")
     if skip_cycles is None:
         if band_hz is None:
             skip_cycles = 0.0
@@ -845,15 +881,19 @@ def damping_from_log_decrement(signal_m, sampling_hz: float, *,
         stop = start + (int(below[0]) if below.size else amplitudes.size - start)
         times, amplitudes, signs = times[start:stop], amplitudes[start:stop], signs[start:stop]
     if amplitudes.size < 4:
-        raise EstimationError(f"signal_m has only {amplitudes.size} usable extrema between "
-                         f"{min_amplitude_fraction:g} and {max_amplitude_fraction:g} of the "
-                         "largest one; at least 4 are needed (longer record, lower "
-                         "min_amplitude_fraction or a band_hz around the mode)")
+        raise EstimationError(
+            f"signal_m has only {amplitudes.size} usable extrema between "
+            f"{min_amplitude_fraction:g} and {max_amplitude_fraction:g} of the "
+            "largest one; at least 4 are needed (longer record, lower "
+            "min_amplitude_fraction or a band_hz around the mode)"
+        )
     steps = np.rint(np.diff(times) * 2.0 * frequency_hz)
     half_cycles = np.concatenate([[0.0], np.cumsum(steps)])
     if np.any(steps <= 0):
-        raise EstimationError("extrema are not separated by half periods of frequency_hz "
-                         f"= {frequency_hz:g} Hz; give band_hz or frequency_hz")
+        raise EstimationError(
+            "extrema are not separated by half periods of frequency_hz "
+            f"= {frequency_hz:g} Hz; give band_hz or frequency_hz"
+        )
     cycles = half_cycles / 2.0
     period_s = 2.0 * np.polyfit(half_cycles, times, 1)[0]
     log_amplitude = np.log(amplitudes)
@@ -866,16 +906,15 @@ def damping_from_log_decrement(signal_m, sampling_hz: float, *,
         delta = -np.polyfit(cycles, log_amplitude, 1, w=weights)[0]
         sigma = delta / period_s
     if delta <= 0.0:
-        raise EstimationError("the extrema of signal_m do not decay (logarithmic decrement "
-                         f"{delta:.3g} <= 0)")
-    zeta = delta / np.sqrt(4.0 * np.pi ** 2 + delta ** 2)
+        raise EstimationError(f"the extrema of signal_m do not decay (logarithmic decrement {delta:.3g} <= 0)")
+    zeta = delta / np.sqrt(4.0 * np.pi**2 + delta**2)
     damped_hz = 1.0 / period_s
     return LogDecrementResult(
         damping_ratio=float(zeta),
         logarithmic_decrement=float(delta),
         decay_rate_per_s=float(sigma),
         damped_frequency_hz=float(damped_hz),
-        natural_frequency_hz=float(damped_hz / np.sqrt(1.0 - zeta ** 2)),
+        natural_frequency_hz=float(damped_hz / np.sqrt(1.0 - zeta**2)),
         extremum_times_s=times,
         extremum_amplitudes_m=amplitudes,
         cycle_numbers=cycles,
@@ -918,7 +957,7 @@ class DampedSineFit:
     @property
     def damped_frequency_hz(self) -> np.ndarray:
         """``f_n sqrt(1 - zeta^2)`` per mode [Hz]."""
-        return self.natural_frequency_hz * np.sqrt(1.0 - self.damping_ratio ** 2)
+        return self.natural_frequency_hz * np.sqrt(1.0 - self.damping_ratio**2)
 
 
 def _mode_basis(t: np.ndarray, frequency_hz: np.ndarray, zeta: np.ndarray) -> np.ndarray:
@@ -931,10 +970,15 @@ def _mode_basis(t: np.ndarray, frequency_hz: np.ndarray, zeta: np.ndarray) -> np
     return np.column_stack(columns)
 
 
-def fit_damped_sines(signal_m, sampling_hz: float, n_modes: int = 1, *,
-                     initial_frequency_hz: Sequence[float] | None = None,
-                     initial_damping_ratio: Sequence[float] | None = None,
-                     frequency_range_hz: Sequence[float] | None = None) -> DampedSineFit:
+def fit_damped_sines(
+    signal_m,
+    sampling_hz: float,
+    n_modes: int = 1,
+    *,
+    initial_frequency_hz: Sequence[float] | None = None,
+    initial_damping_ratio: Sequence[float] | None = None,
+    frequency_range_hz: Sequence[float] | None = None,
+) -> DampedSineFit:
     """Least-squares fit of ``n_modes`` exponentially damped sinusoids plus an offset.
 
     Variable projection: for trial natural frequencies and damping ratios the amplitudes,
@@ -969,21 +1013,22 @@ def fit_damped_sines(signal_m, sampling_hz: float, n_modes: int = 1, *,
     n_modes = int(n_modes)
     nyquist = sampling_hz / 2
     if initial_frequency_hz is None:
-        f0 = spectrum_peaks_hz(x, sampling_hz, n_modes,
-                               frequency_range_hz=frequency_range_hz)
+        f0 = spectrum_peaks_hz(x, sampling_hz, n_modes, frequency_range_hz=frequency_range_hz)
     else:
         f0 = np.asarray(initial_frequency_hz, dtype=float).ravel()
         if f0.size != n_modes or np.any(~(f0 > 0)) or np.any(f0 >= nyquist):
-            raise ValueError(f"initial_frequency_hz must hold {n_modes} frequencies in "
-                             f"(0, {nyquist:g}) Hz, got {initial_frequency_hz!r}")
+            raise ValueError(
+                f"initial_frequency_hz must hold {n_modes} frequencies in "
+                f"(0, {nyquist:g}) Hz, got {initial_frequency_hz!r}"
+            )
     if initial_damping_ratio is None:
         z0_list: list[float] = []
         for f in f0:
             band = (0.75 * f, min(1.25 * f, 0.95 * nyquist))
             try:
-                z = damping_from_log_decrement(x, sampling_hz, band_hz=band,
-                                               frequency_hz=f,
-                                               min_amplitude_fraction=0.1).damping_ratio
+                z = damping_from_log_decrement(
+                    x, sampling_hz, band_hz=band, frequency_hz=f, min_amplitude_fraction=0.1
+                ).damping_ratio
             except EstimationError:
                 z = 0.02
             z0_list.append(float(np.clip(z, 1e-4, 0.5)))
@@ -991,8 +1036,9 @@ def fit_damped_sines(signal_m, sampling_hz: float, n_modes: int = 1, *,
     else:
         z0 = np.asarray(initial_damping_ratio, dtype=float).ravel()
         if z0.size != n_modes or np.any(~((z0 > 0) & (z0 < 1))):
-            raise ValueError(f"initial_damping_ratio must hold {n_modes} values in (0, 1), "
-                             f"got {initial_damping_ratio!r}")
+            raise ValueError(
+                f"initial_damping_ratio must hold {n_modes} values in (0, 1), got {initial_damping_ratio!r}"
+            )
     t = np.arange(x.size) / sampling_hz
     scale = float(np.max(np.abs(x - x.mean()))) or 1.0
     y = x / scale
@@ -1006,8 +1052,9 @@ def fit_damped_sines(signal_m, sampling_hz: float, n_modes: int = 1, *,
     lower = np.concatenate([np.full(n_modes, 1e-6), np.full(n_modes, 1e-6)])
     upper = np.concatenate([np.full(n_modes, nyquist), np.full(n_modes, 0.95)])
     p0 = np.clip(p0, lower * 1.0001, upper * 0.9999)
-    solution = optimize.least_squares(residual, p0, bounds=(lower, upper), x_scale="jac",
-                                      xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=2000)
+    solution = optimize.least_squares(
+        residual, p0, bounds=(lower, upper), x_scale="jac", xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=2000
+    )
     frequency, zeta = solution.x[:n_modes], solution.x[n_modes:]
     basis = _mode_basis(t, frequency, zeta)
     coefficients, *_ = np.linalg.lstsq(basis, y, rcond=None)
@@ -1022,5 +1069,5 @@ def fit_damped_sines(signal_m, sampling_hz: float, n_modes: int = 1, *,
         amplitude_m=amplitude[order],
         phase_rad=phase[order],
         offset_m=float(coefficients[0]),
-        residual_rms_m=float(np.sqrt(np.mean(solution.fun ** 2)) * scale),
+        residual_rms_m=float(np.sqrt(np.mean(solution.fun**2)) * scale),
     )

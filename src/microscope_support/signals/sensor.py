@@ -10,6 +10,7 @@ displacements with them. A given seed gives identical records on every run.
 The default settings are those of ``data/synthetic_laser.csv`` (generator settings, not
 measurements; :func:`microscope_support.data_files.synthetic_laser_parameters`).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, fields, replace
@@ -22,8 +23,7 @@ from microscope_support.signals.checks import non_negative, positive, signal_arr
 __all__ = ["LaserSensor", "synthetic_laser_signal", "damped_free_response"]
 
 
-def damped_free_response(time_s, natural_frequencies_hz, damping_ratios, amplitudes_m,
-                         phases_rad=None) -> np.ndarray:
+def damped_free_response(time_s, natural_frequencies_hz, damping_ratios, amplitudes_m, phases_rad=None) -> np.ndarray:
     """Sum of damped free vibrations ``A_k exp(-zeta_k w_k t) cos(w_dk t + phi_k)`` [m].
 
     Parameters
@@ -45,11 +45,11 @@ def damped_free_response(time_s, natural_frequencies_hz, damping_ratios, amplitu
     f = np.atleast_1d(np.asarray(natural_frequencies_hz, dtype=float))
     z = np.atleast_1d(np.asarray(damping_ratios, dtype=float))
     a = np.atleast_1d(np.asarray(amplitudes_m, dtype=float))
-    p = np.zeros_like(f) if phases_rad is None else np.atleast_1d(
-        np.asarray(phases_rad, dtype=float))
+    p = np.zeros_like(f) if phases_rad is None else np.atleast_1d(np.asarray(phases_rad, dtype=float))
     if not f.shape == z.shape == a.shape == p.shape or f.ndim != 1:
-        raise ValueError("natural_frequencies_hz, damping_ratios, amplitudes_m and "
-                         "phases_rad must have the same length")
+        raise ValueError(
+            "natural_frequencies_hz, damping_ratios, amplitudes_m and phases_rad must have the same length"
+        )
     if np.any(~(f > 0)) or np.any(~np.isfinite(f)):
         raise ValueError(f"natural_frequencies_hz must be finite and > 0, got {f.tolist()}")
     if np.any(~((z >= 0) & (z < 1))):
@@ -57,15 +57,19 @@ def damped_free_response(time_s, natural_frequencies_hz, damping_ratios, amplitu
     omega = 2 * np.pi * f
     response = np.zeros_like(t)
     for w, zeta, amplitude, phase in zip(omega, z, a, p):
-        response += amplitude * np.exp(-zeta * w * t) * np.cos(w * np.sqrt(1 - zeta ** 2) * t
-                                                              + phase)
+        response += amplitude * np.exp(-zeta * w * t) * np.cos(w * np.sqrt(1 - zeta**2) * t + phase)
     return response
 
 
-def synthetic_laser_signal(displacement_m, *, resolution_m: float | None = None,
-                           noise_std_m: float | None = None, seed: int | None = None,
-                           range_m: float | None = None,
-                           equilibrium_in_range_m: float | None = None) -> np.ndarray:
+def synthetic_laser_signal(
+    displacement_m,
+    *,
+    resolution_m: float | None = None,
+    noise_std_m: float | None = None,
+    seed: int | None = None,
+    range_m: float | None = None,
+    equilibrium_in_range_m: float | None = None,
+) -> np.ndarray:
     """What a laser sensor and DAQ would record for a given displacement [m].
 
     The displacement (any array, e.g. a model's response sampled at the DAQ rate) is placed
@@ -105,6 +109,7 @@ def synthetic_laser_signal(displacement_m, *, resolution_m: float | None = None,
     x = signal_array("displacement_m", displacement_m, min_samples=1)
     if None in (resolution_m, noise_std_m, seed, range_m):
         from microscope_support.data_files import synthetic_laser_parameters
+
         stored = synthetic_laser_parameters()
         resolution_m = stored["resolution_m"] if resolution_m is None else resolution_m
         noise_std_m = stored["noise_std_m"] if noise_std_m is None else noise_std_m
@@ -117,12 +122,10 @@ def synthetic_laser_signal(displacement_m, *, resolution_m: float | None = None,
     noise_std_m = non_negative("noise_std_m", noise_std_m)
     range_m = positive("range_m", range_m)
     if resolution_m > range_m:
-        raise ValueError(f"resolution_m must be <= range_m = {range_m!r}, "
-                         f"got {resolution_m!r}")
+        raise ValueError(f"resolution_m must be <= range_m = {range_m!r}, got {resolution_m!r}")
     zero = range_m / 2 if equilibrium_in_range_m is None else float(equilibrium_in_range_m)
     if not 0.0 <= zero <= range_m:
-        raise ValueError(f"equilibrium_in_range_m must be in [0, {range_m!r}] m, "
-                         f"got {equilibrium_in_range_m!r}")
+        raise ValueError(f"equilibrium_in_range_m must be in [0, {range_m!r}] m, got {equilibrium_in_range_m!r}")
     rng = np.random.default_rng(int(seed))
     reading = zero + x
     if noise_std_m > 0:
@@ -172,8 +175,9 @@ class LaserSensor:
         if isinstance(self.seed, bool) or int(self.seed) != self.seed or self.seed < 0:
             raise ValueError(f"seed must be an integer >= 0, got {self.seed!r}")
         if not 0.0 <= float(self.equilibrium_in_range_m) <= range_m:
-            raise ValueError(f"equilibrium_in_range_m must be in [0, {range_m!r}] m, "
-                             f"got {self.equilibrium_in_range_m!r}")
+            raise ValueError(
+                f"equilibrium_in_range_m must be in [0, {range_m!r}] m, got {self.equilibrium_in_range_m!r}"
+            )
         if self.output_v is not None:
             value_span("output_v", self.output_v)
 
@@ -188,10 +192,16 @@ class LaserSensor:
             Fields of :class:`LaserSensor` to set instead of the stored values.
         """
         from microscope_support.data_files import synthetic_laser_parameters
+
         stored = synthetic_laser_parameters()
-        values: dict[str, Any] = dict(sampling_hz=stored["sampling_hz"], resolution_m=stored["resolution_m"],
-                      noise_std_m=stored["noise_std_m"], range_m=stored["range_m"],
-                      seed=int(stored["seed"]), equilibrium_in_range_m=stored["range_m"] / 2)
+        values: dict[str, Any] = dict(
+            sampling_hz=stored["sampling_hz"],
+            resolution_m=stored["resolution_m"],
+            noise_std_m=stored["noise_std_m"],
+            range_m=stored["range_m"],
+            seed=int(stored["seed"]),
+            equilibrium_in_range_m=stored["range_m"] / 2,
+        )
         return cls(**values).with_settings(**overrides)
 
     def with_settings(self, **changes) -> LaserSensor:
@@ -218,9 +228,13 @@ class LaserSensor:
             The true displacement [m].
         """
         return synthetic_laser_signal(
-            displacement_m, resolution_m=self.resolution_m, noise_std_m=self.noise_std_m,
-            seed=int(self.seed), range_m=self.range_m,
-            equilibrium_in_range_m=self.equilibrium_in_range_m)
+            displacement_m,
+            resolution_m=self.resolution_m,
+            noise_std_m=self.noise_std_m,
+            seed=int(self.seed),
+            range_m=self.range_m,
+            equilibrium_in_range_m=self.equilibrium_in_range_m,
+        )
 
     def clipped_fraction(self, displacement_m) -> float:
         """Fraction of samples whose noiseless reading lies outside the measuring range
@@ -244,8 +258,7 @@ class LaserSensor:
             A recorded displacement [m] (:meth:`record`).
         """
         if self.output_v is None:
-            raise ValueError("this LaserSensor has no output_v: give the analogue output "
-                             "span (start, end) [V]")
+            raise ValueError("this LaserSensor has no output_v: give the analogue output span (start, end) [V]")
         low, high = value_span("output_v", self.output_v)
         scale = self.range_m / (high - low)
         return low + (self.equilibrium_in_range_m + np.asarray(recorded_m, float)) / scale

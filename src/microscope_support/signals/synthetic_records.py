@@ -15,6 +15,7 @@ the frequency, damping ratio and stiffness the estimators should find are known 
 Both report what fraction of the record leaves the sensor's measuring range: a clipped
 record is not a record of the stand.
 """
+
 from __future__ import annotations
 
 from collections.abc import Sequence
@@ -30,8 +31,7 @@ from microscope_support.signals.checks import positive
 from microscope_support.signals.laser import GRAVITY_M_PER_S2, weight_n
 from microscope_support.signals.sensor import LaserSensor
 
-__all__ = ["ReleaseRecord", "release_record", "SteppedLoadRecord", "stepped_load_record",
-           "RELEASE_DURATION_RANGE_S"]
+__all__ = ["ReleaseRecord", "release_record", "SteppedLoadRecord", "stepped_load_record", "RELEASE_DURATION_RANGE_S"]
 
 #: Free decay after the release that :func:`release_record` accepts [s].
 RELEASE_DURATION_RANGE_S = (2.0, 120.0)
@@ -78,7 +78,7 @@ class ReleaseRecord:
     @property
     def free_decay_m(self) -> np.ndarray:
         """The recorded free decay after the release [m] (before its mean is removed)."""
-        return self.recorded_m[self.release_index:]
+        return self.recorded_m[self.release_index :]
 
     @property
     def free_decay_time_s(self) -> np.ndarray:
@@ -94,11 +94,12 @@ class ReleaseRecord:
     @property
     def free_decay_clipped_fraction(self) -> float:
         """Fraction of the free decay's samples outside the sensor's measuring range."""
-        return self.sensor.clipped_fraction(self.model_m[self.release_index:])
+        return self.sensor.clipped_fraction(self.model_m[self.release_index :])
 
 
-def release_record(design: Design, configuration: int, sensor: LaserSensor,
-                   duration_s: float, load: StepLoad | None = None) -> ReleaseRecord:
+def release_record(
+    design: Design, configuration: int, sensor: LaserSensor, duration_s: float, load: StepLoad | None = None
+) -> ReleaseRecord:
     """The model's response to a step-and-release load, recorded by ``sensor``.
 
     ``evaluate(design, configuration, load=load)`` with the design's force, run until
@@ -126,6 +127,7 @@ def release_record(design: Design, configuration: int, sensor: LaserSensor,
     dt = 1.0 / sensor.sampling_hz
     if load is None:
         from microscope_support.model.loads import thesis_load
+
         load = thesis_load()
     release_end_s = float(load.segments()[0][-1])
     n_release = int(round(release_end_s / dt))
@@ -136,13 +138,17 @@ def release_record(design: Design, configuration: int, sensor: LaserSensor,
     underdamped = result.damping_ratios < 1
     # an undamped stand's damping ratios come out as round-off of either sign: 0
     ratios = np.where(np.abs(result.damping_ratios) < 1e-12, 0.0, result.damping_ratios)
-    return ReleaseRecord(time_s=time_s, model_m=model, recorded_m=sensor.record(model),
-                         release_index=n_release,
-                         natural_frequency_hz=result.first_frequency_hz,
-                         damping_ratio=float(ratios[result.first_mode]),
-                         frequencies_hz=result.frequencies_hz[underdamped],
-                         damping_ratios=ratios[underdamped],
-                         sensor=sensor)
+    return ReleaseRecord(
+        time_s=time_s,
+        model_m=model,
+        recorded_m=sensor.record(model),
+        release_index=n_release,
+        natural_frequency_hz=result.first_frequency_hz,
+        damping_ratio=float(ratios[result.first_mode]),
+        frequencies_hz=result.frequencies_hz[underdamped],
+        damping_ratios=ratios[underdamped],
+        sensor=sensor,
+    )
 
 
 @dataclass(frozen=True)
@@ -193,10 +199,18 @@ class SteppedLoadRecord:
         return self.sensor.clipped_fraction(self.model_m)
 
 
-def stepped_load_record(design: Design, configuration: int, sensor: LaserSensor,
-                        masses_kg: Sequence[float], windows: Sequence[Sequence[int]], *,
-                        ramp_s: float, ramp_delay_s: float, tail_s: float,
-                        gravity_m_per_s2: float = GRAVITY_M_PER_S2) -> SteppedLoadRecord:
+def stepped_load_record(
+    design: Design,
+    configuration: int,
+    sensor: LaserSensor,
+    masses_kg: Sequence[float],
+    windows: Sequence[Sequence[int]],
+    *,
+    ramp_s: float,
+    ramp_delay_s: float,
+    tail_s: float,
+    gravity_m_per_s2: float = GRAVITY_M_PER_S2,
+) -> SteppedLoadRecord:
     """The model's response to masses hung one after another, recorded by ``sensor``.
 
     ``windows`` are the sample windows of the record (rest, then one per mass; Python
@@ -231,12 +245,12 @@ def stepped_load_record(design: Design, configuration: int, sensor: LaserSensor,
     weights = weight_n(masses, gravity_m_per_s2)
     windows = tuple((int(a), int(b)) for a, b in windows)
     if len(windows) != masses.size + 1:
-        raise ValueError(f"windows must hold a rest window and one per mass: {len(windows)} "
-                         f"windows for {masses.size} masses")
+        raise ValueError(
+            f"windows must hold a rest window and one per mass: {len(windows)} windows for {masses.size} masses"
+        )
     flat = np.array(windows).ravel()
     if flat[0] < 0 or np.any(np.diff(flat) <= 0):
-        raise ValueError(f"windows must be increasing, non-overlapping [start, stop) pairs, "
-                         f"got {windows!r}")
+        raise ValueError(f"windows must be increasing, non-overlapping [start, stop) pairs, got {windows!r}")
     ramp_s = positive("ramp_s", ramp_s)
     ramp_delay_s = positive("ramp_delay_s", ramp_delay_s)
     tail_s = positive("tail_s", tail_s)
@@ -246,18 +260,27 @@ def stepped_load_record(design: Design, configuration: int, sensor: LaserSensor,
         start_s = previous_stop / fs + ramp_delay_s
         end_s = start_s + ramp_s
         if end_s >= next_start / fs:
-            raise ValueError(f"the ramp ({ramp_delay_s:g} s after a window, {ramp_s:g} s long) "
-                             "does not fit between the windows")
+            raise ValueError(
+                f"the ramp ({ramp_delay_s:g} s after a window, {ramp_s:g} s long) does not fit between the windows"
+            )
         terms.append((1.0, start_s, 0.0, end_s, float(step)))
     load = StepLoad(tuple(terms))
     n = windows[-1][1] + int(round(tail_s * fs))
     time_s = np.arange(n) / fs
     down = np.array([0.0, 0.0, -1.0])
     result = evaluate(design, configuration, force_n=down, load=load, t_end_s=time_s[-1])
-    model = -result.response(time_s).displacement[2]          # downwards positive
+    model = -result.response(time_s).displacement[2]  # downwards positive
     compliance = -float(result.static_deflections_mm.loc["Microscope", "z"]) * 1e-3
     recorded = sensor.record(model)
-    return SteppedLoadRecord(time_s=time_s, load_n=load(time_s), model_m=model,
-                             recorded_m=recorded, voltage_v=sensor.voltage_v(recorded),
-                             windows=windows, masses_kg=masses, weights_n=weights,
-                             compliance_m_per_n=compliance, sensor=sensor)
+    return SteppedLoadRecord(
+        time_s=time_s,
+        load_n=load(time_s),
+        model_m=model,
+        recorded_m=recorded,
+        voltage_v=sensor.voltage_v(recorded),
+        windows=windows,
+        masses_kg=masses,
+        weights_n=weights,
+        compliance_m_per_n=compliance,
+        sensor=sensor,
+    )

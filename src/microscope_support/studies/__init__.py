@@ -48,11 +48,21 @@ designs; the indices of so small a sample are not meaningful, the thesis-scale r
 The thesis's own tables and statements beside these studies are in
 :mod:`microscope_support.thesis.ch4`.
 """
+
 from microscope_support.studies.identification import least_squares_fit, screen_changes
 from microscope_support.studies.optimisation import OptimisationResult, minimise_settling_time
 from microscope_support.studies.sensitivity import model_sensitivity, rank_indices, sobol_indices
 from microscope_support.studies.sweeps import one_at_a_time, redistribution_study, study_variables
 
-__all__ = ["one_at_a_time", "redistribution_study", "study_variables", "minimise_settling_time",
-           "OptimisationResult", "model_sensitivity", "sobol_indices", "rank_indices",
-           "least_squares_fit", "screen_changes"]
+__all__ = [
+    "one_at_a_time",
+    "redistribution_study",
+    "study_variables",
+    "minimise_settling_time",
+    "OptimisationResult",
+    "model_sensitivity",
+    "sobol_indices",
+    "rank_indices",
+    "least_squares_fit",
+    "screen_changes",
+]

@@ -49,6 +49,7 @@ many designs are saved and how to resume.
 The engine's cost is about 0.2 ms per design and configuration without S (eq. 2.1.2), about
 four times more with it (``objective``).
 """
+
 from __future__ import annotations
 
 import json
@@ -66,9 +67,22 @@ from microscope_support.design import Design, load_design, variable_names
 from microscope_support.model.matrices import check_configurations
 from microscope_support import parallel
 
-__all__ = ["SAMPLING_METHODS", "DoESpec", "doe_spec", "sample_rows", "evaluate_chunk", "run_doe",
-           "DoEResult", "DoEResumeError", "DoEInterrupted", "UnfinishedDoEWarning", "parts_folder",
-           "read_doe", "read_doe_metadata", "predicted_doe_seconds"]
+__all__ = [
+    "SAMPLING_METHODS",
+    "DoESpec",
+    "doe_spec",
+    "sample_rows",
+    "evaluate_chunk",
+    "run_doe",
+    "DoEResult",
+    "DoEResumeError",
+    "DoEInterrupted",
+    "UnfinishedDoEWarning",
+    "parts_folder",
+    "read_doe",
+    "read_doe_metadata",
+    "predicted_doe_seconds",
+]
 
 #: How the study box is sampled.
 SAMPLING_METHODS = ("sobol", "random")
@@ -128,15 +142,28 @@ class DoESpec:
     force_n: tuple | None
 
     def metadata(self) -> dict:
-        return {"method": self.method, "seed": self.seed, "variables": list(self.variables),
-                "bounds": [list(b) for b in self.bounds], "configurations": list(self.configurations),
-                "reading": self.reading,
-                "objective": self.objective if isinstance(self.objective, bool) else sorted(self.objective),
-                "force_n": None if self.force_n is None else list(self.force_n)}
+        return {
+            "method": self.method,
+            "seed": self.seed,
+            "variables": list(self.variables),
+            "bounds": [list(b) for b in self.bounds],
+            "configurations": list(self.configurations),
+            "reading": self.reading,
+            "objective": self.objective if isinstance(self.objective, bool) else sorted(self.objective),
+            "force_n": None if self.force_n is None else list(self.force_n),
+        }
 
 
-def doe_spec(design: Design | None = None, *, variables=None, configurations=(4,), method: str = "sobol",
-             seed: int = 0, objective=False, force_n=None) -> DoESpec:
+def doe_spec(
+    design: Design | None = None,
+    *,
+    variables=None,
+    configurations=(4,),
+    method: str = "sobol",
+    seed: int = 0,
+    objective=False,
+    force_n=None,
+) -> DoESpec:
     """The plan of a DoE: which variables over which ranges, how sampled, where evaluated.
 
     Parameters
@@ -177,9 +204,19 @@ def doe_spec(design: Design | None = None, *, variables=None, configurations=(4,
     if not isinstance(objective, (bool, np.bool_)):
         objective = tuple(sorted(check_configurations(tuple(objective))))
     force = None if force_n is None else tuple(float(f) for f in np.asarray(force_n, dtype=float).reshape(3))
-    return DoESpec(names, tuple(float(design[n]) for n in names), tuple(chosen), bounds, targets, method,
-                   int(seed), configurations, design.reading, bool(objective) if isinstance(objective, (bool, np.bool_))
-                   else objective, force)
+    return DoESpec(
+        names,
+        tuple(float(design[n]) for n in names),
+        tuple(chosen),
+        bounds,
+        targets,
+        method,
+        int(seed),
+        configurations,
+        design.reading,
+        bool(objective) if isinstance(objective, (bool, np.bool_)) else objective,
+        force,
+    )
 
 
 def sample_rows(spec: DoESpec, start: int, stop: int) -> tuple[np.ndarray, np.ndarray]:
@@ -242,8 +279,14 @@ def evaluate_chunk(bounds: tuple, spec: DoESpec) -> dict:
     evaluate_rows, _ = _engine()
     start, stop = (int(b) for b in bounds)
     sampled, rows = sample_rows(spec, start, stop)
-    measures = evaluate_rows(spec.names, rows, spec.configurations, spec.reading, spec.objective,
-                             None if spec.force_n is None else list(spec.force_n))
+    measures = evaluate_rows(
+        spec.names,
+        rows,
+        spec.configurations,
+        spec.reading,
+        spec.objective,
+        None if spec.force_n is None else list(spec.force_n),
+    )
     return {"design": np.arange(start, stop, dtype=np.int64), "inputs": sampled, "measures": measures}
 
 
@@ -254,8 +297,9 @@ METADATA_KEY = b"microscope_support.doe"
 def _pyarrow():
     """pyarrow and pyarrow.parquet, or an error naming the extra that installs them."""
     pa = parallel.require("pyarrow", "cluster", "a design of experiments (run_doe, read_doe) writes Parquet and")
-    pq = parallel.require("pyarrow.parquet", "cluster", "a design of experiments (run_doe, read_doe) writes "
-                                                        "Parquet and")
+    pq = parallel.require(
+        "pyarrow.parquet", "cluster", "a design of experiments (run_doe, read_doe) writes Parquet and"
+    )
     return pa, pq
 
 
@@ -265,8 +309,14 @@ def _plan(spec: DoESpec, n_designs: int, chunk_size: int) -> dict:
     from microscope_support import __version__
 
     plan = spec.metadata()
-    plan.update({"design": dict(zip(spec.names, spec.base)), "n_designs": int(n_designs),
-                 "chunk_size": int(chunk_size), "version": __version__})
+    plan.update(
+        {
+            "design": dict(zip(spec.names, spec.base)),
+            "n_designs": int(n_designs),
+            "chunk_size": int(chunk_size),
+            "version": __version__,
+        }
+    )
     return json.loads(json.dumps(plan))
 
 
@@ -446,7 +496,9 @@ def _check_plan(stored: dict, asked: dict, where: Path) -> None:
     if differences:
         raise DoEResumeError(
             f"cannot resume {where}: it holds another DoE ({'; '.join(d[3] for d in differences)}). Ask for the same "
-            "DoE to continue it, or run without resume to replace it.", [d[:3] for d in differences])
+            "DoE to continue it, or run without resume to replace it.",
+            [d[:3] for d in differences],
+        )
 
 
 def _complete_parts(parts: Path, plan: dict, planned: set) -> dict:
@@ -489,16 +541,31 @@ def _progress_bar(progress, n_designs: int, initial: int, name: str):
     try:
         from tqdm.auto import tqdm
     except ImportError:
-        raise parallel.MissingExtraError("the DoE's progress bar needs tqdm, part of the 'studies' extra: "
-                                         "pip install 'microscope_support[studies]'") from None
+        raise parallel.MissingExtraError(
+            "the DoE's progress bar needs tqdm, part of the 'studies' extra: pip install 'microscope_support[studies]'"
+        ) from None
     return tqdm(total=n_designs, initial=initial, unit="design", desc=name, smoothing=0.1, dynamic_ncols=True)
 
 
-def run_doe(path, n_designs: int, design: Design | None = None, *, variables=None, configurations=(4,),
-            method: str = "sobol", seed: int = 0, objective=False, force_n=None,
-            chunk_size: int = DEFAULT_CHUNK_SIZE, n_jobs: int = 1, client=None,
-            max_in_flight: int | None = None, compression: str = "zstd", resume: bool = False,
-            progress="auto") -> DoEResult:
+def run_doe(
+    path,
+    n_designs: int,
+    design: Design | None = None,
+    *,
+    variables=None,
+    configurations=(4,),
+    method: str = "sobol",
+    seed: int = 0,
+    objective=False,
+    force_n=None,
+    chunk_size: int = DEFAULT_CHUNK_SIZE,
+    n_jobs: int = 1,
+    client=None,
+    max_in_flight: int | None = None,
+    compression: str = "zstd",
+    resume: bool = False,
+    progress="auto",
+) -> DoEResult:
     """Run a DoE of ``n_designs`` designs and stream its results to the Parquet file ``path``.
 
     Parameters
@@ -547,9 +614,16 @@ def run_doe(path, n_designs: int, design: Design | None = None, *, variables=Non
     chunk_size = parallel._check_int("chunk_size", chunk_size)
     if not isinstance(resume, (bool, np.bool_)):
         raise ValueError(f"resume = {resume!r} must be True or False")
-    spec = doe_spec(design, variables=variables, configurations=configurations, method=method, seed=seed,
-                    objective=objective, force_n=force_n)
-    executor = parallel.executor_name(n_jobs, client)            # checks n_jobs and client
+    spec = doe_spec(
+        design,
+        variables=variables,
+        configurations=configurations,
+        method=method,
+        seed=seed,
+        objective=objective,
+        force_n=force_n,
+    )
+    executor = parallel.executor_name(n_jobs, client)  # checks n_jobs and client
     _, measures = _engine()
     plan = _plan(spec, n_designs, chunk_size)
     schema = _schema(spec, measures, plan)
@@ -561,10 +635,11 @@ def run_doe(path, n_designs: int, design: Design | None = None, *, variables=Non
 
     if resume and path.is_file():
         _check_plan(_stored_plan(pq.read_schema(path).metadata, path), plan, path)
-        if pq.read_metadata(path).num_rows == n_designs:         # finished: nothing to do
+        if pq.read_metadata(path).num_rows == n_designs:  # finished: nothing to do
             _remove_parts(parts)
-            return DoEResult(path, n_designs, len(slices), spec.configurations, executor,
-                             time.perf_counter() - start, 0)
+            return DoEResult(
+                path, n_designs, len(slices), spec.configurations, executor, time.perf_counter() - start, 0
+            )
     if resume and parts.is_dir():
         kept = _complete_parts(parts, plan, set(planned))
     else:
@@ -578,31 +653,38 @@ def run_doe(path, n_designs: int, design: Design | None = None, *, variables=Non
     def write_part(bounds, table):
         # Parts are temporary: uncompressed, no dictionary (the values are all distinct), so
         # that writing and reading them back costs little against computing them.
-        _write_atomically(_part_path(parts, *bounds),
-                          lambda handle: pq.write_table(table, handle, compression="none", use_dictionary=False,
-                                                        row_group_size=chunk_size), ".tmp")
+        _write_atomically(
+            _part_path(parts, *bounds),
+            lambda handle: pq.write_table(
+                table, handle, compression="none", use_dictionary=False, row_group_size=chunk_size
+            ),
+            ".tmp",
+        )
 
     def saved_message() -> str:
         saved = _saved_designs(parts)
-        return (f"{saved} of {n_designs} designs ({len(_part_files(parts))} of {len(planned)} chunks) are saved in "
-                f"{parts}; resume with run_doe({str(path)!r}, {n_designs}, ..., resume=True) and the same arguments "
-                f"(command line: microscope-support doe {path} --designs {n_designs} ... --resume)")
+        return (
+            f"{saved} of {n_designs} designs ({len(_part_files(parts))} of {len(planned)} chunks) are saved in "
+            f"{parts}; resume with run_doe({str(path)!r}, {n_designs}, ..., resume=True) and the same arguments "
+            f"(command line: microscope-support doe {path} --designs {n_designs} ... --resume)"
+        )
 
     try:
         try:
-            results = parallel.imap_chunks(evaluate_chunk, todo, args=(spec,), n_jobs=n_jobs, client=client,
-                                           max_in_flight=max_in_flight)
+            results = parallel.imap_chunks(
+                evaluate_chunk, todo, args=(spec,), n_jobs=n_jobs, client=client, max_in_flight=max_in_flight
+            )
             for bounds, chunk in zip(todo, results):
                 write_part(bounds, _table(chunk, spec, schema, measures))
                 del chunk
                 if bar is not None:
                     bar.update(bounds[1] - bounds[0])
+
             # Every chunk is there: one file, the parts in row order as its row groups.
             def assemble(handle):
                 with pq.ParquetWriter(handle, schema, compression=compression, use_dictionary=False) as writer:
                     for bounds in planned:
-                        writer.write_table(pq.ParquetFile(_part_path(parts, *bounds)).read(),
-                                           row_group_size=chunk_size)
+                        writer.write_table(pq.ParquetFile(_part_path(parts, *bounds)).read(), row_group_size=chunk_size)
 
             _write_atomically(path, assemble, ".partial")
             _fsync_folder(path.parent)
@@ -613,11 +695,23 @@ def run_doe(path, n_designs: int, design: Design | None = None, *, variables=Non
         saved = _saved_designs(parts)
         raise DoEInterrupted(f"DoE interrupted (Ctrl-C): {saved_message()}", saved, n_designs, parts) from None
     except parallel.WorkersLostError as error:
-        raise parallel.WorkersLostError(f"{error} The DoE stopped: {saved_message()}.", error.task,
-                                        error.allowed_failures, error.chunks_done, error.chunks_total) from error
+        raise parallel.WorkersLostError(
+            f"{error} The DoE stopped: {saved_message()}.",
+            error.task,
+            error.allowed_failures,
+            error.chunks_done,
+            error.chunks_total,
+        ) from error
     _remove_parts(parts)
-    return DoEResult(path, n_designs, len(slices), spec.configurations, executor, time.perf_counter() - start,
-                     sum(b - a for a, b in todo))
+    return DoEResult(
+        path,
+        n_designs,
+        len(slices),
+        spec.configurations,
+        executor,
+        time.perf_counter() - start,
+        sum(b - a for a, b in todo),
+    )
 
 
 def _read_parts(path: Path, columns=None):
@@ -627,8 +721,12 @@ def _read_parts(path: Path, columns=None):
     files = _part_files(parts)
     if not parts.is_dir():
         return None
-    warnings.warn(f"{path} is not finished: reading the {sum(b - a for a, b in files)} designs saved in {parts} "
-                  "(continue the run with run_doe(..., resume=True))", UnfinishedDoEWarning, stacklevel=3)
+    warnings.warn(
+        f"{path} is not finished: reading the {sum(b - a for a, b in files)} designs saved in {parts} "
+        "(continue the run with run_doe(..., resume=True))",
+        UnfinishedDoEWarning,
+        stacklevel=3,
+    )
     tables = []
     for file in files.values():
         try:
@@ -683,9 +781,14 @@ def read_doe_metadata(path) -> dict:
     return _stored_plan(pq.read_schema(next(iter(files.values()))).metadata, path)
 
 
-def predicted_doe_seconds(n_designs: int, n_configurations: int, seconds_per_evaluation: float,
-                          workers: int = 1, chunk_size: int = DEFAULT_CHUNK_SIZE,
-                          task_overhead_s: float = 0.0) -> float:
+def predicted_doe_seconds(
+    n_designs: int,
+    n_configurations: int,
+    seconds_per_evaluation: float,
+    workers: int = 1,
+    chunk_size: int = DEFAULT_CHUNK_SIZE,
+    task_overhead_s: float = 0.0,
+) -> float:
     """Wall time [s] of a DoE predicted from the engine's cost per design and configuration.
 
     Parameters
@@ -704,5 +807,6 @@ def predicted_doe_seconds(n_designs: int, n_configurations: int, seconds_per_eva
         Scheduling cost per task [s].
     """
     n_tasks = math.ceil(n_designs / chunk_size)
-    return parallel.predicted_seconds(n_designs * n_configurations, seconds_per_evaluation, workers,
-                                      n_tasks, task_overhead_s)
+    return parallel.predicted_seconds(
+        n_designs * n_configurations, seconds_per_evaluation, workers, n_tasks, task_overhead_s
+    )

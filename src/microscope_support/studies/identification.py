@@ -29,6 +29,7 @@ printed digit, so a residual within +/- 0.5 rounds to the printed value.
 - :func:`screen_changes`: for each change, the misfit when it is the only change, and when
   it or a group of changes is held (at a forced value, or at zero) with the others refitted.
 """
+
 from __future__ import annotations
 
 import heapq
@@ -46,10 +47,23 @@ from microscope_support.design import Design, variable_names
 from microscope_support.model.matrices import check_configurations
 from microscope_support.dynamics.engine import MEASURES, evaluate_rows
 
-__all__ = ["Change", "Targets", "Problem", "Fit", "DiscreteResult", "relative_change", "offset_change",
-           "least_squares_fit", "gauss_newton_refit", "discrete_search", "sensitivity_svd", "line_profile",
-           "change_profile", "screen_changes",
-           "ROUNDING_STD"]
+__all__ = [
+    "Change",
+    "Targets",
+    "Problem",
+    "Fit",
+    "DiscreteResult",
+    "relative_change",
+    "offset_change",
+    "least_squares_fit",
+    "gauss_newton_refit",
+    "discrete_search",
+    "sensitivity_svd",
+    "line_profile",
+    "change_profile",
+    "screen_changes",
+    "ROUNDING_STD",
+]
 
 #: Standard deviation of a rounding error, in units of the last printed digit (uniform on
 #: +/- 0.5): the noise a printed number carries even when the model is exact.
@@ -112,8 +126,10 @@ class Change:
         if not self.label:
             raise ValueError("a Change needs a label")
         if not self.variables or len(self.variables) != len(self.per_unit):
-            raise ValueError(f"change {self.label!r}: variables {self.variables} and per_unit "
-                             f"{self.per_unit} must be non-empty and of equal length")
+            raise ValueError(
+                f"change {self.label!r}: variables {self.variables} and per_unit "
+                f"{self.per_unit} must be non-empty and of equal length"
+            )
         known = variable_names()
         for name in self.variables:
             if name not in known:
@@ -121,8 +137,9 @@ class Change:
         if not all(math.isfinite(float(u)) and u != 0 for u in self.per_unit):
             raise ValueError(f"change {self.label!r}: per_unit {self.per_unit} must be finite and non-zero")
         if not (math.isfinite(self.lower) and math.isfinite(self.upper) and self.lower <= self.upper):
-            raise ValueError(f"change {self.label!r}: bounds ({self.lower}, {self.upper}) must be finite "
-                             "with lower <= upper")
+            raise ValueError(
+                f"change {self.label!r}: bounds ({self.lower}, {self.upper}) must be finite with lower <= upper"
+            )
         if not (math.isfinite(self.step) and self.step > 0):
             raise ValueError(f"change {self.label!r}: step = {self.step} must be > 0")
         grid = tuple(float(g) for g in self.grid) if self.grid else _grid_values(self.lower, self.upper, self.step)
@@ -130,15 +147,24 @@ class Change:
             raise ValueError(f"change {self.label!r}: no grid value within ({self.lower}, {self.upper})")
         outside = [g for g in grid if g < self.lower - _GRID_TOLERANCE or g > self.upper + _GRID_TOLERANCE]
         if outside:
-            raise ValueError(f"change {self.label!r}: grid values {outside} lie outside the bounds "
-                             f"({self.lower}, {self.upper})")
+            raise ValueError(
+                f"change {self.label!r}: grid values {outside} lie outside the bounds ({self.lower}, {self.upper})"
+            )
         object.__setattr__(self, "grid", tuple(sorted(set(grid))))
         object.__setattr__(self, "variables", tuple(self.variables))
         object.__setattr__(self, "per_unit", tuple(float(u) for u in self.per_unit))
 
 
-def relative_change(design: Design, variable: str, lower_pct: float, upper_pct: float, step_pct: float = 10.0,
-                    followers: Sequence[str] = (), label: str | None = None, note: str = "") -> Change:
+def relative_change(
+    design: Design,
+    variable: str,
+    lower_pct: float,
+    upper_pct: float,
+    step_pct: float = 10.0,
+    followers: Sequence[str] = (),
+    label: str | None = None,
+    note: str = "",
+) -> Change:
     """A change of ``variable`` in per cent of its value in ``design`` (``followers`` move
     by the same percentage of their own values).
 
@@ -160,13 +186,29 @@ def relative_change(design: Design, variable: str, lower_pct: float, upper_pct: 
         Where the bounds come from.
     """
     names = (variable, *followers)
-    return Change(label or variable, names, tuple(design[n] / 100 for n in names), float(lower_pct),
-                  float(upper_pct), float(step_pct), "%", note=note)
+    return Change(
+        label or variable,
+        names,
+        tuple(design[n] / 100 for n in names),
+        float(lower_pct),
+        float(upper_pct),
+        float(step_pct),
+        "%",
+        note=note,
+    )
 
 
-def offset_change(variable: str, lower: float, upper: float, step: float, unit: str,
-                  followers: Sequence[str] = (), per_unit: Sequence[float] | None = None,
-                  label: str | None = None, note: str = "") -> Change:
+def offset_change(
+    variable: str,
+    lower: float,
+    upper: float,
+    step: float,
+    unit: str,
+    followers: Sequence[str] = (),
+    per_unit: Sequence[float] | None = None,
+    label: str | None = None,
+    note: str = "",
+) -> Change:
     """A change of ``variable`` by an amount in its own unit (``followers`` by
     ``per_unit`` times it; default the same amount).
 
@@ -223,8 +265,10 @@ class Targets:
         configurations = check_configurations(self.configurations)
         n = len(configurations)
         if len(self.first_frequency_hz) != n or len(self.damping_ratio_pct) != n:
-            raise ValueError(f"targets: {n} configurations but {len(self.first_frequency_hz)} frequencies and "
-                             f"{len(self.damping_ratio_pct)} damping ratios")
+            raise ValueError(
+                f"targets: {n} configurations but {len(self.first_frequency_hz)} frequencies and "
+                f"{len(self.damping_ratio_pct)} damping ratios"
+            )
         for name in ("frequency_precision_hz", "damping_precision_pp"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
@@ -249,8 +293,9 @@ class Targets:
 
     def entry_labels(self) -> list[tuple[str, int]]:
         """(quantity, configuration) of each entry of :attr:`vector`."""
-        return [("first_frequency_hz", c) for c in self.configurations] + \
-               [("damping_ratio_pct", c) for c in self.configurations]
+        return [("first_frequency_hz", c) for c in self.configurations] + [
+            ("damping_ratio_pct", c) for c in self.configurations
+        ]
 
 
 class Problem:
@@ -317,8 +362,10 @@ class Problem:
         if np.any(bad):
             row, j = map(int, np.argwhere(bad)[0])
             c = self.changes[j]
-            raise ValueError(f"change {c.label!r} = {p[row, j]:.6g} {c.unit} is outside its bounds "
-                             f"{c.lower:g} .. {c.upper:g} {c.unit}")
+            raise ValueError(
+                f"change {c.label!r} = {p[row, j]:.6g} {c.unit} is outside its bounds "
+                f"{c.lower:g} .. {c.upper:g} {c.unit}"
+            )
 
     def values(self, changes) -> np.ndarray:
         """Design-variable rows (n, len(variable_names())) of change vectors (n, k).
@@ -354,8 +401,9 @@ class Problem:
         """
         p = self._rows(changes)
         self.n_evaluations += p.shape[0]
-        return evaluate_rows(self.names, self.values(p), self.targets.configurations, self.design.reading,
-                             objective=False)
+        return evaluate_rows(
+            self.names, self.values(p), self.targets.configurations, self.design.reading, objective=False
+        )
 
     def predict(self, changes) -> np.ndarray:
         """First frequencies [Hz] then damping ratios [%], (n, 2 configurations).
@@ -442,6 +490,7 @@ class Problem:
 # Continuous: multi-start bounded least squares
 # --------------------------------------------------------------------------------------
 
+
 @dataclass
 class Fit:
     """A least-squares identification: the best change vector, its scaled residuals and
@@ -483,8 +532,14 @@ def _start_points(problem: Problem, free: np.ndarray, starts: int, seed: int, ba
     return np.array(points)
 
 
-def least_squares_fit(problem: Problem, starts: int = 8, seed: int = 0, fixed: Mapping[str, float] | None = None,
-                      initial: Sequence[float] | None = None, tolerance: float = 1e-8) -> Fit:
+def least_squares_fit(
+    problem: Problem,
+    starts: int = 8,
+    seed: int = 0,
+    fixed: Mapping[str, float] | None = None,
+    initial: Sequence[float] | None = None,
+    tolerance: float = 1e-8,
+) -> Fit:
     """Bounded least squares of the scaled residuals from several starts.
 
     Parameters
@@ -521,6 +576,7 @@ def least_squares_fit(problem: Problem, starts: int = 8, seed: int = 0, fixed: M
         if not np.any(free):
             x, status, nfev = x0, 0, 0
         else:
+
             def full(q, x0=x0):
                 p = x0.copy()
                 p[free] = q
@@ -528,7 +584,7 @@ def least_squares_fit(problem: Problem, starts: int = 8, seed: int = 0, fixed: M
 
             cache: dict = {}
 
-            def fun(q, cache=cache):   # this start's cache (bound now, not at call)
+            def fun(q, cache=cache):  # this start's cache (bound now, not at call)
                 # One batch per call: the point and its forward differences (the engine's
                 # cost is mostly per call), so jac() at an accepted point is free.
                 r, j = problem.residuals_and_jacobian(full(q), free)
@@ -543,18 +599,38 @@ def least_squares_fit(problem: Problem, starts: int = 8, seed: int = 0, fixed: M
             lo, hi = problem.lower[free], problem.upper[free]
             tight = hi - lo <= 0
             lo, hi = np.where(tight, lo - 1e-12, lo), np.where(tight, hi + 1e-12, hi)
-            solution = least_squares(fun, np.clip(x0[free], lo, hi), jac=jac, bounds=(lo, hi), method="trf",
-                                     x_scale=problem.steps[free], ftol=tolerance, xtol=tolerance,
-                                     gtol=tolerance, max_nfev=200)
-            x, status, nfev = full(np.clip(solution.x, problem.lower[free], problem.upper[free])), \
-                solution.status, solution.nfev
+            solution = least_squares(
+                fun,
+                np.clip(x0[free], lo, hi),
+                jac=jac,
+                bounds=(lo, hi),
+                method="trf",
+                x_scale=problem.steps[free],
+                ftol=tolerance,
+                xtol=tolerance,
+                gtol=tolerance,
+                max_nfev=200,
+            )
+            x, status, nfev = (
+                full(np.clip(solution.x, problem.lower[free], problem.upper[free])),
+                solution.status,
+                solution.nfev,
+            )
         r = problem.residuals(x)[0]
         cost = float(np.sum(r**2))
-        rows.append({"start": i, **{f"start_{label}": v for label, v in zip(problem.labels, x0)},
-                     **dict(zip(problem.labels, x)), "cost": cost, "status": int(status), "evaluations": int(nfev)})
+        rows.append(
+            {
+                "start": i,
+                **{f"start_{label}": v for label, v in zip(problem.labels, x0)},
+                **dict(zip(problem.labels, x)),
+                "cost": cost,
+                "status": int(status),
+                "evaluations": int(nfev),
+            }
+        )
         if best is None or cost < best[2]:
             best = (x, r, cost)
-    assert best is not None   # starts >= 1
+    assert best is not None  # starts >= 1
     return Fit(problem.labels, best[0], best[1], best[2], pd.DataFrame(rows))
 
 
@@ -562,8 +638,10 @@ def least_squares_fit(problem: Problem, starts: int = 8, seed: int = 0, fixed: M
 # Discrete: the best round changes
 # --------------------------------------------------------------------------------------
 
-def _best_on_grid(y: np.ndarray, jac: np.ndarray, grids: Sequence[np.ndarray], keep: int,
-                  max_changes: int | None = None):
+
+def _best_on_grid(
+    y: np.ndarray, jac: np.ndarray, grids: Sequence[np.ndarray], keep: int, max_changes: int | None = None
+):
     """The ``keep`` grid points p (one value of each grid) with the least ||y + J p||^2,
     by depth-first branch and bound on the QR factors of J (exact for the linear model);
     with ``max_changes``, only points with at most that many non-zero entries.
@@ -657,9 +735,14 @@ class DiscreteResult:
         return pd.Series(self.changes, index=list(self.labels), name="change")
 
 
-def discrete_search(problem: Problem, anchor: npt.ArrayLike | None = None, keep: int = 200,
-                    max_rounds: int = 5, freeze_below: float = 0.5,
-                    max_changes: int | None = None) -> DiscreteResult:
+def discrete_search(
+    problem: Problem,
+    anchor: npt.ArrayLike | None = None,
+    keep: int = 200,
+    max_rounds: int = 5,
+    freeze_below: float = 0.5,
+    max_changes: int | None = None,
+) -> DiscreteResult:
     """The best combination of the changes' round values (``Change.grid``).
 
     The whole grid is enumerated by branch and bound on the residuals linearised at
@@ -689,8 +772,9 @@ def discrete_search(problem: Problem, anchor: npt.ArrayLike | None = None, keep:
     max_changes : int, optional
         Most changes that are not zero.
     """
-    if max_changes is not None and (isinstance(max_changes, bool) or not isinstance(max_changes, (int, np.integer))
-                                    or max_changes < 0):
+    if max_changes is not None and (
+        isinstance(max_changes, bool) or not isinstance(max_changes, (int, np.integer)) or max_changes < 0
+    ):
         raise ValueError(f"max_changes = {max_changes!r} must be None or an integer >= 0")
     if isinstance(keep, bool) or not isinstance(keep, (int, np.integer)) or keep < 1:
         raise ValueError(f"keep = {keep!r} must be a positive integer")
@@ -699,8 +783,9 @@ def discrete_search(problem: Problem, anchor: npt.ArrayLike | None = None, keep:
     grids = [np.array(c.grid) for c in problem.changes]
     nearest_zero = np.array([g[np.argmin(np.abs(g))] for g in grids])
     jac = problem.jacobian(np.clip(anchor, problem.lower, problem.upper))
-    reach = np.array([np.max(np.abs(g - z)) * np.linalg.norm(jac[:, j])
-                      for j, (g, z) in enumerate(zip(grids, nearest_zero))])
+    reach = np.array(
+        [np.max(np.abs(g - z)) * np.linalg.norm(jac[:, j]) for j, (g, z) in enumerate(zip(grids, nearest_zero))]
+    )
     frozen = reach < freeze_below
     search_grids = [np.array([z]) if f else g for g, z, f in zip(grids, nearest_zero, frozen)]
     best_key, rounds, table = None, 0, None
@@ -721,16 +806,24 @@ def discrete_search(problem: Problem, anchor: npt.ArrayLike | None = None, keep:
         if key == best_key:
             break
         best_key, anchor = key, points[order[0]]
-    assert table is not None   # max_rounds >= 1
+    assert table is not None  # max_rounds >= 1
     best = table.iloc[0][list(problem.labels)].to_numpy(dtype=float)
     r = problem.residuals(best)[0]
-    return DiscreteResult(problem.labels, best, r, float(np.sum(r**2)), table.reset_index(drop=True),
-                          tuple(label for label, f in zip(problem.labels, frozen) if f), rounds)
+    return DiscreteResult(
+        problem.labels,
+        best,
+        r,
+        float(np.sum(r**2)),
+        table.reset_index(drop=True),
+        tuple(label for label, f in zip(problem.labels, frozen) if f),
+        rounds,
+    )
 
 
 # --------------------------------------------------------------------------------------
 # Identifiability
 # --------------------------------------------------------------------------------------
+
 
 def sensitivity_svd(problem: Problem, changes: Sequence[float], noise: float = ROUNDING_STD):
     """Singular value decomposition of the scaled sensitivity matrix at ``changes``, with
@@ -774,13 +867,15 @@ def sensitivity_svd(problem: Problem, changes: Sequence[float], noise: float = R
 
     with np.errstate(divide="ignore"):
         uncertainty = np.where(s > 0, noise / s, np.inf)
-    values = pd.DataFrame({"direction": names, "singular_value": s, "uncertainty_steps": uncertainty,
-                           "leading": [leading(v) for v in vt]})
+    values = pd.DataFrame(
+        {"direction": names, "singular_value": s, "uncertainty_steps": uncertainty, "leading": [leading(v) for v in vt]}
+    )
     return values, vectors
 
 
-def line_profile(problem: Problem, changes: Sequence[float], direction: Sequence[float],
-                 offsets_steps: Sequence[float]) -> pd.DataFrame:
+def line_profile(
+    problem: Problem, changes: Sequence[float], direction: Sequence[float], offsets_steps: Sequence[float]
+) -> pd.DataFrame:
     """The exact cost along ``changes + t * direction`` (direction in round steps, as the
     vectors of :func:`sensitivity_svd`), one row per ``t`` in ``offsets_steps``; points
     outside the bounds are reported with ``inside`` False and cost NaN.
@@ -811,8 +906,9 @@ def line_profile(problem: Problem, changes: Sequence[float], direction: Sequence
     return frame
 
 
-def gauss_newton_refit(problem: Problem, start: npt.ArrayLike, fixed: Mapping[str, float] | None = None,
-                       iterations: int = 4) -> tuple[np.ndarray, float]:
+def gauss_newton_refit(
+    problem: Problem, start: npt.ArrayLike, fixed: Mapping[str, float] | None = None, iterations: int = 4
+) -> tuple[np.ndarray, float]:
     """A bounded Gauss-Newton refit: the free changes re-solved by linear least squares
     within their bounds (:func:`scipy.optimize.lsq_linear`) on the residuals linearised at
     the current point, ``iterations`` times, keeping the best point by its *exact* cost.
@@ -858,8 +954,11 @@ def gauss_newton_refit(problem: Problem, start: npt.ArrayLike, fixed: Mapping[st
         scale = problem.steps[free]
         lo, hi = problem.lower[free], problem.upper[free]
         tight = hi - lo <= 0
-        solution = lsq_linear(jac * scale, -(r - jac @ p[free]), bounds=(np.where(tight, lo - 1e-12, lo) / scale,
-                                                                          np.where(tight, hi + 1e-12, hi) / scale))
+        solution = lsq_linear(
+            jac * scale,
+            -(r - jac @ p[free]),
+            bounds=(np.where(tight, lo - 1e-12, lo) / scale, np.where(tight, hi + 1e-12, hi) / scale),
+        )
         p = p.copy()
         p[free] = np.clip(solution.x * scale, lo, hi)
     if not np.array_equal(p, best_p):
@@ -869,8 +968,9 @@ def gauss_newton_refit(problem: Problem, start: npt.ArrayLike, fixed: Mapping[st
     return best_p, best_cost
 
 
-def change_profile(problem: Problem, anchor: npt.ArrayLike, label: str,
-                   values: npt.ArrayLike | None = None, iterations: int = 0) -> pd.DataFrame:
+def change_profile(
+    problem: Problem, anchor: npt.ArrayLike, label: str, values: npt.ArrayLike | None = None, iterations: int = 0
+) -> pd.DataFrame:
     """The misfit profile of one change: held at each of ``values`` (default its grid), the
     other changes refitted, and the cost of each refitted point evaluated exactly.
 
@@ -925,8 +1025,11 @@ def change_profile(problem: Problem, anchor: npt.ArrayLike, label: str,
     refitted: list[np.ndarray] = []
     for value in values:
         rhs = -(r0 + jac[:, j] * (value - anchor[j]) - jac[:, free] @ anchor[free])
-        solution = lsq_linear(jac[:, free] * scale, rhs, bounds=(np.where(tight, lo - 1e-12, lo) / scale,
-                                                                  np.where(tight, hi + 1e-12, hi) / scale))
+        solution = lsq_linear(
+            jac[:, free] * scale,
+            rhs,
+            bounds=(np.where(tight, lo - 1e-12, lo) / scale, np.where(tight, hi + 1e-12, hi) / scale),
+        )
         point = anchor.copy()
         point[j] = value
         point[free] = np.clip(solution.x * scale, lo, hi)
@@ -938,9 +1041,14 @@ def change_profile(problem: Problem, anchor: npt.ArrayLike, label: str,
     return frame
 
 
-def screen_changes(problem: Problem, anchor: npt.ArrayLike, forced: Mapping[str, float] | None = None,
-                   groups: Mapping[str, Sequence[str]] | None = None, iterations: int = 4,
-                   alone: bool = True) -> pd.DataFrame:
+def screen_changes(
+    problem: Problem,
+    anchor: npt.ArrayLike,
+    forced: Mapping[str, float] | None = None,
+    groups: Mapping[str, Sequence[str]] | None = None,
+    iterations: int = 4,
+    alone: bool = True,
+) -> pd.DataFrame:
     """Each change, and each group of changes, judged by itself.
 
     Rows of three kinds, each with the exact ``cost`` and ``cost_increase`` over the cost
@@ -988,23 +1096,38 @@ def screen_changes(problem: Problem, anchor: npt.ArrayLike, forced: Mapping[str,
     for j, change in enumerate(problem.changes if alone else ()):
         mine = np.nonzero(owner_of == j)[0]
         best = mine[np.nanargmin(costs[mine])]
-        rows.append({"kind": "alone", "subject": change.label, "held": "the others at zero",
-                     "value": points[best][j], "cost": float(costs[best])})
+        rows.append(
+            {
+                "kind": "alone",
+                "subject": change.label,
+                "held": "the others at zero",
+                "value": points[best][j],
+                "cost": float(costs[best]),
+            }
+        )
     for label, value in (forced or {}).items():
         if label not in problem.labels:
             raise ValueError(f"forced change {label!r} is not among {problem.labels}")
         unit = problem.changes[problem.labels.index(label)].unit
         _, cost = gauss_newton_refit(problem, anchor, {label: float(value)}, iterations)
-        rows.append({"kind": "forced", "subject": label, "held": f"{label} = {value:g} {unit}".strip(),
-                     "value": float(value), "cost": cost})
+        rows.append(
+            {
+                "kind": "forced",
+                "subject": label,
+                "held": f"{label} = {value:g} {unit}".strip(),
+                "value": float(value),
+                "cost": cost,
+            }
+        )
     for name, labels in (groups or {}).items():
         unknown = [label for label in labels if label not in problem.labels]
         if unknown:
             raise ValueError(f"group {name!r}: changes {unknown} are not among {problem.labels}")
         held = {label: float(zeros[problem.labels.index(label)]) for label in labels}
         _, cost = gauss_newton_refit(problem, anchor, held, iterations)
-        rows.append({"kind": "dropped", "subject": name, "held": ", ".join(labels) + " at zero",
-                     "value": np.nan, "cost": cost})
+        rows.append(
+            {"kind": "dropped", "subject": name, "held": ", ".join(labels) + " at zero", "value": np.nan, "cost": cost}
+        )
     frame = pd.DataFrame(rows)
     frame["cost_increase"] = frame["cost"] - reference
     return frame

@@ -23,6 +23,7 @@ variables scaled to [0, 1], with forward-difference gradients of the objective a
 constraints from one batch of evaluations; or, as a check, ``scipy.optimize.
 differential_evolution`` with the same constraints.
 """
+
 from __future__ import annotations
 
 import math
@@ -44,8 +45,14 @@ from microscope_support.model.matrices import check_configurations
 from microscope_support import parallel
 from microscope_support.studies.sweeps import microscope_reach_m, study_variables, total_mass_kg, with_ties
 
-__all__ = ["ACTIVE_TOLERANCE", "GEOMETRY_VARIABLES", "practical_bounds", "SettlingTimeProblem",
-           "OptimisationResult", "minimise_settling_time"]
+__all__ = [
+    "ACTIVE_TOLERANCE",
+    "GEOMETRY_VARIABLES",
+    "practical_bounds",
+    "SettlingTimeProblem",
+    "OptimisationResult",
+    "minimise_settling_time",
+]
 
 #: Relative tolerance for calling a bound or an inequality constraint active.
 ACTIVE_TOLERANCE = 1e-4
@@ -54,8 +61,11 @@ ACTIVE_TOLERANCE = 1e-4
 GEOMETRY_VARIABLES = ("L1", "L2", "L3", "L4", "support_inclination")
 
 
-def practical_bounds(design: Design | None = None, bounds: Mapping[str, tuple[float, float]] | None = None,
-                     exclude: Sequence[str] = ("Mmic",)) -> pd.DataFrame:
+def practical_bounds(
+    design: Design | None = None,
+    bounds: Mapping[str, tuple[float, float]] | None = None,
+    exclude: Sequence[str] = ("Mmic",),
+) -> pd.DataFrame:
     """The free variables of the optimisation and their bounds.
 
     Parameters
@@ -85,8 +95,9 @@ def practical_bounds(design: Design | None = None, bounds: Mapping[str, tuple[fl
         rows[name] = {"lower": float(low), "upper": float(high), "source": "section 4.3 (practical range)"}
     for name, pair in (bounds or {}).items():
         if name not in table.index:
-            raise ValueError(f"bounds: {name!r} is not a Table 4.2 study variable (leader of a tie); "
-                             f"allowed: {list(table.index)}")
+            raise ValueError(
+                f"bounds: {name!r} is not a Table 4.2 study variable (leader of a tie); allowed: {list(table.index)}"
+            )
         try:
             low, high = (float(v) for v in pair)
         except (TypeError, ValueError):
@@ -94,7 +105,7 @@ def practical_bounds(design: Design | None = None, bounds: Mapping[str, tuple[fl
         if not (math.isfinite(low) and math.isfinite(high) and high > low):
             raise ValueError(f"bounds[{name!r}] = ({low}, {high}) must be finite with low < high")
         for value in (low, high):
-            design.with_values({name: value})     # the design's own check of the value
+            design.with_values({name: value})  # the design's own check of the value
         rows[name] = {"lower": low, "upper": high, "source": "given bounds"}
     frame = pd.DataFrame.from_dict(rows, orient="index")
     frame.index.name = "name"
@@ -102,8 +113,10 @@ def practical_bounds(design: Design | None = None, bounds: Mapping[str, tuple[fl
     outside = frame[(frame["initial"] < frame["lower"]) | (frame["initial"] > frame["upper"])]
     given = [n for n in outside.index if n in (bounds or {})]
     if given:
-        raise ValueError(f"the initial design lies outside the given bounds of {given}: "
-                         f"{outside.loc[given, ['initial', 'lower', 'upper']].to_dict('index')}")
+        raise ValueError(
+            f"the initial design lies outside the given bounds of {given}: "
+            f"{outside.loc[given, ['initial', 'lower', 'upper']].to_dict('index')}"
+        )
     # A design with overrides may lie outside a practical range: widen that range to include
     # it, so that the initial design is a feasible start (and say so).
     for name in outside.index:
@@ -140,12 +153,19 @@ class SettlingTimeProblem:
         Designs per task.
     """
 
-    def __init__(self, design: Design | None = None, configurations=None,
-                 bounds: Mapping[str, tuple[float, float]] | None = None,
-                 microscope_masses_kg: Sequence[float] | None = None,
-                 exclude: Sequence[str] = ("Mmic",), *, n_jobs: int = 1, client=None,
-                 chunk_size: int = parallel.DEFAULT_CHUNK_SIZE):
-        parallel.executor_name(n_jobs, client)           # checks n_jobs and client
+    def __init__(
+        self,
+        design: Design | None = None,
+        configurations=None,
+        bounds: Mapping[str, tuple[float, float]] | None = None,
+        microscope_masses_kg: Sequence[float] | None = None,
+        exclude: Sequence[str] = ("Mmic",),
+        *,
+        n_jobs: int = 1,
+        client=None,
+        chunk_size: int = parallel.DEFAULT_CHUNK_SIZE,
+    ):
+        parallel.executor_name(n_jobs, client)  # checks n_jobs and client
         if isinstance(chunk_size, bool) or not isinstance(chunk_size, (int, np.integer)) or chunk_size < 1:
             raise ValueError(f"chunk_size = {chunk_size!r} must be a positive integer")
         self.n_jobs, self.client, self.chunk_size = n_jobs, client, int(chunk_size)
@@ -159,11 +179,13 @@ class SettlingTimeProblem:
         self.upper = self.bounds["upper"].to_numpy()
         if "Mmic" in self.names and microscope_masses_kg is not None:
             raise ValueError("Mmic cannot be both a free variable and a scenario")
-        masses = (self.design["Mmic"],) if microscope_masses_kg is None else tuple(float(m) for m in microscope_masses_kg)
+        masses = (
+            (self.design["Mmic"],) if microscope_masses_kg is None else tuple(float(m) for m in microscope_masses_kg)
+        )
         if not masses:
             raise ValueError("microscope_masses_kg is empty")
         for m in masses:
-            self.design.with_values(Mmic=m)           # the design's own check of the value
+            self.design.with_values(Mmic=m)  # the design's own check of the value
         self.microscope_masses_kg = masses
         self.initial_mass_kg = total_mass_kg(self.design)
         self.initial_reach_m = np.array(microscope_reach_m(self.design))
@@ -262,10 +284,17 @@ class SettlingTimeProblem:
         rows = np.vstack([self.rows(x_batch, m) for m in self.microscope_masses_kg])
         # The batch (a population, a gradient stencil) in fixed chunks, whatever the executor:
         # serial, joblib and Dask runs then evaluate the same chunks and agree bit for bit.
-        out = parallel.concatenate(parallel.map_chunks(
-            evaluate_rows, parallel.split_rows(rows, self.chunk_size),
-            args=(self._all_names, self.configurations, self.design.reading), kwargs={"objective": False},
-            chunk_argument=1, n_jobs=self.n_jobs, client=self.client))
+        out = parallel.concatenate(
+            parallel.map_chunks(
+                evaluate_rows,
+                parallel.split_rows(rows, self.chunk_size),
+                args=(self._all_names, self.configurations, self.design.reading),
+                kwargs={"objective": False},
+                chunk_argument=1,
+                n_jobs=self.n_jobs,
+                client=self.client,
+            )
+        )
         times = out[:, :, 1].reshape(len(self.microscope_masses_kg), n, len(self.configurations))
         self.n_evaluations += rows.shape[0]
         return times.mean(axis=(0, 2)), out[:n, :, 4]
@@ -298,13 +327,17 @@ class SettlingTimeProblem:
         rows = self.rows(x_batch)
         masses = rows[:, [self._all_names.index(n) for n in ("M1", "M2", "M3", "M4", "Mmic")]].sum(axis=1)
         if self.moves_microscope:
-            reach = np.array([microscope_reach_m(design_from_row(r, self.design.reading, self._all_names))
-                              for r in rows]) - self.initial_reach_m
+            reach = (
+                np.array([microscope_reach_m(design_from_row(r, self.design.reading, self._all_names)) for r in rows])
+                - self.initial_reach_m
+            )
         else:
             reach = np.zeros((rows.shape[0], 2))
-        return {"mass": ((self.initial_mass_kg - masses) / self.initial_mass_kg)[:, None],
-                "static": 1.0 - static / self.initial_static_mm,
-                "reach": reach}
+        return {
+            "mass": ((self.initial_mass_kg - masses) / self.initial_mass_kg)[:, None],
+            "static": 1.0 - static / self.initial_static_mm,
+            "reach": reach,
+        }
 
     def constraint_values(self, x: np.ndarray) -> dict[str, np.ndarray]:
         """:meth:`constraints_batch` at one point.
@@ -404,27 +437,44 @@ def _slsqp(problem: SettlingTimeProblem, x0: np.ndarray, step: float, max_iterat
         {"type": "ineq", "fun": lambda x: memo.get(x)[1]["static"], "jac": lambda x: memo.get(x)[3]["static"]},
     ]
     if problem.moves_microscope:
-        constraints.append({"type": "eq", "fun": lambda x: memo.get(x)[1]["reach"],
-                            "jac": lambda x: memo.get(x)[3]["reach"]})
-    return optimize.minimize(lambda x: memo.get(x)[0], x0, jac=lambda x: memo.get(x)[2], method="SLSQP",
-                             bounds=[(0.0, 1.0)] * x0.size, constraints=constraints,
-                             options={"maxiter": max_iterations, "ftol": 1e-10})
+        constraints.append(
+            {"type": "eq", "fun": lambda x: memo.get(x)[1]["reach"], "jac": lambda x: memo.get(x)[3]["reach"]}
+        )
+    return optimize.minimize(
+        lambda x: memo.get(x)[0],
+        x0,
+        jac=lambda x: memo.get(x)[2],
+        method="SLSQP",
+        bounds=[(0.0, 1.0)] * x0.size,
+        constraints=constraints,
+        options={"maxiter": max_iterations, "ftol": 1e-10},
+    )
 
 
 def _feasible(problem: SettlingTimeProblem, x: np.ndarray, tolerance: float = 1e-9) -> bool:
     g = problem.constraint_values(x)
-    return bool(np.all(g["mass"] >= -tolerance) and np.all(g["static"] >= -tolerance)
-                and np.all(np.abs(g["reach"]) <= 1e-9))
+    return bool(
+        np.all(g["mass"] >= -tolerance) and np.all(g["static"] >= -tolerance) and np.all(np.abs(g["reach"]) <= 1e-9)
+    )
 
 
-def minimise_settling_time(design: Design | None = None, *, configurations=None,
-                           bounds: Mapping[str, tuple[float, float]] | None = None,
-                           microscope_masses_kg: Sequence[float] | None = None,
-                           method: str = "slsqp", n_starts: int = 6, seed: int = 20170302,
-                           max_iterations: int = 100, gradient_step: float = 1e-6,
-                           de_population: int = 8, de_max_generations: int = 60,
-                           n_jobs: int = 1, client=None,
-                           chunk_size: int = parallel.DEFAULT_CHUNK_SIZE) -> OptimisationResult:
+def minimise_settling_time(
+    design: Design | None = None,
+    *,
+    configurations=None,
+    bounds: Mapping[str, tuple[float, float]] | None = None,
+    microscope_masses_kg: Sequence[float] | None = None,
+    method: str = "slsqp",
+    n_starts: int = 6,
+    seed: int = 20170302,
+    max_iterations: int = 100,
+    gradient_step: float = 1e-6,
+    de_population: int = 8,
+    de_max_generations: int = 60,
+    n_jobs: int = 1,
+    client=None,
+    chunk_size: int = parallel.DEFAULT_CHUNK_SIZE,
+) -> OptimisationResult:
     """Minimise the mean settling time within the practical ranges (module docstring).
 
     Parameters
@@ -460,8 +510,9 @@ def minimise_settling_time(design: Design | None = None, *, configurations=None,
     if isinstance(n_starts, bool) or not isinstance(n_starts, (int, np.integer)) or n_starts < 1:
         raise ValueError(f"n_starts = {n_starts!r} must be a positive integer")
     start_time = time.perf_counter()
-    problem = SettlingTimeProblem(design, configurations, bounds, microscope_masses_kg,
-                                  n_jobs=n_jobs, client=client, chunk_size=chunk_size)
+    problem = SettlingTimeProblem(
+        design, configurations, bounds, microscope_masses_kg, n_jobs=n_jobs, client=client, chunk_size=chunk_size
+    )
     x_initial = problem.scaled(problem.initial_values())
     starts = []
     if method == "slsqp":
@@ -475,9 +526,17 @@ def minimise_settling_time(design: Design | None = None, *, configurations=None,
             x = np.clip(res.x, 0.0, 1.0)
             feasible = _feasible(problem, x)
             f = problem.objective(x)
-            starts.append({"start": k, "from": "initial design" if k == 0 else "Latin hypercube",
-                           "mean_settling_time_s": f, "feasible": feasible, "success": bool(res.success),
-                           "iterations": int(res.nit), "message": str(res.message)})
+            starts.append(
+                {
+                    "start": k,
+                    "from": "initial design" if k == 0 else "Latin hypercube",
+                    "mean_settling_time_s": f,
+                    "feasible": feasible,
+                    "success": bool(res.success),
+                    "iterations": int(res.nit),
+                    "message": str(res.message),
+                }
+            )
             if feasible and (best is None or f < best[0]):
                 best = (f, x)
         if best is None:
@@ -487,7 +546,7 @@ def minimise_settling_time(design: Design | None = None, *, configurations=None,
         n_reach = 2 if problem.moves_microscope else 0
         n_ineq = 1 + len(problem.configurations)
 
-        def objective(x):                      # x: (d, S), vectorised
+        def objective(x):  # x: (d, S), vectorised
             return problem.measures_batch(np.asarray(x).T)[0]
 
         def con(x):
@@ -498,11 +557,20 @@ def minimise_settling_time(design: Design | None = None, *, configurations=None,
 
         lower = np.zeros(n_ineq + n_reach)
         upper = np.concatenate([np.full(n_ineq, np.inf), np.zeros(n_reach)])
-        res = optimize.differential_evolution(objective, [(0.0, 1.0)] * len(problem.names),
-                                              constraints=optimize.NonlinearConstraint(con, lower, upper),
-                                              seed=seed, popsize=de_population, maxiter=de_max_generations,
-                                              tol=1e-8, polish=False, init="latinhypercube", x0=x_initial,
-                                              vectorized=True, updating="deferred")
+        res = optimize.differential_evolution(
+            objective,
+            [(0.0, 1.0)] * len(problem.names),
+            constraints=optimize.NonlinearConstraint(con, lower, upper),
+            seed=seed,
+            popsize=de_population,
+            maxiter=de_max_generations,
+            tol=1e-8,
+            polish=False,
+            init="latinhypercube",
+            x0=x_initial,
+            vectorized=True,
+            updating="deferred",
+        )
         x_best = np.clip(res.x, 0.0, 1.0)
         # polish with SLSQP from the evolution's best point
         polished = _slsqp(problem, x_best, gradient_step, max_iterations)
@@ -511,21 +579,33 @@ def minimise_settling_time(design: Design | None = None, *, configurations=None,
             x_best = x_polished
         if not _feasible(problem, x_best):
             x_best = x_initial
-        starts.append({"start": 0, "from": "differential evolution + SLSQP polish",
-                       "mean_settling_time_s": problem.objective(x_best), "feasible": _feasible(problem, x_best),
-                       "success": bool(res.success), "iterations": int(res.nit), "message": str(res.message)})
+        starts.append(
+            {
+                "start": 0,
+                "from": "differential evolution + SLSQP polish",
+                "mean_settling_time_s": problem.objective(x_best),
+                "feasible": _feasible(problem, x_best),
+                "success": bool(res.success),
+                "iterations": int(res.nit),
+                "message": str(res.message),
+            }
+        )
     seconds = time.perf_counter() - start_time
     return _report(problem, x_best, pd.DataFrame(starts), seconds, method)
 
 
-def _report(problem: SettlingTimeProblem, x: np.ndarray, starts: pd.DataFrame, seconds: float,
-            method: str) -> OptimisationResult:
+def _report(
+    problem: SettlingTimeProblem, x: np.ndarray, starts: pd.DataFrame, seconds: float, method: str
+) -> OptimisationResult:
     values = problem.values(x)
     # Re-validate the optimum through the public API and re-evaluate it from scratch.
     optimum = problem.design.with_values(problem.changes(x))
     span = problem.upper - problem.lower
-    active = np.where(values - problem.lower <= ACTIVE_TOLERANCE * span, "lower",
-                      np.where(problem.upper - values <= ACTIVE_TOLERANCE * span, "upper", ""))
+    active = np.where(
+        values - problem.lower <= ACTIVE_TOLERANCE * span,
+        "lower",
+        np.where(problem.upper - values <= ACTIVE_TOLERANCE * span, "upper", ""),
+    )
     variables = problem.bounds.assign(optimum=[optimum[n] for n in problem.names])
     variables["change_pct"] = (variables["optimum"] / variables["initial"] - 1) * 100
     variables["active"] = active
@@ -544,29 +624,49 @@ def _report(problem: SettlingTimeProblem, x: np.ndarray, starts: pd.DataFrame, s
         d1 = optimum.with_values(Mmic=mass)
         for c in problem.configurations:
             r0, r1 = evaluate(d0, c), evaluate(d1, c)
-            rows.append({"microscope_mass_kg": mass, "configuration": c,
-                         "initial_settling_time_s": r0.settling_time_s, "settling_time_s": r1.settling_time_s,
-                         "initial_first_frequency_hz": r0.first_frequency_hz,
-                         "first_frequency_hz": r1.first_frequency_hz,
-                         "initial_damping_ratio_pct": 100 * r0.first_damping_ratio,
-                         "damping_ratio_pct": 100 * r1.first_damping_ratio,
-                         "initial_static_deflection_mm": r0.static_deflection_mm,
-                         "static_deflection_mm": r1.static_deflection_mm})
+            rows.append(
+                {
+                    "microscope_mass_kg": mass,
+                    "configuration": c,
+                    "initial_settling_time_s": r0.settling_time_s,
+                    "settling_time_s": r1.settling_time_s,
+                    "initial_first_frequency_hz": r0.first_frequency_hz,
+                    "first_frequency_hz": r1.first_frequency_hz,
+                    "initial_damping_ratio_pct": 100 * r0.first_damping_ratio,
+                    "damping_ratio_pct": 100 * r1.first_damping_ratio,
+                    "initial_static_deflection_mm": r0.static_deflection_mm,
+                    "static_deflection_mm": r1.static_deflection_mm,
+                }
+            )
     performance = pd.DataFrame(rows)
     initial_mean = float(performance["initial_settling_time_s"].mean())
     optimum_mean = float(performance["settling_time_s"].mean())
 
     static = performance[performance["microscope_mass_kg"] == problem.microscope_masses_kg[0]]
-    crow = [{"constraint": "total mass (eq. 2.1.3) [kg]", "value": total_mass_kg(optimum),
-             "limit": problem.initial_mass_kg, "kind": "<="}]
-    for c, value, limit in zip(static["configuration"], static["static_deflection_mm"],
-                               static["initial_static_deflection_mm"]):
-        crow.append({"constraint": f"static deflection, configuration {c} [mm]", "value": value,
-                     "limit": limit, "kind": "<="})
+    crow = [
+        {
+            "constraint": "total mass (eq. 2.1.3) [kg]",
+            "value": total_mass_kg(optimum),
+            "limit": problem.initial_mass_kg,
+            "kind": "<=",
+        }
+    ]
+    for c, value, limit in zip(
+        static["configuration"], static["static_deflection_mm"], static["initial_static_deflection_mm"]
+    ):
+        crow.append(
+            {"constraint": f"static deflection, configuration {c} [mm]", "value": value, "limit": limit, "kind": "<="}
+        )
     reach = microscope_reach_m(optimum)
     for label, value, limit in zip(("horizontal", "vertical"), reach, problem.initial_reach_m):
-        crow.append({"constraint": f"{label} reach of D (eq. 2.1.{4 if label == 'horizontal' else 5}) [m]",
-                     "value": value, "limit": float(limit), "kind": "=="})
+        crow.append(
+            {
+                "constraint": f"{label} reach of D (eq. 2.1.{4 if label == 'horizontal' else 5}) [m]",
+                "value": value,
+                "limit": float(limit),
+                "kind": "==",
+            }
+        )
     constraints = pd.DataFrame(crow).set_index("constraint")
     # Which constraints a free variable can change at all (the others hold by construction).
     free = set(with_ties({n: 0.0 for n in problem.names}))
@@ -575,13 +675,25 @@ def _report(problem: SettlingTimeProblem, x: np.ndarray, starts: pd.DataFrame, s
     can_mass = bool(free & {"M1", "M2", "M3", "M4", "Mmic"})
     can_static = bool(free_groups & {"stiffness", "length", "geometry"})
     constraints["can_change"] = [can_mass] + [can_static] * len(static) + [problem.moves_microscope] * 2
-    constraints["slack"] = np.where(constraints["kind"] == "<=", constraints["limit"] - constraints["value"],
-                                    -np.abs(constraints["limit"] - constraints["value"]))
+    constraints["slack"] = np.where(
+        constraints["kind"] == "<=",
+        constraints["limit"] - constraints["value"],
+        -np.abs(constraints["limit"] - constraints["value"]),
+    )
     constraints["active"] = constraints["can_change"] & np.where(
-        constraints["kind"] == "==", True, constraints["slack"] <= ACTIVE_TOLERANCE * np.abs(constraints["limit"]))
+        constraints["kind"] == "==", True, constraints["slack"] <= ACTIVE_TOLERANCE * np.abs(constraints["limit"])
+    )
     return OptimisationResult(
-        design=optimum, variables=variables, constraints=constraints, performance=performance,
-        initial_mean_settling_time_s=initial_mean, mean_settling_time_s=optimum_mean,
-        change_pct=metrics.relative_change_pct(optimum_mean, initial_mean), starts=starts,
-        n_evaluations=problem.n_evaluations, seconds=seconds, method=method,
-        microscope_masses_kg=problem.microscope_masses_kg)
+        design=optimum,
+        variables=variables,
+        constraints=constraints,
+        performance=performance,
+        initial_mean_settling_time_s=initial_mean,
+        mean_settling_time_s=optimum_mean,
+        change_pct=metrics.relative_change_pct(optimum_mean, initial_mean),
+        starts=starts,
+        n_evaluations=problem.n_evaluations,
+        seconds=seconds,
+        method=method,
+        microscope_masses_kg=problem.microscope_masses_kg,
+    )

@@ -15,6 +15,7 @@ runs for D variables without second-order indices; confidence intervals by boots
 
 Tied variables of Table 4.2 (TOz with TOx, ...) move together: they are one input.
 """
+
 from __future__ import annotations
 
 import math
@@ -28,9 +29,20 @@ from microscope_support.dynamics.engine import MEASURES, evaluate_parameter_tabl
 from microscope_support.model.matrices import check_configurations
 from microscope_support.studies.sweeps import oat_ranking, study_range, study_variables, with_ties
 
-__all__ = ["CONFIDENCE_LEVEL", "sobol_problem", "sobol_sample", "sobol_analyse", "sobol_indices",
-           "model_problem", "sample_parameter_table", "model_outputs", "model_sensitivity",
-           "rank_indices", "ranks_resolved", "compare_with_one_at_a_time"]
+__all__ = [
+    "CONFIDENCE_LEVEL",
+    "sobol_problem",
+    "sobol_sample",
+    "sobol_analyse",
+    "sobol_indices",
+    "model_problem",
+    "sample_parameter_table",
+    "model_outputs",
+    "model_sensitivity",
+    "rank_indices",
+    "ranks_resolved",
+    "compare_with_one_at_a_time",
+]
 
 #: Confidence level of the bootstrap intervals.
 CONFIDENCE_LEVEL = 0.95
@@ -40,8 +52,10 @@ def _check_samples(n_samples) -> int:
     if isinstance(n_samples, bool) or not isinstance(n_samples, (int, np.integer)) or n_samples < 8:
         raise ValueError(f"n_samples = {n_samples!r} must be an integer >= 8 (a power of 2 for Sobol balance)")
     if n_samples & (n_samples - 1):
-        raise ValueError(f"n_samples = {n_samples} must be a power of 2 (Sobol sequence balance), e.g. "
-                         f"{2 ** int(math.log2(n_samples))} or {2 ** math.ceil(math.log2(n_samples))}")
+        raise ValueError(
+            f"n_samples = {n_samples} must be a power of 2 (Sobol sequence balance), e.g. "
+            f"{2 ** int(math.log2(n_samples))} or {2 ** math.ceil(math.log2(n_samples))}"
+        )
     return int(n_samples)
 
 
@@ -79,8 +93,7 @@ def sobol_sample(problem: dict, n_samples: int, seed: int) -> np.ndarray:
     """
     from SALib.sample import sobol as sobol_sampler
 
-    return sobol_sampler.sample(problem, _check_samples(n_samples), calc_second_order=False,
-                                scramble=True, seed=seed)
+    return sobol_sampler.sample(problem, _check_samples(n_samples), calc_second_order=False, scramble=True, seed=seed)
 
 
 def sobol_analyse(problem: dict, outputs: np.ndarray, seed: int, num_resamples: int = 200) -> pd.DataFrame:
@@ -108,18 +121,32 @@ def sobol_analyse(problem: dict, outputs: np.ndarray, seed: int, num_resamples: 
     y = np.asarray(outputs, dtype=float)
     if not np.all(np.isfinite(y)):
         raise ValueError(f"{int(np.sum(~np.isfinite(y)))} model outputs are not finite")
-    result = sobol_analyser.analyze(problem, y, calc_second_order=False, num_resamples=num_resamples,
-                                    conf_level=CONFIDENCE_LEVEL, print_to_console=False, seed=seed)
-    frame = pd.DataFrame({"S1": result["S1"], "S1_conf": result["S1_conf"],
-                          "ST": result["ST"], "ST_conf": result["ST_conf"]}, index=problem["names"])
+    result = sobol_analyser.analyze(
+        problem,
+        y,
+        calc_second_order=False,
+        num_resamples=num_resamples,
+        conf_level=CONFIDENCE_LEVEL,
+        print_to_console=False,
+        seed=seed,
+    )
+    frame = pd.DataFrame(
+        {"S1": result["S1"], "S1_conf": result["S1_conf"], "ST": result["ST"], "ST_conf": result["ST_conf"]},
+        index=problem["names"],
+    )
     frame.index.name = "variable"
     frame["interaction"] = frame["ST"] - frame["S1"]
     return frame
 
 
-def sobol_indices(function: Callable[[np.ndarray], np.ndarray], names: Sequence[str],
-                  bounds: Sequence[tuple[float, float]], n_samples: int = 1024, seed: int = 1,
-                  num_resamples: int = 200) -> dict[str, pd.DataFrame]:
+def sobol_indices(
+    function: Callable[[np.ndarray], np.ndarray],
+    names: Sequence[str],
+    bounds: Sequence[tuple[float, float]],
+    n_samples: int = 1024,
+    seed: int = 1,
+    num_resamples: int = 200,
+) -> dict[str, pd.DataFrame]:
     """Sobol indices of any vectorised function of independent uniform inputs.
 
     Parameters
@@ -182,8 +209,16 @@ def sample_parameter_table(problem: dict, x: np.ndarray, design: Design) -> pd.D
     return table
 
 
-def model_outputs(x: np.ndarray, problem: dict, design: Design, configurations, objective_configuration: int | None,
-                  n_jobs: int = 1, progress="auto", client=None) -> pd.DataFrame:
+def model_outputs(
+    x: np.ndarray,
+    problem: dict,
+    design: Design,
+    configurations,
+    objective_configuration: int | None,
+    n_jobs: int = 1,
+    progress="auto",
+    client=None,
+) -> pd.DataFrame:
     """Mean settling time over the configurations and S in one configuration for each
     row of a sample (columns ``mean_settling_time_s`` and ``objective_s_mm``).
 
@@ -208,9 +243,16 @@ def model_outputs(x: np.ndarray, problem: dict, design: Design, configurations, 
     """
     table = sample_parameter_table(problem, x, design)
     objective = () if objective_configuration is None else (objective_configuration,)
-    long = evaluate_parameter_table(table, configurations, reading=design.reading, objective=objective,
-                                    n_jobs=n_jobs, chunk_size=256, progress=progress,
-                                    client=client)
+    long = evaluate_parameter_table(
+        table,
+        configurations,
+        reading=design.reading,
+        objective=objective,
+        n_jobs=n_jobs,
+        chunk_size=256,
+        progress=progress,
+        client=client,
+    )
     out = pd.DataFrame({"mean_settling_time_s": long.groupby("design", sort=True)["settling_time_s"].mean()})
     if objective_configuration is not None:
         s = long[long["configuration"] == objective_configuration].set_index("design")["objective_s_mm"]
@@ -218,9 +260,18 @@ def model_outputs(x: np.ndarray, problem: dict, design: Design, configurations, 
     return out.reset_index(drop=True)
 
 
-def model_sensitivity(n_samples: int = 256, seed: int = 1, design: Design | None = None, *,
-                      configurations=None, objective_configuration: int | None = 4,
-                      n_jobs: int = 1, num_resamples: int = 200, progress="auto", client=None) -> dict:
+def model_sensitivity(
+    n_samples: int = 256,
+    seed: int = 1,
+    design: Design | None = None,
+    *,
+    configurations=None,
+    objective_configuration: int | None = 4,
+    n_jobs: int = 1,
+    num_resamples: int = 200,
+    progress="auto",
+    client=None,
+) -> dict:
     """Sobol indices of the mean settling time (and of S in one configuration).
 
     Parameters
@@ -259,8 +310,7 @@ def model_sensitivity(n_samples: int = 256, seed: int = 1, design: Design | None
             raise ValueError(f"objective_configuration {objective_configuration} must be one of {configurations}")
     problem = model_problem(design)
     x = sobol_sample(problem, n_samples, seed)
-    outputs = model_outputs(x, problem, design, configurations, objective_configuration, n_jobs, progress,
-                            client)
+    outputs = model_outputs(x, problem, design, configurations, objective_configuration, n_jobs, progress, client)
     groups = study_variables()["group"]
     out = {"n_designs": int(x.shape[0]), "outputs": outputs, "problem": problem}
     for column in outputs.columns:
@@ -299,11 +349,12 @@ def ranks_resolved(table: pd.DataFrame, top: int = 10) -> int:
     top : int
         Pairs counted from the top.
     """
-    return int(table["separated_from_next"].iloc[: top].sum())
+    return int(table["separated_from_next"].iloc[:top].sum())
 
 
-def compare_with_one_at_a_time(indices: pd.DataFrame, study: pd.DataFrame, measure: str,
-                               configuration: int | str) -> pd.DataFrame:
+def compare_with_one_at_a_time(
+    indices: pd.DataFrame, study: pd.DataFrame, measure: str, configuration: int | str
+) -> pd.DataFrame:
     """The Sobol ranking (by S_T) beside the one-at-a-time ranking (range of the measure).
 
     ``measure`` is a column of the one-at-a-time study (``objective_s_mm`` or
@@ -324,7 +375,9 @@ def compare_with_one_at_a_time(indices: pd.DataFrame, study: pd.DataFrame, measu
     if measure not in MEASURES:
         raise ValueError(f"measure = {measure!r} is not one of {MEASURES}")
     oat = oat_ranking(study, measure, configuration)[["range", "rank"]].rename(
-        columns={"range": f"oat_range_{measure}", "rank": "oat_rank"})
+        columns={"range": f"oat_range_{measure}", "rank": "oat_rank"}
+    )
     table = indices[["group", "S1", "S1_conf", "ST", "ST_conf", "interaction", "rank"]].rename(
-        columns={"rank": "sobol_rank"})
+        columns={"rank": "sobol_rank"}
+    )
     return table.join(oat, how="left")

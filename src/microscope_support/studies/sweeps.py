@@ -25,6 +25,7 @@ trend of a measure); :func:`oat_ranking` ranks the variables by it. The thesis's
 statements on the trends, and its tables of the redistributions, are compared in
 :mod:`microscope_support.thesis.ch4` (this module does not read ``data/thesis``).
 """
+
 from __future__ import annotations
 
 import difflib
@@ -38,21 +39,44 @@ import pandas as pd
 from microscope_support import data_files
 from microscope_support import design as design_module
 from microscope_support.design import Design, DesignError, load_design
-from microscope_support.dynamics.engine import (MEASURES, check_parameter_rows, design_from_row,
-                                                evaluate_parameter_table)
+from microscope_support.dynamics.engine import MEASURES, check_parameter_rows, design_from_row, evaluate_parameter_table
 from microscope_support.dynamics.evaluation import evaluate
 from microscope_support.model.matrices import POINTS, check_configurations, stand_matrices
 
 __all__ = [
-    "STUDY_COLUMNS", "STUDY_GROUPS", "MASS_TOLERANCE_KG", "POSITION_TOLERANCE_M",
-    "REACH_CONFIGURATION", "REDISTRIBUTIONS", "QUANTITIES", "FLAT_THRESHOLD_PCT",
-    "tied_followers", "with_ties", "study_variables", "check_study_variable", "study_range",
-    "study_levels", "parameter_table", "total_mass_kg", "microscope_reach_m",
-    "keeps_mass_and_position", "one_at_a_time_table", "one_at_a_time",
-    "support_horizontal_length_m", "support_vertical_length_m", "redistribution_quantity",
-    "redistribution_changes", "redistribution_offsets", "redistribution_table",
-    "redistribution_study", "redistribution_matrix", "configuration_mean", "trend_table",
-    "oat_ranking", "displacement_responses", "case_summary",
+    "STUDY_COLUMNS",
+    "STUDY_GROUPS",
+    "MASS_TOLERANCE_KG",
+    "POSITION_TOLERANCE_M",
+    "REACH_CONFIGURATION",
+    "REDISTRIBUTIONS",
+    "QUANTITIES",
+    "FLAT_THRESHOLD_PCT",
+    "tied_followers",
+    "with_ties",
+    "study_variables",
+    "check_study_variable",
+    "study_range",
+    "study_levels",
+    "parameter_table",
+    "total_mass_kg",
+    "microscope_reach_m",
+    "keeps_mass_and_position",
+    "one_at_a_time_table",
+    "one_at_a_time",
+    "support_horizontal_length_m",
+    "support_vertical_length_m",
+    "redistribution_quantity",
+    "redistribution_changes",
+    "redistribution_offsets",
+    "redistribution_table",
+    "redistribution_study",
+    "redistribution_matrix",
+    "configuration_mean",
+    "trend_table",
+    "oat_ranking",
+    "displacement_responses",
+    "case_summary",
 ]
 
 #: Columns of a one-at-a-time study (:func:`one_at_a_time`).
@@ -78,6 +102,7 @@ FLAT_THRESHOLD_PCT = 1.0
 # Variables, ranges, ties
 # --------------------------------------------------------------------------------------
 
+
 @lru_cache(maxsize=1)
 def _ties() -> dict[str, str]:
     return data_files.tied_variables()
@@ -98,8 +123,9 @@ def tied_followers(name: str) -> tuple[str, ...]:
 def _study_variable_frame() -> pd.DataFrame:
     table = design_module.variable_table()
     rows = table[table["study_mode"].isin(["relative", "absolute"]) & ~table.index.isin(list(_ties()))]
-    out = rows[["group", "element", "unit", "value", "study_mode", "study_min", "study_max",
-                "practical_min", "practical_max"]].copy()
+    out = rows[
+        ["group", "element", "unit", "value", "study_mode", "study_min", "study_max", "practical_min", "practical_max"]
+    ].copy()
     out["tied"] = [tied_followers(name) for name in out.index]
     order = {g: i for i, g in enumerate(STUDY_GROUPS)}
     out["_order"] = out["group"].map(order)
@@ -148,13 +174,17 @@ def check_study_variable(name: str) -> str:
     if name in table.index:
         return name
     if name in _ties():
-        raise ValueError(f"variable = {name!r} is tied to {_ties()[name]!r} (Table 4.2): vary "
-                         f"{_ties()[name]!r}, it moves {name!r} with it")
+        raise ValueError(
+            f"variable = {name!r} is tied to {_ties()[name]!r} (Table 4.2): vary "
+            f"{_ties()[name]!r}, it moves {name!r} with it"
+        )
     close = difflib.get_close_matches(str(name), list(table.index), n=3, cutoff=0.5)
     hint = f"; did you mean {', '.join(map(repr, close))}?" if close else ""
     groups = ", ".join(STUDY_GROUPS)
-    raise ValueError(f"variable = {name!r} is not one of the {len(table)} study variables of "
-                     f"Table 4.2{hint} (study_variables() lists them, by group: {groups})")
+    raise ValueError(
+        f"variable = {name!r} is not one of the {len(table)} study variables of "
+        f"Table 4.2{hint} (study_variables() lists them, by group: {groups})"
+    )
 
 
 def study_range(name: str, design: Design | None = None) -> tuple[float, float]:
@@ -211,8 +241,7 @@ def with_ties(changes: Mapping[str, float]) -> dict[str, float]:
     out = dict(changes)
     for follower, leader in _ties().items():
         if follower in changes and leader not in changes:
-            raise ValueError(f"{follower!r} is tied to {leader!r} (Table 4.2 hypotheses); "
-                             f"change {leader!r} instead")
+            raise ValueError(f"{follower!r} is tied to {leader!r} (Table 4.2 hypotheses); change {leader!r} instead")
         if leader in changes:
             out[follower] = changes[leader]
     return out
@@ -241,7 +270,7 @@ def parameter_table(changes: Iterable[Mapping[str, float]], design: Design | Non
         row = base.copy()
         for name, value in with_ties(change).items():
             if name not in row.index:
-                design[name]            # raises the design's error, with close matches
+                design[name]  # raises the design's error, with close matches
             row[name] = value
         rows.append(row.to_numpy(dtype=float))
     return pd.DataFrame(np.array(rows).reshape(len(rows), len(base)), columns=base.index)
@@ -250,6 +279,7 @@ def parameter_table(changes: Iterable[Mapping[str, float]], design: Design | Non
 # --------------------------------------------------------------------------------------
 # The constraints of section 2.1.6 (used for ``valid`` and by the optimiser)
 # --------------------------------------------------------------------------------------
+
 
 def total_mass_kg(values: Mapping[str, float]) -> float:
     """M1 + M2 + M3 + M4 + Mmic [kg], the left side of eq. 2.1.3.
@@ -306,8 +336,9 @@ def _valid_column(parameters: pd.DataFrame, reference: Design, physical: np.ndar
     out = np.zeros(len(parameters), dtype=bool)
     rows = parameters.to_numpy(dtype=float)[physical]
     if len(rows):
-        out[physical] = keeps_mass_and_position([design_from_row(row, reference.reading, names) for row in rows],
-                                                reference)
+        out[physical] = keeps_mass_and_position(
+            [design_from_row(row, reference.reading, names) for row in rows], reference
+        )
     return out
 
 
@@ -315,8 +346,10 @@ def _valid_column(parameters: pd.DataFrame, reference: Design, physical: np.ndar
 # One-at-a-time studies (sections 4.1.1-4.1.6, 4.2)
 # --------------------------------------------------------------------------------------
 
-def one_at_a_time_table(variables: Sequence[str] | None = None, levels: int | Mapping[str, int] = 5,
-                        design: Design | None = None) -> tuple[pd.DataFrame, pd.DataFrame]:
+
+def one_at_a_time_table(
+    variables: Sequence[str] | None = None, levels: int | Mapping[str, int] = 5, design: Design | None = None
+) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Labels and parameter table of a one-at-a-time study.
 
     Parameters
@@ -350,8 +383,10 @@ def one_at_a_time_table(variables: Sequence[str] | None = None, levels: int | Ma
         n = levels.get(name, 5) if isinstance(levels, Mapping) else levels
         levels_of_name = study_levels(name, n, design)
         if design[name] == 0 and not np.any(levels_of_name):
-            raise DesignError(f"{name} = 0 in this design, so its study range (a fraction of the "
-                              f"value) is empty: give {name} a non-zero value or leave it out of the study")
+            raise DesignError(
+                f"{name} = 0 in this design, so its study range (a fraction of the "
+                f"value) is empty: give {name} a non-zero value or leave it out of the study"
+            )
         for k, value in enumerate(levels_of_name, start=1):
             # relative to the design's value; not defined (NaN) where that value is 0
             relative = float(value / design[name]) if design[name] != 0 else math.nan
@@ -360,10 +395,18 @@ def one_at_a_time_table(variables: Sequence[str] | None = None, levels: int | Ma
     return pd.DataFrame(labels), parameter_table(changes, design)
 
 
-def one_at_a_time(variables: Sequence[str] | None = None, levels: int | Mapping[str, int] = 5,
-                  configurations=(REACH_CONFIGURATION,), design: Design | None = None, *,
-                  objective=True, force_n: Sequence[float] | None = None, n_jobs: int = 1, client=None,
-                  progress="auto") -> pd.DataFrame:
+def one_at_a_time(
+    variables: Sequence[str] | None = None,
+    levels: int | Mapping[str, int] = 5,
+    configurations=(REACH_CONFIGURATION,),
+    design: Design | None = None,
+    *,
+    objective=True,
+    force_n: Sequence[float] | None = None,
+    n_jobs: int = 1,
+    client=None,
+    progress="auto",
+) -> pd.DataFrame:
     """A one-at-a-time design study: each variable varied alone over its study range.
 
     Parameters
@@ -391,19 +434,28 @@ def one_at_a_time(variables: Sequence[str] | None = None, levels: int | Mapping[
     design = design or load_design()
     labels, parameters = one_at_a_time_table(variables, levels, design)
     physical = _physical_rows(parameters, design.reading)
-    results = evaluate_parameter_table(parameters[physical], configurations, reading=design.reading,
-                                       objective=objective, force_n=force_n, n_jobs=n_jobs, client=client,
-                                       progress=progress)
+    results = evaluate_parameter_table(
+        parameters[physical],
+        configurations,
+        reading=design.reading,
+        objective=objective,
+        force_n=force_n,
+        n_jobs=n_jobs,
+        client=client,
+        progress=progress,
+    )
     if not physical.all():
         # A level that is no physical design (e.g. principal inertias of a link that violate
         # the triangle inequality) is not defined: NaN measures, the study goes on.
-        missing = pd.DataFrame({"design": np.repeat(parameters.index[~physical].to_numpy(), len(
-            check_configurations(configurations)))})
+        missing = pd.DataFrame(
+            {"design": np.repeat(parameters.index[~physical].to_numpy(), len(check_configurations(configurations)))}
+        )
         missing["configuration"] = np.tile(check_configurations(configurations), int((~physical).sum()))
         results = pd.concat([results, missing], ignore_index=True)
         order = {label: k for k, label in enumerate(parameters.index)}
-        results = results.sort_values(["design", "configuration"], key=lambda c: c.map(order)
-                                      if c.name == "design" else c, kind="stable").reset_index(drop=True)
+        results = results.sort_values(
+            ["design", "configuration"], key=lambda c: c.map(order) if c.name == "design" else c, kind="stable"
+        ).reset_index(drop=True)
     labels = labels.assign(valid=_valid_column(parameters, design, physical))
     frame = labels.loc[results["design"].to_numpy()].reset_index(drop=True)
     frame = pd.concat([frame, results.drop(columns="design").reset_index(drop=True)], axis=1)
@@ -430,12 +482,27 @@ def _physical_rows(parameters: pd.DataFrame, reading: str) -> np.ndarray:
 #: columns as the thesis prints Tables 4.4, 4.5 and 4.7), and the default step and
 #: number of levels of each (sections 4.1.1 and 4.1.2: 0.10 m; 1 kg; five levels).
 REDISTRIBUTIONS = {
-    "horizontal": {"row": "arm_lax_m", "column": "support_lsx_m", "step": 0.10, "levels": 5,
-                   "what": "horizontal lengths of the Arm and of the Support (section 4.1.1)"},
-    "vertical": {"row": "support_lsy_m", "column": "base_lby_m", "step": 0.10, "levels": 5,
-                 "what": "vertical lengths of the Support and of the Base (section 4.1.1)"},
-    "mass": {"row": "arm_mass_kg", "column": "yoke_mass_kg", "step": 1.0, "levels": 5,
-             "what": "masses of the Arm and of the Yoke (section 4.1.2)"},
+    "horizontal": {
+        "row": "arm_lax_m",
+        "column": "support_lsx_m",
+        "step": 0.10,
+        "levels": 5,
+        "what": "horizontal lengths of the Arm and of the Support (section 4.1.1)",
+    },
+    "vertical": {
+        "row": "support_lsy_m",
+        "column": "base_lby_m",
+        "step": 0.10,
+        "levels": 5,
+        "what": "vertical lengths of the Support and of the Base (section 4.1.1)",
+    },
+    "mass": {
+        "row": "arm_mass_kg",
+        "column": "yoke_mass_kg",
+        "step": 1.0,
+        "levels": 5,
+        "what": "masses of the Arm and of the Yoke (section 4.1.2)",
+    },
 }
 
 #: What each redistribution quantity is, with its unit.
@@ -490,7 +557,7 @@ def redistribution_quantity(design: Design, quantity: str) -> float:
         One of :data:`QUANTITIES`.
     """
     values = {
-        "arm_lax_m": lambda: design["L3"],                 # the Arm is horizontal in configuration 4
+        "arm_lax_m": lambda: design["L3"],  # the Arm is horizontal in configuration 4
         "support_lsx_m": lambda: support_horizontal_length_m(design),
         "support_lsy_m": lambda: support_vertical_length_m(design),
         "base_lby_m": lambda: design["L1"],
@@ -556,8 +623,9 @@ def redistribution_offsets(kind: str, step: float | None = None, levels: int | N
     return step * (np.arange(int(levels)) - (int(levels) - 1) / 2)
 
 
-def redistribution_table(kind: str, design: Design | None = None, row_offsets=None,
-                         column_offsets=None) -> tuple[pd.DataFrame, pd.DataFrame]:
+def redistribution_table(
+    kind: str, design: Design | None = None, row_offsets=None, column_offsets=None
+) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Labels and parameter table of a redistribution study.
 
     The grid is every pair of a row offset and a column offset, applied to the design's
@@ -585,24 +653,42 @@ def redistribution_table(kind: str, design: Design | None = None, row_offsets=No
     spec = _check_kind(kind)
     design = design or load_design()
     rows = np.sort(np.asarray(redistribution_offsets(kind) if row_offsets is None else row_offsets, dtype=float))
-    columns = np.sort(np.asarray(redistribution_offsets(kind) if column_offsets is None else column_offsets,
-                                 dtype=float))
+    columns = np.sort(
+        np.asarray(redistribution_offsets(kind) if column_offsets is None else column_offsets, dtype=float)
+    )
     row_q, col_q = spec["row"], spec["column"]
     base = {q: redistribution_quantity(design, q) for q in (row_q, col_q)}
     labels, changes = [], []
     for c, column_offset in enumerate(columns):
         for r, row_offset in enumerate(rows):
             quantities = {row_q: base[row_q] + row_offset, col_q: base[col_q] + column_offset}
-            labels.append({"trial": c * len(rows) + r + 1, "row_index": r, "column_index": c,
-                           "row_offset": float(row_offset), "column_offset": float(column_offset),
-                           row_q: quantities[row_q], col_q: quantities[col_q]})
+            labels.append(
+                {
+                    "trial": c * len(rows) + r + 1,
+                    "row_index": r,
+                    "column_index": c,
+                    "row_offset": float(row_offset),
+                    "column_offset": float(column_offset),
+                    row_q: quantities[row_q],
+                    col_q: quantities[col_q],
+                }
+            )
             changes.append(redistribution_changes(quantities, design))
     return pd.DataFrame(labels), parameter_table(changes, design)
 
 
-def redistribution_study(kind: str, configurations=(REACH_CONFIGURATION,), design: Design | None = None, *,
-                         row_offsets=None, column_offsets=None, objective=True, n_jobs: int = 1, client=None,
-                         progress="auto") -> pd.DataFrame:
+def redistribution_study(
+    kind: str,
+    configurations=(REACH_CONFIGURATION,),
+    design: Design | None = None,
+    *,
+    row_offsets=None,
+    column_offsets=None,
+    objective=True,
+    n_jobs: int = 1,
+    client=None,
+    progress="auto",
+) -> pd.DataFrame:
     """A redistribution (``"horizontal"``, ``"vertical"`` or ``"mass"``), every cell evaluated.
 
     Parameters
@@ -634,15 +720,23 @@ def redistribution_study(kind: str, configurations=(REACH_CONFIGURATION,), desig
     """
     design = design or load_design()
     labels, parameters = redistribution_table(kind, design, row_offsets, column_offsets)
-    results = evaluate_parameter_table(parameters, configurations, reading=design.reading,
-                                       objective=objective, n_jobs=n_jobs, client=client, progress=progress)
+    results = evaluate_parameter_table(
+        parameters,
+        configurations,
+        reading=design.reading,
+        objective=objective,
+        n_jobs=n_jobs,
+        client=client,
+        progress=progress,
+    )
     labels = labels.assign(valid=_valid_column(parameters, design))
     frame = labels.loc[results["design"].to_numpy()].reset_index(drop=True)
     return pd.concat([frame, results.drop(columns="design").reset_index(drop=True)], axis=1)
 
 
-def redistribution_matrix(study: pd.DataFrame, kind: str, value: str = "valid",
-                          configuration: int | None = None) -> pd.DataFrame:
+def redistribution_matrix(
+    study: pd.DataFrame, kind: str, value: str = "valid", configuration: int | None = None
+) -> pd.DataFrame:
     """A redistribution study laid out as its grid: rows the row quantity, columns the
     column quantity (both ascending, as the thesis prints Tables 4.4, 4.5 and 4.7).
 
@@ -675,6 +769,7 @@ def redistribution_matrix(study: pd.DataFrame, kind: str, value: str = "valid",
 # Trends of a one-at-a-time study
 # --------------------------------------------------------------------------------------
 
+
 def configuration_mean(study: pd.DataFrame) -> pd.DataFrame:
     """A one-at-a-time study averaged over its configurations (``configuration`` = "mean");
     the mean settling time over the six configurations is the measure of section 4.4.
@@ -695,8 +790,12 @@ def configuration_mean(study: pd.DataFrame) -> pd.DataFrame:
     return frame[list(STUDY_COLUMNS)]
 
 
-def trend_table(study: pd.DataFrame, measure: str = "objective_s_mm", configuration: int | str = 4,
-                flat_threshold_pct: float = FLAT_THRESHOLD_PCT) -> pd.DataFrame:
+def trend_table(
+    study: pd.DataFrame,
+    measure: str = "objective_s_mm",
+    configuration: int | str = 4,
+    flat_threshold_pct: float = FLAT_THRESHOLD_PCT,
+) -> pd.DataFrame:
     """Per variable of a one-at-a-time study: the range and the sign of the trend of a measure.
 
     ``configuration`` selects one configuration of the study, or ``"mean"`` the average
@@ -739,9 +838,17 @@ def trend_table(study: pd.DataFrame, measure: str = "objective_s_mm", configurat
     for name, part in frame.groupby("variable", sort=False):
         part = part.sort_values("level")
         part = part[np.isfinite(part[measure].to_numpy(dtype=float))]
-        row = {"variable": name, "group": groups.get(name, ""), "low": math.nan, "high": math.nan,
-               "range": math.nan, "range_pct": math.nan, "sign": math.nan, "monotonic": False,
-               "defined_levels": len(part)}
+        row = {
+            "variable": name,
+            "group": groups.get(name, ""),
+            "low": math.nan,
+            "high": math.nan,
+            "range": math.nan,
+            "range_pct": math.nan,
+            "sign": math.nan,
+            "monotonic": False,
+            "defined_levels": len(part),
+        }
         if len(part) >= 2:
             x = part["relative_value"].to_numpy(dtype=float)
             y = part[measure].to_numpy(dtype=float)
@@ -751,8 +858,14 @@ def trend_table(study: pd.DataFrame, measure: str = "objective_s_mm", configurat
             slope = float(np.polyfit(x, y, 1)[0])
             sign = 0 if range_pct < flat_threshold_pct else int(np.sign(slope))
             steps = np.sign(np.diff(y))
-            row.update(low=float(y[0]), high=float(y[-1]), range=spread, range_pct=range_pct,
-                       sign=sign, monotonic=bool(sign == 0 or np.all(steps == sign)))
+            row.update(
+                low=float(y[0]),
+                high=float(y[-1]),
+                range=spread,
+                range_pct=range_pct,
+                sign=sign,
+                monotonic=bool(sign == 0 or np.all(steps == sign)),
+            )
         rows.append(row)
     return pd.DataFrame(rows).set_index("variable")
 
@@ -813,8 +926,11 @@ def displacement_responses(cases: Mapping[str, Mapping], components=("z",), t_st
                 u = result.force_direction @ response.displacement
             else:
                 u = response.displacement[_COMPONENTS[component]]
-            frames.append(pd.DataFrame({"case": label, "component": component,
-                                        "time_s": response.time_s, "displacement_mm": u * 1e3}))
+            frames.append(
+                pd.DataFrame(
+                    {"case": label, "component": component, "time_s": response.time_s, "displacement_mm": u * 1e3}
+                )
+            )
     return pd.concat(frames, ignore_index=True)
 
 
@@ -830,7 +946,14 @@ def case_summary(cases: Mapping[str, Mapping]) -> pd.DataFrame:
     rows = []
     for label, case in cases.items():
         r = evaluate(case["design"], case.get("configuration", 4), force_n=case.get("force_n"))
-        rows.append({"case": label, "objective_s_mm": r.objective_s_mm,
-                     "settling_time_s": r.settling_time_s, "first_frequency_hz": r.first_frequency_hz,
-                     "damping_ratio": r.first_damping_ratio, "static_deflection_mm": r.static_deflection_mm})
+        rows.append(
+            {
+                "case": label,
+                "objective_s_mm": r.objective_s_mm,
+                "settling_time_s": r.settling_time_s,
+                "first_frequency_hz": r.first_frequency_hz,
+                "damping_ratio": r.first_damping_ratio,
+                "static_deflection_mm": r.static_deflection_mm,
+            }
+        )
     return pd.DataFrame(rows).set_index("case")

@@ -65,6 +65,7 @@ Errata of section 3.1 and Appendix E
 Where an estimate cannot be made for a design (the record leaves the sensor's range, too
 few cycles, no decay), its row is NaN and its ``note`` says why.
 """
+
 from __future__ import annotations
 
 import math
@@ -78,18 +79,38 @@ from microscope_support.design import Design
 from microscope_support.signals import laser
 from microscope_support.signals.checks import integer_in, non_negative, positive
 from microscope_support.signals.sensor import LaserSensor, damped_free_response
-from microscope_support.signals.synthetic_records import (ReleaseRecord, SteppedLoadRecord,
-                                                          release_record as record_release,
-                                                          stepped_load_record)
+from microscope_support.signals.synthetic_records import (
+    ReleaseRecord,
+    SteppedLoadRecord,
+    release_record as record_release,
+    stepped_load_record,
+)
 
 __all__ = [
-    "SCRIPT_LOADS_N", "SCRIPT_MASSES_KG", "SCRIPT_MATLAB_WINDOWS", "SCRIPT_ENVELOPE_ZETA",
-    "SCRIPT_SCALE_M_PER_V", "SCRIPT_OFFSET_V", "SCRIPT_SAMPLING_HZ", "APPENDIX_D_RANGE_MM",
-    "STAIRCASE_RAMP_S", "STAIRCASE_RAMP_DELAY_S", "STAIRCASE_TAIL_S", "SYNTHETIC_CONFIGURATION",
-    "script_windows", "script_load_bias", "script_volts_to_displacement_m",
-    "nominal_scale_m_per_v", "laser_sensor", "release_record", "staircase_record",
-    "dynamic_estimator_table", "release_estimator_table", "single_mode_envelope_error_pp",
-    "stiffness_estimator_table", "ESTIMATE_COLUMNS",
+    "SCRIPT_LOADS_N",
+    "SCRIPT_MASSES_KG",
+    "SCRIPT_MATLAB_WINDOWS",
+    "SCRIPT_ENVELOPE_ZETA",
+    "SCRIPT_SCALE_M_PER_V",
+    "SCRIPT_OFFSET_V",
+    "SCRIPT_SAMPLING_HZ",
+    "APPENDIX_D_RANGE_MM",
+    "STAIRCASE_RAMP_S",
+    "STAIRCASE_RAMP_DELAY_S",
+    "STAIRCASE_TAIL_S",
+    "SYNTHETIC_CONFIGURATION",
+    "script_windows",
+    "script_load_bias",
+    "script_volts_to_displacement_m",
+    "nominal_scale_m_per_v",
+    "laser_sensor",
+    "release_record",
+    "staircase_record",
+    "dynamic_estimator_table",
+    "release_estimator_table",
+    "single_mode_envelope_error_pp",
+    "stiffness_estimator_table",
+    "ESTIMATE_COLUMNS",
 ]
 
 #: Appendix E lines 44 and 67: the loads as typed in the script [N].
@@ -98,8 +119,7 @@ SCRIPT_LOADS_N = (2.0, 4.0, 6.0, 8.0, 10.0)
 SCRIPT_MASSES_KG = (0.2, 0.4, 0.6, 0.8, 1.0)
 #: Appendix E lines 29-34: Matlab (1-based, inclusive) sample windows b:e; the first is the
 #: rest window, the others one per load step.
-SCRIPT_MATLAB_WINDOWS = ((1, 4500), (5500, 8100), (9300, 11700), (12700, 14500),
-                         (16400, 17800), (20080, 21620))
+SCRIPT_MATLAB_WINDOWS = ((1, 4500), (5500, 8100), (9300, 11700), (12700, 14500), (16400, 17800), (20080, 21620))
 #: Appendix E line 106: the hand-typed envelope "damping" of the script.
 SCRIPT_ENVELOPE_ZETA = 0.16
 #: Appendix E line 17: the script's voltage-to-displacement factor, 5/8.29 mm/V, in m/V.
@@ -110,8 +130,10 @@ SCRIPT_OFFSET_V = data_files.scalar("laser_offset_v")
 SCRIPT_SAMPLING_HZ = data_files.scalar("laser_sampling_hz")
 #: Appendix D (Figure 7.5), datasheet of the ILD 1402-5: start and end of the measuring
 #: range [mm]. Section 3.1 instead says 22.5-27.5 mm (``laser_window_*_mm``).
-APPENDIX_D_RANGE_MM = (data_files.scalar("laser_datasheet_range_start_mm"),
-                       data_files.scalar("laser_datasheet_range_end_mm"))
+APPENDIX_D_RANGE_MM = (
+    data_files.scalar("laser_datasheet_range_start_mm"),
+    data_files.scalar("laser_datasheet_range_end_mm"),
+)
 #: Duration of the cubic ramp with which each mass is hung in the synthetic staircase [s]
 #: (a choice: slow against the 0.33 s period, so that the stand hardly rings).
 STAIRCASE_RAMP_S = 0.4
@@ -123,8 +145,20 @@ STAIRCASE_TAIL_S = 1.0
 SYNTHETIC_CONFIGURATION = 4
 
 #: Columns of :func:`dynamic_estimator_table`.
-ESTIMATE_COLUMNS = ("key", "estimator", "quantity", "source", "estimate", "truth", "unit",
-                    "error", "error_unit", "tolerance", "within_tolerance", "note")
+ESTIMATE_COLUMNS = (
+    "key",
+    "estimator",
+    "quantity",
+    "source",
+    "estimate",
+    "truth",
+    "unit",
+    "error",
+    "error_unit",
+    "tolerance",
+    "within_tolerance",
+    "note",
+)
 
 
 def script_windows() -> tuple[tuple[int, int], ...]:
@@ -179,14 +213,16 @@ def laser_sensor(**overrides) -> LaserSensor:
     """
     standoff_m = data_files.scalar("laser_standoff_mm") * 1e-3
     start_m = data_files.scalar("laser_window_start_mm") * 1e-3
-    sensor = LaserSensor.from_data(equilibrium_in_range_m=standoff_m - start_m,
-                                   output_v=_output_v())
+    sensor = LaserSensor.from_data(equilibrium_in_range_m=standoff_m - start_m, output_v=_output_v())
     return sensor.with_settings(**overrides)
 
 
-def release_record(design: Design, configuration: int = SYNTHETIC_CONFIGURATION,
-                   duration_s: float | None = None,
-                   sensor: LaserSensor | None = None) -> ReleaseRecord:
+def release_record(
+    design: Design,
+    configuration: int = SYNTHETIC_CONFIGURATION,
+    duration_s: float | None = None,
+    sensor: LaserSensor | None = None,
+) -> ReleaseRecord:
     """The model's response to the thesis load (eq. 2.1.1), recorded by the synthetic laser.
 
     :func:`microscope_support.signals.synthetic_records.release_record` with the sensor of
@@ -209,8 +245,9 @@ def release_record(design: Design, configuration: int = SYNTHETIC_CONFIGURATION,
     return record_release(design, configuration, sensor, duration_s)
 
 
-def staircase_record(design: Design, configuration: int = SYNTHETIC_CONFIGURATION,
-                     sensor: LaserSensor | None = None) -> SteppedLoadRecord:
+def staircase_record(
+    design: Design, configuration: int = SYNTHETIC_CONFIGURATION, sensor: LaserSensor | None = None
+) -> SteppedLoadRecord:
     """The model's response to Appendix E's stepped loads, recorded by the synthetic laser.
 
     The windows are those of Appendix E lines 29-34 (rest 1-4500, then one per mass of
@@ -228,23 +265,46 @@ def staircase_record(design: Design, configuration: int = SYNTHETIC_CONFIGURATIO
         The synthetic sensor (default :func:`laser_sensor`).
     """
     sensor = laser_sensor() if sensor is None else sensor
-    return stepped_load_record(design, configuration, sensor, SCRIPT_MASSES_KG, script_windows(),
-                               ramp_s=STAIRCASE_RAMP_S, ramp_delay_s=STAIRCASE_RAMP_DELAY_S,
-                               tail_s=STAIRCASE_TAIL_S)
+    return stepped_load_record(
+        design,
+        configuration,
+        sensor,
+        SCRIPT_MASSES_KG,
+        script_windows(),
+        ramp_s=STAIRCASE_RAMP_S,
+        ramp_delay_s=STAIRCASE_RAMP_DELAY_S,
+        tail_s=STAIRCASE_TAIL_S,
+    )
 
 
-def _estimate_row(key: str, estimator: str, quantity: str, estimate: float, truth: float,
-                  tolerance: float, source: str, note: str = "") -> dict:
+def _estimate_row(
+    key: str,
+    estimator: str,
+    quantity: str,
+    estimate: float,
+    truth: float,
+    tolerance: float,
+    source: str,
+    note: str = "",
+) -> dict:
     if quantity == "frequency":
         error, unit = (estimate / truth - 1) * 100, "%"
     else:
         error, unit = (estimate - truth) * 100, "pp"
-    return {"key": key, "estimator": estimator, "quantity": quantity, "source": source,
-            "estimate": estimate if quantity == "frequency" else estimate * 100,
-            "truth": truth if quantity == "frequency" else truth * 100,
-            "unit": "Hz" if quantity == "frequency" else "%",
-            "error": error, "error_unit": unit, "tolerance": tolerance,
-            "within_tolerance": bool(abs(error) <= tolerance), "note": note}
+    return {
+        "key": key,
+        "estimator": estimator,
+        "quantity": quantity,
+        "source": source,
+        "estimate": estimate if quantity == "frequency" else estimate * 100,
+        "truth": truth if quantity == "frequency" else truth * 100,
+        "unit": "Hz" if quantity == "frequency" else "%",
+        "error": error,
+        "error_unit": unit,
+        "tolerance": tolerance,
+        "within_tolerance": bool(abs(error) <= tolerance),
+        "note": note,
+    }
 
 
 def _attempt(estimate: Callable[[], object]):
@@ -261,8 +321,7 @@ _ESTIMATORS = (
     ("parabolic", "spectrum: parabolic peak", ("frequency",), "robust"),
     ("log_parabolic", "spectrum: log-parabolic peak", ("frequency",), "robust"),
     ("padded", "spectrum: log-parabolic, zero-padded x{padding}", ("frequency",), "robust"),
-    ("envelope_literal", "envelope: script zeta read as damping ratio", ("damping",),
-     "Appendix E lines 100-113"),
+    ("envelope_literal", "envelope: script zeta read as damping ratio", ("damping",), "Appendix E lines 100-113"),
     ("envelope", "envelope: script zeta / 2 pi", ("damping",), "Appendix E, corrected"),
     ("logdec", "log decrement", ("frequency", "damping"), "robust"),
     ("fit1", "damped-sine fit, 1 mode", ("frequency", "damping"), "robust"),
@@ -275,9 +334,15 @@ def _label(label: str, padding_factor: int, n_fit_modes: int) -> str:
     return label.format(padding=int(padding_factor), modes=modes)
 
 
-def _check_truth_and_options(sampling_hz, natural_frequency_hz, damping_ratio,
-                             frequency_tolerance_pct, damping_tolerance_pp, n_fit_modes,
-                             padding_factor):
+def _check_truth_and_options(
+    sampling_hz,
+    natural_frequency_hz,
+    damping_ratio,
+    frequency_tolerance_pct,
+    damping_tolerance_pp,
+    n_fit_modes,
+    padding_factor,
+):
     positive("sampling_hz", sampling_hz)
     positive("natural_frequency_hz", natural_frequency_hz)
     if not 0 <= float(damping_ratio) < 1:
@@ -288,8 +353,15 @@ def _check_truth_and_options(sampling_hz, natural_frequency_hz, damping_ratio,
     integer_in("padding_factor", padding_factor, 1, 1024)
 
 
-def _not_defined_table(natural_frequency_hz, damping_ratio, frequency_tolerance_pct,
-                       damping_tolerance_pp, n_fit_modes, padding_factor, note) -> pd.DataFrame:
+def _not_defined_table(
+    natural_frequency_hz,
+    damping_ratio,
+    frequency_tolerance_pct,
+    damping_tolerance_pp,
+    n_fit_modes,
+    padding_factor,
+    note,
+) -> pd.DataFrame:
     rows = []
     for key, label, quantities, source in _ESTIMATORS:
         label = _label(label, padding_factor, n_fit_modes)
@@ -300,11 +372,17 @@ def _not_defined_table(natural_frequency_hz, damping_ratio, frequency_tolerance_
     return pd.DataFrame(rows, columns=list(ESTIMATE_COLUMNS))
 
 
-def dynamic_estimator_table(signal_m, sampling_hz: float, natural_frequency_hz: float,
-                            damping_ratio: float, *, padding_factor: int = 8,
-                            frequency_tolerance_pct: float = 0.5,
-                            damping_tolerance_pp: float = 0.1,
-                            n_fit_modes: int = 2) -> pd.DataFrame:
+def dynamic_estimator_table(
+    signal_m,
+    sampling_hz: float,
+    natural_frequency_hz: float,
+    damping_ratio: float,
+    *,
+    padding_factor: int = 8,
+    frequency_tolerance_pct: float = 0.5,
+    damping_tolerance_pp: float = 0.1,
+    n_fit_modes: int = 2,
+) -> pd.DataFrame:
     """What each estimator recovers from a free-decay record, against the known truth.
 
     Estimators (all on the record with its mean removed, as Appendix E line 73):
@@ -344,9 +422,15 @@ def dynamic_estimator_table(signal_m, sampling_hz: float, natural_frequency_hz: 
         within_tolerance, note (why an estimate is NaN: the record does not allow it).
     """
     x = np.asarray(signal_m, float)
-    _check_truth_and_options(sampling_hz, natural_frequency_hz, damping_ratio,
-                             frequency_tolerance_pct, damping_tolerance_pp, n_fit_modes,
-                             padding_factor)
+    _check_truth_and_options(
+        sampling_hz,
+        natural_frequency_hz,
+        damping_ratio,
+        frequency_tolerance_pct,
+        damping_tolerance_pp,
+        n_fit_modes,
+        padding_factor,
+    )
     fs, f0, z0 = float(sampling_hz), float(natural_frequency_hz), float(damping_ratio)
     ft, zt = frequency_tolerance_pct, damping_tolerance_pp
     padding, modes = int(padding_factor), int(n_fit_modes)
@@ -355,22 +439,22 @@ def dynamic_estimator_table(signal_m, sampling_hz: float, natural_frequency_hz: 
 
     def add(key, quantity, value, source, note=""):
         truth, tolerance = (f0, ft) if quantity == "frequency" else (z0, zt)
-        rows.append(_estimate_row(key, labels[key], quantity, value, truth, tolerance, source,
-                                  note))
+        rows.append(_estimate_row(key, labels[key], quantity, value, truth, tolerance, source, note))
 
     for key, interpolation, factor, source in (
-            ("raw_bin", "none", 1, "Appendix E lines 95-97"), ("parabolic", "parabolic", 1, "robust"),
-            ("log_parabolic", "log-parabolic", 1, "robust"), ("padded", "log-parabolic", padding, "robust")):
-        add(key, "frequency", laser.spectrum_peak_hz(x, fs, interpolation, padding_factor=factor),
-            source)
+        ("raw_bin", "none", 1, "Appendix E lines 95-97"),
+        ("parabolic", "parabolic", 1, "robust"),
+        ("log_parabolic", "log-parabolic", 1, "robust"),
+        ("padded", "log-parabolic", padding, "robust"),
+    ):
+        add(key, "frequency", laser.spectrum_peak_hz(x, fs, interpolation, padding_factor=factor), source)
     envelope, why = _attempt(lambda: laser.hertz_envelope_damping(x, fs))
-    add("envelope_literal", "damping", envelope.envelope_zeta if envelope else math.nan,
-        "Appendix E lines 100-113", why)
-    add("envelope", "damping", envelope.damping_ratio if envelope else math.nan,
-        "Appendix E, corrected", why)
+    add(
+        "envelope_literal", "damping", envelope.envelope_zeta if envelope else math.nan, "Appendix E lines 100-113", why
+    )
+    add("envelope", "damping", envelope.damping_ratio if envelope else math.nan, "Appendix E, corrected", why)
     decrement, why = _attempt(lambda: laser.damping_from_log_decrement(x, fs))
-    add("logdec", "frequency", decrement.natural_frequency_hz if decrement else math.nan,
-        "robust", why)
+    add("logdec", "frequency", decrement.natural_frequency_hz if decrement else math.nan, "robust", why)
     add("logdec", "damping", decrement.damping_ratio if decrement else math.nan, "robust", why)
     for key, n in (("fit1", 1), ("fitn", modes)):
         fit, why = _attempt(lambda n=n: laser.fit_damped_sines(x, fs, n_modes=n))
@@ -381,14 +465,20 @@ def dynamic_estimator_table(signal_m, sampling_hz: float, natural_frequency_hz: 
 
 
 def _clipping_note(fraction: float) -> str:
-    return (f"{fraction * 100:.1f} % of the record's samples leave the sensor's measuring "
-            "range: the sensor would have saturated, so the record is not one of the stand")
+    return (
+        f"{fraction * 100:.1f} % of the record's samples leave the sensor's measuring "
+        "range: the sensor would have saturated, so the record is not one of the stand"
+    )
 
 
-def release_estimator_table(record: ReleaseRecord, *, padding_factor: int = 8,
-                            frequency_tolerance_pct: float = 0.5,
-                            damping_tolerance_pp: float = 0.1,
-                            n_fit_modes: int = 2) -> pd.DataFrame:
+def release_estimator_table(
+    record: ReleaseRecord,
+    *,
+    padding_factor: int = 8,
+    frequency_tolerance_pct: float = 0.5,
+    damping_tolerance_pp: float = 0.1,
+    n_fit_modes: int = 2,
+) -> pd.DataFrame:
     """:func:`dynamic_estimator_table` on the free decay of a release record, against the
     model's first mode; every estimate NaN (with the reason in ``note``) if the free decay
     leaves the sensor's measuring range.
@@ -406,18 +496,19 @@ def release_estimator_table(record: ReleaseRecord, *, padding_factor: int = 8,
     n_fit_modes : int
         Modes of the damped-sine fit.
     """
-    options = dict(frequency_tolerance_pct=frequency_tolerance_pct,
-                   damping_tolerance_pp=damping_tolerance_pp, n_fit_modes=n_fit_modes,
-                   padding_factor=padding_factor)
+    options = dict(
+        frequency_tolerance_pct=frequency_tolerance_pct,
+        damping_tolerance_pp=damping_tolerance_pp,
+        n_fit_modes=n_fit_modes,
+        padding_factor=padding_factor,
+    )
     fs = record.sensor.sampling_hz
     zeta = record.damping_ratio
     _check_truth_and_options(fs, record.natural_frequency_hz, zeta, **options)
     clipped = record.free_decay_clipped_fraction
     if clipped > 0:
-        return _not_defined_table(record.natural_frequency_hz, zeta,
-                                  note=_clipping_note(clipped), **options)
-    return dynamic_estimator_table(record.free_decay_m, fs, record.natural_frequency_hz, zeta,
-                                   **options)
+        return _not_defined_table(record.natural_frequency_hz, zeta, note=_clipping_note(clipped), **options)
+    return dynamic_estimator_table(record.free_decay_m, fs, record.natural_frequency_hz, zeta, **options)
 
 
 def single_mode_envelope_error_pp(record: ReleaseRecord) -> float:
@@ -433,8 +524,9 @@ def single_mode_envelope_error_pp(record: ReleaseRecord) -> float:
     decay = record.free_decay_m
     if record.free_decay_clipped_fraction > 0:
         return math.nan
-    single = record.sensor.record(damped_free_response(
-        record.free_decay_time_s, record.natural_frequency_hz, record.damping_ratio, decay.max()))
+    single = record.sensor.record(
+        damped_free_response(record.free_decay_time_s, record.natural_frequency_hz, record.damping_ratio, decay.max())
+    )
     envelope, _ = _attempt(lambda: laser.hertz_envelope_damping(single, record.sensor.sampling_hz))
     return (envelope.damping_ratio - record.damping_ratio) * 100 if envelope else math.nan
 
@@ -442,13 +534,10 @@ def single_mode_envelope_error_pp(record: ReleaseRecord) -> float:
 #: Rows of :func:`stiffness_estimator_table`: key, estimator, conversion, loads, attribute.
 _STIFFNESS_ROWS = (
     ("script_kmean", "kmean (mean of per-step k)", "script", "typed", "mean_stiffness_n_per_m"),
-    ("script_kmean2", "kmean2 (1 / mean compliance)", "script", "typed",
-     "mean_compliance_stiffness_n_per_m"),
+    ("script_kmean2", "kmean2 (1 / mean compliance)", "script", "typed", "mean_compliance_stiffness_n_per_m"),
     ("script_ls", "least-squares line", "script", "typed", "least_squares_stiffness_n_per_m"),
-    ("script_weights_kmean", "kmean (mean of per-step k)", "script", "weights",
-     "mean_stiffness_n_per_m"),
-    ("script_weights_ls", "least-squares line", "script", "weights",
-     "least_squares_stiffness_n_per_m"),
+    ("script_weights_kmean", "kmean (mean of per-step k)", "script", "weights", "mean_stiffness_n_per_m"),
+    ("script_weights_ls", "least-squares line", "script", "weights", "least_squares_stiffness_n_per_m"),
     ("nominal_kmean", "kmean (mean of per-step k)", "nominal", "weights", "mean_stiffness_n_per_m"),
     ("nominal_ls", "least-squares line", "nominal", "weights", "least_squares_stiffness_n_per_m"),
 )
@@ -457,8 +546,7 @@ _CONVERSIONS = {"script": "C_disp = 5/8.29 mm/V", "nominal": "nominal 0.625 mm/V
 _LOADS = {"typed": "typed 2..10 N", "weights": "weights m g"}
 
 
-def stiffness_estimator_table(record: SteppedLoadRecord,
-                              tolerance_pct: float = 0.5) -> pd.DataFrame:
+def stiffness_estimator_table(record: SteppedLoadRecord, tolerance_pct: float = 0.5) -> pd.DataFrame:
     """Static stiffness from the synthetic staircase by Appendix E's way and the robust one.
 
     Rows: Appendix E as written (voltages converted with ``C_disp = 5/8.29`` mm/V and
@@ -488,17 +576,30 @@ def stiffness_estimator_table(record: SteppedLoadRecord,
         if clipped > 0:
             runs[(conversion, load)] = (None, _clipping_note(clipped))
         else:
-            runs[(conversion, load)] = _attempt(lambda c=conversion, l=load: laser.stiffness_from_stepped_loads(
-                displacements[c], rest, load_windows, loads[l]))
+            runs[(conversion, load)] = _attempt(
+                lambda c=conversion, l=load: laser.stiffness_from_stepped_loads(
+                    displacements[c], rest, load_windows, loads[l]
+                )
+            )
     rows = []
     for key, name, conversion, load, attribute in _STIFFNESS_ROWS:
         run, note = runs[(conversion, load)]
         value = getattr(run, attribute) if run else math.nan
         error = (value / truth - 1) * 100
-        rows.append({"key": key, "estimator": name, "conversion": _CONVERSIONS[conversion],
-                     "loads": _LOADS[load], "estimate_n_per_m": value, "truth_n_per_m": truth,
-                     "error_pct": error, "tolerance_pct": tolerance_pct,
-                     "within_tolerance": bool(abs(error) <= tolerance_pct), "note": note})
+        rows.append(
+            {
+                "key": key,
+                "estimator": name,
+                "conversion": _CONVERSIONS[conversion],
+                "loads": _LOADS[load],
+                "estimate_n_per_m": value,
+                "truth_n_per_m": truth,
+                "error_pct": error,
+                "tolerance_pct": tolerance_pct,
+                "within_tolerance": bool(abs(error) <= tolerance_pct),
+                "note": note,
+            }
+        )
     table = pd.DataFrame(rows)
     nominal, _ = runs[("nominal", "weights")]
     table.attrs["least_squares_offset_m"] = nominal.least_squares_offset_m if nominal else math.nan

@@ -19,6 +19,7 @@ difference; numbers, not text); :mod:`microscope_support.book.chapters.ch2_model
 them. A value that a design does not define (an Adams mode with no counterpart, a settling
 time of a mode that never settles) is NaN, which the book shows as "not defined".
 """
+
 from __future__ import annotations
 
 import math
@@ -33,13 +34,28 @@ from microscope_support.dynamics.performance import configuration_performance, m
 from microscope_support.model.loads import literal_bracket
 from microscope_support.model.matrices import check_configurations, configuration_angles
 from microscope_support.thesis import comparison
-from microscope_support.thesis.model_updating import (configuration_comparison, fit_updated_reading,
-                                                      listing_comparison, unpaired_model_modes)
+from microscope_support.thesis.model_updating import (
+    configuration_comparison,
+    fit_updated_reading,
+    listing_comparison,
+    unpaired_model_modes,
+)
 
 __all__ = [
-    "READINGS", "table_2_1", "thesis_static_deflections_mm", "table_2_2", "reading_parameters", "headline", "headline_values",
-    "mode_listing", "listing_values", "listing_remark", "table_4_12", "table_4_12_values",
-    "updated_reading_fit", "errata",
+    "READINGS",
+    "table_2_1",
+    "thesis_static_deflections_mm",
+    "table_2_2",
+    "reading_parameters",
+    "headline",
+    "headline_values",
+    "mode_listing",
+    "listing_values",
+    "listing_remark",
+    "table_4_12",
+    "table_4_12_values",
+    "updated_reading_fit",
+    "errata",
 ]
 
 #: The two readings of Table 2.2 the chapter compares (``data/model_readings.csv``).
@@ -60,31 +76,48 @@ def table_2_1() -> pd.DataFrame:
     for row in table.itertuples():
         c = check_configurations(int(row.number))[0]
         angles = configuration_angles(c)
-        rows.append({"configuration": c, "name": row.name, "axis1_2_deg": float(row.axis1_2_deg),
-                     "axis3_deg": float(row.axis3_deg),
-                     "model_axis1_2_deg": math.degrees(angles["axis1"]),
-                     "model_axis3_deg": math.degrees(angles["axis3"])})
+        rows.append(
+            {
+                "configuration": c,
+                "name": row.name,
+                "axis1_2_deg": float(row.axis1_2_deg),
+                "axis3_deg": float(row.axis3_deg),
+                "model_axis1_2_deg": math.degrees(angles["axis1"]),
+                "model_axis3_deg": math.degrees(angles["axis3"]),
+            }
+        )
     return pd.DataFrame(rows)
 
 
 #: Units of data/design_variables.csv in words.
-_UNITS = {"N*m/rad": "N m/rad", "N*m*s/rad": "N m s/rad", "kg*m^2": "kg m²", "kg": "kg", "m": "m",
-          "N": "N", "rad": "rad", "1": "fraction of the link"}
+_UNITS = {
+    "N*m/rad": "N m/rad",
+    "N*m*s/rad": "N m s/rad",
+    "kg*m^2": "kg m²",
+    "kg": "kg",
+    "m": "m",
+    "N": "N",
+    "rad": "rad",
+    "1": "fraction of the link",
+}
 
 #: Rewrites of the data's notes for the page (the data's notes are written for maintainers).
 _NOTE_REWRITES = (
     (re.compile(r"^tied_to=(\S+)$"), r"equal to \1"),
-    (re.compile(r"^read as N\*m\*s/rad, see book/model-readings\.md$"),
-     "read as N m s/rad ({ref}`model-readings`)"),
+    (re.compile(r"^read as N\*m\*s/rad, see book/model-readings\.md$"), "read as N m s/rad ({ref}`model-readings`)"),
     (re.compile(r"^configuration variable$"), "set by the configuration (Table 2.1)"),
-    (re.compile(r"^stored as a fraction of the link length measured from the link's proximal joint \(reading\)$"),
-     "stored as a fraction of the link length, measured from the link's proximal joint"),
+    (
+        re.compile(r"^stored as a fraction of the link length measured from the link's proximal joint \(reading\)$"),
+        "stored as a fraction of the link length, measured from the link's proximal joint",
+    ),
     (re.compile(r"-pi/2"), "−π/2"),
     (re.compile(r"\*"), " "),
 )
 #: Parts of the notes that are about chapter 4's ranges or the data's bookkeeping, not the value.
-_NOTE_DROPPED = re.compile(r"^section 4\.3|practical range|practical_max|study range|^Table 4\.2 hypothesis: axis variables"
-                           r"|element left empty|^not studied separately")
+_NOTE_DROPPED = re.compile(
+    r"^section 4\.3|practical range|practical_max|study range|^Table 4\.2 hypothesis: axis variables"
+    r"|element left empty|^not studied separately"
+)
 
 
 def _reading_note(note) -> str:
@@ -141,12 +174,18 @@ def table_2_2() -> pd.DataFrame:
     gives the value), note (how the model reads it; empty where it is taken as printed).
     """
     table = data_files.design_variables_table()
-    return pd.DataFrame({
-        "name": table["name"], "value": table["value"].astype(float),
-        "unit": [_UNITS.get(u, u) for u in table["unit"]], "description": table["description"],
-        "what": [_what(row) for row in table.itertuples()],
-        "group": table["group"], "source": [_thesis_source(s) for s in table["source"]],
-        "note": [_reading_note(n) for n in table["note"]]})
+    return pd.DataFrame(
+        {
+            "name": table["name"],
+            "value": table["value"].astype(float),
+            "unit": [_UNITS.get(u, u) for u in table["unit"]],
+            "description": table["description"],
+            "what": [_what(row) for row in table.itertuples()],
+            "group": table["group"],
+            "source": [_thesis_source(s) for s in table["source"]],
+            "note": [_reading_note(n) for n in table["note"]],
+        }
+    )
 
 
 def reading_parameters() -> pd.DataFrame:
@@ -162,11 +201,17 @@ def reading_parameters() -> pd.DataFrame:
     for name in dict.fromkeys(table["name"]):
         updated = table[(table["name"] == name) & (table["reading"] == "updated")]
         unit = table.loc[table["name"] == name, "unit"].iloc[0]
-        rows.append({"name": name, "description": described.get(name, ""), "unit": _UNITS.get(unit, unit),
-                     "literal": float(literal[name]),
-                     "updated": float(updated["value"].iloc[0]) if len(updated) else float(literal[name]),
-                     "updated_status": updated["status"].iloc[0] if len(updated) else "thesis",
-                     "note": str(updated["note"].iloc[0]) if len(updated) else ""})
+        rows.append(
+            {
+                "name": name,
+                "description": described.get(name, ""),
+                "unit": _UNITS.get(unit, unit),
+                "literal": float(literal[name]),
+                "updated": float(updated["value"].iloc[0]) if len(updated) else float(literal[name]),
+                "updated_status": updated["status"].iloc[0] if len(updated) else "thesis",
+                "note": str(updated["note"].iloc[0]) if len(updated) else "",
+            }
+        )
     frame = pd.DataFrame(rows)
     frame["unit"] = frame["unit"].replace({"fraction of the link": "–"})
     return frame
@@ -241,15 +286,29 @@ def mode_listing(designs: dict) -> pd.DataFrame:
     extra = []
     for reading, design in designs.items():
         for row in unpaired_model_modes(design).itertuples():
-            entry = {"mode": math.nan, "adams_frequency_hz": math.nan, "adams_damping_pct": math.nan,
-                     "model_mode": int(row.model_mode)}
+            entry = {
+                "mode": math.nan,
+                "adams_frequency_hz": math.nan,
+                "adams_damping_pct": math.nan,
+                "model_mode": int(row.model_mode),
+            }
             for other in designs:
-                entry.update({f"{other}_frequency_hz": math.nan, f"{other}_difference_pct": math.nan,
-                              f"{other}_damping_pct": math.nan, f"{other}_damping_difference_pp": math.nan,
-                              f"{other}_kind": ""})
-            entry.update({f"{reading}_frequency_hz": row.model_frequency_hz,
-                          f"{reading}_damping_pct": row.model_damping_pct,
-                          f"{reading}_kind": "overdamped" if row.overdamped else "underdamped"})
+                entry.update(
+                    {
+                        f"{other}_frequency_hz": math.nan,
+                        f"{other}_difference_pct": math.nan,
+                        f"{other}_damping_pct": math.nan,
+                        f"{other}_damping_difference_pp": math.nan,
+                        f"{other}_kind": "",
+                    }
+                )
+            entry.update(
+                {
+                    f"{reading}_frequency_hz": row.model_frequency_hz,
+                    f"{reading}_damping_pct": row.model_damping_pct,
+                    f"{reading}_kind": "overdamped" if row.overdamped else "underdamped",
+                }
+            )
             extra.append(entry)
     if extra:
         out = pd.concat([out, pd.DataFrame(extra).drop(columns="model_mode")], ignore_index=True)
@@ -276,8 +335,9 @@ def listing_values(listing: pd.DataFrame, reading: str) -> dict:
     return {
         f"listing_first3_max_pct_{reading}": float(first3.max()) if first3.notna().any() else math.nan,
         f"listing_within_1pct_{reading}": int((diff <= 1).sum()),
-        f"listing_damping_within_half_pp_{reading}":
-            int((adams[f"{reading}_damping_difference_pp"].abs() <= 0.5).sum()),
+        f"listing_damping_within_half_pp_{reading}": int(
+            (adams[f"{reading}_damping_difference_pp"].abs() <= 0.5).sum()
+        ),
         f"listing_max_pct_{reading}": float(diff.max()) if worst is not None else math.nan,
         f"listing_worst_mode_{reading}": int(adams.loc[worst, "mode"]) if worst is not None else None,
     }
@@ -306,22 +366,30 @@ def listing_remark(listing: pd.DataFrame, readings=READINGS) -> str:
             continue
         text = f"in the {reading} reading"
         if not over.empty:
-            described = ", ".join(f"{f:.3g} Hz with a damping ratio of {z / 100:.3g}"
-                                  for f, z in zip(over[f"{reading}_frequency_hz"], over[f"{reading}_damping_pct"]))
+            described = ", ".join(
+                f"{f:.3g} Hz with a damping ratio of {z / 100:.3g}"
+                for f, z in zip(over[f"{reading}_frequency_hz"], over[f"{reading}_damping_pct"])
+            )
             noun = "mode is" if len(over) == 1 else "modes are"
             text += f" {_count_word(len(over))} {noun} overdamped ({described})"
         if not lone.empty:
             numbers = ", ".join(str(int(m)) for m in lone["mode"])
             noun = "mode" if len(lone) == 1 else "modes"
-            text += (" and" if not over.empty else "") + f" Adams's {noun} {numbers} {'has' if len(lone) == 1 else 'have'} no underdamped counterpart"
+            text += (
+                " and" if not over.empty else ""
+            ) + f" Adams's {noun} {numbers} {'has' if len(lone) == 1 else 'have'} no underdamped counterpart"
         parts.append(text)
     if not parts:
-        return ("Every mode of the model is underdamped in both readings, as every mode Adams lists is, "
-                "so each of Adams's twelve modes has its counterpart.")
+        return (
+            "Every mode of the model is underdamped in both readings, as every mode Adams lists is, "
+            "so each of Adams's twelve modes has its counterpart."
+        )
     sentence = "; ".join(parts)
-    return (sentence[0].upper() + sentence[1:] + ". The overdamped modes are listed as such below Adams's "
-            "modes (an overdamped mode has no damped frequency to pair by), and only the modes that exist "
-            "in both are compared.")
+    return (
+        sentence[0].upper() + sentence[1:] + ". The overdamped modes are listed as such below Adams's "
+        "modes (an overdamped mode has no damped frequency to pair by), and only the modes that exist "
+        "in both are compared."
+    )
 
 
 # ------------------------------------------------------------------ Table 4.12
@@ -386,10 +454,14 @@ def updated_reading_fit() -> dict:
     squared residual before and after."""
     fit = fit_updated_reading()
     v = fit.values
-    return {"fit_mic_offset_mm": v["mic_offset"] * 1e3, "fit_imic": v["Imic"],
-            "fit_imic_x": v["Imic"] * v["mic_inertia_ratio_x"],
-            "fit_imic_z": v["Imic"] * v["mic_inertia_ratio_z"],
-            "fit_cost": fit.cost, "fit_initial_cost": fit.initial_cost}
+    return {
+        "fit_mic_offset_mm": v["mic_offset"] * 1e3,
+        "fit_imic": v["Imic"],
+        "fit_imic_x": v["Imic"] * v["mic_inertia_ratio_x"],
+        "fit_imic_z": v["Imic"] * v["mic_inertia_ratio_z"],
+        "fit_cost": fit.cost,
+        "fit_initial_cost": fit.initial_cost,
+    }
 
 
 def errata() -> dict:
@@ -400,8 +472,10 @@ def errata() -> dict:
     t_end, t_step = data_files.scalar("simulation_t_end_s"), data_files.scalar("simulation_t_step_s")
     design = load_design()
     l2, incline = float(design["L2"]), float(design["support_inclination"])
-    return {"erratum_held_force_n": float(data_files.design_value("Fz") * literal_bracket()(4.5)),
-            "erratum_window_printed": 0.75 * t_end * t_step,
-            "erratum_window_steps": int(round(0.75 * t_end / t_step)),
-            "erratum_support_horizontal_m": l2 * math.cos(incline),
-            "erratum_support_vertical_m": l2 * math.sin(incline)}
+    return {
+        "erratum_held_force_n": float(data_files.design_value("Fz") * literal_bracket()(4.5)),
+        "erratum_window_printed": 0.75 * t_end * t_step,
+        "erratum_window_steps": int(round(0.75 * t_end / t_step)),
+        "erratum_support_horizontal_m": l2 * math.cos(incline),
+        "erratum_support_vertical_m": l2 * math.sin(incline),
+    }

@@ -18,6 +18,7 @@ The library runs the studies (:mod:`microscope_support.studies.sweeps`, the batc
 
 This is the only chapter 4 code that reads ``data/thesis``.
 """
+
 from __future__ import annotations
 
 import itertools
@@ -36,12 +37,27 @@ from microscope_support.studies import sweeps
 from microscope_support.thesis.comparison import thesis_mean_settling_time, thesis_settling_times
 
 __all__ = [
-    "REDISTRIBUTION_TABLES", "THESIS_TREND_STATEMENTS", "COMBINED_CHOICE_GROUPS",
-    "thesis_redistribution_grid", "thesis_redistribution_offsets", "redistribution_study",
-    "redistribution_masks", "masks_match", "thesis_trend_statements", "trend_comparison",
-    "initial_performance", "improved_performance", "THESIS_SCALARS", "thesis_scalars", "combined_improvement_choices",
-    "combined_improved_design", "combined_improvement_subsets", "research_goal_pct",
-    "goal_reached", "microscope_mass_frequencies", "errata_values",
+    "REDISTRIBUTION_TABLES",
+    "THESIS_TREND_STATEMENTS",
+    "COMBINED_CHOICE_GROUPS",
+    "thesis_redistribution_grid",
+    "thesis_redistribution_offsets",
+    "redistribution_study",
+    "redistribution_masks",
+    "masks_match",
+    "thesis_trend_statements",
+    "trend_comparison",
+    "initial_performance",
+    "improved_performance",
+    "THESIS_SCALARS",
+    "thesis_scalars",
+    "combined_improvement_choices",
+    "combined_improved_design",
+    "combined_improvement_subsets",
+    "research_goal_pct",
+    "goal_reached",
+    "microscope_mass_frequencies",
+    "errata_values",
 ]
 
 INITIAL_TABLE = "table_4_12_initial_performance"
@@ -50,18 +66,31 @@ IMPROVED_TABLE = "table_4_14_improved_performance"
 #: The thesis table of each redistribution of :data:`~microscope_support.studies.sweeps.REDISTRIBUTIONS`
 #: (its coordinates are the library's quantities, as printed).
 REDISTRIBUTION_TABLES = {
-    "horizontal": {"table": "table_4_4_horizontal_redistribution", "label": "Table 4.4",
-                   "figure": "Figure 4.3", "section": "4.1.1"},
-    "vertical": {"table": "table_4_5_vertical_redistribution", "label": "Table 4.5",
-                 "figure": "Figure 4.4", "section": "4.1.1"},
-    "mass": {"table": "table_4_7_mass_redistribution", "label": "Table 4.7",
-             "figure": "Figure 4.6", "section": "4.1.2"},
+    "horizontal": {
+        "table": "table_4_4_horizontal_redistribution",
+        "label": "Table 4.4",
+        "figure": "Figure 4.3",
+        "section": "4.1.1",
+    },
+    "vertical": {
+        "table": "table_4_5_vertical_redistribution",
+        "label": "Table 4.5",
+        "figure": "Figure 4.4",
+        "section": "4.1.1",
+    },
+    "mass": {
+        "table": "table_4_7_mass_redistribution",
+        "label": "Table 4.7",
+        "figure": "Figure 4.6",
+        "section": "4.1.2",
+    },
 }
 
 
 # --------------------------------------------------------------------------------------
 # Tables 4.4, 4.5 and 4.7
 # --------------------------------------------------------------------------------------
+
 
 def _kind(kind: str) -> tuple[dict, dict]:
     if kind not in REDISTRIBUTION_TABLES:
@@ -108,8 +137,15 @@ def thesis_redistribution_offsets(kind: str) -> tuple[np.ndarray, np.ndarray]:
     return out[0], out[1]
 
 
-def redistribution_study(kind: str, configurations=(sweeps.REACH_CONFIGURATION,), design: Design | None = None,
-                         *, objective=True, n_jobs: int = 1, progress="auto") -> pd.DataFrame:
+def redistribution_study(
+    kind: str,
+    configurations=(sweeps.REACH_CONFIGURATION,),
+    design: Design | None = None,
+    *,
+    objective=True,
+    n_jobs: int = 1,
+    progress="auto",
+) -> pd.DataFrame:
     """A redistribution on the thesis's grid, applied to the design's own values (the centre
     cell is the design), with the thesis's printed coordinates (``thesis_<quantity>``) and
     its "x" (``thesis_valid``) beside the model's ``valid``.
@@ -133,8 +169,16 @@ def redistribution_study(kind: str, configurations=(sweeps.REACH_CONFIGURATION,)
     """
     spec, _ = _kind(kind)
     rows, columns = thesis_redistribution_offsets(kind)
-    study = sweeps.redistribution_study(kind, configurations, design, row_offsets=rows, column_offsets=columns,
-                                        objective=objective, n_jobs=n_jobs, progress=progress)
+    study = sweeps.redistribution_study(
+        kind,
+        configurations,
+        design,
+        row_offsets=rows,
+        column_offsets=columns,
+        objective=objective,
+        n_jobs=n_jobs,
+        progress=progress,
+    )
     grid = thesis_redistribution_grid(kind).set_index("trial")
     for quantity in (spec["row"], spec["column"]):
         study[f"thesis_{quantity}"] = grid.loc[study["trial"], quantity].to_numpy()
@@ -183,25 +227,95 @@ def redistribution_masks(study: pd.DataFrame, kind: str) -> pd.DataFrame:
 #: with the variable, -1: S falls, 0: "no correlation"/"not much effect"), with the
 #: sentence it is read from. Variables the text does not name are absent.
 THESIS_TREND_STATEMENTS = (
-    ("L1", +1, "4.1.1", "the total displacement increases when the length of the Base, the Support and the Arm is increased"),
-    ("L2", +1, "4.1.1", "the total displacement increases when the length of the Base, the Support and the Arm is increased"),
+    (
+        "L1",
+        +1,
+        "4.1.1",
+        "the total displacement increases when the length of the Base, the Support and the Arm is increased",
+    ),
+    (
+        "L2",
+        +1,
+        "4.1.1",
+        "the total displacement increases when the length of the Base, the Support and the Arm is increased",
+    ),
     ("L3", +1, "4.1.1", "The effect is the greatest for adjustments of the length of the Arm."),
     ("L4", 0, "4.1.1", "The total displacement does not show any correlation with altering the length of the Yoke."),
-    ("M1", 0, "4.1.2", "The total displacement does not show any correlation with altering the mass of the Base, Support, Yoke and Microscope."),
-    ("M2", 0, "4.1.2", "The total displacement does not show any correlation with altering the mass of the Base, Support, Yoke and Microscope."),
+    (
+        "M1",
+        0,
+        "4.1.2",
+        "The total displacement does not show any correlation with altering the mass of the Base, Support, Yoke and Microscope.",
+    ),
+    (
+        "M2",
+        0,
+        "4.1.2",
+        "The total displacement does not show any correlation with altering the mass of the Base, Support, Yoke and Microscope.",
+    ),
     ("M3", +1, "4.1.2", "the total displacement increases when the mass of the Arm is increased"),
-    ("M4", 0, "4.1.2", "The total displacement does not show any correlation with altering the mass of the Base, Support, Yoke and Microscope."),
-    ("Mmic", 0, "4.1.2", "The total displacement does not show any correlation with altering the mass of the Base, Support, Yoke and Microscope."),
-    ("TOx", -1, "4.1.3", "Design variables TOx, TOy and TAy behave as expected: A higher stiffness results in a lower total displacement"),
-    ("TOy", -1, "4.1.3", "Design variables TOx, TOy and TAy behave as expected: A higher stiffness results in a lower total displacement"),
-    ("TAy", -1, "4.1.3", "Design variables TOx, TOy and TAy behave as expected: A higher stiffness results in a lower total displacement"),
-    ("TBx", +1, "4.1.3", "Adjustments to the design variables TBx and TCx show the opposite effect: A lower stiffness improves the system"),
-    ("TCx", +1, "4.1.3", "Adjustments to the design variables TBx and TCx show the opposite effect: A lower stiffness improves the system"),
+    (
+        "M4",
+        0,
+        "4.1.2",
+        "The total displacement does not show any correlation with altering the mass of the Base, Support, Yoke and Microscope.",
+    ),
+    (
+        "Mmic",
+        0,
+        "4.1.2",
+        "The total displacement does not show any correlation with altering the mass of the Base, Support, Yoke and Microscope.",
+    ),
+    (
+        "TOx",
+        -1,
+        "4.1.3",
+        "Design variables TOx, TOy and TAy behave as expected: A higher stiffness results in a lower total displacement",
+    ),
+    (
+        "TOy",
+        -1,
+        "4.1.3",
+        "Design variables TOx, TOy and TAy behave as expected: A higher stiffness results in a lower total displacement",
+    ),
+    (
+        "TAy",
+        -1,
+        "4.1.3",
+        "Design variables TOx, TOy and TAy behave as expected: A higher stiffness results in a lower total displacement",
+    ),
+    (
+        "TBx",
+        +1,
+        "4.1.3",
+        "Adjustments to the design variables TBx and TCx show the opposite effect: A lower stiffness improves the system",
+    ),
+    (
+        "TCx",
+        +1,
+        "4.1.3",
+        "Adjustments to the design variables TBx and TCx show the opposite effect: A lower stiffness improves the system",
+    ),
     ("zOx", 0, "4.1.4", "The damping coefficients in joint O do not show much effect on the behaviour of the system"),
     ("zOy", 0, "4.1.4", "The damping coefficients in joint O do not show much effect on the behaviour of the system"),
-    ("zAy", -1, "4.1.4", "Design variables zAy, zBy and zCx show that with a higher damping coefficient a lower total displacement is achieved."),
-    ("zBy", -1, "4.1.4", "Design variables zAy, zBy and zCx show that with a higher damping coefficient a lower total displacement is achieved."),
-    ("zCx", -1, "4.1.4", "Design variables zAy, zBy and zCx show that with a higher damping coefficient a lower total displacement is achieved."),
+    (
+        "zAy",
+        -1,
+        "4.1.4",
+        "Design variables zAy, zBy and zCx show that with a higher damping coefficient a lower total displacement is achieved.",
+    ),
+    (
+        "zBy",
+        -1,
+        "4.1.4",
+        "Design variables zAy, zBy and zCx show that with a higher damping coefficient a lower total displacement is achieved.",
+    ),
+    (
+        "zCx",
+        -1,
+        "4.1.4",
+        "Design variables zAy, zBy and zCx show that with a higher damping coefficient a lower total displacement is achieved.",
+    ),
     ("1-Ixx", 0, "4.1.5", "none of the inertias really affects the performance of the system"),
     ("1-Iyy", 0, "4.1.5", "none of the inertias really affects the performance of the system"),
     ("2-Ixx", 0, "4.1.5", "none of the inertias really affects the performance of the system"),
@@ -212,7 +326,12 @@ THESIS_TREND_STATEMENTS = (
     ("4-Iyy", 0, "4.1.5", "none of the inertias really affects the performance of the system"),
     ("Imic", 0, "4.1.5", "The five varied inertias of the microscope lie in a completely horizontal line"),
     ("CoM1", +1, "4.1.6", "The same counts for the CoM of the Base."),
-    ("CoM3", +1, "4.1.6", "adjusting the position of the Arm CoM results in the largest effect: Closer to the base lead to a lower total displacement"),
+    (
+        "CoM3",
+        +1,
+        "4.1.6",
+        "adjusting the position of the Arm CoM results in the largest effect: Closer to the base lead to a lower total displacement",
+    ),
     ("CoM4", -1, "4.1.6", "More mass closer to the microscope leads to a slightly lower total displacement."),
 )
 
@@ -220,12 +339,14 @@ THESIS_TREND_STATEMENTS = (
 def thesis_trend_statements() -> pd.DataFrame:
     """:data:`THESIS_TREND_STATEMENTS` as a table indexed by variable (columns
     ``thesis_sign, section, thesis_statement``)."""
-    return pd.DataFrame(THESIS_TREND_STATEMENTS,
-                        columns=["variable", "thesis_sign", "section", "thesis_statement"]).set_index("variable")
+    return pd.DataFrame(
+        THESIS_TREND_STATEMENTS, columns=["variable", "thesis_sign", "section", "thesis_statement"]
+    ).set_index("variable")
 
 
-def trend_comparison(study: pd.DataFrame, configuration: int = 4,
-                     flat_threshold_pct: float = sweeps.FLAT_THRESHOLD_PCT) -> pd.DataFrame:
+def trend_comparison(
+    study: pd.DataFrame, configuration: int = 4, flat_threshold_pct: float = sweeps.FLAT_THRESHOLD_PCT
+) -> pd.DataFrame:
     """Each statement of section 4.1 beside the model's trend in a one-at-a-time study.
 
     Parameters
@@ -254,8 +375,7 @@ def trend_comparison(study: pd.DataFrame, configuration: int = 4,
     out["s_sign"] = s.loc[names, "sign"].to_numpy(dtype=float)
     out["s_range_pct"] = s.loc[names, "range_pct"].to_numpy(dtype=float)
     out["ts_sign"] = ts.loc[names, "sign"].to_numpy(dtype=float)
-    out["agrees"] = np.where(np.isnan(out["s_sign"]), np.nan,
-                             (out["s_sign"] == out["thesis_sign"]).astype(float))
+    out["agrees"] = np.where(np.isnan(out["s_sign"]), np.nan, (out["s_sign"] == out["thesis_sign"]).astype(float))
     return out
 
 
@@ -263,13 +383,13 @@ def trend_comparison(study: pd.DataFrame, configuration: int = 4,
 # Tables 4.12 and 4.14 beside the model
 # --------------------------------------------------------------------------------------
 
+
 def _thesis_performance(table: str, configurations) -> pd.DataFrame:
     frame = thesis_settling_times(table)
     return frame.loc[[c for c in configurations if c in frame.index]]
 
 
-def initial_performance(design: Design | None = None, configurations=None, *,
-                        objective: bool = True) -> pd.DataFrame:
+def initial_performance(design: Design | None = None, configurations=None, *, objective: bool = True) -> pd.DataFrame:
     """Table 4.12 beside the model for a design, per configuration.
 
     Columns: ``thesis_f1_hz``, ``f1_hz``, ``f1_difference_pct``, ``thesis_zeta_pct``,
@@ -306,8 +426,9 @@ def _beside(model: pd.DataFrame, thesis: pd.DataFrame) -> pd.DataFrame:
     return out
 
 
-def improved_performance(improved: Design, design: Design | None = None, configurations=None,
-                         initial: pd.DataFrame | None = None) -> pd.DataFrame:
+def improved_performance(
+    improved: Design, design: Design | None = None, configurations=None, initial: pd.DataFrame | None = None
+) -> pd.DataFrame:
     """Table 4.14 beside an improved design, per configuration, with the rise of the first
     frequency from Table 4.12 to Table 4.14 beside the model's rise from ``design`` to
     ``improved`` (``thesis_f1_rise_pct``, ``f1_rise_pct``).
@@ -343,11 +464,14 @@ def improved_performance(improved: Design, design: Design | None = None, configu
 #: :func:`combined_improvement_subsets` (the Arm/Yoke split is one choice).
 COMBINED_CHOICE_GROUPS = (("TOx",), ("TOy",), ("TAy",), ("CoM1",), ("CoM3",), ("CoM4",), ("M3", "M4"))
 
-_STIFF_QUOTE = ("Design variables TOx, TOy and TAy behave as expected: A higher stiffness results in a "
-                "lower total displacement (4.1.3); Performance improvements can be made effectively if "
-                "the bending stiffness in joint O and A are increased (4.3)")
-_SPLIT_QUOTE = ("the ideal mass distribution is the situation with masses of the Arm and Yoke respectively "
-                "36 kg and 6 kg")
+_STIFF_QUOTE = (
+    "Design variables TOx, TOy and TAy behave as expected: A higher stiffness results in a "
+    "lower total displacement (4.1.3); Performance improvements can be made effectively if "
+    "the bending stiffness in joint O and A are increased (4.3)"
+)
+_SPLIT_QUOTE = (
+    "the ideal mass distribution is the situation with masses of the Arm and Yoke respectively 36 kg and 6 kg"
+)
 
 
 def _practical(name: str, side: str) -> float:
@@ -357,8 +481,7 @@ def _practical(name: str, side: str) -> float:
     return float(value)
 
 
-def combined_improvement_choices(design: Design | None = None,
-                                 mass_redistribution: bool = True) -> pd.DataFrame:
+def combined_improvement_choices(design: Design | None = None, mass_redistribution: bool = True) -> pd.DataFrame:
     """The combined improved design of section 4.4, reconstructed choice by choice.
 
     Section 4.4 "combin[es] the separate improvements found with the experiments and
@@ -392,25 +515,57 @@ def combined_improvement_choices(design: Design | None = None,
     rows = []
 
     def add(name, value, rule, source, quote):
-        rows.append({"variable": name, "initial": design[name], "new": float(value), "rule": rule,
-                     "source": source, "quote": quote})
+        rows.append(
+            {
+                "variable": name,
+                "initial": design[name],
+                "new": float(value),
+                "rule": rule,
+                "source": source,
+                "quote": quote,
+            }
+        )
 
     for name in ("TOx", "TOy", "TAy"):
-        add(name, max(_practical(name, "max"), design[name]), "practical maximum (+20 %)", "4.1.3, 4.3",
-            _STIFF_QUOTE)
-    add("CoM1", min(_practical("CoM1", "min"), design["CoM1"]), "practical minimum", "4.1.6, 4.3",
-        "The same counts for the CoM of the Base (closer to the base: lower S); a feasible range is 25%")
-    add("CoM3", min(_practical("CoM3", "min"), design["CoM3"]), "practical minimum", "4.1.6, 4.3",
-        "Closer to the base lead to a lower total displacement of the microscope; a feasible range is 25%")
-    add("CoM4", max(_practical("CoM4", "max"), design["CoM4"]), "practical maximum", "4.1.6, 4.3",
-        "More mass closer to the microscope leads to a slightly lower total displacement; a feasible range is 25%")
+        add(name, max(_practical(name, "max"), design[name]), "practical maximum (+20 %)", "4.1.3, 4.3", _STIFF_QUOTE)
+    add(
+        "CoM1",
+        min(_practical("CoM1", "min"), design["CoM1"]),
+        "practical minimum",
+        "4.1.6, 4.3",
+        "The same counts for the CoM of the Base (closer to the base: lower S); a feasible range is 25%",
+    )
+    add(
+        "CoM3",
+        min(_practical("CoM3", "min"), design["CoM3"]),
+        "practical minimum",
+        "4.1.6, 4.3",
+        "Closer to the base lead to a lower total displacement of the microscope; a feasible range is 25%",
+    )
+    add(
+        "CoM4",
+        max(_practical("CoM4", "max"), design["CoM4"]),
+        "practical maximum",
+        "4.1.6, 4.3",
+        "More mass closer to the microscope leads to a slightly lower total displacement; a feasible range is 25%",
+    )
     if mass_redistribution:
         arm = data_files.scalar("best_mass_redistribution_arm_kg")
         yoke = data_files.scalar("best_mass_redistribution_yoke_kg")
-        add("M3", design["M3"] + (arm - data_files.design_value("M3")), "Arm/Yoke split of Figure 4.6", "4.1.2",
-            _SPLIT_QUOTE)
-        add("M4", design["M4"] + (yoke - data_files.design_value("M4")), "Arm/Yoke split of Figure 4.6", "4.1.2",
-            _SPLIT_QUOTE)
+        add(
+            "M3",
+            design["M3"] + (arm - data_files.design_value("M3")),
+            "Arm/Yoke split of Figure 4.6",
+            "4.1.2",
+            _SPLIT_QUOTE,
+        )
+        add(
+            "M4",
+            design["M4"] + (yoke - data_files.design_value("M4")),
+            "Arm/Yoke split of Figure 4.6",
+            "4.1.2",
+            _SPLIT_QUOTE,
+        )
     return pd.DataFrame(rows).set_index("variable")
 
 
@@ -478,13 +633,17 @@ def combined_improvement_subsets(design: Design | None = None, configurations=No
     rms_f = np.sqrt(np.mean((f_rise - thesis_f) ** 2, axis=1))
     rms_z = np.sqrt(np.mean((z_rise - thesis_z) ** 2, axis=1))
     mean_ts = ts.mean(axis=1)
-    frame = pd.DataFrame({"choices": [", ".join(s) if s else "(none)" for s in subsets],
-                          "n_choices": sizes,
-                          "mean_settling_time_s": mean_ts,
-                          "change_pct": (mean_ts / mean_ts[0] - 1) * 100,
-                          "rms_frequency_rise_difference_pct": rms_f,
-                          "rms_damping_rise_difference_pp": rms_z,
-                          "rms_difference": np.sqrt((rms_f**2 + rms_z**2) / 2)})
+    frame = pd.DataFrame(
+        {
+            "choices": [", ".join(s) if s else "(none)" for s in subsets],
+            "n_choices": sizes,
+            "mean_settling_time_s": mean_ts,
+            "change_pct": (mean_ts / mean_ts[0] - 1) * 100,
+            "rms_frequency_rise_difference_pct": rms_f,
+            "rms_damping_rise_difference_pp": rms_z,
+            "rms_difference": np.sqrt((rms_f**2 + rms_z**2) / 2),
+        }
+    )
     return frame.sort_values("rms_difference", na_position="last").reset_index(drop=True)
 
 
@@ -493,10 +652,17 @@ def combined_improvement_subsets(design: Design | None = None, configurations=No
 # --------------------------------------------------------------------------------------
 
 #: The thesis's chapter 4 numbers of ``data/thesis/scalar_results.csv`` that the book quotes.
-THESIS_SCALARS = ("objective_s_config4_mm", "objective_s_config1_mm", "best_mass_redistribution_arm_kg",
-                  "best_mass_redistribution_yoke_kg", "model_settling_time_s", "measured_settling_time_s",
-                  "improved_settling_time_s", "improved_settling_time_change_pct",
-                  "settling_time_reduction_goal_pct")
+THESIS_SCALARS = (
+    "objective_s_config4_mm",
+    "objective_s_config1_mm",
+    "best_mass_redistribution_arm_kg",
+    "best_mass_redistribution_yoke_kg",
+    "model_settling_time_s",
+    "measured_settling_time_s",
+    "improved_settling_time_s",
+    "improved_settling_time_change_pct",
+    "settling_time_reduction_goal_pct",
+)
 
 
 def thesis_scalars() -> dict[str, float]:
@@ -540,8 +706,10 @@ def microscope_mass_frequencies(design: Design | None = None, configuration: int
         A configuration of Table 2.1 (default 4).
     """
     design = design or load_design()
-    thesis = {10.0: data_files.scalar("first_frequency_config4_hz"),
-              12.0: data_files.scalar("first_frequency_mmic_12kg_config4_hz")}
+    thesis = {
+        10.0: data_files.scalar("first_frequency_config4_hz"),
+        12.0: data_files.scalar("first_frequency_mmic_12kg_config4_hz"),
+    }
     rows = []
     for mass, value in thesis.items():
         result = evaluate(design.with_values(Mmic=mass), configuration)
@@ -554,7 +722,11 @@ def errata_values() -> dict[str, float]:
     printed mean settling times (``eq441_printed_times_pct``) and with eq. 1.4.1 on Tables
     4.12 and 4.14 unrounded (``eq441_unrounded_pct``), against the printed -17.5 %."""
     before, after = data_files.scalar("model_settling_time_s"), data_files.scalar("improved_settling_time_s")
-    return {"eq441_printed_times_pct": float(metrics.relative_change_pct(after, before)),
-            "eq441_unrounded_pct": float(metrics.relative_change_pct(thesis_mean_settling_time(IMPROVED_TABLE),
-                                                                     thesis_mean_settling_time(INITIAL_TABLE)))}
-
+    return {
+        "eq441_printed_times_pct": float(metrics.relative_change_pct(after, before)),
+        "eq441_unrounded_pct": float(
+            metrics.relative_change_pct(
+                thesis_mean_settling_time(IMPROVED_TABLE), thesis_mean_settling_time(INITIAL_TABLE)
+            )
+        ),
+    }

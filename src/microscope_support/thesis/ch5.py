@@ -9,6 +9,7 @@ model itself is :mod:`microscope_support.damper` (library, no thesis data).
 Every function returns display-ready data (thesis value beside the model's, with the
 difference); the book formats it.
 """
+
 from __future__ import annotations
 
 import math
@@ -26,13 +27,31 @@ from microscope_support.model.matrices import check_configurations
 from microscope_support.thesis.comparison import thesis_mean_settling_time
 
 __all__ = [
-    "SDOF_CONFIGURATION", "FIGURE_5_5_CONFIGURATIONS", "THESIS_MASS_RATIOS", "THESIS_MEAN_SETTLING_KEYS",
+    "SDOF_CONFIGURATION",
+    "FIGURE_5_5_CONFIGURATIONS",
+    "THESIS_MASS_RATIOS",
+    "THESIS_MEAN_SETTLING_KEYS",
     "practical_mass_ratio",
-    "table_5_1_values", "practical_damper", "table_5_2_damper", "optimal_damper", "thesis_equivalent_sdof",
-    "omega1_rad_s", "table_5_1", "table_5_2", "frequency_range_hz", "module_frequency_table",
-    "line_diagram_mass_ratio", "added_damping_claim", "six_percent_check", "green_point",
-    "green_point_added_damping", "line_diagram", "table_5_4", "thesis_mean_settling_times",
-    "mean_settling_table", "errata",
+    "table_5_1_values",
+    "practical_damper",
+    "table_5_2_damper",
+    "optimal_damper",
+    "thesis_equivalent_sdof",
+    "omega1_rad_s",
+    "table_5_1",
+    "table_5_2",
+    "frequency_range_hz",
+    "module_frequency_table",
+    "line_diagram_mass_ratio",
+    "added_damping_claim",
+    "six_percent_check",
+    "green_point",
+    "green_point_added_damping",
+    "line_diagram",
+    "table_5_4",
+    "thesis_mean_settling_times",
+    "mean_settling_table",
+    "errata",
 ]
 
 #: The configuration of the equivalent SDOF and the "optimal" damper (section 5.1.1: nr. 4).
@@ -42,9 +61,12 @@ THESIS_MASS_RATIOS = (0.10, 0.05, 0.01)
 #: The configurations of Figure 5.5 (a) and (b) (Figure 5.4 is the first).
 FIGURE_5_5_CONFIGURATIONS = (4, 1)
 #: Thesis means of eq. 1.4.1 over the six configurations (scalar_results keys), by damper name.
-THESIS_MEAN_SETTLING_KEYS = {"none": "model_settling_time_s", "practical": "tmd_practical_settling_time_s",
-                             "optimal mu=0.05": "tmd_optimal_mu005_settling_time_s",
-                             "optimal mu=0.01": "tmd_optimal_mu001_settling_time_s"}
+THESIS_MEAN_SETTLING_KEYS = {
+    "none": "model_settling_time_s",
+    "practical": "tmd_practical_settling_time_s",
+    "optimal mu=0.05": "tmd_optimal_mu005_settling_time_s",
+    "optimal mu=0.01": "tmd_optimal_mu001_settling_time_s",
+}
 
 
 def _diff_pct(model: float, thesis: float) -> float:
@@ -101,8 +123,13 @@ def thesis_equivalent_sdof() -> tmd.SdofSystem:
     deflections[list(table["body"]).index("Base")] = data_files.scalar("base_com_deflection_model_config4_mm")
     masses = np.array([data_files.design_value(var) for _, var, _ in dm.SDOF_BODIES])
     yoke = float(table.loc[table["body"] == "Yoke", "modelled_mm"].iloc[0])
-    return tmd.equivalent_sdof(masses, deflections * 1e-3, yoke * 1e-3, float(table["force_z_n"].iloc[0]),
-                               data_files.scalar("damping_ratio_config4_pct") / 100)
+    return tmd.equivalent_sdof(
+        masses,
+        deflections * 1e-3,
+        yoke * 1e-3,
+        float(table["force_z_n"].iloc[0]),
+        data_files.scalar("damping_ratio_config4_pct") / 100,
+    )
 
 
 def optimal_damper(mu: float, directions: str = "horizontal") -> TunedMassDamper:
@@ -152,26 +179,38 @@ def table_5_1(design: Design | None = None) -> pd.DataFrame:
     except DamperError:
         modal = None
     rows = []
-    for key, label, unit, attr in (("m1", "Effective mass m1, eq. 5.1.6", "kg", "mass_kg"),
-                                   ("k1", "Stiffness k1, eq. 5.1.7", "N/m", "stiffness_n_per_m"),
-                                   ("omega1", "Frequency f1, eq. 5.1.8", "Hz", "natural_frequency_hz"),
-                                   ("zeta1", "Damping ratio ζ1", "–", "damping_ratio")):
+    for key, label, unit, attr in (
+        ("m1", "Effective mass m1, eq. 5.1.6", "kg", "mass_kg"),
+        ("k1", "Stiffness k1, eq. 5.1.7", "N/m", "stiffness_n_per_m"),
+        ("omega1", "Frequency f1, eq. 5.1.8", "Hz", "natural_frequency_hz"),
+        ("zeta1", "Damping ratio ζ1", "–", "damping_ratio"),
+    ):
         m = getattr(model, attr)
-        rows.append({"key": key, "quantity": label, "unit": unit, "thesis": thesis[key],
-                     "from_numbers": getattr(from_numbers, attr), "model": m,
-                     "model_diff_pct": _diff_pct(m, thesis[key]),
-                     "modal": math.nan if modal is None else getattr(modal, attr)})
+        rows.append(
+            {
+                "key": key,
+                "quantity": label,
+                "unit": unit,
+                "thesis": thesis[key],
+                "from_numbers": getattr(from_numbers, attr),
+                "model": m,
+                "model_diff_pct": _diff_pct(m, thesis[key]),
+                "modal": math.nan if modal is None else getattr(modal, attr),
+            }
+        )
     return pd.DataFrame(rows)
 
 
 #: Rows of :func:`table_5_2`: key, quantity, the model column, the thesis column (None: not printed).
-_TABLE_5_2_ROWS = (("q_opt", "Optimal frequency ratio q", "q_opt", "q_opt"),
-                   ("m2", "Mass m2 (kg)", "m2_kg", "m2_kg"),
-                   ("k2", "Stiffness k2 (N/m)", "k2_n_per_m", "k2_n_per_m"),
-                   ("f2", "Frequency f2 (Hz)", "f2_hz", "omega2_hz"),
-                   ("zeta2_opt", "Optimal damping ratio ζ2", "zeta2_opt", "zeta2_opt"),
-                   ("zeta2_printed", "ζ2 by eq. 5.1.12 as printed", "zeta2_eq_5_1_12_as_printed", None),
-                   ("zeta2_den_hartog", "ζ2 by Den Hartog, eq. 5.1.10", "zeta2_den_hartog", None))
+_TABLE_5_2_ROWS = (
+    ("q_opt", "Optimal frequency ratio q", "q_opt", "q_opt"),
+    ("m2", "Mass m2 (kg)", "m2_kg", "m2_kg"),
+    ("k2", "Stiffness k2 (N/m)", "k2_n_per_m", "k2_n_per_m"),
+    ("f2", "Frequency f2 (Hz)", "f2_hz", "omega2_hz"),
+    ("zeta2_opt", "Optimal damping ratio ζ2", "zeta2_opt", "zeta2_opt"),
+    ("zeta2_printed", "ζ2 by eq. 5.1.12 as printed", "zeta2_eq_5_1_12_as_printed", None),
+    ("zeta2_den_hartog", "ζ2 by Den Hartog, eq. 5.1.10", "zeta2_den_hartog", None),
+)
 
 
 def table_5_2(design: Design | None = None, mass_ratios=THESIS_MASS_RATIOS) -> pd.DataFrame:
@@ -189,17 +228,25 @@ def table_5_2(design: Design | None = None, mass_ratios=THESIS_MASS_RATIOS) -> p
     """
     thesis = data_files.read_table("table_5_2_optimal_tmd").set_index("mu")
     from_numbers = dm.optimal_damper_table(thesis_equivalent_sdof(), mass_ratios).set_index("mu")
-    model = dm.optimal_damper_table(dm.stand_equivalent_sdof(design, SDOF_CONFIGURATION)[0],
-                                    mass_ratios).set_index("mu")
+    model = dm.optimal_damper_table(dm.stand_equivalent_sdof(design, SDOF_CONFIGURATION)[0], mass_ratios).set_index(
+        "mu"
+    )
     rows = []
     for mu in mass_ratios:
         match = thesis.index[np.isclose(thesis.index, mu)]
         for key, label, ours, theirs in _TABLE_5_2_ROWS:
             t = float(thesis.loc[match[0], theirs]) if (len(match) and theirs) else math.nan
-            rows.append({"mu": mu, "key": key, "quantity": label, "thesis": t,
-                         "from_numbers": float(from_numbers.loc[mu, ours]),
-                         "from_numbers_diff_pct": _diff_pct(from_numbers.loc[mu, ours], t),
-                         "model": float(model.loc[mu, ours])})
+            rows.append(
+                {
+                    "mu": mu,
+                    "key": key,
+                    "quantity": label,
+                    "thesis": t,
+                    "from_numbers": float(from_numbers.loc[mu, ours]),
+                    "from_numbers_diff_pct": _diff_pct(from_numbers.loc[mu, ours], t),
+                    "model": float(model.loc[mu, ours]),
+                }
+            )
     return pd.DataFrame(rows)
 
 
@@ -210,8 +257,7 @@ def frequency_range_hz() -> tuple[float, float]:
     return data_files.scalar("tmd_lowest_frequency_hz"), data_files.scalar("tmd_highest_frequency_hz")
 
 
-def module_frequency_table(design: Design | None = None, configurations=None,
-                           microscope_masses_kg=()) -> pd.DataFrame:
+def module_frequency_table(design: Design | None = None, configurations=None, microscope_masses_kg=()) -> pd.DataFrame:
     """First natural frequency [Hz] per configuration (rows) and microscope mass (columns:
     ``microscope_masses_kg`` and always section 5.2's 9, 10 and 12 kg, the module range of
     :func:`stand_damper.module_masses_kg`), beside Table 4.12's 10 kg value (column
@@ -255,9 +301,14 @@ def six_percent_check(zeta1_model: float) -> pd.DataFrame:
         The model's first-mode damping ratio [-].
     """
     practical = practical_damper()
-    return tmd.added_damping_over_range(practical.frequency_hz, practical.damping_ratio, frequency_range_hz(),
-                                        line_diagram_mass_ratio(), (0.0, float(zeta1_model)),
-                                        threshold=added_damping_claim())
+    return tmd.added_damping_over_range(
+        practical.frequency_hz,
+        practical.damping_ratio,
+        frequency_range_hz(),
+        line_diagram_mass_ratio(),
+        (0.0, float(zeta1_model)),
+        threshold=added_damping_claim(),
+    )
 
 
 def green_point() -> float:
@@ -275,13 +326,14 @@ def green_point_added_damping(zeta1: float = 0.0) -> dict:
         Damping ratio of the structure [-] (default 0, the diagram's).
     """
     practical = practical_damper()
-    return {definition: 100 * float(tmd.added_damping(green_point(), practical.damping_ratio,
-                                                      line_diagram_mass_ratio(), zeta1, definition))
-            for definition in tmd.ADDED_DAMPING_DEFINITIONS}
+    return {
+        definition: 100
+        * float(tmd.added_damping(green_point(), practical.damping_ratio, line_diagram_mass_ratio(), zeta1, definition))
+        for definition in tmd.ADDED_DAMPING_DEFINITIONS
+    }
 
 
-def line_diagram(zeta1_values, zeta2_values=(0.10, 0.15, 0.20, 0.25, 0.29, 0.35, 0.45),
-                 q_values=None) -> pd.DataFrame:
+def line_diagram(zeta1_values, zeta2_values=(0.10, 0.15, 0.20, 0.25, 0.29, 0.35, 0.45), q_values=None) -> pd.DataFrame:
     """The line diagram of Appendix A recomputed (:func:`two_mass.added_damping_table` with
     the diagram's mass ratio), by default with the practical damper's line zeta2 = 0.29.
 
@@ -318,13 +370,15 @@ def table_5_4(design: Design | None, damper: TunedMassDamper, configurations=Non
     configurations = check_configurations(configurations)
     thesis = data_files.read_table("table_5_4_tmd_performance").set_index("configuration")
     ours = dm.performance_table(design, damper, configurations, definitions=()).set_index("configuration")
-    out = pd.DataFrame({
-        "configuration": list(configurations),
-        "thesis_f1_hz": [float(thesis.loc[c, "first_frequency_hz"]) for c in configurations],
-        "model_f1_hz": ours["first_frequency_hz"].to_numpy(),
-        "thesis_zeta_pct": [float(thesis.loc[c, "damping_ratio_pct"]) for c in configurations],
-        "model_zeta_pct": ours["damping_ratio_pct"].to_numpy(),
-    })
+    out = pd.DataFrame(
+        {
+            "configuration": list(configurations),
+            "thesis_f1_hz": [float(thesis.loc[c, "first_frequency_hz"]) for c in configurations],
+            "model_f1_hz": ours["first_frequency_hz"].to_numpy(),
+            "thesis_zeta_pct": [float(thesis.loc[c, "damping_ratio_pct"]) for c in configurations],
+            "model_zeta_pct": ours["damping_ratio_pct"].to_numpy(),
+        }
+    )
     out["f1_diff_hz"] = out["model_f1_hz"] - out["thesis_f1_hz"]
     out["zeta_diff_pp"] = out["model_zeta_pct"] - out["thesis_zeta_pct"]
     return out
@@ -388,11 +442,15 @@ def errata() -> dict:
     """
     t51 = table_5_1_values()
     t32 = data_files.read_table("table_3_2_com_deflection").set_index("body")
-    out = {"erratum_omega1_rad_s": omega1_rad_s(),
-           "erratum_k1_n_per_m": float(abs(t32["force_z_n"].iloc[0]) / (t32.loc["Yoke", "modelled_mm"] * 1e-3))}
+    out = {
+        "erratum_omega1_rad_s": omega1_rad_s(),
+        "erratum_k1_n_per_m": float(abs(t32["force_z_n"].iloc[0]) / (t32.loc["Yoke", "modelled_mm"] * 1e-3)),
+    }
     for mu in THESIS_MASS_RATIOS:
         tag = f"{round(mu * 100):03d}"
-        out[f"erratum_zeta2_as_printed_mu{tag}"] = tmd.abubakar_farid_optimum(mu, t51["zeta1"], "as_printed").damping_ratio
+        out[f"erratum_zeta2_as_printed_mu{tag}"] = tmd.abubakar_farid_optimum(
+            mu, t51["zeta1"], "as_printed"
+        ).damping_ratio
         out[f"erratum_zeta2_outside_mu{tag}"] = tmd.abubakar_farid_optimum(mu, t51["zeta1"], "table").damping_ratio
     q = tmd.abubakar_farid_optimum(0.10, t51["zeta1"]).frequency_ratio
     f1 = tmd.natural_frequency_hz(t51["k1"], t51["m1"])
@@ -400,6 +458,9 @@ def errata() -> dict:
     out["erratum_k2_unrounded_n_per_m"] = float(0.10 * t51["m1"] * (2 * math.pi * q * f1) ** 2)
     before = data_files.scalar("model_settling_time_s")
     out["erratum_mu005_reduction_pct"] = float(
-        (before - data_files.scalar("tmd_optimal_mu005_settling_time_s")) / before * 100)
-    out["erratum_mu005_reduction_printed_pct"] = float(data_files.scalar("tmd_optimal_mu005_settling_time_reduction_pct"))
+        (before - data_files.scalar("tmd_optimal_mu005_settling_time_s")) / before * 100
+    )
+    out["erratum_mu005_reduction_printed_pct"] = float(
+        data_files.scalar("tmd_optimal_mu005_settling_time_reduction_pct")
+    )
     return out

@@ -1,4 +1,5 @@
 """Model results beside the thesis's values, with the differences (for the book's tables)."""
+
 from __future__ import annotations
 
 import math
@@ -41,27 +42,47 @@ def headline_table(design: Design, configurations=(1, 4)) -> pd.DataFrame:
 
         def add(key, quantity, unit, thesis, model, relative=True, source="Table 4.12", c=c):
             diff = (model / thesis - 1) * 100 if relative else model - thesis
-            rows.append({"key": f"{key}_config{c}", "configuration": c, "quantity": quantity,
-                         "unit": unit, "thesis": thesis, "model": model, "difference": diff,
-                         "difference_unit": "%" if relative else "pp", "source": source})
+            rows.append(
+                {
+                    "key": f"{key}_config{c}",
+                    "configuration": c,
+                    "quantity": quantity,
+                    "unit": unit,
+                    "thesis": thesis,
+                    "model": model,
+                    "difference": diff,
+                    "difference_unit": "%" if relative else "pp",
+                    "source": source,
+                }
+            )
 
         add("f1", "first natural frequency", "Hz", f_t, r.first_frequency_hz)
-        add("zeta1", "damping ratio of the first mode", "%", z_t, r.first_damping_ratio * 100,
-            relative=False)
-        add("ts", "2 % settling time of eq. 1.4.1", "s", ts_t, r.settling_time_s,
-            source="eq. 1.4.1 on Table 4.12")
+        add("zeta1", "damping ratio of the first mode", "%", z_t, r.first_damping_ratio * 100, relative=False)
+        add("ts", "2 % settling time of eq. 1.4.1", "s", ts_t, r.settling_time_s, source="eq. 1.4.1 on Table 4.12")
         if c in _STATIC_KEYS:
             # At D, where the microscope is mounted (its centre of mass in the literal reading).
-            add("static", "static deflection of the microscope at D", "mm",
+            add(
+                "static",
+                "static deflection of the microscope at D",
+                "mm",
                 data_files.scalar(_STATIC_KEYS[c]),
-                float(r.static_deflections_mm.loc["D", "along_force"]), source="section 2.2")
-            add("s", "objective S of eq. 2.1.2", "mm", data_files.scalar(_S_KEYS[c]), r.objective_s_mm,
-                source="section 2.2" if c == 1 else "section 4.1")
+                float(r.static_deflections_mm.loc["D", "along_force"]),
+                source="section 2.2",
+            )
+            add(
+                "s",
+                "objective S of eq. 2.1.2",
+                "mm",
+                data_files.scalar(_S_KEYS[c]),
+                r.objective_s_mm,
+                source="section 2.2" if c == 1 else "section 4.1",
+            )
     return pd.DataFrame(rows)
 
 
-def thesis_settling_times(table="table_4_12_initial_performance", frequency: str = "first_frequency_hz",
-                          damping: str = "damping_ratio_pct") -> pd.DataFrame:
+def thesis_settling_times(
+    table="table_4_12_initial_performance", frequency: str = "first_frequency_hz", damping: str = "damping_ratio_pct"
+) -> pd.DataFrame:
     """Eq. 1.4.1 applied to a thesis table of first frequencies [Hz] and damping ratios [%]
     (a ``data/thesis`` table name such as ``table_4_12_initial_performance`` or
     ``table_4_14_improved_performance``, or a frame with a ``configuration`` column or
@@ -80,10 +101,13 @@ def thesis_settling_times(table="table_4_12_initial_performance", frequency: str
     frame = data_files.read_table(table) if isinstance(table, str) else table
     if "configuration" in frame.columns:
         frame = frame.set_index("configuration")
-    out = pd.DataFrame({"first_frequency_hz": frame[frequency].astype(float),
-                        "damping_ratio_pct": frame[damping].astype(float)})
-    out["settling_time_s"] = [metrics.settling_time(2 * math.pi * f, z / 100)
-                              for f, z in zip(out["first_frequency_hz"], out["damping_ratio_pct"])]
+    out = pd.DataFrame(
+        {"first_frequency_hz": frame[frequency].astype(float), "damping_ratio_pct": frame[damping].astype(float)}
+    )
+    out["settling_time_s"] = [
+        metrics.settling_time(2 * math.pi * f, z / 100)
+        for f, z in zip(out["first_frequency_hz"], out["damping_ratio_pct"])
+    ]
     return out
 
 

@@ -32,6 +32,7 @@ parameters oscillates at the eq. 3.2.1 frequency (5.351 Hz,
 methods match the 5.35 Hz measurement, and 3.35 Hz is the measured 90-degree frequency of
 section 3.1.2, two paragraphs earlier.
 """
+
 from __future__ import annotations
 
 import math
@@ -47,8 +48,16 @@ from microscope_support.signals import fumu, laser
 from microscope_support.signals.checks import integer_in
 from microscope_support.signals.sensor import LaserSensor
 
-__all__ = ["END_MASS_ROWS", "table_3_3", "table_3_3_parameters", "table_3_3_readings",
-           "eq_3_2_2_record", "fumu_method_table", "fumu_reading_table", "end_mass_interval_kg"]
+__all__ = [
+    "END_MASS_ROWS",
+    "table_3_3",
+    "table_3_3_parameters",
+    "table_3_3_readings",
+    "eq_3_2_2_record",
+    "fumu_method_table",
+    "fumu_reading_table",
+    "end_mass_interval_kg",
+]
 
 #: The rows of Table 3.3 that can be the end mass: the garbled first row and M_end.
 END_MASS_ROWS = ("M_first_row", "M_end")
@@ -74,15 +83,17 @@ def table_3_3_parameters(end_mass_row: str = "M_first_row", **overrides) -> fumu
     if end_mass_row not in END_MASS_ROWS:
         raise ValueError(f"end_mass_row must be one of {END_MASS_ROWS}, got {end_mass_row!r}")
     table = table_3_3()
-    parameters = fumu.FumuParameters(end_mass_kg=table[end_mass_row], arm_mass_kg=table["m_arm"],
-                                     arm_length_m=table["L"],
-                                     translational_stiffness_n_per_m=table["k_transl"],
-                                     damping_ratio=table["zeta"] / 100.0)
+    parameters = fumu.FumuParameters(
+        end_mass_kg=table[end_mass_row],
+        arm_mass_kg=table["m_arm"],
+        arm_length_m=table["L"],
+        translational_stiffness_n_per_m=table["k_transl"],
+        damping_ratio=table["zeta"] / 100.0,
+    )
     return replace(parameters, **overrides)
 
 
-def table_3_3_readings(gravity_m_per_s2: float = laser.GRAVITY_M_PER_S2
-                       ) -> list[dict[str, object]]:
+def table_3_3_readings(gravity_m_per_s2: float = laser.GRAVITY_M_PER_S2) -> list[dict[str, object]]:
     """Natural frequency of each reading of Table 3.3 (end mass x gravity model).
 
     Parameters
@@ -98,30 +109,34 @@ def table_3_3_readings(gravity_m_per_s2: float = laser.GRAVITY_M_PER_S2
         (21.5 kg).
     """
     table = table_3_3()
-    masses = {"first row (M = 26.8 kg) as end mass": table["M_first_row"],
-              "M_end as printed": table["M_end"],
-              "M_end + m_arm": table["M_end"] + table["m_arm"]}
+    masses = {
+        "first row (M = 26.8 kg) as end mass": table["M_first_row"],
+        "M_end as printed": table["M_end"],
+        "M_end + m_arm": table["M_end"] + table["m_arm"],
+    }
     rows = []
     for reading, mass in masses.items():
         for model in fumu.GRAVITY_MODELS:
-            parameters = table_3_3_parameters(end_mass_kg=mass, gravity_m_per_s2=gravity_m_per_s2,
-                                              gravity_model=model)
-            rows.append({"reading": reading, "end_mass_kg": mass, "gravity_model": model,
-                         "natural_frequency_hz": parameters.natural_frequency_hz})
+            parameters = table_3_3_parameters(end_mass_kg=mass, gravity_m_per_s2=gravity_m_per_s2, gravity_model=model)
+            rows.append(
+                {
+                    "reading": reading,
+                    "end_mass_kg": mass,
+                    "gravity_model": model,
+                    "natural_frequency_hz": parameters.natural_frequency_hz,
+                }
+            )
     return rows
 
 
 @lru_cache(maxsize=8)
-def eq_3_2_2_record(parameters: fumu.FumuParameters, duration_s: float,
-                    sampling_hz: float) -> fumu.FumuSimulation:
+def eq_3_2_2_record(parameters: fumu.FumuParameters, duration_s: float, sampling_hz: float) -> fumu.FumuSimulation:
     """Eq. 3.2.2 integrated (:func:`~microscope_support.signals.fumu.simulate_eq_3_2_2`),
     kept for the errata and the method table (the same record is asked for twice)."""
-    return fumu.simulate_eq_3_2_2(parameters, duration_s=float(duration_s),
-                                  sampling_hz=float(sampling_hz))
+    return fumu.simulate_eq_3_2_2(parameters, duration_s=float(duration_s), sampling_hz=float(sampling_hz))
 
 
-def fumu_method_table(duration_s: float | None = None,
-                      sensor: LaserSensor | None = None) -> pd.DataFrame:
+def fumu_method_table(duration_s: float | None = None, sensor: LaserSensor | None = None) -> pd.DataFrame:
     """Section 3.2: the FUMU measurement beside the analytical, numerical and Adams models.
 
     Rows: the measurement (Table 3.3), eq. 3.2.1 with the 26.8 kg reading, the linearised
@@ -143,6 +158,7 @@ def fumu_method_table(duration_s: float | None = None,
     """
     if sensor is None:
         from microscope_support.thesis.appendix_e import laser_sensor
+
         sensor = laser_sensor()
     if duration_s is None:
         duration_s = data_files.synthetic_laser_parameters()["duration_s"]
@@ -150,30 +166,61 @@ def fumu_method_table(duration_s: float | None = None,
     parameters = table_3_3_parameters()
     simulation = eq_3_2_2_record(parameters, float(duration_s), sensor.sampling_hz)
     exact_fit = laser.fit_damped_sines(simulation.tip_deflection_m, sensor.sampling_hz)
-    recorded = fumu.estimate_from_record(sensor.record(simulation.tip_deflection_m),
-                                         sensor.sampling_hz)
+    recorded = fumu.estimate_from_record(sensor.record(simulation.tip_deflection_m), sensor.sampling_hz)
     linear_hz, linear_zeta = fumu.linear_modes(parameters)
     adams = data_files.read_table("section_3_2_fumu_mode_listing").iloc[0]
     measured_hz, measured_pct = table["f_n"], table["zeta"]
     rows = [
         ("measurement", "measurement", "Table 3.3", measured_hz, measured_pct),
-        ("eq_3_2_1", f"eq. 3.2.1 (end mass {table['M_first_row']:g} kg)", "this book",
-         fumu.natural_frequency_eq_3_2_1_hz(table["M_first_row"], table["m_arm"], table["L"],
-                                            table["k_transl"]), math.nan),
-        ("linear", "linearised link (eigenvalues; damping ratio is an input)", "this book",
-         linear_hz, linear_zeta * 100),
-        ("eq_3_2_2_exact", "eq. 3.2.2 integrated, fit of the exact record", "this book",
-         float(exact_fit.natural_frequency_hz[0]), float(exact_fit.damping_ratio[0]) * 100),
-        ("eq_3_2_2_laser_fit", "eq. 3.2.2 integrated, SYNTHETIC laser record, fit", "this book",
-         recorded.fit_natural_frequency_hz, recorded.fit_damping_ratio * 100),
-        ("eq_3_2_2_laser_logdec", "eq. 3.2.2 integrated, SYNTHETIC laser record, log decrement",
-         "this book", recorded.log_decrement_natural_frequency_hz,
-         recorded.log_decrement_damping_ratio * 100),
-        ("matlab_printed", "Matlab ODE45 (as printed)", "section 3.2",
-         data_files.scalar("fumu_matlab_frequency_hz"),
-         data_files.scalar("fumu_matlab_damping_ratio_pct")),
-        ("adams", "Adams", "section 3.2 listing", float(adams["undamped_natural_frequency_hz"]),
-         float(adams["damping_ratio"]) * 100),
+        (
+            "eq_3_2_1",
+            f"eq. 3.2.1 (end mass {table['M_first_row']:g} kg)",
+            "this book",
+            fumu.natural_frequency_eq_3_2_1_hz(table["M_first_row"], table["m_arm"], table["L"], table["k_transl"]),
+            math.nan,
+        ),
+        (
+            "linear",
+            "linearised link (eigenvalues; damping ratio is an input)",
+            "this book",
+            linear_hz,
+            linear_zeta * 100,
+        ),
+        (
+            "eq_3_2_2_exact",
+            "eq. 3.2.2 integrated, fit of the exact record",
+            "this book",
+            float(exact_fit.natural_frequency_hz[0]),
+            float(exact_fit.damping_ratio[0]) * 100,
+        ),
+        (
+            "eq_3_2_2_laser_fit",
+            "eq. 3.2.2 integrated, SYNTHETIC laser record, fit",
+            "this book",
+            recorded.fit_natural_frequency_hz,
+            recorded.fit_damping_ratio * 100,
+        ),
+        (
+            "eq_3_2_2_laser_logdec",
+            "eq. 3.2.2 integrated, SYNTHETIC laser record, log decrement",
+            "this book",
+            recorded.log_decrement_natural_frequency_hz,
+            recorded.log_decrement_damping_ratio * 100,
+        ),
+        (
+            "matlab_printed",
+            "Matlab ODE45 (as printed)",
+            "section 3.2",
+            data_files.scalar("fumu_matlab_frequency_hz"),
+            data_files.scalar("fumu_matlab_damping_ratio_pct"),
+        ),
+        (
+            "adams",
+            "Adams",
+            "section 3.2 listing",
+            float(adams["undamped_natural_frequency_hz"]),
+            float(adams["damping_ratio"]) * 100,
+        ),
     ]
     out = pd.DataFrame(rows, columns=["key", "method", "source", "frequency_hz", "damping_pct"])
     out["frequency_error_pct"] = (out["frequency_hz"] / measured_hz - 1) * 100
@@ -212,8 +259,12 @@ def end_mass_interval_kg(decimals: int = 2) -> tuple[float, float]:
 
     def mass_for(frequency_hz: float) -> float:
         return optimize.brentq(
-            lambda m: fumu.natural_frequency_eq_3_2_1_hz(m, table["m_arm"], table["L"],
-                                                         table["k_transl"]) - frequency_hz,
-            1.0, 200.0, xtol=1e-12)
+            lambda m: (
+                fumu.natural_frequency_eq_3_2_1_hz(m, table["m_arm"], table["L"], table["k_transl"]) - frequency_hz
+            ),
+            1.0,
+            200.0,
+            xtol=1e-12,
+        )
 
     return mass_for(table["f_n"] + half), mass_for(table["f_n"] - half)

@@ -7,6 +7,7 @@ number it compares with; :func:`table_3_2_ratio_range` is the one value of the p
 thesis gives only in words (section 3.1.1: "about two to three times") and that is
 recomputed here from its Table 3.2.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -79,16 +80,18 @@ def thesis_value(where: ThesisValue) -> float:
         return float(len(table))
     key_column, key = where.row
     if key_column not in table.columns or where.column not in table.columns:
-        raise KeyError(f"{where.table}.csv has no column {key_column!r} or {where.column!r}; "
-                       f"columns: {list(table.columns)}")
+        raise KeyError(
+            f"{where.table}.csv has no column {key_column!r} or {where.column!r}; columns: {list(table.columns)}"
+        )
     keys = table[key_column]
     if isinstance(key, float):
         match = table[(keys.astype(float) - key).abs() < 1e-9]
     else:
         match = table[keys.astype(str) == str(key)]
     if len(match) != 1:
-        raise KeyError(f"{where.table}.csv: {len(match)} rows with {key_column} = {key!r} (one expected); "
-                       f"values: {keys.tolist()}")
+        raise KeyError(
+            f"{where.table}.csv: {len(match)} rows with {key_column} = {key!r} (one expected); values: {keys.tolist()}"
+        )
     return float(match[where.column].iloc[0])
 
 

@@ -10,6 +10,7 @@ beside Table 4.12) and :func:`dynamic_summary` (the ranges and means).
 
 A mode the design does not have (fewer underdamped modes than the row asks for) gives NaN.
 """
+
 from __future__ import annotations
 
 import math
@@ -24,18 +25,15 @@ from microscope_support.dynamics.performance import configuration_performance, m
 from microscope_support.model.matrices import check_configurations
 from microscope_support.thesis import comparison
 
-__all__ = ["FREQUENCY_ROWS", "underdamped_frequencies_hz", "frequency_table", "damping_table",
-           "dynamic_summary"]
+__all__ = ["FREQUENCY_ROWS", "underdamped_frequencies_hz", "frequency_table", "damping_table", "dynamic_summary"]
 
 #: Rows of the frequency comparison: (label, configuration, mode number, measured key,
 #: thesis-model key) in data/thesis/scalar_results.csv.
 FREQUENCY_ROWS = (
     ("first mode", 4, 1, "measured_first_frequency_config4_hz", "first_frequency_config4_hz"),
     ("first mode", 1, 1, "measured_first_frequency_config1_hz", "first_frequency_config1_hz"),
-    ("second mode", 4, 2, "measured_second_frequency_config4_hz",
-     "model_second_frequency_config4_hz"),
-    ("third mode", 4, 3, "measured_third_frequency_config4_hz",
-     "model_third_frequency_config4_hz"),
+    ("second mode", 4, 2, "measured_second_frequency_config4_hz", "model_second_frequency_config4_hz"),
+    ("third mode", 4, 3, "measured_third_frequency_config4_hz", "model_third_frequency_config4_hz"),
 )
 
 
@@ -72,11 +70,18 @@ def frequency_table(design: Design) -> pd.DataFrame:
         thesis_model = data_files.scalar(model_key)
         frequencies = underdamped_frequencies_hz(design, configuration)
         model = float(frequencies[mode - 1]) if mode <= frequencies.size else math.nan
-        rows.append({"mode": label, "configuration": configuration, "measured_hz": measured,
-                     "thesis_model_hz": thesis_model, "model_hz": model,
-                     "thesis_model_error_pct": (thesis_model / measured - 1) * 100,
-                     "model_error_pct": (model / measured - 1) * 100,
-                     "model_vs_thesis_model_pct": (model / thesis_model - 1) * 100})
+        rows.append(
+            {
+                "mode": label,
+                "configuration": configuration,
+                "measured_hz": measured,
+                "thesis_model_hz": thesis_model,
+                "model_hz": model,
+                "thesis_model_error_pct": (thesis_model / measured - 1) * 100,
+                "model_error_pct": (model / measured - 1) * 100,
+                "model_vs_thesis_model_pct": (model / thesis_model - 1) * 100,
+            }
+        )
     return pd.DataFrame(rows)
 
 
@@ -95,14 +100,16 @@ def damping_table(design: Design) -> pd.DataFrame:
     """
     thesis = comparison.thesis_settling_times("table_4_12_initial_performance")
     model = configuration_performance(design, list(thesis.index), objective=False)
-    return pd.DataFrame({
-        "configuration": [int(c) for c in thesis.index],
-        "thesis_damping_pct": thesis["damping_ratio_pct"].to_numpy(float),
-        "model_damping_pct": model["damping_ratio_pct"].to_numpy(float),
-        "damping_difference_pp": (model["damping_ratio_pct"] - thesis["damping_ratio_pct"]).to_numpy(float),
-        "thesis_settling_time_s": thesis["settling_time_s"].to_numpy(float),
-        "model_settling_time_s": model["settling_time_s"].to_numpy(float),
-    })
+    return pd.DataFrame(
+        {
+            "configuration": [int(c) for c in thesis.index],
+            "thesis_damping_pct": thesis["damping_ratio_pct"].to_numpy(float),
+            "model_damping_pct": model["damping_ratio_pct"].to_numpy(float),
+            "damping_difference_pp": (model["damping_ratio_pct"] - thesis["damping_ratio_pct"]).to_numpy(float),
+            "thesis_settling_time_s": thesis["settling_time_s"].to_numpy(float),
+            "model_settling_time_s": model["settling_time_s"].to_numpy(float),
+        }
+    )
 
 
 def dynamic_summary(design: Design) -> dict[str, float]:
@@ -133,10 +140,8 @@ def dynamic_summary(design: Design) -> dict[str, float]:
         "table_4_12_damping_max_pct": float(damping["thesis_damping_pct"].max()),
         "model_damping_min_pct": float(damping["model_damping_pct"].min()),
         "model_damping_max_pct": float(damping["model_damping_pct"].max()),
-        "model_damping_min_configuration": int(damping.loc[damping["model_damping_pct"].idxmin(),
-                                                           "configuration"]),
-        "model_damping_max_configuration": int(damping.loc[damping["model_damping_pct"].idxmax(),
-                                                           "configuration"]),
+        "model_damping_min_configuration": int(damping.loc[damping["model_damping_pct"].idxmin(), "configuration"]),
+        "model_damping_max_configuration": int(damping.loc[damping["model_damping_pct"].idxmax(), "configuration"]),
         "measured_settling_time_s": measured_ts,
         "thesis_settling_time_s": data_files.scalar("model_settling_time_s"),
         "thesis_settling_recomputed_s": comparison.thesis_mean_settling_time(),

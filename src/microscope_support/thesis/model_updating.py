@@ -20,6 +20,7 @@ static deflections of the microscope (1.22 mm and 1.02 mm), read at point D wher
 microscope is mounted. The result is stored in ``data/model_readings.csv`` as the
 "updated" reading, marked fitted.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -33,9 +34,16 @@ from microscope_support.design import Design, load_design
 from microscope_support.dynamics import analysis
 from microscope_support.dynamics.evaluation import evaluate
 
-__all__ = ["FITTED_NAMES", "pair_modes", "listing_comparison", "unpaired_model_modes",
-           "configuration_comparison", "static_deflection_at_d_mm", "FitResult",
-           "fit_updated_reading"]
+__all__ = [
+    "FITTED_NAMES",
+    "pair_modes",
+    "listing_comparison",
+    "unpaired_model_modes",
+    "configuration_comparison",
+    "static_deflection_at_d_mm",
+    "FitResult",
+    "fit_updated_reading",
+]
 
 FITTED_NAMES = ("mic_offset", "Imic", "mic_inertia_ratio_x", "mic_inertia_ratio_z")
 # Fit parameters: offset [m], Imic [kg m^2], ratio_x, and t in [0, 1] placing ratio_z
@@ -120,15 +128,17 @@ def listing_comparison(design: Design, configuration: int = 1) -> pd.DataFrame:
     z_model = -model.real / np.abs(model) * 100
     f_ref = listing["undamped_natural_frequency_hz"].to_numpy()
     z_ref = listing["damping_ratio"].to_numpy() * 100
-    return pd.DataFrame({
-        "mode": listing["mode"].to_numpy(),
-        "adams_frequency_hz": f_ref,
-        "model_frequency_hz": f_model,
-        "frequency_difference_pct": (f_model / f_ref - 1) * 100,
-        "adams_damping_pct": z_ref,
-        "model_damping_pct": z_model,
-        "damping_difference_pp": z_model - z_ref,
-    })
+    return pd.DataFrame(
+        {
+            "mode": listing["mode"].to_numpy(),
+            "adams_frequency_hz": f_ref,
+            "model_frequency_hz": f_model,
+            "frequency_difference_pct": (f_model / f_ref - 1) * 100,
+            "adams_damping_pct": z_ref,
+            "model_damping_pct": z_model,
+            "damping_difference_pp": z_model - z_ref,
+        }
+    )
 
 
 def unpaired_model_modes(design: Design, configuration: int = 1) -> pd.DataFrame:
@@ -149,10 +159,18 @@ def unpaired_model_modes(design: Design, configuration: int = 1) -> pd.DataFrame
     _, lam, paired, overdamped = _listing_modes(design, configuration)
     left = np.setdiff1d(np.arange(lam.size), paired[paired >= 0])
     f_all = np.sort(np.concatenate([np.abs(lam), overdamped["frequency_hz"].to_numpy()]))
-    rows = [{"model_frequency_hz": float(np.abs(lam[k])), "model_damping_pct": float(-lam[k].real / np.abs(lam[k]) * 100),
-             "overdamped": False} for k in left]
-    rows += [{"model_frequency_hz": float(row.frequency_hz), "model_damping_pct": float(row.damping_pct),
-              "overdamped": True} for row in overdamped.itertuples()]
+    rows = [
+        {
+            "model_frequency_hz": float(np.abs(lam[k])),
+            "model_damping_pct": float(-lam[k].real / np.abs(lam[k]) * 100),
+            "overdamped": False,
+        }
+        for k in left
+    ]
+    rows += [
+        {"model_frequency_hz": float(row.frequency_hz), "model_damping_pct": float(row.damping_pct), "overdamped": True}
+        for row in overdamped.itertuples()
+    ]
     frame = pd.DataFrame(rows, columns=["model_frequency_hz", "model_damping_pct", "overdamped"])
     frame.insert(0, "model_mode", [int(np.argmin(np.abs(f_all - f))) + 1 for f in frame["model_frequency_hz"]])
     return frame.sort_values("model_frequency_hz", ignore_index=True)
@@ -172,15 +190,17 @@ def configuration_comparison(design: Design, table: str = "table_4_12_initial_pe
     rows = []
     for row in thesis.itertuples():
         r = evaluate(design, int(row.configuration))
-        rows.append({
-            "configuration": int(row.configuration),
-            "thesis_frequency_hz": row.first_frequency_hz,
-            "model_frequency_hz": r.first_frequency_hz,
-            "frequency_difference_pct": (r.first_frequency_hz / row.first_frequency_hz - 1) * 100,
-            "thesis_damping_pct": row.damping_ratio_pct,
-            "model_damping_pct": r.first_damping_ratio * 100,
-            "damping_difference_pp": r.first_damping_ratio * 100 - row.damping_ratio_pct,
-        })
+        rows.append(
+            {
+                "configuration": int(row.configuration),
+                "thesis_frequency_hz": row.first_frequency_hz,
+                "model_frequency_hz": r.first_frequency_hz,
+                "frequency_difference_pct": (r.first_frequency_hz / row.first_frequency_hz - 1) * 100,
+                "thesis_damping_pct": row.damping_ratio_pct,
+                "model_damping_pct": r.first_damping_ratio * 100,
+                "damping_difference_pp": r.first_damping_ratio * 100 - row.damping_ratio_pct,
+            }
+        )
     return pd.DataFrame(rows)
 
 
@@ -207,14 +227,18 @@ def _residuals(p, base: Design) -> np.ndarray:
     static1 = static_deflection_at_d_mm(design, 1)
     # Weights: 1 % in frequency ~ 0.5 percentage point in damping ~ 1 % in deflection;
     # Table 4.12's six first modes count twice (the book's acceptance is set on them).
-    return np.concatenate([
-        np.log1p(listing["frequency_difference_pct"].to_numpy() / 100) * 100,
-        listing["damping_difference_pp"].to_numpy() / 0.5,
-        2 * np.log1p(configs["frequency_difference_pct"].to_numpy() / 100) * 100,
-        2 * configs["damping_difference_pp"].to_numpy() / 0.5,
-        [(static4 / data_files.scalar("static_deflection_config4_mm") - 1) * 100,
-         (static1 / data_files.scalar("static_deflection_config1_mm") - 1) * 100],
-    ])
+    return np.concatenate(
+        [
+            np.log1p(listing["frequency_difference_pct"].to_numpy() / 100) * 100,
+            listing["damping_difference_pp"].to_numpy() / 0.5,
+            2 * np.log1p(configs["frequency_difference_pct"].to_numpy() / 100) * 100,
+            2 * configs["damping_difference_pp"].to_numpy() / 0.5,
+            [
+                (static4 / data_files.scalar("static_deflection_config4_mm") - 1) * 100,
+                (static1 / data_files.scalar("static_deflection_config1_mm") - 1) * 100,
+            ],
+        ]
+    )
 
 
 @dataclass(frozen=True)
@@ -231,9 +255,9 @@ class FitResult:
         The same for the literal reading.
     """
 
-    values: dict          #: fitted name -> value (SI)
-    cost: float           #: half the sum of squared weighted residuals
-    initial_cost: float   #: the same for the literal reading
+    values: dict  #: fitted name -> value (SI)
+    cost: float  #: half the sum of squared weighted residuals
+    initial_cost: float  #: the same for the literal reading
 
 
 def fit_updated_reading(start=(0.05, 0.012, 3.0, 0.95)) -> FitResult:
@@ -245,8 +269,9 @@ def fit_updated_reading(start=(0.05, 0.012, 3.0, 0.95)) -> FitResult:
         Start of the fit: offset [m], Imic [kg m^2], ratio_x and the placement t of ratio_z in [0, 1].
     """
     base = load_design("literal")
-    sol = least_squares(_residuals, np.asarray(start, float), args=(base,),
-                        bounds=(_LOWER, _UPPER), x_scale=(0.01, 0.01, 1.0, 0.1))
+    sol = least_squares(
+        _residuals, np.asarray(start, float), args=(base,), bounds=(_LOWER, _UPPER), x_scale=(0.01, 0.01, 1.0, 0.1)
+    )
     literal = (base["mic_offset"], base["Imic"], 1.0, 0.5)  # the sphere: ratios 1 and 1
     initial = 0.5 * float(np.sum(_residuals(literal, base) ** 2))
     values = {k: float(v) for k, v in _fitted_values(sol.x).items()}

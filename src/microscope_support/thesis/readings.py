@@ -12,6 +12,7 @@ The word *reading* is kept for the two parameter sets of ``data/model_readings.c
 (``literal`` and ``updated``, :func:`~microscope_support.design.load_design`); the last
 table, :func:`microscope_position_evidence`, compares those two.
 """
+
 from __future__ import annotations
 
 import math
@@ -27,11 +28,21 @@ from microscope_support.dynamics.evaluation import Result, evaluate
 from microscope_support.model.matrices import configuration_angles, stand_matrices
 from microscope_support.thesis.model_updating import listing_comparison, pair_modes
 
-__all__ = ["evaluate_variant", "spring_frame_candidates", "axis3_and_yoke_candidates",
-           "support_inertia_candidates", "damping_unit_candidates", "support_length_candidates",
-           "microscope_position_evidence", "microscope_position_table",
-           "velocity_measure_evidence", "VARIANTS", "variants_summary", "variant_evidence",
-           "evidence_values"]
+__all__ = [
+    "evaluate_variant",
+    "spring_frame_candidates",
+    "axis3_and_yoke_candidates",
+    "support_inertia_candidates",
+    "damping_unit_candidates",
+    "support_length_candidates",
+    "microscope_position_evidence",
+    "microscope_position_table",
+    "velocity_measure_evidence",
+    "VARIANTS",
+    "variants_summary",
+    "variant_evidence",
+    "evidence_values",
+]
 
 
 def evaluate_variant(design: Design, configuration, variant: dict | None = None, **options) -> Result:
@@ -55,8 +66,16 @@ def evaluate_variant(design: Design, configuration, variant: dict | None = None,
     chosen = evaluate(design, configuration, **options)
     if not variant:
         return chosen
-    return Result(design, configuration, stand_matrices(design, configuration, variant), chosen.force_n,
-                  chosen.load, chosen.t_end_s, chosen.t_step_s, chosen.velocity_measure)
+    return Result(
+        design,
+        configuration,
+        stand_matrices(design, configuration, variant),
+        chosen.force_n,
+        chosen.load,
+        chosen.t_end_s,
+        chosen.t_step_s,
+        chosen.velocity_measure,
+    )
 
 
 def _table_4_12_errors(design: Design, variant=None, configurations=None, angle_map=None):
@@ -65,8 +84,10 @@ def _table_4_12_errors(design: Design, variant=None, configurations=None, angle_
     for c in configurations or thesis.index:
         conf = angle_map(c) if angle_map else c
         r = evaluate_variant(design, conf, variant)
-        rows[c] = (r.first_frequency_hz / thesis.loc[c, "first_frequency_hz"] - 1) * 100, \
-            r.first_damping_ratio * 100 - thesis.loc[c, "damping_ratio_pct"]
+        rows[c] = (
+            (r.first_frequency_hz / thesis.loc[c, "first_frequency_hz"] - 1) * 100,
+            r.first_damping_ratio * 100 - thesis.loc[c, "damping_ratio_pct"],
+        )
     df = np.array(list(rows.values()))
     return float(np.max(np.abs(df[:, 0]))), float(np.max(np.abs(df[:, 1])))
 
@@ -107,20 +128,27 @@ def spring_frame_candidates(design: Design | None = None) -> pd.DataFrame:
     rows = []
     # Joint C matters little; vary it only beside the chosen A and B (10 variants in all,
     # each a derivation of its own: ~15 s on a cold cache).
-    candidates = [(a, b, "yoke") for a, b in product(("base", "support_yaw", "support"),
-                                                     ("support_yaw", "arm_yaw", "arm"))]
+    candidates = [
+        (a, b, "yoke") for a, b in product(("base", "support_yaw", "support"), ("support_yaw", "arm_yaw", "arm"))
+    ]
     candidates.append((naming.JOINT_SPRING_FRAMES["A"], naming.JOINT_SPRING_FRAMES["B"], "arm"))
     for a, b, c in candidates:
         frames = (("A", a), ("B", b), ("C", c), ("O", "base"))
         variant = {"spring_frames": tuple(sorted(frames))}
         ef, ez = _table_4_12_errors(design, variant)
         rms, high = _listing_errors(design, variant)
-        rows.append({"joint_A": a, "joint_B": b, "joint_C": c,
-                     "chosen": (a, b, c) == tuple(naming.JOINT_SPRING_FRAMES[j] for j in "ABC"),
-                     "table_4_12_max_frequency_error_pct": ef,
-                     "table_4_12_max_damping_error_pp": ez,
-                     "listing_rms_frequency_error_pct": rms,
-                     "listing_modes_10_12_max_error_pct": high})
+        rows.append(
+            {
+                "joint_A": a,
+                "joint_B": b,
+                "joint_C": c,
+                "chosen": (a, b, c) == tuple(naming.JOINT_SPRING_FRAMES[j] for j in "ABC"),
+                "table_4_12_max_frequency_error_pct": ef,
+                "table_4_12_max_damping_error_pp": ez,
+                "listing_rms_frequency_error_pct": rms,
+                "listing_modes_10_12_max_error_pct": high,
+            }
+        )
     table = pd.DataFrame(rows)
     score = table["table_4_12_max_frequency_error_pct"] + table["listing_rms_frequency_error_pct"]
     return table.iloc[np.argsort(score.to_numpy(), kind="stable")].reset_index(drop=True)
@@ -139,15 +167,23 @@ def axis3_and_yoke_candidates(design: Design | None = None) -> pd.DataFrame:
     design = design or load_design()
     rows = []
     for sign, yoke in product((1, -1), ("vertical", "arm")):
+
         def angles(c, sign=sign):
             a = configuration_angles(c)
             a["axis3"] *= sign
             return a
+
         variant = {"yoke_orientation": yoke}
         ef, ez = _table_4_12_errors(design, variant, (2, 3, 5, 6), angles)
-        rows.append({"axis3_positive": "Arm up" if sign > 0 else "Arm down", "yoke": yoke,
-                     "chosen": sign > 0 and yoke == naming.YOKE_ORIENTATION,
-                     "max_frequency_error_pct": ef, "max_damping_error_pp": ez})
+        rows.append(
+            {
+                "axis3_positive": "Arm up" if sign > 0 else "Arm down",
+                "yoke": yoke,
+                "chosen": sign > 0 and yoke == naming.YOKE_ORIENTATION,
+                "max_frequency_error_pct": ef,
+                "max_damping_error_pp": ez,
+            }
+        )
     return pd.DataFrame(rows)
 
 
@@ -165,11 +201,16 @@ def support_inertia_candidates(design: Design | None = None) -> pd.DataFrame:
         variant = {"support_inertia_frame": frame}
         ef, ez = _table_4_12_errors(design, variant)
         rms, high = _listing_errors(design, variant)
-        rows.append({"support_inertia_axes": "along the link" if frame == "support" else "ground axes",
-                     "chosen": frame == naming.SUPPORT_INERTIA_FRAME,
-                     "table_4_12_max_frequency_error_pct": ef, "table_4_12_max_damping_error_pp": ez,
-                     "listing_rms_frequency_error_pct": rms,
-                     "listing_modes_10_12_max_error_pct": high})
+        rows.append(
+            {
+                "support_inertia_axes": "along the link" if frame == "support" else "ground axes",
+                "chosen": frame == naming.SUPPORT_INERTIA_FRAME,
+                "table_4_12_max_frequency_error_pct": ef,
+                "table_4_12_max_damping_error_pp": ez,
+                "listing_rms_frequency_error_pct": rms,
+                "listing_modes_10_12_max_error_pct": high,
+            }
+        )
     return pd.DataFrame(rows)
 
 
@@ -189,10 +230,15 @@ def damping_unit_candidates(design: Design | None = None) -> pd.DataFrame:
         scaled = design.with_values({n: design[n] * factor for n in naming.DAMPING_NAMES})
         for c in (1, 4):
             r = evaluate(scaled, c)
-            rows.append({"damping_unit": label, "configuration": c,
-                         "model_damping_pct": r.first_damping_ratio * 100,
-                         "thesis_damping_pct": thesis.loc[c, "damping_ratio_pct"],
-                         "chosen": factor == 1.0})
+            rows.append(
+                {
+                    "damping_unit": label,
+                    "configuration": c,
+                    "model_damping_pct": r.first_damping_ratio * 100,
+                    "thesis_damping_pct": thesis.loc[c, "damping_ratio_pct"],
+                    "chosen": factor == 1.0,
+                }
+            )
     return pd.DataFrame(rows)
 
 
@@ -210,9 +256,15 @@ def support_length_candidates(design: Design | None = None) -> pd.DataFrame:
         d = design.with_values(L2=length)
         ef, ez = _table_4_12_errors(d)
         r4 = evaluate(d, 4)
-        rows.append({"L2_m": length, "chosen": length == design["L2"],
-                     "table_4_12_max_frequency_error_pct": ef, "table_4_12_max_damping_error_pp": ez,
-                     "static_deflection_config4_mm": r4.static_deflection_mm})
+        rows.append(
+            {
+                "L2_m": length,
+                "chosen": length == design["L2"],
+                "table_4_12_max_frequency_error_pct": ef,
+                "table_4_12_max_damping_error_pp": ez,
+                "static_deflection_config4_mm": r4.static_deflection_mm,
+            }
+        )
     return pd.DataFrame(rows)
 
 
@@ -227,13 +279,19 @@ def microscope_position_evidence() -> pd.DataFrame:
         d = load_design(reading)
         r4 = evaluate(d, 4)
         table = r4.static_deflections_mm
-        rows.append({"reading": reading, "mic_offset_mm": d["mic_offset"] * 1e3,
-                     "yoke_com_mm": abs(table.loc["CoM Yoke", "z"]),
-                     "d_mm": abs(table.loc["D", "z"]),
-                     "microscope_com_mm": abs(table.loc["Microscope", "z"]),
-                     "thesis_yoke_com_mm": thesis["Yoke"], "thesis_microscope_mm": thesis["Microscope"],
-                     "f1_config4_hz": r4.first_frequency_hz,
-                     "f1_config1_hz": evaluate(d, 1).first_frequency_hz})
+        rows.append(
+            {
+                "reading": reading,
+                "mic_offset_mm": d["mic_offset"] * 1e3,
+                "yoke_com_mm": abs(table.loc["CoM Yoke", "z"]),
+                "d_mm": abs(table.loc["D", "z"]),
+                "microscope_com_mm": abs(table.loc["Microscope", "z"]),
+                "thesis_yoke_com_mm": thesis["Yoke"],
+                "thesis_microscope_mm": thesis["Microscope"],
+                "f1_config4_hz": r4.first_frequency_hz,
+                "f1_config1_hz": evaluate(d, 1).first_frequency_hz,
+            }
+        )
     return pd.DataFrame(rows)
 
 
@@ -243,17 +301,36 @@ def microscope_position_table() -> pd.DataFrame:
     and 4.12 (NaN where the thesis gives none)."""
     frame = microscope_position_evidence().set_index("reading")
     first = data_files.read_table("table_4_12_initial_performance").set_index("configuration")["first_frequency_hz"]
-    rows = [("offset of the microscope's centre of mass below D (mm)", "mic_offset_mm", math.nan, ""),
-            ("static deflection, Yoke's centre of mass (mm)", "yoke_com_mm",
-             frame["thesis_yoke_com_mm"].iloc[0], "Table 3.2"),
-            ("static deflection at D (mm)", "d_mm", math.nan, ""),
-            ("static deflection, microscope's centre of mass (mm)", "microscope_com_mm",
-             frame["thesis_microscope_mm"].iloc[0], "Table 3.2"),
-            ("first natural frequency, configuration 4 (Hz)", "f1_config4_hz", float(first[4]), "Table 4.12"),
-            ("first natural frequency, configuration 1 (Hz)", "f1_config1_hz", float(first[1]), "Table 4.12")]
-    return pd.DataFrame([{"quantity": q, "literal": float(frame.loc["literal", key]),
-                          "updated": float(frame.loc["updated", key]), "thesis": float(t), "source": src}
-                         for q, key, t, src in rows])
+    rows = [
+        ("offset of the microscope's centre of mass below D (mm)", "mic_offset_mm", math.nan, ""),
+        (
+            "static deflection, Yoke's centre of mass (mm)",
+            "yoke_com_mm",
+            frame["thesis_yoke_com_mm"].iloc[0],
+            "Table 3.2",
+        ),
+        ("static deflection at D (mm)", "d_mm", math.nan, ""),
+        (
+            "static deflection, microscope's centre of mass (mm)",
+            "microscope_com_mm",
+            frame["thesis_microscope_mm"].iloc[0],
+            "Table 3.2",
+        ),
+        ("first natural frequency, configuration 4 (Hz)", "f1_config4_hz", float(first[4]), "Table 4.12"),
+        ("first natural frequency, configuration 1 (Hz)", "f1_config1_hz", float(first[1]), "Table 4.12"),
+    ]
+    return pd.DataFrame(
+        [
+            {
+                "quantity": q,
+                "literal": float(frame.loc["literal", key]),
+                "updated": float(frame.loc["updated", key]),
+                "thesis": float(t),
+                "source": src,
+            }
+            for q, key, t, src in rows
+        ]
+    )
 
 
 def velocity_measure_evidence(design: Design | None = None) -> pd.DataFrame:
@@ -270,10 +347,16 @@ def velocity_measure_evidence(design: Design | None = None) -> pd.DataFrame:
         for measure in ("force_direction", "magnitude"):
             r = evaluate(design, c, velocity_measure=measure)
             thesis = data_files.scalar(key)
-            rows.append({"configuration": c, "velocity_measure": measure,
-                         "model_s_mm": r.objective_s_mm, "thesis_s_mm": thesis,
-                         "difference_pct": (r.objective_s_mm / thesis - 1) * 100,
-                         "plain_integral_mm": r.travelled_distance_mm})
+            rows.append(
+                {
+                    "configuration": c,
+                    "velocity_measure": measure,
+                    "model_s_mm": r.objective_s_mm,
+                    "thesis_s_mm": thesis,
+                    "difference_pct": (r.objective_s_mm / thesis - 1) * 100,
+                    "plain_integral_mm": r.travelled_distance_mm,
+                }
+            )
     return pd.DataFrame(rows)
 
 
@@ -307,13 +390,15 @@ def variant_evidence(design: Design | None = None) -> dict[str, pd.DataFrame]:
         The design (default Table 2.2).
     """
     design = design or load_design()
-    return {"spring_frames": spring_frame_candidates(design),
-            "axis3": axis3_and_yoke_candidates(design),
-            "support_inertia": support_inertia_candidates(design),
-            "damping_unit": damping_unit_candidates(design),
-            "support_length": support_length_candidates(design),
-            "microscope_position": microscope_position_table(),
-            "velocity": velocity_measure_evidence(design)}
+    return {
+        "spring_frames": spring_frame_candidates(design),
+        "axis3": axis3_and_yoke_candidates(design),
+        "support_inertia": support_inertia_candidates(design),
+        "damping_unit": damping_unit_candidates(design),
+        "support_length": support_length_candidates(design),
+        "microscope_position": microscope_position_table(),
+        "velocity": velocity_measure_evidence(design),
+    }
 
 
 def _nanmin(values) -> float:
@@ -347,9 +432,14 @@ def evidence_values(evidence: dict[str, pd.DataFrame], design: Design | None = N
         "ev_frames_chosen_freq_pct": float(chosen["table_4_12_max_frequency_error_pct"]),
         "ev_frames_chosen_high_pct": float(chosen["listing_modes_10_12_max_error_pct"]),
         "ev_frames_next_freq_pct": _nanmin(others["table_4_12_max_frequency_error_pct"]),
-        "ev_frames_tilted_b_freq_pct": _nanmin(frames[frames["joint_B"] == "arm"]["table_4_12_max_frequency_error_pct"]),
-        "ev_frames_a_yawed_high_pct": _nanmin(frames[(frames["joint_A"] != "base") & (frames["joint_B"] == "arm_yaw")]
-                                              ["listing_modes_10_12_max_error_pct"]),
+        "ev_frames_tilted_b_freq_pct": _nanmin(
+            frames[frames["joint_B"] == "arm"]["table_4_12_max_frequency_error_pct"]
+        ),
+        "ev_frames_a_yawed_high_pct": _nanmin(
+            frames[(frames["joint_A"] != "base") & (frames["joint_B"] == "arm_yaw")][
+                "listing_modes_10_12_max_error_pct"
+            ]
+        ),
         "ev_axis3_chosen_pct": float(axis3[axis3["chosen"]]["max_frequency_error_pct"].iloc[0]),
         "ev_axis3_best_other_pct": _nanmin(axis3[~axis3["chosen"]]["max_frequency_error_pct"]),
         "ev_inertia_link_high_pct": float(inertia.iloc[0]["listing_modes_10_12_max_error_pct"]),
@@ -362,7 +452,11 @@ def evidence_values(evidence: dict[str, pd.DataFrame], design: Design | None = N
         "ev_base_com_mm": float(abs(evaluate(design, 4).static_deflections_mm.loc["CoM Base", "z"])),
         "ev_mirror_f1_hz": float(evaluate(design, {"axis1": np.pi / 2, "axis2": np.pi / 2}).first_frequency_hz),
     }
-    for link, mass, length in (("base", "M1", "L1"), ("support", "M2", "L2"), ("arm", "M3", "L3"),
-                               ("yoke", "M4", "L4")):
+    for link, mass, length in (
+        ("base", "M1", "L1"),
+        ("support", "M2", "L2"),
+        ("arm", "M3", "L3"),
+        ("yoke", "M4", "L4"),
+    ):
         values[f"ev_rod_inertia_{link}"] = float(design[mass] * design[length] ** 2 / 12)
     return values

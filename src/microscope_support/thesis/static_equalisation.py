@@ -18,6 +18,7 @@ given in the result.
 
 Units: SI inside; names carry the unit where it is not SI (``_mm``, ``_mrad``).
 """
+
 from __future__ import annotations
 
 import math
@@ -36,11 +37,22 @@ from microscope_support.model.naming import AXES, JOINTS, POINTS
 from microscope_support.signals.checks import positive
 
 __all__ = [
-    "STATIC_CONFIGURATION", "TABLE_3_1_POINTS", "TABLE_3_2_POINTS", "BODY_SPANS",
-    "measured_point_deflections_mm", "table_3_1_force_n", "model_deflections_mm",
-    "static_point_table", "com_deflections_from_points_mm", "com_table",
-    "static_joint_rotations_rad", "joint_contributions_mm", "scaled_stiffness_design",
-    "uniform_scaled_design", "ComplianceExplanation", "compliance_explanation",
+    "STATIC_CONFIGURATION",
+    "TABLE_3_1_POINTS",
+    "TABLE_3_2_POINTS",
+    "BODY_SPANS",
+    "measured_point_deflections_mm",
+    "table_3_1_force_n",
+    "model_deflections_mm",
+    "static_point_table",
+    "com_deflections_from_points_mm",
+    "com_table",
+    "static_joint_rotations_rad",
+    "joint_contributions_mm",
+    "scaled_stiffness_design",
+    "uniform_scaled_design",
+    "ComplianceExplanation",
+    "compliance_explanation",
 ]
 
 #: Configuration of the static measurements of Tables 3.1 and 3.2 (section 3.1.1).
@@ -48,13 +60,22 @@ STATIC_CONFIGURATION = 4
 #: The points of Table 3.1 in chain order.
 TABLE_3_1_POINTS = ("A", "B", "C", "D")
 #: Table 3.2's bodies -> the model's point names (``evaluation.Result.static_deflections_mm``).
-TABLE_3_2_POINTS = {"Base": "CoM Base", "Support": "CoM Support", "Arm": "CoM Arm",
-                    "Yoke": "CoM Yoke", "Microscope": "Microscope"}
+TABLE_3_2_POINTS = {
+    "Base": "CoM Base",
+    "Support": "CoM Support",
+    "Arm": "CoM Arm",
+    "Yoke": "CoM Yoke",
+    "Microscope": "Microscope",
+}
 #: Each body of Table 3.2 lies between two points of the chain (O is on the floor) at the
 #: fraction ``CoM<n>`` of the link (Table 2.2); the microscope sits at D (section 4.1.5).
-BODY_SPANS = {"Base": ("O", "A", "CoM1"), "Support": ("A", "B", "CoM2"),
-              "Arm": ("B", "C", "CoM3"), "Yoke": ("C", "D", "CoM4"),
-              "Microscope": ("D", "D", None)}
+BODY_SPANS = {
+    "Base": ("O", "A", "CoM1"),
+    "Support": ("A", "B", "CoM2"),
+    "Arm": ("B", "C", "CoM3"),
+    "Yoke": ("C", "D", "CoM4"),
+    "Microscope": ("D", "D", None),
+}
 #: Uniform compliance factors searched first for the measured first frequency (then wider).
 DYNAMIC_FACTOR_BRACKET = (0.05, 20.0)
 
@@ -62,8 +83,7 @@ DYNAMIC_FACTOR_BRACKET = (0.05, 20.0)
 def measured_point_deflections_mm() -> pd.Series:
     """Table 3.1: measured static deflection in z at A-D [mm] (magnitudes as printed)."""
     table = data_files.read_table("table_3_1_measured_deflection")
-    return pd.Series(table["deflection_mm"].to_numpy(float), index=table["point"].tolist(),
-                     name="measured_mm")
+    return pd.Series(table["deflection_mm"].to_numpy(float), index=table["point"].tolist(), name="measured_mm")
 
 
 def table_3_1_force_n() -> np.ndarray:
@@ -79,8 +99,7 @@ def _static_result(design: Design, configuration: int):
     return evaluate(design, check_configurations(configuration)[0], force_n=table_3_1_force_n())
 
 
-def model_deflections_mm(design: Design, points: Sequence[str],
-                         configuration: int = STATIC_CONFIGURATION) -> pd.Series:
+def model_deflections_mm(design: Design, points: Sequence[str], configuration: int = STATIC_CONFIGURATION) -> pd.Series:
     """Magnitude of the model's static z deflection [mm] at ``points`` under the force of
     Table 3.1 (``evaluate(...).static_deflections_mm``, column ``z``).
 
@@ -107,8 +126,7 @@ def _ratio(numerator, denominator):
     return np.where(np.isfinite(out), out, np.nan)
 
 
-def static_point_table(designs: Mapping[str, Design],
-                       configuration: int = STATIC_CONFIGURATION) -> pd.DataFrame:
+def static_point_table(designs: Mapping[str, Design], configuration: int = STATIC_CONFIGURATION) -> pd.DataFrame:
     """Table 3.1 beside the model: one row per point A-D.
 
     Parameters
@@ -120,8 +138,9 @@ def static_point_table(designs: Mapping[str, Design],
         A configuration of Table 2.1 (default 4).
     """
     measured = measured_point_deflections_mm()
-    table = pd.DataFrame({"point": list(TABLE_3_1_POINTS),
-                          "measured_mm": measured.loc[list(TABLE_3_1_POINTS)].to_numpy()})
+    table = pd.DataFrame(
+        {"point": list(TABLE_3_1_POINTS), "measured_mm": measured.loc[list(TABLE_3_1_POINTS)].to_numpy()}
+    )
     for label, design in designs.items():
         model = model_deflections_mm(design, TABLE_3_1_POINTS, configuration).to_numpy()
         table[f"model_{label}_mm"] = model
@@ -129,8 +148,7 @@ def static_point_table(designs: Mapping[str, Design],
     return table
 
 
-def com_deflections_from_points_mm(point_deflections_mm: Mapping[str, float],
-                                   design: Design) -> pd.Series:
+def com_deflections_from_points_mm(point_deflections_mm: Mapping[str, float], design: Design) -> pd.Series:
     """Deflection at each body's centre of mass interpolated from the points [mm].
 
     Section 3.1.1 says Table 3.2's measured column was calculated from Table 3.1; linear
@@ -153,8 +171,7 @@ def com_deflections_from_points_mm(point_deflections_mm: Mapping[str, float],
     return pd.Series(out, name="recomputed_measured_mm")
 
 
-def com_table(designs: Mapping[str, Design],
-              configuration: int = STATIC_CONFIGURATION) -> pd.DataFrame:
+def com_table(designs: Mapping[str, Design], configuration: int = STATIC_CONFIGURATION) -> pd.DataFrame:
     """Table 3.2 beside its recomputation from Table 3.1 and beside the model.
 
     Columns: body, thesis_measured_mm, recomputed_measured_mm, measured_difference_mm
@@ -174,16 +191,17 @@ def com_table(designs: Mapping[str, Design],
     bodies = list(TABLE_3_2_POINTS)
     first = next(iter(designs.values()))
     recomputed = com_deflections_from_points_mm(measured_point_deflections_mm(), first)
-    table = pd.DataFrame({
-        "body": bodies,
-        "thesis_measured_mm": thesis.loc[bodies, "measured_mm"].to_numpy(float),
-        "recomputed_measured_mm": recomputed.loc[bodies].to_numpy(),
-    })
+    table = pd.DataFrame(
+        {
+            "body": bodies,
+            "thesis_measured_mm": thesis.loc[bodies, "measured_mm"].to_numpy(float),
+            "recomputed_measured_mm": recomputed.loc[bodies].to_numpy(),
+        }
+    )
     table["measured_difference_mm"] = table["recomputed_measured_mm"] - table["thesis_measured_mm"]
     table["thesis_model_mm"] = thesis.loc[bodies, "modelled_mm"].to_numpy(float)
     for label, design in designs.items():
-        model = model_deflections_mm(design, [TABLE_3_2_POINTS[b] for b in bodies],
-                                     configuration).to_numpy()
+        model = model_deflections_mm(design, [TABLE_3_2_POINTS[b] for b in bodies], configuration).to_numpy()
         table[f"model_{label}_mm"] = model
         table[f"model_{label}_difference_pct"] = (model / table["thesis_model_mm"] - 1) * 100
         table[f"ratio_{label}"] = _ratio(table["thesis_measured_mm"], model)
@@ -191,8 +209,7 @@ def com_table(designs: Mapping[str, Design],
     return table
 
 
-def static_joint_rotations_rad(design: Design,
-                               configuration: int = STATIC_CONFIGURATION) -> np.ndarray:
+def static_joint_rotations_rad(design: Design, configuration: int = STATIC_CONFIGURATION) -> np.ndarray:
     """The model's static joint rotations ``q = K^-1 J_mic^T F`` [rad] under the force of
     Table 3.1 (12 values, joint-major: Ox, Oy, Oz, Ax, ...).
 
@@ -207,8 +224,9 @@ def static_joint_rotations_rad(design: Design,
     return (matrices.microscope_jacobian.T @ table_3_1_force_n()) / np.diag(matrices.stiffness)
 
 
-def joint_contributions_mm(design: Design, points: Sequence[str] = TABLE_3_1_POINTS,
-                           configuration: int = STATIC_CONFIGURATION) -> pd.DataFrame:
+def joint_contributions_mm(
+    design: Design, points: Sequence[str] = TABLE_3_1_POINTS, configuration: int = STATIC_CONFIGURATION
+) -> pd.DataFrame:
     """Part of the static z deflection [mm] at each point due to each joint's springs.
 
     The stiffness matrix is diagonal (one torsional spring per joint axis), so the static
@@ -235,7 +253,7 @@ def joint_contributions_mm(design: Design, points: Sequence[str] = TABLE_3_1_POI
         z_row = matrices.point_jacobians[POINTS.index(point), 2, :] * q
         total = z_row.sum()
         sign = -1.0 if total < 0 else 1.0
-        rows[point] = [sign * z_row[3 * j: 3 * j + 3].sum() * 1e3 for j in range(len(JOINTS))]
+        rows[point] = [sign * z_row[3 * j : 3 * j + 3].sum() * 1e3 for j in range(len(JOINTS))]
     return pd.DataFrame.from_dict(rows, orient="index", columns=list(JOINTS))
 
 
@@ -347,10 +365,8 @@ def _joint_stand(design: Design, factors: dict, configuration: int):
     bad = [j for j, s in factors.items() if not (math.isfinite(s) and s > 0)]
     if bad:
         values = ", ".join(f"{j} ({factors[j]:.3g})".replace("-", "−") for j in bad)
-        which = f"the factor of joint {values} is" if len(bad) == 1 else \
-            f"the factors of joints {values} are"
-        return None, None, (f"{which} not positive, so no softening of the joints "
-                            "reproduces the four points")
+        which = f"the factor of joint {values} is" if len(bad) == 1 else f"the factors of joints {values} are"
+        return None, None, (f"{which} not positive, so no softening of the joints reproduces the four points")
     try:
         result = evaluate(scaled_stiffness_design(design, factors), configuration)
     except DesignError as error:
@@ -364,23 +380,23 @@ def _dynamic_factor(design: Design, measured_hz: float, configuration: int):
         return math.nan, f"the thesis gives no measured first frequency in configuration {configuration}"
 
     def mismatch(log_s: float) -> float:
-        return evaluate(uniform_scaled_design(design, math.exp(log_s)),
-                        configuration).first_frequency_hz - measured_hz
+        return evaluate(uniform_scaled_design(design, math.exp(log_s)), configuration).first_frequency_hz - measured_hz
 
     low, high = (math.log(v) for v in DYNAMIC_FACTOR_BRACKET)
     try:
-        for _ in range(5):                       # widen the bracket up to about e^+-50
+        for _ in range(5):  # widen the bracket up to about e^+-50
             if mismatch(low) * mismatch(high) < 0:
                 return math.exp(optimize.brentq(mismatch, low, high, xtol=1e-12)), ""
             low, high = low - (high - low), high + (high - low)
     except DesignError as error:
         return math.nan, f"the search meets a stand the model cannot evaluate ({error})"
-    return math.nan, ("no uniform softening or stiffening of the joints brings the first "
-                      f"frequency to the measured {measured_hz:g} Hz")
+    return math.nan, (
+        "no uniform softening or stiffening of the joints brings the first "
+        f"frequency to the measured {measured_hz:g} Hz"
+    )
 
 
-def compliance_explanation(design: Design,
-                           configuration: int = STATIC_CONFIGURATION) -> ComplianceExplanation:
+def compliance_explanation(design: Design, configuration: int = STATIC_CONFIGURATION) -> ComplianceExplanation:
     """Fit joint compliance increases to Table 3.1 and evaluate their first frequency.
 
     Parameters
@@ -401,19 +417,29 @@ def compliance_explanation(design: Design,
 
     joint_factors = _joint_factors(design, m, configuration)
     rotations = static_joint_rotations_rad(design, configuration)
-    joint_play = {j: float((s - 1) * np.linalg.norm(rotations[3 * k: 3 * k + 3]) * 1e3)
-                  for k, (j, s) in enumerate(joint_factors.items())}
+    joint_play = {
+        j: float((s - 1) * np.linalg.norm(rotations[3 * k : 3 * k + 3]) * 1e3)
+        for k, (j, s) in enumerate(joint_factors.items())
+    }
     joint_f, joint_z, joint_reason = _joint_stand(design, joint_factors, configuration)
 
-    measured_hz = data_files.scalar(f"measured_first_frequency_config{configuration}_hz") \
-        if configuration in (1, 4) else math.nan
+    measured_hz = (
+        data_files.scalar(f"measured_first_frequency_config{configuration}_hz") if configuration in (1, 4) else math.nan
+    )
     dynamic, dynamic_reason = _dynamic_factor(design, measured_hz, configuration)
     return ComplianceExplanation(
-        uniform_factor=factor, uniform_fitted_mm=fitted, uniform_rms_residual_mm=rms,
+        uniform_factor=factor,
+        uniform_fitted_mm=fitted,
+        uniform_rms_residual_mm=rms,
         uniform_first_frequency_hz=uniform.first_frequency_hz,
         uniform_damping_ratio=uniform.first_damping_ratio,
-        joint_factors=joint_factors, joint_first_frequency_hz=joint_f,
-        joint_damping_ratio=joint_z, dynamic_factor=dynamic,
+        joint_factors=joint_factors,
+        joint_first_frequency_hz=joint_f,
+        joint_damping_ratio=joint_z,
+        dynamic_factor=dynamic,
         model_first_frequency_hz=evaluate(design, configuration).first_frequency_hz,
-        measured_first_frequency_hz=measured_hz, joint_play_mrad=joint_play,
-        joint_reason=joint_reason, dynamic_reason=dynamic_reason)
+        measured_first_frequency_hz=measured_hz,
+        joint_play_mrad=joint_play,
+        joint_reason=joint_reason,
+        dynamic_reason=dynamic_reason,
+    )

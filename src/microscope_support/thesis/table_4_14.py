@@ -41,6 +41,7 @@ identified by this book, not thesis values; :func:`identified_design` loads one 
 :func:`profile_table`, :func:`readings_table`) re-evaluate the committed designs in a few
 batches; ``tests/test_identification.py`` re-runs the identification and checks the file.
 """
+
 from __future__ import annotations
 
 import math
@@ -58,13 +59,40 @@ from microscope_support.dynamics import metrics
 from microscope_support.studies import identification as idn
 from microscope_support.thesis.comparison import thesis_mean_settling_time
 
-__all__ = ["FREQUENCY_PRECISION_HZ", "DAMPING_PRECISION_PP", "TARGET_KINDS", "allowed_changes", "change_table",
-           "recommended_changes", "targets", "problem", "identify", "Identification", "agreement_table",
-           "identified_file_rows", "write_identified_file", "read_identified_file", "identified_changes",
-           "identified_design", "reproduction_table", "summary", "path_table", "identifiability_table",
-           "screening_table", "profiles", "read_profile_file", "profile_table", "profile_ranges", "readings_table",
-           "not_applied_table", "RECOMMENDATION_GROUPS", "recommendation_combinations", "stiffness_ceiling_pct",
-           "beyond_practical_ranges", "thesis_change_rounding_range_pct"]
+__all__ = [
+    "FREQUENCY_PRECISION_HZ",
+    "DAMPING_PRECISION_PP",
+    "TARGET_KINDS",
+    "allowed_changes",
+    "change_table",
+    "recommended_changes",
+    "targets",
+    "problem",
+    "identify",
+    "Identification",
+    "agreement_table",
+    "identified_file_rows",
+    "write_identified_file",
+    "read_identified_file",
+    "identified_changes",
+    "identified_design",
+    "reproduction_table",
+    "summary",
+    "path_table",
+    "identifiability_table",
+    "screening_table",
+    "profiles",
+    "read_profile_file",
+    "profile_table",
+    "profile_ranges",
+    "readings_table",
+    "not_applied_table",
+    "RECOMMENDATION_GROUPS",
+    "recommendation_combinations",
+    "stiffness_ceiling_pct",
+    "beyond_practical_ranges",
+    "thesis_change_rounding_range_pct",
+]
 
 #: The printed precision of Tables 4.12 and 4.14: first frequency [Hz], damping ratio [pp].
 FREQUENCY_PRECISION_HZ = 0.01
@@ -108,9 +136,11 @@ _TABLE_412 = "table_4_12_initial_performance"
 _TABLE_414 = "table_4_14_improved_performance"
 _NOTE = "identified by this book from Table 4.14 (issue 9); not a thesis value"
 
-_STIFFNESS_QUOTE = ("4.3: Performance improvements can be made effectively if the bending stiffness in joint O "
-                    "and A are increased; 4.1.3: TOx, TOy and TAy: a higher stiffness results in a lower total "
-                    "displacement")
+_STIFFNESS_QUOTE = (
+    "4.3: Performance improvements can be made effectively if the bending stiffness in joint O "
+    "and A are increased; 4.1.3: TOx, TOy and TAy: a higher stiffness results in a lower total "
+    "displacement"
+)
 _COM_QUOTE = "4.3: a feasible range is 25%"
 
 
@@ -146,27 +176,57 @@ def allowed_changes(design: Design | None = None) -> tuple[idn.Change, ...]:
     changes = []
     for name in ("TOx", "TOy", "TAx", "TAy", "TAz"):
         followers = ("TOz",) if name == "TOx" else ()
-        changes.append(idn.relative_change(design, name, 0.0, STIFFNESS_MAX_PCT, STIFFNESS_STEP_PCT, followers,
-                                           note=_STIFFNESS_QUOTE))
+        changes.append(
+            idn.relative_change(
+                design, name, 0.0, STIFFNESS_MAX_PCT, STIFFNESS_STEP_PCT, followers, note=_STIFFNESS_QUOTE
+            )
+        )
     directions = {"CoM1": "down", "CoM2": "both", "CoM3": "down", "CoM4": "up"}
     for name, direction in directions.items():
         low, high = _practical(name)
         lower = low - design[name] if direction in ("down", "both") else 0.0
         upper = high - design[name] if direction in ("up", "both") else 0.0
-        source = {"down": "4.1.6: closer to the base is better", "up": "4.1.6: closer to the microscope is better",
-                  "both": "4.1.6 states no direction"}[direction]
+        source = {
+            "down": "4.1.6: closer to the base is better",
+            "up": "4.1.6: closer to the microscope is better",
+            "both": "4.1.6 states no direction",
+        }[direction]
         changes.append(idn.offset_change(name, lower, upper, COM_STEP, "1", note=f"{_COM_QUOTE}; {source}"))
     arm = data_files.scalar("best_mass_redistribution_arm_kg") - data_files.design_value("M3")
     study_low = float(variable_table().loc["M3", "study_min"]) - design["M3"]
-    changes.append(idn.offset_change("M3", study_low, arm, MASS_STEP_KG, "kg",
-                                     note="4.3: the Arm should have a mass as low as possible (down to the -20 % "
-                                          "of section 4.1.2); 4.1.2: 36 kg in the Arm/Yoke split"))
+    changes.append(
+        idn.offset_change(
+            "M3",
+            study_low,
+            arm,
+            MASS_STEP_KG,
+            "kg",
+            note="4.3: the Arm should have a mass as low as possible (down to the -20 % "
+            "of section 4.1.2); 4.1.2: 36 kg in the Arm/Yoke split",
+        )
+    )
     yoke = data_files.scalar("best_mass_redistribution_yoke_kg") - data_files.design_value("M4")
-    changes.append(idn.offset_change("M4", 2 * yoke, 0.0, MASS_STEP_KG, "kg",
-                                     note="4.1.2: the Yoke lighter in the Arm/Yoke split (Table 4.7, down to 5 kg)"))
+    changes.append(
+        idn.offset_change(
+            "M4",
+            2 * yoke,
+            0.0,
+            MASS_STEP_KG,
+            "kg",
+            note="4.1.2: the Yoke lighter in the Arm/Yoke split (Table 4.7, down to 5 kg)",
+        )
+    )
     low, high = _practical("Mmic")
-    changes.append(idn.offset_change("Mmic", low - design["Mmic"], high - design["Mmic"], MASS_STEP_KG, "kg",
-                                     note="4.3: the microscope's modules give 9 kg to 12 kg"))
+    changes.append(
+        idn.offset_change(
+            "Mmic",
+            low - design["Mmic"],
+            high - design["Mmic"],
+            MASS_STEP_KG,
+            "kg",
+            note="4.3: the microscope's modules give 9 kg to 12 kg",
+        )
+    )
     return tuple(changes)
 
 
@@ -184,11 +244,17 @@ def change_table(design: Design | None = None) -> pd.DataFrame:
     for change in allowed_changes(design):
         name = change.variables[0]
         scale = change.per_unit[0]
-        rows.append({"change": change.label + (" (with TOz)" if len(change.variables) > 1 else ""),
-                     "initial": design[name], "lowest": design[name] + change.lower * scale,
-                     "highest": design[name] + change.upper * scale,
-                     "step": f"{change.step:g} {change.unit}" if change.unit != "1" else f"{100 * change.step:g} %",
-                     "unit": variable_table().loc[name, "unit"], "source": change.note})
+        rows.append(
+            {
+                "change": change.label + (" (with TOz)" if len(change.variables) > 1 else ""),
+                "initial": design[name],
+                "lowest": design[name] + change.lower * scale,
+                "highest": design[name] + change.upper * scale,
+                "step": f"{change.step:g} {change.unit}" if change.unit != "1" else f"{100 * change.step:g} %",
+                "unit": variable_table().loc[name, "unit"],
+                "source": change.note,
+            }
+        )
     return pd.DataFrame(rows)
 
 
@@ -253,8 +319,7 @@ def recommendation_combinations(reading: str = "literal", kind: str = "change") 
             sizes.append(k)
             vectors.append(vector)
     cost = p.cost(np.array(vectors))
-    frame = pd.DataFrame({"changes": names, "n_choices": sizes, "cost": cost, "limit": limit,
-                          "inside": cost <= limit})
+    frame = pd.DataFrame({"changes": names, "n_choices": sizes, "cost": cost, "limit": limit, "inside": cost <= limit})
     return frame.sort_values("cost").reset_index(drop=True)
 
 
@@ -327,7 +392,7 @@ def targets(reading: str = "literal", kind: str = "change") -> idn.Targets:
     if kind == "change":
         base = _model_initial(reading, configurations)
         f = base[: len(configurations)] + f - before.loc[list(configurations), "first_frequency_hz"].to_numpy(float)
-        z = base[len(configurations):] + z - before.loc[list(configurations), "damping_ratio_pct"].to_numpy(float)
+        z = base[len(configurations) :] + z - before.loc[list(configurations), "damping_ratio_pct"].to_numpy(float)
     return idn.Targets(configurations, tuple(f), tuple(z), FREQUENCY_PRECISION_HZ, DAMPING_PRECISION_PP)
 
 
@@ -417,8 +482,14 @@ class Identification:
     without_arm: idn.DiscreteResult
 
 
-def identify(reading: str = "literal", kind: str = "change", starts: int = 3, seed: int = 0,
-             max_changes: int = MAX_ROUND_CHANGES, keep: int = 100) -> Identification:
+def identify(
+    reading: str = "literal",
+    kind: str = "change",
+    starts: int = 3,
+    seed: int = 0,
+    max_changes: int = MAX_ROUND_CHANGES,
+    keep: int = 100,
+) -> Identification:
     """Identify the design behind Table 4.14 (slow: about a minute).
 
     1. bounded least squares over :func:`allowed_changes` from ``starts`` starts (the
@@ -470,10 +541,12 @@ def identify(reading: str = "literal", kind: str = "change", starts: int = 3, se
     found = idn.discrete_search(without, keep=keep, max_changes=max_changes, freeze_below=FREEZE_BELOW)
     vector = np.array([dict(zip(without.labels, found.changes)).get(label, 0.0) for label in p.labels])
     r = p.residuals(vector)[0]
-    without_arm = idn.DiscreteResult(p.labels, vector, r, float(np.sum(r**2)), found.candidates, found.frozen,
-                                     found.rounds)
-    return Identification(reading, kind, p, fit, singular, vectors, determined, limit, path, chosen, support_fit,
-                          without_arm)
+    without_arm = idn.DiscreteResult(
+        p.labels, vector, r, float(np.sum(r**2)), found.candidates, found.frozen, found.rounds
+    )
+    return Identification(
+        reading, kind, p, fit, singular, vectors, determined, limit, path, chosen, support_fit, without_arm
+    )
 
 
 def agreement_table(identification: Identification) -> pd.DataFrame:
@@ -495,11 +568,18 @@ def agreement_table(identification: Identification) -> pd.DataFrame:
     std = np.sqrt(np.clip(np.diag(covariance), 0.0, None))
     rows = []
     for k, j in enumerate(np.nonzero(free)[0]):
-        rows.append({"change": p.labels[j], "unit": p.changes[j].unit, "round": identification.chosen.changes[j],
-                     "least_squares": identification.support_fit.changes[j],
-                     "difference_steps": (identification.chosen.changes[j] - identification.support_fit.changes[j])
-                     / p.steps[j], "std_steps": float(std[k]),
-                     "determined": "determined" if std[k] < 0.5 else "not determined"})
+        rows.append(
+            {
+                "change": p.labels[j],
+                "unit": p.changes[j].unit,
+                "round": identification.chosen.changes[j],
+                "least_squares": identification.support_fit.changes[j],
+                "difference_steps": (identification.chosen.changes[j] - identification.support_fit.changes[j])
+                / p.steps[j],
+                "std_steps": float(std[k]),
+                "determined": "determined" if std[k] < 0.5 else "not determined",
+            }
+        )
     return pd.DataFrame(rows)
 
 
@@ -507,18 +587,30 @@ def agreement_table(identification: Identification) -> pd.DataFrame:
 # The committed file of identified designs
 # --------------------------------------------------------------------------------------
 
-def _design_rows(reading: str, name: str, problem_: idn.Problem, changes: np.ndarray, how: str,
-                 only_nonzero: bool) -> list[dict]:
+
+def _design_rows(
+    reading: str, name: str, problem_: idn.Problem, changes: np.ndarray, how: str, only_nonzero: bool
+) -> list[dict]:
     rows = []
     for change, value in zip(problem_.changes, changes):
         if only_nonzero and abs(value) < 1e-12:
             continue
         for variable, per_unit in zip(change.variables, change.per_unit):
             initial = problem_.design[variable]
-            rows.append({"reading": reading, "design": name, "change": change.label, "variable": variable,
-                         "change_value": round(float(value), 6), "change_unit": change.unit,
-                         "initial_value": initial, "value": round(initial + float(value) * per_unit, 9),
-                         "how": how, "note": _NOTE})
+            rows.append(
+                {
+                    "reading": reading,
+                    "design": name,
+                    "change": change.label,
+                    "variable": variable,
+                    "change_value": round(float(value), 6),
+                    "change_unit": change.unit,
+                    "initial_value": initial,
+                    "value": round(initial + float(value) * per_unit, 9),
+                    "how": how,
+                    "note": _NOTE,
+                }
+            )
     return rows
 
 
@@ -534,17 +626,41 @@ def identified_file_rows(identifications) -> pd.DataFrame:
     """
     rows = []
     for ident in identifications:
-        rows += _design_rows(ident.reading, "least_squares", ident.problem, ident.fit.changes,
-                             f"bounded least squares over the changes of section 4.3 ({ident.kind} target)", False)
+        rows += _design_rows(
+            ident.reading,
+            "least_squares",
+            ident.problem,
+            ident.fit.changes,
+            f"bounded least squares over the changes of section 4.3 ({ident.kind} target)",
+            False,
+        )
         for n, result in enumerate(ident.path, start=1):
-            rows += _design_rows(ident.reading, f"round_{n}", ident.problem, result.changes,
-                                 f"best round design with at most {n} changes ({ident.kind} target)", True)
-        rows += _design_rows(ident.reading, "identified", ident.problem, ident.chosen.changes,
-                             f"fewest round changes within the {100 * CONFIDENCE:.0f} % confidence region of the "
-                             f"least-squares fit ({ident.kind} target)", True)
-        rows += _design_rows(ident.reading, "without_arm", ident.problem, ident.without_arm.changes,
-                             f"best round design with at most {MAX_ROUND_CHANGES} "
-                             f"changes, the Arm ({', '.join(ARM_CHANGES)}) unchanged ({ident.kind} target)", True)
+            rows += _design_rows(
+                ident.reading,
+                f"round_{n}",
+                ident.problem,
+                result.changes,
+                f"best round design with at most {n} changes ({ident.kind} target)",
+                True,
+            )
+        rows += _design_rows(
+            ident.reading,
+            "identified",
+            ident.problem,
+            ident.chosen.changes,
+            f"fewest round changes within the {100 * CONFIDENCE:.0f} % confidence region of the "
+            f"least-squares fit ({ident.kind} target)",
+            True,
+        )
+        rows += _design_rows(
+            ident.reading,
+            "without_arm",
+            ident.problem,
+            ident.without_arm.changes,
+            f"best round design with at most {MAX_ROUND_CHANGES} "
+            f"changes, the Arm ({', '.join(ARM_CHANGES)}) unchanged ({ident.kind} target)",
+            True,
+        )
     return pd.DataFrame(rows)
 
 
@@ -600,8 +716,9 @@ def read_profile_file() -> pd.DataFrame:
     """``data/designs/table_4_14_profiles.csv`` (see :func:`profiles`)."""
     path = data_files.data_dir() / PROFILE_FILE
     if not path.is_file():
-        raise FileNotFoundError(f"{path} does not exist: write it with "
-                                "microscope_support.thesis.table_4_14.write_identified_file()")
+        raise FileNotFoundError(
+            f"{path} does not exist: write it with microscope_support.thesis.table_4_14.write_identified_file()"
+        )
     return pd.read_csv(path)
 
 
@@ -609,8 +726,9 @@ def read_identified_file() -> pd.DataFrame:
     """``data/designs/table_4_14_identified.csv`` (see :func:`identified_file_rows`)."""
     path = data_files.data_dir() / DATA_FILE
     if not path.is_file():
-        raise FileNotFoundError(f"{path} does not exist: write it with "
-                                "microscope_support.thesis.table_4_14.write_identified_file()")
+        raise FileNotFoundError(
+            f"{path} does not exist: write it with microscope_support.thesis.table_4_14.write_identified_file()"
+        )
     return pd.read_csv(path)
 
 
@@ -668,6 +786,7 @@ def identified_design(reading: str = "literal", design: str = "identified") -> D
 # The book's tables (fast: the committed designs re-evaluated in a few batches)
 # --------------------------------------------------------------------------------------
 
+
 def _committed_names(reading: str) -> list[str]:
     frame = read_identified_file()
     names = list(dict.fromkeys(frame.loc[frame["reading"] == reading, "design"]))
@@ -703,27 +822,42 @@ def reproduction_table(reading: str = "literal", design: str = "identified", kin
     vectors = np.vstack([np.zeros(len(p.labels)), _change_vector(p, reading, design)])
     f, z, ts = _evaluate(p, vectors)
     thesis_ts = _thesis_settling(after)
-    out = pd.DataFrame({"configuration": configurations,
-                        "axis1_2_deg": after.loc[configurations, "axis1_2_deg"].to_numpy(),
-                        "axis3_deg": after.loc[configurations, "axis3_deg"].to_numpy(),
-                        "thesis_initial_hz": before.loc[configurations, "first_frequency_hz"].to_numpy(),
-                        "thesis_hz": after.loc[configurations, "first_frequency_hz"].to_numpy(),
-                        "model_initial_hz": f[0], "model_hz": f[1],
-                        "thesis_initial_pct": before.loc[configurations, "damping_ratio_pct"].to_numpy(),
-                        "thesis_pct": after.loc[configurations, "damping_ratio_pct"].to_numpy(),
-                        "model_initial_pct": z[0], "model_pct": z[1],
-                        "thesis_settling_s": thesis_ts.loc[configurations].to_numpy(),
-                        "model_settling_s": ts[1]})
+    out = pd.DataFrame(
+        {
+            "configuration": configurations,
+            "axis1_2_deg": after.loc[configurations, "axis1_2_deg"].to_numpy(),
+            "axis3_deg": after.loc[configurations, "axis3_deg"].to_numpy(),
+            "thesis_initial_hz": before.loc[configurations, "first_frequency_hz"].to_numpy(),
+            "thesis_hz": after.loc[configurations, "first_frequency_hz"].to_numpy(),
+            "model_initial_hz": f[0],
+            "model_hz": f[1],
+            "thesis_initial_pct": before.loc[configurations, "damping_ratio_pct"].to_numpy(),
+            "thesis_pct": after.loc[configurations, "damping_ratio_pct"].to_numpy(),
+            "model_initial_pct": z[0],
+            "model_pct": z[1],
+            "thesis_settling_s": thesis_ts.loc[configurations].to_numpy(),
+            "model_settling_s": ts[1],
+        }
+    )
     out["difference_hz"] = out["model_hz"] - out["thesis_hz"]
     out["difference_pp"] = out["model_pct"] - out["thesis_pct"]
-    out["rise_difference_hz"] = (out["model_hz"] - out["model_initial_hz"]) - (out["thesis_hz"] - out["thesis_initial_hz"])
-    out["rise_difference_pp"] = (out["model_pct"] - out["model_initial_pct"]) - (out["thesis_pct"] - out["thesis_initial_pct"])
+    out["rise_difference_hz"] = (out["model_hz"] - out["model_initial_hz"]) - (
+        out["thesis_hz"] - out["thesis_initial_hz"]
+    )
+    out["rise_difference_pp"] = (out["model_pct"] - out["model_initial_pct"]) - (
+        out["thesis_pct"] - out["thesis_initial_pct"]
+    )
     return out
 
 
 def _thesis_settling(table: pd.DataFrame) -> pd.Series:
-    return pd.Series([metrics.settling_time(2 * math.pi * f, z / 100)
-                      for f, z in zip(table["first_frequency_hz"], table["damping_ratio_pct"])], index=table.index)
+    return pd.Series(
+        [
+            metrics.settling_time(2 * math.pi * f, z / 100)
+            for f, z in zip(table["first_frequency_hz"], table["damping_ratio_pct"])
+        ],
+        index=table.index,
+    )
 
 
 def thesis_change_rounding_range_pct() -> tuple[float, float]:
@@ -734,8 +868,16 @@ def thesis_change_rounding_range_pct() -> tuple[float, float]:
     h, d = FREQUENCY_PRECISION_HZ / 2, DAMPING_PRECISION_PP / 2
 
     def mean(table, sign):
-        return float(_thesis_settling(pd.DataFrame({"first_frequency_hz": table["first_frequency_hz"] + sign * h,
-                                                    "damping_ratio_pct": table["damping_ratio_pct"] + sign * d})).mean())
+        return float(
+            _thesis_settling(
+                pd.DataFrame(
+                    {
+                        "first_frequency_hz": table["first_frequency_hz"] + sign * h,
+                        "damping_ratio_pct": table["damping_ratio_pct"] + sign * d,
+                    }
+                )
+            ).mean()
+        )
 
     low = mean(after, +1) / mean(before, -1) - 1
     high = mean(after, -1) / mean(before, +1) - 1
@@ -763,23 +905,30 @@ def summary(reading: str = "literal", design: str = "identified", kind: str = "c
     initial_mean = float(np.mean(_evaluate(p, np.zeros((1, len(p.labels))))[2][0]))
     mean = float(table["model_settling_s"].mean())
     low, high = thesis_change_rounding_range_pct()
-    residual = np.r_[table["rise_difference_hz"] / FREQUENCY_PRECISION_HZ,
-                     table["rise_difference_pp"] / DAMPING_PRECISION_PP] if kind == "change" else \
-        np.r_[table["difference_hz"] / FREQUENCY_PRECISION_HZ, table["difference_pp"] / DAMPING_PRECISION_PP]
-    return {"max_frequency_difference_hz": float(table["difference_hz"].abs().max()),
-            "max_damping_difference_pp": float(table["difference_pp"].abs().max()),
-            "max_frequency_rise_difference_hz": float(table["rise_difference_hz"].abs().max()),
-            "max_damping_rise_difference_pp": float(table["rise_difference_pp"].abs().max()),
-            "max_residual_digits": float(np.max(np.abs(residual))),
-            "rms_residual_digits": float(np.sqrt(np.mean(residual**2))),
-            "cost": float(np.sum(residual**2)),
-            "model_initial_mean_settling_s": initial_mean, "mean_settling_s": mean,
-            "change_pct": metrics.relative_change_pct(mean, initial_mean),
-            "thesis_mean_settling_s": thesis_mean_settling_time(_TABLE_414),
-            "thesis_change_pct": data_files.scalar("improved_settling_time_change_pct"),
-            "thesis_change_low_pct": low, "thesis_change_high_pct": high,
-            "changes": int(len(identified_changes(reading, design))) if design != "least_squares" else
-            int(np.sum(np.abs(_change_vector(p, reading, design)) > 1e-9))}
+    residual = (
+        np.r_[table["rise_difference_hz"] / FREQUENCY_PRECISION_HZ, table["rise_difference_pp"] / DAMPING_PRECISION_PP]
+        if kind == "change"
+        else np.r_[table["difference_hz"] / FREQUENCY_PRECISION_HZ, table["difference_pp"] / DAMPING_PRECISION_PP]
+    )
+    return {
+        "max_frequency_difference_hz": float(table["difference_hz"].abs().max()),
+        "max_damping_difference_pp": float(table["difference_pp"].abs().max()),
+        "max_frequency_rise_difference_hz": float(table["rise_difference_hz"].abs().max()),
+        "max_damping_rise_difference_pp": float(table["rise_difference_pp"].abs().max()),
+        "max_residual_digits": float(np.max(np.abs(residual))),
+        "rms_residual_digits": float(np.sqrt(np.mean(residual**2))),
+        "cost": float(np.sum(residual**2)),
+        "model_initial_mean_settling_s": initial_mean,
+        "mean_settling_s": mean,
+        "change_pct": metrics.relative_change_pct(mean, initial_mean),
+        "thesis_mean_settling_s": thesis_mean_settling_time(_TABLE_414),
+        "thesis_change_pct": data_files.scalar("improved_settling_time_change_pct"),
+        "thesis_change_low_pct": low,
+        "thesis_change_high_pct": high,
+        "changes": int(len(identified_changes(reading, design)))
+        if design != "least_squares"
+        else int(np.sum(np.abs(_change_vector(p, reading, design)) > 1e-9)),
+    }
 
 
 def _number(value: float) -> str:
@@ -793,7 +942,11 @@ def _one_change(problem_: idn.Problem, label: str, value: float) -> str:
     new = problem_.design[change.variables[0]] + value * change.per_unit[0]
     same = abs(value) < 1e-9
     if change.unit == "%":
-        return f"{label} unchanged" if same else f"{label} {_signed(value, '+.0f' if abs(value - round(value)) < 1e-9 else '+.1f')} %"
+        return (
+            f"{label} unchanged"
+            if same
+            else f"{label} {_signed(value, '+.0f' if abs(value - round(value)) < 1e-9 else '+.1f')} %"
+        )
     text = f"{label} {_number(new)} kg" if change.unit == "kg" else f"{label} {100 * new:.1f} %"
     return text + (" (unchanged)" if same else "")
 
@@ -822,18 +975,27 @@ def path_table(reading: str = "literal", kind: str = "change") -> pd.DataFrame:
     chosen = _change_vector(p, reading, "identified")
     r = p.residuals(vectors)
     ts = _evaluate(p, np.vstack([np.zeros(len(p.labels)), vectors]))[2].mean(axis=1)
-    labels = {"least_squares": "least squares, every change",
-              "without_arm": f"round, at most {MAX_ROUND_CHANGES} changes, the Arm unchanged"}
-    return pd.DataFrame({
-        "design": [labels.get(n, f"round, at most {n.split('_')[1]} change" + ("s" if n != "round_1" else ""))
-                   for n in names],
-        "changes": [_describe(p, v) for v in vectors],
-        "n_changes": [int(np.sum(np.abs(v) > 1e-9)) for v in vectors],
-        "cost": np.sum(r**2, axis=1), "rms_digits": np.sqrt(np.mean(r**2, axis=1)),
-        "max_digits": np.max(np.abs(r), axis=1),
-        "change_pct": (ts[1:] / ts[0] - 1) * 100,
-        "identified": ["identified" if np.allclose(v, chosen) and n != "least_squares" else "" for n, v in
-                       zip(names, vectors)]})
+    labels = {
+        "least_squares": "least squares, every change",
+        "without_arm": f"round, at most {MAX_ROUND_CHANGES} changes, the Arm unchanged",
+    }
+    return pd.DataFrame(
+        {
+            "design": [
+                labels.get(n, f"round, at most {n.split('_')[1]} change" + ("s" if n != "round_1" else ""))
+                for n in names
+            ],
+            "changes": [_describe(p, v) for v in vectors],
+            "n_changes": [int(np.sum(np.abs(v) > 1e-9)) for v in vectors],
+            "cost": np.sum(r**2, axis=1),
+            "rms_digits": np.sqrt(np.mean(r**2, axis=1)),
+            "max_digits": np.max(np.abs(r), axis=1),
+            "change_pct": (ts[1:] / ts[0] - 1) * 100,
+            "identified": [
+                "identified" if np.allclose(v, chosen) and n != "least_squares" else "" for n, v in zip(names, vectors)
+            ],
+        }
+    )
 
 
 def identifiability_table(reading: str = "literal", kind: str = "change") -> pd.DataFrame:
@@ -855,12 +1017,17 @@ def identifiability_table(reading: str = "literal", kind: str = "change") -> pd.
 
 
 #: Groups of changes the screening drops together.
-SCREENING_GROUPS = {"Arm (M3, CoM3)": ("M3", "CoM3"), "joints O and A": ("TOx", "TOy", "TAx", "TAy", "TAz"),
-                    "Yoke and microscope masses": ("M4", "Mmic"), "CoM1, CoM2, CoM4": ("CoM1", "CoM2", "CoM4")}
+SCREENING_GROUPS = {
+    "Arm (M3, CoM3)": ("M3", "CoM3"),
+    "joints O and A": ("TOx", "TOy", "TAx", "TAy", "TAz"),
+    "Yoke and microscope masses": ("M4", "Mmic"),
+    "CoM1, CoM2, CoM4": ("CoM1", "CoM2", "CoM4"),
+}
 
 
-def screening_table(reading: str = "literal", kind: str = "change", iterations: int = 3,
-                    groups: bool = False, alone: bool = True) -> pd.DataFrame:
+def screening_table(
+    reading: str = "literal", kind: str = "change", iterations: int = 3, groups: bool = False, alone: bool = True
+) -> pd.DataFrame:
     """Each change judged by itself from the committed least-squares optimum: each change
     alone, the recommended values of :func:`recommended_changes` forced one at a time (the
     other changes refitted) and, with ``groups``, the groups of :data:`SCREENING_GROUPS`
@@ -895,20 +1062,34 @@ def screening_table(reading: str = "literal", kind: str = "change", iterations: 
         row = stored[(stored["change"] == label) & np.isclose(stored["value"], value, atol=1e-9)]
         if len(row):
             from_profiles[label] = row[list(p.labels)].to_numpy(float)[0]
-    frame = idn.screen_changes(p, anchor, {k: v for k, v in recommended.items() if k not in from_profiles},
-                               SCREENING_GROUPS if groups else None, iterations, alone)
+    frame = idn.screen_changes(
+        p,
+        anchor,
+        {k: v for k, v in recommended.items() if k not in from_profiles},
+        SCREENING_GROUPS if groups else None,
+        iterations,
+        alone,
+    )
     if from_profiles:
         costs = p.cost(np.array(list(from_profiles.values())))
         unit = {c.label: c.unit for c in p.changes}
-        extra = pd.DataFrame({"kind": "forced", "subject": list(from_profiles),
-                              "held": [f"{k} = {recommended[k]:g} {unit[k]}".strip() for k in from_profiles],
-                              "value": [recommended[k] for k in from_profiles], "cost": costs,
-                              "cost_increase": costs - cost})
+        extra = pd.DataFrame(
+            {
+                "kind": "forced",
+                "subject": list(from_profiles),
+                "held": [f"{k} = {recommended[k]:g} {unit[k]}".strip() for k in from_profiles],
+                "value": [recommended[k] for k in from_profiles],
+                "cost": costs,
+                "cost_increase": costs - cost,
+            }
+        )
         frame = pd.concat([frame, extra], ignore_index=True)
         order = {"alone": 0, "forced": 1, "dropped": 2}
         rank = {label: i for i, label in enumerate(recommended)}
-        frame = frame.sort_values(["kind", "subject"], key=lambda col: col.map(order) if col.name == "kind"
-                                  else col.map(lambda v: rank.get(v, -1))).reset_index(drop=True)
+        frame = frame.sort_values(
+            ["kind", "subject"],
+            key=lambda col: col.map(order) if col.name == "kind" else col.map(lambda v: rank.get(v, -1)),
+        ).reset_index(drop=True)
     frame["verdict"] = np.where(frame["cost"] > limit, "ruled out", "allowed")
     return frame
 
@@ -933,8 +1114,9 @@ def profile_table(reading: str = "literal", kind: str = "change") -> pd.DataFram
         raise ValueError(f"{PROFILE_FILE} has no profiles for reading {reading!r}")
     cost = p.cost(stored[list(p.labels)].to_numpy(float))
     limit = _committed_fit(reading, kind)[5]
-    out = pd.DataFrame({"change": stored["change"], "value": stored["value"], "cost": cost,
-                        "stored_cost": stored["cost"]})
+    out = pd.DataFrame(
+        {"change": stored["change"], "value": stored["value"], "cost": cost, "stored_cost": stored["cost"]}
+    )
     out["shown"] = [_one_change(p, c, v) for c, v in zip(out["change"], out["value"])]
     out["inside"] = np.where(out["cost"] <= limit, "inside", "outside")
     out.attrs["limit"] = limit
@@ -956,9 +1138,15 @@ def profile_ranges(reading: str = "literal", kind: str = "change") -> pd.DataFra
     rows = []
     for change, part in table.groupby("change", sort=False):
         inside = part[part["inside"] == "inside"]
-        rows.append({"change": change, "lowest": inside["shown"].iloc[0] if len(inside) else "none",
-                     "highest": inside["shown"].iloc[-1] if len(inside) else "none",
-                     "inside": len(inside), "values": len(part)})
+        rows.append(
+            {
+                "change": change,
+                "lowest": inside["shown"].iloc[0] if len(inside) else "none",
+                "highest": inside["shown"].iloc[-1] if len(inside) else "none",
+                "inside": len(inside),
+                "values": len(part),
+            }
+        )
     return pd.DataFrame(rows)
 
 
@@ -984,8 +1172,9 @@ def readings_table(design: str = "identified") -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def not_applied_table(reading: str = "literal", kind: str = "change", screening: pd.DataFrame | None = None
-                      ) -> pd.DataFrame:
+def not_applied_table(
+    reading: str = "literal", kind: str = "change", screening: pd.DataFrame | None = None
+) -> pd.DataFrame:
     """The recommendations of sections 4.1-4.3 (:func:`recommended_changes`) beside the
     identified design: recommended value, identified value, and the evidence (cost increase
     when the recommendation is forced, and the verdict of :func:`screening_table`).
@@ -1008,11 +1197,25 @@ def not_applied_table(reading: str = "literal", kind: str = "change", screening:
     for label, value in recommended.items():
         change = p.changes[p.labels.index(label)]
         got = float(identified.get(label, 0.0))
-        rows.append({"change": label, "unit": change.unit, "recommended": value, "identified": got,
-                     "applied": "applied" if abs(got - value) < 1e-9 else "not applied" if abs(got) < 1e-9
-                     else "opposite direction" if got * value < 0 else "less" if abs(got) < abs(value) else "more",
-                     "cost_increase": float(forced.loc[label, "cost_increase"]),
-                     "verdict": forced.loc[label, "verdict"]})
+        rows.append(
+            {
+                "change": label,
+                "unit": change.unit,
+                "recommended": value,
+                "identified": got,
+                "applied": "applied"
+                if abs(got - value) < 1e-9
+                else "not applied"
+                if abs(got) < 1e-9
+                else "opposite direction"
+                if got * value < 0
+                else "less"
+                if abs(got) < abs(value)
+                else "more",
+                "cost_increase": float(forced.loc[label, "cost_increase"]),
+                "verdict": forced.loc[label, "verdict"],
+            }
+        )
     return pd.DataFrame(rows)
 
 
@@ -1021,9 +1224,16 @@ def not_applied_table(reading: str = "literal", kind: str = "change", screening:
 # the values the book glues
 # --------------------------------------------------------------------------------------
 
-_RECOMMENDATION_SOURCE = {"TOx": "4.1.3, 4.3", "TOy": "4.1.3, 4.3", "TAy": "4.1.3, 4.3", "CoM1": "4.1.6, 4.3",
-                          "CoM3": "4.1.6, 4.3", "CoM4": "4.1.6, 4.3", "M3": "4.1.2 (36/6 kg split)",
-                          "M4": "4.1.2 (36/6 kg split)"}
+_RECOMMENDATION_SOURCE = {
+    "TOx": "4.1.3, 4.3",
+    "TOy": "4.1.3, 4.3",
+    "TAy": "4.1.3, 4.3",
+    "CoM1": "4.1.6, 4.3",
+    "CoM3": "4.1.6, 4.3",
+    "CoM4": "4.1.6, 4.3",
+    "M3": "4.1.2 (36/6 kg split)",
+    "M4": "4.1.2 (36/6 kg split)",
+}
 
 
 def _signed(value: float, spec: str) -> str:
@@ -1048,20 +1258,23 @@ def _value_text(problem_: idn.Problem, label: str, value: float) -> str:
 def display_reproduction(reading: str = "literal", design: str = "identified") -> pd.DataFrame:
     """:func:`reproduction_table` as the book shows it."""
     t = reproduction_table(reading, design)
-    return pd.DataFrame({
-        "Configuration": t["configuration"].astype(int).astype(str),
-        "Axes 1 and 2 (°)": t["axis1_2_deg"].map(lambda v: f"{v:.0f}"),
-        "Axis 3 (°)": t["axis3_deg"].map(lambda v: _signed(v, "+.0f")),
-        "f₁, Table 4.14 (Hz)": t["thesis_hz"].map(lambda v: f"{v:.2f}"),
-        "f₁, model (Hz)": t["model_hz"].map(lambda v: f"{v:.2f}"),
-        "Difference (Hz)": t["difference_hz"].map(lambda v: _signed(v, "+.3f")),
-        "Difference of the rise (Hz)": t["rise_difference_hz"].map(lambda v: _signed(v, "+.3f")),
-        "ζ₁, Table 4.14 (%)": t["thesis_pct"].map(lambda v: f"{v:.1f}"),
-        "ζ₁, model (%)": t["model_pct"].map(lambda v: f"{v:.2f}"),
-        "Difference (pp)": t["difference_pp"].map(lambda v: _signed(v, "+.2f")),
-        "Difference of the rise (pp)": t["rise_difference_pp"].map(lambda v: _signed(v, "+.2f")),
-        "Settling time, eq. 1.4.1 on Table 4.14 (s)": t["thesis_settling_s"].map(lambda v: f"{v:.2f}"),
-        "Settling time, model (s)": t["model_settling_s"].map(lambda v: f"{v:.2f}")})
+    return pd.DataFrame(
+        {
+            "Configuration": t["configuration"].astype(int).astype(str),
+            "Axes 1 and 2 (°)": t["axis1_2_deg"].map(lambda v: f"{v:.0f}"),
+            "Axis 3 (°)": t["axis3_deg"].map(lambda v: _signed(v, "+.0f")),
+            "f₁, Table 4.14 (Hz)": t["thesis_hz"].map(lambda v: f"{v:.2f}"),
+            "f₁, model (Hz)": t["model_hz"].map(lambda v: f"{v:.2f}"),
+            "Difference (Hz)": t["difference_hz"].map(lambda v: _signed(v, "+.3f")),
+            "Difference of the rise (Hz)": t["rise_difference_hz"].map(lambda v: _signed(v, "+.3f")),
+            "ζ₁, Table 4.14 (%)": t["thesis_pct"].map(lambda v: f"{v:.1f}"),
+            "ζ₁, model (%)": t["model_pct"].map(lambda v: f"{v:.2f}"),
+            "Difference (pp)": t["difference_pp"].map(lambda v: _signed(v, "+.2f")),
+            "Difference of the rise (pp)": t["rise_difference_pp"].map(lambda v: _signed(v, "+.2f")),
+            "Settling time, eq. 1.4.1 on Table 4.14 (s)": t["thesis_settling_s"].map(lambda v: f"{v:.2f}"),
+            "Settling time, model (s)": t["model_settling_s"].map(lambda v: f"{v:.2f}"),
+        }
+    )
 
 
 def display_changes(reading: str = "literal") -> pd.DataFrame:
@@ -1075,32 +1288,46 @@ def display_changes(reading: str = "literal") -> pd.DataFrame:
 
     labels = [c.label for c in p.changes]
     units = {"N*m/rad": "N m/rad", "kg": "kg", "1": "% of the link length"}
-    return pd.DataFrame({"Change": t["change"], "Unit": t["unit"].map(units),
-                         "Initial": [shown(l, v) for l, v in zip(labels, t["initial"])],
-                         "Lowest": [shown(l, v) for l, v in zip(labels, t["lowest"])],
-                         "Highest": [shown(l, v) for l, v in zip(labels, t["highest"])],
-                         "Round step": t["step"], "Why (section)": t["source"]})
+    return pd.DataFrame(
+        {
+            "Change": t["change"],
+            "Unit": t["unit"].map(units),
+            "Initial": [shown(l, v) for l, v in zip(labels, t["initial"])],
+            "Lowest": [shown(l, v) for l, v in zip(labels, t["lowest"])],
+            "Highest": [shown(l, v) for l, v in zip(labels, t["highest"])],
+            "Round step": t["step"],
+            "Why (section)": t["source"],
+        }
+    )
 
 
 def display_path(reading: str = "literal") -> pd.DataFrame:
     """:func:`path_table` as the book shows it."""
     t = path_table(reading)
-    return pd.DataFrame({"Design": t["design"], "Changes": t["changes"],
-                         "Misfit (sum of squares)": t["cost"].map(lambda v: f"{v:.1f}"),
-                         "Largest residual (digits)": t["max_digits"].map(lambda v: f"{v:.1f}"),
-                         "Change of the mean settling time (%)": t["change_pct"].map(lambda v: _signed(v, "+.1f")),
-                         "Chosen": t["identified"].replace({"": "–"})})
+    return pd.DataFrame(
+        {
+            "Design": t["design"],
+            "Changes": t["changes"],
+            "Misfit (sum of squares)": t["cost"].map(lambda v: f"{v:.1f}"),
+            "Largest residual (digits)": t["max_digits"].map(lambda v: f"{v:.1f}"),
+            "Change of the mean settling time (%)": t["change_pct"].map(lambda v: _signed(v, "+.1f")),
+            "Chosen": t["identified"].replace({"": "–"}),
+        }
+    )
 
 
 def display_identifiability(reading: str = "literal") -> pd.DataFrame:
     """:func:`identifiability_table` as the book shows it."""
     t = identifiability_table(reading)
-    return pd.DataFrame({"Direction": t["direction"],
-                         "Singular value (digits per round step)": t["singular_value"].map(lambda v: f"{v:.3g}"),
-                         "Standard deviation from rounding (round steps)": t["uncertainty_steps"].map(
-                             lambda v: f"{v:.2g}"),
-                         "Leading changes (weights)": t["leading"].str.replace("-", "−"),
-                         "Table 4.14": t["determined"]})
+    return pd.DataFrame(
+        {
+            "Direction": t["direction"],
+            "Singular value (digits per round step)": t["singular_value"].map(lambda v: f"{v:.3g}"),
+            "Standard deviation from rounding (round steps)": t["uncertainty_steps"].map(lambda v: f"{v:.2g}"),
+            "Leading changes (weights)": t["leading"].str.replace("-", "−"),
+            "Table 4.14": t["determined"],
+        }
+    )
 
 
 def display_screening(reading: str = "literal", screening: pd.DataFrame | None = None) -> pd.DataFrame:
@@ -1114,18 +1341,27 @@ def display_screening(reading: str = "literal", screening: pd.DataFrame | None =
             return f"{row['subject']} at {_value_text(p, row['subject'], row['value'])}, the others refitted"
         return f"{row['subject']} unchanged, the others refitted"
 
-    return pd.DataFrame({"Held": [held(r) for _, r in t.iterrows()],
-                         "Misfit (sum of squares)": t["cost"].map(lambda v: f"{v:.1f}"),
-                         "Increase over least squares": t["cost_increase"].map(lambda v: _signed(v, "+.1f")),
-                         "Verdict (95 % region)": t["verdict"]})
+    return pd.DataFrame(
+        {
+            "Held": [held(r) for _, r in t.iterrows()],
+            "Misfit (sum of squares)": t["cost"].map(lambda v: f"{v:.1f}"),
+            "Increase over least squares": t["cost_increase"].map(lambda v: _signed(v, "+.1f")),
+            "Verdict (95 % region)": t["verdict"],
+        }
+    )
 
 
 def display_profiles(reading: str = "literal") -> pd.DataFrame:
     """:func:`profile_ranges` as the book shows it."""
     t = profile_ranges(reading)
-    return pd.DataFrame({"Change": t["change"], "Lowest value inside the 95 % region": t["lowest"],
-                         "Highest value inside": t["highest"],
-                         "Round values inside": [f"{a} of {b}" for a, b in zip(t["inside"], t["values"])]})
+    return pd.DataFrame(
+        {
+            "Change": t["change"],
+            "Lowest value inside the 95 % region": t["lowest"],
+            "Highest value inside": t["highest"],
+            "Round values inside": [f"{a} of {b}" for a, b in zip(t["inside"], t["values"])],
+        }
+    )
 
 
 def display_readings(design: str = "identified") -> pd.DataFrame:
@@ -1136,12 +1372,25 @@ def display_readings(design: str = "identified") -> pd.DataFrame:
     for _, row in t.iterrows():
         label = row["change"]
         change = p.changes[p.labels.index(label)]
-        fmt = (lambda v: f"{v:,.0f}") if change.unit == "%" else (lambda v: f"{v:g}") if change.unit == "kg" \
+        fmt = (
+            (lambda v: f"{v:,.0f}")
+            if change.unit == "%"
+            else (lambda v: f"{v:g}")
+            if change.unit == "kg"
             else (lambda v: f"{100 * v:.1f}")
+        )
         unit = {"%": "N m/rad", "kg": "kg", "1": "% of the link length"}[change.unit]
-        rows.append({"Variable": label, "Unit": unit, "Initial (Table 2.2)": fmt(row["initial"]),
-                     **{f"{r.capitalize()} reading": fmt(row[r]) if abs(row[r] - row["initial"]) > 1e-12 else "–"
-                        for r in READINGS}})
+        rows.append(
+            {
+                "Variable": label,
+                "Unit": unit,
+                "Initial (Table 2.2)": fmt(row["initial"]),
+                **{
+                    f"{r.capitalize()} reading": fmt(row[r]) if abs(row[r] - row["initial"]) > 1e-12 else "–"
+                    for r in READINGS
+                },
+            }
+        )
     return pd.DataFrame(rows)
 
 
@@ -1149,12 +1398,17 @@ def display_not_applied(reading: str = "literal", screening: pd.DataFrame | None
     """:func:`not_applied_table` as the book shows it."""
     t = not_applied_table(reading, screening=screening)
     p = problem(reading)
-    return pd.DataFrame({"Recommendation": t["change"], "Section": t["change"].map(_RECOMMENDATION_SOURCE),
-                         "Recommended": [_value_text(p, c, v) for c, v in zip(t["change"], t["recommended"])],
-                         "Identified": [_value_text(p, c, v) for c, v in zip(t["change"], t["identified"])],
-                         "Applied": t["applied"],
-                         "Misfit increase when forced": t["cost_increase"].map(lambda v: _signed(v, "+.1f")),
-                         "Verdict (95 % region)": t["verdict"]})
+    return pd.DataFrame(
+        {
+            "Recommendation": t["change"],
+            "Section": t["change"].map(_RECOMMENDATION_SOURCE),
+            "Recommended": [_value_text(p, c, v) for c, v in zip(t["change"], t["recommended"])],
+            "Identified": [_value_text(p, c, v) for c, v in zip(t["change"], t["identified"])],
+            "Applied": t["applied"],
+            "Misfit increase when forced": t["cost_increase"].map(lambda v: _signed(v, "+.1f")),
+            "Verdict (95 % region)": t["verdict"],
+        }
+    )
 
 
 def _join(words) -> str:
@@ -1181,47 +1435,73 @@ def glue_values(reading: str = "literal", screening: pd.DataFrame | None = None)
     everything = np.array([recommended.get(label, 0.0) for label in p.labels])
     ranges = profile_ranges(reading).set_index("change")
     applied = not_applied_table(reading, screening=screening)
-    out = {f"table_4_14_identified_{k}": v for k, v in s.items()
-           if k in ("max_frequency_difference_hz", "max_damping_difference_pp", "max_frequency_rise_difference_hz",
-                    "max_damping_rise_difference_pp", "max_residual_digits", "rms_residual_digits",
-                    "mean_settling_s", "change_pct")}
-    out.update({"table_4_14_identified_cost": s["cost"], "table_4_14_identified_n_changes": s["changes"],
-                "table_4_14_identified_changes": _describe(p, vector),
-                "table_4_14_model_initial_mean_settling_s": s["model_initial_mean_settling_s"],
-                "table_4_14_thesis_change_low_pct": s["thesis_change_low_pct"],
-                "table_4_14_thesis_change_high_pct": s["thesis_change_high_pct"],
-                "table_4_14_lsq_cost": cost_lsq, "table_4_14_confidence_limit": limit,
-                "table_4_14_determined_directions": determined,
-                "table_4_14_largest_undetermined_singular": float(singular["singular_value"].iloc[determined]),
-                "table_4_14_smallest_determined_singular": float(singular["singular_value"].iloc[determined - 1]),
-                "table_4_14_d1_leading": singular["leading"].iloc[0].replace("-", "−"),
-                "table_4_14_frozen_changes": _join(l for l, v in zip(p.labels, frozen_changes(p, lsq)) if v),
-                "table_4_14_reconstruction_cost": float(p.cost(everything)[0]),
-                "table_4_14_forced_tox_increase": float(forced.loc["TOx", "cost_increase"]),
-                "table_4_14_forced_tay_increase": float(forced.loc["TAy", "cost_increase"]),
-                "table_4_14_ruled_out": _join(f"{c} at {_value_text(p, c, recommended[c])}"
-                                              for c in applied.loc[applied["verdict"] == "ruled out", "change"]),
-                "table_4_14_not_applied": _join(applied.loc[applied["applied"] == "not applied", "change"]),
-                "table_4_14_without_arm_changes": _describe(p, _change_vector(p, reading, "without_arm")),
-                "table_4_14_without_arm_cost": float(p.cost(_change_vector(p, reading, "without_arm"))[0]),
-                "table_4_14_other_reading": other,
-                "table_4_14_other_identified_changes": _describe(problem(other),
-                                                                 _change_vector(problem(other), other, "identified")),
-                "table_4_14_other_change_pct": so["change_pct"],
-                "table_4_14_other_max_residual_digits": so["max_residual_digits"]})
+    out = {
+        f"table_4_14_identified_{k}": v
+        for k, v in s.items()
+        if k
+        in (
+            "max_frequency_difference_hz",
+            "max_damping_difference_pp",
+            "max_frequency_rise_difference_hz",
+            "max_damping_rise_difference_pp",
+            "max_residual_digits",
+            "rms_residual_digits",
+            "mean_settling_s",
+            "change_pct",
+        )
+    }
+    out.update(
+        {
+            "table_4_14_identified_cost": s["cost"],
+            "table_4_14_identified_n_changes": s["changes"],
+            "table_4_14_identified_changes": _describe(p, vector),
+            "table_4_14_model_initial_mean_settling_s": s["model_initial_mean_settling_s"],
+            "table_4_14_thesis_change_low_pct": s["thesis_change_low_pct"],
+            "table_4_14_thesis_change_high_pct": s["thesis_change_high_pct"],
+            "table_4_14_lsq_cost": cost_lsq,
+            "table_4_14_confidence_limit": limit,
+            "table_4_14_determined_directions": determined,
+            "table_4_14_largest_undetermined_singular": float(singular["singular_value"].iloc[determined]),
+            "table_4_14_smallest_determined_singular": float(singular["singular_value"].iloc[determined - 1]),
+            "table_4_14_d1_leading": singular["leading"].iloc[0].replace("-", "−"),
+            "table_4_14_frozen_changes": _join(l for l, v in zip(p.labels, frozen_changes(p, lsq)) if v),
+            "table_4_14_reconstruction_cost": float(p.cost(everything)[0]),
+            "table_4_14_forced_tox_increase": float(forced.loc["TOx", "cost_increase"]),
+            "table_4_14_forced_tay_increase": float(forced.loc["TAy", "cost_increase"]),
+            "table_4_14_ruled_out": _join(
+                f"{c} at {_value_text(p, c, recommended[c])}"
+                for c in applied.loc[applied["verdict"] == "ruled out", "change"]
+            ),
+            "table_4_14_not_applied": _join(applied.loc[applied["applied"] == "not applied", "change"]),
+            "table_4_14_without_arm_changes": _describe(p, _change_vector(p, reading, "without_arm")),
+            "table_4_14_without_arm_cost": float(p.cost(_change_vector(p, reading, "without_arm"))[0]),
+            "table_4_14_other_reading": other,
+            "table_4_14_other_identified_changes": _describe(
+                problem(other), _change_vector(problem(other), other, "identified")
+            ),
+            "table_4_14_other_change_pct": so["change_pct"],
+            "table_4_14_other_max_residual_digits": so["max_residual_digits"],
+        }
+    )
     combinations = recommendation_combinations(reading)
     beyond = beyond_practical_ranges(reading)
-    out.update({"table_4_14_recommendation_combinations": int(len(combinations)),
-                "table_4_14_recommendation_combinations_inside": int(combinations["inside"].sum()),
-                "table_4_14_closest_recommendations": combinations["changes"].iloc[0],
-                "table_4_14_closest_recommendations_cost": float(combinations["cost"].iloc[0]),
-                "table_4_14_stiffness_ceiling_pct": stiffness_ceiling_pct("TOy", p.design),
-                "table_4_14_identified_beyond_ceiling": _join(_one_change(p, label, value)
-                                                              for label, value in beyond.items())})
+    out.update(
+        {
+            "table_4_14_recommendation_combinations": int(len(combinations)),
+            "table_4_14_recommendation_combinations_inside": int(combinations["inside"].sum()),
+            "table_4_14_closest_recommendations": combinations["changes"].iloc[0],
+            "table_4_14_closest_recommendations_cost": float(combinations["cost"].iloc[0]),
+            "table_4_14_stiffness_ceiling_pct": stiffness_ceiling_pct("TOy", p.design),
+            "table_4_14_identified_beyond_ceiling": _join(
+                _one_change(p, label, value) for label, value in beyond.items()
+            ),
+        }
+    )
     for change in ("TOx", "TOy", "TAy", "CoM3", "M3"):
         row = ranges.loc[change]
-        out[f"table_4_14_{change.lower()}_inside"] = (f"{row['lowest']} to {row['highest']}"
-                                                      if row["lowest"] != row["highest"] else row["lowest"])
+        out[f"table_4_14_{change.lower()}_inside"] = (
+            f"{row['lowest']} to {row['highest']}" if row["lowest"] != row["highest"] else row["lowest"]
+        )
     for change, value in zip(p.changes, vector):
         name = change.variables[0]
         new = p.design[name] + value * change.per_unit[0]
@@ -1240,5 +1520,7 @@ def frozen_changes(problem_: idn.Problem, anchor) -> list[bool]:
     round value moves the twelve numbers by :data:`FREEZE_BELOW` printed digit (norm,
     linearised at ``anchor``)."""
     jac = problem_.jacobian(anchor)
-    return [float(np.max(np.abs(np.array(c.grid))) * np.linalg.norm(jac[:, j])) < FREEZE_BELOW
-            for j, c in enumerate(problem_.changes)]
+    return [
+        float(np.max(np.abs(np.array(c.grid))) * np.linalg.norm(jac[:, j])) < FREEZE_BELOW
+        for j, c in enumerate(problem_.changes)
+    ]

@@ -14,6 +14,7 @@ Labels other pages can refer to: the tables ``tab-table-2-1``, ``tab-table-2-2``
 ``tab-ev-velocity``; the figures ``fig-stand-configurations``, ``fig-release-responses``,
 ``fig-modes-config1``, ``fig-modes-config4``, ``fig-modes-animation``.
 """
+
 from __future__ import annotations
 
 import math
@@ -21,18 +22,35 @@ import math
 from microscope_support.book.glue import NOT_DEFINED, Declared
 from microscope_support.book.tables import Column, format_value, table
 
-__all__ = ["GLUED", "crosscheck_values", "crosscheck_table", "table_2_1", "table_2_2",
-           "reading_parameters_table", "variants_table", "headline_table", "listing_table",
-           "table_4_12_table", "settling_table", "evidence_tables", "stand_figure",
-           "release_figure", "modes_figure", "modes_animation", "remark", "design_warning"]
+__all__ = [
+    "GLUED",
+    "crosscheck_values",
+    "crosscheck_table",
+    "table_2_1",
+    "table_2_2",
+    "reading_parameters_table",
+    "variants_table",
+    "headline_table",
+    "listing_table",
+    "table_4_12_table",
+    "settling_table",
+    "evidence_tables",
+    "stand_figure",
+    "release_figure",
+    "modes_figure",
+    "modes_animation",
+    "remark",
+    "design_warning",
+]
 
 # ---------------------------------------------------------------------------- glue
-_HEADLINE = {"f1": ("first natural frequency", "Hz", ".3f", ".2f", "+.1f", "%"),
-             "zeta1": ("damping ratio of the first mode", "%", ".2f", ".1f", "+.2f", "pp"),
-             "ts": ("2 % settling time of eq. 1.4.1", "s", ".2f", ".2f", "+.1f", "%"),
-             "static": ("static deflection of the microscope at D under the held force", "mm", ".3f", ".2f",
-                        "+.1f", "%"),
-             "s": ("objective S of eq. 2.1.2", "mm", ".2f", ".2f", "+.1f", "%")}
+_HEADLINE = {
+    "f1": ("first natural frequency", "Hz", ".3f", ".2f", "+.1f", "%"),
+    "zeta1": ("damping ratio of the first mode", "%", ".2f", ".1f", "+.2f", "pp"),
+    "ts": ("2 % settling time of eq. 1.4.1", "s", ".2f", ".2f", "+.1f", "%"),
+    "static": ("static deflection of the microscope at D under the held force", "mm", ".3f", ".2f", "+.1f", "%"),
+    "s": ("objective S of eq. 2.1.2", "mm", ".2f", ".2f", "+.1f", "%"),
+}
 
 
 def _headline_declarations():
@@ -40,20 +58,32 @@ def _headline_declarations():
         for key, (what, unit, model_fmt, thesis_fmt, diff_fmt, diff_unit) in _HEADLINE.items():
             yield Declared(f"{key}_config{c}_model", unit, model_fmt, f"the model's {what}, configuration {c}")
             yield Declared(f"{key}_config{c}_thesis", unit, thesis_fmt, f"the thesis's {what}, configuration {c}")
-            yield Declared(f"{key}_config{c}_diff", diff_unit, diff_fmt,
-                           f"model minus thesis, {what}, configuration {c}")
+            yield Declared(
+                f"{key}_config{c}_diff", diff_unit, diff_fmt, f"model minus thesis, {what}, configuration {c}"
+            )
 
 
 def _listing_declarations():
     for r in ("literal", "updated"):
-        yield Declared(f"listing_first3_max_pct_{r}", "%", ".1f",
-                       f"largest frequency difference of Adams's modes 1-3, {r} reading")
-        yield Declared(f"listing_within_1pct_{r}", "", "d", f"Adams modes within 1 % in frequency, {r} reading",
-                       "integer")
-        yield Declared(f"listing_damping_within_half_pp_{r}", "", "d",
-                       f"Adams modes within 0.5 pp in damping ratio, {r} reading", "integer")
-        yield Declared(f"listing_max_pct_{r}", "%", ".0f" if r == "literal" else ".2f",
-                       f"largest frequency difference of the listing, {r} reading")
+        yield Declared(
+            f"listing_first3_max_pct_{r}", "%", ".1f", f"largest frequency difference of Adams's modes 1-3, {r} reading"
+        )
+        yield Declared(
+            f"listing_within_1pct_{r}", "", "d", f"Adams modes within 1 % in frequency, {r} reading", "integer"
+        )
+        yield Declared(
+            f"listing_damping_within_half_pp_{r}",
+            "",
+            "d",
+            f"Adams modes within 0.5 pp in damping ratio, {r} reading",
+            "integer",
+        )
+        yield Declared(
+            f"listing_max_pct_{r}",
+            "%",
+            ".0f" if r == "literal" else ".2f",
+            f"largest frequency difference of the listing, {r} reading",
+        )
         yield Declared(f"listing_worst_mode_{r}", "", "d", f"Adams's number of that mode, {r} reading", "integer")
 
 
@@ -114,30 +144,45 @@ GLUED: tuple[Declared, ...] = (
     Declared("crosscheck_eigenvalues", "", ".0e", "largest relative difference of the complex eigenvalues"),
     Declared("crosscheck_static", "", ".0e", "largest relative difference of the linear static deflections"),
     Declared("crosscheck_static_nonlinear", "", ".1e", "the same against Exudyn's nonlinear static solver"),
-    Declared("crosscheck_response", "", ".1e", "largest relative difference of the release response (time integration)"),
+    Declared(
+        "crosscheck_response", "", ".1e", "largest relative difference of the release response (time integration)"
+    ),
 )
 
 
 def crosscheck_values(headline: dict) -> dict:
     """The glued numbers of the cross-check section from
     :func:`microscope_support.crosscheck.compare.headline_differences`."""
-    return {"crosscheck_cases": headline["cases"], "crosscheck_random_designs": headline["random_designs"],
-            "crosscheck_matrices": headline["matrices"], "crosscheck_eigenvalues": headline["eigenvalues"],
-            "crosscheck_static": headline["static"], "crosscheck_static_nonlinear": headline["static_nonlinear"],
-            "crosscheck_response": headline["response_all"]}
+    return {
+        "crosscheck_cases": headline["cases"],
+        "crosscheck_random_designs": headline["random_designs"],
+        "crosscheck_matrices": headline["matrices"],
+        "crosscheck_eigenvalues": headline["eigenvalues"],
+        "crosscheck_static": headline["static"],
+        "crosscheck_static_nonlinear": headline["static_nonlinear"],
+        "crosscheck_response": headline["response_all"],
+    }
 
 
 def crosscheck_table(agreement):
     """The agreement of the package's model with Exudyn, one row per quantity (a book table)."""
     from microscope_support.book.tables import Column, table
 
-    return table(agreement, "The model against the same stand built in Exudyn, an independent multibody "
-                 "code: the largest and median relative difference of each quantity over the cases "
-                 "compared, and what limits the agreement.", "tab-crosscheck",
-                 [Column("quantity", "Quantity"), Column("cases", "Cases", "d"),
-                  Column("max_difference", "Largest difference", ".1e"),
-                  Column("median_difference", "Median difference", ".1e"),
-                  Column("limited_by", "Limited by")], wide=True)
+    return table(
+        agreement,
+        "The model against the same stand built in Exudyn, an independent multibody "
+        "code: the largest and median relative difference of each quantity over the cases "
+        "compared, and what limits the agreement.",
+        "tab-crosscheck",
+        [
+            Column("quantity", "Quantity"),
+            Column("cases", "Cases", "d"),
+            Column("max_difference", "Largest difference", ".1e"),
+            Column("median_difference", "Median difference", ".1e"),
+            Column("limited_by", "Limited by"),
+        ],
+        wide=True,
+    )
 
 
 # ---------------------------------------------------------------------------- formatting
@@ -149,7 +194,7 @@ def _sci(value) -> str:
     value = float(value)
     if value != 0 and abs(value) >= 1e4:
         exponent = int(math.floor(math.log10(abs(value))))
-        mantissa = value / 10 ** exponent
+        mantissa = value / 10**exponent
         return f"{format_value(mantissa, '.3g')} × 10{str(exponent).translate(_SUPERSCRIPT)}"
     return format_value(value, ".4g")
 
@@ -157,10 +202,12 @@ def _sci(value) -> str:
 def _defined(spec: str, unit: str = ""):
     """A cell format: ``spec`` for numbers, "not defined" for NaN (a value the design does
     not define, e.g. an Adams mode without a counterpart)."""
+
     def cell(value):
         if value is None or (isinstance(value, float) and not math.isfinite(value)):
             return NOT_DEFINED
         return format_value(float(value), spec) + unit
+
     return cell
 
 
@@ -169,6 +216,7 @@ def _blank_nan(spec: str):
         if value is None or (isinstance(value, float) and not math.isfinite(value)):
             return ""
         return format_value(float(value), spec)
+
     return cell
 
 
@@ -177,6 +225,7 @@ def _blank_dash(spec: str):
         if value is None or (isinstance(value, float) and not math.isfinite(value)):
             return "–"
         return format_value(float(value), spec)
+
     return cell
 
 
@@ -187,40 +236,72 @@ def _chosen(value) -> str:
 # ---------------------------------------------------------------------------- tables
 def table_2_1(frame):
     """Table 2.1 with the model's angles (frame: :func:`thesis.ch2.table_2_1`)."""
-    return table(frame, "The six configurations of the stand (thesis Table 2.1) and the angles the model uses: "
-                 "Table 2.2's initial axis1 = axis2 = −π/2 is configuration 1, so the model's axes 1 and 2 are "
-                 "the negatives of Table 2.1's (the mirror image gives the same modes).", "tab-table-2-1",
-                 [Column("configuration", "Configuration", ".0f"), Column("name", "Name"),
-                  Column("axis1_2_deg", "Axes 1 and 2 (°)", ".0f"), Column("axis3_deg", "Axis 3 (°)", "+.0f"),
-                  Column("model_axis1_2_deg", "Model: axes 1 and 2 (°)", ".0f"),
-                  Column("model_axis3_deg", "Model: axis 3 (°)", "+.0f")])
+    return table(
+        frame,
+        "The six configurations of the stand (thesis Table 2.1) and the angles the model uses: "
+        "Table 2.2's initial axis1 = axis2 = −π/2 is configuration 1, so the model's axes 1 and 2 are "
+        "the negatives of Table 2.1's (the mirror image gives the same modes).",
+        "tab-table-2-1",
+        [
+            Column("configuration", "Configuration", ".0f"),
+            Column("name", "Name"),
+            Column("axis1_2_deg", "Axes 1 and 2 (°)", ".0f"),
+            Column("axis3_deg", "Axis 3 (°)", "+.0f"),
+            Column("model_axis1_2_deg", "Model: axes 1 and 2 (°)", ".0f"),
+            Column("model_axis3_deg", "Model: axis 3 (°)", "+.0f"),
+        ],
+    )
 
 
 def table_2_2(frame):
     """Table 2.2, every design variable (frame: :func:`thesis.ch2.table_2_2`)."""
-    return table(frame, "The design variables of the model and their initial values (thesis Table 2.2, in SI "
-                 "units, and the Support's inclination of section 4.1.1), from data/design_variables.csv. "
-                 "The notes say how the model reads a value where it is not taken as printed.", "tab-table-2-2",
-                 [Column("name", "Variable"), Column("value", "Value", _sci), Column("unit", "Unit"),
-                  Column("what", "What it is"), Column("source", "Thesis source"),
-                  Column("note", "Notes")], wide=True, align=["left", "right", "left", "left", "left", "left"])
+    return table(
+        frame,
+        "The design variables of the model and their initial values (thesis Table 2.2, in SI "
+        "units, and the Support's inclination of section 4.1.1), from data/design_variables.csv. "
+        "The notes say how the model reads a value where it is not taken as printed.",
+        "tab-table-2-2",
+        [
+            Column("name", "Variable"),
+            Column("value", "Value", _sci),
+            Column("unit", "Unit"),
+            Column("what", "What it is"),
+            Column("source", "Thesis source"),
+            Column("note", "Notes"),
+        ],
+        wide=True,
+        align=["left", "right", "left", "left", "left", "left"],
+    )
 
 
 def reading_parameters_table(frame):
     """What Table 2.2 leaves open, in the two readings (frame: :func:`thesis.ch2.reading_parameters`)."""
-    return table(frame, "The parameters Table 2.2 does not give, in the two readings of the model "
-                 "(data/model_readings.csv): literal (the text as written) and updated (fitted to the "
-                 "thesis's Adams results; fitted values are not thesis data).", "tab-reading-parameters",
-                 [Column("name", "Parameter"), Column("description", "What it is"), Column("unit", "Unit"),
-                  Column("literal", "Literal", ".4g"),
-                  Column("updated", "Updated", ".4g"), Column("updated_status", "Updated: status")])
+    return table(
+        frame,
+        "The parameters Table 2.2 does not give, in the two readings of the model "
+        "(data/model_readings.csv): literal (the text as written) and updated (fitted to the "
+        "thesis's Adams results; fitted values are not thesis data).",
+        "tab-reading-parameters",
+        [
+            Column("name", "Parameter"),
+            Column("description", "What it is"),
+            Column("unit", "Unit"),
+            Column("literal", "Literal", ".4g"),
+            Column("updated", "Updated", ".4g"),
+            Column("updated_status", "Updated: status"),
+        ],
+    )
 
 
 def variants_table(frame):
     """The chosen variant of each thing the thesis leaves implicit (frame: :func:`readings.variants_summary`)."""
-    return table(frame, "The model's variants of what the thesis leaves implicit (the evidence for each is on the "
-                 "page on the model's variants and readings).", "tab-model-variants",
-                 [Column("what", "What"), Column("variant", "The model")])
+    return table(
+        frame,
+        "The model's variants of what the thesis leaves implicit (the evidence for each is on the "
+        "page on the model's variants and readings).",
+        "tab-model-variants",
+        [Column("what", "What"), Column("variant", "The model")],
+    )
 
 
 def headline_table(frame):
@@ -228,18 +309,30 @@ def headline_table(frame):
     rows = frame.copy()
     rows["quantity_text"] = [f"{q} ({u})" for q, u in zip(rows["quantity"], rows["unit"])]
     rows["thesis_text"] = [format_value(float(v), f".{d}f") for v, d in zip(rows["thesis"], rows["decimals"])]
-    rows["model_text"] = [format_value(float(v), _HEADLINE[k.rsplit("_", 1)[0]][2]) if math.isfinite(v)
-                          else NOT_DEFINED for v, k in zip(rows["model"], rows["key"])]
+    rows["model_text"] = [
+        format_value(float(v), _HEADLINE[k.rsplit("_", 1)[0]][2]) if math.isfinite(v) else NOT_DEFINED
+        for v, k in zip(rows["model"], rows["key"])
+    ]
     rows["difference_text"] = [
         (format_value(float(v), "+.1f" if u == "%" else "+.2f") + f" {u}") if math.isfinite(v) else NOT_DEFINED
-        for v, u in zip(rows["difference"], rows["difference_unit"])]
-    return table(rows, "The initial design beside the thesis's Adams model, configurations 1 (90 degrees) and 4 "
-                 "(straight). Differences in % of the thesis's value, or in percentage points (pp) for the "
-                 "damping ratio.", "tab-headline",
-                 [Column("configuration", "Configuration", ".0f"), Column("quantity_text", "Quantity"),
-                  Column("thesis_text", "Thesis"), Column("model_text", "Model"),
-                  Column("difference_text", "Difference"), Column("source", "Thesis source")],
-                 align=["right", "left", "right", "right", "right", "left"])
+        for v, u in zip(rows["difference"], rows["difference_unit"])
+    ]
+    return table(
+        rows,
+        "The initial design beside the thesis's Adams model, configurations 1 (90 degrees) and 4 "
+        "(straight). Differences in % of the thesis's value, or in percentage points (pp) for the "
+        "damping ratio.",
+        "tab-headline",
+        [
+            Column("configuration", "Configuration", ".0f"),
+            Column("quantity_text", "Quantity"),
+            Column("thesis_text", "Thesis"),
+            Column("model_text", "Model"),
+            Column("difference_text", "Difference"),
+            Column("source", "Thesis source"),
+        ],
+        align=["right", "left", "right", "right", "right", "left"],
+    )
 
 
 def listing_table(frame, readings=("literal", "updated")):
@@ -252,68 +345,111 @@ def listing_table(frame, readings=("literal", "updated")):
     rows = frame.copy()
     adams = rows["mode"].notna()
     rows["mode_text"] = [str(int(m)) if a else "model only" for m, a in zip(rows["mode"], adams)]
-    columns = [Column("mode_text", "Adams mode"), Column("adams_frequency_hz", "Adams: f (Hz)", _blank_nan(".2f")),
-               Column("adams_damping_pct", "Adams: ζ (%)", _blank_nan(".1f"))]
+    columns = [
+        Column("mode_text", "Adams mode"),
+        Column("adams_frequency_hz", "Adams: f (Hz)", _blank_nan(".2f")),
+        Column("adams_damping_pct", "Adams: ζ (%)", _blank_nan(".1f")),
+    ]
     for r in readings:
         kind = rows[f"{r}_kind"]
         missing = NOT_DEFINED
-        for key, spec in (("frequency_hz", ".2f"), ("difference_pct", "+.1f"), ("damping_pct", ".1f"),
-                          ("damping_difference_pp", "+.1f")):
+        for key, spec in (
+            ("frequency_hz", ".2f"),
+            ("difference_pct", "+.1f"),
+            ("damping_pct", ".1f"),
+            ("damping_difference_pp", "+.1f"),
+        ):
             rows[f"{r}_{key}_text"] = [
-                (missing if k == "no counterpart" else "") if not math.isfinite(v)
+                (missing if k == "no counterpart" else "")
+                if not math.isfinite(v)
                 else format_value(float(v), ".3g" if k == "overdamped" else spec)
                 + (" (overdamped)" if key == "damping_pct" and k == "overdamped" else "")
-                for v, k in zip(rows[f"{r}_{key}"].astype(float), kind)]
-        columns += [Column(f"{r}_frequency_hz_text", f"{r.capitalize()}: f (Hz)"),
-                    Column(f"{r}_difference_pct_text", "Δf (%)"),
-                    Column(f"{r}_damping_pct_text", "ζ (%)"),
-                    Column(f"{r}_damping_difference_pp_text", "Δζ (pp)")]
-    return table(rows, "The modes of configuration 1: Adams's listing (section 2.2, by damped frequency) beside "
-                 "the model in both readings, paired by nearest eigenvalue; f undamped natural frequency, "
-                 "ζ damping ratio, Δ model minus Adams.", "tab-listing", columns, wide=True,
-                 align=["left"] + ["right"] * (len(columns) - 1))
+                for v, k in zip(rows[f"{r}_{key}"].astype(float), kind)
+            ]
+        columns += [
+            Column(f"{r}_frequency_hz_text", f"{r.capitalize()}: f (Hz)"),
+            Column(f"{r}_difference_pct_text", "Δf (%)"),
+            Column(f"{r}_damping_pct_text", "ζ (%)"),
+            Column(f"{r}_damping_difference_pp_text", "Δζ (pp)"),
+        ]
+    return table(
+        rows,
+        "The modes of configuration 1: Adams's listing (section 2.2, by damped frequency) beside "
+        "the model in both readings, paired by nearest eigenvalue; f undamped natural frequency, "
+        "ζ damping ratio, Δ model minus Adams.",
+        "tab-listing",
+        columns,
+        wide=True,
+        align=["left"] + ["right"] * (len(columns) - 1),
+    )
 
 
 def table_4_12_table(frame, reading: str, other_reading: str):
     """Table 4.12 beside the model (frame: :func:`thesis.ch2.table_4_12`)."""
     rows = frame.copy()
-    rows["axes_text"] = [f"{format_value(a, '.0f')},\u00a0{format_value(b, '+.0f')}"
-                         for a, b in zip(rows["axis1_2_deg"], rows["axis3_deg"])]
-    columns = [Column("configuration", "Nr.", ".0f"), Column("axes_text", "Axes 1 and 2, 3 (°)"),
-               Column("thesis_frequency_hz", "Thesis f1 (Hz)", ".2f"),
-               Column("model_frequency_hz", "Model f1 (Hz)", _defined(".3f")),
-               Column("frequency_difference_pct", "Δf1 (%)", _defined("+.1f")),
-               Column("thesis_damping_pct", "Thesis ζ1 (%)", ".1f"),
-               Column("model_damping_pct", "Model ζ1 (%)", _defined(".2f")),
-               Column("damping_difference_pp", "Δζ1 (pp)", _defined("+.2f"))]
+    rows["axes_text"] = [
+        f"{format_value(a, '.0f')},\u00a0{format_value(b, '+.0f')}"
+        for a, b in zip(rows["axis1_2_deg"], rows["axis3_deg"])
+    ]
+    columns = [
+        Column("configuration", "Nr.", ".0f"),
+        Column("axes_text", "Axes 1 and 2, 3 (°)"),
+        Column("thesis_frequency_hz", "Thesis f1 (Hz)", ".2f"),
+        Column("model_frequency_hz", "Model f1 (Hz)", _defined(".3f")),
+        Column("frequency_difference_pct", "Δf1 (%)", _defined("+.1f")),
+        Column("thesis_damping_pct", "Thesis ζ1 (%)", ".1f"),
+        Column("model_damping_pct", "Model ζ1 (%)", _defined(".2f")),
+        Column("damping_difference_pp", "Δζ1 (pp)", _defined("+.2f")),
+    ]
     if "other_frequency_hz" in rows.columns:
-        columns += [Column("other_frequency_hz", f"{other_reading.capitalize()} f1 (Hz)", _defined(".3f")),
-                    Column("other_damping_pct", f"{other_reading.capitalize()} ζ1 (%)", _defined(".2f"))]
-    return table(rows, f"Table 4.12 reproduced: first natural frequency f1 and damping ratio ζ1 in the six "
-                 f"configurations of Table 2.1 (axes in degrees), the thesis's Adams model beside the model in "
-                 f"the {reading} reading (Δ: model minus thesis) and, in the last two columns, in the "
-                 f"{other_reading} reading.", "tab-table-4-12", columns,
-                 align=["right", "left"] + ["right"] * (len(columns) - 2))
+        columns += [
+            Column("other_frequency_hz", f"{other_reading.capitalize()} f1 (Hz)", _defined(".3f")),
+            Column("other_damping_pct", f"{other_reading.capitalize()} ζ1 (%)", _defined(".2f")),
+        ]
+    return table(
+        rows,
+        f"Table 4.12 reproduced: first natural frequency f1 and damping ratio ζ1 in the six "
+        f"configurations of Table 2.1 (axes in degrees), the thesis's Adams model beside the model in "
+        f"the {reading} reading (Δ: model minus thesis) and, in the last two columns, in the "
+        f"{other_reading} reading.",
+        "tab-table-4-12",
+        columns,
+        align=["right", "left"] + ["right"] * (len(columns) - 2),
+    )
 
 
 def settling_table(frame):
     """The 2 % settling time of eq. 1.4.1 per configuration (frame: :func:`thesis.ch2.table_4_12`)."""
     rows = frame.copy()
     rows["difference_pct"] = (rows["model_settling_time_s"] / rows["thesis_settling_time_s"] - 1) * 100
-    return table(rows, "The 2 % settling time of eq. 1.4.1 from the first mode of each configuration: on the "
-                 "thesis's Table 4.12 values and on the model's.", "tab-settling-times",
-                 [Column("configuration", "Configuration", ".0f"),
-                  Column("thesis_settling_time_s", "Eq. 1.4.1 on Table 4.12 (s)", ".2f"),
-                  Column("model_settling_time_s", "Model (s)", _defined(".2f")),
-                  Column("difference_pct", "Difference (%)", _defined("+.1f"))])
+    return table(
+        rows,
+        "The 2 % settling time of eq. 1.4.1 from the first mode of each configuration: on the "
+        "thesis's Table 4.12 values and on the model's.",
+        "tab-settling-times",
+        [
+            Column("configuration", "Configuration", ".0f"),
+            Column("thesis_settling_time_s", "Eq. 1.4.1 on Table 4.12 (s)", ".2f"),
+            Column("model_settling_time_s", "Model (s)", _defined(".2f")),
+            Column("difference_pct", "Difference (%)", _defined("+.1f")),
+        ],
+    )
 
 
-_FRAMES = {"base": "ground", "support_yaw": "turned by axis 1", "support": "the inclined Support",
-           "arm_yaw": "Arm, axes 1 and 2", "arm": "Arm, tilted by axis 3", "yoke": "Yoke"}
-_METRICS = [Column("table_4_12_max_frequency_error_pct", "Table 4.12: largest \\|Δf1\\| (%)", _defined(".2f")),
-            Column("table_4_12_max_damping_error_pp", "Table 4.12: largest \\|Δζ1\\| (pp)", _defined(".2f")),
-            Column("listing_rms_frequency_error_pct", "Listing: RMS \\|Δf\\| (%)", _defined(".2f")),
-            Column("listing_modes_10_12_max_error_pct", "Modes 10–12: largest \\|Δf\\| (%)", _defined(".2f"))]
+_FRAMES = {
+    "base": "ground",
+    "support_yaw": "turned by axis 1",
+    "support": "the inclined Support",
+    "arm_yaw": "Arm, axes 1 and 2",
+    "arm": "Arm, tilted by axis 3",
+    "yoke": "Yoke",
+}
+_METRICS = [
+    Column("table_4_12_max_frequency_error_pct", "Table 4.12: largest \\|Δf1\\| (%)", _defined(".2f")),
+    Column("table_4_12_max_damping_error_pp", "Table 4.12: largest \\|Δζ1\\| (pp)", _defined(".2f")),
+    Column("listing_rms_frequency_error_pct", "Listing: RMS \\|Δf\\| (%)", _defined(".2f")),
+    Column("listing_modes_10_12_max_error_pct", "Modes 10–12: largest \\|Δf\\| (%)", _defined(".2f")),
+]
 
 
 def evidence_tables(evidence: dict) -> dict:
@@ -323,54 +459,97 @@ def evidence_tables(evidence: dict) -> dict:
     words = lambda v: _FRAMES.get(v, v)  # noqa: E731
     out = {
         "tab-ev-spring-frames": table(
-            frames, "Candidate frames of the joints' springs against Table 4.12 (largest first-frequency and "
+            frames,
+            "Candidate frames of the joints' springs against Table 4.12 (largest first-frequency and "
             "damping differences over the six configurations) and the section 2.2 listing (RMS frequency "
             "difference of the 12 modes; largest difference of modes 10–12). Joint O acts in the ground frame.",
             "tab-ev-spring-frames",
-            [Column("joint_A", "Joint A", words), Column("joint_B", "Joint B", words),
-             Column("joint_C", "Joint C", words), Column("chosen", "Chosen", _chosen), *_METRICS], wide=True),
+            [
+                Column("joint_A", "Joint A", words),
+                Column("joint_B", "Joint B", words),
+                Column("joint_C", "Joint C", words),
+                Column("chosen", "Chosen", _chosen),
+                *_METRICS,
+            ],
+            wide=True,
+        ),
         "tab-ev-damping-unit": table(
-            evidence["damping_unit"], "First-mode damping ratio for the two variants of Table 2.2's damping unit.",
+            evidence["damping_unit"],
+            "First-mode damping ratio for the two variants of Table 2.2's damping unit.",
             "tab-ev-damping-unit",
-            [Column("damping_unit", "Damping unit"), Column("configuration", "Configuration", ".0f"),
-             Column("model_damping_pct", "Model: ζ1 (%)", ".2f"), Column("thesis_damping_pct", "Thesis: ζ1 (%)", ".1f"),
-             Column("chosen", "Chosen", _chosen)]),
+            [
+                Column("damping_unit", "Damping unit"),
+                Column("configuration", "Configuration", ".0f"),
+                Column("model_damping_pct", "Model: ζ1 (%)", ".2f"),
+                Column("thesis_damping_pct", "Thesis: ζ1 (%)", ".1f"),
+                Column("chosen", "Chosen", _chosen),
+            ],
+        ),
         "tab-ev-axis3": table(
-            evidence["axis3"], "Configurations 2, 3, 5 and 6 (axis 3 = ±20 degrees) of Table 4.12 for the sign of "
-            "axis 3 and the Yoke's orientation.", "tab-ev-axis3",
-            [Column("axis3_positive", "Positive axis 3"), Column("yoke", "Yoke"), Column("chosen", "Chosen", _chosen),
-             Column("max_frequency_error_pct", "Largest \\|Δf1\\| (%)", _defined(".2f")),
-             Column("max_damping_error_pp", "Largest \\|Δζ1\\| (pp)", _defined(".2f"))]),
+            evidence["axis3"],
+            "Configurations 2, 3, 5 and 6 (axis 3 = ±20 degrees) of Table 4.12 for the sign of "
+            "axis 3 and the Yoke's orientation.",
+            "tab-ev-axis3",
+            [
+                Column("axis3_positive", "Positive axis 3"),
+                Column("yoke", "Yoke"),
+                Column("chosen", "Chosen", _chosen),
+                Column("max_frequency_error_pct", "Largest \\|Δf1\\| (%)", _defined(".2f")),
+                Column("max_damping_error_pp", "Largest \\|Δζ1\\| (pp)", _defined(".2f")),
+            ],
+        ),
         "tab-ev-support-inertia": table(
-            evidence["support_inertia"], "The Support's principal inertia axes along the inclined link or along "
-            "the ground axes.", "tab-ev-support-inertia",
+            evidence["support_inertia"],
+            "The Support's principal inertia axes along the inclined link or along the ground axes.",
+            "tab-ev-support-inertia",
             [Column("support_inertia_axes", "Support's inertia axes"), Column("chosen", "Chosen", _chosen), *_METRICS],
-            wide=True),
+            wide=True,
+        ),
         "tab-ev-support-length": table(
-            evidence["support_length"], "The Support's length as in section 4.1.1 or as printed in Table 2.2.",
+            evidence["support_length"],
+            "The Support's length as in section 4.1.1 or as printed in Table 2.2.",
             "tab-ev-support-length",
-            [Column("L2_m", "L2 (m)", ".4f"), Column("chosen", "Chosen", _chosen),
-             Column("table_4_12_max_frequency_error_pct", "Table 4.12: largest \\|Δf1\\| (%)", _defined(".2f")),
-             Column("table_4_12_max_damping_error_pp", "Table 4.12: largest \\|Δζ1\\| (pp)", _defined(".2f")),
-             Column("static_deflection_config4_mm", "Static deflection, configuration 4 (mm)", _defined(".3f"))]),
+            [
+                Column("L2_m", "L2 (m)", ".4f"),
+                Column("chosen", "Chosen", _chosen),
+                Column("table_4_12_max_frequency_error_pct", "Table 4.12: largest \\|Δf1\\| (%)", _defined(".2f")),
+                Column("table_4_12_max_damping_error_pp", "Table 4.12: largest \\|Δζ1\\| (pp)", _defined(".2f")),
+                Column("static_deflection_config4_mm", "Static deflection, configuration 4 (mm)", _defined(".3f")),
+            ],
+        ),
         "tab-ev-mic-position": table(
-            evidence["microscope_position"], "Where the microscope's mass sits: the static deflection of "
+            evidence["microscope_position"],
+            "Where the microscope's mass sits: the static deflection of "
             "configuration 4 (Fz = −10 N) at the Yoke's centre of mass, at D and at the microscope's centre of "
             "mass, and the first natural frequencies, in the literal and updated readings, beside Tables 3.2 "
-            "and 4.12.", "tab-ev-mic-position",
-            [Column("quantity", "Quantity"), Column("literal", "Literal", ".3f"),
-             Column("updated", "Updated", ".3f"), Column("thesis", "Thesis", _blank_dash(".2f")),
-             Column("source", "Thesis source")]),
+            "and 4.12.",
+            "tab-ev-mic-position",
+            [
+                Column("quantity", "Quantity"),
+                Column("literal", "Literal", ".3f"),
+                Column("updated", "Updated", ".3f"),
+                Column("thesis", "Thesis", _blank_dash(".2f")),
+                Column("source", "Thesis source"),
+            ],
+        ),
         "tab-ev-velocity": table(
-            evidence["velocity"], "S (eq. 2.1.2) with the velocity component along the force and with the speed, "
+            evidence["velocity"],
+            "S (eq. 2.1.2) with the velocity component along the force and with the speed, "
             "configurations 1 and 4, beside the thesis; last column the plain integral of |v| from 5 s to 20 s.",
             "tab-ev-velocity",
-            [Column("configuration", "Configuration", ".0f"),
-             Column("velocity_measure", "Velocity", lambda v: {"force_direction": "along the force",
-                                                               "magnitude": "speed"}.get(v, v)),
-             Column("model_s_mm", "Model: S (mm)", ".2f"), Column("thesis_s_mm", "Thesis: S (mm)", ".2f"),
-             Column("difference_pct", "Difference (%)", "+.1f"),
-             Column("plain_integral_mm", "Plain integral (mm)", ".2f")]),
+            [
+                Column("configuration", "Configuration", ".0f"),
+                Column(
+                    "velocity_measure",
+                    "Velocity",
+                    lambda v: {"force_direction": "along the force", "magnitude": "speed"}.get(v, v),
+                ),
+                Column("model_s_mm", "Model: S (mm)", ".2f"),
+                Column("thesis_s_mm", "Thesis: S (mm)", ".2f"),
+                Column("difference_pct", "Difference (%)", "+.1f"),
+                Column("plain_integral_mm", "Plain integral (mm)", ".2f"),
+            ],
+        ),
     }
     return out
 
@@ -410,8 +589,14 @@ def release_figure(design, configurations):
 
     configurations = check_configurations(configurations)
     thesis = thesis_static_deflections_mm()
-    fig, axes = plt.subplots(len(configurations), 1, figsize=(7.2, 1.0 + 2.1 * len(configurations)),
-                             sharex=True, squeeze=False, layout="constrained")
+    fig, axes = plt.subplots(
+        len(configurations),
+        1,
+        figsize=(7.2, 1.0 + 2.1 * len(configurations)),
+        sharex=True,
+        squeeze=False,
+        layout="constrained",
+    )
     for ax, c in zip(axes[:, 0], configurations):
         plotting.plot_release_response(ax, evaluate(design, c), "z", label="model", color="C0")
         if c in thesis:
@@ -462,8 +647,10 @@ def design_warning(design):
     text = ""
     if problems:
         items = "\n".join(f"- {p}" for p in problems)
-        text += ("This build's design is outside what the linear model is made for; its numbers are "
-                 f"shown, but read them with care:\n\n{items}\n")
+        text += (
+            "This build's design is outside what the linear model is made for; its numbers are "
+            f"shown, but read them with care:\n\n{items}\n"
+        )
     if caveats:
         items = "\n".join(f"- {p}" for p in caveats)
         text += f"{chr(10) if problems else ''}The model answers for this design with caveats:\n\n{items}\n"

@@ -15,6 +15,7 @@ this module turns their results into what the page shows:
 * ``*_table`` functions: the chapter's numbered tables (:func:`microscope_support.book.tables.table`);
 * ``*_figure`` functions: its figures (glued with ``Chapter.glue_figure``).
 """
+
 from __future__ import annotations
 
 import math
@@ -30,15 +31,40 @@ from microscope_support.model.naming import JOINTS
 from microscope_support.signals import fumu, laser
 from microscope_support.thesis import appendix_e, fumu_comparison, static_equalisation
 
-__all__ = ["GLUED", "READINGS", "other_reading", "both_readings", "SYNTHETIC",
-           "static_point_values", "com_values", "compliance_values", "frequency_values",
-           "damping_values", "sensor_values", "record_values", "stiffness_values",
-           "estimator_values", "fumu_values",
-           "static_points_table", "com_table", "frequency_table", "damping_table",
-           "stiffness_table", "frequency_estimates_table", "damping_estimates_table",
-           "errata_table", "fumu_readings_table", "fumu_methods_table",
-           "static_deflection_figure", "damping_figure", "release_record_figure",
-           "staircase_figure", "spectrum_figure", "envelope_figure", "fumu_readings_figure"]
+__all__ = [
+    "GLUED",
+    "READINGS",
+    "other_reading",
+    "both_readings",
+    "SYNTHETIC",
+    "static_point_values",
+    "com_values",
+    "compliance_values",
+    "frequency_values",
+    "damping_values",
+    "sensor_values",
+    "record_values",
+    "stiffness_values",
+    "estimator_values",
+    "fumu_values",
+    "static_points_table",
+    "com_table",
+    "frequency_table",
+    "damping_table",
+    "stiffness_table",
+    "frequency_estimates_table",
+    "damping_estimates_table",
+    "errata_table",
+    "fumu_readings_table",
+    "fumu_methods_table",
+    "static_deflection_figure",
+    "damping_figure",
+    "release_record_figure",
+    "staircase_figure",
+    "spectrum_figure",
+    "envelope_figure",
+    "fumu_readings_figure",
+]
 
 #: The two model readings (book/model-readings.md).
 READINGS = ("literal", "updated")
@@ -46,27 +72,56 @@ READINGS = ("literal", "updated")
 SYNTHETIC = "SYNTHETIC (model-made, not measured)"
 #: Estimator keys of :func:`microscope_support.thesis.appendix_e.dynamic_estimator_table`
 #: and the quantities each estimates.
-ESTIMATES = (("raw_bin", "frequency"), ("parabolic", "frequency"), ("log_parabolic", "frequency"),
-             ("padded", "frequency"), ("envelope_literal", "damping"), ("envelope", "damping"),
-             ("logdec", "frequency"), ("logdec", "damping"), ("fit1", "frequency"),
-             ("fit1", "damping"), ("fitn", "frequency"), ("fitn", "damping"))
+ESTIMATES = (
+    ("raw_bin", "frequency"),
+    ("parabolic", "frequency"),
+    ("log_parabolic", "frequency"),
+    ("padded", "frequency"),
+    ("envelope_literal", "damping"),
+    ("envelope", "damping"),
+    ("logdec", "frequency"),
+    ("logdec", "damping"),
+    ("fit1", "frequency"),
+    ("fit1", "damping"),
+    ("fitn", "frequency"),
+    ("fitn", "damping"),
+)
 #: Formats of the estimates in the prose: (estimate, error) per key and quantity.
 _ESTIMATE_FORMATS = {
-    ("raw_bin", "frequency"): (".4f", "+.2f"), ("parabolic", "frequency"): (".4f", "+.3f"),
-    ("log_parabolic", "frequency"): (".4f", "+.3f"), ("padded", "frequency"): (".4f", "+.4f"),
-    ("envelope_literal", "damping"): (".2f", "+.1f"), ("envelope", "damping"): (".3f", "+.3f"),
-    ("logdec", "frequency"): (".4f", "+.4f"), ("logdec", "damping"): (".3f", "+.4f"),
-    ("fit1", "frequency"): (".4f", "+.4f"), ("fit1", "damping"): (".3f", "+.4f"),
-    ("fitn", "frequency"): (".4f", "+.4f"), ("fitn", "damping"): (".3f", "+.4f"),
+    ("raw_bin", "frequency"): (".4f", "+.2f"),
+    ("parabolic", "frequency"): (".4f", "+.3f"),
+    ("log_parabolic", "frequency"): (".4f", "+.3f"),
+    ("padded", "frequency"): (".4f", "+.4f"),
+    ("envelope_literal", "damping"): (".2f", "+.1f"),
+    ("envelope", "damping"): (".3f", "+.3f"),
+    ("logdec", "frequency"): (".4f", "+.4f"),
+    ("logdec", "damping"): (".3f", "+.4f"),
+    ("fit1", "frequency"): (".4f", "+.4f"),
+    ("fit1", "damping"): (".3f", "+.4f"),
+    ("fitn", "frequency"): (".4f", "+.4f"),
+    ("fitn", "damping"): (".3f", "+.4f"),
 }
-_ESTIMATOR_WORDS = {"raw_bin": "the highest spectral bin", "parabolic": "the parabolic peak",
-                    "log_parabolic": "the log-parabolic peak", "padded": "the zero-padded peak",
-                    "envelope_literal": "Appendix E's envelope", "envelope": "Appendix E's envelope",
-                    "logdec": "the logarithmic decrement", "fit1": "the one-mode fit",
-                    "fitn": "the multi-mode fit"}
+_ESTIMATOR_WORDS = {
+    "raw_bin": "the highest spectral bin",
+    "parabolic": "the parabolic peak",
+    "log_parabolic": "the log-parabolic peak",
+    "padded": "the zero-padded peak",
+    "envelope_literal": "Appendix E's envelope",
+    "envelope": "Appendix E's envelope",
+    "logdec": "the logarithmic decrement",
+    "fit1": "the one-mode fit",
+    "fitn": "the multi-mode fit",
+}
 #: Stiffness runs of :func:`microscope_support.thesis.appendix_e.stiffness_estimator_table`.
-STIFFNESS_KEYS = ("script_kmean", "script_kmean2", "script_ls", "script_weights_kmean",
-                  "script_weights_ls", "nominal_kmean", "nominal_ls")
+STIFFNESS_KEYS = (
+    "script_kmean",
+    "script_kmean2",
+    "script_ls",
+    "script_weights_kmean",
+    "script_weights_ls",
+    "nominal_kmean",
+    "nominal_ls",
+)
 #: Errata keys of :func:`microscope_support.thesis.ch3_errata.errata_values` with their unit
 #: and page format.
 _ERRATA = (
@@ -77,23 +132,19 @@ _ERRATA = (
     ("cdisp_mm_per_v", "mm/V", ".3f", "nominal sensor scale, 5 mm over the 2-10 V output"),
     ("cdisp_script_mm_per_v", "mm/V", ".4f", "Appendix E's C_disp = 5/8.29"),
     ("cdisp_stiffness_bias_pct", "%", "+.2f", "stiffness bias of C_disp against the nominal scale"),
-    ("cdisp_displacement_bias_pct", "%", "+.2f",
-     "displacement bias of C_disp against the nominal scale"),
+    ("cdisp_displacement_bias_pct", "%", "+.2f", "displacement bias of C_disp against the nominal scale"),
     ("offset_difference_v", "V", "+.4f", "Appendix E's offset 1.9115 V minus the nominal 2 V"),
     ("load_bias_pct", "%", "+.2f", "stiffness bias of Appendix E's loads typed in newtons"),
     ("envelope_zeta_pct", "%", ".2f", "damping ratio that Appendix E's zeta = 0.16 stands for"),
-    ("envelope_zeta_config4_script", "", ".3f",
-     "Appendix E zeta matching configuration 4's 2.6 % (Table 4.12)"),
+    ("envelope_zeta_config4_script", "", ".3f", "Appendix E zeta matching configuration 4's 2.6 % (Table 4.12)"),
     ("matlab_half_index", "", ".1f", "Appendix E's index L/2+1 for the synthetic record length"),
     ("time_axis_stretch_pct", "%", ".4f", "stretch of Appendix E's time axis, L/(L-1) - 1"),
     ("support_midpoint_mm", "mm", ".3f", "midpoint of A and B of Table 3.1"),
     ("support_printed_mm", "mm", ".2f", "Table 3.2's measured CoM Support"),
     ("microscope_minus_d_mm", "mm", "+.2f", "Table 3.2's microscope minus Table 3.1's D"),
     ("d_beyond_half_range_mm", "mm", ".2f", "Table 3.1's D beyond half the sensor range"),
-    ("standoff_margin_section_3_1_mm", "mm", ".1f",
-     "margin of the 25 mm stand-off to section 3.1's window ends"),
-    ("standoff_margin_appendix_d_mm", "mm", ".1f",
-     "margin of the 25 mm stand-off to the datasheet's range ends"),
+    ("standoff_margin_section_3_1_mm", "mm", ".1f", "margin of the 25 mm stand-off to section 3.1's window ends"),
+    ("standoff_margin_appendix_d_mm", "mm", ".1f", "margin of the 25 mm stand-off to the datasheet's range ends"),
     ("fumu_matlab_hz", "Hz", ".3f", "eq. 3.2.2 integrated (the thesis prints 3.35 Hz)"),
     ("fumu_m_end_hz", "Hz", ".3f", "eq. 3.2.1 with Table 3.3's printed M_end = 20.0 kg"),
     ("fumu_k_rot_nm_per_rad", "N m/rad", ".1f", "k_transl L^2 (Table 3.3 prints 15312)"),
@@ -113,18 +164,25 @@ def _declared() -> tuple[Declared, ...]:
         _d("other_reading", "", "", "the other model reading, shown for comparison", text),
         # static equalisation (section 3.1.1)
         _d("t31_force_n", "N", ".0f", "force F_z of Tables 3.1 and 3.2"),
-        *[_d(f"t31_{p.lower()}_mm", "mm", ".2f", f"Table 3.1: measured deflection at {p}")
-          for p in static_equalisation.TABLE_3_1_POINTS],
-        *[_d(f"model_{p.lower()}_mm", "mm", ".3f", f"the model's static deflection at {p}")
-          for p in static_equalisation.TABLE_3_1_POINTS],
+        *[
+            _d(f"t31_{p.lower()}_mm", "mm", ".2f", f"Table 3.1: measured deflection at {p}")
+            for p in static_equalisation.TABLE_3_1_POINTS
+        ],
+        *[
+            _d(f"model_{p.lower()}_mm", "mm", ".3f", f"the model's static deflection at {p}")
+            for p in static_equalisation.TABLE_3_1_POINTS
+        ],
         _d("static_ratio_min", "", ".2f", "smallest measured / model deflection over A-D"),
         _d("static_ratio_max", "", ".2f", "largest measured / model deflection over A-D"),
         _d("static_ratio_min_point", "", "", "point of the smallest ratio", text),
         _d("static_ratio_max_point", "", "", "point of the largest ratio", text),
-        _d("com_recompute_max_other_mm", "mm", ".3f",
-           "largest |recomputed - printed| of Table 3.2's measured column but the Support"),
-        _d("com_recompute_support_mm", "mm", "+.3f",
-           "Support: recomputed minus printed measured deflection"),
+        _d(
+            "com_recompute_max_other_mm",
+            "mm",
+            ".3f",
+            "largest |recomputed - printed| of Table 3.2's measured column but the Support",
+        ),
+        _d("com_recompute_support_mm", "mm", "+.3f", "Support: recomputed minus printed measured deflection"),
         _d("com_model_diff_min_pct", "%", "+.1f", "smallest model / Table 3.2 modelled - 1"),
         _d("com_model_diff_max_pct", "%", "+.1f", "largest model / Table 3.2 modelled - 1"),
         _d("com_model_microscope_mm", "mm", ".3f", "the model's deflection of the microscope"),
@@ -134,37 +192,53 @@ def _declared() -> tuple[Declared, ...]:
         _d("com_ratio_max_body", "", "", "body of the largest ratio", text),
         _d("thesis_com_ratio_min", "", ".2f", "smallest measured / modelled of Table 3.2 itself"),
         _d("thesis_com_ratio_max", "", ".2f", "largest measured / modelled of Table 3.2 itself"),
-        _d("com_support_ratio_midpoint", "", ".2f",
-           "Support ratio with the midpoint of A and B instead of the printed value"),
+        _d(
+            "com_support_ratio_midpoint",
+            "",
+            ".2f",
+            "Support ratio with the midpoint of A and B instead of the printed value",
+        ),
         # the compliance that would explain Table 3.1
         _d("uniform_factor", "", ".3f", "least-squares uniform compliance factor over A-D"),
         _d("uniform_rms_mm", "mm", ".3f", "RMS residual of the uniform factor"),
         _d("uniform_f1_hz", "Hz", ".2f", "first frequency of the uniformly softened stand"),
         _d("uniform_zeta_pct", "%", ".2f", "damping ratio of the uniformly softened stand"),
-        _d("uniform_f1_vs_measured_pct", "%", "+.1f",
-           "uniformly softened first frequency against the measured one"),
+        _d("uniform_f1_vs_measured_pct", "%", "+.1f", "uniformly softened first frequency against the measured one"),
         _d("measured_f1_config4_hz", "Hz", ".2f", "section 3.1.2: measured first frequency, configuration 4"),
         _d("model_f1_config4_hz", "Hz", ".3f", "the model's first frequency, configuration 4"),
         _d("dynamic_factor", "", ".3f", "uniform compliance factor giving the measured first frequency"),
         _d("static_dynamic_ratio", "", ".2f", "static over dynamic compliance factor"),
         _d("dynamic_factor_sentence", "", "", "the dynamic factor, or why it is not defined", text),
-        *[_d(f"joint_factor_{j}", "", ".2f", f"compliance factor of joint {j} reproducing A-D")
-          for j in JOINTS],
-        *[_d(f"play_{j}_mrad", "mrad", ".3f" if j == "O" else ".2f",
-             f"rigid rotation of joint {j} equivalent to its factor") for j in JOINTS],
+        *[_d(f"joint_factor_{j}", "", ".2f", f"compliance factor of joint {j} reproducing A-D") for j in JOINTS],
+        *[
+            _d(
+                f"play_{j}_mrad",
+                "mrad",
+                ".3f" if j == "O" else ".2f",
+                f"rigid rotation of joint {j} equivalent to its factor",
+            )
+            for j in JOINTS
+        ],
         _d("joint_f1_hz", "Hz", ".2f", "first frequency of the stand softened joint by joint"),
         _d("joint_stand_sentence", "", "", "that stand's first frequency, or why there is none", text),
         _d("fig_static_deflection", "", "", "static deflection along the stand", figure),
         # dynamic validation (section 3.1.2)
-        *[_d(name, unit, fmt, what) for prefix, label in (
-            ("f1_config4", "first frequency, configuration 4"), ("f1_config1", "first frequency, configuration 1"),
-            ("f2_config4", "second frequency, configuration 4"), ("f3_config4", "third frequency, configuration 4"))
-          for name, unit, fmt, what in (
-            (f"{prefix}_measured_hz", "Hz", ".2f", f"section 3.1.2: measured {label}"),
-            (f"{prefix}_thesis_model_hz", "Hz", ".2f", f"the thesis's model: {label}"),
-            (f"{prefix}_model_hz", "Hz", ".3f", f"this model: {label}"),
-            (f"{prefix}_thesis_model_error_pct", "%", "+.1f", f"the thesis's model against the measured {label}"),
-            (f"{prefix}_model_error_pct", "%", "+.1f", f"this model against the measured {label}"))],
+        *[
+            _d(name, unit, fmt, what)
+            for prefix, label in (
+                ("f1_config4", "first frequency, configuration 4"),
+                ("f1_config1", "first frequency, configuration 1"),
+                ("f2_config4", "second frequency, configuration 4"),
+                ("f3_config4", "third frequency, configuration 4"),
+            )
+            for name, unit, fmt, what in (
+                (f"{prefix}_measured_hz", "Hz", ".2f", f"section 3.1.2: measured {label}"),
+                (f"{prefix}_thesis_model_hz", "Hz", ".2f", f"the thesis's model: {label}"),
+                (f"{prefix}_model_hz", "Hz", ".3f", f"this model: {label}"),
+                (f"{prefix}_thesis_model_error_pct", "%", "+.1f", f"the thesis's model against the measured {label}"),
+                (f"{prefix}_model_error_pct", "%", "+.1f", f"this model against the measured {label}"),
+            )
+        ],
         _d("measured_damping_min_pct", "%", ".1f", "section 3.1.2: smallest measured damping ratio"),
         _d("measured_damping_max_pct", "%", ".1f", "section 3.1.2: largest measured damping ratio"),
         _d("thesis_model_damping_min_pct", "%", ".1f", "section 3.1.2: smallest modelled damping ratio"),
@@ -198,8 +272,7 @@ def _declared() -> tuple[Declared, ...]:
         _d("synthetic_noise_std_um", "µm", ".1f", "noise of the synthetic laser (parameter)"),
         _d("synthetic_duration_s", "s", ".0f", "free decay recorded after the release (parameter)"),
         _d("seed", "", "", "seed of the synthetic noise (parameter)", integer),
-        _d("synthetic_configuration", "", "", "configuration of the synthetic records (parameter)",
-           integer),
+        _d("synthetic_configuration", "", "", "configuration of the synthetic records (parameter)", integer),
         # the synthetic record
         _d("sampling_hz", "Hz", ".0f", "DAQ rate of the synthetic records"),
         _d("equilibrium_in_range_mm", "mm", ".1f", "rest position inside the measuring range"),
@@ -221,20 +294,33 @@ def _declared() -> tuple[Declared, ...]:
         _d("stiffness_truth_n_per_m", "N/m", ".0f", "the model's static stiffness at the microscope"),
         _d("stiffness_script_n_per_m", "N/m", ".0f", "Appendix E as written: kmean"),
         _d("stiffness_tolerance_pct", "%", ".1f", "stated tolerance of the stiffness estimators"),
-        *[_d(f"stiffness_{key}_error_pct", "%", "+.3f" if key.startswith("nominal") else "+.2f",
-             f"error of the stiffness estimate {key}") for key in STIFFNESS_KEYS],
-        _d("erratum_stiffness_script_bias_pct", "%", "+.2f",
-           "Appendix E's stiffness error on the synthetic record"),
+        *[
+            _d(
+                f"stiffness_{key}_error_pct",
+                "%",
+                "+.3f" if key.startswith("nominal") else "+.2f",
+                f"error of the stiffness estimate {key}",
+            )
+            for key in STIFFNESS_KEYS
+        ],
+        _d("erratum_stiffness_script_bias_pct", "%", "+.2f", "Appendix E's stiffness error on the synthetic record"),
         _d("stiffness_ls_offset_um", "µm", "+.2f", "intercept d0 of the least-squares line"),
         _d("stiffness_clipped_pct", "%", ".2f", "samples of the staircase outside the range"),
         _d("staircase_note", "", "", "empty, or why the staircase cannot be processed", text),
         _d("fig_synthetic_staircase", "", "", "the synthetic stepped-load record", figure),
         # spectrum, frequency and damping estimators
-        *[_d(f"est_{key}_{quantity}_{part}", "Hz" if quantity == "frequency" and part == "estimate"
-             else ("%" if part == "estimate" or quantity == "frequency" else "pp"), fmt,
-             f"{part} of {_ESTIMATOR_WORDS[key]}, {quantity}")
-          for (key, quantity), formats in _ESTIMATE_FORMATS.items()
-          for part, fmt in zip(("estimate", "error"), formats)],
+        *[
+            _d(
+                f"est_{key}_{quantity}_{part}",
+                "Hz"
+                if quantity == "frequency" and part == "estimate"
+                else ("%" if part == "estimate" or quantity == "frequency" else "pp"),
+                fmt,
+                f"{part} of {_ESTIMATOR_WORDS[key]}, {quantity}",
+            )
+            for (key, quantity), formats in _ESTIMATE_FORMATS.items()
+            for part, fmt in zip(("estimate", "error"), formats)
+        ],
         _d("padding_factor", "", "", "zero padding of the interpolated peak (parameter)", integer),
         _d("fit_modes", "", "", "modes of the multi-mode fit (parameter)", integer),
         _d("frequency_tolerance_pct", "%", ".2f", "stated tolerance of the frequency estimators"),
@@ -247,8 +333,12 @@ def _declared() -> tuple[Declared, ...]:
         _d("erratum_raw_bin_error_pct", "%", "+.2f", "error of the highest bin"),
         _d("erratum_envelope_bias_pp", "pp", "+.2f", "error of the corrected envelope"),
         _d("erratum_envelope_literal_pct", "%", ".1f", "the envelope's zeta read as a damping ratio"),
-        _d("est_envelope_single_mode_error", "pp", "+.3f",
-           "error of the corrected envelope on a first-mode-only record"),
+        _d(
+            "est_envelope_single_mode_error",
+            "pp",
+            "+.3f",
+            "error of the corrected envelope on a first-mode-only record",
+        ),
         _d("estimates_note", "", "", "empty, or which estimates are not defined and why", text),
         _d("fig_synthetic_spectrum", "", "", "spectrum of the synthetic free decay", figure),
         _d("fig_synthetic_envelope", "", "", "envelope and extrema of the synthetic decay", figure),
@@ -294,8 +384,10 @@ def other_reading(reading: str) -> str:
 def both_readings(reading: str, design_overrides: Mapping[str, float]) -> dict:
     """``{reading: design, other reading: design}``, each with the overrides applied."""
     from microscope_support import load_design
-    return {label: load_design(label).with_values(dict(design_overrides))
-            for label in (reading, other_reading(reading))}
+
+    return {
+        label: load_design(label).with_values(dict(design_overrides)) for label in (reading, other_reading(reading))
+    }
 
 
 def _nan(value):
@@ -309,10 +401,13 @@ def static_point_values(points: pd.DataFrame, reading: str) -> dict:
     """Table 3.1 beside the model (:func:`~.static_equalisation.static_point_table`)."""
     by_point = points.set_index("point")
     ratios = by_point[f"ratio_{reading}"]
-    values = {"t31_force_n": static_equalisation.table_3_1_force_n()[2],
-              "static_ratio_min": ratios.min(), "static_ratio_max": ratios.max(),
-              "static_ratio_min_point": str(ratios.idxmin()) if ratios.notna().any() else None,
-              "static_ratio_max_point": str(ratios.idxmax()) if ratios.notna().any() else None}
+    values = {
+        "t31_force_n": static_equalisation.table_3_1_force_n()[2],
+        "static_ratio_min": ratios.min(),
+        "static_ratio_max": ratios.max(),
+        "static_ratio_min_point": str(ratios.idxmin()) if ratios.notna().any() else None,
+        "static_ratio_max_point": str(ratios.idxmax()) if ratios.notna().any() else None,
+    }
     for p, row in by_point.iterrows():
         values[f"t31_{p.lower()}_mm"] = row["measured_mm"]
         values[f"model_{p.lower()}_mm"] = row[f"model_{reading}_mm"]
@@ -332,7 +427,8 @@ def com_values(com: pd.DataFrame, reading: str) -> dict:
         "com_model_diff_max_pct": by_body[f"model_{reading}_difference_pct"].max(),
         "com_model_microscope_mm": by_body.loc["Microscope", f"model_{reading}_mm"],
         "com_thesis_model_microscope_mm": by_body.loc["Microscope", "thesis_model_mm"],
-        "com_ratio_min": ratio.min(), "com_ratio_max": ratio.max(),
+        "com_ratio_min": ratio.min(),
+        "com_ratio_max": ratio.max(),
         "com_ratio_max_body": str(ratio.idxmax()) if ratio.notna().any() else None,
         "thesis_com_ratio_min": by_body["thesis_ratio"].min(),
         "thesis_com_ratio_max": by_body["thesis_ratio"].max(),
@@ -345,13 +441,15 @@ def compliance_values(explanation) -> dict:
     with the two sentences that say what the softened stands do (or why they do not exist)."""
     e = explanation
     values = {
-        "uniform_factor": e.uniform_factor, "uniform_rms_mm": e.uniform_rms_residual_mm,
+        "uniform_factor": e.uniform_factor,
+        "uniform_rms_mm": e.uniform_rms_residual_mm,
         "uniform_f1_hz": e.uniform_first_frequency_hz,
         "uniform_zeta_pct": e.uniform_damping_ratio * 100,
         "uniform_f1_vs_measured_pct": (e.uniform_first_frequency_hz / e.measured_first_frequency_hz - 1) * 100,
         "measured_f1_config4_hz": e.measured_first_frequency_hz,
         "model_f1_config4_hz": e.model_first_frequency_hz,
-        "dynamic_factor": e.dynamic_factor, "static_dynamic_ratio": e.static_dynamic_ratio,
+        "dynamic_factor": e.dynamic_factor,
+        "static_dynamic_ratio": e.static_dynamic_ratio,
         "joint_f1_hz": _nan(e.joint_first_frequency_hz),
     }
     for joint, factor in e.joint_factors.items():
@@ -360,14 +458,15 @@ def compliance_values(explanation) -> dict:
     if math.isfinite(e.dynamic_factor):
         values["dynamic_factor_sentence"] = (
             f"The factor that brings the model's first frequency, {e.model_first_frequency_hz:.3f} Hz, "
-            f"to the measured one is s = {e.dynamic_factor:.3f}.")
+            f"to the measured one is s = {e.dynamic_factor:.3f}."
+        )
     else:
         values["dynamic_factor_sentence"] = (
             f"No factor brings the model's first frequency, {e.model_first_frequency_hz:.3f} Hz, to "
-            f"the measured one for this design: {e.dynamic_reason}.")
+            f"the measured one for this design: {e.dynamic_reason}."
+        )
     if e.joint_first_frequency_hz is not None:
-        values["joint_stand_sentence"] = (
-            f"that stand's first frequency would be {e.joint_first_frequency_hz:.2f} Hz")
+        values["joint_stand_sentence"] = f"that stand's first frequency would be {e.joint_first_frequency_hz:.2f} Hz"
     else:
         values["joint_stand_sentence"] = f"for this design {e.joint_reason}"
     return values
@@ -375,24 +474,37 @@ def compliance_values(explanation) -> dict:
 
 def frequency_values(frequencies: pd.DataFrame) -> dict:
     """Section 3.1.2's frequencies (:func:`~.measured_dynamics.frequency_table`)."""
-    names = {("first mode", 4): "f1_config4", ("first mode", 1): "f1_config1",
-             ("second mode", 4): "f2_config4", ("third mode", 4): "f3_config4"}
+    names = {
+        ("first mode", 4): "f1_config4",
+        ("first mode", 1): "f1_config1",
+        ("second mode", 4): "f2_config4",
+        ("third mode", 4): "f3_config4",
+    }
     values = {}
     for row in frequencies.itertuples():
         key = names[(row.mode, row.configuration)]
-        for column in ("measured_hz", "thesis_model_hz", "model_hz", "thesis_model_error_pct",
-                       "model_error_pct"):
+        for column in ("measured_hz", "thesis_model_hz", "model_hz", "thesis_model_error_pct", "model_error_pct"):
             values[f"{key}_{column}"] = getattr(row, column)
     return values
 
 
 def damping_values(summary: Mapping[str, float]) -> dict:
     """Section 3.1.2's damping ranges and settling times (:func:`~.measured_dynamics.dynamic_summary`)."""
-    keys = ("measured_damping_min_pct", "measured_damping_max_pct", "thesis_model_damping_min_pct",
-            "thesis_model_damping_max_pct", "model_damping_min_pct", "model_damping_max_pct",
-            "model_damping_min_configuration", "model_damping_max_configuration",
-            "measured_settling_time_s", "thesis_settling_time_s", "thesis_settling_recomputed_s",
-            "model_settling_time_s", "model_settling_vs_measured_pct")
+    keys = (
+        "measured_damping_min_pct",
+        "measured_damping_max_pct",
+        "thesis_model_damping_min_pct",
+        "thesis_model_damping_max_pct",
+        "model_damping_min_pct",
+        "model_damping_max_pct",
+        "model_damping_min_configuration",
+        "model_damping_max_configuration",
+        "measured_settling_time_s",
+        "thesis_settling_time_s",
+        "thesis_settling_recomputed_s",
+        "model_settling_time_s",
+        "model_settling_vs_measured_pct",
+    )
     return {key: summary[key] for key in keys}
 
 
@@ -401,18 +513,35 @@ def sensor_values(errata: Mapping[str, float], parameters: Mapping[str, object])
     synthetic-record parameters (``parameters``: synthetic_resolution_um,
     synthetic_noise_std_um, synthetic_duration_s, seed, synthetic_configuration)."""
     from microscope_support import data_files
+
     values = {f"erratum_{key}": value for key, value in errata.items()}
-    for name, key in (("thesis_daq_levels", "daq_levels_0_to_10v"),
-                      ("thesis_resolution_um", "laser_resolution_um"),
-                      ("thesis_damping_config4_pct", "damping_ratio_config4_pct"),
-                      *[(k, k) for k in ("laser_window_start_mm", "laser_window_end_mm",
-                                         "laser_standoff_mm", "laser_offset_v", "laser_output_min_v",
-                                         "laser_output_max_v", "load_ramp_end_s")]):
+    for name, key in (
+        ("thesis_daq_levels", "daq_levels_0_to_10v"),
+        ("thesis_resolution_um", "laser_resolution_um"),
+        ("thesis_damping_config4_pct", "damping_ratio_config4_pct"),
+        *[
+            (k, k)
+            for k in (
+                "laser_window_start_mm",
+                "laser_window_end_mm",
+                "laser_standoff_mm",
+                "laser_offset_v",
+                "laser_output_min_v",
+                "laser_output_max_v",
+                "load_ramp_end_s",
+            )
+        ],
+    ):
         values[name] = data_files.scalar(key)
     values["appendix_e_zeta_script"] = appendix_e.SCRIPT_ENVELOPE_ZETA
     values["appendix_d_start_mm"], values["appendix_d_end_mm"] = appendix_e.APPENDIX_D_RANGE_MM
-    for name in ("synthetic_resolution_um", "synthetic_noise_std_um", "synthetic_duration_s", "seed",
-                 "synthetic_configuration"):
+    for name in (
+        "synthetic_resolution_um",
+        "synthetic_noise_std_um",
+        "synthetic_duration_s",
+        "seed",
+        "synthetic_configuration",
+    ):
         values[name] = parameters[name]
     return values
 
@@ -420,16 +549,25 @@ def sensor_values(errata: Mapping[str, float], parameters: Mapping[str, object])
 def record_values(record) -> dict:
     """The synthetic release record (:func:`~.appendix_e.release_record`)."""
     clipped = record.free_decay_clipped_fraction
-    note = "" if clipped == 0 else (
-        f" For this design {clipped * 100:.1f} % of the free decay's samples leave the measuring range "
-        "(the stand moves more than the sensor can see): the sensor would have saturated, so "
-        "the estimates of this section are not defined.")
-    return {"sampling_hz": record.sensor.sampling_hz,
-            "equilibrium_in_range_mm": record.sensor.equilibrium_in_range_m * 1e3,
-            "range_mm": record.sensor.range_m * 1e3, "clipped_pct": record.clipped_fraction * 100,
-            "truth_frequency_hz": record.natural_frequency_hz,
-            "truth_damping_pct": record.damping_ratio * 100,
-            "record_samples": int(record.free_decay_m.size), "record_note": note}
+    note = (
+        ""
+        if clipped == 0
+        else (
+            f" For this design {clipped * 100:.1f} % of the free decay's samples leave the measuring range "
+            "(the stand moves more than the sensor can see): the sensor would have saturated, so "
+            "the estimates of this section are not defined."
+        )
+    )
+    return {
+        "sampling_hz": record.sensor.sampling_hz,
+        "equilibrium_in_range_mm": record.sensor.equilibrium_in_range_m * 1e3,
+        "range_mm": record.sensor.range_m * 1e3,
+        "clipped_pct": record.clipped_fraction * 100,
+        "truth_frequency_hz": record.natural_frequency_hz,
+        "truth_damping_pct": record.damping_ratio * 100,
+        "record_samples": int(record.free_decay_m.size),
+        "record_note": note,
+    }
 
 
 def _stiffness_why(reason: str) -> str:
@@ -446,12 +584,13 @@ def stiffness_values(staircase, stiffness: pd.DataFrame, tolerance_pct: float) -
     (:func:`~.appendix_e.stiffness_estimator_table`)."""
     by_key = stiffness.set_index("key")
     notes = sorted({_stiffness_why(n) for n in by_key["note"] if n})
-    note = "" if not notes else (" For this design the stiffness estimates are not defined: "
-                                 + "; ".join(notes) + ".")
+    note = "" if not notes else (" For this design the stiffness estimates are not defined: " + "; ".join(notes) + ".")
     values = {
         "staircase_ramp_s": appendix_e.STAIRCASE_RAMP_S,
-        "staircase_mass_min_kg": staircase.masses_kg.min(), "staircase_mass_max_kg": staircase.masses_kg.max(),
-        "staircase_weight_min_n": staircase.weights_n.min(), "staircase_weight_max_n": staircase.weights_n.max(),
+        "staircase_mass_min_kg": staircase.masses_kg.min(),
+        "staircase_mass_max_kg": staircase.masses_kg.max(),
+        "staircase_weight_min_n": staircase.weights_n.min(),
+        "staircase_weight_max_n": staircase.weights_n.max(),
         "staircase_typed_min_n": min(appendix_e.SCRIPT_LOADS_N),
         "staircase_typed_max_n": max(appendix_e.SCRIPT_LOADS_N),
         "stiffness_truth_n_per_m": staircase.stiffness_n_per_m,
@@ -459,7 +598,8 @@ def stiffness_values(staircase, stiffness: pd.DataFrame, tolerance_pct: float) -
         "stiffness_tolerance_pct": tolerance_pct,
         "erratum_stiffness_script_bias_pct": by_key.loc["script_kmean", "error_pct"],
         "stiffness_ls_offset_um": stiffness.attrs["least_squares_offset_m"] * 1e6,
-        "stiffness_clipped_pct": staircase.clipped_fraction * 100, "staircase_note": note,
+        "stiffness_clipped_pct": staircase.clipped_fraction * 100,
+        "staircase_note": note,
     }
     for key, row in by_key.iterrows():
         values[f"stiffness_{key}_error_pct"] = row["error_pct"]
@@ -467,8 +607,12 @@ def stiffness_values(staircase, stiffness: pd.DataFrame, tolerance_pct: float) -
 
 
 #: Why an estimator gives no estimate, in the reader's words (from the library's reason).
-_WHY = (("maxima", "finds too few cycles in the record"), ("extrema", "finds too few cycles in the record"),
-        ("do not decay", "sees no decay"), ("separated", "finds too few separate spectral peaks"))
+_WHY = (
+    ("maxima", "finds too few cycles in the record"),
+    ("extrema", "finds too few cycles in the record"),
+    ("do not decay", "sees no decay"),
+    ("separated", "finds too few separate spectral peaks"),
+)
 
 
 def _why_words(reason: str) -> str:
@@ -478,14 +622,13 @@ def _why_words(reason: str) -> str:
 def _estimates_note(estimates: pd.DataFrame, record) -> str:
     """Which estimators give no estimate for this record and why (empty if all do)."""
     if record.free_decay_clipped_fraction > 0:
-        return ""                     # record_note says it for the whole section
+        return ""  # record_note says it for the whole section
     failed = estimates[estimates["note"] != ""]
     reasons: dict[str, str] = {}
     for row in failed.itertuples():
         reasons.setdefault(_ESTIMATOR_WORDS[row.key], _why_words(row.note))
     parts = [f"{who} {why}" for who, why in reasons.items()]
-    return "" if not parts else (" For this design " + "; ".join(parts)
-                                 + ", so those estimates are not defined.")
+    return "" if not parts else (" For this design " + "; ".join(parts) + ", so those estimates are not defined.")
 
 
 def estimator_values(estimates: pd.DataFrame, record, parameters: Mapping[str, object]) -> dict:
@@ -501,16 +644,20 @@ def estimator_values(estimates: pd.DataFrame, record, parameters: Mapping[str, o
         values[name] = parameters[name]
     robust = estimates[estimates["source"] == "robust"]
     script = estimates[estimates["source"] != "robust"]
-    values.update({
-        "robust_count": len(robust), "robust_within": int(robust["within_tolerance"].sum()),
-        "script_count": len(script), "script_within": int(script["within_tolerance"].sum()),
-        "erratum_raw_bin_width_hz": record.sensor.sampling_hz / record.free_decay_m.size,
-        "erratum_raw_bin_error_pct": rows.loc[("raw_bin", "frequency"), "error"],
-        "erratum_envelope_bias_pp": rows.loc[("envelope", "damping"), "error"],
-        "erratum_envelope_literal_pct": rows.loc[("envelope_literal", "damping"), "estimate"],
-        "est_envelope_single_mode_error": appendix_e.single_mode_envelope_error_pp(record),
-        "estimates_note": _estimates_note(estimates, record),
-    })
+    values.update(
+        {
+            "robust_count": len(robust),
+            "robust_within": int(robust["within_tolerance"].sum()),
+            "script_count": len(script),
+            "script_within": int(script["within_tolerance"].sum()),
+            "erratum_raw_bin_width_hz": record.sensor.sampling_hz / record.free_decay_m.size,
+            "erratum_raw_bin_error_pct": rows.loc[("raw_bin", "frequency"), "error"],
+            "erratum_envelope_bias_pp": rows.loc[("envelope", "damping"), "error"],
+            "erratum_envelope_literal_pct": rows.loc[("envelope_literal", "damping"), "estimate"],
+            "est_envelope_single_mode_error": appendix_e.single_mode_envelope_error_pp(record),
+            "estimates_note": _estimates_note(estimates, record),
+        }
+    )
     return values
 
 
@@ -519,10 +666,13 @@ def fumu_values(readings: pd.DataFrame, methods: pd.DataFrame) -> dict:
     table_3_3 = fumu_comparison.table_3_3()
     by_key = methods.set_index("key")
     return {
-        "fumu_measured_hz": table_3_3["f_n"], "fumu_measured_pct": table_3_3["zeta"],
-        "fumu_k_rot_printed": table_3_3["k_rot"], "fumu_m_end_printed_kg": table_3_3["M_end"],
+        "fumu_measured_hz": table_3_3["f_n"],
+        "fumu_measured_pct": table_3_3["zeta"],
+        "fumu_k_rot_printed": table_3_3["k_rot"],
+        "fumu_m_end_printed_kg": table_3_3["M_end"],
         "fumu_first_row_kg": table_3_3["M_first_row"],
-        "fumu_reading_count": len(readings), "fumu_rounding_count": int(readings["rounds_to_printed"].sum()),
+        "fumu_reading_count": len(readings),
+        "fumu_rounding_count": int(readings["rounds_to_printed"].sum()),
         "fumu_eq_3_2_1_hz": by_key.loc["eq_3_2_1", "frequency_hz"],
         "fumu_linear_hz": by_key.loc["linear", "frequency_hz"],
         "fumu_eq_3_2_2_hz": by_key.loc["eq_3_2_2_exact", "frequency_hz"],
@@ -545,33 +695,46 @@ def fumu_values(readings: pd.DataFrame, methods: pd.DataFrame) -> dict:
 def static_points_table(points: pd.DataFrame, reading: str):
     """Table 3.1 beside the model in both readings."""
     other = other_reading(reading)
-    return table(points, "Table 3.1 (measured static deflection in z, configuration 4, "
-                 "F_z = −10 N) beside the model in both readings; ratio = measured / model.",
-                 "tab-static-points",
-                 [Column("point", "Point"), Column("measured_mm", "Measured (mm)", ".2f"),
-                  Column(f"model_{reading}_mm", f"Model, {reading} (mm)", ".3f"),
-                  Column(f"ratio_{reading}", f"Ratio, {reading}", ".2f"),
-                  Column(f"model_{other}_mm", f"Model, {other} (mm)", ".3f"),
-                  Column(f"ratio_{other}", f"Ratio, {other}", ".2f")])
+    return table(
+        points,
+        "Table 3.1 (measured static deflection in z, configuration 4, "
+        "F_z = −10 N) beside the model in both readings; ratio = measured / model.",
+        "tab-static-points",
+        [
+            Column("point", "Point"),
+            Column("measured_mm", "Measured (mm)", ".2f"),
+            Column(f"model_{reading}_mm", f"Model, {reading} (mm)", ".3f"),
+            Column(f"ratio_{reading}", f"Ratio, {reading}", ".2f"),
+            Column(f"model_{other}_mm", f"Model, {other} (mm)", ".3f"),
+            Column(f"ratio_{other}", f"Ratio, {other}", ".2f"),
+        ],
+    )
 
 
 def com_table(com: pd.DataFrame, reading: str):
     """Table 3.2 reproduced, recomputed from Table 3.1 and beside the model."""
     other = other_reading(reading)
-    return table(com, "Table 3.2 reproduced: the thesis's measured column, the same recomputed "
-                 "from Table 3.1 and their difference, the thesis's modelled column, this model "
-                 "(difference against the thesis's model; ratio = thesis measured / model) and "
-                 "the thesis's own ratio.", "tab-static-com",
-                 [Column("body", "Centre of mass of"),
-                  Column("thesis_measured_mm", "Measured, Table 3.2 (mm)", ".2f"),
-                  Column("recomputed_measured_mm", "Recomputed from Table 3.1 (mm)", ".3f"),
-                  Column("measured_difference_mm", "Difference (mm)", "+.3f"),
-                  Column("thesis_model_mm", "Modelled, Table 3.2 (mm)", ".2f"),
-                  Column(f"model_{reading}_mm", f"Model, {reading} (mm)", ".3f"),
-                  Column(f"model_{reading}_difference_pct", "Difference (%)", "+.1f"),
-                  Column(f"ratio_{reading}", f"Ratio, {reading}", ".2f"),
-                  Column(f"model_{other}_mm", f"Model, {other} (mm)", ".3f"),
-                  Column("thesis_ratio", "Ratio, Table 3.2", ".2f")], wide=True)
+    return table(
+        com,
+        "Table 3.2 reproduced: the thesis's measured column, the same recomputed "
+        "from Table 3.1 and their difference, the thesis's modelled column, this model "
+        "(difference against the thesis's model; ratio = thesis measured / model) and "
+        "the thesis's own ratio.",
+        "tab-static-com",
+        [
+            Column("body", "Centre of mass of"),
+            Column("thesis_measured_mm", "Measured, Table 3.2 (mm)", ".2f"),
+            Column("recomputed_measured_mm", "Recomputed from Table 3.1 (mm)", ".3f"),
+            Column("measured_difference_mm", "Difference (mm)", "+.3f"),
+            Column("thesis_model_mm", "Modelled, Table 3.2 (mm)", ".2f"),
+            Column(f"model_{reading}_mm", f"Model, {reading} (mm)", ".3f"),
+            Column(f"model_{reading}_difference_pct", "Difference (%)", "+.1f"),
+            Column(f"ratio_{reading}", f"Ratio, {reading}", ".2f"),
+            Column(f"model_{other}_mm", f"Model, {other} (mm)", ".3f"),
+            Column("thesis_ratio", "Ratio, Table 3.2", ".2f"),
+        ],
+        wide=True,
+    )
 
 
 def _integers_as_text(frame: pd.DataFrame, column: str) -> pd.DataFrame:
@@ -582,47 +745,70 @@ def _integers_as_text(frame: pd.DataFrame, column: str) -> pd.DataFrame:
 
 def frequency_table(frequencies: pd.DataFrame, reading: str):
     """Section 3.1.2's natural frequencies beside this model."""
-    return table(_integers_as_text(frequencies, "configuration"), f"Natural frequencies of section 3.1.2: measured, the thesis's "
-                 f"model and this model ({reading} reading); errors against the measurement.",
-                 "tab-frequencies",
-                 [Column("mode", "Mode"), Column("configuration", "Configuration"),
-                  Column("measured_hz", "Measured (Hz)", ".2f"),
-                  Column("thesis_model_hz", "Thesis's model (Hz)", ".2f"),
-                  Column("model_hz", "This model (Hz)", ".3f"),
-                  Column("thesis_model_error_pct", "Thesis's model error (%)", "+.1f"),
-                  Column("model_error_pct", "This model error (%)", "+.1f")])
+    return table(
+        _integers_as_text(frequencies, "configuration"),
+        f"Natural frequencies of section 3.1.2: measured, the thesis's "
+        f"model and this model ({reading} reading); errors against the measurement.",
+        "tab-frequencies",
+        [
+            Column("mode", "Mode"),
+            Column("configuration", "Configuration"),
+            Column("measured_hz", "Measured (Hz)", ".2f"),
+            Column("thesis_model_hz", "Thesis's model (Hz)", ".2f"),
+            Column("model_hz", "This model (Hz)", ".3f"),
+            Column("thesis_model_error_pct", "Thesis's model error (%)", "+.1f"),
+            Column("model_error_pct", "This model error (%)", "+.1f"),
+        ],
+    )
 
 
 def damping_table(damping: pd.DataFrame):
     """The first mode's damping ratio and settling time per configuration beside Table 4.12."""
-    return table(_integers_as_text(damping, "configuration"), "Damping ratio of the first mode and the 2 % settling time of eq. 1.4.1 "
-                 "per configuration: Table 4.12 (its settling time recomputed from its frequency "
-                 "and damping ratio) and this model.", "tab-damping",
-                 [Column("configuration", "Configuration"),
-                  Column("thesis_damping_pct", "Damping ratio, Table 4.12 (%)", ".1f"),
-                  Column("model_damping_pct", "Damping ratio, this model (%)", ".2f"),
-                  Column("damping_difference_pp", "Difference (pp)", "+.2f"),
-                  Column("thesis_settling_time_s", "Settling time, Table 4.12 (s)", ".2f"),
-                  Column("model_settling_time_s", "Settling time, this model (s)", ".2f")])
+    return table(
+        _integers_as_text(damping, "configuration"),
+        "Damping ratio of the first mode and the 2 % settling time of eq. 1.4.1 "
+        "per configuration: Table 4.12 (its settling time recomputed from its frequency "
+        "and damping ratio) and this model.",
+        "tab-damping",
+        [
+            Column("configuration", "Configuration"),
+            Column("thesis_damping_pct", "Damping ratio, Table 4.12 (%)", ".1f"),
+            Column("model_damping_pct", "Damping ratio, this model (%)", ".2f"),
+            Column("damping_difference_pp", "Difference (pp)", "+.2f"),
+            Column("thesis_settling_time_s", "Settling time, Table 4.12 (s)", ".2f"),
+            Column("model_settling_time_s", "Settling time, this model (s)", ".2f"),
+        ],
+    )
 
 
 def _verdict(frame: pd.DataFrame, value_column: str) -> list[str]:
-    return ["not defined" if not math.isfinite(v) else ("within" if ok else "outside")
-            for v, ok in zip(frame[value_column], frame["within_tolerance"])]
+    return [
+        "not defined" if not math.isfinite(v) else ("within" if ok else "outside")
+        for v, ok in zip(frame[value_column], frame["within_tolerance"])
+    ]
 
 
 def stiffness_table(stiffness: pd.DataFrame, tolerance_pct: float):
     """The stiffness estimators on the synthetic staircase."""
     frame = stiffness.assign(verdict=_verdict(stiffness, "estimate_n_per_m"))
-    return table(frame, "Stiffness at the microscope from the SYNTHETIC staircase: Appendix E as "
-                 "written (C_disp = 5/8.29 mm/V, loads typed as newtons), with the true weights, "
-                 "and with the nominal sensor scale; truth = the model's static stiffness; "
-                 f"tolerance ±{tolerance_pct:.2f} %.", "tab-stiffness-estimators",
-                 [Column("estimator", "Estimator"), Column("conversion", "Volts to millimetres"),
-                  Column("loads", "Loads"), Column("estimate_n_per_m", "Estimate (N/m)", ".0f"),
-                  Column("truth_n_per_m", "Truth (N/m)", ".0f"),
-                  Column("error_pct", "Error (%)", "+.3f"),
-                  Column("verdict", "Against the tolerance")], wide=True)
+    return table(
+        frame,
+        "Stiffness at the microscope from the SYNTHETIC staircase: Appendix E as "
+        "written (C_disp = 5/8.29 mm/V, loads typed as newtons), with the true weights, "
+        "and with the nominal sensor scale; truth = the model's static stiffness; "
+        f"tolerance ±{tolerance_pct:.2f} %.",
+        "tab-stiffness-estimators",
+        [
+            Column("estimator", "Estimator"),
+            Column("conversion", "Volts to millimetres"),
+            Column("loads", "Loads"),
+            Column("estimate_n_per_m", "Estimate (N/m)", ".0f"),
+            Column("truth_n_per_m", "Truth (N/m)", ".0f"),
+            Column("error_pct", "Error (%)", "+.3f"),
+            Column("verdict", "Against the tolerance"),
+        ],
+        wide=True,
+    )
 
 
 def _estimates(estimates: pd.DataFrame, quantity: str) -> pd.DataFrame:
@@ -632,58 +818,92 @@ def _estimates(estimates: pd.DataFrame, quantity: str) -> pd.DataFrame:
 
 def frequency_estimates_table(estimates: pd.DataFrame, tolerance_pct: float):
     """The frequency estimators on the synthetic free decay."""
-    return table(_estimates(estimates, "frequency"),
-                 "First natural frequency recovered from the SYNTHETIC free decay by each "
-                 "estimator, against the truth (the model's first mode); tolerance "
-                 f"±{tolerance_pct:.2f} %.", "tab-frequency-estimators",
-                 [Column("estimator", "Estimator"), Column("source", "Source"),
-                  Column("estimate", "Estimate (Hz)", ".4f"), Column("truth", "Truth (Hz)", ".4f"),
-                  Column("error", "Error (%)", "+.3f"), Column("verdict", "Against the tolerance")])
+    return table(
+        _estimates(estimates, "frequency"),
+        "First natural frequency recovered from the SYNTHETIC free decay by each "
+        "estimator, against the truth (the model's first mode); tolerance "
+        f"±{tolerance_pct:.2f} %.",
+        "tab-frequency-estimators",
+        [
+            Column("estimator", "Estimator"),
+            Column("source", "Source"),
+            Column("estimate", "Estimate (Hz)", ".4f"),
+            Column("truth", "Truth (Hz)", ".4f"),
+            Column("error", "Error (%)", "+.3f"),
+            Column("verdict", "Against the tolerance"),
+        ],
+    )
 
 
 def damping_estimates_table(estimates: pd.DataFrame, tolerance_pp: float):
     """The damping estimators on the synthetic free decay."""
-    return table(_estimates(estimates, "damping"),
-                 "Damping ratio of the first mode recovered from the SYNTHETIC free decay by "
-                 "each estimator, against the truth; error in percentage points, tolerance "
-                 f"±{tolerance_pp:.2f} pp.", "tab-damping-estimators",
-                 [Column("estimator", "Estimator"), Column("source", "Source"),
-                  Column("estimate", "Estimate (%)", ".3f"), Column("truth", "Truth (%)", ".3f"),
-                  Column("error", "Error (pp)", "+.3f"), Column("verdict", "Against the tolerance")])
+    return table(
+        _estimates(estimates, "damping"),
+        "Damping ratio of the first mode recovered from the SYNTHETIC free decay by "
+        "each estimator, against the truth; error in percentage points, tolerance "
+        f"±{tolerance_pp:.2f} pp.",
+        "tab-damping-estimators",
+        [
+            Column("estimator", "Estimator"),
+            Column("source", "Source"),
+            Column("estimate", "Estimate (%)", ".3f"),
+            Column("truth", "Truth (%)", ".3f"),
+            Column("error", "Error (pp)", "+.3f"),
+            Column("verdict", "Against the tolerance"),
+        ],
+    )
 
 
 def errata_table(errata_rows: pd.DataFrame):
     """The errata of chapter 3 and Appendix E (:func:`~.ch3_errata.errata_table`)."""
-    return table(errata_rows, "Errata of chapter 3 and Appendix E: the printed value (or the "
-                 "quantity it is compared with) and the one recomputed from the thesis's own "
-                 "numbers.", "tab-errata-ch3",
-                 [Column("location", "Where"), Column("printed", "Printed", ".6g"),
-                  Column("recomputed", "Recomputed", ".6g"), Column("unit", "Unit"),
-                  Column("note", "Note")], wide=True)
+    return table(
+        errata_rows,
+        "Errata of chapter 3 and Appendix E: the printed value (or the "
+        "quantity it is compared with) and the one recomputed from the thesis's own "
+        "numbers.",
+        "tab-errata-ch3",
+        [
+            Column("location", "Where"),
+            Column("printed", "Printed", ".6g"),
+            Column("recomputed", "Recomputed", ".6g"),
+            Column("unit", "Unit"),
+            Column("note", "Note"),
+        ],
+        wide=True,
+    )
 
 
-_GRAVITY_WORDS = {"inverted": "as printed (link above the pivot)", "none": "none",
-                  "hanging": "hanging link"}
+_GRAVITY_WORDS = {"inverted": "as printed (link above the pivot)", "none": "none", "hanging": "hanging link"}
 
 
 def fumu_readings_table(readings: pd.DataFrame):
     """The candidate readings of the garbled Table 3.3."""
-    frame = readings.assign(gravity=readings["gravity_model"].map(_GRAVITY_WORDS),
-                            rounded_hz=readings["natural_frequency_hz"].round(2))
-    return table(frame, "Candidate readings of the garbled Table 3.3: end mass and gravity form, "
-                 "the frequency of eq. 3.2.1, its difference to the printed f_n and the "
-                 "frequency rounded as printed.", "tab-fumu-readings",
-                 [Column("end_mass_kg", "End mass (kg)", ".1f"), Column("gravity", "Gravity"),
-                  Column("natural_frequency_hz", "Frequency (Hz)", ".3f"),
-                  Column("difference_hz", "Difference (Hz)", "+.3f"),
-                  Column("rounded_hz", "Rounded (Hz)", ".2f")])
+    frame = readings.assign(
+        gravity=readings["gravity_model"].map(_GRAVITY_WORDS), rounded_hz=readings["natural_frequency_hz"].round(2)
+    )
+    return table(
+        frame,
+        "Candidate readings of the garbled Table 3.3: end mass and gravity form, "
+        "the frequency of eq. 3.2.1, its difference to the printed f_n and the "
+        "frequency rounded as printed.",
+        "tab-fumu-readings",
+        [
+            Column("end_mass_kg", "End mass (kg)", ".1f"),
+            Column("gravity", "Gravity"),
+            Column("natural_frequency_hz", "Frequency (Hz)", ".3f"),
+            Column("difference_hz", "Difference (Hz)", "+.3f"),
+            Column("rounded_hz", "Rounded (Hz)", ".2f"),
+        ],
+    )
 
 
 def _as_printed_or(format_spec: str, printed: pd.Series):
     """Cell text: thesis values as printed (up to 10 significant digits), computed ones
     with ``format_spec``."""
+
     def texts(values: pd.Series) -> list[str]:
         return [format_value(v, ".10g" if p else format_spec) for v, p in zip(values, printed)]
+
     return texts
 
 
@@ -693,16 +913,24 @@ def fumu_methods_table(methods: pd.DataFrame):
     frequency = _as_printed_or(".4f", printed)(methods["frequency_hz"])
     damping = _as_printed_or(".3f", printed)(methods["damping_pct"])
     frame = methods.assign(frequency_text=frequency, damping_text=damping)
-    return table(frame, "Section 3.2: the FUMU measurement beside the analytical model, the "
-                 "linearised link, eq. 3.2.2 integrated (exact record and SYNTHETIC laser record), "
-                 "the thesis's printed Matlab result and the Adams listing; errors against the "
-                 "measurement.", "tab-fumu-methods",
-                 [Column("method", "Method"), Column("source", "Source"),
-                  Column("frequency_text", "Frequency (Hz)"),
-                  Column("damping_text", "Damping ratio (%)"),
-                  Column("frequency_error_pct", "Frequency error (%)", "+.2f"),
-                  Column("damping_error_pp", "Damping difference (pp)", "+.3f")], wide=True,
-                 align=["left", "left", "right", "right", "right", "right"])
+    return table(
+        frame,
+        "Section 3.2: the FUMU measurement beside the analytical model, the "
+        "linearised link, eq. 3.2.2 integrated (exact record and SYNTHETIC laser record), "
+        "the thesis's printed Matlab result and the Adams listing; errors against the "
+        "measurement.",
+        "tab-fumu-methods",
+        [
+            Column("method", "Method"),
+            Column("source", "Source"),
+            Column("frequency_text", "Frequency (Hz)"),
+            Column("damping_text", "Damping ratio (%)"),
+            Column("frequency_error_pct", "Frequency error (%)", "+.2f"),
+            Column("damping_error_pp", "Damping difference (pp)", "+.3f"),
+        ],
+        wide=True,
+        align=["left", "left", "right", "right", "right", "right"],
+    )
 
 
 # ----------------------------------------------------------------------------------------
@@ -710,6 +938,7 @@ def fumu_methods_table(methods: pd.DataFrame):
 # ----------------------------------------------------------------------------------------
 def _figure(width_in: float, height_in: float, columns: int = 1, rows: int = 1):
     import matplotlib.pyplot as plt
+
     return plt.subplots(rows, columns, figsize=(width_in, height_in))
 
 
@@ -720,8 +949,7 @@ def _finish(fig, axes):
     return fig
 
 
-def static_deflection_figure(points: pd.DataFrame, com: pd.DataFrame, explanation, design,
-                             reading: str):
+def static_deflection_figure(points: pd.DataFrame, com: pd.DataFrame, explanation, design, reading: str):
     """Static deflection along the stand: Tables 3.1 and 3.2, both readings, the softened model."""
     fig, ax = _figure(7, 3.6)
     chain = ["O", *static_equalisation.TABLE_3_1_POINTS]
@@ -729,11 +957,14 @@ def static_deflection_figure(points: pd.DataFrame, com: pd.DataFrame, explanatio
     ax.plot(x, [0.0, *points["measured_mm"]], "ks-", label="measured (Table 3.1)")
     for label, style in ((reading, "C0o-"), (other_reading(reading), "C2^:")):
         ax.plot(x, [0.0, *points[f"model_{label}_mm"]], style, label=f"model, {label}")
-    ax.plot(x, [0.0, *explanation.uniform_fitted_mm], "C1d--",
-            label=f"model ({reading}), joints {explanation.uniform_factor:.2f}x softer")
+    ax.plot(
+        x,
+        [0.0, *explanation.uniform_fitted_mm],
+        "C1d--",
+        label=f"model ({reading}), joints {explanation.uniform_factor:.2f}x softer",
+    )
     com_x = [design["CoM1"], 1 + design["CoM2"], 2 + design["CoM3"], 3 + design["CoM4"], 4.0]
-    ax.plot(com_x, com["thesis_measured_mm"], "rv", mfc="none", ms=8,
-            label="measured, CoM (Table 3.2)")
+    ax.plot(com_x, com["thesis_measured_mm"], "rv", mfc="none", ms=8, label="measured, CoM (Table 3.2)")
     ax.set_xticks(x, chain)
     ax.set_xlabel("point along the stand (configuration 4)")
     ax.set_ylabel("static deflection in z [mm]")
@@ -745,8 +976,12 @@ def damping_figure(damping: pd.DataFrame, summary: Mapping[str, float], reading:
     """Damping ratio of the first mode per configuration against the measured range."""
     fig, ax = _figure(7, 3.2)
     c = damping["configuration"].to_numpy()
-    ax.axhspan(summary["measured_damping_min_pct"], summary["measured_damping_max_pct"], color="0.85",
-               label="measured range (section 3.1.2)")
+    ax.axhspan(
+        summary["measured_damping_min_pct"],
+        summary["measured_damping_max_pct"],
+        color="0.85",
+        label="measured range (section 3.1.2)",
+    )
     ax.bar(c - 0.2, damping["thesis_damping_pct"], 0.4, label="thesis model (Table 4.12)", color="C7")
     ax.bar(c + 0.2, damping["model_damping_pct"], 0.4, label=f"this model ({reading})", color="C0")
     ax.set_xticks(c)
@@ -771,11 +1006,16 @@ def release_record_figure(record, configuration: int):
     decay = record.free_decay_m
     late = record.release_index + decay.size // 2  # a crest in the second half of the decay
     period = max(1, int(fs / record.natural_frequency_hz))
-    peak = late + int(np.argmax(record.model_m[late:late + period]))
+    peak = late + int(np.argmax(record.model_m[late : late + period]))
     window = slice(max(0, peak - 50), peak + 50)
     bottom.plot(record.time_s[window], record.model_m[window] * 1e6, "k-", label="model (exact)")
-    bottom.step(record.time_s[window], record.recorded_m[window] * 1e6, where="mid", color="C0",
-                label="synthetic record (noise, quantisation)")
+    bottom.step(
+        record.time_s[window],
+        record.recorded_m[window] * 1e6,
+        where="mid",
+        color="C0",
+        label="synthetic record (noise, quantisation)",
+    )
     bottom.set_xlabel("time [s]")
     bottom.set_ylabel("displacement z [µm]")
     bottom.set_title("SYNTHETIC: 0.1 s around a crest late in the decay, sample by sample", fontsize=9)
@@ -796,8 +1036,9 @@ def staircase_figure(staircase):
         ax.axvspan(start / fs, stop / fs, color=colour, alpha=0.15)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("deflection z [mm]")
-    ax.set_title(f"{SYNTHETIC}: stepped loads {staircase.masses_kg.min():g} ... "
-                 f"{staircase.masses_kg.max():g} kg", fontsize=9)
+    ax.set_title(
+        f"{SYNTHETIC}: stepped loads {staircase.masses_kg.min():g} ... {staircase.masses_kg.max():g} kg", fontsize=9
+    )
     ax.legend(fontsize=8, loc="upper left")
     return _finish(fig, ax)
 
@@ -807,23 +1048,31 @@ def spectrum_figure(record, estimates: pd.DataFrame):
     interpolated peak and the model's natural frequencies."""
     fig, ax = _figure(7, 3.4)
     decay = record.free_decay_m
-    frequency_hz, amplitude = laser.single_sided_amplitude_spectrum(decay - decay.mean(),
-                                                                    record.sensor.sampling_hz)
+    frequency_hz, amplitude = laser.single_sided_amplitude_spectrum(decay - decay.mean(), record.sensor.sampling_hz)
     rows = estimates.set_index(["key", "quantity"])
     top_hz = max(10.0, 2.5 * record.natural_frequency_hz)
     shown = (frequency_hz > 1) & (frequency_hz < top_hz) & (amplitude > 0)
-    ax.semilogy(frequency_hz[shown], amplitude[shown] * 1e3, "C0.-", ms=3, lw=0.8,
-                label="single-sided spectrum")
-    for key, style, label in (("raw_bin", dict(color="r", ls="--"), "highest bin (Appendix E)"),
-                              ("padded", dict(color="C2", ls="-."), "interpolated, zero-padded")):
+    ax.semilogy(frequency_hz[shown], amplitude[shown] * 1e3, "C0.-", ms=3, lw=0.8, label="single-sided spectrum")
+    for key, style, label in (
+        ("raw_bin", dict(color="r", ls="--"), "highest bin (Appendix E)"),
+        ("padded", dict(color="C2", ls="-."), "interpolated, zero-padded"),
+    ):
         value = rows.loc[(key, "frequency"), "estimate"]
         if math.isfinite(value):
             ax.axvline(value, label=label, **style)
     for k, f in enumerate(record.frequencies_hz[:4]):
         ax.axvline(f, color="0.5", lw=0.8, ls=":", label="model natural frequencies" if k == 0 else None)
     if record.free_decay_clipped_fraction > 0:
-        ax.text(0.5, 0.5, "the record leaves the sensor's range:\nits spectrum is not one of the stand",
-                transform=ax.transAxes, ha="center", va="center", fontsize=9, color="0.3")
+        ax.text(
+            0.5,
+            0.5,
+            "the record leaves the sensor's range:\nits spectrum is not one of the stand",
+            transform=ax.transAxes,
+            ha="center",
+            va="center",
+            fontsize=9,
+            color="0.3",
+        )
     ax.set_xlim(1, top_hz)
     if shown.any():
         ax.set_ylim(amplitude[shown].min() * 1e3, amplitude[shown].max() * 2e3)
@@ -843,7 +1092,7 @@ def envelope_figure(record):
     left.plot(time_after, (decay - decay.mean()) * 1e3, lw=0.5, color="0.6", label="synthetic free decay")
     clipped = record.free_decay_clipped_fraction > 0
     envelope = decrement = None
-    if not clipped:                   # a clipped record is not one of the stand
+    if not clipped:  # a clipped record is not one of the stand
         try:
             envelope = laser.hertz_envelope_damping(decay, fs)
         except laser.EstimationError:
@@ -853,26 +1102,41 @@ def envelope_figure(record):
         except laser.EstimationError:
             pass
     if envelope is not None:
-        curve = laser.hertz_envelope(time_after, envelope.initial_amplitude_m, envelope.envelope_zeta,
-                                     envelope.peak_frequency_hz)
+        curve = laser.hertz_envelope(
+            time_after, envelope.initial_amplitude_m, envelope.envelope_zeta, envelope.peak_frequency_hz
+        )
         left.plot(time_after, curve * 1e3, "r", label=f"Appendix E envelope, zeta = {envelope.envelope_zeta:.3f}")
         left.plot(time_after, -curve * 1e3, "r")
         right.semilogy(time_after, curve * 1e3, "r", label="Appendix E envelope")
     if decrement is not None:
         t0, a0 = decrement.extremum_times_s[0], decrement.extremum_amplitudes_m[0]
-        decay_curve = a0 * np.exp(-record.damping_ratio * 2 * np.pi * record.natural_frequency_hz
-                                  * (time_after - t0))
-        right.semilogy(decrement.extremum_times_s, decrement.extremum_amplitudes_m * 1e3, "C0.", ms=4,
-                       label="extrema used by the log decrement")
+        decay_curve = a0 * np.exp(-record.damping_ratio * 2 * np.pi * record.natural_frequency_hz * (time_after - t0))
+        right.semilogy(
+            decrement.extremum_times_s,
+            decrement.extremum_amplitudes_m * 1e3,
+            "C0.",
+            ms=4,
+            label="extrema used by the log decrement",
+        )
         right.semilogy(time_after, decay_curve * 1e3, "k:", label="model's first mode (truth)")
         top = curve.max() if envelope is not None else decrement.extremum_amplitudes_m.max()
         right.set_ylim(decrement.extremum_amplitudes_m.min() * 5e2, top * 2e3)
-    for ax, result, what in ((left, envelope, "Appendix E's envelope"),
-                             (right, decrement, "the logarithmic decrement")):
+    for ax, result, what in (
+        (left, envelope, "Appendix E's envelope"),
+        (right, decrement, "the logarithmic decrement"),
+    ):
         if result is None or clipped:
             why = "the record leaves the sensor's range" if clipped else "too few cycles"
-            ax.text(0.5, 0.5, f"{what}: not defined\n({why})", transform=ax.transAxes,
-                    ha="center", va="center", fontsize=9, color="0.3")
+            ax.text(
+                0.5,
+                0.5,
+                f"{what}: not defined\n({why})",
+                transform=ax.transAxes,
+                ha="center",
+                va="center",
+                fontsize=9,
+                color="0.3",
+            )
     left.set_ylabel("displacement z [mm]")
     right.set_ylabel("amplitude [mm]")
     for ax in (left, right):
@@ -890,12 +1154,16 @@ def fumu_readings_figure(readings: pd.DataFrame, errata: Mapping[str, float]):
     masses = np.linspace(15.0, 35.0, 201)
     table_3_3 = fumu_comparison.table_3_3_parameters()
     for model, style in zip(fumu.GRAVITY_MODELS, ("C0-", "C1--", "C2:")):
-        curve = [replace(table_3_3, end_mass_kg=m, gravity_model=model).natural_frequency_hz
-                 for m in masses]
+        curve = [replace(table_3_3, end_mass_kg=m, gravity_model=model).natural_frequency_hz for m in masses]
         ax.plot(masses, curve, style, label=f"eq. 3.2.1, gravity: {model}")
     ax.axhline(fumu_comparison.table_3_3()["f_n"], color="k", lw=0.8, label="Table 3.3: f_n")
-    ax.axvspan(errata["fumu_end_mass_low_kg"], errata["fumu_end_mass_high_kg"], color="C3", alpha=0.3,
-               label="end masses that round to f_n")
+    ax.axvspan(
+        errata["fumu_end_mass_low_kg"],
+        errata["fumu_end_mass_high_kg"],
+        color="C3",
+        alpha=0.3,
+        label="end masses that round to f_n",
+    )
     for row in readings[readings["gravity_model"] == "inverted"].itertuples():
         ax.plot(row.end_mass_kg, row.natural_frequency_hz, "ko", mfc="none")
     ax.set_xlabel("end mass [kg]")

@@ -17,6 +17,7 @@ statements beside the model), ``tab-ch4-practical-ranges`` (section 4.3),
 ``tab-ch4-optimum``, ``tab-ch4-optimum-constraints``, ``tab-ch4-optimisation-variants``,
 ``tab-ch4-sobol-settling``, ``tab-ch4-sobol-s``.
 """
+
 from __future__ import annotations
 
 import math
@@ -35,21 +36,68 @@ from microscope_support.studies import sweeps
 from microscope_support.thesis import ch4 as thesis_ch4
 from microscope_support.thesis.comparison import thesis_settling_times
 
-__all__ = ["NOT_RUN", "GLUED", "MEASURE_LABELS", "AXIS_COLOURS", "LENGTH_PANELS", "MASS_PANELS",
-           "INERTIA_PANELS", "COM_PANELS", "UNCORRELATED_MASSES", "REDISTRIBUTION_AXES",
-           "GROUP_WORDS", "words_list", "comma_list", "sign_word", "thesis_style",
-           "chapter_design", "sweep_configurations", "levels_per_variable", "design_note",
-           "study_figure", "joint_panels", "trial_figure", "response_figure",
-           "configurations_figure", "force_direction_figure", "optimisation_figure",
-           "sobol_figure", "placeholder_figure", "initial_values", "trends", "length_values",
-           "redistribution_values", "masks_table", "mass_values", "stiffness_cases",
-           "stiffness_values", "damping_inertia_com_values", "trend_values", "trend_table",
-           "configuration_values", "force_cases", "force_direction_values",
-           "practical_ranges_table", "combined_choices_table", "combined_values",
-           "table_4_14_table", "subset_values", "subsets_table", "optimisation_bounds",
-           "optimisation_variants", "optimisation_values", "optimisation_not_run",
-           "optimum_table", "constraints_table", "variants_table", "run_sensitivity",
-           "sobol_values", "sobol_table", "sobol_tables", "errata_values"]
+__all__ = [
+    "NOT_RUN",
+    "GLUED",
+    "MEASURE_LABELS",
+    "AXIS_COLOURS",
+    "LENGTH_PANELS",
+    "MASS_PANELS",
+    "INERTIA_PANELS",
+    "COM_PANELS",
+    "UNCORRELATED_MASSES",
+    "REDISTRIBUTION_AXES",
+    "GROUP_WORDS",
+    "words_list",
+    "comma_list",
+    "sign_word",
+    "thesis_style",
+    "chapter_design",
+    "sweep_configurations",
+    "levels_per_variable",
+    "design_note",
+    "study_figure",
+    "joint_panels",
+    "trial_figure",
+    "response_figure",
+    "configurations_figure",
+    "force_direction_figure",
+    "optimisation_figure",
+    "sobol_figure",
+    "placeholder_figure",
+    "initial_values",
+    "trends",
+    "length_values",
+    "redistribution_values",
+    "masks_table",
+    "mass_values",
+    "stiffness_cases",
+    "stiffness_values",
+    "damping_inertia_com_values",
+    "trend_values",
+    "trend_table",
+    "configuration_values",
+    "force_cases",
+    "force_direction_values",
+    "practical_ranges_table",
+    "combined_choices_table",
+    "combined_values",
+    "table_4_14_table",
+    "subset_values",
+    "subsets_table",
+    "optimisation_bounds",
+    "optimisation_variants",
+    "optimisation_values",
+    "optimisation_not_run",
+    "optimum_table",
+    "constraints_table",
+    "variants_table",
+    "run_sensitivity",
+    "sobol_values",
+    "sobol_table",
+    "sobol_tables",
+    "errata_values",
+]
 
 _N, _T, _I, _F = "number", "text", "integer", "figure"
 
@@ -214,11 +262,19 @@ GLUED: tuple[Declared, ...] = (
     Declared("sobol_top_s", "", "", "the three largest total indices, S", _T),
     Declared("sobol_first_ts", "", "", "the largest total index, mean settling time", _T),
     Declared("sobol_first_s", "", "", "the largest total index, S", _T),
-    Declared("arm_length_first_globally", "", "", "yes/no: the Arm length leads for S (for other pages; not in prose)", _T),
+    Declared(
+        "arm_length_first_globally", "", "", "yes/no: the Arm length leads for S (for other pages; not in prose)", _T
+    ),
     Declared("arm_length_verdict", "", "", "the Arm length's place for S against the thesis, in words", _T),
     Declared("sobol_first_ts_st", "", ".2f", "its total index, mean settling time"),
     Declared("sobol_first_s_st", "", ".2f", "its total index, S"),
-    Declared("sobol_resolved_ts", "", "d", "of the first ten neighbouring pairs, those the intervals separate (settling time)", _I),
+    Declared(
+        "sobol_resolved_ts",
+        "",
+        "d",
+        "of the first ten neighbouring pairs, those the intervals separate (settling time)",
+        _I,
+    ),
     Declared("sobol_resolved_s", "", "d", "the same for S", _I),
     Declared("sobol_top10_sum_st", "", ".2f", "sum of the ten largest total indices, settling time"),
     Declared("sobol_sum_s1_ts", "", ".2f", "sum of the first-order indices, settling time"),
@@ -245,34 +301,74 @@ GLUED: tuple[Declared, ...] = (
     Declared("table_4_14_identified_m3_kg", "kg", ".0f", "identified Arm mass M3"),
     Declared("table_4_14_identified_m4_kg", "kg", ".0f", "identified Yoke mass M4"),
     Declared("table_4_14_identified_mmic_kg", "kg", ".0f", "identified microscope mass Mmic"),
-    Declared("table_4_14_identified_max_frequency_difference_hz", "Hz", ".2f",
-             "largest |model - Table 4.14| of the first frequency, identified design"),
-    Declared("table_4_14_identified_max_damping_difference_pp", "pp", ".2f",
-             "largest |model - Table 4.14| of the damping ratio, identified design"),
-    Declared("table_4_14_identified_max_frequency_rise_difference_hz", "Hz", ".3f",
-             "largest difference of the rise of the first frequency from Table 4.12 (model - thesis)"),
-    Declared("table_4_14_identified_max_damping_rise_difference_pp", "pp", ".2f",
-             "largest difference of the rise of the damping ratio from Table 4.12 (model - thesis)"),
-    Declared("table_4_14_identified_max_residual_digits", "", ".1f",
-             "largest residual of the identified design, in printed digits (0.01 Hz, 0.1 pp)"),
+    Declared(
+        "table_4_14_identified_max_frequency_difference_hz",
+        "Hz",
+        ".2f",
+        "largest |model - Table 4.14| of the first frequency, identified design",
+    ),
+    Declared(
+        "table_4_14_identified_max_damping_difference_pp",
+        "pp",
+        ".2f",
+        "largest |model - Table 4.14| of the damping ratio, identified design",
+    ),
+    Declared(
+        "table_4_14_identified_max_frequency_rise_difference_hz",
+        "Hz",
+        ".3f",
+        "largest difference of the rise of the first frequency from Table 4.12 (model - thesis)",
+    ),
+    Declared(
+        "table_4_14_identified_max_damping_rise_difference_pp",
+        "pp",
+        ".2f",
+        "largest difference of the rise of the damping ratio from Table 4.12 (model - thesis)",
+    ),
+    Declared(
+        "table_4_14_identified_max_residual_digits",
+        "",
+        ".1f",
+        "largest residual of the identified design, in printed digits (0.01 Hz, 0.1 pp)",
+    ),
     Declared("table_4_14_identified_rms_residual_digits", "", ".2f", "rms residual of the identified design, digits"),
-    Declared("table_4_14_identified_cost", "", ".1f", "misfit (sum of squared residuals, digits) of the identified design"),
-    Declared("table_4_14_identified_mean_settling_s", "s", ".2f", "mean settling time (eq. 1.4.1) of the identified design"),
-    Declared("table_4_14_identified_change_pct", "%", ".1f",
-             "change of the mean settling time of the identified design from the initial design (cf. -17.5 %)"),
-    Declared("table_4_14_model_initial_mean_settling_s", "s", ".2f", "the model's initial mean settling time, this reading"),
-    Declared("table_4_14_thesis_change_low_pct", "%", ".1f", "lowest eq. 4.4.1 within the rounding of Tables 4.12, 4.14"),
-    Declared("table_4_14_thesis_change_high_pct", "%", ".1f", "highest eq. 4.4.1 within the rounding of Tables 4.12, 4.14"),
+    Declared(
+        "table_4_14_identified_cost", "", ".1f", "misfit (sum of squared residuals, digits) of the identified design"
+    ),
+    Declared(
+        "table_4_14_identified_mean_settling_s", "s", ".2f", "mean settling time (eq. 1.4.1) of the identified design"
+    ),
+    Declared(
+        "table_4_14_identified_change_pct",
+        "%",
+        ".1f",
+        "change of the mean settling time of the identified design from the initial design (cf. -17.5 %)",
+    ),
+    Declared(
+        "table_4_14_model_initial_mean_settling_s", "s", ".2f", "the model's initial mean settling time, this reading"
+    ),
+    Declared(
+        "table_4_14_thesis_change_low_pct", "%", ".1f", "lowest eq. 4.4.1 within the rounding of Tables 4.12, 4.14"
+    ),
+    Declared(
+        "table_4_14_thesis_change_high_pct", "%", ".1f", "highest eq. 4.4.1 within the rounding of Tables 4.12, 4.14"
+    ),
     Declared("table_4_14_lsq_cost", "", ".1f", "misfit of the least-squares fit over every allowed change"),
     Declared("table_4_14_confidence_limit", "", ".1f", "largest misfit inside the 95 % confidence region (F test)"),
     Declared("table_4_14_determined_directions", "", "d", "combinations of changes Table 4.14 determines", _I),
     Declared("table_4_14_smallest_determined_singular", "", ".1f", "smallest singular value of a determined direction"),
-    Declared("table_4_14_largest_undetermined_singular", "", ".2f", "largest singular value of an undetermined direction"),
+    Declared(
+        "table_4_14_largest_undetermined_singular", "", ".2f", "largest singular value of an undetermined direction"
+    ),
     Declared("table_4_14_d1_leading", "", "", "the changes leading the best-determined direction, with weights", _T),
     Declared("table_4_14_frozen_changes", "", "", "changes that move the twelve numbers by less than a digit", _T),
     Declared("table_4_14_reconstruction_cost", "", ".0f", "misfit of every recommendation of 4.1-4.3 at once"),
-    Declared("table_4_14_forced_tox_increase", "", ".1f", "misfit increase with TOx forced to +20 %, the rest refitted"),
-    Declared("table_4_14_forced_tay_increase", "", ".1f", "misfit increase with TAy forced to +20 %, the rest refitted"),
+    Declared(
+        "table_4_14_forced_tox_increase", "", ".1f", "misfit increase with TOx forced to +20 %, the rest refitted"
+    ),
+    Declared(
+        "table_4_14_forced_tay_increase", "", ".1f", "misfit increase with TAy forced to +20 %, the rest refitted"
+    ),
     Declared("table_4_14_ruled_out", "", "", "recommendations outside the 95 % region when forced, in words", _T),
     Declared("table_4_14_not_applied", "", "", "recommendations the identified design does not apply, in words", _T),
     Declared("table_4_14_tox_inside", "", "", "round values of TOx inside the 95 % region (profile)", _T),
@@ -282,33 +378,61 @@ GLUED: tuple[Declared, ...] = (
     Declared("table_4_14_m3_inside", "", "", "round values of M3 inside the 95 % region (profile)", _T),
     Declared("table_4_14_other_reading", "", "", "the reading the book does not use", _T),
     Declared("table_4_14_other_identified_changes", "", "", "the other reading's identified design, in words", _T),
-    Declared("table_4_14_other_change_pct", "%", ".1f", "the other reading's identified change of the mean settling time"),
+    Declared(
+        "table_4_14_other_change_pct", "%", ".1f", "the other reading's identified change of the mean settling time"
+    ),
     Declared("table_4_14_other_max_residual_digits", "", ".1f", "the other reading's largest residual, digits"),
-    Declared("table_4_14_without_arm_changes", "", "", "best round design (up to four changes) leaving the Arm alone", _T),
+    Declared(
+        "table_4_14_without_arm_changes", "", "", "best round design (up to four changes) leaving the Arm alone", _T
+    ),
     Declared("table_4_14_without_arm_cost", "", ".1f", "its misfit (sum of squared residuals, digits)"),
     # the headline -17.5 %: what the recommendations can and cannot reproduce (issue 17)
-    Declared("table_4_14_recommendation_combinations", "", "d",
-             "combinations of the recommendations of sections 4.1-4.3 at their limits", _I),
-    Declared("table_4_14_recommendation_combinations_inside", "", "d",
-             "of those, the ones inside the 95 % region of the fit to Table 4.14", _I),
-    Declared("table_4_14_closest_recommendations", "", "", "the combination of recommendations closest to Table 4.14", _T),
+    Declared(
+        "table_4_14_recommendation_combinations",
+        "",
+        "d",
+        "combinations of the recommendations of sections 4.1-4.3 at their limits",
+        _I,
+    ),
+    Declared(
+        "table_4_14_recommendation_combinations_inside",
+        "",
+        "d",
+        "of those, the ones inside the 95 % region of the fit to Table 4.14",
+        _I,
+    ),
+    Declared(
+        "table_4_14_closest_recommendations", "", "", "the combination of recommendations closest to Table 4.14", _T
+    ),
     Declared("table_4_14_closest_recommendations_cost", "", ".1f", "its misfit (sum of squared residuals, digits)"),
-    Declared("table_4_14_stiffness_ceiling_pct", "%", "+.0f",
-             "the practical ceiling of the stiffnesses of joints O and A (the book's reading of section 4.3)"),
-    Declared("table_4_14_identified_beyond_ceiling", "", "",
-             "changes of the identified design beyond that ceiling, in words ('none' if there are none)", _T),
+    Declared(
+        "table_4_14_stiffness_ceiling_pct",
+        "%",
+        "+.0f",
+        "the practical ceiling of the stiffnesses of joints O and A (the book's reading of section 4.3)",
+    ),
+    Declared(
+        "table_4_14_identified_beyond_ceiling",
+        "",
+        "",
+        "changes of the identified design beyond that ceiling, in words ('none' if there are none)",
+        _T,
+    ),
 )
 
 #: Rows of the study figures: the measure and its axis label.
-MEASURE_LABELS = {"objective_s_mm": "S [mm]", "settling_time_s": "$t_s$ [s]",
-                  "static_deflection_mm": "static [mm]"}
+MEASURE_LABELS = {"objective_s_mm": "S [mm]", "settling_time_s": "$t_s$ [s]", "static_deflection_mm": "static [mm]"}
 AXIS_COLOURS = ["tab:red", "tab:blue", "tab:purple", "black"]
 
 #: Panels of the study figures: (title, variables).
 LENGTH_PANELS = [("Base L1", ["L1"]), ("Support L2", ["L2"]), ("Arm L3", ["L3"]), ("Yoke L4", ["L4"])]
 MASS_PANELS = [("link masses", ["M1", "M2", "M3", "M4"]), ("microscope", ["Mmic"])]
-INERTIA_PANELS = [("link 1", ["1-Ixx", "1-Iyy"]), ("link 2", ["2-Ixx", "2-Iyy"]), ("link 3", ["3-Ixx", "3-Iyy"]),
-                  ("link 4, microscope", ["4-Ixx", "4-Iyy", "Imic"])]
+INERTIA_PANELS = [
+    ("link 1", ["1-Ixx", "1-Iyy"]),
+    ("link 2", ["2-Ixx", "2-Iyy"]),
+    ("link 3", ["3-Ixx", "3-Iyy"]),
+    ("link 4, microscope", ["4-Ixx", "4-Iyy", "Imic"]),
+]
 COM_PANELS = [("centres of mass", ["CoM1", "CoM2", "CoM3", "CoM4"])]
 
 #: The variables section 4.1.2 says do "not show any correlation" with S, in words.
@@ -321,13 +445,20 @@ REDISTRIBUTION_AXES = {
     "mass": ("Arm (kg)", "Yoke", "kg", "trial (Table 4.7 column by column)"),
 }
 
-GROUP_WORDS = {"length": "length", "mass": "mass", "stiffness": "stiffness", "damping": "damping",
-               "inertia": "inertia", "centre_of_mass": "centre of mass"}
+GROUP_WORDS = {
+    "length": "length",
+    "mass": "mass",
+    "stiffness": "stiffness",
+    "damping": "damping",
+    "inertia": "inertia",
+    "centre_of_mass": "centre of mass",
+}
 
 
 # --------------------------------------------------------------------------------------
 # Words and numbers
 # --------------------------------------------------------------------------------------
+
 
 def _finite(value) -> bool:
     try:
@@ -405,6 +536,7 @@ def _idxmin(series: pd.Series):
 # The design of this build (issue: a book for every design the inputs allow)
 # --------------------------------------------------------------------------------------
 
+
 def chapter_design(reading: str = "literal", overrides: dict | None = None) -> Design:
     """The design of this build: Table 2.2 in ``reading`` with the PARAMS overrides."""
     return load_design(reading).with_values(overrides or {})
@@ -435,8 +567,9 @@ def design_note(design: Design, configurations=None) -> str:
     initial = load_design(design.reading)
     changes = design.changes()
     if changes:
-        listed = words_list(f"{name} = {thesis_style(new)} (Table 2.2: {thesis_style(old)})"
-                            for name, (old, new) in changes.items())
+        listed = words_list(
+            f"{name} = {thesis_style(new)} (Table 2.2: {thesis_style(old)})" for name, (old, new) in changes.items()
+        )
         sentences = [f"This build studies the design of Table 2.2 ({design.reading} reading) with {listed}."]
     else:
         sentences = []
@@ -444,7 +577,7 @@ def design_note(design: Design, configurations=None) -> str:
     for c in check_configurations(configurations):
         r, r0 = evaluate(design, c), evaluate(initial, c)
         if r.first_mode > 0:
-            overdamped.append((c, float(np.max(r.damping_ratios[:r.first_mode]))))
+            overdamped.append((c, float(np.max(r.damping_ratios[: r.first_mode]))))
         elif np.any(r.damping_ratios >= 1):
             other_overdamped.append((c, int(np.sum(r.damping_ratios >= 1))))
         if abs(r.static_deflection_mm) > 10 * abs(r0.static_deflection_mm):
@@ -458,24 +591,28 @@ def design_note(design: Design, configurations=None) -> str:
             f"In configuration{'s' if len(overdamped) > 1 else ''} {cs} the lowest mode is overdamped "
             f"(damping ratio up to {zmax:.3g}): it creeps back without oscillating. The first natural "
             "frequency and the settling time of eq. 1.4.1 in this chapter are those of the first "
-            "underdamped mode, as Adams lists the modes; they do not include that creep.")
+            "underdamped mode, as Adams lists the modes; they do not include that creep."
+        )
     if other_overdamped:
         cs = words_list(f"{c} ({n} mode{'s' if n > 1 else ''})" for c, n in other_overdamped)
         sentences.append(
             f"Some modes are overdamped: they creep back without oscillating, in configuration"
             f"{'s' if len(other_overdamped) > 1 else ''} {cs}. The Adams listing has them too; the "
-            "first mode, which eq. 1.4.1 and the chapter's first natural frequency use, is underdamped.")
+            "first mode, which eq. 1.4.1 and the chapter's first natural frequency use, is underdamped."
+        )
     if large:
         c, value, value0 = max(large, key=lambda item: abs(item[1]))
         sentences.append(
             f"The static deflection of the microscope is up to {value:.4g} mm (configuration {c}; the "
             f"initial design: {value0:.3g} mm). The model is linear, for small joint rotations: for "
-            "this design its numbers describe the linear model, not a stand one could build.")
+            "this design its numbers describe the linear model, not a stand one could build."
+        )
     if slow:
         cs = words_list(str(c) for c, _ in slow)
         sentences.append(
             f"In configuration{'s' if len(slow) > 1 else ''} {cs} the settling time of eq. 1.4.1 exceeds "
-            "the 15 s after the release that S sums over, so S covers only part of the motion.")
+            "the 15 s after the release that S sums over, so S covers only part of the motion."
+        )
     # nothing to say of the initial design: no boilerplate sentence (issue 17)
     return " ".join(sentences)
 
@@ -483,6 +620,7 @@ def design_note(design: Design, configurations=None) -> str:
 # --------------------------------------------------------------------------------------
 # Figures
 # --------------------------------------------------------------------------------------
+
 
 def _plt():
     import matplotlib.pyplot as plt
@@ -513,8 +651,9 @@ def study_figure(study: pd.DataFrame, panels, configuration: int = 4, x: str = "
         axes[2, j].set_xlabel("% of initial value" if x == "relative" else "% of link length")
     for i, label in enumerate(MEASURE_LABELS.values()):
         axes[i, 0].set_ylabel(label)
-    fig.subplots_adjust(left=0.08 if len(panels) > 1 else 0.25, right=0.98, bottom=0.08, top=0.95,
-                        wspace=0.34, hspace=0.12)
+    fig.subplots_adjust(
+        left=0.08 if len(panels) > 1 else 0.25, right=0.98, bottom=0.08, top=0.95, wspace=0.34, hspace=0.12
+    )
     return fig
 
 
@@ -575,8 +714,9 @@ def force_direction_figure(frame: pd.DataFrame):
     plt = _plt()
     fig, axes = plt.subplots(2, 1, figsize=(8, 5.2), sharex=True, constrained_layout=True)
     for ax, component in zip(axes, ("z", "x")):
-        for (label, part), style in zip(frame[frame["component"] == component].groupby("case", sort=False),
-                                        ["r-", "b:"]):
+        for (label, part), style in zip(
+            frame[frame["component"] == component].groupby("case", sort=False), ["r-", "b:"]
+        ):
             ax.plot(part["time_s"], part["displacement_mm"], style, lw=1.2, label=label)
         ax.set_ylabel(f"measured in {component} [mm]")
         ax.legend(fontsize=8)
@@ -609,8 +749,9 @@ def sobol_figure(ts_table: pd.DataFrame, s_table: pd.DataFrame):
     """First-order and total indices of the twelve most influential variables."""
     plt = _plt()
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.6), constrained_layout=True)
-    for ax, (title, frame) in zip(axes, (("mean settling time, six configurations", ts_table),
-                                         ("S, configuration 4", s_table))):
+    for ax, (title, frame) in zip(
+        axes, (("mean settling time, six configurations", ts_table), ("S, configuration 4", s_table))
+    ):
         top = frame.head(12).iloc[::-1]
         ys = np.arange(len(top))
         ax.barh(ys + 0.2, top["ST"], 0.4, xerr=top["ST_conf"], label="$S_T$ (total)", color="tab:blue")
@@ -635,22 +776,27 @@ def placeholder_figure(text: str = "not run (parameter)"):
 # 4.1: the one-at-a-time study
 # --------------------------------------------------------------------------------------
 
+
 def initial_values(performance: pd.DataFrame, study: pd.DataFrame, levels: int) -> dict:
     """S in configurations 4 and 1 beside the thesis, and the size of the study."""
     thesis = thesis_ch4.thesis_scalars()
-    return {"s_config4_mm": _number(performance.loc[4, "objective_s_mm"]),
-            "s_config1_mm": _number(performance.loc[1, "objective_s_mm"]),
-            "thesis_s_config4_mm": thesis["objective_s_config4_mm"],
-            "thesis_s_config1_mm": thesis["objective_s_config1_mm"],
-            "oat_designs": int(study[["variable", "level"]].drop_duplicates().shape[0]),
-            "oat_configurations": int(study["configuration"].nunique()),
-            "levels": int(levels)}
+    return {
+        "s_config4_mm": _number(performance.loc[4, "objective_s_mm"]),
+        "s_config1_mm": _number(performance.loc[1, "objective_s_mm"]),
+        "thesis_s_config4_mm": thesis["objective_s_config4_mm"],
+        "thesis_s_config1_mm": thesis["objective_s_config1_mm"],
+        "oat_designs": int(study[["variable", "level"]].drop_duplicates().shape[0]),
+        "oat_configurations": int(study["configuration"].nunique()),
+        "levels": int(levels),
+    }
 
 
 def trends(study: pd.DataFrame, configuration: int = 4) -> tuple[pd.DataFrame, pd.DataFrame]:
     """The trend tables of S and of the settling time (:func:`sweeps.trend_table`)."""
-    return (sweeps.trend_table(study, "objective_s_mm", configuration),
-            sweeps.trend_table(study, "settling_time_s", configuration))
+    return (
+        sweeps.trend_table(study, "objective_s_mm", configuration),
+        sweeps.trend_table(study, "settling_time_s", configuration),
+    )
 
 
 def length_values(trends_s: pd.DataFrame, trends_t: pd.DataFrame) -> dict:
@@ -666,34 +812,47 @@ def length_values(trends_s: pd.DataFrame, trends_t: pd.DataFrame) -> dict:
         verdict = f"small but above the {flat:.0f} % we count as flat"
     else:
         verdict = f"well above the {flat:.0f} % we count as flat"
-    return {"largest_length_effect": _idxmax(lengths["range"]),
-            "l3_s_range_mm": _number(trends_s.loc["L3", "range"]),
-            "l4_s_range_pct": _number(l4),
-            "l4_s_verdict": verdict,
-            "l4_ts_sign": _integer(trends_t.loc["L4", "sign"]),
-            "l4_ts_trend": sign_word(trends_t.loc["L4", "sign"], "rises", "falls", "does not change"),
-            "flat_threshold_pct": flat}
+    return {
+        "largest_length_effect": _idxmax(lengths["range"]),
+        "l3_s_range_mm": _number(trends_s.loc["L3", "range"]),
+        "l4_s_range_pct": _number(l4),
+        "l4_s_verdict": verdict,
+        "l4_ts_sign": _integer(trends_t.loc["L4", "sign"]),
+        "l4_ts_trend": sign_word(trends_t.loc["L4", "sign"], "rises", "falls", "does not change"),
+        "flat_threshold_pct": flat,
+    }
 
 
 def redistribution_values(studies: dict[str, pd.DataFrame]) -> dict:
     """Tables 4.4 and 4.5: valid cells, the masks against the thesis's, S and t_s of the valid cells."""
     matches = {kind: thesis_ch4.masks_match(study) for kind, study in studies.items()}
     differ = [thesis_ch4.REDISTRIBUTION_TABLES[k]["label"] for k, ok in matches.items() if not ok]
-    values = {"masks_match_all": all(matches.values()),
-              "masks_verdict": ("all three masks of this chapter (with Table 4.7 below) equal the thesis's"
-                                if not differ else f"the masks of {words_list(differ)} differ from the thesis's")}
+    values = {
+        "masks_match_all": all(matches.values()),
+        "masks_verdict": (
+            "all three masks of this chapter (with Table 4.7 below) equal the thesis's"
+            if not differ
+            else f"the masks of {words_list(differ)} differ from the thesis's"
+        ),
+    }
     for kind, study in studies.items():
         values[f"n_valid_{kind}"] = int(study["valid"].sum())
     hv = studies["horizontal"][studies["horizontal"]["valid"]].sort_values("support_lsx_m")
     vv = studies["vertical"][studies["vertical"]["valid"]]
-    spread = (vv["objective_s_mm"].max() - vv["objective_s_mm"].min()) / vv["objective_s_mm"].mean() * 100 \
-        if len(vv) else None
-    values.update({
-        "horizontal_s_longest_support_mm": _number(hv["objective_s_mm"].iloc[-1]) if len(hv) else None,
-        "horizontal_s_shortest_support_mm": _number(hv["objective_s_mm"].iloc[0]) if len(hv) else None,
-        "horizontal_ts_min_s": _number(hv["settling_time_s"].min()) if len(hv) else None,
-        "horizontal_ts_max_s": _number(hv["settling_time_s"].max()) if len(hv) else None,
-        "vertical_s_spread_pct": _number(spread)})
+    spread = (
+        (vv["objective_s_mm"].max() - vv["objective_s_mm"].min()) / vv["objective_s_mm"].mean() * 100
+        if len(vv)
+        else None
+    )
+    values.update(
+        {
+            "horizontal_s_longest_support_mm": _number(hv["objective_s_mm"].iloc[-1]) if len(hv) else None,
+            "horizontal_s_shortest_support_mm": _number(hv["objective_s_mm"].iloc[0]) if len(hv) else None,
+            "horizontal_ts_min_s": _number(hv["settling_time_s"].min()) if len(hv) else None,
+            "horizontal_ts_max_s": _number(hv["settling_time_s"].max()) if len(hv) else None,
+            "vertical_s_spread_pct": _number(spread),
+        }
+    )
     return values
 
 
@@ -705,9 +864,14 @@ def masks_table(study: pd.DataFrame, kind: str):
     columns = [Column("row", row_axis, lambda v: f"{v:g}")]
     columns += [Column(c, f"{column_name} = {c} {unit}") for c in frame.columns if c != "row"]
     label = source["label"].lower().replace(" ", "-").replace(".", "-")
-    return table(frame, f"The thesis's {source['label']} beside this model: the cells that keep the total mass and "
-                 f"the position of point D. Each cell gives the thesis's mark / the model's (x: valid, –: not).",
-                 f"tab-ch4-{label}", columns, align=["left"] + ["center"] * (len(columns) - 1))
+    return table(
+        frame,
+        f"The thesis's {source['label']} beside this model: the cells that keep the total mass and "
+        f"the position of point D. Each cell gives the thesis's mark / the model's (x: valid, –: not).",
+        f"tab-ch4-{label}",
+        columns,
+        align=["left"] + ["center"] * (len(columns) - 1),
+    )
 
 
 def mass_values(studies: dict[str, pd.DataFrame], trends_s: pd.DataFrame, design: Design) -> dict:
@@ -716,44 +880,59 @@ def mass_values(studies: dict[str, pd.DataFrame], trends_s: pd.DataFrame, design
     valid = studies["mass"][studies["mass"]["valid"]].set_index("trial")
     best = _idxmin(valid["objective_s_mm"])
     best_ts = _idxmin(valid["settling_time_s"])
-    flat = [UNCORRELATED_MASSES[n] for n in UNCORRELATED_MASSES
-            if _finite(trends_s.loc[n, "range_pct"]) and trends_s.loc[n, "range_pct"] < sweeps.FLAT_THRESHOLD_PCT]
+    flat = [
+        UNCORRELATED_MASSES[n]
+        for n in UNCORRELATED_MASSES
+        if _finite(trends_s.loc[n, "range_pct"]) and trends_s.loc[n, "range_pct"] < sweeps.FLAT_THRESHOLD_PCT
+    ]
     not_flat = [UNCORRELATED_MASSES[n] for n in UNCORRELATED_MASSES if UNCORRELATED_MASSES[n] not in flat]
     frequencies = thesis_ch4.microscope_mass_frequencies(design)
-    return {"best_mass_split_arm_kg": _number(valid.loc[best, "arm_mass_kg"]) if best is not None else None,
-            "best_mass_split_yoke_kg": _number(valid.loc[best, "yoke_mass_kg"]) if best is not None else None,
-            "best_mass_split_ts_arm_kg": _number(valid.loc[best_ts, "arm_mass_kg"]) if best_ts is not None else None,
-            "thesis_best_arm_kg": thesis["best_mass_redistribution_arm_kg"],
-            "thesis_best_yoke_kg": thesis["best_mass_redistribution_yoke_kg"],
-            "m3_s_range_pct": _number(trends_s.loc["M3", "range_pct"]),
-            "m4_s_range_pct": _number(trends_s.loc["M4", "range_pct"]),
-            "mmic_s_range_pct": _number(trends_s.loc["Mmic", "range_pct"]),
-            "mass_flat_agree": words_list(flat, "none of them"),
-            "mass_flat_differ": words_list(not_flat, "none of them"),
-            "f1_mmic10_hz": _number(frequencies.loc[10.0, "f1_hz"]),
-            "f1_mmic12_hz": _number(frequencies.loc[12.0, "f1_hz"]),
-            "thesis_f1_mmic10_hz": float(frequencies.loc[10.0, "thesis_f1_hz"]),
-            "thesis_f1_mmic12_hz": float(frequencies.loc[12.0, "thesis_f1_hz"])}
+    return {
+        "best_mass_split_arm_kg": _number(valid.loc[best, "arm_mass_kg"]) if best is not None else None,
+        "best_mass_split_yoke_kg": _number(valid.loc[best, "yoke_mass_kg"]) if best is not None else None,
+        "best_mass_split_ts_arm_kg": _number(valid.loc[best_ts, "arm_mass_kg"]) if best_ts is not None else None,
+        "thesis_best_arm_kg": thesis["best_mass_redistribution_arm_kg"],
+        "thesis_best_yoke_kg": thesis["best_mass_redistribution_yoke_kg"],
+        "m3_s_range_pct": _number(trends_s.loc["M3", "range_pct"]),
+        "m4_s_range_pct": _number(trends_s.loc["M4", "range_pct"]),
+        "mmic_s_range_pct": _number(trends_s.loc["Mmic", "range_pct"]),
+        "mass_flat_agree": words_list(flat, "none of them"),
+        "mass_flat_differ": words_list(not_flat, "none of them"),
+        "f1_mmic10_hz": _number(frequencies.loc[10.0, "f1_hz"]),
+        "f1_mmic12_hz": _number(frequencies.loc[12.0, "f1_hz"]),
+        "thesis_f1_mmic10_hz": float(frequencies.loc[10.0, "thesis_f1_hz"]),
+        "thesis_f1_mmic12_hz": float(frequencies.loc[12.0, "thesis_f1_hz"]),
+    }
 
 
 def stiffness_cases(design: Design) -> tuple[dict, dict]:
     """The cases of Figures 4.8 and 4.9: TAy at the design's value and doubled, TBx at the
     design's value and halved (labels with the values as Table 2.2 prints them)."""
     tay, tbx = design["TAy"], design["TBx"]
-    return ({f"TAy = {thesis_style(tay)} (this design)": {"design": design},
-             f"TAy = {thesis_style(2 * tay)} (doubled)": {"design": design.with_values(TAy=2 * tay)}},
-            {f"TBx = {thesis_style(tbx)} (this design)": {"design": design},
-             f"TBx = {thesis_style(0.5 * tbx)} (halved)": {"design": design.with_values(TBx=0.5 * tbx)}})
+    return (
+        {
+            f"TAy = {thesis_style(tay)} (this design)": {"design": design},
+            f"TAy = {thesis_style(2 * tay)} (doubled)": {"design": design.with_values(TAy=2 * tay)},
+        },
+        {
+            f"TBx = {thesis_style(tbx)} (this design)": {"design": design},
+            f"TBx = {thesis_style(0.5 * tbx)} (halved)": {"design": design.with_values(TBx=0.5 * tbx)},
+        },
+    )
 
 
 def stiffness_values(trends_s: pd.DataFrame, design: Design, tay_cases: dict, tbx_cases: dict) -> dict:
     """Section 4.1.3: the stiffness trends and the two response cases."""
     stiff = trends_s[trends_s["group"] == "stiffness"]
-    values = {"stiffness_lower_s": comma_list(stiff.index[stiff["sign"] < 0]),
-              "stiffness_higher_s": comma_list(stiff.index[stiff["sign"] > 0]),
-              "stiffness_flat_s": comma_list(stiff.index[stiff["sign"] == 0]),
-              "tay_initial_text": thesis_style(design["TAy"]), "tay_changed_text": thesis_style(2 * design["TAy"]),
-              "tbx_initial_text": thesis_style(design["TBx"]), "tbx_changed_text": thesis_style(0.5 * design["TBx"])}
+    values = {
+        "stiffness_lower_s": comma_list(stiff.index[stiff["sign"] < 0]),
+        "stiffness_higher_s": comma_list(stiff.index[stiff["sign"] > 0]),
+        "stiffness_flat_s": comma_list(stiff.index[stiff["sign"] == 0]),
+        "tay_initial_text": thesis_style(design["TAy"]),
+        "tay_changed_text": thesis_style(2 * design["TAy"]),
+        "tbx_initial_text": thesis_style(design["TBx"]),
+        "tbx_changed_text": thesis_style(0.5 * design["TBx"]),
+    }
     for key, cases in (("tay", tay_cases), ("tbx", tbx_cases)):
         summary = sweeps.case_summary(cases)
         for measure, name in (("static_deflection_mm", "static"), ("objective_s_mm", "s"), ("settling_time_s", "ts")):
@@ -766,8 +945,10 @@ def stiffness_values(trends_s: pd.DataFrame, design: Design, tay_cases: dict, tb
     else:
         s_word = "lowers" if s1 < s0 else "raises"
         d_word = "grows" if abs(d1) > abs(d0) else "shrinks"
-        values["tbx_verdict"] = f"judged by S alone a softer joint B {'looks better' if s1 < s0 else 'looks worse'} " \
-                                f"(it {s_word} S), while the static deflection {d_word}"
+        values["tbx_verdict"] = (
+            f"judged by S alone a softer joint B {'looks better' if s1 < s0 else 'looks worse'} "
+            f"(it {s_word} S), while the static deflection {d_word}"
+        )
     return values
 
 
@@ -779,17 +960,19 @@ def damping_inertia_com_values(trends_s: pd.DataFrame) -> dict:
     inertia = trends_s[trends_s["group"] == "inertia"]
     com = trends_s[trends_s["group"] == "centre_of_mass"]
     largest_inertia = _idxmax(inertia["range_pct"])
-    return {"damping_lower_s": comma_list(lower),
-            "damping_unnamed": comma_list([n for n in lower if n not in named]),
-            "inertia_max_range_pct": _number(inertia["range_pct"].max()),
-            "inertia_max_range_name": largest_inertia,
-            "com_largest": _idxmax(com["range"]),
-            "com3_s_low_mm": _number(com.loc["CoM3", "low"]),
-            "com3_s_high_mm": _number(com.loc["CoM3", "high"]),
-            "com4_sign": _integer(com.loc["CoM4", "sign"]),
-            "com1_sign": _integer(com.loc["CoM1", "sign"]),
-            "com4_trend": sign_word(com.loc["CoM4", "sign"], "raises", "lowers", "does not change"),
-            "com1_trend": sign_word(com.loc["CoM1", "sign"], "raises", "lowers", "does not change")}
+    return {
+        "damping_lower_s": comma_list(lower),
+        "damping_unnamed": comma_list([n for n in lower if n not in named]),
+        "inertia_max_range_pct": _number(inertia["range_pct"].max()),
+        "inertia_max_range_name": largest_inertia,
+        "com_largest": _idxmax(com["range"]),
+        "com3_s_low_mm": _number(com.loc["CoM3", "low"]),
+        "com3_s_high_mm": _number(com.loc["CoM3", "high"]),
+        "com4_sign": _integer(com.loc["CoM4", "sign"]),
+        "com1_sign": _integer(com.loc["CoM1", "sign"]),
+        "com4_trend": sign_word(com.loc["CoM4", "sign"], "raises", "lowers", "does not change"),
+        "com1_trend": sign_word(com.loc["CoM1", "sign"], "raises", "lowers", "does not change"),
+    }
 
 
 _SIGN_WORDS = {1: "rises", -1: "falls", 0: "flat"}
@@ -802,74 +985,99 @@ def _sign_cell(value) -> str:
 def trend_values(comparison: pd.DataFrame) -> dict:
     """How many of section 4.1's statements the model agrees with (:func:`thesis_ch4.trend_comparison`)."""
     agrees = comparison["agrees"]
-    return {"trend_agreements": int((agrees == 1).sum()),
-            "trend_statements": int(len(comparison)),
-            "trend_disagreements": comma_list(comparison.index[agrees == 0])}
+    return {
+        "trend_agreements": int((agrees == 1).sum()),
+        "trend_statements": int(len(comparison)),
+        "trend_disagreements": comma_list(comparison.index[agrees == 0]),
+    }
 
 
 def trend_table(comparison: pd.DataFrame):
     """Section 4.1's statements on the trends beside the model's (tab-ch4-trends)."""
     frame = comparison.reset_index()
-    frame["verdict"] = [("agrees" if a == 1 else "differs") if _finite(a) else "not defined"
-                        for a in frame["agrees"]]
-    columns = [Column("variable", "Variable"), Column("section", "Section"),
-               Column("thesis_statement", "The thesis says"),
-               Column("thesis_sign", "S, thesis", _sign_cell), Column("s_sign", "S, model", _sign_cell),
-               Column("s_range_pct", "Range of S (%)", ".2f"), Column("ts_sign", "Settling time, model", _sign_cell),
-               Column("verdict", "Model")]
-    return table(frame, "The statements of section 4.1 on the trends beside the model, configuration 4: the trend "
-                 "of S as the variable rises (thesis and model), the range of S over the levels (of its mean), the "
-                 "trend of the settling time (eq. 1.4.1) and whether the model's S agrees.",
-                 "tab-ch4-trends", columns)
+    frame["verdict"] = [("agrees" if a == 1 else "differs") if _finite(a) else "not defined" for a in frame["agrees"]]
+    columns = [
+        Column("variable", "Variable"),
+        Column("section", "Section"),
+        Column("thesis_statement", "The thesis says"),
+        Column("thesis_sign", "S, thesis", _sign_cell),
+        Column("s_sign", "S, model", _sign_cell),
+        Column("s_range_pct", "Range of S (%)", ".2f"),
+        Column("ts_sign", "Settling time, model", _sign_cell),
+        Column("verdict", "Model"),
+    ]
+    return table(
+        frame,
+        "The statements of section 4.1 on the trends beside the model, configuration 4: the trend "
+        "of S as the variable rises (thesis and model), the range of S over the levels (of its mean), the "
+        "trend of the settling time (eq. 1.4.1) and whether the model's S agrees.",
+        "tab-ch4-trends",
+        columns,
+    )
 
 
 # --------------------------------------------------------------------------------------
 # 4.2, 4.2.1
 # --------------------------------------------------------------------------------------
 
+
 def configuration_values(performance: pd.DataFrame, configurations) -> dict:
     """Section 4.2: the mean settling time over the configurations beside the thesis's."""
     thesis = thesis_ch4.thesis_scalars()
     mean = _number(performance["settling_time_s"].mean(skipna=False))
     chosen = performance.loc[list(check_configurations(configurations))]
-    return {"baseline_mean_settling_time_s": mean,
-            "thesis_baseline_mean_settling_time_s": float(
-                thesis_settling_times("table_4_12_initial_performance")["settling_time_s"].mean()),
-            "thesis_printed_mean_settling_time_s": thesis["model_settling_time_s"],
-            "measured_mean_settling_time_s": thesis["measured_settling_time_s"],
-            "baseline_vs_thesis_pct": (_number(metrics.relative_change_pct(mean, thesis["model_settling_time_s"]))
-                                       if mean is not None else None),
-            "max_f1_diff_pct": _number(chosen["f1_difference_pct"].abs().max(skipna=False))}
+    return {
+        "baseline_mean_settling_time_s": mean,
+        "thesis_baseline_mean_settling_time_s": float(
+            thesis_settling_times("table_4_12_initial_performance")["settling_time_s"].mean()
+        ),
+        "thesis_printed_mean_settling_time_s": thesis["model_settling_time_s"],
+        "measured_mean_settling_time_s": thesis["measured_settling_time_s"],
+        "baseline_vs_thesis_pct": (
+            _number(metrics.relative_change_pct(mean, thesis["model_settling_time_s"])) if mean is not None else None
+        ),
+        "max_f1_diff_pct": _number(chosen["f1_difference_pct"].abs().max(skipna=False)),
+    }
 
 
 def force_cases(design: Design) -> dict:
     """Section 4.2.1: the design's force magnitude in z and in x, configuration 1."""
     magnitude = float(np.linalg.norm([design["Fx"], design["Fy"], design["Fz"]]))
-    return {"force in z": {"design": design, "configuration": 1, "force_n": (0.0, 0.0, -magnitude)},
-            "force in x": {"design": design, "configuration": 1, "force_n": (-magnitude, 0.0, 0.0)}}
+    return {
+        "force in z": {"design": design, "configuration": 1, "force_n": (0.0, 0.0, -magnitude)},
+        "force in x": {"design": design, "configuration": 1, "force_n": (-magnitude, 0.0, 0.0)},
+    }
 
 
 def force_direction_values(frame: pd.DataFrame) -> dict:
     """Largest amplitudes after the release (t > 5.01 s) and the held deflections (4.5-5 s)."""
+
     def largest(part):
         return part.groupby(["case", "component"])["displacement_mm"].apply(lambda u: float(np.abs(u).max()))
 
     amp = largest(frame[frame["time_s"] > 5.01])
     held = largest(frame[frame["time_s"].between(4.5, 5.0)])
-    values = {"amp_fz_z_mm": amp[("force in z", "z")], "amp_fx_z_mm": amp[("force in x", "z")],
-              "amp_fz_x_mm": amp[("force in z", "x")], "amp_fx_x_mm": amp[("force in x", "x")],
-              "static_fx_x_mm": held[("force in x", "x")], "static_fz_z_mm": held[("force in z", "z")]}
+    values = {
+        "amp_fz_z_mm": amp[("force in z", "z")],
+        "amp_fx_z_mm": amp[("force in x", "z")],
+        "amp_fz_x_mm": amp[("force in z", "x")],
+        "amp_fx_x_mm": amp[("force in x", "x")],
+        "static_fx_x_mm": held[("force in x", "x")],
+        "static_fz_z_mm": held[("force in z", "z")],
+    }
     z_wins = values["amp_fz_z_mm"] > values["amp_fx_z_mm"] and values["amp_fz_x_mm"] > values["amp_fx_x_mm"]
-    values["force_direction_verdict"] = ("as the thesis says, the force in z gives the larger vibrations in both "
-                                         "directions" if z_wins else
-                                         "unlike the thesis, the force in z does not give the larger vibrations "
-                                         "in both directions")
+    values["force_direction_verdict"] = (
+        "as the thesis says, the force in z gives the larger vibrations in both directions"
+        if z_wins
+        else "unlike the thesis, the force in z does not give the larger vibrations in both directions"
+    )
     return values
 
 
 # --------------------------------------------------------------------------------------
 # 4.3
 # --------------------------------------------------------------------------------------
+
 
 def practical_ranges_table():
     """Section 4.3's practical ranges (data/design_variables.csv) of the study variables."""
@@ -878,25 +1086,48 @@ def practical_ranges_table():
     frame["group_words"] = frame["group"].map(GROUP_WORDS)
     frame["unit_words"] = frame["unit"].replace({"1": "fraction of the length"}).str.replace("*", "·")
     frame["freedom"] = np.where(frame["practical_max"] > frame["practical_min"], "may change", "kept")
-    columns = [Column("name", "Variable"), Column("group_words", "Group"), Column("unit_words", "Unit"),
-               Column("value", "Table 2.2", _sig), Column("practical_min", "Practical minimum", _sig),
-               Column("practical_max", "Practical maximum", _sig), Column("freedom", "In the optimisation")]
-    return table(frame, "The practical ranges of section 4.3 (data/design_variables.csv) of the study variables "
-                 "that have one; the masses and inertias have none.", "tab-ch4-practical-ranges", columns)
+    columns = [
+        Column("name", "Variable"),
+        Column("group_words", "Group"),
+        Column("unit_words", "Unit"),
+        Column("value", "Table 2.2", _sig),
+        Column("practical_min", "Practical minimum", _sig),
+        Column("practical_max", "Practical maximum", _sig),
+        Column("freedom", "In the optimisation"),
+    ]
+    return table(
+        frame,
+        "The practical ranges of section 4.3 (data/design_variables.csv) of the study variables "
+        "that have one; the masses and inertias have none.",
+        "tab-ch4-practical-ranges",
+        columns,
+    )
 
 
 # --------------------------------------------------------------------------------------
 # 4.4
 # --------------------------------------------------------------------------------------
 
+
 def combined_choices_table(choices: pd.DataFrame):
     """The choices of the reconstructed combined design (tab-ch4-combined-choices)."""
     frame = choices.reset_index()
-    columns = [Column("variable", "Variable"), Column("initial", "Initial", _sig), Column("new", "New", _sig),
-               Column("rule", "Rule"), Column("source", "Section"), Column("quote", "The thesis's words")]
-    return table(frame, "The combined improvement of section 4.4 reconstructed choice by choice: each change, "
-                 "its rule and the sentence of sections 4.1 and 4.3 it follows; every other variable keeps its "
-                 "value.", "tab-ch4-combined-choices", columns)
+    columns = [
+        Column("variable", "Variable"),
+        Column("initial", "Initial", _sig),
+        Column("new", "New", _sig),
+        Column("rule", "Rule"),
+        Column("source", "Section"),
+        Column("quote", "The thesis's words"),
+    ]
+    return table(
+        frame,
+        "The combined improvement of section 4.4 reconstructed choice by choice: each change, "
+        "its rule and the sentence of sections 4.1 and 4.3 it follows; every other variable keeps its "
+        "value.",
+        "tab-ch4-combined-choices",
+        columns,
+    )
 
 
 def combined_values(initial: pd.DataFrame, improved: pd.DataFrame, no_mass: pd.DataFrame, configurations) -> dict:
@@ -912,60 +1143,85 @@ def combined_values(initial: pd.DataFrame, improved: pd.DataFrame, no_mass: pd.D
 
     static = None
     if 4 in configurations:
-        static = change(_number(improved.loc[4, "static_deflection_mm"]), _number(initial.loc[4, "static_deflection_mm"]))
-    return {"configurations_text": ", ".join(map(str, configurations)),
-            "model_mean_before_s": mean0, "combined_mean_s": mean1,
-            "combined_change_pct": change(mean1, mean0), "combined_no_mass_change_pct": change(mean1b, mean0),
-            "thesis_combined_mean_s": thesis["improved_settling_time_s"],
-            "thesis_combined_change_pct": thesis["improved_settling_time_change_pct"],
-            "thesis_414_mean_s": float(improved["thesis_settling_time_s"].mean()),
-            "combined_static_change_config4_pct": static}
+        static = change(
+            _number(improved.loc[4, "static_deflection_mm"]), _number(initial.loc[4, "static_deflection_mm"])
+        )
+    return {
+        "configurations_text": ", ".join(map(str, configurations)),
+        "model_mean_before_s": mean0,
+        "combined_mean_s": mean1,
+        "combined_change_pct": change(mean1, mean0),
+        "combined_no_mass_change_pct": change(mean1b, mean0),
+        "thesis_combined_mean_s": thesis["improved_settling_time_s"],
+        "thesis_combined_change_pct": thesis["improved_settling_time_change_pct"],
+        "thesis_414_mean_s": float(improved["thesis_settling_time_s"].mean()),
+        "combined_static_change_config4_pct": static,
+    }
 
 
 def table_4_14_table(improved: pd.DataFrame):
     """Table 4.14 beside the reconstructed combined design (tab-ch4-table-4-14)."""
     frame = improved.reset_index()
-    columns = [Column("configuration", "Configuration", _int_cell),
-               Column("thesis_f1_hz", "f₁ thesis (Hz)", ".2f"), Column("f1_hz", "f₁ model (Hz)", ".2f"),
-               Column("thesis_f1_rise_pct", "Rise thesis (%)", "+.1f"),
-               Column("f1_rise_pct", "Rise model (%)", "+.1f"),
-               Column("thesis_zeta_pct", "ζ₁ thesis (%)", ".1f"), Column("zeta_pct", "ζ₁ model (%)", ".1f"),
-               Column("thesis_settling_time_s", "Settling time thesis (s)", ".2f"),
-               Column("settling_time_s", "Settling time model (s)", ".2f")]
-    return table(frame, "The thesis's Table 4.14 beside the reconstructed combined design: first natural frequency "
-                 "f₁, its rise from Table 4.12 (thesis) and from the design (model), damping ratio ζ₁ and the "
-                 "settling time of eq. 1.4.1.", "tab-ch4-table-4-14", columns)
+    columns = [
+        Column("configuration", "Configuration", _int_cell),
+        Column("thesis_f1_hz", "f₁ thesis (Hz)", ".2f"),
+        Column("f1_hz", "f₁ model (Hz)", ".2f"),
+        Column("thesis_f1_rise_pct", "Rise thesis (%)", "+.1f"),
+        Column("f1_rise_pct", "Rise model (%)", "+.1f"),
+        Column("thesis_zeta_pct", "ζ₁ thesis (%)", ".1f"),
+        Column("zeta_pct", "ζ₁ model (%)", ".1f"),
+        Column("thesis_settling_time_s", "Settling time thesis (s)", ".2f"),
+        Column("settling_time_s", "Settling time model (s)", ".2f"),
+    ]
+    return table(
+        frame,
+        "The thesis's Table 4.14 beside the reconstructed combined design: first natural frequency "
+        "f₁, its rise from Table 4.12 (thesis) and from the design (model), damping ratio ζ₁ and the "
+        "settling time of eq. 1.4.1.",
+        "tab-ch4-table-4-14",
+        columns,
+    )
 
 
 def subset_values(subsets: pd.DataFrame) -> dict:
     """Section 4.4: the subsets of the choices closest to Table 4.14."""
     full = subsets.loc[subsets["n_choices"] == subsets["n_choices"].max(), "rms_difference"]
     top = subsets.head(5)["change_pct"]
-    return {"subset_all_rms": _number(full.iloc[0]),
-            "subset_best": subsets["choices"].iloc[0] if _finite(subsets["rms_difference"].iloc[0]) else None,
-            "subset_best_rms": _number(subsets["rms_difference"].iloc[0]),
-            "subset_best_change_pct": _number(subsets["change_pct"].iloc[0]),
-            "subset_top5_min_pct": _number(top.min(skipna=False)),
-            "subset_top5_max_pct": _number(top.max(skipna=False))}
+    return {
+        "subset_all_rms": _number(full.iloc[0]),
+        "subset_best": subsets["choices"].iloc[0] if _finite(subsets["rms_difference"].iloc[0]) else None,
+        "subset_best_rms": _number(subsets["rms_difference"].iloc[0]),
+        "subset_best_change_pct": _number(subsets["change_pct"].iloc[0]),
+        "subset_top5_min_pct": _number(top.min(skipna=False)),
+        "subset_top5_max_pct": _number(top.max(skipna=False)),
+    }
 
 
 def subsets_table(subsets: pd.DataFrame, rows: int = 8):
     """The subsets of the choices closest to Table 4.14 (tab-ch4-subsets)."""
-    columns = [Column("choices", "Choices made"), Column("n_choices", "Number", _int_cell),
-               Column("mean_settling_time_s", "Mean settling time (s)", ".2f"),
-               Column("change_pct", "Change (%)", "+.1f"),
-               Column("rms_frequency_rise_difference_pct", "RMS difference, rise of f₁ (%)", ".2f"),
-               Column("rms_damping_rise_difference_pp", "RMS difference, rise of ζ₁ (pp)", ".2f"),
-               Column("rms_difference", "RMS of both", ".2f")]
-    return table(subsets.head(rows), f"The {rows} subsets of the choices whose rises of the first frequency and "
-                 "of the damping ratio per configuration come closest to the thesis's rises from Table 4.12 to "
-                 "Table 4.14 (root mean square over the configurations; the Arm/Yoke split is one choice).",
-                 "tab-ch4-subsets", columns)
+    columns = [
+        Column("choices", "Choices made"),
+        Column("n_choices", "Number", _int_cell),
+        Column("mean_settling_time_s", "Mean settling time (s)", ".2f"),
+        Column("change_pct", "Change (%)", "+.1f"),
+        Column("rms_frequency_rise_difference_pct", "RMS difference, rise of f₁ (%)", ".2f"),
+        Column("rms_damping_rise_difference_pp", "RMS difference, rise of ζ₁ (pp)", ".2f"),
+        Column("rms_difference", "RMS of both", ".2f"),
+    ]
+    return table(
+        subsets.head(rows),
+        f"The {rows} subsets of the choices whose rises of the first frequency and "
+        "of the damping ratio per configuration come closest to the thesis's rises from Table 4.12 to "
+        "Table 4.14 (root mean square over the configurations; the Arm/Yoke split is one choice).",
+        "tab-ch4-subsets",
+        columns,
+    )
 
 
 # --------------------------------------------------------------------------------------
 # The optimisation
 # --------------------------------------------------------------------------------------
+
 
 def optimisation_bounds(design: Design) -> dict[str, dict]:
     """The bounds of the optimisation variants: B and C stiffnesses free to fall to the
@@ -973,8 +1229,10 @@ def optimisation_bounds(design: Design) -> dict[str, dict]:
     (``"mass"``, the library's default grid of 1 kg steps about the design)."""
     soft = {n: sweeps.study_range(n, design) for n in ("TBx", "TBy", "TBz", "TCx", "TCy", "TCz")}
     cells, _ = sweeps.redistribution_table("mass", design)
-    mass = {"M3": (cells["arm_mass_kg"].min(), cells["arm_mass_kg"].max()),
-            "M4": (cells["yoke_mass_kg"].min(), cells["yoke_mass_kg"].max())}
+    mass = {
+        "M3": (cells["arm_mass_kg"].min(), cells["arm_mass_kg"].max()),
+        "M4": (cells["yoke_mass_kg"].min(), cells["yoke_mass_kg"].max()),
+    }
     return {"soft": soft, "mass": mass}
 
 
@@ -989,11 +1247,16 @@ def optimisation_variants(design: Design, configurations, seed: int, opt, run: b
     bounds = optimisation_bounds(design)
 
     def run(**kwargs):
-        return optimisation.minimise_settling_time(design, configurations=configurations, n_starts=1, seed=seed,
-                                                   **kwargs)
+        return optimisation.minimise_settling_time(
+            design, configurations=configurations, n_starts=1, seed=seed, **kwargs
+        )
 
-    return {"opt": opt, "robust": run(microscope_masses_kg=(9.0, 12.0)), "soft": run(bounds=bounds["soft"]),
-            "mass": run(bounds=bounds["mass"])}
+    return {
+        "opt": opt,
+        "robust": run(microscope_masses_kg=(9.0, 12.0)),
+        "soft": run(bounds=bounds["soft"]),
+        "mass": run(bounds=bounds["mass"]),
+    }
 
 
 def _constraints_text(result) -> str:
@@ -1008,17 +1271,24 @@ def optimisation_values(variants: dict, design: Design, configurations, combined
     goal = thesis_ch4.goal_reached(opt.change_pct)
     interior = opt.variables.index[opt.variables["active"] == ""]
     worthwhile = opt.variables.index[opt.variables["revert_change_s"] > 0.01]
-    values = {"opt_mean_s": _number(opt.mean_settling_time_s), "opt_change_pct": _number(opt.change_pct),
-              "opt_goal_reached": {True: "yes", False: "no", None: None}[goal],
-              "opt_goal_verdict": {True: f"reaches the goal of −{thesis_ch4.research_goal_pct():.0f} %",
-                                   False: f"falls short of the goal of −{thesis_ch4.research_goal_pct():.0f} %",
-                                   None: "has no defined change to compare with the goal"}[goal],
-              "opt_active_bounds": comma_list(opt.active_bounds()),
-              "opt_interior": comma_list(interior), "opt_worthwhile": comma_list(worthwhile),
-              "opt_active_constraints": _constraints_text(opt),
-              "opt_start_spread_s": _number(opt.starts["mean_settling_time_s"].max()
-                                            - opt.starts["mean_settling_time_s"].min()),
-              "opt_vs_combined_s": _number(opt.mean_settling_time_s - combined_no_mass["settling_time_s"].mean())}
+    values = {
+        "opt_mean_s": _number(opt.mean_settling_time_s),
+        "opt_change_pct": _number(opt.change_pct),
+        "opt_goal_reached": {True: "yes", False: "no", None: None}[goal],
+        "opt_goal_verdict": {
+            True: f"reaches the goal of −{thesis_ch4.research_goal_pct():.0f} %",
+            False: f"falls short of the goal of −{thesis_ch4.research_goal_pct():.0f} %",
+            None: "has no defined change to compare with the goal",
+        }[goal],
+        "opt_active_bounds": comma_list(opt.active_bounds()),
+        "opt_interior": comma_list(interior),
+        "opt_worthwhile": comma_list(worthwhile),
+        "opt_active_constraints": _constraints_text(opt),
+        "opt_start_spread_s": _number(
+            opt.starts["mean_settling_time_s"].max() - opt.starts["mean_settling_time_s"].min()
+        ),
+        "opt_vs_combined_s": _number(opt.mean_settling_time_s - combined_no_mass["settling_time_s"].mean()),
+    }
     values.update(_variant_values(variants))
     for m in (9.0, 12.0):
         before = mean_settling_time_s(design.with_values(Mmic=m), configurations)
@@ -1028,11 +1298,18 @@ def optimisation_values(variants: dict, design: Design, configurations, combined
 
 
 def _variant_values(variants: dict) -> dict:
-    values = {"robust_change_pct": None, "soft_change_pct": None, "mass_change_pct": None,
-              "mass_opt_total_kg": None, "mass_opt_m3_kg": None, "mass_opt_m4_kg": None,
-              "soft_active_constraints": NOT_RUN,
-              "variants_note": ("" if len(variants) > 1 else
-                                "(The variants were not run in this build: parameter optimisation_variants.)")}
+    values = {
+        "robust_change_pct": None,
+        "soft_change_pct": None,
+        "mass_change_pct": None,
+        "mass_opt_total_kg": None,
+        "mass_opt_m3_kg": None,
+        "mass_opt_m4_kg": None,
+        "soft_active_constraints": NOT_RUN,
+        "variants_note": (
+            "" if len(variants) > 1 else "(The variants were not run in this build: parameter optimisation_variants.)"
+        ),
+    }
     if "robust" in variants:
         values["robust_change_pct"] = _number(variants["robust"].change_pct)
     if "soft" in variants:
@@ -1040,20 +1317,47 @@ def _variant_values(variants: dict) -> dict:
         values.update(soft_change_pct=_number(soft.change_pct), soft_active_constraints=_constraints_text(soft))
     if "mass" in variants:
         mass = variants["mass"]
-        values.update(mass_change_pct=_number(mass.change_pct), mass_opt_total_kg=sweeps.total_mass_kg(mass.design),
-                      mass_opt_m3_kg=float(mass.design["M3"]), mass_opt_m4_kg=float(mass.design["M4"]))
+        values.update(
+            mass_change_pct=_number(mass.change_pct),
+            mass_opt_total_kg=sweeps.total_mass_kg(mass.design),
+            mass_opt_m3_kg=float(mass.design["M3"]),
+            mass_opt_m4_kg=float(mass.design["M4"]),
+        )
     return values
 
 
 def optimisation_not_run() -> dict:
     """The optimisation's values when ``run_optimisation`` is off."""
-    values = {name: None for name in ("opt_mean_s", "opt_change_pct", "opt_start_spread_s", "opt_vs_combined_s",
-                                      "robust_change_pct", "opt_at_9kg_change_pct", "opt_at_12kg_change_pct",
-                                      "soft_change_pct", "mass_change_pct", "mass_opt_total_kg",
-                                      "mass_opt_m3_kg", "mass_opt_m4_kg")}
-    values.update({name: NOT_RUN for name in ("opt_goal_reached", "opt_active_bounds",
-                                              "opt_interior", "opt_worthwhile", "opt_active_constraints",
-                                              "soft_active_constraints")})
+    values = {
+        name: None
+        for name in (
+            "opt_mean_s",
+            "opt_change_pct",
+            "opt_start_spread_s",
+            "opt_vs_combined_s",
+            "robust_change_pct",
+            "opt_at_9kg_change_pct",
+            "opt_at_12kg_change_pct",
+            "soft_change_pct",
+            "mass_change_pct",
+            "mass_opt_total_kg",
+            "mass_opt_m3_kg",
+            "mass_opt_m4_kg",
+        )
+    }
+    values.update(
+        {
+            name: NOT_RUN
+            for name in (
+                "opt_goal_reached",
+                "opt_active_bounds",
+                "opt_interior",
+                "opt_worthwhile",
+                "opt_active_constraints",
+                "soft_active_constraints",
+            )
+        }
+    )
     values["variants_note"] = "(The optimisation was not run in this build: parameter run_optimisation.)"
     values["opt_goal_verdict"] = "was not computed in this build (parameter run_optimisation)"
     return values
@@ -1064,13 +1368,21 @@ _AT_BOUND = {"lower": "lower", "upper": "upper", "": "inside"}
 
 def optimum_table(opt=None):
     """The optimum's variables, bounds and worth (tab-ch4-optimum)."""
-    columns = [Column("name", "Variable"), Column("initial", "Initial", _sig), Column("lower", "Lower bound", _sig),
-               Column("upper", "Upper bound", _sig), Column("optimum", "Optimum", _sig),
-               Column("change_pct", "Change (%)", "+.1f"), Column("at_bound", "At bound"),
-               Column("revert_change_s", "Worth (s)", ".3f")]
-    caption = ("The optimum of the mean settling time and its bounds: at bound says whether the variable sits on "
-               "its lower or upper bound; worth is how much the mean settling time rises if that variable alone "
-               "goes back to its initial value.")
+    columns = [
+        Column("name", "Variable"),
+        Column("initial", "Initial", _sig),
+        Column("lower", "Lower bound", _sig),
+        Column("upper", "Upper bound", _sig),
+        Column("optimum", "Optimum", _sig),
+        Column("change_pct", "Change (%)", "+.1f"),
+        Column("at_bound", "At bound"),
+        Column("revert_change_s", "Worth (s)", ".3f"),
+    ]
+    caption = (
+        "The optimum of the mean settling time and its bounds: at bound says whether the variable sits on "
+        "its lower or upper bound; worth is how much the mean settling time rises if that variable alone "
+        "goes back to its initial value."
+    )
     if opt is None:
         return _not_run_table(caption, "tab-ch4-optimum", columns)
     frame = opt.variables.reset_index().rename(columns={"index": "name"})
@@ -1080,12 +1392,20 @@ def optimum_table(opt=None):
 
 def constraints_table(opt=None):
     """The optimum's constraints (tab-ch4-optimum-constraints)."""
-    columns = [Column("constraint", "Constraint"), Column("value", "At the optimum", ".4g"),
-               Column("limit", "Limit", ".4g"), Column("kind_words", "Kind"), Column("slack", "Slack", ".3g"),
-               Column("changeable", "Free variables"), Column("state", "State")]
-    caption = ("The constraints at the optimum: total mass (eq. 2.1.3), static deflection per configuration "
-               "(robustness, section 1.4) and the position of point D (eqs. 2.1.4-2.1.5). Free variables says "
-               "whether a free variable can change the constraint at all.")
+    columns = [
+        Column("constraint", "Constraint"),
+        Column("value", "At the optimum", ".4g"),
+        Column("limit", "Limit", ".4g"),
+        Column("kind_words", "Kind"),
+        Column("slack", "Slack", ".3g"),
+        Column("changeable", "Free variables"),
+        Column("state", "State"),
+    ]
+    caption = (
+        "The constraints at the optimum: total mass (eq. 2.1.3), static deflection per configuration "
+        "(robustness, section 1.4) and the position of point D (eqs. 2.1.4-2.1.5). Free variables says "
+        "whether a free variable can change the constraint at all."
+    )
     if opt is None:
         return _not_run_table(caption, "tab-ch4-optimum-constraints", columns)
     frame = opt.constraints.reset_index()
@@ -1097,29 +1417,45 @@ def constraints_table(opt=None):
 
 def variants_table(results: dict | None = None):
     """The optimisation variants (tab-ch4-optimisation-variants)."""
-    columns = [Column("variant", "Variant"), Column("change_pct", "Change of the mean settling time (%)", "+.1f"),
-               Column("constraints", "Active constraints")]
+    columns = [
+        Column("variant", "Variant"),
+        Column("change_pct", "Change of the mean settling time (%)", "+.1f"),
+        Column("constraints", "Active constraints"),
+    ]
     caption = "Which constraint limits what: the optimisation with other ranges and scenarios."
     if results is None:
         return _not_run_table(caption, "tab-ch4-optimisation-variants", columns)
-    labels = {"opt": "practical ranges (microscope 10 kg)", "robust": "the same, averaged over 9 and 12 kg",
-              "soft": "B and C stiffnesses may also fall (chapter 4 range)",
-              "mass": "Arm and Yoke masses free on Table 4.7's grid"}
-    frame = pd.DataFrame([{"variant": labels[k], "change_pct": results[k].change_pct,
-                           "constraints": _constraints_text(results[k])} if k in results else
-                          {"variant": labels[k], "change_pct": None, "constraints": NOT_RUN} for k in labels])
+    labels = {
+        "opt": "practical ranges (microscope 10 kg)",
+        "robust": "the same, averaged over 9 and 12 kg",
+        "soft": "B and C stiffnesses may also fall (chapter 4 range)",
+        "mass": "Arm and Yoke masses free on Table 4.7's grid",
+    }
+    frame = pd.DataFrame(
+        [
+            {"variant": labels[k], "change_pct": results[k].change_pct, "constraints": _constraints_text(results[k])}
+            if k in results
+            else {"variant": labels[k], "change_pct": None, "constraints": NOT_RUN}
+            for k in labels
+        ]
+    )
     return table(frame, caption, "tab-ch4-optimisation-variants", columns)
 
 
 def _not_run_table(caption: str, name: str, columns):
     frame = pd.DataFrame([{c.key: NOT_RUN for c in columns}])
-    return table(frame, caption + " (Not run: switched off by a parameter of this build.)", name,
-                 [Column(c.key, c.header) for c in columns])
+    return table(
+        frame,
+        caption + " (Not run: switched off by a parameter of this build.)",
+        name,
+        [Column(c.key, c.header) for c in columns],
+    )
 
 
 # --------------------------------------------------------------------------------------
 # The Sobol analysis
 # --------------------------------------------------------------------------------------
+
 
 def run_sensitivity(n_samples: int, seed: int, design: Design, n_jobs: int = 1):
     """The Sobol analysis of the chapter (:func:`sensitivity.model_sensitivity`, S in
@@ -1128,48 +1464,91 @@ def run_sensitivity(n_samples: int, seed: int, design: Design, n_jobs: int = 1):
     from microscope_support.studies import sensitivity
 
     try:
-        return sensitivity.model_sensitivity(n_samples, seed=seed, design=design, objective_configuration=4,
-                                             n_jobs=n_jobs), None
+        return sensitivity.model_sensitivity(
+            n_samples, seed=seed, design=design, objective_configuration=4, n_jobs=n_jobs
+        ), None
     except ValueError as error:
         if "not finite" not in str(error):
             raise
-        return None, (f"not defined for this design: {error} (a sampled design without an underdamped mode "
-                      "has no settling time of eq. 1.4.1)")
+        return None, (
+            f"not defined for this design: {error} (a sampled design without an underdamped mode "
+            "has no settling time of eq. 1.4.1)"
+        )
 
 
-def sobol_values(ts_table: pd.DataFrame | None, s_table: pd.DataFrame | None, sobol: dict | None,
-                 note: str | None = None, run: bool = True) -> dict:
+def sobol_values(
+    ts_table: pd.DataFrame | None,
+    s_table: pd.DataFrame | None,
+    sobol: dict | None,
+    note: str | None = None,
+    run: bool = True,
+) -> dict:
     """The Sobol rankings in numbers and words; "not run"/"not defined" where there are none."""
     if ts_table is None:
         text = NOT_RUN if not run else "not defined"
-        values = {name: None for name in ("sobol_designs", "sobol_first_ts_st", "sobol_first_s_st", "sobol_resolved_ts",
-                                          "sobol_resolved_s", "sobol_top10_sum_st", "sobol_sum_s1_ts",
-                                          "sobol_interaction_value", "oat_rank_of_sobol_first_ts")}
-        values.update({name: text for name in ("sobol_top_ts", "sobol_top_s", "sobol_first_ts", "sobol_first_s",
-                                               "sobol_interaction_name", "arm_length_first_globally",
-                                               "arm_length_verdict", "oat_first_ts")})
-        values["sobol_note"] = ("The analysis was switched off for this build (parameter run_sensitivity)."
-                                if not run else f"The analysis is {note}.")
+        values = {
+            name: None
+            for name in (
+                "sobol_designs",
+                "sobol_first_ts_st",
+                "sobol_first_s_st",
+                "sobol_resolved_ts",
+                "sobol_resolved_s",
+                "sobol_top10_sum_st",
+                "sobol_sum_s1_ts",
+                "sobol_interaction_value",
+                "oat_rank_of_sobol_first_ts",
+            )
+        }
+        values.update(
+            {
+                name: text
+                for name in (
+                    "sobol_top_ts",
+                    "sobol_top_s",
+                    "sobol_first_ts",
+                    "sobol_first_s",
+                    "sobol_interaction_name",
+                    "arm_length_first_globally",
+                    "arm_length_verdict",
+                    "oat_first_ts",
+                )
+            }
+        )
+        values["sobol_note"] = (
+            "The analysis was switched off for this build (parameter run_sensitivity)."
+            if not run
+            else f"The analysis is {note}."
+        )
         return values
     from microscope_support.studies.sensitivity import ranks_resolved
 
     first_s = s_table.index[0]
     interaction = _idxmax(ts_table["interaction"])
-    return {"sobol_designs": sobol["n_designs"], "sobol_note": "",
-            "sobol_top_ts": comma_list(ts_table.index[:3]), "sobol_top_s": comma_list(s_table.index[:3]),
-            "sobol_first_ts": ts_table.index[0], "sobol_first_s": first_s,
-            "arm_length_first_globally": "yes" if first_s == "L3" else "no",
-            "arm_length_verdict": ("the Arm length leads here too" if first_s == "L3" else
-                                   f"here the Arm length comes {_ordinal(list(s_table.index).index('L3') + 1)}"),
-            "sobol_first_ts_st": _number(ts_table["ST"].iloc[0]), "sobol_first_s_st": _number(s_table["ST"].iloc[0]),
-            "sobol_resolved_ts": ranks_resolved(sobol["mean_settling_time_s"]),
-            "sobol_resolved_s": ranks_resolved(sobol["objective_s_mm"]),
-            "sobol_top10_sum_st": _number(ts_table.head(10)["ST"].sum()),
-            "sobol_sum_s1_ts": _number(ts_table["S1"].sum()),
-            "sobol_interaction_name": interaction,
-            "sobol_interaction_value": _number(ts_table.loc[interaction, "interaction"]) if interaction else None,
-            "oat_rank_of_sobol_first_ts": _integer(ts_table["oat_rank"].iloc[0]),
-            "oat_first_ts": _idxmin(ts_table["oat_rank"])}
+    return {
+        "sobol_designs": sobol["n_designs"],
+        "sobol_note": "",
+        "sobol_top_ts": comma_list(ts_table.index[:3]),
+        "sobol_top_s": comma_list(s_table.index[:3]),
+        "sobol_first_ts": ts_table.index[0],
+        "sobol_first_s": first_s,
+        "arm_length_first_globally": "yes" if first_s == "L3" else "no",
+        "arm_length_verdict": (
+            "the Arm length leads here too"
+            if first_s == "L3"
+            else f"here the Arm length comes {_ordinal(list(s_table.index).index('L3') + 1)}"
+        ),
+        "sobol_first_ts_st": _number(ts_table["ST"].iloc[0]),
+        "sobol_first_s_st": _number(s_table["ST"].iloc[0]),
+        "sobol_resolved_ts": ranks_resolved(sobol["mean_settling_time_s"]),
+        "sobol_resolved_s": ranks_resolved(sobol["objective_s_mm"]),
+        "sobol_top10_sum_st": _number(ts_table.head(10)["ST"].sum()),
+        "sobol_sum_s1_ts": _number(ts_table["S1"].sum()),
+        "sobol_interaction_name": interaction,
+        "sobol_interaction_value": _number(ts_table.loc[interaction, "interaction"]) if interaction else None,
+        "oat_rank_of_sobol_first_ts": _integer(ts_table["oat_rank"].iloc[0]),
+        "oat_first_ts": _idxmin(ts_table["oat_rank"]),
+    }
 
 
 def _plus_minus(value, half_width) -> str:
@@ -1184,19 +1563,34 @@ def _ordinal(n: int) -> str:
     return f"{n}{suffix}"
 
 
-def sobol_table(ranked: pd.DataFrame | None, indices: pd.DataFrame | None, measure_words: str, name: str,
-                oat_measure: str, rows: int = 15, run: bool = True):
+def sobol_table(
+    ranked: pd.DataFrame | None,
+    indices: pd.DataFrame | None,
+    measure_words: str,
+    name: str,
+    oat_measure: str,
+    rows: int = 15,
+    run: bool = True,
+):
     """The Sobol ranking beside the one-at-a-time ranking (``ranked``: compare_with_one_at_a_time;
     ``indices``: the ranked indices with ``separated_from_next``)."""
     oat_unit = "mm" if oat_measure == "objective_s_mm" else "s"
-    columns = [Column("sobol_rank", "Rank", _int_cell), Column("variable", "Variable"), Column("group_words", "Group"),
-               Column("s1_text", "First order $S_1$"), Column("st_text", "Total $S_T$"),
-               Column("interaction", "$S_T - S_1$", ".3f"), Column("separated", "Interval against the next"),
-               Column("oat_rank", "One-at-a-time rank", _int_cell),
-               Column(f"oat_range_{oat_measure}", f"One-at-a-time range ({oat_unit})", ".3g")]
-    caption = (f"{measure_words}: the {rows} largest total Sobol indices (95 % intervals) beside the one-at-a-time "
-               "ranking (the range of the measure over each variable's levels). Interval against the next says "
-               "whether the intervals put this variable and the next in this order.")
+    columns = [
+        Column("sobol_rank", "Rank", _int_cell),
+        Column("variable", "Variable"),
+        Column("group_words", "Group"),
+        Column("s1_text", "First order $S_1$"),
+        Column("st_text", "Total $S_T$"),
+        Column("interaction", "$S_T - S_1$", ".3f"),
+        Column("separated", "Interval against the next"),
+        Column("oat_rank", "One-at-a-time rank", _int_cell),
+        Column(f"oat_range_{oat_measure}", f"One-at-a-time range ({oat_unit})", ".3g"),
+    ]
+    caption = (
+        f"{measure_words}: the {rows} largest total Sobol indices (95 % intervals) beside the one-at-a-time "
+        "ranking (the range of the measure over each variable's levels). Interval against the next says "
+        "whether the intervals put this variable and the next in this order."
+    )
     if ranked is None:
         frame = pd.DataFrame([{c.key: NOT_RUN if not run else "not defined" for c in columns}])
         why = " (Not run: switched off by a parameter of this build.)" if not run else " (Not defined for this design.)"
@@ -1213,14 +1607,30 @@ def sobol_table(ranked: pd.DataFrame | None, indices: pd.DataFrame | None, measu
 
 def sobol_tables(ts_table, s_table, sobol: dict | None, run: bool = True) -> tuple:
     """The two Sobol tables (tab-ch4-sobol-settling, tab-ch4-sobol-s)."""
-    return (sobol_table(ts_table, sobol and sobol["mean_settling_time_s"], "Mean settling time over the "
-                        "configurations", "tab-ch4-sobol-settling", "settling_time_s", run=run),
-            sobol_table(s_table, sobol and sobol["objective_s_mm"], "S in configuration 4", "tab-ch4-sobol-s",
-                        "objective_s_mm", run=run))
+    return (
+        sobol_table(
+            ts_table,
+            sobol and sobol["mean_settling_time_s"],
+            "Mean settling time over the configurations",
+            "tab-ch4-sobol-settling",
+            "settling_time_s",
+            run=run,
+        ),
+        sobol_table(
+            s_table,
+            sobol and sobol["objective_s_mm"],
+            "S in configuration 4",
+            "tab-ch4-sobol-s",
+            "objective_s_mm",
+            run=run,
+        ),
+    )
 
 
 def errata_values() -> dict:
     """The recomputations behind the chapter 4 errata (book/errata.md)."""
     values = thesis_ch4.errata_values()
-    return {"erratum_eq441_printed_times_pct": values["eq441_printed_times_pct"],
-            "erratum_eq441_unrounded_pct": values["eq441_unrounded_pct"]}
+    return {
+        "erratum_eq441_printed_times_pct": values["eq441_printed_times_pct"],
+        "erratum_eq441_unrounded_pct": values["eq441_unrounded_pct"],
+    }

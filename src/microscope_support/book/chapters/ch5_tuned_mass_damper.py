@@ -8,6 +8,7 @@ Where a question of the chapter has no answer for a design (no participating mod
 that does not decay) the helpers say so in words and the glued value
 is "not defined" (:data:`microscope_support.book.glue.NOT_DEFINED`).
 """
+
 from __future__ import annotations
 
 import math
@@ -18,17 +19,54 @@ import pandas as pd
 from microscope_support.book.glue import NOT_DEFINED, Declared
 from microscope_support.book.tables import MISSING, Column, table
 
-__all__ = ["GLUED", "DAMPER_LABELS", "DEFINITION_HEADERS", "defined", "damper_label",
-           "words_list", "mass_ratio_text", "sdof_values", "sdof_table", "rayleigh_table",
-           "table_5_2_values", "table_5_2_table", "module_range_values", "module_range_table",
-           "six_percent_values", "six_percent_table", "line_diagram_figure", "table_5_4_table",
-           "optimal_six_table", "directions_frame", "directions_values", "directions_table",
-           "response_figures", "responses_note", "mean_settling_values", "mean_settling_table",
-           "settling_values", "release_modes_table", "release_note", "first_mode_note",
-           "defined_note", "definitions_table", "envelope_figure", "seconds_text", "bode_figure",
-           "bode_values", "case_values", "robust_values", "robust_note", "robust_table",
-           "tradeoff_table", "tradeoff_figure", "landscape_figure", "sensitivity_figure",
-           "map_value", "sensitivity_values"]
+__all__ = [
+    "GLUED",
+    "DAMPER_LABELS",
+    "DEFINITION_HEADERS",
+    "defined",
+    "damper_label",
+    "words_list",
+    "mass_ratio_text",
+    "sdof_values",
+    "sdof_table",
+    "rayleigh_table",
+    "table_5_2_values",
+    "table_5_2_table",
+    "module_range_values",
+    "module_range_table",
+    "six_percent_values",
+    "six_percent_table",
+    "line_diagram_figure",
+    "table_5_4_table",
+    "optimal_six_table",
+    "directions_frame",
+    "directions_values",
+    "directions_table",
+    "response_figures",
+    "responses_note",
+    "mean_settling_values",
+    "mean_settling_table",
+    "settling_values",
+    "release_modes_table",
+    "release_note",
+    "first_mode_note",
+    "defined_note",
+    "definitions_table",
+    "envelope_figure",
+    "seconds_text",
+    "bode_figure",
+    "bode_values",
+    "case_values",
+    "robust_values",
+    "robust_note",
+    "robust_table",
+    "tradeoff_table",
+    "tradeoff_figure",
+    "landscape_figure",
+    "sensitivity_figure",
+    "map_value",
+    "sensitivity_values",
+]
 
 _N, _T, _I, _F = "number", "text", "integer", "figure"
 
@@ -71,7 +109,9 @@ GLUED: tuple[Declared, ...] = (
     Declared("directions", "", "", "the damper's directions in this build", _T),
     Declared("t54_max_freq_diff_hz", "Hz", ".3f", "largest first-frequency difference from Table 5.4"),
     Declared("t54_max_damp_diff_pp", "pp", ".2f", "largest damping-ratio difference from Table 5.4"),
-    Declared("directions_max_measured_diff_s", "s", ".2f", "largest measured settling-time difference between directions"),
+    Declared(
+        "directions_max_measured_diff_s", "s", ".2f", "largest measured settling-time difference between directions"
+    ),
     Declared("fig_figure_5_4", "", "", "Figure 5.4 reproduced", _F),
     Declared("fig_figure_5_5", "", "", "Figure 5.5 reproduced", _F),
     Declared("responses_note", "", "", "which damper is better in configurations 4 and 1, in words", _T),
@@ -79,10 +119,14 @@ GLUED: tuple[Declared, ...] = (
     Declared("mean_first_practical", "s", ".2f", "mean eq. 1.4.1 time (first mode), practical damper"),
     Declared("mean_first_none", "s", ".2f", "mean eq. 1.4.1 time (first mode), no damper"),
     Declared("reduction_first_practical", "%", "+.1f", "reduction of the mean first-mode time by the practical damper"),
-    Declared("thesis_reduction_first_practical", "%", "+.1f", "the thesis's change by the practical damper (eq. 5.2.1)"),
+    Declared(
+        "thesis_reduction_first_practical", "%", "+.1f", "the thesis's change by the practical damper (eq. 5.2.1)"
+    ),
     Declared("mean_measured_none", "s", ".2f", "mean measured settling time, no damper"),
     Declared("mean_measured_practical", "s", ".2f", "mean measured settling time, practical damper"),
-    Declared("reduction_measured_practical", "%", "+.1f", "reduction of the mean measured time by the practical damper"),
+    Declared(
+        "reduction_measured_practical", "%", "+.1f", "reduction of the mean measured time by the practical damper"
+    ),
     Declared("mean_envelope_practical", "s", ".2f", "mean envelope settling time, practical damper"),
     Declared("mean_first_opt005", "s", ".2f", "mean eq. 1.4.1 time (first mode), optimal damper mu = 0.05"),
     Declared("mean_first_opt001", "s", ".2f", "mean eq. 1.4.1 time (first mode), optimal damper mu = 0.01"),
@@ -143,9 +187,13 @@ GLUED: tuple[Declared, ...] = (
 DAMPER_LABELS = {"none": "no damper", "practical": "practical (Table 5.3)"}
 
 #: Short headers of the settling-time definitions (dynamics.settling.DEFINITIONS).
-DEFINITION_HEADERS = {"first_mode": "First mode (s)", "least_damped_participating": "Least damped (s)",
-                      "slowest_participating": "Slowest (s)", "envelope": "Envelope (s)",
-                      "measured": "Measured (s)"}
+DEFINITION_HEADERS = {
+    "first_mode": "First mode (s)",
+    "least_damped_participating": "Least damped (s)",
+    "slowest_participating": "Slowest (s)",
+    "envelope": "Envelope (s)",
+    "measured": "Measured (s)",
+}
 
 
 # ------------------------------------------------------------------------ formatting
@@ -171,12 +219,12 @@ def damper_label(name: str) -> str:
         return DAMPER_LABELS[name]
     for kind in ("optimal", "robust"):
         if name.startswith(f"{kind} mu="):
-            return f"{kind}, μ = {mass_ratio_text(float(name[len(kind) + 4:]))}"
+            return f"{kind}, μ = {mass_ratio_text(float(name[len(kind) + 4 :]))}"
     return name
 
 
 def words_list(items) -> str:
-    """"1", "1 and 2", "1, 2 and 3"."""
+    """ "1", "1 and 2", "1, 2 and 3"."""
     items = [str(i) for i in items]
     if len(items) <= 1:
         return "".join(items)
@@ -189,17 +237,25 @@ def mass_ratio_text(mu: float) -> str:
 
 
 # ------------------------------------------------------------------ equivalent SDOF
-def sdof_values(t51: pd.DataFrame, sdof_numbers, sdof_model, rayleigh: pd.DataFrame,
-                f1_config4_hz: float, omega1_rad_s: float) -> dict:
+def sdof_values(
+    t51: pd.DataFrame, sdof_numbers, sdof_model, rayleigh: pd.DataFrame, f1_config4_hz: float, omega1_rad_s: float
+) -> dict:
     """Glued values of the SDOF section from :func:`thesis.ch5.table_5_1` and the SDOFs."""
     t = t51.set_index("key")
-    return {"m1_from_numbers": sdof_numbers.mass_kg, "k1_from_numbers": sdof_numbers.stiffness_n_per_m,
-            "m1_model": sdof_model.mass_kg, "m1_model_diff": t.loc["m1", "model_diff_pct"],
-            "k1_model": sdof_model.stiffness_n_per_m, "f1_sdof_model": sdof_model.natural_frequency_hz,
-            "f1_sdof_model_diff": t.loc["omega1", "model_diff_pct"], "zeta1_model": sdof_model.damping_ratio,
-            "m1_modal": t.loc["m1", "modal"], "f1_config4_model": f1_config4_hz,
-            "mic_deflection_model": float(rayleigh.set_index("body").loc["Microscope", "deflection_mm"]),
-            "omega1_thesis_rad_s": omega1_rad_s}
+    return {
+        "m1_from_numbers": sdof_numbers.mass_kg,
+        "k1_from_numbers": sdof_numbers.stiffness_n_per_m,
+        "m1_model": sdof_model.mass_kg,
+        "m1_model_diff": t.loc["m1", "model_diff_pct"],
+        "k1_model": sdof_model.stiffness_n_per_m,
+        "f1_sdof_model": sdof_model.natural_frequency_hz,
+        "f1_sdof_model_diff": t.loc["omega1", "model_diff_pct"],
+        "zeta1_model": sdof_model.damping_ratio,
+        "m1_modal": t.loc["m1", "modal"],
+        "f1_config4_model": f1_config4_hz,
+        "mic_deflection_model": float(rayleigh.set_index("body").loc["Microscope", "deflection_mm"]),
+        "omega1_thesis_rad_s": omega1_rad_s,
+    }
 
 
 #: Display precision of Table 5.1's rows: (thesis, computed).
@@ -211,32 +267,61 @@ def sdof_table(t51: pd.DataFrame):
     rows = []
     for _, r in t51.iterrows():
         printed, computed = _T51_FORMATS[r["key"]]
-        rows.append({"quantity": f"{r['quantity']} ({r['unit']})" if r["unit"] != "–" else r["quantity"],
-                     "thesis": _cell(r["thesis"], printed), "numbers": _cell(r["from_numbers"], computed),
-                     "model": _cell(r["model"], computed), "diff": _cell(r["model_diff_pct"], "+.1f"),
-                     "modal": _cell(r["modal"], computed)})
-    return table(pd.DataFrame(rows), "Table 5.1 of the thesis beside eq. 5.1.6-5.1.8 with the thesis's own "
-                 "numbers (Table 3.2), with the model's static deflections (configuration 4) and with the "
-                 "model's first mode.", "tab-sdof",
-                 [Column("quantity", "Quantity"), Column("thesis", "Thesis"),
-                  Column("numbers", "From Table 3.2"), Column("model", "Model"),
-                  Column("diff", "Model vs thesis (%)"), Column("modal", "Model, first mode")])
+        rows.append(
+            {
+                "quantity": f"{r['quantity']} ({r['unit']})" if r["unit"] != "–" else r["quantity"],
+                "thesis": _cell(r["thesis"], printed),
+                "numbers": _cell(r["from_numbers"], computed),
+                "model": _cell(r["model"], computed),
+                "diff": _cell(r["model_diff_pct"], "+.1f"),
+                "modal": _cell(r["modal"], computed),
+            }
+        )
+    return table(
+        pd.DataFrame(rows),
+        "Table 5.1 of the thesis beside eq. 5.1.6-5.1.8 with the thesis's own "
+        "numbers (Table 3.2), with the model's static deflections (configuration 4) and with the "
+        "model's first mode.",
+        "tab-sdof",
+        [
+            Column("quantity", "Quantity"),
+            Column("thesis", "Thesis"),
+            Column("numbers", "From Table 3.2"),
+            Column("model", "Model"),
+            Column("diff", "Model vs thesis (%)"),
+            Column("modal", "Model, first mode"),
+        ],
+    )
 
 
 def rayleigh_table(rayleigh: pd.DataFrame):
     """The terms of eq. 5.1.6 from the model."""
-    return table(rayleigh, "The terms of eq. 5.1.6 from the model (configuration 4): each body's mass, the "
-                 "z deflection of its centre of mass under the force and its contribution to the effective "
-                 "mass at the Yoke's centre of mass.", "tab-rayleigh",
-                 [Column("body", "Body"), Column("mass_kg", "Mass (kg)", ".3g"),
-                  Column("deflection_mm", "Deflection (mm)", ".4f"),
-                  Column("effective_mass_kg", "Contribution (kg)", ".3f")])
+    return table(
+        rayleigh,
+        "The terms of eq. 5.1.6 from the model (configuration 4): each body's mass, the "
+        "z deflection of its centre of mass under the force and its contribution to the effective "
+        "mass at the Yoke's centre of mass.",
+        "tab-rayleigh",
+        [
+            Column("body", "Body"),
+            Column("mass_kg", "Mass (kg)", ".3g"),
+            Column("deflection_mm", "Deflection (mm)", ".4f"),
+            Column("effective_mass_kg", "Contribution (kg)", ".3f"),
+        ],
+    )
 
 
 # ------------------------------------------------------------------------ Table 5.2
 #: Display precision of Table 5.2's rows: (thesis, computed).
-_T52_FORMATS = {"q_opt": (".3f", ".4f"), "m2": (".3g", ".4g"), "k2": (".0f", ".0f"), "f2": (".2f", ".3f"),
-                "zeta2_opt": (".3f", ".4f"), "zeta2_printed": (".3f", ".4f"), "zeta2_den_hartog": (".3f", ".4f")}
+_T52_FORMATS = {
+    "q_opt": (".3f", ".4f"),
+    "m2": (".3g", ".4g"),
+    "k2": (".0f", ".0f"),
+    "f2": (".2f", ".3f"),
+    "zeta2_opt": (".3f", ".4f"),
+    "zeta2_printed": (".3f", ".4f"),
+    "zeta2_den_hartog": (".3f", ".4f"),
+}
 
 
 def table_5_2_values(t52: pd.DataFrame) -> dict:
@@ -244,9 +329,12 @@ def table_5_2_values(t52: pd.DataFrame) -> dict:
     t = t52[np.isclose(t52["mu"], 0.10)].set_index("key")
     if t.empty:
         return {"zeta2_opt_mu01": None, "zeta2_printed_mu01": None, "k2_mu01": None, "f2_model_mu01": None}
-    return {"zeta2_opt_mu01": t.loc["zeta2_opt", "from_numbers"],
-            "zeta2_printed_mu01": t.loc["zeta2_printed", "from_numbers"],
-            "k2_mu01": t.loc["k2", "from_numbers"], "f2_model_mu01": t.loc["f2", "model"]}
+    return {
+        "zeta2_opt_mu01": t.loc["zeta2_opt", "from_numbers"],
+        "zeta2_printed_mu01": t.loc["zeta2_printed", "from_numbers"],
+        "k2_mu01": t.loc["k2", "from_numbers"],
+        "f2_model_mu01": t.loc["f2", "model"],
+    }
 
 
 def table_5_2_table(t52: pd.DataFrame):
@@ -254,16 +342,32 @@ def table_5_2_table(t52: pd.DataFrame):
     rows = []
     for _, r in t52.iterrows():
         printed, computed = _T52_FORMATS[r["key"]]
-        rows.append({"mu": mass_ratio_text(r["mu"]), "quantity": r["quantity"],
-                     "thesis": _cell(r["thesis"], printed), "numbers": _cell(r["from_numbers"], computed),
-                     "diff": _cell(r["from_numbers_diff_pct"], "+.2f"), "model": _cell(r["model"], computed)})
-    return table(pd.DataFrame(rows), "Table 5.2 (\"optimal\" dampers, configuration 4) beside Abubakar and "
-                 "Farid's tuning on the thesis's SDOF (Table 5.1) and on the model's SDOF; the last two rows "
-                 "of each mass ratio are the damping ratio of eq. 5.1.12 as printed and Den Hartog's "
-                 "eq. 5.1.10 (a dash: not in the thesis).", "tab-table-5-2",
-                 [Column("mu", "Mass ratio μ"), Column("quantity", "Quantity"), Column("thesis", "Thesis"),
-                  Column("numbers", "From Table 5.1"), Column("diff", "Difference (%)"),
-                  Column("model", "Model's SDOF")])
+        rows.append(
+            {
+                "mu": mass_ratio_text(r["mu"]),
+                "quantity": r["quantity"],
+                "thesis": _cell(r["thesis"], printed),
+                "numbers": _cell(r["from_numbers"], computed),
+                "diff": _cell(r["from_numbers_diff_pct"], "+.2f"),
+                "model": _cell(r["model"], computed),
+            }
+        )
+    return table(
+        pd.DataFrame(rows),
+        'Table 5.2 ("optimal" dampers, configuration 4) beside Abubakar and '
+        "Farid's tuning on the thesis's SDOF (Table 5.1) and on the model's SDOF; the last two rows "
+        "of each mass ratio are the damping ratio of eq. 5.1.12 as printed and Den Hartog's "
+        "eq. 5.1.10 (a dash: not in the thesis).",
+        "tab-table-5-2",
+        [
+            Column("mu", "Mass ratio μ"),
+            Column("quantity", "Quantity"),
+            Column("thesis", "Thesis"),
+            Column("numbers", "From Table 5.1"),
+            Column("diff", "Difference (%)"),
+            Column("model", "Model's SDOF"),
+        ],
+    )
 
 
 # ------------------------------------------------- section 5.2: range, line diagram
@@ -271,9 +375,12 @@ def module_range_values(module: pd.DataFrame) -> dict:
     """Glued values of the frequency range (from :func:`thesis.ch5.module_frequency_table`)."""
     stacked = module.drop(columns="thesis").stack()
     high, low = stacked.idxmax(), stacked.idxmin()
-    return {"f_high_model": stacked.max(), "f_low_model": stacked.min(),
-            "f_high_case": f"configuration {high[0]} with {high[1]:g} kg",
-            "f_low_case": f"configuration {low[0]} with {low[1]:g} kg"}
+    return {
+        "f_high_model": stacked.max(),
+        "f_low_model": stacked.min(),
+        "f_high_case": f"configuration {high[0]} with {high[1]:g} kg",
+        "f_low_case": f"configuration {low[0]} with {low[1]:g} kg",
+    }
 
 
 def module_range_table(module: pd.DataFrame):
@@ -283,22 +390,31 @@ def module_range_table(module: pd.DataFrame):
     frame.columns = [str(c) for c in frame.columns]
     columns = [Column("configuration", "Configuration"), Column("thesis", "Thesis, 10 kg (Hz)", ".2f")]
     columns += [Column(str(m), f"Model, {m:g} kg (Hz)", ".2f") for m in masses]
-    return table(frame, "First natural frequency of the stand without damper per configuration and "
-                 "microscope mass (sections 4.3 and 5.2: 3.69 Hz for configuration 2 with 9 kg, 2.67 Hz for "
-                 "configuration 6 with 12 kg), beside Table 4.12 (10 kg).", "tab-module-range", columns)
+    return table(
+        frame,
+        "First natural frequency of the stand without damper per configuration and "
+        "microscope mass (sections 4.3 and 5.2: 3.69 Hz for configuration 2 with 9 kg, 2.67 Hz for "
+        "configuration 6 with 12 kg), beside Table 4.12 (10 kg).",
+        "tab-module-range",
+        columns,
+    )
 
 
 def six_percent_values(check: pd.DataFrame, damper, frequency_range_hz, green: dict) -> dict:
     """Glued values of the check of section 5.2's 6 % claim (:func:`thesis.ch5.six_percent_check`)."""
     low, high = frequency_range_hz
     c0 = check[check["zeta1"] == 0.0].set_index("definition")
-    return {"q_low": damper.frequency_hz / high, "q_high": damper.frequency_hz / low,
-            "added_min_eig_pct": 100 * c0.loc["eigenvalue", "min_added_damping"],
-            "added_min_amp_pct": 100 * c0.loc["amplification", "min_added_damping"],
-            "covered_low_eig_hz": c0.loc["eigenvalue", "f1_covered_low_hz"],
-            "covered_low_amp_hz": c0.loc["amplification", "f1_covered_low_hz"],
-            "six_percent_claim_holds": bool(check["holds"].any()),
-            "added_green_eig_pct": green["eigenvalue"], "added_green_amp_pct": green["amplification"]}
+    return {
+        "q_low": damper.frequency_hz / high,
+        "q_high": damper.frequency_hz / low,
+        "added_min_eig_pct": 100 * c0.loc["eigenvalue", "min_added_damping"],
+        "added_min_amp_pct": 100 * c0.loc["amplification", "min_added_damping"],
+        "covered_low_eig_hz": c0.loc["eigenvalue", "f1_covered_low_hz"],
+        "covered_low_amp_hz": c0.loc["amplification", "f1_covered_low_hz"],
+        "six_percent_claim_holds": bool(check["holds"].any()),
+        "added_green_eig_pct": green["eigenvalue"],
+        "added_green_amp_pct": green["amplification"],
+    }
 
 
 def six_percent_table(check: pd.DataFrame, claim: float):
@@ -306,19 +422,30 @@ def six_percent_table(check: pd.DataFrame, claim: float):
     frame = check.assign(
         zeta1_text=[f"{z:.4g}" for z in check["zeta1"]],
         min_pct=100 * check["min_added_damping"],
-        verdict=["holds" if h else "does not hold" for h in check["holds"]])
-    return table(frame, f"The claim of section 5.2 checked: the smallest added damping of the practical damper "
-                 f"($f_2$ = 2.80 Hz, $\\zeta_2$ = 0.29, $\\mu$ = 0.10) over 2.67-3.69 Hz, where it occurs, the "
-                 f"band of structure frequencies over which it is at least {100 * claim:g} % and whether the "
-                 f"claim holds.", "tab-six-percent",
-                 [Column("definition", "Added damping"), Column("zeta1_text", "ζ1"),
-                  Column("min_pct", "Smallest (%)", ".2f"), Column("f1_at_min_hz", "At f1 (Hz)", ".2f"),
-                  Column("f1_covered_low_hz", f"{100 * claim:g} % from (Hz)", ".2f"),
-                  Column("f1_covered_high_hz", "to (Hz)", ".2f"), Column("verdict", "The claim")])
+        verdict=["holds" if h else "does not hold" for h in check["holds"]],
+    )
+    return table(
+        frame,
+        f"The claim of section 5.2 checked: the smallest added damping of the practical damper "
+        f"($f_2$ = 2.80 Hz, $\\zeta_2$ = 0.29, $\\mu$ = 0.10) over 2.67-3.69 Hz, where it occurs, the "
+        f"band of structure frequencies over which it is at least {100 * claim:g} % and whether the "
+        f"claim holds.",
+        "tab-six-percent",
+        [
+            Column("definition", "Added damping"),
+            Column("zeta1_text", "ζ1"),
+            Column("min_pct", "Smallest (%)", ".2f"),
+            Column("f1_at_min_hz", "At f1 (Hz)", ".2f"),
+            Column("f1_covered_low_hz", f"{100 * claim:g} % from (Hz)", ".2f"),
+            Column("f1_covered_high_hz", "to (Hz)", ".2f"),
+            Column("verdict", "The claim"),
+        ],
+    )
 
 
-def line_diagram_figure(diagram: pd.DataFrame, damper, frequency_range_hz, green_q: float, mu: float,
-                        claim: float, zeta1_values):
+def line_diagram_figure(
+    diagram: pd.DataFrame, damper, frequency_range_hz, green_q: float, mu: float, claim: float, zeta1_values
+):
     """The line diagram of Appendix A / Figure 5.2 recomputed (2 x 2 panels)."""
     import matplotlib.pyplot as plt
 
@@ -331,14 +458,22 @@ def line_diagram_figure(diagram: pd.DataFrame, damper, frequency_range_hz, green
             ax = axes[row, col]
             part = diagram[(diagram["definition"] == definition) & (diagram["zeta1"] == zeta1)]
             for zeta2, line in part.groupby("zeta2"):
-                ax.plot(line["q"], 100 * line["added_damping"], lw=2.2 if zeta2 == damper.damping_ratio else 1.0,
-                        label=f"ζ2 = {zeta2:.2f}")
+                ax.plot(
+                    line["q"],
+                    100 * line["added_damping"],
+                    lw=2.2 if zeta2 == damper.damping_ratio else 1.0,
+                    label=f"ζ2 = {zeta2:.2f}",
+                )
             q_range = np.linspace(damper.frequency_hz / high, damper.frequency_hz / low, 50)
             on_line = 100 * tmd.added_damping(q_range, damper.damping_ratio, mu, zeta1, definition)
             ax.plot(q_range, on_line, color="red", lw=3, alpha=0.6)
             ax.plot(q_range[[0, -1]], on_line[[0, -1]], "o", color="red")
-            ax.plot([green_q], [100 * tmd.added_damping(green_q, damper.damping_ratio, mu, zeta1, definition)],
-                    "o", color="green")
+            ax.plot(
+                [green_q],
+                [100 * tmd.added_damping(green_q, damper.damping_ratio, mu, zeta1, definition)],
+                "o",
+                color="green",
+            )
             ax.axhline(100 * claim, color="grey", ls="--", lw=0.8)
             ax.set_title(f"{definition}, ζ1 = {zeta1:g}", fontsize=11)
             ax.set_ylim(0, 18)
@@ -355,24 +490,38 @@ def line_diagram_figure(diagram: pd.DataFrame, damper, frequency_range_hz, green
 # ------------------------------------------------------- Table 5.4 and the directions
 def table_5_4_table(t54: pd.DataFrame):
     """Table 5.4 reproduced."""
-    return table(t54, "Table 5.4 reproduced: the model with the practical damper of Table 5.3 beside the thesis "
-                 "(first natural frequency and its damping ratio, differences in Hz and percentage points).",
-                 "tab-table-5-4",
-                 [Column("configuration", "Configuration"), Column("thesis_f1_hz", "Thesis f1 (Hz)", ".2f"),
-                  Column("model_f1_hz", "Model f1 (Hz)", ".3f"), Column("f1_diff_hz", "Difference (Hz)", "+.3f"),
-                  Column("thesis_zeta_pct", "Thesis ζ (%)", ".1f"), Column("model_zeta_pct", "Model ζ (%)", ".2f"),
-                  Column("zeta_diff_pp", "Difference (pp)", "+.2f")])
+    return table(
+        t54,
+        "Table 5.4 reproduced: the model with the practical damper of Table 5.3 beside the thesis "
+        "(first natural frequency and its damping ratio, differences in Hz and percentage points).",
+        "tab-table-5-4",
+        [
+            Column("configuration", "Configuration"),
+            Column("thesis_f1_hz", "Thesis f1 (Hz)", ".2f"),
+            Column("model_f1_hz", "Model f1 (Hz)", ".3f"),
+            Column("f1_diff_hz", "Difference (Hz)", "+.3f"),
+            Column("thesis_zeta_pct", "Thesis ζ (%)", ".1f"),
+            Column("model_zeta_pct", "Model ζ (%)", ".2f"),
+            Column("zeta_diff_pp", "Difference (pp)", "+.2f"),
+        ],
+    )
 
 
 def optimal_six_table(t_optimal: pd.DataFrame, mu: float = 0.10):
     """The "optimal" damper of Table 5.2 in the configurations, beside Table 5.4's practical damper."""
-    return table(t_optimal, f"The \"optimal\" damper of Table 5.2 ($\\mu$ = {mass_ratio_text(mu)}) in the "
-                 "configurations, beside Table 5.4's practical damper.", "tab-optimal-six",
-                 [Column("configuration", "Configuration"),
-                  Column("thesis_f1_hz", "Practical, thesis f1 (Hz)", ".2f"),
-                  Column("model_f1_hz", "Optimal, model f1 (Hz)", ".3f"),
-                  Column("thesis_zeta_pct", "Practical, thesis ζ (%)", ".1f"),
-                  Column("model_zeta_pct", "Optimal, model ζ (%)", ".2f")])
+    return table(
+        t_optimal,
+        f'The "optimal" damper of Table 5.2 ($\\mu$ = {mass_ratio_text(mu)}) in the '
+        "configurations, beside Table 5.4's practical damper.",
+        "tab-optimal-six",
+        [
+            Column("configuration", "Configuration"),
+            Column("thesis_f1_hz", "Practical, thesis f1 (Hz)", ".2f"),
+            Column("model_f1_hz", "Optimal, model f1 (Hz)", ".3f"),
+            Column("thesis_zeta_pct", "Practical, thesis ζ (%)", ".1f"),
+            Column("model_zeta_pct", "Optimal, model ζ (%)", ".2f"),
+        ],
+    )
 
 
 def directions_frame(tables: dict) -> pd.DataFrame:
@@ -388,25 +537,35 @@ def directions_values(frame: pd.DataFrame) -> dict:
 
 def directions_table(frame: pd.DataFrame):
     """The practical damper with its springs along each choice of directions."""
-    return table(frame, "The practical damper with its springs in the horizontal plane (two DOFs), along the "
-                 "force only, and in three directions: first mode and settling times by three of the "
-                 "definitions below.", "tab-directions",
-                 [Column("directions", "Directions"), Column("configuration", "Configuration"),
-                  Column("first_frequency_hz", "f1 (Hz)", ".3f"), Column("damping_ratio_pct", "ζ (%)", ".2f"),
-                  Column("settling_first_mode_s", "First mode (s)", defined(".2f")),
-                  Column("settling_envelope_s", "Envelope (s)", defined(".2f")),
-                  Column("settling_measured_s", "Measured (s)", defined(".2f"))])
+    return table(
+        frame,
+        "The practical damper with its springs in the horizontal plane (two DOFs), along the "
+        "force only, and in three directions: first mode and settling times by three of the "
+        "definitions below.",
+        "tab-directions",
+        [
+            Column("directions", "Directions"),
+            Column("configuration", "Configuration"),
+            Column("first_frequency_hz", "f1 (Hz)", ".3f"),
+            Column("damping_ratio_pct", "ζ (%)", ".2f"),
+            Column("settling_first_mode_s", "First mode (s)", defined(".2f")),
+            Column("settling_envelope_s", "Envelope (s)", defined(".2f")),
+            Column("settling_measured_s", "Measured (s)", defined(".2f")),
+        ],
+    )
 
 
 # --------------------------------------------------------- responses, Figs 5.4 and 5.5
 def _responses(ax, results: dict, configuration: int, which):
-    styles = {"none": ("-", "red", "without TMD"), "optimal": (":", "blue", '"optimal" TMD'),
-              "practical": ("--", "green", '"practical" TMD')}
+    styles = {
+        "none": ("-", "red", "without TMD"),
+        "optimal": (":", "blue", '"optimal" TMD'),
+        "practical": ("--", "green", '"practical" TMD'),
+    }
     for name in ("none", *which):
         r = results[(name, configuration)].response()
         style, color, label = styles[name]
-        ax.plot(r.time_s, r.displacement[2] * 1e3, style, color=color, lw=2 if name == "optimal" else 1.2,
-                label=label)
+        ax.plot(r.time_s, r.displacement[2] * 1e3, style, color=color, lw=2 if name == "optimal" else 1.2, label=label)
     ax.set_xlim(3.5, 12)
     ax.set_xlabel("time (s)")
     ax.set_ylabel("microscope z (mm)")
@@ -440,14 +599,20 @@ def responses_note(results: dict, configurations=(4, 1)) -> str:
         t_opt = results[("optimal", c)].settling_time("measured")
         t_pra = results[("practical", c)].settling_time("measured")
         if not (_finite(t_opt) and _finite(t_pra)):
-            parts.append(f"in configuration {c} the measured settling time is not defined for one of them "
-                         "(a mode of its response does not decay)")
+            parts.append(
+                f"in configuration {c} the measured settling time is not defined for one of them "
+                "(a mode of its response does not decay)"
+            )
         elif t_opt < t_pra:
-            parts.append(f"in configuration {c} the optimal damper settles sooner ({t_opt:.2f} s against "
-                         f"{t_pra:.2f} s, measured)")
+            parts.append(
+                f"in configuration {c} the optimal damper settles sooner ({t_opt:.2f} s against "
+                f"{t_pra:.2f} s, measured)"
+            )
         elif t_pra < t_opt:
-            parts.append(f"in configuration {c} the practical damper settles sooner ({t_pra:.2f} s against "
-                         f"{t_opt:.2f} s, measured)")
+            parts.append(
+                f"in configuration {c} the practical damper settles sooner ({t_pra:.2f} s against "
+                f"{t_opt:.2f} s, measured)"
+            )
         else:
             parts.append(f"in configuration {c} both settle after {t_opt:.2f} s (measured)")
     return "; ".join(parts)
@@ -463,15 +628,19 @@ def mean_settling_values(means: pd.DataFrame) -> dict:
 
     from microscope_support.thesis.headline import ThesisValue, thesis_value
 
-    return {"mean_first_practical": at("practical", "first_mode"), "mean_first_none": at("none", "first_mode"),
-            "thesis_reduction_first_practical": thesis_value(ThesisValue.scalar("tmd_practical_settling_time_change_pct")),
-            "reduction_first_practical": at("practical", "reduction_first_mode_pct"),
-            "mean_measured_none": at("none", "measured"), "mean_measured_practical": at("practical", "measured"),
-            "reduction_measured_practical": at("practical", "reduction_measured_pct"),
-            "mean_envelope_practical": at("practical", "envelope"),
-            "mean_first_opt005": at("optimal mu=0.05", "first_mode"),
-            "mean_first_opt001": at("optimal mu=0.01", "first_mode"),
-            "mean_first_opt010": at("optimal mu=0.1", "first_mode")}
+    return {
+        "mean_first_practical": at("practical", "first_mode"),
+        "mean_first_none": at("none", "first_mode"),
+        "thesis_reduction_first_practical": thesis_value(ThesisValue.scalar("tmd_practical_settling_time_change_pct")),
+        "reduction_first_practical": at("practical", "reduction_first_mode_pct"),
+        "mean_measured_none": at("none", "measured"),
+        "mean_measured_practical": at("practical", "measured"),
+        "reduction_measured_practical": at("practical", "reduction_measured_pct"),
+        "mean_envelope_practical": at("practical", "envelope"),
+        "mean_first_opt005": at("optimal mu=0.05", "first_mode"),
+        "mean_first_opt001": at("optimal mu=0.01", "first_mode"),
+        "mean_first_opt010": at("optimal mu=0.1", "first_mode"),
+    }
 
 
 def mean_settling_table(means: pd.DataFrame, definitions):
@@ -479,18 +648,28 @@ def mean_settling_table(means: pd.DataFrame, definitions):
     that it fits the column)."""
     rows = [("Thesis, eq. 1.4.1, first mode (s)", "thesis", ".2f")]
     rows += [(f"{DEFINITION_HEADERS[d][:-4]} (s)", d, ".2f") for d in definitions]
-    rows += [("Change, first mode (%)", "reduction_first_mode_pct", "+.1f"),
-             ("Change, measured (%)", "reduction_measured_pct", "+.1f")]
+    rows += [
+        ("Change, first mode (%)", "reduction_first_mode_pct", "+.1f"),
+        ("Change, measured (%)", "reduction_measured_pct", "+.1f"),
+    ]
     names = list(means["damper"])
     m = means.set_index("damper")
-    body = [{"what": label, **{n: (_cell(m.loc[n, key], spec) if key == "thesis"
-                                    else defined(spec)(m.loc[n, key])) for n in names}}
-            for label, key, spec in rows]
-    return table(pd.DataFrame(body), "Mean 2 % settling time over the configurations by each definition, "
-                 "without damper, with the practical damper and with the optimal dampers of Table 5.2; the "
-                 "thesis's values (eq. 1.4.1 on the first mode) and the changes relative to the stand without "
-                 "damper (a dash: not in the thesis).", "tab-mean-settling",
-                 [Column("what", "Settling time")] + [Column(n, damper_label(n)) for n in names])
+    body = [
+        {
+            "what": label,
+            **{n: (_cell(m.loc[n, key], spec) if key == "thesis" else defined(spec)(m.loc[n, key])) for n in names},
+        }
+        for label, key, spec in rows
+    ]
+    return table(
+        pd.DataFrame(body),
+        "Mean 2 % settling time over the configurations by each definition, "
+        "without damper, with the practical damper and with the optimal dampers of Table 5.2; the "
+        "thesis's values (eq. 1.4.1 on the first mode) and the changes relative to the stand without "
+        "damper (a dash: not in the thesis).",
+        "tab-mean-settling",
+        [Column("what", "Settling time")] + [Column(n, damper_label(n)) for n in names],
+    )
 
 
 def settling_values(tables: dict) -> dict:
@@ -501,26 +680,40 @@ def settling_values(tables: dict) -> dict:
     env, meas, first = (frame[f"settling_{d}_s"] for d in ("envelope", "measured", "first_mode"))
     ok = np.isfinite(env) & np.isfinite(meas)
     if not ok.all() or not ok.any():
-        return {"envelope_minus_measured_max_s": None, "measured_minus_envelope_max_s": None,
-                "first_mode_under_measured_pct": None}
-    return {"envelope_minus_measured_max_s": float((env - meas).max()),
-            "measured_minus_envelope_max_s": float(max(0.0, (meas - env).max())),
-            "first_mode_under_measured_pct": float((100 * (1 - first / meas)).max())}
+        return {
+            "envelope_minus_measured_max_s": None,
+            "measured_minus_envelope_max_s": None,
+            "first_mode_under_measured_pct": None,
+        }
+    return {
+        "envelope_minus_measured_max_s": float((env - meas).max()),
+        "measured_minus_envelope_max_s": float(max(0.0, (meas - env).max())),
+        "first_mode_under_measured_pct": float((100 * (1 - first / meas)).max()),
+    }
 
 
 def release_modes_table(release: pd.DataFrame, configuration: int, rows: int = 10):
     """The lowest modes of the release response."""
     frame = release.head(rows).assign(
         reaches=["reaches it" if p else "below" for p in release.head(rows)["participating"]],
-        kind=["oscillates" if u else "overdamped" for u in release.head(rows)["underdamped"]])
-    return table(frame, f"The lowest modes of the release response of configuration {configuration} with the "
-                 "practical damper: frequency, damping ratio, decay rate ζω, amplitude in the "
-                 "microscope's displacement relative to the release amplitude, whether it reaches the 2 % "
-                 "band, and its eq. 1.4.1 time.", "tab-release-modes",
-                 [Column("frequency_hz", "Frequency (Hz)", ".3f"), Column("damping_ratio", "Damping ratio", ".4f"),
-                  Column("decay_rate_per_s", "Decay rate (1/s)", ".3f"),
-                  Column("relative_amplitude", "Relative amplitude", ".4f"), Column("reaches", "2 % band"),
-                  Column("eq_1_4_1_s", "Eq. 1.4.1 (s)", defined(".2f"))])
+        kind=["oscillates" if u else "overdamped" for u in release.head(rows)["underdamped"]],
+    )
+    return table(
+        frame,
+        f"The lowest modes of the release response of configuration {configuration} with the "
+        "practical damper: frequency, damping ratio, decay rate ζω, amplitude in the "
+        "microscope's displacement relative to the release amplitude, whether it reaches the 2 % "
+        "band, and its eq. 1.4.1 time.",
+        "tab-release-modes",
+        [
+            Column("frequency_hz", "Frequency (Hz)", ".3f"),
+            Column("damping_ratio", "Damping ratio", ".4f"),
+            Column("decay_rate_per_s", "Decay rate (1/s)", ".3f"),
+            Column("relative_amplitude", "Relative amplitude", ".4f"),
+            Column("reaches", "2 % band"),
+            Column("eq_1_4_1_s", "Eq. 1.4.1 (s)", defined(".2f")),
+        ],
+    )
 
 
 def release_note(release: pd.DataFrame) -> str:
@@ -529,20 +722,25 @@ def release_note(release: pd.DataFrame) -> str:
 
     first, slowest = settling.first_underdamped_mode(release), settling.participating_mode(release)
     if slowest is None:
-        return ("no oscillating mode reaches the 2 % band, so the definitions that pick such a mode are not "
-                "defined here")
+        return "no oscillating mode reaches the 2 % band, so the definitions that pick such a mode are not defined here"
     s = release.loc[slowest]
     if first is not None and first == slowest and settling.first_mode_is_slowest(release):
-        return (f"here the first mode ({s['frequency_hz']:.2f} Hz) is also the slowest-decaying mode that "
-                f"reaches the band, so it sets the settling time")
-    text = (f"here the mode at {s['frequency_hz']:.2f} Hz (damping ratio {s['damping_ratio']:.3f}, amplitude "
-            f"{s['relative_amplitude']:.2f} of the release amplitude) decays most slowly of the oscillating "
-            f"modes that reach the band")
+        return (
+            f"here the first mode ({s['frequency_hz']:.2f} Hz) is also the slowest-decaying mode that "
+            f"reaches the band, so it sets the settling time"
+        )
+    text = (
+        f"here the mode at {s['frequency_hz']:.2f} Hz (damping ratio {s['damping_ratio']:.3f}, amplitude "
+        f"{s['relative_amplitude']:.2f} of the release amplitude) decays most slowly of the oscillating "
+        f"modes that reach the band"
+    )
     if first is not None:
         f = release.loc[first]
         reach = "reaches" if f["participating"] else "does not reach"
-        text += (f", not the first mode ({f['frequency_hz']:.2f} Hz, damping ratio {f['damping_ratio']:.3f}, "
-                 f"which {reach} the band)")
+        text += (
+            f", not the first mode ({f['frequency_hz']:.2f} Hz, damping ratio {f['damping_ratio']:.3f}, "
+            f"which {reach} the band)"
+        )
     return text
 
 
@@ -553,8 +751,10 @@ def first_mode_note(table_: pd.DataFrame, damper_name: str = "the practical damp
     if not other:
         return f"with {damper_name} the first mode is the slowest-decaying mode in every configuration"
     which = "configuration" if len(other) == 1 else "configurations"
-    return (f"with {damper_name} the first mode is not the slowest-decaying mode that reaches the band in "
-            f"{which} {words_list(other)}")
+    return (
+        f"with {damper_name} the first mode is not the slowest-decaying mode that reaches the band in "
+        f"{which} {words_list(other)}"
+    )
 
 
 def defined_note(tables: dict, definitions) -> str:
@@ -568,25 +768,36 @@ def defined_note(tables: dict, definitions) -> str:
             values = t[f"settling_{d}_s"].to_numpy(dtype=float)
             bad = [int(c) for c, v in zip(t["configuration"], values) if not math.isfinite(v)]
             if bad:
-                where = ("every configuration" if len(bad) == every else
-                         f"configuration{'s' if len(bad) > 1 else ''} {words_list(bad)}")
+                where = (
+                    "every configuration"
+                    if len(bad) == every
+                    else f"configuration{'s' if len(bad) > 1 else ''} {words_list(bad)}"
+                )
                 found.append(f"{DEFINITION_HEADERS[d][:-4].lower()} ({where})")
         if found:
             parts.append(f"{damper_label(name)}: {words_list(found)}")
     if not parts:
         return "Every definition has an answer in every configuration here."
-    return ("Some definitions have no answer for this design (no oscillating mode reaches the band, or a "
-            "mode of the response does not decay) and are not defined: "
-            + "; ".join(parts) + ".")
+    return (
+        "Some definitions have no answer for this design (no oscillating mode reaches the band, or a "
+        "mode of the response does not decay) and are not defined: " + "; ".join(parts) + "."
+    )
 
 
 def definitions_table(practical: pd.DataFrame, definitions):
     """The practical damper in each configuration: first mode and every settling time."""
-    columns = [Column("configuration", "Configuration"), Column("first_frequency_hz", "f1 (Hz)", ".3f"),
-               Column("damping_ratio_pct", "ζ (%)", ".2f")]
+    columns = [
+        Column("configuration", "Configuration"),
+        Column("first_frequency_hz", "f1 (Hz)", ".3f"),
+        Column("damping_ratio_pct", "ζ (%)", ".2f"),
+    ]
     columns += [Column(f"settling_{d}_s", DEFINITION_HEADERS[d], defined(".2f")) for d in definitions]
-    return table(practical, "The practical damper in each configuration: first mode and the settling time by "
-                 "each definition.", "tab-definitions", columns)
+    return table(
+        practical,
+        "The practical damper in each configuration: first mode and the settling time by each definition.",
+        "tab-definitions",
+        columns,
+    )
 
 
 def envelope_figure(result, band: float):
@@ -600,16 +811,23 @@ def envelope_figure(result, band: float):
     ax.semilogy(t, np.abs(x), color="green", lw=1, label="|release response| (ideal step)")
     ax.semilogy(t, modes.envelope(t), color="black", lw=1.2, label="analytic envelope")
     ax.axhline(band, color="grey", lw=1.5, label="2 % band")
-    for k, (name, style) in enumerate((("first_mode", ":"), ("envelope", "-"), ("measured", "--"),
-                                       ("slowest_participating", "-."))):
+    for k, (name, style) in enumerate(
+        (("first_mode", ":"), ("envelope", "-"), ("measured", "--"), ("slowest_participating", "-."))
+    ):
         ts = result.settling_time(name)
         label = name.replace("_", " ")
         if _finite(ts) and ts <= t[-1]:
             ax.axvline(ts, ls=style, color="C3", lw=1)
-            ax.text(ts + 0.02, 0.5 / 3 ** k, f"{label}: {ts:.2f} s", fontsize=8)
+            ax.text(ts + 0.02, 0.5 / 3**k, f"{label}: {ts:.2f} s", fontsize=8)
         else:
-            ax.text(0.98, 0.5 / 3 ** k, f"{label}: {seconds_text(ts)}", fontsize=8, ha="right",
-                    transform=ax.get_yaxis_transform())
+            ax.text(
+                0.98,
+                0.5 / 3**k,
+                f"{label}: {seconds_text(ts)}",
+                fontsize=8,
+                ha="right",
+                transform=ax.get_yaxis_transform(),
+            )
     ax.set_ylim(1e-3, 2)
     ax.set_xlabel("time after release (s)")
     ax.set_ylabel("|displacement| / release amplitude")
@@ -632,8 +850,11 @@ def bode_figure(results: dict, frequencies_hz, configurations=(4, 1)):
 
     from microscope_support.damper.stand_damper import frequency_response_mm_per_n
 
-    styles = {"none": ("-", "red", "without TMD"), "optimal": (":", "blue", '"optimal" TMD'),
-              "practical": ("--", "green", '"practical" TMD')}
+    styles = {
+        "none": ("-", "red", "without TMD"),
+        "optimal": (":", "blue", '"optimal" TMD'),
+        "practical": ("--", "green", '"practical" TMD'),
+    }
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), sharey=True)
     peaks = {}
     for ax, c in zip(axes, configurations):
@@ -651,15 +872,20 @@ def bode_figure(results: dict, frequencies_hz, configurations=(4, 1)):
 
 
 def bode_values(peaks: dict) -> dict:
-    return {"peak_none_c4": peaks[(4, "none")], "peak_practical_c4": peaks[(4, "practical")],
-            "peak_ratio_c4": peaks[(4, "none")] / peaks[(4, "practical")]}
+    return {
+        "peak_none_c4": peaks[(4, "none")],
+        "peak_practical_c4": peaks[(4, "practical")],
+        "peak_ratio_c4": peaks[(4, "none")] / peaks[(4, "practical")],
+    }
 
 
 # ------------------------------------------------------------------ the robust damper
 def case_values(configurations, microscope_masses_kg, grid_size) -> dict:
-    return {"case_configurations": ", ".join(map(str, configurations)),
-            "case_masses": ", ".join(f"{m:g}" for m in microscope_masses_kg),
-            "grid_text": f"{grid_size[0]} x {grid_size[1]}"}
+    return {
+        "case_configurations": ", ".join(map(str, configurations)),
+        "case_masses": ", ".join(f"{m:g}" for m in microscope_masses_kg),
+        "grid_text": f"{grid_size[0]} x {grid_size[1]}",
+    }
 
 
 def robust_values(comparison: pd.DataFrame, robust: dict) -> dict:
@@ -674,18 +900,20 @@ def robust_values(comparison: pd.DataFrame, robust: dict) -> dict:
     def at(name, column):
         return float(cmp.loc[name, column]) if name in cmp.index else None
 
-    return {"worst_envelope_practical": at("practical", "worst_envelope_s"),
-            "worst_measured_practical": at("practical", "worst_measured_s"),
-            "worst_envelope_none": at("none", "worst_envelope_s"),
-            "worst_envelope_optimal": at("optimal", "worst_envelope_s"),
-            "mean_envelope_practical_all": at("practical", "mean_envelope_s"),
-            "mean_envelope_optimal_all": at("optimal", "mean_envelope_s"),
-            "robust01_m2": r01.damper.mass_kg if settles else None,
-            "robust01_f2": r01.damper.frequency_hz if settles else None,
-            "robust01_zeta2": r01.damper.damping_ratio if settles else None,
-            "worst_envelope_robust01": at("robust mu=0.1", "worst_envelope_s") if has else None,
-            "worst_measured_robust01": at("robust mu=0.1", "worst_measured_s") if has else None,
-            "robust_note": robust_note(robust)}
+    return {
+        "worst_envelope_practical": at("practical", "worst_envelope_s"),
+        "worst_measured_practical": at("practical", "worst_measured_s"),
+        "worst_envelope_none": at("none", "worst_envelope_s"),
+        "worst_envelope_optimal": at("optimal", "worst_envelope_s"),
+        "mean_envelope_practical_all": at("practical", "mean_envelope_s"),
+        "mean_envelope_optimal_all": at("optimal", "mean_envelope_s"),
+        "robust01_m2": r01.damper.mass_kg if settles else None,
+        "robust01_f2": r01.damper.frequency_hz if settles else None,
+        "robust01_zeta2": r01.damper.damping_ratio if settles else None,
+        "worst_envelope_robust01": at("robust mu=0.1", "worst_envelope_s") if has else None,
+        "worst_measured_robust01": at("robust mu=0.1", "worst_measured_s") if has else None,
+        "robust_note": robust_note(robust),
+    }
 
 
 def robust_note(robust: dict) -> str:
@@ -693,15 +921,18 @@ def robust_note(robust: dict) -> str:
     ratios = words_list(mass_ratio_text(mu) for mu in sorted(robust))
     if 0.10 in robust:
         if not _finite(robust[0.10].worst_case_s):
-            return (f"This build optimised robust dampers for the mass ratios {ratios}, but even the best "
-                    "tuning for μ = 0.10 never settles in its worst case (a mode that does not decay), so "
-                    "its tuning is not defined.")
+            return (
+                f"This build optimised robust dampers for the mass ratios {ratios}, but even the best "
+                "tuning for μ = 0.10 never settles in its worst case (a mode that does not decay), so "
+                "its tuning is not defined."
+            )
         return f"This build optimised robust dampers for the mass ratios {ratios}."
     if robust:
-        return (f"This build optimised robust dampers for the mass ratios {ratios} only, so the values of "
-                "the robust damper with μ = 0.10 are not defined.")
-    return ("This build did not optimise a robust damper (run_robust_design is off), so its values are not "
-            "defined.")
+        return (
+            f"This build optimised robust dampers for the mass ratios {ratios} only, so the values of "
+            "the robust damper with μ = 0.10 are not defined."
+        )
+    return "This build did not optimise a robust damper (run_robust_design is off), so its values are not defined."
 
 
 _ROBUST_LABELS = {"none": "no damper", "practical": "practical (Table 5.3)", "optimal": "optimal, μ = 0.10 (Table 5.2)"}
@@ -711,30 +942,53 @@ def robust_table(comparison: pd.DataFrame):
     """Dampers compared over all cases."""
     frame = comparison.assign(
         label=[_ROBUST_LABELS.get(n, damper_label(n)) for n in comparison["damper"]],
-        worst_case=[f"{int(c)}, {m:g} kg" for c, m in zip(comparison["worst_configuration"],
-                                                          comparison["worst_microscope_mass_kg"])])
-    return table(frame, "Dampers compared over all cases (configurations and microscope masses), re-evaluated "
-                 "case by case: worst envelope and worst measured settling time, the case of the worst "
-                 "envelope time (configuration, microscope mass) and the mean envelope time.", "tab-robust",
-                 [Column("label", "Damper"), Column("m2_kg", "m2 (kg)", ".2f"), Column("f2_hz", "f2 (Hz)", ".3f"),
-                  Column("zeta2", "ζ2", ".3f"), Column("worst_envelope_s", "Worst envelope (s)", defined(".2f")),
-                  Column("worst_measured_s", "Worst measured (s)", defined(".2f")),
-                  Column("worst_case", "Worst case (configuration, microscope)"), Column("mean_envelope_s", "Mean envelope (s)", defined(".2f"))])
+        worst_case=[
+            f"{int(c)}, {m:g} kg"
+            for c, m in zip(comparison["worst_configuration"], comparison["worst_microscope_mass_kg"])
+        ],
+    )
+    return table(
+        frame,
+        "Dampers compared over all cases (configurations and microscope masses), re-evaluated "
+        "case by case: worst envelope and worst measured settling time, the case of the worst "
+        "envelope time (configuration, microscope mass) and the mean envelope time.",
+        "tab-robust",
+        [
+            Column("label", "Damper"),
+            Column("m2_kg", "m2 (kg)", ".2f"),
+            Column("f2_hz", "f2 (Hz)", ".3f"),
+            Column("zeta2", "ζ2", ".3f"),
+            Column("worst_envelope_s", "Worst envelope (s)", defined(".2f")),
+            Column("worst_measured_s", "Worst measured (s)", defined(".2f")),
+            Column("worst_case", "Worst case (configuration, microscope)"),
+            Column("mean_envelope_s", "Mean envelope (s)", defined(".2f")),
+        ],
+    )
 
 
 def tradeoff_table(tradeoff: pd.DataFrame):
     """The robust designs of the trade-off (no timings: the same inputs give the same table)."""
-    frame = tradeoff.assign(mu_text=[mass_ratio_text(m) for m in tradeoff["mu"]],
-                            worst_case=[f"{int(c)}, {m:g} kg" for c, m in zip(tradeoff["worst_configuration"],
-                                                                              tradeoff["worst_microscope_mass_kg"])])
-    return table(frame, "The robust designs of the trade-off: tuning, worst-case settling time, the worst case "
-                 "(configuration, microscope mass) and the number of worst-case evaluations of the search.",
-                 "tab-tradeoff",
-                 [Column("mu_text", "Mass ratio μ"), Column("m2_kg", "m2 (kg)", ".3f"),
-                  Column("f2_hz", "f2 (Hz)", ".3f"), Column("zeta2", "ζ2", ".3f"),
-                  Column("worst_case_s", "Worst case (s)", defined(".2f")),
-                  Column("worst_case", "Worst case (configuration, microscope)"),
-                  Column("evaluations", "Evaluations", "d")])
+    frame = tradeoff.assign(
+        mu_text=[mass_ratio_text(m) for m in tradeoff["mu"]],
+        worst_case=[
+            f"{int(c)}, {m:g} kg" for c, m in zip(tradeoff["worst_configuration"], tradeoff["worst_microscope_mass_kg"])
+        ],
+    )
+    return table(
+        frame,
+        "The robust designs of the trade-off: tuning, worst-case settling time, the worst case "
+        "(configuration, microscope mass) and the number of worst-case evaluations of the search.",
+        "tab-tradeoff",
+        [
+            Column("mu_text", "Mass ratio μ"),
+            Column("m2_kg", "m2 (kg)", ".3f"),
+            Column("f2_hz", "f2 (Hz)", ".3f"),
+            Column("zeta2", "ζ2", ".3f"),
+            Column("worst_case_s", "Worst case (s)", defined(".2f")),
+            Column("worst_case", "Worst case (configuration, microscope)"),
+            Column("evaluations", "Evaluations", "d"),
+        ],
+    )
 
 
 def tradeoff_figure(tradeoff: pd.DataFrame, comparison: pd.DataFrame, m1_kg: float):
@@ -748,8 +1002,15 @@ def tradeoff_figure(tradeoff: pd.DataFrame, comparison: pd.DataFrame, m1_kg: flo
     if _finite(cmp.loc["none", "worst_envelope_s"]):
         ax.axhline(cmp.loc["none", "worst_envelope_s"], color="red", ls="--", label="without damper")
     for name, marker, color in (("practical", "s", "green"), ("optimal", "^", "blue")):
-        ax.plot([cmp.loc[name, "m2_kg"] / m1_kg], [cmp.loc[name, "worst_envelope_s"]], marker,
-                color=color, ms=6, alpha=0.8, label=_ROBUST_LABELS[name])
+        ax.plot(
+            [cmp.loc[name, "m2_kg"] / m1_kg],
+            [cmp.loc[name, "worst_envelope_s"]],
+            marker,
+            color=color,
+            ms=6,
+            alpha=0.8,
+            label=_ROBUST_LABELS[name],
+        )
     ax.set_xlim(0, None)
     ax.set_xlabel("mass ratio μ = m2 / m1")
     ax.set_ylabel("worst-case settling time (s)")
@@ -770,14 +1031,25 @@ def landscape_figure(robust_design, practical, optimal):
         values = np.where(np.isfinite(g["worst_case_s"]), np.minimum(g["worst_case_s"], 8), 8)
         cs = ax.contourf(g["f2_hz"], g["zeta2"], values.T, levels=16, cmap="viridis_r")
         fig.colorbar(cs, ax=ax, label="worst-case settling time (s), clipped at 8 s")
-        ax.plot(robust_design.damper.frequency_hz, robust_design.damper.damping_ratio, "*", color="white",
-                ms=14, label="robust optimum")
+        ax.plot(
+            robust_design.damper.frequency_hz,
+            robust_design.damper.damping_ratio,
+            "*",
+            color="white",
+            ms=14,
+            label="robust optimum",
+        )
         ax.plot(practical.frequency_hz, practical.damping_ratio, "s", color="red", label="practical (Table 5.3)")
         ax.plot(optimal.frequency_hz, optimal.damping_ratio, "^", color="orange", label="optimal (Table 5.2)")
         ax.legend(fontsize=8)
     else:
-        ax.text(0.5, 0.5, "robust design not run (run_robust_design = False or μ = 0.10 not requested)",
-                ha="center", transform=ax.transAxes)
+        ax.text(
+            0.5,
+            0.5,
+            "robust design not run (run_robust_design = False or μ = 0.10 not requested)",
+            ha="center",
+            transform=ax.transAxes,
+        )
     ax.set_xlabel("f2 (Hz)")
     ax.set_ylabel("ζ2")
     fig.tight_layout()
@@ -816,6 +1088,9 @@ def map_value(frame: pd.DataFrame | None, factor: float, shift: float = 0.0):
 
 def sensitivity_values(maps: dict) -> dict:
     practical, robust = maps.get("practical (Table 5.3)"), maps.get("robust, μ = 0.10")
-    return {"practical_half_damping_s": map_value(practical, 0.5),
-            "practical_tenth_damping_s": map_value(practical, 0.1),
-            "robust_half_damping_s": map_value(robust, 0.5), "robust_tenth_damping_s": map_value(robust, 0.1)}
+    return {
+        "practical_half_damping_s": map_value(practical, 0.5),
+        "practical_tenth_damping_s": map_value(practical, 0.1),
+        "robust_half_damping_s": map_value(robust, 0.5),
+        "robust_tenth_damping_s": map_value(robust, 0.1),
+    }
