@@ -119,7 +119,9 @@ def book(tmp_path_factory):
     return built
 
 
-@pytest.fixture(scope="session")
+# Module scope: a live sync_playwright() keeps its event loop running in the main thread, so
+# another test module (test_explorer.py) could not start its own while this one lasted.
+@pytest.fixture(scope="module")
 def browser():
     assert CHROMIUM.is_file(), f"{CHROMIUM} is missing: install it with `apt-get install -y chromium`"
     from playwright.sync_api import sync_playwright
@@ -130,7 +132,7 @@ def browser():
         launched.close()
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def rendered(book, browser):
     """toc file -> what the page showed in the browser (images, maths, links, errors)."""
     results = {}

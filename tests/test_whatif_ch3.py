@@ -68,6 +68,9 @@ def _run(name: str, overrides: dict, out_dir: Path) -> tuple[Path, subprocess.Co
         "python3",
         "--cwd",
         str(out_dir),
+        # the two chapters start their kernels at once: allow a loaded machine more than 60 s
+        "--start-timeout",
+        "300",
         "-y",
         json.dumps({"design_overrides": overrides}),
     ]

@@ -40,8 +40,10 @@ __all__ = [
 #: deflection under the held force must stay below it.
 LINEAR_ROTATION_LIMIT_RAD = 0.1
 
-#: Severities of a :class:`Finding`.
-ERROR, WARNING = "error", "warning"
+#: Severity of a finding the model cannot answer for.
+ERROR = "error"
+#: Severity of a finding the model answers for, with a caveat.
+WARNING = "warning"
 
 _FORCE_NAMES = ("Fx", "Fy", "Fz")
 
@@ -56,7 +58,8 @@ class Finding:
         ``"mass_matrix"``, ``"zero_force"``, ``"linear_range"``, ``"no_underdamped_mode"``
         (errors); ``"undamped"``, ``"not_settled_in_window"`` (warnings).
     severity : str
-        :data:`ERROR` (the model cannot answer) or :data:`WARNING` (it answers, with a caveat).
+        ``ERROR`` = ``"error"`` (the model cannot answer) or ``WARNING`` = ``"warning"`` (it
+        answers, with a caveat).
     message : str
         Plain words, naming the variables involved and the limit.
     configuration : int, mapping or None
