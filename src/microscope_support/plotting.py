@@ -16,7 +16,6 @@ import re
 
 import numpy as np
 
-from microscope_support.design import DesignError
 from microscope_support.model.matrices import POINTS
 from microscope_support.model.naming import BODIES
 
@@ -200,17 +199,6 @@ def plot_stand(ax, result, title: str | None = None, links: bool = True):
     return ax
 
 
-def _check_mode(result, mode: int) -> int:
-    """``mode`` checked against the numbering of ``result.modes`` (Adams's order)."""
-    count = len(result.modes)
-    if isinstance(mode, bool) or not isinstance(mode, (int, np.integer)) or not 1 <= mode <= count:
-        raise DesignError(
-            f"mode = {mode!r} is not a mode number; allowed: an integer 1..{count} "
-            f"(the rows of Result.modes, Adams's order)"
-        )
-    return int(mode)
-
-
 def mode_number_text(result, mode: int) -> str:
     """ "Mode k: f Hz, damping ratio z %" (or "overdamped") of mode ``mode``: row ``mode`` of
     ``result.modes`` (1-based, Adams's order by damped frequency, overdamped modes included).
@@ -222,7 +210,7 @@ def mode_number_text(result, mode: int) -> str:
     mode : int
         1-based mode number (numbering above).
     """
-    row = result.modes.iloc[_check_mode(result, mode) - 1]
+    row = result.modes.iloc[result.check_mode(mode) - 1]
     f = f"{row['undamped_natural_frequency_hz']:#.3g}".rstrip(".")
     z = float(row["damping_ratio"])
     if z >= 1:
@@ -231,7 +219,7 @@ def mode_number_text(result, mode: int) -> str:
 
 
 def _is_overdamped(result, mode: int) -> bool:
-    return bool(result.modes.iloc[_check_mode(result, mode) - 1]["damping_ratio"] >= 1)
+    return bool(result.modes.iloc[result.check_mode(mode) - 1]["damping_ratio"] >= 1)
 
 
 def _complex_pattern(result, mode: int) -> np.ndarray:

@@ -64,7 +64,7 @@ import warnings
 from dataclasses import replace
 
 from microscope_support.design import Design, variables
-from microscope_support.dynamics.analysis import ModelError
+from microscope_support.dynamics.analysis import MAX_MASS_CONDITION, PASSIVE_TOLERANCE, ModelError
 from microscope_support.dynamics.evaluation import evaluate
 from microscope_support.dynamics.findings import (
     ERROR,
@@ -82,7 +82,7 @@ from microscope_support.dynamics.findings import (
     where,
     zero_force_finding,
 )
-from microscope_support.dynamics.settling import default_window_s
+from microscope_support.dynamics.settling import BAND, default_window_s
 from microscope_support.model.matrices import configuration_numbers
 
 __all__ = [
@@ -230,11 +230,15 @@ def design_warnings(design: Design, configurations=None) -> list[str]:
 
 
 def limits() -> dict:
-    """The numeric limits of the check, JSON-serialisable (for pages that repeat it)."""
+    """The numeric limits of the check, JSON-serialisable (for pages that repeat it): the
+    small-angle limit, S's window, the settling band and the double-precision limits of
+    :mod:`microscope_support.dynamics.analysis`."""
     return {
         "linear_rotation_limit_rad": LINEAR_ROTATION_LIMIT_RAD,
         "objective_window_s": default_window_s(),
-        "settling_band": 0.02,
+        "settling_band": BAND,
+        "max_mass_condition": MAX_MASS_CONDITION,
+        "passive_tolerance": PASSIVE_TOLERANCE,
         "errors": ["mass_matrix", "zero_force", "linear_range", "no_underdamped_mode"],
         "warnings": ["undamped", "not_settled_in_window"],
     }

@@ -59,25 +59,11 @@ GROUP_ORDER = ("stiffness", "damping", "mass", "length", "force", "inertia", "an
 
 
 def validity_limits() -> dict:
-    """The library's numeric limits of the model's validity (JSON-serialisable).
+    """The library's numeric limits of the model's validity, JSON-serialisable
+    (:func:`microscope_support.validity.limits`: the explorer repeats the library's check)."""
+    from microscope_support import validity
 
-    :func:`microscope_support.validity.limits` where the package has it; otherwise the
-    constants it exposes (the small-angle limit of the static joint rotations, and the
-    double-precision limits of :mod:`microscope_support.dynamics.analysis`).
-    """
-    try:
-        from microscope_support import validity
-    except ImportError:
-        validity = None
-    from microscope_support.dynamics import analysis
-
-    limits = {}
-    if validity is not None and hasattr(validity, "limits"):
-        limits.update(validity.limits())
-    limits.setdefault("linear_rotation_limit_rad", getattr(validity, "LINEAR_ROTATION_LIMIT_RAD", 0.1))
-    limits.setdefault("max_mass_condition", analysis.MAX_MASS_CONDITION)
-    limits.setdefault("passive_tolerance", analysis.PASSIVE_TOLERANCE)
-    return json.loads(json.dumps(limits, default=float))
+    return json.loads(json.dumps(validity.limits(), default=float))
 
 
 def _number(value):

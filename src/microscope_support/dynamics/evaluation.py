@@ -261,6 +261,23 @@ class Result:
         table.attrs["damping_ratios"] = ratios.tolist()
         return table
 
+    def check_mode(self, mode: int) -> int:
+        """``mode`` as a mode number of :attr:`modes` (1-based, Adams's order), or a
+        :class:`~microscope_support.design.DesignError` naming the allowed numbers.
+
+        Parameters
+        ----------
+        mode : int
+            The mode number asked for.
+        """
+        count = len(self.modes)
+        if isinstance(mode, bool) or not isinstance(mode, (int, np.integer)) or not 1 <= mode <= count:
+            raise DesignError(
+                f"mode = {mode!r} is not a mode number; allowed: an integer 1..{count} "
+                f"(the rows of Result.modes, Adams's order)"
+            )
+        return int(mode)
+
     def mode_displacements(self, mode: int = 1) -> pd.DataFrame:
         """Displacement pattern of one mode at every point (rows: POINTS; columns x, y, z).
 
@@ -275,13 +292,7 @@ class Result:
             Real displacement [m per unit largest rotation] at the phase of the largest entry.
         """
         _, _, shapes = self.mode_shapes
-        count = shapes.shape[1]
-        if isinstance(mode, bool) or not isinstance(mode, (int, np.integer)) or not 1 <= mode <= count:
-            raise DesignError(
-                f"mode = {mode!r} is not a mode number; allowed: an integer 1..{count} "
-                f"(the rows of Result.modes, Adams's order)"
-            )
-        u = np.einsum("pij,j->pi", self.matrices.point_jacobians, shapes[:, int(mode) - 1]).real
+        u = np.einsum("pij,j->pi", self.matrices.point_jacobians, shapes[:, self.check_mode(mode) - 1]).real
         return pd.DataFrame(u, index=pd.Index(list(POINTS), name="point"), columns=["x", "y", "z"])
 
     @cached_property
