@@ -207,11 +207,12 @@ def write_figure(path: Path) -> Path:
         response = result.response()
         axes.plot(response.time_s, result.force_direction @ response.displacement * 1e3, style, lw=1, label=label)
     axes.set_xlabel("time [s]")
-    axes.set_ylabel("displacement along the force [mm]")
+    axes.set_ylabel("displacement [mm]")  # along the held force; short, so that it fits the panel
+    axes.set_title("Microscope in configuration 4, released at 5 s", fontsize=9)
     axes.legend(loc="upper right", fontsize=8)
     axes.grid(alpha=0.3)
     figure.tight_layout()
-    figure.savefig(path)
+    figure.savefig(path, bbox_inches="tight")
     plt.close(figure)
     return Path(path)
 
