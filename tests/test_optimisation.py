@@ -124,3 +124,45 @@ def test_revert_column_is_the_value_of_each_choice(result):
     reverted = result.design.with_values(studies.with_ties({name: table.loc[name, "initial"]}))
     expected = np.mean([evaluate(reverted, c).settling_time_s for c in configuration_numbers()])
     assert table.loc[name, "revert_change_s"] == pytest.approx(expected - result.mean_settling_time_s, rel=1e-6)
+
+
+def test_relaxed_bounds_say_what_moves_the_optimum(result):
+    """Issue 17: every active bound is moved outward by 10 % of its value and the mean
+    settling time re-evaluated from scratch with that variable alone moved (tolerance 1e-6
+    relative: the same engine, a different code path); off-bound variables get NaN."""
+    table = result.variables
+    on_bound = table[table["active"] != ""]
+    assert len(on_bound) > 0
+    assert table.loc[table["active"] == "", "relaxed_change_s"].isna().all()
+    assert optimisation.BOUND_RELAXATION == 0.10
+    for name, row in on_bound.iterrows():
+        limit = row["lower"] if row["active"] == "lower" else row["upper"]
+        sign = -1 if row["active"] == "lower" else 1
+        if np.isnan(row["relaxed_bound"]):
+            with pytest.raises(ValueError):
+                load_design().with_values({name: limit + sign * 0.1 * abs(limit)})
+            continue
+        assert row["relaxed_bound"] == pytest.approx(limit + sign * 0.1 * abs(limit), rel=1e-12)
+        moved = result.design.with_values(studies.with_ties({name: row["relaxed_bound"]}))
+        expected = np.mean([evaluate(moved, c).settling_time_s for c in configuration_numbers()])
+        assert row["relaxed_change_s"] == pytest.approx(expected - result.mean_settling_time_s, rel=1e-6, abs=1e-9)
+    # An optimum on a bound means relaxing that bound cannot make things worse to first
+    # order for the variables that matter (those worth more than 10 ms when reverted).
+    worthwhile = on_bound[on_bound["revert_change_s"] > 0.01]
+    assert (worthwhile["relaxed_change_s"].dropna() < 0).all()
+
+
+def test_relaxed_bounds_report_their_feasibility(result):
+    table = result.variables
+    on_bound = table[(table["active"] != "") & table["relaxed_bound"].notna()]
+    initial = load_design()
+    for name, row in on_bound.iterrows():
+        moved = result.design.with_values(studies.with_ties({name: row["relaxed_bound"]}))
+        static_ok = all(
+            evaluate(moved, c).static_deflection_mm <= evaluate(initial, c).static_deflection_mm * (1 + 1e-4)
+            for c in configuration_numbers()
+        )
+        mass_ok = studies.total_mass_kg(moved) <= studies.total_mass_kg(initial) * (1 + 1e-4)
+        assert row["relaxed_feasible"] == (static_ok and mass_ok), name
+    assert len(on_bound) and on_bound["relaxed_feasible"].isin([True, False]).all()
+    assert table.loc[table["active"] == "", "relaxed_feasible"].isna().all()

@@ -37,7 +37,7 @@ from scipy import optimize
 from scipy.stats import qmc
 
 from microscope_support import design as design_module
-from microscope_support.design import Design, load_design
+from microscope_support.design import Design, DesignError, load_design
 from microscope_support.dynamics import metrics
 from microscope_support.dynamics.engine import check_parameter_rows, design_from_row, evaluate_rows
 from microscope_support.dynamics.evaluation import evaluate
@@ -362,8 +362,12 @@ class OptimisationResult:
         The optimum (validated through ``Design.with_values``).
     variables : DataFrame
         Per free variable: ``initial, lower, upper, optimum, change_pct, active`` ("lower",
-        "upper" or ""), and ``revert_change_s``: how much the mean settling time rises if
-        that variable alone goes back to its initial value.
+        "upper" or ""), ``revert_change_s``: how much the mean settling time rises if
+        that variable alone goes back to its initial value, and, for a variable on a bound,
+        ``relaxed_bound`` (that bound moved outward by 10 % of its value) and
+        ``relaxed_change_s`` (the mean settling time's change [s] with the variable moved
+        there, the others at the optimum; NaN where the relaxed bound leaves the model's
+        allowed range) and ``relaxed_feasible`` (whether that point meets the constraints).
     constraints : DataFrame
         Per constraint: ``value, limit, slack, active`` (mass [kg], static deflection per
         configuration [mm], reach [m]).
@@ -594,6 +598,60 @@ def minimise_settling_time(
     return _report(problem, x_best, pd.DataFrame(starts), seconds, method)
 
 
+#: How far :func:`_relaxed_bounds` moves an active bound: 10 % of its value.
+BOUND_RELAXATION = 0.10
+
+
+def _relaxed_bounds(problem: SettlingTimeProblem, values: np.ndarray, active: np.ndarray):
+    """Per free variable: its active bound moved outward by :data:`BOUND_RELAXATION` of the
+    bound's value, the change of the mean settling time [s] with that variable alone moved
+    there (the others at the optimum), and whether that point still meets the mass,
+    static-deflection and reach constraints; NaN (None) for a variable off its bounds, or
+    for a relaxed bound outside the variable's allowed range (then no model answer exists).
+
+    A first-order answer to "what moves the optimum": re-optimising with the wider bound can
+    only do better, so the change is an upper bound of the new optimum's change."""
+    bound = np.full(len(values), np.nan)
+    for j, side in enumerate(active):
+        if side:
+            limit = problem.lower[j] if side == "lower" else problem.upper[j]
+            bound[j] = (
+                limit - BOUND_RELAXATION * abs(limit) if side == "lower" else limit + BOUND_RELAXATION * abs(limit)
+            )
+            try:
+                problem.design.with_values({problem.names[j]: bound[j]})
+            except DesignError:
+                bound[j] = np.nan
+    change = np.full(len(values), np.nan)
+    feasible = np.full(len(values), None, dtype=object)
+    moved = np.flatnonzero(np.isfinite(bound))
+    if moved.size:
+        # A relaxed bound lies beyond the scaled box (problem.rows clips): set the raw values.
+        x_optimum = problem.scaled(values)[None, :]
+        blocks = []
+        for mass in problem.microscope_masses_kg:
+            rows = np.repeat(problem.rows(x_optimum, mass), moved.size, axis=0)
+            for k, j in enumerate(moved):
+                rows[k, problem._targets[j]] = bound[j]
+            blocks.append(rows)
+        out = evaluate_rows(
+            problem._all_names, np.vstack(blocks), problem.configurations, problem.design.reading, objective=False
+        )
+        shape = (len(problem.microscope_masses_kg), moved.size, len(problem.configurations))
+        times = out[:, :, 1].reshape(shape).mean(axis=(0, 2))
+        change[moved] = times - problem.objective(x_optimum[0])
+        # The constraints of section 2.1.6 and 1.4 at the moved points (first mass scenario).
+        rows = blocks[0]
+        masses = rows[:, [problem._all_names.index(n) for n in ("M1", "M2", "M3", "M4", "Mmic")]].sum(axis=1)
+        ok = masses <= problem.initial_mass_kg * (1 + ACTIVE_TOLERANCE)
+        ok &= np.all(out[: moved.size, :, 4] <= problem.initial_static_mm * (1 + ACTIVE_TOLERANCE), axis=1)
+        if problem.moves_microscope:
+            reach = [microscope_reach_m(design_from_row(r, problem.design.reading, problem._all_names)) for r in rows]
+            ok &= np.all(np.abs(np.array(reach) - problem.initial_reach_m) <= 1e-9, axis=1)
+        feasible[moved] = ok
+    return bound, change, feasible
+
+
 def _report(
     problem: SettlingTimeProblem, x: np.ndarray, starts: pd.DataFrame, seconds: float, method: str
 ) -> OptimisationResult:
@@ -617,6 +675,8 @@ def _report(
     reverted[np.arange(len(problem.names)), np.arange(len(problem.names))] = x_initial
     f_reverted = problem.measures_batch(reverted)[0]
     variables["revert_change_s"] = f_reverted - problem.objective(x)
+    relaxed = _relaxed_bounds(problem, values, active)
+    variables["relaxed_bound"], variables["relaxed_change_s"], variables["relaxed_feasible"] = relaxed
 
     rows = []
     for mass in problem.microscope_masses_kg:
