@@ -99,3 +99,25 @@ def test_ranking_marks_separated_intervals(two_seeds):
         high = table["ST"].iloc[k + 1] + table["ST_conf"].iloc[k + 1]
         assert table["separated_from_next"].iloc[k] == (low > high)
     assert 0 <= sensitivity.ranks_resolved(table) <= 10
+
+
+def test_practical_ranges_are_the_optimisation_box():
+    """Issue 17: the Sobol analysis can run over section 4.3's practical ranges, the lengths
+    it fixes (and the microscope mass) left out: exactly the optimisation's free variables."""
+    from microscope_support.studies import optimisation
+
+    problem = sensitivity.model_problem(ranges="practical")
+    box = optimisation.practical_bounds()
+    assert problem["names"] == list(box.index)
+    assert np.allclose(problem["bounds"], box[["lower", "upper"]].to_numpy(), rtol=0, atol=0)
+    assert not {"L1", "L2", "L3", "L4", "Mmic"} & set(problem["names"])
+    with pytest.raises(ValueError, match="ranges = 'narrow' must be one of"):
+        sensitivity.model_problem(ranges="narrow")
+
+
+def test_practical_sobol_indices_cover_only_the_practical_variables():
+    out = sensitivity.model_sensitivity(16, 1, ranges="practical", objective_configuration=None, progress=False)
+    table = out["mean_settling_time_s"]
+    assert set(table.index) == set(sensitivity.model_problem(ranges="practical")["names"])
+    assert out["n_designs"] == 16 * (len(table) + 2)
+    assert (table["ST"] > -0.05).all()  # total indices are non-negative up to sampling error

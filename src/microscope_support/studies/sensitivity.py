@@ -35,6 +35,7 @@ __all__ = [
     "sobol_sample",
     "sobol_analyse",
     "sobol_indices",
+    "RANGES",
     "model_problem",
     "sample_parameter_table",
     "model_outputs",
@@ -174,18 +175,35 @@ def sobol_indices(
     return {f"y{k}": sobol_analyse(problem, y[:, k], seed, num_resamples) for k in range(y.shape[1])}
 
 
-def model_problem(design: Design | None = None) -> dict:
-    """The SALib problem of the stand: the 44 variables of Table 4.2 over their chapter 4
-    study ranges (relative ones about the design's values).
+#: The boxes a Sobol analysis can run over (:func:`model_problem`).
+RANGES = ("study", "practical")
+
+
+def model_problem(design: Design | None = None, ranges: str = "study") -> dict:
+    """The SALib problem of the stand.
 
     Parameters
     ----------
     design : Design, optional
         Centre of the relative ranges (default Table 2.2).
+    ranges : {"study", "practical"}
+        ``"study"``: the 44 variables of Table 4.2 over their chapter 4 study ranges (the
+        centres of mass over 10-90 % of their links, the others over +-20 %). ``"practical"``:
+        only the variables section 4.3 lets change, over its practical ranges (the
+        optimisation's box, :func:`~microscope_support.studies.optimisation.practical_bounds`;
+        the lengths it fixes and the microscope mass are left out), so the ranking is the one
+        a designer can act on.
     """
     design = design or load_design()
-    names = list(study_variables().index)
-    return sobol_problem(names, [study_range(n, design) for n in names])
+    if ranges == "study":
+        names = list(study_variables().index)
+        return sobol_problem(names, [study_range(n, design) for n in names])
+    if ranges == "practical":
+        from microscope_support.studies.optimisation import practical_bounds
+
+        box = practical_bounds(design)
+        return sobol_problem(list(box.index), list(zip(box["lower"], box["upper"])))
+    raise ValueError(f"ranges = {ranges!r} must be one of {RANGES}")
 
 
 def sample_parameter_table(problem: dict, x: np.ndarray, design: Design) -> pd.DataFrame:
@@ -271,6 +289,7 @@ def model_sensitivity(
     num_resamples: int = 200,
     progress="auto",
     client=None,
+    ranges: str = "study",
 ) -> dict:
     """Sobol indices of the mean settling time (and of S in one configuration).
 
@@ -294,6 +313,8 @@ def model_sensitivity(
         Bootstrap resamples of the confidence intervals.
     progress : bool or "auto"
         Show a progress bar ("auto": only on a terminal).
+    ranges : {"study", "practical"}
+        The box the variables are sampled over (:func:`model_problem`).
 
     Returns
     -------
@@ -308,7 +329,7 @@ def model_sensitivity(
         objective_configuration = check_configurations(objective_configuration)[0]
         if objective_configuration not in configurations:
             raise ValueError(f"objective_configuration {objective_configuration} must be one of {configurations}")
-    problem = model_problem(design)
+    problem = model_problem(design, ranges)
     x = sobol_sample(problem, n_samples, seed)
     outputs = model_outputs(x, problem, design, configurations, objective_configuration, n_jobs, progress, client)
     groups = study_variables()["group"]
