@@ -473,3 +473,55 @@ def test_mode_shape_table_labels_the_damper_coordinates():
         np.testing.assert_array_equal(table.to_numpy(), r.mode_shapes[2])
         assert table.attrs["frequencies_hz"] == list(r.mode_shapes[0])
     assert dm.without_damper(DESIGN, 4).mode_shape_table().shape[0] == 12
+
+
+def test_stroke_is_the_peak_relative_travel_by_time_stepping():
+    """The damper's stroke (issue 17) against an independent route: the extended equations
+    of motion stepped with scipy's Radau from the held equilibrium (u = 0 with gravity off),
+    peak |u| over 0-20 s on a 2 ms grid; tolerance 1e-3 relative (the integrator's)."""
+    from scipy.integrate import solve_ivp
+
+    from microscope_support import load_design
+    from microscope_support.damper import stand_damper
+    from microscope_support.damper.parameters import TunedMassDamper
+
+    result = stand_damper.stand_with_damper(load_design(), 4, TunedMassDamper(2.7, 2.59, 0.188))
+    m = result.matrices
+    n = m.mass.shape[0]
+    b = m.microscope_jacobian.T @ result.force_n
+    q0 = np.linalg.solve(m.stiffness, b * result.load(0.0))
+    minv = np.linalg.inv(m.mass)
+
+    def rhs(t, x):
+        q, v = x[:n], x[n:]
+        return np.concatenate([v, minv @ (b * result.load(t) - m.damping @ v - m.stiffness @ q)])
+
+    t = np.arange(0.0, 20.0 + 1e-9, 0.002)
+    sol = solve_ivp(
+        rhs,
+        (0.0, 20.0),
+        np.concatenate([q0, np.zeros(n)]),
+        t_eval=t,
+        method="Radau",
+        rtol=1e-9,
+        atol=1e-12,
+        max_step=0.002,
+    )
+    stepped_mm = 1e3 * np.abs(sol.y[m.n_stand : n]).max(axis=1)
+    assert np.allclose(result.stroke_mm(), stepped_mm, rtol=1e-3, atol=1e-6)
+    assert abs(q0[m.n_stand :]).max() < 1e-12  # no static travel of the damper
+
+
+def test_balance_payload_adds_the_damper_to_the_microscope_range():
+    from microscope_support import load_design
+    from microscope_support.damper import stand_damper
+    from microscope_support.damper.parameters import TunedMassDamper
+    from microscope_support.design import practical_range
+
+    damper = TunedMassDamper(2.7, 2.59, 0.188)
+    out = stand_damper.balance_payload_kg(damper)
+    low, high = practical_range("Mmic")
+    assert (low, high) == (9.0, 12.0)  # section 4.3, data/design_variables.csv
+    assert out["with_damper_range_kg"] == pytest.approx((low + 2.7, high + 2.7), rel=1e-12)
+    assert out["added_pct_of_microscope"] == pytest.approx(100 * 2.7 / load_design()["Mmic"], rel=1e-12)
+    assert out["added_pct_of_range"] == pytest.approx(90.0, rel=1e-12)

@@ -79,6 +79,7 @@ __all__ = [
     "mean_settling_times",
     "microscope_mass_frequency_table",
     "module_masses_kg",
+    "balance_payload_kg",
 ]
 
 _STAND_DOFS = len(naming.COORDINATES)
@@ -333,6 +334,34 @@ class DamperResult(Result):
     def measured_response(self) -> analysis.Response:
         """Exact response to eq. 2.1.1 on a fine grid (``measure_step_s``)."""
         return self.response(self.time_grid(self.measure_step_s), relative=True)
+
+    def stroke_mm(self, time_s=None) -> np.ndarray:
+        """Peak travel of the damper mass relative to the Yoke [mm], per damper direction,
+        under the load (hold, release and ringing; default the thesis's 20 s grid at
+        ``measure_step_s``): the clearance the damper needs.
+
+        With gravity off the held force leaves the damper at rest relative to the Yoke
+        (module docstring), so the stroke is the dynamic travel after the release.
+
+        Parameters
+        ----------
+        time_s : (N,) array, optional
+            Output times [s], non-decreasing, from 0.
+
+        Raises
+        ------
+        ValidityError
+            Beyond the model's linear range (the stroke scales with the force).
+        """
+        self.require_linear_range()
+        m = self.matrices
+        n, nd = m.n_stand, m.mass.shape[0] - m.n_stand
+        select = np.zeros((nd, n + nd))
+        select[np.arange(nd), n + np.arange(nd)] = 1.0
+        t = self.time_grid(self.measure_step_s) if time_s is None else time_s
+        load_vector = m.microscope_jacobian.T @ self.force_n
+        response = analysis.load_response(m.mass, m.damping, m.stiffness, load_vector, select, self.load, t)
+        return 1e3 * np.abs(response.displacement).max(axis=1)
 
     @property
     def release_time_s(self) -> float:
@@ -721,3 +750,35 @@ def microscope_mass_frequency_table(
         for m in microscope_masses_kg
     }
     return pd.DataFrame(data, index=pd.Index(list(configurations), name="configuration"))
+
+
+def balance_payload_kg(damper: TunedMassDamper, design: Design | None = None) -> dict:
+    """What the damper's mass asks of the stand's weight balancing (section 1.4: "perfect
+    balancing"; section 4.3: the microscope's modules give 9 to 12 kg).
+
+    The damper sits at the Yoke, on the microscope's side of the balancing, so the balance
+    must carry m2 on top of every microscope configuration.
+
+    Parameters
+    ----------
+    damper : TunedMassDamper
+    design : Design, optional
+        Gives the microscope mass and its practical range (default Table 2.2).
+
+    Returns
+    -------
+    dict
+        ``microscope_range_kg`` (low, high) the balance covers today; ``with_damper_range_kg``
+        (low + m2, high + m2); ``added_pct_of_microscope`` (m2 / Mmic [%]);
+        ``added_pct_of_range`` (m2 over the width of the microscope range [%]: above 100 %
+        the balance must cover a range it never met).
+    """
+    design = design or load_design()
+    low, high = practical_range("Mmic") or (design["Mmic"], design["Mmic"])
+    m2 = damper.mass_kg
+    return {
+        "microscope_range_kg": (low, high),
+        "with_damper_range_kg": (low + m2, high + m2),
+        "added_pct_of_microscope": 100.0 * m2 / design["Mmic"],
+        "added_pct_of_range": 100.0 * m2 / (high - low) if high > low else math.inf,
+    }
