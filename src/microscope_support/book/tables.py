@@ -49,6 +49,8 @@ def format_value(value, spec: str | Callable[[object], str] = "") -> str:
       (an en dash); the text :data:`~microscope_support.book.glue.NOT_DEFINED` shows as it is;
     - negative numbers carry a minus sign (U+2212), and a number that rounds to zero never
       shows a sign ("0.00", not "−0.00" or "+0.0");
+    - a power of ten shows as ×10ⁿ, never in E-notation (``".3g"`` of 278000.0 is
+      "2.78 × 10⁵", of 1e-14 "1 × 10⁻¹⁴");
     - an integer format (``"d"``, ``"+d"``, ``",d"``) takes an integer, or a float that holds
       a whole number (an integer column with a missing value is a float column in pandas);
       any other float raises ValueError, naming the value and the format;
@@ -76,11 +78,27 @@ def format_value(value, spec: str | Callable[[object], str] = "") -> str:
     return str(value)
 
 
+_SUPERSCRIPT = str.maketrans("0123456789-+", "⁰¹²³⁴⁵⁶⁷⁸⁹⁻⁺")
+
+
+def _powers_of_ten(text: str) -> str:
+    """``2.78e+05`` as ``2.78 × 10⁵`` (and ``1e-14`` as ``1 × 10⁻¹⁴``): the book writes no
+    E-notation."""
+    mantissa, sep, exponent = text.replace("E", "e").partition("e")
+    if not sep:
+        return text
+    if _reads_as_zero(mantissa):
+        return mantissa.lstrip("+-")
+    power = str(int(exponent)).translate(_SUPERSCRIPT)
+    return f"{mantissa} × 10{power}"
+
+
 def _signed(text: str) -> str:
     """The sign of a formatted number as the book shows it: no sign on a zero ("-0.0" reads
-    as a sign error), U+2212 for a minus."""
+    as a sign error), U+2212 for a minus, powers of ten as ×10ⁿ."""
     if _reads_as_zero(text):
         text = text.lstrip("+-")
+    text = _powers_of_ten(text)
     return "−" + text[1:] if text.startswith("-") else text
 
 
