@@ -176,4 +176,36 @@ def test_a_callable_format_gets_the_value_of_the_columns_own_type():
 
 def test_table_is_displayable_markdown():
     shown = table(pd.DataFrame({"a": [1]}), "C.", "tab-x", [Column("a", "A", "d")])
-    assert shown._repr_markdown_().startswith(":::{table} C.")
+    markdown, metadata = shown._repr_markdown_()
+    assert markdown.startswith(":::{table} C.")
+    assert 'href="../_static/data/tab-x.csv"' in markdown
+    assert metadata["book_table"]["name"] == "tab-x"
+    assert repr(shown) == markdown  # text/plain the same on every run
+
+
+def test_table_data_is_written_as_csv_next_to_the_html(tmp_path):
+    """Issue 17, "Download the data": the shown columns under their headers, unrounded."""
+    import io
+
+    import nbformat
+    from IPython.core.formatters import DisplayFormatter
+
+    from microscope_support.book.tables import write_table_data
+
+    frame = pd.DataFrame({"f_hz": [2.912345678901, 3.1], "thesis_hz": [2.91, np.nan], "hidden": [1, 2]})
+    shown = table(
+        frame, "C.", "tab-data", [Column("f_hz", "Model [Hz]", ".2f"), Column("thesis_hz", "Thesis [Hz]", ".2f")]
+    )
+    data, metadata = DisplayFormatter().format(shown)
+    notebook = nbformat.v4.new_notebook()
+    cell = nbformat.v4.new_code_cell("t")
+    cell.outputs = [nbformat.v4.new_output("execute_result", data=data, metadata=metadata, execution_count=1)]
+    notebook.cells = [cell]
+    path = tmp_path / "ch.ipynb"
+    nbformat.write(notebook, str(path))
+    written = write_table_data([path], tmp_path / "_static")
+    assert written == [tmp_path / "_static" / "data" / "tab-data.csv"]
+    back = pd.read_csv(io.StringIO(written[0].read_text()))
+    assert list(back.columns) == ["Model [Hz]", "Thesis [Hz]"]
+    assert back["Model [Hz]"].tolist() == [2.912345678901, 3.1]
+    assert np.isnan(back["Thesis [Hz]"][1])

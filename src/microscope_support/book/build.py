@@ -747,6 +747,9 @@ def write_generated_pages(staging: Path, parameters: BuildParameters) -> None:
     from microscope_support.book.results_page import write_results_page
 
     write_results_page(staging, parameters.design_overrides)
+    from microscope_support.book.tables import write_table_data
+
+    write_table_data(sorted((staging / "notebooks").glob("*.ipynb")), staging / "book" / "_static")
     explorer_dir = staging / "book" / "_static" / "explorer"
     if explorer_dir.is_dir():
         from microscope_support.book.explorer import SOBOL_CHAPTER, add_influence

@@ -21,11 +21,21 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-__all__ = ["Column", "table", "table_markdown", "format_value", "MISSING"]
+__all__ = [
+    "Column",
+    "table",
+    "table_markdown",
+    "table_csv",
+    "write_table_data",
+    "format_value",
+    "MISSING",
+    "DATA_FOLDER",
+]
 
 #: Shown for a missing value.
 MISSING = "–"
@@ -136,7 +146,7 @@ def _reads_as_zero(text: str) -> bool:
 
 
 def _is_text(cell: str) -> bool:
-    stripped = cell.replace("−", "-").replace("+", "").replace("%", "").replace(",", "").strip()
+    stripped = cell.split(" × 10")[0].replace("−", "-").replace("+", "").replace("%", "").replace(",", "").strip()
     if stripped in (MISSING, "not defined", ""):
         return True
     try:
@@ -146,13 +156,77 @@ def _is_text(cell: str) -> bool:
         return True
 
 
+#: Where the build writes each table's data, relative to the HTML root (``book/_static``
+#: is a static path of the book, so ``_static/data/<name>.csv``).
+DATA_FOLDER = "_static/data"
+#: Key of a table's data in its notebook output's metadata.
+DATA_KEY = "book_table"
+
+
+def table_csv(frame, columns: Sequence[Column]) -> str:
+    """The data of a book table as CSV: the shown columns under their headers (words and
+    units), numbers unrounded, missing values empty."""
+    data = frame[[c.key for c in columns]].copy()
+    data.columns = [c.header for c in columns]
+    return data.to_csv(index=False, float_format="%.17g", lineterminator="\n")
+
+
+def _download_link(name: str) -> str:
+    # Raw HTML: the HTML book links the file; the PDF (LaTeX) drops the line.
+    href = f"../{DATA_FOLDER}/{name}.csv"
+    return f'<p class="table-download"><a href="{href}" download>Download the data of this table (CSV)</a></p>'
+
+
+class _BookTable:
+    """A displayable table: its MyST markdown, and its data (CSV) in the output's metadata,
+    which the build writes next to the HTML (:func:`write_table_data`)."""
+
+    def __init__(self, markdown: str, name: str, csv: str):
+        self.markdown, self.name, self.csv = markdown, name, csv
+
+    def _repr_markdown_(self):
+        return self.markdown, {DATA_KEY: {"name": self.name, "csv": self.csv}}
+
+    def __repr__(self) -> str:  # text/plain: the same on every run (no object address)
+        return self.markdown
+
+
 def table(
     frame, caption: str, name: str, columns: Sequence[Column], wide: bool = False, align: Sequence[str] | None = None
 ):
-    """A numbered book table as a displayable ``text/markdown`` object."""
-    from IPython.display import Markdown
+    """A numbered book table as a displayable ``text/markdown`` object, with a link to its
+    data as CSV (written by the build, :func:`write_table_data`)."""
+    markdown = table_markdown(frame, caption, name, columns, wide=wide, align=align)
+    return _BookTable(markdown + "\n" + _download_link(name) + "\n", name, table_csv(frame, columns))
 
-    return Markdown(table_markdown(frame, caption, name, columns, wide=wide, align=align))
+
+def write_table_data(notebooks: Sequence, html_static: Path) -> list[Path]:
+    """Write the data of every book table of the executed ``notebooks`` as
+    ``<html_static>/data/<name>.csv`` (the targets of the tables' download links).
+
+    Parameters
+    ----------
+    notebooks : sequence of path
+        Executed chapter notebooks.
+    html_static : path
+        The book's static folder (``book/_static`` of the tree Sphinx builds).
+    """
+    import nbformat
+
+    folder = Path(html_static) / "data"
+    folder.mkdir(parents=True, exist_ok=True)
+    written = []
+    for path in notebooks:
+        notebook = nbformat.read(str(path), as_version=4)
+        for cell in notebook.cells:
+            for output in cell.get("outputs", []):
+                # IPython keys the metadata of a _repr_markdown_ by its MIME type.
+                data = output.get("metadata", {}).get("text/markdown", {}).get(DATA_KEY)
+                if data:
+                    target = folder / f"{data['name']}.csv"
+                    target.write_text(data["csv"], encoding="utf-8")
+                    written.append(target)
+    return written
 
 
 def styled_table(frame, precision: int = 3, columns: dict | None = None, formatter=None, wide=(), na_rep: str = "-"):
