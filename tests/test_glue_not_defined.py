@@ -47,11 +47,14 @@ def _project(root: Path, extensions: list[str]) -> Path:
             _glue_output("f1", "3.04123"),
             _glue_output("n", "7"),
             _glue_output("label", "'bending'"),
+            _glue_output("change", "-17.4123"),
+            _glue_output("stiffness", "278000.0"),
         ],
     )
     prose = nbformat.v4.new_markdown_cell(
         "# Chapter\n\nSettling [{glue:text}`t_s:.2f`] frequency [{glue:text}`f1:.2f`] "
-        "count [{glue:text}`n:d`] change [{glue:text}`t_s:+.1f`] word [{glue:text}`label`]\n"
+        "count [{glue:text}`n:d`] change [{glue:text}`t_s:+.1f`] word [{glue:text}`label`] "
+        "minus [{glue:text}`change:.1f`] power [{glue:text}`stiffness:.3g`] plain [{glue:text}`stiffness`]\n"
     )
     notebook = nbformat.v4.new_notebook(cells=[prose, cell])
     notebook.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
@@ -59,7 +62,8 @@ def _project(root: Path, extensions: list[str]) -> Path:
     nbformat.write(notebook, source / "chapter.ipynb")
     (source / "other.md").write_text(
         "# Other\n\nElsewhere [{glue:text}`chapter.ipynb::t_s:.2f`] and "
-        "[{glue:text}`chapter.ipynb::f1:.1f`] and [{glue:text}`chapter.ipynb::t_s:d`]\n"
+        "[{glue:text}`chapter.ipynb::f1:.1f`] and [{glue:text}`chapter.ipynb::t_s:d`] and "
+        "[{glue:text}`chapter.ipynb::change:+.1f`] and [{glue:text}`chapter.ipynb::stiffness:.2e`]\n"
     )
     return source
 
@@ -84,8 +88,11 @@ def test_not_defined_reads_in_words_under_any_format(tmp_path):
     built = _build(tmp_path, ["myst_nb", "microscope_support.book.glue"])
     assert built.returncode == 0, built.stderr
     assert "Failed to format" not in built.stderr
-    assert _pasted(tmp_path / "html" / "chapter.html") == [NOT_DEFINED, "3.04", "7", NOT_DEFINED, "bending"]
-    assert _pasted(tmp_path / "html" / "other.html") == [NOT_DEFINED, "3.0", NOT_DEFINED]
+    # numbers in the book's one style (issue 17): U+2212 minus, powers of ten as ×10ⁿ
+    chapter = [NOT_DEFINED, "3.04", "7", NOT_DEFINED, "bending", "\u221217.4", "2.78 × 10⁵", "278000"]
+    assert _pasted(tmp_path / "html" / "chapter.html") == chapter
+    other = [NOT_DEFINED, "3.0", NOT_DEFINED, "\u221217.4", "2.78 × 10⁵"]
+    assert _pasted(tmp_path / "html" / "other.html") == other
 
 
 def test_without_the_extension_myst_nb_shows_nothing_and_warns(tmp_path):

@@ -23,8 +23,8 @@ A page shows such a value in words even where it formats the name as a number
 show nothing and warn. This module is also a Sphinx extension (:func:`setup`; listed in
 ``_config.yml`` as ``microscope_support.book.glue``) that shows :data:`NOT_DEFINED` as it is
 under any format, on the chapter's own page and in references from other pages
-(``path::name:.2f``); every other value is formatted by myst-nb as before
-(:func:`glued_text`).
+(``path::name:.2f``), and formats every number in the book's one style, the same function as
+its tables (:func:`glued_text`).
 """
 
 from __future__ import annotations
@@ -158,17 +158,32 @@ def is_not_defined(text_plain) -> bool:
 
 def glued_text(text_plain: str, fmt_spec: str) -> str:
     """What ``{glue:text}`name:fmt_spec` `` shows for a value glued with ``text_plain``:
-    :data:`NOT_DEFINED` in words under any format, anything else formatted by myst-nb
-    (``myst_nb.core.variables.format_plain_text``, which raises for a text under a number
-    format)."""
+    :data:`NOT_DEFINED` in words under any format; a number in the book's one style
+    (:func:`microscope_support.book.tables.format_value`: the minus sign, powers of ten as
+    ×10ⁿ, no signed zero); a text as it is (under a number format it raises, as myst-nb)."""
     if is_not_defined(text_plain):
         return NOT_DEFINED
-    from myst_nb.core.variables import format_plain_text
+    from microscope_support.book.tables import format_value
 
-    return format_plain_text(text_plain, fmt_spec)
+    try:
+        value = literal_eval(text_plain)
+    except (SyntaxError, ValueError):
+        value = text_plain
+    kind = fmt_spec[-1:] if fmt_spec else ""
+    if isinstance(value, (int, float)) and not isinstance(value, bool) and kind == "s":
+        kind = fmt_spec = ""  # a number pasted as text still reads in the book's style
+    if kind == "s" or (isinstance(value, str) and not kind):
+        return str(value)
+    if kind in ("b", "c", "d", "o", "x", "X"):
+        value = int(value)
+    elif kind in ("e", "E", "f", "F", "g", "G", "n", "%") or isinstance(value, float):
+        value = float(value)
+    elif not isinstance(value, int) or isinstance(value, bool):
+        return format(value, fmt_spec)
+    return format_value(value, fmt_spec)
 
 
-def _not_defined_node(text: str = NOT_DEFINED):
+def _pasted_node(text: str):
     from docutils import nodes
 
     # The class myst-nb gives pasted text (the book's CSS styles computed values by it).
@@ -176,36 +191,39 @@ def _not_defined_node(text: str = NOT_DEFINED):
 
 
 def _text_role():
-    """``{glue:text}`` of myst-nb, showing :data:`NOT_DEFINED` under any format."""
+    """``{glue:text}`` of myst-nb, formatting with :func:`glued_text`."""
     from myst_nb.core.variables import RetrievalError
     from myst_nb.ext.glue.roles import PasteTextRole
     from myst_nb.ext.glue.utils import retrieve_glue_data
 
-    class NotDefinedAwareTextRole(PasteTextRole):
+    class BookTextRole(PasteTextRole):
         def run(self):
-            key = self.text.rsplit(":", 1)[0] if ":" in self.text else self.text
-            if "::" not in key:  # a value of this page (references to another page: below)
-                try:
-                    result = retrieve_glue_data(self.document, key)
-                except RetrievalError:
-                    result = None  # myst-nb reports the missing name
-                if result is not None and is_not_defined(result.data.get("text/plain")):
-                    node = _not_defined_node()
-                    self.set_source_info(node)
-                    return [node], []
-            return super().run()
+            key, _, fmt_spec = self.text.rpartition(":") if ":" in self.text.replace("::", "") else (self.text, "", "")
+            if "::" in self.text or not key:
+                return super().run()  # another page's value: the post-transform below
+            try:
+                result = retrieve_glue_data(self.document, key)
+            except RetrievalError:
+                return super().run()  # myst-nb reports the missing name
+            try:
+                text = glued_text(result.data.get("text/plain", ""), fmt_spec)
+            except (TypeError, ValueError):
+                return super().run()  # myst-nb reports the format error
+            node = _pasted_node(text)
+            self.set_source_info(node)
+            return [node], []
 
-    return NotDefinedAwareTextRole()
+    return BookTextRole()
 
 
 def _pending_references_transform():
-    """A post-transform that fills the ``{glue:text}`` references to another page's
-    :data:`NOT_DEFINED` values before myst-nb's (priority 5) formats the others."""
+    """A post-transform that fills the ``{glue:text}`` references to another page with
+    :func:`glued_text` before myst-nb's (priority 5) would format them its own way."""
     from sphinx.transforms.post_transforms import SphinxPostTransform
     from myst_nb.ext.glue.crossref import read_glue_cache
     from myst_nb.ext.glue.utils import PendingGlueReference
 
-    class NotDefinedGlueReferences(SphinxPostTransform):
+    class BookGlueReferences(SphinxPostTransform):
         default_priority = 4
 
         def run(self, **kwargs):
@@ -214,17 +232,23 @@ def _pending_references_transform():
                 if node.gtype != "text":
                     continue
                 output = read_glue_cache(folder, node.refdoc).get(node.key)
-                if output is not None and is_not_defined(output.get("data", {}).get("text/plain")):
-                    replacement = _not_defined_node()
-                    replacement.source, replacement.line = node.source, node.line
-                    node.replace_self(replacement)
+                if output is None or "text/plain" not in output.get("data", {}):
+                    continue  # myst-nb warns
+                try:
+                    text = glued_text(output["data"]["text/plain"], node["fmt_spec"])
+                except (TypeError, ValueError):
+                    continue  # myst-nb warns
+                replacement = _pasted_node(text)
+                replacement.source, replacement.line = node.source, node.line
+                node.replace_self(replacement)
 
-    return NotDefinedGlueReferences
+    return BookGlueReferences
 
 
 def setup(app):
-    """Sphinx extension: ``{glue:text}`` shows :data:`NOT_DEFINED` in words under any format
-    (see the module docstring). Loads myst-nb first."""
+    """Sphinx extension: ``{glue:text}`` formats numbers in the book's style and shows
+    :data:`NOT_DEFINED` in words under any format (see the module docstring). Loads myst-nb
+    first."""
     app.setup_extension("myst_nb")
     app.add_role_to_domain("glue", "text", _text_role(), override=True)
     app.add_post_transform(_pending_references_transform())
