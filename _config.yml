@@ -87,6 +87,8 @@ sphinx:
       - microscope_support.book.sphinx_print
       # {glue:text} shows a value glued as 'not defined' in words under any number format.
       - microscope_support.book.glue
+      # author-year labels in the list of references too (the text cites author-year)
+      - microscope_support.book.citations
     numfig: true
     # Tables, figures and equations are numbered through the whole book ("Table 12"), in the
     # HTML and in the PDF (no reset per chapter, so the PDF's numbers are the HTML's).
@@ -99,7 +101,7 @@ sphinx:
       code-block: "Listing %s"
       section: "Section %s"
     bibtex_reference_style: author_year
-    bibtex_default_style: plain
+    bibtex_default_style: authoryear
     # MathJax 3 is vendored by `make book` into _vendor/mathjax (npm pack mathjax@3),
     # copied to _static/mathjax in the built HTML: the book typesets maths offline.
     # book/_static/book.css: wide tables scroll in their own box, computed values in a quiet style.

@@ -106,3 +106,23 @@ def test_every_table_links_its_data(book):
             assert len(rows) - 1 == len(body), f"{target.name}: {len(rows) - 1} data rows, the table has {len(body)}"
             checked += 1
     assert checked >= 20, f"only {checked} tables found"
+
+
+def test_references_are_labelled_by_author_and_year(book):
+    """Citations in one style (issue 17): the text cites author-year, so the list of
+    references is labelled the same way, never [1], [2] (which the pages' footnotes use)."""
+    from bs4 import BeautifulSoup
+
+    from microscope_support.book.citations import entry_label
+
+    pages = [p for p in book.html_dir.rglob("*.html") if "citation" in p.read_text(encoding="utf-8")]
+    labels = []
+    for page in pages:
+        soup = BeautifulSoup(page.read_text(encoding="utf-8"), "html.parser")
+        labels += [s.get_text(strip=True).strip("[]") for s in soup.select("div.citation span.label, dl.citation dt")]
+    assert labels, "no list of references found"
+    assert not [lab for lab in labels if lab.isdigit()], labels
+    from pybtex.database import parse_file
+
+    bib = parse_file(str(Path(__file__).resolve().parents[1] / "book" / "references.bib"))
+    assert entry_label(bib.entries["denhartog1956"]) in labels
