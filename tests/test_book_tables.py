@@ -178,7 +178,7 @@ def test_table_is_displayable_markdown():
     shown = table(pd.DataFrame({"a": [1]}), "C.", "tab-x", [Column("a", "A", "d")])
     markdown, metadata = shown._repr_markdown_()
     assert markdown.startswith(":::{table} C.")
-    assert 'href="../_static/data/tab-x.csv"' in markdown
+    assert 'href="../_static/tables/tab-x.csv"' in markdown
     assert metadata["book_table"]["name"] == "tab-x"
     assert repr(shown) == markdown  # text/plain the same on every run
 
@@ -204,7 +204,7 @@ def test_table_data_is_written_as_csv_next_to_the_html(tmp_path):
     path = tmp_path / "ch.ipynb"
     nbformat.write(notebook, str(path))
     written = write_table_data([path], tmp_path / "_static")
-    assert written == [tmp_path / "_static" / "data" / "tab-data.csv"]
+    assert written == [tmp_path / "_static" / "tables" / "tab-data.csv"]
     back = pd.read_csv(io.StringIO(written[0].read_text()))
     assert list(back.columns) == ["Model [Hz]", "Thesis [Hz]"]
     assert back["Model [Hz]"].tolist() == [2.912345678901, 3.1]

@@ -157,8 +157,9 @@ def _is_text(cell: str) -> bool:
 
 
 #: Where the build writes each table's data, relative to the HTML root (``book/_static``
-#: is a static path of the book, so ``_static/data/<name>.csv``).
-DATA_FOLDER = "_static/data"
+#: is a static path of the book, so ``_static/tables/<name>.csv``; not ``data``, which the
+#: book's ``exclude_patterns`` keep out of the build).
+DATA_FOLDER = "_static/tables"
 #: Key of a table's data in its notebook output's metadata.
 DATA_KEY = "book_table"
 
@@ -168,7 +169,7 @@ def table_csv(frame, columns: Sequence[Column]) -> str:
     units), numbers unrounded, missing values empty."""
     data = frame[[c.key for c in columns]].copy()
     data.columns = [c.header for c in columns]
-    return data.to_csv(index=False, float_format="%.17g", lineterminator="\n")
+    return data.to_csv(index=False, lineterminator="\n")  # floats as their shortest repr
 
 
 def _download_link(name: str) -> str:
@@ -202,7 +203,7 @@ def table(
 
 def write_table_data(notebooks: Sequence, html_static: Path) -> list[Path]:
     """Write the data of every book table of the executed ``notebooks`` as
-    ``<html_static>/data/<name>.csv`` (the targets of the tables' download links).
+    ``<html_static>/tables/<name>.csv`` (the targets of the tables' download links).
 
     Parameters
     ----------
@@ -213,7 +214,7 @@ def write_table_data(notebooks: Sequence, html_static: Path) -> list[Path]:
     """
     import nbformat
 
-    folder = Path(html_static) / "data"
+    folder = Path(html_static) / Path(DATA_FOLDER).name
     folder.mkdir(parents=True, exist_ok=True)
     written = []
     for path in notebooks:
