@@ -209,3 +209,18 @@ def test_table_data_is_written_as_csv_next_to_the_html(tmp_path):
     assert list(back.columns) == ["Model [Hz]", "Thesis [Hz]"]
     assert back["Model [Hz]"].tolist() == [2.912345678901, 3.1]
     assert np.isnan(back["Thesis [Hz]"][1])
+
+
+@pytest.mark.parametrize(
+    "text, expected",
+    [
+        ("90 degree, axis 3 -20", "90 degree, axis 3 \u221220"),
+        ("a shift of (-20 % to +20 %)", "a shift of (\u221220 % to +20 %)"),
+        ("10 %-90 % of the link", "10 %-90 % of the link"),  # a range keeps its hyphen
+        ("sections 4.1-4.3", "sections 4.1-4.3"),
+        ("tab-ch4-table-4-4", "tab-ch4-table-4-4"),
+        ("a -10..+10 V input", "a \u221210..+10 V input"),
+    ],
+)
+def test_text_cells_get_the_minus_sign(text, expected):
+    assert format_value(text) == expected

@@ -27,7 +27,7 @@ pytestmark = pytest.mark.book
 #: Pages whose text lists parameters by their names (the names are what a user types).
 NAME_PAGES = ("book/build-parameters.html", "book/rerun.html")
 E_NOTATION = re.compile(r"\b\d+(?:\.\d+)?[eE][+-]?\d+\b")
-HYPHEN_MINUS = re.compile(r"(?<![\w\-−.)\]])-\d")
+HYPHEN_MINUS = re.compile(r"(?<![\w\-−.)\]%])-\d")
 SIGNED_ZERO = re.compile(r"[−+-]0(?:\.0+)?(?![\d.])(?!\s*×)")
 RAW_PYTHON = re.compile(r"\{'[^']*':|\[\]|\(\d+(?:\.\d+)?, \d+(?:\.\d+)?\)")
 SNAKE_CASE = re.compile(r"\b[a-z]+(?:_[a-z0-9]+)+\b")

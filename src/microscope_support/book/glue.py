@@ -163,7 +163,7 @@ def glued_text(text_plain: str, fmt_spec: str) -> str:
     ×10ⁿ, no signed zero); a text as it is (under a number format it raises, as myst-nb)."""
     if is_not_defined(text_plain):
         return NOT_DEFINED
-    from microscope_support.book.tables import format_value
+    from microscope_support.book.tables import format_value, minus_signs
 
     try:
         value = literal_eval(text_plain)
@@ -173,7 +173,7 @@ def glued_text(text_plain: str, fmt_spec: str) -> str:
     if isinstance(value, (int, float)) and not isinstance(value, bool) and kind == "s":
         kind = fmt_spec = ""  # a number pasted as text still reads in the book's style
     if kind == "s" or (isinstance(value, str) and not kind):
-        return str(value)
+        return minus_signs(str(value))
     if kind in ("b", "c", "d", "o", "x", "X"):
         value = int(value)
     elif kind in ("e", "E", "f", "F", "g", "G", "n", "%") or isinstance(value, float):

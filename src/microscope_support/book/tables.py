@@ -19,6 +19,7 @@ box (the ``table-wide`` class) instead of running under the sidebar.
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -73,7 +74,7 @@ def format_value(value, spec: str | Callable[[object], str] = "") -> str:
     if isinstance(value, (bool, np.bool_)):
         raise TypeError(f"a book table shows no booleans (got {value!r}): map them to words first")
     if isinstance(value, str):
-        return value.replace("|", "\\|")
+        return minus_signs(value).replace("|", "\\|")
     if isinstance(value, (float, np.floating)):
         value = float(value)
         if not math.isfinite(value):
@@ -86,6 +87,20 @@ def format_value(value, spec: str | Callable[[object], str] = "") -> str:
     if isinstance(value, (int, np.integer)):
         return _signed(format(int(value), spec if spec else "d"))
     return str(value)
+
+
+#: A hyphen that stands for a minus: before a digit, not inside a word, a range or a number.
+_HYPHEN_MINUS = re.compile(r"(?<![\w\-−.)\]%])-(?=\.?\d)")
+
+
+def minus_signs(text: str) -> str:
+    """``text`` with the minus sign U+2212 where a hyphen stands for one ("axis 3 -20" reads
+    "axis 3 −20"; "10-90 %", "tab-4-4" and "1e-14" keep theirs).
+
+    >>> minus_signs("from -20 % to +20 %, 10-90 %")
+    'from −20 % to +20 %, 10-90 %'
+    """
+    return _HYPHEN_MINUS.sub("−", text)
 
 
 _SUPERSCRIPT = str.maketrans("0123456789-+", "⁰¹²³⁴⁵⁶⁷⁸⁹⁻⁺")
