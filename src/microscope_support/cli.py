@@ -518,24 +518,13 @@ def _resolve_stem(name: str, stems: list[str]) -> str:
     )
 
 
-def _strip_declarations(comment: str) -> str:
-    """The words of a parameter's comment without its ``range:``/``choices:``/``power of 2``."""
-    parts = [part.strip() for part in comment.split(";")]
-    kept = [
-        part
-        for part in parts
-        if part and not part.startswith(("range:", "choices:")) and part.lower() not in ("power of 2", "power of two")
-    ]
-    return "; ".join(kept)
-
-
 def _format_seconds(seconds: float | None) -> str:
     if seconds is None:
         return "not measured"
     return f"{seconds:.0f} s" if seconds < 120 else f"{seconds / 60:.1f} min ({seconds:.0f} s)"
 
 
-def list_chapter_parameters(stem: str, declared: dict) -> str:
+def list_chapter_parameters(stem: str, model: Any) -> str:
     """The text of ``chapter --list-params``: each parameter of chapter ``stem`` with its type,
     default, allowed values and the smoke preset's value; then the measured run times."""
     presets = _book_import("microscope_support.book.presets")
@@ -544,26 +533,15 @@ def list_chapter_parameters(stem: str, declared: dict) -> str:
     lines = [
         f"Parameters of {stem} (--set NAME=VALUE, values read as YAML; --preset {' | '.join(presets.preset_names())}):"
     ]
-    for name, parameter in declared.items():
-        allowed = []
-        if parameter.value_range is not None:
-            low, high = parameter.value_range
-            allowed.append(
-                f"{parameters._format_number(low)}..{parameters._format_number(high)}"
-                + (" (each element)" if isinstance(parameter.default, (list, tuple)) else "")
-            )
-        if parameter.choices is not None:
-            allowed.append(" | ".join(parameter.choices))
-        if parameter.power_of_two:
-            allowed.append("a power of 2")
+    for name, parameter in parameters.declared(model).items():
+        limits = parameter.limits()
         if name == parameters.DESIGN_PARAMETER:
-            allowed.append("design variables (microscope-support variables), given with --design NAME=VALUE")
+            limits = "design variables (microscope-support variables), given with --design NAME=VALUE"
         smoke_text = f"; smoke: {smoke[name]!r}" if name in smoke else ""
         lines.append(f"  {name}: {parameter.type_name} = {parameter.default!r}{smoke_text}")
-        lines.append(f"      allowed: {', '.join(allowed) or 'any ' + parameter.type_name}")
-        description = _strip_declarations(parameter.comment)
-        if description:
-            lines.append(f"      {description}")
+        lines.append(f"      allowed: {limits or 'any ' + parameter.type_name}")
+        if parameter.description:
+            lines.append(f"      {parameter.description}")
     times = presets.chapter_times().get(stem)
     if times is None:
         lines.append("Run time: not measured (benchmarks/benchmark_chapter_times.py).")

@@ -1,145 +1,111 @@
-"""The book page that lists the parameters a book build was made with.
-
-``make book`` writes this page (book/build-parameters.md in the staging tree) so that a
-reader knows what the numbers and figures of each chapter were computed from: the design
-overrides, and for every chapter notebook each parameter with the value used, its
-default, its allowed values and where the value came from.
-"""
+"""The book's parameter pages, from the chapters' declarations: the page "Parameters of this
+build" (book/build-parameters.md, written by ``make book``: the design overrides and each
+chapter parameter with the value used, its default, its allowed values and where the value
+came from), the note atop a chapter built with other values, and the table of every chapter
+parameter on book/rerun.md (:func:`write_parameters_table`, checked by the tests)."""
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
-from microscope_support.book.parameters import DESIGN_PARAMETER, BuildParameters
+from microscope_support.book.chapter_parameters import CHAPTERS
+from microscope_support.book.parameters import DESIGN_PARAMETER, BuildParameters, declared
 
-__all__ = ["render_build_parameters_page", "render_override_note"]
+__all__ = ["render_build_parameters_page", "render_override_note", "parameters_table", "write_parameters_table"]
 
-_SOURCE_TEXT = {
-    "default": "default",
-    "preset": "PARAMS `preset:`",
-    "all": "PARAMS `all:`",
-    "notebooks": "PARAMS `notebooks:`",
-    "design": "PARAMS `design:`",
-}
+_SOURCE_TEXT = {"default": "default", "preset": "PARAMS `preset:`", "all": "PARAMS `all:`"}
+_SOURCE_TEXT |= {"notebooks": "PARAMS `notebooks:`", "design": "PARAMS `design:`"}
+_TABLE_START, _TABLE_END = "<!-- parameters table: from microscope_support.book.chapter_parameters -->", "<!-- end -->"
 
 
 def _code(value: Any) -> str:
-    text = repr(value).replace("|", "\\|").replace("`", "'")
-    return f"`{text}`"
+    return "`" + repr(value).replace("|", "\\|").replace("`", "'") + "`"
 
 
 def _cell(text: str) -> str:
-    return text.replace("|", "\\|").replace("\n", " ")
+    return str(text).replace("|", "\\|").replace("\n", " ")
 
 
-def render_build_parameters_page(
-    parameters: BuildParameters,
-    titles: dict[str, str],
-    commit: str | None = None,
-) -> str:
-    """Markdown (MyST) of the build-parameters page.
-
-    Parameters
-    ----------
-    parameters : BuildParameters
-        Validated parameters of the build.
-    titles : dict
-        Notebook stem -> chapter title, for the headings.
-    commit : str, optional
-        Git commit the book was built from (with ``+ local changes`` when dirty).
-
-    Returns
-    -------
-    str
-        The page source.
-    """
-    lines = ["(build-parameters)=", "# Parameters of this build", ""]
-    source = (
-        f"the parameters file `{parameters.params_file.name}`"
-        if parameters.params_file is not None
-        else "no parameters file (every chapter with its defaults)"
-    )
-    lines.append(f"This book was built with {source}" + (f", from commit `{commit}`." if commit else "."))
-    lines.append(
-        "Every chapter notebook was executed by papermill with the values below before the "
-        "book was built; {ref}`rerun` explains how to build it with other values."
-    )
-    lines.append("")
-
-    lines += ["## Design overrides", ""]
+def render_build_parameters_page(parameters: BuildParameters, titles: dict[str, str], commit: str | None = None) -> str:
+    """The MyST source of the page "Parameters of this build" (``titles``: stem -> chapter title;
+    ``commit``: the git commit the book was built from)."""
+    file = parameters.params_file
+    source = f"the parameters file `{file.name}`" if file else "no parameters file (every chapter with its defaults)"
+    lines = ["(build-parameters)=", "# Parameters of this build", "", f"This book was built with {source}"]
+    lines[-1] += f", from commit `{commit}`." if commit else "."
+    lines += ["Every chapter notebook was executed by papermill with the values below before the book was built;"]
+    lines += ["{ref}`rerun` explains how to build it with other values.", "", "## Design overrides", ""]
     if parameters.design_overrides:
-        lines.append(
-            "These design variables differ from the design of the thesis in every chapter "
-            "(so thesis values shown beside the results are for the thesis design, not this one):"
-        )
-        lines += ["", "| Design variable | Value used | Thesis design |", "| --- | --- | --- |"]
+        lines += ["These design variables differ from the design of the thesis in every chapter (so thesis values"]
+        lines += ["shown beside the results are for the thesis design, not this one):", ""]
+        lines += ["| Design variable | Value used | Thesis design |", "| --- | --- | --- |"]
         for name, value in parameters.design_overrides.items():
             default = parameters.design_defaults.get(name)
-            lines.append(
-                f"| `{_cell(str(name))}` | **{_code(value)}** | {_code(default) if default is not None else ''} |"
-            )
+            lines += [f"| `{_cell(name)}` | **{_code(value)}** | {_code(default) if default is not None else ''} |"]
     else:
-        lines.append("None: every chapter uses the design of the thesis as stored in `data/`.")
-    lines.append("")
+        lines += ["None: every chapter uses the design of the thesis as stored in `data/`."]
     if parameters.design_warnings:
-        lines += [
-            ":::{warning}",
-            "Outside the practical range of thesis section 4.3 (the model still evaluates these "
-            "values; the thesis would not choose them):",
-            "",
-        ]
-        lines += [f"- {_cell(message)}" for message in parameters.design_warnings]
-        lines += [":::", ""]
-
-    lines += ["## Chapter parameters", ""]
+        lines += ["", ":::{warning}", "Outside the practical range of thesis section 4.3 (the model still evaluates"]
+        lines += ["these values; the thesis would not choose them):", ""]
+        lines += [f"- {_cell(message)}" for message in parameters.design_warnings] + [":::"]
+    lines += ["", "## Chapter parameters", ""]
     for stem, values in parameters.notebooks.items():
-        title = titles.get(stem, stem)
+        title = _cell(titles.get(stem, stem))
+        lines += [f"### {title}", "", f"Notebook `notebooks/{stem}.ipynb`, page {{doc}}`../notebooks/{stem}`.", ""]
         lines += [
-            f"### {_cell(title)}",
-            "",
-            f"Notebook `notebooks/{stem}.ipynb`, page {{doc}}`../notebooks/{stem}`.",
-            "",
-        ]
-        shown = [name for name in values if name != DESIGN_PARAMETER]
-        if not shown:
-            lines += ["This chapter has no parameters other than the design overrides.", ""]
-            continue
-        lines += [
-            f":::{{table}} Parameters of {_cell(title)} in this build",
+            f":::{{table}} Parameters of {title} in this build",
             f":name: tab-build-parameters-{stem.replace('_', '-')}",
-            "",
-            "| Parameter | Value used | Default | Allowed | Set by |",
-            "| --- | --- | --- | --- | --- |",
         ]
-        for name in shown:
-            declaration = parameters.declarations[stem][name]
-            changed = parameters.sources[stem][name] != "default"
-            used = _code(values[name])
-            lines.append(
-                f"| `{name}` | {'**' + used + '**' if changed else used} | {_code(declaration.default)} "
-                f"| {_cell(declaration.allowed())} | {_SOURCE_TEXT[parameters.sources[stem][name]]} |"
-            )
+        lines += ["", "| Parameter | Value used | Default | Allowed | Set by |", "| --- | --- | --- | --- | --- |"]
+        for name, parameter in declared(parameters.declarations[stem]).items():
+            source, used = parameters.sources[stem][name], _code(values[name])
+            used = f"**{used}**" if source != "default" else used
+            row = f"| `{name}` | {used} | {_code(parameter.default)} | {_cell(parameter.allowed())} |"
+            lines += [f"{row} {_SOURCE_TEXT[source]} |"] if name != DESIGN_PARAMETER else []
         lines += [":::", ""]
     return "\n".join(lines)
 
 
 def render_override_note(parameters: BuildParameters, stem: str) -> str | None:
-    """Markdown of the note put at the top of a chapter built with non-default values (None if defaults)."""
+    """The note atop a chapter built with values other than its defaults (None if none)."""
     overrides = parameters.overrides(stem)
-    if not overrides:
-        return None
-    parts = []
     design = overrides.pop(DESIGN_PARAMETER, None)
-    if design:
-        parts.append("the design variables " + ", ".join(f"`{name} = {value!r}`" for name, value in design.items()))
-    if overrides:
-        parts.append(
-            "the chapter parameters " + ", ".join(f"`{name} = {value!r}`" for name, value in overrides.items())
-        )
+    parts = [("the design variables", design), ("the chapter parameters", overrides)]
+    said = [
+        f"{what} " + ", ".join(f"`{name} = {value!r}`" for name, value in values.items())
+        for what, values in parts
+        if values
+    ]
     return (
-        ":::{note}\n"
-        f"This chapter was built with values other than its defaults: {' and '.join(parts)}. "
-        "The numbers and figures below are for these values, not for the thesis design or the chapter "
-        "defaults; see {ref}`build-parameters`.\n"
-        ":::"
+        None
+        if not said
+        else (
+            f":::{{note}}\nThis chapter was built with values other than its defaults: {' and '.join(said)}. The numbers "
+            "and figures below are for these values, not for the thesis design or the chapter defaults; see "
+            "{ref}`build-parameters`.\n:::"
+        )
     )
+
+
+def parameters_table() -> str:
+    """The markdown table of every chapter parameter: type, default, allowed values, meaning."""
+    lines = ["| Chapter | Parameter | Default | Allowed | Meaning |", "| --- | --- | --- | --- | --- |"]
+    for stem, model in CHAPTERS.items():
+        lines += [
+            f"| `{stem}` | `{d.name}` | {_code(d.default)} | {_cell(d.allowed())} | {_cell(d.description)} |"
+            for d in declared(model).values()
+            if d.name != DESIGN_PARAMETER
+        ]
+    return "\n".join(lines)
+
+
+def write_parameters_table(path: Path) -> bool:
+    """Write :func:`parameters_table` between the markers of the page at ``path``; whether it changed."""
+    text = path.read_text(encoding="utf-8")
+    head, _, rest = text.partition(_TABLE_START)
+    new = f"{head}{_TABLE_START}\n{parameters_table()}\n{_TABLE_END}{rest.partition(_TABLE_END)[2]}"
+    if new == text:
+        return False
+    path.write_text(new, encoding="utf-8")
+    return True
