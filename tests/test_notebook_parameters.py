@@ -4,13 +4,15 @@ the cell right after papermill's injected cell: a list given as a string is pars
 misspelt name or an out-of-range value stops the notebook at that cell with a message
 naming it, before any work.
 
-The papermill runs use copies of the chapters with the check cell inserted by
-:func:`microscope_support.book.parameters.insert_check_cell` (idempotent: the same once the
-chapters carry it), cut after the check cell and one cell that prints the checked values.
+The check reads the chapter's declaration (its pydantic model), not IPython's input
+history. The papermill runs use copies of the chapters with their cells written by
+:func:`microscope_support.book.parameters.write_cells` (idempotent: the same once the
+chapters carry them), cut after the check cell and one cell that prints the checked values.
 """
 
 from __future__ import annotations
 
+import copy
 import shutil
 from pathlib import Path
 
@@ -19,10 +21,11 @@ import pytest
 
 from microscope_support.book.parameters import (
     NotebookParameterError,
+    chapter_model,
     check_cell_source,
     check_notebook_parameters,
-    insert_check_cell,
-    read_notebook_parameters,
+    declared,
+    write_cells,
 )
 from tests.book_pipeline import REPO_ROOT, toc_notebook_stems
 
@@ -30,19 +33,15 @@ STEMS = toc_notebook_stems()
 
 
 def _declared(stem):
-    return read_notebook_parameters(REPO_ROOT / "notebooks" / f"{stem}.ipynb")
-
-
-def _parameters_source(stem) -> str:
-    notebook = nbformat.read(REPO_ROOT / "notebooks" / f"{stem}.ipynb", as_version=4)
-    return next(cell.source for cell in notebook.cells if "parameters" in cell.metadata.get("tags", []))
+    return declared(chapter_model(stem))
 
 
 def _namespace(stem, injected: dict) -> dict:
-    """The globals of the chapter's kernel after papermill injected ``injected``."""
-    namespace = {name: parameter.default for name, parameter in _declared(stem).items()}
-    injected_source = "# Parameters\n" + "".join(f"{name} = {value!r}\n" for name, value in injected.items())
-    namespace["In"] = ["", _parameters_source(stem), injected_source, check_cell_source(stem)]
+    """The globals of the chapter's kernel after papermill injected ``injected`` (with what
+    IPython and the check cell's import put there)."""
+    namespace = {name: copy.deepcopy(parameter.default) for name, parameter in _declared(stem).items()}
+    namespace |= {"__name__": "__main__", "_ih": [], "In": ["", "levels = 5"], "Out": {}, "_": "", "_i1": "x = 1"}
+    namespace |= {"get_ipython": print, "exit": print, "nbformat": nbformat, "check_notebook_parameters": print}
     namespace.update(injected)
     return namespace
 
@@ -57,13 +56,9 @@ def _too_big(stem):
     """(name, value out of range, the allowed text) of the chapter's first ranged parameter."""
     for name, parameter in _declared(stem).items():
         if parameter.value_range is not None:
-            low, high = parameter.value_range
-            if isinstance(parameter.default, list):  # an empty default gives no element type: the range does
-                element = parameter.default[0] if parameter.default else (1 if float(low).is_integer() else 1.0)
-            else:
-                element = parameter.default
-            value = int(high) + 1 if isinstance(element, int) else high * 2 + 1
-            return name, [value] if isinstance(parameter.default, list) else value, parameter.allowed()
+            high = float(parameter.value_range.split("..")[1].split()[0])
+            value = int(high) + 1 if parameter.type_name.endswith("int") else high * 2 + 1
+            return name, [value] if parameter.type_name.startswith("list") else value, parameter.allowed()
     raise AssertionError(f"{stem} declares no range")
 
 
@@ -76,8 +71,8 @@ def _list_value(stem, name) -> list:
     parameter = _declared(stem)[name]
     if len(parameter.default) >= 2:
         return parameter.default[:2]
-    low, high = parameter.value_range
-    return [int(low), int(high)] if float(low).is_integer() else [low, high]
+    low, high = (float(x) for x in parameter.value_range.split()[0].split(".."))
+    return [int(low), int(high)] if parameter.type_name == "list of int" else [low, high]
 
 
 # --- the check itself, on the namespace a papermill run gives --------------------------------
@@ -133,33 +128,44 @@ def test_design_overrides_are_checked_like_a_params_file():
     assert namespace["design_overrides"] == {"TAy": 60000.0}
 
 
-def test_without_input_history_the_stored_notebook_declares_the_parameters():
+def test_a_value_of_the_wrong_type_is_named_without_any_input_history():
     stem = STEMS[0]
     namespace = _namespace(stem, {})
-    del namespace["In"]
-    name, wrong = _misspelt(stem)
-    namespace[name] = "not the declared type" if not isinstance(namespace[name], str) else 12345
-    with pytest.raises(NotebookParameterError, match=rf"{name} = .*wrong type"):
+    del namespace["In"], namespace["_ih"]
+    name = next(n for n, p in _declared(stem).items() if n != "design_overrides" and p.annotation != "str")
+    namespace[name] = "not the declared type"
+    with pytest.raises(NotebookParameterError, match=rf"{name} = 'not the declared type': wrong type \(str\)"):
         check_notebook_parameters(stem, namespace)
 
 
-def test_insert_check_cell_puts_it_after_the_parameters_cell_once(tmp_path):
+def test_the_chapters_cells_are_the_ones_their_declarations_write():
+    """The stored chapters carry the cells write_cells makes (nothing to rewrite)."""
+    for stem in STEMS:
+        path = REPO_ROOT / "notebooks" / f"{stem}.ipynb"
+        before = path.read_bytes()
+        assert write_cells(path) is False, f"{stem}: run python -m microscope_support.book.parameters {path}"
+        assert path.read_bytes() == before
+
+
+def test_write_cells_puts_the_check_cell_after_the_parameters_cell_once(tmp_path):
     for stem in STEMS:
         copy = tmp_path / f"{stem}.ipynb"
-        shutil.copy(REPO_ROOT / "notebooks" / f"{stem}.ipynb", copy)
-        before = nbformat.read(copy, as_version=4)
-        had_it = any("check_notebook_parameters(" in cell.source for cell in before.cells)
-        changed = insert_check_cell(copy)
-        assert changed is not had_it or changed
-        assert insert_check_cell(copy) is False  # idempotent
+        stored = nbformat.read(REPO_ROOT / "notebooks" / f"{stem}.ipynb", as_version=4)
+        before = nbformat.read(REPO_ROOT / "notebooks" / f"{stem}.ipynb", as_version=4)
+        before.cells = [cell for cell in before.cells if "check_notebook_parameters(" not in cell.source]
+        next(c for c in before.cells if "parameters" in c.metadata.get("tags", [])).source = "levels = 3"
+        nbformat.write(before, copy)
+        assert write_cells(copy) is True
+        assert write_cells(copy) is False  # idempotent
         notebook = nbformat.read(copy, as_version=4)
+        assert [c.source for c in notebook.cells] == [c.source for c in stored.cells]
         nbformat.validate(notebook)
         index = next(i for i, cell in enumerate(notebook.cells) if "parameters" in cell.metadata.get("tags", []))
         cell = notebook.cells[index + 1]
         assert cell.source == check_cell_source(stem) and cell.metadata.tags == ["remove-cell"]
         assert sum("check_notebook_parameters(" in c.source for c in notebook.cells) == 1
         assert len({c.id for c in notebook.cells}) == len(notebook.cells)
-        assert len(notebook.cells) == len(before.cells) + (0 if had_it else 1)
+        assert len(notebook.cells) == len(before.cells) + 1
 
 
 # --- papermill on the chapters, as a user runs them ------------------------------------------
@@ -169,7 +175,7 @@ def _short_copy(stem: str, folder: Path) -> Path:
     """The chapter with its check cell, cut after it plus a cell that prints the parameters."""
     path = folder / f"{stem}.ipynb"
     shutil.copy(REPO_ROOT / "notebooks" / f"{stem}.ipynb", path)
-    insert_check_cell(path)
+    write_cells(path)
     notebook = nbformat.read(path, as_version=4)
     index = next(i for i, cell in enumerate(notebook.cells) if "check_notebook_parameters(" in cell.source)
     names = list(_declared(stem))
@@ -204,7 +210,7 @@ def test_papermill_run_parses_a_list_given_as_a_string(stem, tmp_path):
         given = {name: str(value)}  # papermill -p configurations "[1, 4]"
     else:  # a chapter without a list: an int where the default is a float
         name = next(n for n, p in declared.items() if isinstance(p.default, float) and p.value_range)
-        value = float(int(declared[name].value_range[0]) + 1)
+        value = float(int(declared[name].value_range.split("..")[0]) + 1)
         given = {name: int(value)}
     executed = _papermill(_short_copy(stem, tmp_path), tmp_path / "out.ipynb", given)
     printed = executed.cells[-1].outputs[0]["text"]

@@ -1,16 +1,18 @@
-"""The chapters' parameters cells and the package's presets (issue 16): typed parameters
-cells papermill reads, the ``power of 2`` declaration (the Sobol sample size) checked by the
-build and by the chapter itself, presets declared once (the tests take their smoke values
-from there), duplicate YAML keys refused, case-insensitive suggestions. Nothing runs a
-notebook here."""
+"""The chapters' parameter declarations (pydantic models, issue 20) and the package's presets
+(issue 16): typed parameters cells papermill reads, written from the models; ranges, choices
+and the power of 2 (the Sobol sample size) checked by the build and by the chapter itself;
+presets declared once (the tests take their smoke values from there), duplicate YAML keys
+refused, case-insensitive suggestions. Nothing runs a notebook here."""
 
 from __future__ import annotations
 
 import ast
+from typing import Literal
 
 import nbformat
 import pytest
 import yaml
+from pydantic import ValidationError
 
 from microscope_support import DesignError, load_design
 from microscope_support.book import presets
@@ -19,12 +21,14 @@ from microscope_support.book.parameters import (
     DuplicateKeyError,
     NotebookParameterError,
     _ParamsLoader,
-    check_cell_source,
+    chapter_model,
     check_notebook_parameters,
-    parse_parameters_source,
+    declared,
+    parameters_cell,
     read_notebook_parameters,
     resolve_build_parameters,
 )
+from microscope_support.book.chapter_parameters import CHAPTERS, Chapter, PowerOfTwo, _p
 from tests.book_pipeline import REPO_ROOT, toc_notebook_stems
 from tests.notebook_cases import NOTEBOOK_CASES
 
@@ -50,48 +54,66 @@ def test_every_parameter_is_annotated_and_papermill_reads_its_type(stem):
     tree = ast.parse(_parameters_source(stem))
     assert all(isinstance(node, ast.AnnAssign) for node in tree.body), "every line `name: type = literal  # ...`"
     inferred = papermill.inspect_notebook(str(_notebook(stem)))
-    declared = read_notebook_parameters(_notebook(stem))
-    assert list(inferred) == list(declared)
-    for name, parameter in declared.items():
+    parameters = declared(chapter_model(stem))
+    assert list(inferred) == list(parameters)
+    for name, parameter in parameters.items():
         assert inferred[name]["inferred_type_name"] == parameter.annotation, name  # not "None" (Unknown type)
         assert inferred[name]["inferred_type_name"] not in (None, "None")
-        assert inferred[name]["help"] == parameter.comment  # the range/choices text stays readable by both
+        assert inferred[name]["help"] == parameter.description
+        assert ast.literal_eval(inferred[name]["default"]) == parameter.default
 
 
-def test_the_annotated_form_keeps_range_choices_and_power_of_two():
-    declared = parse_parameters_source(
-        "levels: int = 5  # levels; range: 2..21\n"
-        'method: str = "modal"  # choices: modal | time\n'
-        "samples: int = 256  # base sample; range: 8..4096; power of 2\n"
-        "configurations: list[int] = []  # range: 1..6\n"
-        "old = 3  # the plain form; range: 1..4\n"
-    )
-    assert declared["levels"].value_range == (2.0, 21.0) and declared["levels"].annotation == "int"
-    assert declared["method"].choices == ("modal", "time")
-    assert declared["samples"].power_of_two and declared["samples"].allowed() == "int in 8..4096, a power of 2"
-    assert declared["configurations"].type_name == "list of int"
-    assert declared["old"].value_range == (1.0, 4.0) and declared["old"].annotation is None
+@pytest.mark.parametrize("stem", STEMS)
+def test_the_notebook_s_parameters_cell_is_its_declaration_s(stem):
+    assert _parameters_source(stem) == parameters_cell(CHAPTERS[stem])
+    assert chapter_model(stem) is CHAPTERS[stem]
 
 
-@pytest.mark.parametrize("source", ["levels: str = 5  # range: 2..21", "flag: int = True", "xs: dict = [1]"])
-def test_an_annotation_that_contradicts_the_default_is_refused(source):
-    with pytest.raises(ValueError, match="does not match its default"):
-        parse_parameters_source(source, where="chapter x")
+def test_a_parameters_cell_that_disagrees_with_its_declaration_stops_the_build(tmp_path):
+    notebook = nbformat.read(_notebook("ch2_model"), as_version=4)
+    cell = next(c for c in notebook.cells if "parameters" in c.metadata.get("tags", []))
+    cell.source = cell.source.replace("= 12", "= 11")
+    nbformat.write(notebook, tmp_path / "ch2_model.ipynb")
+    with pytest.raises(ValueError, match="its parameters cell is not its declaration's"):
+        read_notebook_parameters(tmp_path / "ch2_model.ipynb")
+
+
+class _Example(Chapter):
+    levels: int = _p(5, "levels", 2, 21)
+    method: Literal["modal", "time"] = _p("modal", "method")
+    samples: PowerOfTwo = _p(256, "base sample", 8, 4096)
+    configurations: list[int] = _p([], "configurations")
+
+
+def test_a_declaration_gives_range_choices_and_power_of_two():
+    parameters = declared(_Example)
+    assert parameters["levels"].value_range == "2..21" and parameters["levels"].annotation == "int"
+    assert parameters["method"].choices == "modal | time" and parameters["method"].allowed() == "str one of modal | time"
+    assert parameters["samples"].power_of_two and parameters["samples"].allowed() == "int in 8..4096, a power of 2"
+    assert parameters["configurations"].type_name == "list of int" and parameters["configurations"].annotation == "list[int]"
+    assert parameters_cell(_Example).splitlines()[3] == 'method: str = "modal"  # method'
+
+
+@pytest.mark.parametrize("annotation, default", [(str, 5), (int, True), (dict, [1])])
+def test_a_default_that_contradicts_its_type_is_refused(annotation, default):
+    model = type("Bad", (Chapter,), {"__annotations__": {"x": annotation}, "x": _p(default, "x")})
+    with pytest.raises(ValidationError, match="x"):
+        model()
 
 
 # --- the Sobol sample size: a power of two, checked before anything runs ------------------------
 
 
 def test_sobol_samples_is_declared_a_power_of_two():
-    parameter = read_notebook_parameters(_notebook("ch4_design_studies"))["sobol_samples"]
-    assert parameter.power_of_two and parameter.value_range == (8.0, 4096.0)
+    parameter = declared(chapter_model("ch4_design_studies"))["sobol_samples"]
+    assert parameter.power_of_two and parameter.value_range == "8..4096"
 
 
 @pytest.mark.parametrize(
     "value, error", [(100, "not a power of 2"), (4097, "out of range"), (16.0, "wrong type"), (128, None), (8, None)]
 )
 def test_the_build_checks_the_sobol_sample_size(value, error):
-    declarations = {"ch4_design_studies": read_notebook_parameters(_notebook("ch4_design_studies"))}
+    declarations = {"ch4_design_studies": chapter_model("ch4_design_studies")}
     document = {"notebooks": {"ch4_design_studies": {"sobol_samples": value}}}
     if error is None:
         assert (
@@ -107,8 +129,7 @@ def test_the_build_checks_the_sobol_sample_size(value, error):
 
 def test_the_chapter_itself_refuses_sobol_samples_100_in_its_check_cell():
     stem = "ch4_design_studies"
-    namespace = {name: p.default for name, p in read_notebook_parameters(_notebook(stem)).items()}
-    namespace["In"] = ["", _parameters_source(stem), "# Parameters\nsobol_samples = 100\n", check_cell_source(stem)]
+    namespace = {name: p.default for name, p in declared(chapter_model(stem)).items()}
     namespace["sobol_samples"] = 100  # what `papermill -p sobol_samples 100` gives
     with pytest.raises(NotebookParameterError) as raised:
         check_notebook_parameters(stem, namespace)
@@ -125,7 +146,7 @@ def test_the_tests_take_their_smoke_parameters_from_the_package(stem):
 
 @pytest.mark.parametrize("stem", STEMS)
 def test_the_smoke_preset_passes_the_chapters_declarations(stem):
-    declarations = {stem: read_notebook_parameters(_notebook(stem))}
+    declarations = {stem: chapter_model(stem)}
     resolved = resolve_build_parameters({"preset": "smoke"}, declarations)
     assert resolved.overrides(stem) == presets.preset_parameters("smoke", stem)
     assert set(resolved.sources[stem][name] for name in resolved.overrides(stem)) == {"preset"}
@@ -133,7 +154,7 @@ def test_the_smoke_preset_passes_the_chapters_declarations(stem):
 
 def test_preset_precedence_top_level_then_notebook_then_all_then_notebook_values():
     stem = "ch4_design_studies"
-    declarations = {stem: read_notebook_parameters(_notebook(stem))}
+    declarations = {stem: chapter_model(stem)}
     smoke = presets.preset_parameters("smoke", stem)
     resolved = resolve_build_parameters(
         {"preset": "smoke", "all": {"levels": 3}, "notebooks": {stem: {"preset": "smoke", "sobol_samples": 64}}},
@@ -146,7 +167,7 @@ def test_preset_precedence_top_level_then_notebook_then_all_then_notebook_values
 
 def test_an_unknown_preset_is_named_with_the_allowed_ones():
     stem = "ch2_model"
-    declarations = {stem: read_notebook_parameters(_notebook(stem))}
+    declarations = {stem: chapter_model(stem)}
     with pytest.raises(BuildParameterError) as raised:
         resolve_build_parameters({"notebooks": {stem: {"preset": "Smoke"}}}, declarations)
     assert raised.value.messages == [
@@ -189,7 +210,7 @@ def test_the_build_parameters_page_says_a_value_came_from_the_preset():
 
     stem = "ch4_design_studies"
     resolved = resolve_build_parameters(
-        {"preset": "smoke", "all": {"levels": 3}}, {stem: read_notebook_parameters(_notebook(stem))}
+        {"preset": "smoke", "all": {"levels": 3}}, {stem: chapter_model(stem)}
     )
     page = render_build_parameters_page(resolved, {stem: "4 Design studies"}, commit="abc1234")
     assert "| `sobol_samples` | **`16`** | `256` | int in 8..4096, a power of 2 | PARAMS `preset:` |" in page
@@ -198,7 +219,7 @@ def test_the_build_parameters_page_says_a_value_came_from_the_preset():
 
 def test_an_empty_list_default_takes_its_element_type_from_the_annotation():
     stem = "ch4_design_studies"  # configurations: list[int] = []
-    declarations = {stem: read_notebook_parameters(_notebook(stem))}
+    declarations = {stem: chapter_model(stem)}
     with pytest.raises(BuildParameterError) as raised:
         resolve_build_parameters({"notebooks": {stem: {"configurations": [1.5, 4]}}}, declarations)
     assert raised.value.messages == [

@@ -31,9 +31,9 @@ PowerOfTwo = Annotated[int, AfterValidator(_power_of_two), Field(json_schema_ext
 
 
 class Chapter(BaseModel):
-    """Parameters every chapter has. Strict: an int is no bool, a float no string."""
+    """Parameters every chapter has. Strict: an int is no bool, a number no string; defaults checked."""
 
-    model_config = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False)
+    model_config = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False, validate_default=True)
     design_overrides: dict = _p({}, "design variable name -> value (SI), see the page on re-running")
     reading: Literal["literal", "updated"] = _p("literal", "model reading of the thesis text")
 
