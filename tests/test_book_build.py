@@ -14,11 +14,16 @@ import yaml
 from tests.book_pipeline import REPO_ROOT, BookBuild, run_build, small_book, smoke_params_document, toc_files
 from microscope_support.book.build import toc_notebooks
 from microscope_support.book.parameters_page import render_build_parameters_page, render_override_note
+from typing import Annotated, Literal
+
+from pydantic import Field
+
+from microscope_support.book.chapter_parameters import Chapter, _p
 from microscope_support.book.parameters import (
     BuildParameterError,
-    check_parameter_value,
+    _check,
+    declared,
     load_params_file,
-    parse_parameters_source,
     read_notebook_parameters,
     resolve_build_parameters,
 )
@@ -123,8 +128,8 @@ def _declarations():
 
 def _ranged_parameter():
     """(notebook, parameter) of the first parameter that declares a range, or None."""
-    for stem, declared in _declarations().items():
-        for parameter in declared.values():
+    for stem, model in _declarations().items():
+        for parameter in declared(model).values():
             if parameter.value_range is not None:
                 return stem, parameter
     return None
@@ -161,10 +166,9 @@ def _bad_files():
     ranged = _ranged_parameter()
     if ranged is not None:
         stem, parameter = ranged
-        is_list = isinstance(parameter.default, list)
-        element = parameter.default[0] if is_list and parameter.default else parameter.default
-        high = parameter.value_range[1]
-        too_big = int(high) + 1 if isinstance(element, int) else high * 2 + 1
+        is_list = parameter.type_name.startswith("list")
+        high = float(parameter.value_range.split("..")[1].split()[0])
+        too_big = int(high) + 1 if parameter.type_name.endswith("int") else high * 2 + 1
         where = f"notebooks.{stem}.{parameter.name}" + ("[0]" if is_list else "")
         cases += [
             (
@@ -209,25 +213,26 @@ def test_example_params_file_is_valid():
 # --- the parameter declarations and checks themselves (no notebook involved) ---------------
 
 
-PARAMETERS_CELL = """\
-design_overrides = {}  # design variable name -> value
-levels = 5  # levels per variable; range: 2..21
-configurations = [1, 4]  # range: 1..6
-ratio: float = 0.1  # range: 0.01..0.5
-method = "modal"  # choices: modal | time
-label = None
-gain = 1.5  # range: 0..10
-"""
+class _ChA(Chapter):
+    levels: int = _p(5, "levels per variable", 2, 21)
+    configurations: list[Annotated[int, Field(ge=1, le=6)]] = _p([1, 4], "configurations")
+    ratio: float = _p(0.1, "a ratio", 0.01, 0.5)
+    method: Literal["modal", "time"] = _p("modal", "a method")
+    gain: float = _p(1.5, "a gain", 0, 10)
 
 
-def test_parameters_cell_declarations_are_read():
-    declared = parse_parameters_source(PARAMETERS_CELL)
-    assert list(declared) == ["design_overrides", "levels", "configurations", "ratio", "method", "label", "gain"]
-    assert declared["levels"].default == 5 and declared["levels"].value_range == (2.0, 21.0)
-    assert declared["configurations"].allowed() == "list of int in 1..6 (each element)"
-    assert declared["ratio"].value_range == (0.01, 0.5)
-    assert declared["method"].choices == ("modal", "time")
-    assert declared["label"].value_range is None
+class _ChB(Chapter):
+    levels: int = _p(4, "levels", 2, 9)
+
+
+def test_parameters_declarations_are_read():
+    parameters = declared(_ChA)
+    assert list(parameters) == ["design_overrides", "reading", "levels", "configurations", "ratio", "method", "gain"]
+    assert parameters["levels"].default == 5 and parameters["levels"].allowed() == "int in 2..21"
+    assert parameters["configurations"].allowed() == "list of int in 1..6 (each element)"
+    assert parameters["ratio"].allowed() == "number in 0.01..0.5"
+    assert parameters["method"].choices == "modal | time"
+    assert parameters["design_overrides"].value_range is None and parameters["design_overrides"].type_name == "mapping"
 
 
 @pytest.mark.parametrize(
@@ -235,14 +240,13 @@ def test_parameters_cell_declarations_are_read():
     [
         ("levels", 3, 3),
         ("levels", 21, 21),
-        ("gain", 2, 2.0),  # an int is accepted where the default is a float
+        ("gain", 2, 2.0),  # an int is accepted where the declaration is a real number
         ("configurations", [6, 1], [6, 1]),
         ("method", "time", "time"),
-        ("label", [1, "x"], [1, "x"]),  # default None: any value
     ],
 )
 def test_good_values_pass(name, value, expected):
-    checked, errors = check_parameter_value(parse_parameters_source(PARAMETERS_CELL)[name], value, name)
+    checked, errors = _check(_ChA, name, value, name)
     assert errors == [] and checked == expected and type(checked) is type(expected)
 
 
@@ -259,34 +263,17 @@ def test_good_values_pass(name, value, expected):
         ("configurations", [1, 2.5], "configurations[1] = 2.5: wrong type (float)"),
         ("ratio", 0.6, "ratio = 0.6: out of range; allowed: number in 0.01..0.5"),
         ("ratio", float("nan"), "ratio = nan: out of range"),
+        ("ratio", "0.2", "ratio = '0.2': wrong type (str)"),
         ("method", "fast", "method = 'fast': not an allowed choice; allowed: str one of modal | time"),
     ],
 )
 def test_bad_values_are_named_with_the_allowed_values(name, value, fragment):
-    _, errors = check_parameter_value(parse_parameters_source(PARAMETERS_CELL)[name], value, name)
+    _, errors = _check(_ChA, name, value, name)
     assert len(errors) == 1 and fragment in errors[0], errors
 
 
-@pytest.mark.parametrize(
-    "source, fragment",
-    [
-        ("levels = 5\nimport numpy\n", "may hold only assignments"),
-        ("levels = int('5')\n", "must have a literal default"),
-        ("levels = 5  # range: 21..2\n", "is empty"),
-        ("levels = 5  # range: two..ten\n", "cannot read the range"),
-        ("levels = (\n", "not valid Python"),
-    ],
-)
-def test_malformed_parameters_cells_are_refused(source, fragment):
-    with pytest.raises(ValueError, match=re.escape(fragment)):
-        parse_parameters_source(source)
-
-
 def test_all_problems_of_a_params_file_are_reported_together():
-    declarations = {
-        "ch_a": parse_parameters_source(PARAMETERS_CELL),
-        "ch_b": parse_parameters_source("design_overrides = {}\nlevels = 4  # range: 2..9\n"),
-    }
+    declarations = {"ch_a": _ChA, "ch_b": _ChB}
     document = {"all": {"levels": 12}, "notebooks": {"ch_a": {"method": "fast"}}, "extra": 1}
     with pytest.raises(BuildParameterError) as raised:
         resolve_build_parameters(document, declarations)
@@ -298,20 +285,12 @@ def test_all_problems_of_a_params_file_are_reported_together():
 
 
 def test_shared_and_per_notebook_values_are_resolved():
-    declarations = {
-        "ch_a": parse_parameters_source(PARAMETERS_CELL),
-        "ch_b": parse_parameters_source("design_overrides = {}\nlevels = 4  # range: 2..9\n"),
-    }
+    declarations = {"ch_a": _ChA, "ch_b": _ChB}
     resolved = resolve_build_parameters({"all": {"levels": 3}, "notebooks": {"ch_b": {"levels": 9}}}, declarations)
     assert resolved.notebooks["ch_a"]["levels"] == 3 and resolved.sources["ch_a"]["levels"] == "all"
     assert resolved.notebooks["ch_b"]["levels"] == 9 and resolved.sources["ch_b"]["levels"] == "notebooks"
     assert resolved.overrides("ch_a") == {"levels": 3}
     assert resolved.notebooks["ch_a"]["configurations"] == [1, 4]
-
-
-def test_a_notebook_without_design_overrides_parameter_is_refused():
-    with pytest.raises(BuildParameterError, match="must declare 'design_overrides = {}'"):
-        resolve_build_parameters({}, {"ch_a": parse_parameters_source("levels = 4\n")})
 
 
 def test_yaml_exponent_without_dot_reads_as_a_number(tmp_path):
@@ -323,7 +302,7 @@ def test_yaml_exponent_without_dot_reads_as_a_number(tmp_path):
 
 
 def test_build_parameters_page_lists_design_overrides_beside_the_thesis_design():
-    declarations = {"ch_a": parse_parameters_source(PARAMETERS_CELL)}
+    declarations = {"ch_a": _ChA}
     resolved = resolve_build_parameters(
         {"design": {"Mmic": 12.0}, "notebooks": {"ch_a": {"levels": 3}}},
         declarations,
@@ -344,7 +323,7 @@ class _FixedDesign(dict):
     def with_values(self, **overrides):
         for name, value in overrides.items():
             if name not in self:
-                raise KeyError(name)
+                raise ValueError(f"unknown design variable {name!r}")
             if value <= 0:
                 raise ValueError(f"{name} = {value} is out of range; allowed: {name} > 0")
         return _FixedDesign({**self, **overrides})
@@ -366,8 +345,7 @@ def test_executed_notebook_gets_hidden_parameter_cells_and_unique_ids(tmp_path):
     stored["cells"][3]["id"] = "not a valid id"  # as a hand-edited notebook may have
     path = tmp_path / "ch_a.ipynb"
     path.write_text(json.dumps(stored))
-    declarations = {"ch_a": parse_parameters_source("design_overrides = {}\nlevels = 5  # range: 2..9\n")}
-    resolved = resolve_build_parameters({"notebooks": {"ch_a": {"levels": 3}}}, declarations)
+    resolved = resolve_build_parameters({"notebooks": {"ch_a": {"levels": 3}}}, {"ch_a": _ChB})
     prepare_executed_notebook(path, resolved, "ch_a")
     cells = nbformat.read(path, as_version=4).cells
     assert cells[0].source == "# 2 A chapter" and "values other than its defaults" in cells[1].source

@@ -20,7 +20,6 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-import nbformat
 import numpy as np
 import pytest
 
@@ -32,7 +31,7 @@ from microscope_support.thesis import appendix_e, ch3_errata, fumu_comparison, m
 from microscope_support.thesis import static_equalisation as statics
 from microscope_support.data_files import read_table, scalar, synthetic_laser_parameters
 
-from microscope_support.book.parameters import parse_parameters_source
+from microscope_support.book.parameters import chapter_model, read_notebook_parameters
 
 NOTEBOOK = Path(__file__).resolve().parents[1] / "notebooks" / "ch3_validation.ipynb"
 HALF_UNIT_2DP = 0.005 + 1e-9
@@ -291,9 +290,8 @@ def test_bad_input_messages_name_the_parameter(design):
 
 # ------------------------------------------------------------------------------ notebook
 def test_notebook_defaults_are_the_stored_generator_settings():
-    notebook = nbformat.read(NOTEBOOK, as_version=4)
-    cell = next(c for c in notebook.cells if "parameters" in c.metadata.get("tags", []))
-    parameters = {name: p.default for name, p in parse_parameters_source(cell.source).items()}
+    assert read_notebook_parameters(NOTEBOOK) is chapter_model("ch3_validation")  # its cell is the model's
+    parameters = chapter_model("ch3_validation")().model_dump()
     laser = synthetic_laser_parameters()
     assert parameters["synthetic_noise_std_um"] == pytest.approx(laser["noise_std_m"] * 1e6, rel=1e-12)
     assert parameters["synthetic_resolution_um"] == pytest.approx(laser["resolution_m"] * 1e6, rel=1e-12)

@@ -140,14 +140,23 @@ def test_chapter_refuses_bad_parameters_before_running(capsys, tmp_path):
     assert not output.exists()
 
 
-def _fake_chapter(tmp_path):
+def _fake_chapter(tmp_path, monkeypatch):
+    """A chapter ch7_fake with its declaration (a model beside the book's chapters)."""
+    from typing import Annotated
+
+    from pydantic import Field
+
+    from microscope_support.book import chapter_parameters, parameters
+
+    class Ch7Fake(chapter_parameters.Chapter):
+        levels: int = chapter_parameters._p(5, "levels", 2, 21)
+        configurations: list[Annotated[int, Field(ge=1, le=6)]] = chapter_parameters._p([1, 4], "configurations")
+
+    monkeypatch.setitem(chapter_parameters.CHAPTERS, "ch7_fake", Ch7Fake)
     notebook = nbformat.v4.new_notebook()
     notebook.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
     notebook.cells = [
-        nbformat.v4.new_code_cell(
-            "design_overrides = {}\nlevels = 5  # range: 2..21\nconfigurations = [1, 4]  # range: 1..6",
-            metadata={"tags": ["parameters"]},
-        ),
+        nbformat.v4.new_code_cell(parameters.parameters_cell(Ch7Fake), metadata={"tags": ["parameters"]}),
         nbformat.v4.new_code_cell(
             "from myst_nb import glue\nglue('levels_used', levels)\n"
             "glue('first_configuration', configurations[0])\nglue('mass_kg', 10.0 + design_overrides.get('Mmic', 0))"
@@ -160,7 +169,7 @@ def _fake_chapter(tmp_path):
 
 @pytest.mark.book
 def test_chapter_runs_one_notebook_and_results_reads_its_numbers(capsys, tmp_path, monkeypatch):
-    source = _fake_chapter(tmp_path)
+    source = _fake_chapter(tmp_path, monkeypatch)
     monkeypatch.setattr(cli, "_chapter_sources", lambda: (["ch7_fake"], {"ch7_fake": source}))
     (tmp_path / "run").mkdir()  # the output's folder must exist (no folder is created for it)
     output = tmp_path / "run" / "out.ipynb"

@@ -239,12 +239,9 @@ def test_variables_lists_units_and_every_range():
 
 # --- the design check of a build (issue 13): designs the book cannot analyse -------------
 
-from microscope_support.book.parameters import (
-    BuildParameterError,
-    design_problems,
-    parse_parameters_source,
-    resolve_build_parameters,
-)
+from microscope_support.book.chapter_parameters import Chapter  # noqa: E402
+from microscope_support.book.parameters import BuildParameterError, resolve_build_parameters  # noqa: E402
+from microscope_support.validity import design_problems  # noqa: E402
 
 _ALL_DAMPING = [f"z{j}{a}" for j in "OABC" for a in "xyz"]
 
@@ -313,9 +310,7 @@ def test_a_mass_matrix_that_is_not_positive_definite_is_refused(monkeypatch):
 
 def test_a_softer_joint_b_passes_and_its_practical_range_is_a_warning():
     """Issue 13's first what-if (chapter 4 itself studies TBx/2): the book must build it."""
-    declarations = {
-        "ch_a": parse_parameters_source("design_overrides = {}\nreading = 'literal'  # choices: literal | updated\n")
-    }
+    declarations = {"ch_a": Chapter}  # design_overrides and reading
     resolved = resolve_build_parameters({"design": {"TBx": 2.0e3}}, declarations)
     assert resolved.design_overrides == {"TBx": 2000.0}
     assert (
@@ -329,7 +324,7 @@ def test_a_softer_joint_b_passes_and_its_practical_range_is_a_warning():
 
 
 def test_params_refused_by_the_design_check_name_the_variables():
-    declarations = {"ch_a": parse_parameters_source("design_overrides = {}\n")}
+    declarations = {"ch_a": Chapter}
     with pytest.raises(BuildParameterError) as raised:
         resolve_build_parameters({"design": {"TAy": 1.0e-3, "Mmic": 0.5}}, declarations)
     (message,) = raised.value.messages

@@ -586,10 +586,10 @@ def test_evaluate_rows_gives_the_same_vectorised_or_not_for_a_design_the_model_c
 
 
 def test_the_design_check_names_a_design_the_model_cannot_analyse_for_what_it_is():
-    """book/parameters.py design_problems: evaluate refuses the design with ModelError (the mass
+    """The design check (microscope_support.validity.design_problems): evaluate refuses the design with ModelError (the mass
     matrix is singular to working precision); the check reported it as "every mode is
     overdamped"."""
-    from microscope_support.book.parameters import design_problems
+    from microscope_support.validity import design_problems
 
     problems = design_problems(_make_design("literal", _NANOGRAM_YOKE))
     assert problems

@@ -8,12 +8,13 @@ tests/notebook_cases.py.
 
 from __future__ import annotations
 
+import ast
+
 import nbformat
 import pytest
 
 from tests.book_pipeline import read_glued_values, small_book, toc_notebook_stems
 from tests.notebook_cases import NOTEBOOK_CASES
-from microscope_support.book.parameters import parse_parameters_source
 
 pytestmark = pytest.mark.book
 
@@ -43,7 +44,8 @@ def test_notebook_runs_with_smoke_parameters(book, stem):
     smoke = NOTEBOOK_CASES[stem].smoke_parameters
     if smoke:
         assert len(injected) == 1, f"papermill injected no parameters into {stem}"
-        values = {name: p.default for name, p in parse_parameters_source(injected[0].source).items()}
+        tree = ast.parse(injected[0].source)  # papermill's `name = literal` lines
+        values = {node.targets[0].id: ast.literal_eval(node.value) for node in tree.body}
         for name, value in smoke.items():
             assert values.get(name) == value, f"{name} = {value!r} was not injected into {stem}"
 

@@ -99,7 +99,7 @@ def test_the_book_s_check_is_the_library_s():
     from microscope_support.book import parameters
 
     design = _design(TAy=1e-3, Mmic=0.5)
-    assert parameters.design_problems(design) == design_problems(design)
+    assert parameters.check_design({"TAy": 1e-3, "Mmic": 0.5})[0] == design_problems(design)
     assert design_warnings(_design(Mmic=1e6)) and design_problems(_design(Mmic=1e6)) == []
 
 
