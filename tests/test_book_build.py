@@ -130,7 +130,7 @@ def _ranged_parameter():
     """(notebook, parameter) of the first parameter that declares a range, or None."""
     for stem, model in _declarations().items():
         for parameter in declared(model).values():
-            if parameter.value_range is not None:
+            if parameter.limits[:1].isdigit():
                 return stem, parameter
     return None
 
@@ -161,25 +161,25 @@ def _bad_files():
             ["design.NoSuchVariable = 1.0", "unknown design variable"],
         ),
         ("design-value-out-of-range", "design:\n  Mmic: -1.0\n", ["design.Mmic = -1.0", "allowed", "Mmic > 0 kg"]),
-        ("design-value-wrong-type", "design:\n  Mmic: heavy\n", ["design.Mmic = 'heavy'", "wrong type"]),
+        ("design-value-wrong-type", "design:\n  Mmic: heavy\n", ["design.Mmic = 'heavy'", "must be a number"]),
     ]
     ranged = _ranged_parameter()
     if ranged is not None:
         stem, parameter = ranged
         is_list = parameter.type_name.startswith("list")
-        high = float(parameter.value_range.split("..")[1].split()[0])
+        high = float(parameter.limits.split("..")[1].split()[0].rstrip(","))
         too_big = int(high) + 1 if parameter.type_name.endswith("int") else high * 2 + 1
         where = f"notebooks.{stem}.{parameter.name}" + ("[0]" if is_list else "")
         cases += [
             (
                 "wrong-type",
                 f"notebooks:\n  {stem}:\n    {parameter.name}: not-a-number\n",
-                [f"notebooks.{stem}.{parameter.name} = 'not-a-number'", "wrong type (str)", parameter.allowed()],
+                [f"notebooks.{stem}.{parameter.name} = 'not-a-number'", "wrong type (str)", parameter.allowed],
             ),
             (
                 "out-of-range",
                 yaml.safe_dump({"notebooks": {stem: {parameter.name: [too_big] if is_list else too_big}}}),
-                [f"{where} = {too_big!r}", "out of range", parameter.allowed()],
+                [f"{where} = {too_big!r}", "out of range", parameter.allowed],
             ),
         ]
     return cases
@@ -228,11 +228,11 @@ class _ChB(Chapter):
 def test_parameters_declarations_are_read():
     parameters = declared(_ChA)
     assert list(parameters) == ["design_overrides", "reading", "levels", "configurations", "ratio", "method", "gain"]
-    assert parameters["levels"].default == 5 and parameters["levels"].allowed() == "int in 2..21"
-    assert parameters["configurations"].allowed() == "list of int in 1..6 (each element)"
-    assert parameters["ratio"].allowed() == "number in 0.01..0.5"
-    assert parameters["method"].choices == "modal | time"
-    assert parameters["design_overrides"].value_range is None and parameters["design_overrides"].type_name == "mapping"
+    assert parameters["levels"].default == 5 and parameters["levels"].allowed == "int in 2..21"
+    assert parameters["configurations"].allowed == "list of int in 1..6 (each element)"
+    assert parameters["ratio"].allowed == "number in 0.01..0.5"
+    assert parameters["method"].limits == "modal | time"
+    assert parameters["design_overrides"].limits == "" and parameters["design_overrides"].type_name == "mapping"
 
 
 @pytest.mark.parametrize(
@@ -246,7 +246,7 @@ def test_parameters_declarations_are_read():
     ],
 )
 def test_good_values_pass(name, value, expected):
-    checked, errors = _check(_ChA, name, value, name)
+    checked, errors = _check(_ChA, "ch_a", name, value, name)
     assert errors == [] and checked == expected and type(checked) is type(expected)
 
 
@@ -268,7 +268,7 @@ def test_good_values_pass(name, value, expected):
     ],
 )
 def test_bad_values_are_named_with_the_allowed_values(name, value, fragment):
-    _, errors = _check(_ChA, name, value, name)
+    _, errors = _check(_ChA, "ch_a", name, value, name)
     assert len(errors) == 1 and fragment in errors[0], errors
 
 

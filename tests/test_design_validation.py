@@ -116,7 +116,7 @@ def test_numeric_strings_are_taken_the_same_in_python_and_in_a_params_file(text,
 
 @pytest.mark.parametrize(
     "value, fragment",
-    [("heavy", "wrong type (str)"), (True, "booleans are not taken as 0/1"), (None, "wrong type (null)")],
+    [("heavy", "must be a number, got the text"), (True, "booleans are not taken as 0/1"), (None, "got None")],
 )
 def test_a_params_file_refuses_what_python_refuses(value, fragment):
     _, errors = validate_design_overrides({"Mmic": value})

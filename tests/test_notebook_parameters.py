@@ -55,10 +55,10 @@ def _misspelt(stem) -> tuple[str, str]:
 def _too_big(stem):
     """(name, value out of range, the allowed text) of the chapter's first ranged parameter."""
     for name, parameter in _declared(stem).items():
-        if parameter.value_range is not None:
-            high = float(parameter.value_range.split("..")[1].split()[0])
+        if parameter.limits[:1].isdigit():
+            high = float(parameter.limits.split("..")[1].split()[0].rstrip(","))
             value = int(high) + 1 if parameter.type_name.endswith("int") else high * 2 + 1
-            return name, [value] if parameter.type_name.startswith("list") else value, parameter.allowed()
+            return name, [value] if parameter.type_name.startswith("list") else value, parameter.allowed
     raise AssertionError(f"{stem} declares no range")
 
 
@@ -71,7 +71,7 @@ def _list_value(stem, name) -> list:
     parameter = _declared(stem)[name]
     if len(parameter.default) >= 2:
         return parameter.default[:2]
-    low, high = (float(x) for x in parameter.value_range.split()[0].split(".."))
+    low, high = (float(x) for x in parameter.limits.split()[0].split(".."))
     return [int(low), int(high)] if parameter.type_name == "list of int" else [low, high]
 
 
@@ -120,7 +120,7 @@ def test_design_overrides_are_checked_like_a_params_file():
         check_notebook_parameters(stem, _namespace(stem, {"design_overrides": {"TAY": 1e5, "Mmic": True}}))
     text = str(raised.value)
     assert "design_overrides.TAY = 100000.0: unknown design variable 'TAY'; did you mean" in text
-    assert "design_overrides.Mmic = True: wrong type (bool)" in text
+    assert "design_overrides.Mmic = True: design variable 'Mmic' must be a number, got the boolean True" in text
     with pytest.raises(NotebookParameterError, match="beyond the linear range of the model.*TAy = 0.001"):
         check_notebook_parameters(stem, _namespace(stem, {"design_overrides": "{TAy: 1.0e-3, Mmic: 0.5}"}))
     namespace = _namespace(stem, {"design_overrides": {"TAy": "6.0e4"}})
@@ -209,8 +209,8 @@ def test_papermill_run_parses_a_list_given_as_a_string(stem, tmp_path):
         value = _list_value(stem, name)
         given = {name: str(value)}  # papermill -p configurations "[1, 4]"
     else:  # a chapter without a list: an int where the default is a float
-        name = next(n for n, p in declared.items() if isinstance(p.default, float) and p.value_range)
-        value = float(int(declared[name].value_range.split("..")[0]) + 1)
+        name = next(n for n, p in declared.items() if isinstance(p.default, float) and p.limits)
+        value = float(int(declared[name].limits.split("..")[0]) + 1)
         given = {name: int(value)}
     executed = _papermill(_short_copy(stem, tmp_path), tmp_path / "out.ipynb", given)
     printed = executed.cells[-1].outputs[0]["text"]

@@ -87,9 +87,9 @@ class _Example(Chapter):
 
 def test_a_declaration_gives_range_choices_and_power_of_two():
     parameters = declared(_Example)
-    assert parameters["levels"].value_range == "2..21" and parameters["levels"].annotation == "int"
-    assert parameters["method"].choices == "modal | time" and parameters["method"].allowed() == "str one of modal | time"
-    assert parameters["samples"].power_of_two and parameters["samples"].allowed() == "int in 8..4096, a power of 2"
+    assert parameters["levels"].limits == "2..21" and parameters["levels"].annotation == "int"
+    assert parameters["method"].limits == "modal | time" and parameters["method"].allowed == "str one of modal | time"
+    assert parameters["samples"].allowed == "int in 8..4096, a power of 2"
     assert parameters["configurations"].type_name == "list of int" and parameters["configurations"].annotation == "list[int]"
     assert parameters_cell(_Example).splitlines()[3] == 'method: str = "modal"  # method'
 
@@ -106,7 +106,7 @@ def test_a_default_that_contradicts_its_type_is_refused(annotation, default):
 
 def test_sobol_samples_is_declared_a_power_of_two():
     parameter = declared(chapter_model("ch4_design_studies"))["sobol_samples"]
-    assert parameter.power_of_two and parameter.value_range == "8..4096"
+    assert parameter.limits == "8..4096, a power of 2"
 
 
 @pytest.mark.parametrize(

@@ -534,7 +534,7 @@ def list_chapter_parameters(stem: str, model: Any) -> str:
         f"Parameters of {stem} (--set NAME=VALUE, values read as YAML; --preset {' | '.join(presets.preset_names())}):"
     ]
     for name, parameter in parameters.declared(model).items():
-        limits = parameter.limits()
+        limits = parameter.limits
         if name == parameters.DESIGN_PARAMETER:
             limits = "design variables (microscope-support variables), given with --design NAME=VALUE"
         smoke_text = f"; smoke: {smoke[name]!r}" if name in smoke else ""

@@ -31,7 +31,13 @@ PowerOfTwo = Annotated[int, AfterValidator(_power_of_two), Field(json_schema_ext
 
 
 class Chapter(BaseModel):
-    """Parameters every chapter has. Strict: an int is no bool, a number no string; defaults checked."""
+    """Parameters every chapter has. Strict: an int is no bool, a number no string; defaults checked.
+
+    Parameters
+    ----------
+    design_overrides, reading
+        The design variables changed (name -> SI value) and the model reading.
+    """
 
     model_config = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False, validate_default=True)
     design_overrides: dict = _p({}, "design variable name -> value (SI), see the page on re-running")

@@ -1,13 +1,7 @@
 """Checks of the chapter parameters declared in :mod:`~microscope_support.book.chapter_parameters`:
-of a PARAMS file before a book build, and of a chapter run on its own under papermill.
-
-A PARAMS file (YAML, see book/rerun.md) has the keys ``preset`` (of
-:mod:`microscope_support.book.presets`), ``design`` (design variables, every chapter),
-``all`` (parameters of every chapter that has them) and ``notebooks`` (per chapter, which
-may name its own ``preset``). Later sources win: the defaults, the top-level preset, a
-chapter's preset, ``all``, the chapter's values. Every problem is reported at once, naming
-the parameter, the value and the allowed values; the design is checked by the library
-(``Design.with_values`` and :mod:`microscope_support.validity`).
+of a PARAMS file before a book build (book/rerun.md), and of a chapter run under papermill.
+Every problem is reported at once, naming the parameter, the value and the allowed values;
+the design is checked by the library (``Design.with_values``, :mod:`microscope_support.validity`).
 """
 
 from __future__ import annotations
@@ -19,7 +13,7 @@ import re
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import nbformat
 import yaml
@@ -27,16 +21,15 @@ from pydantic import ValidationError
 
 from microscope_support.book.chapter_parameters import CHAPTERS, Chapter
 
-__all__ = ["DESIGN_PARAMETER", "PRESET_KEY", "PAPERMILL_NAMES", "BuildParameterError", "NotebookParameterError"]
-__all__ += ["Declared", "declared", "BuildParameters", "DuplicateKeyError", "load_params_file", "chapter_model"]
-__all__ += ["validate_design_overrides", "check_design", "resolve_build_parameters", "check_notebook_parameters"]
-__all__ += ["parameters_cell", "read_notebook_parameters", "check_cell_source", "write_cells", "main"]
+__all__ = ["DESIGN_PARAMETER", "PRESET_KEY", "BuildParameterError", "NotebookParameterError", "Declared"]
+__all__ += ["declared", "chapter_model", "BuildParameters", "DuplicateKeyError", "load_params_file", "check_design"]
+__all__ += ["validate_design_overrides", "resolve_build_parameters", "check_notebook_parameters", "parameters_cell"]
+__all__ += ["read_notebook_parameters", "check_cell_source", "write_cells"]
 
-DESIGN_PARAMETER, PRESET_KEY = "design_overrides", "preset"
-PAPERMILL_NAMES = ("PAPERMILL_INPUT_PATH", "PAPERMILL_OUTPUT_PATH")  # papermill --inject-paths
-_TOP_LEVEL_KEYS = ("preset", "design", "all", "notebooks")
-_RANGE = dict.fromkeys(("greater_than_equal", "less_than_equal", "finite_number"), "out of range")
-_KINDS = {**_RANGE, "literal_error": "not an allowed choice", "power_of_two": "not a power of 2"}
+_MODULE = "microscope_support.book.parameters"
+DESIGN_PARAMETER, PRESET_KEY, _TOP_LEVEL_KEYS = "design_overrides", "preset", ("preset", "design", "all", "notebooks")
+_KINDS = dict.fromkeys(("greater_than_equal", "less_than_equal", "finite_number"), "out of range")
+_KINDS |= {"literal_error": "not an allowed choice", "power_of_two": "not a power of 2"}
 _TYPES = {"integer": ("int", "int"), "number": ("number", "float"), "string": ("str", "str")}
 _TYPES |= {"boolean": ("bool", "bool"), "object": ("mapping", "dict")}
 
@@ -61,28 +54,18 @@ class NotebookParameterError(BuildParameterError):
         return f"bad parameters for chapter {self.stem}; nothing was computed:{lines}"
 
 
-@dataclass(frozen=True)
-class Declared:
-    """One parameter as messages and pages show it: ``annotation`` as the parameters cell
-    writes it (``list[int]``), ``type_name`` as a reader reads it (``list of int``)."""
+class Declared(NamedTuple):
+    """A parameter as messages and pages show it: ``annotation`` as the parameters cell writes
+    it (``list[int]``), ``type_name`` as a reader reads it (``list of int``), ``limits`` the
+    allowed values without the type (``8..4096, a power of 2``; '' if any)."""
 
     name: str
     default: Any
     description: str
     annotation: str
     type_name: str
-    value_range: str | None = None  # "1..6 (each element)"
-    choices: str | None = None  # "literal | updated"
-    power_of_two: bool = False
-
-    def limits(self) -> str:
-        """The allowed values without the type (``8..4096, a power of 2``; '' if any)."""
-        return ", ".join(filter(None, [self.value_range, self.choices, "a power of 2" * self.power_of_two]))
-
-    def allowed(self) -> str:
-        """The allowed values (``int in 8..4096, a power of 2``)."""
-        text = self.type_name + (f" in {self.value_range}" if self.value_range else "")
-        return text + (f" one of {self.choices}" if self.choices else "") + (", a power of 2" * self.power_of_two)
+    limits: str
+    allowed: str  # "int in 8..4096, a power of 2"
 
 
 def _number(value: float) -> str:
@@ -96,17 +79,15 @@ def declared(model: type[Chapter]) -> dict[str, Declared]:
     for name, prop in model.model_json_schema()["properties"].items():
         item, is_list = prop.get("items", prop), prop["type"] == "array"
         kind, annotation = _TYPES[item["type"]]
-        span = f"{_number(item['minimum'])}..{_number(item['maximum'])}" if "maximum" in item else None
-        result[name] = Declared(
-            name,
-            model.model_fields[name].default,
-            prop.get("description", ""),
-            f"list[{annotation}]" if is_list else annotation,
-            f"list of {kind}" if is_list else kind,
-            span and span + " (each element)" * is_list,
-            " | ".join(item["enum"]) if "enum" in item else None,
-            bool(item.get("powerOfTwo")),
-        )
+        span = f"{_number(item['minimum'])}..{_number(item['maximum'])}" if "maximum" in item else ""
+        span += " (each element)" * bool(span and is_list)
+        choices, power = " | ".join(item.get("enum", [])), "a power of 2" * bool(item.get("powerOfTwo"))
+        kind = f"list of {kind}" if is_list else kind
+        allowed = kind + f" in {span}" * bool(span) + f" one of {choices}" * bool(choices) + f", {power}" * bool(power)
+        limits = ", ".join(filter(None, [span, choices, power]))
+        annotation = f"list[{annotation}]" if is_list else annotation
+        default = model.model_fields[name].default
+        result[name] = Declared(name, default, prop.get("description", ""), annotation, kind, limits, allowed)
     return result
 
 
@@ -118,27 +99,6 @@ def _did_you_mean(name: Any, known: list[str]) -> str:
     close = [k for k in known if k.casefold() == str(name).casefold()]
     close = list(dict.fromkeys(close + difflib.get_close_matches(str(name), known, n=3, cutoff=0.6)))[:3]
     return f" (did you mean {' or '.join(map(repr, close))}?)" if close else ""
-
-
-def _check(model: type[Chapter], name: str, value: Any, where: str) -> tuple[Any, list[str]]:
-    """(the value as the chapter gets it, the problems of ``value`` for parameter ``name``)."""
-    try:
-        return getattr(model.model_validate({name: value}), name), []
-    except ValidationError as error:
-        allowed = declared(model)[name].allowed()
-        problems = [(e, _KINDS.get(e["type"], f"wrong type ({_type_of(e['input'])})")) for e in error.errors()]
-        return value, [
-            f"{where}{''.join(f'[{i}]' for i in e['loc'][1:])} = {e['input']!r}: {kind}; allowed: {allowed}"
-            for e, kind in problems
-        ]
-
-
-def _unknown(where: str, value: Any, stem: str, model: type[Chapter]) -> str:
-    known = [name for name in model.model_fields if name != DESIGN_PARAMETER]
-    name = where.rsplit(".", 1)[-1]
-    return f"{where} = {value!r}: unknown parameter of {stem}{_did_you_mean(name, known)}; its parameters: " + (
-        ", ".join(known) or "(none)"
-    )
 
 
 def chapter_model(stem: str) -> type[Chapter]:
@@ -179,12 +139,10 @@ class _ParamsLoader(yaml.SafeLoader):
         lines: dict[Any, int] = {}
         for key_node, _ in node.value if isinstance(node, yaml.MappingNode) else []:
             key, line = self.construct_object(key_node, deep=True), key_node.start_mark.line + 1
-            if key_node.tag.endswith(":merge") or not isinstance(key, (str, int, float, bool, type(None))):
-                continue
-            if key in lines:
+            if key in lines and isinstance(key, str | int | float | bool | None):
                 problem = f"duplicate key {key!r} at line {line} (first given at line {lines[key]}); give each key once"
                 raise DuplicateKeyError("while reading a mapping", node.start_mark, problem, key_node.start_mark)
-            lines[key] = line
+            lines[key if isinstance(key, str | int | float | bool | None) else object()] = line
         return super().construct_mapping(node, deep=deep)
 
 
@@ -209,42 +167,27 @@ def load_params_file(path: str | Path) -> dict[str, Any]:
     return document or {}
 
 
-def _design_number(value: Any) -> float | None:
-    """A number or a string holding one (as ``Design.with_values`` takes it); None otherwise."""
-    try:
-        return None if isinstance(value, bool) else float(str(value).strip().replace("_", ""))
-    except ValueError:
-        return None
-
-
 def validate_design_overrides(
     design: Any, load_design: Callable[[], Any] | None = None, where: str = "design"
 ) -> tuple[dict[str, Any], list[str]]:
-    """(the overrides as floats, the problems): each checked by the library's design model, all
-    together first (variables may constrain each other), then each alone to name every bad one."""
-    if design is None or design == {}:
-        return {}, []
-    if not isinstance(design, dict):
+    """(the overrides as floats, the problems), by the library's design model: all together
+    (variables may constrain each other), else each alone, to name every bad one."""
+    if not isinstance(design, dict | None):
         return {}, [f"{where} = {design!r}: must be a mapping of design variable name -> value"]
-    if load_design is None:
-        from microscope_support import load_design
-    base, numbers, errors = load_design(), {}, []
-    for name, value in design.items():
-        if (number := _design_number(value)) is None:
-            bool_note = " (booleans are not taken as 0/1)" * isinstance(value, bool)
-            errors.append(f"{where}.{name} = {value!r}: wrong type ({_type_of(value)}); allowed: a number{bool_note}")
-        else:
-            numbers[name] = number
+    if not design:
+        return {}, []
+    base = (load_design or __import__("microscope_support").load_design)()
     try:
-        base.with_values(**numbers)
+        checked = base.with_values(**design)
+        return {name: float(checked[name]) for name in design}, []
     except (ValueError, TypeError) as together:
-        for name, number in numbers.items():
+        errors = []
+        for name, value in design.items():
             try:
-                base.with_values(**{name: number})
+                base.with_values(**{name: value})
             except (ValueError, TypeError) as error:
-                errors.append(f"{where}.{name} = {design[name]!r}: {error}")
-        errors += [] if errors else [f"{where} (all overrides together) = {design!r}: {together}"]
-    return (numbers if not errors else dict(design)), errors
+                errors.append(f"{where}.{name} = {value!r}: {error}")
+        return dict(design), errors or [f"{where} (all overrides together) = {design!r}: {together}"]
 
 
 def check_design(overrides: Mapping[str, Any], readings: list[str] | tuple[str, ...] = ("literal",)):
@@ -264,14 +207,21 @@ def check_design(overrides: Mapping[str, Any], readings: list[str] | tuple[str, 
     return problems, warnings_found
 
 
+def _mapping(document: Mapping[str, Any], key: str, errors: list[str]) -> dict[str, Any]:
+    value = document.get(key) or {}
+    errors += [] if isinstance(value, dict) else [f"{key} = {value!r}: must be a mapping of names to values"]
+    return value if isinstance(value, dict) else {}
+
+
 def resolve_build_parameters(
     document: Mapping[str, Any],
     declarations: Mapping[str, type[Chapter]],
     load_design: Callable[[], Any] | None = None,
     params_file: Path | None = None,
 ) -> BuildParameters:
-    """Check a PARAMS ``document`` against the chapters' ``declarations`` (stem -> model) and
-    the design model; BuildParameterError lists every problem."""
+    """Check a PARAMS ``document`` against the chapters' ``declarations`` (stem -> model) and the
+    design model; BuildParameterError lists every problem. Later sources win: the defaults,
+    the top-level preset, a chapter's preset, ``all``, the chapter's own values."""
     from microscope_support.book import presets
 
     errors = [
@@ -281,70 +231,62 @@ def resolve_build_parameters(
         if key not in _TOP_LEVEL_KEYS
     ]
     overrides, design_errors = validate_design_overrides(document.get("design"), load_design)
-    errors += design_errors
+    shared, notebooks = _mapping(document, "all", errors), _mapping(document, "notebooks", errors)
     result = BuildParameters(overrides, params_file=params_file, declarations=dict(declarations))
-    if overrides and not design_errors:
-        base = load_design() if load_design else __import__("microscope_support").load_design()
-        result.design_defaults = {name: base[name] for name in overrides}
-    for stem, model in declarations.items():
-        result.notebooks[stem] = model().model_dump() | ({DESIGN_PARAMETER: dict(overrides)} if overrides else {})
-        result.sources[stem] = dict.fromkeys(result.notebooks[stem], "default")
-        result.sources[stem] |= {DESIGN_PARAMETER: "design"} if overrides else {}
+    layers: dict[str, list[tuple[str, str, Any, str]]] = {
+        stem: [] for stem in declarations
+    }  # name, source, value, where
 
-    def apply(stem: str, name: str, value: Any, source: str, where: str) -> None:
-        if name not in declarations[stem].model_fields:
-            errors.append(_unknown(where, value, stem, declarations[stem]))
-            return
-        result.notebooks[stem][name], value_errors = _check(declarations[stem], name, value, where)
-        errors.extend(value_errors)
-        result.sources[stem][name] = source
-
-    def apply_preset(preset: Any, stems: list[str], where: str) -> None:
-        known = isinstance(preset, str) and preset in presets.PRESETS
-        if not known:
-            allowed = f"; allowed: {' | '.join(presets.preset_names())}"
-            errors.append(
-                f"{where} = {preset!r}: unknown preset{_did_you_mean(preset, list(presets.PRESETS))}{allowed}"
-            )
-        for stem in stems if known else []:
-            for name, value in presets.preset_parameters(preset, stem).items():
-                apply(stem, name, value, "preset", f"{where} ({preset}: {stem}.{name})")
+    def preset(name: Any, stems: list[str], where: str) -> None:
+        if not (isinstance(name, str) and name in presets.PRESETS):
+            allowed = f"{_did_you_mean(name, list(presets.PRESETS))}; allowed: {' | '.join(presets.preset_names())}"
+            errors.append(f"{where} = {name!r}: unknown preset{allowed}")
+        for stem in stems if isinstance(name, str) and name in presets.PRESETS else []:
+            parameters = presets.preset_parameters(name, stem).items()
+            layers[stem] += [(key, "preset", value, f"{where} ({name}: {stem}.{key})") for key, value in parameters]
 
     if document.get(PRESET_KEY) is not None:
-        apply_preset(document[PRESET_KEY], list(declarations), PRESET_KEY)
-    sections = {key: document.get(key) or {} for key in ("all", "notebooks")}
-    for key, section in sections.items():
-        if not isinstance(section, dict):
-            errors.append(f"{key} = {section!r}: must be a mapping of {'parameter' if key == 'all' else 'notebook'}s")
-            sections[key] = {}
-    for stem, values in sections["notebooks"].items():
-        if stem in declarations and isinstance(values, dict) and values.get(PRESET_KEY) is not None:
-            apply_preset(values[PRESET_KEY], [stem], f"notebooks.{stem}.{PRESET_KEY}")
-    for name, value in sections["all"].items():
-        having = [stem for stem, model in declarations.items() if name in model.model_fields]
-        if name == DESIGN_PARAMETER or not having:
-            known = sorted({n for model in declarations.values() for n in model.model_fields} - {DESIGN_PARAMETER})
-            errors.append(
-                f"all.{name}: set design variables under 'design:', not as a notebook parameter"
-                if name == DESIGN_PARAMETER
-                else f"all.{name} = {value!r}: unknown parameter, no notebook declares it"
+        preset(document[PRESET_KEY], list(declarations), PRESET_KEY)
+    for stem, values in notebooks.items():
+        if stem not in declarations or not isinstance(values, dict):
+            known = f"{_did_you_mean(stem, list(declarations))}; notebooks of the book: {', '.join(declarations)}"
+            problem = f"unknown notebook{known}" if stem not in declarations else "must be a mapping of names to values"
+            errors.append(f"notebooks.{stem} = {values!r}: {problem}")
+        elif values.get(PRESET_KEY) is not None:
+            preset(values[PRESET_KEY], [stem], f"notebooks.{stem}.{PRESET_KEY}")
+    known = sorted({name for model in declarations.values() for name in model.model_fields} - {DESIGN_PARAMETER})
+    for name, value in shared.items():
+        having = [
+            stem for stem, model in declarations.items() if name in model.model_fields and name != DESIGN_PARAMETER
+        ]
+        errors += (
+            []
+            if having
+            else [
+                f"all.{name} = {value!r}: unknown parameter, no notebook declares it"
                 f"{_did_you_mean(name, known)}; known parameters: {', '.join(known)}"
-            )
-        for stem in having if name != DESIGN_PARAMETER else []:
-            apply(stem, name, value, "all", f"all.{name} (in {stem})")
-    for stem, values in sections["notebooks"].items():
-        if stem not in declarations:
-            known = ", ".join(declarations)
-            errors.append(
-                f"notebooks.{stem}: unknown notebook{_did_you_mean(stem, list(declarations))}; notebooks: {known}"
-            )
-        elif not isinstance(values, dict):
-            errors.append(f"notebooks.{stem} = {values!r}: must be a mapping of parameter name -> value")
+            ]
+        )
+        for stem in having:
+            layers[stem].append((name, "all", value, f"all.{name} (in {stem})"))
+    for stem, values in notebooks.items():
         for name, value in values.items() if stem in declarations and isinstance(values, dict) else []:
-            if name == DESIGN_PARAMETER:
-                errors.append(f"notebooks.{stem}.{name}: set design variables under 'design:', not per notebook")
-            elif name != PRESET_KEY:
-                apply(stem, name, value, "notebooks", f"notebooks.{stem}.{name}")
+            layers[stem] += [(name, "notebooks", value, f"notebooks.{stem}.{name}")] * (name != PRESET_KEY)
+    for stem, model in declarations.items():
+        result.notebooks[stem], result.sources[stem] = (
+            model().model_dump(),
+            dict.fromkeys(model.model_fields, "default"),
+        )
+        for name, source, value, where in layers[stem]:
+            value, problems = _check(model, stem, name, value, where)
+            errors += problems
+            result.notebooks[stem][name], result.sources[stem][name] = value, source
+        if overrides:
+            result.notebooks[stem][DESIGN_PARAMETER], result.sources[stem][DESIGN_PARAMETER] = dict(overrides), "design"
+    errors += design_errors
+    if overrides and not design_errors:
+        base = (load_design or __import__("microscope_support").load_design)()
+        result.design_defaults = {name: base[name] for name in overrides}
     if overrides and not design_errors and load_design is None:
         readings = sorted({str(values.get("reading", "literal")) for values in result.notebooks.values()})
         problems, result.design_warnings = check_design(overrides, readings)
@@ -354,10 +296,29 @@ def resolve_build_parameters(
     return result
 
 
+def _check(model: type[Chapter], stem: str, name: str, value: Any, where: str) -> tuple[Any, list[str]]:
+    """(the value as the chapter gets it, the problems of ``value`` for parameter ``name``)."""
+    known = [key for key in model.model_fields if key != DESIGN_PARAMETER]
+    if name == DESIGN_PARAMETER:
+        return value, [f"{where} = {value!r}: set design variables under 'design:', not per notebook"]
+    if name not in known:
+        parameters = f"{_did_you_mean(name, known)}; its parameters: {', '.join(known)}"
+        return value, [f"{where} = {value!r}: unknown parameter of {stem}{parameters}"]
+    try:
+        return getattr(model.model_validate({name: value}), name), []
+    except ValidationError as error:
+        problems = [(e, _KINDS.get(e["type"], f"wrong type ({_type_of(e['input'])})")) for e in error.errors()]
+        return value, [
+            f"{where}{''.join(f'[{i}]' for i in e['loc'][1:])} = {e['input']!r}: {kind}; allowed: "
+            + declared(model)[name].allowed
+            for e, kind in problems
+        ]
+
+
 def _from_text(model: type[Chapter], name: str, value: Any) -> Any:
     """A list, mapping or number given as a string (``papermill -p configurations "[1, 4]"``)
     read as YAML, unless the parameter is a string."""
-    if not isinstance(value, str) or declared(model)[name].annotation == "str":
+    if not isinstance(value, str) or name not in model.model_fields or declared(model)[name].annotation == "str":
         return value
     try:
         parsed = yaml.load(value, Loader=_ParamsLoader)
@@ -382,92 +343,72 @@ def check_notebook_parameters(stem: str, namespace: dict[str, Any]) -> dict[str,
 
     from microscope_support.design import PracticalRangeWarning
 
-    model = chapter_model(stem)
-    errors = [
-        _unknown(name, value, stem, model)
+    model, hidden = chapter_model(stem), ("In", "Out", "PAPERMILL_INPUT_PATH", "PAPERMILL_OUTPUT_PATH")
+    given = {
+        name: _from_text(model, name, value)
         for name, value in namespace.items()
-        if isinstance(value, int | float | str | list | dict | None) and name not in model.model_fields
-        if not name.startswith("_") and name not in PAPERMILL_NAMES + ("In", "Out")
-    ]
-    errors += [f"{name}: declared by {stem} but not defined" for name in model.model_fields if name not in namespace]
-    values = {name: _from_text(model, name, namespace[name]) for name in model.model_fields if name in namespace}
-    overrides, design_errors = validate_design_overrides(values.pop(DESIGN_PARAMETER, {}), where=DESIGN_PARAMETER)
-    checked = {}
-    for name, value in values.items():
-        checked[name], value_errors = _check(model, name, value, name)
-        errors += value_errors
-    errors += design_errors
-    if overrides and not errors:
-        problems, practical = check_design(overrides, [str(checked.get("reading", "literal"))])
-        errors += [f"{DESIGN_PARAMETER}: {problem}" for problem in problems]
-        print("".join(f"Warning: {message}\n" for message in practical if not problems), end="")
-    if errors:
-        raise NotebookParameterError(stem, errors)
-    namespace.update(checked, **{DESIGN_PARAMETER: overrides})
+        if isinstance(value, int | float | str | list | dict | None) and not name.startswith("_") and name not in hidden
+    }
+    design = given.pop(DESIGN_PARAMETER, {})
+    try:
+        result = resolve_build_parameters({"design": design, "notebooks": {stem: given}}, {stem: model})
+    except BuildParameterError as error:
+        messages = [m.removeprefix(f"notebooks.{stem}.") for m in error.messages]
+        messages = [DESIGN_PARAMETER + m[6:] if m.startswith("design") else m for m in messages]
+        raise NotebookParameterError(stem, messages) from None
+    print("".join(f"Warning: {message}\n" for message in result.design_warnings), end="")
+    checked = {**result.notebooks[stem], DESIGN_PARAMETER: result.design_overrides}
+    namespace.update(checked)
     warnings.filterwarnings("ignore", category=PracticalRangeWarning)
-    return {DESIGN_PARAMETER: overrides, **checked}
+    return checked
 
 
 def parameters_cell(model: type[Chapter]) -> str:
     """A chapter's ``parameters`` cell: ``name: type = default  # meaning`` (papermill reads the types)."""
-    literal = {
-        d.name: json.dumps(d.default) if isinstance(d.default, str) else repr(d.default)
-        for d in declared(model).values()
-    }
-    return "\n".join(
-        f"{d.name}: {d.annotation} = {literal[d.name]}  # {d.description}" for d in declared(model).values()
-    )
+    lines = [
+        (d, json.dumps(d.default) if isinstance(d.default, str) else repr(d.default)) for d in declared(model).values()
+    ]
+    return "\n".join(f"{d.name}: {d.annotation} = {default}  # {d.description}" for d, default in lines)
 
 
 def read_notebook_parameters(path: str | Path) -> type[Chapter]:
     """The model of the chapter notebook at ``path``, after checking that its ``parameters``
-    cell is the one the model writes (ValueError if not)."""
+    cell is the one the model writes (ValueError if not: :func:`write_cells` writes it)."""
     path = Path(path)
-    model = chapter_model(path.stem)
     cells = [c.source for c in nbformat.read(path, as_version=4).cells if "parameters" in c.metadata.get("tags", [])]
-    if cells != [parameters_cell(model)]:
-        raise ValueError(
-            f"{path}: its parameters cell is not its declaration's (write it: python -m microscope_support.book.parameters {path})"
-        )
-    return model
+    if cells != [parameters_cell(chapter_model(path.stem))]:
+        raise ValueError(f"{path}: its parameters cell is not its declaration's (python -m {_MODULE} {path})")
+    return chapter_model(path.stem)
 
 
 def check_cell_source(stem: str) -> str:
     """The source of chapter ``stem``'s check cell."""
-    return f'from microscope_support.book.parameters import check_notebook_parameters\ncheck_notebook_parameters("{stem}", globals())'
+    return f'from {_MODULE} import check_notebook_parameters\ncheck_notebook_parameters("{stem}", globals())'
 
 
-def write_cells(path: str | Path) -> bool:
+def write_cells(path: Path) -> bool:
     """Write the notebook's ``parameters`` cell from its model and the check cell right after it
     (tagged ``remove-cell``; papermill injects its cell between the two); whether it changed."""
-    path = Path(path)
     notebook = nbformat.read(path, as_version=4)
     before = nbformat.writes(notebook)
     checks = [c for c in notebook.cells if c.cell_type == "code" and "check_notebook_parameters(" in c.source]
     notebook.cells = [c for c in notebook.cells if all(c is not check for check in checks)]
-    found = [i for i, c in enumerate(notebook.cells) if "parameters" in c.metadata.get("tags", [])]
-    if len(found) != 1:
-        raise ValueError(f"{path}: needs exactly one code cell tagged 'parameters', found {len(found)}")
-    notebook.cells[found[0]].source = parameters_cell(chapter_model(path.stem))
+    (index,) = [i for i, c in enumerate(notebook.cells) if "parameters" in c.metadata.get("tags", [])]
+    notebook.cells[index].source = parameters_cell(chapter_model(path.stem))
     check = checks[0] if checks else nbformat.v4.new_code_cell()
     check.source, check.metadata["tags"] = check_cell_source(path.stem), ["remove-cell"]
-    notebook.cells.insert(found[0] + 1, check)
-    if nbformat.writes(notebook) == before:
-        return False
-    nbformat.write(notebook, path)
-    return True
+    notebook.cells.insert(index + 1, check)
+    changed = nbformat.writes(notebook) != before
+    if changed:
+        nbformat.write(notebook, path)
+    return changed
 
 
-def main(argv: list[str] | None = None) -> int:
-    """``python -m microscope_support.book.parameters FILE...``: the parameters and check cells
-    of chapter notebooks, the parameters table of book/rerun.md, written from the models."""
+if __name__ == "__main__":  # python -m microscope_support.book.parameters notebooks/ch*.ipynb book/rerun.md
+    import sys
+
     from microscope_support.book.parameters_page import write_parameters_table
 
-    for path in map(Path, argv if argv is not None else __import__("sys").argv[1:]):
+    for path in map(Path, sys.argv[1:]):
         changed = write_cells(path) if path.suffix == ".ipynb" else write_parameters_table(path)
         print(f"{path}: {'written' if changed else 'unchanged'}")
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

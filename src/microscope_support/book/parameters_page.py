@@ -61,7 +61,7 @@ def render_build_parameters_page(parameters: BuildParameters, titles: dict[str, 
         for name, parameter in declared(parameters.declarations[stem]).items():
             source, used = parameters.sources[stem][name], _code(values[name])
             used = f"**{used}**" if source != "default" else used
-            row = f"| `{name}` | {used} | {_code(parameter.default)} | {_cell(parameter.allowed())} |"
+            row = f"| `{name}` | {used} | {_code(parameter.default)} | {_cell(parameter.allowed)} |"
             lines += [f"{row} {_SOURCE_TEXT[source]} |"] if name != DESIGN_PARAMETER else []
         lines += [":::", ""]
     return "\n".join(lines)
@@ -93,7 +93,7 @@ def parameters_table() -> str:
     lines = ["| Chapter | Parameter | Default | Allowed | Meaning |", "| --- | --- | --- | --- | --- |"]
     for stem, model in CHAPTERS.items():
         lines += [
-            f"| `{stem}` | `{d.name}` | {_code(d.default)} | {_cell(d.allowed())} | {_cell(d.description)} |"
+            f"| `{stem}` | `{d.name}` | {_code(d.default)} | {_cell(d.allowed)} | {_cell(d.description)} |"
             for d in declared(model).values()
             if d.name != DESIGN_PARAMETER
         ]
