@@ -91,7 +91,7 @@ def test_a_declaration_gives_range_choices_and_power_of_two():
     assert parameters["method"].limits == "modal | time" and parameters["method"].allowed == "str one of modal | time"
     assert parameters["samples"].allowed == "int in 8..4096, a power of 2"
     assert parameters["configurations"].type_name == "list of int" and parameters["configurations"].annotation == "list[int]"
-    assert parameters_cell(_Example).splitlines()[3] == 'method: str = "modal"  # method'
+    assert parameters_cell(_Example).splitlines()[3] == "method: str = 'modal'  # method"
 
 
 @pytest.mark.parametrize("annotation, default", [(str, 5), (int, True), (dict, [1])])

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import difflib
 import functools
-import json
 import re
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -233,9 +232,7 @@ def resolve_build_parameters(
     overrides, design_errors = validate_design_overrides(document.get("design"), load_design)
     shared, notebooks = _mapping(document, "all", errors), _mapping(document, "notebooks", errors)
     result = BuildParameters(overrides, params_file=params_file, declarations=dict(declarations))
-    layers: dict[str, list[tuple[str, str, Any, str]]] = {
-        stem: [] for stem in declarations
-    }  # name, source, value, where
+    layers: dict[str, list[tuple[str, str, Any, str]]] = {stem: [] for stem in declarations}  # name, source, ...
 
     def preset(name: Any, stems: list[str], where: str) -> None:
         if not (isinstance(name, str) and name in presets.PRESETS):
@@ -256,27 +253,17 @@ def resolve_build_parameters(
             preset(values[PRESET_KEY], [stem], f"notebooks.{stem}.{PRESET_KEY}")
     known = sorted({name for model in declarations.values() for name in model.model_fields} - {DESIGN_PARAMETER})
     for name, value in shared.items():
-        having = [
-            stem for stem, model in declarations.items() if name in model.model_fields and name != DESIGN_PARAMETER
-        ]
-        errors += (
-            []
-            if having
-            else [
-                f"all.{name} = {value!r}: unknown parameter, no notebook declares it"
-                f"{_did_you_mean(name, known)}; known parameters: {', '.join(known)}"
-            ]
-        )
-        for stem in having:
-            layers[stem].append((name, "all", value, f"all.{name} (in {stem})"))
+        having = [stem for stem, model in declarations.items() if name in model.model_fields]
+        if not having:
+            known_text = f"{_did_you_mean(name, known)}; known parameters: {', '.join(known)}"
+            errors.append(f"all.{name} = {value!r}: unknown parameter, no notebook declares it{known_text}")
+        layers |= {stem: [*layers[stem], (name, "all", value, f"all.{name} (in {stem})")] for stem in having}
     for stem, values in notebooks.items():
         for name, value in values.items() if stem in declarations and isinstance(values, dict) else []:
             layers[stem] += [(name, "notebooks", value, f"notebooks.{stem}.{name}")] * (name != PRESET_KEY)
     for stem, model in declarations.items():
-        result.notebooks[stem], result.sources[stem] = (
-            model().model_dump(),
-            dict.fromkeys(model.model_fields, "default"),
-        )
+        result.notebooks[stem] = model().model_dump()
+        result.sources[stem] = dict.fromkeys(model.model_fields, "default")
         for name, source, value, where in layers[stem]:
             value, problems = _check(model, stem, name, value, where)
             errors += problems
@@ -354,7 +341,9 @@ def check_notebook_parameters(stem: str, namespace: dict[str, Any]) -> dict[str,
         result = resolve_build_parameters({"design": design, "notebooks": {stem: given}}, {stem: model})
     except BuildParameterError as error:
         messages = [m.removeprefix(f"notebooks.{stem}.") for m in error.messages]
-        messages = [DESIGN_PARAMETER + m[6:] if m.startswith("design") else m for m in messages]
+        messages = [
+            DESIGN_PARAMETER + m[6:] if m.startswith(("design.", "design:", "design ")) else m for m in messages
+        ]
         raise NotebookParameterError(stem, messages) from None
     print("".join(f"Warning: {message}\n" for message in result.design_warnings), end="")
     checked = {**result.notebooks[stem], DESIGN_PARAMETER: result.design_overrides}
@@ -365,10 +354,7 @@ def check_notebook_parameters(stem: str, namespace: dict[str, Any]) -> dict[str,
 
 def parameters_cell(model: type[Chapter]) -> str:
     """A chapter's ``parameters`` cell: ``name: type = default  # meaning`` (papermill reads the types)."""
-    lines = [
-        (d, json.dumps(d.default) if isinstance(d.default, str) else repr(d.default)) for d in declared(model).values()
-    ]
-    return "\n".join(f"{d.name}: {d.annotation} = {default}  # {d.description}" for d, default in lines)
+    return "\n".join(f"{d.name}: {d.annotation} = {d.default!r}  # {d.description}" for d in declared(model).values())
 
 
 def read_notebook_parameters(path: str | Path) -> type[Chapter]:

@@ -55,7 +55,7 @@ def render_build_parameters_page(parameters: BuildParameters, titles: dict[str, 
         lines += [f"### {title}", "", f"Notebook `notebooks/{stem}.ipynb`, page {{doc}}`../notebooks/{stem}`.", ""]
         lines += [
             f":::{{table}} Parameters of {title} in this build",
-            f":name: tab-build-parameters-{stem.replace('_', '-')}",
+            ":name: tab-build-parameters-" + stem.replace("_", "-"),
         ]
         lines += ["", "| Parameter | Value used | Default | Allowed | Set by |", "| --- | --- | --- | --- | --- |"]
         for name, parameter in declared(parameters.declarations[stem]).items():
@@ -71,21 +71,15 @@ def render_override_note(parameters: BuildParameters, stem: str) -> str | None:
     """The note atop a chapter built with values other than its defaults (None if none)."""
     overrides = parameters.overrides(stem)
     design = overrides.pop(DESIGN_PARAMETER, None)
-    parts = [("the design variables", design), ("the chapter parameters", overrides)]
+    parts = {"the design variables": design or {}, "the chapter parameters": overrides}
     said = [
-        f"{what} " + ", ".join(f"`{name} = {value!r}`" for name, value in values.items())
-        for what, values in parts
-        if values
+        f"{what} " + ", ".join(f"`{k} = {v!r}`" for k, v in values.items()) for what, values in parts.items() if values
     ]
-    return (
-        None
-        if not said
-        else (
-            f":::{{note}}\nThis chapter was built with values other than its defaults: {' and '.join(said)}. The numbers "
-            "and figures below are for these values, not for the thesis design or the chapter defaults; see "
-            "{ref}`build-parameters`.\n:::"
-        )
+    note = f"This chapter was built with values other than its defaults: {' and '.join(said)}. The numbers and figures"
+    note += (
+        " below are for these values, not for the thesis design or the chapter defaults; see {ref}`build-parameters`."
     )
+    return f":::{{note}}\n{note}\n:::" if said else None
 
 
 def parameters_table() -> str:
