@@ -37,7 +37,8 @@ execute:
 
 def make_book(root: Path, chapters: dict[str, str]) -> Path:
     """A book at ``root`` whose chapters ``{stem: code of its one work cell}`` each declare
-    ``design_overrides = {}`` and ``x = 1  # range: 0..10``."""
+    ``design_overrides: dict = {}`` and ``x: int = 1`` (a notebook that is not one of the book's
+    chapters: its parameters cell declares it)."""
     (root / "notebooks").mkdir(parents=True, exist_ok=True)
     (root / "book").mkdir(exist_ok=True)
     (root / "_config.yml").write_text(CONFIG)
@@ -56,7 +57,7 @@ def make_book(root: Path, chapters: dict[str, str]) -> Path:
         notebook.cells = [
             nbformat.v4.new_markdown_cell(f"# Chapter {stem}"),
             nbformat.v4.new_code_cell(
-                "design_overrides = {}\nx = 1  # range: 0..10", metadata={"tags": ["parameters"]}
+                "design_overrides: dict = {}\nx: int = 1  # a number", metadata={"tags": ["parameters"]}
             ),
             nbformat.v4.new_code_cell(code),
         ]
@@ -361,11 +362,11 @@ def test_make_book_validates_params_before_vendoring_mathjax(tmp_path):
 def test_check_only_stops_after_the_validation(tmp_path):
     source = make_book(tmp_path / "book", {"ch_a": "x"})
     bad = tmp_path / "bad.yaml"
-    bad.write_text("notebooks:\n  ch_a:\n    y: 3\n    x: 11\n")
+    bad.write_text("notebooks:\n  ch_a:\n    y: 3\n    x: eleven\n")
     completed = run_build(source, tmp_path / "out", "--check-only", "--params", str(bad), timeout=120)
     assert completed.returncode == 2
     assert "notebooks.ch_a.y = 3: unknown parameter of ch_a" in completed.stderr
-    assert "notebooks.ch_a.x = 11: out of range; allowed: int in 0..10" in completed.stderr
+    assert "notebooks.ch_a.x = 'eleven': wrong type (str); allowed: int" in completed.stderr
     assert not (tmp_path / "out" / "_build").exists()
 
 

@@ -6,6 +6,7 @@ the design is checked by the library (``Design.with_values``, :mod:`microscope_s
 
 from __future__ import annotations
 
+import ast
 import difflib
 import functools
 import re
@@ -16,9 +17,9 @@ from typing import Any, NamedTuple
 
 import nbformat
 import yaml
-from pydantic import ValidationError
+from pydantic import ValidationError, create_model
 
-from microscope_support.book.chapter_parameters import CHAPTERS, Chapter
+from microscope_support.book.chapter_parameters import CHAPTERS, Chapter, _p
 
 __all__ = ["DESIGN_PARAMETER", "PRESET_KEY", "BuildParameterError", "NotebookParameterError", "Declared"]
 __all__ += ["declared", "chapter_model", "BuildParameters", "DuplicateKeyError", "load_params_file", "check_design"]
@@ -30,7 +31,7 @@ DESIGN_PARAMETER, PRESET_KEY, _TOP_LEVEL_KEYS = "design_overrides", "preset", ("
 _KINDS = dict.fromkeys(("greater_than_equal", "less_than_equal", "finite_number"), "out of range")
 _KINDS |= {"literal_error": "not an allowed choice", "power_of_two": "not a power of 2"}
 _TYPES = {"integer": ("int", "int"), "number": ("number", "float"), "string": ("str", "str")}
-_TYPES |= {"boolean": ("bool", "bool"), "object": ("mapping", "dict")}
+_TYPES |= {"boolean": ("bool", "bool"), "object": ("mapping", "dict"), "array": ("list", "list")}
 
 
 class BuildParameterError(ValueError):
@@ -76,8 +77,9 @@ def declared(model: type[Chapter]) -> dict[str, Declared]:
     """Each parameter of a chapter's ``model``, in declaration order (from its JSON schema)."""
     result = {}
     for name, prop in model.model_json_schema()["properties"].items():
-        item, is_list = prop.get("items", prop), prop["type"] == "array"
-        kind, annotation = _TYPES[item["type"]]
+        item = prop.get("items") or prop  # a list of anything: {"type": "array", "items": {}}
+        is_list = item is not prop
+        kind, annotation = _TYPES.get(item.get("type", ""), ("any value", "object"))
         span = f"{_number(item['minimum'])}..{_number(item['maximum'])}" if "maximum" in item else ""
         span += " (each element)" * bool(span and is_list)
         choices, power = " | ".join(item.get("enum", [])), "a power of 2" * bool(item.get("powerOfTwo"))
@@ -359,8 +361,21 @@ def parameters_cell(model: type[Chapter]) -> str:
 
 def read_notebook_parameters(path: str | Path) -> type[Chapter]:
     """The model of the chapter notebook at ``path``, after checking that its ``parameters``
-    cell is the one the model writes (ValueError if not: :func:`write_cells` writes it)."""
+    cell is the one the model writes (ValueError if not: :func:`write_cells` writes it). A
+    notebook that is not a chapter of the book (a test's, a reader's own) is declared by its
+    cell alone, as papermill reads it: each parameter typed by its default, without ranges."""
     path = Path(path)
+    if path.stem not in CHAPTERS:
+        from papermill.translators import PythonTranslator
+
+        cells = [c for c in nbformat.read(path, as_version=4).cells if "parameters" in c.metadata.get("tags", [])]
+        lines = PythonTranslator.inspect(cells[0]) if cells else []
+        fields = {}
+        for p in lines:
+            default = ast.literal_eval(p.default)
+            kind = Any if default is None else float if p.inferred_type_name == "float" else type(default)
+            fields[p.name] = (kind, _p(default, p.help))
+        return create_model(path.stem, __base__=Chapter, **fields)
     cells = [c.source for c in nbformat.read(path, as_version=4).cells if "parameters" in c.metadata.get("tags", [])]
     if cells != [parameters_cell(chapter_model(path.stem))]:
         raise ValueError(f"{path}: its parameters cell is not its declaration's (python -m {_MODULE} {path})")
