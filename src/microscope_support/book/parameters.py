@@ -139,11 +139,13 @@ class _ParamsLoader(yaml.SafeLoader):
     def construct_mapping(self, node: Any, deep: bool = False) -> Any:
         lines: dict[Any, int] = {}
         for key_node, _ in node.value if isinstance(node, yaml.MappingNode) else []:
-            key, line = self.construct_object(key_node, deep=True), key_node.start_mark.line + 1
-            if key in lines and isinstance(key, str | int | float | bool | None):
+            if not isinstance(key_node, yaml.ScalarNode) or key_node.tag.endswith(":merge"):
+                continue  # a merge (<<) or a complex key: the base class handles it
+            key, line = self.construct_object(key_node), key_node.start_mark.line + 1
+            if key in lines:
                 problem = f"duplicate key {key!r} at line {line} (first given at line {lines[key]}); give each key once"
                 raise DuplicateKeyError("while reading a mapping", node.start_mark, problem, key_node.start_mark)
-            lines[key if isinstance(key, str | int | float | bool | None) else object()] = line
+            lines[key] = line
         return super().construct_mapping(node, deep=deep)
 
 
