@@ -227,3 +227,17 @@ def test_an_empty_list_default_takes_its_element_type_from_the_annotation():
     ]
     resolved = resolve_build_parameters({"notebooks": {stem: {"configurations": [1, 4]}}}, declarations)
     assert resolved.notebooks[stem]["configurations"] == [1, 4]
+
+
+def test_the_rerun_page_s_table_is_written_from_the_declarations(tmp_path):
+    """book/rerun.md carries the table parameters_table makes (every chapter parameter, with
+    its default and allowed values); a stale table is rewritten in place."""
+    from microscope_support.book.parameters_page import parameters_table, write_parameters_table
+
+    page = (REPO_ROOT / "book" / "rerun.md").read_text(encoding="utf-8")
+    assert parameters_table() in page
+    assert "| `ch4_design_studies` | `sobol_samples` | `256` | int in 8..4096, a power of 2 |" in page
+    stale = tmp_path / "rerun.md"
+    stale.write_text(page.replace("| `256` |", "| `128` |"), encoding="utf-8")
+    assert write_parameters_table(stale) is True and stale.read_text(encoding="utf-8") == page
+    assert write_parameters_table(stale) is False
