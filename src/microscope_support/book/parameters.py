@@ -234,6 +234,7 @@ def resolve_build_parameters(
         if key not in _TOP_LEVEL_KEYS
     ]
     overrides, design_errors = validate_design_overrides(document.get("design"), load_design)
+    errors += design_errors
     shared, notebooks = _mapping(document, "all", errors), _mapping(document, "notebooks", errors)
     result = BuildParameters(overrides, params_file=params_file, declarations=dict(declarations))
     layers: dict[str, list[tuple[str, str, Any, str]]] = {stem: [] for stem in declarations}  # name, source, ...
@@ -274,7 +275,6 @@ def resolve_build_parameters(
             result.notebooks[stem][name], result.sources[stem][name] = value, source
         if overrides:
             result.notebooks[stem][DESIGN_PARAMETER], result.sources[stem][DESIGN_PARAMETER] = dict(overrides), "design"
-    errors += design_errors
     if overrides and not design_errors:
         base = (load_design or __import__("microscope_support").load_design)()
         result.design_defaults = {name: base[name] for name in overrides}
