@@ -14,8 +14,9 @@ design:
   # deflections).
   TAy: 1.1e5
 
-# Chapter parameters, by notebook (the names and ranges are declared in each notebook's
-# `parameters` cell); `all:` sets a parameter in every notebook that declares it.
+# Chapter parameters, by notebook (the names and ranges: microscope-support chapter
+# --list-params ch2, or the table of book/rerun.md); `all:` sets a parameter in every
+# notebook that declares it.
 notebooks:
   ch2_model:
     configurations: [1, 4]
