@@ -198,11 +198,12 @@ def check_design(overrides: Mapping[str, Any], readings: list[str] | tuple[str, 
     :func:`~microscope_support.validity.design_problems`, and the variables outside their
     practical range (thesis section 4.3)."""
     from microscope_support import load_design
+    from microscope_support.design import READINGS
     from microscope_support.validity import design_problems
 
     problems: list[str] = []
     warnings_found: list[str] = []
-    for reading in readings:
+    for reading in [reading for reading in readings if reading in READINGS]:  # else named as a bad choice
         design = load_design(reading).with_values(**dict(overrides))
         prefix = f"(reading {reading!r}) " if len(readings) > 1 else ""
         problems += [prefix + p for p in design_problems(design) if prefix + p not in problems]
