@@ -90,7 +90,10 @@ def test_a_declaration_gives_range_choices_and_power_of_two():
     assert parameters["levels"].limits == "2..21" and parameters["levels"].annotation == "int"
     assert parameters["method"].limits == "modal | time" and parameters["method"].allowed == "str one of modal | time"
     assert parameters["samples"].allowed == "int in 8..4096, a power of 2"
-    assert parameters["configurations"].type_name == "list of int" and parameters["configurations"].annotation == "list[int]"
+    assert (
+        parameters["configurations"].type_name == "list of int"
+        and parameters["configurations"].annotation == "list[int]"
+    )
     assert parameters_cell(_Example).splitlines()[3] == "method: str = 'modal'  # method"
 
 
@@ -209,9 +212,7 @@ def test_the_build_parameters_page_says_a_value_came_from_the_preset():
     from microscope_support.book.parameters_page import render_build_parameters_page
 
     stem = "ch4_design_studies"
-    resolved = resolve_build_parameters(
-        {"preset": "smoke", "all": {"levels": 3}}, {stem: chapter_model(stem)}
-    )
+    resolved = resolve_build_parameters({"preset": "smoke", "all": {"levels": 3}}, {stem: chapter_model(stem)})
     page = render_build_parameters_page(resolved, {stem: "4 Design studies"}, commit="abc1234")
     assert "| `sobol_samples` | **`16`** | `256` | int in 8..4096, a power of 2 | PARAMS `preset:` |" in page
     assert "| `levels` | **`3`** | `5` | int in 2..21 | PARAMS `all:` |" in page
