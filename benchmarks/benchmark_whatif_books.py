@@ -20,7 +20,7 @@ Each design ends in one of three ways, from the build's exit code:
 
 - ``built`` (0): every chapter ran and the HTML built without a warning;
 - ``refused`` (2): the PARAMS validation refused the design before any chapter ran
-  (:func:`microscope_support.book.parameters.design_problems`); the reason is printed;
+  (:func:`microscope_support.validity.design_problems`); the reason is printed;
 - ``failed`` (1): a chapter or the HTML build failed; the failing chapter (from the build's
   ``_build/failed/book-build-report.json``) and the last lines of its error are printed.
 

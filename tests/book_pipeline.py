@@ -148,7 +148,7 @@ def notebook_without_check(stem: str, folder: Path) -> Path:
     """A copy of the chapter notebook ``stem`` in ``folder`` without its parameter-check cell.
 
     For designs the check refuses on purpose (beyond the linear range of the model, see
-    ``book.parameters.design_problems``): run without the check, every cell of the chapter
+    ``microscope_support.validity.design_problems``): run without the check, every cell of the chapter
     must still complete and say in words what has no answer (issue 13)."""
     import nbformat
 

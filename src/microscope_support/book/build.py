@@ -9,7 +9,7 @@ Steps:
 
 1. Read the optional PARAMS file and validate it against the ``parameters`` cell of every
    chapter notebook listed in ``_toc.yml``, against the design model and with the design
-   check (:func:`~microscope_support.book.parameters.design_problems`), before anything
+   check (:func:`~microscope_support.validity.design_problems`), before anything
    else runs. A bad file stops the build with exit code 2 and one message per problem.
    ``--check-only`` stops here (``make book`` runs it before vendoring MathJax).
 2. Take the build lock ``DIR/_build/.build.lock``: a second build in the same checkout
