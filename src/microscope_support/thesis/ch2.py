@@ -30,12 +30,12 @@ import pandas as pd
 
 from microscope_support import data_files
 from microscope_support.design import Design, load_design, reading_table, variables
-from microscope_support.dynamics.performance import configuration_performance, mean_settling_time_s
+from microscope_support.dynamics.performance import mean_settling_time_s
 from microscope_support.model.loads import literal_bracket
 from microscope_support.model.matrices import check_configurations, configuration_angles
 from microscope_support.thesis import comparison
+from microscope_support.thesis.ch4 import initial_performance
 from microscope_support.thesis.model_updating import (
-    configuration_comparison,
     fit_updated_reading,
     listing_comparison,
     unpaired_model_modes,
@@ -410,18 +410,25 @@ def table_4_12(design: Design, other: Design | None = None) -> pd.DataFrame:
     other : Design, optional
         Another design shown beside it (the other reading).
     """
-    frame = configuration_comparison(design)
+    names = {
+        "thesis_f1_hz": "thesis_frequency_hz",
+        "f1_hz": "model_frequency_hz",
+        "f1_difference_pct": "frequency_difference_pct",
+        "thesis_zeta_pct": "thesis_damping_pct",
+        "zeta_pct": "model_damping_pct",
+        "zeta_difference_pp": "damping_difference_pp",
+        "thesis_settling_time_s": "thesis_settling_time_s",
+        "settling_time_s": "model_settling_time_s",
+    }
+    frame = initial_performance(design, objective=False)[list(names)].rename(columns=names)
     thesis = data_files.read_table("table_4_12_initial_performance").set_index("configuration")
-    settling = comparison.thesis_settling_times(thesis.reset_index())
-    frame.insert(1, "axis1_2_deg", thesis.loc[frame["configuration"], "axis1_2_deg"].to_numpy(float))
-    frame.insert(2, "axis3_deg", thesis.loc[frame["configuration"], "axis3_deg"].to_numpy(float))
-    frame["thesis_settling_time_s"] = settling.loc[frame["configuration"], "settling_time_s"].to_numpy()
-    performance = configuration_performance(design, frame["configuration"].tolist(), objective=False)
-    frame["model_settling_time_s"] = performance.loc[frame["configuration"], "settling_time_s"].to_numpy()
+    frame.insert(0, "axis1_2_deg", thesis.loc[frame.index, "axis1_2_deg"].to_numpy(float))
+    frame.insert(1, "axis3_deg", thesis.loc[frame.index, "axis3_deg"].to_numpy(float))
+    frame = frame.rename_axis("configuration").reset_index()
     if other is not None:
-        second = configuration_comparison(other)
-        frame["other_frequency_hz"] = second["model_frequency_hz"].to_numpy()
-        frame["other_damping_pct"] = second["model_damping_pct"].to_numpy()
+        second = initial_performance(other, objective=False)
+        frame["other_frequency_hz"] = second["f1_hz"].to_numpy()
+        frame["other_damping_pct"] = second["zeta_pct"].to_numpy()
     return frame
 
 
