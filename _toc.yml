@@ -1,8 +1,7 @@
 # Table of contents of the book. Every notebook listed here is executed by papermill
 # (microscope_support.book.build) before the book is built; the markdown pages are copied as
-# they are. The introduction includes book/results.md ("Results at a glance"), which the
-# build writes into the staging tree from the executed chapters
-# (microscope_support.book.results_page.write_results_page).
+# they are. The introduction includes book/results.md ("Results at a glance"), which pastes
+# the cells the chapters glue (microscope_support.book.glance).
 format: jb-book
 root: book/intro
 parts:

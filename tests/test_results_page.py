@@ -1,6 +1,7 @@
-"""The "Results at a glance" page (microscope_support.book.results_page): rendered from fake
-glued values, its rows, verdicts and "not defined"; its glue names are declared by the
-chapters; its links point at tables the chapters make; it reads an executed notebook."""
+"""The "Results at a glance" page (book/results.md, rows in microscope_support.book.glance and
+the chapters' GLANCE): the cells computed from fake glued values, their verdicts and "not
+defined"; the page pastes every cell of every row from the chapter that glues it; its glue
+names are declared; its links point at tables the chapters make."""
 
 from __future__ import annotations
 
@@ -10,23 +11,28 @@ from pathlib import Path
 import nbformat
 import pytest
 
-from microscope_support.book import results_page as rp
-from microscope_support.book.glue import NOT_DEFINED, declarations
+from microscope_support.book import glance
+from microscope_support.book.glue import NOT_DEFINED, Chapter, declarations
 from microscope_support.thesis.headline import ThesisValue, thesis_value
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
+PAGE = REPO_ROOT / "book" / "results.md"
+STEMS = ("ch2_model", "ch3_validation", "ch4_design_studies", "ch5_tuned_mass_damper")
+ROWS = {stem: __import__(f"microscope_support.book.chapters.{stem}", fromlist=["GLANCE"]).GLANCE for stem in STEMS}
+BY_KEY = {row.key: (stem, row) for stem, rows in ROWS.items() for row in rows}
+GLUE = re.compile(r"\{glue:text\}`\.\./notebooks/(\w+)\.ipynb::(\w+)(?::[^`]*)?`")
 
 
-def _thesis(q: rp.Quantity) -> list[float]:
+def _thesis(q: glance.Quantity) -> list[float]:
     return [t if isinstance(t, float) else thesis_value(t) for t in q.thesis]
 
 
-def exact_glue(rows=rp.ROWS) -> dict[str, dict[str, object]]:
-    """Glued values equal to the thesis's (differences zero), text for text, 1.0 elsewhere."""
-    glued: dict[str, dict[str, object]] = {}
-    for row in rows:
+def exact_values(stem: str) -> dict[str, object]:
+    """Glued values of chapter ``stem`` equal to the thesis's (differences zero), text for
+    text, 1.0 elsewhere."""
+    values: dict[str, object] = {}
+    for row in ROWS[stem]:
         for q in row.quantities:
-            values = glued.setdefault(q.stem, {})
             if q.kind == "text":
                 values.update({name: "CoM3" for name in q.book})
             elif q.kind == "largest difference":
@@ -35,122 +41,116 @@ def exact_glue(rows=rp.ROWS) -> dict[str, dict[str, object]]:
                 values.update(dict(zip(q.book, _thesis(q))))
             else:
                 values.update({name: 1.0 for name in q.book})
-        for stem, name, _ in rp._PLACEHOLDER.findall(row.explanation):
-            glued.setdefault(stem, {}).setdefault(name, 1.0)
-    return glued
+    return values
 
 
-def table_rows(page: str) -> list[list[str]]:
-    """The body rows of the page's pipe table, as cells."""
-    lines = [line for line in page.splitlines() if line.startswith("| ")]
-    return [[cell.strip() for cell in line.strip("|").split(" | ")] for line in lines[2:]]
+def cells(key: str, **changes) -> dict[str, str]:
+    """The cells of row ``key`` with the exact values, ``changes`` (name -> value) applied."""
+    stem, row = BY_KEY[key]
+    values = {**exact_values(stem), **changes}
+    units = {name: entry.unit for name, entry in declarations(stem).items()}
+    return glance.row_cells(row, values, units)
 
 
-def by_key(page: str) -> dict[str, list[str]]:
-    rows = table_rows(page)
-    assert len(rows) == len(rp.ROWS)
-    return {row.key: cells for row, cells in zip(rp.ROWS, rows)}
-
-
-def test_the_table_has_every_headline_result():
-    page = rp.render_results_page(exact_glue())
-    assert f":name: {rp.TABLE_NAME}" in page and page.count(":::{table}") == 1
-    rows = table_rows(page)
-    assert len(rows) >= 15
-    assert all(len(cells) == 7 for cells in rows)
-    text = " ".join(cells[0] for cells in rows)
-    for place in (
-        "Table 4.12",
-        "Section 2.2",
-        "12-mode listing",
-        "static deflection",
-        "objective $S$",
-        "Section 3.1.2",
-        "Table 4.14",
-        "Eq. 4.4.1",
-        "Table 5.2",
-        "Table 5.4",
-        "Eq. 5.2.1",
-    ):
+def test_the_page_has_every_headline_result():
+    page = PAGE.read_text(encoding="utf-8")
+    assert ":name: tab-results-at-a-glance" in page and page.count(":::{table}") == 1
+    lines = [line for line in page.splitlines() if line.startswith("| ")][2:]
+    assert len(lines) == len(BY_KEY) >= 15
+    text = " ".join(lines)
+    for place in ("Table 4.12", "Section 2.2", "12-mode listing", "static deflection", "objective $S$",
+                  "Section 3.1.2", "Table 4.14", "Eq. 4.4.1", "Table 5.2", "Table 5.4", "Eq. 5.2.1"):
         assert place in text, place
+    # each table row pastes the cells of one row, in the order of the chapters' GLANCE
+    for line, (key, (stem, row)) in zip(lines, BY_KEY.items()):
+        pasted = {name for s, name in GLUE.findall(line) if s == stem}
+        assert {glance.cell_name(key, cell) for cell in row.cells} <= pasted, (key, line[:120])
+        assert row.beyond == ("beyond the thesis" in line), key
+    for stem in STEMS:
+        for name in ("glance_summary", "glance_design"):
+            assert f"../notebooks/{stem}.ipynb::{name}`" in page, (stem, name)
+
+
+def test_every_footnote_is_referenced_and_defined():
+    page = PAGE.read_text(encoding="utf-8")
+    referenced = set(re.findall(r"\[\^([\w-]+)\](?!:)", page))
+    defined = set(re.findall(r"^\[\^([\w-]+)\]:", page, re.M))
+    assert referenced == defined and referenced
+
+
+def test_every_glue_name_of_the_page_is_declared():
+    page = PAGE.read_text(encoding="utf-8")
+    for stem, name in GLUE.findall(page):
+        assert name in declarations(stem), f"book/results.md pastes {stem}::{name}, which is not declared"
+        assert declarations(stem)[name].kind not in ("figure", "table"), (stem, name)
+    for stem, rows in ROWS.items():
+        for row in rows:
+            for q in row.quantities:
+                missing = sorted(set(q.book) - set(declarations(stem)))
+                assert not missing, f"{stem}: row {row.key} reads undeclared {missing}"
 
 
 def test_thesis_values_are_read_from_data_thesis():
-    cells = by_key(rp.render_results_page(exact_glue()))
-    assert cells["t412-config1"][1] == "3.45\u00a0Hz, 3.6\u00a0%"
-    assert cells["t412-config4"][1] == "3.01\u00a0Hz, 2.6\u00a0%"
-    assert cells["t414-change"][1] == "−17.5\u00a0%"
-    assert cells["t54-change"][1] == "−77.4\u00a0%"
-    assert cells["t412-all"][1] == "2.80–3.63\u00a0Hz, 2.1–5.3\u00a0%"
+    assert cells("t412-config1")["thesis"] == "3.45\u00a0Hz, 3.6\u00a0%"
+    assert cells("t412-config4")["thesis"] == "3.01\u00a0Hz, 2.6\u00a0%"
+    assert cells("t414-change")["thesis"] == "−17.5\u00a0%"
+    assert cells("t54-change")["thesis"] == "−77.4\u00a0%"
+    assert cells("t412-all")["thesis"] == "2.80–3.63\u00a0Hz, 2.1–5.3\u00a0%"
 
 
-def test_equal_values_are_reproduced_and_errata_stay_errata():
-    cells = by_key(rp.render_results_page(exact_glue()))
-    for row in rp.ROWS:
-        verdict = cells[row.key][5]
-        if row.beyond:
-            assert verdict.startswith("beyond the thesis"), row.key
-        else:
-            assert verdict == "reproduced", (row.key, verdict)
+def test_equal_values_are_reproduced():
+    for key, (_, row) in BY_KEY.items():
+        verdict = cells(key)["verdict"]
+        assert verdict == ("beyond the thesis" if row.beyond else "reproduced"), (key, verdict)
 
 
 def test_a_difference_beyond_the_tolerance_gets_the_rows_verdict():
-    glued = exact_glue()
-    glued["ch2_model"]["f1_config1_model"] = 3.45 * 1.03  # +3 % against 2.5 %
-    glued["ch5_tuned_mass_damper"]["k2_mu01"] = 857.4  # Table 5.2 prints 853
-    glued["ch4_design_studies"]["combined_change_pct"] = -26.3  # thesis -17.5 %
-    glued["ch5_tuned_mass_damper"]["added_min_eig_pct"] = 5.6  # "at least 6 %"
-    page = rp.render_results_page(glued)
-    cells = by_key(page)
-    assert cells["t412-config1"][5] == "differs, explained"
-    assert cells["t412-config1"][3] == "+3.0\u00a0%, 0.0\u00a0pp"
-    assert cells["t52-k2"][5] == "thesis erratum[^r-t52-k2]"
-    assert cells["t414-change"][5] == "differs, explained[^r-t414-change]"
-    assert cells["t414-change"][3] == "−8.8\u00a0pp"
-    assert cells["six-percent"][5].startswith("thesis erratum")
-    assert cells["six-percent"][1] == "at\u00a0least 6\u00a0%"
-    # the notes of the rows that differ are on the page, their values filled in
-    for label in ("r-t52-k2", "r-t414-change", "r-six-percent"):
-        assert f"[^{label}]: " in page
-    assert not re.search(r"\{ch\d_", page), "a placeholder of an explanation was left unfilled"
+    first = cells("t412-config1", f1_config1_model=3.45 * 1.03)  # +3 % against 2.5 %
+    assert first["verdict"] == "differs, explained"
+    assert first["difference"] == "+3.0\u00a0%, 0.0\u00a0pp"
+    assert cells("t52-k2", k2_mu01=857.4)["verdict"] == "thesis erratum"  # Table 5.2 prints 853
+    change = cells("t414-change", combined_change_pct=-26.3)  # thesis -17.5 %
+    assert change["verdict"] == "differs, explained" and change["difference"] == "−8.8\u00a0pp"
+    six = cells("six-percent", added_min_eig_pct=5.6)  # "at least 6 %"
+    assert six["verdict"] == "thesis erratum" and six["thesis"] == "at\u00a0least 6\u00a0%"
+    assert cells("six-percent", added_min_eig_pct=6.0)["verdict"] == "reproduced"
+    # a difference that prints as the tolerance counts as inside
+    assert cells("t412-all", t412_max_freq_pct=2.5)["verdict"] == "reproduced"
+    assert cells("t412-all", t412_max_freq_pct=2.51)["verdict"] == "differs, explained"
 
 
 def test_a_missing_value_shows_not_defined():
-    glued = exact_glue()
-    del glued["ch2_model"]["zeta1_config4_model"]
-    glued["ch5_tuned_mass_damper"]["mean_first_practical"] = NOT_DEFINED
-    glued["ch4_design_studies"].pop("sobol_first_ts")
-    del glued["ch3_validation"]
-    cells = by_key(rp.render_results_page(glued))
-    assert cells["t412-config4"][2] == f"3.01\u00a0Hz, {NOT_DEFINED}"
-    assert cells["t412-config4"][5] == NOT_DEFINED
-    assert cells["t54-mean"][2] == NOT_DEFINED and cells["t54-mean"][3] == NOT_DEFINED
-    assert cells["t54-mean"][5] == NOT_DEFINED
-    assert cells["sobol"][2] == NOT_DEFINED
-    assert cells["f2-config4"][5] == NOT_DEFINED
-    assert cells["com-ratio"][2] == NOT_DEFINED
+    config4 = cells("t412-config4", zeta1_config4_model=None)
+    assert config4["book"] == f"3.01\u00a0Hz, {NOT_DEFINED}" and config4["verdict"] == NOT_DEFINED
+    mean = cells("t54-mean", mean_first_practical=NOT_DEFINED)
+    assert mean["book"] == mean["difference"] == mean["verdict"] == NOT_DEFINED
+    assert cells("sobol", sobol_first_ts=NOT_DEFINED)["book"] == NOT_DEFINED
+    stem, row = BY_KEY["com-ratio"]
+    empty = glance.row_cells(row, {}, {})
+    assert empty["book"] == NOT_DEFINED and empty["verdict"] == NOT_DEFINED
 
 
-def test_the_summary_counts_the_verdicts():
-    page = rp.render_results_page(exact_glue())
-    beyond = sum(row.beyond for row in rp.ROWS)
-    assert (
-        f"of its {len(rp.ROWS)} rows, {len(rp.ROWS) - beyond} are reproduced and {beyond} go beyond the thesis." in page
+def test_a_chapter_glues_its_rows_its_summary_and_its_design(monkeypatch):
+    glued = {}
+    monkeypatch.setattr("microscope_support.book.glue.glue_value", lambda name, value, display=False: glued.__setitem__(name, value) or value)
+    chapter = Chapter("ch5_tuned_mass_damper")
+    chapter.glue_many(exact_values("ch5_tuned_mass_damper"))
+    chapter.glue("k2_mu01", 857.4)
+    texts = glance.glue_rows(chapter, ROWS["ch5_tuned_mass_damper"])
+    rows = ROWS["ch5_tuned_mass_damper"]
+    beyond = sum(row.beyond for row in rows)
+    assert texts["glance_summary"] == (
+        f"{len(rows)} rows: {len(rows) - beyond - 1} reproduced, 1 thesis erratum, {beyond} beyond the thesis"
     )
+    assert texts["glance_t52_k2_verdict"] == "thesis erratum"
+    assert texts["glance_design"] == "the thesis's design"
+    assert "TAy" in glance.glue_rows(chapter, rows, {"TAy": 1e-3})["glance_design"]
+    assert set(texts) <= set(glued)
 
 
-def test_design_overrides_are_said():
-    page = rp.render_results_page(exact_glue(), design_overrides={"TAy": 1e-3})
-    assert "design overrides (`TAy`)" in page
-
-
-def test_every_glue_name_is_declared_by_its_chapter():
-    for stem, names in rp.glued_names().items():
-        declared = declarations(stem)
-        missing = sorted(names - set(declared))
-        assert not missing, f"{stem} does not declare {missing}"
-        figures = sorted(name for name in names if declared[name].kind in ("figure", "table"))
-        assert not figures, f"{stem}: {figures} are figures or tables, not values"
+def test_the_rows_read_the_chapters_declared_units():
+    assert cells("t51-m1")["book"].endswith("\u00a0kg") and cells("t52-k2")["book"].endswith("\u00a0N/m")
+    assert cells("t52-zeta2")["within"] == "±0.0005"
 
 
 def _chapter_sources(stem: str) -> str:
@@ -159,65 +159,29 @@ def _chapter_sources(stem: str) -> str:
     return "\n".join(cell.source for cell in notebook.cells) + module.read_text(encoding="utf-8")
 
 
-def test_links_point_at_tables_of_the_chapters():
-    sources = {stem: _chapter_sources(stem) for stem in rp.glued_names()}
-    everything = "\n".join(sources.values())
-    for row in rp.ROWS:
-        for name in re.findall(r"\{numref\}`([^`<]+)`", row.shown):
-            assert f'"{name}"' in everything or f":name: {name}" in everything, (row.key, name)
-        for target in re.findall(r"\{doc\}`[^<`]*<\.\./(notebooks/\w+)>`", row.shown):
-            assert (REPO_ROOT / f"{target}.ipynb").is_file(), (row.key, target)
-
-
-def test_the_page_is_written_from_executed_notebooks(tmp_path):
-    """write_results_page reads the glue records of the notebooks in staging/notebooks."""
-    glued = exact_glue()
-    (tmp_path / "notebooks").mkdir()
-    (tmp_path / "book").mkdir()
-    for stem, values in glued.items():
-        notebook = nbformat.v4.new_notebook()
-        cell = nbformat.v4.new_code_cell("glue")
-        cell.outputs = [
-            nbformat.v4.new_output(
-                "display_data",
-                data={"application/papermill.record/text/plain": repr(value)},
-                metadata={"scrapbook": {"name": name, "mime_prefix": "application/papermill.record/"}},
-            )
-            for name, value in values.items()
-        ]
-        notebook.cells.append(cell)
-        nbformat.write(notebook, tmp_path / "notebooks" / f"{stem}.ipynb")
-    path = rp.write_results_page(tmp_path)
-    assert path == tmp_path / "book" / "results.md"
-    assert path.read_text(encoding="utf-8") == rp.render_results_page(glued)
+def test_every_chapter_glues_its_rows():
+    for stem in STEMS:
+        assert "glance.glue_rows(chapter" in _chapter_sources(stem), stem
 
 
 def test_rows_refuse_bad_definitions():
-    q = rp.Quantity(
-        "ch2_model",
-        ("f1_config1_model",),
-        (ThesisValue.scalar("first_frequency_config1_hz"),),
-        "Hz",
-        ".2f",
-        "relative",
-        None,
-    )
+    q = glance.Quantity(("f1_config1_model",), (ThesisValue.scalar("first_frequency_config1_hz"),), ".2f", "relative")
     with pytest.raises(ValueError, match="needs a tolerance"):
-        rp.Row("x", "x", (q,), "x")
+        glance.Row("x", (q,))
     with pytest.raises(ValueError, match="if_differs"):
-        rp.Row("x", "x", (), "x", if_differs="wrong")
+        glance.Row("x", (), if_differs="wrong")
     with pytest.raises(ValueError, match="difference="):
-        rp.Quantity("ch2_model", ("a",), difference="ratio")
+        glance.Quantity(("a",), difference="ratio")
 
 
 def test_the_book_wide_pages_link_to_existing_targets():
-    """Every {numref} of the conclusions and the introduction names a table or figure a
-    chapter makes, every {ref} a label of a page, every {doc} a page of the book."""
+    """Every {numref} of the results, the conclusions and the introduction names a table or
+    figure a chapter makes, every {ref} a label of a page, every {doc} a page of the book."""
     pages = {
         name: (REPO_ROOT / "book" / f"{name}.md").read_text(encoding="utf-8")
-        for name in ("intro", "conclusions", "cite", "api")
+        for name in ("intro", "results", "conclusions", "cite", "api")
     }
-    chapters = "\n".join(_chapter_sources(stem) for stem in rp.glued_names())
+    chapters = "\n".join(_chapter_sources(stem) for stem in STEMS)
     labels = set(
         re.findall(
             r"^\(([\w-]+)\)=",
@@ -225,10 +189,10 @@ def test_the_book_wide_pages_link_to_existing_targets():
             re.MULTILINE,
         )
     )
-    labels |= set(re.findall(r"\(([\w-]+)\)=", chapters)) | {"build-parameters", rp.RESULTS_LABEL}
+    labels |= set(re.findall(r"\(([\w-]+)\)=", chapters)) | {"build-parameters"}
     for name, text in pages.items():
         for target in re.findall(r"\{numref\}`(?:[^`<]*<)?([\w-]+)>?`", text):
-            assert target == rp.TABLE_NAME or f'"{target}"' in chapters or f":name: {target}" in chapters, (
+            assert target == "tab-results-at-a-glance" or f'"{target}"' in chapters or f":name: {target}" in chapters, (
                 name,
                 target,
             )

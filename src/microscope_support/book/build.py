@@ -739,14 +739,9 @@ def build_html(staging: Path, output_root: Path, log: Path) -> tuple[int, list[s
 
 
 def write_generated_pages(staging: Path, parameters: BuildParameters) -> None:
-    """Pages the build writes from the executed chapters into the staging tree:
-    ``book/results.md`` ("Results at a glance", :mod:`microscope_support.book.results_page`),
-    and the design explorer's order of its inputs (the Sobol rankings of chapter 4).
-    (Their inputs are the chapters' outputs and the package, both in the chapters' content
-    hashes.)"""
-    from microscope_support.book.results_page import write_results_page
-
-    write_results_page(staging, parameters.design_overrides)
+    """What the build writes from the executed chapters into the staging tree: the design
+    explorer's order of its inputs (the Sobol rankings of chapter 4). (Its inputs are the
+    chapters' outputs and the package, both in the chapters' content hashes.)"""
     explorer_dir = staging / "book" / "_static" / "explorer"
     if explorer_dir.is_dir():
         from microscope_support.book.explorer import SOBOL_CHAPTER, add_influence

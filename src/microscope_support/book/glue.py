@@ -102,6 +102,9 @@ class Chapter:
         self.stem = stem
         self.declared = declarations(stem)
         self.glued: set[str] = set()
+        #: The numbers and texts glued so far (name -> value as glued), read by
+        #: :func:`microscope_support.book.glance.glue_rows`.
+        self.values: dict[str, object] = {}
 
     def _check(self, name: str) -> Declared:
         try:
@@ -121,7 +124,8 @@ class Chapter:
         if entry.kind == "integer" and not isinstance(value, str) and value is not None:
             value = int(value)
         self.glued.add(name)
-        return glue_value(name, value, display=display)
+        self.values[name] = glue_value(name, value, display=display)
+        return self.values[name]
 
     def glue_many(self, values: dict):
         """Glue several declared values (name -> value)."""

@@ -10,7 +10,8 @@ them, so this module reads them back::
     glued_table("out.ipynb")                          # name, value, unit, what (a DataFrame)
 
 or from the command line: ``microscope-support results out.ipynb [--csv FILE | --json]``.
-The book-wide page "Results at a glance" is :mod:`microscope_support.book.results_page`.
+The book-wide page "Results at a glance" (``book/results.md``) pastes the cells each chapter
+glues with :mod:`microscope_support.book.glance`.
 """
 
 from __future__ import annotations

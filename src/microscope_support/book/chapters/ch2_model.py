@@ -19,11 +19,14 @@ from __future__ import annotations
 
 import math
 
+from microscope_support.book.glance import Quantity, Row, declarations as glance_declarations
 from microscope_support.book.glue import NOT_DEFINED, Declared
 from microscope_support.book.tables import Column, format_value, table
+from microscope_support.thesis.headline import ThesisValue, column_range
 
 __all__ = [
     "GLUED",
+    "GLANCE",
     "crosscheck_values",
     "crosscheck_table",
     "table_2_1",
@@ -655,3 +658,48 @@ def design_warning(design):
         items = "\n".join(f"- {p}" for p in caveats)
         text += f"{chr(10) if problems else ''}The model answers for this design with caveats:\n\n{items}\n"
     return Markdown(f"```{{warning}}\n{text}```\n")
+
+
+# ---------------------------------------------------------------------------- results at a glance
+def _t412(configuration: int, column: str) -> ThesisValue:
+    return ThesisValue("table_4_12_initial_performance", column, ("configuration", configuration), "Table 4.12")
+
+
+def _t412_row(c: int) -> Row:
+    return Row(
+        f"t412-config{c}",
+        (
+            Quantity((f"f1_config{c}_model",), (_t412(c, "first_frequency_hz"),), ".2f", "relative", 2.5, "+.1f"),
+            Quantity((f"zeta1_config{c}_model",), (_t412(c, "damping_ratio_pct"),), ".1f", "absolute", 0.5, "+.1f"),
+        ),
+    )
+
+
+def _scalar_row(key: str, name: str, thesis: str, tolerance: float) -> Row:
+    return Row(key, (Quantity((name,), (ThesisValue.scalar(thesis),), ".2f", "relative", tolerance, "+.1f"),))
+
+
+_LISTING = ThesisValue("section_2_2_mode_listing_config1", source="section 2.2")
+
+#: The chapter's rows of "Results at a glance" (book/results.md; :mod:`microscope_support.book.glance`).
+GLANCE: tuple[Row, ...] = (
+    _t412_row(1),
+    _t412_row(4),
+    Row(
+        "t412-all",
+        (
+            Quantity(("t412_max_freq_pct",), column_range("table_4_12_initial_performance", "first_frequency_hz"),
+                     ".2f", "relative", 2.5, ".1f", kind="largest difference", unit="Hz"),
+            Quantity(("t412_max_damp_pp",), column_range("table_4_12_initial_performance", "damping_ratio_pct"),
+                     ".1f", "absolute", 0.5, ".2f", kind="largest difference", unit="%"),
+        ),
+    ),
+    _scalar_row("mean-settling", "mean_ts_model", "model_settling_time_s", 5.0),
+    Row("listing-literal", (Quantity(("listing_within_1pct_literal",), (_LISTING,), "d", "absolute", 0.0, "+d"),)),
+    Row("listing-updated", (Quantity(("listing_within_1pct_updated",), (_LISTING,), "d", "absolute", 0.0, "+d"),)),
+    _scalar_row("static-config1", "static_config1_model", "static_deflection_config1_mm", 8.0),
+    _scalar_row("static-config4", "static_config4_model", "static_deflection_config4_mm", 8.0),
+    _scalar_row("s-config1", "s_config1_model", "objective_s_config1_mm", 8.0),
+    _scalar_row("s-config4", "s_config4_model", "objective_s_config4_mm", 8.0),
+)
+GLUED += glance_declarations(GLANCE)

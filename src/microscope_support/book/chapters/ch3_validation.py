@@ -25,13 +25,16 @@ from dataclasses import replace
 import numpy as np
 import pandas as pd
 
+from microscope_support.book.glance import Quantity, Row, declarations as glance_declarations
 from microscope_support.book.glue import Declared
 from microscope_support.book.tables import Column, format_value, table
 from microscope_support.model.naming import JOINTS
 from microscope_support.signals import fumu, laser
 from microscope_support.thesis import appendix_e, fumu_comparison, static_equalisation
+from microscope_support.thesis.headline import ThesisValue, table_3_2_ratio_range
 
 __all__ = [
+    "GLANCE",
     "GLUED",
     "READINGS",
     "other_reading",
@@ -1170,3 +1173,33 @@ def fumu_readings_figure(readings: pd.DataFrame, errata: Mapping[str, float]):
     ax.set_ylabel("natural frequency [Hz]")
     ax.legend(fontsize=8)
     return _finish(fig, ax)
+
+
+# ---------------------------------------------------------------------------- results at a glance
+def _scalar(name: str, thesis: str, tolerance: float, spec: str = "+.1f", difference: str = "relative") -> Quantity:
+    return Quantity((name,), (ThesisValue.scalar(thesis),), ".2f", difference, tolerance, spec)
+
+
+#: The chapter's rows of "Results at a glance" (book/results.md; :mod:`microscope_support.book.glance`).
+GLANCE: tuple[Row, ...] = (
+    Row("com-ratio", (Quantity(("com_ratio_min", "com_ratio_max"), table_3_2_ratio_range(), ".1f", "absolute", 0.5, "+.1f"),)),
+    Row("f2-config4", (_scalar("f2_config4_model_hz", "model_second_frequency_config4_hz", 3.0),)),
+    Row("f3-config4", (_scalar("f3_config4_model_hz", "model_third_frequency_config4_hz", 3.0),)),
+    Row(
+        "damping-range",
+        (
+            Quantity(
+                ("model_damping_min_pct", "model_damping_max_pct"),
+                (ThesisValue.scalar("model_damping_ratio_min_pct"), ThesisValue.scalar("model_damping_ratio_max_pct")),
+                ".1f", "absolute", 0.5, "+.1f",
+            ),
+        ),
+    ),
+    Row("fumu-analytical", (_scalar("fumu_eq_3_2_1_hz", "fumu_analytical_frequency_hz", 0.005, "+.3f", "absolute"),)),
+    Row(
+        "fumu-matlab",
+        (_scalar("fumu_eq_3_2_2_hz", "fumu_matlab_frequency_hz", 0.005, "+.2f", "absolute"),),
+        "thesis erratum",
+    ),
+)
+GLUED += glance_declarations(GLANCE)

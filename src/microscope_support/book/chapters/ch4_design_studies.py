@@ -25,6 +25,7 @@ import math
 import numpy as np
 import pandas as pd
 
+from microscope_support.book.glance import Quantity, Row, declarations as glance_declarations
 from microscope_support.book.glue import Declared
 from microscope_support.book.tables import MISSING, Column, format_value, table
 from microscope_support.design import Design, load_design
@@ -35,8 +36,10 @@ from microscope_support.model.matrices import check_configurations
 from microscope_support.studies import sweeps
 from microscope_support.thesis import ch4 as thesis_ch4
 from microscope_support.thesis.comparison import thesis_settling_times
+from microscope_support.thesis.headline import ThesisValue
 
 __all__ = [
+    "GLANCE",
     "NOT_RUN",
     "GLUED",
     "MEASURE_LABELS",
@@ -1634,3 +1637,16 @@ def errata_values() -> dict:
         "erratum_eq441_printed_times_pct": values["eq441_printed_times_pct"],
         "erratum_eq441_unrounded_pct": values["eq441_unrounded_pct"],
     }
+
+
+# ---------------------------------------------------------------------------- results at a glance
+#: The chapter's rows of "Results at a glance" (book/results.md; :mod:`microscope_support.book.glance`).
+#: One row for the thesis's headline -17.5 % (issue 17): the book's value is what the
+#: recommendations of sections 4.1-4.3 give within their own limits.
+GLANCE: tuple[Row, ...] = (
+    Row("mmic12", (Quantity(("f1_mmic12_hz",), (ThesisValue.scalar("first_frequency_mmic_12kg_config4_hz"),), ".2f", "relative", 2.5, "+.1f"),)),
+    Row("t414-change", (Quantity(("combined_change_pct",), (ThesisValue.scalar("improved_settling_time_change_pct"),), ".1f", "absolute", 3.0, "+.1f"),)),
+    Row("optimisation", (Quantity(("opt_change_pct",), (), ".1f", "absolute"),), beyond=True),
+    Row("sobol", (Quantity(("sobol_first_ts",), kind="text"),), beyond=True),
+)
+GLUED += glance_declarations(GLANCE)

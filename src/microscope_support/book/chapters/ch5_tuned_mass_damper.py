@@ -16,10 +16,13 @@ import math
 import numpy as np
 import pandas as pd
 
+from microscope_support.book.glance import Quantity, Row, declarations as glance_declarations
 from microscope_support.book.glue import NOT_DEFINED, Declared
 from microscope_support.book.tables import MISSING, Column, table
+from microscope_support.thesis.headline import ThesisValue, column_range
 
 __all__ = [
+    "GLANCE",
     "GLUED",
     "DAMPER_LABELS",
     "DEFINITION_HEADERS",
@@ -1094,3 +1097,53 @@ def sensitivity_values(maps: dict) -> dict:
         "robust_half_damping_s": map_value(robust, 0.5),
         "robust_tenth_damping_s": map_value(robust, 0.1),
     }
+
+
+# ---------------------------------------------------------------------------- results at a glance
+def _mean(key: str, name: str, thesis: str) -> Row:
+    return Row(key, (Quantity((name,), (ThesisValue.scalar(thesis),), ".2f", "relative", 5.0, "+.1f"),))
+
+
+def _t5(table: str, column: str, key: tuple) -> tuple[ThesisValue]:
+    return (ThesisValue(table, column, key),)
+
+
+#: The chapter's rows of "Results at a glance" (book/results.md; :mod:`microscope_support.book.glance`).
+GLANCE: tuple[Row, ...] = (
+    Row("t51-m1", (Quantity(("m1_model",), _t5("table_5_1_sdof", "value", ("quantity", "m1")), ".1f", "relative", 8.0, "+.1f"),)),
+    Row("t51-f1", (Quantity(("f1_sdof_model",), _t5("table_5_1_sdof", "value", ("quantity", "omega1")), ".2f", "relative", 4.0, "+.1f"),)),
+    Row("t52-zeta2", (Quantity(("zeta2_opt_mu01",), _t5("table_5_2_optimal_tmd", "zeta2_opt", ("mu", 0.10)), ".3f", "absolute", 0.0005, "+.5f"),)),
+    Row(
+        "t52-k2",
+        (Quantity(("k2_mu01",), _t5("table_5_2_optimal_tmd", "k2_n_per_m", ("mu", 0.10)), ".0f", "absolute", 0.5, "+.0f"),),
+        "thesis erratum",
+    ),
+    Row(
+        "six-percent",
+        (
+            Quantity(("added_min_eig_pct",), (ThesisValue.scalar("tmd_bierum_min_added_damping_pct"),), ".1f", "absolute",
+                     0.0, "+.1f", at_least=True, thesis_format=".0f"),
+        ),
+        "thesis erratum",
+    ),
+    Row(
+        "t54-all",
+        (
+            Quantity(("t54_max_freq_diff_hz",), column_range("table_5_4_tmd_performance", "first_frequency_hz"), ".2f",
+                     "absolute", 0.05, ".3f", kind="largest difference", unit="Hz"),
+            Quantity(("t54_max_damp_diff_pp",), column_range("table_5_4_tmd_performance", "damping_ratio_pct"), ".1f",
+                     "absolute", 1.5, ".2f", kind="largest difference", unit="%"),
+        ),
+    ),
+    _mean("t54-mean", "mean_first_practical", "tmd_practical_settling_time_s"),
+    Row("t54-change", (Quantity(("reduction_first_practical",), (ThesisValue.scalar("tmd_practical_settling_time_change_pct"),), ".1f", "absolute", 3.0, "+.1f"),)),
+    _mean("mu005-mean", "mean_first_opt005", "tmd_optimal_mu005_settling_time_s"),
+    _mean("mu001-mean", "mean_first_opt001", "tmd_optimal_mu001_settling_time_s"),
+    Row(
+        "mu005-change",
+        (Quantity(("erratum_mu005_reduction_pct",), (ThesisValue.scalar("tmd_optimal_mu005_settling_time_reduction_pct"),), ".1f", "absolute", 0.05, "+.1f"),),
+        "thesis erratum",
+    ),
+    Row("robust", (Quantity(("worst_envelope_robust01",), (), ".2f", "absolute"),), beyond=True),
+)
+GLUED += glance_declarations(GLANCE)
