@@ -80,6 +80,25 @@ def between(low: float, high: float) -> Callable[[Any], None]:
     return check
 
 
+def verdicts(stem: str, **expected: str) -> dict[str, Callable[[Any], None]]:
+    """Checks that every row of the chapter's "Results at a glance" (``GLANCE`` of its module,
+    which declares the thesis value and the tolerance) gets its verdict: "reproduced", or
+    the one given by row key (``t52_k2="thesis erratum"``, dashes as underscores)."""
+    import importlib
+
+    from microscope_support.book.glance import cell_name
+
+    rows = importlib.import_module(f"microscope_support.book.chapters.{stem}").GLANCE
+    keys = {row.key.replace("-", "_") for row in rows if not row.beyond}
+    unknown = sorted(set(expected) - keys)
+    assert not unknown, f"{stem} has no rows {unknown}"
+    return {
+        cell_name(row.key, "verdict"): equals(expected.get(row.key.replace("-", "_"), "reproduced"))
+        for row in rows
+        if not row.beyond
+    }
+
+
 def _scalar(key: str) -> float:
     """A thesis value from data/thesis/scalar_results.csv."""
     from microscope_support import data_files
@@ -110,30 +129,20 @@ NOTEBOOK_CASES: dict[str, NotebookCase] = {
     "ch2_model": NotebookCase(
         smoke_parameters=preset_parameters("smoke", "ch2_model"),
         glue={
-            # Table 4.12 / section 2.2 with the model issue's tolerances.
-            "f1_config4_model": close_to(_scalar("first_frequency_config4_hz"), rel=0.025),
-            "f1_config1_model": close_to(_scalar("first_frequency_config1_hz"), rel=0.025),
-            "zeta1_config4_model": close_to(_scalar("damping_ratio_config4_pct"), abs_tol=0.5),
-            "static_config4_model": close_to(_scalar("static_deflection_config4_mm"), rel=0.08),
-            "static_config1_model": close_to(_scalar("static_deflection_config1_mm"), rel=0.08),
-            "s_config4_model": close_to(_scalar("objective_s_config4_mm"), rel=0.08),
-            "s_config1_model": close_to(_scalar("objective_s_config1_mm"), rel=0.08),
-            "zeta1_config1_model": close_to(_scalar("damping_ratio_config1_pct"), abs_tol=0.5),
+            # Table 4.12, section 2.2: every row of "Results at a glance" with its declared
+            # tolerance; read literally, the 12-mode listing is not reproduced (issue 2)
+            **verdicts("ch2_model", listing_literal="differs, explained"),
             # the thesis's values beside them are the data's, unchanged
             "f1_config4_thesis": equals(_scalar("first_frequency_config4_hz")),
             "zeta1_config1_thesis": equals(_scalar("damping_ratio_config1_pct")),
             "static_config4_thesis": equals(_scalar("static_deflection_config4_mm")),
             "s_config1_thesis": equals(_scalar("objective_s_config1_mm")),
-            "t412_max_freq_pct": between(0.0, 2.5),
-            "t412_max_damp_pp": between(0.0, 0.5),
             # section 3.1.2: the mean settling time; eq. 1.4.1 on Table 4.12 gives the printed 6.42 s
             "mean_ts_thesis_printed": equals(_scalar("model_settling_time_s")),
             "mean_ts_thesis_recomputed": close_to(_scalar("model_settling_time_s"), abs_tol=0.005),
-            "mean_ts_model": close_to(_scalar("model_settling_time_s"), rel=0.05),
             # section 2.2 listing: modes 1-3 within 3 % (model issue); the updated reading's goal
             # of all 12 within 1 % in frequency and 0.5 pp in damping
             "listing_first3_max_pct_literal": between(0.0, 3.0),
-            "listing_within_1pct_updated": between(10, 12),
             "listing_max_pct_updated": between(0.0, 1.0),
             "listing_damping_within_half_pp_updated": equals(12),
             "ev_mode7_adams_hz": close_to(
@@ -158,14 +167,13 @@ NOTEBOOK_CASES: dict[str, NotebookCase] = {
     "ch3_validation": NotebookCase(
         smoke_parameters=preset_parameters("smoke", "ch3_validation"),
         glue={
+            # section 3.1.2, Tables 3.2, 3.3: the rows of "Results at a glance"; eq. 3.2.2's
+            # printed 3.35 Hz is an erratum
+            **verdicts("ch3_validation", fumu_matlab="thesis erratum"),
             # section 3.1.2 / Table 4.12 with the model acceptance tolerances
             "f1_config4_model_hz": close_to(_scalar("first_frequency_config4_hz"), rel=0.025),
             "f1_config1_model_hz": close_to(_scalar("first_frequency_config1_hz"), rel=0.025),
-            "f2_config4_model_hz": close_to(_scalar("model_second_frequency_config4_hz"), rel=0.02),
-            "f3_config4_model_hz": close_to(_scalar("model_third_frequency_config4_hz"), rel=0.03),
             "f1_config4_measured_hz": equals(_scalar("measured_first_frequency_config4_hz")),
-            "model_damping_min_pct": close_to(_scalar("model_damping_ratio_min_pct"), abs_tol=0.3),
-            "model_damping_max_pct": close_to(_scalar("model_damping_ratio_max_pct"), abs_tol=0.3),
             # eq. 1.4.1 on Table 4.12 reproduces the printed 6.42 s to its last digit
             "thesis_settling_recomputed_s": close_to(_scalar("model_settling_time_s"), abs_tol=0.005),
             "model_settling_time_s": close_to(_scalar("model_settling_time_s"), rel=0.05),
@@ -182,7 +190,6 @@ NOTEBOOK_CASES: dict[str, NotebookCase] = {
             # Appendix E's zeta = 0.16 is the 2.6 % of configuration 4 once divided by 2 pi
             "erratum_envelope_zeta_pct": close_to(_scalar("damping_ratio_config4_pct"), abs_tol=0.1),
             "erratum_fumu_matlab_hz": close_to(_scalar("fumu_analytical_frequency_hz"), abs_tol=0.005),
-            "fumu_eq_3_2_1_hz": close_to(_scalar("fumu_analytical_frequency_hz"), abs_tol=0.005),
             "fumu_laser_fit_hz": close_to(_scalar("fumu_analytical_frequency_hz"), abs_tol=0.005),
             "fumu_rounding_count": equals(1),
             # the robust estimators on the synthetic records, with the notebook's tolerances
@@ -215,8 +222,9 @@ NOTEBOOK_CASES: dict[str, NotebookCase] = {
             "thesis_414_mean_s": close_to(_scalar("improved_settling_time_s"), abs_tol=0.005),
             # the model's mean settling time over the six configurations within 5 % of 6.42 s
             "baseline_mean_settling_time_s": close_to(_scalar("model_settling_time_s"), rel=0.05),
-            # section 4.1.2: f1 at Mmic = 12 kg (2.89 Hz) with the 2.5 % frequency tolerance
-            "f1_mmic12_hz": close_to(_scalar("first_frequency_mmic_12kg_config4_hz"), rel=0.025),
+            # section 4.1.2 (f1 at Mmic = 12 kg) and eq. 4.4.1: the rows of "Results at a glance";
+            # the recommendations within their limits do not give the thesis's -17.5 % (issue 17)
+            **verdicts("ch4_design_studies", t414_change="differs, explained"),
             # Tables 4.4, 4.5, 4.7: five valid cells each, the same as the thesis's
             "n_valid_horizontal": equals(5),
             "n_valid_vertical": equals(5),
@@ -245,22 +253,16 @@ NOTEBOOK_CASES: dict[str, NotebookCase] = {
         glue={
             # Table 5.1 from the thesis's numbers and from the model (tolerances of tests/test_damper.py).
             "m1_from_numbers": close_to(_ch5_table("table_5_1_sdof", "quantity", "m1", "value"), abs_tol=0.05),
-            "m1_model": close_to(_ch5_table("table_5_1_sdof", "quantity", "m1", "value"), rel=0.08),
-            "f1_sdof_model": close_to(_ch5_table("table_5_1_sdof", "quantity", "omega1", "value"), rel=0.04),
-            # Table 5.2 (mu = 0.10) with eq. 5.1.12's correction outside the root.
-            "zeta2_opt_mu01": close_to(_ch5_table("table_5_2_optimal_tmd", "mu", 0.10, "zeta2_opt"), abs_tol=6e-4),
+            # Tables 5.1, 5.2, 5.4 and the mean settling times: the rows of "Results at a glance";
+            # errata: k2 (853 N/m from the rounded tuning), the 6 % claim, the 65.8 %
+            **verdicts(
+                "ch5_tuned_mass_damper", t52_k2="thesis erratum", six_percent="thesis erratum",
+                mu005_change="thesis erratum",
+            ),
             # Section 5.2: frequency range of the modules, and the 6 % claim does not hold.
             "f_high_model": close_to(_scalar("tmd_highest_frequency_hz"), abs_tol=0.02),
             "f_low_model": close_to(_scalar("tmd_lowest_frequency_hz"), abs_tol=0.06),
             "six_percent_claim_holds": equals(False),
-            "added_min_eig_pct": between(0.0, _scalar("tmd_bierum_min_added_damping_pct") - 1e-6),
-            # Table 5.4 and the mean settling times (eq. 1.4.1, first mode).
-            "t54_max_freq_diff_hz": between(0.0, 0.05),
-            "t54_max_damp_diff_pp": between(0.0, 1.5),
-            "mean_first_practical": close_to(_scalar("tmd_practical_settling_time_s"), rel=0.05),
-            "reduction_first_practical": close_to(_scalar("tmd_practical_settling_time_change_pct"), abs_tol=3.0),
-            "mean_first_opt005": close_to(_scalar("tmd_optimal_mu005_settling_time_s"), rel=0.05),
-            "mean_first_opt001": close_to(_scalar("tmd_optimal_mu001_settling_time_s"), rel=0.05),
             # The envelope time bounds the measured one up to half a period (about 0.19 s).
             "envelope_minus_measured_max_s": between(0.0, 0.2),
             "worst_envelope_robust01": between(1.0, 3.0),
