@@ -58,8 +58,19 @@ def test_the_page_has_every_headline_result():
     lines = [line for line in page.splitlines() if line.startswith("| ")][2:]
     assert len(lines) == len(BY_KEY) >= 15
     text = " ".join(lines)
-    for place in ("Table 4.12", "Section 2.2", "12-mode listing", "static deflection", "objective $S$",
-                  "Section 3.1.2", "Table 4.14", "Eq. 4.4.1", "Table 5.2", "Table 5.4", "Eq. 5.2.1"):
+    for place in (
+        "Table 4.12",
+        "Section 2.2",
+        "12-mode listing",
+        "static deflection",
+        "objective $S$",
+        "Section 3.1.2",
+        "Table 4.14",
+        "Eq. 4.4.1",
+        "Table 5.2",
+        "Table 5.4",
+        "Eq. 5.2.1",
+    ):
         assert place in text, place
     # each table row pastes the cells of one row, in the order of the chapters' GLANCE
     for line, (key, (stem, row)) in zip(lines, BY_KEY.items()):
@@ -132,7 +143,10 @@ def test_a_missing_value_shows_not_defined():
 
 def test_a_chapter_glues_its_rows_its_summary_and_its_design(monkeypatch):
     glued = {}
-    monkeypatch.setattr("microscope_support.book.glue.glue_value", lambda name, value, display=False: glued.__setitem__(name, value) or value)
+    monkeypatch.setattr(
+        "microscope_support.book.glue.glue_value",
+        lambda name, value, display=False: glued.__setitem__(name, value) or value,
+    )
     chapter = Chapter("ch5_tuned_mass_damper")
     chapter.glue_many(exact_values("ch5_tuned_mass_damper"))
     chapter.glue("k2_mu01", 857.4)

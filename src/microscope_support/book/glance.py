@@ -81,7 +81,9 @@ class Row:
 
     def __post_init__(self):
         if self.if_differs not in ("differs, explained", "thesis erratum"):
-            raise ValueError(f"row {self.key!r}: if_differs={self.if_differs!r} must be 'differs, explained' or 'thesis erratum'")
+            raise ValueError(
+                f"row {self.key!r}: if_differs={self.if_differs!r} must be 'differs, explained' or 'thesis erratum'"
+            )
         if not self.beyond and any(q.tolerance is None and q.kind != "text" for q in self.quantities):
             raise ValueError(f"row {self.key!r}: every compared quantity needs a tolerance")
 
@@ -98,7 +100,11 @@ def cell_name(key: str, cell: str) -> str:
 
 def declarations(rows: Sequence[Row]) -> tuple[Declared, ...]:
     """The glue declarations of a chapter's rows' cells and of its summary (texts)."""
-    out = [Declared(cell_name(row.key, cell), "", "", f"results at a glance, {row.key}: {cell}", "text") for row in rows for cell in row.cells]
+    out = [
+        Declared(cell_name(row.key, cell), "", "", f"results at a glance, {row.key}: {cell}", "text")
+        for row in rows
+        for cell in row.cells
+    ]
     out.append(Declared("glance_summary", "", "", "results at a glance: the verdicts of the chapter's rows", "text"))
     out.append(Declared("glance_design", "", "", "results at a glance: the design the verdicts judge", "text"))
     return tuple(out)
@@ -140,7 +146,9 @@ def row_cells(row: Row, values: Mapping[str, object], units: Mapping[str, str]) 
             continue
         numbers = [_number(v) for v in raw]
         if q.kind == "largest difference":
-            thesis.append(_with_unit("–".join(_fmt(_thesis_number(t), q.thesis_format or q.format) for t in q.thesis), unit))
+            thesis.append(
+                _with_unit("–".join(_fmt(_thesis_number(t), q.thesis_format or q.format) for t in q.thesis), unit)
+            )
             within.append(tolerance)
             if numbers[0] is None:
                 missing = True

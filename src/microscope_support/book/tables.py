@@ -25,7 +25,9 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-__all__ = ["Column", "table", "table_markdown", "format_value", "MISSING"]
+from microscope_support.book.glue import NOT_DEFINED
+
+__all__ = ["Column", "table", "table_markdown", "format_value", "defined", "finite", "words_list", "MISSING"]
 
 #: Shown for a missing value.
 MISSING = "–"
@@ -74,6 +76,28 @@ def format_value(value, spec: str | Callable[[object], str] = "") -> str:
     if isinstance(value, (int, np.integer)):
         return _signed(format(int(value), spec if spec else "d"))
     return str(value)
+
+
+def finite(value) -> bool:
+    """Whether ``value`` is a finite number (not None, NaN, infinite or a text)."""
+    try:
+        return value is not None and not isinstance(value, str) and math.isfinite(float(value))
+    except (TypeError, ValueError):
+        return False
+
+
+def defined(spec: str, missing: str = NOT_DEFINED, unit: str = "") -> Callable[[object], str]:
+    """A cell format: ``spec`` (and ``unit``) for a finite number, ``missing`` for anything
+    else (by default "not defined": a value the design does not define)."""
+    return lambda value: format_value(float(value), spec) + unit if finite(value) else missing
+
+
+def words_list(items, empty: str = "none") -> str:
+    """``["A", "B", "C"]`` -> "A, B and C"; ``empty`` for no items."""
+    items = [str(i) for i in items]
+    if not items:
+        return empty
+    return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " and " + items[-1]
 
 
 def _signed(text: str) -> str:
@@ -135,14 +159,3 @@ def table(
     from IPython.display import Markdown
 
     return Markdown(table_markdown(frame, caption, name, columns, wide=wide, align=align))
-
-
-def styled_table(frame, precision: int = 3, columns: dict | None = None, formatter=None, wide=(), na_rep: str = "-"):
-    """Transitional: a pandas Styler of ``frame`` (to be replaced by :func:`table`)."""
-    if columns is not None:
-        frame = frame[list(columns)].rename(columns=columns)
-    frame = frame.apply(lambda c: c.map({True: "yes", False: "no"}) if c.dtype == bool else c)
-    style = frame.style.format(formatter, precision=precision, na_rep=na_rep)
-    if wide:
-        style = style.set_properties(subset=list(wide), **{"min-width": "16em", "text-align": "left"})
-    return style.hide(axis="index")

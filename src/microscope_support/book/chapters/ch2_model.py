@@ -21,7 +21,7 @@ import math
 
 from microscope_support.book.glance import Quantity, Row, declarations as glance_declarations
 from microscope_support.book.glue import NOT_DEFINED, Declared
-from microscope_support.book.tables import Column, format_value, table
+from microscope_support.book.tables import Column, defined, format_value, table
 from microscope_support.thesis.headline import ThesisValue, column_range
 
 __all__ = [
@@ -202,36 +202,6 @@ def _sci(value) -> str:
     return format_value(value, ".4g")
 
 
-def _defined(spec: str, unit: str = ""):
-    """A cell format: ``spec`` for numbers, "not defined" for NaN (a value the design does
-    not define, e.g. an Adams mode without a counterpart)."""
-
-    def cell(value):
-        if value is None or (isinstance(value, float) and not math.isfinite(value)):
-            return NOT_DEFINED
-        return format_value(float(value), spec) + unit
-
-    return cell
-
-
-def _blank_nan(spec: str):
-    def cell(value):
-        if value is None or (isinstance(value, float) and not math.isfinite(value)):
-            return ""
-        return format_value(float(value), spec)
-
-    return cell
-
-
-def _blank_dash(spec: str):
-    def cell(value):
-        if value is None or (isinstance(value, float) and not math.isfinite(value)):
-            return "–"
-        return format_value(float(value), spec)
-
-    return cell
-
-
 def _chosen(value) -> str:
     return "chosen" if bool(value) else ""
 
@@ -350,8 +320,8 @@ def listing_table(frame, readings=("literal", "updated")):
     rows["mode_text"] = [str(int(m)) if a else "model only" for m, a in zip(rows["mode"], adams)]
     columns = [
         Column("mode_text", "Adams mode"),
-        Column("adams_frequency_hz", "Adams: f (Hz)", _blank_nan(".2f")),
-        Column("adams_damping_pct", "Adams: ζ (%)", _blank_nan(".1f")),
+        Column("adams_frequency_hz", "Adams: f (Hz)", defined(".2f", "")),
+        Column("adams_damping_pct", "Adams: ζ (%)", defined(".1f", "")),
     ]
     for r in readings:
         kind = rows[f"{r}_kind"]
@@ -398,16 +368,16 @@ def table_4_12_table(frame, reading: str, other_reading: str):
         Column("configuration", "Nr.", ".0f"),
         Column("axes_text", "Axes 1 and 2, 3 (°)"),
         Column("thesis_frequency_hz", "Thesis f1 (Hz)", ".2f"),
-        Column("model_frequency_hz", "Model f1 (Hz)", _defined(".3f")),
-        Column("frequency_difference_pct", "Δf1 (%)", _defined("+.1f")),
+        Column("model_frequency_hz", "Model f1 (Hz)", defined(".3f")),
+        Column("frequency_difference_pct", "Δf1 (%)", defined("+.1f")),
         Column("thesis_damping_pct", "Thesis ζ1 (%)", ".1f"),
-        Column("model_damping_pct", "Model ζ1 (%)", _defined(".2f")),
-        Column("damping_difference_pp", "Δζ1 (pp)", _defined("+.2f")),
+        Column("model_damping_pct", "Model ζ1 (%)", defined(".2f")),
+        Column("damping_difference_pp", "Δζ1 (pp)", defined("+.2f")),
     ]
     if "other_frequency_hz" in rows.columns:
         columns += [
-            Column("other_frequency_hz", f"{other_reading.capitalize()} f1 (Hz)", _defined(".3f")),
-            Column("other_damping_pct", f"{other_reading.capitalize()} ζ1 (%)", _defined(".2f")),
+            Column("other_frequency_hz", f"{other_reading.capitalize()} f1 (Hz)", defined(".3f")),
+            Column("other_damping_pct", f"{other_reading.capitalize()} ζ1 (%)", defined(".2f")),
         ]
     return table(
         rows,
@@ -433,8 +403,8 @@ def settling_table(frame):
         [
             Column("configuration", "Configuration", ".0f"),
             Column("thesis_settling_time_s", "Eq. 1.4.1 on Table 4.12 (s)", ".2f"),
-            Column("model_settling_time_s", "Model (s)", _defined(".2f")),
-            Column("difference_pct", "Difference (%)", _defined("+.1f")),
+            Column("model_settling_time_s", "Model (s)", defined(".2f")),
+            Column("difference_pct", "Difference (%)", defined("+.1f")),
         ],
     )
 
@@ -448,10 +418,10 @@ _FRAMES = {
     "yoke": "Yoke",
 }
 _METRICS = [
-    Column("table_4_12_max_frequency_error_pct", "Table 4.12: largest \\|Δf1\\| (%)", _defined(".2f")),
-    Column("table_4_12_max_damping_error_pp", "Table 4.12: largest \\|Δζ1\\| (pp)", _defined(".2f")),
-    Column("listing_rms_frequency_error_pct", "Listing: RMS \\|Δf\\| (%)", _defined(".2f")),
-    Column("listing_modes_10_12_max_error_pct", "Modes 10–12: largest \\|Δf\\| (%)", _defined(".2f")),
+    Column("table_4_12_max_frequency_error_pct", "Table 4.12: largest \\|Δf1\\| (%)", defined(".2f")),
+    Column("table_4_12_max_damping_error_pp", "Table 4.12: largest \\|Δζ1\\| (pp)", defined(".2f")),
+    Column("listing_rms_frequency_error_pct", "Listing: RMS \\|Δf\\| (%)", defined(".2f")),
+    Column("listing_modes_10_12_max_error_pct", "Modes 10–12: largest \\|Δf\\| (%)", defined(".2f")),
 ]
 
 
@@ -497,8 +467,8 @@ def evidence_tables(evidence: dict) -> dict:
                 Column("axis3_positive", "Positive axis 3"),
                 Column("yoke", "Yoke"),
                 Column("chosen", "Chosen", _chosen),
-                Column("max_frequency_error_pct", "Largest \\|Δf1\\| (%)", _defined(".2f")),
-                Column("max_damping_error_pp", "Largest \\|Δζ1\\| (pp)", _defined(".2f")),
+                Column("max_frequency_error_pct", "Largest \\|Δf1\\| (%)", defined(".2f")),
+                Column("max_damping_error_pp", "Largest \\|Δζ1\\| (pp)", defined(".2f")),
             ],
         ),
         "tab-ev-support-inertia": table(
@@ -515,9 +485,9 @@ def evidence_tables(evidence: dict) -> dict:
             [
                 Column("L2_m", "L2 (m)", ".4f"),
                 Column("chosen", "Chosen", _chosen),
-                Column("table_4_12_max_frequency_error_pct", "Table 4.12: largest \\|Δf1\\| (%)", _defined(".2f")),
-                Column("table_4_12_max_damping_error_pp", "Table 4.12: largest \\|Δζ1\\| (pp)", _defined(".2f")),
-                Column("static_deflection_config4_mm", "Static deflection, configuration 4 (mm)", _defined(".3f")),
+                Column("table_4_12_max_frequency_error_pct", "Table 4.12: largest \\|Δf1\\| (%)", defined(".2f")),
+                Column("table_4_12_max_damping_error_pp", "Table 4.12: largest \\|Δζ1\\| (pp)", defined(".2f")),
+                Column("static_deflection_config4_mm", "Static deflection, configuration 4 (mm)", defined(".3f")),
             ],
         ),
         "tab-ev-mic-position": table(
@@ -531,7 +501,7 @@ def evidence_tables(evidence: dict) -> dict:
                 Column("quantity", "Quantity"),
                 Column("literal", "Literal", ".3f"),
                 Column("updated", "Updated", ".3f"),
-                Column("thesis", "Thesis", _blank_dash(".2f")),
+                Column("thesis", "Thesis", ".2f"),
                 Column("source", "Thesis source"),
             ],
         ),

@@ -73,22 +73,6 @@ __all__ = [
 READINGS = ("literal", "updated")
 #: Label of every synthetic figure.
 SYNTHETIC = "SYNTHETIC (model-made, not measured)"
-#: Estimator keys of :func:`microscope_support.thesis.appendix_e.dynamic_estimator_table`
-#: and the quantities each estimates.
-ESTIMATES = (
-    ("raw_bin", "frequency"),
-    ("parabolic", "frequency"),
-    ("log_parabolic", "frequency"),
-    ("padded", "frequency"),
-    ("envelope_literal", "damping"),
-    ("envelope", "damping"),
-    ("logdec", "frequency"),
-    ("logdec", "damping"),
-    ("fit1", "frequency"),
-    ("fit1", "damping"),
-    ("fitn", "frequency"),
-    ("fitn", "damping"),
-)
 #: Formats of the estimates in the prose: (estimate, error) per key and quantity.
 _ESTIMATE_FORMATS = {
     ("raw_bin", "frequency"): (".4f", "+.2f"),

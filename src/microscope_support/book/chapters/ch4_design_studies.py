@@ -20,14 +20,13 @@ statements beside the model), ``tab-ch4-practical-ranges`` (section 4.3),
 
 from __future__ import annotations
 
-import math
 
 import numpy as np
 import pandas as pd
 
 from microscope_support.book.glance import Quantity, Row, declarations as glance_declarations
 from microscope_support.book.glue import Declared
-from microscope_support.book.tables import MISSING, Column, format_value, table
+from microscope_support.book.tables import MISSING, Column, defined, finite, format_value, table, words_list
 from microscope_support.design import Design, load_design
 from microscope_support.dynamics import metrics
 from microscope_support.dynamics.evaluation import evaluate
@@ -51,7 +50,6 @@ __all__ = [
     "UNCORRELATED_MASSES",
     "REDISTRIBUTION_AXES",
     "GROUP_WORDS",
-    "words_list",
     "comma_list",
     "sign_word",
     "thesis_style",
@@ -463,29 +461,14 @@ GROUP_WORDS = {
 # --------------------------------------------------------------------------------------
 
 
-def _finite(value) -> bool:
-    try:
-        return value is not None and math.isfinite(float(value))
-    except (TypeError, ValueError):
-        return False
-
-
 def _number(value):
     """``value`` as a float, or None where it is not defined."""
-    return float(value) if _finite(value) else None
+    return float(value) if finite(value) else None
 
 
 def _integer(value):
     """``value`` as an int, or None where it is not defined."""
-    return int(value) if _finite(value) else None
-
-
-def words_list(items, empty: str = "none") -> str:
-    """``["A", "B", "C"]`` -> "A, B and C"; ``empty`` for no items."""
-    items = [str(i) for i in items]
-    if not items:
-        return empty
-    return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " and " + items[-1]
+    return int(value) if finite(value) else None
 
 
 def comma_list(items, empty: str = "none") -> str:
@@ -496,7 +479,7 @@ def comma_list(items, empty: str = "none") -> str:
 
 def sign_word(sign, rising: str = "rises", falling: str = "falls", flat: str = "is flat") -> str:
     """The word of a trend's sign (+1, -1, 0); "not defined" for NaN."""
-    if not _finite(sign):
+    if not finite(sign):
         return "not defined"
     return {1: rising, -1: falling, 0: flat}[int(sign)]
 
@@ -504,7 +487,7 @@ def sign_word(sign, rising: str = "rises", falling: str = "falls", flat: str = "
 def thesis_style(value: float) -> str:
     """A value as Table 2.2 prints it: from 1000 on in E notation with up to four significant
     digits (5.55E+04, 4.625E+03), below it with three (0.45, 35)."""
-    if not _finite(value):
+    if not finite(value):
         return MISSING
     if abs(value) >= 1e3:
         mantissa, exponent = f"{value:.3E}".split("E")
@@ -513,16 +496,6 @@ def thesis_style(value: float) -> str:
             mantissa += ".0"
         return f"{mantissa}E{int(exponent):+03d}".replace("-", "−")
     return format_value(float(value), ".3g")
-
-
-def _sig(value) -> str:
-    """A table cell of a design variable: Table 2.2's style (:func:`thesis_style`)."""
-    return thesis_style(value)
-
-
-def _int_cell(value) -> str:
-    """An integer cell (a frame's row may carry it as a float)."""
-    return str(int(value)) if _finite(value) else MISSING
 
 
 def _idxmax(series: pd.Series):
@@ -807,7 +780,7 @@ def length_values(trends_s: pd.DataFrame, trends_t: pd.DataFrame) -> dict:
     lengths = trends_s[trends_s["group"] == "length"]
     l4 = trends_s.loc["L4", "range_pct"]
     flat = sweeps.FLAT_THRESHOLD_PCT
-    if not _finite(l4):
+    if not finite(l4):
         verdict = "not defined for every level"
     elif l4 < flat:
         verdict = f"under the {flat:.0f} % we count as flat, as the thesis says"
@@ -886,7 +859,7 @@ def mass_values(studies: dict[str, pd.DataFrame], trends_s: pd.DataFrame, design
     flat = [
         UNCORRELATED_MASSES[n]
         for n in UNCORRELATED_MASSES
-        if _finite(trends_s.loc[n, "range_pct"]) and trends_s.loc[n, "range_pct"] < sweeps.FLAT_THRESHOLD_PCT
+        if finite(trends_s.loc[n, "range_pct"]) and trends_s.loc[n, "range_pct"] < sweeps.FLAT_THRESHOLD_PCT
     ]
     not_flat = [UNCORRELATED_MASSES[n] for n in UNCORRELATED_MASSES if UNCORRELATED_MASSES[n] not in flat]
     frequencies = thesis_ch4.microscope_mass_frequencies(design)
@@ -982,7 +955,7 @@ _SIGN_WORDS = {1: "rises", -1: "falls", 0: "flat"}
 
 
 def _sign_cell(value) -> str:
-    return _SIGN_WORDS[int(value)] if _finite(value) else "not defined"
+    return _SIGN_WORDS[int(value)] if finite(value) else "not defined"
 
 
 def trend_values(comparison: pd.DataFrame) -> dict:
@@ -998,7 +971,7 @@ def trend_values(comparison: pd.DataFrame) -> dict:
 def trend_table(comparison: pd.DataFrame):
     """Section 4.1's statements on the trends beside the model's (tab-ch4-trends)."""
     frame = comparison.reset_index()
-    frame["verdict"] = [("agrees" if a == 1 else "differs") if _finite(a) else "not defined" for a in frame["agrees"]]
+    frame["verdict"] = [("agrees" if a == 1 else "differs") if finite(a) else "not defined" for a in frame["agrees"]]
     columns = [
         Column("variable", "Variable"),
         Column("section", "Section"),
@@ -1093,9 +1066,9 @@ def practical_ranges_table():
         Column("name", "Variable"),
         Column("group_words", "Group"),
         Column("unit_words", "Unit"),
-        Column("value", "Table 2.2", _sig),
-        Column("practical_min", "Practical minimum", _sig),
-        Column("practical_max", "Practical maximum", _sig),
+        Column("value", "Table 2.2", thesis_style),
+        Column("practical_min", "Practical minimum", thesis_style),
+        Column("practical_max", "Practical maximum", thesis_style),
         Column("freedom", "In the optimisation"),
     ]
     return table(
@@ -1117,8 +1090,8 @@ def combined_choices_table(choices: pd.DataFrame):
     frame = choices.reset_index()
     columns = [
         Column("variable", "Variable"),
-        Column("initial", "Initial", _sig),
-        Column("new", "New", _sig),
+        Column("initial", "Initial", thesis_style),
+        Column("new", "New", thesis_style),
         Column("rule", "Rule"),
         Column("source", "Section"),
         Column("quote", "The thesis's words"),
@@ -1166,7 +1139,7 @@ def table_4_14_table(improved: pd.DataFrame):
     """Table 4.14 beside the reconstructed combined design (tab-ch4-table-4-14)."""
     frame = improved.reset_index()
     columns = [
-        Column("configuration", "Configuration", _int_cell),
+        Column("configuration", "Configuration", defined("d", MISSING)),
         Column("thesis_f1_hz", "f₁ thesis (Hz)", ".2f"),
         Column("f1_hz", "f₁ model (Hz)", ".2f"),
         Column("thesis_f1_rise_pct", "Rise thesis (%)", "+.1f"),
@@ -1192,7 +1165,7 @@ def subset_values(subsets: pd.DataFrame) -> dict:
     top = subsets.head(5)["change_pct"]
     return {
         "subset_all_rms": _number(full.iloc[0]),
-        "subset_best": subsets["choices"].iloc[0] if _finite(subsets["rms_difference"].iloc[0]) else None,
+        "subset_best": subsets["choices"].iloc[0] if finite(subsets["rms_difference"].iloc[0]) else None,
         "subset_best_rms": _number(subsets["rms_difference"].iloc[0]),
         "subset_best_change_pct": _number(subsets["change_pct"].iloc[0]),
         "subset_top5_min_pct": _number(top.min(skipna=False)),
@@ -1204,7 +1177,7 @@ def subsets_table(subsets: pd.DataFrame, rows: int = 8):
     """The subsets of the choices closest to Table 4.14 (tab-ch4-subsets)."""
     columns = [
         Column("choices", "Choices made"),
-        Column("n_choices", "Number", _int_cell),
+        Column("n_choices", "Number", defined("d", MISSING)),
         Column("mean_settling_time_s", "Mean settling time (s)", ".2f"),
         Column("change_pct", "Change (%)", "+.1f"),
         Column("rms_frequency_rise_difference_pct", "RMS difference, rise of f₁ (%)", ".2f"),
@@ -1373,10 +1346,10 @@ def optimum_table(opt=None):
     """The optimum's variables, bounds and worth (tab-ch4-optimum)."""
     columns = [
         Column("name", "Variable"),
-        Column("initial", "Initial", _sig),
-        Column("lower", "Lower bound", _sig),
-        Column("upper", "Upper bound", _sig),
-        Column("optimum", "Optimum", _sig),
+        Column("initial", "Initial", thesis_style),
+        Column("lower", "Lower bound", thesis_style),
+        Column("upper", "Upper bound", thesis_style),
+        Column("optimum", "Optimum", thesis_style),
         Column("change_pct", "Change (%)", "+.1f"),
         Column("at_bound", "At bound"),
         Column("revert_change_s", "Worth (s)", ".3f"),
@@ -1579,14 +1552,14 @@ def sobol_table(
     ``indices``: the ranked indices with ``separated_from_next``)."""
     oat_unit = "mm" if oat_measure == "objective_s_mm" else "s"
     columns = [
-        Column("sobol_rank", "Rank", _int_cell),
+        Column("sobol_rank", "Rank", defined("d", MISSING)),
         Column("variable", "Variable"),
         Column("group_words", "Group"),
         Column("s1_text", "First order $S_1$"),
         Column("st_text", "Total $S_T$"),
         Column("interaction", "$S_T - S_1$", ".3f"),
         Column("separated", "Interval against the next"),
-        Column("oat_rank", "One-at-a-time rank", _int_cell),
+        Column("oat_rank", "One-at-a-time rank", defined("d", MISSING)),
         Column(f"oat_range_{oat_measure}", f"One-at-a-time range ({oat_unit})", ".3g"),
     ]
     caption = (

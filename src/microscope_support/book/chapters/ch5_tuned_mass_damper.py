@@ -18,7 +18,7 @@ import pandas as pd
 
 from microscope_support.book.glance import Quantity, Row, declarations as glance_declarations
 from microscope_support.book.glue import NOT_DEFINED, Declared
-from microscope_support.book.tables import MISSING, Column, table
+from microscope_support.book.tables import Column, defined, finite, format_value, table, words_list
 from microscope_support.thesis.headline import ThesisValue, column_range
 
 __all__ = [
@@ -28,7 +28,6 @@ __all__ = [
     "DEFINITION_HEADERS",
     "defined",
     "damper_label",
-    "words_list",
     "mass_ratio_text",
     "sdof_values",
     "sdof_table",
@@ -200,22 +199,6 @@ DEFINITION_HEADERS = {
 
 
 # ------------------------------------------------------------------------ formatting
-def _finite(value) -> bool:
-    return value is not None and isinstance(value, (int, float, np.number)) and math.isfinite(float(value))
-
-
-def defined(spec: str):
-    """A table format: ``spec`` for a finite number, "not defined" for nan or inf."""
-    return lambda value: format(float(value), spec).replace("-", "−") if _finite(value) else NOT_DEFINED
-
-
-def _cell(value, spec: str) -> str:
-    if not _finite(value):
-        return MISSING
-    text = format(float(value), spec)
-    return "−" + text[1:] if text.startswith("-") else text
-
-
 def damper_label(name: str) -> str:
     """A damper's name in a table ("optimal mu=0.05" -> "optimal, μ = 0.05")."""
     if name in DAMPER_LABELS:
@@ -224,14 +207,6 @@ def damper_label(name: str) -> str:
         if name.startswith(f"{kind} mu="):
             return f"{kind}, μ = {mass_ratio_text(float(name[len(kind) + 4 :]))}"
     return name
-
-
-def words_list(items) -> str:
-    """ "1", "1 and 2", "1, 2 and 3"."""
-    items = [str(i) for i in items]
-    if len(items) <= 1:
-        return "".join(items)
-    return ", ".join(items[:-1]) + " and " + items[-1]
 
 
 def mass_ratio_text(mu: float) -> str:
@@ -273,11 +248,11 @@ def sdof_table(t51: pd.DataFrame):
         rows.append(
             {
                 "quantity": f"{r['quantity']} ({r['unit']})" if r["unit"] != "–" else r["quantity"],
-                "thesis": _cell(r["thesis"], printed),
-                "numbers": _cell(r["from_numbers"], computed),
-                "model": _cell(r["model"], computed),
-                "diff": _cell(r["model_diff_pct"], "+.1f"),
-                "modal": _cell(r["modal"], computed),
+                "thesis": format_value(r["thesis"], printed),
+                "numbers": format_value(r["from_numbers"], computed),
+                "model": format_value(r["model"], computed),
+                "diff": format_value(r["model_diff_pct"], "+.1f"),
+                "modal": format_value(r["modal"], computed),
             }
         )
     return table(
@@ -349,10 +324,10 @@ def table_5_2_table(t52: pd.DataFrame):
             {
                 "mu": mass_ratio_text(r["mu"]),
                 "quantity": r["quantity"],
-                "thesis": _cell(r["thesis"], printed),
-                "numbers": _cell(r["from_numbers"], computed),
-                "diff": _cell(r["from_numbers_diff_pct"], "+.2f"),
-                "model": _cell(r["model"], computed),
+                "thesis": format_value(r["thesis"], printed),
+                "numbers": format_value(r["from_numbers"], computed),
+                "diff": format_value(r["from_numbers_diff_pct"], "+.2f"),
+                "model": format_value(r["model"], computed),
             }
         )
     return table(
@@ -601,7 +576,7 @@ def responses_note(results: dict, configurations=(4, 1)) -> str:
     for c in configurations:
         t_opt = results[("optimal", c)].settling_time("measured")
         t_pra = results[("practical", c)].settling_time("measured")
-        if not (_finite(t_opt) and _finite(t_pra)):
+        if not (finite(t_opt) and finite(t_pra)):
             parts.append(
                 f"in configuration {c} the measured settling time is not defined for one of them "
                 "(a mode of its response does not decay)"
@@ -660,7 +635,7 @@ def mean_settling_table(means: pd.DataFrame, definitions):
     body = [
         {
             "what": label,
-            **{n: (_cell(m.loc[n, key], spec) if key == "thesis" else defined(spec)(m.loc[n, key])) for n in names},
+            **{n: (format_value(m.loc[n, key], spec) if key == "thesis" else defined(spec)(m.loc[n, key])) for n in names},
         }
         for label, key, spec in rows
     ]
@@ -819,7 +794,7 @@ def envelope_figure(result, band: float):
     ):
         ts = result.settling_time(name)
         label = name.replace("_", " ")
-        if _finite(ts) and ts <= t[-1]:
+        if finite(ts) and ts <= t[-1]:
             ax.axvline(ts, ls=style, color="C3", lw=1)
             ax.text(ts + 0.02, 0.5 / 3**k, f"{label}: {ts:.2f} s", fontsize=8)
         else:
@@ -842,7 +817,7 @@ def envelope_figure(result, band: float):
 
 def seconds_text(value) -> str:
     """A settling time in words: "1.23 s", or "not defined"."""
-    return f"{value:.2f} s" if _finite(value) else NOT_DEFINED
+    return f"{value:.2f} s" if finite(value) else NOT_DEFINED
 
 
 # --------------------------------------------------------------- frequency response
@@ -898,7 +873,7 @@ def robust_values(comparison: pd.DataFrame, robust: dict) -> dict:
     r01 = robust.get(0.10)
     has = "robust mu=0.1" in cmp.index
     # a tuning whose worst case never settles (a mode that does not decay) is no answer
-    settles = bool(r01) and has and _finite(cmp.loc["robust mu=0.1", "worst_envelope_s"])
+    settles = bool(r01) and has and finite(cmp.loc["robust mu=0.1", "worst_envelope_s"])
 
     def at(name, column):
         return float(cmp.loc[name, column]) if name in cmp.index else None
@@ -923,7 +898,7 @@ def robust_note(robust: dict) -> str:
     """Which robust designs this build optimised, in words (a sentence)."""
     ratios = words_list(mass_ratio_text(mu) for mu in sorted(robust))
     if 0.10 in robust:
-        if not _finite(robust[0.10].worst_case_s):
+        if not finite(robust[0.10].worst_case_s):
             return (
                 f"This build optimised robust dampers for the mass ratios {ratios}, but even the best "
                 "tuning for μ = 0.10 never settles in its worst case (a mode that does not decay), so "
@@ -1002,7 +977,7 @@ def tradeoff_figure(tradeoff: pd.DataFrame, comparison: pd.DataFrame, m1_kg: flo
     fig, ax = plt.subplots(figsize=(6.5, 3.8))
     if len(tradeoff):
         ax.plot(tradeoff["mu"], tradeoff["worst_case_s"], "o-", label="robust damper (worst case)")
-    if _finite(cmp.loc["none", "worst_envelope_s"]):
+    if finite(cmp.loc["none", "worst_envelope_s"]):
         ax.axhline(cmp.loc["none", "worst_envelope_s"], color="red", ls="--", label="without damper")
     for name, marker, color in (("practical", "s", "green"), ("optimal", "^", "blue")):
         ax.plot(
