@@ -70,7 +70,7 @@ def test_every_glue_reference_is_declared_with_its_format():
             continue
         declared = declarations(stem)
         if name not in declared:
-            problems.append(f"{where}: {stem}::{name} is not declared in book/chapters/{stem}.py")
+            problems.append(f"{where}: {stem}::{name} is not declared in book/chapters/{stem}.csv")
         elif spec is not None and declared[name].format and spec != declared[name].format:
             problems.append(f"{where}: {stem}::{name} is shown as {spec!r}, declared {declared[name].format!r}")
     assert not problems, "\n".join(problems)

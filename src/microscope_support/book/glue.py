@@ -2,9 +2,10 @@
 
 Every value a chapter pastes into its prose (``{glue:text}`name:.2f` ``), into another
 page (``{glue:text}`../notebooks/ch2_model.ipynb::name:.2f` ``) or that the smoke tests
-check is *declared once*, in the chapter's module under
-:mod:`microscope_support.book.chapters` (a tuple ``GLUED`` of :class:`Declared`): its
-name, unit, display format and what it is. A notebook glues through :class:`Chapter`::
+check is *declared once*, in the chapter's table ``book/chapters/<stem>.csv`` (read by
+:func:`read_declarations` into the tuple ``GLUED`` of :class:`Declared` of the chapter's
+module, with the cells of its rows of "Results at a glance"): its name, unit, display
+format, kind and what it is. A notebook glues through :class:`Chapter`::
 
     from microscope_support.book.glue import Chapter
     chapter = Chapter("ch2_model")
@@ -37,7 +38,7 @@ from functools import cache
 
 import numpy as np
 
-__all__ = ["Declared", "Chapter", "NOT_DEFINED", "declarations", "glue_value", "is_not_defined", "glued_text", "setup"]
+__all__ = ["Declared", "Chapter", "NOT_DEFINED", "declarations", "read_declarations", "glue_value", "is_not_defined", "glued_text", "setup"]
 
 #: What a glued number shows where the chapter's question has no answer for the design.
 NOT_DEFINED = "not defined"
@@ -63,6 +64,16 @@ class Declared:
     def __post_init__(self):
         if self.kind not in KINDS:
             raise ValueError(f"glued name {self.name!r}: kind {self.kind!r} is not one of {KINDS}")
+
+
+def read_declarations(stem: str) -> tuple[Declared, ...]:
+    """The declarations of chapter ``stem`` in its table ``book/chapters/<stem>.csv`` (columns
+    name, unit, format, kind, what; one row a glued name)."""
+    import csv
+    from importlib.resources import files
+
+    text = files("microscope_support.book.chapters").joinpath(f"{stem}.csv").read_text(encoding="utf-8")
+    return tuple(Declared(r["name"], r["unit"], r["format"], r["what"], r["kind"]) for r in csv.DictReader(text.splitlines()))
 
 
 @cache
@@ -115,7 +126,7 @@ class Chapter:
             close = difflib.get_close_matches(name, list(self.declared), n=3)
             hint = f"; did you mean {', '.join(close)}?" if close else ""
             raise KeyError(
-                f"glue name {name!r} is not declared in microscope_support.book.chapters.{self.stem}{hint}"
+                f"glue name {name!r} is not declared in microscope_support/book/chapters/{self.stem}.csv{hint}"
             ) from None
 
     def glue(self, name: str, value, display: bool = False):

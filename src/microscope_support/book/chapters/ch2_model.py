@@ -1,6 +1,7 @@
 """Chapter 2 of the book (notebooks/ch2_model.ipynb): its glued names, tables and figures.
 
-``GLUED`` declares every value the chapter glues (see :mod:`microscope_support.book.glue`);
+``GLUED`` declares every value the chapter glues (its table ``ch2_model.csv``; see
+:mod:`microscope_support.book.glue`);
 other pages use them as ``{glue:text}`../notebooks/ch2_model.ipynb::name:format` ``. The
 table functions turn the frames of :mod:`microscope_support.thesis.ch2` and
 :mod:`microscope_support.thesis.readings` into numbered book tables
@@ -20,7 +21,7 @@ from __future__ import annotations
 import math
 
 from microscope_support.book.glance import Quantity, Row, declarations as glance_declarations
-from microscope_support.book.glue import NOT_DEFINED, Declared
+from microscope_support.book.glue import NOT_DEFINED, Declared, read_declarations
 from microscope_support.book.tables import Column, defined, format_value, table
 from microscope_support.thesis.headline import ThesisValue, column_range
 
@@ -56,101 +57,7 @@ _HEADLINE = {
 }
 
 
-def _headline_declarations():
-    for c in (1, 4):
-        for key, (what, unit, model_fmt, thesis_fmt, diff_fmt, diff_unit) in _HEADLINE.items():
-            yield Declared(f"{key}_config{c}_model", unit, model_fmt, f"the model's {what}, configuration {c}")
-            yield Declared(f"{key}_config{c}_thesis", unit, thesis_fmt, f"the thesis's {what}, configuration {c}")
-            yield Declared(
-                f"{key}_config{c}_diff", diff_unit, diff_fmt, f"model minus thesis, {what}, configuration {c}"
-            )
-
-
-def _listing_declarations():
-    for r in ("literal", "updated"):
-        yield Declared(
-            f"listing_first3_max_pct_{r}", "%", ".1f", f"largest frequency difference of Adams's modes 1-3, {r} reading"
-        )
-        yield Declared(
-            f"listing_within_1pct_{r}", "", "d", f"Adams modes within 1 % in frequency, {r} reading", "integer"
-        )
-        yield Declared(
-            f"listing_damping_within_half_pp_{r}",
-            "",
-            "d",
-            f"Adams modes within 0.5 pp in damping ratio, {r} reading",
-            "integer",
-        )
-        yield Declared(
-            f"listing_max_pct_{r}",
-            "%",
-            ".0f" if r == "literal" else ".2f",
-            f"largest frequency difference of the listing, {r} reading",
-        )
-        yield Declared(f"listing_worst_mode_{r}", "", "d", f"Adams's number of that mode, {r} reading", "integer")
-
-
-_EVIDENCE = (
-    ("ev_frames_chosen_freq_pct", "%", ".2f", "Table 4.12 largest frequency difference, chosen spring frames"),
-    ("ev_frames_chosen_high_pct", "%", ".2f", "largest difference of modes 10-12, chosen spring frames"),
-    ("ev_frames_next_freq_pct", "%", ".2f", "Table 4.12 largest frequency difference, best other spring frames"),
-    ("ev_frames_tilted_b_freq_pct", "%", ".1f", "the same with joint B tilted with the Arm (best case)"),
-    ("ev_frames_a_yawed_high_pct", "%", ".0f", "largest difference of modes 10-12 with joint A turned by axis 1"),
-    ("ev_axis3_chosen_pct", "%", ".2f", "largest frequency difference of configurations 2, 3, 5, 6, chosen axis 3"),
-    ("ev_axis3_best_other_pct", "%", ".1f", "the same for the best other sign or Yoke orientation"),
-    ("ev_inertia_link_high_pct", "%", ".2f", "modes 10-12, the Support's inertia axes along the link"),
-    ("ev_inertia_ground_high_pct", "%", ".0f", "modes 10-12, the Support's inertia axes along the ground axes"),
-    ("ev_deg_zeta_config4_pct", "%", ".0f", "first-mode damping ratio of configuration 4 with damping per degree"),
-    ("ev_mode7_literal_hz", "Hz", ".1f", "mode 7 of the listing, literal reading"),
-    ("ev_mode7_literal_zeta_pct", "%", ".1f", "its damping ratio"),
-    ("ev_mode7_adams_hz", "Hz", ".1f", "Adams's mode 7 (section 2.2)"),
-    ("ev_mode7_adams_zeta_pct", "%", ".1f", "its damping ratio"),
-    ("ev_base_com_mm", "mm", ".4f", "static deflection of the Base's centre of mass, configuration 4"),
-    ("ev_rod_inertia_base", "kg m²", ".1f", "slender-rod inertia m L²/12 of the Base"),
-    ("ev_rod_inertia_support", "kg m²", ".2f", "slender-rod inertia of the Support"),
-    ("ev_rod_inertia_arm", "kg m²", ".2f", "slender-rod inertia of the Arm"),
-    ("ev_rod_inertia_yoke", "kg m²", ".2f", "slender-rod inertia of the Yoke"),
-    ("ev_mirror_f1_hz", "Hz", ".3f", "first natural frequency of the mirror image of configuration 1"),
-)
-
-GLUED: tuple[Declared, ...] = (
-    Declared("reading", "", "", "the reading of Table 2.2 this build uses (literal or updated)", "text"),
-    Declared("other_reading", "", "", "the other reading", "text"),
-    *_headline_declarations(),
-    *_listing_declarations(),
-    Declared("t412_max_freq_pct", "%", ".2f", "Table 4.12: largest first-frequency difference"),
-    Declared("t412_max_damp_pp", "pp", ".2f", "Table 4.12: largest damping-ratio difference"),
-    Declared("mean_ts_model", "s", ".2f", "mean 2 % settling time over the six configurations, the model"),
-    Declared("mean_ts_thesis_printed", "s", ".2f", "the thesis's mean settling time (section 3.1.2)"),
-    Declared("mean_ts_thesis_recomputed", "s", ".2f", "eq. 1.4.1 on Table 4.12, averaged"),
-    Declared("fit_mic_offset_mm", "mm", ".1f", "updated reading: the microscope's centre of mass below D"),
-    Declared("fit_imic", "kg m²", ".4f", "updated reading: the microscope's inertia about the vertical"),
-    Declared("fit_imic_x", "kg m²", ".3f", "updated reading: its inertia about x"),
-    Declared("fit_imic_z", "kg m²", ".3f", "updated reading: its inertia about z"),
-    Declared("fit_cost", "", ".1f", "weighted squared residual of the fit"),
-    Declared("fit_initial_cost", "", ".0f", "the same for the literal reading"),
-    *(Declared(name, unit, fmt, what) for name, unit, fmt, what in _EVIDENCE),
-    Declared("erratum_held_force_n", "N", "+.0f", "the force eq. 2.1.1 holds from 4 s to 5 s"),
-    Declared("erratum_window_printed", "", ".2f", "eq. 2.1.2's window 3/4 t_end t_step as printed"),
-    Declared("erratum_window_steps", "", "d", "the window of 5 s to 20 s in output steps", "integer"),
-    Declared("erratum_support_horizontal_m", "m", ".4f", "section 4.1.1: the Support's horizontal part"),
-    Declared("erratum_support_vertical_m", "m", ".4f", "section 4.1.1: the Support's vertical part"),
-    Declared("fig_stand_configurations", "", "", "the stand in the six configurations", "figure"),
-    Declared("fig_release_responses", "", "", "release responses (thesis Figures 2.4 and 2.5)", "figure"),
-    Declared("fig_modes_config1", "", "", "the mode shapes of configuration 1", "figure"),
-    Declared("fig_modes_config4", "", "", "the first mode shapes of configuration 4", "figure"),
-    Declared("anim_modes_config4", "", "", "animation of the first modes of configuration 4", "figure"),
-    # The model checked by an independent multibody code (Exudyn; microscope_support.crosscheck)
-    Declared("crosscheck_cases", "", "d", "design-configuration cases compared with Exudyn", "integer"),
-    Declared("crosscheck_random_designs", "", "d", "random designs per reading in the cross-check", "integer"),
-    Declared("crosscheck_matrices", "", ".0e", "largest relative difference of M, K, C and the point Jacobians"),
-    Declared("crosscheck_eigenvalues", "", ".0e", "largest relative difference of the complex eigenvalues"),
-    Declared("crosscheck_static", "", ".0e", "largest relative difference of the linear static deflections"),
-    Declared("crosscheck_static_nonlinear", "", ".1e", "the same against Exudyn's nonlinear static solver"),
-    Declared(
-        "crosscheck_response", "", ".1e", "largest relative difference of the release response (time integration)"
-    ),
-)
+GLUED: tuple[Declared, ...] = read_declarations("ch2_model")  # book/chapters/ch2_model.csv
 
 
 def crosscheck_values(headline: dict) -> dict:

@@ -6,7 +6,7 @@ The computations are in the thesis layer (:mod:`microscope_support.thesis.static
 :mod:`~microscope_support.thesis.fumu_comparison`, :mod:`~microscope_support.thesis.ch3_errata`);
 this module turns their results into what the page shows:
 
-* ``GLUED``: every name the chapter glues, with its unit, the format the pages use and what
+* ``GLUED``: every name the chapter glues (its table ``ch3_validation.csv``), with its unit, the format the pages use and what
   it is (:mod:`microscope_support.book.glue`);
 * ``*_values`` functions: the glued values of one step, as ``{name: value}`` for
   :meth:`~microscope_support.book.glue.Chapter.glue_many` (NaN or None where the chapter's
@@ -26,9 +26,8 @@ import numpy as np
 import pandas as pd
 
 from microscope_support.book.glance import Quantity, Row, declarations as glance_declarations
-from microscope_support.book.glue import Declared
+from microscope_support.book.glue import Declared, read_declarations
 from microscope_support.book.tables import Column, format_value, table
-from microscope_support.model.naming import JOINTS
 from microscope_support.signals import fumu, laser
 from microscope_support.thesis import appendix_e, fumu_comparison, static_equalisation
 from microscope_support.thesis.headline import ThesisValue, table_3_2_ratio_range
@@ -73,21 +72,6 @@ __all__ = [
 READINGS = ("literal", "updated")
 #: Label of every synthetic figure.
 SYNTHETIC = "SYNTHETIC (model-made, not measured)"
-#: Formats of the estimates in the prose: (estimate, error) per key and quantity.
-_ESTIMATE_FORMATS = {
-    ("raw_bin", "frequency"): (".4f", "+.2f"),
-    ("parabolic", "frequency"): (".4f", "+.3f"),
-    ("log_parabolic", "frequency"): (".4f", "+.3f"),
-    ("padded", "frequency"): (".4f", "+.4f"),
-    ("envelope_literal", "damping"): (".2f", "+.1f"),
-    ("envelope", "damping"): (".3f", "+.3f"),
-    ("logdec", "frequency"): (".4f", "+.4f"),
-    ("logdec", "damping"): (".3f", "+.4f"),
-    ("fit1", "frequency"): (".4f", "+.4f"),
-    ("fit1", "damping"): (".3f", "+.4f"),
-    ("fitn", "frequency"): (".4f", "+.4f"),
-    ("fitn", "damping"): (".3f", "+.4f"),
-}
 _ESTIMATOR_WORDS = {
     "raw_bin": "the highest spectral bin",
     "parabolic": "the parabolic peak",
@@ -99,263 +83,9 @@ _ESTIMATOR_WORDS = {
     "fit1": "the one-mode fit",
     "fitn": "the multi-mode fit",
 }
-#: Stiffness runs of :func:`microscope_support.thesis.appendix_e.stiffness_estimator_table`.
-STIFFNESS_KEYS = (
-    "script_kmean",
-    "script_kmean2",
-    "script_ls",
-    "script_weights_kmean",
-    "script_weights_ls",
-    "nominal_kmean",
-    "nominal_ls",
-)
-#: Errata keys of :func:`microscope_support.thesis.ch3_errata.errata_values` with their unit
-#: and page format.
-_ERRATA = (
-    ("dac_levels", "", "d", "levels of a 12-bit DAQ"),
-    ("resolution_um", "µm", ".2f", "laser quantum with 4096 levels over a 0-10 V DAQ input"),
-    ("resolution_bipolar_um", "µm", ".2f", "laser quantum with 4096 levels over a ±10 V DAQ input"),
-    ("resolution_thesis_um", "µm", ".3f", "laser quantum by the thesis's arithmetic, 5 mm / 1600"),
-    ("cdisp_mm_per_v", "mm/V", ".3f", "nominal sensor scale, 5 mm over the 2-10 V output"),
-    ("cdisp_script_mm_per_v", "mm/V", ".4f", "Appendix E's C_disp = 5/8.29"),
-    ("cdisp_stiffness_bias_pct", "%", "+.2f", "stiffness bias of C_disp against the nominal scale"),
-    ("cdisp_displacement_bias_pct", "%", "+.2f", "displacement bias of C_disp against the nominal scale"),
-    ("offset_difference_v", "V", "+.4f", "Appendix E's offset 1.9115 V minus the nominal 2 V"),
-    ("load_bias_pct", "%", "+.2f", "stiffness bias of Appendix E's loads typed in newtons"),
-    ("envelope_zeta_pct", "%", ".2f", "damping ratio that Appendix E's zeta = 0.16 stands for"),
-    ("envelope_zeta_config4_script", "", ".3f", "Appendix E zeta matching configuration 4's 2.6 % (Table 4.12)"),
-    ("matlab_half_index", "", ".1f", "Appendix E's index L/2+1 for the synthetic record length"),
-    ("time_axis_stretch_pct", "%", ".4f", "stretch of Appendix E's time axis, L/(L-1) - 1"),
-    ("support_midpoint_mm", "mm", ".3f", "midpoint of A and B of Table 3.1"),
-    ("support_printed_mm", "mm", ".2f", "Table 3.2's measured CoM Support"),
-    ("microscope_minus_d_mm", "mm", "+.2f", "Table 3.2's microscope minus Table 3.1's D"),
-    ("d_beyond_half_range_mm", "mm", ".2f", "Table 3.1's D beyond half the sensor range"),
-    ("standoff_margin_section_3_1_mm", "mm", ".1f", "margin of the 25 mm stand-off to section 3.1's window ends"),
-    ("standoff_margin_appendix_d_mm", "mm", ".1f", "margin of the 25 mm stand-off to the datasheet's range ends"),
-    ("fumu_matlab_hz", "Hz", ".3f", "eq. 3.2.2 integrated (the thesis prints 3.35 Hz)"),
-    ("fumu_m_end_hz", "Hz", ".3f", "eq. 3.2.1 with Table 3.3's printed M_end = 20.0 kg"),
-    ("fumu_k_rot_nm_per_rad", "N m/rad", ".1f", "k_transl L^2 (Table 3.3 prints 15312)"),
-    ("fumu_end_mass_low_kg", "kg", ".2f", "smallest end mass for which eq. 3.2.1 rounds to 5.35 Hz"),
-    ("fumu_end_mass_high_kg", "kg", ".2f", "largest end mass for which eq. 3.2.1 rounds to 5.35 Hz"),
-)
 
 
-def _d(name, unit, format, what, kind="number"):
-    return Declared(name, unit, format, what, kind)
-
-
-def _declared() -> tuple[Declared, ...]:
-    text, integer, figure = "text", "integer", "figure"
-    entries = [
-        _d("reading", "", "", "the model reading the chapter uses", text),
-        _d("other_reading", "", "", "the other model reading, shown for comparison", text),
-        # static equalisation (section 3.1.1)
-        _d("t31_force_n", "N", ".0f", "force F_z of Tables 3.1 and 3.2"),
-        *[
-            _d(f"t31_{p.lower()}_mm", "mm", ".2f", f"Table 3.1: measured deflection at {p}")
-            for p in static_equalisation.TABLE_3_1_POINTS
-        ],
-        *[
-            _d(f"model_{p.lower()}_mm", "mm", ".3f", f"the model's static deflection at {p}")
-            for p in static_equalisation.TABLE_3_1_POINTS
-        ],
-        _d("static_ratio_min", "", ".2f", "smallest measured / model deflection over A-D"),
-        _d("static_ratio_max", "", ".2f", "largest measured / model deflection over A-D"),
-        _d("static_ratio_min_point", "", "", "point of the smallest ratio", text),
-        _d("static_ratio_max_point", "", "", "point of the largest ratio", text),
-        _d(
-            "com_recompute_max_other_mm",
-            "mm",
-            ".3f",
-            "largest |recomputed - printed| of Table 3.2's measured column but the Support",
-        ),
-        _d("com_recompute_support_mm", "mm", "+.3f", "Support: recomputed minus printed measured deflection"),
-        _d("com_model_diff_min_pct", "%", "+.1f", "smallest model / Table 3.2 modelled - 1"),
-        _d("com_model_diff_max_pct", "%", "+.1f", "largest model / Table 3.2 modelled - 1"),
-        _d("com_model_microscope_mm", "mm", ".3f", "the model's deflection of the microscope"),
-        _d("com_thesis_model_microscope_mm", "mm", ".2f", "Table 3.2's modelled microscope"),
-        _d("com_ratio_min", "", ".2f", "smallest Table 3.2 measured / model"),
-        _d("com_ratio_max", "", ".2f", "largest Table 3.2 measured / model"),
-        _d("com_ratio_max_body", "", "", "body of the largest ratio", text),
-        _d("thesis_com_ratio_min", "", ".2f", "smallest measured / modelled of Table 3.2 itself"),
-        _d("thesis_com_ratio_max", "", ".2f", "largest measured / modelled of Table 3.2 itself"),
-        _d(
-            "com_support_ratio_midpoint",
-            "",
-            ".2f",
-            "Support ratio with the midpoint of A and B instead of the printed value",
-        ),
-        # the compliance that would explain Table 3.1
-        _d("uniform_factor", "", ".3f", "least-squares uniform compliance factor over A-D"),
-        _d("uniform_rms_mm", "mm", ".3f", "RMS residual of the uniform factor"),
-        _d("uniform_f1_hz", "Hz", ".2f", "first frequency of the uniformly softened stand"),
-        _d("uniform_zeta_pct", "%", ".2f", "damping ratio of the uniformly softened stand"),
-        _d("uniform_f1_vs_measured_pct", "%", "+.1f", "uniformly softened first frequency against the measured one"),
-        _d("measured_f1_config4_hz", "Hz", ".2f", "section 3.1.2: measured first frequency, configuration 4"),
-        _d("model_f1_config4_hz", "Hz", ".3f", "the model's first frequency, configuration 4"),
-        _d("dynamic_factor", "", ".3f", "uniform compliance factor giving the measured first frequency"),
-        _d("static_dynamic_ratio", "", ".2f", "static over dynamic compliance factor"),
-        _d("dynamic_factor_sentence", "", "", "the dynamic factor, or why it is not defined", text),
-        *[_d(f"joint_factor_{j}", "", ".2f", f"compliance factor of joint {j} reproducing A-D") for j in JOINTS],
-        *[
-            _d(
-                f"play_{j}_mrad",
-                "mrad",
-                ".3f" if j == "O" else ".2f",
-                f"rigid rotation of joint {j} equivalent to its factor",
-            )
-            for j in JOINTS
-        ],
-        _d("joint_f1_hz", "Hz", ".2f", "first frequency of the stand softened joint by joint"),
-        _d("joint_stand_sentence", "", "", "that stand's first frequency, or why there is none", text),
-        _d("fig_static_deflection", "", "", "static deflection along the stand", figure),
-        # dynamic validation (section 3.1.2)
-        *[
-            _d(name, unit, fmt, what)
-            for prefix, label in (
-                ("f1_config4", "first frequency, configuration 4"),
-                ("f1_config1", "first frequency, configuration 1"),
-                ("f2_config4", "second frequency, configuration 4"),
-                ("f3_config4", "third frequency, configuration 4"),
-            )
-            for name, unit, fmt, what in (
-                (f"{prefix}_measured_hz", "Hz", ".2f", f"section 3.1.2: measured {label}"),
-                (f"{prefix}_thesis_model_hz", "Hz", ".2f", f"the thesis's model: {label}"),
-                (f"{prefix}_model_hz", "Hz", ".3f", f"this model: {label}"),
-                (f"{prefix}_thesis_model_error_pct", "%", "+.1f", f"the thesis's model against the measured {label}"),
-                (f"{prefix}_model_error_pct", "%", "+.1f", f"this model against the measured {label}"),
-            )
-        ],
-        _d("measured_damping_min_pct", "%", ".1f", "section 3.1.2: smallest measured damping ratio"),
-        _d("measured_damping_max_pct", "%", ".1f", "section 3.1.2: largest measured damping ratio"),
-        _d("thesis_model_damping_min_pct", "%", ".1f", "section 3.1.2: smallest modelled damping ratio"),
-        _d("thesis_model_damping_max_pct", "%", ".1f", "section 3.1.2: largest modelled damping ratio"),
-        _d("model_damping_min_pct", "%", ".2f", "this model's smallest first-mode damping ratio"),
-        _d("model_damping_max_pct", "%", ".2f", "this model's largest first-mode damping ratio"),
-        _d("model_damping_min_configuration", "", "", "configuration of the smallest", integer),
-        _d("model_damping_max_configuration", "", "", "configuration of the largest", integer),
-        _d("measured_settling_time_s", "s", ".2f", "section 3.1.2: measured mean settling time"),
-        _d("thesis_settling_time_s", "s", ".2f", "section 3.1.2: the thesis model's mean settling time"),
-        _d("thesis_settling_recomputed_s", "s", ".3f", "eq. 1.4.1 on Table 4.12, averaged"),
-        _d("model_settling_time_s", "s", ".2f", "this model's mean settling time (eq. 1.4.1)"),
-        _d("model_settling_vs_measured_pct", "%", "+.1f", "this model's mean against the measured one"),
-        _d("fig_damping_ranges", "", "", "damping ratio per configuration", figure),
-        # the sensor and the DAQ (section 3.1, Appendix D, Appendix E)
-        *[_d(f"erratum_{key}", unit, fmt, what) for key, unit, fmt, what in _ERRATA],
-        _d("thesis_daq_levels", "", ".0f", "section 3.1: DAQ levels between 0 and 10 V as printed"),
-        _d("thesis_resolution_um", "µm", ".1f", "section 3.1: laser resolution as printed"),
-        _d("thesis_damping_config4_pct", "%", ".1f", "Table 4.12: damping ratio, configuration 4"),
-        _d("appendix_e_zeta_script", "", ".2f", "Appendix E's hand-typed zeta"),
-        _d("laser_window_start_mm", "mm", ".1f", "section 3.1: start of the measuring window"),
-        _d("laser_window_end_mm", "mm", ".1f", "section 3.1: end of the measuring window"),
-        _d("laser_standoff_mm", "mm", ".0f", "section 3.1: sensor stand-off"),
-        _d("laser_offset_v", "V", ".4f", "Appendix E's voltage offset"),
-        _d("laser_output_min_v", "V", ".0f", "section 3.1: sensor output at the range start"),
-        _d("laser_output_max_v", "V", ".0f", "section 3.1: sensor output at the range end"),
-        _d("load_ramp_end_s", "s", ".0f", "eq. 2.1.1: end of the load ramp"),
-        _d("appendix_d_start_mm", "mm", ".0f", "Appendix D: start of the ILD 1402-5 range"),
-        _d("appendix_d_end_mm", "mm", ".0f", "Appendix D: end of the ILD 1402-5 range"),
-        _d("synthetic_resolution_um", "µm", ".2f", "quantum of the synthetic laser (parameter)"),
-        _d("synthetic_noise_std_um", "µm", ".1f", "noise of the synthetic laser (parameter)"),
-        _d("synthetic_duration_s", "s", ".0f", "free decay recorded after the release (parameter)"),
-        _d("seed", "", "", "seed of the synthetic noise (parameter)", integer),
-        _d("synthetic_configuration", "", "", "configuration of the synthetic records (parameter)", integer),
-        # the synthetic record
-        _d("sampling_hz", "Hz", ".0f", "DAQ rate of the synthetic records"),
-        _d("equilibrium_in_range_mm", "mm", ".1f", "rest position inside the measuring range"),
-        _d("range_mm", "mm", ".0f", "measuring range of the laser"),
-        _d("clipped_pct", "%", ".2f", "samples of the release record outside the range"),
-        _d("truth_frequency_hz", "Hz", ".4f", "the model's first frequency (the truth)"),
-        _d("truth_damping_pct", "%", ".3f", "the model's first damping ratio (the truth)"),
-        _d("record_samples", "", "", "samples of the free decay", integer),
-        _d("record_note", "", "", "empty, or why the record cannot be processed", text),
-        _d("fig_synthetic_record", "", "", "the synthetic release record", figure),
-        # stiffness from stepped loads
-        _d("staircase_ramp_s", "s", ".1f", "ramp with which each mass is hung"),
-        _d("staircase_mass_min_kg", "kg", ".1f", "smallest hung mass"),
-        _d("staircase_mass_max_kg", "kg", ".1f", "largest hung mass"),
-        _d("staircase_weight_min_n", "N", ".3f", "weight of the smallest mass"),
-        _d("staircase_weight_max_n", "N", ".2f", "weight of the largest mass"),
-        _d("staircase_typed_min_n", "N", ".0f", "Appendix E: smallest typed load"),
-        _d("staircase_typed_max_n", "N", ".0f", "Appendix E: largest typed load"),
-        _d("stiffness_truth_n_per_m", "N/m", ".0f", "the model's static stiffness at the microscope"),
-        _d("stiffness_script_n_per_m", "N/m", ".0f", "Appendix E as written: kmean"),
-        _d("stiffness_tolerance_pct", "%", ".1f", "stated tolerance of the stiffness estimators"),
-        *[
-            _d(
-                f"stiffness_{key}_error_pct",
-                "%",
-                "+.3f" if key.startswith("nominal") else "+.2f",
-                f"error of the stiffness estimate {key}",
-            )
-            for key in STIFFNESS_KEYS
-        ],
-        _d("erratum_stiffness_script_bias_pct", "%", "+.2f", "Appendix E's stiffness error on the synthetic record"),
-        _d("stiffness_ls_offset_um", "µm", "+.2f", "intercept d0 of the least-squares line"),
-        _d("stiffness_clipped_pct", "%", ".2f", "samples of the staircase outside the range"),
-        _d("staircase_note", "", "", "empty, or why the staircase cannot be processed", text),
-        _d("fig_synthetic_staircase", "", "", "the synthetic stepped-load record", figure),
-        # spectrum, frequency and damping estimators
-        *[
-            _d(
-                f"est_{key}_{quantity}_{part}",
-                "Hz"
-                if quantity == "frequency" and part == "estimate"
-                else ("%" if part == "estimate" or quantity == "frequency" else "pp"),
-                fmt,
-                f"{part} of {_ESTIMATOR_WORDS[key]}, {quantity}",
-            )
-            for (key, quantity), formats in _ESTIMATE_FORMATS.items()
-            for part, fmt in zip(("estimate", "error"), formats)
-        ],
-        _d("padding_factor", "", "", "zero padding of the interpolated peak (parameter)", integer),
-        _d("fit_modes", "", "", "modes of the multi-mode fit (parameter)", integer),
-        _d("frequency_tolerance_pct", "%", ".2f", "stated tolerance of the frequency estimators"),
-        _d("damping_tolerance_pp", "pp", ".2f", "stated tolerance of the damping estimators"),
-        _d("robust_count", "", "", "robust estimates in the tables", integer),
-        _d("robust_within", "", "", "robust estimates within the tolerances", integer),
-        _d("script_count", "", "", "estimates by Appendix E's own methods", integer),
-        _d("script_within", "", "", "of them within the tolerances", integer),
-        _d("erratum_raw_bin_width_hz", "Hz", ".4f", "spectral bin width Fs/L of the free decay"),
-        _d("erratum_raw_bin_error_pct", "%", "+.2f", "error of the highest bin"),
-        _d("erratum_envelope_bias_pp", "pp", "+.2f", "error of the corrected envelope"),
-        _d("erratum_envelope_literal_pct", "%", ".1f", "the envelope's zeta read as a damping ratio"),
-        _d(
-            "est_envelope_single_mode_error",
-            "pp",
-            "+.3f",
-            "error of the corrected envelope on a first-mode-only record",
-        ),
-        _d("estimates_note", "", "", "empty, or which estimates are not defined and why", text),
-        _d("fig_synthetic_spectrum", "", "", "spectrum of the synthetic free decay", figure),
-        _d("fig_synthetic_envelope", "", "", "envelope and extrema of the synthetic decay", figure),
-        # the FUMU (section 3.2)
-        _d("fumu_measured_hz", "Hz", ".2f", "Table 3.3: measured frequency"),
-        _d("fumu_measured_pct", "%", ".2f", "Table 3.3: measured damping ratio"),
-        _d("fumu_k_rot_printed", "N m/rad", ".0f", "Table 3.3: k_rot as printed"),
-        _d("fumu_m_end_printed_kg", "kg", ".1f", "Table 3.3: M_end as printed"),
-        _d("fumu_first_row_kg", "kg", ".1f", "Table 3.3: the garbled first row, read"),
-        _d("fumu_reading_count", "", "", "candidate readings of Table 3.3", integer),
-        _d("fumu_rounding_count", "", "", "readings that round to the printed f_n", integer),
-        _d("fumu_eq_3_2_1_hz", "Hz", ".3f", "eq. 3.2.1 with the 26.8 kg reading"),
-        _d("fumu_linear_hz", "Hz", ".3f", "the linearised link"),
-        _d("fumu_eq_3_2_2_hz", "Hz", ".4f", "eq. 3.2.2 integrated: frequency"),
-        _d("fumu_eq_3_2_2_pct", "%", ".4f", "eq. 3.2.2 integrated: damping ratio"),
-        _d("fumu_laser_fit_hz", "Hz", ".4f", "eq. 3.2.2 through the synthetic laser, fit: frequency"),
-        _d("fumu_laser_fit_pct", "%", ".4f", "eq. 3.2.2 through the synthetic laser, fit: damping"),
-        _d("fumu_laser_logdec_hz", "Hz", ".4f", "eq. 3.2.2 through the laser, log decrement: frequency"),
-        _d("fumu_laser_logdec_pct", "%", ".4f", "eq. 3.2.2 through the laser, log decrement: damping"),
-        _d("fumu_matlab_printed_hz", "Hz", ".2f", "section 3.2: the Matlab frequency as printed"),
-        _d("fumu_matlab_printed_pct", "%", ".2f", "section 3.2: the Matlab damping ratio as printed"),
-        _d("fumu_adams_hz", "Hz", ".4f", "section 3.2: the Adams listing's frequency"),
-        _d("fumu_adams_pct", "%", ".4f", "section 3.2: the Adams listing's damping ratio"),
-        _d("fumu_adams_error_pct", "%", "+.2f", "Adams against the measurement"),
-        _d("fig_fumu_readings", "", "", "eq. 3.2.1 against the end mass", figure),
-    ]
-    return tuple(entries)
-
-
-GLUED: tuple[Declared, ...] = _declared()
+GLUED: tuple[Declared, ...] = read_declarations("ch3_validation")  # book/chapters/ch3_validation.csv
 
 
 # ----------------------------------------------------------------------------------------

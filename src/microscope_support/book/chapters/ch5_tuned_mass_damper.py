@@ -17,7 +17,7 @@ import numpy as np
 import pandas as pd
 
 from microscope_support.book.glance import Quantity, Row, declarations as glance_declarations
-from microscope_support.book.glue import NOT_DEFINED, Declared
+from microscope_support.book.glue import NOT_DEFINED, Declared, read_declarations
 from microscope_support.book.tables import Column, defined, finite, format_value, table, words_list
 from microscope_support.thesis.headline import ThesisValue, column_range
 
@@ -70,120 +70,8 @@ __all__ = [
     "sensitivity_values",
 ]
 
-_N, _T, _I, _F = "number", "text", "integer", "figure"
 
-GLUED: tuple[Declared, ...] = (
-    Declared("reading", "", "", "the reading of the model (literal or updated)", _T),
-    # the equivalent SDOF (section 5.1.1, Table 5.1)
-    Declared("m1_from_numbers", "kg", ".3f", "eq. 5.1.6 with the thesis's own numbers (Table 3.2)"),
-    Declared("k1_from_numbers", "N/m", ".1f", "eq. 5.1.7 with the thesis's own numbers"),
-    Declared("m1_model", "kg", ".2f", "effective mass of the model at the Yoke CoM (configuration 4)"),
-    Declared("m1_model_diff", "%", "+.1f", "the model's m1 against Table 5.1"),
-    Declared("k1_model", "N/m", ".0f", "equivalent stiffness of the model"),
-    Declared("f1_sdof_model", "Hz", ".3f", "frequency of the model's equivalent SDOF"),
-    Declared("f1_sdof_model_diff", "%", "+.1f", "the model's SDOF frequency against Table 5.1"),
-    Declared("zeta1_model", "", ".4f", "the model's first-mode damping ratio, configuration 4"),
-    Declared("m1_modal", "kg", ".2f", "effective mass of the model's first mode at the Yoke CoM"),
-    Declared("f1_config4_model", "Hz", ".3f", "first natural frequency of the model, configuration 4"),
-    Declared("mic_deflection_model", "mm", ".3f", "static deflection of the microscope, configuration 4"),
-    Declared("omega1_thesis_rad_s", "rad/s", ".2f", "sqrt(k1/m1) of Table 5.1"),
-    # Table 5.2
-    Declared("zeta2_opt_mu01", "", ".4f", "zeta2_opt for mu = 0.10 from Table 5.1 (correction outside the root)"),
-    Declared("zeta2_printed_mu01", "", ".4f", "zeta2 for mu = 0.10 by eq. 5.1.12 as printed"),
-    Declared("k2_mu01", "N/m", ".0f", "k2 for mu = 0.10 from the unrounded tuning"),
-    Declared("f2_model_mu01", "Hz", ".2f", "f2 for mu = 0.10 on the model's SDOF"),
-    # section 5.2: the range of first frequencies and the line diagram
-    Declared("f_high_model", "Hz", ".2f", "highest first frequency over configurations and microscope masses"),
-    Declared("f_low_model", "Hz", ".2f", "lowest first frequency over configurations and microscope masses"),
-    Declared("f_high_case", "", "", "the case of the highest first frequency, in words", _T),
-    Declared("f_low_case", "", "", "the case of the lowest first frequency, in words", _T),
-    Declared("q_low", "", ".3f", "2.80/3.69: the practical damper's lowest frequency ratio"),
-    Declared("q_high", "", ".3f", "2.80/2.67: the practical damper's highest frequency ratio"),
-    Declared("added_min_eig_pct", "%", ".2f", "smallest added damping over the range, eigenvalue definition"),
-    Declared("added_min_amp_pct", "%", ".2f", "smallest added damping over the range, amplification definition"),
-    Declared("covered_low_eig_hz", "Hz", ".2f", "lowest f1 with 6 % added damping, eigenvalue definition"),
-    Declared("covered_low_amp_hz", "Hz", ".2f", "lowest f1 with 6 % added damping, amplification definition"),
-    Declared("six_percent_claim_holds", "", "", "whether section 5.2's 6 % claim holds (for the tests; not shown)", _T),
-    Declared("added_green_eig_pct", "%", ".1f", "added damping at q = 0.89, eigenvalue definition"),
-    Declared("added_green_amp_pct", "%", ".1f", "added damping at q = 0.89, amplification definition"),
-    Declared("fig_line_diagram", "", "", "the line diagram of Appendix A recomputed", _F),
-    # the damper in the multibody model, Table 5.4
-    Declared("directions", "", "", "the damper's directions in this build", _T),
-    Declared("t54_max_freq_diff_hz", "Hz", ".3f", "largest first-frequency difference from Table 5.4"),
-    Declared("t54_max_damp_diff_pp", "pp", ".2f", "largest damping-ratio difference from Table 5.4"),
-    Declared(
-        "directions_max_measured_diff_s", "s", ".2f", "largest measured settling-time difference between directions"
-    ),
-    Declared("fig_figure_5_4", "", "", "Figure 5.4 reproduced", _F),
-    Declared("fig_figure_5_5", "", "", "Figure 5.5 reproduced", _F),
-    Declared("responses_note", "", "", "which damper is better in configurations 4 and 1, in words", _T),
-    # settling times
-    Declared("mean_first_practical", "s", ".2f", "mean eq. 1.4.1 time (first mode), practical damper"),
-    Declared("mean_first_none", "s", ".2f", "mean eq. 1.4.1 time (first mode), no damper"),
-    Declared("reduction_first_practical", "%", "+.1f", "reduction of the mean first-mode time by the practical damper"),
-    Declared(
-        "thesis_reduction_first_practical", "%", "+.1f", "the thesis's change by the practical damper (eq. 5.2.1)"
-    ),
-    Declared("mean_measured_none", "s", ".2f", "mean measured settling time, no damper"),
-    Declared("mean_measured_practical", "s", ".2f", "mean measured settling time, practical damper"),
-    Declared(
-        "reduction_measured_practical", "%", "+.1f", "reduction of the mean measured time by the practical damper"
-    ),
-    Declared("mean_envelope_practical", "s", ".2f", "mean envelope settling time, practical damper"),
-    Declared("mean_first_opt005", "s", ".2f", "mean eq. 1.4.1 time (first mode), optimal damper mu = 0.05"),
-    Declared("mean_first_opt001", "s", ".2f", "mean eq. 1.4.1 time (first mode), optimal damper mu = 0.01"),
-    Declared("mean_first_opt010", "s", ".2f", "mean eq. 1.4.1 time (first mode), optimal damper mu = 0.10"),
-    Declared("release_config", "", "", "configuration of the release-mode table", _I),
-    Declared("release_note", "", "", "which mode sets the settling time of the release configuration", _T),
-    Declared("first_mode_note", "", "", "where the first mode is not the slowest, in words", _T),
-    Declared("defined_note", "", "", "where a settling-time definition has no answer, in words", _T),
-    Declared("envelope_minus_measured_max_s", "s", ".2f", "largest envelope minus measured settling time"),
-    Declared("measured_minus_envelope_max_s", "s", ".3f", "largest measured minus envelope settling time"),
-    Declared("first_mode_under_measured_pct", "%", ".0f", "largest underestimate of the measured time by eq. 1.4.1"),
-    Declared("fig_envelope", "", "", "release response, envelope and settling times", _F),
-    # frequency response
-    Declared("fig_bode", "", "", "receptance with and without the dampers", _F),
-    Declared("peak_none_c4", "mm/N", ".3f", "resonance peak without damper, configuration 4"),
-    Declared("peak_practical_c4", "mm/N", ".3f", "resonance peak with the practical damper, configuration 4"),
-    Declared("peak_ratio_c4", "", ".1f", "ratio of the two peaks"),
-    # the robust damper
-    Declared("case_configurations", "", "", "the configurations of the worst case", _T),
-    Declared("case_masses", "kg", "", "the microscope masses of the worst case", _T),
-    Declared("grid_text", "", "", "the optimiser's initial grid", _T),
-    Declared("worst_envelope_practical", "s", ".2f", "worst envelope time, practical damper"),
-    Declared("worst_measured_practical", "s", ".2f", "worst measured time, practical damper"),
-    Declared("worst_envelope_none", "s", ".2f", "worst envelope time, no damper"),
-    Declared("worst_envelope_optimal", "s", ".2f", "worst envelope time, optimal damper mu = 0.10"),
-    Declared("mean_envelope_practical_all", "s", ".2f", "mean envelope time over all cases, practical damper"),
-    Declared("mean_envelope_optimal_all", "s", ".2f", "mean envelope time over all cases, optimal damper"),
-    Declared("robust01_m2", "kg", ".2f", "mass of the robust damper, mu = 0.10"),
-    Declared("robust01_f2", "Hz", ".3f", "frequency of the robust damper, mu = 0.10"),
-    Declared("robust01_zeta2", "", ".3f", "damping ratio of the robust damper, mu = 0.10"),
-    Declared("worst_envelope_robust01", "s", ".2f", "worst envelope time, robust damper mu = 0.10"),
-    Declared("worst_measured_robust01", "s", ".2f", "worst measured time, robust damper mu = 0.10"),
-    Declared("robust_note", "", "", "whether the robust design was run, in words", _T),
-    Declared("fig_tradeoff", "", "", "worst case against the damper's mass ratio", _F),
-    Declared("fig_robust_landscape", "", "", "worst case over the (f2, zeta2) grid", _F),
-    # detuning and a leaking damper
-    Declared("fig_sensitivity", "", "", "worst case of a detuned or degraded damper", _F),
-    Declared("practical_half_damping_s", "s", ".2f", "worst case of the practical damper with half its damping"),
-    Declared("practical_tenth_damping_s", "s", ".2f", "worst case of the practical damper with 10 % of its damping"),
-    Declared("robust_half_damping_s", "s", ".2f", "worst case of the robust damper with half its damping"),
-    Declared("robust_tenth_damping_s", "s", ".2f", "worst case of the robust damper with 10 % of its damping"),
-    # errata (book/errata.md)
-    Declared("erratum_omega1_rad_s", "rad/s", ".2f", "sqrt(k1/m1) of Table 5.1 (eq. 5.1.8)"),
-    Declared("erratum_k1_n_per_m", "N/m", ".1f", "10 N / 0.94 mm (eq. 5.1.7)"),
-    Declared("erratum_zeta2_as_printed_mu010", "", ".3f", "eq. 5.1.12 as printed, mu = 0.10"),
-    Declared("erratum_zeta2_as_printed_mu005", "", ".3f", "eq. 5.1.12 as printed, mu = 0.05"),
-    Declared("erratum_zeta2_as_printed_mu001", "", ".3f", "eq. 5.1.12 as printed, mu = 0.01"),
-    Declared("erratum_zeta2_outside_mu010", "", ".4f", "eq. 5.1.12 with the term outside the root, mu = 0.10"),
-    Declared("erratum_zeta2_outside_mu005", "", ".4f", "eq. 5.1.12 with the term outside the root, mu = 0.05"),
-    Declared("erratum_zeta2_outside_mu001", "", ".4f", "eq. 5.1.12 with the term outside the root, mu = 0.01"),
-    Declared("erratum_f2_unrounded_hz", "Hz", ".3f", "the unrounded f2 of Table 5.2, mu = 0.10"),
-    Declared("erratum_k2_unrounded_n_per_m", "N/m", ".0f", "the unrounded k2 of Table 5.2, mu = 0.10"),
-    Declared("erratum_mu005_reduction_pct", "%", ".1f", "(6.42 - 2.26)/6.42"),
-    Declared("erratum_mu005_reduction_printed_pct", "%", ".1f", "the printed improvement for mu = 0.05"),
-)
+GLUED: tuple[Declared, ...] = read_declarations("ch5_tuned_mass_damper")  # book/chapters/ch5_tuned_mass_damper.csv
 
 #: How the chapter names its dampers (keys of the performance tables) in tables and prose.
 DAMPER_LABELS = {"none": "no damper", "practical": "practical (Table 5.3)"}
