@@ -38,10 +38,10 @@ from functools import cache
 
 import numpy as np
 
+from microscope_support.book.tables import NOT_DEFINED
+
 __all__ = ["Declared", "Chapter", "NOT_DEFINED", "declarations", "read_declarations", "glue_value", "is_not_defined", "glued_text", "setup"]
 
-#: What a glued number shows where the chapter's question has no answer for the design.
-NOT_DEFINED = "not defined"
 
 KINDS = ("number", "integer", "text", "figure", "table")
 

@@ -25,12 +25,13 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from microscope_support.book.glue import NOT_DEFINED
-
-__all__ = ["Column", "table", "table_markdown", "format_value", "defined", "finite", "words_list", "MISSING"]
+__all__ = ["Column", "table", "table_markdown", "format_value", "defined", "finite", "words_list", "MISSING", "NOT_DEFINED"]
 
 #: Shown for a missing value.
 MISSING = "–"
+#: Shown for a value the chapter's question does not define for the design (a settling time
+#: of a mode that does not decay); glued as it is (:mod:`microscope_support.book.glue`).
+NOT_DEFINED = "not defined"
 
 
 @dataclass(frozen=True)
@@ -143,7 +144,7 @@ def _reads_as_zero(text: str) -> bool:
 
 def _is_text(cell: str) -> bool:
     stripped = cell.replace("−", "-").replace("+", "").replace("%", "").replace(",", "").strip()
-    if stripped in (MISSING, "not defined", ""):
+    if stripped in (MISSING, NOT_DEFINED, ""):
         return True
     try:
         float(stripped)
