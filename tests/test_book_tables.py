@@ -174,3 +174,9 @@ def test_a_callable_format_gets_the_value_of_the_columns_own_type():
 def test_table_is_displayable_markdown():
     shown = table(pd.DataFrame({"a": [1]}), "C.", "tab-x", [Column("a", "A", "d")])
     assert shown._repr_markdown_().startswith(":::{table} C.")
+
+
+def test_a_frame_of_words_is_shown_under_its_own_column_names():
+    frame = pd.DataFrame({"Change": ["TAy +20 %"], "Step": ["5 %"]})
+    text = table_markdown(frame, "C.", "tab-x")
+    assert "| Change | Step |" in text and "| TAy +20 % | 5 % |" in text

@@ -116,9 +116,17 @@ def _column_values(frame, key: str) -> list:
 
 
 def table_markdown(
-    frame, caption: str, name: str, columns: Sequence[Column], wide: bool = False, align: Sequence[str] | None = None
+    frame,
+    caption: str,
+    name: str,
+    columns: Sequence[Column] | None = None,
+    wide: bool = False,
+    align: Sequence[str] | None = None,
 ) -> str:
-    """The MyST markdown of a numbered table (see the module docstring)."""
+    """The MyST markdown of a numbered table (see the module docstring); ``columns`` None:
+    every column of ``frame`` under its own name (a frame of cells already in words)."""
+    if columns is None:
+        columns = [Column(c, c) for c in frame.columns]
     missing = [c.key for c in columns if c.key not in frame.columns]
     if missing:
         raise KeyError(f"table {name!r}: columns {missing} are not in the frame (it has {list(frame.columns)})")
@@ -154,7 +162,12 @@ def _is_text(cell: str) -> bool:
 
 
 def table(
-    frame, caption: str, name: str, columns: Sequence[Column], wide: bool = False, align: Sequence[str] | None = None
+    frame,
+    caption: str,
+    name: str,
+    columns: Sequence[Column] | None = None,
+    wide: bool = False,
+    align: Sequence[str] | None = None,
 ):
     """A numbered book table as a displayable ``text/markdown`` object."""
     from IPython.display import Markdown
