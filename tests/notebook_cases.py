@@ -256,7 +256,9 @@ NOTEBOOK_CASES: dict[str, NotebookCase] = {
             # Tables 5.1, 5.2, 5.4 and the mean settling times: the rows of "Results at a glance";
             # errata: k2 (853 N/m from the rounded tuning), the 6 % claim, the 65.8 %
             **verdicts(
-                "ch5_tuned_mass_damper", t52_k2="thesis erratum", six_percent="thesis erratum",
+                "ch5_tuned_mass_damper",
+                t52_k2="thesis erratum",
+                six_percent="thesis erratum",
                 mu005_change="thesis erratum",
             ),
             # Section 5.2: frequency range of the modules, and the 6 % claim does not hold.

@@ -61,7 +61,9 @@ def test_the_conclusions_do_not_claim_a_match():
 def test_one_row_of_the_results_table_is_the_minus_17_5_percent():
     change = ThesisValue.scalar("improved_settling_time_change_pct")
     mean = ThesisValue.scalar("improved_settling_time_s")
-    every_row = [row for m in (ch2_model, ch3_validation, ch4_design_studies, ch5_tuned_mass_damper) for row in m.GLANCE]
+    every_row = [
+        row for m in (ch2_model, ch3_validation, ch4_design_studies, ch5_tuned_mass_damper) for row in m.GLANCE
+    ]
     rows = [row for row in every_row for q in row.quantities for t in q.thesis if t in (change, mean)]
     assert [row.key for row in rows] == ["t414-change"]
 

@@ -40,7 +40,17 @@ import numpy as np
 
 from microscope_support.book.tables import NOT_DEFINED
 
-__all__ = ["Declared", "Chapter", "NOT_DEFINED", "declarations", "read_declarations", "glue_value", "is_not_defined", "glued_text", "setup"]
+__all__ = [
+    "Declared",
+    "Chapter",
+    "NOT_DEFINED",
+    "declarations",
+    "read_declarations",
+    "glue_value",
+    "is_not_defined",
+    "glued_text",
+    "setup",
+]
 
 
 KINDS = ("number", "integer", "text", "figure", "table")
@@ -73,7 +83,9 @@ def read_declarations(stem: str) -> tuple[Declared, ...]:
     from importlib.resources import files
 
     text = files("microscope_support.book.chapters").joinpath(f"{stem}.csv").read_text(encoding="utf-8")
-    return tuple(Declared(r["name"], r["unit"], r["format"], r["what"], r["kind"]) for r in csv.DictReader(text.splitlines()))
+    return tuple(
+        Declared(r["name"], r["unit"], r["format"], r["what"], r["kind"]) for r in csv.DictReader(text.splitlines())
+    )
 
 
 @cache

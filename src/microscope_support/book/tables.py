@@ -25,7 +25,17 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-__all__ = ["Column", "table", "table_markdown", "format_value", "defined", "finite", "words_list", "MISSING", "NOT_DEFINED"]
+__all__ = [
+    "Column",
+    "table",
+    "table_markdown",
+    "format_value",
+    "defined",
+    "finite",
+    "words_list",
+    "MISSING",
+    "NOT_DEFINED",
+]
 
 #: Shown for a missing value.
 MISSING = "–"

@@ -54,8 +54,7 @@ __all__ = [
     "frequency_table",
     "damping_table",
     "stiffness_table",
-    "frequency_estimates_table",
-    "damping_estimates_table",
+    "estimates_table",
     "errata_table",
     "fumu_readings_table",
     "fumu_methods_table",
@@ -533,39 +532,36 @@ def _estimates(estimates: pd.DataFrame, quantity: str) -> pd.DataFrame:
     return frame.assign(verdict=_verdict(frame, "estimate"))
 
 
-def frequency_estimates_table(estimates: pd.DataFrame, tolerance_pct: float):
-    """The frequency estimators on the synthetic free decay."""
-    return table(
-        _estimates(estimates, "frequency"),
-        "First natural frequency recovered from the SYNTHETIC free decay by each "
-        "estimator, against the truth (the model's first mode); tolerance "
-        f"±{tolerance_pct:.2f} %.",
-        "tab-frequency-estimators",
-        [
-            Column("estimator", "Estimator"),
-            Column("source", "Source"),
-            Column("estimate", "Estimate (Hz)", ".4f"),
-            Column("truth", "Truth (Hz)", ".4f"),
-            Column("error", "Error (%)", "+.3f"),
-            Column("verdict", "Against the tolerance"),
-        ],
-    )
-
-
-def damping_estimates_table(estimates: pd.DataFrame, tolerance_pp: float):
-    """The damping estimators on the synthetic free decay."""
-    return table(
-        _estimates(estimates, "damping"),
-        "Damping ratio of the first mode recovered from the SYNTHETIC free decay by "
-        "each estimator, against the truth; error in percentage points, tolerance "
-        f"±{tolerance_pp:.2f} pp.",
+#: Per quantity of the estimators' table: what is estimated, the unit of the estimate and of
+#: the error, and the format of the estimate.
+_ESTIMATE_TABLES = {
+    "frequency": ("First natural frequency", "Hz", "%", ".4f", "tab-frequency-estimators", ""),
+    "damping": (
+        "Damping ratio of the first mode",
+        "%",
+        "pp",
+        ".3f",
         "tab-damping-estimators",
+        "; error in percentage points",
+    ),
+}
+
+
+def estimates_table(estimates: pd.DataFrame, quantity: str, tolerance: float):
+    """The estimators of ``quantity`` ("frequency" or "damping") on the synthetic free decay,
+    against the truth (the model's first mode) and the tolerance (% or pp)."""
+    what, unit, error_unit, spec, name, note = _ESTIMATE_TABLES[quantity]
+    return table(
+        _estimates(estimates, quantity),
+        f"{what} recovered from the SYNTHETIC free decay by each estimator, against the truth "
+        f"(the model's first mode){note}; tolerance ±{tolerance:.2f} {error_unit}.",
+        name,
         [
             Column("estimator", "Estimator"),
             Column("source", "Source"),
-            Column("estimate", "Estimate (%)", ".3f"),
-            Column("truth", "Truth (%)", ".3f"),
-            Column("error", "Error (pp)", "+.3f"),
+            Column("estimate", f"Estimate ({unit})", spec),
+            Column("truth", f"Truth ({unit})", spec),
+            Column("error", f"Error ({error_unit})", "+.3f"),
             Column("verdict", "Against the tolerance"),
         ],
     )
@@ -896,7 +892,10 @@ def _scalar(name: str, thesis: str, tolerance: float, spec: str = "+.1f", differ
 
 #: The chapter's rows of "Results at a glance" (book/results.md; :mod:`microscope_support.book.glance`).
 GLANCE: tuple[Row, ...] = (
-    Row("com-ratio", (Quantity(("com_ratio_min", "com_ratio_max"), table_3_2_ratio_range(), ".1f", "absolute", 0.5, "+.1f"),)),
+    Row(
+        "com-ratio",
+        (Quantity(("com_ratio_min", "com_ratio_max"), table_3_2_ratio_range(), ".1f", "absolute", 0.5, "+.1f"),),
+    ),
     Row("f2-config4", (_scalar("f2_config4_model_hz", "model_second_frequency_config4_hz", 3.0),)),
     Row("f3-config4", (_scalar("f3_config4_model_hz", "model_third_frequency_config4_hz", 3.0),)),
     Row(
@@ -905,7 +904,10 @@ GLANCE: tuple[Row, ...] = (
             Quantity(
                 ("model_damping_min_pct", "model_damping_max_pct"),
                 (ThesisValue.scalar("model_damping_ratio_min_pct"), ThesisValue.scalar("model_damping_ratio_max_pct")),
-                ".1f", "absolute", 0.5, "+.1f",
+                ".1f",
+                "absolute",
+                0.5,
+                "+.1f",
             ),
         ),
     ),

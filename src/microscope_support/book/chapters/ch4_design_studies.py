@@ -1302,8 +1302,32 @@ def errata_values() -> dict:
 #: One row for the thesis's headline -17.5 % (issue 17): the book's value is what the
 #: recommendations of sections 4.1-4.3 give within their own limits.
 GLANCE: tuple[Row, ...] = (
-    Row("mmic12", (Quantity(("f1_mmic12_hz",), (ThesisValue.scalar("first_frequency_mmic_12kg_config4_hz"),), ".2f", "relative", 2.5, "+.1f"),)),
-    Row("t414-change", (Quantity(("combined_change_pct",), (ThesisValue.scalar("improved_settling_time_change_pct"),), ".1f", "absolute", 3.0, "+.1f"),)),
+    Row(
+        "mmic12",
+        (
+            Quantity(
+                ("f1_mmic12_hz",),
+                (ThesisValue.scalar("first_frequency_mmic_12kg_config4_hz"),),
+                ".2f",
+                "relative",
+                2.5,
+                "+.1f",
+            ),
+        ),
+    ),
+    Row(
+        "t414-change",
+        (
+            Quantity(
+                ("combined_change_pct",),
+                (ThesisValue.scalar("improved_settling_time_change_pct"),),
+                ".1f",
+                "absolute",
+                3.0,
+                "+.1f",
+            ),
+        ),
+    ),
     Row("optimisation", (Quantity(("opt_change_pct",), (), ".1f", "absolute"),), beyond=True),
     Row("sobol", (Quantity(("sobol_first_ts",), kind="text"),), beyond=True),
 )

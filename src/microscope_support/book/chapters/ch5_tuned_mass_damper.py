@@ -523,7 +523,10 @@ def mean_settling_table(means: pd.DataFrame, definitions):
     body = [
         {
             "what": label,
-            **{n: (format_value(m.loc[n, key], spec) if key == "thesis" else defined(spec)(m.loc[n, key])) for n in names},
+            **{
+                n: (format_value(m.loc[n, key], spec) if key == "thesis" else defined(spec)(m.loc[n, key]))
+                for n in names
+            },
         }
         for label, key, spec in rows
     ]
@@ -973,38 +976,114 @@ def _t5(table: str, column: str, key: tuple) -> tuple[ThesisValue]:
 
 #: The chapter's rows of "Results at a glance" (book/results.md; :mod:`microscope_support.book.glance`).
 GLANCE: tuple[Row, ...] = (
-    Row("t51-m1", (Quantity(("m1_model",), _t5("table_5_1_sdof", "value", ("quantity", "m1")), ".1f", "relative", 8.0, "+.1f"),)),
-    Row("t51-f1", (Quantity(("f1_sdof_model",), _t5("table_5_1_sdof", "value", ("quantity", "omega1")), ".2f", "relative", 4.0, "+.1f"),)),
-    Row("t52-zeta2", (Quantity(("zeta2_opt_mu01",), _t5("table_5_2_optimal_tmd", "zeta2_opt", ("mu", 0.10)), ".3f", "absolute", 0.0005, "+.5f"),)),
+    Row(
+        "t51-m1",
+        (Quantity(("m1_model",), _t5("table_5_1_sdof", "value", ("quantity", "m1")), ".1f", "relative", 8.0, "+.1f"),),
+    ),
+    Row(
+        "t51-f1",
+        (
+            Quantity(
+                ("f1_sdof_model",),
+                _t5("table_5_1_sdof", "value", ("quantity", "omega1")),
+                ".2f",
+                "relative",
+                4.0,
+                "+.1f",
+            ),
+        ),
+    ),
+    Row(
+        "t52-zeta2",
+        (
+            Quantity(
+                ("zeta2_opt_mu01",),
+                _t5("table_5_2_optimal_tmd", "zeta2_opt", ("mu", 0.10)),
+                ".3f",
+                "absolute",
+                0.0005,
+                "+.5f",
+            ),
+        ),
+    ),
     Row(
         "t52-k2",
-        (Quantity(("k2_mu01",), _t5("table_5_2_optimal_tmd", "k2_n_per_m", ("mu", 0.10)), ".0f", "absolute", 0.5, "+.0f"),),
+        (
+            Quantity(
+                ("k2_mu01",), _t5("table_5_2_optimal_tmd", "k2_n_per_m", ("mu", 0.10)), ".0f", "absolute", 0.5, "+.0f"
+            ),
+        ),
         "thesis erratum",
     ),
     Row(
         "six-percent",
         (
-            Quantity(("added_min_eig_pct",), (ThesisValue.scalar("tmd_bierum_min_added_damping_pct"),), ".1f", "absolute",
-                     0.0, "+.1f", at_least=True, thesis_format=".0f"),
+            Quantity(
+                ("added_min_eig_pct",),
+                (ThesisValue.scalar("tmd_bierum_min_added_damping_pct"),),
+                ".1f",
+                "absolute",
+                0.0,
+                "+.1f",
+                at_least=True,
+                thesis_format=".0f",
+            ),
         ),
         "thesis erratum",
     ),
     Row(
         "t54-all",
         (
-            Quantity(("t54_max_freq_diff_hz",), column_range("table_5_4_tmd_performance", "first_frequency_hz"), ".2f",
-                     "absolute", 0.05, ".3f", kind="largest difference", unit="Hz"),
-            Quantity(("t54_max_damp_diff_pp",), column_range("table_5_4_tmd_performance", "damping_ratio_pct"), ".1f",
-                     "absolute", 1.5, ".2f", kind="largest difference", unit="%"),
+            Quantity(
+                ("t54_max_freq_diff_hz",),
+                column_range("table_5_4_tmd_performance", "first_frequency_hz"),
+                ".2f",
+                "absolute",
+                0.05,
+                ".3f",
+                kind="largest difference",
+                unit="Hz",
+            ),
+            Quantity(
+                ("t54_max_damp_diff_pp",),
+                column_range("table_5_4_tmd_performance", "damping_ratio_pct"),
+                ".1f",
+                "absolute",
+                1.5,
+                ".2f",
+                kind="largest difference",
+                unit="%",
+            ),
         ),
     ),
     _mean("t54-mean", "mean_first_practical", "tmd_practical_settling_time_s"),
-    Row("t54-change", (Quantity(("reduction_first_practical",), (ThesisValue.scalar("tmd_practical_settling_time_change_pct"),), ".1f", "absolute", 3.0, "+.1f"),)),
+    Row(
+        "t54-change",
+        (
+            Quantity(
+                ("reduction_first_practical",),
+                (ThesisValue.scalar("tmd_practical_settling_time_change_pct"),),
+                ".1f",
+                "absolute",
+                3.0,
+                "+.1f",
+            ),
+        ),
+    ),
     _mean("mu005-mean", "mean_first_opt005", "tmd_optimal_mu005_settling_time_s"),
     _mean("mu001-mean", "mean_first_opt001", "tmd_optimal_mu001_settling_time_s"),
     Row(
         "mu005-change",
-        (Quantity(("erratum_mu005_reduction_pct",), (ThesisValue.scalar("tmd_optimal_mu005_settling_time_reduction_pct"),), ".1f", "absolute", 0.05, "+.1f"),),
+        (
+            Quantity(
+                ("erratum_mu005_reduction_pct",),
+                (ThesisValue.scalar("tmd_optimal_mu005_settling_time_reduction_pct"),),
+                ".1f",
+                "absolute",
+                0.05,
+                "+.1f",
+            ),
+        ),
         "thesis erratum",
     ),
     Row("robust", (Quantity(("worst_envelope_robust01",), (), ".2f", "absolute"),), beyond=True),
