@@ -20,3 +20,8 @@ def test_the_command_exits_1_when_a_value_differs(tmp_path):
     two.write_text(json.dumps({"ch": {"a": 1.5}}))
     assert main([str(one), str(one)]) == 0
     assert main([str(one), str(two)]) == 1
+    # a name the second build lost fails; a name it adds does not
+    three = tmp_path / "three.json"
+    three.write_text(json.dumps({"ch": {"a": 1.0, "new": 2.0}}))
+    assert main([str(one), str(three)]) == 0
+    assert main([str(three), str(one)]) == 1

@@ -5,7 +5,8 @@
 BEFORE and AFTER is a folder of executed chapter notebooks (``_build/src/notebooks`` or
 ``_build/cache``) or a JSON file ``{stem: {name: value}}``. Prints, per chapter, how many
 names both builds glue, how many differ (numbers beyond the relative tolerance ``--rel``,
-anything else when not equal), and the names only one of them glues; exit 1 if any differ.
+anything else when not equal), and the names only one of them glues; exit 1 if any differ
+or if a name of BEFORE is missing AFTER (a name only AFTER glues is new, and allowed).
 Figures and other rich outputs are compared by their MIME types only.
 """
 
@@ -75,6 +76,7 @@ def main(argv: list[str] | None = None) -> int:
         for name, (b, a) in r["differ"].items():
             print(f"    {name}: {b!r} -> {a!r}")
         if r["only_before"]:
+            differing += len(r["only_before"])
             print(f"    only before: {', '.join(r['only_before'])}")
     return 1 if differing else 0
 
