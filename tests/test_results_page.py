@@ -79,7 +79,15 @@ def test_the_page_has_every_headline_result():
         assert row.beyond == ("beyond the thesis" in line), key
     for stem in STEMS:
         for name in ("glance_summary", "glance_design"):
-            assert f"../notebooks/{stem}.ipynb::{name}`" in page, (stem, name)
+            assert f"../notebooks/{stem}.ipynb::{name}:`" in page, (stem, name)
+
+
+def test_every_reference_ends_with_a_format_or_a_colon():
+    """myst-nb splits ``{glue:text}`path::name` `` at its last colon, so a reference without a
+    format ends with one (``path::name:``)."""
+    page = PAGE.read_text(encoding="utf-8")
+    bare = re.findall(r"\{glue:text\}`[^`:]*\.ipynb::\w+`", page)
+    assert not bare, bare[:3]
 
 
 def test_every_footnote_is_referenced_and_defined():
