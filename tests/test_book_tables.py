@@ -83,7 +83,10 @@ def test_a_missing_column_is_named():
         (-3.14159, ".2f", MINUS + "3.14"),
         (2.5, "+.1f", "+2.5"),
         (-2.5, "+.1f", MINUS + "2.5"),
-        (12345.678, ".3g", "1.23e+04"),
+        (12345.678, ".3g", "1.23 × 10⁴"),  # powers of ten as ×10ⁿ, no E-notation (issue 17)
+        (-6.3e-4, ".1e", MINUS + "6.3 × 10⁻⁴"),
+        (1e-14, "", "1 × 10⁻¹⁴"),
+        (2.78e5, ".2E", "2.78 × 10⁵"),
         (0.1234, ".1%", "12.3%"),
         (7, "d", "7"),
         (-7, "d", MINUS + "7"),
@@ -173,7 +176,54 @@ def test_a_callable_format_gets_the_value_of_the_columns_own_type():
 
 def test_table_is_displayable_markdown():
     shown = table(pd.DataFrame({"a": [1]}), "C.", "tab-x", [Column("a", "A", "d")])
-    assert shown._repr_markdown_().startswith(":::{table} C.")
+    markdown, metadata = shown._repr_markdown_()
+    assert markdown.startswith(":::{table} C.")
+    assert 'href="../_static/tables/tab-x.csv"' in markdown
+    assert metadata["book_table"]["name"] == "tab-x"
+    assert repr(shown) == markdown  # text/plain the same on every run
+
+
+def test_table_data_is_written_as_csv_next_to_the_html(tmp_path):
+    """Issue 17, "Download the data": the shown columns under their headers, unrounded."""
+    import io
+
+    import nbformat
+    from IPython.core.formatters import DisplayFormatter
+
+    from microscope_support.book.tables import write_table_data
+
+    frame = pd.DataFrame({"f_hz": [2.912345678901, 3.1], "thesis_hz": [2.91, np.nan], "hidden": [1, 2]})
+    shown = table(
+        frame, "C.", "tab-data", [Column("f_hz", "Model [Hz]", ".2f"), Column("thesis_hz", "Thesis [Hz]", ".2f")]
+    )
+    data, metadata = DisplayFormatter().format(shown)
+    notebook = nbformat.v4.new_notebook()
+    cell = nbformat.v4.new_code_cell("t")
+    cell.outputs = [nbformat.v4.new_output("execute_result", data=data, metadata=metadata, execution_count=1)]
+    notebook.cells = [cell]
+    path = tmp_path / "ch.ipynb"
+    nbformat.write(notebook, str(path))
+    written = write_table_data([path], tmp_path / "_static")
+    assert written == [tmp_path / "_static" / "tables" / "tab-data.csv"]
+    back = pd.read_csv(io.StringIO(written[0].read_text()))
+    assert list(back.columns) == ["Model [Hz]", "Thesis [Hz]"]
+    assert back["Model [Hz]"].tolist() == [2.912345678901, 3.1]
+    assert np.isnan(back["Thesis [Hz]"][1])
+
+
+@pytest.mark.parametrize(
+    "text, expected",
+    [
+        ("90 degree, axis 3 -20", "90 degree, axis 3 \u221220"),
+        ("a shift of (-20 % to +20 %)", "a shift of (\u221220 % to +20 %)"),
+        ("10 %-90 % of the link", "10 %-90 % of the link"),  # a range keeps its hyphen
+        ("sections 4.1-4.3", "sections 4.1-4.3"),
+        ("tab-ch4-table-4-4", "tab-ch4-table-4-4"),
+        ("a -10..+10 V input", "a \u221210..+10 V input"),
+    ],
+)
+def test_text_cells_get_the_minus_sign(text, expected):
+    assert format_value(text) == expected
 
 
 def test_a_frame_of_words_is_shown_under_its_own_column_names():

@@ -739,9 +739,13 @@ def build_html(staging: Path, output_root: Path, log: Path) -> tuple[int, list[s
 
 
 def write_generated_pages(staging: Path, parameters: BuildParameters) -> None:
-    """What the build writes from the executed chapters into the staging tree: the design
-    explorer's order of its inputs (the Sobol rankings of chapter 4). (Its inputs are the
-    chapters' outputs and the package, both in the chapters' content hashes.)"""
+    """What the build writes from the executed chapters into the staging tree: each book
+    table's data (CSV) and the design explorer's order of its inputs (the Sobol rankings of
+    chapter 4). (Their inputs are the chapters' outputs and the package, both in the
+    chapters' content hashes.)"""
+    from microscope_support.book.tables import write_table_data
+
+    write_table_data(sorted((staging / "notebooks").glob("*.ipynb")), staging / "book" / "_static")
     explorer_dir = staging / "book" / "_static" / "explorer"
     if explorer_dir.is_dir():
         from microscope_support.book.explorer import SOBOL_CHAPTER, add_influence

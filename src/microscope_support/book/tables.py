@@ -19,8 +19,10 @@ box (the ``table-wide`` class) instead of running under the sidebar.
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -29,12 +31,15 @@ __all__ = [
     "Column",
     "table",
     "table_markdown",
+    "table_csv",
+    "write_table_data",
     "format_value",
     "defined",
     "finite",
     "words_list",
     "MISSING",
     "NOT_DEFINED",
+    "DATA_FOLDER",
 ]
 
 #: Shown for a missing value.
@@ -62,6 +67,8 @@ def format_value(value, spec: str | Callable[[object], str] = "") -> str:
       (an en dash); the text :data:`~microscope_support.book.glue.NOT_DEFINED` shows as it is;
     - negative numbers carry a minus sign (U+2212), and a number that rounds to zero never
       shows a sign ("0.00", not "−0.00" or "+0.0");
+    - a power of ten shows as ×10ⁿ, never in E-notation (``".3g"`` of 278000.0 is
+      "2.78 × 10⁵", of 1e-14 "1 × 10⁻¹⁴");
     - an integer format (``"d"``, ``"+d"``, ``",d"``) takes an integer, or a float that holds
       a whole number (an integer column with a missing value is a float column in pandas);
       any other float raises ValueError, naming the value and the format;
@@ -74,7 +81,7 @@ def format_value(value, spec: str | Callable[[object], str] = "") -> str:
     if isinstance(value, (bool, np.bool_)):
         raise TypeError(f"a book table shows no booleans (got {value!r}): map them to words first")
     if isinstance(value, str):
-        return value.replace("|", "\\|")
+        return minus_signs(value).replace("|", "\\|")
     if isinstance(value, (float, np.floating)):
         value = float(value)
         if not math.isfinite(value):
@@ -111,11 +118,41 @@ def words_list(items, empty: str = "none") -> str:
     return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " and " + items[-1]
 
 
+#: A hyphen that stands for a minus: before a digit, not inside a word, a range or a number.
+_HYPHEN_MINUS = re.compile(r"(?<![\w\-−.)\]%])-(?=\.?\d)")
+
+
+def minus_signs(text: str) -> str:
+    """``text`` with the minus sign U+2212 where a hyphen stands for one ("axis 3 -20" reads
+    "axis 3 −20"; "10-90 %", "tab-4-4" and "1e-14" keep theirs).
+
+    >>> minus_signs("from -20 % to +20 %, 10-90 %")
+    'from −20 % to +20 %, 10-90 %'
+    """
+    return _HYPHEN_MINUS.sub("−", text)
+
+
+_SUPERSCRIPT = str.maketrans("0123456789-+", "⁰¹²³⁴⁵⁶⁷⁸⁹⁻⁺")
+
+
+def _powers_of_ten(text: str) -> str:
+    """``2.78e+05`` as ``2.78 × 10⁵`` (and ``1e-14`` as ``1 × 10⁻¹⁴``): the book writes no
+    E-notation."""
+    mantissa, sep, exponent = text.replace("E", "e").partition("e")
+    if not sep:
+        return text
+    if _reads_as_zero(mantissa):
+        return mantissa.lstrip("+-")
+    power = str(int(exponent)).translate(_SUPERSCRIPT)
+    return f"{mantissa} × 10{power}"
+
+
 def _signed(text: str) -> str:
     """The sign of a formatted number as the book shows it: no sign on a zero ("-0.0" reads
-    as a sign error), U+2212 for a minus."""
+    as a sign error), U+2212 for a minus, powers of ten as ×10ⁿ."""
     if _reads_as_zero(text):
         text = text.lstrip("+-")
+    text = _powers_of_ten(text)
     return "−" + text[1:] if text.startswith("-") else text
 
 
@@ -161,7 +198,7 @@ def _reads_as_zero(text: str) -> bool:
 
 
 def _is_text(cell: str) -> bool:
-    stripped = cell.replace("−", "-").replace("+", "").replace("%", "").replace(",", "").strip()
+    stripped = cell.split(" × 10")[0].replace("−", "-").replace("+", "").replace("%", "").replace(",", "").strip()
     if stripped in (MISSING, NOT_DEFINED, ""):
         return True
     try:
@@ -169,6 +206,47 @@ def _is_text(cell: str) -> bool:
         return False
     except ValueError:
         return True
+
+
+#: Where the build writes each table's data, relative to the HTML root (``book/_static``
+#: is a static path of the book, so ``_static/tables/<name>.csv``; not ``data``, which the
+#: book's ``exclude_patterns`` keep out of the build).
+DATA_FOLDER = "_static/tables"
+#: Key of a table's data in its notebook output's metadata.
+DATA_KEY = "book_table"
+
+
+def table_csv(frame, columns: Sequence[Column]) -> str:
+    """The data of a book table as CSV: the shown columns under their headers (words and
+    units), numbers unrounded, missing values empty."""
+    data = frame[[c.key for c in columns]].copy()
+    data.columns = [c.header for c in columns]
+    return data.to_csv(index=False, lineterminator="\n")  # floats as their shortest repr
+
+
+def _download_link(name: str) -> str:
+    # Raw HTML: the HTML book links the file; the PDF (LaTeX) drops the line.
+    href = f"../{DATA_FOLDER}/{name}.csv"
+    return f'<p class="table-download"><a href="{href}" download>Download the data of this table (CSV)</a></p>'
+
+
+class _BookTable:
+    """A displayable table: its MyST markdown, and its data (CSV) in the output's metadata,
+    which the build writes next to the HTML (:func:`write_table_data`)."""
+
+    def __init__(self, markdown: str, name: str, csv: str):
+        self.markdown, self.name, self.csv = markdown, name, csv
+
+    def _repr_markdown_(self):
+        return self.markdown, {DATA_KEY: {"name": self.name, "csv": self.csv}}
+
+    def __repr__(self) -> str:  # text/plain: the same on every run (no object address)
+        return self.markdown
+
+    @property
+    def data(self) -> str:
+        """The markdown, as :class:`IPython.display.Markdown` names it (the tests read it)."""
+        return self.markdown
 
 
 def table(
@@ -179,7 +257,39 @@ def table(
     wide: bool = False,
     align: Sequence[str] | None = None,
 ):
-    """A numbered book table as a displayable ``text/markdown`` object."""
-    from IPython.display import Markdown
+    """A numbered book table as a displayable ``text/markdown`` object, with a link to its
+    data as CSV (written by the build, :func:`write_table_data`); ``columns`` as in
+    :func:`table_markdown`."""
+    columns = [Column(c, c) for c in frame.columns] if columns is None else columns
+    markdown = table_markdown(frame, caption, name, columns, wide=wide, align=align)
+    return _BookTable(markdown + "\n" + _download_link(name) + "\n", name, table_csv(frame, columns))
 
-    return Markdown(table_markdown(frame, caption, name, columns, wide=wide, align=align))
+
+def write_table_data(notebooks: Sequence, html_static: Path) -> list[Path]:
+    """Write the data of every book table of the executed ``notebooks`` as
+    ``<html_static>/tables/<name>.csv`` (the targets of the tables' download links).
+
+    Parameters
+    ----------
+    notebooks : sequence of path
+        Executed chapter notebooks.
+    html_static : path
+        The book's static folder (``book/_static`` of the tree Sphinx builds).
+    """
+    import nbformat
+
+    folder = Path(html_static) / Path(DATA_FOLDER).name
+    folder.mkdir(parents=True, exist_ok=True)
+    written = []
+    for path in notebooks:
+        notebook = nbformat.read(str(path), as_version=4)
+        for cell in notebook.cells:
+            for output in cell.get("outputs", []):
+                # IPython keys the metadata of a _repr_markdown_ by its MIME type.
+                data = output.get("metadata", {}).get("text/markdown", {}).get(DATA_KEY)
+                if data:
+                    target = folder / f"{data['name']}.csv"
+                    target.write_text(data["csv"], encoding="utf-8")
+                    written.append(target)
+    return written
+
