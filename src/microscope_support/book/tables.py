@@ -292,4 +292,3 @@ def write_table_data(notebooks: Sequence, html_static: Path) -> list[Path]:
                     target.write_text(data["csv"], encoding="utf-8")
                     written.append(target)
     return written
-
