@@ -224,3 +224,9 @@ def test_table_data_is_written_as_csv_next_to_the_html(tmp_path):
 )
 def test_text_cells_get_the_minus_sign(text, expected):
     assert format_value(text) == expected
+
+
+def test_a_frame_of_words_is_shown_under_its_own_column_names():
+    frame = pd.DataFrame({"Change": ["TAy +20 %"], "Step": ["5 %"]})
+    text = table_markdown(frame, "C.", "tab-x")
+    assert "| Change | Step |" in text and "| TAy +20 % | 5 % |" in text

@@ -34,12 +34,19 @@ __all__ = [
     "table_csv",
     "write_table_data",
     "format_value",
+    "defined",
+    "finite",
+    "words_list",
     "MISSING",
+    "NOT_DEFINED",
     "DATA_FOLDER",
 ]
 
 #: Shown for a missing value.
 MISSING = "–"
+#: Shown for a value the chapter's question does not define for the design (a settling time
+#: of a mode that does not decay); glued as it is (:mod:`microscope_support.book.glue`).
+NOT_DEFINED = "not defined"
 
 
 @dataclass(frozen=True)
@@ -89,6 +96,28 @@ def format_value(value, spec: str | Callable[[object], str] = "") -> str:
     return str(value)
 
 
+def finite(value) -> bool:
+    """Whether ``value`` is a finite number (not None, NaN, infinite or a text)."""
+    try:
+        return value is not None and not isinstance(value, str) and math.isfinite(float(value))
+    except (TypeError, ValueError):
+        return False
+
+
+def defined(spec: str, missing: str = NOT_DEFINED, unit: str = "") -> Callable[[object], str]:
+    """A cell format: ``spec`` (and ``unit``) for a finite number, ``missing`` for anything
+    else (by default "not defined": a value the design does not define)."""
+    return lambda value: format_value(float(value), spec) + unit if finite(value) else missing
+
+
+def words_list(items, empty: str = "none") -> str:
+    """``["A", "B", "C"]`` -> "A, B and C"; ``empty`` for no items."""
+    items = [str(i) for i in items]
+    if not items:
+        return empty
+    return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " and " + items[-1]
+
+
 #: A hyphen that stands for a minus: before a digit, not inside a word, a range or a number.
 _HYPHEN_MINUS = re.compile(r"(?<![\w\-−.)\]%])-(?=\.?\d)")
 
@@ -134,9 +163,17 @@ def _column_values(frame, key: str) -> list:
 
 
 def table_markdown(
-    frame, caption: str, name: str, columns: Sequence[Column], wide: bool = False, align: Sequence[str] | None = None
+    frame,
+    caption: str,
+    name: str,
+    columns: Sequence[Column] | None = None,
+    wide: bool = False,
+    align: Sequence[str] | None = None,
 ) -> str:
-    """The MyST markdown of a numbered table (see the module docstring)."""
+    """The MyST markdown of a numbered table (see the module docstring); ``columns`` None:
+    every column of ``frame`` under its own name (a frame of cells already in words)."""
+    if columns is None:
+        columns = [Column(c, c) for c in frame.columns]
     missing = [c.key for c in columns if c.key not in frame.columns]
     if missing:
         raise KeyError(f"table {name!r}: columns {missing} are not in the frame (it has {list(frame.columns)})")
@@ -162,7 +199,7 @@ def _reads_as_zero(text: str) -> bool:
 
 def _is_text(cell: str) -> bool:
     stripped = cell.split(" × 10")[0].replace("−", "-").replace("+", "").replace("%", "").replace(",", "").strip()
-    if stripped in (MISSING, "not defined", ""):
+    if stripped in (MISSING, NOT_DEFINED, ""):
         return True
     try:
         float(stripped)
@@ -206,12 +243,24 @@ class _BookTable:
     def __repr__(self) -> str:  # text/plain: the same on every run (no object address)
         return self.markdown
 
+    @property
+    def data(self) -> str:
+        """The markdown, as :class:`IPython.display.Markdown` names it (the tests read it)."""
+        return self.markdown
+
 
 def table(
-    frame, caption: str, name: str, columns: Sequence[Column], wide: bool = False, align: Sequence[str] | None = None
+    frame,
+    caption: str,
+    name: str,
+    columns: Sequence[Column] | None = None,
+    wide: bool = False,
+    align: Sequence[str] | None = None,
 ):
     """A numbered book table as a displayable ``text/markdown`` object, with a link to its
-    data as CSV (written by the build, :func:`write_table_data`)."""
+    data as CSV (written by the build, :func:`write_table_data`); ``columns`` as in
+    :func:`table_markdown`."""
+    columns = [Column(c, c) for c in frame.columns] if columns is None else columns
     markdown = table_markdown(frame, caption, name, columns, wide=wide, align=align)
     return _BookTable(markdown + "\n" + _download_link(name) + "\n", name, table_csv(frame, columns))
 
@@ -243,14 +292,3 @@ def write_table_data(notebooks: Sequence, html_static: Path) -> list[Path]:
                     target.write_text(data["csv"], encoding="utf-8")
                     written.append(target)
     return written
-
-
-def styled_table(frame, precision: int = 3, columns: dict | None = None, formatter=None, wide=(), na_rep: str = "-"):
-    """Transitional: a pandas Styler of ``frame`` (to be replaced by :func:`table`)."""
-    if columns is not None:
-        frame = frame[list(columns)].rename(columns=columns)
-    frame = frame.apply(lambda c: c.map({True: "yes", False: "no"}) if c.dtype == bool else c)
-    style = frame.style.format(formatter, precision=precision, na_rep=na_rep)
-    if wide:
-        style = style.set_properties(subset=list(wide), **{"min-width": "16em", "text-align": "left"})
-    return style.hide(axis="index")

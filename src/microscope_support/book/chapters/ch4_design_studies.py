@@ -20,13 +20,13 @@ statements beside the model), ``tab-ch4-practical-ranges`` (section 4.3),
 
 from __future__ import annotations
 
-import math
 
 import numpy as np
 import pandas as pd
 
-from microscope_support.book.glue import Declared
-from microscope_support.book.tables import MISSING, Column, format_value, table
+from microscope_support.book.glance import Quantity, Row, declarations as glance_declarations
+from microscope_support.book.glue import Declared, read_declarations
+from microscope_support.book.tables import MISSING, Column, defined, finite, format_value, table, words_list
 from microscope_support.design import Design, load_design
 from microscope_support.dynamics import metrics
 from microscope_support.dynamics.evaluation import evaluate
@@ -35,8 +35,10 @@ from microscope_support.model.matrices import check_configurations
 from microscope_support.studies import sweeps
 from microscope_support.thesis import ch4 as thesis_ch4
 from microscope_support.thesis.comparison import thesis_settling_times
+from microscope_support.thesis.headline import ThesisValue
 
 __all__ = [
+    "GLANCE",
     "NOT_RUN",
     "GLUED",
     "MEASURE_LABELS",
@@ -48,7 +50,6 @@ __all__ = [
     "UNCORRELATED_MASSES",
     "REDISTRIBUTION_AXES",
     "GROUP_WORDS",
-    "words_list",
     "comma_list",
     "sign_word",
     "thesis_style",
@@ -99,326 +100,11 @@ __all__ = [
     "errata_values",
 ]
 
-_N, _T, _I, _F = "number", "text", "integer", "figure"
 
 #: Shown for a value of a part that a parameter switched off.
 NOT_RUN = "not run"
 
-GLUED: tuple[Declared, ...] = (
-    # the design of this build
-    Declared("design_note", "", "", "what this build's design is and what is unusual about it, in words", _T),
-    # 4.1
-    Declared("s_config4_mm", "mm", ".2f", "S of eq. 2.1.2, configuration 4"),
-    Declared("s_config1_mm", "mm", ".2f", "S of eq. 2.1.2, configuration 1"),
-    Declared("thesis_s_config4_mm", "mm", ".2f", "the thesis's S in configuration 4 (section 4.1)"),
-    Declared("thesis_s_config1_mm", "mm", ".2f", "the thesis's S in configuration 1 (section 2.2)"),
-    Declared("oat_designs", "", "d", "designs of the one-at-a-time study", _I),
-    Declared("oat_configurations", "", "d", "configurations each design of the study is evaluated in", _I),
-    Declared("levels", "", "d", "levels per variable of the one-at-a-time study", _I),
-    # 4.1.1
-    Declared("fig_lengths_config4", "", "", "length study, configuration 4 (Figure 4.1)", _F),
-    Declared("fig_lengths_config1", "", "", "length study, configuration 1 (Figure 4.2)", _F),
-    Declared("largest_length_effect", "", "", "the length with the largest range of S", _T),
-    Declared("l3_s_range_mm", "mm", ".1f", "range of S over the Arm length's levels"),
-    Declared("l4_s_range_pct", "%", ".1f", "range of S over the Yoke length's levels, of its mean"),
-    Declared("l4_s_verdict", "", "", "the Yoke length's effect on S against the 1 % flat threshold, in words", _T),
-    Declared("l4_ts_sign", "", "d", "sign of the settling time's trend with the Yoke length (for the tests)", _I),
-    Declared("l4_ts_trend", "", "", "the settling time's trend with the Yoke length, in words", _T),
-    Declared("flat_threshold_pct", "%", ".0f", "a measure spanning less than this share of its mean is flat"),
-    # redistributions
-    Declared("masks_match_all", "", "", "whether the three masks equal the thesis's (for the tests; not shown)", _T),
-    Declared("masks_verdict", "", "", "the three masks against the thesis's, in words", _T),
-    Declared("n_valid_horizontal", "", "d", "valid cells of Table 4.4 in the model", _I),
-    Declared("n_valid_vertical", "", "d", "valid cells of Table 4.5 in the model", _I),
-    Declared("n_valid_mass", "", "d", "valid cells of Table 4.7 in the model", _I),
-    Declared("fig_horizontal_redistribution", "", "", "the horizontal redistribution (Figure 4.3)", _F),
-    Declared("fig_vertical_redistribution", "", "", "the vertical redistribution (Figure 4.4)", _F),
-    Declared("horizontal_s_longest_support_mm", "mm", ".1f", "S of the valid cell with the longest Support"),
-    Declared("horizontal_s_shortest_support_mm", "mm", ".1f", "S of the valid cell with the shortest Support"),
-    Declared("horizontal_ts_min_s", "s", ".2f", "lowest settling time of the valid horizontal cells"),
-    Declared("horizontal_ts_max_s", "s", ".2f", "highest settling time of the valid horizontal cells"),
-    Declared("vertical_s_spread_pct", "%", ".2f", "spread of S over the valid vertical cells, of its mean"),
-    # 4.1.2
-    Declared("fig_masses", "", "", "mass study (Figure 4.5)", _F),
-    Declared("fig_mass_redistribution", "", "", "the Arm/Yoke mass redistribution (Figure 4.6)", _F),
-    Declared("best_mass_split_arm_kg", "kg", ".0f", "Arm mass of the valid cell with the lowest S"),
-    Declared("best_mass_split_yoke_kg", "kg", ".0f", "Yoke mass of the valid cell with the lowest S"),
-    Declared("best_mass_split_ts_arm_kg", "kg", ".0f", "Arm mass of the valid cell with the lowest settling time"),
-    Declared("thesis_best_arm_kg", "kg", ".0f", "the thesis's ideal Arm mass (Figure 4.6)"),
-    Declared("thesis_best_yoke_kg", "kg", ".0f", "the thesis's ideal Yoke mass (Figure 4.6)"),
-    Declared("m3_s_range_pct", "%", ".1f", "range of S over the Arm mass's levels, of its mean"),
-    Declared("m4_s_range_pct", "%", ".1f", "range of S over the Yoke mass's levels, of its mean"),
-    Declared("mmic_s_range_pct", "%", ".2f", "range of S over the microscope mass's levels, of its mean"),
-    Declared("mass_flat_agree", "", "", "masses the thesis calls uncorrelated that are flat in the model", _T),
-    Declared("mass_flat_differ", "", "", "masses the thesis calls uncorrelated that are not flat in the model", _T),
-    Declared("f1_mmic10_hz", "Hz", ".2f", "first natural frequency with a 10 kg microscope, configuration 4"),
-    Declared("f1_mmic12_hz", "Hz", ".2f", "first natural frequency with a 12 kg microscope, configuration 4"),
-    Declared("thesis_f1_mmic12_hz", "Hz", ".2f", "the thesis's frequency with a 12 kg microscope"),
-    Declared("thesis_f1_mmic10_hz", "Hz", ".2f", "the thesis's frequency with a 10 kg microscope"),
-    # 4.1.3
-    Declared("fig_stiffness", "", "", "stiffness study (Figure 4.7)", _F),
-    Declared("stiffness_lower_s", "", "", "stiffnesses whose rise lowers S", _T),
-    Declared("stiffness_higher_s", "", "", "stiffnesses whose rise raises S", _T),
-    Declared("stiffness_flat_s", "", "", "stiffnesses with a flat S", _T),
-    Declared("fig_response_tay", "", "", "response with TAy initial and doubled (Figure 4.8)", _F),
-    Declared("fig_response_tbx", "", "", "response with TBx initial and halved (Figure 4.9)", _F),
-    Declared("tay_initial_text", "", "", "TAy of this design, as Table 2.2 prints it", _T),
-    Declared("tay_changed_text", "", "", "TAy doubled, as Table 2.2 prints it", _T),
-    Declared("tbx_initial_text", "", "", "TBx of this design, as Table 2.2 prints it", _T),
-    Declared("tbx_changed_text", "", "", "TBx halved, as Table 2.2 prints it", _T),
-    Declared("tay_static_initial_mm", "mm", ".3f", "static deflection, TAy initial"),
-    Declared("tay_static_changed_mm", "mm", ".3f", "static deflection, TAy doubled"),
-    Declared("tay_s_initial_mm", "mm", ".1f", "S, TAy initial"),
-    Declared("tay_s_changed_mm", "mm", ".1f", "S, TAy doubled"),
-    Declared("tay_ts_initial_s", "s", ".2f", "settling time, TAy initial"),
-    Declared("tay_ts_changed_s", "s", ".2f", "settling time, TAy doubled"),
-    Declared("tbx_static_initial_mm", "mm", ".3f", "static deflection, TBx initial"),
-    Declared("tbx_static_changed_mm", "mm", ".3f", "static deflection, TBx halved"),
-    Declared("tbx_s_initial_mm", "mm", ".1f", "S, TBx initial"),
-    Declared("tbx_s_changed_mm", "mm", ".1f", "S, TBx halved"),
-    Declared("tbx_ts_initial_s", "s", ".2f", "settling time, TBx initial"),
-    Declared("tbx_ts_changed_s", "s", ".2f", "settling time, TBx halved"),
-    Declared("tbx_verdict", "", "", "what halving TBx does to S and to the static deflection, in words", _T),
-    # 4.1.4 - 4.1.6
-    Declared("fig_damping", "", "", "damping study (Figure 4.10)", _F),
-    Declared("fig_inertia", "", "", "inertia study (Figure 4.11)", _F),
-    Declared("fig_com", "", "", "centre-of-mass study (Figure 4.12)", _F),
-    Declared("damping_lower_s", "", "", "dampings whose rise lowers S", _T),
-    Declared("damping_unnamed", "", "", "of those, the ones section 4.1.4 does not name", _T),
-    Declared("inertia_max_range_pct", "%", ".2f", "largest range of S over an inertia's levels"),
-    Declared("inertia_max_range_name", "", "", "the inertia with that range", _T),
-    Declared("com_largest", "", "", "the centre of mass with the largest range of S", _T),
-    Declared("com3_s_low_mm", "mm", ".1f", "S with the Arm's CoM at 10 %"),
-    Declared("com3_s_high_mm", "mm", ".1f", "S with the Arm's CoM at 90 %"),
-    Declared("com4_sign", "", "d", "sign of S's trend with the Yoke's CoM (for the tests)", _I),
-    Declared("com1_sign", "", "d", "sign of S's trend with the Base's CoM (for the tests)", _I),
-    Declared("com4_trend", "", "", "S's trend as the Yoke's CoM moves to the microscope, in words", _T),
-    Declared("com1_trend", "", "", "S's trend as the Base's CoM moves up, in words", _T),
-    # the trends beside the thesis's statements
-    Declared("trend_agreements", "", "d", "statements of section 4.1 the model's S agrees with", _I),
-    Declared("trend_statements", "", "d", "statements of section 4.1 on a trend", _I),
-    Declared("trend_disagreements", "", "", "variables where the model's S disagrees", _T),
-    # 4.2
-    Declared("baseline_mean_settling_time_s", "s", ".2f", "the model's mean settling time, all configurations"),
-    Declared("thesis_baseline_mean_settling_time_s", "s", ".3f", "eq. 1.4.1 on Table 4.12, averaged"),
-    Declared("thesis_printed_mean_settling_time_s", "s", ".2f", "the thesis's printed 6.42 s"),
-    Declared("measured_mean_settling_time_s", "s", ".2f", "the measured stand's mean settling time (section 3.1.2)"),
-    Declared("baseline_vs_thesis_pct", "%", ".1f", "the model's mean settling time against 6.42 s"),
-    Declared("max_f1_diff_pct", "%", ".1f", "largest first-frequency difference from Table 4.12"),
-    Declared("fig_configurations_arm", "", "", "the Arm length study per configuration (Figure 4.14)", _F),
-    # 4.2.1
-    Declared("fig_force_direction", "", "", "force and measurement directions (Figure 4.15)", _F),
-    Declared("amp_fz_z_mm", "mm", ".3f", "largest z amplitude after release, force in z"),
-    Declared("amp_fx_z_mm", "mm", ".3f", "largest z amplitude after release, force in x"),
-    Declared("amp_fz_x_mm", "mm", ".3f", "largest x amplitude after release, force in z"),
-    Declared("amp_fx_x_mm", "mm", ".3f", "largest x amplitude after release, force in x"),
-    Declared("static_fx_x_mm", "mm", ".3f", "x deflection under the held force in x"),
-    Declared("static_fz_z_mm", "mm", ".3f", "z deflection under the held force in z"),
-    Declared("force_direction_verdict", "", "", "whether the force in z gives the larger vibrations, in words", _T),
-    # 4.4
-    Declared("configurations_text", "", "", "the configurations averaged", _T),
-    Declared("model_mean_before_s", "s", ".2f", "mean settling time of the design"),
-    Declared("combined_mean_s", "s", ".2f", "mean settling time of the reconstructed combined design"),
-    Declared("combined_change_pct", "%", ".1f", "its change (eq. 1.4.2)"),
-    Declared("combined_no_mass_change_pct", "%", ".1f", "the change without the Arm/Yoke split"),
-    Declared("thesis_combined_mean_s", "s", ".2f", "the thesis's 5.29 s"),
-    Declared("thesis_combined_change_pct", "%", ".1f", "the thesis's -17.5 % (eq. 4.4.1)"),
-    Declared("thesis_414_mean_s", "s", ".2f", "eq. 1.4.1 on Table 4.14, averaged"),
-    Declared("combined_static_change_config4_pct", "%", ".1f", "change of the static deflection, configuration 4"),
-    Declared("subset_all_rms", "", ".2f", "RMS of the rise differences, all choices"),
-    Declared("subset_best", "", "", "the subset of choices closest to Table 4.14", _T),
-    Declared("subset_best_rms", "", ".2f", "its RMS of the rise differences"),
-    Declared("subset_best_change_pct", "%", ".1f", "its change of the mean settling time"),
-    Declared("subset_top5_min_pct", "%", ".1f", "smallest change among the five closest subsets"),
-    Declared("subset_top5_max_pct", "%", ".1f", "largest change among the five closest subsets"),
-    Declared("fig_combined_response", "", "", "original and combined design (Figure 4.16)", _F),
-    # the optimisation
-    Declared("mmic_kg", "kg", ".0f", "the microscope mass of the optimisation"),
-    Declared("opt_mean_s", "s", ".2f", "mean settling time of the optimum"),
-    Declared("opt_change_pct", "%", ".1f", "its change"),
-    Declared("opt_goal_reached", "", "", "yes/no: the optimum reaches -20 % (for other pages; not in prose)", _T),
-    Declared("opt_goal_verdict", "", "", "the optimum against the research goal, in words", _T),
-    Declared("opt_active_bounds", "", "", "bounds the optimum sits on", _T),
-    Declared("opt_interior", "", "", "variables inside their range at the optimum", _T),
-    Declared("opt_worthwhile", "", "", "variables worth more than 0.01 s each", _T),
-    Declared("opt_active_constraints", "", "", "active constraints at the optimum", _T),
-    Declared("opt_start_spread_s", "s", ".1e", "spread of the starts' optima"),
-    Declared("opt_vs_combined_s", "s", ".3f", "optimum minus the combined design without the mass split"),
-    Declared("variants_note", "", "", "whether the variants of the optimisation ran, in words", _T),
-    Declared("robust_change_pct", "%", ".1f", "change with the microscope mass a scenario (9 and 12 kg)"),
-    Declared("opt_at_9kg_change_pct", "%", ".1f", "the 10 kg optimum at 9 kg"),
-    Declared("opt_at_12kg_change_pct", "%", ".1f", "the 10 kg optimum at 12 kg"),
-    Declared("soft_change_pct", "%", ".1f", "change with the B and C stiffnesses free to fall"),
-    Declared("soft_active_constraints", "", "", "its active constraints", _T),
-    Declared("mass_change_pct", "%", ".1f", "change with the Arm and Yoke masses free"),
-    Declared("mass_opt_total_kg", "kg", ".0f", "its total mass"),
-    Declared("mass_opt_m3_kg", "kg", ".0f", "its Arm mass"),
-    Declared("mass_opt_m4_kg", "kg", ".0f", "its Yoke mass"),
-    Declared("fig_optimisation", "", "", "settling times: initial, combined, optimum", _F),
-    # the Sobol analysis
-    Declared("sobol_designs", "", "d", "designs of the Sobol sample", _I),
-    Declared("sobol_note", "", "", "whether the Sobol analysis ran and is defined, in words", _T),
-    Declared("sobol_top_ts", "", "", "the three largest total indices, mean settling time", _T),
-    Declared("sobol_top_s", "", "", "the three largest total indices, S", _T),
-    Declared("sobol_first_ts", "", "", "the largest total index, mean settling time", _T),
-    Declared("sobol_first_s", "", "", "the largest total index, S", _T),
-    Declared(
-        "arm_length_first_globally", "", "", "yes/no: the Arm length leads for S (for other pages; not in prose)", _T
-    ),
-    Declared("arm_length_verdict", "", "", "the Arm length's place for S against the thesis, in words", _T),
-    Declared("sobol_first_ts_st", "", ".2f", "its total index, mean settling time"),
-    Declared("sobol_first_s_st", "", ".2f", "its total index, S"),
-    Declared(
-        "sobol_resolved_ts",
-        "",
-        "d",
-        "of the first ten neighbouring pairs, those the intervals separate (settling time)",
-        _I,
-    ),
-    Declared("sobol_resolved_s", "", "d", "the same for S", _I),
-    Declared("sobol_top10_sum_st", "", ".2f", "sum of the ten largest total indices, settling time"),
-    Declared("sobol_sum_s1_ts", "", ".2f", "sum of the first-order indices, settling time"),
-    Declared("sobol_interaction_name", "", "", "the variable with the largest interaction", _T),
-    Declared("sobol_interaction_value", "", ".3f", "its S_T - S_1"),
-    Declared("oat_rank_of_sobol_first_ts", "", "d", "one-at-a-time rank of the Sobol leader", _I),
-    Declared("oat_first_ts", "", "", "the one-at-a-time leader for the mean settling time", _T),
-    Declared("fig_sobol", "", "", "Sobol indices of the twelve most influential variables", _F),
-    # errata (book/errata.md)
-    Declared("erratum_eq441_printed_times_pct", "%", ".2f", "eq. 4.4.1 with the printed times"),
-    Declared("erratum_eq441_unrounded_pct", "%", ".2f", "eq. 4.4.1 with eq. 1.4.1 on Tables 4.12 and 4.14 unrounded"),
-    # Section 4.4: which design is Table 4.14? (thesis.table_4_14, issue 9)
-    Declared("table_4_14_identified_changes", "", "", "the identified round design's changes, in words", _T),
-    Declared("table_4_14_identified_n_changes", "", "d", "number of changes of the identified design", _I),
-    Declared("table_4_14_identified_tox_change_pct", "%", "+.0f", "identified change of TOx (and TOz)"),
-    Declared("table_4_14_identified_toy_change_pct", "%", "+.0f", "identified change of TOy"),
-    Declared("table_4_14_identified_tax_change_pct", "%", "+.0f", "identified change of TAx"),
-    Declared("table_4_14_identified_tay_change_pct", "%", "+.0f", "identified change of TAy"),
-    Declared("table_4_14_identified_taz_change_pct", "%", "+.0f", "identified change of TAz"),
-    Declared("table_4_14_identified_com1_pct", "%", ".1f", "identified CoM1, % of the Base length"),
-    Declared("table_4_14_identified_com2_pct", "%", ".1f", "identified CoM2, % of the Support length"),
-    Declared("table_4_14_identified_com3_pct", "%", ".1f", "identified CoM3, % of the Arm length"),
-    Declared("table_4_14_identified_com4_pct", "%", ".1f", "identified CoM4, % of the Yoke length"),
-    Declared("table_4_14_identified_m3_kg", "kg", ".0f", "identified Arm mass M3"),
-    Declared("table_4_14_identified_m4_kg", "kg", ".0f", "identified Yoke mass M4"),
-    Declared("table_4_14_identified_mmic_kg", "kg", ".0f", "identified microscope mass Mmic"),
-    Declared(
-        "table_4_14_identified_max_frequency_difference_hz",
-        "Hz",
-        ".2f",
-        "largest |model - Table 4.14| of the first frequency, identified design",
-    ),
-    Declared(
-        "table_4_14_identified_max_damping_difference_pp",
-        "pp",
-        ".2f",
-        "largest |model - Table 4.14| of the damping ratio, identified design",
-    ),
-    Declared(
-        "table_4_14_identified_max_frequency_rise_difference_hz",
-        "Hz",
-        ".3f",
-        "largest difference of the rise of the first frequency from Table 4.12 (model - thesis)",
-    ),
-    Declared(
-        "table_4_14_identified_max_damping_rise_difference_pp",
-        "pp",
-        ".2f",
-        "largest difference of the rise of the damping ratio from Table 4.12 (model - thesis)",
-    ),
-    Declared(
-        "table_4_14_identified_max_residual_digits",
-        "",
-        ".1f",
-        "largest residual of the identified design, in printed digits (0.01 Hz, 0.1 pp)",
-    ),
-    Declared("table_4_14_identified_rms_residual_digits", "", ".2f", "rms residual of the identified design, digits"),
-    Declared(
-        "table_4_14_identified_cost", "", ".1f", "misfit (sum of squared residuals, digits) of the identified design"
-    ),
-    Declared(
-        "table_4_14_identified_mean_settling_s", "s", ".2f", "mean settling time (eq. 1.4.1) of the identified design"
-    ),
-    Declared(
-        "table_4_14_identified_change_pct",
-        "%",
-        ".1f",
-        "change of the mean settling time of the identified design from the initial design (cf. -17.5 %)",
-    ),
-    Declared(
-        "table_4_14_model_initial_mean_settling_s", "s", ".2f", "the model's initial mean settling time, this reading"
-    ),
-    Declared(
-        "table_4_14_thesis_change_low_pct", "%", ".1f", "lowest eq. 4.4.1 within the rounding of Tables 4.12, 4.14"
-    ),
-    Declared(
-        "table_4_14_thesis_change_high_pct", "%", ".1f", "highest eq. 4.4.1 within the rounding of Tables 4.12, 4.14"
-    ),
-    Declared("table_4_14_lsq_cost", "", ".1f", "misfit of the least-squares fit over every allowed change"),
-    Declared("table_4_14_confidence_limit", "", ".1f", "largest misfit inside the 95 % confidence region (F test)"),
-    Declared("table_4_14_determined_directions", "", "d", "combinations of changes Table 4.14 determines", _I),
-    Declared("table_4_14_smallest_determined_singular", "", ".1f", "smallest singular value of a determined direction"),
-    Declared(
-        "table_4_14_largest_undetermined_singular", "", ".2f", "largest singular value of an undetermined direction"
-    ),
-    Declared("table_4_14_d1_leading", "", "", "the changes leading the best-determined direction, with weights", _T),
-    Declared("table_4_14_frozen_changes", "", "", "changes that move the twelve numbers by less than a digit", _T),
-    Declared("table_4_14_reconstruction_cost", "", ".0f", "misfit of every recommendation of 4.1-4.3 at once"),
-    Declared(
-        "table_4_14_forced_tox_increase", "", ".1f", "misfit increase with TOx forced to +20 %, the rest refitted"
-    ),
-    Declared(
-        "table_4_14_forced_tay_increase", "", ".1f", "misfit increase with TAy forced to +20 %, the rest refitted"
-    ),
-    Declared("table_4_14_ruled_out", "", "", "recommendations outside the 95 % region when forced, in words", _T),
-    Declared("table_4_14_not_applied", "", "", "recommendations the identified design does not apply, in words", _T),
-    Declared("table_4_14_tox_inside", "", "", "round values of TOx inside the 95 % region (profile)", _T),
-    Declared("table_4_14_toy_inside", "", "", "round values of TOy inside the 95 % region (profile)", _T),
-    Declared("table_4_14_tay_inside", "", "", "round values of TAy inside the 95 % region (profile)", _T),
-    Declared("table_4_14_com3_inside", "", "", "round values of CoM3 inside the 95 % region (profile)", _T),
-    Declared("table_4_14_m3_inside", "", "", "round values of M3 inside the 95 % region (profile)", _T),
-    Declared("table_4_14_other_reading", "", "", "the reading the book does not use", _T),
-    Declared("table_4_14_other_identified_changes", "", "", "the other reading's identified design, in words", _T),
-    Declared(
-        "table_4_14_other_change_pct", "%", ".1f", "the other reading's identified change of the mean settling time"
-    ),
-    Declared("table_4_14_other_max_residual_digits", "", ".1f", "the other reading's largest residual, digits"),
-    Declared(
-        "table_4_14_without_arm_changes", "", "", "best round design (up to four changes) leaving the Arm alone", _T
-    ),
-    Declared("table_4_14_without_arm_cost", "", ".1f", "its misfit (sum of squared residuals, digits)"),
-    # the headline -17.5 %: what the recommendations can and cannot reproduce (issue 17)
-    Declared(
-        "table_4_14_recommendation_combinations",
-        "",
-        "d",
-        "combinations of the recommendations of sections 4.1-4.3 at their limits",
-        _I,
-    ),
-    Declared(
-        "table_4_14_recommendation_combinations_inside",
-        "",
-        "d",
-        "of those, the ones inside the 95 % region of the fit to Table 4.14",
-        _I,
-    ),
-    Declared(
-        "table_4_14_closest_recommendations", "", "", "the combination of recommendations closest to Table 4.14", _T
-    ),
-    Declared("table_4_14_closest_recommendations_cost", "", ".1f", "its misfit (sum of squared residuals, digits)"),
-    Declared(
-        "table_4_14_stiffness_ceiling_pct",
-        "%",
-        "+.0f",
-        "the practical ceiling of the stiffnesses of joints O and A (the book's reading of section 4.3)",
-    ),
-    Declared(
-        "table_4_14_identified_beyond_ceiling",
-        "",
-        "",
-        "changes of the identified design beyond that ceiling, in words ('none' if there are none)",
-        _T,
-    ),
-)
+GLUED: tuple[Declared, ...] = read_declarations("ch4_design_studies")  # book/chapters/ch4_design_studies.csv
 
 #: Rows of the study figures: the measure and its axis label.
 MEASURE_LABELS = {"objective_s_mm": "S [mm]", "settling_time_s": "$t_s$ [s]", "static_deflection_mm": "static [mm]"}
@@ -460,29 +146,14 @@ GROUP_WORDS = {
 # --------------------------------------------------------------------------------------
 
 
-def _finite(value) -> bool:
-    try:
-        return value is not None and math.isfinite(float(value))
-    except (TypeError, ValueError):
-        return False
-
-
 def _number(value):
     """``value`` as a float, or None where it is not defined."""
-    return float(value) if _finite(value) else None
+    return float(value) if finite(value) else None
 
 
 def _integer(value):
     """``value`` as an int, or None where it is not defined."""
-    return int(value) if _finite(value) else None
-
-
-def words_list(items, empty: str = "none") -> str:
-    """``["A", "B", "C"]`` -> "A, B and C"; ``empty`` for no items."""
-    items = [str(i) for i in items]
-    if not items:
-        return empty
-    return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " and " + items[-1]
+    return int(value) if finite(value) else None
 
 
 def comma_list(items, empty: str = "none") -> str:
@@ -493,7 +164,7 @@ def comma_list(items, empty: str = "none") -> str:
 
 def sign_word(sign, rising: str = "rises", falling: str = "falls", flat: str = "is flat") -> str:
     """The word of a trend's sign (+1, -1, 0); "not defined" for NaN."""
-    if not _finite(sign):
+    if not finite(sign):
         return "not defined"
     return {1: rising, -1: falling, 0: flat}[int(sign)]
 
@@ -501,7 +172,7 @@ def sign_word(sign, rising: str = "rises", falling: str = "falls", flat: str = "
 def thesis_style(value: float) -> str:
     """A value as Table 2.2 prints it: from 1000 on in E notation with up to four significant
     digits (5.55E+04, 4.625E+03), below it with three (0.45, 35)."""
-    if not _finite(value):
+    if not finite(value):
         return MISSING
     if abs(value) >= 1e3:
         mantissa, exponent = f"{value:.3E}".split("E")
@@ -510,16 +181,6 @@ def thesis_style(value: float) -> str:
             mantissa += ".0"
         return f"{mantissa}E{int(exponent):+03d}".replace("-", "−")
     return format_value(float(value), ".3g")
-
-
-def _sig(value) -> str:
-    """A table cell of a design variable: Table 2.2's style (:func:`thesis_style`)."""
-    return thesis_style(value)
-
-
-def _int_cell(value) -> str:
-    """An integer cell (a frame's row may carry it as a float)."""
-    return str(int(value)) if _finite(value) else MISSING
 
 
 def _idxmax(series: pd.Series):
@@ -804,7 +465,7 @@ def length_values(trends_s: pd.DataFrame, trends_t: pd.DataFrame) -> dict:
     lengths = trends_s[trends_s["group"] == "length"]
     l4 = trends_s.loc["L4", "range_pct"]
     flat = sweeps.FLAT_THRESHOLD_PCT
-    if not _finite(l4):
+    if not finite(l4):
         verdict = "not defined for every level"
     elif l4 < flat:
         verdict = f"under the {flat:.0f} % we count as flat, as the thesis says"
@@ -883,7 +544,7 @@ def mass_values(studies: dict[str, pd.DataFrame], trends_s: pd.DataFrame, design
     flat = [
         UNCORRELATED_MASSES[n]
         for n in UNCORRELATED_MASSES
-        if _finite(trends_s.loc[n, "range_pct"]) and trends_s.loc[n, "range_pct"] < sweeps.FLAT_THRESHOLD_PCT
+        if finite(trends_s.loc[n, "range_pct"]) and trends_s.loc[n, "range_pct"] < sweeps.FLAT_THRESHOLD_PCT
     ]
     not_flat = [UNCORRELATED_MASSES[n] for n in UNCORRELATED_MASSES if UNCORRELATED_MASSES[n] not in flat]
     frequencies = thesis_ch4.microscope_mass_frequencies(design)
@@ -979,7 +640,7 @@ _SIGN_WORDS = {1: "rises", -1: "falls", 0: "flat"}
 
 
 def _sign_cell(value) -> str:
-    return _SIGN_WORDS[int(value)] if _finite(value) else "not defined"
+    return _SIGN_WORDS[int(value)] if finite(value) else "not defined"
 
 
 def trend_values(comparison: pd.DataFrame) -> dict:
@@ -995,7 +656,7 @@ def trend_values(comparison: pd.DataFrame) -> dict:
 def trend_table(comparison: pd.DataFrame):
     """Section 4.1's statements on the trends beside the model's (tab-ch4-trends)."""
     frame = comparison.reset_index()
-    frame["verdict"] = [("agrees" if a == 1 else "differs") if _finite(a) else "not defined" for a in frame["agrees"]]
+    frame["verdict"] = [("agrees" if a == 1 else "differs") if finite(a) else "not defined" for a in frame["agrees"]]
     columns = [
         Column("variable", "Variable"),
         Column("section", "Section"),
@@ -1090,9 +751,9 @@ def practical_ranges_table():
         Column("name", "Variable"),
         Column("group_words", "Group"),
         Column("unit_words", "Unit"),
-        Column("value", "Table 2.2", _sig),
-        Column("practical_min", "Practical minimum", _sig),
-        Column("practical_max", "Practical maximum", _sig),
+        Column("value", "Table 2.2", thesis_style),
+        Column("practical_min", "Practical minimum", thesis_style),
+        Column("practical_max", "Practical maximum", thesis_style),
         Column("freedom", "In the optimisation"),
     ]
     return table(
@@ -1114,8 +775,8 @@ def combined_choices_table(choices: pd.DataFrame):
     frame = choices.reset_index()
     columns = [
         Column("variable", "Variable"),
-        Column("initial", "Initial", _sig),
-        Column("new", "New", _sig),
+        Column("initial", "Initial", thesis_style),
+        Column("new", "New", thesis_style),
         Column("rule", "Rule"),
         Column("source", "Section"),
         Column("quote", "The thesis's words"),
@@ -1163,7 +824,7 @@ def table_4_14_table(improved: pd.DataFrame):
     """Table 4.14 beside the reconstructed combined design (tab-ch4-table-4-14)."""
     frame = improved.reset_index()
     columns = [
-        Column("configuration", "Configuration", _int_cell),
+        Column("configuration", "Configuration", defined("d", MISSING)),
         Column("thesis_f1_hz", "f₁ thesis (Hz)", ".2f"),
         Column("f1_hz", "f₁ model (Hz)", ".2f"),
         Column("thesis_f1_rise_pct", "Rise thesis (%)", "+.1f"),
@@ -1189,7 +850,7 @@ def subset_values(subsets: pd.DataFrame) -> dict:
     top = subsets.head(5)["change_pct"]
     return {
         "subset_all_rms": _number(full.iloc[0]),
-        "subset_best": subsets["choices"].iloc[0] if _finite(subsets["rms_difference"].iloc[0]) else None,
+        "subset_best": subsets["choices"].iloc[0] if finite(subsets["rms_difference"].iloc[0]) else None,
         "subset_best_rms": _number(subsets["rms_difference"].iloc[0]),
         "subset_best_change_pct": _number(subsets["change_pct"].iloc[0]),
         "subset_top5_min_pct": _number(top.min(skipna=False)),
@@ -1201,7 +862,7 @@ def subsets_table(subsets: pd.DataFrame, rows: int = 8):
     """The subsets of the choices closest to Table 4.14 (tab-ch4-subsets)."""
     columns = [
         Column("choices", "Choices made"),
-        Column("n_choices", "Number", _int_cell),
+        Column("n_choices", "Number", defined("d", MISSING)),
         Column("mean_settling_time_s", "Mean settling time (s)", ".2f"),
         Column("change_pct", "Change (%)", "+.1f"),
         Column("rms_frequency_rise_difference_pct", "RMS difference, rise of f₁ (%)", ".2f"),
@@ -1370,10 +1031,10 @@ def optimum_table(opt=None):
     """The optimum's variables, bounds and worth (tab-ch4-optimum)."""
     columns = [
         Column("name", "Variable"),
-        Column("initial", "Initial", _sig),
-        Column("lower", "Lower bound", _sig),
-        Column("upper", "Upper bound", _sig),
-        Column("optimum", "Optimum", _sig),
+        Column("initial", "Initial", thesis_style),
+        Column("lower", "Lower bound", thesis_style),
+        Column("upper", "Upper bound", thesis_style),
+        Column("optimum", "Optimum", thesis_style),
         Column("change_pct", "Change (%)", "+.1f"),
         Column("at_bound", "At bound"),
         Column("revert_change_s", "Worth (s)", ".3f"),
@@ -1576,14 +1237,14 @@ def sobol_table(
     ``indices``: the ranked indices with ``separated_from_next``)."""
     oat_unit = "mm" if oat_measure == "objective_s_mm" else "s"
     columns = [
-        Column("sobol_rank", "Rank", _int_cell),
+        Column("sobol_rank", "Rank", defined("d", MISSING)),
         Column("variable", "Variable"),
         Column("group_words", "Group"),
         Column("s1_text", "First order $S_1$"),
         Column("st_text", "Total $S_T$"),
         Column("interaction", "$S_T - S_1$", ".3f"),
         Column("separated", "Interval against the next"),
-        Column("oat_rank", "One-at-a-time rank", _int_cell),
+        Column("oat_rank", "One-at-a-time rank", defined("d", MISSING)),
         Column(f"oat_range_{oat_measure}", f"One-at-a-time range ({oat_unit})", ".3g"),
     ]
     caption = (
@@ -1634,3 +1295,40 @@ def errata_values() -> dict:
         "erratum_eq441_printed_times_pct": values["eq441_printed_times_pct"],
         "erratum_eq441_unrounded_pct": values["eq441_unrounded_pct"],
     }
+
+
+# ---------------------------------------------------------------------------- results at a glance
+#: The chapter's rows of "Results at a glance" (book/results.md; :mod:`microscope_support.book.glance`).
+#: One row for the thesis's headline -17.5 % (issue 17): the book's value is what the
+#: recommendations of sections 4.1-4.3 give within their own limits.
+GLANCE: tuple[Row, ...] = (
+    Row(
+        "mmic12",
+        (
+            Quantity(
+                ("f1_mmic12_hz",),
+                (ThesisValue.scalar("first_frequency_mmic_12kg_config4_hz"),),
+                ".2f",
+                "relative",
+                2.5,
+                "+.1f",
+            ),
+        ),
+    ),
+    Row(
+        "t414-change",
+        (
+            Quantity(
+                ("combined_change_pct",),
+                (ThesisValue.scalar("improved_settling_time_change_pct"),),
+                ".1f",
+                "absolute",
+                3.0,
+                "+.1f",
+            ),
+        ),
+    ),
+    Row("optimisation", (Quantity(("opt_change_pct",), (), ".1f", "absolute"),), beyond=True),
+    Row("sobol", (Quantity(("sobol_first_ts",), kind="text"),), beyond=True),
+)
+GLUED += glance_declarations(GLANCE)

@@ -16,16 +16,18 @@ import math
 import numpy as np
 import pandas as pd
 
-from microscope_support.book.glue import NOT_DEFINED, Declared
-from microscope_support.book.tables import MISSING, Column, table
+from microscope_support.book.glance import Quantity, Row, declarations as glance_declarations
+from microscope_support.book.glue import NOT_DEFINED, Declared, read_declarations
+from microscope_support.book.tables import Column, defined, finite, format_value, table, words_list
+from microscope_support.thesis.headline import ThesisValue, column_range
 
 __all__ = [
+    "GLANCE",
     "GLUED",
     "DAMPER_LABELS",
     "DEFINITION_HEADERS",
     "defined",
     "damper_label",
-    "words_list",
     "mass_ratio_text",
     "sdof_values",
     "sdof_table",
@@ -68,120 +70,8 @@ __all__ = [
     "sensitivity_values",
 ]
 
-_N, _T, _I, _F = "number", "text", "integer", "figure"
 
-GLUED: tuple[Declared, ...] = (
-    Declared("reading", "", "", "the reading of the model (literal or updated)", _T),
-    # the equivalent SDOF (section 5.1.1, Table 5.1)
-    Declared("m1_from_numbers", "kg", ".3f", "eq. 5.1.6 with the thesis's own numbers (Table 3.2)"),
-    Declared("k1_from_numbers", "N/m", ".1f", "eq. 5.1.7 with the thesis's own numbers"),
-    Declared("m1_model", "kg", ".2f", "effective mass of the model at the Yoke CoM (configuration 4)"),
-    Declared("m1_model_diff", "%", "+.1f", "the model's m1 against Table 5.1"),
-    Declared("k1_model", "N/m", ".0f", "equivalent stiffness of the model"),
-    Declared("f1_sdof_model", "Hz", ".3f", "frequency of the model's equivalent SDOF"),
-    Declared("f1_sdof_model_diff", "%", "+.1f", "the model's SDOF frequency against Table 5.1"),
-    Declared("zeta1_model", "", ".4f", "the model's first-mode damping ratio, configuration 4"),
-    Declared("m1_modal", "kg", ".2f", "effective mass of the model's first mode at the Yoke CoM"),
-    Declared("f1_config4_model", "Hz", ".3f", "first natural frequency of the model, configuration 4"),
-    Declared("mic_deflection_model", "mm", ".3f", "static deflection of the microscope, configuration 4"),
-    Declared("omega1_thesis_rad_s", "rad/s", ".2f", "sqrt(k1/m1) of Table 5.1"),
-    # Table 5.2
-    Declared("zeta2_opt_mu01", "", ".4f", "zeta2_opt for mu = 0.10 from Table 5.1 (correction outside the root)"),
-    Declared("zeta2_printed_mu01", "", ".4f", "zeta2 for mu = 0.10 by eq. 5.1.12 as printed"),
-    Declared("k2_mu01", "N/m", ".0f", "k2 for mu = 0.10 from the unrounded tuning"),
-    Declared("f2_model_mu01", "Hz", ".2f", "f2 for mu = 0.10 on the model's SDOF"),
-    # section 5.2: the range of first frequencies and the line diagram
-    Declared("f_high_model", "Hz", ".2f", "highest first frequency over configurations and microscope masses"),
-    Declared("f_low_model", "Hz", ".2f", "lowest first frequency over configurations and microscope masses"),
-    Declared("f_high_case", "", "", "the case of the highest first frequency, in words", _T),
-    Declared("f_low_case", "", "", "the case of the lowest first frequency, in words", _T),
-    Declared("q_low", "", ".3f", "2.80/3.69: the practical damper's lowest frequency ratio"),
-    Declared("q_high", "", ".3f", "2.80/2.67: the practical damper's highest frequency ratio"),
-    Declared("added_min_eig_pct", "%", ".2f", "smallest added damping over the range, eigenvalue definition"),
-    Declared("added_min_amp_pct", "%", ".2f", "smallest added damping over the range, amplification definition"),
-    Declared("covered_low_eig_hz", "Hz", ".2f", "lowest f1 with 6 % added damping, eigenvalue definition"),
-    Declared("covered_low_amp_hz", "Hz", ".2f", "lowest f1 with 6 % added damping, amplification definition"),
-    Declared("six_percent_claim_holds", "", "", "whether section 5.2's 6 % claim holds (for the tests; not shown)", _T),
-    Declared("added_green_eig_pct", "%", ".1f", "added damping at q = 0.89, eigenvalue definition"),
-    Declared("added_green_amp_pct", "%", ".1f", "added damping at q = 0.89, amplification definition"),
-    Declared("fig_line_diagram", "", "", "the line diagram of Appendix A recomputed", _F),
-    # the damper in the multibody model, Table 5.4
-    Declared("directions", "", "", "the damper's directions in this build", _T),
-    Declared("t54_max_freq_diff_hz", "Hz", ".3f", "largest first-frequency difference from Table 5.4"),
-    Declared("t54_max_damp_diff_pp", "pp", ".2f", "largest damping-ratio difference from Table 5.4"),
-    Declared(
-        "directions_max_measured_diff_s", "s", ".2f", "largest measured settling-time difference between directions"
-    ),
-    Declared("fig_figure_5_4", "", "", "Figure 5.4 reproduced", _F),
-    Declared("fig_figure_5_5", "", "", "Figure 5.5 reproduced", _F),
-    Declared("responses_note", "", "", "which damper is better in configurations 4 and 1, in words", _T),
-    # settling times
-    Declared("mean_first_practical", "s", ".2f", "mean eq. 1.4.1 time (first mode), practical damper"),
-    Declared("mean_first_none", "s", ".2f", "mean eq. 1.4.1 time (first mode), no damper"),
-    Declared("reduction_first_practical", "%", "+.1f", "reduction of the mean first-mode time by the practical damper"),
-    Declared(
-        "thesis_reduction_first_practical", "%", "+.1f", "the thesis's change by the practical damper (eq. 5.2.1)"
-    ),
-    Declared("mean_measured_none", "s", ".2f", "mean measured settling time, no damper"),
-    Declared("mean_measured_practical", "s", ".2f", "mean measured settling time, practical damper"),
-    Declared(
-        "reduction_measured_practical", "%", "+.1f", "reduction of the mean measured time by the practical damper"
-    ),
-    Declared("mean_envelope_practical", "s", ".2f", "mean envelope settling time, practical damper"),
-    Declared("mean_first_opt005", "s", ".2f", "mean eq. 1.4.1 time (first mode), optimal damper mu = 0.05"),
-    Declared("mean_first_opt001", "s", ".2f", "mean eq. 1.4.1 time (first mode), optimal damper mu = 0.01"),
-    Declared("mean_first_opt010", "s", ".2f", "mean eq. 1.4.1 time (first mode), optimal damper mu = 0.10"),
-    Declared("release_config", "", "", "configuration of the release-mode table", _I),
-    Declared("release_note", "", "", "which mode sets the settling time of the release configuration", _T),
-    Declared("first_mode_note", "", "", "where the first mode is not the slowest, in words", _T),
-    Declared("defined_note", "", "", "where a settling-time definition has no answer, in words", _T),
-    Declared("envelope_minus_measured_max_s", "s", ".2f", "largest envelope minus measured settling time"),
-    Declared("measured_minus_envelope_max_s", "s", ".3f", "largest measured minus envelope settling time"),
-    Declared("first_mode_under_measured_pct", "%", ".0f", "largest underestimate of the measured time by eq. 1.4.1"),
-    Declared("fig_envelope", "", "", "release response, envelope and settling times", _F),
-    # frequency response
-    Declared("fig_bode", "", "", "receptance with and without the dampers", _F),
-    Declared("peak_none_c4", "mm/N", ".3f", "resonance peak without damper, configuration 4"),
-    Declared("peak_practical_c4", "mm/N", ".3f", "resonance peak with the practical damper, configuration 4"),
-    Declared("peak_ratio_c4", "", ".1f", "ratio of the two peaks"),
-    # the robust damper
-    Declared("case_configurations", "", "", "the configurations of the worst case", _T),
-    Declared("case_masses", "kg", "", "the microscope masses of the worst case", _T),
-    Declared("grid_text", "", "", "the optimiser's initial grid", _T),
-    Declared("worst_envelope_practical", "s", ".2f", "worst envelope time, practical damper"),
-    Declared("worst_measured_practical", "s", ".2f", "worst measured time, practical damper"),
-    Declared("worst_envelope_none", "s", ".2f", "worst envelope time, no damper"),
-    Declared("worst_envelope_optimal", "s", ".2f", "worst envelope time, optimal damper mu = 0.10"),
-    Declared("mean_envelope_practical_all", "s", ".2f", "mean envelope time over all cases, practical damper"),
-    Declared("mean_envelope_optimal_all", "s", ".2f", "mean envelope time over all cases, optimal damper"),
-    Declared("robust01_m2", "kg", ".2f", "mass of the robust damper, mu = 0.10"),
-    Declared("robust01_f2", "Hz", ".3f", "frequency of the robust damper, mu = 0.10"),
-    Declared("robust01_zeta2", "", ".3f", "damping ratio of the robust damper, mu = 0.10"),
-    Declared("worst_envelope_robust01", "s", ".2f", "worst envelope time, robust damper mu = 0.10"),
-    Declared("worst_measured_robust01", "s", ".2f", "worst measured time, robust damper mu = 0.10"),
-    Declared("robust_note", "", "", "whether the robust design was run, in words", _T),
-    Declared("fig_tradeoff", "", "", "worst case against the damper's mass ratio", _F),
-    Declared("fig_robust_landscape", "", "", "worst case over the (f2, zeta2) grid", _F),
-    # detuning and a leaking damper
-    Declared("fig_sensitivity", "", "", "worst case of a detuned or degraded damper", _F),
-    Declared("practical_half_damping_s", "s", ".2f", "worst case of the practical damper with half its damping"),
-    Declared("practical_tenth_damping_s", "s", ".2f", "worst case of the practical damper with 10 % of its damping"),
-    Declared("robust_half_damping_s", "s", ".2f", "worst case of the robust damper with half its damping"),
-    Declared("robust_tenth_damping_s", "s", ".2f", "worst case of the robust damper with 10 % of its damping"),
-    # errata (book/errata.md)
-    Declared("erratum_omega1_rad_s", "rad/s", ".2f", "sqrt(k1/m1) of Table 5.1 (eq. 5.1.8)"),
-    Declared("erratum_k1_n_per_m", "N/m", ".1f", "10 N / 0.94 mm (eq. 5.1.7)"),
-    Declared("erratum_zeta2_as_printed_mu010", "", ".3f", "eq. 5.1.12 as printed, mu = 0.10"),
-    Declared("erratum_zeta2_as_printed_mu005", "", ".3f", "eq. 5.1.12 as printed, mu = 0.05"),
-    Declared("erratum_zeta2_as_printed_mu001", "", ".3f", "eq. 5.1.12 as printed, mu = 0.01"),
-    Declared("erratum_zeta2_outside_mu010", "", ".4f", "eq. 5.1.12 with the term outside the root, mu = 0.10"),
-    Declared("erratum_zeta2_outside_mu005", "", ".4f", "eq. 5.1.12 with the term outside the root, mu = 0.05"),
-    Declared("erratum_zeta2_outside_mu001", "", ".4f", "eq. 5.1.12 with the term outside the root, mu = 0.01"),
-    Declared("erratum_f2_unrounded_hz", "Hz", ".3f", "the unrounded f2 of Table 5.2, mu = 0.10"),
-    Declared("erratum_k2_unrounded_n_per_m", "N/m", ".0f", "the unrounded k2 of Table 5.2, mu = 0.10"),
-    Declared("erratum_mu005_reduction_pct", "%", ".1f", "(6.42 - 2.26)/6.42"),
-    Declared("erratum_mu005_reduction_printed_pct", "%", ".1f", "the printed improvement for mu = 0.05"),
-)
+GLUED: tuple[Declared, ...] = read_declarations("ch5_tuned_mass_damper")  # book/chapters/ch5_tuned_mass_damper.csv
 
 #: How the chapter names its dampers (keys of the performance tables) in tables and prose.
 DAMPER_LABELS = {"none": "no damper", "practical": "practical (Table 5.3)"}
@@ -197,22 +87,6 @@ DEFINITION_HEADERS = {
 
 
 # ------------------------------------------------------------------------ formatting
-def _finite(value) -> bool:
-    return value is not None and isinstance(value, (int, float, np.number)) and math.isfinite(float(value))
-
-
-def defined(spec: str):
-    """A table format: ``spec`` for a finite number, "not defined" for nan or inf."""
-    return lambda value: format(float(value), spec).replace("-", "−") if _finite(value) else NOT_DEFINED
-
-
-def _cell(value, spec: str) -> str:
-    if not _finite(value):
-        return MISSING
-    text = format(float(value), spec)
-    return "−" + text[1:] if text.startswith("-") else text
-
-
 def damper_label(name: str) -> str:
     """A damper's name in a table ("optimal mu=0.05" -> "optimal, μ = 0.05")."""
     if name in DAMPER_LABELS:
@@ -221,14 +95,6 @@ def damper_label(name: str) -> str:
         if name.startswith(f"{kind} mu="):
             return f"{kind}, μ = {mass_ratio_text(float(name[len(kind) + 4 :]))}"
     return name
-
-
-def words_list(items) -> str:
-    """ "1", "1 and 2", "1, 2 and 3"."""
-    items = [str(i) for i in items]
-    if len(items) <= 1:
-        return "".join(items)
-    return ", ".join(items[:-1]) + " and " + items[-1]
 
 
 def mass_ratio_text(mu: float) -> str:
@@ -270,11 +136,11 @@ def sdof_table(t51: pd.DataFrame):
         rows.append(
             {
                 "quantity": f"{r['quantity']} ({r['unit']})" if r["unit"] != "–" else r["quantity"],
-                "thesis": _cell(r["thesis"], printed),
-                "numbers": _cell(r["from_numbers"], computed),
-                "model": _cell(r["model"], computed),
-                "diff": _cell(r["model_diff_pct"], "+.1f"),
-                "modal": _cell(r["modal"], computed),
+                "thesis": format_value(r["thesis"], printed),
+                "numbers": format_value(r["from_numbers"], computed),
+                "model": format_value(r["model"], computed),
+                "diff": format_value(r["model_diff_pct"], "+.1f"),
+                "modal": format_value(r["modal"], computed),
             }
         )
     return table(
@@ -346,10 +212,10 @@ def table_5_2_table(t52: pd.DataFrame):
             {
                 "mu": mass_ratio_text(r["mu"]),
                 "quantity": r["quantity"],
-                "thesis": _cell(r["thesis"], printed),
-                "numbers": _cell(r["from_numbers"], computed),
-                "diff": _cell(r["from_numbers_diff_pct"], "+.2f"),
-                "model": _cell(r["model"], computed),
+                "thesis": format_value(r["thesis"], printed),
+                "numbers": format_value(r["from_numbers"], computed),
+                "diff": format_value(r["from_numbers_diff_pct"], "+.2f"),
+                "model": format_value(r["model"], computed),
             }
         )
     return table(
@@ -598,7 +464,7 @@ def responses_note(results: dict, configurations=(4, 1)) -> str:
     for c in configurations:
         t_opt = results[("optimal", c)].settling_time("measured")
         t_pra = results[("practical", c)].settling_time("measured")
-        if not (_finite(t_opt) and _finite(t_pra)):
+        if not (finite(t_opt) and finite(t_pra)):
             parts.append(
                 f"in configuration {c} the measured settling time is not defined for one of them "
                 "(a mode of its response does not decay)"
@@ -657,7 +523,10 @@ def mean_settling_table(means: pd.DataFrame, definitions):
     body = [
         {
             "what": label,
-            **{n: (_cell(m.loc[n, key], spec) if key == "thesis" else defined(spec)(m.loc[n, key])) for n in names},
+            **{
+                n: (format_value(m.loc[n, key], spec) if key == "thesis" else defined(spec)(m.loc[n, key]))
+                for n in names
+            },
         }
         for label, key, spec in rows
     ]
@@ -816,7 +685,7 @@ def envelope_figure(result, band: float):
     ):
         ts = result.settling_time(name)
         label = name.replace("_", " ")
-        if _finite(ts) and ts <= t[-1]:
+        if finite(ts) and ts <= t[-1]:
             ax.axvline(ts, ls=style, color="C3", lw=1)
             ax.text(ts + 0.02, 0.5 / 3**k, f"{label}: {ts:.2f} s", fontsize=8)
         else:
@@ -839,7 +708,7 @@ def envelope_figure(result, band: float):
 
 def seconds_text(value) -> str:
     """A settling time in words: "1.23 s", or "not defined"."""
-    return f"{value:.2f} s" if _finite(value) else NOT_DEFINED
+    return f"{value:.2f} s" if finite(value) else NOT_DEFINED
 
 
 # --------------------------------------------------------------- frequency response
@@ -895,7 +764,7 @@ def robust_values(comparison: pd.DataFrame, robust: dict) -> dict:
     r01 = robust.get(0.10)
     has = "robust mu=0.1" in cmp.index
     # a tuning whose worst case never settles (a mode that does not decay) is no answer
-    settles = bool(r01) and has and _finite(cmp.loc["robust mu=0.1", "worst_envelope_s"])
+    settles = bool(r01) and has and finite(cmp.loc["robust mu=0.1", "worst_envelope_s"])
 
     def at(name, column):
         return float(cmp.loc[name, column]) if name in cmp.index else None
@@ -920,7 +789,7 @@ def robust_note(robust: dict) -> str:
     """Which robust designs this build optimised, in words (a sentence)."""
     ratios = words_list(mass_ratio_text(mu) for mu in sorted(robust))
     if 0.10 in robust:
-        if not _finite(robust[0.10].worst_case_s):
+        if not finite(robust[0.10].worst_case_s):
             return (
                 f"This build optimised robust dampers for the mass ratios {ratios}, but even the best "
                 "tuning for μ = 0.10 never settles in its worst case (a mode that does not decay), so "
@@ -999,7 +868,7 @@ def tradeoff_figure(tradeoff: pd.DataFrame, comparison: pd.DataFrame, m1_kg: flo
     fig, ax = plt.subplots(figsize=(6.5, 3.8))
     if len(tradeoff):
         ax.plot(tradeoff["mu"], tradeoff["worst_case_s"], "o-", label="robust damper (worst case)")
-    if _finite(cmp.loc["none", "worst_envelope_s"]):
+    if finite(cmp.loc["none", "worst_envelope_s"]):
         ax.axhline(cmp.loc["none", "worst_envelope_s"], color="red", ls="--", label="without damper")
     for name, marker, color in (("practical", "s", "green"), ("optimal", "^", "blue")):
         ax.plot(
@@ -1094,3 +963,129 @@ def sensitivity_values(maps: dict) -> dict:
         "robust_half_damping_s": map_value(robust, 0.5),
         "robust_tenth_damping_s": map_value(robust, 0.1),
     }
+
+
+# ---------------------------------------------------------------------------- results at a glance
+def _mean(key: str, name: str, thesis: str) -> Row:
+    return Row(key, (Quantity((name,), (ThesisValue.scalar(thesis),), ".2f", "relative", 5.0, "+.1f"),))
+
+
+def _t5(table: str, column: str, key: tuple) -> tuple[ThesisValue]:
+    return (ThesisValue(table, column, key),)
+
+
+#: The chapter's rows of "Results at a glance" (book/results.md; :mod:`microscope_support.book.glance`).
+GLANCE: tuple[Row, ...] = (
+    Row(
+        "t51-m1",
+        (Quantity(("m1_model",), _t5("table_5_1_sdof", "value", ("quantity", "m1")), ".1f", "relative", 8.0, "+.1f"),),
+    ),
+    Row(
+        "t51-f1",
+        (
+            Quantity(
+                ("f1_sdof_model",),
+                _t5("table_5_1_sdof", "value", ("quantity", "omega1")),
+                ".2f",
+                "relative",
+                4.0,
+                "+.1f",
+            ),
+        ),
+    ),
+    Row(
+        "t52-zeta2",
+        (
+            Quantity(
+                ("zeta2_opt_mu01",),
+                _t5("table_5_2_optimal_tmd", "zeta2_opt", ("mu", 0.10)),
+                ".3f",
+                "absolute",
+                0.0005,
+                "+.5f",
+            ),
+        ),
+    ),
+    Row(
+        "t52-k2",
+        (
+            Quantity(
+                ("k2_mu01",), _t5("table_5_2_optimal_tmd", "k2_n_per_m", ("mu", 0.10)), ".0f", "absolute", 0.5, "+.0f"
+            ),
+        ),
+        "thesis erratum",
+    ),
+    Row(
+        "six-percent",
+        (
+            Quantity(
+                ("added_min_eig_pct",),
+                (ThesisValue.scalar("tmd_bierum_min_added_damping_pct"),),
+                ".1f",
+                "absolute",
+                0.0,
+                "+.1f",
+                at_least=True,
+                thesis_format=".0f",
+            ),
+        ),
+        "thesis erratum",
+    ),
+    Row(
+        "t54-all",
+        (
+            Quantity(
+                ("t54_max_freq_diff_hz",),
+                column_range("table_5_4_tmd_performance", "first_frequency_hz"),
+                ".2f",
+                "absolute",
+                0.05,
+                ".3f",
+                kind="largest difference",
+                unit="Hz",
+            ),
+            Quantity(
+                ("t54_max_damp_diff_pp",),
+                column_range("table_5_4_tmd_performance", "damping_ratio_pct"),
+                ".1f",
+                "absolute",
+                1.5,
+                ".2f",
+                kind="largest difference",
+                unit="%",
+            ),
+        ),
+    ),
+    _mean("t54-mean", "mean_first_practical", "tmd_practical_settling_time_s"),
+    Row(
+        "t54-change",
+        (
+            Quantity(
+                ("reduction_first_practical",),
+                (ThesisValue.scalar("tmd_practical_settling_time_change_pct"),),
+                ".1f",
+                "absolute",
+                3.0,
+                "+.1f",
+            ),
+        ),
+    ),
+    _mean("mu005-mean", "mean_first_opt005", "tmd_optimal_mu005_settling_time_s"),
+    _mean("mu001-mean", "mean_first_opt001", "tmd_optimal_mu001_settling_time_s"),
+    Row(
+        "mu005-change",
+        (
+            Quantity(
+                ("erratum_mu005_reduction_pct",),
+                (ThesisValue.scalar("tmd_optimal_mu005_settling_time_reduction_pct"),),
+                ".1f",
+                "absolute",
+                0.05,
+                "+.1f",
+            ),
+        ),
+        "thesis erratum",
+    ),
+    Row("robust", (Quantity(("worst_envelope_robust01",), (), ".2f", "absolute"),), beyond=True),
+)
+GLUED += glance_declarations(GLANCE)
