@@ -143,7 +143,7 @@ def test_the_chapters_cells_are_the_ones_their_declarations_write():
     for stem in STEMS:
         path = REPO_ROOT / "notebooks" / f"{stem}.ipynb"
         before = path.read_bytes()
-        assert write_cells(path) is False, f"{stem}: run python -m microscope_support.book.parameters {path}"
+        assert write_cells(path) is False, f"{stem}: run python -m microscope_support.book.parameters_page {path}"
         assert path.read_bytes() == before
 
 

@@ -34,7 +34,12 @@ def entry_label(entry) -> str:
 
 
 def setup(app):
-    """Sphinx extension: register the pybtex formatting style ``authoryear``."""
+    """Sphinx extension: register the pybtex formatting style ``authoryear``.
+
+    Parameters
+    ----------
+    app : sphinx.application.Sphinx
+    """
     import pybtex.plugin
     from pybtex.style.formatting.plain import Style as PlainStyle
     from pybtex.style.labels import BaseLabelStyle

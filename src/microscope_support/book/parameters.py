@@ -406,13 +406,3 @@ def write_cells(path: Path) -> bool:
     if changed:
         nbformat.write(notebook, path)
     return changed
-
-
-if __name__ == "__main__":  # python -m microscope_support.book.parameters notebooks/ch*.ipynb book/rerun.md
-    import sys
-
-    from microscope_support.book.parameters_page import write_parameters_table
-
-    for path in map(Path, sys.argv[1:]):
-        changed = write_cells(path) if path.suffix == ".ipynb" else write_parameters_table(path)
-        print(f"{path}: {'written' if changed else 'unchanged'}")

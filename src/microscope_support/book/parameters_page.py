@@ -103,3 +103,13 @@ def write_parameters_table(path: Path) -> bool:
         return False
     path.write_text(new, encoding="utf-8")
     return True
+
+
+if __name__ == "__main__":  # python -m microscope_support.book.parameters_page notebooks/ch*.ipynb book/rerun.md
+    import sys
+
+    from microscope_support.book.parameters import write_cells
+
+    for path in map(Path, sys.argv[1:]):
+        changed = write_cells(path) if path.suffix == ".ipynb" else write_parameters_table(path)
+        print(f"{path}: {'written' if changed else 'unchanged'}")
