@@ -216,6 +216,16 @@ DATA_FOLDER = "_static/tables"
 DATA_KEY = "book_table"
 
 
+def code(name) -> str:
+    """A name the reader types (a design variable, a file) in code font, as a column format:
+    ``Column("name", "Variable", code)``.
+
+    >>> code("support_inclination")
+    '`support_inclination`'
+    """
+    return f"`{name}`"
+
+
 def table_csv(frame, columns: Sequence[Column]) -> str:
     """The data of a book table as CSV: the shown columns under their headers (words and
     units), numbers unrounded, missing values empty."""

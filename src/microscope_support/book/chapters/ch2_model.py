@@ -22,7 +22,7 @@ import math
 
 from microscope_support.book.glance import Quantity, Row, declarations as glance_declarations
 from microscope_support.book.glue import NOT_DEFINED, Declared, read_declarations
-from microscope_support.book.tables import Column, defined, format_value, table
+from microscope_support.book.tables import Column, code, defined, format_value, table
 from microscope_support.thesis.headline import ThesisValue, column_range
 
 __all__ = [
@@ -138,11 +138,11 @@ def table_2_2(frame):
     return table(
         frame,
         "The design variables of the model and their initial values (thesis Table 2.2, in SI "
-        "units, and the Support's inclination of section 4.1.1), from data/design_variables.csv. "
+        "units, and the Support's inclination of section 4.1.1), from `data/design_variables.csv`. "
         "The notes say how the model reads a value where it is not taken as printed.",
         "tab-table-2-2",
         [
-            Column("name", "Variable"),
+            Column("name", "Variable", code),
             Column("value", "Value", _sci),
             Column("unit", "Unit"),
             Column("what", "What it is"),
@@ -159,11 +159,11 @@ def reading_parameters_table(frame):
     return table(
         frame,
         "The parameters Table 2.2 does not give, in the two readings of the model "
-        "(data/model_readings.csv): literal (the text as written) and updated (fitted to the "
+        "(`data/model_readings.csv`): literal (the text as written) and updated (fitted to the "
         "thesis's Adams results; fitted values are not thesis data).",
         "tab-reading-parameters",
         [
-            Column("name", "Parameter"),
+            Column("name", "Parameter", code),
             Column("description", "What it is"),
             Column("unit", "Unit"),
             Column("literal", "Literal", ".4g"),

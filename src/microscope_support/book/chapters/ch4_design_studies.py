@@ -26,7 +26,7 @@ import pandas as pd
 
 from microscope_support.book.glance import Quantity, Row, declarations as glance_declarations
 from microscope_support.book.glue import Declared, read_declarations
-from microscope_support.book.tables import MISSING, Column, defined, finite, format_value, table, words_list
+from microscope_support.book.tables import MISSING, Column, code, defined, finite, format_value, table, words_list
 from microscope_support.design import Design, load_design
 from microscope_support.dynamics import metrics
 from microscope_support.dynamics.evaluation import evaluate
@@ -170,16 +170,15 @@ def sign_word(sign, rising: str = "rises", falling: str = "falls", flat: str = "
 
 
 def thesis_style(value: float) -> str:
-    """A value as Table 2.2 prints it: from 1000 on in E notation with up to four significant
-    digits (5.55E+04, 4.625E+03), below it with three (0.45, 35)."""
+    """A value with Table 2.2's digits in the book's style: from 1000 on with up to four
+    significant digits in powers of ten (Table 2.2's 5.55E+04 and 4.625E+03 read 5.55 × 10⁴
+    and 4.625 × 10³), below it with three (0.45, 35)."""
     if not finite(value):
         return MISSING
     if abs(value) >= 1e3:
-        mantissa, exponent = f"{value:.3E}".split("E")
-        mantissa = mantissa.rstrip("0").rstrip(".") if "." in mantissa else mantissa
-        if "." not in mantissa:
-            mantissa += ".0"
-        return f"{mantissa}E{int(exponent):+03d}".replace("-", "−")
+        mantissa = f"{value:.3e}".split("e")[0].rstrip("0").rstrip(".")
+        digits = len(mantissa.lstrip("-").replace(".", ""))
+        return format_value(float(value), f".{max(digits - 1, 1)}e")
     return format_value(float(value), ".3g")
 
 
@@ -658,7 +657,7 @@ def trend_table(comparison: pd.DataFrame):
     frame = comparison.reset_index()
     frame["verdict"] = [("agrees" if a == 1 else "differs") if finite(a) else "not defined" for a in frame["agrees"]]
     columns = [
-        Column("variable", "Variable"),
+        Column("variable", "Variable", code),
         Column("section", "Section"),
         Column("thesis_statement", "The thesis says"),
         Column("thesis_sign", "S, thesis", _sign_cell),
@@ -748,7 +747,7 @@ def practical_ranges_table():
     frame["unit_words"] = frame["unit"].replace({"1": "fraction of the length"}).str.replace("*", "·")
     frame["freedom"] = np.where(frame["practical_max"] > frame["practical_min"], "may change", "kept")
     columns = [
-        Column("name", "Variable"),
+        Column("name", "Variable", code),
         Column("group_words", "Group"),
         Column("unit_words", "Unit"),
         Column("value", "Table 2.2", thesis_style),
@@ -758,7 +757,7 @@ def practical_ranges_table():
     ]
     return table(
         frame,
-        "The practical ranges of section 4.3 (data/design_variables.csv) of the study variables "
+        "The practical ranges of section 4.3 (`data/design_variables.csv`) of the study variables "
         "that have one; the masses and inertias have none.",
         "tab-ch4-practical-ranges",
         columns,
@@ -774,7 +773,7 @@ def combined_choices_table(choices: pd.DataFrame):
     """The choices of the reconstructed combined design (tab-ch4-combined-choices)."""
     frame = choices.reset_index()
     columns = [
-        Column("variable", "Variable"),
+        Column("variable", "Variable", code),
         Column("initial", "Initial", thesis_style),
         Column("new", "New", thesis_style),
         Column("rule", "Rule"),
@@ -1030,7 +1029,7 @@ _AT_BOUND = {"lower": "lower", "upper": "upper", "": "inside"}
 def optimum_table(opt=None):
     """The optimum's variables, bounds and worth (tab-ch4-optimum)."""
     columns = [
-        Column("name", "Variable"),
+        Column("name", "Variable", code),
         Column("initial", "Initial", thesis_style),
         Column("lower", "Lower bound", thesis_style),
         Column("upper", "Upper bound", thesis_style),
@@ -1238,7 +1237,7 @@ def sobol_table(
     oat_unit = "mm" if oat_measure == "objective_s_mm" else "s"
     columns = [
         Column("sobol_rank", "Rank", defined("d", MISSING)),
-        Column("variable", "Variable"),
+        Column("variable", "Variable", code),
         Column("group_words", "Group"),
         Column("s1_text", "First order $S_1$"),
         Column("st_text", "Total $S_T$"),
