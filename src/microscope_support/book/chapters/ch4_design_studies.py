@@ -26,7 +26,17 @@ import pandas as pd
 
 from microscope_support.book.glance import Quantity, Row, declarations as glance_declarations
 from microscope_support.book.glue import Declared, read_declarations
-from microscope_support.book.tables import MISSING, Column, code, defined, finite, format_value, table, words_list
+from microscope_support.book.tables import (
+    MISSING,
+    NOT_DEFINED,
+    Column,
+    code,
+    defined,
+    finite,
+    format_value,
+    table,
+    words_list,
+)
 from microscope_support.design import Design, load_design
 from microscope_support.dynamics import metrics
 from microscope_support.dynamics.evaluation import evaluate
@@ -944,6 +954,7 @@ def optimisation_values(variants: dict, design: Design, configurations, combined
         "opt_interior": comma_list(interior),
         "opt_worthwhile": comma_list(worthwhile),
         "opt_active_constraints": _constraints_text(opt),
+        **_relaxed_values(opt),
         "opt_start_spread_s": _number(
             opt.starts["mean_settling_time_s"].max() - opt.starts["mean_settling_time_s"].min()
         ),
@@ -955,6 +966,31 @@ def optimisation_values(variants: dict, design: Design, configurations, combined
         after = mean_settling_time_s(opt.design.with_values(Mmic=m), configurations)
         values[f"opt_at_{int(m)}kg_change_pct"] = _number(metrics.relative_change_pct(after, before))
     return values
+
+
+def _relaxed_values(opt) -> dict:
+    """What moves the optimum: the bound whose 10 % relaxation gains most while the point
+    stays feasible, and whether the optimum is a corner of the box (every variable worth
+    more than 0.01 s on a bound, no constraint active)."""
+    table = opt.variables
+    feasible = table[(table["relaxed_feasible"] == True) & table["relaxed_change_s"].notna()]  # noqa: E712
+    worthwhile = table[table["revert_change_s"] > 0.01]
+    corner = bool((worthwhile["active"] != "").all()) and not opt.active_constraints()
+    if feasible.empty:
+        best, gain = NOT_DEFINED, None
+    else:
+        name = feasible["relaxed_change_s"].idxmin()
+        best, gain = f"{name} ({table.loc[name, 'active']} bound)", _number(feasible.loc[name, "relaxed_change_s"])
+    return {
+        "opt_relax_best": best,
+        "opt_relax_best_s": gain,
+        "opt_corner": (
+            "a corner of the box: every variable that matters sits on a bound and no constraint is active, "
+            "so the bounds, not the physics, set the optimum"
+            if corner
+            else "not a corner of the box: a variable that matters lies inside its range or a constraint is active"
+        ),
+    }
 
 
 def _variant_values(variants: dict) -> dict:
@@ -995,6 +1031,7 @@ def optimisation_not_run() -> dict:
             "opt_change_pct",
             "opt_start_spread_s",
             "opt_vs_combined_s",
+            "opt_relax_best_s",
             "robust_change_pct",
             "opt_at_9kg_change_pct",
             "opt_at_12kg_change_pct",
@@ -1015,6 +1052,8 @@ def optimisation_not_run() -> dict:
                 "opt_worthwhile",
                 "opt_active_constraints",
                 "soft_active_constraints",
+                "opt_relax_best",
+                "opt_corner",
             )
         }
     )
@@ -1037,16 +1076,21 @@ def optimum_table(opt=None):
         Column("change_pct", "Change (%)", "+.1f"),
         Column("at_bound", "At bound"),
         Column("revert_change_s", "Worth (s)", ".3f"),
+        Column("relaxed_change_s", "Bound 10 % wider (s)", "+.3f"),
+        Column("relaxed_ok", "Then feasible"),
     ]
     caption = (
         "The optimum of the mean settling time and its bounds: at bound says whether the variable sits on "
         "its lower or upper bound; worth is how much the mean settling time rises if that variable alone "
-        "goes back to its initial value."
+        "goes back to its initial value; bound 10 % wider is how much it changes if that bound moves outward by "
+        "10 % of its value and the variable follows, the others at the optimum (a first-order answer: "
+        "re-optimising can only do better), and whether that point still meets the constraints."
     )
     if opt is None:
         return _not_run_table(caption, "tab-ch4-optimum", columns)
     frame = opt.variables.reset_index().rename(columns={"index": "name"})
     frame["at_bound"] = frame["active"].map(_AT_BOUND)
+    frame["relaxed_ok"] = frame["relaxed_feasible"].map({True: "yes", False: "no"})
     return table(frame, caption, "tab-ch4-optimum", columns)
 
 
@@ -1285,6 +1329,74 @@ def sobol_tables(ts_table, s_table, sobol: dict | None, run: bool = True) -> tup
             run=run,
         ),
     )
+
+
+def practical_sobol(n_samples: int, seed: int, design: Design, n_jobs: int = 1, study: dict | None = None):
+    """The Sobol analysis of the mean settling time over section 4.3's practical ranges
+    (:func:`sensitivity.model_sensitivity` with ``ranges="practical"``) beside the ranks over
+    the chapter 4 ranges (``study``: :func:`run_sensitivity`'s result); None where not run."""
+    from microscope_support.studies import sensitivity
+
+    if study is None:
+        return None
+    try:
+        out = sensitivity.model_sensitivity(
+            n_samples, seed=seed, design=design, objective_configuration=None, n_jobs=n_jobs, ranges="practical"
+        )
+    except ValueError as error:
+        if "not finite" not in str(error):
+            raise
+        return None
+    practical = out["mean_settling_time_s"]
+    wide = study["mean_settling_time_s"]
+    problem = out["problem"]
+    bounds = dict(zip(problem["names"], problem["bounds"]))
+    frame = practical.reset_index().rename(columns={"index": "variable"})
+    frame["variable"] = practical.index
+    frame["range_text"] = [f"{thesis_style(bounds[n][0])} to {thesis_style(bounds[n][1])}" for n in practical.index]
+    frame["st_text"] = [_plus_minus(a, b) for a, b in zip(frame["ST"], frame["ST_conf"])]
+    frame["study_rank"] = wide["rank"].reindex(practical.index).to_numpy()
+    frame["study_st"] = wide["ST"].reindex(practical.index).to_numpy()
+    return {"table": frame, "n_designs": out["n_designs"]}
+
+
+def practical_sobol_values(result: dict | None) -> dict:
+    """What changes in the ranking when only the practical ranges vary."""
+    if result is None:
+        return {"sobol_practical_top": NOT_RUN, "sobol_practical_designs": None, "sobol_practical_first": NOT_RUN}
+    frame = result["table"]
+    return {
+        "sobol_practical_top": comma_list(frame["variable"][:3]),
+        "sobol_practical_first": frame["variable"].iloc[0],
+        "sobol_practical_designs": int(result["n_designs"]),
+    }
+
+
+def practical_sobol_table(result: dict | None):
+    """The Sobol ranking over the practical ranges beside the chapter 4 ranking
+    (tab-ch4-sobol-practical)."""
+    columns = [
+        Column("rank", "Rank", defined("d", MISSING)),
+        Column("variable", "Variable", code),
+        Column("range_text", "Practical range (SI)"),
+        Column("st_text", "Total $S_T$"),
+        Column("study_rank", "Rank over the chapter 4 ranges", defined("d", MISSING)),
+        Column("study_st", "$S_T$ over the chapter 4 ranges", ".3f"),
+    ]
+    caption = (
+        "Mean settling time: total Sobol indices (95 % intervals) when only the variables section 4.3 lets "
+        "change vary, over its practical ranges (the optimisation's box; the lengths it fixes and the "
+        "microscope mass stay at the design's values), beside their rank and index over the chapter 4 ranges."
+    )
+    if result is None:
+        frame = pd.DataFrame([{c.key: NOT_RUN for c in columns}])
+        return table(
+            frame,
+            caption + " (Not run in this build.)",
+            "tab-ch4-sobol-practical",
+            [Column(c.key, c.header) for c in columns],
+        )
+    return table(result["table"], caption, "tab-ch4-sobol-practical", columns)
 
 
 def errata_values() -> dict:
