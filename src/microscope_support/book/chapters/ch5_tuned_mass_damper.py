@@ -785,6 +785,87 @@ def robust_values(comparison: pd.DataFrame, robust: dict) -> dict:
     }
 
 
+def damper_hardware(named: dict, design, configurations) -> pd.DataFrame:
+    """What each damper asks of the hardware and of the stand: k2 [N/m] and c2 [N s/m] per
+    direction, the stroke (the damper mass's peak travel relative to the Yoke under eq.
+    2.1.1's load, the largest over ``configurations``; :meth:`DamperResult.stroke_mm`) and
+    its mass on the weight balancing (:func:`stand_damper.balance_payload_kg`).
+
+    Parameters
+    ----------
+    named : dict
+        Label -> TunedMassDamper (None entries are skipped).
+    design : Design
+    configurations : sequence of int
+    """
+    from microscope_support.damper import stand_damper
+
+    rows = []
+    for label, damper in named.items():
+        if damper is None or damper.mass_kg <= 0:
+            continue
+        strokes = [stand_damper.stand_with_damper(design, c, damper).stroke_mm().max() for c in configurations]
+        balance = stand_damper.balance_payload_kg(damper, design)
+        rows.append(
+            {
+                "damper": label,
+                "m2_kg": damper.mass_kg,
+                "f2_hz": damper.frequency_hz,
+                "zeta2": damper.damping_ratio,
+                "k2_n_per_m": damper.stiffness_n_per_m,
+                "c2_n_s_per_m": damper.damping_n_s_per_m,
+                "stroke_mm": float(np.max(strokes)),
+                "stroke_configuration": int(configurations[int(np.argmax(strokes))]),
+                "payload_low_kg": balance["with_damper_range_kg"][0],
+                "payload_high_kg": balance["with_damper_range_kg"][1],
+                "added_pct_of_range": balance["added_pct_of_range"],
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+def damper_hardware_values(hardware: pd.DataFrame) -> dict:
+    """The robust damper's (mu = 0.10) hardware numbers, "not defined" where it was not designed."""
+    row = (
+        hardware.set_index("damper").loc["robust mu=0.1"]
+        if "robust mu=0.1" in set(hardware.get("damper", []))
+        else None
+    )
+    keys = ("k2_n_per_m", "c2_n_s_per_m", "stroke_mm", "payload_low_kg", "payload_high_kg", "added_pct_of_range")
+    values = {f"robust01_{k}": (float(row[k]) if row is not None else None) for k in keys}
+    values["robust01_stroke_configuration"] = int(row["stroke_configuration"]) if row is not None else None
+    return values
+
+
+def damper_hardware_table(hardware: pd.DataFrame):
+    """tab-damper-hardware: springs, dampers, stroke and balance of each damper."""
+    columns = [
+        Column("damper", "Damper"),
+        Column("m2_kg", "Mass m2 [kg]", ".2f"),
+        Column("f2_hz", "f2 [Hz]", ".3f"),
+        Column("zeta2", "ζ2", ".3f"),
+        Column("k2_n_per_m", "Spring k2 [N/m]", ".0f"),
+        Column("c2_n_s_per_m", "Damper c2 [N s/m]", ".1f"),
+        Column("stroke_mm", "Stroke [mm]", ".2f"),
+        Column("stroke_configuration", "In configuration", "d"),
+        Column("payload_low_kg", "Balanced payload from [kg]", ".1f"),
+        Column("payload_high_kg", "to [kg]", ".1f"),
+        Column("added_pct_of_range", "m2 against the 9-12 kg range [%]", ".0f"),
+    ]
+    caption = (
+        "What each damper asks of the hardware: spring and damper per direction, the stroke (peak travel of "
+        "the damper mass relative to the Yoke under the load of eq. 2.1.1, the largest over the configurations, "
+        "in the configuration named), and the payload the weight balancing must then carry (the microscope's "
+        "9-12 kg of section 4.3 plus m2); the last column is m2 as a share of the 3 kg the balancing already "
+        "adjusts for."
+    )
+    if hardware.empty:
+        frame = pd.DataFrame([{c.key: NOT_DEFINED for c in columns}])
+        return table(frame, caption, "tab-damper-hardware", [Column(c.key, c.header) for c in columns])
+    shown = hardware.assign(damper=hardware["damper"].str.replace("robust mu=", "robust, μ = ", regex=False))
+    return table(shown, caption, "tab-damper-hardware", columns)
+
+
 def robust_note(robust: dict) -> str:
     """Which robust designs this build optimised, in words (a sentence)."""
     ratios = words_list(mass_ratio_text(mu) for mu in sorted(robust))
