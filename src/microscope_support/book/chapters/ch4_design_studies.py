@@ -984,6 +984,7 @@ def _relaxed_values(opt) -> dict:
     return {
         "opt_relax_best": best,
         "opt_relax_best_s": gain,
+        "opt_corner_short": "is a corner of the box, so its bounds set it" if corner else "is not a corner of the box",
         "opt_corner": (
             "a corner of the box: every variable that matters sits on a bound and no constraint is active, "
             "so the bounds, not the physics, set the optimum"
@@ -1054,6 +1055,7 @@ def optimisation_not_run() -> dict:
                 "soft_active_constraints",
                 "opt_relax_best",
                 "opt_corner",
+                "opt_corner_short",
             )
         }
     )
