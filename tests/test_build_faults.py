@@ -262,15 +262,133 @@ def test_two_builds_at_once_never_mix_and_an_unchanged_rebuild_reuses_everything
 # --- the pieces: content hashes, recovery, the lock, make book's order ---------------------
 
 
-def test_chapter_key_follows_the_notebook_the_parameters_and_the_shared_inputs(tmp_path):
+def _fake_chapter(tmp_path: Path, monkeypatch) -> tuple[Path, list[Path], Path]:
+    """A notebook, three 'package modules' of which the chapter imported the first two, and
+    a data folder (the one in use)."""
     notebook = tmp_path / "ch.ipynb"
     notebook.write_text("{}")
-    key = book_build.chapter_key(notebook, {"x": 1}, "shared")
-    assert key == book_build.chapter_key(notebook, {"x": 1}, "shared")
-    assert key != book_build.chapter_key(notebook, {"x": 2}, "shared")
-    assert key != book_build.chapter_key(notebook, {"x": 1}, "shared, the package changed")
+    modules = []
+    for name in ("imported.py", "also_imported.py", "not_imported.py"):
+        modules.append(tmp_path / "package" / name)
+        modules[-1].parent.mkdir(exist_ok=True)
+        modules[-1].write_text('"""A module."""\n')
+    data = tmp_path / "data"
+    data.mkdir()
+    (data / "design_variables.csv").write_text("name,value\n")
+    monkeypatch.setenv("MICROSCOPE_SUPPORT_DATA", str(data))
+    executed = tmp_path / "executed.ipynb"
+    executed.write_text('{"cells": []}')
+    return notebook, modules, executed
+
+
+def test_a_chapter_is_reused_until_a_module_it_imported_changes(tmp_path, monkeypatch):
+    """The cache check is keyed on exactly the modules the chapter's run imported (plus its
+    notebook, parameters, data and environment): a module it did not import changes nothing."""
+    notebook, (imported, also_imported, not_imported), executed = _fake_chapter(tmp_path, monkeypatch)
+    cache = book_build.ChapterCache(tmp_path / "_build")
+
+    def inputs(parameters=None, environment="env 1"):
+        return book_build.ChapterInputs.of(notebook, parameters or {"x": 1}, environment)
+
+    assert cache.lookup("ch", inputs()) is None  # never run
+    cache.store("ch", inputs(), executed, 2.5, [str(imported), str(also_imported)])
+    copy = cache.lookup("ch", inputs())
+    assert copy is not None and copy.read_text() == executed.read_text()
+    assert cache.modules("ch") == [imported, also_imported] and cache.seconds() == {"ch": 2.5}
+
+    not_imported.write_text('"""A module, its docstring edited."""\n')
+    assert cache.lookup("ch", inputs()) == copy
+    # a new cache object reads the same database: the next build decides the same
+    assert book_build.ChapterCache(tmp_path / "_build").lookup("ch", inputs()) == copy
+
+    also_imported.write_text('"""A module, its docstring edited."""\n')
+    assert cache.lookup("ch", inputs()) is None
+    cache.store("ch", inputs(), executed, 2.5, [str(imported), str(also_imported)])
+    assert cache.lookup("ch", inputs()) == copy
+
+    assert cache.lookup("ch", inputs({"x": 2})) is None  # another parameter
+    assert cache.lookup("ch", inputs(environment="env 2")) is None  # another package installed
+    (tmp_path / "data" / "design_variables.csv").write_text("name,value\nTAy,1\n")
+    assert cache.lookup("ch", inputs()) is None  # the data
+    cache.store("ch", inputs(), executed, 2.5, [str(imported)])
+    (tmp_path / "data" / "new.csv").write_text("a\n")
+    assert cache.lookup("ch", inputs()) is None  # a data file added
+    cache.store("ch", inputs(), executed, 2.5, [str(imported)])
     notebook.write_text('{"cells": []}')
-    assert key != book_build.chapter_key(notebook, {"x": 1}, "shared")
+    assert cache.lookup("ch", inputs()) is None  # the notebook
+    cache.store("ch", inputs(), executed, 2.5, [str(imported)])
+    imported.unlink()
+    assert cache.lookup("ch", inputs()) is None  # a module it imported is gone
+
+
+def test_a_run_that_did_not_record_its_imports_depends_on_the_whole_package(tmp_path, monkeypatch):
+    notebook, (imported, _, not_imported), executed = _fake_chapter(tmp_path, monkeypatch)
+    monkeypatch.setattr(book_build, "PACKAGE_DIR", imported.parent)
+    cache = book_build.ChapterCache(tmp_path / "_build")
+    inputs = book_build.ChapterInputs.of(notebook, {}, "env")
+    cache.store("ch", inputs, executed, 1.0, None)
+    assert cache.lookup("ch", inputs) is not None
+    not_imported.write_text("K = 2\n")
+    assert cache.lookup("ch", inputs) is None
+
+
+def test_a_damaged_dependency_database_runs_every_chapter_again(tmp_path, monkeypatch):
+    notebook, (imported, _, _), executed = _fake_chapter(tmp_path, monkeypatch)
+    cache = book_build.ChapterCache(tmp_path / "_build")
+    inputs = book_build.ChapterInputs.of(notebook, {}, "env")
+    cache.store("ch", inputs, executed, 1.0, [str(imported)])
+    (cache.folder / cache.DB_NAME).write_text('{"chapter:ch": {"_val')  # cut short
+    assert book_build.ChapterCache(tmp_path / "_build").lookup("ch", inputs) is None
+
+
+def test_the_kernel_records_the_package_modules_it_imported(tmp_path):
+    """The cell the build appends to a chapter, run as a kernel runs it."""
+    record = tmp_path / "imports.json"
+    source = book_build._IMPORTS_CELL.format(path=str(record))
+    code = "import json, microscope_support.validity\n" + source
+    subprocess.run([sys.executable, "-c", code], check=True, timeout=120, cwd=tmp_path)
+    files = json.loads(record.read_text())
+    names = {book_build._package_relative(file) for file in files}
+    assert "microscope_support/validity.py" in names and "microscope_support/__init__.py" in names
+    assert "microscope_support/damper/robust.py" not in names and "microscope_support/book/build.py" not in names
+    assert all(Path(file).is_file() for file in files)
+
+
+def test_sync_rewrites_only_what_changed(tmp_path):
+    source, target = tmp_path / "source", tmp_path / "target"
+    (source / "book").mkdir(parents=True)
+    (source / "book" / "intro.md").write_text("# Intro\n")
+    (source / "book" / "prose.md").write_text("# Prose\n")
+    (source / "vendor-target").mkdir()
+    (source / "_vendor").symlink_to(source / "vendor-target", target_is_directory=True)
+    assert sorted(book_build.sync_tree(source, target)) == ["_vendor", "book/intro.md", "book/prose.md"]
+    os.utime(target / "book" / "intro.md", (1_000_000, 1_000_000))
+    (source / "book" / "prose.md").write_text("# Prose, edited\n")
+    (source / "book" / "new.md").write_text("# New\n")
+    (target / "book" / "stale.md").write_text("# Removed from the book\n")
+    changed = book_build.sync_tree(source, target)
+    assert sorted(changed) == ["book/new.md", "book/prose.md", "book/stale.md"]
+    assert (target / "book" / "intro.md").stat().st_mtime == 1_000_000  # untouched: Sphinx does not read it again
+    assert (target / "book" / "prose.md").read_text() == "# Prose, edited\n"
+    assert not (target / "book" / "stale.md").exists() and (target / "_vendor").is_symlink()
+    assert book_build.sync_tree(source, target) == []
+
+
+def test_pages_pasting_values_of_a_changed_notebook_are_read_again(tmp_path):
+    (tmp_path / "book").mkdir()
+    pages = {
+        "conclusions.md": "see {glue:text}`../notebooks/ch4_design_studies.ipynb::gain:.1f` %\n",
+        "figure.md": ":::{glue:figure} ../notebooks/ch5_tuned_mass_damper.ipynb::response\n:::\n",
+        "prose.md": "No glue here; a colon fence :::{note}\n:::\n",
+    }
+    for name, text in pages.items():
+        (tmp_path / "book" / name).write_text(text)
+        os.utime(tmp_path / "book" / name, (1_000_000, 1_000_000))
+    assert book_build._touch_cross_glue_pages(tmp_path, ["book/prose.md"]) == []
+    touched = book_build._touch_cross_glue_pages(tmp_path, ["notebooks/ch4_design_studies.ipynb"])
+    assert touched == ["book/conclusions.md"]
+    assert (tmp_path / "book" / "conclusions.md").stat().st_mtime > 1_000_000
+    assert (tmp_path / "book" / "figure.md").stat().st_mtime == 1_000_000
 
 
 def test_shared_key_changes_with_a_package_file_and_with_the_data(tmp_path, monkeypatch):

@@ -14,19 +14,23 @@ Steps:
    ``--check-only`` stops here (``make book`` runs it before vendoring MathJax).
 2. Take the build lock ``DIR/_build/.build.lock``: a second build in the same checkout
    waits for the first (or, with ``--no-wait``, refuses at once with exit code 1).
-3. For every chapter, a content hash of what its executed copy depends on: the notebook
-   file, the parameters it runs with, the package's source files, the data folder and the
-   installed packages (:func:`chapter_key`). A chapter whose hash matches the copy cached
-   under ``DIR/_build/cache/`` is reused; the others are executed with papermill (kernel
-   ``python3``), two at a time on this 2-core machine, each in a worker process of its own.
-   The build prints which chapters it reused.
+3. For every chapter, doit's dependency check (:class:`ChapterCache`, :func:`chapter_task`)
+   of what its executed copy depends on: the notebook file, the parameters it runs with,
+   the files of the data folder, the installed packages and the package's modules that
+   its kernel imported when it last ran (the run records them itself: a docstring edited
+   in ``damper/`` re-runs the chapters that import ``damper`` and no other). A chapter
+   that is up to date is reused from ``DIR/_build/cache/``; the others are executed with
+   papermill (kernel ``python3``), two at a time on this 2-core machine, each in a worker
+   process of its own. The build prints which chapters it reused.
 4. In the executed copies, tag the ``parameters`` and ``injected-parameters`` cells
    ``remove-cell`` and, for chapters built with non-default values, add a note on top;
    write ``book/build-parameters.md`` (every parameter used, design warnings) and the pages
    made from the chapters' results (:func:`write_generated_pages`).
-5. ``jupyter-book build`` with ``-W -n --keep-going`` (exit code 1 on any warning). When
-   every chapter was reused and nothing else of the book changed, the HTML of the last
-   build is kept as it is (an unchanged rebuild takes seconds).
+5. ``jupyter-book build`` with ``-W -n --keep-going`` (exit code 1 on any warning), as
+   Sphinx's incremental build: its source tree and environment are kept in
+   ``DIR/_build/sphinx/`` (:func:`sync_tree` rewrites only the files that changed), so a
+   prose edit reads that page again, not the book. When every chapter was reused and
+   nothing else of the book changed, the HTML of the last build is kept as it is.
 6. Print how long each notebook and the HTML build took.
 
 Faults never leave a half-written or mixed book. Everything is built in a private work
@@ -46,7 +50,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import fcntl
+import filecmp
 import hashlib
 import json
 import os
@@ -56,13 +60,13 @@ import signal
 import subprocess
 import sys
 import time
-import uuid
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 from collections.abc import Iterator
 
 import nbformat
+import psutil
 import yaml
 
 from microscope_support.book.parameters import (
@@ -96,13 +100,16 @@ __all__ = [
     "git_commit",
     "environment_fingerprint",
     "shared_inputs_key",
-    "chapter_key",
+    "ChapterInputs",
+    "chapter_task",
+    "IMPORTS_CELL_TAG",
     "book_key",
     "ChapterCache",
     "build_lock",
     "recover",
     "publish",
     "make_staging_tree",
+    "sync_tree",
     "build_html",
     "write_generated_pages",
     "print_timings",
@@ -143,6 +150,8 @@ class NotebookRun:
     seconds: float
     error: str | None = None
     reused: bool = False
+    #: The package's source files the chapter's kernel imported (None: not recorded).
+    modules: list[str] | None = None
 
 
 # --------------------------------------------------------------------------- the table of contents
@@ -224,24 +233,77 @@ def validate(params_file: Path | None, source_root: Path = REPO_ROOT) -> tuple[l
 # --------------------------------------------------------------------------- executing one notebook
 
 
+#: Tag of the cell appended to a chapter before it runs in the build: it writes which of the
+#: package's modules the kernel imported (removed from the executed copy afterwards).
+IMPORTS_CELL_TAG = "build-record-imports"
+
+# The kernel's own record of the package's source files it used: every module of
+# microscope_support it imported, and the derivation files the generated model code stands
+# for (codegen serves the model from its cache without importing the derivation).
+_IMPORTS_CELL = """\
+def _record_imports(path):
+    import json, sys
+    from pathlib import Path
+
+    files = {{
+        str(Path(module.__file__).resolve())
+        for name, module in list(sys.modules.items())
+        if (name == "microscope_support" or name.startswith("microscope_support."))
+        and getattr(module, "__file__", None)
+    }}
+    codegen = sys.modules.get("microscope_support.model.codegen")
+    files.update(str(Path(file).resolve()) for file in getattr(codegen, "_DERIVATION_FILES", ()))
+    Path(path).write_text(json.dumps(sorted(files)), encoding="utf-8")
+
+
+_record_imports({path!r})
+del _record_imports
+"""
+
+
+def _with_imports_cell(source: str, imports_file: str, folder: Path) -> str:
+    """A copy of the notebook ``source`` in ``folder`` with the imports cell appended."""
+    notebook = nbformat.read(source, as_version=4)
+    cell = nbformat.v4.new_code_cell(
+        _IMPORTS_CELL.format(path=imports_file), metadata={"tags": [IMPORTS_CELL_TAG, "remove-cell"]}
+    )
+    cell["id"] = IMPORTS_CELL_TAG
+    notebook.cells.append(cell)
+    path = folder / f"{Path(source).stem}.with-imports.ipynb"
+    nbformat.write(notebook, path)
+    return str(path)
+
+
+def _without_imports_cell(output: str, source: str) -> None:
+    """Remove the imports cell from the executed copy ``output`` (the chapter as it is in
+    ``source``, with papermill's record of its input pointing at ``source``)."""
+    notebook = nbformat.read(output, as_version=4)
+    notebook.cells = [cell for cell in notebook.cells if IMPORTS_CELL_TAG not in cell.metadata.get("tags", [])]
+    if "papermill" in notebook.metadata:
+        notebook.metadata.papermill["input_path"] = source
+    nbformat.write(notebook, output)
+
+
 def _execute_notebook(
-    source: str, output: str, parameters: dict[str, Any], cwd: str, log: str
+    source: str, output: str, parameters: dict[str, Any], cwd: str, log: str, imports_file: str | None = None
 ) -> tuple[float, str | None]:
     """Run one notebook with papermill; returns (seconds, error text or None).
 
     The kernel's own stderr (ipykernel 7 prints a harmless "running over TCP without
-    encryption" at each start) goes to the file ``log``.
+    encryption" at each start) goes to the file ``log``. With ``imports_file``, the kernel
+    writes there at the end (JSON) the source files of the package it imported.
     """
     import papermill
     from papermill.exceptions import PapermillExecutionError
 
     start = time.perf_counter()
+    run_source = source if imports_file is None else _with_imports_cell(source, imports_file, Path(imports_file).parent)
     saved_stderr = os.dup(2)
     with open(log, "w", encoding="utf-8") as log_file:
         os.dup2(log_file.fileno(), 2)
         try:
             papermill.execute_notebook(
-                source,
+                run_source,
                 output,
                 parameters=parameters,
                 kernel_name="python3",
@@ -260,6 +322,9 @@ def _execute_notebook(
             sys.stderr.flush()
             os.dup2(saved_stderr, 2)
             os.close(saved_stderr)
+            if run_source != source and Path(output).is_file():
+                with contextlib.suppress(Exception):  # an unreadable copy is reported as the failure it is
+                    _without_imports_cell(output, source)
     return time.perf_counter() - start, None
 
 
@@ -268,18 +333,28 @@ def _watch_parent() -> None:
     the worker's kernel and whatever it started, and exit (checked every second)."""
     import threading
 
-    parent = os.getppid()
+    parent = psutil.Process(os.getppid())
 
     def watch():
         while True:
             time.sleep(1.0)
-            if os.getppid() != parent:
-                for pid in _descendants(os.getpid()):
-                    with contextlib.suppress(ProcessLookupError, PermissionError):
-                        os.kill(pid, signal.SIGKILL)
+            if _parent_gone(parent):
+                for child in psutil.Process().children(recursive=True):
+                    with contextlib.suppress(psutil.Error):
+                        child.kill()
                 os._exit(1)
 
     threading.Thread(target=watch, name="watch-parent", daemon=True).start()
+
+
+def _parent_gone(parent: psutil.Process) -> bool:
+    """True once ``parent`` has exited: re-parented (POSIX), a zombie, or gone (any OS)."""
+    if os.name == "posix" and os.getppid() != parent.pid:
+        return True
+    try:
+        return not parent.is_running() or parent.status() == psutil.STATUS_ZOMBIE
+    except psutil.Error:
+        return True
 
 
 def _worker_main(task_file: str) -> int:
@@ -287,7 +362,9 @@ def _worker_main(task_file: str) -> int:
     and write ``{"seconds", "error"}`` next to it."""
     _watch_parent()
     task = json.loads(Path(task_file).read_text(encoding="utf-8"))
-    seconds, error = _execute_notebook(task["source"], task["output"], task["parameters"], task["cwd"], task["log"])
+    seconds, error = _execute_notebook(
+        task["source"], task["output"], task["parameters"], task["cwd"], task["log"], task.get("imports")
+    )
     result = Path(task["result"])
     result.with_suffix(".tmp").write_text(json.dumps({"seconds": seconds, "error": error}), encoding="utf-8")
     os.replace(result.with_suffix(".tmp"), result)
@@ -301,39 +378,32 @@ def _descendants(pid: int) -> list[int]:
     """Every process below ``pid`` (children, grandchildren, ...): kernels run in a session
     of their own, so a process group does not reach them."""
     try:
-        import psutil
-
         return [child.pid for child in psutil.Process(pid).children(recursive=True)]
-    except ImportError:  # pragma: no cover - psutil comes with the book's environment
-        parents: dict[int, list[int]] = {}
-        for stat in Path("/proc").glob("[0-9]*/stat"):
-            try:
-                fields = stat.read_text().rsplit(")", 1)[1].split()
-                parents.setdefault(int(fields[1]), []).append(int(stat.parent.name))
-            except (OSError, IndexError, ValueError):
-                continue
-        found, queue = [], [pid]
-        while queue:
-            for child in parents.get(queue.pop(), []):
-                found.append(child)
-                queue.append(child)
-        return found
-    except Exception:  # the process is gone already
+    except psutil.Error:  # the process is gone already
         return []
 
 
 def _alive(pid: int) -> bool:
+    """Whether ``pid`` runs (a zombie, exited but not yet reaped, does not)."""
     try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
+        return psutil.Process(pid).status() not in (psutil.STATUS_ZOMBIE, psutil.STATUS_DEAD)
+    except psutil.Error:
         return False
-    except PermissionError:  # pragma: no cover
-        return True
-    try:
-        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
-        return state not in ("Z", "X")
-    except (OSError, IndexError):
-        return False
+
+
+def _stop(pid: int, kill: bool) -> None:
+    """SIGTERM (``kill`` false) or SIGKILL to ``pid`` (TerminateProcess on Windows), if it runs."""
+    with contextlib.suppress(psutil.Error):
+        process = psutil.Process(pid)
+        process.kill() if kill else process.terminate()
+
+
+def _own_session() -> dict[str, Any]:
+    """Popen arguments that start a process outside the build's process group (Ctrl-C in a
+    terminal reaches the build only; it stops the process itself)."""
+    if os.name == "posix":
+        return {"start_new_session": True}
+    return {"creationflags": getattr(subprocess, "CREATE_NEW_PROCESS_GROUP", 0)}
 
 
 def stop_process_tree(process: subprocess.Popen) -> None:
@@ -343,16 +413,14 @@ def stop_process_tree(process: subprocess.Popen) -> None:
         return
     tree = [process.pid] + _descendants(process.pid)
     for pid in tree:
-        with contextlib.suppress(ProcessLookupError, PermissionError):
-            os.kill(pid, signal.SIGTERM)
+        _stop(pid, kill=False)
     deadline = time.monotonic() + STOP_GRACE_S
     while time.monotonic() < deadline and any(_alive(pid) for pid in tree):
         with contextlib.suppress(subprocess.TimeoutExpired):
             process.wait(timeout=0.1)
     for pid in tree + _descendants(process.pid):
         if _alive(pid):
-            with contextlib.suppress(ProcessLookupError, PermissionError):
-                os.kill(pid, signal.SIGKILL)
+            _stop(pid, kill=True)
     with contextlib.suppress(subprocess.TimeoutExpired):
         process.wait(timeout=STOP_GRACE_S)
 
@@ -376,11 +444,23 @@ def interrupts_raise() -> Iterator[None]:
 def signals_blocked() -> Iterator[None]:
     """Within the block, SIGINT and SIGTERM wait (they are delivered after it)."""
     blocked = {signal.SIGINT, signal.SIGTERM}
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, blocked)
+    if hasattr(signal, "pthread_sigmask"):
+        old = signal.pthread_sigmask(signal.SIG_BLOCK, blocked)
+        try:
+            yield
+        finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, old)
+        return
+    # no signal masks (Windows): hold the signal back and deliver it after the block
+    arrived: list[int] = []
+    previous = {signum: signal.signal(signum, lambda signum, frame: arrived.append(signum)) for signum in blocked}
     try:
         yield
     finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
+        if arrived:
+            signal.raise_signal(arrived[0])
 
 
 def execute_notebooks(
@@ -417,12 +497,13 @@ def execute_notebooks(
                     "cwd": str(out_dir),
                     "log": str(log_dir / f"{stem}.kernel-stderr.log"),
                     "result": str(task_dir / f"{stem}.result.json"),
+                    "imports": str(task_dir / f"{stem}.imports.json"),
                 }
                 task_file = task_dir / f"{stem}.task.json"
                 task_file.write_text(json.dumps(task, default=repr), encoding="utf-8")
                 process = subprocess.Popen(
                     [sys.executable, "-m", "microscope_support.book.build", "--worker", str(task_file)],
-                    start_new_session=True,  # Ctrl-C reaches the build only; it stops the workers itself
+                    **_own_session(),
                 )
                 running[stem] = (process, Path(task["result"]), time.perf_counter())
             time.sleep(0.1)
@@ -433,6 +514,8 @@ def execute_notebooks(
                 try:
                     result = json.loads(result_file.read_text(encoding="utf-8"))
                     run = NotebookRun(stem, float(result["seconds"]), result["error"])
+                    with contextlib.suppress(OSError, ValueError):
+                        run.modules = json.loads(Path(task_dir / f"{stem}.imports.json").read_text(encoding="utf-8"))
                 except (OSError, ValueError, KeyError):
                     run = NotebookRun(
                         stem,
@@ -461,7 +544,11 @@ def _unique_cell_ids(notebook: nbformat.NotebookNode, stem: str) -> None:
     for index, cell in enumerate(notebook.cells):
         cell_id = cell.get("id")
         if not cell_id or cell_id in seen or not re.fullmatch(r"[A-Za-z0-9_-]{1,64}", cell_id):
-            cell_id = f"{stem[:40]}-{index}-{uuid.uuid4().hex[:8]}"
+            # the same id in every build: an unchanged chapter stays byte for byte the same,
+            # and Sphinx does not read it again
+            cell_id = f"{stem[:40]}-{index}"
+            while cell_id in seen:
+                cell_id += "x"
             cell["id"] = cell_id
         seen.add(cell_id)
 
@@ -476,7 +563,9 @@ def prepare_executed_notebook(path: Path, parameters: BuildParameters, stem: str
     note = render_override_note(parameters, stem)
     if note is not None:
         position = 1 if notebook.cells and notebook.cells[0].cell_type == "markdown" else 0
-        notebook.cells.insert(position, nbformat.v4.new_markdown_cell(note))
+        cell = nbformat.v4.new_markdown_cell(note)
+        cell["id"] = f"{stem[:40]}-parameters-note"
+        notebook.cells.insert(position, cell)
     _unique_cell_ids(notebook, stem)
     nbformat.validate(notebook)
     nbformat.write(notebook, path)
@@ -496,7 +585,20 @@ def git_commit(repo_root: Path = REPO_ROOT) -> str | None:
     return commit + (" + local changes" if dirty else "")
 
 
-# --------------------------------------------------------------------------- content hashes
+# --------------------------------------------------------------------------- what a chapter depends on
+
+
+def _tree_files(root: Path, skip: tuple[str, ...] = ("__pycache__",)) -> list[Path]:
+    """Every file below ``root``, sorted, without hidden ones, ``skip`` folders and compiled Python."""
+    if not root.is_dir():
+        return []
+    return [
+        path
+        for path in sorted(root.rglob("*"))
+        if path.is_file()
+        and path.suffix not in (".pyc", ".pyo")
+        and not any(part in skip or part.startswith(".") for part in path.relative_to(root).parts)
+    ]
 
 
 def _hash_tree(digest: hashlib._Hash, root: Path, skip: tuple[str, ...] = ("__pycache__",)) -> None:
@@ -504,11 +606,7 @@ def _hash_tree(digest: hashlib._Hash, root: Path, skip: tuple[str, ...] = ("__py
     if not root.exists():
         digest.update(f"<missing {root.name}>".encode())
         return
-    for path in sorted(root.rglob("*")):
-        if any(part in skip or part.startswith(".") for part in path.relative_to(root).parts) or not path.is_file():
-            continue
-        if path.suffix in (".pyc", ".pyo"):
-            continue
+    for path in _tree_files(root, skip):
         digest.update(str(path.relative_to(root)).encode() + b"\0")
         digest.update(hashlib.sha256(path.read_bytes()).digest())
 
@@ -526,33 +624,69 @@ def environment_fingerprint() -> str:
     return digest.hexdigest()
 
 
-def shared_inputs_key() -> str:
-    """Hash of what every chapter reads besides its notebook and parameters: the package's
-    source (every file of ``microscope_support``), the data folder in use and the
-    installed packages."""
+def shared_inputs_key(environment: str | None = None) -> str:
+    """Hash of the whole package's source (every file of ``microscope_support``), the data
+    folder in use and the installed packages: what the HTML build reads besides the
+    chapters (the API pages, the Sphinx extensions and the generated pages come from the
+    package). The chapters depend on less (:class:`ChapterInputs`)."""
     from microscope_support import data_files
 
     digest = hashlib.sha256(f"cache {CACHE_VERSION}\n".encode())
     _hash_tree(digest, PACKAGE_DIR)
     digest.update(b"data\0")
     _hash_tree(digest, data_files.data_dir())
-    digest.update(environment_fingerprint().encode())
+    digest.update((environment_fingerprint() if environment is None else environment).encode())
     return digest.hexdigest()
 
 
-def chapter_key(notebook: Path, overrides: dict[str, Any], shared: str) -> str:
-    """Content hash of one chapter's executed copy: its notebook file, the parameters it
-    runs with (what papermill injects) and :func:`shared_inputs_key`."""
+@dataclass(frozen=True)
+class ChapterInputs:
+    """What a chapter's executed copy depends on, besides the package's modules its kernel
+    imported (recorded by the run itself, :data:`IMPORTS_CELL_TAG`): its notebook, the
+    parameters it runs with, the files of the data folder and the installed packages."""
+
+    notebook: Path
+    parameters: dict[str, Any]
+    data_files: tuple[Path, ...]
+    environment: str
+
+    @classmethod
+    def of(cls, notebook: Path, parameters: dict[str, Any], environment: str | None = None) -> ChapterInputs:
+        """The inputs of ``notebook`` run with ``parameters`` in this environment and data folder."""
+        from microscope_support import data_files
+
+        return cls(
+            notebook.resolve(),
+            parameters,
+            tuple(path.resolve() for path in _tree_files(data_files.data_dir())),
+            environment_fingerprint() if environment is None else environment,
+        )
+
+
+def chapter_task(stem: str, inputs: ChapterInputs, modules: list[Path] | tuple[Path, ...]):
+    """The chapter as a :class:`doit.task.Task` for doit's dependency check: its files
+    (``file_dep``: the notebook, the data, the package's ``modules`` it imports; compared by
+    modification time, then by MD5) and, as a ``config_changed`` up-to-date check, its
+    parameters, the installed packages and :data:`CACHE_VERSION`."""
+    from doit.task import Task
+    from doit.tools import config_changed
+
+    config = {
+        "parameters": json.dumps(inputs.parameters, sort_keys=True, default=repr),
+        "environment": inputs.environment,
+        "cache": CACHE_VERSION,
+    }
+    files = [inputs.notebook, *inputs.data_files, *modules]
+    return Task(f"chapter:{stem}", None, file_dep=[str(path) for path in files], uptodate=[config_changed(config)])
+
+
+def book_key(chapter_copies: dict[str, Path], source_root: Path, page: str, shared: str) -> str:
+    """Hash of everything the HTML is built from: the executed chapters, the markdown pages
+    and configuration of ``source_root``, the build-parameters page, MathJax and
+    :func:`shared_inputs_key` (the package: the API pages, the Sphinx extensions)."""
     digest = hashlib.sha256(shared.encode())
-    digest.update(hashlib.sha256(notebook.read_bytes()).digest())
-    digest.update(json.dumps(overrides, sort_keys=True, default=repr).encode())
-    return digest.hexdigest()
-
-
-def book_key(chapter_keys: dict[str, str], source_root: Path, page: str) -> str:
-    """Hash of everything the HTML is built from: the chapters' keys, the markdown pages
-    and configuration of ``source_root``, the build-parameters page and MathJax."""
-    digest = hashlib.sha256(json.dumps(chapter_keys, sort_keys=True).encode())
+    for stem, copy in sorted(chapter_copies.items()):
+        digest.update(stem.encode() + b"\0" + hashlib.sha256(copy.read_bytes()).digest())
     for name in ("_config.yml", "_toc.yml"):
         path = source_root / name
         digest.update(path.read_bytes() if path.is_file() else b"-")
@@ -566,21 +700,54 @@ def book_key(chapter_keys: dict[str, str], source_root: Path, page: str) -> str:
 
 
 class ChapterCache:
-    """Executed copies of the chapters under ``build_dir/cache``: ``<stem>.ipynb`` with
-    ``<stem>.json`` holding its key and execution time. One copy per chapter (the last
-    successful run); written atomically."""
+    """The executed copies of the chapters under ``build_dir/cache`` and what says they are
+    up to date.
+
+    ``<stem>.ipynb`` is the last successful run of a chapter and ``<stem>.json`` its
+    execution time; doit's dependency database ``doit-db.json`` holds, per chapter, the
+    signatures of the files it depended on (:func:`chapter_task`), the digest of its
+    parameters and environment, and (as the task's saved values) the package's modules its
+    kernel imported. A chapter is reused when doit finds that task up to date; the next
+    check is keyed on exactly the modules the last run imported, so an edit of a module no
+    chapter imports re-runs none.
+    """
+
+    DB_NAME = "doit-db.json"
 
     def __init__(self, build_dir: Path):
         self.folder = build_dir / "cache"
+        self._dependency: Any = None
 
-    def lookup(self, stem: str, key: str) -> Path | None:
-        meta = self.folder / f"{stem}.json"
+    def _db(self):
+        from doit.dependency import DatabaseException, Dependency, JsonDB
+
+        if self._dependency is None:
+            self.folder.mkdir(parents=True, exist_ok=True)
+            path = self.folder / self.DB_NAME
+            try:
+                self._dependency = Dependency(JsonDB, str(path))
+            except DatabaseException:  # cut short (power loss while writing): every chapter runs again
+                path.unlink()
+                self._dependency = Dependency(JsonDB, str(path))
+        return self._dependency
+
+    def _save(self) -> None:
+        with signals_blocked():
+            self._db().backend.dump()
+
+    def modules(self, stem: str) -> list[Path] | None:
+        """The package's source files the last successful run of ``stem`` imported (None if unknown)."""
+        values = self._db().get_values(f"chapter:{stem}")
+        return [Path(file) for file in values["modules"]] if "modules" in values else None
+
+    def lookup(self, stem: str, inputs: ChapterInputs) -> Path | None:
+        """The cached executed copy of ``stem`` if nothing it depends on changed, else None."""
         copy = self.folder / f"{stem}.ipynb"
-        try:
-            stored = json.loads(meta.read_text(encoding="utf-8"))
-        except (OSError, ValueError):
+        modules = self.modules(stem)
+        if modules is None or not copy.is_file() or not all(module.is_file() for module in modules):
             return None
-        return copy if stored.get("key") == key and copy.is_file() else None
+        task = chapter_task(stem, inputs, modules)
+        return copy if self._db().get_status(task, {task.name: task}).status == "up-to-date" else None
 
     def seconds(self) -> dict[str, float]:
         found = {}
@@ -589,15 +756,28 @@ class ChapterCache:
                 found[meta.stem] = float(json.loads(meta.read_text(encoding="utf-8"))["seconds"])
         return found
 
-    def store(self, stem: str, key: str, executed: Path, seconds: float) -> None:
+    def store(
+        self, stem: str, inputs: ChapterInputs, executed: Path, seconds: float, modules: list[str] | None
+    ) -> None:
+        """Keep ``executed`` as the copy of ``stem``, up to date for ``inputs`` and ``modules``
+        (None: the run did not say what it imported; then every module of the package counts)."""
+        imported = [Path(file) for file in modules] if modules is not None else _tree_files(PACKAGE_DIR)
+        task = chapter_task(stem, inputs, imported)
+        self._db().remove_success(task)  # the copy and its record change together: none for a half-replaced copy
+        self._save()
         self.folder.mkdir(parents=True, exist_ok=True)
         meta = self.folder / f"{stem}.json"
-        meta.unlink(missing_ok=True)  # the copy and its key change together: no key for a half-replaced copy
+        meta.unlink(missing_ok=True)
         tmp = self.folder / f".{stem}.{os.getpid()}.tmp"
         shutil.copy2(executed, tmp)
         os.replace(tmp, self.folder / f"{stem}.ipynb")
-        tmp.write_text(json.dumps({"key": key, "seconds": seconds, "stored": time.time()}), encoding="utf-8")
+        tmp.write_text(json.dumps({"seconds": seconds, "stored": time.time()}), encoding="utf-8")
         os.replace(tmp, meta)
+        self._db().get_status(task, {task.name: task})  # doit's order: the check (it digests the parameters) ...
+        task.values = {"modules": [str(path) for path in imported]}
+        task.save_extra_values()  # ... then, after the run, the values to keep (that digest)
+        self._db().save_success(task)
+        self._save()
 
 
 # --------------------------------------------------------------------------- the lock and the swap
@@ -605,46 +785,39 @@ class ChapterCache:
 
 @contextlib.contextmanager
 def build_lock(build_dir: Path, wait: bool = True) -> Iterator[None]:
-    """Hold the build lock of ``build_dir`` (``.build.lock``, an ``flock``: released by the
-    kernel when the holder dies, so a crashed build never leaves a stale lock).
+    """Hold the build lock of ``build_dir``: an OS file lock on ``.build.flock``
+    (:class:`filelock.FileLock`; the OS releases it when the holder dies, so a crashed build
+    never leaves a stale lock), with the holder's pid and start time in ``.build.lock``
+    (apart from the lock file, which a waiting build may open and truncate).
 
     Raises
     ------
     BuildLocked
         If another build holds it and ``wait`` is false.
     """
+    from filelock import FileLock, Timeout
+
     build_dir.mkdir(parents=True, exist_ok=True)
-    path = build_dir / ".build.lock"
-    handle = open(path, "a+", encoding="utf-8")
+    holder_file = build_dir / ".build.lock"
+    lock = FileLock(build_dir / ".build.flock")
     try:
-        told = False
-        while True:
-            try:
-                fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
-                break
-            except BlockingIOError:
-                handle.seek(0)
-                holder = handle.read().strip() or "another process"
-                if not wait:
-                    raise BuildLocked(
-                        f"another book build is running in {build_dir.parent} ({holder}); "
-                        "wait for it to finish, or run again without --no-wait to wait for it"
-                    ) from None
-                if not told:
-                    print(
-                        f"Waiting for the book build already running in {build_dir.parent} ({holder}) ...", flush=True
-                    )
-                    told = True
-                time.sleep(0.5)
-        handle.seek(0)
-        handle.truncate()
-        handle.write(f"pid {os.getpid()}, started {time.strftime('%Y-%m-%d %H:%M:%S')}")
-        handle.flush()
+        lock.acquire(timeout=0)
+    except Timeout:
+        holder = (holder_file.read_text(encoding="utf-8").strip() if holder_file.is_file() else "") or "another process"
+        if not wait:
+            raise BuildLocked(
+                f"another book build is running in {build_dir.parent} ({holder}); "
+                "wait for it to finish, or run again without --no-wait to wait for it"
+            ) from None
+        print(f"Waiting for the book build already running in {build_dir.parent} ({holder}) ...", flush=True)
+        lock.acquire(poll_interval=0.5)
+    try:
+        holder_file.write_text(f"pid {os.getpid()}, started {time.strftime('%Y-%m-%d %H:%M:%S')}", encoding="utf-8")
         yield
     finally:
         with contextlib.suppress(OSError):
-            handle.truncate(0)
-        handle.close()  # releases the flock
+            holder_file.write_text("", encoding="utf-8")
+        lock.release()
 
 
 def recover(build_dir: Path) -> None:
@@ -706,24 +879,96 @@ def make_staging_tree(staging: Path, source_root: Path = REPO_ROOT) -> None:
         write_explorer(staging / "book" / "_static" / "explorer")
 
 
-def build_html(staging: Path, output_root: Path, log: Path) -> tuple[int, list[str], float]:
-    """Run ``jupyter-book build -W -n --keep-going`` into ``output_root/_build/html``;
-    returns (exit code, warning lines, seconds). The output goes to ``log``."""
+#: A value pasted from another notebook (``{glue:text}`path::name```, ``{glue:figure} path::name``):
+#: myst-nb reads the other notebook's values when it writes the page, so Sphinx does not
+#: know that the page depends on that notebook.
+_CROSS_GLUE = re.compile(r"\{glue(?::[a-z]+)?\}(?:`|\s+)([^`\s]+?)::")
+
+
+def _remove(path: Path) -> None:
+    if path.is_symlink() or path.is_file():
+        path.unlink()
+    elif path.is_dir():
+        shutil.rmtree(path)
+
+
+def sync_tree(source: Path, target: Path) -> list[str]:
+    """Make ``target`` a copy of ``source``, writing only the files (and symbolic links)
+    that differ and removing those ``source`` does not have; returns the relative paths
+    written or removed. Files left alone keep their modification time, so that Sphinx
+    reads again only the pages that changed."""
+    changed: list[str] = []
+    seen: set[Path] = set()
+    target.mkdir(parents=True, exist_ok=True)
+    for folder, dirs, files in os.walk(source):
+        relative = Path(folder).relative_to(source)
+        links = [name for name in dirs if (Path(folder) / name).is_symlink()]
+        dirs[:] = [name for name in dirs if name not in links]
+        for name in dirs:
+            seen.add(relative / name)
+            if not (target / relative / name).is_dir() or (target / relative / name).is_symlink():
+                _remove(target / relative / name)
+                (target / relative / name).mkdir()
+        for name in files + links:
+            seen.add(relative / name)
+            here, there = Path(folder) / name, target / relative / name
+            if here.is_symlink():
+                if there.is_symlink() and os.readlink(there) == os.readlink(here):
+                    continue
+                _remove(there)
+                there.symlink_to(os.readlink(here), target_is_directory=here.is_dir())
+            elif there.is_file() and not there.is_symlink() and filecmp.cmp(here, there, shallow=False):
+                continue
+            else:
+                _remove(there)
+                shutil.copyfile(here, there)  # a new modification time: newer than Sphinx's last reading
+            changed.append(str(relative / name))
+    for folder, dirs, files in os.walk(target, topdown=False):
+        relative = Path(folder).relative_to(target)
+        for name in files + dirs:
+            if relative / name not in seen:
+                _remove(target / relative / name)
+                changed.append(str(relative / name))
+    return changed
+
+
+def _touch_cross_glue_pages(tree: Path, changed: list[str]) -> list[str]:
+    """Mark for reading (a new modification time) the markdown pages of ``tree`` that paste
+    values from a notebook among ``changed``; returns them."""
+    notebooks = {Path(name).stem for name in changed if name.endswith(".ipynb")}
+    touched = []
+    if notebooks:
+        for page in tree.rglob("*.md"):
+            with contextlib.suppress(OSError, UnicodeDecodeError):
+                sources = {
+                    Path(match.group(1)).stem for match in _CROSS_GLUE.finditer(page.read_text(encoding="utf-8"))
+                }
+                if sources & notebooks:
+                    os.utime(page)
+                    touched.append(str(page.relative_to(tree)))
+    return touched
+
+
+def build_html(source: Path, output_root: Path, log: Path) -> tuple[int, list[str], float]:
+    """Run ``jupyter-book build -W -n --keep-going`` on ``source`` into
+    ``output_root/_build/html``, reading again only what changed since the last build into
+    ``output_root`` (Sphinx's environment in ``output_root/_build/.doctrees``); returns
+    (exit code, warning lines, seconds). The output goes to ``log``.
+
+    Sphinx reads serially: ``sphinx_multitoc_numbering`` does not declare itself safe for
+    parallel reading (Sphinx would warn, and ``-W`` makes that an error)."""
     command = [
         str(Path(sys.executable).with_name("jupyter-book")),
         "build",
-        str(staging),
+        str(source),
         "--path-output",
         str(output_root),
-        "--all",
         "-W",
         "-n",
         "--keep-going",
     ]
     start = time.perf_counter()
-    process = subprocess.Popen(
-        command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True
-    )
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, **_own_session())
     try:
         output, _ = process.communicate()
     finally:
@@ -736,6 +981,16 @@ def build_html(staging: Path, output_root: Path, log: Path) -> tuple[int, list[s
     if process.returncode != 0 or warnings:
         print(output[-20000:], file=sys.stderr)
     return process.returncode, warnings, seconds
+
+
+def _pages_read(log: Path) -> str | None:
+    """Sphinx's count of the pages it read again ("0 added, 1 changed, 0 removed"), from its log."""
+    with contextlib.suppress(OSError):
+        match = re.search(
+            r"updating environment: (?:\[[^\]]*\] )?(\d+ added, \d+ changed, \d+ removed)", log.read_text()
+        )
+        return match.group(1) if match else None
+    return None
 
 
 def write_generated_pages(staging: Path, parameters: BuildParameters) -> None:
@@ -754,7 +1009,9 @@ def write_generated_pages(staging: Path, parameters: BuildParameters) -> None:
         add_influence(explorer_dir, staging / "notebooks" / f"{SOBOL_CHAPTER}.ipynb")
 
 
-def print_timings(runs: list[NotebookRun], html_seconds: float | None, total_seconds: float) -> None:
+def print_timings(
+    runs: list[NotebookRun], html_seconds: float | None, total_seconds: float, pages_read: str | None = None
+) -> None:
     width = max([len(f"notebooks/{run.stem}.ipynb") for run in runs] + [24])
     print()
     print(f"{'step':<{width}}  {'seconds':>8}  status")
@@ -763,7 +1020,8 @@ def print_timings(runs: list[NotebookRun], html_seconds: float | None, total_sec
         status = "reused" if run.reused else ("ok" if run.error is None else "FAILED")
         print(f"{'notebooks/' + run.stem + '.ipynb':<{width}}  {run.seconds:8.1f}  {status}")
     if html_seconds is not None:
-        print(f"{'jupyter-book build':<{width}}  {html_seconds:8.1f}")
+        read = f"  pages read: {pages_read}" if pages_read else ""
+        print(f"{'jupyter-book build':<{width}}  {html_seconds:8.1f}{read}")
     print(f"{'total (wall clock)':<{width}}  {total_seconds:8.1f}")
 
 
@@ -775,6 +1033,16 @@ def _published_report(build_dir: Path) -> dict[str, Any]:
         return json.loads((build_dir / "book-build-report.json").read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return {}
+
+
+def _package_relative(file: str | Path) -> str:
+    """``microscope_support/damper/robust.py`` for any path of a package file (checkout or copy)."""
+    parts = Path(file).parts
+    return (
+        "/".join(parts[len(parts) - 1 - parts[::-1].index("microscope_support") :])
+        if "microscope_support" in parts
+        else str(file)
+    )
 
 
 def build(
@@ -791,28 +1059,35 @@ def build(
     build_dir = build_root / "_build"
     recover(build_dir)
     cache = ChapterCache(build_dir)
-    shared = shared_inputs_key()
+    environment = environment_fingerprint()
     notebooks_dir = source_root / "notebooks"
-    keys = {stem: chapter_key(notebooks_dir / f"{stem}.ipynb", parameters.overrides(stem), shared) for stem in stems}
-    cached = {stem: None if force else cache.lookup(stem, keys[stem]) for stem in stems}
+    inputs = {
+        stem: ChapterInputs.of(notebooks_dir / f"{stem}.ipynb", parameters.overrides(stem), environment)
+        for stem in stems
+    }
+    cached = {stem: None if force else cache.lookup(stem, inputs[stem]) for stem in stems}
     titles = {stem: notebook_title(notebooks_dir / f"{stem}.ipynb") for stem in stems}
     page = render_build_parameters_page(parameters, titles, git_commit(source_root))
-    key = book_key(keys, source_root, page)
-    published = _published_report(build_dir)
+    shared = shared_inputs_key(environment)
     reused = [stem for stem in stems if cached[stem] is not None]
     for stem in reused:
         print(
-            f"  reused notebooks/{stem}.ipynb: unchanged since its last run (same notebook, parameters, package, data)",
+            f"  reused notebooks/{stem}.ipynb: unchanged since its last run (same notebook, parameters, data, "
+            "installed packages and imported modules)",
             flush=True,
         )
-    if len(reused) == len(stems) and published.get("book_key") == key and (build_dir / "html" / "index.html").is_file():
-        print("Nothing changed since the last build: every chapter and the HTML are reused.")
-        print(f"\nThe book is in {build_dir / 'html' / 'index.html'}")
-        return 0
+    if len(reused) == len(stems) and (build_dir / "html" / "index.html").is_file():
+        key = book_key({stem: copy for stem, copy in cached.items() if copy is not None}, source_root, page, shared)
+        if _published_report(build_dir).get("book_key") == key:
+            print("Nothing changed since the last build: every chapter and the HTML are reused.")
+            print(f"\nThe book is in {build_dir / 'html' / 'index.html'}")
+            return 0
 
     work = build_dir / f".work-{os.getpid()}-{int(time.time())}"
     try:
-        return _build_in(work, parameters, stems, build_dir, source_root, jobs, cache, keys, cached, page, key, start)
+        return _build_in(
+            work, parameters, stems, build_dir, source_root, jobs, cache, inputs, cached, page, shared, start
+        )
     finally:
         with signals_blocked():
             shutil.rmtree(work, ignore_errors=True)
@@ -826,10 +1101,10 @@ def _build_in(
     source_root: Path,
     jobs: int,
     cache: ChapterCache,
-    keys: dict[str, str],
+    inputs: dict[str, ChapterInputs],
     cached: dict[str, Path | None],
     page: str,
-    key: str,
+    shared: str,
     start: float,
 ) -> int:
     staging = work / "src"
@@ -842,13 +1117,17 @@ def _build_in(
     to_run = [stem for stem in stems if cached[stem] is None]
     if to_run:
         print(f"Executing {len(to_run)} chapter notebook(s) into {executed_dir} ({jobs} at a time)", flush=True)
-    runs_by_stem = {stem: NotebookRun(stem, 0.0, None, reused=True) for stem in stems if cached[stem] is not None}
+    runs_by_stem = {
+        stem: NotebookRun(stem, 0.0, None, reused=True, modules=[str(file) for file in cache.modules(stem) or []])
+        for stem in stems
+        if cached[stem] is not None
+    }
     for run in execute_notebooks(
         to_run, parameters, source_root / "notebooks", executed_dir, work / "logs", jobs, cache.seconds()
     ):
         runs_by_stem[run.stem] = run
         if run.error is None:
-            cache.store(run.stem, keys[run.stem], executed_dir / f"{run.stem}.ipynb", run.seconds)
+            cache.store(run.stem, inputs[run.stem], executed_dir / f"{run.stem}.ipynb", run.seconds, run.modules)
     runs = [runs_by_stem[stem] for stem in stems]
     report: dict[str, Any] = {
         "params_file": str(parameters.params_file) if parameters.params_file else None,
@@ -856,8 +1135,12 @@ def _build_in(
         "design_warnings": parameters.design_warnings,
         "parameters": parameters.notebooks,
         "notebooks": [asdict(run) for run in runs],
-        "chapter_keys": keys,
-        "book_key": key,
+        "chapter_modules": {
+            run.stem: sorted({_package_relative(file) for file in run.modules})
+            for run in runs
+            if run.modules is not None
+        },
+        "book_key": None,
         "html": None,
     }
     failures = [run for run in runs if run.error is not None]
@@ -878,18 +1161,32 @@ def _build_in(
         print_timings(runs, None, time.perf_counter() - start)
         print(f"\nThe previous book, if any, is unchanged in {build_dir / 'html'}.", file=sys.stderr)
         return 1
+    report["book_key"] = book_key({stem: cache.folder / f"{stem}.ipynb" for stem in stems}, source_root, page, shared)
 
     for stem in stems:
         prepare_executed_notebook(executed_dir / f"{stem}.ipynb", parameters, stem)
     (staging / "book" / "build-parameters.md").write_text(page, encoding="utf-8")
     write_generated_pages(staging, parameters)
 
+    # Sphinx's own incremental build: the tree it reads and its environment are kept in
+    # build_dir/sphinx between builds; only the pages whose files changed are read again.
+    # A build that failed or was cut short there leaves the marker, and the next one starts afresh.
+    sphinx = build_dir / "sphinx"
+    incomplete = sphinx / ".incomplete"
+    if incomplete.exists():
+        shutil.rmtree(sphinx)
+    sphinx.mkdir(parents=True, exist_ok=True)
+    incomplete.write_text("an HTML build is running or failed here; the next build starts afresh\n")
+    changed = sync_tree(staging, sphinx / "src")
+    _touch_cross_glue_pages(sphinx / "src", changed)
+
     print("Building the HTML with jupyter-book (-W -n --keep-going)", flush=True)
     log = work / "jupyter-book-build.log"
-    returncode, warnings, html_seconds = build_html(staging, work, log)
-    report["html"] = {"returncode": returncode, "warnings": warnings, "seconds": html_seconds}
-    print_timings(runs, html_seconds, time.perf_counter() - start)
-    if returncode != 0 or warnings or not (work / "_build" / "html" / "index.html").is_file():
+    returncode, warnings, html_seconds = build_html(sphinx / "src", sphinx, log)
+    report["html"] = {"returncode": returncode, "warnings": warnings, "seconds": html_seconds, "read": _pages_read(log)}
+    print_timings(runs, html_seconds, time.perf_counter() - start, report["html"]["read"])
+    built = sphinx / "_build" / "html"
+    if returncode != 0 or warnings or not (built / "index.html").is_file():
         failed_dir = build_dir / "failed"
         failed_dir.mkdir(parents=True, exist_ok=True)
         os.replace(log, failed_dir / log.name)
@@ -903,7 +1200,8 @@ def _build_in(
         print(f"The previous book, if any, is unchanged in {build_dir / 'html'}.", file=sys.stderr)
         return 1
 
-    os.replace(work / "_build" / "html", work / "html")
+    shutil.copytree(built, work / "html", symlinks=True)  # a copy: the next build updates Sphinx's in place
+    incomplete.unlink()
     report_file = work / "book-build-report.json"
     report_file.write_text(json.dumps(report, indent=2, default=repr))
     publish(work, build_dir, {"book-build-report.json": report_file, "jupyter-book-build.log": log})
