@@ -259,6 +259,53 @@ def test_two_builds_at_once_never_mix_and_an_unchanged_rebuild_reuses_everything
     assert_no_leftovers(build_root)
 
 
+def test_a_module_edit_re_runs_the_chapters_that_import_it_and_a_book_edit_only_the_html(tmp_path):
+    """A docstring edited in damper/ re-runs the chapter whose kernel imported it and not
+    the other; an edit of a package file no kernel imports (book/pdf.py) re-runs no
+    chapter, only the HTML; a prose edit reads that page again, not the book."""
+    package = tmp_path / "package"
+    shutil.copytree(
+        REPO_ROOT / "src" / "microscope_support",
+        package / "src" / "microscope_support",
+        ignore=shutil.ignore_patterns("__pycache__"),
+    )
+    shutil.copytree(REPO_ROOT / "data", package / "data")
+    code_a = "import microscope_support.damper.parameters\nprint('chapter a', x)"
+    source = make_book(tmp_path / "book", {"ch_a": code_a, "ch_b": "print('chapter b', x)"})
+    (source / "book" / "prose.md").write_text("# Prose\n\nFirst words.\n")
+    toc = (source / "_toc.yml").read_text() + "  - file: book/prose\n"
+    (source / "_toc.yml").write_text(toc)
+    build_root = tmp_path / "out"
+    first = run_build(source, build_root, package=package)
+    assert first.returncode == 0, first.stdout + first.stderr
+    report = json.loads((build_root / "_build" / "book-build-report.json").read_text())
+    assert "microscope_support/damper/parameters.py" in report["chapter_modules"]["ch_a"]
+    assert report["chapter_modules"]["ch_b"] == []  # the chapter imports nothing of the package
+
+    damper = package / "src" / "microscope_support" / "damper" / "parameters.py"
+    damper.write_text(damper.read_text().replace('"""', '"""(A docstring edited.) ', 1))
+    again = run_build(source, build_root, package=package)
+    assert again.returncode == 0, again.stdout + again.stderr
+    assert re.search(r"executed notebooks/ch_a\.ipynb in\s+[\d.]+ s: ok", again.stdout)
+    assert "reused notebooks/ch_b.ipynb" in again.stdout and "executed notebooks/ch_b" not in again.stdout
+
+    pdf = package / "src" / "microscope_support" / "book" / "pdf.py"
+    pdf.write_text(pdf.read_text() + "\n# an edit no chapter imports\n")
+    html_only = run_build(source, build_root, package=package)
+    assert html_only.returncode == 0, html_only.stdout + html_only.stderr
+    assert "executed notebooks/" not in html_only.stdout and "Nothing changed" not in html_only.stdout
+    assert "Building the HTML" in html_only.stdout
+
+    (source / "book" / "prose.md").write_text("# Prose\n\nOther words.\n")
+    prose = run_build(source, build_root, package=package)
+    assert prose.returncode == 0, prose.stdout + prose.stderr
+    assert "executed notebooks/" not in prose.stdout
+    assert "Other words." in (build_root / "_build" / "html" / "book" / "prose.html").read_text()
+    report = json.loads((build_root / "_build" / "book-build-report.json").read_text())
+    assert report["html"]["read"] == "0 added, 1 changed, 0 removed", report["html"]
+    assert_no_leftovers(build_root)
+
+
 # --- the pieces: content hashes, recovery, the lock, make book's order ---------------------
 
 
