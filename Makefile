@@ -2,7 +2,7 @@
 #   make book                      build the whole book into _build/html (defaults of the thesis);
 #                                  re-executes only the chapters whose inputs changed
 #   make book PARAMS=study.yaml    build it with other parameters (see book/rerun.md)
-#   make test                      run the test suite (includes a small book build), after make lint
+#   make test                      run the test suite on two cores (includes a small book build), after make lint
 #   make lint                      ruff (lint and format check) and mypy (pyproject.toml)
 #   make wheel                     build the installable package into dist/
 #   make pdf                       the whole book as one PDF (after make book; installs TeX with apt)
@@ -73,8 +73,12 @@ lint: $(STAMP)
 	$(VENV)/bin/ruff format --check src tests benchmarks
 	$(VENV)/bin/mypy
 
+# Two pytest-xdist workers (the two cores); a module's tests stay on one worker and the tests
+# that read the session's small book share one (tests/conftest.py), so nothing is built twice.
+TEST_WORKERS ?= 2
+
 test: lint $(STAMP) $(MATHJAX) $(EXPLORER_VENDOR)
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n $(TEST_WORKERS) --dist loadscope
 
 clean:
 	rm -rf _build build dist

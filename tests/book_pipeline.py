@@ -1,6 +1,6 @@
 """Helpers of the book tests: run the real build script, share one small build per session.
 
-``small_book(tmp_root)`` builds the book once per test session through
+``small_book(tmp_root)`` builds the book once per test session (once for all pytest-xdist workers) through
 ``microscope_support.book.build`` with the smoke parameters of tests/notebook_cases.py; the book
 build, smoke and browser tests all read that one build.
 """
@@ -103,8 +103,27 @@ def small_book(tmp_root: Path) -> BookBuild:
             raise FileNotFoundError(f"BOOK_TEST_BUILD_ROOT={reuse}: no built book in {root / '_build' / 'html'}")
         _SMALL_BOOK["build"] = BookBuild(0, "", "", root)
     if "build" not in _SMALL_BOOK:
-        _SMALL_BOOK["build"] = run_build(tmp_root / "small-book", smoke_params_document())
+        _SMALL_BOOK["build"] = _shared_small_book(tmp_root)
     return _SMALL_BOOK["build"]
+
+
+def _shared_small_book(tmp_root: Path) -> BookBuild:
+    """The small book, built once for the whole test session: under pytest-xdist each
+    worker process asks for it, the first builds it in the session's shared temporary
+    folder (the parent of the workers' own) and the others wait for it (a file lock) and
+    read its result."""
+    from filelock import FileLock
+
+    shared = tmp_root.parent if os.environ.get("PYTEST_XDIST_WORKER") else tmp_root
+    root, result = shared / "small-book", shared / "small-book.json"
+    with FileLock(shared / "small-book.lock"):
+        if result.is_file():
+            stored = json.loads(result.read_text(encoding="utf-8"))
+            return BookBuild(stored["returncode"], stored["stdout"], stored["stderr"], root)
+        build = run_build(root, smoke_params_document())
+        stored = {"returncode": build.returncode, "stdout": build.stdout, "stderr": build.stderr}
+        result.write_text(json.dumps(stored), encoding="utf-8")
+        return build
 
 
 def toc_files() -> list[str]:

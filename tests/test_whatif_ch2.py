@@ -1,6 +1,7 @@
 """Chapter 2 run with papermill for what-if designs (issue 13), with its smoke parameters.
 
-- the thesis's design;
+- the thesis's design: the small book's run of the chapter (tests/book_pipeline.py: the same
+  notebook, design and smoke parameters, so it is not run a second time);
 - ``TBx = 2000 N m/rad`` given as papermill's command line gives it (``-p design_overrides
   '{"TBx": 2000.0}'``, a string the notebook's parameter check parses): one mode of
   configuration 1 is overdamped; the page lists it as such, compares the modes that exist
@@ -24,7 +25,7 @@ import nbformat
 import pytest
 
 from microscope_support.book.glue import NOT_DEFINED, declarations
-from tests.book_pipeline import REPO_ROOT, read_glued_values
+from tests.book_pipeline import REPO_ROOT, read_glued_values, small_book
 from tests.notebook_cases import NOTEBOOK_CASES
 
 pytestmark = pytest.mark.book
@@ -74,9 +75,11 @@ def _check_complete(path: Path) -> dict:
     return glued
 
 
-def test_chapter_2_runs_for_the_thesis_design(tmp_path):
-    out = tmp_path / "ch2_default.ipynb"
-    _execute(NOTEBOOK, out, dict(SMOKE), tmp_path)
+def test_chapter_2_runs_for_the_thesis_design(tmp_path_factory):
+    book = small_book(tmp_path_factory.getbasetemp())
+    assert book.report()["parameters"]["ch2_model"]["design_overrides"] == {}
+    assert all(book.report()["parameters"]["ch2_model"][name] == value for name, value in SMOKE.items())
+    out = book.executed_dir / "ch2_model.ipynb"
     glued = _check_complete(out)
     for name, check in NOTEBOOK_CASES["ch2_model"].glue.items():
         check(glued[name])
