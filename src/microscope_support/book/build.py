@@ -100,6 +100,7 @@ __all__ = [
     "git_commit",
     "environment_fingerprint",
     "shared_inputs_key",
+    "book_sources_key",
     "ChapterInputs",
     "chapter_task",
     "IMPORTS_CELL_TAG",
@@ -680,13 +681,12 @@ def chapter_task(stem: str, inputs: ChapterInputs, modules: list[Path] | tuple[P
     return Task(f"chapter:{stem}", None, file_dep=[str(path) for path in files], uptodate=[config_changed(config)])
 
 
-def book_key(chapter_copies: dict[str, Path], source_root: Path, page: str, shared: str) -> str:
-    """Hash of everything the HTML is built from: the executed chapters, the markdown pages
-    and configuration of ``source_root``, the build-parameters page, MathJax and
-    :func:`shared_inputs_key` (the package: the API pages, the Sphinx extensions)."""
+def book_sources_key(source_root: Path, page: str, shared: str) -> str:
+    """Hash of what the HTML is built from besides the executed chapters: the markdown
+    pages and configuration of ``source_root``, the build-parameters page, MathJax and
+    :func:`shared_inputs_key` (the package: the API pages, the Sphinx extensions). Taken
+    before anything is copied, so that an edit during a build counts for the next one."""
     digest = hashlib.sha256(shared.encode())
-    for stem, copy in sorted(chapter_copies.items()):
-        digest.update(stem.encode() + b"\0" + hashlib.sha256(copy.read_bytes()).digest())
     for name in ("_config.yml", "_toc.yml"):
         path = source_root / name
         digest.update(path.read_bytes() if path.is_file() else b"-")
@@ -696,6 +696,14 @@ def book_key(chapter_copies: dict[str, Path], source_root: Path, page: str, shar
     digest.update(page.encode())
     mathjax = source_root / "_vendor" / "mathjax" / "tex-mml-chtml.js"
     digest.update(str(mathjax.stat().st_size if mathjax.is_file() else 0).encode())
+    return digest.hexdigest()
+
+
+def book_key(chapter_copies: dict[str, Path], sources_key: str) -> str:
+    """Hash of everything the HTML is built from: the executed chapters and :func:`book_sources_key`."""
+    digest = hashlib.sha256(sources_key.encode())
+    for stem, copy in sorted(chapter_copies.items()):
+        digest.update(stem.encode() + b"\0" + hashlib.sha256(copy.read_bytes()).digest())
     return digest.hexdigest()
 
 
@@ -1058,6 +1066,8 @@ def build(
     start = time.perf_counter() if start is None else start
     build_dir = build_root / "_build"
     recover(build_dir)
+    if force:  # nothing reused: Sphinx starts afresh too
+        shutil.rmtree(build_dir / "sphinx", ignore_errors=True)
     cache = ChapterCache(build_dir)
     environment = environment_fingerprint()
     notebooks_dir = source_root / "notebooks"
@@ -1068,7 +1078,7 @@ def build(
     cached = {stem: None if force else cache.lookup(stem, inputs[stem]) for stem in stems}
     titles = {stem: notebook_title(notebooks_dir / f"{stem}.ipynb") for stem in stems}
     page = render_build_parameters_page(parameters, titles, git_commit(source_root))
-    shared = shared_inputs_key(environment)
+    sources = book_sources_key(source_root, page, shared_inputs_key(environment))
     reused = [stem for stem in stems if cached[stem] is not None]
     for stem in reused:
         print(
@@ -1077,7 +1087,7 @@ def build(
             flush=True,
         )
     if len(reused) == len(stems) and (build_dir / "html" / "index.html").is_file():
-        key = book_key({stem: copy for stem, copy in cached.items() if copy is not None}, source_root, page, shared)
+        key = book_key({stem: copy for stem, copy in cached.items() if copy is not None}, sources)
         if _published_report(build_dir).get("book_key") == key:
             print("Nothing changed since the last build: every chapter and the HTML are reused.")
             print(f"\nThe book is in {build_dir / 'html' / 'index.html'}")
@@ -1086,7 +1096,7 @@ def build(
     work = build_dir / f".work-{os.getpid()}-{int(time.time())}"
     try:
         return _build_in(
-            work, parameters, stems, build_dir, source_root, jobs, cache, inputs, cached, page, shared, start
+            work, parameters, stems, build_dir, source_root, jobs, cache, inputs, cached, page, sources, start
         )
     finally:
         with signals_blocked():
@@ -1104,7 +1114,7 @@ def _build_in(
     inputs: dict[str, ChapterInputs],
     cached: dict[str, Path | None],
     page: str,
-    shared: str,
+    sources: str,
     start: float,
 ) -> int:
     staging = work / "src"
@@ -1161,7 +1171,7 @@ def _build_in(
         print_timings(runs, None, time.perf_counter() - start)
         print(f"\nThe previous book, if any, is unchanged in {build_dir / 'html'}.", file=sys.stderr)
         return 1
-    report["book_key"] = book_key({stem: cache.folder / f"{stem}.ipynb" for stem in stems}, source_root, page, shared)
+    report["book_key"] = book_key({stem: cache.folder / f"{stem}.ipynb" for stem in stems}, sources)
 
     for stem in stems:
         prepare_executed_notebook(executed_dir / f"{stem}.ipynb", parameters, stem)
@@ -1237,7 +1247,9 @@ def main(argv: list[str] | None = None) -> int:
         action="store_true",
         help="refuse at once (exit 1) if another build is running in the same build root",
     )
-    parser.add_argument("--force", action="store_true", help="re-execute every chapter, reusing nothing")
+    parser.add_argument(
+        "--force", action="store_true", help="re-execute every chapter and build the HTML afresh, reusing nothing"
+    )
     args = parser.parse_args(argv)
     start = time.perf_counter()
     source_root = args.source_root.resolve()
