@@ -63,7 +63,7 @@ import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 
 import nbformat
 import psutil
@@ -472,16 +472,19 @@ def execute_notebooks(
     log_dir: Path,
     jobs: int,
     previous_seconds: dict[str, float],
+    finished: Callable[[NotebookRun], None] | None = None,
 ) -> list[NotebookRun]:
     """Execute the chapter notebooks ``stems`` into ``out_dir``, ``jobs`` at a time.
 
     Each runs in a worker process of its own (``python -m microscope_support.book.build
-    --worker TASK``); the longest notebooks of the previous runs start first. On an
-    interrupt every worker and its kernel are stopped (:func:`stop_process_tree`).
+    --worker TASK``); the longest notebooks of the previous runs start first, and
+    ``finished`` is called with each run as it ends (the build caches a chapter then, so an
+    interrupt later keeps it). On an interrupt every worker and its kernel are stopped
+    (:func:`stop_process_tree`).
     """
     out_dir.mkdir(parents=True, exist_ok=True)
     log_dir.mkdir(parents=True, exist_ok=True)
-    task_dir = out_dir.parent / "tasks"
+    task_dir = log_dir.parent / "tasks"  # beside the staging tree, not in it: Sphinx must not see these
     task_dir.mkdir(parents=True, exist_ok=True)
     order = sorted(stems, key=lambda stem: -previous_seconds.get(stem, 0.0))
     pending = list(order)
@@ -525,6 +528,8 @@ def execute_notebooks(
                     )
                 runs[stem] = run
                 _report_run(run)
+                if finished is not None:
+                    finished(run)
     finally:
         with signals_blocked():  # a second Ctrl-C must not cut the clean-up short
             for process, _, _ in running.values():
@@ -1132,12 +1137,15 @@ def _build_in(
         for stem in stems
         if cached[stem] is not None
     }
-    for run in execute_notebooks(
-        to_run, parameters, source_root / "notebooks", executed_dir, work / "logs", jobs, cache.seconds()
-    ):
-        runs_by_stem[run.stem] = run
+
+    def keep(run: NotebookRun) -> None:
         if run.error is None:
             cache.store(run.stem, inputs[run.stem], executed_dir / f"{run.stem}.ipynb", run.seconds, run.modules)
+
+    for run in execute_notebooks(
+        to_run, parameters, source_root / "notebooks", executed_dir, work / "logs", jobs, cache.seconds(), keep
+    ):
+        runs_by_stem[run.stem] = run
     runs = [runs_by_stem[stem] for stem in stems]
     report: dict[str, Any] = {
         "params_file": str(parameters.params_file) if parameters.params_file else None,
