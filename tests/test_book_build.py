@@ -400,3 +400,23 @@ def test_a_failing_notebook_is_reported_with_its_cell_and_error(tmp_path):
     assert "In [3]: \"raise ValueError('Mmic = -1 is out of range')\"" in error, error
     executed = nbformat.read(tmp_path / "out.ipynb", as_version=4)
     assert any(output.get("output_type") == "error" for cell in executed.cells for output in cell.get("outputs", []))
+
+
+def test_the_small_book_is_built_once_for_all_xdist_workers(tmp_path, monkeypatch):
+    """Under pytest-xdist each worker asks for the small book: the first builds it in the
+    session's shared folder, the others read its result (tests/book_pipeline.py)."""
+    from tests import book_pipeline
+
+    built = []
+
+    def fake_run_build(build_root, params):
+        built.append((build_root, params))
+        return BookBuild(0, "the build's output", "", build_root)
+
+    monkeypatch.setattr(book_pipeline, "run_build", fake_run_build)
+    monkeypatch.setenv("PYTEST_XDIST_WORKER", "gw1")
+    for worker in ("popen-gw0", "popen-gw1"):
+        (tmp_path / worker).mkdir()
+        build = book_pipeline._shared_small_book(tmp_path / worker)
+        assert build == BookBuild(0, "the build's output", "", tmp_path / "small-book")
+    assert built == [(tmp_path / "small-book", smoke_params_document())]
