@@ -67,8 +67,9 @@ def make_book(root: Path, chapters: dict[str, str]) -> Path:
 @pytest.fixture(scope="module")
 def package_copy(tmp_path_factory) -> Path:
     """A snapshot of the package and its data (``<copy>/src/microscope_support``, ``<copy>/data``)
-    that the builds of this module import: the chapters' content hashes include the
-    package's files, which must not change under a test that checks what is reused."""
+    that the builds of this module import: the HTML's key includes the package's files
+    (and a chapter's cache check the modules it imports), which must not change under a
+    test that checks what is reused."""
     root = tmp_path_factory.mktemp("package-copy")
     shutil.copytree(
         REPO_ROOT / "src" / "microscope_support",
@@ -306,7 +307,7 @@ def test_a_module_edit_re_runs_the_chapters_that_import_it_and_a_book_edit_only_
     assert_no_leftovers(build_root)
 
 
-# --- the pieces: content hashes, recovery, the lock, make book's order ---------------------
+# --- the pieces: the cache check, recovery, the lock, make book's order ---------------------
 
 
 def _fake_chapter(tmp_path: Path, monkeypatch) -> tuple[Path, list[Path], Path]:
