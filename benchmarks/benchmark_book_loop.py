@@ -84,7 +84,9 @@ def copy_sources(target: Path) -> Path:
     for name in SOURCES:
         path = REPO / name
         if path.is_dir():
-            shutil.copytree(path, target / name, ignore=shutil.ignore_patterns("_generated", "__pycache__", "node_modules"))
+            shutil.copytree(
+                path, target / name, ignore=shutil.ignore_patterns("_generated", "__pycache__", "node_modules")
+            )
         elif path.is_file():
             shutil.copy2(path, target / name)
     if (REPO / "_vendor").is_dir():

@@ -17,7 +17,8 @@ SMALL_BOOK_GROUP = "small-book"
 def _reads_small_book(module: Path) -> bool:
     try:
         return (
-            re.search(r"from tests\.book_pipeline import (\([^)]*|[^\n]*)\bsmall_book\b", module.read_text("utf-8")) is not None
+            re.search(r"from tests\.book_pipeline import (\([^)]*|[^\n]*)\bsmall_book\b", module.read_text("utf-8"))
+            is not None
         )
     except (OSError, UnicodeDecodeError):
         return False
