@@ -334,7 +334,10 @@ def _watch_parent() -> None:
     the worker's kernel and whatever it started, and exit (checked every second)."""
     import threading
 
-    parent = psutil.Process(os.getppid())
+    try:
+        parent = psutil.Process(os.getppid())
+    except psutil.Error:  # the build is gone already
+        os._exit(1)
 
     def watch():
         while True:
