@@ -114,6 +114,20 @@ def test_chapters_built_with_overrides_say_so(book):
             assert f"{name} = {value!r}" in text, (stem, name)
 
 
+@pytest.mark.book
+def test_each_chapter_depends_on_the_package_modules_it_imports(book):
+    """The build keys a chapter's reuse on the modules its kernel imported (issue 20): an
+    edit in damper/ re-runs chapter 5 alone, an edit of the build's own modules no chapter."""
+    modules = book.report()["chapter_modules"]
+    assert sorted(modules) == sorted(toc_notebooks())
+    for stem, files in modules.items():
+        assert f"microscope_support/book/chapters/{stem}.py" in files, (stem, files)
+        for unused in ("book/build.py", "book/results_page.py", "book/sphinx_api.py", "book/pdf.py"):
+            assert f"microscope_support/{unused}" not in files, (stem, unused)
+    damper = [stem for stem, files in modules.items() if any(f.startswith("microscope_support/damper/") for f in files)]
+    assert damper == ["ch5_tuned_mass_damper"], "a docstring edit in damper/ would re-run more than chapter 5"
+
+
 # --- a bad PARAMS file stops the build before any notebook runs ----------------------------
 
 
