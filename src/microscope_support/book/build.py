@@ -1221,8 +1221,8 @@ def _build_in(
         print(f"The previous book, if any, is unchanged in {build_dir / 'html'}.", file=sys.stderr)
         return 1
 
+    incomplete.unlink()  # Sphinx's state is complete: the next build starts from it
     shutil.copytree(built, work / "html", symlinks=True)  # a copy: the next build updates Sphinx's in place
-    incomplete.unlink()
     report_file = work / "book-build-report.json"
     report_file.write_text(json.dumps(report, indent=2, default=repr))
     publish(work, build_dir, {"book-build-report.json": report_file, "jupyter-book-build.log": log})
