@@ -369,6 +369,18 @@ def test_a_chapter_is_reused_until_a_module_it_imported_changes(tmp_path, monkey
     assert cache.lookup("ch", inputs()) is None  # a module it imported is gone
 
 
+def test_a_module_edited_while_the_chapter_ran_leaves_it_uncached(tmp_path, monkeypatch):
+    notebook, (imported, _, _), executed = _fake_chapter(tmp_path, monkeypatch)
+    cache = book_build.ChapterCache(tmp_path / "_build")
+    inputs = book_build.ChapterInputs.of(notebook, {}, "env")
+    started = time.time()
+    os.utime(imported, (started + 5, started + 5))  # saved while the run was going on
+    cache.store("ch", inputs, executed, 1.0, [str(imported)], since=started)
+    assert cache.lookup("ch", inputs) is None and not (cache.folder / "ch.json").exists()
+    cache.store("ch", inputs, executed, 1.0, [str(imported)], since=started + 10)
+    assert cache.lookup("ch", inputs) is not None
+
+
 def test_a_run_that_did_not_record_its_imports_depends_on_the_whole_package(tmp_path, monkeypatch):
     notebook, (imported, _, not_imported), executed = _fake_chapter(tmp_path, monkeypatch)
     monkeypatch.setattr(book_build, "PACKAGE_DIR", imported.parent)

@@ -715,6 +715,13 @@ def book_key(chapter_copies: dict[str, Path], sources_key: str) -> str:
     return digest.hexdigest()
 
 
+def _mtime(path: str | Path) -> float:
+    try:
+        return os.stat(path).st_mtime
+    except OSError:
+        return float("inf")  # gone: as good as changed
+
+
 class ChapterCache:
     """The executed copies of the chapters under ``build_dir/cache`` and what says they are
     up to date.
@@ -773,14 +780,26 @@ class ChapterCache:
         return found
 
     def store(
-        self, stem: str, inputs: ChapterInputs, executed: Path, seconds: float, modules: list[str] | None
+        self,
+        stem: str,
+        inputs: ChapterInputs,
+        executed: Path,
+        seconds: float,
+        modules: list[str] | None,
+        since: float | None = None,
     ) -> None:
         """Keep ``executed`` as the copy of ``stem``, up to date for ``inputs`` and ``modules``
-        (None: the run did not say what it imported; then every module of the package counts)."""
+        (None: the run did not say what it imported; then every module of the package counts).
+        With ``since`` (the time the run started), nothing is kept if one of those files was
+        modified after it."""
         imported = [Path(file) for file in modules] if modules is not None else _tree_files(PACKAGE_DIR)
         task = chapter_task(stem, inputs, imported)
         self._db().remove_success(task)  # the copy and its record change together: none for a half-replaced copy
         self._save()
+        edited = [path for path in task.file_dep if since is not None and _mtime(path) > since]
+        if edited:  # doit would record the edited state for a run that read the one before
+            print(f"  not cached notebooks/{stem}.ipynb: {edited[0]} changed while it ran", flush=True)
+            return
         self.folder.mkdir(parents=True, exist_ok=True)
         meta = self.folder / f"{stem}.json"
         meta.unlink(missing_ok=True)
@@ -1140,10 +1159,12 @@ def _build_in(
         for stem in stems
         if cached[stem] is not None
     }
+    started = time.time()
 
     def keep(run: NotebookRun) -> None:
         if run.error is None:
-            cache.store(run.stem, inputs[run.stem], executed_dir / f"{run.stem}.ipynb", run.seconds, run.modules)
+            executed = executed_dir / f"{run.stem}.ipynb"
+            cache.store(run.stem, inputs[run.stem], executed, run.seconds, run.modules, since=started)
 
     for run in execute_notebooks(
         to_run, parameters, source_root / "notebooks", executed_dir, work / "logs", jobs, cache.seconds(), keep
