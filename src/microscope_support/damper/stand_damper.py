@@ -355,7 +355,8 @@ class DamperResult(Result):
         """
         self.require_linear_range()
         m = self.matrices
-        n, nd = m.n_stand, m.mass.shape[0] - m.n_stand
+        n = _STAND_DOFS
+        nd = m.mass.shape[0] - n
         select = np.zeros((nd, n + nd))
         select[np.arange(nd), n + np.arange(nd)] = 1.0
         t = self.time_grid(self.measure_step_s) if time_s is None else time_s

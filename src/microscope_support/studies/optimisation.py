@@ -631,8 +631,8 @@ def _relaxed_bounds(problem: SettlingTimeProblem, values: np.ndarray, active: np
         blocks = []
         for mass in problem.microscope_masses_kg:
             rows = np.repeat(problem.rows(x_optimum, mass), moved.size, axis=0)
-            for k, j in enumerate(moved):
-                rows[k, problem._targets[j]] = bound[j]
+            for k, column in enumerate(moved):
+                rows[k, problem._targets[column]] = bound[column]
             blocks.append(rows)
         out = evaluate_rows(
             problem._all_names, np.vstack(blocks), problem.configurations, problem.design.reading, objective=False
