@@ -81,6 +81,9 @@ F2_BOUNDS_HZ = (1.8, 4.0)
 ZETA2_BOUNDS = (0.005, 0.6)
 OPTIMISATION_METHODS = ("grid-nelder-mead", "differential-evolution")
 
+# (tuning, case) pairs per stacked eigenvalue problem (bounds the memory of the stack).
+_PAIRS_PER_BLOCK = 512
+
 
 @dataclass(frozen=True)
 class RobustCase:
@@ -283,9 +286,43 @@ def tuning_settling_times(cases: list[RobustCase], tunings) -> np.ndarray:
     tunings : (n, 2) array
         Rows of (f2 [Hz], zeta2 [-]).
     """
-    return np.array([[case.settling_time(f2, zeta2) for case in cases] for f2, zeta2 in tunings], dtype=float).reshape(
-        len(tunings), len(cases)
-    )
+    tunings = list(tunings)
+    out = np.empty((len(tunings), len(cases)))
+    if not tunings or not cases:
+        return out
+    shapes = {case._state0.shape for case in cases}
+    if len(shapes) != 1:  # cases of different sizes: one stack per case
+        for j, case in enumerate(cases):
+            out[:, j] = tuning_settling_times([case], tunings)[:, 0]
+        return out
+    # One stacked eigenvalue problem for a block of (tuning, case) pairs: the same numbers
+    # as case.settling_time one pair at a time (numpy hands each matrix of a stack to the
+    # same LAPACK routine), without the per-pair overhead.
+    state0 = np.stack([case._state0 for case in cases])
+    spring = np.stack([case._spring for case in cases])
+    dashpot = np.stack([case._dashpot for case in cases])
+    static = np.stack([case.static_state for case in cases])
+    rows = np.stack([case.output_row for case in cases])
+    block = max(1, _PAIRS_PER_BLOCK // len(cases))
+    for lo in range(0, len(tunings), block):
+        chunk = tunings[lo : lo + block]
+        k2 = np.empty((len(chunk), len(cases)))
+        c2 = np.empty((len(chunk), len(cases)))
+        for i, (f2, zeta2) in enumerate(chunk):
+            for j, case in enumerate(cases):
+                damper = case.matrices.damper.retuned(f2, zeta2)
+                k2[i, j], c2[i, j] = damper.stiffness_n_per_m, damper.damping_n_s_per_m
+        states = state0 - k2[..., None, None] * spring - c2[..., None, None] * dashpot
+        size = states.shape[-1]
+        modes = settling.release_modes_of_state_matrices(
+            states.reshape(-1, size, size),
+            np.broadcast_to(static, (len(chunk), *static.shape)).reshape(-1, static.shape[-1]),
+            np.broadcast_to(rows, (len(chunk), *rows.shape)).reshape(-1, rows.shape[-1]),
+        )
+        out[lo : lo + len(chunk)] = np.array([settling.envelope_settling_time(m) for m in modes]).reshape(
+            len(chunk), len(cases)
+        )
+    return out
 
 
 def evaluate_case_grid(

@@ -52,6 +52,7 @@ __all__ = [
     "ReleaseModes",
     "release_modes",
     "release_modes_of_state_matrix",
+    "release_modes_of_state_matrices",
     "result_release_modes",
     "envelope_bound_time",
     "significant_modes",
@@ -191,6 +192,49 @@ def release_modes_of_state_matrix(state, static_state, output_row) -> ReleaseMod
     n = state.shape[0] // 2
     lam, vec = np.linalg.eig(state)
     eta0 = np.linalg.solve(vec, np.concatenate([static_state, np.zeros(n)]))
+    return _release_modes_of_eigenvectors(lam, vec, eta0, static_state, output_row)
+
+
+def release_modes_of_state_matrices(states, static_state, output_row) -> list[ReleaseModes]:
+    """:func:`release_modes_of_state_matrix` for a stack of state matrices at once.
+
+    One stacked eigenvalue problem and one stacked solve (numpy hands each matrix of a stack
+    to the same LAPACK routine as a single one, so every result is the one
+    :func:`release_modes_of_state_matrix` gives for that matrix, bit for bit); the rest is
+    done per matrix.
+
+    Parameters
+    ----------
+    states : (k, 2n, 2n) array
+        First-order state matrices.
+    static_state : (n,) or (k, n) array
+        Generalised displacements at release of every matrix, or of each.
+    output_row : (n,) or (k, n) array
+        The output y = output_row @ q of every matrix, or of each.
+
+    Returns
+    -------
+    list of ReleaseModes
+        One per matrix, in the order of ``states``.
+    """
+    states = np.asarray(states)
+    if states.ndim != 3 or states.shape[1] != states.shape[2] or states.shape[1] % 2:
+        raise SettlingError(f"states must be a stack of square state matrices (k, 2n, 2n), got shape {states.shape}")
+    k, n = states.shape[0], states.shape[1] // 2
+    static = np.broadcast_to(np.asarray(static_state, dtype=float), (k, n))
+    rows = np.broadcast_to(np.asarray(output_row, dtype=float), (k, n))
+    if k == 0:
+        return []
+    lam, vec = np.linalg.eig(states)
+    rhs = np.concatenate([static, np.zeros((k, n))], axis=1)
+    eta0 = np.linalg.solve(vec, rhs[..., None])[..., 0]
+    return [_release_modes_of_eigenvectors(lam[i], vec[i], eta0[i], static[i], rows[i]) for i in range(k)]
+
+
+def _release_modes_of_eigenvectors(lam, vec, eta0, static_state, output_row) -> ReleaseModes:
+    """The release modes from the eigen-decomposition of the state matrix and the modal
+    coordinates ``eta0`` of the release state."""
+    n = vec.shape[0] // 2
     contribution = (output_row @ vec[:n]) * eta0
     tol = 1e-9 * np.maximum(1.0, np.abs(lam))
     upper = lam.imag > tol
