@@ -192,9 +192,14 @@ def cached_source(stem: str, key: str, generate: Callable[[], str], suffix: str 
 
 def _dense(rows):
     """``ImmutableDenseMatrix`` for array arguments: entries broadcast, matrix axes last."""
-    flat = [np.asarray(v, dtype=float) for row in rows for v in row]
-    arrays = np.broadcast_arrays(*flat)
-    return np.stack(arrays, axis=-1).reshape(arrays[0].shape + (len(rows), len(rows[0])))
+    flat = [v for row in rows for v in row]
+    # Filled entry by entry (constant entries, e.g. the zeros of a Jacobian, broadcast by
+    # the assignment): the values of broadcast_arrays + stack without their copies.
+    shape = np.broadcast_shapes(*(np.shape(v) for v in flat))
+    out = np.empty(shape + (len(flat),))
+    for k, v in enumerate(flat):
+        out[..., k] = v
+    return out.reshape(shape + (len(rows), len(rows[0])))
 
 
 def _namespace(vectorised: bool) -> dict:
