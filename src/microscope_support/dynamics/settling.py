@@ -351,7 +351,14 @@ def envelope_settling_time(modes: ReleaseModes, band: float = BAND, time_step_s:
         return float(t[last])
     from scipy.optimize import brentq
 
-    return float(brentq(lambda x: float(modes.envelope([x])[0]) - band, t[last], t[last + 1], xtol=1e-9))
+    eigenvalues, amplitudes = modes.eigenvalues, modes.amplitudes
+    scale = abs(modes.initial_displacement_m)
+
+    def excess(x: float) -> float:
+        # modes.envelope([x])[0] - band, the same arithmetic without building a time array
+        return float(np.abs(np.exp(x * eigenvalues)[None, :] @ amplitudes)[0] / scale) - band
+
+    return float(brentq(excess, t[last], t[last + 1], xtol=1e-9))
 
 
 def settling_time_from_mode(modes: ReleaseModes, index: int) -> float:
