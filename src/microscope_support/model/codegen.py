@@ -195,7 +195,7 @@ def _dense(rows):
     flat = [v for row in rows for v in row]
     # Filled entry by entry (constant entries, e.g. the zeros of a Jacobian, broadcast by
     # the assignment): the values of broadcast_arrays + stack without their copies.
-    shape = np.broadcast_shapes(*(np.shape(v) for v in flat))
+    shape = np.broadcast_shapes(*(v.shape for v in flat if isinstance(v, np.ndarray)))
     out = np.empty(shape + (len(flat),))
     for k, v in enumerate(flat):
         out[..., k] = v
