@@ -10,9 +10,12 @@ Each chapter runs through the book build's papermill runner
 (:func:`microscope_support.book.build._execute_notebook`, the same call as
 ``microscope-support chapter``) in a fresh temporary folder, once with its defaults and once
 with the parameters of :data:`microscope_support.book.presets.PRESETS` ``["smoke"]``. The
-wall time includes the kernel start. The table (with the date and the machine) is printed
-and written to ``benchmarks/results/chapter-times-<date>.txt``; with
-``--write-package-data`` the numbers also go to
+wall time includes the kernel start; the CPU time (user + system of this process and of the
+kernel it starts, from :func:`resource.getrusage`; NaN where that is not available) is what
+a chapter costs whatever else the machine runs: compare it on a shared machine. The table
+(with the date and the machine) is printed and written to
+``benchmarks/results/chapter-times-<date>.txt``; with ``--write-package-data`` the wall
+times also go to
 ``src/microscope_support/book/chapter_times.csv``, which ``microscope-support chapter
 --list-params`` reads.
 """
@@ -44,19 +47,39 @@ def machine() -> str:
     return f"{model}, {os.cpu_count()} cores, Python {platform.python_version()}, {platform.system()}"
 
 
+def _cpu_seconds() -> float:
+    """User + system CPU time of this process and its finished children [s] (NaN where
+    :mod:`resource` is not available)."""
+    try:
+        import resource
+    except ImportError:  # not on Windows
+        return float("nan")
+    own, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
+
+
 def run_chapter(stem: str, parameters: dict, folder: Path) -> tuple[float, str | None]:
     """(seconds, error or None) of one papermill run of chapter ``stem``."""
+    seconds, _, error = run_chapter_timed(stem, parameters, folder)
+    return seconds, error
+
+
+def run_chapter_timed(stem: str, parameters: dict, folder: Path) -> tuple[float, float, str | None]:
+    """(wall seconds, CPU seconds of this process and the kernel, error or None) of one
+    papermill run of chapter ``stem``."""
     from microscope_support.book import build
 
     folder.mkdir(parents=True)
     output = folder / f"{stem}.ipynb"
-    return build._execute_notebook(
+    cpu = _cpu_seconds()
+    seconds, error = build._execute_notebook(
         str(REPO / "notebooks" / f"{stem}.ipynb"),
         str(output),
         parameters,
         str(folder),
         str(folder / "kernel-stderr.log"),
     )
+    return seconds, _cpu_seconds() - cpu, error
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -77,23 +100,26 @@ def main(argv: list[str] | None = None) -> int:
     rows = []
     with tempfile.TemporaryDirectory(prefix="chapter-times-") as temporary:
         for stem in args.chapters:
-            times = {}
+            times, cpus = {}, {}
             for setting, parameters in (("default", {}), ("smoke", preset_parameters("smoke", stem))):
-                seconds, error = run_chapter(stem, parameters, Path(temporary) / f"{stem}-{setting}")
+                seconds, cpu, error = run_chapter_timed(stem, parameters, Path(temporary) / f"{stem}-{setting}")
                 if error is not None:
                     print(f"{stem} ({setting}) failed after {seconds:.1f} s: {error}", file=sys.stderr)
                     return 1
-                times[setting] = seconds
-                print(f"  {stem:24s} {setting:8s} {seconds:7.1f} s", flush=True)
-            rows.append((stem, times["default"], times["smoke"]))
+                times[setting], cpus[setting] = seconds, cpu
+                print(f"  {stem:24s} {setting:8s} {seconds:7.1f} s  (CPU {cpu:.1f} s)", flush=True)
+            rows.append((stem, times["default"], times["smoke"], cpus["default"], cpus["smoke"]))
 
     lines = [
         f"Chapter run times (papermill, kernel start included), {today}",
         f"machine: {where}; load average at the start {load:.1f} (2 cores shared with other jobs)",
         "",
-        f"{'chapter':24s} {'default [s]':>12s} {'smoke [s]':>10s}",
+        f"{'chapter':24s} {'default [s]':>12s} {'smoke [s]':>10s} {'default CPU [s]':>16s} {'smoke CPU [s]':>14s}",
     ]
-    lines += [f"{stem:24s} {default:12.1f} {smoke:10.1f}" for stem, default, smoke in rows]
+    lines += [
+        f"{stem:24s} {default:12.1f} {smoke:10.1f} {cpu_default:16.1f} {cpu_smoke:14.1f}"
+        for stem, default, smoke, cpu_default, cpu_smoke in rows
+    ]
     table = "\n".join(lines)
     print()
     print(table)
@@ -106,7 +132,7 @@ def main(argv: list[str] | None = None) -> int:
             "# Chapter run times measured by benchmarks/benchmark_chapter_times.py "
             f"(table: benchmarks/results/{results.name})\n"
             "chapter,default_s,smoke_s,measured\n"
-            + "".join(f"{stem},{default:.0f},{smoke:.0f},{measured}\n" for stem, default, smoke in rows)
+            + "".join(f"{stem},{default:.0f},{smoke:.0f},{measured}\n" for stem, default, smoke, _, _ in rows)
         )
         PACKAGE_DATA.write_text(text, encoding="utf-8")
         print(f"wrote {PACKAGE_DATA.relative_to(REPO)}")
