@@ -224,13 +224,32 @@ def validate(params_file: Path | None, source_root: Path = REPO_ROOT) -> tuple[l
 # --------------------------------------------------------------------------- executing one notebook
 
 
+#: The kernel's BLAS and OpenMP threads: one. The chapters evaluate stacks of small
+#: matrices, where OpenBLAS's extra threads only spin (chapter 4 took three times the CPU
+#: time with two), and the build runs two chapters at once. A value already set is kept.
+KERNEL_THREADS_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+
+
+@contextlib.contextmanager
+def _kernel_threads_env() -> Iterator[None]:
+    """:data:`KERNEL_THREADS_ENV` in the environment the kernel inherits, restored after."""
+    added = [name for name in KERNEL_THREADS_ENV if name not in os.environ]
+    os.environ.update({name: KERNEL_THREADS_ENV[name] for name in added})
+    try:
+        yield
+    finally:
+        for name in added:
+            os.environ.pop(name, None)
+
+
 def _execute_notebook(
     source: str, output: str, parameters: dict[str, Any], cwd: str, log: str
 ) -> tuple[float, str | None]:
     """Run one notebook with papermill; returns (seconds, error text or None).
 
     The kernel's own stderr (ipykernel 7 prints a harmless "running over TCP without
-    encryption" at each start) goes to the file ``log``.
+    encryption" at each start) goes to the file ``log``; it runs with one BLAS thread
+    (:data:`KERNEL_THREADS_ENV`).
     """
     import papermill
     from papermill.exceptions import PapermillExecutionError
@@ -240,16 +259,17 @@ def _execute_notebook(
     with open(log, "w", encoding="utf-8") as log_file:
         os.dup2(log_file.fileno(), 2)
         try:
-            papermill.execute_notebook(
-                source,
-                output,
-                parameters=parameters,
-                kernel_name="python3",
-                progress_bar=False,
-                log_output=False,
-                cwd=cwd,
-                execution_timeout=CELL_TIMEOUT_S,
-            )
+            with _kernel_threads_env():
+                papermill.execute_notebook(
+                    source,
+                    output,
+                    parameters=parameters,
+                    kernel_name="python3",
+                    progress_bar=False,
+                    log_output=False,
+                    cwd=cwd,
+                    execution_timeout=CELL_TIMEOUT_S,
+                )
         except PapermillExecutionError as error:
             first_line = next((line for line in (error.source or "").splitlines() if line.strip()), "")
             cell = f"cell {error.cell_index} (In [{error.exec_count}]: {first_line[:80]!r})"
