@@ -279,6 +279,10 @@ def tuning_settling_times(cases: list[RobustCase], tunings) -> np.ndarray:
     """Envelope settling time [s] of every case for every tuning (f2 [Hz], zeta2):
     shape (len(tunings), len(cases)).
 
+    The state matrices of a block of (tuning, case) pairs go to one stacked eigenvalue
+    problem (:func:`settling.release_modes_of_state_matrices`): the same numbers as
+    :meth:`RobustCase.settling_time` pair by pair, bit for bit, at a fraction of the cost.
+
     Parameters
     ----------
     cases : list of RobustCase
