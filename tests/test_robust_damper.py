@@ -197,3 +197,38 @@ def test_same_inputs_give_the_same_tradeoff_table(robust, m1):
     first = rd.tradeoff_table({0.05: robust[0.05]})
     assert first.equals(rd.tradeoff_table({0.05: again}))
     assert "seconds" not in first.columns and not hasattr(again, "seconds")
+
+
+def test_stacked_evaluation_is_the_pair_by_pair_one_bit_for_bit():
+    """tuning_settling_times evaluates blocks of (tuning, case) pairs as one stacked
+    eigenvalue problem: every settling time is exactly the one RobustCase.settling_time gives
+    for that pair alone (the optimiser's path depends on it), also for cases of different
+    sizes (a horizontal and a 3-D damper) and across the blocks of the stack."""
+    from microscope_support.dynamics import settling
+
+    cases = rd.robust_cases(DESIGN, 3.0, configurations=(1, 4), microscope_masses_kg=(9.0, 12.0))
+    tunings = [(1.9 + 0.037 * i, 0.02 + 0.011 * i) for i in range(300)]  # more pairs than one block
+    stacked = rd.tuning_settling_times(cases, tunings)
+    assert stacked.shape == (300, 4)
+    single = np.array([[case.settling_time(f2, zeta2) for case in cases] for f2, zeta2 in tunings[::29]])
+    np.testing.assert_array_equal(stacked[::29], single)
+    mixed = [
+        cases[0],
+        rd.robust_cases(DESIGN, 3.0, configurations=(4,), microscope_masses_kg=(10.0,), directions="3d")[0],
+    ]
+    np.testing.assert_array_equal(
+        rd.tuning_settling_times(mixed, tunings[:3]),
+        [[case.settling_time(f2, zeta2) for case in mixed] for f2, zeta2 in tunings[:3]],
+    )
+    assert rd.tuning_settling_times(cases, []).shape == (0, 4)
+    states = np.stack([case.state_matrix(2.8, 0.29) for case in cases])
+    modes = settling.release_modes_of_state_matrices(
+        states, np.stack([c.static_state for c in cases]), np.stack([c.output_row for c in cases])
+    )
+    for case, got in zip(cases, modes):
+        alone = case.release_modes(2.8, 0.29)
+        np.testing.assert_array_equal(got.eigenvalues, alone.eigenvalues)
+        np.testing.assert_array_equal(got.amplitudes, alone.amplitudes)
+        assert got.initial_displacement_m == alone.initial_displacement_m
+    with pytest.raises(settling.SettlingError, match="stack of square"):
+        settling.release_modes_of_state_matrices(states[0], cases[0].static_state, cases[0].output_row)
