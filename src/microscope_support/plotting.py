@@ -334,14 +334,17 @@ class AnimationOutput:
     """
 
     def __init__(self, animation, still_png: bytes, description: str):
-        canvas = animation._fig.canvas
         # Each saved frame is drawn by its savefig; the extra draw_idle after every frame
         # (meant for a screen) would draw it twice, so it is a no-op while the frames are saved.
-        canvas.draw_idle = lambda *args, **kwargs: None
+        figure = getattr(animation, "_fig", None)  # matplotlib keeps the animated figure there
+        canvas = getattr(figure, "canvas", None)
+        if canvas is not None:
+            canvas.draw_idle = lambda *args, **kwargs: None
         try:
             html = animation.to_jshtml(default_mode="loop")
         finally:
-            del canvas.draw_idle
+            if canvas is not None:
+                del canvas.draw_idle
         self.html = _CDN_LINK.sub(lambda _: _PLAYER_ICONS, html)
         self.png = still_png
         self.description = description
