@@ -334,7 +334,18 @@ class AnimationOutput:
     """
 
     def __init__(self, animation, still_png: bytes, description: str):
-        self.html = _CDN_LINK.sub(lambda _: _PLAYER_ICONS, animation.to_jshtml(default_mode="loop"))
+        # Each saved frame is drawn by its savefig; the extra draw_idle after every frame
+        # (meant for a screen) would draw it twice, so it is a no-op while the frames are saved.
+        figure = getattr(animation, "_fig", None)  # matplotlib keeps the animated figure there
+        canvas = getattr(figure, "canvas", None)
+        if canvas is not None:
+            canvas.draw_idle = lambda *args, **kwargs: None
+        try:
+            html = animation.to_jshtml(default_mode="loop")
+        finally:
+            if canvas is not None:
+                del canvas.draw_idle
+        self.html = _CDN_LINK.sub(lambda _: _PLAYER_ICONS, html)
         self.png = still_png
         self.description = description
 
