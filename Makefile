@@ -75,10 +75,11 @@ lint: $(STAMP)
 
 # Two pytest-xdist workers (the two cores); a module's tests stay on one worker and the tests
 # that read the session's small book share one (tests/conftest.py), so nothing is built twice.
+# One BLAS thread per worker: the tests' matrices are small, and extra threads only spin.
 TEST_WORKERS ?= 2
 
 test: lint $(STAMP) $(MATHJAX) $(EXPLORER_VENDOR)
-	$(PY) -m pytest -q -n $(TEST_WORKERS) --dist loadscope
+	OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 $(PY) -m pytest -q -n $(TEST_WORKERS) --dist loadscope
 
 clean:
 	rm -rf _build build dist
