@@ -13,6 +13,7 @@ from __future__ import annotations
 import base64
 import io
 import re
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -23,8 +24,13 @@ __all__ = [
     "CHAIN",
     "LINKS",
     "mode_number_text",
+    "mode_description",
+    "StandGeometry",
+    "stand_geometry",
+    "configuration_title",
     "draw_stand",
     "plot_stand",
+    "plot_stand_overview",
     "plot_mode_shape",
     "mode_shape_grid",
     "animate_modes",
@@ -66,9 +72,9 @@ def _style_3d(ax, positions, margin_m: float = 0.3, ticks: int = 3, labels: bool
         axis.set_major_locator(MaxNLocator(ticks))
     ax.tick_params(labelsize=TICK_PT, pad=-1)
     if labels:
-        ax.set_xlabel("x (m)", fontsize=LABEL_PT, labelpad=-4)
-        ax.set_ylabel("z (m)", fontsize=LABEL_PT, labelpad=-4)
-        ax.set_zlabel("y (m)", fontsize=LABEL_PT, labelpad=-4)
+        ax.set_xlabel("x [m]", fontsize=LABEL_PT, labelpad=-4)
+        ax.set_ylabel("z [m]", fontsize=LABEL_PT, labelpad=-4)
+        ax.set_zlabel("y [m]", fontsize=LABEL_PT, labelpad=-4)
     ax.view_init(elev=20, azim=-60)
     ax.set_facecolor((1, 1, 1, 0))  # do not hide the neighbouring panel's axis labels
 
@@ -88,16 +94,8 @@ def _label(ax, xyz, text, offset_pts, **style):
 
     x, y, z = _to_plot(np.asarray(xyz, dtype=float))
     px, py, _ = proj3d.proj_transform(x, y, z, ax.get_proj())
-    return ax.annotate(
-        text,
-        (px, py),
-        xycoords="data",
-        xytext=offset_pts,
-        textcoords="offset points",
-        ha="center",
-        va="center",
-        **style,
-    )
+    style = {"ha": "center", "va": "center", **style}
+    return ax.annotate(text, (px, py), xycoords="data", xytext=offset_pts, textcoords="offset points", **style)
 
 
 def draw_stand(
@@ -197,6 +195,190 @@ def plot_stand(ax, result, title: str | None = None, links: bool = True):
     if title:
         ax.set_title(title, fontsize=TITLE_PT)
     return ax
+
+
+#: Colours of the three spring axes of a joint (as the book's stiffness figures: x red, y blue,
+#: z magenta).
+SPRING_AXIS_COLOURS = {"x": "tab:red", "y": "tab:blue", "z": "m"}
+_LOAD_COLOUR = "tab:green"
+_STAND = "0.3"
+
+
+@dataclass(frozen=True)
+class StandGeometry:
+    """Where the stand's parts are, in one configuration (model axes, y up; SI units): the
+    numbers a drawing of the stand needs, computed apart from drawing it.
+
+    Parameters
+    ----------
+    points : dict of str to (3,) ndarray
+        Equilibrium positions [m] of the points of :data:`POINTS` (joints O-D, the centres
+        of mass of the links and of the microscope).
+    chain : (6, 3) ndarray
+        The positions [m] of :data:`CHAIN` in order (O, A, B, C, D, microscope).
+    spring_axes : dict of str to (3, 3) ndarray
+        For each joint O, A, B, C the world directions (rows) of its three torsional
+        springs, about its x, y and z rotation.
+    force_n : (3,) ndarray
+        The held force at the microscope [N] (model axes).
+    force_point_m : (3,) ndarray
+        Where it acts [m]: the microscope's centre of mass.
+    """
+
+    points: dict
+    chain: np.ndarray
+    spring_axes: dict
+    force_n: np.ndarray
+    force_point_m: np.ndarray
+
+    def body_middle(self, k: int) -> np.ndarray:
+        """Middle [m] of link ``k`` of :data:`LINKS` (0 Base ... 3 Yoke)."""
+        return (self.chain[k] + self.chain[k + 1]) / 2
+
+
+def stand_geometry(result) -> StandGeometry:
+    """The geometry of :class:`StandGeometry` for an evaluated design, from the model's own
+    kinematics: the point positions (:meth:`StandMatrices.point_positions`) and the world
+    directions of the joint rotations (:meth:`StandMatrices.spring_axes`).
+
+    Parameters
+    ----------
+    result : Result
+        An evaluated design (its configuration is the one described).
+    """
+    from microscope_support.model.naming import AXES, COORDINATES, JOINTS
+
+    positions = np.asarray(result.matrices.point_positions(), dtype=float)
+    axes = np.asarray(result.matrices.spring_axes(), dtype=float)
+    springs = {}
+    for joint in JOINTS:
+        rows = [axes[:, COORDINATES.index(f"{joint}{a}")] for a in AXES]
+        springs[joint] = np.array([r / (np.linalg.norm(r) or 1.0) for r in rows])
+    return StandGeometry(
+        points={name: positions[i] for i, name in enumerate(POINTS)},
+        chain=positions[_CHAIN_INDEX],
+        spring_axes=springs,
+        force_n=np.asarray(result.force_n, dtype=float),
+        force_point_m=positions[POINTS.index("Microscope")],
+    )
+
+
+def configuration_title(configuration) -> str:
+    """ "1: axes 1, 2 at 90°, axis 3 at 0°": a configuration of Table 2.1 by its angles
+    (the thesis's sign: axes 1 and 2 turned by the negative of the model's angle).
+
+    Parameters
+    ----------
+    configuration : int
+        A configuration number (:func:`configuration_numbers`).
+    """
+    from microscope_support.model.matrices import configuration_angles
+
+    angles = configuration_angles(configuration)
+    a12 = -np.degrees(angles["axis1"])
+    a3 = np.degrees(angles["axis3"])
+    sign = "+" if a3 > 0 else ("\N{MINUS SIGN}" if a3 < 0 else "")
+    return f"{configuration}: axes 1, 2 at {a12:.0f}°, axis 3 at {sign}{abs(a3):.0f}°"
+
+
+def _arrow(ax, start, direction, length, **style):
+    """A 3-D arrow from ``start`` (model axes) along ``direction`` of ``length`` [m]."""
+    x, y, z = _to_plot(np.asarray(start, dtype=float))
+    u, v, w = _to_plot(np.asarray(direction, dtype=float) * length)
+    return ax.quiver(x, y, z, u, v, w, arrow_length_ratio=0.3, **style)
+
+
+def _draw_annotated(ax, geometry: StandGeometry, axis_m: float = 0.24):
+    """The stand of ``geometry`` with its bodies named, joints labelled, each joint's three
+    spring axes and the load at the microscope."""
+    chain = geometry.chain
+    draw_stand(ax, geometry_positions(geometry), color=_STAND, lw=3.5, joints=True, links=True)
+    gx, gy, gz = _to_plot(geometry.points["O"])
+    ax.plot([gx - 0.35, gx + 0.35], [gy, gy], [gz, gz], color="0.3", lw=2.5)
+    for joint, directions in geometry.spring_axes.items():
+        for name, direction in zip("xyz", directions):
+            _arrow(ax, geometry.points[joint], direction, axis_m, color=SPRING_AXIS_COLOURS[name], lw=1.4)
+    force = geometry.force_n
+    size = np.linalg.norm(force)
+    if size > 0:
+        _arrow(ax, geometry.force_point_m, force / size, 0.3, color=_LOAD_COLOUR, lw=2.2)
+        tip = geometry.force_point_m + force / size * 0.34
+        components = ", ".join(
+            f"F{a} = {v:.0f} N".replace("-", "\N{MINUS SIGN}") for a, v in zip("xyz", force) if v != 0
+        )
+        _label(ax, tip, f"load {components}", (-8, -10), fontsize=LABEL_PT, color=_LOAD_COLOUR, ha="right")
+    _label(ax, chain[-1], "microscope", (-12, 4), fontsize=LABEL_PT, color="0.25", style="italic", ha="right")
+
+
+def geometry_positions(geometry: StandGeometry) -> np.ndarray:
+    """The (len(POINTS), 3) position array [m] of a :class:`StandGeometry` (rows ``POINTS``)."""
+    return np.array([geometry.points[name] for name in POINTS])
+
+
+def plot_stand_overview(results, main=None, titles=None, width_in: float = 7.6):
+    """A drawing of the stand: one configuration large, with the bodies Base, Support, Arm
+    and Yoke named, the microscope (yellow), the joints O-A-B-C (and the mount D), the three
+    torsional spring axes of each joint and the load at the microscope; below it every
+    configuration of ``results`` small. All geometry from :func:`stand_geometry`.
+
+    Parameters
+    ----------
+    results : mapping of int to Result
+        Evaluated designs by configuration number (e.g. the six of Table 2.1).
+    main : int, optional
+        The configuration drawn large (default the first of ``results``).
+    titles : mapping of int to str, optional
+        Titles of the small panels (default :func:`configuration_title`).
+    width_in : float
+        Width of the figure [inch].
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
+
+    results = dict(results)
+    if not results:
+        raise ValueError("results is empty: give at least one configuration's Result")
+    main = next(iter(results)) if main is None else main
+    if main not in results:
+        raise ValueError(f"main configuration {main!r} is not one of {sorted(results)}")
+    titles = dict(titles or {})
+    geometries = {c: stand_geometry(r) for c, r in results.items()}
+    small = list(results)
+    columns = min(3, len(small))
+    rows = -(-len(small) // columns)
+    main_in, small_in = 4.4, 1.75
+    fig = plt.figure(figsize=(width_in, main_in + small_in * rows))
+    grid = fig.add_gridspec(
+        1 + rows, columns, height_ratios=[main_in] + [small_in] * rows, left=0.0, right=1.0, bottom=0.0, top=0.97,
+        hspace=0.22, wspace=0.02,
+    )
+    ax = fig.add_subplot(grid[0, :], projection="3d")
+    everything = np.vstack([geometry_positions(g) for g in geometries.values()])
+    _style_3d(ax, geometry_positions(geometries[main]), margin_m=0.2, zoom=1.2)
+    _draw_annotated(ax, geometries[main])
+    ax.set_title(f"Configuration {configuration_title(main)}", fontsize=TITLE_PT)
+    handles = [
+        Line2D([], [], color=SPRING_AXIS_COLOURS[a], lw=2, label=f"spring about {a}: TO{a}, TA{a}, TB{a}, TC{a}")
+        for a in "xyz"
+    ]
+    handles.append(Line2D([], [], color=_LOAD_COLOUR, lw=2.5, label="load, held then released"))
+    fig.legend(
+        handles=handles, loc="upper left", bbox_to_anchor=(0.0, 0.96), fontsize=LABEL_PT, frameon=False,
+        title="torsional springs of the joints O, A, B, C", title_fontsize=LABEL_PT, alignment="left",
+    )
+    for k, c in enumerate(small):
+        sub = fig.add_subplot(grid[1 + k // columns, k % columns], projection="3d")
+        _style_3d(sub, everything, margin_m=0.05, labels=False, zoom=1.45)
+        sub.set_axis_off()
+        draw_stand(sub, geometry_positions(geometries[c]), color=_STAND, joints=False, links=False, lw=2.5)
+        gx, gy, gz = _to_plot(geometries[c].points["O"])
+        sub.plot([gx - 0.3, gx + 0.3], [gy, gy], [gz, gz], color="0.3", lw=2)
+        sub.set_title(titles.get(c, configuration_title(c)), fontsize=LABEL_PT, pad=0)
+    return fig
 
 
 def mode_number_text(result, mode: int) -> str:
@@ -437,6 +619,6 @@ def plot_release_response(ax, result, component: str = "z", label: str | None = 
     response = result.response()
     k = "xyz".index(component)
     ax.plot(response.time_s, response.displacement[k] * 1e3, label=label, **style)
-    ax.set_xlabel("time (s)")
-    ax.set_ylabel(f"{component} (mm)")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel(f"{component} [mm]")
     return ax
