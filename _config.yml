@@ -85,6 +85,8 @@ sphinx:
       - sphinx.ext.napoleon
       - microscope_support.book.sphinx_api
       - microscope_support.book.sphinx_print
+      # {stand-drawing}: the drawing of the stand in the introduction, made by the package
+      - microscope_support.book.sphinx_figures
       # {glue:text} shows a value glued as 'not defined' in words under any number format.
       - microscope_support.book.glue
     numfig: true
@@ -146,14 +148,19 @@ sphinx:
         \setmonofont{FreeMono}[Scale=0.9]
       # (microscope_support.book.sphinx_print gives wide tables column widths; such
       # columns are set ragged-right, not justified)
+      # A figure never taller than most of the page, so that its caption stays above the
+      # footer (a tall grid of mode shapes ran off it); floats go where they fit ("htbp"),
+      # not forced "here", which left half-empty pages before tall figures (issue 17).
       preamble: |
         \setcounter{secnumdepth}{-2}
+        \usepackage[export]{adjustbox}
+        \renewcommand{\sphinxincludegraphics}[2][]{\includegraphics[max width=\linewidth,max totalheight=0.78\textheight,keepaspectratio,#1]{#2}}
         \makeatletter
         \newcolumntype{\X}[2]{>{\raggedright\arraybackslash}p{\dimexpr
           (\linewidth-\spx@arrayrulewidth)*#1/#2-\tw@\tabcolsep-\spx@arrayrulewidth\relax}}
         \makeatother
       sphinxsetup: "TitleColor={rgb}{0,0,0}, InnerLinkColor={rgb}{0.1,0.3,0.45}, OuterLinkColor={rgb}{0.1,0.3,0.45}"
-      figure_align: "H"
+      figure_align: "htbp"
       printindex: ""
     latex_show_urls: footnote
     latex_show_pagerefs: false

@@ -36,6 +36,9 @@ __all__ = [
     "animate_modes",
     "AnimationOutput",
     "plot_release_response",
+    "COLUMN_IN",
+    "READING_RC",
+    "reading_size",
 ]
 
 #: The chain drawn as the stand: O - A - B - C - D, the microscope's centre of mass last.
@@ -48,6 +51,30 @@ JOINT_LABELS = ("O", "A", "B", "C", "D")
 
 #: Font sizes [pt] at the figure's own size (the book shows the figures unscaled).
 TICK_PT, LABEL_PT, TITLE_PT = 9, 9, 10
+#: Width of the book's text column [inch] at 100 dpi: a figure this wide is shown unscaled,
+#: so that its 9 pt labels read as 9 pt (issue 17: no figure shrunk to 70 %).
+COLUMN_IN = 7.6
+#: matplotlib settings of a figure at reading size: 100 dpi (the PNG's pixels are the
+#: page's), every text at least 9 pt.
+READING_RC = {
+    "figure.dpi": 100,
+    "savefig.dpi": 100,
+    "font.size": 9,
+    "axes.labelsize": 9,
+    "axes.titlesize": 10,
+    "xtick.labelsize": 9,
+    "ytick.labelsize": 9,
+    "legend.fontsize": 9,
+    "legend.title_fontsize": 9,
+    "figure.titlesize": 10,
+}
+
+
+def reading_size():
+    """Set :data:`READING_RC` (call before making a figure for the book)."""
+    import matplotlib.pyplot as plt
+
+    plt.rcParams.update(READING_RC)
 _UNDEFORMED, _DEFORMED, _MICROSCOPE = "0.65", "C0", "gold"
 
 
@@ -400,6 +427,42 @@ def mode_number_text(result, mode: int) -> str:
     return f"Mode {mode}: {f} Hz, ζ = {100 * z:.1f} %"
 
 
+def mode_description(result, mode: int, springs: int = 2) -> str:
+    """A line of words on mode ``mode`` (the numbering of :func:`mode_number_text`): where
+    the microscope moves and which joint springs hold most of the mode's strain energy,
+    e.g. "microscope along z (horizontal); springs TAy 61 %, TOy 22 %".
+
+    The direction is the largest component of the microscope's modal displacement (model
+    axes, y vertical); the energy share of spring i is K_ii |q_i|^2 over the sum, with q the
+    mode's (complex) joint rotations.
+
+    Parameters
+    ----------
+    result : Result
+        An evaluated design.
+    mode : int
+        1-based mode number.
+    springs : int
+        How many springs to name.
+    """
+    from microscope_support.model.naming import STIFFNESS_NAMES
+
+    index = result.check_mode(mode) - 1
+    _, _, shapes = result.mode_shapes
+    q = np.asarray(shapes[:, index])
+    energy = np.diag(result.matrices.stiffness) * np.abs(q) ** 2
+    share = energy / energy.sum() if energy.sum() > 0 else energy
+    top = [i for i in np.argsort(share)[::-1][:springs] if share[i] >= 0.05]
+    strain = ", ".join(f"{STIFFNESS_NAMES[i]} {100 * share[i]:.0f} %" for i in top)
+    u = np.abs(np.einsum("pij,j->pi", result.matrices.point_jacobians, q))
+    microscope = u[POINTS.index("Microscope")]
+    if microscope.max() < 0.1 * u.max():
+        where = "microscope nearly still"
+    else:
+        k = int(np.argmax(microscope))
+        where = f"microscope along {'xyz'[k]} ({'vertical' if k == 1 else 'horizontal'})"
+    return f"{where}; springs {strain}"
+
 def _is_overdamped(result, mode: int) -> bool:
     return bool(result.modes.iloc[result.check_mode(mode) - 1]["damping_ratio"] >= 1)
 
@@ -448,7 +511,9 @@ def plot_mode_shape(
     else:
         u = _complex_pattern(result, mode).real
         draw_stand(ax, positions + u / np.max(np.abs(u)) * scale_m, color=_DEFORMED, joints=False)
-    ax.set_title(title or mode_number_text(result, mode), fontsize=TITLE_PT)
+    if title is None:
+        title = mode_number_text(result, mode) + "\n" + mode_description(result, mode).replace("; ", "\n")
+    ax.set_title(title, fontsize=LABEL_PT, linespacing=1.15)
     return ax
 
 
@@ -475,11 +540,15 @@ def mode_shape_grid(result, modes, columns: int = 3, width_in: float = 7.6, scal
     columns = max(1, min(columns, len(modes)))
     rows = -(-len(modes) // columns)
     panel = width_in / columns
-    fig = plt.figure(figsize=(width_in, panel * rows * 1.12))
-    fig.subplots_adjust(left=0.0, right=0.96, bottom=0.01, top=1 - 0.3 / (panel * rows), wspace=0.08, hspace=0.22)
+    title_in = 0.62  # three lines of 9 pt: the mode's frequency and damping, then its words
+    height = rows * (panel * 0.95 + title_in)
+    fig = plt.figure(figsize=(width_in, height))
+    fig.subplots_adjust(
+        left=0.02, right=0.95, bottom=0.02, top=1 - title_in / height, wspace=0.18, hspace=title_in / panel + 0.05
+    )
     for k, mode in enumerate(modes):
         ax = fig.add_subplot(rows, columns, k + 1, projection="3d")
-        plot_mode_shape(ax, result, mode, scale_m=scale_m, labels=False)
+        plot_mode_shape(ax, result, mode, scale_m=scale_m, labels=True)
     return fig
 
 

@@ -43,7 +43,10 @@ __all__ = [
     "REQUIRED_TOOLS",
     "DEBIAN_PACKAGES",
     "missing_tools",
+    "PRINT_EXCLUDED",
     "print_toc",
+    "print_config",
+    "commit_date",
     "stage_for_print",
     "build_pdf",
     "main",
@@ -84,6 +87,13 @@ def missing_tools() -> list[str]:
     return [tool for tool in REQUIRED_TOOLS if shutil.which(tool) is None]
 
 
+#: Pages of the HTML book that the PDF leaves out: the API reference (about 150 pages of
+#: docstrings; issue 17: the PDF is the book, the API is read in the HTML).
+PRINT_EXCLUDED = ("book/api", "book/api-library", "book/api-thesis", "book/api-book")
+#: What a link to a left-out page becomes in the PDF's text.
+_EXCLUDED_LINK = re.compile(r"\{doc\}`(?:[^`<]*<)?(?:\.\./)?(?:book/)?api(?:-library|-thesis|-book)?>?`")
+_EXCLUDED_TEXT = "the API reference of the HTML book"
+
 #: The page the print table of contents starts from (holds only the book's title: LaTeX
 #: sets the first document's title as the document's own, and its pages as chapters).
 PRINT_ROOT = "book/print-root"
@@ -103,8 +113,43 @@ def print_toc(toc: dict) -> dict:
         raise ValueError(f"not a jb-book table of contents with a root: {sorted(toc)}")
     chapters = [{"file": toc["root"]}]
     for part in toc.get("parts", [{"chapters": toc.get("chapters", [])}]):
-        chapters += [dict(chapter) for chapter in part.get("chapters", [])]
+        for chapter in part.get("chapters", []):
+            if chapter.get("file") in PRINT_EXCLUDED:
+                continue
+            chapter = dict(chapter)
+            if "sections" in chapter:
+                chapter["sections"] = [s for s in chapter["sections"] if s.get("file") not in PRINT_EXCLUDED]
+                if not chapter["sections"]:
+                    del chapter["sections"]
+            chapters.append(chapter)
     return {"format": "jb-book", "root": PRINT_ROOT, "chapters": chapters}
+
+
+def commit_date(repo: Path = REPO_ROOT) -> str | None:
+    """The date (YYYY-MM-DD) of the checked-out commit, or None outside a git checkout: the
+    one date the PDF prints (issue 17: no build date)."""
+    try:
+        completed = subprocess.run(
+            ["git", "-C", str(repo), "log", "-1", "--format=%cs"], capture_output=True, text=True, timeout=30
+        )
+    except (OSError, subprocess.TimeoutExpired):
+        return None
+    date = completed.stdout.strip()
+    return date if completed.returncode == 0 and re.fullmatch(r"\d{4}-\d{2}-\d{2}", date) else None
+
+
+def print_config(config: dict, date: str | None) -> dict:
+    """The book's ``_config.yml`` for print: no copyright year, the title page dated by the
+    commit (``date``; no date if None), never by the build."""
+    config = dict(config)
+    config.pop("copyright", None)
+    sphinx = dict(config.get("sphinx") or {})
+    options = dict(sphinx.get("config") or {})
+    options["today"] = date or ""
+    options["copyright"] = ""
+    sphinx["config"] = options
+    config["sphinx"] = sphinx
+    return config
 
 
 def stage_for_print(staging: Path, target: Path) -> Path:
@@ -118,8 +163,16 @@ def stage_for_print(staging: Path, target: Path) -> Path:
     toc = yaml.safe_load((staging / "_toc.yml").read_text(encoding="utf-8"))
     (target / "_toc.yml").write_text(yaml.safe_dump(print_toc(toc), sort_keys=False), encoding="utf-8")
     config = yaml.safe_load((staging / "_config.yml").read_text(encoding="utf-8"))
+    (target / "_config.yml").write_text(
+        yaml.safe_dump(print_config(config, commit_date()), sort_keys=False), encoding="utf-8"
+    )
     title = config.get("title", "The book")
     (target / f"{PRINT_ROOT}.md").write_text(f"# {title}\n", encoding="utf-8")
+    # links to the pages left out become words
+    for page in target.rglob("*.md"):
+        text = page.read_text(encoding="utf-8")
+        if _EXCLUDED_LINK.search(text):
+            page.write_text(_EXCLUDED_LINK.sub(_EXCLUDED_TEXT, text), encoding="utf-8")
     return target
 
 

@@ -556,25 +556,16 @@ def evidence_tables(evidence: dict) -> dict:
 
 # ---------------------------------------------------------------------------- figures
 def stand_figure(design, configurations=None):
-    """The stand in each configuration of Table 2.1, drawn from the model's kinematics,
-    joints O-D labelled and links named (thesis Figures 2.1-2.3 and 4.13)."""
-    import matplotlib.pyplot as plt
-
+    """The stand drawn from the model's kinematics (thesis Figures 2.1-2.3 and 4.13): the
+    first configuration large, bodies named, joints O-D labelled with their spring axes and
+    the load; below, each configuration of Table 2.1
+    (:func:`microscope_support.plotting.plot_stand_overview`)."""
     from microscope_support import plotting
     from microscope_support.dynamics.evaluation import evaluate
     from microscope_support.model.matrices import check_configurations
-    from microscope_support.thesis.ch2 import table_2_1
 
-    names = table_2_1().set_index("configuration")["name"]
-    configurations = check_configurations(configurations)
-    columns = min(3, len(configurations))
-    rows = -(-len(configurations) // columns)
-    fig = plt.figure(figsize=(7.6, 2.8 * rows))
-    for k, c in enumerate(configurations):
-        ax = fig.add_subplot(rows, columns, k + 1, projection="3d")
-        plotting.plot_stand(ax, evaluate(design, c), title=f"{c}: {names[c]}")
-    fig.subplots_adjust(left=0.0, right=0.97, bottom=0.03, top=0.93, wspace=0.12, hspace=0.18)
-    return fig
+    plotting.reading_size()
+    return plotting.plot_stand_overview({c: evaluate(design, c) for c in check_configurations(configurations)})
 
 
 def release_figure(design, configurations):
@@ -587,6 +578,7 @@ def release_figure(design, configurations):
     from microscope_support.model.matrices import check_configurations
     from microscope_support.thesis.ch2 import thesis_static_deflections_mm
 
+    plotting.reading_size()
     configurations = check_configurations(configurations)
     thesis = thesis_static_deflections_mm()
     fig, axes = plt.subplots(

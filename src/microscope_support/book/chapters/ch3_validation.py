@@ -939,7 +939,10 @@ def fumu_methods_table(methods: pd.DataFrame):
 def _figure(width_in: float, height_in: float, columns: int = 1, rows: int = 1):
     import matplotlib.pyplot as plt
 
-    return plt.subplots(rows, columns, figsize=(width_in, height_in))
+    from microscope_support.plotting import COLUMN_IN, reading_size
+
+    reading_size()  # 100 dpi, 9 pt: shown unscaled in the text column
+    return plt.subplots(rows, columns, figsize=(min(width_in, COLUMN_IN), height_in))
 
 
 def _finish(fig, axes):
@@ -968,7 +971,7 @@ def static_deflection_figure(points: pd.DataFrame, com: pd.DataFrame, explanatio
     ax.set_xticks(x, chain)
     ax.set_xlabel("point along the stand (configuration 4)")
     ax.set_ylabel("static deflection in z [mm]")
-    ax.legend(fontsize=8)
+    ax.legend()
     return _finish(fig, ax)
 
 
@@ -987,7 +990,7 @@ def damping_figure(damping: pd.DataFrame, summary: Mapping[str, float], reading:
     ax.set_xticks(c)
     ax.set_xlabel("configuration (Table 2.1)")
     ax.set_ylabel("damping ratio, first mode [%]")
-    ax.legend(fontsize=8, loc="upper left")
+    ax.legend(loc="upper left")
     ax.grid(alpha=0.3, axis="y")
     fig.tight_layout()
     return fig
@@ -1002,7 +1005,7 @@ def release_record_figure(record, configuration: int):
     top.set_xlabel("time [s]")
     top.set_ylabel("displacement z [mm]")
     top.set_title(f"{SYNTHETIC}: microscope, configuration {configuration}", fontsize=9)
-    top.legend(fontsize=8)
+    top.legend()
     decay = record.free_decay_m
     late = record.release_index + decay.size // 2  # a crest in the second half of the decay
     period = max(1, int(fs / record.natural_frequency_hz))
@@ -1019,7 +1022,7 @@ def release_record_figure(record, configuration: int):
     bottom.set_xlabel("time [s]")
     bottom.set_ylabel("displacement z [µm]")
     bottom.set_title("SYNTHETIC: 0.1 s around a crest late in the decay, sample by sample", fontsize=9)
-    bottom.legend(fontsize=8)
+    bottom.legend()
     return _finish(fig, (top, bottom))
 
 
@@ -1039,7 +1042,7 @@ def staircase_figure(staircase):
     ax.set_title(
         f"{SYNTHETIC}: stepped loads {staircase.masses_kg.min():g} ... {staircase.masses_kg.max():g} kg", fontsize=9
     )
-    ax.legend(fontsize=8, loc="upper left")
+    ax.legend(loc="upper left")
     return _finish(fig, ax)
 
 
@@ -1079,7 +1082,7 @@ def spectrum_figure(record, estimates: pd.DataFrame):
     ax.set_xlabel("f [Hz]")
     ax.set_ylabel("|P1(f)| [mm]")
     ax.set_title(f"{SYNTHETIC}: spectrum of the free decay", fontsize=9)
-    ax.legend(fontsize=8)
+    ax.legend()
     return _finish(fig, ax)
 
 
@@ -1142,7 +1145,7 @@ def envelope_figure(record):
     for ax in (left, right):
         ax.set_xlabel("time after the release [s]")
         if ax.get_legend_handles_labels()[0]:
-            ax.legend(fontsize=7)
+            ax.legend()
     fig.suptitle(f"{SYNTHETIC}: envelope and extrema", fontsize=9)
     return _finish(fig, (left, right))
 
@@ -1168,5 +1171,5 @@ def fumu_readings_figure(readings: pd.DataFrame, errata: Mapping[str, float]):
         ax.plot(row.end_mass_kg, row.natural_frequency_hz, "ko", mfc="none")
     ax.set_xlabel("end mass [kg]")
     ax.set_ylabel("natural frequency [Hz]")
-    ax.legend(fontsize=8)
+    ax.legend()
     return _finish(fig, ax)

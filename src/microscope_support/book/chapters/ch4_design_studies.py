@@ -440,9 +440,9 @@ UNCORRELATED_MASSES = {"M1": "the Base", "M2": "the Support", "M4": "the Yoke", 
 
 #: Axis names of the redistribution tables and figures.
 REDISTRIBUTION_AXES = {
-    "horizontal": ("Arm $l_{a,x}$ (m)", "Support $l_{s,x}$", "m", "trial (Table 4.4 column by column)"),
-    "vertical": ("Support $l_{s,y}$ (m)", "Base $l_{b,y}$", "m", "trial (Table 4.5 column by column)"),
-    "mass": ("Arm (kg)", "Yoke", "kg", "trial (Table 4.7 column by column)"),
+    "horizontal": ("Arm $l_{a,x}$ [m]", "Support $l_{s,x}$", "m", "trial (Table 4.4 column by column)"),
+    "vertical": ("Support $l_{s,y}$ [m]", "Base $l_{b,y}$", "m", "trial (Table 4.5 column by column)"),
+    "mass": ("Arm [kg]", "Yoke", "kg", "trial (Table 4.7 column by column)"),
 }
 
 GROUP_WORDS = {
@@ -625,17 +625,24 @@ def design_note(design: Design, configurations=None) -> str:
 def _plt():
     import matplotlib.pyplot as plt
 
-    plt.rcParams.update({"figure.dpi": 90, "axes.grid": True, "grid.alpha": 0.3})
+    from microscope_support.plotting import reading_size
+
+    reading_size()  # 100 dpi, 9 pt: shown unscaled in the text column
+    plt.rcParams.update({"axes.grid": True, "grid.alpha": 0.3})
     return plt
 
 
 def study_figure(study: pd.DataFrame, panels, configuration: int = 4, x: str = "relative", thesis_s=None):
     """One column per panel (title, [variables]); rows S, settling time, static deflection,
     against the variable's value in % of the design's (``x="relative"``) or of the link
-    length (``"absolute"``); a star at the thesis's initial S."""
+    length (``"absolute"``); a star at the thesis's initial S. Each column's legend stands
+    above it, outside the axes, so that it covers no data (issue 17)."""
+    from microscope_support.plotting import COLUMN_IN
+
     plt = _plt()
     part = study[study["configuration"] == configuration]
-    fig, axes = plt.subplots(3, len(panels), figsize=(3.1 * len(panels), 6.4), sharex="col", squeeze=False)
+    width = COLUMN_IN if len(panels) > 1 else 3.4
+    fig, axes = plt.subplots(3, len(panels), figsize=(width, 7.0), sharex="col", squeeze=False)
     # fixed spacing (the page's bbox_inches="tight" trims the margins): a layout engine would
     # draw each 12-axes figure once more
     for j, (title, names) in enumerate(panels):
@@ -645,14 +652,16 @@ def study_figure(study: pd.DataFrame, panels, configuration: int = 4, x: str = "
             for i, measure in enumerate(MEASURE_LABELS):
                 axes[i, j].plot(xs, rows[measure], "o-", ms=3, color=AXIS_COLOURS[k % 4], label=name)
         if thesis_s is not None and x == "relative":
-            axes[0, j].plot([100], [thesis_s], "k*", ms=9, label="thesis, initial")
-        axes[0, j].set_title(title, fontsize=10)
-        axes[0, j].legend(fontsize=7)
-        axes[2, j].set_xlabel("% of initial value" if x == "relative" else "% of link length")
+            axes[0, j].plot([100], [thesis_s], "k*", ms=9, label="thesis")
+        axes[0, j].legend(
+            loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=2, title=title, frameon=False,
+            handlelength=1.2, columnspacing=0.8, borderaxespad=0.2,
+        )
+        axes[2, j].set_xlabel("% of initial" if x == "relative" else "% of link length")
     for i, label in enumerate(MEASURE_LABELS.values()):
         axes[i, 0].set_ylabel(label)
     fig.subplots_adjust(
-        left=0.08 if len(panels) > 1 else 0.25, right=0.98, bottom=0.08, top=0.95, wspace=0.34, hspace=0.12
+        left=0.1 if len(panels) > 1 else 0.25, right=0.98, bottom=0.07, top=0.86, wspace=0.45, hspace=0.12
     )
     return fig
 
@@ -667,14 +676,14 @@ def trial_figure(redistribution: pd.DataFrame, kind: str):
     """The 25 cells of a redistribution against their trial number; stars: the valid cells."""
     plt = _plt()
     r = redistribution.sort_values("trial")
-    fig, axes = plt.subplots(1, 3, figsize=(11, 3.0), constrained_layout=True)
+    fig, axes = plt.subplots(1, 3, figsize=(7.6, 2.9), constrained_layout=True)
     for ax, measure in zip(axes, MEASURE_LABELS):
         ax.plot(r["trial"], r[measure], ".", color="0.6", label=f"all {len(r)} cells")
         valid = r[r["valid"]]
         ax.plot(valid["trial"], valid[measure], "b*", ms=9, label="valid (kept sum)")
-        ax.set_xlabel(REDISTRIBUTION_AXES[kind][3])
         ax.set_ylabel(MEASURE_LABELS[measure])
-    axes[0].legend(fontsize=7)
+    fig.legend(*axes[0].get_legend_handles_labels(), loc="outside upper center", ncol=2, frameon=False)
+    fig.supxlabel(REDISTRIBUTION_AXES[kind][3], fontsize=9)
     return fig
 
 
@@ -682,12 +691,12 @@ def response_figure(cases: dict, component: str = "z", title: str | None = None)
     """The microscope's displacement in time for a few cases (:func:`sweeps.displacement_responses`)."""
     plt = _plt()
     frame = sweeps.displacement_responses(cases, components=(component,))
-    fig, ax = plt.subplots(figsize=(8, 3.0), constrained_layout=True)
+    fig, ax = plt.subplots(figsize=(7.6, 3.0), constrained_layout=True)
     for (label, part), style in zip(frame.groupby("case", sort=False), ["r-", "b:", "g--"]):
         ax.plot(part["time_s"], part["displacement_mm"], style, lw=1.2, label=label)
     ax.set_xlabel("time [s]")
     ax.set_ylabel(f"microscope {component} [mm]")
-    ax.legend(fontsize=8)
+    ax.legend(loc="best")
     if title:
         ax.set_title(title, fontsize=10)
     return fig
@@ -696,7 +705,7 @@ def response_figure(cases: dict, component: str = "z", title: str | None = None)
 def configurations_figure(study: pd.DataFrame, configurations):
     """The Arm length study in each configuration (thesis Figure 4.14)."""
     plt = _plt()
-    fig, axes = plt.subplots(1, 3, figsize=(11, 3.2), constrained_layout=True)
+    fig, axes = plt.subplots(1, 3, figsize=(7.6, 3.0), constrained_layout=True)
     arm = study[study["variable"] == "L3"]
     for c in configurations:
         part = arm[arm["configuration"] == c].sort_values("level")
@@ -705,21 +714,21 @@ def configurations_figure(study: pd.DataFrame, configurations):
     for ax, label in zip(axes, MEASURE_LABELS.values()):
         ax.set_xlabel("Arm length L3 [m]")
         ax.set_ylabel(label)
-    axes[0].legend(fontsize=7)
+    fig.legend(*axes[0].get_legend_handles_labels(), loc="outside upper center", ncol=3, frameon=False)
     return fig
 
 
 def force_direction_figure(frame: pd.DataFrame):
     """Displacement measured in z (top) and x (bottom) for the force in z and in x."""
     plt = _plt()
-    fig, axes = plt.subplots(2, 1, figsize=(8, 5.2), sharex=True, constrained_layout=True)
+    fig, axes = plt.subplots(2, 1, figsize=(7.6, 5.0), sharex=True, constrained_layout=True)
     for ax, component in zip(axes, ("z", "x")):
         for (label, part), style in zip(
             frame[frame["component"] == component].groupby("case", sort=False), ["r-", "b:"]
         ):
             ax.plot(part["time_s"], part["displacement_mm"], style, lw=1.2, label=label)
         ax.set_ylabel(f"measured in {component} [mm]")
-        ax.legend(fontsize=8)
+        ax.legend(loc="best")
     axes[1].set_xlabel("time [s]")
     return fig
 
@@ -731,7 +740,7 @@ def optimisation_figure(optimum_performance: pd.DataFrame, combined: pd.DataFram
     perf = optimum_performance.set_index("configuration")
     thesis_412 = thesis_settling_times("table_4_12_initial_performance").reindex(perf.index)
     thesis_414 = thesis_settling_times("table_4_14_improved_performance").reindex(perf.index)
-    fig, ax = plt.subplots(figsize=(8, 3.2), constrained_layout=True)
+    fig, ax = plt.subplots(figsize=(7.6, 3.4), constrained_layout=True)
     width = 0.27
     xs = np.arange(len(perf))
     ax.bar(xs - width, perf["initial_settling_time_s"], width, label="initial")
@@ -741,14 +750,14 @@ def optimisation_figure(optimum_performance: pd.DataFrame, combined: pd.DataFram
     ax.plot(xs, thesis_414["settling_time_s"], "r_", ms=14, mew=2, label="thesis, Table 4.14")
     ax.set_xticks(xs, [f"config. {c}" for c in perf.index])
     ax.set_ylabel("settling time [s]")
-    ax.legend(fontsize=7, ncol=2)
+    fig.legend(loc="outside upper center", ncol=3, frameon=False)
     return fig
 
 
 def sobol_figure(ts_table: pd.DataFrame, s_table: pd.DataFrame):
     """First-order and total indices of the twelve most influential variables."""
     plt = _plt()
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.6), constrained_layout=True)
+    fig, axes = plt.subplots(1, 2, figsize=(7.6, 4.6), constrained_layout=True)
     for ax, (title, frame) in zip(
         axes, (("mean settling time, six configurations", ts_table), ("S, configuration 4", s_table))
     ):
@@ -759,7 +768,7 @@ def sobol_figure(ts_table: pd.DataFrame, s_table: pd.DataFrame):
         ax.set_yticks(ys, top.index)
         ax.set_xlabel("Sobol index")
         ax.set_title(title, fontsize=10)
-        ax.legend(fontsize=8, loc="lower right")
+        ax.legend(loc="lower right")
     return fig
 
 

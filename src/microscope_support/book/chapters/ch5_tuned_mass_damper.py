@@ -448,11 +448,14 @@ def line_diagram_figure(
 ):
     """The line diagram of Appendix A / Figure 5.2 recomputed (2 x 2 panels)."""
     import matplotlib.pyplot as plt
+    from microscope_support.plotting import reading_size
+
+    reading_size()  # 100 dpi, 9 pt: shown unscaled in the text column
 
     from microscope_support.damper import two_mass as tmd
 
     low, high = frequency_range_hz
-    fig, axes = plt.subplots(2, 2, figsize=(10, 7), sharex=True, sharey=True)
+    fig, axes = plt.subplots(2, 2, figsize=(7.6, 6.2), sharex=True, sharey=True)
     for row, definition in enumerate(tmd.ADDED_DAMPING_DEFINITIONS):
         for col, zeta1 in enumerate(zeta1_values):
             ax = axes[row, col]
@@ -481,8 +484,8 @@ def line_diagram_figure(
     for ax in axes[1]:
         ax.set_xlabel("frequency ratio q = f2 / f1")
     for ax in axes[:, 0]:
-        ax.set_ylabel("added damping (%)")
-    axes[0, 1].legend(fontsize=8, loc="upper right")
+        ax.set_ylabel("added damping [%]")
+    axes[0, 1].legend(loc="upper right")
     fig.tight_layout()
     return fig
 
@@ -567,11 +570,11 @@ def _responses(ax, results: dict, configuration: int, which):
         style, color, label = styles[name]
         ax.plot(r.time_s, r.displacement[2] * 1e3, style, color=color, lw=2 if name == "optimal" else 1.2, label=label)
     ax.set_xlim(3.5, 12)
-    ax.set_xlabel("time (s)")
-    ax.set_ylabel("microscope z (mm)")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("microscope z [mm]")
     ax.set_title(f"configuration {configuration}", fontsize=11)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=9)
+    ax.legend()
 
 
 def response_figures(results: dict, configurations=(4, 1)):
@@ -579,12 +582,15 @@ def response_figures(results: dict, configurations=(4, 1)):
     "none", "optimal" and "practical" in the two configurations of Figure 5.5 (4 and 1;
     Figure 5.4 is the first)."""
     import matplotlib.pyplot as plt
+    from microscope_support.plotting import reading_size
+
+    reading_size()  # 100 dpi, 9 pt: shown unscaled in the text column
 
     first, second = configurations
-    fig4, ax = plt.subplots(figsize=(7, 3.2))
+    fig4, ax = plt.subplots(figsize=(7.6, 3.2))
     _responses(ax, results, first, ("optimal",))
     fig4.tight_layout()
-    fig5, axes = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+    fig5, axes = plt.subplots(2, 1, figsize=(7.6, 6), sharex=True)
     _responses(axes[0], results, first, ("optimal", "practical"))
     _responses(axes[1], results, second, ("optimal", "practical"))
     fig5.tight_layout()
@@ -803,11 +809,14 @@ def definitions_table(practical: pd.DataFrame, definitions):
 def envelope_figure(result, band: float):
     """Release response of ``result``, its analytic envelope, the band and settling times."""
     import matplotlib.pyplot as plt
+    from microscope_support.plotting import reading_size
+
+    reading_size()  # 100 dpi, 9 pt: shown unscaled in the text column
 
     t = np.linspace(0, 4, 2001)
     modes = result.release_modes
     x = modes.displacement(t) / modes.initial_displacement_m
-    fig, ax = plt.subplots(figsize=(7, 3.6))
+    fig, ax = plt.subplots(figsize=(7.6, 3.6))
     ax.semilogy(t, np.abs(x), color="green", lw=1, label="|release response| (ideal step)")
     ax.semilogy(t, modes.envelope(t), color="black", lw=1.2, label="analytic envelope")
     ax.axhline(band, color="grey", lw=1.5, label="2 % band")
@@ -818,20 +827,20 @@ def envelope_figure(result, band: float):
         label = name.replace("_", " ")
         if _finite(ts) and ts <= t[-1]:
             ax.axvline(ts, ls=style, color="C3", lw=1)
-            ax.text(ts + 0.02, 0.5 / 3**k, f"{label}: {ts:.2f} s", fontsize=8)
+            ax.text(ts + 0.02, 0.5 / 3**k, f"{label}: {ts:.2f} s", fontsize=9)
         else:
             ax.text(
                 0.98,
                 0.5 / 3**k,
                 f"{label}: {seconds_text(ts)}",
-                fontsize=8,
+                fontsize=9,
                 ha="right",
                 transform=ax.get_yaxis_transform(),
             )
     ax.set_ylim(1e-3, 2)
-    ax.set_xlabel("time after release (s)")
+    ax.set_xlabel("time after release [s]")
     ax.set_ylabel("|displacement| / release amplitude")
-    ax.legend(fontsize=8, loc="lower left")
+    ax.legend(loc="lower left")
     ax.grid(alpha=0.3, which="both")
     fig.tight_layout()
     return fig
@@ -847,6 +856,9 @@ def bode_figure(results: dict, frequencies_hz, configurations=(4, 1)):
     """Receptance |X/F| in two configurations (Figure 5.5's 4 and 1) from ``{(damper name,
     configuration): result}``; returns the figure and the peaks [mm/N] by (configuration, name)."""
     import matplotlib.pyplot as plt
+    from microscope_support.plotting import reading_size
+
+    reading_size()  # 100 dpi, 9 pt: shown unscaled in the text column
 
     from microscope_support.damper.stand_damper import frequency_response_mm_per_n
 
@@ -855,18 +867,18 @@ def bode_figure(results: dict, frequencies_hz, configurations=(4, 1)):
         "optimal": (":", "blue", '"optimal" TMD'),
         "practical": ("--", "green", '"practical" TMD'),
     }
-    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), sharey=True)
+    fig, axes = plt.subplots(1, 2, figsize=(7.6, 3.6), sharey=True)
     peaks = {}
     for ax, c in zip(axes, configurations):
         for name, (style, color, label) in styles.items():
             h = frequency_response_mm_per_n(results[(name, c)], frequencies_hz)
             peaks[(c, name)] = float(h.max())
             ax.semilogy(frequencies_hz, h, style, color=color, label=label)
-        ax.set_xlabel("frequency (Hz)")
+        ax.set_xlabel("frequency [Hz]")
         ax.set_title(f"configuration {c}", fontsize=11)
         ax.grid(alpha=0.3, which="both")
-    axes[0].set_ylabel("|X/F| (mm/N)")
-    axes[0].legend(fontsize=9)
+    axes[0].set_ylabel("|X/F| [mm/N]")
+    axes[0].legend()
     fig.tight_layout()
     return fig, peaks
 
@@ -956,7 +968,7 @@ def robust_table(comparison: pd.DataFrame):
         [
             Column("label", "Damper"),
             Column("m2_kg", "m2 (kg)", ".2f"),
-            Column("f2_hz", "f2 (Hz)", ".3f"),
+            Column("f2_hz", "f2 [Hz]", ".3f"),
             Column("zeta2", "ζ2", ".3f"),
             Column("worst_envelope_s", "Worst envelope (s)", defined(".2f")),
             Column("worst_measured_s", "Worst measured (s)", defined(".2f")),
@@ -982,7 +994,7 @@ def tradeoff_table(tradeoff: pd.DataFrame):
         [
             Column("mu_text", "Mass ratio μ"),
             Column("m2_kg", "m2 (kg)", ".3f"),
-            Column("f2_hz", "f2 (Hz)", ".3f"),
+            Column("f2_hz", "f2 [Hz]", ".3f"),
             Column("zeta2", "ζ2", ".3f"),
             Column("worst_case_s", "Worst case (s)", defined(".2f")),
             Column("worst_case", "Worst case (configuration, microscope)"),
@@ -994,6 +1006,9 @@ def tradeoff_table(tradeoff: pd.DataFrame):
 def tradeoff_figure(tradeoff: pd.DataFrame, comparison: pd.DataFrame, m1_kg: float):
     """Worst-case settling time of the robust damper against its mass ratio."""
     import matplotlib.pyplot as plt
+    from microscope_support.plotting import reading_size
+
+    reading_size()  # 100 dpi, 9 pt: shown unscaled in the text column
 
     cmp = comparison.set_index("damper")
     fig, ax = plt.subplots(figsize=(6.5, 3.8))
@@ -1013,10 +1028,10 @@ def tradeoff_figure(tradeoff: pd.DataFrame, comparison: pd.DataFrame, m1_kg: flo
         )
     ax.set_xlim(0, None)
     ax.set_xlabel("mass ratio μ = m2 / m1")
-    ax.set_ylabel("worst-case settling time (s)")
+    ax.set_ylabel("worst-case settling time [s]")
     ax.set_ylim(0, None)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.legend()
     fig.tight_layout()
     return fig
 
@@ -1024,13 +1039,16 @@ def tradeoff_figure(tradeoff: pd.DataFrame, comparison: pd.DataFrame, m1_kg: flo
 def landscape_figure(robust_design, practical, optimal):
     """Worst-case settling time over the initial (f2, zeta2) grid of a robust design."""
     import matplotlib.pyplot as plt
+    from microscope_support.plotting import reading_size
+
+    reading_size()  # 100 dpi, 9 pt: shown unscaled in the text column
 
     fig, ax = plt.subplots(figsize=(6.5, 4.2))
     if robust_design is not None and robust_design.grid:
         g = robust_design.grid
         values = np.where(np.isfinite(g["worst_case_s"]), np.minimum(g["worst_case_s"], 8), 8)
         cs = ax.contourf(g["f2_hz"], g["zeta2"], values.T, levels=16, cmap="viridis_r")
-        fig.colorbar(cs, ax=ax, label="worst-case settling time (s), clipped at 8 s")
+        fig.colorbar(cs, ax=ax, label="worst-case settling time [s], clipped at 8 s")
         ax.plot(
             robust_design.damper.frequency_hz,
             robust_design.damper.damping_ratio,
@@ -1041,7 +1059,7 @@ def landscape_figure(robust_design, practical, optimal):
         )
         ax.plot(practical.frequency_hz, practical.damping_ratio, "s", color="red", label="practical (Table 5.3)")
         ax.plot(optimal.frequency_hz, optimal.damping_ratio, "^", color="orange", label="optimal (Table 5.2)")
-        ax.legend(fontsize=8)
+        ax.legend()
     else:
         ax.text(
             0.5,
@@ -1050,7 +1068,7 @@ def landscape_figure(robust_design, practical, optimal):
             ha="center",
             transform=ax.transAxes,
         )
-    ax.set_xlabel("f2 (Hz)")
+    ax.set_xlabel("f2 [Hz]")
     ax.set_ylabel("ζ2")
     fig.tight_layout()
     return fig
@@ -1060,8 +1078,11 @@ def landscape_figure(robust_design, practical, optimal):
 def sensitivity_figure(maps: dict):
     """Worst-case settling time of detuned or degraded dampers (one panel per damper)."""
     import matplotlib.pyplot as plt
+    from microscope_support.plotting import reading_size
 
-    fig, axes = plt.subplots(1, len(maps), figsize=(5.2 * len(maps), 4.0), squeeze=False)
+    reading_size()  # 100 dpi, 9 pt: shown unscaled in the text column
+
+    fig, axes = plt.subplots(1, len(maps), figsize=(min(7.6, 3.8 * len(maps)), 3.6), squeeze=False)
     levels = np.linspace(1.0, 8.0, 15)
     cs = None
     for ax, (name, frame) in zip(axes[0], maps.items()):
@@ -1071,9 +1092,9 @@ def sensitivity_figure(maps: dict):
         if values.min() < 4.0 < values.max() or values.min() < 2.0 < values.max():
             ax.contour(x, y, values, levels=[2.0, 3.0, 4.0], colors="white", linewidths=0.8)
         ax.set_title(name, fontsize=11)
-        ax.set_xlabel("shift of f2 (%)")
+        ax.set_xlabel("shift of f2 [%]")
         ax.set_ylabel("fraction of ζ2 left")
-    fig.colorbar(cs, ax=axes[0].tolist(), label="worst-case settling time (s)")
+    fig.colorbar(cs, ax=axes[0].tolist(), label="worst-case settling time [s]")
     return fig
 
 
