@@ -47,7 +47,9 @@ _MEASURE = """() => {
     const body = document.querySelector('main') || document.body;
     const article = document.querySelector('article.bd-article') || body;
     const images = Array.from(body.querySelectorAll('img')).map(img => ({
-        src: img.currentSrc || img.src, complete: img.complete, width: img.naturalWidth}));
+        src: img.currentSrc || img.src, complete: img.complete, width: img.naturalWidth,
+        shown_width: img.getBoundingClientRect().width, alt: img.getAttribute('alt') || '',
+        in_figure: !!img.closest('figure'), in_animation: !!img.closest('.animation')}));
     const clone = body.cloneNode(true);
     clone.querySelectorAll('pre, code, mjx-container, script, style').forEach(e => e.remove());
 
@@ -191,6 +193,55 @@ def test_chapter_figures_are_in_the_page(book, rendered):
         )
         loaded = [image for image in rendered[entry]["images"] if image["width"] > 0]
         assert len(loaded) >= images, f"{entry}: {images} figure outputs, {len(loaded)} loaded images"
+
+
+#: Words the alternative text of a figure has at least (a sentence, not a file name).
+ALT_MIN_WORDS = 8
+#: The least a figure may be scaled down by the page (issue 17: multi-panel figures were
+#: shown at 70 %; a figure made at the column's width at 100 dpi is shown at 100 %).
+SHOWN_MIN_FRACTION = 0.95
+
+
+def test_every_figure_says_what_it_shows(rendered):
+    """A numbered figure's image has alternative text in words (issue 17: it was the image's
+    hash file name)."""
+    checked = 0
+    for entry, result in rendered.items():
+        for image in result["images"]:
+            if not image["in_figure"] or image["in_animation"]:
+                continue
+            checked += 1
+            alt = image["alt"]
+            assert not re.search(r"\.(png|jpe?g|svg)\b|[0-9a-f]{16}", alt), f"{entry}: alt text {alt!r} is a file name"
+            assert len(alt.split()) >= ALT_MIN_WORDS, f"{entry}: alt text {alt!r} of {image['src'][-60:]}"
+    assert checked >= 10, f"only {checked} figures found"
+
+
+def test_figures_are_shown_at_reading_size(rendered):
+    """Every figure is shown (nearly) at its own size, so its 9 pt labels read as 9 pt; the
+    figures are made at most the column's width at 100 dpi (microscope_support.plotting)."""
+    for entry, result in rendered.items():
+        for image in result["images"]:
+            if not image["in_figure"] or not image["width"]:
+                continue
+            fraction = image["shown_width"] / image["width"]
+            assert fraction >= SHOWN_MIN_FRACTION, (
+                f"{entry}: {image['src'][-50:]} is {image['width']} px wide, shown at {fraction:.0%}"
+            )
+
+
+def test_the_first_page_opens_with_the_question_the_drawing_and_the_findings(book):
+    """The introduction: what the thesis asked, the drawing of the stand (made by the package),
+    the findings box, then the results at a glance (issue 17)."""
+    html = (book.html_dir / "book" / "intro.html").read_text(encoding="utf-8")
+    question = html.find("reduce the settling time")
+    drawing = html.find('id="fig-stand"')
+    findings = html.find("admonition findings")
+    table = html.find('id="tab-results-at-a-glance"')
+    assert -1 not in (question, drawing, findings, table), (question, drawing, findings, table)
+    assert question < drawing < findings < table
+    image = re.search(r'<figure[^>]*id="fig-stand".*?<img[^>]*src="([^"]+)"', html, re.S)
+    assert image and (book.html_dir / "book" / image.group(1)).is_file()
 
 
 def test_maths_is_typeset(rendered):

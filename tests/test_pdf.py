@@ -50,11 +50,16 @@ def built_pdf(tmp_path_factory):
     return book, result, text
 
 
+#: The most pages the PDF of the book may have (issue 17: "at most about 120"; it had 251
+#: to 303, 150 of them the API reference).
+MAX_PAGES = 125
+
+
 @pytest.mark.book
 def test_the_pdf_is_built_and_linked_from_the_html(built_pdf):
     book, result, _ = built_pdf
     assert result.pdf == str(book.build_dir / "pdf" / "book.pdf")
-    assert result.pages is not None and result.pages >= 40, result.pages
+    assert result.pages is not None and 40 <= result.pages <= MAX_PAGES, result.pages
     copy = book.html_dir / "book.pdf"
     assert copy.is_file() and copy.stat().st_size == (book.build_dir / "pdf" / "book.pdf").stat().st_size
     intro = (book.html_dir / "book" / "intro.html").read_text(encoding="utf-8")
@@ -119,6 +124,77 @@ def test_the_print_contents_start_with_the_introduction():
     printed = [toc["root"]]
     for chapter in toc["chapters"]:
         printed += [chapter["file"]] + [section["file"] for section in chapter.get("sections", [])]
-    assert printed[1:] == toc_files(), "the PDF must hold every page of the book, in the book's order"
+    expected = [page for page in toc_files() if page not in pdf.PRINT_EXCLUDED]
+    assert printed[1:] == expected, "the PDF must hold every page of the book but the API reference, in order"
+    assert set(pdf.PRINT_EXCLUDED) <= set(toc_files()) and "book/api" in pdf.PRINT_EXCLUDED
     with pytest.raises(ValueError, match="jb-book"):
         pdf.print_toc({"format": "jb-article"})
+
+
+@pytest.mark.book
+def test_the_api_reference_is_not_in_the_pdf(built_pdf):
+    """The API reference stays in the HTML; the PDF says where it is (issue 17)."""
+    _, _, text = built_pdf
+    assert not re.search(r"^\s*API reference\s*$", text, re.MULTILINE), "an API reference chapter"
+    assert "Library: the model and its analyses" not in text
+    # signatures of the library's functions are not printed
+    assert not re.search(r"evaluate\(design, configuration=", text)
+    assert "the API reference of the HTML book" in text
+
+
+@pytest.mark.book
+def test_the_pdf_has_one_date_and_no_copyright_year(built_pdf):
+    """The title page is dated by the commit, not by the build; no "© 2025" (issue 17)."""
+    _, result, text = built_pdf
+    assert "©" not in text and "Copyright" not in text
+    first = subprocess.run(
+        ["pdftotext", "-f", "1", "-l", "2", result.pdf, "-"], capture_output=True, text=True, check=True
+    ).stdout
+    date = pdf.commit_date()
+    assert date is not None and date in first, first[:500]
+
+
+@pytest.mark.book
+def test_no_figure_is_printed_twice(built_pdf, tmp_path):
+    """Each image of the PDF is a different picture (issue 17: Figures 4 and 5 were the same
+    two pages, the animation's first frame)."""
+    import hashlib
+
+    _, result, _ = built_pdf
+    subprocess.run(["pdfimages", "-png", result.pdf, str(tmp_path / "image")], check=True)
+    digests = {}
+    for image in sorted(tmp_path.glob("image-*.png")):
+        digest = hashlib.sha256(image.read_bytes()).hexdigest()
+        assert digest not in digests, f"{image.name} repeats {digests[digest]}"
+        digests[digest] = image.name
+    assert len(digests) >= 10
+
+
+@pytest.mark.book
+def test_the_stand_drawing_opens_the_pdf(built_pdf):
+    """The introduction's drawing of the stand (made by the package) is Figure 1, before the
+    findings and the results at a glance."""
+    _, _, text = built_pdf
+    drawing = re.search(r"Fig(?:ure|\.) 1: The stand as the thesis models it", text)
+    assert drawing, "no Figure 1: the drawing of the stand"
+    assert drawing.start() < text.find("Results at a glance")
+
+
+def test_the_print_configuration_drops_the_copyright_and_dates_by_the_commit():
+    config = {"title": "t", "copyright": "2025", "sphinx": {"config": {"numfig": True}}}
+    printed = pdf.print_config(config, "2026-12-20")
+    assert "copyright" not in printed and printed["sphinx"]["config"]["today"] == "2026-12-20"
+    assert printed["sphinx"]["config"]["numfig"] is True
+    assert config["copyright"] == "2025"  # the book's own configuration is not changed
+
+
+def test_links_to_the_api_reference_become_words(tmp_path):
+    staging = tmp_path / "src"
+    (staging / "book").mkdir(parents=True)
+    (staging / "_toc.yml").write_text("format: jb-book\nroot: book/intro\nchapters:\n- file: book/api\n")
+    (staging / "_config.yml").write_text("title: T\ncopyright: '2025'\n")
+    (staging / "book" / "intro.md").write_text("See {doc}`api` and {doc}`the library <api-library>`; {doc}`cite`.\n")
+    target = pdf.stage_for_print(staging, tmp_path / "print")
+    text = (target / "book" / "intro.md").read_text()
+    assert text == "See the API reference of the HTML book and the API reference of the HTML book; {doc}`cite`.\n"
+    assert "book/api" not in (target / "_toc.yml").read_text()

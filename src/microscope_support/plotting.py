@@ -75,6 +75,8 @@ def reading_size():
     import matplotlib.pyplot as plt
 
     plt.rcParams.update(READING_RC)
+
+
 _UNDEFORMED, _DEFORMED, _MICROSCOPE = "0.65", "C0", "gold"
 
 
@@ -380,8 +382,15 @@ def plot_stand_overview(results, main=None, titles=None, width_in: float = 7.6):
     main_in, small_in = 4.4, 1.75
     fig = plt.figure(figsize=(width_in, main_in + small_in * rows))
     grid = fig.add_gridspec(
-        1 + rows, columns, height_ratios=[main_in] + [small_in] * rows, left=0.0, right=1.0, bottom=0.0, top=0.97,
-        hspace=0.22, wspace=0.02,
+        1 + rows,
+        columns,
+        height_ratios=[main_in] + [small_in] * rows,
+        left=0.0,
+        right=1.0,
+        bottom=0.0,
+        top=0.97,
+        hspace=0.22,
+        wspace=0.02,
     )
     ax = fig.add_subplot(grid[0, :], projection="3d")
     everything = np.vstack([geometry_positions(g) for g in geometries.values()])
@@ -394,8 +403,14 @@ def plot_stand_overview(results, main=None, titles=None, width_in: float = 7.6):
     ]
     handles.append(Line2D([], [], color=_LOAD_COLOUR, lw=2.5, label="load, held then released"))
     fig.legend(
-        handles=handles, loc="upper left", bbox_to_anchor=(0.0, 0.96), fontsize=LABEL_PT, frameon=False,
-        title="torsional springs of the joints O, A, B, C", title_fontsize=LABEL_PT, alignment="left",
+        handles=handles,
+        loc="upper left",
+        bbox_to_anchor=(0.0, 0.96),
+        fontsize=LABEL_PT,
+        frameon=False,
+        title="torsional springs of the joints O, A, B, C",
+        title_fontsize=LABEL_PT,
+        alignment="left",
     )
     for k, c in enumerate(small):
         sub = fig.add_subplot(grid[1 + k // columns, k % columns], projection="3d")
@@ -462,6 +477,7 @@ def mode_description(result, mode: int, springs: int = 2) -> str:
         k = int(np.argmax(microscope))
         where = f"microscope along {'xyz'[k]} ({'vertical' if k == 1 else 'horizontal'})"
     return f"{where}; springs {strain}"
+
 
 def _is_overdamped(result, mode: int) -> bool:
     return bool(result.modes.iloc[result.check_mode(mode) - 1]["damping_ratio"] >= 1)

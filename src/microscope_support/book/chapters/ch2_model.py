@@ -11,8 +11,10 @@ Labels other pages can refer to: the tables ``tab-table-2-1``, ``tab-table-2-2``
 ``tab-reading-parameters``, ``tab-model-variants``, ``tab-headline``, ``tab-listing``,
 ``tab-table-4-12`` (Table 4.12's one home), ``tab-ev-spring-frames``, ``tab-ev-damping-unit``,
 ``tab-ev-axis3``, ``tab-ev-support-inertia``, ``tab-ev-support-length``, ``tab-ev-mic-position``,
-``tab-ev-velocity``; the figures ``fig-stand-configurations``, ``fig-release-responses``,
-``fig-modes-config1``, ``fig-modes-config4``, ``fig-modes-animation``.
+``tab-ev-velocity``; the figures ``fig-release-responses``, ``fig-modes-config1``,
+``fig-modes-animation`` (the stand's drawing is the introduction's ``fig-stand``; the glued
+``fig_stand_configurations`` and ``fig_modes_config4`` are not shown: the same drawing and
+the animation's modes).
 """
 
 from __future__ import annotations

@@ -654,8 +654,14 @@ def study_figure(study: pd.DataFrame, panels, configuration: int = 4, x: str = "
         if thesis_s is not None and x == "relative":
             axes[0, j].plot([100], [thesis_s], "k*", ms=9, label="thesis")
         axes[0, j].legend(
-            loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=2, title=title, frameon=False,
-            handlelength=1.2, columnspacing=0.8, borderaxespad=0.2,
+            loc="lower center",
+            bbox_to_anchor=(0.5, 1.0),
+            ncol=2,
+            title=title,
+            frameon=False,
+            handlelength=1.2,
+            columnspacing=0.8,
+            borderaxespad=0.2,
         )
         axes[2, j].set_xlabel("% of initial" if x == "relative" else "% of link length")
     for i, label in enumerate(MEASURE_LABELS.values()):
