@@ -650,13 +650,17 @@ def animate_modes(
     columns = max(1, min(columns, len(modes)))
     rows = -(-len(modes) // columns)
     panel = width_in / columns
-    fig = plt.figure(figsize=(width_in, panel * rows * 1.15), dpi=dpi)
-    fig.subplots_adjust(left=0.0, right=0.96, bottom=0.04, top=1 - 0.3 / (panel * rows), wspace=0.08, hspace=0.22)
+    title_in = 0.62  # three lines of 9 pt, as in mode_shape_grid
+    height = rows * (panel * 0.95 + title_in)
+    fig = plt.figure(figsize=(width_in, height), dpi=dpi)
+    fig.subplots_adjust(
+        left=0.02, right=0.93, bottom=0.03, top=1 - title_in / height, wspace=0.2, hspace=title_in / panel + 0.08
+    )
     positions = result.matrices.point_positions()
     moving = []
     for k, mode in enumerate(modes):
         ax = fig.add_subplot(rows, columns, k + 1, projection="3d")
-        plot_mode_shape(ax, result, mode, scale_m=scale_m, labels=False)
+        plot_mode_shape(ax, result, mode, scale_m=scale_m, labels=True)
         if not _is_overdamped(result, mode):
             line, dot = ax.lines[1], ax.collections[-1]
             moving.append((line, dot, _complex_pattern(result, mode)[_CHAIN_INDEX] * scale_m))
