@@ -148,18 +148,23 @@ sphinx:
         \setmonofont{FreeMono}[Scale=0.9]
       # (microscope_support.book.sphinx_print gives wide tables column widths; such
       # columns are set ragged-right, not justified)
-      # A figure never taller than most of the page, so that its caption stays above the
+      # Tables in 9 pt. A figure never taller than most of the page, so that its caption stays above the
       # footer (a tall grid of mode shapes ran off it); floats go where they fit ("htbp"),
       # not forced "here", which left half-empty pages before tall figures (issue 17).
       preamble: |
         \setcounter{secnumdepth}{-2}
         \usepackage[export]{adjustbox}
+        \makeatletter
+        \g@addto@macro\sphinxattablestart{\small}
+        \g@addto@macro\sphinxatlongtablestart{\small}
+        \makeatother
         \renewcommand{\sphinxincludegraphics}[2][]{\includegraphics[max width=\linewidth,max totalheight=0.78\textheight,keepaspectratio,#1]{#2}}
         \makeatletter
         \newcolumntype{\X}[2]{>{\raggedright\arraybackslash}p{\dimexpr
           (\linewidth-\spx@arrayrulewidth)*#1/#2-\tw@\tabcolsep-\spx@arrayrulewidth\relax}}
         \makeatother
-      sphinxsetup: "TitleColor={rgb}{0,0,0}, InnerLinkColor={rgb}{0.1,0.3,0.45}, OuterLinkColor={rgb}{0.1,0.3,0.45}"
+      # margins of 2 cm (Sphinx's default is 1 in): a wider text block, fewer pages
+      sphinxsetup: "hmargin=2cm, vmargin={2cm,2.4cm}, TitleColor={rgb}{0,0,0}, InnerLinkColor={rgb}{0.1,0.3,0.45}, OuterLinkColor={rgb}{0.1,0.3,0.45}"
       figure_align: "htbp"
       printindex: ""
     latex_show_urls: footnote

@@ -198,3 +198,26 @@ def test_links_to_the_api_reference_become_words(tmp_path):
     text = (target / "book" / "intro.md").read_text()
     assert text == "See the API reference of the HTML book and the API reference of the HTML book; {doc}`cite`.\n"
     assert "book/api" not in (target / "_toc.yml").read_text()
+
+
+def test_no_header_word_of_a_wide_table_is_cut():
+    """Table 39 ("Table 4.14 beside the identified design", 13 columns) had its headers cut
+    in the PDF ("Axe", "mode"): each column, at the share of the line LaTeX gives it, holds
+    its longest header word that cannot be hyphenated (set in bold sans)."""
+    from microscope_support.book import sphinx_print as sp
+
+    header = [
+        "Configuration", "Axes 1 and 2 (°)", "Axis 3 (°)", "f₁, Table 4.14 (Hz)", "f₁, model (Hz)",
+        "Difference (Hz)", "Difference of the rise (Hz)", "ζ₁, Table 4.14 (%)", "ζ₁, model (%)", "Difference (pp)",
+        "Difference of the rise (pp)", "Settling time, eq. 1.4.1 on Table 4.14 (s)", "Settling time, model (s)",
+    ]  # fmt: skip
+    row = ["1", "90", "0", "3.64", "3.69", "+0.051", "−0.006", "4.2", "3.85", "−0.35", "−0.05", "4.07", "4.38"]
+    normal = sp.column_widths([header, row], header_rows=1)
+    assert sum(normal) > sp.LINE_CHARACTERS  # too wide for the normal type: set small
+    widths = sp.column_widths(
+        [header, row], line=sp.SMALL_LINE_CHARACTERS, header_rows=1, padding=sp.SMALL_PADDING
+    )
+    scale = min(1.0, sp.SMALL_LINE_CHARACTERS / sum(widths))  # LaTeX's \X columns share the line
+    for width, title in zip(widths, header):
+        longest = max(sp._unbreakable(word) for word in title.split())
+        assert width * scale - sp.SMALL_PADDING >= longest * sp.HEADER_WIDTH, (title, width * scale)

@@ -93,6 +93,8 @@ PRINT_EXCLUDED = ("book/api", "book/api-library", "book/api-thesis", "book/api-b
 #: What a link to a left-out page becomes in the PDF's text.
 _EXCLUDED_LINK = re.compile(r"\{doc\}`(?:[^`<]*<)?(?:\.\./)?(?:book/)?api(?:-library|-thesis|-book)?>?`")
 _EXCLUDED_TEXT = "the API reference of the HTML book"
+#: The heading of the bibliography in the introduction (the HTML's; see stage_for_print).
+_REFERENCES_HEADING = re.compile(r"\n#+ References\s*\n+```\{bibliography\}")
 
 #: The page the print table of contents starts from (holds only the book's title: LaTeX
 #: sets the first document's title as the document's own, and its pages as chapters).
@@ -173,6 +175,12 @@ def stage_for_print(staging: Path, target: Path) -> Path:
         text = page.read_text(encoding="utf-8")
         if _EXCLUDED_LINK.search(text):
             page.write_text(_EXCLUDED_LINK.sub(_EXCLUDED_TEXT, text), encoding="utf-8")
+    # LaTeX sets the bibliography at the end of the book under its own title: the heading
+    # above the directive would stand empty in the introduction
+    intro = target / f"{toc['root']}.md"
+    if intro.is_file():
+        text = intro.read_text(encoding="utf-8")
+        intro.write_text(_REFERENCES_HEADING.sub("\n```{bibliography}", text), encoding="utf-8")
     return target
 
 
