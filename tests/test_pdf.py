@@ -214,9 +214,7 @@ def test_no_header_word_of_a_wide_table_is_cut():
     row = ["1", "90", "0", "3.64", "3.69", "+0.051", "−0.006", "4.2", "3.85", "−0.35", "−0.05", "4.07", "4.38"]
     normal = sp.column_widths([header, row], header_rows=1)
     assert sum(normal) > sp.LINE_CHARACTERS  # too wide for the normal type: set small
-    widths = sp.column_widths(
-        [header, row], line=sp.SMALL_LINE_CHARACTERS, header_rows=1, padding=sp.SMALL_PADDING
-    )
+    widths = sp.column_widths([header, row], line=sp.SMALL_LINE_CHARACTERS, header_rows=1, padding=sp.SMALL_PADDING)
     scale = min(1.0, sp.SMALL_LINE_CHARACTERS / sum(widths))  # LaTeX's \X columns share the line
     for width, title in zip(widths, header):
         longest = max(sp._unbreakable(word) for word in title.split())
