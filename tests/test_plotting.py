@@ -265,3 +265,33 @@ def test_no_legend_covers_data(chapter_figures, name):
         box = legend.get_window_extent(renderer)
         inside = (points[:, 0] > box.x0) & (points[:, 0] < box.x1) & (points[:, 1] > box.y0) & (points[:, 1] < box.y1)
         assert not inside.any(), f"a legend covers {int(inside.sum())} data point(s)"
+
+
+def _text_boxes(fig):
+    """(text, window extent) of every visible text of the figure: titles, axis labels,
+    annotations, tick labels."""
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    texts = []
+    for ax in fig.axes:
+        texts += [ax.title] + list(ax.texts)
+        axes = (ax.xaxis, ax.yaxis) + ((ax.zaxis,) if hasattr(ax, "zaxis") else ())
+        if getattr(ax, "_axis3don", ax.axison):  # a 3-D axes draws its own axes
+            texts += [axis.label for axis in axes] + [t for axis in axes for t in axis.get_ticklabels()]
+    return [(t.get_text(), t.get_window_extent(renderer)) for t in texts if t.get_text() and t.get_visible()]
+
+
+@pytest.mark.parametrize("name", ["stand", "modes"])
+def test_titles_do_not_run_into_axis_labels(name):
+    """Figure 1's subplot titles ran into the axis labels of the panel above (issue 17): no
+    panel title overlaps another panel's text."""
+    fig = book.stand_figure(load_design()) if name == "stand" else book.modes_figure(evaluate(load_design(), 1))
+    boxes = _text_boxes(fig)
+    titles = [(ax.get_title(), ax.title.get_window_extent(fig.canvas.get_renderer())) for ax in fig.axes]
+    for title, box in titles:
+        if not title:
+            continue
+        for text, other in boxes:
+            if text == title:
+                continue
+            assert not box.overlaps(other), f"title {title!r} runs into {text!r}"
