@@ -208,7 +208,7 @@ def test_every_figure_says_what_it_shows(rendered):
     checked = 0
     for entry, result in rendered.items():
         for image in result["images"]:
-            if not image["in_figure"] or image["in_animation"]:
+            if not image["in_figure"] and not image["in_animation"]:
                 continue
             checked += 1
             alt = image["alt"]

@@ -183,6 +183,7 @@ def test_animation_plays_offline_and_has_a_still():
     assert "http://" not in html and "https://" not in html  # nothing to fetch: plays offline
     assert ".fa-play::before" in html  # the player's icons without Font Awesome
     assert bundle["text/plain"].startswith("Animation of modes 1, 2")
+    assert re.search(r'<img alt="Animation of modes 1, 2 \(3 frames a period\): three-dimensional', html)
 
 
 #: A unit in round brackets in an axis label ("time (s)"): the book writes "[s]" (issue 17).

@@ -601,7 +601,12 @@ class AnimationOutput:
     """
 
     def __init__(self, animation, still_png: bytes, description: str):
-        self.html = _CDN_LINK.sub(lambda _: _PLAYER_ICONS, animation.to_jshtml(default_mode="loop"))
+        import html
+
+        player = _CDN_LINK.sub(lambda _: _PLAYER_ICONS, animation.to_jshtml(default_mode="loop"))
+        # the player's frames say what they show (matplotlib's <img> has no alt text)
+        alt = html.escape(description, quote=True)
+        self.html = re.sub(r"<img id=\"_anim_img", lambda _: f'<img alt="{alt}" id="_anim_img', player)
         self.png = still_png
         self.description = description
 
@@ -681,7 +686,11 @@ def animate_modes(
     still = io.BytesIO()
     fig.savefig(still, format="png", dpi=dpi)
     output = AnimationOutput(
-        animation, still.getvalue(), f"Animation of modes {', '.join(map(str, modes))} ({frames} frames a period)"
+        animation,
+        still.getvalue(),
+        f"Animation of modes {', '.join(map(str, modes))} ({frames} frames a period): three-dimensional "
+        "drawings of the stand, one per mode, at rest in grey and moving through one period of the "
+        "mode's shape in blue",
     )
     plt.close(fig)
     return output
