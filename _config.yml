@@ -150,10 +150,17 @@ sphinx:
       # columns are set ragged-right, not justified)
       # Tables in 9 pt. A figure never taller than most of the page, so that its caption stays above the
       # footer (a tall grid of mode shapes ran off it); floats go where they fit ("htbp"),
-      # not forced "here", which left half-empty pages before tall figures (issue 17).
+      # not forced "here", which left half-empty pages before tall figures, and a figure of
+      # up to 90 % of a page goes on a page with text, not alone on a float page (issue 17).
       preamble: |
         \setcounter{secnumdepth}{-2}
         \usepackage[export]{adjustbox}
+        \renewcommand{\topfraction}{0.9}
+        \renewcommand{\bottomfraction}{0.8}
+        \renewcommand{\textfraction}{0.07}
+        \renewcommand{\floatpagefraction}{0.8}
+        \setcounter{topnumber}{3}
+        \setcounter{totalnumber}{5}
         \makeatletter
         \g@addto@macro\sphinxattablestart{\small}
         \g@addto@macro\sphinxatlongtablestart{\small}
