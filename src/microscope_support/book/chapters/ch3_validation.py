@@ -1089,7 +1089,7 @@ def spectrum_figure(record, estimates: pd.DataFrame):
 def envelope_figure(record):
     """The synthetic free decay with Appendix E's envelope, and the extrema of the log
     decrement on a logarithmic scale (each drawn where the record allows it)."""
-    fig, (left, right) = _figure(9, 3.6, columns=2)
+    fig, (left, right) = _figure(9, 4.4, columns=2)
     fs = record.sensor.sampling_hz
     decay, time_after = record.free_decay_m, record.free_decay_time_s
     left.plot(time_after, (decay - decay.mean()) * 1e3, lw=0.5, color="0.6", label="synthetic free decay")
@@ -1145,7 +1145,8 @@ def envelope_figure(record):
     for ax in (left, right):
         ax.set_xlabel("time after the release [s]")
         if ax.get_legend_handles_labels()[0]:
-            ax.legend()
+            # below the panel, where it covers no data (issue 17)
+            ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), frameon=False)
     fig.suptitle(f"{SYNTHETIC}: envelope and extrema", fontsize=9)
     return _finish(fig, (left, right))
 

@@ -1082,7 +1082,9 @@ def sensitivity_figure(maps: dict):
 
     reading_size()  # 100 dpi, 9 pt: shown unscaled in the text column
 
-    fig, axes = plt.subplots(1, len(maps), figsize=(min(7.6, 3.8 * len(maps)), 3.6), squeeze=False)
+    fig, axes = plt.subplots(
+        1, len(maps), figsize=(min(7.6, 3.8 * len(maps)), 3.6), squeeze=False, sharey=True, layout="constrained"
+    )
     levels = np.linspace(1.0, 8.0, 15)
     cs = None
     for ax, (name, frame) in zip(axes[0], maps.items()):
@@ -1093,7 +1095,7 @@ def sensitivity_figure(maps: dict):
             ax.contour(x, y, values, levels=[2.0, 3.0, 4.0], colors="white", linewidths=0.8)
         ax.set_title(name, fontsize=11)
         ax.set_xlabel("shift of f2 [%]")
-        ax.set_ylabel("fraction of ζ2 left")
+    axes[0, 0].set_ylabel("fraction of ζ2 left")  # shared: once, not over the left panel's ticks
     fig.colorbar(cs, ax=axes[0].tolist(), label="worst-case settling time [s]")
     return fig
 
