@@ -135,10 +135,10 @@ def test_the_print_contents_start_with_the_introduction():
 def test_the_api_reference_is_not_in_the_pdf(built_pdf):
     """The API reference stays in the HTML; the PDF says where it is (issue 17)."""
     _, _, text = built_pdf
-    assert not re.search(r"^\s*API reference\s*$", text, re.MULTILINE), "an API reference chapter"
-    assert "Library: the model and its analyses" not in text
-    # signatures of the library's functions are not printed
-    assert not re.search(r"evaluate\(design, configuration=", text)
+    for title in ("API reference", "The library", "The thesis layer", "The book layer"):
+        assert not re.search(rf"^\s*{title}\s*$", text, re.MULTILINE | re.IGNORECASE), f"an API chapter {title!r}"
+    # the modules' documentation is not printed (each API page documents every module)
+    assert "microscope_support.model.codegen" not in text
     assert "the API reference of the HTML book" in text
 
 
@@ -161,9 +161,14 @@ def test_no_figure_is_printed_twice(built_pdf, tmp_path):
     import hashlib
 
     _, result, _ = built_pdf
+    listing = subprocess.run(["pdfimages", "-list", result.pdf], capture_output=True, text=True, check=True).stdout
+    # the pictures, not their transparency masks (all alike: fully opaque)
+    pictures = {int(line.split()[1]) for line in listing.splitlines()[2:] if line.split()[2] == "image"}
     subprocess.run(["pdfimages", "-png", result.pdf, str(tmp_path / "image")], check=True)
     digests = {}
     for image in sorted(tmp_path.glob("image-*.png")):
+        if int(image.stem.split("-")[1]) not in pictures:
+            continue
         digest = hashlib.sha256(image.read_bytes()).hexdigest()
         assert digest not in digests, f"{image.name} repeats {digests[digest]}"
         digests[digest] = image.name
@@ -177,7 +182,8 @@ def test_the_stand_drawing_opens_the_pdf(built_pdf):
     _, _, text = built_pdf
     drawing = re.search(r"Fig(?:ure|\.) 1: The stand as the thesis models it", text)
     assert drawing, "no Figure 1: the drawing of the stand"
-    assert drawing.start() < text.find("Results at a glance")
+    findings = text.find("The open model reproduces the thesis")
+    assert -1 < findings and drawing.start() < text.find("Table 1:")  # Table 1: the results at a glance
 
 
 def test_the_print_configuration_drops_the_copyright_and_dates_by_the_commit():
