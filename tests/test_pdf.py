@@ -199,10 +199,17 @@ def test_links_to_the_api_reference_become_words(tmp_path):
     (staging / "book").mkdir(parents=True)
     (staging / "_toc.yml").write_text("format: jb-book\nroot: book/intro\nchapters:\n- file: book/api\n")
     (staging / "_config.yml").write_text("title: T\ncopyright: '2025'\n")
-    (staging / "book" / "intro.md").write_text("See {doc}`api` and {doc}`the library <api-library>`; {doc}`cite`.\n")
+    references = "\n## References\n\n```{bibliography}\n```\n"
+    (staging / "book" / "intro.md").write_text(
+        "See {doc}`api` and {doc}`the library <api-library>`; {doc}`cite`.\n" + references
+    )
     target = pdf.stage_for_print(staging, tmp_path / "print")
     text = (target / "book" / "intro.md").read_text()
-    assert text == "See the API reference of the HTML book and the API reference of the HTML book; {doc}`cite`.\n"
+    # the links become words; the bibliography (set at the end by LaTeX) loses its empty heading
+    assert text == (
+        "See the API reference of the HTML book and the API reference of the HTML book; {doc}`cite`.\n"
+        "\n```{bibliography}\n```\n"
+    )
     assert "book/api" not in (target / "_toc.yml").read_text()
 
 
