@@ -226,9 +226,11 @@ def test_the_book_wide_pages_link_to_existing_targets():
         )
     )
     labels |= set(re.findall(r"\(([\w-]+)\)=", chapters)) | {"build-parameters", rp.RESULTS_LABEL}
+    # figures of the pages themselves (the introduction's drawing of the stand)
+    named = chapters + "\n" + "\n".join(pages.values())
     for name, text in pages.items():
         for target in re.findall(r"\{numref\}`(?:[^`<]*<)?([\w-]+)>?`", text):
-            assert target == rp.TABLE_NAME or f'"{target}"' in chapters or f":name: {target}" in chapters, (
+            assert target == rp.TABLE_NAME or f'"{target}"' in chapters or f":name: {target}" in named, (
                 name,
                 target,
             )
