@@ -236,7 +236,8 @@ def test_the_first_page_opens_with_the_question_the_drawing_and_the_findings(boo
     html = (book.html_dir / "book" / "intro.html").read_text(encoding="utf-8")
     question = html.find("reduce the settling time")
     drawing = html.find('id="fig-stand"')
-    findings = html.find("admonition findings")
+    box = re.search(r'<div class="[^"]*\bfindings\b[^"]*"', html)
+    findings = box.start() if box else -1
     table = html.find('id="tab-results-at-a-glance"')
     assert -1 not in (question, drawing, findings, table), (question, drawing, findings, table)
     assert question < drawing < findings < table
