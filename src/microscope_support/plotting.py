@@ -261,7 +261,13 @@ class StandGeometry:
     force_point_m: np.ndarray
 
     def body_middle(self, k: int) -> np.ndarray:
-        """Middle [m] of link ``k`` of :data:`LINKS` (0 Base ... 3 Yoke)."""
+        """Middle [m] of link ``k`` of :data:`LINKS`.
+
+        Parameters
+        ----------
+        k : int
+            The link: 0 Base, 1 Support, 2 Arm, 3 Yoke.
+        """
         return (self.chain[k] + self.chain[k + 1]) / 2
 
 

@@ -58,6 +58,13 @@ def draw_stand_png(path: Path, dpi: int = DRAWING_DPI) -> Path:
 
 
 def setup(app):
+    """Register the ``stand-drawing`` directive.
+
+    Parameters
+    ----------
+    app : sphinx.application.Sphinx
+        The Sphinx application.
+    """
     from sphinx.directives.patches import Figure
 
     class StandDrawing(Figure):
