@@ -212,9 +212,11 @@ def test_the_book_wide_pages_link_to_existing_targets():
         )
     )
     labels |= set(re.findall(r"\(([\w-]+)\)=", chapters)) | {"build-parameters"}
+    # figures of the pages themselves (the introduction's drawing of the stand)
+    named = chapters + "\n" + "\n".join(pages.values())
     for name, text in pages.items():
         for target in re.findall(r"\{numref\}`(?:[^`<]*<)?([\w-]+)>?`", text):
-            assert target == "tab-results-at-a-glance" or f'"{target}"' in chapters or f":name: {target}" in chapters, (
+            assert target == "tab-results-at-a-glance" or f'"{target}"' in chapters or f":name: {target}" in named, (
                 name,
                 target,
             )
