@@ -607,7 +607,8 @@ class AnimationOutput:
     """
 
     def __init__(self, animation, still_png: bytes, description: str):
-<<<<<<< HEAD
+        import html as html_module
+
         # Each saved frame is drawn by its savefig; the extra draw_idle after every frame
         # (meant for a screen) would draw it twice, so it is a no-op while the frames are saved.
         figure = getattr(animation, "_fig", None)  # matplotlib keeps the animated figure there
@@ -615,19 +616,14 @@ class AnimationOutput:
         if canvas is not None:
             canvas.draw_idle = lambda *args, **kwargs: None
         try:
-            html = animation.to_jshtml(default_mode="loop")
+            jshtml = animation.to_jshtml(default_mode="loop")
         finally:
             if canvas is not None:
                 del canvas.draw_idle
-        self.html = _CDN_LINK.sub(lambda _: _PLAYER_ICONS, html)
-=======
-        import html
-
-        player = _CDN_LINK.sub(lambda _: _PLAYER_ICONS, animation.to_jshtml(default_mode="loop"))
+        player = _CDN_LINK.sub(lambda _: _PLAYER_ICONS, jshtml)
         # the player's frames say what they show (matplotlib's <img> has no alt text)
-        alt = html.escape(description, quote=True)
+        alt = html_module.escape(description, quote=True)
         self.html = re.sub(r"<img id=\"_anim_img", lambda _: f'<img alt="{alt}" id="_anim_img', player)
->>>>>>> fig17
         self.png = still_png
         self.description = description
 
