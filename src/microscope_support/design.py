@@ -278,6 +278,23 @@ class Design(Mapping):
     def __iter__(self):
         return iter(self._values)
 
+    def values_of(self, names: tuple[str, ...]) -> tuple[float, ...]:
+        """The values of ``names``, in order (kept per tuple of names: a design is immutable,
+        and the model asks for the same tuples on every evaluation).
+
+        Parameters
+        ----------
+        names : tuple of str
+            Design variable names.
+        """
+        cache = self._vector_cache
+        if cache is None:
+            cache = self._vector_cache = {}
+        values = cache.get(names)
+        if values is None:
+            values = cache[names] = tuple(self[name] for name in names)
+        return values
+
     def __len__(self) -> int:
         return len(self._values)
 

@@ -24,6 +24,7 @@ variables have no upper bounds):
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -37,8 +38,12 @@ __all__ = [
     "PASSIVE_TOLERANCE",
     "ModelError",
     "check_mass_matrix",
+    "mass_matrix_inverse",
+    "eigenvalues",
     "passive_eigenvalues",
+    "undamped_eigenvalues",
     "state_matrix",
+    "state_matrix_from_inverse",
     "modal_properties",
     "adams_mode_table",
     "undamped_frequencies_hz",
@@ -103,6 +108,87 @@ def check_mass_matrix(mass) -> np.ndarray:
     return eigenvalues
 
 
+def _lapack():
+    """scipy's LAPACK wrappers, imported on first use (scipy.linalg takes a while to import)."""
+    from scipy.linalg import lapack
+
+    return lapack
+
+
+def _identity(n: int) -> np.ndarray:
+    identity = _IDENTITIES.get(n)
+    if identity is None:
+        identity = _IDENTITIES[n] = np.eye(n)
+        identity.flags.writeable = False
+    return identity
+
+
+_IDENTITIES: dict[int, np.ndarray] = {}
+
+
+def mass_matrix_inverse(mass) -> np.ndarray | None:
+    """M^-1 of one mass matrix that is proven positive definite and well conditioned, or
+    None when the quick proof does not hold (then :func:`check_mass_matrix` and the
+    validity check's eigenvalue test decide, exactly as without this function).
+
+    The proof: M is symmetric, its Cholesky factorisation succeeds (M is positive
+    definite), and ||M||_F ||M^-1||_F, an upper bound of the 2-norm condition number, is
+    finite and at most :data:`MAX_MASS_CONDITION` (so :func:`check_mass_matrix` would
+    accept M). One factorisation and its solves (LAPACK's dpotrf, dpotrs) instead of a
+    symmetric eigenproblem and a general solve: the state matrix needs M^-1 anyway.
+
+    Parameters
+    ----------
+    mass : (n, n) array
+        Mass matrix [kg, kg m^2].
+    """
+    mass = np.asarray(mass, dtype=float)
+    if mass.ndim != 2 or not (mass == mass.T).all():
+        return None  # the factorisation reads one triangle: only for a symmetric M
+    lapack = _lapack()
+    factor, info = lapack.dpotrf(mass, lower=1)
+    if info != 0:
+        return None  # not positive definite (or not finite)
+    inverse, info = lapack.dpotrs(factor, _identity(mass.shape[0]), lower=1)
+    if info != 0:
+        return None
+    # The Frobenius norms bound the 2-norms from above (and are finite only for finite
+    # matrices): a bound within the limit proves the condition number is.
+    bound = math.sqrt(float(np.vdot(mass, mass)) * float(np.vdot(inverse, inverse)))
+    return inverse if bound <= MAX_MASS_CONDITION else None
+
+
+def eigenvalues(a, overwrite_a: bool = False) -> np.ndarray:
+    """Eigenvalues of one real square matrix, as :func:`numpy.linalg.eigvals` returns them
+    (complex; real if every eigenvalue is), by the same LAPACK driver (dgeev) called
+    directly: numpy's wrapper costs about a fifth of a 24x24 problem.
+
+    Parameters
+    ----------
+    a : (n, n) array
+        The matrix.
+    overwrite_a : bool
+        Let LAPACK overwrite ``a`` (no copy if it is a Fortran-ordered float array).
+
+    Raises
+    ------
+    numpy.linalg.LinAlgError
+        If ``a`` has entries that are not finite, or the QR algorithm does not converge.
+    """
+    a = np.asarray(a, dtype=float)
+    if not np.isfinite(a).all():
+        raise np.linalg.LinAlgError("Array must not contain infs or NaNs")
+    real, imag, _, _, info = _lapack().dgeev(a, compute_vl=0, compute_vr=0, overwrite_a=overwrite_a)
+    if info != 0:
+        raise np.linalg.LinAlgError("Eigenvalues did not converge")
+    if not imag.any():
+        return real
+    lam = np.empty(real.shape, dtype=complex)
+    lam.real = real
+    lam.imag = imag
+    return lam
+
+
 def passive_eigenvalues(eigenvalues) -> np.ndarray:
     """The eigenvalues of a passive system with rounding removed: a real part in
     (0, PASSIVE_TOLERANCE * max |lambda|] (along the last axis) becomes 0 for a complex
@@ -143,6 +229,26 @@ def passive_eigenvalues(eigenvalues) -> np.ndarray:
     return lam
 
 
+def undamped_eigenvalues(eigenvalues) -> np.ndarray:
+    """The eigenvalues of an undamped passive system (C = 0, M positive definite, K positive
+    semi-definite) with the rounding of their real parts removed.
+
+    Such a system is conservative: its eigenvalues are imaginary, so a real part within
+    :data:`PASSIVE_TOLERANCE` of the largest magnitude is rounding, of either sign, and
+    becomes 0 (an undamped mode has a damping ratio of exactly 0, whichever way the
+    rounding fell); a larger one is left for :func:`passive_eigenvalues` to judge.
+
+    Parameters
+    ----------
+    eigenvalues : (n,) array
+        Eigenvalues of the undamped system's state matrix [1/s].
+    """
+    lam = np.array(eigenvalues, dtype=complex)
+    if lam.size:
+        lam.real[np.abs(lam.real) <= PASSIVE_TOLERANCE * np.abs(lam).max()] = 0.0
+    return lam
+
+
 def state_matrix(mass, damping, stiffness, check: bool = True) -> np.ndarray:
     """First-order state matrix A of x = (q, q'): x' = A x; for one system (n, n) or a
     stack of them (..., n, n).
@@ -174,6 +280,27 @@ def state_matrix(mass, damping, stiffness, check: bool = True) -> np.ndarray:
     return a
 
 
+def state_matrix_from_inverse(inverse_mass, damping_diagonal, stiffness_diagonal) -> np.ndarray:
+    """:func:`state_matrix` of one system whose C and K are diagonal, from M^-1
+    (:func:`mass_matrix_inverse`): M^-1 K and M^-1 C are M^-1 with scaled columns, so no
+    solve is needed. Equal to :func:`state_matrix` to rounding; in Fortran order, the
+    order LAPACK reads (:func:`eigenvalues` then needs no copy).
+
+    Parameters
+    ----------
+    inverse_mass : (n, n) array
+        M^-1.
+    damping_diagonal, stiffness_diagonal : (n,) array
+        The diagonals of C and K.
+    """
+    n = inverse_mass.shape[0]
+    a = np.zeros((2 * n, 2 * n), order="F")
+    a[:n, n:] = _identity(n)
+    np.multiply(inverse_mass, -np.asarray(stiffness_diagonal), out=a[n:, :n])
+    np.multiply(inverse_mass, -np.asarray(damping_diagonal), out=a[n:, n:])
+    return a
+
+
 def modal_properties(eigenvalues: np.ndarray):
     """Natural frequencies [Hz] and damping ratios of the modes in a set of eigenvalues.
 
@@ -193,6 +320,9 @@ def modal_properties(eigenvalues: np.ndarray):
     frequencies_hz, damping_ratios, damped_frequencies_hz, representative eigenvalue
         Arrays sorted by ascending undamped natural frequency.
     """
+    fast = _modal_properties_one(eigenvalues)
+    if fast is not None:
+        return fast
     lam = passive_eigenvalues(eigenvalues)
     complex_ = lam[lam.imag > 1e-9 * np.maximum(1.0, np.abs(lam))]
     real = np.sort(np.abs(lam[np.abs(lam.imag) <= 1e-9 * np.maximum(1.0, np.abs(lam))].real))
@@ -210,6 +340,32 @@ def modal_properties(eigenvalues: np.ndarray):
     order = np.argsort(wn)
     two_pi = 2 * np.pi
     return wn[order] / two_pi, zeta[order], wd[order] / two_pi, reps[order]
+
+
+def _modal_properties_one(eigenvalues):
+    """:func:`modal_properties` of one system in the common case, with fewer array
+    operations (the same arithmetic on the same numbers, so the same results): every
+    eigenvalue finite and clearly complex (beyond the tolerance of the general code), no
+    positive real part. None otherwise: the general code decides (overdamped motions,
+    rounding to remove, errors to raise)."""
+    lam = eigenvalues
+    if type(lam) is not np.ndarray or lam.dtype != np.complex128 or lam.ndim != 1 or lam.size == 0:
+        return None
+    imag = lam.imag
+    magnitude = np.abs(lam)
+    if not (lam.real.max() <= 0.0 and math.isfinite(magnitude.max())):
+        return None
+    tolerance = np.maximum(magnitude, 1.0)
+    tolerance *= 1e-9
+    upper = imag > tolerance
+    if 2 * np.count_nonzero(upper) != lam.size or np.count_nonzero(np.abs(imag) > tolerance) != lam.size:
+        return None
+    wn = magnitude[upper]
+    order = wn.argsort()
+    wn = wn[order]
+    reps = lam[upper][order]
+    zeta = -reps.real / wn + 0.0  # + 0.0: an undamped mode has zeta = 0.0, not -0.0
+    return wn / (2 * np.pi), zeta, reps.imag / (2 * np.pi), reps
 
 
 def adams_modal_properties(eigenvalues: np.ndarray):

@@ -135,43 +135,69 @@ class Result:
         self.velocity_measure = velocity_measure
         m = matrices
         n_stand = len(COORDINATES)
-        mass_eigenvalues = analysis.check_mass_matrix(m.mass)  # ModelError: beyond double precision
-        findings = validity.mass_matrix_findings(m.mass, configuration, mass_eigenvalues)
-        validity.raise_errors(findings)
+        stiffness_diagonal = m.stiffness.diagonal()
+        damping_diagonal = m.damping.diagonal()
+        # The stand's K and C are diagonal in joint coordinates (with a damper too): then A
+        # comes from M^-1 by scaling its columns, and the Cholesky factorisation behind M^-1
+        # proves the mass matrix positive definite and well conditioned.
+        inverse = None
+        if np.count_nonzero(m.stiffness) == np.count_nonzero(stiffness_diagonal) and np.count_nonzero(
+            m.damping
+        ) == np.count_nonzero(damping_diagonal):
+            inverse = analysis.mass_matrix_inverse(m.mass)
+        if inverse is None:
+            # No quick proof: the exact checks decide (eigenvalues of M, its condition).
+            mass_eigenvalues = analysis.check_mass_matrix(m.mass)  # ModelError: beyond double precision
+            findings = validity.mass_matrix_findings(m.mass, configuration, mass_eigenvalues)
+            validity.raise_errors(findings)
+            a = analysis.state_matrix(m.mass, m.damping, m.stiffness, check=False)  # checked above
+        else:
+            # M is positive definite (Cholesky) with cond(M) <= MAX_MASS_CONDITION: the mass
+            # matrix part of the validity check (findings.mass_matrix_findings) has passed.
+            findings = []
+            a = analysis.state_matrix_from_inverse(inverse, damping_diagonal, stiffness_diagonal)
+        microscope_jacobian = m.microscope_jacobian
         #: (n,) coordinates of the static equilibrium under the held force (joint rotations
         #: [rad], then any damper displacements; K is diagonal, so q = K^-1 J_mic^T F).
-        self.static_coordinates = (m.microscope_jacobian.T @ force_n) / np.diag(m.stiffness)
+        self.static_coordinates = static = (microscope_jacobian.T @ force_n) / stiffness_diagonal
         # The linear range under the largest force the load applies (its factor peaks at a
         # breakpoint: each STEP blend is monotone), 1 x force_n for eq. 2.1.1.
         peak = max(1.0, load.peak())
-        findings += validity.static_findings(
-            design, configuration, peak * self.static_coordinates[:n_stand], peak * np.asarray(force_n, dtype=float)
-        )
-        a = analysis.state_matrix(m.mass, m.damping, m.stiffness, check=False)  # checked above
-        self.eigenvalues = np.linalg.eigvals(a)
+        if peak == 1.0:
+            findings += validity.static_findings(design, configuration, static[:n_stand], force_n)
+        else:
+            findings += validity.static_findings(
+                design, configuration, peak * static[:n_stand], peak * np.asarray(force_n, dtype=float)
+            )
+        #: Eigenvalues of the state matrix [1/s] (undamped, C = 0: with their real parts,
+        #: which are rounding, set to 0; :func:`~.analysis.undamped_eigenvalues`).
+        self.eigenvalues = analysis.eigenvalues(a, overwrite_a=True)  # a is ours: LAPACK may overwrite it
+        if not m.damping.any():
+            self.eigenvalues = analysis.undamped_eigenvalues(self.eigenvalues)
         f, z, _, _ = analysis.modal_properties(self.eigenvalues)
         #: Undamped natural frequencies [Hz] of all modes, ascending (an array, not the mode
         #: numbering: mode k is row k of :attr:`modes`).
         self.frequencies_hz = f
         #: Damping ratios of the same modes.
         self.damping_ratios = z
-        direction = force_n / np.linalg.norm(force_n)
+        # math.sqrt of the dot product is np.linalg.norm's own formula for a vector.
+        direction = force_n / math.sqrt(float(force_n @ force_n))
         self.force_direction = direction
-        self._static_deflection_mm = float(direction @ (m.microscope_jacobian @ self.static_coordinates)) * 1e3
-        underdamped = np.nonzero(z < 1)[0]
-        first = int(underdamped[0]) if underdamped.size else None
+        self._static_deflection_mm = float(direction @ (microscope_jacobian @ static)) * 1e3
+        underdamped = z < 1
+        first = int(underdamped.argmax()) if underdamped.any() else None
         #: 2 % settling time [s] of eq. 1.4.1 from the first mode (inf for an undamped mode,
         #: which never settles).
         self.settling_time_s = math.inf
         if first is not None and z[first] > 1e-12:
-            self.settling_time_s = metrics.settling_time(2 * math.pi * f[first], z[first])
+            self.settling_time_s = metrics.settling_time(2 * math.pi * float(f[first]), float(z[first]))
         findings += validity.modal_findings(
             configuration, z, first, self.settling_time_s, t_end_s - load.release_time_s()
         )
         validity.raise_errors(findings)
         assert first is not None  # no underdamped mode is an error, raised above
         #: Index of the first (lowest-frequency, underdamped) mode in frequencies_hz.
-        self.first_mode = int(first)
+        self.first_mode = first
         #: What the validity check found (:mod:`microscope_support.validity`): warnings, and
         #: errors of scope "force" (raised when a force-dependent quantity is asked for).
         self.findings = tuple(findings)

@@ -183,10 +183,10 @@ def static_findings(design: Design, configuration, static_coordinates, force_n) 
         The held force [N].
     """
     rotation = np.abs(np.asarray(static_coordinates, dtype=float))
-    worst = int(np.argmax(rotation))
-    size = float(rotation[worst])
+    size = float(rotation.max())
     if not size > LINEAR_ROTATION_LIMIT_RAD:
         return []
+    worst = int(np.argmax(rotation))
     coordinate = COORDINATES[worst]
     stiffness_name = STIFFNESS_NAMES[worst]
     force = np.asarray(force_n, dtype=float)

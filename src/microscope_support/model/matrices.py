@@ -32,6 +32,7 @@ __all__ = [
 POINTS = naming.POINTS
 COORDINATES = naming.COORDINATES
 _MIC = POINTS.index("Microscope")
+_PARAMETER_INDEX = {name: i for i, name in enumerate(naming.PARAMETER_NAMES)}
 
 
 @lru_cache(maxsize=1)
@@ -166,7 +167,13 @@ def model_parameters(design: Design, configuration=None) -> tuple:
         A configuration of Table 2.1, or axis angles ``{"axis1": ..., "axis3": ...}`` [rad].
     """
     angles = configuration_angles(configuration)
-    return tuple(angles[n] if n in angles else design[n] for n in naming.PARAMETER_NAMES)
+    values = design.values_of(naming.PARAMETER_NAMES)
+    if not angles:
+        return values
+    params = list(values)
+    for name, value in angles.items():
+        params[_PARAMETER_INDEX[name]] = value
+    return tuple(params)
 
 
 def stand_matrices(design: Design, configuration=None, variant: dict | None = None) -> StandMatrices:
@@ -181,10 +188,9 @@ def stand_matrices(design: Design, configuration=None, variant: dict | None = No
         An alternative reading of the model (keyword arguments of
         :func:`codegen.generated_functions`), for comparing readings; default the chosen one.
     """
-    functions = codegen.generated_functions(**(variant or {}))
     params = model_parameters(design, configuration)
-    mass = functions["mass_matrix"](*params)
-    stiffness = np.diag([design[n] for n in naming.STIFFNESS_NAMES])
-    damping = np.diag([design[n] for n in naming.DAMPING_NAMES])
-    jac = functions["point_jacobians"](*params).reshape(len(POINTS), 3, 12)
+    # One generated function for M and every point's Jacobian (shared subexpressions).
+    mass, jac = codegen.stand_system(**(variant or {}))(*params)
+    stiffness = np.diag(design.values_of(naming.STIFFNESS_NAMES))
+    damping = np.diag(design.values_of(naming.DAMPING_NAMES))
     return StandMatrices(mass, stiffness, damping, jac, params, variant)
