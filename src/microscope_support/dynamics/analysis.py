@@ -38,12 +38,11 @@ __all__ = [
     "PASSIVE_TOLERANCE",
     "ModelError",
     "check_mass_matrix",
-    "mass_matrix_inverse",
+    "diagonal_state_matrix",
     "eigenvalues",
     "passive_eigenvalues",
     "undamped_eigenvalues",
     "state_matrix",
-    "state_matrix_from_inverse",
     "modal_properties",
     "adams_mode_table",
     "undamped_frequencies_hz",
@@ -126,36 +125,53 @@ def _identity(n: int) -> np.ndarray:
 _IDENTITIES: dict[int, np.ndarray] = {}
 
 
-def mass_matrix_inverse(mass) -> np.ndarray | None:
-    """M^-1 of one mass matrix that is proven positive definite and well conditioned, or
-    None when the quick proof does not hold (then :func:`check_mass_matrix` and the
-    validity check's eigenvalue test decide, exactly as without this function).
+def diagonal_state_matrix(mass, damping_diagonal, stiffness_diagonal) -> np.ndarray | None:
+    """:func:`state_matrix` of one system whose C and K are diagonal, with the mass matrix
+    proven positive definite and well conditioned on the way; None when that quick proof
+    does not hold (then :func:`check_mass_matrix` and the validity check's eigenvalue test
+    decide, exactly as without this function).
 
-    The proof: M is symmetric, its Cholesky factorisation succeeds (M is positive
-    definite), and ||M||_F ||M^-1||_F, an upper bound of the 2-norm condition number, is
-    finite and at most :data:`MAX_MASS_CONDITION` (so :func:`check_mass_matrix` would
-    accept M). One factorisation and its solves (LAPACK's dpotrf, dpotrs) instead of a
-    symmetric eigenproblem and a general solve: the state matrix needs M^-1 anyway.
+    The proof: M is symmetric, its Cholesky factorisation (LAPACK's dpotrf) succeeds, so M
+    is positive definite, and ||M||_F ||M^-1||_F, an upper bound of the 2-norm condition
+    number, is finite and at most :data:`MAX_MASS_CONDITION` (so :func:`check_mass_matrix`
+    would accept M). A is :func:`state_matrix`'s to the last bit: the same LU solve
+    (LAPACK's dgesv) of M X = [K C], with I appended for the M^-1 of the bound. One
+    factorisation, one solve, no symmetric eigenproblem; in Fortran order, the order
+    LAPACK reads (:func:`eigenvalues` then needs no copy).
 
     Parameters
     ----------
     mass : (n, n) array
-        Mass matrix [kg, kg m^2].
+        Mass matrix M [kg, kg m^2].
+    damping_diagonal, stiffness_diagonal : (n,) array
+        The diagonals of C and K.
     """
     mass = np.asarray(mass, dtype=float)
+    n = mass.shape[0]
     if mass.ndim != 2 or not (mass == mass.T).all():
         return None  # the factorisation reads one triangle: only for a symmetric M
     lapack = _lapack()
-    factor, info = lapack.dpotrf(mass, lower=1)
-    if info != 0:
+    if lapack.dpotrf(mass, lower=1)[1] != 0:
         return None  # not positive definite (or not finite)
-    inverse, info = lapack.dpotrs(factor, _identity(mass.shape[0]), lower=1)
+    # Right-hand sides [K C I], the diagonals filled by strided slices of the flat array.
+    rhs = np.zeros((n, 3 * n))
+    flat = rhs.reshape(-1)
+    flat[:: 3 * n + 1] = stiffness_diagonal
+    flat[n :: 3 * n + 1] = damping_diagonal
+    flat[2 * n :: 3 * n + 1] = 1.0
+    solution, info = lapack.dgesv(mass, rhs)[2:]
     if info != 0:
         return None
+    inverse = solution[:, 2 * n :]
     # The Frobenius norms bound the 2-norms from above (and are finite only for finite
     # matrices): a bound within the limit proves the condition number is.
     bound = math.sqrt(float(np.vdot(mass, mass)) * float(np.vdot(inverse, inverse)))
-    return inverse if bound <= MAX_MASS_CONDITION else None
+    if not bound <= MAX_MASS_CONDITION:
+        return None
+    a = np.zeros((2 * n, 2 * n), order="F")
+    a[:n, n:] = _identity(n)
+    np.negative(solution[:, : 2 * n], out=a[n:])
+    return a
 
 
 def eigenvalues(a, overwrite_a: bool = False) -> np.ndarray:
@@ -280,27 +296,6 @@ def state_matrix(mass, damping, stiffness, check: bool = True) -> np.ndarray:
     return a
 
 
-def state_matrix_from_inverse(inverse_mass, damping_diagonal, stiffness_diagonal) -> np.ndarray:
-    """:func:`state_matrix` of one system whose C and K are diagonal, from M^-1
-    (:func:`mass_matrix_inverse`): M^-1 K and M^-1 C are M^-1 with scaled columns, so no
-    solve is needed. Equal to :func:`state_matrix` to rounding; in Fortran order, the
-    order LAPACK reads (:func:`eigenvalues` then needs no copy).
-
-    Parameters
-    ----------
-    inverse_mass : (n, n) array
-        M^-1.
-    damping_diagonal, stiffness_diagonal : (n,) array
-        The diagonals of C and K.
-    """
-    n = inverse_mass.shape[0]
-    a = np.zeros((2 * n, 2 * n), order="F")
-    a[:n, n:] = _identity(n)
-    np.multiply(inverse_mass, -np.asarray(stiffness_diagonal), out=a[n:, :n])
-    np.multiply(inverse_mass, -np.asarray(damping_diagonal), out=a[n:, n:])
-    return a
-
-
 def modal_properties(eigenvalues: np.ndarray):
     """Natural frequencies [Hz] and damping ratios of the modes in a set of eigenvalues.
 
@@ -357,9 +352,9 @@ def _modal_properties_one(eigenvalues):
         return None
     tolerance = np.maximum(magnitude, 1.0)
     tolerance *= 1e-9
+    if not (np.abs(imag) > tolerance).all():
+        return None  # a real eigenvalue (within the tolerance): an overdamped motion
     upper = imag > tolerance
-    if 2 * np.count_nonzero(upper) != lam.size or np.count_nonzero(np.abs(imag) > tolerance) != lam.size:
-        return None
     wn = magnitude[upper]
     order = wn.argsort()
     wn = wn[order]

@@ -12,7 +12,7 @@ time) are computed at once; mode shapes, the time response and S only when asked
 from __future__ import annotations
 
 import math
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import numpy as np
 import pandas as pd
@@ -30,6 +30,14 @@ __all__ = ["VELOCITY_MEASURES", "force_vector", "Result", "evaluate"]
 #: Velocity measures for S: the component along the force, or the speed (magnitude).
 VELOCITY_MEASURES = ("force_direction", "magnitude")
 
+_FORCE_NAMES = ("Fx", "Fy", "Fz")
+
+
+@lru_cache(maxsize=1)
+def _thesis_load() -> StepLoad:
+    """The default load (eq. 2.1.1), built once: a StepLoad is immutable."""
+    return thesis_load()
+
 
 def force_vector(design: Design, force_n) -> np.ndarray:
     """The held force at the microscope [N], (3,): the design's ``Fx, Fy, Fz`` unless
@@ -43,12 +51,12 @@ def force_vector(design: Design, force_n) -> np.ndarray:
         The held force [N] instead of the design's.
     """
     if force_n is None:
-        force = np.array([design["Fx"], design["Fy"], design["Fz"]], dtype=float)
+        force = np.array(design.values_of(_FORCE_NAMES), dtype=float)
     else:
         force = np.asarray(force_n, dtype=float).reshape(-1)
         if force.shape != (3,) or not np.all(np.isfinite(force)):
             raise DesignError(f"force_n must be three finite components (Fx, Fy, Fz) in N, got {force_n!r}")
-    if not np.any(force):
+    if not force.any():
         raise validity.ValidityError([validity.zero_force_finding()])
     return force
 
@@ -137,15 +145,15 @@ class Result:
         n_stand = len(COORDINATES)
         stiffness_diagonal = m.stiffness.diagonal()
         damping_diagonal = m.damping.diagonal()
-        # The stand's K and C are diagonal in joint coordinates (with a damper too): then A
-        # comes from M^-1 by scaling its columns, and the Cholesky factorisation behind M^-1
-        # proves the mass matrix positive definite and well conditioned.
-        inverse = None
+        # The stand's K and C are diagonal in joint coordinates (with a damper too): then one
+        # LU solve gives A, and a Cholesky factorisation proves the mass matrix positive
+        # definite and well conditioned (analysis.diagonal_state_matrix).
+        a = None
         if np.count_nonzero(m.stiffness) == np.count_nonzero(stiffness_diagonal) and np.count_nonzero(
             m.damping
         ) == np.count_nonzero(damping_diagonal):
-            inverse = analysis.mass_matrix_inverse(m.mass)
-        if inverse is None:
+            a = analysis.diagonal_state_matrix(m.mass, damping_diagonal, stiffness_diagonal)
+        if a is None:
             # No quick proof: the exact checks decide (eigenvalues of M, its condition).
             mass_eigenvalues = analysis.check_mass_matrix(m.mass)  # ModelError: beyond double precision
             findings = validity.mass_matrix_findings(m.mass, configuration, mass_eigenvalues)
@@ -155,7 +163,6 @@ class Result:
             # M is positive definite (Cholesky) with cond(M) <= MAX_MASS_CONDITION: the mass
             # matrix part of the validity check (findings.mass_matrix_findings) has passed.
             findings = []
-            a = analysis.state_matrix_from_inverse(inverse, damping_diagonal, stiffness_diagonal)
         microscope_jacobian = m.microscope_jacobian
         #: (n,) coordinates of the static equilibrium under the held force (joint rotations
         #: [rad], then any damper displacements; K is diagonal, so q = K^-1 J_mic^T F).
@@ -478,7 +485,7 @@ def evaluate(
         configuration,
         matrices,
         force_vector(design, force_n),
-        load or thesis_load(),
+        load or _thesis_load(),
         t_end_s,
         t_step_s,
         velocity_measure,

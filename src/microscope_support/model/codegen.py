@@ -44,6 +44,7 @@ __all__ = [
     "STAND_FUNCTIONS",
     "FUSED_FUNCTIONS",
     "fused_source",
+    "common_subexpressions",
     "reading_options",
     "stand_system",
 ]
@@ -83,7 +84,29 @@ def cache_key(options, extra_files: Iterable[Path] = ()) -> str:
     return h.hexdigest()[:20]
 
 
-def lambdify_source(functions: dict, header: str) -> str:
+def common_subexpressions(expr, prefix: str = "x"):
+    """sympy's common-subexpression elimination of one expression or matrix, as
+    :func:`sympy.lambdify` does it with ``cse=True`` (the same replacements, so the same
+    arithmetic), with the temporaries named ``<prefix>0``, ``<prefix>1``, ...
+
+    Parameters
+    ----------
+    expr : sympy expression or Matrix
+        The expression.
+    prefix : str
+        Prefix of the temporaries' names (distinct prefixes let two results share a function).
+
+    Returns
+    -------
+    (replacements, reduced)
+        As :func:`sympy.cse` with ``list=False``.
+    """
+    import sympy as sp
+
+    return sp.cse(expr, symbols=sp.numbered_symbols(prefix), list=False)
+
+
+def lambdify_source(functions: dict, header: str, subexpressions: dict | None = None) -> str:
     """Python source of named functions lambdified (with common subexpressions) from
     ``{name: (arguments, sympy expression)}``.
 
@@ -93,27 +116,34 @@ def lambdify_source(functions: dict, header: str) -> str:
         ``{name: (arguments, sympy expression)}`` of the functions to generate.
     header : str
         Text put at the top of the generated module (a comment naming its origin).
+    subexpressions : dict, optional
+        ``{name: common_subexpressions(expression)}`` already computed for some of the
+        functions (they are then not eliminated again).
     """
     import inspect
 
     import sympy as sp
 
+    subexpressions = subexpressions or {}
     parts = [f"# {header}; do not edit.\n"]
     for name, (args, expr) in functions.items():
-        f = sp.lambdify(args, expr, modules=[{"ImmutableDenseMatrix": np.array}, "math"], cse=True, docstring_limit=0)
+        cse = (lambda _, done=subexpressions[name]: done) if name in subexpressions else True
+        f = sp.lambdify(args, expr, modules=[{"ImmutableDenseMatrix": np.array}, "math"], cse=cse, docstring_limit=0)
         parts.append(inspect.getsource(f).replace("def _lambdifygenerated(", f"def {name}(", 1))
     return "\n".join(parts)
 
 
 def fused_source(name: str, args, mass, jacobians) -> str:
     """Python source of one function returning the mass matrix and the point Jacobians
-    together, as one flat tuple with common subexpressions shared between them, and of the
-    constant ``<name>_layout`` that says where the Jacobians' entries go.
+    together, as one flat tuple, and of the constant ``<name>_layout`` that says where the
+    Jacobians' entries go.
 
-    The tuple holds the lower triangle of the (symmetric) mass matrix row by row, then the
-    structurally non-zero entries of the Jacobian matrix; ``<name>_layout`` is the tuple of
-    their row-major indices in it. One ``numpy.array`` of a flat tuple is several times
-    cheaper than one of a nested list, and the zeros are not computed at all.
+    The tuple holds the mass matrix's entries row by row, then the structurally non-zero
+    entries of the Jacobian matrix; ``<name>_layout`` is the tuple of their row-major indices
+    in it. One ``numpy.array`` of a flat tuple is several times cheaper than one of nested
+    lists, and the zeros are not computed at all. Each matrix keeps its own common
+    subexpressions (:func:`common_subexpressions`), so the numbers are those of the
+    matrices' own lambdified functions, to the last bit.
 
     Parameters
     ----------
@@ -121,25 +151,22 @@ def fused_source(name: str, args, mass, jacobians) -> str:
         Name of the generated function.
     args : tuple of sympy symbols
         Its arguments.
-    mass : sympy Matrix
-        The (n, n) symmetric mass matrix.
-    jacobians : sympy Matrix
-        The Jacobian matrix (any shape).
+    mass, jacobians : (replacements, reduced matrix)
+        :func:`common_subexpressions` of the mass matrix and of the Jacobian matrix, with
+        distinct prefixes.
     """
     import inspect
 
     import sympy as sp
 
-    n = mass.shape[0]
-    if mass != mass.T:
-        raise ValueError("fused_source needs a symmetric mass matrix (it generates its lower triangle)")
-    lower = [mass[i, j] for i in range(n) for j in range(i + 1)]
-    nonzero = [(index, entry) for index, entry in enumerate(jacobians) if entry != 0]
+    (mass_replacements, mass_reduced), (jacobian_replacements, jacobian_reduced) = mass, jacobians
+    nonzero = [(index, entry) for index, entry in enumerate(jacobian_reduced) if entry != 0]
+    reduced = tuple(list(mass_reduced) + [entry for _, entry in nonzero])
     f = sp.lambdify(
         args,
-        tuple(lower + [entry for _, entry in nonzero]),
+        reduced,
         modules=[{"ImmutableDenseMatrix": np.array}, "math"],
-        cse=True,
+        cse=lambda _: (mass_replacements + jacobian_replacements, reduced),
         docstring_limit=0,
     )
     source = inspect.getsource(f).replace("def _lambdifygenerated(", f"def {name}(", 1)
@@ -275,11 +302,18 @@ def _stand_source(frames: tuple, inertia_frame: str, yoke: str) -> Path:
 
         model = derivation.derive(dict(frames), inertia_frame, yoke)
         args = model["parameters"]
+        # Eliminated once, used by the matrices' own functions and by the fused one.
+        shared = {
+            "mass_matrix": common_subexpressions(model["mass_matrix"], "x"),
+            "point_jacobians": common_subexpressions(model["point_jacobians"], "y"),
+        }
         source = lambdify_source(
             {name: (args, model[name]) for name in STAND_FUNCTIONS},
             "Generated by microscope_support.model.codegen from derivation.py",
+            shared,
         )
-        return source + "\n" + fused_source(FUSED_FUNCTIONS[0], args, model["mass_matrix"], model["point_jacobians"])
+        fused = fused_source(FUSED_FUNCTIONS[0], args, shared["mass_matrix"], shared["point_jacobians"])
+        return source + "\n" + fused
 
     return cached_source("model", cache_key((frames, inertia_frame, yoke)), generate)
 
@@ -335,8 +369,8 @@ def stand_system(
     """The fused numeric function of one design: ``stand_system()(*parameters)`` returns
     ``(mass, point_jacobians)``, the (12, 12) mass matrix and the (len(POINTS), 3, 12)
     point Jacobians, equal to :func:`generated_functions`'s ``mass_matrix`` and
-    ``point_jacobians`` to rounding (one function with shared subexpressions,
-    :func:`fused_source`).
+    ``point_jacobians`` to the last bit (one function, :func:`fused_source`, cheaper for
+    one design: no nested lists, no zeros computed).
 
     Parameters
     ----------
@@ -349,18 +383,11 @@ def stand_system(
     layout = np.array(functions[FUSED_FUNCTIONS[1]], dtype=np.intp)
     n = len(naming.COORDINATES)
     n_points = len(naming.POINTS)
-    lower = np.tril_indices(n)
-    symmetric = np.empty((n, n), dtype=np.intp)
-    symmetric[lower] = np.arange(lower[0].size)
-    symmetric.T[lower] = np.arange(lower[0].size)
-    symmetric = symmetric.reshape(-1)
-    n_lower = lower[0].size
-
     def mass_and_jacobians(*parameters):
         values = np.array(flat(*parameters))
         jacobians = np.zeros(n_points * 3 * n)
-        jacobians[layout] = values[n_lower:]
-        return values[symmetric].reshape(n, n), jacobians.reshape(n_points, 3, n)
+        jacobians[layout] = values[n * n :]
+        return values[: n * n].reshape(n, n), jacobians.reshape(n_points, 3, n)
 
     return mass_and_jacobians
 
