@@ -23,6 +23,18 @@ if __package__ in (None, ""):
 from benchmarks.timing import median_time, subprocess_time  # noqa: E402
 
 
+def _typical_use(result):
+    """What a caller reads from a result: the first mode, the settling time, S, the summary
+    (the tables stay unread: they are computed on first use)."""
+    return (
+        result.first_frequency_hz,
+        result.first_damping_ratio,
+        result.settling_time_s,
+        result.objective_s_mm,
+        result.summary(),
+    )
+
+
 def main():
     from microscope_support import evaluate, load_design
     from microscope_support.dynamics.analysis import state_matrix
@@ -48,6 +60,11 @@ def main():
         (
             "objective S (response on the 0.02 s grid)",
             median_time(lambda: evaluate(design, 4).objective_s_mm, repeat=50),
+            None,
+        ),
+        (
+            "typical use: evaluate() + f1, zeta1, settling time, S, summary()",
+            median_time(lambda: _typical_use(evaluate(design, 4)), repeat=50),
             None,
         ),
         ("20 s response at 1 kHz output", median_time(lambda: result.response(grid_1khz), repeat=30), 5e-3),

@@ -143,16 +143,17 @@ class Result:
         self.velocity_measure = velocity_measure
         m = matrices
         n_stand = len(COORDINATES)
-        stiffness_diagonal = m.stiffness.diagonal()
-        damping_diagonal = m.damping.diagonal()
         # The stand's K and C are diagonal in joint coordinates (with a damper too): then one
         # LU solve gives A, and a Cholesky factorisation proves the mass matrix positive
         # definite and well conditioned (analysis.diagonal_state_matrix).
         a = None
-        if np.count_nonzero(m.stiffness) == np.count_nonzero(stiffness_diagonal) and np.count_nonzero(
-            m.damping
-        ) == np.count_nonzero(damping_diagonal):
-            a = analysis.diagonal_state_matrix(m.mass, damping_diagonal, stiffness_diagonal)
+        if isinstance(m, StandMatrices):
+            stiffness_diagonal = m.stiffness.diagonal()
+            damping_diagonal = m.damping.diagonal()
+            if np.count_nonzero(m.stiffness) == np.count_nonzero(stiffness_diagonal) and np.count_nonzero(
+                m.damping
+            ) == np.count_nonzero(damping_diagonal):
+                a = analysis.diagonal_state_matrix(m.mass, damping_diagonal, stiffness_diagonal)
         if a is None:
             # No quick proof: the exact checks decide (eigenvalues of M, its condition).
             mass_eigenvalues = analysis.check_mass_matrix(m.mass)  # ModelError: beyond double precision
@@ -166,7 +167,7 @@ class Result:
         microscope_jacobian = m.microscope_jacobian
         #: (n,) coordinates of the static equilibrium under the held force (joint rotations
         #: [rad], then any damper displacements; K is diagonal, so q = K^-1 J_mic^T F).
-        self.static_coordinates = static = (microscope_jacobian.T @ force_n) / stiffness_diagonal
+        self.static_coordinates = static = (microscope_jacobian.T @ force_n) / m.stiffness.diagonal()
         # The linear range under the largest force the load applies (its factor peaks at a
         # breakpoint: each STEP blend is monotone), 1 x force_n for eq. 2.1.1.
         peak = max(1.0, load.peak())
