@@ -6,9 +6,9 @@ modal_properties).
 Tolerance: 1e-12 relative everywhere (the task's bound). The two paths do the same
 arithmetic, so on one platform they agree to the last bit; the tolerance only leaves room
 for numpy's and scipy's LAPACK builds to differ in rounding on another platform. It is
-meaningful: a rounding-level change of M alone (another grouping of its common
-subexpressions, 1e-17 relative in the entries) moves the damping ratios by up to 3e-12
-relative, which this test would catch.
+tight: a rounding-level change of M alone (another grouping of its common subexpressions,
+1e-17 relative in the entries) moved the damping ratios of designs like these by up to
+3e-12 relative while this path was written.
 """
 
 import math

@@ -109,9 +109,15 @@ def check_mass_matrix(mass) -> np.ndarray:
 
 def _lapack():
     """scipy's LAPACK wrappers, imported on first use (scipy.linalg takes a while to import)."""
-    from scipy.linalg import lapack
+    global _LAPACK
+    if _LAPACK is None:
+        from scipy.linalg import lapack
 
-    return lapack
+        _LAPACK = lapack
+    return _LAPACK
+
+
+_LAPACK = None
 
 
 def _identity(n: int) -> np.ndarray:
@@ -148,7 +154,8 @@ def diagonal_state_matrix(mass, damping_diagonal, stiffness_diagonal) -> np.ndar
     """
     mass = np.asarray(mass, dtype=float)
     n = mass.shape[0]
-    if mass.ndim != 2 or not (mass == mass.T).all():
+    # (np.count_nonzero here and below: several times cheaper than ndarray.any/all.)
+    if mass.ndim != 2 or np.count_nonzero(mass != mass.T):
         return None  # the factorisation reads one triangle: only for a symmetric M
     lapack = _lapack()
     if lapack.dpotrf(mass, lower=1)[1] != 0:
@@ -192,12 +199,12 @@ def eigenvalues(a, overwrite_a: bool = False) -> np.ndarray:
         If ``a`` has entries that are not finite, or the QR algorithm does not converge.
     """
     a = np.asarray(a, dtype=float)
-    if not np.isfinite(a).all():
+    if np.count_nonzero(np.isfinite(a)) != a.size:
         raise np.linalg.LinAlgError("Array must not contain infs or NaNs")
     real, imag, _, _, info = _lapack().dgeev(a, compute_vl=0, compute_vr=0, overwrite_a=overwrite_a)
     if info != 0:
         raise np.linalg.LinAlgError("Eigenvalues did not converge")
-    if not imag.any():
+    if not np.count_nonzero(imag):
         return real
     lam = np.empty(real.shape, dtype=complex)
     lam.real = real
@@ -348,11 +355,11 @@ def _modal_properties_one(eigenvalues):
         return None
     imag = lam.imag
     magnitude = np.abs(lam)
-    if not (lam.real.max() <= 0.0 and math.isfinite(magnitude.max())):
+    if np.count_nonzero(lam.real > 0.0) or not math.isfinite(magnitude.max()):
         return None
     tolerance = np.maximum(magnitude, 1.0)
     tolerance *= 1e-9
-    if not (np.abs(imag) > tolerance).all():
+    if np.count_nonzero(np.abs(imag) > tolerance) != lam.size:
         return None  # a real eigenvalue (within the tolerance): an overdamped motion
     upper = imag > tolerance
     wn = magnitude[upper]

@@ -56,7 +56,7 @@ def force_vector(design: Design, force_n) -> np.ndarray:
         force = np.asarray(force_n, dtype=float).reshape(-1)
         if force.shape != (3,) or not np.all(np.isfinite(force)):
             raise DesignError(f"force_n must be three finite components (Fx, Fy, Fz) in N, got {force_n!r}")
-    if not force.any():
+    if not np.count_nonzero(force):
         raise validity.ValidityError([validity.zero_force_finding()])
     return force
 
@@ -180,7 +180,7 @@ class Result:
         #: Eigenvalues of the state matrix [1/s] (undamped, C = 0: with their real parts,
         #: which are rounding, set to 0; :func:`~.analysis.undamped_eigenvalues`).
         self.eigenvalues = analysis.eigenvalues(a, overwrite_a=True)  # a is ours: LAPACK may overwrite it
-        if not m.damping.any():
+        if not np.count_nonzero(m.damping):
             self.eigenvalues = analysis.undamped_eigenvalues(self.eigenvalues)
         f, z, _, _ = analysis.modal_properties(self.eigenvalues)
         #: Undamped natural frequencies [Hz] of all modes, ascending (an array, not the mode
@@ -193,7 +193,7 @@ class Result:
         self.force_direction = direction
         self._static_deflection_mm = float(direction @ (microscope_jacobian @ static)) * 1e3
         underdamped = z < 1
-        first = int(underdamped.argmax()) if underdamped.any() else None
+        first = int(underdamped.argmax()) if np.count_nonzero(underdamped) else None
         #: 2 % settling time [s] of eq. 1.4.1 from the first mode (inf for an undamped mode,
         #: which never settles).
         self.settling_time_s = math.inf

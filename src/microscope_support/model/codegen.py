@@ -383,8 +383,10 @@ def stand_system(
     layout = np.array(functions[FUSED_FUNCTIONS[1]], dtype=np.intp)
     n = len(naming.COORDINATES)
     n_points = len(naming.POINTS)
+    count = n * n + layout.size
+
     def mass_and_jacobians(*parameters):
-        values = np.array(flat(*parameters))
+        values = np.fromiter(flat(*parameters), dtype=float, count=count)
         jacobians = np.zeros(n_points * 3 * n)
         jacobians[layout] = values[n * n :]
         return values[: n * n].reshape(n, n), jacobians.reshape(n_points, 3, n)

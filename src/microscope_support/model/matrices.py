@@ -176,6 +176,14 @@ def model_parameters(design: Design, configuration=None) -> tuple:
     return tuple(params)
 
 
+def _diagonal_matrix(values) -> np.ndarray:
+    """np.diag(values), filled through a strided view (cheaper for a short tuple)."""
+    n = len(values)
+    matrix = np.zeros((n, n))
+    matrix.reshape(-1)[:: n + 1] = values
+    return matrix
+
+
 def stand_matrices(design: Design, configuration=None, variant: dict | None = None) -> StandMatrices:
     """Mass, stiffness and damping matrices and point Jacobians of a design.
 
@@ -191,6 +199,6 @@ def stand_matrices(design: Design, configuration=None, variant: dict | None = No
     params = model_parameters(design, configuration)
     # One generated function for M and every point's Jacobian (shared subexpressions).
     mass, jac = codegen.stand_system(**(variant or {}))(*params)
-    stiffness = np.diag(design.values_of(naming.STIFFNESS_NAMES))
-    damping = np.diag(design.values_of(naming.DAMPING_NAMES))
+    stiffness = _diagonal_matrix(design.values_of(naming.STIFFNESS_NAMES))
+    damping = _diagonal_matrix(design.values_of(naming.DAMPING_NAMES))
     return StandMatrices(mass, stiffness, damping, jac, params, variant)
