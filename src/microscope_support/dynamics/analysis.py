@@ -153,9 +153,11 @@ def diagonal_state_matrix(mass, damping_diagonal, stiffness_diagonal) -> np.ndar
         The diagonals of C and K.
     """
     mass = np.asarray(mass, dtype=float)
+    if mass.ndim != 2 or mass.shape[0] != mass.shape[1]:
+        return None
     n = mass.shape[0]
     # (np.count_nonzero here and below: several times cheaper than ndarray.any/all.)
-    if mass.ndim != 2 or np.count_nonzero(mass != mass.T):
+    if np.count_nonzero(mass != mass.T):
         return None  # the factorisation reads one triangle: only for a symmetric M
     lapack = _lapack()
     if lapack.dpotrf(mass, lower=1)[1] != 0:
