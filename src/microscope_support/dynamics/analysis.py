@@ -120,17 +120,6 @@ def _lapack():
 _LAPACK = None
 
 
-def _identity(n: int) -> np.ndarray:
-    identity = _IDENTITIES.get(n)
-    if identity is None:
-        identity = _IDENTITIES[n] = np.eye(n)
-        identity.flags.writeable = False
-    return identity
-
-
-_IDENTITIES: dict[int, np.ndarray] = {}
-
-
 def diagonal_state_matrix(mass, damping_diagonal, stiffness_diagonal) -> np.ndarray | None:
     """:func:`state_matrix` of one system whose C and K are diagonal, with the mass matrix
     proven positive definite and well conditioned on the way; None when that quick proof
@@ -162,12 +151,12 @@ def diagonal_state_matrix(mass, damping_diagonal, stiffness_diagonal) -> np.ndar
     lapack = _lapack()
     if lapack.dpotrf(mass, lower=1)[1] != 0:
         return None  # not positive definite (or not finite)
+    rhs_template, state_template = _templates(n)
     # Right-hand sides [K C I], the diagonals filled by strided slices of the flat array.
-    rhs = np.zeros((n, 3 * n))
+    rhs = rhs_template.copy()
     flat = rhs.reshape(-1)
     flat[:: 3 * n + 1] = stiffness_diagonal
     flat[n :: 3 * n + 1] = damping_diagonal
-    flat[2 * n :: 3 * n + 1] = 1.0
     solution, info = lapack.dgesv(mass, rhs)[2:]
     if info != 0:
         return None
@@ -177,10 +166,27 @@ def diagonal_state_matrix(mass, damping_diagonal, stiffness_diagonal) -> np.ndar
     bound = math.sqrt(float(np.vdot(mass, mass)) * float(np.vdot(inverse, inverse)))
     if not bound <= MAX_MASS_CONDITION:
         return None
-    a = np.zeros((2 * n, 2 * n), order="F")
-    a[:n, n:] = _identity(n)
+    a = state_template.copy(order="F")
     np.negative(solution[:, : 2 * n], out=a[n:])
     return a
+
+
+def _templates(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """For :func:`diagonal_state_matrix`: [0 0 I] (n, 3n), and [[0, I], [0, 0]] (2n, 2n)
+    in Fortran order (copied, never written)."""
+    templates = _TEMPLATES.get(n)
+    if templates is None:
+        rhs = np.zeros((n, 3 * n))
+        rhs[:, 2 * n :] = np.eye(n)
+        state = np.zeros((2 * n, 2 * n), order="F")
+        state[:n, n:] = np.eye(n)
+        for template in (rhs, state):
+            template.flags.writeable = False
+        templates = _TEMPLATES[n] = (rhs, state)
+    return templates
+
+
+_TEMPLATES: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
 
 def eigenvalues(a, overwrite_a: bool = False) -> np.ndarray:

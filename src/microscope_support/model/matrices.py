@@ -166,14 +166,24 @@ def model_parameters(design: Design, configuration=None) -> tuple:
     configuration : int or mapping, optional
         A configuration of Table 2.1, or axis angles ``{"axis1": ..., "axis3": ...}`` [rad].
     """
-    angles = configuration_angles(configuration)
+    if type(configuration) is int:
+        overrides = _configuration_overrides(configuration)
+    else:
+        overrides = tuple((_PARAMETER_INDEX[n], v) for n, v in configuration_angles(configuration).items())
     values = design.values_of(naming.PARAMETER_NAMES)
-    if not angles:
+    if not overrides:
         return values
     params = list(values)
-    for name, value in angles.items():
-        params[_PARAMETER_INDEX[name]] = value
+    for index, value in overrides:
+        params[index] = value
     return tuple(params)
+
+
+@lru_cache(maxsize=None)
+def _configuration_overrides(configuration: int) -> tuple[tuple[int, float], ...]:
+    """(index in PARAMETER_NAMES, angle) of a configuration of Table 2.1 (a refused number
+    raises, and is not cached)."""
+    return tuple((_PARAMETER_INDEX[n], v) for n, v in configuration_angles(configuration).items())
 
 
 def _diagonal_matrix(values) -> np.ndarray:
