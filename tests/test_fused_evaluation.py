@@ -105,7 +105,9 @@ def test_evaluate_equals_the_reference_path(configuration):
         _close(result.matrices.point_jacobians, expected["jacobians"], f"J, {what}")
         _close(np.sort_complex(result.eigenvalues), expected["eigenvalues"], f"eigenvalues, {what}")
         for name in ("frequencies_hz", "damping_ratios", "static_coordinates"):
-            np.testing.assert_allclose(getattr(result, name), expected[name], rtol=RTOL, atol=0, err_msg=f"{name}, {what}")
+            np.testing.assert_allclose(
+                getattr(result, name), expected[name], rtol=RTOL, atol=0, err_msg=f"{name}, {what}"
+            )
         assert result.first_mode == expected["first_mode"], what
         assert result.settling_time_s == pytest.approx(expected["settling_time_s"], rel=RTOL, abs=0), what
         assert result._static_deflection_mm == pytest.approx(expected["static_deflection_mm"], rel=RTOL, abs=0), what

@@ -266,7 +266,7 @@ class Design(Mapping):
             )
         self._values = checked
         self.reading = reading
-        self._vector_cache = None
+        self._vector_cache: dict[tuple[str, ...], tuple[float, ...]] | None = None
 
     # Mapping interface
     def __getitem__(self, name: str) -> float:
@@ -289,7 +289,8 @@ class Design(Mapping):
         """
         cache = self._vector_cache
         if cache is None:
-            cache = self._vector_cache = {}
+            cache = {}
+            self._vector_cache = cache
         values = cache.get(names)
         if values is None:
             values = cache[names] = tuple(self[name] for name in names)

@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache, lru_cache
 
 import numpy as np
 
@@ -179,7 +179,7 @@ def model_parameters(design: Design, configuration=None) -> tuple:
     return tuple(params)
 
 
-@lru_cache(maxsize=None)
+@cache
 def _configuration_overrides(configuration: int) -> tuple[tuple[int, float], ...]:
     """(index in PARAMETER_NAMES, angle) of a configuration of Table 2.1 (a refused number
     raises, and is not cached)."""
