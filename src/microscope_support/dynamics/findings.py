@@ -134,6 +134,10 @@ def mass_matrix_findings(mass, configuration=None, eigenvalues=None) -> list[Fin
 
     ``eigenvalues``: its symmetric eigenvalues if already computed
     (:func:`~microscope_support.dynamics.analysis.check_mass_matrix` returns them).
+    :class:`~microscope_support.dynamics.evaluation.Result` first tries the cheaper proof of
+    :func:`~microscope_support.dynamics.analysis.diagonal_state_matrix` (a Cholesky
+    factorisation and a condition bound, on the way to the state matrix); only when that
+    proof fails does it run this check, which then decides and words the finding.
 
     Parameters
     ----------
