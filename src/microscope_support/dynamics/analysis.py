@@ -24,6 +24,7 @@ variables have no upper bounds):
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -37,7 +38,10 @@ __all__ = [
     "PASSIVE_TOLERANCE",
     "ModelError",
     "check_mass_matrix",
+    "diagonal_state_matrix",
+    "eigenvalues",
     "passive_eigenvalues",
+    "undamped_eigenvalues",
     "state_matrix",
     "modal_properties",
     "adams_mode_table",
@@ -103,6 +107,119 @@ def check_mass_matrix(mass) -> np.ndarray:
     return eigenvalues
 
 
+def _lapack():
+    """scipy's LAPACK wrappers, imported on first use (scipy.linalg takes a while to import)."""
+    global _LAPACK
+    if _LAPACK is None:
+        from scipy.linalg import lapack
+
+        _LAPACK = lapack
+    return _LAPACK
+
+
+_LAPACK = None
+
+
+def diagonal_state_matrix(mass, damping_diagonal, stiffness_diagonal) -> np.ndarray | None:
+    """:func:`state_matrix` of one system whose C and K are diagonal, with the mass matrix
+    proven positive definite and well conditioned on the way; None when that quick proof
+    does not hold (then :func:`check_mass_matrix` and the validity check's eigenvalue test
+    decide, exactly as without this function).
+
+    The proof: M is symmetric, its Cholesky factorisation (LAPACK's dpotrf) succeeds, so M
+    is positive definite, and ||M||_F ||M^-1||_F, an upper bound of the 2-norm condition
+    number, is finite and at most :data:`MAX_MASS_CONDITION` (so :func:`check_mass_matrix`
+    would accept M). A is :func:`state_matrix`'s to the last bit: the same LU solve
+    (LAPACK's dgesv) of M X = [K C], with I appended for the M^-1 of the bound. One
+    factorisation, one solve, no symmetric eigenproblem; in Fortran order, the order
+    LAPACK reads (:func:`eigenvalues` then needs no copy).
+
+    Parameters
+    ----------
+    mass : (n, n) array
+        Mass matrix M [kg, kg m^2].
+    damping_diagonal, stiffness_diagonal : (n,) array
+        The diagonals of C and K.
+    """
+    mass = np.asarray(mass, dtype=float)
+    if mass.ndim != 2 or mass.shape[0] != mass.shape[1]:
+        return None
+    n = mass.shape[0]
+    # (np.count_nonzero here and below: several times cheaper than ndarray.any/all.)
+    if np.count_nonzero(mass != mass.T):
+        return None  # the factorisation reads one triangle: only for a symmetric M
+    lapack = _lapack()
+    if lapack.dpotrf(mass, lower=1)[1] != 0:
+        return None  # not positive definite (or not finite)
+    rhs_template, state_template = _templates(n)
+    # Right-hand sides [K C I], the diagonals filled by strided slices of the flat array.
+    rhs = rhs_template.copy()
+    flat = rhs.reshape(-1)
+    flat[:: 3 * n + 1] = stiffness_diagonal
+    flat[n :: 3 * n + 1] = damping_diagonal
+    solution, info = lapack.dgesv(mass, rhs)[2:]
+    if info != 0:
+        return None
+    inverse = solution[:, 2 * n :]
+    # The Frobenius norms bound the 2-norms from above (and are finite only for finite
+    # matrices): a bound within the limit proves the condition number is.
+    bound = math.sqrt(float(np.vdot(mass, mass)) * float(np.vdot(inverse, inverse)))
+    if not bound <= MAX_MASS_CONDITION:
+        return None
+    a = state_template.copy(order="F")
+    np.negative(solution[:, : 2 * n], out=a[n:])
+    return a
+
+
+def _templates(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """For :func:`diagonal_state_matrix`: [0 0 I] (n, 3n), and [[0, I], [0, 0]] (2n, 2n)
+    in Fortran order (copied, never written)."""
+    templates = _TEMPLATES.get(n)
+    if templates is None:
+        rhs = np.zeros((n, 3 * n))
+        rhs[:, 2 * n :] = np.eye(n)
+        state = np.zeros((2 * n, 2 * n), order="F")
+        state[:n, n:] = np.eye(n)
+        for template in (rhs, state):
+            template.flags.writeable = False
+        templates = _TEMPLATES[n] = (rhs, state)
+    return templates
+
+
+_TEMPLATES: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+
+
+def eigenvalues(a, overwrite_a: bool = False) -> np.ndarray:
+    """Eigenvalues of one real square matrix, as :func:`numpy.linalg.eigvals` returns them
+    (complex; real if every eigenvalue is), by the same LAPACK driver (dgeev) called
+    directly: numpy's wrapper costs about a fifth of a 24x24 problem.
+
+    Parameters
+    ----------
+    a : (n, n) array
+        The matrix.
+    overwrite_a : bool
+        Let LAPACK overwrite ``a`` (no copy if it is a Fortran-ordered float array).
+
+    Raises
+    ------
+    numpy.linalg.LinAlgError
+        If ``a`` has entries that are not finite, or the QR algorithm does not converge.
+    """
+    a = np.asarray(a, dtype=float)
+    if np.count_nonzero(np.isfinite(a)) != a.size:
+        raise np.linalg.LinAlgError("Array must not contain infs or NaNs")
+    real, imag, _, _, info = _lapack().dgeev(a, compute_vl=0, compute_vr=0, overwrite_a=overwrite_a)
+    if info != 0:
+        raise np.linalg.LinAlgError("Eigenvalues did not converge")
+    if not np.count_nonzero(imag):
+        return real
+    lam = np.empty(real.shape, dtype=complex)
+    lam.real = real
+    lam.imag = imag
+    return lam
+
+
 def passive_eigenvalues(eigenvalues) -> np.ndarray:
     """The eigenvalues of a passive system with rounding removed: a real part in
     (0, PASSIVE_TOLERANCE * max |lambda|] (along the last axis) becomes 0 for a complex
@@ -140,6 +257,26 @@ def passive_eigenvalues(eigenvalues) -> np.ndarray:
         real = np.abs(lam.imag) <= 1e-9 * np.maximum(1.0, np.abs(lam))
         lam.real[rounding & ~real] = 0.0
         lam.real[rounding & real] *= -1.0
+    return lam
+
+
+def undamped_eigenvalues(eigenvalues) -> np.ndarray:
+    """The eigenvalues of an undamped passive system (C = 0, M positive definite, K positive
+    semi-definite) with the rounding of their real parts removed.
+
+    Such a system is conservative: its eigenvalues are imaginary, so a real part within
+    :data:`PASSIVE_TOLERANCE` of the largest magnitude is rounding, of either sign, and
+    becomes 0 (an undamped mode has a damping ratio of exactly 0, whichever way the
+    rounding fell); a larger one is left for :func:`passive_eigenvalues` to judge.
+
+    Parameters
+    ----------
+    eigenvalues : (n,) array
+        Eigenvalues of the undamped system's state matrix [1/s].
+    """
+    lam = np.array(eigenvalues, dtype=complex)
+    if lam.size:
+        lam.real[np.abs(lam.real) <= PASSIVE_TOLERANCE * np.abs(lam).max()] = 0.0
     return lam
 
 
@@ -193,6 +330,9 @@ def modal_properties(eigenvalues: np.ndarray):
     frequencies_hz, damping_ratios, damped_frequencies_hz, representative eigenvalue
         Arrays sorted by ascending undamped natural frequency.
     """
+    fast = _modal_properties_one(eigenvalues)
+    if fast is not None:
+        return fast
     lam = passive_eigenvalues(eigenvalues)
     complex_ = lam[lam.imag > 1e-9 * np.maximum(1.0, np.abs(lam))]
     real = np.sort(np.abs(lam[np.abs(lam.imag) <= 1e-9 * np.maximum(1.0, np.abs(lam))].real))
@@ -210,6 +350,32 @@ def modal_properties(eigenvalues: np.ndarray):
     order = np.argsort(wn)
     two_pi = 2 * np.pi
     return wn[order] / two_pi, zeta[order], wd[order] / two_pi, reps[order]
+
+
+def _modal_properties_one(eigenvalues):
+    """:func:`modal_properties` of one system in the common case, with fewer array
+    operations (the same arithmetic on the same numbers, so the same results): every
+    eigenvalue finite and clearly complex (beyond the tolerance of the general code), no
+    positive real part. None otherwise: the general code decides (overdamped motions,
+    rounding to remove, errors to raise)."""
+    lam = eigenvalues
+    if type(lam) is not np.ndarray or lam.dtype != np.complex128 or lam.ndim != 1 or lam.size == 0:
+        return None
+    imag = lam.imag
+    magnitude = np.abs(lam)
+    if np.count_nonzero(lam.real > 0.0) or not math.isfinite(magnitude.max()):
+        return None
+    tolerance = np.maximum(magnitude, 1.0)
+    tolerance *= 1e-9
+    if np.count_nonzero(np.abs(imag) > tolerance) != lam.size:
+        return None  # a real eigenvalue (within the tolerance): an overdamped motion
+    upper = imag > tolerance
+    wn = magnitude[upper]
+    order = wn.argsort()
+    wn = wn[order]
+    reps = lam[upper][order]
+    zeta = -reps.real / wn + 0.0  # + 0.0: an undamped mode has zeta = 0.0, not -0.0
+    return wn / (2 * np.pi), zeta, reps.imag / (2 * np.pi), reps
 
 
 def adams_modal_properties(eigenvalues: np.ndarray):

@@ -42,12 +42,20 @@ __all__ = [
     "vectorised_functions",
     "javascript_source",
     "STAND_FUNCTIONS",
+    "FUSED_FUNCTIONS",
+    "fused_source",
+    "common_subexpressions",
     "reading_options",
+    "stand_system",
 ]
 
 _DERIVATION_FILES = (Path(__file__).with_name("derivation.py"), Path(__file__), Path(naming.__file__))
 
 STAND_FUNCTIONS = ("mass_matrix", "point_jacobians", "point_positions", "spring_axes")
+
+#: The fused function of one design (:func:`stand_system`) and its layout constant, generated
+#: into the same source as :data:`STAND_FUNCTIONS`.
+FUSED_FUNCTIONS = ("mass_and_jacobians", "mass_and_jacobians_layout")
 
 
 def cache_dir() -> Path:
@@ -76,7 +84,29 @@ def cache_key(options, extra_files: Iterable[Path] = ()) -> str:
     return h.hexdigest()[:20]
 
 
-def lambdify_source(functions: dict, header: str) -> str:
+def common_subexpressions(expr, prefix: str = "x"):
+    """sympy's common-subexpression elimination of one expression or matrix, as
+    :func:`sympy.lambdify` does it with ``cse=True`` (the same replacements, so the same
+    arithmetic), with the temporaries named ``<prefix>0``, ``<prefix>1``, ...
+
+    Parameters
+    ----------
+    expr : sympy expression or Matrix
+        The expression.
+    prefix : str
+        Prefix of the temporaries' names (distinct prefixes let two results share a function).
+
+    Returns
+    -------
+    (replacements, reduced)
+        As :func:`sympy.cse` with ``list=False``.
+    """
+    import sympy as sp
+
+    return sp.cse(expr, symbols=sp.numbered_symbols(prefix), list=False)
+
+
+def lambdify_source(functions: dict, header: str, subexpressions: dict | None = None) -> str:
     """Python source of named functions lambdified (with common subexpressions) from
     ``{name: (arguments, sympy expression)}``.
 
@@ -86,16 +116,61 @@ def lambdify_source(functions: dict, header: str) -> str:
         ``{name: (arguments, sympy expression)}`` of the functions to generate.
     header : str
         Text put at the top of the generated module (a comment naming its origin).
+    subexpressions : dict, optional
+        ``{name: common_subexpressions(expression)}`` already computed for some of the
+        functions (they are then not eliminated again).
     """
     import inspect
 
     import sympy as sp
 
+    subexpressions = subexpressions or {}
     parts = [f"# {header}; do not edit.\n"]
     for name, (args, expr) in functions.items():
-        f = sp.lambdify(args, expr, modules=[{"ImmutableDenseMatrix": np.array}, "math"], cse=True, docstring_limit=0)
+        cse = (lambda _, done=subexpressions[name]: done) if name in subexpressions else True
+        f = sp.lambdify(args, expr, modules=[{"ImmutableDenseMatrix": np.array}, "math"], cse=cse, docstring_limit=0)
         parts.append(inspect.getsource(f).replace("def _lambdifygenerated(", f"def {name}(", 1))
     return "\n".join(parts)
+
+
+def fused_source(name: str, args, mass, jacobians) -> str:
+    """Python source of one function returning the mass matrix and the point Jacobians
+    together, as one flat tuple, and of the constant ``<name>_layout`` that says where the
+    Jacobians' entries go.
+
+    The tuple holds the mass matrix's entries row by row, then the structurally non-zero
+    entries of the Jacobian matrix; ``<name>_layout`` is the tuple of their row-major indices
+    in it. One ``numpy.array`` of a flat tuple is several times cheaper than one of nested
+    lists, and the zeros are not computed at all. Each matrix keeps its own common
+    subexpressions (:func:`common_subexpressions`), so the numbers are those of the
+    matrices' own lambdified functions, to the last bit.
+
+    Parameters
+    ----------
+    name : str
+        Name of the generated function.
+    args : tuple of sympy symbols
+        Its arguments.
+    mass, jacobians : (replacements, reduced matrix)
+        :func:`common_subexpressions` of the mass matrix and of the Jacobian matrix, with
+        distinct prefixes.
+    """
+    import inspect
+
+    import sympy as sp
+
+    (mass_replacements, mass_reduced), (jacobian_replacements, jacobian_reduced) = mass, jacobians
+    nonzero = [(index, entry) for index, entry in enumerate(jacobian_reduced) if entry != 0]
+    reduced = tuple(list(mass_reduced) + [entry for _, entry in nonzero])
+    f = sp.lambdify(
+        args,
+        reduced,
+        modules=[{"ImmutableDenseMatrix": np.array}, "math"],
+        cse=lambda _: (mass_replacements + jacobian_replacements, reduced),
+        docstring_limit=0,
+    )
+    source = inspect.getsource(f).replace("def _lambdifygenerated(", f"def {name}(", 1)
+    return f"{source}\n{name}_layout = {tuple(index for index, _ in nonzero)!r}\n"
 
 
 def javascript_source(functions: dict, header: str) -> str:
@@ -232,10 +307,18 @@ def _stand_source(frames: tuple, inertia_frame: str, yoke: str) -> Path:
 
         model = derivation.derive(dict(frames), inertia_frame, yoke)
         args = model["parameters"]
-        return lambdify_source(
+        # Eliminated once, used by the matrices' own functions and by the fused one.
+        shared = {
+            "mass_matrix": common_subexpressions(model["mass_matrix"], "x"),
+            "point_jacobians": common_subexpressions(model["point_jacobians"], "y"),
+        }
+        source = lambdify_source(
             {name: (args, model[name]) for name in STAND_FUNCTIONS},
             "Generated by microscope_support.model.codegen from derivation.py",
+            shared,
         )
+        fused = fused_source(FUSED_FUNCTIONS[0], args, shared["mass_matrix"], shared["point_jacobians"])
+        return source + "\n" + fused
 
     return cached_source("model", cache_key((frames, inertia_frame, yoke)), generate)
 
@@ -282,6 +365,38 @@ def generated_functions(
     """
     path = _stand_source(*reading_options(spring_frames, support_inertia_frame, yoke_orientation))
     return compile_functions(path, STAND_FUNCTIONS)
+
+
+@cache
+def stand_system(
+    spring_frames: tuple | None = None, support_inertia_frame: str | None = None, yoke_orientation: str | None = None
+) -> Callable:
+    """The fused numeric function of one design: ``stand_system()(*parameters)`` returns
+    ``(mass, point_jacobians)``, the (12, 12) mass matrix and the (len(POINTS), 3, 12)
+    point Jacobians, equal to :func:`generated_functions`'s ``mass_matrix`` and
+    ``point_jacobians`` to the last bit (one function, :func:`fused_source`, cheaper for
+    one design: no nested lists, no zeros computed).
+
+    Parameters
+    ----------
+    spring_frames, support_inertia_frame, yoke_orientation
+        The reading, as for :func:`generated_functions`.
+    """
+    path = _stand_source(*reading_options(spring_frames, support_inertia_frame, yoke_orientation))
+    functions = compile_functions(path, FUSED_FUNCTIONS)
+    flat = functions[FUSED_FUNCTIONS[0]]
+    layout = np.array(functions[FUSED_FUNCTIONS[1]], dtype=np.intp)
+    n = len(naming.COORDINATES)
+    n_points = len(naming.POINTS)
+    count = n * n + layout.size
+
+    def mass_and_jacobians(*parameters):
+        values = np.fromiter(flat(*parameters), dtype=float, count=count)
+        jacobians = np.zeros(n_points * 3 * n)
+        jacobians[layout] = values[n * n :]
+        return values[: n * n].reshape(n, n), jacobians.reshape(n_points, 3, n)
+
+    return mass_and_jacobians
 
 
 def vectorised_functions() -> dict:

@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache, lru_cache
 
 import numpy as np
 
@@ -32,6 +32,7 @@ __all__ = [
 POINTS = naming.POINTS
 COORDINATES = naming.COORDINATES
 _MIC = POINTS.index("Microscope")
+_PARAMETER_INDEX = {name: i for i, name in enumerate(naming.PARAMETER_NAMES)}
 
 
 @lru_cache(maxsize=1)
@@ -165,8 +166,32 @@ def model_parameters(design: Design, configuration=None) -> tuple:
     configuration : int or mapping, optional
         A configuration of Table 2.1, or axis angles ``{"axis1": ..., "axis3": ...}`` [rad].
     """
-    angles = configuration_angles(configuration)
-    return tuple(angles[n] if n in angles else design[n] for n in naming.PARAMETER_NAMES)
+    if type(configuration) is int:
+        overrides = _configuration_overrides(configuration)
+    else:
+        overrides = tuple((_PARAMETER_INDEX[n], v) for n, v in configuration_angles(configuration).items())
+    values = design.values_of(naming.PARAMETER_NAMES)
+    if not overrides:
+        return values
+    params = list(values)
+    for index, value in overrides:
+        params[index] = value
+    return tuple(params)
+
+
+@cache
+def _configuration_overrides(configuration: int) -> tuple[tuple[int, float], ...]:
+    """(index in PARAMETER_NAMES, angle) of a configuration of Table 2.1 (a refused number
+    raises, and is not cached)."""
+    return tuple((_PARAMETER_INDEX[n], v) for n, v in configuration_angles(configuration).items())
+
+
+def _diagonal_matrix(values) -> np.ndarray:
+    """np.diag(values), filled through a strided view (cheaper for a short tuple)."""
+    n = len(values)
+    matrix = np.zeros((n, n))
+    matrix.reshape(-1)[:: n + 1] = values
+    return matrix
 
 
 def stand_matrices(design: Design, configuration=None, variant: dict | None = None) -> StandMatrices:
@@ -181,10 +206,9 @@ def stand_matrices(design: Design, configuration=None, variant: dict | None = No
         An alternative reading of the model (keyword arguments of
         :func:`codegen.generated_functions`), for comparing readings; default the chosen one.
     """
-    functions = codegen.generated_functions(**(variant or {}))
     params = model_parameters(design, configuration)
-    mass = functions["mass_matrix"](*params)
-    stiffness = np.diag([design[n] for n in naming.STIFFNESS_NAMES])
-    damping = np.diag([design[n] for n in naming.DAMPING_NAMES])
-    jac = functions["point_jacobians"](*params).reshape(len(POINTS), 3, 12)
+    # One generated function for M and every point's Jacobian (shared subexpressions).
+    mass, jac = codegen.stand_system(**(variant or {}))(*params)
+    stiffness = _diagonal_matrix(design.values_of(naming.STIFFNESS_NAMES))
+    damping = _diagonal_matrix(design.values_of(naming.DAMPING_NAMES))
     return StandMatrices(mass, stiffness, damping, jac, params, variant)
