@@ -61,7 +61,7 @@ QUANTITIES = {
     "damping": (
         "Damping matrix C",
         "max |ΔC| / max |C|",
-        "rounding (Exudyn differentiates the velocity terms numerically, step 1e-10)",
+        "rounding (Exudyn differentiates the velocity terms numerically, with a step of 10⁻¹⁰)",
     ),
     "point_jacobians": ("Point Jacobians (kinematics of the 10 points)", "max |ΔJ| / max |J|", "rounding"),
     "eigenvalues": ("Complex eigenvalues (all 12 modes)", "max |Δλ| / |λ|", "rounding"),

@@ -251,7 +251,7 @@ def errata_table(values: Mapping[str, float] | None = None) -> pd.DataFrame:
             fumu_table["f_n"],
             v["fumu_m_end_hz"],
             "Hz",
-            "eq. 3.2.1 with the printed M_end = 20.0 kg; 26.8 kg (garbled first row) gives f_n",
+            "eq. 3.2.1 with the printed end mass of 20.0 kg; 26.8 kg (garbled first row) gives the printed frequency",
         ),
         (
             "fumu_k_rot_nm_per_rad",
@@ -259,7 +259,7 @@ def errata_table(values: Mapping[str, float] | None = None) -> pd.DataFrame:
             fumu_table["k_rot"],
             v["fumu_k_rot_nm_per_rad"],
             "N m/rad",
-            "k_rot = k_transl L^2",
+            "rotational stiffness = translational stiffness × L²",
         ),
     ]
     return pd.DataFrame(rows, columns=["key", "location", "printed", "recomputed", "unit", "note"])

@@ -1316,14 +1316,24 @@ def display_path(reading: str = "literal") -> pd.DataFrame:
     )
 
 
+def _significant(value: float, digits: int) -> str:
+    """``value`` to ``digits`` significant digits, written out (the book writes no E-notation:
+    3.8e+03 reads 3800, 1.08e-05 reads 0.0000108)."""
+    text = f"{value:.{digits}g}"
+    if "e" not in text:
+        return text
+    rounded = float(text)
+    return f"{rounded:.0f}" if abs(rounded) >= 1 else f"{rounded:.{digits - 1 - math.floor(math.log10(abs(rounded)))}f}"
+
+
 def display_identifiability(reading: str = "literal") -> pd.DataFrame:
     """:func:`identifiability_table` as the book shows it."""
     t = identifiability_table(reading)
     return pd.DataFrame(
         {
             "Direction": t["direction"],
-            "Singular value (digits per round step)": t["singular_value"].map(lambda v: f"{v:.3g}"),
-            "Standard deviation from rounding (round steps)": t["uncertainty_steps"].map(lambda v: f"{v:.2g}"),
+            "Singular value (digits per round step)": t["singular_value"].map(lambda v: _significant(v, 3)),
+            "Standard deviation from rounding (round steps)": t["uncertainty_steps"].map(lambda v: _significant(v, 2)),
             "Leading changes (weights)": t["leading"].str.replace("-", "−"),
             "Table 4.14": t["determined"],
         }

@@ -597,7 +597,7 @@ def fumu_readings_table(readings: pd.DataFrame):
     return table(
         frame,
         "Candidate readings of the garbled Table 3.3: end mass and gravity form, "
-        "the frequency of eq. 3.2.1, its difference to the printed f_n and the "
+        "the frequency of eq. 3.2.1, its difference to the printed natural frequency and the "
         "frequency rounded as printed.",
         "tab-fumu-readings",
         [
@@ -873,13 +873,13 @@ def fumu_readings_figure(readings: pd.DataFrame, errata: Mapping[str, float]):
     for model, style in zip(fumu.GRAVITY_MODELS, ("C0-", "C1--", "C2:")):
         curve = [replace(table_3_3, end_mass_kg=m, gravity_model=model).natural_frequency_hz for m in masses]
         ax.plot(masses, curve, style, label=f"eq. 3.2.1, gravity: {model}")
-    ax.axhline(fumu_comparison.table_3_3()["f_n"], color="k", lw=0.8, label="Table 3.3: f_n")
+    ax.axhline(fumu_comparison.table_3_3()["f_n"], color="k", lw=0.8, label="Table 3.3: natural frequency")
     ax.axvspan(
         errata["fumu_end_mass_low_kg"],
         errata["fumu_end_mass_high_kg"],
         color="C3",
         alpha=0.3,
-        label="end masses that round to f_n",
+        label="end masses that round to it",
     )
     for row in readings[readings["gravity_model"] == "inverted"].itertuples():
         ax.plot(row.end_mass_kg, row.natural_frequency_hz, "ko", mfc="none")
