@@ -83,15 +83,24 @@ def render_override_note(parameters: BuildParameters, stem: str) -> str | None:
 
 
 def parameters_table() -> str:
-    """The markdown table of every chapter parameter: type, default, allowed values, meaning."""
-    lines = ["| Chapter | Parameter | Default | Allowed | Meaning |", "| --- | --- | --- | --- | --- |"]
+    """One numbered table per chapter of its parameters: default, allowed values, meaning."""
+    blocks = []
     for stem, model in CHAPTERS.items():
+        lines = [
+            f":::{{table}} The parameters of `{stem}`: default, allowed values and meaning.",
+            f":name: tab-rerun-parameters-{stem.replace('_', '-')}",
+            ":class: table-book",
+            "",
+            "| Parameter | Default | Allowed | Meaning |",
+            "| --- | --- | --- | --- |",
+        ]
         lines += [
-            f"| `{stem}` | `{d.name}` | {_code(d.default)} | {_cell(d.allowed)} | {_cell(d.description)} |"
+            f"| `{d.name}` | {_code(d.default)} | {_cell(d.allowed)} | {_cell(d.description)} |"
             for d in declared(model).values()
             if d.name != DESIGN_PARAMETER
         ]
-    return "\n".join(lines)
+        blocks.append("\n".join([*lines, ":::"]))
+    return "\n\n".join(blocks)
 
 
 def write_parameters_table(path: Path) -> bool:
