@@ -237,7 +237,8 @@ def test_the_rerun_page_s_table_is_written_from_the_declarations(tmp_path):
 
     page = (REPO_ROOT / "book" / "rerun.md").read_text(encoding="utf-8")
     assert parameters_table() in page
-    assert "| `ch4_design_studies` | `sobol_samples` | `256` | int in 8..4096, a power of 2 |" in page
+    ch4 = page[page.index(":name: tab-rerun-parameters-ch4-design-studies") :].split(":::")[0]
+    assert "| `sobol_samples` | `256` | int in 8..4096, a power of 2 |" in ch4
     stale = tmp_path / "rerun.md"
     stale.write_text(page.replace("| `256` |", "| `128` |"), encoding="utf-8")
     assert write_parameters_table(stale) is True and stale.read_text(encoding="utf-8") == page
