@@ -4,7 +4,7 @@
 # notebooks/ are stored without outputs and are not executed by the book build.
 title: "Vibration dissipation in a surgical microscope support system: an open reproduction"
 author: The microscope-support reproduction team
-copyright: "2025"
+copyright: "2026"  # the year of the commits the book is built from (the PDF is dated by the commit)
 logo: ""
 
 only_build_toc_files: true
