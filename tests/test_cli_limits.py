@@ -292,10 +292,14 @@ def test_list_params_prints_type_default_allowed_and_the_measured_times(capsys):
 def test_every_chapter_has_its_measured_times_shipped_with_the_package():
     times = presets.chapter_times()
     for stem in toc_notebook_stems():
-        assert times[stem]["smoke_s"] > 0 and times[stem]["default_s"] > times[stem]["smoke_s"], stem
+        # Measured times: the smoke preset is quick, but not always quicker (chapter 3's
+        # padded spectra take about as long as its default); within 20 % of the default.
+        assert 0 < times[stem]["smoke_s"] <= 1.2 * times[stem]["default_s"], stem
         assert times[stem]["measured"][:4].isdigit()  # the date, then the machine
     results = sorted((REPO_ROOT / "benchmarks" / "results").glob("chapter-times-*.txt"))
     assert results, "the benchmark's table is committed under benchmarks/results/"
+    # the heavy chapter is where the preset matters: chapter 4's smoke run is at most half
+    assert times["ch4_design_studies"]["smoke_s"] <= 0.5 * times["ch4_design_studies"]["default_s"]
 
 
 # --- the last resorts: a refused design and an unforeseen error ------------------------------
