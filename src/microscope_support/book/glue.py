@@ -225,9 +225,11 @@ def _text_role():
 
     class BookTextRole(PasteTextRole):
         def run(self):
-            key, _, fmt_spec = self.text.rpartition(":") if ":" in self.text.replace("::", "") else (self.text, "", "")
-            if "::" in self.text or not key:
+            if "::" in self.text:
                 return super().run()  # another page's value: the post-transform below
+            key, sep, fmt_spec = self.text.rpartition(":")
+            if not sep:
+                key, fmt_spec = self.text, ""
             try:
                 result = retrieve_glue_data(self.document, key)
             except RetrievalError:

@@ -602,7 +602,7 @@ def minimise_settling_time(
 BOUND_RELAXATION = 0.10
 
 
-def _relaxed_bounds(problem: SettlingTimeProblem, values: np.ndarray, active: np.ndarray):
+def _relaxed_bounds(problem: SettlingTimeProblem, values: np.ndarray, active: np.ndarray, f_optimum: float):
     """Per free variable: its active bound moved outward by :data:`BOUND_RELAXATION` of the
     bound's value, the change of the mean settling time [s] with that variable alone moved
     there (the others at the optimum), and whether that point still meets the mass,
@@ -639,7 +639,7 @@ def _relaxed_bounds(problem: SettlingTimeProblem, values: np.ndarray, active: np
         )
         shape = (len(problem.microscope_masses_kg), moved.size, len(problem.configurations))
         times = out[:, :, 1].reshape(shape).mean(axis=(0, 2))
-        change[moved] = times - problem.objective(x_optimum[0])
+        change[moved] = times - f_optimum
         # The constraints of section 2.1.6 and 1.4 at the moved points (first mass scenario).
         rows = blocks[0]
         masses = rows[:, [problem._all_names.index(n) for n in ("M1", "M2", "M3", "M4", "Mmic")]].sum(axis=1)
@@ -674,8 +674,9 @@ def _report(
     x_initial = problem.scaled(problem.initial_values())
     reverted[np.arange(len(problem.names)), np.arange(len(problem.names))] = x_initial
     f_reverted = problem.measures_batch(reverted)[0]
-    variables["revert_change_s"] = f_reverted - problem.objective(x)
-    relaxed = _relaxed_bounds(problem, values, active)
+    f_optimum = problem.objective(x)
+    variables["revert_change_s"] = f_reverted - f_optimum
+    relaxed = _relaxed_bounds(problem, values, active, f_optimum)
     variables["relaxed_bound"], variables["relaxed_change_s"], variables["relaxed_feasible"] = relaxed
 
     rows = []
