@@ -54,6 +54,7 @@ import pandas as pd
 from scipy import stats
 
 from microscope_support import data_files
+from microscope_support._docstrings import shared_entries
 from microscope_support.design import Design, READINGS, load_design, variable_table
 from microscope_support.dynamics import metrics
 from microscope_support.studies import identification as idn
@@ -142,6 +143,14 @@ _STIFFNESS_QUOTE = (
     "displacement"
 )
 _COM_QUOTE = "4.3: a feasible range is 25%"
+
+#: The parameters most functions here share, documented once.
+_documented = shared_entries(
+    reading='reading : {"literal", "updated"}\n    The model reading.',
+    kind='kind : {"change", "absolute"}\n    Targets: the changes from Table 4.12 ("change") or the printed values '
+    '("absolute").',
+    design='design : {"identified", "least_squares", "round_1", ...}\n    Which committed design.',
+)
 
 
 def _check_reading(reading: str) -> str:
@@ -286,14 +295,14 @@ def recommended_changes(design: Design | None = None) -> dict[str, float]:
 RECOMMENDATION_GROUPS = (("TOx",), ("TOy",), ("TAy",), ("CoM1",), ("CoM3",), ("CoM4",), ("M3", "M4"))
 
 
+@_documented
 def recommendation_combinations(reading: str = "literal", kind: str = "change") -> pd.DataFrame:
     """Every combination of the recommendations of sections 4.1-4.3 at their own limits
     (:func:`recommended_changes`, grouped as :data:`RECOMMENDATION_GROUPS`) against Table 4.14.
 
     Parameters
     ----------
-    reading : {"literal", "updated"}
-        The model reading.
+    %(reading)s
     kind : {"change", "absolute"}
         Targets, as for :func:`targets`.
 
@@ -338,6 +347,7 @@ def stiffness_ceiling_pct(name: str = "TOy", design: Design | None = None) -> fl
     return float((_practical(name)[1] / design[name] - 1) * 100)
 
 
+@_documented
 def beyond_practical_ranges(reading: str = "literal", design: str = "identified") -> dict[str, float]:
     """The changes of a committed design (default the identified one) beyond the practical
     ranges of ``data/design_variables.csv``: label -> change (in the change's unit).
@@ -349,8 +359,7 @@ def beyond_practical_ranges(reading: str = "literal", design: str = "identified"
 
     Parameters
     ----------
-    reading : {"literal", "updated"}
-        The model reading.
+    %(reading)s
     design : str
         A design of ``data/designs/table_4_14_identified.csv`` (``"identified"``,
         ``"least_squares"``, ``"round_1"``, ...).
@@ -370,6 +379,7 @@ def _thesis_tables() -> tuple[pd.DataFrame, pd.DataFrame]:
     return before, after
 
 
+@_documented
 def targets(reading: str = "literal", kind: str = "change") -> idn.Targets:
     """The twelve target numbers of Table 4.14 for ``reading``.
 
@@ -379,10 +389,8 @@ def targets(reading: str = "literal", kind: str = "change") -> idn.Targets:
 
     Parameters
     ----------
-    reading : {"literal", "updated"}
-        The model reading.
-    kind : {"change", "absolute"}
-        Targets: the changes from Table 4.12 ("change") or the printed values ("absolute").
+    %(reading)s
+    %(kind)s
     """
     _check_reading(reading)
     _check_kind(kind)
@@ -482,6 +490,7 @@ class Identification:
     without_arm: idn.DiscreteResult
 
 
+@_documented
 def identify(
     reading: str = "literal",
     kind: str = "change",
@@ -509,10 +518,8 @@ def identify(
 
     Parameters
     ----------
-    reading : {"literal", "updated"}
-        The model reading.
-    kind : {"change", "absolute"}
-        Targets: the changes from Table 4.12 ("change") or the printed values ("absolute").
+    %(reading)s
+    %(kind)s
     starts : int
         Starts of the least-squares fit.
     seed : int
@@ -742,16 +749,15 @@ def _rows_of(reading: str, design: str) -> pd.DataFrame:
     return rows
 
 
+@_documented
 def identified_changes(reading: str = "literal", design: str = "identified") -> pd.Series:
     """The changes of a committed design (label -> value in the change's unit; the changes
     that are zero are not listed for the round designs).
 
     Parameters
     ----------
-    reading : {"literal", "updated"}
-        The model reading.
-    design : {"identified", "least_squares", "round_1", ...}
-        Which committed design.
+    %(reading)s
+    %(design)s
     """
     rows = _rows_of(reading, design).drop_duplicates("change")
     return pd.Series(rows["change_value"].to_numpy(float), index=rows["change"].tolist(), name=design)
@@ -765,6 +771,7 @@ def _change_vector(problem_: idn.Problem, reading: str, design: str) -> np.ndarr
     return np.array([changes.get(label, 0.0) for label in problem_.labels])
 
 
+@_documented
 def identified_design(reading: str = "literal", design: str = "identified") -> Design:
     """A committed design as a :class:`~microscope_support.design.Design` (the initial
     design of ``reading`` with the identified changes; identified by this book from Table
@@ -773,10 +780,8 @@ def identified_design(reading: str = "literal", design: str = "identified") -> D
 
     Parameters
     ----------
-    reading : {"literal", "updated"}
-        The model reading.
-    design : {"identified", "least_squares", "round_1", ...}
-        Which committed design.
+    %(reading)s
+    %(design)s
     """
     rows = _rows_of(reading, design)
     return load_design(reading).with_values(dict(zip(rows["variable"], rows["value"].astype(float))))
@@ -801,6 +806,7 @@ def _evaluate(problem_: idn.Problem, vectors: np.ndarray):
     return f, z, ts
 
 
+@_documented
 def reproduction_table(reading: str = "literal", design: str = "identified", kind: str = "change") -> pd.DataFrame:
     """Table 4.14 beside the committed design, per configuration: the thesis's Table 4.12
     and 4.14 values, the model's initial and identified values, the difference from Table
@@ -809,12 +815,9 @@ def reproduction_table(reading: str = "literal", design: str = "identified", kin
 
     Parameters
     ----------
-    reading : {"literal", "updated"}
-        The model reading.
-    design : {"identified", "least_squares", "round_1", ...}
-        Which committed design.
-    kind : {"change", "absolute"}
-        Targets: the changes from Table 4.12 ("change") or the printed values ("absolute").
+    %(reading)s
+    %(design)s
+    %(kind)s
     """
     p = problem(reading, kind)
     before, after = _thesis_tables()
@@ -884,6 +887,7 @@ def thesis_change_rounding_range_pct() -> tuple[float, float]:
     return 100 * low, 100 * high
 
 
+@_documented
 def summary(reading: str = "literal", design: str = "identified", kind: str = "change") -> dict:
     """The numbers the book glues for a committed design: the largest differences from
     Table 4.14 and from its rises (frequency [Hz], damping [pp]), the largest residual in
@@ -893,12 +897,9 @@ def summary(reading: str = "literal", design: str = "identified", kind: str = "c
 
     Parameters
     ----------
-    reading : {"literal", "updated"}
-        The model reading.
-    design : {"identified", "least_squares", "round_1", ...}
-        Which committed design.
-    kind : {"change", "absolute"}
-        Targets: the changes from Table 4.12 ("change") or the printed values ("absolute").
+    %(reading)s
+    %(design)s
+    %(kind)s
     """
     table = reproduction_table(reading, design, kind)
     p = problem(reading, kind)
@@ -956,6 +957,7 @@ def _describe(problem_: idn.Problem, vector: np.ndarray) -> str:
     return ", ".join(parts) if parts else "(none)"
 
 
+@_documented
 def path_table(reading: str = "literal", kind: str = "change") -> pd.DataFrame:
     """The committed designs re-evaluated: design, its changes (text), the number of
     changes, the exact cost, the rms and largest residual [printed digits] and the change of
@@ -964,10 +966,8 @@ def path_table(reading: str = "literal", kind: str = "change") -> pd.DataFrame:
 
     Parameters
     ----------
-    reading : {"literal", "updated"}
-        The model reading.
-    kind : {"change", "absolute"}
-        Targets: the changes from Table 4.12 ("change") or the printed values ("absolute").
+    %(reading)s
+    %(kind)s
     """
     p = problem(reading, kind)
     names = [n for n in _committed_names(reading) if n != "identified"]
@@ -998,6 +998,7 @@ def path_table(reading: str = "literal", kind: str = "change") -> pd.DataFrame:
     )
 
 
+@_documented
 def identifiability_table(reading: str = "literal", kind: str = "change") -> pd.DataFrame:
     """Singular values of the scaled sensitivity matrix at the committed least-squares
     optimum (each change in its round step): direction, singular value, the standard
@@ -1006,10 +1007,8 @@ def identifiability_table(reading: str = "literal", kind: str = "change") -> pd.
 
     Parameters
     ----------
-    reading : {"literal", "updated"}
-        The model reading.
-    kind : {"change", "absolute"}
-        Targets: the changes from Table 4.12 ("change") or the printed values ("absolute").
+    %(reading)s
+    %(kind)s
     """
     values = _committed_fit(_check_reading(reading), _check_kind(kind))[2].copy()
     values["determined"] = np.where(values["uncertainty_steps"] < 0.5, "determined", "not determined")
@@ -1025,6 +1024,7 @@ SCREENING_GROUPS = {
 }
 
 
+@_documented
 def screening_table(
     reading: str = "literal", kind: str = "change", iterations: int = 3, groups: bool = False, alone: bool = True
 ) -> pd.DataFrame:
@@ -1041,10 +1041,8 @@ def screening_table(
 
     Parameters
     ----------
-    reading : {"literal", "updated"}
-        The model reading.
-    kind : {"change", "absolute"}
-        Targets: the changes from Table 4.12 ("change") or the printed values ("absolute").
+    %(reading)s
+    %(kind)s
     iterations : int
         Gauss-Newton refits of each forced change.
     groups : bool
@@ -1094,6 +1092,7 @@ def screening_table(
     return frame
 
 
+@_documented
 def profile_table(reading: str = "literal", kind: str = "change") -> pd.DataFrame:
     """The committed misfit profiles (:func:`profiles`) re-evaluated: one row per change and
     round value with the exact ``cost`` of the stored refitted design, the book's text of
@@ -1102,10 +1101,8 @@ def profile_table(reading: str = "literal", kind: str = "change") -> pd.DataFram
 
     Parameters
     ----------
-    reading : {"literal", "updated"}
-        The model reading.
-    kind : {"change", "absolute"}
-        Targets: the changes from Table 4.12 ("change") or the printed values ("absolute").
+    %(reading)s
+    %(kind)s
     """
     p = problem(reading, kind)
     stored = read_profile_file()
@@ -1123,16 +1120,15 @@ def profile_table(reading: str = "literal", kind: str = "change") -> pd.DataFram
     return out
 
 
+@_documented
 def profile_ranges(reading: str = "literal", kind: str = "change") -> pd.DataFrame:
     """Per profiled change, the round values inside the confidence limit: lowest and
     highest (as the book prints them) and how many of the change's round values that is.
 
     Parameters
     ----------
-    reading : {"literal", "updated"}
-        The model reading.
-    kind : {"change", "absolute"}
-        Targets: the changes from Table 4.12 ("change") or the printed values ("absolute").
+    %(reading)s
+    %(kind)s
     """
     table = profile_table(reading, kind)
     rows = []
@@ -1150,14 +1146,14 @@ def profile_ranges(reading: str = "literal", kind: str = "change") -> pd.DataFra
     return pd.DataFrame(rows)
 
 
+@_documented
 def readings_table(design: str = "identified") -> pd.DataFrame:
     """The committed design of each reading side by side: one row per allowed change,
     its initial value and the value in each reading (the initial value where unchanged).
 
     Parameters
     ----------
-    design : {"identified", "least_squares", "round_1", ...}
-        Which committed design.
+    %(design)s
     """
     d0 = load_design()
     rows = []
@@ -1172,6 +1168,7 @@ def readings_table(design: str = "identified") -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+@_documented
 def not_applied_table(
     reading: str = "literal", kind: str = "change", screening: pd.DataFrame | None = None
 ) -> pd.DataFrame:
@@ -1181,10 +1178,8 @@ def not_applied_table(
 
     Parameters
     ----------
-    reading : {"literal", "updated"}
-        The model reading.
-    kind : {"change", "absolute"}
-        Targets: the changes from Table 4.12 ("change") or the printed values ("absolute").
+    %(reading)s
+    %(kind)s
     screening : pandas.DataFrame, optional
         :func:`screening_table` if already computed.
     """
