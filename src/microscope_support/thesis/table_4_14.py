@@ -719,24 +719,23 @@ def write_identified_file(folder: Path | None = None, readings=READINGS, **optio
     return paths
 
 
-def read_profile_file() -> pd.DataFrame:
-    """``data/designs/table_4_14_profiles.csv`` (see :func:`profiles`)."""
-    path = data_files.data_dir() / PROFILE_FILE
+def _read_committed(name: Path) -> pd.DataFrame:
+    path = data_files.data_dir() / name
     if not path.is_file():
         raise FileNotFoundError(
             f"{path} does not exist: write it with microscope_support.thesis.table_4_14.write_identified_file()"
         )
     return pd.read_csv(path)
+
+
+def read_profile_file() -> pd.DataFrame:
+    """``data/designs/table_4_14_profiles.csv`` (see :func:`profiles`)."""
+    return _read_committed(PROFILE_FILE)
 
 
 def read_identified_file() -> pd.DataFrame:
     """``data/designs/table_4_14_identified.csv`` (see :func:`identified_file_rows`)."""
-    path = data_files.data_dir() / DATA_FILE
-    if not path.is_file():
-        raise FileNotFoundError(
-            f"{path} does not exist: write it with microscope_support.thesis.table_4_14.write_identified_file()"
-        )
-    return pd.read_csv(path)
+    return _read_committed(DATA_FILE)
 
 
 def _rows_of(reading: str, design: str) -> pd.DataFrame:
@@ -939,7 +938,7 @@ def _number(value: float) -> str:
 def _one_change(problem_: idn.Problem, label: str, value: float) -> str:
     """One change as the book prints it: ``TAy +10 %``, ``CoM3 42.5 %``, ``M3 31 kg``;
     unchanged: ``TAy unchanged``, ``CoM3 50.0 % (unchanged)``, ``M3 35 kg (unchanged)``."""
-    change = problem_.changes[problem_.labels.index(label)]
+    change = _change(problem_, label)
     new = problem_.design[change.variables[0]] + value * change.per_unit[0]
     same = abs(value) < 1e-9
     if change.unit == "%":
@@ -1190,7 +1189,7 @@ def not_applied_table(
     forced = screening[screening["kind"] == "forced"].set_index("subject")
     rows = []
     for label, value in recommended.items():
-        change = p.changes[p.labels.index(label)]
+        change = _change(p, label)
         got = float(identified.get(label, 0.0))
         rows.append(
             {
@@ -1238,16 +1237,30 @@ def _signed(value: float, spec: str) -> str:
     return text.replace("-", "−")
 
 
+#: The unit the book prints a changed variable in, by the unit of its change.
+_PRINTED_UNIT = {"%": "N m/rad", "kg": "kg", "1": "% of the link length"}
+
+
+def _change(problem_: idn.Problem, label: str) -> idn.Change:
+    return problem_.changes[problem_.labels.index(label)]
+
+
+def _printed(change: idn.Change, value: float) -> str:
+    """A value of the variable ``change`` moves as the book prints it, in :data:`_PRINTED_UNIT`."""
+    if change.unit == "%":
+        return f"{value:,.0f}"
+    if change.unit == "kg":
+        return f"{value:g}"
+    return f"{100 * value:.1f}"
+
+
 def _value_text(problem_: idn.Problem, label: str, value: float) -> str:
     """A change's new value as the book prints it (stiffness in N m/rad with its change)."""
-    change = problem_.changes[problem_.labels.index(label)]
-    name = change.variables[0]
-    new = problem_.design[name] + value * change.per_unit[0]
+    change = _change(problem_, label)
+    text = _printed(change, problem_.design[change.variables[0]] + value * change.per_unit[0])
     if change.unit == "%":
-        return f"{new:,.0f} ({_signed(value, '+.0f')} %)" if abs(value) > 1e-9 else f"{new:,.0f} (unchanged)"
-    if change.unit == "kg":
-        return f"{new:g}"
-    return f"{100 * new:.1f}"
+        return f"{text} ({_signed(value, '+.0f')} %)" if abs(value) > 1e-9 else f"{text} (unchanged)"
+    return text
 
 
 def display_reproduction(reading: str = "literal", design: str = "identified") -> pd.DataFrame:
@@ -1275,21 +1288,14 @@ def display_reproduction(reading: str = "literal", design: str = "identified") -
 def display_changes(reading: str = "literal") -> pd.DataFrame:
     """The allowed changes (:func:`allowed_changes`) as the book shows them."""
     t = change_table(load_design(reading))
-    p = problem(reading)
-
-    def shown(label, value):
-        change = p.changes[p.labels.index(label)]
-        return f"{value:,.0f}" if change.unit == "%" else f"{value:g}" if change.unit == "kg" else f"{100 * value:.1f}"
-
-    labels = [c.label for c in p.changes]
-    units = {"N*m/rad": "N m/rad", "kg": "kg", "1": "% of the link length"}
+    changes = problem(reading).changes
     return pd.DataFrame(
         {
             "Change": t["change"],
-            "Unit": t["unit"].map(units),
-            "Initial": [shown(l, v) for l, v in zip(labels, t["initial"])],
-            "Lowest": [shown(l, v) for l, v in zip(labels, t["lowest"])],
-            "Highest": [shown(l, v) for l, v in zip(labels, t["highest"])],
+            "Unit": [_PRINTED_UNIT[c.unit] for c in changes],
+            "Initial": [_printed(c, v) for c, v in zip(changes, t["initial"])],
+            "Lowest": [_printed(c, v) for c, v in zip(changes, t["lowest"])],
+            "Highest": [_printed(c, v) for c, v in zip(changes, t["highest"])],
             "Round step": t["step"],
             "Why (section)": t["source"],
         }
@@ -1375,23 +1381,16 @@ def display_readings(design: str = "identified") -> pd.DataFrame:
     p = problem("literal")
     rows = []
     for _, row in t.iterrows():
-        label = row["change"]
-        change = p.changes[p.labels.index(label)]
-        fmt = (
-            (lambda v: f"{v:,.0f}")
-            if change.unit == "%"
-            else (lambda v: f"{v:g}")
-            if change.unit == "kg"
-            else (lambda v: f"{100 * v:.1f}")
-        )
-        unit = {"%": "N m/rad", "kg": "kg", "1": "% of the link length"}[change.unit]
+        change = _change(p, row["change"])
         rows.append(
             {
-                "Variable": label,
-                "Unit": unit,
-                "Initial (Table 2.2)": fmt(row["initial"]),
+                "Variable": row["change"],
+                "Unit": _PRINTED_UNIT[change.unit],
+                "Initial (Table 2.2)": _printed(change, row["initial"]),
                 **{
-                    f"{r.capitalize()} reading": fmt(row[r]) if abs(row[r] - row["initial"]) > 1e-12 else "–"
+                    f"{r.capitalize()} reading": _printed(change, row[r])
+                    if abs(row[r] - row["initial"]) > 1e-12
+                    else "–"
                     for r in READINGS
                 },
             }
