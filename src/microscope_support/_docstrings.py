@@ -12,14 +12,19 @@ import re
 from collections.abc import Callable
 from typing import TypeVar
 
-__all__ = ["shared_entries"]
+__all__ = ["COMMON_ENTRIES", "shared_entries"]
 
 _F = TypeVar("_F", bound=Callable)
 _PLACEHOLDER = re.compile(r"^(?P<indent>[ \t]*)%\((?P<name>\w+)\)s[ \t]*$", re.MULTILINE)
 
-#: Entries for a design argument (:class:`~microscope_support.design.Design`).
-DESIGN = "design : Design\n    The design."
-DESIGN_OR_INITIAL = "design : Design, optional\n    The design (default Table 2.2)."
+#: Entries of arguments many modules share: a design
+#: (:class:`~microscope_support.design.Design`), required or defaulting to Table 2.2, and a
+#: configuration given as a number of Table 2.1 or as axis angles.
+COMMON_ENTRIES = {
+    "design": "design : Design\n    The design.",
+    "design_or_initial": "design : Design, optional\n    The design (default Table 2.2).",
+    "configuration_or_angles": "configuration : int or mapping\n    A configuration of Table 2.1, or axis angles [rad].",
+}
 
 
 def shared_entries(**entries: str) -> Callable[[_F], _F]:

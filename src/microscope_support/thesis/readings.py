@@ -22,6 +22,7 @@ import numpy as np
 import pandas as pd
 
 from microscope_support import data_files
+from microscope_support._docstrings import COMMON_ENTRIES, shared_entries
 from microscope_support.model import naming
 from microscope_support.design import Design, load_design
 from microscope_support.dynamics.evaluation import Result, evaluate
@@ -44,7 +45,10 @@ __all__ = [
     "evidence_values",
 ]
 
+_documented = shared_entries(**COMMON_ENTRIES)
 
+
+@_documented
 def evaluate_variant(design: Design, configuration, variant: dict | None = None, **options) -> Result:
     """:func:`evaluate` of a structural variant of the model (keyword arguments of
     :func:`codegen.generated_functions`, e.g. ``{"spring_frames": ...}``; None: the chosen
@@ -54,10 +58,8 @@ def evaluate_variant(design: Design, configuration, variant: dict | None = None,
 
     Parameters
     ----------
-    design : Design
-        The design.
-    configuration : int or mapping
-        A configuration of Table 2.1, or axis angles [rad].
+    %(design)s
+    %(configuration_or_angles)s
     variant : dict, optional
         Keyword arguments of :func:`codegen.generated_functions` (None: the chosen model).
     **options
@@ -106,6 +108,23 @@ def _listing_errors(design: Design, variant=None):
     return rms, float(np.max(err[-3:]))
 
 
+def _table_4_12_columns(design: Design, variant=None) -> dict:
+    """The largest differences of a variant from Table 4.12 (columns of the candidate tables)."""
+    ef, ez = _table_4_12_errors(design, variant)
+    return {"table_4_12_max_frequency_error_pct": ef, "table_4_12_max_damping_error_pp": ez}
+
+
+def _table_4_12_and_listing_columns(design: Design, variant=None) -> dict:
+    """:func:`_table_4_12_columns` and the differences from the section 2.2 listing."""
+    rms, high = _listing_errors(design, variant)
+    return {
+        **_table_4_12_columns(design, variant),
+        "listing_rms_frequency_error_pct": rms,
+        "listing_modes_10_12_max_error_pct": high,
+    }
+
+
+@_documented
 def spring_frame_candidates(design: Design | None = None) -> pd.DataFrame:
     """Which frame each joint's springs act in: every combination of plausible frames.
 
@@ -121,8 +140,7 @@ def spring_frame_candidates(design: Design | None = None) -> pd.DataFrame:
 
     Parameters
     ----------
-    design : Design, optional
-        The design (default Table 2.2).
+    %(design_or_initial)s
     """
     design = design or load_design()
     rows = []
@@ -134,19 +152,13 @@ def spring_frame_candidates(design: Design | None = None) -> pd.DataFrame:
     candidates.append((naming.JOINT_SPRING_FRAMES["A"], naming.JOINT_SPRING_FRAMES["B"], "arm"))
     for a, b, c in candidates:
         frames = (("A", a), ("B", b), ("C", c), ("O", "base"))
-        variant = {"spring_frames": tuple(sorted(frames))}
-        ef, ez = _table_4_12_errors(design, variant)
-        rms, high = _listing_errors(design, variant)
         rows.append(
             {
                 "joint_A": a,
                 "joint_B": b,
                 "joint_C": c,
                 "chosen": (a, b, c) == tuple(naming.JOINT_SPRING_FRAMES[j] for j in "ABC"),
-                "table_4_12_max_frequency_error_pct": ef,
-                "table_4_12_max_damping_error_pp": ez,
-                "listing_rms_frequency_error_pct": rms,
-                "listing_modes_10_12_max_error_pct": high,
+                **_table_4_12_and_listing_columns(design, {"spring_frames": tuple(sorted(frames))}),
             }
         )
     table = pd.DataFrame(rows)
@@ -154,6 +166,7 @@ def spring_frame_candidates(design: Design | None = None) -> pd.DataFrame:
     return table.iloc[np.argsort(score.to_numpy(), kind="stable")].reset_index(drop=True)
 
 
+@_documented
 def axis3_and_yoke_candidates(design: Design | None = None) -> pd.DataFrame:
     """Sign of axis 3 (Arm up or down for +20 deg) and whether the Yoke stays vertical.
 
@@ -161,8 +174,7 @@ def axis3_and_yoke_candidates(design: Design | None = None) -> pd.DataFrame:
 
     Parameters
     ----------
-    design : Design, optional
-        The design (default Table 2.2).
+    %(design_or_initial)s
     """
     design = design or load_design()
     rows = []
@@ -187,41 +199,35 @@ def axis3_and_yoke_candidates(design: Design | None = None) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+@_documented
 def support_inertia_candidates(design: Design | None = None) -> pd.DataFrame:
     """Principal axes of the Support's inertia: along the inclined link or the ground axes.
 
     Parameters
     ----------
-    design : Design, optional
-        The design (default Table 2.2).
+    %(design_or_initial)s
     """
     design = design or load_design()
     rows = []
     for frame in ("support", "support_yaw"):
-        variant = {"support_inertia_frame": frame}
-        ef, ez = _table_4_12_errors(design, variant)
-        rms, high = _listing_errors(design, variant)
         rows.append(
             {
                 "support_inertia_axes": "along the link" if frame == "support" else "ground axes",
                 "chosen": frame == naming.SUPPORT_INERTIA_FRAME,
-                "table_4_12_max_frequency_error_pct": ef,
-                "table_4_12_max_damping_error_pp": ez,
-                "listing_rms_frequency_error_pct": rms,
-                "listing_modes_10_12_max_error_pct": high,
+                **_table_4_12_and_listing_columns(design, {"support_inertia_frame": frame}),
             }
         )
     return pd.DataFrame(rows)
 
 
+@_documented
 def damping_unit_candidates(design: Design | None = None) -> pd.DataFrame:
     """The damping variables are labelled Ns/m (Table 2.2); as torsional dampers they are
     read as N m s/rad. The alternative, Adams's N m s per degree, multiplies them by 180/pi.
 
     Parameters
     ----------
-    design : Design, optional
-        The design (default Table 2.2).
+    %(design_or_initial)s
     """
     design = design or load_design()
     thesis = data_files.read_table("table_4_12_initial_performance").set_index("configuration")
@@ -242,27 +248,24 @@ def damping_unit_candidates(design: Design | None = None) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+@_documented
 def support_length_candidates(design: Design | None = None) -> pd.DataFrame:
     """L2 = 0.5464 m (section 4.1.1: 0.45 m horizontal, 0.31 m vertical) or 0.55 m (Table 2.2).
 
     Parameters
     ----------
-    design : Design, optional
-        The design (default Table 2.2).
+    %(design_or_initial)s
     """
     design = design or load_design()
     rows = []
     for length in (0.5464, 0.55):
         d = design.with_values(L2=length)
-        ef, ez = _table_4_12_errors(d)
-        r4 = evaluate(d, 4)
         rows.append(
             {
                 "L2_m": length,
                 "chosen": length == design["L2"],
-                "table_4_12_max_frequency_error_pct": ef,
-                "table_4_12_max_damping_error_pp": ez,
-                "static_deflection_config4_mm": r4.static_deflection_mm,
+                **_table_4_12_columns(d),
+                "static_deflection_config4_mm": evaluate(d, 4).static_deflection_mm,
             }
         )
     return pd.DataFrame(rows)
@@ -333,13 +336,13 @@ def microscope_position_table() -> pd.DataFrame:
     )
 
 
+@_documented
 def velocity_measure_evidence(design: Design | None = None) -> pd.DataFrame:
     """S (eq. 2.1.2) with the velocity along the force or the speed, configurations 1 and 4.
 
     Parameters
     ----------
-    design : Design, optional
-        The design (default Table 2.2).
+    %(design_or_initial)s
     """
     design = design or load_design()
     rows = []
@@ -379,6 +382,7 @@ def variants_summary() -> pd.DataFrame:
     return pd.DataFrame(VARIANTS, columns=["what", "variant"])
 
 
+@_documented
 def variant_evidence(design: Design | None = None) -> dict[str, pd.DataFrame]:
     """Every evidence table of this module for ``design``, by name: spring_frames, axis3,
     support_inertia, damping_unit, support_length, microscope_position (the two readings,
@@ -386,8 +390,7 @@ def variant_evidence(design: Design | None = None) -> dict[str, pd.DataFrame]:
 
     Parameters
     ----------
-    design : Design, optional
-        The design (default Table 2.2).
+    %(design_or_initial)s
     """
     design = design or load_design()
     return {
