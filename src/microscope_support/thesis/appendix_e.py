@@ -75,6 +75,7 @@ import numpy as np
 import pandas as pd
 
 from microscope_support import data_files
+from microscope_support._docstrings import COMMON_ENTRIES, shared_entries
 from microscope_support.design import Design
 from microscope_support.signals import laser
 from microscope_support.signals.checks import integer_in, non_negative, positive
@@ -112,6 +113,13 @@ __all__ = [
     "stiffness_estimator_table",
     "ESTIMATE_COLUMNS",
 ]
+
+_documented = shared_entries(
+    **COMMON_ENTRIES,
+    configuration="configuration : int\n    A configuration of Table 2.1 (default 4).",
+    sensor="sensor : LaserSensor, optional\n    The synthetic sensor (default :func:`laser_sensor`).",
+    release_record="record : ReleaseRecord\n    A release record (:func:`release_record`).",
+)
 
 #: Appendix E lines 44 and 67: the loads as typed in the script [N].
 SCRIPT_LOADS_N = (2.0, 4.0, 6.0, 8.0, 10.0)
@@ -217,6 +225,7 @@ def laser_sensor(**overrides) -> LaserSensor:
     return sensor.with_settings(**overrides)
 
 
+@_documented
 def release_record(
     design: Design,
     configuration: int = SYNTHETIC_CONFIGURATION,
@@ -232,12 +241,10 @@ def release_record(
     ----------
     design : Design
         The design recorded.
-    configuration : int
-        A configuration of Table 2.1 (default 4).
+    %(configuration)s
     duration_s : float, optional
         Length of the record [s] (default ``data/synthetic_laser.csv``).
-    sensor : LaserSensor, optional
-        The synthetic sensor (default :func:`laser_sensor`).
+    %(sensor)s
     """
     sensor = laser_sensor() if sensor is None else sensor
     if duration_s is None:
@@ -245,6 +252,7 @@ def release_record(
     return record_release(design, configuration, sensor, duration_s)
 
 
+@_documented
 def staircase_record(
     design: Design, configuration: int = SYNTHETIC_CONFIGURATION, sensor: LaserSensor | None = None
 ) -> SteppedLoadRecord:
@@ -259,10 +267,8 @@ def staircase_record(
     ----------
     design : Design
         The design recorded.
-    configuration : int
-        A configuration of Table 2.1 (default 4).
-    sensor : LaserSensor, optional
-        The synthetic sensor (default :func:`laser_sensor`).
+    %(configuration)s
+    %(sensor)s
     """
     sensor = laser_sensor() if sensor is None else sensor
     return stepped_load_record(
@@ -471,6 +477,7 @@ def _clipping_note(fraction: float) -> str:
     )
 
 
+@_documented
 def release_estimator_table(
     record: ReleaseRecord,
     *,
@@ -485,8 +492,7 @@ def release_estimator_table(
 
     Parameters
     ----------
-    record : ReleaseRecord
-        A release record (:func:`release_record`).
+    %(release_record)s
     padding_factor : int
         Zero padding of the spectrum, as a multiple of the record's length.
     frequency_tolerance_pct : float
@@ -511,6 +517,7 @@ def release_estimator_table(
     return dynamic_estimator_table(record.free_decay_m, fs, record.natural_frequency_hz, zeta, **options)
 
 
+@_documented
 def single_mode_envelope_error_pp(record: ReleaseRecord) -> float:
     """Error [percentage points] of Appendix E's (corrected) envelope on a synthetic record
     of the first mode alone: same frequency, damping ratio, initial amplitude (the free
@@ -518,8 +525,7 @@ def single_mode_envelope_error_pp(record: ReleaseRecord) -> float:
 
     Parameters
     ----------
-    record : ReleaseRecord
-        A release record (:func:`release_record`).
+    %(release_record)s
     """
     decay = record.free_decay_m
     if record.free_decay_clipped_fraction > 0:

@@ -30,6 +30,7 @@ import pandas as pd
 from scipy.optimize import least_squares, linear_sum_assignment
 
 from microscope_support import data_files
+from microscope_support._docstrings import COMMON_ENTRIES, shared_entries
 from microscope_support.design import Design, load_design
 from microscope_support.dynamics import analysis
 from microscope_support.dynamics.evaluation import evaluate
@@ -44,6 +45,10 @@ __all__ = [
     "FitResult",
     "fit_updated_reading",
 ]
+
+_documented = shared_entries(
+    **COMMON_ENTRIES, configuration="configuration : int\n    A configuration of Table 2.1 (default 1, the listing's)."
+)
 
 FITTED_NAMES = ("mic_offset", "Imic", "mic_inertia_ratio_x", "mic_inertia_ratio_z")
 # Fit parameters: offset [m], Imic [kg m^2], ratio_x, and t in [0, 1] placing ratio_z
@@ -106,6 +111,7 @@ def _listing_modes(design: Design, configuration: int = 1):
     return listing, lam, paired, overdamped
 
 
+@_documented
 def listing_comparison(design: Design, configuration: int = 1) -> pd.DataFrame:
     """The model's modes beside the Adams listing of section 2.2 (configuration 1).
 
@@ -117,10 +123,8 @@ def listing_comparison(design: Design, configuration: int = 1) -> pd.DataFrame:
 
     Parameters
     ----------
-    design : Design
-        The design.
-    configuration : int
-        A configuration of Table 2.1 (default 1, the listing's).
+    %(design)s
+    %(configuration)s
     """
     listing, lam, paired, _ = _listing_modes(design, configuration)
     model = np.where(paired >= 0, lam[np.maximum(paired, 0)] if lam.size else np.nan, np.nan)
@@ -141,6 +145,7 @@ def listing_comparison(design: Design, configuration: int = 1) -> pd.DataFrame:
     )
 
 
+@_documented
 def unpaired_model_modes(design: Design, configuration: int = 1) -> pd.DataFrame:
     """The model's modes that no Adams mode of section 2.2 is paired with (none for the
     thesis's design; an overdamped mode of a what-if design, for example).
@@ -151,10 +156,8 @@ def unpaired_model_modes(design: Design, configuration: int = 1) -> pd.DataFrame
 
     Parameters
     ----------
-    design : Design
-        The design.
-    configuration : int
-        A configuration of Table 2.1 (default 1, the listing's).
+    %(design)s
+    %(configuration)s
     """
     _, lam, paired, overdamped = _listing_modes(design, configuration)
     left = np.setdiff1d(np.arange(lam.size), paired[paired >= 0])
@@ -176,13 +179,13 @@ def unpaired_model_modes(design: Design, configuration: int = 1) -> pd.DataFrame
     return frame.sort_values("model_frequency_hz", ignore_index=True)
 
 
+@_documented
 def configuration_comparison(design: Design, table: str = "table_4_12_initial_performance") -> pd.DataFrame:
     """First natural frequency and damping ratio per configuration beside a thesis table.
 
     Parameters
     ----------
-    design : Design
-        The design.
+    %(design)s
     table : str
         A ``data/thesis`` table of first frequencies and damping ratios per configuration.
     """
@@ -204,15 +207,14 @@ def configuration_comparison(design: Design, table: str = "table_4_12_initial_pe
     return pd.DataFrame(rows)
 
 
+@_documented
 def static_deflection_at_d_mm(design: Design, configuration) -> float:
     """Static deflection [mm] of point D along the force (Fx, Fy, Fz at the microscope).
 
     Parameters
     ----------
-    design : Design
-        The design.
-    configuration : int or mapping
-        A configuration of Table 2.1, or axis angles [rad].
+    %(design)s
+    %(configuration_or_angles)s
     """
     return float(evaluate(design, configuration).static_deflections_mm.loc["D", "along_force"])
 

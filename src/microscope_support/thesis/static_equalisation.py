@@ -30,6 +30,7 @@ import pandas as pd
 from scipy import optimize
 
 from microscope_support import data_files
+from microscope_support._docstrings import COMMON_ENTRIES, shared_entries
 from microscope_support.design import Design, DesignError
 from microscope_support.dynamics.evaluation import evaluate
 from microscope_support.model.matrices import check_configurations
@@ -54,6 +55,10 @@ __all__ = [
     "ComplianceExplanation",
     "compliance_explanation",
 ]
+
+_documented = shared_entries(
+    **COMMON_ENTRIES, configuration="configuration : int\n    A configuration of Table 2.1 (default 4)."
+)
 
 #: Configuration of the static measurements of Tables 3.1 and 3.2 (section 3.1.1).
 STATIC_CONFIGURATION = 4
@@ -99,18 +104,17 @@ def _static_result(design: Design, configuration: int):
     return evaluate(design, check_configurations(configuration)[0], force_n=table_3_1_force_n())
 
 
+@_documented
 def model_deflections_mm(design: Design, points: Sequence[str], configuration: int = STATIC_CONFIGURATION) -> pd.Series:
     """Magnitude of the model's static z deflection [mm] at ``points`` under the force of
     Table 3.1 (``evaluate(...).static_deflections_mm``, column ``z``).
 
     Parameters
     ----------
-    design : Design
-        The design.
+    %(design)s
     points : sequence of str
         Points of ``naming.POINTS``.
-    configuration : int
-        A configuration of Table 2.1 (default 4).
+    %(configuration)s
     """
     table = _static_result(design, configuration).static_deflections_mm
     unknown = [p for p in points if p not in table.index]
@@ -126,6 +130,7 @@ def _ratio(numerator, denominator):
     return np.where(np.isfinite(out), out, np.nan)
 
 
+@_documented
 def static_point_table(designs: Mapping[str, Design], configuration: int = STATIC_CONFIGURATION) -> pd.DataFrame:
     """Table 3.1 beside the model: one row per point A-D.
 
@@ -134,8 +139,7 @@ def static_point_table(designs: Mapping[str, Design], configuration: int = STATI
     designs : mapping of label -> Design
         E.g. ``{"literal": ..., "updated": ...}``; each adds columns ``model_<label>_mm``
         and ``ratio_<label>`` (measured / model).
-    configuration : int
-        A configuration of Table 2.1 (default 4).
+    %(configuration)s
     """
     measured = measured_point_deflections_mm()
     table = pd.DataFrame(
@@ -171,6 +175,7 @@ def com_deflections_from_points_mm(point_deflections_mm: Mapping[str, float], de
     return pd.Series(out, name="recomputed_measured_mm")
 
 
+@_documented
 def com_table(designs: Mapping[str, Design], configuration: int = STATIC_CONFIGURATION) -> pd.DataFrame:
     """Table 3.2 beside its recomputation from Table 3.1 and beside the model.
 
@@ -184,8 +189,7 @@ def com_table(designs: Mapping[str, Design], configuration: int = STATIC_CONFIGU
     ----------
     designs : mapping of str to Design
         Label -> design shown beside the thesis.
-    configuration : int
-        A configuration of Table 2.1 (default 4).
+    %(configuration)s
     """
     thesis = data_files.read_table("table_3_2_com_deflection").set_index("body")
     bodies = list(TABLE_3_2_POINTS)
@@ -209,21 +213,21 @@ def com_table(designs: Mapping[str, Design], configuration: int = STATIC_CONFIGU
     return table
 
 
+@_documented
 def static_joint_rotations_rad(design: Design, configuration: int = STATIC_CONFIGURATION) -> np.ndarray:
     """The model's static joint rotations ``q = K^-1 J_mic^T F`` [rad] under the force of
     Table 3.1 (12 values, joint-major: Ox, Oy, Oz, Ax, ...).
 
     Parameters
     ----------
-    design : Design
-        The design.
-    configuration : int
-        A configuration of Table 2.1 (default 4).
+    %(design)s
+    %(configuration)s
     """
     matrices = _static_result(design, configuration).matrices
     return (matrices.microscope_jacobian.T @ table_3_1_force_n()) / np.diag(matrices.stiffness)
 
 
+@_documented
 def joint_contributions_mm(
     design: Design, points: Sequence[str] = TABLE_3_1_POINTS, configuration: int = STATIC_CONFIGURATION
 ) -> pd.DataFrame:
@@ -237,12 +241,10 @@ def joint_contributions_mm(
 
     Parameters
     ----------
-    design : Design
-        The design.
+    %(design)s
     points : sequence of str
         Points of ``naming.POINTS`` (default A-D).
-    configuration : int
-        A configuration of Table 2.1 (default 4).
+    %(configuration)s
     """
     matrices = _static_result(design, configuration).matrices
     q = static_joint_rotations_rad(design, configuration)
@@ -257,6 +259,7 @@ def joint_contributions_mm(
     return pd.DataFrame.from_dict(rows, orient="index", columns=list(JOINTS))
 
 
+@_documented
 def scaled_stiffness_design(design: Design, compliance_factors: Mapping[str, float]) -> Design:
     """The design with every spring of each named joint made ``factor`` times softer.
 
@@ -264,8 +267,7 @@ def scaled_stiffness_design(design: Design, compliance_factors: Mapping[str, flo
     ----------
     compliance_factors : mapping of joint ("O", "A", "B", "C") -> factor > 0
         The joint's three torsional stiffnesses ``T<joint><axis>`` are divided by it.
-    design : Design
-        The design.
+    %(design)s
     """
     values = {}
     for joint, factor in compliance_factors.items():
@@ -278,13 +280,13 @@ def scaled_stiffness_design(design: Design, compliance_factors: Mapping[str, flo
     return design.with_values(values)
 
 
+@_documented
 def uniform_scaled_design(design: Design, compliance_factor: float) -> Design:
     """The design with all twelve joint stiffnesses divided by ``compliance_factor``.
 
     Parameters
     ----------
-    design : Design
-        The design.
+    %(design)s
     compliance_factor : float
         Factor the twelve joint stiffnesses are divided by (> 0).
     """
@@ -396,15 +398,14 @@ def _dynamic_factor(design: Design, measured_hz: float, configuration: int):
     )
 
 
+@_documented
 def compliance_explanation(design: Design, configuration: int = STATIC_CONFIGURATION) -> ComplianceExplanation:
     """Fit joint compliance increases to Table 3.1 and evaluate their first frequency.
 
     Parameters
     ----------
-    design : Design
-        The design.
-    configuration : int
-        A configuration of Table 2.1 (default 4).
+    %(design)s
+    %(configuration)s
     """
     configuration = check_configurations(configuration)[0]
     measured = measured_point_deflections_mm().loc[list(TABLE_3_1_POINTS)]
