@@ -70,6 +70,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
@@ -335,45 +336,41 @@ _ESTIMATORS = (
 )
 
 
-def _label(label: str, padding_factor: int, n_fit_modes: int) -> str:
-    modes = f"{int(n_fit_modes)} mode" + ("s" if n_fit_modes > 1 else "")
-    return label.format(padding=int(padding_factor), modes=modes)
-
-
-def _check_truth_and_options(
-    sampling_hz,
-    natural_frequency_hz,
-    damping_ratio,
-    frequency_tolerance_pct,
-    damping_tolerance_pp,
-    n_fit_modes,
-    padding_factor,
-):
+def _check_truth(sampling_hz, natural_frequency_hz, damping_ratio) -> None:
     positive("sampling_hz", sampling_hz)
     positive("natural_frequency_hz", natural_frequency_hz)
     if not 0 <= float(damping_ratio) < 1:
         raise ValueError(f"damping_ratio must be in [0, 1), got {damping_ratio!r}")
-    non_negative("frequency_tolerance_pct", frequency_tolerance_pct)
-    non_negative("damping_tolerance_pp", damping_tolerance_pp)
-    integer_in("n_fit_modes", n_fit_modes, 1, 4)
-    integer_in("padding_factor", padding_factor, 1, 1024)
 
 
-def _not_defined_table(
-    natural_frequency_hz,
-    damping_ratio,
-    frequency_tolerance_pct,
-    damping_tolerance_pp,
-    n_fit_modes,
-    padding_factor,
-    note,
-) -> pd.DataFrame:
+@dataclass(frozen=True)
+class _Options:
+    """The options of the estimator tables (see :func:`dynamic_estimator_table`), checked."""
+
+    padding_factor: int
+    frequency_tolerance_pct: float
+    damping_tolerance_pp: float
+    n_fit_modes: int
+
+    def __post_init__(self):
+        non_negative("frequency_tolerance_pct", self.frequency_tolerance_pct)
+        non_negative("damping_tolerance_pp", self.damping_tolerance_pp)
+        integer_in("n_fit_modes", self.n_fit_modes, 1, 4)
+        integer_in("padding_factor", self.padding_factor, 1, 1024)
+
+    def label(self, label: str) -> str:
+        """An estimator's label of :data:`_ESTIMATORS` with the padding and the modes filled in."""
+        modes = f"{int(self.n_fit_modes)} mode" + ("s" if self.n_fit_modes > 1 else "")
+        return label.format(padding=int(self.padding_factor), modes=modes)
+
+
+def _not_defined_table(natural_frequency_hz, damping_ratio, options: _Options, note: str) -> pd.DataFrame:
     rows = []
     for key, label, quantities, source in _ESTIMATORS:
-        label = _label(label, padding_factor, n_fit_modes)
+        label = options.label(label)
         for quantity in quantities:
             truth = natural_frequency_hz if quantity == "frequency" else damping_ratio
-            tolerance = frequency_tolerance_pct if quantity == "frequency" else damping_tolerance_pp
+            tolerance = options.frequency_tolerance_pct if quantity == "frequency" else options.damping_tolerance_pp
             rows.append(_estimate_row(key, label, quantity, math.nan, truth, tolerance, source, note))
     return pd.DataFrame(rows, columns=list(ESTIMATE_COLUMNS))
 
@@ -428,19 +425,18 @@ def dynamic_estimator_table(
         within_tolerance, note (why an estimate is NaN: the record does not allow it).
     """
     x = np.asarray(signal_m, float)
-    _check_truth_and_options(
-        sampling_hz,
-        natural_frequency_hz,
-        damping_ratio,
-        frequency_tolerance_pct,
-        damping_tolerance_pp,
-        n_fit_modes,
-        padding_factor,
-    )
+    _check_truth(sampling_hz, natural_frequency_hz, damping_ratio)
+    options = _Options(padding_factor, frequency_tolerance_pct, damping_tolerance_pp, n_fit_modes)
+    return _estimates(x, sampling_hz, natural_frequency_hz, damping_ratio, options)
+
+
+def _estimates(signal_m, sampling_hz, natural_frequency_hz, damping_ratio, options: _Options) -> pd.DataFrame:
+    """:func:`dynamic_estimator_table` of checked arguments."""
+    x = np.asarray(signal_m, float)
     fs, f0, z0 = float(sampling_hz), float(natural_frequency_hz), float(damping_ratio)
-    ft, zt = frequency_tolerance_pct, damping_tolerance_pp
-    padding, modes = int(padding_factor), int(n_fit_modes)
-    labels = {key: _label(label, padding, modes) for key, label, *_ in _ESTIMATORS}
+    ft, zt = options.frequency_tolerance_pct, options.damping_tolerance_pp
+    padding, modes = int(options.padding_factor), int(options.n_fit_modes)
+    labels = {key: options.label(label) for key, label, *_ in _ESTIMATORS}
     rows = []
 
     def add(key, quantity, value, source, note=""):
@@ -502,19 +498,13 @@ def release_estimator_table(
     n_fit_modes : int
         Modes of the damped-sine fit.
     """
-    options = dict(
-        frequency_tolerance_pct=frequency_tolerance_pct,
-        damping_tolerance_pp=damping_tolerance_pp,
-        n_fit_modes=n_fit_modes,
-        padding_factor=padding_factor,
-    )
-    fs = record.sensor.sampling_hz
-    zeta = record.damping_ratio
-    _check_truth_and_options(fs, record.natural_frequency_hz, zeta, **options)
+    fs, f0, zeta = record.sensor.sampling_hz, record.natural_frequency_hz, record.damping_ratio
+    _check_truth(fs, f0, zeta)
+    options = _Options(padding_factor, frequency_tolerance_pct, damping_tolerance_pp, n_fit_modes)
     clipped = record.free_decay_clipped_fraction
     if clipped > 0:
-        return _not_defined_table(record.natural_frequency_hz, zeta, note=_clipping_note(clipped), **options)
-    return dynamic_estimator_table(record.free_decay_m, fs, record.natural_frequency_hz, zeta, **options)
+        return _not_defined_table(f0, zeta, options, _clipping_note(clipped))
+    return _estimates(record.free_decay_m, fs, f0, zeta, options)
 
 
 @_documented
