@@ -150,6 +150,7 @@ _documented = shared_entries(
     kind='kind : {"change", "absolute"}\n    Targets: the changes from Table 4.12 ("change") or the printed values '
     '("absolute").',
     design='design : {"identified", "least_squares", "round_1", ...}\n    Which committed design.',
+    initial_design="design : Design, optional\n    The initial design (default Table 2.2).",
 )
 
 
@@ -170,6 +171,7 @@ def _practical(name: str) -> tuple[float, float]:
     return float(row["practical_min"]), float(row["practical_max"])
 
 
+@_documented
 def allowed_changes(design: Design | None = None) -> tuple[idn.Change, ...]:
     """The changes section 4.3 allows, in the directions it allows (see the module docstring).
 
@@ -178,8 +180,7 @@ def allowed_changes(design: Design | None = None) -> tuple[idn.Change, ...]:
 
     Parameters
     ----------
-    design : Design, optional
-        The initial design (default Table 2.2).
+    %(initial_design)s
     """
     design = design or load_design()
     changes = []
@@ -239,14 +240,14 @@ def allowed_changes(design: Design | None = None) -> tuple[idn.Change, ...]:
     return tuple(changes)
 
 
+@_documented
 def change_table(design: Design | None = None) -> pd.DataFrame:
     """The allowed changes for the book: change, initial value, lowest and highest value,
     round step, unit and the sentence each follows.
 
     Parameters
     ----------
-    design : Design, optional
-        The initial design (default Table 2.2).
+    %(initial_design)s
     """
     design = design or load_design()
     rows = []
@@ -267,6 +268,7 @@ def change_table(design: Design | None = None) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+@_documented
 def recommended_changes(design: Design | None = None) -> dict[str, float]:
     """The values sections 4.1-4.3 recommend, as changes (the book's reconstruction of
     section 4.4): TOx, TOy, TAy at the practical maximum of ``data/design_variables.csv``
@@ -275,8 +277,7 @@ def recommended_changes(design: Design | None = None) -> dict[str, float]:
 
     Parameters
     ----------
-    design : Design, optional
-        The initial design (default Table 2.2).
+    %(initial_design)s
     """
     design = design or load_design()
     out = {}
@@ -332,6 +333,7 @@ def recommendation_combinations(reading: str = "literal", kind: str = "change") 
     return frame.sort_values("cost").reset_index(drop=True)
 
 
+@_documented
 def stiffness_ceiling_pct(name: str = "TOy", design: Design | None = None) -> float:
     """The practical ceiling of a stiffness as a change of its initial value [%]: the
     ``practical_max`` of ``data/design_variables.csv`` (the book's reading of section 4.3).
@@ -340,8 +342,7 @@ def stiffness_ceiling_pct(name: str = "TOy", design: Design | None = None) -> fl
     ----------
     name : str
         A stiffness with a practical maximum (TOx, TOy, TAy).
-    design : Design, optional
-        The initial design (default Table 2.2).
+    %(initial_design)s
     """
     design = design or load_design()
     return float((_practical(name)[1] / design[name] - 1) * 100)
