@@ -171,6 +171,15 @@ def _practical(name: str) -> tuple[float, float]:
     return float(row["practical_min"]), float(row["practical_max"])
 
 
+def _change(problem_: idn.Problem, label: str) -> idn.Change:
+    return problem_.changes[problem_.labels.index(label)]
+
+
+def _new_value(design: Design, change: idn.Change, value: float) -> float:
+    """The new value of the (first) variable ``change`` moves, ``value`` away from ``design``."""
+    return design[change.variables[0]] + value * change.per_unit[0]
+
+
 @_documented
 def allowed_changes(design: Design | None = None) -> tuple[idn.Change, ...]:
     """The changes section 4.3 allows, in the directions it allows (see the module docstring).
@@ -940,7 +949,7 @@ def _one_change(problem_: idn.Problem, label: str, value: float) -> str:
     """One change as the book prints it: ``TAy +10 %``, ``CoM3 42.5 %``, ``M3 31 kg``;
     unchanged: ``TAy unchanged``, ``CoM3 50.0 % (unchanged)``, ``M3 35 kg (unchanged)``."""
     change = _change(problem_, label)
-    new = problem_.design[change.variables[0]] + value * change.per_unit[0]
+    new = _new_value(problem_.design, change, value)
     same = abs(value) < 1e-9
     if change.unit == "%":
         return (
@@ -1162,8 +1171,7 @@ def readings_table(design: str = "identified") -> pd.DataFrame:
         row = {"change": change.label, "unit": variable_table().loc[name, "unit"], "initial": d0[name]}
         for reading in READINGS:
             changes = identified_changes(reading, design)
-            initial = load_design(reading)[name]
-            row[reading] = initial + float(changes.get(change.label, 0.0)) * change.per_unit[0]
+            row[reading] = _new_value(load_design(reading), change, float(changes.get(change.label, 0.0)))
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -1242,10 +1250,6 @@ def _signed(value: float, spec: str) -> str:
 _PRINTED_UNIT = {"%": "N m/rad", "kg": "kg", "1": "% of the link length"}
 
 
-def _change(problem_: idn.Problem, label: str) -> idn.Change:
-    return problem_.changes[problem_.labels.index(label)]
-
-
 def _printed(change: idn.Change, value: float) -> str:
     """A value of the variable ``change`` moves as the book prints it, in :data:`_PRINTED_UNIT`."""
     if change.unit == "%":
@@ -1258,7 +1262,7 @@ def _printed(change: idn.Change, value: float) -> str:
 def _value_text(problem_: idn.Problem, label: str, value: float) -> str:
     """A change's new value as the book prints it (stiffness in N m/rad with its change)."""
     change = _change(problem_, label)
-    text = _printed(change, problem_.design[change.variables[0]] + value * change.per_unit[0])
+    text = _printed(change, _new_value(problem_.design, change, value))
     if change.unit == "%":
         return f"{text} ({_signed(value, '+.0f')} %)" if abs(value) > 1e-9 else f"{text} (unchanged)"
     return text
@@ -1508,8 +1512,7 @@ def glue_values(reading: str = "literal", screening: pd.DataFrame | None = None)
             f"{row['lowest']} to {row['highest']}" if row["lowest"] != row["highest"] else row["lowest"]
         )
     for change, value in zip(p.changes, vector):
-        name = change.variables[0]
-        new = p.design[name] + value * change.per_unit[0]
+        new = _new_value(p.design, change, value)
         key = f"table_4_14_identified_{change.label.lower()}"
         if change.unit == "%":
             out[f"{key}_change_pct"] = float(value)
