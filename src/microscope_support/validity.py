@@ -61,9 +61,11 @@ linear_range ('Fz', 'TBx')
 from __future__ import annotations
 
 import warnings
+from collections.abc import Mapping
 from dataclasses import replace
+from typing import Any
 
-from microscope_support.design import Design, variables
+from microscope_support.design import READINGS, Design, load_design, variables
 from microscope_support.dynamics.analysis import MAX_MASS_CONDITION, PASSIVE_TOLERANCE, ModelError
 from microscope_support.dynamics.evaluation import evaluate
 from microscope_support.dynamics.findings import (
@@ -103,6 +105,8 @@ __all__ = [
     "emit",
     "raise_errors",
     "called_from_outside",
+    "validate_design_overrides",
+    "check_design",
 ]
 
 
@@ -242,3 +246,78 @@ def limits() -> dict:
         "errors": ["mass_matrix", "zero_force", "linear_range", "no_underdamped_mode"],
         "warnings": ["undamped", "not_settled_in_window"],
     }
+
+
+def validate_design_overrides(
+    overrides: Any, base: Mapping[str, Any] | None = None, where: str = "design"
+) -> tuple[dict[str, Any], list[str]]:
+    """The design ``overrides`` (name -> value) as :meth:`Design.with_values
+    <microscope_support.design.Design.with_values>` takes them, and what it refuses: all
+    together (variables may constrain each other, as a link's principal inertias do), else
+    each alone, so that every bad one is named.
+
+    Parameters
+    ----------
+    overrides : mapping of str to number, or None
+        What a reader gives (a PARAMS file's ``design:``, a notebook's ``design_overrides``).
+    base : Design, optional
+        The design they change (default: :func:`~microscope_support.design.load_design`).
+    where : str
+        How the messages name the overrides (``design.TAy = ...``).
+
+    Returns
+    -------
+    tuple of (dict, list of str)
+        The overrides as floats (as given if any is refused) and the problems (empty if none).
+
+    Examples
+    --------
+    >>> validate_design_overrides({"TAy": "6.0e4"})
+    ({'TAy': 60000.0}, [])
+    >>> validate_design_overrides({"Mmic": -1.0})[1]
+    ["design.Mmic = -1.0: design variable 'Mmic' = -1 is out of range; allowed: Mmic > 0 kg"]
+    """
+    if not isinstance(overrides, Mapping | None):
+        return {}, [f"{where} = {overrides!r}: must be a mapping of design variable name -> value"]
+    if not overrides:
+        return {}, []
+    base = load_design() if base is None else base
+    try:
+        checked = base.with_values(**overrides)
+        return {name: float(checked[name]) for name in overrides}, []
+    except (ValueError, TypeError) as together:
+        errors = []
+        for name, value in overrides.items():
+            try:
+                base.with_values(**{name: value})
+            except (ValueError, TypeError) as error:
+                errors.append(f"{where}.{name} = {value!r}: {error}")
+        return dict(overrides), errors or [f"{where} (all overrides together) = {dict(overrides)!r}: {together}"]
+
+
+def check_design(overrides: Mapping[str, Any], readings=("literal",)) -> tuple[list[str], list[str]]:
+    """Why the model cannot answer for the thesis design with ``overrides`` in each of
+    ``readings`` (:func:`design_problems`), and the overrides outside their practical range
+    (thesis section 4.3; the model still evaluates them).
+
+    Parameters
+    ----------
+    overrides : mapping of str to float
+        Design variables as :func:`validate_design_overrides` returns them.
+    readings : sequence of str
+        Model readings; one that is not in :data:`~microscope_support.design.READINGS` is
+        skipped (the caller names it as a bad choice).
+
+    Returns
+    -------
+    tuple of (list of str, list of str)
+        The problems (each prefixed with its reading when there are several) and the warnings.
+    """
+    problems: list[str] = []
+    found_warnings: list[str] = []
+    for reading in [reading for reading in readings if reading in READINGS]:
+        design = load_design(reading).with_values(**dict(overrides))
+        prefix = f"(reading {reading!r}) " if len(readings) > 1 else ""
+        problems += [prefix + p for p in design_problems(design) if prefix + p not in problems]
+        found_warnings += [m for m in design.practical_range_problems(list(overrides)) if m not in found_warnings]
+    return problems, found_warnings

@@ -1,7 +1,8 @@
 """Checks of the chapter parameters declared in :mod:`~microscope_support.book.chapter_parameters`:
 of a PARAMS file before a book build (book/rerun.md), and of a chapter run under papermill.
 Every problem is reported at once, naming the parameter, the value and the allowed values;
-the design is checked by the library (``Design.with_values``, :mod:`microscope_support.validity`).
+the design overrides are checked by the library (:func:`microscope_support.validity.validate_design_overrides`,
+:func:`~microscope_support.validity.check_design`). Also the notebooks' cells written from the declarations.
 """
 
 from __future__ import annotations
@@ -10,6 +11,7 @@ import ast
 import difflib
 import functools
 import re
+import warnings
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -19,17 +21,20 @@ import nbformat
 import yaml
 from pydantic import ValidationError, create_model
 
+import microscope_support
 from microscope_support.book.chapter_parameters import CHAPTERS, Chapter, _p
+from microscope_support.design import PracticalRangeWarning
+from microscope_support.validity import check_design, validate_design_overrides
 
 __all__ = ["DESIGN_PARAMETER", "PRESET_KEY", "BuildParameterError", "NotebookParameterError", "Declared"]
-__all__ += ["declared", "chapter_model", "BuildParameters", "DuplicateKeyError", "load_params_file", "check_design"]
-__all__ += ["validate_design_overrides", "resolve_build_parameters", "check_notebook_parameters", "parameters_cell"]
-__all__ += ["read_notebook_parameters", "check_cell_source", "write_cells"]
+__all__ += ["declared", "chapter_model", "BuildParameters", "DuplicateKeyError", "load_params_file"]
+__all__ += ["resolve_build_parameters", "check_notebook_parameters", "parameters_cell", "read_notebook_parameters"]
+__all__ += ["check_cell_source", "write_cells", "check_design", "validate_design_overrides"]
 
-_MODULE = "microscope_support.book.parameters"
-DESIGN_PARAMETER, PRESET_KEY, _TOP_LEVEL_KEYS = "design_overrides", "preset", ("preset", "design", "all", "notebooks")
+DESIGN_PARAMETER, PRESET_KEY, _TOP_LEVEL_KEYS = "design_overrides", "preset", ["preset", "design", "all", "notebooks"]
 _KINDS = dict.fromkeys(("greater_than_equal", "less_than_equal", "finite_number"), "out of range")
 _KINDS |= {"literal_error": "not an allowed choice", "power_of_two": "not a power of 2"}
+#: JSON schema type -> (as a reader reads it, as the parameters cell writes it)
 _TYPES = {"integer": ("int", "int"), "number": ("number", "float"), "string": ("str", "str")}
 _TYPES |= {"boolean": ("bool", "bool"), "object": ("mapping", "dict"), "array": ("list", "list")}
 
@@ -57,7 +62,7 @@ class NotebookParameterError(BuildParameterError):
 class Declared(NamedTuple):
     """A parameter as messages and pages show it: ``annotation`` as the parameters cell writes
     it (``list[int]``), ``type_name`` as a reader reads it (``list of int``), ``limits`` the
-    allowed values without the type (``8..4096, a power of 2``; '' if any)."""
+    allowed values without the type (``8..4096, a power of 2``; '' if any), ``allowed`` with it."""
 
     name: str
     default: Any
@@ -65,7 +70,7 @@ class Declared(NamedTuple):
     annotation: str
     type_name: str
     limits: str
-    allowed: str  # "int in 8..4096, a power of 2"
+    allowed: str
 
 
 def _number(value: float) -> str:
@@ -78,15 +83,14 @@ def declared(model: type[Chapter]) -> dict[str, Declared]:
     result = {}
     for name, prop in model.model_json_schema()["properties"].items():
         item = prop.get("items") or prop  # a list of anything: {"type": "array", "items": {}}
-        is_list = item is not prop
         kind, annotation = _TYPES.get(item.get("type", ""), ("any value", "object"))
+        if item is not prop:
+            kind, annotation = f"list of {kind}", f"list[{annotation}]"
         span = f"{_number(item['minimum'])}..{_number(item['maximum'])}" if "maximum" in item else ""
-        span += " (each element)" * bool(span and is_list)
+        span += " (each element)" * bool(span and item is not prop)
         choices, power = " | ".join(item.get("enum", [])), "a power of 2" * bool(item.get("powerOfTwo"))
-        kind = f"list of {kind}" if is_list else kind
         allowed = kind + f" in {span}" * bool(span) + f" one of {choices}" * bool(choices) + f", {power}" * bool(power)
         limits = ", ".join(filter(None, [span, choices, power]))
-        annotation = f"list[{annotation}]" if is_list else annotation
         default = model.model_fields[name].default
         result[name] = Declared(name, default, prop.get("description", ""), annotation, kind, limits, allowed)
     return result
@@ -170,53 +174,6 @@ def load_params_file(path: str | Path) -> dict[str, Any]:
     return document or {}
 
 
-def validate_design_overrides(
-    design: Any, load_design: Callable[[], Any] | None = None, where: str = "design"
-) -> tuple[dict[str, Any], list[str]]:
-    """(the overrides as floats, the problems), by the library's design model: all together
-    (variables may constrain each other), else each alone, to name every bad one."""
-    if not isinstance(design, dict | None):
-        return {}, [f"{where} = {design!r}: must be a mapping of design variable name -> value"]
-    if not design:
-        return {}, []
-    base = (load_design or __import__("microscope_support").load_design)()
-    try:
-        checked = base.with_values(**design)
-        return {name: float(checked[name]) for name in design}, []
-    except (ValueError, TypeError) as together:
-        errors = []
-        for name, value in design.items():
-            try:
-                base.with_values(**{name: value})
-            except (ValueError, TypeError) as error:
-                errors.append(f"{where}.{name} = {value!r}: {error}")
-        return dict(design), errors or [f"{where} (all overrides together) = {design!r}: {together}"]
-
-
-def check_design(overrides: Mapping[str, Any], readings: list[str] | tuple[str, ...] = ("literal",)):
-    """(problems, warnings) of the design ``overrides`` in each reading: the library's
-    :func:`~microscope_support.validity.design_problems`, and the variables outside their
-    practical range (thesis section 4.3)."""
-    from microscope_support import load_design
-    from microscope_support.design import READINGS
-    from microscope_support.validity import design_problems
-
-    problems: list[str] = []
-    warnings_found: list[str] = []
-    for reading in [reading for reading in readings if reading in READINGS]:  # else named as a bad choice
-        design = load_design(reading).with_values(**dict(overrides))
-        prefix = f"(reading {reading!r}) " if len(readings) > 1 else ""
-        problems += [prefix + p for p in design_problems(design) if prefix + p not in problems]
-        warnings_found += [m for m in design.practical_range_problems(list(overrides)) if m not in warnings_found]
-    return problems, warnings_found
-
-
-def _mapping(document: Mapping[str, Any], key: str, errors: list[str]) -> dict[str, Any]:
-    value = document.get(key) or {}
-    errors += [] if isinstance(value, dict) else [f"{key} = {value!r}: must be a mapping of names to values"]
-    return value if isinstance(value, dict) else {}
-
-
 def resolve_build_parameters(
     document: Mapping[str, Any],
     declarations: Mapping[str, type[Chapter]],
@@ -226,37 +183,40 @@ def resolve_build_parameters(
     """Check a PARAMS ``document`` against the chapters' ``declarations`` (stem -> model) and the
     design model; BuildParameterError lists every problem. Later sources win: the defaults,
     the top-level preset, a chapter's preset, ``all``, the chapter's own values."""
-    from microscope_support.book import presets
+    from microscope_support.book.presets import PRESETS, preset_names, preset_parameters
 
     errors = [
-        f"unknown top-level key {key!r} = {value!r}{_did_you_mean(key, list(_TOP_LEVEL_KEYS))}; allowed keys: "
+        f"unknown top-level key {key!r} = {value!r}{_did_you_mean(key, _TOP_LEVEL_KEYS)}; allowed keys: "
         + ", ".join(_TOP_LEVEL_KEYS)
         for key, value in document.items()
         if key not in _TOP_LEVEL_KEYS
     ]
-    overrides, design_errors = validate_design_overrides(document.get("design"), load_design)
+    base = (load_design or microscope_support.load_design)()
+    overrides, design_errors = validate_design_overrides(document.get("design"), base)
     errors += design_errors
-    shared, notebooks = _mapping(document, "all", errors), _mapping(document, "notebooks", errors)
-    result = BuildParameters(overrides, params_file=params_file, declarations=dict(declarations))
-    layers: dict[str, list[tuple[str, str, Any, str]]] = {stem: [] for stem in declarations}  # name, source, ...
-
-    def preset(name: Any, stems: list[str], where: str) -> None:
-        if not (isinstance(name, str) and name in presets.PRESETS):
-            allowed = f"{_did_you_mean(name, list(presets.PRESETS))}; allowed: {' | '.join(presets.preset_names())}"
-            errors.append(f"{where} = {name!r}: unknown preset{allowed}")
-        for stem in stems if isinstance(name, str) and name in presets.PRESETS else []:
-            parameters = presets.preset_parameters(name, stem).items()
-            layers[stem] += [(key, "preset", value, f"{where} ({name}: {stem}.{key})") for key, value in parameters]
-
-    if document.get(PRESET_KEY) is not None:
-        preset(document[PRESET_KEY], list(declarations), PRESET_KEY)
+    mappings = {key: document.get(key) or {} for key in ("all", "notebooks")}
+    errors += [
+        f"{key} = {value!r}: must be a mapping of names to values"
+        for key, value in mappings.items()
+        if not isinstance(value, dict)
+    ]
+    shared, notebooks = (value if isinstance(value, dict) else {} for value in mappings.values())
+    good = {stem: values for stem, values in notebooks.items() if stem in declarations and isinstance(values, dict)}
     for stem, values in notebooks.items():
-        if stem not in declarations or not isinstance(values, dict):
-            known = f"{_did_you_mean(stem, list(declarations))}; notebooks of the book: {', '.join(declarations)}"
-            problem = f"unknown notebook{known}" if stem not in declarations else "must be a mapping of names to values"
-            errors.append(f"notebooks.{stem} = {values!r}: {problem}")
-        elif values.get(PRESET_KEY) is not None:
-            preset(values[PRESET_KEY], [stem], f"notebooks.{stem}.{PRESET_KEY}")
+        known = f"{_did_you_mean(stem, list(declarations))}; notebooks of the book: {', '.join(declarations)}"
+        problem = f"unknown notebook{known}" if stem not in declarations else "must be a mapping of names to values"
+        errors += [f"notebooks.{stem} = {values!r}: {problem}"] * (stem not in good)
+    layers: dict[str, list[tuple[str, str, Any, str]]] = {stem: [] for stem in declarations}  # name, source, ...
+    chosen = [(PRESET_KEY, document.get(PRESET_KEY), list(declarations))]
+    for where, name, stems in chosen + [
+        (f"notebooks.{s}.{PRESET_KEY}", v.get(PRESET_KEY), [s]) for s, v in good.items()
+    ]:
+        if name is not None and not (isinstance(name, str) and name in PRESETS):
+            allowed = f"{_did_you_mean(name, list(PRESETS))}; allowed: {' | '.join(preset_names())}"
+            errors.append(f"{where} = {name!r}: unknown preset{allowed}")
+        for stem in stems if isinstance(name, str) and name in PRESETS else []:
+            parameters = preset_parameters(name, stem).items()
+            layers[stem] += [(key, "preset", value, f"{where} ({name}: {stem}.{key})") for key, value in parameters]
     known = sorted({name for model in declarations.values() for name in model.model_fields} - {DESIGN_PARAMETER})
     for name, value in shared.items():
         having = [stem for stem, model in declarations.items() if name in model.model_fields]
@@ -264,9 +224,9 @@ def resolve_build_parameters(
             known_text = f"{_did_you_mean(name, known)}; known parameters: {', '.join(known)}"
             errors.append(f"all.{name} = {value!r}: unknown parameter, no notebook declares it{known_text}")
         layers |= {stem: [*layers[stem], (name, "all", value, f"all.{name} (in {stem})")] for stem in having}
-    for stem, values in notebooks.items():
-        for name, value in values.items() if stem in declarations and isinstance(values, dict) else []:
-            layers[stem] += [(name, "notebooks", value, f"notebooks.{stem}.{name}")] * (name != PRESET_KEY)
+    for stem, values in good.items():
+        layers[stem] += [(k, "notebooks", v, f"notebooks.{stem}.{k}") for k, v in values.items() if k != PRESET_KEY]
+    result = BuildParameters(overrides, params_file=params_file, declarations=dict(declarations))
     for stem, model in declarations.items():
         result.notebooks[stem] = model().model_dump()
         result.sources[stem] = dict.fromkeys(model.model_fields, "default")
@@ -277,12 +237,11 @@ def resolve_build_parameters(
         if overrides:
             result.notebooks[stem][DESIGN_PARAMETER], result.sources[stem][DESIGN_PARAMETER] = dict(overrides), "design"
     if overrides and not design_errors:
-        base = (load_design or __import__("microscope_support").load_design)()
         result.design_defaults = {name: base[name] for name in overrides}
-    if overrides and not design_errors and load_design is None:
-        readings = sorted({str(values.get("reading", "literal")) for values in result.notebooks.values()})
-        problems, result.design_warnings = check_design(overrides, readings)
-        errors += [f"design: {problem}" for problem in problems]
+        if load_design is None:  # a stand-in design (a test's) has no validity check
+            readings = sorted({str(values.get("reading", "literal")) for values in result.notebooks.values()})
+            problems, result.design_warnings = check_design(overrides, readings)
+            errors += [f"design: {problem}" for problem in problems]
     if errors:
         raise BuildParameterError(errors)
     return result
@@ -320,34 +279,25 @@ def _from_text(model: type[Chapter], name: str, value: Any) -> Any:
 
 
 def check_notebook_parameters(stem: str, namespace: dict[str, Any]) -> dict[str, Any]:
-    """The check cell of chapter ``stem``, run right after papermill's injected cell::
-
-        check_notebook_parameters("ch2_model", globals())
-
-    checks the parameters as a PARAMS file's (NotebookParameterError naming every problem) and
-    writes the checked values back. A data value (number, string, list, mapping) defined
-    before the check cell and not declared is named as an unknown parameter: nothing but the
-    parameters cell and papermill's injected cell runs before it. Design overrides outside
-    their practical range are printed here once; after the check the notebook silences
-    :class:`~microscope_support.design.PracticalRangeWarning` (the studies leave that range
-    on purpose; the build-parameters page lists the reader's overrides outside it)."""
-    import warnings
-
-    from microscope_support.design import PracticalRangeWarning
-
+    """The check cell of chapter ``stem``, run right after papermill's injected cell
+    (``check_notebook_parameters("ch2_model", globals())``): the parameters in ``namespace``
+    checked as a PARAMS file's (NotebookParameterError naming every problem; a data value
+    defined before this cell and not declared is an unknown parameter) and written back.
+    Design overrides outside their practical range are printed here once; then
+    :class:`~microscope_support.design.PracticalRangeWarning` is silenced (the studies leave
+    that range on purpose; the build-parameters page lists the reader's overrides outside it)."""
     model, hidden = chapter_model(stem), ("In", "Out", "PAPERMILL_INPUT_PATH", "PAPERMILL_OUTPUT_PATH")
     given = {
         name: _from_text(model, name, value)
         for name, value in namespace.items()
         if isinstance(value, int | float | str | list | dict | None) and not name.startswith("_") and name not in hidden
     }
-    design = given.pop(DESIGN_PARAMETER, {})
     try:
-        result = resolve_build_parameters({"design": design, "notebooks": {stem: given}}, {stem: model})
+        document = {"design": given.pop(DESIGN_PARAMETER, {}), "notebooks": {stem: given}}
+        result = resolve_build_parameters(document, {stem: model})
     except BuildParameterError as error:
-        messages = [m.removeprefix(f"notebooks.{stem}.") for m in error.messages]
         messages = [
-            DESIGN_PARAMETER + m[6:] if m.startswith(("design.", "design:", "design ")) else m for m in messages
+            re.sub(r"^design\b", DESIGN_PARAMETER, m.removeprefix(f"notebooks.{stem}.")) for m in error.messages
         ]
         raise NotebookParameterError(stem, messages) from None
     print("".join(f"Warning: {message}\n" for message in result.design_warnings), end="")
@@ -368,26 +318,25 @@ def read_notebook_parameters(path: str | Path) -> type[Chapter]:
     notebook that is not a chapter of the book (a test's, a reader's own) is declared by its
     cell alone, as papermill reads it: each parameter typed by its default, without ranges."""
     path = Path(path)
-    if path.stem not in CHAPTERS:
-        from papermill.translators import PythonTranslator
-
-        cells = [c for c in nbformat.read(path, as_version=4).cells if "parameters" in c.metadata.get("tags", [])]
-        lines = PythonTranslator.inspect(cells[0]) if cells else []
-        fields = {}
-        for p in lines:
-            default = ast.literal_eval(p.default)
-            kind = Any if default is None else float if p.inferred_type_name == "float" else type(default)
-            fields[p.name] = (kind, _p(default, p.help))
-        return create_model(path.stem, __base__=Chapter, **fields)
     cells = [c.source for c in nbformat.read(path, as_version=4).cells if "parameters" in c.metadata.get("tags", [])]
-    if cells != [parameters_cell(chapter_model(path.stem))]:
-        raise ValueError(f"{path}: its parameters cell is not its declaration's (python -m {_MODULE} {path})")
-    return chapter_model(path.stem)
+    if path.stem in CHAPTERS and cells != [parameters_cell(CHAPTERS[path.stem])]:
+        command = f"python -m microscope_support.book.parameters_page {path}"
+        raise ValueError(f"{path}: its parameters cell is not its declaration's ({command} writes it)")
+    if path.stem in CHAPTERS:
+        return CHAPTERS[path.stem]
+    from papermill.translators import PythonTranslator
+
+    fields = {}
+    for p in PythonTranslator.inspect(nbformat.v4.new_code_cell(cells[0])) if cells else []:
+        default = ast.literal_eval(p.default)
+        kind = Any if default is None else float if p.inferred_type_name == "float" else type(default)
+        fields[p.name] = (kind, _p(default, p.help))
+    return create_model(path.stem, __base__=Chapter, **fields)
 
 
 def check_cell_source(stem: str) -> str:
     """The source of chapter ``stem``'s check cell."""
-    return f'from {_MODULE} import check_notebook_parameters\ncheck_notebook_parameters("{stem}", globals())'
+    return f'from {__name__} import check_notebook_parameters\ncheck_notebook_parameters("{stem}", globals())'
 
 
 def write_cells(path: Path) -> bool:
