@@ -249,7 +249,7 @@ def limits() -> dict:
 
 
 def validate_design_overrides(
-    overrides: Any, base: Mapping[str, Any] | None = None, where: str = "design"
+    overrides: Any, base: Design | None = None, where: str = "design"
 ) -> tuple[dict[str, Any], list[str]]:
     """The design ``overrides`` (name -> value) as :meth:`Design.with_values
     <microscope_support.design.Design.with_values>` takes them, and what it refuses: all

@@ -24,14 +24,14 @@ from pydantic import ValidationError, create_model
 import microscope_support
 from microscope_support.book.chapter_parameters import CHAPTERS, Chapter, _p
 from microscope_support.design import PracticalRangeWarning
-from microscope_support.validity import check_design, validate_design_overrides
+from microscope_support.validity import check_design, validate_design_overrides  # also importable from here
 
 __all__ = ["DESIGN_PARAMETER", "PRESET_KEY", "BuildParameterError", "NotebookParameterError", "Declared"]
 __all__ += ["declared", "chapter_model", "BuildParameters", "DuplicateKeyError", "load_params_file"]
 __all__ += ["resolve_build_parameters", "check_notebook_parameters", "parameters_cell", "read_notebook_parameters"]
-__all__ += ["check_cell_source", "write_cells", "check_design", "validate_design_overrides"]
+__all__ += ["check_cell_source", "write_cells"]
 
-DESIGN_PARAMETER, PRESET_KEY, _TOP_LEVEL_KEYS = "design_overrides", "preset", ["preset", "design", "all", "notebooks"]
+DESIGN_PARAMETER, PRESET_KEY, _TOP_LEVEL_KEYS = "design_overrides", "preset", ("preset", "design", "all", "notebooks")
 _KINDS = dict.fromkeys(("greater_than_equal", "less_than_equal", "finite_number"), "out of range")
 _KINDS |= {"literal_error": "not an allowed choice", "power_of_two": "not a power of 2"}
 #: JSON schema type -> (as a reader reads it, as the parameters cell writes it)
@@ -186,7 +186,7 @@ def resolve_build_parameters(
     from microscope_support.book.presets import PRESETS, preset_names, preset_parameters
 
     errors = [
-        f"unknown top-level key {key!r} = {value!r}{_did_you_mean(key, _TOP_LEVEL_KEYS)}; allowed keys: "
+        f"unknown top-level key {key!r} = {value!r}{_did_you_mean(key, list(_TOP_LEVEL_KEYS))}; allowed keys: "
         + ", ".join(_TOP_LEVEL_KEYS)
         for key, value in document.items()
         if key not in _TOP_LEVEL_KEYS

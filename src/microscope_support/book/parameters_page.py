@@ -14,8 +14,7 @@ from microscope_support.book.parameters import DESIGN_PARAMETER, BuildParameters
 
 __all__ = ["render_build_parameters_page", "render_override_note", "parameters_table", "write_parameters_table"]
 
-_SOURCE_TEXT = {"default": "default", "preset": "PARAMS `preset:`", "all": "PARAMS `all:`"}
-_SOURCE_TEXT |= {"notebooks": "PARAMS `notebooks:`", "design": "PARAMS `design:`"}
+_SOURCE_TEXT = {"default": "default"} | {key: f"PARAMS `{key}:`" for key in ("preset", "all", "notebooks", "design")}
 _TABLE_START, _TABLE_END = "<!-- parameters table: from microscope_support.book.chapter_parameters -->", "<!-- end -->"
 
 
@@ -27,22 +26,31 @@ def _cell(text: str) -> str:
     return str(text).replace("|", "\\|").replace("\n", " ")
 
 
+def _table(columns: list[str], rows: list[list[str]], directive: list[str] | None = None) -> list[str]:
+    """A markdown table of ``rows`` under ``columns``; in a ``{table}`` directive (its caption
+    and options first) unless ``directive`` is None."""
+    lines = ["| " + " | ".join(columns) + " |", "| --- " * len(columns) + "|"]
+    lines += ["| " + " | ".join(row) + " |" for row in rows]
+    return lines if directive is None else [f":::{{table}} {directive[0]}", *directive[1:], "", *lines, ":::"]
+
+
 def render_build_parameters_page(parameters: BuildParameters, titles: dict[str, str], commit: str | None = None) -> str:
     """The MyST source of the page "Parameters of this build" (``titles``: stem -> chapter title;
     ``commit``: the git commit the book was built from)."""
-    file = parameters.params_file
+    file, at = parameters.params_file, f", from commit `{commit}`" if commit else ""
     source = f"the parameters file `{file.name}`" if file else "no parameters file (every chapter with its defaults)"
-    lines = ["(build-parameters)=", "# Parameters of this build", "", f"This book was built with {source}"]
-    lines[-1] += f", from commit `{commit}`." if commit else "."
+    lines = ["(build-parameters)=", "# Parameters of this build", "", f"This book was built with {source}{at}."]
     lines += ["Every chapter notebook was executed by papermill with the values below before the book was built;"]
     lines += ["{ref}`rerun` explains how to build it with other values.", "", "## Design overrides", ""]
     if parameters.design_overrides:
         lines += ["These design variables differ from the design of the thesis in every chapter (so thesis values"]
         lines += ["shown beside the results are for the thesis design, not this one):", ""]
-        lines += ["| Design variable | Value used | Thesis design |", "| --- | --- | --- |"]
-        for name, value in parameters.design_overrides.items():
-            default = parameters.design_defaults.get(name)
-            lines += [f"| `{_cell(name)}` | **{_code(value)}** | {_code(default) if default is not None else ''} |"]
+        thesis = {name: parameters.design_defaults.get(name) for name in parameters.design_overrides}
+        rows = [
+            [f"`{_cell(k)}`", f"**{_code(v)}**", "" if thesis[k] is None else _code(thesis[k])]
+            for k, v in parameters.design_overrides.items()
+        ]
+        lines += _table(["Design variable", "Value used", "Thesis design"], rows)
     else:
         lines += ["None: every chapter uses the design of the thesis as stored in `data/`."]
     if parameters.design_warnings:
@@ -51,29 +59,28 @@ def render_build_parameters_page(parameters: BuildParameters, titles: dict[str, 
         lines += [f"- {_cell(message)}" for message in parameters.design_warnings] + [":::"]
     lines += ["", "## Chapter parameters", ""]
     for stem, values in parameters.notebooks.items():
-        title = _cell(titles.get(stem, stem))
+        title, sources = _cell(titles.get(stem, stem)), parameters.sources[stem]
         lines += [f"### {title}", "", f"Notebook `notebooks/{stem}.ipynb`, page {{doc}}`../notebooks/{stem}`.", ""]
-        lines += [
-            f":::{{table}} Parameters of {title} in this build",
-            ":name: tab-build-parameters-" + stem.replace("_", "-"),
+        used = {
+            name: _code(value) if sources[name] == "default" else f"**{_code(value)}**"
+            for name, value in values.items()
+        }
+        rows = [
+            [f"`{name}`", used[name], _code(d.default), _cell(d.allowed), _SOURCE_TEXT[sources[name]]]
+            for name, d in declared(parameters.declarations[stem]).items()
+            if name != DESIGN_PARAMETER
         ]
-        lines += ["", "| Parameter | Value used | Default | Allowed | Set by |", "| --- | --- | --- | --- | --- |"]
-        for name, parameter in declared(parameters.declarations[stem]).items():
-            source, used = parameters.sources[stem][name], _code(values[name])
-            used = f"**{used}**" if source != "default" else used
-            row = f"| `{name}` | {used} | {_code(parameter.default)} | {_cell(parameter.allowed)} |"
-            lines += [f"{row} {_SOURCE_TEXT[source]} |"] if name != DESIGN_PARAMETER else []
-        lines += [":::", ""]
+        directive = [f"Parameters of {title} in this build", ":name: tab-build-parameters-" + stem.replace("_", "-")]
+        lines += _table(["Parameter", "Value used", "Default", "Allowed", "Set by"], rows, directive) + [""]
     return "\n".join(lines)
 
 
 def render_override_note(parameters: BuildParameters, stem: str) -> str | None:
     """The note atop a chapter built with values other than its defaults (None if none)."""
     overrides = parameters.overrides(stem)
-    design = overrides.pop(DESIGN_PARAMETER, None)
-    parts = {"the design variables": design or {}, "the chapter parameters": overrides}
+    parts = {"the design variables": overrides.pop(DESIGN_PARAMETER, {}), "the chapter parameters": overrides}
     said = [
-        f"{what} " + ", ".join(f"`{k} = {v!r}`" for k, v in values.items()) for what, values in parts.items() if values
+        f"{what} " + ", ".join(f"`{k} = {v!r}`" for k, v in given.items()) for what, given in parts.items() if given
     ]
     note = f"This chapter was built with values other than its defaults: {' and '.join(said)}. The numbers and figures"
     note += (
@@ -86,20 +93,14 @@ def parameters_table() -> str:
     """One numbered table per chapter of its parameters: default, allowed values, meaning."""
     blocks = []
     for stem, model in CHAPTERS.items():
-        lines = [
-            f":::{{table}} The parameters of `{stem}`: default, allowed values and meaning.",
-            f":name: tab-rerun-parameters-{stem.replace('_', '-')}",
-            ":class: table-book",
-            "",
-            "| Parameter | Default | Allowed | Meaning |",
-            "| --- | --- | --- | --- |",
-        ]
-        lines += [
-            f"| `{d.name}` | {_code(d.default)} | {_cell(d.allowed)} | {_cell(d.description)} |"
+        caption = f"The parameters of `{stem}`: default, allowed values and meaning."
+        directive = [caption, f":name: tab-rerun-parameters-{stem.replace('_', '-')}", ":class: table-book"]
+        rows = [
+            [f"`{d.name}`", _code(d.default), _cell(d.allowed), _cell(d.description)]
             for d in declared(model).values()
             if d.name != DESIGN_PARAMETER
         ]
-        blocks.append("\n".join([*lines, ":::"]))
+        blocks.append("\n".join(_table(["Parameter", "Default", "Allowed", "Meaning"], rows, directive)))
     return "\n\n".join(blocks)
 
 
