@@ -203,14 +203,14 @@ def resolve_build_parameters(
     shared, notebooks = (value if isinstance(value, dict) else {} for value in mappings.values())
     good = {stem: values for stem, values in notebooks.items() if stem in declarations and isinstance(values, dict)}
     for stem, values in notebooks.items():
-        known = f"{_did_you_mean(stem, list(declarations))}; notebooks of the book: {', '.join(declarations)}"
-        problem = f"unknown notebook{known}" if stem not in declarations else "must be a mapping of names to values"
-        errors += [f"notebooks.{stem} = {values!r}: {problem}"] * (stem not in good)
+        if stem not in good:
+            known = f"{_did_you_mean(stem, list(declarations))}; notebooks of the book: {', '.join(declarations)}"
+            problem = f"unknown notebook{known}" if stem not in declarations else "must be a mapping of names to values"
+            errors.append(f"notebooks.{stem} = {values!r}: {problem}")
     layers: dict[str, list[tuple[str, str, Any, str]]] = {stem: [] for stem in declarations}  # name, source, ...
-    chosen = [(PRESET_KEY, document.get(PRESET_KEY), list(declarations))]
-    for where, name, stems in chosen + [
-        (f"notebooks.{s}.{PRESET_KEY}", v.get(PRESET_KEY), [s]) for s, v in good.items()
-    ]:
+    chosen = [(PRESET_KEY, document.get(PRESET_KEY), list(declarations))]  # where, preset, the chapters it sets
+    chosen += [(f"notebooks.{stem}.{PRESET_KEY}", values.get(PRESET_KEY), [stem]) for stem, values in good.items()]
+    for where, name, stems in chosen:
         if name is not None and not (isinstance(name, str) and name in PRESETS):
             allowed = f"{_did_you_mean(name, list(PRESETS))}; allowed: {' | '.join(preset_names())}"
             errors.append(f"{where} = {name!r}: unknown preset{allowed}")
@@ -223,7 +223,8 @@ def resolve_build_parameters(
         if not having:
             known_text = f"{_did_you_mean(name, known)}; known parameters: {', '.join(known)}"
             errors.append(f"all.{name} = {value!r}: unknown parameter, no notebook declares it{known_text}")
-        layers |= {stem: [*layers[stem], (name, "all", value, f"all.{name} (in {stem})")] for stem in having}
+        for stem in having:
+            layers[stem].append((name, "all", value, f"all.{name} (in {stem})"))
     for stem, values in good.items():
         layers[stem] += [(k, "notebooks", v, f"notebooks.{stem}.{k}") for k, v in values.items() if k != PRESET_KEY]
     result = BuildParameters(overrides, params_file=params_file, declarations=dict(declarations))
@@ -319,10 +320,10 @@ def read_notebook_parameters(path: str | Path) -> type[Chapter]:
     cell alone, as papermill reads it: each parameter typed by its default, without ranges."""
     path = Path(path)
     cells = [c.source for c in nbformat.read(path, as_version=4).cells if "parameters" in c.metadata.get("tags", [])]
-    if path.stem in CHAPTERS and cells != [parameters_cell(CHAPTERS[path.stem])]:
-        command = f"python -m microscope_support.book.parameters_page {path}"
-        raise ValueError(f"{path}: its parameters cell is not its declaration's ({command} writes it)")
     if path.stem in CHAPTERS:
+        if cells != [parameters_cell(CHAPTERS[path.stem])]:
+            command = f"python -m microscope_support.book.parameters_page {path}"
+            raise ValueError(f"{path}: its parameters cell is not its declaration's ({command} writes it)")
         return CHAPTERS[path.stem]
     from papermill.translators import PythonTranslator
 

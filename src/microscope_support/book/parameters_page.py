@@ -37,9 +37,10 @@ def _table(columns: list[str], rows: list[list[str]], directive: list[str] | Non
 def render_build_parameters_page(parameters: BuildParameters, titles: dict[str, str], commit: str | None = None) -> str:
     """The MyST source of the page "Parameters of this build" (``titles``: stem -> chapter title;
     ``commit``: the git commit the book was built from)."""
-    file, at = parameters.params_file, f", from commit `{commit}`" if commit else ""
+    file = parameters.params_file
     source = f"the parameters file `{file.name}`" if file else "no parameters file (every chapter with its defaults)"
-    lines = ["(build-parameters)=", "# Parameters of this build", "", f"This book was built with {source}{at}."]
+    source += f", from commit `{commit}`" if commit else ""
+    lines = ["(build-parameters)=", "# Parameters of this build", "", f"This book was built with {source}."]
     lines += ["Every chapter notebook was executed by papermill with the values below before the book was built;"]
     lines += ["{ref}`rerun` explains how to build it with other values.", "", "## Design overrides", ""]
     if parameters.design_overrides:
