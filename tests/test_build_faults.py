@@ -308,6 +308,34 @@ def test_a_module_edit_re_runs_the_chapters_that_import_it_and_a_book_edit_only_
     assert_no_leftovers(build_root)
 
 
+def test_a_module_edited_while_its_chapter_ran_still_publishes_the_book_and_re_runs_next_time(tmp_path):
+    """The run is kept for this book but not cached: the next build runs the chapter again."""
+    package = tmp_path / "package"
+    shutil.copytree(
+        REPO_ROOT / "src" / "microscope_support",
+        package / "src" / "microscope_support",
+        ignore=shutil.ignore_patterns("__pycache__"),
+    )
+    shutil.copytree(REPO_ROOT / "data", package / "data")
+    # the chapter saves a module it imported while it runs (as an editor would)
+    code_a = (
+        "import os, time, microscope_support.damper.parameters as module\n"
+        "os.utime(module.__file__, (time.time() + 2, time.time() + 2))\nprint('chapter a', x)"
+    )
+    source = make_book(tmp_path / "book", {"ch_a": code_a, "ch_b": "print('chapter b', x)"})
+    build_root = tmp_path / "out"
+    first = run_build(source, build_root, package=package)
+    assert first.returncode == 0, first.stdout + first.stderr
+    assert "not cached notebooks/ch_a.ipynb" in first.stdout and "Traceback" not in first.stderr
+    assert "chapter a" in (build_root / "_build" / "html" / "notebooks" / "ch_a.html").read_text()
+    time.sleep(2.5)  # past the module's new time: the next run's edit check passes
+    again = run_build(source, build_root, package=package)
+    assert again.returncode == 0, again.stdout + again.stderr
+    assert re.search(r"executed notebooks/ch_a\.ipynb in\s+[\d.]+ s: ok", again.stdout)
+    assert "reused notebooks/ch_b.ipynb" in again.stdout
+    assert_no_leftovers(build_root)
+
+
 # --- the pieces: the cache check, recovery, the lock, make book's order ---------------------
 
 

@@ -1010,10 +1010,11 @@ def build_html(source: Path, output_root: Path, log: Path) -> tuple[int, list[st
     ``output_root`` (Sphinx's environment in ``output_root/_build/.doctrees``); returns
     (exit code, warning lines, seconds). The output goes to ``log``.
 
-    Sphinx reads serially: ``sphinx_multitoc_numbering`` does not declare itself safe for
-    parallel reading (Sphinx would warn, and ``-W`` makes that an error)."""
+    Sphinx reads and writes on every core (:mod:`microscope_support.book.sphinx_parallel`)."""
     command = [
-        str(Path(sys.executable).with_name("jupyter-book")),
+        sys.executable,
+        "-m",
+        "microscope_support.book.sphinx_parallel",
         "build",
         str(source),
         "--path-output",
@@ -1222,7 +1223,9 @@ def _build_in(
         print_timings(runs, None, time.perf_counter() - start)
         print(f"\nThe previous book, if any, is unchanged in {build_dir / 'html'}.", file=sys.stderr)
         return 1
-    report["book_key"] = book_key({stem: cache.folder / f"{stem}.ipynb" for stem in stems}, sources)
+    # the executed copies as run or reused (a run not cached, because a file it read was
+    # edited while it ran, has no copy in the cache, or an older one)
+    report["book_key"] = book_key({stem: executed_dir / f"{stem}.ipynb" for stem in stems}, sources)
 
     for stem in stems:
         prepare_executed_notebook(executed_dir / f"{stem}.ipynb", parameters, stem)

@@ -218,7 +218,9 @@ def build_pdf(build_root: Path) -> PdfBuild:
     pdf_dir.mkdir(parents=True, exist_ok=True)
     source = stage_for_print(staging, pdf_dir / "src")
     command = [
-        str(Path(sys.executable).with_name("jupyter-book")),
+        sys.executable,
+        "-m",
+        "microscope_support.book.sphinx_parallel",
         "build",
         str(source),
         "--path-output",

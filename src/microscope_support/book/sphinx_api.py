@@ -139,7 +139,21 @@ class _Current:
 _ATTRIBUTE = re.compile(r"^\.\. attribute:: (\S+)")
 
 
-_VERBATIM: dict[str, str] = {}
+def _verbatim(env) -> dict[str, tuple[str, str]]:
+    """The docstrings shown verbatim: name -> (page, problem). Kept in Sphinx's environment,
+    so that pages read in parallel processes, or in an earlier build, are listed too."""
+    if not hasattr(env, "api_verbatim"):
+        env.api_verbatim = {}
+    return env.api_verbatim
+
+
+def _purge_verbatim(app, env, docname):
+    for name in [name for name, (page, _) in _verbatim(env).items() if page == docname]:
+        del env.api_verbatim[name]
+
+
+def _merge_verbatim(app, env, docnames, other):
+    _verbatim(env).update((name, entry) for name, entry in _verbatim(other).items() if entry[0] in docnames)
 
 
 def _process_docstring(app, what, name, obj, options, lines):
@@ -160,7 +174,8 @@ def _process_docstring(app, what, name, obj, options, lines):
             + ["    " + line for line in text.splitlines()]
             + [""]
         )
-        _VERBATIM[name] = problems[0].split(": ", 1)[-1] if ": " in problems[0] else problems[0]
+        problem = problems[0].split(": ", 1)[-1] if ": " in problems[0] else problems[0]
+        _verbatim(app.env)[name] = (app.env.docname, problem)
 
 
 def _skip_member(app, what, name, obj, skip, options):
@@ -240,12 +255,12 @@ REPORT_NAME = "api-docstring-report.txt"
 
 
 def _report_unresolved(app, exception):
-    if exception is not None or not (_UNRESOLVED or _VERBATIM):
+    if exception is not None or not (_UNRESOLVED or _verbatim(app.env)):
         return
     from sphinx.util import logging
 
     references = sorted(f"{kind}: {text}" for kind, text in _UNRESOLVED)
-    verbatim = sorted(f"{name}: {problem}" for name, problem in _VERBATIM.items())
+    verbatim = sorted(f"{name}: {problem}" for name, (_, problem) in _verbatim(app.env).items())
     report = Path(app.outdir, REPORT_NAME)
     report.write_text(
         f"Docstrings shown verbatim (not valid reStructuredText): {len(verbatim)}\n"
@@ -334,4 +349,6 @@ def setup(app):
     app.connect("doctree-read", _mark_api_references)
     app.connect("missing-reference", _missing_reference)
     app.connect("build-finished", _report_unresolved)
+    app.connect("env-purge-doc", _purge_verbatim)
+    app.connect("env-merge-info", _merge_verbatim)
     return {"parallel_read_safe": True, "parallel_write_safe": True}
