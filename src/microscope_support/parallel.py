@@ -334,11 +334,8 @@ def _guarded(results: Iterator, total: int | None) -> Iterator:
             close()  # cancels the pending futures / stops joblib's workers now
 
 
-def _imap_chunks(function, chunks, args, kwargs, chunk_argument, n_jobs, client, max_in_flight) -> Iterator:
-    kwargs = dict(kwargs or {})
-    args = tuple(args)
-    n_jobs = _check_n_jobs(n_jobs)
-    client = _check_client(client)
+def _chunk_position(chunk_argument, args: tuple) -> int:
+    """``chunk_argument`` checked: the position among ``args`` where the chunk goes."""
     if (
         isinstance(chunk_argument, bool)
         or not isinstance(chunk_argument, (int, np.integer))
@@ -348,7 +345,15 @@ def _imap_chunks(function, chunks, args, kwargs, chunk_argument, n_jobs, client,
             f"chunk_argument = {chunk_argument!r} must be an integer in 0..{len(args)} "
             "(a position among the positional arguments)"
         )
-    k = int(chunk_argument)
+    return int(chunk_argument)
+
+
+def _imap_chunks(function, chunks, args, kwargs, chunk_argument, n_jobs, client, max_in_flight) -> Iterator:
+    kwargs = dict(kwargs or {})
+    args = tuple(args)
+    n_jobs = _check_n_jobs(n_jobs)
+    client = _check_client(client)
+    k = _chunk_position(chunk_argument, args)
     name = executor_name(n_jobs, client)
     workers = n_workers(n_jobs, client)
     in_flight = 2 * workers if max_in_flight is None else _check_int("max_in_flight", max_in_flight)
@@ -467,16 +472,7 @@ def map_chunks(
     """
     if _check_client(client) is not None and max_in_flight is None:
         args, kwargs = tuple(args), dict(kwargs or {})
-        if (
-            isinstance(chunk_argument, bool)
-            or not isinstance(chunk_argument, (int, np.integer))
-            or not 0 <= chunk_argument <= len(args)
-        ):
-            raise ValueError(
-                f"chunk_argument = {chunk_argument!r} must be an integer in 0..{len(args)} "
-                "(a position among the positional arguments)"
-            )
-        return _dask_map(client, function, chunks, args, kwargs, int(chunk_argument))
+        return _dask_map(client, function, chunks, args, kwargs, _chunk_position(chunk_argument, args))
     return list(
         imap_chunks(
             function,
