@@ -804,9 +804,23 @@ def command_doe(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _add_command(commands, name: str, run, help: str, description: str) -> argparse.ArgumentParser:
+    """Add the command ``name`` (run by ``run``) to the ``commands`` of the parser."""
+    sub = commands.add_parser(name, help=help, description=description)
+    sub.set_defaults(run=run)
+    return sub
+
+
+def _add_assignments(sub: argparse.ArgumentParser, *flags: str, help: str) -> None:
+    """A repeatable ``NAME=VALUE`` option (read by :func:`parse_assignments`)."""
+    sub.add_argument(*flags, action="append", metavar="NAME=VALUE", help=help)
+
+
 def _add_doe_command(commands) -> None:
-    doe = commands.add_parser(
+    doe = _add_command(
+        commands,
         "doe",
+        command_doe,
         help="a design of experiments streamed to Parquet (resumable; on a Dask cluster or joblib)",
         description="Sample the chapter 4 study box of Table 4.2 (scrambled Sobol or random), evaluate every "
         "design in the configurations and write one row per design to OUT.parquet, chunk by chunk. "
@@ -854,7 +868,6 @@ def _add_doe_command(commands) -> None:
         help="continue the unfinished run of the same DoE in OUT (or start it if there is none)",
     )
     doe.add_argument("--no-progress", action="store_true", help="no progress bar")
-    doe.set_defaults(run=command_doe)
 
 
 # --------------------------------------------------------------------------- the parser
@@ -891,8 +904,10 @@ def build_parser() -> argparse.ArgumentParser:
         group.add_argument("--csv", metavar="FILE", help="write CSV to FILE ('-': standard output)")
         group.add_argument("--json", action="store_true", help="print JSON")
 
-    evaluate = commands.add_parser(
+    evaluate = _add_command(
+        commands,
         "evaluate",
+        command_evaluate,
         help="f1, zeta1, static deflection, settling time and S of a design",
         description="Evaluate a design in configurations of Table 2.1: the first underdamped mode's frequency "
         "f1 and damping ratio zeta1, the static deflection of the microscope along the force, the 2 %% "
@@ -901,11 +916,10 @@ def build_parser() -> argparse.ArgumentParser:
     evaluate.add_argument(
         "--configuration", "-c", default="1-6", help="configurations of Table 2.1: 4, 1-6, 1,4 or all (default 1-6)"
     )
-    evaluate.add_argument(
+    _add_assignments(
+        evaluate,
         "--set",
         "-s",
-        action="append",
-        metavar="NAME=VALUE",
         help="a design variable in SI units (repeatable), e.g. --set TAy=1.1e5; names: microscope-support variables",
     )
     evaluate.add_argument(
@@ -915,10 +929,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="model reading (default literal: the thesis as written)",
     )
     output_options(evaluate)
-    evaluate.set_defaults(run=command_evaluate)
 
-    variables = commands.add_parser(
+    variables = _add_command(
+        commands,
         "variables",
+        command_variables,
         help="design variables: units, values, allowed, study and practical ranges",
         description="List the design variables (Table 2.2 and the model-reading parameters) with their unit, "
         "value, allowed range, chapter 4 study range and section 4.3 practical range.",
@@ -929,19 +944,21 @@ def build_parser() -> argparse.ArgumentParser:
         help="one group: stiffness, damping, mass, length, force, inertia, angle, centre_of_mass, geometry or model",
     )
     output_options(variables)
-    variables.set_defaults(run=command_variables)
 
-    check = commands.add_parser(
+    check = _add_command(
+        commands,
         "check-params",
+        command_check_params,
         help="validate a PARAMS file as `make book` does (exit 2 listing every problem)",
         description="Validate a book parameters file (see book/rerun.md) against the chapters' parameters cells, "
         "the design model and the design check, without running anything.",
     )
     check.add_argument("file", type=Path, help="the YAML file")
-    check.set_defaults(run=command_check_params)
 
-    chapter = commands.add_parser(
+    chapter = _add_command(
+        commands,
         "chapter",
+        command_chapter,
         help="run one chapter notebook through papermill, validated first",
         description="Validate the parameters of one chapter as the book build does, then execute it with "
         "papermill. Values of --set are read as YAML (levels=3, configurations=[1,4]).",
@@ -958,30 +975,24 @@ def build_parser() -> argparse.ArgumentParser:
         choices=_preset_names(),
         help="a named set of the chapter's parameters (smoke: quick); --set values win over it",
     )
-    chapter.add_argument(
-        "--set", "-s", action="append", metavar="NAME=VALUE", help="a chapter parameter (repeatable, each name once)"
-    )
-    chapter.add_argument(
-        "--design",
-        "-d",
-        action="append",
-        metavar="NAME=VALUE",
-        help="a design variable in SI units (repeatable), e.g. --design TAy=1.1e5",
+    _add_assignments(chapter, "--set", "-s", help="a chapter parameter (repeatable, each name once)")
+    _add_assignments(
+        chapter, "--design", "-d", help="a design variable in SI units (repeatable), e.g. --design TAy=1.1e5"
     )
     chapter.add_argument("--params", type=Path, help="a PARAMS file; --preset, --set and --design add to it")
     chapter.add_argument("--output", "-o", help="the executed notebook to write (its folder must exist)")
     chapter.add_argument("--cwd", help="working folder of the kernel (default: the output's folder)")
-    chapter.set_defaults(run=command_chapter)
 
-    results = commands.add_parser(
+    results = _add_command(
+        commands,
         "results",
+        command_results,
         help="the numbers an executed chapter glued (table, CSV or JSON)",
         description="Read the values an executed chapter notebook glued (myst_nb.glue), with their units and "
         "descriptions where the chapter declares them.",
     )
     results.add_argument("notebook", type=Path, help="an executed chapter notebook")
     output_options(results)
-    results.set_defaults(run=command_results)
     _add_doe_command(commands)
     return parser
 
