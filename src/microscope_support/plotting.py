@@ -556,22 +556,34 @@ def mode_shape_grid(result, modes, columns: int = 3, width_in: float = 7.6, scal
     scale_m : float
         Largest point displacement of each drawn deformation [m].
     """
+    fig, _ = _mode_panels(
+        result, list(modes), columns, width_in, scale_m, right=0.95, bottom=0.02, wspace=0.18, gap=0.05
+    )
+    return fig
+
+
+def _mode_panels(result, modes, columns, width_in, scale_m, *, right, bottom, wspace, gap, **figure):
+    """The figure of :func:`mode_shape_grid` and :func:`animate_modes`: one 3-D panel a mode,
+    ``columns`` a row; returns it and its axes. ``right``, ``bottom``, ``wspace``: the
+    subplot margins; ``gap``: added to the room of the titles between rows (a fraction of a
+    panel); ``figure``: passed to :func:`matplotlib.pyplot.figure`."""
     import matplotlib.pyplot as plt
 
-    modes = list(modes)
     columns = max(1, min(columns, len(modes)))
     rows = -(-len(modes) // columns)
     panel = width_in / columns
     title_in = 0.62  # three lines of 9 pt: the mode's frequency and damping, then its words
     height = rows * (panel * 0.95 + title_in)
-    fig = plt.figure(figsize=(width_in, height))
+    fig = plt.figure(figsize=(width_in, height), **figure)
     fig.subplots_adjust(
-        left=0.02, right=0.95, bottom=0.02, top=1 - title_in / height, wspace=0.18, hspace=title_in / panel + 0.05
+        left=0.02, right=right, bottom=bottom, top=1 - title_in / height, wspace=wspace, hspace=title_in / panel + gap
     )
+    axes = []
     for k, mode in enumerate(modes):
         ax = fig.add_subplot(rows, columns, k + 1, projection="3d")
         plot_mode_shape(ax, result, mode, scale_m=scale_m, labels=True)
-    return fig
+        axes.append(ax)
+    return fig, axes
 
 
 #: The player's button icons as plain characters: matplotlib's ``to_jshtml`` links Font
@@ -669,20 +681,12 @@ def animate_modes(
     from matplotlib.animation import FuncAnimation
 
     modes = list(modes)
-    columns = max(1, min(columns, len(modes)))
-    rows = -(-len(modes) // columns)
-    panel = width_in / columns
-    title_in = 0.62  # three lines of 9 pt, as in mode_shape_grid
-    height = rows * (panel * 0.95 + title_in)
-    fig = plt.figure(figsize=(width_in, height), dpi=dpi)
-    fig.subplots_adjust(
-        left=0.02, right=0.93, bottom=0.03, top=1 - title_in / height, wspace=0.2, hspace=title_in / panel + 0.08
+    fig, axes = _mode_panels(
+        result, modes, columns, width_in, scale_m, right=0.93, bottom=0.03, wspace=0.2, gap=0.08, dpi=dpi
     )
     positions = result.matrices.point_positions()
     moving = []
-    for k, mode in enumerate(modes):
-        ax = fig.add_subplot(rows, columns, k + 1, projection="3d")
-        plot_mode_shape(ax, result, mode, scale_m=scale_m, labels=True)
+    for ax, mode in zip(axes, modes):
         if not _is_overdamped(result, mode):
             line, dot = ax.lines[1], ax.collections[-1]
             moving.append((line, dot, _complex_pattern(result, mode)[_CHAIN_INDEX] * scale_m))
