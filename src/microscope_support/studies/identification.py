@@ -492,7 +492,21 @@ class Problem:
 
 
 @dataclass
-class Fit:
+class _ChangeVectorFit:
+    """What a continuous (:class:`Fit`) and a discrete (:class:`DiscreteResult`)
+    identification have in common: the best change vector, its scaled residuals and cost."""
+
+    labels: tuple[str, ...]
+    changes: np.ndarray
+    residuals: np.ndarray
+    cost: float
+
+    def as_series(self) -> pd.Series:
+        return pd.Series(self.changes, index=list(self.labels), name="change")
+
+
+@dataclass
+class Fit(_ChangeVectorFit):
     """A least-squares identification: the best change vector, its scaled residuals and
     cost (sum of squares), and one row per start (``starts``).
 
@@ -510,14 +524,7 @@ class Fit:
         One row per start.
     """
 
-    labels: tuple[str, ...]
-    changes: np.ndarray
-    residuals: np.ndarray
-    cost: float
     starts: pd.DataFrame = field(repr=False)
-
-    def as_series(self) -> pd.Series:
-        return pd.Series(self.changes, index=list(self.labels), name="change")
 
 
 def _start_points(problem: Problem, free: np.ndarray, starts: int, seed: int, base: np.ndarray) -> np.ndarray:
@@ -699,7 +706,7 @@ def _best_on_grid(
 
 
 @dataclass
-class DiscreteResult:
+class DiscreteResult(_ChangeVectorFit):
     """The best round change vector, its scaled residuals and cost; ``candidates``: the
     round candidates evaluated exactly in the last round, best first (changes, ``cost``,
     ``linear_cost`` = the linearised model's cost); ``frozen``: changes held at zero
@@ -723,16 +730,9 @@ class DiscreteResult:
         Rounds of linearisation used.
     """
 
-    labels: tuple[str, ...]
-    changes: np.ndarray
-    residuals: np.ndarray
-    cost: float
     candidates: pd.DataFrame = field(repr=False)
     frozen: tuple[str, ...]
     rounds: int
-
-    def as_series(self) -> pd.Series:
-        return pd.Series(self.changes, index=list(self.labels), name="change")
 
 
 def discrete_search(
