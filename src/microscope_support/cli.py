@@ -429,18 +429,11 @@ def command_variables(args: argparse.Namespace) -> int:
     if args.json or args.csv is not None:
         _write_table(frame, args.csv, args.json)
         return EXIT_OK
-    shown = frame[
-        ["value", "unit", "allowed", "study_min", "study_max", "practical_min", "practical_max", "description"]
-    ].copy()
-    shown = shown.rename(
-        columns={
-            "study_min": "study min",
-            "study_max": "study max",
-            "practical_min": "practical min",
-            "practical_max": "practical max",
-        }
-    )
-    for column in ("value", "study min", "study max", "practical min", "practical max"):
+    ranges = {
+        column: column.replace("_", " ") for column in ("study_min", "study_max", "practical_min", "practical_max")
+    }
+    shown = frame[["value", "unit", "allowed", *ranges, "description"]].rename(columns=ranges)
+    for column in ("value", *ranges.values()):
         shown[column] = ["" if value != value else f"{value:.6g}" for value in shown[column]]
     _write_table(shown, None, False)
     return EXIT_OK
