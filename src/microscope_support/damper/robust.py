@@ -152,10 +152,8 @@ class RobustCase:
 
         Parameters
         ----------
-        frequency_hz : float
-            Tuning frequency f2 [Hz].
-        damping_ratio : float
-            Damping ratio zeta2 [-].
+        frequency_hz, damping_ratio : float
+            The tuning, as for :meth:`state_matrix`.
         """
         return settling.release_modes_of_state_matrix(
             self.state_matrix(frequency_hz, damping_ratio), self.static_state, self.output_row
@@ -166,10 +164,8 @@ class RobustCase:
 
         Parameters
         ----------
-        frequency_hz : float
-            Tuning frequency f2 [Hz].
-        damping_ratio : float
-            Damping ratio zeta2 [-].
+        frequency_hz, damping_ratio : float
+            The tuning, as for :meth:`state_matrix`.
         """
         return settling.envelope_settling_time(self.release_modes(frequency_hz, damping_ratio))
 
@@ -381,12 +377,8 @@ def worst_case_settling_time(cases: list[RobustCase], frequency_hz: float, dampi
 
     Parameters
     ----------
-    cases : list of RobustCase
-        The cases (:func:`robust_cases`).
-    frequency_hz : float
-        Tuning frequency f2 [Hz].
-    damping_ratio : float
-        Damping ratio zeta2 [-].
+    cases, frequency_hz, damping_ratio
+        As for :func:`case_settling_times`.
     """
     return float(np.max(case_settling_times(cases, frequency_hz, damping_ratio)))
 
@@ -629,12 +621,8 @@ def tradeoff(mass_ratios, design: Design | None = None, **kwargs) -> pd.DataFram
 
     Parameters
     ----------
-    mass_ratios : sequence of float
-        Mass ratios mu = m2/m1 [-].
-    design : Design, optional
-        Default the thesis design.
-    **kwargs
-        Passed to :func:`robust_damper`.
+    mass_ratios, design, **kwargs
+        As for :func:`robust_designs`.
     """
     return tradeoff_table(robust_designs(mass_ratios, design, **kwargs))
 
@@ -706,12 +694,8 @@ def sensitivity_map(
     window_s : float, optional
         If given, a worst case beyond this time after the release [s] is ``inf`` (e.g.
         :func:`settling.default_window_s`, the thesis's 14.99 s); default not capped.
-    design : Design, optional
-        Default the thesis design; Mmic is replaced per case.
-    configurations : sequence of int, optional
-        Table 2.1 numbers (default all).
-    microscope_masses_kg : sequence of float, optional
-        Mmic values [kg] (default the module range).
+    design, configurations, microscope_masses_kg
+        The cases, as for :func:`case_table`.
     cases : list of RobustCase, optional
         Cases already built (instead of the three above).
 
@@ -742,12 +726,8 @@ def comparison_table(
     ----------
     dampers : dict
         Name -> TunedMassDamper (None: no damper).
-    design : Design, optional
-        Default the thesis design; Mmic is replaced per case.
-    configurations : sequence of int, optional
-        Table 2.1 numbers (default all).
-    microscope_masses_kg : sequence of float, optional
-        Mmic values [kg] (default the module range).
+    design, configurations, microscope_masses_kg
+        The cases, as for :func:`case_table`.
 
     Returns
     -------

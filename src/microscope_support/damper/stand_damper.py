@@ -173,10 +173,8 @@ class DamperMatrices(StandMatrices):
 
         Parameters
         ----------
-        frequency_hz : float
-            Tuning frequency f2 [Hz].
-        damping_ratio : float
-            Damping ratio zeta2 [-].
+        frequency_hz, damping_ratio : float
+            The new tuning, as for :meth:`TunedMassDamper.retuned`.
         """
         damper = self.damper.retuned(frequency_hz, damping_ratio)
         stiffness, damping = self.stiffness.copy(), self.damping.copy()
@@ -505,11 +503,7 @@ def without_damper(design: Design | None = None, configuration=4, **kwargs) -> D
 
     Parameters
     ----------
-    design : Design, optional
-        The design (default: the thesis design).
-    configuration : int or mapping
-        A configuration of Table 2.1 (default 4), or axis angles [rad].
-    **kwargs
+    design, configuration, **kwargs
         As for :func:`evaluate_with_damper`.
     """
     return evaluate_with_damper(design, configuration, 0.0, 1.0, 0.0, **kwargs)
