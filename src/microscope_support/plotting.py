@@ -662,18 +662,10 @@ def animate_modes(
 
     Parameters
     ----------
-    result : Result
-        An evaluated design.
-    modes : sequence of int
-        1-based mode numbers (as :func:`plot_mode_shape`).
+    result, modes, columns, width_in, scale_m
+        As for :func:`mode_shape_grid`.
     frames : int
         Frames per period.
-    columns : int
-        Panels per row.
-    width_in : float
-        Width of the figure [inch].
-    scale_m : float
-        Largest point displacement of each drawn deformation [m].
     dpi : int
         Resolution of the frames [dots per inch].
     """

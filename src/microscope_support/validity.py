@@ -218,9 +218,8 @@ def design_warnings(design: Design, configurations=None) -> list[str]:
 
     Parameters
     ----------
-    design : Design
-    configurations : sequence of int, optional
-        Default: every configuration of Table 2.1.
+    design, configurations
+        As for :func:`design_problems`.
 
     Returns
     -------

@@ -251,10 +251,8 @@ def natural_frequency_hz(stiffness_n_per_m, mass_kg) -> float:
 
     Parameters
     ----------
-    stiffness_n_per_m : float
-        Stiffness k [N/m], > 0.
-    mass_kg : float
-        Mass m [kg], > 0.
+    stiffness_n_per_m, mass_kg : float
+        As for :func:`natural_angular_frequency_rad_s`.
     """
     return natural_angular_frequency_rad_s(stiffness_n_per_m, mass_kg) / (2.0 * np.pi)
 

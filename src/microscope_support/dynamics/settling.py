@@ -327,10 +327,8 @@ def envelope_settling_time(modes: ReleaseModes, band: float = BAND, time_step_s:
 
     Parameters
     ----------
-    modes : ReleaseModes
-        The release modes (:func:`result_release_modes`).
-    band : float
-        The band, a fraction of the release amplitude (0.02 in the thesis).
+    modes, band
+        As for :func:`envelope_bound_time`.
     time_step_s : float
         Sampling step of the envelope [s] (the last crossing is then refined).
     """

@@ -131,12 +131,8 @@ def thesis_load(ramp_end_s: float = 4.0, release_start_s: float = 5.0, release_e
 
     Parameters
     ----------
-    ramp_end_s : float
-        End of the ramp from 0 to the full force [s] (eq. 2.1.1: 4 s).
-    release_start_s : float
-        Start of the release [s] (5 s).
-    release_end_s : float
-        End of the release [s] (5.01 s).
+    ramp_end_s, release_start_s, release_end_s : float
+        As for :func:`literal_bracket`.
     """
     bracket = literal_bracket(ramp_end_s, release_start_s, release_end_s)
     return StepLoad(tuple((-sign, x0, h0, x1, h1) for sign, x0, h0, x1, h1 in bracket.terms))

@@ -410,8 +410,8 @@ class Problem:
 
         Parameters
         ----------
-        changes : array_like
-            Change vectors, (k,) or (n, k).
+        changes
+            As for :meth:`measures`.
         """
         out = self.measures(changes)
         return np.concatenate([out[:, :, _FREQUENCY], 100 * out[:, :, _DAMPING]], axis=1)

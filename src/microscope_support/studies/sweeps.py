@@ -876,12 +876,8 @@ def oat_ranking(study: pd.DataFrame, measure: str = "objective_s_mm", configurat
 
     Parameters
     ----------
-    study : pandas.DataFrame
-        A one-at-a-time study (:func:`one_at_a_time`).
-    measure : str
-        A measure column (default ``"objective_s_mm"``).
-    configuration : int or "mean"
-        The configuration read (default 4).
+    study, measure, configuration
+        As for :func:`trend_table`.
     """
     table = trend_table(study, measure, configuration)[["group", "range", "range_pct", "sign"]]
     table = table.sort_values("range", ascending=False, na_position="last")
