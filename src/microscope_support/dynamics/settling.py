@@ -150,8 +150,7 @@ class ReleaseModes:
         time_s : array
             Times after the release [s].
         """
-        t = np.asarray(time_s, dtype=float)
-        return np.abs(np.exp(np.outer(t, self.eigenvalues)) @ self.amplitudes) / abs(self.initial_displacement_m)
+        return np.abs(_modal_sum(self, time_s)) / abs(self.initial_displacement_m)
 
     def displacement(self, time_s) -> np.ndarray:
         """x(t) [m].
@@ -161,8 +160,12 @@ class ReleaseModes:
         time_s : array
             Times after the release [s].
         """
-        t = np.asarray(time_s, dtype=float)
-        return (np.exp(np.outer(t, self.eigenvalues)) @ self.amplitudes).real
+        return _modal_sum(self, time_s).real
+
+
+def _modal_sum(modes: ReleaseModes, time_s) -> np.ndarray:
+    """sum_j c_j exp(lambda_j t) at the times ``time_s`` [s] (complex; x(t) [m] its real part)."""
+    return np.exp(np.outer(np.asarray(time_s, dtype=float), modes.eigenvalues)) @ modes.amplitudes
 
 
 def release_modes(mass, damping, stiffness, static_state, output_row) -> ReleaseModes:
