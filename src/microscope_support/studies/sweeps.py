@@ -456,10 +456,13 @@ def one_at_a_time(
         results = results.sort_values(
             ["design", "configuration"], key=lambda c: c.map(order) if c.name == "design" else c, kind="stable"
         ).reset_index(drop=True)
-    labels = labels.assign(valid=_valid_column(parameters, design, physical))
+    return _labelled(labels.assign(valid=_valid_column(parameters, design, physical)), results)[list(STUDY_COLUMNS)]
+
+
+def _labelled(labels: pd.DataFrame, results: pd.DataFrame) -> pd.DataFrame:
+    """Each row of ``results`` (one per design and configuration) after the labels of its design."""
     frame = labels.loc[results["design"].to_numpy()].reset_index(drop=True)
-    frame = pd.concat([frame, results.drop(columns="design").reset_index(drop=True)], axis=1)
-    return frame[list(STUDY_COLUMNS)]
+    return pd.concat([frame, results.drop(columns="design").reset_index(drop=True)], axis=1)
 
 
 def _physical_rows(parameters: pd.DataFrame, reading: str) -> np.ndarray:
@@ -704,12 +707,8 @@ def redistribution_study(
         (default :func:`redistribution_offsets`).
     objective : bool or collection of int
         Compute S; False leaves ``objective_s_mm`` NaN.
-    n_jobs : int
-        joblib worker processes.
-    client : dask.distributed.Client, optional
-        Run on this Dask cluster.
-    progress : bool or "auto"
-        Show a progress bar ("auto": only on a terminal).
+    n_jobs, client, progress
+        See :func:`~microscope_support.dynamics.engine.evaluate_parameter_table`.
 
     Returns
     -------
@@ -729,9 +728,7 @@ def redistribution_study(
         client=client,
         progress=progress,
     )
-    labels = labels.assign(valid=_valid_column(parameters, design))
-    frame = labels.loc[results["design"].to_numpy()].reset_index(drop=True)
-    return pd.concat([frame, results.drop(columns="design").reset_index(drop=True)], axis=1)
+    return _labelled(labels.assign(valid=_valid_column(parameters, design)), results)
 
 
 def redistribution_matrix(
