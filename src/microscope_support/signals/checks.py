@@ -36,10 +36,7 @@ def positive(name: str, value: float) -> float:
     value : float
         The value to check.
     """
-    value = float(value)
-    if not np.isfinite(value) or value <= 0.0:
-        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
-    return value
+    return _finite_from_zero(name, value, zero_allowed=False)
 
 
 def non_negative(name: str, value: float) -> float:
@@ -47,14 +44,16 @@ def non_negative(name: str, value: float) -> float:
 
     Parameters
     ----------
-    name : str
-        The argument's name, for the error message.
-    value : float
-        The value to check.
+    name, value
+        As for :func:`positive`.
     """
+    return _finite_from_zero(name, value, zero_allowed=True)
+
+
+def _finite_from_zero(name: str, value: float, zero_allowed: bool) -> float:
     value = float(value)
-    if not np.isfinite(value) or value < 0.0:
-        raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+    if not np.isfinite(value) or value < 0.0 or (value == 0.0 and not zero_allowed):
+        raise ValueError(f"{name} must be a finite number {'>=' if zero_allowed else '>'} 0, got {value!r}")
     return value
 
 
