@@ -690,10 +690,8 @@ def h_infinity_optimum(mu, zeta1, start: TmdOptimum | None = None) -> TmdOptimum
 
     Parameters
     ----------
-    mu : float
-        Mass ratio in (0, 1].
-    zeta1 : float
-        Structural damping ratio in [0, 1).
+    mu, zeta1 : float
+        As for :func:`abubakar_farid_optimum`.
     start : TmdOptimum, optional
         Starting tuning; default :func:`abubakar_farid_optimum`.
     """
