@@ -60,9 +60,6 @@ __all__ = [
     "batch_objective_s_mm",
 ]
 
-#: The measures every evaluated design reports (one column each in the results).
-MEASURES = ("objective_s_mm", "settling_time_s", "first_frequency_hz", "damping_ratio", "static_deflection_mm")
-
 #: Unit of each measure (the damping ratio is a fraction, not a percentage).
 MEASURE_UNITS = {
     "objective_s_mm": "mm",
@@ -71,6 +68,9 @@ MEASURE_UNITS = {
     "damping_ratio": "1",
     "static_deflection_mm": "mm",
 }
+
+#: The measures every evaluated design reports (one column each in the results), in order.
+MEASURES = tuple(MEASURE_UNITS)
 
 #: Designs per stacked evaluation of S (bounds the memory of the complex modal arrays).
 BATCH_SIZE_S = 32

@@ -74,9 +74,6 @@ __all__ = [
 #: The 2 % band of eq. 1.4.1.
 BAND = 0.02
 
-#: Names accepted by :func:`settling_time`.
-DEFINITIONS = ("first_mode", "least_damped_participating", "slowest_participating", "envelope", "measured")
-
 #: Each definition in words (for tables and prose).
 DEFINITION_NAMES = {
     "first_mode": "eq. 1.4.1, first mode",
@@ -85,6 +82,9 @@ DEFINITION_NAMES = {
     "envelope": "envelope of the release response",
     "measured": "measured on the simulated response",
 }
+
+#: Names accepted by :func:`settling_time`, in order.
+DEFINITIONS = tuple(DEFINITION_NAMES)
 
 #: Largest number of samples of the response that ``"measured"`` simulates past t_end for a
 #: slow design (its step grows instead).
