@@ -251,10 +251,8 @@ def natural_frequency_hz(stiffness_n_per_m, mass_kg) -> float:
 
     Parameters
     ----------
-    stiffness_n_per_m : float
-        Stiffness k [N/m], > 0.
-    mass_kg : float
-        Mass m [kg], > 0.
+    stiffness_n_per_m, mass_kg : float
+        As for :func:`natural_angular_frequency_rad_s`.
     """
     return natural_angular_frequency_rad_s(stiffness_n_per_m, mass_kg) / (2.0 * np.pi)
 
@@ -692,10 +690,8 @@ def h_infinity_optimum(mu, zeta1, start: TmdOptimum | None = None) -> TmdOptimum
 
     Parameters
     ----------
-    mu : float
-        Mass ratio in (0, 1].
-    zeta1 : float
-        Structural damping ratio in [0, 1).
+    mu, zeta1 : float
+        As for :func:`abubakar_farid_optimum`.
     start : TmdOptimum, optional
         Starting tuning; default :func:`abubakar_farid_optimum`.
     """

@@ -74,9 +74,6 @@ __all__ = [
 #: The 2 % band of eq. 1.4.1.
 BAND = 0.02
 
-#: Names accepted by :func:`settling_time`.
-DEFINITIONS = ("first_mode", "least_damped_participating", "slowest_participating", "envelope", "measured")
-
 #: Each definition in words (for tables and prose).
 DEFINITION_NAMES = {
     "first_mode": "eq. 1.4.1, first mode",
@@ -85,6 +82,9 @@ DEFINITION_NAMES = {
     "envelope": "envelope of the release response",
     "measured": "measured on the simulated response",
 }
+
+#: Names accepted by :func:`settling_time`, in order.
+DEFINITIONS = tuple(DEFINITION_NAMES)
 
 #: Largest number of samples of the response that ``"measured"`` simulates past t_end for a
 #: slow design (its step grows instead).
@@ -150,8 +150,7 @@ class ReleaseModes:
         time_s : array
             Times after the release [s].
         """
-        t = np.asarray(time_s, dtype=float)
-        return np.abs(np.exp(np.outer(t, self.eigenvalues)) @ self.amplitudes) / abs(self.initial_displacement_m)
+        return np.abs(_modal_sum(self, time_s)) / abs(self.initial_displacement_m)
 
     def displacement(self, time_s) -> np.ndarray:
         """x(t) [m].
@@ -161,8 +160,12 @@ class ReleaseModes:
         time_s : array
             Times after the release [s].
         """
-        t = np.asarray(time_s, dtype=float)
-        return (np.exp(np.outer(t, self.eigenvalues)) @ self.amplitudes).real
+        return _modal_sum(self, time_s).real
+
+
+def _modal_sum(modes: ReleaseModes, time_s) -> np.ndarray:
+    """sum_j c_j exp(lambda_j t) at the times ``time_s`` [s] (complex; x(t) [m] its real part)."""
+    return np.exp(np.outer(np.asarray(time_s, dtype=float), modes.eigenvalues)) @ modes.amplitudes
 
 
 def release_modes(mass, damping, stiffness, static_state, output_row) -> ReleaseModes:
@@ -327,10 +330,8 @@ def envelope_settling_time(modes: ReleaseModes, band: float = BAND, time_step_s:
 
     Parameters
     ----------
-    modes : ReleaseModes
-        The release modes (:func:`result_release_modes`).
-    band : float
-        The band, a fraction of the release amplitude (0.02 in the thesis).
+    modes, band
+        As for :func:`envelope_bound_time`.
     time_step_s : float
         Sampling step of the envelope [s] (the last crossing is then refined).
     """
