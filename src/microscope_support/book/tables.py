@@ -20,8 +20,9 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from functools import cache
 from pathlib import Path
 
 import numpy as np
@@ -30,6 +31,8 @@ import pandas as pd
 __all__ = [
     "Column",
     "table",
+    "declared_table",
+    "declared_tables",
     "table_markdown",
     "table_csv",
     "write_table_data",
@@ -259,20 +262,70 @@ class _BookTable:
         return self.markdown
 
 
-def table(
-    frame,
-    caption: str,
-    name: str,
-    columns: Sequence[Column] | None = None,
-    wide: bool = False,
-    align: Sequence[str] | None = None,
-):
+def table(frame, caption: str, name: str, columns: Sequence[Column] | None = None, **layout):
     """A numbered book table as a displayable ``text/markdown`` object, with a link to its
-    data as CSV (written by the build, :func:`write_table_data`); ``columns`` as in
-    :func:`table_markdown`."""
+    data as CSV (written by the build, :func:`write_table_data`); ``columns`` and ``layout``
+    (``wide``, ``align``) as in :func:`table_markdown`."""
     columns = [Column(c, c) for c in frame.columns] if columns is None else columns
-    markdown = table_markdown(frame, caption, name, columns, wide=wide, align=align)
+    markdown = table_markdown(frame, caption, name, columns, **layout)
     return _BookTable(markdown + "\n" + _download_link(name) + "\n", name, table_csv(frame, columns))
+
+
+@cache
+def declared_tables(stem: str) -> dict[str, dict]:
+    """The table declarations of chapter ``stem``: ``book/chapters/<stem>_tables.yaml``, one
+    entry a table (by its name), with its ``caption``, its ``columns`` (each ``[key, header]``
+    or ``[key, header, format]``) and optionally ``wide`` and ``align``."""
+    from importlib.resources import files
+
+    import yaml
+
+    text = files("microscope_support.book.chapters").joinpath(f"{stem}_tables.yaml").read_text(encoding="utf-8")
+    return yaml.safe_load(text)
+
+
+def _declared_format(spec: str, formats: Mapping[str, Callable[[object], str]]):
+    """A column format of a declaration: a name of ``formats`` (or ``code``), ``"defined
+    SPEC [MISSING]"`` for :func:`defined`, else a format spec."""
+    if spec in formats:
+        return formats[spec]
+    if spec == "code":
+        return code
+    if spec.startswith("defined "):
+        return defined(*spec.split(" ", 2)[1:])
+    return spec
+
+
+def declared_table(
+    stem: str,
+    name: str,
+    frame=None,
+    formats: Mapping[str, Callable[[object], str]] | None = None,
+    placeholder: tuple[str, str] | None = None,
+    extra_columns: Sequence[Column] = (),
+    **fields,
+):
+    """Table ``name`` of chapter ``stem`` as its declaration says (:func:`declared_tables`),
+    on ``frame``.
+
+    ``fields`` fill the ``{placeholders}`` of the name, caption, keys, headers and formats
+    (:meth:`str.format`); ``formats`` are the chapter's named column formats;
+    ``extra_columns`` follow the declared ones. ``placeholder`` (cell text, caption note)
+    stands for a table that was not computed: one row of that text under the same headers,
+    the note after the caption.
+    """
+    spec = declared_tables(stem)[name]
+    name, caption = name.format(**fields), spec["caption"].format(**fields)
+    columns = [
+        Column(key.format(**fields), header.format(**fields), _declared_format(fmt.format(**fields), formats or {}))
+        for key, header, fmt in (c if len(c) == 3 else (*c, "") for c in spec["columns"])
+    ] + list(extra_columns)
+    layout = {"wide": spec.get("wide", False), "align": spec.get("align")}
+    if placeholder is not None:
+        cell, note = placeholder
+        frame = pd.DataFrame([{c.key: cell for c in columns}])
+        columns, caption, layout = [Column(c.key, c.header) for c in columns], caption + note, {}
+    return table(frame, caption, name, columns, **layout)
 
 
 def write_table_data(notebooks: Sequence, html_static: Path) -> list[Path]:

@@ -21,13 +21,14 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import replace
+from functools import partial
 
 import numpy as np
 import pandas as pd
 
 from microscope_support.book.glance import Quantity, Row, declarations as glance_declarations
 from microscope_support.book.glue import Declared, read_declarations
-from microscope_support.book.tables import Column, format_value, table
+from microscope_support.book.tables import declared_table, format_value
 from microscope_support.signals import fumu, laser
 from microscope_support.thesis import appendix_e, fumu_comparison, static_equalisation
 from microscope_support.thesis.headline import ThesisValue, table_3_2_ratio_range
@@ -85,6 +86,8 @@ _ESTIMATOR_WORDS = {
 
 
 GLUED: tuple[Declared, ...] = read_declarations("ch3_validation")  # book/chapters/ch3_validation.csv
+#: A table of the chapter as book/chapters/ch3_validation_tables.yaml declares it.
+_table = partial(declared_table, "ch3_validation")
 
 
 # ----------------------------------------------------------------------------------------
@@ -410,47 +413,12 @@ def fumu_values(readings: pd.DataFrame, methods: pd.DataFrame) -> dict:
 # ----------------------------------------------------------------------------------------
 def static_points_table(points: pd.DataFrame, reading: str):
     """Table 3.1 beside the model in both readings."""
-    other = other_reading(reading)
-    return table(
-        points,
-        "Table 3.1 (measured static deflection in z, configuration 4, "
-        "F_z = −10 N) beside the model in both readings; ratio = measured / model.",
-        "tab-static-points",
-        [
-            Column("point", "Point"),
-            Column("measured_mm", "Measured (mm)", ".2f"),
-            Column(f"model_{reading}_mm", f"Model, {reading} (mm)", ".3f"),
-            Column(f"ratio_{reading}", f"Ratio, {reading}", ".2f"),
-            Column(f"model_{other}_mm", f"Model, {other} (mm)", ".3f"),
-            Column(f"ratio_{other}", f"Ratio, {other}", ".2f"),
-        ],
-    )
+    return _table("tab-static-points", points, reading=reading, other=other_reading(reading))
 
 
 def com_table(com: pd.DataFrame, reading: str):
     """Table 3.2 reproduced, recomputed from Table 3.1 and beside the model."""
-    other = other_reading(reading)
-    return table(
-        com,
-        "Table 3.2 reproduced: the thesis's measured column, the same recomputed "
-        "from Table 3.1 and their difference, the thesis's modelled column, this model "
-        "(difference against the thesis's model; ratio = thesis measured / model) and "
-        "the thesis's own ratio.",
-        "tab-static-com",
-        [
-            Column("body", "Centre of mass of"),
-            Column("thesis_measured_mm", "Measured, Table 3.2 (mm)", ".2f"),
-            Column("recomputed_measured_mm", "Recomputed from Table 3.1 (mm)", ".3f"),
-            Column("measured_difference_mm", "Difference (mm)", "+.3f"),
-            Column("thesis_model_mm", "Modelled, Table 3.2 (mm)", ".2f"),
-            Column(f"model_{reading}_mm", f"Model, {reading} (mm)", ".3f"),
-            Column(f"model_{reading}_difference_pct", "Difference (%)", "+.1f"),
-            Column(f"ratio_{reading}", f"Ratio, {reading}", ".2f"),
-            Column(f"model_{other}_mm", f"Model, {other} (mm)", ".3f"),
-            Column("thesis_ratio", "Ratio, Table 3.2", ".2f"),
-        ],
-        wide=True,
-    )
+    return _table("tab-static-com", com, reading=reading, other=other_reading(reading))
 
 
 def _integers_as_text(frame: pd.DataFrame, column: str) -> pd.DataFrame:
@@ -461,40 +429,12 @@ def _integers_as_text(frame: pd.DataFrame, column: str) -> pd.DataFrame:
 
 def frequency_table(frequencies: pd.DataFrame, reading: str):
     """Section 3.1.2's natural frequencies beside this model."""
-    return table(
-        _integers_as_text(frequencies, "configuration"),
-        f"Natural frequencies of section 3.1.2: measured, the thesis's "
-        f"model and this model ({reading} reading); errors against the measurement.",
-        "tab-frequencies",
-        [
-            Column("mode", "Mode"),
-            Column("configuration", "Configuration"),
-            Column("measured_hz", "Measured (Hz)", ".2f"),
-            Column("thesis_model_hz", "Thesis's model (Hz)", ".2f"),
-            Column("model_hz", "This model (Hz)", ".3f"),
-            Column("thesis_model_error_pct", "Thesis's model error (%)", "+.1f"),
-            Column("model_error_pct", "This model error (%)", "+.1f"),
-        ],
-    )
+    return _table("tab-frequencies", _integers_as_text(frequencies, "configuration"), reading=reading)
 
 
 def damping_table(damping: pd.DataFrame):
     """The first mode's damping ratio and settling time per configuration beside Table 4.12."""
-    return table(
-        _integers_as_text(damping, "configuration"),
-        "Damping ratio of the first mode and the 2 % settling time of eq. 1.4.1 "
-        "per configuration: Table 4.12 (its settling time recomputed from its frequency "
-        "and damping ratio) and this model.",
-        "tab-damping",
-        [
-            Column("configuration", "Configuration"),
-            Column("thesis_damping_pct", "Damping ratio, Table 4.12 (%)", ".1f"),
-            Column("model_damping_pct", "Damping ratio, this model (%)", ".2f"),
-            Column("damping_difference_pp", "Difference (pp)", "+.2f"),
-            Column("thesis_settling_time_s", "Settling time, Table 4.12 (s)", ".2f"),
-            Column("model_settling_time_s", "Settling time, this model (s)", ".2f"),
-        ],
-    )
+    return _table("tab-damping", _integers_as_text(damping, "configuration"))
 
 
 def _verdict(frame: pd.DataFrame, value_column: str) -> list[str]:
@@ -507,24 +447,7 @@ def _verdict(frame: pd.DataFrame, value_column: str) -> list[str]:
 def stiffness_table(stiffness: pd.DataFrame, tolerance_pct: float):
     """The stiffness estimators on the synthetic staircase."""
     frame = stiffness.assign(verdict=_verdict(stiffness, "estimate_n_per_m"))
-    return table(
-        frame,
-        "Stiffness at the microscope from the SYNTHETIC staircase: Appendix E as "
-        "written (C_disp = 5/8.29 mm/V, loads typed as newtons), with the true weights, "
-        "and with the nominal sensor scale; truth = the model's static stiffness; "
-        f"tolerance ±{tolerance_pct:.2f} %.",
-        "tab-stiffness-estimators",
-        [
-            Column("estimator", "Estimator"),
-            Column("conversion", "Volts to millimetres"),
-            Column("loads", "Loads"),
-            Column("estimate_n_per_m", "Estimate (N/m)", ".0f"),
-            Column("truth_n_per_m", "Truth (N/m)", ".0f"),
-            Column("error_pct", "Error (%)", "+.3f"),
-            Column("verdict", "Against the tolerance"),
-        ],
-        wide=True,
-    )
+    return _table("tab-stiffness-estimators", frame, tolerance_pct=tolerance_pct)
 
 
 def _estimates(estimates: pd.DataFrame, quantity: str) -> pd.DataFrame:
@@ -533,57 +456,29 @@ def _estimates(estimates: pd.DataFrame, quantity: str) -> pd.DataFrame:
 
 
 #: Per quantity of the estimators' table: what is estimated, the unit of the estimate and of
-#: the error, and the format of the estimate.
+#: the error, the format of the estimate and a note on the error.
 _ESTIMATE_TABLES = {
-    "frequency": ("First natural frequency", "Hz", "%", ".4f", "tab-frequency-estimators", ""),
-    "damping": (
-        "Damping ratio of the first mode",
-        "%",
-        "pp",
-        ".3f",
-        "tab-damping-estimators",
-        "; error in percentage points",
-    ),
+    "frequency": {"what": "First natural frequency", "unit": "Hz", "error_unit": "%", "spec": ".4f", "note": ""},
+    "damping": {
+        "what": "Damping ratio of the first mode",
+        "unit": "%",
+        "error_unit": "pp",
+        "spec": ".3f",
+        "note": "; error in percentage points",
+    },
 }
 
 
 def estimates_table(estimates: pd.DataFrame, quantity: str, tolerance: float):
     """The estimators of ``quantity`` ("frequency" or "damping") on the synthetic free decay,
     against the truth (the model's first mode) and the tolerance (% or pp)."""
-    what, unit, error_unit, spec, name, note = _ESTIMATE_TABLES[quantity]
-    return table(
-        _estimates(estimates, quantity),
-        f"{what} recovered from the SYNTHETIC free decay by each estimator, against the truth "
-        f"(the model's first mode){note}; tolerance ±{tolerance:.2f} {error_unit}.",
-        name,
-        [
-            Column("estimator", "Estimator"),
-            Column("source", "Source"),
-            Column("estimate", f"Estimate ({unit})", spec),
-            Column("truth", f"Truth ({unit})", spec),
-            Column("error", f"Error ({error_unit})", "+.3f"),
-            Column("verdict", "Against the tolerance"),
-        ],
-    )
+    frame = _estimates(estimates, quantity)
+    return _table("tab-{quantity}-estimators", frame, quantity=quantity, tolerance=tolerance, **_ESTIMATE_TABLES[quantity])
 
 
 def errata_table(errata_rows: pd.DataFrame):
     """The errata of chapter 3 and Appendix E (:func:`~.ch3_errata.errata_table`)."""
-    return table(
-        errata_rows,
-        "Errata of chapter 3 and Appendix E: the printed value (or the "
-        "quantity it is compared with) and the one recomputed from the thesis's own "
-        "numbers.",
-        "tab-errata-ch3",
-        [
-            Column("location", "Where"),
-            Column("printed", "Printed", ".6g"),
-            Column("recomputed", "Recomputed", ".6g"),
-            Column("unit", "Unit"),
-            Column("note", "Note"),
-        ],
-        wide=True,
-    )
+    return _table("tab-errata-ch3", errata_rows)
 
 
 _GRAVITY_WORDS = {"inverted": "as printed (link above the pivot)", "none": "none", "hanging": "hanging link"}
@@ -594,20 +489,7 @@ def fumu_readings_table(readings: pd.DataFrame):
     frame = readings.assign(
         gravity=readings["gravity_model"].map(_GRAVITY_WORDS), rounded_hz=readings["natural_frequency_hz"].round(2)
     )
-    return table(
-        frame,
-        "Candidate readings of the garbled Table 3.3: end mass and gravity form, "
-        "the frequency of eq. 3.2.1, its difference to the printed natural frequency and the "
-        "frequency rounded as printed.",
-        "tab-fumu-readings",
-        [
-            Column("end_mass_kg", "End mass (kg)", ".1f"),
-            Column("gravity", "Gravity"),
-            Column("natural_frequency_hz", "Frequency (Hz)", ".3f"),
-            Column("difference_hz", "Difference (Hz)", "+.3f"),
-            Column("rounded_hz", "Rounded (Hz)", ".2f"),
-        ],
-    )
+    return _table("tab-fumu-readings", frame)
 
 
 def _as_printed_or(format_spec: str, printed: pd.Series):
@@ -625,25 +507,7 @@ def fumu_methods_table(methods: pd.DataFrame):
     printed = methods["source"] != "this book"
     frequency = _as_printed_or(".4f", printed)(methods["frequency_hz"])
     damping = _as_printed_or(".3f", printed)(methods["damping_pct"])
-    frame = methods.assign(frequency_text=frequency, damping_text=damping)
-    return table(
-        frame,
-        "Section 3.2: the FUMU measurement beside the analytical model, the "
-        "linearised link, eq. 3.2.2 integrated (exact record and SYNTHETIC laser record), "
-        "the thesis's printed Matlab result and the Adams listing; errors against the "
-        "measurement.",
-        "tab-fumu-methods",
-        [
-            Column("method", "Method"),
-            Column("source", "Source"),
-            Column("frequency_text", "Frequency (Hz)"),
-            Column("damping_text", "Damping ratio (%)"),
-            Column("frequency_error_pct", "Frequency error (%)", "+.2f"),
-            Column("damping_error_pp", "Damping difference (pp)", "+.3f"),
-        ],
-        wide=True,
-        align=["left", "left", "right", "right", "right", "right"],
-    )
+    return _table("tab-fumu-methods", methods.assign(frequency_text=frequency, damping_text=damping))
 
 
 # ----------------------------------------------------------------------------------------
