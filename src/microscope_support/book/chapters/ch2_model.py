@@ -21,10 +21,11 @@ the animation's modes).
 from __future__ import annotations
 
 import math
+from functools import partial
 
 from microscope_support.book.glance import Quantity, Row, declarations as glance_declarations
 from microscope_support.book.glue import NOT_DEFINED, Declared, read_declarations
-from microscope_support.book.tables import Column, code, defined, format_value, table
+from microscope_support.book.tables import Column, declared_table, defined, format_value, table
 from microscope_support.thesis.headline import ThesisValue, column_range
 
 __all__ = [
@@ -78,23 +79,7 @@ def crosscheck_values(headline: dict) -> dict:
 
 def crosscheck_table(agreement):
     """The agreement of the package's model with Exudyn, one row per quantity (a book table)."""
-    from microscope_support.book.tables import Column, table
-
-    return table(
-        agreement,
-        "The model against the same stand built in Exudyn, an independent multibody "
-        "code: the largest and median relative difference of each quantity over the cases "
-        "compared, and what limits the agreement.",
-        "tab-crosscheck",
-        [
-            Column("quantity", "Quantity"),
-            Column("cases", "Cases", "d"),
-            Column("max_difference", "Largest difference", ".1e"),
-            Column("median_difference", "Median difference", ".1e"),
-            Column("limited_by", "Limited by"),
-        ],
-        wide=True,
-    )
+    return _table("tab-crosscheck", agreement)
 
 
 # ---------------------------------------------------------------------------- formatting
@@ -118,72 +103,22 @@ def _chosen(value) -> str:
 # ---------------------------------------------------------------------------- tables
 def table_2_1(frame):
     """Table 2.1 with the model's angles (frame: :func:`thesis.ch2.table_2_1`)."""
-    return table(
-        frame,
-        "The six configurations of the stand (thesis Table 2.1) and the angles the model uses: "
-        "Table 2.2's initial axis1 = axis2 = −π/2 is configuration 1, so the model's axes 1 and 2 are "
-        "the negatives of Table 2.1's (the mirror image gives the same modes).",
-        "tab-table-2-1",
-        [
-            Column("configuration", "Configuration", ".0f"),
-            Column("name", "Name"),
-            Column("axis1_2_deg", "Axes 1 and 2 (°)", ".0f"),
-            Column("axis3_deg", "Axis 3 (°)", "+.0f"),
-            Column("model_axis1_2_deg", "Model: axes 1 and 2 (°)", ".0f"),
-            Column("model_axis3_deg", "Model: axis 3 (°)", "+.0f"),
-        ],
-    )
+    return _table("tab-table-2-1", frame)
 
 
 def table_2_2(frame):
     """Table 2.2, every design variable (frame: :func:`thesis.ch2.table_2_2`)."""
-    return table(
-        frame,
-        "The design variables of the model and their initial values (thesis Table 2.2, in SI "
-        "units, and the Support's inclination of section 4.1.1), from `data/design_variables.csv`. "
-        "The notes say how the model reads a value where it is not taken as printed.",
-        "tab-table-2-2",
-        [
-            Column("name", "Variable", code),
-            Column("value", "Value", _sci),
-            Column("unit", "Unit"),
-            Column("what", "What it is"),
-            Column("source", "Thesis source"),
-            Column("note", "Notes"),
-        ],
-        wide=True,
-        align=["left", "right", "left", "left", "left", "left"],
-    )
+    return _table("tab-table-2-2", frame)
 
 
 def reading_parameters_table(frame):
     """What Table 2.2 leaves open, in the two readings (frame: :func:`thesis.ch2.reading_parameters`)."""
-    return table(
-        frame,
-        "The parameters Table 2.2 does not give, in the two readings of the model "
-        "(`data/model_readings.csv`): literal (the text as written) and updated (fitted to the "
-        "thesis's Adams results; fitted values are not thesis data).",
-        "tab-reading-parameters",
-        [
-            Column("name", "Parameter", code),
-            Column("description", "What it is"),
-            Column("unit", "Unit"),
-            Column("literal", "Literal", ".4g"),
-            Column("updated", "Updated", ".4g"),
-            Column("updated_status", "Updated: status"),
-        ],
-    )
+    return _table("tab-reading-parameters", frame)
 
 
 def variants_table(frame):
     """The chosen variant of each thing the thesis leaves implicit (frame: :func:`readings.variants_summary`)."""
-    return table(
-        frame,
-        "The model's variants of what the thesis leaves implicit (the evidence for each is on the "
-        "page on the model's variants and readings).",
-        "tab-model-variants",
-        [Column("what", "What"), Column("variant", "The model")],
-    )
+    return _table("tab-model-variants", frame)
 
 
 def headline_table(frame):
@@ -199,22 +134,7 @@ def headline_table(frame):
         (format_value(float(v), "+.1f" if u == "%" else "+.2f") + f" {u}") if math.isfinite(v) else NOT_DEFINED
         for v, u in zip(rows["difference"], rows["difference_unit"])
     ]
-    return table(
-        rows,
-        "The initial design beside the thesis's Adams model, configurations 1 (90 degrees) and 4 "
-        "(straight). Differences in % of the thesis's value, or in percentage points (pp) for the "
-        "damping ratio.",
-        "tab-headline",
-        [
-            Column("configuration", "Configuration", ".0f"),
-            Column("quantity_text", "Quantity"),
-            Column("thesis_text", "Thesis"),
-            Column("model_text", "Model"),
-            Column("difference_text", "Difference"),
-            Column("source", "Thesis source"),
-        ],
-        align=["right", "left", "right", "right", "right", "left"],
-    )
+    return _table("tab-headline", rows)
 
 
 def listing_table(frame, readings=("literal", "updated")):
@@ -304,18 +224,7 @@ def settling_table(frame):
     """The 2 % settling time of eq. 1.4.1 per configuration (frame: :func:`thesis.ch2.table_4_12`)."""
     rows = frame.copy()
     rows["difference_pct"] = (rows["model_settling_time_s"] / rows["thesis_settling_time_s"] - 1) * 100
-    return table(
-        rows,
-        "The 2 % settling time of eq. 1.4.1 from the first mode of each configuration: on the "
-        "thesis's Table 4.12 values and on the model's.",
-        "tab-settling-times",
-        [
-            Column("configuration", "Configuration", ".0f"),
-            Column("thesis_settling_time_s", "Eq. 1.4.1 on Table 4.12 (s)", ".2f"),
-            Column("model_settling_time_s", "Model (s)", defined(".2f")),
-            Column("difference_pct", "Difference (%)", defined("+.1f")),
-        ],
-    )
+    return _table("tab-settling-times", rows)
 
 
 _FRAMES = {
@@ -332,108 +241,33 @@ _METRICS = [
     Column("listing_rms_frequency_error_pct", "Listing: RMS \\|Δf\\| (%)", defined(".2f")),
     Column("listing_modes_10_12_max_error_pct", "Modes 10–12: largest \\|Δf\\| (%)", defined(".2f")),
 ]
+#: The chapter's named column formats (book/chapters/ch2_model_tables.yaml).
+_FORMATS = {
+    "sci": _sci,
+    "chosen": _chosen,
+    "frame_words": lambda v: _FRAMES.get(v, v),
+    "velocity_words": lambda v: {"force_direction": "along the force", "magnitude": "speed"}.get(v, v),
+}
+#: A table of the chapter as book/chapters/ch2_model_tables.yaml declares it.
+_table = partial(declared_table, "ch2_model", formats=_FORMATS)
 
 
 def evidence_tables(evidence: dict) -> dict:
     """The evidence tables of the model's variants (``evidence``:
     :func:`thesis.readings.variant_evidence`), by label."""
-    frames = evidence["spring_frames"]
-    words = lambda v: _FRAMES.get(v, v)  # noqa: E731
-    out = {
-        "tab-ev-spring-frames": table(
-            frames,
-            "Candidate frames of the joints' springs against Table 4.12 (largest first-frequency and "
-            "damping differences over the six configurations) and the section 2.2 listing (RMS frequency "
-            "difference of the 12 modes; largest difference of modes 10–12). Joint O acts in the ground frame.",
-            "tab-ev-spring-frames",
-            [
-                Column("joint_A", "Joint A", words),
-                Column("joint_B", "Joint B", words),
-                Column("joint_C", "Joint C", words),
-                Column("chosen", "Chosen", _chosen),
-                *_METRICS,
-            ],
-            wide=True,
-        ),
-        "tab-ev-damping-unit": table(
-            evidence["damping_unit"],
-            "First-mode damping ratio for the two variants of Table 2.2's damping unit.",
-            "tab-ev-damping-unit",
-            [
-                Column("damping_unit", "Damping unit"),
-                Column("configuration", "Configuration", ".0f"),
-                Column("model_damping_pct", "Model: ζ1 (%)", ".2f"),
-                Column("thesis_damping_pct", "Thesis: ζ1 (%)", ".1f"),
-                Column("chosen", "Chosen", _chosen),
-            ],
-        ),
-        "tab-ev-axis3": table(
-            evidence["axis3"],
-            "Configurations 2, 3, 5 and 6 (axis 3 = ±20 degrees) of Table 4.12 for the sign of "
-            "axis 3 and the Yoke's orientation.",
-            "tab-ev-axis3",
-            [
-                Column("axis3_positive", "Positive axis 3"),
-                Column("yoke", "Yoke"),
-                Column("chosen", "Chosen", _chosen),
-                Column("max_frequency_error_pct", "Largest \\|Δf1\\| (%)", defined(".2f")),
-                Column("max_damping_error_pp", "Largest \\|Δζ1\\| (pp)", defined(".2f")),
-            ],
-        ),
-        "tab-ev-support-inertia": table(
-            evidence["support_inertia"],
-            "The Support's principal inertia axes along the inclined link or along the ground axes.",
-            "tab-ev-support-inertia",
-            [Column("support_inertia_axes", "Support's inertia axes"), Column("chosen", "Chosen", _chosen), *_METRICS],
-            wide=True,
-        ),
-        "tab-ev-support-length": table(
-            evidence["support_length"],
-            "The Support's length as in section 4.1.1 or as printed in Table 2.2.",
-            "tab-ev-support-length",
-            [
-                Column("L2_m", "L2 (m)", ".4f"),
-                Column("chosen", "Chosen", _chosen),
-                Column("table_4_12_max_frequency_error_pct", "Table 4.12: largest \\|Δf1\\| (%)", defined(".2f")),
-                Column("table_4_12_max_damping_error_pp", "Table 4.12: largest \\|Δζ1\\| (pp)", defined(".2f")),
-                Column("static_deflection_config4_mm", "Static deflection, configuration 4 (mm)", defined(".3f")),
-            ],
-        ),
-        "tab-ev-mic-position": table(
-            evidence["microscope_position"],
-            "Where the microscope's mass sits: the static deflection of "
-            "configuration 4 (Fz = −10 N) at the Yoke's centre of mass, at D and at the microscope's centre of "
-            "mass, and the first natural frequencies, in the literal and updated readings, beside Tables 3.2 "
-            "and 4.12.",
-            "tab-ev-mic-position",
-            [
-                Column("quantity", "Quantity"),
-                Column("literal", "Literal", ".3f"),
-                Column("updated", "Updated", ".3f"),
-                Column("thesis", "Thesis", ".2f"),
-                Column("source", "Thesis source"),
-            ],
-        ),
-        "tab-ev-velocity": table(
-            evidence["velocity"],
-            "S (eq. 2.1.2) with the velocity component along the force and with the speed, "
-            "configurations 1 and 4, beside the thesis; last column the plain integral of |v| from 5 s to 20 s.",
-            "tab-ev-velocity",
-            [
-                Column("configuration", "Configuration", ".0f"),
-                Column(
-                    "velocity_measure",
-                    "Velocity",
-                    lambda v: {"force_direction": "along the force", "magnitude": "speed"}.get(v, v),
-                ),
-                Column("model_s_mm", "Model: S (mm)", ".2f"),
-                Column("thesis_s_mm", "Thesis: S (mm)", ".2f"),
-                Column("difference_pct", "Difference (%)", "+.1f"),
-                Column("plain_integral_mm", "Plain integral (mm)", ".2f"),
-            ],
-        ),
+    frames = {
+        "tab-ev-spring-frames": evidence["spring_frames"],
+        "tab-ev-damping-unit": evidence["damping_unit"],
+        "tab-ev-axis3": evidence["axis3"],
+        "tab-ev-support-inertia": evidence["support_inertia"],
+        "tab-ev-support-length": evidence["support_length"],
+        "tab-ev-mic-position": evidence["microscope_position"],
+        "tab-ev-velocity": evidence["velocity"],
     }
-    return out
+    metrics = ("tab-ev-spring-frames", "tab-ev-support-inertia")  # they end with the four measures
+    return {
+        name: _table(name, frame, extra_columns=_METRICS if name in metrics else ()) for name, frame in frames.items()
+    }
 
 
 # ---------------------------------------------------------------------------- figures

@@ -473,7 +473,9 @@ def estimates_table(estimates: pd.DataFrame, quantity: str, tolerance: float):
     """The estimators of ``quantity`` ("frequency" or "damping") on the synthetic free decay,
     against the truth (the model's first mode) and the tolerance (% or pp)."""
     frame = _estimates(estimates, quantity)
-    return _table("tab-{quantity}-estimators", frame, quantity=quantity, tolerance=tolerance, **_ESTIMATE_TABLES[quantity])
+    return _table(
+        "tab-{quantity}-estimators", frame, quantity=quantity, tolerance=tolerance, **_ESTIMATE_TABLES[quantity]
+    )
 
 
 def errata_table(errata_rows: pd.DataFrame):
