@@ -24,9 +24,10 @@ from dataclasses import dataclass
 
 from microscope_support.book.glue import NOT_DEFINED, Declared
 from microscope_support.book.tables import format_value
-from microscope_support.thesis.headline import ThesisValue, thesis_value
+from microscope_support.thesis.headline import ThesisValue, column_range, thesis_value
 
-__all__ = ["Quantity", "Row", "VERDICTS", "CELLS", "cell_name", "declarations", "row_cells", "summary", "glue_rows"]
+__all__ = ["Quantity", "Row", "VERDICTS", "CELLS", "largest_difference", "cell_name", "declarations", "row_cells"]
+__all__ += ["summary", "glue_rows"]
 
 #: The verdicts a row can carry, in words.
 VERDICTS = ("reproduced", "differs, explained", "thesis erratum", "beyond the thesis", NOT_DEFINED)
@@ -90,6 +91,24 @@ class Row:
     @property
     def cells(self) -> tuple[str, ...]:
         return ("book",) if self.beyond else CELLS
+
+
+def largest_difference(name: str, table: str, column: str, unit: str, *comparison) -> Quantity:
+    """A quantity whose glued value is the largest difference over a column of a thesis table.
+
+    Parameters
+    ----------
+    name : str
+        The glue name of the largest difference.
+    table, column : str
+        The thesis table (a file stem of ``data/thesis``) and its column; the thesis's side of
+        the row is that column's range.
+    unit : str
+        The unit of the column's values.
+    *comparison
+        :class:`Quantity`'s format, difference, tolerance and difference format.
+    """
+    return Quantity((name,), column_range(table, column), *comparison, kind="largest difference", unit=unit)
 
 
 def cell_name(key: str, cell: str) -> str:

@@ -23,32 +23,14 @@ from __future__ import annotations
 import math
 from functools import partial
 
-from microscope_support.book.glance import Quantity, Row, declarations as glance_declarations
+from microscope_support.book.glance import Quantity, Row, declarations as glance_declarations, largest_difference
 from microscope_support.book.glue import NOT_DEFINED, Declared, read_declarations
 from microscope_support.book.tables import Column, declared_table, defined, format_value, table
-from microscope_support.thesis.headline import ThesisValue, column_range
+from microscope_support.thesis.headline import ThesisValue
 
-__all__ = [
-    "GLUED",
-    "GLANCE",
-    "crosscheck_values",
-    "crosscheck_table",
-    "table_2_1",
-    "table_2_2",
-    "reading_parameters_table",
-    "variants_table",
-    "headline_table",
-    "listing_table",
-    "table_4_12_table",
-    "settling_table",
-    "evidence_tables",
-    "stand_figure",
-    "release_figure",
-    "modes_figure",
-    "modes_animation",
-    "remark",
-    "design_warning",
-]
+# What other modules use (the glue declarations, the rows of "Results at a glance"); the
+# notebook calls the rest by name: book internals, not API.
+__all__ = ["GLUED", "GLANCE"]
 
 # ---------------------------------------------------------------------------- glue
 _HEADLINE = {
@@ -366,8 +348,11 @@ def design_warning(design):
 
 
 # ---------------------------------------------------------------------------- results at a glance
+_T412 = "table_4_12_initial_performance"
+
+
 def _t412(configuration: int, column: str) -> ThesisValue:
-    return ThesisValue("table_4_12_initial_performance", column, ("configuration", configuration), "Table 4.12")
+    return ThesisValue(_T412, column, ("configuration", configuration), "Table 4.12")
 
 
 def _t412_row(c: int) -> Row:
@@ -393,26 +378,8 @@ GLANCE: tuple[Row, ...] = (
     Row(
         "t412-all",
         (
-            Quantity(
-                ("t412_max_freq_pct",),
-                column_range("table_4_12_initial_performance", "first_frequency_hz"),
-                ".2f",
-                "relative",
-                2.5,
-                ".1f",
-                kind="largest difference",
-                unit="Hz",
-            ),
-            Quantity(
-                ("t412_max_damp_pp",),
-                column_range("table_4_12_initial_performance", "damping_ratio_pct"),
-                ".1f",
-                "absolute",
-                0.5,
-                ".2f",
-                kind="largest difference",
-                unit="%",
-            ),
+            largest_difference("t412_max_freq_pct", _T412, "first_frequency_hz", "Hz", ".2f", "relative", 2.5, ".1f"),
+            largest_difference("t412_max_damp_pp", _T412, "damping_ratio_pct", "%", ".1f", "absolute", 0.5, ".2f"),
         ),
     ),
     _scalar_row("mean-settling", "mean_ts_model", "model_settling_time_s", 5.0),

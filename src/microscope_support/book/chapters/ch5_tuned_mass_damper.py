@@ -12,66 +12,24 @@ is "not defined" (:data:`microscope_support.book.glue.NOT_DEFINED`).
 from __future__ import annotations
 
 import math
+from functools import partial
 
 import numpy as np
 import pandas as pd
 
-from microscope_support.book.glance import Quantity, Row, declarations as glance_declarations
+from microscope_support.book.glance import Quantity, Row, declarations as glance_declarations, largest_difference
 from microscope_support.book.glue import NOT_DEFINED, Declared, read_declarations
-from microscope_support.book.tables import Column, defined, finite, format_value, table, words_list
-from microscope_support.thesis.headline import ThesisValue, column_range
+from microscope_support.book.tables import Column, declared_table, defined, finite, format_value, table, words_list
+from microscope_support.thesis.headline import ThesisValue
 
-__all__ = [
-    "GLANCE",
-    "GLUED",
-    "DAMPER_LABELS",
-    "DEFINITION_HEADERS",
-    "defined",
-    "damper_label",
-    "mass_ratio_text",
-    "sdof_values",
-    "sdof_table",
-    "rayleigh_table",
-    "table_5_2_values",
-    "table_5_2_table",
-    "module_range_values",
-    "module_range_table",
-    "six_percent_values",
-    "six_percent_table",
-    "line_diagram_figure",
-    "table_5_4_table",
-    "optimal_six_table",
-    "directions_frame",
-    "directions_values",
-    "directions_table",
-    "response_figures",
-    "responses_note",
-    "mean_settling_values",
-    "mean_settling_table",
-    "settling_values",
-    "release_modes_table",
-    "release_note",
-    "first_mode_note",
-    "defined_note",
-    "definitions_table",
-    "envelope_figure",
-    "seconds_text",
-    "bode_figure",
-    "bode_values",
-    "case_values",
-    "robust_values",
-    "robust_note",
-    "robust_table",
-    "tradeoff_table",
-    "tradeoff_figure",
-    "landscape_figure",
-    "sensitivity_figure",
-    "map_value",
-    "sensitivity_values",
-]
+# What other modules use (the glue declarations, the rows of "Results at a glance"); the
+# notebook calls the rest by name: book internals, not API.
+__all__ = ["GLUED", "GLANCE"]
 
 
 GLUED: tuple[Declared, ...] = read_declarations("ch5_tuned_mass_damper")  # book/chapters/ch5_tuned_mass_damper.csv
+#: A table of the chapter as book/chapters/ch5_tuned_mass_damper_tables.yaml declares it.
+_table = partial(declared_table, "ch5_tuned_mass_damper")
 
 #: How the chapter names its dampers (keys of the performance tables) in tables and prose.
 DAMPER_LABELS = {"none": "no damper", "practical": "practical (Table 5.3)"}
@@ -143,38 +101,12 @@ def sdof_table(t51: pd.DataFrame):
                 "modal": format_value(r["modal"], computed),
             }
         )
-    return table(
-        pd.DataFrame(rows),
-        "Table 5.1 of the thesis beside eq. 5.1.6-5.1.8 with the thesis's own "
-        "numbers (Table 3.2), with the model's static deflections (configuration 4) and with the "
-        "model's first mode.",
-        "tab-sdof",
-        [
-            Column("quantity", "Quantity"),
-            Column("thesis", "Thesis"),
-            Column("numbers", "From Table 3.2"),
-            Column("model", "Model"),
-            Column("diff", "Model vs thesis (%)"),
-            Column("modal", "Model, first mode"),
-        ],
-    )
+    return _table("tab-sdof", pd.DataFrame(rows))
 
 
 def rayleigh_table(rayleigh: pd.DataFrame):
     """The terms of eq. 5.1.6 from the model."""
-    return table(
-        rayleigh,
-        "The terms of eq. 5.1.6 from the model (configuration 4): each body's mass, the "
-        "z deflection of its centre of mass under the force and its contribution to the effective "
-        "mass at the Yoke's centre of mass.",
-        "tab-rayleigh",
-        [
-            Column("body", "Body"),
-            Column("mass_kg", "Mass (kg)", ".3g"),
-            Column("deflection_mm", "Deflection (mm)", ".4f"),
-            Column("effective_mass_kg", "Contribution (kg)", ".3f"),
-        ],
-    )
+    return _table("tab-rayleigh", rayleigh)
 
 
 # ------------------------------------------------------------------------ Table 5.2
@@ -218,22 +150,7 @@ def table_5_2_table(t52: pd.DataFrame):
                 "model": format_value(r["model"], computed),
             }
         )
-    return table(
-        pd.DataFrame(rows),
-        'Table 5.2 ("optimal" dampers, configuration 4) beside Abubakar and '
-        "Farid's tuning on the thesis's SDOF (Table 5.1) and on the model's SDOF; the last two rows "
-        "of each mass ratio are the damping ratio of eq. 5.1.12 as printed and Den Hartog's "
-        "eq. 5.1.10 (a dash: not in the thesis).",
-        "tab-table-5-2",
-        [
-            Column("mu", "Mass ratio μ"),
-            Column("quantity", "Quantity"),
-            Column("thesis", "Thesis"),
-            Column("numbers", "From Table 5.1"),
-            Column("diff", "Difference (%)"),
-            Column("model", "Model's SDOF"),
-        ],
-    )
+    return _table("tab-table-5-2", pd.DataFrame(rows))
 
 
 # ------------------------------------------------- section 5.2: range, line diagram
@@ -252,18 +169,9 @@ def module_range_values(module: pd.DataFrame) -> dict:
 def module_range_table(module: pd.DataFrame):
     """First natural frequency per configuration and microscope mass."""
     frame = module.reset_index()
-    masses = [m for m in module.columns if m != "thesis"]
     frame.columns = [str(c) for c in frame.columns]
-    columns = [Column("configuration", "Configuration"), Column("thesis", "Thesis, 10 kg (Hz)", ".2f")]
-    columns += [Column(str(m), f"Model, {m:g} kg (Hz)", ".2f") for m in masses]
-    return table(
-        frame,
-        "First natural frequency of the stand without damper per configuration and "
-        "microscope mass (sections 4.3 and 5.2: 3.69 Hz for configuration 2 with 9 kg, 2.67 Hz for "
-        "configuration 6 with 12 kg), beside Table 4.12 (10 kg).",
-        "tab-module-range",
-        columns,
-    )
+    masses = [Column(str(m), f"Model, {m:g} kg (Hz)", ".2f") for m in module.columns if m != "thesis"]
+    return _table("tab-module-range", frame, extra_columns=masses)
 
 
 def six_percent_values(check: pd.DataFrame, damper, frequency_range_hz, green: dict) -> dict:
@@ -290,23 +198,7 @@ def six_percent_table(check: pd.DataFrame, claim: float):
         min_pct=100 * check["min_added_damping"],
         verdict=["holds" if h else "does not hold" for h in check["holds"]],
     )
-    return table(
-        frame,
-        f"The claim of section 5.2 checked: the smallest added damping of the practical damper "
-        f"($f_2$ = 2.80 Hz, $\\zeta_2$ = 0.29, $\\mu$ = 0.10) over 2.67-3.69 Hz, where it occurs, the "
-        f"band of structure frequencies over which it is at least {100 * claim:g} % and whether the "
-        f"claim holds.",
-        "tab-six-percent",
-        [
-            Column("definition", "Added damping"),
-            Column("zeta1_text", "ζ1"),
-            Column("min_pct", "Smallest (%)", ".2f"),
-            Column("f1_at_min_hz", "At f1 (Hz)", ".2f"),
-            Column("f1_covered_low_hz", f"{100 * claim:g} % from (Hz)", ".2f"),
-            Column("f1_covered_high_hz", "to (Hz)", ".2f"),
-            Column("verdict", "The claim"),
-        ],
-    )
+    return _table("tab-six-percent", frame, claim_pct=100 * claim)
 
 
 def line_diagram_figure(
@@ -359,38 +251,12 @@ def line_diagram_figure(
 # ------------------------------------------------------- Table 5.4 and the directions
 def table_5_4_table(t54: pd.DataFrame):
     """Table 5.4 reproduced."""
-    return table(
-        t54,
-        "Table 5.4 reproduced: the model with the practical damper of Table 5.3 beside the thesis "
-        "(first natural frequency and its damping ratio, differences in Hz and percentage points).",
-        "tab-table-5-4",
-        [
-            Column("configuration", "Configuration"),
-            Column("thesis_f1_hz", "Thesis f1 (Hz)", ".2f"),
-            Column("model_f1_hz", "Model f1 (Hz)", ".3f"),
-            Column("f1_diff_hz", "Difference (Hz)", "+.3f"),
-            Column("thesis_zeta_pct", "Thesis ζ (%)", ".1f"),
-            Column("model_zeta_pct", "Model ζ (%)", ".2f"),
-            Column("zeta_diff_pp", "Difference (pp)", "+.2f"),
-        ],
-    )
+    return _table("tab-table-5-4", t54)
 
 
 def optimal_six_table(t_optimal: pd.DataFrame, mu: float = 0.10):
     """The "optimal" damper of Table 5.2 in the configurations, beside Table 5.4's practical damper."""
-    return table(
-        t_optimal,
-        f'The "optimal" damper of Table 5.2 ($\\mu$ = {mass_ratio_text(mu)}) in the '
-        "configurations, beside Table 5.4's practical damper.",
-        "tab-optimal-six",
-        [
-            Column("configuration", "Configuration"),
-            Column("thesis_f1_hz", "Practical, thesis f1 (Hz)", ".2f"),
-            Column("model_f1_hz", "Optimal, model f1 (Hz)", ".3f"),
-            Column("thesis_zeta_pct", "Practical, thesis ζ (%)", ".1f"),
-            Column("model_zeta_pct", "Optimal, model ζ (%)", ".2f"),
-        ],
-    )
+    return _table("tab-optimal-six", t_optimal, mu_text=mass_ratio_text(mu))
 
 
 def directions_frame(tables: dict) -> pd.DataFrame:
@@ -406,22 +272,7 @@ def directions_values(frame: pd.DataFrame) -> dict:
 
 def directions_table(frame: pd.DataFrame):
     """The practical damper with its springs along each choice of directions."""
-    return table(
-        frame,
-        "The practical damper with its springs in the horizontal plane (two DOFs), along the "
-        "force only, and in three directions: first mode and settling times by three of the "
-        "definitions below.",
-        "tab-directions",
-        [
-            Column("directions", "Directions"),
-            Column("configuration", "Configuration"),
-            Column("first_frequency_hz", "f1 (Hz)", ".3f"),
-            Column("damping_ratio_pct", "ζ (%)", ".2f"),
-            Column("settling_first_mode_s", "First mode (s)", defined(".2f")),
-            Column("settling_envelope_s", "Envelope (s)", defined(".2f")),
-            Column("settling_measured_s", "Measured (s)", defined(".2f")),
-        ],
-    )
+    return _table("tab-directions", frame)
 
 
 # --------------------------------------------------------- responses, Figs 5.4 and 5.5
@@ -573,22 +424,7 @@ def release_modes_table(release: pd.DataFrame, configuration: int, rows: int = 1
         reaches=["reaches it" if p else "below" for p in release.head(rows)["participating"]],
         kind=["oscillates" if u else "overdamped" for u in release.head(rows)["underdamped"]],
     )
-    return table(
-        frame,
-        f"The lowest modes of the release response of configuration {configuration} with the "
-        "practical damper: frequency, damping ratio, decay rate ζω, amplitude in the "
-        "microscope's displacement relative to the release amplitude, whether it reaches the 2 % "
-        "band, and its eq. 1.4.1 time.",
-        "tab-release-modes",
-        [
-            Column("frequency_hz", "Frequency (Hz)", ".3f"),
-            Column("damping_ratio", "Damping ratio", ".4f"),
-            Column("decay_rate_per_s", "Decay rate (1/s)", ".3f"),
-            Column("relative_amplitude", "Relative amplitude", ".4f"),
-            Column("reaches", "2 % band"),
-            Column("eq_1_4_1_s", "Eq. 1.4.1 (s)", defined(".2f")),
-        ],
-    )
+    return _table("tab-release-modes", frame, configuration=configuration)
 
 
 def release_note(release: pd.DataFrame) -> str:
@@ -661,18 +497,8 @@ def defined_note(tables: dict, definitions) -> str:
 
 def definitions_table(practical: pd.DataFrame, definitions):
     """The practical damper in each configuration: first mode and every settling time."""
-    columns = [
-        Column("configuration", "Configuration"),
-        Column("first_frequency_hz", "f1 (Hz)", ".3f"),
-        Column("damping_ratio_pct", "ζ (%)", ".2f"),
-    ]
-    columns += [Column(f"settling_{d}_s", DEFINITION_HEADERS[d], defined(".2f")) for d in definitions]
-    return table(
-        practical,
-        "The practical damper in each configuration: first mode and the settling time by each definition.",
-        "tab-definitions",
-        columns,
-    )
+    times = [Column(f"settling_{d}_s", DEFINITION_HEADERS[d], defined(".2f")) for d in definitions]
+    return _table("tab-definitions", practical, extra_columns=times)
 
 
 def envelope_figure(result, band: float):
@@ -851,31 +677,10 @@ def damper_hardware_values(hardware: pd.DataFrame) -> dict:
 
 def damper_hardware_table(hardware: pd.DataFrame):
     """tab-damper-hardware: springs, dampers, stroke and balance of each damper."""
-    columns = [
-        Column("damper", "Damper"),
-        Column("m2_kg", "Mass m2 [kg]", ".2f"),
-        Column("f2_hz", "f2 [Hz]", ".3f"),
-        Column("zeta2", "ζ2", ".3f"),
-        Column("k2_n_per_m", "Spring k2 [N/m]", ".0f"),
-        Column("c2_n_s_per_m", "Damper c2 [N s/m]", ".1f"),
-        Column("stroke_mm", "Stroke [mm]", ".2f"),
-        Column("stroke_configuration", "In configuration", "d"),
-        Column("payload_low_kg", "Balanced payload from [kg]", ".1f"),
-        Column("payload_high_kg", "to [kg]", ".1f"),
-        Column("added_pct_of_range", "m2 against the 9-12 kg range [%]", ".0f"),
-    ]
-    caption = (
-        "What each damper asks of the hardware: spring and damper per direction, the stroke (peak travel of "
-        "the damper mass relative to the Yoke under the load of eq. 2.1.1, the largest over the configurations, "
-        "in the configuration named), and the payload the weight balancing must then carry (the microscope's "
-        "9-12 kg of section 4.3 plus m2); the last column is m2 as a share of the 3 kg the balancing already "
-        "adjusts for."
-    )
     if hardware.empty:
-        frame = pd.DataFrame([{c.key: NOT_DEFINED for c in columns}])
-        return table(frame, caption, "tab-damper-hardware", [Column(c.key, c.header) for c in columns])
+        return _table("tab-damper-hardware", placeholder=(NOT_DEFINED, ""))
     shown = hardware.assign(damper=hardware["damper"].str.replace("robust mu=", "robust, μ = ", regex=False))
-    return table(shown, caption, "tab-damper-hardware", columns)
+    return _table("tab-damper-hardware", shown)
 
 
 def robust_note(robust: dict) -> str:
@@ -904,53 +709,20 @@ def robust_table(comparison: pd.DataFrame):
     """Dampers compared over all cases."""
     frame = comparison.assign(
         label=[_ROBUST_LABELS.get(n, damper_label(n)) for n in comparison["damper"]],
-        worst_case=[
-            f"{int(c)}, {m:g} kg"
-            for c, m in zip(comparison["worst_configuration"], comparison["worst_microscope_mass_kg"])
-        ],
+        worst_case=_worst_cases(comparison),
     )
-    return table(
-        frame,
-        "Dampers compared over all cases (configurations and microscope masses), re-evaluated "
-        "case by case: worst envelope and worst measured settling time, the case of the worst "
-        "envelope time (configuration, microscope mass) and the mean envelope time.",
-        "tab-robust",
-        [
-            Column("label", "Damper"),
-            Column("m2_kg", "m2 (kg)", ".2f"),
-            Column("f2_hz", "f2 [Hz]", ".3f"),
-            Column("zeta2", "ζ2", ".3f"),
-            Column("worst_envelope_s", "Worst envelope (s)", defined(".2f")),
-            Column("worst_measured_s", "Worst measured (s)", defined(".2f")),
-            Column("worst_case", "Worst case (configuration, microscope)"),
-            Column("mean_envelope_s", "Mean envelope (s)", defined(".2f")),
-        ],
-    )
+    return _table("tab-robust", frame)
 
 
 def tradeoff_table(tradeoff: pd.DataFrame):
     """The robust designs of the trade-off (no timings: the same inputs give the same table)."""
-    frame = tradeoff.assign(
-        mu_text=[mass_ratio_text(m) for m in tradeoff["mu"]],
-        worst_case=[
-            f"{int(c)}, {m:g} kg" for c, m in zip(tradeoff["worst_configuration"], tradeoff["worst_microscope_mass_kg"])
-        ],
-    )
-    return table(
-        frame,
-        "The robust designs of the trade-off: tuning, worst-case settling time, the worst case "
-        "(configuration, microscope mass) and the number of worst-case evaluations of the search.",
-        "tab-tradeoff",
-        [
-            Column("mu_text", "Mass ratio μ"),
-            Column("m2_kg", "m2 (kg)", ".3f"),
-            Column("f2_hz", "f2 [Hz]", ".3f"),
-            Column("zeta2", "ζ2", ".3f"),
-            Column("worst_case_s", "Worst case (s)", defined(".2f")),
-            Column("worst_case", "Worst case (configuration, microscope)"),
-            Column("evaluations", "Evaluations", "d"),
-        ],
-    )
+    frame = tradeoff.assign(mu_text=[mass_ratio_text(m) for m in tradeoff["mu"]], worst_case=_worst_cases(tradeoff))
+    return _table("tab-tradeoff", frame)
+
+
+def _worst_cases(frame: pd.DataFrame) -> list[str]:
+    """The worst case of each row in words: "configuration, microscope mass"."""
+    return [f"{int(c)}, {m:g} kg" for c, m in zip(frame["worst_configuration"], frame["worst_microscope_mass_kg"])]
 
 
 def tradeoff_figure(tradeoff: pd.DataFrame, comparison: pd.DataFrame, m1_kg: float):
@@ -1070,125 +842,70 @@ def sensitivity_values(maps: dict) -> dict:
 
 
 # ---------------------------------------------------------------------------- results at a glance
-def _mean(key: str, name: str, thesis: str) -> Row:
-    return Row(key, (Quantity((name,), (ThesisValue.scalar(thesis),), ".2f", "relative", 5.0, "+.1f"),))
+def _row(key: str, name: str, thesis, *comparison, if_differs: str = "differs, explained", **options) -> Row:
+    """A row of one quantity: the glued ``name`` against ``thesis`` (a scalar's name, or thesis
+    values); ``comparison`` and ``options`` as :class:`Quantity` takes them."""
+    values = (ThesisValue.scalar(thesis),) if isinstance(thesis, str) else thesis
+    return Row(key, (Quantity((name,), values, *comparison, **options),), if_differs)
 
 
 def _t5(table: str, column: str, key: tuple) -> tuple[ThesisValue]:
     return (ThesisValue(table, column, key),)
 
 
+_T51, _T52, _T54 = "table_5_1_sdof", "table_5_2_optimal_tmd", "table_5_4_tmd_performance"
+_ERRATUM = "thesis erratum"
+
 #: The chapter's rows of "Results at a glance" (book/results.md; :mod:`microscope_support.book.glance`).
 GLANCE: tuple[Row, ...] = (
-    Row(
-        "t51-m1",
-        (Quantity(("m1_model",), _t5("table_5_1_sdof", "value", ("quantity", "m1")), ".1f", "relative", 8.0, "+.1f"),),
+    _row("t51-m1", "m1_model", _t5(_T51, "value", ("quantity", "m1")), ".1f", "relative", 8.0, "+.1f"),
+    _row("t51-f1", "f1_sdof_model", _t5(_T51, "value", ("quantity", "omega1")), ".2f", "relative", 4.0, "+.1f"),
+    _row("t52-zeta2", "zeta2_opt_mu01", _t5(_T52, "zeta2_opt", ("mu", 0.10)), ".3f", "absolute", 0.0005, "+.5f"),
+    _row(
+        "t52-k2", "k2_mu01", _t5(_T52, "k2_n_per_m", ("mu", 0.10)), ".0f", "absolute", 0.5, "+.0f", if_differs=_ERRATUM
     ),
-    Row(
-        "t51-f1",
-        (
-            Quantity(
-                ("f1_sdof_model",),
-                _t5("table_5_1_sdof", "value", ("quantity", "omega1")),
-                ".2f",
-                "relative",
-                4.0,
-                "+.1f",
-            ),
-        ),
-    ),
-    Row(
-        "t52-zeta2",
-        (
-            Quantity(
-                ("zeta2_opt_mu01",),
-                _t5("table_5_2_optimal_tmd", "zeta2_opt", ("mu", 0.10)),
-                ".3f",
-                "absolute",
-                0.0005,
-                "+.5f",
-            ),
-        ),
-    ),
-    Row(
-        "t52-k2",
-        (
-            Quantity(
-                ("k2_mu01",), _t5("table_5_2_optimal_tmd", "k2_n_per_m", ("mu", 0.10)), ".0f", "absolute", 0.5, "+.0f"
-            ),
-        ),
-        "thesis erratum",
-    ),
-    Row(
+    _row(
         "six-percent",
-        (
-            Quantity(
-                ("added_min_eig_pct",),
-                (ThesisValue.scalar("tmd_bierum_min_added_damping_pct"),),
-                ".1f",
-                "absolute",
-                0.0,
-                "+.1f",
-                at_least=True,
-                thesis_format=".0f",
-            ),
-        ),
-        "thesis erratum",
+        "added_min_eig_pct",
+        "tmd_bierum_min_added_damping_pct",
+        ".1f",
+        "absolute",
+        0.0,
+        "+.1f",
+        if_differs=_ERRATUM,
+        at_least=True,
+        thesis_format=".0f",
     ),
     Row(
         "t54-all",
         (
-            Quantity(
-                ("t54_max_freq_diff_hz",),
-                column_range("table_5_4_tmd_performance", "first_frequency_hz"),
-                ".2f",
-                "absolute",
-                0.05,
-                ".3f",
-                kind="largest difference",
-                unit="Hz",
+            largest_difference(
+                "t54_max_freq_diff_hz", _T54, "first_frequency_hz", "Hz", ".2f", "absolute", 0.05, ".3f"
             ),
-            Quantity(
-                ("t54_max_damp_diff_pp",),
-                column_range("table_5_4_tmd_performance", "damping_ratio_pct"),
-                ".1f",
-                "absolute",
-                1.5,
-                ".2f",
-                kind="largest difference",
-                unit="%",
-            ),
+            largest_difference("t54_max_damp_diff_pp", _T54, "damping_ratio_pct", "%", ".1f", "absolute", 1.5, ".2f"),
         ),
     ),
-    _mean("t54-mean", "mean_first_practical", "tmd_practical_settling_time_s"),
-    Row(
+    _row("t54-mean", "mean_first_practical", "tmd_practical_settling_time_s", ".2f", "relative", 5.0, "+.1f"),
+    _row(
         "t54-change",
-        (
-            Quantity(
-                ("reduction_first_practical",),
-                (ThesisValue.scalar("tmd_practical_settling_time_change_pct"),),
-                ".1f",
-                "absolute",
-                3.0,
-                "+.1f",
-            ),
-        ),
+        "reduction_first_practical",
+        "tmd_practical_settling_time_change_pct",
+        ".1f",
+        "absolute",
+        3.0,
+        "+.1f",
     ),
-    _mean("mu005-mean", "mean_first_opt005", "tmd_optimal_mu005_settling_time_s"),
-    _mean("mu001-mean", "mean_first_opt001", "tmd_optimal_mu001_settling_time_s"),
-    Row(
+    _row("mu005-mean", "mean_first_opt005", "tmd_optimal_mu005_settling_time_s", ".2f", "relative", 5.0, "+.1f"),
+    _row("mu001-mean", "mean_first_opt001", "tmd_optimal_mu001_settling_time_s", ".2f", "relative", 5.0, "+.1f"),
+    _row(
         "mu005-change",
-        (
-            Quantity(
-                ("erratum_mu005_reduction_pct",),
-                (ThesisValue.scalar("tmd_optimal_mu005_settling_time_reduction_pct"),),
-                ".1f",
-                "absolute",
-                0.05,
-                "+.1f",
-            ),
-        ),
-        "thesis erratum",
+        "erratum_mu005_reduction_pct",
+        "tmd_optimal_mu005_settling_time_reduction_pct",
+        ".1f",
+        "absolute",
+        0.05,
+        "+.1f",
+        if_differs=_ERRATUM,
     ),
     Row("robust", (Quantity(("worst_envelope_robust01",), (), ".2f", "absolute"),), beyond=True),
 )
