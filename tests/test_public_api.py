@@ -154,10 +154,6 @@ NOT_YET_DOCUMENTED = {
         f"microscope_support.book.{name}": "book layer rewritten (issues 17, 20)"
         for name in (
             "build",
-            "chapters.ch2_model",
-            "chapters.ch3_validation",
-            "chapters.ch4_design_studies",
-            "chapters.ch5_tuned_mass_damper",
             "compare_builds",
             "glance",
             "glue",

@@ -177,8 +177,9 @@ def test_the_rows_read_the_chapters_declared_units():
 
 def _chapter_sources(stem: str) -> str:
     notebook = nbformat.read(REPO_ROOT / "notebooks" / f"{stem}.ipynb", as_version=4)
-    module = REPO_ROOT / "src" / "microscope_support" / "book" / "chapters" / f"{stem}.py"
-    return "\n".join(cell.source for cell in notebook.cells) + module.read_text(encoding="utf-8")
+    folder = REPO_ROOT / "src" / "microscope_support" / "book" / "chapters"
+    sources = [folder / f"{stem}.py", folder / f"{stem}_tables.yaml"]  # the module, its tables' declarations
+    return "\n".join([*(cell.source for cell in notebook.cells), *(p.read_text(encoding="utf-8") for p in sources)])
 
 
 def test_every_chapter_glues_its_rows():
@@ -216,7 +217,9 @@ def test_the_book_wide_pages_link_to_existing_targets():
     named = chapters + "\n" + "\n".join(pages.values())
     for name, text in pages.items():
         for target in re.findall(r"\{numref\}`(?:[^`<]*<)?([\w-]+)>?`", text):
-            assert target == "tab-results-at-a-glance" or f'"{target}"' in chapters or f":name: {target}" in named, (
+            declared = re.search(rf"^{target}:", chapters, re.MULTILINE)  # a key of a chapter's tables
+            shown = f'"{target}"' in chapters or f":name: {target}" in named or declared
+            assert target == "tab-results-at-a-glance" or shown, (
                 name,
                 target,
             )

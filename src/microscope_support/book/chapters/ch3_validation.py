@@ -33,40 +33,9 @@ from microscope_support.signals import fumu, laser
 from microscope_support.thesis import appendix_e, fumu_comparison, static_equalisation
 from microscope_support.thesis.headline import ThesisValue, table_3_2_ratio_range
 
-__all__ = [
-    "GLANCE",
-    "GLUED",
-    "READINGS",
-    "other_reading",
-    "both_readings",
-    "SYNTHETIC",
-    "static_point_values",
-    "com_values",
-    "compliance_values",
-    "frequency_values",
-    "damping_values",
-    "sensor_values",
-    "record_values",
-    "stiffness_values",
-    "estimator_values",
-    "fumu_values",
-    "static_points_table",
-    "com_table",
-    "frequency_table",
-    "damping_table",
-    "stiffness_table",
-    "estimates_table",
-    "errata_table",
-    "fumu_readings_table",
-    "fumu_methods_table",
-    "static_deflection_figure",
-    "damping_figure",
-    "release_record_figure",
-    "staircase_figure",
-    "spectrum_figure",
-    "envelope_figure",
-    "fumu_readings_figure",
-]
+# What other modules use (the glue declarations, the rows of "Results at a glance"); the
+# notebook calls the rest by name: book internals, not API.
+__all__ = ["GLUED", "GLANCE"]
 
 #: The two model readings (book/model-readings.md).
 READINGS = ("literal", "updated")
@@ -384,7 +353,7 @@ def fumu_values(readings: pd.DataFrame, methods: pd.DataFrame) -> dict:
     """Section 3.2 (:func:`~.fumu_comparison.fumu_reading_table`, :func:`~.fumu_comparison.fumu_method_table`)."""
     table_3_3 = fumu_comparison.table_3_3()
     by_key = methods.set_index("key")
-    return {
+    values = {
         "fumu_measured_hz": table_3_3["f_n"],
         "fumu_measured_pct": table_3_3["zeta"],
         "fumu_k_rot_printed": table_3_3["k_rot"],
@@ -394,18 +363,23 @@ def fumu_values(readings: pd.DataFrame, methods: pd.DataFrame) -> dict:
         "fumu_rounding_count": int(readings["rounds_to_printed"].sum()),
         "fumu_eq_3_2_1_hz": by_key.loc["eq_3_2_1", "frequency_hz"],
         "fumu_linear_hz": by_key.loc["linear", "frequency_hz"],
-        "fumu_eq_3_2_2_hz": by_key.loc["eq_3_2_2_exact", "frequency_hz"],
-        "fumu_eq_3_2_2_pct": by_key.loc["eq_3_2_2_exact", "damping_pct"],
-        "fumu_laser_fit_hz": by_key.loc["eq_3_2_2_laser_fit", "frequency_hz"],
-        "fumu_laser_fit_pct": by_key.loc["eq_3_2_2_laser_fit", "damping_pct"],
-        "fumu_laser_logdec_hz": by_key.loc["eq_3_2_2_laser_logdec", "frequency_hz"],
-        "fumu_laser_logdec_pct": by_key.loc["eq_3_2_2_laser_logdec", "damping_pct"],
-        "fumu_matlab_printed_hz": by_key.loc["matlab_printed", "frequency_hz"],
-        "fumu_matlab_printed_pct": by_key.loc["matlab_printed", "damping_pct"],
-        "fumu_adams_hz": by_key.loc["adams", "frequency_hz"],
-        "fumu_adams_pct": by_key.loc["adams", "damping_pct"],
         "fumu_adams_error_pct": by_key.loc["adams", "frequency_error_pct"],
     }
+    for name, key in _FUMU_METHODS.items():  # frequency and damping ratio of each
+        values[f"fumu_{name}_hz"] = by_key.loc[key, "frequency_hz"]
+        values[f"fumu_{name}_pct"] = by_key.loc[key, "damping_pct"]
+    return values
+
+
+#: The glue names of the FUMU methods whose frequency and damping ratio the page shows, and
+#: their keys in :func:`~.fumu_comparison.fumu_method_table`.
+_FUMU_METHODS = {
+    "eq_3_2_2": "eq_3_2_2_exact",
+    "laser_fit": "eq_3_2_2_laser_fit",
+    "laser_logdec": "eq_3_2_2_laser_logdec",
+    "matlab_printed": "matlab_printed",
+    "adams": "adams",
+}
 
 
 # ----------------------------------------------------------------------------------------
@@ -456,10 +430,18 @@ def _estimates(estimates: pd.DataFrame, quantity: str) -> pd.DataFrame:
 
 
 #: Per quantity of the estimators' table: what is estimated, the unit of the estimate and of
-#: the error, the format of the estimate and a note on the error.
+#: the error, the format of the estimate and a note on the error (its table's name first).
 _ESTIMATE_TABLES = {
-    "frequency": {"what": "First natural frequency", "unit": "Hz", "error_unit": "%", "spec": ".4f", "note": ""},
+    "frequency": {
+        "name": "tab-frequency-estimators",
+        "what": "First natural frequency",
+        "unit": "Hz",
+        "error_unit": "%",
+        "spec": ".4f",
+        "note": "",
+    },
     "damping": {
+        "name": "tab-damping-estimators",
         "what": "Damping ratio of the first mode",
         "unit": "%",
         "error_unit": "pp",
@@ -472,10 +454,8 @@ _ESTIMATE_TABLES = {
 def estimates_table(estimates: pd.DataFrame, quantity: str, tolerance: float):
     """The estimators of ``quantity`` ("frequency" or "damping") on the synthetic free decay,
     against the truth (the model's first mode) and the tolerance (% or pp)."""
-    frame = _estimates(estimates, quantity)
-    return _table(
-        "tab-{quantity}-estimators", frame, quantity=quantity, tolerance=tolerance, **_ESTIMATE_TABLES[quantity]
-    )
+    fields = dict(_ESTIMATE_TABLES[quantity])
+    return _table(fields.pop("name"), _estimates(estimates, quantity), tolerance=tolerance, **fields)
 
 
 def errata_table(errata_rows: pd.DataFrame):
@@ -524,9 +504,9 @@ def _figure(width_in: float, height_in: float, columns: int = 1, rows: int = 1):
     return plt.subplots(rows, columns, figsize=(min(width_in, COLUMN_IN), height_in))
 
 
-def _finish(fig, axes):
+def _finish(fig, axes, **grid):
     for ax in np.atleast_1d(axes):
-        ax.grid(alpha=0.3)
+        ax.grid(alpha=0.3, **grid)
     fig.tight_layout()
     return fig
 
@@ -570,9 +550,7 @@ def damping_figure(damping: pd.DataFrame, summary: Mapping[str, float], reading:
     ax.set_xlabel("configuration (Table 2.1)")
     ax.set_ylabel("damping ratio, first mode [%]")
     ax.legend(loc="upper left")
-    ax.grid(alpha=0.3, axis="y")
-    fig.tight_layout()
-    return fig
+    return _finish(fig, ax, axis="y")
 
 
 def release_record_figure(record, configuration: int):

@@ -63,16 +63,19 @@ tab-stiffness-estimators:
   - [error_pct, Error (%), +.3f]
   - [verdict, Against the tolerance]
   wide: true
-tab-{quantity}-estimators:
-  caption: '{what} recovered from the SYNTHETIC free decay by each estimator, against the truth (the model''s
+tab-frequency-estimators:
+  caption: &estimators-caption '{what} recovered from the SYNTHETIC free decay by each estimator, against the truth (the model''s
     first mode){note}; tolerance ±{tolerance:.2f} {error_unit}.'
-  columns:
+  columns: &estimators-columns
   - [estimator, Estimator]
   - [source, Source]
   - [estimate, 'Estimate ({unit})', '{spec}']
   - [truth, 'Truth ({unit})', '{spec}']
   - [error, 'Error ({error_unit})', +.3f]
   - [verdict, Against the tolerance]
+tab-damping-estimators:  # the same table of the damping ratio
+  caption: *estimators-caption
+  columns: *estimators-columns
 tab-errata-ch3:
   caption: 'Errata of chapter 3 and Appendix E: the printed value (or the quantity it is compared with)
     and the one recomputed from the thesis''s own numbers.'

@@ -20,6 +20,7 @@ statements beside the model), ``tab-ch4-practical-ranges`` (section 4.3),
 
 from __future__ import annotations
 
+from functools import partial
 
 import numpy as np
 import pandas as pd
@@ -30,8 +31,7 @@ from microscope_support.book.tables import (
     MISSING,
     NOT_DEFINED,
     Column,
-    code,
-    defined,
+    declared_table,
     finite,
     format_value,
     table,
@@ -47,68 +47,9 @@ from microscope_support.thesis import ch4 as thesis_ch4
 from microscope_support.thesis.comparison import thesis_settling_times
 from microscope_support.thesis.headline import ThesisValue
 
-__all__ = [
-    "GLANCE",
-    "NOT_RUN",
-    "GLUED",
-    "MEASURE_LABELS",
-    "AXIS_COLOURS",
-    "LENGTH_PANELS",
-    "MASS_PANELS",
-    "INERTIA_PANELS",
-    "COM_PANELS",
-    "UNCORRELATED_MASSES",
-    "REDISTRIBUTION_AXES",
-    "GROUP_WORDS",
-    "comma_list",
-    "sign_word",
-    "thesis_style",
-    "chapter_design",
-    "sweep_configurations",
-    "levels_per_variable",
-    "design_note",
-    "study_figure",
-    "joint_panels",
-    "trial_figure",
-    "response_figure",
-    "configurations_figure",
-    "force_direction_figure",
-    "optimisation_figure",
-    "sobol_figure",
-    "placeholder_figure",
-    "initial_values",
-    "trends",
-    "length_values",
-    "redistribution_values",
-    "masks_table",
-    "mass_values",
-    "stiffness_cases",
-    "stiffness_values",
-    "damping_inertia_com_values",
-    "trend_values",
-    "trend_table",
-    "configuration_values",
-    "force_cases",
-    "force_direction_values",
-    "practical_ranges_table",
-    "combined_choices_table",
-    "combined_values",
-    "table_4_14_table",
-    "subset_values",
-    "subsets_table",
-    "optimisation_bounds",
-    "optimisation_variants",
-    "optimisation_values",
-    "optimisation_not_run",
-    "optimum_table",
-    "constraints_table",
-    "variants_table",
-    "run_sensitivity",
-    "sobol_values",
-    "sobol_table",
-    "sobol_tables",
-    "errata_values",
-]
+# What other modules use (the glue declarations, the rows of "Results at a glance"); the
+# notebook calls the rest by name: book internals, not API.
+__all__ = ["GLUED", "GLANCE"]
 
 
 #: Shown for a value of a part that a parameter switched off.
@@ -667,6 +608,10 @@ def _sign_cell(value) -> str:
     return _SIGN_WORDS[int(value)] if finite(value) else "not defined"
 
 
+#: A table of the chapter as book/chapters/ch4_design_studies_tables.yaml declares it.
+_table = partial(declared_table, "ch4_design_studies", formats={"thesis_style": thesis_style, "sign": _sign_cell})
+
+
 def trend_values(comparison: pd.DataFrame) -> dict:
     """How many of section 4.1's statements the model agrees with (:func:`thesis_ch4.trend_comparison`)."""
     agrees = comparison["agrees"]
@@ -681,24 +626,7 @@ def trend_table(comparison: pd.DataFrame):
     """Section 4.1's statements on the trends beside the model's (tab-ch4-trends)."""
     frame = comparison.reset_index()
     frame["verdict"] = [("agrees" if a == 1 else "differs") if finite(a) else "not defined" for a in frame["agrees"]]
-    columns = [
-        Column("variable", "Variable", code),
-        Column("section", "Section"),
-        Column("thesis_statement", "The thesis says"),
-        Column("thesis_sign", "S, thesis", _sign_cell),
-        Column("s_sign", "S, model", _sign_cell),
-        Column("s_range_pct", "Range of S (%)", ".2f"),
-        Column("ts_sign", "Settling time, model", _sign_cell),
-        Column("verdict", "Model"),
-    ]
-    return table(
-        frame,
-        "The statements of section 4.1 on the trends beside the model, configuration 4: the trend "
-        "of S as the variable rises (thesis and model), the range of S over the levels (of its mean), the "
-        "trend of the settling time (eq. 1.4.1) and whether the model's S agrees.",
-        "tab-ch4-trends",
-        columns,
-    )
+    return _table("tab-ch4-trends", frame)
 
 
 # --------------------------------------------------------------------------------------
@@ -771,22 +699,7 @@ def practical_ranges_table():
     frame["group_words"] = frame["group"].map(GROUP_WORDS)
     frame["unit_words"] = frame["unit"].replace({"1": "fraction of the length"}).str.replace("*", "·")
     frame["freedom"] = np.where(frame["practical_max"] > frame["practical_min"], "may change", "kept")
-    columns = [
-        Column("name", "Variable", code),
-        Column("group_words", "Group"),
-        Column("unit_words", "Unit"),
-        Column("value", "Table 2.2", thesis_style),
-        Column("practical_min", "Practical minimum", thesis_style),
-        Column("practical_max", "Practical maximum", thesis_style),
-        Column("freedom", "In the optimisation"),
-    ]
-    return table(
-        frame,
-        "The practical ranges of section 4.3 (`data/design_variables.csv`) of the study variables "
-        "that have one; the masses and inertias have none.",
-        "tab-ch4-practical-ranges",
-        columns,
-    )
+    return _table("tab-ch4-practical-ranges", frame)
 
 
 # --------------------------------------------------------------------------------------
@@ -796,23 +709,7 @@ def practical_ranges_table():
 
 def combined_choices_table(choices: pd.DataFrame):
     """The choices of the reconstructed combined design (tab-ch4-combined-choices)."""
-    frame = choices.reset_index()
-    columns = [
-        Column("variable", "Variable", code),
-        Column("initial", "Initial", thesis_style),
-        Column("new", "New", thesis_style),
-        Column("rule", "Rule"),
-        Column("source", "Section"),
-        Column("quote", "The thesis's words"),
-    ]
-    return table(
-        frame,
-        "The combined improvement of section 4.4 reconstructed choice by choice: each change, "
-        "its rule and the sentence of sections 4.1 and 4.3 it follows; every other variable keeps its "
-        "value.",
-        "tab-ch4-combined-choices",
-        columns,
-    )
+    return _table("tab-ch4-combined-choices", choices.reset_index())
 
 
 def combined_values(initial: pd.DataFrame, improved: pd.DataFrame, no_mass: pd.DataFrame, configurations) -> dict:
@@ -846,26 +743,7 @@ def combined_values(initial: pd.DataFrame, improved: pd.DataFrame, no_mass: pd.D
 
 def table_4_14_table(improved: pd.DataFrame):
     """Table 4.14 beside the reconstructed combined design (tab-ch4-table-4-14)."""
-    frame = improved.reset_index()
-    columns = [
-        Column("configuration", "Configuration", defined("d", MISSING)),
-        Column("thesis_f1_hz", "f₁ thesis (Hz)", ".2f"),
-        Column("f1_hz", "f₁ model (Hz)", ".2f"),
-        Column("thesis_f1_rise_pct", "Rise thesis (%)", "+.1f"),
-        Column("f1_rise_pct", "Rise model (%)", "+.1f"),
-        Column("thesis_zeta_pct", "ζ₁ thesis (%)", ".1f"),
-        Column("zeta_pct", "ζ₁ model (%)", ".1f"),
-        Column("thesis_settling_time_s", "Settling time thesis (s)", ".2f"),
-        Column("settling_time_s", "Settling time model (s)", ".2f"),
-    ]
-    return table(
-        frame,
-        "The thesis's Table 4.14 beside the reconstructed combined design: first natural frequency "
-        "f₁, its rise from Table 4.12 (thesis) and from the design (model), damping ratio ζ₁ and the "
-        "settling time of eq. 1.4.1.",
-        "tab-ch4-table-4-14",
-        columns,
-    )
+    return _table("tab-ch4-table-4-14", improved.reset_index())
 
 
 def subset_values(subsets: pd.DataFrame) -> dict:
@@ -884,23 +762,7 @@ def subset_values(subsets: pd.DataFrame) -> dict:
 
 def subsets_table(subsets: pd.DataFrame, rows: int = 8):
     """The subsets of the choices closest to Table 4.14 (tab-ch4-subsets)."""
-    columns = [
-        Column("choices", "Choices made"),
-        Column("n_choices", "Number", defined("d", MISSING)),
-        Column("mean_settling_time_s", "Mean settling time (s)", ".2f"),
-        Column("change_pct", "Change (%)", "+.1f"),
-        Column("rms_frequency_rise_difference_pct", "RMS difference, rise of f₁ (%)", ".2f"),
-        Column("rms_damping_rise_difference_pp", "RMS difference, rise of ζ₁ (pp)", ".2f"),
-        Column("rms_difference", "RMS of both", ".2f"),
-    ]
-    return table(
-        subsets.head(rows),
-        f"The {rows} subsets of the choices whose rises of the first frequency and "
-        "of the damping ratio per configuration come closest to the thesis's rises from Table 4.12 to "
-        "Table 4.14 (root mean square over the configurations; the Arm/Yoke split is one choice).",
-        "tab-ch4-subsets",
-        columns,
-    )
+    return _table("tab-ch4-subsets", subsets.head(rows), rows=rows)
 
 
 # --------------------------------------------------------------------------------------
@@ -1084,68 +946,29 @@ _AT_BOUND = {"lower": "lower", "upper": "upper", "": "inside"}
 
 def optimum_table(opt=None):
     """The optimum's variables, bounds and worth (tab-ch4-optimum)."""
-    columns = [
-        Column("name", "Variable", code),
-        Column("initial", "Initial", thesis_style),
-        Column("lower", "Lower bound", thesis_style),
-        Column("upper", "Upper bound", thesis_style),
-        Column("optimum", "Optimum", thesis_style),
-        Column("change_pct", "Change (%)", "+.1f"),
-        Column("at_bound", "At bound"),
-        Column("revert_change_s", "Worth (s)", ".3f"),
-        Column("relaxed_change_s", "Bound 10 % wider (s)", "+.3f"),
-        Column("relaxed_ok", "Then feasible"),
-    ]
-    caption = (
-        "The optimum of the mean settling time and its bounds: at bound says whether the variable sits on "
-        "its lower or upper bound; worth is how much the mean settling time rises if that variable alone "
-        "goes back to its initial value; bound 10 % wider is how much it changes if that bound moves outward by "
-        "10 % of its value and the variable follows, the others at the optimum (a first-order answer: "
-        "re-optimising can only do better), and whether that point still meets the constraints."
-    )
     if opt is None:
-        return _not_run_table(caption, "tab-ch4-optimum", columns)
+        return _table("tab-ch4-optimum", placeholder=_SWITCHED_OFF)
     frame = opt.variables.reset_index().rename(columns={"index": "name"})
     frame["at_bound"] = frame["active"].map(_AT_BOUND)
     frame["relaxed_ok"] = frame["relaxed_feasible"].map({True: "yes", False: "no"})
-    return table(frame, caption, "tab-ch4-optimum", columns)
+    return _table("tab-ch4-optimum", frame)
 
 
 def constraints_table(opt=None):
     """The optimum's constraints (tab-ch4-optimum-constraints)."""
-    columns = [
-        Column("constraint", "Constraint"),
-        Column("value", "At the optimum", ".4g"),
-        Column("limit", "Limit", ".4g"),
-        Column("kind_words", "Kind"),
-        Column("slack", "Slack", ".3g"),
-        Column("changeable", "Free variables"),
-        Column("state", "State"),
-    ]
-    caption = (
-        "The constraints at the optimum: total mass (eq. 2.1.3), static deflection per configuration "
-        "(robustness, section 1.4) and the position of point D (eqs. 2.1.4-2.1.5). Free variables says "
-        "whether a free variable can change the constraint at all."
-    )
     if opt is None:
-        return _not_run_table(caption, "tab-ch4-optimum-constraints", columns)
+        return _table("tab-ch4-optimum-constraints", placeholder=_SWITCHED_OFF)
     frame = opt.constraints.reset_index()
     frame["kind_words"] = frame["kind"].map({"<=": "at most", "==": "equal"})
     frame["changeable"] = np.where(frame["can_change"], "can change it", "cannot change it")
     frame["state"] = np.where(frame["active"], "active", np.where(frame["can_change"], "inactive", "fixed"))
-    return table(frame, caption, "tab-ch4-optimum-constraints", columns)
+    return _table("tab-ch4-optimum-constraints", frame)
 
 
 def variants_table(results: dict | None = None):
     """The optimisation variants (tab-ch4-optimisation-variants)."""
-    columns = [
-        Column("variant", "Variant"),
-        Column("change_pct", "Change of the mean settling time (%)", "+.1f"),
-        Column("constraints", "Active constraints"),
-    ]
-    caption = "Which constraint limits what: the optimisation with other ranges and scenarios."
     if results is None:
-        return _not_run_table(caption, "tab-ch4-optimisation-variants", columns)
+        return _table("tab-ch4-optimisation-variants", placeholder=_SWITCHED_OFF)
     labels = {
         "opt": "practical ranges (microscope 10 kg)",
         "robust": "the same, averaged over 9 and 12 kg",
@@ -1160,17 +983,11 @@ def variants_table(results: dict | None = None):
             for k in labels
         ]
     )
-    return table(frame, caption, "tab-ch4-optimisation-variants", columns)
+    return _table("tab-ch4-optimisation-variants", frame)
 
 
-def _not_run_table(caption: str, name: str, columns):
-    frame = pd.DataFrame([{c.key: NOT_RUN for c in columns}])
-    return table(
-        frame,
-        caption + " (Not run: switched off by a parameter of this build.)",
-        name,
-        [Column(c.key, c.header) for c in columns],
-    )
+#: The placeholder of a table a parameter of this build switched off.
+_SWITCHED_OFF = (NOT_RUN, " (Not run: switched off by a parameter of this build.)")
 
 
 # --------------------------------------------------------------------------------------
@@ -1296,26 +1113,10 @@ def sobol_table(
     """The Sobol ranking beside the one-at-a-time ranking (``ranked``: compare_with_one_at_a_time;
     ``indices``: the ranked indices with ``separated_from_next``)."""
     oat_unit = "mm" if oat_measure == "objective_s_mm" else "s"
-    columns = [
-        Column("sobol_rank", "Rank", defined("d", MISSING)),
-        Column("variable", "Variable", code),
-        Column("group_words", "Group"),
-        Column("s1_text", "First order $S_1$"),
-        Column("st_text", "Total $S_T$"),
-        Column("interaction", "$S_T - S_1$", ".3f"),
-        Column("separated", "Interval against the next"),
-        Column("oat_rank", "One-at-a-time rank", defined("d", MISSING)),
-        Column(f"oat_range_{oat_measure}", f"One-at-a-time range ({oat_unit})", ".3g"),
-    ]
-    caption = (
-        f"{measure_words}: the {rows} largest total Sobol indices (95 % intervals) beside the one-at-a-time "
-        "ranking (the range of the measure over each variable's levels). Interval against the next says "
-        "whether the intervals put this variable and the next in this order."
-    )
+    fields = dict(measure_words=measure_words, rows=rows, oat_measure=oat_measure, oat_unit=oat_unit)
     if ranked is None:
-        frame = pd.DataFrame([{c.key: NOT_RUN if not run else "not defined" for c in columns}])
-        why = " (Not run: switched off by a parameter of this build.)" if not run else " (Not defined for this design.)"
-        return table(frame, caption + why, name, [Column(c.key, c.header) for c in columns])
+        placeholder = _SWITCHED_OFF if not run else ("not defined", " (Not defined for this design.)")
+        return _table(name, placeholder=placeholder, **fields)
     frame = ranked.head(rows).reset_index().rename(columns={"index": "variable"})
     frame["group_words"] = frame["group"].map(GROUP_WORDS)
     frame["s1_text"] = [_plus_minus(a, b) for a, b in zip(frame["S1"], frame["S1_conf"])]
@@ -1323,7 +1124,7 @@ def sobol_table(
     separated = indices["separated_from_next"].reindex(frame["variable"]).to_numpy()
     frame["separated"] = np.where(separated, "clear of it", "overlaps")
     frame["oat_rank"] = frame["oat_rank"].astype(int)
-    return table(frame, caption, name, columns)
+    return _table(name, frame, **fields)
 
 
 def sobol_tables(ts_table, s_table, sobol: dict | None, run: bool = True) -> tuple:
@@ -1392,28 +1193,9 @@ def practical_sobol_values(result: dict | None) -> dict:
 def practical_sobol_table(result: dict | None):
     """The Sobol ranking over the practical ranges beside the chapter 4 ranking
     (tab-ch4-sobol-practical)."""
-    columns = [
-        Column("rank", "Rank", defined("d", MISSING)),
-        Column("variable", "Variable", code),
-        Column("range_text", "Practical range (SI)"),
-        Column("st_text", "Total $S_T$"),
-        Column("study_rank", "Rank over the chapter 4 ranges", defined("d", MISSING)),
-        Column("study_st", "$S_T$ over the chapter 4 ranges", ".3f"),
-    ]
-    caption = (
-        "Mean settling time: total Sobol indices (95 % intervals) when only the variables section 4.3 lets "
-        "change vary, over its practical ranges (the optimisation's box; the lengths it fixes and the "
-        "microscope mass stay at the design's values), beside their rank and index over the chapter 4 ranges."
-    )
     if result is None:
-        frame = pd.DataFrame([{c.key: NOT_RUN for c in columns}])
-        return table(
-            frame,
-            caption + " (Not run in this build.)",
-            "tab-ch4-sobol-practical",
-            [Column(c.key, c.header) for c in columns],
-        )
-    return table(result["table"], caption, "tab-ch4-sobol-practical", columns)
+        return _table("tab-ch4-sobol-practical", placeholder=(NOT_RUN, " (Not run in this build.)"))
+    return _table("tab-ch4-sobol-practical", result["table"])
 
 
 def errata_values() -> dict:

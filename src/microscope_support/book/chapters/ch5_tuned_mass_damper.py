@@ -60,6 +60,16 @@ def mass_ratio_text(mu: float) -> str:
     return f"{mu:.2f}" if round(mu, 2) == mu else f"{mu:g}"
 
 
+def _pyplot():
+    """matplotlib's pyplot at the reading size (100 dpi, 9 pt: shown unscaled in the text column)."""
+    import matplotlib.pyplot as plt
+
+    from microscope_support.plotting import reading_size
+
+    reading_size()
+    return plt
+
+
 # ------------------------------------------------------------------ equivalent SDOF
 def sdof_values(
     t51: pd.DataFrame, sdof_numbers, sdof_model, rayleigh: pd.DataFrame, f1_config4_hz: float, omega1_rad_s: float
@@ -205,13 +215,9 @@ def line_diagram_figure(
     diagram: pd.DataFrame, damper, frequency_range_hz, green_q: float, mu: float, claim: float, zeta1_values
 ):
     """The line diagram of Appendix A / Figure 5.2 recomputed (2 x 2 panels)."""
-    import matplotlib.pyplot as plt
-    from microscope_support.plotting import reading_size
-
-    reading_size()  # 100 dpi, 9 pt: shown unscaled in the text column
-
     from microscope_support.damper import two_mass as tmd
 
+    plt = _pyplot()
     low, high = frequency_range_hz
     fig, axes = plt.subplots(2, 2, figsize=(7.6, 6.2), sharex=True, sharey=True)
     for row, definition in enumerate(tmd.ADDED_DAMPING_DEFINITIONS):
@@ -298,11 +304,7 @@ def response_figures(results: dict, configurations=(4, 1)):
     """Figures 5.4 and 5.5 from ``{(damper name, configuration): DamperResult}`` with the names
     "none", "optimal" and "practical" in the two configurations of Figure 5.5 (4 and 1;
     Figure 5.4 is the first)."""
-    import matplotlib.pyplot as plt
-    from microscope_support.plotting import reading_size
-
-    reading_size()  # 100 dpi, 9 pt: shown unscaled in the text column
-
+    plt = _pyplot()
     first, second = configurations
     fig4, ax = plt.subplots(figsize=(7.6, 3.2))
     _responses(ax, results, first, ("optimal",))
@@ -503,11 +505,7 @@ def definitions_table(practical: pd.DataFrame, definitions):
 
 def envelope_figure(result, band: float):
     """Release response of ``result``, its analytic envelope, the band and settling times."""
-    import matplotlib.pyplot as plt
-    from microscope_support.plotting import reading_size
-
-    reading_size()  # 100 dpi, 9 pt: shown unscaled in the text column
-
+    plt = _pyplot()
     t = np.linspace(0, 4, 2001)
     modes = result.release_modes
     x = modes.displacement(t) / modes.initial_displacement_m
@@ -550,11 +548,7 @@ def seconds_text(value) -> str:
 def bode_figure(results: dict, frequencies_hz, configurations=(4, 1)):
     """Receptance |X/F| in two configurations (Figure 5.5's 4 and 1) from ``{(damper name,
     configuration): result}``; returns the figure and the peaks [mm/N] by (configuration, name)."""
-    import matplotlib.pyplot as plt
-    from microscope_support.plotting import reading_size
-
-    reading_size()  # 100 dpi, 9 pt: shown unscaled in the text column
-
+    plt = _pyplot()
     from microscope_support.damper.stand_damper import frequency_response_mm_per_n
 
     styles = {
@@ -727,11 +721,7 @@ def _worst_cases(frame: pd.DataFrame) -> list[str]:
 
 def tradeoff_figure(tradeoff: pd.DataFrame, comparison: pd.DataFrame, m1_kg: float):
     """Worst-case settling time of the robust damper against its mass ratio."""
-    import matplotlib.pyplot as plt
-    from microscope_support.plotting import reading_size
-
-    reading_size()  # 100 dpi, 9 pt: shown unscaled in the text column
-
+    plt = _pyplot()
     cmp = comparison.set_index("damper")
     fig, ax = plt.subplots(figsize=(6.5, 3.8))
     if len(tradeoff):
@@ -760,11 +750,7 @@ def tradeoff_figure(tradeoff: pd.DataFrame, comparison: pd.DataFrame, m1_kg: flo
 
 def landscape_figure(robust_design, practical, optimal):
     """Worst-case settling time over the initial (f2, zeta2) grid of a robust design."""
-    import matplotlib.pyplot as plt
-    from microscope_support.plotting import reading_size
-
-    reading_size()  # 100 dpi, 9 pt: shown unscaled in the text column
-
+    plt = _pyplot()
     fig, ax = plt.subplots(figsize=(6.5, 4.2))
     if robust_design is not None and robust_design.grid:
         g = robust_design.grid
@@ -799,11 +785,7 @@ def landscape_figure(robust_design, practical, optimal):
 # ---------------------------------------------------------------- sensitivity maps
 def sensitivity_figure(maps: dict):
     """Worst-case settling time of detuned or degraded dampers (one panel per damper)."""
-    import matplotlib.pyplot as plt
-    from microscope_support.plotting import reading_size
-
-    reading_size()  # 100 dpi, 9 pt: shown unscaled in the text column
-
+    plt = _pyplot()
     fig, axes = plt.subplots(
         1, len(maps), figsize=(min(7.6, 3.8 * len(maps)), 3.6), squeeze=False, sharey=True, layout="constrained"
     )
