@@ -348,6 +348,11 @@ class Design(Mapping):
         found = [practical_range_message(name, self[name]) for name in names]
         return [message for message in found if message is not None]
 
+    @property
+    def force_magnitude_n(self) -> float:
+        """The magnitude of the held force (Fx, Fy, Fz) [N]."""
+        return float(np.linalg.norm(self.values_of(("Fx", "Fy", "Fz"))))
+
     def as_series(self) -> pd.Series:
         """The values as a pandas Series indexed by name."""
         return pd.Series(self._values, name="value")

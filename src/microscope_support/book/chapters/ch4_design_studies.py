@@ -655,7 +655,7 @@ def configuration_values(performance: pd.DataFrame, configurations) -> dict:
 
 def force_cases(design: Design) -> dict:
     """Section 4.2.1: the design's force magnitude in z and in x, configuration 1."""
-    magnitude = float(np.linalg.norm([design["Fx"], design["Fy"], design["Fz"]]))
+    magnitude = design.force_magnitude_n
     return {
         "force in z": {"design": design, "configuration": 1, "force_n": (0.0, 0.0, -magnitude)},
         "force in x": {"design": design, "configuration": 1, "force_n": (-magnitude, 0.0, 0.0)},
