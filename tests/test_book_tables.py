@@ -230,3 +230,49 @@ def test_a_frame_of_words_is_shown_under_its_own_column_names():
     frame = pd.DataFrame({"Change": ["TAy +20 %"], "Step": ["5 %"]})
     text = table_markdown(frame, "C.", "tab-x")
     assert "| Change | Step |" in text and "| TAy +20 % | 5 % |" in text
+
+
+# --------------------------------------------------------------------------- declared tables
+CHAPTER_STEMS = ("ch2_model", "ch3_validation", "ch4_design_studies", "ch5_tuned_mass_damper")
+
+
+@pytest.mark.parametrize("stem", CHAPTER_STEMS)
+def test_every_declared_table_is_shown_by_its_chapter(stem):
+    """Each table of book/chapters/<stem>_tables.yaml is named in the chapter's module (no
+    declaration left behind), with a caption and columns of two or three texts."""
+    from pathlib import Path
+
+    from microscope_support.book import chapters
+    from microscope_support.book.tables import declared_tables
+
+    source = (Path(chapters.__file__).parent / f"{stem}.py").read_text(encoding="utf-8")
+    for name, spec in declared_tables(stem).items():
+        assert f'"{name}"' in source, f"{stem}: table {name} is declared but not shown"
+        assert spec["caption"] and set(spec) <= {"caption", "columns", "wide", "align"}, (stem, name)
+        assert all(len(c) in (2, 3) and all(isinstance(x, str) for x in c) for c in spec["columns"]), (stem, name)
+
+
+def test_a_declared_table_fills_its_fields_formats_and_placeholder(monkeypatch):
+    from microscope_support.book import tables
+
+    spec = {
+        "tab-{which}": {
+            "caption": "Values of {what}.",
+            "columns": [["name", "Name", "code"], ["x_{unit}", "X ({unit})", "defined .1f"], ["w", "W", "twice"]],
+            "wide": True,
+        }
+    }
+    monkeypatch.setattr(tables, "declared_tables", lambda stem: spec)
+    frame = pd.DataFrame({"name": ["a", "b"], "x_mm": [1.25, math.nan], "w": [1, 2]})
+    shown = tables.declared_table(
+        "chx", "tab-{which}", frame, formats={"twice": lambda v: str(2 * v)}, which="t", what="it", unit="mm"
+    )
+    assert ":::{table} Values of it.\n:name: tab-t\n:class: table-wide" in shown.markdown
+    assert _body_rows(shown.markdown) == [["`a`", "1.2", "2"], ["`b`", NOT_DEFINED, "4"]]
+    assert "| Name | X (mm) | W |" in shown.markdown
+    empty = tables.declared_table(
+        "chx", "tab-{which}", placeholder=("not run", " (Not run.)"), which="t", what="it", unit="mm"
+    )
+    assert "Values of it. (Not run.)" in empty.markdown and _body_rows(empty.markdown) == [["not run"] * 3]
+    with pytest.raises(KeyError, match="declares no table 'tab-nope'"):
+        tables.declared_table("chx", "tab-nope", frame)

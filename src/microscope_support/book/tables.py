@@ -14,6 +14,9 @@ each column has its own format (the thesis's precision); booleans, index columns
 internal keys never reach the page; a missing value shows as an en dash, a value the
 chapter's question does not define as "not defined". Wide tables scroll inside their own
 box (the ``table-wide`` class) instead of running under the sidebar.
+
+A chapter's tables are declared as data, ``book/chapters/<stem>_tables.yaml`` (caption,
+columns, layout; :func:`declared_tables`), and shown with :func:`declared_table`.
 """
 
 from __future__ import annotations
@@ -314,7 +317,9 @@ def declared_table(
     stands for a table that was not computed: one row of that text under the same headers,
     the note after the caption.
     """
-    spec = declared_tables(stem)[name]
+    spec = declared_tables(stem).get(name)
+    if spec is None:
+        raise KeyError(f"chapter {stem!r} declares no table {name!r} (book/chapters/{stem}_tables.yaml)")
     name, caption = name.format(**fields), spec["caption"].format(**fields)
     columns = [
         Column(key.format(**fields), header.format(**fields), _declared_format(fmt.format(**fields), formats or {}))
