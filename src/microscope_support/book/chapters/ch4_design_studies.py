@@ -872,18 +872,11 @@ def _relaxed_values(opt) -> dict:
 
 
 def _variant_values(variants: dict) -> dict:
-    values = {
-        "robust_change_pct": None,
-        "soft_change_pct": None,
-        "mass_change_pct": None,
-        "mass_opt_total_kg": None,
-        "mass_opt_m3_kg": None,
-        "mass_opt_m4_kg": None,
-        "soft_active_constraints": NOT_RUN,
-        "variants_note": (
-            "" if len(variants) > 1 else "(The variants were not run in this build: parameter optimisation_variants.)"
-        ),
-    }
+    names = ("robust_change_pct", "soft_change_pct", "mass_change_pct", "mass_opt_total_kg", "mass_opt_m3_kg")
+    values = _not_computed((*names, "mass_opt_m4_kg", "soft_active_constraints"))
+    values["variants_note"] = (
+        "" if len(variants) > 1 else "(The variants were not run in this build: parameter optimisation_variants.)"
+    )
     if "robust" in variants:
         values["robust_change_pct"] = _number(variants["robust"].change_pct)
     if "soft" in variants:
@@ -902,9 +895,8 @@ def _variant_values(variants: dict) -> dict:
 
 def optimisation_not_run() -> dict:
     """The optimisation's values when ``run_optimisation`` is off."""
-    values = {
-        name: None
-        for name in (
+    values = _not_computed(
+        (
             "opt_mean_s",
             "opt_change_pct",
             "opt_start_spread_s",
@@ -918,27 +910,27 @@ def optimisation_not_run() -> dict:
             "mass_opt_total_kg",
             "mass_opt_m3_kg",
             "mass_opt_m4_kg",
+            "opt_goal_reached",
+            "opt_active_bounds",
+            "opt_interior",
+            "opt_worthwhile",
+            "opt_active_constraints",
+            "soft_active_constraints",
+            "opt_relax_best",
+            "opt_corner",
+            "opt_corner_short",
         )
-    }
-    values.update(
-        {
-            name: NOT_RUN
-            for name in (
-                "opt_goal_reached",
-                "opt_active_bounds",
-                "opt_interior",
-                "opt_worthwhile",
-                "opt_active_constraints",
-                "soft_active_constraints",
-                "opt_relax_best",
-                "opt_corner",
-                "opt_corner_short",
-            )
-        }
     )
     values["variants_note"] = "(The optimisation was not run in this build: parameter run_optimisation.)"
     values["opt_goal_verdict"] = "was not computed in this build (parameter run_optimisation)"
     return values
+
+
+def _not_computed(names, text: str = NOT_RUN) -> dict:
+    """The values of ``names`` where their part was not computed: None for a number (glued as
+    "not defined"), ``text`` for a text, as :data:`GLUED` declares each."""
+    kinds = {entry.name: entry.kind for entry in GLUED}
+    return {name: text if kinds[name] == "text" else None for name in names}
 
 
 _AT_BOUND = {"lower": "lower", "upper": "upper", "": "inside"}
@@ -1023,10 +1015,8 @@ def sobol_values(
 ) -> dict:
     """The Sobol rankings in numbers and words; "not run"/"not defined" where there are none."""
     if ts_table is None:
-        text = NOT_RUN if not run else "not defined"
-        values = {
-            name: None
-            for name in (
+        values = _not_computed(
+            (
                 "sobol_designs",
                 "sobol_first_ts_st",
                 "sobol_first_s_st",
@@ -1036,22 +1026,16 @@ def sobol_values(
                 "sobol_sum_s1_ts",
                 "sobol_interaction_value",
                 "oat_rank_of_sobol_first_ts",
-            )
-        }
-        values.update(
-            {
-                name: text
-                for name in (
-                    "sobol_top_ts",
-                    "sobol_top_s",
-                    "sobol_first_ts",
-                    "sobol_first_s",
-                    "sobol_interaction_name",
-                    "arm_length_first_globally",
-                    "arm_length_verdict",
-                    "oat_first_ts",
-                )
-            }
+                "sobol_top_ts",
+                "sobol_top_s",
+                "sobol_first_ts",
+                "sobol_first_s",
+                "sobol_interaction_name",
+                "arm_length_first_globally",
+                "arm_length_verdict",
+                "oat_first_ts",
+            ),
+            NOT_RUN if not run else "not defined",
         )
         values["sobol_note"] = (
             "The analysis was switched off for this build (parameter run_sensitivity)."
@@ -1181,7 +1165,7 @@ def practical_sobol(n_samples: int, seed: int, design: Design, n_jobs: int = 1, 
 def practical_sobol_values(result: dict | None) -> dict:
     """What changes in the ranking when only the practical ranges vary."""
     if result is None:
-        return {"sobol_practical_top": NOT_RUN, "sobol_practical_designs": None, "sobol_practical_first": NOT_RUN}
+        return _not_computed(("sobol_practical_top", "sobol_practical_designs", "sobol_practical_first"))
     frame = result["table"]
     return {
         "sobol_practical_top": comma_list(frame["variable"][:3]),
