@@ -306,6 +306,7 @@ def declared_table(
     formats: Mapping[str, Callable[[object], str]] | None = None,
     placeholder: tuple[str, str] | None = None,
     extra_columns: Sequence[Column] = (),
+    align: Sequence[str] | None = None,
     **fields,
 ):
     """Table ``name`` of chapter ``stem`` as its declaration says (:func:`declared_tables`),
@@ -313,7 +314,8 @@ def declared_table(
 
     ``fields`` fill the ``{placeholders}`` of the name, caption, keys, headers and formats
     (:meth:`str.format`); ``formats`` are the chapter's named column formats;
-    ``extra_columns`` follow the declared ones. ``placeholder`` (cell text, caption note)
+    ``extra_columns`` follow the declared ones; ``align`` replaces the declared alignment
+    (for a table whose columns the chapter adds). ``placeholder`` (cell text, caption note)
     stands for a table that was not computed: one row of that text under the same headers,
     the note after the caption.
     """
@@ -325,7 +327,7 @@ def declared_table(
         Column(key.format(**fields), header.format(**fields), _declared_format(fmt.format(**fields), formats or {}))
         for key, header, fmt in (c if len(c) == 3 else (*c, "") for c in spec["columns"])
     ] + list(extra_columns)
-    layout = {"wide": spec.get("wide", False), "align": spec.get("align")}
+    layout = {"wide": spec.get("wide", False), "align": spec.get("align") if align is None else align}
     if placeholder is not None:
         cell, note = placeholder
         frame = pd.DataFrame([{c.key: cell for c in columns}])

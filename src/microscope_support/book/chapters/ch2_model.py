@@ -25,7 +25,7 @@ from functools import partial
 
 from microscope_support.book.glance import Quantity, Row, declarations as glance_declarations, largest_difference
 from microscope_support.book.glue import NOT_DEFINED, Declared, read_declarations
-from microscope_support.book.tables import Column, declared_table, defined, format_value, table
+from microscope_support.book.tables import Column, declared_table, defined, format_value
 from microscope_support.thesis.headline import ThesisValue
 
 # What other modules use (the glue declarations, the rows of "Results at a glance"); the
@@ -129,11 +129,7 @@ def listing_table(frame, readings=("literal", "updated")):
     rows = frame.copy()
     adams = rows["mode"].notna()
     rows["mode_text"] = [str(int(m)) if a else "model only" for m, a in zip(rows["mode"], adams)]
-    columns = [
-        Column("mode_text", "Adams mode"),
-        Column("adams_frequency_hz", "Adams: f (Hz)", defined(".2f", "")),
-        Column("adams_damping_pct", "Adams: ζ (%)", defined(".1f", "")),
-    ]
+    columns = []
     for r in readings:
         kind = rows[f"{r}_kind"]
         missing = NOT_DEFINED
@@ -156,16 +152,8 @@ def listing_table(frame, readings=("literal", "updated")):
             Column(f"{r}_damping_pct_text", "ζ (%)"),
             Column(f"{r}_damping_difference_pp_text", "Δζ (pp)"),
         ]
-    return table(
-        rows,
-        "The modes of configuration 1: Adams's listing (section 2.2, by damped frequency) beside "
-        "the model in both readings, paired by nearest eigenvalue; f undamped natural frequency, "
-        "ζ damping ratio, Δ model minus Adams.",
-        "tab-listing",
-        columns,
-        wide=True,
-        align=["left"] + ["right"] * (len(columns) - 1),
-    )
+    align = ["left"] + ["right"] * (len(columns) + 2)  # the mode, then numbers
+    return _table("tab-listing", rows, extra_columns=columns, align=align)
 
 
 def table_4_12_table(frame, reading: str, other_reading: str):
@@ -175,31 +163,15 @@ def table_4_12_table(frame, reading: str, other_reading: str):
         f"{format_value(a, '.0f')},\u00a0{format_value(b, '+.0f')}"
         for a, b in zip(rows["axis1_2_deg"], rows["axis3_deg"])
     ]
-    columns = [
-        Column("configuration", "Nr.", ".0f"),
-        Column("axes_text", "Axes 1 and 2, 3 (°)"),
-        Column("thesis_frequency_hz", "Thesis f1 (Hz)", ".2f"),
-        Column("model_frequency_hz", "Model f1 (Hz)", defined(".3f")),
-        Column("frequency_difference_pct", "Δf1 (%)", defined("+.1f")),
-        Column("thesis_damping_pct", "Thesis ζ1 (%)", ".1f"),
-        Column("model_damping_pct", "Model ζ1 (%)", defined(".2f")),
-        Column("damping_difference_pp", "Δζ1 (pp)", defined("+.2f")),
-    ]
+    columns = []
     if "other_frequency_hz" in rows.columns:
-        columns += [
+        columns = [
             Column("other_frequency_hz", f"{other_reading.capitalize()} f1 (Hz)", defined(".3f")),
             Column("other_damping_pct", f"{other_reading.capitalize()} ζ1 (%)", defined(".2f")),
         ]
-    return table(
-        rows,
-        f"Table 4.12 reproduced: first natural frequency f1 and damping ratio ζ1 in the six "
-        f"configurations of Table 2.1 (axes in degrees), the thesis's Adams model beside the model in "
-        f"the {reading} reading (Δ: model minus thesis) and, in the last two columns, in the "
-        f"{other_reading} reading.",
-        "tab-table-4-12",
-        columns,
-        align=["right", "left"] + ["right"] * (len(columns) - 2),
-    )
+    align = ["right", "left"] + ["right"] * (6 + len(columns))  # the axes in words, else numbers
+    fields = {"reading": reading, "other_reading": other_reading}
+    return _table("tab-table-4-12", rows, extra_columns=columns, align=align, **fields)
 
 
 def settling_table(frame):

@@ -65,6 +65,28 @@ tab-headline:
   - [difference_text, Difference]
   - [source, Thesis source]
   align: [right, left, right, right, right, left]
+tab-listing:
+  caption: 'The modes of configuration 1: Adams''s listing (section 2.2, by damped frequency) beside the
+    model in both readings, paired by nearest eigenvalue; f undamped natural frequency, ζ damping ratio,
+    Δ model minus Adams.'
+  columns:  # the readings' columns follow (ch2_model.listing_table)
+  - [mode_text, Adams mode]
+  - [adams_frequency_hz, 'Adams: f (Hz)', 'defined .2f ']
+  - [adams_damping_pct, 'Adams: ζ (%)', 'defined .1f ']
+  wide: true
+tab-table-4-12:
+  caption: 'Table 4.12 reproduced: first natural frequency f1 and damping ratio ζ1 in the six configurations
+    of Table 2.1 (axes in degrees), the thesis''s Adams model beside the model in the {reading} reading
+    (Δ: model minus thesis) and, in the last two columns, in the {other_reading} reading.'
+  columns:  # the other reading's columns follow where the frame has them (ch2_model.table_4_12_table)
+  - [configuration, Nr., .0f]
+  - [axes_text, 'Axes 1 and 2, 3 (°)']
+  - [thesis_frequency_hz, Thesis f1 (Hz), .2f]
+  - [model_frequency_hz, Model f1 (Hz), defined .3f]
+  - [frequency_difference_pct, Δf1 (%), defined +.1f]
+  - [thesis_damping_pct, Thesis ζ1 (%), .1f]
+  - [model_damping_pct, Model ζ1 (%), defined .2f]
+  - [damping_difference_pp, Δζ1 (pp), defined +.2f]
 tab-settling-times:
   caption: 'The 2 % settling time of eq. 1.4.1 from the first mode of each configuration: on the thesis''s
     Table 4.12 values and on the model''s.'

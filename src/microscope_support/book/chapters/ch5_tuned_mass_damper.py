@@ -19,7 +19,7 @@ import pandas as pd
 
 from microscope_support.book.glance import Quantity, Row, declarations as glance_declarations, largest_difference
 from microscope_support.book.glue import NOT_DEFINED, Declared, read_declarations
-from microscope_support.book.tables import Column, declared_table, defined, finite, format_value, table, words_list
+from microscope_support.book.tables import Column, declared_table, defined, finite, format_value, words_list
 from microscope_support.thesis.headline import ThesisValue
 
 # What other modules use (the glue declarations, the rows of "Results at a glance"); the
@@ -282,15 +282,18 @@ def directions_table(frame: pd.DataFrame):
 
 
 # --------------------------------------------------------- responses, Figs 5.4 and 5.5
+#: Line style, colour and label of the dampers of Figures 5.4 and 5.5 (and of their receptances).
+_DAMPER_STYLES = {
+    "none": ("-", "red", "without TMD"),
+    "optimal": (":", "blue", '"optimal" TMD'),
+    "practical": ("--", "green", '"practical" TMD'),
+}
+
+
 def _responses(ax, results: dict, configuration: int, which):
-    styles = {
-        "none": ("-", "red", "without TMD"),
-        "optimal": (":", "blue", '"optimal" TMD'),
-        "practical": ("--", "green", '"practical" TMD'),
-    }
     for name in ("none", *which):
         r = results[(name, configuration)].response()
-        style, color, label = styles[name]
+        style, color, label = _DAMPER_STYLES[name]
         ax.plot(r.time_s, r.displacement[2] * 1e3, style, color=color, lw=2 if name == "optimal" else 1.2, label=label)
     ax.set_xlim(3.5, 12)
     ax.set_xlabel("time [s]")
@@ -389,15 +392,8 @@ def mean_settling_table(means: pd.DataFrame, definitions):
         }
         for label, key, spec in rows
     ]
-    return table(
-        pd.DataFrame(body),
-        "Mean 2 % settling time over the configurations by each definition, "
-        "without damper, with the practical damper and with the optimal dampers of Table 5.2; the "
-        "thesis's values (eq. 1.4.1 on the first mode) and the changes relative to the stand without "
-        "damper (a dash: not in the thesis).",
-        "tab-mean-settling",
-        [Column("what", "Settling time")] + [Column(n, damper_label(n)) for n in names],
-    )
+    dampers = [Column(n, damper_label(n)) for n in names]
+    return _table("tab-mean-settling", pd.DataFrame(body), extra_columns=dampers)
 
 
 def settling_values(tables: dict) -> dict:
@@ -551,15 +547,10 @@ def bode_figure(results: dict, frequencies_hz, configurations=(4, 1)):
     plt = _pyplot()
     from microscope_support.damper.stand_damper import frequency_response_mm_per_n
 
-    styles = {
-        "none": ("-", "red", "without TMD"),
-        "optimal": (":", "blue", '"optimal" TMD'),
-        "practical": ("--", "green", '"practical" TMD'),
-    }
     fig, axes = plt.subplots(1, 2, figsize=(7.6, 3.6), sharey=True)
     peaks = {}
     for ax, c in zip(axes, configurations):
-        for name, (style, color, label) in styles.items():
+        for name, (style, color, label) in _DAMPER_STYLES.items():
             h = frequency_response_mm_per_n(results[(name, c)], frequencies_hz)
             peaks[(c, name)] = float(h.max())
             ax.semilogy(frequencies_hz, h, style, color=color, label=label)

@@ -83,6 +83,12 @@ tab-directions:
   - [settling_first_mode_s, First mode (s), defined .2f]
   - [settling_envelope_s, Envelope (s), defined .2f]
   - [settling_measured_s, Measured (s), defined .2f]
+tab-mean-settling:
+  caption: 'Mean 2 % settling time over the configurations by each definition, without damper, with the
+    practical damper and with the optimal dampers of Table 5.2; the thesis''s values (eq. 1.4.1 on the
+    first mode) and the changes relative to the stand without damper (a dash: not in the thesis).'
+  columns:  # one column per damper follows (ch5_tuned_mass_damper.mean_settling_table)
+  - [what, Settling time]
 tab-release-modes:
   caption: 'The lowest modes of the release response of configuration {configuration} with the practical
     damper: frequency, damping ratio, decay rate ζω, amplitude in the microscope''s displacement relative
