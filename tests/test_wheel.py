@@ -151,6 +151,9 @@ def test_the_wheel_carries_the_package_its_data_and_its_chapters(wheel):
     assert chapters and chapters - names == set()
     assert "microscope_support/py.typed" in names
     assert "microscope_support/book/chapter_times.csv" in names  # for `chapter --list-params`
+    folder = REPO_ROOT / "src" / "microscope_support" / "book" / "chapters"
+    declared = {f"microscope_support/book/chapters/{p.name}" for p in folder.iterdir() if p.suffix in (".csv", ".yaml")}
+    assert declared and declared - names == set(), "the chapters' glue and table declarations"
     entry_points = next(name for name in names if name.endswith(".dist-info/entry_points.txt"))
     assert "microscope-support = microscope_support.cli:main" in zipfile.ZipFile(wheel).read(entry_points).decode()
 
