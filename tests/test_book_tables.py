@@ -9,6 +9,7 @@ does not define reads "not defined".
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -18,6 +19,7 @@ from microscope_support.book.glue import NOT_DEFINED
 from microscope_support.book.tables import MISSING, Column, format_value, table, table_markdown
 
 MINUS = "\u2212"
+REPO_ROOT = Path(__file__).resolve().parents[1]
 
 
 def _body_rows(markdown: str) -> list[list[str]]:
@@ -238,18 +240,18 @@ CHAPTER_STEMS = ("ch2_model", "ch3_validation", "ch4_design_studies", "ch5_tuned
 
 @pytest.mark.parametrize("stem", CHAPTER_STEMS)
 def test_every_declared_table_is_shown_by_its_chapter(stem):
-    """Each table of book/chapters/<stem>_tables.yaml is named in the chapter's module (no
-    declaration left behind), with a caption and columns of two or three texts."""
-    from pathlib import Path
-
+    """Each table of book/chapters/<stem>_tables.yaml is named in the chapter's module or
+    notebook (no declaration left behind), with a caption and columns of two or three texts."""
     from microscope_support.book import chapters
     from microscope_support.book.tables import declared_tables
 
-    source = (Path(chapters.__file__).parent / f"{stem}.py").read_text(encoding="utf-8")
+    module, notebook = Path(chapters.__file__).parent / f"{stem}.py", REPO_ROOT / "notebooks" / f"{stem}.ipynb"
+    source = module.read_text(encoding="utf-8") + notebook.read_text(encoding="utf-8").replace('\\"', '"')
     for name, spec in declared_tables(stem).items():
         assert f'"{name}"' in source, f"{stem}: table {name} is declared but not shown"
         assert spec["caption"] and set(spec) <= {"caption", "columns", "wide", "align"}, (stem, name)
-        assert all(len(c) in (2, 3) and all(isinstance(x, str) for x in c) for c in spec["columns"]), (stem, name)
+        columns = spec.get("columns", [])
+        assert all(len(c) in (2, 3) and all(isinstance(x, str) for x in c) for c in columns), (stem, name)
 
 
 def test_a_declared_table_fills_its_fields_formats_and_placeholder(monkeypatch):

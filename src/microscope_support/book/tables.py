@@ -278,7 +278,8 @@ def table(frame, caption: str, name: str, columns: Sequence[Column] | None = Non
 def declared_tables(stem: str) -> dict[str, dict]:
     """The table declarations of chapter ``stem``: ``book/chapters/<stem>_tables.yaml``, one
     entry a table (by its name), with its ``caption``, its ``columns`` (each ``[key, header]``
-    or ``[key, header, format]``) and optionally ``wide`` and ``align``."""
+    or ``[key, header, format]``; none: every column of a frame of words under its own name)
+    and optionally ``wide`` and ``align``."""
     from importlib.resources import files
 
     import yaml
@@ -323,10 +324,12 @@ def declared_table(
     if spec is None:
         raise KeyError(f"chapter {stem!r} declares no table {name!r} (book/chapters/{stem}_tables.yaml)")
     name, caption = name.format(**fields), spec["caption"].format(**fields)
-    columns = [
-        Column(key.format(**fields), header.format(**fields), _declared_format(fmt.format(**fields), formats or {}))
-        for key, header, fmt in (c if len(c) == 3 else (*c, "") for c in spec["columns"])
-    ] + list(extra_columns)
+    columns = None
+    if "columns" in spec:
+        columns = [
+            Column(key.format(**fields), header.format(**fields), _declared_format(fmt.format(**fields), formats or {}))
+            for key, header, fmt in (c if len(c) == 3 else (*c, "") for c in spec["columns"])
+        ] + list(extra_columns)
     layout = {"wide": spec.get("wide", False), "align": spec.get("align") if align is None else align}
     if placeholder is not None:
         cell, note = placeholder

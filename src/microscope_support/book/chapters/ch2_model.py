@@ -4,8 +4,9 @@
 :mod:`microscope_support.book.glue`);
 other pages use them as ``{glue:text}`../notebooks/ch2_model.ipynb::name:format` ``. The
 table functions turn the frames of :mod:`microscope_support.thesis.ch2` and
-:mod:`microscope_support.thesis.readings` into numbered book tables
-(:func:`microscope_support.book.tables.table`); the figure functions draw with
+:mod:`microscope_support.thesis.readings` into the numbered book tables that
+``ch2_model_tables.yaml`` declares (:func:`microscope_support.book.tables.declared_table`);
+the figure functions draw with
 :mod:`microscope_support.plotting`.
 
 Labels other pages can refer to: the tables ``tab-table-2-1``, ``tab-table-2-2``,

@@ -12,7 +12,8 @@ this module turns their results into what the page shows:
   :meth:`~microscope_support.book.glue.Chapter.glue_many` (NaN or None where the chapter's
   question has no answer for the design: glued as "not defined"); sentences where the page
   says in words why a value is not defined;
-* ``*_table`` functions: the chapter's numbered tables (:func:`microscope_support.book.tables.table`);
+* ``*_table`` functions: the chapter's numbered tables, declared in ``ch3_validation_tables.yaml``
+  (:func:`microscope_support.book.tables.declared_table`);
 * ``*_figure`` functions: its figures (glued with ``Chapter.glue_figure``).
 """
 

@@ -5,10 +5,12 @@ The numbers come from the library (:mod:`microscope_support.studies`, the batch 
 :mod:`microscope_support.dynamics.engine`) and the thesis layer
 (:mod:`microscope_support.thesis.ch4`); here they are put in words, tables and figures.
 Each ``*_values`` function returns the glued values of one part of the chapter
-(name -> value, the names of :data:`GLUED`). Where a question of the chapter has no answer
-for a design (a measure not defined, no valid cell, a part switched off) the value is None
-or NaN, which :class:`~microscope_support.book.glue.Chapter` glues as "not defined", and the
-sentences say so in words.
+(name -> value, the names of :data:`GLUED`); the captions and columns of its tables are
+declared in ``ch4_design_studies_tables.yaml`` (:func:`~microscope_support.book.tables.declared_table`).
+Where a question of the chapter has no answer for a design (a measure not defined, no valid
+cell, a part switched off) the value is None or NaN, which
+:class:`~microscope_support.book.glue.Chapter` glues as "not defined", and the sentences say
+so in words.
 
 Tables other pages may refer to: ``tab-ch4-table-4-4``, ``tab-ch4-table-4-5``,
 ``tab-ch4-table-4-7`` (the redistribution masks), ``tab-ch4-trends`` (section 4.1's
@@ -744,6 +746,12 @@ def combined_values(initial: pd.DataFrame, improved: pd.DataFrame, no_mass: pd.D
 def table_4_14_table(improved: pd.DataFrame):
     """Table 4.14 beside the reconstructed combined design (tab-ch4-table-4-14)."""
     return _table("tab-ch4-table-4-14", improved.reset_index())
+
+
+def identification_table(name: str, frame: pd.DataFrame):
+    """A table of the identification of Table 4.14 (``frame``: a ``display_*`` frame of
+    :mod:`microscope_support.thesis.table_4_14`, in words), as declared."""
+    return _table(name, frame)
 
 
 def subset_values(subsets: pd.DataFrame) -> dict:

@@ -127,3 +127,34 @@ tab-ch4-sobol-settling:
 tab-ch4-sobol-s:  # the same table of S
   caption: *sobol-caption
   columns: *sobol-columns
+# The tables of the identification of Table 4.14: the frames of thesis.table_4_14 are in words
+# already, shown under their own column names (no columns declared).
+tab-ch4-identification-changes:
+  caption: The changes section 4.3 allows, in the directions it allows, and their round steps (the identification
+    of Table 4.14).
+  wide: true
+tab-ch4-identification-svd:
+  caption: Singular values and leading changes of the scaled sensitivity matrix at the least-squares optimum,
+    each change in its round step; the standard deviation along each direction is that of the rounding
+    of Tables 4.12 and 4.14 alone.
+  wide: true
+tab-ch4-identification-path:
+  caption: 'The least-squares fit, the best round designs with at most one, two, three changes and the
+    best with up to four that leaves the Arm unchanged: misfit (sum of squared residuals, printed digits),
+    largest residual and the change of the mean settling time from the initial design.'
+  wide: true
+tab-ch4-identification-reproduction:
+  caption: 'Table 4.14 (thesis) beside the identified design: first natural frequency and damping ratio,
+    their difference from Table 4.14 and the difference of their rise from Table 4.12 (model minus thesis),
+    and the settling time of eq. 1.4.1.'
+  wide: true
+tab-ch4-identification-recommendations:
+  caption: The recommendations of sections 4.1-4.3 (the reconstruction's values) beside the identified
+    design, and the misfit when each is forced and the other changes refitted.
+  wide: true
+tab-ch4-identification-profiles:
+  caption: 'Misfit profiles: the round values of each change that stay inside the 95 % region of the least-squares
+    fit when the other changes are refitted.'
+tab-ch4-identification-readings:
+  caption: 'The identified design in the two readings (a dash: unchanged); identified by this book from
+    Table 4.14, not thesis values (`data/designs/table_4_14_identified.csv`).'

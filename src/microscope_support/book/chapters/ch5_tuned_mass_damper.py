@@ -3,7 +3,8 @@ the book-layer helpers only that chapter uses (its tables, figures and sentences
 
 The numbers come from the library (:mod:`microscope_support.damper`,
 :mod:`microscope_support.dynamics.settling`) and the thesis layer
-(:mod:`microscope_support.thesis.ch5`); here they are put in words, tables and figures.
+(:mod:`microscope_support.thesis.ch5`); here they are put in words, tables (their captions and
+columns declared in ``ch5_tuned_mass_damper_tables.yaml``) and figures.
 Where a question of the chapter has no answer for a design (no participating mode, a mode
 that does not decay) the helpers say so in words and the glued value
 is "not defined" (:data:`microscope_support.book.glue.NOT_DEFINED`).
