@@ -60,11 +60,6 @@ def crosscheck_values(headline: dict) -> dict:
     }
 
 
-def crosscheck_table(agreement):
-    """The agreement of the package's model with Exudyn, one row per quantity (a book table)."""
-    return _table("tab-crosscheck", agreement)
-
-
 # ---------------------------------------------------------------------------- formatting
 _SUPERSCRIPT = str.maketrans("0123456789-", "⁰¹²³⁴⁵⁶⁷⁸⁹⁻")
 
@@ -84,24 +79,6 @@ def _chosen(value) -> str:
 
 
 # ---------------------------------------------------------------------------- tables
-def table_2_1(frame):
-    """Table 2.1 with the model's angles (frame: :func:`thesis.ch2.table_2_1`)."""
-    return _table("tab-table-2-1", frame)
-
-
-def table_2_2(frame):
-    """Table 2.2, every design variable (frame: :func:`thesis.ch2.table_2_2`)."""
-    return _table("tab-table-2-2", frame)
-
-
-def reading_parameters_table(frame):
-    """What Table 2.2 leaves open, in the two readings (frame: :func:`thesis.ch2.reading_parameters`)."""
-    return _table("tab-reading-parameters", frame)
-
-
-def variants_table(frame):
-    """The chosen variant of each thing the thesis leaves implicit (frame: :func:`readings.variants_summary`)."""
-    return _table("tab-model-variants", frame)
 
 
 def headline_table(frame):
@@ -117,7 +94,7 @@ def headline_table(frame):
         (format_value(float(v), "+.1f" if u == "%" else "+.2f") + f" {u}") if math.isfinite(v) else NOT_DEFINED
         for v, u in zip(rows["difference"], rows["difference_unit"])
     ]
-    return _table("tab-headline", rows)
+    return table("tab-headline", rows)
 
 
 def listing_table(frame, readings=("literal", "updated")):
@@ -154,7 +131,7 @@ def listing_table(frame, readings=("literal", "updated")):
             Column(f"{r}_damping_difference_pp_text", "Δζ (pp)"),
         ]
     align = ["left"] + ["right"] * (len(columns) + 2)  # the mode, then numbers
-    return _table("tab-listing", rows, extra_columns=columns, align=align)
+    return table("tab-listing", rows, extra_columns=columns, align=align)
 
 
 def table_4_12_table(frame, reading: str, other_reading: str):
@@ -172,14 +149,14 @@ def table_4_12_table(frame, reading: str, other_reading: str):
         ]
     align = ["right", "left"] + ["right"] * (6 + len(columns))  # the axes in words, else numbers
     fields = {"reading": reading, "other_reading": other_reading}
-    return _table("tab-table-4-12", rows, extra_columns=columns, align=align, **fields)
+    return table("tab-table-4-12", rows, extra_columns=columns, align=align, **fields)
 
 
 def settling_table(frame):
     """The 2 % settling time of eq. 1.4.1 per configuration (frame: :func:`thesis.ch2.table_4_12`)."""
     rows = frame.copy()
     rows["difference_pct"] = (rows["model_settling_time_s"] / rows["thesis_settling_time_s"] - 1) * 100
-    return _table("tab-settling-times", rows)
+    return table("tab-settling-times", rows)
 
 
 _FRAMES = {
@@ -203,8 +180,9 @@ _FORMATS = {
     "frame_words": lambda v: _FRAMES.get(v, v),
     "velocity_words": lambda v: {"force_direction": "along the force", "magnitude": "speed"}.get(v, v),
 }
-#: A table of the chapter as book/chapters/ch2_model_tables.yaml declares it.
-_table = partial(declared_table, "ch2_model", formats=_FORMATS)
+#: A table of the chapter as book/chapters/ch2_model_tables.yaml declares it (the notebook shows a
+#: frame that needs no words added with it directly).
+table = partial(declared_table, "ch2_model", formats=_FORMATS)
 
 
 def evidence_tables(evidence: dict) -> dict:
@@ -221,7 +199,7 @@ def evidence_tables(evidence: dict) -> dict:
     }
     metrics = ("tab-ev-spring-frames", "tab-ev-support-inertia")  # they end with the four measures
     return {
-        name: _table(name, frame, extra_columns=_METRICS if name in metrics else ()) for name, frame in frames.items()
+        name: table(name, frame, extra_columns=_METRICS if name in metrics else ()) for name, frame in frames.items()
     }
 
 

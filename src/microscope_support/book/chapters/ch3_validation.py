@@ -56,8 +56,9 @@ _ESTIMATOR_WORDS = {
 
 
 GLUED: tuple[Declared, ...] = read_declarations("ch3_validation")  # book/chapters/ch3_validation.csv
-#: A table of the chapter as book/chapters/ch3_validation_tables.yaml declares it.
-_table = partial(declared_table, "ch3_validation")
+#: A table of the chapter as book/chapters/ch3_validation_tables.yaml declares it (the notebook shows a
+#: frame that needs no words added with it directly).
+table = partial(declared_table, "ch3_validation")
 
 
 # ----------------------------------------------------------------------------------------
@@ -388,12 +389,12 @@ _FUMU_METHODS = {
 # ----------------------------------------------------------------------------------------
 def static_points_table(points: pd.DataFrame, reading: str):
     """Table 3.1 beside the model in both readings."""
-    return _table("tab-static-points", points, reading=reading, other=other_reading(reading))
+    return table("tab-static-points", points, reading=reading, other=other_reading(reading))
 
 
 def com_table(com: pd.DataFrame, reading: str):
     """Table 3.2 reproduced, recomputed from Table 3.1 and beside the model."""
-    return _table("tab-static-com", com, reading=reading, other=other_reading(reading))
+    return table("tab-static-com", com, reading=reading, other=other_reading(reading))
 
 
 def _integers_as_text(frame: pd.DataFrame, column: str) -> pd.DataFrame:
@@ -404,12 +405,12 @@ def _integers_as_text(frame: pd.DataFrame, column: str) -> pd.DataFrame:
 
 def frequency_table(frequencies: pd.DataFrame, reading: str):
     """Section 3.1.2's natural frequencies beside this model."""
-    return _table("tab-frequencies", _integers_as_text(frequencies, "configuration"), reading=reading)
+    return table("tab-frequencies", _integers_as_text(frequencies, "configuration"), reading=reading)
 
 
 def damping_table(damping: pd.DataFrame):
     """The first mode's damping ratio and settling time per configuration beside Table 4.12."""
-    return _table("tab-damping", _integers_as_text(damping, "configuration"))
+    return table("tab-damping", _integers_as_text(damping, "configuration"))
 
 
 def _verdict(frame: pd.DataFrame, value_column: str) -> list[str]:
@@ -422,7 +423,7 @@ def _verdict(frame: pd.DataFrame, value_column: str) -> list[str]:
 def stiffness_table(stiffness: pd.DataFrame, tolerance_pct: float):
     """The stiffness estimators on the synthetic staircase."""
     frame = stiffness.assign(verdict=_verdict(stiffness, "estimate_n_per_m"))
-    return _table("tab-stiffness-estimators", frame, tolerance_pct=tolerance_pct)
+    return table("tab-stiffness-estimators", frame, tolerance_pct=tolerance_pct)
 
 
 def _estimates(estimates: pd.DataFrame, quantity: str) -> pd.DataFrame:
@@ -456,12 +457,7 @@ def estimates_table(estimates: pd.DataFrame, quantity: str, tolerance: float):
     """The estimators of ``quantity`` ("frequency" or "damping") on the synthetic free decay,
     against the truth (the model's first mode) and the tolerance (% or pp)."""
     fields = dict(_ESTIMATE_TABLES[quantity])
-    return _table(fields.pop("name"), _estimates(estimates, quantity), tolerance=tolerance, **fields)
-
-
-def errata_table(errata_rows: pd.DataFrame):
-    """The errata of chapter 3 and Appendix E (:func:`~.ch3_errata.errata_table`)."""
-    return _table("tab-errata-ch3", errata_rows)
+    return table(fields.pop("name"), _estimates(estimates, quantity), tolerance=tolerance, **fields)
 
 
 _GRAVITY_WORDS = {"inverted": "as printed (link above the pivot)", "none": "none", "hanging": "hanging link"}
@@ -472,7 +468,7 @@ def fumu_readings_table(readings: pd.DataFrame):
     frame = readings.assign(
         gravity=readings["gravity_model"].map(_GRAVITY_WORDS), rounded_hz=readings["natural_frequency_hz"].round(2)
     )
-    return _table("tab-fumu-readings", frame)
+    return table("tab-fumu-readings", frame)
 
 
 def _as_printed_or(format_spec: str, printed: pd.Series):
@@ -490,7 +486,7 @@ def fumu_methods_table(methods: pd.DataFrame):
     printed = methods["source"] != "this book"
     frequency = _as_printed_or(".4f", printed)(methods["frequency_hz"])
     damping = _as_printed_or(".3f", printed)(methods["damping_pct"])
-    return _table("tab-fumu-methods", methods.assign(frequency_text=frequency, damping_text=damping))
+    return table("tab-fumu-methods", methods.assign(frequency_text=frequency, damping_text=damping))
 
 
 # ----------------------------------------------------------------------------------------
@@ -510,6 +506,11 @@ def _finish(fig, axes, **grid):
         ax.grid(alpha=0.3, **grid)
     fig.tight_layout()
     return fig
+
+
+def _note(ax, text: str):
+    """``text`` in the middle of the panel ``ax``, in grey: why it shows nothing (more)."""
+    ax.text(0.5, 0.5, text, transform=ax.transAxes, ha="center", va="center", fontsize=9, color="0.3")
 
 
 def static_deflection_figure(points: pd.DataFrame, com: pd.DataFrame, explanation, design, reading: str):
@@ -624,16 +625,7 @@ def spectrum_figure(record, estimates: pd.DataFrame):
     for k, f in enumerate(record.frequencies_hz[:4]):
         ax.axvline(f, color="0.5", lw=0.8, ls=":", label="model natural frequencies" if k == 0 else None)
     if record.free_decay_clipped_fraction > 0:
-        ax.text(
-            0.5,
-            0.5,
-            "the record leaves the sensor's range:\nits spectrum is not one of the stand",
-            transform=ax.transAxes,
-            ha="center",
-            va="center",
-            fontsize=9,
-            color="0.3",
-        )
+        _note(ax, "the record leaves the sensor's range:\nits spectrum is not one of the stand")
     ax.set_xlim(1, top_hz)
     if shown.any():
         ax.set_ylim(amplitude[shown].min() * 1e3, amplitude[shown].max() * 2e3)
@@ -688,16 +680,7 @@ def envelope_figure(record):
     ):
         if result is None or clipped:
             why = "the record leaves the sensor's range" if clipped else "too few cycles"
-            ax.text(
-                0.5,
-                0.5,
-                f"{what}: not defined\n({why})",
-                transform=ax.transAxes,
-                ha="center",
-                va="center",
-                fontsize=9,
-                color="0.3",
-            )
+            _note(ax, f"{what}: not defined\n({why})")
     left.set_ylabel("displacement z [mm]")
     right.set_ylabel("amplitude [mm]")
     for ax in (left, right):

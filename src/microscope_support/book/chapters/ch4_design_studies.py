@@ -36,7 +36,6 @@ from microscope_support.book.tables import (
     declared_table,
     finite,
     format_value,
-    table,
     words_list,
 )
 from microscope_support.design import Design, load_design
@@ -77,11 +76,23 @@ COM_PANELS = [("centres of mass", ["CoM1", "CoM2", "CoM3", "CoM4"])]
 #: The variables section 4.1.2 says do "not show any correlation" with S, in words.
 UNCORRELATED_MASSES = {"M1": "the Base", "M2": "the Support", "M4": "the Yoke", "Mmic": "the microscope"}
 
-#: Axis names of the redistribution tables and figures.
+#: Axis names of the redistribution tables and figures, and the tables' names.
 REDISTRIBUTION_AXES = {
-    "horizontal": ("Arm $l_{a,x}$ [m]", "Support $l_{s,x}$", "m", "trial (Table 4.4 column by column)"),
-    "vertical": ("Support $l_{s,y}$ [m]", "Base $l_{b,y}$", "m", "trial (Table 4.5 column by column)"),
-    "mass": ("Arm [kg]", "Yoke", "kg", "trial (Table 4.7 column by column)"),
+    "horizontal": (
+        "Arm $l_{a,x}$ [m]",
+        "Support $l_{s,x}$",
+        "m",
+        "trial (Table 4.4 column by column)",
+        "tab-ch4-table-4-4",
+    ),
+    "vertical": (
+        "Support $l_{s,y}$ [m]",
+        "Base $l_{b,y}$",
+        "m",
+        "trial (Table 4.5 column by column)",
+        "tab-ch4-table-4-5",
+    ),
+    "mass": ("Arm [kg]", "Yoke", "kg", "trial (Table 4.7 column by column)", "tab-ch4-table-4-7"),
 }
 
 GROUP_WORDS = {
@@ -486,20 +497,13 @@ def redistribution_values(studies: dict[str, pd.DataFrame]) -> dict:
 
 def masks_table(study: pd.DataFrame, kind: str):
     """A thesis table of a redistribution (Table 4.4, 4.5 or 4.7) beside the model's valid cells."""
-    source = thesis_ch4.REDISTRIBUTION_TABLES[kind]
-    row_axis, column_name, unit, _ = REDISTRIBUTION_AXES[kind]
+    row_axis, column_name, unit, _, name = REDISTRIBUTION_AXES[kind]
     frame = thesis_ch4.redistribution_masks(study, kind)
     columns = [Column("row", row_axis, lambda v: f"{v:g}")]
     columns += [Column(c, f"{column_name} = {c} {unit}") for c in frame.columns if c != "row"]
-    label = source["label"].lower().replace(" ", "-").replace(".", "-")
-    return table(
-        frame,
-        f"The thesis's {source['label']} beside this model: the cells that keep the total mass and "
-        f"the position of point D. Each cell gives the thesis's mark / the model's (x: valid, –: not).",
-        f"tab-ch4-{label}",
-        columns,
-        align=["left"] + ["center"] * (len(columns) - 1),
-    )
+    align = ["left"] + ["center"] * (len(columns) - 1)
+    label = thesis_ch4.REDISTRIBUTION_TABLES[kind]["label"]
+    return table(name, frame, extra_columns=columns, align=align, label=label)
 
 
 def mass_values(studies: dict[str, pd.DataFrame], trends_s: pd.DataFrame, design: Design) -> dict:
@@ -610,8 +614,9 @@ def _sign_cell(value) -> str:
     return _SIGN_WORDS[int(value)] if finite(value) else "not defined"
 
 
-#: A table of the chapter as book/chapters/ch4_design_studies_tables.yaml declares it.
-_table = partial(declared_table, "ch4_design_studies", formats={"thesis_style": thesis_style, "sign": _sign_cell})
+#: A table of the chapter as book/chapters/ch4_design_studies_tables.yaml declares it (the notebook shows a
+#: frame that needs no words added with it directly).
+table = partial(declared_table, "ch4_design_studies", formats={"thesis_style": thesis_style, "sign": _sign_cell})
 
 
 def trend_values(comparison: pd.DataFrame) -> dict:
@@ -628,7 +633,7 @@ def trend_table(comparison: pd.DataFrame):
     """Section 4.1's statements on the trends beside the model's (tab-ch4-trends)."""
     frame = comparison.reset_index()
     frame["verdict"] = [("agrees" if a == 1 else "differs") if finite(a) else "not defined" for a in frame["agrees"]]
-    return _table("tab-ch4-trends", frame)
+    return table("tab-ch4-trends", frame)
 
 
 # --------------------------------------------------------------------------------------
@@ -701,7 +706,7 @@ def practical_ranges_table():
     frame["group_words"] = frame["group"].map(GROUP_WORDS)
     frame["unit_words"] = frame["unit"].replace({"1": "fraction of the length"}).str.replace("*", "·")
     frame["freedom"] = np.where(frame["practical_max"] > frame["practical_min"], "may change", "kept")
-    return _table("tab-ch4-practical-ranges", frame)
+    return table("tab-ch4-practical-ranges", frame)
 
 
 # --------------------------------------------------------------------------------------
@@ -711,7 +716,7 @@ def practical_ranges_table():
 
 def combined_choices_table(choices: pd.DataFrame):
     """The choices of the reconstructed combined design (tab-ch4-combined-choices)."""
-    return _table("tab-ch4-combined-choices", choices.reset_index())
+    return table("tab-ch4-combined-choices", choices.reset_index())
 
 
 def combined_values(initial: pd.DataFrame, improved: pd.DataFrame, no_mass: pd.DataFrame, configurations) -> dict:
@@ -745,13 +750,7 @@ def combined_values(initial: pd.DataFrame, improved: pd.DataFrame, no_mass: pd.D
 
 def table_4_14_table(improved: pd.DataFrame):
     """Table 4.14 beside the reconstructed combined design (tab-ch4-table-4-14)."""
-    return _table("tab-ch4-table-4-14", improved.reset_index())
-
-
-def identification_table(name: str, frame: pd.DataFrame):
-    """A table of the identification of Table 4.14 (``frame``: a ``display_*`` frame of
-    :mod:`microscope_support.thesis.table_4_14`, in words), as declared."""
-    return _table(name, frame)
+    return table("tab-ch4-table-4-14", improved.reset_index())
 
 
 def subset_values(subsets: pd.DataFrame) -> dict:
@@ -770,7 +769,7 @@ def subset_values(subsets: pd.DataFrame) -> dict:
 
 def subsets_table(subsets: pd.DataFrame, rows: int = 8):
     """The subsets of the choices closest to Table 4.14 (tab-ch4-subsets)."""
-    return _table("tab-ch4-subsets", subsets.head(rows), rows=rows)
+    return table("tab-ch4-subsets", subsets.head(rows), rows=rows)
 
 
 # --------------------------------------------------------------------------------------
@@ -947,28 +946,28 @@ _AT_BOUND = {"lower": "lower", "upper": "upper", "": "inside"}
 def optimum_table(opt=None):
     """The optimum's variables, bounds and worth (tab-ch4-optimum)."""
     if opt is None:
-        return _table("tab-ch4-optimum", placeholder=_SWITCHED_OFF)
+        return table("tab-ch4-optimum", placeholder=_SWITCHED_OFF)
     frame = opt.variables.reset_index().rename(columns={"index": "name"})
     frame["at_bound"] = frame["active"].map(_AT_BOUND)
     frame["relaxed_ok"] = frame["relaxed_feasible"].map({True: "yes", False: "no"})
-    return _table("tab-ch4-optimum", frame)
+    return table("tab-ch4-optimum", frame)
 
 
 def constraints_table(opt=None):
     """The optimum's constraints (tab-ch4-optimum-constraints)."""
     if opt is None:
-        return _table("tab-ch4-optimum-constraints", placeholder=_SWITCHED_OFF)
+        return table("tab-ch4-optimum-constraints", placeholder=_SWITCHED_OFF)
     frame = opt.constraints.reset_index()
     frame["kind_words"] = frame["kind"].map({"<=": "at most", "==": "equal"})
     frame["changeable"] = np.where(frame["can_change"], "can change it", "cannot change it")
     frame["state"] = np.where(frame["active"], "active", np.where(frame["can_change"], "inactive", "fixed"))
-    return _table("tab-ch4-optimum-constraints", frame)
+    return table("tab-ch4-optimum-constraints", frame)
 
 
 def variants_table(results: dict | None = None):
     """The optimisation variants (tab-ch4-optimisation-variants)."""
     if results is None:
-        return _table("tab-ch4-optimisation-variants", placeholder=_SWITCHED_OFF)
+        return table("tab-ch4-optimisation-variants", placeholder=_SWITCHED_OFF)
     labels = {
         "opt": "practical ranges (microscope 10 kg)",
         "robust": "the same, averaged over 9 and 12 kg",
@@ -983,7 +982,7 @@ def variants_table(results: dict | None = None):
             for k in labels
         ]
     )
-    return _table("tab-ch4-optimisation-variants", frame)
+    return table("tab-ch4-optimisation-variants", frame)
 
 
 #: The placeholder of a table a parameter of this build switched off.
@@ -1108,7 +1107,7 @@ def sobol_table(
     fields = dict(measure_words=measure_words, rows=rows, oat_measure=oat_measure, oat_unit=oat_unit)
     if ranked is None:
         placeholder = _SWITCHED_OFF if not run else ("not defined", " (Not defined for this design.)")
-        return _table(name, placeholder=placeholder, **fields)
+        return table(name, placeholder=placeholder, **fields)
     frame = ranked.head(rows).reset_index().rename(columns={"index": "variable"})
     frame["group_words"] = frame["group"].map(GROUP_WORDS)
     frame["s1_text"] = [_plus_minus(a, b) for a, b in zip(frame["S1"], frame["S1_conf"])]
@@ -1116,7 +1115,7 @@ def sobol_table(
     separated = indices["separated_from_next"].reindex(frame["variable"]).to_numpy()
     frame["separated"] = np.where(separated, "clear of it", "overlaps")
     frame["oat_rank"] = frame["oat_rank"].astype(int)
-    return _table(name, frame, **fields)
+    return table(name, frame, **fields)
 
 
 def sobol_tables(ts_table, s_table, sobol: dict | None, run: bool = True) -> tuple:
@@ -1186,8 +1185,8 @@ def practical_sobol_table(result: dict | None):
     """The Sobol ranking over the practical ranges beside the chapter 4 ranking
     (tab-ch4-sobol-practical)."""
     if result is None:
-        return _table("tab-ch4-sobol-practical", placeholder=(NOT_RUN, " (Not run in this build.)"))
-    return _table("tab-ch4-sobol-practical", result["table"])
+        return table("tab-ch4-sobol-practical", placeholder=(NOT_RUN, " (Not run in this build.)"))
+    return table("tab-ch4-sobol-practical", result["table"])
 
 
 def errata_values() -> dict:

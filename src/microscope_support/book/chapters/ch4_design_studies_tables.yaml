@@ -3,6 +3,16 @@
 # columns ([frame column, header in words with unit, format]) and optionally wide and align.
 # The chapter fills the {fields}; a format is a format spec, "defined SPEC [MISSING]" (a
 # number or "not defined"), "code" (code font) or a name of the chapter module's formats.
+tab-ch4-table-4-4:
+  caption: &masks-caption 'The thesis''s {label} beside this model: the cells that keep the total mass and
+    the position of point D. Each cell gives the thesis''s mark / the model''s (x: valid, –: not).'
+  columns: []  # the rows' axis and a column per column of cells follow (ch4_design_studies.masks_table)
+tab-ch4-table-4-5:
+  caption: *masks-caption
+  columns: []
+tab-ch4-table-4-7:
+  caption: *masks-caption
+  columns: []
 tab-ch4-trends:
   caption: 'The statements of section 4.1 on the trends beside the model, configuration 4: the trend of
     S as the variable rises (thesis and model), the range of S over the levels (of its mean), the trend

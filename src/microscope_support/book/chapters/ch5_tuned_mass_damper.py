@@ -29,8 +29,9 @@ __all__ = ["GLUED", "GLANCE"]
 
 
 GLUED: tuple[Declared, ...] = read_declarations("ch5_tuned_mass_damper")  # book/chapters/ch5_tuned_mass_damper.csv
-#: A table of the chapter as book/chapters/ch5_tuned_mass_damper_tables.yaml declares it.
-_table = partial(declared_table, "ch5_tuned_mass_damper")
+#: A table of the chapter as book/chapters/ch5_tuned_mass_damper_tables.yaml declares it (the notebook shows a
+#: frame that needs no words added with it directly).
+table = partial(declared_table, "ch5_tuned_mass_damper")
 
 #: How the chapter names its dampers (keys of the performance tables) in tables and prose.
 DAMPER_LABELS = {"none": "no damper", "practical": "practical (Table 5.3)"}
@@ -112,12 +113,7 @@ def sdof_table(t51: pd.DataFrame):
                 "modal": format_value(r["modal"], computed),
             }
         )
-    return _table("tab-sdof", pd.DataFrame(rows))
-
-
-def rayleigh_table(rayleigh: pd.DataFrame):
-    """The terms of eq. 5.1.6 from the model."""
-    return _table("tab-rayleigh", rayleigh)
+    return table("tab-sdof", pd.DataFrame(rows))
 
 
 # ------------------------------------------------------------------------ Table 5.2
@@ -161,7 +157,7 @@ def table_5_2_table(t52: pd.DataFrame):
                 "model": format_value(r["model"], computed),
             }
         )
-    return _table("tab-table-5-2", pd.DataFrame(rows))
+    return table("tab-table-5-2", pd.DataFrame(rows))
 
 
 # ------------------------------------------------- section 5.2: range, line diagram
@@ -182,7 +178,7 @@ def module_range_table(module: pd.DataFrame):
     frame = module.reset_index()
     frame.columns = [str(c) for c in frame.columns]
     masses = [Column(str(m), f"Model, {m:g} kg (Hz)", ".2f") for m in module.columns if m != "thesis"]
-    return _table("tab-module-range", frame, extra_columns=masses)
+    return table("tab-module-range", frame, extra_columns=masses)
 
 
 def six_percent_values(check: pd.DataFrame, damper, frequency_range_hz, green: dict) -> dict:
@@ -209,7 +205,7 @@ def six_percent_table(check: pd.DataFrame, claim: float):
         min_pct=100 * check["min_added_damping"],
         verdict=["holds" if h else "does not hold" for h in check["holds"]],
     )
-    return _table("tab-six-percent", frame, claim_pct=100 * claim)
+    return table("tab-six-percent", frame, claim_pct=100 * claim)
 
 
 def line_diagram_figure(
@@ -256,14 +252,11 @@ def line_diagram_figure(
 
 
 # ------------------------------------------------------- Table 5.4 and the directions
-def table_5_4_table(t54: pd.DataFrame):
-    """Table 5.4 reproduced."""
-    return _table("tab-table-5-4", t54)
 
 
 def optimal_six_table(t_optimal: pd.DataFrame, mu: float = 0.10):
     """The "optimal" damper of Table 5.2 in the configurations, beside Table 5.4's practical damper."""
-    return _table("tab-optimal-six", t_optimal, mu_text=mass_ratio_text(mu))
+    return table("tab-optimal-six", t_optimal, mu_text=mass_ratio_text(mu))
 
 
 def directions_frame(tables: dict) -> pd.DataFrame:
@@ -275,11 +268,6 @@ def directions_values(frame: pd.DataFrame) -> dict:
     """The largest difference of the measured settling time between the direction options."""
     wide = frame.pivot(index="configuration", columns="directions", values="settling_measured_s")
     return {"directions_max_measured_diff_s": float((wide.max(axis=1) - wide.min(axis=1)).max(skipna=False))}
-
-
-def directions_table(frame: pd.DataFrame):
-    """The practical damper with its springs along each choice of directions."""
-    return _table("tab-directions", frame)
 
 
 # --------------------------------------------------------- responses, Figs 5.4 and 5.5
@@ -394,7 +382,7 @@ def mean_settling_table(means: pd.DataFrame, definitions):
         for label, key, spec in rows
     ]
     dampers = [Column(n, damper_label(n)) for n in names]
-    return _table("tab-mean-settling", pd.DataFrame(body), extra_columns=dampers)
+    return table("tab-mean-settling", pd.DataFrame(body), extra_columns=dampers)
 
 
 def settling_values(tables: dict) -> dict:
@@ -423,7 +411,7 @@ def release_modes_table(release: pd.DataFrame, configuration: int, rows: int = 1
         reaches=["reaches it" if p else "below" for p in release.head(rows)["participating"]],
         kind=["oscillates" if u else "overdamped" for u in release.head(rows)["underdamped"]],
     )
-    return _table("tab-release-modes", frame, configuration=configuration)
+    return table("tab-release-modes", frame, configuration=configuration)
 
 
 def release_note(release: pd.DataFrame) -> str:
@@ -497,7 +485,7 @@ def defined_note(tables: dict, definitions) -> str:
 def definitions_table(practical: pd.DataFrame, definitions):
     """The practical damper in each configuration: first mode and every settling time."""
     times = [Column(f"settling_{d}_s", DEFINITION_HEADERS[d], defined(".2f")) for d in definitions]
-    return _table("tab-definitions", practical, extra_columns=times)
+    return table("tab-definitions", practical, extra_columns=times)
 
 
 def envelope_figure(result, band: float):
@@ -664,9 +652,9 @@ def damper_hardware_values(hardware: pd.DataFrame) -> dict:
 def damper_hardware_table(hardware: pd.DataFrame):
     """tab-damper-hardware: springs, dampers, stroke and balance of each damper."""
     if hardware.empty:
-        return _table("tab-damper-hardware", placeholder=(NOT_DEFINED, ""))
+        return table("tab-damper-hardware", placeholder=(NOT_DEFINED, ""))
     shown = hardware.assign(damper=hardware["damper"].str.replace("robust mu=", "robust, μ = ", regex=False))
-    return _table("tab-damper-hardware", shown)
+    return table("tab-damper-hardware", shown)
 
 
 def robust_note(robust: dict) -> str:
@@ -697,13 +685,13 @@ def robust_table(comparison: pd.DataFrame):
         label=[_ROBUST_LABELS.get(n, damper_label(n)) for n in comparison["damper"]],
         worst_case=_worst_cases(comparison),
     )
-    return _table("tab-robust", frame)
+    return table("tab-robust", frame)
 
 
 def tradeoff_table(tradeoff: pd.DataFrame):
     """The robust designs of the trade-off (no timings: the same inputs give the same table)."""
     frame = tradeoff.assign(mu_text=[mass_ratio_text(m) for m in tradeoff["mu"]], worst_case=_worst_cases(tradeoff))
-    return _table("tab-tradeoff", frame)
+    return table("tab-tradeoff", frame)
 
 
 def _worst_cases(frame: pd.DataFrame) -> list[str]:
