@@ -26,8 +26,8 @@ from microscope_support.book.glue import NOT_DEFINED, Declared
 from microscope_support.book.tables import format_value
 from microscope_support.thesis.headline import ThesisValue, column_range, thesis_value
 
-__all__ = ["Quantity", "Row", "VERDICTS", "CELLS", "largest_difference", "cell_name", "declarations", "row_cells"]
-__all__ += ["summary", "glue_rows"]
+__all__ = ["Quantity", "Row", "VERDICTS", "CELLS", "single_row", "largest_difference", "cell_name", "declarations"]
+__all__ += ["row_cells", "summary", "glue_rows"]
 
 #: The verdicts a row can carry, in words.
 VERDICTS = ("reproduced", "differs, explained", "thesis erratum", "beyond the thesis", NOT_DEFINED)
@@ -91,6 +91,28 @@ class Row:
     @property
     def cells(self) -> tuple[str, ...]:
         return ("book",) if self.beyond else CELLS
+
+
+def single_row(key: str, name: str, thesis, *comparison, if_differs: str = "differs, explained", **options) -> Row:
+    """A row of one quantity: the glued value ``name`` against the thesis's.
+
+    Parameters
+    ----------
+    key : str
+        The row's key.
+    name : str
+        The glue name of the book's value.
+    thesis : str or tuple of ThesisValue
+        The name of a thesis scalar (:meth:`ThesisValue.scalar`), or the thesis values.
+    *comparison
+        :class:`Quantity`'s format, difference, tolerance and difference format.
+    if_differs : str
+        The row's verdict outside the tolerance.
+    **options
+        Further fields of the :class:`Quantity`.
+    """
+    values = (ThesisValue.scalar(thesis),) if isinstance(thesis, str) else tuple(thesis)
+    return Row(key, (Quantity((name,), values, *comparison, **options),), if_differs)
 
 
 def largest_difference(name: str, table: str, column: str, unit: str, *comparison) -> Quantity:

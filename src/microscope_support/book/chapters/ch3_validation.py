@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from contextlib import suppress
 from dataclasses import replace
 from functools import partial
 
@@ -646,14 +647,10 @@ def envelope_figure(record):
     clipped = record.free_decay_clipped_fraction > 0
     envelope = decrement = None
     if not clipped:  # a clipped record is not one of the stand
-        try:
+        with suppress(laser.EstimationError):  # too few cycles: left undrawn, said in words
             envelope = laser.hertz_envelope_damping(decay, fs)
-        except laser.EstimationError:
-            pass
-        try:
+        with suppress(laser.EstimationError):
             decrement = laser.damping_from_log_decrement(decay, fs)
-        except laser.EstimationError:
-            pass
     if envelope is not None:
         curve = laser.hertz_envelope(
             time_after, envelope.initial_amplitude_m, envelope.envelope_zeta, envelope.peak_frequency_hz

@@ -27,7 +27,7 @@ from functools import partial
 import numpy as np
 import pandas as pd
 
-from microscope_support.book.glance import Quantity, Row, declarations as glance_declarations
+from microscope_support.book.glance import Quantity, Row, declarations as glance_declarations, single_row
 from microscope_support.book.glue import Declared, read_declarations
 from microscope_support.book.tables import (
     MISSING,
@@ -46,7 +46,6 @@ from microscope_support.model.matrices import check_configurations
 from microscope_support.studies import sweeps
 from microscope_support.thesis import ch4 as thesis_ch4
 from microscope_support.thesis.comparison import thesis_settling_times
-from microscope_support.thesis.headline import ThesisValue
 
 # What other modules use (the glue declarations, the rows of "Results at a glance"); the
 # notebook calls the rest by name: book internals, not API.
@@ -1203,31 +1202,9 @@ def errata_values() -> dict:
 #: One row for the thesis's headline -17.5 % (issue 17): the book's value is what the
 #: recommendations of sections 4.1-4.3 give within their own limits.
 GLANCE: tuple[Row, ...] = (
-    Row(
-        "mmic12",
-        (
-            Quantity(
-                ("f1_mmic12_hz",),
-                (ThesisValue.scalar("first_frequency_mmic_12kg_config4_hz"),),
-                ".2f",
-                "relative",
-                2.5,
-                "+.1f",
-            ),
-        ),
-    ),
-    Row(
-        "t414-change",
-        (
-            Quantity(
-                ("combined_change_pct",),
-                (ThesisValue.scalar("improved_settling_time_change_pct"),),
-                ".1f",
-                "absolute",
-                3.0,
-                "+.1f",
-            ),
-        ),
+    single_row("mmic12", "f1_mmic12_hz", "first_frequency_mmic_12kg_config4_hz", ".2f", "relative", 2.5, "+.1f"),
+    single_row(
+        "t414-change", "combined_change_pct", "improved_settling_time_change_pct", ".1f", "absolute", 3.0, "+.1f"
     ),
     Row("optimisation", (Quantity(("opt_change_pct",), (), ".1f", "absolute"),), beyond=True),
     Row("sobol", (Quantity(("sobol_first_ts",), kind="text"),), beyond=True),

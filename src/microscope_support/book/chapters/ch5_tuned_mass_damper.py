@@ -18,10 +18,11 @@ from functools import partial
 import numpy as np
 import pandas as pd
 
-from microscope_support.book.glance import Quantity, Row, declarations as glance_declarations, largest_difference
+from microscope_support.book.glance import Quantity, Row, largest_difference, single_row
+from microscope_support.book.glance import declarations as glance_declarations
 from microscope_support.book.glue import NOT_DEFINED, Declared, read_declarations
 from microscope_support.book.tables import Column, declared_table, defined, finite, format_value, words_list
-from microscope_support.thesis.headline import ThesisValue
+from microscope_support.thesis.headline import ThesisValue, thesis_value
 
 # What other modules use (the glue declarations, the rows of "Results at a glance"); the
 # notebook calls the rest by name: book internals, not API.
@@ -336,15 +337,15 @@ def responses_note(results: dict, configurations=(4, 1)) -> str:
 
 
 # ---------------------------------------------------------------- settling times
+def _at(frame: pd.DataFrame, name: str, column: str) -> float | None:
+    """``frame.loc[name, column]`` as a float; None where ``frame`` has no row ``name`` (a damper
+    this build did not design)."""
+    return float(frame.loc[name, column]) if name in frame.index else None
+
+
 def mean_settling_values(means: pd.DataFrame) -> dict:
     """Glued means from :func:`thesis.ch5.mean_settling_table` (None where a damper is absent)."""
-    m = means.set_index("damper")
-
-    def at(name, column):
-        return float(m.loc[name, column]) if name in m.index else None
-
-    from microscope_support.thesis.headline import ThesisValue, thesis_value
-
+    at = partial(_at, means.set_index("damper"))
     return {
         "mean_first_practical": at("practical", "first_mode"),
         "mean_first_none": at("none", "first_mode"),
@@ -578,9 +579,7 @@ def robust_values(comparison: pd.DataFrame, robust: dict) -> dict:
     # a tuning whose worst case never settles (a mode that does not decay) is no answer
     settles = bool(r01) and has and finite(cmp.loc["robust mu=0.1", "worst_envelope_s"])
 
-    def at(name, column):
-        return float(cmp.loc[name, column]) if name in cmp.index else None
-
+    at = partial(_at, cmp)
     return {
         "worst_envelope_practical": at("practical", "worst_envelope_s"),
         "worst_measured_practical": at("practical", "worst_measured_s"),
@@ -804,13 +803,6 @@ def sensitivity_values(maps: dict) -> dict:
 
 
 # ---------------------------------------------------------------------------- results at a glance
-def _row(key: str, name: str, thesis, *comparison, if_differs: str = "differs, explained", **options) -> Row:
-    """A row of one quantity: the glued ``name`` against ``thesis`` (a scalar's name, or thesis
-    values); ``comparison`` and ``options`` as :class:`Quantity` takes them."""
-    values = (ThesisValue.scalar(thesis),) if isinstance(thesis, str) else thesis
-    return Row(key, (Quantity((name,), values, *comparison, **options),), if_differs)
-
-
 def _t5(table: str, column: str, key: tuple) -> tuple[ThesisValue]:
     return (ThesisValue(table, column, key),)
 
@@ -820,13 +812,13 @@ _ERRATUM = "thesis erratum"
 
 #: The chapter's rows of "Results at a glance" (book/results.md; :mod:`microscope_support.book.glance`).
 GLANCE: tuple[Row, ...] = (
-    _row("t51-m1", "m1_model", _t5(_T51, "value", ("quantity", "m1")), ".1f", "relative", 8.0, "+.1f"),
-    _row("t51-f1", "f1_sdof_model", _t5(_T51, "value", ("quantity", "omega1")), ".2f", "relative", 4.0, "+.1f"),
-    _row("t52-zeta2", "zeta2_opt_mu01", _t5(_T52, "zeta2_opt", ("mu", 0.10)), ".3f", "absolute", 0.0005, "+.5f"),
-    _row(
+    single_row("t51-m1", "m1_model", _t5(_T51, "value", ("quantity", "m1")), ".1f", "relative", 8.0, "+.1f"),
+    single_row("t51-f1", "f1_sdof_model", _t5(_T51, "value", ("quantity", "omega1")), ".2f", "relative", 4.0, "+.1f"),
+    single_row("t52-zeta2", "zeta2_opt_mu01", _t5(_T52, "zeta2_opt", ("mu", 0.10)), ".3f", "absolute", 0.0005, "+.5f"),
+    single_row(
         "t52-k2", "k2_mu01", _t5(_T52, "k2_n_per_m", ("mu", 0.10)), ".0f", "absolute", 0.5, "+.0f", if_differs=_ERRATUM
     ),
-    _row(
+    single_row(
         "six-percent",
         "added_min_eig_pct",
         "tmd_bierum_min_added_damping_pct",
@@ -847,8 +839,8 @@ GLANCE: tuple[Row, ...] = (
             largest_difference("t54_max_damp_diff_pp", _T54, "damping_ratio_pct", "%", ".1f", "absolute", 1.5, ".2f"),
         ),
     ),
-    _row("t54-mean", "mean_first_practical", "tmd_practical_settling_time_s", ".2f", "relative", 5.0, "+.1f"),
-    _row(
+    single_row("t54-mean", "mean_first_practical", "tmd_practical_settling_time_s", ".2f", "relative", 5.0, "+.1f"),
+    single_row(
         "t54-change",
         "reduction_first_practical",
         "tmd_practical_settling_time_change_pct",
@@ -857,9 +849,9 @@ GLANCE: tuple[Row, ...] = (
         3.0,
         "+.1f",
     ),
-    _row("mu005-mean", "mean_first_opt005", "tmd_optimal_mu005_settling_time_s", ".2f", "relative", 5.0, "+.1f"),
-    _row("mu001-mean", "mean_first_opt001", "tmd_optimal_mu001_settling_time_s", ".2f", "relative", 5.0, "+.1f"),
-    _row(
+    single_row("mu005-mean", "mean_first_opt005", "tmd_optimal_mu005_settling_time_s", ".2f", "relative", 5.0, "+.1f"),
+    single_row("mu001-mean", "mean_first_opt001", "tmd_optimal_mu001_settling_time_s", ".2f", "relative", 5.0, "+.1f"),
+    single_row(
         "mu005-change",
         "erratum_mu005_reduction_pct",
         "tmd_optimal_mu005_settling_time_reduction_pct",
