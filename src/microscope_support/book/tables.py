@@ -14,14 +14,18 @@ each column has its own format (the thesis's precision); booleans, index columns
 internal keys never reach the page; a missing value shows as an en dash, a value the
 chapter's question does not define as "not defined". Wide tables scroll inside their own
 box (the ``table-wide`` class) instead of running under the sidebar.
+
+A chapter's tables are declared as data, ``book/chapters/<stem>_tables.yaml`` (caption,
+columns, layout; :func:`declared_tables`), and shown with :func:`declared_table`.
 """
 
 from __future__ import annotations
 
 import math
 import re
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from functools import cache
 from pathlib import Path
 
 import numpy as np
@@ -30,6 +34,8 @@ import pandas as pd
 __all__ = [
     "Column",
     "table",
+    "declared_table",
+    "declared_tables",
     "table_markdown",
     "table_csv",
     "write_table_data",
@@ -259,20 +265,77 @@ class _BookTable:
         return self.markdown
 
 
-def table(
-    frame,
-    caption: str,
-    name: str,
-    columns: Sequence[Column] | None = None,
-    wide: bool = False,
-    align: Sequence[str] | None = None,
-):
+def table(frame, caption: str, name: str, columns: Sequence[Column] | None = None, **layout):
     """A numbered book table as a displayable ``text/markdown`` object, with a link to its
-    data as CSV (written by the build, :func:`write_table_data`); ``columns`` as in
-    :func:`table_markdown`."""
+    data as CSV (written by the build, :func:`write_table_data`); ``columns`` and ``layout``
+    (``wide``, ``align``) as in :func:`table_markdown`."""
     columns = [Column(c, c) for c in frame.columns] if columns is None else columns
-    markdown = table_markdown(frame, caption, name, columns, wide=wide, align=align)
+    markdown = table_markdown(frame, caption, name, columns, **layout)
     return _BookTable(markdown + "\n" + _download_link(name) + "\n", name, table_csv(frame, columns))
+
+
+@cache
+def declared_tables(stem: str) -> dict[str, dict]:
+    """The table declarations of chapter ``stem``: ``book/chapters/<stem>_tables.yaml``, one
+    entry a table (by its name), with its ``caption``, its ``columns`` (each ``[key, header]``
+    or ``[key, header, format]``; none: every column of a frame of words under its own name)
+    and optionally ``wide`` and ``align``."""
+    from importlib.resources import files
+
+    import yaml
+
+    text = files("microscope_support.book.chapters").joinpath(f"{stem}_tables.yaml").read_text(encoding="utf-8")
+    return yaml.safe_load(text)
+
+
+def _declared_format(spec: str, formats: Mapping[str, Callable[[object], str]]):
+    """A column format of a declaration: a name of ``formats`` (or ``code``), ``"defined
+    SPEC [MISSING]"`` for :func:`defined`, else a format spec."""
+    if spec in formats:
+        return formats[spec]
+    if spec == "code":
+        return code
+    if spec.startswith("defined "):
+        return defined(*spec.split(" ", 2)[1:])
+    return spec
+
+
+def declared_table(
+    stem: str,
+    name: str,
+    frame=None,
+    formats: Mapping[str, Callable[[object], str]] | None = None,
+    placeholder: tuple[str, str] | None = None,
+    extra_columns: Sequence[Column] = (),
+    align: Sequence[str] | None = None,
+    **fields,
+):
+    """Table ``name`` of chapter ``stem`` as its declaration says (:func:`declared_tables`),
+    on ``frame``.
+
+    ``fields`` fill the ``{placeholders}`` of the name, caption, keys, headers and formats
+    (:meth:`str.format`); ``formats`` are the chapter's named column formats;
+    ``extra_columns`` follow the declared ones; ``align`` replaces the declared alignment
+    (for a table whose columns the chapter adds). ``placeholder`` (cell text, caption note)
+    stands for a table that was not computed: one row of that text under the same headers,
+    the note after the caption.
+    """
+    spec = declared_tables(stem).get(name)
+    if spec is None:
+        raise KeyError(f"chapter {stem!r} declares no table {name!r} (book/chapters/{stem}_tables.yaml)")
+    name, caption = name.format(**fields), spec["caption"].format(**fields)
+    columns = None
+    if "columns" in spec:
+        columns = [
+            Column(key.format(**fields), header.format(**fields), _declared_format(fmt.format(**fields), formats or {}))
+            for key, header, fmt in (c if len(c) == 3 else (*c, "") for c in spec["columns"])
+        ] + list(extra_columns)
+    layout = {"wide": spec.get("wide", False), "align": spec.get("align") if align is None else align}
+    if placeholder is not None:
+        cell, note = placeholder
+        frame = pd.DataFrame([{c.key: cell for c in columns}])
+        columns, caption, layout = [Column(c.key, c.header) for c in columns], caption + note, {}
+    return table(frame, caption, name, columns, **layout)
 
 
 def write_table_data(notebooks: Sequence, html_static: Path) -> list[Path]:

@@ -12,7 +12,8 @@ this module turns their results into what the page shows:
   :meth:`~microscope_support.book.glue.Chapter.glue_many` (NaN or None where the chapter's
   question has no answer for the design: glued as "not defined"); sentences where the page
   says in words why a value is not defined;
-* ``*_table`` functions: the chapter's numbered tables (:func:`microscope_support.book.tables.table`);
+* ``*_table`` functions: the chapter's numbered tables, declared in ``ch3_validation_tables.yaml``
+  (:func:`microscope_support.book.tables.declared_table`);
 * ``*_figure`` functions: its figures (glued with ``Chapter.glue_figure``).
 """
 
@@ -20,52 +21,23 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from contextlib import suppress
 from dataclasses import replace
+from functools import partial
 
 import numpy as np
 import pandas as pd
 
 from microscope_support.book.glance import Quantity, Row, declarations as glance_declarations
 from microscope_support.book.glue import Declared, read_declarations
-from microscope_support.book.tables import Column, format_value, table
+from microscope_support.book.tables import declared_table, format_value
 from microscope_support.signals import fumu, laser
 from microscope_support.thesis import appendix_e, fumu_comparison, static_equalisation
 from microscope_support.thesis.headline import ThesisValue, table_3_2_ratio_range
 
-__all__ = [
-    "GLANCE",
-    "GLUED",
-    "READINGS",
-    "other_reading",
-    "both_readings",
-    "SYNTHETIC",
-    "static_point_values",
-    "com_values",
-    "compliance_values",
-    "frequency_values",
-    "damping_values",
-    "sensor_values",
-    "record_values",
-    "stiffness_values",
-    "estimator_values",
-    "fumu_values",
-    "static_points_table",
-    "com_table",
-    "frequency_table",
-    "damping_table",
-    "stiffness_table",
-    "estimates_table",
-    "errata_table",
-    "fumu_readings_table",
-    "fumu_methods_table",
-    "static_deflection_figure",
-    "damping_figure",
-    "release_record_figure",
-    "staircase_figure",
-    "spectrum_figure",
-    "envelope_figure",
-    "fumu_readings_figure",
-]
+# What other modules use (the glue declarations, the rows of "Results at a glance"); the
+# notebook calls the rest by name: book internals, not API.
+__all__ = ["GLUED", "GLANCE"]
 
 #: The two model readings (book/model-readings.md).
 READINGS = ("literal", "updated")
@@ -85,6 +57,9 @@ _ESTIMATOR_WORDS = {
 
 
 GLUED: tuple[Declared, ...] = read_declarations("ch3_validation")  # book/chapters/ch3_validation.csv
+#: A table of the chapter as book/chapters/ch3_validation_tables.yaml declares it (the notebook shows a
+#: frame that needs no words added with it directly).
+table = partial(declared_table, "ch3_validation")
 
 
 # ----------------------------------------------------------------------------------------
@@ -381,7 +356,7 @@ def fumu_values(readings: pd.DataFrame, methods: pd.DataFrame) -> dict:
     """Section 3.2 (:func:`~.fumu_comparison.fumu_reading_table`, :func:`~.fumu_comparison.fumu_method_table`)."""
     table_3_3 = fumu_comparison.table_3_3()
     by_key = methods.set_index("key")
-    return {
+    values = {
         "fumu_measured_hz": table_3_3["f_n"],
         "fumu_measured_pct": table_3_3["zeta"],
         "fumu_k_rot_printed": table_3_3["k_rot"],
@@ -391,18 +366,23 @@ def fumu_values(readings: pd.DataFrame, methods: pd.DataFrame) -> dict:
         "fumu_rounding_count": int(readings["rounds_to_printed"].sum()),
         "fumu_eq_3_2_1_hz": by_key.loc["eq_3_2_1", "frequency_hz"],
         "fumu_linear_hz": by_key.loc["linear", "frequency_hz"],
-        "fumu_eq_3_2_2_hz": by_key.loc["eq_3_2_2_exact", "frequency_hz"],
-        "fumu_eq_3_2_2_pct": by_key.loc["eq_3_2_2_exact", "damping_pct"],
-        "fumu_laser_fit_hz": by_key.loc["eq_3_2_2_laser_fit", "frequency_hz"],
-        "fumu_laser_fit_pct": by_key.loc["eq_3_2_2_laser_fit", "damping_pct"],
-        "fumu_laser_logdec_hz": by_key.loc["eq_3_2_2_laser_logdec", "frequency_hz"],
-        "fumu_laser_logdec_pct": by_key.loc["eq_3_2_2_laser_logdec", "damping_pct"],
-        "fumu_matlab_printed_hz": by_key.loc["matlab_printed", "frequency_hz"],
-        "fumu_matlab_printed_pct": by_key.loc["matlab_printed", "damping_pct"],
-        "fumu_adams_hz": by_key.loc["adams", "frequency_hz"],
-        "fumu_adams_pct": by_key.loc["adams", "damping_pct"],
         "fumu_adams_error_pct": by_key.loc["adams", "frequency_error_pct"],
     }
+    for name, key in _FUMU_METHODS.items():  # frequency and damping ratio of each
+        values[f"fumu_{name}_hz"] = by_key.loc[key, "frequency_hz"]
+        values[f"fumu_{name}_pct"] = by_key.loc[key, "damping_pct"]
+    return values
+
+
+#: The glue names of the FUMU methods whose frequency and damping ratio the page shows, and
+#: their keys in :func:`~.fumu_comparison.fumu_method_table`.
+_FUMU_METHODS = {
+    "eq_3_2_2": "eq_3_2_2_exact",
+    "laser_fit": "eq_3_2_2_laser_fit",
+    "laser_logdec": "eq_3_2_2_laser_logdec",
+    "matlab_printed": "matlab_printed",
+    "adams": "adams",
+}
 
 
 # ----------------------------------------------------------------------------------------
@@ -410,47 +390,12 @@ def fumu_values(readings: pd.DataFrame, methods: pd.DataFrame) -> dict:
 # ----------------------------------------------------------------------------------------
 def static_points_table(points: pd.DataFrame, reading: str):
     """Table 3.1 beside the model in both readings."""
-    other = other_reading(reading)
-    return table(
-        points,
-        "Table 3.1 (measured static deflection in z, configuration 4, "
-        "F_z = −10 N) beside the model in both readings; ratio = measured / model.",
-        "tab-static-points",
-        [
-            Column("point", "Point"),
-            Column("measured_mm", "Measured (mm)", ".2f"),
-            Column(f"model_{reading}_mm", f"Model, {reading} (mm)", ".3f"),
-            Column(f"ratio_{reading}", f"Ratio, {reading}", ".2f"),
-            Column(f"model_{other}_mm", f"Model, {other} (mm)", ".3f"),
-            Column(f"ratio_{other}", f"Ratio, {other}", ".2f"),
-        ],
-    )
+    return table("tab-static-points", points, reading=reading, other=other_reading(reading))
 
 
 def com_table(com: pd.DataFrame, reading: str):
     """Table 3.2 reproduced, recomputed from Table 3.1 and beside the model."""
-    other = other_reading(reading)
-    return table(
-        com,
-        "Table 3.2 reproduced: the thesis's measured column, the same recomputed "
-        "from Table 3.1 and their difference, the thesis's modelled column, this model "
-        "(difference against the thesis's model; ratio = thesis measured / model) and "
-        "the thesis's own ratio.",
-        "tab-static-com",
-        [
-            Column("body", "Centre of mass of"),
-            Column("thesis_measured_mm", "Measured, Table 3.2 (mm)", ".2f"),
-            Column("recomputed_measured_mm", "Recomputed from Table 3.1 (mm)", ".3f"),
-            Column("measured_difference_mm", "Difference (mm)", "+.3f"),
-            Column("thesis_model_mm", "Modelled, Table 3.2 (mm)", ".2f"),
-            Column(f"model_{reading}_mm", f"Model, {reading} (mm)", ".3f"),
-            Column(f"model_{reading}_difference_pct", "Difference (%)", "+.1f"),
-            Column(f"ratio_{reading}", f"Ratio, {reading}", ".2f"),
-            Column(f"model_{other}_mm", f"Model, {other} (mm)", ".3f"),
-            Column("thesis_ratio", "Ratio, Table 3.2", ".2f"),
-        ],
-        wide=True,
-    )
+    return table("tab-static-com", com, reading=reading, other=other_reading(reading))
 
 
 def _integers_as_text(frame: pd.DataFrame, column: str) -> pd.DataFrame:
@@ -461,40 +406,12 @@ def _integers_as_text(frame: pd.DataFrame, column: str) -> pd.DataFrame:
 
 def frequency_table(frequencies: pd.DataFrame, reading: str):
     """Section 3.1.2's natural frequencies beside this model."""
-    return table(
-        _integers_as_text(frequencies, "configuration"),
-        f"Natural frequencies of section 3.1.2: measured, the thesis's "
-        f"model and this model ({reading} reading); errors against the measurement.",
-        "tab-frequencies",
-        [
-            Column("mode", "Mode"),
-            Column("configuration", "Configuration"),
-            Column("measured_hz", "Measured (Hz)", ".2f"),
-            Column("thesis_model_hz", "Thesis's model (Hz)", ".2f"),
-            Column("model_hz", "This model (Hz)", ".3f"),
-            Column("thesis_model_error_pct", "Thesis's model error (%)", "+.1f"),
-            Column("model_error_pct", "This model error (%)", "+.1f"),
-        ],
-    )
+    return table("tab-frequencies", _integers_as_text(frequencies, "configuration"), reading=reading)
 
 
 def damping_table(damping: pd.DataFrame):
     """The first mode's damping ratio and settling time per configuration beside Table 4.12."""
-    return table(
-        _integers_as_text(damping, "configuration"),
-        "Damping ratio of the first mode and the 2 % settling time of eq. 1.4.1 "
-        "per configuration: Table 4.12 (its settling time recomputed from its frequency "
-        "and damping ratio) and this model.",
-        "tab-damping",
-        [
-            Column("configuration", "Configuration"),
-            Column("thesis_damping_pct", "Damping ratio, Table 4.12 (%)", ".1f"),
-            Column("model_damping_pct", "Damping ratio, this model (%)", ".2f"),
-            Column("damping_difference_pp", "Difference (pp)", "+.2f"),
-            Column("thesis_settling_time_s", "Settling time, Table 4.12 (s)", ".2f"),
-            Column("model_settling_time_s", "Settling time, this model (s)", ".2f"),
-        ],
-    )
+    return table("tab-damping", _integers_as_text(damping, "configuration"))
 
 
 def _verdict(frame: pd.DataFrame, value_column: str) -> list[str]:
@@ -507,24 +424,7 @@ def _verdict(frame: pd.DataFrame, value_column: str) -> list[str]:
 def stiffness_table(stiffness: pd.DataFrame, tolerance_pct: float):
     """The stiffness estimators on the synthetic staircase."""
     frame = stiffness.assign(verdict=_verdict(stiffness, "estimate_n_per_m"))
-    return table(
-        frame,
-        "Stiffness at the microscope from the SYNTHETIC staircase: Appendix E as "
-        "written (C_disp = 5/8.29 mm/V, loads typed as newtons), with the true weights, "
-        "and with the nominal sensor scale; truth = the model's static stiffness; "
-        f"tolerance ±{tolerance_pct:.2f} %.",
-        "tab-stiffness-estimators",
-        [
-            Column("estimator", "Estimator"),
-            Column("conversion", "Volts to millimetres"),
-            Column("loads", "Loads"),
-            Column("estimate_n_per_m", "Estimate (N/m)", ".0f"),
-            Column("truth_n_per_m", "Truth (N/m)", ".0f"),
-            Column("error_pct", "Error (%)", "+.3f"),
-            Column("verdict", "Against the tolerance"),
-        ],
-        wide=True,
-    )
+    return table("tab-stiffness-estimators", frame, tolerance_pct=tolerance_pct)
 
 
 def _estimates(estimates: pd.DataFrame, quantity: str) -> pd.DataFrame:
@@ -533,57 +433,32 @@ def _estimates(estimates: pd.DataFrame, quantity: str) -> pd.DataFrame:
 
 
 #: Per quantity of the estimators' table: what is estimated, the unit of the estimate and of
-#: the error, and the format of the estimate.
+#: the error, the format of the estimate and a note on the error (its table's name first).
 _ESTIMATE_TABLES = {
-    "frequency": ("First natural frequency", "Hz", "%", ".4f", "tab-frequency-estimators", ""),
-    "damping": (
-        "Damping ratio of the first mode",
-        "%",
-        "pp",
-        ".3f",
-        "tab-damping-estimators",
-        "; error in percentage points",
-    ),
+    "frequency": {
+        "name": "tab-frequency-estimators",
+        "what": "First natural frequency",
+        "unit": "Hz",
+        "error_unit": "%",
+        "spec": ".4f",
+        "note": "",
+    },
+    "damping": {
+        "name": "tab-damping-estimators",
+        "what": "Damping ratio of the first mode",
+        "unit": "%",
+        "error_unit": "pp",
+        "spec": ".3f",
+        "note": "; error in percentage points",
+    },
 }
 
 
 def estimates_table(estimates: pd.DataFrame, quantity: str, tolerance: float):
     """The estimators of ``quantity`` ("frequency" or "damping") on the synthetic free decay,
     against the truth (the model's first mode) and the tolerance (% or pp)."""
-    what, unit, error_unit, spec, name, note = _ESTIMATE_TABLES[quantity]
-    return table(
-        _estimates(estimates, quantity),
-        f"{what} recovered from the SYNTHETIC free decay by each estimator, against the truth "
-        f"(the model's first mode){note}; tolerance ±{tolerance:.2f} {error_unit}.",
-        name,
-        [
-            Column("estimator", "Estimator"),
-            Column("source", "Source"),
-            Column("estimate", f"Estimate ({unit})", spec),
-            Column("truth", f"Truth ({unit})", spec),
-            Column("error", f"Error ({error_unit})", "+.3f"),
-            Column("verdict", "Against the tolerance"),
-        ],
-    )
-
-
-def errata_table(errata_rows: pd.DataFrame):
-    """The errata of chapter 3 and Appendix E (:func:`~.ch3_errata.errata_table`)."""
-    return table(
-        errata_rows,
-        "Errata of chapter 3 and Appendix E: the printed value (or the "
-        "quantity it is compared with) and the one recomputed from the thesis's own "
-        "numbers.",
-        "tab-errata-ch3",
-        [
-            Column("location", "Where"),
-            Column("printed", "Printed", ".6g"),
-            Column("recomputed", "Recomputed", ".6g"),
-            Column("unit", "Unit"),
-            Column("note", "Note"),
-        ],
-        wide=True,
-    )
+    fields = dict(_ESTIMATE_TABLES[quantity])
+    return table(fields.pop("name"), _estimates(estimates, quantity), tolerance=tolerance, **fields)
 
 
 _GRAVITY_WORDS = {"inverted": "as printed (link above the pivot)", "none": "none", "hanging": "hanging link"}
@@ -594,20 +469,7 @@ def fumu_readings_table(readings: pd.DataFrame):
     frame = readings.assign(
         gravity=readings["gravity_model"].map(_GRAVITY_WORDS), rounded_hz=readings["natural_frequency_hz"].round(2)
     )
-    return table(
-        frame,
-        "Candidate readings of the garbled Table 3.3: end mass and gravity form, "
-        "the frequency of eq. 3.2.1, its difference to the printed natural frequency and the "
-        "frequency rounded as printed.",
-        "tab-fumu-readings",
-        [
-            Column("end_mass_kg", "End mass (kg)", ".1f"),
-            Column("gravity", "Gravity"),
-            Column("natural_frequency_hz", "Frequency (Hz)", ".3f"),
-            Column("difference_hz", "Difference (Hz)", "+.3f"),
-            Column("rounded_hz", "Rounded (Hz)", ".2f"),
-        ],
-    )
+    return table("tab-fumu-readings", frame)
 
 
 def _as_printed_or(format_spec: str, printed: pd.Series):
@@ -625,25 +487,7 @@ def fumu_methods_table(methods: pd.DataFrame):
     printed = methods["source"] != "this book"
     frequency = _as_printed_or(".4f", printed)(methods["frequency_hz"])
     damping = _as_printed_or(".3f", printed)(methods["damping_pct"])
-    frame = methods.assign(frequency_text=frequency, damping_text=damping)
-    return table(
-        frame,
-        "Section 3.2: the FUMU measurement beside the analytical model, the "
-        "linearised link, eq. 3.2.2 integrated (exact record and SYNTHETIC laser record), "
-        "the thesis's printed Matlab result and the Adams listing; errors against the "
-        "measurement.",
-        "tab-fumu-methods",
-        [
-            Column("method", "Method"),
-            Column("source", "Source"),
-            Column("frequency_text", "Frequency (Hz)"),
-            Column("damping_text", "Damping ratio (%)"),
-            Column("frequency_error_pct", "Frequency error (%)", "+.2f"),
-            Column("damping_error_pp", "Damping difference (pp)", "+.3f"),
-        ],
-        wide=True,
-        align=["left", "left", "right", "right", "right", "right"],
-    )
+    return table("tab-fumu-methods", methods.assign(frequency_text=frequency, damping_text=damping))
 
 
 # ----------------------------------------------------------------------------------------
@@ -658,11 +502,16 @@ def _figure(width_in: float, height_in: float, columns: int = 1, rows: int = 1):
     return plt.subplots(rows, columns, figsize=(min(width_in, COLUMN_IN), height_in))
 
 
-def _finish(fig, axes):
+def _finish(fig, axes, **grid):
     for ax in np.atleast_1d(axes):
-        ax.grid(alpha=0.3)
+        ax.grid(alpha=0.3, **grid)
     fig.tight_layout()
     return fig
+
+
+def _note(ax, text: str):
+    """``text`` in the middle of the panel ``ax``, in grey: why it shows nothing (more)."""
+    ax.text(0.5, 0.5, text, transform=ax.transAxes, ha="center", va="center", fontsize=9, color="0.3")
 
 
 def static_deflection_figure(points: pd.DataFrame, com: pd.DataFrame, explanation, design, reading: str):
@@ -704,9 +553,7 @@ def damping_figure(damping: pd.DataFrame, summary: Mapping[str, float], reading:
     ax.set_xlabel("configuration (Table 2.1)")
     ax.set_ylabel("damping ratio, first mode [%]")
     ax.legend(loc="upper left")
-    ax.grid(alpha=0.3, axis="y")
-    fig.tight_layout()
-    return fig
+    return _finish(fig, ax, axis="y")
 
 
 def release_record_figure(record, configuration: int):
@@ -779,16 +626,7 @@ def spectrum_figure(record, estimates: pd.DataFrame):
     for k, f in enumerate(record.frequencies_hz[:4]):
         ax.axvline(f, color="0.5", lw=0.8, ls=":", label="model natural frequencies" if k == 0 else None)
     if record.free_decay_clipped_fraction > 0:
-        ax.text(
-            0.5,
-            0.5,
-            "the record leaves the sensor's range:\nits spectrum is not one of the stand",
-            transform=ax.transAxes,
-            ha="center",
-            va="center",
-            fontsize=9,
-            color="0.3",
-        )
+        _note(ax, "the record leaves the sensor's range:\nits spectrum is not one of the stand")
     ax.set_xlim(1, top_hz)
     if shown.any():
         ax.set_ylim(amplitude[shown].min() * 1e3, amplitude[shown].max() * 2e3)
@@ -809,14 +647,10 @@ def envelope_figure(record):
     clipped = record.free_decay_clipped_fraction > 0
     envelope = decrement = None
     if not clipped:  # a clipped record is not one of the stand
-        try:
+        with suppress(laser.EstimationError):  # too few cycles: left undrawn, said in words
             envelope = laser.hertz_envelope_damping(decay, fs)
-        except laser.EstimationError:
-            pass
-        try:
+        with suppress(laser.EstimationError):
             decrement = laser.damping_from_log_decrement(decay, fs)
-        except laser.EstimationError:
-            pass
     if envelope is not None:
         curve = laser.hertz_envelope(
             time_after, envelope.initial_amplitude_m, envelope.envelope_zeta, envelope.peak_frequency_hz
@@ -843,16 +677,7 @@ def envelope_figure(record):
     ):
         if result is None or clipped:
             why = "the record leaves the sensor's range" if clipped else "too few cycles"
-            ax.text(
-                0.5,
-                0.5,
-                f"{what}: not defined\n({why})",
-                transform=ax.transAxes,
-                ha="center",
-                va="center",
-                fontsize=9,
-                color="0.3",
-            )
+            _note(ax, f"{what}: not defined\n({why})")
     left.set_ylabel("displacement z [mm]")
     right.set_ylabel("amplitude [mm]")
     for ax in (left, right):
