@@ -434,11 +434,17 @@ def test_the_kernel_records_the_package_modules_it_imported(tmp_path):
     """The cell the build appends to a chapter, run as a kernel runs it."""
     record = tmp_path / "imports.json"
     source = book_build._IMPORTS_CELL.format(path=str(record))
-    code = "import json, microscope_support.validity\n" + source
+    code = "import json, microscope_support.validity, microscope_support.book.chapters.ch2_model\n" + source
     subprocess.run([sys.executable, "-c", code], check=True, timeout=120, cwd=tmp_path)
     files = json.loads(record.read_text())
     names = {book_build._package_relative(file) for file in files}
     assert "microscope_support/validity.py" in names and "microscope_support/__init__.py" in names
+    # a chapter module's declarations, read as resources, count as what the chapter used
+    assert {
+        "microscope_support/book/chapters/ch2_model.csv",
+        "microscope_support/book/chapters/ch2_model_tables.yaml",
+    } <= names
+    assert "microscope_support/book/chapter_times.csv" not in names
     assert "microscope_support/damper/robust.py" not in names and "microscope_support/book/build.py" not in names
     assert all(Path(file).is_file() for file in files)
 

@@ -239,8 +239,10 @@ def validate(params_file: Path | None, source_root: Path = REPO_ROOT) -> tuple[l
 IMPORTS_CELL_TAG = "build-record-imports"
 
 # The kernel's own record of the package's source files it used: every module of
-# microscope_support it imported, and the derivation files the generated model code stands
-# for (codegen serves the model from its cache without importing the derivation).
+# microscope_support it imported, the data files named after one (a chapter module's glue and
+# table declarations, book/chapters/<stem>.csv and <stem>_tables.yaml, read as resources) and
+# the derivation files the generated model code stands for (codegen serves the model from
+# its cache without importing the derivation).
 _IMPORTS_CELL = """\
 def _record_imports(path):
     import json, sys
@@ -252,6 +254,12 @@ def _record_imports(path):
         if (name == "microscope_support" or name.startswith("microscope_support."))
         and getattr(module, "__file__", None)
     }}
+    files.update(
+        str(data.resolve())
+        for module in [Path(file) for file in files]
+        for data in module.parent.glob(module.stem + "*")
+        if data.is_file() and data.suffix not in (".py", ".pyc")
+    )
     codegen = sys.modules.get("microscope_support.model.codegen")
     files.update(str(Path(file).resolve()) for file in getattr(codegen, "_DERIVATION_FILES", ()))
     Path(path).write_text(json.dumps(sorted(files)), encoding="utf-8")
