@@ -89,9 +89,9 @@ def test_not_defined_reads_in_words_under_any_format(tmp_path):
     assert built.returncode == 0, built.stderr
     assert "Failed to format" not in built.stderr
     # numbers in the book's one style (issue 17): U+2212 minus, powers of ten as ×10ⁿ
-    chapter = [NOT_DEFINED, "3.04", "7", NOT_DEFINED, "bending", "\u221217.4", "2.78 × 10⁵", "278000"]
+    chapter = [NOT_DEFINED, "3.04", "7", NOT_DEFINED, "bending", "\u221217.4", "2.78\u00a0×\u00a010⁵", "278000"]
     assert _pasted(tmp_path / "html" / "chapter.html") == chapter
-    other = [NOT_DEFINED, "3.0", NOT_DEFINED, "\u221217.4", "2.78 × 10⁵"]
+    other = [NOT_DEFINED, "3.0", NOT_DEFINED, "\u221217.4", "2.78\u00a0×\u00a010⁵"]
     assert _pasted(tmp_path / "html" / "other.html") == other
 
 

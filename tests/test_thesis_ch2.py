@@ -59,7 +59,7 @@ def test_table_2_2_holds_every_design_variable_with_its_value():
 
 def test_table_2_2_markdown_prints_stiffnesses_as_table_2_2():
     text = book.table("tab-table-2-2", ch2.table_2_2()).data
-    assert "| `TOx` | 2.78 × 10⁵ | N m/rad |" in text
+    assert "| `TOx` | 2.78\u00a0×\u00a010⁵ | N m/rad |" in text
     assert "| `L2` | 0.5464 | m |" in text
     assert ":name: tab-table-2-2" in text
 

@@ -99,15 +99,15 @@ def test_chapter_completes_and_glues_every_declared_name(executed, name):
 def test_the_page_says_what_is_unusual_about_each_design(executed):
     _, a = executed["soft-joint-A"]
     note = a["design_note"]
-    assert "TAy = 0.001 (Table 2.2: 5.55 × 10⁴)" in note and "Mmic" in note
+    assert "TAy = 0.001 (Table 2.2: 5.55\u00a0×\u00a010⁴)" in note and "Mmic" in note
     assert "the lowest mode is overdamped" in note and "first underdamped mode" in note
     assert "small joint rotations" in note
     _, b = executed["soft-joint-B"]
     note = b["design_note"]
-    assert "TBx = 2.0 × 10³ (Table 2.2: 9.25 × 10³)" in note
+    assert "TBx = 2.0\u00a0×\u00a010³ (Table 2.2: 9.25\u00a0×\u00a010³)" in note
     assert "Some modes are overdamped" in note and "the lowest mode is overdamped" not in note
     # the figures of section 4.1.3 are labelled with this design's values, not the thesis's
-    assert b["tbx_initial_text"] == "2.0 × 10³" and b["tbx_changed_text"] == "1.0 × 10³"
+    assert b["tbx_initial_text"] == "2.0\u00a0×\u00a010³" and b["tbx_changed_text"] == "1.0\u00a0×\u00a010³"
     # the variants left out: "not defined" values, and the page says why in words
     for glued in (a, b):
         assert glued["robust_change_pct"] == NOT_DEFINED and glued["mass_opt_total_kg"] == NOT_DEFINED

@@ -63,7 +63,14 @@ def _parallel_allowed(app, typ: str) -> bool:
 
 
 def main(argv: list[str] | None = None) -> None:
-    """``jupyter-book`` with ``argv``, Sphinx on :func:`sphinx_jobs` processes."""
+    """``jupyter-book`` with ``argv``, Sphinx on :func:`sphinx_jobs` processes.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments of ``jupyter-book`` (``["build", SOURCE, "--path-output", OUT, ...]``;
+        default the command line's).
+    """
     global _multitoc_setup
     gc.set_threshold(*GC_THRESHOLDS)
     import jupyter_book.sphinx

@@ -32,6 +32,7 @@ import numpy as np
 import pandas as pd
 
 __all__ = [
+    "TIMES_TEN",
     "Column",
     "table",
     "declared_table",
@@ -140,6 +141,10 @@ def minus_signs(text: str) -> str:
 
 _SUPERSCRIPT = str.maketrans("0123456789-+", "⁰¹²³⁴⁵⁶⁷⁸⁹⁻⁺")
 
+#: Between a mantissa and its power of ten: no-break spaces, so that "2.78 × 10⁵" never
+#: breaks across two lines of a narrow table column.
+TIMES_TEN = "\u00a0×\u00a010"
+
 
 def _powers_of_ten(text: str) -> str:
     """``2.78e+05`` as ``2.78 × 10⁵`` (and ``1e-14`` as ``1 × 10⁻¹⁴``): the book writes no
@@ -150,7 +155,7 @@ def _powers_of_ten(text: str) -> str:
     if _reads_as_zero(mantissa):
         return mantissa.lstrip("+-")
     power = str(int(exponent)).translate(_SUPERSCRIPT)
-    return f"{mantissa} × 10{power}"
+    return f"{mantissa}{TIMES_TEN}{power}"
 
 
 def _signed(text: str) -> str:
@@ -204,7 +209,7 @@ def _reads_as_zero(text: str) -> bool:
 
 
 def _is_text(cell: str) -> bool:
-    stripped = cell.split(" × 10")[0].replace("−", "-").replace("+", "").replace("%", "").replace(",", "").strip()
+    stripped = cell.split(TIMES_TEN)[0].replace("−", "-").replace("+", "").replace("%", "").replace(",", "").strip()
     if stripped in (MISSING, NOT_DEFINED, ""):
         return True
     try:

@@ -26,7 +26,7 @@ from functools import partial
 
 from microscope_support.book.glance import Quantity, Row, declarations as glance_declarations, largest_difference
 from microscope_support.book.glue import NOT_DEFINED, Declared, read_declarations
-from microscope_support.book.tables import Column, declared_table, defined, format_value
+from microscope_support.book.tables import TIMES_TEN, Column, declared_table, defined, format_value
 from microscope_support.thesis.headline import ThesisValue
 
 # What other modules use (the glue declarations, the rows of "Results at a glance"); the
@@ -70,7 +70,7 @@ def _sci(value) -> str:
     if value != 0 and abs(value) >= 1e4:
         exponent = int(math.floor(math.log10(abs(value))))
         mantissa = value / 10**exponent
-        return f"{format_value(mantissa, '.3g')} × 10{str(exponent).translate(_SUPERSCRIPT)}"
+        return f"{format_value(mantissa, '.3g')}{TIMES_TEN}{str(exponent).translate(_SUPERSCRIPT)}"
     return format_value(value, ".4g")
 
 
