@@ -79,6 +79,7 @@ tab-ch4-optimum:
     goes back to its initial value; bound 10 % wider is how much it changes if that bound moves outward
     by 10 % of its value and the variable follows, the others at the optimum (a first-order answer: re-optimising
     can only do better), and whether that point still meets the constraints.'
+  wide: true
   columns:
   - [name, Variable, code]
   - [initial, Initial, thesis_style]
