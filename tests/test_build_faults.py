@@ -71,7 +71,11 @@ def package_copy(tmp_path_factory) -> Path:
     that the builds of this module import: the HTML's key includes the package's files
     (and a chapter's cache check the modules it imports), which must not change under a
     test that checks what is reused."""
-    root = tmp_path_factory.mktemp("package-copy")
+    return _copy_package(tmp_path_factory.mktemp("package-copy"))
+
+
+def _copy_package(root: Path) -> Path:
+    """The package's source and data copied to ``root`` (for builds whose chapters import it)."""
     shutil.copytree(
         REPO_ROOT / "src" / "microscope_support",
         root / "src" / "microscope_support",
@@ -265,13 +269,7 @@ def test_a_module_edit_re_runs_the_chapters_that_import_it_and_a_book_edit_only_
     """A docstring edited in damper/ re-runs the chapter whose kernel imported it and not
     the other; an edit of a package file no kernel imports (book/pdf.py) re-runs no
     chapter, only the HTML; a prose edit reads that page again, not the book."""
-    package = tmp_path / "package"
-    shutil.copytree(
-        REPO_ROOT / "src" / "microscope_support",
-        package / "src" / "microscope_support",
-        ignore=shutil.ignore_patterns("__pycache__"),
-    )
-    shutil.copytree(REPO_ROOT / "data", package / "data")
+    package = _copy_package(tmp_path / "package")
     code_a = "import microscope_support.damper.parameters\nprint('chapter a', x)"
     source = make_book(tmp_path / "book", {"ch_a": code_a, "ch_b": "print('chapter b', x)"})
     (source / "book" / "prose.md").write_text("# Prose\n\nFirst words.\n")
@@ -310,13 +308,7 @@ def test_a_module_edit_re_runs_the_chapters_that_import_it_and_a_book_edit_only_
 
 def test_a_module_edited_while_its_chapter_ran_still_publishes_the_book_and_re_runs_next_time(tmp_path):
     """The run is kept for this book but not cached: the next build runs the chapter again."""
-    package = tmp_path / "package"
-    shutil.copytree(
-        REPO_ROOT / "src" / "microscope_support",
-        package / "src" / "microscope_support",
-        ignore=shutil.ignore_patterns("__pycache__"),
-    )
-    shutil.copytree(REPO_ROOT / "data", package / "data")
+    package = _copy_package(tmp_path / "package")
     # the chapter saves a module it imported while it runs (as an editor would)
     code_a = (
         "import os, time, microscope_support.damper.parameters as module\n"
