@@ -67,7 +67,6 @@ from collections.abc import Callable, Iterator
 
 import nbformat
 import psutil
-import yaml
 
 from microscope_support.book.parameters import (
     BuildParameterError,
@@ -111,7 +110,7 @@ __all__ = [
     "publish",
     "make_staging_tree",
     "sync_tree",
-    "build_html",
+    "jupyter_book_build",
     "write_generated_pages",
     "print_timings",
     "build",
@@ -159,33 +158,23 @@ class NotebookRun:
 
 
 def toc_notebooks(repo_root: Path = REPO_ROOT) -> list[str]:
-    """Stems of the chapter notebooks listed in ``_toc.yml``, in book order.
+    """Stems of the chapter notebooks listed in ``_toc.yml``, in book order (read with
+    sphinx-external-toc's parser, as Jupyter Book reads it).
 
     Raises
     ------
     ValueError
-        If a file listed under ``notebooks/`` does not exist as ``.ipynb``, or a notebook is
-        listed outside ``notebooks/`` (it would not be executed).
+        If ``_toc.yml`` is malformed, a file listed under ``notebooks/`` does not exist as
+        ``.ipynb``, or a notebook is listed outside ``notebooks/`` (it would not be executed).
     """
-    toc = yaml.safe_load((repo_root / "_toc.yml").read_text(encoding="utf-8"))
-    files: list[str] = []
+    from sphinx_external_toc.parsing import MalformedError, parse_toc_yaml
 
-    def walk(node: Any) -> None:
-        if isinstance(node, dict):
-            if isinstance(node.get("file"), str):
-                files.append(node["file"])
-            for value in node.values():
-                if isinstance(value, (list, dict)):
-                    walk(value)
-        elif isinstance(node, list):
-            for item in node:
-                walk(item)
-
-    walk(toc)
-    if isinstance(toc.get("root"), str):
-        files.insert(0, toc["root"])
+    try:
+        site_map = parse_toc_yaml(repo_root / "_toc.yml")
+    except MalformedError as error:
+        raise ValueError(f"_toc.yml is malformed: {error}") from error
     stems = []
-    for entry in files:
+    for entry in site_map:  # every page, the root first, in book order
         path = Path(entry)
         if path.parts[0] != "notebooks":
             if (repo_root / path.with_suffix(".ipynb")).is_file():
@@ -1012,13 +1001,28 @@ def _touch_cross_glue_pages(tree: Path, changed: list[str]) -> list[str]:
     return touched
 
 
-def build_html(source: Path, output_root: Path, log: Path) -> tuple[int, list[str], float]:
-    """Run ``jupyter-book build -W -n --keep-going`` on ``source`` into
-    ``output_root/_build/html``, reading again only what changed since the last build into
-    ``output_root`` (Sphinx's environment in ``output_root/_build/.doctrees``); returns
-    (exit code, warning lines, seconds). The output goes to ``log``.
+def jupyter_book_build(
+    source: Path,
+    output_root: Path,
+    log: Path,
+    options: tuple[str, ...] = (),
+    env: dict[str, str] | None = None,
+    timeout_s: float | None = None,
+) -> tuple[int, list[str], float, str]:
+    """Run ``jupyter-book build SOURCE --path-output OUTPUT_ROOT OPTIONS -W -n --keep-going``
+    (Sphinx on every core: :mod:`microscope_support.book.sphinx_parallel`) in a session of
+    its own, stopped with everything it started if the build is interrupted; returns (exit
+    code, warning lines, seconds, output). The output (without terminal colours) goes to ``log``.
 
-    Sphinx reads and writes on every core (:mod:`microscope_support.book.sphinx_parallel`)."""
+    The HTML build (``output_root/_build/html``, reading again only what changed since the
+    last build: Sphinx's environment is in ``output_root/_build/.doctrees``) and the PDF
+    (:mod:`microscope_support.book.pdf`) run it.
+
+    Raises
+    ------
+    subprocess.TimeoutExpired
+        If it takes longer than ``timeout_s`` (then it is stopped).
+    """
     command = [
         sys.executable,
         "-m",
@@ -1027,14 +1031,23 @@ def build_html(source: Path, output_root: Path, log: Path) -> tuple[int, list[st
         str(source),
         "--path-output",
         str(output_root),
+        *options,
         "-W",
         "-n",
         "--keep-going",
     ]
     start = time.perf_counter()
-    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, **_own_session())
+    process = subprocess.Popen(
+        command,
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        env=env,
+        **_own_session(),
+    )
     try:
-        output, _ = process.communicate()
+        output, _ = process.communicate(timeout=timeout_s)
     finally:
         with signals_blocked():
             stop_process_tree(process)
@@ -1042,9 +1055,7 @@ def build_html(source: Path, output_root: Path, log: Path) -> tuple[int, list[st
     output = re.sub(r"\x1b\[[0-9;]*m", "", output or "")  # no terminal colours
     log.write_text(output, encoding="utf-8")
     warnings = [line for line in output.splitlines() if re.search(r"\b(WARNING|ERROR)\b", line)]
-    if process.returncode != 0 or warnings:
-        print(output[-20000:], file=sys.stderr)
-    return process.returncode, warnings, seconds
+    return process.returncode, warnings, seconds, output
 
 
 def _pages_read(log: Path) -> str | None:
@@ -1106,6 +1117,18 @@ def _package_relative(file: str | Path) -> str:
         if "microscope_support" in parts
         else str(file)
     )
+
+
+def _keep_failed(build_dir: Path, report: dict[str, Any], files: list[Path]) -> Path:
+    """Move ``files`` (those that exist: a failed chapter's executed copy, the HTML build's
+    log) and the build's ``report`` into ``build_dir/failed``; returns that folder."""
+    failed_dir = build_dir / "failed"
+    failed_dir.mkdir(parents=True, exist_ok=True)
+    for file in files:
+        if file.is_file():
+            os.replace(file, failed_dir / file.name)
+    (failed_dir / "book-build-report.json").write_text(json.dumps(report, indent=2, default=repr))
+    return failed_dir
 
 
 def build(
@@ -1215,13 +1238,7 @@ def _build_in(
     }
     failures = [run for run in runs if run.error is not None]
     if failures:
-        failed_dir = build_dir / "failed"
-        failed_dir.mkdir(parents=True, exist_ok=True)
-        for run in failures:
-            executed = executed_dir / f"{run.stem}.ipynb"
-            if executed.is_file():
-                os.replace(executed, failed_dir / executed.name)
-        (failed_dir / "book-build-report.json").write_text(json.dumps(report, indent=2, default=repr))
+        failed_dir = _keep_failed(build_dir, report, [executed_dir / f"{run.stem}.ipynb" for run in failures])
         for run in failures:
             print(
                 f"Notebook notebooks/{run.stem}.ipynb failed: {run.error}\n"
@@ -1254,15 +1271,14 @@ def _build_in(
 
     print("Building the HTML with jupyter-book (-W -n --keep-going)", flush=True)
     log = work / "jupyter-book-build.log"
-    returncode, warnings, html_seconds = build_html(sphinx / "src", sphinx, log)
+    returncode, warnings, html_seconds, output = jupyter_book_build(sphinx / "src", sphinx, log)
+    if returncode != 0 or warnings:
+        print(output[-20000:], file=sys.stderr)
     report["html"] = {"returncode": returncode, "warnings": warnings, "seconds": html_seconds, "read": _pages_read(log)}
     print_timings(runs, html_seconds, time.perf_counter() - start, report["html"]["read"])
     built = sphinx / "_build" / "html"
     if returncode != 0 or warnings or not (built / "index.html").is_file():
-        failed_dir = build_dir / "failed"
-        failed_dir.mkdir(parents=True, exist_ok=True)
-        os.replace(log, failed_dir / log.name)
-        (failed_dir / "book-build-report.json").write_text(json.dumps(report, indent=2, default=repr))
+        failed_dir = _keep_failed(build_dir, report, [log])
         print(
             f"\nThe HTML build failed with {len(warnings)} warning(s)/error(s) (log: {failed_dir / log.name}):",
             file=sys.stderr,

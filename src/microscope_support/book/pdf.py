@@ -217,36 +217,25 @@ def build_pdf(build_root: Path) -> PdfBuild:
     pdf_dir = build_dir / "pdf"
     pdf_dir.mkdir(parents=True, exist_ok=True)
     source = stage_for_print(staging, pdf_dir / "src")
-    command = [
-        sys.executable,
-        "-m",
-        "microscope_support.book.sphinx_parallel",
-        "build",
-        str(source),
-        "--path-output",
-        str(pdf_dir),
-        "--builder",
-        "pdflatex",
-        "--all",
-        "-W",
-        "-n",
-        "--keep-going",
-    ]
+    from microscope_support.book.build import jupyter_book_build
+
     # LaTeX stops at an error instead of asking (latexmkrc passes $LATEXOPTS to xelatex)
     environment = dict(os.environ, LATEXOPTS=os.environ.get("LATEXOPTS", "-interaction=nonstopmode -halt-on-error"))
     try:
-        completed = subprocess.run(
-            command, capture_output=True, text=True, timeout=TIMEOUT_S, env=environment, stdin=subprocess.DEVNULL
+        returncode, warnings, _, _ = jupyter_book_build(
+            source,
+            pdf_dir,
+            pdf_dir / "jupyter-book-pdf.log",
+            ("--builder", "pdflatex", "--all"),
+            env=environment,
+            timeout_s=TIMEOUT_S,
         )
     except subprocess.TimeoutExpired:
         return PdfBuild(1, time.perf_counter() - start, error=f"the LaTeX build took longer than {TIMEOUT_S} s")
-    output = re.sub(r"\x1b\[[0-9;]*m", "", completed.stdout + completed.stderr)
-    (pdf_dir / "jupyter-book-pdf.log").write_text(output, encoding="utf-8")
-    warnings = [line for line in output.splitlines() if re.search(r"\b(WARNING|ERROR)\b", line)]
     latex_dir = pdf_dir / "_build" / "latex"
     built = latex_dir / PDF_NAME
     seconds = time.perf_counter() - start
-    if completed.returncode != 0 or not built.is_file():
+    if returncode != 0 or not built.is_file():
         errors = _latex_errors(latex_dir)
         return PdfBuild(
             1,
@@ -256,7 +245,7 @@ def build_pdf(build_root: Path) -> PdfBuild:
             + (
                 ": " + "; ".join(errors)
                 if errors
-                else f" (exit code {completed.returncode}); see {pdf_dir / 'jupyter-book-pdf.log'}"
+                else f" (exit code {returncode}); see {pdf_dir / 'jupyter-book-pdf.log'}"
             ),
         )
     target = pdf_dir / PDF_NAME
