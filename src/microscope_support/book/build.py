@@ -80,29 +80,14 @@ from microscope_support.book.parameters_page import render_build_parameters_page
 __all__ = [
     "REPO_ROOT",
     "PACKAGE_DIR",
-    "REMOVED_CELL_TAGS",
-    "CELL_TIMEOUT_S",
-    "STOP_GRACE_S",
-    "CACHE_VERSION",
-    "PUBLISHED",
-    "BuildInterrupted",
+    "KERNEL_THREADS_ENV",
     "BuildLocked",
-    "NotebookRun",
     "toc_notebooks",
-    "notebook_title",
     "validate",
-    "stop_process_tree",
-    "interrupts_raise",
-    "signals_blocked",
     "execute_notebooks",
     "prepare_executed_notebook",
-    "git_commit",
-    "environment_fingerprint",
     "shared_inputs_key",
-    "book_sources_key",
     "ChapterInputs",
-    "chapter_task",
-    "IMPORTS_CELL_TAG",
     "book_key",
     "ChapterCache",
     "build_lock",
@@ -111,8 +96,7 @@ __all__ = [
     "make_staging_tree",
     "sync_tree",
     "jupyter_book_build",
-    "write_generated_pages",
-    "print_timings",
+    "git_output",
     "build",
     "main",
 ]
@@ -597,17 +581,22 @@ def prepare_executed_notebook(path: Path, parameters: BuildParameters, stem: str
     nbformat.write(notebook, path)
 
 
+def git_output(repo_root: Path, *arguments: str) -> str | None:
+    """What ``git ARGUMENTS`` prints in ``repo_root`` (stripped), or None where it fails
+    (outside a git checkout, no git)."""
+    try:
+        completed = subprocess.run(["git", *arguments], cwd=repo_root, capture_output=True, text=True, timeout=30)
+    except (OSError, subprocess.TimeoutExpired):
+        return None
+    return completed.stdout.strip() if completed.returncode == 0 else None
+
+
 def git_commit(repo_root: Path = REPO_ROOT) -> str | None:
     """Short commit hash of ``repo_root`` (with '+ local changes' if the tree is dirty), or None."""
-    try:
-        commit = subprocess.run(
-            ["git", "rev-parse", "--short", "HEAD"], cwd=repo_root, capture_output=True, text=True, check=True
-        ).stdout.strip()
-        dirty = subprocess.run(
-            ["git", "status", "--porcelain", "--untracked-files=no"], cwd=repo_root, capture_output=True, text=True
-        ).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
+    commit = git_output(repo_root, "rev-parse", "--short", "HEAD")
+    if commit is None:
         return None
+    dirty = git_output(repo_root, "status", "--porcelain", "--untracked-files=no")
     return commit + (" + local changes" if dirty else "")
 
 

@@ -38,6 +38,8 @@ import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
+from microscope_support.book.build import git_output, jupyter_book_build
+
 __all__ = [
     "PdfBuild",
     "REQUIRED_TOOLS",
@@ -130,14 +132,8 @@ def print_toc(toc: dict) -> dict:
 def commit_date(repo: Path = REPO_ROOT) -> str | None:
     """The date (YYYY-MM-DD) of the checked-out commit, or None outside a git checkout: the
     one date the PDF prints (issue 17: no build date)."""
-    try:
-        completed = subprocess.run(
-            ["git", "-C", str(repo), "log", "-1", "--format=%cs"], capture_output=True, text=True, timeout=30
-        )
-    except (OSError, subprocess.TimeoutExpired):
-        return None
-    date = completed.stdout.strip()
-    return date if completed.returncode == 0 and re.fullmatch(r"\d{4}-\d{2}-\d{2}", date) else None
+    date = git_output(repo, "log", "-1", "--format=%cs")
+    return date if date is not None and re.fullmatch(r"\d{4}-\d{2}-\d{2}", date) else None
 
 
 def print_config(config: dict, date: str | None) -> dict:
@@ -217,8 +213,6 @@ def build_pdf(build_root: Path) -> PdfBuild:
     pdf_dir = build_dir / "pdf"
     pdf_dir.mkdir(parents=True, exist_ok=True)
     source = stage_for_print(staging, pdf_dir / "src")
-    from microscope_support.book.build import jupyter_book_build
-
     # LaTeX stops at an error instead of asking (latexmkrc passes $LATEXOPTS to xelatex)
     environment = dict(os.environ, LATEXOPTS=os.environ.get("LATEXOPTS", "-interaction=nonstopmode -halt-on-error"))
     try:

@@ -36,6 +36,7 @@ Enabled in ``_config.yml`` (``sphinx.config.extensions``).
 
 from __future__ import annotations
 
+import functools
 import re
 from pathlib import Path
 
@@ -72,7 +73,13 @@ _MARKUP_PROBLEMS = re.compile(
 _DIRECTIVE = re.compile(r"^(\s*)\.\. ([\w:-]+)::")
 
 
-_PARSER: dict[str, object] = {}
+@functools.cache
+def _rst_parser():
+    """docutils' reStructuredText parser and its default settings (made once)."""
+    from docutils.frontend import get_default_settings
+    from docutils.parsers.rst import Parser
+
+    return Parser(), get_default_settings(Parser)
 
 
 def suspicious(lines: list[str]) -> bool:
@@ -95,28 +102,21 @@ def markup_problems(lines: list[str], env=None) -> list[str]:
     twice); roles are those of Sphinx when ``env`` (the build environment) is given."""
     import io
 
-    from docutils.frontend import get_default_settings
-    from docutils.parsers.rst import Parser
     from docutils.utils import new_document
 
-    if "parser" not in _PARSER:
-        _PARSER["parser"] = Parser()
-        _PARSER["settings"] = get_default_settings(Parser)
-    settings = _PARSER["settings"].copy()
+    parser, defaults = _rst_parser()
+    settings = defaults.copy()
     stream = io.StringIO()
-    for key, value in {
-        "report_level": 2,
-        "halt_level": 5,
-        "warning_stream": stream,
-        "file_insertion_enabled": False,
-        "raw_enabled": False,
-    }.items():
-        setattr(settings, key, value)
+    settings.report_level = 2
+    settings.halt_level = 5
+    settings.warning_stream = stream
+    settings.file_insertion_enabled = False
+    settings.raw_enabled = False
     if env is not None:
         settings.env = env
     text = "\n".join(_DIRECTIVE.sub(r"\1.. directive \2", line) for line in lines)
     document = new_document("<docstring>", settings)
-    _PARSER["parser"].parse(text, document)
+    parser.parse(text, document)
     return [line for line in stream.getvalue().splitlines() if _MARKUP_PROBLEMS.search(line)]
 
 
@@ -291,17 +291,16 @@ def layer_modules(layer: str, package: str = "microscope_support") -> list[str]:
     if layer not in LAYERS:
         raise ValueError(f"layer={layer!r}: must be one of {LAYERS}")
     root = importlib.import_module(package)
-    names = [package] + sorted(info.name for info in pkgutil.walk_packages(root.__path__, package + "."))
+    is_package = {package: True} | {
+        info.name: info.ispkg for info in pkgutil.walk_packages(root.__path__, package + ".")
+    }
     chosen = []
-    for name in names:
+    for name in [package] + sorted(set(is_package) - {package}):
         first = name[len(package) + 1 :].split(".")[0] if name != package else ""
         in_layer = first == layer if layer != "library" else first not in ("thesis", "book")
         if not in_layer or name.rsplit(".", 1)[-1].startswith("_"):
             continue
-        is_package = name == package or any(
-            info.name == name and info.ispkg for info in pkgutil.walk_packages(root.__path__, package + ".")
-        )
-        if is_package:
+        if is_package[name]:
             module = importlib.import_module(name)
             if not (module.__doc__ or "").strip():
                 continue
