@@ -40,16 +40,7 @@ import functools
 import re
 from pathlib import Path
 
-__all__ = [
-    "API_DOCUMENTS",
-    "LAYERS",
-    "REPORT_NAME",
-    "layer_modules",
-    "escape_bars",
-    "suspicious",
-    "markup_problems",
-    "setup",
-]
+__all__ = ["LAYERS", "layer_modules", "setup"]
 
 #: The layers of the package, by the first part of a module's name below the package.
 LAYERS = ("library", "thesis", "book")
