@@ -379,11 +379,12 @@ def _worker_main(task_file: str) -> int:
 # --------------------------------------------------------------------------- processes
 
 
-def _descendants(pid: int) -> list[int]:
-    """Every process below ``pid`` (children, grandchildren, ...): kernels run in a session
-    of their own, so a process group does not reach them."""
+def _tree(pid: int) -> list[psutil.Process]:
+    """``pid`` and every process below it (children, grandchildren, ...): kernels run in a
+    session of their own, so a process group does not reach them."""
     try:
-        return [child.pid for child in psutil.Process(pid).children(recursive=True)]
+        process = psutil.Process(pid)
+        return [process, *process.children(recursive=True)]
     except psutil.Error:  # the process is gone already
         return []
 
@@ -394,13 +395,6 @@ def _alive(pid: int) -> bool:
         return psutil.Process(pid).status() not in (psutil.STATUS_ZOMBIE, psutil.STATUS_DEAD)
     except psutil.Error:
         return False
-
-
-def _stop(pid: int, kill: bool) -> None:
-    """SIGTERM (``kill`` false) or SIGKILL to ``pid`` (TerminateProcess on Windows), if it runs."""
-    with contextlib.suppress(psutil.Error):
-        process = psutil.Process(pid)
-        process.kill() if kill else process.terminate()
 
 
 def _own_session() -> dict[str, Any]:
@@ -416,16 +410,18 @@ def stop_process_tree(process: subprocess.Popen) -> None:
     SIGTERM, then SIGKILL after :data:`STOP_GRACE_S` for whatever is still alive."""
     if process.poll() is not None:
         return
-    tree = [process.pid] + _descendants(process.pid)
-    for pid in tree:
-        _stop(pid, kill=False)
+    tree = _tree(process.pid)
+    for member in tree:
+        with contextlib.suppress(psutil.Error):
+            member.terminate()
     deadline = time.monotonic() + STOP_GRACE_S
-    while time.monotonic() < deadline and any(_alive(pid) for pid in tree):
+    while time.monotonic() < deadline and any(_alive(member.pid) for member in tree):
         with contextlib.suppress(subprocess.TimeoutExpired):
             process.wait(timeout=0.1)
-    for pid in tree + _descendants(process.pid):
-        if _alive(pid):
-            _stop(pid, kill=True)
+    for member in tree + _tree(process.pid):  # and whatever started meanwhile
+        if _alive(member.pid):
+            with contextlib.suppress(psutil.Error):
+                member.kill()
     with contextlib.suppress(subprocess.TimeoutExpired):
         process.wait(timeout=STOP_GRACE_S)
 
@@ -1057,7 +1053,7 @@ def _pages_read(log: Path) -> str | None:
     return None
 
 
-def write_generated_pages(staging: Path, parameters: BuildParameters) -> None:
+def write_generated_pages(staging: Path) -> None:
     """What the build writes from the executed chapters into the staging tree: each book
     table's data (CSV) and the design explorer's order of its inputs (the Sobol rankings of
     chapter 4). (Their inputs are the chapters' outputs and the package, both in the
@@ -1244,7 +1240,7 @@ def _build_in(
     for stem in stems:
         prepare_executed_notebook(executed_dir / f"{stem}.ipynb", parameters, stem)
     (staging / "book" / "build-parameters.md").write_text(page, encoding="utf-8")
-    write_generated_pages(staging, parameters)
+    write_generated_pages(staging)
 
     # Sphinx's own incremental build: the tree it reads and its environment are kept in
     # build_dir/sphinx between builds; only the pages whose files changed are read again.
