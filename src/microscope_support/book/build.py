@@ -88,7 +88,6 @@ __all__ = [
     "prepare_executed_notebook",
     "shared_inputs_key",
     "ChapterInputs",
-    "book_key",
     "ChapterCache",
     "build_lock",
     "recover",

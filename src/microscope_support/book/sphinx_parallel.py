@@ -17,8 +17,8 @@ Two settings that ``jupyter-book build`` does not offer on its command line:
   the HTML build's CPU time (the book's doctrees are about 10 MB, its process under 1 GB).
 
 Run as ``python -m microscope_support.book.sphinx_parallel build SOURCE ...`` with the
-arguments of ``jupyter-book`` (:mod:`microscope_support.book.build` and
-:mod:`microscope_support.book.pdf` do).
+arguments of ``jupyter-book``, as :func:`microscope_support.book.build.jupyter_book_build`
+does for the HTML and the PDF.
 """
 
 from __future__ import annotations
