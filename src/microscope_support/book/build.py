@@ -67,7 +67,6 @@ from collections.abc import Callable, Iterator
 
 import nbformat
 import psutil
-import yaml
 
 from microscope_support.book.parameters import (
     BuildParameterError,
@@ -81,39 +80,22 @@ from microscope_support.book.parameters_page import render_build_parameters_page
 __all__ = [
     "REPO_ROOT",
     "PACKAGE_DIR",
-    "REMOVED_CELL_TAGS",
-    "CELL_TIMEOUT_S",
-    "STOP_GRACE_S",
-    "CACHE_VERSION",
-    "PUBLISHED",
-    "BuildInterrupted",
+    "KERNEL_THREADS_ENV",
     "BuildLocked",
-    "NotebookRun",
     "toc_notebooks",
-    "notebook_title",
     "validate",
-    "stop_process_tree",
-    "interrupts_raise",
-    "signals_blocked",
     "execute_notebooks",
     "prepare_executed_notebook",
-    "git_commit",
-    "environment_fingerprint",
     "shared_inputs_key",
-    "book_sources_key",
     "ChapterInputs",
-    "chapter_task",
-    "IMPORTS_CELL_TAG",
-    "book_key",
     "ChapterCache",
     "build_lock",
     "recover",
     "publish",
     "make_staging_tree",
     "sync_tree",
-    "build_html",
-    "write_generated_pages",
-    "print_timings",
+    "jupyter_book_build",
+    "git_output",
     "build",
     "main",
 ]
@@ -159,33 +141,23 @@ class NotebookRun:
 
 
 def toc_notebooks(repo_root: Path = REPO_ROOT) -> list[str]:
-    """Stems of the chapter notebooks listed in ``_toc.yml``, in book order.
+    """Stems of the chapter notebooks listed in ``_toc.yml``, in book order (read with
+    sphinx-external-toc's parser, as Jupyter Book reads it).
 
     Raises
     ------
     ValueError
-        If a file listed under ``notebooks/`` does not exist as ``.ipynb``, or a notebook is
-        listed outside ``notebooks/`` (it would not be executed).
+        If ``_toc.yml`` is malformed, a file listed under ``notebooks/`` does not exist as
+        ``.ipynb``, or a notebook is listed outside ``notebooks/`` (it would not be executed).
     """
-    toc = yaml.safe_load((repo_root / "_toc.yml").read_text(encoding="utf-8"))
-    files: list[str] = []
+    from sphinx_external_toc.parsing import MalformedError, parse_toc_yaml
 
-    def walk(node: Any) -> None:
-        if isinstance(node, dict):
-            if isinstance(node.get("file"), str):
-                files.append(node["file"])
-            for value in node.values():
-                if isinstance(value, (list, dict)):
-                    walk(value)
-        elif isinstance(node, list):
-            for item in node:
-                walk(item)
-
-    walk(toc)
-    if isinstance(toc.get("root"), str):
-        files.insert(0, toc["root"])
+    try:
+        site_map = parse_toc_yaml(repo_root / "_toc.yml")
+    except MalformedError as error:
+        raise ValueError(f"_toc.yml is malformed: {error}") from error
     stems = []
-    for entry in files:
+    for entry in site_map:  # every page, the root first, in book order
         path = Path(entry)
         if path.parts[0] != "notebooks":
             if (repo_root / path.with_suffix(".ipynb")).is_file():
@@ -406,11 +378,12 @@ def _worker_main(task_file: str) -> int:
 # --------------------------------------------------------------------------- processes
 
 
-def _descendants(pid: int) -> list[int]:
-    """Every process below ``pid`` (children, grandchildren, ...): kernels run in a session
-    of their own, so a process group does not reach them."""
+def _tree(pid: int) -> list[psutil.Process]:
+    """``pid`` and every process below it (children, grandchildren, ...): kernels run in a
+    session of their own, so a process group does not reach them."""
     try:
-        return [child.pid for child in psutil.Process(pid).children(recursive=True)]
+        process = psutil.Process(pid)
+        return [process, *process.children(recursive=True)]
     except psutil.Error:  # the process is gone already
         return []
 
@@ -421,13 +394,6 @@ def _alive(pid: int) -> bool:
         return psutil.Process(pid).status() not in (psutil.STATUS_ZOMBIE, psutil.STATUS_DEAD)
     except psutil.Error:
         return False
-
-
-def _stop(pid: int, kill: bool) -> None:
-    """SIGTERM (``kill`` false) or SIGKILL to ``pid`` (TerminateProcess on Windows), if it runs."""
-    with contextlib.suppress(psutil.Error):
-        process = psutil.Process(pid)
-        process.kill() if kill else process.terminate()
 
 
 def _own_session() -> dict[str, Any]:
@@ -443,16 +409,18 @@ def stop_process_tree(process: subprocess.Popen) -> None:
     SIGTERM, then SIGKILL after :data:`STOP_GRACE_S` for whatever is still alive."""
     if process.poll() is not None:
         return
-    tree = [process.pid] + _descendants(process.pid)
-    for pid in tree:
-        _stop(pid, kill=False)
+    tree = _tree(process.pid)
+    for member in tree:
+        with contextlib.suppress(psutil.Error):
+            member.terminate()
     deadline = time.monotonic() + STOP_GRACE_S
-    while time.monotonic() < deadline and any(_alive(pid) for pid in tree):
+    while time.monotonic() < deadline and any(_alive(member.pid) for member in tree):
         with contextlib.suppress(subprocess.TimeoutExpired):
             process.wait(timeout=0.1)
-    for pid in tree + _descendants(process.pid):
-        if _alive(pid):
-            _stop(pid, kill=True)
+    for member in tree + _tree(process.pid):  # and whatever started meanwhile
+        if _alive(member.pid):
+            with contextlib.suppress(psutil.Error):
+                member.kill()
     with contextlib.suppress(subprocess.TimeoutExpired):
         process.wait(timeout=STOP_GRACE_S)
 
@@ -608,17 +576,22 @@ def prepare_executed_notebook(path: Path, parameters: BuildParameters, stem: str
     nbformat.write(notebook, path)
 
 
+def git_output(repo_root: Path, *arguments: str) -> str | None:
+    """What ``git ARGUMENTS`` prints in ``repo_root`` (stripped), or None where it fails
+    (outside a git checkout, no git)."""
+    try:
+        completed = subprocess.run(["git", *arguments], cwd=repo_root, capture_output=True, text=True, timeout=30)
+    except (OSError, subprocess.TimeoutExpired):
+        return None
+    return completed.stdout.strip() if completed.returncode == 0 else None
+
+
 def git_commit(repo_root: Path = REPO_ROOT) -> str | None:
     """Short commit hash of ``repo_root`` (with '+ local changes' if the tree is dirty), or None."""
-    try:
-        commit = subprocess.run(
-            ["git", "rev-parse", "--short", "HEAD"], cwd=repo_root, capture_output=True, text=True, check=True
-        ).stdout.strip()
-        dirty = subprocess.run(
-            ["git", "status", "--porcelain", "--untracked-files=no"], cwd=repo_root, capture_output=True, text=True
-        ).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
+    commit = git_output(repo_root, "rev-parse", "--short", "HEAD")
+    if commit is None:
         return None
+    dirty = git_output(repo_root, "status", "--porcelain", "--untracked-files=no")
     return commit + (" + local changes" if dirty else "")
 
 
@@ -1012,13 +985,28 @@ def _touch_cross_glue_pages(tree: Path, changed: list[str]) -> list[str]:
     return touched
 
 
-def build_html(source: Path, output_root: Path, log: Path) -> tuple[int, list[str], float]:
-    """Run ``jupyter-book build -W -n --keep-going`` on ``source`` into
-    ``output_root/_build/html``, reading again only what changed since the last build into
-    ``output_root`` (Sphinx's environment in ``output_root/_build/.doctrees``); returns
-    (exit code, warning lines, seconds). The output goes to ``log``.
+def jupyter_book_build(
+    source: Path,
+    output_root: Path,
+    log: Path,
+    options: tuple[str, ...] = (),
+    env: dict[str, str] | None = None,
+    timeout_s: float | None = None,
+) -> tuple[int, list[str], float, str]:
+    """Run ``jupyter-book build SOURCE --path-output OUTPUT_ROOT OPTIONS -W -n --keep-going``
+    (Sphinx on every core: :mod:`microscope_support.book.sphinx_parallel`) in a session of
+    its own, stopped with everything it started if the build is interrupted; returns (exit
+    code, warning lines, seconds, output). The output (without terminal colours) goes to ``log``.
 
-    Sphinx reads and writes on every core (:mod:`microscope_support.book.sphinx_parallel`)."""
+    The HTML build (``output_root/_build/html``, reading again only what changed since the
+    last build: Sphinx's environment is in ``output_root/_build/.doctrees``) and the PDF
+    (:mod:`microscope_support.book.pdf`) run it.
+
+    Raises
+    ------
+    subprocess.TimeoutExpired
+        If it takes longer than ``timeout_s`` (then it is stopped).
+    """
     command = [
         sys.executable,
         "-m",
@@ -1027,14 +1015,23 @@ def build_html(source: Path, output_root: Path, log: Path) -> tuple[int, list[st
         str(source),
         "--path-output",
         str(output_root),
+        *options,
         "-W",
         "-n",
         "--keep-going",
     ]
     start = time.perf_counter()
-    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, **_own_session())
+    process = subprocess.Popen(
+        command,
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        env=env,
+        **_own_session(),
+    )
     try:
-        output, _ = process.communicate()
+        output, _ = process.communicate(timeout=timeout_s)
     finally:
         with signals_blocked():
             stop_process_tree(process)
@@ -1042,9 +1039,7 @@ def build_html(source: Path, output_root: Path, log: Path) -> tuple[int, list[st
     output = re.sub(r"\x1b\[[0-9;]*m", "", output or "")  # no terminal colours
     log.write_text(output, encoding="utf-8")
     warnings = [line for line in output.splitlines() if re.search(r"\b(WARNING|ERROR)\b", line)]
-    if process.returncode != 0 or warnings:
-        print(output[-20000:], file=sys.stderr)
-    return process.returncode, warnings, seconds
+    return process.returncode, warnings, seconds, output
 
 
 def _pages_read(log: Path) -> str | None:
@@ -1057,7 +1052,7 @@ def _pages_read(log: Path) -> str | None:
     return None
 
 
-def write_generated_pages(staging: Path, parameters: BuildParameters) -> None:
+def write_generated_pages(staging: Path) -> None:
     """What the build writes from the executed chapters into the staging tree: each book
     table's data (CSV) and the design explorer's order of its inputs (the Sobol rankings of
     chapter 4). (Their inputs are the chapters' outputs and the package, both in the
@@ -1106,6 +1101,18 @@ def _package_relative(file: str | Path) -> str:
         if "microscope_support" in parts
         else str(file)
     )
+
+
+def _keep_failed(build_dir: Path, report: dict[str, Any], files: list[Path]) -> Path:
+    """Move ``files`` (those that exist: a failed chapter's executed copy, the HTML build's
+    log) and the build's ``report`` into ``build_dir/failed``; returns that folder."""
+    failed_dir = build_dir / "failed"
+    failed_dir.mkdir(parents=True, exist_ok=True)
+    for file in files:
+        if file.is_file():
+            os.replace(file, failed_dir / file.name)
+    (failed_dir / "book-build-report.json").write_text(json.dumps(report, indent=2, default=repr))
+    return failed_dir
 
 
 def build(
@@ -1215,13 +1222,7 @@ def _build_in(
     }
     failures = [run for run in runs if run.error is not None]
     if failures:
-        failed_dir = build_dir / "failed"
-        failed_dir.mkdir(parents=True, exist_ok=True)
-        for run in failures:
-            executed = executed_dir / f"{run.stem}.ipynb"
-            if executed.is_file():
-                os.replace(executed, failed_dir / executed.name)
-        (failed_dir / "book-build-report.json").write_text(json.dumps(report, indent=2, default=repr))
+        failed_dir = _keep_failed(build_dir, report, [executed_dir / f"{run.stem}.ipynb" for run in failures])
         for run in failures:
             print(
                 f"Notebook notebooks/{run.stem}.ipynb failed: {run.error}\n"
@@ -1238,7 +1239,7 @@ def _build_in(
     for stem in stems:
         prepare_executed_notebook(executed_dir / f"{stem}.ipynb", parameters, stem)
     (staging / "book" / "build-parameters.md").write_text(page, encoding="utf-8")
-    write_generated_pages(staging, parameters)
+    write_generated_pages(staging)
 
     # Sphinx's own incremental build: the tree it reads and its environment are kept in
     # build_dir/sphinx between builds; only the pages whose files changed are read again.
@@ -1254,15 +1255,14 @@ def _build_in(
 
     print("Building the HTML with jupyter-book (-W -n --keep-going)", flush=True)
     log = work / "jupyter-book-build.log"
-    returncode, warnings, html_seconds = build_html(sphinx / "src", sphinx, log)
+    returncode, warnings, html_seconds, output = jupyter_book_build(sphinx / "src", sphinx, log)
+    if returncode != 0 or warnings:
+        print(output[-20000:], file=sys.stderr)
     report["html"] = {"returncode": returncode, "warnings": warnings, "seconds": html_seconds, "read": _pages_read(log)}
     print_timings(runs, html_seconds, time.perf_counter() - start, report["html"]["read"])
     built = sphinx / "_build" / "html"
     if returncode != 0 or warnings or not (built / "index.html").is_file():
-        failed_dir = build_dir / "failed"
-        failed_dir.mkdir(parents=True, exist_ok=True)
-        os.replace(log, failed_dir / log.name)
-        (failed_dir / "book-build-report.json").write_text(json.dumps(report, indent=2, default=repr))
+        failed_dir = _keep_failed(build_dir, report, [log])
         print(
             f"\nThe HTML build failed with {len(warnings)} warning(s)/error(s) (log: {failed_dir / log.name}):",
             file=sys.stderr,

@@ -38,6 +38,8 @@ import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
+from microscope_support.book.build import git_output, jupyter_book_build
+
 __all__ = [
     "PdfBuild",
     "REQUIRED_TOOLS",
@@ -130,14 +132,8 @@ def print_toc(toc: dict) -> dict:
 def commit_date(repo: Path = REPO_ROOT) -> str | None:
     """The date (YYYY-MM-DD) of the checked-out commit, or None outside a git checkout: the
     one date the PDF prints (issue 17: no build date)."""
-    try:
-        completed = subprocess.run(
-            ["git", "-C", str(repo), "log", "-1", "--format=%cs"], capture_output=True, text=True, timeout=30
-        )
-    except (OSError, subprocess.TimeoutExpired):
-        return None
-    date = completed.stdout.strip()
-    return date if completed.returncode == 0 and re.fullmatch(r"\d{4}-\d{2}-\d{2}", date) else None
+    date = git_output(repo, "log", "-1", "--format=%cs")
+    return date if date is not None and re.fullmatch(r"\d{4}-\d{2}-\d{2}", date) else None
 
 
 def print_config(config: dict, date: str | None) -> dict:
@@ -217,36 +213,23 @@ def build_pdf(build_root: Path) -> PdfBuild:
     pdf_dir = build_dir / "pdf"
     pdf_dir.mkdir(parents=True, exist_ok=True)
     source = stage_for_print(staging, pdf_dir / "src")
-    command = [
-        sys.executable,
-        "-m",
-        "microscope_support.book.sphinx_parallel",
-        "build",
-        str(source),
-        "--path-output",
-        str(pdf_dir),
-        "--builder",
-        "pdflatex",
-        "--all",
-        "-W",
-        "-n",
-        "--keep-going",
-    ]
     # LaTeX stops at an error instead of asking (latexmkrc passes $LATEXOPTS to xelatex)
     environment = dict(os.environ, LATEXOPTS=os.environ.get("LATEXOPTS", "-interaction=nonstopmode -halt-on-error"))
     try:
-        completed = subprocess.run(
-            command, capture_output=True, text=True, timeout=TIMEOUT_S, env=environment, stdin=subprocess.DEVNULL
+        returncode, warnings, _, _ = jupyter_book_build(
+            source,
+            pdf_dir,
+            pdf_dir / "jupyter-book-pdf.log",
+            ("--builder", "pdflatex", "--all"),
+            env=environment,
+            timeout_s=TIMEOUT_S,
         )
     except subprocess.TimeoutExpired:
         return PdfBuild(1, time.perf_counter() - start, error=f"the LaTeX build took longer than {TIMEOUT_S} s")
-    output = re.sub(r"\x1b\[[0-9;]*m", "", completed.stdout + completed.stderr)
-    (pdf_dir / "jupyter-book-pdf.log").write_text(output, encoding="utf-8")
-    warnings = [line for line in output.splitlines() if re.search(r"\b(WARNING|ERROR)\b", line)]
     latex_dir = pdf_dir / "_build" / "latex"
     built = latex_dir / PDF_NAME
     seconds = time.perf_counter() - start
-    if completed.returncode != 0 or not built.is_file():
+    if returncode != 0 or not built.is_file():
         errors = _latex_errors(latex_dir)
         return PdfBuild(
             1,
@@ -256,7 +239,7 @@ def build_pdf(build_root: Path) -> PdfBuild:
             + (
                 ": " + "; ".join(errors)
                 if errors
-                else f" (exit code {completed.returncode}); see {pdf_dir / 'jupyter-book-pdf.log'}"
+                else f" (exit code {returncode}); see {pdf_dir / 'jupyter-book-pdf.log'}"
             ),
         )
     target = pdf_dir / PDF_NAME
