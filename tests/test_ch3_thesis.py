@@ -27,7 +27,7 @@ from microscope_support import evaluate, load_design
 from microscope_support.design import PracticalRangeWarning
 from microscope_support.signals import fumu
 from microscope_support.signals import laser as measurement
-from microscope_support.thesis import appendix_e, ch3_errata, fumu_comparison, measured_dynamics
+from microscope_support.thesis import appendix_e, ch3, ch3_errata, fumu_comparison, measured_dynamics
 from microscope_support.thesis import static_equalisation as statics
 from microscope_support.data_files import read_table, scalar, synthetic_laser_parameters
 
@@ -257,6 +257,73 @@ def test_errata_values():
     assert values["matlab_half_index"] != int(values["matlab_half_index"])  # odd record length
     table = ch3_errata.errata_table(values)
     assert set(table["key"]) <= set(values)
+
+
+# ------------------------------------------------------- the chapter's glued values (ch3)
+def test_static_point_and_com_values_hold_tables_3_1_and_3_2(design):
+    designs = {"literal": design, "updated": load_design("updated")}
+    points = statics.static_point_table(designs)
+    values = ch3.static_point_values(points, "literal")
+    for point, measured in TABLE_3_1.items():
+        assert values[f"t31_{point.lower()}_mm"] == measured  # as printed
+    ratios = {p: values[f"t31_{p.lower()}_mm"] / values[f"model_{p.lower()}_mm"] for p in TABLE_3_1.index}
+    assert values["static_ratio_min"] == pytest.approx(min(ratios.values()), rel=1e-9)
+    assert values["static_ratio_max"] == pytest.approx(max(ratios.values()), rel=1e-9)
+    assert values["static_ratio_max_point"] == max(ratios, key=ratios.get)
+    com = ch3.com_values(statics.com_table(designs), "literal")
+    bodies = list(statics.TABLE_3_2_POINTS)
+    ratio = TABLE_3_2.loc[bodies, "measured_mm"] / TABLE_3_2.loc[bodies, "modelled_mm"]  # the thesis's own
+    assert com["thesis_com_ratio_min"] == pytest.approx(ratio.min(), rel=1e-9)
+    assert com["thesis_com_ratio_max"] == pytest.approx(ratio.max(), rel=1e-9)
+    assert com["com_thesis_model_microscope_mm"] == TABLE_3_2.loc["Microscope", "modelled_mm"]
+
+
+def test_compliance_and_dynamic_values_beside_section_3_1_2(design, explanation):
+    values = ch3.compliance_values(explanation)
+    measured = scalar("measured_first_frequency_config4_hz")
+    assert values["measured_f1_config4_hz"] == measured
+    assert values["uniform_f1_vs_measured_pct"] == pytest.approx(
+        (values["uniform_f1_hz"] / measured - 1) * 100, rel=1e-9
+    )
+    assert {f"joint_factor_{j}" for j in explanation.joint_factors} <= set(values)
+    frequencies = ch3.frequency_values(measured_dynamics.frequency_table(design))
+    assert frequencies["f1_config4_measured_hz"] == measured
+    assert frequencies["f3_config4_measured_hz"] == scalar("measured_third_frequency_config4_hz")
+    damping = ch3.damping_values(measured_dynamics.dynamic_summary(design))
+    assert damping["measured_damping_min_pct"] == scalar("measured_damping_ratio_min_pct")
+    assert damping["thesis_settling_time_s"] == scalar("model_settling_time_s")
+    assert not any(key.startswith("table_4_12_") for key in damping)  # the figure's, not glued
+
+
+def test_sensor_record_and_estimator_values_of_appendix_e(record, staircase):
+    errata = ch3_errata.errata_values(record_length=record.free_decay_m.size)
+    sensor = ch3.sensor_values(errata)
+    assert sensor["thesis_resolution_um"] == scalar("laser_resolution_um")
+    assert sensor["laser_standoff_mm"] == scalar("laser_standoff_mm")
+    assert {f"erratum_{key}" for key in errata} <= set(sensor)
+    values = ch3.record_values(record)
+    assert values["truth_frequency_hz"] == record.natural_frequency_hz
+    assert values["clipped_pct"] == 0.0  # the thesis's design stays in the sensor's range
+    estimates = appendix_e.release_estimator_table(record)
+    est = ch3.estimator_values(estimates, record)
+    assert est["robust_within"] == est["robust_count"] > 0  # within the stated tolerances
+    assert est["erratum_raw_bin_width_hz"] == pytest.approx(
+        record.sensor.sampling_hz / record.free_decay_m.size, rel=1e-12
+    )
+    assert abs(est["erratum_raw_bin_error_pct"]) > 0  # the highest bin misses the truth
+    stiffness = ch3.stiffness_values(staircase, appendix_e.stiffness_estimator_table(staircase))
+    assert stiffness["staircase_typed_max_n"] == max(appendix_e.SCRIPT_LOADS_N)
+    assert stiffness["erratum_stiffness_script_bias_pct"] == stiffness["stiffness_script_kmean_error_pct"]
+
+
+def test_fumu_values_against_table_3_3():
+    values = ch3.fumu_values(fumu_comparison.fumu_reading_table(), fumu_comparison.fumu_method_table())
+    printed = fumu_comparison.table_3_3()
+    assert values["fumu_measured_hz"] == printed["f_n"]
+    assert values["fumu_rounding_count"] == 1  # only the 26.8 kg reading
+    # the thesis's eq. 3.2.1 value, within half a unit of its last printed digit
+    assert abs(values["fumu_eq_3_2_1_hz"] - scalar("fumu_analytical_frequency_hz")) <= HALF_UNIT_2DP
+    assert values["fumu_adams_hz"] == read_table("section_3_2_fumu_mode_listing").iloc[0]["undamped_natural_frequency_hz"]
 
 
 # ------------------------------------------------------------------------------ bad input

@@ -1,17 +1,16 @@
-"""Chapter 3 of the book (notebooks/ch3_validation.ipynb): its glue declarations, the values
-it glues, its tables and its figures.
+"""Chapter 3 of the book (notebooks/ch3_validation.ipynb): its glue declarations, its
+sentences, its tables and its figures.
 
 The computations are in the thesis layer (:mod:`microscope_support.thesis.static_equalisation`,
 :mod:`~microscope_support.thesis.measured_dynamics`, :mod:`~microscope_support.thesis.appendix_e`,
-:mod:`~microscope_support.thesis.fumu_comparison`, :mod:`~microscope_support.thesis.ch3_errata`);
-this module turns their results into what the page shows:
+:mod:`~microscope_support.thesis.fumu_comparison`, :mod:`~microscope_support.thesis.ch3_errata`),
+and so are the numbers the chapter glues (:mod:`microscope_support.thesis.ch3`); this module
+turns their results into what the page shows:
 
 * ``GLUED``: every name the chapter glues (its table ``ch3_validation.csv``), with its unit, the format the pages use and what
   it is (:mod:`microscope_support.book.glue`);
-* ``*_values`` functions: the glued values of one step, as ``{name: value}`` for
-  :meth:`~microscope_support.book.glue.Chapter.glue_many` (NaN or None where the chapter's
-  question has no answer for the design: glued as "not defined"); sentences where the page
-  says in words why a value is not defined;
+* the sentences where the page says in words why a value is not defined, as ``{name: text}``
+  for :meth:`~microscope_support.book.glue.Chapter.glue_many`;
 * ``*_table`` functions: the chapter's numbered tables, declared in ``ch3_validation_tables.yaml``
   (:func:`microscope_support.book.tables.declared_table`);
 * ``*_figure`` functions: its figures (glued with ``Chapter.glue_figure``).
@@ -32,7 +31,7 @@ from microscope_support.book.glance import Quantity, Row, declarations as glance
 from microscope_support.book.glue import Declared, read_declarations
 from microscope_support.book.tables import declared_table, format_value
 from microscope_support.signals import fumu, laser
-from microscope_support.thesis import appendix_e, fumu_comparison, static_equalisation
+from microscope_support.thesis import fumu_comparison, static_equalisation
 from microscope_support.thesis.headline import ThesisValue, table_3_2_ratio_range
 
 # What other modules use (the glue declarations, the rows of "Results at a glance"); the
@@ -81,164 +80,33 @@ def both_readings(reading: str, design_overrides: Mapping[str, float]) -> dict:
     }
 
 
-def _nan(value):
-    return math.nan if value is None else float(value)
-
-
 # ----------------------------------------------------------------------------------------
-# glued values
+# the chapter's sentences that depend on the design (its numbers: thesis.ch3)
 # ----------------------------------------------------------------------------------------
-def static_point_values(points: pd.DataFrame, reading: str) -> dict:
-    """Table 3.1 beside the model (:func:`~.static_equalisation.static_point_table`)."""
-    by_point = points.set_index("point")
-    ratios = by_point[f"ratio_{reading}"]
-    values = {
-        "t31_force_n": static_equalisation.table_3_1_force_n()[2],
-        "static_ratio_min": ratios.min(),
-        "static_ratio_max": ratios.max(),
-        "static_ratio_min_point": str(ratios.idxmin()) if ratios.notna().any() else None,
-        "static_ratio_max_point": str(ratios.idxmax()) if ratios.notna().any() else None,
-    }
-    for p, row in by_point.iterrows():
-        values[f"t31_{p.lower()}_mm"] = row["measured_mm"]
-        values[f"model_{p.lower()}_mm"] = row[f"model_{reading}_mm"]
-    return values
-
-
-def com_values(com: pd.DataFrame, reading: str) -> dict:
-    """Table 3.2 beside the model and its recomputation (:func:`~.static_equalisation.com_table`)."""
-    by_body = com.set_index("body")
-    others = by_body.drop(index="Support")
-    ratio = by_body[f"ratio_{reading}"]
-    support = by_body.loc["Support"]
-    return {
-        "com_recompute_max_other_mm": others["measured_difference_mm"].abs().max(),
-        "com_recompute_support_mm": support["measured_difference_mm"],
-        "com_model_diff_min_pct": by_body[f"model_{reading}_difference_pct"].min(),
-        "com_model_diff_max_pct": by_body[f"model_{reading}_difference_pct"].max(),
-        "com_model_microscope_mm": by_body.loc["Microscope", f"model_{reading}_mm"],
-        "com_thesis_model_microscope_mm": by_body.loc["Microscope", "thesis_model_mm"],
-        "com_ratio_min": ratio.min(),
-        "com_ratio_max": ratio.max(),
-        "com_ratio_max_body": str(ratio.idxmax()) if ratio.notna().any() else None,
-        "thesis_com_ratio_min": by_body["thesis_ratio"].min(),
-        "thesis_com_ratio_max": by_body["thesis_ratio"].max(),
-        "com_support_ratio_midpoint": support["recomputed_measured_mm"] / support[f"model_{reading}_mm"],
-    }
-
-
-def compliance_values(explanation) -> dict:
-    """The joint compliance explaining Table 3.1 (:func:`~.static_equalisation.compliance_explanation`),
-    with the two sentences that say what the softened stands do (or why they do not exist)."""
+def compliance_sentences(explanation) -> dict:
+    """The two sentences that say what the softened stands of
+    :func:`~.static_equalisation.compliance_explanation` do (or why they do not exist)."""
     e = explanation
-    values = {
-        "uniform_factor": e.uniform_factor,
-        "uniform_rms_mm": e.uniform_rms_residual_mm,
-        "uniform_f1_hz": e.uniform_first_frequency_hz,
-        "uniform_zeta_pct": e.uniform_damping_ratio * 100,
-        "uniform_f1_vs_measured_pct": (e.uniform_first_frequency_hz / e.measured_first_frequency_hz - 1) * 100,
-        "measured_f1_config4_hz": e.measured_first_frequency_hz,
-        "model_f1_config4_hz": e.model_first_frequency_hz,
-        "dynamic_factor": e.dynamic_factor,
-        "static_dynamic_ratio": e.static_dynamic_ratio,
-        "joint_f1_hz": _nan(e.joint_first_frequency_hz),
-    }
-    for joint, factor in e.joint_factors.items():
-        values[f"joint_factor_{joint}"] = factor
-        values[f"play_{joint}_mrad"] = e.joint_play_mrad[joint]
     if math.isfinite(e.dynamic_factor):
-        values["dynamic_factor_sentence"] = (
+        dynamic = (
             f"The factor that brings the model's first frequency, {e.model_first_frequency_hz:.3f} Hz, "
             f"to the measured one is s = {e.dynamic_factor:.3f}."
         )
     else:
-        values["dynamic_factor_sentence"] = (
+        dynamic = (
             f"No factor brings the model's first frequency, {e.model_first_frequency_hz:.3f} Hz, to "
             f"the measured one for this design: {e.dynamic_reason}."
         )
     if e.joint_first_frequency_hz is not None:
-        values["joint_stand_sentence"] = f"that stand's first frequency would be {e.joint_first_frequency_hz:.2f} Hz"
+        joint = f"that stand's first frequency would be {e.joint_first_frequency_hz:.2f} Hz"
     else:
-        values["joint_stand_sentence"] = f"for this design {e.joint_reason}"
-    return values
+        joint = f"for this design {e.joint_reason}"
+    return {"dynamic_factor_sentence": dynamic, "joint_stand_sentence": joint}
 
 
-def frequency_values(frequencies: pd.DataFrame) -> dict:
-    """Section 3.1.2's frequencies (:func:`~.measured_dynamics.frequency_table`)."""
-    names = {
-        ("first mode", 4): "f1_config4",
-        ("first mode", 1): "f1_config1",
-        ("second mode", 4): "f2_config4",
-        ("third mode", 4): "f3_config4",
-    }
-    values = {}
-    for row in frequencies.itertuples():
-        key = names[(row.mode, row.configuration)]
-        for column in ("measured_hz", "thesis_model_hz", "model_hz", "thesis_model_error_pct", "model_error_pct"):
-            values[f"{key}_{column}"] = getattr(row, column)
-    return values
-
-
-def damping_values(summary: Mapping[str, float]) -> dict:
-    """Section 3.1.2's damping ranges and settling times (:func:`~.measured_dynamics.dynamic_summary`)."""
-    keys = (
-        "measured_damping_min_pct",
-        "measured_damping_max_pct",
-        "thesis_model_damping_min_pct",
-        "thesis_model_damping_max_pct",
-        "model_damping_min_pct",
-        "model_damping_max_pct",
-        "model_damping_min_configuration",
-        "model_damping_max_configuration",
-        "measured_settling_time_s",
-        "thesis_settling_time_s",
-        "thesis_settling_recomputed_s",
-        "model_settling_time_s",
-        "model_settling_vs_measured_pct",
-    )
-    return {key: summary[key] for key in keys}
-
-
-def sensor_values(errata: Mapping[str, float], parameters: Mapping[str, object]) -> dict:
-    """The sensor, the DAQ and the errata of section 3.1 / Appendix E, and the chapter's
-    synthetic-record parameters (``parameters``: synthetic_resolution_um,
-    synthetic_noise_std_um, synthetic_duration_s, seed, synthetic_configuration)."""
-    from microscope_support import data_files
-
-    values = {f"erratum_{key}": value for key, value in errata.items()}
-    for name, key in (
-        ("thesis_daq_levels", "daq_levels_0_to_10v"),
-        ("thesis_resolution_um", "laser_resolution_um"),
-        ("thesis_damping_config4_pct", "damping_ratio_config4_pct"),
-        *[
-            (k, k)
-            for k in (
-                "laser_window_start_mm",
-                "laser_window_end_mm",
-                "laser_standoff_mm",
-                "laser_offset_v",
-                "laser_output_min_v",
-                "laser_output_max_v",
-                "load_ramp_end_s",
-            )
-        ],
-    ):
-        values[name] = data_files.scalar(key)
-    values["appendix_e_zeta_script"] = appendix_e.SCRIPT_ENVELOPE_ZETA
-    values["appendix_d_start_mm"], values["appendix_d_end_mm"] = appendix_e.APPENDIX_D_RANGE_MM
-    for name in (
-        "synthetic_resolution_um",
-        "synthetic_noise_std_um",
-        "synthetic_duration_s",
-        "seed",
-        "synthetic_configuration",
-    ):
-        values[name] = parameters[name]
-    return values
-
-
-def record_values(record) -> dict:
-    """The synthetic release record (:func:`~.appendix_e.release_record`)."""
+def record_note(record) -> dict:
+    """Empty, or why the synthetic release record (:func:`~.appendix_e.release_record`)
+    cannot be processed."""
     clipped = record.free_decay_clipped_fraction
     note = (
         ""
@@ -249,16 +117,7 @@ def record_values(record) -> dict:
             "the estimates of this section are not defined."
         )
     )
-    return {
-        "sampling_hz": record.sensor.sampling_hz,
-        "equilibrium_in_range_mm": record.sensor.equilibrium_in_range_m * 1e3,
-        "range_mm": record.sensor.range_m * 1e3,
-        "clipped_pct": record.clipped_fraction * 100,
-        "truth_frequency_hz": record.natural_frequency_hz,
-        "truth_damping_pct": record.damping_ratio * 100,
-        "record_samples": int(record.free_decay_m.size),
-        "record_note": note,
-    }
+    return {"record_note": note}
 
 
 def _stiffness_why(reason: str) -> str:
@@ -270,31 +129,12 @@ def _stiffness_why(reason: str) -> str:
     return reason
 
 
-def stiffness_values(staircase, stiffness: pd.DataFrame, tolerance_pct: float) -> dict:
-    """The synthetic staircase and the stiffness estimators
-    (:func:`~.appendix_e.stiffness_estimator_table`)."""
-    by_key = stiffness.set_index("key")
-    notes = sorted({_stiffness_why(n) for n in by_key["note"] if n})
+def staircase_note(stiffness: pd.DataFrame) -> dict:
+    """Empty, or why the stiffness estimates (:func:`~.appendix_e.stiffness_estimator_table`)
+    are not defined."""
+    notes = sorted({_stiffness_why(n) for n in stiffness["note"] if n})
     note = "" if not notes else (" For this design the stiffness estimates are not defined: " + "; ".join(notes) + ".")
-    values = {
-        "staircase_ramp_s": appendix_e.STAIRCASE_RAMP_S,
-        "staircase_mass_min_kg": staircase.masses_kg.min(),
-        "staircase_mass_max_kg": staircase.masses_kg.max(),
-        "staircase_weight_min_n": staircase.weights_n.min(),
-        "staircase_weight_max_n": staircase.weights_n.max(),
-        "staircase_typed_min_n": min(appendix_e.SCRIPT_LOADS_N),
-        "staircase_typed_max_n": max(appendix_e.SCRIPT_LOADS_N),
-        "stiffness_truth_n_per_m": staircase.stiffness_n_per_m,
-        "stiffness_script_n_per_m": by_key.loc["script_kmean", "estimate_n_per_m"],
-        "stiffness_tolerance_pct": tolerance_pct,
-        "erratum_stiffness_script_bias_pct": by_key.loc["script_kmean", "error_pct"],
-        "stiffness_ls_offset_um": stiffness.attrs["least_squares_offset_m"] * 1e6,
-        "stiffness_clipped_pct": staircase.clipped_fraction * 100,
-        "staircase_note": note,
-    }
-    for key, row in by_key.iterrows():
-        values[f"stiffness_{key}_error_pct"] = row["error_pct"]
-    return values
+    return {"staircase_note": note}
 
 
 #: Why an estimator gives no estimate, in the reader's words (from the library's reason).
@@ -310,79 +150,18 @@ def _why_words(reason: str) -> str:
     return next((words for key, words in _WHY if key in reason), "cannot use the record")
 
 
-def _estimates_note(estimates: pd.DataFrame, record) -> str:
-    """Which estimators give no estimate for this record and why (empty if all do)."""
+def estimates_note(estimates: pd.DataFrame, record) -> dict:
+    """Empty, or which estimators (:func:`~.appendix_e.release_estimator_table`) give no
+    estimate for this record and why."""
     if record.free_decay_clipped_fraction > 0:
-        return ""  # record_note says it for the whole section
+        return {"estimates_note": ""}  # record_note says it for the whole section
     failed = estimates[estimates["note"] != ""]
     reasons: dict[str, str] = {}
     for row in failed.itertuples():
         reasons.setdefault(_ESTIMATOR_WORDS[row.key], _why_words(row.note))
     parts = [f"{who} {why}" for who, why in reasons.items()]
-    return "" if not parts else (" For this design " + "; ".join(parts) + ", so those estimates are not defined.")
-
-
-def estimator_values(estimates: pd.DataFrame, record, parameters: Mapping[str, object]) -> dict:
-    """What the estimators recover from the synthetic free decay
-    (:func:`~.appendix_e.release_estimator_table`); ``parameters``: padding_factor,
-    fit_modes, frequency_tolerance_pct, damping_tolerance_pp."""
-    rows = estimates.set_index(["key", "quantity"])
-    values = {}
-    for (key, quantity), row in rows.iterrows():
-        values[f"est_{key}_{quantity}_estimate"] = row["estimate"]
-        values[f"est_{key}_{quantity}_error"] = row["error"]
-    for name in ("padding_factor", "fit_modes", "frequency_tolerance_pct", "damping_tolerance_pp"):
-        values[name] = parameters[name]
-    robust = estimates[estimates["source"] == "robust"]
-    script = estimates[estimates["source"] != "robust"]
-    values.update(
-        {
-            "robust_count": len(robust),
-            "robust_within": int(robust["within_tolerance"].sum()),
-            "script_count": len(script),
-            "script_within": int(script["within_tolerance"].sum()),
-            "erratum_raw_bin_width_hz": record.sensor.sampling_hz / record.free_decay_m.size,
-            "erratum_raw_bin_error_pct": rows.loc[("raw_bin", "frequency"), "error"],
-            "erratum_envelope_bias_pp": rows.loc[("envelope", "damping"), "error"],
-            "erratum_envelope_literal_pct": rows.loc[("envelope_literal", "damping"), "estimate"],
-            "est_envelope_single_mode_error": appendix_e.single_mode_envelope_error_pp(record),
-            "estimates_note": _estimates_note(estimates, record),
-        }
-    )
-    return values
-
-
-def fumu_values(readings: pd.DataFrame, methods: pd.DataFrame) -> dict:
-    """Section 3.2 (:func:`~.fumu_comparison.fumu_reading_table`, :func:`~.fumu_comparison.fumu_method_table`)."""
-    table_3_3 = fumu_comparison.table_3_3()
-    by_key = methods.set_index("key")
-    values = {
-        "fumu_measured_hz": table_3_3["f_n"],
-        "fumu_measured_pct": table_3_3["zeta"],
-        "fumu_k_rot_printed": table_3_3["k_rot"],
-        "fumu_m_end_printed_kg": table_3_3["M_end"],
-        "fumu_first_row_kg": table_3_3["M_first_row"],
-        "fumu_reading_count": len(readings),
-        "fumu_rounding_count": int(readings["rounds_to_printed"].sum()),
-        "fumu_eq_3_2_1_hz": by_key.loc["eq_3_2_1", "frequency_hz"],
-        "fumu_linear_hz": by_key.loc["linear", "frequency_hz"],
-        "fumu_adams_error_pct": by_key.loc["adams", "frequency_error_pct"],
-    }
-    for name, key in _FUMU_METHODS.items():  # frequency and damping ratio of each
-        values[f"fumu_{name}_hz"] = by_key.loc[key, "frequency_hz"]
-        values[f"fumu_{name}_pct"] = by_key.loc[key, "damping_pct"]
-    return values
-
-
-#: The glue names of the FUMU methods whose frequency and damping ratio the page shows, and
-#: their keys in :func:`~.fumu_comparison.fumu_method_table`.
-_FUMU_METHODS = {
-    "eq_3_2_2": "eq_3_2_2_exact",
-    "laser_fit": "eq_3_2_2_laser_fit",
-    "laser_logdec": "eq_3_2_2_laser_logdec",
-    "matlab_printed": "matlab_printed",
-    "adams": "adams",
-}
+    note = "" if not parts else (" For this design " + "; ".join(parts) + ", so those estimates are not defined.")
+    return {"estimates_note": note}
 
 
 # ----------------------------------------------------------------------------------------
