@@ -134,7 +134,7 @@ def test_every_chapter_2_table_builds_for_a_what_if_design(overrides):
         book.headline_table(ch2.headline(design)),
         book.listing_table(listing),
         book.table_4_12_table(frame, "literal", "updated"),
-        book.settling_table(frame),
+        book.table("tab-settling-times", frame),
     ]
     for output in shown:
         assert "nan" not in output.data.lower() and "True" not in output.data

@@ -400,8 +400,8 @@ def table_4_12(design: Design, other: Design | None = None) -> pd.DataFrame:
 
     Columns: configuration, axis1_2_deg, axis3_deg, thesis_frequency_hz, model_frequency_hz,
     frequency_difference_pct, thesis_damping_pct, model_damping_pct, damping_difference_pp,
-    thesis_settling_time_s (eq. 1.4.1 on the thesis's values), model_settling_time_s
-    [, other_frequency_hz, other_damping_pct].
+    thesis_settling_time_s (eq. 1.4.1 on the thesis's values), model_settling_time_s,
+    settling_time_difference_pct [, other_frequency_hz, other_damping_pct].
 
     Parameters
     ----------
@@ -425,6 +425,7 @@ def table_4_12(design: Design, other: Design | None = None) -> pd.DataFrame:
     frame.insert(0, "axis1_2_deg", thesis.loc[frame.index, "axis1_2_deg"].to_numpy(float))
     frame.insert(1, "axis3_deg", thesis.loc[frame.index, "axis3_deg"].to_numpy(float))
     frame = frame.rename_axis("configuration").reset_index()
+    frame["settling_time_difference_pct"] = (frame["model_settling_time_s"] / frame["thesis_settling_time_s"] - 1) * 100
     if other is not None:
         second = initial_performance(other, objective=False)
         frame["other_frequency_hz"] = second["f1_hz"].to_numpy()

@@ -24,9 +24,15 @@ from __future__ import annotations
 import math
 from functools import partial
 
-from microscope_support.book.glance import Quantity, Row, declarations as glance_declarations, largest_difference
+from microscope_support.book.glance import (
+    Quantity,
+    Row,
+    declarations as glance_declarations,
+    largest_difference,
+    single_row,
+)
 from microscope_support.book.glue import NOT_DEFINED, Declared, read_declarations
-from microscope_support.book.tables import TIMES_TEN, Column, declared_table, defined, format_value
+from microscope_support.book.tables import Column, declared_table, defined, format_value
 from microscope_support.thesis.headline import ThesisValue
 
 # What other modules use (the glue declarations, the rows of "Results at a glance"); the
@@ -34,13 +40,8 @@ from microscope_support.thesis.headline import ThesisValue
 __all__ = ["GLUED", "GLANCE"]
 
 # ---------------------------------------------------------------------------- glue
-_HEADLINE = {
-    "f1": ("first natural frequency", "Hz", ".3f", ".2f", "+.1f", "%"),
-    "zeta1": ("damping ratio of the first mode", "%", ".2f", ".1f", "+.2f", "pp"),
-    "ts": ("2 % settling time of eq. 1.4.1", "s", ".2f", ".2f", "+.1f", "%"),
-    "static": ("static deflection of the microscope at D under the held force", "mm", ".3f", ".2f", "+.1f", "%"),
-    "s": ("objective S of eq. 2.1.2", "mm", ".2f", ".2f", "+.1f", "%"),
-}
+#: The format of the model's value of each quantity of :func:`headline_table`.
+_HEADLINE_FORMATS = {"f1": ".3f", "zeta1": ".2f", "ts": ".2f", "static": ".3f", "s": ".2f"}
 
 
 GLUED: tuple[Declared, ...] = read_declarations("ch2_model")  # book/chapters/ch2_model.csv
@@ -61,17 +62,11 @@ def crosscheck_values(headline: dict) -> dict:
 
 
 # ---------------------------------------------------------------------------- formatting
-_SUPERSCRIPT = str.maketrans("0123456789-", "⁰¹²³⁴⁵⁶⁷⁸⁹⁻")
-
-
 def _sci(value) -> str:
-    """A number as Table 2.2 prints it: three significant digits, powers of ten from 10^4."""
+    """A number as Table 2.2 prints it: three significant digits and a power of ten from 10^4
+    (:func:`~microscope_support.book.tables.format_value` writes ×10ⁿ), four below."""
     value = float(value)
-    if value != 0 and abs(value) >= 1e4:
-        exponent = int(math.floor(math.log10(abs(value))))
-        mantissa = value / 10**exponent
-        return f"{format_value(mantissa, '.3g')}{TIMES_TEN}{str(exponent).translate(_SUPERSCRIPT)}"
-    return format_value(value, ".4g")
+    return format_value(value, ".3g" if abs(value) >= 1e4 else ".4g")
 
 
 def _chosen(value) -> str:
@@ -87,7 +82,7 @@ def headline_table(frame):
     rows["quantity_text"] = [f"{q} ({u})" for q, u in zip(rows["quantity"], rows["unit"])]
     rows["thesis_text"] = [format_value(float(v), f".{d}f") for v, d in zip(rows["thesis"], rows["decimals"])]
     rows["model_text"] = [
-        format_value(float(v), _HEADLINE[k.rsplit("_", 1)[0]][2]) if math.isfinite(v) else NOT_DEFINED
+        format_value(float(v), _HEADLINE_FORMATS[k.rsplit("_", 1)[0]]) if math.isfinite(v) else NOT_DEFINED
         for v, k in zip(rows["model"], rows["key"])
     ]
     rows["difference_text"] = [
@@ -150,13 +145,6 @@ def table_4_12_table(frame, reading: str, other_reading: str):
     align = ["right", "left"] + ["right"] * (6 + len(columns))  # the axes in words, else numbers
     fields = {"reading": reading, "other_reading": other_reading}
     return table("tab-table-4-12", rows, extra_columns=columns, align=align, **fields)
-
-
-def settling_table(frame):
-    """The 2 % settling time of eq. 1.4.1 per configuration (frame: :func:`thesis.ch2.table_4_12`)."""
-    rows = frame.copy()
-    rows["difference_pct"] = (rows["model_settling_time_s"] / rows["thesis_settling_time_s"] - 1) * 100
-    return table("tab-settling-times", rows)
 
 
 _FRAMES = {
@@ -317,7 +305,7 @@ def _t412_row(c: int) -> Row:
 
 
 def _scalar_row(key: str, name: str, thesis: str, tolerance: float) -> Row:
-    return Row(key, (Quantity((name,), (ThesisValue.scalar(thesis),), ".2f", "relative", tolerance, "+.1f"),))
+    return single_row(key, name, thesis, ".2f", "relative", tolerance, "+.1f")
 
 
 _LISTING = ThesisValue("section_2_2_mode_listing_config1", source="section 2.2")
@@ -334,8 +322,8 @@ GLANCE: tuple[Row, ...] = (
         ),
     ),
     _scalar_row("mean-settling", "mean_ts_model", "model_settling_time_s", 5.0),
-    Row("listing-literal", (Quantity(("listing_within_1pct_literal",), (_LISTING,), "d", "absolute", 0.0, "+d"),)),
-    Row("listing-updated", (Quantity(("listing_within_1pct_updated",), (_LISTING,), "d", "absolute", 0.0, "+d"),)),
+    single_row("listing-literal", "listing_within_1pct_literal", (_LISTING,), "d", "absolute", 0.0, "+d"),
+    single_row("listing-updated", "listing_within_1pct_updated", (_LISTING,), "d", "absolute", 0.0, "+d"),
     _scalar_row("static-config1", "static_config1_model", "static_deflection_config1_mm", 8.0),
     _scalar_row("static-config4", "static_config4_model", "static_deflection_config4_mm", 8.0),
     _scalar_row("s-config1", "s_config1_model", "objective_s_config1_mm", 8.0),

@@ -94,7 +94,7 @@ tab-settling-times:
   - [configuration, Configuration, .0f]
   - [thesis_settling_time_s, Eq. 1.4.1 on Table 4.12 (s), .2f]
   - [model_settling_time_s, Model (s), defined .2f]
-  - [difference_pct, Difference (%), defined +.1f]
+  - [settling_time_difference_pct, Difference (%), defined +.1f]
 tab-ev-spring-frames:
   caption: Candidate frames of the joints' springs against Table 4.12 (largest first-frequency and damping
     differences over the six configurations) and the section 2.2 listing (RMS frequency difference of

@@ -27,7 +27,7 @@ from functools import partial
 import numpy as np
 import pandas as pd
 
-from microscope_support.book.glance import Quantity, Row, declarations as glance_declarations
+from microscope_support.book.glance import Quantity, Row, declarations as glance_declarations, single_row
 from microscope_support.book.glue import Declared, read_declarations
 from microscope_support.book.tables import declared_table, format_value
 from microscope_support.signals import fumu, laser
@@ -494,18 +494,16 @@ def fumu_readings_figure(readings: pd.DataFrame, errata: Mapping[str, float]):
 
 
 # ---------------------------------------------------------------------------- results at a glance
-def _scalar(name: str, thesis: str, tolerance: float, spec: str = "+.1f", difference: str = "relative") -> Quantity:
-    return Quantity((name,), (ThesisValue.scalar(thesis),), ".2f", difference, tolerance, spec)
-
-
 #: The chapter's rows of "Results at a glance" (book/results.md; :mod:`microscope_support.book.glance`).
 GLANCE: tuple[Row, ...] = (
     Row(
         "com-ratio",
         (Quantity(("com_ratio_min", "com_ratio_max"), table_3_2_ratio_range(), ".1f", "absolute", 0.5, "+.1f"),),
     ),
-    Row("f2-config4", (_scalar("f2_config4_model_hz", "model_second_frequency_config4_hz", 3.0),)),
-    Row("f3-config4", (_scalar("f3_config4_model_hz", "model_third_frequency_config4_hz", 3.0),)),
+    single_row(
+        "f2-config4", "f2_config4_model_hz", "model_second_frequency_config4_hz", ".2f", "relative", 3.0, "+.1f"
+    ),
+    single_row("f3-config4", "f3_config4_model_hz", "model_third_frequency_config4_hz", ".2f", "relative", 3.0, "+.1f"),
     Row(
         "damping-range",
         (
@@ -519,11 +517,16 @@ GLANCE: tuple[Row, ...] = (
             ),
         ),
     ),
-    Row("fumu-analytical", (_scalar("fumu_eq_3_2_1_hz", "fumu_analytical_frequency_hz", 0.005, "+.3f", "absolute"),)),
-    Row(
+    single_row("fumu-analytical", "fumu_eq_3_2_1_hz", "fumu_analytical_frequency_hz", ".2f", "absolute", 0.005, "+.3f"),
+    single_row(
         "fumu-matlab",
-        (_scalar("fumu_eq_3_2_2_hz", "fumu_matlab_frequency_hz", 0.005, "+.2f", "absolute"),),
-        "thesis erratum",
+        "fumu_eq_3_2_2_hz",
+        "fumu_matlab_frequency_hz",
+        ".2f",
+        "absolute",
+        0.005,
+        "+.2f",
+        if_differs="thesis erratum",
     ),
 )
 GLUED += glance_declarations(GLANCE)
