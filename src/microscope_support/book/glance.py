@@ -169,6 +169,16 @@ def _thesis_number(where) -> float:
     return float(where) if isinstance(where, (int, float)) else thesis_value(where)
 
 
+def _range_text(values, spec: str, unit: str) -> str:
+    """One value, or the two ends of a range, formatted with ``spec`` and the unit."""
+    return _with_unit("–".join(_fmt(v, spec) for v in values), unit)
+
+
+def _inside(difference: float, tolerance: float) -> bool:
+    """Whether a difference is within the tolerance (one that prints as the tolerance is)."""
+    return abs(difference) <= tolerance * (1 + 1e-9) + 1e-12
+
+
 def row_cells(row: Row, values: Mapping[str, object], units: Mapping[str, str]) -> dict[str, str]:
     """The cells of one row as text (``CELLS``; ``verdict`` one of :data:`VERDICTS`), from the
     chapter's glued ``values`` (name -> value; a missing name or :data:`NOT_DEFINED` makes
@@ -187,9 +197,7 @@ def row_cells(row: Row, values: Mapping[str, object], units: Mapping[str, str]) 
             continue
         numbers = [_number(v) for v in raw]
         if q.kind == "largest difference":
-            thesis.append(
-                _with_unit("–".join(_fmt(_thesis_number(t), q.thesis_format or q.format) for t in q.thesis), unit)
-            )
+            thesis.append(_range_text([_thesis_number(t) for t in q.thesis], q.thesis_format or q.format, unit))
             within.append(tolerance)
             if numbers[0] is None:
                 missing = True
@@ -197,17 +205,17 @@ def row_cells(row: Row, values: Mapping[str, object], units: Mapping[str, str]) 
             else:
                 spec = (q.difference_format or q.format).lstrip("+")
                 difference.append(f"at{NBSP}most {_with_unit(_fmt(abs(numbers[0]), spec), difference_unit)}")
-                inside.append(abs(numbers[0]) <= q.tolerance * (1 + 1e-9) + 1e-12)
+                inside.append(_inside(numbers[0], q.tolerance))
             continue
         if any(v is None for v in numbers):
             missing = True
             book.append(NOT_DEFINED)
         else:
-            book.append(_with_unit("–".join(_fmt(v, q.format) for v in numbers), unit))
+            book.append(_range_text(numbers, q.format, unit))
         if not q.thesis:
             continue
         printed = [_thesis_number(t) for t in q.thesis]
-        shown = _with_unit("–".join(_fmt(v, q.thesis_format or q.format) for v in printed), unit)
+        shown = _range_text(printed, q.thesis_format or q.format, unit)
         thesis.append(f"at{NBSP}least {shown}" if q.at_least else shown)
         within.append(f"not{NBSP}below" if q.at_least else tolerance)
         if any(v is None for v in numbers):
@@ -219,8 +227,8 @@ def row_cells(row: Row, values: Mapping[str, object], units: Mapping[str, str]) 
             diffs = [b - t for b, t in zip(numbers, printed)]
         if q.at_least:
             inside.append(all(b >= t for b, t in zip(numbers, printed)))
-        else:  # a difference that prints as the tolerance counts as inside
-            inside.append(all(abs(d) <= q.tolerance * (1 + 1e-9) + 1e-12 for d in diffs))
+        else:
+            inside.append(all(_inside(d, q.tolerance) for d in diffs))
         spec = q.difference_format or ("+" + q.format)
         difference.append(_with_unit(" / ".join(_fmt(d, spec) for d in diffs), difference_unit))
     if row.beyond:

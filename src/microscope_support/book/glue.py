@@ -171,16 +171,18 @@ class Chapter:
 
 
 # ------------------------------------------------------------------ the book's rendering
+def _literal(text_plain: str):
+    """The Python literal a ``text/plain`` representation holds, else the text itself."""
+    try:
+        return literal_eval(text_plain)
+    except (SyntaxError, ValueError):
+        return text_plain
+
+
 def is_not_defined(text_plain) -> bool:
     """Whether a glued value's ``text/plain`` representation is :data:`NOT_DEFINED`
     (``"'not defined'"``, as IPython shows the string)."""
-    if not isinstance(text_plain, str):
-        return False
-    try:
-        value = literal_eval(text_plain)
-    except (SyntaxError, ValueError):
-        value = text_plain
-    return value == NOT_DEFINED
+    return isinstance(text_plain, str) and _literal(text_plain) == NOT_DEFINED
 
 
 def glued_text(text_plain: str, fmt_spec: str) -> str:
@@ -188,14 +190,11 @@ def glued_text(text_plain: str, fmt_spec: str) -> str:
     :data:`NOT_DEFINED` in words under any format; a number in the book's one style
     (:func:`microscope_support.book.tables.format_value`: the minus sign, powers of ten as
     ×10ⁿ, no signed zero); a text as it is (under a number format it raises, as myst-nb)."""
-    if is_not_defined(text_plain):
-        return NOT_DEFINED
     from microscope_support.book.tables import format_value, minus_signs
 
-    try:
-        value = literal_eval(text_plain)
-    except (SyntaxError, ValueError):
-        value = text_plain
+    value = _literal(text_plain)
+    if value == NOT_DEFINED:
+        return NOT_DEFINED
     kind = fmt_spec[-1:] if fmt_spec else ""
     if isinstance(value, (int, float)) and not isinstance(value, bool) and kind == "s":
         kind = fmt_spec = ""  # a number pasted as text still reads in the book's style

@@ -167,12 +167,6 @@ def _signed(text: str) -> str:
     return "−" + text[1:] if text.startswith("-") else text
 
 
-def _column_values(frame, key: str) -> list:
-    """The values of one column as Python objects of the column's own type (iterating by
-    row would turn the integers of a frame that mixes integers and floats into floats)."""
-    return frame[key].tolist()
-
-
 def table_markdown(
     frame,
     caption: str,
@@ -189,7 +183,9 @@ def table_markdown(
     if missing:
         raise KeyError(f"table {name!r}: columns {missing} are not in the frame (it has {list(frame.columns)})")
     headers = [c.header for c in columns]
-    cells = [[format_value(value, c.format) for value in _column_values(frame, c.key)] for c in columns]
+    # by column, as Python objects of the column's own type (iterating by row would turn
+    # the integers of a frame that mixes integers and floats into floats)
+    cells = [[format_value(value, c.format) for value in frame[c.key].tolist()] for c in columns]
     rows = [list(row) for row in zip(*cells)] if cells else []
     if align is None:
         align = ["left" if all(_is_text(r[i]) for r in rows) else "right" for i in range(len(columns))]

@@ -211,33 +211,10 @@ def _estimates(estimates: pd.DataFrame, quantity: str) -> pd.DataFrame:
     return frame.assign(verdict=_verdict(frame, "estimate"))
 
 
-#: Per quantity of the estimators' table: what is estimated, the unit of the estimate and of
-#: the error, the format of the estimate and a note on the error (its table's name first).
-_ESTIMATE_TABLES = {
-    "frequency": {
-        "name": "tab-frequency-estimators",
-        "what": "First natural frequency",
-        "unit": "Hz",
-        "error_unit": "%",
-        "spec": ".4f",
-        "note": "",
-    },
-    "damping": {
-        "name": "tab-damping-estimators",
-        "what": "Damping ratio of the first mode",
-        "unit": "%",
-        "error_unit": "pp",
-        "spec": ".3f",
-        "note": "; error in percentage points",
-    },
-}
-
-
 def estimates_table(estimates: pd.DataFrame, quantity: str, tolerance: float):
     """The estimators of ``quantity`` ("frequency" or "damping") on the synthetic free decay,
     against the truth (the model's first mode) and the tolerance (% or pp)."""
-    fields = dict(_ESTIMATE_TABLES[quantity])
-    return table(fields.pop("name"), _estimates(estimates, quantity), tolerance=tolerance, **fields)
+    return table(f"tab-{quantity}-estimators", _estimates(estimates, quantity), tolerance=tolerance)
 
 
 _GRAVITY_WORDS = {"inverted": "as printed (link above the pivot)", "none": "none", "hanging": "hanging link"}

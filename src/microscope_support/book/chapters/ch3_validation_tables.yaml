@@ -64,18 +64,26 @@ tab-stiffness-estimators:
   - [verdict, Against the tolerance]
   wide: true
 tab-frequency-estimators:
-  caption: &estimators-caption '{what} recovered from the SYNTHETIC free decay by each estimator, against the truth (the model''s
-    first mode){note}; tolerance ±{tolerance:.2f} {error_unit}.'
-  columns: &estimators-columns
+  caption: 'First natural frequency recovered from the SYNTHETIC free decay by each estimator, against
+    the truth (the model''s first mode); tolerance ±{tolerance:.2f} %.'
+  columns:
   - [estimator, Estimator]
   - [source, Source]
-  - [estimate, 'Estimate ({unit})', '{spec}']
-  - [truth, 'Truth ({unit})', '{spec}']
-  - [error, 'Error ({error_unit})', +.3f]
+  - [estimate, Estimate (Hz), .4f]
+  - [truth, Truth (Hz), .4f]
+  - [error, Error (%), +.3f]
   - [verdict, Against the tolerance]
-tab-damping-estimators:  # the same table of the damping ratio
-  caption: *estimators-caption
-  columns: *estimators-columns
+tab-damping-estimators:
+  caption: 'Damping ratio of the first mode recovered from the SYNTHETIC free decay by each estimator,
+    against the truth (the model''s first mode); error in percentage points; tolerance ±{tolerance:.2f}
+    pp.'
+  columns:
+  - [estimator, Estimator]
+  - [source, Source]
+  - [estimate, Estimate (%), .3f]
+  - [truth, Truth (%), .3f]
+  - [error, Error (pp), +.3f]
+  - [verdict, Against the tolerance]
 tab-errata-ch3:
   caption: 'Errata of chapter 3 and Appendix E: the printed value (or the quantity it is compared with)
     and the one recomputed from the thesis''s own numbers.'
