@@ -29,7 +29,7 @@ import numpy as np
 import pandas as pd
 
 from microscope_support import data_files
-from microscope_support.design import Design, load_design, reading_table, variables
+from microscope_support.design import READINGS, Design, load_design, reading_table, variables
 from microscope_support.dynamics.performance import mean_settling_time_s
 from microscope_support.model.loads import literal_bracket
 from microscope_support.model.matrices import check_configurations, configuration_angles
@@ -57,9 +57,6 @@ __all__ = [
     "updated_reading_fit",
     "errata",
 ]
-
-#: The two readings of Table 2.2 the chapter compares (``data/model_readings.csv``).
-READINGS = ("literal", "updated")
 
 
 # ------------------------------------------------------------------ Tables 2.1 and 2.2

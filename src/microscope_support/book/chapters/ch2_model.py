@@ -50,15 +50,8 @@ GLUED: tuple[Declared, ...] = read_declarations("ch2_model")  # book/chapters/ch
 def crosscheck_values(headline: dict) -> dict:
     """The glued numbers of the cross-check section from
     :func:`microscope_support.crosscheck.compare.headline_differences`."""
-    return {
-        "crosscheck_cases": headline["cases"],
-        "crosscheck_random_designs": headline["random_designs"],
-        "crosscheck_matrices": headline["matrices"],
-        "crosscheck_eigenvalues": headline["eigenvalues"],
-        "crosscheck_static": headline["static"],
-        "crosscheck_static_nonlinear": headline["static_nonlinear"],
-        "crosscheck_response": headline["response_all"],
-    }
+    keys = ("cases", "random_designs", "matrices", "eigenvalues", "static", "static_nonlinear")
+    return {f"crosscheck_{key}": headline[key] for key in keys} | {"crosscheck_response": headline["response_all"]}
 
 
 # ---------------------------------------------------------------------------- formatting

@@ -30,6 +30,7 @@ import pandas as pd
 from microscope_support.book.glance import Quantity, Row, declarations as glance_declarations, single_row
 from microscope_support.book.glue import Declared, read_declarations
 from microscope_support.book.tables import declared_table, format_value
+from microscope_support.design import READINGS
 from microscope_support.signals import fumu, laser
 from microscope_support.thesis import fumu_comparison, static_equalisation
 from microscope_support.thesis.headline import ThesisValue, table_3_2_ratio_range
@@ -38,8 +39,6 @@ from microscope_support.thesis.headline import ThesisValue, table_3_2_ratio_rang
 # notebook calls the rest by name: book internals, not API.
 __all__ = ["GLUED", "GLANCE"]
 
-#: The two model readings (book/model-readings.md).
-READINGS = ("literal", "updated")
 #: Label of every synthetic figure.
 SYNTHETIC = "SYNTHETIC (model-made, not measured)"
 _ESTIMATOR_WORDS = {
