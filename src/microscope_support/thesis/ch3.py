@@ -19,6 +19,7 @@ from collections.abc import Mapping
 import pandas as pd
 
 from microscope_support import data_files
+from microscope_support._docstrings import shared_entries
 from microscope_support.signals.synthetic_records import ReleaseRecord, SteppedLoadRecord
 from microscope_support.thesis import appendix_e, fumu_comparison, static_equalisation
 
@@ -36,6 +37,12 @@ __all__ = [
 ]
 
 
+_documented = shared_entries(
+    reading='reading : str\n    The reading of the model compared ("literal" or "updated").',
+    record="record : ReleaseRecord\n    The synthetic free decay (:func:`~microscope_support.thesis.appendix_e.release_record`).",
+)
+
+
 def _nan(value) -> float:
     return math.nan if value is None else float(value)
 
@@ -45,6 +52,7 @@ def _label_of(series: pd.Series, pick: str) -> str | None:
     return str(getattr(series, pick)()) if series.notna().any() else None
 
 
+@_documented
 def static_point_values(points: pd.DataFrame, reading: str) -> dict:
     """Table 3.1 beside the model: the measured and the model's deflections by point, the
     load and the range of the ratio measured / model with its points.
@@ -53,8 +61,7 @@ def static_point_values(points: pd.DataFrame, reading: str) -> dict:
     ----------
     points : pandas.DataFrame
         A table of :func:`~microscope_support.thesis.static_equalisation.static_point_table`.
-    reading : str
-        The reading of the model compared ("literal" or "updated").
+    %(reading)s
     """
     by_point = points.set_index("point")
     ratios = by_point[f"ratio_{reading}"]
@@ -71,6 +78,7 @@ def static_point_values(points: pd.DataFrame, reading: str) -> dict:
     return values
 
 
+@_documented
 def com_values(com: pd.DataFrame, reading: str) -> dict:
     """Table 3.2 beside its recomputation from Table 3.1 and the model: the recomputation's
     differences, the model's differences from the thesis's model and the ratios measured /
@@ -80,8 +88,7 @@ def com_values(com: pd.DataFrame, reading: str) -> dict:
     ----------
     com : pandas.DataFrame
         A table of :func:`~microscope_support.thesis.static_equalisation.com_table`.
-    reading : str
-        The reading of the model compared ("literal" or "updated").
+    %(reading)s
     """
     by_body = com.set_index("body")
     others = by_body.drop(index="Support")
@@ -205,14 +212,14 @@ def sensor_values(errata: Mapping[str, float]) -> dict:
     return values
 
 
+@_documented
 def record_values(record: ReleaseRecord) -> dict:
     """The synthetic release record: its sensor, how much of it is clipped and its truth
     (the model's first mode).
 
     Parameters
     ----------
-    record : ReleaseRecord
-        The result of :func:`~microscope_support.thesis.appendix_e.release_record`.
+    %(record)s
     """
     return {
         "sampling_hz": record.sensor.sampling_hz,
@@ -257,6 +264,7 @@ def stiffness_values(staircase: SteppedLoadRecord, stiffness: pd.DataFrame) -> d
     return values
 
 
+@_documented
 def estimator_values(estimates: pd.DataFrame, record: ReleaseRecord) -> dict:
     """What the estimators recover from the synthetic free decay: each estimate and its
     error (``est_<key>_<quantity>_estimate``, ``_error``), how many of the robust and of the
@@ -267,8 +275,7 @@ def estimator_values(estimates: pd.DataFrame, record: ReleaseRecord) -> dict:
     ----------
     estimates : pandas.DataFrame
         A table of :func:`~microscope_support.thesis.appendix_e.release_estimator_table`.
-    record : ReleaseRecord
-        The record it estimates (:func:`~microscope_support.thesis.appendix_e.release_record`).
+    %(record)s
     """
     rows = estimates.set_index(["key", "quantity"])
     values = {}
