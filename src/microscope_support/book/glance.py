@@ -196,8 +196,10 @@ def row_cells(row: Row, values: Mapping[str, object], units: Mapping[str, str]) 
             book.append(" – ".join(texts))
             continue
         numbers = [_number(v) for v in raw]
+        printed = [_thesis_number(t) for t in q.thesis]
+        shown = _range_text(printed, q.thesis_format or q.format, unit)
         if q.kind == "largest difference":
-            thesis.append(_range_text([_thesis_number(t) for t in q.thesis], q.thesis_format or q.format, unit))
+            thesis.append(shown)
             within.append(tolerance)
             if numbers[0] is None:
                 missing = True
@@ -207,18 +209,14 @@ def row_cells(row: Row, values: Mapping[str, object], units: Mapping[str, str]) 
                 difference.append(f"at{NBSP}most {_with_unit(_fmt(abs(numbers[0]), spec), difference_unit)}")
                 inside.append(_inside(numbers[0], q.tolerance))
             continue
-        if any(v is None for v in numbers):
-            missing = True
-            book.append(NOT_DEFINED)
-        else:
-            book.append(_range_text(numbers, q.format, unit))
+        undefined = any(v is None for v in numbers)
+        missing |= undefined
+        book.append(NOT_DEFINED if undefined else _range_text(numbers, q.format, unit))
         if not q.thesis:
             continue
-        printed = [_thesis_number(t) for t in q.thesis]
-        shown = _range_text(printed, q.thesis_format or q.format, unit)
         thesis.append(f"at{NBSP}least {shown}" if q.at_least else shown)
         within.append(f"not{NBSP}below" if q.at_least else tolerance)
-        if any(v is None for v in numbers):
+        if undefined:
             difference.append(NOT_DEFINED)
             continue
         if q.difference == "relative":

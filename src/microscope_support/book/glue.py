@@ -209,9 +209,15 @@ def glued_text(text_plain: str, fmt_spec: str) -> str:
     return format_value(value, fmt_spec)
 
 
-def _pasted_node(text: str):
+def _pasted_node(text_plain: str, fmt_spec: str):
+    """The node of a pasted value (:func:`glued_text`), or None for a format error (myst-nb
+    reports it)."""
     from docutils import nodes
 
+    try:
+        text = glued_text(text_plain, fmt_spec)
+    except (TypeError, ValueError):
+        return None
     # The class myst-nb gives pasted text (the book's CSS styles computed values by it).
     return nodes.inline(text, text, classes=["pasted-text"])
 
@@ -233,11 +239,9 @@ def _text_role():
                 result = retrieve_glue_data(self.document, key)
             except RetrievalError:
                 return super().run()  # myst-nb reports the missing name
-            try:
-                text = glued_text(result.data.get("text/plain", ""), fmt_spec)
-            except (TypeError, ValueError):
+            node = _pasted_node(result.data.get("text/plain", ""), fmt_spec)
+            if node is None:
                 return super().run()  # myst-nb reports the format error
-            node = _pasted_node(text)
             self.set_source_info(node)
             return [node], []
 
@@ -262,11 +266,9 @@ def _pending_references_transform():
                 output = read_glue_cache(folder, node.refdoc).get(node.key)
                 if output is None or "text/plain" not in output.get("data", {}):
                     continue  # myst-nb warns
-                try:
-                    text = glued_text(output["data"]["text/plain"], node["fmt_spec"])
-                except (TypeError, ValueError):
+                replacement = _pasted_node(output["data"]["text/plain"], node["fmt_spec"])
+                if replacement is None:
                     continue  # myst-nb warns
-                replacement = _pasted_node(text)
                 replacement.source, replacement.line = node.source, node.line
                 node.replace_self(replacement)
 

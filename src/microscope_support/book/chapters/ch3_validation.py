@@ -176,20 +176,14 @@ def com_table(com: pd.DataFrame, reading: str):
     return table("tab-static-com", com, reading=reading, other=other_reading(reading))
 
 
-def _integers_as_text(frame: pd.DataFrame, column: str) -> pd.DataFrame:
-    """``column`` as text: ``DataFrame.iterrows`` would turn integers into floats beside
-    float columns (and the ``d`` format refuses floats)."""
-    return frame.assign(**{column: [f"{int(v):d}" for v in frame[column]]})
-
-
 def frequency_table(frequencies: pd.DataFrame, reading: str):
     """Section 3.1.2's natural frequencies beside this model."""
-    return table("tab-frequencies", _integers_as_text(frequencies, "configuration"), reading=reading)
+    return table("tab-frequencies", frequencies, reading=reading)
 
 
 def damping_table(damping: pd.DataFrame):
     """The first mode's damping ratio and settling time per configuration beside Table 4.12."""
-    return table("tab-damping", _integers_as_text(damping, "configuration"))
+    return table("tab-damping", damping)
 
 
 def _verdict(frame: pd.DataFrame, value_column: str) -> list[str]:
