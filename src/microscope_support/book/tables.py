@@ -290,12 +290,10 @@ def declared_tables(stem: str) -> dict[str, dict]:
 
 
 def _declared_format(spec: str, formats: Mapping[str, Callable[[object], str]]):
-    """A column format of a declaration: a name of ``formats`` (or ``code``), ``"defined
-    SPEC [MISSING]"`` for :func:`defined`, else a format spec."""
+    """A column format of a declaration: a name of ``formats``, ``"defined SPEC [MISSING]"``
+    for :func:`defined`, else a format spec."""
     if spec in formats:
         return formats[spec]
-    if spec == "code":
-        return code
     if spec.startswith("defined "):
         return defined(*spec.split(" ", 2)[1:])
     return spec
@@ -325,10 +323,11 @@ def declared_table(
     if spec is None:
         raise KeyError(f"chapter {stem!r} declares no table {name!r} (book/chapters/{stem}_tables.yaml)")
     name, caption = name.format(**fields), spec["caption"].format(**fields)
+    named = {"code": code, **(formats or {})}  # the chapter's formats and code font
     columns = None
     if "columns" in spec:
         columns = [
-            Column(key.format(**fields), header.format(**fields), _declared_format(fmt.format(**fields), formats or {}))
+            Column(key.format(**fields), header.format(**fields), _declared_format(fmt.format(**fields), named))
             for key, header, fmt in (c if len(c) == 3 else (*c, "") for c in spec["columns"])
         ] + list(extra_columns)
     layout = {"wide": spec.get("wide", False), "align": spec.get("align") if align is None else align}
