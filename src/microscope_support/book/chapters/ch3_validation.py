@@ -207,7 +207,8 @@ def _estimates(estimates: pd.DataFrame, quantity: str) -> pd.DataFrame:
 def estimates_table(estimates: pd.DataFrame, quantity: str, tolerance: float):
     """The estimators of ``quantity`` ("frequency" or "damping") on the synthetic free decay,
     against the truth (the model's first mode) and the tolerance (% or pp)."""
-    return table(f"tab-{quantity}-estimators", _estimates(estimates, quantity), tolerance=tolerance)
+    name = {"frequency": "tab-frequency-estimators", "damping": "tab-damping-estimators"}[quantity]
+    return table(name, _estimates(estimates, quantity), tolerance=tolerance)
 
 
 _GRAVITY_WORDS = {"inverted": "as printed (link above the pivot)", "none": "none", "hanging": "hanging link"}
