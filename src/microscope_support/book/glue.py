@@ -171,16 +171,18 @@ class Chapter:
 
 
 # ------------------------------------------------------------------ the book's rendering
+def _literal(text_plain: str):
+    """The Python literal a ``text/plain`` representation holds, else the text itself."""
+    try:
+        return literal_eval(text_plain)
+    except (SyntaxError, ValueError):
+        return text_plain
+
+
 def is_not_defined(text_plain) -> bool:
     """Whether a glued value's ``text/plain`` representation is :data:`NOT_DEFINED`
     (``"'not defined'"``, as IPython shows the string)."""
-    if not isinstance(text_plain, str):
-        return False
-    try:
-        value = literal_eval(text_plain)
-    except (SyntaxError, ValueError):
-        value = text_plain
-    return value == NOT_DEFINED
+    return isinstance(text_plain, str) and _literal(text_plain) == NOT_DEFINED
 
 
 def glued_text(text_plain: str, fmt_spec: str) -> str:
@@ -188,14 +190,11 @@ def glued_text(text_plain: str, fmt_spec: str) -> str:
     :data:`NOT_DEFINED` in words under any format; a number in the book's one style
     (:func:`microscope_support.book.tables.format_value`: the minus sign, powers of ten as
     ×10ⁿ, no signed zero); a text as it is (under a number format it raises, as myst-nb)."""
-    if is_not_defined(text_plain):
-        return NOT_DEFINED
     from microscope_support.book.tables import format_value, minus_signs
 
-    try:
-        value = literal_eval(text_plain)
-    except (SyntaxError, ValueError):
-        value = text_plain
+    value = _literal(text_plain)
+    if value == NOT_DEFINED:
+        return NOT_DEFINED
     kind = fmt_spec[-1:] if fmt_spec else ""
     if isinstance(value, (int, float)) and not isinstance(value, bool) and kind == "s":
         kind = fmt_spec = ""  # a number pasted as text still reads in the book's style
@@ -210,9 +209,15 @@ def glued_text(text_plain: str, fmt_spec: str) -> str:
     return format_value(value, fmt_spec)
 
 
-def _pasted_node(text: str):
+def _pasted_node(text_plain: str, fmt_spec: str):
+    """The node of a pasted value (:func:`glued_text`), or None for a format error (myst-nb
+    reports it)."""
     from docutils import nodes
 
+    try:
+        text = glued_text(text_plain, fmt_spec)
+    except (TypeError, ValueError):
+        return None
     # The class myst-nb gives pasted text (the book's CSS styles computed values by it).
     return nodes.inline(text, text, classes=["pasted-text"])
 
@@ -234,11 +239,9 @@ def _text_role():
                 result = retrieve_glue_data(self.document, key)
             except RetrievalError:
                 return super().run()  # myst-nb reports the missing name
-            try:
-                text = glued_text(result.data.get("text/plain", ""), fmt_spec)
-            except (TypeError, ValueError):
+            node = _pasted_node(result.data.get("text/plain", ""), fmt_spec)
+            if node is None:
                 return super().run()  # myst-nb reports the format error
-            node = _pasted_node(text)
             self.set_source_info(node)
             return [node], []
 
@@ -263,11 +266,9 @@ def _pending_references_transform():
                 output = read_glue_cache(folder, node.refdoc).get(node.key)
                 if output is None or "text/plain" not in output.get("data", {}):
                     continue  # myst-nb warns
-                try:
-                    text = glued_text(output["data"]["text/plain"], node["fmt_spec"])
-                except (TypeError, ValueError):
+                replacement = _pasted_node(output["data"]["text/plain"], node["fmt_spec"])
+                if replacement is None:
                     continue  # myst-nb warns
-                replacement = _pasted_node(text)
                 replacement.source, replacement.line = node.source, node.line
                 node.replace_self(replacement)
 

@@ -167,12 +167,6 @@ def _signed(text: str) -> str:
     return "−" + text[1:] if text.startswith("-") else text
 
 
-def _column_values(frame, key: str) -> list:
-    """The values of one column as Python objects of the column's own type (iterating by
-    row would turn the integers of a frame that mixes integers and floats into floats)."""
-    return frame[key].tolist()
-
-
 def table_markdown(
     frame,
     caption: str,
@@ -189,7 +183,9 @@ def table_markdown(
     if missing:
         raise KeyError(f"table {name!r}: columns {missing} are not in the frame (it has {list(frame.columns)})")
     headers = [c.header for c in columns]
-    cells = [[format_value(value, c.format) for value in _column_values(frame, c.key)] for c in columns]
+    # by column, as Python objects of the column's own type (iterating by row would turn
+    # the integers of a frame that mixes integers and floats into floats)
+    cells = [[format_value(value, c.format) for value in frame[c.key].tolist()] for c in columns]
     rows = [list(row) for row in zip(*cells)] if cells else []
     if align is None:
         align = ["left" if all(_is_text(r[i]) for r in rows) else "right" for i in range(len(columns))]
@@ -294,12 +290,10 @@ def declared_tables(stem: str) -> dict[str, dict]:
 
 
 def _declared_format(spec: str, formats: Mapping[str, Callable[[object], str]]):
-    """A column format of a declaration: a name of ``formats`` (or ``code``), ``"defined
-    SPEC [MISSING]"`` for :func:`defined`, else a format spec."""
+    """A column format of a declaration: a name of ``formats``, ``"defined SPEC [MISSING]"``
+    for :func:`defined`, else a format spec."""
     if spec in formats:
         return formats[spec]
-    if spec == "code":
-        return code
     if spec.startswith("defined "):
         return defined(*spec.split(" ", 2)[1:])
     return spec
@@ -329,10 +323,11 @@ def declared_table(
     if spec is None:
         raise KeyError(f"chapter {stem!r} declares no table {name!r} (book/chapters/{stem}_tables.yaml)")
     name, caption = name.format(**fields), spec["caption"].format(**fields)
+    named = {"code": code, **(formats or {})}  # the chapter's formats and code font
     columns = None
     if "columns" in spec:
         columns = [
-            Column(key.format(**fields), header.format(**fields), _declared_format(fmt.format(**fields), formats or {}))
+            Column(key.format(**fields), header.format(**fields), _declared_format(fmt.format(**fields), named))
             for key, header, fmt in (c if len(c) == 3 else (*c, "") for c in spec["columns"])
         ] + list(extra_columns)
     layout = {"wide": spec.get("wide", False), "align": spec.get("align") if align is None else align}

@@ -29,7 +29,7 @@ import numpy as np
 import pandas as pd
 
 from microscope_support import data_files
-from microscope_support.design import Design, load_design, reading_table, variables
+from microscope_support.design import READINGS, Design, load_design, reading_table, variables
 from microscope_support.dynamics.performance import mean_settling_time_s
 from microscope_support.model.loads import literal_bracket
 from microscope_support.model.matrices import check_configurations, configuration_angles
@@ -57,9 +57,6 @@ __all__ = [
     "updated_reading_fit",
     "errata",
 ]
-
-#: The two readings of Table 2.2 the chapter compares (``data/model_readings.csv``).
-READINGS = ("literal", "updated")
 
 
 # ------------------------------------------------------------------ Tables 2.1 and 2.2
@@ -400,8 +397,8 @@ def table_4_12(design: Design, other: Design | None = None) -> pd.DataFrame:
 
     Columns: configuration, axis1_2_deg, axis3_deg, thesis_frequency_hz, model_frequency_hz,
     frequency_difference_pct, thesis_damping_pct, model_damping_pct, damping_difference_pp,
-    thesis_settling_time_s (eq. 1.4.1 on the thesis's values), model_settling_time_s
-    [, other_frequency_hz, other_damping_pct].
+    thesis_settling_time_s (eq. 1.4.1 on the thesis's values), model_settling_time_s,
+    settling_time_difference_pct [, other_frequency_hz, other_damping_pct].
 
     Parameters
     ----------
@@ -425,6 +422,7 @@ def table_4_12(design: Design, other: Design | None = None) -> pd.DataFrame:
     frame.insert(0, "axis1_2_deg", thesis.loc[frame.index, "axis1_2_deg"].to_numpy(float))
     frame.insert(1, "axis3_deg", thesis.loc[frame.index, "axis3_deg"].to_numpy(float))
     frame = frame.rename_axis("configuration").reset_index()
+    frame["settling_time_difference_pct"] = (frame["model_settling_time_s"] / frame["thesis_settling_time_s"] - 1) * 100
     if other is not None:
         second = initial_performance(other, objective=False)
         frame["other_frequency_hz"] = second["f1_hz"].to_numpy()
