@@ -323,7 +323,9 @@ def test_fumu_values_against_table_3_3():
     assert values["fumu_rounding_count"] == 1  # only the 26.8 kg reading
     # the thesis's eq. 3.2.1 value, within half a unit of its last printed digit
     assert abs(values["fumu_eq_3_2_1_hz"] - scalar("fumu_analytical_frequency_hz")) <= HALF_UNIT_2DP
-    assert values["fumu_adams_hz"] == read_table("section_3_2_fumu_mode_listing").iloc[0]["undamped_natural_frequency_hz"]
+    assert (
+        values["fumu_adams_hz"] == read_table("section_3_2_fumu_mode_listing").iloc[0]["undamped_natural_frequency_hz"]
+    )
 
 
 # ------------------------------------------------------------------------------ bad input
