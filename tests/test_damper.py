@@ -525,3 +525,23 @@ def test_balance_payload_adds_the_damper_to_the_microscope_range():
     assert out["with_damper_range_kg"] == pytest.approx((low + 2.7, high + 2.7), rel=1e-12)
     assert out["added_pct_of_microscope"] == pytest.approx(100 * 2.7 / load_design()["Mmic"], rel=1e-12)
     assert out["added_pct_of_range"] == pytest.approx(90.0, rel=1e-12)
+
+
+def test_hardware_table_of_the_practical_damper_matches_table_5_3():
+    from microscope_support import data_files
+    from microscope_support.damper import stand_damper
+    from microscope_support.thesis import ch5
+
+    practical = ch5.practical_damper()
+    table = stand_damper.hardware_table({"none": None, "practical": practical}, None, (4, 1))
+    assert list(table["damper"]) == ["practical"]  # the None entry is skipped
+    row = table.iloc[0]
+    thesis = data_files.read_table("table_5_3_practical_tmd").iloc[0]
+    # Table 5.3 prints k2 = 997 N/m (m2 (2 pi f2)^2 = 996.6): rounding to the unit
+    assert row["k2_n_per_m"] == pytest.approx(float(thesis["k2_n_per_m"]), abs=0.5)
+    assert row["c2_n_s_per_m"] == pytest.approx(practical.damping_n_s_per_m, rel=1e-12)
+    assert row["stroke_configuration"] in (4, 1)
+    stroke = stand_damper.stand_with_damper(None, int(row["stroke_configuration"]), practical).stroke_mm().max()
+    assert row["stroke_mm"] == pytest.approx(stroke, rel=1e-12) and row["stroke_mm"] > 0
+    balance = stand_damper.balance_payload_kg(practical)
+    assert (row["payload_low_kg"], row["payload_high_kg"]) == pytest.approx(balance["with_damper_range_kg"], rel=1e-12)

@@ -80,6 +80,7 @@ __all__ = [
     "microscope_mass_frequency_table",
     "module_masses_kg",
     "balance_payload_kg",
+    "hardware_table",
 ]
 
 _STAND_DOFS = len(naming.COORDINATES)
@@ -777,3 +778,50 @@ def balance_payload_kg(damper: TunedMassDamper, design: Design | None = None) ->
         "added_pct_of_microscope": 100.0 * m2 / design["Mmic"],
         "added_pct_of_range": 100.0 * m2 / (high - low) if high > low else math.inf,
     }
+
+
+def hardware_table(dampers: dict, design: Design | None, configurations) -> pd.DataFrame:
+    """What each damper asks of the hardware and of the stand: its spring and viscous damper
+    per direction, its stroke and its mass on the weight balancing.
+
+    Parameters
+    ----------
+    dampers : dict
+        Label -> TunedMassDamper; None entries and massless dampers are skipped.
+    design : Design or None
+        The stand (None: Table 2.2).
+    configurations : sequence of int
+        The configurations over which the largest stroke is taken.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per damper: ``damper`` (its label), ``m2_kg``, ``f2_hz``, ``zeta2``,
+        ``k2_n_per_m`` and ``c2_n_s_per_m`` (per direction), ``stroke_mm`` (the damper mass's
+        largest peak travel relative to the Yoke under eq. 2.1.1's load,
+        :meth:`DamperResult.stroke_mm`) and ``stroke_configuration`` (where it is largest),
+        ``payload_low_kg`` and ``payload_high_kg`` (the microscope range the balance must
+        then carry) and ``added_pct_of_range`` (:func:`balance_payload_kg`).
+    """
+    rows = []
+    for label, damper in dampers.items():
+        if damper is None or damper.mass_kg <= 0:
+            continue
+        strokes = [stand_with_damper(design, c, damper).stroke_mm().max() for c in configurations]
+        balance = balance_payload_kg(damper, design)
+        rows.append(
+            {
+                "damper": label,
+                "m2_kg": damper.mass_kg,
+                "f2_hz": damper.frequency_hz,
+                "zeta2": damper.damping_ratio,
+                "k2_n_per_m": damper.stiffness_n_per_m,
+                "c2_n_s_per_m": damper.damping_n_s_per_m,
+                "stroke_mm": float(np.max(strokes)),
+                "stroke_configuration": int(configurations[int(np.argmax(strokes))]),
+                "payload_low_kg": balance["with_damper_range_kg"][0],
+                "payload_high_kg": balance["with_damper_range_kg"][1],
+                "added_pct_of_range": balance["added_pct_of_range"],
+            }
+        )
+    return pd.DataFrame(rows)

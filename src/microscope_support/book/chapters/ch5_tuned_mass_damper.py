@@ -596,45 +596,6 @@ def robust_values(comparison: pd.DataFrame, robust: dict) -> dict:
     }
 
 
-def damper_hardware(named: dict, design, configurations) -> pd.DataFrame:
-    """What each damper asks of the hardware and of the stand: k2 [N/m] and c2 [N s/m] per
-    direction, the stroke (the damper mass's peak travel relative to the Yoke under eq.
-    2.1.1's load, the largest over ``configurations``; :meth:`DamperResult.stroke_mm`) and
-    its mass on the weight balancing (:func:`stand_damper.balance_payload_kg`).
-
-    Parameters
-    ----------
-    named : dict
-        Label -> TunedMassDamper (None entries are skipped).
-    design : Design
-    configurations : sequence of int
-    """
-    from microscope_support.damper import stand_damper
-
-    rows = []
-    for label, damper in named.items():
-        if damper is None or damper.mass_kg <= 0:
-            continue
-        strokes = [stand_damper.stand_with_damper(design, c, damper).stroke_mm().max() for c in configurations]
-        balance = stand_damper.balance_payload_kg(damper, design)
-        rows.append(
-            {
-                "damper": label,
-                "m2_kg": damper.mass_kg,
-                "f2_hz": damper.frequency_hz,
-                "zeta2": damper.damping_ratio,
-                "k2_n_per_m": damper.stiffness_n_per_m,
-                "c2_n_s_per_m": damper.damping_n_s_per_m,
-                "stroke_mm": float(np.max(strokes)),
-                "stroke_configuration": int(configurations[int(np.argmax(strokes))]),
-                "payload_low_kg": balance["with_damper_range_kg"][0],
-                "payload_high_kg": balance["with_damper_range_kg"][1],
-                "added_pct_of_range": balance["added_pct_of_range"],
-            }
-        )
-    return pd.DataFrame(rows)
-
-
 def damper_hardware_values(hardware: pd.DataFrame) -> dict:
     """The robust damper's (mu = 0.10) hardware numbers, "not defined" where it was not designed."""
     row = (
