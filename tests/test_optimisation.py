@@ -166,3 +166,26 @@ def test_relaxed_bounds_report_their_feasibility(result):
         assert row["relaxed_feasible"] == (static_ok and mass_ok), name
     assert len(on_bound) and on_bound["relaxed_feasible"].isin([True, False]).all()
     assert table.loc[table["active"] == "", "relaxed_feasible"].isna().all()
+
+
+def test_variant_bounds_span_the_study_ranges_and_table_4_7():
+    from microscope_support import data_files
+
+    design = load_design()
+    bounds = optimisation.variant_bounds(design)
+    for name, (low, high) in bounds["soft"].items():
+        assert (low, high) == studies.study_range(name, design), name
+        assert low < design[name] < high, name  # the joints B and C may also fall
+    grid = data_files.read_table("table_4_7_mass_redistribution")  # the thesis's Arm and Yoke masses
+    assert bounds["mass"]["M3"] == pytest.approx((grid["arm_mass_kg"].min(), grid["arm_mass_kg"].max()), abs=1e-9)
+    assert bounds["mass"]["M4"] == pytest.approx((grid["yoke_mass_kg"].min(), grid["yoke_mass_kg"].max()), abs=1e-9)
+
+
+def test_microscope_mass_changes_at_the_design_mass_are_the_optimisers(result):
+    initial = load_design()
+    changes = optimisation.microscope_mass_changes_pct(initial, result.design, None, (initial["Mmic"], 12.0))
+    # at the design's own microscope mass: the optimiser's change (batch engine), 1e-6 pp
+    assert changes[initial["Mmic"]] == pytest.approx(result.change_pct, abs=1e-6)
+    assert np.isfinite(changes[12.0])
+    unchanged = optimisation.microscope_mass_changes_pct(initial, initial, None, (9.0,))
+    assert unchanged == {9.0: pytest.approx(0.0, abs=1e-12)}

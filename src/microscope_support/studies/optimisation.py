@@ -41,9 +41,17 @@ from microscope_support.design import Design, DesignError, load_design
 from microscope_support.dynamics import metrics
 from microscope_support.dynamics.engine import check_parameter_rows, design_from_row, evaluate_rows
 from microscope_support.dynamics.evaluation import evaluate
+from microscope_support.dynamics.performance import mean_settling_time_s
 from microscope_support.model.matrices import check_configurations
 from microscope_support import parallel
-from microscope_support.studies.sweeps import microscope_reach_m, study_variables, total_mass_kg, with_ties
+from microscope_support.studies.sweeps import (
+    microscope_reach_m,
+    redistribution_table,
+    study_range,
+    study_variables,
+    total_mass_kg,
+    with_ties,
+)
 
 __all__ = [
     "ACTIVE_TOLERANCE",
@@ -52,6 +60,9 @@ __all__ = [
     "SettlingTimeProblem",
     "OptimisationResult",
     "minimise_settling_time",
+    "variant_bounds",
+    "optimisation_variants",
+    "microscope_mass_changes_pct",
 ]
 
 #: Relative tolerance for calling a bound or an inequality constraint active.
@@ -758,3 +769,98 @@ def _report(
         method=method,
         microscope_masses_kg=problem.microscope_masses_kg,
     )
+
+
+def variant_bounds(design: Design) -> dict[str, dict[str, tuple[float, float]]]:
+    """The bounds of the variants of :func:`optimisation_variants`.
+
+    Parameters
+    ----------
+    design : Design
+        The design the ranges are taken about.
+
+    Returns
+    -------
+    dict
+        ``"soft"``: the joint B and C stiffnesses over their study ranges
+        (:func:`~microscope_support.studies.sweeps.study_range`, so they may also fall);
+        ``"mass"``: the Arm and Yoke masses over the mass redistribution grid
+        (:func:`~microscope_support.studies.sweeps.redistribution_table`, 1 kg steps about
+        the design). Name -> (low, high).
+    """
+    soft = {n: study_range(n, design) for n in ("TBx", "TBy", "TBz", "TCx", "TCy", "TCz")}
+    cells, _ = redistribution_table("mass", design)
+    mass = {
+        "M3": (cells["arm_mass_kg"].min(), cells["arm_mass_kg"].max()),
+        "M4": (cells["yoke_mass_kg"].min(), cells["yoke_mass_kg"].max()),
+    }
+    return {"soft": soft, "mass": mass}
+
+
+def optimisation_variants(
+    design: Design, configurations, seed: int, optimum: OptimisationResult, run: bool = True
+) -> dict[str, OptimisationResult]:
+    """An optimum and its three variants, one SLSQP start each.
+
+    Parameters
+    ----------
+    design : Design
+        The initial design (as for :func:`minimise_settling_time`).
+    configurations : sequence of int
+        The configurations averaged.
+    seed : int
+        Seed of the starts.
+    optimum : OptimisationResult
+        The optimum over the practical ranges, returned as ``"opt"``.
+    run : bool
+        False: the optimum alone.
+
+    Returns
+    -------
+    dict
+        ``"opt"``: ``optimum``; ``"robust"``: the microscope mass a scenario (9 and 12 kg);
+        ``"soft"`` and ``"mass"``: the bounds of :func:`variant_bounds`.
+    """
+    if not run:
+        return {"opt": optimum}
+    bounds = variant_bounds(design)
+
+    def variant(**kwargs):
+        return minimise_settling_time(design, configurations=configurations, n_starts=1, seed=seed, **kwargs)
+
+    return {
+        "opt": optimum,
+        "robust": variant(microscope_masses_kg=(9.0, 12.0)),
+        "soft": variant(bounds=bounds["soft"]),
+        "mass": variant(bounds=bounds["mass"]),
+    }
+
+
+def microscope_mass_changes_pct(
+    design: Design, optimum: Design, configurations, microscope_masses_kg: Sequence[float] = (9.0, 12.0)
+) -> dict[float, float]:
+    """The change of the mean settling time [%] from ``design`` to ``optimum`` with the
+    microscope mass set to each of ``microscope_masses_kg`` (how an optimum for one mass
+    fares at the others).
+
+    Parameters
+    ----------
+    design, optimum : Design
+        The initial and the optimised design.
+    configurations : sequence of int
+        The configurations averaged (eq. 1.4.1 on each,
+        :func:`~microscope_support.dynamics.performance.mean_settling_time_s`).
+    microscope_masses_kg : sequence of float
+        The microscope masses [kg].
+
+    Returns
+    -------
+    dict
+        Microscope mass [kg] -> change [%] (negative: faster).
+    """
+    changes = {}
+    for m in microscope_masses_kg:
+        before = mean_settling_time_s(design.with_values(Mmic=m), configurations)
+        after = mean_settling_time_s(optimum.with_values(Mmic=m), configurations)
+        changes[float(m)] = metrics.relative_change_pct(after, before)
+    return changes

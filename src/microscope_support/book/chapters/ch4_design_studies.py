@@ -41,9 +41,8 @@ from microscope_support.book.tables import (
 from microscope_support.design import Design, load_design
 from microscope_support.dynamics import metrics
 from microscope_support.dynamics.evaluation import evaluate
-from microscope_support.dynamics.performance import mean_settling_time_s
 from microscope_support.model.matrices import check_configurations
-from microscope_support.studies import sweeps
+from microscope_support.studies import optimisation, sweeps
 from microscope_support.thesis import ch4 as thesis_ch4
 from microscope_support.thesis.comparison import thesis_settling_times
 
@@ -776,50 +775,15 @@ def subsets_table(subsets: pd.DataFrame, rows: int = 8):
 # --------------------------------------------------------------------------------------
 
 
-def optimisation_bounds(design: Design) -> dict[str, dict]:
-    """The bounds of the optimisation variants: B and C stiffnesses free to fall to the
-    chapter 4 range (``"soft"``), and the Arm and Yoke masses over Table 4.7's grid
-    (``"mass"``, the library's default grid of 1 kg steps about the design)."""
-    soft = {n: sweeps.study_range(n, design) for n in ("TBx", "TBy", "TBz", "TCx", "TCy", "TCz")}
-    cells, _ = sweeps.redistribution_table("mass", design)
-    mass = {
-        "M3": (cells["arm_mass_kg"].min(), cells["arm_mass_kg"].max()),
-        "M4": (cells["yoke_mass_kg"].min(), cells["yoke_mass_kg"].max()),
-    }
-    return {"soft": soft, "mass": mass}
-
-
-def optimisation_variants(design: Design, configurations, seed: int, opt, run: bool = True) -> dict:
-    """The optimum ``opt`` and its variants: the microscope mass a scenario (9 and 12 kg,
-    ``"robust"``), the B and C stiffnesses free to fall (``"soft"``), the Arm and Yoke masses
-    free (``"mass"``); one SLSQP start each. ``run=False``: the optimum alone."""
-    from microscope_support.studies import optimisation
-
-    if not run:
-        return {"opt": opt}
-    bounds = optimisation_bounds(design)
-
-    def run(**kwargs):
-        return optimisation.minimise_settling_time(
-            design, configurations=configurations, n_starts=1, seed=seed, **kwargs
-        )
-
-    return {
-        "opt": opt,
-        "robust": run(microscope_masses_kg=(9.0, 12.0)),
-        "soft": run(bounds=bounds["soft"]),
-        "mass": run(bounds=bounds["mass"]),
-    }
-
-
 def _constraints_text(result) -> str:
     """The active constraints of an optimisation, "; "-separated (their names hold commas)."""
     return "; ".join(result.active_constraints()) or "none"
 
 
 def optimisation_values(variants: dict, design: Design, configurations, combined_no_mass: pd.DataFrame) -> dict:
-    """The optimum and its variants (:func:`optimisation_variants`), the research goal of
-    section 1.4; a variant that was not run reads "not run"."""
+    """The optimum and its variants
+    (:func:`~microscope_support.studies.optimisation.optimisation_variants`), the research goal
+    of section 1.4; a variant that was not run reads "not run"."""
     opt = variants["opt"]
     goal = thesis_ch4.goal_reached(opt.change_pct)
     interior = opt.variables.index[opt.variables["active"] == ""]
@@ -844,10 +808,8 @@ def optimisation_values(variants: dict, design: Design, configurations, combined
         "opt_vs_combined_s": _number(opt.mean_settling_time_s - combined_no_mass["settling_time_s"].mean()),
     }
     values.update(_variant_values(variants))
-    for m in (9.0, 12.0):
-        before = mean_settling_time_s(design.with_values(Mmic=m), configurations)
-        after = mean_settling_time_s(opt.design.with_values(Mmic=m), configurations)
-        values[f"opt_at_{int(m)}kg_change_pct"] = _number(metrics.relative_change_pct(after, before))
+    for m, change in optimisation.microscope_mass_changes_pct(design, opt.design, configurations).items():
+        values[f"opt_at_{int(m)}kg_change_pct"] = _number(change)
     return values
 
 
