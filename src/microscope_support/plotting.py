@@ -70,11 +70,13 @@ READING_RC = {
 }
 
 
-def reading_size():
-    """Set :data:`READING_RC` (call before making a figure for the book)."""
+def reading_size(extra_rc: dict | None = None):
+    """Set :data:`READING_RC` and ``extra_rc`` (call before making a figure for the book);
+    returns :mod:`matplotlib.pyplot`."""
     import matplotlib.pyplot as plt
 
-    plt.rcParams.update(READING_RC)
+    plt.rcParams.update({**READING_RC, **(extra_rc or {})})
+    return plt
 
 
 _UNDEFORMED, _DEFORMED, _MICROSCOPE = "0.65", "C0", "gold"

@@ -42,6 +42,7 @@ from microscope_support.design import Design, load_design
 from microscope_support.dynamics import metrics
 from microscope_support.dynamics.evaluation import evaluate
 from microscope_support.model.matrices import check_configurations
+from microscope_support.plotting import COLUMN_IN, reading_size
 from microscope_support.studies import optimisation, sweeps
 from microscope_support.thesis import ch4 as thesis_ch4
 from microscope_support.thesis.comparison import thesis_settling_times
@@ -244,14 +245,8 @@ def design_note(design: Design, configurations=None) -> str:
 # --------------------------------------------------------------------------------------
 
 
-def _plt():
-    import matplotlib.pyplot as plt
-
-    from microscope_support.plotting import reading_size
-
-    reading_size()  # 100 dpi, 9 pt: shown unscaled in the text column
-    plt.rcParams.update({"axes.grid": True, "grid.alpha": 0.3})
-    return plt
+#: pyplot at the reading size (100 dpi, 9 pt: shown unscaled in the text column), with a grid.
+_plt = partial(reading_size, {"axes.grid": True, "grid.alpha": 0.3})
 
 
 def study_figure(study: pd.DataFrame, panels, configuration: int = 4, x: str = "relative", thesis_s=None):
@@ -259,8 +254,6 @@ def study_figure(study: pd.DataFrame, panels, configuration: int = 4, x: str = "
     against the variable's value in % of the design's (``x="relative"``) or of the link
     length (``"absolute"``); a star at the thesis's initial S. Each column's legend stands
     above it, outside the axes, so that it covers no data (issue 17)."""
-    from microscope_support.plotting import COLUMN_IN
-
     plt = _plt()
     part = study[study["configuration"] == configuration]
     width = COLUMN_IN if len(panels) > 1 else 3.4

@@ -22,6 +22,7 @@ from microscope_support.book.glance import Quantity, Row, largest_difference, si
 from microscope_support.book.glance import declarations as glance_declarations
 from microscope_support.book.glue import NOT_DEFINED, Declared, read_declarations
 from microscope_support.book.tables import Column, declared_table, defined, finite, format_value, words_list
+from microscope_support.plotting import reading_size
 from microscope_support.thesis.headline import ThesisValue, thesis_value
 
 # What other modules use (the glue declarations, the rows of "Results at a glance"); the
@@ -63,14 +64,8 @@ def mass_ratio_text(mu: float) -> str:
     return f"{mu:.2f}" if round(mu, 2) == mu else f"{mu:g}"
 
 
-def _pyplot():
-    """matplotlib's pyplot at the reading size (100 dpi, 9 pt: shown unscaled in the text column)."""
-    import matplotlib.pyplot as plt
-
-    from microscope_support.plotting import reading_size
-
-    reading_size()
-    return plt
+#: matplotlib's pyplot at the reading size (100 dpi, 9 pt: shown unscaled in the text column).
+_pyplot = reading_size
 
 
 # ------------------------------------------------------------------ equivalent SDOF
