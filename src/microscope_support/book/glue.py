@@ -62,7 +62,8 @@ class Declared:
 
     ``format`` is the format spec the pages use for it (``".2f"``, ``"+.1f"``, ``"d"``;
     empty for text, figures and tables); ``unit`` is the unit shown beside it (``"Hz"``,
-    ``"%"``, ``"pp"``, ``""``); ``what`` says what it is, in words.
+    ``"%"``, ``"pp"``, ``""``); ``what`` says what it is, in words; ``part`` names the part of
+    the chapter that computes it where a parameter can switch that part off (empty otherwise).
     """
 
     name: str
@@ -70,6 +71,7 @@ class Declared:
     format: str
     what: str
     kind: str = "number"
+    part: str = ""
 
     def __post_init__(self):
         if self.kind not in KINDS:
@@ -78,13 +80,14 @@ class Declared:
 
 def read_declarations(stem: str) -> tuple[Declared, ...]:
     """The declarations of chapter ``stem`` in its table ``book/chapters/<stem>.csv`` (columns
-    name, unit, format, kind, what; one row a glued name)."""
+    name, unit, format, kind, what and optionally part; one row a glued name)."""
     import csv
     from importlib.resources import files
 
     text = files("microscope_support.book.chapters").joinpath(f"{stem}.csv").read_text(encoding="utf-8")
     return tuple(
-        Declared(r["name"], r["unit"], r["format"], r["what"], r["kind"]) for r in csv.DictReader(text.splitlines())
+        Declared(r["name"], r["unit"], r["format"], r["what"], r["kind"], r.get("part") or "")
+        for r in csv.DictReader(text.splitlines())
     )
 
 

@@ -833,8 +833,7 @@ def _relaxed_values(opt) -> dict:
 
 
 def _variant_values(variants: dict) -> dict:
-    names = ("robust_change_pct", "soft_change_pct", "mass_change_pct", "mass_opt_total_kg", "mass_opt_m3_kg")
-    values = _not_computed((*names, "mass_opt_m4_kg", "soft_active_constraints"))
+    values = _not_computed("variants")
     values["variants_note"] = (
         "" if len(variants) > 1 else "(The variants were not run in this build: parameter optimisation_variants.)"
     )
@@ -856,42 +855,16 @@ def _variant_values(variants: dict) -> dict:
 
 def optimisation_not_run() -> dict:
     """The optimisation's values when ``run_optimisation`` is off."""
-    values = _not_computed(
-        (
-            "opt_mean_s",
-            "opt_change_pct",
-            "opt_start_spread_s",
-            "opt_vs_combined_s",
-            "opt_relax_best_s",
-            "robust_change_pct",
-            "opt_at_9kg_change_pct",
-            "opt_at_12kg_change_pct",
-            "soft_change_pct",
-            "mass_change_pct",
-            "mass_opt_total_kg",
-            "mass_opt_m3_kg",
-            "mass_opt_m4_kg",
-            "opt_goal_reached",
-            "opt_active_bounds",
-            "opt_interior",
-            "opt_worthwhile",
-            "opt_active_constraints",
-            "soft_active_constraints",
-            "opt_relax_best",
-            "opt_corner",
-            "opt_corner_short",
-        )
-    )
+    values = _not_computed("optimisation") | _not_computed("variants")
     values["variants_note"] = "(The optimisation was not run in this build: parameter run_optimisation.)"
     values["opt_goal_verdict"] = "was not computed in this build (parameter run_optimisation)"
     return values
 
 
-def _not_computed(names, text: str = NOT_RUN) -> dict:
-    """The values of ``names`` where their part was not computed: None for a number (glued as
-    "not defined"), ``text`` for a text, as :data:`GLUED` declares each."""
-    kinds = {entry.name: entry.kind for entry in GLUED}
-    return {name: text if kinds[name] == "text" else None for name in names}
+def _not_computed(part: str, text: str = NOT_RUN) -> dict:
+    """The values of the names :data:`GLUED` declares in ``part`` where that part was not
+    computed: None for a number (glued as "not defined"), ``text`` for a text."""
+    return {entry.name: text if entry.kind == "text" else None for entry in GLUED if entry.part == part}
 
 
 _AT_BOUND = {"lower": "lower", "upper": "upper", "": "inside"}
@@ -976,28 +949,7 @@ def sobol_values(
 ) -> dict:
     """The Sobol rankings in numbers and words; "not run"/"not defined" where there are none."""
     if ts_table is None:
-        values = _not_computed(
-            (
-                "sobol_designs",
-                "sobol_first_ts_st",
-                "sobol_first_s_st",
-                "sobol_resolved_ts",
-                "sobol_resolved_s",
-                "sobol_top10_sum_st",
-                "sobol_sum_s1_ts",
-                "sobol_interaction_value",
-                "oat_rank_of_sobol_first_ts",
-                "sobol_top_ts",
-                "sobol_top_s",
-                "sobol_first_ts",
-                "sobol_first_s",
-                "sobol_interaction_name",
-                "arm_length_first_globally",
-                "arm_length_verdict",
-                "oat_first_ts",
-            ),
-            NOT_RUN if not run else "not defined",
-        )
+        values = _not_computed("sobol", NOT_RUN if not run else "not defined")
         values["sobol_note"] = (
             "The analysis was switched off for this build (parameter run_sensitivity)."
             if not run
@@ -1126,7 +1078,7 @@ def practical_sobol(n_samples: int, seed: int, design: Design, n_jobs: int = 1, 
 def practical_sobol_values(result: dict | None) -> dict:
     """What changes in the ranking when only the practical ranges vary."""
     if result is None:
-        return _not_computed(("sobol_practical_top", "sobol_practical_designs", "sobol_practical_first"))
+        return _not_computed("sobol_practical")
     frame = result["table"]
     return {
         "sobol_practical_top": comma_list(frame["variable"][:3]),
