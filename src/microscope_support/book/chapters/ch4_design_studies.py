@@ -705,11 +705,6 @@ def practical_ranges_table():
 # --------------------------------------------------------------------------------------
 
 
-def combined_choices_table(choices: pd.DataFrame):
-    """The choices of the reconstructed combined design (tab-ch4-combined-choices)."""
-    return table("tab-ch4-combined-choices", choices.reset_index())
-
-
 def combined_values(initial: pd.DataFrame, improved: pd.DataFrame, no_mass: pd.DataFrame, configurations) -> dict:
     """Section 4.4: the mean settling times before and after, beside eq. 4.4.1."""
     thesis = thesis_ch4.thesis_scalars()
@@ -737,11 +732,6 @@ def combined_values(initial: pd.DataFrame, improved: pd.DataFrame, no_mass: pd.D
         "thesis_414_mean_s": float(improved["thesis_settling_time_s"].mean()),
         "combined_static_change_config4_pct": static,
     }
-
-
-def table_4_14_table(improved: pd.DataFrame):
-    """Table 4.14 beside the reconstructed combined design (tab-ch4-table-4-14)."""
-    return table("tab-ch4-table-4-14", improved.reset_index())
 
 
 def subset_values(subsets: pd.DataFrame) -> dict:
@@ -921,16 +911,15 @@ _SWITCHED_OFF = (NOT_RUN, " (Not run: switched off by a parameter of this build.
 # --------------------------------------------------------------------------------------
 
 
-def run_sensitivity(n_samples: int, seed: int, design: Design, n_jobs: int = 1):
-    """The Sobol analysis of the chapter (:func:`sensitivity.model_sensitivity`, S in
-    configuration 4) and None; or None and the reason where it is not defined (a sampled
-    design with a measure that is not defined)."""
+def run_sensitivity(n_samples: int, seed: int, design: Design, n_jobs: int = 1, **options):
+    """The Sobol analysis of the chapter (:func:`sensitivity.model_sensitivity`, by default S
+    in configuration 4; ``options`` passed on) and None; or None and the reason where it is not
+    defined (a sampled design with a measure that is not defined)."""
     from microscope_support.studies import sensitivity
 
+    options = {"objective_configuration": 4, **options}
     try:
-        return sensitivity.model_sensitivity(
-            n_samples, seed=seed, design=design, objective_configuration=4, n_jobs=n_jobs
-        ), None
+        return sensitivity.model_sensitivity(n_samples, seed=seed, design=design, n_jobs=n_jobs, **options), None
     except ValueError as error:
         if "not finite" not in str(error):
             raise
@@ -1024,25 +1013,19 @@ def sobol_table(
     return table(name, frame, **fields)
 
 
+#: The two Sobol tables: the measure (key of the analysis), its words, the table, the
+#: one-at-a-time measure.
+_SOBOL_TABLES = (
+    ("mean_settling_time_s", "Mean settling time over the configurations", "tab-ch4-sobol-settling", "settling_time_s"),
+    ("objective_s_mm", "S in configuration 4", "tab-ch4-sobol-s", "objective_s_mm"),
+)
+
+
 def sobol_tables(ts_table, s_table, sobol: dict | None, run: bool = True) -> tuple:
     """The two Sobol tables (tab-ch4-sobol-settling, tab-ch4-sobol-s)."""
-    return (
-        sobol_table(
-            ts_table,
-            sobol and sobol["mean_settling_time_s"],
-            "Mean settling time over the configurations",
-            "tab-ch4-sobol-settling",
-            "settling_time_s",
-            run=run,
-        ),
-        sobol_table(
-            s_table,
-            sobol and sobol["objective_s_mm"],
-            "S in configuration 4",
-            "tab-ch4-sobol-s",
-            "objective_s_mm",
-            run=run,
-        ),
+    return tuple(
+        sobol_table(ranked, sobol and sobol[key], words, name, oat_measure, run=run)
+        for ranked, (key, words, name, oat_measure) in zip((ts_table, s_table), _SOBOL_TABLES)
     )
 
 
@@ -1050,17 +1033,10 @@ def practical_sobol(n_samples: int, seed: int, design: Design, n_jobs: int = 1, 
     """The Sobol analysis of the mean settling time over section 4.3's practical ranges
     (:func:`sensitivity.model_sensitivity` with ``ranges="practical"``) beside the ranks over
     the chapter 4 ranges (``study``: :func:`run_sensitivity`'s result); None where not run."""
-    from microscope_support.studies import sensitivity
-
     if study is None:
         return None
-    try:
-        out = sensitivity.model_sensitivity(
-            n_samples, seed=seed, design=design, objective_configuration=None, n_jobs=n_jobs, ranges="practical"
-        )
-    except ValueError as error:
-        if "not finite" not in str(error):
-            raise
+    out, _ = run_sensitivity(n_samples, seed, design, n_jobs, objective_configuration=None, ranges="practical")
+    if out is None:
         return None
     practical = out["mean_settling_time_s"]
     wide = study["mean_settling_time_s"]

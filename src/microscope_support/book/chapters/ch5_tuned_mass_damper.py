@@ -22,7 +22,7 @@ from microscope_support.book.glance import Quantity, Row, largest_difference, si
 from microscope_support.book.glance import declarations as glance_declarations
 from microscope_support.book.glue import NOT_DEFINED, Declared, read_declarations
 from microscope_support.book.tables import Column, declared_table, defined, finite, format_value, words_list
-from microscope_support.plotting import reading_size
+from microscope_support.plotting import plot_release_response, reading_size
 from microscope_support.thesis.headline import ThesisValue, thesis_value
 
 # What other modules use (the glue declarations, the rows of "Results at a glance"); the
@@ -277,11 +277,10 @@ _DAMPER_STYLES = {
 
 def _responses(ax, results: dict, configuration: int, which):
     for name in ("none", *which):
-        r = results[(name, configuration)].response()
         style, color, label = _DAMPER_STYLES[name]
-        ax.plot(r.time_s, r.displacement[2] * 1e3, style, color=color, lw=2 if name == "optimal" else 1.2, label=label)
+        width = 2 if name == "optimal" else 1.2
+        plot_release_response(ax, results[(name, configuration)], "z", label, ls=style, color=color, lw=width)
     ax.set_xlim(3.5, 12)
-    ax.set_xlabel("time [s]")
     ax.set_ylabel("microscope z [mm]")
     ax.set_title(f"configuration {configuration}", fontsize=11)
     ax.grid(alpha=0.3)
@@ -316,15 +315,10 @@ def responses_note(results: dict, configurations=(4, 1)) -> str:
                 f"in configuration {c} the measured settling time is not defined for one of them "
                 "(a mode of its response does not decay)"
             )
-        elif t_opt < t_pra:
+        elif t_opt != t_pra:
+            sooner, first, later = ("optimal", t_opt, t_pra) if t_opt < t_pra else ("practical", t_pra, t_opt)
             parts.append(
-                f"in configuration {c} the optimal damper settles sooner ({t_opt:.2f} s against "
-                f"{t_pra:.2f} s, measured)"
-            )
-        elif t_pra < t_opt:
-            parts.append(
-                f"in configuration {c} the practical damper settles sooner ({t_pra:.2f} s against "
-                f"{t_opt:.2f} s, measured)"
+                f"in configuration {c} the {sooner} damper settles sooner ({first:.2f} s against {later:.2f} s, measured)"
             )
         else:
             parts.append(f"in configuration {c} both settle after {t_opt:.2f} s (measured)")
