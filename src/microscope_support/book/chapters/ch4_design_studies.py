@@ -94,16 +94,6 @@ REDISTRIBUTION_AXES = {
     "mass": ("Arm [kg]", "Yoke", "kg", "trial (Table 4.7 column by column)", "tab-ch4-table-4-7"),
 }
 
-GROUP_WORDS = {
-    "length": "length",
-    "mass": "mass",
-    "stiffness": "stiffness",
-    "damping": "damping",
-    "inertia": "inertia",
-    "centre_of_mass": "centre of mass",
-}
-
-
 # --------------------------------------------------------------------------------------
 # Words and numbers
 # --------------------------------------------------------------------------------------
@@ -598,12 +588,8 @@ def damping_inertia_com_values(trends_s: pd.DataFrame) -> dict:
     }
 
 
-_SIGN_WORDS = {1: "rises", -1: "falls", 0: "flat"}
-
-
-def _sign_cell(value) -> str:
-    return _SIGN_WORDS[int(value)] if finite(value) else "not defined"
-
+#: A trend's sign in a table cell: "rises", "falls", "flat".
+_sign_cell = partial(sign_word, flat="flat")
 
 #: A table of the chapter as book/chapters/ch4_design_studies_tables.yaml declares it (the notebook shows a
 #: frame that needs no words added with it directly).
@@ -694,7 +680,7 @@ def practical_ranges_table():
     """Section 4.3's practical ranges (data/design_variables.csv) of the study variables."""
     variables = sweeps.study_variables()
     frame = variables[np.isfinite(variables["practical_min"].astype(float))].reset_index()
-    frame["group_words"] = frame["group"].map(GROUP_WORDS)
+    frame["group_words"] = frame["group"].str.replace("_", " ")  # centre_of_mass -> centre of mass
     frame["unit_words"] = frame["unit"].replace({"1": "fraction of the length"}).str.replace("*", "·")
     frame["freedom"] = np.where(frame["practical_max"] > frame["practical_min"], "may change", "kept")
     return table("tab-ch4-practical-ranges", frame)
@@ -1004,7 +990,7 @@ def sobol_table(
         placeholder = _SWITCHED_OFF if not run else ("not defined", " (Not defined for this design.)")
         return table(name, placeholder=placeholder, **fields)
     frame = ranked.head(rows).reset_index().rename(columns={"index": "variable"})
-    frame["group_words"] = frame["group"].map(GROUP_WORDS)
+    frame["group_words"] = frame["group"].str.replace("_", " ")  # centre_of_mass -> centre of mass
     frame["s1_text"] = [_plus_minus(a, b) for a, b in zip(frame["S1"], frame["S1_conf"])]
     frame["st_text"] = [_plus_minus(a, b) for a, b in zip(frame["ST"], frame["ST_conf"])]
     separated = indices["separated_from_next"].reindex(frame["variable"]).to_numpy()
