@@ -255,6 +255,36 @@ def test_combined_improvement_stays_in_practical_ranges_and_moves_as_table_4_14(
     assert np.all(ours1["static_deflection_mm"] <= ours0["static_deflection_mm"])
 
 
+def test_mean_settling_times_beside_tables_4_12_and_4_14():
+    """Sections 4.2 and 4.4: the thesis's means as printed (data/) and recomputed with eq.
+    1.4.1 (to the printed 0.01 s); the model's mean within 5 % of 6.42 s; the combined design
+    faster (eq. 4.4.1 negative, as the thesis's -17.5 %)."""
+    initial = thesis_ch4.initial_performance(objective=False)
+    base = thesis_ch4.baseline_mean_settling(initial)
+    printed = data_files.scalar("model_settling_time_s")
+    assert base["thesis_printed_mean_settling_time_s"] == printed
+    assert base["measured_mean_settling_time_s"] == data_files.scalar("measured_settling_time_s")
+    assert base["thesis_baseline_mean_settling_time_s"] == pytest.approx(printed, abs=0.005)
+    assert base["baseline_mean_settling_time_s"] == pytest.approx(printed, rel=0.05)
+    assert base["baseline_vs_thesis_pct"] == pytest.approx(
+        (base["baseline_mean_settling_time_s"] / printed - 1) * 100, rel=1e-12
+    )
+    assert 0 < base["max_f1_diff_pct"] < 10  # Table 4.12's first frequencies within 10 %
+    improved, no_mass = (
+        thesis_ch4.improved_performance(thesis_ch4.combined_improved_design(mass_redistribution=m), initial=initial)
+        for m in (True, False)
+    )
+    combined = thesis_ch4.combined_mean_settling(initial, improved, no_mass)
+    assert combined["thesis_combined_mean_s"] == data_files.scalar("improved_settling_time_s")
+    assert combined["thesis_combined_change_pct"] == data_files.scalar("improved_settling_time_change_pct")
+    assert combined["thesis_414_mean_s"] == pytest.approx(data_files.scalar("improved_settling_time_s"), abs=0.005)
+    assert combined["model_mean_before_s"] == pytest.approx(base["baseline_mean_settling_time_s"], rel=1e-12)
+    assert combined["combined_change_pct"] < 0 and combined["combined_no_mass_change_pct"] < 0
+    assert combined["combined_static_change_config4_pct"] <= 0  # section 4.4: no larger deflection
+    without_4 = thesis_ch4.combined_mean_settling(initial, improved.loc[[1, 2]], no_mass.loc[[1, 2]], (1, 2))
+    assert np.isnan(without_4["combined_static_change_config4_pct"])
+
+
 # --- trends against the thesis's statements -------------------------------------------------
 
 

@@ -22,6 +22,7 @@ This is the only chapter 4 code that reads ``data/thesis``.
 from __future__ import annotations
 
 import itertools
+import math
 
 import numpy as np
 import pandas as pd
@@ -34,7 +35,7 @@ from microscope_support.dynamics.evaluation import evaluate
 from microscope_support.dynamics.performance import configuration_performance
 from microscope_support.model.matrices import check_configurations
 from microscope_support.studies import sweeps
-from microscope_support.thesis.comparison import thesis_mean_settling_time, thesis_settling_times
+from microscope_support.thesis.comparison import change_pct, thesis_mean_settling_time, thesis_settling_times
 
 __all__ = [
     "REDISTRIBUTION_TABLES",
@@ -49,6 +50,8 @@ __all__ = [
     "trend_comparison",
     "initial_performance",
     "improved_performance",
+    "baseline_mean_settling",
+    "combined_mean_settling",
     "THESIS_SCALARS",
     "thesis_scalars",
     "combined_improvement_choices",
@@ -454,6 +457,88 @@ def improved_performance(
     out["thesis_f1_rise_pct"] = (out["thesis_f1_hz"] / before["thesis_f1_hz"] - 1) * 100
     out["f1_rise_pct"] = (out["f1_hz"] / before["f1_hz"] - 1) * 100
     return out
+
+
+def baseline_mean_settling(initial: pd.DataFrame, configurations=None) -> dict[str, float]:
+    """Section 4.2: the model's mean settling time over the configurations beside the thesis's.
+
+    Parameters
+    ----------
+    initial : pandas.DataFrame
+        :func:`initial_performance` of the design, every configuration.
+    configurations : sequence of int, optional
+        The configurations whose first frequencies are compared (default all).
+
+    Returns
+    -------
+    dict
+        ``baseline_mean_settling_time_s`` (the model, every configuration of ``initial``),
+        ``thesis_baseline_mean_settling_time_s`` (eq. 1.4.1 on Table 4.12),
+        ``thesis_printed_mean_settling_time_s`` (6.42 s as printed),
+        ``measured_mean_settling_time_s`` (6.69 s, section 3.1.2), ``baseline_vs_thesis_pct``
+        (the model against the printed 6.42 s) and ``max_f1_diff_pct`` (the largest
+        difference of the first frequency from Table 4.12 over ``configurations``); NaN
+        where not defined.
+    """
+    thesis = thesis_scalars()
+    mean = float(initial["settling_time_s"].mean(skipna=False))
+    chosen = initial.loc[list(check_configurations(configurations))]
+    return {
+        "baseline_mean_settling_time_s": mean,
+        "thesis_baseline_mean_settling_time_s": thesis_mean_settling_time(INITIAL_TABLE),
+        "thesis_printed_mean_settling_time_s": thesis["model_settling_time_s"],
+        "measured_mean_settling_time_s": thesis["measured_settling_time_s"],
+        "baseline_vs_thesis_pct": change_pct(mean, thesis["model_settling_time_s"]),
+        "max_f1_diff_pct": float(chosen["f1_difference_pct"].abs().max(skipna=False)),
+    }
+
+
+def combined_mean_settling(
+    initial: pd.DataFrame, improved: pd.DataFrame, improved_no_mass: pd.DataFrame, configurations=None
+) -> dict[str, float]:
+    """Section 4.4: the mean settling times before and after the combined improvement beside
+    eq. 4.4.1 and Table 4.14.
+
+    Parameters
+    ----------
+    initial : pandas.DataFrame
+        :func:`initial_performance` of the initial design.
+    improved, improved_no_mass : pandas.DataFrame
+        :func:`improved_performance` of the combined design with and without the Arm/Yoke
+        split, over ``configurations``.
+    configurations : sequence of int, optional
+        The configurations averaged (default all).
+
+    Returns
+    -------
+    dict
+        ``model_mean_before_s`` and ``combined_mean_s`` (the model before and after),
+        ``combined_change_pct`` and ``combined_no_mass_change_pct`` (eq. 4.4.1 on the model,
+        with and without the split), ``thesis_combined_mean_s`` (5.29 s) and
+        ``thesis_combined_change_pct`` (-17.5 %) as printed, ``thesis_414_mean_s`` (eq.
+        1.4.1 on Table 4.14's rows of ``configurations``) and
+        ``combined_static_change_config4_pct`` (the static deflection's change in
+        configuration 4; NaN where configuration 4 is not among ``configurations``); NaN
+        where not defined.
+    """
+    thesis = thesis_scalars()
+    configurations = check_configurations(configurations)
+    before = float(initial.loc[list(configurations), "settling_time_s"].mean(skipna=False))
+    after = float(improved["settling_time_s"].mean(skipna=False))
+    after_no_mass = float(improved_no_mass["settling_time_s"].mean(skipna=False))
+    static = math.nan
+    if 4 in configurations:
+        static = change_pct(improved.loc[4, "static_deflection_mm"], initial.loc[4, "static_deflection_mm"])
+    return {
+        "model_mean_before_s": before,
+        "combined_mean_s": after,
+        "combined_change_pct": change_pct(after, before),
+        "combined_no_mass_change_pct": change_pct(after_no_mass, before),
+        "thesis_combined_mean_s": thesis["improved_settling_time_s"],
+        "thesis_combined_change_pct": thesis["improved_settling_time_change_pct"],
+        "thesis_414_mean_s": float(improved["thesis_settling_time_s"].mean()),
+        "combined_static_change_config4_pct": static,
+    }
 
 
 # --------------------------------------------------------------------------------------

@@ -22,9 +22,8 @@ from microscope_support.damper import stand_damper as dm
 from microscope_support.damper import two_mass as tmd
 from microscope_support.damper.parameters import DamperError, TunedMassDamper
 from microscope_support.design import Design
-from microscope_support.dynamics import metrics
 from microscope_support.model.matrices import check_configurations
-from microscope_support.thesis.comparison import thesis_mean_settling_time
+from microscope_support.thesis.comparison import change_pct, thesis_mean_settling_time
 
 __all__ = [
     "SDOF_CONFIGURATION",
@@ -392,12 +391,6 @@ def thesis_mean_settling_times() -> dict:
     return out
 
 
-def _change_pct(new: float, old: float) -> float:
-    if not (math.isfinite(new) and math.isfinite(old)) or old == 0:
-        return math.nan
-    return metrics.relative_change_pct(new, old)
-
-
 def mean_settling_table(tables: dict) -> pd.DataFrame:
     """Mean settling time [s] over the configurations by every definition, per damper, beside
     the thesis's (eq. 1.4.1, first mode; NaN where the thesis gives none).
@@ -422,7 +415,7 @@ def mean_settling_table(tables: dict) -> pd.DataFrame:
         row = {"damper": name, "thesis": thesis.get(name, math.nan)}
         row.update(dm.mean_settling_times(table))
         for d in ("first_mode", "measured"):
-            row[f"reduction_{d}_pct"] = _change_pct(row[d], bare[d])
+            row[f"reduction_{d}_pct"] = change_pct(row[d], bare[d])
         rows.append(row)
     return pd.DataFrame(rows)
 

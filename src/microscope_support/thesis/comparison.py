@@ -11,7 +11,7 @@ from microscope_support.dynamics import metrics
 from microscope_support.design import Design
 from microscope_support.dynamics.evaluation import evaluate
 
-__all__ = ["headline_table", "thesis_settling_times", "thesis_mean_settling_time"]
+__all__ = ["headline_table", "thesis_settling_times", "thesis_mean_settling_time", "change_pct"]
 
 _S_KEYS = {1: "objective_s_config1_mm", 4: "objective_s_config4_mm"}
 _STATIC_KEYS = {1: "static_deflection_config1_mm", 4: "static_deflection_config4_mm"}
@@ -124,3 +124,17 @@ def thesis_mean_settling_time(table="table_4_12_initial_performance", **columns)
         ``frequency`` and ``damping`` column names, as for :func:`thesis_settling_times`.
     """
     return float(thesis_settling_times(table, **columns)["settling_time_s"].mean())
+
+
+def change_pct(new: float, old: float) -> float:
+    """Relative change of eq. 1.4.2 [%] (:func:`~microscope_support.dynamics.metrics.relative_change_pct`),
+    NaN where either value is not defined or ``old`` is zero.
+
+    Parameters
+    ----------
+    new, old : float
+        The new and the reference value.
+    """
+    if not (math.isfinite(new) and math.isfinite(old)) or old == 0:
+        return math.nan
+    return metrics.relative_change_pct(new, old)

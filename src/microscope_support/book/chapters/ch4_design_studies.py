@@ -39,7 +39,6 @@ from microscope_support.book.tables import (
     words_list,
 )
 from microscope_support.design import Design, load_design
-from microscope_support.dynamics import metrics
 from microscope_support.dynamics.evaluation import evaluate
 from microscope_support.model.matrices import check_configurations
 from microscope_support.plotting import COLUMN_IN, reading_size
@@ -618,25 +617,6 @@ def trend_table(comparison: pd.DataFrame):
 # --------------------------------------------------------------------------------------
 
 
-def configuration_values(performance: pd.DataFrame, configurations) -> dict:
-    """Section 4.2: the mean settling time over the configurations beside the thesis's."""
-    thesis = thesis_ch4.thesis_scalars()
-    mean = _number(performance["settling_time_s"].mean(skipna=False))
-    chosen = performance.loc[list(check_configurations(configurations))]
-    return {
-        "baseline_mean_settling_time_s": mean,
-        "thesis_baseline_mean_settling_time_s": float(
-            thesis_settling_times("table_4_12_initial_performance")["settling_time_s"].mean()
-        ),
-        "thesis_printed_mean_settling_time_s": thesis["model_settling_time_s"],
-        "measured_mean_settling_time_s": thesis["measured_settling_time_s"],
-        "baseline_vs_thesis_pct": (
-            _number(metrics.relative_change_pct(mean, thesis["model_settling_time_s"])) if mean is not None else None
-        ),
-        "max_f1_diff_pct": _number(chosen["f1_difference_pct"].abs().max(skipna=False)),
-    }
-
-
 def force_cases(design: Design) -> dict:
     """Section 4.2.1: the design's force magnitude in z and in x, configuration 1."""
     magnitude = design.force_magnitude_n
@@ -689,35 +669,6 @@ def practical_ranges_table():
 # --------------------------------------------------------------------------------------
 # 4.4
 # --------------------------------------------------------------------------------------
-
-
-def combined_values(initial: pd.DataFrame, improved: pd.DataFrame, no_mass: pd.DataFrame, configurations) -> dict:
-    """Section 4.4: the mean settling times before and after, beside eq. 4.4.1."""
-    thesis = thesis_ch4.thesis_scalars()
-    configurations = check_configurations(configurations)
-    mean0 = _number(initial.loc[list(configurations), "settling_time_s"].mean(skipna=False))
-    mean1 = _number(improved["settling_time_s"].mean(skipna=False))
-    mean1b = _number(no_mass["settling_time_s"].mean(skipna=False))
-
-    def change(new, old):
-        return None if new is None or old is None else metrics.relative_change_pct(new, old)
-
-    static = None
-    if 4 in configurations:
-        static = change(
-            _number(improved.loc[4, "static_deflection_mm"]), _number(initial.loc[4, "static_deflection_mm"])
-        )
-    return {
-        "configurations_text": ", ".join(map(str, configurations)),
-        "model_mean_before_s": mean0,
-        "combined_mean_s": mean1,
-        "combined_change_pct": change(mean1, mean0),
-        "combined_no_mass_change_pct": change(mean1b, mean0),
-        "thesis_combined_mean_s": thesis["improved_settling_time_s"],
-        "thesis_combined_change_pct": thesis["improved_settling_time_change_pct"],
-        "thesis_414_mean_s": float(improved["thesis_settling_time_s"].mean()),
-        "combined_static_change_config4_pct": static,
-    }
 
 
 def subset_values(subsets: pd.DataFrame) -> dict:
