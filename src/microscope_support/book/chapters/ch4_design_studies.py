@@ -302,11 +302,9 @@ def response_figure(cases: dict, component: str = "z", title: str | None = None)
     plt = _plt()
     frame = sweeps.displacement_responses(cases, components=(component,))
     fig, ax = plt.subplots(figsize=(7.6, 3.0), constrained_layout=True)
-    for (label, part), style in zip(frame.groupby("case", sort=False), ["r-", "b:", "g--"]):
-        ax.plot(part["time_s"], part["displacement_mm"], style, lw=1.2, label=label)
+    _draw_cases(ax, frame)
     ax.set_xlabel("time [s]")
     ax.set_ylabel(f"microscope {component} [mm]")
-    ax.legend(loc="best")
     if title:
         ax.set_title(title, fontsize=10)
     return fig
@@ -328,17 +326,20 @@ def configurations_figure(study: pd.DataFrame, configurations):
     return fig
 
 
+def _draw_cases(ax, frame: pd.DataFrame):
+    """The displacement of each case of ``frame`` (in its order) against time, with a legend."""
+    for (label, part), style in zip(frame.groupby("case", sort=False), ["r-", "b:", "g--"]):
+        ax.plot(part["time_s"], part["displacement_mm"], style, lw=1.2, label=label)
+    ax.legend(loc="best")
+
+
 def force_direction_figure(frame: pd.DataFrame):
     """Displacement measured in z (top) and x (bottom) for the force in z and in x."""
     plt = _plt()
     fig, axes = plt.subplots(2, 1, figsize=(7.6, 5.0), sharex=True, constrained_layout=True)
     for ax, component in zip(axes, ("z", "x")):
-        for (label, part), style in zip(
-            frame[frame["component"] == component].groupby("case", sort=False), ["r-", "b:"]
-        ):
-            ax.plot(part["time_s"], part["displacement_mm"], style, lw=1.2, label=label)
+        _draw_cases(ax, frame[frame["component"] == component])
         ax.set_ylabel(f"measured in {component} [mm]")
-        ax.legend(loc="best")
     axes[1].set_xlabel("time [s]")
     return fig
 
@@ -517,19 +518,21 @@ def mass_values(studies: dict[str, pd.DataFrame], trends_s: pd.DataFrame, design
     }
 
 
+#: The stiffness cases of Figures 4.8 and 4.9: the variable, its factor and that in words.
+_STIFFNESS_CASES = (("TAy", 2.0, "doubled"), ("TBx", 0.5, "halved"))
+
+
 def stiffness_cases(design: Design) -> tuple[dict, dict]:
     """The cases of Figures 4.8 and 4.9: TAy at the design's value and doubled, TBx at the
     design's value and halved (labels with the values as Table 2.2 prints them)."""
-    tay, tbx = design["TAy"], design["TBx"]
-    return (
+    return tuple(
         {
-            f"TAy = {thesis_style(tay)} (this design)": {"design": design},
-            f"TAy = {thesis_style(2 * tay)} (doubled)": {"design": design.with_values(TAy=2 * tay)},
-        },
-        {
-            f"TBx = {thesis_style(tbx)} (this design)": {"design": design},
-            f"TBx = {thesis_style(0.5 * tbx)} (halved)": {"design": design.with_values(TBx=0.5 * tbx)},
-        },
+            f"{name} = {thesis_style(design[name])} (this design)": {"design": design},
+            f"{name} = {thesis_style(factor * design[name])} ({word})": {
+                "design": design.with_values(**{name: factor * design[name]})
+            },
+        }
+        for name, factor, word in _STIFFNESS_CASES
     )
 
 
@@ -540,11 +543,10 @@ def stiffness_values(trends_s: pd.DataFrame, design: Design, tay_cases: dict, tb
         "stiffness_lower_s": comma_list(stiff.index[stiff["sign"] < 0]),
         "stiffness_higher_s": comma_list(stiff.index[stiff["sign"] > 0]),
         "stiffness_flat_s": comma_list(stiff.index[stiff["sign"] == 0]),
-        "tay_initial_text": thesis_style(design["TAy"]),
-        "tay_changed_text": thesis_style(2 * design["TAy"]),
-        "tbx_initial_text": thesis_style(design["TBx"]),
-        "tbx_changed_text": thesis_style(0.5 * design["TBx"]),
     }
+    for name, factor, _ in _STIFFNESS_CASES:
+        values[f"{name.lower()}_initial_text"] = thesis_style(design[name])
+        values[f"{name.lower()}_changed_text"] = thesis_style(factor * design[name])
     for key, cases in (("tay", tay_cases), ("tbx", tbx_cases)):
         summary = sweeps.case_summary(cases)
         for measure, name in (("static_deflection_mm", "static"), ("objective_s_mm", "s"), ("settling_time_s", "ts")):
@@ -980,7 +982,6 @@ def practical_sobol(n_samples: int, seed: int, design: Design, n_jobs: int = 1, 
     problem = out["problem"]
     bounds = dict(zip(problem["names"], problem["bounds"]))
     frame = practical.reset_index().rename(columns={"index": "variable"})
-    frame["variable"] = practical.index
     frame["range_text"] = [f"{thesis_style(bounds[n][0])} to {thesis_style(bounds[n][1])}" for n in practical.index]
     frame["st_text"] = [_plus_minus(a, b) for a, b in zip(frame["ST"], frame["ST_conf"])]
     frame["study_rank"] = wide["rank"].reindex(practical.index).to_numpy()

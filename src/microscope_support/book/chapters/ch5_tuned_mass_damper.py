@@ -128,14 +128,13 @@ _T52_FORMATS = {
 def table_5_2_values(t52: pd.DataFrame) -> dict:
     """Glued values of the Table 5.2 section (mu = 0.10)."""
     t = t52[np.isclose(t52["mu"], 0.10)].set_index("key")
-    if t.empty:
-        return {"zeta2_opt_mu01": None, "zeta2_printed_mu01": None, "k2_mu01": None, "f2_model_mu01": None}
-    return {
-        "zeta2_opt_mu01": t.loc["zeta2_opt", "from_numbers"],
-        "zeta2_printed_mu01": t.loc["zeta2_printed", "from_numbers"],
-        "k2_mu01": t.loc["k2", "from_numbers"],
-        "f2_model_mu01": t.loc["f2", "model"],
+    cells = {
+        "zeta2_opt_mu01": ("zeta2_opt", "from_numbers"),
+        "zeta2_printed_mu01": ("zeta2_printed", "from_numbers"),
+        "k2_mu01": ("k2", "from_numbers"),
+        "f2_model_mu01": ("f2", "model"),
     }
+    return {name: None if t.empty else t.loc[key, column] for name, (key, column) in cells.items()}
 
 
 def table_5_2_table(t52: pd.DataFrame):
@@ -382,12 +381,9 @@ def settling_values(tables: dict) -> dict:
     frame = pd.concat(list(tables.values()), ignore_index=True)
     env, meas, first = (frame[f"settling_{d}_s"] for d in ("envelope", "measured", "first_mode"))
     ok = np.isfinite(env) & np.isfinite(meas)
+    names = ("envelope_minus_measured_max_s", "measured_minus_envelope_max_s", "first_mode_under_measured_pct")
     if not ok.all() or not ok.any():
-        return {
-            "envelope_minus_measured_max_s": None,
-            "measured_minus_envelope_max_s": None,
-            "first_mode_under_measured_pct": None,
-        }
+        return dict.fromkeys(names)
     return {
         "envelope_minus_measured_max_s": float((env - meas).max()),
         "measured_minus_envelope_max_s": float(max(0.0, (meas - env).max())),
