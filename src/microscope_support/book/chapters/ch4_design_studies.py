@@ -39,11 +39,10 @@ from microscope_support.book.tables import (
     words_list,
 )
 from microscope_support.design import Design, load_design
-from microscope_support.dynamics import metrics
 from microscope_support.dynamics.evaluation import evaluate
-from microscope_support.dynamics.performance import mean_settling_time_s
 from microscope_support.model.matrices import check_configurations
-from microscope_support.studies import sweeps
+from microscope_support.plotting import COLUMN_IN, reading_size
+from microscope_support.studies import optimisation, sweeps
 from microscope_support.thesis import ch4 as thesis_ch4
 from microscope_support.thesis.comparison import thesis_settling_times
 
@@ -93,16 +92,6 @@ REDISTRIBUTION_AXES = {
     ),
     "mass": ("Arm [kg]", "Yoke", "kg", "trial (Table 4.7 column by column)", "tab-ch4-table-4-7"),
 }
-
-GROUP_WORDS = {
-    "length": "length",
-    "mass": "mass",
-    "stiffness": "stiffness",
-    "damping": "damping",
-    "inertia": "inertia",
-    "centre_of_mass": "centre of mass",
-}
-
 
 # --------------------------------------------------------------------------------------
 # Words and numbers
@@ -245,14 +234,8 @@ def design_note(design: Design, configurations=None) -> str:
 # --------------------------------------------------------------------------------------
 
 
-def _plt():
-    import matplotlib.pyplot as plt
-
-    from microscope_support.plotting import reading_size
-
-    reading_size()  # 100 dpi, 9 pt: shown unscaled in the text column
-    plt.rcParams.update({"axes.grid": True, "grid.alpha": 0.3})
-    return plt
+#: pyplot at the reading size (100 dpi, 9 pt: shown unscaled in the text column), with a grid.
+_plt = partial(reading_size, {"axes.grid": True, "grid.alpha": 0.3})
 
 
 def study_figure(study: pd.DataFrame, panels, configuration: int = 4, x: str = "relative", thesis_s=None):
@@ -260,8 +243,6 @@ def study_figure(study: pd.DataFrame, panels, configuration: int = 4, x: str = "
     against the variable's value in % of the design's (``x="relative"``) or of the link
     length (``"absolute"``); a star at the thesis's initial S. Each column's legend stands
     above it, outside the axes, so that it covers no data (issue 17)."""
-    from microscope_support.plotting import COLUMN_IN
-
     plt = _plt()
     part = study[study["configuration"] == configuration]
     width = COLUMN_IN if len(panels) > 1 else 3.4
@@ -321,11 +302,9 @@ def response_figure(cases: dict, component: str = "z", title: str | None = None)
     plt = _plt()
     frame = sweeps.displacement_responses(cases, components=(component,))
     fig, ax = plt.subplots(figsize=(7.6, 3.0), constrained_layout=True)
-    for (label, part), style in zip(frame.groupby("case", sort=False), ["r-", "b:", "g--"]):
-        ax.plot(part["time_s"], part["displacement_mm"], style, lw=1.2, label=label)
+    _draw_cases(ax, frame)
     ax.set_xlabel("time [s]")
     ax.set_ylabel(f"microscope {component} [mm]")
-    ax.legend(loc="best")
     if title:
         ax.set_title(title, fontsize=10)
     return fig
@@ -347,17 +326,20 @@ def configurations_figure(study: pd.DataFrame, configurations):
     return fig
 
 
+def _draw_cases(ax, frame: pd.DataFrame):
+    """The displacement of each case of ``frame`` (in its order) against time, with a legend."""
+    for (label, part), style in zip(frame.groupby("case", sort=False), ["r-", "b:", "g--"]):
+        ax.plot(part["time_s"], part["displacement_mm"], style, lw=1.2, label=label)
+    ax.legend(loc="best")
+
+
 def force_direction_figure(frame: pd.DataFrame):
     """Displacement measured in z (top) and x (bottom) for the force in z and in x."""
     plt = _plt()
     fig, axes = plt.subplots(2, 1, figsize=(7.6, 5.0), sharex=True, constrained_layout=True)
     for ax, component in zip(axes, ("z", "x")):
-        for (label, part), style in zip(
-            frame[frame["component"] == component].groupby("case", sort=False), ["r-", "b:"]
-        ):
-            ax.plot(part["time_s"], part["displacement_mm"], style, lw=1.2, label=label)
+        _draw_cases(ax, frame[frame["component"] == component])
         ax.set_ylabel(f"measured in {component} [mm]")
-        ax.legend(loc="best")
     axes[1].set_xlabel("time [s]")
     return fig
 
@@ -536,19 +518,21 @@ def mass_values(studies: dict[str, pd.DataFrame], trends_s: pd.DataFrame, design
     }
 
 
+#: The stiffness cases of Figures 4.8 and 4.9: the variable, its factor and that in words.
+_STIFFNESS_CASES = (("TAy", 2.0, "doubled"), ("TBx", 0.5, "halved"))
+
+
 def stiffness_cases(design: Design) -> tuple[dict, dict]:
     """The cases of Figures 4.8 and 4.9: TAy at the design's value and doubled, TBx at the
     design's value and halved (labels with the values as Table 2.2 prints them)."""
-    tay, tbx = design["TAy"], design["TBx"]
-    return (
+    return tuple(
         {
-            f"TAy = {thesis_style(tay)} (this design)": {"design": design},
-            f"TAy = {thesis_style(2 * tay)} (doubled)": {"design": design.with_values(TAy=2 * tay)},
-        },
-        {
-            f"TBx = {thesis_style(tbx)} (this design)": {"design": design},
-            f"TBx = {thesis_style(0.5 * tbx)} (halved)": {"design": design.with_values(TBx=0.5 * tbx)},
-        },
+            f"{name} = {thesis_style(design[name])} (this design)": {"design": design},
+            f"{name} = {thesis_style(factor * design[name])} ({word})": {
+                "design": design.with_values(**{name: factor * design[name]})
+            },
+        }
+        for name, factor, word in _STIFFNESS_CASES
     )
 
 
@@ -559,11 +543,10 @@ def stiffness_values(trends_s: pd.DataFrame, design: Design, tay_cases: dict, tb
         "stiffness_lower_s": comma_list(stiff.index[stiff["sign"] < 0]),
         "stiffness_higher_s": comma_list(stiff.index[stiff["sign"] > 0]),
         "stiffness_flat_s": comma_list(stiff.index[stiff["sign"] == 0]),
-        "tay_initial_text": thesis_style(design["TAy"]),
-        "tay_changed_text": thesis_style(2 * design["TAy"]),
-        "tbx_initial_text": thesis_style(design["TBx"]),
-        "tbx_changed_text": thesis_style(0.5 * design["TBx"]),
     }
+    for name, factor, _ in _STIFFNESS_CASES:
+        values[f"{name.lower()}_initial_text"] = thesis_style(design[name])
+        values[f"{name.lower()}_changed_text"] = thesis_style(factor * design[name])
     for key, cases in (("tay", tay_cases), ("tbx", tbx_cases)):
         summary = sweeps.case_summary(cases)
         for measure, name in (("static_deflection_mm", "static"), ("objective_s_mm", "s"), ("settling_time_s", "ts")):
@@ -606,12 +589,8 @@ def damping_inertia_com_values(trends_s: pd.DataFrame) -> dict:
     }
 
 
-_SIGN_WORDS = {1: "rises", -1: "falls", 0: "flat"}
-
-
-def _sign_cell(value) -> str:
-    return _SIGN_WORDS[int(value)] if finite(value) else "not defined"
-
+#: A trend's sign in a table cell: "rises", "falls", "flat".
+_sign_cell = partial(sign_word, flat="flat")
 
 #: A table of the chapter as book/chapters/ch4_design_studies_tables.yaml declares it (the notebook shows a
 #: frame that needs no words added with it directly).
@@ -638,25 +617,6 @@ def trend_table(comparison: pd.DataFrame):
 # --------------------------------------------------------------------------------------
 # 4.2, 4.2.1
 # --------------------------------------------------------------------------------------
-
-
-def configuration_values(performance: pd.DataFrame, configurations) -> dict:
-    """Section 4.2: the mean settling time over the configurations beside the thesis's."""
-    thesis = thesis_ch4.thesis_scalars()
-    mean = _number(performance["settling_time_s"].mean(skipna=False))
-    chosen = performance.loc[list(check_configurations(configurations))]
-    return {
-        "baseline_mean_settling_time_s": mean,
-        "thesis_baseline_mean_settling_time_s": float(
-            thesis_settling_times("table_4_12_initial_performance")["settling_time_s"].mean()
-        ),
-        "thesis_printed_mean_settling_time_s": thesis["model_settling_time_s"],
-        "measured_mean_settling_time_s": thesis["measured_settling_time_s"],
-        "baseline_vs_thesis_pct": (
-            _number(metrics.relative_change_pct(mean, thesis["model_settling_time_s"])) if mean is not None else None
-        ),
-        "max_f1_diff_pct": _number(chosen["f1_difference_pct"].abs().max(skipna=False)),
-    }
 
 
 def force_cases(design: Design) -> dict:
@@ -702,7 +662,7 @@ def practical_ranges_table():
     """Section 4.3's practical ranges (data/design_variables.csv) of the study variables."""
     variables = sweeps.study_variables()
     frame = variables[np.isfinite(variables["practical_min"].astype(float))].reset_index()
-    frame["group_words"] = frame["group"].map(GROUP_WORDS)
+    frame["group_words"] = frame["group"].str.replace("_", " ")  # centre_of_mass -> centre of mass
     frame["unit_words"] = frame["unit"].replace({"1": "fraction of the length"}).str.replace("*", "·")
     frame["freedom"] = np.where(frame["practical_max"] > frame["practical_min"], "may change", "kept")
     return table("tab-ch4-practical-ranges", frame)
@@ -711,45 +671,6 @@ def practical_ranges_table():
 # --------------------------------------------------------------------------------------
 # 4.4
 # --------------------------------------------------------------------------------------
-
-
-def combined_choices_table(choices: pd.DataFrame):
-    """The choices of the reconstructed combined design (tab-ch4-combined-choices)."""
-    return table("tab-ch4-combined-choices", choices.reset_index())
-
-
-def combined_values(initial: pd.DataFrame, improved: pd.DataFrame, no_mass: pd.DataFrame, configurations) -> dict:
-    """Section 4.4: the mean settling times before and after, beside eq. 4.4.1."""
-    thesis = thesis_ch4.thesis_scalars()
-    configurations = check_configurations(configurations)
-    mean0 = _number(initial.loc[list(configurations), "settling_time_s"].mean(skipna=False))
-    mean1 = _number(improved["settling_time_s"].mean(skipna=False))
-    mean1b = _number(no_mass["settling_time_s"].mean(skipna=False))
-
-    def change(new, old):
-        return None if new is None or old is None else metrics.relative_change_pct(new, old)
-
-    static = None
-    if 4 in configurations:
-        static = change(
-            _number(improved.loc[4, "static_deflection_mm"]), _number(initial.loc[4, "static_deflection_mm"])
-        )
-    return {
-        "configurations_text": ", ".join(map(str, configurations)),
-        "model_mean_before_s": mean0,
-        "combined_mean_s": mean1,
-        "combined_change_pct": change(mean1, mean0),
-        "combined_no_mass_change_pct": change(mean1b, mean0),
-        "thesis_combined_mean_s": thesis["improved_settling_time_s"],
-        "thesis_combined_change_pct": thesis["improved_settling_time_change_pct"],
-        "thesis_414_mean_s": float(improved["thesis_settling_time_s"].mean()),
-        "combined_static_change_config4_pct": static,
-    }
-
-
-def table_4_14_table(improved: pd.DataFrame):
-    """Table 4.14 beside the reconstructed combined design (tab-ch4-table-4-14)."""
-    return table("tab-ch4-table-4-14", improved.reset_index())
 
 
 def subset_values(subsets: pd.DataFrame) -> dict:
@@ -776,50 +697,15 @@ def subsets_table(subsets: pd.DataFrame, rows: int = 8):
 # --------------------------------------------------------------------------------------
 
 
-def optimisation_bounds(design: Design) -> dict[str, dict]:
-    """The bounds of the optimisation variants: B and C stiffnesses free to fall to the
-    chapter 4 range (``"soft"``), and the Arm and Yoke masses over Table 4.7's grid
-    (``"mass"``, the library's default grid of 1 kg steps about the design)."""
-    soft = {n: sweeps.study_range(n, design) for n in ("TBx", "TBy", "TBz", "TCx", "TCy", "TCz")}
-    cells, _ = sweeps.redistribution_table("mass", design)
-    mass = {
-        "M3": (cells["arm_mass_kg"].min(), cells["arm_mass_kg"].max()),
-        "M4": (cells["yoke_mass_kg"].min(), cells["yoke_mass_kg"].max()),
-    }
-    return {"soft": soft, "mass": mass}
-
-
-def optimisation_variants(design: Design, configurations, seed: int, opt, run: bool = True) -> dict:
-    """The optimum ``opt`` and its variants: the microscope mass a scenario (9 and 12 kg,
-    ``"robust"``), the B and C stiffnesses free to fall (``"soft"``), the Arm and Yoke masses
-    free (``"mass"``); one SLSQP start each. ``run=False``: the optimum alone."""
-    from microscope_support.studies import optimisation
-
-    if not run:
-        return {"opt": opt}
-    bounds = optimisation_bounds(design)
-
-    def run(**kwargs):
-        return optimisation.minimise_settling_time(
-            design, configurations=configurations, n_starts=1, seed=seed, **kwargs
-        )
-
-    return {
-        "opt": opt,
-        "robust": run(microscope_masses_kg=(9.0, 12.0)),
-        "soft": run(bounds=bounds["soft"]),
-        "mass": run(bounds=bounds["mass"]),
-    }
-
-
 def _constraints_text(result) -> str:
     """The active constraints of an optimisation, "; "-separated (their names hold commas)."""
     return "; ".join(result.active_constraints()) or "none"
 
 
 def optimisation_values(variants: dict, design: Design, configurations, combined_no_mass: pd.DataFrame) -> dict:
-    """The optimum and its variants (:func:`optimisation_variants`), the research goal of
-    section 1.4; a variant that was not run reads "not run"."""
+    """The optimum and its variants
+    (:func:`~microscope_support.studies.optimisation.optimisation_variants`), the research goal
+    of section 1.4; a variant that was not run reads "not run"."""
     opt = variants["opt"]
     goal = thesis_ch4.goal_reached(opt.change_pct)
     interior = opt.variables.index[opt.variables["active"] == ""]
@@ -844,10 +730,8 @@ def optimisation_values(variants: dict, design: Design, configurations, combined
         "opt_vs_combined_s": _number(opt.mean_settling_time_s - combined_no_mass["settling_time_s"].mean()),
     }
     values.update(_variant_values(variants))
-    for m in (9.0, 12.0):
-        before = mean_settling_time_s(design.with_values(Mmic=m), configurations)
-        after = mean_settling_time_s(opt.design.with_values(Mmic=m), configurations)
-        values[f"opt_at_{int(m)}kg_change_pct"] = _number(metrics.relative_change_pct(after, before))
+    for m, change in optimisation.microscope_mass_changes_pct(design, opt.design, configurations).items():
+        values[f"opt_at_{int(m)}kg_change_pct"] = _number(change)
     return values
 
 
@@ -878,8 +762,7 @@ def _relaxed_values(opt) -> dict:
 
 
 def _variant_values(variants: dict) -> dict:
-    names = ("robust_change_pct", "soft_change_pct", "mass_change_pct", "mass_opt_total_kg", "mass_opt_m3_kg")
-    values = _not_computed((*names, "mass_opt_m4_kg", "soft_active_constraints"))
+    values = _not_computed("variants")
     values["variants_note"] = (
         "" if len(variants) > 1 else "(The variants were not run in this build: parameter optimisation_variants.)"
     )
@@ -901,42 +784,16 @@ def _variant_values(variants: dict) -> dict:
 
 def optimisation_not_run() -> dict:
     """The optimisation's values when ``run_optimisation`` is off."""
-    values = _not_computed(
-        (
-            "opt_mean_s",
-            "opt_change_pct",
-            "opt_start_spread_s",
-            "opt_vs_combined_s",
-            "opt_relax_best_s",
-            "robust_change_pct",
-            "opt_at_9kg_change_pct",
-            "opt_at_12kg_change_pct",
-            "soft_change_pct",
-            "mass_change_pct",
-            "mass_opt_total_kg",
-            "mass_opt_m3_kg",
-            "mass_opt_m4_kg",
-            "opt_goal_reached",
-            "opt_active_bounds",
-            "opt_interior",
-            "opt_worthwhile",
-            "opt_active_constraints",
-            "soft_active_constraints",
-            "opt_relax_best",
-            "opt_corner",
-            "opt_corner_short",
-        )
-    )
+    values = _not_computed("optimisation") | _not_computed("variants")
     values["variants_note"] = "(The optimisation was not run in this build: parameter run_optimisation.)"
     values["opt_goal_verdict"] = "was not computed in this build (parameter run_optimisation)"
     return values
 
 
-def _not_computed(names, text: str = NOT_RUN) -> dict:
-    """The values of ``names`` where their part was not computed: None for a number (glued as
-    "not defined"), ``text`` for a text, as :data:`GLUED` declares each."""
-    kinds = {entry.name: entry.kind for entry in GLUED}
-    return {name: text if kinds[name] == "text" else None for name in names}
+def _not_computed(part: str, text: str = NOT_RUN) -> dict:
+    """The values of the names :data:`GLUED` declares in ``part`` where that part was not
+    computed: None for a number (glued as "not defined"), ``text`` for a text."""
+    return {entry.name: text if entry.kind == "text" else None for entry in GLUED if entry.part == part}
 
 
 _AT_BOUND = {"lower": "lower", "upper": "upper", "": "inside"}
@@ -993,16 +850,15 @@ _SWITCHED_OFF = (NOT_RUN, " (Not run: switched off by a parameter of this build.
 # --------------------------------------------------------------------------------------
 
 
-def run_sensitivity(n_samples: int, seed: int, design: Design, n_jobs: int = 1):
-    """The Sobol analysis of the chapter (:func:`sensitivity.model_sensitivity`, S in
-    configuration 4) and None; or None and the reason where it is not defined (a sampled
-    design with a measure that is not defined)."""
+def run_sensitivity(n_samples: int, seed: int, design: Design, n_jobs: int = 1, **options):
+    """The Sobol analysis of the chapter (:func:`sensitivity.model_sensitivity`, by default S
+    in configuration 4; ``options`` passed on) and None; or None and the reason where it is not
+    defined (a sampled design with a measure that is not defined)."""
     from microscope_support.studies import sensitivity
 
+    options = {"objective_configuration": 4, **options}
     try:
-        return sensitivity.model_sensitivity(
-            n_samples, seed=seed, design=design, objective_configuration=4, n_jobs=n_jobs
-        ), None
+        return sensitivity.model_sensitivity(n_samples, seed=seed, design=design, n_jobs=n_jobs, **options), None
     except ValueError as error:
         if "not finite" not in str(error):
             raise
@@ -1021,28 +877,7 @@ def sobol_values(
 ) -> dict:
     """The Sobol rankings in numbers and words; "not run"/"not defined" where there are none."""
     if ts_table is None:
-        values = _not_computed(
-            (
-                "sobol_designs",
-                "sobol_first_ts_st",
-                "sobol_first_s_st",
-                "sobol_resolved_ts",
-                "sobol_resolved_s",
-                "sobol_top10_sum_st",
-                "sobol_sum_s1_ts",
-                "sobol_interaction_value",
-                "oat_rank_of_sobol_first_ts",
-                "sobol_top_ts",
-                "sobol_top_s",
-                "sobol_first_ts",
-                "sobol_first_s",
-                "sobol_interaction_name",
-                "arm_length_first_globally",
-                "arm_length_verdict",
-                "oat_first_ts",
-            ),
-            NOT_RUN if not run else "not defined",
-        )
+        values = _not_computed("sobol", NOT_RUN if not run else "not defined")
         values["sobol_note"] = (
             "The analysis was switched off for this build (parameter run_sensitivity)."
             if not run
@@ -1108,7 +943,7 @@ def sobol_table(
         placeholder = _SWITCHED_OFF if not run else ("not defined", " (Not defined for this design.)")
         return table(name, placeholder=placeholder, **fields)
     frame = ranked.head(rows).reset_index().rename(columns={"index": "variable"})
-    frame["group_words"] = frame["group"].map(GROUP_WORDS)
+    frame["group_words"] = frame["group"].str.replace("_", " ")  # centre_of_mass -> centre of mass
     frame["s1_text"] = [_plus_minus(a, b) for a, b in zip(frame["S1"], frame["S1_conf"])]
     frame["st_text"] = [_plus_minus(a, b) for a, b in zip(frame["ST"], frame["ST_conf"])]
     separated = indices["separated_from_next"].reindex(frame["variable"]).to_numpy()
@@ -1117,25 +952,19 @@ def sobol_table(
     return table(name, frame, **fields)
 
 
+#: The two Sobol tables: the measure (key of the analysis), its words, the table, the
+#: one-at-a-time measure.
+_SOBOL_TABLES = (
+    ("mean_settling_time_s", "Mean settling time over the configurations", "tab-ch4-sobol-settling", "settling_time_s"),
+    ("objective_s_mm", "S in configuration 4", "tab-ch4-sobol-s", "objective_s_mm"),
+)
+
+
 def sobol_tables(ts_table, s_table, sobol: dict | None, run: bool = True) -> tuple:
     """The two Sobol tables (tab-ch4-sobol-settling, tab-ch4-sobol-s)."""
-    return (
-        sobol_table(
-            ts_table,
-            sobol and sobol["mean_settling_time_s"],
-            "Mean settling time over the configurations",
-            "tab-ch4-sobol-settling",
-            "settling_time_s",
-            run=run,
-        ),
-        sobol_table(
-            s_table,
-            sobol and sobol["objective_s_mm"],
-            "S in configuration 4",
-            "tab-ch4-sobol-s",
-            "objective_s_mm",
-            run=run,
-        ),
+    return tuple(
+        sobol_table(ranked, sobol and sobol[key], words, name, oat_measure, run=run)
+        for ranked, (key, words, name, oat_measure) in zip((ts_table, s_table), _SOBOL_TABLES)
     )
 
 
@@ -1143,24 +972,16 @@ def practical_sobol(n_samples: int, seed: int, design: Design, n_jobs: int = 1, 
     """The Sobol analysis of the mean settling time over section 4.3's practical ranges
     (:func:`sensitivity.model_sensitivity` with ``ranges="practical"``) beside the ranks over
     the chapter 4 ranges (``study``: :func:`run_sensitivity`'s result); None where not run."""
-    from microscope_support.studies import sensitivity
-
     if study is None:
         return None
-    try:
-        out = sensitivity.model_sensitivity(
-            n_samples, seed=seed, design=design, objective_configuration=None, n_jobs=n_jobs, ranges="practical"
-        )
-    except ValueError as error:
-        if "not finite" not in str(error):
-            raise
+    out, _ = run_sensitivity(n_samples, seed, design, n_jobs, objective_configuration=None, ranges="practical")
+    if out is None:
         return None
     practical = out["mean_settling_time_s"]
     wide = study["mean_settling_time_s"]
     problem = out["problem"]
     bounds = dict(zip(problem["names"], problem["bounds"]))
     frame = practical.reset_index().rename(columns={"index": "variable"})
-    frame["variable"] = practical.index
     frame["range_text"] = [f"{thesis_style(bounds[n][0])} to {thesis_style(bounds[n][1])}" for n in practical.index]
     frame["st_text"] = [_plus_minus(a, b) for a, b in zip(frame["ST"], frame["ST_conf"])]
     frame["study_rank"] = wide["rank"].reindex(practical.index).to_numpy()
@@ -1171,7 +992,7 @@ def practical_sobol(n_samples: int, seed: int, design: Design, n_jobs: int = 1, 
 def practical_sobol_values(result: dict | None) -> dict:
     """What changes in the ranking when only the practical ranges vary."""
     if result is None:
-        return _not_computed(("sobol_practical_top", "sobol_practical_designs", "sobol_practical_first"))
+        return _not_computed("sobol_practical")
     frame = result["table"]
     return {
         "sobol_practical_top": comma_list(frame["variable"][:3]),

@@ -22,6 +22,7 @@ from microscope_support.book.glance import Quantity, Row, largest_difference, si
 from microscope_support.book.glance import declarations as glance_declarations
 from microscope_support.book.glue import NOT_DEFINED, Declared, read_declarations
 from microscope_support.book.tables import Column, declared_table, defined, finite, format_value, words_list
+from microscope_support.plotting import plot_release_response, reading_size
 from microscope_support.thesis.headline import ThesisValue, thesis_value
 
 # What other modules use (the glue declarations, the rows of "Results at a glance"); the
@@ -63,14 +64,8 @@ def mass_ratio_text(mu: float) -> str:
     return f"{mu:.2f}" if round(mu, 2) == mu else f"{mu:g}"
 
 
-def _pyplot():
-    """matplotlib's pyplot at the reading size (100 dpi, 9 pt: shown unscaled in the text column)."""
-    import matplotlib.pyplot as plt
-
-    from microscope_support.plotting import reading_size
-
-    reading_size()
-    return plt
+#: matplotlib's pyplot at the reading size (100 dpi, 9 pt: shown unscaled in the text column).
+_pyplot = reading_size
 
 
 # ------------------------------------------------------------------ equivalent SDOF
@@ -133,14 +128,13 @@ _T52_FORMATS = {
 def table_5_2_values(t52: pd.DataFrame) -> dict:
     """Glued values of the Table 5.2 section (mu = 0.10)."""
     t = t52[np.isclose(t52["mu"], 0.10)].set_index("key")
-    if t.empty:
-        return {"zeta2_opt_mu01": None, "zeta2_printed_mu01": None, "k2_mu01": None, "f2_model_mu01": None}
-    return {
-        "zeta2_opt_mu01": t.loc["zeta2_opt", "from_numbers"],
-        "zeta2_printed_mu01": t.loc["zeta2_printed", "from_numbers"],
-        "k2_mu01": t.loc["k2", "from_numbers"],
-        "f2_model_mu01": t.loc["f2", "model"],
+    cells = {
+        "zeta2_opt_mu01": ("zeta2_opt", "from_numbers"),
+        "zeta2_printed_mu01": ("zeta2_printed", "from_numbers"),
+        "k2_mu01": ("k2", "from_numbers"),
+        "f2_model_mu01": ("f2", "model"),
     }
+    return {name: None if t.empty else t.loc[key, column] for name, (key, column) in cells.items()}
 
 
 def table_5_2_table(t52: pd.DataFrame):
@@ -282,11 +276,10 @@ _DAMPER_STYLES = {
 
 def _responses(ax, results: dict, configuration: int, which):
     for name in ("none", *which):
-        r = results[(name, configuration)].response()
         style, color, label = _DAMPER_STYLES[name]
-        ax.plot(r.time_s, r.displacement[2] * 1e3, style, color=color, lw=2 if name == "optimal" else 1.2, label=label)
+        width = 2 if name == "optimal" else 1.2
+        plot_release_response(ax, results[(name, configuration)], "z", label, ls=style, color=color, lw=width)
     ax.set_xlim(3.5, 12)
-    ax.set_xlabel("time [s]")
     ax.set_ylabel("microscope z [mm]")
     ax.set_title(f"configuration {configuration}", fontsize=11)
     ax.grid(alpha=0.3)
@@ -321,15 +314,10 @@ def responses_note(results: dict, configurations=(4, 1)) -> str:
                 f"in configuration {c} the measured settling time is not defined for one of them "
                 "(a mode of its response does not decay)"
             )
-        elif t_opt < t_pra:
+        elif t_opt != t_pra:
+            sooner, first, later = ("optimal", t_opt, t_pra) if t_opt < t_pra else ("practical", t_pra, t_opt)
             parts.append(
-                f"in configuration {c} the optimal damper settles sooner ({t_opt:.2f} s against "
-                f"{t_pra:.2f} s, measured)"
-            )
-        elif t_pra < t_opt:
-            parts.append(
-                f"in configuration {c} the practical damper settles sooner ({t_pra:.2f} s against "
-                f"{t_opt:.2f} s, measured)"
+                f"in configuration {c} the {sooner} damper settles sooner ({first:.2f} s against {later:.2f} s, measured)"
             )
         else:
             parts.append(f"in configuration {c} both settle after {t_opt:.2f} s (measured)")
@@ -393,12 +381,9 @@ def settling_values(tables: dict) -> dict:
     frame = pd.concat(list(tables.values()), ignore_index=True)
     env, meas, first = (frame[f"settling_{d}_s"] for d in ("envelope", "measured", "first_mode"))
     ok = np.isfinite(env) & np.isfinite(meas)
+    names = ("envelope_minus_measured_max_s", "measured_minus_envelope_max_s", "first_mode_under_measured_pct")
     if not ok.all() or not ok.any():
-        return {
-            "envelope_minus_measured_max_s": None,
-            "measured_minus_envelope_max_s": None,
-            "first_mode_under_measured_pct": None,
-        }
+        return dict.fromkeys(names)
     return {
         "envelope_minus_measured_max_s": float((env - meas).max()),
         "measured_minus_envelope_max_s": float(max(0.0, (meas - env).max())),
@@ -594,45 +579,6 @@ def robust_values(comparison: pd.DataFrame, robust: dict) -> dict:
         "worst_measured_robust01": at("robust mu=0.1", "worst_measured_s") if has else None,
         "robust_note": robust_note(robust),
     }
-
-
-def damper_hardware(named: dict, design, configurations) -> pd.DataFrame:
-    """What each damper asks of the hardware and of the stand: k2 [N/m] and c2 [N s/m] per
-    direction, the stroke (the damper mass's peak travel relative to the Yoke under eq.
-    2.1.1's load, the largest over ``configurations``; :meth:`DamperResult.stroke_mm`) and
-    its mass on the weight balancing (:func:`stand_damper.balance_payload_kg`).
-
-    Parameters
-    ----------
-    named : dict
-        Label -> TunedMassDamper (None entries are skipped).
-    design : Design
-    configurations : sequence of int
-    """
-    from microscope_support.damper import stand_damper
-
-    rows = []
-    for label, damper in named.items():
-        if damper is None or damper.mass_kg <= 0:
-            continue
-        strokes = [stand_damper.stand_with_damper(design, c, damper).stroke_mm().max() for c in configurations]
-        balance = stand_damper.balance_payload_kg(damper, design)
-        rows.append(
-            {
-                "damper": label,
-                "m2_kg": damper.mass_kg,
-                "f2_hz": damper.frequency_hz,
-                "zeta2": damper.damping_ratio,
-                "k2_n_per_m": damper.stiffness_n_per_m,
-                "c2_n_s_per_m": damper.damping_n_s_per_m,
-                "stroke_mm": float(np.max(strokes)),
-                "stroke_configuration": int(configurations[int(np.argmax(strokes))]),
-                "payload_low_kg": balance["with_damper_range_kg"][0],
-                "payload_high_kg": balance["with_damper_range_kg"][1],
-                "added_pct_of_range": balance["added_pct_of_range"],
-            }
-        )
-    return pd.DataFrame(rows)
 
 
 def damper_hardware_values(hardware: pd.DataFrame) -> dict:
