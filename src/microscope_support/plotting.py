@@ -72,7 +72,13 @@ READING_RC = {
 
 def reading_size(extra_rc: dict | None = None):
     """Set :data:`READING_RC` and ``extra_rc`` (call before making a figure for the book);
-    returns :mod:`matplotlib.pyplot`."""
+    returns :mod:`matplotlib.pyplot`.
+
+    Parameters
+    ----------
+    extra_rc : dict, optional
+        Further matplotlib rc settings, applied after :data:`READING_RC`.
+    """
     import matplotlib.pyplot as plt
 
     plt.rcParams.update({**READING_RC, **(extra_rc or {})})
