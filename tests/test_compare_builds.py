@@ -25,3 +25,10 @@ def test_the_command_exits_1_when_a_value_differs(tmp_path):
     three.write_text(json.dumps({"ch": {"a": 1.0, "new": 2.0}}))
     assert main([str(one), str(three)]) == 0
     assert main([str(three), str(one)]) == 1
+
+
+def test_a_folder_without_notebooks_is_refused_not_found_equal(tmp_path, capsys):
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    assert main([str(empty), str(empty)]) == 2
+    assert "holds no executed notebooks" in capsys.readouterr().err

@@ -6,7 +6,8 @@ BEFORE and AFTER is a folder of executed chapter notebooks (``_build/src/noteboo
 ``_build/cache``) or a JSON file ``{stem: {name: value}}``. Prints, per chapter, how many
 names both builds glue, how many differ (numbers beyond the relative tolerance ``--rel``,
 anything else when not equal), and the names only one of them glues; exit 1 if any differ
-or if a name of BEFORE is missing AFTER (a name only AFTER glues is new, and allowed).
+or if a name of BEFORE is missing AFTER (a name only AFTER glues is new, and allowed); exit 2
+if BEFORE or AFTER holds no notebooks (a comparison of nothing proves nothing).
 Figures and other rich outputs are compared by their MIME types only.
 """
 
@@ -28,8 +29,11 @@ def load_glued(source: str | Path) -> dict[str, dict]:
     source = Path(source)
     if source.is_file():
         return json.loads(source.read_text())
+    paths = sorted(source.glob("*.ipynb"))
+    if not paths:  # a comparison of nothing would agree
+        raise FileNotFoundError(f"{source} holds no executed notebooks (*.ipynb) nor is a JSON file of glued values")
     out = {}
-    for path in sorted(source.glob("*.ipynb")):
+    for path in paths:
         values = read_glued_values(path)
         out[path.stem] = {k: ({"mime": list(v.mime_types)} if isinstance(v, Glued) else v) for k, v in values.items()}
     return out
@@ -65,7 +69,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("after")
     parser.add_argument("--rel", type=float, default=1e-9, help="relative tolerance for numbers")
     args = parser.parse_args(argv)
-    report = compare_glued(load_glued(args.before), load_glued(args.after), args.rel)
+    try:
+        report = compare_glued(load_glued(args.before), load_glued(args.after), args.rel)
+    except (OSError, ValueError) as error:
+        print(f"compare_builds: {error}", file=sys.stderr)
+        return 2
     differing = 0
     for stem, r in report.items():
         differing += len(r["differ"])
