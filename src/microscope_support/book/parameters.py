@@ -79,7 +79,14 @@ def _number(value: float) -> str:
 
 @functools.cache
 def declared(model: type[Chapter]) -> dict[str, Declared]:
-    """Each parameter of a chapter's ``model``, in declaration order (from its JSON schema)."""
+    """Each parameter of a chapter's ``model``, in declaration order (from its JSON schema).
+
+    Parameters
+    ----------
+    model : type of Chapter
+        The chapter's parameters (a :class:`~microscope_support.book.chapter_parameters.Chapter`
+        model, one of ``CHAPTERS`` or a notebook's own).
+    """
     result = {}
     for name, prop in model.model_json_schema()["properties"].items():
         item = prop.get("items") or prop  # a list of anything: {"type": "array", "items": {}}
@@ -107,7 +114,13 @@ def _did_you_mean(name: Any, known: list[str]) -> str:
 
 
 def chapter_model(stem: str) -> type[Chapter]:
-    """The parameters of chapter ``stem`` (ValueError naming the chapters if there is none)."""
+    """The parameters of chapter ``stem`` (ValueError naming the chapters if there is none).
+
+    Parameters
+    ----------
+    stem : str
+        The chapter notebook's file name without ``.ipynb`` (``ch2_model``).
+    """
     if stem not in CHAPTERS:
         raise ValueError(f"chapter {stem!r} is not one of {', '.join(CHAPTERS)}{_did_you_mean(stem, list(CHAPTERS))}")
     return CHAPTERS[stem]
@@ -118,7 +131,26 @@ class BuildParameters:
     """Validated parameters of a book build: ``notebooks`` stem -> {name: value used};
     ``sources`` stem -> {name: 'default' | 'preset' | 'all' | 'notebooks' | 'design'};
     ``declarations`` stem -> its model; ``design_defaults`` the thesis design's values of the
-    overridden variables; ``design_warnings`` those outside the practical range (section 4.3)."""
+    overridden variables; ``design_warnings`` those outside the practical range (section 4.3).
+
+    Parameters
+    ----------
+    design_overrides : dict of str to float
+        The design variables the build changes in every chapter (name -> value, SI).
+    design_defaults : dict of str to float
+        The thesis design's values of those variables (SI).
+    notebooks : dict of str to dict
+        Chapter stem -> {parameter name: value used}.
+    sources : dict of str to dict of str to str
+        Chapter stem -> {parameter name: where its value came from: ``'default'``,
+        ``'preset'``, ``'all'``, ``'notebooks'`` or ``'design'``}.
+    declarations : dict of str to type of Chapter
+        Chapter stem -> the model declaring its parameters.
+    params_file : Path or None
+        The PARAMS file read (None: every chapter with its defaults).
+    design_warnings : list of str
+        A message for each override outside its practical range (thesis section 4.3).
+    """
 
     design_overrides: dict[str, Any] = field(default_factory=dict)
     design_defaults: dict[str, Any] = field(default_factory=dict)
@@ -129,7 +161,13 @@ class BuildParameters:
     design_warnings: list[str] = field(default_factory=list)
 
     def overrides(self, stem: str) -> dict[str, Any]:
-        """Parameters of ``stem`` that differ from its defaults (what papermill injects)."""
+        """Parameters of ``stem`` that differ from its defaults (what papermill injects).
+
+        Parameters
+        ----------
+        stem : str
+            A chapter of the build (a key of ``notebooks``).
+        """
         return {name: value for name, value in self.notebooks[stem].items() if self.sources[stem][name] != "default"}
 
 
@@ -159,7 +197,13 @@ _ParamsLoader.add_implicit_resolver(
 
 
 def load_params_file(path: str | Path) -> dict[str, Any]:
-    """Read a PARAMS file ({} if empty); BuildParameterError if missing, not YAML, a key twice."""
+    """Read a PARAMS file ({} if empty); BuildParameterError if missing, not YAML, a key twice.
+
+    Parameters
+    ----------
+    path : str or Path
+        The PARAMS file (YAML, book/rerun.md).
+    """
     path = Path(path)
     if not path.is_file():
         raise BuildParameterError([f"PARAMS file {path} does not exist"])
@@ -182,7 +226,21 @@ def resolve_build_parameters(
 ) -> BuildParameters:
     """Check a PARAMS ``document`` against the chapters' ``declarations`` (stem -> model) and the
     design model; BuildParameterError lists every problem. Later sources win: the defaults,
-    the top-level preset, a chapter's preset, ``all``, the chapter's own values."""
+    the top-level preset, a chapter's preset, ``all``, the chapter's own values.
+
+    Parameters
+    ----------
+    document : mapping of str to object
+        The PARAMS file as read (:func:`load_params_file`): ``preset``, ``design``, ``all``,
+        ``notebooks``.
+    declarations : mapping of str to type of Chapter
+        Chapter stem -> the model declaring its parameters.
+    load_design : callable, optional
+        Returns the design the overrides change; default :func:`microscope_support.load_design`
+        (a design given here, a test's stand-in, gets no validity check).
+    params_file : Path, optional
+        Where ``document`` was read from (shown on the build-parameters page).
+    """
     from microscope_support.book.presets import PRESETS, preset_names, preset_parameters
 
     errors = [
@@ -286,7 +344,15 @@ def check_notebook_parameters(stem: str, namespace: dict[str, Any]) -> dict[str,
     defined before this cell and not declared is an unknown parameter) and written back.
     Design overrides outside their practical range are printed here once; then
     :class:`~microscope_support.design.PracticalRangeWarning` is silenced (the studies leave
-    that range on purpose; the build-parameters page lists the reader's overrides outside it)."""
+    that range on purpose; the build-parameters page lists the reader's overrides outside it).
+
+    Parameters
+    ----------
+    stem : str
+        The chapter notebook's file name without ``.ipynb`` (``ch2_model``).
+    namespace : dict of str to object
+        The notebook's globals; its parameters are replaced by the checked values.
+    """
     model, hidden = chapter_model(stem), ("In", "Out", "PAPERMILL_INPUT_PATH", "PAPERMILL_OUTPUT_PATH")
     given = {
         name: _from_text(model, name, value)
@@ -309,7 +375,13 @@ def check_notebook_parameters(stem: str, namespace: dict[str, Any]) -> dict[str,
 
 
 def parameters_cell(model: type[Chapter]) -> str:
-    """A chapter's ``parameters`` cell: ``name: type = default  # meaning`` (papermill reads the types)."""
+    """A chapter's ``parameters`` cell: ``name: type = default  # meaning`` (papermill reads the types).
+
+    Parameters
+    ----------
+    model : type of Chapter
+        The model declaring the chapter's parameters.
+    """
     return "\n".join(f"{d.name}: {d.annotation} = {d.default!r}  # {d.description}" for d in declared(model).values())
 
 
@@ -317,7 +389,13 @@ def read_notebook_parameters(path: str | Path) -> type[Chapter]:
     """The model of the chapter notebook at ``path``, after checking that its ``parameters``
     cell is the one the model writes (ValueError if not: :func:`write_cells` writes it). A
     notebook that is not a chapter of the book (a test's, a reader's own) is declared by its
-    cell alone, as papermill reads it: each parameter typed by its default, without ranges."""
+    cell alone, as papermill reads it: each parameter typed by its default, without ranges.
+
+    Parameters
+    ----------
+    path : str or Path
+        The notebook (``.ipynb``); its file name without the suffix is the chapter's stem.
+    """
     path = Path(path)
     cells = [c.source for c in nbformat.read(path, as_version=4).cells if "parameters" in c.metadata.get("tags", [])]
     if path.stem in CHAPTERS:
@@ -336,13 +414,25 @@ def read_notebook_parameters(path: str | Path) -> type[Chapter]:
 
 
 def check_cell_source(stem: str) -> str:
-    """The source of chapter ``stem``'s check cell."""
+    """The source of chapter ``stem``'s check cell.
+
+    Parameters
+    ----------
+    stem : str
+        The chapter notebook's file name without ``.ipynb`` (``ch2_model``).
+    """
     return f'from {__name__} import check_notebook_parameters\ncheck_notebook_parameters("{stem}", globals())'
 
 
 def write_cells(path: Path) -> bool:
     """Write the notebook's ``parameters`` cell from its model and the check cell right after it
-    (tagged ``remove-cell``; papermill injects its cell between the two); whether it changed."""
+    (tagged ``remove-cell``; papermill injects its cell between the two); whether it changed.
+
+    Parameters
+    ----------
+    path : Path
+        A chapter notebook (``.ipynb``, one of ``CHAPTERS`` by its stem), rewritten in place.
+    """
     notebook = nbformat.read(path, as_version=4)
     before = nbformat.writes(notebook)
     checks = [c for c in notebook.cells if c.cell_type == "code" and "check_notebook_parameters(" in c.source]

@@ -36,7 +36,17 @@ def _table(columns: list[str], rows: list[list[str]], directive: list[str] | Non
 
 def render_build_parameters_page(parameters: BuildParameters, titles: dict[str, str], commit: str | None = None) -> str:
     """The MyST source of the page "Parameters of this build" (``titles``: stem -> chapter title;
-    ``commit``: the git commit the book was built from)."""
+    ``commit``: the git commit the book was built from).
+
+    Parameters
+    ----------
+    parameters : BuildParameters
+        The checked parameters of the build (:func:`~microscope_support.book.parameters.resolve_build_parameters`).
+    titles : dict of str to str
+        Chapter stem -> chapter title (a chapter without one is headed by its stem).
+    commit : str, optional
+        The git commit the book was built from (not shown if None).
+    """
     file = parameters.params_file
     source = f"the parameters file `{file.name}`" if file else "no parameters file (every chapter with its defaults)"
     source += f", from commit `{commit}`" if commit else ""
@@ -77,7 +87,15 @@ def render_build_parameters_page(parameters: BuildParameters, titles: dict[str, 
 
 
 def render_override_note(parameters: BuildParameters, stem: str) -> str | None:
-    """The note atop a chapter built with values other than its defaults (None if none)."""
+    """The note atop a chapter built with values other than its defaults (None if none).
+
+    Parameters
+    ----------
+    parameters : BuildParameters
+        The checked parameters of the build.
+    stem : str
+        The chapter (a key of ``parameters.notebooks``).
+    """
     overrides = parameters.overrides(stem)
     parts = {"the design variables": overrides.pop(DESIGN_PARAMETER, {}), "the chapter parameters": overrides}
     said = [
@@ -106,7 +124,13 @@ def parameters_table() -> str:
 
 
 def write_parameters_table(path: Path) -> bool:
-    """Write :func:`parameters_table` between the markers of the page at ``path``; whether it changed."""
+    """Write :func:`parameters_table` between the markers of the page at ``path``; whether it changed.
+
+    Parameters
+    ----------
+    path : Path
+        The page (book/rerun.md) holding the table's start and end markers, rewritten in place.
+    """
     text = path.read_text(encoding="utf-8")
     head, _, rest = text.partition(_TABLE_START)
     new = f"{head}{_TABLE_START}\n{parameters_table()}\n{_TABLE_END}{rest.partition(_TABLE_END)[2]}"

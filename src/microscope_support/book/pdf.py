@@ -74,7 +74,24 @@ TIMEOUT_S = 1800
 
 @dataclass
 class PdfBuild:
-    """Outcome of one PDF build."""
+    """Outcome of one PDF build.
+
+    Parameters
+    ----------
+    returncode : int
+        0 if the PDF was built without a warning, 1 on a LaTeX error or a Sphinx warning, 2 if
+        the staging tree or TeX is missing.
+    seconds : float
+        Wall time of the build [s].
+    pdf : str, optional
+        Path of the PDF built (None if none).
+    pages : int, optional
+        Its number of pages (None if unknown: no ``pdfinfo``, or no PDF).
+    warnings : list of str
+        The Sphinx warnings of the build.
+    error : str, optional
+        Why the build failed or warned (None if it did neither).
+    """
 
     returncode: int
     seconds: float
@@ -108,6 +125,11 @@ def print_toc(toc: dict) -> dict:
     mapping): :data:`PRINT_ROOT` as the root, then the book's root (the introduction) and
     every chapter of every part, in order, as chapters (with their sections).
 
+    Parameters
+    ----------
+    toc : dict
+        The book's ``_toc.yml`` as read (``format: jb-book``, ``root``, ``parts`` or ``chapters``).
+
     Raises
     ------
     ValueError
@@ -131,14 +153,28 @@ def print_toc(toc: dict) -> dict:
 
 def commit_date(repo: Path = REPO_ROOT) -> str | None:
     """The date (YYYY-MM-DD) of the checked-out commit, or None outside a git checkout: the
-    one date the PDF prints (issue 17: no build date)."""
+    one date the PDF prints (issue 17: no build date).
+
+    Parameters
+    ----------
+    repo : Path
+        The git checkout (default: this repository).
+    """
     date = git_output(repo, "log", "-1", "--format=%cs")
     return date if date is not None and re.fullmatch(r"\d{4}-\d{2}-\d{2}", date) else None
 
 
 def print_config(config: dict, date: str | None) -> dict:
     """The book's ``_config.yml`` for print: no copyright year, the title page dated by the
-    commit (``date``; no date if None), never by the build."""
+    commit (``date``; no date if None), never by the build.
+
+    Parameters
+    ----------
+    config : dict
+        The book's ``_config.yml`` as read (not changed).
+    date : str or None
+        The commit's date (YYYY-MM-DD, :func:`commit_date`), or None for no date.
+    """
     config = dict(config)
     config.pop("copyright", None)
     sphinx = dict(config.get("sphinx") or {})
@@ -152,7 +188,15 @@ def print_config(config: dict, date: str | None) -> dict:
 
 def stage_for_print(staging: Path, target: Path) -> Path:
     """Copy the staged book ``staging`` to ``target`` with the print table of contents and
-    its root page; returns ``target``."""
+    its root page; returns ``target``.
+
+    Parameters
+    ----------
+    staging : Path
+        The staged, executed book of ``make book`` (``_build/src``).
+    target : Path
+        The folder of the print copy (``_build/pdf/src``); replaced if it exists.
+    """
     import yaml
 
     if target.exists():
@@ -199,7 +243,14 @@ def _latex_errors(latex_dir: Path) -> list[str]:
 
 
 def build_pdf(build_root: Path) -> PdfBuild:
-    """Typeset ``build_root/_build/src`` into ``build_root/_build/pdf/book.pdf`` (see the module docstring)."""
+    """Typeset ``build_root/_build/src`` into ``build_root/_build/pdf/book.pdf`` (see the module docstring).
+
+    Parameters
+    ----------
+    build_root : Path
+        The folder whose ``_build/src`` holds the book made by ``make book`` (the repository
+        or a fresh clone).
+    """
     build_dir = build_root.resolve() / "_build"
     staging = build_dir / "src"
     start = time.perf_counter()
@@ -258,6 +309,14 @@ def build_pdf(build_root: Path) -> PdfBuild:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """The command ``python -m microscope_support.book.pdf``: build the PDF, write its JSON
+    report, print the outcome; the exit code of :class:`PdfBuild`.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The command-line arguments (``--build-root DIR``); default ``sys.argv[1:]``.
+    """
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument(
         "--build-root",

@@ -271,6 +271,13 @@ def layer_modules(layer: str, package: str = "microscope_support") -> list[str]:
     ``book`` is ``package.book.*``, the ``library`` everything else (the package itself
     first). Packages (``__init__``) without a docstring are left out.
 
+    Parameters
+    ----------
+    layer : str
+        One of :data:`LAYERS`: ``library``, ``thesis`` or ``book``.
+    package : str
+        The top-level package whose modules are listed.
+
     Raises
     ------
     ValueError
@@ -333,6 +340,13 @@ def _api_modules_directive():
 
 
 def setup(app):
+    """Register the extension: the ``api-modules`` directive and the handlers of autodoc's
+    docstrings, skipped members and unresolved references.
+
+    Parameters
+    ----------
+    app : sphinx.application.Sphinx
+    """
     app.add_directive("api-modules", _api_modules_directive())
     app.connect("autodoc-process-docstring", _process_docstring)
     app.connect("autodoc-skip-member", _skip_member)

@@ -57,6 +57,19 @@ def column_widths(
     the columns whose text is longer than that, in proportion to the excess, none beyond its
     longest cell or ``widest``. The widths include the cell padding ``padding`` (three
     characters at Sphinx's ``\\tabcolsep``).
+
+    Parameters
+    ----------
+    rows : sequence of sequence of str
+        The text of each cell, row by row, the header rows first.
+    line : int
+        Width of the line the table must fit [characters] (default :data:`LINE_CHARACTERS`).
+    widest : int
+        The widest a column may be [characters].
+    header_rows : int
+        How many of the first rows are header rows (their words set :data:`HEADER_WIDTH` times wider).
+    padding : int
+        The padding of each cell [characters].
     """
     if not rows:
         return None
@@ -127,5 +140,11 @@ def _fit_tables(app, doctree, docname):
 
 
 def setup(app):
+    """Register the extension: fit the tables of the LaTeX builder's doctrees.
+
+    Parameters
+    ----------
+    app : sphinx.application.Sphinx
+    """
     app.connect("doctree-resolved", _fit_tables)
     return {"parallel_read_safe": True, "parallel_write_safe": True}
