@@ -157,12 +157,7 @@ NOT_YET_DOCUMENTED = {
             "compare_builds",
             "glance",
             "glue",
-            "parameters",
-            "parameters_page",
-            "pdf",
             "results",
-            "sphinx_api",
-            "sphinx_print",
             "tables",
         )
     },
