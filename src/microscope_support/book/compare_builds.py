@@ -25,7 +25,19 @@ __all__ = ["load_glued", "compare_glued"]
 
 
 def load_glued(source: str | Path) -> dict[str, dict]:
-    """{stem: {name: value}} of a folder of executed notebooks or of a JSON file."""
+    """{stem: {name: value}} of a folder of executed notebooks or of a JSON file.
+
+    Parameters
+    ----------
+    source : str or Path
+        A folder of executed chapter notebooks (``*.ipynb``; a figure or other rich output
+        is kept as ``{"mime": [its MIME types]}``) or a JSON file ``{stem: {name: value}}``.
+
+    Raises
+    ------
+    FileNotFoundError
+        If ``source`` is a folder without notebooks (or does not exist).
+    """
     source = Path(source)
     if source.is_file():
         return json.loads(source.read_text())
@@ -49,7 +61,16 @@ def _same(a, b, rel: float) -> bool:
 
 
 def compare_glued(before: dict, after: dict, rel: float = 1e-9) -> dict[str, dict]:
-    """Per chapter: ``common``, ``differ`` (name -> (before, after)), ``only_before``, ``only_after``."""
+    """Per chapter: ``common``, ``differ`` (name -> (before, after)), ``only_before``, ``only_after``.
+
+    Parameters
+    ----------
+    before, after : dict
+        The glued values of the two builds, ``{stem: {name: value}}`` (:func:`load_glued`).
+    rel : float
+        Relative tolerance within which two numbers count as equal (dimensionless); any
+        other value must be equal, a rich output must have the same MIME types.
+    """
     report = {}
     for stem in sorted(set(before) | set(after)):
         b, a = before.get(stem, {}), after.get(stem, {})

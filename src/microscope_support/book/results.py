@@ -61,6 +61,11 @@ def read_glued_values(path: str | Path) -> dict[str, Any]:
     (numbers, strings, lists, dicts; ``np.float64(1.5)`` reads as 1.5); anything else
     (figures, tables) as :class:`Glued`.
 
+    Parameters
+    ----------
+    path : str or Path
+        The executed notebook (papermill's output, or a chapter of the built book).
+
     Raises
     ------
     FileNotFoundError
@@ -102,7 +107,13 @@ def read_glued_values(path: str | Path) -> dict[str, Any]:
 def chapter_stem(path: str | Path) -> str | None:
     """The chapter an executed notebook is a run of (None if unknown): the name its check
     cell (``check_notebook_parameters("ch2_model", ...)``) or its glue
-    (``Chapter("ch2_model")``) gives, else its file name when that names a chapter."""
+    (``Chapter("ch2_model")``) gives, else its file name when that names a chapter.
+
+    Parameters
+    ----------
+    path : str or Path
+        The executed notebook (any file name: papermill's output may be ``out.ipynb``).
+    """
     import nbformat
 
     notebook = nbformat.read(Path(path), as_version=4)
