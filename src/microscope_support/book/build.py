@@ -144,6 +144,11 @@ def toc_notebooks(repo_root: Path = REPO_ROOT) -> list[str]:
     """Stems of the chapter notebooks listed in ``_toc.yml``, in book order (read with
     sphinx-external-toc's parser, as Jupyter Book reads it).
 
+    Parameters
+    ----------
+    repo_root : Path
+        The folder of the book's sources: ``_toc.yml`` and ``notebooks/``.
+
     Raises
     ------
     ValueError
@@ -186,6 +191,14 @@ def notebook_title(path: Path) -> str:
 
 def validate(params_file: Path | None, source_root: Path = REPO_ROOT) -> tuple[list[str], BuildParameters]:
     """Step 1: the chapters of ``source_root`` and the validated parameters of a build.
+
+    Parameters
+    ----------
+    params_file : Path or None
+        The PARAMS file (YAML, see ``book/rerun.md``) of the values to change; None builds
+        with the chapters' defaults.
+    source_root : Path
+        The folder of the book's sources: ``_toc.yml`` and ``notebooks/``.
 
     Raises
     ------
@@ -480,6 +493,29 @@ def execute_notebooks(
     ``finished`` is called with each run as it ends (the build caches a chapter then, so an
     interrupt later keeps it). On an interrupt every worker and its kernel are stopped
     (:func:`stop_process_tree`).
+
+    Parameters
+    ----------
+    stems : list of str
+        The chapters to execute (``ch2_model``, ...); the runs are returned in this order.
+    parameters : BuildParameters
+        The build's validated parameters; each chapter runs with those of its own that
+        differ from its defaults (:meth:`BuildParameters.overrides`, what papermill injects).
+    notebooks_dir : Path
+        The folder of the chapter notebooks, ``<stem>.ipynb``.
+    out_dir : Path
+        The folder that receives the executed copies, ``<stem>.ipynb`` (created); the
+        kernels run in it.
+    log_dir : Path
+        The folder of each kernel's stderr, ``<stem>.kernel-stderr.log`` (created); the
+        workers' task and result files go to ``tasks/`` beside it.
+    jobs : int
+        How many notebooks run at once (at least one).
+    previous_seconds : dict of str to float
+        Execution time of each chapter's last run [s] (``ChapterCache.seconds()``): the
+        longest start first. A chapter not in it starts last.
+    finished : callable or None
+        Called with each ``NotebookRun`` as it ends (None: nothing is called).
     """
     out_dir.mkdir(parents=True, exist_ok=True)
     log_dir.mkdir(parents=True, exist_ok=True)
@@ -559,7 +595,19 @@ def _unique_cell_ids(notebook: nbformat.NotebookNode, stem: str) -> None:
 
 
 def prepare_executed_notebook(path: Path, parameters: BuildParameters, stem: str) -> None:
-    """Hide the parameter cells of an executed notebook and note non-default parameters."""
+    """Hide the parameter cells of an executed notebook and note non-default parameters.
+
+    Parameters
+    ----------
+    path : Path
+        The executed chapter notebook, rewritten in place.
+    parameters : BuildParameters
+        The build's validated parameters: the note on top lists those of ``stem`` that
+        differ from the defaults (none: no note).
+    stem : str
+        The chapter the notebook is (``ch2_model``, ...); it also names the cells that have
+        no valid, unique id.
+    """
     notebook = nbformat.read(path, as_version=4)
     for cell in notebook.cells:
         tags = cell.setdefault("metadata", {}).setdefault("tags", [])
@@ -578,7 +626,15 @@ def prepare_executed_notebook(path: Path, parameters: BuildParameters, stem: str
 
 def git_output(repo_root: Path, *arguments: str) -> str | None:
     """What ``git ARGUMENTS`` prints in ``repo_root`` (stripped), or None where it fails
-    (outside a git checkout, no git)."""
+    (outside a git checkout, no git).
+
+    Parameters
+    ----------
+    repo_root : Path
+        The folder git runs in.
+    *arguments : str
+        The git command and its arguments (``"rev-parse", "--short", "HEAD"``).
+    """
     try:
         completed = subprocess.run(["git", *arguments], cwd=repo_root, capture_output=True, text=True, timeout=30)
     except (OSError, subprocess.TimeoutExpired):
@@ -638,7 +694,14 @@ def shared_inputs_key(environment: str | None = None) -> str:
     """Hash of the whole package's source (every file of ``microscope_support``), the data
     folder in use and the installed packages: what the HTML build reads besides the
     chapters (the API pages, the Sphinx extensions and the generated pages come from the
-    package). The chapters depend on less (:class:`ChapterInputs`)."""
+    package). The chapters depend on less (:class:`ChapterInputs`).
+
+    Parameters
+    ----------
+    environment : str or None
+        The hash of the installed packages (:func:`environment_fingerprint`), if already
+        taken; None takes it.
+    """
     from microscope_support import data_files
 
     digest = hashlib.sha256(f"cache {CACHE_VERSION}\n".encode())
@@ -653,7 +716,19 @@ def shared_inputs_key(environment: str | None = None) -> str:
 class ChapterInputs:
     """What a chapter's executed copy depends on, besides the package's modules its kernel
     imported (recorded by the run itself, :data:`IMPORTS_CELL_TAG`): its notebook, the
-    parameters it runs with, the files of the data folder and the installed packages."""
+    parameters it runs with, the files of the data folder and the installed packages.
+
+    Attributes
+    ----------
+    notebook : Path
+        The chapter notebook (resolved).
+    parameters : dict of str to Any
+        The parameters it runs with that differ from its defaults (what papermill injects).
+    data_files : tuple of Path
+        Every file of the data folder in use (resolved, sorted).
+    environment : str
+        The hash of the Python version and installed packages (:func:`environment_fingerprint`).
+    """
 
     notebook: Path
     parameters: dict[str, Any]
@@ -662,7 +737,19 @@ class ChapterInputs:
 
     @classmethod
     def of(cls, notebook: Path, parameters: dict[str, Any], environment: str | None = None) -> ChapterInputs:
-        """The inputs of ``notebook`` run with ``parameters`` in this environment and data folder."""
+        """The inputs of ``notebook`` run with ``parameters`` in this environment and data folder.
+
+        Parameters
+        ----------
+        notebook : Path
+            The chapter notebook.
+        parameters : dict of str to Any
+            The parameters it runs with that differ from its defaults
+            (:meth:`BuildParameters.overrides`).
+        environment : str or None
+            The hash of the installed packages (:func:`environment_fingerprint`), if already
+            taken; None takes it.
+        """
         from microscope_support import data_files
 
         return cls(
@@ -734,6 +821,11 @@ class ChapterCache:
     kernel imported. A chapter is reused when doit finds that task up to date; the next
     check is keyed on exactly the modules the last run imported, so an edit of a module no
     chapter imports re-runs none.
+
+    Parameters
+    ----------
+    build_dir : Path
+        The build's ``_build`` folder; the cache is its ``cache/`` (created when first used).
     """
 
     DB_NAME = "doit-db.json"
@@ -760,12 +852,26 @@ class ChapterCache:
             self._db().backend.dump()
 
     def modules(self, stem: str) -> list[Path] | None:
-        """The package's source files the last successful run of ``stem`` imported (None if unknown)."""
+        """The package's source files the last successful run of ``stem`` imported (None if unknown).
+
+        Parameters
+        ----------
+        stem : str
+            The chapter (``ch2_model``, ...).
+        """
         values = self._db().get_values(f"chapter:{stem}")
         return [Path(file) for file in values["modules"]] if "modules" in values else None
 
     def lookup(self, stem: str, inputs: ChapterInputs) -> Path | None:
-        """The cached executed copy of ``stem`` if nothing it depends on changed, else None."""
+        """The cached executed copy of ``stem`` if nothing it depends on changed, else None.
+
+        Parameters
+        ----------
+        stem : str
+            The chapter (``ch2_model``, ...).
+        inputs : ChapterInputs
+            What it depends on now, besides the modules its last run imported.
+        """
         copy = self.folder / f"{stem}.ipynb"
         modules = self.modules(stem)
         if modules is None or not copy.is_file() or not all(module.is_file() for module in modules):
@@ -792,7 +898,24 @@ class ChapterCache:
         """Keep ``executed`` as the copy of ``stem``, up to date for ``inputs`` and ``modules``
         (None: the run did not say what it imported; then every module of the package counts).
         With ``since`` (the time the run started), nothing is kept if one of those files was
-        modified after it."""
+        modified after it.
+
+        Parameters
+        ----------
+        stem : str
+            The chapter (``ch2_model``, ...).
+        inputs : ChapterInputs
+            What the run depended on, besides the modules it imported.
+        executed : Path
+            The executed copy of the successful run (copied, not moved).
+        seconds : float
+            Its execution time [s] (the next build starts the longest chapters first).
+        modules : list of str or None
+            The package's source files its kernel imported (paths); None: not recorded.
+        since : float or None
+            The time the run started [s since the epoch, ``time.time()``]; None: the files'
+            modification times are not compared.
+        """
         imported = [Path(file) for file in modules] if modules is not None else _tree_files(PACKAGE_DIR)
         task = chapter_task(stem, inputs, imported)
         self._db().remove_success(task)  # the copy and its record change together: none for a half-replaced copy
@@ -825,6 +948,14 @@ def build_lock(build_dir: Path, wait: bool = True) -> Iterator[None]:
     (:class:`filelock.FileLock`; the OS releases it when the holder dies, so a crashed build
     never leaves a stale lock), with the holder's pid and start time in ``.build.lock``
     (apart from the lock file, which a waiting build may open and truncate).
+
+    Parameters
+    ----------
+    build_dir : Path
+        The build's ``_build`` folder (created) that holds the lock.
+    wait : bool
+        Whether to wait for a build that holds the lock (printing that it waits) rather
+        than refuse at once.
 
     Raises
     ------
@@ -859,7 +990,13 @@ def build_lock(build_dir: Path, wait: bool = True) -> Iterator[None]:
 def recover(build_dir: Path) -> None:
     """Undo what an abruptly killed build (SIGKILL, power loss) may have left: a published
     folder moved aside but not replaced is moved back; work folders are removed.
-    Called with the build lock held, so no other build is using them."""
+    Called with the build lock held, so no other build is using them.
+
+    Parameters
+    ----------
+    build_dir : Path
+        The build's ``_build`` folder.
+    """
     previous = build_dir / ".previous"
     for name in PUBLISHED:
         if not (build_dir / name).exists() and (previous / name).exists():
@@ -872,7 +1009,17 @@ def recover(build_dir: Path) -> None:
 def publish(work: Path, build_dir: Path, files: dict[str, Path]) -> None:
     """Move a complete build from ``work`` into ``build_dir``: the folders ``work/<name>``
     for ``name`` in :data:`PUBLISHED` and the ``files`` (target name -> source), with
-    SIGINT/SIGTERM blocked, so an interrupt leaves either the old book or the new one."""
+    SIGINT/SIGTERM blocked, so an interrupt leaves either the old book or the new one.
+
+    Parameters
+    ----------
+    work : Path
+        The private work folder of the complete build.
+    build_dir : Path
+        The build's ``_build`` folder, where the published book is replaced.
+    files : dict of str to Path
+        The files to move into ``build_dir``: its name there -> the file (moved, not copied).
+    """
     previous = build_dir / ".previous"
     shutil.rmtree(previous, ignore_errors=True)
     previous.mkdir(parents=True)
@@ -892,7 +1039,21 @@ def publish(work: Path, build_dir: Path, files: dict[str, Path]) -> None:
 
 def make_staging_tree(staging: Path, source_root: Path = REPO_ROOT) -> None:
     """Fresh staging tree: _config.yml, _toc.yml, book/, examples/, the vendored MathJax and
-    the design explorer's scripts (:func:`microscope_support.book.explorer.write_explorer`)."""
+    the design explorer's scripts (:func:`microscope_support.book.explorer.write_explorer`).
+
+    Parameters
+    ----------
+    staging : Path
+        The staging tree to write (removed first if it exists).
+    source_root : Path
+        The folder of the book's sources: ``_config.yml``, ``_toc.yml``, ``book/``,
+        ``examples/`` and ``_vendor/``.
+
+    Raises
+    ------
+    FileNotFoundError
+        If ``_config.yml`` uses the vendored MathJax and it is not there (``make mathjax``).
+    """
     if staging.exists():
         shutil.rmtree(staging)
     staging.mkdir(parents=True)
@@ -932,7 +1093,15 @@ def sync_tree(source: Path, target: Path) -> list[str]:
     """Make ``target`` a copy of ``source``, writing only the files (and symbolic links)
     that differ and removing those ``source`` does not have; returns the relative paths
     written or removed. Files left alone keep their modification time, so that Sphinx
-    reads again only the pages that changed."""
+    reads again only the pages that changed.
+
+    Parameters
+    ----------
+    source : Path
+        The tree to copy (symbolic links are copied as links).
+    target : Path
+        The copy to bring up to date (created).
+    """
     changed: list[str] = []
     seen: set[Path] = set()
     target.mkdir(parents=True, exist_ok=True)
@@ -1001,6 +1170,22 @@ def jupyter_book_build(
     The HTML build (``output_root/_build/html``, reading again only what changed since the
     last build: Sphinx's environment is in ``output_root/_build/.doctrees``) and the PDF
     (:mod:`microscope_support.book.pdf`) run it.
+
+    Parameters
+    ----------
+    source : Path
+        The book's source tree (``_config.yml``, ``_toc.yml``, the pages and the executed
+        chapters).
+    output_root : Path
+        The folder that receives ``_build/`` (jupyter-book's ``--path-output``).
+    log : Path
+        The file the build's output is written to.
+    options : tuple of str
+        Further options of ``jupyter-book build`` (e.g. ``("--builder", "pdflatex")``).
+    env : dict of str to str or None
+        The environment the build runs in; None: this process's.
+    timeout_s : float or None
+        Wall-clock time the build may take [s]; None: no limit.
 
     Raises
     ------
@@ -1124,7 +1309,27 @@ def build(
     force: bool = False,
     start: float | None = None,
 ) -> int:
-    """Steps 3-6 with the build lock held; returns the exit code (0 or 1)."""
+    """Steps 3-6 with the build lock held; returns the exit code (0 or 1).
+
+    Parameters
+    ----------
+    parameters : BuildParameters
+        The validated parameters of the build (:func:`validate`).
+    stems : list of str
+        The chapters of the book, in book order (:func:`validate`).
+    build_root : Path
+        The folder that receives ``_build/``.
+    source_root : Path
+        The folder of the book's sources: ``_toc.yml``, ``_config.yml``, ``book/`` and
+        ``notebooks/``.
+    jobs : int
+        How many notebooks run at once.
+    force : bool
+        Re-execute every chapter and build the HTML afresh, reusing nothing.
+    start : float or None
+        When the build started [s, ``time.perf_counter()``], for the total time printed;
+        None: now.
+    """
     start = time.perf_counter() if start is None else start
     build_dir = build_root / "_build"
     recover(build_dir)
@@ -1283,6 +1488,13 @@ def _build_in(
 
 
 def main(argv: list[str] | None = None) -> int:
+    """The command line (see the module's docstring); returns the exit code.
+
+    Parameters
+    ----------
+    argv : list of str or None
+        The command-line arguments, without the program's name; None: ``sys.argv[1:]``.
+    """
     argv = sys.argv[1:] if argv is None else argv
     if argv[:1] == ["--worker"]:
         return _worker_main(argv[1])
