@@ -153,11 +153,8 @@ NOT_YET_DOCUMENTED = {
     **{
         f"microscope_support.book.{name}": "book layer rewritten (issues 17, 20)"
         for name in (
-            "build",
-            "compare_builds",
             "glance",
             "glue",
-            "results",
             "tables",
         )
     },
