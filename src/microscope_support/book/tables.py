@@ -60,7 +60,19 @@ NOT_DEFINED = "not defined"
 class Column:
     """One column of a book table: the frame's column, its header (words, unit in
     parentheses) and its format spec (``".2f"``, ``"+.1f"``, ``".3g"``, ``"d"``, ``""`` for
-    text) or a function of the value returning the cell text."""
+    text) or a function of the value returning the cell text.
+
+    Parameters
+    ----------
+    key : str
+        The name of the frame's column the cells come from.
+    header : str
+        The column's header on the page: words, the unit in parentheses
+        (``"First frequency (Hz)"``).
+    format : str or callable, optional
+        A format spec of :func:`format_value` (the thesis's precision), or a function of one
+        value returning its cell text; ``""``: text as it is, numbers in ``g`` style.
+    """
 
     key: str
     header: str
@@ -80,6 +92,16 @@ def format_value(value, spec: str | Callable[[object], str] = "") -> str:
       a whole number (an integer column with a missing value is a float column in pandas);
       any other float raises ValueError, naming the value and the format;
     - booleans raise TypeError: a book table shows words, not True/False.
+
+    Parameters
+    ----------
+    value : object
+        The cell's value: a number (in the unit of its column's header), a text, or missing
+        (None, NaN, pandas' NA).
+    spec : str or callable, optional
+        A format spec (``".2f"``, ``"+.1f"``, ``".3g"``, ``"d"``; ``""``: ``g`` style for a
+        float, ``d`` for an integer), or a function of the value returning the cell text
+        (then applied to every value as it is).
     """
     if callable(spec):
         return spec(value)
@@ -104,7 +126,13 @@ def format_value(value, spec: str | Callable[[object], str] = "") -> str:
 
 
 def finite(value) -> bool:
-    """Whether ``value`` is a finite number (not None, NaN, infinite or a text)."""
+    """Whether ``value`` is a finite number (not None, NaN, infinite or a text).
+
+    Parameters
+    ----------
+    value : object
+        Any value (a cell of a table, a glued value).
+    """
     try:
         return value is not None and not isinstance(value, str) and math.isfinite(float(value))
     except (TypeError, ValueError):
@@ -113,12 +141,31 @@ def finite(value) -> bool:
 
 def defined(spec: str, missing: str = NOT_DEFINED, unit: str = "") -> Callable[[object], str]:
     """A cell format: ``spec`` (and ``unit``) for a finite number, ``missing`` for anything
-    else (by default "not defined": a value the design does not define)."""
+    else (by default "not defined": a value the design does not define).
+
+    Parameters
+    ----------
+    spec : str
+        The format spec of a finite number (as :func:`format_value`).
+    missing : str, optional
+        The cell text of anything else (None, NaN, infinite, a text).
+    unit : str, optional
+        Text appended to a formatted number as it is (with any space it needs); empty for a
+        column whose header carries the unit.
+    """
     return lambda value: format_value(float(value), spec) + unit if finite(value) else missing
 
 
 def words_list(items, empty: str = "none") -> str:
-    """``["A", "B", "C"]`` -> "A, B and C"; ``empty`` for no items."""
+    """``["A", "B", "C"]`` -> "A, B and C"; ``empty`` for no items.
+
+    Parameters
+    ----------
+    items : iterable
+        The items, in order; each shown as its ``str``.
+    empty : str, optional
+        The text for no items.
+    """
     items = [str(i) for i in items]
     if not items:
         return empty
@@ -176,7 +223,30 @@ def table_markdown(
     align: Sequence[str] | None = None,
 ) -> str:
     """The MyST markdown of a numbered table (see the module docstring); ``columns`` None:
-    every column of ``frame`` under its own name (a frame of cells already in words)."""
+    every column of ``frame`` under its own name (a frame of cells already in words).
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        The table's data, one row a table row; its columns include every ``Column.key``.
+    caption : str
+        The table's caption (after "Table N").
+    name : str
+        The table's label, for ``{numref}`` (``"tab-headline"``).
+    columns : sequence of Column, optional
+        The shown columns, in order (key, header, format); None: every column of ``frame``.
+    wide : bool, optional
+        Whether the table scrolls inside its own box (class ``table-wide``) instead of
+        fitting the text's width (``table-book``).
+    align : sequence of str, optional
+        One of ``"left"``, ``"right"``, ``"center"`` per column; None: left for a column of
+        text, right for a column of numbers.
+
+    Raises
+    ------
+    KeyError
+        If a column's key is not a column of ``frame`` (the message names them).
+    """
     if columns is None:
         columns = [Column(c, c) for c in frame.columns]
     missing = [c.key for c in columns if c.key not in frame.columns]
@@ -235,7 +305,16 @@ def code(name) -> str:
 
 def table_csv(frame, columns: Sequence[Column]) -> str:
     """The data of a book table as CSV: the shown columns under their headers (words and
-    units), numbers unrounded, missing values empty."""
+    units), numbers unrounded, missing values empty.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        The table's data, one row a table row.
+    columns : sequence of Column
+        The shown columns, in order; their keys select the frame's columns, their headers
+        name the CSV's (their formats are not applied).
+    """
     data = frame[[c.key for c in columns]].copy()
     data.columns = [c.header for c in columns]
     return data.to_csv(index=False, lineterminator="\n")  # floats as their shortest repr
@@ -269,7 +348,21 @@ class _BookTable:
 def table(frame, caption: str, name: str, columns: Sequence[Column] | None = None, **layout):
     """A numbered book table as a displayable ``text/markdown`` object, with a link to its
     data as CSV (written by the build, :func:`write_table_data`); ``columns`` and ``layout``
-    (``wide``, ``align``) as in :func:`table_markdown`."""
+    (``wide``, ``align``) as in :func:`table_markdown`.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        The table's data, one row a table row.
+    caption : str
+        The table's caption.
+    name : str
+        The table's label, for ``{numref}``, and the stem of its CSV file.
+    columns : sequence of Column, optional
+        The shown columns, in order; None: every column of ``frame`` under its own name.
+    **layout
+        ``wide`` and ``align`` of :func:`table_markdown`.
+    """
     columns = [Column(c, c) for c in frame.columns] if columns is None else columns
     markdown = table_markdown(frame, caption, name, columns, **layout)
     return _BookTable(markdown + "\n" + _download_link(name) + "\n", name, table_csv(frame, columns))
@@ -318,6 +411,36 @@ def declared_table(
     (for a table whose columns the chapter adds). ``placeholder`` (cell text, caption note)
     stands for a table that was not computed: one row of that text under the same headers,
     the note after the caption.
+
+    Parameters
+    ----------
+    stem : str
+        The chapter's stem (``"ch2_model"``): its declarations are
+        ``book/chapters/<stem>_tables.yaml``.
+    name : str
+        The table's name in that file (with ``{placeholders}`` filled by ``fields``, also
+        its label).
+    frame : pandas.DataFrame, optional
+        The table's data; not used with ``placeholder``.
+    formats : mapping of str to callable, optional
+        The chapter's named column formats (name -> function of the value returning the cell
+        text), used where a declared column's format is that name.
+    placeholder : tuple of (str, str), optional
+        For a table that was not computed: the text of its one row's cells, and a note
+        appended to the caption.
+    extra_columns : sequence of Column, optional
+        Columns shown after the declared ones (columns the chapter computes).
+    align : sequence of str, optional
+        One of ``"left"``, ``"right"``, ``"center"`` per column, replacing the declared
+        alignment.
+    **fields
+        Values of the ``{placeholders}`` of the declaration's name, caption, keys, headers
+        and formats.
+
+    Raises
+    ------
+    KeyError
+        If the chapter declares no table ``name``.
     """
     spec = declared_tables(stem).get(name)
     if spec is None:
