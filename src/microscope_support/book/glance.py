@@ -48,6 +48,40 @@ class Quantity:
     a thesis table, ``thesis`` the range of that table's values. ``at_least``: a thesis claim
     of a lower bound, reproduced when the book's value is not below it. ``thesis_format``
     shows the thesis's value at its own precision.
+
+    Parameters
+    ----------
+    book : tuple of str
+        The glue name(s) of the chapter's value: one, or two for a range.
+    thesis : tuple of ThesisValue or float, optional
+        The thesis's printed value(s), one per glue name (for ``kind="largest difference"``
+        the two ends of the thesis table's range); empty for a value the thesis does not
+        give.
+    format : str, optional
+        The format spec of the values (the thesis's precision).
+    difference : str, optional
+        ``"relative"`` (in %) or ``"absolute"`` (in the unit).
+    tolerance : float, optional
+        The largest difference that counts as reproduced, in the terms of ``difference``
+        (%, or the unit; percentage points for a value in %); 0: exact; None only where
+        nothing is compared (a text, a row beyond the thesis).
+    difference_format : str, optional
+        The format spec of the difference; None: ``format`` with a sign.
+    kind : str, optional
+        ``"number"``, ``"text"`` (shown, never compared) or ``"largest difference"``.
+    at_least : bool, optional
+        Whether the thesis claims a lower bound (reproduced when the book's value is not
+        below it).
+    thesis_format : str, optional
+        The format spec of the thesis's value; None: ``format``.
+    unit : str, optional
+        The unit shown beside the values; None: the declared unit of ``book[0]``.
+
+    Raises
+    ------
+    ValueError
+        If ``difference`` or ``kind`` is not one of its words, or the thesis values do not
+        match the glue names in number.
     """
 
     book: tuple[str, ...]
@@ -73,7 +107,28 @@ class Quantity:
 @dataclass(frozen=True)
 class Row:
     """One line of the results table: ``key`` (its glue names are ``glance_<key>_<cell>``),
-    its quantities, the verdict outside the tolerances, and whether it is new work."""
+    its quantities, the verdict outside the tolerances, and whether it is new work.
+
+    Parameters
+    ----------
+    key : str
+        The row's key (``"t412-config1"``); its cells' glue names are
+        ``glance_<key>_<cell>`` (:func:`cell_name`).
+    quantities : tuple of Quantity
+        The row's numbers (or texts), in the order shown.
+    if_differs : str, optional
+        The verdict when a quantity is outside its tolerance: ``"differs, explained"`` or
+        ``"thesis erratum"``.
+    beyond : bool, optional
+        Whether the row is new work beyond the thesis: only the book's value is shown, never
+        compared.
+
+    Raises
+    ------
+    ValueError
+        If ``if_differs`` is not one of its words, or a compared quantity of a row within the
+        thesis has no tolerance.
+    """
 
     key: str
     quantities: tuple[Quantity, ...]
@@ -135,12 +190,26 @@ def largest_difference(name: str, table: str, column: str, unit: str, *compariso
 
 def cell_name(key: str, cell: str) -> str:
     """The glue name of one cell of row ``key`` (``t412-config1``, ``verdict`` ->
-    ``glance_t412_config1_verdict``)."""
+    ``glance_t412_config1_verdict``).
+
+    Parameters
+    ----------
+    key : str
+        The row's key (:attr:`Row.key`).
+    cell : str
+        One of :data:`CELLS`.
+    """
     return f"glance_{key.replace('-', '_')}_{cell}"
 
 
 def declarations(rows: Sequence[Row]) -> tuple[Declared, ...]:
-    """The glue declarations of a chapter's rows' cells and of its summary (texts)."""
+    """The glue declarations of a chapter's rows' cells and of its summary (texts).
+
+    Parameters
+    ----------
+    rows : sequence of Row
+        The chapter's rows (its ``GLANCE``).
+    """
     out = [
         Declared(cell_name(row.key, cell), "", "", f"results at a glance, {row.key}: {cell}", "text")
         for row in rows
@@ -182,7 +251,17 @@ def _inside(difference: float, tolerance: float) -> bool:
 def row_cells(row: Row, values: Mapping[str, object], units: Mapping[str, str]) -> dict[str, str]:
     """The cells of one row as text (``CELLS``; ``verdict`` one of :data:`VERDICTS`), from the
     chapter's glued ``values`` (name -> value; a missing name or :data:`NOT_DEFINED` makes
-    the row "not defined") and the declared ``units`` (name -> unit)."""
+    the row "not defined") and the declared ``units`` (name -> unit).
+
+    Parameters
+    ----------
+    row : Row
+        The row.
+    values : mapping of str to object
+        The chapter's glued values, by glue name (numbers in their declared unit, or texts).
+    units : mapping of str to str
+        The declared unit of each glue name (``"Hz"``, ``"%"``, ``""``).
+    """
     thesis, book, difference, within, inside = [], [], [], [], []
     missing = False
     for q in row.quantities:
@@ -246,7 +325,13 @@ def row_cells(row: Row, values: Mapping[str, object], units: Mapping[str, str]) 
 
 
 def summary(verdicts: Sequence[str]) -> str:
-    """How many rows got each verdict, in words (``"9 rows: 8 reproduced, 1 thesis erratum"``)."""
+    """How many rows got each verdict, in words (``"9 rows: 8 reproduced, 1 thesis erratum"``).
+
+    Parameters
+    ----------
+    verdicts : sequence of str
+        The verdict of each row, each one of :data:`VERDICTS`.
+    """
     counts = [f"{verdicts.count(v)} {v}" for v in VERDICTS if verdicts.count(v)]
     return f"{len(verdicts)} row{'s' if len(verdicts) != 1 else ''}: {', '.join(counts) or 'none'}"
 
@@ -261,7 +346,19 @@ def _design(design_overrides: Mapping[str, object] | None) -> str:
 def glue_rows(chapter, rows: Sequence[Row], design_overrides: Mapping[str, object] | None = None) -> dict[str, str]:
     """Glue the cells of ``rows`` from the values ``chapter``
     (a :class:`~microscope_support.book.glue.Chapter`) glued so far, the chapter's summary
-    of the verdicts and the design they judge; returns the glued texts."""
+    of the verdicts and the design they judge; returns the glued texts.
+
+    Parameters
+    ----------
+    chapter : Chapter
+        The chapter's glue (:class:`~microscope_support.book.glue.Chapter`), which declares
+        the rows' cells and holds the values glued so far.
+    rows : sequence of Row
+        The chapter's rows (its ``GLANCE``).
+    design_overrides : mapping of str to object, optional
+        The notebook's design overrides (design variable name -> value, SI); any: the
+        verdicts judge that design, not the thesis's, and ``glance_design`` says so.
+    """
     units = {name: entry.unit for name, entry in chapter.declared.items()}
     texts: dict[str, str] = {}
     verdicts = []
