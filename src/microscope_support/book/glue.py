@@ -64,6 +64,28 @@ class Declared:
     empty for text, figures and tables); ``unit`` is the unit shown beside it (``"Hz"``,
     ``"%"``, ``"pp"``, ``""``); ``what`` says what it is, in words; ``part`` names the part of
     the chapter that computes it where a parameter can switch that part off (empty otherwise).
+
+    Parameters
+    ----------
+    name : str
+        The glue name (``"f1_config4_model"``).
+    unit : str
+        The unit shown beside the value (``"Hz"``, ``"%"``, ``"pp"``; ``""`` for none).
+    format : str
+        The format spec the pages use (``".2f"``, ``"+.1f"``, ``"d"``; ``""`` for text,
+        figures and tables).
+    what : str
+        What the value is, in words.
+    kind : str, optional
+        One of ``"number"``, ``"integer"``, ``"text"``, ``"figure"``, ``"table"``.
+    part : str, optional
+        The part of the chapter that computes the value, where a parameter can switch that
+        part off; empty otherwise.
+
+    Raises
+    ------
+    ValueError
+        If ``kind`` is not one of its words.
     """
 
     name: str
@@ -80,7 +102,13 @@ class Declared:
 
 def read_declarations(stem: str) -> tuple[Declared, ...]:
     """The declarations of chapter ``stem`` in its table ``book/chapters/<stem>.csv`` (columns
-    name, unit, format, kind, what and optionally part; one row a glued name)."""
+    name, unit, format, kind, what and optionally part; one row a glued name).
+
+    Parameters
+    ----------
+    stem : str
+        The chapter's stem (``"ch2_model"``).
+    """
     import csv
     from importlib.resources import files
 
@@ -93,7 +121,19 @@ def read_declarations(stem: str) -> tuple[Declared, ...]:
 
 @cache
 def declarations(stem: str) -> dict[str, Declared]:
-    """The declared glue names of chapter ``stem`` (e.g. ``"ch2_model"``), by name."""
+    """The declared glue names of chapter ``stem`` (e.g. ``"ch2_model"``), by name.
+
+    Parameters
+    ----------
+    stem : str
+        The chapter's stem: its module ``microscope_support.book.chapters.<stem>`` holds
+        the declarations (``GLUED``).
+
+    Raises
+    ------
+    ValueError
+        If the chapter has no such module, or declares a name twice.
+    """
     try:
         module = importlib.import_module(f"microscope_support.book.chapters.{stem}")
     except ModuleNotFoundError as error:
@@ -110,7 +150,17 @@ def declarations(stem: str) -> dict[str, Declared]:
 
 def glue_value(name: str, value, display: bool = False):
     """Glue a value with myst-nb: numpy scalars as plain Python numbers (a glued
-    ``np.float64`` cannot be formatted by ``{glue:text}``), NaN/None as :data:`NOT_DEFINED`."""
+    ``np.float64`` cannot be formatted by ``{glue:text}``), NaN/None as :data:`NOT_DEFINED`.
+
+    Parameters
+    ----------
+    name : str
+        The glue name.
+    value : object
+        The value: a number (in its declared unit), a text, None or NaN.
+    display : bool, optional
+        Whether the value is also shown in the cell's output (myst-nb's ``display``).
+    """
     from myst_nb import glue
 
     if isinstance(value, np.generic):
@@ -122,7 +172,14 @@ def glue_value(name: str, value, display: bool = False):
 
 
 class Chapter:
-    """The glue of one chapter notebook: only declared names can be glued."""
+    """The glue of one chapter notebook: only declared names can be glued.
+
+    Parameters
+    ----------
+    stem : str
+        The chapter's stem (``"ch2_model"``), whose declarations (:func:`declarations`) say
+        which names it may glue.
+    """
 
     def __init__(self, stem: str):
         self.stem = stem
@@ -145,7 +202,23 @@ class Chapter:
             ) from None
 
     def glue(self, name: str, value, display: bool = False):
-        """Glue a declared number or text (see :func:`glue_value`)."""
+        """Glue a declared number or text (see :func:`glue_value`).
+
+        Parameters
+        ----------
+        name : str
+            A glue name the chapter declares.
+        value : object
+            The value: a number (in its declared unit; an ``"integer"`` is glued as an int),
+            a text, None or NaN.
+        display : bool, optional
+            Whether the value is also shown in the cell's output.
+
+        Raises
+        ------
+        KeyError
+            If the chapter does not declare ``name`` (the message suggests close names).
+        """
         entry = self._check(name)
         if entry.kind == "integer" and not isinstance(value, str) and value is not None:
             value = int(value)
@@ -154,12 +227,31 @@ class Chapter:
         return self.values[name]
 
     def glue_many(self, values: dict):
-        """Glue several declared values (name -> value)."""
+        """Glue several declared values (name -> value).
+
+        Parameters
+        ----------
+        values : dict
+            Glue name -> value, each glued as by :meth:`glue`.
+        """
         for name, value in values.items():
             self.glue(name, value)
 
     def glue_figure(self, name: str, figure):
-        """Glue a declared figure (not displayed in place) and close it."""
+        """Glue a declared figure (not displayed in place) and close it.
+
+        Parameters
+        ----------
+        name : str
+            A glue name the chapter declares (of kind ``"figure"``).
+        figure : matplotlib.figure.Figure
+            The figure (closed after it is glued).
+
+        Raises
+        ------
+        KeyError
+            If the chapter does not declare ``name``.
+        """
         self._check(name)
         self.glued.add(name)
         from myst_nb import glue
@@ -184,7 +276,13 @@ def _literal(text_plain: str):
 
 def is_not_defined(text_plain) -> bool:
     """Whether a glued value's ``text/plain`` representation is :data:`NOT_DEFINED`
-    (``"'not defined'"``, as IPython shows the string)."""
+    (``"'not defined'"``, as IPython shows the string).
+
+    Parameters
+    ----------
+    text_plain : object
+        The ``text/plain`` representation of a glued value (anything else is not).
+    """
     return isinstance(text_plain, str) and _literal(text_plain) == NOT_DEFINED
 
 
@@ -192,7 +290,15 @@ def glued_text(text_plain: str, fmt_spec: str) -> str:
     """What ``{glue:text}`name:fmt_spec` `` shows for a value glued with ``text_plain``:
     :data:`NOT_DEFINED` in words under any format; a number in the book's one style
     (:func:`microscope_support.book.tables.format_value`: the minus sign, powers of ten as
-    ×10ⁿ, no signed zero); a text as it is (under a number format it raises, as myst-nb)."""
+    ×10ⁿ, no signed zero); a text as it is (under a number format it raises, as myst-nb).
+
+    Parameters
+    ----------
+    text_plain : str
+        The ``text/plain`` representation of the glued value (``"2.5"``, ``"'not defined'"``).
+    fmt_spec : str
+        The format spec of the reference (``".2f"``; ``""`` for none).
+    """
     from microscope_support.book.tables import format_value, minus_signs
 
     value = _literal(text_plain)
@@ -281,7 +387,13 @@ def _pending_references_transform():
 def setup(app):
     """Sphinx extension: ``{glue:text}`` formats numbers in the book's style and shows
     :data:`NOT_DEFINED` in words under any format (see the module docstring). Loads myst-nb
-    first."""
+    first.
+
+    Parameters
+    ----------
+    app : sphinx.application.Sphinx
+        The Sphinx application building the book.
+    """
     app.setup_extension("myst_nb")
     app.add_role_to_domain("glue", "text", _text_role(), override=True)
     app.add_post_transform(_pending_references_transform())

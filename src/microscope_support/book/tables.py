@@ -373,7 +373,13 @@ def declared_tables(stem: str) -> dict[str, dict]:
     """The table declarations of chapter ``stem``: ``book/chapters/<stem>_tables.yaml``, one
     entry a table (by its name), with its ``caption``, its ``columns`` (each ``[key, header]``
     or ``[key, header, format]``; none: every column of a frame of words under its own name)
-    and optionally ``wide`` and ``align``."""
+    and optionally ``wide`` and ``align``.
+
+    Parameters
+    ----------
+    stem : str
+        The chapter's stem (``"ch2_model"``).
+    """
     from importlib.resources import files
 
     import yaml
