@@ -148,17 +148,7 @@ def own_callables(module):
 # Modules whose docstrings are not yet complete, and why they were left for now. The test is
 # an expected failure for them (strict: once a module is complete the test says so, and it
 # must leave this list). Every other public module is checked.
-NOT_YET_DOCUMENTED = {
-    # The book layer is being halved (issue 20) and its chapters reworked (issue 17).
-    **{
-        f"microscope_support.book.{name}": "book layer rewritten (issues 17, 20)"
-        for name in (
-            "glance",
-            "glue",
-            "tables",
-        )
-    },
-}
+NOT_YET_DOCUMENTED: dict[str, str] = {}
 
 
 def test_the_not_yet_list_names_real_modules():
